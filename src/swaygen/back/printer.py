@@ -1,0 +1,217 @@
+"""Print a specialised displacement DAG as statements of a C-like shading language.
+
+A `Dialect` is mostly tables (type and function names, literal spelling) plus a few methods
+a target overrides; `emit_function` schedules the DAG into statements:
+
+- a node used more than once becomes a named temporary (common subexpressions, computed once);
+- a node that does not depend on a loop's index is hoisted out of that loop (loop-invariant
+  code motion falls out of the scheduling: each node lives in the innermost loop it needs);
+- a `sum` becomes an accumulator and a constant-bound `for` loop (GLSL ES 1.00 Appendix A form).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from swaygen.ir.effect import Uniform
+from swaygen.ir.nodes import Node, Type, walk
+
+PREC_ADD, PREC_MUL, PREC_UNARY, PREC_ATOM = 70, 80, 90, 100
+_BINOP_PREC = {"+": PREC_ADD, "-": PREC_ADD, "*": PREC_MUL, "/": PREC_MUL}
+_LEAVES = ("const", "uniform", "vertex", "loopvar", "index")
+
+
+class Dialect:
+    """Spelling of one target language. Subclasses override tables and a few methods."""
+
+    name = "base"
+    types: dict[str, str] = {}
+    functions: dict[str, str] = {}
+    vertex_prefix = "sway_"
+
+    def type_name(self, ty: Type) -> str:
+        return self.types[ty.name]
+
+    def float_lit(self, x: float) -> str:
+        text = repr(float(x))
+        if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+            text += ".0"
+        return text
+
+    def const(self, value, ty: Type) -> str:
+        if ty.name == "int":
+            return str(int(value))
+        if not isinstance(value, tuple):
+            lit = self.float_lit(value)
+            return f"({lit})" if value < 0 else lit
+        if len(set(value)) == 1:
+            return self.splat(ty, self.float_lit(value[0]))
+        return self.construct(ty, [self.float_lit(v) for v in value])
+
+    def construct(self, ty: Type, parts: list[str]) -> str:
+        return f"{self.type_name(ty)}({', '.join(parts)})"
+
+    def splat(self, ty: Type, scalar: str) -> str:
+        return f"{self.type_name(ty)}({scalar})"
+
+    def call(self, name: str, args: list[str]) -> str:
+        return f"{self.functions.get(name, name)}({', '.join(args)})"
+
+    def uniform(self, u: Uniform) -> str:
+        return u.name
+
+    def vertex(self, name: str) -> str:
+        return self.vertex_prefix + name
+
+    def index(self, array: str, idx: str) -> str:
+        return f"{array}[{idx}]"
+
+    # statements
+    def declare(self, ty: Type, name: str, expr: str) -> str:
+        return f"{self.type_name(ty)} {name} = {expr};"
+
+    def declare_mutable(self, ty: Type, name: str, expr: str) -> str:
+        return self.declare(ty, name, expr)
+
+    def accumulate(self, name: str, expr: str) -> str:
+        return f"{name} += {expr};"
+
+    def loop_open(self, var: str, count: int) -> str:
+        return f"for (int {var} = 0; {var} < {count}; {var}++) {{"
+
+    def loop_close(self) -> str:
+        return "}"
+
+
+@dataclass
+class EmittedFunction:
+    lines: list[str]  # body statements, indented relative to the function body
+    result: str  # expression of the returned displacement
+
+
+@dataclass
+class _Scope:
+    loop_id: int | None
+    depth: int
+    lines: list[str] = field(default_factory=list)
+
+
+class _Emitter:
+    def __init__(self, dialect: Dialect, uniforms: dict[str, Uniform], root: Node):
+        self.d = dialect
+        self.uniforms = uniforms
+        self.uses: dict[int, int] = {}
+        self.deps: dict[int, frozenset[int]] = {}
+        for node in walk(root):
+            for a in node.args:
+                self.uses[id(a)] = self.uses.get(id(a), 0) + 1
+            dep = frozenset().union(*(self.deps[id(a)] for a in node.args)) if node.args else frozenset()
+            if node.op == "loopvar":
+                dep = frozenset({node.value})
+            elif node.op == "sum":
+                dep = dep - {node.value[1]}
+            self.deps[id(node)] = dep
+        self.names: dict[int, str] = {}
+        self.loop_vars: dict[int, str] = {}
+        self.scopes = [_Scope(None, 0)]
+        self.counter = 0
+
+    def fresh(self, stem: str) -> str:
+        self.counter += 1
+        return f"sway_{stem}{self.counter}"
+
+    def home(self, node: Node) -> _Scope:
+        """Innermost open scope whose loop the node depends on (outermost if none)."""
+        deps = self.deps[id(node)]
+        for scope in reversed(self.scopes):
+            if scope.loop_id in deps:
+                return scope
+        return self.scopes[0]
+
+    def bind(self, node: Node, text: str) -> str:
+        name = self.fresh("t")
+        scope = self.home(node)
+        scope.lines.append("    " * scope.depth + self.d.declare(node.type, name, text))
+        self.names[id(node)] = name
+        return name
+
+    def expr(self, node: Node) -> tuple[str, int]:
+        if id(node) in self.names:
+            return self.names[id(node)], PREC_ATOM
+        if node.op == "sum":
+            return self.sum(node), PREC_ATOM
+        text, prec = self.render(node)
+        if node.op in _LEAVES or (node.op == "swizzle" and node.args[0].op in _LEAVES):
+            return text, prec  # cheap to repeat: a temporary would only add a line
+        hoist = self.home(node) is not self.scopes[-1]
+        if self.uses.get(id(node), 0) > 1 or hoist:
+            return self.bind(node, text), PREC_ATOM
+        return text, prec
+
+    def operand(self, node: Node, min_prec: int) -> str:
+        text, prec = self.expr(node)
+        return f"({text})" if prec < min_prec else text
+
+    def render(self, n: Node) -> tuple[str, int]:
+        d = self.d
+        op = n.op
+        if op == "const":
+            text = d.const(n.value, n.type)
+            return text, PREC_ATOM
+        if op == "uniform":
+            return d.uniform(self.uniforms[n.value]), PREC_ATOM
+        if op == "vertex":
+            return d.vertex(n.value), PREC_ATOM
+        if op == "loopvar":
+            return self.loop_vars[n.value], PREC_ATOM
+        if op == "index":
+            arr = self.operand(n.args[0], PREC_ATOM)
+            idx, _ = self.expr(n.args[1])
+            return d.index(arr, idx), PREC_ATOM
+        if op == "binop":
+            p = _BINOP_PREC[n.value]
+            # The right operand of equal precedence keeps its parentheses: the IR's evaluation
+            # order is printed exactly, so every target rounds the same way.
+            left = self.operand(n.args[0], p)
+            right = self.operand(n.args[1], p + 1)
+            return f"{left} {n.value} {right}", p
+        if op == "neg":
+            return f"-{self.operand(n.args[0], PREC_UNARY + 1)}", PREC_UNARY
+        if op == "swizzle":
+            return f"{self.operand(n.args[0], PREC_ATOM)}.{n.value}", PREC_ATOM
+        if op == "call":
+            return d.call(n.value, [self.expr(a)[0] for a in n.args]), PREC_ATOM
+        if op == "vec":
+            return d.construct(n.type, [self.expr(a)[0] for a in n.args]), PREC_ATOM
+        if op == "splat":
+            return d.splat(n.type, self.expr(n.args[0])[0]), PREC_ATOM
+        raise AssertionError(f"cannot print {op}")
+
+    def sum(self, node: Node) -> str:
+        axis, loop_id, count = node.value
+        outer = self.home(node)
+        acc = self.fresh("sum")
+        zero = self.d.const(0.0 if node.type.size == 1 else (0.0,) * node.type.size, node.type)
+        outer.lines.append("    " * outer.depth + self.d.declare_mutable(node.type, acc, zero))
+        var = self.fresh("i")
+        self.loop_vars[loop_id] = var
+        inner = _Scope(loop_id, outer.depth + 1)
+        saved = self.scopes
+        # The loop body may only hoist into scopes that enclose the loop itself.
+        self.scopes = [*self.scopes[: self.scopes.index(outer) + 1], inner]
+        body, _ = self.expr(node.args[0])
+        inner.lines.append("    " * inner.depth + self.d.accumulate(acc, body))
+        self.scopes = saved
+        bound = count if count is not None else axis  # unsized: printed by `explain` only
+        outer.lines.append("    " * outer.depth + self.d.loop_open(var, bound))
+        outer.lines.extend(inner.lines)
+        outer.lines.append("    " * outer.depth + self.d.loop_close())
+        self.names[id(node)] = acc
+        return acc
+
+
+def emit_function(dialect: Dialect, uniforms: list[Uniform], root: Node) -> EmittedFunction:
+    """Schedule `root` (a specialised displacement) into statements plus a result expression."""
+    em = _Emitter(dialect, {u.name: u for u in uniforms}, root)
+    result, _ = em.expr(root)
+    return EmittedFunction(em.scopes[0].lines, result)

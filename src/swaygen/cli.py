@@ -1,0 +1,234 @@
+"""Command line: swaygen build | validate | targets | explain.
+
+Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
+3 internal error (a bug in swaygen: please report it).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+import traceback
+from pathlib import Path
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from swaygen import __version__
+from swaygen.diagnostics import SwayError
+
+EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+
+out = Console(highlight=False)
+err = Console(stderr=True, highlight=False)
+
+
+def _report_sway_error(exc: SwayError) -> None:
+    for d in exc.diagnostics:
+        text = d.render(exc.sources)
+        head, _, rest = text.partition("\n")
+        err.print(head, style="bold red" if d.severity == "error" else "yellow", markup=False)
+        if rest:
+            err.print(rest, markup=False)
+
+
+class _Group(click.Group):
+    """Turns user errors into diagnostics and bugs into a short report request."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except SwayError as exc:
+            _report_sway_error(exc)
+            sys.exit(EXIT_BAD_INPUT)
+        except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
+            raise
+        except KeyboardInterrupt:
+            err.print("interrupted")
+            sys.exit(130)
+        except Exception:
+            err.print(
+                "swaygen: internal error (a bug in swaygen, not in your sources). "
+                "Please report it with the trace below.",
+                style="bold red",
+                markup=False,
+            )
+            err.print(traceback.format_exc(), markup=False)
+            sys.exit(EXIT_INTERNAL)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="swaygen")
+def main() -> None:
+    """swaygen: vertex-displacement shaders (wind, flutter, touch, shot) from effect sources.
+
+    Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab,
+    GLSL ES 1.00, GLSL ES 3.00 and WGSL for every variant, a manifest.json per effect, and
+    validates every file with real compilers (glslang, spirv-val, Mesa, naga).
+    """
+
+
+@main.command()
+@click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+@click.option(
+    "-o", "--out", "out_dir", default="out", show_default=True, type=click.Path(path_type=Path),
+    help="Output folder; each effect goes to OUT/<effect>/.",
+)
+@click.option(
+    "-t", "--target", "targets", multiple=True,
+    help="Emit only this target (repeatable). See `swaygen targets`.",
+)
+@click.option(
+    "--variant", "variant_filter", default=None,
+    help="Only variants whose name matches this glob (e.g. '*_blend_*'), or axis=value terms "
+    "(e.g. 'alpha=blend,players=4').",
+)
+@click.option("--no-validate", is_flag=True, help="Write the files without running validators.")
+@click.option("-j", "--jobs", type=click.IntRange(1, 256), default=None,
+              help="Parallel validator processes (default: the core count).")
+@click.option("-v", "--verbose", is_flag=True, help="Print every validated file, not only failures.")
+def build(sources, out_dir, targets, variant_filter, no_validate, jobs, verbose) -> None:
+    """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate."""
+    from swaygen.build import build as run_build
+
+    t0 = time.perf_counter()
+    result = run_build(list(sources) or None, out_dir, list(targets) or None, variant_filter)
+    for failure in result.failures:
+        _report_sway_error(failure.error)
+    n_variants = sum(len(ce.variants) for ce in result.effects)
+    out.print(
+        f"compiled {len(result.effects)} effect(s), {n_variants} variant(s), "
+        f"{result.file_count} file(s) ({len(result.written)} written, "
+        f"{len(result.unchanged)} unchanged, {len(result.removed)} removed) "
+        f"in {result.codegen_seconds + result.write_seconds:.2f} s"
+    )
+    status = EXIT_OK
+    if not no_validate and result.effects:
+        from swaygen.build import MANIFEST
+
+        manifests = [(out_dir / ce.name / MANIFEST, ce.manifest()) for ce in result.effects]
+        status = _validate(manifests, jobs, verbose)
+    if result.failures:
+        names = ", ".join(f.path for f in result.failures)
+        err.print(f"{len(result.failures)} source(s) failed: {names}", style="bold red", markup=False)
+        status = max(status, EXIT_BAD_INPUT)
+    out.print(f"total {time.perf_counter() - t0:.2f} s")
+    sys.exit(status)
+
+
+@main.command()
+@click.argument("directory", default="out", type=click.Path(path_type=Path))
+@click.option("-j", "--jobs", type=click.IntRange(1, 256), default=None,
+              help="Parallel validator processes (default: the core count).")
+@click.option("-v", "--verbose", is_flag=True, help="Print every validated file, not only failures.")
+def validate(directory, jobs, verbose) -> None:
+    """Validate every file named by the manifests under DIRECTORY (default: out/)."""
+    from swaygen.build import load_manifests
+
+    if not directory.is_dir():
+        raise SwayError([_diag(f"no such directory: {directory}")])
+    manifests = load_manifests(directory)
+    if not manifests:
+        raise SwayError([_diag(f"no manifest.json under {directory}; run `swaygen build` first")])
+    sys.exit(_validate(manifests, jobs, True if verbose is None else verbose))
+
+
+def _diag(message: str):
+    from swaygen.diagnostics import Diagnostic
+
+    return Diagnostic(message)
+
+
+def _validate(manifests, jobs, verbose: bool) -> int:
+    from swaygen.build import validation_jobs
+    from swaygen.validate import ValidatorUnavailable, validate_jobs
+
+    vjobs = validation_jobs(manifests)
+    t0 = time.perf_counter()
+    try:
+        if out.is_terminal:
+            from rich.progress import Progress
+
+            with Progress(console=out, transient=True) as progress:
+                task = progress.add_task("validating", total=len(vjobs))
+                results = validate_jobs(
+                    vjobs, jobs or os.cpu_count(),
+                    progress=lambda done, total: progress.update(task, completed=done),
+                )
+        else:
+            results = validate_jobs(vjobs, jobs or os.cpu_count())
+    except ValidatorUnavailable as exc:
+        err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
+        return EXIT_INVALID
+    seconds = time.perf_counter() - t0
+    rows: dict[Path, dict[str, bool]] = {}
+    targets: dict[Path, str] = {}
+    findings = []
+    for r in results:
+        for path in r.job.files.values():
+            rows.setdefault(path, {})
+            targets[path] = r.job.target
+        for c in r.checks:
+            cell = rows.setdefault(c.file, {})
+            cell[c.validator] = cell.get(c.validator, True) and c.ok
+            targets.setdefault(c.file, r.job.target)
+            findings.extend(f for f in c.findings if f.severity == "error")
+        if not r.checks:
+            for path in r.job.files.values():
+                rows[path]["(none ran)"] = False
+    validators = sorted({v for cells in rows.values() for v in cells})
+    failed = [p for p, cells in rows.items() if not cells or not all(cells.values())]
+    table = Table(title=f"validation: {len(rows)} files, {len(failed)} failed ({seconds:.2f} s)")
+    table.add_column("file")
+    table.add_column("target")
+    for v in validators:
+        table.add_column(v)
+    table.add_column("result")
+    for path in sorted(rows):
+        cells = rows[path]
+        if not verbose and path not in failed:
+            continue
+        table.add_row(
+            str(path),
+            targets[path],
+            *[("ok" if cells[v] else "FAIL") if v in cells else "-" for v in validators],
+            "[green]ok[/green]" if path not in failed else "[bold red]FAIL[/bold red]",
+        )
+    if verbose or failed:
+        out.print(table)
+    else:
+        out.print(table.title + ": all passed")
+    for f in findings:
+        where = f"{f.file}:{f.line}" + (f":{f.column}" if f.column else "") if f.line else str(f.file)
+        err.print(f"{where}: error: [{f.validator}] {f.message}", markup=False)
+    return EXIT_INVALID if failed else EXIT_OK
+
+
+@main.command()
+def targets() -> None:
+    """List the targets and the files each variant produces."""
+    from swaygen.back.targets import TARGETS
+
+    table = Table(title="targets")
+    table.add_column("name")
+    table.add_column("files per variant")
+    table.add_column("description")
+    for t in TARGETS.values():
+        table.add_row(t.name, ", ".join(f"<variant>{s}" for _k, _t, s in t.outputs), t.description)
+    out.print(table)
+
+
+@main.command()
+@click.argument("file", type=click.Path(path_type=Path, exists=True, dir_okay=False))
+@click.option("--variant", "variant_filter", default=None, help="Show the IR of this variant.")
+def explain(file, variant_filter) -> None:
+    """Show FILE's effects: variants, interface (uniforms, attributes, channels) and IR."""
+    from swaygen.explain import explain_file
+
+    click.echo(explain_file(file, variant_filter))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,175 @@
+"""The compiler's public API: source -> checked effects -> emitted files per variant and target."""
+
+from __future__ import annotations
+
+import fnmatch
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from swaygen import __version__
+from swaygen.back.interface import VariantInterface, variant_interface
+from swaygen.back.targets import TARGETS, render
+from swaygen.diagnostics import Diagnostic, SwayError
+from swaygen.front.loader import load_program
+from swaygen.ir.check import check_program
+from swaygen.ir.effect import EffectIR, Variant
+from swaygen.ir.nodes import Node
+from swaygen.ir.specialize import specialize
+
+GENERATOR = f"swaygen {__version__}"
+ENTRY_POINTS = {
+    "hlsl": {"vertex": "vert", "fragment": "frag"},
+    "unity": {"vertex": "vert", "fragment": "frag", "shadow_vertex": "vert_shadow"},
+    "glsl100": {"vertex": "main", "fragment": "main"},
+    "glsl300es": {"vertex": "main", "fragment": "main"},
+    "wgsl": {"vertex": "vs_main", "fragment": "fs_main"},
+}
+
+
+@dataclass
+class CompiledVariant:
+    variant: Variant
+    interface: VariantInterface
+    displacement: Node  # specialised IR
+    # target -> stage key ('module' | 'vertex' | 'fragment') -> (file name, text)
+    files: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        return self.variant.name
+
+
+@dataclass
+class CompiledEffect:
+    effect: EffectIR
+    variants: list[CompiledVariant]
+
+    @property
+    def name(self) -> str:
+        return self.effect.name
+
+    def manifest(self) -> dict:
+        return build_manifest(self)
+
+
+def select_variants(variants: list[Variant], pattern: str | None) -> list[Variant]:
+    """Filter variants: a glob on the name (`*_blend_*`) or `axis=value` terms joined by commas
+    (`alpha=blend,players=4`)."""
+    if not pattern:
+        return variants
+    if "=" in pattern:
+        wanted = dict(part.split("=", 1) for part in pattern.split(","))
+        return [
+            v
+            for v in variants
+            if all(
+                (v.alpha == val if key == "alpha" else str(v.size(key)) == val)
+                for key, val in wanted.items()
+            )
+        ]
+    return [v for v in variants if fnmatch.fnmatchcase(v.name, pattern)]
+
+
+def check_targets(targets: list[str] | None) -> list[str]:
+    names = list(targets) if targets else list(TARGETS)
+    unknown = [t for t in names if t not in TARGETS]
+    if unknown:
+        raise SwayError(
+            [Diagnostic(f"unknown target `{unknown[0]}`", hint="targets: " + ", ".join(TARGETS))]
+        )
+    return names
+
+
+def compile_effect(
+    effect: EffectIR, targets: list[str] | None = None, variant_filter: str | None = None
+) -> CompiledEffect:
+    names = check_targets(targets)
+    out = []
+    for variant in select_variants(effect.variants(), variant_filter):
+        node = specialize(effect, variant)
+        iface = variant_interface(effect, variant, node)
+        cv = CompiledVariant(variant, iface, node)
+        for t in names:
+            target = TARGETS[t]
+            texts = render(target, effect, iface, node)
+            fnames = target.filenames(variant.name)
+            cv.files[t] = {key: (fnames[key], texts[key]) for key in texts}
+        out.append(cv)
+    return CompiledEffect(effect, out)
+
+
+def check_file(path: str | Path, text: str | None = None) -> list[EffectIR]:
+    """Parse and check one source file; raises SwayError on any user error."""
+    return check_program(load_program(path, text))
+
+
+def compile_file(
+    path: str | Path,
+    targets: list[str] | None = None,
+    variant_filter: str | None = None,
+    text: str | None = None,
+) -> list[CompiledEffect]:
+    """Compile every effect in one source file, for the given targets (default: all)."""
+    return [compile_effect(e, targets, variant_filter) for e in check_file(path, text)]
+
+
+def build_manifest(ce: CompiledEffect) -> dict:
+    eff = ce.effect
+    return {
+        "effect": eff.name,
+        "source": Path(eff.path).as_posix(),
+        "generator": GENERATOR,
+        "matrix_convention": "column-major; clip = view_projection * vec4(displaced_world, 1)",
+        "channels": [
+            {"name": c.name, "source": c.source, "layout": c.layout} for c in eff.channels
+        ],
+        "axes": {"alpha": eff.alpha_modes, **eff.axes},
+        "variants": [_variant_manifest(cv) for cv in ce.variants],
+    }
+
+
+def _variant_manifest(cv: CompiledVariant) -> dict:
+    iface = cv.interface
+    v = cv.variant
+    files: dict[str, object] = {}
+    for target, stages in cv.files.items():
+        if set(stages) == {"module"}:
+            files[target] = stages["module"][0]
+        else:
+            files[target] = {key: fname for key, (fname, _text) in stages.items()}
+    uniforms = []
+    for b in iface.uniforms:
+        u = b.uniform
+        entry = {
+            "name": u.name,
+            "type": u.type.name,
+            "count": b.count or 1,
+            "array": b.count is not None,
+            "semantic": u.semantic,
+            "default": list(u.default) if isinstance(u.default, tuple) else u.default,
+            "kind": u.kind,
+            "stage": b.stage,
+        }
+        if u.range is not None:
+            entry["range"] = list(u.range)
+        unity = TARGETS["unity"].dialect.uniform(u)
+        if unity != u.name:
+            entry["unity"] = unity  # supplied by Unity under its own name
+        uniforms.append(entry)
+    return {
+        "name": v.name,
+        "alpha": v.alpha,
+        "players": v.size("players"),
+        "shots": v.size("shots"),
+        "sizes": dict(v.sizes),
+        "files": files,
+        "entry_points": {t: ep for t, ep in ENTRY_POINTS.items() if t in cv.files},
+        "uniforms": uniforms,
+        "attributes": [
+            {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}
+            for a in iface.attributes
+        ],
+        "varyings": [{"name": "sway_uv", "type": "vec2", "location": 0}],
+        "pipeline": iface.pipeline,
+        "layout": {"wgsl": iface.wgsl_layout},
+    }

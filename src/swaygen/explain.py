@@ -1,0 +1,72 @@
+"""`swaygen explain`: a readable account of what an effect compiles to."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from swaygen.back.printer import Dialect, emit_function
+from swaygen.compiler import check_file, compile_effect
+
+
+class IRDialect(Dialect):
+    """The IR printed in the effect language's own spelling."""
+
+    name = "ir"
+    types = {t: t for t in ("float", "vec2", "vec3", "vec4", "int", "mat4", "texture2d")}
+
+    def declare(self, ty, name, expr):
+        return f"let {name}: {ty.name} = {expr}"
+
+    def declare_mutable(self, ty, name, expr):
+        return f"var {name}: {ty.name} = {expr}"
+
+    def vertex(self, name):
+        return name
+
+    def loop_open(self, var, count):
+        return f"for {var} in 0..{count} {{"
+
+
+def explain_file(path: Path, variant_filter: str | None = None) -> str:
+    lines: list[str] = []
+    for effect in check_file(path):
+        ce = compile_effect(effect, targets=["wgsl"], variant_filter=variant_filter)
+        lines.append(f"effect {effect.name}  ({effect.path})")
+        lines.append("")
+        lines.append("channels:")
+        for c in effect.channels:
+            origin = f"  (layout {c.layout})" if c.layout else ""
+            lines.append(f"  {c.name:<16} = {c.source}{origin}")
+        lines.append("uniforms:")
+        for u in effect.uniforms:
+            arr = f"[{u.array_axis}]" if u.array_axis else ""
+            extra = []
+            if u.default is not None:
+                extra.append(f"default {u.default}")
+            if u.range:
+                extra.append(f"range [{u.range[0]:g}, {u.range[1]:g}]")
+            lines.append(
+                f"  {u.name:<16} {u.type.name + arr:<16} {u.kind:<8} @{u.semantic}"
+                + (f"  ({', '.join(extra)})" if extra else "")
+            )
+        axes = ", ".join(f"{k}: {', '.join(map(str, v))}" for k, v in effect.axes.items())
+        lines.append(f"variant axes: alpha: {', '.join(effect.alpha_modes)}" + (f"; {axes}" if axes else ""))
+        lines.append(f"variants ({len(effect.variants())}):")
+        for v in effect.variants():
+            lines.append(f"  {v.name}")
+        lines.append("")
+        lines.append("displacement IR (all variants; sums unsized):")
+        fn = emit_function(IRDialect(), effect.uniforms, effect.displacement)
+        lines.extend("  " + s for s in fn.lines)
+        lines.append(f"  displace = {fn.result}")
+        for cv in ce.variants if variant_filter else []:
+            lines.append("")
+            lines.append(f"variant {cv.name}:")
+            attrs = ", ".join(f"{a.name}@{a.location}" for a in cv.interface.attributes)
+            lines.append(f"  attributes: {attrs}")
+            lines.append(f"  pipeline: {cv.interface.pipeline}")
+            fn = emit_function(IRDialect(), effect.uniforms, cv.displacement)
+            lines.extend("  " + s for s in fn.lines)
+            lines.append(f"  displace = {fn.result}")
+        lines.append("")
+    return "\n".join(lines)

@@ -1,0 +1,302 @@
+"""Parse effect source text into `front.ast` nodes with spans (lark, LALR)."""
+
+from __future__ import annotations
+
+import functools
+from importlib import resources
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from swaygen.diagnostics import Diagnostic, Span, SwayError
+from swaygen.front import ast
+
+# Friendly names for the grammar's terminals in "expected ..." messages.
+_TOKEN_NAMES = {
+    "NAME": "a name",
+    "INT": "an integer",
+    "FLOAT": "a number",
+    "STRING": "a quoted path",
+    "LBRACE": "`{`",
+    "RBRACE": "`}`",
+    "LPAR": "`(`",
+    "RPAR": "`)`",
+    "LSQB": "`[`",
+    "RSQB": "`]`",
+    "COLON": "`:`",
+    "SEMICOLON": "`;`",
+    "COMMA": "`,`",
+    "EQUAL": "`=`",
+    "PLUS": "`+`",
+    "MINUS": "`-`",
+    "STAR": "`*`",
+    "SLASH": "`/`",
+    "DOT": "`.`",
+    "AT": "`@`",
+    "$END": "end of file",
+}
+
+
+@functools.cache
+def _lark() -> Lark:
+    grammar = resources.files("swaygen.front").joinpath("sway.lark").read_text()
+    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=True)
+
+
+def parse(text: str, path: str) -> ast.Module:
+    """Parse one source file; raises SwayError with a located diagnostic on bad syntax."""
+    try:
+        tree = _lark().parse(text)
+    except UnexpectedInput as exc:
+        raise SwayError([_syntax_diagnostic(exc, text, path)], {path: text}) from None
+    try:
+        return _ToAst(path).transform(tree)
+    except RecursionError:
+        raise SwayError(
+            [Diagnostic("expression nested too deeply", Span(path, 1, 1, 1, 2))], {path: text}
+        ) from None
+
+
+def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:
+    line = getattr(exc, "line", 1) or 1
+    col = getattr(exc, "column", 1) or 1
+    if isinstance(exc, UnexpectedEOF) or (
+        isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
+    ):
+        lines = text.splitlines() or [""]
+        line, col = len(lines), len(lines[-1]) + 1
+        expected = _expected(exc)
+        return Diagnostic(
+            "unexpected end of file" + (f", expected {expected}" if expected else ""),
+            Span(path, line, col, line, col + 1),
+            hint="is a `}` or `)` missing?",
+        )
+    if isinstance(exc, UnexpectedCharacters):
+        ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else "?"
+        hint = None
+        if text.startswith("/*", exc.pos_in_stream):
+            hint = "this block comment is never closed with `*/`"
+        elif ch == '"':
+            hint = "strings must close on the same line"
+        return Diagnostic(
+            f"unexpected character {ch!r}", Span(path, line, col, line, col + 1), hint=hint
+        )
+    assert isinstance(exc, UnexpectedToken)
+    tok = exc.token
+    if text.startswith("/*", tok.start_pos or 0):
+        return Diagnostic(
+            "unterminated block comment",
+            Span(path, line, col, line, col + 2),
+            hint="close it with `*/`",
+        )
+    width = max(1, len(str(tok)))
+    expected = _expected(exc)
+    return Diagnostic(
+        f"unexpected {_describe(tok)}" + (f", expected {expected}" if expected else ""),
+        Span(path, line, col, line, col + width),
+    )
+
+
+def _describe(tok: Token) -> str:
+    if tok.type in ("NAME", "INT", "FLOAT"):
+        return f"`{tok}`"
+    return f"`{tok}`" if str(tok) else _TOKEN_NAMES.get(tok.type, tok.type)
+
+
+def _expected(exc: UnexpectedInput) -> str:
+    names: set[str] = set()
+    for t in getattr(exc, "expected", None) or getattr(exc, "allowed", None) or ():
+        if t in _TOKEN_NAMES:
+            names.add(_TOKEN_NAMES[t])
+        elif t.isupper() and not t.startswith("__"):
+            # keyword terminals are named after their text by lark, e.g. LET or "let"
+            names.add(f"`{t.lower()}`")
+    items = sorted(names)
+    if not items:
+        return ""
+    if len(items) > 6:
+        items = items[:6] + ["..."]
+    return ", ".join(items[:-1]) + (" or " if len(items) > 1 else "") + items[-1]
+
+
+class _ToAst(Transformer):
+    """Tree -> dataclasses. Methods are named after grammar rules and aliases."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__()
+        self.path = path
+
+    def _span(self, meta) -> Span:
+        if getattr(meta, "empty", True):
+            return Span(self.path, 1, 1, 1, 2)
+        return Span(self.path, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def _tok_span(self, tok: Token) -> Span:
+        return Span(self.path, tok.line, tok.column, tok.end_line, tok.end_column)
+
+    # ---- top level ----
+    def start(self, items):
+        mod = ast.Module(self.path, [], [], [], [])
+        for it in items:
+            {
+                ast.Import: mod.imports,
+                ast.TermDef: mod.terms,
+                ast.LayoutDef: mod.layouts,
+                ast.EffectDef: mod.effects,
+            }[type(it)].append(it)
+        return mod
+
+    @v_args(meta=True)
+    def import_stmt(self, meta, children):
+        (tok,) = children
+        is_path = tok.type == "STRING"
+        return ast.Import(tok[1:-1] if is_path else str(tok), is_path, self._span(meta))
+
+    @v_args(meta=True)
+    def term_def(self, meta, children):
+        name, *rest = children
+        block = rest[-1]
+        result_tok = rest[-2]
+        params = [p for p in rest[:-2] if p is not None]
+        result = ast.TypeRef(str(result_tok), None, self._tok_span(result_tok))
+        return ast.TermDef(str(name), params, result, block, self._span(meta), self.path)
+
+    @v_args(meta=True)
+    def term_param(self, meta, children):
+        name, type_ref = children
+        return ast.TermParam(str(name), type_ref, self._span(meta))
+
+    @v_args(meta=True)
+    def layout_def(self, meta, children):
+        name, *binds = children
+        return ast.LayoutDef(str(name), binds, self._span(meta))
+
+    @v_args(meta=True)
+    def channel_bind(self, meta, children):
+        name, attr, comp = children
+        return ast.ChannelBind(str(name), str(attr), str(comp), self._span(meta))
+
+    @v_args(meta=True)
+    def effect_def(self, meta, children):
+        name, *stmts = children
+        eff = ast.EffectDef(str(name), self._span(meta), self.path)
+        flat = [x for s in stmts for x in (s if isinstance(s, list) else [s])]
+        for s in flat:
+            {
+                ast.UseLayout: eff.layouts,
+                ast.ChannelBind: eff.channels,
+                ast.Param: eff.params,
+                ast.Input: eff.inputs,
+                ast.Axis: eff.axes,
+                ast.Let: eff.lets,
+                ast.Displace: eff.displace,
+            }[type(s)].append(s)
+        return eff
+
+    def variants_stmt(self, children):
+        return children  # flattened by effect_def below
+
+    @v_args(meta=True)
+    def use_layout(self, meta, children):
+        return ast.UseLayout(str(children[0]), self._span(meta))
+
+    def channel_stmt(self, children):
+        return children[0]
+
+    @v_args(meta=True)
+    def param_stmt(self, meta, children):
+        name, type_ref, default, rng, sem = children
+        return ast.Param(str(name), type_ref, default, rng, sem, self._span(meta))
+
+    def range(self, children):
+        return (children[0], children[1])
+
+    @v_args(meta=True)
+    def input_stmt(self, meta, children):
+        name, type_ref, sem = children
+        return ast.Input(str(name), type_ref, sem, self._span(meta))
+
+    def semantic(self, children):
+        return str(children[0])
+
+    @v_args(meta=True)
+    def type_ref(self, meta, children):
+        name, axis = children
+        return ast.TypeRef(str(name), str(axis) if axis is not None else None, self._span(meta))
+
+    @v_args(meta=True)
+    def axis(self, meta, children):
+        name, *values = children
+        return ast.Axis(str(name), values, self._span(meta))
+
+    def axis_name(self, children):
+        return str(children[0])
+
+    def axis_int(self, children):
+        return int(children[0])
+
+    @v_args(meta=True)
+    def displace_stmt(self, meta, children):
+        return ast.Displace(children[0], self._span(meta))
+
+    @v_args(meta=True)
+    def let_stmt(self, meta, children):
+        name, value = children
+        return ast.Let(str(name), value, self._span(meta))
+
+    def block(self, children):
+        *lets, result = children
+        return ast.Block(lets, result)
+
+    # ---- expressions ----
+    def _bin(op):  # noqa: N805 - helper building a method
+        @v_args(meta=True)
+        def method(self, meta, children):
+            return ast.Binary(self._span(meta), op, children[0], children[1])
+
+        return method
+
+    add = _bin("+")
+    sub = _bin("-")
+    mul = _bin("*")
+    div = _bin("/")
+
+    @v_args(meta=True)
+    def neg(self, meta, children):
+        return ast.Unary(self._span(meta), "-", children[0])
+
+    def unary(self, children):  # unary plus
+        return children[0]
+
+    @v_args(meta=True)
+    def field(self, meta, children):
+        value, name = children
+        return ast.Field(self._span(meta), value, str(name), self._tok_span(name))
+
+    @v_args(meta=True)
+    def index(self, meta, children):
+        value, idx = children
+        return ast.Index(self._span(meta), value, idx)
+
+    @v_args(meta=True)
+    def float_lit(self, meta, children):
+        return ast.Number(self._span(meta), float(children[0]), False)
+
+    @v_args(meta=True)
+    def int_lit(self, meta, children):
+        return ast.Number(self._span(meta), float(int(children[0])), True)
+
+    @v_args(meta=True)
+    def name(self, meta, children):
+        return ast.Name(self._span(meta), str(children[0]))
+
+    @v_args(meta=True)
+    def call(self, meta, children):
+        func, *args = children
+        args = [a for a in args if a is not None]
+        return ast.Call(self._span(meta), str(func), self._tok_span(func), args)
+
+    @v_args(meta=True)
+    def sum(self, meta, children):
+        var, axis, body = children
+        return ast.Sum(self._span(meta), str(var), str(axis), self._tok_span(axis), body)

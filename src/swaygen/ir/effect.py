@@ -1,0 +1,77 @@
+"""The checked effect: its interface (uniforms, channels, variant axes) and displacement IR."""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+from swaygen.diagnostics import Span
+from swaygen.ir.nodes import Graph, Node, Type
+
+ALPHA_MODES = ("discard", "blend")
+VERTEX_VALUES = ("world", "position", "normal", "color", "uv")
+
+
+@dataclass(frozen=True)
+class Uniform:
+    name: str
+    type: Type
+    kind: str  # 'param' (material parameter) | 'input' (per-frame, engine supplied)
+    semantic: str
+    array_axis: str | None = None
+    default: float | tuple[float, ...] | None = None
+    range: tuple[float, float] | None = None
+    span: Span | None = None
+
+
+@dataclass(frozen=True)
+class Channel:
+    name: str
+    attribute: str  # 'color' | 'uv' | 'normal'
+    components: str  # canonical xyzw letters
+    source: str  # as written, e.g. 'color.r'
+    layout: str | None  # preset it came from
+
+
+@dataclass(frozen=True)
+class Variant:
+    effect: str
+    alpha: str
+    sizes: tuple[tuple[str, int], ...]  # (axis, value) for every integer axis, in source order
+
+    @property
+    def name(self) -> str:
+        parts = [self.effect, self.alpha]
+        for axis, n in self.sizes:
+            parts.append(f"{_AXIS_ABBREV.get(axis, axis)}{n}")
+        return "_".join(parts)
+
+    def size(self, axis: str) -> int:
+        return dict(self.sizes).get(axis, 0)
+
+
+_AXIS_ABBREV = {"players": "p", "shots": "s"}
+
+
+@dataclass
+class EffectIR:
+    name: str
+    path: str
+    uniforms: list[Uniform]
+    channels: list[Channel]
+    alpha_modes: list[str]
+    axes: dict[str, list[int]]  # integer axes: players, shots, user axes
+    displacement: Node  # vec3, world-space offset, variant-independent (sums unsized)
+    graph: Graph
+    sources: dict[str, str] = field(default_factory=dict)
+
+    def variants(self) -> list[Variant]:
+        names = list(self.axes)
+        out = []
+        for alpha in self.alpha_modes:
+            for combo in itertools.product(*(self.axes[a] for a in names)):
+                out.append(Variant(self.name, alpha, tuple(zip(names, combo, strict=True))))
+        return out
+
+    def uniform(self, name: str) -> Uniform:
+        return next(u for u in self.uniforms if u.name == name)
