@@ -1,0 +1,255 @@
+"""glslangValidator: GLSL ES batches and links, HLSL to SPIR-V, and its output format.
+
+glslang prints, for each input file, a header line with the file name as given, then that
+file's messages: `ERROR: 0:4: 'x' : undeclared identifier` (GLSL: string index 0, line 4) or
+`ERROR: file.hlsl:4: ...` (HLSL). Link messages follow the last header and start with
+`Linking`. HLSL parse failures add `file.hlsl(15): error at column 15, HLSL parsing failed.`
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from .model import CheckResult, Finding
+from .tools import Tool
+
+GLSL_EXT = {"vertex": "vert", "fragment": "frag"}
+STAGE_FLAG = {"vertex": "vert", "fragment": "frag"}
+
+_MSG = re.compile(r"^(ERROR|WARNING): (.*)$")
+_POS = re.compile(r"^(.*?):(\d+): (.*)$")
+_HLSL_COLUMN = re.compile(r"^(.*)\((\d+)\): error at column (\d+), (.*?)\.?$")
+_LINK_STAGE = re.compile(r"^Linking (vertex|fragment) stage: ")
+_NOISE = (
+    re.compile(r"^\d+ compilation errors?\."),
+    re.compile(r"^'' : compilation terminated"),
+    re.compile(r"^SPIR-V is not generated"),
+)
+
+
+@dataclass
+class Message:
+    severity: str  # 'error' | 'warning'
+    source: str | None  # file name as printed, or the GLSL string index; None for link messages
+    line: int | None
+    column: int | None
+    text: str
+
+
+def parse_messages(lines: Iterable[str]) -> list[Message]:
+    """Parse glslang's messages; indented lines continue the message before them."""
+    messages: list[Message] = []
+    last: Message | None = None
+    for raw in lines:
+        line = raw.rstrip()
+        if not line:
+            last = None
+            continue
+        if last is not None and line[:1].isspace():
+            last.text += " " + " ".join(line.split())
+            continue
+        last = _parse_line(line)
+        if last is not None:
+            messages.append(last)
+    return messages
+
+
+def _parse_line(line: str) -> Message | None:
+    column_match = _HLSL_COLUMN.match(line)
+    if column_match:
+        src, ln, col, text = column_match.groups()
+        return Message("error", src, int(ln), int(col), text)
+    match = _MSG.match(line)
+    if not match:
+        return None
+    severity = "error" if match.group(1) == "ERROR" else "warning"
+    body = match.group(2)
+    pos = _POS.match(body)
+    if pos and not body.startswith("Linking"):
+        message = Message(severity, pos.group(1), int(pos.group(2)), None, pos.group(3).strip())
+    else:
+        message = Message(severity, None, None, None, body.strip())
+    return None if any(noise.match(message.text) for noise in _NOISE) else message
+
+
+def has_error_line(lines: Iterable[str]) -> bool:
+    """Any ERROR line at all, including summaries that parse_messages drops as noise."""
+    return any(line.startswith("ERROR:") for line in lines)
+
+
+def split_sections(output: str, names: Sequence[str]) -> tuple[dict[str, list[str]], int]:
+    """Split batch output by the header lines (the file names, in argument order).
+
+    Returns each name's lines and how many headers were seen (fewer: the process died).
+    """
+    sections: dict[str, list[str]] = {name: [] for name in names}
+    current: str | None = None
+    seen = 0
+    for line in output.splitlines():
+        if seen < len(names) and line.strip() == names[seen]:
+            current = names[seen]
+            seen += 1
+        elif current is not None:
+            sections[current].append(line)
+    return sections, seen
+
+
+def to_findings(
+    validator: str, messages: Iterable[Message], default_file: Path, files: Mapping[str, Path]
+) -> list[Finding]:
+    """Attribute messages: a known source name maps through `files`, others to `default_file`.
+
+    GLSL sources are string indices ('0'), so they land on `default_file`; HLSL sources are
+    file names (an unknown name, e.g. an #include'd file, becomes a Path of its own).
+    """
+    findings = []
+    for m in messages:
+        if m.source is None or m.source.isdigit():
+            file = default_file
+        else:
+            file = files.get(m.source, Path(m.source))
+        findings.append(Finding(validator, file, m.line, m.column, m.severity, m.text))
+    return findings
+
+
+def failure(validator: str, file: Path, message: str, seconds: float = 0.0) -> CheckResult:
+    """A failed check with one file-level error (for problems that are not compiler output)."""
+    finding = Finding(validator, file, None, None, "error", message)
+    return CheckResult(validator, file, False, [finding], seconds)
+
+
+def output_tail(proc_stdout: str, proc_stderr: str, limit: int = 600) -> str:
+    text = " | ".join(
+        line.strip() for line in (proc_stdout + "\n" + proc_stderr).splitlines() if line.strip()
+    )
+    return text[-limit:] if text else "(no output)"
+
+
+# --- GLSL ES ------------------------------------------------------------------------------
+
+
+def stage_glsl(sources: Sequence[tuple[Path, str]], directory: Path, start: int = 0) -> list[str]:
+    """Give each source a short name with its stage extension (symlink, or copy).
+
+    glslang picks the stage from the extension, and short plain names make the header lines
+    of the batch output unambiguous whatever the real paths look like.
+    """
+    names = []
+    for i, (source, stage) in enumerate(sources, start):
+        name = f"{i:04d}.{GLSL_EXT[stage]}"
+        target = directory / name
+        try:
+            target.symlink_to(source.resolve())
+        except OSError:
+            shutil.copyfile(source, target)
+        names.append(name)
+    return names
+
+
+def compile_glsl_batch(
+    tool: Tool, directory: Path, staged: Sequence[tuple[str, Path]]
+) -> list[CheckResult]:
+    """Compile every staged file (each on its own) in one glslangValidator process."""
+    if not staged:
+        return []
+    names = [name for name, _ in staged]
+    start = time.perf_counter()
+    proc = tool.run(names, cwd=directory)
+    seconds = (time.perf_counter() - start) / len(staged)  # amortised over the batch
+    sections, seen = split_sections(proc.stdout, names)
+    # Exit 2 means some file failed: if no section shows an ERROR, trust none of them.
+    unexplained = proc.returncode == 2 and not any(map(has_error_line, sections.values()))
+    if proc.returncode not in (0, 2) or seen != len(names) or unexplained:
+        why = f"glslangValidator batch failed (exit {proc.returncode}): "
+        why += output_tail(proc.stdout, proc.stderr)
+        return [failure("glslang", source, why, seconds) for _, source in staged]
+    return [_glsl_result(sections[name], source, seconds) for name, source in staged]
+
+
+def _glsl_result(lines: list[str], source: Path, seconds: float) -> CheckResult:
+    findings = to_findings("glslang", parse_messages(lines), source, {})
+    failed = has_error_line(lines)
+    if failed and not any(f.severity == "error" for f in findings):
+        findings.append(Finding("glslang", source, None, None, "error", " ".join(lines).strip()))
+    return CheckResult("glslang", source, not failed, findings, seconds)
+
+
+def link_glsl_pair(
+    tool: Tool, directory: Path, vertex: tuple[str, Path], fragment: tuple[str, Path]
+) -> CheckResult:
+    """`glslangValidator -l` on a vertex+fragment pair: catches interface mismatches."""
+    (vname, vsource), (fname, fsource) = vertex, fragment
+    start = time.perf_counter()
+    proc = tool.run(["-l", vname, fname], cwd=directory)
+    seconds = time.perf_counter() - start
+    sections, seen = split_sections(proc.stdout, [vname, fname])
+    if seen != 2:
+        why = f"glslangValidator -l failed (exit {proc.returncode}): "
+        return failure("glslang-link", vsource, why + output_tail(proc.stdout, proc.stderr))
+    findings = to_findings("glslang-link", parse_messages(sections[vname]), vsource, {})
+    for m in parse_messages(sections[fname]):
+        stage = _LINK_STAGE.match(m.text)
+        # Link messages name a stage ("Linking fragment stage: ...") or the pair (vertex file).
+        file = vsource if m.source is None and (not stage or stage[1] == "vertex") else fsource
+        findings.append(Finding("glslang-link", file, m.line, m.column, m.severity, m.text))
+    failed = proc.returncode != 0 or has_error_line(sections[vname] + sections[fname])
+    if failed and not any(f.severity == "error" for f in findings):
+        why = f"link failed (exit {proc.returncode}): " + output_tail(proc.stdout, proc.stderr)
+        findings.append(Finding("glslang-link", vsource, None, None, "error", why))
+    return CheckResult("glslang-link", vsource, not failed, findings, seconds)
+
+
+# --- HLSL -----------------------------------------------------------------------------------
+
+
+def compile_hlsl(
+    tool: Tool,
+    source: Path,
+    entry: str,
+    stage: str,
+    spv: Path,
+    *,
+    report_as: Path | None = None,
+    files: Mapping[str, Path] | None = None,
+    include_dirs: Sequence[Path] = (),
+) -> CheckResult:
+    """Compile one HLSL entry point to SPIR-V (`-D -e <entry> -S <stage> -V`).
+
+    --hlsl-dx9-compatible makes `sampler2D` a combined texture+sampler as in DX9/Cg; without
+    it glslang emits invalid SPIR-V for tex2D and rejects tex2Dlod. It does not change how
+    Texture2D/SamplerState code compiles.
+    report_as: the file to report (default `source`); files: message source name -> file.
+    """
+    report = report_as or source
+    names = {str(source): report, **(files or {})}
+    args = ["-D", "--hlsl-dx9-compatible", "-e", entry, "-S", STAGE_FLAG[stage], "-V"]
+    args += [f"-I{d}" for d in include_dirs] + [str(source), "-o", str(spv)]
+    start = time.perf_counter()
+    proc = tool.run(args)
+    seconds = time.perf_counter() - start
+    lines = [line for line in proc.stdout.splitlines() if line.strip() != str(source)]
+    messages = [_entry_point_error(m, entry, stage) for m in parse_messages(lines)]
+    findings = to_findings("glslang", messages, report, names)
+    failed = (
+        proc.returncode != 0
+        or any(m.severity == "error" for m in messages)
+        or has_error_line(lines)
+        or not spv.is_file()
+    )
+    if failed and not any(f.severity == "error" for f in findings):
+        why = f"compile failed (exit {proc.returncode}): " + output_tail(proc.stdout, proc.stderr)
+        findings.append(Finding("glslang", report, None, None, "error", why))
+    return CheckResult("glslang", report, not failed, findings, seconds)
+
+
+def _entry_point_error(message: Message, entry: str, stage: str) -> Message:
+    # glslang only *warns* about a missing entry point (exit code 0): make it an error.
+    if "Entry point not found" in message.text:
+        text = f"entry point '{entry}' not found ({stage} stage)"
+        return Message("error", message.source, message.line, message.column, text)
+    return message

@@ -1,0 +1,30 @@
+// unity_stub.cginc: a VALIDATION STAND-IN for Unity's built-in shader includes, used only by
+// swaygen's validator (glslang cannot see Unity's own headers). It is NOT Unity's header and
+// is never shipped with generated shaders. It declares, with Unity's names and types, just
+// what swaygen's generated code uses, so that a real HLSL compiler can type-check that code.
+// Add a declaration here (minimal, same signature as Unity's) when generated code needs more.
+
+// Part 1: HLSLSupport.cginc + UnityShaderVariables.cginc, which Unity puts in front of every
+// CGPROGRAM block by itself. The validator inserts this part at the top of each block.
+#ifndef SWAYGEN_STUB_BUILTINS
+#define SWAYGEN_STUB_BUILTINS
+#define fixed half
+#define fixed2 half2
+#define fixed3 half3
+#define fixed4 half4
+float4 _Time;  // (t/20, t, t*2, t*3)
+float4x4 unity_ObjectToWorld;
+float4x4 unity_WorldToObject;
+float4x4 UNITY_MATRIX_VP;  // Unity: #define UNITY_MATRIX_VP unity_MatrixVP; a uniform will do
+#endif
+
+// Part 2: UnityCG.cginc. The validator defines SWAYGEN_STUB_UNITYCG where a block has
+// #include "UnityCG.cginc", so code that forgets the include still fails as it would in Unity.
+#if defined(SWAYGEN_STUB_UNITYCG) && !defined(SWAYGEN_STUB_UNITYCG_DONE)
+#define SWAYGEN_STUB_UNITYCG_DONE
+// Unity's adds the light's depth bias in clip space; identity type-checks the same.
+float4 UnityApplyLinearShadowBias(float4 clipPos)
+{
+    return clipPos;
+}
+#endif
