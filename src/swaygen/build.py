@@ -116,7 +116,11 @@ def build(
     for ce in result.effects:
         if ce.name in names:
             err = SwayError(
-                [Diagnostic(f"effect `{ce.name}` is defined in {names[ce.name]} and {ce.effect.path}")]
+                [
+                    Diagnostic(
+                        f"effect `{ce.name}` is defined in {names[ce.name]} and {ce.effect.path}"
+                    )
+                ]
             )
             result.failures.append(SourceFailure(ce.effect.path, err))
         names[ce.name] = ce.effect.path

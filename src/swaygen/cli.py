@@ -21,8 +21,8 @@ from swaygen.diagnostics import SwayError
 
 EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
-out = Console(highlight=False)
-err = Console(stderr=True, highlight=False)
+out = Console(highlight=False, soft_wrap=True)
+err = Console(stderr=True, highlight=False, soft_wrap=True)
 
 
 def _report_sway_error(exc: SwayError) -> None:
@@ -73,22 +73,39 @@ def main() -> None:
 @main.command()
 @click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
 @click.option(
-    "-o", "--out", "out_dir", default="out", show_default=True, type=click.Path(path_type=Path),
+    "-o",
+    "--out",
+    "out_dir",
+    default="out",
+    show_default=True,
+    type=click.Path(path_type=Path),
     help="Output folder; each effect goes to OUT/<effect>/.",
 )
 @click.option(
-    "-t", "--target", "targets", multiple=True,
+    "-t",
+    "--target",
+    "targets",
+    multiple=True,
     help="Emit only this target (repeatable). See `swaygen targets`.",
 )
 @click.option(
-    "--variant", "variant_filter", default=None,
+    "--variant",
+    "variant_filter",
+    default=None,
     help="Only variants whose name matches this glob (e.g. '*_blend_*'), or axis=value terms "
     "(e.g. 'alpha=blend,players=4').",
 )
 @click.option("--no-validate", is_flag=True, help="Write the files without running validators.")
-@click.option("-j", "--jobs", type=click.IntRange(1, 256), default=None,
-              help="Parallel validator processes (default: the core count).")
-@click.option("-v", "--verbose", is_flag=True, help="Print every validated file, not only failures.")
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(1, 256),
+    default=None,
+    help="Parallel validator processes (default: the core count).",
+)
+@click.option(
+    "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
+)
 def build(sources, out_dir, targets, variant_filter, no_validate, jobs, verbose) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate."""
     from swaygen.build import build as run_build
@@ -112,7 +129,9 @@ def build(sources, out_dir, targets, variant_filter, no_validate, jobs, verbose)
         status = _validate(manifests, jobs, verbose)
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
-        err.print(f"{len(result.failures)} source(s) failed: {names}", style="bold red", markup=False)
+        err.print(
+            f"{len(result.failures)} source(s) failed: {names}", style="bold red", markup=False
+        )
         status = max(status, EXIT_BAD_INPUT)
     out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
@@ -120,9 +139,16 @@ def build(sources, out_dir, targets, variant_filter, no_validate, jobs, verbose)
 
 @main.command()
 @click.argument("directory", default="out", type=click.Path(path_type=Path))
-@click.option("-j", "--jobs", type=click.IntRange(1, 256), default=None,
-              help="Parallel validator processes (default: the core count).")
-@click.option("-v", "--verbose", is_flag=True, help="Print every validated file, not only failures.")
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(1, 256),
+    default=None,
+    help="Parallel validator processes (default: the core count).",
+)
+@click.option(
+    "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
+)
 def validate(directory, jobs, verbose) -> None:
     """Validate every file named by the manifests under DIRECTORY (default: out/)."""
     from swaygen.build import load_manifests
@@ -154,7 +180,8 @@ def _validate(manifests, jobs, verbose: bool) -> int:
             with Progress(console=out, transient=True) as progress:
                 task = progress.add_task("validating", total=len(vjobs))
                 results = validate_jobs(
-                    vjobs, jobs or os.cpu_count(),
+                    vjobs,
+                    jobs or os.cpu_count(),
                     progress=lambda done, total: progress.update(task, completed=done),
                 )
         else:
@@ -174,7 +201,7 @@ def _validate(manifests, jobs, verbose: bool) -> int:
             cell = rows.setdefault(c.file, {})
             cell[c.validator] = cell.get(c.validator, True) and c.ok
             targets.setdefault(c.file, r.job.target)
-            findings.extend(f for f in c.findings if f.severity == "error")
+        findings.extend(f for f in r.findings if f.severity == "error")
         if not r.checks:
             for path in r.job.files.values():
                 rows[path]["(none ran)"] = False
@@ -201,7 +228,9 @@ def _validate(manifests, jobs, verbose: bool) -> int:
     else:
         out.print(table.title + ": all passed")
     for f in findings:
-        where = f"{f.file}:{f.line}" + (f":{f.column}" if f.column else "") if f.line else str(f.file)
+        where = (
+            f"{f.file}:{f.line}" + (f":{f.column}" if f.column else "") if f.line else str(f.file)
+        )
         err.print(f"{where}: error: [{f.validator}] {f.message}", markup=False)
     return EXIT_INVALID if failed else EXIT_OK
 

@@ -50,7 +50,9 @@ def explain_file(path: Path, variant_filter: str | None = None) -> str:
                 + (f"  ({', '.join(extra)})" if extra else "")
             )
         axes = ", ".join(f"{k}: {', '.join(map(str, v))}" for k, v in effect.axes.items())
-        lines.append(f"variant axes: alpha: {', '.join(effect.alpha_modes)}" + (f"; {axes}" if axes else ""))
+        lines.append(
+            f"variant axes: alpha: {', '.join(effect.alpha_modes)}" + (f"; {axes}" if axes else "")
+        )
         lines.append(f"variants ({len(effect.variants())}):")
         for v in effect.variants():
             lines.append(f"  {v.name}")

@@ -57,9 +57,7 @@ class VariantInterface:
 
 def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:
     used = {n.value for n in walk(displacement) if n.op == "vertex"}
-    attributes = [
-        a for a in ATTRIBUTES if a.vertex_value in used or a.name in ("position", "uv0")
-    ]
+    attributes = [a for a in ATTRIBUTES if a.vertex_value in used or a.name in ("position", "uv0")]
     uniforms = [
         BoundUniform(u, variant.size(u.array_axis) if u.array_axis else None)
         for u in effect.uniforms
@@ -79,7 +77,13 @@ def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) ->
 
 
 # WGSL uniform address space: (alignment, size) per type; arrays of vec4 have a 16-byte stride.
-_WGSL_LAYOUT = {"float": (4, 4), "vec2": (8, 8), "vec3": (16, 12), "vec4": (16, 16), "mat4": (16, 64)}
+_WGSL_LAYOUT = {
+    "float": (4, 4),
+    "vec2": (8, 8),
+    "vec3": (16, 12),
+    "vec4": (16, 16),
+    "mat4": (16, 64),
+}
 
 
 def wgsl_layout(uniforms: list[BoundUniform]) -> dict:

@@ -105,7 +105,11 @@ class _Emitter:
         for node in walk(root):
             for a in node.args:
                 self.uses[id(a)] = self.uses.get(id(a), 0) + 1
-            dep = frozenset().union(*(self.deps[id(a)] for a in node.args)) if node.args else frozenset()
+            dep = (
+                frozenset().union(*(self.deps[id(a)] for a in node.args))
+                if node.args
+                else frozenset()
+            )
             if node.op == "loopvar":
                 dep = frozenset({node.value})
             elif node.op == "sum":

@@ -57,7 +57,10 @@ TARGETS: dict[str, Target] = {
             "glsl100",
             "GLSL ES 1.00 (WebGL 1, OpenGL ES 2) vertex + fragment",
             GLSL(),
-            (("vertex", "vertex.glsl.j2", ".gles100.vert"), ("fragment", "fragment.glsl.j2", ".gles100.frag")),
+            (
+                ("vertex", "vertex.glsl.j2", ".gles100.vert"),
+                ("fragment", "fragment.glsl.j2", ".gles100.frag"),
+            ),
             (),
             "glsl",
         ),
@@ -65,7 +68,10 @@ TARGETS: dict[str, Target] = {
             "glsl300es",
             "GLSL ES 3.00 (WebGL 2, OpenGL ES 3) vertex + fragment",
             GLSL(),
-            (("vertex", "vertex.glsl.j2", ".gles300.vert"), ("fragment", "fragment.glsl.j2", ".gles300.frag")),
+            (
+                ("vertex", "vertex.glsl.j2", ".gles300.vert"),
+                ("fragment", "fragment.glsl.j2", ".gles300.frag"),
+            ),
             (),
             "glsl",
         ),
@@ -102,7 +108,9 @@ def _environment() -> jinja2.Environment:
     )
 
 
-def render(target: Target, effect: EffectIR, iface: VariantInterface, displacement: Node) -> dict[str, str]:
+def render(
+    target: Target, effect: EffectIR, iface: VariantInterface, displacement: Node
+) -> dict[str, str]:
     """Emit one variant for one target: {stage key: file text}."""
     d = target.dialect
     fn = emit_function(d, effect.uniforms, displacement)
@@ -136,7 +144,9 @@ def render(target: Target, effect: EffectIR, iface: VariantInterface, displaceme
         "uniforms": uniforms,
         "u": by_name,
         "vertex_uniforms": [u for u in uniforms if u["stage"] == "vertex"],
-        "material_uniforms": [u for u in uniforms if u["kind"] == "param" and u["ir_type"] != "texture2d"],
+        "material_uniforms": [
+            u for u in uniforms if u["kind"] == "param" and u["ir_type"] != "texture2d"
+        ],
         "attributes": [
             {"name": a.name, "type": d.type_name(_ir_type(a.type)), "location": a.location}
             for a in iface.attributes

@@ -82,7 +82,9 @@ class Checker:
         seen: dict[str, Span] = {}
         for eff in self.program.root.effects:
             if eff.name in seen:
-                self._err(f"effect `{eff.name}` is defined twice", eff.span, f"first at {seen[eff.name]}")
+                self._err(
+                    f"effect `{eff.name}` is defined twice", eff.span, f"first at {seen[eff.name]}"
+                )
                 continue
             seen[eff.name] = eff.span
             try:
@@ -117,13 +119,17 @@ class Checker:
                     self._err(f"term `{t.name}` would hide the builtin of that name", t.span)
                 elif t.name in self.terms:
                     first = self.terms[t.name].span
-                    self._err(f"term `{t.name}` is defined twice", t.span, f"first defined at {first}")
+                    self._err(
+                        f"term `{t.name}` is defined twice", t.span, f"first defined at {first}"
+                    )
                 else:
                     self.terms[t.name] = t
             for lay in mod.layouts:
                 if lay.name in self.layouts:
                     first = self.layouts[lay.name].span
-                    self._err(f"layout `{lay.name}` is defined twice", lay.span, f"first at {first}")
+                    self._err(
+                        f"layout `{lay.name}` is defined twice", lay.span, f"first at {first}"
+                    )
                 else:
                     self.layouts[lay.name] = lay
 
@@ -132,7 +138,10 @@ class Checker:
         n_before = len(self.diags)
         alpha_modes, self.axes = self._axes(eff)
         scope = _Scope(
-            {name: self.graph.make("vertex", VERTEX_TYPES[name], (), name) for name in VERTEX_VALUES}
+            {
+                name: self.graph.make("vertex", VERTEX_TYPES[name], (), name)
+                for name in VERTEX_VALUES
+            }
         )
         channels = self._channels(eff, scope)
         uniforms = self._uniforms(eff, scope)
@@ -258,11 +267,14 @@ class Checker:
             if decl.name in declared or decl.name in scope.names:
                 self._err(f"`{decl.name}` is defined twice", decl.span)
                 continue
+            declared[decl.name] = decl.span
+            scope.names[decl.name] = None  # poisoned until it checks: no follow-on errors
             why = reserved_reason(decl.name)
             if why and not (is_param and decl.name in ("tint", "alpha_cutoff")):
-                self._err(f"`{decl.name}` cannot be used as a parameter or input name", decl.span, why)
+                self._err(
+                    f"`{decl.name}` cannot be used as a parameter or input name", decl.span, why
+                )
                 continue
-            declared[decl.name] = decl.span
             ty = self._type(decl.type, allow_array=not is_param)
             if ty is None:
                 continue
@@ -291,7 +303,9 @@ class Checker:
         if "tint" not in names:
             out.append(Uniform("tint", VEC4, "param", "tint", None, (1.0, 1.0, 1.0, 1.0)))
         if "alpha_cutoff" not in names:
-            out.append(Uniform("alpha_cutoff", FLOAT, "param", "alpha_cutoff", None, 0.5, (0.0, 1.0)))
+            out.append(
+                Uniform("alpha_cutoff", FLOAT, "param", "alpha_cutoff", None, 0.5, (0.0, 1.0))
+            )
         out.append(Uniform("albedo", TEXTURE, "param", "albedo"))
         for fixed, ty in (("tint", VEC4), ("alpha_cutoff", FLOAT)):
             u = next(u for u in out if u.name == fixed)
@@ -307,7 +321,9 @@ class Checker:
             if default.type == FLOAT and ty.size > 1:
                 default = self.graph.make("splat", ty, (default,))
             else:
-                self._fail(f"default is a {default.type}, but `{decl.name}` is a {ty}", decl.default.span)
+                self._fail(
+                    f"default is a {default.type}, but `{decl.name}` is a {ty}", decl.default.span
+                )
         rng = None
         if decl.range is not None:
             lo, hi = (self._expr(e, empty) for e in decl.range)
@@ -367,7 +383,9 @@ class Checker:
     def _checked_term(self, name: str, call_span: Span) -> tuple[list[Node], Node]:
         if name in self._term_stack:
             cycle = " -> ".join([*self._term_stack[self._term_stack.index(name) :], name])
-            self._fail(f"term `{name}` is recursive ({cycle})", call_span, "terms cannot call themselves")
+            self._fail(
+                f"term `{name}` is recursive ({cycle})", call_span, "terms cannot call themselves"
+            )
         if name in self._term_ir:
             done = self._term_ir[name]
             if done is None:

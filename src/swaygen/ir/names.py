@@ -78,7 +78,9 @@ def reserved_reason(name: str) -> str | None:
         return f"`{name}` is declared by the generated shader"
     if name in FUNCTIONS:
         return f"`{name}` is a builtin function in the target languages"
-    langs = [lang for lang, words in (("GLSL", GLSL), ("HLSL", HLSL), ("WGSL", WGSL)) if name in words]
+    langs = [
+        lang for lang, words in (("GLSL", GLSL), ("HLSL", HLSL), ("WGSL", WGSL)) if name in words
+    ]
     if langs:
         return f"`{name}` is a reserved word in {' and '.join(langs)}"
     return None

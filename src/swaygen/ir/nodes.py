@@ -112,7 +112,12 @@ class Graph:
         return self._next_loop
 
     def make(
-        self, op: str, type_: Type, args: tuple[Node, ...] = (), value=None, span: Span | None = None
+        self,
+        op: str,
+        type_: Type,
+        args: tuple[Node, ...] = (),
+        value=None,
+        span: Span | None = None,
     ) -> Node:
         folded = self._fold(op, type_, args, value, span)
         if folded is not None:
@@ -187,10 +192,13 @@ class Graph:
                 return b
             if op == "*" and _is_one(a.value):
                 return b
+        # vecN(1) * x -> vecN(x) for a scalar x (the thesis's `(1,1,1) * ...`)
+        if op == "*" and ty.size > 1:
+            for one, other in ((a, b), (b, a)):
+                if one.is_const and one.type == ty and _is_one(one.value) and other.type.size == 1:
+                    return self.make("splat", ty, (other,), None, span)
         # x * 0 and 0 * x -> 0: dead terms disappear before any target sees them
-        if op == "*" and (
-            (a.is_const and _is_zero(a.value)) or (b.is_const and _is_zero(b.value))
-        ):
+        if op == "*" and ((a.is_const and _is_zero(a.value)) or (b.is_const and _is_zero(b.value))):
             return self.const(0.0 if ty.size == 1 else (0.0,) * ty.size, ty, span)
         return None
 

@@ -20,7 +20,9 @@ def specialize(effect: EffectIR, variant: Variant) -> Node:
             if count == 1:
                 var = g.make("loopvar", INT, (), loop_id)
                 zero = g.const(0, INT)
-                new = g.substitute(args[0], lambda n, var=var, zero=zero: zero if n is var else None)
+                new = g.substitute(
+                    args[0], lambda n, var=var, zero=zero: zero if n is var else None
+                )
             else:
                 new = g.make("sum", node.type, args, (axis, loop_id, count), node.span)
         elif all(x is y for x, y in zip(args, node.args, strict=True)):

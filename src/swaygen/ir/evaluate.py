@@ -1,0 +1,99 @@
+"""Evaluate a specialised displacement DAG with NumPy: the reference every target is compared to.
+
+Values are arrays shaped (vertices, components) in float64; uniforms are given by name
+(arrays as (count, 4)).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swaygen.ir.builtins import BUILTINS
+from swaygen.ir.nodes import Node
+
+
+def evaluate(
+    root: Node, uniforms: dict[str, np.ndarray | float], vertex: dict[str, np.ndarray]
+) -> np.ndarray:
+    """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv."""
+    n = len(vertex["world"])
+    return _eval(root, uniforms, vertex, n, {})
+
+
+def _eval(root: Node, uniforms, vertex, n: int, env: dict[int, int]) -> np.ndarray:
+    if root.op == "sum":
+        return _sum(root, uniforms, vertex, n, env)
+    vals: dict[int, np.ndarray] = {}
+    for node in _walk_outside_sums(root):
+        if node.op == "sum":
+            vals[id(node)] = _sum(node, uniforms, vertex, n, env)
+        else:
+            vals[id(node)] = _node(node, vals, uniforms, vertex, n, env)
+    return vals[id(root)]
+
+
+def _sum(node: Node, uniforms, vertex, n: int, env) -> np.ndarray:
+    _axis, loop_id, count = node.value
+    total = np.zeros((n, node.type.size))
+    for k in range(count):
+        total = total + _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k})
+    return total
+
+
+def _walk_outside_sums(root: Node) -> list[Node]:
+    """Post-order over the DAG, treating each sum as a leaf (its body needs the loop index)."""
+    order: list[Node] = []
+    seen: set[int] = set()
+    stack: list[tuple[Node, bool]] = [(root, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if id(node) in seen:
+            continue
+        if expanded or node.op == "sum":
+            seen.add(id(node))
+            order.append(node)
+            continue
+        stack.append((node, True))
+        stack.extend((a, False) for a in reversed(node.args) if id(a) not in seen)
+    return order
+
+
+def _node(node: Node, vals, uniforms, vertex, n: int, env) -> np.ndarray:
+    def arg(i: int) -> np.ndarray:
+        return vals[id(node.args[i])]
+
+    op = node.op
+    size = node.type.size
+    if op == "const":
+        if node.type.name == "int":
+            return np.full((n, 1), int(node.value))
+        v = np.broadcast_to(np.asarray(node.value, dtype=np.float64), (size,))
+        return np.tile(v, (n, 1))
+    if op == "uniform":
+        u = np.asarray(uniforms[node.value], dtype=np.float64)
+        return np.tile(u.reshape(1, -1)[:, :size], (n, 1)) if u.ndim < 2 else u
+    if op == "vertex":
+        return np.asarray(vertex[node.value], dtype=np.float64).reshape(n, -1)
+    if op == "loopvar":
+        return np.full((n, 1), env[node.value])
+    if op == "index":
+        arr = np.asarray(uniforms[node.args[0].value], dtype=np.float64)
+        k = int(arg(1)[0, 0])
+        return np.tile(arr[k].reshape(1, -1), (n, 1))
+    if op == "binop":
+        a, b = arg(0), arg(1)
+        return {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[node.value](a, b)
+    if op == "neg":
+        return -arg(0)
+    if op == "swizzle":
+        src = arg(0)
+        return src[:, ["xyzw".index(c) for c in node.value]]
+    if op == "vec":
+        return np.concatenate([arg(i) for i in range(len(node.args))], axis=1)
+    if op == "splat":
+        return np.repeat(arg(0), size, axis=1)
+    if op == "call":
+        with np.errstate(all="ignore"):
+            out = BUILTINS[node.value].np_fn(*[arg(i) for i in range(len(node.args))])
+        return np.broadcast_to(out, (n, size)).copy() if out.shape[-1] != size else out
+    raise AssertionError(f"cannot evaluate {op}")

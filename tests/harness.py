@@ -1,0 +1,203 @@
+"""Run emitted shaders on the software GPU and read back displaced world positions.
+
+Both runners are driven from a variant's manifest entry alone (uniform names, types, counts,
+attribute names and locations, WGSL offsets), as an engine would be.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import numpy as np
+
+SIZES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4, "mat4": 16}
+
+
+def random_model(rng: np.random.Generator) -> np.ndarray:
+    """A rotation about y, a uniform scale and a translation (4x4, column-vector convention)."""
+    a = rng.uniform(-np.pi, np.pi)
+    s = rng.uniform(0.5, 2.0)
+    m = np.eye(4)
+    m[0, 0], m[0, 2], m[2, 0], m[2, 2] = np.cos(a) * s, np.sin(a) * s, -np.sin(a) * s, np.cos(a) * s
+    m[1, 1] = s
+    m[:3, 3] = rng.uniform(-3, 3, 3)
+    return m
+
+
+def random_case(variant: dict, rng: np.random.Generator, n: int = 512):
+    """Random uniforms (within each parameter's range) and vertices for one variant."""
+    values: dict[str, np.ndarray] = {}
+    for u in variant["uniforms"]:
+        name, ty = u["name"], u["type"]
+        if ty == "texture2d":
+            continue
+        if u["semantic"] == "model":
+            values[name] = random_model(rng)
+        elif u["semantic"] == "view_projection":
+            values[name] = np.eye(4)  # clip position = displaced world position
+        elif u["semantic"] == "time":
+            values[name] = np.array([rng.uniform(0, 10)])
+        elif u.get("range"):
+            lo, hi = u["range"]
+            lo = max(lo, 0.2) if u["semantic"] == "stiffness" else lo
+            values[name] = rng.uniform(lo, min(hi, lo + 5), SIZES[ty])
+        elif u["array"]:
+            arr = rng.uniform(-2, 2, (u["count"], 4))
+            if u["semantic"] == "shot_position":
+                arr[:, 3] = rng.uniform(0, 8, u["count"])  # hit times, before and after `time`
+            values[name] = arr
+        else:
+            values[name] = rng.uniform(-1.5, 1.5, SIZES[ty])
+    vertices = {
+        "position": rng.uniform(-2, 2, (n, 3)),
+        "normal": rng.normal(size=(n, 3)),
+        "color": rng.uniform(0, 1, (n, 4)),
+        "uv0": rng.uniform(0, 1, (n, 2)),
+    }
+    return values, vertices
+
+
+def world_positions(values: dict, vertices: dict, variant: dict) -> np.ndarray:
+    model = next(values[u["name"]] for u in variant["uniforms"] if u["semantic"] == "model")
+    p = np.c_[vertices["position"], np.ones(len(vertices["position"]))]
+    return (p @ model.T)[:, :3]
+
+
+# ---- GLSL ES through Mesa (moderngl), transform feedback of gl_Position ----
+_GL = None
+
+
+def gl_context():
+    global _GL
+    if _GL is None:
+        import moderngl
+
+        _GL = moderngl.create_standalone_context(backend="egl")
+    return _GL
+
+
+def run_glsl(vertex_src: str, fragment_src: str, variant: dict, values: dict, vertices: dict):
+    ctx = gl_context()
+    # wgpu's GL backend makes its own EGL context current on this thread: take ours back.
+    with ctx:
+        return _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices)
+
+
+def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices):
+    import moderngl
+
+    prog = ctx.program(
+        vertex_shader=vertex_src, fragment_shader=fragment_src, varyings=["gl_Position"]
+    )
+    for u in variant["uniforms"]:
+        name = u["name"]
+        if name not in values or name not in prog:
+            continue
+        v = np.asarray(values[name], dtype="f4")
+        if u["type"] == "mat4":
+            v = v.T  # GL expects column-major
+        prog[name].write(np.ascontiguousarray(v).tobytes())
+    n = len(vertices["position"])
+    content = []
+    for a in variant["attributes"]:
+        if a["name"] not in prog:
+            continue
+        data = np.ascontiguousarray(vertices[a["name"]], dtype="f4")
+        content.append((ctx.buffer(data.tobytes()), f"{SIZES[a['type']]}f", a["name"]))
+    vao = ctx.vertex_array(prog, content)
+    fbo = ctx.simple_framebuffer((1, 1))  # transform feedback writes zeros with no framebuffer
+    fbo.use()
+    out = ctx.buffer(reserve=n * 16)
+    vao.transform(out, mode=moderngl.POINTS, vertices=n)
+    clip = np.frombuffer(out.read(), dtype="f4").reshape(n, 4)
+    for obj in (out, vao, fbo, prog, *(c[0] for c in content)):
+        obj.release()
+    return clip[:, :3].astype(np.float64)
+
+
+# ---- WGSL through naga + llvmpipe (wgpu), a compute entry calling sway_displacement ----
+_DEVICE = None
+
+
+def wgpu_device():
+    global _DEVICE
+    if _DEVICE is None:
+        os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.mkdtemp())
+        import wgpu
+
+        _DEVICE = wgpu.gpu.request_adapter_sync().request_device_sync()
+    return _DEVICE
+
+
+_PROBE = """
+struct SwayProbeVertex { position: vec4<f32>, normal: vec4<f32>, color: vec4<f32>, uv: vec4<f32>, }
+@group(1) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
+@group(1) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
+@compute @workgroup_size(64)
+fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
+    let k = id.x;
+    if (k >= arrayLength(&sway_probe_out)) { return; }
+    let v = sway_probe_in[k];
+    let world = (u.model * vec4<f32>(v.position.xyz, 1.0)).xyz;
+    let d = sway_displacement(world, v.position.xyz, v.normal.xyz, v.color, v.uv.xy);
+    sway_probe_out[k] = vec4<f32>(world + d, 1.0);
+}
+"""
+
+
+def pack_wgsl_uniforms(variant: dict, values: dict) -> bytes:
+    layout = variant["layout"]["wgsl"]
+    buf = np.zeros(layout["size"] // 4, dtype="f4")
+    for f in layout["fields"]:
+        v = np.asarray(values[f["name"]], dtype="f4")
+        u = next(x for x in variant["uniforms"] if x["name"] == f["name"])
+        if u["type"] == "mat4":
+            v = v.T  # column-major
+        flat = np.ascontiguousarray(v).reshape(-1)
+        buf[f["offset"] // 4 : f["offset"] // 4 + flat.size] = flat
+    return buf.tobytes()
+
+
+def run_wgsl(module_src: str, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    import wgpu
+
+    dev = wgpu_device()
+    n = len(vertices["position"])
+    packed = np.zeros((n, 4, 4), dtype="f4")
+    packed[:, 0, :3] = vertices["position"]
+    packed[:, 1, :3] = vertices["normal"]
+    packed[:, 2, :] = vertices["color"]
+    packed[:, 3, :2] = vertices["uv0"]
+    module = dev.create_shader_module(code=module_src + _PROBE)
+    pipe = dev.create_compute_pipeline(
+        layout="auto", compute={"module": module, "entry_point": "sway_probe"}
+    )
+    ubuf = dev.create_buffer_with_data(
+        data=pack_wgsl_uniforms(variant, values), usage=wgpu.BufferUsage.UNIFORM
+    )
+    vin = dev.create_buffer_with_data(data=packed.tobytes(), usage=wgpu.BufferUsage.STORAGE)
+    vout = dev.create_buffer(
+        size=n * 16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
+    )
+    g0 = dev.create_bind_group(
+        layout=pipe.get_bind_group_layout(0),
+        entries=[{"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": ubuf.size}}],
+    )
+    g1 = dev.create_bind_group(
+        layout=pipe.get_bind_group_layout(1),
+        entries=[
+            {"binding": 0, "resource": {"buffer": vin, "offset": 0, "size": vin.size}},
+            {"binding": 1, "resource": {"buffer": vout, "offset": 0, "size": vout.size}},
+        ],
+    )
+    enc = dev.create_command_encoder()
+    cp = enc.begin_compute_pass()
+    cp.set_pipeline(pipe)
+    cp.set_bind_group(0, g0)
+    cp.set_bind_group(1, g1)
+    cp.dispatch_workgroups((n + 63) // 64)
+    cp.end()
+    dev.queue.submit([enc.finish()])
+    out = np.frombuffer(dev.queue.read_buffer(vout), dtype="f4").reshape(n, 4)
+    return out[:, :3].astype(np.float64)

@@ -1,0 +1,168 @@
+"""The command line end to end: the default build validated by the real compilers, the manifest,
+exit codes, filters, and what happens with bad input or a broken validator."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from swaygen.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+REQUIRED_UNIFORM_SEMANTICS = {
+    "model", "view_projection", "time", "wind", "stiffness", "albedo", "tint", "alpha_cutoff",
+}  # fmt: skip
+
+
+@pytest.fixture(autouse=True)
+def _in_repo(monkeypatch):
+    monkeypatch.chdir(ROOT)  # default sources are spec/, relative paths are the repo's
+
+
+def _swaygen(*args: str, cwd: Path = ROOT, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "swaygen", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        env={**os.environ, **(env or {})},
+        timeout=300,
+    )
+
+
+@pytest.fixture(scope="module")
+def default_build(tmp_path_factory) -> Path:
+    """`swaygen build` of every shipped spec, with validation, into a fresh folder."""
+    out = tmp_path_factory.mktemp("build") / "out"
+    proc = _swaygen("build", "-o", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "0 failed" in proc.stdout
+    return out
+
+
+def test_default_build_writes_and_validates_every_variant(default_build):
+    manifests = sorted(default_build.glob("*/manifest.json"))
+    assert {m.parent.name for m in manifests} == {"wind", "touch", "shot", "foliage", "cloth"}
+    variants = 0
+    files = 0
+    for m in manifests:
+        data = json.loads(m.read_text())
+        assert data["generator"].startswith("swaygen ")
+        assert (ROOT / data["source"]).is_file()
+        for v in data["variants"]:
+            variants += 1
+            assert v["alpha"] in ("discard", "blend")
+            assert set(v["files"]) == {"hlsl", "unity", "glsl100", "glsl300es", "wgsl"}
+            for entry in v["files"].values():
+                for rel in entry.values() if isinstance(entry, dict) else [entry]:
+                    assert (m.parent / rel).is_file()
+                    files += 1
+            semantics = {u["semantic"] for u in v["uniforms"]}
+            expected = REQUIRED_UNIFORM_SEMANTICS - (
+                {"alpha_cutoff"} if v["alpha"] == "blend" else set()
+            )
+            assert expected <= semantics
+            for u in v["uniforms"]:
+                assert {"name", "type", "count", "semantic", "default"} <= set(u)
+            assert {a["semantic"] for a in v["attributes"]} >= {"position", "uv0"}
+            assert {"blend", "depth_write", "alpha_cutoff"} <= set(v["pipeline"])
+            assert v["pipeline"]["depth_write"] is (v["alpha"] == "discard")
+            offsets = [f["offset"] for f in v["layout"]["wgsl"]["fields"]]
+            assert offsets == sorted(offsets) and all(o % 4 == 0 for o in offsets)
+    assert variants >= 25
+    assert files >= 150
+
+
+def test_touch_manifest_reports_players_and_arrays(default_build):
+    data = json.loads((default_build / "touch" / "manifest.json").read_text())
+    p8 = next(v for v in data["variants"] if v["name"] == "touch_blend_p8")
+    assert p8["players"] == 8 and p8["shots"] == 0
+    pos = next(u for u in p8["uniforms"] if u["semantic"] == "player_position")
+    assert pos["count"] == 8 and pos["array"] and pos["type"] == "vec4"
+    field = next(f for f in p8["layout"]["wgsl"]["fields"] if f["name"] == pos["name"])
+    assert field["stride"] == 16 and field["size"] == 128
+    time_u = next(u for u in p8["uniforms"] if u["semantic"] == "time")
+    assert time_u["unity"] == "_Time.y"
+
+
+def test_validate_rechecks_and_fails_on_a_broken_file(default_build, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(default_build / "wind", out / "wind")
+    proc = _swaygen("validate", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    broken = out / "wind" / "wind_discard.gles100.vert"
+    text = broken.read_text().replace("gl_Position = ", "gl_Position = undeclared_thing + ")
+    broken.write_text(text)
+    wgsl = out / "wind" / "wind_blend.wgsl"
+    wgsl.write_text(wgsl.read_text().replace("return c;", "return c * undeclared_wgsl;"))
+    proc = _swaygen("validate", str(out))
+    assert proc.returncode == 1
+    line = next(i for i, s in enumerate(text.splitlines(), 1) if "undeclared_thing" in s)
+    assert f"wind_discard.gles100.vert:{line}" in proc.stderr
+    assert "undeclared_thing" in proc.stderr
+    assert "wind_blend.wgsl:" in proc.stderr and "[naga]" in proc.stderr
+    assert "FAIL" in proc.stdout
+
+
+def test_missing_validator_is_an_error_not_a_pass(default_build, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(default_build / "wind", out / "wind")
+    proc = _swaygen("validate", str(out), env={"SWAYGEN_GLSLANG": "/nonexistent/glslangValidator"})
+    assert proc.returncode == 1
+    assert "validator unavailable" in proc.stderr
+
+
+def test_bad_source_exits_2_and_other_effects_still_build(tmp_path):
+    spec = tmp_path / "spec"
+    spec.mkdir()
+    (spec / "good.sway").write_text("effect good { displace = world * 0.1 }\n")
+    (spec / "bad.sway").write_text("effect bad {\n  displace = world.xq\n}\n")
+    out = tmp_path / "out"
+    result = CliRunner().invoke(main, ["build", str(spec), "-o", str(out), "--no-validate"])
+    assert result.exit_code == 2
+    assert "bad.sway:2:20: error: invalid swizzle `.xq`" in result.output
+    assert (out / "good" / "manifest.json").is_file()
+    assert not (out / "bad").exists()
+
+
+def test_target_and_variant_filters(tmp_path):
+    out = tmp_path / "out"
+    args = ["build", "spec/thesis/touch.sway", "-o", str(out), "--no-validate", "--target", "wgsl"]
+    result = CliRunner().invoke(main, [*args, "--variant", "alpha=blend,players=4"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in (out / "touch").iterdir()) == [
+        "manifest.json",
+        "touch_blend_p4.wgsl",
+    ]
+    result = CliRunner().invoke(main, [*args, "--target", "metal"])
+    assert result.exit_code == 2 and "unknown target `metal`" in result.output
+
+
+def test_targets_explain_and_usage_errors():
+    runner = CliRunner()
+    result = runner.invoke(main, ["targets"])
+    assert result.exit_code == 0 and "glsl300es" in result.output
+    result = runner.invoke(main, ["explain", str(ROOT / "spec/thesis/touch.sway")])
+    assert result.exit_code == 0
+    assert "touch_blend_p8" in result.output and "player_position" in result.output
+    assert "for sway_i" in result.output  # the IR's loop over players
+    assert runner.invoke(main, ["build", "--jobs", "0"]).exit_code == 2
+    assert runner.invoke(main, ["frobnicate"]).exit_code == 2
+
+
+def test_build_is_deterministic(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    for out in (a, b):
+        result = CliRunner().invoke(main, ["build", "-o", str(out), "--no-validate"])
+        assert result.exit_code == 0, result.output
+    files_a = sorted(p.relative_to(a) for p in a.rglob("*") if p.is_file())
+    assert files_a == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
+    for rel in files_a:
+        assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
