@@ -21,7 +21,8 @@ from swaygen.diagnostics import SwayError
 
 EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
-out = Console(highlight=False, soft_wrap=True)
+# Piped output (CI logs) gets wide tables instead of rich's 80-column default.
+out = Console(highlight=False, soft_wrap=True, width=None if sys.stdout.isatty() else 160)
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 
 
@@ -106,27 +107,59 @@ def main() -> None:
 @click.option(
     "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
 )
-def build(sources, out_dir, targets, variant_filter, no_validate, jobs, verbose) -> None:
-    """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate."""
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Write nothing; exit 1 if OUT is stale (a build would change, add or remove files).",
+)
+@click.option(
+    "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
+)
+def build(
+    sources, out_dir, targets, variant_filter, no_validate, jobs, verbose, check, no_cache
+) -> None:
+    """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
+
+    Unchanged sources are neither recompiled nor revalidated (content hashes in
+    OUT/.swaygen-cache.json); unchanged files keep their modification time.
+    """
     from swaygen.build import build as run_build
 
     t0 = time.perf_counter()
-    result = run_build(list(sources) or None, out_dir, list(targets) or None, variant_filter)
+    result = run_build(
+        list(sources) or None,
+        out_dir,
+        list(targets) or None,
+        variant_filter,
+        check=check,
+        use_cache=not no_cache,
+    )
     for failure in result.failures:
         _report_sway_error(failure.error)
-    n_variants = sum(len(ce.variants) for ce in result.effects)
-    out.print(
-        f"compiled {len(result.effects)} effect(s), {n_variants} variant(s), "
-        f"{result.file_count} file(s) ({len(result.written)} written, "
-        f"{len(result.unchanged)} unchanged, {len(result.removed)} removed) "
-        f"in {result.codegen_seconds + result.write_seconds:.2f} s"
-    )
     status = EXIT_OK
-    if not no_validate and result.effects:
-        from swaygen.build import MANIFEST
+    if check:
+        for path in result.stale:
+            out.print(f"stale: {_shown(path)}", markup=False)
+        verdict = f"{len(result.stale)} stale" if result.stale else "up to date"
+        out.print(
+            f"{_shown(out_dir)}: {verdict} ({result.file_count + len(result.stale)} files checked)"
+        )
+        status = EXIT_INVALID if result.stale else EXIT_OK
+    else:
+        cached = (
+            f", {len(result.cached_sources)} source(s) unchanged" if result.cached_sources else ""
+        )
+        out.print(
+            f"built {len(result.manifests)} effect(s), {result.variant_count} variant(s), "
+            f"{result.file_count} file(s) ({len(result.written)} written, "
+            f"{len(result.unchanged)} unchanged, {len(result.removed)} removed{cached}) "
+            f"in {result.codegen_seconds + result.write_seconds:.2f} s"
+        )
+        if not no_validate and result.manifests:
+            from swaygen.cache import BuildCache
 
-        manifests = [(out_dir / ce.name / MANIFEST, ce.manifest()) for ce in result.effects]
-        status = _validate(manifests, jobs, verbose)
+            cache = None if no_cache else BuildCache.load(out_dir)
+            status = _validate(result.manifests, jobs, verbose, cache)
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
         err.print(
@@ -146,10 +179,8 @@ def build(sources, out_dir, targets, variant_filter, no_validate, jobs, verbose)
     default=None,
     help="Parallel validator processes (default: the core count).",
 )
-@click.option(
-    "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
-)
-def validate(directory, jobs, verbose) -> None:
+@click.option("-q", "--quiet", is_flag=True, help="List only the files that failed.")
+def validate(directory, jobs, quiet) -> None:
     """Validate every file named by the manifests under DIRECTORY (default: out/)."""
     from swaygen.build import load_manifests
 
@@ -158,7 +189,7 @@ def validate(directory, jobs, verbose) -> None:
     manifests = load_manifests(directory)
     if not manifests:
         raise SwayError([_diag(f"no manifest.json under {directory}; run `swaygen build` first")])
-    sys.exit(_validate(manifests, jobs, True if verbose is None else verbose))
+    sys.exit(_validate(manifests, jobs, verbose=not quiet))
 
 
 def _diag(message: str):
@@ -167,28 +198,47 @@ def _diag(message: str):
     return Diagnostic(message)
 
 
-def _validate(manifests, jobs, verbose: bool) -> int:
-    from swaygen.build import validation_jobs
-    from swaygen.validate import ValidatorUnavailable, validate_jobs
+def _validate(manifests, jobs, verbose: bool, cache=None) -> int:
+    """Validate every file the manifests name (skipping jobs the cache has seen pass); print a
+    table and the findings, mapped back to the .sway source. Returns the exit status."""
+    from swaygen.build import validation_specs
 
-    vjobs = validation_jobs(manifests)
+    specs = validation_specs(manifests)
+    keys = {}
+    if cache is not None:
+        keys = {id(s): cache.job_key(s.target, s.entries, s.files) for s in specs}
+    pending = [s for s in specs if not (keys.get(id(s)) and cache.validated.get(keys[id(s)]))]
+    pending_ids = {id(s) for s in pending}
+    cached_files = {
+        p: s.target for s in specs if id(s) not in pending_ids for p in s.files.values()
+    }
     t0 = time.perf_counter()
-    try:
-        if out.is_terminal:
-            from rich.progress import Progress
+    results = []
+    if pending:
+        from swaygen.validate import ValidationJob, ValidatorUnavailable, validate_jobs
 
-            with Progress(console=out, transient=True) as progress:
-                task = progress.add_task("validating", total=len(vjobs))
-                results = validate_jobs(
-                    vjobs,
-                    jobs or os.cpu_count(),
-                    progress=lambda done, total: progress.update(task, completed=done),
-                )
-        else:
-            results = validate_jobs(vjobs, jobs or os.cpu_count())
-    except ValidatorUnavailable as exc:
-        err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
-        return EXIT_INVALID
+        vjobs = [ValidationJob(s.target, s.files, s.entries, s.label) for s in pending]
+        try:
+            if out.is_terminal:
+                from rich.progress import Progress
+
+                with Progress(console=out, transient=True) as progress:
+                    task = progress.add_task("validating", total=len(vjobs))
+                    results = validate_jobs(
+                        vjobs,
+                        jobs or os.cpu_count(),
+                        progress=lambda done, total: progress.update(task, completed=done),
+                    )
+            else:
+                results = validate_jobs(vjobs, jobs or os.cpu_count())
+        except ValidatorUnavailable as exc:
+            err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
+            return EXIT_INVALID
+        if cache is not None:
+            for spec, r in zip(pending, results, strict=True):
+                if r.ok and keys.get(id(spec)):
+                    cache.validated[keys[id(spec)]] = True
+            cache.save()
     seconds = time.perf_counter() - t0
     rows: dict[Path, dict[str, bool]] = {}
     targets: dict[Path, str] = {}
@@ -207,8 +257,14 @@ def _validate(manifests, jobs, verbose: bool) -> int:
                 rows[path]["(none ran)"] = False
     validators = sorted({v for cells in rows.values() for v in cells})
     failed = [p for p, cells in rows.items() if not cells or not all(cells.values())]
-    table = Table(title=f"validation: {len(rows)} files, {len(failed)} failed ({seconds:.2f} s)")
-    table.add_column("file")
+    for path, target in cached_files.items():  # passed before with this very content
+        rows.setdefault(path, {})
+        targets.setdefault(path, target)
+    title = f"validation: {len(rows)} files, {len(failed)} failed"
+    if cached_files:
+        title += f", {len(cached_files)} unchanged since they passed"
+    table = Table(title=f"{title} ({seconds:.2f} s)")
+    table.add_column("file", overflow="fold")
     table.add_column("target")
     for v in validators:
         table.add_column(v)
@@ -218,21 +274,35 @@ def _validate(manifests, jobs, verbose: bool) -> int:
         if not verbose and path not in failed:
             continue
         table.add_row(
-            str(path),
+            _shown(path),
             targets[path],
             *[("ok" if cells[v] else "FAIL") if v in cells else "-" for v in validators],
-            "[green]ok[/green]" if path not in failed else "[bold red]FAIL[/bold red]",
+            "[bold red]FAIL[/bold red]"
+            if path in failed
+            else ("[green]ok (cached)[/green]" if path in cached_files else "[green]ok[/green]"),
         )
     if verbose or failed:
         out.print(table)
     else:
         out.print(table.title + ": all passed")
+    from swaygen.sourcemap import origin_of, render_origin
+
     for f in findings:
         where = (
             f"{f.file}:{f.line}" + (f":{f.column}" if f.column else "") if f.line else str(f.file)
         )
         err.print(f"{where}: error: [{f.validator}] {f.message}", markup=False)
+        span = origin_of(Path(f.file), f.line) if f.line else None
+        if span is not None:
+            err.print(render_origin(span), markup=False)
     return EXIT_INVALID if failed else EXIT_OK
+
+
+def _shown(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
 
 
 @main.command()

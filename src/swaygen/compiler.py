@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import fnmatch
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -10,11 +11,15 @@ from swaygen import __version__
 from swaygen.back.interface import VariantInterface, variant_interface
 from swaygen.back.targets import TARGETS, render
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.front.loader import load_program
+from swaygen.front.loader import Program, load_program
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
 from swaygen.ir.specialize import specialize
+
+# The checker and printers recurse over expression trees (the parser caps their depth at 200,
+# term inlining can deepen them); Python 3.11 frames are cheap, so allow more than 1000.
+sys.setrecursionlimit(max(sys.getrecursionlimit(), 8000))
 
 GENERATOR = f"swaygen {__version__}"
 ENTRY_POINTS = {
@@ -98,9 +103,36 @@ def compile_effect(
     return CompiledEffect(effect, out)
 
 
+def compile_program(
+    program: Program, targets: list[str] | None = None, variant_filter: str | None = None
+) -> list[CompiledEffect]:
+    """Check and compile an already loaded program (its root file's effects)."""
+    effects = _guarded(lambda: check_program(program), program)
+    return [
+        _guarded(lambda e=e: compile_effect(e, targets, variant_filter), program) for e in effects
+    ]
+
+
+def _guarded(fn, program: Program):
+    """Deeply nested input must not surface as a RecursionError traceback."""
+    try:
+        return fn()
+    except RecursionError:
+        span = program.root.effects[0].span if program.root.effects else None
+        raise SwayError(
+            [
+                Diagnostic(
+                    "effect too deeply nested to compile", span, "split it with `let` bindings"
+                )
+            ],
+            program.sources,
+        ) from None
+
+
 def check_file(path: str | Path, text: str | None = None) -> list[EffectIR]:
     """Parse and check one source file; raises SwayError on any user error."""
-    return check_program(load_program(path, text))
+    program = load_program(path, text)
+    return _guarded(lambda: check_program(program), program)
 
 
 def compile_file(
@@ -110,7 +142,7 @@ def compile_file(
     text: str | None = None,
 ) -> list[CompiledEffect]:
     """Compile every effect in one source file, for the given targets (default: all)."""
-    return [compile_effect(e, targets, variant_filter) for e in check_file(path, text)]
+    return compile_program(load_program(path, text), targets, variant_filter)
 
 
 def build_manifest(ce: CompiledEffect) -> dict:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+MAX_SHOWN = 120  # source characters shown in a diagnostic
+
 
 @dataclass(frozen=True)
 class Span:
@@ -35,14 +37,20 @@ class Diagnostic:
             src_lines = text.splitlines()
             if 1 <= self.span.line <= len(src_lines):
                 src = src_lines[self.span.line - 1].expandtabs(1)
+                col = self.span.column
                 width = (
-                    self.span.end_column - self.span.column
+                    self.span.end_column - col
                     if self.span.end_line == self.span.line
-                    else len(src) - self.span.column + 1
+                    else len(src) - col + 1
                 )
+                if len(src) > MAX_SHOWN:  # show a window around the column, not the whole line
+                    start = max(0, col - 1 - MAX_SHOWN // 2)
+                    src = ("..." if start else "") + src[start : start + MAX_SHOWN] + "..."
+                    col = col - start + (3 if start else 0)
+                    width = min(width, MAX_SHOWN)
                 gutter = f"{self.span.line:>4} | "
                 lines.append(gutter + src)
-                lines.append(" " * (len(gutter) + self.span.column - 1) + "^" * max(1, width))
+                lines.append(" " * (len(gutter) + col - 1) + "^" * max(1, width))
         if self.hint:
             lines.append(f"  = hint: {self.hint}")
         return "\n".join(lines)

@@ -12,6 +12,7 @@ a target overrides; `emit_function` schedules the DAG into statements:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from swaygen.ir.effect import Uniform
 from swaygen.ir.nodes import Node, Type, walk
@@ -87,6 +88,7 @@ class Dialect:
 class EmittedFunction:
     lines: list[str]  # body statements, indented relative to the function body
     result: str  # expression of the returned displacement
+    result_origin: str  # `// from <source>:<line>:<col>` comment for the return statement
 
 
 @dataclass
@@ -135,7 +137,8 @@ class _Emitter:
     def bind(self, node: Node, text: str) -> str:
         name = self.fresh("t")
         scope = self.home(node)
-        scope.lines.append("    " * scope.depth + self.d.declare(node.type, name, text))
+        stmt = self.d.declare(node.type, name, text)
+        scope.lines.append("    " * scope.depth + stmt + origin(node))
         self.names[id(node)] = name
         return name
 
@@ -204,10 +207,11 @@ class _Emitter:
         # The loop body may only hoist into scopes that enclose the loop itself.
         self.scopes = [*self.scopes[: self.scopes.index(outer) + 1], inner]
         body, _ = self.expr(node.args[0])
-        inner.lines.append("    " * inner.depth + self.d.accumulate(acc, body))
+        stmt = self.d.accumulate(acc, body)
+        inner.lines.append("    " * inner.depth + stmt + origin(node.args[0]))
         self.scopes = saved
         bound = count if count is not None else axis  # unsized: printed by `explain` only
-        outer.lines.append("    " * outer.depth + self.d.loop_open(var, bound))
+        outer.lines.append("    " * outer.depth + self.d.loop_open(var, bound) + origin(node))
         outer.lines.extend(inner.lines)
         outer.lines.append("    " * outer.depth + self.d.loop_close())
         self.names[id(node)] = acc
@@ -218,4 +222,15 @@ def emit_function(dialect: Dialect, uniforms: list[Uniform], root: Node) -> Emit
     """Schedule `root` (a specialised displacement) into statements plus a result expression."""
     em = _Emitter(dialect, {u.name: u for u in uniforms}, root)
     result, _ = em.expr(root)
-    return EmittedFunction(em.scopes[0].lines, result)
+    return EmittedFunction(em.scopes[0].lines, result, origin(root).lstrip())
+
+
+ORIGIN_MARK = "// from "
+
+
+def origin(node: Node) -> str:
+    """A trailing comment naming the source location a statement came from; validators'
+    messages about this line are mapped back to the .sway source through it."""
+    if node.span is None:
+        return ""
+    return f"  {ORIGIN_MARK}{Path(node.span.path).as_posix()}:{node.span.line}:{node.span.column}"

@@ -13,11 +13,13 @@ from pathlib import Path
 import jinja2
 
 from swaygen import __version__
+from swaygen.back import TARGET_NAMES
 from swaygen.back.dialects import GLSL, HLSL, WGSL, Unity
 from swaygen.back.interface import VariantInterface
 from swaygen.back.printer import Dialect, emit_function
 from swaygen.ir.effect import EffectIR
 from swaygen.ir.nodes import Node
+from swaygen.resources import templates_dir
 
 
 @dataclass(frozen=True)
@@ -87,13 +89,7 @@ TARGETS: dict[str, Target] = {
 }
 
 
-def templates_dir() -> Path:
-    """Installed wheels carry the templates inside the package; a source checkout has them at
-    the top of the repository."""
-    inside = Path(__file__).resolve().parent.parent / "templates"
-    if inside.is_dir():
-        return inside
-    return Path(__file__).resolve().parents[3] / "templates"
+assert tuple(TARGETS) == TARGET_NAMES, "keep swaygen.back.TARGET_NAMES in step with TARGETS"
 
 
 @functools.cache
@@ -155,6 +151,7 @@ def render(
         "t": {n: d.type_name(_ir_type(n)) for n in ("float", "vec2", "vec3", "vec4", "mat4")},
         "body": fn.lines,
         "result": fn.result,
+        "result_origin": fn.result_origin,
         "layout": iface.wgsl_layout,
         "version": 300 if target.name == "glsl300es" else 100,
         "fmt": _fmt_value,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 from importlib import resources
 
-from lark import Lark, Token, Transformer, v_args
+from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from swaygen.diagnostics import Diagnostic, Span, SwayError
@@ -49,12 +49,34 @@ def parse(text: str, path: str) -> ast.Module:
         tree = _lark().parse(text)
     except UnexpectedInput as exc:
         raise SwayError([_syntax_diagnostic(exc, text, path)], {path: text}) from None
-    try:
-        return _ToAst(path).transform(tree)
-    except RecursionError:
+    deep = _too_deep(tree)
+    if deep is not None:
+        span = Span(path, deep.line, deep.column, deep.line, deep.column + 1)
         raise SwayError(
-            [Diagnostic("expression nested too deeply", Span(path, 1, 1, 1, 2))], {path: text}
-        ) from None
+            [
+                Diagnostic(
+                    f"expression nested more than {MAX_DEPTH} levels deep",
+                    span,
+                    hint="split it with `let` bindings (a long chain of operators counts too)",
+                )
+            ],
+            {path: text},
+        )
+    return _ToAst(path).transform(tree)
+
+
+MAX_DEPTH = 200  # syntax-tree depth; the later stages recurse over it
+
+
+def _too_deep(tree: Tree):
+    """The meta of the first node deeper than MAX_DEPTH, or None (iterative: no recursion)."""
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            return node.meta
+        stack.extend((c, depth + 1) for c in node.children if isinstance(c, Tree))
+    return None
 
 
 def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic:

@@ -22,7 +22,9 @@ from swaygen.ir.nodes import FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4,
 VERTEX_TYPES = {"world": VEC3, "position": VEC3, "normal": VEC3, "color": VEC4, "uv": VEC2}
 CHANNEL_ATTRIBUTES = ("color", "uv", "normal", "position")
 CONSTRUCTORS = {"vec2": VEC2, "vec3": VEC3, "vec4": VEC4}
-MAX_AXIS_SIZE = 64  # loop bounds beyond this are a mistake, not an effect
+MAX_AXIS_SIZE = 64
+GLES100_VERTEX_VECTORS = 128
+FRAGMENT_ONLY = ("tint", "alpha_cutoff")  # loop bounds beyond this are a mistake, not an effect
 INT_AXES_KNOWN = ("players", "shots")
 
 
@@ -166,6 +168,7 @@ class Checker:
                     )
             except _Abort:
                 pass
+        self._uniform_budget(eff, uniforms)
         if len(self.diags) > n_before or displacement is None:
             return None
         return EffectIR(
@@ -178,6 +181,7 @@ class Checker:
             displacement=displacement,
             graph=self.graph,
             sources=self.program.sources,
+            span=eff.span,
         )
 
     def _axes(self, eff: ast.EffectDef) -> tuple[list[str], dict[str, list[int]]]:
@@ -312,6 +316,25 @@ class Checker:
             if u.type != ty:
                 self._err(f"`{fixed}` must be a {ty}", u.span)
         return out
+
+    def _uniform_budget(self, eff: ast.EffectDef, uniforms: list[Uniform]) -> None:
+        """GLSL ES 1.00 guarantees only 128 vec4 vertex uniforms (gl_MaxVertexUniformVectors).
+        Counted conservatively: one vector per non-array uniform, four per matrix."""
+        largest = {axis: max(sizes) for axis, sizes in self.axes.items()}
+        used = 0
+        for u in uniforms:
+            if u.name in FRAGMENT_ONLY or u.type == TEXTURE:
+                continue
+            used += largest[u.array_axis] if u.array_axis else (4 if u.type == MAT4 else 1)
+        if used > GLES100_VERTEX_VECTORS:
+            sizes = ", ".join(f"{a}={n}" for a, n in largest.items())
+            span = next((ax.span for ax in eff.axes if ax.name != "alpha"), eff.span)
+            self._err(
+                f"the largest variant ({sizes}) needs {used} vec4 vertex uniforms; "
+                f"GLSL ES 1.00 guarantees only {GLES100_VERTEX_VECTORS}",
+                span,
+                "use smaller loop sizes or fewer per-player/per-shot inputs",
+            )
 
     def _param_values(self, decl: ast.Param, ty, empty: _Scope):
         default = self._expr(decl.default, empty)

@@ -64,6 +64,7 @@ class EffectIR:
     displacement: Node  # vec3, world-space offset, variant-independent (sums unsized)
     graph: Graph
     sources: dict[str, str] = field(default_factory=dict)
+    span: Span | None = None
 
     def variants(self) -> list[Variant]:
         names = list(self.axes)

@@ -191,11 +191,15 @@ def link_glsl_pair(
     if seen != 2:
         why = f"glslangValidator -l failed (exit {proc.returncode}): "
         return failure("glslang-link", vsource, why + output_tail(proc.stdout, proc.stderr))
-    findings = to_findings("glslang-link", parse_messages(sections[vname]), vsource, {})
+    staged = {vname: vsource, fname: fsource}  # messages name the staged copies
+    findings = to_findings("glslang-link", parse_messages(sections[vname]), vsource, staged)
     for m in parse_messages(sections[fname]):
         stage = _LINK_STAGE.match(m.text)
         # Link messages name a stage ("Linking fragment stage: ...") or the pair (vertex file).
-        file = vsource if m.source is None and (not stage or stage[1] == "vertex") else fsource
+        if m.source in staged:
+            file = staged[m.source]
+        else:
+            file = vsource if m.source is None and (not stage or stage[1] == "vertex") else fsource
         findings.append(Finding("glslang-link", file, m.line, m.column, m.severity, m.text))
     failed = proc.returncode != 0 or has_error_line(sections[vname] + sections[fname])
     if failed and not any(f.severity == "error" for f in findings):

@@ -40,7 +40,7 @@ Shader "swaygen/touch/touch_discard_p1"
 
             // World-space offset of one vertex.
             float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
-                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y + (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz)) * sway_color.y * 0.2 / stiffness) * sway_color.x;
+                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y + (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz)) * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
             }
 
             // Displaced world position: the same in every pass, so shadows move with the mesh.
@@ -97,7 +97,7 @@ Shader "swaygen/touch/touch_discard_p1"
 
             // World-space offset of one vertex.
             float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
-                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y + (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz)) * sway_color.y * 0.2 / stiffness) * sway_color.x;
+                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y + (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz)) * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
             }
 
             // Displaced world position: the same in every pass, so shadows move with the mesh.

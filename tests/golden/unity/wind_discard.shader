@@ -36,7 +36,7 @@ Shader "swaygen/wind/wind_discard"
 
             // World-space offset of one vertex.
             float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
-                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y) * sway_color.x;
+                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
             }
 
             // Displaced world position: the same in every pass, so shadows move with the mesh.
@@ -90,7 +90,7 @@ Shader "swaygen/wind/wind_discard"
 
             // World-space offset of one vertex.
             float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
-                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y) * sway_color.x;
+                return (wind.xyz / stiffness * (0.5 + 0.5 * sin(_Time.y * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * _Time.y * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
             }
 
             // Displaced world position: the same in every pass, so shadows move with the mesh.

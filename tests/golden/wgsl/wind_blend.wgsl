@@ -26,7 +26,7 @@ struct VertexOutput {
 
 // World-space offset of one vertex.
 fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_normal: vec3<f32>, sway_color: vec4<f32>, sway_uv: vec2<f32>) -> vec3<f32> {
-    return (u.wind.xyz / u.stiffness * (0.5 + 0.5 * sin(u.time * u.wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / u.stiffness)) + vec3<f32>(sin(2.372 * u.time * u.wind.w * fract(sway_world.z))) * fract(length(sway_world)) / u.stiffness * sway_color.y) * sway_color.x;
+    return (u.wind.xyz / u.stiffness * (0.5 + 0.5 * sin(u.time * u.wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / u.stiffness)) + vec3<f32>(sin(2.372 * u.time * u.wind.w * fract(sway_world.z))) * fract(length(sway_world)) / u.stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
 }
 
 @vertex

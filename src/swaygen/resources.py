@@ -1,0 +1,16 @@
+"""Where the package's data lives (kept import-light: the no-change build path uses it)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+PACKAGE_DIR = Path(__file__).resolve().parent
+
+
+def templates_dir() -> Path:
+    """Installed wheels carry the templates inside the package; a source checkout has them at
+    the top of the repository."""
+    inside = PACKAGE_DIR / "templates"
+    if inside.is_dir():
+        return inside
+    return PACKAGE_DIR.parent.parent / "templates"
