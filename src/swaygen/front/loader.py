@@ -43,7 +43,8 @@ def read_source(path: Path, display: str) -> str:
                     Span(display, line, col, line, col + 1),
                     hint="effect sources must be UTF-8 text",
                 )
-            ]
+            ],
+            {display: data.decode("utf-8", "replace")},
         ) from None
     if "\x00" in text:
         line = text[: text.index("\x00")].count("\n") + 1
@@ -60,7 +61,8 @@ def read_source(path: Path, display: str) -> str:
 def load_program(path: Path | str, text: str | None = None) -> Program:
     """Parse `path` (or `text`, shown as `path`) and its imports, depth first."""
     path = Path(path)
-    display = str(path)
+    # The same spelling as imports get, so an import cycle back to the root is recognised.
+    display = _display(path.resolve()) if text is None else str(path)
     sources: dict[str, str] = {}
     modules: dict[str, ast.Module] = {}
     if text is None:

@@ -85,6 +85,15 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
     if isinstance(exc, UnexpectedEOF) or (
         isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
     ):
+        opener = _unclosed(text)
+        if opener is not None:
+            ch, oline, ocol = opener
+            closer = {"{": "}", "(": ")", "[": "]"}[ch]
+            return Diagnostic(
+                f"unexpected end of file: this `{ch}` is never closed",
+                Span(path, oline, ocol, oline, ocol + 1),
+                hint=f"add the missing `{closer}`",
+            )
         lines = text.splitlines() or [""]
         line, col = len(lines), len(lines[-1]) + 1
         expected = _expected(exc)
@@ -113,10 +122,47 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         )
     width = max(1, len(str(tok)))
     expected = _expected(exc)
+    allowed = set(getattr(exc, "expected", None) or ())
+    hint = None
+    if tok.type in ("NAME", "INT", "FLOAT") and {"PLUS", "STAR"} <= allowed:
+        hint = "two values in a row: is an operator such as `+` or `*` missing?"
     return Diagnostic(
         f"unexpected {_describe(tok)}" + (f", expected {expected}" if expected else ""),
         Span(path, line, col, line, col + width),
+        hint=hint,
     )
+
+
+def _unclosed(text: str) -> tuple[str, int, int] | None:
+    """The innermost bracket left open at the end of the text, skipping comments and strings."""
+    stack: list[tuple[str, int, int]] = []
+    pairs = {"}": "{", ")": "(", "]": "["}
+    i, line, col = 0, 1, 1
+    n = len(text)
+    while i < n:
+        c = text[i]
+        if text.startswith("//", i):
+            while i < n and text[i] != "\n":
+                i += 1
+            continue
+        if text.startswith("/*", i):
+            end = text.find("*/", i + 2)
+            end = n if end < 0 else end + 2
+            chunk = text[i:end]
+            line += chunk.count("\n")
+            col = len(chunk) - chunk.rfind("\n") if "\n" in chunk else col + len(chunk)
+            i = end
+            continue
+        if c in "{([":
+            stack.append((c, line, col))
+        elif c in pairs and stack and stack[-1][0] == pairs[c]:
+            stack.pop()
+        if c == "\n":
+            line, col = line + 1, 1
+        else:
+            col += 1
+        i += 1
+    return stack[-1] if stack else None
 
 
 def _describe(tok: Token) -> str:

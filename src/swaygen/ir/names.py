@@ -82,5 +82,6 @@ def reserved_reason(name: str) -> str | None:
         lang for lang, words in (("GLSL", GLSL), ("HLSL", HLSL), ("WGSL", WGSL)) if name in words
     ]
     if langs:
-        return f"`{name}` is a reserved word in {' and '.join(langs)}"
+        listed = langs[0] if len(langs) == 1 else ", ".join(langs[:-1]) + " and " + langs[-1]
+        return f"`{name}` is a reserved word in {listed}"
     return None

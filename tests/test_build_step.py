@@ -1,0 +1,125 @@
+"""The build step an engine pipeline relies on: atomic writes, unchanged files untouched,
+incremental rebuilds, `--check`, and removal of stale output."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from swaygen import build as build_module
+from swaygen.build import build, write_if_changed
+from swaygen.cli import main
+
+SOURCE = """
+effect grass {
+  param stiffness: float = 1 in [0.1, 10]
+  input time: float @time
+  variants { players: 1, 2 }
+  displace = vec3(0, 1, 0) * sin(time) / stiffness * color.r
+}
+"""
+
+
+@pytest.fixture
+def project(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "spec").mkdir()
+    (tmp_path / "spec" / "grass.sway").write_text(SOURCE)
+    return tmp_path
+
+
+def _mtimes(folder: Path) -> dict[Path, int]:
+    return {p: p.stat().st_mtime_ns for p in folder.rglob("*") if p.is_file()}
+
+
+def test_write_is_atomic_and_a_failed_write_leaves_the_old_file(tmp_path, monkeypatch):
+    target = tmp_path / "a.wgsl"
+    target.write_bytes(b"old content")
+
+    def interrupted(src, dst):
+        raise KeyboardInterrupt  # e.g. Ctrl-C between writing the temp file and renaming it
+
+    monkeypatch.setattr(os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        write_if_changed(target, b"new content " * 1000)
+    assert target.read_bytes() == b"old content"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.wgsl"]  # no temp file left behind
+
+
+def test_unchanged_files_keep_their_mtime_and_sources_are_not_reparsed(project, monkeypatch):
+    first = build()
+    assert len(first.written) == first.file_count > 0 and not first.failures
+    before = _mtimes(project / "out" / "grass")
+    calls = []
+    real = build_module._compile
+    monkeypatch.setattr(build_module, "_compile", lambda *a: calls.append(a) or real(*a))
+    second = build()
+    assert calls == []  # the cache answered: no parse, no codegen
+    assert second.cached_sources == ["spec/grass.sway"]
+    assert not second.written and len(second.unchanged) == first.file_count
+    assert _mtimes(project / "out" / "grass") == before
+
+
+def test_an_edit_rewrites_only_what_changed(project):
+    build()
+    before = _mtimes(project / "out" / "grass")
+    src = project / "spec" / "grass.sway"
+    src.write_text(SOURCE + "\n// a comment changes no output\n")
+    result = build()
+    assert result.cached_sources == [] and not result.written
+    src.write_text(SOURCE.replace("in [0.1, 10]", "in [0.1, 12]"))
+    result = build()
+    changed = {p.name for p in result.written}
+    assert changed == {p.name for p in (project / "out" / "grass").glob("*.shader")} | {
+        "manifest.json"
+    }
+    after = _mtimes(project / "out" / "grass")
+    assert all(after[p] == before[p] for p in before if p.name not in changed)
+
+
+def test_check_reports_stale_output_without_writing(project):
+    runner = CliRunner()
+    assert runner.invoke(main, ["build", "--check"]).exit_code == 1  # nothing built yet
+    assert not (project / "out").exists()
+    assert runner.invoke(main, ["build", "--no-validate"]).exit_code == 0
+    result = runner.invoke(main, ["build", "--check"])
+    assert result.exit_code == 0 and "up to date" in result.output
+    (project / "spec" / "grass.sway").write_text(SOURCE.replace("sin(time)", "cos(time)"))
+    before = _mtimes(project / "out")
+    result = runner.invoke(main, ["build", "--check"])
+    assert result.exit_code == 1
+    assert "stale: out/grass/grass_discard_p1.wgsl" in result.output
+    assert _mtimes(project / "out") == before
+
+
+def test_files_of_removed_variants_and_effects_are_deleted(project):
+    build()
+    assert (project / "out" / "grass" / "grass_blend_p2.wgsl").exists()
+    (project / "spec" / "grass.sway").write_text(SOURCE.replace("players: 1, 2", "players: 1"))
+    result = build()
+    assert not (project / "out" / "grass" / "grass_blend_p2.wgsl").exists()
+    assert Path("out/grass/grass_blend_p2.wgsl") in result.removed
+    (project / "out" / "notes.txt").write_text("not ours")
+    (project / "spec" / "grass.sway").unlink()
+    (project / "spec" / "moss.sway").write_text(SOURCE.replace("grass", "moss"))
+    build()
+    assert not (project / "out" / "grass").exists()
+    assert (project / "out" / "moss" / "manifest.json").exists()
+    assert (project / "out" / "notes.txt").exists()  # never delete what swaygen did not write
+
+
+def test_validation_results_are_cached_by_content(project):
+    runner = CliRunner()
+    first = runner.invoke(main, ["build"])
+    assert first.exit_code == 0, first.output
+    second = runner.invoke(main, ["build"])
+    assert second.exit_code == 0
+    assert "unchanged since they passed" in second.output
+    wgsl = project / "out" / "grass" / "grass_discard_p1.wgsl"
+    wgsl.write_text(wgsl.read_text().replace("return c;", "return c * broken;"))
+    third = runner.invoke(main, ["build"])  # the file no longer matches the cache: rebuilt
+    assert third.exit_code == 0
+    assert "broken" not in wgsl.read_text()
