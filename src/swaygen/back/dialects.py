@@ -40,6 +40,10 @@ class HLSL(Dialect):
     }
     functions = {"fract": "frac", "mix": "lerp"}
 
+    def loop_open(self, var: str, count: int) -> str:
+        # Loop sizes are small constants: unrolled, each player/shot is straight-line code.
+        return "[unroll] " + super().loop_open(var, count)
+
     def splat(self, ty: Type, scalar: str) -> str:
         # A cast broadcasts a scalar in HLSL; `float3(x)` is not valid HLSL.
         return f"(({self.type_name(ty)})({scalar}))"

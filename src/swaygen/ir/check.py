@@ -18,6 +18,7 @@ from swaygen.ir.builtins import BUILTINS
 from swaygen.ir.effect import ALPHA_MODES, VERTEX_VALUES, Channel, EffectIR, Uniform
 from swaygen.ir.names import reserved_reason
 from swaygen.ir.nodes import FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4, Graph, Node, vec
+from swaygen.ir.optimize import sum_of
 
 VERTEX_TYPES = {"world": VEC3, "position": VEC3, "normal": VEC3, "color": VEC4, "uv": VEC2}
 CHANNEL_ATTRIBUTES = ("color", "uv", "normal", "position")
@@ -658,7 +659,7 @@ class Checker:
         body = self._block(e.body, _Scope({e.var: _Loop(var, e.axis)}, scope))
         if body.type == INT:
             self._fail("a sum adds floats or vectors", e.body.result.span)
-        return self.graph.make("sum", body.type, (body,), (e.axis, loop_id, None), e.span)
+        return sum_of(self.graph, body, var, (e.axis, loop_id, None), e.span)
 
 
 def _poisoned(scope: _Scope) -> set[str]:

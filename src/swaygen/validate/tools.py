@@ -184,8 +184,9 @@ def _verify(spec: ToolSpec, path: Path, source: str) -> Tool:
             timeout=30,
             check=False,
         )
-        if proc.returncode == 0 and proc.stdout.strip():
-            version = proc.stdout.strip().splitlines()[0].strip()
+        answer = (proc.stdout or proc.stderr).strip()  # some tools print their version on stderr
+        if proc.returncode == 0 and answer:
+            version = answer.splitlines()[0].strip()
             return Tool(spec.name, path, env, version)
         problem = f"exit code {proc.returncode}: {(proc.stderr or proc.stdout).strip()[:300]}"
     except (OSError, subprocess.SubprocessError) as exc:

@@ -32,9 +32,9 @@ struct VertexOutput {
 fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_normal: vec3<f32>, sway_color: vec4<f32>, sway_uv: vec2<f32>) -> vec3<f32> {
     var sway_sum1: vec3<f32> = vec3<f32>(0.0);
     for (var sway_i2: i32 = 0; sway_i2 < 2; sway_i2++) {  // from spec/thesis/shot.sway:20:14
-        sway_sum1 += u.shot_vector[sway_i2].xyz * u.shot_vector[sway_i2].w / u.stiffness * saturate(u.shot_radius - distance(sway_world.xz, u.shot_position[sway_i2].xz));  // from <std>:46:3
+        sway_sum1 += u.shot_vector[sway_i2].xyz * u.shot_vector[sway_i2].w * saturate(u.shot_radius - distance(sway_world.xz, u.shot_position[sway_i2].xz));  // from spec/thesis/shot.sway:20:14
     }
-    return (u.wind.xyz / u.stiffness * (0.5 + 0.5 * sin(u.time * u.wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / u.stiffness)) + vec3<f32>(sin(2.372 * u.time * u.wind.w * fract(sway_world.z))) * fract(length(sway_world)) / u.stiffness * sway_color.y + sway_sum1) * sway_color.x;  // from spec/thesis/shot.sway:23:14
+    return (u.wind.xyz / u.stiffness * (0.5 + 0.5 * sin(u.time * u.wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / u.stiffness)) + vec3<f32>(sin(2.372 * u.time * u.wind.w * fract(sway_world.z))) * fract(length(sway_world)) / u.stiffness * sway_color.y + sway_sum1 / u.stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
 }
 
 @vertex

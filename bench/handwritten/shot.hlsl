@@ -1,0 +1,43 @@
+// Hand-written reference for bench/spirv_cost.py: the thesis shot shader's vertex stage for
+// SHOTS shots (compile with -DSHOTS=N). Same interface as swaygen's emitted shot shader.
+#ifndef SHOTS
+#define SHOTS 1
+#endif
+float4x4 model;
+float4x4 view_projection;
+float stiffness;
+float shot_radius;
+float time;
+float4 wind;
+float4 shot_position[SHOTS];
+float4 shot_vector[SHOTS];
+float4 tint;          // fragment-stage uniforms share the $Global block
+float alpha_cutoff;
+
+struct VertexInput {
+    float3 position : POSITION;
+    float4 color : COLOR0;
+    float2 uv0 : TEXCOORD0;
+};
+
+struct VertexOutput {
+    float4 clip_position : SV_Position;
+    float2 uv : TEXCOORD0;
+};
+
+VertexOutput vert(VertexInput v) {
+    VertexOutput o;
+    float3 p = mul(model, float4(v.position, 1.0)).xyz;
+    float inv_s = 1.0 / stiffness;
+    float3 sway = wind.xyz * inv_s * (0.5 + 0.5 * sin(time * wind.w + (p.x + p.y + p.z) * 2.0 * inv_s));
+    float flutter = sin(2.372 * time * wind.w * frac(p.z)) * frac(length(p)) * inv_s * v.color.g;
+    float3 hits = 0;
+    [unroll] for (int j = 0; j < SHOTS; j++) {
+        float reach = saturate(shot_radius - distance(p.xz, shot_position[j].xz));
+        hits += shot_vector[j].xyz * (shot_vector[j].w * reach);
+    }
+    p += (sway + flutter + hits * inv_s) * v.color.r;
+    o.clip_position = mul(view_projection, float4(p, 1.0));
+    o.uv = v.uv0;
+    return o;
+}
