@@ -27,8 +27,9 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     args = ap.parse_args()
     os.chdir(ROOT)
+    os.environ["MESA_SHADER_CACHE_DISABLE"] = "true"  # time real compiles, not Mesa's disk cache
 
-    from swaygen.build import MANIFEST, build, discover_sources, validation_jobs
+    from swaygen.build import build, discover_sources, validation_jobs
     from swaygen.compiler import compile_file
     from swaygen.validate import validate_jobs
 
@@ -37,7 +38,10 @@ def main() -> None:
     compile_file(sources[0])
     runs = []
     n_files = 0
+    from swaygen.front.parser import parse
+
     for _ in range(args.repeat):
+        parse.cache_clear()  # each run parses every source (the stdlib once per run, as a build)
         t0 = time.perf_counter()
         n_files = 0
         for src in sources:
@@ -55,11 +59,10 @@ def main() -> None:
         t0 = time.perf_counter()
         result = build(out_dir=out)
         t1 = time.perf_counter()
-        manifests = [(out / ce.name / MANIFEST, ce.manifest()) for ce in result.effects]
-        jobs = validation_jobs(manifests)
+        jobs = validation_jobs(result.manifests)
         results = validate_jobs(jobs, os.cpu_count())
         t2 = time.perf_counter()
-        variants = sum(len(ce.variants) for ce in result.effects)
+        variants = result.variant_count
         failed = sum(not r.ok for r in results)
         print(
             f"variants: {variants}, files written: {result.file_count}, failed validation jobs: {failed}"

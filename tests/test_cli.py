@@ -166,3 +166,19 @@ def test_build_is_deterministic(tmp_path):
     assert files_a == sorted(p.relative_to(b) for p in b.rglob("*") if p.is_file())
     for rel in files_a:
         assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
+
+
+def test_validator_errors_point_back_at_the_sway_line(default_build, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(default_build / "wind", out / "wind")
+    vert = out / "wind" / "wind_discard.gles300.vert"
+    text = vert.read_text()
+    assert "return (" in text
+    vert.write_text(text.replace("return (", "return not_declared + (", 1))
+    proc = _swaygen("validate", str(out))
+    assert proc.returncode == 1
+    line = next(i for i, s in enumerate(vert.read_text().splitlines(), 1) if "not_declared" in s)
+    assert f"wind_discard.gles300.vert:{line}" in proc.stderr
+    # the `displace = ...` statement of the source, with its line and a caret
+    assert "spec/thesis/wind.sway:15:14: note: emitted from here" in proc.stderr
+    assert "displace = (wind(wind, stiffness, time)" in proc.stderr

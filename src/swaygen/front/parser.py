@@ -43,8 +43,11 @@ def _lark() -> Lark:
     return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=True)
 
 
+@functools.lru_cache(maxsize=128)
 def parse(text: str, path: str) -> ast.Module:
-    """Parse one source file; raises SwayError with a located diagnostic on bad syntax."""
+    """Parse one source file; raises SwayError with a located diagnostic on bad syntax.
+
+    Memoised: every effect imports the standard library, and ASTs are never mutated."""
     try:
         tree = _lark().parse(text)
     except UnexpectedInput as exc:
