@@ -123,3 +123,61 @@ def test_validation_results_are_cached_by_content(project):
     third = runner.invoke(main, ["build"])  # the file no longer matches the cache: rebuilt
     assert third.exit_code == 0
     assert "broken" not in wgsl.read_text()
+
+
+def test_partial_builds_never_prune_and_keep_the_manifest_whole(project):
+    build()
+    files = sorted(p.name for p in (project / "out" / "grass").iterdir())
+    result = build(targets=["wgsl", "wgsl", "wgsl", "wgsl", "wgsl"])  # repeats are not "all"
+    assert not result.removed
+    assert sorted(p.name for p in (project / "out" / "grass").iterdir()) == files
+    import json
+
+    manifest = json.loads((project / "out" / "grass" / "manifest.json").read_text())
+    assert all(len(v["files"]) == 5 for v in manifest["variants"])  # other targets still listed
+    build(variant_filter="alpha=blend,players=2")
+    manifest = json.loads((project / "out" / "grass" / "manifest.json").read_text())
+    assert len(manifest["variants"]) == 4
+
+
+def test_default_build_keeps_effects_built_from_other_sources(project):
+    (project / "other").mkdir()
+    (project / "other" / "moss.sway").write_text(SOURCE.replace("grass", "moss"))
+    build([project / "other" / "moss.sway"])
+    build()
+    assert (project / "out" / "moss" / "manifest.json").exists()
+    assert (project / "out" / "grass" / "manifest.json").exists()
+
+
+def test_a_stray_file_next_to_fresh_output_is_stale(project):
+    build()
+    stray = project / "out" / "grass" / "grass_old_variant.wgsl"
+    stray.write_text("// left over\n")
+    assert CliRunner().invoke(main, ["build", "--check"]).exit_code == 1
+    build()
+    assert not stray.exists()
+
+
+def test_a_new_duplicate_effect_cannot_take_over_existing_output(project):
+    build()
+    before = {p: p.read_bytes() for p in (project / "out" / "grass").iterdir()}
+    (project / "spec" / "a_copy.sway").write_text(SOURCE.replace("sin(time)", "cos(time)"))
+    result = build()
+    assert [f.path for f in result.failures] == ["spec/a_copy.sway"]
+    assert "also defined in spec/grass.sway" in result.failures[0].error.render()
+    assert {p: p.read_bytes() for p in (project / "out" / "grass").iterdir()} == before
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--variant", "alpha=blend,oops"], "bad variant filter term `oops`"),
+        (["--variant", "nothing_like_this*"], "no variant matches"),
+        (["-o", "spec/grass.sway"], "is not a folder"),
+    ],
+)
+def test_bad_options_are_usage_errors(project, args, message):
+    result = CliRunner().invoke(main, ["build", "--no-validate", *args])
+    assert result.exit_code == 2, result.output
+    assert message in result.stderr
+    assert "internal error" not in result.stderr

@@ -20,7 +20,7 @@ TOKENS = [
     "sum", "in", "import", "std", "alpha", "players", "shots", "discard", "blend", "e", "x",
     "world", "color", "uv", "normal", "position", "vec3", "vec4", "float", "sin", "clamp",
     "mix", "wind", "touch", "{", "}", "(", ")", "[", "]", ",", ";", ":", "=", "+", "-", "*",
-    "/", ".", "@", "->", ".xyz", ".w", ".q", "1", "0.5", "2e3", "10000", '"lib.sway"',
+    "/", ".", "@", "->", ".xyz", ".w", ".q", ".rgbx", ".xg", "1", "0.5", "2e3", "1e400", "10000", '"lib.sway"',
     "//", "/*", "*/", "\n", " ", "\x00", "\u00e9",
 ]  # fmt: skip
 

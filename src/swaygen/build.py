@@ -16,7 +16,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from swaygen.back import TARGET_NAMES
+from swaygen.back import TARGET_NAMES, normalize_targets
 from swaygen.cache import BuildCache, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
 
@@ -54,7 +54,7 @@ class BuildResult:
         return sum(len(m["variants"]) for _p, m in self.manifests)
 
 
-_EFFECT_WORD = re.compile(r"\beffect\b")
+_EFFECT_DEF = re.compile(r"^\s*effect\s+[A-Za-z_]", re.M)
 _COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 
 
@@ -62,13 +62,18 @@ def discover_sources(paths: list[Path] | None) -> list[Path]:
     """Explicit files as given; directories (default `spec/`) searched for *.sway, sorted.
     In a directory, files that define no effect are libraries and are skipped."""
     out: list[Path] = []
+    seen: set[Path] = set()
     for p in paths or [DEFAULT_SPEC_DIR]:
         if p.is_dir():
-            out.extend(f for f in sorted(p.rglob("*.sway")) if not _is_library(f))
+            found = [f for f in sorted(p.rglob("*.sway")) if not _is_library(f)]
         elif p.exists():
-            out.append(p)
+            found = [p]
         else:
             raise SwayError([Diagnostic(f"no such file or directory: {p}")])
+        for f in found:
+            if f.resolve() not in seen:  # the same file named twice is built once
+                seen.add(f.resolve())
+                out.append(f)
     return out
 
 
@@ -78,7 +83,7 @@ def _is_library(path: Path) -> bool:
         text = path.read_text("utf-8")
     except (OSError, UnicodeDecodeError):
         return False  # let the build report it
-    return bool(text.strip()) and not _EFFECT_WORD.search(_COMMENTS.sub("", text))
+    return bool(text.strip()) and not _EFFECT_DEF.search(_COMMENTS.sub("", text))
 
 
 def write_if_changed(path: Path, data: bytes) -> bool:
@@ -111,64 +116,132 @@ def build(
     on_source: Callable[[str], None] | None = None,
 ) -> BuildResult:
     """Compile and write every effect; a failing source does not stop the others and leaves its
-    previous output untouched. With `check`, write nothing and list in `stale` what would change."""
-    targets = list(targets) if targets else list(TARGET_NAMES)
-    unknown = [t for t in targets if t not in TARGET_NAMES]
-    if unknown:
-        hint = "targets: " + ", ".join(TARGET_NAMES)
-        raise SwayError([Diagnostic(f"unknown target `{unknown[0]}`", hint=hint)])
+    previous output untouched. With `check`, write nothing and list in `stale` what would change.
+
+    Runs in three phases, so that nothing is written until every effect's name is known:
+    compile (or find fresh in the cache), check that effect names are unique, write."""
+    targets = normalize_targets(targets)
     out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise SwayError([Diagnostic(f"output folder {out_dir} exists and is not a folder")])
     cache = BuildCache.load(out_dir) if use_cache else BuildCache(out_dir)
     key = BuildCache.source_key(targets, variant_filter)
-    full = variant_filter is None and len(targets) == len(TARGET_NAMES)
+    full = variant_filter is None and set(targets) == set(TARGET_NAMES)
     result = BuildResult()
-    built_effects: dict[str, str] = {}  # effect name -> source
-    failed_sources: set[str] = set()
-    discovered = discover_sources(sources)
-    for src in discovered:
+
+    # 1. compile what changed
+    plans: list[tuple[str, dict | None, tuple | None]] = []  # (source, cache entry, compiled)
+    for src in discover_sources(sources):
         name = src.as_posix()
         if on_source:
             on_source(name)
         entry = cache.fresh(name, key)
         if entry is not None:
-            result.cached_sources.append(name)
-            result.unchanged.extend(out_dir / p for p in entry["outputs"])
-            for effect in entry["effects"]:
-                built_effects[effect] = name
-                m = out_dir / effect / MANIFEST
-                result.manifests.append((m, json.loads(m.read_text("utf-8"))))
+            plans.append((name, entry, None))
             continue
         t0 = time.perf_counter()
         try:
-            compiled, deps = _compile(src, targets, variant_filter)
-            _check_unique(compiled, built_effects, name)
+            plans.append((name, None, _compile(src, targets, variant_filter)))
         except SwayError as exc:
             result.failures.append(SourceFailure(name, exc))
-            failed_sources.add(name)
-            result.codegen_seconds += time.perf_counter() - t0
-            continue
         result.codegen_seconds += time.perf_counter() - t0
-        t1 = time.perf_counter()
-        outputs: dict[str, str] = {}
-        for ce in compiled:
-            built_effects[ce.name] = name
-            manifest = ce.manifest()
-            folder = out_dir / ce.name
-            result.manifests.append((folder / MANIFEST, manifest))
-            for path, data in _effect_files(ce, folder, manifest).items():
-                outputs[path.relative_to(out_dir).as_posix()] = sha256(data)
-                _emit(path, data, result, check)
-            if full:
-                _prune(folder, {out_dir / p for p in outputs}, result, check)
-        result.compiled.extend(compiled)
-        if not check:
-            cache.record(name, key, deps, [ce.name for ce in compiled], outputs)
-        result.write_seconds += time.perf_counter() - t1
+
+    # 2. effect names name output folders: unchanged sources keep theirs
+    owner: dict[str, str] = {}
+    for name, entry, _ in plans:
+        for effect in entry["effects"] if entry else []:
+            owner[effect] = name
+    writable = []
+    for name, entry, compiled in plans:
+        if entry is not None:
+            writable.append((name, entry, None))
+            continue
+        try:
+            _claim_names(compiled[0], owner, name)
+        except SwayError as exc:
+            result.failures.append(SourceFailure(name, exc))
+            continue
+        writable.append((name, None, compiled))
+
+    # 3. write
+    t1 = time.perf_counter()
+    for name, entry, compiled in writable:
+        if entry is not None:
+            _reuse(entry, name, out_dir, result, full, check)
+        else:
+            try:
+                _write_source(name, compiled, out_dir, cache, key, result, full, check)
+            except OSError as exc:
+                where = getattr(exc, "filename", None) or out_dir
+                error = SwayError([Diagnostic(f"cannot write {where}: {exc.strerror or exc}")])
+                result.failures.append(SourceFailure(name, error))
+    if variant_filter and not result.variant_count and not result.failures:
+        raise SwayError([Diagnostic(f"no variant matches `--variant {variant_filter}`")])
     if full and not sources:
-        _prune_removed_effects(out_dir, built_effects, failed_sources, result, check)
+        built = {name for name, _e, _c in writable}
+        _prune_removed_effects(out_dir, owner, built, result, check)
+    result.write_seconds = time.perf_counter() - t1
     if not check and use_cache:
         cache.save()
     return result
+
+
+def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult, full: bool, check: bool):
+    """A source found fresh in the cache: its files are already right."""
+    result.cached_sources.append(name)
+    result.unchanged.extend(out_dir / p for p in entry["outputs"])
+    for effect in entry["effects"]:
+        m = out_dir / effect / MANIFEST
+        result.manifests.append((m, json.loads(m.read_text("utf-8"))))
+        if full:
+            _prune(out_dir / effect, {out_dir / p for p in entry["outputs"]}, result, check)
+
+
+def _write_source(name, compiled, out_dir, cache, key, result, full: bool, check: bool) -> None:
+    effects, deps = compiled
+    outputs: dict[str, str] = {}
+    for ce in effects:
+        if not ce.variants:
+            continue  # the variant filter selected nothing of this effect
+        folder = out_dir / ce.name
+        manifest = ce.manifest()
+        if not full:
+            manifest = _merge_manifest(
+                folder / MANIFEST, manifest, [v.name for v in ce.effect.variants()]
+            )
+        result.manifests.append((folder / MANIFEST, manifest))
+        for path, data in _effect_files(ce, folder, manifest).items():
+            outputs[path.relative_to(out_dir).as_posix()] = sha256(data)
+            _emit(path, data, result, check)
+        if full:
+            _prune(folder, {out_dir / p for p in outputs}, result, check)
+    result.compiled.extend(effects)
+    if not check:
+        cache.record(name, key, deps, [ce.name for ce in effects if ce.variants], outputs)
+
+
+def _merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
+    """A partial build (--target, --variant) updates the entries it built and keeps the rest of
+    an existing manifest for the same effect, so no file on disk drops out of it."""
+    try:
+        old = json.loads(path.read_text("utf-8"))
+    except (OSError, ValueError):
+        return new
+    if old.get("effect") != new["effect"] or old.get("source") != new["source"]:
+        return new
+    merged = {v["name"]: v for v in old.get("variants", []) if v.get("name") in order}
+    for v in new["variants"]:
+        prev = merged.get(v["name"])
+        if prev is not None:
+            files = {**prev.get("files", {}), **v["files"]}
+            entries = {**prev.get("entry_points", {}), **v["entry_points"]}
+            v = {
+                **v,
+                "files": {t: files[t] for t in TARGET_NAMES if t in files},
+                "entry_points": {t: entries[t] for t in TARGET_NAMES if t in entries},
+            }
+        merged[v["name"]] = v
+    return {**new, "variants": [merged[n] for n in order if n in merged]}
 
 
 def _compile(src: Path, targets: list[str], variant_filter: str | None):
@@ -192,19 +265,22 @@ def _compile(src: Path, targets: list[str], variant_filter: str | None):
     return compiled, deps
 
 
-def _check_unique(compiled, built: dict[str, str], source: str) -> None:
-    for ce in compiled:
-        if ce.name in built:
+def _claim_names(effects, owner: dict[str, str], source: str) -> None:
+    """Claim the output folders of a source's effects, or fail the whole source."""
+    for ce in effects:
+        if owner.get(ce.name, source) != source:
             raise SwayError(
                 [
                     Diagnostic(
-                        f"effect `{ce.name}` is also defined in {built[ce.name]}",
+                        f"effect `{ce.name}` is also defined in {owner[ce.name]}",
                         ce.effect.span,
                         hint="effect names name output folders: they must be unique",
                     )
                 ],
                 ce.effect.sources,
             )
+    for ce in effects:
+        owner[ce.name] = source
 
 
 def _effect_files(ce, folder: Path, manifest: dict) -> dict[Path, bytes]:
@@ -243,9 +319,10 @@ def _prune(folder: Path, wanted: set[Path], result: BuildResult, check: bool) ->
 
 
 def _prune_removed_effects(
-    out_dir: Path, built: dict[str, str], failed: set[str], result: BuildResult, check: bool
+    out_dir: Path, owner: dict[str, str], built: set[str], result: BuildResult, check: bool
 ) -> None:
-    """Remove output folders of effects whose source is gone or no longer defines them."""
+    """Remove output folders of effects whose source is gone, or was built and no longer
+    defines them. Output of a source that failed, or was not part of this build, stays."""
     if not out_dir.is_dir():
         return
     for folder in sorted(p for p in out_dir.iterdir() if p.is_dir()):
@@ -255,7 +332,10 @@ def _prune_removed_effects(
             continue  # not ours
         if not str(manifest.get("generator", "")).startswith("swaygen"):
             continue
-        if folder.name in built or manifest.get("source") in failed:
+        source = str(manifest.get("source", ""))
+        gone = not Path(source).is_file()
+        dropped = source in built and owner.get(folder.name) != source
+        if not (gone or dropped):
             continue
         if check:
             result.stale.append(folder)

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from swaygen import __version__
+from swaygen.back import normalize_targets
 from swaygen.back.interface import VariantInterface, variant_interface
 from swaygen.back.targets import TARGETS, render
 from swaygen.diagnostics import Diagnostic, SwayError
@@ -22,13 +23,6 @@ from swaygen.ir.specialize import specialize
 sys.setrecursionlimit(max(sys.getrecursionlimit(), 8000))
 
 GENERATOR = f"swaygen {__version__}"
-ENTRY_POINTS = {
-    "hlsl": {"vertex": "vert", "fragment": "frag"},
-    "unity": {"vertex": "vert", "fragment": "frag", "shadow_vertex": "vert_shadow"},
-    "glsl100": {"vertex": "main", "fragment": "main"},
-    "glsl300es": {"vertex": "main", "fragment": "main"},
-    "wgsl": {"vertex": "vs_main", "fragment": "fs_main"},
-}
 
 
 @dataclass
@@ -63,7 +57,19 @@ def select_variants(variants: list[Variant], pattern: str | None) -> list[Varian
     if not pattern:
         return variants
     if "=" in pattern:
-        wanted = dict(part.split("=", 1) for part in pattern.split(","))
+        wanted = {}
+        for part in pattern.split(","):
+            key, sep, val = part.partition("=")
+            if not sep or not key.strip() or not val.strip():
+                raise SwayError(
+                    [
+                        Diagnostic(
+                            f"bad variant filter term `{part}`",
+                            hint="use a name glob ('*_blend_*') or axis=value terms ('alpha=blend,players=4')",
+                        )
+                    ]
+                )
+            wanted[key.strip()] = val.strip()
         return [
             v
             for v in variants
@@ -75,20 +81,10 @@ def select_variants(variants: list[Variant], pattern: str | None) -> list[Varian
     return [v for v in variants if fnmatch.fnmatchcase(v.name, pattern)]
 
 
-def check_targets(targets: list[str] | None) -> list[str]:
-    names = list(targets) if targets else list(TARGETS)
-    unknown = [t for t in names if t not in TARGETS]
-    if unknown:
-        raise SwayError(
-            [Diagnostic(f"unknown target `{unknown[0]}`", hint="targets: " + ", ".join(TARGETS))]
-        )
-    return names
-
-
 def compile_effect(
     effect: EffectIR, targets: list[str] | None = None, variant_filter: str | None = None
 ) -> CompiledEffect:
-    names = check_targets(targets)
+    names = normalize_targets(targets)
     out = []
     for variant in select_variants(effect.variants(), variant_filter):
         node = specialize(effect, variant)
@@ -195,7 +191,7 @@ def _variant_manifest(cv: CompiledVariant) -> dict:
         "shots": v.size("shots"),
         "sizes": dict(v.sizes),
         "files": files,
-        "entry_points": {t: ep for t, ep in ENTRY_POINTS.items() if t in cv.files},
+        "entry_points": {t: TARGETS[t].entry_points for t in cv.files},
         "uniforms": uniforms,
         "attributes": [
             {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}

@@ -30,7 +30,7 @@ class IRDialect(Dialect):
 def explain_file(path: Path, variant_filter: str | None = None) -> str:
     lines: list[str] = []
     for effect in check_file(path):
-        ce = compile_effect(effect, targets=["wgsl"], variant_filter=variant_filter)
+        shown = compile_effect(effect, ["wgsl"], variant_filter).variants if variant_filter else []
         lines.append(f"effect {effect.name}  ({effect.path})")
         lines.append("")
         lines.append("channels:")
@@ -61,7 +61,7 @@ def explain_file(path: Path, variant_filter: str | None = None) -> str:
         fn = emit_function(IRDialect(), effect.uniforms, effect.displacement)
         lines.extend("  " + s for s in fn.lines)
         lines.append(f"  displace = {fn.result}")
-        for cv in ce.variants if variant_filter else []:
+        for cv in shown:
             lines.append("")
             lines.append(f"variant {cv.name}:")
             attrs = ", ".join(f"{a.name}@{a.location}" for a in cv.interface.attributes)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from swaygen.ir.effect import EffectIR, Uniform, Variant
+from swaygen.ir.effect import FRAGMENT_UNIFORMS, EffectIR, Uniform, Variant
 from swaygen.ir.nodes import Node, walk
 
 
@@ -25,8 +25,6 @@ ATTRIBUTES = (
     Attribute("color", "vec4", 2, "color", "color"),
     Attribute("uv0", "vec2", 3, "uv0", "uv"),
 )
-
-FRAGMENT_UNIFORMS = ("tint", "alpha_cutoff", "albedo")
 
 
 @dataclass(frozen=True)
@@ -50,9 +48,6 @@ class VariantInterface:
     attributes: list[Attribute]
     pipeline: dict
     wgsl_layout: dict
-
-    def uniform(self, name: str) -> BoundUniform:
-        return next(b for b in self.uniforms if b.name == name)
 
 
 def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:

@@ -29,7 +29,7 @@ class Target:
     dialect: Dialect
     # stage key -> (template file, output suffix). Key 'module' means one file for both stages.
     outputs: tuple[tuple[str, str, str], ...]
-    entries: tuple[tuple[str, str], ...]  # (stage, entry point name) for validators
+    entry_points: dict[str, str]  # stage -> entry point name (the manifest reports them)
     folder: str  # template folder under templates/
 
     def filenames(self, variant: str) -> dict[str, str]:
@@ -44,7 +44,7 @@ TARGETS: dict[str, Target] = {
             "standalone Cg/HLSL, entry points vert and frag",
             HLSL(),
             (("module", "shader.hlsl.j2", ".hlsl"),),
-            (("vertex", "vert"), ("fragment", "frag")),
+            {"vertex": "vert", "fragment": "frag"},
             "hlsl",
         ),
         Target(
@@ -52,7 +52,7 @@ TARGETS: dict[str, Target] = {
             "Unity ShaderLab .shader (main pass + ShadowCaster)",
             Unity(),
             (("module", "shader.shader.j2", ".shader"),),
-            (),
+            {"vertex": "vert", "fragment": "frag", "shadow_vertex": "vert_shadow"},
             "unity",
         ),
         Target(
@@ -63,7 +63,7 @@ TARGETS: dict[str, Target] = {
                 ("vertex", "vertex.glsl.j2", ".gles100.vert"),
                 ("fragment", "fragment.glsl.j2", ".gles100.frag"),
             ),
-            (),
+            {"vertex": "main", "fragment": "main"},
             "glsl",
         ),
         Target(
@@ -74,7 +74,7 @@ TARGETS: dict[str, Target] = {
                 ("vertex", "vertex.glsl.j2", ".gles300.vert"),
                 ("fragment", "fragment.glsl.j2", ".gles300.frag"),
             ),
-            (),
+            {"vertex": "main", "fragment": "main"},
             "glsl",
         ),
         Target(
@@ -82,7 +82,7 @@ TARGETS: dict[str, Target] = {
             "WGSL module (WebGPU), entry points vs_main and fs_main",
             WGSL(),
             (("module", "shader.wgsl.j2", ".wgsl"),),
-            (("vertex", "vs_main"), ("fragment", "fs_main")),
+            {"vertex": "vs_main", "fragment": "fs_main"},
             "wgsl",
         ),
     ]
@@ -148,7 +148,6 @@ def render(
             for a in iface.attributes
         ],
         "has": set(attrs),
-        "t": {n: d.type_name(_ir_type(n)) for n in ("float", "vec2", "vec3", "vec4", "mat4")},
         "body": fn.lines,
         "result": fn.result,
         "result_origin": fn.result_origin,
@@ -170,7 +169,13 @@ def _ir_type(name: str):
 
 
 def _fmt_value(v) -> str:
-    """A default value as ShaderLab/manifest text: 1, 0.5, (1, 1, 1, 1)."""
+    """A default value as ShaderLab text: 1, 0.5, 0.0000001, (1, 2, 3, 0). ShaderLab wants
+    fixed notation, and a Vector default has four numbers."""
     if isinstance(v, tuple):
-        return "(" + ", ".join(f"{x:g}" for x in v) + ")"
-    return f"{v:g}"
+        return "(" + ", ".join(_fixed(x) for x in (*v, *(0.0,) * (4 - len(v)))) + ")"
+    return _fixed(v)
+
+
+def _fixed(x: float) -> str:
+    text = f"{x:.10f}".rstrip("0").rstrip(".")
+    return text if text not in ("", "-0") else "0"

@@ -52,10 +52,19 @@ def _componentwise(np_fn: Callable) -> Callable[[Type, list], float | tuple[floa
     return fold
 
 
-def _b(name, arity, np_fn, returns="T", vector_only=False, fixed=None, foldable=True):
-    return Builtin(
-        name, arity, returns, vector_only, np_fn, _componentwise(np_fn) if foldable else None, fixed
-    )
+def _reducing(np_fn: Callable) -> Callable[[Type, list], float]:
+    """Constant folding of a builtin that reduces vectors to a float (length, distance, dot)."""
+
+    def fold(ty: Type, vals: list) -> float:
+        arrs = [np.asarray(v, dtype=np.float64).reshape(1, -1) for v in vals]
+        return float(np.asarray(np_fn(*arrs)).reshape(-1)[0])
+
+    return fold
+
+
+def _b(name, arity, np_fn, returns="T", vector_only=False, fixed=None):
+    fold = _reducing(np_fn) if returns == "float" else _componentwise(np_fn)
+    return Builtin(name, arity, returns, vector_only, np_fn, fold, fixed)
 
 
 BUILTINS: dict[str, Builtin] = {
@@ -90,16 +99,3 @@ BUILTINS: dict[str, Builtin] = {
         _b("cross", 2, lambda a, b: np.cross(a, b), fixed=VEC3),
     ]
 }
-
-# Scalar folding of length/distance/dot would need axis-aware reduction; keep it simple and
-# exact by folding them through NumPy on the flattened vectors.
-for _name in ("length", "distance", "dot"):
-    _spec = BUILTINS[_name]
-
-    def _fold_reduce(ty: Type, vals: list, _fn=_spec.np_fn):
-        arrs = [np.asarray(v, dtype=np.float64).reshape(1, -1) for v in vals]
-        return float(np.asarray(_fn(*arrs)).reshape(-1)[0])
-
-    BUILTINS[_name] = Builtin(
-        _spec.name, _spec.arity, _spec.returns, _spec.vector_only, _spec.np_fn, _fold_reduce
-    )

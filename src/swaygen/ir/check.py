@@ -9,13 +9,21 @@ Errors are collected (several per file) and raised together as one SwayError.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from swaygen.diagnostics import Diagnostic, Span, SwayError, did_you_mean
 from swaygen.front import ast
 from swaygen.front.loader import Program
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.effect import ALPHA_MODES, VERTEX_VALUES, Channel, EffectIR, Uniform
+from swaygen.ir.effect import (
+    ALPHA_MODES,
+    FRAGMENT_UNIFORMS,
+    VERTEX_VALUES,
+    Channel,
+    EffectIR,
+    Uniform,
+)
 from swaygen.ir.names import reserved_reason
 from swaygen.ir.nodes import FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4, Graph, Node, vec
 from swaygen.ir.optimize import sum_of
@@ -25,8 +33,12 @@ CHANNEL_ATTRIBUTES = ("color", "uv", "normal", "position")
 CONSTRUCTORS = {"vec2": VEC2, "vec3": VEC3, "vec4": VEC4}
 MAX_AXIS_SIZE = 64
 GLES100_VERTEX_VECTORS = 128
-FRAGMENT_ONLY = ("tint", "alpha_cutoff")  # loop bounds beyond this are a mistake, not an effect
-INT_AXES_KNOWN = ("players", "shots")
+SEMANTICS = {
+    "model", "view_projection", "time", "wind", "stiffness", "touch_radius", "shot_radius",
+    "player_position", "player_movement", "shot_position", "shot_vector", "albedo", "tint",
+    "alpha_cutoff",
+}  # fmt: skip
+MAX_VARIANTS = 256  # per effect: each is a set of files and validator runs  # loop bounds beyond this are a mistake, not an effect
 
 
 class _Abort(Exception):
@@ -37,6 +49,11 @@ class _Abort(Exception):
 class _Loop:
     node: Node
     axis: str
+
+
+class _FragmentOnly:
+    """A fragment-stage uniform (tint, alpha_cutoff): declared, but not visible to the vertex
+    displacement."""
 
 
 @dataclass
@@ -57,6 +74,15 @@ class _Scope:
                 return s.names[name]
             s = s.parent
         return None
+
+    def defines(self, name: str) -> bool:
+        """True if some scope binds `name`, even to None (a declaration that failed)."""
+        s: _Scope | None = self
+        while s is not None:
+            if name in s.names:
+                return True
+            s = s.parent
+        return False
 
     def all_names(self) -> set[str]:
         out: set[str] = set()
@@ -221,6 +247,14 @@ class Checker:
                 else:
                     sizes.append(v)
             axes[ax.name] = sizes or [1]
+        count = len(alpha or ALPHA_MODES) * math.prod(len(v) for v in axes.values())
+        if count > MAX_VARIANTS:
+            span = next((ax.span for ax in eff.axes), eff.span)
+            self._err(
+                f"{count} variants is too many (at most {MAX_VARIANTS} per effect)",
+                span,
+                "each variant is a set of shader files; trim the axis values",
+            )
         return alpha or list(ALPHA_MODES), axes
 
     def _channels(self, eff: ast.EffectDef, scope: _Scope) -> list[Channel]:
@@ -290,8 +324,12 @@ class Checker:
                 except _Abort:
                     continue
             axis = decl.type.array_axis
+            if not self._semantic_ok(decl, ty, axis):
+                continue
             node = self.graph.make("uniform", ty, (), decl.name)
             scope.names[decl.name] = _Array(node, axis) if axis else node
+            if decl.name in FRAGMENT_UNIFORMS:
+                scope.names[decl.name] = _FragmentOnly()
             out.append(
                 Uniform(
                     decl.name,
@@ -318,13 +356,39 @@ class Checker:
                 self._err(f"`{fixed}` must be a {ty}", u.span)
         return out
 
+    def _semantic_ok(self, decl: ast.Param | ast.Input, ty, axis: str | None) -> bool:
+        """Semantics tell the engine (and the Unity target) what to bind; some have one shape."""
+        sem = decl.semantic or decl.name
+        if sem in ("model", "view_projection"):
+            self._err(
+                f"`@{sem}` is the generated shader's own matrix",
+                decl.span,
+                "the model and view-projection matrices are always declared",
+            )
+            return False
+        if sem == "time" and (ty != FLOAT or axis or isinstance(decl, ast.Param)):
+            self._err(
+                "`@time` is a float input (seconds)", decl.span, "declare `input time: float @time`"
+            )
+            return False
+        if decl.semantic and decl.semantic not in SEMANTICS:
+            close = did_you_mean(decl.semantic, SEMANTICS)
+            if close:
+                self._err(
+                    f"unknown semantic `@{decl.semantic}`",
+                    decl.span,
+                    close + " (custom semantics are fine, but not this close to a standard one)",
+                )
+                return False
+        return True
+
     def _uniform_budget(self, eff: ast.EffectDef, uniforms: list[Uniform]) -> None:
         """GLSL ES 1.00 guarantees only 128 vec4 vertex uniforms (gl_MaxVertexUniformVectors).
         Counted conservatively: one vector per non-array uniform, four per matrix."""
         largest = {axis: max(sizes) for axis, sizes in self.axes.items()}
         used = 0
         for u in uniforms:
-            if u.name in FRAGMENT_ONLY or u.type == TEXTURE:
+            if u.name in FRAGMENT_UNIFORMS:
                 continue
             used += largest[u.array_axis] if u.array_axis else (4 if u.type == MAT4 else 1)
         if used > GLES100_VERTEX_VECTORS:
@@ -482,6 +546,19 @@ class Checker:
         return self._expr(block.result, inner)
 
     def _expr(self, e: ast.Expr, scope: _Scope) -> Node:
+        node = self._expr_node(e, scope)
+        if node.is_const and not _representable(node.value):
+            self._fail(
+                f"constant {_fmt(node.value)} is not a finite 32-bit float",
+                e.span,
+                "shaders compute in 32-bit floats: |x| must stay below 3.4e38",
+            )
+        if node.op == "binop" and node.value == "/" and node.args[1].is_const:
+            if _has_zero(node.args[1].value):
+                self._fail("division by a constant zero", e.span)
+        return node
+
+    def _expr_node(self, e: ast.Expr, scope: _Scope) -> Node:
         g = self.graph
         if isinstance(e, ast.Number):
             return g.const(e.value, FLOAT, e.span)
@@ -524,9 +601,15 @@ class Checker:
 
     def _name(self, e: ast.Name, scope: _Scope) -> Node:
         found = scope.lookup(e.name)
+        if isinstance(found, _FragmentOnly):
+            self._fail(
+                f"`{e.name}` is a fragment-stage parameter; the displacement cannot read it",
+                e.span,
+                "declare a parameter of your own for the vertex stage",
+            )
         if found is None:
-            if scope.lookup(e.name) is None and e.name in _poisoned(scope):
-                raise _Abort
+            if scope.defines(e.name):
+                raise _Abort  # poisoned by an earlier error: already reported
             hint = did_you_mean(e.name, scope.all_names())
             if e.name in self.terms or e.name in BUILTINS:
                 hint = f"`{e.name}` is a function; call it with `{e.name}(...)`"
@@ -547,10 +630,10 @@ class Checker:
         sets = ("xyzw", "rgba")
         letters = next((s for s in sets if all(c in s for c in comps)), None)
         if letters is None:
-            bad = next(c for c in comps if c not in "xyzwrgba")
+            bad = next((c for c in comps if c not in "xyzwrgba"), None)
             hint = (
                 f"`{bad}` is not a component; use x, y, z, w or r, g, b, a"
-                if any(c not in "xyzwrgba" for c in comps)
+                if bad is not None
                 else "do not mix xyzw and rgba letters"
             )
             self._fail(f"invalid swizzle `.{comps}`", span, hint)
@@ -662,17 +745,20 @@ class Checker:
         return sum_of(self.graph, body, var, (e.axis, loop_id, None), e.span)
 
 
-def _poisoned(scope: _Scope) -> set[str]:
-    out: set[str] = set()
-    s: _Scope | None = scope
-    while s is not None:
-        out |= {k for k, v in s.names.items() if v is None}
-        s = s.parent
-    return out
-
-
 def _import_hint(layouts: dict) -> str:
     return "the thesis and crysis layouts need `import std`" if not layouts else "unknown layout"
+
+
+FLT_MAX = 3.4028234663852886e38
+
+
+def _representable(v) -> bool:
+    vals = v if isinstance(v, tuple) else (v,)
+    return all(math.isfinite(x) and abs(x) <= FLT_MAX for x in vals)
+
+
+def _has_zero(v) -> bool:
+    return any(x == 0 for x in v) if isinstance(v, tuple) else v == 0
 
 
 def _fmt(v) -> str:

@@ -10,6 +10,8 @@ from swaygen.ir.nodes import Graph, Node, Type
 
 ALPHA_MODES = ("discard", "blend")
 VERTEX_VALUES = ("world", "position", "normal", "color", "uv")
+# Uniforms only the fragment stage declares (albedo x tint, alpha test).
+FRAGMENT_UNIFORMS = ("tint", "alpha_cutoff", "albedo")
 
 
 @dataclass(frozen=True)

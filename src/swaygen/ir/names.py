@@ -7,6 +7,8 @@ need no such care.
 
 from __future__ import annotations
 
+import re
+
 GLSL = set(
     """attribute const uniform varying break continue do for while if else in out inout float
     int void bool true false lowp mediump highp precision invariant discard return mat2 mat3 mat4
@@ -60,20 +62,42 @@ RESERVED_ANYWHERE = GLSL | HLSL | WGSL
 
 # Builtin functions of the targets: a uniform of that name would hide the function.
 FUNCTIONS = set(
-    """sin cos tan asin acos atan pow exp exp2 log log2 sqrt inversesqrt abs sign floor ceil fract
-    frac mod fmod min max clamp saturate mix lerp step smoothstep length distance dot cross
-    normalize reflect refract mul texture2D texture textureSample tex2D clip select all any
-    radians degrees transpose determinant round trunc rsqrt ddx ddy dFdx dFdy fwidth""".split()
+    """sin cos tan asin acos atan atan2 sinh cosh tanh asinh acosh atanh pow exp exp2 log log2
+    log10 sqrt inversesqrt rsqrt abs sign floor ceil fract frac mod fmod modf frexp ldexp min max
+    clamp saturate mix lerp step smoothstep length distance dot cross normalize reflect refract
+    faceforward mul texture2D texture2DProj texture2DLod textureCube texture textureLod
+    textureProj textureSize texelFetch textureGrad textureSample textureSampleLevel
+    textureLoad textureDimensions tex2D tex2Dlod tex2Dproj texCUBE clip select all any not
+    lessThan lessThanEqual greaterThan greaterThanEqual equal notEqual isnan isinf radians
+    degrees transpose determinant inverse outerProduct matrixCompMult round roundEven trunc
+    ddx ddy dFdx dFdy fwidth dpdx dpdy fma mad rcp sincos noise asfloat asint asuint
+    floatBitsToInt intBitsToFloat packHalf2x16 unpackHalf2x16 bitcast arrayLength
+    countOneBits reverseBits firstbithigh firstbitlow extractBits insertBits pack4x8snorm
+    unpack4x8snorm storageBarrier workgroupBarrier discard abort errorf printf""".split()
 )
 
-# Names the generated skeleton itself declares.
-GENERATED = {"model", "view_projection", "albedo", "albedo_sampler", "main", "vert", "frag"}
+# Names the generated skeleton declares (attributes, structs, entry points, module variables).
+GENERATED = set(
+    """model view_projection albedo albedo_sampler main vert frag vert_shadow frag_shadow vs_main
+    fs_main position normal color uv0 u VertexInput VertexOutput SwayUniforms appdata v2f
+    v2f_shadow""".split()
+)
+
+# Type-name families of the targets (float3x4, min16float2, uvec3, mat2x3, vec3f, sampler2DArray...).
+TYPE_PATTERN = re.compile(
+    r"^(?:(?:bool|int|uint|dword|half|float|double|fixed|min16float|min10float|min16int"
+    r"|min12int|min16uint|int64_t|uint64_t|float16_t)[1-4](?:x[1-4])?"
+    r"|[biud]?vec[2-4][fhiu]?|d?mat[2-4](?:x[2-4])?[fh]?"
+    r"|[iu]?(?:sampler|image|texture)\w*|(?:RW)?(?:Texture|Buffer|StructuredBuffer)\w*)$"
+)
 
 
 def reserved_reason(name: str) -> str | None:
     """Why `name` cannot be a uniform name, or None if it can."""
     if name.startswith(("sway_", "gl_", "_", "unity_")):
         return "names starting with `sway_`, `gl_`, `unity_` or `_` are reserved for generated code"
+    if "__" in name:
+        return "names containing `__` are reserved in GLSL"
     if name in GENERATED:
         return f"`{name}` is declared by the generated shader"
     if name in FUNCTIONS:
@@ -84,4 +108,6 @@ def reserved_reason(name: str) -> str | None:
     if langs:
         listed = langs[0] if len(langs) == 1 else ", ".join(langs[:-1]) + " and " + langs[-1]
         return f"`{name}` is a reserved word in {listed}"
+    if TYPE_PATTERN.match(name):
+        return f"`{name}` is a type name in a target language"
     return None

@@ -52,7 +52,7 @@ def vec(n: int) -> Type:
 #   splat    None; args = (scalar,)
 #   sum      (axis, loop id, count | None); args = (body,)
 class Node:
-    __slots__ = ("op", "type", "args", "value", "span", "_key")
+    __slots__ = ("op", "type", "args", "value", "span")
 
     def __init__(self, op: str, type_: Type, args: tuple[Node, ...], value, span: Span | None):
         self.op = op
@@ -60,7 +60,6 @@ class Node:
         self.args = args
         self.value = value
         self.span = span
-        self._key = (op, type_.name, tuple(id(a) for a in args), value)
 
     def __repr__(self) -> str:
         return f"Node({self.op}, {self.type}, {self.value!r}, {len(self.args)} args)"
