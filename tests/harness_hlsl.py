@@ -167,7 +167,9 @@ def _fields(source: str, struct_name: str) -> list[tuple[str, str, str]]:
     match = re.search(_STRUCT.format(name=struct_name), source)
     if not match:
         raise ValueError(f"struct {struct_name} not found")
-    return _FIELD.findall(match.group("body"))
+    # Unity's shadow-caster member macro, as the validation stub (SHADOWS_DEPTH) expands it.
+    body = match.group("body").replace("V2F_SHADOW_CASTER;", "float4 pos : SV_POSITION;")
+    return _FIELD.findall(body)
 
 
 def _entry_input(source: str, entry: str, var: str) -> tuple[list[str], str]:

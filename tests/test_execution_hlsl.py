@@ -146,6 +146,7 @@ def test_emitted_matrices_are_hlsl_column_major():
         "model": True,
         "view_projection": True,
         "unity_ObjectToWorld": True,
+        "unity_WorldToObject": True,  # the shadow pass hands Unity's macros object space
         "UNITY_MATRIX_VP": True,
     }
 

@@ -27,4 +27,13 @@ float4 UnityApplyLinearShadowBias(float4 clipPos)
 {
     return clipPos;
 }
+// The shadow-caster macros as UnityCG.cginc defines them for directional and spot lights
+// (SHADOWS_DEPTH, the variant the validator compiles); Unity also offsets along the normal.
+float4 UnityClipSpaceShadowCasterPos(float4 vertex, float3 normal)
+{
+    return mul(UNITY_MATRIX_VP, mul(unity_ObjectToWorld, vertex));
+}
+#define V2F_SHADOW_CASTER float4 pos : SV_POSITION
+#define TRANSFER_SHADOW_CASTER_NORMALOFFSET(o) o.pos = UnityApplyLinearShadowBias(UnityClipSpaceShadowCasterPos(v.vertex, v.normal));
+#define SHADOW_CASTER_FRAGMENT(i) return 0;
 #endif

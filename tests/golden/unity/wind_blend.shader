@@ -30,6 +30,7 @@ Shader "swaygen/wind/wind_blend"
 
             struct appdata {
                 float4 vertex : POSITION;
+                float3 normal : NORMAL;  // Unity's shadow-caster macros need it
                 float4 color : COLOR;
                 float2 texcoord : TEXCOORD0;
             };
@@ -42,7 +43,7 @@ Shader "swaygen/wind/wind_blend"
             // Displaced world position: the same in every pass, so shadows move with the mesh.
             float3 sway_world_position(appdata v) {
                 float3 world = mul(unity_ObjectToWorld, float4(v.vertex.xyz, 1.0)).xyz;
-                return world + sway_displacement(world, v.vertex.xyz, float3(0.0, 0.0, 0.0), v.color, v.texcoord);
+                return world + sway_displacement(world, v.vertex.xyz, v.normal, v.color, v.texcoord);
             }
 
             struct v2f {
@@ -82,6 +83,7 @@ Shader "swaygen/wind/wind_blend"
 
             struct appdata {
                 float4 vertex : POSITION;
+                float3 normal : NORMAL;  // Unity's shadow-caster macros need it
                 float4 color : COLOR;
                 float2 texcoord : TEXCOORD0;
             };
@@ -94,17 +96,20 @@ Shader "swaygen/wind/wind_blend"
             // Displaced world position: the same in every pass, so shadows move with the mesh.
             float3 sway_world_position(appdata v) {
                 float3 world = mul(unity_ObjectToWorld, float4(v.vertex.xyz, 1.0)).xyz;
-                return world + sway_displacement(world, v.vertex.xyz, float3(0.0, 0.0, 0.0), v.color, v.texcoord);
+                return world + sway_displacement(world, v.vertex.xyz, v.normal, v.color, v.texcoord);
             }
 
             struct v2f_shadow {
-                float4 pos : SV_POSITION;
-                float2 uv : TEXCOORD0;
+                V2F_SHADOW_CASTER;
+                float2 uv : TEXCOORD1;  // TEXCOORD0 is the caster's own for point lights
             };
 
             v2f_shadow vert_shadow(appdata v) {
                 v2f_shadow o;
-                o.pos = UnityApplyLinearShadowBias(mul(UNITY_MATRIX_VP, float4(sway_world_position(v), 1.0)));
+                // Unity's macros read the object-space vertex: hand them the displaced one, so
+                // every kind of light (point lights too) sees the moved mesh.
+                v.vertex = mul(unity_WorldToObject, float4(sway_world_position(v), 1.0));
+                TRANSFER_SHADOW_CASTER_NORMALOFFSET(o)
                 o.uv = v.texcoord;
                 return o;
             }
@@ -112,7 +117,7 @@ Shader "swaygen/wind/wind_blend"
             float4 frag_shadow(v2f_shadow i) : SV_Target {
                 // Blended surfaces cast shadows where they are mostly opaque.
                 clip(tex2D(albedo, i.uv).a * tint.a - 0.5);
-                return 0;
+                SHADOW_CASTER_FRAGMENT(i)
             }
             ENDCG
         }
