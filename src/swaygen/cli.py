@@ -60,6 +60,15 @@ class _Group(click.Group):
             sys.exit(EXIT_INTERNAL)
 
 
+_jobs_option = click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(1, 256),
+    default=None,
+    help="Parallel validator processes (default: the core count).",
+)
+
+
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="swaygen")
 def main() -> None:
@@ -97,13 +106,7 @@ def main() -> None:
     "(e.g. 'alpha=blend,players=4').",
 )
 @click.option("--no-validate", is_flag=True, help="Write the files without running validators.")
-@click.option(
-    "-j",
-    "--jobs",
-    type=click.IntRange(1, 256),
-    default=None,
-    help="Parallel validator processes (default: the core count).",
-)
+@_jobs_option
 @click.option(
     "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
 )
@@ -172,13 +175,7 @@ def build(
 
 @main.command()
 @click.argument("directory", default="out", type=click.Path(path_type=Path))
-@click.option(
-    "-j",
-    "--jobs",
-    type=click.IntRange(1, 256),
-    default=None,
-    help="Parallel validator processes (default: the core count).",
-)
+@_jobs_option
 @click.option("-q", "--quiet", is_flag=True, help="List only the files that failed.")
 def validate(directory, jobs, quiet) -> None:
     """Validate every file named by the manifests under DIRECTORY (default: out/)."""

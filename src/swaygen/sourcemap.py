@@ -12,7 +12,7 @@ from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, Span
 
-_ORIGIN = re.compile(r"// from (\S+):(\d+):(\d+)\s*$")
+_ORIGIN = re.compile(r"// from (.+):(\d+):(\d+)\s*$")  # a path may contain spaces
 
 
 def origin_of(emitted: Path, line: int) -> Span | None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.nodes import Node
+from swaygen.ir.nodes import Node, walk
 
 
 def evaluate(
@@ -24,7 +24,8 @@ def _eval(root: Node, uniforms, vertex, n: int, env: dict[int, int]) -> np.ndarr
     if root.op == "sum":
         return _sum(root, uniforms, vertex, n, env)
     vals: dict[int, np.ndarray] = {}
-    for node in _walk_outside_sums(root):
+    # each sum is a leaf here: its body needs the loop index, bound in _sum
+    for node in walk(root, expand=lambda n: n.op != "sum"):
         if node.op == "sum":
             vals[id(node)] = _sum(node, uniforms, vertex, n, env)
         else:
@@ -38,24 +39,6 @@ def _sum(node: Node, uniforms, vertex, n: int, env) -> np.ndarray:
     for k in range(count):
         total = total + _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k})
     return total
-
-
-def _walk_outside_sums(root: Node) -> list[Node]:
-    """Post-order over the DAG, treating each sum as a leaf (its body needs the loop index)."""
-    order: list[Node] = []
-    seen: set[int] = set()
-    stack: list[tuple[Node, bool]] = [(root, False)]
-    while stack:
-        node, expanded = stack.pop()
-        if id(node) in seen:
-            continue
-        if expanded or node.op == "sum":
-            seen.add(id(node))
-            order.append(node)
-            continue
-        stack.append((node, True))
-        stack.extend((a, False) for a in reversed(node.args) if id(a) not in seen)
-    return order
 
 
 def _node(node: Node, vals, uniforms, vertex, n: int, env) -> np.ndarray:

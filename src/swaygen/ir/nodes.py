@@ -69,15 +69,16 @@ class Node:
         return self.op == "const"
 
 
-def walk(root: Node) -> Iterator[Node]:
-    """Every node reachable from root once, children before parents (iterative: no recursion)."""
+def walk(root: Node, expand: Callable[[Node], bool] | None = None) -> Iterator[Node]:
+    """Every node reachable from root once, children before parents (iterative: no recursion).
+    Nodes for which `expand` is false are visited, but not their children."""
     seen: set[int] = set()
     stack: list[tuple[Node, bool]] = [(root, False)]
     while stack:
         node, expanded = stack.pop()
         if id(node) in seen:
             continue
-        if expanded:
+        if expanded or (expand is not None and not expand(node)):
             seen.add(id(node))
             yield node
             continue
