@@ -10,6 +10,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from swaygen.diagnostics import Diagnostic, Span, SwayError
 from swaygen.front import ast
+from swaygen.front.recovery import collect_errors
 
 # Friendly names for the grammar's terminals in "expected ..." messages.
 _TOKEN_NAMES = {
@@ -51,7 +52,8 @@ def parse(text: str, path: str) -> ast.Module:
     try:
         tree = _lark().parse(text)
     except UnexpectedInput as exc:
-        raise SwayError([_syntax_diagnostic(exc, text, path)], {path: text}) from None
+        first = _syntax_diagnostic(exc, text, path)
+        raise SwayError(_all_syntax_errors(text, path) or [first], {path: text}) from None
     deep = _too_deep(tree)
     if deep is not None:
         span = Span(path, deep.line, deep.column, deep.line, deep.column + 1)
@@ -66,6 +68,23 @@ def parse(text: str, path: str) -> ast.Module:
             {path: text},
         )
     return _ToAst(path).transform(tree)
+
+
+def _all_syntax_errors(text: str, path: str) -> list[Diagnostic]:
+    """One diagnostic per broken item or effect statement (see recovery.py), in file order."""
+
+    def first_error(masked: str) -> Diagnostic | None:
+        try:
+            _lark().parse(masked)
+        except UnexpectedInput as exc:
+            return _syntax_diagnostic(exc, masked, path)
+        return None
+
+    found: dict[tuple, Diagnostic] = {}
+    for d in collect_errors(text, first_error):
+        key = (d.span.line, d.span.column, d.message) if d.span else (0, 0, d.message)
+        found.setdefault(key, d)
+    return [found[k] for k in sorted(found)]
 
 
 MAX_DEPTH = 200  # syntax-tree depth; the later stages recurse over it
