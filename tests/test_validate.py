@@ -396,7 +396,8 @@ def test_missing_source_file_fails(tmp_path: Path) -> None:
 def test_hlsl_good(tmp_path: Path) -> None:
     (result,) = validate_jobs([module_job(tmp_path, "hlsl", "good.hlsl", HLSL_GOOD, HLSL_ENTRIES)])
     assert result.ok, result.findings
-    assert [c.validator for c in result.checks] == ["glslang", "spirv-val"] * 2
+    # both stages compiled (and linked) in one glslang run, then spirv-val on each stage
+    assert [c.validator for c in result.checks] == ["glslang", "spirv-val", "spirv-val"]
 
 
 def test_hlsl_bad(tmp_path: Path) -> None:
@@ -430,8 +431,8 @@ def test_hlsl_spirv_val_runs_on_each_entry(tmp_path: Path) -> None:
 def test_unity_good_two_passes(tmp_path: Path) -> None:
     (result,) = validate_jobs([module_job(tmp_path, "unity", "good.shader", UNITY_GOOD)])
     assert result.ok, result.findings
-    # two blocks x two entry points, each compiled and validated
-    assert [c.validator for c in result.checks].count("glslang") == 4
+    # two blocks, each compiled once (both entry points), each entry point validated
+    assert [c.validator for c in result.checks].count("glslang") == 2
     assert [c.validator for c in result.checks].count("spirv-val") == 4
 
 

@@ -251,6 +251,62 @@ def compile_hlsl(
     return CheckResult("glslang", report, not failed, findings, seconds)
 
 
+ENTRY_ALIAS = "sway_entry_point"
+
+
+def compile_hlsl_program(
+    tool: Tool,
+    text: str,
+    entries: Mapping[str, str],
+    workdir: Path,
+    *,
+    report_as: Path,
+    files: Mapping[str, Path] | None = None,
+    include_dirs: Sequence[Path] = (),
+) -> tuple[CheckResult, dict[str, Path]]:
+    """Compile a program's entry points (vertex, fragment) to SPIR-V in ONE glslang process,
+    which also links the stages. glslang's HLSL start-up costs ~40 ms a process, more than the
+    compile itself; `-e` names one entry for all stages, so each stage gets a copy of the source
+    whose own entry is renamed to a common name by `#define`, and `#line 1` keeps line numbers.
+    Returns the check and the SPIR-V file of each stage."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    staged: dict[str, Path] = {}
+    for stage, entry in entries.items():
+        copy = workdir / f"program.{STAGE_FLAG[stage]}"
+        copy.write_text(f"#define {entry} {ENTRY_ALIAS}\n#line 1\n{text}", "utf-8")
+        staged[stage] = copy
+    stage_of = {str(p): stage for stage, p in staged.items()} | {
+        p.name: stage for stage, p in staged.items()
+    }
+    names = {name: report_as for name in stage_of} | dict(files or {})
+    args = ["-D", "--hlsl-dx9-compatible", "-e", ENTRY_ALIAS, "-V"]
+    args += [f"-I{d}" for d in include_dirs] + [str(p) for p in staged.values()]
+    start = time.perf_counter()
+    proc = tool.run(args, cwd=workdir)
+    seconds = time.perf_counter() - start
+    outputs = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
+    lines = [line for line in proc.stdout.splitlines() if line.strip() not in stage_of]
+    messages = []
+    for m in parse_messages(lines):
+        stage = stage_of.get(m.source or "")
+        if stage is not None:
+            m = _entry_point_error(m, entries[stage], stage)
+        elif "Entry point not found" in m.text:
+            m = Message("error", m.source, m.line, m.column, f"entry point not found: {m.text}")
+        messages.append(m)
+    findings = to_findings("glslang", messages, report_as, names)
+    failed = (
+        proc.returncode != 0
+        or any(m.severity == "error" for m in messages)
+        or has_error_line(lines)
+        or not all(p.is_file() for p in outputs.values())
+    )
+    if failed and not any(f.severity == "error" for f in findings):
+        why = f"compile failed (exit {proc.returncode}): " + output_tail(proc.stdout, proc.stderr)
+        findings.append(Finding("glslang", report_as, None, None, "error", why))
+    return CheckResult("glslang", report_as, not failed, findings, seconds), outputs
+
+
 def _entry_point_error(message: Message, entry: str, stage: str) -> Message:
     # glslang only *warns* about a missing entry point (exit code 0): make it an error.
     if "Entry point not found" in message.text:

@@ -198,12 +198,11 @@ def _plan_job(plan: _Plan, index: int, job: ValidationJob) -> None:
 
 @dataclass(frozen=True)
 class _HlslUnit:
-    """One entry point of one HLSL source, and how to report what glslang says about it."""
+    """One HLSL program (its vertex and fragment entry points), and how to report on it."""
 
-    source: Path
-    entry: str
-    stage: str
-    spv: Path
+    text: str
+    entries: dict[str, str]  # stage -> entry point
+    workdir: Path  # private folder: glslang writes <stage>.spv into it
     report_as: Path  # the file findings name (for unity: the .shader)
     files: dict[str, Path]  # message source name -> file (unity: the #line tags)
     include_dirs: tuple[Path, ...]
@@ -212,14 +211,13 @@ class _HlslUnit:
 
 def _plan_hlsl(plan: _Plan, index: int, job: ValidationJob) -> None:
     source = Path(job.files["module"])
-    if _read_all(plan, index, [source]) is None:
+    texts = _read_all(plan, index, [source])
+    if texts is None:
         return
-    for stage in STAGES:
-        entry = job.entries.get(stage)
-        if entry:
-            spv = plan.tmp / f"hlsl{index}-{stage}.spv"
-            unit = _HlslUnit(source, entry, stage, spv, source, {}, (), f"entry '{entry}'")
-            plan.submit(index, _hlsl_task, plan.toolset, unit)
+    entries = {stage: job.entries[stage] for stage in STAGES if job.entries.get(stage)}
+    workdir = plan.tmp / f"hlsl{index}"
+    unit = _HlslUnit(texts[0], entries, workdir, source, {}, (source.parent,), "")
+    plan.submit(index, _hlsl_task, plan.toolset, unit)
 
 
 def _plan_unity(plan: _Plan, index: int, job: ValidationJob) -> None:
@@ -235,14 +233,11 @@ def _plan_unity(plan: _Plan, index: int, job: ValidationJob) -> None:
         for stage in STAGES:
             if stage not in entries:
                 problems.append((block.first_line, f"{where} has no '#pragma {stage} NAME'"))
-        source = plan.tmp / f"unity{index}-{number}.hlsl"
-        source.write_text(unity.build_source(block, found.includes, _stub_text()), "utf-8")
-        names = {unity.SHADER_TAG: shader, unity.STUB_TAG: unity.STUB_PATH, str(source): shader}
-        for stage, entry in entries.items():
-            spv = plan.tmp / f"unity{index}-{number}-{stage}.spv"
-            label = f"entry '{entry}' ({where})"
-            unit = _HlslUnit(source, entry, stage, spv, shader, names, (shader.parent,), label)
-            plan.submit(index, _hlsl_task, plan.toolset, unit)
+        text = unity.build_source(block, found.includes, _stub_text())
+        names = {unity.SHADER_TAG: shader, unity.STUB_TAG: unity.STUB_PATH}
+        workdir = plan.tmp / f"unity{index}-{number}"
+        unit = _HlslUnit(text, entries, workdir, shader, names, (shader.parent,), f" ({where})")
+        plan.submit(index, _hlsl_task, plan.toolset, unit)
     if problems:
         findings = [Finding("shaderlab", shader, ln, None, "error", msg) for ln, msg in problems]
         plan.done(index, CheckResult("shaderlab", shader, False, findings, 0.0))
@@ -276,21 +271,52 @@ def _stub_text() -> str:
 
 
 def _hlsl_task(toolset: _Toolset, unit: _HlslUnit) -> list[CheckResult]:
-    """glslang to SPIR-V, then spirv-val on it (only when the compile succeeded)."""
+    """glslang to SPIR-V (all stages in one process), then spirv-val on each stage's module
+    (only when the compile succeeded)."""
     assert toolset.glslang is not None and toolset.spirv_val is not None
-    compiled = glslang.compile_hlsl(
+    compiled, outputs = glslang.compile_hlsl_program(
         toolset.glslang,
-        unit.source,
-        unit.entry,
-        unit.stage,
-        unit.spv,
+        unit.text,
+        unit.entries,
+        unit.workdir,
         report_as=unit.report_as,
         files=unit.files,
         include_dirs=unit.include_dirs,
     )
     if not compiled.ok:
-        return [compiled]
-    return [compiled, spirv.validate_spirv(toolset.spirv_val, unit.spv, unit.report_as, unit.label)]
+        # A failed multi-stage run can lose its messages (glslang even crashes on some broken
+        # inputs): compile each entry on its own, as before, for exact diagnostics.
+        return _hlsl_per_entry(toolset, unit)
+    return [compiled] + [
+        spirv.validate_spirv(
+            toolset.spirv_val, outputs[stage], unit.report_as, f"entry '{entry}'{unit.label}"
+        )
+        for stage, entry in unit.entries.items()
+    ]
+
+
+def _hlsl_per_entry(toolset: _Toolset, unit: _HlslUnit) -> list[CheckResult]:
+    assert toolset.glslang is not None and toolset.spirv_val is not None
+    source = unit.workdir / "source.hlsl"
+    source.write_text(unit.text, "utf-8")
+    results: list[CheckResult] = []
+    for stage, entry in unit.entries.items():
+        spv = unit.workdir / f"entry-{stage}.spv"
+        compiled = glslang.compile_hlsl(
+            toolset.glslang,
+            source,
+            entry,
+            stage,
+            spv,
+            report_as=unit.report_as,
+            files=unit.files,
+            include_dirs=unit.include_dirs,
+        )
+        results.append(compiled)
+        if compiled.ok:
+            label = f"entry '{entry}'{unit.label}"
+            results.append(spirv.validate_spirv(toolset.spirv_val, spv, unit.report_as, label))
+    return results
 
 
 def _collect(plan: _Plan, jobs: list[ValidationJob], progress: Progress | None) -> list[JobResult]:
