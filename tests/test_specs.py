@@ -1,0 +1,83 @@
+"""The shipped non-thesis specs behave as designed (checked on the IR; the execution tests
+prove every target computes the IR)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from swaygen.compiler import check_file
+from swaygen.ir.evaluate import evaluate
+from swaygen.ir.specialize import specialize
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _effect(spec: str, variant: str):
+    (effect,) = check_file(ROOT / spec)
+    v = next(v for v in effect.variants() if v.name == variant)
+    return effect, specialize(effect, v)
+
+
+def _vertices(world: np.ndarray, color) -> dict:
+    n = len(world)
+    return {
+        "world": world,
+        "position": world,
+        "normal": np.zeros((n, 3)),
+        "color": np.tile(np.asarray(color, float), (n, 1)),
+        "uv": np.full((n, 2), 0.5),
+    }
+
+
+def test_cloth_is_pushed_by_a_shot_and_springs_back_to_rest():
+    effect, node = _effect("spec/cloth.sway", "cloth_discard_s1")
+    hit = np.array([[0.0, 1.0, 0.0, 2.0]])  # at the origin-ish, at t = 2 s
+    push = np.array([[0.0, 0.0, 1.0, 1.0]])  # along +z
+    base = {"stiffness": [0.6], "shot_radius": [0.7], "shot_damping": [3.0], "wind": [0, 0, 0, 0]}
+    vertex = _vertices(np.array([[0.0, 1.0, 0.1]]), [1, 0, 0, 0])  # loose, no flutter
+
+    def z_at(t: float, shot=hit) -> float:
+        u = {**base, "time": [t], "shot_position": shot, "shot_vector": push}
+        return float(evaluate(node, u, vertex)[0, 2])
+
+    assert z_at(1.9) == 0.0  # nothing before the hit
+    assert z_at(2.0) == 0.0  # a hit gives velocity: no jump (no pop) at the moment it lands
+    assert z_at(2.15) > 0.2  # pushed along the shot right after
+    later = [abs(z_at(2.15 + k * 0.25)) for k in range(12)]
+    assert max(later[4:]) < 0.5 * later[0]  # the swing dies out
+    assert abs(z_at(5.0)) < 1e-3  # back at rest
+    signs = {np.sign(z_at(2.0 + k * 0.05)) for k in range(40)}
+    assert signs >= {-1.0, 1.0}  # it overshoots: a spring, not a snap back
+    far = np.array([[5.0, 1.0, 0.0, 2.0]])
+    assert z_at(2.0, shot=far) == 0.0  # a shot elsewhere leaves this vertex alone
+
+
+def test_foliage_bends_away_from_a_player_and_ignores_far_ones():
+    effect, node = _effect("spec/foliage.sway", "foliage_discard_p4")
+    still = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0], "time": [0.0]}
+    still["wind"] = [0.0, 0.0, 0.0, 0.0]
+    players = np.full((4, 4), 100.0)
+    players[2] = [0.0, 0.0, 0.0, 0.0]  # one player at the origin; the others far away
+    movement = np.zeros((4, 4))
+    blade = _vertices(np.array([[0.3, 0.5, 0.0], [3.0, 0.5, 0.0]]), [0, 0, 1, 0])  # bendable
+    d = evaluate(node, {**still, "player_position": players, "player_movement": movement}, blade)
+    assert d[0, 0] > 0.05 and d[0, 1] < -0.05  # near blade: pushed away (+x) and down
+    np.testing.assert_allclose(d[1], 0.0, atol=1e-12)  # out of reach: untouched
+    root = _vertices(np.array([[0.3, 0.5, 0.0]]), [0, 0, 0, 0])  # blue 0: the anchored root
+    r = evaluate(node, {**still, "player_position": players, "player_movement": movement}, root)
+    np.testing.assert_allclose(r, 0.0, atol=1e-12)
+
+
+def test_foliage_gusts_vary_over_time_and_across_the_field():
+    effect, node = _effect("spec/foliage.sway", "foliage_discard_p1")
+    u = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0]}
+    u |= {"wind": [1.0, 0.0, 0.0, 2.0], "player_position": [[100, 0, 100, 0]]}
+    u |= {"player_movement": [[0, 0, 0, 0]]}
+    field = _vertices(np.array([[x, 0.5, 0.0] for x in np.linspace(0, 40, 9)]), [0, 0.3, 1, 0])
+    sway = np.array(
+        [evaluate(node, {**u, "time": [t]}, field)[:, 0] for t in np.linspace(0, 10, 21)]
+    )
+    assert sway.std(axis=0).min() > 0.02  # every plant moves over time
+    assert sway.std(axis=1).min() > 0.01  # and not in lockstep with its neighbours
