@@ -10,6 +10,7 @@ Errors are collected (several per file) and raised together as one SwayError.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 from swaygen.diagnostics import Diagnostic, Span, SwayError, did_you_mean
@@ -67,30 +68,21 @@ class _Scope:
         self.names = names
         self.parent = parent
 
-    def lookup(self, name: str):
+    def _chain(self) -> Iterator[_Scope]:
         s: _Scope | None = self
         while s is not None:
-            if name in s.names:
-                return s.names[name]
+            yield s
             s = s.parent
-        return None
+
+    def lookup(self, name: str):
+        return next((s.names[name] for s in self._chain() if name in s.names), None)
 
     def defines(self, name: str) -> bool:
         """True if some scope binds `name`, even to None (a declaration that failed)."""
-        s: _Scope | None = self
-        while s is not None:
-            if name in s.names:
-                return True
-            s = s.parent
-        return False
+        return any(name in s.names for s in self._chain())
 
     def all_names(self) -> set[str]:
-        out: set[str] = set()
-        s: _Scope | None = self
-        while s is not None:
-            out |= set(s.names)
-            s = s.parent
-        return out
+        return set().union(*(s.names for s in self._chain()))
 
 
 class Checker:
