@@ -182,3 +182,16 @@ def test_validator_errors_point_back_at_the_sway_line(default_build, tmp_path):
     # the `displace = ...` statement of the source, with its line and a caret
     assert "spec/thesis/wind.sway:15:14: note: emitted from here" in proc.stderr
     assert "displace = (wind(wind, stiffness, time)" in proc.stderr
+
+
+def test_unused_inputs_are_warned_about_but_build(tmp_path):
+    src = tmp_path / "e.sway"
+    src.write_text(
+        "effect e {\n  param k: float = 1\n  input gust: vec4\n  displace = world * k\n}\n"
+    )
+    result = CliRunner().invoke(
+        main, ["build", str(src), "-o", str(tmp_path / "out"), "--no-validate"]
+    )
+    assert result.exit_code == 0, result.output
+    assert "e.sway:3:3: warning: input `gust` is never used" in result.stderr
+    assert "`k`" not in result.stderr

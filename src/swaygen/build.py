@@ -36,6 +36,7 @@ class SourceFailure:
 class BuildResult:
     manifests: list[tuple[Path, dict]] = field(default_factory=list)  # one per effect built
     failures: list[SourceFailure] = field(default_factory=list)
+    warnings: list[SwayError] = field(default_factory=list)  # per source, never fatal
     written: list[Path] = field(default_factory=list)  # files whose content changed
     unchanged: list[Path] = field(default_factory=list)
     removed: list[Path] = field(default_factory=list)
@@ -199,6 +200,9 @@ def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult, full: boo
 
 def _write_source(name, compiled, out_dir, cache, key, result, full: bool, check: bool) -> None:
     effects, deps = compiled
+    for ce in effects:
+        if ce.effect.warnings:
+            result.warnings.append(SwayError(ce.effect.warnings, ce.effect.sources))
     outputs: dict[str, str] = {}
     for ce in effects:
         if not ce.variants:

@@ -137,6 +137,8 @@ def build(
         check=check,
         use_cache=not no_cache,
     )
+    for warning in result.warnings:
+        _report_sway_error(warning)
     for failure in result.failures:
         _report_sway_error(failure.error)
     status = EXIT_OK

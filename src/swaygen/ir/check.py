@@ -26,7 +26,20 @@ from swaygen.ir.effect import (
     Uniform,
 )
 from swaygen.ir.names import reserved_reason
-from swaygen.ir.nodes import FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4, Graph, Node, vec
+from swaygen.ir.nodes import (
+    FLOAT,
+    INT,
+    MAT4,
+    TEXTURE,
+    TYPES,
+    VEC2,
+    VEC3,
+    VEC4,
+    Graph,
+    Node,
+    vec,
+    walk,
+)
 from swaygen.ir.optimize import sum_of
 
 VERTEX_TYPES = {"world": VEC3, "position": VEC3, "normal": VEC3, "color": VEC4, "uv": VEC2}
@@ -201,6 +214,7 @@ class Checker:
             graph=self.graph,
             sources=self.program.sources,
             span=eff.span,
+            warnings=_unused(uniforms, displacement),
         )
 
     def _axes(self, eff: ast.EffectDef) -> tuple[list[str], dict[str, list[int]]]:
@@ -735,6 +749,22 @@ class Checker:
         if body.type == INT:
             self._fail("a sum adds floats or vectors", e.body.result.span)
         return sum_of(self.graph, body, var, (e.axis, loop_id, None), e.span)
+
+
+def _unused(uniforms: list[Uniform], displacement: Node) -> list[Diagnostic]:
+    """Declared parameters and inputs the displacement never reads: the shader compilers drop
+    them, so an engine that sets them sets nothing."""
+    read = {n.value for n in walk(displacement) if n.op == "uniform"}
+    return [
+        Diagnostic(
+            f"{u.kind} `{u.name}` is never used",
+            u.span,
+            "the compilers drop it, so setting it has no effect",
+            severity="warning",
+        )
+        for u in uniforms
+        if u.span is not None and u.name not in read and u.name not in FRAGMENT_UNIFORMS
+    ]
 
 
 def _import_hint(layouts: dict) -> str:

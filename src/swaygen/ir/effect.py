@@ -5,7 +5,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass, field
 
-from swaygen.diagnostics import Span
+from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.nodes import Graph, Node, Type
 
 ALPHA_MODES = ("discard", "blend")
@@ -67,6 +67,7 @@ class EffectIR:
     graph: Graph
     sources: dict[str, str] = field(default_factory=dict)
     span: Span | None = None
+    warnings: list[Diagnostic] = field(default_factory=list)  # reported, never fatal
 
     def variants(self) -> list[Variant]:
         names = list(self.axes)
