@@ -64,6 +64,34 @@ def world_positions(values: dict, vertices: dict, variant: dict) -> np.ndarray:
     return (p @ model.T)[:, :3]
 
 
+def ir_displaced(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    """Displaced world positions by the NumPy evaluation of a compiled variant's IR (float64):
+    the reference the emitted code of every target is compared with."""
+    from swaygen.ir.evaluate import evaluate
+
+    world = world_positions(values, vertices, variant)
+    vertex_values = {
+        "world": world,
+        "position": vertices["position"],
+        "normal": vertices["normal"],
+        "color": vertices["color"],
+        "uv": vertices["uv0"],
+    }
+    ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
+    return world + evaluate(cv.displacement, ir_values, vertex_values)
+
+
+def pack_vertices(vertices: dict) -> bytes:
+    """One probe vertex per vertex: position, normal, color, uv, each padded to a vec4."""
+    n = len(vertices["position"])
+    packed = np.zeros((n, 4, 4), dtype="f4")
+    packed[:, 0, :3] = vertices["position"]
+    packed[:, 1, :3] = vertices["normal"]
+    packed[:, 2, :] = vertices["color"]
+    packed[:, 3, :2] = vertices["uv0"]
+    return packed.tobytes()
+
+
 # ---- GLSL ES through Mesa (moderngl), transform feedback of gl_Position ----
 _GL = None
 
@@ -164,11 +192,6 @@ def run_wgsl(module_src: str, variant: dict, values: dict, vertices: dict) -> np
 
     dev = wgpu_device()
     n = len(vertices["position"])
-    packed = np.zeros((n, 4, 4), dtype="f4")
-    packed[:, 0, :3] = vertices["position"]
-    packed[:, 1, :3] = vertices["normal"]
-    packed[:, 2, :] = vertices["color"]
-    packed[:, 3, :2] = vertices["uv0"]
     module = dev.create_shader_module(code=module_src + _PROBE)
     pipe = dev.create_compute_pipeline(
         layout="auto", compute={"module": module, "entry_point": "sway_probe"}
@@ -176,7 +199,7 @@ def run_wgsl(module_src: str, variant: dict, values: dict, vertices: dict) -> np
     ubuf = dev.create_buffer_with_data(
         data=pack_wgsl_uniforms(variant, values), usage=wgpu.BufferUsage.UNIFORM
     )
-    vin = dev.create_buffer_with_data(data=packed.tobytes(), usage=wgpu.BufferUsage.STORAGE)
+    vin = dev.create_buffer_with_data(data=pack_vertices(vertices), usage=wgpu.BufferUsage.STORAGE)
     vout = dev.create_buffer(
         size=n * 16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
     )

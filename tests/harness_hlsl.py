@@ -50,7 +50,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from harness import wgpu_device
+from harness import pack_vertices, wgpu_device
 
 from swaygen.validate import unity
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
@@ -387,17 +387,6 @@ def pack_globals(compiled: Compiled, values: Mapping[str, np.ndarray]) -> bytes:
             start = (m.offset + k * m.stride) // 4
             buf[start : start + m.floats] = elem
     return buf.tobytes()
-
-
-def pack_vertices(vertices: Mapping[str, np.ndarray]) -> bytes:
-    """SwayProbeVertex per vertex: position, normal, color, uv, each padded to a float4."""
-    n = len(vertices["position"])
-    packed = np.zeros((n, 4, 4), dtype="f4")
-    packed[:, 0, :3] = vertices["position"]
-    packed[:, 1, :3] = vertices["normal"]
-    packed[:, 2, :] = vertices["color"]
-    packed[:, 3, :2] = vertices["uv0"]
-    return packed.tobytes()
 
 
 def run_probe(

@@ -7,10 +7,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import random_case, run_glsl, run_wgsl, world_positions
+from harness import ir_displaced, random_case, run_glsl, run_wgsl, world_positions
 
 from swaygen.compiler import compile_file
-from swaygen.ir.evaluate import evaluate
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4
@@ -130,16 +129,7 @@ def test_every_spec_agrees_with_the_ir_on_glsl_and_wgsl(spec):
             continue  # the vertex stage is the same for both alpha modes
         mv = manifests[cv.name]
         values, vertices = _scaled_case(mv, rng)
-        world = world_positions(values, vertices, mv)
-        vertex_values = {
-            "world": world,
-            "position": vertices["position"],
-            "normal": vertices["normal"],
-            "color": vertices["color"],
-            "uv": vertices["uv0"],
-        }
-        ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
-        expected = world + evaluate(cv.displacement, ir_values, vertex_values)
+        expected = ir_displaced(cv, mv, values, vertices)
         for target in ("glsl100", "glsl300es"):
             files = cv.files[target]
             got = run_glsl(files["vertex"][1], files["fragment"][1], mv, values, vertices)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import random_case, world_positions
+from harness import ir_displaced, random_case, world_positions
 from harness_hlsl import (
     Probe,
     compile_all,
@@ -21,7 +21,6 @@ from harness_hlsl import (
 )
 
 from swaygen.compiler import compile_file
-from swaygen.ir.evaluate import evaluate
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4
@@ -43,16 +42,7 @@ def _case(variant: dict, rng: np.random.Generator):
 
 def _expected(cv, variant: dict, values: dict, vertices: dict) -> tuple[np.ndarray, np.ndarray]:
     """(displaced world positions, clip positions) from the IR evaluator, float64."""
-    world = world_positions(values, vertices, variant)
-    vertex_values = {
-        "world": world,
-        "position": vertices["position"],
-        "normal": vertices["normal"],
-        "color": vertices["color"],
-        "uv": vertices["uv0"],
-    }
-    ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
-    displaced = world + evaluate(cv.displacement, ir_values, vertex_values)
+    displaced = ir_displaced(cv, variant, values, vertices)
     vp = next(values[u["name"]] for u in variant["uniforms"] if u["semantic"] == "view_projection")
     clip = np.c_[displaced, np.ones(len(displaced))] @ vp.T
     return displaced, clip
