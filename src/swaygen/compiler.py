@@ -10,6 +10,7 @@ from pathlib import Path
 from swaygen import __version__
 from swaygen.back import normalize_targets
 from swaygen.back.interface import VariantInterface, variant_interface
+from swaygen.back.printer import schedule
 from swaygen.back.targets import TARGETS, render
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.loader import Program, load_program
@@ -90,9 +91,10 @@ def compile_effect(
         node = specialize(effect, variant)
         iface = variant_interface(effect, variant, node)
         cv = CompiledVariant(variant, iface, node)
+        plan = schedule(node)  # the DAG analysis is the same for every target
         for t in names:
             target = TARGETS[t]
-            texts = render(target, effect, iface, node)
+            texts = render(target, effect, iface, node, plan)
             fnames = target.filenames(variant.name)
             cv.files[t] = {key: (fnames[key], texts[key]) for key in texts}
         out.append(cv)

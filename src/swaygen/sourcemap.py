@@ -10,9 +10,11 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from swaygen.back.printer import ORIGIN_MARK
 from swaygen.diagnostics import Diagnostic, Span
 
-_ORIGIN = re.compile(r"// from (.+):(\d+):(\d+)\s*$")  # a path may contain spaces
+# The marker the printers write (a path may contain spaces, so `.+`).
+_ORIGIN = re.compile(re.escape(ORIGIN_MARK) + r"(.+):(\d+):(\d+)\s*$")
 
 
 def origin_of(emitted: Path, line: int) -> Span | None:

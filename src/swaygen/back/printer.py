@@ -98,25 +98,37 @@ class _Scope:
     lines: list[str] = field(default_factory=list)
 
 
+@dataclass(frozen=True)
+class Schedule:
+    """What the printer needs to know about a DAG, the same for every target: how often each
+    node is used, and which loops' indices it depends on."""
+
+    root: Node
+    uses: dict[int, int]
+    deps: dict[int, frozenset[int]]
+
+
+def schedule(root: Node) -> Schedule:
+    uses: dict[int, int] = {}
+    deps: dict[int, frozenset[int]] = {}
+    for node in walk(root):
+        for a in node.args:
+            uses[id(a)] = uses.get(id(a), 0) + 1
+        dep = frozenset().union(*(deps[id(a)] for a in node.args)) if node.args else frozenset()
+        if node.op == "loopvar":
+            dep = frozenset({node.value})
+        elif node.op == "sum":
+            dep = dep - {node.value[1]}
+        deps[id(node)] = dep
+    return Schedule(root, uses, deps)
+
+
 class _Emitter:
-    def __init__(self, dialect: Dialect, uniforms: dict[str, Uniform], root: Node):
+    def __init__(self, dialect: Dialect, uniforms: dict[str, Uniform], plan: Schedule):
         self.d = dialect
         self.uniforms = uniforms
-        self.uses: dict[int, int] = {}
-        self.deps: dict[int, frozenset[int]] = {}
-        for node in walk(root):
-            for a in node.args:
-                self.uses[id(a)] = self.uses.get(id(a), 0) + 1
-            dep = (
-                frozenset().union(*(self.deps[id(a)] for a in node.args))
-                if node.args
-                else frozenset()
-            )
-            if node.op == "loopvar":
-                dep = frozenset({node.value})
-            elif node.op == "sum":
-                dep = dep - {node.value[1]}
-            self.deps[id(node)] = dep
+        self.uses = plan.uses
+        self.deps = plan.deps
         self.names: dict[int, str] = {}
         self.loop_vars: dict[int, str] = {}
         self.scopes = [_Scope(None, 0)]
@@ -218,9 +230,14 @@ class _Emitter:
         return acc
 
 
-def emit_function(dialect: Dialect, uniforms: list[Uniform], root: Node) -> EmittedFunction:
-    """Schedule `root` (a specialised displacement) into statements plus a result expression."""
-    em = _Emitter(dialect, {u.name: u for u in uniforms}, root)
+def emit_function(
+    dialect: Dialect, uniforms: list[Uniform], root: Node, plan: Schedule | None = None
+) -> EmittedFunction:
+    """Schedule `root` (a specialised displacement) into statements plus a result expression.
+    Pass `plan` (from `schedule(root)`) when printing one DAG for several targets."""
+    if plan is None or plan.root is not root:
+        plan = schedule(root)
+    em = _Emitter(dialect, {u.name: u for u in uniforms}, plan)
     result, _ = em.expr(root)
     return EmittedFunction(em.scopes[0].lines, result, origin(root).lstrip())
 

@@ -16,7 +16,7 @@ from swaygen import __version__
 from swaygen.back import TARGET_NAMES
 from swaygen.back.dialects import GLSL, HLSL, WGSL, Unity
 from swaygen.back.interface import VariantInterface
-from swaygen.back.printer import Dialect, emit_function
+from swaygen.back.printer import Dialect, Schedule, emit_function
 from swaygen.ir.effect import EffectIR
 from swaygen.ir.nodes import Node
 from swaygen.resources import templates_dir
@@ -105,11 +105,15 @@ def _environment() -> jinja2.Environment:
 
 
 def render(
-    target: Target, effect: EffectIR, iface: VariantInterface, displacement: Node
+    target: Target,
+    effect: EffectIR,
+    iface: VariantInterface,
+    displacement: Node,
+    plan: Schedule | None = None,
 ) -> dict[str, str]:
     """Emit one variant for one target: {stage key: file text}."""
     d = target.dialect
-    fn = emit_function(d, effect.uniforms, displacement)
+    fn = emit_function(d, effect.uniforms, displacement, plan)
     uniforms = [
         {
             "name": b.name,
@@ -134,17 +138,14 @@ def render(
         ),
         "effect": effect.name,
         "variant": iface.variant.name,
-        "alpha": iface.variant.alpha,
         "discard": iface.variant.alpha == "discard",
-        "target": target.name,
-        "uniforms": uniforms,
         "u": by_name,
         "vertex_uniforms": [u for u in uniforms if u["stage"] == "vertex"],
         "material_uniforms": [
             u for u in uniforms if u["kind"] == "param" and u["ir_type"] != "texture2d"
         ],
         "attributes": [
-            {"name": a.name, "type": d.type_name(_ir_type(a.type)), "location": a.location}
+            {"name": a.name, "type": d.types[a.type], "location": a.location}
             for a in iface.attributes
         ],
         "has": set(attrs),
@@ -160,12 +161,6 @@ def render(
         key: env.get_template(f"{target.folder}/{tmpl}").render(ctx)
         for key, tmpl, _suffix in target.outputs
     }
-
-
-def _ir_type(name: str):
-    from swaygen.ir.nodes import MAT4, TYPES
-
-    return MAT4 if name == "mat4" else TYPES[name]
 
 
 def _fmt_value(v) -> str:
