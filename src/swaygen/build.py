@@ -12,7 +12,6 @@ import re
 import shutil
 import tempfile
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -114,7 +113,6 @@ def build(
     variant_filter: str | None = None,
     check: bool = False,
     use_cache: bool = True,
-    on_source: Callable[[str], None] | None = None,
 ) -> BuildResult:
     """Compile and write every effect; a failing source does not stop the others and leaves its
     previous output untouched. With `check`, write nothing and list in `stale` what would change.
@@ -134,8 +132,6 @@ def build(
     plans: list[tuple[str, dict | None, tuple | None]] = []  # (source, cache entry, compiled)
     for src in discover_sources(sources):
         name = src.as_posix()
-        if on_source:
-            on_source(name)
         entry = cache.fresh(name, key)
         if entry is not None:
             plans.append((name, entry, None))
