@@ -139,6 +139,10 @@ class Checker:
             raise SwayError(_dedupe(self.diags), self.program.sources)
         return effects
 
+    def _vertex_values(self) -> dict[str, object]:
+        """`world`, `position`, `normal`, `color`, `uv`: visible in every effect and term."""
+        return {v: self.graph.make("vertex", VERTEX_TYPES[v], (), v) for v in VERTEX_VALUES}
+
     def _err(self, message: str, span: Span | None, hint: str | None = None) -> None:
         self.diags.append(Diagnostic(message, span, hint))
 
@@ -171,12 +175,7 @@ class Checker:
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.diags)
         alpha_modes, self.axes = self._axes(eff)
-        scope = _Scope(
-            {
-                name: self.graph.make("vertex", VERTEX_TYPES[name], (), name)
-                for name in VERTEX_VALUES
-            }
-        )
+        scope = _Scope(self._vertex_values())
         channels = self._channels(eff, scope)
         uniforms = self._uniforms(eff, scope)
         for let in eff.lets:
@@ -490,9 +489,7 @@ class Checker:
         saved_axes, self.axes = self.axes, {}
         try:
             params: list[Node] = []
-            names: dict[str, object] = {
-                v: self.graph.make("vertex", VERTEX_TYPES[v], (), v) for v in VERTEX_VALUES
-            }
+            names = self._vertex_values()
             bad = False
             for i, p in enumerate(term.params):
                 ty = self._type(p.type, allow_array=False)
