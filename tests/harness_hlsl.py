@@ -52,7 +52,7 @@ from pathlib import Path
 import numpy as np
 from harness import pack_vertices, wgpu_device
 
-from swaygen.validate import unity
+from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
 
 ENTRY = "sway_probe"

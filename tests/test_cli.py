@@ -89,7 +89,8 @@ def test_touch_manifest_reports_players_and_arrays(default_build):
     field = next(f for f in p8["layout"]["wgsl"]["fields"] if f["name"] == pos["name"])
     assert field["stride"] == 16 and field["size"] == 128
     time_u = next(u for u in p8["uniforms"] if u["semantic"] == "time")
-    assert time_u["unity"] == "_Time.y"
+    assert time_u["engine"] == {"unity": "_Time.y"} and time_u["bind"]["unity"] is None
+    assert time_u["bind"]["wgsl"] == time_u["name"]
 
 
 def test_validate_rechecks_and_fails_on_a_broken_file(default_build, tmp_path):

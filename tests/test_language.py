@@ -173,7 +173,10 @@ def test_several_errors_in_one_file_are_all_reported():
 @pytest.mark.parametrize(
     ("src", "message"),
     [
-        ("effect e { param sample: float = 1\n displace = vec3(sample) }", "reserved word"),
+        (
+            "effect e { param sway_x: float = 1\n displace = vec3(sway_x) }",
+            "reserved for generated code",
+        ),
         ("effect e { variants { players: 10000 } displace = vec3(0) }", "out of range"),
         (
             "effect e { variants { alpha: discard, blnd } displace = vec3(0) }",

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate import (
     Finding,
     JobResult,
@@ -15,7 +16,6 @@ from swaygen.validate import (
     mesa,
     naga,
     tools,
-    unity,
     validate_jobs,
 )
 
@@ -240,8 +240,9 @@ def errors(result: JobResult, validator: str | None = None) -> list[Finding]:
 
 def test_check_toolchain_names_every_validator() -> None:
     found = check_toolchain()
-    assert set(found) == {"glslangValidator", "spirv-val", "mesa", "naga"}
+    assert set(found) == {"glslang-glsl", "mesa", "glslang-hlsl", "unity-shaderlab", "naga"}
     assert all(found.values())
+    assert "spirv-val" in found["glslang-hlsl"]
 
 
 def test_real_binaries_not_python_wrappers() -> None:

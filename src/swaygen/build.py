@@ -7,22 +7,22 @@ imports the compiler or the validators.
 from __future__ import annotations
 
 import json
-import os
 import re
 import shutil
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from swaygen.back import TARGET_NAMES, normalize_targets
 from swaygen.cache import BuildCache, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
+from swaygen.fileio import write_if_changed
+from swaygen.targets import REGISTRY, TARGET_NAMES, normalize_targets
 
 DEFAULT_SPEC_DIR = Path("spec")
 DEFAULT_OUT_DIR = Path("out")
 MANIFEST = "manifest.json"
-GENERATED_SUFFIXES = {".hlsl", ".shader", ".vert", ".frag", ".wgsl", ".json"}
+# What a previous build may have written (pruned when its variant is gone).
+GENERATED_SUFFIXES = (*(s for t in REGISTRY for s in t.suffixes), ".json")
 
 
 @dataclass
@@ -84,26 +84,6 @@ def _is_library(path: Path) -> bool:
     except (OSError, UnicodeDecodeError):
         return False  # let the build report it
     return bool(text.strip()) and not _EFFECT_DEF.search(_COMMENTS.sub("", text))
-
-
-def write_if_changed(path: Path, data: bytes) -> bool:
-    """Write through a temp file and rename, so a reader never sees a half-written file; leave
-    the file (and its mtime) alone when the content is already right. Returns True if written."""
-    try:
-        if path.read_bytes() == data:
-            return False
-    except OSError:
-        pass
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return True
 
 
 def build(
@@ -197,8 +177,8 @@ def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult, full: boo
 def _write_source(name, compiled, out_dir, cache, key, result, full: bool, check: bool) -> None:
     effects, deps = compiled
     for ce in effects:
-        if ce.effect.warnings:
-            result.warnings.append(SwayError(ce.effect.warnings, ce.effect.sources))
+        if ce.warnings:
+            result.warnings.append(SwayError(ce.warnings, ce.effect.sources))
     outputs: dict[str, str] = {}
     for ce in effects:
         if not ce.variants:
@@ -233,15 +213,34 @@ def _merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
     for v in new["variants"]:
         prev = merged.get(v["name"])
         if prev is not None:
-            files = {**prev.get("files", {}), **v["files"]}
-            entries = {**prev.get("entry_points", {}), **v["entry_points"]}
-            v = {
-                **v,
-                "files": {t: files[t] for t in TARGET_NAMES if t in files},
-                "entry_points": {t: entries[t] for t in TARGET_NAMES if t in entries},
-            }
+            v = _merge_variant(prev, v)
         merged[v["name"]] = v
     return {**new, "variants": [merged[n] for n in order if n in merged]}
+
+
+def _merge_variant(prev: dict, new: dict) -> dict:
+    """One variant's entry: per-target fields from both builds, the new build's winning."""
+
+    def per_target(a: dict, b: dict) -> dict:
+        both = {**a, **b}
+        return {t: both[t] for t in TARGET_NAMES if t in both}
+
+    merged = {**new}
+    for key in ("files", "entry_points", "layout", "omitted"):
+        merged[key] = per_target(prev.get(key) or {}, new.get(key) or {})
+    if not merged["omitted"]:
+        del merged["omitted"]
+    merged["targets"] = list(merged["files"])
+    old_uniforms = {u.get("name"): u for u in prev.get("uniforms", []) if isinstance(u, dict)}
+    merged["uniforms"] = []
+    for u in new["uniforms"]:
+        was = old_uniforms.get(u["name"], {})
+        u = {**u, "bind": per_target(was.get("bind") or {}, u["bind"])}
+        engine = per_target(was.get("engine") or {}, u.get("engine") or {})
+        if engine:
+            u["engine"] = engine
+        merged["uniforms"].append(u)
+    return merged
 
 
 def _compile(src: Path, targets: list[str], variant_filter: str | None):
@@ -310,7 +309,7 @@ def _prune(folder: Path, wanted: set[Path], result: BuildResult, check: bool) ->
     if not folder.is_dir():
         return
     for old in sorted(folder.iterdir()):
-        if old.is_file() and old not in wanted and old.suffix in GENERATED_SUFFIXES:
+        if old.is_file() and old not in wanted and old.name.endswith(GENERATED_SUFFIXES):
             if check:
                 result.stale.append(old)
             else:

@@ -23,6 +23,7 @@ from importlib import metadata
 from pathlib import Path
 
 from swaygen import __version__
+from swaygen.fileio import write_if_changed
 from swaygen.resources import PACKAGE_DIR, templates_dir
 
 CACHE_FILE = ".swaygen-cache.json"
@@ -90,8 +91,6 @@ class BuildCache:
         return cls(out_dir, data)
 
     def save(self) -> None:
-        from swaygen.build import write_if_changed
-
         data = {"format": FORMAT, "sources": self.sources, "validated": self.validated}
         if self.path.parent.is_dir():
             write_if_changed(

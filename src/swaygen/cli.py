@@ -307,14 +307,14 @@ def _shown(path: Path) -> str:
 @main.command()
 def targets() -> None:
     """List the targets and the files each variant produces."""
-    from swaygen.back.targets import TARGETS
+    from swaygen.targets import REGISTRY
 
     table = Table(title="targets")
     table.add_column("name")
     table.add_column("files per variant")
     table.add_column("description")
-    for t in TARGETS.values():
-        table.add_row(t.name, ", ".join(f"<variant>{s}" for _k, _t, s in t.outputs), t.description)
+    for t in REGISTRY:
+        table.add_row(t.name, t.describe_files(), t.description)
     out.print(table)
 
 

@@ -8,16 +8,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from swaygen import __version__
-from swaygen.back import normalize_targets
 from swaygen.back.interface import VariantInterface, variant_interface
 from swaygen.back.printer import schedule
-from swaygen.back.targets import TARGETS, render
+from swaygen.back.render import render
+from swaygen.back.target import Binding
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.loader import Program, load_program
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
 from swaygen.ir.specialize import specialize
+from swaygen.targets import REGISTRY, normalize_targets
 
 # The checker and printers recurse over expression trees (the parser caps their depth at 200,
 # term inlining can deepen them); Python 3.11 frames are cheap, so allow more than 1000.
@@ -33,6 +34,8 @@ class CompiledVariant:
     displacement: Node  # specialised IR
     # target -> stage key ('module' | 'vertex' | 'fragment') -> (file name, text)
     files: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
+    # targets that leave this variant out -> why (over a resource limit of theirs)
+    omitted: dict[str, str] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -43,6 +46,8 @@ class CompiledVariant:
 class CompiledEffect:
     effect: EffectIR
     variants: list[CompiledVariant]
+    bindings: dict[str, dict[str, Binding]] = field(default_factory=dict)  # target -> uniform
+    warnings: list[Diagnostic] = field(default_factory=list)  # the checker's, and omissions
 
     @property
     def name(self) -> str:
@@ -85,20 +90,44 @@ def select_variants(variants: list[Variant], pattern: str | None) -> list[Varian
 def compile_effect(
     effect: EffectIR, targets: list[str] | None = None, variant_filter: str | None = None
 ) -> CompiledEffect:
-    names = normalize_targets(targets)
+    chosen = [REGISTRY[t] for t in normalize_targets(targets)]
+    bindings = {t.name: t.bindings(effect.uniforms) for t in chosen}
     out = []
     for variant in select_variants(effect.variants(), variant_filter):
         node = specialize(effect, variant)
         iface = variant_interface(effect, variant, node)
         cv = CompiledVariant(variant, iface, node)
         plan = schedule(node)  # the DAG analysis is the same for every target
-        for t in names:
-            target = TARGETS[t]
-            texts = render(target, effect, iface, node, plan)
+        for target in chosen:
+            reason = target.over_budget(iface)
+            if reason:
+                cv.omitted[target.name] = reason
+                continue
+            texts = render(target, effect, iface, node, bindings[target.name], plan)
             fnames = target.filenames(variant.name)
-            cv.files[t] = {key: (fnames[key], texts[key]) for key in texts}
+            cv.files[target.name] = {key: (fnames[key], texts[key]) for key in texts}
         out.append(cv)
-    return CompiledEffect(effect, out)
+    return CompiledEffect(effect, out, bindings, [*effect.warnings, *_omissions(effect, out)])
+
+
+def _omissions(effect: EffectIR, variants: list[CompiledVariant]) -> list[Diagnostic]:
+    """One warning per target that leaves variants out, naming them and why."""
+    by_target: dict[str, list[CompiledVariant]] = {}
+    for cv in variants:
+        for target in cv.omitted:
+            by_target.setdefault(target, []).append(cv)
+    warnings = []
+    for target, left_out in by_target.items():
+        names = ", ".join(cv.name for cv in left_out)
+        warnings.append(
+            Diagnostic(
+                f"target {target} leaves out {len(left_out)} variant(s): {names}",
+                effect.axes_span or effect.span,
+                f"the largest {left_out[-1].omitted[target]}; the other targets have them",
+                severity="warning",
+            )
+        )
+    return warnings
 
 
 def compile_program(
@@ -154,11 +183,11 @@ def build_manifest(ce: CompiledEffect) -> dict:
             {"name": c.name, "source": c.source, "layout": c.layout} for c in eff.channels
         ],
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
-        "variants": [_variant_manifest(cv) for cv in ce.variants],
+        "variants": [_variant_manifest(ce, cv) for cv in ce.variants],
     }
 
 
-def _variant_manifest(cv: CompiledVariant) -> dict:
+def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
     iface = cv.interface
     v = cv.variant
     files: dict[str, object] = {}
@@ -182,18 +211,27 @@ def _variant_manifest(cv: CompiledVariant) -> dict:
         }
         if u.range is not None:
             entry["range"] = list(u.range)
-        unity = TARGETS["unity"].dialect.uniform(u)
-        if unity != u.name:
-            entry["unity"] = unity  # supplied by Unity under its own name
+        # Per target: the name to bind (renamed where the target reserves the source name),
+        # or null where the engine supplies the value itself (then `engine` says as what).
+        entry["bind"] = {t: ce.bindings[t][u.name].name for t in cv.files}
+        engine = {t: ce.bindings[t][u.name].code for t in cv.files if entry["bind"][t] is None}
+        if engine:
+            entry["engine"] = engine
         uniforms.append(entry)
-    return {
+    layouts = {}
+    for t in cv.files:
+        layout = REGISTRY[t].layout(iface, ce.bindings[t])
+        if layout is not None:
+            layouts[t] = layout
+    manifest = {
         "name": v.name,
         "alpha": v.alpha,
         "players": v.size("players"),
         "shots": v.size("shots"),
         "sizes": dict(v.sizes),
+        "targets": list(cv.files),
         "files": files,
-        "entry_points": {t: TARGETS[t].entry_points for t in cv.files},
+        "entry_points": {t: REGISTRY[t].entry_points for t in cv.files},
         "uniforms": uniforms,
         "attributes": [
             {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}
@@ -201,5 +239,8 @@ def _variant_manifest(cv: CompiledVariant) -> dict:
         ],
         "varyings": [{"name": "sway_uv", "type": "vec2", "location": 0}],
         "pipeline": iface.pipeline,
-        "layout": {"wgsl": iface.wgsl_layout},
+        "layout": layouts,
     }
+    if cv.omitted:
+        manifest["omitted"] = dict(cv.omitted)
+    return manifest

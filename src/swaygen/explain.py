@@ -58,7 +58,7 @@ def explain_file(path: Path, variant_filter: str | None = None) -> str:
             lines.append(f"  {v.name}")
         lines.append("")
         lines.append("displacement IR (all variants; sums unsized):")
-        fn = emit_function(IRDialect(), effect.uniforms, effect.displacement)
+        fn = emit_function(IRDialect(), _names(effect), effect.displacement)
         lines.extend("  " + s for s in fn.lines)
         lines.append(f"  displace = {fn.result}")
         for cv in shown:
@@ -67,8 +67,13 @@ def explain_file(path: Path, variant_filter: str | None = None) -> str:
             attrs = ", ".join(f"{a.name}@{a.location}" for a in cv.interface.attributes)
             lines.append(f"  attributes: {attrs}")
             lines.append(f"  pipeline: {cv.interface.pipeline}")
-            fn = emit_function(IRDialect(), effect.uniforms, cv.displacement)
+            fn = emit_function(IRDialect(), _names(effect), cv.displacement)
             lines.extend("  " + s for s in fn.lines)
             lines.append(f"  displace = {fn.result}")
         lines.append("")
     return "\n".join(lines)
+
+
+def _names(effect) -> dict[str, str]:
+    """The IR reads uniforms by their source names."""
+    return {u.name: u.name for u in effect.uniforms}

@@ -1,5 +1,5 @@
-"""What one variant needs from the engine: uniforms, vertex attributes, pipeline state, and the
-WGSL uniform-buffer layout. Target-independent; the manifest is written from it."""
+"""What one variant needs from the engine: uniforms, vertex attributes and pipeline state.
+Target-independent; the manifest is written from it (each target adds its names and layout)."""
 
 from __future__ import annotations
 
@@ -47,7 +47,6 @@ class VariantInterface:
     uniforms: list[BoundUniform]
     attributes: list[Attribute]
     pipeline: dict
-    wgsl_layout: dict
 
 
 def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:
@@ -68,44 +67,20 @@ def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) ->
         "alpha_cutoff": None if blend else cutoff,
         "queue": "transparent" if blend else "alpha_test",
     }
-    return VariantInterface(variant, uniforms, attributes, pipeline, wgsl_layout(uniforms))
+    return VariantInterface(variant, uniforms, attributes, pipeline)
 
 
-# WGSL uniform address space: (alignment, size) per type; arrays of vec4 have a 16-byte stride.
-_WGSL_LAYOUT = {
-    "float": (4, 4),
-    "vec2": (8, 8),
-    "vec3": (16, 12),
-    "vec4": (16, 16),
-    "mat4": (16, 64),
-}
+def uniform_vectors(iface: VariantInterface, stage: str | None = None) -> int:
+    """vec4 slots the variant's uniforms take (of one stage, or all): one per non-array
+    uniform, four per matrix, one per array element. Counted the conservative way GLSL ES
+    counts gl_MaxVertexUniformVectors."""
+    used = 0
+    for b in iface.uniforms:
+        if b.uniform.type.name == "texture2d" or (stage and b.stage != stage):
+            continue
+        used += b.count if b.count else (4 if b.uniform.type.name == "mat4" else 1)
+    return used
 
 
-def wgsl_layout(uniforms: list[BoundUniform]) -> dict:
-    """Offsets of the one uniform struct; members sorted by alignment so padding is minimal."""
-    members = [b for b in uniforms if b.uniform.type.name != "texture2d"]
-    order = sorted(
-        members, key=lambda b: -(16 if b.count else _WGSL_LAYOUT[b.uniform.type.name][0])
-    )
-    offset = 0
-    fields = []
-    for b in order:
-        align, size = _WGSL_LAYOUT[b.uniform.type.name]
-        if b.count:
-            align, size = 16, 16 * b.count
-        offset = (offset + align - 1) // align * align
-        entry = {"name": b.name, "offset": offset, "size": size}
-        if b.count:
-            entry["stride"] = 16
-        fields.append(entry)
-        offset += size
-    total = (offset + 15) // 16 * 16
-    return {
-        "struct": "SwayUniforms",
-        "group": 0,
-        "binding": 0,
-        "size": total,
-        "fields": fields,
-        "texture": {"name": "albedo", "group": 0, "binding": 1},
-        "sampler": {"name": "albedo_sampler", "group": 0, "binding": 2},
-    }
+def vertex_uniform_vectors(iface: VariantInterface) -> int:
+    return uniform_vectors(iface, "vertex")

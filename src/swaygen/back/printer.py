@@ -11,10 +11,10 @@ a target overrides; `emit_function` schedules the DAG into statements:
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from swaygen.ir.effect import Uniform
 from swaygen.ir.nodes import Node, Type, walk
 
 PREC_ADD, PREC_MUL, PREC_UNARY, PREC_ATOM = 70, 80, 90, 100
@@ -57,9 +57,6 @@ class Dialect:
 
     def call(self, name: str, args: list[str]) -> str:
         return f"{self.functions.get(name, name)}({', '.join(args)})"
-
-    def uniform(self, u: Uniform) -> str:
-        return u.name
 
     def vertex(self, name: str) -> str:
         return self.vertex_prefix + name
@@ -124,9 +121,9 @@ def schedule(root: Node) -> Schedule:
 
 
 class _Emitter:
-    def __init__(self, dialect: Dialect, uniforms: dict[str, Uniform], plan: Schedule):
+    def __init__(self, dialect: Dialect, refs: Mapping[str, str], plan: Schedule):
         self.d = dialect
-        self.uniforms = uniforms
+        self.refs = refs
         self.uses = plan.uses
         self.deps = plan.deps
         self.names: dict[int, str] = {}
@@ -178,7 +175,7 @@ class _Emitter:
             text = d.const(n.value, n.type)
             return text, PREC_ATOM
         if op == "uniform":
-            return d.uniform(self.uniforms[n.value]), PREC_ATOM
+            return self.refs[n.value], PREC_ATOM
         if op == "vertex":
             return d.vertex(n.value), PREC_ATOM
         if op == "loopvar":
@@ -231,13 +228,14 @@ class _Emitter:
 
 
 def emit_function(
-    dialect: Dialect, uniforms: list[Uniform], root: Node, plan: Schedule | None = None
+    dialect: Dialect, refs: Mapping[str, str], root: Node, plan: Schedule | None = None
 ) -> EmittedFunction:
     """Schedule `root` (a specialised displacement) into statements plus a result expression.
+    `refs`: uniform name -> how the target's code reads it (its binding).
     Pass `plan` (from `schedule(root)`) when printing one DAG for several targets."""
     if plan is None or plan.root is not root:
         plan = schedule(root)
-    em = _Emitter(dialect, {u.name: u for u in uniforms}, plan)
+    em = _Emitter(dialect, refs, plan)
     result, _ = em.expr(root)
     return EmittedFunction(em.scopes[0].lines, result, origin(root).lstrip())
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swaygen.ir.nodes import VEC3, Type
+from swaygen.ir.types import VEC3, Type
 
 
 @dataclass(frozen=True)

@@ -67,6 +67,7 @@ class EffectIR:
     graph: Graph
     sources: dict[str, str] = field(default_factory=dict)
     span: Span | None = None
+    axes_span: Span | None = None  # the first loop-size axis, for diagnostics about variants
     warnings: list[Diagnostic] = field(default_factory=list)  # reported, never fatal
 
     def variants(self) -> list[Variant]:

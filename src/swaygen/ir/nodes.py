@@ -8,33 +8,15 @@ constants. A node never changes after creation; rewrites build new nodes.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
 
 from swaygen.diagnostics import Span
+from swaygen.ir.types import FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4, Type, vec
 
-
-@dataclass(frozen=True)
-class Type:
-    name: str  # 'float', 'vec2', 'vec3', 'vec4', 'int'
-    size: int
-
-    def __str__(self) -> str:
-        return self.name
-
-
-FLOAT = Type("float", 1)
-VEC2 = Type("vec2", 2)
-VEC3 = Type("vec3", 3)
-VEC4 = Type("vec4", 4)
-INT = Type("int", 1)
-# Interface-only types: the displacement IR never computes with these.
-MAT4 = Type("mat4", 16)
-TEXTURE = Type("texture2d", 0)
-TYPES = {t.name: t for t in (FLOAT, VEC2, VEC3, VEC4)}
-
-
-def vec(n: int) -> Type:
-    return (FLOAT, VEC2, VEC3, VEC4)[n - 1]
+# The types are re-exported: most users of the IR import everything from here.
+__all__ = [
+    "FLOAT", "INT", "MAT4", "TEXTURE", "TYPES", "VEC2", "VEC3", "VEC4",
+    "Graph", "Node", "Type", "has_zero", "vec", "walk",
+]  # fmt: skip
 
 
 # Ops and what `value` holds for each:
@@ -148,6 +130,7 @@ class Graph:
                 return args[0].args[0]
             return None
         if op == "call" and consts:
+            # Imported here, not at the top: it brings NumPy, which only folding needs.
             from swaygen.ir.builtins import BUILTINS
 
             spec = BUILTINS[value]
@@ -178,7 +161,7 @@ class Graph:
                 "*": lambda x, y: x * y,
                 "/": lambda x, y: x / y,
             }[op]
-            if op == "/" and _has_zero(consts[1]):
+            if op == "/" and has_zero(consts[1]):
                 return None  # leave x/0 to the shader rather than print an infinity
             return self.const(_lift(fn, ty, consts), ty, span)
         # x + 0, x - 0, x * 1, x / 1 -> x (only when x already has the result type)
@@ -238,7 +221,7 @@ def _is_zero(v) -> bool:
     return all(x == 0 for x in v) if isinstance(v, tuple) else v == 0
 
 
-def _has_zero(v) -> bool:
+def has_zero(v) -> bool:
     return any(x == 0 for x in v) if isinstance(v, tuple) else v == 0
 
 

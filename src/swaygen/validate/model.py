@@ -5,8 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-TARGETS = ("hlsl", "unity", "glsl100", "glsl300es", "wgsl")
-GLSL_TARGETS = ("glsl100", "glsl300es")
 STAGES = ("vertex", "fragment")
 
 
@@ -18,9 +16,10 @@ class ValidatorUnavailable(Exception):
 class ValidationJob:
     """One generated shader (or vertex+fragment pair) to validate.
 
-    files: glsl100/glsl300es: {'vertex': Path, 'fragment': Path}; others: {'module': Path}.
-    entries: hlsl: {'vertex': 'vert', 'fragment': 'frag'}; wgsl: {'vertex': 'vs_main', ...};
-    unity: ignored (entries come from the #pragma lines of each CGPROGRAM block).
+    files: the target's file keys (its `outputs`): {'module': Path}, or {'vertex': Path,
+    'fragment': Path} for targets with one file per stage.
+    entries: stage -> entry point, for targets whose files name them (hlsl, wgsl); others
+    find their entry points in the file (unity's #pragma lines, godot's stage functions).
     """
 
     target: str

@@ -1,0 +1,213 @@
+"""What a target is: one object that owns everything about one output language.
+
+A target module (`swaygen/targets/<name>.py` or a package) defines one `Target` subclass
+instance and registers it in one line of `swaygen/targets/__init__.py`. The rest of swaygen
+only iterates the registry: the build step, the manifest, the validation runner, the CLI and
+the tests never name a target.
+
+A target owns:
+- its files per variant (`outputs`: stage key, template, suffix) and entry points;
+- its spelling (`dialect`, a `back.printer.Dialect`) and template folder;
+- its names: reserved words, builtin and generated names (`reserved`), which the namer avoids
+  by renaming a user's uniform in this target's code only, and the names its engine supplies
+  (`engine_names`: semantic -> expression, e.g. Unity's `_Time.y`);
+- its resource limits (`Limits`), applied to its own files only;
+- its uniform layout (`layout`), if its engine needs one (WGSL's uniform struct);
+- its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`.
+
+Kept import-light (no jinja2, no compiler): the build step's no-change path reads the registry.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+if TYPE_CHECKING:
+    from swaygen.back.interface import VariantInterface
+    from swaygen.back.printer import Dialect
+    from swaygen.ir.effect import EffectIR, Uniform
+    from swaygen.validate.plugin import Validator
+
+
+@dataclass(frozen=True)
+class Output:
+    """One file a variant has in a target."""
+
+    key: str  # 'module' (both stages in one file) | 'vertex' | 'fragment'
+    template: str  # file under the target's template folder
+    suffix: str  # appended to the variant name
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Resource limits of a target, checked per variant against its interface."""
+
+    vertex_uniform_vectors: int | None = None  # vec4 slots for vertex-stage uniforms
+    uniform_buffer_bytes: int | None = None  # one uniform block / struct
+    max_array_length: int | None = None  # elements of one uniform array
+    reason: str = ""  # where the figure comes from, for the warning
+
+
+@dataclass(frozen=True)
+class Binding:
+    """How one uniform appears in one target's code."""
+
+    code: str  # the expression the displacement reads (`stiffness`, `u.stiffness`, `_Time.y`)
+    name: str | None  # the declared name the engine binds; None when the engine supplies it
+
+
+# Names a user may not give a parameter in any target: the effect language reserves them for
+# generated code. Everything else that a target reserves is renamed in that target only.
+LANGUAGE_PREFIX = "sway_"
+RENAMED_PREFIX = "sway_u_"  # renamed uniforms; never produced by anything else
+
+
+class Target:
+    """Base class of a target. Subclasses set the class attributes and override hooks."""
+
+    name: ClassVar[str]
+    description: ClassVar[str]
+    template_folder: ClassVar[str]
+    outputs: ClassVar[tuple[Output, ...]]
+    entry_points: ClassVar[dict[str, str]]  # stage -> entry point name
+    keywords: ClassVar[frozenset[str]] = frozenset()  # reserved words and builtin names
+    generated_names: ClassVar[frozenset[str]] = frozenset()  # what the templates declare
+    reserved_patterns: ClassVar[tuple[re.Pattern[str], ...]] = ()  # type families, prefixes
+    engine_names: ClassVar[dict[str, str]] = {}  # semantic -> expression the engine supplies
+    limits: ClassVar[Limits] = Limits()
+
+    @property
+    def dialect(self) -> Dialect:
+        raise NotImplementedError
+
+    # ---- files ----
+    def filenames(self, variant: str) -> dict[str, str]:
+        return {o.key: f"{variant}{o.suffix}" for o in self.outputs}
+
+    @property
+    def suffixes(self) -> tuple[str, ...]:
+        return tuple(o.suffix for o in self.outputs)
+
+    def job_problem(self, files: dict, entries: dict[str, str]) -> str | None:
+        """Why a validation job for this target is malformed, or None."""
+        wanted = {o.key for o in self.outputs}
+        if set(files) != wanted:
+            return f"{self.name} needs files {sorted(wanted)}, got {sorted(files)}"
+        return None
+
+    # ---- names ----
+    def is_reserved(self, name: str) -> bool:
+        return (
+            name in self.keywords
+            or name in self.generated_names
+            or any(p.match(name) for p in self.reserved_patterns)
+        )
+
+    def bindings(self, uniforms: Iterable[Uniform]) -> dict[str, Binding]:
+        """Uniform name -> how this target spells it. A name this target reserves becomes
+        `name_`, or `sway_u_name` when `name_` is taken or reserved too: deterministic, and
+        never a collision (the language keeps `sway_` for generated code)."""
+        uniforms = list(uniforms)
+        taken = {u.name for u in uniforms}
+        out: dict[str, Binding] = {}
+        for u in uniforms:
+            supplied = self.engine_names.get(u.semantic)
+            if supplied is not None and u.kind in ("input", "builtin"):
+                out[u.name] = Binding(supplied, None)
+                continue
+            name = u.name
+            if self.is_reserved(name):
+                name = f"{u.name}_"
+                if name in taken or self.is_reserved(name):
+                    name = RENAMED_PREFIX + u.name
+                taken.add(name)
+            out[u.name] = Binding(self.reference(name), name)
+        return out
+
+    def reference(self, declared: str) -> str:
+        """How the displacement reads a declared uniform (WGSL: a struct member)."""
+        return declared
+
+    # ---- limits ----
+    def over_budget(self, iface: VariantInterface) -> str | None:
+        """Why this variant cannot be emitted for this target, or None."""
+        from swaygen.back.interface import vertex_uniform_vectors
+
+        lim = self.limits
+        if lim.vertex_uniform_vectors is not None:
+            used = vertex_uniform_vectors(iface)
+            if used > lim.vertex_uniform_vectors:
+                return (
+                    f"needs {used} vec4 vertex uniforms; {lim.reason or self.name} "
+                    f"guarantees {lim.vertex_uniform_vectors}"
+                )
+        if lim.uniform_buffer_bytes is not None:
+            size = self.uniform_bytes(iface)
+            if size > lim.uniform_buffer_bytes:
+                return (
+                    f"needs {size} bytes of uniforms; {lim.reason or self.name} allows "
+                    f"{lim.uniform_buffer_bytes}"
+                )
+        if lim.max_array_length is not None:
+            longest = max((b.count or 0 for b in iface.uniforms), default=0)
+            if longest > lim.max_array_length:
+                return (
+                    f"has a {longest}-element uniform array; {lim.reason or self.name} "
+                    f"allows {lim.max_array_length}"
+                )
+        return None
+
+    def uniform_bytes(self, iface: VariantInterface) -> int:
+        """Bytes of the variant's uniform block: by default one 16-byte slot per uniform and
+        array element (how constant buffers and std140 lay out our vec4-based interface)."""
+        from swaygen.back.interface import uniform_vectors
+
+        return 16 * uniform_vectors(iface)
+
+    # ---- emitting ----
+    def layout(self, iface: VariantInterface, bindings: dict[str, Binding]) -> dict | None:
+        """The engine-facing memory layout of the uniforms, if this target has one."""
+        return None
+
+    def context(self, effect: EffectIR, iface: VariantInterface) -> dict[str, Any]:
+        """Extra template variables of this target."""
+        return {}
+
+    # ---- validation ----
+    def validators(self, options: dict[str, str]) -> list[Validator]:
+        """The checks every file of this target goes through (`options`: `validate_jobs`)."""
+        raise NotImplementedError
+
+    def notices(self, options: dict[str, str]) -> list[str]:
+        """One-line notes about checks that will not run with these options (never silent)."""
+        return []
+
+    def describe_files(self) -> str:
+        return ", ".join(f"<variant>{o.suffix}" for o in self.outputs)
+
+
+@dataclass
+class Registry:
+    """The targets, in registration order (the order of the manifest and of listings)."""
+
+    targets: dict[str, Target] = field(default_factory=dict)
+
+    def add(self, target: Target) -> None:
+        if target.name in self.targets:
+            raise ValueError(f"target {target.name!r} is registered twice")
+        self.targets[target.name] = target
+
+    def __getitem__(self, name: str) -> Target:
+        return self.targets[name]
+
+    def __iter__(self):
+        return iter(self.targets.values())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.targets
+
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.targets)

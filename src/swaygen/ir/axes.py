@@ -1,0 +1,61 @@
+"""Variant axes: the alpha modes and the loop-size axes (players, shots, user axes)."""
+
+from __future__ import annotations
+
+import math
+
+from swaygen.diagnostics import did_you_mean
+from swaygen.front import ast
+from swaygen.ir.effect import ALPHA_MODES
+from swaygen.ir.report import Report
+
+MAX_AXIS_SIZE = 64  # loop bounds beyond this are a mistake, not an effect
+MAX_VARIANTS = 256  # per effect: each is a set of files and validator runs
+
+
+def check_axes(eff: ast.EffectDef, report: Report) -> tuple[list[str], dict[str, list[int]]]:
+    """The effect's alpha modes (default: both) and integer axes (a missing one: [1])."""
+    alpha: list[str] | None = None
+    axes: dict[str, list[int]] = {}
+    for ax in eff.axes:
+        if ax.name == "alpha" and alpha is None and "alpha" not in axes:
+            alpha = []
+            for v in ax.values:
+                if v not in ALPHA_MODES:
+                    report.err(
+                        f"unknown alpha mode `{v}`",
+                        ax.span,
+                        did_you_mean(str(v), set(ALPHA_MODES)) or "alpha modes: discard, blend",
+                    )
+                elif v in alpha:
+                    report.err(f"alpha mode `{v}` listed twice", ax.span)
+                else:
+                    alpha.append(v)
+            continue
+        if ax.name in axes or ax.name == "alpha":
+            report.err(f"variant axis `{ax.name}` is defined twice", ax.span)
+            continue
+        sizes: list[int] = []
+        for v in ax.values:
+            if not isinstance(v, int):
+                report.err(f"axis `{ax.name}` takes loop sizes (integers), not `{v}`", ax.span)
+            elif not 1 <= v <= MAX_AXIS_SIZE:
+                report.err(
+                    f"axis `{ax.name}` size {v} is out of range",
+                    ax.span,
+                    f"sizes must be between 1 and {MAX_AXIS_SIZE}",
+                )
+            elif v in sizes:
+                report.err(f"size {v} listed twice on axis `{ax.name}`", ax.span)
+            else:
+                sizes.append(v)
+        axes[ax.name] = sizes or [1]
+    count = len(alpha or ALPHA_MODES) * math.prod(len(v) for v in axes.values())
+    if count > MAX_VARIANTS:
+        span = next((ax.span for ax in eff.axes), eff.span)
+        report.err(
+            f"{count} variants is too many (at most {MAX_VARIANTS} per effect)",
+            span,
+            "each variant is a set of shader files; trim the axis values",
+        )
+    return alpha or list(ALPHA_MODES), axes

@@ -1,0 +1,131 @@
+"""The effect's interface policy: parameters and inputs become uniforms (types, defaults,
+ranges, semantics), plus the uniforms every generated shader has (model, view_projection,
+tint, alpha_cutoff, albedo)."""
+
+from __future__ import annotations
+
+from swaygen.diagnostics import Span, did_you_mean
+from swaygen.front import ast
+from swaygen.ir.effect import FRAGMENT_UNIFORMS, Uniform
+from swaygen.ir.expressions import Expressions, format_value, resolve_type
+from swaygen.ir.names import reserved_reason
+from swaygen.ir.nodes import FLOAT, MAT4, TEXTURE, VEC4
+from swaygen.ir.report import Abort
+from swaygen.ir.scope import ArrayInput, FragmentOnly, Scope
+
+SEMANTICS = {
+    "model", "view_projection", "time", "wind", "stiffness", "touch_radius", "shot_radius",
+    "player_position", "player_movement", "shot_position", "shot_vector", "albedo", "tint",
+    "alpha_cutoff",
+}  # fmt: skip
+
+
+def declare_uniforms(
+    eff: ast.EffectDef, scope: Scope, exprs: Expressions, axes: dict[str, list[int]]
+) -> list[Uniform]:
+    """Bind every param and input in `scope` and return the effect's uniforms."""
+    report = exprs.report
+    out = [
+        Uniform("model", MAT4, "builtin", "model"),
+        Uniform("view_projection", MAT4, "builtin", "view_projection"),
+    ]
+    declared: dict[str, Span] = {}
+    for decl in [*eff.params, *eff.inputs]:
+        is_param = isinstance(decl, ast.Param)
+        if decl.name in declared or decl.name in scope.names:
+            report.err(f"`{decl.name}` is defined twice", decl.span)
+            continue
+        declared[decl.name] = decl.span
+        scope.names[decl.name] = None  # poisoned until it checks: no follow-on errors
+        why = reserved_reason(decl.name)
+        if why:
+            shown = decl.name if len(decl.name) <= 40 else decl.name[:32] + "..."
+            report.err(f"`{shown}` cannot be used as a parameter or input name", decl.span, why)
+            continue
+        ty = resolve_type(report, decl.type, axes, allow_array=not is_param)
+        if ty is None:
+            continue
+        default = rng = None
+        if is_param:
+            try:
+                default, rng = _param_values(decl, ty, exprs)
+            except Abort:
+                continue
+        axis = decl.type.array_axis
+        if not _semantic_ok(decl, ty, axis, exprs):
+            continue
+        node = exprs.graph.make("uniform", ty, (), decl.name)
+        scope.names[decl.name] = ArrayInput(node, axis) if axis else node
+        if decl.name in FRAGMENT_UNIFORMS:
+            scope.names[decl.name] = FragmentOnly()
+        kind = "param" if is_param else "input"
+        semantic = decl.semantic or decl.name
+        out.append(Uniform(decl.name, ty, kind, semantic, axis, default, rng, decl.span))
+    names = {u.name for u in out}
+    if "tint" not in names:
+        out.append(Uniform("tint", VEC4, "param", "tint", None, (1.0, 1.0, 1.0, 1.0)))
+    if "alpha_cutoff" not in names:
+        out.append(Uniform("alpha_cutoff", FLOAT, "param", "alpha_cutoff", None, 0.5, (0.0, 1.0)))
+    out.append(Uniform("albedo", TEXTURE, "param", "albedo"))
+    for fixed, ty in (("tint", VEC4), ("alpha_cutoff", FLOAT)):
+        u = next(u for u in out if u.name == fixed)
+        if u.type != ty:
+            report.err(f"`{fixed}` must be a {ty}", u.span)
+    return out
+
+
+def _semantic_ok(decl: ast.Param | ast.Input, ty, axis: str | None, exprs: Expressions) -> bool:
+    """Semantics tell the engine (and the engine targets) what to bind; some have one shape."""
+    report = exprs.report
+    sem = decl.semantic or decl.name
+    if sem in ("model", "view_projection"):
+        report.err(
+            f"`@{sem}` is the generated shader's own matrix",
+            decl.span,
+            "the model and view-projection matrices are always declared",
+        )
+        return False
+    if sem == "time" and (ty != FLOAT or axis or isinstance(decl, ast.Param)):
+        report.err(
+            "`@time` is a float input (seconds)", decl.span, "declare `input time: float @time`"
+        )
+        return False
+    if decl.semantic and decl.semantic not in SEMANTICS:
+        close = did_you_mean(decl.semantic, SEMANTICS)
+        if close:
+            report.err(
+                f"unknown semantic `@{decl.semantic}`",
+                decl.span,
+                close + " (custom semantics are fine, but not this close to a standard one)",
+            )
+            return False
+    return True
+
+
+def _param_values(decl: ast.Param, ty, exprs: Expressions):
+    fail = exprs.report.fail
+    empty = Scope({})
+    default = exprs.expr(decl.default, empty)
+    if not default.is_const:
+        fail("a parameter default must be a constant", decl.default.span)
+    if default.type != ty:
+        if default.type == FLOAT and ty.size > 1:
+            default = exprs.graph.make("splat", ty, (default,))
+        else:
+            fail(f"default is a {default.type}, but `{decl.name}` is a {ty}", decl.default.span)
+    rng = None
+    if decl.range is not None:
+        lo, hi = (exprs.expr(e, empty) for e in decl.range)
+        for node, e in ((lo, decl.range[0]), (hi, decl.range[1])):
+            if not node.is_const or node.type != FLOAT:
+                fail("a range bound must be a constant number", e.span)
+        if lo.value > hi.value:
+            fail(f"empty range [{lo.value:g}, {hi.value:g}]", decl.range[0].span)
+        rng = (lo.value, hi.value)
+        vals = default.value if isinstance(default.value, tuple) else (default.value,)
+        if any(not rng[0] <= v <= rng[1] for v in vals):
+            fail(
+                f"default {format_value(default.value)} is outside the range [{lo.value:g}, {hi.value:g}]",
+                decl.default.span,
+            )
+    return default.value, rng

@@ -1,0 +1,43 @@
+"""The registered targets. A target is one module (or package) here; it registers by one line
+in `_MODULES`. Everything else in swaygen iterates `REGISTRY`.
+
+Each module defines `TARGETS`, a tuple of `swaygen.back.target.Target` instances.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from swaygen.back.target import Registry
+
+_MODULES = (
+    "swaygen.targets.hlsl",
+    "swaygen.targets.unity",
+    "swaygen.targets.glsl",
+    "swaygen.targets.wgsl",
+)
+
+
+def _load() -> Registry:
+    registry = Registry()
+    for module in _MODULES:
+        for target in importlib.import_module(module).TARGETS:
+            registry.add(target)
+    return registry
+
+
+REGISTRY = _load()
+TARGET_NAMES = REGISTRY.names()
+
+
+def normalize_targets(targets: list[str] | None) -> list[str]:
+    """The requested targets, known and without repeats, in registration order."""
+    from swaygen.diagnostics import Diagnostic, SwayError
+
+    if not targets:
+        return list(TARGET_NAMES)
+    unknown = [t for t in targets if t not in REGISTRY]
+    if unknown:
+        hint = "targets: " + ", ".join(TARGET_NAMES)
+        raise SwayError([Diagnostic(f"unknown target `{unknown[0]}`", hint=hint)])
+    return [t for t in TARGET_NAMES if t in targets]

@@ -1,0 +1,134 @@
+"""WGSL (WebGPU): one module per variant, entry points `vs_main` and `fs_main`, every uniform
+a member of one struct at group 0, binding 0. Validated by naga (inside wgpu-native).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from swaygen.back.printer import Dialect
+from swaygen.back.target import Binding, Limits, Output, Target
+from swaygen.ir.types import Type
+
+# WGSL's keywords and reserved words (spec section 15), and its predeclared type names.
+KEYWORDS = frozenset(
+    """alias break case const const_assert continue continuing default diagnostic discard else
+    enable false fn for if let loop override requires return struct switch true var while
+    NULL Self abstract active alignas alignof as asm asm_fragment async attribute auto await
+    become cast catch class co_await co_return co_yield coherent column_major common compile
+    compile_fragment concept const_cast consteval constexpr constinit crate debugger decltype
+    delete demote demote_to_helper do dynamic_cast enum explicit export extends extern external
+    fallthrough filter final finally friend from fxgroup get goto groupshared highp impl implements
+    import inline instanceof interface layout lowp macro macro_rules match mediump meta mod
+    module move mut mutable namespace new nil noexcept noinline nointerpolation noperspective
+    null nullptr of operator package packoffset partition pass patch pixelfragment precise
+    precision premerge priv protected pub public readonly ref regardless register
+    reinterpret_cast require resource restrict self set shared sizeof smooth snorm static
+    static_assert static_cast std subroutine super target template this thread_local throw
+    trait try type typedef typeid typename typeof union unless unorm unsafe unsized use using
+    varying virtual volatile wgsl where with writeonly yield f32 f16 i32 u32 bool array atomic
+    ptr sampler sampler_comparison""".split()
+)
+TYPE_NAMES = re.compile(r"^(?:vec[2-4][fhiu]?|mat[2-4]x[2-4][fh]?|texture_\w+)$")
+
+
+class WGSLDialect(Dialect):
+    name = "wgsl"
+    types = {
+        "float": "f32",
+        "vec2": "vec2<f32>",
+        "vec3": "vec3<f32>",
+        "vec4": "vec4<f32>",
+        "int": "i32",
+        "mat4": "mat4x4<f32>",
+        "texture2d": "texture_2d<f32>",
+    }
+
+    def declare(self, ty: Type, name: str, expr: str) -> str:
+        return f"let {name}: {self.type_name(ty)} = {expr};"
+
+    def declare_mutable(self, ty: Type, name: str, expr: str) -> str:
+        return f"var {name}: {self.type_name(ty)} = {expr};"
+
+    def loop_open(self, var: str, count: int) -> str:
+        return f"for (var {var}: i32 = 0; {var} < {count}; {var}++) {{"
+
+
+# WGSL uniform address space: (alignment, size) per type; arrays of vec4 have a 16-byte stride.
+_LAYOUT = {
+    "float": (4, 4),
+    "vec2": (8, 8),
+    "vec3": (16, 12),
+    "vec4": (16, 16),
+    "mat4": (16, 64),
+}
+
+
+class WGSLTarget(Target):
+    name = "wgsl"
+    description = "WGSL module (WebGPU), entry points vs_main and fs_main"
+    template_folder = "wgsl"
+    outputs = (Output("module", "shader.wgsl.j2", ".wgsl"),)
+    entry_points = {"vertex": "vs_main", "fragment": "fs_main"}
+    # Uniforms are members of one struct: only keywords and type names can collide.
+    keywords = KEYWORDS
+    reserved_patterns = (TYPE_NAMES,)
+    # WebGPU's default maxUniformBufferBindingSize.
+    limits = Limits(uniform_buffer_bytes=65536, reason="WebGPU's default uniform buffer binding")
+
+    @property
+    def dialect(self) -> Dialect:
+        return WGSLDialect()
+
+    def reference(self, declared: str) -> str:
+        return f"u.{declared}"
+
+    def job_problem(self, files: dict, entries: dict[str, str]) -> str | None:
+        stages = ("vertex", "fragment", "compute")
+        if not set(entries) <= set(stages):
+            return f"wgsl entries must be among {stages}, got {entries}"
+        return super().job_problem(files, entries)
+
+    def layout(self, iface, bindings: dict[str, Binding]) -> dict:
+        """Offsets in the one uniform struct; members sorted by alignment so padding is
+        minimal."""
+        members = [b for b in iface.uniforms if b.uniform.type.name != "texture2d"]
+        order = sorted(members, key=lambda b: -(16 if b.count else _LAYOUT[b.uniform.type.name][0]))
+        offset = 0
+        fields = []
+        for b in order:
+            align, size = _LAYOUT[b.uniform.type.name]
+            if b.count:
+                align, size = 16, 16 * b.count
+            offset = (offset + align - 1) // align * align
+            entry: dict[str, Any] = {
+                "name": b.name,
+                "member": bindings[b.name].name,
+                "offset": offset,
+                "size": size,
+            }
+            if b.count:
+                entry["stride"] = 16
+            fields.append(entry)
+            offset += size
+        return {
+            "struct": "SwayUniforms",
+            "group": 0,
+            "binding": 0,
+            "size": (offset + 15) // 16 * 16,
+            "fields": fields,
+            "texture": {"name": "albedo", "group": 0, "binding": 1},
+            "sampler": {"name": "albedo_sampler", "group": 0, "binding": 2},
+        }
+
+    def uniform_bytes(self, iface) -> int:
+        return self.layout(iface, self.bindings(b.uniform for b in iface.uniforms))["size"]
+
+    def validators(self, options: dict[str, str]) -> list:
+        from swaygen.validate.plugin import NAGA
+
+        return [NAGA]
+
+
+TARGETS = (WGSLTarget(),)

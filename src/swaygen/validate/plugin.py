@@ -1,0 +1,288 @@
+"""Validator plugins: the checks a target's files go through, with one contract.
+
+A `Validator` is told, once per run, every job of the targets that list it (`plan`), and
+submits work to the run: on the thread pool (processes), on its own thread (Mesa's GL
+context), or in the calling thread (naga). Every piece of work yields the same type, a list of
+(job index, CheckResult), so the runner needs no knowledge of any validator.
+
+Validators are shared instances: two targets that list the same one (GLSL ES 1.00 and 3.00 list
+one glslang batch) get one plan over both targets' jobs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .model import STAGES, CheckResult, ValidationJob
+
+Checks = list[tuple[int, CheckResult]]  # what every piece of work yields
+
+
+@dataclass(frozen=True)
+class Work:
+    """One job as a validator sees it: its index in the run, and its files' texts."""
+
+    index: int
+    job: ValidationJob
+    texts: dict[str, str]  # file key ('module' | 'vertex' | 'fragment') -> text
+
+
+@dataclass(frozen=True)
+class Slot:
+    jobs: frozenset[int]  # the jobs whose checks this slot yields
+    future: Future[Checks]
+
+
+@dataclass
+class Run:
+    """What validators submit work to during one `validate_jobs` call."""
+
+    tmp: Path
+    pool: ThreadPoolExecutor
+    slots: list[Slot] = field(default_factory=list)
+    inline: list[tuple[Future[Checks], Callable[[], Checks]]] = field(default_factory=list)
+
+    def submit(self, jobs: Sequence[int], fn: Callable[..., Checks], *args: Any) -> None:
+        """Run fn(*args) on the thread pool (for work that waits on processes)."""
+        self.future(jobs, self.pool.submit(fn, *args))
+
+    def submit_job(self, index: int, fn: Callable[..., list[CheckResult]], *args: Any) -> None:
+        """Run fn(*args) on the thread pool; its checks belong to job `index`."""
+        self.submit([index], lambda: [(index, c) for c in fn(*args)])
+
+    def later(self, index: int, fn: Callable[[], list[CheckResult]]) -> None:
+        """Run fn in the calling thread once all pool work is submitted (for in-process
+        validators that hold the interpreter lock anyway)."""
+        future: Future[Checks] = Future()
+        self.slots.append(Slot(frozenset([index]), future))
+        self.inline.append((future, lambda: [(index, c) for c in fn()]))
+
+    def future(self, jobs: Sequence[int], future: Future[Checks]) -> None:
+        self.slots.append(Slot(frozenset(jobs), future))
+
+    def done(self, index: int, checks: list[CheckResult]) -> None:
+        future: Future[Checks] = Future()
+        future.set_result([(index, c) for c in checks])
+        self.future([index], future)
+
+
+class Validator:
+    """Base class of a validator plugin."""
+
+    name: str = ""  # unique: check_toolchain() reports by it
+
+    def prepare(self) -> str:
+        """Find and start what the validator needs; returns a description (name, version).
+        Raises ValidatorUnavailable: a missing validator is an error, never a skip."""
+        raise NotImplementedError
+
+    def plan(self, work: list[Work], run: Run) -> None:
+        raise NotImplementedError
+
+    def identity(self) -> str:
+        """What decides its verdicts besides the files (for the validation cache)."""
+        return self.name
+
+    def __repr__(self) -> str:
+        return f"<validator {self.name}>"
+
+
+# --- the shared validators ------------------------------------------------------------------
+
+
+class GlslangGlsl(Validator):
+    """glslangValidator over GLSL ES: every file of the run in one batch (each compiled
+    alone), then `-l` per vertex+fragment pair."""
+
+    name = "glslang-glsl"
+
+    def prepare(self) -> str:
+        from . import tools
+
+        tool = tools.find_tool(tools.GLSLANG)
+        return f"glslangValidator {tool.version} ({tool.path})"
+
+    def plan(self, work: list[Work], run: Run) -> None:
+        from . import glslang, tools
+
+        tool = tools.find_tool(tools.GLSLANG)
+        directory = run.tmp / "glsl"
+        directory.mkdir(exist_ok=True)
+        staged: list[tuple[str, Path]] = []
+        owners: list[int] = []
+        pairs = []
+        for w in work:
+            paths = [Path(w.job.files[stage]) for stage in STAGES]
+            names = glslang.stage_glsl(
+                list(zip(paths, STAGES, strict=True)), directory, len(staged)
+            )
+            pair = list(zip(names, paths, strict=True))
+            staged += pair
+            owners += [w.index] * len(pair)
+            pairs.append((w.index, pair))
+        if not staged:
+            return
+
+        def batch() -> Checks:
+            checks = glslang.compile_glsl_batch(tool, directory, staged)
+            return list(zip(owners, checks, strict=True))
+
+        run.submit(owners, batch)
+        for index, (vertex, fragment) in pairs:
+            run.submit_job(
+                index, lambda v=vertex, f=fragment: [glslang.link_glsl_pair(tool, directory, v, f)]
+            )
+
+
+class MesaGlsl(Validator):
+    """Mesa's GLSL compiler and linker, in-process on its GL thread."""
+
+    name = "mesa"
+
+    def prepare(self) -> str:
+        from . import mesa
+
+        return mesa.ensure_context()
+
+    def plan(self, work: list[Work], run: Run) -> None:
+        from . import mesa
+
+        for w in work:
+            files = [Path(w.job.files[s]) for s in STAGES]
+            future = mesa.submit_pair(*files, *(w.texts[s] for s in STAGES))
+            run.future([w.index], _as_checks(future, w.index))
+
+
+class NagaWgsl(Validator):
+    """naga inside wgpu-native, in the calling thread."""
+
+    name = "naga"
+
+    def prepare(self) -> str:
+        from . import naga
+
+        return naga.ensure_device()
+
+    def plan(self, work: list[Work], run: Run) -> None:
+        from . import naga
+
+        for w in work:
+            module = Path(w.job.files["module"])
+            text, entries = w.texts["module"], w.job.entries
+            run.later(w.index, lambda m=module, t=text, e=entries: [naga.validate_wgsl(m, t, e)])
+
+
+@dataclass(frozen=True)
+class HlslProgram:
+    """One HLSL program (its vertex and fragment entry points), and how to report on it."""
+
+    text: str
+    entries: dict[str, str]  # stage -> entry point
+    workdir: Path  # private folder: glslang writes <stage>.spv into it
+    report_as: Path  # the file findings name (for unity: the .shader)
+    files: dict[str, Path]  # message source name -> file (unity: the #line tags)
+    include_dirs: tuple[Path, ...]
+    label: str  # prefix for spirv-val messages, which have no source position
+
+
+class GlslangHlsl(Validator):
+    """glslang's HLSL front end to SPIR-V (both stages in one process), then spirv-val."""
+
+    name = "glslang-hlsl"
+
+    def prepare(self) -> str:
+        from . import tools
+
+        glslang = tools.find_tool(tools.GLSLANG)
+        spirv_val = tools.find_tool(tools.SPIRV_VAL)
+        return f"glslangValidator {glslang.version}, spirv-val {spirv_val.version}"
+
+    def plan(self, work: list[Work], run: Run) -> None:
+        for w in work:
+            source = Path(w.job.files["module"])
+            entries = {s: w.job.entries[s] for s in STAGES if w.job.entries.get(s)}
+            workdir = run.tmp / f"hlsl{w.index}"
+            program = HlslProgram(
+                w.texts["module"], entries, workdir, source, {}, (source.parent,), ""
+            )
+            run.submit_job(w.index, compile_hlsl_program, program)
+
+
+def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
+    """glslang to SPIR-V (all stages in one process), then spirv-val on each stage's module
+    (only when the compile succeeded)."""
+    from . import glslang, spirv, tools
+
+    glslang_tool = tools.find_tool(tools.GLSLANG)
+    spirv_tool = tools.find_tool(tools.SPIRV_VAL)
+    compiled, outputs = glslang.compile_hlsl_program(
+        glslang_tool,
+        program.text,
+        program.entries,
+        program.workdir,
+        report_as=program.report_as,
+        files=program.files,
+        include_dirs=program.include_dirs,
+    )
+    if not compiled.ok:
+        # A failed multi-stage run can lose its messages (glslang even crashes on some broken
+        # inputs): compile each entry on its own for exact diagnostics.
+        return _hlsl_per_entry(program)
+    return [compiled] + [
+        spirv.validate_spirv(
+            spirv_tool, outputs[stage], program.report_as, f"entry '{entry}'{program.label}"
+        )
+        for stage, entry in program.entries.items()
+    ]
+
+
+def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
+    from . import glslang, spirv, tools
+
+    glslang_tool = tools.find_tool(tools.GLSLANG)
+    spirv_tool = tools.find_tool(tools.SPIRV_VAL)
+    source = program.workdir / "source.hlsl"
+    source.write_text(program.text, "utf-8")
+    results: list[CheckResult] = []
+    for stage, entry in program.entries.items():
+        spv = program.workdir / f"entry-{stage}.spv"
+        compiled = glslang.compile_hlsl(
+            glslang_tool,
+            source,
+            entry,
+            stage,
+            spv,
+            report_as=program.report_as,
+            files=program.files,
+            include_dirs=program.include_dirs,
+        )
+        results.append(compiled)
+        if compiled.ok:
+            label = f"entry '{entry}'{program.label}"
+            results.append(spirv.validate_spirv(spirv_tool, spv, program.report_as, label))
+    return results
+
+
+def _as_checks(future: Future[CheckResult], index: int) -> Future[Checks]:
+    """A future of one check, as a future of the common result type."""
+    out: Future[Checks] = Future()
+
+    def copy(done: Future[CheckResult]) -> None:
+        exc = done.exception()
+        if exc is not None:
+            out.set_exception(exc)
+        else:
+            out.set_result([(index, done.result())])
+
+    future.add_done_callback(copy)
+    return out
+
+
+GLSLANG_GLSL = GlslangGlsl()
+MESA = MesaGlsl()
+NAGA = NagaWgsl()
+GLSLANG_HLSL = GlslangHlsl()
