@@ -12,6 +12,7 @@ from click.testing import CliRunner
 from swaygen import build as build_module
 from swaygen.build import build, write_if_changed
 from swaygen.cli import main
+from swaygen.targets import TARGET_NAMES
 
 SOURCE = """
 effect grass {
@@ -134,7 +135,8 @@ def test_partial_builds_never_prune_and_keep_the_manifest_whole(project):
     import json
 
     manifest = json.loads((project / "out" / "grass" / "manifest.json").read_text())
-    assert all(len(v["files"]) == 5 for v in manifest["variants"])  # other targets still listed
+    # the other targets are still listed
+    assert all(list(v["files"]) == list(TARGET_NAMES) for v in manifest["variants"])
     build(variant_filter="alpha=blend,players=2")
     manifest = json.loads((project / "out" / "grass" / "manifest.json").read_text())
     assert len(manifest["variants"]) == 4

@@ -14,6 +14,7 @@ import pytest
 from click.testing import CliRunner
 
 from swaygen.cli import main
+from swaygen.targets import REGISTRY, TARGET_NAMES
 
 ROOT = Path(__file__).resolve().parent.parent
 REQUIRED_UNIFORM_SEMANTICS = {
@@ -59,7 +60,7 @@ def test_default_build_writes_and_validates_every_variant(default_build):
         for v in data["variants"]:
             variants += 1
             assert v["alpha"] in ("discard", "blend")
-            assert set(v["files"]) == {"hlsl", "unity", "glsl100", "glsl300es", "wgsl"}
+            assert list(v["files"]) == list(TARGET_NAMES) == v["targets"]
             for entry in v["files"].values():
                 for rel in entry.values() if isinstance(entry, dict) else [entry]:
                     assert (m.parent / rel).is_file()
@@ -76,8 +77,9 @@ def test_default_build_writes_and_validates_every_variant(default_build):
             assert v["pipeline"]["depth_write"] is (v["alpha"] == "discard")
             offsets = [f["offset"] for f in v["layout"]["wgsl"]["fields"]]
             assert offsets == sorted(offsets) and all(o % 4 == 0 for o in offsets)
-    assert variants >= 25
-    assert files >= 150
+    # 2 + 8 + 6 + 8 + 8 variants (wind, touch, shot, foliage, cloth), each a file set per target
+    assert variants == 32
+    assert files == 32 * sum(len(t.outputs) for t in REGISTRY)
 
 
 def test_touch_manifest_reports_players_and_arrays(default_build):

@@ -305,9 +305,14 @@ def _shown(path: Path) -> str:
 
 
 @main.command()
-def targets() -> None:
+@click.option("--markdown", is_flag=True, help="Print the README's target table.")
+def targets(markdown) -> None:
     """List the targets and the files each variant produces."""
-    from swaygen.targets import REGISTRY
+    from swaygen.targets import REGISTRY, markdown_table
+
+    if markdown:
+        click.echo(markdown_table(), nl=False)
+        return
 
     table = Table(title="targets")
     table.add_column("name")

@@ -41,3 +41,12 @@ def normalize_targets(targets: list[str] | None) -> list[str]:
         hint = "targets: " + ", ".join(TARGET_NAMES)
         raise SwayError([Diagnostic(f"unknown target `{unknown[0]}`", hint=hint)])
     return [t for t in TARGET_NAMES if t in targets]
+
+
+def markdown_table() -> str:
+    """The README's target table (`swaygen targets --markdown` prints it)."""
+    rows = ["| target | files per variant | what |", "|---|---|---|"]
+    for t in REGISTRY:
+        files = ", ".join(f"`<variant>{s}`" for s in t.suffixes)
+        rows.append(f"| `{t.name}` | {files} | {t.description} |")
+    return "\n".join(rows) + "\n"

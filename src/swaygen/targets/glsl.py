@@ -91,7 +91,7 @@ class GLSLTarget(Target):
 
 class GLSL100(GLSLTarget):
     name = "glsl100"
-    description = "GLSL ES 1.00 (WebGL 1, OpenGL ES 2) vertex + fragment"
+    description = "GLSL ES 1.00 (WebGL 1 / GLES 2) vertex + fragment, Appendix A loops"
     outputs = (
         Output("vertex", "vertex.glsl.j2", ".gles100.vert"),
         Output("fragment", "fragment.glsl.j2", ".gles100.frag"),
@@ -103,7 +103,7 @@ class GLSL100(GLSLTarget):
 
 class GLSL300ES(GLSLTarget):
     name = "glsl300es"
-    description = "GLSL ES 3.00 (WebGL 2, OpenGL ES 3) vertex + fragment"
+    description = "GLSL ES 3.00 (WebGL 2 / GLES 3) vertex + fragment"
     outputs = (
         Output("vertex", "vertex.glsl.j2", ".gles300.vert"),
         Output("fragment", "fragment.glsl.j2", ".gles300.frag"),

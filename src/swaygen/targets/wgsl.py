@@ -67,7 +67,7 @@ _LAYOUT = {
 
 class WGSLTarget(Target):
     name = "wgsl"
-    description = "WGSL module (WebGPU), entry points vs_main and fs_main"
+    description = "WGSL (WebGPU): one module, vs_main + fs_main, uniforms in one struct"
     template_folder = "wgsl"
     outputs = (Output("module", "shader.wgsl.j2", ".wgsl"),)
     entry_points = {"vertex": "vs_main", "fragment": "fs_main"}

@@ -103,7 +103,7 @@ def stub_text() -> str:
 
 class UnityTarget(Target):
     name = "unity"
-    description = "Unity ShaderLab .shader (main pass + ShadowCaster)"
+    description = "Unity ShaderLab: Properties, queue/tags per alpha mode, ShadowCaster pass"
     template_folder = "unity"
     outputs = (Output("module", "shader.shader.j2", ".shader"),)
     entry_points = {"vertex": "vert", "fragment": "frag", "shadow_vertex": "vert_shadow"}
