@@ -74,9 +74,10 @@ def test_an_edit_rewrites_only_what_changed(project):
     src.write_text(SOURCE.replace("in [0.1, 10]", "in [0.1, 12]"))
     result = build()
     changed = {p.name for p in result.written}
-    assert changed == {p.name for p in (project / "out" / "grass").glob("*.shader")} | {
-        "manifest.json"
-    }
+    # Exactly the files that show the range (Unity's Range, Godot's hint_range) and the manifest.
+    folder = project / "out" / "grass"
+    showing = {p.name for p in folder.iterdir() if "(0.1, 12)" in p.read_text()}
+    assert showing and changed == showing | {"manifest.json"}
     after = _mtimes(project / "out" / "grass")
     assert all(after[p] == before[p] for p in before if p.name not in changed)
 

@@ -109,12 +109,10 @@ def test_a_renamed_parameter_is_bound_by_its_target_name():
     variant = ce.manifest()["variants"][0]
     (u,) = [u for u in variant["uniforms"] if u["name"] == "sample"]
     assert u["bind"] == {
-        "hlsl": "sample_",  # an HLSL keyword
-        "unity": "sample_",
-        "glsl100": "sample_",  # reserved in GLSL ES 3.00, so in both GLSL targets
-        "glsl300es": "sample_",
-        "wgsl": "sample",  # free in WGSL
+        t.name: "sample_" if t.is_reserved("sample") else "sample" for t in REGISTRY
     }
+    assert u["bind"]["hlsl"] == u["bind"]["glsl300es"] == "sample_"  # HLSL, GLSL ES 3.00 words
+    assert u["bind"]["wgsl"] == "sample"  # free in WGSL
     cv = ce.variants[0]
     assert "uniform highp float sample_;" in cv.files["glsl300es"]["vertex"][1]
     assert "    sample: f32," in cv.files["wgsl"]["module"][1]

@@ -127,9 +127,13 @@ class BuildCache:
 
     # ---- validation ----
     @staticmethod
-    def job_key(target: str, entries: dict, files: dict[str, Path]) -> str | None:
+    def job_key(
+        target: str, entries: dict, files: dict[str, Path], checks: list[str] = ()
+    ) -> str | None:
+        """`checks`: the identities of the validators that ran (a pass by a fallback check is
+        not a pass by the real one)."""
         h = hashlib.sha256(validator_identity().encode())
-        h.update(json.dumps([target, sorted(entries.items())]).encode())
+        h.update(json.dumps([target, sorted(entries.items()), list(checks)]).encode())
         for stage in sorted(files):
             digest = file_hash(files[stage])
             if digest is None:

@@ -60,6 +60,30 @@ class _Group(click.Group):
             sys.exit(EXIT_INTERNAL)
 
 
+def _target_options(command):
+    """The validator options the registered targets declare, as options of `command`; their
+    values reach the command as one `options` dict."""
+    from swaygen.targets import REGISTRY
+
+    for target in reversed(list(REGISTRY)):
+        for opt in reversed(target.options):
+            command = click.option(
+                opt.flag,
+                opt.key,
+                type=click.Choice(opt.choices),
+                default=opt.default,
+                show_default=True,
+                help=opt.help,
+            )(command)
+    return command
+
+
+def _options(kwargs: dict) -> dict[str, str]:
+    from swaygen.targets import REGISTRY
+
+    return {o.key: kwargs.pop(o.key) for t in REGISTRY for o in t.options if o.key in kwargs}
+
+
 _jobs_option = click.option(
     "-j",
     "--jobs",
@@ -107,6 +131,7 @@ def main() -> None:
 )
 @click.option("--no-validate", is_flag=True, help="Write the files without running validators.")
 @_jobs_option
+@_target_options
 @click.option(
     "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
 )
@@ -119,7 +144,7 @@ def main() -> None:
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
 )
 def build(
-    sources, out_dir, targets, variant_filter, no_validate, jobs, verbose, check, no_cache
+    sources, out_dir, targets, variant_filter, no_validate, jobs, verbose, check, no_cache, **rest
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
 
@@ -164,7 +189,7 @@ def build(
             from swaygen.cache import BuildCache
 
             cache = None if no_cache else BuildCache.load(out_dir)
-            status = _validate(result.manifests, jobs, verbose, cache)
+            status = _validate(result.manifests, jobs, verbose, _options(rest), cache)
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
         err.print(
@@ -178,8 +203,9 @@ def build(
 @main.command()
 @click.argument("directory", default="out", type=click.Path(path_type=Path))
 @_jobs_option
+@_target_options
 @click.option("-q", "--quiet", is_flag=True, help="List only the files that failed.")
-def validate(directory, jobs, quiet) -> None:
+def validate(directory, jobs, quiet, **rest) -> None:
     """Validate every file named by the manifests under DIRECTORY (default: out/)."""
     from swaygen.build import load_manifests
 
@@ -188,7 +214,7 @@ def validate(directory, jobs, quiet) -> None:
     manifests = load_manifests(directory)
     if not manifests:
         raise SwayError([_diag(f"no manifest.json under {directory}; run `swaygen build` first")])
-    sys.exit(_validate(manifests, jobs, verbose=not quiet))
+    sys.exit(_validate(manifests, jobs, not quiet, _options(rest)))
 
 
 def _diag(message: str):
@@ -197,15 +223,24 @@ def _diag(message: str):
     return Diagnostic(message)
 
 
-def _validate(manifests, jobs, verbose: bool, cache=None) -> int:
-    """Validate every file the manifests name (skipping jobs the cache has seen pass); print a
-    table and the findings, mapped back to the .sway source. Returns the exit status."""
+def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=None) -> int:
+    """Validate every file the manifests name (skipping jobs the cache has seen pass with the
+    same validators); print a table and the findings, mapped back to the .sway source.
+    Returns the exit status."""
     from swaygen.build import validation_specs
+    from swaygen.targets import REGISTRY
 
     specs = validation_specs(manifests)
+    used = sorted({s.target for s in specs})
+    for target in used:
+        for notice in REGISTRY[target].notices(options):
+            err.print(f"note: {notice}", style="yellow", markup=False)
     keys = {}
     if cache is not None:
-        keys = {id(s): cache.job_key(s.target, s.entries, s.files) for s in specs}
+        from swaygen.validate.runner import validators_for
+
+        checks = {t: [v.identity() for v in validators_for(t, options)] for t in used}
+        keys = {id(s): cache.job_key(s.target, s.entries, s.files, checks[s.target]) for s in specs}
     pending = [s for s in specs if not (keys.get(id(s)) and cache.validated.get(keys[id(s)]))]
     pending_ids = {id(s) for s in pending}
     cached_files = {
@@ -227,9 +262,10 @@ def _validate(manifests, jobs, verbose: bool, cache=None) -> int:
                         vjobs,
                         jobs or os.cpu_count(),
                         progress=lambda done, total: progress.update(task, completed=done),
+                        options=options,
                     )
             else:
-                results = validate_jobs(vjobs, jobs or os.cpu_count())
+                results = validate_jobs(vjobs, jobs or os.cpu_count(), options=options)
         except ValidatorUnavailable as exc:
             err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
             return EXIT_INVALID

@@ -51,6 +51,10 @@ def render(
             "kind": b.uniform.kind,
             "semantic": b.uniform.semantic,
             "default": b.uniform.default,
+            # the default as a literal of this target's language
+            "literal": None
+            if b.uniform.default is None
+            else d.const(b.uniform.default, b.uniform.type),
             "range": b.uniform.range,
             "ref": bindings[b.name].code,
             "declared": bindings[b.name].name is not None,

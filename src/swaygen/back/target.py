@@ -52,6 +52,17 @@ class Limits:
 
 
 @dataclass(frozen=True)
+class ValidatorOption:
+    """A command-line option a target's validators take (`--NAME`, passed on as `key`)."""
+
+    flag: str  # e.g. "--godot-engine"
+    key: str  # the validator option key, e.g. "godot_engine"
+    choices: tuple[str, ...]
+    default: str
+    help: str
+
+
+@dataclass(frozen=True)
 class Binding:
     """How one uniform appears in one target's code."""
 
@@ -78,6 +89,7 @@ class Target:
     reserved_patterns: ClassVar[tuple[re.Pattern[str], ...]] = ()  # type families, prefixes
     engine_names: ClassVar[dict[str, str]] = {}  # semantic -> expression the engine supplies
     limits: ClassVar[Limits] = Limits()
+    options: ClassVar[tuple[ValidatorOption, ...]] = ()  # added to `build` and `validate`
 
     @property
     def dialect(self) -> Dialect:
