@@ -27,6 +27,11 @@ def _in_repo(monkeypatch):
     monkeypatch.chdir(ROOT)  # default sources are spec/, relative paths are the repo's
 
 
+# Tests about other validators skip the real Godot check (a Chromium start per process); the
+# default build runs it on every .gdshader, and tests/test_godot_target.py tests it.
+NO_GODOT = ("--godot-engine", "off")
+
+
 def _swaygen(*args: str, cwd: Path = ROOT, env: dict | None = None) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "swaygen", *args],
@@ -91,21 +96,23 @@ def test_touch_manifest_reports_players_and_arrays(default_build):
     field = next(f for f in p8["layout"]["wgsl"]["fields"] if f["name"] == pos["name"])
     assert field["stride"] == 16 and field["size"] == 128
     time_u = next(u for u in p8["uniforms"] if u["semantic"] == "time")
-    assert time_u["engine"] == {"unity": "_Time.y"} and time_u["bind"]["unity"] is None
+    supplied = {t.name: t.engine_names["time"] for t in REGISTRY if "time" in t.engine_names}
+    assert supplied["unity"] == "_Time.y"
+    assert time_u["engine"] == supplied and time_u["bind"]["unity"] is None
     assert time_u["bind"]["wgsl"] == time_u["name"]
 
 
 def test_validate_rechecks_and_fails_on_a_broken_file(default_build, tmp_path):
     out = tmp_path / "out"
     shutil.copytree(default_build / "wind", out / "wind")
-    proc = _swaygen("validate", str(out))
+    proc = _swaygen("validate", str(out), *NO_GODOT)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     broken = out / "wind" / "wind_discard.gles100.vert"
     text = broken.read_text().replace("gl_Position = ", "gl_Position = undeclared_thing + ")
     broken.write_text(text)
     wgsl = out / "wind" / "wind_blend.wgsl"
     wgsl.write_text(wgsl.read_text().replace("return c;", "return c * undeclared_wgsl;"))
-    proc = _swaygen("validate", str(out))
+    proc = _swaygen("validate", str(out), *NO_GODOT)
     assert proc.returncode == 1
     line = next(i for i, s in enumerate(text.splitlines(), 1) if "undeclared_thing" in s)
     assert f"wind_discard.gles100.vert:{line}" in proc.stderr
@@ -178,7 +185,7 @@ def test_validator_errors_point_back_at_the_sway_line(default_build, tmp_path):
     text = vert.read_text()
     assert "return (" in text
     vert.write_text(text.replace("return (", "return not_declared + (", 1))
-    proc = _swaygen("validate", str(out))
+    proc = _swaygen("validate", str(out), *NO_GODOT)
     assert proc.returncode == 1
     line = next(i for i, s in enumerate(vert.read_text().splitlines(), 1) if "not_declared" in s)
     assert f"wind_discard.gles300.vert:{line}" in proc.stderr

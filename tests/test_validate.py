@@ -239,8 +239,15 @@ def errors(result: JobResult, validator: str | None = None) -> list[Finding]:
 
 
 def test_check_toolchain_names_every_validator() -> None:
-    found = check_toolchain()
-    assert set(found) == {"glslang-glsl", "mesa", "glslang-hlsl", "unity-shaderlab", "naga"}
+    found = check_toolchain({"godot_engine": "off"})  # the real Godot check: test_godot_*
+    assert set(found) == {
+        "glslang-glsl",
+        "mesa",
+        "glslang-hlsl",
+        "unity-shaderlab",
+        "naga",
+        "godot-fallback",
+    }
     assert all(found.values())
     assert "spirv-val" in found["glslang-hlsl"]
 

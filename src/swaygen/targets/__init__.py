@@ -15,6 +15,7 @@ _MODULES = (
     "swaygen.targets.unity",
     "swaygen.targets.glsl",
     "swaygen.targets.wgsl",
+    "swaygen.targets.godot",
 )
 
 

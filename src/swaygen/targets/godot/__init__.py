@@ -1,0 +1,86 @@
+"""Godot 4 spatial shaders (.gdshader): the displacement in `vertex()`, lit by Godot.
+
+Time and the model matrix are Godot's own (`TIME`, `MODEL_MATRIX`); the displacement is
+computed in world space and added in model space. Validated by the real Godot 4.6 compiler
+(its web export in headless Chromium, `engine.py`) when Chromium is found, else by glslang on a
+translated copy (`validators.py`), with one line saying that the real check did not run.
+"""
+
+from __future__ import annotations
+
+import re
+
+from swaygen.back.printer import Dialect
+from swaygen.back.target import Limits, Output, Target, ValidatorOption
+from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
+from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
+from swaygen.targets.glsl import GLSLDialect
+
+# Godot's shading-language keywords, hints and processor functions, as Godot 4.6 rejects them
+# as uniform names ("Expected an identifier" / "Redefinition of"), checked with the engine.
+KEYWORDS = GLSL_KEYWORDS | frozenset(
+    """shader_type render_mode stencil_mode group_uniforms global instance varying uniform
+    source_color instance_index vertex fragment light start process sky fog spatial
+    canvas_item particles isampler2D usampler2D sampler2DArray isampler2DArray
+    usampler2DArray isampler3D usampler3D samplerCubeArray samplerExternalOES""".split()
+)
+# GLSL's type families; built-ins are ALL_CAPS (TIME, VERTEX, MODEL_MATRIX, PI, E ...); hints
+# share prefixes.
+PATTERNS = (
+    *GLSL_PATTERNS,
+    re.compile(r"^[A-Z][A-Z0-9_]*$"),
+    re.compile(r"^(?:hint_|filter_|repeat_)"),
+)
+
+
+class GodotDialect(GLSLDialect):
+    """Godot's shading language is GLSL ES 3.00's expression language."""
+
+    name = "godot"
+
+
+class GodotTarget(Target):
+    name = "godot"
+    description = "Godot 4 spatial shader (.gdshader), lit by Godot, TIME and MODEL_MATRIX"
+    template_folder = "godot"
+    outputs = (Output("module", "shader.gdshader.j2", ".gdshader"),)
+    entry_points = {"vertex": "vertex", "fragment": "fragment"}
+    keywords = KEYWORDS
+    generated_names = frozenset({"sway_displacement"})
+    reserved_patterns = PATTERNS
+    engine_names = {
+        "time": "TIME",
+        "model": "MODEL_MATRIX",
+        "view_projection": "PROJECTION_MATRIX * VIEW_MATRIX",
+    }
+    # Material uniforms are one uniform block: GL_MAX_UNIFORM_BLOCK_SIZE in the Compatibility
+    # renderer (65536 on the WebGL 2 / ANGLE build Godot was checked with).
+    limits = Limits(uniform_buffer_bytes=65536, reason="Godot's material uniform block")
+    options = (
+        ValidatorOption(
+            "--godot-engine",
+            "godot_engine",
+            ("auto", "on", "off"),
+            "auto",
+            "Check .gdshader files with the real Godot 4.6 compiler (headless Chromium): auto = "
+            "when Chromium and the Godot web export are found (else glslang checks a "
+            "translation, and one line says so).",
+        ),
+    )
+
+    @property
+    def dialect(self) -> Dialect:
+        return GodotDialect()
+
+    def validators(self, options: dict[str, str]) -> list:
+        from . import validators
+
+        return validators.chosen(options)
+
+    def notices(self, options: dict[str, str]) -> list[str]:
+        from . import validators
+
+        return validators.notices(options)
+
+
+TARGETS = (GodotTarget(),)

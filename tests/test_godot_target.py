@@ -1,0 +1,107 @@
+"""The godot target end to end: build, the real Godot 4.6 check (or the fallback), messages
+mapped back to the .sway line, the --godot-engine switch and the validation cache."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from swaygen.cli import main
+from swaygen.targets.godot import engine
+from swaygen.targets.godot.validators import translate
+from swaygen.validate.model import ValidatorUnavailable
+
+ROOT = Path(__file__).resolve().parent.parent
+SPEC = "spec/thesis/wind.sway"
+SWAY_NOTE = "spec/thesis/wind.sway:15:14: note: emitted from here"
+
+
+def _require_engine() -> None:
+    try:
+        engine.locate()
+    except ValidatorUnavailable as exc:
+        if os.environ.get("CI"):
+            pytest.fail(f"the real Godot check must run in CI: {exc}")
+        pytest.skip(f"real Godot check not available here: {exc}")
+
+
+@pytest.fixture
+def broken(tmp_path, monkeypatch):
+    """wind.sway built for godot, with one builtin misspelt in the emitted displacement."""
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "out"
+    result = CliRunner().invoke(
+        main, ["build", SPEC, "-o", str(out), "--target", "godot", "--no-validate"]
+    )
+    assert result.exit_code == 0, result.output
+    shader = out / "wind" / "wind_discard.gdshader"
+    text = shader.read_text()
+    assert text.count("0.5 * sin(") == 1
+    shader.write_text(text.replace("0.5 * sin(", "0.5 * sinn("))
+    return out
+
+
+def test_a_broken_godot_file_gets_godots_message_at_the_sway_line(broken):
+    _require_engine()
+    result = CliRunner().invoke(main, ["validate", str(broken), "--godot-engine", "on", "-q"])
+    assert result.exit_code == 1, result.output
+    assert "validation: 2 files, 1 failed" in result.output
+    assert (
+        f"{broken}/wind/wind_discard.gdshader:13: error: [godot] "
+        "No matching function found for: 'sinn'." in result.stderr
+    )
+    assert SWAY_NOTE in result.stderr
+    assert "did not run" not in result.stderr
+
+
+def test_without_the_engine_the_fallback_checks_and_says_so(broken, monkeypatch):
+    monkeypatch.setenv("SWAYGEN_CHROMIUM", str(broken / "no-such-chromium"))
+    result = CliRunner().invoke(main, ["validate", str(broken), "-q"])  # auto
+    assert result.exit_code == 1, result.output
+    notes = [line for line in result.stderr.splitlines() if line.startswith("note: godot:")]
+    assert len(notes) == 1 and "the real Godot 4.6 check did not run" in notes[0]
+    assert (
+        f"{broken}/wind/wind_discard.gdshader:13: error: [glslang] "
+        "'sinn' : no matching overloaded function found" in result.stderr
+    )
+    assert SWAY_NOTE in result.stderr
+
+
+def test_on_without_the_engine_is_an_error_not_a_pass(broken, monkeypatch):
+    monkeypatch.setenv("SWAYGEN_CHROMIUM", str(broken / "no-such-chromium"))
+    result = CliRunner().invoke(main, ["validate", str(broken), "--godot-engine", "on"])
+    assert result.exit_code == 1
+    assert "validator unavailable" in result.stderr
+
+
+def test_off_says_the_real_check_is_off(broken):
+    result = CliRunner().invoke(main, ["validate", str(broken), "--godot-engine", "off", "-q"])
+    assert result.exit_code == 1
+    assert "note: godot: the real Godot check is off" in result.stderr
+
+
+def test_the_real_check_is_cached_by_content(tmp_path, monkeypatch):
+    _require_engine()
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "out"
+    args = ["build", SPEC, "-o", str(out), "--target", "godot", "--godot-engine"]
+    first = CliRunner().invoke(main, [*args, "on"])
+    assert first.exit_code == 0, first.output
+    assert "validation: 2 files, 0 failed" in first.output and "unchanged since" not in first.output
+    again = CliRunner().invoke(main, [*args, "on"])
+    assert "validation: 2 files, 0 failed, 2 unchanged since they passed" in again.output
+    # A pass by the real check is not a pass by the fallback, nor the other way round.
+    off = CliRunner().invoke(main, [*args, "off"])
+    assert off.exit_code == 0, off.output
+    assert "unchanged since" not in off.output
+    on = CliRunner().invoke(main, [*args, "on"])
+    assert "2 unchanged since they passed" in on.output
+
+
+def test_translation_keeps_every_line_in_place():
+    shader = "shader_type spatial;\nrender_mode cull_disabled;\nuniform float k : hint_range(0, 1) = 0.5;\nuniform vec4 p[4];\n"
+    body = translate(shader).split("#line 1\n", 1)[1].split("\n")
+    assert body[:4] == ["", "", "uniform float k = 0.5;", "uniform vec4 p[4];"]
