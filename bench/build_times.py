@@ -4,7 +4,8 @@
 
 Prints: file and variant counts; warm codegen time per file (parse, check, lower, render; median
 of N in-process runs); a cold `swaygen build` in a fresh output folder as a subprocess, with its
-codegen and validation parts timed in-process the same way the CLI does them.
+codegen and validation parts timed in-process the same way the CLI does them; the subprocess
+build without and with the real Godot check (headless Chromium).
 """
 
 from __future__ import annotations
@@ -60,14 +61,17 @@ def main() -> None:
         result = build(out_dir=out)
         t1 = time.perf_counter()
         jobs = validation_jobs(result.manifests)
-        results = validate_jobs(jobs, os.cpu_count())
+        results = validate_jobs(jobs, os.cpu_count(), options={"godot_engine": "off"})
         t2 = time.perf_counter()
         variants = result.variant_count
         failed = sum(not r.ok for r in results)
         print(
             f"variants: {variants}, files written: {result.file_count}, failed validation jobs: {failed}"
         )
-        print(f"in-process build: codegen+write {t1 - t0:.2f} s, validation {t2 - t1:.2f} s")
+        print(
+            f"in-process build: codegen+write {t1 - t0:.2f} s, "
+            f"validation {t2 - t1:.2f} s (without the real Godot check)"
+        )
         per_validator: dict[str, float] = {}
         for r in results:
             for c in r.checks:
@@ -75,19 +79,25 @@ def main() -> None:
         for name, secs in sorted(per_validator.items(), key=lambda kv: -kv[1]):
             print(f"  {name:<14} {secs:6.2f} s summed over checks (parallel, so > wall)")
 
-    with tempfile.TemporaryDirectory() as tmp:
-        cmd = [sys.executable, "-m", "swaygen", "build", "-o", str(Path(tmp) / "out")]
-        t0 = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        wall = time.perf_counter() - t0
-        print(
-            f"`swaygen build` (fresh out/, subprocess, incl. interpreter start): {wall:.2f} s wall, exit {proc.returncode}"
-        )
-        t0 = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        print(
-            f"`swaygen build` again (no change): {time.perf_counter() - t0:.2f} s wall, exit {proc.returncode}"
-        )
+    for godot in ("off", "on"):
+        with tempfile.TemporaryDirectory() as tmp:
+            cmd = [sys.executable, "-m", "swaygen", "build", "-o", str(Path(tmp) / "out")]
+            cmd += ["--godot-engine", godot]
+            t0 = time.perf_counter()
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            wall = time.perf_counter() - t0
+            print(
+                f"`swaygen build --godot-engine {godot}` (fresh out/, subprocess, incl. "
+                f"interpreter start): {wall:.2f} s wall, exit {proc.returncode}"
+            )
+            if godot == "on" and proc.returncode:
+                print("  (the real Godot check needs Chromium and the web export: see README)")
+            t0 = time.perf_counter()
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            print(
+                f"`swaygen build` again (no change): {time.perf_counter() - t0:.2f} s wall, "
+                f"exit {proc.returncode}"
+            )
 
 
 if __name__ == "__main__":

@@ -224,3 +224,43 @@ def run_wgsl(module_src: str, variant: dict, values: dict, vertices: dict) -> np
     dev.queue.submit([enc.finish()])
     out = np.frombuffer(dev.queue.read_buffer(vout), dtype="f4").reshape(n, 4)
     return out[:, :3].astype(np.float64)
+
+
+# ---- Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins as uniforms/attributes ----
+_GODOT_MAIN = """
+void main() {
+    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0;
+    vertex();
+    gl_Position = vec4((MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz, 1.0);  // displaced, world space
+}
+"""
+_GODOT_PRELUDE = """#version 450
+uniform float TIME; uniform mat4 MODEL_MATRIX;
+in vec3 position; in vec3 normal; in vec4 color; in vec2 uv0;
+vec3 VERTEX; vec3 NORMAL; vec4 COLOR; vec2 UV; vec3 ALBEDO; float ALPHA;
+float ALPHA_SCISSOR_THRESHOLD;
+"""
+
+
+def run_godot(shader: str, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    """Displaced world positions from a .gdshader's vertex() (its text as Godot gets it, with
+    shader_type/render_mode lines and uniform hints dropped). Uniforms are bound by the
+    manifest's Godot names: `bind.godot`, or `engine.godot` where Godot supplies the value."""
+    from swaygen.targets.godot.validators import translate
+
+    body = translate(shader).split("#line 1\n", 1)[1].rsplit("\nvoid main()", 1)[0]
+    names = {
+        u["name"]: u["bind"]["godot"] or u["engine"]["godot"]
+        for u in variant["uniforms"]
+        if "godot" in u["bind"]
+    }
+    renamed = {
+        **variant,
+        "uniforms": [
+            {**u, "name": names[u["name"]]} for u in variant["uniforms"] if u["name"] in names
+        ],
+    }
+    bound = {names[k]: v for k, v in values.items() if k in names}
+    fragment = "#version 450\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    vertex = _GODOT_PRELUDE + body + _GODOT_MAIN
+    return run_glsl(vertex, fragment, renamed, bound, vertices)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, run_glsl, run_wgsl, world_positions
+from harness import ir_displaced, random_case, run_glsl, run_godot, run_wgsl, world_positions
 
 from swaygen.compiler import compile_file
 
@@ -136,3 +136,20 @@ def test_every_spec_agrees_with_the_ir_on_glsl_and_wgsl(spec):
             assert np.abs(got - expected).max() < TOL, f"{cv.name} {target}"
         got = run_wgsl(cv.files["wgsl"]["module"][1], mv, values, vertices)
         assert np.abs(got - expected).max() < TOL, f"{cv.name} wgsl"
+
+
+@pytest.mark.parametrize("spec", ALL_SPECS)
+def test_every_spec_agrees_with_the_ir_in_godot_s_vertex_function(spec):
+    """The .gdshader's vertex() (world-space offset taken back to model space) on Mesa, with
+    Godot's built-ins bound by the manifest's names, computes what the IR evaluator says."""
+    ce, manifests = _compiled(spec, ["godot"])
+    rng = np.random.default_rng(12)
+    for cv in ce.variants:
+        if cv.variant.alpha != "discard":
+            continue
+        mv = manifests[cv.name]
+        values, vertices = _scaled_case(mv, rng)
+        expected = ir_displaced(cv, mv, values, vertices)
+        assert np.abs(expected - world_positions(values, vertices, mv)).max() > 1e-3
+        got = run_godot(cv.files["godot"]["module"][1], mv, values, vertices)
+        assert np.abs(got - expected).max() < TOL, cv.name
