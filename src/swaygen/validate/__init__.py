@@ -1,13 +1,18 @@
 """Validation of generated shaders with real compilers; never a silent pass.
 
+Each target names its validators (plugins, `plugin.py`); the runner (`runner.py`) runs every
+job through its target's validators in parallel:
+
 - glsl100 / glsl300es: glslangValidator (one batch for all files, plus `-l` per pair) and
   Mesa's GLSL compiler and linker in-process (moderngl, EGL).
-- hlsl: glslangValidator `-D -V` per entry point, then spirv-val.
-- unity: each CGPROGRAM block of the .shader, with unity_stub.cginc in place of Unity's
-  includes, compiled as hlsl; lines are reported as lines of the .shader.
+- hlsl: glslangValidator `-D -V` (both entry points in one run), then spirv-val.
+- unity: each CGPROGRAM block of the .shader, with a stand-in for Unity's includes, compiled as
+  hlsl; lines are reported as lines of the .shader.
 - wgsl: naga inside wgpu-native, in-process.
+- godot: Godot 4.6 itself in headless Chromium, or glslang on a translation (said so).
 
-A missing validator raises ValidatorUnavailable; it is never skipped.
+A missing validator raises ValidatorUnavailable; it is never skipped. Imported lazily: the
+registry (and so `swaygen --help`) needs only the plugin base class.
 """
 
 from .model import (
@@ -17,7 +22,6 @@ from .model import (
     ValidationJob,
     ValidatorUnavailable,
 )
-from .runner import check_toolchain, validate_jobs
 
 __all__ = [
     "CheckResult",
@@ -28,3 +32,15 @@ __all__ = [
     "check_toolchain",
     "validate_jobs",
 ]
+
+
+def __getattr__(name: str):
+    if name in ("check_toolchain", "validate_jobs"):
+        from . import runner
+
+        return getattr(runner, name)
+    if name in ("glslang", "mesa", "naga", "spirv", "tools", "runner", "plugin"):
+        import importlib
+
+        return importlib.import_module(f"{__name__}.{name}")
+    raise AttributeError(f"module 'swaygen.validate' has no attribute {name!r}")
