@@ -99,7 +99,7 @@ def compile_effect(
         cv = CompiledVariant(variant, iface, node)
         plan = schedule(node)  # the DAG analysis is the same for every target
         for target in chosen:
-            reason = target.over_budget(iface)
+            reason = target.over_budget(iface, bindings[target.name])
             if reason:
                 cv.omitted[target.name] = reason
                 continue

@@ -144,7 +144,7 @@ class Target:
         return declared
 
     # ---- limits ----
-    def over_budget(self, iface: VariantInterface) -> str | None:
+    def over_budget(self, iface: VariantInterface, bindings: dict[str, Binding]) -> str | None:
         """Why this variant cannot be emitted for this target, or None."""
         from swaygen.back.interface import vertex_uniform_vectors
 
@@ -157,7 +157,7 @@ class Target:
                     f"guarantees {lim.vertex_uniform_vectors}"
                 )
         if lim.uniform_buffer_bytes is not None:
-            size = self.uniform_bytes(iface)
+            size = self.uniform_bytes(iface, bindings)
             if size > lim.uniform_buffer_bytes:
                 return (
                     f"needs {size} bytes of uniforms; {lim.reason or self.name} allows "
@@ -172,7 +172,7 @@ class Target:
                 )
         return None
 
-    def uniform_bytes(self, iface: VariantInterface) -> int:
+    def uniform_bytes(self, iface: VariantInterface, bindings: dict[str, Binding]) -> int:
         """Bytes of the variant's uniform block: by default one 16-byte slot per uniform and
         array element (how constant buffers and std140 lay out our vec4-based interface)."""
         from swaygen.back.interface import uniform_vectors

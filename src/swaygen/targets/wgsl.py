@@ -122,8 +122,8 @@ class WGSLTarget(Target):
             "sampler": {"name": "albedo_sampler", "group": 0, "binding": 2},
         }
 
-    def uniform_bytes(self, iface) -> int:
-        return self.layout(iface, self.bindings(b.uniform for b in iface.uniforms))["size"]
+    def uniform_bytes(self, iface, bindings: dict[str, Binding]) -> int:
+        return self.layout(iface, bindings)["size"]
 
     def validators(self, options: dict[str, str]) -> list:
         from swaygen.validate.plugin import NAGA
