@@ -1,0 +1,85 @@
+"""Type-check generated C# with Mono's compiler (mcs) against stand-ins for Unity's assemblies.
+
+`stubs/UnityEngine.cs` and `stubs/UnityEditor.cs` declare exactly the Unity API the generated
+code uses, with Unity's documented signatures. They are compiled first into UnityEngine.dll and
+UnityEditor.dll, then the sources against both, so a misspelt member or a wrong signature in
+the generated code is a compile error here instead of in the user's Unity project.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import warnings
+from collections.abc import Sequence
+from pathlib import Path
+
+STUBS_DIR = Path(__file__).with_name("stubs")
+# `file(line,col): error CS0103: message`, or without a location (`error CS2001: ...`).
+_DIAGNOSTIC = re.compile(r"^(?:.*\(\d+,\d+\): )?(?:error|warning) CS\d+: ")
+
+
+class McsNotFound(RuntimeError):
+    """mcs (Debian/Ubuntu: `apt-get install mono-mcs`) is not on PATH."""
+
+
+class CSharpWarning(UserWarning):
+    """A warning mcs reported for a compiled source."""
+
+
+def find_mcs() -> str | None:
+    """Path of the Mono C# compiler, or None."""
+    return shutil.which("mcs")
+
+
+def compile_csharp(
+    sources: Sequence[Path],
+    out_dir: Path,
+    defines: Sequence[str] = (),
+    output: str = "Swaygen.dll",
+) -> list[str]:
+    """Compile `sources` against the Unity stubs into `out_dir/output` (an .exe name builds a
+    console program, which `mono` can run next to the stub DLLs).
+
+    Returns the errors as `file(line,col): error CS....: message` lines; an empty list means
+    it compiled. Warnings do not fail the compile; each is issued as a CSharpWarning.
+    `defines` are preprocessor symbols, e.g. `UNITY_2022_2_OR_NEWER`.
+    """
+    mcs = find_mcs()
+    if mcs is None:
+        raise McsNotFound("mcs, the Mono C# compiler, is not installed (apt-get install mono-mcs)")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    engine = out_dir / "UnityEngine.dll"
+    editor = out_dir / "UnityEditor.dll"
+    stub_errors = _mcs(mcs, [STUBS_DIR / "UnityEngine.cs"], engine, [], [], "library")
+    stub_errors += _mcs(mcs, [STUBS_DIR / "UnityEditor.cs"], editor, [engine], [], "library")
+    if stub_errors:  # a broken stub is swaygen's bug, not the caller's
+        raise RuntimeError("the Unity stubs do not compile:\n" + "\n".join(stub_errors))
+    target = "exe" if output.endswith(".exe") else "library"
+    return _mcs(mcs, list(sources), out_dir / output, [engine, editor], list(defines), target)
+
+
+def _mcs(
+    mcs: str,
+    sources: list[Path],
+    out: Path,
+    refs: list[Path],
+    defines: list[str],
+    target: str,
+) -> list[str]:
+    args = [mcs, "-nologo", f"-target:{target}", f"-out:{out}", "-warn:4"]
+    args += [f"-r:{r}" for r in refs]
+    if defines:
+        args.append("-define:" + ";".join(defines))
+    args += [str(s) for s in sources]
+    proc = subprocess.run(args, capture_output=True, text=True, check=False)
+    lines = [ln.strip() for ln in (proc.stdout + proc.stderr).splitlines()]
+    found = [ln for ln in lines if _DIAGNOSTIC.match(ln)]
+    for ln in found:
+        if " warning CS" in ln or ln.startswith("warning CS"):
+            warnings.warn(ln, CSharpWarning, stacklevel=3)
+    errors = [ln for ln in found if " error CS" in ln or ln.startswith("error CS")]
+    if proc.returncode != 0 and not errors:  # failed without a diagnostic we recognise
+        errors = [f"mcs exited with {proc.returncode}: " + " ".join(lines)[-2000:]]
+    return errors

@@ -1,0 +1,168 @@
+"""The C# side of the Unity output: a runtime driver and a ShaderGUI, generated from manifests.
+
+`generate_driver(manifests)` returns the files of a folder to drop under a Unity project's
+Assets/ (relative path -> C# text):
+
+    SwaygenDriver.cs              runtime: SwaygenDriver (wind, players, shots, keyword choice),
+                                  SwaygenVariants (the keyword tables), SwaygenAlphaMode
+    Editor/SwaygenShaderGUI.cs    editor only (Unity compiles Editor/ folders into the editor
+                                  assembly): the material inspector named by the shaders'
+                                  `CustomEditor` line, SHADER_GUI below
+
+Only the manifests are read (`shaders` and each variant's `uniforms`), never the effect
+source, so the build can regenerate the driver from `out/` alone. The naming contract (global
+names `_Sway<Semantic>`, keywords `SWAY_<AXIS>_<N>`, the alpha mode keywords) is taken from the
+manifests, except the alpha keywords, which the shared SwaygenAlphaMode class hard-codes and
+which are therefore checked against every manifest.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import jinja2
+
+from swaygen.resources import templates_dir
+
+# Full C# name of the material inspector; the Unity shader templates write
+# `CustomEditor "<SHADER_GUI>"` (Unity matches it against each ShaderGUI's Type.FullName).
+SHADER_GUI = "Swaygen.Editor.SwaygenShaderGUI"
+DRIVER_FILE = "SwaygenDriver.cs"
+SHADER_GUI_FILE = "Editor/SwaygenShaderGUI.cs"
+
+PIPELINES = ("unity", "urp")  # the manifest's `shaders` keys this driver handles
+ALPHA_KEYWORDS = {"discard": "_SWAY_ALPHA_DISCARD", "blend": "_SWAY_ALPHA_BLEND"}
+# Per-frame inputs the driver feeds, and the loop axis that sizes each one's array (None: not
+# an array). Other inputs with a Unity binding are listed in the generated file for the user.
+DRIVEN = {
+    "wind": None,
+    "player_position": "players",
+    "player_movement": "players",
+    "shot_position": "shots",
+    "shot_vector": "shots",
+}
+DRIVEN_AXES = ("players", "shots")
+
+
+@dataclass(frozen=True)
+class AxisTable:
+    axis: str  # 'players', 'shots' or a user axis
+    sizes: tuple[int, ...]  # ascending
+    keywords: tuple[str, ...]  # keywords[i] selects sizes[i]
+
+
+@dataclass(frozen=True)
+class ShaderTable:
+    shader: str  # Unity shader name, e.g. 'swaygen/urp/foliage'
+    effect: str
+    file: str
+    axes: tuple[AxisTable, ...]  # sorted by axis name
+
+
+@dataclass(frozen=True)
+class DriverPlan:
+    """What the generated C# contains, decided from the manifests (tests check it directly)."""
+
+    shaders: tuple[ShaderTable, ...]  # sorted by shader name
+    globals: dict[str, str]  # driven semantic -> global shader name, only those some effect uses
+    array_sizes: dict[str, int]  # 'players'/'shots' -> length every array of that axis is set at
+    user_axes: tuple[str, ...]  # axes the driver cannot count itself (SetActiveCount)
+    other_inputs: tuple[tuple[str, str], ...]  # (semantic, global) the user's scripts must set
+
+
+def plan_driver(manifests: list[dict]) -> DriverPlan:
+    """Collect the keyword tables, global names and array sizes of all effects."""
+    shaders: list[ShaderTable] = []
+    globals_: dict[str, set[str]] = {}
+    array_sizes: dict[str, int] = {}
+    axes_seen: set[str] = set()
+    for m in manifests:
+        effect = m.get("effect", "?")
+        if "shaders" not in m:
+            raise ValueError(
+                f"manifest of effect '{effect}' has no 'shaders' entry (built by a swaygen "
+                "that writes one Unity shader per variant?)"
+            )
+        for pipeline in PIPELINES:
+            entry = m["shaders"].get(pipeline)
+            if entry is None:
+                continue
+            keywords = entry["keywords"]
+            alpha = keywords.get("alpha", {})
+            if any(alpha.get(mode, kw) != kw for mode, kw in ALPHA_KEYWORDS.items()):
+                raise ValueError(
+                    f"{entry['name']}: alpha keywords {alpha} differ from {ALPHA_KEYWORDS}, "
+                    "which SwaygenAlphaMode uses for every effect"
+                )
+            tables = []
+            for axis in sorted(a for a in keywords if a != "alpha"):
+                pairs = sorted((int(n), kw) for n, kw in keywords[axis].items())
+                tables.append(
+                    AxisTable(axis, tuple(n for n, _ in pairs), tuple(kw for _, kw in pairs))
+                )
+                axes_seen.add(axis)
+            shaders.append(ShaderTable(entry["name"], effect, entry["file"], tuple(tables)))
+        for variant in m["variants"]:
+            for u in variant["uniforms"]:
+                if u["kind"] != "input":
+                    continue
+                names = {u["bind"].get(p) for p in PIPELINES} - {None}
+                if names:
+                    globals_.setdefault(u["semantic"], set()).update(names)
+                axis = DRIVEN.get(u["semantic"])
+                if axis and names:
+                    array_sizes[axis] = max(array_sizes.get(axis, 0), int(u["count"]))
+    for semantic, names in globals_.items():
+        if len(names) > 1:  # one global feeds every shader, so the pipelines must agree
+            raise ValueError(f"input '{semantic}' is bound to several globals: {sorted(names)}")
+    flat = {s: next(iter(n)) for s, n in sorted(globals_.items())}
+    names_seen = sorted(t.shader for t in shaders)
+    if len(set(names_seen)) != len(names_seen):
+        raise ValueError(f"two effects share a shader name: {names_seen}")
+    return DriverPlan(
+        shaders=tuple(sorted(shaders, key=lambda t: t.shader)),
+        globals={s: g for s, g in flat.items() if s in DRIVEN},
+        array_sizes=dict(sorted(array_sizes.items())),
+        user_axes=tuple(sorted(axes_seen - set(DRIVEN_AXES))),
+        other_inputs=tuple((s, g) for s, g in flat.items() if s not in DRIVEN),
+    )
+
+
+def generate_driver(manifests: list[dict]) -> dict[str, str]:
+    """Relative path -> C# text of the Unity runtime driver and ShaderGUI for these effects.
+
+    Deterministic: the same manifests (in any order) give byte-identical files.
+    """
+    plan = plan_driver(manifests)
+    env = _environment()
+    context = {
+        "plan": plan,
+        "effects": sorted({t.effect for t in plan.shaders}),
+        "alpha": ALPHA_KEYWORDS,
+        "shader_gui": SHADER_GUI,
+    }
+    return {
+        DRIVER_FILE: env.get_template("driver.cs.j2").render(context),
+        SHADER_GUI_FILE: env.get_template("shader_gui.cs.j2").render(context),
+    }
+
+
+def _environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(templates_dir() / "unity"),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    # A JSON string literal (ASCII, \uXXXX escapes) is also a valid C# string literal.
+    env.filters["cs"] = lambda s: json.dumps(str(s))
+    env.filters["pascal"] = pascal
+    return env
+
+
+def pascal(name: str) -> str:
+    """`touch_radius` -> `TouchRadius` (the contract's property and global name spelling)."""
+    return "".join(part[:1].upper() + part[1:] for part in name.split("_") if part)

@@ -1,0 +1,279 @@
+"""The Unity C# driver and ShaderGUI generated from manifests, compiled by mcs against the stubs.
+
+The manifests are fixtures in the one-shader-per-effect layout (tests/fixtures/unity_manifests/
+<effect>/manifest.json). Compiling needs mcs (Debian: mono-mcs) and the behaviour check mono: the
+tests skip without them, except under CI (CI set), where they fail.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+import re
+import shutil
+import subprocess
+import warnings
+from pathlib import Path
+
+import pytest
+
+from swaygen.targets.unity import csharp
+from swaygen.targets.unity.csharp import CSharpWarning, compile_csharp, find_mcs
+from swaygen.targets.unity.driver import (
+    DRIVER_FILE,
+    SHADER_GUI,
+    SHADER_GUI_FILE,
+    generate_driver,
+    plan_driver,
+)
+
+FIXTURES = Path(__file__).parent / "fixtures" / "unity_manifests"
+# Unity's version symbols: none (an old Unity) and a recent one, so both #if branches compile.
+DEFINE_SETS = ([], ["UNITY_2021_2_OR_NEWER", "UNITY_2022_2_OR_NEWER"])
+
+
+def load(effect: str) -> dict:
+    return json.loads((FIXTURES / effect / "manifest.json").read_text("utf-8"))
+
+
+@pytest.fixture(scope="module")
+def manifests() -> list[dict]:
+    return [load("foliage"), load("cloth")]
+
+
+def need(tool: str) -> str:
+    path = find_mcs() if tool == "mcs" else shutil.which(tool)
+    if path is None:
+        reason = f"{tool} not installed (apt-get install mono-mcs)"
+        if os.environ.get("CI"):
+            pytest.fail(f"{reason}: the C# checks must run in CI")
+        pytest.skip(reason)
+    return path
+
+
+def write(files: dict[str, str], root: Path) -> list[Path]:
+    paths = []
+    for rel, text in sorted(files.items()):
+        path = root / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text, "utf-8")
+        paths.append(path)
+    return paths
+
+
+# ---- what the generator decides (no compiler needed) ----
+
+
+def test_tables_come_from_the_manifests(manifests):
+    plan = plan_driver(manifests)
+    by_name = {t.shader: t for t in plan.shaders}
+    assert list(by_name) == [
+        "swaygen/cloth",
+        "swaygen/foliage",
+        "swaygen/urp/cloth",
+        "swaygen/urp/foliage",
+    ]
+    for name in ("swaygen/foliage", "swaygen/urp/foliage"):
+        (players,) = by_name[name].axes
+        assert players.axis == "players"
+        assert players.sizes == (1, 4, 8, 16)
+        assert players.keywords == (
+            "SWAY_PLAYERS_1",
+            "SWAY_PLAYERS_4",
+            "SWAY_PLAYERS_8",
+            "SWAY_PLAYERS_16",
+        )
+    (shots,) = by_name["swaygen/cloth"].axes
+    assert shots.sizes == (1, 2, 4, 8)
+    assert shots.keywords == ("SWAY_SHOTS_1", "SWAY_SHOTS_2", "SWAY_SHOTS_4", "SWAY_SHOTS_8")
+    assert plan.globals == {
+        "player_movement": "_SwayPlayerMovement",
+        "player_position": "_SwayPlayerPosition",
+        "shot_position": "_SwayShotPosition",
+        "shot_vector": "_SwayShotVector",
+        "wind": "_SwayWind",
+    }
+    # Unity fixes a global array's length at its first set: the largest size over all effects.
+    assert plan.array_sizes == {"players": 16, "shots": 8}
+    assert plan.user_axes == () and plan.other_inputs == ()
+
+
+def test_keyword_tables_in_the_csharp_follow_size_order(manifests):
+    text = generate_driver(manifests)[DRIVER_FILE]
+    rows = re.findall(
+        r'\{ "(swaygen/[\w/]+)", new Axis\[\]\s*\{\s*new Axis\("(\w+)", new int\[\] \{ ([\d, ]+) \},'
+        r"\s*new string\[\] \{ ([^}]*) \}\)",
+        text,
+    )
+    table = {name: (axis, sizes, keywords) for name, axis, sizes, keywords in rows}
+    assert table["swaygen/foliage"] == (
+        "players",
+        "1, 4, 8, 16",
+        '"SWAY_PLAYERS_1", "SWAY_PLAYERS_4", "SWAY_PLAYERS_8", "SWAY_PLAYERS_16"',
+    )
+    assert table["swaygen/urp/cloth"][1] == "1, 2, 4, 8"
+    assert "MaxPlayers = 16;" in text and "MaxShots = 8;" in text
+    for name in ("_SwayWind", "_SwayPlayerPosition", "_SwayPlayerMovement"):
+        assert f'= "{name}";' in text
+    for name in ("_SwayShotPosition", "_SwayShotVector"):
+        assert f'= "{name}";' in text
+
+
+def test_only_what_an_effect_uses_is_emitted():
+    foliage = generate_driver([load("foliage")])[DRIVER_FILE]
+    assert "Register(Transform" in foliage and "MaxPlayers = 16" in foliage
+    for shot_code in ("Shoot(", "_SwayShot", "MaxShots", "shotLifetime", "SWAY_SHOTS"):
+        assert shot_code not in foliage
+    cloth = generate_driver([load("cloth")])[DRIVER_FILE]
+    assert "Shoot(Vector3 point, Vector3 direction, float strength)" in cloth
+    for player_code in ("Register(", "_SwayPlayer", "MaxPlayers", "SWAY_PLAYERS"):
+        assert player_code not in cloth
+    assert "SetActiveCount" not in foliage + cloth  # no user axis
+
+
+def test_user_axes_and_unknown_inputs():
+    m = copy.deepcopy(load("foliage"))
+    for entry in m["shaders"].values():
+        entry["keywords"]["layers"] = {"2": "SWAY_LAYERS_2", "1": "SWAY_LAYERS_1"}
+    gust = {
+        "name": "gust",
+        "type": "vec4",
+        "count": 1,
+        "array": False,
+        "semantic": "gust",
+        "kind": "input",
+        "default": None,
+        "bind": {"unity": "_SwayGust", "urp": "_SwayGust", "hlsl": "gust"},
+    }
+    m["variants"][0]["uniforms"].append(gust)
+    plan = plan_driver([m])
+    assert plan.user_axes == ("layers",)
+    assert plan.other_inputs == (("gust", "_SwayGust"),)
+    axes = {a.axis: a for a in plan.shaders[0].axes}
+    assert axes["layers"].keywords == ("SWAY_LAYERS_1", "SWAY_LAYERS_2")
+    text = generate_driver([m])[DRIVER_FILE]
+    assert "public void SetActiveCount(string axis, int count)" in text
+    assert "_SwayGust (gust)" in text  # listed for the user's scripts, not set by the driver
+
+
+def test_manifests_that_break_the_contract_are_refused():
+    old = copy.deepcopy(load("foliage"))
+    del old["shaders"]
+    with pytest.raises(ValueError, match="no 'shaders' entry"):
+        plan_driver([old])
+    odd = copy.deepcopy(load("cloth"))
+    odd["shaders"]["urp"]["keywords"]["alpha"]["blend"] = "_ALPHABLEND_ON"
+    with pytest.raises(ValueError, match="alpha keywords"):
+        plan_driver([odd])
+
+
+def test_generation_is_deterministic(manifests):
+    first = generate_driver(manifests)
+    again = generate_driver(copy.deepcopy(manifests))
+    reordered = generate_driver(list(reversed(manifests)))
+    assert first == again == reordered
+    assert sorted(first) == sorted([DRIVER_FILE, SHADER_GUI_FILE])
+    for text in first.values():
+        assert "Generated by swaygen" in text and "Do not edit" in text
+
+
+def test_shader_gui_name_matches_its_class(manifests):
+    gui = generate_driver(manifests)[SHADER_GUI_FILE]
+    namespace, _, cls = SHADER_GUI.rpartition(".")
+    assert f"namespace {namespace}\n" in gui
+    assert f"public class {cls} : ShaderGUI" in gui
+    # the mode-to-state table lives once, in the runtime file, and the GUI only calls it
+    assert "SwaygenAlphaMode.Apply(" in gui and "BlendMode." not in gui
+
+
+# ---- compiled by mcs against the Unity stubs ----
+
+
+@pytest.mark.parametrize("defines", DEFINE_SETS, ids=["old-unity", "unity-2022.2"])
+def test_generated_csharp_compiles(manifests, tmp_path, defines):
+    need("mcs")
+    for effects in (manifests, [load("foliage")], [load("cloth")]):
+        sources = write(generate_driver(effects), tmp_path / "src")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            errors = compile_csharp(sources, tmp_path / "build", defines)
+        assert errors == []
+        assert [str(w.message) for w in caught if w.category is CSharpWarning] == []
+
+
+def test_broken_csharp_gives_errors_with_file_and_line(manifests, tmp_path):
+    need("mcs")
+    files = generate_driver(manifests)
+    broken = files[DRIVER_FILE].replace("Shader.SetGlobalVector(", "Shader.SetGlobalVectr(", 1)
+    line = broken[: broken.index("SetGlobalVectr(")].count("\n") + 1
+    sources = write({**files, DRIVER_FILE: broken}, tmp_path / "src")
+    errors = compile_csharp(sources, tmp_path / "build")
+    assert errors, "mcs accepted a call to a member that does not exist"
+    assert any(
+        re.match(rf".*SwaygenDriver\.cs\({line},\d+\): error CS0117: .*SetGlobalVectr", e)
+        for e in errors
+    ), errors
+
+
+def test_missing_mcs_is_a_clear_error(monkeypatch, tmp_path):
+    monkeypatch.setattr(csharp, "find_mcs", lambda: None)
+    with pytest.raises(csharp.McsNotFound, match="mono-mcs"):
+        csharp.compile_csharp([], tmp_path)
+
+
+# What the compiled tables and alpha table do, run by mono (no Unity API is touched at run time).
+CHECK_MAIN = """
+using System;
+using Swaygen;
+
+static class Check
+{
+    static void Main()
+    {
+        foreach (int n in new int[] { 0, 1, 2, 4, 5, 9, 16, 17 })
+            Console.WriteLine("players " + n + " " + SwaygenVariants.KeywordFor("swaygen/foliage", "players", n));
+        foreach (int n in new int[] { 0, 3, 8, 100 })
+            Console.WriteLine("shots " + n + " " + SwaygenVariants.KeywordFor("swaygen/urp/cloth", "shots", n));
+        Console.WriteLine("none " + (SwaygenVariants.KeywordFor("swaygen/foliage", "shots", 1) ?? "null")
+            + " " + (SwaygenVariants.AxesOf("Standard") == null));
+        foreach (bool blend in new bool[] { false, true })
+        {
+            SwaygenAlphaMode.State s = SwaygenAlphaMode.StateFor(blend);
+            Console.WriteLine("alpha " + blend + " " + (int)s.srcBlend + " " + (int)s.dstBlend + " "
+                + s.zWrite + " " + s.renderQueue + " " + s.renderType);
+        }
+    }
+}
+"""
+
+
+def test_keyword_choice_and_alpha_state_run_under_mono(manifests, tmp_path):
+    need("mcs")
+    mono = need("mono")
+    sources = write({**generate_driver(manifests), "Check.cs": CHECK_MAIN}, tmp_path / "src")
+    build = tmp_path / "build"
+    assert compile_csharp(sources, build, output="Check.exe") == []
+    out = subprocess.run(
+        [mono, str(build / "Check.exe")], capture_output=True, text=True, check=True, timeout=60
+    ).stdout.splitlines()
+    assert out == [
+        # the smallest compiled size that holds the active count, the largest when none does
+        "players 0 SWAY_PLAYERS_1",
+        "players 1 SWAY_PLAYERS_1",
+        "players 2 SWAY_PLAYERS_4",
+        "players 4 SWAY_PLAYERS_4",
+        "players 5 SWAY_PLAYERS_8",
+        "players 9 SWAY_PLAYERS_16",
+        "players 16 SWAY_PLAYERS_16",
+        "players 17 SWAY_PLAYERS_16",
+        "shots 0 SWAY_SHOTS_1",
+        "shots 3 SWAY_SHOTS_4",
+        "shots 8 SWAY_SHOTS_8",
+        "shots 100 SWAY_SHOTS_8",
+        "none null True",
+        # UnityEngine.Rendering.BlendMode One=1 Zero=0 SrcAlpha=5 OneMinusSrcAlpha=10;
+        # RenderQueue AlphaTest=2450 Transparent=3000
+        "alpha False 1 0 True 2450 TransparentCutout",
+        "alpha True 5 10 False 3000 Transparent",
+    ]
