@@ -127,25 +127,57 @@ def hlsl_probe(module: str, vertex_entry: str) -> Probe:
     )
 
 
-def unity_blocks(shader: str) -> list[tuple[str, str]]:
-    """(vertex entry, plain HLSL) for each CGPROGRAM block, built as swaygen's validator builds
-    it: Unity's built-in declarations from unity_stub.cginc in front, and in place of
-    `#include "UnityCG.cginc"`."""
+def unity_blocks(shader: str, keywords: Sequence[str] = ()) -> list[tuple[str, str]]:
+    """(vertex entry, plain HLSL) for each program block, built as swaygen's validator builds
+    it for one keyword combination (`keywords`: a variant's, from the manifest): Unity's
+    built-in declarations from unity_stub.cginc in front, and in place of its includes; a
+    Surface Shader gets the validator's entry points around `surf` and the vertex modifier."""
     found = unity.extract_blocks(shader)
     if found.problems:
-        raise ValueError(f"cannot extract CGPROGRAM blocks: {found.problems}")
-    stub = unity.STUB_PATH.read_text()
-    return [
-        (
-            unity.entries_of(block, found.includes)["vertex"],
-            unity.build_source(block, found.includes, stub),
+        raise ValueError(f"cannot extract program blocks: {found.problems}")
+    stubs = {
+        unity.STUB_TAG: unity.STUB_PATH.read_text(),
+        unity.URP_STUB_TAG: unity.URP_STUB_PATH.read_text(),
+    }
+    out = []
+    for block in found.programs:
+        combos = unity.keyword_combinations(block, found.includes)
+        # the combination of this variant: its own keywords, plus Unity's fixed ones
+        fixed = [k for k in combos[0] if not unity.is_own_keyword(k)]
+        defines = [*fixed, *keywords]
+        out.append(
+            (
+                unity.entries_of(block, found.includes)["vertex"],
+                unity.build_source(block, found.includes, stubs, defines),
+            )
         )
-        for block in found.programs
-    ]
+    return out
 
 
 def unity_probe(block_source: str, vertex_entry: str) -> Probe:
-    """One CGPROGRAM block: [sway_world_position(v), <vertex_entry>(v) clip position]."""
+    """One program block: [the displaced world position, <vertex_entry>(v) clip position].
+    A Surface Shader's displaced position is its vertex modifier's output in world space;
+    other blocks' is sway_world_position(v)."""
+    if "void sway_vert(inout appdata_full" in block_source:
+        setup = ["appdata_full sway_probe_a = (appdata_full)0;"]
+        for ty, name, semantic in _fields(block_source, "appdata_full"):
+            member = _SEMANTIC_SOURCE.get(semantic.upper())
+            if member is None:
+                continue
+            n = int(re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty).group(1) or 1)
+            value = f"sway_probe_v.{member}.{'xyzw'[:n]}"
+            if n == 4 and member == "position":
+                value = "float4(sway_probe_v.position.xyz, 1.0)"
+            elif n == 4 and member == "uv":
+                value = "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+            setup.append(f"sway_probe_a.{name} = {value};")
+        setup += ["appdata_full sway_probe_b = sway_probe_a;", "sway_vert(sway_probe_b);"]
+        world = "float4(mul(unity_ObjectToWorld, float4(sway_probe_b.vertex.xyz, 1.0)).xyz, 1.0)"
+        clip = f"{vertex_entry}(sway_probe_a)"
+        return Probe(
+            probe_source(block_source, setup, [world, clip]),
+            ("sway_vert(v) in world space", f"{vertex_entry}(v) clip position"),
+        )
     setup, arg = _entry_input(block_source, vertex_entry, "sway_probe_a")
     clip = f"{vertex_entry}({arg}).{_clip_field(block_source, vertex_entry)}"
     return Probe(
@@ -436,16 +468,21 @@ def run_probe(
 UNITY_BUILTINS = {"model": "unity_ObjectToWorld", "view_projection": "UNITY_MATRIX_VP"}
 
 
-def unity_values(variant: dict, values: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Uniform values under the names a Unity CGPROGRAM block reads: the same names for
-    material/global properties; unity_ObjectToWorld, UNITY_MATRIX_VP and
+def unity_values(
+    variant: dict, values: Mapping[str, np.ndarray], target: str = "unity"
+) -> dict[str, np.ndarray]:
+    """Uniform values under the names a Unity program reads: the manifest's `bind` name for
+    material properties and globals; unity_ObjectToWorld, UNITY_MATRIX_VP and
     `_Time = (t/20, t, 2t, 3t)` for the model matrix, view-projection and time."""
     out: dict[str, np.ndarray] = {}
     for u in variant["uniforms"]:
         name, semantic = u["name"], u["semantic"]
         if name not in values:
             continue
-        if semantic == "time":
+        bound = u["bind"][target]
+        if bound is not None:
+            out[bound] = values[name]
+        elif semantic == "time":
             t = float(np.ravel(values[name])[0])
             out["_Time"] = np.array([t / 20, t, 2 * t, 3 * t])
         elif semantic in UNITY_BUILTINS:
@@ -453,5 +490,5 @@ def unity_values(variant: dict, values: Mapping[str, np.ndarray]) -> dict[str, n
             if semantic == "model":
                 out["unity_WorldToObject"] = np.linalg.inv(values[name])
         else:
-            out[name] = values[name]
+            raise AssertionError(f"{name}: engine-supplied, but not by a known Unity name")
     return out

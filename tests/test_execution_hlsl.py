@@ -66,15 +66,16 @@ def _discard_variants(spec: str):
 @pytest.mark.parametrize("spec", ALL_SPECS)
 def test_every_spec_agrees_with_the_ir_on_hlsl_and_unity(spec):
     """Standalone HLSL: world + sway_displacement(world, ...) and vert()'s clip position.
-    Unity: in every CGPROGRAM block, sway_world_position(v) (unity_ObjectToWorld, _Time.y)
-    and the block's vertex entry's clip position (UNITY_MATRIX_VP)."""
+    Unity: the Surface Shader's vertex modifier, in the keyword combination of each variant
+    (unity_ObjectToWorld, _Time.y, unity_WorldToObject back to object space), and the clip
+    position of the entry point Unity's generator would write (UNITY_MATRIX_VP)."""
     variants = _discard_variants(spec)
     jobs: list[tuple[str, object, dict, Probe]] = []
     for cv, mv in variants:
         entry = mv["entry_points"]["hlsl"]["vertex"]
         jobs.append((f"{cv.name}.hlsl", cv, mv, hlsl_probe(cv.files["hlsl"]["module"][1], entry)))
-        blocks = unity_blocks(cv.files["unity"]["module"][1])
-        assert len(blocks) >= 1
+        blocks = unity_blocks(cv.files["unity"]["module"][1], mv["keywords"]["unity"])
+        assert len(blocks) == 1  # one Surface Shader program (Unity generates the passes)
         for i, (entry, source) in enumerate(blocks):
             jobs.append(
                 (f"{cv.name}.shader block {i} ({entry})", cv, mv, unity_probe(source, entry))
@@ -125,7 +126,8 @@ def test_emitted_matrices_are_hlsl_column_major():
     (cv, mv), *_ = _discard_variants("spec/thesis/wind.sway")
     entry = mv["entry_points"]["hlsl"]["vertex"]
     probes = [hlsl_probe(cv.files["hlsl"]["module"][1], entry)]
-    probes += [unity_probe(s, e) for e, s in unity_blocks(cv.files["unity"]["module"][1])]
+    shader = cv.files["unity"]["module"][1]
+    probes += [unity_probe(s, e) for e, s in unity_blocks(shader, mv["keywords"]["unity"])]
     matrices = {
         name: m.hlsl_column_major
         for program in compile_all(probes)
@@ -136,7 +138,7 @@ def test_emitted_matrices_are_hlsl_column_major():
         "model": True,
         "view_projection": True,
         "unity_ObjectToWorld": True,
-        "unity_WorldToObject": True,  # the shadow pass hands Unity's macros object space
+        "unity_WorldToObject": True,  # the vertex modifier hands Unity object space
         "UNITY_MATRIX_VP": True,
     }
 
@@ -175,7 +177,7 @@ def test_every_builtin_agrees_with_the_ir_on_hlsl_and_unity(tmp_path):
         mv = manifests[cv.name]
         values, vertices = _case(mv, rng)
         displaced, clip = _expected(cv, mv, values, vertices)
-        blocks = unity_blocks(cv.files["unity"]["module"][1])
+        blocks = unity_blocks(cv.files["unity"]["module"][1], mv["keywords"]["unity"])
         entry = mv["entry_points"]["hlsl"]["vertex"]
         probes = [hlsl_probe(cv.files["hlsl"]["module"][1], entry)]
         probes += [unity_probe(source, entry) for entry, source in blocks]

@@ -48,7 +48,8 @@ def test_readme_target_table_is_the_registry():
 def test_every_target_is_one_registered_unit():
     assert TARGET_NAMES == tuple(t.name for t in REGISTRY)
     for t in REGISTRY:
-        assert t.outputs and t.entry_points and t.description
+        # an effect-scoped target's entry points are in its files (Unity's #pragma lines)
+        assert t.outputs and (t.entry_points or t.scope == "effect") and t.description
         assert (ROOT / "templates" / t.template_folder).is_dir()
         assert t.validators({}), f"{t.name} has no validator"
         suffixes = t.suffixes
@@ -81,13 +82,15 @@ def test_every_reserved_word_of_every_target_builds_and_validates(tmp_path):
         (cv,) = ce.variants
         assert list(cv.files) == list(TARGET_NAMES), cv.omitted
         for t in REGISTRY:
-            for word in (u.name for u in ce.effect.uniforms if u.kind == "param"):
-                binding = ce.bindings[t.name][word]
-                if t.is_reserved(word):
-                    assert binding.name in (f"{word}_", RENAMED_PREFIX + word)
-                    assert not t.is_reserved(binding.name)
-                else:
-                    assert binding.name == word
+            for u in (u for u in ce.effect.uniforms if u.kind == "param"):
+                binding = ce.bindings[t.name][u.name]
+                *preferred, last = t.name_candidates(u)
+                free = [c for c in preferred if not t.is_reserved(c)]
+                assert binding.name in (t.conventional_name(u), *free, last)
+                assert not t.is_reserved(binding.name) or binding.name == t.conventional_name(u)
+                if t.scope == "variant":  # the plain targets keep a free name as written
+                    assert binding.name == u.name or t.is_reserved(u.name)
+                    assert binding.name in (u.name, f"{u.name}_", RENAMED_PREFIX + u.name)
             files = {}
             for key, (fname, text) in cv.files[t.name].items():
                 path = tmp_path / t.name / fname
@@ -108,15 +111,18 @@ def test_a_renamed_parameter_is_bound_by_its_target_name():
     (ce,) = compile_file("e.sway", text=src)
     variant = ce.manifest()["variants"][0]
     (u,) = [u for u in variant["uniforms"] if u["name"] == "sample"]
+    # Unity's targets name material properties the Unity way; the others rename reserved names
+    unity_style = {"unity": "_Sample", "urp": "_Sample"}
     assert u["bind"] == {
-        t.name: "sample_" if t.is_reserved("sample") else "sample" for t in REGISTRY
+        t.name: unity_style.get(t.name) or ("sample_" if t.is_reserved("sample") else "sample")
+        for t in REGISTRY
     }
     assert u["bind"]["hlsl"] == u["bind"]["glsl300es"] == "sample_"  # HLSL, GLSL ES 3.00 words
     assert u["bind"]["wgsl"] == "sample"  # free in WGSL
     cv = ce.variants[0]
     assert "uniform highp float sample_;" in cv.files["glsl300es"]["vertex"][1]
     assert "    sample: f32," in cv.files["wgsl"]["module"][1]
-    assert 'sample_ ("sample", Range(0, 2)) = 1' in cv.files["unity"]["module"][1]
+    assert '_Sample ("sample", Range(0, 2)) = 1' in cv.files["unity"]["module"][1]
 
 
 def test_renaming_never_collides_with_another_parameter():
@@ -173,7 +179,9 @@ def test_the_build_validates_a_variant_omitted_by_one_target(tmp_path, monkeypat
     assert not (tmp_path / "out" / "crowd" / "crowd_discard_p64.gles100.vert").exists()
     assert (tmp_path / "out" / "crowd" / "crowd_discard_p64.gles300.vert").is_file()
     results = validate_jobs(validation_jobs(result.manifests))
-    assert len(results) == 3 * len(TARGET_NAMES) - 1
+    # 3 variants per variant-scoped target, less the omitted one; one job per effect-scoped
+    per_variant = sum(1 for t in REGISTRY if t.scope == "variant")
+    assert len(results) == 3 * per_variant - 1 + (len(TARGET_NAMES) - per_variant)
     assert all(r.ok for r in results), [str(f) for r in results for f in r.findings]
 
 

@@ -1,13 +1,14 @@
 """The Unity C# driver and ShaderGUI generated from manifests, compiled by mcs against the stubs.
 
-The manifests are fixtures in the one-shader-per-effect layout (tests/fixtures/unity_manifests/
-<effect>/manifest.json). Compiling needs mcs (Debian: mono-mcs) and the behaviour check mono: the
+The manifests are the real ones of the shipped specs `foliage` and `cloth` (compiled for the
+unity and urp targets). Compiling needs mcs (Debian: mono-mcs) and the behaviour check mono: the
 tests skip without them, except under CI (CI set), where they fail.
 """
 
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import os
 import re
@@ -18,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from swaygen.compiler import compile_file
 from swaygen.targets.unity import csharp
 from swaygen.targets.unity.csharp import CSharpWarning, compile_csharp, find_mcs
 from swaygen.targets.unity.driver import (
@@ -28,13 +30,20 @@ from swaygen.targets.unity.driver import (
     plan_driver,
 )
 
-FIXTURES = Path(__file__).parent / "fixtures" / "unity_manifests"
+ROOT = Path(__file__).resolve().parent.parent
 # Unity's version symbols: none (an old Unity) and a recent one, so both #if branches compile.
 DEFINE_SETS = ([], ["UNITY_2021_2_OR_NEWER", "UNITY_2022_2_OR_NEWER"])
 
 
+@functools.cache
+def _built(effect: str) -> str:
+    """The real manifest of a shipped spec, as the build writes it (JSON text)."""
+    (ce,) = compile_file(ROOT / "spec" / f"{effect}.sway", targets=["unity", "urp"])
+    return json.dumps(ce.manifest())
+
+
 def load(effect: str) -> dict:
-    return json.loads((FIXTURES / effect / "manifest.json").read_text("utf-8"))
+    return json.loads(_built(effect))
 
 
 @pytest.fixture(scope="module")

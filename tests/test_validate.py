@@ -245,6 +245,7 @@ def test_check_toolchain_names_every_validator() -> None:
         "mesa",
         "glslang-hlsl",
         "unity-shaderlab",
+        "shadergraph-include",
         "naga",
         "godot-fallback",
     }

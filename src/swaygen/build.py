@@ -210,6 +210,8 @@ def _merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
     if old.get("effect") != new["effect"] or old.get("source") != new["source"]:
         return new
     merged = {v["name"]: v for v in old.get("variants", []) if v.get("name") in order}
+    shaders = {**(old.get("shaders") or {}), **new.get("shaders", {})}
+    new = {**new, "shaders": {t: shaders[t] for t in TARGET_NAMES if t in shaders}}
     for v in new["variants"]:
         prev = merged.get(v["name"])
         if prev is not None:
@@ -226,7 +228,7 @@ def _merge_variant(prev: dict, new: dict) -> dict:
         return {t: both[t] for t in TARGET_NAMES if t in both}
 
     merged = {**new}
-    for key in ("files", "entry_points", "layout", "omitted"):
+    for key in ("files", "entry_points", "keywords", "layout", "omitted"):
         merged[key] = per_target(prev.get(key) or {}, new.get(key) or {})
     if not merged["omitted"]:
         del merged["omitted"]
@@ -287,7 +289,8 @@ def _effect_files(ce, folder: Path, manifest: dict) -> dict[Path, bytes]:
     for cv in ce.variants:
         for stages in cv.files.values():
             for fname, text in stages.values():
-                files[folder / fname] = text.encode("utf-8")
+                if folder / fname not in files:  # effect-scoped files serve every variant
+                    files[folder / fname] = text.encode("utf-8")
     # The manifest comes last: a reader that sees the new manifest finds the files it names.
     files[folder / MANIFEST] = (json.dumps(manifest, indent=2) + "\n").encode("utf-8")
     return files
@@ -365,20 +368,32 @@ class JobSpec:
 
 
 def validation_specs(manifests: list[tuple[Path, dict]]) -> list[JobSpec]:
-    """One validation job per variant and target, from manifests alone."""
+    """One validation job per variant and target, from manifests alone. An effect-scoped
+    target's files (the same for many variants) are one job: its validator compiles every
+    keyword combination the files declare."""
     specs = []
+    seen: set[tuple] = set()
     for mpath, manifest in manifests:
         folder = mpath.parent
         for v in manifest["variants"]:
             for target, files in v["files"].items():
                 stages = files if isinstance(files, dict) else {"module": files}
                 entries = v.get("entry_points", {}).get(target, {})
+                key = (target, tuple(sorted((k, str(folder / f)) for k, f in stages.items())))
+                if key in seen:
+                    continue
+                seen.add(key)
+                label = (
+                    manifest.get("effect", v["name"])
+                    if target in v.get("keywords", {})
+                    else v["name"]
+                )
                 specs.append(
                     JobSpec(
                         target=target,
                         files={k: folder / f for k, f in stages.items()},
                         entries={k: e for k, e in entries.items() if k in ("vertex", "fragment")},
-                        label=v["name"],
+                        label=label,
                     )
                 )
     return specs

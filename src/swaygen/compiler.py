@@ -10,7 +10,7 @@ from pathlib import Path
 from swaygen import __version__
 from swaygen.back.interface import VariantInterface, variant_interface
 from swaygen.back.printer import schedule
-from swaygen.back.render import render
+from swaygen.back.render import render, render_effect
 from swaygen.back.target import Binding
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.loader import Program, load_program
@@ -93,20 +93,39 @@ def compile_effect(
     chosen = [REGISTRY[t] for t in normalize_targets(targets)]
     bindings = {t.name: t.bindings(effect.uniforms) for t in chosen}
     out = []
+    plans = []
     for variant in select_variants(effect.variants(), variant_filter):
         node = specialize(effect, variant)
         iface = variant_interface(effect, variant, node)
         cv = CompiledVariant(variant, iface, node)
         plan = schedule(node)  # the DAG analysis is the same for every target
+        plans.append(plan)
         for target in chosen:
             reason = target.over_budget(iface, bindings[target.name])
             if reason:
                 cv.omitted[target.name] = reason
                 continue
+            if target.scope == "effect":
+                continue  # rendered below, from all its variants at once
             texts = render(target, effect, iface, node, bindings[target.name], plan)
             fnames = target.filenames(variant.name)
             cv.files[target.name] = {key: (fnames[key], texts[key]) for key in texts}
         out.append(cv)
+    for target in chosen:
+        if target.scope != "effect":
+            continue
+        kept = [(cv, p) for cv, p in zip(out, plans, strict=True) if target.name not in cv.omitted]
+        if not kept:
+            continue
+        parts = [(cv.interface, cv.displacement, p) for cv, p in kept]
+        texts = render_effect(target, effect, parts, bindings[target.name])
+        fnames = target.filenames(effect.name)
+        files = {key: (fnames[key], texts[key]) for key in texts}
+        for cv, _p in kept:
+            cv.files[target.name] = files  # the same files select this variant by keywords
+    order = [t.name for t in chosen]
+    for cv in out:  # registration order, whatever order the targets were rendered in
+        cv.files = {t: cv.files[t] for t in order if t in cv.files}
     return CompiledEffect(effect, out, bindings, [*effect.warnings, *_omissions(effect, out)])
 
 
@@ -183,8 +202,20 @@ def build_manifest(ce: CompiledEffect) -> dict:
             {"name": c.name, "source": c.source, "layout": c.layout} for c in eff.channels
         ],
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
+        # Effect-scoped targets (one shader per effect, variants as keywords): shader name,
+        # file and the keyword of each axis value.
+        "shaders": _shaders(ce),
         "variants": [_variant_manifest(ce, cv) for cv in ce.variants],
     }
+
+
+def _shaders(ce: CompiledEffect) -> dict:
+    built = {t for cv in ce.variants for t in cv.files}
+    out = {}
+    for target in REGISTRY:
+        if target.scope == "effect" and target.name in built:
+            out[target.name] = target.shader_info(ce.effect)
+    return out
 
 
 def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
@@ -232,6 +263,11 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
         "targets": list(cv.files),
         "files": files,
         "entry_points": {t: REGISTRY[t].entry_points for t in cv.files},
+        "keywords": {
+            t: REGISTRY[t].variant_keywords(ce.effect, v)
+            for t in cv.files
+            if REGISTRY[t].scope == "effect"
+        },
         "uniforms": uniforms,
         "attributes": [
             {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}

@@ -6,7 +6,9 @@ only iterates the registry: the build step, the manifest, the validation runner,
 the tests never name a target.
 
 A target owns:
-- its files per variant (`outputs`: stage key, template, suffix) and entry points;
+- its files (`outputs`: stage key, template, suffix) and entry points: one set per variant, or,
+  for `scope = "effect"` (engine shaders such as Unity's), one set per effect in which each
+  variant is a keyword combination (`variant_keywords`, and `shader_info` for the manifest);
 - its spelling (`dialect`, a `back.printer.Dialect`) and template folder;
 - its names: reserved words, builtin and generated names (`reserved`), which the namer avoids
   by renaming a user's uniform in this target's code only, and the names its engine supplies
@@ -28,17 +30,17 @@ from typing import TYPE_CHECKING, Any, ClassVar
 if TYPE_CHECKING:
     from swaygen.back.interface import VariantInterface
     from swaygen.back.printer import Dialect
-    from swaygen.ir.effect import EffectIR, Uniform
+    from swaygen.ir.effect import EffectIR, Uniform, Variant
     from swaygen.validate.plugin import Validator
 
 
 @dataclass(frozen=True)
 class Output:
-    """One file a variant has in a target."""
+    """One file a variant (or, for an effect-scoped target, an effect) has in a target."""
 
-    key: str  # 'module' (both stages in one file) | 'vertex' | 'fragment'
+    key: str  # 'module' (both stages in one file) | 'vertex' | 'fragment' | a target's own
     template: str  # file under the target's template folder
-    suffix: str  # appended to the variant name
+    suffix: str  # appended to the variant (or effect) name
 
 
 @dataclass(frozen=True)
@@ -88,6 +90,9 @@ class Target:
     generated_names: ClassVar[frozenset[str]] = frozenset()  # what the templates declare
     reserved_patterns: ClassVar[tuple[re.Pattern[str], ...]] = ()  # type families, prefixes
     engine_names: ClassVar[dict[str, str]] = {}  # semantic -> expression the engine supplies
+    # "variant": files per variant; "effect": one set of files per effect, variants selected
+    # by keywords (`variant_keywords`), rendered from every variant at once (`render_effect`).
+    scope: ClassVar[str] = "variant"
     limits: ClassVar[Limits] = Limits()
     options: ClassVar[tuple[ValidatorOption, ...]] = ()  # added to `build` and `validate`
 
@@ -96,8 +101,18 @@ class Target:
         raise NotImplementedError
 
     # ---- files ----
-    def filenames(self, variant: str) -> dict[str, str]:
-        return {o.key: f"{variant}{o.suffix}" for o in self.outputs}
+    def filenames(self, name: str) -> dict[str, str]:
+        """File key -> file name, for a variant (or an effect, for an effect-scoped target)."""
+        return {o.key: f"{name}{o.suffix}" for o in self.outputs}
+
+    def variant_keywords(self, effect: EffectIR, variant: Variant) -> list[str]:
+        """Effect-scoped targets: the keywords that select `variant` in the effect's files."""
+        return []
+
+    def shader_info(self, effect: EffectIR) -> dict | None:
+        """Effect-scoped targets: the manifest's `shaders.<target>` entry (shader name, file,
+        keyword per axis value), or None."""
+        return None
 
     @property
     def suffixes(self) -> tuple[str, ...]:
@@ -119,9 +134,10 @@ class Target:
         )
 
     def bindings(self, uniforms: Iterable[Uniform]) -> dict[str, Binding]:
-        """Uniform name -> how this target spells it. A name this target reserves becomes
-        `name_`, or `sway_u_name` when `name_` is taken or reserved too: deterministic, and
-        never a collision (the language keeps `sway_` for generated code)."""
+        """Uniform name -> how this target spells it: the first of `name_candidates` that
+        this target does not reserve and no other uniform has. By default a reserved name
+        becomes `name_`, or `sway_u_name` when `name_` is taken or reserved too:
+        deterministic, and never a collision (the language keeps `sway_` for generated code)."""
         uniforms = list(uniforms)
         taken = {u.name for u in uniforms}
         out: dict[str, Binding] = {}
@@ -130,14 +146,24 @@ class Target:
             if supplied is not None and u.kind in ("input", "builtin"):
                 out[u.name] = Binding(supplied, None)
                 continue
-            name = u.name
-            if self.is_reserved(name):
-                name = f"{u.name}_"
-                if name in taken or self.is_reserved(name):
-                    name = RENAMED_PREFIX + u.name
-                taken.add(name)
+            *preferred, last = self.name_candidates(u)
+            free = (
+                c for c in preferred if not self.is_reserved(c) and (c == u.name or c not in taken)
+            )
+            name = self.conventional_name(u) or next(free, last)
+            taken.add(name)
             out[u.name] = Binding(self.reference(name), name)
         return out
+
+    def conventional_name(self, u: Uniform) -> str | None:
+        """A name the target's engine gives this uniform by convention (Unity's `_MainTex`
+        for the albedo texture): taken outright; the target reserves it for everyone else."""
+        return None
+
+    def name_candidates(self, u: Uniform) -> tuple[str, ...]:
+        """Declared names to try for a uniform, best first; the last is used whatever happens,
+        so it must be unique by construction."""
+        return (u.name, f"{u.name}_", RENAMED_PREFIX + u.name)
 
     def reference(self, declared: str) -> str:
         """How the displacement reads a declared uniform (WGSL: a struct member)."""
@@ -198,7 +224,8 @@ class Target:
         return []
 
     def describe_files(self) -> str:
-        return ", ".join(f"<variant>{o.suffix}" for o in self.outputs)
+        stem = "<effect>" if self.scope == "effect" else "<variant>"
+        return ", ".join(f"{stem}{o.suffix}" for o in self.outputs)
 
 
 @dataclass

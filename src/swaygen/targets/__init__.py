@@ -46,8 +46,8 @@ def normalize_targets(targets: list[str] | None) -> list[str]:
 
 def markdown_table() -> str:
     """The README's target table (`swaygen targets --markdown` prints it)."""
-    rows = ["| target | files per variant | what |", "|---|---|---|"]
+    rows = ["| target | files | what |", "|---|---|---|"]
     for t in REGISTRY:
-        files = ", ".join(f"`<variant>{s}`" for s in t.suffixes)
+        files = ", ".join(f"`{f.strip()}`" for f in t.describe_files().split(","))
         rows.append(f"| `{t.name}` | {files} | {t.description} |")
     return "\n".join(rows) + "\n"

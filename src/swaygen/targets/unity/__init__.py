@@ -10,6 +10,7 @@ from __future__ import annotations
 import functools
 import re
 from pathlib import Path
+from typing import Any, ClassVar
 
 from swaygen.back.printer import Dialect
 from swaygen.back.target import Limits, Output, Target
@@ -47,8 +48,11 @@ class UnityDialect(HLSLDialect):
 
 
 class ShaderLabPrograms(Validator):
-    """Each CGPROGRAM block of a .shader, compiled as HLSL to SPIR-V then spirv-val, with
-    unity_stub.cginc for Unity's includes; lines are reported as lines of the .shader."""
+    """Each CGPROGRAM / HLSLPROGRAM block of a .shader, in every keyword combination of
+    swaygen's keywords, compiled as HLSL to SPIR-V then spirv-val, with stand-ins for Unity's
+    and URP's includes (`unity_stub.cginc`, `urp_stub.hlsl`) and, for a Surface Shader, the
+    entry points Unity's generator would write; lines are reported as lines of the .shader.
+    Other files of the job (URP's Shader Graph include) are compiled by their own hook."""
 
     name = "unity-shaderlab"
 
@@ -59,34 +63,42 @@ class ShaderLabPrograms(Validator):
 
     def plan(self, work, run) -> None:
         from swaygen.validate.model import STAGES, CheckResult, Finding
-        from swaygen.validate.plugin import HlslProgram, compile_hlsl_program
+        from swaygen.validate.plugin import HlslProgram
 
         from . import shaderlab
 
+        names = {
+            shaderlab.STUB_TAG: shaderlab.STUB_PATH,
+            shaderlab.URP_STUB_TAG: shaderlab.URP_STUB_PATH,
+        }
         for w in work:
             shader = Path(w.job.files["module"])
             found = shaderlab.extract_blocks(w.texts["module"])
             problems = list(found.problems)
             for number, block in enumerate(found.programs):
                 entries = shaderlab.entries_of(block, found.includes)
-                where = f"CGPROGRAM at line {block.first_line}"
+                where = f"{block.kind} at line {block.first_line}"
                 for stage in STAGES:
                     if stage not in entries:
                         problems.append(
                             (block.first_line, f"{where} has no '#pragma {stage} NAME'")
                         )
-                text = shaderlab.build_source(block, found.includes, stub_text())
-                names = {shaderlab.SHADER_TAG: shader, shaderlab.STUB_TAG: shaderlab.STUB_PATH}
-                program = HlslProgram(
-                    text,
-                    entries,
-                    run.tmp / f"unity{w.index}-{number}",
-                    shader,
-                    names,
-                    (shader.parent,),
-                    f" ({where})",
-                )
-                run.submit_job(w.index, compile_hlsl_program, program)
+                for line, include in shaderlab.unknown_includes(block, found.includes):
+                    problems.append((line, f"no stand-in for `{include}`: cannot validate it"))
+                programs = []
+                for k, defines in enumerate(shaderlab.keyword_combinations(block, found.includes)):
+                    text = shaderlab.build_source(block, found.includes, stub_texts(), defines)
+                    program = HlslProgram(
+                        text,
+                        entries,
+                        run.tmp / f"unity{w.index}-{number}-{k}",
+                        shader,
+                        {shaderlab.SHADER_TAG: shader, shaderlab.DRIVER_TAG: shader, **names},
+                        (shader.parent,),
+                        f" ({where})",
+                    )
+                    programs.append((program, defines))
+                run.submit_job(w.index, _compile_combinations, programs, where)
             if problems:
                 findings = [
                     Finding("shaderlab", shader, ln, None, "error", msg) for ln, msg in problems
@@ -94,31 +106,188 @@ class ShaderLabPrograms(Validator):
                 run.done(w.index, [CheckResult("shaderlab", shader, False, findings, 0.0)])
 
 
+def _compile_combinations(programs: list, where: str) -> list:
+    """Every keyword combination of one program block, one after the other (the pool runs
+    many blocks at once). A finding that several combinations share is reported once, naming
+    the combinations it appears in; the checks keep one result per validator and stage."""
+    import dataclasses
+
+    from swaygen.validate.model import CheckResult
+    from swaygen.validate.plugin import compile_hlsl_program
+
+    merged: dict[tuple, CheckResult] = {}
+    seen: dict[tuple, tuple[object, list[str]]] = {}
+    order: list[tuple] = []
+    for program, defines in programs:
+        combination = " ".join(defines) or "no keywords"
+        ordinal: dict[str, int] = {}
+        for check in compile_hlsl_program(program):
+            # one merged check per validator run of the program (spirv-val: one per entry)
+            ordinal[check.validator] = ordinal.get(check.validator, -1) + 1
+            key = (check.validator, str(check.file), ordinal[check.validator])
+            into = merged.setdefault(key, CheckResult(check.validator, check.file, True, [], 0.0))
+            into.ok = into.ok and check.ok
+            into.seconds += check.seconds
+            for f in check.findings:
+                fkey = (key, f.line, f.column, f.severity, f.message)
+                if fkey not in seen:
+                    seen[fkey] = (f, [])
+                    order.append(fkey)
+                if combination not in seen[fkey][1]:  # per-entry retries repeat a finding
+                    seen[fkey][1].append(combination)
+    for fkey in order:
+        f, combos = seen[fkey]
+        shown = combos if len(combos) <= 3 else [*combos[:3], "..."]
+        note = f" [{where}; keywords {', '.join(shown)}: {len(combos)} of {len(programs)}]"
+        message = fkey[4] + note
+        merged[fkey[0]].findings.append(dataclasses.replace(f, message=message))
+    return list(merged.values())
+
+
 @functools.cache
-def stub_text() -> str:
+def stub_texts() -> dict[str, str]:
     from . import shaderlab
 
-    return shaderlab.STUB_PATH.read_text("utf-8")
+    return {
+        shaderlab.STUB_TAG: shaderlab.STUB_PATH.read_text("utf-8"),
+        shaderlab.URP_STUB_TAG: shaderlab.URP_STUB_PATH.read_text("utf-8"),
+    }
 
 
-class UnityTarget(Target):
-    name = "unity"
-    description = "Unity ShaderLab: Properties, queue/tags per alpha mode, ShadowCaster pass"
-    template_folder = "unity"
-    outputs = (Output("module", "shader.shader.j2", ".shader"),)
-    entry_points = {"vertex": "vert", "fragment": "frag", "shadow_vertex": "vert_shadow"}
-    keywords = HLSL_KEYWORDS | UNITY_NAMES
-    generated_names = frozenset(
-        """appdata v2f v2f_shadow vert frag vert_shadow frag_shadow sway_world_position
-        sway_displacement""".split()
-    )
-    reserved_patterns = (TYPE_NAMES, *UNITY_PATTERNS)
+# Unity's own underscore names a uniform must not take: shader variables (UnityShaderVariables,
+# URP's Input.hlsl) and the conventional material properties of Standard and URP Lit.
+UNITY_PROPERTY_NAMES = frozenset(
+    """_Time _SinTime _CosTime _DeltaTime _WorldSpaceCameraPos _ProjectionParams _ScreenParams
+    _ZBufferParams _LightColor0 _WorldSpaceLightPos0 _LightPositionRange _LightProjectionParams
+    _LightDirection _LightPosition _MainLightPosition _MainLightColor _AdditionalLightsCount
+    _GlossyEnvironmentColor _ShadowBias _MainTex _MainTex_ST _Color _Cutoff _Glossiness
+    _Metallic _BumpMap _BaseMap _BaseMap_ST _BaseColor _Surface _Blend _Cull _AlphaClip
+    _QueueOffset _SrcBlend _DstBlend _ZWrite _Sway_Alpha _Smoothness""".split()
+)
+# The uniforms of every effect that Unity's conventions name.
+CONVENTIONAL = {"albedo": "_MainTex", "tint": "_Color", "alpha_cutoff": "_Cutoff"}
+ALPHA_PROPERTY = "_Sway_Alpha"  # [KeywordEnum(Discard, Blend)]: _SWAY_ALPHA_DISCARD / _BLEND
+SHADER_GUI = "Swaygen.Editor.SwaygenShaderGUI"
+# UnityEngine.Rendering.BlendMode values, and the render state of each alpha mode (the same
+# table as Unity Standard's rendering modes; the ShaderGUI applies it when the mode changes).
+RENDER_STATE = {
+    "discard": {
+        "src_blend": 1,
+        "dst_blend": 0,
+        "zwrite": 1,
+        "queue": 2450,
+        "queue_tag": "AlphaTest",
+        "render_type": "TransparentCutout",
+    },
+    "blend": {
+        "src_blend": 5,
+        "dst_blend": 10,
+        "zwrite": 0,
+        "queue": 3000,
+        "queue_tag": "Transparent",
+        "render_type": "Transparent",
+    },
+}
+
+
+def pascal(name: str) -> str:
+    """`touch_radius` -> `TouchRadius` (Unity's property naming)."""
+    return "".join(part[:1].upper() + part[1:] for part in name.split("_") if part)
+
+
+def alpha_keyword(mode: str) -> str:
+    return f"{ALPHA_PROPERTY.upper()}_{mode.upper()}"
+
+
+def size_keyword(axis: str, size: int) -> str:
+    return f"SWAY_{axis.upper()}_{size}"
+
+
+class UnityFamily(Target):
+    """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
+    keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
+
+    scope = "effect"
     engine_names = {
         "time": "_Time.y",  # _Time = (t/20, t, 2t, 3t)
         "model": "unity_ObjectToWorld",
         "view_projection": "UNITY_MATRIX_VP",
     }
     limits = Limits(uniform_buffer_bytes=65536, reason="a D3D11 constant buffer")
+    shader_prefix: ClassVar[str] = "swaygen/"
+    conventional: ClassVar[dict[str, str]] = CONVENTIONAL
+
+    def is_reserved(self, name: str) -> bool:
+        return name in UNITY_PROPERTY_NAMES or super().is_reserved(name)
+
+    def name_candidates(self, u) -> tuple[str, ...]:
+        # Material values are properties (`_Stiffness`); per-frame inputs are globals shared by
+        # every effect, so they are named by what they mean (`_SwayWind` for @wind) and one
+        # Shader.SetGlobalVector serves all. `_Sway_<name>` is unique by construction: no
+        # other candidate has an underscore after its first character.
+        first = "_" + pascal(u.name) if u.kind == "param" else "_Sway" + pascal(u.semantic)
+        return (first, "_Sway_" + u.name)
+
+    def conventional_name(self, u) -> str | None:
+        return self.conventional.get(u.name) if u.kind == "param" else None
+
+    def variant_keywords(self, effect, variant) -> list[str]:
+        words = []
+        if len(effect.alpha_modes) > 1:
+            words.append(alpha_keyword(variant.alpha))
+        for axis, size in variant.sizes:
+            if len(effect.axes[axis]) > 1:
+                words.append(size_keyword(axis, size))
+        return words
+
+    def shader_info(self, effect) -> dict:
+        keywords: dict[str, dict[str, str]] = {}
+        if len(effect.alpha_modes) > 1:
+            keywords["alpha"] = {m: alpha_keyword(m) for m in effect.alpha_modes}
+        for axis, sizes in effect.axes.items():
+            if len(sizes) > 1:
+                keywords[axis] = {str(n): size_keyword(axis, n) for n in sorted(sizes)}
+        return {
+            "name": f"{self.shader_prefix}{effect.name}",
+            "file": self.filenames(effect.name)["module"],
+            "keywords": keywords,
+            "alpha_property": ALPHA_PROPERTY if len(effect.alpha_modes) > 1 else None,
+            "gui": SHADER_GUI,
+        }
+
+    def context(self, effect, iface) -> dict[str, Any]:
+        from swaygen.ir.nodes import walk
+
+        reads_object_space = any(
+            n.op == "vertex" and n.value == "position" for n in walk(effect.displacement)
+        )
+        return {
+            "shader_gui": SHADER_GUI,
+            "alpha_property": ALPHA_PROPERTY,
+            "alpha_keyword": alpha_keyword,
+            "size_keyword": size_keyword,
+            "render_state": RENDER_STATE,
+            "pascal": pascal,
+            # Batching bakes objects into world space, so object-space positions change.
+            "disable_batching": reads_object_space,
+        }
+
+
+class UnityTarget(UnityFamily):
+    name = "unity"
+    description = (
+        "Unity built-in pipeline: one Surface Shader per effect (Standard lighting, shadows, "
+        "fog, instancing), variants as keywords"
+    )
+    template_folder = "unity"
+    outputs = (Output("module", "surface.shader.j2", ".shader"),)
+    entry_points = {}
+    keywords = HLSL_KEYWORDS | UNITY_NAMES
+    generated_names = frozenset(
+        """Input surf sway_vert sway_displacement sway_displaced_normal appdata_full
+        SurfaceOutputStandard""".split()
+    )
+    reserved_patterns = (TYPE_NAMES, *UNITY_PATTERNS)
 
     @property
     def dialect(self) -> Dialect:
@@ -128,5 +297,110 @@ class UnityTarget(Target):
         return [SHADERLAB]
 
 
+class URPTarget(UnityFamily):
+    name = "urp"
+    description = (
+        "Unity URP: one shader per effect (UniversalForward, ShadowCaster, DepthOnly, "
+        "DepthNormals; SRP Batcher), variants as keywords, plus a Shader Graph include"
+    )
+    template_folder = "unity"
+    outputs = (
+        Output("module", "urp.shader.j2", ".urp.shader"),
+        Output("graph", "graph.hlsl.j2", ".sway.hlsl"),
+    )
+    entry_points = {}
+    keywords = HLSL_KEYWORDS | UNITY_NAMES
+    generated_names = frozenset(
+        """SwayAttributes SwayVaryings SwayDepthVaryings SwayNormalsVaryings sway_world_position
+        sway_alpha sway_forward_vert sway_forward_frag sway_shadow_vert sway_depth_vert
+        sway_depth_frag sway_normals_vert sway_normals_frag sway_displacement InputData
+        SurfaceData""".split()
+    )
+    reserved_patterns = (TYPE_NAMES, *UNITY_PATTERNS)
+    shader_prefix = "swaygen/urp/"
+    conventional = {"albedo": "_BaseMap", "tint": "_BaseColor", "alpha_cutoff": "_Cutoff"}
+
+    @property
+    def dialect(self) -> Dialect:
+        return URPDialect()
+
+    def shader_info(self, effect) -> dict:
+        info = super().shader_info(effect)
+        info["graph"] = {
+            "file": self.filenames(effect.name)["graph"],
+            "function": f"Sway{pascal(effect.name)}_float",
+        }
+        return info
+
+    def validators(self, options: dict[str, str]) -> list[Validator]:
+        return [SHADERLAB, SHADER_GRAPH_INCLUDE]
+
+
+class URPDialect(HLSLDialect):
+    """HLSL with URP's macros: textures are Texture2D + SamplerState."""
+
+    name = "urp"
+
+
+class ShaderGraphInclude(Validator):
+    """The Shader Graph Custom Function file (`graph`), included by a small HLSL program that
+    calls `Sway<Effect>_float` and `_half` as a graph would, after URP's Core (the stand-in),
+    for every keyword combination the shader beside it declares; glslang + spirv-val."""
+
+    name = "shadergraph-include"
+
+    def prepare(self) -> str:
+        from swaygen.validate.plugin import GLSLANG_HLSL
+
+        return GLSLANG_HLSL.prepare()
+
+    def plan(self, work, run) -> None:
+        from swaygen.validate.plugin import HlslProgram
+
+        from . import shaderlab
+
+        for w in work:
+            if "graph" not in w.texts:
+                continue
+            include = Path(w.job.files["graph"])
+            found = shaderlab.extract_blocks(w.texts.get("module", ""))
+            combos: list[tuple[str, ...]] = [()]
+            if found.programs:
+                own = shaderlab.keyword_combinations(found.programs[0], found.includes)
+                combos = [tuple(k for k in c if shaderlab.is_own_keyword(k)) for c in own]
+                combos = list(dict.fromkeys(combos))
+            call = shaderlab.graph_call(w.texts["graph"])
+            programs = []
+            for k, defines in enumerate(combos):
+                text = "\n".join(
+                    [
+                        *(f"#define {d} 1" for d in defines),
+                        "#define SWAYGEN_STUB_URP_CORE",
+                        f'#line 1 "{shaderlab.URP_STUB_TAG}"',
+                        stub_texts()[shaderlab.URP_STUB_TAG],
+                        f'#line 1 "{include.name}"',
+                        w.texts["graph"],
+                        '#line 1 "swaygen-graph-driver"',
+                        call,
+                    ]
+                )
+                program = HlslProgram(
+                    text,
+                    {"vertex": "sway_graph_vert", "fragment": "sway_graph_frag"},
+                    run.tmp / f"graph{w.index}-{k}",
+                    include,
+                    {
+                        include.name: include,
+                        shaderlab.URP_STUB_TAG: shaderlab.URP_STUB_PATH,
+                        "swaygen-graph-driver": include,
+                    },
+                    (include.parent,),
+                    " (Shader Graph include)",
+                )
+                programs.append((program, defines))
+            run.submit_job(w.index, _compile_combinations, programs, "Shader Graph include")
+
+
 SHADERLAB = ShaderLabPrograms()
-TARGETS = (UnityTarget(),)
+SHADER_GRAPH_INCLUDE = ShaderGraphInclude()
+TARGETS = (UnityTarget(), URPTarget())

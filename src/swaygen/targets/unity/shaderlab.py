@@ -1,45 +1,82 @@
-"""Unity ShaderLab (.shader): pull out the CGPROGRAM blocks and turn each into plain HLSL.
+"""Unity ShaderLab (.shader): pull out the program blocks and turn each into plain HLSL.
 
-Each block becomes a temporary .hlsl file that glslang compiles like the hlsl target. The
-file is laid out with `#line` directives so that glslang reports lines of the .shader file:
+Each CGPROGRAM / HLSLPROGRAM block becomes, per keyword combination, a temporary .hlsl file
+that glslang compiles like the hlsl target. The file is laid out with `#line` directives so
+that glslang reports lines of the .shader file:
 
-    #define <keyword> 1                 first keyword of each multi_compile (one real variant)
-    #line 1 "unity_stub.cginc"          stub part 1: what Unity puts in front of every block
+    #define <keyword> 1                 the keywords of this combination
+    #line 1 "unity_stub.cginc"          CGPROGRAM only: what Unity puts in front of the block
     ...stub...
-    #line <L> "swaygen-shader"          each CGINCLUDE block, then the CGPROGRAM block itself
-    ...block lines; #include "UnityCG.cginc" becomes the stub again (with part 2 enabled)
-       followed by #line <next line> "swaygen-shader"...
+    #line <L> "swaygen-shader"          each *INCLUDE block of its kind, then the block itself
+    ...block lines; an #include of a Unity file becomes its stand-in (a section of a stub,
+       enabled by a #define) followed by #line <next line> "swaygen-shader"...
+    #line 1 "swaygen-surface-driver"    Surface Shaders only: the vertex and fragment entry
+    ...                                 points Unity's surface generator would write around
+                                        the surface function and the vertex modifier
 
-Findings whose file is "swaygen-shader" belong to the .shader; "unity_stub.cginc" to the stub.
+Keywords: every combination of swaygen's own keyword sets (`SWAY_*`, `_SWAY_*`) is compiled;
+of any other set (Unity's own, e.g. `_ _MAIN_LIGHT_SHADOWS`), the first, as Unity compiles
+when no keyword is enabled. Unity's built-in shortcuts (`multi_compile_instancing`,
+`multi_compile_fog`, ...) compile in their default state; `multi_compile_shadowcaster`
+compiles the SHADOWS_DEPTH variant.
+
+Findings whose file is "swaygen-shader" belong to the .shader; a stub's tag to that stub.
 """
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-STUB_PATH = Path(__file__).with_name("unity_stub.cginc")
+_HERE = Path(__file__).parent
+STUB_PATH = _HERE / "unity_stub.cginc"
+URP_STUB_PATH = _HERE / "urp_stub.hlsl"
 SHADER_TAG = "swaygen-shader"
 STUB_TAG = "unity_stub.cginc"
+URP_STUB_TAG = "urp_stub.hlsl"
+DRIVER_TAG = "swaygen-surface-driver"
 
 _START = re.compile(r"^\s*(CGPROGRAM|CGINCLUDE|HLSLPROGRAM|HLSLINCLUDE)\b")
 _END = {"CG": re.compile(r"\bENDCG\b"), "HLSL": re.compile(r"\bENDHLSL\b")}
 _ENTRY = re.compile(r"^\s*#\s*pragma\s+(vertex|fragment)\s+(\w+)")
+_SURFACE = re.compile(r"^\s*#\s*pragma\s+surface\s+(\w+)\s+(\w+)(.*)$")
 _KEYWORDS = re.compile(
     r"^\s*#\s*pragma\s+(multi_compile|shader_feature)(?:_local)?(?:_vertex|_fragment)?\s+(.*)$"
 )
 _SHADOWCASTER = re.compile(r"^\s*#\s*pragma\s+multi_compile_shadowcaster\b")
 _INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]')
+_OWN_KEYWORD = re.compile(r"^_?SWAY_\w+$")
+
+# Unity's include files -> (stub tag, the #define that enables their section of the stub).
+_URP = "Packages/com.unity.render-pipelines.universal/ShaderLibrary/"
+STAND_INS = {
+    "UnityCG.cginc": (STUB_TAG, "SWAYGEN_STUB_UNITYCG"),
+    _URP + "Core.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_CORE"),
+    _URP + "Lighting.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_LIGHTING"),
+    _URP + "Shadows.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_SHADOWS"),
+}
 _BUILTIN_INCLUDES = ("HLSLSupport.cginc", "UnityShaderVariables.cginc")  # stub part 1 has them
+# What `#pragma surface surf <Lighting>` hands the surface function.
+SURFACE_OUTPUTS = {
+    "Standard": "SurfaceOutputStandard",
+    "StandardSpecular": "SurfaceOutputStandardSpecular",
+    "Lambert": "SurfaceOutput",
+    "BlinnPhong": "SurfaceOutput",
+}
 
 
 @dataclass(frozen=True)
 class Block:
-    kind: str  # 'CGPROGRAM' | 'CGINCLUDE'
+    kind: str  # 'CGPROGRAM' | 'CGINCLUDE' | 'HLSLPROGRAM' | 'HLSLINCLUDE'
     first_line: int  # line of the .shader that lines[0] is (the CGPROGRAM line itself)
     lines: tuple[str, ...]
+
+    @property
+    def family(self) -> str:
+        return "CG" if self.kind.startswith("CG") else "HLSL"
 
 
 @dataclass
@@ -49,11 +86,20 @@ class Extracted:
     problems: list[tuple[int | None, str]] = field(default_factory=list)  # (line, message)
 
 
-def extract_blocks(text: str) -> Extracted:
-    """Find CGPROGRAM/CGINCLUDE ... ENDCG blocks (keywords at the start of a line).
+@dataclass(frozen=True)
+class Surface:
+    """`#pragma surface <function> <lighting> [vertex:<modifier>] ...`"""
 
-    Text before and including the keyword is blanked with spaces so columns stay right.
-    """
+    function: str
+    lighting: str
+    vertex: str | None
+    line: int
+
+
+def extract_blocks(text: str) -> Extracted:
+    """Find CGPROGRAM/HLSLPROGRAM (and *INCLUDE) ... END blocks (keywords at the start of a
+    line). Text before and including the keyword is blanked with spaces so columns stay
+    right."""
     found = Extracted()
     lines = text.splitlines()
     i = 0
@@ -63,15 +109,13 @@ def extract_blocks(text: str) -> Extracted:
             i += 1
             continue
         kind = start.group(1)
-        if kind.startswith("HLSL"):
-            found.problems.append((i + 1, f"{kind} blocks are not validated (use CGPROGRAM)"))
         start_line = i + 1
         block, i = _read_block(lines, i, start.end(), kind)
         if block is None:
             found.problems.append((start_line, f"{kind} without a matching END"))
-        elif kind == "CGPROGRAM":
+        elif kind.endswith("PROGRAM"):
             found.programs.append(block)
-        elif kind == "CGINCLUDE":
+        else:
             found.includes.append(block)
     if not found.programs and not found.problems:
         found.problems.append((None, "no CGPROGRAM ... ENDCG block found"))
@@ -94,8 +138,30 @@ def _read_block(lines: list[str], i: int, body_col: int, kind: str) -> tuple[Blo
         body.append(lines[i])
 
 
+def _parts(block: Block, includes: Sequence[Block]) -> list[Block]:
+    """The block's *INCLUDE blocks of its own kind (Unity adds CGINCLUDE to CGPROGRAM and
+    HLSLINCLUDE to HLSLPROGRAM), then the block."""
+    return [*(b for b in includes if b.family == block.family), block]
+
+
+def surface_of(block: Block) -> Surface | None:
+    for offset, line in enumerate(block.lines):
+        match = _SURFACE.match(line)
+        if match:
+            options = dict(
+                opt.split(":", 1) for opt in match.group(3).split("//")[0].split() if ":" in opt
+            )
+            return Surface(
+                match.group(1), match.group(2), options.get("vertex"), block.first_line + offset
+            )
+    return None
+
+
 def entries_of(block: Block, includes: Sequence[Block]) -> dict[str, str]:
-    """stage -> entry name from `#pragma vertex|fragment NAME` (the block's own lines first)."""
+    """stage -> entry name from `#pragma vertex|fragment NAME` (the block's own lines first);
+    a Surface Shader's are the driver's (`surface_driver`)."""
+    if surface_of(block) is not None:
+        return {"vertex": "sway_surface_vert", "fragment": "sway_surface_frag"}
     entries: dict[str, str] = {}
     for part in (block, *includes):
         for line in part.lines:
@@ -105,47 +171,158 @@ def entries_of(block: Block, includes: Sequence[Block]) -> dict[str, str]:
     return entries
 
 
-def keyword_defines(block: Block, includes: Sequence[Block]) -> list[str]:
-    """Keywords of one real variant: the first of each multi_compile/shader_feature set.
+def keyword_sets(block: Block, includes: Sequence[Block]) -> list[tuple[str, ...]]:
+    """Each multi_compile / shader_feature line's keyword set, `""` standing for no keyword.
 
-    `shader_feature FOO` alone means `_ FOO` (off by default); `_`/`__` means no keyword.
-    multi_compile_shadowcaster compiles SHADOWS_DEPTH (and SHADOWS_CUBE) variants.
-    """
-    defines: list[str] = []
-    for part in (*includes, block):
+    `shader_feature FOO` alone means `_ FOO` (off by default); `_`/`__` means no keyword."""
+    sets: list[tuple[str, ...]] = []
+    for part in _parts(block, includes):
         for line in part.lines:
-            if _SHADOWCASTER.match(line):
-                defines.append("SHADOWS_DEPTH")
-                continue
             match = _KEYWORDS.match(line)
             if not match:
                 continue
             words = match.group(2).split("//")[0].split()
             if match.group(1) == "shader_feature" and len(words) == 1:
-                continue
-            if words and words[0].strip("_") and re.fullmatch(r"\w+", words[0]):
-                defines.append(words[0])
-    return list(dict.fromkeys(defines))
+                words = ["_", *words]
+            options = tuple("" if not w.strip("_") else w for w in words if re.fullmatch(r"\w+", w))
+            if options:
+                sets.append(options)
+    return sets
 
 
-def build_source(block: Block, includes: Sequence[Block], stub_text: str) -> str:
-    """The text of the temporary .hlsl for one CGPROGRAM block (see the module docstring)."""
-    out = [f"#define {name} 1" for name in keyword_defines(block, includes)]
-    out += _stub(stub_text)
-    for part in (*includes, block):
+def keyword_combinations(block: Block, includes: Sequence[Block]) -> list[tuple[str, ...]]:
+    """The keyword combinations the validator compiles (see the module docstring)."""
+    fixed: list[str] = []
+    for part in _parts(block, includes):
+        if any(_SHADOWCASTER.match(line) for line in part.lines):
+            fixed.append("SHADOWS_DEPTH")
+    own: list[tuple[str, ...]] = []
+    for options in keyword_sets(block, includes):
+        if any(_OWN_KEYWORD.match(w) for w in options if w):
+            own.append(options)
+        elif options[0]:
+            fixed.append(options[0])
+    combos = []
+    for choice in itertools.product(*own):
+        combos.append(tuple(dict.fromkeys([*fixed, *(w for w in choice if w)])))
+    return combos
+
+
+def keyword_defines(block: Block, includes: Sequence[Block]) -> list[str]:
+    """Keywords of one real variant (the first combination)."""
+    return list(keyword_combinations(block, includes)[0])
+
+
+def build_source(
+    block: Block,
+    includes: Sequence[Block],
+    stubs: dict[str, str],
+    defines: Sequence[str] | None = None,
+) -> str:
+    """The text of the temporary .hlsl for one program block and keyword combination (see
+    the module docstring). `stubs`: stub tag -> text."""
+    if defines is None:
+        defines = keyword_defines(block, includes)
+    out = [f"#define {name} 1" for name in defines]
+    surface = surface_of(block)
+    if block.family == "CG":
+        out += _stub(STUB_TAG, stubs)
+        if surface is not None:
+            # The surface generator includes UnityCG.cginc (and the lighting) itself.
+            out += ["#define SWAYGEN_STUB_UNITYCG", "#define SWAYGEN_STUB_SURFACE"]
+            out += _stub(STUB_TAG, stubs)
+    for part in _parts(block, includes):
         out.append(f'#line {part.first_line} "{SHADER_TAG}"')
         for offset, line in enumerate(part.lines):
             match = _INCLUDE.match(line)
             name = match.group(1) if match else None
-            if name == "UnityCG.cginc":
-                out += ["#define SWAYGEN_STUB_UNITYCG", *_stub(stub_text)]
+            if name in STAND_INS:
+                tag, enable = STAND_INS[name]
+                out += [f"#define {enable}", *_stub(tag, stubs)]
                 out.append(f'#line {part.first_line + offset + 1} "{SHADER_TAG}"')
-            elif name in _BUILTIN_INCLUDES:
+            elif name in _BUILTIN_INCLUDES and block.family == "CG":
                 out.append("")  # already declared by stub part 1
             else:
                 out.append(line)
+    if surface is not None:
+        out += surface_driver(surface)
     return "\n".join(out) + "\n"
 
 
-def _stub(stub_text: str) -> list[str]:
-    return [f'#line 1 "{STUB_TAG}"', *stub_text.splitlines()]
+def surface_driver(surface: Surface) -> list[str]:
+    """The entry points Unity's surface generator writes around a surface function: the
+    vertex modifier on appdata_full, then the object-to-clip transform; the surface
+    function on a zeroed Input and SurfaceOutput of the lighting model's type."""
+    output = SURFACE_OUTPUTS.get(surface.lighting, "SurfaceOutputStandard")
+    modifier = f"    {surface.vertex}(v);" if surface.vertex else ""
+    return [
+        f'#line 1 "{DRIVER_TAG}"',
+        "float4 sway_surface_vert(appdata_full v) : SV_POSITION {",
+        modifier,
+        "    return UnityObjectToClipPos(v.vertex);",
+        "}",
+        "float4 sway_surface_frag(float4 sway_pos : SV_POSITION) : SV_Target {",
+        "    Input sway_in = (Input)0;",
+        f"    {output} sway_out = ({output})0;",
+        f"    {surface.function}(sway_in, sway_out);",
+        "    return float4(sway_out.Albedo, sway_out.Alpha);",
+        "}",
+    ]
+
+
+def _stub(tag: str, stubs: dict[str, str]) -> list[str]:
+    return [f'#line 1 "{tag}"', *stubs[tag].splitlines()]
+
+
+def unknown_includes(block: Block, includes: Sequence[Block]) -> list[tuple[int, str]]:
+    """(line, include) for Unity includes the validator has no stand-in for (it would not
+    find them): reported, so a check never passes by not looking."""
+    out = []
+    for part in _parts(block, includes):
+        for offset, line in enumerate(part.lines):
+            match = _INCLUDE.match(line)
+            if not match:
+                continue
+            name = match.group(1)
+            if name in STAND_INS or name in _BUILTIN_INCLUDES:
+                continue
+            if name.endswith(".cginc") or name.startswith("Packages/"):
+                out.append((part.first_line + offset, name))
+    return out
+
+
+def is_own_keyword(word: str) -> bool:
+    return bool(_OWN_KEYWORD.match(word))
+
+
+_GRAPH_FUNCTION = re.compile(r"^void\s+(\w+)_float\s*\(([^)]*)\)", re.M)
+
+
+def graph_call(include: str) -> str:
+    """Entry points that call the include's `<Name>_float` and `<Name>_half` the way a Shader
+    Graph does: every input port from the vertex, the output into the position."""
+    match = _GRAPH_FUNCTION.search(include)
+    if not match:
+        return "#error no `void <Name>_float(...)` Custom Function found"
+    name, params = match.group(1), [p.split() for p in match.group(2).split(",")]
+    args = []
+    for words in params:
+        if words[0] == "out":
+            continue
+        ty = words[0]
+        args.append(
+            {"float3": "v.position", "float4": "v.color", "float2": "v.uv"}.get(ty, f"({ty})0.5")
+        )
+    return "\n".join(
+        [
+            "struct sway_graph_in { float3 position : POSITION; float4 color : COLOR; float2 uv : TEXCOORD0; };",
+            "float4 sway_graph_vert(sway_graph_in v) : SV_POSITION {",
+            "    float3 displaced;",
+            f"    {name}_float({', '.join(args)}, displaced);",
+            "    half3 displaced_half;",
+            f"    {name}_half({', '.join(args)}, displaced_half);",
+            "    return TransformWorldToHClip(displaced + (float3)displaced_half);",
+            "}",
+            "float4 sway_graph_frag() : SV_Target { return 0; }",
+        ]
+    )

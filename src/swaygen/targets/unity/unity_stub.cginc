@@ -36,4 +36,52 @@ float4 UnityClipSpaceShadowCasterPos(float4 vertex, float3 normal)
 #define V2F_SHADOW_CASTER float4 pos : SV_POSITION
 #define TRANSFER_SHADOW_CASTER_NORMALOFFSET(o) o.pos = UnityApplyLinearShadowBias(UnityClipSpaceShadowCasterPos(v.vertex, v.normal));
 #define SHADOW_CASTER_FRAGMENT(i) return 0;
+// UnityShaderUtilities.cginc (included by UnityCG.cginc).
+float4 UnityObjectToClipPos(float3 pos)
+{
+    return mul(UNITY_MATRIX_VP, mul(unity_ObjectToWorld, float4(pos, 1.0)));
+}
+#endif
+
+// Part 3: what Unity's Surface Shader generator includes and declares for a program with
+// `#pragma surface` (UnityCG.cginc, Lighting.cginc, UnityPBSLighting.cginc): the vertex data
+// a vertex modifier receives and the surface outputs, with Unity's member names and types.
+#if defined(SWAYGEN_STUB_SURFACE) && !defined(SWAYGEN_STUB_SURFACE_DONE)
+#define SWAYGEN_STUB_SURFACE_DONE
+struct appdata_full {
+    float4 vertex : POSITION;
+    float4 tangent : TANGENT;
+    float3 normal : NORMAL;
+    float4 texcoord : TEXCOORD0;
+    float4 texcoord1 : TEXCOORD1;
+    float4 texcoord2 : TEXCOORD2;
+    float4 texcoord3 : TEXCOORD3;
+    fixed4 color : COLOR;
+};
+struct SurfaceOutputStandard {
+    fixed3 Albedo;
+    float3 Normal;
+    half3 Emission;
+    half Metallic;
+    half Smoothness;
+    half Occlusion;
+    fixed Alpha;
+};
+struct SurfaceOutputStandardSpecular {
+    fixed3 Albedo;
+    fixed3 Specular;
+    float3 Normal;
+    half3 Emission;
+    half Smoothness;
+    half Occlusion;
+    fixed Alpha;
+};
+struct SurfaceOutput {
+    fixed3 Albedo;
+    fixed3 Normal;
+    fixed3 Emission;
+    half Specular;
+    fixed Gloss;
+    fixed Alpha;
+};
 #endif
