@@ -160,65 +160,99 @@ def wgpu_device():
 
 _PROBE = """
 struct SwayProbeVertex { position: vec4<f32>, normal: vec4<f32>, color: vec4<f32>, uv: vec4<f32>, }
-@group(1) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
-@group(1) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
+@group(3) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
+@group(3) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
 @compute @workgroup_size(64)
 fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
     let k = id.x;
     if (k >= arrayLength(&sway_probe_out)) { return; }
     let v = sway_probe_in[k];
-    let world = (u.model * vec4<f32>(v.position.xyz, 1.0)).xyz;
+    let world = (object.model * vec4<f32>(v.position.xyz, 1.0)).xyz;
     let d = sway_displacement(world, v.position.xyz, v.normal.xyz, v.color, v.uv.xy);
     sway_probe_out[k] = vec4<f32>(world + d, 1.0);
 }
 """
 
 
-def pack_wgsl_uniforms(variant: dict, values: dict) -> bytes:
-    layout = variant["layout"]["wgsl"]
-    buf = np.zeros(layout["size"] // 4, dtype="f4")
-    for f in layout["fields"]:
-        v = np.asarray(values[f["name"]], dtype="f4")
-        u = next(x for x in variant["uniforms"] if x["name"] == f["name"])
-        if u["type"] == "mat4":
-            v = v.T  # column-major
-        flat = np.ascontiguousarray(v).reshape(-1)
-        buf[f["offset"] // 4 : f["offset"] // 4 + flat.size] = flat
-    return buf.tobytes()
+def pack_wgsl_uniforms(variant: dict, values: dict) -> dict[int, bytes]:
+    """Bind group index -> the bytes of its uniform struct, packed from the manifest's
+    `layout.wgsl` alone (groups without a struct are left out)."""
+    out = {}
+    for group in variant["layout"]["wgsl"]["groups"]:
+        if "struct" not in group:
+            continue
+        buf = np.zeros(group["size"] // 4, dtype="f4")
+        for f in group["fields"]:
+            v = np.asarray(values[f["name"]], dtype="f4")
+            u = next(x for x in variant["uniforms"] if x["name"] == f["name"])
+            if u["type"] == "mat4":
+                v = v.T  # column-major
+            flat = np.ascontiguousarray(v).reshape(-1)
+            buf[f["offset"] // 4 : f["offset"] // 4 + flat.size] = flat
+        out[group["group"]] = buf.tobytes()
+    return out
+
+
+PROBE_GROUP = 3  # after the manifest's groups (0 frame, 1 material, 2 object)
 
 
 def run_wgsl(module_src: str, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    """Run the module's sway_displacement on every vertex, in a compute entry appended to it,
+    with bind group layouts built from the manifest (not from the shader: layout="auto" would
+    drop bindings the displacement does not read)."""
     import wgpu
 
     dev = wgpu_device()
     n = len(vertices["position"])
     module = dev.create_shader_module(code=module_src + _PROBE)
-    pipe = dev.create_compute_pipeline(
-        layout="auto", compute={"module": module, "entry_point": "sway_probe"}
-    )
-    ubuf = dev.create_buffer_with_data(
-        data=pack_wgsl_uniforms(variant, values), usage=wgpu.BufferUsage.UNIFORM
-    )
+    packed = pack_wgsl_uniforms(variant, values)
+    compute = wgpu.ShaderStage.COMPUTE
+    layouts, groups = [], []
+    for group in variant["layout"]["wgsl"]["groups"]:
+        assert group["group"] == len(layouts), "bind groups are numbered densely from 0"
+        entries, resources = [], []
+        if group["group"] in packed:
+            ubuf = dev.create_buffer_with_data(
+                data=packed[group["group"]], usage=wgpu.BufferUsage.UNIFORM
+            )
+            entries.append({"binding": group["binding"], "visibility": compute, "buffer": {}})
+            resources.append(
+                {"binding": group["binding"], "resource": {"buffer": ubuf, "size": ubuf.size}}
+            )
+        layout = dev.create_bind_group_layout(entries=entries)
+        layouts.append(layout)
+        groups.append(dev.create_bind_group(layout=layout, entries=resources))
+    assert len(layouts) == PROBE_GROUP
     vin = dev.create_buffer_with_data(data=pack_vertices(vertices), usage=wgpu.BufferUsage.STORAGE)
     vout = dev.create_buffer(
         size=n * 16, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
     )
-    g0 = dev.create_bind_group(
-        layout=pipe.get_bind_group_layout(0),
-        entries=[{"binding": 0, "resource": {"buffer": ubuf, "offset": 0, "size": ubuf.size}}],
-    )
-    g1 = dev.create_bind_group(
-        layout=pipe.get_bind_group_layout(1),
+    storage = wgpu.BufferBindingType
+    probe_layout = dev.create_bind_group_layout(
         entries=[
-            {"binding": 0, "resource": {"buffer": vin, "offset": 0, "size": vin.size}},
-            {"binding": 1, "resource": {"buffer": vout, "offset": 0, "size": vout.size}},
-        ],
+            {"binding": 0, "visibility": compute, "buffer": {"type": storage.read_only_storage}},
+            {"binding": 1, "visibility": compute, "buffer": {"type": storage.storage}},
+        ]
+    )
+    layouts.append(probe_layout)
+    groups.append(
+        dev.create_bind_group(
+            layout=probe_layout,
+            entries=[
+                {"binding": 0, "resource": {"buffer": vin, "offset": 0, "size": vin.size}},
+                {"binding": 1, "resource": {"buffer": vout, "offset": 0, "size": vout.size}},
+            ],
+        )
+    )
+    pipe = dev.create_compute_pipeline(
+        layout=dev.create_pipeline_layout(bind_group_layouts=layouts),
+        compute={"module": module, "entry_point": "sway_probe"},
     )
     enc = dev.create_command_encoder()
     cp = enc.begin_compute_pass()
     cp.set_pipeline(pipe)
-    cp.set_bind_group(0, g0)
-    cp.set_bind_group(1, g1)
+    for index, group in enumerate(groups):
+        cp.set_bind_group(index, group)
     cp.dispatch_workgroups((n + 63) // 64)
     cp.end()
     dev.queue.submit([enc.finish()])

@@ -80,8 +80,19 @@ def test_default_build_writes_and_validates_every_variant(default_build):
             assert {a["semantic"] for a in v["attributes"]} >= {"position", "uv0"}
             assert {"blend", "depth_write", "alpha_cutoff"} <= set(v["pipeline"])
             assert v["pipeline"]["depth_write"] is (v["alpha"] == "discard")
-            offsets = [f["offset"] for f in v["layout"]["wgsl"]["fields"]]
-            assert offsets == sorted(offsets) and all(o % 4 == 0 for o in offsets)
+            groups = v["layout"]["wgsl"]["groups"]
+            assert [(g["group"], g["name"]) for g in groups] == [
+                (0, "frame"),
+                (1, "material"),
+                (2, "object"),
+            ]
+            placed = [f["name"] for g in groups for f in g["fields"]]
+            struct_uniforms = [u["name"] for u in v["uniforms"] if u["type"] != "texture2d"]
+            assert sorted(placed) == sorted(struct_uniforms)  # each uniform in one group
+            for g in groups:
+                offsets = [f["offset"] for f in g["fields"]]
+                assert offsets == sorted(offsets) and all(o % 4 == 0 for o in offsets)
+                assert g["size"] % 16 == 0 and g["size"] >= offsets[-1] + g["fields"][-1]["size"]
     # 2 + 8 + 6 + 8 + 8 variants (wind, touch, shot, foliage, cloth), each a file set per target
     assert variants == 32
     assert files == 32 * sum(len(t.outputs) for t in REGISTRY)
@@ -93,8 +104,23 @@ def test_touch_manifest_reports_players_and_arrays(default_build):
     assert p8["players"] == 8 and p8["shots"] == 0
     pos = next(u for u in p8["uniforms"] if u["semantic"] == "player_position")
     assert pos["count"] == 8 and pos["array"] and pos["type"] == "vec4"
-    field = next(f for f in p8["layout"]["wgsl"]["fields"] if f["name"] == pos["name"])
+    frame, material, obj = p8["layout"]["wgsl"]["groups"]
+    field = next(f for f in frame["fields"] if f["name"] == pos["name"])
     assert field["stride"] == 16 and field["size"] == 128
+    by_group = {g["name"]: [f["name"] for f in g["fields"]] for g in (frame, material, obj)}
+    assert sorted(by_group["frame"]) == sorted(
+        ["view_projection", "wind", "player_position", "player_movement", "time"]
+    )
+    assert sorted(by_group["material"]) == ["stiffness", "tint", "touch_radius"]
+    assert by_group["object"] == ["model"]
+    assert (frame["struct"], material["struct"], obj["struct"]) == (
+        "SwayFrame",
+        "SwayMaterial",
+        "SwayObject",
+    )
+    assert material["texture"] == {"name": "albedo", "binding": 1}
+    assert material["sampler"] == {"name": "albedo_sampler", "binding": 2}
+    assert {g["binding"] for g in (frame, material, obj)} == {0}
     time_u = next(u for u in p8["uniforms"] if u["semantic"] == "time")
     supplied = {t.name: t.engine_names["time"] for t in REGISTRY if "time" in t.engine_names}
     assert supplied["unity"] == "_Time.y"

@@ -180,3 +180,31 @@ def test_the_build_validates_a_variant_omitted_by_one_target(tmp_path, monkeypat
 def test_an_unknown_target_is_a_clean_error():
     with pytest.raises(SwayError, match="unknown target `metal`"):
         compile_file("e.sway", targets=["metal"], text="effect e { displace = world * 0 }")
+
+
+def test_the_wgsl_budget_is_per_bind_group_struct(tmp_path):
+    # Axes stop at 64, so the interface is widened by hand. frame = view_projection 64 + 2
+    # arrays of n vec4 + time (padded to 16): 65520 bytes at n = 2045, within WebGPU's
+    # 65536-byte binding although all uniforms together (with material and object) are over
+    # it; 65552 bytes at n = 2046: over.
+    import dataclasses
+
+    from swaygen.back.interface import variant_interface
+
+    src = tmp_path / "crowd.sway"
+    src.write_text(SIXTY_FOUR)
+    (ce,) = compile_file(src, targets=["wgsl"])
+    wgsl = REGISTRY["wgsl"]
+    iface = variant_interface(ce.effect, ce.effect.variants()[0], ce.effect.displacement)
+
+    def widened(n):
+        uniforms = [dataclasses.replace(b, count=n) if b.count else b for b in iface.uniforms]
+        return dataclasses.replace(iface, uniforms=uniforms)
+
+    bindings = ce.bindings["wgsl"]
+    groups = wgsl.layout(widened(2045), bindings)["groups"]
+    assert [g["size"] for g in groups] == [65520, 32, 64]
+    assert wgsl.over_budget(widened(2045), bindings) is None
+    assert wgsl.over_budget(widened(2046), bindings) == (
+        "needs 65552 bytes of uniforms; WebGPU's default uniform buffer binding allows 65536"
+    )

@@ -12,7 +12,7 @@ A target owns:
   by renaming a user's uniform in this target's code only, and the names its engine supplies
   (`engine_names`: semantic -> expression, e.g. Unity's `_Time.y`);
 - its resource limits (`Limits`), applied to its own files only;
-- its uniform layout (`layout`), if its engine needs one (WGSL's uniform struct);
+- its uniform layout (`layout`), if its engine needs one (WGSL's bind groups and structs);
 - its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`.
 
 Kept import-light (no jinja2, no compiler): the build step's no-change path reads the registry.
@@ -136,11 +136,12 @@ class Target:
                 if name in taken or self.is_reserved(name):
                     name = RENAMED_PREFIX + u.name
                 taken.add(name)
-            out[u.name] = Binding(self.reference(name), name)
+            out[u.name] = Binding(self.reference(name, u), name)
         return out
 
-    def reference(self, declared: str) -> str:
-        """How the displacement reads a declared uniform (WGSL: a struct member)."""
+    def reference(self, declared: str, uniform: Uniform) -> str:
+        """How the displacement reads a declared uniform (WGSL: a member of the struct of the
+        uniform's bind group)."""
         return declared
 
     # ---- limits ----

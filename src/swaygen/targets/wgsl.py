@@ -1,11 +1,23 @@
-"""WGSL (WebGPU): one module per variant, entry points `vs_main` and `fs_main`, every uniform
-a member of one struct at group 0, binding 0. Validated by naga (inside wgpu-native).
+"""WGSL (WebGPU): one module per variant, entry points `vs_main` and `fs_main`. Uniforms are
+split into bind groups by how often a game updates them, so per-frame data is uploaded once a
+frame rather than once per object:
+
+    @group(0) "frame":    per-frame inputs (time, wind, player/shot arrays) and view_projection
+    @group(1) "material": material parameters (tint, alpha_cutoff, ...), albedo + its sampler
+    @group(2) "object":   model
+
+Each group's uniforms are the members of one struct at binding 0 (`SwayFrame frame`, ...).
+Validated by naga (inside wgpu-native).
 """
 
 from __future__ import annotations
 
 import re
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from swaygen.ir.effect import Uniform
 
 from swaygen.back.printer import Dialect
 from swaygen.back.target import Binding, Limits, Output, Target
@@ -65,24 +77,52 @@ _LAYOUT = {
 }
 
 
+@dataclass(frozen=True)
+class BindGroup:
+    """One bind group: its index, its name (in the manifest, and the variable of its uniform
+    struct in the code) and its struct's type name."""
+
+    index: int
+    name: str
+    struct: str
+
+
+FRAME = BindGroup(0, "frame", "SwayFrame")
+MATERIAL = BindGroup(1, "material", "SwayMaterial")
+OBJECT = BindGroup(2, "object", "SwayObject")
+GROUPS = (FRAME, MATERIAL, OBJECT)
+# Bindings inside the groups: each struct at 0; the albedo texture and its sampler in MATERIAL.
+STRUCT_BINDING = 0
+TEXTURE = {"name": "albedo", "binding": 1}
+SAMPLER = {"name": "albedo_sampler", "binding": 2}
+
+
+def group_of(uniform: Uniform) -> BindGroup:
+    """The bind group by update rate: the model matrix per object, material parameters (and
+    the albedo texture) per material, everything else (inputs, view_projection) per frame."""
+    if uniform.kind == "builtin":
+        return OBJECT if uniform.semantic == "model" else FRAME
+    return MATERIAL if uniform.kind == "param" else FRAME
+
+
 class WGSLTarget(Target):
     name = "wgsl"
-    description = "WGSL (WebGPU): one module, vs_main + fs_main, uniforms in one struct"
+    description = "WGSL (WebGPU): one module, vs_main + fs_main, uniforms in 3 bind groups"
     template_folder = "wgsl"
     outputs = (Output("module", "shader.wgsl.j2", ".wgsl"),)
     entry_points = {"vertex": "vs_main", "fragment": "fs_main"}
-    # Uniforms are members of one struct: only keywords and type names can collide.
+    # Uniforms are members of their group's struct: only keywords and type names can collide.
     keywords = KEYWORDS
     reserved_patterns = (TYPE_NAMES,)
-    # WebGPU's default maxUniformBufferBindingSize.
+    # WebGPU's default maxUniformBufferBindingSize, per struct (each is its own binding).
     limits = Limits(uniform_buffer_bytes=65536, reason="WebGPU's default uniform buffer binding")
 
     @property
     def dialect(self) -> Dialect:
         return WGSLDialect()
 
-    def reference(self, declared: str) -> str:
-        return f"u.{declared}"
+    def reference(self, declared: str, uniform: Uniform) -> str:
+        return f"{group_of(uniform).name}.{declared}"
 
     def job_problem(self, files: dict, entries: dict[str, str]) -> str | None:
         stages = ("vertex", "fragment", "compute")
@@ -91,44 +131,61 @@ class WGSLTarget(Target):
         return super().job_problem(files, entries)
 
     def layout(self, iface, bindings: dict[str, Binding]) -> dict:
-        """Offsets in the one uniform struct; members sorted by alignment so padding is
-        minimal."""
-        members = [b for b in iface.uniforms if b.uniform.type.name != "texture2d"]
-        order = sorted(members, key=lambda b: -(16 if b.count else _LAYOUT[b.uniform.type.name][0]))
-        offset = 0
-        fields = []
-        for b in order:
-            align, size = _LAYOUT[b.uniform.type.name]
-            if b.count:
-                align, size = 16, 16 * b.count
-            offset = (offset + align - 1) // align * align
-            entry: dict[str, Any] = {
-                "name": b.name,
-                "member": bindings[b.name].name,
-                "offset": offset,
-                "size": size,
-            }
-            if b.count:
-                entry["stride"] = 16
-            fields.append(entry)
-            offset += size
-        return {
-            "struct": "SwayUniforms",
-            "group": 0,
-            "binding": 0,
-            "size": (offset + 15) // 16 * 16,
-            "fields": fields,
-            "texture": {"name": "albedo", "group": 0, "binding": 1},
-            "sampler": {"name": "albedo_sampler", "group": 0, "binding": 2},
-        }
+        """The bind groups, in group order: each with its struct's member offsets (members
+        sorted by alignment so padding is minimal; arrays of vec4 have a 16-byte stride)."""
+        groups = []
+        for group in GROUPS:
+            members = [
+                b
+                for b in iface.uniforms
+                if b.uniform.type.name != "texture2d" and group_of(b.uniform) == group
+            ]
+            entry: dict[str, Any] = {"group": group.index, "name": group.name}
+            if members:
+                size, fields = _struct_layout(members, bindings)
+                entry.update(struct=group.struct, binding=STRUCT_BINDING, size=size, fields=fields)
+            else:  # no uniform struct in this group (its resources only)
+                entry["fields"] = []
+            if group == MATERIAL:
+                entry["texture"] = dict(TEXTURE)
+                entry["sampler"] = dict(SAMPLER)
+            groups.append(entry)
+        return {"groups": groups}
+
+    def context(self, effect, iface) -> dict[str, Any]:
+        return {"texture": TEXTURE["name"], "sampler": SAMPLER["name"]}
 
     def uniform_bytes(self, iface, bindings: dict[str, Binding]) -> int:
-        return self.layout(iface, bindings)["size"]
+        """The largest struct: WebGPU's limit is per buffer binding."""
+        return max((g.get("size", 0) for g in self.layout(iface, bindings)["groups"]), default=0)
 
     def validators(self, options: dict[str, str]) -> list:
         from swaygen.validate.plugin import NAGA
 
         return [NAGA]
+
+
+def _struct_layout(members, bindings: dict[str, Binding]) -> tuple[int, list[dict]]:
+    """(size rounded up to 16, fields) of one uniform struct."""
+    order = sorted(members, key=lambda b: -(16 if b.count else _LAYOUT[b.uniform.type.name][0]))
+    offset = 0
+    fields = []
+    for b in order:
+        align, size = _LAYOUT[b.uniform.type.name]
+        if b.count:
+            align, size = 16, 16 * b.count
+        offset = (offset + align - 1) // align * align
+        entry: dict[str, Any] = {
+            "name": b.name,
+            "member": bindings[b.name].name,
+            "offset": offset,
+            "size": size,
+        }
+        if b.count:
+            entry["stride"] = 16
+        fields.append(entry)
+        offset += size
+    return (offset + 15) // 16 * 16, fields
 
 
 TARGETS = (WGSLTarget(),)
