@@ -14,7 +14,7 @@ A target owns:
   by renaming a user's uniform in this target's code only, and the names its engine supplies
   (`engine_names`: semantic -> expression, e.g. Unity's `_Time.y`);
 - its resource limits (`Limits`), applied to its own files only;
-- its uniform layout (`layout`), if its engine needs one (WGSL's uniform struct);
+- its uniform layout (`layout`), if its engine needs one (WGSL's bind groups and structs);
 - its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`.
 
 Kept import-light (no jinja2, no compiler): the build step's no-change path reads the registry.
@@ -152,7 +152,7 @@ class Target:
             )
             name = self.conventional_name(u) or next(free, last)
             taken.add(name)
-            out[u.name] = Binding(self.reference(name), name)
+            out[u.name] = Binding(self.reference(name, u), name)
         return out
 
     def conventional_name(self, u: Uniform) -> str | None:
@@ -165,8 +165,9 @@ class Target:
         so it must be unique by construction."""
         return (u.name, f"{u.name}_", RENAMED_PREFIX + u.name)
 
-    def reference(self, declared: str) -> str:
-        """How the displacement reads a declared uniform (WGSL: a struct member)."""
+    def reference(self, declared: str, uniform: Uniform) -> str:
+        """How the displacement reads a declared uniform (WGSL: a member of the struct of the
+        uniform's bind group)."""
         return declared
 
     # ---- limits ----
