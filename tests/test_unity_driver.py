@@ -211,6 +211,23 @@ def test_generated_csharp_compiles(manifests, tmp_path, defines):
         assert [str(w.message) for w in caught if w.category is CSharpWarning] == []
 
 
+def test_an_effect_with_positions_but_no_movement_compiles(tmp_path):
+    """Found by the fuzzer: an effect may read player_position without player_movement."""
+    need("mcs")
+    src = """effect lone {
+      input p: vec4[players] @player_position
+      variants { alpha: discard  players: 1, 3 }
+      displace = sum i in players { p[i].xyz * 0.1 }
+    }"""
+    (ce,) = compile_file(tmp_path / "lone.sway", targets=["unity"], text=src)
+    text = generate_driver([ce.manifest()])[DRIVER_FILE]
+    assert "_SwayPlayerPosition" in text and "_SwayPlayerMovement" not in text
+    sources = write(generate_driver([ce.manifest()]), tmp_path / "src")
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        assert compile_csharp(sources, tmp_path / "build") == []
+
+
 def test_broken_csharp_gives_errors_with_file_and_line(manifests, tmp_path):
     need("mcs")
     files = generate_driver(manifests)

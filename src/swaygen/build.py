@@ -157,6 +157,12 @@ def build(
     if full and not sources:
         built = {name for name, _e, _c in writable}
         _prune_removed_effects(out_dir, owner, built, result, check)
+    try:
+        _write_engine_files(out_dir, result, full and not sources, check)
+    except OSError as exc:
+        where = getattr(exc, "filename", None) or out_dir
+        error = SwayError([Diagnostic(f"cannot write {where}: {exc.strerror or exc}")])
+        result.failures.append(SourceFailure(ENGINE_FOLDER, error))
     result.write_seconds = time.perf_counter() - t1
     if not check and use_cache:
         cache.save()
@@ -344,6 +350,30 @@ def _prune_removed_effects(
         else:
             shutil.rmtree(folder)
             result.removed.append(folder)
+
+
+# Files for a whole Unity project (the C# driver and ShaderGUI), from every effect's manifest.
+# Not an effect folder: an effect name cannot contain a hyphen.
+ENGINE_FOLDER = "swaygen-unity"
+
+
+def _write_engine_files(out_dir: Path, result: BuildResult, complete: bool, check: bool) -> None:
+    """The Unity driver and ShaderGUI, for every effect with a Unity shader under out_dir:
+    this build's manifests, plus (for a partial build) those of effects already there."""
+    manifests = {p: m for p, m in result.manifests}
+    if not complete and out_dir.is_dir():
+        for path, m in load_manifests(out_dir):
+            manifests.setdefault(path, m)
+    unity = [
+        m for _p, m in sorted(manifests.items()) if {"unity", "urp"} & set(m.get("shaders", {}))
+    ]
+    if not unity:
+        return
+    from swaygen.targets.unity.driver import generate_driver
+
+    folder = out_dir / ENGINE_FOLDER
+    for rel, text in sorted(generate_driver(unity).items()):
+        _emit(folder / rel, text.encode("utf-8"), result, check)
 
 
 def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:

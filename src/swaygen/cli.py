@@ -190,6 +190,7 @@ def build(
 
             cache = None if no_cache else BuildCache.load(out_dir)
             status = _validate(result.manifests, jobs, verbose, _options(rest), cache)
+            status = max(status, _check_unity_scripts(out_dir))
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
         err.print(
@@ -215,6 +216,35 @@ def validate(directory, jobs, quiet, **rest) -> None:
     if not manifests:
         raise SwayError([_diag(f"no manifest.json under {directory}; run `swaygen build` first")])
     sys.exit(_validate(manifests, jobs, not quiet, _options(rest)))
+
+
+def _check_unity_scripts(out_dir: Path) -> int:
+    """Compile the generated Unity C# (driver, ShaderGUI) with mcs against swaygen's stub
+    UnityEngine/UnityEditor; without mcs, one line says that this check did not run."""
+    import tempfile
+
+    from swaygen.build import ENGINE_FOLDER
+    from swaygen.targets.unity import csharp
+
+    folder = out_dir / ENGINE_FOLDER
+    sources = sorted(folder.rglob("*.cs")) if folder.is_dir() else []
+    if not sources:
+        return EXIT_OK
+    if csharp.find_mcs() is None:
+        err.print(
+            f"note: mcs not found: {_shown(folder)} (Unity C# driver and ShaderGUI) was not "
+            "compiled (apt-get install mono-mcs)",
+            style="yellow",
+            markup=False,
+        )
+        return EXIT_OK
+    with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
+        errors = csharp.compile_csharp(sources, Path(tmp))
+    for line in errors:
+        err.print(f"error: {line} [mcs]", style="red", markup=False)
+    shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
+    out.print(f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)")
+    return EXIT_INVALID if errors else EXIT_OK
 
 
 def _diag(message: str):

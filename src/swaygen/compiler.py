@@ -198,9 +198,31 @@ def build_manifest(ce: CompiledEffect) -> dict:
         "source": Path(eff.path).as_posix(),
         "generator": GENERATOR,
         "matrix_convention": "column-major; clip = view_projection * vec4(displaced_world, 1)",
+        # Per target: clip-space depth range and the direction of +y in framebuffer space, so
+        # one view_projection can be built for each API (GL: z in [-1, 1]; D3D/WebGPU: [0, 1]).
+        "clip_space": {t: REGISTRY[t].clip_space for t in _built_targets(ce)},
         "channels": [
-            {"name": c.name, "source": c.source, "layout": c.layout} for c in eff.channels
+            {
+                "name": c.name,
+                "source": f"{_ATTRIBUTE_OF[c.attribute]}.{c.components}",
+                "attribute": _ATTRIBUTE_OF[c.attribute],
+                "components": c.components,
+                "written": c.source,
+                "layout": c.layout,
+            }
+            for c in eff.channels
         ],
+        "texture": {
+            "uniform": "albedo",
+            "color_space": "srgb",  # decode to linear when sampling (an sRGB texture format)
+            "sampler": {
+                "min_filter": "linear",
+                "mag_filter": "linear",
+                "mipmap_filter": "linear",
+                "address_u": "repeat",
+                "address_v": "repeat",
+            },
+        },
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
         # Effect-scoped targets (one shader per effect, variants as keywords): shader name,
         # file and the keyword of each axis value.
@@ -209,12 +231,29 @@ def build_manifest(ce: CompiledEffect) -> dict:
     }
 
 
+# The IR's vertex values -> the attribute names of the manifest (`uv` is the first UV set).
+_ATTRIBUTE_OF = {"color": "color", "uv": "uv0", "normal": "normal", "position": "position"}
+
+
+def _built_targets(ce: CompiledEffect) -> list[str]:
+    built = {t for cv in ce.variants for t in cv.files}
+    return [t.name for t in REGISTRY if t.name in built]
+
+
 def _shaders(ce: CompiledEffect) -> dict:
     built = {t for cv in ce.variants for t in cv.files}
     out = {}
     for target in REGISTRY:
         if target.scope == "effect" and target.name in built:
             out[target.name] = target.shader_info(ce.effect)
+    return out
+
+
+def _varyings(iface: VariantInterface) -> list[dict]:
+    """What the vertex stage hands the fragment stage (standalone targets)."""
+    out = [{"name": "sway_uv", "type": "vec2", "location": 0, "meaning": "uv0"}]
+    if any(a.vertex_value == "color" for a in iface.attributes):
+        out.append({"name": "sway_color", "type": "vec4", "location": 1, "meaning": "color"})
     return out
 
 
@@ -236,6 +275,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
             "count": b.count or 1,
             "array": b.count is not None,
             "semantic": u.semantic,
+            "doc": u.doc,
             "default": list(u.default) if isinstance(u.default, tuple) else u.default,
             "kind": u.kind,
             "stage": b.stage,
@@ -273,7 +313,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
             {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}
             for a in iface.attributes
         ],
-        "varyings": [{"name": "sway_uv", "type": "vec2", "location": 0}],
+        "varyings": _varyings(iface),
         "pipeline": iface.pipeline,
         "layout": layouts,
     }

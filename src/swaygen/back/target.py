@@ -94,6 +94,13 @@ class Target:
     # by keywords (`variant_keywords`), rendered from every variant at once (`render_effect`).
     scope: ClassVar[str] = "variant"
     limits: ClassVar[Limits] = Limits()
+    # Clip-space conventions of the target's API (the manifest's `clip_space`).
+    clip_space: ClassVar[dict[str, object]] = {
+        "depth": [-1, 1],  # NDC z at the near and far planes
+        "ndc_y_up": True,  # +y in NDC is up on screen
+        "framebuffer_origin": "bottom-left",
+        "engine_matrix": False,  # True: the engine builds view_projection itself
+    }
     options: ClassVar[tuple[ValidatorOption, ...]] = ()  # added to `build` and `validate`
 
     @property

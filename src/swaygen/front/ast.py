@@ -136,6 +136,7 @@ class Param:
     range: tuple[Expr, Expr] | None
     semantic: str | None
     span: Span
+    doc: str | None = None  # what the value means, for the manifest
 
 
 @dataclass
@@ -144,6 +145,7 @@ class Input:
     type: TypeRef
     semantic: str | None
     span: Span
+    doc: str | None = None
 
 
 @dataclass

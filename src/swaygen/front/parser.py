@@ -295,19 +295,22 @@ class _ToAst(Transformer):
 
     @v_args(meta=True)
     def param_stmt(self, meta, children):
-        name, type_ref, default, rng, sem = children
-        return ast.Param(str(name), type_ref, default, rng, sem, self._span(meta))
+        name, type_ref, default, rng, sem, doc = children
+        return ast.Param(str(name), type_ref, default, rng, sem, self._span(meta), doc)
 
     def range(self, children):
         return (children[0], children[1])
 
     @v_args(meta=True)
     def input_stmt(self, meta, children):
-        name, type_ref, sem = children
-        return ast.Input(str(name), type_ref, sem, self._span(meta))
+        name, type_ref, sem, doc = children
+        return ast.Input(str(name), type_ref, sem, self._span(meta), doc)
 
     def semantic(self, children):
         return str(children[0])
+
+    def doc(self, children):
+        return str(children[0])[1:-1]
 
     @v_args(meta=True)
     def type_ref(self, meta, children):

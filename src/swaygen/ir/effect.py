@@ -24,6 +24,7 @@ class Uniform:
     default: float | tuple[float, ...] | None = None
     range: tuple[float, float] | None = None
     span: Span | None = None
+    doc: str | None = None  # what the value means (the source's doc string, or the standard one)
 
 
 @dataclass(frozen=True)

@@ -19,6 +19,25 @@ SEMANTICS = {
     "alpha_cutoff",
 }  # fmt: skip
 
+# What a standard semantic's value means, for the manifest, when the declaration carries no doc
+# string. Effects that read a component differently say so in their own doc string.
+STANDARD_DOCS = {
+    "model": "object-to-world matrix (column-major)",
+    "view_projection": "world-to-clip matrix (column-major); clip conventions: see `clip_space`",
+    "time": "seconds since the level started",
+    "stiffness": "material stiffness: the sway amplitude divides by it",
+    "touch_radius": "metres around a player within which vertices bend",
+    "shot_radius": "metres around a hit within which vertices are pushed",
+    "wind": "xyz = direction * strength (world space), w = speed",
+    "player_position": "xyz = world position of a player's feet, w unused",
+    "player_movement": "xyz = the player's velocity (m/s), w unused",
+    "shot_position": "xyz = where the shot hits (world space), w = time of the hit in seconds",
+    "shot_vector": "xyz = direction of the shot (unit length), w = strength",
+    "tint": "rgba multiplied with the albedo texture",
+    "alpha_cutoff": "alpha below which a fragment is discarded (discard variants)",
+    "albedo": "base colour texture (sRGB), alpha in a",
+}
+
 
 def declare_uniforms(
     eff: ast.EffectDef, scope: Scope, exprs: Expressions, axes: dict[str, list[int]]
@@ -26,8 +45,14 @@ def declare_uniforms(
     """Bind every param and input in `scope` and return the effect's uniforms."""
     report = exprs.report
     out = [
-        Uniform("model", MAT4, "builtin", "model"),
-        Uniform("view_projection", MAT4, "builtin", "view_projection"),
+        Uniform("model", MAT4, "builtin", "model", doc=STANDARD_DOCS["model"]),
+        Uniform(
+            "view_projection",
+            MAT4,
+            "builtin",
+            "view_projection",
+            doc=STANDARD_DOCS["view_projection"],
+        ),
     ]
     declared: dict[str, Span] = {}
     for decl in [*eff.params, *eff.inputs]:
@@ -60,13 +85,29 @@ def declare_uniforms(
             scope.names[decl.name] = FragmentOnly()
         kind = "param" if is_param else "input"
         semantic = decl.semantic or decl.name
-        out.append(Uniform(decl.name, ty, kind, semantic, axis, default, rng, decl.span))
+        doc = decl.doc if decl.doc is not None else STANDARD_DOCS.get(semantic)
+        out.append(Uniform(decl.name, ty, kind, semantic, axis, default, rng, decl.span, doc))
     names = {u.name for u in out}
     if "tint" not in names:
-        out.append(Uniform("tint", VEC4, "param", "tint", None, (1.0, 1.0, 1.0, 1.0)))
+        out.append(
+            Uniform(
+                "tint", VEC4, "param", "tint", None, (1.0, 1.0, 1.0, 1.0), doc=STANDARD_DOCS["tint"]
+            )
+        )
     if "alpha_cutoff" not in names:
-        out.append(Uniform("alpha_cutoff", FLOAT, "param", "alpha_cutoff", None, 0.5, (0.0, 1.0)))
-    out.append(Uniform("albedo", TEXTURE, "param", "albedo"))
+        out.append(
+            Uniform(
+                "alpha_cutoff",
+                FLOAT,
+                "param",
+                "alpha_cutoff",
+                None,
+                0.5,
+                (0.0, 1.0),
+                doc=STANDARD_DOCS["alpha_cutoff"],
+            )
+        )
+    out.append(Uniform("albedo", TEXTURE, "param", "albedo", doc=STANDARD_DOCS["albedo"]))
     for fixed, ty in (("tint", VEC4), ("alpha_cutoff", FLOAT)):
         u = next(u for u in out if u.name == fixed)
         if u.type != ty:

@@ -70,6 +70,12 @@ class HLSLDialect(Dialect):
 
 
 class HLSLTarget(Target):
+    clip_space = {
+        "depth": [0, 1],
+        "ndc_y_up": True,
+        "framebuffer_origin": "top-left",
+        "engine_matrix": False,
+    }
     name = "hlsl"
     description = "standalone Cg/HLSL, entry points vert and frag"
     template_folder = "hlsl"

@@ -106,6 +106,12 @@ def group_of(uniform: Uniform) -> BindGroup:
 
 
 class WGSLTarget(Target):
+    clip_space = {
+        "depth": [0, 1],
+        "ndc_y_up": True,
+        "framebuffer_origin": "top-left",
+        "engine_matrix": False,
+    }
     name = "wgsl"
     description = "WGSL (WebGPU): one module, vs_main + fs_main, uniforms in 3 bind groups"
     template_folder = "wgsl"

@@ -16,6 +16,7 @@ attribute vec4 color; // location 2
 attribute vec2 uv0; // location 3
 
 varying vec2 sway_uv;
+varying vec4 sway_color; // the vertex colour, for the fragment stage
 
 // World-space offset of one vertex.
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
@@ -31,4 +32,5 @@ void main() {
     vec3 displaced = world + sway_displacement(world, position, vec3(0.0), color, uv0);
     gl_Position = view_projection * vec4(displaced, 1.0);
     sway_uv = uv0;
+    sway_color = color;
 }

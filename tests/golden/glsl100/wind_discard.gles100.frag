@@ -7,6 +7,7 @@ uniform mediump vec4 tint;
 uniform mediump float alpha_cutoff;
 
 varying vec2 sway_uv;
+varying vec4 sway_color; // the vertex colour (unused by the default fragment stage)
 
 void main() {
     vec4 c = texture2D(albedo, sway_uv) * tint;

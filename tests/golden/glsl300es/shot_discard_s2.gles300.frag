@@ -7,6 +7,7 @@ uniform mediump vec4 tint;
 uniform mediump float alpha_cutoff;
 
 in vec2 sway_uv;
+in vec4 sway_color; // the vertex colour (unused by the default fragment stage)
 layout(location = 0) out vec4 sway_frag_color;
 
 void main() {

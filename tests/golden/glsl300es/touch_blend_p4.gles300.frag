@@ -6,6 +6,7 @@ uniform sampler2D albedo;
 uniform mediump vec4 tint;
 
 in vec2 sway_uv;
+in vec4 sway_color; // the vertex colour (unused by the default fragment stage)
 layout(location = 0) out vec4 sway_frag_color;
 
 void main() {

@@ -16,6 +16,7 @@ layout(location = 2) in vec4 color;
 layout(location = 3) in vec2 uv0;
 
 out vec2 sway_uv;
+out vec4 sway_color; // the vertex colour, for the fragment stage
 
 // World-space offset of one vertex.
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
@@ -27,4 +28,5 @@ void main() {
     vec3 displaced = world + sway_displacement(world, position, vec3(0.0), color, uv0);
     gl_Position = view_projection * vec4(displaced, 1.0);
     sway_uv = uv0;
+    sway_color = color;
 }

@@ -37,6 +37,7 @@ struct VertexInput {
 struct VertexOutput {
     @builtin(position) clip_position: vec4<f32>,
     @location(0) uv: vec2<f32>,
+    @location(1) color: vec4<f32>, // the vertex colour, for the fragment stage
 }
 
 // World-space offset of one vertex.
@@ -51,6 +52,7 @@ fn vs_main(v: VertexInput) -> VertexOutput {
     let displaced = world + sway_displacement(world, v.position, vec3<f32>(0.0), v.color, v.uv0);
     o.clip_position = frame.view_projection * vec4<f32>(displaced, 1.0);
     o.uv = v.uv0;
+    o.color = v.color;
     return o;
 }
 

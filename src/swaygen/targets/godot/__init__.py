@@ -40,6 +40,13 @@ class GodotDialect(GLSLDialect):
 
 
 class GodotTarget(Target):
+    # The engine builds view_projection (Unity: reversed z on D3D/Metal/Vulkan).
+    clip_space = {
+        "depth": "engine",
+        "ndc_y_up": True,
+        "framebuffer_origin": "engine",
+        "engine_matrix": True,
+    }
     name = "godot"
     description = "Godot 4 spatial shader (.gdshader), lit by Godot, TIME and MODEL_MATRIX"
     template_folder = "godot"

@@ -207,6 +207,13 @@ class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
 
+    # The engine builds view_projection (Unity: reversed z on D3D/Metal/Vulkan).
+    clip_space = {
+        "depth": "engine",
+        "ndc_y_up": True,
+        "framebuffer_origin": "engine",
+        "engine_matrix": True,
+    }
     scope = "effect"
     engine_names = {
         "time": "_Time.y",  # _Time = (t/20, t, 2t, 3t)
