@@ -16,6 +16,7 @@ _MODULES = (
     "swaygen.targets.glsl",
     "swaygen.targets.wgsl",
     "swaygen.targets.godot",
+    "swaygen.targets.three",
 )
 
 

@@ -1,0 +1,314 @@
+"""three.js: one ES module per effect (`<effect>.three.js`) that patches any built-in material.
+
+`swayMaterial(material, options)` hooks the material's `onBeforeCompile`: it declares the
+effect's uniforms, adds the displacement (GLSL ES 3.00, the `glsl` dialect) after three.js's
+`#include <begin_vertex>`, and returns the material with a MeshDepthMaterial and a
+MeshDistanceMaterial patched the same way (shadows move). Each loop-size combination is one GLSL
+chunk in the module; the module picks the smallest compiled size that holds what the options ask
+for (as Unity's driver does). `createSwayDriver(materials)` writes the per-frame inputs.
+
+three.js's `transformed` is object space: the chunk computes the world position with
+`modelMatrix`, adds the displacement and goes back with `inverse(modelMatrix)` computed in the
+shader (GLSL ES 3.00 has `inverse`; no extra uniform to keep in sync).
+
+Validated without a browser: every chunk, with the call that three.js's vertex shader makes, is
+compiled by glslang as a GLSL ES 3.00 vertex shader that declares the three.js built-ins it uses
+(with a vec3 and with a vec4 `color`), errors mapped to lines of the .three.js file; and
+`node --check` parses the module when node is on PATH.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+from swaygen.back.printer import Dialect
+from swaygen.back.target import Limits, Output, Target
+from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
+from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
+from swaygen.targets.glsl import GLSLDialect
+from swaygen.validate.plugin import Validator
+
+THREE_VERSION = "0.187.0"
+
+# What three.js declares in every vertex shader (WebGLProgram.js's prefix) and what its
+# ShaderChunk `common` and the vertex chunks of the built-in materials define at global or
+# main() scope: a uniform of such a name would clash, so the namer renames it.
+THREE_NAMES = frozenset(
+    """modelMatrix modelViewMatrix projectionMatrix viewMatrix normalMatrix cameraPosition
+    isOrthographic instanceMatrix instanceColor morphTexture position normal uv uv1 uv2 uv3
+    tangent color skinIndex skinWeight transformed objectNormal objectTangent transformedNormal
+    transformedTangent mvPosition worldPosition pc_fragColor
+    pow2 pow3 pow4 max3 average rand precisionSafeLength IncidentLight ReflectedLight
+    transformDirection inverseTransformDirection transformNormalByInverseViewMatrix
+    transformDirectionByInverseViewMatrix isPerspectiveMatrix equirectUv BRDF_Lambert
+    F_Schlick whiteComplement saturate luminance mat3Transpose
+    bindMatrix bindMatrixInverse boneTexture getBoneMatrix skinMatrix morphTargetBaseInfluence
+    morphTargetInfluences getMorph batchingTexture getBatchingMatrix getIndirectIndex
+    batchingIdTexture batchingColorTexture getBatchingColor logDepthBufFC uvTransform
+    displacementMap displacementScale displacementBias size scale pointSize
+    directionalShadowMatrix spotLightMatrix pointShadowMatrix directionalLightShadows
+    spotLightShadows pointLightShadows clippingPlanes referencePosition nearDistance
+    farDistance shadowWorldNormal shadowWorldPosition sway_world_position sway_object_position
+    sway_color sway_offset sway_displacement sway_inverse_model""".split()
+)
+THREE_PATTERNS = (
+    # three.js's defines and the macros its chunks test (USE_MAP, MAP_UV, PI, EPSILON, ...)
+    re.compile(r"^[A-Z][A-Z0-9_]*$"),
+    # varyings (vUv, vNormal, vViewPosition, vWorldPosition, vMapUv, vColor, ...)
+    re.compile(r"^v[A-Z]\w*$"),
+    # per-map uv transforms (mapTransform, normalMapTransform, ...)
+    re.compile(r"^\w+Transform$"),
+)
+GENERATED = frozenset("sway_world sway_position sway_normal sway_uv".split())
+
+
+class ThreeTarget(Target):
+    name = "three"
+    description = (
+        "three.js: one ES module per effect; swayMaterial() patches any built-in material "
+        "(and its depth/distance materials) through onBeforeCompile, plus a small driver"
+    )
+    template_folder = "three"
+    outputs = (Output("module", "module.js.j2", ".three.js"),)
+    entry_points: dict[str, str] = {}
+    scope = "effect"
+    keywords = GLSL_KEYWORDS | THREE_NAMES
+    generated_names = GENERATED
+    reserved_patterns = (*GLSL_PATTERNS, *THREE_PATTERNS)
+    engine_names = {"model": "modelMatrix", "view_projection": "(projectionMatrix * viewMatrix)"}
+    # WebGL 2 guarantees 256 vertex uniform vectors; three.js's own uniforms (matrices, lights'
+    # shadow matrices, ...) take some of them, so keep a margin.
+    limits = Limits(vertex_uniform_vectors=224, reason="WebGL 2 (256, less three.js's own)")
+
+    @property
+    def dialect(self) -> Dialect:
+        return GLSLDialect()
+
+    def variant_keywords(self, effect, variant) -> list[str]:
+        return [f"{axis}={size}" for axis, size in variant.sizes]
+
+    def shader_info(self, effect) -> dict:
+        table = [
+            {"variant": v.name, "alpha": v.alpha, "sizes": dict(v.sizes)} for v in effect.variants()
+        ]
+        return {
+            "file": self.filenames(effect.name)["module"],
+            "function": "swayMaterial",
+            "driver": "createSwayDriver",
+            "three": THREE_VERSION,
+            "axes": {axis: sorted(sizes) for axis, sizes in effect.axes.items()},
+            "variants": table,
+        }
+
+    def context(self, effect, iface) -> dict[str, Any]:
+        import json
+
+        return {"json": lambda v: json.dumps(v)}
+
+    def validators(self, options: dict[str, str]) -> list[Validator]:
+        return [THREE_CHUNKS, THREE_NODE]
+
+
+# --- validation -------------------------------------------------------------------------------
+
+BEGIN = re.compile(r"^\s*// sway-glsl-begin (\S+)\s*$")
+END = re.compile(r"^\s*// sway-glsl-end\s*$")
+
+# The three.js built-ins a chunk may use, declared as WebGLProgram's prefix declares them.
+STUB_HEAD = """#version 300 es
+precision highp float;
+precision highp int;
+{defines}
+#define PI 3.141592653589793
+#define saturate( a ) clamp( a, 0.0, 1.0 )
+uniform mat4 modelMatrix;
+uniform mat4 modelViewMatrix;
+uniform mat4 projectionMatrix;
+uniform mat4 viewMatrix;
+uniform mat3 normalMatrix;
+uniform vec3 cameraPosition;
+uniform bool isOrthographic;
+in vec3 position;
+in vec3 normal;
+in vec2 uv;
+#ifdef USE_INSTANCING
+in mat4 instanceMatrix;
+#endif
+#if defined( USE_COLOR_ALPHA )
+in vec4 color;
+#elif defined( USE_COLOR )
+in vec3 color;
+#endif
+"""
+# The vertex-colour cases three.js compiles (vertexColors with a 4- or 3-component attribute),
+# the second one instanced.
+COLOR_CASES = {
+    "vec4 color": "#define USE_COLOR\n#define USE_COLOR_ALPHA",
+    "vec3 color, instanced": "#define USE_COLOR\n#define USE_INSTANCING",
+}
+
+
+def extract_chunks(text: str) -> tuple[dict[str, tuple[int, list[str]]], list[tuple[int, str]]]:
+    """The marked GLSL chunks of a .three.js module: name -> (1-based line of the chunk's first
+    line, its lines), and problems (line, message)."""
+    chunks: dict[str, tuple[int, list[str]]] = {}
+    problems: list[tuple[int, str]] = []
+    current: str | None = None
+    start = 0
+    body: list[str] = []
+    for number, line in enumerate(text.splitlines(), 1):
+        begin = BEGIN.match(line)
+        if begin:
+            if current is not None:
+                problems.append((number, f"chunk `{begin.group(1)}` inside `{current}`"))
+            current, start, body = begin.group(1), number + 1, []
+        elif END.match(line):
+            if current is None:
+                problems.append((number, "sway-glsl-end without a begin"))
+            else:
+                chunks[current] = (start, body)
+                current = None
+        elif current is not None:
+            body.append(line)
+    if current is not None:
+        problems.append((start - 1, f"chunk `{current}` is not closed"))
+    if "call" not in chunks:
+        problems.append((1, "no `call` chunk (the code added after <begin_vertex>)"))
+    if not any(name.startswith("group") for name in chunks):
+        problems.append((1, "no `group` chunk (declarations and displacement)"))
+    return chunks, problems
+
+
+def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: str) -> str:
+    """A GLSL ES 3.00 vertex shader like three.js's: the group chunk at global scope, the call
+    chunk in main() after `transformed` exists; `#line` keeps the .three.js line numbers."""
+    start, body = chunks[group]
+    call_start, call = chunks["call"]
+    return "\n".join(
+        [
+            STUB_HEAD.format(defines=defines),
+            f"#line {start}",
+            *body,
+            "void main() {",
+            "    vec3 transformed = vec3( position );",
+            f"#line {call_start}",
+            *call,
+            "    gl_Position = projectionMatrix * modelViewMatrix * vec4( transformed, 1.0 );",
+            "}",
+            "",
+        ]
+    )
+
+
+class ThreeChunks(Validator):
+    """Every GLSL chunk of a .three.js module, inside a stand-in for three.js's vertex shader,
+    compiled by glslang (one batch for the run; vec3 and vec4 vertex colours)."""
+
+    name = "three-glsl"
+
+    def prepare(self) -> str:
+        from swaygen.validate import tools
+
+        tool = tools.find_tool(tools.GLSLANG)
+        return f"glslangValidator {tool.version} ({tool.path})"
+
+    def plan(self, work, run) -> None:
+        from swaygen.validate import glslang, tools
+        from swaygen.validate.model import CheckResult, Finding
+
+        tool = tools.find_tool(tools.GLSLANG)
+        directory = run.tmp / "three"
+        directory.mkdir(exist_ok=True)
+        staged: list[tuple[str, Path]] = []
+        owners: list[int] = []
+        for w in work:
+            module = Path(w.job.files["module"])
+            chunks, problems = extract_chunks(w.texts["module"])
+            if problems:
+                findings = [Finding("three", module, ln, None, "error", m) for ln, m in problems]
+                run.done(w.index, [CheckResult("three", module, False, findings, 0.0)])
+                continue
+            for group in (name for name in chunks if name.startswith("group")):
+                for case, defines in COLOR_CASES.items():
+                    name = f"{len(staged):04d}.vert"
+                    (directory / name).write_text(stub_program(chunks, group, defines), "utf-8")
+                    staged.append((name, module))
+                    owners.append(w.index)
+        if not staged:
+            return
+
+        def batch():
+            checks = glslang.compile_glsl_batch(tool, directory, staged)
+            return list(zip(owners, checks, strict=True))
+
+        run.submit(owners, batch)
+
+
+class NodeCheck(Validator):
+    """`node --check` on an .mjs copy of the module: the JavaScript parses. Without node the
+    check reports that it did not run (a warning on the file), never a silent pass."""
+
+    name = "three-node"
+
+    def prepare(self) -> str:
+        node = shutil.which("node")
+        return f"node ({node})" if node else "node not found: the JavaScript is not parsed"
+
+    def plan(self, work, run) -> None:
+        for w in work:
+            run.submit_job(
+                w.index,
+                _node_check,
+                Path(w.job.files["module"]),
+                w.texts["module"],
+                run.tmp / f"three-node{w.index}.mjs",
+            )
+
+
+_NODE_LINE = re.compile(r":(\d+)$")
+
+
+def _node_check(module: Path, text: str, copy: Path) -> list:
+    from swaygen.validate.model import CheckResult, Finding
+
+    node = shutil.which("node")
+    if node is None:
+        note = "node not on PATH: the module's JavaScript was not parsed (install nodejs)"
+        return [
+            CheckResult(
+                "node", module, True, [Finding("node", module, None, None, "warning", note)], 0.0
+            )
+        ]
+    copy.write_text(text, "utf-8")
+    start = time.perf_counter()
+    proc = subprocess.run([node, "--check", str(copy)], capture_output=True, text=True, timeout=60)
+    seconds = time.perf_counter() - start
+    if proc.returncode == 0:
+        return [CheckResult("node", module, True, [], seconds)]
+    lines = proc.stderr.splitlines()
+    line = None
+    for raw in lines[:3]:
+        found = _NODE_LINE.search(raw.strip())
+        if found and str(copy) in raw:
+            line = int(found.group(1))
+            break
+    message = next((ln for ln in lines if "Error" in ln), proc.stderr.strip()[-300:])
+    return [
+        CheckResult(
+            "node",
+            module,
+            False,
+            [Finding("node", module, line, None, "error", message.strip())],
+            seconds,
+        )
+    ]
+
+
+THREE_CHUNKS = ThreeChunks()
+THREE_NODE = NodeCheck()
+TARGETS = (ThreeTarget(),)
