@@ -234,7 +234,7 @@ class ThreeChunks(Validator):
                 run.done(w.index, [CheckResult("three", module, False, findings, 0.0)])
                 continue
             for group in (name for name in chunks if name.startswith("group")):
-                for case, defines in COLOR_CASES.items():
+                for defines in COLOR_CASES.values():
                     name = f"{len(staged):04d}.vert"
                     (directory / name).write_text(stub_program(chunks, group, defines), "utf-8")
                     staged.append((name, module))
