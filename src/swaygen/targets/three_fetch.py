@@ -21,9 +21,7 @@ from swaygen.validate.model import ValidatorUnavailable
 
 PACKAGE = "three"
 VERSION = "0.187.0"
-INTEGRITY = (
-    "sha512-Qiu7R+Cmh8CstZsY1uJOSWnVlfo7ZtNLV7mF8Jltk3LB3AtDu9cRZlcnRKkAk8Y4z6KKw35z7Y7Urd7jWY8etA=="
-)
+INTEGRITY = "sha512-Qiu7R+Cmh8CstZsY1uJOSWnVlfo7ZtNLV7mF8Jltk3LB3AtDu9cRZlcnRKkAk8Y4z6KKw35z7Y7Urd7jWY8etA=="
 FILES = ("three.module.js", "three.core.js")  # package/build/: the ES module and what it imports
 HINT = f"run `python -m swaygen.targets.three_fetch` (npm pack {PACKAGE}@{VERSION})"
 

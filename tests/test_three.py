@@ -1,0 +1,266 @@
+"""The three.js target: `<effect>.three.js` builds and validates for every shipped spec, a broken
+chunk fails with its line, and in headless Chromium (three@0.187.0 from npm, ANGLE on
+SwiftShader) a MeshStandardMaterial patched by swayMaterial() moves vertices exactly as the IR
+evaluator says, within a tolerance derived from sin() error measured in the same page; a lit,
+shadowed scene changes over time and its shadow comes from the patched depth material.
+
+Without Chromium or the npm package the browser tests skip, except under CI (CI set): fail.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from harness import ir_displaced, random_case, world_positions
+
+from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
+from swaygen.compiler import compile_file
+from swaygen.targets import REGISTRY, three_fetch
+from swaygen.validate import validate_jobs
+from swaygen.validate.model import ValidationJob, ValidatorUnavailable
+
+ROOT = Path(__file__).resolve().parent.parent
+PAGE = Path(__file__).resolve().parent / "three"
+SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
+
+
+def _module(spec: str) -> tuple[str, str, dict]:
+    (ce,) = compile_file(ROOT / spec, targets=["three"])
+    (fname, text) = ce.variants[0].files["three"]["module"]
+    return fname, text, ce.manifest()
+
+
+@pytest.mark.parametrize("spec", SPECS)
+def test_the_module_of_every_spec_builds_and_validates(spec, tmp_path):
+    fname, text, manifest = _module(spec)
+    path = tmp_path / fname
+    path.write_text(text)
+    (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
+    assert result.ok, [str(f) for f in result.findings]
+    validators = {c.validator for c in result.checks}
+    assert "glslang" in validators and "node" in validators
+    if shutil.which("node") is None:
+        assert any("node not on PATH" in str(f) for f in result.findings)
+    info = manifest["shaders"]["three"]
+    assert info["file"] == fname and info["function"] == "swayMaterial"
+    assert [v["variant"] for v in info["variants"]] == [v["name"] for v in manifest["variants"]]
+    for v in manifest["variants"]:
+        assert v["keywords"]["three"] == [f"{a}={n}" for a, n in v["sizes"].items()]
+        for u in v["uniforms"]:
+            # three.js supplies the matrices; everything else is declared under bind.three
+            assert (u["bind"]["three"] is None) == (u["semantic"] in ("model", "view_projection"))
+
+
+def test_a_broken_chunk_fails_validation_at_its_line(tmp_path):
+    fname, text, _ = _module("spec/foliage.sway")
+    lines = text.splitlines()
+    number = next(i for i, line in enumerate(lines) if "smoothstep(" in line)
+    lines[number] = lines[number].replace("smoothstep(", "smoothstepp(")
+    path = tmp_path / fname
+    path.write_text("\n".join(lines) + "\n")
+    (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
+    assert not result.ok
+    errors = [f for f in result.findings if f.severity == "error"]
+    assert errors and all(f.line == number + 1 for f in errors), [str(f) for f in errors]
+    assert "smoothstepp" in errors[0].message
+
+
+@pytest.mark.skipif(shutil.which("node") is None, reason="node not on PATH")
+def test_broken_javascript_fails_the_node_check(tmp_path):
+    fname, text, _ = _module("spec/cloth.sway")
+    path = tmp_path / fname
+    path.write_text(
+        text.replace("export function swayMaterial(", "export function swayMaterial((", 1)
+    )
+    (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
+    node = [f for f in result.findings if f.validator == "node"]
+    assert not result.ok and node and node[0].line is not None
+
+
+def test_a_uniform_named_like_a_three_js_builtin_is_renamed():
+    target = REGISTRY["three"]
+    for name in ("modelMatrix", "transformed", "objectNormal", "PI", "cameraPosition", "vUv"):
+        assert target.is_reserved(name), name
+    src = "effect e { param transformed: float = 1 in [0, 2]\n displace = vec3(transformed) }"
+    (ce,) = compile_file("e.sway", text=src)
+    (u,) = [u for u in ce.manifest()["variants"][0]["uniforms"] if u["name"] == "transformed"]
+    assert u["bind"]["three"] == "transformed_"
+
+
+# ---- in headless Chromium ----------------------------------------------------------------
+
+
+def _unavailable(reason: str) -> None:
+    if os.environ.get("CI"):
+        pytest.fail(
+            f"headless Chromium and three@{three_fetch.VERSION} are needed under CI: {reason}"
+        )
+    pytest.skip(f"three.js browser test unavailable: {reason}")
+
+
+@pytest.fixture(scope="module")
+def out(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("three") / "out"
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "swaygen",
+            "build",
+            "--no-validate",
+            "--target",
+            "three",
+            "-o",
+            str(out),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def page(out):
+    try:
+        chromium = find_chromium()
+        three = three_fetch.locate()
+    except (BrowserUnavailable, ValidatorUnavailable) as exc:
+        _unavailable(str(exc))
+    routes = {
+        "/": (PAGE / "page.html").read_bytes(),
+        "/three_page.js": (PAGE / "page.js").read_bytes(),
+        **{f"/three/{name}": (three / name).read_bytes() for name in three_fetch.FILES},
+    }
+    browser = HeadlessChromium(chromium, out, routes, prefix="swaygen-three-")
+    try:
+        browser.start()
+        ready = browser.wait_for("window.swayReady && swayReady")
+    except BrowserUnavailable as exc:
+        browser.close()
+        _unavailable(str(exc))
+    if not ready.get("ok"):
+        browser.close()
+        _unavailable(f"no WebGL2 renderer: {ready.get('reason')}")
+    assert ready["revision"] == three_fetch.VERSION.split(".")[1]
+    yield browser
+    browser.close()
+
+
+@pytest.fixture(scope="module")
+def sin_error(page) -> float:
+    """The largest |sin(x) - Math.sin(x)| (and cos) this browser's GPU gives on [-300, 300]."""
+    m = page.evaluate("measureSin(300)", timeout_s=60)
+    assert not m["errors"], m["errors"]
+    assert m["passthrough"] == 0  # the float target carries x exactly: the error is sin's
+    err = max(m["sinErr"], m["cosErr"])
+    assert 0 <= err < 1e-2, m
+    return max(err, 2.0**-23)  # an exact sin() still rounds to float32
+
+
+def _perturbation_bound(cv, mv, values, vertices, err: float, rng) -> float:
+    """How far the displaced positions move when every sin/cos the IR evaluates is off by up
+    to `err`: the largest change over all-plus, all-minus and 6 random sign patterns."""
+    from swaygen.ir import builtins
+
+    exact = ir_displaced(cv, mv, values, vertices)
+    worst = 0.0
+    originals = {k: builtins.BUILTINS[k] for k in ("sin", "cos")}
+    patterns = [lambda s: np.full(s, 1.0), lambda s: np.full(s, -1.0)] + [
+        (lambda s: rng.choice([-1.0, 1.0], size=s)) for _ in range(6)
+    ]
+    try:
+        for sign in patterns:
+            for name, b in originals.items():
+                fn = b.np_fn
+                builtins.BUILTINS[name] = dataclasses.replace(
+                    b, np_fn=lambda x, fn=fn, sign=sign: fn(x) + err * sign(np.shape(x))
+                )
+            moved = ir_displaced(cv, mv, values, vertices)
+            worst = max(worst, float(np.abs(moved - exact).max()))
+    finally:
+        builtins.BUILTINS.update(originals)
+    return worst
+
+
+CASES = [
+    ("spec/foliage.sway", {"players": 3}, {"players": 4}),
+    ("spec/cloth.sway", {"shots": 2}, {"shots": 2}),
+]
+
+
+@pytest.mark.parametrize(("spec", "options", "sizes"), CASES)
+def test_displaced_positions_in_three_js_match_the_ir(page, sin_error, spec, options, sizes):
+    (ce,) = compile_file(ROOT / spec, targets=["three"])
+    manifest = ce.manifest()
+    rng = np.random.default_rng(5)
+    checked = 0
+    for cv in ce.variants:
+        mv = next(v for v in manifest["variants"] if v["name"] == cv.name)
+        if mv["alpha"] != "discard" or mv["sizes"] != sizes:
+            continue
+        for _trial in range(2):
+            values, vertices = random_case(mv, rng, n=512)
+            for name in ("touch_radius", "shot_radius"):
+                if name in values:
+                    values[name] = np.array([rng.uniform(1.0, 3.0)])
+            expected = ir_displaced(cv, mv, values, vertices)
+            world = world_positions(values, vertices, mv)
+            assert np.abs(expected - world).max() > 1e-2, "the case must displace vertices"
+            uniforms = {}
+            model = None
+            for u in mv["uniforms"]:
+                if u["semantic"] == "model":
+                    model = values[u["name"]]
+                elif u["bind"]["three"] and u["name"] in values:
+                    v = np.asarray(values[u["name"]], dtype=float)
+                    uniforms[u["bind"]["three"]] = float(v[0]) if v.size == 1 else v.tolist()
+            verts = {k: np.asarray(v, dtype=float).tolist() for k, v in vertices.items()}
+            args = [
+                f"/{ce.name}/{ce.name}.three.js",
+                {**options, "uniforms": uniforms},
+                model.T.reshape(-1).tolist(),  # column-major, as three.js's Matrix4.fromArray
+                verts,
+            ]
+            got = page.evaluate(f"readBack(...{json.dumps(args)})", timeout_s=120)
+            assert not got["errors"], got["errors"]
+            assert got["sizes"] == sizes and cv.name in got["variants"]
+            positions = np.asarray(got["positions"])
+            assert np.all(positions[:, 3] == 1.0), "every vertex reached its own pixel"
+            # Tolerance: the measured sin/cos error carried through this effect's own formula
+            # (perturbation bound), doubled, plus float32 rounding of the positions and the
+            # inverse(modelMatrix) round trip (a few ulps of |world| and of the model's scale).
+            bound = _perturbation_bound(cv, mv, values, vertices, sin_error, rng)
+            tol = 2.0 * bound + 1e-5 * (1.0 + np.abs(world).max())
+            err = float(np.abs(positions[:, :3] - expected).max())
+            print(
+                f"{cv.name}: max error {err:.2e}, tolerance {tol:.2e} (sin error {sin_error:.2e})"
+            )
+            assert err <= tol, f"{cv.name}: max abs error {err:.2e} > tolerance {tol:.2e}"
+            checked += 1
+    assert checked == 2
+
+
+@pytest.mark.parametrize(
+    ("spec", "options"), [("spec/foliage.sway", {"players": 4}), ("spec/cloth.sway", {"shots": 4})]
+)
+def test_a_lit_scene_moves_over_time_and_its_shadow_follows(page, spec, options):
+    effect = Path(spec).stem
+    result = page.evaluate(
+        f"litScene('/{effect}/{effect}.three.js', {json.dumps(options)}, [0.5, 1.7])", timeout_s=120
+    )
+    assert not result["errors"], result["errors"]
+    assert result["compiled"] == {"material": True, "depth": True}
+    assert min(result["meanBrightness"]) > 5, "the scene is lit"
+    assert result["timesDiffer"] > 0.002 * result["pixels"], result
+    assert result["shadowDiffers"] > 0, "the patched depth material casts the moved shadow"

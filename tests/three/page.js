@@ -1,0 +1,176 @@
+// The three.js target's browser test page: measures SwiftShader's sin(), reads back displaced
+// world positions through a patched material drawn as points, and renders a lit, shadowed scene.
+import * as THREE from "three";
+
+const errors = [];
+let renderer = null;
+
+window.swayReady = (async () => {
+  try {
+    renderer = new THREE.WebGLRenderer({ canvas: document.getElementById("c"), antialias: false });
+    renderer.debug.onShaderError = (gl, program, vs, fs) => {
+      errors.push(`${gl.getProgramInfoLog(program)} | ${gl.getShaderInfoLog(vs)} | ${gl.getShaderInfoLog(fs)}`);
+    };
+    return { ok: true, revision: THREE.REVISION };
+  } catch (e) {
+    return { ok: false, reason: String(e) };
+  }
+})();
+
+function readFloat(rt, w, h) {
+  const out = new Float32Array(w * h * 4);
+  renderer.readRenderTargetPixels(rt, 0, 0, w, h, out);
+  return out;
+}
+
+// sin() and cos() on the GPU against Math.sin/cos for x in [-lo, lo].
+window.measureSin = async (lo = 300) => {
+  const W = 256, H = 64, N = W * H;
+  const xs = new Float32Array(N * 4);
+  for (let i = 0; i < N; i++) xs[4 * i] = -lo + (2 * lo * i) / (N - 1);
+  const tex = new THREE.DataTexture(xs, W, H, THREE.RGBAFormat, THREE.FloatType);
+  tex.needsUpdate = true;
+  const material = new THREE.RawShaderMaterial({
+    glslVersion: THREE.GLSL3,
+    uniforms: { xs: { value: tex } },
+    vertexShader: "in vec3 position; void main() { gl_Position = vec4(position.xy, 0.0, 1.0); }",
+    fragmentShader: `precision highp float; uniform highp sampler2D xs; out vec4 o;
+      void main() { float x = texelFetch(xs, ivec2(gl_FragCoord.xy), 0).r; o = vec4(sin(x), cos(x), x, 1.0); }`,
+  });
+  const scene = new THREE.Scene();
+  const quad = new THREE.Mesh(new THREE.PlaneGeometry(2, 2), material);
+  quad.frustumCulled = false;
+  scene.add(quad);
+  const rt = new THREE.WebGLRenderTarget(W, H, { type: THREE.FloatType, minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter });
+  renderer.setRenderTarget(rt);
+  renderer.render(scene, new THREE.Camera());
+  renderer.setRenderTarget(null);
+  const got = readFloat(rt, W, H);
+  let sinErr = 0, cosErr = 0, passthrough = 0;
+  for (let i = 0; i < N; i++) {
+    const x = xs[4 * i];
+    sinErr = Math.max(sinErr, Math.abs(got[4 * i] - Math.sin(x)));
+    cosErr = Math.max(cosErr, Math.abs(got[4 * i + 1] - Math.cos(x)));
+    passthrough = Math.max(passthrough, Math.abs(got[4 * i + 2] - x));
+  }
+  return { sinErr, cosErr, passthrough, count: N, errors };
+};
+
+function geometryOf(v) {
+  const g = new THREE.BufferGeometry();
+  g.setAttribute("position", new THREE.Float32BufferAttribute(v.position.flat(), 3));
+  g.setAttribute("normal", new THREE.Float32BufferAttribute(v.normal.flat(), 3));
+  g.setAttribute("color", new THREE.Float32BufferAttribute(v.color.flat(), 4));
+  g.setAttribute("uv", new THREE.Float32BufferAttribute(v.uv0.flat(), 2));
+  return g;
+}
+
+// Displaced world positions of `vertices` through swayMaterial(MeshStandardMaterial): another
+// onBeforeCompile, chained after swayMaterial's, writes the world position to a varying and puts
+// vertex i at pixel i of a float target; the object is drawn as THREE.Points.
+window.readBack = async (modulePath, options, model, vertices) => {
+  const mod = await import(modulePath);
+  const n = vertices.position.length;
+  const W = 64, H = Math.ceil(n / W);
+  const base = new THREE.MeshStandardMaterial();
+  const sway = mod.swayMaterial(base, options);
+  const previous = base.onBeforeCompile;
+  base.onBeforeCompile = function (shader, r) {
+    previous.call(this, shader, r);
+    shader.vertexShader = shader.vertexShader
+      .replace("#include <common>", "#include <common>\nvarying vec3 sway_readback;")
+      .replace("#include <project_vertex>", `#include <project_vertex>
+        sway_readback = ( modelMatrix * vec4( transformed, 1.0 ) ).xyz;
+        gl_Position = vec4( ( float( gl_VertexID % ${W} ) + 0.5 ) / ${W}.0 * 2.0 - 1.0,
+                            ( float( gl_VertexID / ${W} ) + 0.5 ) / ${H}.0 * 2.0 - 1.0, 0.0, 1.0 );
+        gl_PointSize = 1.0;`);
+    shader.fragmentShader = "varying vec3 sway_readback;\nvoid main() { gl_FragColor = vec4( sway_readback, 1.0 ); }";
+  };
+  const key = base.customProgramCacheKey;
+  base.customProgramCacheKey = function () { return key.call(this) + "|readback"; };
+  const points = new THREE.Points(geometryOf(vertices), base);
+  points.frustumCulled = false;
+  points.matrixAutoUpdate = false;
+  points.matrix.fromArray(model);
+  const scene = new THREE.Scene();
+  scene.add(points);
+  const rt = new THREE.WebGLRenderTarget(W, H, { type: THREE.FloatType, minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter });
+  renderer.setRenderTarget(rt);
+  renderer.setClearColor(0x000000, 0);
+  renderer.clear();
+  renderer.render(scene, new THREE.Camera());
+  renderer.setRenderTarget(null);
+  const px = readFloat(rt, W, H);
+  const out = [];
+  for (let i = 0; i < n; i++) out.push([px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]]);
+  return { positions: out, sizes: sway.sizes, variants: sway.variants, uniforms: Object.keys(sway.uniforms), errors };
+};
+
+function screenshot(scene, camera, rt) {
+  renderer.setRenderTarget(rt);
+  renderer.render(scene, camera);
+  renderer.setRenderTarget(null);
+  const px = new Uint8Array(rt.width * rt.height * 4);
+  renderer.readRenderTargetPixels(rt, 0, 0, rt.width, rt.height, px);
+  return px;
+}
+
+function differing(a, b) {
+  let count = 0;
+  for (let i = 0; i < a.length; i += 4) if (a[i] !== b[i] || a[i + 1] !== b[i + 1] || a[i + 2] !== b[i + 2]) count++;
+  return count;
+}
+
+// A lit scene: the effect on a MeshStandardMaterial cloth/blade patch casting a shadow from a
+// DirectionalLight onto a plane; screenshots at two times, and with the depth material unpatched.
+window.litScene = async (modulePath, options, times) => {
+  const mod = await import(modulePath);
+  renderer.shadowMap.enabled = true;
+  const geometry = new THREE.PlaneGeometry(2, 3, 16, 24);
+  geometry.translate(0, 1.5, 0);
+  const uv = geometry.attributes.uv;
+  const colors = [];
+  for (let i = 0; i < uv.count; i++) colors.push(uv.getX(i), 0.5 + 0.5 * Math.sin(i), uv.getY(i), 1);
+  geometry.setAttribute("color", new THREE.Float32BufferAttribute(colors, 4));
+  const sway = mod.swayMaterial(new THREE.MeshStandardMaterial({ color: 0x66aa44, side: THREE.DoubleSide }), options);
+  const mesh = sway.apply(new THREE.Mesh(geometry));
+  mesh.castShadow = true;
+  const ground = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), new THREE.MeshStandardMaterial({ color: 0xdddddd }));
+  ground.rotation.x = -Math.PI / 2;
+  ground.receiveShadow = true;
+  const light = new THREE.DirectionalLight(0xffffff, 2.5);
+  light.position.set(4, 6, 3);
+  light.castShadow = true;
+  light.shadow.mapSize.set(512, 512);
+  const scene = new THREE.Scene();
+  scene.add(mesh, ground, light, new THREE.AmbientLight(0xffffff, 0.3));
+  const camera = new THREE.PerspectiveCamera(50, 1, 0.1, 100);
+  camera.position.set(0, 3, 7);
+  camera.lookAt(0, 1, 0);
+  const driver = mod.createSwayDriver([sway]);
+  driver.setWind([2.0, 0, 0.8, 1.3]);
+  driver.setPlayers([{ position: [0.3, 0, 0.2], movement: [0.8, 0, 0] }]);
+  driver.update(times[0]);
+  driver.addShot([0, 1.5, 0], [0, 0, -1], 1.5, times[0]);
+  const rt = new THREE.WebGLRenderTarget(128, 128);
+  const shots = [];
+  for (const t of times) {
+    driver.update(t);
+    shots.push(screenshot(scene, camera, rt));
+  }
+  // Same time, default (undisplaced) shadow caster: the shadow differs where the patch moved.
+  mesh.customDepthMaterial = undefined;
+  const plainShadow = screenshot(scene, camera, rt);
+  mesh.customDepthMaterial = sway.customDepthMaterial;
+  const lit = (px) => { let s = 0; for (let i = 0; i < px.length; i += 4) s += px[i] + px[i + 1] + px[i + 2]; return s / (px.length / 4); };
+  const props = (m) => !!renderer.properties.get(m).currentProgram;
+  return {
+    pixels: 128 * 128,
+    timesDiffer: differing(shots[0], shots[1]),
+    shadowDiffers: differing(shots[shots.length - 1], plainShadow),
+    meanBrightness: shots.map(lit),
+    compiled: { material: props(sway.material), depth: props(sway.customDepthMaterial) },
+    programs: renderer.info.programs.length,
+    errors,
+  };
+};
