@@ -14,7 +14,8 @@ from swaygen.back.printer import Dialect
 from swaygen.back.target import Limits, Output, Target
 
 # GLSL ES 3.00's keywords and reserved words (section 3.8), the ES 1.00 ones, and the
-# builtin functions (a uniform of that name would hide the function).
+# builtin functions (a uniform of that name would hide the function); `average`: glslang
+# rejects a global of that name ("redefinition"), as three.js's common chunk does.
 KEYWORDS = frozenset(
     """attribute const uniform varying break continue do for while if else in out inout float
     int void bool true false lowp mediump highp precision invariant discard return mat2 mat3 mat4
@@ -36,7 +37,7 @@ KEYWORDS = frozenset(
     textureOffset texelFetch texelFetchOffset textureProjOffset textureLodOffset textureProjLod
     textureProjLodOffset textureGrad textureGradOffset textureProjGrad textureProjGradOffset
     texture2D texture2DProj texture2DLod texture2DProjLod textureCube textureCubeLod dFdx dFdy
-    fwidth main""".split()
+    fwidth main average""".split()
 )
 # Prefixes GLSL reserves, and its type families (uvec3, mat2x3, sampler2DArray, image2D, ...).
 PATTERNS = (
