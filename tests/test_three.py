@@ -264,3 +264,18 @@ def test_a_lit_scene_moves_over_time_and_its_shadow_follows(page, spec, options)
     assert min(result["meanBrightness"]) > 5, "the scene is lit"
     assert result["timesDiffer"] > 0.002 * result["pixels"], result
     assert result["shadowDiffers"] > 0, "the patched depth material casts the moved shadow"
+    # The driver wrote every patched material's inputs (see litScene in tests/three/page.js).
+    w = result["written"]
+    assert w["time"] == 1.7 and w["wind"] == pytest.approx([2.0, 0, 0.8, 1.3])
+    if w["player0"] is not None:
+        assert w["player0"] == pytest.approx([0.3, 0, 0.2, 1]) and w["player1"][0] == 1e6
+        assert w["movement0"] == pytest.approx([0.8, 0, 0, 0])
+    if w["shot0"] is not None:
+        assert w["shot0"] == pytest.approx([0, 1.5, 0, 0.5]) and w["shot1"][3] == -1e4
+        assert w["shotVector0"] == pytest.approx([0, 0, -1, 1.5])
+    # Each loop size is its own program; too many asked for gets the largest compiled size.
+    # (the depth material has its own shader, so three.js keys its program apart anyway)
+    small, large, _small_depth, used = result["keys"]
+    assert len({small, large, used}) == 3
+    (axis, sizes), *_ = result["axes"].items()
+    assert result["largest"] == {axis: sizes[-1]}

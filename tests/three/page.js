@@ -162,6 +162,26 @@ window.litScene = async (modulePath, options, times) => {
   mesh.customDepthMaterial = undefined;
   const plainShadow = screenshot(scene, camera, rt);
   mesh.customDepthMaterial = sway.customDepthMaterial;
+  // What the driver wrote, and whether two loop sizes get two programs' cache keys.
+  const u = sway.uniforms;
+  const pick = (semantic) => mod.UNIFORMS.find((x) => x.semantic === semantic);
+  const arr = (semantic, i) => (pick(semantic) ? u[pick(semantic).name].value[i].toArray() : null);
+  const written = {
+    time: u[pick("time").name].value,
+    wind: u[pick("wind").name].value.toArray(),
+    player0: arr("player_position", 0),
+    player1: arr("player_position", 1),
+    movement0: arr("player_movement", 0),
+    shot0: arr("shot_position", 0),
+    shotVector0: arr("shot_vector", 0),
+    shot1: arr("shot_position", 1),
+  };
+  const axis = Object.keys(mod.AXES)[0];
+  const small = mod.swayMaterial(new THREE.MeshStandardMaterial(), { [axis]: 1 });
+  const large = mod.swayMaterial(new THREE.MeshStandardMaterial(), { [axis]: 1000 });
+  const keys = [small.material.customProgramCacheKey(), large.material.customProgramCacheKey(),
+    small.customDepthMaterial.customProgramCacheKey(), sway.material.customProgramCacheKey()];
+  const largest = large.sizes;
   const lit = (px) => { let s = 0; for (let i = 0; i < px.length; i += 4) s += px[i] + px[i + 1] + px[i + 2]; return s / (px.length / 4); };
   const props = (m) => !!renderer.properties.get(m).currentProgram;
   return {
@@ -171,6 +191,10 @@ window.litScene = async (modulePath, options, times) => {
     meanBrightness: shots.map(lit),
     compiled: { material: props(sway.material), depth: props(sway.customDepthMaterial) },
     programs: renderer.info.programs.length,
+    written,
+    keys,
+    largest,
+    axes: mod.AXES,
     errors,
   };
 };

@@ -113,6 +113,11 @@ class ThreeTarget(Target):
     def validators(self, options: dict[str, str]) -> list[Validator]:
         return [THREE_CHUNKS, THREE_NODE]
 
+    def notices(self, options: dict[str, str]) -> list[str]:
+        if shutil.which("node") is None:
+            return ["three: node not on PATH, the .three.js modules' JavaScript is not parsed"]
+        return []
+
 
 # --- validation -------------------------------------------------------------------------------
 
@@ -258,6 +263,10 @@ class NodeCheck(Validator):
     def prepare(self) -> str:
         node = shutil.which("node")
         return f"node ({node})" if node else "node not found: the JavaScript is not parsed"
+
+    def identity(self) -> str:
+        # A verdict reached without node must not be reused once node is there.
+        return f"{self.name} node={shutil.which('node')}"
 
     def plan(self, work, run) -> None:
         for w in work:
