@@ -246,6 +246,8 @@ def test_check_toolchain_names_every_validator() -> None:
         "glslang-hlsl",
         "unity-shaderlab",
         "shadergraph-include",
+        "three-glsl",
+        "three-node",
         "naga",
         "godot-fallback",
     }
