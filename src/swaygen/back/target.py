@@ -72,6 +72,28 @@ class Binding:
     name: str | None  # the declared name the engine binds; None when the engine supplies it
 
 
+# Clip-space conventions (the manifest's `clip_space`): NDC z at the near and far planes, whether
+# +y in NDC is up on screen, the framebuffer's origin, and whether the engine builds
+# view_projection itself (then the rest is the engine's business: Unity reverses z on D3D).
+GL_CLIP = {
+    "depth": [-1, 1],
+    "ndc_y_up": True,
+    "framebuffer_origin": "bottom-left",
+    "engine_matrix": False,
+}
+D3D_CLIP = {
+    "depth": [0, 1],
+    "ndc_y_up": True,
+    "framebuffer_origin": "top-left",
+    "engine_matrix": False,
+}
+ENGINE_CLIP = {
+    "depth": "engine",
+    "ndc_y_up": True,
+    "framebuffer_origin": "engine",
+    "engine_matrix": True,
+}
+
 # Names a user may not give a parameter in any target: the effect language reserves them for
 # generated code. Everything else that a target reserves is renamed in that target only.
 LANGUAGE_PREFIX = "sway_"
@@ -95,12 +117,7 @@ class Target:
     scope: ClassVar[str] = "variant"
     limits: ClassVar[Limits] = Limits()
     # Clip-space conventions of the target's API (the manifest's `clip_space`).
-    clip_space: ClassVar[dict[str, object]] = {
-        "depth": [-1, 1],  # NDC z at the near and far planes
-        "ndc_y_up": True,  # +y in NDC is up on screen
-        "framebuffer_origin": "bottom-left",
-        "engine_matrix": False,  # True: the engine builds view_projection itself
-    }
+    clip_space: ClassVar[dict[str, object]] = GL_CLIP
     options: ClassVar[tuple[ValidatorOption, ...]] = ()  # added to `build` and `validate`
 
     @property

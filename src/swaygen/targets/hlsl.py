@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 
 from swaygen.back.printer import Dialect
-from swaygen.back.target import Limits, Output, Target
+from swaygen.back.target import D3D_CLIP, Limits, Output, Target
 from swaygen.ir.types import Type
 
 # HLSL's reserved words (the DirectX HLSL keyword list) and the intrinsics a uniform would hide.
@@ -70,12 +70,7 @@ class HLSLDialect(Dialect):
 
 
 class HLSLTarget(Target):
-    clip_space = {
-        "depth": [0, 1],
-        "ndc_y_up": True,
-        "framebuffer_origin": "top-left",
-        "engine_matrix": False,
-    }
+    clip_space = D3D_CLIP
     name = "hlsl"
     description = "standalone Cg/HLSL, entry points vert and frag"
     template_folder = "hlsl"

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from swaygen.ir.effect import Uniform
 
 from swaygen.back.printer import Dialect
-from swaygen.back.target import Binding, Limits, Output, Target
+from swaygen.back.target import D3D_CLIP, Binding, Limits, Output, Target
 from swaygen.ir.types import Type
 
 # WGSL's keywords and reserved words (spec section 15), and its predeclared type names.
@@ -106,12 +106,7 @@ def group_of(uniform: Uniform) -> BindGroup:
 
 
 class WGSLTarget(Target):
-    clip_space = {
-        "depth": [0, 1],
-        "ndc_y_up": True,
-        "framebuffer_origin": "top-left",
-        "engine_matrix": False,
-    }
+    clip_space = D3D_CLIP
     name = "wgsl"
     description = "WGSL (WebGPU): one module, vs_main + fs_main, uniforms in 3 bind groups"
     template_folder = "wgsl"

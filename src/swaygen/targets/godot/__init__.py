@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 
 from swaygen.back.printer import Dialect
-from swaygen.back.target import Limits, Output, Target, ValidatorOption
+from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target, ValidatorOption
 from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
 from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
 from swaygen.targets.glsl import GLSLDialect
@@ -40,13 +40,7 @@ class GodotDialect(GLSLDialect):
 
 
 class GodotTarget(Target):
-    # The engine builds view_projection (Unity: reversed z on D3D/Metal/Vulkan).
-    clip_space = {
-        "depth": "engine",
-        "ndc_y_up": True,
-        "framebuffer_origin": "engine",
-        "engine_matrix": True,
-    }
+    clip_space = ENGINE_CLIP
     name = "godot"
     description = "Godot 4 spatial shader (.gdshader), lit by Godot, TIME and MODEL_MATRIX"
     template_folder = "godot"

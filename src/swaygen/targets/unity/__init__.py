@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from swaygen.back.printer import Dialect
-from swaygen.back.target import Limits, Output, Target
+from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import KEYWORDS as HLSL_KEYWORDS
 from swaygen.targets.hlsl import TYPE_NAMES, HLSLDialect
 from swaygen.validate.plugin import Validator
@@ -207,13 +207,7 @@ class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
 
-    # The engine builds view_projection (Unity: reversed z on D3D/Metal/Vulkan).
-    clip_space = {
-        "depth": "engine",
-        "ndc_y_up": True,
-        "framebuffer_origin": "engine",
-        "engine_matrix": True,
-    }
+    clip_space = ENGINE_CLIP
     scope = "effect"
     engine_names = {
         "time": "_Time.y",  # _Time = (t/20, t, 2t, 3t)
