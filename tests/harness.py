@@ -105,19 +105,26 @@ def gl_context():
     return _GL
 
 
-def run_glsl(vertex_src: str, fragment_src: str, variant: dict, values: dict, vertices: dict):
+def run_glsl(
+    vertex_src: str,
+    fragment_src: str,
+    variant: dict,
+    values: dict,
+    vertices: dict,
+    varying: str = "gl_Position",
+):
+    """The first three components of `varying` (a vec3 or vec4 output) for every vertex."""
     ctx = gl_context()
     # wgpu's GL backend makes its own EGL context current on this thread: take ours back.
     with ctx:
-        return _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices)
+        return _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying)
 
 
-def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices):
+def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying):
     import moderngl
 
-    prog = ctx.program(
-        vertex_shader=vertex_src, fragment_shader=fragment_src, varyings=["gl_Position"]
-    )
+    prog = ctx.program(vertex_shader=vertex_src, fragment_shader=fragment_src, varyings=[varying])
+    width = 4 if varying == "gl_Position" else 3
     for u in variant["uniforms"]:
         name = u["name"]
         if name not in values or name not in prog:
@@ -136,9 +143,9 @@ def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices):
     vao = ctx.vertex_array(prog, content)
     fbo = ctx.simple_framebuffer((1, 1))  # transform feedback writes zeros with no framebuffer
     fbo.use()
-    out = ctx.buffer(reserve=n * 16)
+    out = ctx.buffer(reserve=n * 4 * width)
     vao.transform(out, mode=moderngl.POINTS, vertices=n)
-    clip = np.frombuffer(out.read(), dtype="f4").reshape(n, 4)
+    clip = np.frombuffer(out.read(), dtype="f4").reshape(n, width)
     for obj in (out, vao, fbo, prog, *(c[0] for c in content)):
         obj.release()
     return clip[:, :3].astype(np.float64)
@@ -196,15 +203,17 @@ def pack_wgsl_uniforms(variant: dict, values: dict) -> dict[int, bytes]:
 PROBE_GROUP = 3  # after the manifest's groups (0 frame, 1 material, 2 object)
 
 
-def run_wgsl(module_src: str, variant: dict, values: dict, vertices: dict) -> np.ndarray:
-    """Run the module's sway_displacement on every vertex, in a compute entry appended to it,
-    with bind group layouts built from the manifest (not from the shader: layout="auto" would
-    drop bindings the displacement does not read)."""
+def run_wgsl(
+    module_src: str, variant: dict, values: dict, vertices: dict, probe: str = _PROBE
+) -> np.ndarray:
+    """Run the module's sway_displacement on every vertex, in a compute entry appended to it
+    (`probe`, writing one vec4 per vertex), with bind group layouts built from the manifest
+    (not from the shader: layout="auto" would drop bindings the displacement does not read)."""
     import wgpu
 
     dev = wgpu_device()
     n = len(vertices["position"])
-    module = dev.create_shader_module(code=module_src + _PROBE)
+    module = dev.create_shader_module(code=module_src + probe)
     packed = pack_wgsl_uniforms(variant, values)
     compute = wgpu.ShaderStage.COMPUTE
     layouts, groups = [], []
@@ -268,18 +277,30 @@ void main() {
     gl_Position = vec4((MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz, 1.0);  // displaced, world space
 }
 """
+# The world-space normal Godot lights with: MODEL_NORMAL_MATRIX * NORMAL.
+_GODOT_NORMAL_MAIN = """
+void main() {
+    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0;
+    TANGENT = vec3(0.0); BINORMAL = vec3(0.0);
+    vertex();
+    gl_Position = vec4(normalize(transpose(inverse(mat3(MODEL_MATRIX))) * NORMAL), 1.0);
+}
+"""
 _GODOT_PRELUDE = """#version 450
 uniform float TIME; uniform mat4 MODEL_MATRIX;
 in vec3 position; in vec3 normal; in vec4 color; in vec2 uv0;
-vec3 VERTEX; vec3 NORMAL; vec4 COLOR; vec2 UV; vec3 ALBEDO; float ALPHA;
-float ALPHA_SCISSOR_THRESHOLD;
+vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec3 ALBEDO;
+float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
 """
 
 
-def run_godot(shader: str, variant: dict, values: dict, vertices: dict) -> np.ndarray:
-    """Displaced world positions from a .gdshader's vertex() (its text as Godot gets it, with
-    shader_type/render_mode lines and uniform hints dropped). Uniforms are bound by the
-    manifest's Godot names: `bind.godot`, or `engine.godot` where Godot supplies the value."""
+def run_godot(
+    shader: str, variant: dict, values: dict, vertices: dict, normal: bool = False
+) -> np.ndarray:
+    """Displaced world positions (with `normal`, world-space normals) from a .gdshader's
+    vertex() (its text as Godot gets it, with shader_type/render_mode lines and uniform hints
+    dropped). Uniforms are bound by the manifest's Godot names: `bind.godot`, or
+    `engine.godot` where Godot supplies the value."""
     from swaygen.targets.godot.validators import translate
 
     body = translate(shader).split("#line 1\n", 1)[1].rsplit("\nvoid main()", 1)[0]
@@ -296,5 +317,5 @@ def run_godot(shader: str, variant: dict, values: dict, vertices: dict) -> np.nd
     }
     bound = {names[k]: v for k, v in values.items() if k in names}
     fragment = "#version 450\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
-    vertex = _GODOT_PRELUDE + body + _GODOT_MAIN
+    vertex = _GODOT_PRELUDE + body + (_GODOT_NORMAL_MAIN if normal else _GODOT_MAIN)
     return run_glsl(vertex, fragment, renamed, bound, vertices)

@@ -112,8 +112,9 @@ def probe_source(source: str, setup: Sequence[str], outputs: Sequence[str]) -> s
     return source + "\n" + _PROBE_HEAD.replace("{outputs}", str(k)) + "\n".join(lines) + "\n}\n"
 
 
-def hlsl_probe(module: str, vertex_entry: str) -> Probe:
-    """The standalone .hlsl: [world + sway_displacement(world, ...), <vertex_entry>(v) clip]."""
+def hlsl_probe(module: str, vertex_entry: str, normal: bool = False) -> Probe:
+    """The standalone .hlsl: [world + sway_displacement(world, ...), <vertex_entry>(v) clip],
+    and with `normal` the entry's displaced normal output (`normals finite_difference`)."""
     setup, arg = _entry_input(module, vertex_entry, "sway_probe_a")
     setup.append("float3 sway_probe_w = mul(model, float4(sway_probe_v.position.xyz, 1.0)).xyz;")
     displaced = (
@@ -121,10 +122,12 @@ def hlsl_probe(module: str, vertex_entry: str) -> Probe:
         "sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy), 1.0)"
     )
     clip = f"{vertex_entry}({arg}).{_clip_field(module, vertex_entry)}"
-    return Probe(
-        probe_source(module, setup, [displaced, clip]),
-        ("world + sway_displacement(world, ...)", f"{vertex_entry}(v) clip position"),
-    )
+    outputs = [displaced, clip]
+    names = ["world + sway_displacement(world, ...)", f"{vertex_entry}(v) clip position"]
+    if normal:
+        outputs.append(f"float4({vertex_entry}({arg}).normal, 0.0)")
+        names.append(f"{vertex_entry}(v) displaced normal")
+    return Probe(probe_source(module, setup, outputs), tuple(names))
 
 
 def unity_blocks(shader: str, keywords: Sequence[str] = ()) -> list[tuple[str, str]]:
@@ -154,10 +157,11 @@ def unity_blocks(shader: str, keywords: Sequence[str] = ()) -> list[tuple[str, s
     return out
 
 
-def unity_probe(block_source: str, vertex_entry: str) -> Probe:
-    """One program block: [the displaced world position, <vertex_entry>(v) clip position].
-    A Surface Shader's displaced position is its vertex modifier's output in world space;
-    other blocks' is sway_world_position(v)."""
+def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> Probe:
+    """One program block: [the displaced world position, <vertex_entry>(v) clip position],
+    and with `normal` the world-space normal the block lights with. A Surface Shader's
+    displaced position (and normal) is its vertex modifier's output in world space; other
+    blocks' is sway_world_position(v) (and sway_world_normal(v))."""
     if "void sway_vert(inout appdata_full" in block_source:
         setup = ["appdata_full sway_probe_a = (appdata_full)0;"]
         for ty, name, semantic in _fields(block_source, "appdata_full"):
@@ -174,16 +178,22 @@ def unity_probe(block_source: str, vertex_entry: str) -> Probe:
         setup += ["appdata_full sway_probe_b = sway_probe_a;", "sway_vert(sway_probe_b);"]
         world = "float4(mul(unity_ObjectToWorld, float4(sway_probe_b.vertex.xyz, 1.0)).xyz, 1.0)"
         clip = f"{vertex_entry}(sway_probe_a)"
-        return Probe(
-            probe_source(block_source, setup, [world, clip]),
-            ("sway_vert(v) in world space", f"{vertex_entry}(v) clip position"),
-        )
+        outputs = [world, clip]
+        names = ["sway_vert(v) in world space", f"{vertex_entry}(v) clip position"]
+        if normal:  # as UnityObjectToWorldNormal takes it to world space
+            outputs.append(
+                "float4(normalize(mul(sway_probe_b.normal, (float3x3)unity_WorldToObject)), 0.0)"
+            )
+            names.append("sway_vert(v) normal in world space")
+        return Probe(probe_source(block_source, setup, outputs), tuple(names))
     setup, arg = _entry_input(block_source, vertex_entry, "sway_probe_a")
     clip = f"{vertex_entry}({arg}).{_clip_field(block_source, vertex_entry)}"
-    return Probe(
-        probe_source(block_source, setup, [f"float4(sway_world_position({arg}), 1.0)", clip]),
-        ("sway_world_position(v)", f"{vertex_entry}(v) clip position"),
-    )
+    outputs = [f"float4(sway_world_position({arg}), 1.0)", clip]
+    names = ["sway_world_position(v)", f"{vertex_entry}(v) clip position"]
+    if normal:
+        outputs.append(f"float4(sway_world_normal({arg}), 0.0)")
+        names.append("sway_world_normal(v)")
+    return Probe(probe_source(block_source, setup, outputs), tuple(names))
 
 
 def _signature(source: str, entry: str) -> tuple[str, str]:

@@ -224,10 +224,24 @@ def build_manifest(ce: CompiledEffect) -> dict:
             },
         },
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
+        # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
+        # on as the `sway_normal` varying, in world space; engine targets light with it).
+        "normals": _normals(eff),
         # Effect-scoped targets (one shader per effect, variants as keywords): shader name,
         # file and the keyword of each axis value.
         "shaders": _shaders(ce),
         "variants": [_variant_manifest(ce, cv) for cv in ce.variants],
+    }
+
+
+def _normals(eff: EffectIR) -> dict:
+    if eff.normals is None:
+        return {"method": "keep"}
+    return {
+        "method": eff.normals.method,
+        "epsilon": eff.normals.epsilon,
+        "epsilon_space": "object",
+        "varying": "sway_normal",
     }
 
 
@@ -249,11 +263,15 @@ def _shaders(ce: CompiledEffect) -> dict:
     return out
 
 
-def _varyings(iface: VariantInterface) -> list[dict]:
+def _varyings(effect: EffectIR, iface: VariantInterface) -> list[dict]:
     """What the vertex stage hands the fragment stage (standalone targets)."""
     out = [{"name": "sway_uv", "type": "vec2", "location": 0, "meaning": "uv0"}]
     if any(a.vertex_value == "color" for a in iface.attributes):
         out.append({"name": "sway_color", "type": "vec4", "location": 1, "meaning": "color"})
+    if effect.normals is not None:
+        out.append(
+            {"name": "sway_normal", "type": "vec3", "location": 2, "meaning": "displaced_normal"}
+        )
     return out
 
 
@@ -313,7 +331,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
             {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}
             for a in iface.attributes
         ],
-        "varyings": _varyings(iface),
+        "varyings": _varyings(ce.effect, iface),
         "pipeline": iface.pipeline,
         "layout": layouts,
     }

@@ -51,6 +51,8 @@ class VariantInterface:
 
 def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:
     used = {n.value for n in walk(displacement) if n.op == "vertex"}
+    if effect.normals is not None:
+        used.add("normal")  # the tangents of the finite differences are built from it
     attributes = [a for a in ATTRIBUTES if a.vertex_value in used or a.name in ("position", "uv0")]
     uniforms = [
         BoundUniform(u, variant.size(u.array_axis) if u.array_axis else None)

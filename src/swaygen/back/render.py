@@ -14,7 +14,7 @@ from swaygen.back.interface import VariantInterface
 from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
 from swaygen.ir.effect import EffectIR
-from swaygen.ir.nodes import Node
+from swaygen.ir.nodes import FLOAT, Node
 from swaygen.resources import templates_dir
 
 
@@ -89,6 +89,10 @@ def variant_context(
         "result": fn.result,
         "result_origin": fn.result_origin,
         "layout": target.layout(iface, bindings),
+        # `normals finite_difference`: the step as a literal of this target's language
+        "normals": None
+        if effect.normals is None
+        else {"epsilon": d.const(effect.normals.epsilon, FLOAT)},
         "fmt": format_number,
         **target.context(effect, iface),
     }

@@ -162,6 +162,13 @@ class Displace:
 
 
 @dataclass
+class Normals:
+    method: str  # 'keep' | 'finite_difference' (checked by the IR)
+    epsilon: Expr | None
+    span: Span
+
+
+@dataclass
 class EffectDef:
     name: str
     span: Span
@@ -173,6 +180,7 @@ class EffectDef:
     axes: list[Axis] = field(default_factory=list)
     lets: list[Let] = field(default_factory=list)
     displace: list[Displace] = field(default_factory=list)
+    normals: list[Normals] = field(default_factory=list)
 
 
 @dataclass

@@ -280,6 +280,7 @@ class _ToAst(Transformer):
                 ast.Axis: eff.axes,
                 ast.Let: eff.lets,
                 ast.Displace: eff.displace,
+                ast.Normals: eff.normals,
             }[type(s)].append(s)
         return eff
 
@@ -331,6 +332,11 @@ class _ToAst(Transformer):
     @v_args(meta=True)
     def displace_stmt(self, meta, children):
         return ast.Displace(children[0], self._span(meta))
+
+    @v_args(meta=True)
+    def normals_stmt(self, meta, children):
+        method, epsilon = children
+        return ast.Normals(str(method), epsilon, self._span(meta))
 
     @v_args(meta=True)
     def let_stmt(self, meta, children):

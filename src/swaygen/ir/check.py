@@ -14,7 +14,14 @@ from swaygen.front import ast
 from swaygen.front.loader import Program
 from swaygen.ir.axes import check_axes
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.effect import FRAGMENT_UNIFORMS, Channel, EffectIR, Uniform
+from swaygen.ir.effect import (
+    FRAGMENT_UNIFORMS,
+    NORMALS_EPSILON,
+    Channel,
+    EffectIR,
+    Normals,
+    Uniform,
+)
 from swaygen.ir.expressions import CONSTRUCTORS, Expressions
 from swaygen.ir.nodes import VEC3, Graph, Node, walk
 from swaygen.ir.report import Abort, Report
@@ -23,6 +30,7 @@ from swaygen.ir.terms import Terms
 from swaygen.ir.uniforms import declare_uniforms
 
 CHANNEL_ATTRIBUTES = ("color", "uv", "normal", "position")
+NORMALS_METHODS = ("keep", "finite_difference")
 
 
 class Checker:
@@ -88,6 +96,7 @@ class Checker:
         for let in eff.lets:
             exprs.let(let, scope)
         displacement = self._displacement(eff, scope, exprs)
+        normals = self._normals(eff, exprs)
         if len(self.report.diags) > n_before or displacement is None:
             return None
         return EffectIR(
@@ -103,7 +112,44 @@ class Checker:
             span=eff.span,
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=_unused(uniforms, displacement),
+            normals=normals,
         )
+
+    def _normals(self, eff: ast.EffectDef, exprs: Expressions) -> Normals | None:
+        for extra in eff.normals[1:]:
+            self.report.err(
+                "`normals` is given twice", extra.span, f"first at {eff.normals[0].span}"
+            )
+        if not eff.normals:
+            return None
+        stmt = eff.normals[0]
+        if stmt.method not in NORMALS_METHODS:
+            self.report.err(
+                f"unknown normals method `{stmt.method}`",
+                stmt.span,
+                did_you_mean(stmt.method, NORMALS_METHODS)
+                or "use `normals finite_difference` or `normals keep`",
+            )
+            return None
+        if stmt.method == "keep":
+            if stmt.epsilon is not None:
+                self.report.err("`normals keep` takes no step size", stmt.epsilon.span)
+            return None
+        epsilon = NORMALS_EPSILON
+        if stmt.epsilon is not None:
+            try:
+                node = exprs.expr(stmt.epsilon, Scope({}))
+            except Abort:  # e.g. a name: reported where it stands
+                return None
+            if not node.is_const or node.type.name != "float" or not 0 < node.value <= 1:
+                self.report.err(
+                    "the finite-difference step must be a constant number in (0, 1]",
+                    stmt.epsilon.span,
+                    "it is in object-space units: 0.01 is 1 cm on a mesh modelled in metres",
+                )
+                return None
+            epsilon = float(node.value)
+        return Normals(stmt.method, epsilon, stmt.span)
 
     def _displacement(self, eff: ast.EffectDef, scope: Scope, exprs: Expressions) -> Node | None:
         if not eff.displace:

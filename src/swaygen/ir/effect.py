@@ -56,6 +56,22 @@ class Variant:
 _AXIS_ABBREV = {"players": "p", "shots": "s"}
 
 
+# How far apart (object-space units) the finite-difference samples are, unless the source says.
+NORMALS_EPSILON = 0.01
+
+
+@dataclass(frozen=True)
+class Normals:
+    """`normals finite_difference(epsilon)`: the vertex stage recomputes the normal of the
+    displaced surface from the displacement at two more points, epsilon apart along two
+    tangents perpendicular to the mesh normal (the same function, so any term, user terms and
+    loops included, is covered). The default (`keep`) leaves the mesh normal as it is."""
+
+    method: str  # 'finite_difference'
+    epsilon: float
+    span: Span | None = None
+
+
 @dataclass
 class EffectIR:
     name: str
@@ -70,6 +86,7 @@ class EffectIR:
     span: Span | None = None
     axes_span: Span | None = None  # the first loop-size axis, for diagnostics about variants
     warnings: list[Diagnostic] = field(default_factory=list)  # reported, never fatal
+    normals: Normals | None = None  # None: the mesh normal is kept
 
     def variants(self) -> list[Variant]:
         names = list(self.axes)

@@ -54,7 +54,8 @@ THREE_NAMES = frozenset(
     directionalShadowMatrix spotLightMatrix pointShadowMatrix directionalLightShadows
     spotLightShadows pointLightShadows clippingPlanes referencePosition nearDistance
     farDistance shadowWorldNormal shadowWorldPosition sway_world_position sway_object_position
-    sway_color sway_offset sway_displacement sway_inverse_model""".split()
+    sway_color sway_offset sway_displacement sway_inverse_model
+    sway_displaced_normal sway_world_normal sway_model""".split()
 )
 THREE_PATTERNS = (
     # three.js's defines and the macros its chunks test (USE_MAP, MAP_UV, PI, EPSILON, ...)
@@ -141,6 +142,9 @@ uniform bool isOrthographic;
 in vec3 position;
 in vec3 normal;
 in vec2 uv;
+#ifdef USE_TANGENT
+in vec4 tangent;
+#endif
 #ifdef USE_INSTANCING
 in mat4 instanceMatrix;
 #endif
@@ -154,7 +158,7 @@ in vec3 color;
 # the second one instanced.
 COLOR_CASES = {
     "vec4 color": "#define USE_COLOR\n#define USE_COLOR_ALPHA",
-    "vec3 color, instanced": "#define USE_COLOR\n#define USE_INSTANCING",
+    "vec3 color, instanced, tangents": "#define USE_COLOR\n#define USE_INSTANCING\n#define USE_TANGENT",
 }
 
 
@@ -194,12 +198,21 @@ def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: 
     chunk in main() after `transformed` exists; `#line` keeps the .three.js line numbers."""
     start, body = chunks[group]
     call_start, call = chunks["call"]
+    normal: list[str] = []
+    if "normal" in chunks:  # after <beginnormal_vertex>, which declares objectNormal
+        normal_start, normal_body = chunks["normal"]
+        normal = [f"#line {normal_start}", *normal_body]
     return "\n".join(
         [
             STUB_HEAD.format(defines=defines),
             f"#line {start}",
             *body,
             "void main() {",
+            "    vec3 objectNormal = vec3( normal );",
+            "#ifdef USE_TANGENT",
+            "    vec3 objectTangent = vec3( tangent.xyz );",
+            "#endif",
+            *normal,
             "    vec3 transformed = vec3( position );",
             f"#line {call_start}",
             *call,

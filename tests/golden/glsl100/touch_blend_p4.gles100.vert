@@ -29,7 +29,8 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
 
 void main() {
     vec3 world = (model * vec4(position, 1.0)).xyz;
-    vec3 displaced = world + sway_displacement(world, position, vec3(0.0), color, uv0);
+    vec3 sway_offset = sway_displacement(world, position, vec3(0.0), color, uv0);
+    vec3 displaced = world + sway_offset;
     gl_Position = view_projection * vec4(displaced, 1.0);
     sway_uv = uv0;
     sway_color = color;

@@ -29,7 +29,8 @@ float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_no
 VertexOutput vert(VertexInput v) {
     VertexOutput o;
     float3 world = mul(model, float4(v.position, 1.0)).xyz;
-    float3 displaced = world + sway_displacement(world, v.position, float3(0.0, 0.0, 0.0), v.color, v.uv0);
+    float3 sway_offset = sway_displacement(world, v.position, float3(0.0, 0.0, 0.0), v.color, v.uv0);
+    float3 displaced = world + sway_offset;
     o.clip_position = mul(view_projection, float4(displaced, 1.0));
     o.uv = v.uv0;
     return o;

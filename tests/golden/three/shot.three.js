@@ -121,6 +121,11 @@ transformed = ( inverse( sway_model ) * vec4( sway_world_position + sway_offset,
 // sway-glsl-end
 `;
 
+// Added after `#include <beginnormal_vertex>` (materials that light: the depth and distance
+// materials have none): nothing, the effect keeps the mesh normal (`normals keep`).
+const NORMAL = `
+`;
+
 // What an input is until the driver sets it: players and shots far away, no wind.
 const FAR = [1e6, 1e6, 1e6, 0];
 const INPUT_DEFAULTS = {
@@ -205,6 +210,7 @@ function patch(material, group, uniforms) {
     }
     shader.vertexShader = shader.vertexShader
       .replace("#include <common>", "#include <common>\n" + group.glsl)
+      .replace("#include <beginnormal_vertex>", "#include <beginnormal_vertex>\n" + NORMAL)
       .replace("#include <begin_vertex>", "#include <begin_vertex>\n" + CALL);
   };
   const previousKey = material.customProgramCacheKey;

@@ -106,6 +106,12 @@ Shader "swaygen/urp/touch"
             return world + sway_displacement(world, v.positionOS.xyz, v.normalOS, v.color, v.uv);
         }
 
+        // The world-space normal: the mesh's (`normals keep`).
+        float3 sway_world_normal(SwayAttributes v)
+        {
+            return TransformObjectToWorldNormal(v.normalOS);
+        }
+
         // Alpha of the surface; cut out below the cutoff (discard mode) or, for the depth and
         // shadow passes of a blended surface, where it is mostly transparent.
         half sway_alpha(float2 uv, bool depth_pass)
@@ -157,7 +163,7 @@ Shader "swaygen/urp/touch"
                 UNITY_TRANSFER_INSTANCE_ID(v, o);
                 o.positionWS = sway_world_position(v);
                 o.positionCS = TransformWorldToHClip(o.positionWS);
-                o.normalWS = TransformObjectToWorldNormal(v.normalOS);
+                o.normalWS = sway_world_normal(v);
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 o.fogFactor = ComputeFogFactor(o.positionCS.z);
                 return o;
@@ -220,7 +226,7 @@ Shader "swaygen/urp/touch"
                 SwayDepthVaryings o = (SwayDepthVaryings)0;
                 UNITY_SETUP_INSTANCE_ID(v);
                 float3 world = sway_world_position(v);
-                float3 normal = TransformObjectToWorldNormal(v.normalOS);
+                float3 normal = sway_world_normal(v);
             #if defined(_CASTING_PUNCTUAL_LIGHT_SHADOW)
                 float3 light = normalize(_LightPosition - world);
             #else
@@ -308,7 +314,7 @@ Shader "swaygen/urp/touch"
                 SwayNormalsVaryings o = (SwayNormalsVaryings)0;
                 UNITY_SETUP_INSTANCE_ID(v);
                 o.positionCS = TransformWorldToHClip(sway_world_position(v));
-                o.normalWS = TransformObjectToWorldNormal(v.normalOS);
+                o.normalWS = sway_world_normal(v);
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 return o;
             }

@@ -46,7 +46,8 @@ fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_norma
 fn vs_main(v: VertexInput) -> VertexOutput {
     var o: VertexOutput;
     let world = (object.model * vec4<f32>(v.position, 1.0)).xyz;
-    let displaced = world + sway_displacement(world, v.position, vec3<f32>(0.0), v.color, v.uv0);
+    let sway_offset = sway_displacement(world, v.position, vec3<f32>(0.0), v.color, v.uv0);
+    let displaced = world + sway_offset;
     o.clip_position = frame.view_projection * vec4<f32>(displaced, 1.0);
     o.uv = v.uv0;
     o.color = v.color;

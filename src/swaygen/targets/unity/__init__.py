@@ -331,6 +331,8 @@ class URPTarget(UnityFamily):
             "file": self.filenames(effect.name)["graph"],
             "function": f"Sway{pascal(effect.name)}_float",
         }
+        if effect.normals is not None:
+            info["graph"]["normal_function"] = f"Sway{pascal(effect.name)}Normal_float"
         return info
 
     def validators(self, options: dict[str, str]) -> list[Validator]:

@@ -299,29 +299,38 @@ _GRAPH_FUNCTION = re.compile(r"^void\s+(\w+)_float\s*\(([^)]*)\)", re.M)
 
 
 def graph_call(include: str) -> str:
-    """Entry points that call the include's `<Name>_float` and `<Name>_half` the way a Shader
-    Graph does: every input port from the vertex, the output into the position."""
-    match = _GRAPH_FUNCTION.search(include)
-    if not match:
+    """Entry points that call each of the include's `<Name>_float` and `<Name>_half` functions
+    the way a Shader Graph does: every input port from the vertex, every output port summed
+    into the position."""
+    functions = _GRAPH_FUNCTION.findall(include)
+    if not functions:
         return "#error no `void <Name>_float(...)` Custom Function found"
-    name, params = match.group(1), [p.split() for p in match.group(2).split(",")]
-    args = []
-    for words in params:
-        if words[0] == "out":
-            continue
-        ty = words[0]
-        args.append(
-            {"float3": "v.position", "float4": "v.color", "float2": "v.uv"}.get(ty, f"({ty})0.5")
-        )
+    body = []
+    for k, (name, params) in enumerate(functions):
+        args: list[str] = []
+        outs: list[str] = []
+        for words in (p.split() for p in params.split(",")):
+            if words[0] == "out":
+                outs.append(f"sway_out{k}_{len(outs)}")
+                continue
+            ty = words[0]
+            args.append(
+                {"float3": "v.position", "float4": "v.color", "float2": "v.uv"}.get(
+                    ty, f"({ty})0.5"
+                )
+            )
+        for precision in ("float", "half"):
+            names = [f"{o}_{precision}" for o in outs]
+            body += [f"    {precision}3 {n};" for n in names]
+            body.append(f"    {name}_{precision}({', '.join([*args, *names])});")
+            body += [f"    sum += (float3){n};" for n in names]
     return "\n".join(
         [
             "struct sway_graph_in { float3 position : POSITION; float4 color : COLOR; float2 uv : TEXCOORD0; };",
             "float4 sway_graph_vert(sway_graph_in v) : SV_POSITION {",
-            "    float3 displaced;",
-            f"    {name}_float({', '.join(args)}, displaced);",
-            "    half3 displaced_half;",
-            f"    {name}_half({', '.join(args)}, displaced_half);",
-            "    return TransformWorldToHClip(displaced + (float3)displaced_half);",
+            "    float3 sum = 0;",
+            *body,
+            "    return TransformWorldToHClip(sum);",
             "}",
             "float4 sway_graph_frag() : SV_Target { return 0; }",
         ]
