@@ -17,7 +17,7 @@ from pathlib import Path
 
 from swaygen.ir.nodes import Node, Type, walk
 
-PREC_ADD, PREC_MUL, PREC_UNARY, PREC_ATOM = 70, 80, 90, 100
+PREC_COMPARE, PREC_ADD, PREC_MUL, PREC_UNARY, PREC_ATOM = 60, 70, 80, 90, 100
 _BINOP_PREC = {"+": PREC_ADD, "-": PREC_ADD, "*": PREC_MUL, "/": PREC_MUL}
 _LEAVES = ("const", "uniform", "vertex", "loopvar", "index")
 
@@ -63,6 +63,10 @@ class Dialect:
 
     def index(self, array: str, idx: str) -> str:
         return f"{array}[{idx}]"
+
+    def select(self, cond: str, yes: str, no: str) -> str:
+        """`yes` where `cond` holds, else `no` (cond is a scalar bool; yes/no of one type)."""
+        return f"({cond} ? {yes} : {no})"
 
     # statements
     def declare(self, ty: Type, name: str, expr: str) -> str:
@@ -191,6 +195,13 @@ class _Emitter:
             left = self.operand(n.args[0], p)
             right = self.operand(n.args[1], p + 1)
             return f"{left} {n.value} {right}", p
+        if op == "compare":
+            left = self.operand(n.args[0], PREC_ADD)
+            right = self.operand(n.args[1], PREC_ADD)
+            return f"{left} {n.value} {right}", PREC_COMPARE
+        if op == "select":
+            cond, yes, no = (self.operand(a, PREC_COMPARE) for a in n.args)
+            return d.select(cond, yes, no), PREC_ATOM
         if op == "neg":
             return f"-{self.operand(n.args[0], PREC_UNARY + 1)}", PREC_UNARY
         if op == "swizzle":

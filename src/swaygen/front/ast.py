@@ -32,7 +32,7 @@ class Unary(Expr):
 
 @dataclass
 class Binary(Expr):
-    op: str  # '+', '-', '*', '/'
+    op: str  # '+', '-', '*', '/', or a comparison: '<', '>', '<=', '>=', '==', '!='
     left: Expr
     right: Expr
 

@@ -355,6 +355,11 @@ class _ToAst(Transformer):
 
         return method
 
+    @v_args(meta=True)
+    def compare(self, meta, children):
+        left, op, right = children
+        return ast.Binary(self._span(meta), str(op), left, right)
+
     add = _bin("+")
     sub = _bin("-")
     mul = _bin("*")

@@ -23,7 +23,7 @@ from swaygen.ir.effect import (
     Uniform,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, Expressions
-from swaygen.ir.nodes import VEC3, Graph, Node, walk
+from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 from swaygen.ir.terms import Terms
@@ -39,7 +39,8 @@ class Checker:
         self.graph = Graph()
         self.report = Report()
         self.layouts: dict[str, ast.LayoutDef] = {}
-        self.terms = Terms(self.graph, self.report, self._collect_definitions())
+        definitions = self._collect_definitions()
+        self.terms = Terms(self.graph, self.report, definitions, self._channel_types())
 
     def check(self) -> list[EffectIR]:
         effects = []
@@ -62,6 +63,18 @@ class Checker:
         if self.report.diags:
             raise SwayError(self.report.unique(), self.program.sources)
         return effects
+
+    def _channel_types(self) -> dict[str, Type]:
+        """Every channel name a layout or an effect of the program binds (terms may read
+        them), typed by its component count; the first binding's width wins."""
+        out: dict[str, Type] = {}
+        for mod in self.program.modules.values():
+            binds = [b for lay in mod.layouts for b in lay.channels]
+            binds += [b for eff in mod.effects for b in eff.channels]
+            for b in binds:
+                if 1 <= len(b.component) <= 4:
+                    out.setdefault(b.name, vec(len(b.component)))
+        return out
 
     def _collect_definitions(self) -> dict[str, ast.TermDef]:
         terms: dict[str, ast.TermDef] = {}
@@ -194,7 +207,8 @@ class Checker:
                 continue
             if b.attribute not in CHANNEL_ATTRIBUTES:
                 self.report.err(
-                    f"channels bind vertex data (`color`, `uv`, `normal`), not `{b.attribute}`",
+                    "channels bind vertex data (`color`, `uv`, `normal`, `position`), "
+                    f"not `{b.attribute}`",
                     b.span,
                     did_you_mean(b.attribute, set(CHANNEL_ATTRIBUTES)),
                 )

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.nodes import Node, walk
+from swaygen.ir.nodes import COMPARE, Node, walk
 
 
 def evaluate(
@@ -66,6 +66,10 @@ def _node(node: Node, vals, uniforms, vertex, n: int, env) -> np.ndarray:
     if op == "binop":
         a, b = arg(0), arg(1)
         return {"+": np.add, "-": np.subtract, "*": np.multiply, "/": np.divide}[node.value](a, b)
+    if op == "compare":
+        return COMPARE[node.value](arg(0), arg(1)).astype(np.float64)  # 1.0 where true
+    if op == "select":
+        return np.where(arg(0) > 0.5, arg(1), arg(2))
     if op == "neg":
         return -arg(0)
     if op == "swizzle":

@@ -9,7 +9,20 @@ from typing import TYPE_CHECKING
 from swaygen.diagnostics import Span, did_you_mean
 from swaygen.front import ast
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.nodes import FLOAT, INT, TYPES, VEC2, VEC3, VEC4, Graph, Node, has_zero, vec
+from swaygen.ir.nodes import (
+    BOOL,
+    COMPARE,
+    FLOAT,
+    INT,
+    TYPES,
+    VEC2,
+    VEC3,
+    VEC4,
+    Graph,
+    Node,
+    has_zero,
+    vec,
+)
 from swaygen.ir.optimize import sum_of
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import ArrayInput, FragmentOnly, LoopVar, Scope
@@ -75,6 +88,8 @@ class Expressions:
         if isinstance(e, ast.Unary):
             v = self._value(self.expr(e.operand, scope), e.operand.span)
             return g.make("neg", v.type, (v,), None, e.span)
+        if isinstance(e, ast.Binary) and e.op in COMPARE:
+            return self._compare(e, scope)
         if isinstance(e, ast.Binary):
             a = self._value(self.expr(e.left, scope), e.left.span)
             b = self._value(self.expr(e.right, scope), e.right.span)
@@ -98,7 +113,51 @@ class Expressions:
             return self._sum(e, scope)
         raise AssertionError(f"unhandled expression {type(e).__name__}")
 
+    def _compare(self, e: ast.Binary, scope: Scope) -> Node:
+        a = self._value(self.expr(e.left, scope), e.left.span)
+        b = self._value(self.expr(e.right, scope), e.right.span)
+        for side, node in ((e.left, a), (e.right, b)):
+            if node.type != FLOAT:
+                self.report.fail(
+                    f"`{e.op}` compares two floats, not a {node.type}",
+                    side.span,
+                    "compare one component, e.g. `v.y > 0`, or a length: `length(v) > 1`",
+                )
+        return self.graph.make("compare", BOOL, (a, b), e.op, e.span)
+
+    def _select(self, e: ast.Call, scope: Scope) -> Node:
+        fail = self.report.fail
+        if len(e.args) != 3:
+            fail(
+                f"`select` takes 3 argument(s), got {len(e.args)}",
+                e.span,
+                "select(condition, value if true, value if false)",
+            )
+        cond = self.expr(e.args[0], scope)
+        if cond.type != BOOL:
+            fail(
+                f"the condition of `select` is a comparison, not a {cond.type}",
+                e.args[0].span,
+                "e.g. `select(x > 0, a, b)`",
+            )
+        yes, no = (self._value(self.expr(a, scope), a.span) for a in e.args[1:])
+        if yes.type != no.type:
+            if FLOAT not in (yes.type, no.type):
+                fail(f"`select` cannot choose between a {yes.type} and a {no.type}", e.span)
+            ty = yes.type if yes.type != FLOAT else no.type
+            yes, no = (
+                x if x.type == ty else self.graph.make("splat", ty, (x,), None, x.span)
+                for x in (yes, no)
+            )
+        return self.graph.make("select", yes.type, (cond, yes, no), None, e.span)
+
     def _value(self, node: Node, span: Span) -> Node:
+        if node.type == BOOL:
+            self.report.fail(
+                "a comparison is true or false, not a number",
+                span,
+                "choose with it: `select(a < b, x, y)` (or `step(b, a)` for 0 or 1)",
+            )
         if node.type == INT:
             self.report.fail(
                 "a loop index can only index arrays",
@@ -185,14 +244,16 @@ class Expressions:
 
     def _call(self, e: ast.Call, scope: Scope) -> Node:
         fail = self.report.fail
+        if e.func == "select" and "select" not in self.terms:
+            return self._select(e, scope)
         args = [self._value(self.expr(a, scope), a.span) for a in e.args]
         if e.func in CONSTRUCTORS:
             return self._construct(e, CONSTRUCTORS[e.func], args)
         if e.func in self.terms:
-            return self.terms.inline(e, args)
+            return self.terms.inline(e, args, scope)
         spec = BUILTINS.get(e.func)
         if spec is None:
-            known = set(BUILTINS) | set(self.terms.names()) | set(CONSTRUCTORS)
+            known = set(BUILTINS) | set(self.terms.names()) | set(CONSTRUCTORS) | {"select"}
             hint = did_you_mean(e.func, known)
             if scope.lookup(e.func) is not None:
                 hint = f"`{e.func}` is a value, not a function"

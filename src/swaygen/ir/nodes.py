@@ -10,11 +10,11 @@ from __future__ import annotations
 from collections.abc import Callable, Iterator
 
 from swaygen.diagnostics import Span
-from swaygen.ir.types import FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4, Type, vec
+from swaygen.ir.types import BOOL, FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3, VEC4, Type, vec
 
 # The types are re-exported: most users of the IR import everything from here.
 __all__ = [
-    "FLOAT", "INT", "MAT4", "TEXTURE", "TYPES", "VEC2", "VEC3", "VEC4",
+    "BOOL", "FLOAT", "INT", "MAT4", "TEXTURE", "TYPES", "VEC2", "VEC3", "VEC4",
     "Graph", "Node", "Type", "has_zero", "vec", "walk",
 ]  # fmt: skip
 
@@ -25,7 +25,10 @@ __all__ = [
 #   vertex   'world' | 'position' | 'normal' | 'color' | 'uv'
 #   loopvar  loop id (int)
 #   param    (term name, parameter index): placeholder inside a checked term body
+#   channel  channel name: placeholder inside a checked term body (the caller's binding)
 #   binop    '+' | '-' | '*' | '/'
+#   compare  '<' | '>' | '<=' | '>=' | '==' | '!='; args = (a, b), scalars; type bool
+#   select   None; args = (condition, if true, if false)
 #   neg      None
 #   call     builtin name (GLSL spelling)
 #   swizzle  components, canonical 'xyzw' letters
@@ -33,6 +36,16 @@ __all__ = [
 #   vec      None; args = components (a vector constructor)
 #   splat    None; args = (scalar,)
 #   sum      (axis, loop id, count | None); args = (body,)
+COMPARE: dict[str, Callable[[float, float], bool]] = {
+    "<": lambda x, y: x < y,
+    ">": lambda x, y: x > y,
+    "<=": lambda x, y: x <= y,
+    ">=": lambda x, y: x >= y,
+    "==": lambda x, y: x == y,
+    "!=": lambda x, y: x != y,
+}
+
+
 class Node:
     __slots__ = ("op", "type", "args", "value", "span")
 
@@ -139,6 +152,13 @@ class Graph:
             return None
         if op == "swizzle":
             return self._fold_swizzle(ty, args[0], value, span)
+        if op == "select":
+            cond, yes, no = args
+            if yes is no:
+                return yes
+            if cond.op == "compare" and all(a.is_const for a in cond.args):
+                x, y = (a.value for a in cond.args)
+                return yes if COMPARE[cond.value](x, y) else no
         if op == "vec" and consts:
             flat: list[float] = []
             for v in consts:

@@ -1,22 +1,33 @@
 """User terms: each is checked once, with placeholder parameters, and inlined at each call by
 substitution into the interned graph, so a term used twice costs nothing extra and shared
-subexpressions (`length(M)`, `1/s`, ...) are computed once in the emitted code."""
+subexpressions (`length(M)`, `1/s`, ...) are computed once in the emitted code.
+
+A term may read channels by name (`phase`, `loose`, ...): any channel some layout or effect
+of the program binds. Its body holds a placeholder for each; the call site puts in the calling
+effect's binding, so one term works with every layout that has the channel."""
 
 from __future__ import annotations
 
 from swaygen.diagnostics import Span
 from swaygen.front import ast
 from swaygen.ir.expressions import Expressions, resolve_type
-from swaygen.ir.nodes import FLOAT, TYPES, Graph, Node
+from swaygen.ir.nodes import FLOAT, TYPES, Graph, Node, Type, walk
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 
 
 class Terms:
-    def __init__(self, graph: Graph, report: Report, definitions: dict[str, ast.TermDef]):
+    def __init__(
+        self,
+        graph: Graph,
+        report: Report,
+        definitions: dict[str, ast.TermDef],
+        channels: dict[str, Type] | None = None,
+    ):
         self.graph = graph
         self.report = report
         self.definitions = definitions
+        self.channels = channels or {}  # every channel name the program binds, and its type
         self._checked: dict[str, tuple[list[Node], Node] | None] = {}  # None: it failed
         self._stack: list[str] = []  # terms being checked (recursion detection)
 
@@ -62,7 +73,10 @@ class Terms:
     def _check(self, name: str, term: ast.TermDef) -> tuple[list[Node], Node]:
         exprs = Expressions(self.graph, self.report, self, axes=None)
         params: list[Node] = []
-        names = exprs.vertex_values()
+        names: dict[str, object] = {
+            c: self.graph.make("channel", ty, (), c) for c, ty in self.channels.items()
+        }
+        names.update(exprs.vertex_values())
         bad = False
         for i, p in enumerate(term.params):
             ty = resolve_type(self.report, p.type, {}, allow_array=False)
@@ -90,7 +104,7 @@ class Terms:
             raise Abort
         return params, body
 
-    def inline(self, call: ast.Call, args: list[Node]) -> Node:
+    def inline(self, call: ast.Call, args: list[Node], scope: Scope) -> Node:
         term = self.definitions[call.func]
         if len(args) != len(term.params):
             self.report.fail(
@@ -104,5 +118,15 @@ class Terms:
                 self.report.fail(
                     f"argument `{tp.name}` of `{call.func}` is a {p.type}, got {a.type}", e.span
                 )
-        by_param = {id(p): a for p, a in zip(params, args, strict=True)}
+        by_param: dict[int, Node] = {id(p): a for p, a in zip(params, args, strict=True)}
+        for n in walk(body):
+            if n.op == "channel":  # the caller's binding of the channel
+                bound = scope.lookup(n.value)
+                if not isinstance(bound, Node) or bound.type != n.type:
+                    self.report.fail(
+                        f"term `{call.func}` reads channel `{n.value}`, which is not bound here",
+                        call.span,
+                        f"bind it (`channel {n.value} = color.b`) or use a layout that has it",
+                    )
+                by_param[id(n)] = bound
         return self.graph.substitute(body, lambda n: by_param.get(id(n)))

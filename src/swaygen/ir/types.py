@@ -19,6 +19,8 @@ VEC2 = Type("vec2", 2)
 VEC3 = Type("vec3", 3)
 VEC4 = Type("vec4", 4)
 INT = Type("int", 1)
+# A comparison's result: only `select(condition, a, b)` takes it.
+BOOL = Type("bool", 1)
 # Interface-only types: the displacement IR never computes with these.
 MAT4 = Type("mat4", 16)
 TEXTURE = Type("texture2d", 0)

@@ -56,6 +56,7 @@ class GLSLDialect(Dialect):
         "vec3": "vec3",
         "vec4": "vec4",
         "int": "int",
+        "bool": "bool",
         "mat4": "mat4",
         "texture2d": "sampler2D",
     }

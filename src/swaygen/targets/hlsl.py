@@ -55,6 +55,7 @@ class HLSLDialect(Dialect):
         "vec3": "float3",
         "vec4": "float4",
         "int": "int",
+        "bool": "bool",
         "mat4": "float4x4",
         "texture2d": "Texture2D",
     }

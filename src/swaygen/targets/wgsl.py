@@ -53,12 +53,16 @@ class WGSLDialect(Dialect):
         "vec3": "vec3<f32>",
         "vec4": "vec4<f32>",
         "int": "i32",
+        "bool": "bool",
         "mat4": "mat4x4<f32>",
         "texture2d": "texture_2d<f32>",
     }
 
     def declare(self, ty: Type, name: str, expr: str) -> str:
         return f"let {name}: {self.type_name(ty)} = {expr};"
+
+    def select(self, cond: str, yes: str, no: str) -> str:
+        return f"select({no}, {yes}, {cond})"  # WGSL: select(false value, true value, cond)
 
     def declare_mutable(self, ty: Type, name: str, expr: str) -> str:
         return f"var {name}: {self.type_name(ty)} = {expr};"
