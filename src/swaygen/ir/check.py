@@ -17,6 +17,7 @@ from swaygen.ir.builtins import BUILTINS
 from swaygen.ir.effect import FRAGMENT_UNIFORMS, Channel, EffectIR, Uniform
 from swaygen.ir.expressions import CONSTRUCTORS, Expressions
 from swaygen.ir.nodes import VEC3, Graph, Node, walk
+from swaygen.ir.ranges import analyze
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 from swaygen.ir.terms import Terms
@@ -102,7 +103,10 @@ class Checker:
             sources=self.program.sources,
             span=eff.span,
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
-            warnings=_unused(uniforms, displacement),
+            warnings=[
+                *_unused(uniforms, displacement),
+                *analyze(displacement, uniforms, axes, self.graph.inlined_at),
+            ],
         )
 
     def _displacement(self, eff: ast.EffectDef, scope: Scope, exprs: Expressions) -> Node | None:

@@ -88,6 +88,9 @@ class Graph:
     def __init__(self) -> None:
         self._table: dict[tuple, Node] = {}
         self._next_loop = 0
+        # id of a node of an inlined term body -> (term name, call span): diagnostics about
+        # code inside a library term can then say which call brought it in (terms.py)
+        self.inlined_at: dict[int, tuple[str, Span]] = {}
 
     def new_loop_id(self) -> int:
         self._next_loop += 1

@@ -7,7 +7,7 @@ from __future__ import annotations
 from swaygen.diagnostics import Span
 from swaygen.front import ast
 from swaygen.ir.expressions import Expressions, resolve_type
-from swaygen.ir.nodes import FLOAT, TYPES, Graph, Node
+from swaygen.ir.nodes import FLOAT, TYPES, Graph, Node, walk
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 
@@ -19,6 +19,7 @@ class Terms:
         self.definitions = definitions
         self._checked: dict[str, tuple[list[Node], Node] | None] = {}  # None: it failed
         self._stack: list[str] = []  # terms being checked (recursion detection)
+        self._spans = [t.span for t in definitions.values()]
 
     def __contains__(self, name: object) -> bool:
         return name in self.definitions
@@ -105,4 +106,19 @@ class Terms:
                     f"argument `{tp.name}` of `{call.func}` is a {p.type}, got {a.type}", e.span
                 )
         by_param = {id(p): a for p, a in zip(params, args, strict=True)}
-        return self.graph.substitute(body, lambda n: by_param.get(id(n)))
+        result = self.graph.substitute(body, lambda n: by_param.get(id(n)))
+        # Remember which call brought in each node of a term body (nested terms included):
+        # the arguments are the caller's own nodes, so the walk stops at them.
+        args_ids = {id(a) for a in args}
+        for node in walk(result, expand=lambda n: id(n) not in args_ids):
+            if id(node) not in args_ids and any(_inside(node.span, t) for t in self._spans):
+                self.graph.inlined_at.setdefault(id(node), (call.func, call.span))
+        return result
+
+
+def _inside(span: Span | None, outer: Span) -> bool:
+    """Whether `span` starts within `outer` (a term definition)."""
+    if span is None or span.path != outer.path:
+        return False
+    start = (span.line, span.column)
+    return (outer.line, outer.column) <= start < (outer.end_line, outer.end_column)
