@@ -24,6 +24,7 @@ from swaygen.ir.effect import (
 )
 from swaygen.ir.expressions import CONSTRUCTORS, Expressions
 from swaygen.ir.nodes import VEC3, Graph, Node, walk
+from swaygen.ir.ranges import analyze
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 from swaygen.ir.terms import Terms
@@ -111,7 +112,10 @@ class Checker:
             sources=self.program.sources,
             span=eff.span,
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
-            warnings=_unused(uniforms, displacement),
+            warnings=[
+                *_unused(uniforms, displacement),
+                *analyze(displacement, uniforms, axes, self.graph.inlined_at),
+            ],
             normals=normals,
         )
 
