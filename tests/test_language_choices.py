@@ -55,7 +55,10 @@ def test_select_and_comparisons_compute_the_same_on_mesa_and_wgsl_as_in_the_ir()
     wgsl = cv.files["wgsl"]["module"][1]
     # WGSL: select(false value, true value, condition)
     assert "select(vec3<f32>(1.0), vec3<f32>(2.0, 1.0, 1.0), sway_color.x >= 0.5)" in wgsl
-    assert "(sway_color.x >= 0.5 ? vec3(2.0, 1.0, 1.0) : vec3(1.0))" in cv.files["glsl100"]["vertex"][1]
+    assert (
+        "(sway_color.x >= 0.5 ? vec3(2.0, 1.0, 1.0) : vec3(1.0))"
+        in cv.files["glsl100"]["vertex"][1]
+    )
 
 
 def test_a_term_reads_each_effects_own_binding_of_a_channel():
