@@ -22,7 +22,7 @@ out vec4 sway_color; // the vertex colour, for the fragment stage
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     vec3 sway_sum1 = vec3(0.0);
     for (int sway_i2 = 0; sway_i2 < 4; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum1 += (player_movement[sway_i2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[sway_i2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[sway_i2].xz), 0.0, 1.0);  // from <std>:41:3
+        sway_sum1 += (player_movement[sway_i2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[sway_i2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[sway_i2].xz), 0.0, 1.0);  // from <std>:53:3
     }
     return (wind.xyz / stiffness * (0.5 + 0.5 * sin(time * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }

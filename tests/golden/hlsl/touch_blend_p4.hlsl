@@ -28,7 +28,7 @@ struct VertexOutput {
 float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
     float3 sway_sum1 = ((float3)(0.0));
     [unroll] for (int sway_i2 = 0; sway_i2 < 4; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum1 += (player_movement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[sway_i2].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[sway_i2].xz));  // from <std>:41:3
+        sway_sum1 += (player_movement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[sway_i2].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[sway_i2].xz));  // from <std>:53:3
     }
     return (wind.xyz / stiffness * (0.5 + 0.5 * sin(time * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + ((float3)(sin(2.372 * time * wind.w * frac(sway_world.z)))) * frac(length(sway_world)) / stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }

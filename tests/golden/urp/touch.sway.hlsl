@@ -45,7 +45,7 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
 float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv, float _Stiffness, float _TouchRadius) {
     float3 sway_sum1 = ((float3)(0.0));
     [unroll] for (int sway_i2 = 0; sway_i2 < 2; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:41:3
+        sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:53:3
     }
     return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / _Stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
@@ -54,7 +54,7 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
 float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv, float _Stiffness, float _TouchRadius) {
     float3 sway_sum1 = ((float3)(0.0));
     [unroll] for (int sway_i2 = 0; sway_i2 < 4; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:41:3
+        sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:53:3
     }
     return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / _Stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
@@ -63,7 +63,7 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
 float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv, float _Stiffness, float _TouchRadius) {
     float3 sway_sum1 = ((float3)(0.0));
     [unroll] for (int sway_i2 = 0; sway_i2 < 8; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:41:3
+        sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:53:3
     }
     return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / _Stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
