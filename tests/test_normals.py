@@ -89,8 +89,11 @@ def ir_normals(cv, variant: dict, values: dict, vertices: dict, epsilon: float) 
     return _normalize(np.cross(along_t - centre, along_b - centre)) * handed
 
 
-def target_normals(cv, variant: dict, values: dict, vertices: dict) -> dict[str, np.ndarray]:
-    """World-space displaced normals from every target's emitted code."""
+def target_normals(
+    cv, variant: dict, values: dict, vertices: dict, positions: dict | None = None
+) -> dict[str, np.ndarray]:
+    """World-space displaced normals from every target's emitted code (and, into `positions`,
+    the displaced world positions of the HLSL, Unity and URP programs)."""
     got = {}
     for target in ("glsl100", "glsl300es"):
         vert, frag = (cv.files[target][stage][1] for stage in ("vertex", "fragment"))
@@ -117,7 +120,10 @@ def target_normals(cv, variant: dict, values: dict, vertices: dict) -> dict[str,
                 **{m.name: _zeros(m) for m in compiled.members.values()},
                 **uniforms,
             }
-        got[name] = run_probe(compiled, uniforms, vertices)[:, 2, :3]
+        out = run_probe(compiled, uniforms, vertices)
+        got[name] = out[:, 2, :3]
+        if positions is not None:
+            positions[name] = out[:, 0, :3]
     return got
 
 
@@ -177,9 +183,15 @@ def test_the_shipped_cloth_normals_agree_with_the_ir_on_every_target():
     world_normal = _normalize(vertices["normal"] @ np.linalg.inv(_model(variant, values)[:3, :3]))
     turned = np.degrees(np.arccos(np.clip((expected * world_normal).sum(1), -1, 1)))
     assert np.median(turned) > 1 and turned.max() > 20
-    for name, normals in target_normals(cv, variant, values, vertices).items():
+    positions: dict[str, np.ndarray] = {}
+    for name, normals in target_normals(cv, variant, values, vertices, positions).items():
         err = np.abs(normals - expected).max()
         assert err < TOL, f"{name}: max abs error {err:.2e} against the IR"
+    # the URP passes' displaced positions too (test_execution_hlsl runs HLSL and Unity only)
+    displaced = ir_displaced(cv, variant, values, vertices)
+    assert len(positions) == 6
+    for name, got in positions.items():
+        assert np.abs(got - displaced).max() < 1e-4, name
 
 
 def test_the_manifest_says_how_normals_are_made():
