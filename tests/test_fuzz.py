@@ -26,7 +26,10 @@ TOKENS = [
 
 FUZZ = settings(
     max_examples=int(os.environ.get("SWAYGEN_FUZZ_EXAMPLES", "1000")),
-    deadline=2000,  # ms per example: a hang or pathological slowness fails the test
+    # ms per example: a hang or pathological slowness fails the test. Typical examples take
+    # ~50 ms; an example that first touches a cold path (2.7 s seen on a loaded machine) must
+    # not count as one.
+    deadline=10_000,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
 
