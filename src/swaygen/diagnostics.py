@@ -2,9 +2,51 @@
 
 from __future__ import annotations
 
+import re
+import unicodedata
 from dataclasses import dataclass, field
 
 MAX_SHOWN = 120  # source characters shown in a diagnostic
+
+# The language's line ends (see front/source.py): LF, CR LF, bare CR. Not str.splitlines(),
+# which also splits at form feed, U+2028 and others the parser does not count as line ends.
+_LINE_ENDS = re.compile(r"\r\n|\r|\n")
+
+
+def source_lines(text: str) -> list[str]:
+    """The lines of `text` as the parser numbers them (line 1 is element 0)."""
+    lines = _LINE_ENDS.split(text)
+    if lines and lines[-1] == "":
+        lines.pop()  # a final line end does not start another line
+    return lines
+
+
+def line_col(prefix: str) -> tuple[int, int]:
+    """The 1-based line and column just after `prefix` (the text before a position)."""
+    ends = list(_LINE_ENDS.finditer(prefix))
+    if not ends:
+        return 1, len(prefix) + 1
+    return len(ends) + 1, len(prefix) - ends[-1].end() + 1
+
+
+def shown_line(line: str) -> str:
+    """A source line as printed under a diagnostic: one cell per character, so the caret lines
+    up. A tab becomes a space, any other control, format or separator character (form feed,
+    U+2028, a byte-order mark, a zero-width space) becomes U+FFFD, so nothing invisible or
+    cursor-moving reaches the terminal."""
+    return "".join(
+        " " if c == "\t" else c if c == " " or unicodedata.category(c)[0] not in "CZ" else "\ufffd"
+        for c in line
+    )
+
+
+def cells(text: str) -> int:
+    """Terminal columns `text` takes: East Asian wide characters take two, combining marks
+    none (so the caret stands under the right character after `// 風` or `é`)."""
+    return sum(
+        0 if unicodedata.combining(c) else 2 if unicodedata.east_asian_width(c) in "WF" else 1
+        for c in text
+    )
 
 
 @dataclass(frozen=True)
@@ -34,9 +76,9 @@ class Diagnostic:
         lines = [f"{where}{self.severity}: {self.message}"]
         text = (sources or {}).get(self.span.path) if self.span else None
         if self.span and text is not None:
-            src_lines = text.splitlines()
+            src_lines = source_lines(text)
             if 1 <= self.span.line <= len(src_lines):
-                src = src_lines[self.span.line - 1].expandtabs(1)
+                src = shown_line(src_lines[self.span.line - 1])
                 col = self.span.column
                 width = (
                     self.span.end_column - col
@@ -50,7 +92,9 @@ class Diagnostic:
                     width = min(width, MAX_SHOWN)
                 gutter = f"{self.span.line:>4} | "
                 lines.append(gutter + src)
-                lines.append(" " * (len(gutter) + col - 1) + "^" * max(1, width))
+                pad = cells(src[: col - 1])
+                carets = cells(src[col - 1 : col - 1 + width]) if width > 0 else 1
+                lines.append(" " * (len(gutter) + pad) + "^" * max(1, carets))
         if self.hint:
             lines.append(f"  = hint: {self.hint}")
         return "\n".join(lines)

@@ -8,9 +8,10 @@ from importlib import resources
 from lark import Lark, Token, Transformer, Tree, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
-from swaygen.diagnostics import Diagnostic, Span, SwayError
+from swaygen.diagnostics import Diagnostic, Span, SwayError, source_lines
 from swaygen.front import ast
 from swaygen.front.recovery import collect_errors
+from swaygen.front.source import MAX_NAME_LENGTH, describe_unexpected, lexer_text
 
 # Friendly names for the grammar's terminals in "expected ..." messages.
 _TOKEN_NAMES = {
@@ -49,11 +50,16 @@ def parse(text: str, path: str) -> ast.Module:
     """Parse one source file; raises SwayError with a located diagnostic on bad syntax.
 
     Memoised: every effect imports the standard library, and ASTs are never mutated."""
+    lexed = lexer_text(text)  # comments blanked, line ends as lark counts them; same offsets
+    unclosed = _unterminated_comment(lexed, path)
     try:
-        tree = _lark().parse(text)
+        tree = _lark().parse(lexed.text)
     except UnexpectedInput as exc:
-        first = _syntax_diagnostic(exc, text, path)
-        raise SwayError(_all_syntax_errors(text, path) or [first], {path: text}) from None
+        first = _syntax_diagnostic(exc, lexed.text, path)
+        found = _all_syntax_errors(lexed.text, path) or [first]
+        raise SwayError(sorted([*unclosed, *found], key=_position), {path: text}) from None
+    if unclosed:
+        raise SwayError(unclosed, {path: text})
     deep = _too_deep(tree)
     if deep is not None:
         span = Span(path, deep.line, deep.column, deep.line, deep.column + 1)
@@ -67,7 +73,48 @@ def parse(text: str, path: str) -> ast.Module:
             ],
             {path: text},
         )
+    long_names = _long_names(tree, path)
+    if long_names:
+        raise SwayError(long_names, {path: text})
     return _ToAst(path).transform(tree)
+
+
+def _position(d: Diagnostic) -> tuple[int, int]:
+    return (d.span.line, d.span.column) if d.span else (0, 0)
+
+
+def _unterminated_comment(lexed, path: str) -> list[Diagnostic]:
+    at = lexed.unterminated_comment
+    if at is None:
+        return []
+    line = lexed.text.count("\n", 0, at) + 1
+    col = at - (lexed.text.rfind("\n", 0, at) + 1) + 1
+    return [
+        Diagnostic(
+            "unterminated block comment",
+            Span(path, line, col, line, col + 2),
+            hint="close it with `*/`",
+        )
+    ]
+
+
+def _long_names(tree: Tree, path: str) -> list[Diagnostic]:
+    """Names over MAX_NAME_LENGTH, each reported once (where it first appears)."""
+    seen: set[str] = set()
+    out = []
+    for tok in tree.scan_values(lambda v: isinstance(v, Token) and v.type == "NAME"):
+        if len(tok) <= MAX_NAME_LENGTH or str(tok) in seen:
+            continue
+        seen.add(str(tok))
+        out.append(
+            Diagnostic(
+                f"a name of {len(tok)} characters is too long (at most {MAX_NAME_LENGTH})",
+                Span(path, tok.line, tok.column, tok.end_line, tok.end_column),
+                hint="shading languages and file systems limit names (GLSL ES 1.00 to 1024 "
+                "characters, a file name to 255 bytes), and swaygen builds longer ones from them",
+            )
+        )
+    return sorted(out, key=_position)
 
 
 def _all_syntax_errors(text: str, path: str) -> list[Diagnostic]:
@@ -116,7 +163,7 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
                 Span(path, oline, ocol, oline, ocol + 1),
                 hint=f"add the missing `{closer}`",
             )
-        lines = text.splitlines() or [""]
+        lines = source_lines(text) or [""]
         line, col = len(lines), len(lines[-1]) + 1
         expected = _expected(exc)
         return Diagnostic(
@@ -126,22 +173,12 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
         )
     if isinstance(exc, UnexpectedCharacters):
         ch = text[exc.pos_in_stream] if exc.pos_in_stream < len(text) else "?"
-        hint = None
-        if text.startswith("/*", exc.pos_in_stream):
-            hint = "this block comment is never closed with `*/`"
-        elif ch == '"':
+        message, hint = describe_unexpected(ch)
+        if ch == '"':
             hint = "strings must close on the same line"
-        return Diagnostic(
-            f"unexpected character {ch!r}", Span(path, line, col, line, col + 1), hint=hint
-        )
+        return Diagnostic(message, Span(path, line, col, line, col + 1), hint=hint)
     assert isinstance(exc, UnexpectedToken)
     tok = exc.token
-    if text.startswith("/*", tok.start_pos or 0):
-        return Diagnostic(
-            "unterminated block comment",
-            Span(path, line, col, line, col + 2),
-            hint="close it with `*/`",
-        )
     width = max(1, len(str(tok)))
     expected = _expected(exc)
     allowed = set(getattr(exc, "expected", None) or ())
