@@ -16,6 +16,7 @@ from pathlib import Path
 from swaygen.cache import BuildCache, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
 from swaygen.fileio import write_if_changed
+from swaygen.front.roots import project_roots
 from swaygen.targets import REGISTRY, TARGET_NAMES, normalize_targets
 
 DEFAULT_SPEC_DIR = Path("spec")
@@ -93,18 +94,22 @@ def build(
     variant_filter: str | None = None,
     check: bool = False,
     use_cache: bool = True,
+    include: list[Path] | None = None,
 ) -> BuildResult:
     """Compile and write every effect; a failing source does not stop the others and leaves its
     previous output untouched. With `check`, write nothing and list in `stale` what would change.
 
     Runs in three phases, so that nothing is written until every effect's name is known:
-    compile (or find fresh in the cache), check that effect names are unique, write."""
+    compile (or find fresh in the cache), check that effect names are unique, write.
+
+    Imports may read the folders of `sources` (default `spec/`) and the `include` folders."""
     targets = normalize_targets(targets)
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise SwayError([Diagnostic(f"output folder {out_dir} exists and is not a folder")])
     cache = BuildCache.load(out_dir) if use_cache else BuildCache(out_dir)
-    key = BuildCache.source_key(targets, variant_filter)
+    roots = project_roots(sources or [DEFAULT_SPEC_DIR], include or [])
+    key = BuildCache.source_key(targets, variant_filter, [str(r) for r in roots])
     full = variant_filter is None and set(targets) == set(TARGET_NAMES)
     result = BuildResult()
 
@@ -118,7 +123,7 @@ def build(
             continue
         t0 = time.perf_counter()
         try:
-            plans.append((name, None, _compile(src, targets, variant_filter)))
+            plans.append((name, None, _compile(src, targets, variant_filter, roots)))
         except SwayError as exc:
             result.failures.append(SourceFailure(name, exc))
         result.codegen_seconds += time.perf_counter() - t0
@@ -251,11 +256,11 @@ def _merge_variant(prev: dict, new: dict) -> dict:
     return merged
 
 
-def _compile(src: Path, targets: list[str], variant_filter: str | None):
+def _compile(src: Path, targets: list[str], variant_filter: str | None, roots: tuple[Path, ...]):
     from swaygen.compiler import compile_program
     from swaygen.front.loader import load_program
 
-    program = load_program(src)
+    program = load_program(src, roots=roots)
     compiled = compile_program(program, targets, variant_filter)
     if not compiled:
         raise SwayError(

@@ -99,8 +99,12 @@ class BuildCache:
 
     # ---- sources ----
     @staticmethod
-    def source_key(targets: list[str], variant_filter: str | None) -> str:
-        return sha256(json.dumps([fingerprint(), targets, variant_filter]).encode())
+    def source_key(
+        targets: list[str], variant_filter: str | None, import_roots: list[str] | None = None
+    ) -> str:
+        # import_roots: what `import "..."` may read (the sources' folders and `-I`); a
+        # narrower set can reject an import that passed before
+        return sha256(json.dumps([fingerprint(), targets, variant_filter, import_roots]).encode())
 
     def fresh(self, source: str, key: str) -> dict | None:
         """The cached entry for `source` if its inputs and outputs are all unchanged."""

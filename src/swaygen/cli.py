@@ -15,15 +15,20 @@ from pathlib import Path
 import click
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from swaygen import __version__
 from swaygen.diagnostics import SwayError
 
 EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 
-# Piped output (CI logs) gets wide tables instead of rich's 80-column default.
-out = Console(highlight=False, soft_wrap=True, width=None if sys.stdout.isatty() else 160)
-err = Console(stderr=True, highlight=False, soft_wrap=True)
+# Piped output (CI logs) gets wide tables instead of rich's 80-column default. No emoji codes:
+# text from sources and file names (`// :warning:`, `root:x:0`) is printed as it is, never as
+# pictures; markup is off for every line that carries such text (`markup=False`, `Text`).
+out = Console(
+    highlight=False, soft_wrap=True, emoji=False, width=None if sys.stdout.isatty() else 160
+)
+err = Console(stderr=True, highlight=False, soft_wrap=True, emoji=False)
 
 
 def _report_sway_error(exc: SwayError) -> None:
@@ -84,6 +89,27 @@ def _options(kwargs: dict) -> dict[str, str]:
     return {o.key: kwargs.pop(o.key) for t in REGISTRY for o in t.options if o.key in kwargs}
 
 
+def _check_variant_filter(ctx: click.Context, param: click.Parameter, value: str | None):
+    """A malformed `--variant` is one usage error, before any source is compiled."""
+    from swaygen.variant_filter import filter_terms
+
+    try:
+        filter_terms(value)
+    except SwayError as exc:
+        (d,) = exc.diagnostics
+        raise click.BadParameter(f"{d.message}; {d.hint}") from None
+    return value
+
+
+_include_option = click.option(
+    "-I",
+    "--include",
+    "include",
+    multiple=True,
+    type=click.Path(path_type=Path, exists=True, file_okay=False),
+    help='A folder `import "..."` may read besides the sources\' own folders (repeatable).',
+)
+
 _jobs_option = click.option(
     "-j",
     "--jobs",
@@ -128,7 +154,9 @@ def main() -> None:
     default=None,
     help="Only variants whose name matches this glob (e.g. '*_blend_*'), or axis=value terms "
     "(e.g. 'alpha=blend,players=4').",
+    callback=_check_variant_filter,
 )
+@_include_option
 @click.option("--no-validate", is_flag=True, help="Write the files without running validators.")
 @_jobs_option
 @_target_options
@@ -144,7 +172,17 @@ def main() -> None:
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
 )
 def build(
-    sources, out_dir, targets, variant_filter, no_validate, jobs, verbose, check, no_cache, **rest
+    sources,
+    out_dir,
+    targets,
+    variant_filter,
+    include,
+    no_validate,
+    jobs,
+    verbose,
+    check,
+    no_cache,
+    **rest,
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
 
@@ -161,6 +199,7 @@ def build(
         variant_filter,
         check=check,
         use_cache=not no_cache,
+        include=list(include),
     )
     for warning in result.warnings:
         _report_sway_error(warning)
@@ -172,7 +211,8 @@ def build(
             out.print(f"stale: {_shown(path)}", markup=False)
         verdict = f"{len(result.stale)} stale" if result.stale else "up to date"
         out.print(
-            f"{_shown(out_dir)}: {verdict} ({result.file_count + len(result.stale)} files checked)"
+            f"{_shown(out_dir)}: {verdict} ({result.file_count + len(result.stale)} files checked)",
+            markup=False,
         )
         status = EXIT_INVALID if result.stale else EXIT_OK
     else:
@@ -243,7 +283,10 @@ def _check_unity_scripts(out_dir: Path) -> int:
     for line in errors:
         err.print(f"error: {line} [mcs]", style="red", markup=False)
     shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
-    out.print(f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)")
+    out.print(
+        f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
+        markup=False,
+    )
     return EXIT_INVALID if errors else EXIT_OK
 
 
@@ -339,7 +382,7 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
         if not verbose and path not in failed:
             continue
         table.add_row(
-            _shown(path),
+            Text(_shown(path)),
             targets[path],
             *[("ok" if cells[v] else "FAIL") if v in cells else "-" for v in validators],
             "[bold red]FAIL[/bold red]"
@@ -391,12 +434,19 @@ def targets(markdown) -> None:
 
 @main.command()
 @click.argument("file", type=click.Path(path_type=Path, exists=True, dir_okay=False))
-@click.option("--variant", "variant_filter", default=None, help="Show the IR of this variant.")
-def explain(file, variant_filter) -> None:
+@click.option(
+    "--variant",
+    "variant_filter",
+    default=None,
+    help="Show the IR of this variant.",
+    callback=_check_variant_filter,
+)
+@_include_option
+def explain(file, variant_filter, include) -> None:
     """Show FILE's effects: variants, interface (uniforms, attributes, channels) and IR."""
     from swaygen.explain import explain_file
 
-    click.echo(explain_file(file, variant_filter))
+    click.echo(explain_file(file, variant_filter, include))
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import fnmatch
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,11 +15,13 @@ from swaygen.back.render import render, render_effect
 from swaygen.back.target import Binding
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.loader import Program, load_program
+from swaygen.front.roots import project_roots
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
 from swaygen.ir.specialize import specialize
 from swaygen.targets import REGISTRY, normalize_targets
+from swaygen.variant_filter import filter_terms
 
 # The checker and printers recurse over expression trees (the parser caps their depth at 200,
 # term inlining can deepen them); Python 3.11 frames are cheap, so allow more than 1000.
@@ -62,20 +65,8 @@ def select_variants(variants: list[Variant], pattern: str | None) -> list[Varian
     (`alpha=blend,players=4`)."""
     if not pattern:
         return variants
-    if "=" in pattern:
-        wanted = {}
-        for part in pattern.split(","):
-            key, sep, val = part.partition("=")
-            if not sep or not key.strip() or not val.strip():
-                raise SwayError(
-                    [
-                        Diagnostic(
-                            f"bad variant filter term `{part}`",
-                            hint="use a name glob ('*_blend_*') or axis=value terms ('alpha=blend,players=4')",
-                        )
-                    ]
-                )
-            wanted[key.strip()] = val.strip()
+    wanted = filter_terms(pattern)
+    if wanted is not None:
         return [
             v
             for v in variants
@@ -175,9 +166,12 @@ def _guarded(fn, program: Program):
         ) from None
 
 
-def check_file(path: str | Path, text: str | None = None) -> list[EffectIR]:
-    """Parse and check one source file; raises SwayError on any user error."""
-    program = load_program(path, text)
+def check_file(
+    path: str | Path, text: str | None = None, include: Sequence[str | Path] = ()
+) -> list[EffectIR]:
+    """Parse and check one source file; raises SwayError on any user error. Imports may read
+    the file's folder and the `include` folders (`swaygen -I`)."""
+    program = load_program(path, text, project_roots([path], include))
     return _guarded(lambda: check_program(program), program)
 
 
@@ -186,9 +180,12 @@ def compile_file(
     targets: list[str] | None = None,
     variant_filter: str | None = None,
     text: str | None = None,
+    include: Sequence[str | Path] = (),
 ) -> list[CompiledEffect]:
-    """Compile every effect in one source file, for the given targets (default: all)."""
-    return compile_program(load_program(path, text), targets, variant_filter)
+    """Compile every effect in one source file, for the given targets (default: all). Imports
+    may read the file's folder and the `include` folders (`swaygen -I`)."""
+    program = load_program(path, text, project_roots([path], include))
+    return compile_program(program, targets, variant_filter)
 
 
 def build_manifest(ce: CompiledEffect) -> dict:

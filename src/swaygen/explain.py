@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 from swaygen.back.printer import Dialect, emit_function
@@ -27,9 +28,11 @@ class IRDialect(Dialect):
         return f"for {var} in 0..{count} {{"
 
 
-def explain_file(path: Path, variant_filter: str | None = None) -> str:
+def explain_file(
+    path: Path, variant_filter: str | None = None, include: Sequence[Path] = ()
+) -> str:
     lines: list[str] = []
-    for effect in check_file(path):
+    for effect in check_file(path, include=include):
         shown = compile_effect(effect, ["wgsl"], variant_filter).variants if variant_filter else []
         lines.append(f"effect {effect.name}  ({effect.path})")
         lines.append("")

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import errno
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from swaygen.diagnostics import Diagnostic, Span, SwayError
+from swaygen.diagnostics import Diagnostic, Span, SwayError, line_col
 from swaygen.front import ast
 from swaygen.front.parser import parse
+from swaygen.front.roots import inside, resolve
+from swaygen.front.source import strip_bom
 
 STDLIB_PACKAGE = "swaygen.stdlib"
 
@@ -34,8 +39,7 @@ def read_source(path: Path, display: str) -> str:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        line = data[: exc.start].count(b"\n") + 1
-        col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        line, col = line_col(strip_bom(data[: exc.start].decode("utf-8", "replace")))
         raise SwayError(
             [
                 Diagnostic(
@@ -44,10 +48,11 @@ def read_source(path: Path, display: str) -> str:
                     hint="effect sources must be UTF-8 text",
                 )
             ],
-            {display: data.decode("utf-8", "replace")},
+            {display: strip_bom(data.decode("utf-8", "replace"))},
         ) from None
+    text = strip_bom(text)
     if "\x00" in text:
-        line = text[: text.index("\x00")].count("\n") + 1
+        line, _ = line_col(text[: text.index("\x00")])
         raise SwayError(
             [
                 Diagnostic(
@@ -58,8 +63,13 @@ def read_source(path: Path, display: str) -> str:
     return text
 
 
-def load_program(path: Path | str, text: str | None = None) -> Program:
-    """Parse `path` (or `text`, shown as `path`) and its imports, depth first."""
+def load_program(
+    path: Path | str, text: str | None = None, roots: Sequence[Path] | None = None
+) -> Program:
+    """Parse `path` (or `text`, shown as `path`) and its imports, depth first.
+
+    `roots` are the resolved folders imports may read (`front.roots.project_roots`); by
+    default the folder of `path`. The standard library's folder is always one."""
     path = Path(path)
     # The same spelling as imports get, so an import cycle back to the root is recognised.
     display = _display(path.resolve()) if text is None else str(path)
@@ -67,15 +77,59 @@ def load_program(path: Path | str, text: str | None = None) -> Program:
     modules: dict[str, ast.Module] = {}
     if text is None:
         text = read_source(path, display)
+    else:
+        text = strip_bom(text)
     sources[display] = text
+    if roots is None:
+        roots = [r for r in [resolve(path.parent)] if r is not None]
+    roots = [*roots, *_stdlib_roots()]
     try:
         root = parse(text, display)
     except SwayError as exc:
         exc.sources.update(sources)
         raise
     modules[display] = root
-    _load_imports(root, path, sources, modules, [display])
+    _load_imports(root, path, sources, modules, [display], roots)
     return Program(root, modules, sources)
+
+
+def _stdlib_roots() -> list[Path]:
+    folder = resolve(Path(str(resources.files(STDLIB_PACKAGE))))
+    return [folder] if folder is not None else []
+
+
+def _import_target(imp: ast.Import, path: Path, roots: Sequence[Path]) -> Path:
+    """The file `import "..."` names, checked before anything reads it: inside a root (so no
+    file outside the project is read, or shown in an error), a `.sway` file, there."""
+
+    def fail(message: str, hint: str | None = None) -> SwayError:
+        return SwayError([Diagnostic(message, imp.span, hint)])
+
+    target = resolve(path.parent / imp.target)
+    if target is None:
+        raise fail(f"cannot resolve imported path `{imp.target}`")
+    project = [r for r in roots if r not in _stdlib_roots()]
+    if not inside(target, roots):
+        shown = ", ".join(_display(r) or "." for r in project) or "(none)"
+        raise fail(
+            f"`{imp.target}` is outside the project ({shown})",
+            "imports read only the folders of the sources given; to import from another "
+            "folder, name it with `-I DIR` (`--include DIR`)",
+        )
+    if not (imp.target.endswith(".sway") and target.suffix == ".sway"):
+        raise fail(
+            f"`{imp.target}` is not a `.sway` file",
+            'imports name effect sources, such as `import "lib/terms.sway"`',
+        )
+    try:
+        os.stat(target)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise fail(f"imported file `{imp.target}` is a symlink loop") from None
+        raise fail(f"cannot find imported file `{imp.target}`") from None
+    if not target.is_file():
+        raise fail(f"cannot find imported file `{imp.target}`")
+    return target
 
 
 def _load_imports(
@@ -84,15 +138,16 @@ def _load_imports(
     sources: dict[str, str],
     modules: dict[str, ast.Module],
     stack: list[str],
+    roots: Sequence[Path],
 ) -> None:
     for imp in mod.imports:
         if imp.is_path:
-            target = (path.parent / imp.target).resolve()
+            try:
+                target = _import_target(imp, path, roots)
+            except SwayError as exc:
+                exc.sources.update(sources)
+                raise
             target_display = _display(target)
-            if not target.is_file():
-                raise SwayError(
-                    [Diagnostic(f"cannot find imported file `{imp.target}`", imp.span)], sources
-                )
         else:
             lib = library_path(imp.target)
             if lib is None:
@@ -120,7 +175,7 @@ def _load_imports(
             exc.sources.update(sources)
             raise
         modules[target_display] = sub
-        _load_imports(sub, target, sources, modules, [*stack, target_display])
+        _load_imports(sub, target, sources, modules, [*stack, target_display], roots)
 
 
 def _display(p: Path) -> str:
