@@ -14,8 +14,9 @@ from swaygen.front import ast
 from swaygen.front.loader import Program
 from swaygen.ir.axes import check_axes
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.effect import FRAGMENT_UNIFORMS, Channel, EffectIR, Uniform
+from swaygen.ir.effect import ALPHA_MODES, FRAGMENT_UNIFORMS, Channel, EffectIR, Uniform, Variant
 from swaygen.ir.expressions import CONSTRUCTORS, Expressions
+from swaygen.ir.names import MAX_VARIANT_NAME
 from swaygen.ir.nodes import VEC3, Graph, Node, walk
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
@@ -81,6 +82,7 @@ class Checker:
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
         alpha_modes, axes = check_axes(eff, self.report)
+        self._file_names(eff, axes)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
         scope = Scope(exprs.vertex_values())
         channels = self._channels(eff, scope, exprs)
@@ -104,6 +106,19 @@ class Checker:
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=_unused(uniforms, displacement),
         )
+
+    def _file_names(self, eff: ast.EffectDef, axes: dict[str, list[int]]) -> None:
+        """Variant names name files: the longest must fit a file name with a suffix."""
+        alpha = max(ALPHA_MODES, key=len)
+        longest = Variant(eff.name, alpha, tuple((a, max(s)) for a, s in axes.items())).name
+        if len(longest) > MAX_VARIANT_NAME:
+            self.report.err(
+                f"variant names of effect `{_short(eff.name)}` are up to {len(longest)} "
+                f"characters long (at most {MAX_VARIANT_NAME}): `{_short(longest, tail=24)}`",
+                eff.span,
+                "they name the shader files, and a file name is at most 255 bytes: "
+                "shorten the effect's name or its axes' names",
+            )
 
     def _displacement(self, eff: ast.EffectDef, scope: Scope, exprs: Expressions) -> Node | None:
         if not eff.displace:
@@ -180,6 +195,13 @@ def _unused(uniforms: list[Uniform], displacement: Node) -> list[Diagnostic]:
         for u in uniforms
         if u.span is not None and u.name not in read and u.name not in FRAGMENT_UNIFORMS
     ]
+
+
+def _short(name: str, keep: int = 32, tail: int = 0) -> str:
+    """A long name cut for a message: its start, `...`, and `tail` characters of its end."""
+    if len(name) <= keep + tail + 3:
+        return name
+    return name[:keep] + "..." + (name[-tail:] if tail else "")
 
 
 def _import_hint(layouts: dict) -> str:

@@ -10,7 +10,12 @@ from __future__ import annotations
 
 from swaygen.back.target import LANGUAGE_PREFIX
 
-MAX_NAME_LENGTH = 255  # shading languages cap identifiers (GLSL ES at 1024); keep far below
+# Every name is at most front.source.MAX_NAME_LENGTH (255) characters: the parser says so.
+# A variant's name (`<effect>_<alpha>_<axis><size>...`) names its files, and a file name is at
+# most 255 bytes (ext4, APFS, NTFS): keep room for a target's suffix (`.gles300.vert`) and the
+# decoration of a temporary file next to it. tests/test_front_hardening.py holds every
+# registered target to it.
+MAX_VARIANT_NAME = 200
 
 # Uniforms every generated shader declares (the interface), and the vertex values.
 INTERFACE_NAMES = frozenset({"model", "view_projection", "albedo"})
@@ -22,8 +27,6 @@ def reserved_reason(name: str) -> str | None:
         return f"names starting with `{LANGUAGE_PREFIX}` are reserved for generated code"
     if name.startswith("_") or "__" in name:
         return "names may not start with `_` or contain `__` (reserved in shading languages)"
-    if len(name) > MAX_NAME_LENGTH:
-        return f"names are at most {MAX_NAME_LENGTH} characters"
     if name in INTERFACE_NAMES:
         return f"`{name}` is declared by the generated shader"
     return None
