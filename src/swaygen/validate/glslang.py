@@ -162,6 +162,8 @@ def compile_glsl_batch(
     proc = tool.run(names, cwd=directory)
     seconds = (time.perf_counter() - start) / len(staged)  # amortised over the batch
     sections, seen = split_sections(proc.stdout, names)
+    if len(names) == 1 and proc.returncode == 0 and not proc.stdout.strip():
+        seen = 1  # glslang prints a lone file's name only when it has messages
     # Exit 2 means some file failed: if no section shows an ERROR, trust none of them.
     unexplained = proc.returncode == 2 and not any(map(has_error_line, sections.values()))
     if proc.returncode not in (0, 2) or seen != len(names) or unexplained:
