@@ -7,7 +7,7 @@ elsewhere). `diagnostics.source_lines` splits text by the same rule, so the line
 shows is the line the parser counted.
 
 Comments are removed here, not by the grammar: `lexer_text` replaces every comment by spaces
-(line ends kept) in one linear scan, so a 20 MB comment costs one copy of the text and never a
+(line ends kept) in one linear scan, so a 20 MB comment costs a few copies of the text, never a
 20 MB regular-expression match inside lark (the old `/\\*(.|\\n)*?\\*/` terminal needed ~150
 bytes per character of comment). Every offset, line and column is unchanged.
 """
