@@ -1,0 +1,150 @@
+"""The reference cloth: a 1 x 1 m mass-spring sheet pinned along its top edge, hit in the centre.
+
+The sheet hangs in the x-y plane (x in [-0.5, 0.5], y in [0, 1], top edge y = 1 pinned) on an
+M x M grid of nodes (spacing a = 1 / (M - 1)), areal density 0.2 kg/m^2 lumped onto the nodes
+(edges half, corners a quarter). Springs: structural (neighbours, rest a, stiffness k), shear
+(diagonals, rest a sqrt 2, k / 2) and bend (every second node, rest 2 a, k / 4); gravity 9.81
+m/s^2 along -y; air damping as the blade's, -2 sigma m v (sigma = 1 s^-1). Semi-implicit Euler.
+
+The sheet is first settled under gravity (heavily damped), then hit: a velocity kick along +z on
+the centre node and its four neighbours. Far from the hit, the whole sheet swings as a hanging
+chain, whose first mode is w = (j_01 / 2) sqrt(g / l) (j_01 = 2.405, l = 1 m hanging length):
+0.599 Hz undamped, sqrt(w^2 - sigma^2) / 2 pi = 0.578 Hz with the damping, whatever k is.
+
+Batched over the spring stiffness k: positions are (B, M, M, 3), row index = height (0 = top).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+SIZE = 1.0  # m
+M = 21  # nodes per side
+A = SIZE / (M - 1)
+DENSITY = 0.2  # kg/m^2
+G = 9.81
+SIGMA = 1.0
+K_CLOTH = 1000.0  # N/m, structural springs at stiffness 1
+DT = 1e-4
+HIT_DV = 1.0  # m/s, on the centre node and its neighbours
+HIT_T = 0.2  # s
+J01 = 2.404825557695773  # first zero of the Bessel function J0
+
+_w = np.ones(M)
+_w[[0, -1]] = 0.5
+MASS = DENSITY * A * A * np.outer(_w, _w)  # (M, M)
+PINNED = np.zeros((M, M), bool)
+PINNED[0] = True  # the top row
+
+# spring families: (row offset, col offset, rest length, stiffness factor)
+SPRINGS = [
+    (0, 1, A, 1.0),
+    (1, 0, A, 1.0),
+    (1, 1, A * np.sqrt(2), 0.5),
+    (1, -1, A * np.sqrt(2), 0.5),
+    (0, 2, 2 * A, 0.25),
+    (2, 0, 2 * A, 0.25),
+]
+
+
+def rest_grid() -> np.ndarray:
+    """Rest positions (M, M, 3): row 0 at the top (y = 1), columns along x."""
+    x = np.linspace(-SIZE / 2, SIZE / 2, M)
+    y = np.linspace(SIZE, 0, M)
+    g = np.zeros((M, M, 3))
+    g[..., 0] = x[None, :]
+    g[..., 1] = y[:, None]
+    return g
+
+
+def _pair(x: np.ndarray, dr: int, dc: int) -> tuple[np.ndarray, np.ndarray, tuple, tuple]:
+    """The two ends of every spring of one family, and their index slices."""
+    r0, r1 = slice(0, M - dr), slice(dr, M)
+    if dc >= 0:
+        c0, c1 = slice(0, M - dc), slice(dc, M)
+    else:
+        c0, c1 = slice(-dc, M), slice(0, M + dc)
+    return x[:, r0, c0], x[:, r1, c1], (r0, c0), (r1, c1)
+
+
+def forces(x: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Spring forces plus gravity, (B, M, M, 3)."""
+    f = np.zeros_like(x)
+    f[..., 1] -= G * MASS
+    for dr, dc, rest, factor in SPRINGS:
+        p, q, (r0, c0), (r1, c1) = _pair(x, dr, dc)
+        d = q - p
+        ln = np.sqrt(np.einsum("...k,...k->...", d, d))
+        t = ((k[:, None, None] * factor) * (ln - rest) / ln)[..., None] * d  # pulls p toward q
+        f[:, r0, c0] += t
+        f[:, r1, c1] -= t
+    return f
+
+
+@dataclass
+class ClothRun:
+    t: np.ndarray  # (F,)
+    x: np.ndarray  # (F, B, M, M, 3)
+    k: np.ndarray  # (B,) spring stiffness, N/m
+
+    def mean_z(self) -> np.ndarray:
+        """Mass-weighted mean out-of-plane offset, (F, B): the whole-sheet swing."""
+        return np.einsum("fbijk,ij->fb", self.x[..., 2:3], MASS) / MASS.sum()
+
+    def centre(self) -> np.ndarray:
+        """The hit point's displacement from rest, (F, B, 3)."""
+        c = M // 2
+        return self.x[:, :, c, c] - rest_grid()[c, c]
+
+
+def simulate(
+    k: np.ndarray, t_end: float = 6.0, frame: float = 0.01, settle: float = 1.0
+) -> ClothRun:
+    """Settle under gravity (sigma = 10 s^-1 for `settle` s), then at rest until HIT_T, kick
+    the centre, and run to t_end recording every `frame` s (t = 0 is the end of settling)."""
+    k = np.atleast_1d(np.asarray(k, float))
+    b = len(k)
+    x = np.broadcast_to(rest_grid(), (b, M, M, 3)).copy()
+    v = np.zeros_like(x)
+    inv_m = (1 / MASS)[None, :, :, None]
+    free = (~PINNED)[None, :, :, None]
+
+    def advance(steps: int, sigma: float) -> None:
+        nonlocal x, v
+        for _ in range(steps):
+            v += DT * (forces(x, k) * inv_m - 2 * sigma * v)
+            v *= free
+            x += DT * v
+
+    advance(round(settle / DT), 10.0)
+    v[:] = 0
+    per = round(frame / DT)
+    n = round(t_end / frame) + 1
+    xs = np.empty((n, b, M, M, 3))
+    xs[0] = x
+    c = M // 2
+    for fi in range(1, n):
+        if abs((fi - 1) * frame - HIT_T) < frame / 2:
+            for dr, dc in ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1)):
+                v[:, c + dr, c + dc, 2] += HIT_DV
+        advance(per, SIGMA)
+        xs[fi] = x
+    return ClothRun(np.arange(n) * frame, xs, k)
+
+
+def pendulum_frequency(run: ClothRun, start: float = 1.0) -> np.ndarray:
+    """The whole sheet's swing frequency (Hz) per stiffness, from the zero crossings of the
+    mean out-of-plane offset after `start` s (the local dent has spread by then)."""
+    from bench.physics.blade import zero_crossing_frequency
+
+    z = run.mean_z()
+    i = run.t >= start
+    return np.array([zero_crossing_frequency(run.t[i], z[i, b]) for b in range(z.shape[1])])
+
+
+def chain_frequency(length: float = SIZE, sigma: float = SIGMA) -> tuple[float, float]:
+    """The hanging chain's first mode (Hz): undamped, and with the air damping."""
+    w = J01 / 2 * np.sqrt(G / length)
+    return w / (2 * np.pi), np.sqrt(w * w - sigma * sigma) / (2 * np.pi)
