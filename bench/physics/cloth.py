@@ -16,6 +16,7 @@ Batched over the spring stiffness k: positions are (B, M, M, 3), row index = hei
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -148,3 +149,25 @@ def chain_frequency(length: float = SIZE, sigma: float = SIGMA) -> tuple[float, 
     """The hanging chain's first mode (Hz): undamped, and with the air damping."""
     w = J01 / 2 * np.sqrt(G / length)
     return w / (2 * np.pi), np.sqrt(w * w - sigma * sigma) / (2 * np.pi)
+
+
+STIFFNESSES = (250.0, 1000.0, 4000.0)  # N/m: the reference runs, 16x apart
+
+
+def reference(k: tuple[float, ...] = STIFFNESSES) -> ClothRun:
+    """The hit at each spring stiffness, 6 s, cached under bench/physics/.cache/ (keyed by
+    this file's source)."""
+    from pathlib import Path
+
+    here = Path(__file__).resolve().parent
+    src = Path(__file__).read_text() + repr(tuple(k))
+    path = here / ".cache" / f"cloth-{hashlib.sha256(src.encode()).hexdigest()[:16]}.npz"
+    if path.exists():
+        z = np.load(path)
+        return ClothRun(z["t"], z["x"], z["k"])
+    run = simulate(np.array(k, float))
+    path.parent.mkdir(exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez_compressed(tmp, t=run.t, x=run.x, k=run.k)
+    tmp.replace(path)
+    return run

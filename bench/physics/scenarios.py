@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench.physics import blade
+from bench.physics import blade, cloth
 from bench.physics.blade import EI0, SHARE, L, Run
 
 HERE = Path(__file__).resolve().parent
@@ -34,13 +34,15 @@ WIND_LEAD = 6.0  # s of lead-in before the window: the start-up transient decays
 
 # (b) touch: a sphere (radius 0.25 m, centre 0.40 m up) passing 0.12 m beside the blade at
 # 1.5 m/s along +x, from x = -0.5 m (out of reach) at t = 0. Contact is a stiff penalty
-# spring on each node inside the sphere, pushing it out along the radius.
+# spring on each node inside the sphere, pushing it out along the radius, with a dashpot
+# (inelastic contact).
 PLAYER_R = 0.25
 PLAYER_Y = 0.40
 PLAYER_SIDE = 0.12
 PLAYER_V = 1.5
 PLAYER_X0 = -0.5
 K_CONTACT = 2000.0  # N/m per node (penetration ~1e-5 m)
+C_CONTACT = 2 * np.sqrt(K_CONTACT * blade.RHO_A * blade.H)  # N s/m: critical for one node
 
 # (c) shot: an impulse at 0.7 L (node 14), along +x, at t = 0.2 s: a velocity kick of
 # SHOT_DV on that node's mass.
@@ -90,11 +92,15 @@ def wind_force(q0: np.ndarray, hz: np.ndarray):
 
 
 def contact_force(t: float, x: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Penalty contact with the player's sphere: k (R - d) along the outward radius."""
+    """Penalty contact with the player's sphere, inelastic: a spring k (R - d) along the outward
+    radius plus a critically damped dashpot on the normal relative velocity, never pulling
+    (a leg does not throw a blade off elastically; the blade slides round it)."""
     d = x - player_centre(t)
     r = np.sqrt(np.einsum("bjk,bjk->bj", d, d))
-    push = K_CONTACT * np.maximum(PLAYER_R - r, 0) / np.maximum(r, 1e-9)
-    return push[..., None] * d
+    n = d / np.maximum(r, 1e-9)[..., None]
+    vn = np.einsum("bjk,bjk->bj", v - np.array([PLAYER_V, 0, 0]), n)
+    push = np.where(r < PLAYER_R, K_CONTACT * (PLAYER_R - r) - C_CONTACT * vn, 0)
+    return np.maximum(push, 0)[..., None] * n
 
 
 # ---- reference runs ----
@@ -105,7 +111,7 @@ def _key(*parts: object) -> str:
     and the run's own parameters, so that editing the analysis does not rerun anything."""
     fns = (player_centre, wind_force, contact_force, shot_run, wind_run, touch_run)
     src = (HERE / "blade.py").read_text() + "".join(inspect.getsource(f) for f in fns)
-    consts = (WIND_Q, GUST, PLAYER_R, PLAYER_Y, PLAYER_SIDE, PLAYER_V, PLAYER_X0, K_CONTACT)
+    consts = (WIND_Q, GUST, PLAYER_R, PLAYER_Y, PLAYER_SIDE, PLAYER_V, PLAYER_X0, K_CONTACT, C_CONTACT)
     consts += (SHOT_NODE, SHOT_T, SHOT_DV, FRAME)
     return hashlib.sha256((src + repr(consts) + repr(parts)).encode()).hexdigest()[:16]
 
@@ -189,10 +195,15 @@ def frame_inputs(name: str, t: np.ndarray, knobs: dict[str, float] | None = None
     elif name == "touch":
         pos[:, :3] = player_centre(t)
         mov[:, 0] = PLAYER_V
-    elif name == "shot":
-        shot_p[:] = [0, SHOT_NODE * blade.H, 0, SHOT_T]
-        held = (t >= SHOT_T) & (t < SHOT_T + k["shot_hold"])
-        shot_v[:, 0] = 1
+    elif name in ("shot", "cloth"):
+        # blade: hit at 0.7 L along +x; cloth: hit in the centre of the sheet along +z
+        if name == "shot":
+            shot_p[:] = [0, SHOT_NODE * blade.H, 0, SHOT_T]
+            shot_v[:, 0] = 1
+        else:
+            shot_p[:] = [0, cloth.SIZE / 2, 0, cloth.HIT_T]
+            shot_v[:, 2] = 1
+        held = (t >= shot_p[0, 3]) & (t < shot_p[0, 3] + k["shot_hold"])
         shot_v[:, 3] = np.where(held, k["shot_scale"], 0)
     out.update(
         wind=wind,

@@ -1,0 +1,86 @@
+"""The reference blade of bench/physics/ against beam theory (issue 9), and the harness's
+batched IR evaluation against the IR evaluator itself. A few seconds of CPU."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bench.physics import blade  # noqa: E402
+from bench.physics import scenarios as sc  # noqa: E402
+from bench.physics import terms as T  # noqa: E402
+from swaygen.ir.evaluate import evaluate  # noqa: E402
+
+N = blade.N
+
+
+@pytest.fixture(scope="module")
+def checks() -> dict[str, tuple[float, float]]:
+    return blade.beam_checks()
+
+
+def test_ei0_gives_1_5_hz_by_beam_theory():
+    f = blade.BETA1**2 / (2 * np.pi * blade.L**2) * np.sqrt(blade.EI0 / blade.RHO_A)
+    assert f == pytest.approx(1.5, rel=1e-12)
+    assert blade.EI0 == pytest.approx(8.9815e-4, rel=1e-4)
+
+
+def test_tip_load_within_1_percent_of_beam_theory(checks):
+    sim, theory = checks["tip load deflection (m)"]
+    assert abs(sim / theory - 1) < 0.01
+    # the midpoint-rule chain's own figure, (N^2 / 2 + (N - 1) N (2N - 1) / 6) / (N^3 / 3),
+    # less a 1e-4 geometric (large-deflection) correction
+    chain = (N**2 / 2 + (N - 1) * N * (2 * N - 1) / 6) / (N**3 / 3)
+    assert chain == pytest.approx(1.00125)
+    assert sim / theory == pytest.approx(chain, abs=2e-4)
+
+
+def test_uniform_load_within_1_percent_of_beam_theory(checks):
+    sim, theory = checks["uniform load deflection (m)"]
+    assert abs(sim / theory - 1) < 0.01
+    chain = (N**3 / 2 + ((N - 1) * N / 2) ** 2) / (2 * N**4 / 8)  # = 1.0025 at N = 20
+    assert sim / theory == pytest.approx(chain, abs=2e-4)
+
+
+def test_first_frequency_within_1_percent_of_beam_theory(checks):
+    sim, theory = checks["first frequency (Hz)"]
+    assert theory == 1.5
+    assert abs(sim / theory - 1) < 0.01
+    assert sim == pytest.approx(1.4942, abs=5e-4)  # 0.38 % low at N = 20
+
+
+def test_stiff_blade_is_stable_and_keeps_its_length():
+    """s = 16 (twice the stiffest scenario) given the scenario's kick at 0.7 L: bounded, and
+    the length kept to 0.1 % (0.045 % measured; the stretch springs give a little)."""
+    v0 = np.zeros((1, N, 3))
+    v0[0, sc.SHOT_NODE - 1, 0] = sc.SHOT_DV
+    run = blade.simulate(np.array([16.0]), 0.2, v0=v0)
+    assert np.isfinite(run.x).all()
+    length = blade.blade_length(run.vertices()[:, 0])
+    assert np.abs(length / blade.L - 1).max() < 1e-3
+
+
+def test_batched_evaluation_matches_the_ir_evaluator_frame_by_frame():
+    """terms.displacement evaluates all frames at once (one row per frame and vertex, array
+    inputs per row); it must agree with swaygen.ir.evaluate at every frame."""
+    p = T.load(ROOT / "spec/thesis/touch.sway")
+    t = np.arange(0, 0.6, 0.05)
+    inputs = sc.frame_inputs("touch", t)
+    inputs["wind"][:] = [0.3, 0, 0.1, 2.0]
+    vertex = T.vertex_values(p.channels)
+    params = {"stiffness": 0.7, "touch_radius": 0.4}
+    batched = T.displacement(p, inputs, params, vertex)
+    assert np.abs(batched).max() > 0.01
+    for i in range(len(t)):
+        uniforms = {"stiffness": 0.7, "touch_radius": 0.4, "time": t[i], "wind": inputs["wind"][i]}
+        for name, sem in p.uniforms.items():
+            if sem in ("player_position", "player_movement"):
+                uniforms[name] = inputs[sem][i][None]  # (count = 1, 4)
+        one = evaluate(p.node, uniforms, vertex)
+        np.testing.assert_allclose(batched[i], one, rtol=1e-12, atol=1e-15)
