@@ -247,7 +247,7 @@ def term_touch_figures(p: T.Probe, st: T.Score) -> dict[str, float]:
     back = -(tip[after:] @ push)
     outside = np.nonzero(mag[after:] > 0.05 * mag[k])[0]
     return {
-        "overshoot": float(max(back.max(), 0) / mag[k]),
+        "overshoot": max(float(back.max() / mag[k]), 0.0) + 0.0,  # + 0.0: no "-0.0 %"
         "settle": float((outside[-1] + 1) * sc.FRAME if len(outside) else 0.0),
     }
 

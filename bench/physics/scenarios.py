@@ -80,7 +80,7 @@ def player_centre(t: np.ndarray | float) -> np.ndarray:
 # ---- forcings ----
 
 
-def wind_force(q0: np.ndarray, hz: np.ndarray):
+def wind_force(q0: np.ndarray, hz: np.ndarray) -> blade.Forcing:
     """Drag of a wind along +x whose load per length is q0 (1 + GUST sin(2 pi hz t)), per row."""
 
     def force(t: float, x: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -106,13 +106,10 @@ def contact_force(t: float, x: np.ndarray, v: np.ndarray) -> np.ndarray:
 # ---- reference runs ----
 
 
-def _key(*parts: object) -> str:
-    """A cache key: the reference's source (blade.py and the forcings), the scenario constants
-    and the run's own parameters, so that editing the analysis does not rerun anything."""
-    fns = (player_centre, wind_force, contact_force, shot_run, wind_run, touch_run)
+def _key(fns: tuple, consts: tuple, *parts: object) -> str:
+    """A cache key: blade.py, the run's own functions and constants, and its parameters, so
+    that editing the analysis (or another scenario) does not rerun a simulation."""
     src = (HERE / "blade.py").read_text() + "".join(inspect.getsource(f) for f in fns)
-    consts = (WIND_Q, GUST, PLAYER_R, PLAYER_Y, PLAYER_SIDE, PLAYER_V, PLAYER_X0, K_CONTACT, C_CONTACT)
-    consts += (SHOT_NODE, SHOT_T, SHOT_DV, FRAME)
     return hashlib.sha256((src + repr(consts) + repr(parts)).encode()).hexdigest()[:16]
 
 
@@ -129,12 +126,19 @@ def _cached(name: str, key: str, make) -> Run:
     return run
 
 
-def wind_run(s=WIND.s, hz: float | tuple = GUST_HZ, q0: float = WIND_Q, t_end=WIND.t_end) -> Run:
+def wind_run(
+    s: tuple[float, ...] = WIND.s,
+    hz: float | tuple = GUST_HZ,
+    q0: float = WIND_Q,
+    t_end: float = WIND.t_end,
+) -> Run:
     """The blade from rest, in the gusting wind from t = 0 (one row per stiffness and gust)."""
     s = np.asarray(s, float)
     hz_row = np.broadcast_to(np.asarray(hz, float), s.shape)
     q_row = np.broadcast_to(np.asarray(q0, float), s.shape)
-    key = _key("wind", s.tolist(), hz_row.tolist(), q_row.tolist(), t_end)
+    key = _key(
+        (wind_force, wind_run), (GUST, FRAME), s.tolist(), hz_row.tolist(), q_row.tolist(), t_end
+    )
     return _cached(
         "wind",
         key,
@@ -142,16 +146,21 @@ def wind_run(s=WIND.s, hz: float | tuple = GUST_HZ, q0: float = WIND_Q, t_end=WI
     )
 
 
-def touch_run(s=TOUCH.s, t_end=TOUCH.t_end) -> Run:
+def touch_run(s: tuple[float, ...] = TOUCH.s, t_end: float = TOUCH.t_end) -> Run:
     s = np.asarray(s, float)
     return _cached(
         "touch",
-        _key("touch", s.tolist(), t_end),
+        _key(
+            (player_centre, contact_force, touch_run),
+            (PLAYER_R, PLAYER_Y, PLAYER_SIDE, PLAYER_V, PLAYER_X0, K_CONTACT, C_CONTACT, FRAME),
+            s.tolist(),
+            t_end,
+        ),
         lambda: blade.simulate(s, t_end, contact_force, frame=FRAME),
     )
 
 
-def shot_run(s=SHOT.s, t_end=SHOT.t_end) -> Run:
+def shot_run(s: tuple[float, ...] = SHOT.s, t_end: float = SHOT.t_end) -> Run:
     """At rest until SHOT_T, then the kick: simulated from the kick on."""
     s = np.asarray(s, float)
 
@@ -163,7 +172,8 @@ def shot_run(s=SHOT.s, t_end=SHOT.t_end) -> Run:
         rest = np.broadcast_to(blade.rest_nodes(), (before, len(s), blade.N, 3))
         return Run(np.arange(before + len(run.t)) * FRAME, np.concatenate([rest, run.x]), s)
 
-    return _cached("shot", _key("shot", s.tolist(), t_end), make)
+    key = _key((shot_run,), (SHOT_NODE, SHOT_T, SHOT_DV, FRAME), s.tolist(), t_end)
+    return _cached("shot", key, make)
 
 
 def reference(name: str) -> Run:

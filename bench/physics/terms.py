@@ -115,7 +115,7 @@ def mesh_values(channels: dict[str, tuple[str, str]], rest: np.ndarray, xi: np.n
     }
 
 
-def vertex_values(channels: dict[str, tuple[str, str]], root=(0.0, 0.0, 0.0)) -> dict:
+def vertex_values(channels: dict[str, tuple[str, str]], root: tuple = (0.0, 0.0, 0.0)) -> dict:
     """The blade's rest vertices (root at `root`), painted from the channel meanings."""
     rest = blade.rest_vertices() + np.asarray(root)
     return mesh_values(channels, rest, np.linspace(0, 1, blade.N + 1))
@@ -201,7 +201,9 @@ class Target:
     polyline: bool  # a blade: report its length change
 
 
-def blade_target(scenario: str, s: float, run: blade.Run | None = None, root=(0.0, 0.0, 0.0)):
+def blade_target(
+    scenario: str, s: float, run: blade.Run | None = None, root: tuple = (0.0, 0.0, 0.0)
+) -> Target:
     run = sc.reference(scenario) if run is None else run
     b = int(np.argmin(np.abs(run.s - s)))
     assert abs(run.s[b] - s) < 1e-9, f"no reference run at s = {s}"
