@@ -238,15 +238,19 @@ def score(
     the scenario's knobs, see scenarios.frame_inputs) to their search box (fitted in log
     space); `amplitude` scales the whole displacement by its least-squares best factor."""
     tg = blade_target(scenario, s) if isinstance(scenario, str) else scenario
-    vertex = mesh_values(p.channels, tg.rest, tg.xi)
+    every = mesh_values(p.channels, tg.rest, tg.xi)
+    # vertices are independent: the fit needs only the tip; the length needs them all
+    only_tip = {k: v[tg.tip : tg.tip + 1] for k, v in every.items()}
     base = {"stiffness": s, **(params or {})}
     knob_names = {"wind_scale", "shot_scale", "shot_hold"}
 
-    def evaluate(values: dict[str, float]) -> tuple[float, float, np.ndarray, np.ndarray]:
+    def evaluate(
+        values: dict[str, float], vertex: dict = only_tip
+    ) -> tuple[float, float, np.ndarray, np.ndarray]:
         knobs = {k: v for k, v in values.items() if k in knob_names}
         inputs = sc.frame_inputs(tg.scenario, tg.t, knobs)
         d = displacement(p, inputs, values, vertex)
-        tip = d[:, tg.tip]
+        tip = d[:, tg.tip if vertex is every else 0]
         a = 1.0
         if amplitude:
             den = float(np.sum(tip * tip))
@@ -264,7 +268,7 @@ def score(
 
         z = nelder_mead(cost, grid_start(cost, lo, hi), lo, hi)
         base = {**base, **dict(zip(names, np.exp(np.clip(z, lo, hi)), strict=True))}
-    res, a, tip, d = evaluate(base)
+    res, a, tip, d = evaluate(base, every if tg.polyline else only_tip)
     fitted = {k: float(base[k]) for k in [*(params or {}), *names]}
     if amplitude:
         fitted["amplitude"] = a
