@@ -1,27 +1,369 @@
-"""Writing output files so that readers never see a half-written one."""
+"""Writing output so that readers never see a half-written file or a half-replaced folder.
+
+- `write_if_changed`: one file, through a temp file in the same folder and a rename.
+- `StagedFolder`: every file of one effect folder at once. The new set is staged in a hidden
+  sibling folder (unchanged files and files swaygen did not write are hard-linked into it, so they
+  keep their inode and modification time) and swapped with the old folder in one
+  `renameat2(RENAME_EXCHANGE)`: a reader, or a build killed at any moment, sees the old complete
+  set or the new one. Where the swap is not available (not Linux, or a file system without it)
+  the files are staged as temp files inside the folder and renamed one by one once all are
+  written: a write error (disk full, EFBIG, permission) still leaves the old set complete, but a
+  kill during the renames can mix old and new files until the next build.
+- Temp files and stage folders carry `.swaygen-` in their names, so a later build recognises and
+  removes what a killed one left (`clean_leftovers`).
+
+Files are created with mode 0666 less the umask, as `open()` would create them (mkstemp's 0600
+would hide them from other users and tools in a pipeline).
+"""
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
+import errno
 import os
-import tempfile
+import re
+import secrets
+import shutil
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 from pathlib import Path
+
+TEMP_MARK = ".swaygen-"
+_TEMP_FILE = re.compile(r"^\.(.+)\.swaygen-[0-9a-f]{12}\.tmp$")
+_STAGE_DIR = re.compile(r"^\.(.+)\.swaygen-[0-9a-f]{12}\.(stage)$")
+# What swaygen 0.1 (tempfile.mkstemp) left: `.<name>.<8 random characters>.tmp`.
+_LEGACY_TEMP = re.compile(r"^\.(.+)\.[a-z0-9_]{8}\.tmp$")
+
+
+def _token() -> str:
+    return secrets.token_hex(6)
+
+
+def _create(path: Path, data: bytes) -> None:
+    """Create `path` (which must not exist) with `data`, mode 0666 less the umask."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+    except BaseException:
+        path.unlink(missing_ok=True)
+        raise
+
+
+def _temp_name(path: Path) -> Path:
+    return path.with_name(f".{path.name}{TEMP_MARK}{_token()}.tmp")
+
+
+def _same_content(path: Path, data: bytes) -> bool:
+    try:
+        return path.is_file() and not path.is_symlink() and path.read_bytes() == data
+    except OSError:
+        return False
 
 
 def write_if_changed(path: Path, data: bytes) -> bool:
     """Write through a temp file and rename, so a reader never sees a half-written file; leave
     the file (and its mtime) alone when the content is already right. Returns True if written."""
-    try:
-        if path.read_bytes() == data:
-            return False
-    except OSError:
-        pass
+    if _same_content(path, data):
+        return False
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = _temp_name(path)
+    _create(tmp, data)
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
         os.replace(tmp, path)
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
     return True
+
+
+# ---- swapping two folders in one step ----
+
+_RENAME_EXCHANGE = 2
+_AT_FDCWD = -100
+
+
+def _load_renameat2() -> Callable | None:
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        fn = libc.renameat2
+    except (OSError, AttributeError):
+        return None
+    fn.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    fn.restype = ctypes.c_int
+    return fn
+
+
+_renameat2 = _load_renameat2()
+
+
+def exchange(a: Path, b: Path) -> bool:
+    """Swap two folders atomically. False where the system or file system cannot; raises
+    OSError for any other failure."""
+    if _renameat2 is None:
+        return False
+    rc = _renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
+    if rc == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP, errno.EXDEV):
+        return False
+    raise OSError(code, os.strerror(code), str(b))
+
+
+# ---- one effect folder as a unit ----
+
+
+@dataclass
+class FolderChange:
+    written: list[Path] = field(default_factory=list)
+    unchanged: list[Path] = field(default_factory=list)
+    removed: list[Path] = field(default_factory=list)
+
+
+def plan_folder(folder: Path, files: dict[str, bytes], prune: set[str]) -> FolderChange:
+    """What `stage_folder(...).commit()` will do (`--check` stops here)."""
+    change = FolderChange()
+    for name, data in files.items():
+        (change.unchanged if _same_content(folder / name, data) else change.written).append(
+            folder / name
+        )
+    if folder.is_dir():
+        for entry in sorted(folder.iterdir()):
+            if entry.name not in files and (entry.name in prune or is_leftover(entry, prune)):
+                change.removed.append(entry)
+    return change
+
+
+def shown_part(name: str) -> str:
+    """The name a temp file or stage folder stands for (`.a.wgsl.swaygen-….tmp` -> `a.wgsl`)."""
+    for pattern in (_TEMP_FILE, _STAGE_DIR):
+        m = pattern.match(name)
+        if m:
+            return m.group(1)
+    return name
+
+
+def is_leftover(entry: Path, owned: Iterable[str] = ()) -> bool:
+    """A temp file or stage folder a swaygen build left (killed before it could clean up)."""
+    name = entry.name
+    if _TEMP_FILE.match(name) or _STAGE_DIR.match(name):
+        return True
+    legacy = _LEGACY_TEMP.match(name)
+    return bool(legacy) and legacy.group(1) in set(owned)
+
+
+class StagedFolder:
+    """The new content of one folder, written but not yet visible. `commit()` makes it the
+    folder's content in one step; `discard()` drops it. Everything in the folder that is neither
+    in `files` nor in `prune` (a user's files and folders) stays."""
+
+    def __init__(self, folder: Path, files: dict[str, bytes], prune: set[str]):
+        self.folder = folder
+        self.change = plan_folder(folder, files, prune)
+        self.prune = prune
+        self._stage: Path | None = None
+        self._temps: list[tuple[Path, Path]] = []
+        if not self.change.written and not self.change.removed:
+            return
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            if folder.is_symlink() or not _exchange_supported(folder.parent):
+                self._stage_in_place(files)
+            else:
+                self._stage_aside(files)
+        except BaseException:
+            self.discard()
+            raise
+
+    def _stage_aside(self, files: dict[str, bytes]) -> None:
+        folder = self.folder
+        stage = folder.with_name(f".{folder.name}{TEMP_MARK}{_token()}.stage")
+        stage.mkdir()
+        self._stage = stage
+        # The manifest first: should this build be killed, the stage's manifest names what in
+        # it is swaygen's (see recover_stage).
+        for name in sorted(files, key=lambda n: n != "manifest.json"):
+            if folder / name in self.change.unchanged:
+                _link_or_copy(folder / name, stage / name)
+            else:
+                _create(stage / name, files[name])
+        removed = {p.name for p in self.change.removed}
+        if folder.is_dir():
+            for entry in folder.iterdir():
+                if entry.name in files or entry.name in removed:
+                    continue
+                if not entry.is_dir() or entry.is_symlink():
+                    _link_or_copy(entry, stage / entry.name)
+                # a user's folder is moved across after the swap (recover_stage)
+
+    def _stage_in_place(self, files: dict[str, bytes]) -> None:
+        self.folder.mkdir(exist_ok=True)
+        for name in sorted(files, key=lambda n: n == "manifest.json"):  # manifest last
+            if self.folder / name in self.change.written:
+                tmp = _temp_name(self.folder / name)
+                _create(tmp, files[name])
+                self._temps.append((tmp, self.folder / name))
+
+    def commit(self) -> FolderChange:
+        folder, stage = self.folder, self._stage
+        if stage is not None:
+            self._stage = None
+            try:
+                if not folder.exists():
+                    os.rename(stage, folder)  # a new folder appears complete
+                    return self.change
+            except OSError as exc:
+                if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST):
+                    with contextlib.suppress(OSError):
+                        _remove_tree(stage)
+                    raise
+            if not exchange(stage, folder):
+                with contextlib.suppress(OSError):
+                    _remove_tree(stage)
+                raise OSError(errno.EXDEV, "cannot swap folders", str(folder))
+            # `stage` now holds the old set: hand back anything of the user's that is only there
+            # (their folders, or a file created while this build was staging); drop the rest.
+            recover_stage(stage, folder, self.prune)
+            return self.change
+        for tmp, final in self._temps:
+            os.replace(tmp, final)
+        self._temps = []
+        for old in self.change.removed:
+            if old.is_dir() and not old.is_symlink():
+                shutil.rmtree(old)
+            else:
+                old.unlink(missing_ok=True)
+        return self.change
+
+    def discard(self) -> None:
+        if self._stage is not None:
+            with contextlib.suppress(OSError):
+                _remove_tree(self._stage)
+            self._stage = None
+        for tmp, _ in self._temps:
+            tmp.unlink(missing_ok=True)
+        self._temps = []
+
+
+_EXCHANGE_WORKS: dict[int, bool] = {}
+
+
+def _exchange_supported(parent: Path) -> bool:
+    """Whether the file system holding `parent` can swap two folders (probed once per device)."""
+    if _renameat2 is None:
+        return False
+    try:
+        dev = os.stat(parent).st_dev
+    except OSError:
+        return False
+    if dev not in _EXCHANGE_WORKS:
+        a = parent / f".probe{TEMP_MARK}{_token()}.stage"
+        b = parent / f".probe{TEMP_MARK}{_token()}.stage"
+        try:
+            a.mkdir()
+            b.mkdir()
+            _EXCHANGE_WORKS[dev] = exchange(a, b)
+        except OSError:
+            _EXCHANGE_WORKS[dev] = False
+        finally:
+            for p in (a, b):
+                with contextlib.suppress(OSError):
+                    p.rmdir()
+    return _EXCHANGE_WORKS[dev]
+
+
+def recover_stage(stage: Path, folder: Path, owned: Iterable[str] = ()) -> None:
+    """Remove a stage folder (this build's old set, or what a killed build left), first moving
+    into `folder` every entry of it that swaygen did not write and `folder` lacks. What swaygen
+    wrote is known from the stage's own manifest, which is removed last (`_remove_tree`), so a
+    kill during this clean-up never makes an old shader look like a user's file."""
+    ours = {"manifest.json"} | set(owned) | _manifest_files(stage / "manifest.json")
+    ours |= _manifest_files(folder / "manifest.json")
+    if folder.is_dir() and not folder.is_symlink():
+        for entry in sorted(stage.iterdir()):
+            if entry.name in ours or is_leftover(entry, ours):
+                continue
+            if not os.path.lexists(folder / entry.name):
+                os.rename(entry, folder / entry.name)
+    _remove_tree(stage)
+
+
+def _remove_tree(stage: Path) -> None:
+    """Remove a stage folder, its manifest last."""
+    entries = sorted(stage.iterdir(), key=lambda p: p.name == "manifest.json")
+    for entry in entries:
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink(missing_ok=True)
+    stage.rmdir()
+
+
+def _manifest_files(path: Path) -> set[str]:
+    import json
+
+    try:
+        return manifest_files(json.loads(path.read_text("utf-8")))
+    except (OSError, ValueError):
+        return set()
+
+
+def manifest_files(manifest: object) -> set[str]:
+    """The file names a swaygen manifest names (its own name included): what swaygen wrote in
+    that folder. Only plain names count: a hand-edited `../x` never names a file elsewhere."""
+    if not isinstance(manifest, dict) or not str(manifest.get("generator", "")).startswith(
+        "swaygen"
+    ):
+        return set()
+    names = {"manifest.json"}
+    variants = manifest.get("variants")
+    for v in variants if isinstance(variants, list) else []:
+        files = v.get("files") if isinstance(v, dict) else None
+        for entry in files.values() if isinstance(files, dict) else []:
+            for name in entry.values() if isinstance(entry, dict) else [entry]:
+                if isinstance(name, str) and _plain_name(name):
+                    names.add(name)
+    return names
+
+
+def _plain_name(name: str) -> bool:
+    return bool(name) and name not in (".", "..") and "/" not in name and "\\" not in name
+
+
+def _link_or_copy(src: Path, dst: Path) -> None:
+    """Hard link (same inode, same mtime); a copy with the same mtime where links fail."""
+    if src.is_symlink():
+        os.symlink(os.readlink(src), dst)
+        return
+    try:
+        os.link(src, dst)
+    except OSError:
+        shutil.copy2(src, dst)
+
+
+def clean_leftovers(
+    folder: Path, owned: Iterable[str] = (), owned_in: dict[str, set[str]] | None = None
+) -> list[Path]:
+    """Remove the temp files and stage folders killed builds left directly in `folder`.
+    `owned`: names of files swaygen writes there; `owned_in`: the same for its subfolders (what a
+    stage folder for that subfolder may hold that is swaygen's)."""
+    removed = []
+    if not folder.is_dir():
+        return removed
+    owned = set(owned)
+    for entry in sorted(folder.iterdir()):
+        if not is_leftover(entry, owned):
+            continue
+        stage = _STAGE_DIR.match(entry.name)
+        if stage and entry.is_dir() and not entry.is_symlink():
+            name = stage.group(1)
+            recover_stage(entry, folder / name, (owned_in or {}).get(name, set()))
+        else:
+            entry.unlink(missing_ok=True)
+        removed.append(entry)
+    return removed
