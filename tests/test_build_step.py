@@ -152,13 +152,14 @@ def test_default_build_keeps_effects_built_from_other_sources(project):
     assert (project / "out" / "grass" / "manifest.json").exists()
 
 
-def test_a_stray_file_next_to_fresh_output_is_stale(project):
+def test_a_file_swaygen_did_not_write_next_to_fresh_output_is_left_alone(project):
     build()
     stray = project / "out" / "grass" / "grass_old_variant.wgsl"
-    stray.write_text("// left over\n")
-    assert CliRunner().invoke(main, ["build", "--check"]).exit_code == 1
-    build()
-    assert not stray.exists()
+    stray.write_text("// the user's\n")
+    check = CliRunner().invoke(main, ["build", "--check"])
+    assert check.exit_code == 0, check.output  # not stale: a build would not touch it
+    assert build(use_cache=False).removed == []
+    assert stray.read_text() == "// the user's\n"
 
 
 def test_a_new_duplicate_effect_cannot_take_over_existing_output(project):

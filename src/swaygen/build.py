@@ -6,23 +6,30 @@ imports the compiler or the validators.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
 import re
-import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from swaygen.cache import BuildCache, sha256
+from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
-from swaygen.fileio import write_if_changed
-from swaygen.targets import REGISTRY, TARGET_NAMES, normalize_targets
+from swaygen.fileio import (
+    StagedFolder,
+    clean_leftovers,
+    is_leftover,
+    manifest_files,
+    plan_folder,
+    shown_part,
+    write_if_changed,
+)
+from swaygen.targets import TARGET_NAMES, normalize_targets
 
 DEFAULT_SPEC_DIR = Path("spec")
 DEFAULT_OUT_DIR = Path("out")
 MANIFEST = "manifest.json"
-# What a previous build may have written (pruned when its variant is gone).
-GENERATED_SUFFIXES = (*(s for t in REGISTRY for s in t.suffixes), ".json")
 
 
 @dataclass
@@ -41,6 +48,8 @@ class BuildResult:
     removed: list[Path] = field(default_factory=list)
     stale: list[Path] = field(default_factory=list)  # --check: what a build would change
     cached_sources: list[str] = field(default_factory=list)  # not even parsed
+    notes: list[str] = field(default_factory=list)  # one-line warnings about the build itself
+    cache_error: str | None = None  # the cache could not be written (the outputs were)
     codegen_seconds: float = 0.0
     write_seconds: float = 0.0
     compiled: list = field(default_factory=list)  # CompiledEffect objects (API users)
@@ -60,20 +69,35 @@ _COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 
 def discover_sources(paths: list[Path] | None) -> list[Path]:
     """Explicit files as given; directories (default `spec/`) searched for *.sway, sorted.
-    In a directory, files that define no effect are libraries and are skipped."""
+    In a directory, files that define no effect are libraries and are skipped. A link that
+    cannot be followed (a symlink loop) is kept: the build reports it as that source's error.
+    Raises SwayError when there is nothing to build."""
     out: list[Path] = []
-    seen: set[Path] = set()
+    seen: set[str] = set()
+    libraries = 0
     for p in paths or [DEFAULT_SPEC_DIR]:
         if p.is_dir():
-            found = [f for f in sorted(p.rglob("*.sway")) if not _is_library(f)]
-        elif p.exists():
+            found = []
+            for f in sorted(p.rglob("*.sway")):
+                if _is_library(f):
+                    libraries += 1
+                else:
+                    found.append(f)
+        elif p.exists() or p.is_symlink():
             found = [p]
         else:
             raise SwayError([Diagnostic(f"no such file or directory: {p}")])
         for f in found:
-            if f.resolve() not in seen:  # the same file named twice is built once
-                seen.add(f.resolve())
+            key = os.path.realpath(f)  # the same file named twice is built once
+            if key not in seen:
+                seen.add(key)
                 out.append(f)
+    if not out:
+        where = ", ".join(str(p) for p in paths or [DEFAULT_SPEC_DIR])
+        libs = f" ({libraries} library file(s) that define no effect)" if libraries else ""
+        raise SwayError(
+            [Diagnostic(f"nothing to build: no effect source (.sway) in {where}{libs}")]
+        )
     return out
 
 
@@ -86,124 +110,264 @@ def _is_library(path: Path) -> bool:
     return bool(text.strip()) and not _EFFECT_DEF.search(_COMMENTS.sub("", text))
 
 
+def source_id(source: Path, out_dir: Path) -> str:
+    """Who owns output: a source's path relative to the output folder, from both absolute paths
+    as written (symlinks not resolved). The working directory does not change it (building from
+    `tools/` with `-o ../out` names the same source as building from the root with `-o out`), and
+    neither does moving the project with its output. Where no relative path exists (another
+    drive) it is the absolute path."""
+    src, out = os.path.abspath(source), os.path.abspath(out_dir)
+    try:
+        return Path(os.path.relpath(src, out)).as_posix()
+    except ValueError:
+        return Path(src).as_posix()
+
+
+def source_of(ident: str, out_dir: Path) -> Path:
+    """The file a `source_id` names (joined lexically, as it was made)."""
+    return Path(os.path.normpath(os.path.join(os.path.abspath(out_dir), ident)))
+
+
+def _cannot_write(exc: OSError, fallback: Path) -> SwayError:
+    where = getattr(exc, "filename", None) or fallback
+    return SwayError([Diagnostic(f"cannot write {_shown(where)}: {exc.strerror or exc}")])
+
+
+def _shown(path: Path | str) -> str:
+    path = Path(*[shown_part(p) for p in Path(path).parts])  # a temp file: the file it becomes
+    try:
+        return Path(os.path.relpath(path)).as_posix() if path.is_absolute() else path.as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
 def build(
     sources: list[Path] | None = None,
-    out_dir: Path = DEFAULT_OUT_DIR,
+    out_dir: Path | str = DEFAULT_OUT_DIR,
     targets: list[str] | None = None,
     variant_filter: str | None = None,
     check: bool = False,
     use_cache: bool = True,
 ) -> BuildResult:
     """Compile and write every effect; a failing source does not stop the others and leaves its
-    previous output untouched. With `check`, write nothing and list in `stale` what would change.
+    previous output untouched. With `check`, write nothing and list in `stale` what would change
+    (every source is compiled: the files on disk are compared with what a build would write,
+    whatever the cache says).
 
     Runs in three phases, so that nothing is written until every effect's name is known:
-    compile (or find fresh in the cache), check that effect names are unique, write."""
+    compile (or find fresh in the cache), check that effect names are unique, write. Each
+    source's files are staged and made visible together (see fileio.StagedFolder)."""
+    if str(out_dir) == "":
+        raise SwayError([Diagnostic("the output folder is empty (`-o ''`): name a folder")])
     targets = normalize_targets(targets)
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise SwayError([Diagnostic(f"output folder {out_dir} exists and is not a folder")])
+    found = discover_sources(sources)
     cache = BuildCache.load(out_dir) if use_cache else BuildCache(out_dir)
+    result = BuildResult()
+    if cache.problem:
+        result.notes.append(
+            f"ignoring {_shown(cache.path)} ({cache.problem}): rebuilding every source"
+        )
     key = BuildCache.source_key(targets, variant_filter)
     full = variant_filter is None and set(targets) == set(TARGET_NAMES)
-    result = BuildResult()
+    t1 = time.perf_counter()
+    _clean_leftovers(out_dir, cache, result, check)
+    result.write_seconds += time.perf_counter() - t1
 
     # 1. compile what changed
-    plans: list[tuple[str, dict | None, tuple | None]] = []  # (source, cache entry, compiled)
-    for src in discover_sources(sources):
-        name = src.as_posix()
-        entry = cache.fresh(name, key)
+    plans: list[tuple[str, dict | None, tuple | None]] = []  # (source id, cache entry, compiled)
+    shown: dict[str, str] = {}
+    for src in found:
+        ident = source_id(src, out_dir)
+        shown[ident] = src.as_posix()
+        entry = None if check else cache.fresh(ident, key)
         if entry is not None:
-            plans.append((name, entry, None))
+            plans.append((ident, entry, None))
             continue
         t0 = time.perf_counter()
         try:
-            plans.append((name, None, _compile(src, targets, variant_filter)))
+            plans.append((ident, None, _compile(src, targets, variant_filter)))
         except SwayError as exc:
-            result.failures.append(SourceFailure(name, exc))
+            result.failures.append(SourceFailure(src.as_posix(), exc))
         result.codegen_seconds += time.perf_counter() - t0
 
-    # 2. effect names name output folders: unchanged sources keep theirs
+    # 2. effect names name output folders: unchanged sources keep theirs, and a folder another
+    # existing source wrote (not part of this build) is not taken over
+    in_build = {ident for ident, _e, _c in plans} | {
+        source_id(Path(f.path), out_dir) for f in result.failures
+    }
     owner: dict[str, str] = {}
-    for name, entry, _ in plans:
+    for ident, entry, _ in plans:
         for effect in entry["effects"] if entry else []:
-            owner[effect] = name
+            owner[effect] = ident
     writable = []
-    for name, entry, compiled in plans:
+    for ident, entry, compiled in plans:
         if entry is not None:
-            writable.append((name, entry, None))
+            writable.append((ident, entry, None))
             continue
         try:
-            _claim_names(compiled[0], owner, name)
+            _claim_names(compiled[0], owner, ident, shown, out_dir, in_build)
         except SwayError as exc:
-            result.failures.append(SourceFailure(name, exc))
+            result.failures.append(SourceFailure(shown[ident], exc))
             continue
-        writable.append((name, None, compiled))
+        writable.append((ident, None, compiled))
 
     # 3. write
     t1 = time.perf_counter()
-    for name, entry, compiled in writable:
+    for ident, entry, compiled in writable:
         if entry is not None:
-            _reuse(entry, name, out_dir, result, full, check)
-        else:
-            try:
-                _write_source(name, compiled, out_dir, cache, key, result, full, check)
-            except OSError as exc:
-                where = getattr(exc, "filename", None) or out_dir
-                error = SwayError([Diagnostic(f"cannot write {where}: {exc.strerror or exc}")])
-                result.failures.append(SourceFailure(name, error))
+            _reuse(entry, shown[ident], out_dir, result)
+            continue
+        try:
+            _write_source(ident, compiled, out_dir, cache, key, result, full, check)
+        except SwayError as exc:
+            result.failures.append(SourceFailure(shown[ident], exc))
+        except OSError as exc:
+            result.failures.append(SourceFailure(shown[ident], _cannot_write(exc, out_dir)))
     if variant_filter and not result.variant_count and not result.failures:
         raise SwayError([Diagnostic(f"no variant matches `--variant {variant_filter}`")])
     if full and not sources:
-        built = {name for name, _e, _c in writable}
-        _prune_removed_effects(out_dir, owner, built, result, check)
+        built = {ident for ident, _e, _c in writable}
+        try:
+            _prune_removed_effects(out_dir, cache, owner, built, result, check)
+        except OSError as exc:
+            result.notes.append(f"could not remove old output: {_cannot_write(exc, out_dir)}")
     try:
         _write_engine_files(out_dir, result, full and not sources, check)
     except OSError as exc:
-        where = getattr(exc, "filename", None) or out_dir
-        error = SwayError([Diagnostic(f"cannot write {where}: {exc.strerror or exc}")])
-        result.failures.append(SourceFailure(ENGINE_FOLDER, error))
-    result.write_seconds = time.perf_counter() - t1
+        result.failures.append(SourceFailure(ENGINE_FOLDER, _cannot_write(exc, out_dir)))
+    except SwayError as exc:  # a manifest already in out/ that cannot be read
+        result.failures.append(SourceFailure(ENGINE_FOLDER, exc))
+    result.write_seconds += time.perf_counter() - t1
+    result.stale = list(dict.fromkeys(result.stale))  # a leftover is found twice in --check
     if not check and use_cache:
-        cache.save()
+        try:
+            cache.save()
+        except OSError as exc:
+            result.cache_error = (
+                f"cannot write {_shown(cache.path)}: {exc.strerror or exc} "
+                "(the outputs above were written; the next build rebuilds every source)"
+            )
     return result
 
 
-def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult, full: bool, check: bool):
+def _clean_leftovers(out_dir: Path, cache: BuildCache, result: BuildResult, check: bool) -> None:
+    """Temp files and stage folders a killed build left: in out/, in each effect folder and in
+    the engine folder. A stage folder still holding a user's file gives it back first."""
+    if not out_dir.is_dir():
+        return
+    folders = [(out_dir, {CACHE_FILE})]
+    for d in sorted(out_dir.iterdir()):
+        if d.is_dir() and not d.is_symlink() and not d.name.startswith("."):
+            owned = _owned_files(d, cache)
+            folders.append((d, owned))
+            if d.name == ENGINE_FOLDER:
+                folders.extend((sub, set()) for sub in d.rglob("*") if sub.is_dir())
+    owned_in = {folder.name: owned for folder, owned in folders[1:]}
+    for folder, owned in folders:
+        if check:
+            result.stale.extend(p for p in sorted(folder.iterdir()) if is_leftover(p, owned))
+        else:
+            result.removed.extend(clean_leftovers(folder, owned, owned_in))
+
+
+def _owned_files(folder: Path, cache: BuildCache) -> set[str]:
+    """The names of the files in an effect folder that swaygen wrote: those its manifest names
+    (if swaygen wrote that manifest) and those the cache records."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text("utf-8"))
+    except (OSError, ValueError):
+        manifest = None
+    if folder.name == ENGINE_FOLDER:
+        return set()
+    return manifest_files(manifest) | cache.written_in(folder.name)
+
+
+def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult) -> None:
     """A source found fresh in the cache: its files are already right."""
     result.cached_sources.append(name)
     result.unchanged.extend(out_dir / p for p in entry["outputs"])
     for effect in entry["effects"]:
         m = out_dir / effect / MANIFEST
         result.manifests.append((m, json.loads(m.read_text("utf-8"))))
-        if full:
-            _prune(out_dir / effect, {out_dir / p for p in entry["outputs"]}, result, check)
 
 
-def _write_source(name, compiled, out_dir, cache, key, result, full: bool, check: bool) -> None:
+def _write_source(ident, compiled, out_dir, cache, key, result, full: bool, check: bool) -> None:
+    """All of one source's effect folders are staged before any becomes visible; any error
+    while staging discards them all, so the previous output stays complete."""
     effects, deps = compiled
     for ce in effects:
         if ce.warnings:
             result.warnings.append(SwayError(ce.warnings, ce.effect.sources))
     outputs: dict[str, str] = {}
+    plans = []
     for ce in effects:
         if not ce.variants:
             continue  # the variant filter selected nothing of this effect
         folder = out_dir / ce.name
-        manifest = ce.manifest()
+        if folder.exists() and not folder.is_dir():
+            raise SwayError(
+                [Diagnostic(f"{_shown(folder)} exists and is not a folder: cannot write {ce.name}")]
+            )
+        manifest = {**ce.manifest(), "owner": ident}
         if not full:
             manifest = _merge_manifest(
                 folder / MANIFEST, manifest, [v.name for v in ce.effect.variants()]
             )
+        files = _effect_files(ce, manifest)
+        owned = _owned_files(folder, cache)
+        _refuse_foreign(folder, files, owned)
+        for name, data in files.items():
+            outputs[f"{ce.name}/{name}"] = sha256(data)
+        plans.append((folder, manifest, files, owned if full else set()))
+    staged: list[StagedFolder] = []
+    changes = []
+    if check:
+        changes = [plan_folder(folder, files, prune) for folder, _m, files, prune in plans]
+    else:
+        try:
+            for folder, _m, files, prune in plans:
+                staged.append(StagedFolder(folder, files, prune))
+        except BaseException:
+            for s in staged:
+                s.discard()
+            raise
+        changes = [s.commit() for s in staged]
+    for (folder, manifest, _f, _p), change in zip(plans, changes, strict=True):
         result.manifests.append((folder / MANIFEST, manifest))
-        for path, data in _effect_files(ce, folder, manifest).items():
-            outputs[path.relative_to(out_dir).as_posix()] = sha256(data)
-            _emit(path, data, result, check)
-        if full:
-            _prune(folder, {out_dir / p for p in outputs}, result, check)
+        result.unchanged.extend(change.unchanged)
+        if check:
+            result.stale.extend(change.written + change.removed)
+        else:
+            result.written.extend(change.written)
+            result.removed.extend(change.removed)
     result.compiled.extend(effects)
     if not check:
-        cache.record(name, key, deps, [ce.name for ce in effects if ce.variants], outputs)
+        cache.record(ident, key, deps, [ce.name for ce in effects if ce.variants], outputs)
+
+
+def _refuse_foreign(folder: Path, files: dict[str, bytes], owned: set[str]) -> None:
+    """A file swaygen would write but did not write before (a user's file of the same name) is
+    never overwritten: the source fails instead."""
+    for name, data in files.items():
+        path = folder / name
+        if name not in owned and os.path.lexists(path):
+            try:
+                same = not path.is_symlink() and path.read_bytes() == data
+            except OSError:
+                same = False
+            if not same:
+                raise SwayError(
+                    [
+                        Diagnostic(
+                            f"{_shown(path)} exists and was not written by swaygen: not "
+                            "overwriting it",
+                            hint="move it away (or delete it) and build again",
+                        )
+                    ]
+                )
 
 
 def _merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
@@ -213,7 +377,9 @@ def _merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
         old = json.loads(path.read_text("utf-8"))
     except (OSError, ValueError):
         return new
-    if old.get("effect") != new["effect"] or old.get("source") != new["source"]:
+    if not isinstance(old, dict) or old.get("effect") != new["effect"]:
+        return new
+    if old.get("owner", new["owner"]) != new["owner"] or _manifest_problem(old):
         return new
     merged = {v["name"]: v for v in old.get("variants", []) if v.get("name") in order}
     shaders = {**(old.get("shaders") or {}), **new.get("shaders", {})}
@@ -268,37 +434,72 @@ def _compile(src: Path, targets: list[str], variant_filter: str | None):
             ],
             program.sources,
         )
-    deps = {display: sha256(text.encode("utf-8")) for display, text in program.sources.items()}
+    deps = {}
+    for reached, display in program.reached.items():
+        dep = str(Path.cwd() / reached)  # absolute, as written: links are followed when read
+        deps[dep] = dep_digest(dep, program.sources[display].encode("utf-8"))
+    for display, text in program.sources.items():
+        if display.startswith("<"):  # a shipped library
+            deps[display] = dep_digest(display, text.encode("utf-8"))
     return compiled, deps
 
 
-def _claim_names(effects, owner: dict[str, str], source: str) -> None:
-    """Claim the output folders of a source's effects, or fail the whole source."""
+def _claim_names(
+    effects,
+    owner: dict[str, str],
+    source: str,
+    shown: dict[str, str],
+    out_dir: Path,
+    in_build: set[str],
+) -> None:
+    """Claim the output folders of a source's effects, or fail the whole source: a folder is
+    taken by another source of this build, or was written by a source outside this build that
+    still exists."""
     for ce in effects:
-        if owner.get(ce.name, source) != source:
-            raise SwayError(
-                [
-                    Diagnostic(
-                        f"effect `{ce.name}` is also defined in {owner[ce.name]}",
-                        ce.effect.span,
-                        hint="effect names name output folders: they must be unique",
-                    )
-                ],
-                ce.effect.sources,
-            )
+        other = owner.get(ce.name, source)
+        if other == source:
+            other = _folder_owner(out_dir / ce.name)
+            if other in (None, source) or other in in_build:
+                continue
+            if not os.path.lexists(source_of(other, out_dir)):
+                continue  # its source is gone: the folder is free
+        where = shown.get(other) or _shown(source_of(other, out_dir))
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"effect `{ce.name}` is also defined in {where}",
+                    ce.effect.span,
+                    hint="effect names name output folders: they must be unique",
+                )
+            ],
+            ce.effect.sources,
+        )
     for ce in effects:
         owner[ce.name] = source
 
 
-def _effect_files(ce, folder: Path, manifest: dict) -> dict[Path, bytes]:
-    files: dict[Path, bytes] = {}
+def _folder_owner(folder: Path) -> str | None:
+    """The `owner` a swaygen manifest in `folder` records (None: no such manifest, or one
+    written before swaygen recorded owners)."""
+    try:
+        manifest = json.loads((folder / MANIFEST).read_text("utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not manifest_files(manifest):
+        return None
+    owner = manifest.get("owner")
+    return owner if isinstance(owner, str) else None
+
+
+def _effect_files(ce, manifest: dict) -> dict[str, bytes]:
+    """File name -> content, for one effect folder."""
+    files: dict[str, bytes] = {}
     for cv in ce.variants:
         for stages in cv.files.values():
             for fname, text in stages.values():
-                if folder / fname not in files:  # effect-scoped files serve every variant
-                    files[folder / fname] = text.encode("utf-8")
-    # The manifest comes last: a reader that sees the new manifest finds the files it names.
-    files[folder / MANIFEST] = (json.dumps(manifest, indent=2) + "\n").encode("utf-8")
+                if fname not in files:  # effect-scoped files serve every variant
+                    files[fname] = text.encode("utf-8")
+    files[MANIFEST] = (json.dumps(manifest, indent=2) + "\n").encode("utf-8")
     return files
 
 
@@ -313,43 +514,44 @@ def _emit(path: Path, data: bytes, result: BuildResult, check: bool) -> None:
     (result.written if write_if_changed(path, data) else result.unchanged).append(path)
 
 
-def _prune(folder: Path, wanted: set[Path], result: BuildResult, check: bool) -> None:
-    """Remove files a previous build wrote for variants that no longer exist."""
-    if not folder.is_dir():
-        return
-    for old in sorted(folder.iterdir()):
-        if old.is_file() and old not in wanted and old.name.endswith(GENERATED_SUFFIXES):
-            if check:
-                result.stale.append(old)
-            else:
-                old.unlink()
-                result.removed.append(old)
-
-
 def _prune_removed_effects(
-    out_dir: Path, owner: dict[str, str], built: set[str], result: BuildResult, check: bool
+    out_dir: Path,
+    cache: BuildCache,
+    owner: dict[str, str],
+    built: set[str],
+    result: BuildResult,
+    check: bool,
 ) -> None:
-    """Remove output folders of effects whose source is gone, or was built and no longer
-    defines them. Output of a source that failed, or was not part of this build, stays."""
+    """Remove the output of effects whose source is gone, or was built and no longer defines
+    them: only the files swaygen wrote there (a user's files stay, and so does the folder then).
+    Output of a source that failed, or was not part of this build, stays. The owner is the
+    manifest's `owner` (a path from the output folder, so the working directory does not
+    matter); for a manifest written before owners were recorded, the cache's record."""
     if not out_dir.is_dir():
         return
-    for folder in sorted(p for p in out_dir.iterdir() if p.is_dir()):
-        try:
-            manifest = json.loads((folder / MANIFEST).read_text("utf-8"))
-        except (OSError, ValueError):
-            continue  # not ours
-        if not str(manifest.get("generator", "")).startswith("swaygen"):
+    recorded = {e: ident for ident, entry in cache.sources.items() for e in entry["effects"]}
+    for folder in sorted(p for p in out_dir.iterdir() if p.is_dir() and not p.is_symlink()):
+        if folder.name.startswith(".") or folder.name == ENGINE_FOLDER:
             continue
-        source = str(manifest.get("source", ""))
-        gone = not Path(source).is_file()
-        dropped = source in built and owner.get(folder.name) != source
+        ident = _folder_owner(folder) or (
+            recorded.get(folder.name) if (folder / MANIFEST).is_file() else None
+        )
+        if ident is None:
+            continue  # not ours, or no record of whose
+        gone = not os.path.lexists(source_of(ident, out_dir))
+        dropped = ident in built and owner.get(folder.name) != ident
         if not (gone or dropped):
             continue
+        owned = _owned_files(folder, cache)
         if check:
-            result.stale.append(folder)
-        else:
-            shutil.rmtree(folder)
-            result.removed.append(folder)
+            result.stale.extend(plan_folder(folder, {}, owned).removed)
+            continue
+        change = StagedFolder(folder, {}, owned).commit()
+        result.removed.extend(change.removed)
+        with contextlib.suppress(OSError):
+            folder.rmdir()  # only if nothing of the user's is left in it
+        if gone:
+            cache.sources.pop(ident, None)
 
 
 # Files for a whole Unity project (the C# driver and ShaderGUI), from every effect's manifest.
@@ -377,14 +579,59 @@ def _write_engine_files(out_dir: Path, result: BuildResult, complete: bool, chec
 
 
 def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:
-    """Every `<effect>/manifest.json` under out_dir, sorted by path."""
+    """Every `<effect>/manifest.json` under out_dir, sorted by path (hidden folders, such as
+    the stage folders of a build in progress, skipped). A manifest that cannot be read, or that
+    lacks what validation reads, is an error naming the file and what is wrong."""
     found = []
     for m in sorted(out_dir.rglob(MANIFEST)):
+        if any(part.startswith(".") for part in m.relative_to(out_dir).parts):
+            continue
         try:
-            found.append((m, json.loads(m.read_text("utf-8"))))
-        except (OSError, ValueError) as exc:
-            raise SwayError([Diagnostic(f"cannot read {m}: {exc}")]) from None
+            data = json.loads(m.read_text("utf-8"))
+        except (OSError, ValueError, RuntimeError) as exc:
+            reason = getattr(exc, "strerror", None) or exc
+            raise SwayError([Diagnostic(f"cannot read {_shown(m)}: {reason}")]) from None
+        problem = _manifest_problem(data)
+        if problem:
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"{_shown(m)} is not a usable swaygen manifest: {problem}",
+                        hint="rebuild it with `swaygen build`",
+                    )
+                ]
+            )
+        found.append((m, data))
     return found
+
+
+def _manifest_problem(data: object) -> str | None:
+    """What validation and the engine files need of a manifest, checked before they read it."""
+    if not isinstance(data, dict):
+        return f"expected an object, found {type(data).__name__}"
+    variants = data.get("variants")
+    if variants is None:
+        return "`variants` is missing"
+    if not isinstance(variants, list):
+        return "`variants` is not a list"
+    for i, v in enumerate(variants):
+        if not isinstance(v, dict):
+            return f"variant {i + 1} is not an object"
+        if not isinstance(v.get("name"), str):
+            return f"variant {i + 1} has no `name`"
+        files = v.get("files")
+        if not isinstance(files, dict) or not all(
+            isinstance(f, str)
+            or (isinstance(f, dict) and all(isinstance(x, str) for x in f.values()))
+            for f in files.values()
+        ):
+            return f"`files` of variant {v['name']} is missing or malformed"
+        for key in ("entry_points", "keywords"):
+            if key in v and not isinstance(v[key], dict):
+                return f"`{key}` of variant {v['name']} is not an object"
+    if "shaders" in data and not isinstance(data["shaders"], dict):
+        return "`shaders` is not an object"
+    return None
 
 
 @dataclass(frozen=True)

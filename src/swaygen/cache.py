@@ -9,7 +9,8 @@ Kept in `<out>/.swaygen-cache.json`. Two content-hash tables:
 - per validation job: a hash of the job's target, entry points and file contents plus the
   validators' identity. An unchanged file is not validated twice.
 
-A missing or unreadable cache just means a full build; it is written atomically.
+A missing, unreadable or malformed cache just means a full build (with one warning when a cache
+was there but could not be used); it is written atomically.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from swaygen.fileio import write_if_changed
 from swaygen.resources import PACKAGE_DIR, templates_dir
 
 CACHE_FILE = ".swaygen-cache.json"
-FORMAT = 1
+FORMAT = 2  # 2: sources keyed by their path from the output folder; deps as reached
 
 
 def sha256(data: bytes) -> str:
@@ -74,23 +75,43 @@ def validator_identity() -> str:
 
 
 class BuildCache:
-    def __init__(self, out_dir: Path, data: dict | None = None):
+    """`sources` is keyed by the source's identity (`build.source_id`: its path relative to the
+    output folder, so the same file has one entry whichever folder the build runs from). An
+    entry's `deps` are keyed by the absolute path each file was reached through, symlinks not
+    resolved, so a link that is repointed is read through again and noticed; `outputs` are the
+    files swaygen wrote for it (relative to the output folder): what it may later remove."""
+
+    def __init__(self, out_dir: Path, data: dict | None = None, problem: str | None = None):
         self.path = out_dir / CACHE_FILE
         data = data or {}
         self.sources: dict[str, dict] = data.get("sources", {})
         self.validated: dict[str, bool] = data.get("validated", {})
+        self.problem = problem  # why an existing cache was ignored (one warning line)
 
     @classmethod
     def load(cls, out_dir: Path) -> BuildCache:
+        """The cache, or an empty one: missing, unreadable, of another format or of the wrong
+        shape (hand-edited, truncated) all mean a full build, never an error."""
+        path = out_dir / CACHE_FILE
         try:
-            data = json.loads((out_dir / CACHE_FILE).read_text("utf-8"))
-            if data.get("format") != FORMAT:
-                data = None
-        except (OSError, ValueError):
-            data = None
+            raw = path.read_bytes()
+        except FileNotFoundError:
+            return cls(out_dir)
+        except OSError as exc:
+            return cls(out_dir, problem=f"cannot read it: {exc.strerror or exc}")
+        try:
+            data = json.loads(raw.decode("utf-8"))
+        except ValueError:
+            return cls(out_dir, problem="it is not JSON")
+        if isinstance(data, dict) and data.get("format") != FORMAT and "format" in data:
+            return cls(out_dir)  # another swaygen version's cache: rebuilt without a word
+        problem = _shape_problem(data)
+        if problem:
+            return cls(out_dir, problem=problem)
         return cls(out_dir, data)
 
     def save(self) -> None:
+        """Write the cache (atomically). Raises OSError (read-only folder, disk full)."""
         data = {"format": FORMAT, "sources": self.sources, "validated": self.validated}
         if self.path.parent.is_dir():
             write_if_changed(
@@ -108,7 +129,7 @@ class BuildCache:
         if not entry or entry.get("key") != key:
             return None
         for dep, digest in entry["deps"].items():
-            if file_hash(dep_path(dep)) != digest:
+            if dep_digest(dep) != digest:
                 return None
         for out, digest in entry["outputs"].items():
             if file_hash(self.path.parent / out) != digest:
@@ -124,6 +145,16 @@ class BuildCache:
         outputs: dict[str, str],
     ) -> None:
         self.sources[source] = {"key": key, "deps": deps, "effects": effects, "outputs": outputs}
+
+    def written_in(self, folder: str) -> set[str]:
+        """The names of the files any recorded source wrote in `<out>/<folder>/`."""
+        prefix = folder + "/"
+        return {
+            rel[len(prefix) :]
+            for entry in self.sources.values()
+            for rel in entry["outputs"]
+            if rel.startswith(prefix) and "/" not in rel[len(prefix) :]
+        }
 
     # ---- validation ----
     @staticmethod
@@ -149,3 +180,53 @@ def dep_path(display: str) -> Path:
 
         return library_path(display[1:-1]) or Path("/nonexistent")
     return Path(display)
+
+
+def dep_digest(dep: str, text: bytes | None = None) -> str | None:
+    """A dependency's digest: its content and, for a path, the file it resolves to now (a link
+    repointed at a copy elsewhere changes where its own relative imports are found). `text`:
+    the content as compiled; else it is read, through any symlinks, now. None if unreadable."""
+    path = dep_path(dep)
+    if text is None:
+        try:
+            text = path.read_bytes()
+        except (OSError, RuntimeError):  # RuntimeError: a symlink loop (Python < 3.13)
+            return None
+    if dep.startswith("<"):
+        return sha256(text)
+    return sha256(os.path.realpath(path).encode("utf-8", "surrogateescape") + b"\0" + text)
+
+
+def _is_str_map(value: object, leaf: type = str) -> bool:
+    return isinstance(value, dict) and all(
+        isinstance(k, str) and isinstance(v, leaf) for k, v in value.items()
+    )
+
+
+def _shape_problem(data: object) -> str | None:
+    """Why `data` is not a cache this version wrote, or None."""
+    if not isinstance(data, dict):
+        return f"expected an object, found {type(data).__name__}"
+    for key in ("format", "sources", "validated"):
+        if key not in data:
+            return f"`{key}` is missing"
+    if not _is_str_map(data["validated"], bool):
+        return "`validated` is not an object of booleans"
+    if not isinstance(data["sources"], dict):
+        return "`sources` is not an object"
+    for name, entry in data["sources"].items():
+        if not isinstance(entry, dict):
+            return f"the entry of {name} is not an object"
+        for key, ok in (
+            ("key", isinstance(entry.get("key"), str)),
+            ("deps", _is_str_map(entry.get("deps"))),
+            ("outputs", _is_str_map(entry.get("outputs"))),
+            (
+                "effects",
+                isinstance(entry.get("effects"), list)
+                and all(isinstance(e, str) for e in entry["effects"]),
+            ),
+        ):
+            if not ok:
+                return f"`{key}` of {name} is {'missing' if key not in entry else 'malformed'}"
+    return None

@@ -26,6 +26,12 @@ out = Console(highlight=False, soft_wrap=True, width=None if sys.stdout.isatty()
 err = Console(stderr=True, highlight=False, soft_wrap=True)
 
 
+def _out_folder(value: str) -> Path:
+    if not value.strip():
+        raise click.BadParameter("the output folder is empty: name a folder (e.g. `-o out`)")
+    return Path(value)
+
+
 def _report_sway_error(exc: SwayError) -> None:
     for d in exc.diagnostics:
         text = d.render(exc.sources)
@@ -112,7 +118,8 @@ def main() -> None:
     "out_dir",
     default="out",
     show_default=True,
-    type=click.Path(path_type=Path),
+    type=click.Path(path_type=str),
+    callback=lambda _ctx, _param, value: _out_folder(value),
     help="Output folder; each effect goes to OUT/<effect>/.",
 )
 @click.option(
@@ -162,6 +169,8 @@ def build(
         check=check,
         use_cache=not no_cache,
     )
+    for note in result.notes:
+        err.print(f"warning: {note}", style="yellow", markup=False)
     for warning in result.warnings:
         _report_sway_error(warning)
     for failure in result.failures:
@@ -188,9 +197,12 @@ def build(
         if not no_validate and result.manifests:
             from swaygen.cache import BuildCache
 
-            cache = None if no_cache else BuildCache.load(out_dir)
+            cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
             status = _validate(result.manifests, jobs, verbose, _options(rest), cache)
             status = max(status, _check_unity_scripts(out_dir))
+    if result.cache_error:
+        err.print(f"error: {result.cache_error}", style="bold red", markup=False)
+        status = max(status, EXIT_BAD_INPUT)
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
         err.print(
@@ -303,7 +315,14 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
             for spec, r in zip(pending, results, strict=True):
                 if r.ok and keys.get(id(spec)):
                     cache.validated[keys[id(spec)]] = True
-            cache.save()
+            try:
+                cache.save()
+            except OSError as exc:  # the results stand; they are validated again next time
+                err.print(
+                    f"warning: cannot write {_shown(cache.path)}: {exc.strerror or exc}",
+                    style="yellow",
+                    markup=False,
+                )
     seconds = time.perf_counter() - t0
     rows: dict[Path, dict[str, bool]] = {}
     targets: dict[Path, str] = {}

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -18,6 +18,10 @@ class Program:
     root: ast.Module
     modules: dict[str, ast.Module]  # every module reachable from root, root included
     sources: dict[str, str]  # path -> text, for diagnostics and cache keys
+    # Every file read, by the path it was reached through (the source as given, each import as
+    # written, symlinks not resolved) -> its key in `sources`. The build cache records these, so
+    # that an edit or a repointed link is noticed.
+    reached: dict[Path, str] = field(default_factory=dict)
 
 
 def library_path(name: str) -> Path | None:
@@ -62,11 +66,13 @@ def load_program(path: Path | str, text: str | None = None) -> Program:
     """Parse `path` (or `text`, shown as `path`) and its imports, depth first."""
     path = Path(path)
     # The same spelling as imports get, so an import cycle back to the root is recognised.
-    display = _display(path.resolve()) if text is None else str(path)
+    display = _display(_resolve(path, str(path))) if text is None else str(path)
     sources: dict[str, str] = {}
     modules: dict[str, ast.Module] = {}
+    reached: dict[Path, str] = {}
     if text is None:
         text = read_source(path, display)
+        reached[path] = display
     sources[display] = text
     try:
         root = parse(text, display)
@@ -74,8 +80,16 @@ def load_program(path: Path | str, text: str | None = None) -> Program:
         exc.sources.update(sources)
         raise
     modules[display] = root
-    _load_imports(root, path, sources, modules, [display])
-    return Program(root, modules, sources)
+    _load_imports(root, path, sources, modules, [display], reached)
+    return Program(root, modules, sources, reached)
+
+
+def _resolve(path: Path, shown: str, span: Span | None = None, sources: dict | None = None) -> Path:
+    try:
+        return path.resolve()
+    except (RuntimeError, OSError):  # Python < 3.13 raises RuntimeError for a symlink loop
+        error = Diagnostic(f"cannot read {shown}: symlink loop", span)
+        raise SwayError([error], dict(sources or {})) from None
 
 
 def _load_imports(
@@ -84,15 +98,18 @@ def _load_imports(
     sources: dict[str, str],
     modules: dict[str, ast.Module],
     stack: list[str],
+    reached: dict[Path, str],
 ) -> None:
     for imp in mod.imports:
         if imp.is_path:
-            target = (path.parent / imp.target).resolve()
+            written = path.parent / imp.target
+            target = _resolve(written, f"imported file `{imp.target}`", imp.span, sources)
             target_display = _display(target)
             if not target.is_file():
                 raise SwayError(
                     [Diagnostic(f"cannot find imported file `{imp.target}`", imp.span)], sources
                 )
+            reached[written] = target_display
         else:
             lib = library_path(imp.target)
             if lib is None:
@@ -120,7 +137,7 @@ def _load_imports(
             exc.sources.update(sources)
             raise
         modules[target_display] = sub
-        _load_imports(sub, target, sources, modules, [*stack, target_display])
+        _load_imports(sub, target, sources, modules, [*stack, target_display], reached)
 
 
 def _display(p: Path) -> str:
