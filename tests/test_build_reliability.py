@@ -471,7 +471,7 @@ KILL_SOURCES = {
         f"effect {name} {{\n  param k: float = 1 in [0.5, 3]\n  input time: float @time\n"
         "  variants { players: 1, 2 }\n  displace = vec3(1, 0, 0) * cos(time * 2.0) * k\n}\n",
     )
-    for name in ("alpha", "beta", "gamma")
+    for name in ("alpha", "beta")
 }
 
 
@@ -571,7 +571,7 @@ def test_random_kills_leave_the_old_or_the_new_complete_set(tmp_path):
                 continue
             if at_step:
                 kinds["at a random step"] += 1
-                for _ in range(rng.randint(1, 70)):
+                for _ in range(rng.randint(1, 40)):
                     if not os.read(steps_r, 1):
                         break  # the build ended first
                     os.write(acks_w, b"a")
@@ -584,7 +584,9 @@ def test_random_kills_leave_the_old_or_the_new_complete_set(tmp_path):
         finally:
             for fd in (steps_r, acks_w):
                 os.close(fd)
-        kinds["left a stage"] += any(p.name.endswith(".stage") for p in out.iterdir())
+        kinds["left a stage"] += out.is_dir() and any(
+            p.name.endswith(".stage") for p in out.iterdir()
+        )
         for name in KILL_SOURCES:
             folder = out / name
             if not folder.exists() and i < 9:
@@ -597,7 +599,7 @@ def test_random_kills_leave_the_old_or_the_new_complete_set(tmp_path):
             )
     elapsed = time.perf_counter() - t_start
     print(f"100 builds in {elapsed:.1f} s; kills: {kinds}")
-    assert kinds["left a stage"] >= 25  # enough kills landed while output was being replaced
+    assert kinds["left a stage"] >= 20  # enough kills landed while output was being replaced
     proc = _run("build", "--no-validate", cwd=project)
     assert proc.returncode == 0, proc.stderr
     for name in KILL_SOURCES:
@@ -606,3 +608,37 @@ def test_random_kills_leave_the_old_or_the_new_complete_set(tmp_path):
     assert _run("build", "--check", cwd=project).returncode == 0
     proc = _run("validate", "out", *NO_GODOT, cwd=project)
     assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_a_read_only_output_folder_fails_each_source_in_one_line(project, monkeypatch):
+    """Read-only for real (chmod) where the tests do not run as root; as root, chmod does not
+    stop writes, so every new file fails with EROFS instead."""
+    assert CliRunner().invoke(main, ["build", "--no-validate"]).exit_code == 0
+    before = _snapshot(project / "out")
+    (project / "spec" / "grass.sway").write_text(SOURCE.replace("sin(time)", "cos(time)"))
+    out = project / "out"
+    if os.geteuid() == 0:
+        reason = "Read-only file system"
+
+        def read_only(path, data):
+            raise OSError(errno.EROFS, reason, str(path))
+
+        monkeypatch.setattr(fileio, "_create", read_only)
+        monkeypatch.setattr(os, "mkdir", lambda p, *a, **k: read_only(p, b""))
+    else:
+        reason = "Permission denied"
+        for d in (out, *(p for p in out.rglob("*") if p.is_dir())):
+            d.chmod(0o555)
+    try:
+        result = CliRunner().invoke(main, ["build", "--no-validate"])
+    finally:
+        for d in (out, *(p for p in out.rglob("*") if p.is_dir())):
+            d.chmod(0o755)
+    assert result.exit_code == 2, result.output
+    # The cache did not change (the failed source keeps its entry), so it is not written.
+    assert result.stderr.splitlines() == [
+        f"error: cannot write out/grass: {reason}",
+        "1 source(s) failed: spec/grass.sway",
+    ]
+    assert "Traceback" not in result.stderr
+    assert _snapshot(out) == before

@@ -128,9 +128,13 @@ def source_of(ident: str, out_dir: Path) -> Path:
     return Path(os.path.normpath(os.path.join(os.path.abspath(out_dir), ident)))
 
 
-def _cannot_write(exc: OSError, fallback: Path) -> SwayError:
+def _write_message(exc: OSError, fallback: Path) -> str:
     where = getattr(exc, "filename", None) or fallback
-    return SwayError([Diagnostic(f"cannot write {_shown(where)}: {exc.strerror or exc}")])
+    return f"cannot write {_shown(where)}: {exc.strerror or exc}"
+
+
+def _cannot_write(exc: OSError, fallback: Path) -> SwayError:
+    return SwayError([Diagnostic(_write_message(exc, fallback))])
 
 
 def _shown(path: Path | str) -> str:
@@ -173,7 +177,12 @@ def build(
     key = BuildCache.source_key(targets, variant_filter)
     full = variant_filter is None and set(targets) == set(TARGET_NAMES)
     t1 = time.perf_counter()
-    _clean_leftovers(out_dir, cache, result, check)
+    try:
+        _clean_leftovers(out_dir, cache, result, check)
+    except OSError as exc:
+        result.notes.append(
+            f"could not remove a killed build's leftovers: {_write_message(exc, out_dir)}"
+        )
     result.write_seconds += time.perf_counter() - t1
 
     # 1. compile what changed
@@ -233,7 +242,7 @@ def build(
         try:
             _prune_removed_effects(out_dir, cache, owner, built, result, check)
         except OSError as exc:
-            result.notes.append(f"could not remove old output: {_cannot_write(exc, out_dir)}")
+            result.notes.append(f"could not remove old output: {_write_message(exc, out_dir)}")
     try:
         _write_engine_files(out_dir, result, full and not sources, check)
     except OSError as exc:
