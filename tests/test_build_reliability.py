@@ -642,3 +642,41 @@ def test_a_read_only_output_folder_fails_each_source_in_one_line(project, monkey
     ]
     assert "Traceback" not in result.stderr
     assert _snapshot(out) == before
+
+
+def test_the_owner_keeps_its_folder_when_both_sources_changed(project):
+    build()
+    (project / "spec" / "grass.sway").write_text(SOURCE.replace("sin(time)", "sin(time * 2.0)"))
+    (project / "spec" / "a_copy.sway").write_text(SOURCE.replace("sin(time)", "cos(time)"))
+    result = build()  # a_copy.sway comes first, but grass.sway wrote out/grass
+    assert [f.path for f in result.failures] == ["spec/a_copy.sway"]
+    assert "also defined in spec/grass.sway" in result.failures[0].error.render()
+    assert "time * 2.0" in (project / "out" / "grass" / "grass_discard_p1.wgsl").read_text()
+    (project / "spec" / "grass.sway").write_text("effect e { displace = nope }\n")
+    result = build()  # the owner fails: its folder stays its own
+    assert sorted(f.path for f in result.failures) == ["spec/a_copy.sway", "spec/grass.sway"]
+    assert "time * 2.0" in (project / "out" / "grass" / "grass_discard_p1.wgsl").read_text()
+
+
+@pytest.mark.parametrize("changed", [False, True])
+def test_files_swaygen_0_1_left_private_get_the_normal_mode(project, changed):
+    old = os.umask(0o022)
+    try:
+        build()
+        folder = project / "out" / "grass"
+        for p in folder.iterdir():
+            p.chmod(0o600)  # as mkstemp created them
+        mtimes = {p.name: p.stat().st_mtime_ns for p in folder.iterdir()}
+        if changed:
+            (project / "spec" / "grass.sway").write_text(
+                SOURCE.replace("in [0.1, 10]", "in [0.1, 12]")
+            )
+        result = build()
+        assert {stat.S_IMODE(p.stat().st_mode) for p in folder.iterdir()} == {0o644}
+        written = {p.name for p in result.written}
+        assert bool(written) == changed
+        for p in folder.iterdir():
+            if p.name not in written:
+                assert p.stat().st_mtime_ns == mtimes[p.name], p.name
+    finally:
+        os.umask(old)

@@ -19,6 +19,7 @@ from swaygen.diagnostics import Diagnostic, Span, SwayError
 from swaygen.fileio import (
     StagedFolder,
     clean_leftovers,
+    fix_private_modes,
     is_leftover,
     manifest_files,
     plan_folder,
@@ -204,15 +205,20 @@ def build(
 
     # 2. effect names name output folders: unchanged sources keep theirs, and a folder another
     # existing source wrote (not part of this build) is not taken over
-    in_build = {ident for ident, _e, _c in plans} | {
-        source_id(Path(f.path), out_dir) for f in result.failures
-    }
+    # (a source of this build that failed keeps its folders: it cannot say what it defines now)
+    in_build = {ident for ident, _e, _c in plans}
     owner: dict[str, str] = {}
     for ident, entry, _ in plans:
         for effect in entry["effects"] if entry else []:
             owner[effect] = ident
     writable = []
-    for ident, entry, compiled in plans:
+
+    def owns_a_folder(plan) -> bool:  # a source claims the folders it already owns first
+        ident, _entry, compiled = plan
+        return any(_folder_owner(out_dir / ce.name) == ident for ce in compiled[0])
+
+    compiled_first = sorted((p for p in plans if p[1] is None), key=lambda p: not owns_a_folder(p))
+    for ident, entry, compiled in [p for p in plans if p[1] is not None] + compiled_first:
         if entry is not None:
             writable.append((ident, entry, None))
             continue
@@ -298,6 +304,7 @@ def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult) -> None:
     """A source found fresh in the cache: its files are already right."""
     result.cached_sources.append(name)
     result.unchanged.extend(out_dir / p for p in entry["outputs"])
+    fix_private_modes(out_dir / p for p in entry["outputs"])
     for effect in entry["effects"]:
         m = out_dir / effect / MANIFEST
         result.manifests.append((m, json.loads(m.read_text("utf-8"))))
@@ -352,6 +359,7 @@ def _write_source(ident, compiled, out_dir, cache, key, result, full: bool, chec
         else:
             result.written.extend(change.written)
             result.removed.extend(change.removed)
+            fix_private_modes(change.unchanged)
     result.compiled.extend(effects)
     if not check:
         cache.record(ident, key, deps, [ce.name for ce in effects if ce.variants], outputs)

@@ -25,6 +25,7 @@ import os
 import re
 import secrets
 import shutil
+import stat
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -50,6 +51,28 @@ def _create(path: Path, data: bytes) -> None:
     except BaseException:
         path.unlink(missing_ok=True)
         raise
+
+
+def normal_mode() -> int:
+    """The mode `open()` gives a new file: 0666 less the umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def fix_private_modes(paths: Iterable[Path]) -> None:
+    """Files swaygen 0.1 created with mkstemp's 0600 get the normal mode, in place (content and
+    modification time untouched). Any other mode is left as it is."""
+    wanted = normal_mode()
+    if wanted == 0o600:
+        return
+    for path in paths:
+        try:
+            st = path.lstat()
+            if stat.S_ISREG(st.st_mode) and stat.S_IMODE(st.st_mode) == 0o600:
+                path.chmod(wanted)
+        except OSError:
+            pass
 
 
 def _temp_name(path: Path) -> Path:
