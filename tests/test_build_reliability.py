@@ -350,7 +350,7 @@ def test_an_import_of_a_symlink_loop_is_an_error_at_the_import(project):
     result = CliRunner().invoke(main, ["build", "spec/grass.sway", "--no-validate"])
     assert result.exit_code == 2
     assert result.stderr.splitlines()[0] == (
-        "spec/grass.sway:1:1: error: cannot read imported file `l1.sway`: symlink loop"
+        "spec/grass.sway:1:1: error: imported file `l1.sway` is a symlink loop"
     )
     assert "internal error" not in result.stderr
 

@@ -26,6 +26,7 @@ from swaygen.fileio import (
     shown_part,
     write_if_changed,
 )
+from swaygen.front.roots import project_roots
 from swaygen.targets import TARGET_NAMES, normalize_targets
 
 DEFAULT_SPEC_DIR = Path("spec")
@@ -153,6 +154,7 @@ def build(
     variant_filter: str | None = None,
     check: bool = False,
     use_cache: bool = True,
+    include: list[Path] | None = None,
 ) -> BuildResult:
     """Compile and write every effect; a failing source does not stop the others and leaves its
     previous output untouched. With `check`, write nothing and list in `stale` what would change
@@ -161,7 +163,9 @@ def build(
 
     Runs in three phases, so that nothing is written until every effect's name is known:
     compile (or find fresh in the cache), check that effect names are unique, write. Each
-    source's files are staged and made visible together (see fileio.StagedFolder)."""
+    source's files are staged and made visible together (see fileio.StagedFolder).
+
+    Imports may read the folders of `sources` (default `spec/`) and the `include` folders."""
     if str(out_dir) == "":
         raise SwayError([Diagnostic("the output folder is empty (`-o ''`): name a folder")])
     targets = normalize_targets(targets)
@@ -175,7 +179,8 @@ def build(
         result.notes.append(
             f"ignoring {_shown(cache.path)} ({cache.problem}): rebuilding every source"
         )
-    key = BuildCache.source_key(targets, variant_filter)
+    roots = project_roots(sources or [DEFAULT_SPEC_DIR], include or [])
+    key = BuildCache.source_key(targets, variant_filter, [str(r) for r in roots])
     full = variant_filter is None and set(targets) == set(TARGET_NAMES)
     t1 = time.perf_counter()
     try:
@@ -198,7 +203,7 @@ def build(
             continue
         t0 = time.perf_counter()
         try:
-            plans.append((ident, None, _compile(src, targets, variant_filter)))
+            plans.append((ident, None, _compile(src, targets, variant_filter, roots)))
         except SwayError as exc:
             result.failures.append(SourceFailure(src.as_posix(), exc))
         result.codegen_seconds += time.perf_counter() - t0
@@ -434,11 +439,11 @@ def _merge_variant(prev: dict, new: dict) -> dict:
     return merged
 
 
-def _compile(src: Path, targets: list[str], variant_filter: str | None):
+def _compile(src: Path, targets: list[str], variant_filter: str | None, roots: tuple[Path, ...]):
     from swaygen.compiler import compile_program
     from swaygen.front.loader import load_program
 
-    program = load_program(src)
+    program = load_program(src, roots=roots)
     compiled = compile_program(program, targets, variant_filter)
     if not compiled:
         raise SwayError(

@@ -120,8 +120,12 @@ class BuildCache:
 
     # ---- sources ----
     @staticmethod
-    def source_key(targets: list[str], variant_filter: str | None) -> str:
-        return sha256(json.dumps([fingerprint(), targets, variant_filter]).encode())
+    def source_key(
+        targets: list[str], variant_filter: str | None, import_roots: list[str] | None = None
+    ) -> str:
+        # import_roots: what `import "..."` may read (the sources' folders and `-I`); a
+        # narrower set can reject an import that passed before
+        return sha256(json.dumps([fingerprint(), targets, variant_filter, import_roots]).encode())
 
     def fresh(self, source: str, key: str) -> dict | None:
         """The cached entry for `source` if its inputs and outputs are all unchanged."""
@@ -192,6 +196,8 @@ def dep_digest(dep: str, text: bytes | None = None) -> str | None:
             text = path.read_bytes()
         except (OSError, RuntimeError):  # RuntimeError: a symlink loop (Python < 3.13)
             return None
+    if text.startswith(b"\xef\xbb\xbf"):  # the loader drops a UTF-8 BOM: so does the digest
+        text = text[3:]
     if dep.startswith("<"):
         return sha256(text)
     return sha256(os.path.realpath(path).encode("utf-8", "surrogateescape") + b"\0" + text)

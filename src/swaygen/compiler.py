@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import fnmatch
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,11 +15,13 @@ from swaygen.back.render import render, render_effect
 from swaygen.back.target import Binding
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.loader import Program, load_program
+from swaygen.front.roots import project_roots
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
 from swaygen.ir.specialize import specialize
 from swaygen.targets import REGISTRY, normalize_targets
+from swaygen.variant_filter import filter_terms
 
 # The checker and printers recurse over expression trees (the parser caps their depth at 200,
 # term inlining can deepen them); Python 3.11 frames are cheap, so allow more than 1000.
@@ -62,20 +65,8 @@ def select_variants(variants: list[Variant], pattern: str | None) -> list[Varian
     (`alpha=blend,players=4`)."""
     if not pattern:
         return variants
-    if "=" in pattern:
-        wanted = {}
-        for part in pattern.split(","):
-            key, sep, val = part.partition("=")
-            if not sep or not key.strip() or not val.strip():
-                raise SwayError(
-                    [
-                        Diagnostic(
-                            f"bad variant filter term `{part}`",
-                            hint="use a name glob ('*_blend_*') or axis=value terms ('alpha=blend,players=4')",
-                        )
-                    ]
-                )
-            wanted[key.strip()] = val.strip()
+    wanted = filter_terms(pattern)
+    if wanted is not None:
         return [
             v
             for v in variants
@@ -175,9 +166,12 @@ def _guarded(fn, program: Program):
         ) from None
 
 
-def check_file(path: str | Path, text: str | None = None) -> list[EffectIR]:
-    """Parse and check one source file; raises SwayError on any user error."""
-    program = load_program(path, text)
+def check_file(
+    path: str | Path, text: str | None = None, include: Sequence[str | Path] = ()
+) -> list[EffectIR]:
+    """Parse and check one source file; raises SwayError on any user error. Imports may read
+    the file's folder and the `include` folders (`swaygen -I`)."""
+    program = load_program(path, text, project_roots([path], include))
     return _guarded(lambda: check_program(program), program)
 
 
@@ -186,9 +180,12 @@ def compile_file(
     targets: list[str] | None = None,
     variant_filter: str | None = None,
     text: str | None = None,
+    include: Sequence[str | Path] = (),
 ) -> list[CompiledEffect]:
-    """Compile every effect in one source file, for the given targets (default: all)."""
-    return compile_program(load_program(path, text), targets, variant_filter)
+    """Compile every effect in one source file, for the given targets (default: all). Imports
+    may read the file's folder and the `include` folders (`swaygen -I`)."""
+    program = load_program(path, text, project_roots([path], include))
+    return compile_program(program, targets, variant_filter)
 
 
 def build_manifest(ce: CompiledEffect) -> dict:
@@ -224,10 +221,24 @@ def build_manifest(ce: CompiledEffect) -> dict:
             },
         },
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
+        # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
+        # on as the `sway_normal` varying, in world space; engine targets light with it).
+        "normals": _normals(eff),
         # Effect-scoped targets (one shader per effect, variants as keywords): shader name,
         # file and the keyword of each axis value.
         "shaders": _shaders(ce),
         "variants": [_variant_manifest(ce, cv) for cv in ce.variants],
+    }
+
+
+def _normals(eff: EffectIR) -> dict:
+    if eff.normals is None:
+        return {"method": "keep"}
+    return {
+        "method": eff.normals.method,
+        "epsilon": eff.normals.epsilon,
+        "epsilon_space": "object",
+        "varying": "sway_normal",
     }
 
 
@@ -249,11 +260,15 @@ def _shaders(ce: CompiledEffect) -> dict:
     return out
 
 
-def _varyings(iface: VariantInterface) -> list[dict]:
+def _varyings(effect: EffectIR, iface: VariantInterface) -> list[dict]:
     """What the vertex stage hands the fragment stage (standalone targets)."""
     out = [{"name": "sway_uv", "type": "vec2", "location": 0, "meaning": "uv0"}]
     if any(a.vertex_value == "color" for a in iface.attributes):
         out.append({"name": "sway_color", "type": "vec4", "location": 1, "meaning": "color"})
+    if effect.normals is not None:
+        out.append(
+            {"name": "sway_normal", "type": "vec3", "location": 2, "meaning": "displaced_normal"}
+        )
     return out
 
 
@@ -313,7 +328,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
             {"name": a.name, "type": a.type, "location": a.location, "semantic": a.semantic}
             for a in iface.attributes
         ],
-        "varyings": _varyings(iface),
+        "varyings": _varyings(ce.effect, iface),
         "pipeline": iface.pipeline,
         "layout": layouts,
     }

@@ -14,15 +14,27 @@ from swaygen.front import ast
 from swaygen.front.loader import Program
 from swaygen.ir.axes import check_axes
 from swaygen.ir.builtins import BUILTINS
-from swaygen.ir.effect import FRAGMENT_UNIFORMS, Channel, EffectIR, Uniform
+from swaygen.ir.effect import (
+    ALPHA_MODES,
+    FRAGMENT_UNIFORMS,
+    NORMALS_EPSILON,
+    Channel,
+    EffectIR,
+    Normals,
+    Uniform,
+    Variant,
+)
 from swaygen.ir.expressions import CONSTRUCTORS, Expressions
-from swaygen.ir.nodes import VEC3, Graph, Node, walk
+from swaygen.ir.names import MAX_VARIANT_NAME
+from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
+from swaygen.ir.ranges import analyze
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 from swaygen.ir.terms import Terms
 from swaygen.ir.uniforms import declare_uniforms
 
 CHANNEL_ATTRIBUTES = ("color", "uv", "normal", "position")
+NORMALS_METHODS = ("keep", "finite_difference")
 
 
 class Checker:
@@ -31,7 +43,8 @@ class Checker:
         self.graph = Graph()
         self.report = Report()
         self.layouts: dict[str, ast.LayoutDef] = {}
-        self.terms = Terms(self.graph, self.report, self._collect_definitions())
+        definitions = self._collect_definitions()
+        self.terms = Terms(self.graph, self.report, definitions, self._channel_types())
 
     def check(self) -> list[EffectIR]:
         effects = []
@@ -54,6 +67,18 @@ class Checker:
         if self.report.diags:
             raise SwayError(self.report.unique(), self.program.sources)
         return effects
+
+    def _channel_types(self) -> dict[str, Type]:
+        """Every channel name a layout or an effect of the program binds (terms may read
+        them), typed by its component count; the first binding's width wins."""
+        out: dict[str, Type] = {}
+        for mod in self.program.modules.values():
+            binds = [b for lay in mod.layouts for b in lay.channels]
+            binds += [b for eff in mod.effects for b in eff.channels]
+            for b in binds:
+                if 1 <= len(b.component) <= 4:
+                    out.setdefault(b.name, vec(len(b.component)))
+        return out
 
     def _collect_definitions(self) -> dict[str, ast.TermDef]:
         terms: dict[str, ast.TermDef] = {}
@@ -81,6 +106,7 @@ class Checker:
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
         alpha_modes, axes = check_axes(eff, self.report)
+        self._file_names(eff, axes)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
         scope = Scope(exprs.vertex_values())
         channels = self._channels(eff, scope, exprs)
@@ -88,6 +114,7 @@ class Checker:
         for let in eff.lets:
             exprs.let(let, scope)
         displacement = self._displacement(eff, scope, exprs)
+        normals = self._normals(eff, exprs)
         if len(self.report.diags) > n_before or displacement is None:
             return None
         return EffectIR(
@@ -102,8 +129,61 @@ class Checker:
             sources=self.program.sources,
             span=eff.span,
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
-            warnings=_unused(uniforms, displacement),
+            warnings=[
+                *_unused(uniforms, displacement),
+                *analyze(displacement, uniforms, axes, self.graph.inlined_at),
+            ],
+            normals=normals,
         )
+
+    def _normals(self, eff: ast.EffectDef, exprs: Expressions) -> Normals | None:
+        for extra in eff.normals[1:]:
+            self.report.err(
+                "`normals` is given twice", extra.span, f"first at {eff.normals[0].span}"
+            )
+        if not eff.normals:
+            return None
+        stmt = eff.normals[0]
+        if stmt.method not in NORMALS_METHODS:
+            self.report.err(
+                f"unknown normals method `{stmt.method}`",
+                stmt.span,
+                did_you_mean(stmt.method, NORMALS_METHODS)
+                or "use `normals finite_difference` or `normals keep`",
+            )
+            return None
+        if stmt.method == "keep":
+            if stmt.epsilon is not None:
+                self.report.err("`normals keep` takes no step size", stmt.epsilon.span)
+            return None
+        epsilon = NORMALS_EPSILON
+        if stmt.epsilon is not None:
+            try:
+                node = exprs.expr(stmt.epsilon, Scope({}))
+            except Abort:  # e.g. a name: reported where it stands
+                return None
+            if not node.is_const or node.type.name != "float" or not 0 < node.value <= 1:
+                self.report.err(
+                    "the finite-difference step must be a constant number in (0, 1]",
+                    stmt.epsilon.span,
+                    "it is in object-space units: 0.01 is 1 cm on a mesh modelled in metres",
+                )
+                return None
+            epsilon = float(node.value)
+        return Normals(stmt.method, epsilon, stmt.span)
+
+    def _file_names(self, eff: ast.EffectDef, axes: dict[str, list[int]]) -> None:
+        """Variant names name files: the longest must fit a file name with a suffix."""
+        alpha = max(ALPHA_MODES, key=len)
+        longest = Variant(eff.name, alpha, tuple((a, max(s)) for a, s in axes.items())).name
+        if len(longest) > MAX_VARIANT_NAME:
+            self.report.err(
+                f"variant names of effect `{_short(eff.name)}` are up to {len(longest)} "
+                f"characters long (at most {MAX_VARIANT_NAME}): `{_short(longest, tail=24)}`",
+                eff.span,
+                "they name the shader files, and a file name is at most 255 bytes: "
+                "shorten the effect's name or its axes' names",
+            )
 
     def _displacement(self, eff: ast.EffectDef, scope: Scope, exprs: Expressions) -> Node | None:
         if not eff.displace:
@@ -148,7 +228,8 @@ class Checker:
                 continue
             if b.attribute not in CHANNEL_ATTRIBUTES:
                 self.report.err(
-                    f"channels bind vertex data (`color`, `uv`, `normal`), not `{b.attribute}`",
+                    "channels bind vertex data (`color`, `uv`, `normal`, `position`), "
+                    f"not `{b.attribute}`",
                     b.span,
                     did_you_mean(b.attribute, set(CHANNEL_ATTRIBUTES)),
                 )
@@ -180,6 +261,13 @@ def _unused(uniforms: list[Uniform], displacement: Node) -> list[Diagnostic]:
         for u in uniforms
         if u.span is not None and u.name not in read and u.name not in FRAGMENT_UNIFORMS
     ]
+
+
+def _short(name: str, keep: int = 32, tail: int = 0) -> str:
+    """A long name cut for a message: its start, `...`, and `tail` characters of its end."""
+    if len(name) <= keep + tail + 3:
+        return name
+    return name[:keep] + "..." + (name[-tail:] if tail else "")
 
 
 def _import_hint(layouts: dict) -> str:

@@ -65,7 +65,7 @@ Shader "swaygen/urp/touch"
         float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
             float3 sway_sum1 = ((float3)(0.0));
             [unroll] for (int sway_i2 = 0; sway_i2 < 2; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-                sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:41:3
+                sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:53:3
             }
             return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / _Stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
         }
@@ -74,7 +74,7 @@ Shader "swaygen/urp/touch"
         float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
             float3 sway_sum1 = ((float3)(0.0));
             [unroll] for (int sway_i2 = 0; sway_i2 < 4; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-                sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:41:3
+                sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:53:3
             }
             return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / _Stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
         }
@@ -83,7 +83,7 @@ Shader "swaygen/urp/touch"
         float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
             float3 sway_sum1 = ((float3)(0.0));
             [unroll] for (int sway_i2 = 0; sway_i2 < 8; sway_i2++) {  // from spec/thesis/touch.sway:20:17
-                sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:41:3
+                sway_sum1 += (_SwayPlayerMovement[sway_i2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[sway_i2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[sway_i2].xz));  // from <std>:53:3
             }
             return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y + sway_sum1 * sway_color.y * 0.2 / _Stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
         }
@@ -104,6 +104,12 @@ Shader "swaygen/urp/touch"
         {
             float3 world = TransformObjectToWorld(v.positionOS.xyz);
             return world + sway_displacement(world, v.positionOS.xyz, v.normalOS, v.color, v.uv);
+        }
+
+        // The world-space normal: the mesh's (`normals keep`).
+        float3 sway_world_normal(SwayAttributes v)
+        {
+            return TransformObjectToWorldNormal(v.normalOS);
         }
 
         // Alpha of the surface; cut out below the cutoff (discard mode) or, for the depth and
@@ -157,7 +163,7 @@ Shader "swaygen/urp/touch"
                 UNITY_TRANSFER_INSTANCE_ID(v, o);
                 o.positionWS = sway_world_position(v);
                 o.positionCS = TransformWorldToHClip(o.positionWS);
-                o.normalWS = TransformObjectToWorldNormal(v.normalOS);
+                o.normalWS = sway_world_normal(v);
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 o.fogFactor = ComputeFogFactor(o.positionCS.z);
                 return o;
@@ -220,7 +226,7 @@ Shader "swaygen/urp/touch"
                 SwayDepthVaryings o = (SwayDepthVaryings)0;
                 UNITY_SETUP_INSTANCE_ID(v);
                 float3 world = sway_world_position(v);
-                float3 normal = TransformObjectToWorldNormal(v.normalOS);
+                float3 normal = sway_world_normal(v);
             #if defined(_CASTING_PUNCTUAL_LIGHT_SHADOW)
                 float3 light = normalize(_LightPosition - world);
             #else
@@ -308,7 +314,7 @@ Shader "swaygen/urp/touch"
                 SwayNormalsVaryings o = (SwayNormalsVaryings)0;
                 UNITY_SETUP_INSTANCE_ID(v);
                 o.positionCS = TransformWorldToHClip(sway_world_position(v));
-                o.normalWS = TransformObjectToWorldNormal(v.normalOS);
+                o.normalWS = sway_world_normal(v);
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 return o;
             }
