@@ -123,8 +123,10 @@ def test_touch_manifest_reports_players_and_arrays(default_build):
     assert {g["binding"] for g in (frame, material, obj)} == {0}
     time_u = next(u for u in p8["uniforms"] if u["semantic"] == "time")
     supplied = {t.name: t.engine_names["time"] for t in REGISTRY if "time" in t.engine_names}
-    assert supplied["unity"] == "_Time.y"
-    assert time_u["engine"] == supplied and time_u["bind"]["unity"] is None
+    # Godot's TIME wraps at 3600 s by default; Unity's _Time.y never wraps, so the driver sets
+    # a global instead (the time convention), and the manifest says at what period.
+    assert supplied == {"godot": "TIME"} and time_u["period"] == 3600
+    assert time_u["engine"] == supplied and time_u["bind"]["unity"] == "_SwayTime"
     assert time_u["bind"]["wgsl"] == time_u["name"]
 
 

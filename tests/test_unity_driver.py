@@ -101,8 +101,10 @@ def test_tables_come_from_the_manifests(manifests):
         "player_position": "_SwayPlayerPosition",
         "shot_position": "_SwayShotPosition",
         "shot_vector": "_SwayShotVector",
+        "time": "_SwayTime",
         "wind": "_SwayWind",
     }
+    assert plan.time_period == 3600  # the manifests' @time period: the driver wraps at it
     # Unity fixes a global array's length at its first set: the largest size over all effects.
     assert plan.array_sizes == {"players": 16, "shots": 8}
     assert plan.user_axes == () and plan.other_inputs == ()

@@ -20,6 +20,7 @@ from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
 from swaygen.ir.specialize import specialize
+from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
 from swaygen.variant_filter import filter_terms
 
@@ -297,6 +298,8 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
         }
         if u.range is not None:
             entry["range"] = list(u.range)
+        if u.semantic == "time":
+            entry["period"] = TIME_PERIOD  # drivers pass time mod period (the time convention)
         # Per target: the name to bind (renamed where the target reserves the source name),
         # or null where the engine supplies the value itself (then `engine` says as what).
         entry["bind"] = {t: ce.bindings[t][u.name].name for t in cv.files}

@@ -19,12 +19,19 @@ SEMANTICS = {
     "alpha_cutoff",
 }  # fmt: skip
 
+# The time convention (README, "Time and large worlds"): engines pass `@time` as seconds into
+# the current period, t mod TIME_PERIOD, taken in double precision, and every time stamp they
+# pass (a shot's hit time) on that same clock. The standard library's `angle` rounds each
+# frequency to whole cycles per period so the wrap is seamless; the manifest records the period
+# (`period` of the @time uniform) for drivers. 3600 s is Godot's default TIME rollover.
+TIME_PERIOD = 3600.0
+
 # What a standard semantic's value means, for the manifest, when the declaration carries no doc
 # string. Effects that read a component differently say so in their own doc string.
 STANDARD_DOCS = {
     "model": "object-to-world matrix (column-major)",
     "view_projection": "world-to-clip matrix (column-major); clip conventions: see `clip_space`",
-    "time": "seconds since the level started",
+    "time": "seconds into the current time period: (seconds since the level started) mod `period`",
     "stiffness": "material stiffness: the sway amplitude divides by it",
     "touch_radius": "metres around a player within which vertices bend",
     "shot_radius": "metres around a hit within which vertices are pushed",

@@ -109,7 +109,9 @@ class ThreeTarget(Target):
     def context(self, effect, iface) -> dict[str, Any]:
         import json
 
-        return {"json": lambda v: json.dumps(v)}
+        from swaygen.ir.uniforms import TIME_PERIOD
+
+        return {"json": lambda v: json.dumps(v), "time_period": TIME_PERIOD}
 
     def validators(self, options: dict[str, str]) -> list[Validator]:
         return [THREE_CHUNKS, THREE_NODE]

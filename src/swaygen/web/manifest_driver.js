@@ -13,7 +13,8 @@
 // Each returns a report: {api, variant, ok, errors: [...], warnings: [...], drawnPixels, ...};
 // `ok` is true when it compiled, linked/validated, bound and drew without an error.
 // Values: options.values[uniform name] if given, else the manifest default, else identity for
-// a mat4 and 0.1 in every component for anything else.
+// a mat4 and 0.1 in every component for anything else; a uniform with a `period` (time) is
+// wrapped at it.
 /* eslint-env browser */
 (function (root) {
   "use strict";
@@ -40,7 +41,11 @@
     else if (u.default !== null && u.default !== undefined) v = u.default;
     else if (u.type === "mat4") v = IDENTITY;
     else v = new Array(n).fill(0.1);
-    const one = [].concat(v).flat(Infinity);
+    let one = [].concat(v).flat(Infinity);
+    // The time convention: a uniform with a `period` (@time) is passed modulo it, taken here in
+    // double precision, so float32 keeps 0.24 ms steps after days of play. Time stamps in other
+    // values (a shot's hit time) must already be on that clock: seconds since the period began.
+    if (u.period) one = one.map((x) => x - Math.floor(x / u.period) * u.period);
     const out = new Float32Array(n * count);
     if (one.length === n * count) out.set(one);
     else if (one.length === n) for (let i = 0; i < count; i++) out.set(one, i * n);

@@ -34,6 +34,11 @@ export const UNIFORMS = [
   { name: "shot_vector", source: "shot_vector", kind: "input", semantic: "shot_vector", type: "vec4", axis: "shots", default: null },
 ];
 
+// The time convention: the shaders read seconds into the current period (the manifest's
+// `period`), so float32 keeps 0.24 ms steps after days of play; the driver wraps update()'s
+// time in double precision and puts shot hit times on the same clock.
+export const TIME_PERIOD = 3600.0;
+
 // One GLSL chunk per loop-size combination: uniform declarations and the displacement.
 const GROUPS = [
   {
@@ -49,7 +54,8 @@ uniform highp vec4 shot_position[1];
 uniform highp vec4 shot_vector[1];
 // World-space offset of one vertex (shot_discard_s1).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(time * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + shot_vector[0].xyz * shot_vector[0].w * clamp(shot_radius - distance(sway_world.xz, shot_position[0].xz), 0.0, 1.0) / stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
+    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:57:11
+    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + shot_vector[0].xyz * shot_vector[0].w * clamp(shot_radius - distance(sway_world.xz, shot_position[0].xz), 0.0, 1.0) / stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -67,11 +73,12 @@ uniform highp vec4 shot_position[2];
 uniform highp vec4 shot_vector[2];
 // World-space offset of one vertex (shot_discard_s2).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_sum1 = vec3(0.0);
-    for (int sway_i2 = 0; sway_i2 < 2; sway_i2++) {  // from spec/thesis/shot.sway:20:14
-        sway_sum1 += shot_vector[sway_i2].xyz * shot_vector[sway_i2].w * clamp(shot_radius - distance(sway_world.xz, shot_position[sway_i2].xz), 0.0, 1.0);  // from spec/thesis/shot.sway:20:14
+    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:57:11
+    vec3 sway_sum2 = vec3(0.0);
+    for (int sway_i3 = 0; sway_i3 < 2; sway_i3++) {  // from spec/thesis/shot.sway:20:14
+        sway_sum2 += shot_vector[sway_i3].xyz * shot_vector[sway_i3].w * clamp(shot_radius - distance(sway_world.xz, shot_position[sway_i3].xz), 0.0, 1.0);  // from spec/thesis/shot.sway:20:14
     }
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(time * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum1 / stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
+    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum2 / stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -89,11 +96,12 @@ uniform highp vec4 shot_position[4];
 uniform highp vec4 shot_vector[4];
 // World-space offset of one vertex (shot_discard_s4).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_sum1 = vec3(0.0);
-    for (int sway_i2 = 0; sway_i2 < 4; sway_i2++) {  // from spec/thesis/shot.sway:20:14
-        sway_sum1 += shot_vector[sway_i2].xyz * shot_vector[sway_i2].w * clamp(shot_radius - distance(sway_world.xz, shot_position[sway_i2].xz), 0.0, 1.0);  // from spec/thesis/shot.sway:20:14
+    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:57:11
+    vec3 sway_sum2 = vec3(0.0);
+    for (int sway_i3 = 0; sway_i3 < 4; sway_i3++) {  // from spec/thesis/shot.sway:20:14
+        sway_sum2 += shot_vector[sway_i3].xyz * shot_vector[sway_i3].w * clamp(shot_radius - distance(sway_world.xz, shot_position[sway_i3].xz), 0.0, 1.0);  // from spec/thesis/shot.sway:20:14
     }
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(time * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum1 / stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
+    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum2 / stiffness) * sway_color.x;  // from spec/thesis/shot.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -276,6 +284,8 @@ function asArray(v, w) {
  * Writes the per-frame inputs of every patched material (swayMaterial() results or materials).
  * update(timeSeconds), setWind([x, y, z, speed]), setPlayers([{ position, movement }]),
  * addShot(point, dir, strength, time = last update time), set(semanticOrName, value).
+ * Times are unwrapped seconds (e.g. performance.now() / 1000); the shaders get them modulo
+ * TIME_PERIOD, hit times on the same clock.
  * Shots are a ring buffer: a material with N shot slots sees the N most recent within
  * `shotLifetime` seconds (options, default 4).
  */
@@ -292,9 +302,10 @@ export function createSwayDriver(materials = [], options = {}) {
   };
   const writeShots = () => {
     shots = shots.filter((s) => now - s.position[3] <= shotLifetime);
+    const start = Math.floor(now / TIME_PERIOD) * TIME_PERIOD;  // hit times on the shaders' clock
     each("shot_position", (target) => target.value.forEach((v, i) => {
       const s = shots[shots.length - 1 - i];
-      v.fromArray(s ? s.position : INPUT_DEFAULTS.shot_position);
+      v.fromArray(s ? [s.position[0], s.position[1], s.position[2], s.position[3] - start] : INPUT_DEFAULTS.shot_position);
     }));
     each("shot_vector", (target) => target.value.forEach((v, i) => {
       const s = shots[shots.length - 1 - i];
@@ -307,7 +318,7 @@ export function createSwayDriver(materials = [], options = {}) {
     },
     update(timeSeconds) {
       now = timeSeconds;
-      each("time", (target) => write(target, timeSeconds));
+      each("time", (target) => write(target, timeSeconds - Math.floor(timeSeconds / TIME_PERIOD) * TIME_PERIOD));
       if (shots.length) writeShots();
     },
     setWind(vec4) {

@@ -31,6 +31,11 @@ export const UNIFORMS = [
   { name: "wind", source: "wind", kind: "input", semantic: "wind", type: "vec4", axis: null, default: null },
 ];
 
+// The time convention: the shaders read seconds into the current period (the manifest's
+// `period`), so float32 keeps 0.24 ms steps after days of play; the driver wraps update()'s
+// time in double precision and puts shot hit times on the same clock.
+export const TIME_PERIOD = 3600.0;
+
 // One GLSL chunk per loop-size combination: uniform declarations and the displacement.
 const GROUPS = [
   {
@@ -43,7 +48,8 @@ uniform highp float time;
 uniform highp vec4 wind;
 // World-space offset of one vertex (wind_discard).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(time * wind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / stiffness)) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
+    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:57:11
+    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
 }
 // sway-glsl-end
 `,
@@ -226,6 +232,8 @@ function asArray(v, w) {
  * Writes the per-frame inputs of every patched material (swayMaterial() results or materials).
  * update(timeSeconds), setWind([x, y, z, speed]), setPlayers([{ position, movement }]),
  * addShot(point, dir, strength, time = last update time), set(semanticOrName, value).
+ * Times are unwrapped seconds (e.g. performance.now() / 1000); the shaders get them modulo
+ * TIME_PERIOD, hit times on the same clock.
  * Shots are a ring buffer: a material with N shot slots sees the N most recent within
  * `shotLifetime` seconds (options, default 4).
  */
@@ -242,9 +250,10 @@ export function createSwayDriver(materials = [], options = {}) {
   };
   const writeShots = () => {
     shots = shots.filter((s) => now - s.position[3] <= shotLifetime);
+    const start = Math.floor(now / TIME_PERIOD) * TIME_PERIOD;  // hit times on the shaders' clock
     each("shot_position", (target) => target.value.forEach((v, i) => {
       const s = shots[shots.length - 1 - i];
-      v.fromArray(s ? s.position : INPUT_DEFAULTS.shot_position);
+      v.fromArray(s ? [s.position[0], s.position[1], s.position[2], s.position[3] - start] : INPUT_DEFAULTS.shot_position);
     }));
     each("shot_vector", (target) => target.value.forEach((v, i) => {
       const s = shots[shots.length - 1 - i];
@@ -257,7 +266,7 @@ export function createSwayDriver(materials = [], options = {}) {
     },
     update(timeSeconds) {
       now = timeSeconds;
-      each("time", (target) => write(target, timeSeconds));
+      each("time", (target) => write(target, timeSeconds - Math.floor(timeSeconds / TIME_PERIOD) * TIME_PERIOD));
       if (shots.length) writeShots();
     },
     setWind(vec4) {

@@ -4,7 +4,8 @@
 // same way, so shadows, depth and SSAO move with the mesh. Material values live in
 // CBUFFER UnityPerMaterial (SRP Batcher compatible). Variants are keywords: the material picks
 // the alpha mode (the ShaderGUI sets blend state and queue), a script picks the loop sizes.
-// Per-frame inputs are globals (_SwayWind). Time is _Time.y.
+// Per-frame inputs are globals (_SwayTime, _SwayWind). Time (_SwayTime) is seconds into the
+// current period (the manifest's `period`), as SwaygenDriver sets it; not Unity's _Time.y.
 Shader "swaygen/urp/wind"
 {
     Properties
@@ -37,12 +38,14 @@ Shader "swaygen/urp/wind"
         CBUFFER_END
         TEXTURE2D(_BaseMap);
         SAMPLER(sampler_BaseMap);
+        float _SwayTime;
         float4 _SwayWind;
 
 
         // World-space offset of one vertex (wind_discard and the other alpha mode).
         float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
-            return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(_Time.y * _SwayWind.w + (sway_world.x + sway_world.y + sway_world.z) * 2.0 / _Stiffness)) + ((float3)(sin(2.372 * _Time.y * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
+            float3 sway_t1 = ((float3)(2.0 / _Stiffness)) * 0.15915494;  // from <std>:57:11
+            return (_SwayWind.xyz / _Stiffness * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * (frac(sway_world.x * sway_t1.x) + frac(sway_world.y * sway_t1.y) + frac(sway_world.z * sway_t1.z)))) + ((float3)(sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)))) * frac(length(sway_world)) / _Stiffness * sway_color.y) * sway_color.x;  // from spec/thesis/wind.sway:15:14
         }
 
 

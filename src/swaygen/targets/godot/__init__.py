@@ -49,6 +49,9 @@ class GodotTarget(Target):
     keywords = KEYWORDS
     generated_names = frozenset({"sway_displacement"})
     reserved_patterns = PATTERNS
+    # TIME wraps at the project setting rendering/limits/time/time_rollover_secs, 3600 s by
+    # default: the time convention's period (ir/uniforms.py TIME_PERIOD), so the standard
+    # terms are seamless at Godot's wrap. A project that changes it must keep a multiple of 3600.
     engine_names = {
         "time": "TIME",
         "model": "MODEL_MATRIX",

@@ -209,8 +209,10 @@ class UnityFamily(Target):
 
     clip_space = ENGINE_CLIP
     scope = "effect"
+    # Not Unity's _Time.y for @time: that is float32 seconds since load, with 8 ms steps after
+    # a day. The driver sets the `_SwayTime` global to Time.timeAsDouble mod the period instead
+    # (the time convention, README "Time and large worlds").
     engine_names = {
-        "time": "_Time.y",  # _Time = (t/20, t, 2t, 3t)
         "model": "unity_ObjectToWorld",
         "view_projection": "UNITY_MATRIX_VP",
     }

@@ -36,6 +36,7 @@ ALPHA_KEYWORDS = {"discard": "_SWAY_ALPHA_DISCARD", "blend": "_SWAY_ALPHA_BLEND"
 # Per-frame inputs the driver feeds, and the loop axis that sizes each one's array (None: not
 # an array). Other inputs with a Unity binding are listed in the generated file for the user.
 DRIVEN = {
+    "time": None,
     "wind": None,
     "player_position": "players",
     "player_movement": "players",
@@ -68,6 +69,7 @@ class DriverPlan:
     globals: dict[str, str]  # driven semantic -> global shader name, only those some effect uses
     array_sizes: dict[str, int]  # 'players'/'shots' -> length every array of that axis is set at
     user_axes: tuple[str, ...]  # axes the driver cannot count itself (SetActiveCount)
+    time_period: float | None  # seconds the @time global wraps at (None: no effect reads time)
     other_inputs: tuple[tuple[str, str], ...]  # (semantic, global) the user's scripts must set
 
 
@@ -77,6 +79,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
     globals_: dict[str, set[str]] = {}
     array_sizes: dict[str, int] = {}
     axes_seen: set[str] = set()
+    periods: set[float] = set()
     for m in manifests:
         effect = m.get("effect", "?")
         if "shaders" not in m:
@@ -110,12 +113,16 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
                 names = {u["bind"].get(p) for p in PIPELINES} - {None}
                 if names:
                     globals_.setdefault(u["semantic"], set()).update(names)
+                if u["semantic"] == "time" and names:
+                    periods.add(float(u["period"]))
                 axis = DRIVEN.get(u["semantic"])
                 if axis and names:
                     array_sizes[axis] = max(array_sizes.get(axis, 0), int(u["count"]))
     for semantic, names in globals_.items():
         if len(names) > 1:  # one global feeds every shader, so the pipelines must agree
             raise ValueError(f"input '{semantic}' is bound to several globals: {sorted(names)}")
+    if len(periods) > 1:  # one global serves every effect
+        raise ValueError(f"effects declare different time periods: {sorted(periods)}")
     flat = {s: next(iter(n)) for s, n in sorted(globals_.items())}
     names_seen = sorted(t.shader for t in shaders)
     if len(set(names_seen)) != len(names_seen):
@@ -125,6 +132,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
         globals={s: g for s, g in flat.items() if s in DRIVEN},
         array_sizes=dict(sorted(array_sizes.items())),
         user_axes=tuple(sorted(axes_seen - set(DRIVEN_AXES))),
+        time_period=next(iter(periods), None),
         other_inputs=tuple((s, g) for s, g in flat.items() if s not in DRIVEN),
     )
 

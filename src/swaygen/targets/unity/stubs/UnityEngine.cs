@@ -104,6 +104,7 @@ namespace UnityEngine
     public class Time
     {
         public static float time { get { return 0f; } }
+        public static double timeAsDouble { get { return 0.0; } }
         public static float deltaTime { get { return 0f; } }
     }
 
