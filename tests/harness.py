@@ -112,8 +112,15 @@ def run_glsl(
     values: dict,
     vertices: dict,
     varying: str = "gl_Position",
+    displacement_only: bool = False,
 ):
-    """The first three components of `varying` (a vec3 or vec4 output) for every vertex."""
+    """The first three components of `varying` (a vec3 or vec4 output) for every vertex. With
+    `displacement_only`, gl_Position carries the offsets alone (far from the origin a float32
+    world + offset would hide the offset's own precision)."""
+    if displacement_only:
+        added = "vec3 displaced = world + sway_offset;"
+        assert added in vertex_src, "the vertex shader's main() changed: update the probe"
+        vertex_src = vertex_src.replace(added, "vec3 displaced = sway_offset;")
     ctx = gl_context()
     # wgpu's GL backend makes its own EGL context current on this thread: take ours back.
     with ctx:
@@ -179,6 +186,8 @@ fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
     sway_probe_out[k] = vec4<f32>(world + d, 1.0);
 }
 """
+# The offset alone: far from the origin a float32 world + offset hides the offset's precision.
+OFFSET_PROBE = _PROBE.replace("vec4<f32>(world + d, 1.0)", "vec4<f32>(d, 1.0)")
 
 
 def pack_wgsl_uniforms(variant: dict, values: dict) -> dict[int, bytes]:
@@ -207,8 +216,9 @@ def run_wgsl(
     module_src: str, variant: dict, values: dict, vertices: dict, probe: str = _PROBE
 ) -> np.ndarray:
     """Run the module's sway_displacement on every vertex, in a compute entry appended to it
-    (`probe`, writing one vec4 per vertex), with bind group layouts built from the manifest
-    (not from the shader: layout="auto" would drop bindings the displacement does not read)."""
+    (`probe`, writing one vec4 per vertex: _PROBE the displaced world position, OFFSET_PROBE the
+    offset alone), with bind group layouts built from the manifest (not from the shader:
+    layout="auto" would drop bindings the displacement does not read)."""
     import wgpu
 
     dev = wgpu_device()

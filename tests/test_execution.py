@@ -23,16 +23,22 @@ def _fract(x):
     return x - np.floor(x)
 
 
+def _whole_cycles(f: float) -> float:
+    """The time convention (README, "Time and large worlds"): a frequency (rad/s) rounded to a
+    whole number of cycles per 3600 s, so the engine's wrap of time is seamless."""
+    return np.floor(f * 3600 / (2 * np.pi) + 0.5) * 2 * np.pi / 3600
+
+
 def thesis_reference(effect: str, values: dict, vertices: dict, variant: dict) -> np.ndarray:
-    """The issue's formulas, written independently of the compiler (float64)."""
+    """The issue's formulas, written independently of the compiler (float64); the wind's
+    frequency under the time convention."""
     p = world_positions(values, vertices, variant)
     c = vertices["color"]
     s = values["stiffness"][0]
     t = values["time"][0]
     W = values["wind"]
-    wind = (
-        W[:3] / s * (0.5 + 0.5 * np.sin(t * W[3] + (p[:, 0] + p[:, 1] + p[:, 2]) * 2 / s))[:, None]
-    )
+    wave = (p[:, 0] + p[:, 1] + p[:, 2]) * 2 / s
+    wind = W[:3] / s * (0.5 + 0.5 * np.sin(t * _whole_cycles(W[3]) + wave))[:, None]
     flutter = (
         np.ones(3)
         * (
