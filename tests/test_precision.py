@@ -169,7 +169,9 @@ def test_per_frame_steps_1e4_m_from_the_origin_match_the_ir(spec):
 
 def test_the_old_convention_fails_the_same_check(tmp_path):
     """The thesis wind as shipped before (raw float32 time, unreduced phase) fails both checks:
-    the measure can tell, and the old numbers are what the issue reported."""
+    the measure can tell (measured: 40.6 % at t = 1e5 s, where float32 time steps by 0.0156 /
+    0.0234 s, the issue's figures; 96.8 % at 1e4 m, where the phase moves in whole float32
+    steps of 0.03 rad; at (1e4, 0, 1e4) 46 % of frames do not move at all)."""
     src = tmp_path / "old_wind.sway"
     src.write_text("import std\n" + OLD_WIND)
     effect, cv, mv = _smallest(src, targets=("glsl300es",))
