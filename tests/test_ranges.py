@@ -224,7 +224,7 @@ def test_a_sum_scales_by_the_loop_sizes_and_inputs_use_the_documented_ranges():
         "  displace = sum i in players { player_movement[i].xyz } + vec3(time)\n}\n",
     )
     got = value_range(effect.displacement, effect.uniforms, effect.axes)
-    assert got == ((-800.0, 1e6 + 800.0),) * 3  # 8 players at up to 100 m/s, time up to 1e6 s
+    assert got == ((-800.0, 3600.0 + 800.0),) * 3  # 8 players at up to 100 m/s, time to 3600 s
 
 
 # ---- the former NaN points, on every executing target ----

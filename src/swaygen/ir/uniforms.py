@@ -47,19 +47,20 @@ STANDARD_DOCS = {
 
 # The documented range of each component of a standard input, which the range analysis
 # (ranges.py) assumes and an engine must keep to: world coordinates within 100 km of the
-# origin, time up to 1e6 s (11.6 days of play), wind up to 50 m/s at speeds up to 20,
-# players up to 100 m/s, shot directions of unit length with strengths up to 100. A component
-# documented as unused may hold anything finite; it gets ASSUMED_RANGE.
+# origin, time within one period (the time convention above), hit times on the same clock
+# (negative for a hit before the last wrap, kept within 1e6 s), wind up to 50 m/s at speeds
+# up to 20, players up to 100 m/s, shot directions of unit length with strengths up to 100. A
+# component documented as unused may hold anything finite; it gets ASSUMED_RANGE.
 WORLD_EXTENT = 1e5  # metres from the origin
-MAX_TIME = 1e6  # seconds
+MAX_TIME = 1e6  # seconds: how far back a time stamp may lie
 ASSUMED_RANGE = (-1e6, 1e6)  # a parameter without `in [lo, hi]`, an input with a custom semantic
 _WORLD = (-WORLD_EXTENT, WORLD_EXTENT)
 INPUT_RANGES: dict[str, tuple[tuple[float, float], ...]] = {
-    "time": ((0.0, MAX_TIME),),
+    "time": ((0.0, TIME_PERIOD),),
     "wind": ((-50.0, 50.0),) * 3 + ((0.0, 20.0),),
     "player_position": (_WORLD,) * 3 + (ASSUMED_RANGE,),
     "player_movement": ((-100.0, 100.0),) * 3 + (ASSUMED_RANGE,),
-    "shot_position": (_WORLD,) * 3 + ((-MAX_TIME, MAX_TIME),),
+    "shot_position": (_WORLD,) * 3 + ((-MAX_TIME, TIME_PERIOD),),
     "shot_vector": ((-1.0, 1.0),) * 3 + ((0.0, 100.0),),
 }
 # The vertex values, per component: positions as world coordinates (object space is no larger),
