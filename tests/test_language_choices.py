@@ -86,6 +86,14 @@ def test_a_term_reads_each_effects_own_binding_of_a_channel():
             ("layout crysis", "channel bend_stiffness = color.b"),
             "choices.sway:13:14: error: term `lean` reads channel `phase`, which is not bound here",
         ),
+        # a parameter of the caller's that happens to share the channel's name is not it
+        (
+            (
+                "layout crysis",
+                "channel bend_stiffness = color.b\n  param phase: float = 0 in [0, 1]",
+            ),
+            "choices.sway:14:14: error: term `lean` reads channel `phase`, which is not bound here",
+        ),
         (
             ("let ahead = sin(t + phase * 6.28) > 0;", "let ahead = (sin(t) > 0) * 2;"),
             "choices.sway:5:16: error: a comparison is true or false, not a number",

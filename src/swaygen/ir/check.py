@@ -108,7 +108,7 @@ class Checker:
         alpha_modes, axes = check_axes(eff, self.report)
         self._file_names(eff, axes)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
-        scope = Scope(exprs.vertex_values())
+        scope = Scope(exprs.vertex_values(), channels={})
         channels = self._channels(eff, scope, exprs)
         uniforms = declare_uniforms(eff, scope, exprs, axes)
         for let in eff.lets:
@@ -240,6 +240,7 @@ class Checker:
             except Abort:
                 continue
             scope.names[b.name] = node
+            scope.channels[b.name] = node
             comps = node.value if node.op == "swizzle" else "xyzw"[: node.type.size]
             channels.append(
                 Channel(b.name, b.attribute, comps, f"{b.attribute}.{b.component}", layout)

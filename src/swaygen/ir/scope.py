@@ -33,9 +33,21 @@ class Scope:
     """Names visible at one point. A name bound to None is poisoned: its declaration failed
     and was reported, so later uses are not reported again."""
 
-    def __init__(self, names: dict[str, object], parent: Scope | None = None):
+    def __init__(
+        self,
+        names: dict[str, object],
+        parent: Scope | None = None,
+        channels: dict[str, Node] | None = None,
+    ):
         self.names = names
         self.parent = parent
+        # the channels of the effect (or a term body's placeholders) in force here: what a
+        # term's channel read means at a call, kept apart from parameters and lets
+        self.channels = channels
+
+    def channel(self, name: str) -> Node | None:
+        scope = next((s for s in self._chain() if s.channels is not None), None)
+        return None if scope is None else scope.channels.get(name)
 
     def _chain(self) -> Iterator[Scope]:
         s: Scope | None = self

@@ -74,10 +74,8 @@ class Terms:
     def _check(self, name: str, term: ast.TermDef) -> tuple[list[Node], Node]:
         exprs = Expressions(self.graph, self.report, self, axes=None)
         params: list[Node] = []
-        names: dict[str, object] = {
-            c: self.graph.make("channel", ty, (), c) for c, ty in self.channels.items()
-        }
-        names.update(exprs.vertex_values())
+        placeholders = {c: self.graph.make("channel", ty, (), c) for c, ty in self.channels.items()}
+        names: dict[str, object] = {**placeholders, **exprs.vertex_values()}
         bad = False
         for i, p in enumerate(term.params):
             ty = resolve_type(self.report, p.type, {}, allow_array=False)
@@ -94,7 +92,7 @@ class Terms:
         if result_ty is None:
             self.report.err(f"unknown type `{term.result.name}`", term.result.span)
             bad = True
-        body = exprs.block(term.body, Scope(names))
+        body = exprs.block(term.body, Scope(names, channels=placeholders))
         if result_ty is not None and body.type != result_ty:
             self.report.err(
                 f"term `{name}` returns {body.type}, but is declared `-> {result_ty}`",
@@ -122,8 +120,8 @@ class Terms:
         by_param: dict[int, Node] = {id(p): a for p, a in zip(params, args, strict=True)}
         for n in walk(body):
             if n.op == "channel":  # the caller's binding of the channel
-                bound = scope.lookup(n.value)
-                if not isinstance(bound, Node) or bound.type != n.type:
+                bound = scope.channel(n.value)  # never a parameter or let of that name
+                if bound is None or bound.type != n.type:
                     self.report.fail(
                         f"term `{call.func}` reads channel `{n.value}`, which is not bound here",
                         call.span,
