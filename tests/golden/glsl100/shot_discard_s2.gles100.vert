@@ -20,7 +20,7 @@ varying vec4 sway_color; // the vertex colour, for the fragment stage
 
 // World-space offset of one vertex.
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:57:11
+    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:59:11
     vec3 sway_sum2 = vec3(0.0);
     for (int sway_i3 = 0; sway_i3 < 2; sway_i3++) {  // from spec/thesis/shot.sway:20:14
         sway_sum2 += shot_vector[sway_i3].xyz * shot_vector[sway_i3].w * clamp(shot_radius - distance(sway_world.xz, shot_position[sway_i3].xz), 0.0, 1.0);  // from spec/thesis/shot.sway:20:14

@@ -27,7 +27,7 @@ struct VertexOutput {
 
 // World-space offset of one vertex.
 float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
-    float3 sway_t1 = ((float3)(2.0 / stiffness)) * 0.15915494;  // from <std>:57:11
+    float3 sway_t1 = ((float3)(2.0 / stiffness)) * 0.15915494;  // from <std>:59:11
     float3 sway_sum2 = ((float3)(0.0));
     [unroll] for (int sway_i3 = 0; sway_i3 < 2; sway_i3++) {  // from spec/thesis/shot.sway:20:14
         sway_sum2 += shot_vector[sway_i3].xyz * shot_vector[sway_i3].w * saturate(shot_radius - distance(sway_world.xz, shot_position[sway_i3].xz));  // from spec/thesis/shot.sway:20:14

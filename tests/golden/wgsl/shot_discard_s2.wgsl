@@ -42,7 +42,7 @@ struct VertexOutput {
 
 // World-space offset of one vertex.
 fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_normal: vec3<f32>, sway_color: vec4<f32>, sway_uv: vec2<f32>) -> vec3<f32> {
-    let sway_t1: vec3<f32> = vec3<f32>(2.0 / material.stiffness) * 0.15915494;  // from <std>:57:11
+    let sway_t1: vec3<f32> = vec3<f32>(2.0 / material.stiffness) * 0.15915494;  // from <std>:59:11
     var sway_sum2: vec3<f32> = vec3<f32>(0.0);
     for (var sway_i3: i32 = 0; sway_i3 < 2; sway_i3++) {  // from spec/thesis/shot.sway:20:14
         sway_sum2 += frame.shot_vector[sway_i3].xyz * frame.shot_vector[sway_i3].w * saturate(material.shot_radius - distance(sway_world.xz, frame.shot_position[sway_i3].xz));  // from spec/thesis/shot.sway:20:14
