@@ -680,3 +680,30 @@ def test_files_swaygen_0_1_left_private_get_the_normal_mode(project, changed):
                 assert p.stat().st_mtime_ns == mtimes[p.name], p.name
     finally:
         os.umask(old)
+
+
+def test_a_second_build_of_the_same_folder_waits_for_the_first(tmp_path):
+    """Two builds of one `out/` (a watcher's and a manual one) must not overlap: the second
+    would take the first's staged files for a killed build's leftovers. It waits on the
+    flock of out/.swaygen.lock, which a build holds from start to end."""
+    import fcntl
+    import time
+
+    src = tmp_path / "fx"
+    src.mkdir()
+    (src / "grass.sway").write_text(SOURCE)
+    out = tmp_path / "out"
+    out.mkdir()
+    fd = os.open(out / ".swaygen.lock", os.O_RDWR | os.O_CREAT)
+    fcntl.flock(fd, fcntl.LOCK_EX)  # as a running build holds it
+    try:
+        cmd = [sys.executable, "-m", "swaygen", "build", str(src), "-o", str(out), "--no-validate"]
+        proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        time.sleep(3)
+        assert proc.poll() is None, "the second build ran while the first held the lock"
+        assert not (out / "grass").exists()
+    finally:
+        os.close(fd)
+    output, _ = proc.communicate(timeout=300)
+    assert proc.returncode == 0, output
+    assert (out / "grass" / "manifest.json").is_file()

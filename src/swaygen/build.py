@@ -11,6 +11,7 @@ import json
 import os
 import re
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -147,7 +148,53 @@ def _shown(path: Path | str) -> str:
         return path.as_posix()
 
 
+LOCK_NAME = ".swaygen.lock"
+
+
 def build(
+    sources: list[Path] | None = None,
+    out_dir: Path | str = DEFAULT_OUT_DIR,
+    targets: list[str] | None = None,
+    variant_filter: str | None = None,
+    check: bool = False,
+    use_cache: bool = True,
+    include: list[Path] | None = None,
+) -> BuildResult:
+    """Compile and write every effect (see `_build`) while holding `out/.swaygen.lock`: a
+    second build of the same output folder (a file watcher's and a manual one) waits for the
+    first instead of taking its staged files for a killed build's leftovers. The lock is an
+    advisory flock, which the kernel releases when a build dies: a kill never leaves it held."""
+    discover_sources(sources)  # nothing to build is an error before out/ is made for the lock
+    with _output_lock(out_dir, create=not check):
+        return _build(sources, out_dir, targets, variant_filter, check, use_cache, include)
+
+
+@contextlib.contextmanager
+def _output_lock(out_dir: Path | str, create: bool) -> Iterator[None]:
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: builds of one folder must not overlap
+        yield
+        return
+    if str(out_dir) == "" or (not create and not Path(out_dir).is_dir()):
+        yield  # nothing to protect (the build reports the bad folder itself)
+        return
+    out_dir = Path(out_dir)
+    try:
+        if create:
+            out_dir.mkdir(parents=True, exist_ok=True)
+        fd = os.open(out_dir / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError:
+        yield  # a read-only or unusable folder: the build reports why it cannot write
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _build(
     sources: list[Path] | None = None,
     out_dir: Path | str = DEFAULT_OUT_DIR,
     targets: list[str] | None = None,
