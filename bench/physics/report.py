@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from bench.physics import blade, cloth
+from bench.physics import blade, calibrated, cloth
 from bench.physics import scenarios as sc
 from bench.physics import terms as T
 
@@ -226,6 +226,9 @@ def main() -> None:
     print(f"  shot per s, thesis: {cells['thesis']['shot_detail']}")
     print(f"  shot per s, ours:   {cells['ours']['shot_detail']}")
     clock.lap("terms")
+
+    calibrated.report(float(hz[ip]), f"{ref_gain} at {hz[ip]:.3f} Hz")
+    clock.lap("calibrated terms")
 
     print("\n== timings (wall / CPU)")
     for name, wall, cpu in clock.laps:
