@@ -5,7 +5,7 @@ from __future__ import annotations
 import errno
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -23,6 +23,10 @@ class Program:
     root: ast.Module
     modules: dict[str, ast.Module]  # every module reachable from root, root included
     sources: dict[str, str]  # path -> text, for diagnostics and cache keys
+    # Every file read, by the path it was reached through (the source as given, each import as
+    # written, symlinks not resolved) -> its key in `sources`. The build cache records these, so
+    # that an edit or a repointed link is noticed.
+    reached: dict[Path, str] = field(default_factory=dict)
 
 
 def library_path(name: str) -> Path | None:
@@ -72,11 +76,13 @@ def load_program(
     default the folder of `path`. The standard library's folder is always one."""
     path = Path(path)
     # The same spelling as imports get, so an import cycle back to the root is recognised.
-    display = _display(path.resolve()) if text is None else str(path)
+    display = _display(_resolve(path, str(path))) if text is None else str(path)
     sources: dict[str, str] = {}
     modules: dict[str, ast.Module] = {}
+    reached: dict[Path, str] = {}
     if text is None:
         text = read_source(path, display)
+        reached[path] = display
     else:
         text = strip_bom(text)
     sources[display] = text
@@ -89,8 +95,15 @@ def load_program(
         exc.sources.update(sources)
         raise
     modules[display] = root
-    _load_imports(root, path, sources, modules, [display], roots)
-    return Program(root, modules, sources)
+    _load_imports(root, path, sources, modules, [display], roots, reached)
+    return Program(root, modules, sources, reached)
+
+
+def _resolve(path: Path, shown: str) -> Path:
+    try:
+        return path.resolve()
+    except (RuntimeError, OSError):  # Python < 3.13 raises RuntimeError for a symlink loop
+        raise SwayError([Diagnostic(f"cannot read {shown}: symlink loop")]) from None
 
 
 def _stdlib_roots() -> list[Path]:
@@ -139,6 +152,7 @@ def _load_imports(
     modules: dict[str, ast.Module],
     stack: list[str],
     roots: Sequence[Path],
+    reached: dict[Path, str],
 ) -> None:
     for imp in mod.imports:
         if imp.is_path:
@@ -148,6 +162,7 @@ def _load_imports(
                 exc.sources.update(sources)
                 raise
             target_display = _display(target)
+            reached[path.parent / imp.target] = target_display
         else:
             lib = library_path(imp.target)
             if lib is None:
@@ -175,7 +190,7 @@ def _load_imports(
             exc.sources.update(sources)
             raise
         modules[target_display] = sub
-        _load_imports(sub, target, sources, modules, [*stack, target_display], roots)
+        _load_imports(sub, target, sources, modules, [*stack, target_display], roots, reached)
 
 
 def _display(p: Path) -> str:
