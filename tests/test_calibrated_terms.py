@@ -118,3 +118,16 @@ def test_calibrated_terms_build_and_validate_on_every_target(tmp_path):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "0 failed" in proc.stdout
     assert "warning" not in proc.stdout + proc.stderr
+
+
+def test_wind_mode_is_periodic_in_time():
+    """The time convention: `time` wraps at 3600 s, and the gust phase (angle()) with it."""
+    p = T.probe("wind_mode(wind, stiffness, time, 0.5, 0.5) * bend_stiffness")
+    vertex = T.vertex_values(p.channels)
+    t = np.linspace(0, 3, 31)
+    inputs = sc.frame_inputs("wind", t, {"wind_scale": 0.05})
+    later = {**inputs, "time": t + 3600}
+    for s in (0.1, 1.0, 8.0):
+        a = T.displacement(p, inputs, {"stiffness": s}, vertex)
+        b = T.displacement(p, later, {"stiffness": s}, vertex)
+        assert np.allclose(a, b, atol=1e-9)
