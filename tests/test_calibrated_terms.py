@@ -66,14 +66,15 @@ def test_bend_follows_the_beam_profile_for_small_offsets(bend):
 
 def test_wind_mode_has_the_oscillators_gain_and_lag():
     p = T.probe("wind_mode(wind, stiffness, time, 0.5, 1000) * bend_stiffness")
-    # a long blade (1 km): the linear range. At w = wn the gain is wn / (2 sigma) and the lag pi / 2 (an undamped x 1 reference)
+    # a long blade (1 km): the linear range. At w = wn the first mode's gain is wn / (2 sigma)
+    # and its lag pi / 2, times its modal share 1.015 (the higher modes' -0.015 is in phase)
     wn = 2 * np.pi * 1.494
     gain, lag = T.wind_gain(p, 1.0, 1.494)
-    assert gain == pytest.approx(wn / 2, rel=0.02)
+    assert gain == pytest.approx(1.015 * wn / 2, rel=0.01)
     assert lag == pytest.approx(np.pi / 2, abs=0.02)
     # a stiffer blade: higher natural frequency (sqrt(s)), so at 1.494 Hz nearly static
     gain4, lag4 = T.wind_gain(p, 4.0, 1.494)
-    assert gain4 == pytest.approx(1 / (1 - 0.25), rel=0.03)
+    assert gain4 == pytest.approx(1.015 / (1 - 0.25) - 0.015, rel=0.02)
     assert lag4 < 0.2
 
 
