@@ -15,6 +15,7 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -160,6 +161,15 @@ def serve_folder(folder: Path, routes: dict[str, bytes]) -> http.server.Threadin
     return server
 
 
+def _die_with_parent() -> None:
+    """In the child before exec: SIGKILL when the parent dies (Linux prctl PR_SET_PDEATHSIG;
+    elsewhere nothing)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # 1 = PR_SET_PDEATHSIG
+
+
 def _group_alive(pgid: int) -> bool:
     """Whether a process of the group is still running (zombies, dead but not yet reaped by
     whoever adopted them, do not count). Without /proc (not Linux), assume none is."""
@@ -295,6 +305,9 @@ class HeadlessChromium:
             stderr=self._log_file,
             env=env,
             start_new_session=True,  # own process group: close() kills all of it
+            # and if this process is killed before close() (a timeout's SIGKILL), the kernel
+            # kills the browser too: in its own session nothing else would, and it spins on
+            preexec_fn=_die_with_parent,
         )
 
     @property
