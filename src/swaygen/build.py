@@ -402,7 +402,15 @@ def _write_source(ident, compiled, out_dir, cache, key, result, full: bool, chec
             for s in staged:
                 s.discard()
             raise
-        changes = [s.commit() for s in staged]
+        # Commits are swaps, which fail only on a broken file system; should one fail, the
+        # folders not yet swapped keep their old set and their stages are discarded.
+        for k, s in enumerate(staged):
+            try:
+                changes.append(s.commit())
+            except BaseException:
+                for rest in staged[k + 1 :]:
+                    rest.discard()
+                raise
     for (folder, manifest, _f, _p), change in zip(plans, changes, strict=True):
         result.manifests.append((folder / MANIFEST, manifest))
         result.unchanged.extend(change.unchanged)

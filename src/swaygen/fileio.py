@@ -54,8 +54,15 @@ def _create(path: Path, data: bytes) -> None:
 
 
 def normal_mode() -> int:
-    """The mode `open()` gives a new file: 0666 less the umask."""
-    mask = os.umask(0)
+    """The mode `open()` gives a new file: 0666 less the umask. Read from /proc where it can be:
+    setting the umask to read it would, for a moment, give other threads' new files mode 0666."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return 0o666 & ~int(line.split()[1], 8)
+    except (OSError, ValueError, IndexError):
+        pass
+    mask = os.umask(0o022)  # elsewhere: briefly a safe mask, not 0
     os.umask(mask)
     return 0o666 & ~mask
 
