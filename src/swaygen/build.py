@@ -651,7 +651,14 @@ def _write_engine_files(out_dir: Path, result: BuildResult, complete: bool, chec
     from swaygen.targets.unity.driver import generate_driver
 
     folder = out_dir / ENGINE_FOLDER
-    for rel, text in sorted(generate_driver(unity).items()):
+    try:
+        texts = generate_driver(unity)
+    except (KeyError, ValueError) as exc:  # manifests that disagree, or a hand-edited one
+        what = f"`{exc.args[0]}` is missing" if isinstance(exc, KeyError) else str(exc)
+        raise SwayError(
+            [Diagnostic(f"cannot write the Unity driver: {what}", hint="rebuild every effect")]
+        ) from None
+    for rel, text in sorted(texts.items()):
         _emit(folder / rel, text.encode("utf-8"), result, check)
 
 
