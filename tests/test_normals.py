@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from harness import (
+    _PROBE,
     ir_displaced,
     random_case,
     random_model,
@@ -43,21 +44,13 @@ effect shear {
 }
 """
 
-_WGSL_NORMAL_PROBE = """
-struct SwayProbeVertex { position: vec4<f32>, normal: vec4<f32>, color: vec4<f32>, uv: vec4<f32>, }
-@group(3) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
-@group(3) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
-@compute @workgroup_size(64)
-fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
-    let k = id.x;
-    if (k >= arrayLength(&sway_probe_out)) { return; }
-    let v = sway_probe_in[k];
-    let world = (object.model * vec4<f32>(v.position.xyz, 1.0)).xyz;
-    let d = sway_displacement(world, v.position.xyz, v.normal.xyz, v.color, v.uv.xy);
-    let n = sway_displaced_normal(world, v.position.xyz, v.normal.xyz, v.color, v.uv.xy, object.model, d);
-    sway_probe_out[k] = vec4<f32>(n, 0.0);
-}
-"""
+# The harness's displacement probe, writing the displaced normal instead of the position.
+_WGSL_NORMAL_PROBE = _PROBE.replace(
+    "    sway_probe_out[k] = vec4<f32>(world + d, 1.0);",
+    "    let n = sway_displaced_normal(world, v.position.xyz, v.normal.xyz, v.color, v.uv.xy, "
+    "object.model, d);\n    sway_probe_out[k] = vec4<f32>(n, 0.0);",
+)
+assert _WGSL_NORMAL_PROBE != _PROBE
 
 
 _MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)

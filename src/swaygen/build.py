@@ -28,6 +28,7 @@ from swaygen.fileio import (
     write_if_changed,
 )
 from swaygen.front.roots import project_roots
+from swaygen.front.source import lexer_text
 from swaygen.targets import TARGET_NAMES, normalize_targets
 
 DEFAULT_SPEC_DIR = Path("spec")
@@ -67,7 +68,6 @@ class BuildResult:
 
 
 _EFFECT_DEF = re.compile(r"^\s*effect\s+[A-Za-z_]", re.M)
-_COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.S)
 
 
 def discover_sources(paths: list[Path] | None) -> list[Path]:
@@ -110,7 +110,8 @@ def _is_library(path: Path) -> bool:
         text = path.read_text("utf-8")
     except (OSError, UnicodeDecodeError):
         return False  # let the build report it
-    return bool(text.strip()) and not _EFFECT_DEF.search(_COMMENTS.sub("", text))
+    # comments blanked as the lexer blanks them (a `//` inside a doc string is not one)
+    return bool(text.strip()) and not _EFFECT_DEF.search(lexer_text(text).text)
 
 
 def source_id(source: Path, out_dir: Path) -> str:

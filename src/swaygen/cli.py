@@ -95,15 +95,17 @@ def _options(kwargs: dict) -> dict[str, str]:
     return {o.key: kwargs.pop(o.key) for t in REGISTRY for o in t.options if o.key in kwargs}
 
 
-def _check_variant_filter(ctx: click.Context, param: click.Parameter, value: str | None):
+def _check_variant_filter(
+    ctx: click.Context, param: click.Parameter, value: str | None
+) -> str | None:
     """A malformed `--variant` is one usage error, before any source is compiled."""
     from swaygen.variant_filter import filter_terms
 
     try:
         filter_terms(value)
     except SwayError as exc:
-        (d,) = exc.diagnostics
-        raise click.BadParameter(f"{d.message}; {d.hint}") from None
+        d = exc.diagnostics[0]
+        raise click.BadParameter(d.message + (f"; {d.hint}" if d.hint else "")) from None
     return value
 
 
