@@ -685,7 +685,7 @@ def test_files_swaygen_0_1_left_private_get_the_normal_mode(project, changed):
 def test_a_second_build_of_the_same_folder_waits_for_the_first(tmp_path):
     """Two builds of one `out/` (a watcher's and a manual one) must not overlap: the second
     would take the first's staged files for a killed build's leftovers. It waits on the
-    flock of out/.swaygen.lock, which a build holds from start to end."""
+    flock of out/ itself, which a build holds from start to end."""
     import fcntl
     import time
 
@@ -694,7 +694,7 @@ def test_a_second_build_of_the_same_folder_waits_for_the_first(tmp_path):
     (src / "grass.sway").write_text(SOURCE)
     out = tmp_path / "out"
     out.mkdir()
-    fd = os.open(out / ".swaygen.lock", os.O_RDWR | os.O_CREAT)
+    fd = os.open(out, os.O_RDONLY)
     fcntl.flock(fd, fcntl.LOCK_EX)  # as a running build holds it
     try:
         cmd = [sys.executable, "-m", "swaygen", "build", str(src), "-o", str(out), "--no-validate"]

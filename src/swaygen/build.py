@@ -149,9 +149,6 @@ def _shown(path: Path | str) -> str:
         return path.as_posix()
 
 
-LOCK_NAME = ".swaygen.lock"
-
-
 def build(
     sources: list[Path] | None = None,
     out_dir: Path | str = DEFAULT_OUT_DIR,
@@ -161,32 +158,30 @@ def build(
     use_cache: bool = True,
     include: list[Path] | None = None,
 ) -> BuildResult:
-    """Compile and write every effect (see `_build`) while holding `out/.swaygen.lock`: a
-    second build of the same output folder (a file watcher's and a manual one) waits for the
-    first instead of taking its staged files for a killed build's leftovers. The lock is an
-    advisory flock, which the kernel releases when a build dies: a kill never leaves it held."""
-    discover_sources(sources)  # nothing to build is an error before out/ is made for the lock
-    with _output_lock(out_dir, create=not check):
+    """Compile and write every effect (see `_build`) while holding a lock on the output folder:
+    a second build of the same folder (a file watcher's and a manual one) waits for the first
+    instead of taking its staged files for a killed build's leftovers. The lock is an advisory
+    flock, which the kernel releases when a build dies: a kill never leaves it held."""
+    with _output_lock(out_dir):
         return _build(sources, out_dir, targets, variant_filter, check, use_cache, include)
 
 
 @contextlib.contextmanager
-def _output_lock(out_dir: Path | str, create: bool) -> Iterator[None]:
+def _output_lock(out_dir: Path | str) -> Iterator[None]:
+    """An exclusive flock on the output folder itself (or, before the first build made it, on
+    its nearest existing parent): no lock file, so a failed build writes nothing."""
     try:
         import fcntl
     except ImportError:  # not POSIX: builds of one folder must not overlap
         yield
         return
-    if str(out_dir) == "" or (not create and not Path(out_dir).is_dir()):
-        yield  # nothing to protect (the build reports the bad folder itself)
-        return
-    out_dir = Path(out_dir)
+    folder = Path(out_dir).absolute()
+    while not folder.is_dir() and folder != folder.parent:
+        folder = folder.parent
     try:
-        if create:
-            out_dir.mkdir(parents=True, exist_ok=True)
-        fd = os.open(out_dir / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o666)
+        fd = os.open(folder, os.O_RDONLY)
     except OSError:
-        yield  # a read-only or unusable folder: the build reports why it cannot write
+        yield  # an unusable folder: the build reports why it cannot write
         return
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
