@@ -105,3 +105,14 @@ def test_translation_keeps_every_line_in_place():
     shader = "shader_type spatial;\nrender_mode cull_disabled;\nuniform float k : hint_range(0, 1) = 0.5;\nuniform vec4 p[4];\n"
     body = translate(shader).split("#line 1\n", 1)[1].split("\n")
     assert body[:4] == ["", "", "uniform float k = 0.5;", "uniform vec4 p[4];"]
+
+
+def test_the_fallback_passes_every_shipped_spec(tmp_path):
+    """The quick start without Chromium validates Godot files on the glslang translation:
+    every shipped spec must pass it (it once lacked TANGENT, which `normals finite_difference`
+    writes, and the quick start failed where the real check passed)."""
+    out = tmp_path / "out"
+    args = ["build", "spec", "-o", str(out), "--target", "godot", "--godot-engine", "off"]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    assert "0 failed" in result.output
