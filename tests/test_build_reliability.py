@@ -707,3 +707,21 @@ def test_a_second_build_of_the_same_folder_waits_for_the_first(tmp_path):
     output, _ = proc.communicate(timeout=300)
     assert proc.returncode == 0, output
     assert (out / "grass" / "manifest.json").is_file()
+
+
+def test_a_user_file_replaced_while_the_build_staged_keeps_the_new_version(tmp_path):
+    """A user's file is hard-linked into the stage; if a tool replaces it by rename before the
+    swap (Unity rewrites .meta files so), the old folder, now the stage, holds the new version:
+    it must win over the stale link. A killed build's stage is older than the folder: there
+    the folder's file stays."""
+    from swaygen.fileio import recover_stage
+
+    for swapped, expected in ((True, "new"), (False, "current")):
+        folder, stage = tmp_path / f"grass{swapped}", tmp_path / f".grass{swapped}.stage"
+        folder.mkdir()
+        stage.mkdir()
+        (folder / "grass.shader.meta").write_text("current")
+        (stage / "grass.shader.meta").write_text("new")  # another inode
+        recover_stage(stage, folder, swapped=swapped)
+        assert (folder / "grass.shader.meta").read_text() == expected
+        assert not stage.exists()

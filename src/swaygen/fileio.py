@@ -258,7 +258,7 @@ class StagedFolder:
                 raise OSError(errno.EXDEV, "cannot swap folders", str(folder))
             # `stage` now holds the old set: hand back anything of the user's that is only there
             # (their folders, or a file created while this build was staging); drop the rest.
-            recover_stage(stage, folder, self.prune)
+            recover_stage(stage, folder, self.prune, swapped=True)
             return self.change
         for tmp, final in self._temps:
             os.replace(tmp, final)
@@ -307,19 +307,30 @@ def _exchange_supported(parent: Path) -> bool:
     return _EXCHANGE_WORKS[dev]
 
 
-def recover_stage(stage: Path, folder: Path, owned: Iterable[str] = ()) -> None:
+def recover_stage(
+    stage: Path, folder: Path, owned: Iterable[str] = (), swapped: bool = False
+) -> None:
     """Remove a stage folder (this build's old set, or what a killed build left), first moving
     into `folder` every entry of it that swaygen did not write and `folder` lacks. What swaygen
     wrote is known from the stage's own manifest, which is removed last (`_remove_tree`), so a
-    kill during this clean-up never makes an old shader look like a user's file."""
+    kill during this clean-up never makes an old shader look like a user's file.
+
+    `swapped`: `stage` is the set that was live until this build's swap. A user's file in it
+    that is no longer the file linked into the new set (a tool replaced it by rename while the
+    build was staging, as Unity does with .meta files) is the newer one: it replaces the link."""
     ours = {"manifest.json"} | set(owned) | _manifest_files(stage / "manifest.json")
     ours |= _manifest_files(folder / "manifest.json")
     if folder.is_dir() and not folder.is_symlink():
         for entry in sorted(stage.iterdir()):
             if entry.name in ours or is_leftover(entry, ours):
                 continue
-            if not os.path.lexists(folder / entry.name):
-                os.rename(entry, folder / entry.name)
+            target = folder / entry.name
+            if not os.path.lexists(target):
+                os.rename(entry, target)
+            elif swapped and entry.is_file() and not entry.is_symlink() and target.is_file():
+                a, b = entry.stat(), target.stat()
+                if (a.st_ino, a.st_dev) != (b.st_ino, b.st_dev):
+                    os.replace(entry, target)
     _remove_tree(stage)
 
 
