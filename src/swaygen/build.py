@@ -14,6 +14,7 @@ import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
@@ -30,6 +31,9 @@ from swaygen.fileio import (
 from swaygen.front.roots import project_roots
 from swaygen.front.source import lexer_text
 from swaygen.targets import TARGET_NAMES, normalize_targets
+
+if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
+    from swaygen.compiler import CompiledEffect
 
 DEFAULT_SPEC_DIR = Path("spec")
 DEFAULT_OUT_DIR = Path("out")
@@ -56,7 +60,7 @@ class BuildResult:
     cache_error: str | None = None  # the cache could not be written (the outputs were)
     codegen_seconds: float = 0.0
     write_seconds: float = 0.0
-    compiled: list = field(default_factory=list)  # CompiledEffect objects (API users)
+    compiled: list[CompiledEffect] = field(default_factory=list)  # for API users
 
     @property
     def file_count(self) -> int:
@@ -358,7 +362,16 @@ def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult) -> None:
         result.manifests.append((m, json.loads(m.read_text("utf-8"))))
 
 
-def _write_source(ident, compiled, out_dir, cache, key, result, full: bool, check: bool) -> None:
+def _write_source(
+    ident: str,
+    compiled: tuple[list[CompiledEffect], dict[str, str]],
+    out_dir: Path,
+    cache: BuildCache,
+    key: str,
+    result: BuildResult,
+    full: bool,
+    check: bool,
+) -> None:
     """All of one source's effect folders are staged before any becomes visible; any error
     while staging discards them all, so the previous output stays complete."""
     effects, deps = compiled
@@ -490,7 +503,9 @@ def _merge_variant(prev: dict, new: dict) -> dict:
     return merged
 
 
-def _compile(src: Path, targets: list[str], variant_filter: str | None, roots: tuple[Path, ...]):
+def _compile(
+    src: Path, targets: list[str], variant_filter: str | None, roots: tuple[Path, ...]
+) -> tuple[list[CompiledEffect], dict[str, str]]:
     from swaygen.compiler import compile_program
     from swaygen.front.loader import load_program
 
@@ -518,7 +533,7 @@ def _compile(src: Path, targets: list[str], variant_filter: str | None, roots: t
 
 
 def _claim_names(
-    effects,
+    effects: list[CompiledEffect],
     owner: dict[str, str],
     source: str,
     shown: dict[str, str],

@@ -23,9 +23,11 @@ class Program:
     root: ast.Module
     modules: dict[str, ast.Module]  # every module reachable from root, root included
     sources: dict[str, str]  # path -> text, for diagnostics and cache keys
-    # Every file read, by the path it was reached through (the source as given, each import as
-    # written, symlinks not resolved) -> its key in `sources`. The build cache records these, so
-    # that an edit or a repointed link is noticed.
+    # Every file read, by the path it was reached through (the source as given; each import as
+    # written, joined to the folder of the file that imports it as that file was resolved, so
+    # links are not resolved in the last step) -> its key in `sources`. The build cache records
+    # these, so that an edit or a repointed link is noticed. (A repointed link in the folder
+    # path of a nested import's parent is noticed through that parent's own entry.)
     reached: dict[Path, str] = field(default_factory=dict)
 
 

@@ -202,7 +202,12 @@ def fmt(v: Value) -> str:
 
 # ---- the analysis ----
 class _Analysis:
-    def __init__(self, uniforms, axes, inlined_at):
+    def __init__(
+        self,
+        uniforms: list[Uniform],
+        axes: dict[str, list[int]],
+        inlined_at: dict[int, tuple[str, Span]],
+    ):
         self.uniforms = {u.name: u for u in uniforms}
         self.axes = axes
         self.inlined_at = inlined_at
