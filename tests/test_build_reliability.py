@@ -725,3 +725,22 @@ def test_a_user_file_replaced_while_the_build_staged_keeps_the_new_version(tmp_p
         recover_stage(stage, folder, swapped=swapped)
         assert (folder / "grass.shader.meta").read_text() == expected
         assert not stage.exists()
+
+
+def test_build_list_prints_exactly_what_a_build_then_writes(tmp_path):
+    """`build --list` (issue 12) writes nothing and prints one path a line: the very files the
+    build then writes (the manifest and the Unity driver included)."""
+    src = tmp_path / "fx"
+    src.mkdir()
+    (src / "grass.sway").write_text(SOURCE)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "swaygen", "build", str(src), "-o", str(out), "--no-validate"]
+    listed = subprocess.run([*cmd, "--list"], capture_output=True, text=True, timeout=300)
+    assert listed.returncode == 0, listed.stderr
+    assert not out.exists()
+    subprocess.run(cmd, check=True, capture_output=True, timeout=300)
+    written = sorted(str(p) for p in out.rglob("*") if p.is_file() and not p.name.startswith("."))
+    assert listed.stdout.splitlines() == written
+    # 4 variants (alpha x players 1, 2) x 7 files (hlsl, 2 glsl100, 2 glsl300es, wgsl, godot),
+    # 4 per effect (unity, 2 urp, three), the manifest and the 2 Unity C# files
+    assert len(written) == 4 * 7 + 4 + 1 + 2

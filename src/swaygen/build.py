@@ -55,6 +55,7 @@ class BuildResult:
     unchanged: list[Path] = field(default_factory=list)
     removed: list[Path] = field(default_factory=list)
     stale: list[Path] = field(default_factory=list)  # --check: what a build would change
+    outputs: list[Path] = field(default_factory=list)  # every file the build writes or keeps
     cached_sources: list[str] = field(default_factory=list)  # not even parsed
     notes: list[str] = field(default_factory=list)  # one-line warnings about the build itself
     cache_error: str | None = None  # the cache could not be written (the outputs were)
@@ -422,6 +423,7 @@ def _write_source(
                 raise
     for (folder, manifest, _f, _p), change in zip(plans, changes, strict=True):
         result.manifests.append((folder / MANIFEST, manifest))
+        result.outputs.extend([*change.written, *change.unchanged])
         result.unchanged.extend(change.unchanged)
         if check:
             result.stale.extend(change.written + change.removed)
@@ -592,6 +594,7 @@ def _effect_files(ce, manifest: dict) -> dict[str, bytes]:
 
 
 def _emit(path: Path, data: bytes, result: BuildResult, check: bool) -> None:
+    result.outputs.append(path)
     if check:
         try:
             same = path.read_bytes() == data

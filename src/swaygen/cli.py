@@ -178,6 +178,12 @@ def main() -> None:
     help="Write nothing; exit 1 if OUT is stale (a build would change, add or remove files).",
 )
 @click.option(
+    "--list",
+    "list_only",
+    is_flag=True,
+    help="Write nothing; print every file a build would write (one path a line) and exit.",
+)
+@click.option(
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
 )
 def build(
@@ -190,6 +196,7 @@ def build(
     jobs,
     verbose,
     check,
+    list_only,
     no_cache,
     **rest,
 ) -> None:
@@ -206,10 +213,16 @@ def build(
         out_dir,
         list(targets) or None,
         variant_filter,
-        check=check,
+        check=check or list_only,
         use_cache=not no_cache,
         include=list(include),
     )
+    if list_only:  # for build systems: the outputs, nothing else on stdout
+        for path in sorted(dict.fromkeys(result.outputs)):
+            out.print(_shown(path), markup=False, highlight=False, soft_wrap=True)
+        for failure in result.failures:
+            _report_sway_error(failure.error)
+        sys.exit(EXIT_BAD_INPUT if result.failures else EXIT_OK)
     for note in result.notes:
         err.print(f"warning: {note}", style="yellow", markup=False)
     for warning in result.warnings:
