@@ -29,8 +29,8 @@ import numpy as np
 from bench.physics import blade, cloth
 from bench.physics import scenarios as sc
 from swaygen.compiler import check_file
-from swaygen.ir import evaluate as ev
-from swaygen.ir.nodes import Node, walk
+from swaygen.ir.evaluate import evaluate
+from swaygen.ir.nodes import Node
 from swaygen.ir.specialize import specialize
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -133,36 +133,8 @@ def displacement(p: Probe, inputs: dict, params: dict[str, float], vertex: dict)
             uni[name] = np.repeat(a, v, 0)  # one row per frame and vertex
         elif name in params or name in p.defaults:
             uni[name] = np.float64(params.get(name, p.defaults.get(name)))
-    out = _evaluate(p.node, uni, rows, f * v)
+    out = evaluate(p.node, uni, rows, per_row=True)
     return out.reshape(f, v, 3)
-
-
-def _evaluate(root: Node, uniforms: dict, vertex: dict, n: int) -> np.ndarray:
-    """swaygen.ir.evaluate, with per-row uniforms: a scalar or vector input is (n, size), and
-    an array input is (n, size) too (all its slots the same: one player, one shot)."""
-    return _eval(root, uniforms, vertex, n, {})
-
-
-def _eval(root: Node, uniforms, vertex, n: int, env) -> np.ndarray:
-    if root.op == "sum":
-        return _sum(root, uniforms, vertex, n, env)
-    vals: dict[int, np.ndarray] = {}
-    for node in walk(root, expand=lambda m: m.op != "sum"):
-        if node.op == "sum":
-            vals[id(node)] = _sum(node, uniforms, vertex, n, env)
-        elif node.op == "index" and np.ndim(uniforms[node.args[0].value]) == 2:
-            vals[id(node)] = np.asarray(uniforms[node.args[0].value])  # every slot alike
-        else:
-            vals[id(node)] = ev._node(node, vals, uniforms, vertex, n, env)
-    return vals[id(root)]
-
-
-def _sum(node: Node, uniforms, vertex, n: int, env) -> np.ndarray:
-    _axis, loop_id, count = node.value
-    total = np.zeros((n, node.type.size))
-    for k in range(count):
-        total = total + _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k})
-    return total
 
 
 # ---- scoring ----

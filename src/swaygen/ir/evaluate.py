@@ -13,35 +13,42 @@ from swaygen.ir.nodes import COMPARE, Node, walk
 
 
 def evaluate(
-    root: Node, uniforms: dict[str, np.ndarray | float], vertex: dict[str, np.ndarray]
+    root: Node,
+    uniforms: dict[str, np.ndarray | float],
+    vertex: dict[str, np.ndarray],
+    per_row: bool = False,
 ) -> np.ndarray:
-    """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv."""
+    """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv.
+
+    `per_row`: every input given as an (n, size) array is a value per row (a row per frame and
+    vertex, say), an array input included: all its slots hold that row's value (one player,
+    one shot)."""
     n = len(vertex["world"])
-    return _eval(root, uniforms, vertex, n, {})
+    return _eval(root, uniforms, vertex, n, {}, per_row)
 
 
-def _eval(root: Node, uniforms, vertex, n: int, env: dict[int, int]) -> np.ndarray:
+def _eval(root: Node, uniforms, vertex, n: int, env: dict[int, int], per_row: bool) -> np.ndarray:
     if root.op == "sum":
-        return _sum(root, uniforms, vertex, n, env)
+        return _sum(root, uniforms, vertex, n, env, per_row)
     vals: dict[int, np.ndarray] = {}
     # each sum is a leaf here: its body needs the loop index, bound in _sum
     for node in walk(root, expand=lambda n: n.op != "sum"):
         if node.op == "sum":
-            vals[id(node)] = _sum(node, uniforms, vertex, n, env)
+            vals[id(node)] = _sum(node, uniforms, vertex, n, env, per_row)
         else:
-            vals[id(node)] = _node(node, vals, uniforms, vertex, n, env)
+            vals[id(node)] = _node(node, vals, uniforms, vertex, n, env, per_row)
     return vals[id(root)]
 
 
-def _sum(node: Node, uniforms, vertex, n: int, env) -> np.ndarray:
+def _sum(node: Node, uniforms, vertex, n: int, env, per_row: bool) -> np.ndarray:
     _axis, loop_id, count = node.value
     total = np.zeros((n, node.type.size))
     for k in range(count):
-        total = total + _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k})
+        total = total + _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k}, per_row)
     return total
 
 
-def _node(node: Node, vals, uniforms, vertex, n: int, env) -> np.ndarray:
+def _node(node: Node, vals, uniforms, vertex, n: int, env, per_row: bool) -> np.ndarray:
     def arg(i: int) -> np.ndarray:
         return vals[id(node.args[i])]
 
@@ -61,6 +68,8 @@ def _node(node: Node, vals, uniforms, vertex, n: int, env) -> np.ndarray:
         return np.full((n, 1), env[node.value])
     if op == "index":
         arr = np.asarray(uniforms[node.args[0].value], dtype=np.float64)
+        if per_row and arr.ndim == 2:
+            return arr  # every slot holds the row's value
         k = int(arg(1)[0, 0])
         return np.tile(arr[k].reshape(1, -1), (n, 1))
     if op == "binop":
