@@ -64,21 +64,25 @@ def world_positions(values: dict, vertices: dict, variant: dict) -> np.ndarray:
     return (p @ model.T)[:, :3]
 
 
-def ir_displaced(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
-    """Displaced world positions by the NumPy evaluation of a compiled variant's IR (float64):
-    the reference the emitted code of every target is compared with."""
+def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    """The displacement of every vertex by the NumPy evaluation of a compiled variant's IR
+    (float64): the reference the emitted code of every target is compared with."""
     from swaygen.ir.evaluate import evaluate
 
-    world = world_positions(values, vertices, variant)
     vertex_values = {
-        "world": world,
+        "world": world_positions(values, vertices, variant),
         "position": vertices["position"],
         "normal": vertices["normal"],
         "color": vertices["color"],
         "uv": vertices["uv0"],
     }
     ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
-    return world + evaluate(cv.displacement, ir_values, vertex_values)
+    return evaluate(cv.displacement, ir_values, vertex_values)
+
+
+def ir_displaced(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    """Displaced world positions: world + ir_offset."""
+    return world_positions(values, vertices, variant) + ir_offset(cv, variant, values, vertices)
 
 
 def pack_vertices(vertices: dict) -> bytes:

@@ -20,10 +20,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import OFFSET_PROBE, random_case, run_glsl, run_wgsl, world_positions
+from harness import OFFSET_PROBE, ir_offset, random_case, run_glsl, run_wgsl
 
 from swaygen.compiler import compile_file
-from swaygen.ir.evaluate import evaluate
 from swaygen.ir.uniforms import TIME_PERIOD
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -87,19 +86,6 @@ def _case(effect: str, mv: dict, seed: int, origin=(0.0, 0.0, 0.0), stiffness=No
     return values, vertices
 
 
-def _ir(cv, mv, values, vertices) -> np.ndarray:
-    world = world_positions(values, vertices, mv)
-    vertex = {
-        "world": world,
-        "position": vertices["position"],
-        "normal": vertices["normal"],
-        "color": vertices["color"],
-        "uv": vertices["uv0"],
-    }
-    flat = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
-    return evaluate(cv.displacement, flat, vertex)
-
-
 def _gpu(target: str, cv, mv, values, vertices) -> np.ndarray:
     files = cv.files[target]
     if target == "wgsl":
@@ -124,7 +110,7 @@ def _at(mv: dict, values: dict, t: float, wrap: bool) -> dict:
 
 def step_error(cv, mv, values, vertices, times, target: str, wrap: bool = True) -> float:
     """Worst vertex's step error, relative to its own largest IR step (see the module doc)."""
-    ir = np.stack([_ir(cv, mv, _at(mv, values, t, wrap=False), vertices) for t in times])
+    ir = np.stack([ir_offset(cv, mv, _at(mv, values, t, wrap=False), vertices) for t in times])
     gpu = np.stack([_gpu(target, cv, mv, _at(mv, values, t, wrap), vertices) for t in times])
     d_ir, d_gpu = np.diff(ir, axis=0), np.diff(gpu, axis=0)
     scale = np.abs(d_ir).max(axis=(0, 2))
@@ -189,12 +175,12 @@ def test_every_shipped_spec_is_periodic_in_time(spec):
     effect, cv, mv = _smallest(ROOT / spec, targets=("glsl300es",))
     values, vertices = _case(effect, mv, seed=9, t_hit=1234.5)
     for t in (1234.6, 1240.0, 3599.99):
-        a = _ir(cv, mv, _at(mv, values, t, wrap=False), vertices)
+        a = ir_offset(cv, mv, _at(mv, values, t, wrap=False), vertices)
         shifted = _at(mv, values, t + TIME_PERIOD, wrap=False)
         shot = _uniform(mv, "shot_position")
         if shot:
             shifted[shot][:, 3] += TIME_PERIOD
-        b = _ir(cv, mv, shifted, vertices)
+        b = ir_offset(cv, mv, shifted, vertices)
         assert np.abs(a).max() > 1e-2
         assert np.abs(a - b).max() < 1e-8, f"{cv.name} at t={t}"
 
@@ -254,7 +240,7 @@ def _flutter_deltas(tmp_path, term: str, t: float, on_gpu: bool):
         if on_gpu:
             d = _gpu("glsl300es", cv, mv, values, vertices)
         else:
-            d = _ir(cv, mv, values, vertices)
+            d = ir_offset(cv, mv, values, vertices)
         out.append(float(np.abs(d[: len(p)] - d[len(p) :]).max()))
     return out
 
@@ -287,7 +273,9 @@ def test_flutter_smooth_steps_are_bounded_in_time(tmp_path):
     values = {_uniform(mv, "model"): np.eye(4), "stiffness": np.array([1.0])}
     values["wind"] = np.array([0.8, 0.0, 0.5, 2.0])
     steps = np.diff(
-        np.stack([_ir(cv, mv, {**values, "time": np.array([t])}, vertices) for t in _frames(60)]),
+        np.stack(
+            [ir_offset(cv, mv, {**values, "time": np.array([t])}, vertices) for t in _frames(60)]
+        ),
         axis=0,
     )
     bound = (0.45 * 2.372 + 0.3 * 3.871) * 2.0 * DT
