@@ -114,6 +114,17 @@ def test_a_term_reads_each_effects_own_binding_of_a_channel():
             ("select(ahead, 1, -0.5)", "select(ahead, 1)"),
             "choices.sway:6:11: error: `select` takes 3 argument(s), got 2",
         ),
+        # comparisons do not chain
+        (
+            ("sin(t + phase * 6.28) > 0", "0 < phase < 1"),
+            "choices.sway:5:25: error: unexpected `<`, expected `)`, `+`, `,`, `-`, `;`, `@` or ...",
+        ),
+        # the channel error lists every attribute a channel can bind
+        (
+            ("layout crysis", "layout crysis\n  channel lift = tangent.x"),
+            "choices.sway:11:11: error: channels bind vertex data "
+            "(`color`, `uv`, `normal`, `position`), not `tangent`",
+        ),
     ],
 )
 def test_misused_choices_are_clear_errors(edit, message):
@@ -122,22 +133,3 @@ def test_misused_choices_are_clear_errors(edit, message):
     with pytest.raises(SwayError) as caught:
         compile_file("choices.sway", text=CHOICES.replace(old, new, 1))
     assert str(caught.value).splitlines()[0] == message
-
-
-def test_comparisons_do_not_chain():
-    text = CHOICES.replace("sin(t + phase * 6.28) > 0", "0 < phase < 1")
-    with pytest.raises(SwayError) as caught:
-        compile_file("choices.sway", text=text)
-    assert str(caught.value).splitlines()[0] == (
-        "choices.sway:5:25: error: unexpected `<`, expected `)`, `+`, `,`, `-`, `;`, `@` or ..."
-    )
-
-
-def test_the_channel_error_lists_every_attribute_a_channel_can_bind():
-    text = CHOICES.replace("layout crysis", "layout crysis\n  channel lift = tangent.x")
-    with pytest.raises(SwayError) as caught:
-        compile_file("choices.sway", text=text)
-    assert str(caught.value).splitlines()[0] == (
-        "choices.sway:11:11: error: channels bind vertex data "
-        "(`color`, `uv`, `normal`, `position`), not `tangent`"
-    )
