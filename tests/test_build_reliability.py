@@ -23,20 +23,13 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from test_build_step import SOURCE  # the same small two-variant effect
 
 from swaygen import cache as cache_module
 from swaygen import fileio
 from swaygen.build import build
 from swaygen.cli import main
 
-SOURCE = """
-effect grass {
-  param stiffness: float = 1 in [0.1, 10]
-  input time: float @time
-  variants { players: 1, 2 }
-  displace = vec3(0, 1, 0) * sin(time) / stiffness * color.r
-}
-"""
 WATER = "effect water {\n  param k: float = 1 in [0.5, 2]\n  displace = world * k\n}\n"
 NO_GODOT = ("--godot-engine", "off")
 
