@@ -12,6 +12,7 @@ import tarfile
 from pathlib import Path
 
 import pytest
+from needs import unavailable
 
 from swaygen.targets.godot import engine as godot
 from swaygen.targets.godot.engine import GodotEngine, GodotMessage, parse_messages
@@ -69,11 +70,7 @@ void vertex() {
 
 
 def _unavailable(reason: str) -> None:
-    if os.environ.get("CI"):
-        pytest.fail(f"Godot web engine unavailable under CI: {reason}")
-    pytest.skip(
-        f"Godot web engine unavailable ({reason}); see python -m swaygen.targets.godot.fetch"
-    )
+    unavailable("the Godot web engine", reason, "; see python -m swaygen.targets.godot.fetch")
 
 
 @pytest.fixture(scope="module")

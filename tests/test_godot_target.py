@@ -3,11 +3,11 @@ mapped back to the .sway line, the --godot-engine switch and the validation cach
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from needs import unavailable
 
 from swaygen.cli import main
 from swaygen.targets.godot import engine
@@ -23,9 +23,7 @@ def _require_engine() -> None:
     try:
         engine.locate()
     except ValidatorUnavailable as exc:
-        if os.environ.get("CI"):
-            pytest.fail(f"the real Godot check must run in CI: {exc}")
-        pytest.skip(f"real Godot check not available here: {exc}")
+        unavailable("the real Godot check", str(exc))
 
 
 @pytest.fixture

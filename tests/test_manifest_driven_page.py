@@ -15,12 +15,10 @@ Without Chromium (or WebGPU in it) the tests skip, except under CI (CI set), whe
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from needs import build_into, unavailable
 
 from swaygen.browser import WEBGPU_FLAGS, BrowserUnavailable, HeadlessChromium, find_chromium
 from swaygen.web import DRIVER_JS, DRIVER_PAGE
@@ -32,24 +30,13 @@ APIS = ("webgl2", "webgpu")
 
 
 def _unavailable(reason: str) -> None:
-    if os.environ.get("CI"):
-        pytest.fail(f"headless Chromium with WebGL2 and WebGPU is needed under CI: {reason}")
-    pytest.skip(f"headless Chromium with WebGL2 and WebGPU unavailable: {reason}")
+    unavailable("headless Chromium with WebGL2 and WebGPU", reason)
 
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory) -> Path:
     """`swaygen build --no-validate` of the shipped specs into a fresh folder."""
-    out = tmp_path_factory.mktemp("web") / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "swaygen", "build", "--no-validate", "-o", str(out)],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return out
+    return build_into(tmp_path_factory.mktemp("web") / "out")
 
 
 @pytest.fixture(scope="module")

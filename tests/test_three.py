@@ -11,15 +11,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from harness import ir_displaced, random_case, world_positions
+from needs import build_into, unavailable
 
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
 from swaygen.compiler import compile_file
@@ -99,35 +97,12 @@ def test_a_uniform_named_like_a_three_js_builtin_is_renamed():
 
 
 def _unavailable(reason: str) -> None:
-    if os.environ.get("CI"):
-        pytest.fail(
-            f"headless Chromium and three@{three_fetch.VERSION} are needed under CI: {reason}"
-        )
-    pytest.skip(f"three.js browser test unavailable: {reason}")
+    unavailable(f"headless Chromium and three@{three_fetch.VERSION}", reason)
 
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("three") / "out"
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "swaygen",
-            "build",
-            "--no-validate",
-            "--target",
-            "three",
-            "-o",
-            str(out),
-        ],
-        cwd=ROOT,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return out
+    return build_into(tmp_path_factory.mktemp("three") / "out", "--target", "three")
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,6 @@ from __future__ import annotations
 import copy
 import functools
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -18,6 +17,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from needs import unavailable
 
 from swaygen.compiler import compile_file
 from swaygen.targets.unity import csharp
@@ -54,10 +54,7 @@ def manifests() -> list[dict]:
 def need(tool: str) -> str:
     path = find_mcs() if tool == "mcs" else shutil.which(tool)
     if path is None:
-        reason = f"{tool} not installed (apt-get install mono-mcs)"
-        if os.environ.get("CI"):
-            pytest.fail(f"{reason}: the C# checks must run in CI")
-        pytest.skip(reason)
+        unavailable(f"{tool} (for the C# checks)", "not installed (apt-get install mono-mcs)")
     return path
 
 
