@@ -18,9 +18,10 @@ from rich.table import Table
 from rich.text import Text
 
 from swaygen import __version__
-from swaygen.diagnostics import SwayError
+from swaygen.diagnostics import Diagnostic, FileLine, SwayError
 
 EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+_STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
 # Piped output (CI logs) gets wide tables instead of rich's 80-column default. No emoji codes:
 # text from sources and file names (`// :warning:`, `root:x:0`) is printed as it is, never as
@@ -37,19 +38,118 @@ def _out_folder(value: str) -> Path:
     return Path(value)
 
 
+def _show(d: Diagnostic, sources: dict[str, str] | None = None) -> None:
+    """Print one diagnostic on stderr, and keep it for the --format json/sarif document."""
+    text = d.render(sources)
+    head, _, rest = text.partition("\n")
+    style = {"error": "bold red", "warning": "yellow"}.get(d.severity, "yellow")
+    err.print(head, style=style, markup=False)
+    if rest:
+        err.print(rest, markup=False)
+    report = _report_of(click.get_current_context(silent=True))
+    if report is not None:
+        report.add(d)
+
+
 def _report_sway_error(exc: SwayError) -> None:
     for d in exc.diagnostics:
-        text = d.render(exc.sources)
-        head, _, rest = text.partition("\n")
-        err.print(head, style="bold red" if d.severity == "error" else "yellow", markup=False)
-        if rest:
-            err.print(rest, markup=False)
+        _show(d, exc.sources)
+
+
+# --- --format json|sarif: the Report of a command (in its context's meta) -------------------
+
+_REPORT = "swaygen.report"  # ctx.meta key: (Report, format, output file or None)
+
+_format_options = [
+    click.option(
+        "--format",
+        "report_format",
+        type=click.Choice(["text", "json", "sarif"]),
+        default="text",
+        show_default=True,
+        help="Also write every diagnostic as one document for CI: json (an array, one object "
+        "per diagnostic) or sarif (SARIF 2.1.0, for code-scanning annotations). It goes to "
+        "stdout, and the human output moves to stderr; or to --format-output FILE.",
+    ),
+    click.option(
+        "--format-output",
+        "report_file",
+        type=click.Path(path_type=Path, dir_okay=False),
+        default=None,
+        help="Write the --format document to FILE instead of stdout (written whole, even when "
+        "the build fails).",
+    ),
+]
+
+
+def _format_option(command):
+    for option in reversed(_format_options):
+        command = option(command)
+    return command
+
+
+def _start_report(report_format: str, report_file: Path | None) -> None:
+    """From here on, diagnostics are kept for the document; with the document on stdout,
+    what the command prints on stdout goes to stderr."""
+    if report_format == "text":
+        if report_file is not None:
+            raise click.UsageError("--format-output needs --format json or --format sarif")
+        return
+    from swaygen.report import Report
+
+    ctx = click.get_current_context()
+    ctx.meta[_REPORT] = (Report(), report_format, report_file)
+    if report_file is None:
+        out.stderr = True
+
+
+def _report_of(ctx: click.Context | None):
+    entry = ctx.meta.get(_REPORT) if ctx is not None else None
+    return entry[0] if entry else None
+
+
+def _finish_report(ctx: click.Context, status: int) -> None:
+    """Write the document (if --format asked for one) for a command ending with `status`."""
+    entry = ctx.meta.pop(_REPORT, None)
+    out.stderr = False
+    if entry is None:
+        return
+    report, report_format, report_file = entry
+    document = report.document(report_format, status)
+    if report_file is None:
+        click.echo(document, nl=False)
+        return
+    from swaygen.fileio import write_if_changed
+
+    try:
+        write_if_changed(report_file, document.encode("utf-8"))
+    except OSError as exc:
+        err.print(
+            f"error: cannot write {_shown(report_file)}: {exc.strerror or exc}",
+            style="bold red",
+            markup=False,
+        )
+        sys.exit(max(status, EXIT_BAD_INPUT))
 
 
 class _Group(click.Group):
     """Turns user errors into diagnostics and bugs into a short report request."""
 
     def invoke(self, ctx: click.Context):
+        status = EXIT_OK
+        try:
+            return self._invoke(ctx)
+        except SystemExit as exc:
+            code = exc.code
+            status = EXIT_OK if code is None else code if isinstance(code, int) else EXIT_INVALID
+            raise
+        except (click.exceptions.Exit, click.ClickException) as exc:
+            status = exc.exit_code
+            raise
+        finally:
+            _finish_report(ctx, status)
+
+    def _invoke(self, ctx: click.Context):
         try:
             return super().invoke(ctx)
         except SwayError as exc:
@@ -61,9 +161,12 @@ class _Group(click.Group):
             err.print("interrupted")
             sys.exit(130)
         except Exception:
+            message = "internal error (a bug in swaygen, not in your sources)"
+            report = _report_of(ctx)
+            if report is not None:
+                report.add(Diagnostic(message, hint="please report it with the trace printed"))
             err.print(
-                "swaygen: internal error (a bug in swaygen, not in your sources). "
-                "Please report it with the trace below.",
+                f"swaygen: {message}. Please report it with the trace below.",
                 style="bold red",
                 markup=False,
             )
@@ -186,6 +289,7 @@ def main() -> None:
 @click.option(
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
 )
+@_format_option
 def build(
     sources,
     out_dir,
@@ -198,6 +302,8 @@ def build(
     check,
     list_only,
     no_cache,
+    report_format,
+    report_file,
     **rest,
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
@@ -207,6 +313,9 @@ def build(
     """
     from swaygen.build import build as run_build
 
+    if list_only and report_format != "text" and report_file is None:
+        raise click.UsageError("--list prints the file list on stdout: give --format-output FILE")
+    _start_report(report_format, report_file)
     t0 = time.perf_counter()
     result = run_build(
         list(sources) or None,
@@ -224,15 +333,18 @@ def build(
             _report_sway_error(failure.error)
         sys.exit(EXIT_BAD_INPUT if result.failures else EXIT_OK)
     for note in result.notes:
-        err.print(f"warning: {note}", style="yellow", markup=False)
+        _show(Diagnostic(note, severity="warning"))
     for warning in result.warnings:
         _report_sway_error(warning)
     for failure in result.failures:
         _report_sway_error(failure.error)
     status = EXIT_OK
     if check:
+        report = _report_of(click.get_current_context())
         for path in result.stale:
             out.print(f"stale: {_shown(path)}", markup=False)
+            if report is not None:  # for CI, a stale file is an error in that file
+                report.add(Diagnostic(_STALE, emitted=FileLine(_shown(path))))
         verdict = f"{len(result.stale)} stale" if result.stale else "up to date"
         out.print(
             f"{_shown(out_dir)}: {verdict} ({result.file_count + len(result.stale)} files checked)",
@@ -256,7 +368,7 @@ def build(
             status = _validate(result.manifests, jobs, verbose, _options(rest), cache)
             status = max(status, _check_unity_scripts(out_dir))
     if result.cache_error:
-        err.print(f"error: {result.cache_error}", style="bold red", markup=False)
+        _show(Diagnostic(result.cache_error))
         status = max(status, EXIT_BAD_INPUT)
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
@@ -273,10 +385,12 @@ def build(
 @_jobs_option
 @_target_options
 @click.option("-q", "--quiet", is_flag=True, help="List only the files that failed.")
-def validate(directory, jobs, quiet, **rest) -> None:
+@_format_option
+def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None:
     """Validate every file named by the manifests under DIRECTORY (default: out/)."""
     from swaygen.build import load_manifests
 
+    _start_report(report_format, report_file)
     if not directory.is_dir():
         raise SwayError([_diag(f"no such directory: {directory}")])
     manifests = load_manifests(directory)
@@ -298,17 +412,18 @@ def _check_unity_scripts(out_dir: Path) -> int:
     if not sources:
         return EXIT_OK
     if csharp.find_mcs() is None:
-        err.print(
-            f"note: mcs not found: {_shown(folder)} (Unity C# driver and ShaderGUI) was not "
-            "compiled (apt-get install mono-mcs)",
-            style="yellow",
-            markup=False,
+        _show(
+            Diagnostic(
+                f"mcs not found: {_shown(folder)} (Unity C# driver and ShaderGUI) was not "
+                "compiled (apt-get install mono-mcs)",
+                severity="note",
+            )
         )
         return EXIT_OK
     with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
         errors = csharp.compile_csharp(sources, Path(tmp))
     for line in errors:
-        err.print(f"error: {line} [mcs]", style="red", markup=False)
+        _show(csharp.error_diagnostic(line))
     shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
     out.print(
         f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
@@ -317,9 +432,7 @@ def _check_unity_scripts(out_dir: Path) -> int:
     return EXIT_INVALID if errors else EXIT_OK
 
 
-def _diag(message: str):
-    from swaygen.diagnostics import Diagnostic
-
+def _diag(message: str) -> Diagnostic:
     return Diagnostic(message)
 
 
@@ -334,7 +447,7 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
     used = sorted({s.target for s in specs})
     for target in used:
         for notice in REGISTRY[target].notices(options):
-            err.print(f"note: {notice}", style="yellow", markup=False)
+            _show(Diagnostic(notice, severity="note"))
     keys = {}
     if cache is not None:
         from swaygen.validate.runner import validators_for
@@ -367,7 +480,7 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
             else:
                 results = validate_jobs(vjobs, jobs or os.cpu_count(), options=options)
         except ValidatorUnavailable as exc:
-            err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
+            _show(Diagnostic(f"validator unavailable: {exc}"))
             return EXIT_INVALID
         if cache is not None:
             for spec, r in zip(pending, results, strict=True):
@@ -376,10 +489,11 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
             try:
                 cache.save()
             except OSError as exc:  # the results stand; they are validated again next time
-                err.print(
-                    f"warning: cannot write {_shown(cache.path)}: {exc.strerror or exc}",
-                    style="yellow",
-                    markup=False,
+                _show(
+                    Diagnostic(
+                        f"cannot write {_shown(cache.path)}: {exc.strerror or exc}",
+                        severity="warning",
+                    )
                 )
     seconds = time.perf_counter() - t0
     rows: dict[Path, dict[str, bool]] = {}
@@ -427,16 +541,10 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
         out.print(table)
     else:
         out.print(table.title + ": all passed")
-    from swaygen.sourcemap import origin_of, render_origin
+    from swaygen.sourcemap import finding_diagnostic
 
     for f in findings:
-        where = (
-            f"{f.file}:{f.line}" + (f":{f.column}" if f.column else "") if f.line else str(f.file)
-        )
-        err.print(f"{where}: error: [{f.validator}] {f.message}", markup=False)
-        span = origin_of(Path(f.file), f.line) if f.line else None
-        if span is not None:
-            err.print(render_origin(span), markup=False)
+        _show(*finding_diagnostic(f))
     return EXIT_INVALID if failed else EXIT_OK
 
 

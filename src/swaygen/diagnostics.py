@@ -63,17 +63,54 @@ class Span:
         return f"{self.path}:{self.line}:{self.column}"
 
 
+@dataclass(frozen=True)
+class FileLine:
+    """A place in a file swaygen wrote (or a validator read): line and column when known."""
+
+    path: str
+    line: int | None = None
+    column: int | None = None
+
+    def __str__(self) -> str:
+        where = self.path
+        if self.line is not None:
+            where += f":{self.line}" + (f":{self.column}" if self.column is not None else "")
+        return where
+
+
+TOOL = "swaygen"  # Diagnostic.tool of swaygen's own diagnostics (front end, checker, build)
+
+
 @dataclass
 class Diagnostic:
+    """One message for the user. `tool` is who found it: swaygen, or a validator (glslang,
+    spirv-val, mesa, naga, godot, mcs...). A validator's finding in an emitted file has
+    `emitted` (where it was found) and, when that line has an origin mark, `span` (the .sway
+    code the line came from)."""
+
     message: str
     span: Span | None = None
     hint: str | None = None
-    severity: str = "error"
+    severity: str = "error"  # 'error' | 'warning' | 'note'
+    tool: str = TOOL
+    emitted: FileLine | None = None
 
     def render(self, sources: dict[str, str] | None = None) -> str:
-        """Format as `path:line:col: error: message`, the source line, a caret and a hint."""
+        """Format as `path:line:col: error: message`, the source line, a caret and a hint.
+        A validator's finding heads with the emitted file's place, then a `note:` at the
+        .sway line it came from."""
+        tool = f"[{self.tool}] " if self.tool != TOOL else ""
+        if self.emitted is not None:
+            lines = [f"{self.emitted}: {self.severity}: {tool}{self.message}"]
+            if self.span is not None:
+                lines.append(
+                    Diagnostic("emitted from here", self.span, severity="note").render(sources)
+                )
+            if self.hint:
+                lines.append(f"  = hint: {self.hint}")
+            return "\n".join(lines)
         where = f"{self.span}: " if self.span else ""
-        lines = [f"{where}{self.severity}: {self.message}"]
+        lines = [f"{where}{self.severity}: {tool}{self.message}"]
         text = (sources or {}).get(self.span.path) if self.span else None
         if self.span and text is not None:
             src_lines = source_lines(text)

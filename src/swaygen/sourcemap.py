@@ -11,7 +11,8 @@ import re
 from pathlib import Path
 
 from swaygen.back.printer import ORIGIN_MARK
-from swaygen.diagnostics import Diagnostic, Span
+from swaygen.diagnostics import Diagnostic, FileLine, Span
+from swaygen.validate.model import Finding
 
 # The marker the printers write (a path may contain spaces, so `.+`).
 _ORIGIN = re.compile(re.escape(ORIGIN_MARK) + r"(.+):(\d+):(\d+)\s*$")
@@ -31,20 +32,36 @@ def origin_of(emitted: Path, line: int) -> Span | None:
     return Span(m.group(1), ln, col, ln, col + 1)
 
 
-def render_origin(span: Span) -> str:
-    """`note:` with the source line and a caret, when the source can be read."""
+def source_file(path: str) -> Path | None:
+    """The file a span's path names: a `<library>` is the .sway file shipped in the package."""
     from swaygen.front.loader import library_path
 
-    path = span.path
-    if path.startswith("<") and path.endswith(">"):
-        lib = library_path(path[1:-1])
-        file = lib if lib else None
-    else:
-        file = Path(path)
-    sources = {}
-    if file is not None:
-        try:
-            sources[path] = file.read_text("utf-8")
-        except OSError:
-            pass
-    return Diagnostic("emitted from here", span, severity="note").render(sources)
+    return library_path(path[1:-1]) if path.startswith("<") and path.endswith(">") else Path(path)
+
+
+def origin_sources(span: Span) -> dict[str, str]:
+    """{span.path: its text} when the source can be read, so a diagnostic can show the line
+    under the caret; else {}."""
+    file = source_file(span.path)
+    if file is None:
+        return {}
+    try:
+        return {span.path: file.read_text("utf-8")}
+    except OSError:
+        return {}
+
+
+def finding_diagnostic(finding: Finding) -> tuple[Diagnostic, dict[str, str]]:
+    """A validator's finding as a Diagnostic: found at its line of the emitted file, coming
+    from the .sway code that line's origin mark names; with the source text to show."""
+    line = finding.line or None
+    column = finding.column or None if line else None
+    span = origin_of(Path(finding.file), line) if line else None
+    diagnostic = Diagnostic(
+        finding.message,
+        span,
+        severity=finding.severity,
+        tool=finding.validator,
+        emitted=FileLine(str(finding.file), line, column),
+    )
+    return diagnostic, origin_sources(span) if span else {}

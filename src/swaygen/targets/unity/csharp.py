@@ -15,9 +15,23 @@ import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
+from swaygen.diagnostics import Diagnostic, FileLine
+
 STUBS_DIR = Path(__file__).with_name("stubs")
 # `file(line,col): error CS0103: message`, or without a location (`error CS2001: ...`).
 _DIAGNOSTIC = re.compile(r"^(?:.*\(\d+,\d+\): )?(?:error|warning) CS\d+: ")
+_PLACED = re.compile(r"^(.*)\((\d+),(\d+)\): (error|warning) (CS\d+: .*)$")
+
+
+def error_diagnostic(line: str) -> Diagnostic:
+    """One of compile_csharp's error lines as a Diagnostic found by mcs in that .cs file."""
+    m = _PLACED.match(line)
+    if m is None:  # no file and place (`error CS2001: ...`, or mcs failing outright)
+        return Diagnostic(line, tool="mcs")
+    file, ln, col, severity, message = m.groups()
+    return Diagnostic(
+        message, severity=severity, tool="mcs", emitted=FileLine(file, int(ln), int(col))
+    )
 
 
 class McsNotFound(RuntimeError):
