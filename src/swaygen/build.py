@@ -11,7 +11,6 @@ import json
 import os
 import re
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -22,6 +21,7 @@ from swaygen.fileio import (
     StagedFolder,
     clean_leftovers,
     fix_private_modes,
+    folder_lock,
     is_leftover,
     manifest_files,
     plan_folder,
@@ -56,6 +56,8 @@ class BuildResult:
     removed: list[Path] = field(default_factory=list)
     stale: list[Path] = field(default_factory=list)  # --check: what a build would change
     outputs: list[Path] = field(default_factory=list)  # every file the build writes or keeps
+    # every file read to make them, as the cache records it (absolute path as reached, `<std>`)
+    deps: list[str] = field(default_factory=list)
     cached_sources: list[str] = field(default_factory=list)  # not even parsed
     notes: list[str] = field(default_factory=list)  # one-line warnings about the build itself
     cache_error: str | None = None  # the cache could not be written (the outputs were)
@@ -167,32 +169,8 @@ def build(
     a second build of the same folder (a file watcher's and a manual one) waits for the first
     instead of taking its staged files for a killed build's leftovers. The lock is an advisory
     flock, which the kernel releases when a build dies: a kill never leaves it held."""
-    with _output_lock(out_dir):
+    with folder_lock(out_dir):
         return _build(sources, out_dir, targets, variant_filter, check, use_cache, include)
-
-
-@contextlib.contextmanager
-def _output_lock(out_dir: Path | str) -> Iterator[None]:
-    """An exclusive flock on the output folder itself (or, before the first build made it, on
-    its nearest existing parent): no lock file, so a failed build writes nothing."""
-    try:
-        import fcntl
-    except ImportError:  # not POSIX: builds of one folder must not overlap
-        yield
-        return
-    folder = Path(out_dir).absolute()
-    while not folder.is_dir() and folder != folder.parent:
-        folder = folder.parent
-    try:
-        fd = os.open(folder, os.O_RDONLY)
-    except OSError:
-        yield  # an unusable folder: the build reports why it cannot write
-        return
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)  # releases the lock
 
 
 def _build(
@@ -228,7 +206,10 @@ def _build(
             f"ignoring {_shown(cache.path)} ({cache.problem}): rebuilding every source"
         )
     roots = project_roots(sources or [DEFAULT_SPEC_DIR], include or [])
-    key = BuildCache.source_key(targets, variant_filter, [str(r) for r in roots])
+    # sorted: imports may read any root, so the order in which folders were named does not
+    # matter, and one source built alone with `-I` for the others' folders (the CMake module's
+    # per-source steps) shares its cache entries with a build of them all
+    key = BuildCache.source_key(targets, variant_filter, sorted(str(r) for r in roots))
     full = variant_filter is None and set(targets) == set(TARGET_NAMES)
     t1 = time.perf_counter()
     try:
@@ -357,6 +338,8 @@ def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult) -> None:
     """A source found fresh in the cache: its files are already right."""
     result.cached_sources.append(name)
     result.unchanged.extend(out_dir / p for p in entry["outputs"])
+    result.outputs.extend(out_dir / p for p in entry["outputs"])
+    result.deps.extend(entry["deps"])
     fix_private_modes(out_dir / p for p in entry["outputs"])
     for effect in entry["effects"]:
         m = out_dir / effect / MANIFEST
@@ -376,6 +359,7 @@ def _write_source(
     """All of one source's effect folders are staged before any becomes visible; any error
     while staging discards them all, so the previous output stays complete."""
     effects, deps = compiled
+    result.deps.extend(deps)
     for ce in effects:
         if ce.warnings:
             result.warnings.append(SwayError(ce.warnings, ce.effect.sources))

@@ -24,7 +24,7 @@ from importlib import metadata
 from pathlib import Path
 
 from swaygen import __version__
-from swaygen.fileio import write_if_changed
+from swaygen.fileio import folder_lock, write_if_changed
 from swaygen.resources import PACKAGE_DIR, templates_dir
 
 CACHE_FILE = ".swaygen-cache.json"
@@ -42,15 +42,32 @@ def file_hash(path: Path) -> str | None:
         return None
 
 
+_OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc")
+
+
+@functools.cache
+def _package_files() -> tuple[tuple[Path, Path], ...]:
+    return tuple(
+        (root, f)
+        for root in (PACKAGE_DIR, templates_dir())
+        for f in sorted(root.rglob("*"))
+        if f.is_file() and f.suffix in _OWN_SUFFIXES
+    )
+
+
+def package_files() -> list[Path]:
+    """swaygen's own files that decide what it writes: code, grammar, stdlib and templates
+    (what `fingerprint` hashes, and what a depfile names as swaygen itself)."""
+    return [f for _root, f in _package_files()]
+
+
 @functools.cache
 def fingerprint() -> str:
     """swaygen's version plus a hash of its own code, grammar, stdlib and templates."""
     h = hashlib.sha256(__version__.encode())
-    for root in (PACKAGE_DIR, templates_dir()):
-        for f in sorted(root.rglob("*")):
-            if f.is_file() and f.suffix in (".py", ".lark", ".sway", ".j2", ".cginc"):
-                h.update(str(f.relative_to(root)).encode())
-                h.update(f.read_bytes())
+    for root, f in _package_files():
+        h.update(str(f.relative_to(root)).encode())
+        h.update(f.read_bytes())
     return h.hexdigest()
 
 
@@ -117,6 +134,16 @@ class BuildCache:
             write_if_changed(
                 self.path, (json.dumps(data, indent=1, sort_keys=True) + "\n").encode()
             )
+
+    def save_merged(self) -> None:
+        """Save this cache's validation results into the cache as it is on disk now, under the
+        output folder's build lock. Validation runs after the build let the lock go, and
+        another build of the same folder (the CMake module's steps, one per source, run in
+        parallel) may have saved its sources since this cache was loaded: they are kept."""
+        with folder_lock(self.path.parent):
+            now = BuildCache.load(self.path.parent)
+            now.validated.update(self.validated)
+            now.save()
 
     # ---- sources ----
     @staticmethod

@@ -27,7 +27,7 @@ import secrets
 import shutil
 import stat
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -408,3 +408,29 @@ def clean_leftovers(
             entry.unlink(missing_ok=True)
         removed.append(entry)
     return removed
+
+
+@contextlib.contextmanager
+def folder_lock(out_dir: Path | str) -> Iterator[None]:
+    """An exclusive flock on the output folder itself (or, before the first build made it, on
+    its nearest existing parent): no lock file, so a failed build writes nothing. A build holds
+    it from start to end (`build.build`), and so does a save of validation results into its
+    cache (`BuildCache.save_merged`)."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: builds of one folder must not overlap
+        yield
+        return
+    folder = Path(out_dir).absolute()
+    while not folder.is_dir() and folder != folder.parent:
+        folder = folder.parent
+    try:
+        fd = os.open(folder, os.O_RDONLY)
+    except OSError:
+        yield  # an unusable folder: the build reports why it cannot write
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
