@@ -289,6 +289,14 @@ def main() -> None:
 @click.option(
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
 )
+@click.option(
+    "--depfile",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Also write a Make/Ninja depfile to FILE: every output depends on the sources, their "
+    "imports and swaygen's own files (for CMake's DEPFILE and Ninja's `depfile =`). Written "
+    "once every source built (with --list too: the outputs a build would write).",
+)
 @_format_option
 def build(
     sources,
@@ -304,6 +312,7 @@ def build(
     no_cache,
     report_format,
     report_file,
+    depfile,
     **rest,
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
@@ -315,6 +324,8 @@ def build(
 
     if list_only and report_format != "text" and report_file is None:
         raise click.UsageError("--list prints the file list on stdout: give --format-output FILE")
+    if depfile is not None and check:
+        raise click.UsageError("--depfile does not go with --check, which writes nothing")
     _start_report(report_format, report_file)
     t0 = time.perf_counter()
     result = run_build(
@@ -326,12 +337,13 @@ def build(
         use_cache=not no_cache,
         include=list(include),
     )
+    depfile_error = _write_depfile(depfile, result)
     if list_only:  # for build systems: the outputs, nothing else on stdout
         for path in sorted(dict.fromkeys(result.outputs)):
             out.print(_shown(path), markup=False, highlight=False, soft_wrap=True)
         for failure in result.failures:
             _report_sway_error(failure.error)
-        sys.exit(EXIT_BAD_INPUT if result.failures else EXIT_OK)
+        sys.exit(EXIT_BAD_INPUT if result.failures or depfile_error else EXIT_OK)
     for note in result.notes:
         _show(Diagnostic(note, severity="warning"))
     for warning in result.warnings:
@@ -370,6 +382,8 @@ def build(
     if result.cache_error:
         _show(Diagnostic(result.cache_error))
         status = max(status, EXIT_BAD_INPUT)
+    if depfile_error:
+        status = max(status, EXIT_BAD_INPUT)
     if result.failures:
         names = ", ".join(f.path for f in result.failures)
         err.print(
@@ -378,6 +392,28 @@ def build(
         status = max(status, EXIT_BAD_INPUT)
     out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
+
+
+def _write_depfile(path: Path | None, result) -> bool:
+    """Write the depfile (before validation: it names what was written, whatever validators
+    say of it). Not after a failed source: the step fails, so the build tool reruns it anyway,
+    and the previous depfile stays as it was. Returns True on an error (one line printed)."""
+    if path is None or result.failures:
+        return False
+    from swaygen import depfile
+
+    try:
+        depfile.write(path, result.outputs, result.deps)
+    except OSError as exc:
+        reason = exc.strerror or exc
+        if isinstance(exc, FileExistsError) and exc.filename:  # a file where a folder must be
+            reason = f"{_shown(Path(exc.filename))} is not a folder"
+        _show(Diagnostic(f"cannot write {_shown(path)}: {reason}"))
+        return True
+    except SwayError as exc:
+        _report_sway_error(exc)
+        return True
+    return False
 
 
 @main.command()
@@ -487,7 +523,7 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
                 if r.ok and keys.get(id(spec)):
                     cache.validated[keys[id(spec)]] = True
             try:
-                cache.save()
+                cache.save_merged()
             except OSError as exc:  # the results stand; they are validated again next time
                 _show(
                     Diagnostic(
@@ -553,6 +589,16 @@ def _shown(path: Path) -> str:
         return str(path.resolve().relative_to(Path.cwd()))
     except ValueError:
         return str(path)
+
+
+@main.command("cmake-dir")
+def cmake_dir() -> None:
+    """Print the folder of swaygen's CMake package (swaygenConfig.cmake): configure with
+    `-Dswaygen_DIR="$(swaygen cmake-dir)"`, then `find_package(swaygen CONFIG REQUIRED)` and
+    `swaygen_add_effects(TARGET ... SOURCES ...)`."""
+    from swaygen.resources import PACKAGE_DIR
+
+    click.echo(PACKAGE_DIR / "cmake")
 
 
 @main.command()
