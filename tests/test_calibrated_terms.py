@@ -1,6 +1,8 @@
-"""The calibrated standard terms of issue 9 (bend_blade, wind_mode): the bend keeps the blade's
-length for any tip offset (analytic, through the IR evaluator), the first-mode wind has the
-oscillator's gain and lag, and both compile and validate on every target."""
+"""The calibrated standard terms of issue 9 (bend_blade, wind_mode, touch_spring, shot_mode,
+shot_ray, cloth_mode): the bend keeps the blade's length for any tip offset (analytic, through
+the IR evaluator), the first-mode wind has the oscillator's gain and lag, the trample, the shot
+and the cloth hit have the reference's figures (computed here from the cached reference runs),
+and all compile and validate on every target."""
 
 from __future__ import annotations
 
@@ -15,7 +17,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.physics import blade  # noqa: E402
+from bench.physics import blade, cloth  # noqa: E402
+from bench.physics import calibrated as C  # noqa: E402
 from bench.physics import scenarios as sc  # noqa: E402
 from bench.physics import terms as T  # noqa: E402
 from swaygen.ir.nodes import walk  # noqa: E402
@@ -82,6 +85,12 @@ def test_calibrated_terms_stay_under_100_ir_operations(bend):
     for expr in (
         "bend_blade(vec3(tip_x, tip_y, tip_z), bend_stiffness, blade_length)",
         "wind_mode(wind, stiffness, time, 0.5, blade_length)",
+        "touch_spring(player_position, player_movement, touch_radius, stiffness, blade_length)",
+        "shot_mode(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
+        " blade_length)",
+        "shot_ray(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
+        " blade_length)",
+        "cloth_mode(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 1)",
     ):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
@@ -95,8 +104,23 @@ effect calibrated {
   param gust: float = 0.5 in [0, 1]
   input time: float @time
   input wind: vec4 @wind "xyz = direction * static tip offset at s = 1 (m), w = gust (rad/s)"
-  variants { alpha: discard }
-  displace = bend_blade(wind_mode(wind, stiffness, time, gust, blade_length), bend_stiffness, blade_length)
+  input player_position: vec4[players] @player_position
+  input player_movement: vec4[players] @player_movement
+  input shot_position: vec4[shots] @shot_position
+  input shot_vector: vec4[shots] @shot_vector
+  param touch_radius: float = 0.25 in [0, 5]
+  param shot_radius: float = 1 in [0, 10]
+  param hang: float = 1 in [0.1, 20]
+  param hit_size: float = 0.05 in [0, 2]
+  variants { alpha: discard  players: 1, 4  shots: 1, 2 }
+  let tip = wind_mode(wind, stiffness, time, gust, blade_length)
+    + sum i in players { touch_spring(player_position[i], player_movement[i], touch_radius, stiffness, blade_length) }
+    + sum j in shots {
+        shot_mode(shot_position[j], shot_vector[j], shot_radius, stiffness, time, bend_stiffness, blade_length)
+          + shot_ray(shot_position[j], shot_vector[j], shot_radius, stiffness, time, bend_stiffness, blade_length)
+      };
+  let hit = sum j in shots { cloth_mode(shot_position[j], shot_vector[j], hit_size, time, bend_stiffness, hang, hang) };
+  displace = bend_blade(tip, bend_stiffness, blade_length) + hit
 }
 """
 
@@ -132,3 +156,110 @@ def test_wind_mode_is_periodic_in_time():
         a = T.displacement(p, inputs, {"stiffness": s}, vertex)
         b = T.displacement(p, later, {"stiffness": s}, vertex)
         assert np.allclose(a, b, atol=1e-9)
+
+
+# ---- touch_spring, shot_mode, shot_ray, cloth_mode against the reference (cached runs) ----
+
+
+@pytest.fixture(scope="module")
+def touch() -> dict:
+    return C.touch_figures()
+
+
+def test_touch_spring_tracks_the_pass_by_with_the_references_springback(touch):
+    i1 = list(touch["s"]).index(1.0)
+    # the residual at s = 1 with the reference's player (radius 0.25 m), nothing fitted
+    assert touch["residual"][i1] == pytest.approx(0.074, abs=0.005)
+    assert touch["residual"].max() < 0.30
+    # the push is set by the geometry: the peak's exponent is the reference's
+    assert sc.power_law(touch["s"], touch["peak"]) == pytest.approx(
+        sc.power_law(touch["s"], touch["ref_peak"]), abs=0.02
+    )
+    assert touch["peak"][i1] == pytest.approx(touch["ref_peak"][i1], rel=0.05)
+    # after the player leaves: the reference's overshoot, and it settles within 0.3 s of it
+    assert touch["overshoot"][i1] == pytest.approx(touch["ref_overshoot"][i1], abs=0.01)
+    assert touch["settled_at"][i1] == pytest.approx(touch["ref_settled_at"][i1], abs=0.3)
+    assert np.abs(touch["length"]).max() < 0.01  # through bend_blade
+
+
+def test_touch_spring_rings_at_the_first_mode_and_needs_no_time():
+    """The springback's clock is the walk's geometry: the same player positions at another
+    `time` give the same offsets, and the swing after the release has the damped first mode's
+    frequency sqrt(w0^2 s - 1)."""
+    p = T.probe("touch_spring(player_position, player_movement, 0.25, stiffness, 0.5)", params=LEN)
+    vertex = T.vertex_values(p.channels)
+    t = np.arange(0, 4, 0.002)
+    inputs = sc.frame_inputs("touch", t)
+    later = {**inputs, "time": t + 1234.5}
+    for s in (0.5, 4.0):
+        d = T.displacement(p, inputs, {"stiffness": s}, vertex)[:, -1]
+        assert np.array_equal(d, T.displacement(p, later, {"stiffness": s}, vertex)[:, -1])
+        after = t > 1.0  # the player left at 0.33 s + 0.44 h / 1.5 m/s
+        hz = blade.zero_crossing_frequency(t[after], d[after, 0])
+        assert hz == pytest.approx(np.sqrt(88.117 * s - 1) / (2 * np.pi), rel=0.005)
+    # a player 0.3 m to the side (radius 0.25 m) touches nothing; a standing one leans
+    far = {**inputs, "player_position": inputs["player_position"] + [0, 0, 0.18, 0]}
+    assert np.abs(T.displacement(p, far, {"stiffness": 1.0}, vertex)).max() == 0
+    still = {**inputs, "player_movement": np.zeros_like(inputs["player_movement"])}
+    still["player_position"] = np.tile([0.0, 0.4, 0.12, 0], (len(t), 1))
+    lean = T.displacement(p, still, {"stiffness": 1.0}, vertex)[:, -1]
+    assert np.allclose(lean, lean[0]) and lean[0, 2] < -0.1  # away from the player, held
+
+
+@pytest.fixture(scope="module")
+def shot() -> dict:
+    return C.shot_figures()
+
+
+def test_shot_mode_is_the_first_modes_impulse_response(shot):
+    # the reference's own kick (impulse over the first mode's mass), nothing fitted
+    assert shot["residual"].max() == pytest.approx(0.038, abs=0.003)
+    assert shot["residual"].min() > 0.025
+    # peak ~ 1 / sqrt(s) with the damping: the reference's exponent
+    assert sc.power_law(shot["s"], shot["peak"]) == pytest.approx(
+        sc.power_law(shot["s"], shot["ref_peak"]), abs=0.02
+    )
+    # the decay is the air's, whatever the stiffness, and the ringing the first mode's
+    i1 = list(shot["s"]).index(1.0)
+    assert shot["decay"][i1] == pytest.approx(1.0, abs=0.03)
+    assert shot["decay"][-1] == pytest.approx(shot["ref_decay"][-1], abs=0.05)
+    assert shot["hz"] == pytest.approx(shot["ref_hz"], rel=0.01)
+    assert np.abs(shot["length"]).max() < 0.001
+
+
+def test_shot_ray_from_the_shooter_equals_shot_mode_at_the_hit_point(shot):
+    mode, ray = C.shot_probe(), C.shot_probe(ray=True)
+    vertex = T.vertex_values(mode.channels)
+    t = np.arange(0, 1.5, 0.01)
+    knobs = {"shot_scale": C.SHOT_KICK}
+    params = {"stiffness": 2.0, "shot_radius": 1.0}
+    at = T.displacement(mode, sc.frame_inputs("shot", t, knobs), params, vertex)
+    inputs = sc.frame_inputs("shot_ray", t, knobs)
+    assert np.abs(at).max() > 0.02
+    assert np.allclose(T.displacement(ray, inputs, params, vertex), at, atol=1e-12)
+    # a blade behind the shooter, or 1 m beside the ray (radius 1 m), is not hit
+    behind = {**inputs, "shot_position": inputs["shot_position"] * [-1, 1, 1, 1]}
+    assert np.abs(T.displacement(ray, behind, params, vertex)).max() == 0
+    beside = {**inputs, "shot_position": inputs["shot_position"] + [0, 0, 1, 0]}
+    assert np.abs(T.displacement(ray, beside, params, vertex)).max() == 0
+
+
+def test_cloth_mode_swings_at_the_hanging_chains_frequency():
+    cf = C.cloth_figures()
+    # the whole sheet's swing: the reference's, whatever the spring stiffness
+    assert cf["hz"] == pytest.approx(cf["ref_hz"].mean(), rel=0.01)
+    assert cf["hz"] == pytest.approx(cloth.chain_frequency()[1], rel=0.02)
+    # the hit point with the reference's kick, nothing fitted
+    assert list(cf["k"]) == [250.0, 1000.0, 4000.0]
+    assert cf["residual"] == pytest.approx([0.118, 0.131, 0.154], abs=0.003)
+    # and the frequency comes from the hanging length alone: a 4 m sheet swings at half of it
+    p = C.cloth_probe()
+    rest = cloth.rest_grid().reshape(-1, 3)[::40]
+    vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
+    t = np.arange(0, 12, 0.01)
+    inputs = sc.frame_inputs("cloth", t, {"shot_scale": C.CLOTH_KICK})
+    for hang in (1.0, 4.0):
+        z = T.displacement(p, inputs, {"hit_size": 0.045, "hang": hang}, vertex)[:, -1, 2]
+        w2 = 14.183 / hang - 1  # (j01 / 2)^2 g / hang - sigma^2
+        hz = blade.zero_crossing_frequency(t[t > 1.0], z[t > 1.0])
+        assert hz == pytest.approx(np.sqrt(w2) / (2 * np.pi), rel=0.01)

@@ -1,6 +1,9 @@
 """The calibrated standard terms (issue 9) on the reference blade: `bend_blade` fed the existing
 terms' tip offsets (the blade's length change before and after), and `wind_mode` (the first
-bending mode) through `bend_blade`: residuals, length change, gain and lag at resonance, cost.
+bending mode) through `bend_blade`: residuals, length change, gain and lag at resonance, cost;
+`touch_spring`, `shot_mode` and `shot_ray` through `bend_blade`, and `cloth_mode` on the
+reference cloth: residuals with the reference's own inputs (nothing fitted), and the figures
+each term is built to match (peak against stiffness, overshoot and settling, decay, frequency).
 
     PYTHONPATH=src python -m bench.physics          (prints these rows at the end)
     PYTHONPATH=src python -m bench.physics.calibrated   (these rows alone)
@@ -14,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from bench.physics import blade, cloth
 from bench.physics import scenarios as sc
 from bench.physics import terms as T
 from swaygen.ir.nodes import walk
@@ -23,6 +27,9 @@ PARAMS = (
     f"  param blade_length: float = {LEN}\n"
     "  param gust: float = 0.5\n"
     "  param tip_gain: float = 1 in [0, 1000]\n"
+    "  param hang: float = 1\n"
+    "  param width: float = 1\n"
+    "  param hit_size: float = 0.045\n"
 )
 WIND_STRENGTH = 0.05  # wind_mode's strength: the reference's static tip offset at s = 1 (m)
 
@@ -186,11 +193,304 @@ def spirv_rows() -> dict[str, tuple[int, int]]:
             hlsl = work / "c.hlsl"
             hlsl.write_text(ce.variants[0].files["hlsl"]["module"][1])
             out[name] = spirv_counts(hlsl, [], work)
-        (ce,) = compile_file(T.ROOT / "spec/thesis/wind.sway", targets=["hlsl"])
-        hlsl = work / "w.hlsl"
-        hlsl.write_text(ce.variants[0].files["hlsl"]["module"][1])
-        out["thesis wind (spec/thesis/wind.sway)"] = spirv_counts(hlsl, [], work)
+        hits = {
+            "touch_spring + bend_blade": ("crysis", TOUCH_SPRING),
+            "shot_mode + bend_blade": ("crysis", SHOT_MODE),
+            "shot_ray + bend_blade": ("crysis", SHOT_RAY),
+            "cloth_mode": ("thesis", CLOTH_MODE),
+        }
+        for name, (layout, expr) in hits.items():
+            # the harness's probe effect: every standard input, the calibrated params
+            text = T.PROBE_TEMPLATE.format(layout=layout, expr=expr, params=PARAMS, lets="")
+            (ce,) = compile_file(work / "c.sway", targets=["hlsl"], text=text)
+            hlsl = work / "c.hlsl"
+            hlsl.write_text(ce.variants[0].files["hlsl"]["module"][1])
+            out[name] = spirv_counts(hlsl, [], work)
+        for name in ("wind", "touch", "shot"):
+            (ce,) = compile_file(T.ROOT / f"spec/thesis/{name}.sway", targets=["hlsl"])
+            hlsl = work / "w.hlsl"
+            hlsl.write_text(ce.variants[0].files["hlsl"]["module"][1])
+            out[f"thesis {name} (spec/thesis/{name}.sway)"] = spirv_counts(hlsl, [], work)
     return out
+
+
+# ---- touch_spring, shot_mode, shot_ray, cloth_mode: the reference's own inputs, not fitted ----
+
+TOUCH_RADIUS = sc.PLAYER_R  # the player's reach: the reference's sphere
+# shot_mode's strength: the impulse over the blade's first-mode mass, rho A L int phi^2
+# (int phi^2 = 104 / 405 for phi = xi^2 (6 - 4 xi + xi^2) / 3)
+SHOT_KICK = sc.SHOT_J / (blade.RHO_A * blade.L * 104 / 405)  # m/s
+# cloth_mode's strength: the impulse over the areal density (5 nodes kicked by HIT_DV), and the
+# size of the hit: the dent starts at the kick's velocity, J / (2 pi rho r0^2) = HIT_DV
+CLOTH_KICK = 5 * cloth.HIT_DV * cloth.A**2  # m^3/s
+HIT_SIZE = float(np.sqrt(CLOTH_KICK / (2 * np.pi * cloth.HIT_DV)))  # m
+
+TOUCH_SPRING = (
+    "bend_blade(touch_spring(player_position, player_movement, touch_radius, stiffness,"
+    " blade_length), bend_stiffness, blade_length)"
+)
+SHOT_MODE = (
+    "bend_blade(shot_mode(shot_position, shot_vector, shot_radius, stiffness, time,"
+    " bend_stiffness, blade_length), bend_stiffness, blade_length)"
+)
+SHOT_RAY = SHOT_MODE.replace("shot_mode(", "shot_ray(")
+CLOTH_MODE = "cloth_mode(shot_position, shot_vector, hit_size, time, loose, hang, width)"
+TOUCH_PARAMS = {"touch_radius": TOUCH_RADIUS}
+SHOT_PARAMS = {"shot_radius": 1.0, "shot_scale": SHOT_KICK}  # radius: the whole blade
+CLOTH_PARAMS = {"shot_scale": CLOTH_KICK, "hit_size": HIT_SIZE}
+
+
+def touch_spring_probe() -> T.Probe:
+    return T.probe(TOUCH_SPRING, params=PARAMS)
+
+
+def shot_probe(ray: bool = False) -> T.Probe:
+    return T.probe(SHOT_RAY if ray else SHOT_MODE, params=PARAMS)
+
+
+def cloth_probe() -> T.Probe:
+    return T.probe(CLOTH_MODE, layout="thesis", params=PARAMS)
+
+
+def ray_target(s: float) -> T.Target:
+    """The shot, seen as a ray from the shooter (scenarios.frame_inputs 'shot_ray')."""
+    from dataclasses import replace
+
+    return replace(T.blade_target("shot", s), scenario="shot_ray")
+
+
+def tip_run(p: T.Probe, scenario: str, s: float, params: dict, t: np.ndarray) -> np.ndarray:
+    """The term's tip offset (F, 3) at times t, the knobs in `params`."""
+    knobs = {k: v for k, v in params.items() if k in ("shot_scale",)}
+    inputs = sc.frame_inputs(scenario, t, knobs)
+    vertex = T.vertex_values(p.channels)
+    return T.displacement(p, inputs, {**params, "stiffness": s}, vertex)[:, -1]
+
+
+def after_figures(tip: np.ndarray) -> dict[str, float]:
+    """Peak |tip|, overshoot (the largest swing opposite the peak push after it, over the peak)
+    and the time (s, from t = 0) after which the tip stays within 5 % of its peak."""
+    mag = np.linalg.norm(tip, axis=-1)
+    k = int(mag.argmax())
+    back = -(tip[k:] @ (tip[k] / mag[k]))
+    outside = np.nonzero(mag > 0.05 * mag[k])[0]
+    return {
+        "peak": float(mag[k]),
+        "overshoot": float(back.max() / mag[k]),
+        "settled_at": float((outside[-1] + 1) * sc.FRAME),
+    }
+
+
+def touch_figures(p: T.Probe | None = None) -> dict:
+    """touch_spring against the reference: residual and length change per stiffness, peak
+    exponent, and at each s the overshoot and the moment it settles (the reference: its last
+    contact plus its settle time, both from scenarios.touch_figures), over 4 s."""
+    p = touch_spring_probe() if p is None else p
+    run = sc.reference("touch")
+    ref = sc.touch_figures(run)
+    scores = {s: T.score(p, "touch", s, params=TOUCH_PARAMS, amplitude=False) for s in run.s}
+    t = np.arange(0, sc.TOUCH.t_end - 1e-9, sc.FRAME)
+    after = {s: after_figures(tip_run(p, "touch", s, TOUCH_PARAMS, t)) for s in run.s}
+    return {
+        "s": run.s,
+        "residual": np.array([scores[s].residual for s in run.s]),
+        "length": np.array([scores[s].length_change for s in run.s]),
+        "peak": np.array([after[s]["peak"] for s in run.s]),
+        "overshoot": np.array([after[s]["overshoot"] for s in run.s]),
+        "settled_at": np.array([after[s]["settled_at"] for s in run.s]),
+        "ref_peak": ref["peak"],
+        "ref_overshoot": ref["overshoot"],
+        "ref_settled_at": ref["release"] + ref["settle"],
+    }
+
+
+def decay_rate(t: np.ndarray, tip: np.ndarray, start: float) -> float:
+    """The envelope's decay rate (1/s): log of the largest |tip| over [start, start + 1) over
+    that of [start + 1, start + 2)."""
+    mag = np.linalg.norm(tip, axis=-1)
+    a = mag[(t >= start) & (t < start + 1)].max()
+    b = mag[(t >= start + 1) & (t < start + 2)].max()
+    return float(np.log(a / b))
+
+
+def shot_figures(ray: bool = False) -> dict:
+    """shot_mode (or shot_ray) against the reference: residual and length change per stiffness
+    with the reference's kick (SHOT_KICK, nothing fitted), the peak exponent, the decay rate
+    over the first 2 s after the hit, and the ringing frequency at s = 1."""
+    p = shot_probe(ray)
+    run = sc.reference("shot")
+    target = ray_target if ray else (lambda s: T.blade_target("shot", s))
+    scores = {s: T.score(p, target(s), s, params=SHOT_PARAMS, amplitude=False) for s in run.s}
+    t = np.arange(0, sc.SHOT_T + 2, sc.FRAME)
+    ref_tip = run.tip()
+    term_tip = {s: tip_run(p, "shot_ray" if ray else "shot", s, SHOT_PARAMS, t) for s in run.s}
+    after = t > sc.SHOT_T + 0.01
+    i1 = list(run.s).index(1.0)
+    ref_peak = np.linalg.norm(ref_tip, axis=-1).max(0)
+    return {
+        "s": run.s,
+        "residual": np.array([scores[s].residual for s in run.s]),
+        "length": np.array([scores[s].length_change for s in run.s]),
+        "peak": np.array([np.linalg.norm(term_tip[s], axis=-1).max() for s in run.s]),
+        "ref_peak": ref_peak,
+        "decay": np.array([decay_rate(t, term_tip[s], sc.SHOT_T) for s in run.s]),
+        "ref_decay": np.array(
+            [decay_rate(run.t, ref_tip[:, b], sc.SHOT_T) for b in range(len(run.s))]
+        ),
+        "hz": blade.zero_crossing_frequency(t[after], term_tip[1.0][after, 0]),
+        "ref_hz": blade.zero_crossing_frequency(
+            run.t[run.t > sc.SHOT_T + 0.01], ref_tip[run.t > sc.SHOT_T + 0.01, i1, 0]
+        ),
+    }
+
+
+def cloth_figures() -> dict:
+    """cloth_mode against the reference cloth: the hit point's residual at each spring
+    stiffness (the reference's kick and hit size, nothing fitted; and with the amplitude
+    fitted), and the whole sheet's swing frequency (the mass-weighted mean offset's zero
+    crossings after 1 s, as cloth.pendulum_frequency)."""
+    p = cloth_probe()
+    run = cloth.reference()
+    fixed = [
+        T.score(p, T.cloth_target(k), 1.0, params=CLOTH_PARAMS, amplitude=False) for k in run.k
+    ]
+    scaled = [T.score(p, T.cloth_target(k), 1.0, params=CLOTH_PARAMS) for k in run.k]
+    t = run.t
+    rest = cloth.rest_grid().reshape(-1, 3)
+    vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
+    inputs = sc.frame_inputs("cloth", t, {"shot_scale": CLOTH_KICK})
+    d = T.displacement(p, inputs, {"hit_size": HIT_SIZE}, vertex)  # (F, V, 3)
+    mean_z = d[..., 2] @ cloth.MASS.ravel() / cloth.MASS.sum()
+    i = t >= 1.0
+    return {
+        "k": run.k,
+        "residual": np.array([x.residual for x in fixed]),
+        "scaled": np.array([x.residual for x in scaled]),
+        "amplitude": np.array([x.params["amplitude"] for x in scaled]),
+        "hz": blade.zero_crossing_frequency(t[i], mean_z[i]),
+        "ref_hz": cloth.pendulum_frequency(run),
+        "chain_hz": cloth.chain_frequency(),
+    }
+
+
+def new_cost_rows() -> dict[str, int]:
+    """IR operations of the new terms alone (their arguments uniforms or a channel)."""
+    return {
+        "touch_spring": ir_ops(
+            T.probe(
+                "touch_spring(player_position, player_movement, touch_radius, stiffness,"
+                " blade_length)",
+                params=PARAMS,
+            )
+        ),
+        "shot_mode": ir_ops(
+            T.probe(
+                "shot_mode(shot_position, shot_vector, shot_radius, stiffness, time,"
+                " bend_stiffness, blade_length)",
+                params=PARAMS,
+            )
+        ),
+        "shot_ray": ir_ops(
+            T.probe(
+                "shot_ray(shot_position, shot_vector, shot_radius, stiffness, time,"
+                " bend_stiffness, blade_length)",
+                params=PARAMS,
+            )
+        ),
+        "cloth_mode": ir_ops(cloth_probe()),
+        "touch_spring + bend_blade": ir_ops(touch_spring_probe()),
+        "shot_mode + bend_blade": ir_ops(shot_probe()),
+        "thesis touch * loose (spec/thesis/touch.sway)": ir_ops(
+            T.load(T.ROOT / "spec/thesis/touch.sway")
+        ),
+        "thesis shot * loose (spec/thesis/shot.sway)": ir_ops(
+            T.load(T.ROOT / "spec/thesis/shot.sway")
+        ),
+    }
+
+
+def new_rows() -> list[tuple[str, str, str]]:
+    """(figure, reference, term) rows of the README's table."""
+    tf = touch_figures()
+    i1 = list(tf["s"]).index(1.0)
+    sf = shot_figures()
+    rf = shot_figures(ray=True)
+    cf = cloth_figures()
+    ends = f"s = {tf['s'][0]:g} / 1 / {tf['s'][-1]:g}"
+    pick = [0, i1, len(tf["s"]) - 1]
+
+    def pcts(a: np.ndarray, idx: list[int] = pick) -> str:
+        return " / ".join(f"{100 * a[i]:.1f} %" for i in idx)
+
+    def span(a: np.ndarray) -> str:
+        return f"{100 * a.min():.1f}-{100 * a.max():.1f} %"
+
+    def vals(a: np.ndarray, f: str) -> str:
+        return " / ".join(f"{a[i]:{f}}" for i in pick)
+
+    def worst(a: np.ndarray) -> str:
+        return f"{100 * a[np.abs(a).argmax()]:+.2f} %"
+
+    rows = [
+        (f"`touch_spring`: residual at {ends}", "-", pcts(tf["residual"])),
+        (
+            "touch: peak vs stiffness",
+            f"s^{sc.power_law(tf['s'], tf['ref_peak']):.2f}",
+            f"s^{sc.power_law(tf['s'], tf['peak']):.2f}",
+        ),
+        (
+            f"touch: peak tip offset at {ends} (m)",
+            vals(tf["ref_peak"], ".3f"),
+            vals(tf["peak"], ".3f"),
+        ),
+        (
+            f"touch: overshoot after the player leaves, {ends}",
+            pcts(tf["ref_overshoot"]),
+            pcts(tf["overshoot"]),
+        ),
+        (
+            f"touch: settled (within 5 % of the peak) at t = ..., {ends} (s)",
+            vals(tf["ref_settled_at"], ".2f"),
+            vals(tf["settled_at"], ".2f"),
+        ),
+        ("touch: max blade length change", "-", worst(tf["length"])),
+        (
+            f"`shot_mode`: residual across s in [{sf['s'][0]:g}, {sf['s'][-1]:g}]",
+            "-",
+            span(sf["residual"]),
+        ),
+        (
+            "shot: peak vs stiffness",
+            f"s^{sc.power_law(sf['s'], sf['ref_peak']):.2f}",
+            f"s^{sc.power_law(sf['s'], sf['peak']):.2f}",
+        ),
+        (
+            f"shot: decay rate over the first 2 s at {ends} (1/s)",
+            vals(sf["ref_decay"], ".2f"),
+            vals(sf["decay"], ".2f"),
+        ),
+        ("shot: ringing frequency at s = 1", f"{sf['ref_hz']:.3f} Hz", f"{sf['hz']:.3f} Hz"),
+        ("shot: max blade length change", "-", worst(sf["length"])),
+        ("`shot_ray` (from the shooter, 5 m back): residual across s", "-", span(rf["residual"])),
+        (
+            "`cloth_mode`: hit residual at k = "
+            + " / ".join(f"{k:g}" for k in cf["k"])
+            + " N/m (amplitude fitted)",
+            "-",
+            " / ".join(f"{100 * x:.1f}" for x in cf["residual"])
+            + " % ("
+            + " / ".join(f"{100 * x:.1f}" for x in cf["scaled"])
+            + " %, at "
+            + " / ".join(f"{x:.2f}" for x in cf["amplitude"])
+            + "x)",
+        ),
+        (
+            "cloth: whole-sheet swing",
+            " / ".join(f"{x:.3f}" for x in cf["ref_hz"]) + " Hz",
+            f"{cf['hz']:.3f} Hz (hanging chain, damped: {cf['chain_hz'][1]:.3f})",
+        ),
+    ]
+    return rows
 
 
 def report(resonance_hz: float, ref_gain: str) -> None:
@@ -211,6 +511,16 @@ def report(resonance_hz: float, ref_gain: str) -> None:
     print("\n| IR operations | |")
     print("|---|---|")
     for name, n in cost_rows().items():
+        print(f"| {name} | {n} |")
+    print(
+        "\n| touch_spring, shot_mode, shot_ray, cloth_mode (the reference's inputs, nothing fitted) | reference | term |"
+    )
+    print("|---|---|---|")
+    for row in new_rows():
+        print("| " + " | ".join(row) + " |")
+    print("\n| IR operations | |")
+    print("|---|---|")
+    for name, n in new_cost_rows().items():
         print(f"| {name} | {n} |")
     print("\n| SPIR-V instructions, HLSL vertex stage (all / in function bodies) | |")
     print("|---|---|")

@@ -50,6 +50,7 @@ SHOT_NODE = 14
 SHOT_T = 0.2
 SHOT_DV = 5.0  # m/s
 SHOT_J = SHOT_DV * blade.MASS[SHOT_NODE - 1]  # N s
+SHOOTER = 5.0  # m: 'shot_ray' gives the shooter's position, this far back along the shot
 
 STIFFNESSES = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 
@@ -189,7 +190,9 @@ def frame_inputs(name: str, t: np.ndarray, knobs: dict[str, float] | None = None
     """The engine's per-frame inputs in scenario `name` at times t, under the standard
     semantics (src/swaygen/ir/uniforms.py). `knobs` are what an engine or artist would choose:
     wind_scale (wind.xyz's strength), shot_scale (shot_vector.w), shot_hold (s the engine keeps
-    a shot's inputs set; the thesis shot has no time of its own)."""
+    a shot's inputs set; the thesis shot has no time of its own). 'shot_ray' is the shot
+    with shot_position = the shooter's position (SHOOTER m back along the shot, at the hit's
+    height) instead of the hit point: the thesis's ray form."""
     k = {"wind_scale": 1.0, "shot_scale": 1.0, "shot_hold": np.inf, **(knobs or {})}
     f = len(t)
     out = {"time": t.copy()}
@@ -205,10 +208,13 @@ def frame_inputs(name: str, t: np.ndarray, knobs: dict[str, float] | None = None
     elif name == "touch":
         pos[:, :3] = player_centre(t)
         mov[:, 0] = PLAYER_V
-    elif name in ("shot", "cloth"):
+    elif name in ("shot", "shot_ray", "cloth"):
         # blade: hit at 0.7 L along +x; cloth: hit in the centre of the sheet along +z
         if name == "shot":
             shot_p[:] = [0, SHOT_NODE * blade.H, 0, SHOT_T]
+            shot_v[:, 0] = 1
+        elif name == "shot_ray":
+            shot_p[:] = [-SHOOTER, SHOT_NODE * blade.H, 0, SHOT_T]
             shot_v[:, 0] = 1
         else:
             shot_p[:] = [0, cloth.SIZE / 2, 0, cloth.HIT_T]
