@@ -112,7 +112,7 @@ effect calibrated {
   param shot_radius: float = 1 in [0, 10]
   param hang: float = 1 in [0.1, 20]
   param hit_size: float = 0.05 in [0, 2]
-  variants { alpha: discard  players: 1, 4  shots: 1, 2 }
+  variants { alpha: discard  players: 2  shots: 2 }
   let tip = wind_mode(wind, stiffness, time, gust, blade_length)
     + sum i in players { touch_spring(player_position[i], player_movement[i], touch_radius, stiffness, blade_length) }
     + sum j in shots {
