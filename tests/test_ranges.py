@@ -275,13 +275,14 @@ def test_touch_radius_zero_with_a_player_on_the_vertex_leaves_the_plant_alone():
     and a full trample on Mesa/WGSL; radius 0 now reaches nothing, on every target."""
     vertices = _vertices([[1.0, 0.5, 2.0], [1.3, 0.5, 2.0]], [0, 0, 1, 0])
     still = {"time": [0.0], "wind": [0, 0, 0, 0], "stiffness": [1.5], "gust_spread": [1.0]}
+    still["blade_length"] = [0.5]
     players = {"player_position": [[1.0, 0.0, 2.0, 0.0]], "player_movement": [[1, 0, 0, 0]]}
     out = _run_all(
         "spec/foliage.sway", "foliage_discard_p1", {**still, **players, "touch_radius": [0.0]},
         vertices,
     )  # fmt: skip
     np.testing.assert_allclose(_agree(out), vertices["position"], atol=1e-6)  # not moved
-    # and a radius just above 0 is the same falloff as before, continuous in the radius
+    # and a radius above 0 reaches the blade under the player
     bent = _agree(
         _run_all(
             "spec/foliage.sway",
@@ -290,7 +291,9 @@ def test_touch_radius_zero_with_a_player_on_the_vertex_leaves_the_plant_alone():
             vertices,
         )  # fmt: skip
     )
-    assert (bent - vertices["position"])[0, 1] < -0.5  # the blade under the player goes down
+    # the tip under the player is bent along the walk and down (its length kept: bend_blade)
+    assert (bent - vertices["position"])[0, 0] > 0.2
+    assert (bent - vertices["position"])[0, 1] < -0.1
 
 
 def test_zero_wind_and_a_zero_radius_give_finite_agreeing_results():

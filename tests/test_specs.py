@@ -57,7 +57,7 @@ def test_cloth_is_pushed_by_a_shot_and_springs_back_to_rest():
 def test_foliage_bends_away_from_a_player_and_ignores_far_ones():
     effect, node = _effect("spec/foliage.sway", "foliage_discard_p4")
     still = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0], "time": [0.0]}
-    still["wind"] = [0.0, 0.0, 0.0, 0.0]
+    still |= {"wind": [0.0, 0.0, 0.0, 0.0], "blade_length": [0.5]}
     players = np.full((4, 4), 100.0)
     players[2] = [0.0, 0.0, 0.0, 0.0]  # one player at the origin; the others far away
     movement = np.zeros((4, 4))
@@ -72,12 +72,14 @@ def test_foliage_bends_away_from_a_player_and_ignores_far_ones():
 
 def test_foliage_gusts_vary_over_time_and_across_the_field():
     effect, node = _effect("spec/foliage.sway", "foliage_discard_p1")
-    u = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0]}
-    u |= {"wind": [1.0, 0.0, 0.0, 2.0], "player_position": [[100, 0, 100, 0]]}
+    u = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0], "blade_length": [0.5]}
+    u |= {"wind": [0.1, 0.0, 0.0, 2.0], "player_position": [[100, 0, 100, 0]]}
     u |= {"player_movement": [[0, 0, 0, 0]]}
     field = _vertices(np.array([[x, 0.5, 0.0] for x in np.linspace(0, 40, 9)]), [0, 0.3, 1, 0])
     sway = np.array(
         [evaluate(node, {**u, "time": [t]}, field)[:, 0] for t in np.linspace(0, 10, 21)]
     )
-    assert sway.std(axis=0).min() > 0.02  # every plant moves over time
-    assert sway.std(axis=1).min() > 0.01  # and not in lockstep with its neighbours
+    m = np.abs(sway).mean()  # a tip offset of 0.1 m / 1.5, times the gusts
+    assert 0.02 < m < 0.1 / 1.5
+    assert sway.std(axis=0).min() > 0.25 * m  # every plant moves over time
+    assert sway.std(axis=1).min() > 0.05 * m  # and not in lockstep with its neighbours
