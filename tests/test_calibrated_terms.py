@@ -252,6 +252,8 @@ def test_cloth_mode_swings_at_the_hanging_chains_frequency():
     # the hit point with the reference's kick, nothing fitted
     assert list(cf["k"]) == [250.0, 1000.0, 4000.0]
     assert cf["residual"] == pytest.approx([0.118, 0.131, 0.154], abs=0.003)
+    # within 7 points of what no smooth curve gets below (the reference's own 0.11 s average)
+    assert np.all(cf["residual"] < cf["floor"] + 0.07)
     # and the frequency comes from the hanging length alone: a 4 m sheet swings at half of it
     p = C.cloth_probe()
     rest = cloth.rest_grid().reshape(-1, 3)[::40]

@@ -362,8 +362,17 @@ def cloth_figures() -> dict:
     d = T.displacement(p, inputs, {"hit_size": HIT_SIZE}, vertex)  # (F, V, 3)
     mean_z = d[..., 2] @ cloth.MASS.ravel() / cloth.MASS.sum()
     i = t >= 1.0
+    # what no smooth curve gets below: the reference's own moving average over 0.11 s scored
+    # against it (the rest is its fast ringing at the hit point)
+    box = np.ones(11) / 11
+    floor = []
+    for k in run.k:
+        ref = T.cloth_target(k).ref_tip
+        smooth = np.stack([np.convolve(ref[:, i], box, mode="same") for i in range(3)], 1)
+        floor.append(T.tip_residual(smooth, ref))
     return {
         "k": run.k,
+        "floor": np.array(floor),
         "residual": np.array([x.residual for x in fixed]),
         "scaled": np.array([x.residual for x in scaled]),
         "amplitude": np.array([x.params["amplitude"] for x in scaled]),
@@ -483,6 +492,11 @@ def new_rows() -> list[tuple[str, str, str]]:
             + " %, at "
             + " / ".join(f"{x:.2f}" for x in cf["amplitude"])
             + "x)",
+        ),
+        (
+            "cloth: the reference smoothed over 0.11 s, scored against itself",
+            " / ".join(f"{100 * x:.1f}" for x in cf["floor"]) + " %",
+            "-",
         ),
         (
             "cloth: whole-sheet swing",
