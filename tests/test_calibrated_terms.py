@@ -68,7 +68,7 @@ def test_bend_follows_the_beam_profile_for_small_offsets(bend):
 
 
 def test_wind_mode_has_the_oscillators_gain_and_lag():
-    p = T.probe("wind_mode(wind, stiffness, time, 0.5, 1000) * bend_stiffness")
+    p = T.probe("wind_mode(wind, stiffness, time, 0.5, 1000, 5) * bend_stiffness")
     # a long blade (1 km): the linear range. At w = wn the first mode's gain is wn / (2 sigma)
     # and its lag pi / 2, times its modal share 1.015 (the higher modes' -0.015 is in phase)
     wn = 2 * np.pi * 1.494
@@ -84,13 +84,14 @@ def test_wind_mode_has_the_oscillators_gain_and_lag():
 def test_calibrated_terms_stay_under_100_ir_operations(bend):
     for expr in (
         "bend_blade(vec3(tip_x, tip_y, tip_z), bend_stiffness, blade_length)",
-        "wind_mode(wind, stiffness, time, 0.5, blade_length)",
+        "wind_mode(wind, stiffness, time, 0.5, blade_length, 5)",
         "touch_spring(player_position, player_movement, touch_radius, stiffness, blade_length)",
         "shot_mode(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
         " blade_length)",
         "shot_ray(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
         " blade_length)",
-        "cloth_mode(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 1)",
+        "cloth_swing(shot_position, shot_vector, time, bend_stiffness, 1, 1)",
+        "cloth_dent(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 5000)",
     ):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
@@ -102,6 +103,7 @@ effect calibrated {
   param stiffness: float = 1 in [0.1, 20]
   param blade_length: float = 0.5 in [0.01, 10]
   param gust: float = 0.5 in [0, 1]
+  param gust_speed: float = 5 in [0.5, 50]
   input time: float @time
   input wind: vec4 @wind "xyz = direction * static tip offset at s = 1 (m), w = gust (rad/s)"
   input player_position: vec4[players] @player_position
@@ -113,13 +115,13 @@ effect calibrated {
   param hang: float = 1 in [0.1, 20]
   param hit_size: float = 0.05 in [0, 2]
   variants { alpha: discard  players: 2  shots: 2 }
-  let tip = wind_mode(wind, stiffness, time, gust, blade_length)
+  let tip = wind_mode(wind, stiffness, time, gust, blade_length, gust_speed)
     + sum i in players { touch_spring(player_position[i], player_movement[i], touch_radius, stiffness, blade_length) }
     + sum j in shots {
         shot_mode(shot_position[j], shot_vector[j], shot_radius, stiffness, time, bend_stiffness, blade_length)
           + shot_ray(shot_position[j], shot_vector[j], shot_radius, stiffness, time, bend_stiffness, blade_length)
       };
-  let hit = sum j in shots { cloth_mode(shot_position[j], shot_vector[j], hit_size, time, bend_stiffness, hang, hang) };
+  let hit = sum j in shots { cloth_mode(shot_position[j], shot_vector[j], hit_size, time, bend_stiffness, hang, hang, 5000) };
   displace = bend_blade(tip, bend_stiffness, blade_length) + hit
 }
 """
@@ -147,7 +149,7 @@ def test_calibrated_terms_build_and_validate_on_every_target(tmp_path):
 
 def test_wind_mode_is_periodic_in_time():
     """The time convention: `time` wraps at 3600 s, and the gust phase (angle()) with it."""
-    p = T.probe("wind_mode(wind, stiffness, time, 0.5, 0.5) * bend_stiffness")
+    p = T.probe("wind_mode(wind, stiffness, time, 0.5, 0.5, 5) * bend_stiffness")
     vertex = T.vertex_values(p.channels)
     t = np.linspace(0, 3, 31)
     inputs = sc.frame_inputs("wind", t, {"wind_scale": 0.05})
@@ -156,6 +158,25 @@ def test_wind_mode_is_periodic_in_time():
         a = T.displacement(p, inputs, {"stiffness": s}, vertex)
         b = T.displacement(p, later, {"stiffness": s}, vertex)
         assert np.allclose(a, b, atol=1e-9)
+
+
+def test_wind_mode_gust_travels_along_the_wind_at_its_speed():
+    """Two blades 3 m apart along the wind (gust speed 5 m/s) are hit 0.6 s apart; one 3 m
+    across the wind is hit with the one at the origin; the reference blade (at the origin) is
+    scored as before the advection: 1.4 % at s = 1 with the reference's strength."""
+    p = T.probe("wind_mode(wind, stiffness, time, 0.5, 0.5, 5) * bend_stiffness")
+    t = np.arange(0, 4, 0.01)
+    inputs = sc.frame_inputs("wind", t, {"wind_scale": 0.05})
+    later = {**inputs, "time": t - 0.6}
+    here = T.displacement(p, later, {"stiffness": 1.0}, T.vertex_values(p.channels))
+    down = T.displacement(p, inputs, {"stiffness": 1.0}, T.vertex_values(p.channels, (3, 0, 0)))
+    side = T.displacement(p, inputs, {"stiffness": 1.0}, T.vertex_values(p.channels, (0, 0, 3)))
+    now = T.displacement(p, inputs, {"stiffness": 1.0}, T.vertex_values(p.channels))
+    assert np.abs(down - now).max() > 0.01  # a different moment of the gust ...
+    assert np.allclose(down, here, atol=1e-5)  # ... the origin's, 0.6 s earlier
+    assert np.allclose(side, now, atol=1e-9)
+    r = T.score(C.wind_mode_probe(), "wind", 1.0, params={"wind_scale": 0.05}, amplitude=False)
+    assert r.residual == pytest.approx(0.014, abs=0.001)
 
 
 # ---- touch_spring, shot_mode, shot_ray, cloth_mode against the reference (cached runs) ----
@@ -249,11 +270,15 @@ def test_cloth_mode_swings_at_the_hanging_chains_frequency():
     # the whole sheet's swing: the reference's, whatever the spring stiffness
     assert cf["hz"] == pytest.approx(cf["ref_hz"].mean(), rel=0.01)
     assert cf["hz"] == pytest.approx(cloth.chain_frequency()[1], rel=0.02)
-    # the hit point with the reference's kick, nothing fitted
+    # the hit point with the reference's kick and stretch k / rho, nothing fitted per run
     assert list(cf["k"]) == [250.0, 1000.0, 4000.0]
-    assert cf["residual"] == pytest.approx([0.118, 0.131, 0.154], abs=0.003)
-    # within 7 points of what no smooth curve gets below (the reference's own 0.11 s average)
-    assert np.all(cf["residual"] < cf["floor"] + 0.07)
+    assert cf["residual"] == pytest.approx([0.075, 0.104, 0.102], abs=0.003)
+    assert cf["residual"][0] <= 0.08  # issue 9's 8 % at the softest sheet
+    # at what no smooth curve gets below (the reference's own 0.11 s average): within a point
+    assert cf["floor"] == pytest.approx([0.075, 0.104, 0.093], abs=0.003)
+    assert np.all(cf["residual"] < cf["floor"] + 0.01)
+    # the amplitude is the model's: a fitted factor would change it by at most 14 %
+    assert np.all(np.abs(cf["amplitude"] - 1) < 0.15)
     # and the frequency comes from the hanging length alone: a 4 m sheet swings at half of it
     p = C.cloth_probe()
     rest = cloth.rest_grid().reshape(-1, 3)[::40]

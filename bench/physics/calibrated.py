@@ -26,10 +26,12 @@ LEN = 0.5  # the reference blade's length (m)
 PARAMS = (
     f"  param blade_length: float = {LEN}\n"
     "  param gust: float = 0.5\n"
+    "  param gust_speed: float = 5\n"
     "  param tip_gain: float = 1 in [0, 1000]\n"
     "  param hang: float = 1\n"
     "  param width: float = 1\n"
     "  param hit_size: float = 0.045\n"
+    "  param stretch: float = 5000\n"
 )
 WIND_STRENGTH = 0.05  # wind_mode's strength: the reference's static tip offset at s = 1 (m)
 
@@ -102,7 +104,7 @@ def bend_rows() -> list[tuple[str, str, str]]:
 
 def wind_mode_probe(length: float | str = "blade_length") -> T.Probe:
     return T.probe(
-        f"bend_blade(wind_mode(wind, stiffness, time, gust, {length}), bend_stiffness,"
+        f"bend_blade(wind_mode(wind, stiffness, time, gust, {length}, gust_speed), bend_stiffness,"
         " blade_length)",
         params=PARAMS,
     )
@@ -120,7 +122,9 @@ def wind_rows(resonance_hz: float) -> dict[str, str]:
     }
     # the gain over the static offset needs the linear range: a long blade (1 km) for the
     # stiffening, the response before the bend
-    lin = T.probe("wind_mode(wind, stiffness, time, gust, 1000) * bend_stiffness", params=PARAMS)
+    lin = T.probe(
+        "wind_mode(wind, stiffness, time, gust, 1000, gust_speed) * bend_stiffness", params=PARAMS
+    )
     g, lag = T.wind_gain(lin, 1.0, resonance_hz)
     return {
         "wind": " / ".join(f"{100 * fixed[s].residual:.1f} %" for s in (1.0, 0.1, 8.0))
@@ -144,7 +148,9 @@ def cost_rows() -> dict[str, int]:
             T.probe(f"bend_blade({tip}, bend_stiffness, blade_length)", params=PARAMS)
         ),
         "wind_mode": ir_ops(
-            T.probe("wind_mode(wind, stiffness, time, gust, blade_length)", params=PARAMS)
+            T.probe(
+                "wind_mode(wind, stiffness, time, gust, blade_length, gust_speed)", params=PARAMS
+            )
         ),
         "wind_mode + bend_blade": ir_ops(wind_mode_probe()),
         "thesis wind * bend_stiffness": ir_ops(plain("wind(wind, stiffness, time)")),
@@ -160,6 +166,7 @@ effect calibrated {{
   param stiffness: float = 1 in [0.1, 20]
   param blade_length: float = 0.5 in [0.01, 10]
   param gust: float = 0.5 in [0, 1]
+  param gust_speed: float = 5 in [0.5, 50]
   input time: float @time
   input wind: vec4 @wind
   variants {{ alpha: discard }}
@@ -181,7 +188,7 @@ def spirv_rows() -> dict[str, tuple[int, int]]:
     from swaygen.compiler import compile_file
 
     cases = {
-        "wind_mode + bend_blade": "bend_blade(wind_mode(wind, stiffness, time, gust, blade_length),"
+        "wind_mode + bend_blade": "bend_blade(wind_mode(wind, stiffness, time, gust, blade_length, gust_speed),"
         " bend_stiffness, blade_length)",
         "wind_natural * bend_stiffness": "wind_natural(wind, stiffness, time, phase) * bend_stiffness",
     }
@@ -234,10 +241,16 @@ SHOT_MODE = (
     " bend_stiffness, blade_length), bend_stiffness, blade_length)"
 )
 SHOT_RAY = SHOT_MODE.replace("shot_mode(", "shot_ray(")
-CLOTH_MODE = "cloth_mode(shot_position, shot_vector, hit_size, time, loose, hang, width)"
+CLOTH_MODE = "cloth_mode(shot_position, shot_vector, hit_size, time, loose, hang, width, stretch)"
 TOUCH_PARAMS = {"touch_radius": TOUCH_RADIUS}
 SHOT_PARAMS = {"shot_radius": 1.0, "shot_scale": SHOT_KICK}  # radius: the whole blade
 CLOTH_PARAMS = {"shot_scale": CLOTH_KICK, "hit_size": HIT_SIZE}
+
+
+def cloth_params(k: float) -> dict[str, float]:
+    """cloth_mode's params for the reference sheet of spring stiffness k (N/m): its stretch is
+    k over the areal density (a square grid's structural k is the membrane's E h)."""
+    return {**CLOTH_PARAMS, "stretch": k / cloth.DENSITY}
 
 
 def touch_spring_probe() -> T.Probe:
@@ -352,9 +365,9 @@ def cloth_figures() -> dict:
     p = cloth_probe()
     run = cloth.reference()
     fixed = [
-        T.score(p, T.cloth_target(k), 1.0, params=CLOTH_PARAMS, amplitude=False) for k in run.k
+        T.score(p, T.cloth_target(k), 1.0, params=cloth_params(k), amplitude=False) for k in run.k
     ]
-    scaled = [T.score(p, T.cloth_target(k), 1.0, params=CLOTH_PARAMS) for k in run.k]
+    scaled = [T.score(p, T.cloth_target(k), 1.0, params=cloth_params(k)) for k in run.k]
     t = run.t
     rest = cloth.rest_grid().reshape(-1, 3)
     vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)

@@ -186,7 +186,9 @@ def blade_target(
 
 
 def cloth_target(k: float = cloth.K_CLOTH) -> Target:
-    """The cloth hit: the hit point (the sheet's centre) over the first 3 s (hit at 0.2 s)."""
+    """The cloth hit: the hit point (the sheet's centre) over the first 3 s (hit at 0.2 s),
+    from the settled sheet (t = 0): the mesh an engine has is the sheet hanging at rest, so its
+    static sag under gravity (1.2 / 0.3 / 0.08 mm at k = 250 / 1000 / 4000 N/m) is no term's."""
     run = cloth.reference()
     b = int(np.argmin(np.abs(run.k - k)))
     assert abs(run.k[b] - k) < 1e-9, f"no cloth run at k = {k}"
@@ -194,7 +196,8 @@ def cloth_target(k: float = cloth.K_CLOTH) -> Target:
     rest = cloth.rest_grid().reshape(-1, 3)
     xi = 1 - rest[:, 1] / cloth.SIZE  # 0 along the pinned top edge, 1 at the bottom
     c = cloth.M // 2
-    return Target("cloth", run.t[idx], run.centre()[idx, b], rest, xi, c * cloth.M + c, False)
+    hit = run.centre()[:, b]
+    return Target("cloth", run.t[idx], (hit - hit[0])[idx], rest, xi, c * cloth.M + c, False)
 
 
 def score(
