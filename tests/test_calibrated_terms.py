@@ -290,3 +290,59 @@ def test_cloth_mode_swings_at_the_hanging_chains_frequency():
         w2 = 14.183 / hang - 1  # (j01 / 2)^2 g / hang - sigma^2
         hz = blade.zero_crossing_frequency(t[t > 1.0], z[t > 1.0])
         assert hz == pytest.approx(np.sqrt(w2) / (2 * np.pi), rel=0.01)
+
+
+# ---- the fitted presets (bench/physics/presets.py) ----
+
+
+def test_blade_terms_are_scale_covariant():
+    """What the presets rely on: a blade lam times longer (blade_length, the wind's strength, the
+    hit point and the shot's reach x lam) moves lam times as far, so the bush and the branch
+    are the reference blade's runs with their lengths scaled."""
+    expr = (
+        "bend_blade(wind_mode(wind, stiffness, time, 0.5, blade_length, 5)"
+        " + shot_mode(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
+        " blade_length), bend_stiffness, blade_length)"
+    )
+    p = T.probe(expr, params=LEN)
+    t = np.arange(0, 3, 0.05)
+    base = sc.frame_inputs("shot", t, {"shot_scale": C.SHOT_KICK})
+    base["wind"] = sc.frame_inputs("wind", t, {"wind_scale": 0.05})["wind"]
+    out = {}
+    for lam in (1.0, 4.0):
+        inputs = {**base, "wind": base["wind"] * [lam, lam, lam, 1]}
+        inputs["shot_position"] = base["shot_position"] * [lam, lam, lam, 1]
+        inputs["shot_vector"] = base["shot_vector"] * [1, 1, 1, lam]
+        vertex = T.mesh_values(p.channels, blade.rest_vertices() * lam, np.linspace(0, 1, 21))
+        params = {"stiffness": 2.0, "blade_length": 0.5 * lam, "shot_radius": lam}
+        out[lam] = T.displacement(p, inputs, params, vertex)
+    assert np.abs(out[1.0]).max() > 0.05
+    np.testing.assert_allclose(out[4.0], 4 * out[1.0], rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("name", "stiffness", "strength", "worst"),
+    [("grass", 1.00, 0.049, 0.074), ("bush", 2.05, 0.102, 0.124), ("branch", 8.03, 0.201, 0.032)],
+)
+def test_presets_fit_back_the_simulated_stiffness(name, stiffness, strength, worst):
+    """Fitted jointly over wind, shot (and pass-by), each preset recovers the stiffness it was
+    simulated at (1, 2, 8) within 3 %, and the reference's wind strength (0.05 m x lam)."""
+    from bench.physics import presets as P
+
+    pr = next(p for p in P.PRESETS if p.name == name)
+    s, w, scores = P.fit_blade(pr)
+    assert s == pytest.approx(pr.s, rel=0.03) and s == pytest.approx(stiffness, abs=0.01)
+    assert w * pr.scale == pytest.approx(strength, abs=0.002)
+    assert max(x.residual for x in scores.values()) == pytest.approx(worst, abs=0.003)
+    assert max(abs(x.length_change) for x in scores.values()) < 0.01
+
+
+def test_cloth_preset_is_the_physical_values():
+    """Fitting the cloth's stretch and hit size at k = 1000 N/m lands within 10 % of the
+    physical k / rho and the kick's size, and gains nothing over them."""
+    from bench.physics import presets as P
+
+    stretch, hit, fitted, physical = P.fit_cloth()
+    assert stretch == pytest.approx(1000 / cloth.DENSITY, rel=0.1)
+    assert hit == pytest.approx(C.HIT_SIZE, rel=0.1)
+    assert physical - fitted < 0.002

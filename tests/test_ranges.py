@@ -274,7 +274,13 @@ def test_touch_radius_zero_with_a_player_on_the_vertex_leaves_the_plant_alone():
     """foliage's touch_radius at its declared minimum 0: smoothstep(0, 0, 0) was NaN in the IR
     and a full trample on Mesa/WGSL; radius 0 now reaches nothing, on every target."""
     vertices = _vertices([[1.0, 0.5, 2.0], [1.3, 0.5, 2.0]], [0, 0, 1, 0])
-    still = {"time": [0.0], "wind": [0, 0, 0, 0], "stiffness": [1.5], "gust_spread": [1.0]}
+    still = {
+        "time": [0.0],
+        "wind": [0, 0, 0, 0],
+        "stiffness": [1.5],
+        "gust_spread": [1.0],
+        "gust_speed": [5.0],
+    }
     still["blade_length"] = [0.5]
     players = {"player_position": [[1.0, 0.0, 2.0, 0.0]], "player_movement": [[1, 0, 0, 0]]}
     out = _run_all(
@@ -333,6 +339,8 @@ def test_cloth_settles_long_after_a_shot_even_at_the_least_damping():
     assert effect.uniform("shot_damping").range == (0.5, 20.0)
     vertices = _vertices([[0.0, 1.0, 0.1]], [1, 0, 0, 0])  # loose, no flutter
     base = {"wind": [0, 0, 0, 0], "stiffness": [0.6], "shot_radius": [0.7], "shot_damping": [0.5]}
+    base |= {"hanging": [0.0], "hang": [1.0], "width": [1.0], "hit_size": [0.05]}
+    base |= {"stretch": [5000.0]}  # the flag's damped spring (hanging cloth: cloth_mode)
     shot = {"shot_position": [[0.0, 1.0, 0.0, 2.0]], "shot_vector": [[0, 0, 1, 1]]}
     soon = _agree(
         _run_all("spec/cloth.sway", "cloth_discard_s1", {**base, **shot, "time": [2.15]}, vertices)

@@ -3,6 +3,7 @@ prove every target computes the IR)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,9 @@ from swaygen.ir.evaluate import evaluate
 from swaygen.ir.specialize import specialize
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bench.physics import terms as T  # noqa: E402
 
 
 def _effect(spec: str, variant: str):
@@ -36,6 +40,8 @@ def test_cloth_is_pushed_by_a_shot_and_springs_back_to_rest():
     hit = np.array([[0.0, 1.0, 0.0, 2.0]])  # at the origin-ish, at t = 2 s
     push = np.array([[0.0, 0.0, 1.0, 1.0]])  # along +z
     base = {"stiffness": [0.6], "shot_radius": [0.7], "shot_damping": [3.0], "wind": [0, 0, 0, 0]}
+    base |= {"hanging": [0.0], "hang": [1.0], "width": [1.0], "hit_size": [0.05]}
+    base |= {"stretch": [5000.0]}  # a flag on a pole: the damped spring
     vertex = _vertices(np.array([[0.0, 1.0, 0.1]]), [1, 0, 0, 0])  # loose, no flutter
 
     def z_at(t: float, shot=hit) -> float:
@@ -54,9 +60,38 @@ def test_cloth_is_pushed_by_a_shot_and_springs_back_to_rest():
     assert z_at(2.0, shot=far) == 0.0  # a shot elsewhere leaves this vertex alone
 
 
+def test_hanging_cloth_is_the_calibrated_cloth_mode():
+    """hanging = 1 (the default): the hit is std's cloth_mode with the effect's params, added to
+    the loose-weighted wind (no wind here), so a sheet hit at its centre swings as cloth_mode."""
+    effect, node = _effect("spec/cloth.sway", "cloth_discard_s1")
+    assert effect.uniform("hanging").default == 1
+    probe = T.probe(
+        "cloth_mode(shot_position, shot_vector, 0.05, time, loose, 1, 1, 5000)", layout="thesis"
+    )
+    shot = {"shot_position": [[0.0, 0.5, 0.0, 2.0]], "shot_vector": [[0, 0, 1, 0.0125]]}
+    u = {"stiffness": [0.6], "wind": [0, 0, 0, 0], "hanging": [1.0], "hang": [1.0]}
+    u |= {"width": [1.0], "hit_size": [0.05], "stretch": [5000.0], "shot_radius": [0.7]}
+    u |= {"shot_damping": [3.0], **shot}
+    vertex = _vertices(np.array([[0.0, 0.5, 0.0], [0.3, 0.8, 0.0]]), [0.5, 0, 0, 0])
+    vertex["color"][1, 0] = 0.2
+    for t in (1.9, 2.05, 2.3, 3.0):
+        d = evaluate(node, {**u, "time": [t]}, vertex)
+        inputs = {"time": np.array([t]), "shot_position": np.array(shot["shot_position"])}
+        inputs |= {"shot_vector": np.array(shot["shot_vector"])}
+        want = T.displacement(probe, inputs, {}, vertex)[0]
+        np.testing.assert_allclose(d, want, atol=1e-9)
+        assert (t < 2) == (np.abs(d).max() == 0)  # nothing before the hit, then a push
+
+
 def test_foliage_bends_away_from_a_player_and_ignores_far_ones():
     effect, node = _effect("spec/foliage.sway", "foliage_discard_p4")
-    still = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0], "time": [0.0]}
+    still = {
+        "stiffness": [1.5],
+        "touch_radius": [0.8],
+        "gust_spread": [1.0],
+        "gust_speed": [5.0],
+        "time": [0.0],
+    }
     still |= {"wind": [0.0, 0.0, 0.0, 0.0], "blade_length": [0.5]}
     players = np.full((4, 4), 100.0)
     players[2] = [0.0, 0.0, 0.0, 0.0]  # one player at the origin; the others far away
@@ -72,7 +107,13 @@ def test_foliage_bends_away_from_a_player_and_ignores_far_ones():
 
 def test_foliage_gusts_vary_over_time_and_across_the_field():
     effect, node = _effect("spec/foliage.sway", "foliage_discard_p1")
-    u = {"stiffness": [1.5], "touch_radius": [0.8], "gust_spread": [1.0], "blade_length": [0.5]}
+    u = {
+        "stiffness": [1.5],
+        "touch_radius": [0.8],
+        "gust_spread": [1.0],
+        "gust_speed": [5.0],
+        "blade_length": [0.5],
+    }
     u |= {"wind": [0.1, 0.0, 0.0, 2.0], "player_position": [[100, 0, 100, 0]]}
     u |= {"player_movement": [[0, 0, 0, 0]]}
     field = _vertices(np.array([[x, 0.5, 0.0] for x in np.linspace(0, 40, 9)]), [0, 0.3, 1, 0])
