@@ -277,6 +277,10 @@ def test_cloth_mode_swings_at_the_hanging_chains_frequency():
     # at what no smooth curve gets below (the reference's own 0.11 s average): within a point
     assert cf["floor"] == pytest.approx([0.075, 0.104, 0.093], abs=0.003)
     assert np.all(cf["residual"] < cf["floor"] + 0.01)
+    # the dent rings at the reference's frequency, which rises as stretch^(1/4) (x sqrt 2 per
+    # 4x k): peaks over the 0.2 s after the hit, at 100 frames a second
+    assert cf["ref_ring_hz"] == pytest.approx([17.6, 25.0, 37.5], abs=0.1)
+    assert cf["ring_hz"] == pytest.approx(cf["ref_ring_hz"], rel=0.07)
     # the amplitude is the model's: a fitted factor would change it by at most 14 %
     assert np.all(np.abs(cf["amplitude"] - 1) < 0.15)
     # and the frequency comes from the hanging length alone: a 4 m sheet swings at half of it

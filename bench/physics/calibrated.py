@@ -357,6 +357,14 @@ def shot_figures(ray: bool = False) -> dict:
     }
 
 
+def ring_frequency(t: np.ndarray, z: np.ndarray, start: float = cloth.HIT_T) -> float:
+    """The dent's ringing (Hz): local maxima of the hit point's z over the 0.2 s after the hit,
+    (their count - 1) over the time from the first to the last."""
+    i = np.nonzero((t > start) & (t <= start + 0.2))[0]
+    i = i[(z[i] > z[i - 1]) & (z[i] >= z[i + 1])]
+    return float((len(i) - 1) / (t[i[-1]] - t[i[0]]))
+
+
 def cloth_figures() -> dict:
     """cloth_mode against the reference cloth: the hit point's residual at each spring
     stiffness (the reference's kick and hit size, nothing fitted; and with the amplitude
@@ -383,8 +391,13 @@ def cloth_figures() -> dict:
         ref = T.cloth_target(k).ref_tip
         smooth = np.stack([np.convolve(ref[:, i], box, mode="same") for i in range(3)], 1)
         floor.append(T.tip_residual(smooth, ref))
+    targets = [T.cloth_target(k) for k in run.k]
     return {
         "k": run.k,
+        "ring_hz": np.array(
+            [ring_frequency(g.t, x.tip[:, 2]) for g, x in zip(targets, fixed, strict=True)]
+        ),
+        "ref_ring_hz": np.array([ring_frequency(g.t, g.ref_tip[:, 2]) for g in targets]),
         "floor": np.array(floor),
         "residual": np.array([x.residual for x in fixed]),
         "scaled": np.array([x.residual for x in scaled]),
@@ -419,7 +432,21 @@ def new_cost_rows() -> dict[str, int]:
                 params=PARAMS,
             )
         ),
-        "cloth_mode": ir_ops(cloth_probe()),
+        "cloth_swing": ir_ops(
+            T.probe(
+                "cloth_swing(shot_position, shot_vector, time, loose, hang, width)",
+                layout="thesis",
+                params=PARAMS,
+            )
+        ),
+        "cloth_dent": ir_ops(
+            T.probe(
+                "cloth_dent(shot_position, shot_vector, hit_size, time, loose, hang, stretch)",
+                layout="thesis",
+                params=PARAMS,
+            )
+        ),
+        "cloth_mode (cloth_swing + cloth_dent)": ir_ops(cloth_probe()),
         "touch_spring + bend_blade": ir_ops(touch_spring_probe()),
         "shot_mode + bend_blade": ir_ops(shot_probe()),
         "thesis touch * loose (spec/thesis/touch.sway)": ir_ops(
@@ -510,6 +537,11 @@ def new_rows() -> list[tuple[str, str, str]]:
             "cloth: the reference smoothed over 0.11 s, scored against itself",
             " / ".join(f"{100 * x:.1f}" for x in cf["floor"]) + " %",
             "-",
+        ),
+        (
+            "cloth: the dent's ringing, k = " + " / ".join(f"{k:g}" for k in cf["k"]) + " N/m",
+            " / ".join(f"{x:.1f}" for x in cf["ref_ring_hz"]) + " Hz",
+            " / ".join(f"{x:.1f}" for x in cf["ring_hz"]) + " Hz",
         ),
         (
             "cloth: whole-sheet swing",
