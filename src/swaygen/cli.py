@@ -1,4 +1,4 @@
-"""Command line: swaygen build | validate | targets | explain.
+"""Command line: swaygen build | validate | targets | explain | preview.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it).
@@ -589,6 +589,279 @@ def explain(file, variant_filter, include) -> None:
     from swaygen.explain import explain_file
 
     click.echo(explain_file(file, variant_filter, include))
+
+
+def _size(_ctx, _param, value: str) -> tuple[int, int]:
+    w, sep, h = value.lower().partition("x")
+    try:
+        size = (int(w), int(h))
+    except ValueError:
+        size = (0, 0)
+    if not sep or not (16 <= size[0] <= 4096 and 16 <= size[1] <= 4096):
+        raise click.BadParameter(f"{value!r}: give WIDTHxHEIGHT, each 16..4096 (e.g. 320x240)")
+    return size
+
+
+def _pairs(value: str | None, what: str) -> dict[str, str]:
+    out = {}
+    for part in filter(None, (p.strip() for p in (value or "").split(","))):
+        key, sep, val = part.partition("=")
+        if not sep:
+            raise click.BadParameter(f"{part!r}: expected KEY=VALUE ({what})")
+        out[key.strip()] = val.strip()
+    return out
+
+
+_CAMERA_KEYS = ("az", "el", "dist", "fov", "x", "y")
+
+
+def _camera(_ctx, _param, value: str | None) -> dict[str, float]:
+    items = _pairs(value, "az=DEG,el=DEG,dist=M,fov=DEG,x=M,y=M")
+    out = {}
+    for key, val in items.items():
+        if key not in _CAMERA_KEYS:
+            raise click.BadParameter(f"unknown camera key {key!r}: use {', '.join(_CAMERA_KEYS)}")
+        try:
+            out[key] = float(val)
+        except ValueError:
+            raise click.BadParameter(f"{key}={val!r} is not a number") from None
+    if out.get("dist", 1) <= 0 or not 1 <= out.get("fov", 45) <= 170:
+        raise click.BadParameter("dist must be > 0 and fov in [1, 170] degrees")
+    return out
+
+
+def _params(_ctx, _param, values: tuple[str, ...]) -> dict[str, float]:
+    out = {}
+    for item in values:
+        for key, val in _pairs(item, "NAME=VALUE").items():
+            try:
+                out[key] = float(val)
+            except ValueError:
+                raise click.BadParameter(f"{key}={val!r} is not a number") from None
+    return out
+
+
+def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
+    if value is None:
+        return None
+    try:
+        return [float(x) for x in value.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: give hit times in seconds, e.g. 0.5,1.8") from None
+
+
+@main.command()
+@click.argument("source", type=click.Path(path_type=Path))
+@click.option(
+    "--variant",
+    "variant_filter",
+    default=None,
+    callback=_check_variant_filter,
+    help="Preview this variant (a glob or axis=value terms, as for build). Default: the "
+    "discard variant with the fewest player/shot slots that hold the scenario's.",
+)
+@click.option(
+    "-o",
+    "--out",
+    "out_path",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="FILE.gif (animation) or FILE.png (contact sheet only); for a folder SOURCE, a "
+    "folder that gets <effect>.gif each. Default: <effect>.gif here (previews/ for a folder).",
+)
+@click.option("--frames", type=click.IntRange(1, 2000), default=48, show_default=True)
+@click.option("--fps", type=click.FloatRange(1, 100), default=16.0, show_default=True)
+@click.option(
+    "--size", default="320x240", show_default=True, callback=_size, help="WIDTHxHEIGHT per cell."
+)
+@click.option(
+    "--start", type=float, default=0.0, show_default=True, help="Time of the first frame (s)."
+)
+@click.option(
+    "--scene",
+    type=click.Choice(["grass", "bush", "cloth", "flag", "tent"]),
+    default=None,
+    help="The built-in scene. Default: cloth for effects with shots, grass for players or "
+    "plant channels (phase, bend_stiffness), tent otherwise.",
+)
+@click.option(
+    "--camera",
+    default=None,
+    callback=_camera,
+    help="az=DEG,el=DEG,dist=M,fov=DEG,x=M,y=M (azimuth, elevation, distance, field of view, "
+    "target); unset keys keep the scene's.",
+)
+@click.option(
+    "--grid",
+    default=None,
+    help="Side-by-side cells: PARAM=v1,v2,... (e.g. stiffness=0.5,1,4) or `variants` (every "
+    "variant --variant selects), each labelled.",
+)
+@click.option(
+    "--param",
+    "params",
+    multiple=True,
+    callback=_params,
+    help="Set a parameter, NAME=VALUE (repeatable; within its declared range).",
+)
+@click.option(
+    "--players",
+    type=click.IntRange(0, 64),
+    default=None,
+    help="Walkers crossing the scene (default 2, at most the variant's slots and the scene's "
+    "lanes; 0: none).",
+)
+@click.option(
+    "--shots",
+    default=None,
+    callback=_shot_times,
+    help="Hit times in seconds after --start, e.g. 0.5,1.8 (default: at 20 %% and 55 %% of "
+    "the clip; '' for none).",
+)
+@click.option(
+    "--wind", type=float, default=1.0, show_default=True, help="Times the scene's wind strength."
+)
+@click.option(
+    "--wind-turn",
+    type=float,
+    default=60.0,
+    show_default=True,
+    help="Degrees the wind turns over the clip.",
+)
+@click.option("--no-markers", is_flag=True, help="Do not draw the walkers.")
+@click.option(
+    "--sheet",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Also write a PNG contact sheet (8 frames, labelled with their time) to this file.",
+)
+@_include_option
+def preview(
+    source,
+    variant_filter,
+    out_path,
+    frames,
+    fps,
+    size,
+    start,
+    scene,
+    camera,
+    grid,
+    params,
+    players,
+    shots,
+    wind,
+    wind_turn,
+    no_markers,
+    sheet,
+    include,
+) -> None:
+    """Render an animated GIF of SOURCE's effect(s) on a built-in scene, with the emitted
+    GLSL ES 3.00 vertex shader itself on the software GPU (Mesa llvmpipe via moderngl).
+
+    The scenario: wind that turns and gusts, walkers crossing the grass (drawn as markers),
+    shots hitting the cloth. Exit 2 on bad input, or when no OpenGL context can be opened.
+    """
+    from swaygen.build import discover_sources
+    from swaygen.compiler import compile_file
+    from swaygen.preview import NoGPU, PreviewError, Scenario, media, render
+
+    folder = source.is_dir()
+    sources = discover_sources([source])
+    effects = []
+    for path in sources:
+        effects.extend(
+            compile_file(
+                path, targets=["glsl300es"], variant_filter=variant_filter, include=list(include)
+            )
+        )
+    if not effects:
+        raise click.UsageError(f"no variant of {source} matches --variant {variant_filter}")
+    many = folder or len(effects) > 1
+    if out_path is not None and not str(out_path).strip():
+        raise click.BadParameter("the output path is empty", param_hint="-o")
+    if many:
+        outdir = out_path or Path("previews")
+        if outdir.suffix.lower() in (".gif", ".png") or outdir.is_file():
+            raise click.UsageError(
+                f"{source} has {len(effects)} effect(s): -o names a folder (each gets <effect>.gif)"
+            )
+        targets = [outdir / f"{ce.name}.gif" for ce in effects]
+    else:
+        targets = [out_path or Path(f"{effects[0].name}.gif")]
+    for target in targets:
+        if target.suffix.lower() not in (".gif", ".png"):
+            raise click.UsageError(
+                f"{target}: write .gif (the animation) or .png (a contact sheet); other formats "
+                "(MP4) need a video encoder that swaygen's dependencies do not include"
+            )
+    scenario = Scenario(
+        frames=frames,
+        fps=fps,
+        start=start,
+        wind=wind,
+        turn=wind_turn,
+        players=players,
+        shots=shots,
+        markers=not no_markers,
+        params=params,
+    )
+    from swaygen.preview.render import open_context
+
+    try:
+        ctx = open_context()
+    except NoGPU as exc:
+        err.print(f"error: no software GPU: {exc}", style="bold red", markup=False)
+        sys.exit(EXIT_BAD_INPUT)
+    for ce, target in zip(effects, targets, strict=True):
+        t0 = time.perf_counter()
+        try:
+            if err.is_terminal:
+                from rich.progress import Progress
+
+                with Progress(console=err, transient=True) as bar:
+                    task = bar.add_task(f"rendering {ce.name}", total=frames)
+                    result = render(
+                        ce,
+                        scenario,
+                        size,
+                        scene,
+                        camera,
+                        grid,
+                        ctx=ctx,
+                        progress=lambda done, total, task=task: bar.update(
+                            task, completed=done, total=total
+                        ),
+                    )
+            else:
+                result = render(ce, scenario, size, scene, camera, grid, ctx=ctx)
+        except PreviewError as exc:
+            err.print(f"error: {exc}", style="bold red", markup=False)
+            sys.exit(EXIT_BAD_INPUT)
+        for note in result.notes:
+            _show(Diagnostic(note, severity="note"))
+        seconds = time.perf_counter() - t0
+        try:
+            if target.suffix.lower() == ".png":
+                media.write(target, media.sheet_bytes(result.frames, result.times))
+            else:
+                media.write(target, media.gif_bytes(result.frames, fps))
+            if sheet is not None and not many:
+                media.write(sheet, media.sheet_bytes(result.frames, result.times))
+        except OSError as exc:
+            err.print(
+                f"error: cannot write {_shown(target)}: {exc.strerror or exc}",
+                style="bold red",
+                markup=False,
+            )
+            sys.exit(EXIT_BAD_INPUT)
+        what = ", ".join(c.label for c in result.cells)
+        out.print(
+            f"{_shown(target)}: {ce.name} on {result.scene.name} ({what}), {frames} frame(s) "
+            f"{size[0]}x{size[1]} in {seconds:.1f} s",
+            markup=False,
+        )
+    ctx.release()
 
 
 if __name__ == "__main__":

@@ -1,0 +1,294 @@
+"""`swaygen preview`: an effect's emitted GLSL ES 3.00 shaders, drawn on a built-in scene.
+
+    effects = compile_file(source, targets=["glsl300es"])
+    result = render(effects[0], Scenario(frames=48), size=(320, 240))
+    result.frames  # list of (h, w, 3) uint8, grid cells side by side, labelled
+
+The scene fits the effect (`scenes.scene_for`); its meshes are painted through the effect's
+channel bindings from the manifest, and every uniform is fed by its manifest name and semantic.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import media
+from .render import Camera, NoGPU, Renderer, open_context
+from .scenario import Scenario
+from .scenes import SCENES, Scene, marker, paint_channels, scene_for
+
+__all__ = ["Camera", "NoGPU", "PreviewError", "Result", "Scenario", "SCENES", "render", "media"]
+
+TARGET = "glsl300es"
+MARKER_COLORS = [(0.85, 0.15, 0.15), (0.15, 0.35, 0.9), (0.95, 0.75, 0.1), (0.6, 0.2, 0.8)]
+
+
+class PreviewError(Exception):
+    """Bad input to a preview (an unknown scene, parameter or variant): exit 2."""
+
+
+@dataclass
+class Cell:
+    label: str
+    variant: dict  # the manifest's entry
+    vertex: str  # the emitted .gles300.vert
+    params: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class Result:
+    frames: list[np.ndarray]
+    times: list[float]
+    scene: Scene
+    camera: Camera
+    cells: list[Cell]
+    players: list[np.ndarray]  # per frame: positions (n x 3) of the walkers drawn
+    notes: list[str]
+
+
+def _entries(ce) -> list[tuple[dict, str]]:
+    """(manifest variant, emitted vertex shader) of every variant that has a glsl300es pair."""
+    manifest = ce.manifest()
+    out = []
+    for entry, cv in zip(manifest["variants"], ce.variants, strict=True):
+        if TARGET in cv.files:
+            out.append((entry, cv.files[TARGET]["vertex"][1]))
+    return out
+
+
+def pick_variant(entries: list[tuple[dict, str]], scenario: Scenario) -> tuple[dict, str]:
+    """The default variant: alpha discard, the fewest player and shot slots that hold the
+    scenario's walkers (2) and shots."""
+    players = 2 if scenario.players is None else scenario.players
+    shots = len(scenario.shot_times())
+
+    def key(item):
+        v = item[0]
+        return (
+            v["alpha"] != "discard",
+            0 < v["players"] < players,
+            v["players"],
+            0 < v["shots"] < shots,
+            v["shots"],
+        )
+
+    return min(entries, key=key)
+
+
+def cells_for(ce, scenario: Scenario, grid: str | None) -> list[Cell]:
+    """One cell, or one per grid value: `PARAM=v1,v2,...` or `variants`."""
+    entries = _entries(ce)
+    if not entries:
+        raise PreviewError(f"effect {ce.name}: no variant has {TARGET} shaders to preview")
+    if grid == "variants":
+        return [Cell(e["name"], e, src, dict(scenario.params)) for e, src in entries]
+    entry, src = pick_variant(entries, scenario)
+    if not grid:
+        return [Cell(entry["name"], entry, src, dict(scenario.params))]
+    name, sep, values = grid.partition("=")
+    name = name.strip()
+    params = {
+        u["name"]: u for u in entry["uniforms"] if u["kind"] == "param" and u["type"] == "float"
+    }
+    if not sep or not values.strip():
+        raise PreviewError(f"--grid takes PARAM=v1,v2,... or `variants`, not {grid!r}")
+    if name not in params:
+        known = ", ".join(sorted(params)) or "none"
+        raise PreviewError(
+            f"--grid: effect {ce.name} has no float parameter {name!r} (it has: {known})"
+        )
+    try:
+        numbers = [float(x) for x in values.split(",")]
+    except ValueError:
+        raise PreviewError(f"--grid {name}=...: {values!r} is not a list of numbers") from None
+    lo, hi = params[name].get("range") or (-math.inf, math.inf)
+    for x in numbers:
+        if not lo <= x <= hi:
+            raise PreviewError(
+                f"--grid: {name} = {x:g} is outside its declared range [{lo:g}, {hi:g}]"
+            )
+    return [Cell(f"{name} = {x:g}", entry, src, {**scenario.params, name: x}) for x in numbers]
+
+
+def _check_params(cells: list[Cell]) -> None:
+    for cell in cells:
+        params = {u["name"]: u for u in cell.variant["uniforms"] if u["kind"] == "param"}
+        for name, value in cell.params.items():
+            if name not in params or params[name]["type"] != "float":
+                known = ", ".join(n for n, u in params.items() if u["type"] == "float")
+                raise PreviewError(f"--param: no float parameter {name!r} (there are: {known})")
+            lo, hi = params[name].get("range") or (-math.inf, math.inf)
+            if not lo <= value <= hi:
+                raise PreviewError(f"--param: {name} = {value:g} is outside [{lo:g}, {hi:g}]")
+
+
+def render(
+    ce,
+    scenario: Scenario,
+    size: tuple[int, int] = (320, 240),
+    scene: str | None = None,
+    camera: dict[str, float] | None = None,
+    grid: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    ctx=None,
+) -> Result:
+    """Render the clip of one compiled effect (compiled with the glsl300es target). Raises
+    PreviewError for bad options and NoGPU when no OpenGL context can be opened."""
+    manifest = ce.manifest()
+    name = scene or scene_for(manifest)
+    if name not in SCENES:
+        raise PreviewError(f"unknown scene {name!r}: choose one of {', '.join(SCENES)}")
+    cells = cells_for(ce, scenario, grid)
+    _check_params(cells)
+    the_scene = SCENES[name]()
+    notes = []
+    for mesh in the_scene.meshes:
+        unknown = paint_channels(mesh, manifest["channels"])
+        if unknown:
+            notes.append(
+                f"channel(s) {', '.join(unknown)}: no known meaning in a preview scene; painted 0"
+            )
+    cam = Camera(
+        **{**the_scene.camera, "x": the_scene.target_x, **(camera or {})}, aspect=size[0] / size[1]
+    )
+    own = ctx is None
+    ctx = ctx or open_context()
+    times = [float(t) for t in scenario.times()]
+    per_cell: list[list[np.ndarray]] = []
+    walkers: list[np.ndarray] = []
+    total = len(cells) * len(times)
+    count = [0]
+
+    def tick() -> None:
+        count[0] += 1
+        if progress:
+            progress(count[0], total)
+
+    with ctx:  # current on this thread (a wgpu GL context may have taken it)
+        renderer = Renderer(ctx, size)
+        try:
+            for cell in cells:
+                frames, walkers = _render_cell(
+                    renderer, the_scene, cam, cell, scenario, times, notes, tick
+                )
+                per_cell.append(frames)
+        finally:
+            renderer.release()
+    if own:
+        ctx.release()
+    if len(cells) == 1:
+        frames = per_cell[0]
+    else:
+        cols = media.grid_columns(len(cells))
+        frames = [
+            media.tile(
+                [media.label(per_cell[c][i], cells[c].label) for c in range(len(cells))], cols
+            )
+            for i in range(len(times))
+        ]
+    return Result(frames, times, the_scene, cam, cells, walkers, list(dict.fromkeys(notes)))
+
+
+def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
+    variant = cell.variant
+    prog = renderer.effect_program(cell.vertex, variant)
+    renderer.use_programs(prog)
+    vp = cam.view_projection()
+    blend = bool(variant["pipeline"].get("blend"))
+    vaos = []
+    for mesh in scene.meshes:
+        order = None
+        if blend:  # transparent: back to front, as an engine sorts
+            centre = mesh.position[mesh.indices].mean(axis=1)
+            order = np.argsort(-np.linalg.norm(centre - cam.eye, axis=1))
+        vaos.append(renderer.vao(prog, mesh, variant["attributes"], order))
+    prop_attrs = [
+        {"name": "position", "semantic": "position"},
+        {"name": "color", "semantic": "color"},
+    ]
+    props = [(renderer.vao(renderer.props, p, prop_attrs), np.eye(4)) for p in scene.props]
+    slots = {"players": variant["players"], "shots": variant["shots"]}
+    walkers = scenario.walkers(slots["players"], scene) if slots["players"] else 0
+    markers = [
+        renderer.vao(renderer.props, marker(MARKER_COLORS[i % 4]), prop_attrs)
+        for i in range(walkers)
+    ]
+    texture = renderer.texture(scene.albedo)
+    uniforms = {u["semantic"]: u for u in variant["uniforms"]}
+    hit_time = "w unused" not in (uniforms.get("shot_position", {}).get("doc") or "")
+    period = uniforms.get("time", {}).get("period", 3600.0)
+    fixed: dict[str, object] = {}
+    for u in variant["uniforms"]:
+        if u["type"] == "texture2d" or u["semantic"] in (
+            "model",
+            "view_projection",
+            "time",
+            "wind",
+            "player_position",
+            "player_movement",
+            "shot_position",
+            "shot_vector",
+        ):
+            continue
+        value = cell.params.get(u["name"], u["default"])
+        if value is None:
+            notes.append(
+                f"input {u['name']} (@{u['semantic']}): no preview scenario for it; set to 0"
+            )
+            value = np.zeros(
+                u["count"] * {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}.get(u["type"], 16)
+            )
+        fixed[u["name"]] = value
+    bind = {u["name"]: u["bind"][TARGET] for u in variant["uniforms"]}
+    for uname, value in fixed.items():
+        _set(prog, bind[uname], value)
+    sem = {s: bind[u["name"]] for s, u in uniforms.items()}
+    if "albedo" in sem and sem["albedo"] in prog:
+        prog[sem["albedo"]].value = 0
+    texture.use(0)
+    _set(prog, sem.get("model"), np.eye(4), matrix=True)
+    _set(prog, sem.get("view_projection"), vp, matrix=True)
+    frames, walker_positions = [], []
+    for t in times:
+        _set(prog, sem.get("time"), t % period)
+        _set(prog, sem.get("wind"), scenario.wind_at(t, scene))
+        ppos, pmov = scenario.players_at(t, max(slots["players"], 1), scene)
+        _set(prog, sem.get("player_position"), ppos[: slots["players"]])
+        _set(prog, sem.get("player_movement"), pmov[: slots["players"]])
+        spos, svec = scenario.shots_at(t, slots["shots"], scene, hit_time)
+        _set(prog, sem.get("shot_position"), spos)
+        _set(prog, sem.get("shot_vector"), svec)
+        renderer.begin(cam)
+        shown = []
+        if scenario.markers:
+            for i, vao in enumerate(markers):
+                m = np.eye(4)
+                m[:3, 3] = ppos[i, :3]
+                shown.append((vao, m))
+        renderer.draw_props(props + shown, vp)
+        for vao in vaos:
+            renderer.draw_effect(vao, variant["pipeline"])
+        frames.append(renderer.read())
+        walker_positions.append(ppos[:walkers, :3].copy())
+        tick()
+    for vao, _m in props:
+        vao.release()
+    for vao in [*vaos, *markers]:
+        vao.release()
+    prog.release()
+    return frames, walker_positions
+
+
+def _set(prog, name: str | None, value, matrix: bool = False) -> None:
+    if name is None or name not in prog:
+        return
+    v = np.asarray(value, dtype="f4")
+    if v.size == 0:
+        return
+    if matrix:
+        v = v.T
+    prog[name].write(np.ascontiguousarray(v).tobytes())

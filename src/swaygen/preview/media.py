@@ -1,0 +1,89 @@
+"""Frames -> files with Pillow: animated GIF, PNG contact sheet, labelled grid cells."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+LABEL_HEIGHT = 16
+
+
+def _font(size: int = 11):
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)  # FreeType builds: a scalable font
+    except (TypeError, OSError):
+        return ImageFont.load_default()
+
+
+def label(frame: np.ndarray, text: str) -> np.ndarray:
+    """The frame with a strip above it holding `text`."""
+    from PIL import Image, ImageDraw
+
+    h, w, _ = frame.shape
+    img = Image.new("RGB", (w, h + LABEL_HEIGHT), (24, 24, 28))
+    img.paste(Image.fromarray(frame), (0, LABEL_HEIGHT))
+    ImageDraw.Draw(img).text((4, 2), text, fill=(235, 235, 235), font=_font())
+    return np.asarray(img)
+
+
+def tile(cells: list[np.ndarray], columns: int, gap: int = 2) -> np.ndarray:
+    """Equal-sized images in rows of `columns`."""
+    h, w, _ = cells[0].shape
+    rows = -(-len(cells) // columns)
+    out = np.full((rows * h + (rows - 1) * gap, columns * w + (columns - 1) * gap, 3), 16, np.uint8)
+    for i, cell in enumerate(cells):
+        r, c = divmod(i, columns)
+        out[r * (h + gap) : r * (h + gap) + h, c * (w + gap) : c * (w + gap) + w] = cell
+    return out
+
+
+def grid_columns(n: int) -> int:
+    return n if n <= 4 else int(np.ceil(np.sqrt(n)))
+
+
+def gif_bytes(frames: list[np.ndarray], fps: float, colors: int = 96) -> bytes:
+    """An animated GIF, looping, one palette for every frame (taken from the first, middle and
+    last frames) and no dithering: no palette flicker between frames, and small files."""
+    import io
+
+    from PIL import Image
+
+    picks = [frames[0], frames[len(frames) // 2], frames[-1]]
+    ref = Image.fromarray(np.concatenate(picks, axis=0)).quantize(
+        colors=colors, method=Image.Quantize.MEDIANCUT
+    )
+    images = [Image.fromarray(f).quantize(palette=ref, dither=Image.Dither.NONE) for f in frames]
+    buf = io.BytesIO()
+    images[0].save(
+        buf,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=max(20, round(1000 / fps)),
+        loop=0,
+        optimize=False,
+    )
+    return buf.getvalue()
+
+
+def sheet_bytes(frames: list[np.ndarray], times: list[float], count: int = 8) -> bytes:
+    """A PNG contact sheet: `count` frames evenly spread over the clip, each labelled t = ...s."""
+    import io
+
+    from PIL import Image
+
+    picks = np.unique(np.linspace(0, len(frames) - 1, min(count, len(frames))).round().astype(int))
+    cells = [label(frames[i], f"t = {times[i]:.2f} s") for i in picks]
+    buf = io.BytesIO()
+    Image.fromarray(tile(cells, min(4, len(cells)))).save(buf, format="PNG", optimize=True)
+    return buf.getvalue()
+
+
+def write(path: Path, data: bytes) -> None:
+    """Whole or not at all: a temp file and a rename."""
+    from swaygen.fileio import write_if_changed
+
+    write_if_changed(path, data)

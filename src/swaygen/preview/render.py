@@ -1,0 +1,270 @@
+"""Drawing preview frames with the emitted GLSL ES 3.00 vertex shader on Mesa (moderngl).
+
+The vertex stage is the emitted `.gles300.vert`, byte for byte, fed by the manifest's uniform
+and attribute names. The fragment stage is the preview's own (`_FRAGMENT`): it samples
+`albedo` x `tint` and alpha-tests against `alpha_cutoff` as the emitted fragment does, and adds
+a directional light and ambient, which the emitted (unlit) fragment stage does not have. The
+emitted vertex stage hands on no normal unless the effect asks for `normals
+finite_difference` (`sway_normal`): otherwise the facet normal of the displaced surface is
+taken from the screen-space derivatives of the world position, itself recovered from the depth
+(`gl_FragCoord`) and the inverse view-projection, so the vertex shader stays untouched.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scenes import Mesh
+
+_HINT = "(Debian/Ubuntu: apt install libegl1 libegl-mesa0 libgl1-mesa-dri)"
+
+
+class NoGPU(Exception):
+    """No OpenGL context (software or not) could be opened."""
+
+
+def open_context():
+    """A standalone EGL context (Mesa llvmpipe where there is no GPU), as the validators use."""
+    try:
+        import moderngl
+
+        return moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
+    except Exception as exc:  # ImportError, or moderngl.Error from EGL
+        text = " ".join(str(exc).split()) or type(exc).__name__
+        raise NoGPU(f"cannot open an OpenGL context through EGL: {text} {_HINT}") from None
+
+
+@dataclass
+class Camera:
+    """A perspective camera looking at a target from azimuth/elevation/distance."""
+
+    az: float = 15.0  # degrees about +y (0: looking from +z towards -z)
+    el: float = 30.0  # degrees above the horizon
+    dist: float = 5.0  # metres from the target
+    fov: float = 45.0  # vertical field of view, degrees
+    y: float = 0.3  # target height (m)
+    x: float = 0.0  # target x (m)
+    aspect: float = 4 / 3
+
+    @property
+    def eye(self) -> np.ndarray:
+        a, e = math.radians(self.az), math.radians(self.el)
+        offset = np.array([math.sin(a) * math.cos(e), math.sin(e), math.cos(a) * math.cos(e)])
+        return np.array([self.x, self.y, 0.0]) + self.dist * offset
+
+    def view_projection(self) -> np.ndarray:
+        """World -> GL clip space (z in [-1, 1]), column-vector convention."""
+        eye, target = self.eye, np.array([self.x, self.y, 0.0])
+        f = target - eye
+        f /= np.linalg.norm(f)
+        s = np.cross(f, [0.0, 1.0, 0.0])
+        s /= np.linalg.norm(s)
+        u = np.cross(s, f)
+        view = np.eye(4)
+        view[0, :3], view[1, :3], view[2, :3] = s, u, -f
+        view[:3, 3] = -view[:3, :3] @ eye
+        near, far = 0.05, 100.0
+        t = 1 / math.tan(math.radians(self.fov) / 2)
+        proj = np.zeros((4, 4))
+        proj[0, 0], proj[1, 1] = t / self.aspect, t
+        proj[2, 2], proj[2, 3] = (far + near) / (near - far), 2 * far * near / (near - far)
+        proj[3, 2] = -1
+        return proj @ view
+
+    def project(self, points: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+        """World points (n, 3) -> pixel (column, row) in a frame of `size` (row 0 at the top)."""
+        p = (
+            np.c_[np.atleast_2d(points), np.ones(len(np.atleast_2d(points)))]
+            @ self.view_projection().T
+        )
+        ndc = p[:, :2] / p[:, 3:4]
+        w, h = size
+        return np.c_[(ndc[:, 0] + 1) / 2 * w, (1 - ndc[:, 1]) / 2 * h]
+
+
+LIGHT = np.array([0.45, 0.8, 0.35]) / np.linalg.norm([0.45, 0.8, 0.35])  # towards the light
+SKY = (0.62, 0.75, 0.90)
+
+_LIGHTING = f"""
+uniform highp mat4 sway_preview_inverse_vp;
+uniform highp vec2 sway_preview_viewport;
+uniform highp vec3 sway_preview_eye;
+const highp vec3 sway_preview_light = vec3({LIGHT[0]:.6f}, {LIGHT[1]:.6f}, {LIGHT[2]:.6f});
+
+highp vec3 sway_preview_world() {{
+    highp vec4 ndc = vec4(gl_FragCoord.xy / sway_preview_viewport * 2.0 - 1.0, gl_FragCoord.z * 2.0 - 1.0, 1.0);
+    highp vec4 w = sway_preview_inverse_vp * ndc;
+    return w.xyz / w.w;
+}}
+
+vec3 sway_preview_lit(vec3 albedo, highp vec3 n) {{
+    highp vec3 p = sway_preview_world();
+    if (dot(n, sway_preview_eye - p) < 0.0) n = -n;  // two-sided: blades and cloth
+    float d = max(dot(n, sway_preview_light), 0.0);
+    return albedo * (0.38 + 0.72 * d);
+}}
+
+highp vec3 sway_preview_facet() {{
+    highp vec3 p = sway_preview_world();
+    return normalize(cross(dFdx(p), dFdy(p)));
+}}
+"""
+
+_FRAGMENT = """#version 300 es
+precision highp float;
+uniform sampler2D {albedo};
+uniform vec4 {tint};
+uniform float {alpha_cutoff};
+in vec2 sway_uv;
+{normal_in}
+out vec4 sway_preview_color;
+{lighting}
+void main() {{
+    vec4 c = texture({albedo}, sway_uv) * {tint};
+    {alpha_test}
+    sway_preview_color = vec4(sway_preview_lit(c.rgb, {normal}), c.a);
+}}
+"""
+
+_PROP_VERTEX = """#version 300 es
+precision highp float;
+uniform highp mat4 model;
+uniform highp mat4 view_projection;
+layout(location = 0) in vec3 position;
+layout(location = 2) in vec4 color;
+out vec4 sway_preview_rgb;
+void main() {
+    gl_Position = view_projection * (model * vec4(position, 1.0));
+    sway_preview_rgb = color;
+}
+"""
+
+_PROP_FRAGMENT = (
+    "#version 300 es\nprecision highp float;\nin vec4 sway_preview_rgb;\n"
+    "out vec4 sway_preview_color;\n"
+    + _LIGHTING
+    + "void main() { sway_preview_color = vec4(sway_preview_lit(sway_preview_rgb.rgb, "
+    "sway_preview_facet()), 1.0); }\n"
+)
+
+
+def fragment_source(variant: dict) -> str:
+    """The preview's fragment stage for a variant, with the manifest's names for the
+    fragment-stage uniforms and the varyings the emitted vertex stage writes."""
+    names = {u["semantic"]: u["bind"]["glsl300es"] for u in variant["uniforms"]}
+    has_normal = any(v["name"] == "sway_normal" for v in variant.get("varyings", []))
+    return _FRAGMENT.format(
+        albedo=names["albedo"],
+        tint=names["tint"],
+        alpha_cutoff=names["alpha_cutoff"],
+        normal_in="in vec3 sway_normal;" if has_normal else "",
+        normal="normalize(sway_normal)" if has_normal else "sway_preview_facet()",
+        alpha_test=f"if (c.a < {names['alpha_cutoff']}) discard;"
+        if variant["alpha"] == "discard"
+        else "",
+        lighting=_LIGHTING,
+    )
+
+
+def _write(prog, name: str, value, is_matrix: bool = False) -> None:
+    if name not in prog:
+        return  # optimised away by the compiler
+    v = np.asarray(value, dtype="f4")
+    if is_matrix:
+        v = v.T  # GL wants column-major
+    prog[name].write(np.ascontiguousarray(v).tobytes())
+
+
+class Renderer:
+    """One framebuffer, the effect's program and the props' program."""
+
+    def __init__(self, ctx, size: tuple[int, int]) -> None:
+        import moderngl
+
+        self.ctx, self.size = ctx, size
+        self._mgl = moderngl
+        self.fbo = ctx.framebuffer(
+            color_attachments=[ctx.renderbuffer(size, 4)],
+            depth_attachment=ctx.depth_renderbuffer(size),
+        )
+        self.props = ctx.program(vertex_shader=_PROP_VERTEX, fragment_shader=_PROP_FRAGMENT)
+        self._buffers: list = []
+        self._programs: list = [self.props]
+
+    def effect_program(self, vertex_source: str, variant: dict):
+        return self.ctx.program(
+            vertex_shader=vertex_source, fragment_shader=fragment_source(variant)
+        )
+
+    def vao(self, prog, mesh: Mesh, attributes: list[dict], order: np.ndarray | None = None):
+        content = []
+        for a in attributes:
+            if a["name"] not in prog:
+                continue
+            data = np.ascontiguousarray(mesh.attribute(a["semantic"]), dtype="f4")
+            buf = self.ctx.buffer(data.tobytes())
+            self._buffers.append(buf)
+            content.append((buf, f"{data.shape[1]}f", a["name"]))
+        indices = mesh.indices if order is None else mesh.indices[order]
+        ibo = self.ctx.buffer(np.ascontiguousarray(indices, dtype="u4").tobytes())
+        self._buffers.append(ibo)
+        return self.ctx.vertex_array(prog, content, index_buffer=ibo, index_element_size=4)
+
+    def texture(self, image: np.ndarray):
+        tex = self.ctx.texture(
+            (image.shape[1], image.shape[0]), 4, np.ascontiguousarray(image).tobytes()
+        )
+        tex.filter = (self._mgl.LINEAR, self._mgl.LINEAR)
+        self._buffers.append(tex)
+        return tex
+
+    def begin(self, camera: Camera) -> np.ndarray:
+        self.fbo.use()
+        self.ctx.viewport = (0, 0, *self.size)
+        self.fbo.clear(*SKY, 1.0, depth=1.0)
+        vp = camera.view_projection()
+        inverse = np.linalg.inv(vp)
+        for prog in self._programs:
+            _write(prog, "sway_preview_inverse_vp", inverse, is_matrix=True)
+            _write(prog, "sway_preview_viewport", self.size)
+            _write(prog, "sway_preview_eye", camera.eye)
+        return vp
+
+    def use_programs(self, *programs) -> None:
+        self._programs = [self.props, *programs]
+
+    def draw_props(self, items: list[tuple], vp: np.ndarray) -> None:
+        """items: (vao, model matrix)."""
+        self.ctx.disable(self._mgl.BLEND)
+        self.ctx.enable(self._mgl.DEPTH_TEST)
+        self.ctx.depth_mask = True
+        _write(self.props, "view_projection", vp, is_matrix=True)
+        for vao, model in items:
+            _write(self.props, "model", model, is_matrix=True)
+            vao.render(self._mgl.TRIANGLES)
+
+    def draw_effect(self, vao, pipeline: dict) -> None:
+        """Draw with the variant's pipeline state (blend, depth writes) from the manifest."""
+        self.ctx.enable(self._mgl.DEPTH_TEST)
+        if pipeline.get("blend"):
+            self.ctx.enable(self._mgl.BLEND)
+            self.ctx.blend_func = self._mgl.SRC_ALPHA, self._mgl.ONE_MINUS_SRC_ALPHA
+        else:
+            self.ctx.disable(self._mgl.BLEND)
+        self.ctx.depth_mask = bool(pipeline.get("depth_write", True))
+        vao.render(self._mgl.TRIANGLES)
+        self.ctx.depth_mask = True
+
+    def read(self) -> np.ndarray:
+        """The frame as (h, w, 3) uint8, row 0 at the top."""
+        w, h = self.size
+        data = np.frombuffer(self.fbo.read(components=3), dtype=np.uint8).reshape(h, w, 3)
+        return data[::-1].copy()
+
+    def release(self) -> None:
+        for b in self._buffers:
+            b.release()
+        self.fbo.release()
