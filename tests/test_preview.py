@@ -1,0 +1,276 @@
+"""`swaygen preview`: the motion is checked from the rendered frames of the emitted GLSL ES 3.00
+vertex shaders (Mesa llvmpipe), not only that a file is written. Renders are small (160x120,
+a few frames): the machine is shared."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from needs import ROOT, unavailable
+from PIL import Image
+
+import swaygen
+from swaygen.cli import main
+from swaygen.preview import NoGPU, Scenario, render
+from swaygen.preview import scenes as scenes_module
+from swaygen.preview.render import open_context
+
+SIZE = (160, 120)
+
+
+@pytest.fixture(scope="module")
+def ctx():
+    try:
+        context = open_context()
+    except NoGPU as exc:
+        unavailable("an EGL context (Mesa llvmpipe)", str(exc))
+    yield context
+    context.release()
+
+
+@pytest.fixture(scope="module")
+def foliage():
+    (effect,) = swaygen.compile_file(ROOT / "spec/foliage.sway", targets=["glsl300es"])
+    return effect
+
+
+def _changed(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pixels whose colour differs by more than 24 (sum over RGB): motion, not rounding."""
+    return np.abs(a.astype(int) - b.astype(int)).sum(-1) > 24
+
+
+def _ground_level(ctx, effect, camera):
+    return render(
+        effect,
+        Scenario(frames=3, fps=4, players=0, markers=False),
+        SIZE,
+        scene="grass",
+        camera=camera,
+        ctx=ctx,
+    )
+
+
+def test_tips_move_and_roots_stay(ctx, foliage, monkeypatch):
+    # The eye at ground level: every root of the field projects onto one row (the horizon),
+    # tips above it. The wind is horizontal and there are no players.
+    y, dist = 0.3, 4.0
+    camera = {"az": 0, "el": -math.degrees(math.asin(y / dist)), "dist": dist, "y": y}
+    r = _ground_level(ctx, foliage, camera)
+    horizon = r.camera.project(np.array([[0.0, 0.0, 0.0]]), SIZE)[0, 1]
+    assert 70 < horizon < 71  # the camera looks up a little
+    rows = _changed(r.frames[2], r.frames[0]).sum(axis=1)
+    root_row = math.floor(horizon)  # the pixel row the roots stand on
+    assert rows[root_row + 1 :].sum() == 0  # nothing moves at or below the roots
+    assert rows.sum() > 2000  # the field moves
+    peak = int(rows.argmax())
+    assert root_row - peak >= 8  # most motion at the tips, well above the roots
+    assert rows[root_row] <= 0.06 * rows[peak]  # the roots' row: almost still
+    assert rows[root_row - 2 :].sum() <= 0.04 * rows.sum()  # the lowest 2 rows: 2.6 %
+
+    # The same check catches a mesh painted wrong: the whole blade loose, root included.
+    real = scenes_module.grass
+
+    def unrooted():
+        scene = real()
+        scene.meshes[0].paint["height"] = np.ones_like(scene.meshes[0].paint["height"])
+        return scene
+
+    monkeypatch.setitem(scenes_module.SCENES, "grass", unrooted)
+    wrong = _ground_level(ctx, foliage, camera)
+    wrong_rows = _changed(wrong.frames[2], wrong.frames[0]).sum(axis=1)
+    roots = slice(root_row - 1, root_row + 1)
+    assert wrong_rows[roots].sum() > 4 * rows[roots].sum()
+
+
+def test_grass_near_a_player_bends_and_nowhere_else(ctx, foliage):
+    # Looking down on the field; one walker, markers off, against the same clip with nobody.
+    camera = {"az": 0, "el": 80, "dist": 4.5, "y": 0}
+    clip = {"frames": 5, "fps": 2, "markers": False}
+    walked = render(
+        foliage, Scenario(players=1, **clip), SIZE, scene="grass", camera=camera, ctx=ctx
+    )
+    empty = render(
+        foliage, Scenario(players=0, **clip), SIZE, scene="grass", camera=camera, ctx=ctx
+    )
+    assert walked.cells[0].label == "foliage_discard_p1"  # the fewest slots that hold 1 walker
+    player = walked.players[2][0]
+    np.testing.assert_allclose(player, [-0.56, 0, 0.5])  # 40 % along its lane, at t = 1 s
+    centre = walked.camera.project(player[None], SIZE)[0]
+    metre = np.linalg.norm(walked.camera.project(player[None] + [1, 0, 0], SIZE)[0] - centre)
+    yy, xx = np.mgrid[0 : SIZE[1], 0 : SIZE[0]]
+    distance = np.hypot(xx - centre[0], yy - centre[1]) / metre  # metres from the player
+    for i in (0, 4):  # the first and last frames: the walker is elsewhere, so is the bend
+        moved = walked.players[i][0]
+        assert np.linalg.norm(moved - player) > 2
+    changed = _changed(walked.frames[2], empty.frames[2])
+    assert changed.sum() > 300
+    # touch_radius 0.8 m plus a blade's reach: every changed pixel is near the player
+    assert changed[distance > 1.5].sum() == 0
+    assert changed[distance < 1.0].sum() >= 0.95 * changed.sum()
+    # and the frames before the walker reaches this spot do not bend it
+    assert _changed(walked.frames[0], empty.frames[0])[distance < 1.0].sum() == 0
+
+
+def test_cloth_hit_by_a_shot_springs_back(ctx):
+    (cloth,) = swaygen.compile_file(ROOT / "spec/cloth.sway", targets=["glsl300es"])
+    clip = {"frames": 25, "fps": 10}  # 0 .. 2.4 s; one hit at 0.3 s against none
+    hit = render(cloth, Scenario(shots=[0.3], **clip), SIZE, ctx=ctx)
+    calm = render(cloth, Scenario(shots=[], **clip), SIZE, ctx=ctx)
+    assert hit.scene.name == "cloth" and hit.cells[0].label == calm.cells[0].label
+    diff = np.array(
+        [
+            np.abs(a.astype(int) - b.astype(int)).mean()
+            for a, b in zip(hit.frames, calm.frames, strict=True)
+        ]
+    )
+    assert diff[:4].max() == 0  # up to and at the hit (t = 0.3 s: the spring starts at rest)
+    peak = int(diff.argmax())
+    assert 0.4 <= hit.times[peak] <= 0.7  # it swings out after the hit
+    assert diff[peak] > 0.3
+    # then it swings back and settles: each later swing is smaller than the one before
+    swings = [
+        diff[i]
+        for i in range(peak, len(diff) - 1)
+        if diff[i] >= diff[i - 1] and diff[i] >= diff[i + 1]
+    ]
+    assert len(swings) >= 3
+    assert all(b < 0.5 * a for a, b in zip(swings, swings[1:], strict=False))
+    assert diff[-3:].max() < 0.02 * diff[peak]
+
+
+def _cli(*args: str, cwd: Path):
+    return CliRunner().invoke(main, ["preview", *args], catch_exceptions=False)
+
+
+def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx):
+    monkeypatch.chdir(tmp_path)
+    src = str(ROOT / "spec/cloth.sway")
+    r = _cli(
+        src, "--frames", "6", "--size", "160x120", "-o", "c.gif", "--sheet", "c.png", cwd=tmp_path
+    )
+    assert r.exit_code == 0, r.output
+    assert "c.gif: cloth on cloth (cloth_discard_s2), 6 frame(s) 160x120" in r.output
+    with Image.open("c.gif") as gif:
+        assert gif.size == (160, 120) and gif.n_frames == 6
+        assert gif.info["duration"] == 60 and gif.info["loop"] == 0  # 16 fps, in 10 ms steps
+        first = np.asarray(gif.convert("RGB"))
+        gif.seek(5)
+        last = np.asarray(gif.convert("RGB"))
+    assert _changed(first, last).sum() > 200  # it moves
+    with Image.open("c.png") as sheet:  # 6 frames, 4 a row, a label strip above each
+        assert sheet.size == (4 * 160 + 3 * 2, 2 * (120 + 16) + 2)
+
+    r = _cli(
+        src,
+        "--frames",
+        "2",
+        "--size",
+        "160x120",
+        "--grid",
+        "stiffness=0.3,2",
+        "-o",
+        "g.png",
+        cwd=tmp_path,
+    )
+    assert r.exit_code == 0, r.output
+    assert "(stiffness = 0.3, stiffness = 2)" in r.output
+    with Image.open("g.png") as grid:
+        cells = np.asarray(grid.convert("RGB"))
+    # two frames side by side, each a row of two cells under their labels
+    assert cells.shape == (16 + 16 + 120, 2 * (2 * 160 + 2) + 2, 3)
+    # each cell's label strip holds light text on the dark strip
+    strip = cells[16:32, :160]
+    assert (strip.min(-1) > 180).sum() > 20
+    # the stiff cloth moves less than the soft one between the two frames
+    soft, stiff = cells[32:152, :160], cells[32:152, 162:322]
+    later = cells[32:152, 324:484]
+    assert _changed(soft, later).sum() > _changed(stiff, cells[32:152, 486:646]).sum()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["--grid", "stiffness=99"],
+            "--grid: stiffness = 99 is outside its declared range [0.05, 10]",
+        ),
+        (
+            ["--grid", "softness=1"],
+            "--grid: effect cloth has no float parameter 'softness' (it has: alpha_cutoff, shot_damping, shot_radius, stiffness)",
+        ),
+        (["--param", "stiffness=abc"], "stiffness='abc' is not a number"),
+        (["--size", "10x10"], "'10x10': give WIDTHxHEIGHT, each 16..4096"),
+        (["--camera", "zoom=2"], "unknown camera key 'zoom'"),
+        (["-o", "c.mp4"], "c.mp4: write .gif (the animation) or .png (a contact sheet)"),
+        (["--scene", "sea"], "'sea' is not one of 'grass', 'bush', 'cloth', 'flag', 'tent'"),
+    ],
+)
+def test_bad_options_exit_2_and_write_nothing(tmp_path, monkeypatch, args, message):
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(
+        main, ["preview", str(ROOT / "spec/cloth.sway"), "--frames", "1", "--size", "32x24", *args]
+    )
+    assert r.exit_code == 2, r.output
+    assert message in " ".join(r.output.split())
+    assert "Traceback" not in r.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_broken_source_exits_2(tmp_path):
+    bad = tmp_path / "bad.sway"
+    bad.write_text("effect e { displace = vec3(stifness) }\n")
+    r = CliRunner().invoke(main, ["preview", str(bad), "-o", str(tmp_path / "e.gif")])
+    assert r.exit_code == 2
+    assert "bad.sway:1:" in r.output and not (tmp_path / "e.gif").exists()
+
+
+def test_no_software_gpu_is_one_error_line_and_exit_2(tmp_path):
+    # glvnd finds no EGL vendor library: the context cannot be opened, as on a machine
+    # without Mesa's EGL.
+    env = {**os.environ, "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")}
+    env["PYTHONPATH"] = str(ROOT / "src")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "swaygen",
+            "preview",
+            str(ROOT / "spec/foliage.sway"),
+            "--frames",
+            "1",
+            "-o",
+            str(tmp_path / "f.gif"),
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.startswith(
+        "error: no software GPU: cannot open an OpenGL context through EGL"
+    )
+    assert "Traceback" not in proc.stderr and not (tmp_path / "f.gif").exists()
+
+
+def test_each_shipped_spec_gets_a_fitting_scene():
+    picked = {}
+    for path in sorted((ROOT / "spec").rglob("*.sway")):
+        for effect in swaygen.compile_file(
+            path, targets=["glsl300es"], variant_filter="*_discard*"
+        ):
+            picked[effect.name] = scenes_module.scene_for(effect.manifest())
+    assert picked == {
+        "cloth": "cloth",
+        "foliage": "grass",
+        "shot": "cloth",
+        "touch": "grass",
+        "wind": "tent",
+    }
