@@ -18,7 +18,7 @@ from PIL import Image
 
 import swaygen
 from swaygen.cli import main
-from swaygen.preview import NoGPU, Scenario, render
+from swaygen.preview import NoGPU, Scenario, media, render
 from swaygen.preview import scenes as scenes_module
 from swaygen.preview.render import open_context
 
@@ -274,3 +274,38 @@ def test_each_shipped_spec_gets_a_fitting_scene():
         "touch": "grass",
         "wind": "tent",
     }
+
+
+def test_the_gif_decodes_to_the_rendered_frames(ctx):
+    # Unchanged pixels are written transparent over the previous frame: decoding must give
+    # back every frame, within the 64-colour palette's rounding.
+    import io
+
+    (cloth,) = swaygen.compile_file(ROOT / "spec/cloth.sway", targets=["glsl300es"])
+    r = render(cloth, Scenario(frames=8), SIZE, ctx=ctx)
+    gif = Image.open(io.BytesIO(media.gif_bytes(r.frames, 16)))
+    palette, indices = media.palette_frames(r.frames, 64)
+    rgb = np.asarray(palette).reshape(-1, 3)
+    assert gif.n_frames == 8
+    for i, frame in enumerate(r.frames):
+        gif.seek(i)
+        decoded = np.asarray(gif.convert("RGB")).astype(int)
+        np.testing.assert_array_equal(decoded, rgb[indices[i]])  # exactly the palette frame
+        assert np.abs(decoded - frame).mean() < 1.5  # and close to what was rendered
+
+
+def test_the_readme_shows_a_small_preview_of_each_shipped_spec():
+    readme = (ROOT / "README.md").read_text("utf-8")
+    assert "swaygen preview spec/ -o docs/previews" in readme  # how to regenerate them
+    names = sorted(
+        e.name
+        for path in (ROOT / "spec").rglob("*.sway")
+        for e in swaygen.compile_file(path, targets=["glsl300es"], variant_filter="*_discard*")
+    )
+    assert names == ["cloth", "foliage", "shot", "touch", "wind"]
+    for name in names:
+        gif = ROOT / "docs" / "previews" / f"{name}.gif"
+        assert f"(docs/previews/{name}.gif)" in readme
+        assert gif.stat().st_size < 1_000_000
+        with Image.open(gif) as image:
+            assert (image.size, image.n_frames) == ((320, 240), 48)

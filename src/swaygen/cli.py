@@ -237,7 +237,8 @@ def main() -> None:
 
     Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab,
     GLSL ES 1.00, GLSL ES 3.00 and WGSL for every variant, a manifest.json per effect, and
-    validates every file with real compilers (glslang, spirv-val, Mesa, naga).
+    validates every file with real compilers (glslang, spirv-val, Mesa, naga). `swaygen
+    preview` draws an effect's emitted shaders moving on a built-in scene (an animated GIF).
     """
 
 

@@ -44,18 +44,43 @@ def grid_columns(n: int) -> int:
     return n if n <= 4 else int(np.ceil(np.sqrt(n)))
 
 
-def gif_bytes(frames: list[np.ndarray], fps: float, colors: int = 96) -> bytes:
-    """An animated GIF, looping, one palette for every frame (taken from the first, middle and
-    last frames) and no dithering: no palette flicker between frames, and small files."""
-    import io
-
+def palette_frames(frames: list[np.ndarray], colors: int) -> tuple[list[int], list[np.ndarray]]:
+    """One palette (RGB triples, flat) for the clip and each frame as indices into it."""
     from PIL import Image
 
     picks = [frames[0], frames[len(frames) // 2], frames[-1]]
     ref = Image.fromarray(np.concatenate(picks, axis=0)).quantize(
         colors=colors, method=Image.Quantize.MEDIANCUT
     )
-    images = [Image.fromarray(f).quantize(palette=ref, dither=Image.Dither.NONE) for f in frames]
+    indices = [
+        np.asarray(Image.fromarray(f).quantize(palette=ref, dither=Image.Dither.NONE))
+        for f in frames
+    ]
+    return ref.getpalette() or [], indices  # at most `colors` triples
+
+
+def gif_bytes(frames: list[np.ndarray], fps: float, colors: int = 64) -> bytes:
+    """An animated GIF, looping. One palette for every frame (taken from the first, middle and
+    last frames) and no dithering: no palette flicker, and small files. Pixels that keep their
+    colour from one frame to the next are written transparent (one spare palette index, each
+    frame drawn over the last; so `colors` < 256): long runs that LZW packs well, about 25 %
+    smaller for grass."""
+    import io
+
+    from PIL import Image
+
+    palette, indices = palette_frames(frames, colors)
+    keep = len(palette) // 3  # the transparent index comes after the colours
+    palette = [*palette, 255, 0, 255]
+    images, previous = [], None
+    for index in indices:
+        out = index.copy()
+        if previous is not None:
+            out[index == previous] = keep
+        previous = index
+        image = Image.fromarray(out, "P")
+        image.putpalette(palette)
+        images.append(image)
     buf = io.BytesIO()
     images[0].save(
         buf,
@@ -64,6 +89,8 @@ def gif_bytes(frames: list[np.ndarray], fps: float, colors: int = 96) -> bytes:
         append_images=images[1:],
         duration=max(20, round(1000 / fps)),
         loop=0,
+        transparency=keep,
+        disposal=1,  # leave each frame in place: the next one draws over it
         optimize=False,
     )
     return buf.getvalue()
