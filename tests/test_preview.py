@@ -8,7 +8,6 @@ import math
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -145,16 +144,14 @@ def test_cloth_hit_by_a_shot_springs_back(ctx):
     assert diff[-3:].max() < 0.02 * diff[peak]
 
 
-def _cli(*args: str, cwd: Path):
+def _cli(*args: str):
     return CliRunner().invoke(main, ["preview", *args], catch_exceptions=False)
 
 
 def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx):
     monkeypatch.chdir(tmp_path)
     src = str(ROOT / "spec/cloth.sway")
-    r = _cli(
-        src, "--frames", "6", "--size", "160x120", "-o", "c.gif", "--sheet", "c.png", cwd=tmp_path
-    )
+    r = _cli(src, "--frames", "6", "--size", "160x120", "-o", "c.gif", "--sheet", "c.png")
     assert r.exit_code == 0, r.output
     assert "c.gif: cloth on cloth (cloth_discard_s2), 6 frame(s) 160x120" in r.output
     with Image.open("c.gif") as gif:
@@ -177,7 +174,6 @@ def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx
         "stiffness=0.3,2",
         "-o",
         "g.png",
-        cwd=tmp_path,
     )
     assert r.exit_code == 0, r.output
     assert "(stiffness = 0.3, stiffness = 2)" in r.output
@@ -206,6 +202,7 @@ def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx
             "--grid: effect cloth has no float parameter 'softness' (it has: alpha_cutoff, shot_damping, shot_radius, stiffness)",
         ),
         (["--param", "stiffness=abc"], "stiffness='abc' is not a number"),
+        (["--param", "stiffness=0.01"], "--param: stiffness = 0.01 is outside [0.05, 10]"),
         (["--size", "10x10"], "'10x10': give WIDTHxHEIGHT, each 16..4096"),
         (["--camera", "zoom=2"], "unknown camera key 'zoom'"),
         (["-o", "c.mp4"], "c.mp4: write .gif (the animation) or .png (a contact sheet)"),

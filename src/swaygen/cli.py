@@ -670,8 +670,20 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     help="FILE.gif (animation) or FILE.png (contact sheet only); for a folder SOURCE, a "
     "folder that gets <effect>.gif each. Default: <effect>.gif here (previews/ for a folder).",
 )
-@click.option("--frames", type=click.IntRange(1, 2000), default=48, show_default=True)
-@click.option("--fps", type=click.FloatRange(1, 100), default=16.0, show_default=True)
+@click.option(
+    "--frames",
+    type=click.IntRange(1, 2000),
+    default=48,
+    show_default=True,
+    help="Frames in the clip.",
+)
+@click.option(
+    "--fps",
+    type=click.FloatRange(1, 100),
+    default=16.0,
+    show_default=True,
+    help="Frames a second (GIF delays are in 10 ms steps).",
+)
 @click.option(
     "--size", default="320x240", show_default=True, callback=_size, help="WIDTHxHEIGHT per cell."
 )

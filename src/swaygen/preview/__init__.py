@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import media
-from .render import Camera, NoGPU, Renderer, open_context
+from .render import Camera, NoGPU, Renderer, open_context, set_uniform
 from .scenario import Scenario
 from .scenes import SCENES, Scene, marker, paint_channels, scene_for
 
@@ -245,23 +245,23 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
         fixed[u["name"]] = value
     bind = {u["name"]: u["bind"][TARGET] for u in variant["uniforms"]}
     for uname, value in fixed.items():
-        _set(prog, bind[uname], value)
+        set_uniform(prog, bind[uname], value)
     sem = {s: bind[u["name"]] for s, u in uniforms.items()}
     if "albedo" in sem and sem["albedo"] in prog:
         prog[sem["albedo"]].value = 0
     texture.use(0)
-    _set(prog, sem.get("model"), np.eye(4), matrix=True)
-    _set(prog, sem.get("view_projection"), vp, matrix=True)
+    set_uniform(prog, sem.get("model"), np.eye(4), matrix=True)
+    set_uniform(prog, sem.get("view_projection"), vp, matrix=True)
     frames, walker_positions = [], []
     for t in times:
-        _set(prog, sem.get("time"), t % period)
-        _set(prog, sem.get("wind"), scenario.wind_at(t, scene))
+        set_uniform(prog, sem.get("time"), t % period)
+        set_uniform(prog, sem.get("wind"), scenario.wind_at(t, scene))
         ppos, pmov = scenario.players_at(t, max(slots["players"], 1), scene)
-        _set(prog, sem.get("player_position"), ppos[: slots["players"]])
-        _set(prog, sem.get("player_movement"), pmov[: slots["players"]])
+        set_uniform(prog, sem.get("player_position"), ppos[: slots["players"]])
+        set_uniform(prog, sem.get("player_movement"), pmov[: slots["players"]])
         spos, svec = scenario.shots_at(t, slots["shots"], scene, hit_time)
-        _set(prog, sem.get("shot_position"), spos)
-        _set(prog, sem.get("shot_vector"), svec)
+        set_uniform(prog, sem.get("shot_position"), spos)
+        set_uniform(prog, sem.get("shot_vector"), svec)
         renderer.begin(cam)
         shown = []
         if scenario.markers:
@@ -281,14 +281,3 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
         vao.release()
     prog.release()
     return frames, walker_positions
-
-
-def _set(prog, name: str | None, value, matrix: bool = False) -> None:
-    if name is None or name not in prog:
-        return
-    v = np.asarray(value, dtype="f4")
-    if v.size == 0:
-        return
-    if matrix:
-        v = v.T
-    prog[name].write(np.ascontiguousarray(v).tobytes())

@@ -169,11 +169,14 @@ def fragment_source(variant: dict) -> str:
     )
 
 
-def _write(prog, name: str, value, is_matrix: bool = False) -> None:
-    if name not in prog:
-        return  # optimised away by the compiler
+def set_uniform(prog, name: str | None, value, matrix: bool = False) -> None:
+    """Write a uniform by name; one the compiler optimised away (or no name) is skipped."""
+    if name is None or name not in prog:
+        return
     v = np.asarray(value, dtype="f4")
-    if is_matrix:
+    if v.size == 0:
+        return  # an array of 0 slots
+    if matrix:
         v = v.T  # GL wants column-major
     prog[name].write(np.ascontiguousarray(v).tobytes())
 
@@ -228,9 +231,9 @@ class Renderer:
         vp = camera.view_projection()
         inverse = np.linalg.inv(vp)
         for prog in self._programs:
-            _write(prog, "sway_preview_inverse_vp", inverse, is_matrix=True)
-            _write(prog, "sway_preview_viewport", self.size)
-            _write(prog, "sway_preview_eye", camera.eye)
+            set_uniform(prog, "sway_preview_inverse_vp", inverse, matrix=True)
+            set_uniform(prog, "sway_preview_viewport", self.size)
+            set_uniform(prog, "sway_preview_eye", camera.eye)
         return vp
 
     def use_programs(self, *programs) -> None:
@@ -241,9 +244,9 @@ class Renderer:
         self.ctx.disable(self._mgl.BLEND)
         self.ctx.enable(self._mgl.DEPTH_TEST)
         self.ctx.depth_mask = True
-        _write(self.props, "view_projection", vp, is_matrix=True)
+        set_uniform(self.props, "view_projection", vp, matrix=True)
         for vao, model in items:
-            _write(self.props, "model", model, is_matrix=True)
+            set_uniform(self.props, "model", model, matrix=True)
             vao.render(self._mgl.TRIANGLES)
 
     def draw_effect(self, vao, pipeline: dict) -> None:

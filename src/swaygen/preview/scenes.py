@@ -291,20 +291,29 @@ def _sheet(nu: int, nv: int, corner, along_u, along_v, normal) -> tuple[np.ndarr
     return u, v, p, np.tile(normal, (len(u), 1)).astype(float), tris
 
 
+def _hanging(p, nrm, tris, loose, across, free_from: float, side: float) -> Mesh:
+    """A sheet attached along one edge: `loose` runs from the attachment (0) to the free edge
+    (1), `across` along the attachment (0..1). It flutters on the free edge (from `free_from`)
+    and, the more the looser, along its two sides (within `side`). uv.x = loose (the cloth
+    spec's ripple runs from the pole outwards), uv.y = across."""
+    edge = np.maximum(
+        np.clip((loose - free_from) / (1 - free_from), 0, 1),
+        np.clip(1 - np.minimum(across, 1 - across) / side, 0, 1) * loose,
+    )
+    zero = loose * 0
+    return Mesh(
+        p,
+        nrm,
+        np.c_[loose, across],
+        tris.astype("u4"),
+        paint={"height": loose, "edge": EDGE * edge, "phase": zero, "variation": zero},
+    )
+
+
 def cloth(seed: int = 3) -> Scene:
     """A 2 x 1.6 m banner hanging from a bar between two posts; shots hit it."""
     u, v, p, nrm, tris = _sheet(48, 40, (-1, 2.0, 0), (2, 0, 0), (0, -1.6, 0), (0, 0, 1))
-    loose = v  # 0 along the bar
-    edge = np.maximum(
-        np.clip((v - 0.7) / 0.3, 0, 1), np.clip(1 - np.minimum(u, 1 - u) / 0.12, 0, 1) * v
-    )
-    mesh = Mesh(
-        p,
-        nrm,
-        np.c_[v, u],
-        tris.astype("u4"),
-        paint={"height": loose, "edge": EDGE * edge, "phase": u * 0, "variation": u * 0},
-    )
+    mesh = _hanging(p, nrm, tris, loose=v, across=u, free_from=0.7, side=0.12)  # from the bar
     posts = [
         _box((-1.1, 0, -0.04), (-1.02, 2.1, 0.04), (0.3, 0.25, 0.2)),
         _box((1.02, 0, -0.04), (1.1, 2.1, 0.04), (0.3, 0.25, 0.2)),
@@ -326,16 +335,7 @@ def cloth(seed: int = 3) -> Scene:
 def flag(seed: int = 4) -> Scene:
     """A 1.5 x 1 m flag on a 3 m pole; shots hit it."""
     u, v, p, nrm, tris = _sheet(40, 28, (0, 3.0, 0), (1.5, 0, 0), (0, -1.0, 0), (0, 0, 1))
-    edge = np.maximum(
-        np.clip((u - 0.6) / 0.4, 0, 1), np.clip(1 - np.minimum(v, 1 - v) / 0.1, 0, 1) * u
-    )
-    mesh = Mesh(
-        p,
-        nrm,
-        np.c_[u, v],
-        tris.astype("u4"),
-        paint={"height": u, "edge": EDGE * edge, "phase": u * 0, "variation": u * 0},
-    )
+    mesh = _hanging(p, nrm, tris, loose=u, across=v, free_from=0.6, side=0.1)  # from the pole
     pole = _box((-0.04, 0, -0.04), (0.0, 3.1, 0.04), (0.75, 0.75, 0.72))
     return Scene(
         "flag",
