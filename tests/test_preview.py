@@ -306,3 +306,17 @@ def test_the_readme_shows_a_small_preview_of_each_shipped_spec():
         assert gif.stat().st_size < 1_000_000
         with Image.open(gif) as image:
             assert (image.size, image.n_frames) == ((320, 240), 48)
+
+
+def test_blend_variants_draw_back_to_front_like_the_discard_ones(ctx):
+    # The albedo is opaque: a blend variant (no depth writes, sorted back to front) must look
+    # like its discard twin, and a grid of variants labels each cell with its name.
+    (touch,) = swaygen.compile_file(
+        ROOT / "spec/thesis/touch.sway", targets=["glsl300es"], variant_filter="players=1"
+    )
+    r = render(touch, Scenario(frames=1), SIZE, grid="variants", ctx=ctx)
+    assert [c.label for c in r.cells] == ["touch_discard_p1", "touch_blend_p1"]
+    frame = r.frames[0]
+    assert frame.shape == (16 + 120, 2 * 160 + 2, 3)
+    discard, blend = frame[16:, :160], frame[16:, 162:]
+    assert _changed(discard, blend).mean() < 0.02

@@ -115,15 +115,13 @@ highp vec3 sway_preview_facet() {{
 
 _FRAGMENT = """#version 300 es
 precision highp float;
-uniform sampler2D {albedo};
-uniform vec4 {tint};
-uniform float {alpha_cutoff};
+{declarations}
 in vec2 sway_uv;
 {normal_in}
 out vec4 sway_preview_color;
 {lighting}
 void main() {{
-    vec4 c = texture({albedo}, sway_uv) * {tint};
+    vec4 c = {albedo};
     {alpha_test}
     sway_preview_color = vec4(sway_preview_lit(c.rgb, {normal}), c.a);
 }}
@@ -153,18 +151,24 @@ _PROP_FRAGMENT = (
 
 def fragment_source(variant: dict) -> str:
     """The preview's fragment stage for a variant, with the manifest's names for the
-    fragment-stage uniforms and the varyings the emitted vertex stage writes."""
+    fragment-stage uniforms it has (`alpha_cutoff` only in discard variants) and the varyings
+    the emitted vertex stage writes."""
     names = {u["semantic"]: u["bind"]["glsl300es"] for u in variant["uniforms"]}
     has_normal = any(v["name"] == "sway_normal" for v in variant.get("varyings", []))
+    types = {"albedo": "sampler2D", "tint": "vec4", "alpha_cutoff": "float"}
+    declarations = "\n".join(f"uniform {types[k]} {names[k]};" for k in types if k in names)
+    albedo = f"texture({names['albedo']}, sway_uv)" if "albedo" in names else "vec4(1.0)"
+    if "tint" in names:
+        albedo += f" * {names['tint']}"
+    alpha_test = ""
+    if variant["alpha"] == "discard" and "alpha_cutoff" in names:
+        alpha_test = f"if (c.a < {names['alpha_cutoff']}) discard;"
     return _FRAGMENT.format(
-        albedo=names["albedo"],
-        tint=names["tint"],
-        alpha_cutoff=names["alpha_cutoff"],
+        declarations=declarations,
+        albedo=albedo,
         normal_in="in vec3 sway_normal;" if has_normal else "",
         normal="normalize(sway_normal)" if has_normal else "sway_preview_facet()",
-        alpha_test=f"if (c.a < {names['alpha_cutoff']}) discard;"
-        if variant["alpha"] == "discard"
-        else "",
+        alpha_test=alpha_test,
         lighting=_LIGHTING,
     )
 
