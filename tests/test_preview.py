@@ -220,6 +220,34 @@ def test_bad_options_exit_2_and_write_nothing(tmp_path, monkeypatch, args, messa
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_folder_gets_a_gif_per_effect_and_no_single_sheet(tmp_path, monkeypatch, ctx):
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(
+        main,
+        [
+            "preview",
+            str(ROOT / "spec/thesis"),
+            "--frames",
+            "2",
+            "--size",
+            "32x24",
+            "--sheet",
+            "s.png",
+        ],
+    )
+    assert r.exit_code == 2 and "--sheet needs one effect" in r.output
+    r = CliRunner().invoke(
+        main,
+        ["preview", str(ROOT / "spec/thesis"), "--frames", "2", "--size", "32x24", "-o", "out"],
+    )
+    assert r.exit_code == 0, r.output
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "shot.gif",
+        "touch.gif",
+        "wind.gif",
+    ]
+
+
 def test_a_broken_source_exits_2(tmp_path):
     bad = tmp_path / "bad.sway"
     bad.write_text("effect e { displace = vec3(stifness) }\n")

@@ -799,6 +799,10 @@ def preview(
             raise click.UsageError(
                 f"{source} has {len(effects)} effect(s): -o names a folder (each gets <effect>.gif)"
             )
+        if sheet is not None:
+            raise click.UsageError(
+                "--sheet needs one effect: for a folder, use -o FILE.png per effect"
+            )
         targets = [outdir / f"{ce.name}.gif" for ce in effects]
     else:
         targets = [out_path or Path(f"{effects[0].name}.gif")]
@@ -859,7 +863,7 @@ def preview(
                 media.write(target, media.sheet_bytes(result.frames, result.times))
             else:
                 media.write(target, media.gif_bytes(result.frames, fps))
-            if sheet is not None and not many:
+            if sheet is not None:
                 media.write(sheet, media.sheet_bytes(result.frames, result.times))
         except OSError as exc:
             err.print(
