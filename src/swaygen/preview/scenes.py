@@ -310,7 +310,7 @@ def _hanging(p, nrm, tris, loose, across, free_from: float, side: float) -> Mesh
     )
 
 
-def cloth(seed: int = 3) -> Scene:
+def cloth() -> Scene:
     """A 2 x 1.6 m banner hanging from a bar between two posts; shots hit it."""
     u, v, p, nrm, tris = _sheet(48, 40, (-1, 2.0, 0), (2, 0, 0), (0, -1.6, 0), (0, 0, 1))
     mesh = _hanging(p, nrm, tris, loose=v, across=u, free_from=0.7, side=0.12)  # from the bar
@@ -332,7 +332,7 @@ def cloth(seed: int = 3) -> Scene:
     )
 
 
-def flag(seed: int = 4) -> Scene:
+def flag() -> Scene:
     """A 1.5 x 1 m flag on a 3 m pole; shots hit it."""
     u, v, p, nrm, tris = _sheet(40, 28, (0, 3.0, 0), (1.5, 0, 0), (0, -1.0, 0), (0, 0, 1))
     mesh = _hanging(p, nrm, tris, loose=u, across=v, free_from=0.6, side=0.1)  # from the pole
@@ -351,7 +351,7 @@ def flag(seed: int = 4) -> Scene:
     )
 
 
-def tent(seed: int = 5) -> Scene:
+def tent() -> Scene:
     """A 2.4 m ridge tent like the thesis's: pegged at the ground, held at the ridge ends."""
     nu, nv = 36, 18
     meshes_p, meshes_n, meshes_uv, loose, edge, tris_all = [], [], [], [], [], []
