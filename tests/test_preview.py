@@ -278,6 +278,8 @@ def test_no_software_gpu_is_one_error_line_and_exit_2(tmp_path):
         env=env,
         timeout=120,
     )
+    if proc.returncode == 0:  # EGL here is not libglvnd's, which reads that variable
+        unavailable("libglvnd's EGL (to hide the EGL driver)", "the context opened anyway")
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.startswith(
         "error: no software GPU: cannot open an OpenGL context through EGL"
@@ -348,3 +350,21 @@ def test_blend_variants_draw_back_to_front_like_the_discard_ones(ctx):
     assert frame.shape == (16 + 120, 2 * 160 + 2, 3)
     discard, blend = frame[16:, :160], frame[16:, 162:]
     assert _changed(discard, blend).mean() < 0.02
+
+
+def test_an_egl_error_is_reported_without_a_traceback(tmp_path, monkeypatch):
+    import moderngl
+
+    def fail(**_kwargs):
+        raise moderngl.Error("eglInitialize failed (0x3001)")
+
+    monkeypatch.setattr(moderngl, "create_standalone_context", fail)
+    r = CliRunner().invoke(
+        main, ["preview", str(ROOT / "spec/cloth.sway"), "-o", str(tmp_path / "c.gif")]
+    )
+    assert r.exit_code == 2
+    assert r.output.startswith(
+        "error: no software GPU: cannot open an OpenGL context through EGL: eglInitialize "
+        "failed (0x3001) (Debian/Ubuntu: apt install libegl1 libegl-mesa0 libgl1-mesa-dri)"
+    )
+    assert list(tmp_path.iterdir()) == []
