@@ -7,9 +7,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, run_glsl, run_godot, run_wgsl, world_positions
 
 from swaygen.compiler import compile_file
+from swaygen.verify.gpu import (
+    ir_displaced,
+    random_case,
+    run_glsl,
+    run_godot,
+    run_wgsl,
+    world_positions,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4

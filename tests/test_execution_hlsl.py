@@ -1,5 +1,5 @@
 """The emitted HLSL and Unity ShaderLab code, compiled by glslang and run on naga + llvmpipe
-(see harness_hlsl.py), computes what the IR evaluator says."""
+(see swaygen.verify.hlsl), computes what the IR evaluator says."""
 
 from __future__ import annotations
 
@@ -7,8 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, world_positions
-from harness_hlsl import (
+
+from swaygen.compiler import compile_file
+from swaygen.verify.gpu import ir_displaced, random_case, world_positions
+from swaygen.verify.hlsl import (
     Probe,
     compile_all,
     compile_probe,
@@ -19,8 +21,6 @@ from harness_hlsl import (
     unity_probe,
     unity_values,
 )
-
-from swaygen.compiler import compile_file
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4

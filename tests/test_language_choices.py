@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, run_glsl, run_wgsl
 
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
 from swaygen.ir.nodes import walk
+from swaygen.verify.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 
 # `lean` reads `phase` and `edge_flutter` without taking them as parameters: each effect's
 # layout decides where they come from.

@@ -10,13 +10,15 @@ naga + llvmpipe, the standalone HLSL and the Unity / URP programs through glslan
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import (
-    _PROBE,
+
+from swaygen.compiler import compile_file
+from swaygen.diagnostics import SwayError
+from swaygen.verify.gpu import (
+    PROBE,
     ir_displaced,
     random_case,
     random_model,
@@ -24,10 +26,7 @@ from harness import (
     run_godot,
     run_wgsl,
 )
-from harness_hlsl import compile_all, hlsl_probe, run_probe, unity_blocks, unity_probe, unity_values
-
-from swaygen.compiler import compile_file
-from swaygen.diagnostics import SwayError
+from swaygen.verify.hlsl import run_probe, target_programs, target_values
 
 ROOT = Path(__file__).resolve().parent.parent
 TARGETS = ["hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot"]
@@ -45,19 +44,12 @@ effect shear {
 """
 
 # The harness's displacement probe, writing the displaced normal instead of the position.
-_WGSL_NORMAL_PROBE = _PROBE.replace(
+_WGSL_NORMAL_PROBE = PROBE.replace(
     "    sway_probe_out[k] = vec4<f32>(world + d, 1.0);",
     "    let n = sway_displaced_normal(world, v.position.xyz, v.normal.xyz, v.color, v.uv.xy, "
     "object.model, d);\n    sway_probe_out[k] = vec4<f32>(n, 0.0);",
 )
-assert _WGSL_NORMAL_PROBE != _PROBE
-
-
-_MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
-
-
-def _zeros(member) -> np.ndarray:
-    return np.zeros((member.count, member.floats)) if member.stride else np.zeros(member.floats)
+assert _WGSL_NORMAL_PROBE != PROBE
 
 
 def _normalize(v: np.ndarray) -> np.ndarray:
@@ -95,28 +87,14 @@ def target_normals(
     got["wgsl"] = run_wgsl(
         cv.files["wgsl"]["module"][1], variant, values, vertices, probe=_WGSL_NORMAL_PROBE
     )[:, :3]
-    probes = [("hlsl", hlsl_probe(cv.files["hlsl"]["module"][1], "vert", normal=True))]
-    for target in ("unity", "urp"):
-        shader = cv.files[target]["module"][1]
-        for k, (entry, source) in enumerate(unity_blocks(shader, variant["keywords"][target])):
-            # URP's material values sit in CBUFFER_START(UnityPerMaterial); the probe's packer
-            # reads the $Global block only, so run them as globals (the layout is the
-            # validator's business, the math is this test's).
-            source = _MATERIAL_CBUFFER.sub("", source)
-            probes.append((f"{target} block {k}", unity_probe(source, entry, normal=True)))
-    for (name, _probe), compiled in zip(probes, compile_all([p for _, p in probes]), strict=True):
-        uniforms = values if name == "hlsl" else unity_values(variant, values, name.split()[0])
-        if name.startswith("urp"):
-            # URP's own globals (fog, lights, shadow bias) feed only the entry's clip position
-            # and varyings, not the normal: zeros.
-            uniforms = {
-                **{m.name: _zeros(m) for m in compiled.members.values()},
-                **uniforms,
-            }
-        out = run_probe(compiled, uniforms, vertices)
-        got[name] = out[:, 2, :3]
-        if positions is not None:
-            positions[name] = out[:, 0, :3]
+    for target in ("hlsl", "unity", "urp"):
+        _labels, compiled = target_programs(target, cv, variant, normal=True)
+        for k, program in enumerate(compiled):
+            name = target if target == "hlsl" else f"{target} block {k}"
+            out = run_probe(program, target_values(target, variant, values, program), vertices)
+            got[name] = out[:, 2, :3]
+            if positions is not None:
+                positions[name] = out[:, 0, :3]
     return got
 
 

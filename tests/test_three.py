@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, world_positions
 from needs import build_into, unavailable
 
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
@@ -24,6 +23,7 @@ from swaygen.compiler import compile_file
 from swaygen.targets import REGISTRY, three_fetch
 from swaygen.validate import validate_jobs
 from swaygen.validate.model import ValidationJob, ValidatorUnavailable
+from swaygen.verify.gpu import ir_displaced, random_case, world_positions
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = Path(__file__).resolve().parent / "three"

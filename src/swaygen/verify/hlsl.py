@@ -50,10 +50,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from harness import pack_vertices, wgpu_device
 
 from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
+from swaygen.verify.gpu import pack_vertices, wgpu_device
 
 ENTRY = "sway_probe"
 GLSLANG_FLAGS = ("-D", "--hlsl-dx9-compatible", "-V", "-S", "comp", "-e", ENTRY, "-q")
@@ -66,7 +66,7 @@ _REFLECTED_TYPES = {0x1406: 1, 0x8B50: 2, 0x8B51: 3, 0x8B52: 4, 0x8B5C: 16}
 # ---- the probe ----
 
 _PROBE_HEAD = """
-// ---- appended by tests/harness_hlsl.py: a compute entry that calls the emitted code ----
+// ---- appended by swaygen.verify.hlsl: a compute entry that calls the emitted code ----
 struct SwayProbeVertex { float4 position; float4 normal; float4 color; float4 uv; };
 StructuredBuffer<SwayProbeVertex> sway_probe_in : register(t0, space1);
 RWStructuredBuffer<float4> sway_probe_out : register(u1, space1);
@@ -468,6 +468,54 @@ def run_probe(
     dev.queue.submit([enc.finish()])
     out = np.frombuffer(dev.queue.read_buffer(vout), dtype="f4").reshape(n, k, 4)
     return out.astype(np.float64)
+
+
+# ---- every program of a target ----
+
+# URP's material values sit in CBUFFER_START(UnityPerMaterial); pack_globals reads the $Global
+# block only, so the probes run them as globals (the layout is the validator's business, the
+# math is the probe's).
+_MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
+
+
+def target_probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[str, Probe]]:
+    """(label, probe) of every program `target` (hlsl, unity or urp) has for one compiled
+    variant (`variant`: its manifest entry): the standalone vertex entry, or each program
+    block in the variant's keyword combination."""
+    shader = cv.files[target]["module"]
+    if target == "hlsl":
+        entry = variant["entry_points"]["hlsl"]["vertex"]
+        return [(shader[0], hlsl_probe(shader[1], entry, normal=normal))]
+    out = []
+    for k, (entry, source) in enumerate(unity_blocks(shader[1], variant["keywords"][target])):
+        if target == "urp":
+            source = _MATERIAL_CBUFFER.sub("", source)
+        out.append((f"{shader[0]} block {k} ({entry})", unity_probe(source, entry, normal=normal)))
+    return out
+
+
+def target_programs(target: str, cv, variant: dict, normal: bool = False):
+    """(labels, compiled programs) of target_probes, compiled in parallel."""
+    probes = target_probes(target, cv, variant, normal)
+    return [label for label, _ in probes], compile_all([p for _, p in probes])
+
+
+def _zeros(member: Member) -> np.ndarray:
+    return np.zeros((member.count, member.floats)) if member.stride else np.zeros(member.floats)
+
+
+def target_values(
+    target: str, variant: dict, values: Mapping[str, np.ndarray], compiled: Compiled
+) -> dict[str, np.ndarray]:
+    """The uniform values a program of `target` reads, by its own names. URP's own globals
+    (fog, lights, shadow bias) feed only the entry's clip position and varyings, not the
+    displacement or its normal: zeros."""
+    if target == "hlsl":
+        return dict(values)
+    out = unity_values(variant, values, target)
+    if target == "urp":
+        out = {**{m.name: _zeros(m) for m in compiled.members.values()}, **out}
+    return out
 
 
 # ---- Unity's built-in uniforms ----

@@ -176,7 +176,7 @@ def wgpu_device():
     return _DEVICE
 
 
-_PROBE = """
+PROBE = """
 struct SwayProbeVertex { position: vec4<f32>, normal: vec4<f32>, color: vec4<f32>, uv: vec4<f32>, }
 @group(3) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
 @group(3) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
@@ -191,7 +191,7 @@ fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 """
 # The offset alone: far from the origin a float32 world + offset hides the offset's precision.
-OFFSET_PROBE = _PROBE.replace("vec4<f32>(world + d, 1.0)", "vec4<f32>(d, 1.0)")
+OFFSET_PROBE = PROBE.replace("vec4<f32>(world + d, 1.0)", "vec4<f32>(d, 1.0)")
 
 
 def pack_wgsl_uniforms(variant: dict, values: dict) -> dict[int, bytes]:
@@ -217,10 +217,10 @@ PROBE_GROUP = 3  # after the manifest's groups (0 frame, 1 material, 2 object)
 
 
 def run_wgsl(
-    module_src: str, variant: dict, values: dict, vertices: dict, probe: str = _PROBE
+    module_src: str, variant: dict, values: dict, vertices: dict, probe: str = PROBE
 ) -> np.ndarray:
     """Run the module's sway_displacement on every vertex, in a compute entry appended to it
-    (`probe`, writing one vec4 per vertex: _PROBE the displaced world position, OFFSET_PROBE the
+    (`probe`, writing one vec4 per vertex: PROBE the displaced world position, OFFSET_PROBE the
     offset alone), with bind group layouts built from the manifest (not from the shader:
     layout="auto" would drop bindings the displacement does not read)."""
     import wgpu
