@@ -6,6 +6,8 @@ Values are arrays shaped (vertices, components) in float64; uniforms are given b
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from swaygen.ir.builtins import BUILTINS
@@ -24,28 +26,55 @@ def evaluate(
     vertex, say), an array input included: all its slots hold that row's value (one player,
     one shot)."""
     n = len(vertex["world"])
-    return _eval(root, uniforms, vertex, n, {}, per_row)
+    return _eval(root, uniforms, vertex, n, {}, per_row, None)[0]
 
 
-def _eval(root: Node, uniforms, vertex, n: int, env: dict[int, int], per_row: bool) -> np.ndarray:
+# (node, its value, its arguments' values, their error bounds) -> the node's error bound; for a
+# sum node the "arguments" are the loop body's value at each index.
+ErrorRule = Callable[[Node, np.ndarray, list[np.ndarray], list[np.ndarray]], np.ndarray]
+
+
+def evaluate_with_error(
+    root: Node,
+    uniforms: dict[str, np.ndarray | float],
+    vertex: dict[str, np.ndarray],
+    rule: ErrorRule,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The displacement (as `evaluate`) and, node by node in the same walk, an error bound
+    propagated by `rule` (swaygen.verify.accuracy: how far float32 code may be off)."""
+    n = len(vertex["world"])
+    return _eval(root, uniforms, vertex, n, {}, False, rule)
+
+
+def _eval(root: Node, uniforms, vertex, n: int, env: dict[int, int], per_row: bool, rule):
     if root.op == "sum":
-        return _sum(root, uniforms, vertex, n, env, per_row)
+        return _sum(root, uniforms, vertex, n, env, per_row, rule)
     vals: dict[int, np.ndarray] = {}
+    errs: dict[int, np.ndarray] = {}
     # each sum is a leaf here: its body needs the loop index, bound in _sum
     for node in walk(root, expand=lambda n: n.op != "sum"):
         if node.op == "sum":
-            vals[id(node)] = _sum(node, uniforms, vertex, n, env, per_row)
-        else:
-            vals[id(node)] = _node(node, vals, uniforms, vertex, n, env, per_row)
-    return vals[id(root)]
+            vals[id(node)], errs[id(node)] = _sum(node, uniforms, vertex, n, env, per_row, rule)
+            continue
+        vals[id(node)] = _node(node, vals, uniforms, vertex, n, env, per_row)
+        if rule is not None:
+            args = [id(a) for a in node.args]
+            errs[id(node)] = rule(
+                node, vals[id(node)], [vals[a] for a in args], [errs[a] for a in args]
+            )
+    return vals[id(root)], errs.get(id(root))
 
 
-def _sum(node: Node, uniforms, vertex, n: int, env, per_row: bool) -> np.ndarray:
+def _sum(node: Node, uniforms, vertex, n: int, env, per_row: bool, rule):
     _axis, loop_id, count = node.value
     total = np.zeros((n, node.type.size))
+    terms, errs = [], []
     for k in range(count):
-        total = total + _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k}, per_row)
-    return total
+        term, err = _eval(node.args[0], uniforms, vertex, n, {**env, loop_id: k}, per_row, rule)
+        total = total + term
+        terms.append(term)
+        errs.append(err)
+    return total, (rule(node, total, terms, errs) if rule is not None else None)
 
 
 def _node(node: Node, vals, uniforms, vertex, n: int, env, per_row: bool) -> np.ndarray:

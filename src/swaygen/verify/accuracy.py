@@ -1,0 +1,257 @@
+"""The tolerance of `swaygen verify`: how far float32 code on the software GPU may be from the
+float64 IR evaluator, vertex by vertex, derived from measured builtin accuracy.
+
+The measured figures (max error of each builtin on Mesa llvmpipe, GLSL ES 3.00 through moderngl
+and WGSL through wgpu/naga, which on this machine is llvmpipe through wgpu's GL backend; both
+paths gave the same figures) come from
+
+    PYTHONPATH=src python bench/gpu_accuracy.py
+
+on Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits). A float32 ulp is 2^-23 2^floor(log2 |x|), so
+k ulps is at most k 2^-23 |x| (`_ulps`). Each figure is the bench's (seeded: the same draws
+every run) or, where an earlier version of its draws saw more, that, rounded up in its last
+digit; tests/test_verify.py checks that each still bounds what the bench measures.
+
+The bound is a forward (running) error analysis over the IR, node by node (see `rule`): every
+node's error bound is what its arguments' bounds can move its exact value by (a Lipschitz or
+monotonicity argument per operation, exact across the jumps of floor/step/sign/select), plus
+its own rounding: U |v| for IEEE float32 + - * (U = 2^-24, measured 0.5 ulp), the measured
+figure for each builtin. Inputs carry their float32 rounding (exactly: |f32(x) - x|) and the
+world position the rounding of the 4x4 product the shader computes (gamma_4 |M| |p|, Higham's
+gamma_n = n U / (1 - n U)). Nothing here is a fitted factor: a GPU result outside the bound
+means the emitted code does not compute what the IR says (or the GPU is less accurate than
+measured: rerun the bench).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swaygen.ir.nodes import Node
+
+U = 2.0**-24  # unit roundoff of float32 (round to nearest): + - * measured at 0.5 ulp
+
+# Max abs error of sin and cos over |x| bins (upper bound of |x|, error), both paths; the
+# error stays at ~1.3 ulp of 1 up to 1e6 rad (llvmpipe reduces the argument exactly enough).
+# Measured 7.74e-08 at most; beyond 1e6 rad nothing was measured: the bound is 2.
+SIN_COS_ABS = ((1e6, 7.8e-08),)
+# Max error in ulps of exp(x), binned by |x log2 e| (llvmpipe computes exp2(x log2 e), whose
+# error grows with the exponent), and of pow(x, y), x > 0, binned by |y log2 x|.
+EXP_ULPS = ((1.0, 3.4), (4.0, 4.6), (16.0, 9.9), (64.0, 33.0), (126.0, 65.0))
+EXP_UNDERFLOW_ABS = 1.18e-38  # x log2 e in [-1000, -126]: 0 or subnormal (2^-126 = 1.175e-38)
+POW_ULPS = ((1.0, 8.3), (4.0, 10.5), (16.0, 20.0), (64.0, 61.0), (126.0, 120.0))
+SQRT_ULPS = 0.5  # x in [0, 1e6]
+DIVIDE_ULPS = 0.5  # a in [-1e3, 1e3], |b| in [1e-3, 1e3]
+LENGTH_ULPS = 1.4  # vec3, |v| in [1e-5, 1e5]
+NORMALIZE_ABS = 1.6e-07  # per component of the unit result, |v| in [1e-5, 1e5]
+FRACT_ABS = 3.0e-08  # x in [-1, 1]: 1 - tiny rounds (0 for |x| in [1, 1e5])
+FLOOR_ABS = 0.0  # exact
+
+
+def gamma(n: int) -> float:
+    return n * U / (1 - n * U)
+
+
+def _ulps(k: float, v: np.ndarray) -> np.ndarray:
+    return k * 2.0**-23 * np.abs(v)
+
+
+def _binned(table, x: np.ndarray) -> np.ndarray:
+    """The figure of the bin holding each |x|; inf beyond the last (not measured)."""
+    out = np.full(np.shape(x), np.inf)
+    for hi, figure in reversed(table):
+        out = np.where(np.abs(x) <= hi, figure, out)
+    return out
+
+
+def representation_error(v: np.ndarray) -> np.ndarray:
+    """|f32(v) - v|: a constant or input, as the GPU holds it."""
+    v = np.asarray(v, dtype=np.float64)
+    with np.errstate(over="ignore"):
+        return np.abs(v.astype(np.float32).astype(np.float64) - v)
+
+
+def world_error(model: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """Bound on the float32 world position `model * vec4(position, 1)` per vertex and
+    component: the inputs' rounding through the product, and the product's own (gamma_4)."""
+    p = np.c_[position, np.ones(len(position))]
+    m = np.abs(model)
+    dm, dp = representation_error(model), representation_error(p)
+    return ((dm @ np.abs(p).T + m @ dp.T + gamma(4) * (m @ np.abs(p).T)).T)[:, :3]
+
+
+def transform_round_trip(model: np.ndarray, moved: np.ndarray, displaced: np.ndarray) -> np.ndarray:
+    """Extra error of a target that takes `moved` (the world offset, or the displaced world
+    position) back to object space and the result to world space again (Godot, Unity's
+    Surface Shader): the inverse's entries off by up to 8 U (Godot inverts on the GPU by
+    cofactors and one division; Unity rounds a float64 inverse: U), the two 3- or 4-term
+    products gamma_4 each, and the model matrix's own rounding."""
+    m = np.abs(model[:3, :3])
+    inv = np.abs(np.linalg.inv(model[:3, :3]))
+    back = (8 * U + gamma(4)) * (np.abs(moved) @ inv.T)  # error of the object-space result
+    obj = np.abs(displaced) @ inv.T + np.abs(model[:3, 3]) @ inv.T
+    return back @ m.T + (gamma(4) + U) * (obj @ m.T + np.abs(model[:3, 3]))
+
+
+def rule_for(vertex_errors: dict[str, np.ndarray]):
+    """The per-node error rule (swaygen.ir.evaluate.evaluate_with_error) for vertex values
+    whose error bounds are `vertex_errors` (world; the others are float32 attributes)."""
+
+    def rule(node: Node, v: np.ndarray, args: list, errs: list) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            out = _rule(node, v, args, errs, vertex_errors)
+        # no bound where it is undefined (a bound times an exact 0 is handled by _mul)
+        return np.nan_to_num(out, nan=np.inf, posinf=np.inf)
+
+    return rule
+
+
+def _rule(node: Node, v, args, errs, vertex_errors) -> np.ndarray:
+    op = node.op
+    if op in ("const", "uniform", "index"):
+        return representation_error(v)
+    if op == "vertex":
+        if node.value in vertex_errors:
+            return np.asarray(vertex_errors[node.value]).reshape(v.shape)
+        return representation_error(v)
+    if op == "loopvar":
+        return np.zeros_like(v, dtype=np.float64)
+    if op == "sum":  # recursive summation of the loop's terms: gamma_n sum |term|
+        total_abs = sum(np.abs(t) for t in args)
+        return sum(errs) + gamma(len(args)) * total_abs
+    if op == "neg":
+        return errs[0]
+    if op == "swizzle":
+        return errs[0][:, ["xyzw".index(c) for c in node.value]]
+    if op == "vec":
+        return np.concatenate(errs, axis=1)
+    if op == "splat":
+        return np.repeat(errs[0], node.type.size, axis=1)
+    if op == "binop":
+        (a, b), (ea, eb) = args, errs
+        if node.value in "+-":
+            return ea + eb + U * np.abs(v)
+        if node.value == "*":
+            return _mul(np.abs(a), eb) + _mul(np.abs(b), ea) + _mul(ea, eb) + U * np.abs(v)
+        # a/b - (a + da)/(b + db) = (da - v db) / (b + db)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            moved = (ea + np.abs(v) * eb) / (np.abs(b) - eb)
+        moved = np.where(np.abs(b) > eb, moved, np.inf)
+        return moved + _ulps(DIVIDE_ULPS, np.abs(v) + moved)
+    if op == "compare":  # 1 where the comparison may come out the other way
+        (a, b), (ea, eb) = args, errs
+        return (np.abs(a - b) <= ea + eb).astype(np.float64)
+    if op == "select":
+        (_c, x, y), (ec, ex, ey) = args, errs
+        chosen = np.where(_c > 0.5, ex, ey)
+        return np.where(ec > 0, np.abs(x - y) + np.maximum(ex, ey), chosen)
+    if op == "call":
+        return _call(node.value, v, args, errs)
+    raise AssertionError(f"no error rule for {op}")
+
+
+def _mul(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """x y, with 0 where either is exactly 0 (an unbounded error times an exact 0 is 0)."""
+    return np.where((x == 0) | (y == 0), 0.0, x * y)
+
+
+def _jump(fn, x: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """How far a nondecreasing step function moves over [x - e, x + e]."""
+    return fn(x + e) - fn(x - e)
+
+
+def _call(name: str, v, args, errs) -> np.ndarray:
+    a = args[0]
+    ea = errs[0]
+    if name in ("sin", "cos"):  # Lipschitz 1, never more than 2 apart
+        return np.minimum(ea, 2.0) + np.minimum(_binned(SIN_COS_ABS, np.abs(a) + ea), 2.0)
+    if name == "exp":
+        with np.errstate(over="ignore"):
+            moved = np.abs(v) * np.expm1(ea)
+        exponent = (a + np.sign(a) * ea) * np.log2(np.e)
+        rounding = _ulps(1.0, np.abs(v) + moved) * _binned(EXP_ULPS, exponent)
+        return moved + np.where(exponent < -126, EXP_UNDERFLOW_ABS, rounding)
+    if name == "pow":  # monotone in each argument for x >= 0: the box's corners bound it
+        y, ey = args[1], errs[1]
+        lo_x, hi_x = np.maximum(a - ea, 0.0), a + ea
+        with np.errstate(all="ignore"):
+            corners = [np.power(x, w) for x in (lo_x, hi_x) for w in (y - ey, y + ey)]
+            moved = np.max([np.abs(c - v) for c in corners], axis=0)
+            exponent = np.abs(y) * np.abs(np.log2(np.maximum(a, 1e-38))) + 1.0
+        return np.nan_to_num(moved, nan=np.inf) + _ulps(1.0, np.abs(v) + moved) * _binned(
+            POW_ULPS, exponent
+        )
+    if name == "sqrt":  # |sqrt(x + e) - sqrt(x)| <= min(sqrt(e), e / sqrt(x))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            moved = np.minimum(np.sqrt(ea), np.where(a > 0, ea / np.sqrt(np.abs(a)), np.inf))
+        return moved + _ulps(SQRT_ULPS, np.abs(v) + moved)
+    if name == "abs":
+        return ea
+    if name == "sign":
+        return np.where(np.abs(a) <= ea, 2.0, 0.0)
+    if name == "floor":
+        return _jump(np.floor, a, ea) + FLOOR_ABS
+    if name == "fract":  # x - floor(x): the argument's error, and floor's jump
+        return ea + _jump(np.floor, a, ea) + FRACT_ABS
+    if name == "saturate":
+        return ea
+    if name in ("min", "max"):
+        return np.maximum(ea, errs[1])
+    if name == "clamp":
+        return np.maximum(np.maximum(ea, errs[1]), errs[2])
+    if name == "step":  # step(edge, x): 1 where x may fall on the other side of the edge
+        x, ex = args[1], errs[1]
+        return np.where(np.abs(x - a) <= ex + ea, 1.0, 0.0)
+    if name == "mix":  # a (1 - t) + b t, or a + t (b - a): gamma_4 covers either form
+        b, t = args[1], args[2]
+        eb, et = errs[1], errs[2]
+        moved = ea * np.abs(1 - t) + eb * np.abs(t) + (np.abs(b - a) + ea + eb) * et
+        return moved + gamma(4) * (np.abs(a) + np.abs(b)) * (1 + np.abs(t))
+    if name == "smoothstep":
+        # nondecreasing in x and nonincreasing in both edges (e0 < e1): the box's two extreme
+        # corners bound it; rounding: the quotient (gamma_3 of t <= 1) through the cubic's
+        # slope <= 1.5, and the cubic's five operations on values <= 3 (3 gamma_5)
+        from swaygen.ir.builtins import BUILTINS
+
+        fn = BUILTINS["smoothstep"].np_fn
+        e1, x = args[1], args[2]
+        ee1, ex = errs[1], errs[2]
+        with np.errstate(all="ignore"):
+            hi = fn(a - ea, e1 - ee1, x + ex)
+            lo = fn(a + ea, e1 + ee1, x - ex)
+        moved = np.nan_to_num(np.maximum(np.abs(hi - v), np.abs(v - lo)), nan=1.0)
+        return np.minimum(moved, 1.0) + 1.5 * gamma(3) + 3 * gamma(5)
+    if name == "length":
+        moved = np.linalg.norm(ea, axis=1, keepdims=True)
+        return moved + _ulps(LENGTH_ULPS, np.abs(v) + moved)
+    if name == "distance":
+        b, eb = args[1], errs[1]
+        diff_err = ea + eb + U * (np.abs(a) + np.abs(b))  # the subtraction's rounding too
+        moved = np.linalg.norm(diff_err, axis=1, keepdims=True)
+        return moved + _ulps(LENGTH_ULPS, np.abs(v) + moved)
+    if name == "dot":
+        b, eb = args[1], errs[1]
+        moved = (np.abs(a) * eb + np.abs(b) * ea + ea * eb).sum(axis=1, keepdims=True)
+        return moved + gamma(a.shape[1]) * (np.abs(a * b)).sum(axis=1, keepdims=True)
+    if name == "normalize":  # |n(v + d) - n(v)| <= 2 |d| / |v|, and at most 2
+        norm = np.linalg.norm(a, axis=1, keepdims=True)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            moved = np.minimum(2 * np.linalg.norm(ea, axis=1, keepdims=True) / norm, 2.0)
+        moved = np.nan_to_num(moved, nan=2.0)
+        return np.repeat(moved, a.shape[1], axis=1) + NORMALIZE_ABS
+    if name == "cross":
+        b, eb = args[1], errs[1]
+        out = np.zeros_like(v)
+        for i in range(3):
+            j, k = (i + 1) % 3, (i + 2) % 3
+            terms = (
+                np.abs(a[:, j]) * eb[:, k]
+                + np.abs(b[:, k]) * ea[:, j]
+                + ea[:, j] * eb[:, k]
+                + np.abs(a[:, k]) * eb[:, j]
+                + np.abs(b[:, j]) * ea[:, k]
+                + ea[:, k] * eb[:, j]
+            )
+            out[:, i] = terms + gamma(2) * (np.abs(a[:, j] * b[:, k]) + np.abs(a[:, k] * b[:, j]))
+        return out
+    raise AssertionError(f"no error rule for builtin {name}")
