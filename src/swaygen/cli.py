@@ -1,4 +1,4 @@
-"""Command line: swaygen build | validate | targets | explain.
+"""Command line: swaygen build | validate | verify | targets | explain.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it).
@@ -134,7 +134,8 @@ def main() -> None:
 
     Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab,
     GLSL ES 1.00, GLSL ES 3.00 and WGSL for every variant, a manifest.json per effect, and
-    validates every file with real compilers (glslang, spirv-val, Mesa, naga).
+    validates every file with real compilers (glslang, spirv-val, Mesa, naga); `verify` runs
+    the emitted code on software GPUs against the effect's own evaluation.
     """
 
 
@@ -445,6 +446,68 @@ def _shown(path: Path) -> str:
         return str(path.resolve().relative_to(Path.cwd()))
     except ValueError:
         return str(path)
+
+
+@main.command()
+@click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+@click.option(
+    "-t",
+    "--target",
+    "targets",
+    multiple=True,
+    help="Run only this target (repeatable; default: every target verify runs).",
+)
+@click.option(
+    "--variant",
+    "variant_filter",
+    default=None,
+    help="Only variants whose name matches this glob, or axis=value terms (as for build).",
+    callback=_check_variant_filter,
+)
+@_include_option
+@click.option(
+    "--cases",
+    type=click.IntRange(1, 100),
+    default=2,
+    show_default=True,
+    help="Random cases (uniforms and vertices) per variant.",
+)
+@click.option(
+    "--vertices",
+    "vertex_count",
+    type=click.IntRange(1, 65536),
+    default=256,
+    show_default=True,
+    help="Random vertices per case.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random cases.")
+def verify(sources, targets, variant_filter, include, cases, vertex_count, seed) -> None:
+    """Run every target's emitted code on the software GPUs against the IR evaluator.
+
+    For each variant of each effect in SOURCES (files or folders; default: spec/): random
+    vertices, parameters within their declared ranges, wind, time, players and shots within
+    the documented input ranges; each target's displaced world positions are compared with the
+    IR's (float64), vertex by vertex, against an error bound derived from the measured accuracy
+    of the software GPU's builtins (see README, "Checking the emitted code"). Prints, per target
+    and variant, the max abs and relative error, the worst vertex and the error over its bound.
+    Exit 1 if any target exceeds its bound, 2 on bad input.
+    """
+    from swaygen.verify.report import run_verify
+
+    sys.exit(
+        run_verify(
+            out,
+            err,
+            list(sources) or None,
+            list(targets) or None,
+            variant_filter,
+            list(include),
+            cases,
+            vertex_count,
+            seed,
+            _report_sway_error,
+        )
+    )
 
 
 @main.command()

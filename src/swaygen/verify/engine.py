@@ -1,0 +1,262 @@
+"""`swaygen verify`: run every target's emitted code on the software GPUs and compare the
+displaced world positions with the IR evaluator, vertex by vertex, within the error bound of
+swaygen.verify.accuracy.
+
+How each target runs (the test suite's execution checks use the same runners):
+- glsl100, glsl300es: the vertex shader on Mesa (moderngl), transform feedback of gl_Position;
+- wgsl: the module's sway_displacement in a compute entry, through wgpu (naga, llvmpipe);
+- hlsl, unity, urp: a compute entry calling the emitted code, glslang (HLSL -> SPIR-V),
+  spirv-val, wgpu (swaygen.verify.hlsl); unity in the variant's keyword combination, urp in
+  every pass's program;
+- godot: the .gdshader's vertex(), Godot's built-ins bound by the manifest's Godot names, on
+  Mesa (swaygen.verify.gpu.run_godot).
+three.js is not run here: its chunks run inside three.js's own shaders (tests/test_three.py
+runs them in headless Chromium).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from swaygen.ir.evaluate import evaluate_with_error
+from swaygen.ir.uniforms import INPUT_RANGES, VERTEX_RANGES
+from swaygen.verify import accuracy
+from swaygen.verify.gpu import random_model, run_glsl, run_godot, run_wgsl, world_positions
+
+RUN_TARGETS = ("hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot")
+NOT_RUN = {
+    "three": "its chunks run inside three.js's materials (tests/test_three.py checks them in "
+    "headless Chromium)"
+}
+# Targets that take the displacement back to object space and out again (see
+# accuracy.transform_round_trip): what they take back.
+ROUND_TRIP = {"unity": "displaced", "godot": "offset"}
+# The scene of a case: a mesh SCENE metres across around an origin up to FAR metres out
+# (within VERTEX_RANGES), players and shots among its vertices.
+SCENE = 2.0
+FAR = 1e4
+assert FAR <= VERTEX_RANGES["world"][1]
+
+
+@dataclass
+class Row:
+    """One target and variant: the worst over its cases and programs."""
+
+    effect: str
+    variant: str
+    target: str
+    vertices: int = 0  # compared, over all cases and programs
+    max_abs: float = 0.0  # max |GPU - IR| of a displaced world coordinate (m)
+    max_rel: float = 0.0  # max_abs over the case's largest |IR offset|
+    ratio: float = 0.0  # max |GPU - IR| / bound (pass: <= 1)
+    unbounded: int = 0  # vertices where the analysis gives no bound (a division by ~0, say)
+    worst: str = ""  # which vertex, where, by how much
+
+    @property
+    def ok(self) -> bool:
+        return self.ratio <= 1.0
+
+
+def _uniform_named(mv: dict, semantic: str) -> str | None:
+    return next((u["name"] for u in mv["uniforms"] if u["semantic"] == semantic), None)
+
+
+def sample_case(mv: dict, rng: np.random.Generator, n: int = 256) -> tuple[dict, dict]:
+    """Uniform values and vertices for one variant (its manifest entry): parameters uniform
+    within their declared ranges (without one: the default), standard inputs within
+    INPUT_RANGES (ir/uniforms.py), the mesh a few metres across around an origin up to FAR
+    from the world's, players and shots among its vertices, hit times up to 20 s back on the
+    same clock. Inputs with custom semantics get [-2, 2]."""
+    origin = rng.uniform(-1, 1, 3) * 10 ** rng.uniform(0, np.log10(FAR))
+    t = rng.uniform(*INPUT_RANGES["time"][0])
+    values: dict[str, np.ndarray] = {}
+    for u in mv["uniforms"]:
+        name, semantic, ty = u["name"], u["semantic"], u["type"]
+        if ty == "texture2d":
+            continue
+        size = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}.get(ty)
+        if semantic == "model":
+            model = random_model(rng)
+            model[:3, 3] = origin
+            values[name] = model
+        elif semantic == "view_projection":
+            values[name] = np.eye(4)  # clip position = displaced world position
+        elif semantic == "time":
+            values[name] = np.array([t])
+        elif u["kind"] == "param":
+            values[name] = _param(u, rng, size)
+        elif semantic in INPUT_RANGES:
+            ranges = INPUT_RANGES[semantic]
+            count = u["count"] if u["array"] else 1
+            v = np.stack([rng.uniform(lo, hi, count) for lo, hi in _finite(ranges)], axis=1)
+            if semantic in ("player_position", "shot_position"):
+                v[:, :3] = origin + rng.uniform(-SCENE, SCENE, (count, 3))
+            if semantic == "shot_position":
+                v[:, 3] = t - rng.uniform(0, 20, count)
+            if semantic == "shot_vector":
+                d = rng.normal(size=(count, 3))
+                v[:, :3] = d / np.linalg.norm(d, axis=1, keepdims=True)
+            values[name] = v if u["array"] else v[0, :size]
+        elif u.get("default") is not None:
+            values[name] = np.atleast_1d(np.asarray(u["default"], dtype=np.float64))
+        else:
+            shape = (u["count"], 4) if u["array"] else (size,)
+            values[name] = rng.uniform(-2, 2, shape)
+    normal = rng.normal(size=(n, 3))
+    vertices = {
+        "position": rng.uniform(-SCENE, SCENE, (n, 3)),
+        "normal": normal / np.linalg.norm(normal, axis=1, keepdims=True),
+        "color": rng.uniform(*VERTEX_RANGES["color"], (n, 4)),
+        "uv0": rng.uniform(*VERTEX_RANGES["uv"], (n, 2)),
+    }
+    return values, vertices
+
+
+def _finite(ranges):
+    """An unused component (ASSUMED_RANGE) gets [-1, 1]: any finite value does."""
+    return [(lo, hi) if hi - lo < 1e6 else (-1.0, 1.0) for lo, hi in ranges]
+
+
+def _param(u: dict, rng: np.random.Generator, size: int) -> np.ndarray:
+    if u.get("range"):
+        lo, hi = u["range"]
+        return rng.uniform(lo, hi, size)
+    return np.broadcast_to(np.asarray(u["default"], dtype=np.float64), (size,)).copy()
+
+
+def _ir(cv, mv: dict, values: dict, vertices: dict) -> tuple[np.ndarray, ...]:
+    """(world, IR offset, the world's and the offset's float32 error bounds), float64."""
+    model = values[_uniform_named(mv, "model")]
+    world = world_positions(values, vertices, mv)
+    vertex = {
+        "world": world,
+        "position": vertices["position"],
+        "normal": vertices["normal"],
+        "color": vertices["color"],
+        "uv": vertices["uv0"],
+    }
+    uniforms = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
+    e_world = accuracy.world_error(model, vertices["position"])
+    offset, e_offset = evaluate_with_error(
+        cv.displacement, uniforms, vertex, accuracy.rule_for({"world": e_world})
+    )
+    return world, offset, e_world, e_offset
+
+
+def bound(target: str, model: np.ndarray, world, offset, e_world, e_offset) -> np.ndarray:
+    """The error bound of a displaced world position `world + offset` computed by `target`."""
+    displaced = world + offset
+    tol = e_world + e_offset + accuracy.U * np.abs(displaced)
+    if target in ROUND_TRIP:
+        moved = displaced if ROUND_TRIP[target] == "displaced" else offset
+        tol = tol + accuracy.transform_round_trip(model, moved, displaced)
+    return tol
+
+
+SPIRV_TARGETS = ("hlsl", "unity", "urp")  # run through glslang -> SPIR-V -> wgpu
+
+
+def run_target(
+    target: str, cv, mv: dict, values: dict, vertices: dict, programs=None
+) -> list[tuple[str, np.ndarray]]:
+    """(program, displaced world positions) of every program `target` has for this variant.
+    `programs`: for the SPIR-V targets, (labels, compiled) from hlsl.target_programs (compiled
+    here when not given)."""
+    files = cv.files[target]
+    if target in ("glsl100", "glsl300es"):
+        vert, frag = files["vertex"][1], files["fragment"][1]
+        return [(files["vertex"][0], run_glsl(vert, frag, mv, values, vertices))]
+    if target == "wgsl":
+        return [(files["module"][0], run_wgsl(files["module"][1], mv, values, vertices))]
+    if target == "godot":
+        return [(files["module"][0], run_godot(files["module"][1], mv, values, vertices))]
+    from swaygen.verify import hlsl
+
+    labels, compiled = programs or hlsl.target_programs(target, cv, mv)
+    out = []
+    for label, program in zip(labels, compiled, strict=True):
+        got = hlsl.run_probe(program, hlsl.target_values(target, mv, values, program), vertices)
+        out.append((label, got[:, 0, :3]))
+    return out
+
+
+def _spirv_programs(ce, manifests: dict, targets: Sequence[str]) -> dict:
+    """(variant, target) -> (labels, compiled) of every SPIR-V target's programs of the
+    effect, compiled in one batch (glslang is most of verify's time)."""
+    from swaygen.verify import hlsl
+
+    keys, labels, probes = [], [], []
+    for cv in ce.variants:
+        for target in targets:
+            if target in SPIRV_TARGETS and target in cv.files:
+                found = hlsl.target_probes(target, cv, manifests[cv.name])
+                keys += [(cv.name, target)] * len(found)
+                labels += [label for label, _ in found]
+                probes += [probe for _, probe in found]
+    out: dict = {}
+    for key, label, program in zip(keys, labels, hlsl.compile_all(probes), strict=True):
+        got = out.setdefault(key, ([], []))
+        got[0].append(label)
+        got[1].append(program)
+    return out
+
+
+Progress = Callable[[str], None]
+
+
+def verify_effect(
+    ce,
+    targets: Sequence[str],
+    cases: int = 2,
+    n: int = 256,
+    seed: int = 0,
+    step: Progress | None = None,
+) -> list[Row]:
+    """One Row per target (of `targets` that this effect was compiled for) and variant."""
+    manifests = {v["name"]: v for v in ce.manifest()["variants"]}
+    programs = _spirv_programs(ce, manifests, targets)
+    rows = []
+    for index, cv in enumerate(ce.variants):
+        mv = manifests[cv.name]
+        rng = np.random.default_rng([seed, index])
+        drawn = [sample_case(mv, rng, n) for _ in range(cases)]
+        refs = [_ir(cv, mv, values, vertices) for values, vertices in drawn]
+        for target in targets:
+            if target not in cv.files:
+                continue
+            row = Row(ce.name, cv.name, target)
+            for (values, vertices), (world, offset, e_world, e_offset) in zip(
+                drawn, refs, strict=True
+            ):
+                model = values[_uniform_named(mv, "model")]
+                tol = bound(target, model, world, offset, e_world, e_offset)
+                expected = world + offset
+                scale = max(float(np.abs(offset).max()), 1e-30)
+                ran = run_target(target, cv, mv, values, vertices, programs.get((cv.name, target)))
+                for label, got in ran:
+                    _score(row, label, got, expected, tol, scale)
+            rows.append(row)
+            if step is not None:
+                step(f"{cv.name} {target}")
+    return rows
+
+
+def _score(row: Row, label: str, got, expected, tol, scale: float) -> None:
+    err = np.abs(got - expected)
+    err = np.where(np.isfinite(err), err, np.inf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(err == 0, 0.0, err / tol)
+    row.vertices += len(got)
+    row.unbounded += int(np.isinf(tol).any(axis=1).sum())
+    k, c = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    row.max_abs = max(row.max_abs, float(err.max()))
+    row.max_rel = max(row.max_rel, float(err.max()) / scale)
+    if ratio[k, c] >= row.ratio:
+        row.ratio = float(ratio[k, c])
+        row.worst = (
+            f"{label} vertex {k} {'xyz'[c]}: GPU {got[k, c]:.7g}, IR {expected[k, c]:.7g}, "
+            f"bound {tol[k, c]:.2g}"
+        )

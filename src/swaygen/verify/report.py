@@ -1,0 +1,115 @@
+"""`swaygen verify` on the command line: compile the sources, run swaygen.verify.engine with a
+progress bar, print a row per target and variant, and return the exit status."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import Progress
+from rich.table import Table
+from rich.text import Text
+
+from swaygen.diagnostics import Diagnostic, SwayError
+
+
+def run_verify(
+    out: Console,
+    err: Console,
+    sources: list[Path] | None,
+    targets: list[str] | None,
+    variant_filter: str | None,
+    include: list[Path],
+    cases: int,
+    vertex_count: int,
+    seed: int,
+    report_error: Callable[[SwayError], None],
+) -> int:
+    from swaygen.build import discover_sources
+    from swaygen.cli import EXIT_BAD_INPUT, EXIT_INVALID, EXIT_OK
+    from swaygen.compiler import compile_program
+    from swaygen.front.loader import load_program
+    from swaygen.front.roots import project_roots
+    from swaygen.targets import normalize_targets
+    from swaygen.validate.model import ValidatorUnavailable
+    from swaygen.verify.engine import NOT_RUN, RUN_TARGETS, verify_effect
+
+    t0 = time.perf_counter()
+    chosen = normalize_targets(targets)  # SwayError on an unknown target: exit 2
+    for target in chosen:
+        if target in NOT_RUN:
+            err.print(f"note: {target} is not run by verify: {NOT_RUN[target]}", markup=False)
+    run = [t for t in chosen if t in RUN_TARGETS]
+    paths = discover_sources(sources)
+    roots = project_roots(paths, include)
+    effects, status = [], EXIT_OK
+    for path in paths:
+        try:
+            program = load_program(path, roots=roots)
+            effects += compile_program(program, run, variant_filter)
+        except SwayError as exc:
+            report_error(exc)
+            status = EXIT_BAD_INPUT
+    total = sum(len([t for t in run if t in cv.files]) for ce in effects for cv in ce.variants)
+    if status == EXIT_OK and not total:
+        what = f" matches --variant {variant_filter!r}" if variant_filter else " to run"
+        report_error(SwayError([Diagnostic(f"nothing to verify: no variant{what}")]))
+        return EXIT_BAD_INPUT
+    if "godot" in run:
+        err.print(f"note: {_godot_note()}", markup=False)
+    rows = []
+    try:
+        with Progress(console=err, transient=True, disable=not err.is_terminal) as progress:
+            task = progress.add_task("verifying", total=total)
+
+            def step(what: str) -> None:
+                progress.update(task, advance=1, description=what)
+
+            for ce in effects:
+                rows += verify_effect(ce, run, cases, vertex_count, seed, step)
+    except ValidatorUnavailable as exc:
+        err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
+        return EXIT_INVALID
+    failed = [r for r in rows if not r.ok]
+    table = Table(
+        title=f"verify: {len(rows)} target x variant rows, {len(failed)} failed, "
+        f"{cases} case(s) x {vertex_count} vertices each ({time.perf_counter() - t0:.1f} s)"
+    )
+    for column in ("variant", "target", "max abs", "max rel", "err/bound", "unbounded", "result"):
+        right = column.startswith(("max", "err", "unb"))
+        table.add_column(column, justify="right" if right else "left")
+    table.add_column("worst vertex", overflow="fold")
+    for r in rows:
+        table.add_row(
+            r.variant,
+            r.target,
+            f"{r.max_abs:.2e}",
+            f"{r.max_rel:.2e}",
+            f"{r.ratio:.3f}",
+            str(r.unbounded),
+            Text("ok", style="green") if r.ok else Text("FAIL", style="bold red"),
+            Text(r.worst),
+        )
+    out.print(table)
+    for r in failed:
+        err.print(
+            f"error: {r.variant} {r.target}: the GPU is {r.ratio:.3g} times the error bound "
+            f"away from the IR ({r.worst})",
+            style="bold red",
+            markup=False,
+        )
+    return max(status, EXIT_INVALID if failed else EXIT_OK)
+
+
+def _godot_note() -> str:
+    from swaygen.targets.godot import engine
+    from swaygen.validate.model import ValidatorUnavailable
+
+    ran = "godot rows run each .gdshader's vertex() on Mesa, Godot's built-ins bound as uniforms"
+    try:
+        engine.locate()
+    except ValidatorUnavailable as exc:
+        return f"{ran}; the real Godot was not run ({exc})"
+    return f"{ran}; the real Godot only compiles shaders (swaygen build checks them with it)"

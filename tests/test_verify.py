@@ -1,0 +1,135 @@
+"""`swaygen verify`: every shipped spec, target and variant agrees with the IR within the
+derived error bound; a wrong printer fails; bad input is exit 2; the recorded accuracy figures
+still bound what the bench measures on this machine."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from swaygen.cli import main
+from swaygen.targets.glsl import GLSLDialect
+from swaygen.targets.wgsl import WGSLDialect
+from swaygen.verify import accuracy
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _verify(*args: str):
+    return CliRunner().invoke(main, ["verify", *args], catch_exceptions=False)
+
+
+def _rows(output: str) -> dict[tuple[str, str], str]:
+    """(variant, target) -> ok / FAIL, from the table."""
+    found = re.findall(r"^│ (\w+) +│ (\w+) +│[^│]+│[^│]+│[^│]+│[^│]+│ (ok|FAIL) ", output, re.M)
+    return {(v, t): r for v, t, r in found}
+
+
+def test_every_shipped_spec_target_and_variant_passes(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    result = _verify()
+    assert result.exit_code == 0, result.output
+    # 32 variants (cloth 8, foliage 8, shot 6, touch 8, wind 2) x 7 targets run
+    assert "verify: 224 target x variant rows, 0 failed" in result.output
+    rows = _rows(result.output)
+    assert len(rows) == 224 and set(rows.values()) == {"ok"}
+    assert {t for _v, t in rows} == {
+        "hlsl",
+        "unity",
+        "urp",
+        "glsl100",
+        "glsl300es",
+        "wgsl",
+        "godot",
+    }
+    assert "note: three is not run by verify" in result.output
+
+
+@pytest.mark.parametrize(
+    ("dialect", "wrong", "failing"),
+    [
+        (WGSLDialect, {"fract": "floor"}, {"wgsl"}),
+        # Godot's dialect is GLSL ES 3.00's: it prints the same wrong call
+        (GLSLDialect, {"sin": "cos"}, {"glsl100", "glsl300es", "godot"}),
+    ],
+    ids=["wgsl fract as floor", "glsl sin as cos"],
+)
+def test_a_wrong_printer_fails_and_names_its_target_and_variant(
+    monkeypatch, dialect, wrong, failing
+):
+    monkeypatch.setattr(dialect, "functions", wrong)
+    result = _verify(str(ROOT / "spec/foliage.sway"), "--variant", "foliage_discard_p4")
+    assert result.exit_code == 1, result.output
+    rows = _rows(result.output)
+    assert len(rows) == 7
+    assert {t for (_v, t), r in rows.items() if r == "FAIL"} == failing
+    for target in failing:
+        assert re.search(rf"^error: foliage_discard_p4 {target}: the GPU is ", result.output, re.M)
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["no/such.sway"], "no such file or directory: no/such.sway"),
+        (["spec/thesis/wind.sway", "-t", "vulkan"], "unknown target `vulkan`"),
+        (["spec/thesis/wind.sway", "--variant", "*_p9"], "nothing to verify: no variant matches"),
+        (["spec/thesis/wind.sway", "-t", "three"], "nothing to verify: no variant to run"),
+        (["spec/thesis/wind.sway", "--cases", "0"], "Invalid value for '--cases'"),
+    ],
+)
+def test_bad_input_is_exit_2(monkeypatch, args, message):
+    monkeypatch.chdir(ROOT)
+    result = _verify(*args)
+    assert result.exit_code == 2, result.output
+    assert message in result.output
+    assert "Traceback" not in result.output
+
+
+def test_a_source_that_does_not_compile_is_exit_2(tmp_path):
+    bad = tmp_path / "bad.sway"
+    bad.write_text("effect e {\n  displace = vec3(1, 2)\n}\n")
+    result = _verify(str(bad))
+    assert result.exit_code == 2
+    assert f"{bad.as_posix()}:2:" in result.output.replace("\\", "/")
+
+
+def test_the_recorded_accuracy_bounds_what_the_bench_measures_now():
+    """accuracy.py's figures are the bench's (bench/gpu_accuracy.py) on this machine: each
+    still bounds what it measures, and none is more than twice what it measures (a stale,
+    loose figure would weaken every bound)."""
+    sys.path.insert(0, str(ROOT))
+    from bench import gpu_accuracy
+
+    recorded_ulps = {
+        "sqrt": accuracy.SQRT_ULPS,
+        "divide": accuracy.DIVIDE_ULPS,
+        "length": accuracy.LENGTH_ULPS,
+        "add": 0.5,
+        "multiply": 0.5,
+    }
+    recorded_abs = {"normalize": accuracy.NORMALIZE_ABS, "floor": accuracy.FLOOR_ABS}
+    binned = {"exp": accuracy.EXP_ULPS, "pow": accuracy.POW_ULPS}
+    rows = gpu_accuracy.measure()
+    assert {r["path"] for r in rows} == {"mesa", "wgsl"}
+    for r in rows:
+        name, label = r["builtin"], r["range"]
+        if name in ("sin", "cos"):
+            assert r["max_abs"] <= accuracy.SIN_COS_ABS[0][1], r
+            assert r["max_abs"] > 0.5 * accuracy.SIN_COS_ABS[0][1], r
+        elif name == "exp" and "-126]" in label:
+            assert r["max_abs"] <= accuracy.EXP_UNDERFLOW_ABS, r
+        elif name in binned:
+            hi = float(re.search(r"<= ([\d.]+)", label).group(1))
+            (figure,) = [f for h, f in binned[name] if h == hi]
+            assert r["max_ulp"] <= figure, r
+            assert r["max_ulp"] > 0.5 * figure, r
+        elif name in recorded_ulps:
+            assert r["max_ulp"] <= recorded_ulps[name], r
+        elif name == "fract":
+            assert r["max_abs"] <= accuracy.FRACT_ABS, r
+        else:
+            assert r["max_abs"] <= recorded_abs[name], r
