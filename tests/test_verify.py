@@ -133,3 +133,18 @@ def test_the_recorded_accuracy_bounds_what_the_bench_measures_now():
             assert r["max_abs"] <= accuracy.FRACT_ABS, r
         else:
             assert r["max_abs"] <= recorded_abs[name], r
+
+
+def test_no_software_gpu_is_one_clear_error(monkeypatch):
+    from swaygen.verify import gpu
+
+    def broken():
+        raise RuntimeError("eglGetDisplay failed")
+
+    monkeypatch.setattr(gpu, "gl_context", broken)
+    result = _verify(str(ROOT / "spec/thesis/wind.sway"), "-t", "glsl300es")
+    assert result.exit_code == 1
+    assert (
+        "error: cannot open the software GPU: RuntimeError: eglGetDisplay failed" in result.output
+    )
+    assert "Traceback" not in result.output

@@ -59,6 +59,10 @@ def run_verify(
         return EXIT_BAD_INPUT
     if "godot" in run:
         err.print(f"note: {_godot_note()}", markup=False)
+    problem = _gpu_problem(run)
+    if problem:
+        err.print(f"error: cannot open the software GPU: {problem}", style="bold red", markup=False)
+        return EXIT_INVALID
     rows = []
     try:
         with Progress(console=err, transient=True, disable=not err.is_terminal) as progress:
@@ -101,6 +105,20 @@ def run_verify(
             markup=False,
         )
     return max(status, EXIT_INVALID if failed else EXIT_OK)
+
+
+def _gpu_problem(targets: list[str]) -> str | None:
+    """Why Mesa (moderngl over EGL) or wgpu cannot be opened, or None."""
+    from swaygen.verify.gpu import gl_context, wgpu_device
+
+    try:
+        if {"glsl100", "glsl300es", "godot"} & set(targets):
+            gl_context()
+        if {"wgsl", "hlsl", "unity", "urp"} & set(targets):
+            wgpu_device()
+    except Exception as exc:  # each library has its own errors; the message is what matters
+        return f"{type(exc).__name__}: {exc}"
+    return None
 
 
 def _godot_note() -> str:
