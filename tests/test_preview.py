@@ -88,7 +88,22 @@ def test_tips_move_and_roots_stay(ctx, foliage, monkeypatch):
     assert wrong_rows[roots].sum() > 4 * rows[roots].sum()
 
 
-def test_grass_near_a_player_bends_and_nowhere_else(ctx, foliage):
+def _ground_points(camera, size) -> np.ndarray:
+    """The point on the ground (y = 0) each pixel looks at (h, w, 3)."""
+    w, h = size
+    yy, xx = np.mgrid[0:h, 0:w]
+    ndc = np.c_[((xx + 0.5) / w * 2 - 1).ravel(), (1 - (yy + 0.5) / h * 2).ravel()]
+    inverse = np.linalg.inv(camera.view_projection())
+    ends = []
+    for z in (-1.0, 1.0):
+        p = np.c_[ndc, np.full(len(ndc), z), np.ones(len(ndc))] @ inverse.T
+        ends.append(p[:, :3] / p[:, 3:])
+    near, far = ends
+    t = near[:, 1] / (near[:, 1] - far[:, 1])
+    return (near + (far - near) * t[:, None]).reshape(h, w, 3)
+
+
+def test_grass_bends_along_the_walkers_path_and_nowhere_else(ctx, foliage):
     # Looking down on the field; one walker, markers off, against the same clip with nobody.
     camera = {"az": 0, "el": 80, "dist": 4.5, "y": 0}
     clip = {"frames": 5, "fps": 2, "markers": False}
@@ -99,22 +114,26 @@ def test_grass_near_a_player_bends_and_nowhere_else(ctx, foliage):
         foliage, Scenario(players=0, **clip), SIZE, scene="grass", camera=camera, ctx=ctx
     )
     assert walked.cells[0].label == "foliage_discard_p1"  # the fewest slots that hold 1 walker
-    player = walked.players[2][0]
-    np.testing.assert_allclose(player, [-0.56, 0, 0.5])  # 40 % along its lane, at t = 1 s
-    centre = walked.camera.project(player[None], SIZE)[0]
-    metre = np.linalg.norm(walked.camera.project(player[None] + [1, 0, 0], SIZE)[0] - centre)
-    yy, xx = np.mgrid[0 : SIZE[1], 0 : SIZE[0]]
-    distance = np.hypot(xx - centre[0], yy - centre[1]) / metre  # metres from the player
-    for i in (0, 4):  # the first and last frames: the walker is elsewhere, so is the bend
-        moved = walked.players[i][0]
-        assert np.linalg.norm(moved - player) > 2
-    changed = _changed(walked.frames[2], empty.frames[2])
-    assert changed.sum() > 300
-    # touch_radius 0.8 m plus a blade's reach: every changed pixel is near the player
-    assert changed[distance > 1.5].sum() == 0
-    assert changed[distance < 1.0].sum() >= 0.95 * changed.sum()
-    # and the frames before the walker reaches this spot do not bend it
-    assert _changed(walked.frames[0], empty.frames[0])[distance < 1.0].sum() == 0
+    start = np.array([-2.8, 0.0, 0.5])  # its lane: along +x, 1.12 m a frame
+    np.testing.assert_allclose(walked.players[2][0], [-0.56, 0, 0.5])
+    ground = _ground_points(walked.camera, SIZE)
+    counts = []
+    for i in range(5):
+        player = walked.players[i][0]
+        changed = _changed(walked.frames[i], empty.frames[i])
+        counts.append(int(changed.sum()))
+        walked_so_far = player - start
+        rel = ground - start
+        along = rel @ walked_so_far / max(walked_so_far @ walked_so_far, 1e-9)
+        off_path = np.linalg.norm(rel - np.clip(along, 0, 1)[..., None] * walked_so_far, axis=-1)
+        ahead = rel[..., 0] - walked_so_far[0]  # metres in front of the walker
+        # the player's reach (0.8 m) plus a blade's: every changed pixel is by the path walked
+        assert changed[off_path > 1.3].sum() == 0, i
+        assert changed[ahead > 1.5].sum() == 0, i  # nothing bends before the walker comes
+        near = np.linalg.norm(ground - player, axis=-1) < 1.0
+        assert changed[near].sum() >= (40 if i == 0 else 400), i  # the bend round the walker
+    # behind the walker the blades spring back, ringing: the trail grows as it walks
+    assert counts == sorted(counts) and counts[-1] > 2 * counts[1]
 
 
 def test_cloth_hit_by_a_shot_springs_back(ctx):
@@ -256,7 +275,7 @@ def test_a_broken_source_exits_2(tmp_path):
     assert "bad.sway:1:" in r.output and not (tmp_path / "e.gif").exists()
 
 
-def test_no_software_gpu_is_one_error_line_and_exit_2(tmp_path):
+def test_no_software_gpu_is_one_error_line_and_exit_1(tmp_path):
     # glvnd finds no EGL vendor library: the context cannot be opened, as on a machine
     # without Mesa's EGL.
     env = {**os.environ, "__EGL_VENDOR_LIBRARY_FILENAMES": str(tmp_path / "none.json")}
@@ -280,10 +299,8 @@ def test_no_software_gpu_is_one_error_line_and_exit_2(tmp_path):
     )
     if proc.returncode == 0:  # EGL here is not libglvnd's, which reads that variable
         unavailable("libglvnd's EGL (to hide the EGL driver)", "the context opened anyway")
-    assert proc.returncode == 2, proc.stderr
-    assert proc.stderr.startswith(
-        "error: no software GPU: cannot open an OpenGL context through EGL"
-    )
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr.startswith("error: cannot open the software GPU: OpenGL through EGL: ")
     assert "Traceback" not in proc.stderr and not (tmp_path / "f.gif").exists()
 
 
@@ -362,9 +379,9 @@ def test_an_egl_error_is_reported_without_a_traceback(tmp_path, monkeypatch):
     r = CliRunner().invoke(
         main, ["preview", str(ROOT / "spec/cloth.sway"), "-o", str(tmp_path / "c.gif")]
     )
-    assert r.exit_code == 2
+    assert r.exit_code == 1
     assert r.output.startswith(
-        "error: no software GPU: cannot open an OpenGL context through EGL: eglInitialize "
+        "error: cannot open the software GPU: OpenGL through EGL: eglInitialize "
         "failed (0x3001) (Debian/Ubuntu: apt install libegl1 libegl-mesa0 libgl1-mesa-dri)"
     )
     assert list(tmp_path.iterdir()) == []

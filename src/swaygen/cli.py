@@ -882,7 +882,7 @@ def preview(
     GLSL ES 3.00 vertex shader itself on the software GPU (Mesa llvmpipe via moderngl).
 
     The scenario: wind that turns and gusts, walkers crossing the grass (drawn as markers),
-    shots hitting the cloth. Exit 2 on bad input, or when no OpenGL context can be opened.
+    shots hitting the cloth. Exit 2 on bad input, 1 when no OpenGL context can be opened.
     """
     from swaygen.build import discover_sources
     from swaygen.compiler import compile_file
@@ -937,8 +937,9 @@ def preview(
     try:
         ctx = open_context()
     except NoGPU as exc:
-        err.print(f"error: no software GPU: {exc}", style="bold red", markup=False)
-        sys.exit(EXIT_BAD_INPUT)
+        # as `verify` does: a missing tool, like a missing validator, is exit 1
+        err.print(f"error: cannot open the software GPU: {exc}", style="bold red", markup=False)
+        sys.exit(EXIT_INVALID)
     for ce, target in zip(effects, targets, strict=True):
         t0 = time.perf_counter()
         try:

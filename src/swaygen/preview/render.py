@@ -34,7 +34,7 @@ def open_context():
         return moderngl.create_standalone_context(backend="egl")  # type: ignore[arg-type]
     except Exception as exc:  # ImportError, or moderngl.Error from EGL
         text = " ".join(str(exc).split()) or type(exc).__name__
-        raise NoGPU(f"cannot open an OpenGL context through EGL: {text} {_HINT}") from None
+        raise NoGPU(f"OpenGL through EGL: {text} {_HINT}") from None
 
 
 @dataclass

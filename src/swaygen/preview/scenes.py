@@ -164,12 +164,12 @@ def _stripes(a, b, bands: int = 8, size: int = 64) -> np.ndarray:
 
 
 def grass(blades: int = 1500, seed: int = 1) -> Scene:
-    """A 6 x 4 m field of tapered blades (0.35-0.65 m), two walkers crossing it."""
+    """A 6 x 4 m field of tapered blades (0.4-0.6 m), two walkers crossing it."""
     rng = np.random.default_rng(seed)
     segs = 4
     n = blades
     root = np.c_[rng.uniform(-3, 3, n), np.zeros(n), rng.uniform(-2, 2, n)]
-    height = rng.uniform(0.35, 0.65, n)
+    height = rng.uniform(0.4, 0.6, n)  # around the foliage spec's blade_length, 0.5 m
     width = rng.uniform(0.025, 0.045, n)
     yaw = rng.uniform(0, np.pi, n)
     lean = rng.uniform(-0.15, 0.15, (n, 2))
