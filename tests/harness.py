@@ -55,13 +55,25 @@ def random_case(variant: dict, rng: np.random.Generator, n: int = 512):
         "color": rng.uniform(0, 1, (n, 4)),
         "uv0": rng.uniform(0, 1, (n, 2)),
     }
+    # the second UV set without another draw, so the cases of every seed stay as they were
+    vertices["uv1"] = 1.0 - vertices["uv0"][:, ::-1]
     return values, vertices
 
 
 def world_positions(values: dict, vertices: dict, variant: dict) -> np.ndarray:
-    model = next(values[u["name"]] for u in variant["uniforms"] if u["semantic"] == "model")
+    model = model_of(values, variant)
     p = np.c_[vertices["position"], np.ones(len(vertices["position"]))]
     return (p @ model.T)[:, :3]
+
+
+def model_of(values: dict, variant: dict) -> np.ndarray:
+    return next(values[u["name"]] for u in variant["uniforms"] if u["semantic"] == "model")
+
+
+def world_normals(values: dict, vertices: dict, variant: dict) -> np.ndarray:
+    """The mesh normals in world space, unit length: the model's inverse transpose."""
+    n = vertices["normal"] @ np.linalg.inv(model_of(values, variant)[:3, :3])
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
 
 
 def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
@@ -75,6 +87,9 @@ def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
         "normal": vertices["normal"],
         "color": vertices["color"],
         "uv": vertices["uv0"],
+        "world_normal": world_normals(values, vertices, variant),
+        "object_origin": np.tile(model_of(values, variant)[:3, 3], (len(vertices["position"]), 1)),
+        "uv1": vertices.get("uv1", vertices["uv0"]),
     }
     ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
     return evaluate(cv.displacement, ir_values, vertex_values)
@@ -86,13 +101,15 @@ def ir_displaced(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
 
 
 def pack_vertices(vertices: dict) -> bytes:
-    """One probe vertex per vertex: position, normal, color, uv, each padded to a vec4."""
+    """One probe vertex per vertex: position, normal, color, uv (uv0 in xy, uv1 in zw), each
+    padded to a vec4."""
     n = len(vertices["position"])
     packed = np.zeros((n, 4, 4), dtype="f4")
     packed[:, 0, :3] = vertices["position"]
     packed[:, 1, :3] = vertices["normal"]
     packed[:, 2, :] = vertices["color"]
     packed[:, 3, :2] = vertices["uv0"]
+    packed[:, 3, 2:] = vertices.get("uv1", 0.0)
     return packed.tobytes()
 
 
@@ -194,6 +211,16 @@ fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
 OFFSET_PROBE = _PROBE.replace("vec4<f32>(world + d, 1.0)", "vec4<f32>(d, 1.0)")
 
 
+def with_vertex_values(probe: str, module_src: str) -> str:
+    """The probe's call with the arguments the module's sway_displacement takes only when the
+    effect reads world_normal / object_origin (the model matrix) or uv1."""
+    signature = module_src.split("fn sway_displacement(", 1)[1].split(")", 1)[0]
+    extra = ", object.model" if "sway_model:" in signature else ""
+    extra += ", v.uv.zw" if "sway_uv1:" in signature else ""
+    call = "v.color, v.uv.xy)"
+    return probe.replace(call, call[:-1] + extra + ")") if extra else probe
+
+
 def pack_wgsl_uniforms(variant: dict, values: dict) -> dict[int, bytes]:
     """Bind group index -> the bytes of its uniform struct, packed from the manifest's
     `layout.wgsl` alone (groups without a struct are left out)."""
@@ -227,7 +254,7 @@ def run_wgsl(
 
     dev = wgpu_device()
     n = len(vertices["position"])
-    module = dev.create_shader_module(code=module_src + probe)
+    module = dev.create_shader_module(code=module_src + with_vertex_values(probe, module_src))
     packed = pack_wgsl_uniforms(variant, values)
     compute = wgpu.ShaderStage.COMPUTE
     layouts, groups = [], []
@@ -286,7 +313,7 @@ def run_wgsl(
 # ---- Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins as uniforms/attributes ----
 _GODOT_MAIN = """
 void main() {
-    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0;
+    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0; UV2 = uv1;
     vertex();
     gl_Position = vec4((MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz, 1.0);  // displaced, world space
 }
@@ -294,7 +321,7 @@ void main() {
 # The world-space normal Godot lights with: MODEL_NORMAL_MATRIX * NORMAL.
 _GODOT_NORMAL_MAIN = """
 void main() {
-    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0;
+    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0; UV2 = uv1;
     TANGENT = vec3(0.0); BINORMAL = vec3(0.0);
     vertex();
     gl_Position = vec4(normalize(transpose(inverse(mat3(MODEL_MATRIX))) * NORMAL), 1.0);
@@ -302,8 +329,8 @@ void main() {
 """
 _GODOT_PRELUDE = """#version 450
 uniform float TIME; uniform mat4 MODEL_MATRIX;
-in vec3 position; in vec3 normal; in vec4 color; in vec2 uv0;
-vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec3 ALBEDO;
+in vec3 position; in vec3 normal; in vec4 color; in vec2 uv0; in vec2 uv1;
+vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2; vec3 ALBEDO;
 float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
 """
 

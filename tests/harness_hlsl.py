@@ -87,6 +87,7 @@ _SEMANTIC_SOURCE = {
     "COLOR0": "color",
     "TEXCOORD": "uv",
     "TEXCOORD0": "uv",
+    "TEXCOORD1": "uv1",  # in the probe vertex's uv.zw
 }
 _STRUCT = r"struct\s+{name}\s*\{{(?P<body>[^}}]*)\}}\s*;"
 _FIELD = re.compile(r"(\w+)\s+(\w+)\s*:\s*(\w+)\s*;")
@@ -119,7 +120,8 @@ def hlsl_probe(module: str, vertex_entry: str, normal: bool = False) -> Probe:
     setup.append("float3 sway_probe_w = mul(model, float4(sway_probe_v.position.xyz, 1.0)).xyz;")
     displaced = (
         "float4(sway_probe_w + sway_displacement(sway_probe_w, sway_probe_v.position.xyz, "
-        "sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy), 1.0)"
+        "sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy"
+        f"{_vertex_value_args(module)}), 1.0)"
     )
     clip = f"{vertex_entry}({arg}).{_clip_field(module, vertex_entry)}"
     outputs = [displaced, clip]
@@ -169,11 +171,7 @@ def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> P
             if member is None:
                 continue
             n = int(re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty).group(1) or 1)
-            value = f"sway_probe_v.{member}.{'xyzw'[:n]}"
-            if n == 4 and member == "position":
-                value = "float4(sway_probe_v.position.xyz, 1.0)"
-            elif n == 4 and member == "uv":
-                value = "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+            value = _member_value(member, n)
             setup.append(f"sway_probe_a.{name} = {value};")
         setup += ["appdata_full sway_probe_b = sway_probe_a;", "sway_vert(sway_probe_b);"]
         world = "float4(mul(unity_ObjectToWorld, float4(sway_probe_b.vertex.xyz, 1.0)).xyz, 1.0)"
@@ -224,14 +222,28 @@ def _entry_input(source: str, entry: str, var: str) -> tuple[list[str], str]:
         size = re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty)
         if member is None or size is None:
             raise ValueError(f"{in_struct}.{name} : {semantic} ({ty}): the probe cannot feed it")
-        n = int(size.group(1) or 1)
-        value = f"sway_probe_v.{member}.{'xyzw'[:n]}"
-        if n == 4 and member == "position":
-            value = "float4(sway_probe_v.position.xyz, 1.0)"  # a mesh's float3 gets w = 1
-        elif n == 4 and member == "uv":
-            value = "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+        value = _member_value(member, int(size.group(1) or 1))
         setup.append(f"{var}.{name} = {value};")
     return setup, var
+
+
+def _member_value(member: str, n: int) -> str:
+    """The probe vertex's value for an input of `n` floats fed from `member`."""
+    if member == "uv1":  # uv1 rides in the uv member's zw
+        return "sway_probe_v.uv.zw" if n == 2 else "float4(sway_probe_v.uv.zw, 0.0, 1.0)"
+    if n == 4 and member == "position":
+        return "float4(sway_probe_v.position.xyz, 1.0)"  # a mesh's float3 gets w = 1
+    if n == 4 and member == "uv":
+        return "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+    return f"sway_probe_v.{member}.{'xyzw'[:n]}"
+
+
+def _vertex_value_args(module: str) -> str:
+    """The arguments the standalone sway_displacement takes only when the effect reads
+    world_normal / object_origin (the model matrix) or uv1."""
+    signature = module.split("float3 sway_displacement(", 1)[1].split(")", 1)[0]
+    extra = ", model" if "sway_model" in signature else ""
+    return extra + (", sway_probe_v.uv.zw" if "sway_uv1" in signature else "")
 
 
 def _clip_field(source: str, entry: str) -> str:

@@ -123,7 +123,7 @@ def test_a_term_reads_each_effects_own_binding_of_a_channel():
         (
             ("layout crysis", "layout crysis\n  channel lift = tangent.x"),
             "choices.sway:11:11: error: channels bind vertex data "
-            "(`color`, `uv`, `normal`, `position`), not `tangent`",
+            "(`color`, `uv`, `uv1`, `normal`, `position`), not `tangent`",
         ),
     ],
 )

@@ -207,6 +207,10 @@ def _range(expr: str, decls: str = "") -> tuple:
         ("length(vec2(r, 1))", ((1.0, math.sqrt(10.0)),)),
         ("step(4, r)", ((0.0, 0.0),)),
         ("1 / (r + 4)", ((1 / 7, 0.5),)),
+        # the vertex values of issue 9: a unit world normal, the pivot a world position, uv1 a UV
+        ("world_normal.y * 2", ((-2.0, 2.0),)),
+        ("object_origin.x", ((-1e5, 1e5),)),
+        ("uv1.y + r", ((-2.0, 4.0),)),
     ],
 )
 def test_intervals(expr, expected):

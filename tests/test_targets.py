@@ -10,6 +10,7 @@ import pytest
 from swaygen.back.target import RENAMED_PREFIX
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
+from swaygen.ir.expressions import VERTEX_TYPES
 from swaygen.ir.names import reserved_reason
 from swaygen.targets import REGISTRY, TARGET_NAMES, markdown_table
 from swaygen.validate import ValidationJob, validate_jobs
@@ -18,7 +19,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 # Words the effect language itself cannot take as a value name (`sum NAME in ...`), and its
 # vertex values (a parameter of that name is a duplicate).
-SWAY_VALUE_KEYWORDS = {"sum", "world", "position", "normal", "color", "uv"}
+SWAY_VALUE_KEYWORDS = {"sum", *VERTEX_TYPES}  # names the language itself defines
 # Names matched by a target's patterns rather than listed: a sample of each family.
 PATTERN_SAMPLES = """float3x3 min16float2 RWTexture2DArray gl_Position gl_x uvec2 dmat2x3 mat3
     sampler2DArray image2D vec3f mat4x4h texture_2d texture_depth_2d UNITY_MATRIX_VP

@@ -168,6 +168,40 @@ def _perturbation_bound(cv, mv, values, vertices, err: float, rng) -> float:
     return worst
 
 
+def _compare_in_three(page, sin_error, ce, cv, mv, values, vertices, options, sizes, rng):
+    """Displaced positions of one case through swayMaterial() in Chromium against the IR."""
+    expected = ir_displaced(cv, mv, values, vertices)
+    world = world_positions(values, vertices, mv)
+    uniforms = {}
+    model = None
+    for u in mv["uniforms"]:
+        if u["semantic"] == "model":
+            model = values[u["name"]]
+        elif u["bind"]["three"] and u["name"] in values:
+            v = np.asarray(values[u["name"]], dtype=float)
+            uniforms[u["bind"]["three"]] = float(v[0]) if v.size == 1 else v.tolist()
+    verts = {k: np.asarray(v, dtype=float).tolist() for k, v in vertices.items()}
+    args = [
+        f"/{ce.name}/{ce.name}.three.js",
+        {**options, "uniforms": uniforms},
+        model.T.reshape(-1).tolist(),  # column-major, as three.js's Matrix4.fromArray
+        verts,
+    ]
+    got = page.evaluate(f"readBack(...{json.dumps(args)})", timeout_s=120)
+    assert not got["errors"], got["errors"]
+    assert got["sizes"] == sizes and cv.name in got["variants"]
+    positions = np.asarray(got["positions"])
+    assert np.all(positions[:, 3] == 1.0), "every vertex reached its own pixel"
+    # Tolerance: the measured sin/cos error carried through this effect's own formula
+    # (perturbation bound), doubled, plus float32 rounding of the positions and the
+    # inverse(modelMatrix) round trip (a few ulps of |world| and of the model's scale).
+    bound = _perturbation_bound(cv, mv, values, vertices, sin_error, rng)
+    tol = 2.0 * bound + 1e-5 * (1.0 + np.abs(world).max())
+    err = float(np.abs(positions[:, :3] - expected).max())
+    print(f"{cv.name}: max error {err:.2e}, tolerance {tol:.2e} (sin error {sin_error:.2e})")
+    assert err <= tol, f"{cv.name}: max abs error {err:.2e} > tolerance {tol:.2e}"
+
+
 CASES = [
     ("spec/foliage.sway", {"players": 3}, {"players": 4}),
     ("spec/cloth.sway", {"shots": 2}, {"shots": 2}),
@@ -192,38 +226,27 @@ def test_displaced_positions_in_three_js_match_the_ir(page, sin_error, spec, opt
             expected = ir_displaced(cv, mv, values, vertices)
             world = world_positions(values, vertices, mv)
             assert np.abs(expected - world).max() > 1e-2, "the case must displace vertices"
-            uniforms = {}
-            model = None
-            for u in mv["uniforms"]:
-                if u["semantic"] == "model":
-                    model = values[u["name"]]
-                elif u["bind"]["three"] and u["name"] in values:
-                    v = np.asarray(values[u["name"]], dtype=float)
-                    uniforms[u["bind"]["three"]] = float(v[0]) if v.size == 1 else v.tolist()
-            verts = {k: np.asarray(v, dtype=float).tolist() for k, v in vertices.items()}
-            args = [
-                f"/{ce.name}/{ce.name}.three.js",
-                {**options, "uniforms": uniforms},
-                model.T.reshape(-1).tolist(),  # column-major, as three.js's Matrix4.fromArray
-                verts,
-            ]
-            got = page.evaluate(f"readBack(...{json.dumps(args)})", timeout_s=120)
-            assert not got["errors"], got["errors"]
-            assert got["sizes"] == sizes and cv.name in got["variants"]
-            positions = np.asarray(got["positions"])
-            assert np.all(positions[:, 3] == 1.0), "every vertex reached its own pixel"
-            # Tolerance: the measured sin/cos error carried through this effect's own formula
-            # (perturbation bound), doubled, plus float32 rounding of the positions and the
-            # inverse(modelMatrix) round trip (a few ulps of |world| and of the model's scale).
-            bound = _perturbation_bound(cv, mv, values, vertices, sin_error, rng)
-            tol = 2.0 * bound + 1e-5 * (1.0 + np.abs(world).max())
-            err = float(np.abs(positions[:, :3] - expected).max())
-            print(
-                f"{cv.name}: max error {err:.2e}, tolerance {tol:.2e} (sin error {sin_error:.2e})"
-            )
-            assert err <= tol, f"{cv.name}: max abs error {err:.2e} > tolerance {tol:.2e}"
+            _compare_in_three(page, sin_error, ce, cv, mv, values, vertices, options, sizes, rng)
             checked += 1
     assert checked == 2
+
+
+@pytest.mark.parametrize("model", ["rotated, scaled unevenly, translated", "mirrored"])
+def test_world_normal_object_origin_and_uv1_in_three_js_match_the_ir(page, sin_error, out, model):
+    """The effect of test_vertex_values (world_normal, object_origin, a uv1 channel) through
+    swayMaterial(): modelMatrix and the geometry's uv1 attribute."""
+    from test_vertex_values import MODELS, SPEC, model_case
+
+    (ce,) = compile_file(out / "pivot.sway", targets=["three"], text=SPEC)
+    (name, text), *_ = ce.variants[0].files["three"].values()
+    (out / ce.name).mkdir(exist_ok=True)
+    (out / ce.name / name).write_text(text, encoding="utf-8")  # served from `out`
+    manifest = ce.manifest()
+    cv = next(v for v in ce.variants if v.variant.alpha == "discard")
+    mv = next(v for v in manifest["variants"] if v["name"] == cv.name)
+    rng = np.random.default_rng(8)
+    values, vertices = model_case(mv, MODELS[model], rng, n=512)
+    _compare_in_three(page, sin_error, ce, cv, mv, values, vertices, {}, {}, rng)
 
 
 @pytest.mark.parametrize(

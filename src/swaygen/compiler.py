@@ -244,7 +244,13 @@ def _normals(eff: EffectIR) -> dict:
 
 
 # The IR's vertex values -> the attribute names of the manifest (`uv` is the first UV set).
-_ATTRIBUTE_OF = {"color": "color", "uv": "uv0", "normal": "normal", "position": "position"}
+_ATTRIBUTE_OF = {
+    "color": "color",
+    "uv": "uv0",
+    "uv1": "uv1",
+    "normal": "normal",
+    "position": "position",
+}
 
 
 def _built_targets(ce: CompiledEffect) -> list[str]:

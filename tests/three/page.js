@@ -62,6 +62,7 @@ function geometryOf(v) {
   g.setAttribute("normal", new THREE.Float32BufferAttribute(v.normal.flat(), 3));
   g.setAttribute("color", new THREE.Float32BufferAttribute(v.color.flat(), 4));
   g.setAttribute("uv", new THREE.Float32BufferAttribute(v.uv0.flat(), 2));
+  if (v.uv1) g.setAttribute("uv1", new THREE.Float32BufferAttribute(v.uv1.flat(), 2));
   return g;
 }
 

@@ -24,7 +24,10 @@ ATTRIBUTES = (
     Attribute("normal", "vec3", 1, "normal", "normal"),
     Attribute("color", "vec4", 2, "color", "color"),
     Attribute("uv0", "vec2", 3, "uv0", "uv"),
+    Attribute("uv1", "vec2", 4, "uv1", "uv1"),
 )
+# Vertex values computed from an attribute (and the model matrix).
+COMPUTED_FROM = {"world_normal": "normal"}
 
 
 @dataclass(frozen=True)
@@ -51,6 +54,7 @@ class VariantInterface:
 
 def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:
     used = {n.value for n in walk(displacement) if n.op == "vertex"}
+    used |= {COMPUTED_FROM[v] for v in used if v in COMPUTED_FROM}
     if effect.normals is not None:
         used.add("normal")  # the tangents of the finite differences are built from it
     attributes = [a for a in ATTRIBUTES if a.vertex_value in used or a.name in ("position", "uv0")]

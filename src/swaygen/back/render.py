@@ -13,8 +13,8 @@ from swaygen import __version__
 from swaygen.back.interface import VariantInterface
 from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
-from swaygen.ir.effect import EffectIR
-from swaygen.ir.nodes import FLOAT, Node
+from swaygen.ir.effect import EXTRA_VERTEX_VALUES, EffectIR
+from swaygen.ir.nodes import FLOAT, Node, walk
 from swaygen.resources import templates_dir
 
 
@@ -85,6 +85,11 @@ def variant_context(
         ],
         "has": {a.vertex_value for a in iface.attributes},
         "channels": {c.attribute for c in effect.channels},
+        # the vertex values the displacement function takes only when it reads them (the
+        # templates' vertex_values macros): world_normal and object_origin come from the
+        # model matrix, passed in as `sway_model` (Godot's MODEL_MATRIX is not visible in
+        # functions), uv1 as `sway_uv1`
+        "reads": reads_extra(displacement),
         "body": fn.lines,
         "result": fn.result,
         "result_origin": fn.result_origin,
@@ -153,11 +158,18 @@ def render_effect(
         variants=contexts,
         groups=list(groups.values()),
         has=has,
+        reads=set().union(*(ctx["reads"] for ctx in contexts)),
         alpha_modes=list(dict.fromkeys(ctx["alpha"] for ctx in contexts)),
         axes={axis: sorted({ctx["sizes"][axis] for ctx in contexts}) for axis in base["sizes"]},
         shader=target.shader_info(effect),
     )
     return _render_outputs(target, base)
+
+
+def reads_extra(displacement: Node) -> set[str]:
+    """The EXTRA_VERTEX_VALUES the displacement reads."""
+    read = {n.value for n in walk(displacement) if n.op == "vertex"}
+    return read & set(EXTRA_VERTEX_VALUES)
 
 
 def _render_outputs(target: Target, ctx: dict) -> dict[str, str]:

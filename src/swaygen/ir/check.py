@@ -24,7 +24,7 @@ from swaygen.ir.effect import (
     Uniform,
     Variant,
 )
-from swaygen.ir.expressions import CONSTRUCTORS, Expressions
+from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
 from swaygen.ir.names import MAX_VARIANT_NAME
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
@@ -33,7 +33,8 @@ from swaygen.ir.scope import Scope
 from swaygen.ir.terms import Terms
 from swaygen.ir.uniforms import declare_uniforms
 
-CHANNEL_ATTRIBUTES = ("color", "uv", "normal", "position")
+# The vertex attributes a channel can bind, and the components each has.
+CHANNEL_ATTRIBUTES = {"color": 4, "uv": 2, "uv1": 2, "normal": 3, "position": 3}
 NORMALS_METHODS = ("keep", "finite_difference")
 
 
@@ -227,11 +228,28 @@ class Checker:
                 self.report.err(f"channel `{b.name}` is defined twice", b.span)
                 continue
             if b.attribute not in CHANNEL_ATTRIBUTES:
+                computed = b.attribute in VERTEX_TYPES
                 self.report.err(
-                    "channels bind vertex data (`color`, `uv`, `normal`, `position`), "
-                    f"not `{b.attribute}`",
+                    "channels bind vertex data ("
+                    + ", ".join(f"`{a}`" for a in CHANNEL_ATTRIBUTES)
+                    + f"), not `{b.attribute}`",
                     b.span,
-                    did_you_mean(b.attribute, set(CHANNEL_ATTRIBUTES)),
+                    f"`{b.attribute}` is computed, not stored in the mesh: read it in "
+                    "`displace` or a `let`"
+                    if computed
+                    else did_you_mean(b.attribute, set(CHANNEL_ATTRIBUTES)),
+                )
+                continue
+            size = CHANNEL_ATTRIBUTES[b.attribute]
+            beyond = next(
+                (c for c in b.component if c in "xyzwrgba" and "xyzwrgba".index(c) % 4 >= size),
+                None,
+            )
+            if beyond is not None:
+                self.report.err(
+                    f"`{b.attribute}` has {size} components, so `.{b.component}` cannot be bound",
+                    b.span,
+                    f"bind some of {', '.join('xyzw'[:size])} (or {', '.join('rgba'[:size])})",
                 )
                 continue
             src = scope.names[b.attribute]

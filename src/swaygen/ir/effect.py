@@ -9,7 +9,13 @@ from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.nodes import Graph, Node, Type
 
 ALPHA_MODES = ("discard", "blend")
-VERTEX_VALUES = ("world", "position", "normal", "color", "uv")
+VERTEX_VALUES = (
+    "world", "position", "normal", "color", "uv",
+    "world_normal", "object_origin", "uv1",
+)  # fmt: skip
+# Vertex values the displacement function takes only when it reads them (so an effect that does
+# not emits what it did before they existed); the model matrix stands in for the first two.
+EXTRA_VERTEX_VALUES = ("world_normal", "object_origin", "uv1")
 # Uniforms only the fragment stage declares (albedo x tint, alpha test).
 FRAGMENT_UNIFORMS = ("tint", "alpha_cutoff", "albedo")
 
@@ -30,7 +36,7 @@ class Uniform:
 @dataclass(frozen=True)
 class Channel:
     name: str
-    attribute: str  # 'color' | 'uv' | 'normal'
+    attribute: str  # 'color' | 'uv' | 'uv1' | 'normal' | 'position'
     components: str  # canonical xyzw letters
     source: str  # as written, e.g. 'color.r'
     layout: str | None  # preset it came from

@@ -18,7 +18,8 @@ def evaluate(
     vertex: dict[str, np.ndarray],
     per_row: bool = False,
 ) -> np.ndarray:
-    """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv.
+    """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv,
+    and world_normal, object_origin, uv1 where the displacement reads them.
 
     `per_row`: every input given as an (n, size) array is a value per row (a row per frame and
     vertex, say), an array input included: all its slots hold that row's value (one player,

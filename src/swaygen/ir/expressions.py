@@ -31,7 +31,19 @@ if TYPE_CHECKING:
     from swaygen.ir.terms import Terms
 
 CONSTRUCTORS = {"vec2": VEC2, "vec3": VEC3, "vec4": VEC4}
-VERTEX_TYPES = {"world": VEC3, "position": VEC3, "normal": VEC3, "color": VEC4, "uv": VEC2}
+# `normal` is the mesh's, in object space; `world_normal` is it in world space (unit length,
+# by the model matrix's inverse transpose); `object_origin` is the object's pivot in world space
+# (the model matrix's translation); `uv1` is the second UV set.
+VERTEX_TYPES = {
+    "world": VEC3,
+    "position": VEC3,
+    "normal": VEC3,
+    "color": VEC4,
+    "uv": VEC2,
+    "world_normal": VEC3,
+    "object_origin": VEC3,
+    "uv1": VEC2,
+}
 FLT_MAX = 3.4028234663852886e38
 
 
@@ -48,7 +60,7 @@ class Expressions:
         self.axes = axes
 
     def vertex_values(self) -> dict[str, object]:
-        """`world`, `position`, `normal`, `color`, `uv`: visible in every effect and term."""
+        """The vertex values (VERTEX_TYPES): visible in every effect and term."""
         return {v: self.graph.make("vertex", t, (), v) for v, t in VERTEX_TYPES.items()}
 
     def let(self, let: ast.Let, scope: Scope) -> None:

@@ -22,7 +22,8 @@ __all__ = [
 # Ops and what `value` holds for each:
 #   const    float | tuple[float, ...] | int (int only for array indices)
 #   uniform  name of the uniform (arrays: the whole array, typed by element)
-#   vertex   'world' | 'position' | 'normal' | 'color' | 'uv'
+#   vertex   'world' | 'position' | 'normal' | 'color' | 'uv' | 'world_normal' |
+#            'object_origin' | 'uv1'
 #   loopvar  loop id (int)
 #   param    (term name, parameter index): placeholder inside a checked term body
 #   channel  channel name: placeholder inside a checked term body (the caller's binding)

@@ -63,16 +63,19 @@ INPUT_RANGES: dict[str, tuple[tuple[float, float], ...]] = {
     "shot_position": (_WORLD,) * 3 + ((-MAX_TIME, TIME_PERIOD),),
     "shot_vector": ((-1.0, 1.0),) * 3 + ((0.0, 100.0),),
 }
-# The vertex values, per component: positions as world coordinates (object space is no larger),
-# unit normals, vertex colours in [0, 1] (unorm), and UVs in [0, 1] (the channels painted in
-# them; a tiling UV beyond that is fine for the analysis unless it divides by or takes the
-# square root of one).
+# The vertex values, per component: positions as world coordinates (object space is no larger,
+# nor is the object's pivot), unit normals (object and world space), vertex colours in [0, 1]
+# (unorm), and both UV sets in [0, 1] (the channels painted in them; a tiling UV beyond that is
+# fine for the analysis unless it divides by or takes the square root of one).
 VERTEX_RANGES: dict[str, tuple[float, float]] = {
     "world": _WORLD,
     "position": _WORLD,
     "normal": (-1.0, 1.0),
     "color": (0.0, 1.0),
     "uv": (0.0, 1.0),
+    "world_normal": (-1.0, 1.0),
+    "object_origin": _WORLD,
+    "uv1": (0.0, 1.0),
 }
 
 

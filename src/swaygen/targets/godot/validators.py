@@ -88,7 +88,7 @@ class GodotEngineCheck(Validator):
 # Godot's built-ins that generated code uses, as plain variables: enough for glslang to
 # type-check the shader's own code. Not Godot: the real check is GodotEngineCheck.
 _PRELUDE = """#version 450
-float TIME; vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV;
+float TIME; vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2;
 mat4 MODEL_MATRIX; mat4 VIEW_MATRIX; mat4 PROJECTION_MATRIX; mat3 MODEL_NORMAL_MATRIX;
 vec3 ALBEDO; float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
 const float PI = 3.14159265358979; const float TAU = 6.28318530717959;
