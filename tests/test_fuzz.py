@@ -86,9 +86,9 @@ def test_a_rejected_source_writes_nothing(tmp_path_factory, text):
 # ---- accepted programs must compile in every target ----
 VEC = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 LEAVES = {
-    1: ["world.x", "color.g", "k", "t", "0.5", "uv.y", "2"],
-    2: ["uv", "world.xz", "color.ba"],
-    3: ["world", "position", "normal", "color.rgb"],
+    1: ["world.x", "color.g", "k", "t", "0.5", "uv.y", "2", "uv1.x"],
+    2: ["uv", "world.xz", "color.ba", "uv1"],
+    3: ["world", "position", "normal", "color.rgb", "world_normal", "object_origin"],
     4: ["color", "vec4(world, 1)"],
 }
 
