@@ -5,21 +5,24 @@ what the formulas say."""
 from __future__ import annotations
 
 import json
-import re
 
 import jsonschema
 import numpy as np
 import pytest
-from harness import ir_offset, random_case, run_glsl, run_godot, run_wgsl, world_positions
-from harness_hlsl import compile_all, hlsl_probe, run_probe, unity_blocks, unity_probe, unity_values
 
 from swaygen.compiler import compile_file
 from swaygen.resources import PACKAGE_DIR
+from swaygen.verify.gpu import (
+    ir_offset,
+    random_case,
+    run_glsl,
+    run_godot,
+    run_wgsl,
+    world_positions,
+)
+from swaygen.verify.hlsl import run_probe, target_programs, target_values
 
 TOL = 1e-4
-# As in test_normals: URP's material cbuffer and the probe's $Global both land at set 0,
-# binding 0 once the probe reaches both; unwrapped, the material values join $Global.
-_MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
 
 # A bend about the pivot: the vertex's height above the object's origin along the world normal's
 # side, scaled by the second UV set (a painted mask) and a channel bound from it.
@@ -115,21 +118,13 @@ def test_every_target_computes_the_ir_s_vertex_values(compiled, model):
         got[target] = run_glsl(files["vertex"][1], files["fragment"][1], mv, values, vertices)
     got["wgsl"] = run_wgsl(cv.files["wgsl"]["module"][1], mv, values, vertices)
     got["godot"] = run_godot(cv.files["godot"]["module"][1], mv, values, vertices)
-    entry = mv["entry_points"]["hlsl"]["vertex"]
-    probes = {"hlsl": hlsl_probe(cv.files["hlsl"]["module"][1], entry)}
-    for target in ("unity", "urp"):
-        blocks = unity_blocks(cv.files[target]["module"][1], mv["keywords"][target])
-        for i, (block_entry, source) in enumerate(blocks):
-            source = _MATERIAL_CBUFFER.sub("", source)
-            probes[f"{target} block {i}"] = unity_probe(source, block_entry)
-    for what, program in zip(probes, compile_all(list(probes.values())), strict=True):
-        target = what.split()[0]
-        uniforms = values if target == "hlsl" else unity_values(mv, values, target)
-        if target == "urp":  # URP's own globals (fog, lights) feed only the clip position: zeros
-            zeros = {m.name: np.zeros(m.count * m.floats) for m in program.members.values()}
-            uniforms = {**zeros, **uniforms}
-        got[what] = run_probe(program, uniforms, vertices)[:, 0, :3]
-    assert len(got) >= 7
+    for target in ("hlsl", "unity", "urp"):
+        labels, programs = target_programs(target, cv, mv)
+        for label, program in zip(labels, programs, strict=True):
+            uniforms = target_values(target, mv, values, program)
+            got[f"{target}: {label}"] = run_probe(program, uniforms, vertices)[:, 0, :3]
+    # 4 GLSL-family programs and WGSL, standalone HLSL, Unity's surface pass, URP's 4 passes
+    assert len(got) == 10, sorted(got)
     for what, positions in got.items():
         err = np.abs(positions - displaced).max()
         assert err < TOL, f"{model}: {what}: max abs error {err:.2e}"
