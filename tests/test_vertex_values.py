@@ -123,7 +123,7 @@ def test_every_target_computes_the_ir_s_vertex_values(compiled, model):
         for label, program in zip(labels, programs, strict=True):
             uniforms = target_values(target, mv, values, program)
             got[f"{target}: {label}"] = run_probe(program, uniforms, vertices)[:, 0, :3]
-    # 4 GLSL-family programs and WGSL, standalone HLSL, Unity's surface pass, URP's 4 passes
+    # GLSL ES 1.00, 3.00, Godot, WGSL, standalone HLSL, Unity's surface pass, URP's 4 passes
     assert len(got) == 10, sorted(got)
     for what, positions in got.items():
         err = np.abs(positions - displaced).max()
