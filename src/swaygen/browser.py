@@ -217,6 +217,8 @@ class HeadlessChromium:
     `flags` are added to BASE_FLAGS (e.g. WEBGPU_FLAGS, "--single-process"). start() returns
     once the page's DevTools target is connected; then evaluate() expressions in it. close()
     kills the browser's process group and removes the temporary profile. Not thread-safe.
+    With `page_url`, no server is started: Chromium opens that page (a server of the caller's,
+    such as `swaygen serve`'s) and `folder` and `routes` are unused.
     """
 
     def __init__(
@@ -227,8 +229,10 @@ class HeadlessChromium:
         flags: tuple[str, ...] = (),
         timeout_s: float = 60.0,
         prefix: str = "swaygen-chromium-",
+        page_url: str | None = None,
     ) -> None:
         self.chromium = Path(chromium)
+        self.page_url = page_url
         self.folder = Path(folder)
         self.routes = dict(routes)
         self.flags = tuple(flags)
@@ -254,14 +258,17 @@ class HeadlessChromium:
         started = time.monotonic() if started is None else started
         try:
             self._tmp = Path(tempfile.mkdtemp(prefix=self.prefix))
-            self._server = serve_folder(self.folder, self.routes)
-            threading.Thread(
-                target=self._server.serve_forever,
-                kwargs={"poll_interval": 0.05},
-                name="swaygen-http",
-                daemon=True,
-            ).start()
-            self.url = f"http://127.0.0.1:{self._server.server_address[1]}/"
+            if self.page_url is not None:
+                self.url = self.page_url
+            else:
+                self._server = serve_folder(self.folder, self.routes)
+                threading.Thread(
+                    target=self._server.serve_forever,
+                    kwargs={"poll_interval": 0.05},
+                    name="swaygen-http",
+                    daemon=True,
+                ).start()
+                self.url = f"http://127.0.0.1:{self._server.server_address[1]}/"
             self._launch()
             port = self._devtools_port(started)
             self._devtools = DevTools(self._page_ws_url(port, started), self.timeout_s)
@@ -373,6 +380,16 @@ class HeadlessChromium:
             raise BrowserUnavailable("Chromium is not started")
         return self._devtools.evaluate(
             expression, self.timeout_s if timeout_s is None else timeout_s
+        )
+
+    def call(
+        self, method: str, params: dict[str, Any], timeout_s: float | None = None
+    ) -> dict[str, Any]:
+        """Send one DevTools protocol command to the page (e.g. `Input.insertText`)."""
+        if self._devtools is None:
+            raise BrowserUnavailable("Chromium is not started")
+        return self._devtools.call(
+            method, params, self.timeout_s if timeout_s is None else timeout_s
         )
 
     def wait_for(self, expression: str, timeout_s: float | None = None) -> Any:

@@ -134,10 +134,159 @@
     return s;
   }
 
-  // Draw one variant with its glsl300es pair. Also reports, both ways, how the program's
-  // active uniforms and attributes match the manifest: `unexpectedUniforms` (active, not
-  // named by the manifest: an error) and `inactiveUniforms` (named, but not active in the
-  // program: optimised away by the GPU compiler, or misnamed; a warning), likewise attributes.
+  // Compile and link a vertex/fragment pair for one variant, binding attributes at the
+  // manifest's locations, and compare, both ways, the program's active uniforms and attributes
+  // with the manifest: `unexpectedUniforms` (active, not named by the manifest: an error) and
+  // `inactiveUniforms` (named, but not active in the program: optimised away by the GPU
+  // compiler, or misnamed; a warning), likewise attributes. Errors and warnings go into `r`.
+  // Returns {prog, bound (bind name -> manifest uniform)}, or null when it did not link; the
+  // program (and its shaders) is released by the function pushed on `resources`.
+  function programWebGL2(gl, variant, vsrc, fsrc, labels, r, resources) {
+    while (gl.getError() !== gl.NO_ERROR);
+    const vs = compile(gl, gl.VERTEX_SHADER, vsrc, labels[0], r);
+    const fs = compile(gl, gl.FRAGMENT_SHADER, fsrc, labels[1], r);
+    const prog = gl.createProgram();
+    resources.push(() => {
+      gl.deleteProgram(prog);
+      gl.deleteShader(vs);
+      gl.deleteShader(fs);
+    });
+    gl.attachShader(prog, vs);
+    gl.attachShader(prog, fs);
+    for (const a of variant.attributes) gl.bindAttribLocation(prog, a.location, a.name);
+    gl.linkProgram(prog);
+    r.linked = !!gl.getProgramParameter(prog, gl.LINK_STATUS);
+    if (!r.linked) {
+      r.errors.push(`program did not link: ${gl.getProgramInfoLog(prog)}`);
+      return null;
+    }
+    gl.useProgram(prog);
+    const types = glTypes(gl);
+
+    // Attributes: the manifest's, at the manifest's locations, and no others.
+    const attrs = new Map(variant.attributes.map((a) => [a.name, a]));
+    r.activeAttributes = [];
+    for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_ATTRIBUTES); i++) {
+      const info = gl.getActiveAttrib(prog, i);
+      if (info.name.startsWith("gl_")) continue;
+      r.activeAttributes.push(info.name);
+      const a = attrs.get(info.name);
+      if (!a) {
+        r.errors.push(`active attribute ${info.name} is not in the manifest`);
+        continue;
+      }
+      if (types[info.type] !== a.type)
+        r.errors.push(`attribute ${a.name} is a ${types[info.type]}, the manifest says ${a.type}`);
+      const loc = gl.getAttribLocation(prog, a.name);
+      if (loc !== a.location)
+        r.errors.push(`attribute ${a.name} is at location ${loc}, the manifest says ${a.location}`);
+    }
+    r.inactiveAttributes = variant.attributes
+      .map((a) => a.name)
+      .filter((n) => !r.activeAttributes.includes(n));
+    for (const n of r.inactiveAttributes)
+      r.warnings.push(`manifest attribute ${n} is not active in the program`);
+
+    // Uniforms: every one with a glsl300es bind name; null means the engine supplies it.
+    const bound = new Map();
+    for (const u of variant.uniforms) {
+      const name = u.bind && u.bind.glsl300es;
+      if (name) bound.set(name, u);
+    }
+    r.activeUniforms = [];
+    for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_UNIFORMS); i++) {
+      const info = gl.getActiveUniform(prog, i);
+      const name = info.name.replace(/\[0\]$/, "");
+      r.activeUniforms.push(name);
+      const u = bound.get(name);
+      if (!u) {
+        r.errors.push(`active uniform ${name} is not in the manifest (no bind.glsl300es names it)`);
+        continue;
+      }
+      if (types[info.type] !== u.type)
+        r.errors.push(`uniform ${name} is a ${types[info.type]}, the manifest says ${u.type}`);
+      if (info.size > (u.count || 1))
+        r.errors.push(`uniform ${name} has ${info.size} elements, the manifest says ${u.count}`);
+    }
+    r.inactiveUniforms = [...bound.keys()].filter((n) => !r.activeUniforms.includes(n));
+    for (const n of r.inactiveUniforms)
+      r.warnings.push(`manifest uniform ${n} is not active in the program`);
+    return { prog, bound };
+  }
+
+  // Set every bound uniform of `prog` (in use) from `values` (see uniformData). A texture
+  // uniform gets options.textures[name] if given, else a 1x1 white texture (released through
+  // `resources`).
+  function uniformsWebGL2(gl, prog, bound, values, resources, textures = {}) {
+    let unit = 0;
+    for (const [name, u] of bound) {
+      const loc = gl.getUniformLocation(prog, name);
+      if (loc === null) continue; // inactive: reported by programWebGL2
+      if (u.type === "texture2d") {
+        let tex = textures[name];
+        gl.activeTexture(gl.TEXTURE0 + unit);
+        if (!tex) {
+          tex = gl.createTexture();
+          resources.push(() => gl.deleteTexture(tex));
+          gl.bindTexture(gl.TEXTURE_2D, tex);
+          const white = new Uint8Array([255, 255, 255, 255]);
+          gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, white);
+        } else gl.bindTexture(gl.TEXTURE_2D, tex);
+        gl.uniform1i(loc, unit++);
+        continue;
+      }
+      const data = uniformData(u, values);
+      if (u.type === "mat4") gl.uniformMatrix4fv(loc, false, data);
+      else if (u.type === "vec4") gl.uniform4fv(loc, data);
+      else if (u.type === "vec3") gl.uniform3fv(loc, data);
+      else if (u.type === "vec2") gl.uniform2fv(loc, data);
+      else if (u.type === "int") gl.uniform1iv(loc, Int32Array.from(data));
+      else gl.uniform1fv(loc, data);
+    }
+  }
+
+  // The manifest's pipeline state (blend, depth, cull) on `gl`.
+  function pipelineWebGL2(gl, p = {}) {
+    if (p.blend) {
+      gl.enable(gl.BLEND);
+      gl.blendFunc(glEnum(gl, p.blend.src, "blend"), glEnum(gl, p.blend.dst, "blend"));
+      gl.blendEquation(glEnum(gl, "func_" + p.blend.op, "blend op"));
+    } else gl.disable(gl.BLEND);
+    if (p.depth_test) {
+      gl.enable(gl.DEPTH_TEST);
+      gl.depthFunc(glEnum(gl, p.depth_test === "less_equal" ? "lequal" : p.depth_test, "depth"));
+    } else gl.disable(gl.DEPTH_TEST);
+    gl.depthMask(p.depth_write !== false);
+    if (p.cull && p.cull !== "none") {
+      gl.enable(gl.CULL_FACE);
+      gl.cullFace(glEnum(gl, p.cull, "cull"));
+    } else gl.disable(gl.CULL_FACE);
+  }
+
+  // A vertex array of mesh `m` ({count, data: attribute name -> Float32Array}) at the
+  // manifest's attribute locations; released through `resources`.
+  function vertexArrayWebGL2(gl, variant, m, resources) {
+    const vao = gl.createVertexArray();
+    const buffers = [];
+    resources.push(() => {
+      gl.bindVertexArray(null);
+      gl.deleteVertexArray(vao);
+      buffers.forEach((b) => gl.deleteBuffer(b));
+    });
+    gl.bindVertexArray(vao);
+    for (const a of variant.attributes) {
+      const b = gl.createBuffer();
+      buffers.push(b);
+      gl.bindBuffer(gl.ARRAY_BUFFER, b);
+      gl.bufferData(gl.ARRAY_BUFFER, m.data[a.name], gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(a.location);
+      gl.vertexAttribPointer(a.location, COMPONENTS[a.type], gl.FLOAT, false, 0, 0);
+    }
+    return vao;
+  }
+
+  // Draw one variant with its glsl300es pair, offscreen, once (see programWebGL2 for what the
+  // report says about uniforms and attributes).
   async function drawWebGL2(gl, variant, manifestUrl, options = {}) {
     const r = report("webgl2", variant);
     const resources = [];
@@ -151,113 +300,20 @@
         fetchText(new URL(files.vertex, manifestUrl)),
         fetchText(new URL(files.fragment, manifestUrl)),
       ]);
-      while (gl.getError() !== gl.NO_ERROR);
-      const vs = compile(gl, gl.VERTEX_SHADER, vsrc, files.vertex, r);
-      const fs = compile(gl, gl.FRAGMENT_SHADER, fsrc, files.fragment, r);
-      const prog = gl.createProgram();
-      resources.push(() => {
-        gl.deleteProgram(prog);
-        gl.deleteShader(vs);
-        gl.deleteShader(fs);
-      });
-      gl.attachShader(prog, vs);
-      gl.attachShader(prog, fs);
-      for (const a of variant.attributes) gl.bindAttribLocation(prog, a.location, a.name);
-      gl.linkProgram(prog);
-      r.linked = !!gl.getProgramParameter(prog, gl.LINK_STATUS);
-      if (!r.linked) {
-        r.errors.push(`program did not link: ${gl.getProgramInfoLog(prog)}`);
-        return finish(r);
-      }
-      gl.useProgram(prog);
-      const types = glTypes(gl);
-
-      // Attributes: the manifest's, at the manifest's locations, and no others.
-      const attrs = new Map(variant.attributes.map((a) => [a.name, a]));
-      r.activeAttributes = [];
-      for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_ATTRIBUTES); i++) {
-        const info = gl.getActiveAttrib(prog, i);
-        if (info.name.startsWith("gl_")) continue;
-        r.activeAttributes.push(info.name);
-        const a = attrs.get(info.name);
-        if (!a) {
-          r.errors.push(`active attribute ${info.name} is not in the manifest`);
-          continue;
-        }
-        if (types[info.type] !== a.type)
-          r.errors.push(`attribute ${a.name} is a ${types[info.type]}, the manifest says ${a.type}`);
-        const loc = gl.getAttribLocation(prog, a.name);
-        if (loc !== a.location)
-          r.errors.push(`attribute ${a.name} is at location ${loc}, the manifest says ${a.location}`);
-      }
-      r.inactiveAttributes = variant.attributes
-        .map((a) => a.name)
-        .filter((n) => !r.activeAttributes.includes(n));
-      for (const n of r.inactiveAttributes)
-        r.warnings.push(`manifest attribute ${n} is not active in the program`);
-
-      // Uniforms: every one with a glsl300es bind name; null means the engine supplies it.
-      const bound = new Map();
-      for (const u of variant.uniforms) {
-        const name = u.bind && u.bind.glsl300es;
-        if (name) bound.set(name, u);
-      }
-      r.activeUniforms = [];
-      for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_UNIFORMS); i++) {
-        const info = gl.getActiveUniform(prog, i);
-        const name = info.name.replace(/\[0\]$/, "");
-        r.activeUniforms.push(name);
-        const u = bound.get(name);
-        if (!u) {
-          r.errors.push(`active uniform ${name} is not in the manifest (no bind.glsl300es names it)`);
-          continue;
-        }
-        if (types[info.type] !== u.type)
-          r.errors.push(`uniform ${name} is a ${types[info.type]}, the manifest says ${u.type}`);
-        if (info.size > (u.count || 1))
-          r.errors.push(`uniform ${name} has ${info.size} elements, the manifest says ${u.count}`);
-      }
-      r.inactiveUniforms = [...bound.keys()].filter((n) => !r.activeUniforms.includes(n));
-      for (const n of r.inactiveUniforms)
-        r.warnings.push(`manifest uniform ${n} is not active in the program`);
-
-      let unit = 0;
-      for (const [name, u] of bound) {
-        const loc = gl.getUniformLocation(prog, name);
-        if (loc === null) continue; // inactive: reported above
-        if (u.type === "texture2d") {
-          const tex = gl.createTexture();
-          resources.push(() => gl.deleteTexture(tex));
-          gl.activeTexture(gl.TEXTURE0 + unit);
-          gl.bindTexture(gl.TEXTURE_2D, tex);
-          const white = new Uint8Array([255, 255, 255, 255]);
-          gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, white);
-          gl.uniform1i(loc, unit++);
-          continue;
-        }
-        const data = uniformData(u, options.values);
-        if (u.type === "mat4") gl.uniformMatrix4fv(loc, false, data);
-        else if (u.type === "vec4") gl.uniform4fv(loc, data);
-        else if (u.type === "vec3") gl.uniform3fv(loc, data);
-        else if (u.type === "vec2") gl.uniform2fv(loc, data);
-        else if (u.type === "int") gl.uniform1iv(loc, Int32Array.from(data));
-        else gl.uniform1fv(loc, data);
-      }
+      const labels = [files.vertex, files.fragment];
+      const linked = programWebGL2(gl, variant, vsrc, fsrc, labels, r, resources);
+      if (!linked) return finish(r);
+      uniformsWebGL2(gl, linked.prog, linked.bound, options.values, resources);
 
       // Offscreen target with depth, the manifest's pipeline state, one draw.
       const fbo = gl.createFramebuffer();
       const color = gl.createRenderbuffer();
       const depth = gl.createRenderbuffer();
-      const vao = gl.createVertexArray();
-      const buffers = [];
       resources.push(() => {
         gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-        gl.bindVertexArray(null);
         gl.deleteFramebuffer(fbo);
         gl.deleteRenderbuffer(color);
         gl.deleteRenderbuffer(depth);
-        gl.deleteVertexArray(vao);
-        buffers.forEach((b) => gl.deleteBuffer(b));
       });
       gl.bindRenderbuffer(gl.RENDERBUFFER, color);
       gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, SIZE, SIZE);
@@ -269,33 +325,9 @@
       if (gl.checkFramebufferStatus(gl.FRAMEBUFFER) !== gl.FRAMEBUFFER_COMPLETE)
         throw new Error("offscreen framebuffer incomplete");
       gl.viewport(0, 0, SIZE, SIZE);
-
-      const p = variant.pipeline || {};
-      if (p.blend) {
-        gl.enable(gl.BLEND);
-        gl.blendFunc(glEnum(gl, p.blend.src, "blend"), glEnum(gl, p.blend.dst, "blend"));
-        gl.blendEquation(glEnum(gl, "func_" + p.blend.op, "blend op"));
-      } else gl.disable(gl.BLEND);
-      if (p.depth_test) {
-        gl.enable(gl.DEPTH_TEST);
-        gl.depthFunc(glEnum(gl, p.depth_test === "less_equal" ? "lequal" : p.depth_test, "depth"));
-      } else gl.disable(gl.DEPTH_TEST);
-      gl.depthMask(p.depth_write !== false);
-      if (p.cull && p.cull !== "none") {
-        gl.enable(gl.CULL_FACE);
-        gl.cullFace(glEnum(gl, p.cull, "cull"));
-      } else gl.disable(gl.CULL_FACE);
-
+      pipelineWebGL2(gl, variant.pipeline || {});
       const m = mesh(variant.attributes, options.cells || 4);
-      gl.bindVertexArray(vao);
-      for (const a of variant.attributes) {
-        const b = gl.createBuffer();
-        buffers.push(b);
-        gl.bindBuffer(gl.ARRAY_BUFFER, b);
-        gl.bufferData(gl.ARRAY_BUFFER, m.data[a.name], gl.STATIC_DRAW);
-        gl.enableVertexAttribArray(a.location);
-        gl.vertexAttribPointer(a.location, COMPONENTS[a.type], gl.FLOAT, false, 0, 0);
-      }
+      vertexArrayWebGL2(gl, variant, m, resources);
       gl.clearColor(0, 0, 0, 0);
       gl.clearDepth(1);
       gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
@@ -544,6 +576,13 @@
   root.SwayManifestDriver = {
     drawWebGL2,
     drawWebGPU,
+    programWebGL2,
+    uniformsWebGL2,
+    pipelineWebGL2,
+    vertexArrayWebGL2,
+    report,
+    finish,
+    fetchText,
     drawManifest,
     webgpuDevice,
     uniformData,
