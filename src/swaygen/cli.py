@@ -1,4 +1,4 @@
-"""Command line: swaygen build | validate | verify | targets | explain.
+"""Command line: swaygen build | validate | verify | serve | targets | explain.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it).
@@ -238,7 +238,8 @@ def main() -> None:
     Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab,
     GLSL ES 1.00, GLSL ES 3.00 and WGSL for every variant, a manifest.json per effect, and
     validates every file with real compilers (glslang, spirv-val, Mesa, naga); `verify` runs
-    the emitted code on software GPUs against the effect's own evaluation.
+    the emitted code on software GPUs against the effect's own evaluation; `serve` is a live
+    playground in the browser.
     """
 
 
@@ -662,6 +663,54 @@ def verify(sources, targets, variant_filter, include, cases, vertex_count, seed)
             _report_sway_error,
         )
     )
+
+
+@main.command()
+@click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+@click.option(
+    "--port",
+    type=click.IntRange(0, 65535),
+    default=8470,
+    show_default=True,
+    help="Port on 127.0.0.1 (0: any free port).",
+)
+@click.option("--no-open", is_flag=True, help="Do not open the page in a web browser.")
+@_include_option
+def serve(sources, port, no_open, include) -> None:
+    """A playground in the browser: edit an effect and watch it move, rebuilt on every edit.
+
+    Serves, on 127.0.0.1 only, a page with each effect source of SOURCES (files or folders;
+    default: spec/) in an editor, a live WebGL2 preview of the emitted GLSL ES 3.00 on a grass
+    patch or a hanging cloth, a WebGPU check of the WGSL where the browser has WebGPU, a
+    slider for every parameter (range and default from the manifest) and the diagnostics at
+    their lines. Each pause in typing rebuilds in memory: nothing is written to out/, and the
+    source file changes only when you press Save (written atomically, and only if it compiles).
+    Requests that are not addressed to 127.0.0.1 or localhost are refused. Ctrl-C stops it.
+    Exit 2 on bad input (no source, a port in use).
+    """
+    from swaygen.build import discover_sources
+    from swaygen.serve import Playground
+    from swaygen.serve import serve as run_server
+
+    found = discover_sources(list(sources) or None)
+    playground = Playground(found, list(include))
+
+    def started(url: str) -> None:
+        names = ", ".join(_shown(p) for p in found)
+        out.print(f"swaygen playground at {url} ({names}); Ctrl-C stops it", markup=False)
+
+    try:
+        run_server(playground, port, not no_open, started)
+    except OSError as exc:
+        err.print(
+            f"swaygen serve: cannot listen on 127.0.0.1:{port}: {exc.strerror or exc}",
+            style="bold red",
+            markup=False,
+        )
+        err.print("hint: pick another port with --port N (0: any free port)", markup=False)
+        sys.exit(EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        out.print("stopped")
 
 
 @main.command()

@@ -1,0 +1,308 @@
+"""`swaygen serve`: the playground server and its page.
+
+Without a browser: the server binds 127.0.0.1 only, answers only requests addressed to
+127.0.0.1/localhost, maps no URL onto the file system, rebuilds in memory without writing, and
+saves (atomically, only a source given, only if it compiles). In headless Chromium (ANGLE on
+SwiftShader, WebGPU with --enable-unsafe-webgpu): the page builds, draws the grass patch with
+tips that move between two frames and roots that stay, takes an edit typed into its editor
+(DevTools Input.insertText) to a rebuilt shader that draws differently, and shows a broken
+edit's diagnostic at its line. Without Chromium those skip, except under CI, where they fail.
+"""
+
+from __future__ import annotations
+
+import http.client
+import json
+import shutil
+import socket
+import threading
+from pathlib import Path
+
+import pytest
+from needs import unavailable
+
+from swaygen.browser import WEBGPU_FLAGS, BrowserUnavailable, HeadlessChromium, find_chromium
+from swaygen.serve import Playground, make_server
+
+ROOT = Path(__file__).resolve().parent.parent
+
+EDIT = """import std
+
+effect edit {
+  layout thesis
+  param amount: float = 1 in [0, 2]
+  input time: float @time
+  variants { alpha: discard }
+  displace = vec3(0.25 * sin(time * 2), 0, 0) * amount * loose
+}
+"""
+
+
+@pytest.fixture()
+def sources(tmp_path) -> list[Path]:
+    """Copies (the server may be asked to save): the shipped foliage, and a small effect."""
+    foliage = tmp_path / "foliage.sway"
+    shutil.copy(ROOT / "spec" / "foliage.sway", foliage)
+    edit = tmp_path / "edit.sway"
+    edit.write_text(EDIT)
+    return [foliage, edit]
+
+
+@pytest.fixture()
+def server(sources):
+    srv = make_server(Playground(sources), port=0)
+    thread = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05})
+    thread.start()
+    yield srv
+    srv.shutdown()
+    srv.server_close()
+    thread.join()
+
+
+def _request(server, method: str, path: str, body=None, headers=None):
+    port = server.server_address[1]
+    conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    hdrs = {"Host": f"127.0.0.1:{port}", **(headers or {})}
+    data = None
+    if body is not None:
+        data = json.dumps(body).encode()
+        hdrs.setdefault("Content-Type", "application/json")
+    conn.request(method, path, body=data, headers=hdrs)
+    r = conn.getresponse()
+    payload = r.read()
+    conn.close()
+    return r.status, payload
+
+
+def _other_addresses() -> set[str]:
+    """Addresses of this machine other than 127.0.0.1: 127.0.0.2 (loopback too, so a server
+    bound to every address would answer on it) and the address of the outward interface, if
+    any (a UDP connect sends nothing)."""
+    found = {"127.0.0.2"}
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        try:
+            probe.connect(("192.0.2.1", 9))
+            found.add(probe.getsockname()[0])
+        except OSError:
+            pass
+    return found - {"127.0.0.1", "0.0.0.0"}
+
+
+def test_binds_only_the_loopback_address(server):
+    host, port = server.server_address
+    assert host == "127.0.0.1"
+    with socket.create_connection(("127.0.0.1", port), timeout=2):
+        pass
+    others = _other_addresses()
+    assert "127.0.0.2" in others
+    for addr in others:
+        with pytest.raises(ConnectionRefusedError):
+            socket.create_connection((addr, port), timeout=2).close()
+
+
+def test_refuses_requests_not_addressed_to_localhost(server):
+    port = server.server_address[1]
+    for host in ("evil.example", f"evil.example:{port}", "127.0.0.1:1", f"192.168.0.1:{port}"):
+        status, body = _request(server, "GET", "/", headers={"Host": host})
+        assert (status, json.loads(body)) == (
+            403,
+            {"error": "this server answers only to 127.0.0.1 and localhost"},
+        ), host
+    assert _request(server, "GET", "/", headers={"Host": f"localhost:{port}"})[0] == 200
+    assert _request(server, "GET", "/")[0] == 200
+    # a cross-site POST, and a form-encoded one, are refused before anything is compiled
+    status, _ = _request(
+        server, "POST", "/api/build", {"source": 0, "text": EDIT}, {"Origin": "http://evil.example"}
+    )
+    assert status == 403
+    status, _ = _request(
+        server, "POST", "/api/build", {"source": 0, "text": EDIT}, {"Content-Type": "text/plain"}
+    )
+    assert status == 415
+
+
+def test_no_url_reaches_the_file_system(server, sources):
+    _request(server, "POST", "/api/build", {"source": 1, "text": EDIT})
+    assert _request(server, "GET", "/build/1/edit/manifest.json")[0] == 200
+    for path in (
+        "/../../../etc/passwd",
+        "/%2e%2e/%2e%2e/etc/passwd",
+        "/build/1/edit/../../../etc/passwd",
+        "/build/1/edit/..%2f..%2f..%2fetc%2fpasswd",
+        "/build/1/edit/%2e%2e",
+        f"/{sources[0]}",
+        "/foliage.sway",
+        "/serve.py",
+        "/web/playground.js",
+    ):
+        status, body = _request(server, "GET", path)
+        assert (status, json.loads(body)) == (404, {"error": "no such file"}), path
+
+
+def test_build_is_in_memory_and_save_is_explicit(server, sources, tmp_path):
+    before = sorted(p.name for p in tmp_path.iterdir())
+    changed = EDIT.replace("0.25", "0.5")
+    status, body = _request(server, "POST", "/api/build", {"source": 1, "text": changed})
+    answer = json.loads(body)
+    assert status == 200 and answer["ok"] and answer["diagnostics"] == []
+    assert answer["effects"] == [{"name": "edit", "manifest": "/build/1/edit/manifest.json"}]
+    status, vert = _request(server, "GET", "/build/1/edit/edit_discard.gles300.vert")
+    assert status == 200 and b"0.5" in vert
+    # nothing written: the source is as it was and no out/ or temp file appeared
+    assert sources[1].read_text() == EDIT
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+
+    broken = EDIT.replace("* amount", "* amont")
+    status, body = _request(server, "POST", "/api/save", {"source": 1, "text": broken})
+    answer = json.loads(body)
+    assert status == 200 and answer["saved"] is False and not answer["ok"]
+    assert [(d["line"], d["column"], d["message"]) for d in answer["diagnostics"]] == [
+        (8, 49, "unknown name `amont`")
+    ]
+    assert sources[1].read_text() == EDIT  # a broken edit never replaces the file
+
+    status, body = _request(server, "POST", "/api/save", {"source": 1, "text": changed})
+    assert status == 200 and json.loads(body)["saved"] is True
+    assert sources[1].read_text() == changed
+    assert sorted(p.name for p in tmp_path.iterdir()) == before  # renamed over, no temp left
+    # only the sources given can be saved to
+    for bad in ({"source": 2, "text": EDIT}, {"source": "../x", "text": EDIT}, {"source": 0}):
+        assert _request(server, "POST", "/api/save", bad)[0] == 400
+
+
+# ---- in headless Chromium --------------------------------------------------------------------
+
+
+@pytest.fixture()
+def page(server):
+    try:
+        chromium = find_chromium()
+    except BrowserUnavailable as exc:
+        unavailable("headless Chromium with WebGL2", str(exc))
+    url = f"http://127.0.0.1:{server.server_address[1]}/"
+    browser = HeadlessChromium(
+        chromium, Path("."), {}, flags=WEBGPU_FLAGS, prefix="swaygen-serve-", page_url=url
+    )
+    try:
+        browser.start()
+        browser.wait_for("window.playground && playground.ready.then(() => true)", 120)
+    except BrowserUnavailable as exc:
+        browser.close()
+        unavailable("headless Chromium with WebGL2", str(exc))
+    yield browser
+    browser.close()
+
+
+def _settled(page) -> dict:
+    return page.evaluate("playground.pause(), playground.settled()", 120)
+
+
+def _type_over(page, old: str, new: str) -> None:
+    """Select `old` in the editor and type `new` over it, as a user would."""
+    page.evaluate(
+        f"""(() => {{
+            const area = document.getElementById("source");
+            const at = area.value.indexOf({json.dumps(old)});
+            if (at < 0) throw new Error("not in the editor: " + {json.dumps(old)});
+            area.focus();
+            area.setSelectionRange(at, at + {len(old)});
+        }})()"""
+    )
+    page.call("Input.insertText", {"text": new})
+
+
+def _status(page) -> list[str]:
+    return page.evaluate(
+        "[...document.querySelectorAll('#status div')].map(d => d.className + ': ' + d.textContent)"
+    )
+
+
+def test_grass_tips_move_and_roots_stay(page):
+    build = _settled(page)
+    assert build["ok"] and [e["name"] for e in build["effects"]] == ["foliage"]
+    status = _status(page)
+    assert status[0] == "ok: WebGL2 (GLSL ES 3.00): ok"
+    assert status[1].startswith("ok: WebGPU (WGSL): ok, "), status
+    sliders = page.evaluate(
+        "[...document.querySelectorAll('#params input')].map(i => "
+        "[i.dataset.uniform + '.' + i.dataset.component, +i.min, +i.max, +i.value])"
+    )
+    # every param of the manifest, with its range and default (tint: 4 components in [0, 1])
+    names = [s[0] for s in sliders]
+    assert names == [
+        "stiffness.0",
+        "touch_radius.0",
+        "gust_spread.0",
+        "blade_length.0",
+        "tint.0",
+        "tint.1",
+        "tint.2",
+        "tint.3",
+        "alpha_cutoff.0",
+    ]
+    assert sliders[0][1:] == [0.1, 20, 1.5]
+    assert sliders[3][1:] == [0.05, 10, 0.5]
+    assert sliders[8][1:] == [0, 1, 0.5]
+    m = page.evaluate("playground.motion(2.0, 2.4)")
+    assert m["pixels"] == 480 * 360
+    # Motion where the blades are, none in the sky above them or on the ground in front
+    top, *_, bottom = m["perBand"]
+    assert m["changed"] > 2000, m
+    assert top == 0 and bottom == 0, m
+    # The same time twice is the same picture (the difference above is motion, not noise)
+    assert page.evaluate("playground.motion(2.0, 2.0).changed") == 0
+
+
+def test_an_edit_in_the_editor_rebuilds_and_a_broken_one_shows_its_line(page):
+    page.evaluate(
+        "(() => { const f = document.getElementById('file'); f.value = '1';"
+        " f.dispatchEvent(new Event('change')); })()"
+    )
+    build = _settled(page)
+    assert build["ok"] and build["effects"][0]["name"] == "edit"
+    moving = page.evaluate("playground.motion(0.5, 1.0).changed")
+    assert moving > 500
+
+    _type_over(page, "0.25 * sin", "0 * sin")  # the constant: no more motion
+    build = _settled(page)
+    assert build["ok"], build
+    assert page.evaluate("playground.state.generation") == build["generation"]
+    assert page.evaluate("playground.motion(0.5, 1.0).changed") == 0
+
+    _type_over(page, "* amount *", "* amont *")
+    build = _settled(page)
+    assert not build["ok"]
+    marked = page.evaluate(
+        "[...document.querySelectorAll('#gutter span.error')].map(s => [s.dataset.line, s.title])"
+    )
+    assert marked == [["8", "unknown name `amont`"]]
+    shown = page.evaluate(
+        "[...document.querySelectorAll('#diagnostics .diagnostic')].map(d => d.textContent)"
+    )
+    path = page.evaluate("playground.state.sources[1].path")
+    # column 46: `amont` began at 49 before "0.25" became "0"
+    assert shown == [f"{path}:8:46: error: unknown name `amont`\n  hint: did you mean `amount`?"]
+    # the last good build keeps drawing
+    assert page.evaluate("playground.motion(0.5, 1.0).changed") == 0
+
+
+def test_a_port_in_use_is_bad_input_with_a_hint(sources):
+    import subprocess
+    import sys
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        proc = subprocess.run(
+            [sys.executable, "-m", "swaygen", "serve", "--no-open", "--port", str(port)]
+            + [str(s) for s in sources],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert proc.stderr.splitlines() == [
+        f"swaygen serve: cannot listen on 127.0.0.1:{port}: Address already in use",
+        "hint: pick another port with --port N (0: any free port)",
+    ]
