@@ -222,7 +222,7 @@ def test_grass_tips_move_and_roots_stay(page):
     assert build["ok"] and [e["name"] for e in build["effects"]] == ["foliage"]
     status = _status(page)
     assert status[0] == "ok: WebGL2 (GLSL ES 3.00): ok"
-    assert status[1].startswith("ok: WebGPU (WGSL): ok, "), status
+    assert status[1] == "ok: WebGPU (WGSL): ok", status
     sliders = page.evaluate(
         "[...document.querySelectorAll('#params input')].map(i => "
         "[i.dataset.uniform + '.' + i.dataset.component, +i.min, +i.max, +i.value])"
@@ -243,14 +243,19 @@ def test_grass_tips_move_and_roots_stay(page):
     assert sliders[0][1:] == [0.1, 20, 1.5]
     assert sliders[3][1:] == [0.05, 10, 0.5]
     assert sliders[8][1:] == [0, 1, 0.5]
-    m = page.evaluate("playground.motion(2.0, 2.4)")
-    assert m["pixels"] == 480 * 360
-    # Motion where the blades are, none in the sky above them or on the ground in front
-    top, *_, bottom = m["perBand"]
-    assert m["changed"] > 2000, m
-    assert top == 0 and bottom == 0, m
-    # The same time twice is the same picture (the difference above is motion, not noise)
-    assert page.evaluate("playground.motion(2.0, 2.0).changed") == 0
+    for api in ("webgl2", "webgpu"):
+        m = page.evaluate(f"playground.motion(2.0, 2.4, '{api}')")
+        assert m["pixels"] == 480 * 360
+        # Motion where the blades are (measured: ~21000 pixels of 172800 in 0.4 s), none in
+        # the sky above them or on the ground in front
+        top, *_, bottom = m["perBand"]
+        assert m["changed"] > 10000, (api, m)
+        assert top == 0 and bottom == 0, (api, m)
+        # The same time twice is the same picture (the difference above is motion, not noise)
+        assert page.evaluate(f"playground.motion(2.0, 2.0, '{api}').then(m => m.changed)") == 0
+    # Without normals both APIs shade with the albedo alone: the emitted GLSL ES and WGSL draw
+    # the same picture (measured: identical here; allowed: 0.1 % of the pixels)
+    assert page.evaluate("playground.apis(2.0).then(m => m.changed)") <= 172
 
 
 def test_an_edit_in_the_editor_rebuilds_and_a_broken_one_shows_its_line(page):
@@ -260,14 +265,16 @@ def test_an_edit_in_the_editor_rebuilds_and_a_broken_one_shows_its_line(page):
     )
     build = _settled(page)
     assert build["ok"] and build["effects"][0]["name"] == "edit"
-    moving = page.evaluate("playground.motion(0.5, 1.0).changed")
-    assert moving > 500
+    for api in ("webgl2", "webgpu"):
+        moving = page.evaluate(f"playground.motion(0.5, 1.0, '{api}').then(m => m.changed)")
+        assert moving > 500, api
 
     _type_over(page, "0.25 * sin", "0 * sin")  # the constant: no more motion
     build = _settled(page)
     assert build["ok"], build
     assert page.evaluate("playground.state.generation") == build["generation"]
-    assert page.evaluate("playground.motion(0.5, 1.0).changed") == 0
+    for api in ("webgl2", "webgpu"):
+        assert page.evaluate(f"playground.motion(0.5, 1.0, '{api}').then(m => m.changed)") == 0
 
     _type_over(page, "* amount *", "* amont *")
     build = _settled(page)
@@ -283,7 +290,8 @@ def test_an_edit_in_the_editor_rebuilds_and_a_broken_one_shows_its_line(page):
     # column 46: `amont` began at 49 before "0.25" became "0"
     assert shown == [f"{path}:8:46: error: unknown name `amont`\n  hint: did you mean `amount`?"]
     # the last good build keeps drawing
-    assert page.evaluate("playground.motion(0.5, 1.0).changed") == 0
+    assert page.evaluate("playground.state.generation") == build["generation"] - 1
+    assert page.evaluate("playground.motion(0.5, 1.0).then(m => m.changed)") == 0
 
 
 def test_a_port_in_use_is_bad_input_with_a_hint(sources):

@@ -680,9 +680,9 @@ def serve(sources, port, no_open, include) -> None:
     """A playground in the browser: edit an effect and watch it move, rebuilt on every edit.
 
     Serves, on 127.0.0.1 only, a page with each effect source of SOURCES (files or folders;
-    default: spec/) in an editor, a live WebGL2 preview of the emitted GLSL ES 3.00 on a grass
-    patch or a hanging cloth, a WebGPU check of the WGSL where the browser has WebGPU, a
-    slider for every parameter (range and default from the manifest) and the diagnostics at
+    default: spec/) in an editor, a live preview of the emitted GLSL ES 3.00 (WebGL2) and WGSL
+    (WebGPU, where the browser has it) on a grass patch or a hanging cloth, a slider for
+    every parameter (range and default from the manifest) and the diagnostics at
     their lines. Each pause in typing rebuilds in memory: nothing is written to out/, and the
     source file changes only when you press Save (written atomically, and only if it compiles).
     Requests that are not addressed to 127.0.0.1 or localhost are refused. Ctrl-C stops it.

@@ -1,10 +1,10 @@
 """`swaygen serve`: a playground page on 127.0.0.1 that rebuilds an effect on every edit.
 
-The page (web/playground.html + playground.js) shows a source in an editor, draws the emitted
-GLSL ES 3.00 of the chosen variant in WebGL2 on a procedural grass patch through the manifest
-driver (web/manifest_driver.js, the same driver the manifest test runs), checks the WGSL of that
-variant in WebGPU where the browser has it, and makes a slider of every parameter the manifest
-declares. On each edit (debounced in the page) it POSTs the text to /api/build; the server
+The page (web/playground.html + playground.js) shows a source in an editor, draws the chosen
+variant on a procedural grass patch or cloth through the manifest driver (web/manifest_driver.js,
+the same driver the manifest test runs): its emitted GLSL ES 3.00 in WebGL2 and, where the
+browser has WebGPU, its emitted WGSL beside it; and makes a slider of every parameter the
+manifest declares. On each edit (debounced in the page) it POSTs the text to /api/build; the server
 compiles it in memory with the compiler API (glsl300es and wgsl only: what the page draws),
 keeps the files of the last few builds in memory under /build/<generation>/<effect>/<file>, and
 answers with the diagnostics as `--format json` writes them. Nothing is written into out/.

@@ -351,41 +351,46 @@
 
   // Bind group layouts and bind groups from layout.wgsl alone: per group a uniform buffer of
   // `size` bytes at `binding` (each field written at its `offset`, array elements `stride`
-  // apart), the `texture` and `sampler` where the group has them.
-  function bindGroups(device, variant, options, keep) {
+  // apart), the `texture` and `sampler` where the group has them (textures[name] if given,
+  // else 1x1 white). write(values) fills the buffers (see uniformData); call it before drawing.
+  function bindGroups(device, variant, keep, textures = {}) {
     const groups = variant.layout.wgsl.groups;
     const byName = new Map(variant.uniforms.map((u) => [u.name, u]));
     const stages = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT;
     const layouts = [];
     const bound = [];
+    const writers = [];
     const highest = Math.max(...groups.map((g) => g.group));
     for (let index = 0; index <= highest; index++) {
       const g = groups.find((x) => x.group === index);
       const entries = [];
       const resources = [];
       if (g && g.struct) {
-        const bytes = new ArrayBuffer(g.size);
-        for (const f of g.fields) {
-          const u = byName.get(f.name);
-          if (!u) throw new Error(`layout field ${f.name} is not a manifest uniform`);
-          const n = COMPONENTS[u.type];
-          const data = uniformData(u, options.values);
-          const count = u.count || 1;
-          const stride = f.stride || n * 4;
-          for (let i = 0; i < count; i++) {
-            const at = f.offset + i * stride;
-            if (at + n * 4 > g.size) throw new Error(`field ${f.name} lies outside ${g.struct}`);
-            const view =
-              u.type === "int" ? new Int32Array(bytes, at, n) : new Float32Array(bytes, at, n);
-            view.set(data.subarray(i * n, (i + 1) * n));
-          }
-        }
+        for (const f of g.fields)
+          if (!byName.get(f.name)) throw new Error(`layout field ${f.name} is not a manifest uniform`);
         const buffer = device.createBuffer({
           size: g.size,
           usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
         });
         keep.push(buffer);
-        device.queue.writeBuffer(buffer, 0, bytes);
+        writers.push((values) => {
+          const bytes = new ArrayBuffer(g.size);
+          for (const f of g.fields) {
+            const u = byName.get(f.name);
+            const n = COMPONENTS[u.type];
+            const data = uniformData(u, values);
+            const count = u.count || 1;
+            const stride = f.stride || n * 4;
+            for (let i = 0; i < count; i++) {
+              const at = f.offset + i * stride;
+              if (at + n * 4 > g.size) throw new Error(`field ${f.name} lies outside ${g.struct}`);
+              const view =
+                u.type === "int" ? new Int32Array(bytes, at, n) : new Float32Array(bytes, at, n);
+              view.set(data.subarray(i * n, (i + 1) * n));
+            }
+          }
+          device.queue.writeBuffer(buffer, 0, bytes);
+        });
         entries.push({
           binding: g.binding,
           visibility: stages,
@@ -394,13 +399,17 @@
         resources.push({ binding: g.binding, resource: { buffer } });
       }
       if (g && g.texture) {
-        const texture = device.createTexture({
-          size: [1, 1],
-          format: "rgba8unorm",
-          usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
-        });
-        keep.push(texture);
-        device.queue.writeTexture({ texture }, new Uint8Array([255, 255, 255, 255]), {}, [1, 1]);
+        let texture = textures[g.texture.name];
+        if (!texture) {
+          texture = device.createTexture({
+            size: [1, 1],
+            format: "rgba8unorm",
+            usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+          });
+          keep.push(texture);
+          const white = new Uint8Array([255, 255, 255, 255]);
+          device.queue.writeTexture({ texture }, white, {}, [1, 1]);
+        }
         entries.push({ binding: g.texture.binding, visibility: stages, texture: {} });
         resources.push({ binding: g.texture.binding, resource: texture.createView() });
       }
@@ -412,7 +421,91 @@
       layouts.push(layout);
       bound.push(device.createBindGroup({ layout, entries: resources }));
     }
-    return { layouts, bound };
+    return { layouts, bound, write: (values) => writers.forEach((w) => w(values)) };
+  }
+
+  // The render pipeline of one variant's WGSL module `code`: bind groups from layout.wgsl,
+  // vertex buffers at the manifest's attribute locations, the manifest's pipeline state, a
+  // depth24plus depth buffer and one colour target of options.format (rgba8unorm). Shader
+  // messages go into `r` (as file:line:column). Returns {pipeline, groups}.
+  async function pipelineWebGPU(device, variant, code, label, r, keep, options = {}) {
+    const entry = variant.entry_points.wgsl;
+    const module = device.createShaderModule({ code, label });
+    const info = await module.getCompilationInfo();
+    for (const msg of info.messages) {
+      const text = `${label}:${msg.lineNum}:${msg.linePos}: ${msg.message}`;
+      (msg.type === "error" ? r.errors : r.warnings).push(text);
+    }
+    const groups = bindGroups(device, variant, keep, options.textures);
+    const vertexBuffers = variant.attributes.map((a) => ({
+      arrayStride: COMPONENTS[a.type] * 4,
+      attributes: [
+        { shaderLocation: a.location, offset: 0, format: `float32x${COMPONENTS[a.type]}` },
+      ],
+    }));
+    const p = variant.pipeline || {};
+    const blend = p.blend
+      ? {
+          color: {
+            srcFactor: dashed(p.blend.src),
+            dstFactor: dashed(p.blend.dst),
+            operation: dashed(p.blend.op),
+          },
+          alpha: {
+            srcFactor: dashed(p.blend.src),
+            dstFactor: dashed(p.blend.dst),
+            operation: dashed(p.blend.op),
+          },
+        }
+      : undefined;
+    const pipeline = device.createRenderPipeline({
+      layout: device.createPipelineLayout({ bindGroupLayouts: groups.layouts }),
+      vertex: { module, entryPoint: entry.vertex, buffers: vertexBuffers },
+      fragment: {
+        module,
+        entryPoint: entry.fragment,
+        targets: [{ format: options.format || "rgba8unorm", blend }],
+      },
+      primitive: { topology: "triangle-list", cullMode: dashed(p.cull || "none") },
+      depthStencil: {
+        format: "depth24plus",
+        depthWriteEnabled: p.depth_write !== false,
+        depthCompare: dashed(p.depth_test || "always"),
+      },
+    });
+    return { pipeline, groups };
+  }
+
+  // One vertex buffer per manifest attribute (in its order) holding mesh `m`'s data.
+  function vertexBuffersWebGPU(device, variant, m, keep) {
+    return variant.attributes.map((a) => {
+      const buffer = device.createBuffer({
+        size: m.data[a.name].byteLength,
+        usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST,
+      });
+      keep.push(buffer);
+      device.queue.writeBuffer(buffer, 0, m.data[a.name]);
+      return buffer;
+    });
+  }
+
+  // Record one draw of `count` vertices into colour view `view` (cleared to clear) with a
+  // depth texture `depth` of the same size.
+  function passWebGPU(encoder, view, depth, prepared, buffers, count, clear = [0, 0, 0, 0]) {
+    const pass = encoder.beginRenderPass({
+      colorAttachments: [{ view, clearValue: clear, loadOp: "clear", storeOp: "store" }],
+      depthStencilAttachment: {
+        view: depth.createView(),
+        depthClearValue: 1,
+        depthLoadOp: "clear",
+        depthStoreOp: "store",
+      },
+    });
+    pass.setPipeline(prepared.pipeline);
+    prepared.groups.bound.forEach((g, i) => pass.setBindGroup(i, g));
+    buffers.forEach((b, i) => pass.setVertexBuffer(i, b));
+    pass.draw(count);
+    pass.end();
   }
 
   async function drawWebGPU(device, variant, manifestUrl, options = {}) {
@@ -433,59 +526,10 @@
         device.pushErrorScope(s);
         pushed++;
       }
-      const module = device.createShaderModule({ code, label: file });
-      const info = await module.getCompilationInfo();
-      for (const msg of info.messages) {
-        const text = `${file}:${msg.lineNum}:${msg.linePos}: ${msg.message}`;
-        (msg.type === "error" ? r.errors : r.warnings).push(text);
-      }
-      const { layouts, bound } = bindGroups(device, variant, options, keep);
+      const prepared = await pipelineWebGPU(device, variant, code, file, r, keep, options);
+      prepared.groups.write(options.values);
       const m = mesh(variant.attributes, options.cells || 4);
-      const vertexBuffers = [];
-      const buffers = variant.attributes.map((a) => {
-        const n = COMPONENTS[a.type];
-        const buffer = device.createBuffer({
-          size: m.data[a.name].byteLength,
-          usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST,
-        });
-        keep.push(buffer);
-        device.queue.writeBuffer(buffer, 0, m.data[a.name]);
-        vertexBuffers.push({
-          arrayStride: n * 4,
-          attributes: [{ shaderLocation: a.location, offset: 0, format: `float32x${n}` }],
-        });
-        return buffer;
-      });
-      const p = variant.pipeline || {};
-      const blend = p.blend
-        ? {
-            color: {
-              srcFactor: dashed(p.blend.src),
-              dstFactor: dashed(p.blend.dst),
-              operation: dashed(p.blend.op),
-            },
-            alpha: {
-              srcFactor: dashed(p.blend.src),
-              dstFactor: dashed(p.blend.dst),
-              operation: dashed(p.blend.op),
-            },
-          }
-        : undefined;
-      const pipeline = device.createRenderPipeline({
-        layout: device.createPipelineLayout({ bindGroupLayouts: layouts }),
-        vertex: { module, entryPoint: entry.vertex, buffers: vertexBuffers },
-        fragment: {
-          module,
-          entryPoint: entry.fragment,
-          targets: [{ format: "rgba8unorm", blend }],
-        },
-        primitive: { topology: "triangle-list", cullMode: dashed(p.cull || "none") },
-        depthStencil: {
-          format: "depth24plus",
-          depthWriteEnabled: p.depth_write !== false,
-          depthCompare: dashed(p.depth_test || "always"),
-        },
-      });
+      const buffers = vertexBuffersWebGPU(device, variant, m, keep);
       const target = device.createTexture({
         size: [SIZE, SIZE],
         format: "rgba8unorm",
@@ -502,27 +546,7 @@
       });
       keep.push(target, depth, readback);
       const encoder = device.createCommandEncoder();
-      const pass = encoder.beginRenderPass({
-        colorAttachments: [
-          {
-            view: target.createView(),
-            clearValue: [0, 0, 0, 0],
-            loadOp: "clear",
-            storeOp: "store",
-          },
-        ],
-        depthStencilAttachment: {
-          view: depth.createView(),
-          depthClearValue: 1,
-          depthLoadOp: "clear",
-          depthStoreOp: "store",
-        },
-      });
-      pass.setPipeline(pipeline);
-      bound.forEach((g, i) => pass.setBindGroup(i, g));
-      buffers.forEach((b, i) => pass.setVertexBuffer(i, b));
-      pass.draw(m.count);
-      pass.end();
+      passWebGPU(encoder, target.createView(), depth, prepared, buffers, m.count);
       encoder.copyTextureToBuffer(
         { texture: target },
         { buffer: readback, bytesPerRow: SIZE * 4 },
@@ -580,6 +604,9 @@
     uniformsWebGL2,
     pipelineWebGL2,
     vertexArrayWebGL2,
+    pipelineWebGPU,
+    vertexBuffersWebGPU,
+    passWebGPU,
     report,
     finish,
     fetchText,

@@ -2,9 +2,10 @@
 // pause in typing, and draw the chosen variant's emitted GLSL ES 3.00 vertex stage in WebGL2 on
 // a procedural scene, through SwayManifestDriver (manifest_driver.js). The fragment stage is the
 // page's own (as an engine brings its material): it reads the varyings the manifest lists and
-// lights the scene (Lambert on `sway_normal` where the effect computes normals, else a root-to-
-// tip gradient). The WGSL of the same variant is drawn once per build in WebGPU, where the
-// browser has it, through the driver's drawWebGPU, and its result shown.
+// lights the scene (Lambert on `sway_normal` where the effect computes normals). Where the
+// browser has WebGPU the same variant's emitted WGSL module (vs_main and fs_main as they are)
+// is drawn beside it through the driver's WebGPU pipeline and bind groups. Both sample a
+// root-to-tip gradient as the albedo.
 /* eslint-env browser */
 /* global SwayManifestDriver */
 (function () {
@@ -175,9 +176,11 @@
     state.variant = variant;
     makeSliders(variant);
     const generation = state.build.generation;
+    const kind = sceneKind(variant);
+    state.scene = { kind, m: kind === "cloth" ? cloth(state.manifest, variant) : grass(state.manifest, variant) };
     await drawProgram(variant);
+    await drawModule(variant);
     state.generation = generation;
-    await checkWebGPU(variant);
     showStatus();
   }
 
@@ -364,7 +367,7 @@
     const decl = variant.varyings.map((v) => `in ${v.type} ${v.name};`).join("\n");
     const light = has("sway_normal")
       ? "0.35 + 0.65 * abs(dot(normalize(sway_normal), normalize(vec3(0.4, 0.8, 0.45))))"
-      : "0.6 + 0.4 * sway_uv.y";
+      : "1.0"; // the albedo's root-to-tip gradient is the shading, as in the emitted WGSL
     return `#version 300 es
 precision mediump float;
 uniform sampler2D albedo;
@@ -375,8 +378,7 @@ layout(location = 0) out vec4 sway_frag_color;
 void main() {
     vec4 c = texture(albedo, sway_uv) * tint;
     if (c.a < alpha_cutoff) discard;
-    vec3 base = mix(vec3(0.36, 0.42, 0.2), vec3(0.5, 0.8, 0.3), sway_uv.y);
-    sway_frag_color = vec4(base * c.rgb * (${light}), c.a);
+    sway_frag_color = vec4(c.rgb * (${light}), c.a);
 }
 `;
   }
@@ -393,8 +395,7 @@ void main() {
       const labels = [files.vertex, "playground fragment stage"];
       const linked = D.programWebGL2(gl, variant, vsrc, fragmentSource(variant), labels, r, resources);
       if (linked) {
-        const kind = sceneKind(variant);
-        const m = kind === "cloth" ? cloth(state.manifest, variant) : grass(state.manifest, variant);
+        const { kind, m } = state.scene;
         const vao = D.vertexArrayWebGL2(gl, variant, m, resources);
         const next = { ...linked, vao, count: m.count, kind, resources, vertex: vsrc };
         if (state.drawn) state.drawn.resources.reverse().forEach((f) => f());
@@ -407,14 +408,131 @@ void main() {
     state.webgl2 = D.finish(r);
   }
 
-  async function checkWebGPU(variant) {
-    if (!state.device) {
+  // WebGPU: the variant's emitted WGSL module as it is (vs_main and fs_main), drawn live on the
+  // second canvas through the driver's pipeline, bind groups and vertex buffers.
+  async function drawModule(variant) {
+    const device = state.device;
+    if (!device) {
       state.webgpu = null;
       return;
     }
-    state.webgpu = await D.drawWebGPU(state.device, variant, state.manifestUrl, {
-      values: frameValues(variant, 1.0),
+    const r = D.report("webgpu", variant);
+    const keep = [];
+    const scopes = ["validation", "out-of-memory", "internal"];
+    scopes.forEach((x) => device.pushErrorScope(x));
+    let next = null;
+    try {
+      const file = variant.files.wgsl;
+      const code = await D.fetchText(new URL(file, state.manifestUrl));
+      const textures = { albedo: gpuAlbedo() };
+      const opts = { format: state.gpuFormat, textures };
+      const prepared = await D.pipelineWebGPU(device, variant, code, file, r, keep, opts);
+      const { m, kind } = state.scene;
+      const buffers = D.vertexBuffersWebGPU(device, variant, m, keep);
+      const size = [state.gpuCanvas.width, state.gpuCanvas.height];
+      const depth = device.createTexture({
+        size,
+        format: "depth24plus",
+        usage: GPUTextureUsage.RENDER_ATTACHMENT,
+      });
+      keep.push(depth);
+      next = { prepared, buffers, count: m.count, depth, kind, keep };
+    } catch (e) {
+      r.errors.push(String((e && e.stack) || e));
+    }
+    for (let i = scopes.length - 1; i >= 0; i--) {
+      const error = await device.popErrorScope();
+      if (error) r.errors.push(`WebGPU ${scopes[i]} error: ${error.message}`);
+    }
+    state.webgpu = D.finish(r);
+    if (next && r.ok) {
+      if (state.gpuDrawn) state.gpuDrawn.keep.forEach((x) => x.destroy());
+      state.gpuDrawn = next;
+    } else keep.forEach((x) => x.destroy());
+  }
+
+  // The albedo both APIs sample: a root-to-tip gradient along v (the scenes' uv.y).
+  const GRADIENT = (() => {
+    const rows = 64;
+    const px = new Uint8Array(rows * 4);
+    for (let i = 0; i < rows; i++) {
+      const v = i / (rows - 1);
+      const c = [0.3 + 0.2 * v, 0.38 + 0.44 * v, 0.16 + 0.14 * v];
+      px.set([...c.map((x) => Math.round(x * 255)), 255], i * 4);
+    }
+    return { rows, px };
+  })();
+
+  let gpuTexture = null;
+  function gpuAlbedo() {
+    if (!gpuTexture) {
+      gpuTexture = state.device.createTexture({
+        size: [1, GRADIENT.rows],
+        format: "rgba8unorm",
+        usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+      });
+      state.device.queue.writeTexture({ texture: gpuTexture }, GRADIENT.px, { bytesPerRow: 4 },
+        [1, GRADIENT.rows]);
+    }
+    return gpuTexture;
+  }
+
+  // Draw the WebGPU frame at time t into `view`.
+  function renderWebGPU(t, view) {
+    const d = state.gpuDrawn;
+    if (!d) return false;
+    const device = state.device;
+    d.prepared.groups.write(frameValues(state.variant, t, d.kind, "wgsl"));
+    const encoder = device.createCommandEncoder();
+    D.passWebGPU(encoder, view, d.depth, d.prepared, d.buffers, d.count, SKY);
+    device.queue.submit([encoder.finish()]);
+    return true;
+  }
+
+  let gpuBusy = false;
+  function showWebGPU(t) {
+    if (gpuBusy || !state.gpuDrawn) return; // one frame in flight at a time
+    gpuBusy = true;
+    const { width, height } = state.gpuCanvas;
+    frameAtWebGPU(t)
+      .then((px) => px && state.gpu2d.putImageData(new ImageData(new Uint8ClampedArray(px.buffer), width, height), 0, 0))
+      .catch(() => {}) // shown by the next build's status
+      .finally(() => (gpuBusy = false));
+  }
+
+  // Pixels of the WebGPU frame at time t, drawn offscreen (RGBA, top row first).
+  async function frameAtWebGPU(t) {
+    const device = state.device;
+    const { width, height } = state.gpuCanvas;
+    const row = Math.ceil((width * 4) / 256) * 256; // copies need 256-byte rows
+    const target = device.createTexture({
+      size: [width, height],
+      format: state.gpuFormat,
+      usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC,
     });
+    const readback = device.createBuffer({
+      size: row * height,
+      usage: GPUBufferUsage.COPY_DST | GPUBufferUsage.MAP_READ,
+    });
+    try {
+      if (!renderWebGPU(t, target.createView())) return null;
+      const encoder = device.createCommandEncoder();
+      encoder.copyTextureToBuffer({ texture: target }, { buffer: readback, bytesPerRow: row }, [
+        width,
+        height,
+      ]);
+      device.queue.submit([encoder.finish()]);
+      await readback.mapAsync(GPUMapMode.READ);
+      const raw = new Uint8Array(readback.getMappedRange());
+      const px = new Uint8Array(width * height * 4);
+      for (let y = 0; y < height; y++)
+        px.set(raw.subarray(y * row, y * row + width * 4), y * width * 4);
+      readback.unmap();
+      return px;
+    } finally {
+      target.destroy();
+      readback.destroy();
+    }
   }
 
   function showStatus() {
@@ -430,8 +548,7 @@ void main() {
     if (r) line(r.ok ? "ok" : "error", `WebGL2 (GLSL ES 3.00): ${r.ok ? "ok" : r.errors.join("\n")}`);
     if (state.webgpu) {
       const g = state.webgpu;
-      line(g.ok ? "ok" : "error",
-        `WebGPU (WGSL): ${g.ok ? `ok, ${g.drawnPixels} of ${g.pixels} pixels drawn` : g.errors.join("\n")}`);
+      line(g.ok ? "ok" : "error", `WebGPU (WGSL): ${g.ok ? "ok" : g.errors.join("\n")}`);
     } else line("warning", `WebGPU: not available here (${state.webgpuReason})`);
   }
 
@@ -444,11 +561,14 @@ void main() {
     return out;
   }
 
-  function viewProjection(aspect, kind) {
+  // A perspective camera for clip depth [z0, 1] (the manifest's clip_space: GL -1, WebGPU 0).
+  function viewProjection(aspect, kind, z0) {
     const f = 1 / Math.tan((40 * Math.PI) / 360);
-    const [near, far] = [0.1, 50];
-    const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, (far + near) / (near - far), -1,
-      0, 0, (2 * far * near) / (near - far), 0];
+    const [n, far] = [0.1, 50];
+    // z_clip = a z + b, w = -z, with z = -n -> z0 and z = -far -> 1
+    const a = z0 === 0 ? far / (n - far) : (far + n) / (n - far);
+    const b = z0 === 0 ? (far * n) / (n - far) : (2 * far * n) / (n - far);
+    const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, a, -1, 0, 0, b, 0];
     const eye = kind === "cloth" ? [1.2, 1.4, 5.2] : [0, 1.5, 3.8];
     const target = kind === "cloth" ? [0, 0.9, 0] : [0, 0.15, 0];
     const sub = (a, b) => a.map((x, i) => x - b[i]);
@@ -465,7 +585,7 @@ void main() {
 
   // The per-frame inputs at time t: the wind, players walking a circle through the patch
   // (position xyz, movement = velocity), a shot every 3 s at the cloth's middle (w = hit time).
-  function frameValues(variant, t, kind = "grass") {
+  function frameValues(variant, t, kind, target = "glsl300es") {
     const values = { ...state.values, time: t };
     const byName = new Map(variant.uniforms.map((u) => [u.semantic, u]));
     const w = state.wind;
@@ -498,29 +618,34 @@ void main() {
     if (shots) set("shot_vector", sv.flat());
     set("model", [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
     const canvas = state.gl.canvas;
-    set("view_projection", viewProjection(canvas.width / canvas.height, kind));
+    const z0 = state.manifest.clip_space[target].depth[0];
+    set("view_projection", viewProjection(canvas.width / canvas.height, kind, z0));
     return values;
   }
 
-  let whiteTexture = null;
+  const SKY = [0.61, 0.77, 0.89, 1];
+  let glTexture = null;
   function render(t) {
     const gl = state.gl;
     const d = state.drawn;
     gl.bindFramebuffer(gl.FRAMEBUFFER, null);
     gl.viewport(0, 0, gl.canvas.width, gl.canvas.height);
-    gl.clearColor(0.61, 0.77, 0.89, 1);
+    gl.clearColor(...SKY);
     gl.clearDepth(1);
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     if (!d) return;
     gl.useProgram(d.prog);
-    if (!whiteTexture) {
-      whiteTexture = gl.createTexture();
-      gl.bindTexture(gl.TEXTURE_2D, whiteTexture);
-      const white = new Uint8Array([255, 255, 255, 255]);
-      gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, white);
+    if (!glTexture) {
+      glTexture = gl.createTexture();
+      gl.bindTexture(gl.TEXTURE_2D, glTexture);
+      gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 1, GRADIENT.rows, 0, gl.RGBA, gl.UNSIGNED_BYTE,
+        GRADIENT.px);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+      gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
     }
     D.uniformsWebGL2(gl, d.prog, d.bound, frameValues(state.variant, t, d.kind), [], {
-      albedo: whiteTexture,
+      albedo: glTexture,
     });
     D.pipelineWebGL2(gl, state.variant.pipeline || {});
     gl.bindVertexArray(d.vao);
@@ -528,7 +653,11 @@ void main() {
   }
 
   function loop() {
-    if (!state.paused) render((performance.now() - state.clock0) / 1000);
+    if (!state.paused) {
+      const t = (performance.now() - state.clock0) / 1000;
+      render(t);
+      showWebGPU(t);
+    }
     requestAnimationFrame(loop);
   }
 
@@ -541,11 +670,20 @@ void main() {
     return px;
   }
 
-  // Where the frames at t0 and t1 differ: the count, and the count per band of rows (top first).
-  function motion(t0, t1, bands = 8) {
-    const a = frameAt(t0);
-    const b = frameAt(t1);
+  // A frame at time t from either API, RGBA, top row first.
+  async function frame(api, t) {
+    if (api === "webgpu") return frameAtWebGPU(t);
+    const px = frameAt(t);
     const { width, height } = state.gl.canvas;
+    const flipped = new Uint8Array(px.length);
+    for (let y = 0; y < height; y++)
+      flipped.set(px.subarray(y * width * 4, (y + 1) * width * 4), (height - 1 - y) * width * 4);
+    return flipped;
+  }
+
+  // Where two pictures differ (by more than 6 in R+G+B): the count, and per band of rows
+  // (top first).
+  function difference(a, b, width, height, bands) {
     const perBand = new Array(bands).fill(0);
     let changed = 0;
     for (let y = 0; y < height; y++)
@@ -553,10 +691,22 @@ void main() {
         const i = (y * width + x) * 4;
         if (Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]) > 6) {
           changed++;
-          perBand[Math.floor(((height - 1 - y) * bands) / height)]++;
+          perBand[Math.floor((y * bands) / height)]++;
         }
       }
     return { changed, perBand, pixels: width * height };
+  }
+
+  // Where the frames at t0 and t1 of one API ("webgl2" or "webgpu") differ.
+  async function motion(t0, t1, api = "webgl2", bands = 8) {
+    const { width, height } = state.gl.canvas;
+    return difference(await frame(api, t0), await frame(api, t1), width, height, bands);
+  }
+
+  // Where the WebGL2 and WebGPU frames at time t differ.
+  async function apis(t, bands = 8) {
+    const { width, height } = state.gl.canvas;
+    return difference(await frame("webgl2", t), await frame("webgpu", t), width, height, bands);
   }
 
   async function save() {
@@ -579,6 +729,13 @@ void main() {
     const gpu = await D.webgpuDevice().catch((e) => ({ device: null, reason: String(e) }));
     state.device = gpu.device;
     state.webgpuReason = gpu.reason;
+    // The WebGPU frames are drawn offscreen and shown on a 2D canvas: presenting a "webgpu"
+    // canvas loses the GPU process in headless Chromium on SwiftShader (both canvases go
+    // blank), and this way the test reads back exactly what is shown.
+    state.gpuCanvas = $("gpuview");
+    state.gpuFormat = "rgba8unorm";
+    state.gpu2d = state.gpuCanvas.getContext("2d");
+    if (!state.device) state.gpuCanvas.hidden = true;
     state.sources = await (await fetch("/api/sources")).json();
     const file = $("file");
     state.sources.forEach((s) => file.add(new Option(s.path, String(s.index))));
@@ -613,8 +770,9 @@ void main() {
     state,
     ready: start(),
     rebuild,
-    frameAt,
+    frame,
     motion,
+    apis,
     pause: (on = true) => (state.paused = on),
     // Resolves once the build asked for last is drawn (or failed): for scripts driving the page.
     settled: async () => {
