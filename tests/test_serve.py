@@ -314,3 +314,19 @@ def test_a_port_in_use_is_bad_input_with_a_hint(sources):
         f"swaygen serve: cannot listen on 127.0.0.1:{port}: Address already in use",
         "hint: pick another port with --port N (0: any free port)",
     ]
+
+
+def test_a_bug_in_a_build_is_a_500_and_the_server_keeps_serving(server, monkeypatch, capsys):
+    def broken(self, index, text):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(Playground, "build", broken)
+    status, body = _request(server, "POST", "/api/build", {"source": 1, "text": EDIT})
+    assert (status, json.loads(body)) == (
+        500,
+        {"error": "internal error (a bug in swaygen): see the server's output"},
+    )
+    assert "ZeroDivisionError: a bug" in capsys.readouterr().err
+    monkeypatch.undo()
+    status, body = _request(server, "POST", "/api/build", {"source": 1, "text": EDIT})
+    assert status == 200 and json.loads(body)["ok"]

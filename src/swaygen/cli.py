@@ -674,7 +674,11 @@ def verify(sources, targets, variant_filter, include, cases, vertex_count, seed)
     show_default=True,
     help="Port on 127.0.0.1 (0: any free port).",
 )
-@click.option("--no-open", is_flag=True, help="Do not open the page in a web browser.")
+@click.option(
+    "--no-open",
+    is_flag=True,
+    help="Do not open the page in a web browser (on Linux it opens only where a display is).",
+)
 @_include_option
 def serve(sources, port, no_open, include) -> None:
     """A playground in the browser: edit an effect and watch it move, rebuilt on every edit.

@@ -24,8 +24,11 @@ from __future__ import annotations
 import contextlib
 import http.server
 import json
+import os
 import re
+import sys
 import threading
+import traceback
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -234,13 +237,17 @@ def make_server(
             except (ValueError, KeyError, TypeError) as exc:
                 self._refuse(400, f"bad request: {exc}")
                 return
-            if action == "/api/build":
-                self._json(200, playground.build(index, text).answer())
-                return
             try:
+                if action == "/api/build":
+                    self._json(200, playground.build(index, text).answer())
+                    return
                 build = playground.save(index, text)
             except OSError as exc:
                 self._refuse(500, f"could not save {playground.sources[index]}: {exc}")
+                return
+            except Exception:  # a bug: say so in the page, keep serving, print the trace
+                traceback.print_exc()
+                self._refuse(500, "internal error (a bug in swaygen): see the server's output")
                 return
             self._json(200, {**build.answer(), "saved": build.ok})
 
@@ -250,6 +257,14 @@ def make_server(
     server = http.server.ThreadingHTTPServer((HOST, port), Handler)
     server.daemon_threads = True
     return server
+
+
+def _has_desktop() -> bool:
+    """Whether a graphical browser can open: without a display on Linux, `webbrowser` would
+    start a text browser (lynx, w3m) in this terminal, on top of the server's output."""
+    if not sys.platform.startswith("linux"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
 def serve(
@@ -263,7 +278,7 @@ def serve(
     url = f"http://{HOST}:{server.server_address[1]}/"
     if started is not None:
         started(url)
-    if open_browser:
+    if open_browser and _has_desktop():
         import webbrowser
 
         with contextlib.suppress(Exception):  # no browser here: the printed URL is enough
