@@ -134,10 +134,159 @@
     return s;
   }
 
-  // Draw one variant with its glsl300es pair. Also reports, both ways, how the program's
-  // active uniforms and attributes match the manifest: `unexpectedUniforms` (active, not
-  // named by the manifest: an error) and `inactiveUniforms` (named, but not active in the
-  // program: optimised away by the GPU compiler, or misnamed; a warning), likewise attributes.
+  // Compile and link a vertex/fragment pair for one variant, binding attributes at the
+  // manifest's locations, and compare, both ways, the program's active uniforms and attributes
+  // with the manifest: `unexpectedUniforms` (active, not named by the manifest: an error) and
+  // `inactiveUniforms` (named, but not active in the program: optimised away by the GPU
+  // compiler, or misnamed; a warning), likewise attributes. Errors and warnings go into `r`.
+  // Returns {prog, bound (bind name -> manifest uniform)}, or null when it did not link; the
+  // program (and its shaders) is released by the function pushed on `resources`.
+  function programWebGL2(gl, variant, vsrc, fsrc, labels, r, resources) {
+    while (gl.getError() !== gl.NO_ERROR);
+    const vs = compile(gl, gl.VERTEX_SHADER, vsrc, labels[0], r);
+    const fs = compile(gl, gl.FRAGMENT_SHADER, fsrc, labels[1], r);
+    const prog = gl.createProgram();
+    resources.push(() => {
+      gl.deleteProgram(prog);
+      gl.deleteShader(vs);
+      gl.deleteShader(fs);
+    });
+    gl.attachShader(prog, vs);
+    gl.attachShader(prog, fs);
+    for (const a of variant.attributes) gl.bindAttribLocation(prog, a.location, a.name);
+    gl.linkProgram(prog);
+    r.linked = !!gl.getProgramParameter(prog, gl.LINK_STATUS);
+    if (!r.linked) {
+      r.errors.push(`program did not link: ${gl.getProgramInfoLog(prog)}`);
+      return null;
+    }
+    gl.useProgram(prog);
+    const types = glTypes(gl);
+
+    // Attributes: the manifest's, at the manifest's locations, and no others.
+    const attrs = new Map(variant.attributes.map((a) => [a.name, a]));
+    r.activeAttributes = [];
+    for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_ATTRIBUTES); i++) {
+      const info = gl.getActiveAttrib(prog, i);
+      if (info.name.startsWith("gl_")) continue;
+      r.activeAttributes.push(info.name);
+      const a = attrs.get(info.name);
+      if (!a) {
+        r.errors.push(`active attribute ${info.name} is not in the manifest`);
+        continue;
+      }
+      if (types[info.type] !== a.type)
+        r.errors.push(`attribute ${a.name} is a ${types[info.type]}, the manifest says ${a.type}`);
+      const loc = gl.getAttribLocation(prog, a.name);
+      if (loc !== a.location)
+        r.errors.push(`attribute ${a.name} is at location ${loc}, the manifest says ${a.location}`);
+    }
+    r.inactiveAttributes = variant.attributes
+      .map((a) => a.name)
+      .filter((n) => !r.activeAttributes.includes(n));
+    for (const n of r.inactiveAttributes)
+      r.warnings.push(`manifest attribute ${n} is not active in the program`);
+
+    // Uniforms: every one with a glsl300es bind name; null means the engine supplies it.
+    const bound = new Map();
+    for (const u of variant.uniforms) {
+      const name = u.bind && u.bind.glsl300es;
+      if (name) bound.set(name, u);
+    }
+    r.activeUniforms = [];
+    for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_UNIFORMS); i++) {
+      const info = gl.getActiveUniform(prog, i);
+      const name = info.name.replace(/\[0\]$/, "");
+      r.activeUniforms.push(name);
+      const u = bound.get(name);
+      if (!u) {
+        r.errors.push(`active uniform ${name} is not in the manifest (no bind.glsl300es names it)`);
+        continue;
+      }
+      if (types[info.type] !== u.type)
+        r.errors.push(`uniform ${name} is a ${types[info.type]}, the manifest says ${u.type}`);
+      if (info.size > (u.count || 1))
+        r.errors.push(`uniform ${name} has ${info.size} elements, the manifest says ${u.count}`);
+    }
+    r.inactiveUniforms = [...bound.keys()].filter((n) => !r.activeUniforms.includes(n));
+    for (const n of r.inactiveUniforms)
+      r.warnings.push(`manifest uniform ${n} is not active in the program`);
+    return { prog, bound };
+  }
+
+  // Set every bound uniform of `prog` (in use) from `values` (see uniformData). A texture
+  // uniform gets options.textures[name] if given, else a 1x1 white texture (released through
+  // `resources`).
+  function uniformsWebGL2(gl, prog, bound, values, resources, textures = {}) {
+    let unit = 0;
+    for (const [name, u] of bound) {
+      const loc = gl.getUniformLocation(prog, name);
+      if (loc === null) continue; // inactive: reported by programWebGL2
+      if (u.type === "texture2d") {
+        let tex = textures[name];
+        gl.activeTexture(gl.TEXTURE0 + unit);
+        if (!tex) {
+          tex = gl.createTexture();
+          resources.push(() => gl.deleteTexture(tex));
+          gl.bindTexture(gl.TEXTURE_2D, tex);
+          const white = new Uint8Array([255, 255, 255, 255]);
+          gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, white);
+        } else gl.bindTexture(gl.TEXTURE_2D, tex);
+        gl.uniform1i(loc, unit++);
+        continue;
+      }
+      const data = uniformData(u, values);
+      if (u.type === "mat4") gl.uniformMatrix4fv(loc, false, data);
+      else if (u.type === "vec4") gl.uniform4fv(loc, data);
+      else if (u.type === "vec3") gl.uniform3fv(loc, data);
+      else if (u.type === "vec2") gl.uniform2fv(loc, data);
+      else if (u.type === "int") gl.uniform1iv(loc, Int32Array.from(data));
+      else gl.uniform1fv(loc, data);
+    }
+  }
+
+  // The manifest's pipeline state (blend, depth, cull) on `gl`.
+  function pipelineWebGL2(gl, p = {}) {
+    if (p.blend) {
+      gl.enable(gl.BLEND);
+      gl.blendFunc(glEnum(gl, p.blend.src, "blend"), glEnum(gl, p.blend.dst, "blend"));
+      gl.blendEquation(glEnum(gl, "func_" + p.blend.op, "blend op"));
+    } else gl.disable(gl.BLEND);
+    if (p.depth_test) {
+      gl.enable(gl.DEPTH_TEST);
+      gl.depthFunc(glEnum(gl, p.depth_test === "less_equal" ? "lequal" : p.depth_test, "depth"));
+    } else gl.disable(gl.DEPTH_TEST);
+    gl.depthMask(p.depth_write !== false);
+    if (p.cull && p.cull !== "none") {
+      gl.enable(gl.CULL_FACE);
+      gl.cullFace(glEnum(gl, p.cull, "cull"));
+    } else gl.disable(gl.CULL_FACE);
+  }
+
+  // A vertex array of mesh `m` ({count, data: attribute name -> Float32Array}) at the
+  // manifest's attribute locations; released through `resources`.
+  function vertexArrayWebGL2(gl, variant, m, resources) {
+    const vao = gl.createVertexArray();
+    const buffers = [];
+    resources.push(() => {
+      gl.bindVertexArray(null);
+      gl.deleteVertexArray(vao);
+      buffers.forEach((b) => gl.deleteBuffer(b));
+    });
+    gl.bindVertexArray(vao);
+    for (const a of variant.attributes) {
+      const b = gl.createBuffer();
+      buffers.push(b);
+      gl.bindBuffer(gl.ARRAY_BUFFER, b);
+      gl.bufferData(gl.ARRAY_BUFFER, m.data[a.name], gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(a.location);
+      gl.vertexAttribPointer(a.location, COMPONENTS[a.type], gl.FLOAT, false, 0, 0);
+    }
+    return vao;
+  }
+
+  // Draw one variant with its glsl300es pair, offscreen, once (see programWebGL2 for what the
+  // report says about uniforms and attributes).
   async function drawWebGL2(gl, variant, manifestUrl, options = {}) {
     const r = report("webgl2", variant);
     const resources = [];
@@ -151,113 +300,20 @@
         fetchText(new URL(files.vertex, manifestUrl)),
         fetchText(new URL(files.fragment, manifestUrl)),
       ]);
-      while (gl.getError() !== gl.NO_ERROR);
-      const vs = compile(gl, gl.VERTEX_SHADER, vsrc, files.vertex, r);
-      const fs = compile(gl, gl.FRAGMENT_SHADER, fsrc, files.fragment, r);
-      const prog = gl.createProgram();
-      resources.push(() => {
-        gl.deleteProgram(prog);
-        gl.deleteShader(vs);
-        gl.deleteShader(fs);
-      });
-      gl.attachShader(prog, vs);
-      gl.attachShader(prog, fs);
-      for (const a of variant.attributes) gl.bindAttribLocation(prog, a.location, a.name);
-      gl.linkProgram(prog);
-      r.linked = !!gl.getProgramParameter(prog, gl.LINK_STATUS);
-      if (!r.linked) {
-        r.errors.push(`program did not link: ${gl.getProgramInfoLog(prog)}`);
-        return finish(r);
-      }
-      gl.useProgram(prog);
-      const types = glTypes(gl);
-
-      // Attributes: the manifest's, at the manifest's locations, and no others.
-      const attrs = new Map(variant.attributes.map((a) => [a.name, a]));
-      r.activeAttributes = [];
-      for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_ATTRIBUTES); i++) {
-        const info = gl.getActiveAttrib(prog, i);
-        if (info.name.startsWith("gl_")) continue;
-        r.activeAttributes.push(info.name);
-        const a = attrs.get(info.name);
-        if (!a) {
-          r.errors.push(`active attribute ${info.name} is not in the manifest`);
-          continue;
-        }
-        if (types[info.type] !== a.type)
-          r.errors.push(`attribute ${a.name} is a ${types[info.type]}, the manifest says ${a.type}`);
-        const loc = gl.getAttribLocation(prog, a.name);
-        if (loc !== a.location)
-          r.errors.push(`attribute ${a.name} is at location ${loc}, the manifest says ${a.location}`);
-      }
-      r.inactiveAttributes = variant.attributes
-        .map((a) => a.name)
-        .filter((n) => !r.activeAttributes.includes(n));
-      for (const n of r.inactiveAttributes)
-        r.warnings.push(`manifest attribute ${n} is not active in the program`);
-
-      // Uniforms: every one with a glsl300es bind name; null means the engine supplies it.
-      const bound = new Map();
-      for (const u of variant.uniforms) {
-        const name = u.bind && u.bind.glsl300es;
-        if (name) bound.set(name, u);
-      }
-      r.activeUniforms = [];
-      for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_UNIFORMS); i++) {
-        const info = gl.getActiveUniform(prog, i);
-        const name = info.name.replace(/\[0\]$/, "");
-        r.activeUniforms.push(name);
-        const u = bound.get(name);
-        if (!u) {
-          r.errors.push(`active uniform ${name} is not in the manifest (no bind.glsl300es names it)`);
-          continue;
-        }
-        if (types[info.type] !== u.type)
-          r.errors.push(`uniform ${name} is a ${types[info.type]}, the manifest says ${u.type}`);
-        if (info.size > (u.count || 1))
-          r.errors.push(`uniform ${name} has ${info.size} elements, the manifest says ${u.count}`);
-      }
-      r.inactiveUniforms = [...bound.keys()].filter((n) => !r.activeUniforms.includes(n));
-      for (const n of r.inactiveUniforms)
-        r.warnings.push(`manifest uniform ${n} is not active in the program`);
-
-      let unit = 0;
-      for (const [name, u] of bound) {
-        const loc = gl.getUniformLocation(prog, name);
-        if (loc === null) continue; // inactive: reported above
-        if (u.type === "texture2d") {
-          const tex = gl.createTexture();
-          resources.push(() => gl.deleteTexture(tex));
-          gl.activeTexture(gl.TEXTURE0 + unit);
-          gl.bindTexture(gl.TEXTURE_2D, tex);
-          const white = new Uint8Array([255, 255, 255, 255]);
-          gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA, 1, 1, 0, gl.RGBA, gl.UNSIGNED_BYTE, white);
-          gl.uniform1i(loc, unit++);
-          continue;
-        }
-        const data = uniformData(u, options.values);
-        if (u.type === "mat4") gl.uniformMatrix4fv(loc, false, data);
-        else if (u.type === "vec4") gl.uniform4fv(loc, data);
-        else if (u.type === "vec3") gl.uniform3fv(loc, data);
-        else if (u.type === "vec2") gl.uniform2fv(loc, data);
-        else if (u.type === "int") gl.uniform1iv(loc, Int32Array.from(data));
-        else gl.uniform1fv(loc, data);
-      }
+      const labels = [files.vertex, files.fragment];
+      const linked = programWebGL2(gl, variant, vsrc, fsrc, labels, r, resources);
+      if (!linked) return finish(r);
+      uniformsWebGL2(gl, linked.prog, linked.bound, options.values, resources);
 
       // Offscreen target with depth, the manifest's pipeline state, one draw.
       const fbo = gl.createFramebuffer();
       const color = gl.createRenderbuffer();
       const depth = gl.createRenderbuffer();
-      const vao = gl.createVertexArray();
-      const buffers = [];
       resources.push(() => {
         gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-        gl.bindVertexArray(null);
         gl.deleteFramebuffer(fbo);
         gl.deleteRenderbuffer(color);
         gl.deleteRenderbuffer(depth);
-        gl.deleteVertexArray(vao);
-        buffers.forEach((b) => gl.deleteBuffer(b));
       });
       gl.bindRenderbuffer(gl.RENDERBUFFER, color);
       gl.renderbufferStorage(gl.RENDERBUFFER, gl.RGBA8, SIZE, SIZE);
@@ -269,33 +325,9 @@
       if (gl.checkFramebufferStatus(gl.FRAMEBUFFER) !== gl.FRAMEBUFFER_COMPLETE)
         throw new Error("offscreen framebuffer incomplete");
       gl.viewport(0, 0, SIZE, SIZE);
-
-      const p = variant.pipeline || {};
-      if (p.blend) {
-        gl.enable(gl.BLEND);
-        gl.blendFunc(glEnum(gl, p.blend.src, "blend"), glEnum(gl, p.blend.dst, "blend"));
-        gl.blendEquation(glEnum(gl, "func_" + p.blend.op, "blend op"));
-      } else gl.disable(gl.BLEND);
-      if (p.depth_test) {
-        gl.enable(gl.DEPTH_TEST);
-        gl.depthFunc(glEnum(gl, p.depth_test === "less_equal" ? "lequal" : p.depth_test, "depth"));
-      } else gl.disable(gl.DEPTH_TEST);
-      gl.depthMask(p.depth_write !== false);
-      if (p.cull && p.cull !== "none") {
-        gl.enable(gl.CULL_FACE);
-        gl.cullFace(glEnum(gl, p.cull, "cull"));
-      } else gl.disable(gl.CULL_FACE);
-
+      pipelineWebGL2(gl, variant.pipeline || {});
       const m = mesh(variant.attributes, options.cells || 4);
-      gl.bindVertexArray(vao);
-      for (const a of variant.attributes) {
-        const b = gl.createBuffer();
-        buffers.push(b);
-        gl.bindBuffer(gl.ARRAY_BUFFER, b);
-        gl.bufferData(gl.ARRAY_BUFFER, m.data[a.name], gl.STATIC_DRAW);
-        gl.enableVertexAttribArray(a.location);
-        gl.vertexAttribPointer(a.location, COMPONENTS[a.type], gl.FLOAT, false, 0, 0);
-      }
+      vertexArrayWebGL2(gl, variant, m, resources);
       gl.clearColor(0, 0, 0, 0);
       gl.clearDepth(1);
       gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
@@ -319,41 +351,46 @@
 
   // Bind group layouts and bind groups from layout.wgsl alone: per group a uniform buffer of
   // `size` bytes at `binding` (each field written at its `offset`, array elements `stride`
-  // apart), the `texture` and `sampler` where the group has them.
-  function bindGroups(device, variant, options, keep) {
+  // apart), the `texture` and `sampler` where the group has them (textures[name] if given,
+  // else 1x1 white). write(values) fills the buffers (see uniformData); call it before drawing.
+  function bindGroups(device, variant, keep, textures = {}) {
     const groups = variant.layout.wgsl.groups;
     const byName = new Map(variant.uniforms.map((u) => [u.name, u]));
     const stages = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT;
     const layouts = [];
     const bound = [];
+    const writers = [];
     const highest = Math.max(...groups.map((g) => g.group));
     for (let index = 0; index <= highest; index++) {
       const g = groups.find((x) => x.group === index);
       const entries = [];
       const resources = [];
       if (g && g.struct) {
-        const bytes = new ArrayBuffer(g.size);
-        for (const f of g.fields) {
-          const u = byName.get(f.name);
-          if (!u) throw new Error(`layout field ${f.name} is not a manifest uniform`);
-          const n = COMPONENTS[u.type];
-          const data = uniformData(u, options.values);
-          const count = u.count || 1;
-          const stride = f.stride || n * 4;
-          for (let i = 0; i < count; i++) {
-            const at = f.offset + i * stride;
-            if (at + n * 4 > g.size) throw new Error(`field ${f.name} lies outside ${g.struct}`);
-            const view =
-              u.type === "int" ? new Int32Array(bytes, at, n) : new Float32Array(bytes, at, n);
-            view.set(data.subarray(i * n, (i + 1) * n));
-          }
-        }
+        for (const f of g.fields)
+          if (!byName.get(f.name)) throw new Error(`layout field ${f.name} is not a manifest uniform`);
         const buffer = device.createBuffer({
           size: g.size,
           usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST,
         });
         keep.push(buffer);
-        device.queue.writeBuffer(buffer, 0, bytes);
+        writers.push((values) => {
+          const bytes = new ArrayBuffer(g.size);
+          for (const f of g.fields) {
+            const u = byName.get(f.name);
+            const n = COMPONENTS[u.type];
+            const data = uniformData(u, values);
+            const count = u.count || 1;
+            const stride = f.stride || n * 4;
+            for (let i = 0; i < count; i++) {
+              const at = f.offset + i * stride;
+              if (at + n * 4 > g.size) throw new Error(`field ${f.name} lies outside ${g.struct}`);
+              const view =
+                u.type === "int" ? new Int32Array(bytes, at, n) : new Float32Array(bytes, at, n);
+              view.set(data.subarray(i * n, (i + 1) * n));
+            }
+          }
+          device.queue.writeBuffer(buffer, 0, bytes);
+        });
         entries.push({
           binding: g.binding,
           visibility: stages,
@@ -362,13 +399,17 @@
         resources.push({ binding: g.binding, resource: { buffer } });
       }
       if (g && g.texture) {
-        const texture = device.createTexture({
-          size: [1, 1],
-          format: "rgba8unorm",
-          usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
-        });
-        keep.push(texture);
-        device.queue.writeTexture({ texture }, new Uint8Array([255, 255, 255, 255]), {}, [1, 1]);
+        let texture = textures[g.texture.name];
+        if (!texture) {
+          texture = device.createTexture({
+            size: [1, 1],
+            format: "rgba8unorm",
+            usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+          });
+          keep.push(texture);
+          const white = new Uint8Array([255, 255, 255, 255]);
+          device.queue.writeTexture({ texture }, white, {}, [1, 1]);
+        }
         entries.push({ binding: g.texture.binding, visibility: stages, texture: {} });
         resources.push({ binding: g.texture.binding, resource: texture.createView() });
       }
@@ -380,7 +421,91 @@
       layouts.push(layout);
       bound.push(device.createBindGroup({ layout, entries: resources }));
     }
-    return { layouts, bound };
+    return { layouts, bound, write: (values) => writers.forEach((w) => w(values)) };
+  }
+
+  // The render pipeline of one variant's WGSL module `code`: bind groups from layout.wgsl,
+  // vertex buffers at the manifest's attribute locations, the manifest's pipeline state, a
+  // depth24plus depth buffer and one colour target of options.format (rgba8unorm). Shader
+  // messages go into `r` (as file:line:column). Returns {pipeline, groups}.
+  async function pipelineWebGPU(device, variant, code, label, r, keep, options = {}) {
+    const entry = variant.entry_points.wgsl;
+    const module = device.createShaderModule({ code, label });
+    const info = await module.getCompilationInfo();
+    for (const msg of info.messages) {
+      const text = `${label}:${msg.lineNum}:${msg.linePos}: ${msg.message}`;
+      (msg.type === "error" ? r.errors : r.warnings).push(text);
+    }
+    const groups = bindGroups(device, variant, keep, options.textures);
+    const vertexBuffers = variant.attributes.map((a) => ({
+      arrayStride: COMPONENTS[a.type] * 4,
+      attributes: [
+        { shaderLocation: a.location, offset: 0, format: `float32x${COMPONENTS[a.type]}` },
+      ],
+    }));
+    const p = variant.pipeline || {};
+    const blend = p.blend
+      ? {
+          color: {
+            srcFactor: dashed(p.blend.src),
+            dstFactor: dashed(p.blend.dst),
+            operation: dashed(p.blend.op),
+          },
+          alpha: {
+            srcFactor: dashed(p.blend.src),
+            dstFactor: dashed(p.blend.dst),
+            operation: dashed(p.blend.op),
+          },
+        }
+      : undefined;
+    const pipeline = device.createRenderPipeline({
+      layout: device.createPipelineLayout({ bindGroupLayouts: groups.layouts }),
+      vertex: { module, entryPoint: entry.vertex, buffers: vertexBuffers },
+      fragment: {
+        module,
+        entryPoint: entry.fragment,
+        targets: [{ format: options.format || "rgba8unorm", blend }],
+      },
+      primitive: { topology: "triangle-list", cullMode: dashed(p.cull || "none") },
+      depthStencil: {
+        format: "depth24plus",
+        depthWriteEnabled: p.depth_write !== false,
+        depthCompare: dashed(p.depth_test || "always"),
+      },
+    });
+    return { pipeline, groups };
+  }
+
+  // One vertex buffer per manifest attribute (in its order) holding mesh `m`'s data.
+  function vertexBuffersWebGPU(device, variant, m, keep) {
+    return variant.attributes.map((a) => {
+      const buffer = device.createBuffer({
+        size: m.data[a.name].byteLength,
+        usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST,
+      });
+      keep.push(buffer);
+      device.queue.writeBuffer(buffer, 0, m.data[a.name]);
+      return buffer;
+    });
+  }
+
+  // Record one draw of `count` vertices into colour view `view` (cleared to clear) with a
+  // depth texture `depth` of the same size.
+  function passWebGPU(encoder, view, depth, prepared, buffers, count, clear = [0, 0, 0, 0]) {
+    const pass = encoder.beginRenderPass({
+      colorAttachments: [{ view, clearValue: clear, loadOp: "clear", storeOp: "store" }],
+      depthStencilAttachment: {
+        view: depth.createView(),
+        depthClearValue: 1,
+        depthLoadOp: "clear",
+        depthStoreOp: "store",
+      },
+    });
+    pass.setPipeline(prepared.pipeline);
+    prepared.groups.bound.forEach((g, i) => pass.setBindGroup(i, g));
+    buffers.forEach((b, i) => pass.setVertexBuffer(i, b));
+    pass.draw(count);
+    pass.end();
   }
 
   async function drawWebGPU(device, variant, manifestUrl, options = {}) {
@@ -401,59 +526,10 @@
         device.pushErrorScope(s);
         pushed++;
       }
-      const module = device.createShaderModule({ code, label: file });
-      const info = await module.getCompilationInfo();
-      for (const msg of info.messages) {
-        const text = `${file}:${msg.lineNum}:${msg.linePos}: ${msg.message}`;
-        (msg.type === "error" ? r.errors : r.warnings).push(text);
-      }
-      const { layouts, bound } = bindGroups(device, variant, options, keep);
+      const prepared = await pipelineWebGPU(device, variant, code, file, r, keep, options);
+      prepared.groups.write(options.values);
       const m = mesh(variant.attributes, options.cells || 4);
-      const vertexBuffers = [];
-      const buffers = variant.attributes.map((a) => {
-        const n = COMPONENTS[a.type];
-        const buffer = device.createBuffer({
-          size: m.data[a.name].byteLength,
-          usage: GPUBufferUsage.VERTEX | GPUBufferUsage.COPY_DST,
-        });
-        keep.push(buffer);
-        device.queue.writeBuffer(buffer, 0, m.data[a.name]);
-        vertexBuffers.push({
-          arrayStride: n * 4,
-          attributes: [{ shaderLocation: a.location, offset: 0, format: `float32x${n}` }],
-        });
-        return buffer;
-      });
-      const p = variant.pipeline || {};
-      const blend = p.blend
-        ? {
-            color: {
-              srcFactor: dashed(p.blend.src),
-              dstFactor: dashed(p.blend.dst),
-              operation: dashed(p.blend.op),
-            },
-            alpha: {
-              srcFactor: dashed(p.blend.src),
-              dstFactor: dashed(p.blend.dst),
-              operation: dashed(p.blend.op),
-            },
-          }
-        : undefined;
-      const pipeline = device.createRenderPipeline({
-        layout: device.createPipelineLayout({ bindGroupLayouts: layouts }),
-        vertex: { module, entryPoint: entry.vertex, buffers: vertexBuffers },
-        fragment: {
-          module,
-          entryPoint: entry.fragment,
-          targets: [{ format: "rgba8unorm", blend }],
-        },
-        primitive: { topology: "triangle-list", cullMode: dashed(p.cull || "none") },
-        depthStencil: {
-          format: "depth24plus",
-          depthWriteEnabled: p.depth_write !== false,
-          depthCompare: dashed(p.depth_test || "always"),
-        },
-      });
+      const buffers = vertexBuffersWebGPU(device, variant, m, keep);
       const target = device.createTexture({
         size: [SIZE, SIZE],
         format: "rgba8unorm",
@@ -470,27 +546,7 @@
       });
       keep.push(target, depth, readback);
       const encoder = device.createCommandEncoder();
-      const pass = encoder.beginRenderPass({
-        colorAttachments: [
-          {
-            view: target.createView(),
-            clearValue: [0, 0, 0, 0],
-            loadOp: "clear",
-            storeOp: "store",
-          },
-        ],
-        depthStencilAttachment: {
-          view: depth.createView(),
-          depthClearValue: 1,
-          depthLoadOp: "clear",
-          depthStoreOp: "store",
-        },
-      });
-      pass.setPipeline(pipeline);
-      bound.forEach((g, i) => pass.setBindGroup(i, g));
-      buffers.forEach((b, i) => pass.setVertexBuffer(i, b));
-      pass.draw(m.count);
-      pass.end();
+      passWebGPU(encoder, target.createView(), depth, prepared, buffers, m.count);
       encoder.copyTextureToBuffer(
         { texture: target },
         { buffer: readback, bytesPerRow: SIZE * 4 },
@@ -544,6 +600,16 @@
   root.SwayManifestDriver = {
     drawWebGL2,
     drawWebGPU,
+    programWebGL2,
+    uniformsWebGL2,
+    pipelineWebGL2,
+    vertexArrayWebGL2,
+    pipelineWebGPU,
+    vertexBuffersWebGPU,
+    passWebGPU,
+    report,
+    finish,
+    fetchText,
     drawManifest,
     webgpuDevice,
     uniformData,
