@@ -60,15 +60,15 @@ def test_the_module_of_every_spec_builds_and_validates(spec, tmp_path):
 def test_a_broken_chunk_fails_validation_at_its_line(tmp_path):
     fname, text, _ = _module("spec/foliage.sway")
     lines = text.splitlines()
-    number = next(i for i, line in enumerate(lines) if "smoothstep(" in line)
-    lines[number] = lines[number].replace("smoothstep(", "smoothstepp(")
+    number = next(i for i, line in enumerate(lines) if "sqrt(" in line)
+    lines[number] = lines[number].replace("sqrt(", "sqrtt(", 1)
     path = tmp_path / fname
     path.write_text("\n".join(lines) + "\n")
     (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
     assert not result.ok
     errors = [f for f in result.findings if f.severity == "error"]
     assert errors and all(f.line == number + 1 for f in errors), [str(f) for f in errors]
-    assert "smoothstepp" in errors[0].message
+    assert "sqrtt" in errors[0].message
 
 
 @pytest.mark.skipif(shutil.which("node") is None, reason="node not on PATH")
