@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, run_glsl, run_wgsl
 
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
 from swaygen.ir.nodes import walk
+from swaygen.verify.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 
 # `lean` reads `phase` and `edge_flutter` without taking them as parameters: each effect's
 # layout decides where they come from.
@@ -123,7 +123,7 @@ def test_a_term_reads_each_effects_own_binding_of_a_channel():
         (
             ("layout crysis", "layout crysis\n  channel lift = tangent.x"),
             "choices.sway:11:11: error: channels bind vertex data "
-            "(`color`, `uv`, `normal`, `position`), not `tangent`",
+            "(`color`, `uv`, `uv1`, `normal`, `position`), not `tangent`",
         ),
     ],
 )

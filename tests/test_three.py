@@ -16,7 +16,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from harness import ir_displaced, random_case, world_positions
 from needs import build_into, unavailable
 
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
@@ -24,6 +23,7 @@ from swaygen.compiler import compile_file
 from swaygen.targets import REGISTRY, three_fetch
 from swaygen.validate import validate_jobs
 from swaygen.validate.model import ValidationJob, ValidatorUnavailable
+from swaygen.verify.gpu import ir_displaced, random_case, world_positions
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = Path(__file__).resolve().parent / "three"
@@ -60,15 +60,15 @@ def test_the_module_of_every_spec_builds_and_validates(spec, tmp_path):
 def test_a_broken_chunk_fails_validation_at_its_line(tmp_path):
     fname, text, _ = _module("spec/foliage.sway")
     lines = text.splitlines()
-    number = next(i for i, line in enumerate(lines) if "smoothstep(" in line)
-    lines[number] = lines[number].replace("smoothstep(", "smoothstepp(")
+    number = next(i for i, line in enumerate(lines) if "sqrt(" in line)
+    lines[number] = lines[number].replace("sqrt(", "sqrtt(", 1)
     path = tmp_path / fname
     path.write_text("\n".join(lines) + "\n")
     (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
     assert not result.ok
     errors = [f for f in result.findings if f.severity == "error"]
     assert errors and all(f.line == number + 1 for f in errors), [str(f) for f in errors]
-    assert "smoothstepp" in errors[0].message
+    assert "sqrtt" in errors[0].message
 
 
 @pytest.mark.skipif(shutil.which("node") is None, reason="node not on PATH")
@@ -168,6 +168,40 @@ def _perturbation_bound(cv, mv, values, vertices, err: float, rng) -> float:
     return worst
 
 
+def _compare_in_three(page, sin_error, ce, cv, mv, values, vertices, options, sizes, rng):
+    """Displaced positions of one case through swayMaterial() in Chromium against the IR."""
+    expected = ir_displaced(cv, mv, values, vertices)
+    world = world_positions(values, vertices, mv)
+    uniforms = {}
+    model = None
+    for u in mv["uniforms"]:
+        if u["semantic"] == "model":
+            model = values[u["name"]]
+        elif u["bind"]["three"] and u["name"] in values:
+            v = np.asarray(values[u["name"]], dtype=float)
+            uniforms[u["bind"]["three"]] = float(v[0]) if v.size == 1 else v.tolist()
+    verts = {k: np.asarray(v, dtype=float).tolist() for k, v in vertices.items()}
+    args = [
+        f"/{ce.name}/{ce.name}.three.js",
+        {**options, "uniforms": uniforms},
+        model.T.reshape(-1).tolist(),  # column-major, as three.js's Matrix4.fromArray
+        verts,
+    ]
+    got = page.evaluate(f"readBack(...{json.dumps(args)})", timeout_s=120)
+    assert not got["errors"], got["errors"]
+    assert got["sizes"] == sizes and cv.name in got["variants"]
+    positions = np.asarray(got["positions"])
+    assert np.all(positions[:, 3] == 1.0), "every vertex reached its own pixel"
+    # Tolerance: the measured sin/cos error carried through this effect's own formula
+    # (perturbation bound), doubled, plus float32 rounding of the positions and the
+    # inverse(modelMatrix) round trip (a few ulps of |world| and of the model's scale).
+    bound = _perturbation_bound(cv, mv, values, vertices, sin_error, rng)
+    tol = 2.0 * bound + 1e-5 * (1.0 + np.abs(world).max())
+    err = float(np.abs(positions[:, :3] - expected).max())
+    print(f"{cv.name}: max error {err:.2e}, tolerance {tol:.2e} (sin error {sin_error:.2e})")
+    assert err <= tol, f"{cv.name}: max abs error {err:.2e} > tolerance {tol:.2e}"
+
+
 CASES = [
     ("spec/foliage.sway", {"players": 3}, {"players": 4}),
     ("spec/cloth.sway", {"shots": 2}, {"shots": 2}),
@@ -192,38 +226,27 @@ def test_displaced_positions_in_three_js_match_the_ir(page, sin_error, spec, opt
             expected = ir_displaced(cv, mv, values, vertices)
             world = world_positions(values, vertices, mv)
             assert np.abs(expected - world).max() > 1e-2, "the case must displace vertices"
-            uniforms = {}
-            model = None
-            for u in mv["uniforms"]:
-                if u["semantic"] == "model":
-                    model = values[u["name"]]
-                elif u["bind"]["three"] and u["name"] in values:
-                    v = np.asarray(values[u["name"]], dtype=float)
-                    uniforms[u["bind"]["three"]] = float(v[0]) if v.size == 1 else v.tolist()
-            verts = {k: np.asarray(v, dtype=float).tolist() for k, v in vertices.items()}
-            args = [
-                f"/{ce.name}/{ce.name}.three.js",
-                {**options, "uniforms": uniforms},
-                model.T.reshape(-1).tolist(),  # column-major, as three.js's Matrix4.fromArray
-                verts,
-            ]
-            got = page.evaluate(f"readBack(...{json.dumps(args)})", timeout_s=120)
-            assert not got["errors"], got["errors"]
-            assert got["sizes"] == sizes and cv.name in got["variants"]
-            positions = np.asarray(got["positions"])
-            assert np.all(positions[:, 3] == 1.0), "every vertex reached its own pixel"
-            # Tolerance: the measured sin/cos error carried through this effect's own formula
-            # (perturbation bound), doubled, plus float32 rounding of the positions and the
-            # inverse(modelMatrix) round trip (a few ulps of |world| and of the model's scale).
-            bound = _perturbation_bound(cv, mv, values, vertices, sin_error, rng)
-            tol = 2.0 * bound + 1e-5 * (1.0 + np.abs(world).max())
-            err = float(np.abs(positions[:, :3] - expected).max())
-            print(
-                f"{cv.name}: max error {err:.2e}, tolerance {tol:.2e} (sin error {sin_error:.2e})"
-            )
-            assert err <= tol, f"{cv.name}: max abs error {err:.2e} > tolerance {tol:.2e}"
+            _compare_in_three(page, sin_error, ce, cv, mv, values, vertices, options, sizes, rng)
             checked += 1
     assert checked == 2
+
+
+@pytest.mark.parametrize("model", ["rotated, scaled unevenly, translated", "mirrored"])
+def test_world_normal_object_origin_and_uv1_in_three_js_match_the_ir(page, sin_error, out, model):
+    """The effect of test_vertex_values (world_normal, object_origin, a uv1 channel) through
+    swayMaterial(): modelMatrix and the geometry's uv1 attribute."""
+    from test_vertex_values import MODELS, SPEC, model_case
+
+    (ce,) = compile_file(out / "pivot.sway", targets=["three"], text=SPEC)
+    (name, text), *_ = ce.variants[0].files["three"].values()
+    (out / ce.name).mkdir(exist_ok=True)
+    (out / ce.name / name).write_text(text, encoding="utf-8")  # served from `out`
+    manifest = ce.manifest()
+    cv = next(v for v in ce.variants if v.variant.alpha == "discard")
+    mv = next(v for v in manifest["variants"] if v["name"] == cv.name)
+    rng = np.random.default_rng(8)
+    values, vertices = model_case(mv, MODELS[model], rng, n=512)
+    _compare_in_three(page, sin_error, ce, cv, mv, values, vertices, {}, {}, rng)
 
 
 @pytest.mark.parametrize(

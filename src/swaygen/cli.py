@@ -1,4 +1,4 @@
-"""Command line: swaygen build | validate | targets | explain.
+"""Command line: swaygen build | validate | verify | preview | serve | targets | explain.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it).
@@ -237,7 +237,10 @@ def main() -> None:
 
     Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab,
     GLSL ES 1.00, GLSL ES 3.00 and WGSL for every variant, a manifest.json per effect, and
-    validates every file with real compilers (glslang, spirv-val, Mesa, naga).
+    validates every file with real compilers (glslang, spirv-val, Mesa, naga); `verify` runs
+    the emitted code on software GPUs against the effect's own evaluation, `preview`
+    draws an effect's emitted shaders moving on a built-in scene (an animated GIF), and
+    `serve` is a live playground in the browser.
     """
 
 
@@ -602,6 +605,120 @@ def cmake_dir() -> None:
 
 
 @main.command()
+@click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+@click.option(
+    "-t",
+    "--target",
+    "targets",
+    multiple=True,
+    help="Run only this target (repeatable; default: every target verify runs).",
+)
+@click.option(
+    "--variant",
+    "variant_filter",
+    default=None,
+    help="Only variants whose name matches this glob, or axis=value terms (as for build).",
+    callback=_check_variant_filter,
+)
+@_include_option
+@click.option(
+    "--cases",
+    type=click.IntRange(1, 100),
+    default=2,
+    show_default=True,
+    help="Random cases (uniforms and vertices) per variant.",
+)
+@click.option(
+    "--vertices",
+    "vertex_count",
+    type=click.IntRange(1, 65536),
+    default=256,
+    show_default=True,
+    help="Random vertices per case.",
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random cases.")
+def verify(sources, targets, variant_filter, include, cases, vertex_count, seed) -> None:
+    """Run every target's emitted code on the software GPUs against the IR evaluator.
+
+    For each variant of each effect in SOURCES (files or folders; default: spec/): random
+    vertices, parameters within their declared ranges, wind, time, players and shots within
+    the documented input ranges; each target's displaced world positions are compared with the
+    IR's (float64), vertex by vertex, against an error bound derived from the measured accuracy
+    of the software GPU's builtins (see README, "Checking the emitted code"). Prints, per target
+    and variant, the max abs and relative error, the worst vertex and the error over its bound.
+    Exit 1 if any target exceeds its bound, 2 on bad input.
+    """
+    from swaygen.verify.report import run_verify
+
+    sys.exit(
+        run_verify(
+            out,
+            err,
+            list(sources) or None,
+            list(targets) or None,
+            variant_filter,
+            list(include),
+            cases,
+            vertex_count,
+            seed,
+            _report_sway_error,
+        )
+    )
+
+
+@main.command()
+@click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+@click.option(
+    "--port",
+    type=click.IntRange(0, 65535),
+    default=8470,
+    show_default=True,
+    help="Port on 127.0.0.1 (0: any free port).",
+)
+@click.option(
+    "--no-open",
+    is_flag=True,
+    help="Do not open the page in a web browser (on Linux it opens only where a display is).",
+)
+@_include_option
+def serve(sources, port, no_open, include) -> None:
+    """A playground in the browser: edit an effect and watch it move, rebuilt on every edit.
+
+    Serves, on 127.0.0.1 only, a page with each effect source of SOURCES (files or folders;
+    default: spec/) in an editor, a live preview of the emitted GLSL ES 3.00 (WebGL2) and WGSL
+    (WebGPU, where the browser has it) on a grass patch or a hanging cloth, a slider for
+    every parameter (range and default from the manifest) and the diagnostics at
+    their lines. Each pause in typing rebuilds in memory: nothing is written to out/, and the
+    source file changes only when you press Save (written atomically, and only if it compiles).
+    Requests that are not addressed to 127.0.0.1 or localhost are refused. Ctrl-C stops it.
+    Exit 2 on bad input (no source, a port in use).
+    """
+    from swaygen.build import discover_sources
+    from swaygen.serve import Playground
+    from swaygen.serve import serve as run_server
+
+    found = discover_sources(list(sources) or None)
+    playground = Playground(found, list(include))
+
+    def started(url: str) -> None:
+        names = ", ".join(_shown(p) for p in found)
+        out.print(f"swaygen playground at {url} ({names}); Ctrl-C stops it", markup=False)
+
+    try:
+        run_server(playground, port, not no_open, started)
+    except OSError as exc:
+        err.print(
+            f"swaygen serve: cannot listen on 127.0.0.1:{port}: {exc.strerror or exc}",
+            style="bold red",
+            markup=False,
+        )
+        err.print("hint: pick another port with --port N (0: any free port)", markup=False)
+        sys.exit(EXIT_BAD_INPUT)
+    except KeyboardInterrupt:
+        out.print("stopped")
+
+
+@main.command()
 @click.option("--markdown", is_flag=True, help="Print the README's target table.")
 def targets(markdown) -> None:
     """List the targets and the files each variant produces."""
@@ -635,6 +752,296 @@ def explain(file, variant_filter, include) -> None:
     from swaygen.explain import explain_file
 
     click.echo(explain_file(file, variant_filter, include))
+
+
+def _size(_ctx, _param, value: str) -> tuple[int, int]:
+    w, sep, h = value.lower().partition("x")
+    try:
+        size = (int(w), int(h))
+    except ValueError:
+        size = (0, 0)
+    if not sep or not (16 <= size[0] <= 4096 and 16 <= size[1] <= 4096):
+        raise click.BadParameter(f"{value!r}: give WIDTHxHEIGHT, each 16..4096 (e.g. 320x240)")
+    return size
+
+
+def _pairs(value: str | None, what: str) -> dict[str, str]:
+    out = {}
+    for part in filter(None, (p.strip() for p in (value or "").split(","))):
+        key, sep, val = part.partition("=")
+        if not sep:
+            raise click.BadParameter(f"{part!r}: expected KEY=VALUE ({what})")
+        out[key.strip()] = val.strip()
+    return out
+
+
+_CAMERA_KEYS = ("az", "el", "dist", "fov", "x", "y")
+
+
+def _camera(_ctx, _param, value: str | None) -> dict[str, float]:
+    items = _pairs(value, "az=DEG,el=DEG,dist=M,fov=DEG,x=M,y=M")
+    out = {}
+    for key, val in items.items():
+        if key not in _CAMERA_KEYS:
+            raise click.BadParameter(f"unknown camera key {key!r}: use {', '.join(_CAMERA_KEYS)}")
+        try:
+            out[key] = float(val)
+        except ValueError:
+            raise click.BadParameter(f"{key}={val!r} is not a number") from None
+    if out.get("dist", 1) <= 0 or not 1 <= out.get("fov", 45) <= 170:
+        raise click.BadParameter("dist must be > 0 and fov in [1, 170] degrees")
+    return out
+
+
+def _params(_ctx, _param, values: tuple[str, ...]) -> dict[str, float]:
+    out = {}
+    for item in values:
+        for key, val in _pairs(item, "NAME=VALUE").items():
+            try:
+                out[key] = float(val)
+            except ValueError:
+                raise click.BadParameter(f"{key}={val!r} is not a number") from None
+    return out
+
+
+def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
+    if value is None:
+        return None
+    try:
+        return [float(x) for x in value.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{value!r}: give hit times in seconds, e.g. 0.5,1.8") from None
+
+
+@main.command()
+@click.argument("source", type=click.Path(path_type=Path))
+@click.option(
+    "--variant",
+    "variant_filter",
+    default=None,
+    callback=_check_variant_filter,
+    help="Preview this variant (a glob or axis=value terms, as for build). Default: the "
+    "discard variant with the fewest player/shot slots that hold the scenario's.",
+)
+@click.option(
+    "-o",
+    "--out",
+    "out_path",
+    type=click.Path(path_type=Path),
+    default=None,
+    help="FILE.gif (animation) or FILE.png (contact sheet only); for a folder SOURCE, a "
+    "folder that gets <effect>.gif each. Default: <effect>.gif here (previews/ for a folder).",
+)
+@click.option(
+    "--frames",
+    type=click.IntRange(1, 2000),
+    default=48,
+    show_default=True,
+    help="Frames in the clip.",
+)
+@click.option(
+    "--fps",
+    type=click.FloatRange(1, 100),
+    default=16.0,
+    show_default=True,
+    help="Frames a second (GIF delays are in 10 ms steps).",
+)
+@click.option(
+    "--size", default="320x240", show_default=True, callback=_size, help="WIDTHxHEIGHT per cell."
+)
+@click.option(
+    "--start", type=float, default=0.0, show_default=True, help="Time of the first frame (s)."
+)
+@click.option(
+    "--scene",
+    type=click.Choice(["grass", "bush", "cloth", "flag", "tent"]),
+    default=None,
+    help="The built-in scene. Default: cloth for effects with shots, grass for players or "
+    "plant channels (phase, bend_stiffness), tent otherwise.",
+)
+@click.option(
+    "--camera",
+    default=None,
+    callback=_camera,
+    help="az=DEG,el=DEG,dist=M,fov=DEG,x=M,y=M (azimuth, elevation, distance, field of view, "
+    "target); unset keys keep the scene's.",
+)
+@click.option(
+    "--grid",
+    default=None,
+    help="Side-by-side cells: PARAM=v1,v2,... (e.g. stiffness=0.5,1,4) or `variants` (every "
+    "variant --variant selects), each labelled.",
+)
+@click.option(
+    "--param",
+    "params",
+    multiple=True,
+    callback=_params,
+    help="Set a parameter, NAME=VALUE (repeatable; within its declared range).",
+)
+@click.option(
+    "--players",
+    type=click.IntRange(0, 64),
+    default=None,
+    help="Walkers crossing the scene (default 2, at most the variant's slots and the scene's "
+    "lanes; 0: none).",
+)
+@click.option(
+    "--shots",
+    default=None,
+    callback=_shot_times,
+    help="Hit times in seconds after --start, e.g. 0.5,1.8 (default: at 20 %% and 55 %% of "
+    "the clip; '' for none).",
+)
+@click.option(
+    "--wind", type=float, default=1.0, show_default=True, help="Times the scene's wind strength."
+)
+@click.option(
+    "--wind-turn",
+    type=float,
+    default=60.0,
+    show_default=True,
+    help="Degrees the wind turns over the clip.",
+)
+@click.option("--no-markers", is_flag=True, help="Do not draw the walkers.")
+@click.option(
+    "--sheet",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    help="Also write a PNG contact sheet (8 frames, labelled with their time) to this file.",
+)
+@_include_option
+def preview(
+    source,
+    variant_filter,
+    out_path,
+    frames,
+    fps,
+    size,
+    start,
+    scene,
+    camera,
+    grid,
+    params,
+    players,
+    shots,
+    wind,
+    wind_turn,
+    no_markers,
+    sheet,
+    include,
+) -> None:
+    """Render an animated GIF of SOURCE's effect(s) on a built-in scene, with the emitted
+    GLSL ES 3.00 vertex shader itself on the software GPU (Mesa llvmpipe via moderngl).
+
+    The scenario: wind that turns and gusts, walkers crossing the grass (drawn as markers),
+    shots hitting the cloth. Exit 2 on bad input, 1 when no OpenGL context can be opened.
+    """
+    from swaygen.build import discover_sources
+    from swaygen.compiler import compile_file
+    from swaygen.preview import NoGPU, PreviewError, Scenario, media, render
+
+    folder = source.is_dir()
+    sources = discover_sources([source])
+    effects = []
+    for path in sources:
+        effects.extend(
+            compile_file(
+                path, targets=["glsl300es"], variant_filter=variant_filter, include=list(include)
+            )
+        )
+    if not effects:
+        raise click.UsageError(f"no variant of {source} matches --variant {variant_filter}")
+    many = folder or len(effects) > 1
+    if out_path is not None and not str(out_path).strip():
+        raise click.BadParameter("the output path is empty", param_hint="-o")
+    if many:
+        outdir = out_path or Path("previews")
+        if outdir.suffix.lower() in (".gif", ".png") or outdir.is_file():
+            raise click.UsageError(
+                f"{source} has {len(effects)} effect(s): -o names a folder (each gets <effect>.gif)"
+            )
+        if sheet is not None:
+            raise click.UsageError(
+                "--sheet needs one effect: for a folder, use -o FILE.png per effect"
+            )
+        targets = [outdir / f"{ce.name}.gif" for ce in effects]
+    else:
+        targets = [out_path or Path(f"{effects[0].name}.gif")]
+    for target in targets:
+        if target.suffix.lower() not in (".gif", ".png"):
+            raise click.UsageError(
+                f"{target}: write .gif (the animation) or .png (a contact sheet); other formats "
+                "(MP4) need a video encoder that swaygen's dependencies do not include"
+            )
+    scenario = Scenario(
+        frames=frames,
+        fps=fps,
+        start=start,
+        wind=wind,
+        turn=wind_turn,
+        players=players,
+        shots=shots,
+        markers=not no_markers,
+        params=params,
+    )
+    from swaygen.preview.render import open_context
+
+    try:
+        ctx = open_context()
+    except NoGPU as exc:
+        # as `verify` does: a missing tool, like a missing validator, is exit 1
+        err.print(f"error: cannot open the software GPU: {exc}", style="bold red", markup=False)
+        sys.exit(EXIT_INVALID)
+    for ce, target in zip(effects, targets, strict=True):
+        t0 = time.perf_counter()
+        try:
+            if err.is_terminal:
+                from rich.progress import Progress
+
+                with Progress(console=err, transient=True) as bar:
+                    task = bar.add_task(f"rendering {ce.name}", total=frames)
+                    result = render(
+                        ce,
+                        scenario,
+                        size,
+                        scene,
+                        camera,
+                        grid,
+                        ctx=ctx,
+                        progress=lambda done, total, task=task: bar.update(
+                            task, completed=done, total=total
+                        ),
+                    )
+            else:
+                result = render(ce, scenario, size, scene, camera, grid, ctx=ctx)
+        except PreviewError as exc:
+            err.print(f"error: {exc}", style="bold red", markup=False)
+            sys.exit(EXIT_BAD_INPUT)
+        for note in result.notes:
+            _show(Diagnostic(note, severity="note"))
+        seconds = time.perf_counter() - t0
+        try:
+            if target.suffix.lower() == ".png":
+                media.write(target, media.sheet_bytes(result.frames, result.times))
+            else:
+                media.write(target, media.gif_bytes(result.frames, fps))
+            if sheet is not None:
+                media.write(sheet, media.sheet_bytes(result.frames, result.times))
+        except OSError as exc:
+            err.print(
+                f"error: cannot write {_shown(target)}: {exc.strerror or exc}",
+                style="bold red",
+                markup=False,
+            )
+            sys.exit(EXIT_BAD_INPUT)
+        what = ", ".join(c.label for c in result.cells)
+        out.print(
+            f"{_shown(target)}: {ce.name} on {result.scene.name} ({what}), {frames} frame(s) "
+            f"{size[0]}x{size[1]} in {seconds:.1f} s",
+            markup=False,
+        )
+    ctx.release()
 
 
 if __name__ == "__main__":

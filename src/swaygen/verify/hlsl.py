@@ -50,10 +50,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from harness import pack_vertices, wgpu_device
 
 from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
+from swaygen.verify.gpu import pack_vertices, wgpu_device
 
 ENTRY = "sway_probe"
 GLSLANG_FLAGS = ("-D", "--hlsl-dx9-compatible", "-V", "-S", "comp", "-e", ENTRY, "-q")
@@ -66,7 +66,7 @@ _REFLECTED_TYPES = {0x1406: 1, 0x8B50: 2, 0x8B51: 3, 0x8B52: 4, 0x8B5C: 16}
 # ---- the probe ----
 
 _PROBE_HEAD = """
-// ---- appended by tests/harness_hlsl.py: a compute entry that calls the emitted code ----
+// ---- appended by swaygen.verify.hlsl: a compute entry that calls the emitted code ----
 struct SwayProbeVertex { float4 position; float4 normal; float4 color; float4 uv; };
 StructuredBuffer<SwayProbeVertex> sway_probe_in : register(t0, space1);
 RWStructuredBuffer<float4> sway_probe_out : register(u1, space1);
@@ -87,6 +87,7 @@ _SEMANTIC_SOURCE = {
     "COLOR0": "color",
     "TEXCOORD": "uv",
     "TEXCOORD0": "uv",
+    "TEXCOORD1": "uv1",  # in the probe vertex's uv.zw
 }
 _STRUCT = r"struct\s+{name}\s*\{{(?P<body>[^}}]*)\}}\s*;"
 _FIELD = re.compile(r"(\w+)\s+(\w+)\s*:\s*(\w+)\s*;")
@@ -119,7 +120,8 @@ def hlsl_probe(module: str, vertex_entry: str, normal: bool = False) -> Probe:
     setup.append("float3 sway_probe_w = mul(model, float4(sway_probe_v.position.xyz, 1.0)).xyz;")
     displaced = (
         "float4(sway_probe_w + sway_displacement(sway_probe_w, sway_probe_v.position.xyz, "
-        "sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy), 1.0)"
+        "sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy"
+        f"{_vertex_value_args(module)}), 1.0)"
     )
     clip = f"{vertex_entry}({arg}).{_clip_field(module, vertex_entry)}"
     outputs = [displaced, clip]
@@ -169,11 +171,7 @@ def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> P
             if member is None:
                 continue
             n = int(re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty).group(1) or 1)
-            value = f"sway_probe_v.{member}.{'xyzw'[:n]}"
-            if n == 4 and member == "position":
-                value = "float4(sway_probe_v.position.xyz, 1.0)"
-            elif n == 4 and member == "uv":
-                value = "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+            value = _member_value(member, n)
             setup.append(f"sway_probe_a.{name} = {value};")
         setup += ["appdata_full sway_probe_b = sway_probe_a;", "sway_vert(sway_probe_b);"]
         world = "float4(mul(unity_ObjectToWorld, float4(sway_probe_b.vertex.xyz, 1.0)).xyz, 1.0)"
@@ -224,14 +222,28 @@ def _entry_input(source: str, entry: str, var: str) -> tuple[list[str], str]:
         size = re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty)
         if member is None or size is None:
             raise ValueError(f"{in_struct}.{name} : {semantic} ({ty}): the probe cannot feed it")
-        n = int(size.group(1) or 1)
-        value = f"sway_probe_v.{member}.{'xyzw'[:n]}"
-        if n == 4 and member == "position":
-            value = "float4(sway_probe_v.position.xyz, 1.0)"  # a mesh's float3 gets w = 1
-        elif n == 4 and member == "uv":
-            value = "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+        value = _member_value(member, int(size.group(1) or 1))
         setup.append(f"{var}.{name} = {value};")
     return setup, var
+
+
+def _member_value(member: str, n: int) -> str:
+    """The probe vertex's value for an input of `n` floats fed from `member`."""
+    if member == "uv1":  # uv1 rides in the uv member's zw
+        return "sway_probe_v.uv.zw" if n == 2 else "float4(sway_probe_v.uv.zw, 0.0, 1.0)"
+    if n == 4 and member == "position":
+        return "float4(sway_probe_v.position.xyz, 1.0)"  # a mesh's float3 gets w = 1
+    if n == 4 and member == "uv":
+        return "float4(sway_probe_v.uv.xy, 0.0, 1.0)"
+    return f"sway_probe_v.{member}.{'xyzw'[:n]}"
+
+
+def _vertex_value_args(module: str) -> str:
+    """The arguments the standalone sway_displacement takes only when the effect reads
+    world_normal / object_origin (the model matrix) or uv1."""
+    signature = module.split("float3 sway_displacement(", 1)[1].split(")", 1)[0]
+    extra = ", model" if "sway_model" in signature else ""
+    return extra + (", sway_probe_v.uv.zw" if "sway_uv1" in signature else "")
 
 
 def _clip_field(source: str, entry: str) -> str:
@@ -468,6 +480,54 @@ def run_probe(
     dev.queue.submit([enc.finish()])
     out = np.frombuffer(dev.queue.read_buffer(vout), dtype="f4").reshape(n, k, 4)
     return out.astype(np.float64)
+
+
+# ---- every program of a target ----
+
+# URP's material values sit in CBUFFER_START(UnityPerMaterial); pack_globals reads the $Global
+# block only, so the probes run them as globals (the layout is the validator's business, the
+# math is the probe's).
+_MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
+
+
+def target_probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[str, Probe]]:
+    """(label, probe) of every program `target` (hlsl, unity or urp) has for one compiled
+    variant (`variant`: its manifest entry): the standalone vertex entry, or each program
+    block in the variant's keyword combination."""
+    shader = cv.files[target]["module"]
+    if target == "hlsl":
+        entry = variant["entry_points"]["hlsl"]["vertex"]
+        return [(shader[0], hlsl_probe(shader[1], entry, normal=normal))]
+    out = []
+    for k, (entry, source) in enumerate(unity_blocks(shader[1], variant["keywords"][target])):
+        if target == "urp":
+            source = _MATERIAL_CBUFFER.sub("", source)
+        out.append((f"{shader[0]} block {k} ({entry})", unity_probe(source, entry, normal=normal)))
+    return out
+
+
+def target_programs(target: str, cv, variant: dict, normal: bool = False):
+    """(labels, compiled programs) of target_probes, compiled in parallel."""
+    probes = target_probes(target, cv, variant, normal)
+    return [label for label, _ in probes], compile_all([p for _, p in probes])
+
+
+def _zeros(member: Member) -> np.ndarray:
+    return np.zeros((member.count, member.floats)) if member.stride else np.zeros(member.floats)
+
+
+def target_values(
+    target: str, variant: dict, values: Mapping[str, np.ndarray], compiled: Compiled
+) -> dict[str, np.ndarray]:
+    """The uniform values a program of `target` reads, by its own names. URP's own globals
+    (fog, lights, shadow bias) feed only the entry's clip position and varyings, not the
+    displacement or its normal: zeros."""
+    if target == "hlsl":
+        return dict(values)
+    out = unity_values(variant, values, target)
+    if target == "urp":
+        out = {**{m.name: _zeros(m) for m in compiled.members.values()}, **out}
+    return out
 
 
 # ---- Unity's built-in uniforms ----
