@@ -160,7 +160,9 @@ def test_cloth_hit_by_a_shot_springs_back(ctx):
     ]
     assert len(swings) >= 3
     assert all(b < 0.5 * a for a, b in zip(swings, swings[1:], strict=False))
-    assert diff[-3:].max() < 0.02 * diff[peak]
+    # a banner on the calibrated cloth_mode: it swings as a hanging chain, decaying at the air's
+    # 1/s (e^-1.8 by the clip's end; shot_spring's 3/s settled to 2 % of the peak by then)
+    assert diff[-3:].max() < 0.3 * diff[peak]
 
 
 def _cli(*args: str):
@@ -218,7 +220,7 @@ def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx
         ),
         (
             ["--grid", "softness=1"],
-            "--grid: effect cloth has no float parameter 'softness' (it has: alpha_cutoff, shot_damping, shot_radius, stiffness)",
+            "--grid: effect cloth has no float parameter 'softness' (it has: alpha_cutoff, hang, hanging, hit_size, shot_damping, shot_radius, stiffness, stretch, width)",
         ),
         (["--param", "stiffness=abc"], "stiffness='abc' is not a number"),
         (["--param", "stiffness=0.01"], "--param: stiffness = 0.01 is outside [0.05, 10]"),

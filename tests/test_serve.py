@@ -233,6 +233,7 @@ def test_grass_tips_move_and_roots_stay(page):
         "stiffness.0",
         "touch_radius.0",
         "gust_spread.0",
+        "gust_speed.0",
         "blade_length.0",
         "tint.0",
         "tint.1",
@@ -241,8 +242,9 @@ def test_grass_tips_move_and_roots_stay(page):
         "alpha_cutoff.0",
     ]
     assert sliders[0][1:] == [0.1, 20, 1.5]
-    assert sliders[3][1:] == [0.05, 10, 0.5]
-    assert sliders[8][1:] == [0, 1, 0.5]
+    assert sliders[3][1:] == [0.5, 50, 5]  # gust_speed, m/s
+    assert sliders[4][1:] == [0.05, 10, 0.5]
+    assert sliders[9][1:] == [0, 1, 0.5]
     for api in ("webgl2", "webgpu"):
         m = page.evaluate(f"playground.motion(2.0, 2.4, '{api}')")
         assert m["pixels"] == 480 * 360
