@@ -80,6 +80,22 @@ def world_error(model: np.ndarray, position: np.ndarray) -> np.ndarray:
     return ((dm @ np.abs(p).T + m @ dp.T + gamma(4) * (m @ np.abs(p).T)).T)[:, :3]
 
 
+def world_normal_error(model: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Bound on the float32 `world_normal` per vertex and component. The shader takes the
+    model's cofactors (2x2 determinants: gamma_2 of |a d| + |b c| each), their product with
+    the normal (gamma_3) and normalises; the inputs' rounding is inside gamma_8 of the
+    absolute terms (|C| |n|), a relative error the normalisation at most doubles (its
+    Jacobian has norm 1 / |C n|), plus normalize's own measured error."""
+    m = model[:3, :3]
+    cof = np.array(
+        [[np.linalg.det(np.delete(np.delete(m, i, 0), j, 1)) for j in range(3)] for i in range(3)]
+    )
+    terms = np.abs(cof) + np.abs(m).max() ** 2  # each cofactor's |a d| + |b c| is below this
+    v = normal @ cof.T
+    size = np.linalg.norm(v, axis=1, keepdims=True)
+    return 2 * gamma(8) * (np.abs(normal) @ terms.T) / size + NORMALIZE_ABS
+
+
 def transform_round_trip(model: np.ndarray, moved: np.ndarray, displaced: np.ndarray) -> np.ndarray:
     """Extra error of a target that takes `moved` (the world offset, or the displaced world
     position) back to object space and the result to world space again (Godot, Unity's
@@ -193,12 +209,15 @@ def _call(name: str, v, args, errs) -> np.ndarray:
         return _jump(np.floor, a, ea) + FLOOR_ABS
     if name == "fract":  # x - floor(x): the argument's error, and floor's jump
         return ea + _jump(np.floor, a, ea) + FRACT_ABS
-    if name == "saturate":
-        return ea
-    if name in ("min", "max"):
-        return np.maximum(ea, errs[1])
-    if name == "clamp":
-        return np.maximum(np.maximum(ea, errs[1]), errs[2])
+    # min, max, clamp and saturate are nondecreasing in every argument: the results at the
+    # two extreme corners of the arguments' error box bound them (so an unbounded argument
+    # error stays bounded where the clamp holds: saturate moves by at most 1)
+    if name in ("saturate", "min", "max", "clamp"):
+        fn = {"saturate": lambda x: np.clip(x, 0.0, 1.0), "min": np.minimum, "max": np.maximum}
+        fn = fn.get(name, lambda x, lo, hi: np.minimum(np.maximum(x, lo), hi))
+        hi = fn(*(x + e for x, e in zip(args, errs, strict=True)))
+        lo = fn(*(x - e for x, e in zip(args, errs, strict=True)))
+        return np.maximum(np.abs(hi - v), np.abs(v - lo))
     if name == "step":  # step(edge, x): 1 where x may fall on the other side of the edge
         x, ex = args[1], errs[1]
         return np.where(np.abs(x - a) <= ex + ea, 1.0, 0.0)

@@ -24,7 +24,7 @@ import numpy as np
 from swaygen.ir.evaluate import evaluate_with_error
 from swaygen.ir.uniforms import INPUT_RANGES, VERTEX_RANGES
 from swaygen.verify import accuracy
-from swaygen.verify.gpu import random_model, run_glsl, run_godot, run_wgsl, world_positions
+from swaygen.verify.gpu import random_model, run_glsl, run_godot, run_wgsl, vertex_values
 
 RUN_TARGETS = ("hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot")
 NOT_RUN = {
@@ -130,19 +130,16 @@ def _param(u: dict, rng: np.random.Generator, size: int) -> np.ndarray:
 def _ir(cv, mv: dict, values: dict, vertices: dict) -> tuple[np.ndarray, ...]:
     """(world, IR offset, the world's and the offset's float32 error bounds), float64."""
     model = values[_uniform_named(mv, "model")]
-    world = world_positions(values, vertices, mv)
-    vertex = {
-        "world": world,
-        "position": vertices["position"],
-        "normal": vertices["normal"],
-        "color": vertices["color"],
-        "uv": vertices["uv0"],
-    }
+    vertex = vertex_values(values, vertices, mv)
     uniforms = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
-    e_world = accuracy.world_error(model, vertices["position"])
+    errors = {
+        "world": accuracy.world_error(model, vertices["position"]),
+        "world_normal": accuracy.world_normal_error(model, vertices["normal"]),
+    }
     offset, e_offset = evaluate_with_error(
-        cv.displacement, uniforms, vertex, accuracy.rule_for({"world": e_world})
+        cv.displacement, uniforms, vertex, accuracy.rule_for(errors)
     )
+    world, e_world = vertex["world"], errors["world"]
     return world, offset, e_world, e_offset
 
 

@@ -76,12 +76,9 @@ def world_normals(values: dict, vertices: dict, variant: dict) -> np.ndarray:
     return n / np.linalg.norm(n, axis=1, keepdims=True)
 
 
-def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
-    """The displacement of every vertex by the NumPy evaluation of a compiled variant's IR
-    (float64): the reference the emitted code of every target is compared with."""
-    from swaygen.ir.evaluate import evaluate
-
-    vertex_values = {
+def vertex_values(values: dict, vertices: dict, variant: dict) -> dict[str, np.ndarray]:
+    """What the IR reads per vertex (`world`, `normal`, `uv1`, ...), float64, for a case."""
+    return {
         "world": world_positions(values, vertices, variant),
         "position": vertices["position"],
         "normal": vertices["normal"],
@@ -91,8 +88,15 @@ def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
         "object_origin": np.tile(model_of(values, variant)[:3, 3], (len(vertices["position"]), 1)),
         "uv1": vertices.get("uv1", vertices["uv0"]),
     }
+
+
+def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
+    """The displacement of every vertex by the NumPy evaluation of a compiled variant's IR
+    (float64): the reference the emitted code of every target is compared with."""
+    from swaygen.ir.evaluate import evaluate
+
     ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
-    return evaluate(cv.displacement, ir_values, vertex_values)
+    return evaluate(cv.displacement, ir_values, vertex_values(values, vertices, variant))
 
 
 def ir_displaced(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
