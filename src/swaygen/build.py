@@ -34,6 +34,9 @@ from swaygen.targets import TARGET_NAMES, normalize_targets
 
 if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
     from swaygen.compiler import CompiledEffect
+    from swaygen.front.loader import Program
+    from swaygen.ir.effect import EffectIR
+    from swaygen.shard import ShardPlan
 
 DEFAULT_SPEC_DIR = Path("spec")
 DEFAULT_OUT_DIR = Path("out")
@@ -62,6 +65,7 @@ class BuildResult:
     codegen_seconds: float = 0.0
     write_seconds: float = 0.0
     compiled: list[CompiledEffect] = field(default_factory=list)  # for API users
+    shard: ShardPlan | None = None  # --shard: the split, for validating this shard's part
 
     @property
     def file_count(self) -> int:
@@ -162,13 +166,14 @@ def build(
     check: bool = False,
     use_cache: bool = True,
     include: list[Path] | None = None,
+    shard: tuple[int, int] | None = None,
 ) -> BuildResult:
     """Compile and write every effect (see `_build`) while holding a lock on the output folder:
     a second build of the same folder (a file watcher's and a manual one) waits for the first
     instead of taking its staged files for a killed build's leftovers. The lock is an advisory
     flock, which the kernel releases when a build dies: a kill never leaves it held."""
     with _output_lock(out_dir):
-        return _build(sources, out_dir, targets, variant_filter, check, use_cache, include)
+        return _build(sources, out_dir, targets, variant_filter, check, use_cache, include, shard)
 
 
 @contextlib.contextmanager
@@ -203,6 +208,7 @@ def _build(
     check: bool = False,
     use_cache: bool = True,
     include: list[Path] | None = None,
+    shard: tuple[int, int] | None = None,
 ) -> BuildResult:
     """Compile and write every effect; a failing source does not stop the others and leaves its
     previous output untouched. With `check`, write nothing and list in `stale` what would change
@@ -213,7 +219,11 @@ def _build(
     compile (or find fresh in the cache), check that effect names are unique, write. Each
     source's files are staged and made visible together (see fileio.StagedFolder).
 
-    Imports may read the folders of `sources` (default `spec/`) and the `include` folders."""
+    Imports may read the folders of `sources` (default `spec/`) and the `include` folders.
+
+    `shard` (K, N): build only part K of N of the variants (see swaygen.shard): every source is
+    compiled (the split depends on all of them), manifests list the part's variants, no Unity
+    C# files are written, and `<out>/.swaygen-shard.json` records the split for `merge`."""
     if str(out_dir) == "":
         raise SwayError([Diagnostic("the output folder is empty (`-o ''`): name a folder")])
     targets = normalize_targets(targets)
@@ -230,6 +240,10 @@ def _build(
     roots = project_roots(sources or [DEFAULT_SPEC_DIR], include or [])
     key = BuildCache.source_key(targets, variant_filter, [str(r) for r in roots])
     full = variant_filter is None and set(targets) == set(TARGET_NAMES)
+    # A shard writes exactly its part: its manifests list its variants, not a merge with the
+    # folder's previous ones. Its cache entries never pass for a full build's.
+    whole = full or shard is not None
+    record_key = key if shard is None else sha256(f"{key} shard {shard[0]}/{shard[1]}".encode())
     t1 = time.perf_counter()
     try:
         _clean_leftovers(out_dir, cache, result, check)
@@ -242,19 +256,24 @@ def _build(
     # 1. compile what changed
     plans: list[tuple[str, dict | None, tuple | None]] = []  # (source id, cache entry, compiled)
     shown: dict[str, str] = {}
-    for src in found:
-        ident = source_id(src, out_dir)
-        shown[ident] = src.as_posix()
-        entry = None if check else cache.fresh(ident, key)
-        if entry is not None:
-            plans.append((ident, entry, None))
-            continue
-        t0 = time.perf_counter()
-        try:
-            plans.append((ident, None, _compile(src, targets, variant_filter, roots)))
-        except SwayError as exc:
-            result.failures.append(SourceFailure(src.as_posix(), exc))
-        result.codegen_seconds += time.perf_counter() - t0
+    if shard is not None:
+        result.shard, plans, shown = _compile_shard(
+            found, out_dir, targets, variant_filter, roots, shard, result
+        )
+    else:
+        for src in found:
+            ident = source_id(src, out_dir)
+            shown[ident] = src.as_posix()
+            entry = None if check else cache.fresh(ident, key)
+            if entry is not None:
+                plans.append((ident, entry, None))
+                continue
+            t0 = time.perf_counter()
+            try:
+                plans.append((ident, None, _compile(src, targets, variant_filter, roots)))
+            except SwayError as exc:
+                result.failures.append(SourceFailure(src.as_posix(), exc))
+            result.codegen_seconds += time.perf_counter() - t0
 
     # 2. effect names name output folders: unchanged sources keep theirs, and a folder another
     # existing source wrote (not part of this build) is not taken over
@@ -289,27 +308,39 @@ def _build(
             _reuse(entry, shown[ident], out_dir, result)
             continue
         try:
-            _write_source(ident, compiled, out_dir, cache, key, result, full, check)
+            _write_source(ident, compiled, out_dir, cache, record_key, result, whole, check)
         except SwayError as exc:
             result.failures.append(SourceFailure(shown[ident], exc))
         except OSError as exc:
             result.failures.append(SourceFailure(shown[ident], _cannot_write(exc, out_dir)))
     if variant_filter and not result.variant_count and not result.failures:
         raise SwayError([Diagnostic(f"no variant matches `--variant {variant_filter}`")])
-    if full and not sources:
+    if full and not sources and shard is None:
         built = {ident for ident, _e, _c in writable}
         try:
             _prune_removed_effects(out_dir, cache, owner, built, result, check)
         except OSError as exc:
             result.notes.append(f"could not remove old output: {_write_message(exc, out_dir)}")
     try:
-        _write_engine_files(out_dir, result, full and not sources, check)
+        if shard is None:  # a shard's manifests are partial: merge writes these
+            _write_engine_files(out_dir, result, full and not sources, check)
     except OSError as exc:
         result.failures.append(SourceFailure(ENGINE_FOLDER, _cannot_write(exc, out_dir)))
     except SwayError as exc:  # a manifest already in out/ that cannot be read
         result.failures.append(SourceFailure(ENGINE_FOLDER, exc))
     result.write_seconds += time.perf_counter() - t1
     result.stale = list(dict.fromkeys(result.stale))  # a leftover is found twice in --check
+    if result.shard is not None and not check and out_dir.is_dir():
+        from swaygen.shard import RECORD, write_record
+
+        sources_of = {
+            os.path.abspath(shown[ident]): (ident, [ce.name for ce in compiled[0]])
+            for ident, _e, compiled in writable
+        }
+        try:
+            write_record(out_dir, result.shard, key, sources_of)
+        except OSError as exc:
+            result.failures.append(SourceFailure(RECORD, _cannot_write(exc, out_dir)))
     if not check and use_cache:
         try:
             cache.save()
@@ -505,15 +536,55 @@ def _merge_variant(prev: dict, new: dict) -> dict:
     return merged
 
 
-def _compile(
-    src: Path, targets: list[str], variant_filter: str | None, roots: tuple[Path, ...]
-) -> tuple[list[CompiledEffect], dict[str, str]]:
-    from swaygen.compiler import compile_program
+def _compile_shard(
+    found: list[Path],
+    out_dir: Path,
+    targets: list[str],
+    variant_filter: str | None,
+    roots: tuple[Path, ...],
+    shard: tuple[int, int],
+    result: BuildResult,
+) -> tuple[ShardPlan, list[tuple[str, None, tuple]], dict[str, str]]:
+    """Check every source, split the variants of all of them, then compile this shard's part."""
+    from swaygen.compiler import select_variants
+    from swaygen.shard import split
+
+    t0 = time.perf_counter()
+    loaded = []
+    shown: dict[str, str] = {}
+    for src in found:
+        ident = source_id(src, out_dir)
+        shown[ident] = src.as_posix()
+        try:
+            loaded.append((src, ident, _load(src, roots)))
+        except SwayError as exc:
+            result.failures.append(SourceFailure(src.as_posix(), exc))
+    effects = [
+        (e, select_variants(e.variants(), variant_filter))
+        for _s, _i, (_p, checked) in loaded
+        for e in checked
+    ]
+    plan = split(effects, *shard)
+    plan.out_dir = out_dir
+    plans = []
+    for src, ident, (program, checked) in loaded:
+        try:
+            compiled = _compile(src, targets, variant_filter, roots, plan.own, (program, checked))
+            plans.append((ident, None, compiled))
+        except SwayError as exc:
+            result.failures.append(SourceFailure(src.as_posix(), exc))
+    result.codegen_seconds += time.perf_counter() - t0
+    return plan, plans, shown
+
+
+def _load(src: Path, roots: tuple[Path, ...]) -> tuple[Program, list[EffectIR]]:
+    """Parse and check one source: its program and effects."""
+    from swaygen.compiler import check_loaded
     from swaygen.front.loader import load_program
 
     program = load_program(src, roots=roots)
-    compiled = compile_program(program, targets, variant_filter)
-    if not compiled:
+    effects = check_loaded(program)
+    if not effects:
         raise SwayError(
             [
                 Diagnostic(
@@ -524,6 +595,23 @@ def _compile(
             ],
             program.sources,
         )
+    return program, effects
+
+
+def _compile(
+    src: Path,
+    targets: list[str],
+    variant_filter: str | None,
+    roots: tuple[Path, ...],
+    only: dict[str, list[str]] | None = None,
+    loaded: tuple[Program, list[EffectIR]] | None = None,
+) -> tuple[list[CompiledEffect], dict[str, str]]:
+    """Compile one source (`only`: effect -> the variants to emit, for a shard; `loaded`: the
+    source already parsed and checked) -> its effects and the digests of what it read."""
+    from swaygen.compiler import compile_program
+
+    program, effects = loaded or _load(src, roots)
+    compiled = compile_program(program, targets, variant_filter, only, effects)
     deps = {}
     for reached, display in program.reached.items():
         dep = str(Path.cwd() / reached)  # absolute, as written: links are followed when read
@@ -740,16 +828,24 @@ class JobSpec:
     files: dict[str, Path]
     entries: dict[str, str]
     label: str
+    part: object | None = None  # a shard's keyword part (ValidationJob.part)
 
 
-def validation_specs(manifests: list[tuple[Path, dict]]) -> list[JobSpec]:
+def validation_specs(
+    manifests: list[tuple[Path, dict]], shard: ShardPlan | None = None
+) -> list[JobSpec]:
     """One validation job per variant and target, from manifests alone. An effect-scoped
     target's files (the same for many variants) are one job: its validator compiles every
-    keyword combination the files declare."""
+    keyword combination the files declare. For a `shard`, that job covers the keyword
+    combinations of the shard's variants, or, for a target that cannot split its file, is the
+    job of the effect's lead shard alone (see swaygen.shard)."""
+    from swaygen.targets import REGISTRY
+
     specs = []
     seen: set[tuple] = set()
     for mpath, manifest in manifests:
         folder = mpath.parent
+        effect = manifest.get("effect")
         for v in manifest["variants"]:
             for target, files in v["files"].items():
                 stages = files if isinstance(files, dict) else {"module": files}
@@ -758,17 +854,24 @@ def validation_specs(manifests: list[tuple[Path, dict]]) -> list[JobSpec]:
                 if key in seen:
                     continue
                 seen.add(key)
-                label = (
-                    manifest.get("effect", v["name"])
-                    if target in v.get("keywords", {})
-                    else v["name"]
-                )
+                scoped = target in v.get("keywords", {})
+                part = None
+                if shard is not None and scoped:
+                    if not REGISTRY[target].validates_keyword_parts:
+                        if not shard.lead(effect):
+                            continue
+                    else:
+                        part = shard.part(effect, target)
+                label = manifest.get("effect", v["name"]) if scoped else v["name"]
+                if part is not None:
+                    label += f" (shard {shard.index}/{shard.count})"
                 specs.append(
                     JobSpec(
                         target=target,
                         files={k: folder / f for k, f in stages.items()},
                         entries={k: e for k, e in entries.items() if k in ("vertex", "fragment")},
                         label=label,
+                        part=part,
                     )
                 )
     return specs
@@ -779,6 +882,6 @@ def validation_jobs(manifests: list[tuple[Path, dict]]):
     from swaygen.validate import ValidationJob
 
     return [
-        ValidationJob(target=s.target, files=s.files, entries=s.entries, label=s.label)
+        ValidationJob(target=s.target, files=s.files, entries=s.entries, label=s.label, part=s.part)
         for s in validation_specs(manifests)
     ]

@@ -1,4 +1,4 @@
-"""Command line: swaygen build | validate | targets | explain.
+"""Command line: swaygen build | merge | validate | targets | explain.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it).
@@ -109,6 +109,19 @@ def _check_variant_filter(
     return value
 
 
+def _check_shard(
+    ctx: click.Context, param: click.Parameter, value: str | None
+) -> tuple[int, int] | None:
+    from swaygen.shard import parse_shard
+
+    if value is None:
+        return None
+    try:
+        return parse_shard(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
 _include_option = click.option(
     "-I",
     "--include",
@@ -186,6 +199,15 @@ def main() -> None:
 @click.option(
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
 )
+@click.option(
+    "--shard",
+    metavar="K/N",
+    default=None,
+    callback=_check_shard,
+    help="Build and validate only part K of N of the variants of all sources (a CI matrix "
+    "job; the split depends only on the sources), into its own OUT; `swaygen merge` combines "
+    "the N folders into what one full build writes.",
+)
 def build(
     sources,
     out_dir,
@@ -198,6 +220,7 @@ def build(
     check,
     list_only,
     no_cache,
+    shard,
     **rest,
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
@@ -216,6 +239,7 @@ def build(
         check=check or list_only,
         use_cache=not no_cache,
         include=list(include),
+        shard=shard,
     )
     if list_only:  # for build systems: the outputs, nothing else on stdout
         for path in sorted(dict.fromkeys(result.outputs)):
@@ -249,11 +273,12 @@ def build(
             f"{len(result.unchanged)} unchanged, {len(result.removed)} removed{cached}) "
             f"in {result.codegen_seconds + result.write_seconds:.2f} s"
         )
-        if not no_validate and result.manifests:
+        if not no_validate and (result.manifests or result.shard is not None):
             from swaygen.cache import BuildCache
 
             cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
-            status = _validate(result.manifests, jobs, verbose, _options(rest), cache)
+            options = _options(rest)
+            status = _validate(result.manifests, jobs, verbose, options, cache, result.shard)
             status = max(status, _check_unity_scripts(out_dir))
     if result.cache_error:
         err.print(f"error: {result.cache_error}", style="bold red", markup=False)
@@ -264,6 +289,42 @@ def build(
             f"{len(result.failures)} source(s) failed: {names}", style="bold red", markup=False
         )
         status = max(status, EXIT_BAD_INPUT)
+    out.print(f"total {time.perf_counter() - t0:.2f} s")
+    sys.exit(status)
+
+
+@main.command()
+@click.argument("shards", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option(
+    "-o",
+    "--out",
+    "out_dir",
+    default="out",
+    show_default=True,
+    type=click.Path(path_type=str),
+    callback=lambda _ctx, _param, value: _out_folder(value),
+    help="The folder to write (it must not exist, or be empty).",
+)
+def merge(shards, out_dir) -> None:
+    """Combine the output folders of `swaygen build --shard K/N` (all N of them, any order)
+    into OUT: exactly what one full build writes, manifests, swaygen-unity/ and
+    .swaygen-cache.json included, so a later `swaygen build -o OUT` does nothing.
+
+    Compiles nothing and reads no source; run it in the checkout the shards were built from.
+    Refuses (exit 2, nothing written) shards that are missing, given twice, of different
+    builds (sources, options, swaygen version) or overlapping. Where the shards were
+    validated, the Unity C# files it writes are compiled (mcs), as a build does.
+    """
+    from swaygen.shard import merge as run_merge
+
+    t0 = time.perf_counter()
+    result = run_merge(list(shards), out_dir)
+    out.print(
+        f"merged {len(shards)} shard(s): {result.effects} effect(s), {result.variants} "
+        f"variant(s), {result.files} file(s) into {_shown(out_dir)}",
+        markup=False,
+    )
+    status = _check_unity_scripts(out_dir) if result.validated else EXIT_OK
     out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
 
@@ -323,14 +384,17 @@ def _diag(message: str):
     return Diagnostic(message)
 
 
-def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=None) -> int:
+def _validate(
+    manifests, jobs, verbose: bool, options: dict[str, str], cache=None, shard=None
+) -> int:
     """Validate every file the manifests name (skipping jobs the cache has seen pass with the
     same validators); print a table and the findings, mapped back to the .sway source.
-    Returns the exit status."""
+    `shard`: a --shard build's plan: validate its part only, and record for `merge` what the
+    split jobs found. Returns the exit status."""
     from swaygen.build import validation_specs
     from swaygen.targets import REGISTRY
 
-    specs = validation_specs(manifests)
+    specs = validation_specs(manifests, shard)
     used = sorted({s.target for s in specs})
     for target in used:
         for notice in REGISTRY[target].notices(options):
@@ -340,7 +404,11 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
         from swaygen.validate.runner import validators_for
 
         checks = {t: [v.identity() for v in validators_for(t, options)] for t in used}
-        keys = {id(s): cache.job_key(s.target, s.entries, s.files, checks[s.target]) for s in specs}
+        keys = {
+            id(s): cache.job_key(s.target, s.entries, s.files, checks[s.target])
+            for s in specs
+            if s.part is None  # a shard's part of a job is not the job: never cached
+        }
     pending = [s for s in specs if not (keys.get(id(s)) and cache.validated.get(keys[id(s)]))]
     pending_ids = {id(s) for s in pending}
     cached_files = {
@@ -351,7 +419,7 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
     if pending:
         from swaygen.validate import ValidationJob, ValidatorUnavailable, validate_jobs
 
-        vjobs = [ValidationJob(s.target, s.files, s.entries, s.label) for s in pending]
+        vjobs = [ValidationJob(s.target, s.files, s.entries, s.label, s.part) for s in pending]
         try:
             if out.is_terminal:
                 from rich.progress import Progress
@@ -382,6 +450,8 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
                     markup=False,
                 )
     seconds = time.perf_counter() - t0
+    if shard is not None:
+        _record_split_jobs(shard, pending, results, options)
     rows: dict[Path, dict[str, bool]] = {}
     targets: dict[Path, str] = {}
     findings = []
@@ -438,6 +508,24 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
         if span is not None:
             err.print(render_origin(span), markup=False)
     return EXIT_INVALID if failed else EXIT_OK
+
+
+def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:
+    """For `merge`: each split job (target and files) -> its key as the whole job (a full
+    build's cache key) and whether this shard's part of it passed. Merge marks the whole job
+    passed when every shard with a part of it passed it under the same key."""
+    from swaygen.cache import BuildCache
+    from swaygen.shard import job_id, record_validation
+    from swaygen.validate.runner import validators_for
+
+    found = {}
+    for spec, r in zip(specs, results, strict=True):
+        if spec.part is None:
+            continue
+        checks = [v.identity() for v in validators_for(spec.target, options)]
+        key = BuildCache.job_key(spec.target, spec.entries, spec.files, checks)
+        found[job_id(spec.target, spec.files.values())] = {"key": key, "ok": r.ok}
+    record_validation(shard.out_dir, options, found)
 
 
 def _shown(path: Path) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import fnmatch
 import sys
-from collections.abc import Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -80,13 +80,23 @@ def select_variants(variants: list[Variant], pattern: str | None) -> list[Varian
 
 
 def compile_effect(
-    effect: EffectIR, targets: list[str] | None = None, variant_filter: str | None = None
+    effect: EffectIR,
+    targets: list[str] | None = None,
+    variant_filter: str | None = None,
+    only: Collection[str] | None = None,
 ) -> CompiledEffect:
+    """`only`: the names of the variants to emit (a shard's part, see swaygen.shard): their
+    per-variant files and manifest entries. An effect-scoped target's file is still rendered
+    from every selected variant, since that one file serves them all."""
     chosen = [REGISTRY[t] for t in normalize_targets(targets)]
     bindings = {t.name: t.bindings(effect.uniforms) for t in chosen}
+    scoped = any(t.scope == "effect" for t in chosen)
     out = []
     plans = []
     for variant in select_variants(effect.variants(), variant_filter):
+        mine = only is None or variant.name in only
+        if not mine and not scoped:
+            continue
         node = specialize(effect, variant)
         iface = variant_interface(effect, variant, node)
         cv = CompiledVariant(variant, iface, node)
@@ -97,7 +107,7 @@ def compile_effect(
             if reason:
                 cv.omitted[target.name] = reason
                 continue
-            if target.scope == "effect":
+            if target.scope == "effect" or not mine:
                 continue  # rendered below, from all its variants at once
             texts = render(target, effect, iface, node, bindings[target.name], plan)
             fnames = target.filenames(variant.name)
@@ -115,6 +125,8 @@ def compile_effect(
         files = {key: (fnames[key], texts[key]) for key in texts}
         for cv, _p in kept:
             cv.files[target.name] = files  # the same files select this variant by keywords
+    if only is not None:
+        out = [cv for cv in out if cv.name in only]
     order = [t.name for t in chosen]
     for cv in out:  # registration order, whatever order the targets were rendered in
         cv.files = {t: cv.files[t] for t in order if t in cv.files}
@@ -142,13 +154,30 @@ def _omissions(effect: EffectIR, variants: list[CompiledVariant]) -> list[Diagno
 
 
 def compile_program(
-    program: Program, targets: list[str] | None = None, variant_filter: str | None = None
+    program: Program,
+    targets: list[str] | None = None,
+    variant_filter: str | None = None,
+    only: Mapping[str, Collection[str]] | None = None,
+    effects: list[EffectIR] | None = None,
 ) -> list[CompiledEffect]:
-    """Check and compile an already loaded program (its root file's effects)."""
-    effects = _guarded(lambda: check_program(program), program)
+    """Check and compile an already loaded program (its root file's effects). `only`: effect
+    name -> the variants to emit (see `compile_effect`); `effects`: already checked ones."""
+    if effects is None:
+        effects = check_loaded(program)
     return [
-        _guarded(lambda e=e: compile_effect(e, targets, variant_filter), program) for e in effects
+        _guarded(
+            lambda e=e: compile_effect(
+                e, targets, variant_filter, None if only is None else only.get(e.name, ())
+            ),
+            program,
+        )
+        for e in effects
     ]
+
+
+def check_loaded(program: Program) -> list[EffectIR]:
+    """Check an already loaded program: its root file's effects, typed."""
+    return _guarded(lambda: check_program(program), program)
 
 
 def _guarded(fn, program: Program):

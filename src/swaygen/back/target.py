@@ -115,6 +115,10 @@ class Target:
     # "variant": files per variant; "effect": one set of files per effect, variants selected
     # by keywords (`variant_keywords`), rendered from every variant at once (`render_effect`).
     scope: ClassVar[str] = "variant"
+    # Effect-scoped targets whose validators compile each keyword combination on its own, so
+    # that a shard (`--shard`) can validate the combinations of its own variants only
+    # (ValidationJob.part); any other effect-scoped file is validated whole by one shard.
+    validates_keyword_parts: ClassVar[bool] = False
     limits: ClassVar[Limits] = Limits()
     # Clip-space conventions of the target's API (the manifest's `clip_space`).
     clip_space: ClassVar[dict[str, object]] = GL_CLIP

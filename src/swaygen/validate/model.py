@@ -20,12 +20,15 @@ class ValidationJob:
     'fragment': Path} for targets with one file per stage.
     entries: stage -> entry point, for targets whose files name them (hlsl, wgsl); others
     find their entry points in the file (unity's #pragma lines, godot's stage functions).
+    part: for a target that `validates_keyword_parts`, only the keyword combinations a shard
+    validates (a swaygen.shard.KeywordPart; None: every combination).
     """
 
     target: str
     files: dict[str, Path]
     entries: dict[str, str] = field(default_factory=dict)
     label: str = ""
+    part: object | None = None
 
 
 @dataclass(frozen=True)

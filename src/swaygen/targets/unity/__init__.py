@@ -87,6 +87,8 @@ class ShaderLabPrograms(Validator):
                     problems.append((line, f"no stand-in for `{include}`: cannot validate it"))
                 programs = []
                 for k, defines in enumerate(shaderlab.keyword_combinations(block, found.includes)):
+                    if not _in_part(w.job, defines):
+                        continue  # another shard's (--shard)
                     text = shaderlab.build_source(block, found.includes, stub_texts(), defines)
                     program = HlslProgram(
                         text,
@@ -98,12 +100,20 @@ class ShaderLabPrograms(Validator):
                         f" ({where})",
                     )
                     programs.append((program, defines))
-                run.submit_job(w.index, _compile_combinations, programs, where)
+                if programs:
+                    run.submit_job(w.index, _compile_combinations, programs, where)
             if problems:
                 findings = [
                     Finding("shaderlab", shader, ln, None, "error", msg) for ln, msg in problems
                 ]
                 run.done(w.index, [CheckResult("shaderlab", shader, False, findings, 0.0)])
+
+
+def _in_part(job, defines) -> bool:
+    """Whether a keyword combination is the job's to compile: all of them, or a shard's part."""
+    from . import shaderlab
+
+    return job.part is None or job.part.covers(k for k in defines if shaderlab.is_own_keyword(k))
 
 
 def _compile_combinations(programs: list, where: str) -> list:
@@ -209,6 +219,7 @@ class UnityFamily(Target):
 
     clip_space = ENGINE_CLIP
     scope = "effect"
+    validates_keyword_parts = True
     # Not Unity's _Time.y for @time: that is float32 seconds since load, with 8 ms steps after
     # a day. The driver sets the `_SwayTime` global to Time.timeAsDouble mod the period instead
     # (the time convention, README "Time and large worlds").
@@ -374,6 +385,9 @@ class ShaderGraphInclude(Validator):
                 own = shaderlab.keyword_combinations(found.programs[0], found.includes)
                 combos = [tuple(k for k in c if shaderlab.is_own_keyword(k)) for c in own]
                 combos = list(dict.fromkeys(combos))
+            combos = [c for c in combos if _in_part(w.job, c)]
+            if not combos:
+                continue
             call = shaderlab.graph_call(w.texts["graph"])
             programs = []
             for k, defines in enumerate(combos):

@@ -1,0 +1,457 @@
+"""`swaygen build --shard K/N` and `swaygen merge`: one build split across a CI matrix.
+
+The split. Every variant of every source (after `--variant`) is one unit. They are ordered by
+effect name, then in each effect's own order (the product of its axes), and dealt to the N
+shards in a snake: 1..N, N..1, 1..N, ... So the split depends only on the sources' content,
+never on the order they are named in or on the machine; shard sizes differ by one variant at
+most, and since an effect's order grows its loop sizes along the last axis, the snake gives
+each shard a like mix of small and large variants.
+
+Effect-scoped files (Unity's `<effect>.shader`, URP's, three.js's module) serve every variant
+of an effect: their text depends on all of them, so every shard that has a variant of the
+effect renders and writes the whole file (the same bytes in every shard; merge checks that).
+Their validation, which is most of a build's time (every keyword combination of every pass),
+is split: a shard compiles the keyword combinations of its own variants only. A combination is
+the part of the first variant (in effect order) whose keywords include its own (a pass that
+does not use a keyword has fewer combinations); one that selects no variant is the part of
+the shard holding the effect's first variant, its lead shard. Files that cannot be split by
+keywords (three.js's, one check of all its chunks) are validated by the lead shard. The
+per-effect manifest lists the shard's variants only; merge puts them back in effect order.
+The Unity C# files (`swaygen-unity/`) are generated from every effect's complete manifest,
+so shards do not write them: merge does, and compiles them.
+
+Merge. Each shard folder holds `.swaygen-shard.json` (which shard, the whole split, the build
+key and, after validation, what its split jobs found). `merge` checks that the shards are one
+complete, disjoint set of one build, then writes into a fresh folder, in one rename, what a
+full build writes: the effect folders, `swaygen-unity/` and a `.swaygen-cache.json` naming the
+same sources, outputs and passed validation jobs, so a later `swaygen build` there does
+nothing. Merge reads no source and compiles nothing: it runs where the CI matrix's artifacts
+are, from the checkout the shards built (the cache names sources by their path).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from swaygen.diagnostics import Diagnostic, SwayError
+
+RECORD = ".swaygen-shard.json"
+FORMAT = 1
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    """`K/N` (1 <= K <= N) -> (K, N); raises ValueError with the reason."""
+    k, sep, n = text.partition("/")
+    if not sep or not k.strip().isdigit() or not n.strip().isdigit():
+        raise ValueError(f"`{text}` is not K/N (e.g. `--shard 2/4`: the second of four parts)")
+    index, count = int(k), int(n)
+    if count < 1:
+        raise ValueError(f"`{text}`: N must be at least 1")
+    if not 1 <= index <= count:
+        raise ValueError(f"`{text}`: K counts from 1 to N ({count})")
+    return index, count
+
+
+@dataclass(frozen=True)
+class KeywordPart:
+    """Which keyword combinations of an effect-scoped file a shard validates (see the module
+    docstring). `variants`: every variant's keyword set, in effect order; `mine`: the positions
+    of this shard's variants."""
+
+    variants: tuple[frozenset[str], ...]
+    mine: frozenset[int]
+
+    def covers(self, words: Iterable[str]) -> bool:
+        """Whether the combination with these (swaygen) keywords is this shard's to compile."""
+        own = set(words)
+        for i, kw in enumerate(self.variants):
+            if own <= kw:
+                return i in self.mine
+        return 0 in self.mine  # selects no variant: the lead shard's
+
+
+@dataclass
+class ShardPlan:
+    """Shard `index` of `count`: the whole split and this shard's part of it."""
+
+    index: int
+    count: int
+    variants: dict[str, list[str]]  # effect -> every variant of the build, in effect order
+    own: dict[str, list[str]]  # effect -> this shard's variants, in effect order
+    keywords: dict[str, dict[str, tuple[frozenset[str], ...]]] = field(default_factory=dict)
+    digest: str = ""  # of the whole split: every shard of one build has the same
+    out_dir: Path = Path()  # the shard's output folder (its record is written there)
+
+    def lead(self, effect: str) -> bool:
+        """This shard holds the effect's first variant (it validates the unsplittable files)."""
+        return bool(self.own.get(effect)) and self.own[effect][0] == self.variants[effect][0]
+
+    def part(self, effect: str, target: str) -> KeywordPart | None:
+        """The keyword part of `target`'s file of `effect` (None: the target is not split)."""
+        sets = self.keywords.get(effect, {}).get(target)
+        if sets is None:
+            return None
+        mine = set(self.own.get(effect, ()))
+        return KeywordPart(
+            sets, frozenset(i for i, v in enumerate(self.variants[effect]) if v in mine)
+        )
+
+
+def split(effects: list[tuple[object, list[object]]], index: int, count: int) -> ShardPlan:
+    """The split of `effects` ((EffectIR, its selected variants) of every source) into
+    `count` parts, and part `index` of it (1-based)."""
+    from swaygen.targets import REGISTRY
+
+    ordered = sorted(effects, key=lambda ev: ev[0].name)
+    variants: dict[str, list[str]] = {}
+    own: dict[str, list[str]] = {}
+    keywords: dict[str, dict[str, tuple[frozenset[str], ...]]] = {}
+    deal = []
+    position = 0
+    for effect, selected in ordered:
+        names = variants.setdefault(effect.name, [])
+        mine = own.setdefault(effect.name, [])
+        for v in selected:
+            turn, place = divmod(position, count)
+            shard = place if turn % 2 == 0 else count - 1 - place  # the snake
+            names.append(v.name)
+            deal.append([effect.name, v.name, shard + 1])
+            if shard + 1 == index:
+                mine.append(v.name)
+            position += 1
+        keywords[effect.name] = {
+            t.name: tuple(frozenset(t.variant_keywords(effect, v)) for v in selected)
+            for t in REGISTRY
+            if t.scope == "effect" and t.validates_keyword_parts
+        }
+    digest = hashlib.sha256(json.dumps([count, deal]).encode()).hexdigest()
+    return ShardPlan(index, count, variants, own, keywords, digest)
+
+
+# ---- the record each shard folder keeps ----
+
+
+def write_record(
+    out_dir: Path, plan: ShardPlan, key: str, sources: dict[str, tuple[str, list[str]]]
+) -> None:
+    """`sources`: absolute path -> (its id in this shard's cache, the names of its effects)."""
+    from swaygen import __version__
+    from swaygen.fileio import write_if_changed
+
+    data = {
+        "format": FORMAT,
+        "generator": f"swaygen {__version__}",
+        "shard": [plan.index, plan.count],
+        "split": plan.digest,
+        "key": key,
+        "sources": {path: effects for path, (_ident, effects) in sorted(sources.items())},
+        "source_ids": {path: ident for path, (ident, _effects) in sorted(sources.items())},
+        "variants": {e: {"all": plan.variants[e], "own": plan.own[e]} for e in plan.variants},
+        "validation": None,
+    }
+    write_if_changed(out_dir / RECORD, _dump(data))
+
+
+def job_id(target: str, files: Iterable[Path | str]) -> str:
+    """A split job, the same in every shard: its target and files (`<effect>/<name>`)."""
+    return target + ":" + ",".join(sorted("/".join(Path(f).parts[-2:]) for f in files))
+
+
+def record_validation(out_dir: Path, options: dict[str, str], split_jobs: dict[str, dict]) -> None:
+    """After the shard's validation: the options it ran with, and for each split job (`job_id`)
+    the key the whole job has in a full build's cache (None: a file was unreadable) and
+    whether this shard's part passed."""
+    from swaygen.fileio import write_if_changed
+
+    path = out_dir / RECORD
+    data = json.loads(path.read_text("utf-8"))
+    data["validation"] = {"options": dict(sorted(options.items())), "split_jobs": split_jobs}
+    write_if_changed(path, _dump(data))
+
+
+def _dump(data: dict) -> bytes:
+    return (json.dumps(data, indent=1, sort_keys=True) + "\n").encode("utf-8")
+
+
+# ---- merge ----
+
+
+@dataclass
+class MergeResult:
+    effects: int = 0
+    variants: int = 0
+    files: int = 0
+    validated: bool = False  # the shards were validated (merge then compiles the Unity C#)
+
+
+def _refuse(message: str, hint: str | None = None) -> SwayError:
+    return SwayError([Diagnostic(message, hint=hint)])
+
+
+def _load_shard(folder: Path) -> dict:
+    path = folder / RECORD
+    if not folder.is_dir():
+        raise _refuse(f"{folder}: no such folder")
+    try:
+        data = json.loads(path.read_text("utf-8"))
+    except FileNotFoundError:
+        raise _refuse(
+            f"{folder} is not a shard's output (no {RECORD})",
+            "build it with `swaygen build --shard K/N -o FOLDER`",
+        ) from None
+    except (OSError, ValueError) as exc:
+        raise _refuse(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise _refuse(f"{path} was written by another swaygen version", "rebuild the shards")
+    return data
+
+
+def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
+    """Combine the folders of shards 1..N of one build into `out_dir` (which must not exist,
+    or be empty), exactly as one full build writes it. Raises SwayError (nothing written)
+    when the shards are not one complete, disjoint set of one build."""
+    from swaygen.build import MANIFEST, BuildResult, _write_engine_files, source_id
+    from swaygen.cache import CACHE_FILE, BuildCache, sha256
+
+    if not shard_dirs:
+        raise _refuse("no shard folders to merge")
+    records = [(Path(d), _load_shard(Path(d))) for d in shard_dirs]
+    first_dir, first = records[0]
+    count = first["shard"][1]
+    by_index: dict[int, Path] = {}
+    recs: dict[int, dict] = {}
+    for folder, rec in records:
+        k, n = rec["shard"]
+        if n != count:
+            raise _refuse(
+                f"{folder} is shard {k}/{n}, {first_dir} is shard {first['shard'][0]}/{count}: "
+                "these are parts of different splits"
+            )
+        if k in by_index:
+            raise _refuse(f"shard {k}/{n} is given twice: {by_index[k]} and {folder}")
+        by_index[k] = folder
+        recs[k] = rec
+        for what, why in (
+            ("key", "targets, --variant, import folders or swaygen version"),
+            ("sources", "source files"),
+            ("split", "source files"),
+        ):
+            if rec[what] != first[what]:
+                raise _refuse(
+                    f"{folder} and {first_dir} are shards of different builds (their {why} differ)",
+                    "build every shard from the same checkout with the same options",
+                )
+        if (rec["validation"] is None) != (first["validation"] is None):
+            done, not_done = (folder, first_dir) if rec["validation"] else (first_dir, folder)
+            raise _refuse(
+                f"{done} was validated and {not_done} was not (--no-validate, or its "
+                "validation did not finish)",
+                "build every shard alike",
+            )
+        if rec["validation"] and rec["validation"]["options"] != first["validation"]["options"]:
+            raise _refuse(f"{folder} and {first_dir} were validated with different options")
+    missing = sorted(set(range(1, count + 1)) - set(by_index))
+    if missing:
+        raise _refuse(
+            f"shard(s) {', '.join(f'{k}/{count}' for k in missing)} missing: "
+            f"{len(by_index)} of {count} given"
+        )
+
+    # every variant in exactly one shard
+    all_variants = {e: v["all"] for e, v in first["variants"].items()}
+    holder: dict[tuple[str, str], int] = {}
+    for k in sorted(by_index):
+        for effect, v in recs[k]["variants"].items():
+            if v["all"] != all_variants.get(effect):
+                raise _refuse(f"{by_index[k]} and {first_dir} split different variants")
+            for name in v["own"]:
+                if (effect, name) in holder:
+                    raise _refuse(
+                        f"variant {name} is in shard {holder[effect, name]} and shard {k}: the "
+                        "shards overlap"
+                    )
+                holder[effect, name] = k
+    lost = [n for e, names in all_variants.items() for n in names if (e, n) not in holder]
+    if lost:
+        raise _refuse(f"{len(lost)} variant(s) are in no shard, e.g. {lost[0]}")
+
+    out_dir = Path(out_dir)
+    if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
+        raise _refuse(
+            f"{out_dir} exists and is not an empty folder",
+            "merge writes a fresh folder: remove it or name another",
+        )
+    for folder in by_index.values():
+        if not (folder / CACHE_FILE).is_file():
+            raise _refuse(
+                f"{folder} has no {CACHE_FILE} (built with --no-cache?): merge writes the "
+                "cache a full build writes, from the shards'",
+                "build the shards without --no-cache",
+            )
+    shard_caches = {k: _read_json(by_index[k] / CACHE_FILE) for k in by_index}
+
+    # the files of every effect folder, and each effect's complete manifest
+    files: dict[str, bytes] = {}  # path relative to out_dir -> content
+    manifests: dict[str, dict] = {}
+    split_parts: dict[str, set[int]] = {}  # split job -> the shards with a part of it
+    for effect, names in all_variants.items():
+        parts = []
+        for k in sorted({holder[effect, n] for n in names}):  # none: --variant left none
+            folder = by_index[k] / effect
+            manifest = _read_json(folder / MANIFEST)
+            parts.append(manifest)
+            for job in _split_jobs(manifest):
+                split_parts.setdefault(job, set()).add(k)
+            for name in sorted(_named(manifest)):
+                data = _read_bytes(folder / name)
+                rel = f"{effect}/{name}"
+                if files.setdefault(rel, data) != data:
+                    raise _refuse(f"{rel} differs between the shards: they built different sources")
+        if parts:
+            manifests[effect] = _merged_manifest(parts, names)
+
+    # the cache and the manifests' owner: the sources as a build into out_dir names them
+    cache = BuildCache(out_dir)
+    for path, source_effects in sorted(first["sources"].items()):
+        if not os.path.lexists(path):
+            raise _refuse(
+                f"{path} (a source of the shards) does not exist here",
+                "run the merge in the checkout the shards were built from: the cache and the "
+                "manifests name each source by its path",
+            )
+        owner = source_id(Path(path), out_dir)
+        deps = [
+            shard_caches[k].get("sources", {}).get(recs[k]["source_ids"][path], {})
+            for k in sorted(by_index)
+        ]
+        if any("deps" not in d or d["deps"] != deps[0]["deps"] for d in deps):
+            raise _refuse(f"the shards' caches disagree on {path}", "rebuild the shards")
+        effects = [e for e in source_effects if all_variants.get(e)]
+        outputs = {}
+        for effect in effects:
+            manifests[effect]["owner"] = owner
+            files[f"{effect}/{MANIFEST}"] = (json.dumps(manifests[effect], indent=2) + "\n").encode(
+                "utf-8"
+            )
+            for name in sorted(_named(manifests[effect]) | {MANIFEST}):
+                outputs[f"{effect}/{name}"] = sha256(files[f"{effect}/{name}"])
+        cache.record(owner, first["key"], deps[0]["deps"], effects, outputs)
+
+    # validation: the shards' passed jobs, and a split job passed where every part did
+    if first["validation"] is not None:
+        for k in sorted(by_index):
+            cache.validated.update(shard_caches[k].get("validated", {}))
+        for job, holders in split_parts.items():
+            found = [recs[k]["validation"]["split_jobs"].get(job) for k in sorted(holders)]
+            # every part passed, under one key (shards on machines with other validators, or
+            # other validator files, have other keys: a later build validates that job again)
+            if all(f and f["ok"] for f in found) and len({f["key"] for f in found}) == 1:
+                if found[0]["key"] is not None:
+                    cache.validated[found[0]["key"]] = True
+
+    try:
+        out_dir.absolute().parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(
+            tempfile.mkdtemp(prefix=f".{out_dir.name}.merge-", dir=out_dir.absolute().parent)
+        )
+    except OSError as exc:
+        raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
+    try:
+        for rel, data in sorted(files.items()):
+            path = stage / rel
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        result = BuildResult(manifests=[(stage / e / MANIFEST, m) for e, m in manifests.items()])
+        _write_engine_files(stage, result, True, False)
+        cache.path = stage / CACHE_FILE
+        cache.save()
+        _match_modes(stage)
+        with contextlib.suppress(FileNotFoundError):
+            out_dir.rmdir()  # empty (checked above)
+        os.replace(stage, out_dir)
+    except BaseException as exc:
+        shutil.rmtree(stage, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
+        raise
+    return MergeResult(
+        effects=len(manifests),
+        variants=len(holder),
+        files=len(files) + len(result.written),
+        validated=first["validation"] is not None,
+    )
+
+
+def _read_bytes(path: Path) -> bytes:
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise _refuse(
+            f"cannot read {path}: {exc.strerror or exc}", "is this shard's output complete?"
+        ) from None
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        data = json.loads(path.read_text("utf-8"))
+    except (OSError, ValueError) as exc:
+        raise _refuse(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
+    if not isinstance(data, dict):
+        raise _refuse(f"{path} is not a JSON object")
+    return data
+
+
+def _split_jobs(manifest: dict) -> set[str]:
+    """The split validation jobs (`job_id`) a shard's manifest names."""
+    from swaygen.targets import REGISTRY
+
+    jobs = set()
+    for v in manifest["variants"]:
+        for target, files in v["files"].items():
+            if target in v.get("keywords", {}) and REGISTRY[target].validates_keyword_parts:
+                names = files.values() if isinstance(files, dict) else [files]
+                jobs.add(job_id(target, [f"{manifest['effect']}/{n}" for n in names]))
+    return jobs
+
+
+def _named(manifest: dict) -> set[str]:
+    from swaygen.fileio import manifest_files
+
+    return manifest_files(manifest) - {"manifest.json"}
+
+
+def _merged_manifest(parts: list[dict], order: list[str]) -> dict:
+    """One effect's manifest from its shards' (each lists its own variants): the variants in
+    effect order; `clip_space` and `shaders` name every target some shard built (a target
+    may leave a shard's variants out: over a resource limit). `owner` is set by the caller."""
+    from swaygen.targets import TARGET_NAMES
+
+    per_shard = {"clip_space", "shaders", "variants", "owner"}
+    common = {k: v for k, v in parts[0].items() if k not in per_shard}
+    if any({k: v for k, v in m.items() if k not in per_shard} != common for m in parts[1:]):
+        raise _refuse(
+            f"the shards' manifests of effect {parts[0].get('effect')} disagree: they built "
+            "different sources"
+        )
+    merged = dict(parts[0])
+    for key in ("clip_space", "shaders"):
+        both = {t: v for m in parts for t, v in m.get(key, {}).items()}
+        merged[key] = {t: both[t] for t in TARGET_NAMES if t in both}
+    variants = {v["name"]: v for m in parts for v in m["variants"]}
+    merged["variants"] = [variants[n] for n in order if n in variants]
+    return merged
+
+
+def _match_modes(stage: Path) -> None:
+    """The stage folder gets mkdtemp's 0700: give it the mode a build's folder gets."""
+    umask = os.umask(0)
+    os.umask(umask)
+    stage.chmod(0o777 & ~umask)
