@@ -52,12 +52,16 @@ def _variants(out: Path, effect: str) -> list[str]:
     return [v["name"] for v in json.loads((out / effect / "manifest.json").read_text())["variants"]]
 
 
-@pytest.fixture
-def big(tmp_path, monkeypatch):
+def _project(tmp_path: Path, monkeypatch, name: str, text: str) -> Path:
     monkeypatch.chdir(tmp_path)
     (tmp_path / "spec").mkdir()
-    (tmp_path / "spec" / "big.sway").write_text(BIG)
+    (tmp_path / "spec" / name).write_text(text)
     return tmp_path
+
+
+@pytest.fixture
+def big(tmp_path, monkeypatch):
+    return _project(tmp_path, monkeypatch, "big.sway", BIG)
 
 
 def test_256_variants_in_4_shards_merge_to_exactly_one_full_build(big):
@@ -121,10 +125,7 @@ def test_the_split_deals_variants_by_effect_name_in_a_snake(tmp_path):
 
 @pytest.fixture
 def small(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "spec").mkdir()
-    (tmp_path / "spec" / "grass.sway").write_text(SMALL)
-    return tmp_path
+    return _project(tmp_path, monkeypatch, "grass.sway", SMALL)
 
 
 def test_validated_shards_validate_only_their_part_and_merge_to_a_full_build(small, monkeypatch):
@@ -227,3 +228,20 @@ def test_a_bad_shard_is_a_usage_error(small, bad):
     result = _run("build", "--shard", bad, "--no-validate", code=2)
     assert "Invalid value for '--shard'" in result.output
     assert not Path("out").exists()
+
+
+def test_more_shards_than_variants_leaves_some_empty_and_still_merges(small):
+    folders = _shards(small, 6)  # 4 variants: shards 5 and 6 have none
+    assert [
+        len(json.loads((Path(f) / RECORD).read_text())["variants"]["grass"]["own"]) for f in folders
+    ] == [1, 1, 1, 1, 0, 0]
+    _run("merge", *reversed(folders), "-o", "merged")
+    _run("build", "-o", "full", "--no-validate")
+    full, got = _tree(small / "full"), _tree(small / "merged")
+    assert sorted(got) == sorted(full) and [p for p in full if got[p] != full[p]] == []
+
+
+def test_a_shard_without_its_cache_is_refused(small):
+    one = _shards(small, 2)[0]
+    _run("build", "--shard", "2/2", "-o", "nocache", "--no-validate", "--no-cache")
+    assert "nocache has no .swaygen-cache.json (built with --no-cache?)" in _refused(one, "nocache")

@@ -256,24 +256,23 @@ def _build(
     # 1. compile what changed
     plans: list[tuple[str, dict | None, tuple | None]] = []  # (source id, cache entry, compiled)
     shown: dict[str, str] = {}
-    if shard is not None:
+    if shard is not None:  # every source is checked before any is compiled: see shard.py
         result.shard, plans, shown = _compile_shard(
             found, out_dir, targets, variant_filter, roots, shard, result
         )
-    else:
-        for src in found:
-            ident = source_id(src, out_dir)
-            shown[ident] = src.as_posix()
-            entry = None if check else cache.fresh(ident, key)
-            if entry is not None:
-                plans.append((ident, entry, None))
-                continue
-            t0 = time.perf_counter()
-            try:
-                plans.append((ident, None, _compile(src, targets, variant_filter, roots)))
-            except SwayError as exc:
-                result.failures.append(SourceFailure(src.as_posix(), exc))
-            result.codegen_seconds += time.perf_counter() - t0
+    for src in found if shard is None else []:
+        ident = source_id(src, out_dir)
+        shown[ident] = src.as_posix()
+        entry = None if check else cache.fresh(ident, key)
+        if entry is not None:
+            plans.append((ident, entry, None))
+            continue
+        t0 = time.perf_counter()
+        try:
+            plans.append((ident, None, _compile(src, targets, variant_filter, roots)))
+        except SwayError as exc:
+            result.failures.append(SourceFailure(src.as_posix(), exc))
+        result.codegen_seconds += time.perf_counter() - t0
 
     # 2. effect names name output folders: unchanged sources keep theirs, and a folder another
     # existing source wrote (not part of this build) is not taken over
@@ -330,7 +329,7 @@ def _build(
         result.failures.append(SourceFailure(ENGINE_FOLDER, exc))
     result.write_seconds += time.perf_counter() - t1
     result.stale = list(dict.fromkeys(result.stale))  # a leftover is found twice in --check
-    if result.shard is not None and not check and out_dir.is_dir():
+    if result.shard is not None and not check:
         from swaygen.shard import RECORD, write_record
 
         sources_of = {
@@ -338,6 +337,7 @@ def _build(
             for ident, _e, compiled in writable
         }
         try:
+            out_dir.mkdir(parents=True, exist_ok=True)  # a shard may have no variant at all
             write_record(out_dir, result.shard, key, sources_of)
         except OSError as exc:
             result.failures.append(SourceFailure(RECORD, _cannot_write(exc, out_dir)))

@@ -122,6 +122,19 @@ def _check_shard(
         raise click.BadParameter(str(exc)) from None
 
 
+def _out_option(help: str):
+    return click.option(
+        "-o",
+        "--out",
+        "out_dir",
+        default="out",
+        show_default=True,
+        type=click.Path(path_type=str),
+        callback=lambda _ctx, _param, value: _out_folder(value),
+        help=help,
+    )
+
+
 _include_option = click.option(
     "-I",
     "--include",
@@ -153,16 +166,7 @@ def main() -> None:
 
 @main.command()
 @click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
-@click.option(
-    "-o",
-    "--out",
-    "out_dir",
-    default="out",
-    show_default=True,
-    type=click.Path(path_type=str),
-    callback=lambda _ctx, _param, value: _out_folder(value),
-    help="Output folder; each effect goes to OUT/<effect>/.",
-)
+@_out_option("Output folder; each effect goes to OUT/<effect>/.")
 @click.option(
     "-t",
     "--target",
@@ -294,17 +298,10 @@ def build(
 
 
 @main.command()
-@click.argument("shards", nargs=-1, required=True, type=click.Path(path_type=Path))
-@click.option(
-    "-o",
-    "--out",
-    "out_dir",
-    default="out",
-    show_default=True,
-    type=click.Path(path_type=str),
-    callback=lambda _ctx, _param, value: _out_folder(value),
-    help="The folder to write (it must not exist, or be empty).",
+@click.argument(
+    "shards", nargs=-1, required=True, metavar="SHARD_DIR...", type=click.Path(path_type=Path)
 )
+@_out_option("The folder to write (it must not exist, or be empty).")
 def merge(shards, out_dir) -> None:
     """Combine the output folders of `swaygen build --shard K/N` (all N of them, any order)
     into OUT: exactly what one full build writes, manifests, swaygen-unity/ and
