@@ -12,6 +12,7 @@ the full build, and whether the merged folder is byte-identical to the full buil
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import subprocess
@@ -101,10 +102,27 @@ def main() -> None:
             f"{merge_wall:.1f} s = {matrix:.1f} s, {full_wall / matrix:.2f}x faster than the "
             f"full build; shard walls within {100 * (max(walls) / min(walls) - 1):.0f} %"
         )
-        same = tree(work / "merged") == tree(work / "full")
-        print(f"  merged == full build, byte for byte: {same}")
-        if not same:
+        merged, full = tree(work / "merged"), tree(work / "full")
+        differ = sorted(p for p in merged.keys() | full.keys() if merged.get(p) != full.get(p))
+        print(f"  merged == full build, byte for byte: {not differ} ({len(full)} files)")
+        if differ:
+            print("  differ: " + ", ".join(differ[:10]))
+            for rel in differ:
+                if rel.endswith(".json") and rel in merged and rel in full:
+                    describe(json.loads(merged[rel]), json.loads(full[rel]))
             sys.exit(1)
+
+
+def describe(merged: dict, full: dict, where: str = "") -> None:
+    """Where two JSON objects differ (a failed comparison's first clue)."""
+    for key in sorted(merged.keys() | full.keys()):
+        a, b = merged.get(key), full.get(key)
+        if a == b:
+            continue
+        if isinstance(a, dict) and isinstance(b, dict):
+            describe(a, b, f"{where}/{key}")
+        else:
+            print(f"    {where}/{key}: merged {str(a)[:80]} / full {str(b)[:80]}")
 
 
 if __name__ == "__main__":

@@ -66,7 +66,8 @@ def big(tmp_path, monkeypatch):
 
 def test_256_variants_in_4_shards_merge_to_exactly_one_full_build(big):
     for k in (1, 2, 3, 4):
-        _run("build", "--shard", f"{k}/4", "-o", f"shards/{k}", "--no-validate")
+        built = _run("build", "--shard", f"{k}/4", "-o", f"shards/{k}", "--no-validate").output
+        assert f"shard {k}/4: 64 of 256 variant(s)" in built
     parts = [_variants(big / "shards" / str(k), "big") for k in (1, 2, 3, 4)]
     assert [len(p) for p in parts] == [64, 64, 64, 64]
     assert not (big / "shards" / "1" / "swaygen-unity").exists()  # merge writes it

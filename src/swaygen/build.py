@@ -312,7 +312,10 @@ def _build(
             result.failures.append(SourceFailure(shown[ident], exc))
         except OSError as exc:
             result.failures.append(SourceFailure(shown[ident], _cannot_write(exc, out_dir)))
-    if variant_filter and not result.variant_count and not result.failures:
+    matched = result.variant_count  # a shard's part may be empty where the build's is not
+    if result.shard is not None:
+        matched = sum(len(names) for names in result.shard.variants.values())
+    if variant_filter and not matched and not result.failures:
         raise SwayError([Diagnostic(f"no variant matches `--variant {variant_filter}`")])
     if full and not sources and shard is None:
         built = {ident for ident, _e, _c in writable}

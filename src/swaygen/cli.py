@@ -277,6 +277,12 @@ def build(
             f"{len(result.unchanged)} unchanged, {len(result.removed)} removed{cached}) "
             f"in {result.codegen_seconds + result.write_seconds:.2f} s"
         )
+        if result.shard is not None:
+            plan = result.shard
+            total = sum(len(v) for v in plan.variants.values())
+            out.print(
+                f"shard {plan.index}/{plan.count}: {result.variant_count} of {total} variant(s)"
+            )
         if not no_validate and (result.manifests or result.shard is not None):
             from swaygen.cache import BuildCache
 
