@@ -1,17 +1,25 @@
 """Benchmark: wall time of `swaygen build` on the shipped specs, split into codegen and validation.
 
     python bench/build_times.py [--repeat N]
+    python bench/build_times.py --tree [--repeat N] [--baseline SRC]
 
 Prints: file and variant counts; warm codegen time per file (parse, check, lower, render; median
 of N in-process runs); a cold `swaygen build` in a fresh output folder as a subprocess, with its
 codegen and validation parts timed in-process the same way the CLI does them; the subprocess
 build without and with the real Godot check (headless Chromium).
+
+--tree: wall and CPU time of the whole process tree (getrusage SELF + CHILDREN: swaygen, its
+validator processes and workers) of `swaygen build --no-cache` into a fresh folder, medians of N
+runs, without the real Godot check (SWAYGEN_CHROMIUM=/nonexistent), for the shipped specs and
+for one generated effect of 256 variants. --baseline SRC runs the same builds with another
+checkout's sources (e.g. /work/main/src) first, so both figures share the machine's load.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -26,8 +34,13 @@ sys.path.insert(0, str(ROOT / "src"))
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--tree", action="store_true", help="CPU of the process tree (see above)")
+    ap.add_argument("--baseline", type=Path, help="with --tree: another checkout's src/ first")
     args = ap.parse_args()
     os.chdir(ROOT)
+    if args.tree:
+        tree(args.repeat, args.baseline)
+        return
     os.environ["MESA_SHADER_CACHE_DISABLE"] = "true"  # time real compiles, not Mesa's disk cache
 
     from swaygen.build import build, discover_sources, validation_jobs
@@ -98,6 +111,81 @@ def main() -> None:
                 f"`swaygen build` again (no change): {time.perf_counter() - t0:.2f} s wall, "
                 f"exit {proc.returncode}"
             )
+
+
+# 2 alpha modes x 8 player counts x 16 shot counts: the most variants an effect may have.
+MANY_VARIANTS = """import std
+
+effect many {
+  layout thesis
+  param stiffness: float = 1 in [0.05, 20]
+  param touch_radius: float = 1 in [0, 10]
+  param shot_radius: float = 0.5 in [0, 10]
+  input time: float @time
+  input wind: vec4 @wind
+  input player_position: vec4[players] @player_position "xyz = world position"
+  input player_movement: vec4[players] @player_movement "xyz = velocity"
+  input shot_position: vec4[shots] @shot_position "xyz = a point on the path"
+  input shot_vector: vec4[shots] @shot_vector "xyz = direction, w = strength"
+  variants {
+    alpha: discard, blend
+    players: 1, 2, 3, 4, 5, 6, 7, 8
+    shots: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16
+  }
+  let sway = wind(wind, stiffness, time) + flutter(wind, stiffness, time, flutter_mask);
+  let trample = sum i in players {
+    touch(player_position[i], player_movement[i], touch_radius, stiffness, flutter_mask)
+  };
+  let hits = sum j in shots { shot(shot_position[j], shot_vector[j], shot_radius, stiffness) };
+  displace = (sway + trample + hits) * loose
+}
+"""
+
+
+def _tree_run(cmd: list[str], env: dict[str, str]) -> tuple[float, float, int]:
+    """Wall and CPU seconds (user + system, this process and every waited-for descendant)."""
+
+    def cpu() -> float:
+        return sum(
+            r.ru_utime + r.ru_stime
+            for r in (
+                resource.getrusage(resource.RUSAGE_SELF),
+                resource.getrusage(resource.RUSAGE_CHILDREN),
+            )
+        )
+
+    c0, t0 = cpu(), time.perf_counter()
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    return time.perf_counter() - t0, cpu() - c0, proc.returncode
+
+
+def tree(repeat: int, baseline: Path | None) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        many = Path(tmp) / "many"
+        many.mkdir()
+        (many / "many.sway").write_text(MANY_VARIANTS, "utf-8")
+        cases = {"shipped specs": [], "256 variants": [str(many)]}
+        checkouts = ([("baseline", baseline)] if baseline else []) + [("this", ROOT / "src")]
+        print(
+            f"medians of {repeat}; load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+        )
+        for case, sources in cases.items():
+            for name, src in checkouts:
+                env = dict(os.environ, SWAYGEN_CHROMIUM="/nonexistent", PYTHONPATH=str(src))
+                walls, cpus, codes = [], [], set()
+                for i in range(repeat):
+                    out = Path(tmp) / f"out-{name}-{i}"
+                    cmd = [sys.executable, "-m", "swaygen", "build", "--no-cache", "-o", str(out)]
+                    wall, cpu_s, code = _tree_run(cmd + sources, env)
+                    walls.append(wall)
+                    cpus.append(cpu_s)
+                    codes.add(code)
+                print(
+                    f"{case:<14} {name:<8} ({src}): {statistics.median(walls):6.2f} s wall, "
+                    f"{statistics.median(cpus):6.2f} s CPU (min {min(cpus):.2f}, max "
+                    f"{max(cpus):.2f}), exit {sorted(codes)}"
+                )
+        print(f"load average after: {os.getloadavg()[0]:.1f}")
 
 
 if __name__ == "__main__":

@@ -345,8 +345,8 @@ def test_glsl_good_pairs_pass_all_three_validators(tmp_path: Path) -> None:
     ]
     for result in validate_jobs(jobs):
         assert result.ok, result.findings
-        assert validators(result) == {"glslang", "glslang-link", "mesa"}
-        assert len(result.checks) == 4  # glslang on each file, one link, one Mesa program
+        assert validators(result) == {"glslang", "mesa"}
+        assert len(result.checks) == 3  # glslang on each file, one Mesa program (it links)
 
 
 def test_glsl_undeclared_identifier(tmp_path: Path) -> None:
@@ -369,16 +369,70 @@ def test_glsl_undeclared_identifier(tmp_path: Path) -> None:
     assert [(f.file, f.line) for f in errors(bad3_result, "glslang")][:1] == [(vert, 6)]
 
 
-def test_glsl_varying_mismatch_only_link_catches(tmp_path: Path) -> None:
-    job = glsl_job(tmp_path, "glsl100", "mismatch", GLSL100_VERT, GLSL100_FRAG_VEC3)
-    (result,) = validate_jobs([job])
+# Errors only a link finds. glslang -l (no longer run) caught the first five; Mesa, which links
+# every pair, catches all of them (measured with glslang 13.1.1 and Mesa llvmpipe).
+LINK_ONLY = {
+    "varying type": (
+        GLSL100_VERT,
+        GLSL100_FRAG_VEC3,
+        "vertex shader output `v_uv' declared as type `vec2', but fragment shader input "
+        "declared as type `vec3'",
+    ),
+    "uniform type": (
+        GLSL100_VERT,
+        GLSL100_FRAG.replace(
+            "varying vec2 v_uv;", "varying vec2 v_uv;\nuniform vec2 u_time;"
+        ).replace("vec4(v_uv, 0.0", "vec4(v_uv + u_time, 0.0"),
+        "uniform `u_time' declared as type `vec2' and type `float'",
+    ),
+    "uniform precision": (
+        GLSL100_VERT.replace("uniform float u_time;", "uniform highp float u_time;"),
+        GLSL100_FRAG.replace(
+            "varying vec2 v_uv;", "varying vec2 v_uv;\nuniform mediump float u_time;"
+        ).replace("0.0, 1.0", "u_time, 1.0"),
+        "declarations for uniform `u_time` have mismatching precision qualifiers",
+    ),
+    "in type 300": (
+        GLSL300_VERT,
+        GLSL300_FRAG.replace("in vec2 v_uv;", "in vec3 v_uv;").replace("v_uv, 0.0", "v_uv"),
+        "vertex shader output `v_uv' declared as type `vec2', but fragment shader input "
+        "declared as type `vec3'",
+    ),
+    "uniform block 300": (
+        GLSL300_VERT.replace("uniform mat4 u_mvp;", "uniform B { mat4 u_mvp; };"),
+        GLSL300_FRAG.replace("in vec2 v_uv;", "in vec2 v_uv;\nuniform B { vec4 u_mvp; };").replace(
+            "0.0, 1.0", "u_mvp.x, 1.0"
+        ),
+        "uniform `u_mvp' declared as type `vec4' and type `mat4'",
+    ),
+    "unwritten input 300": (
+        GLSL300_VERT,
+        GLSL300_FRAG.replace("in vec2 v_uv;", "in vec2 v_uv;\nin float v_extra;").replace(
+            "0.0, 1.0", "v_extra, 1.0"
+        ),
+        "fragment shader input `v_extra' has no matching output in the previous stage",
+    ),
+    "interpolation 300": (
+        GLSL300_VERT.replace("out vec2 v_uv", "flat out vec2 v_uv"),
+        GLSL300_FRAG,
+        "vertex shader output `v_uv' specifies flat interpolation qualifier, but fragment "
+        "shader input specifies no interpolation qualifier",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(LINK_ONLY))
+def test_glsl_link_only_errors_are_caught_by_mesa(tmp_path: Path, case: str) -> None:
+    vert, frag, message = LINK_ONLY[case]
+    target = "glsl300es" if "300" in case else "glsl100"
+    (result,) = validate_jobs([glsl_job(tmp_path, target, "pair", vert, frag)])
     assert not result.ok
-    by_validator = {c.validator: c for c in result.checks}
-    assert all(c.ok for c in result.checks if c.validator == "glslang")
-    assert not by_validator["glslang-link"].ok
-    assert not by_validator["mesa"].ok
-    assert any("v_uv" in f.message for f in errors(result, "mesa"))
-    assert any("match" in f.message for f in errors(result, "glslang-link"))
+    assert [(c.validator, c.ok) for c in result.checks] == [
+        ("glslang", True),
+        ("glslang", True),
+        ("mesa", False),
+    ]
+    assert [f.message for f in errors(result, "mesa")] == [message]
 
 
 def test_glsl_files_with_any_names(tmp_path: Path) -> None:

@@ -3,9 +3,11 @@
 Each target names its validators (plugins, `plugin.py`); the runner (`runner.py`) runs every
 job through its target's validators in parallel:
 
-- glsl100 / glsl300es: glslangValidator (one batch for all files, plus `-l` per pair) and
-  Mesa's GLSL compiler and linker in-process (moderngl, EGL).
-- hlsl: glslangValidator `-D -V` (both entry points in one run), then spirv-val.
+- glsl100 / glsl300es: glslangValidator (one batch for all files) and Mesa's GLSL compiler and
+  linker in-process (moderngl, EGL), which links every pair.
+- hlsl: glslang's HLSL front end to SPIR-V (both entry points in one program), then spirv-val,
+  from their libraries in worker processes (`native.py`, `workers.py`); the CLIs where
+  SWAYGEN_GLSLANG / SWAYGEN_SPIRV_VAL name them.
 - unity: each CGPROGRAM block of the .shader, with a stand-in for Unity's includes, compiled as
   hlsl; lines are reported as lines of the .shader.
 - wgsl: naga inside wgpu-native, in-process.

@@ -1,4 +1,4 @@
-"""glslangValidator: GLSL ES batches and links, HLSL to SPIR-V, and its output format.
+"""glslangValidator: GLSL ES batches, HLSL to SPIR-V, and its output format.
 
 glslang prints, for each input file, a header line with the file name as given, then that
 file's messages: `ERROR: 0:4: 'x' : undeclared identifier` (GLSL: string index 0, line 4) or
@@ -14,9 +14,13 @@ import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .model import CheckResult, Finding
 from .tools import Tool
+
+if TYPE_CHECKING:
+    from .workers import NativeTools
 
 GLSL_EXT = {"vertex": "vert", "fragment": "frag"}
 STAGE_FLAG = {"vertex": "vert", "fragment": "frag"}
@@ -24,7 +28,6 @@ STAGE_FLAG = {"vertex": "vert", "fragment": "frag"}
 _MSG = re.compile(r"^(ERROR|WARNING): (.*)$")
 _POS = re.compile(r"^(.*?):(\d+): (.*)$")
 _HLSL_COLUMN = re.compile(r"^(.*)\((\d+)\): error at column (\d+), (.*?)\.?$")
-_LINK_STAGE = re.compile(r"^Linking (vertex|fragment) stage: ")
 _NOISE = (
     re.compile(r"^\d+ compilation errors?\."),
     re.compile(r"^'' : compilation terminated"),
@@ -181,40 +184,11 @@ def _glsl_result(lines: list[str], source: Path, seconds: float) -> CheckResult:
     return CheckResult("glslang", source, not failed, findings, seconds)
 
 
-def link_glsl_pair(
-    tool: Tool, directory: Path, vertex: tuple[str, Path], fragment: tuple[str, Path]
-) -> CheckResult:
-    """`glslangValidator -l` on a vertex+fragment pair: catches interface mismatches."""
-    (vname, vsource), (fname, fsource) = vertex, fragment
-    start = time.perf_counter()
-    proc = tool.run(["-l", vname, fname], cwd=directory)
-    seconds = time.perf_counter() - start
-    sections, seen = split_sections(proc.stdout, [vname, fname])
-    if seen != 2:
-        why = f"glslangValidator -l failed (exit {proc.returncode}): "
-        return failure("glslang-link", vsource, why + output_tail(proc.stdout, proc.stderr))
-    staged = {vname: vsource, fname: fsource}  # messages name the staged copies
-    findings = to_findings("glslang-link", parse_messages(sections[vname]), vsource, staged)
-    for m in parse_messages(sections[fname]):
-        stage = _LINK_STAGE.match(m.text)
-        # Link messages name a stage ("Linking fragment stage: ...") or the pair (vertex file).
-        if m.source in staged:
-            file = staged[m.source]
-        else:
-            file = vsource if m.source is None and (not stage or stage[1] == "vertex") else fsource
-        findings.append(Finding("glslang-link", file, m.line, m.column, m.severity, m.text))
-    failed = proc.returncode != 0 or has_error_line(sections[vname] + sections[fname])
-    if failed and not any(f.severity == "error" for f in findings):
-        why = f"link failed (exit {proc.returncode}): " + output_tail(proc.stdout, proc.stderr)
-        findings.append(Finding("glslang-link", vsource, None, None, "error", why))
-    return CheckResult("glslang-link", vsource, not failed, findings, seconds)
-
-
 # --- HLSL -----------------------------------------------------------------------------------
 
 
 def compile_hlsl(
-    tool: Tool,
+    tool: Tool | NativeTools,
     source: Path,
     entry: str,
     stage: str,
@@ -223,6 +197,7 @@ def compile_hlsl(
     report_as: Path | None = None,
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
+    text: str | None = None,
 ) -> CheckResult:
     """Compile one HLSL entry point to SPIR-V (`-D -e <entry> -S <stage> -V`).
 
@@ -230,13 +205,17 @@ def compile_hlsl(
     it glslang emits invalid SPIR-V for tex2D and rejects tex2Dlod. It does not change how
     Texture2D/SamplerState code compiles.
     report_as: the file to report (default `source`); files: message source name -> file.
+    `tool`: the CLI, or the libraries (which read no file: `text` is the source's text).
     """
     report = report_as or source
     names = {str(source): report, **(files or {})}
     args = ["-D", "--hlsl-dx9-compatible", "-e", entry, "-S", STAGE_FLAG[stage], "-V"]
     args += [f"-I{d}" for d in include_dirs] + [str(source), "-o", str(spv)]
     start = time.perf_counter()
-    proc = tool.run(args)
+    if isinstance(tool, Tool):
+        proc = tool.run(args)
+    else:
+        proc = tool.compile_hlsl([(stage, source, text or "")], entry, {stage: spv}, args)
     seconds = time.perf_counter() - start
     lines = [line for line in proc.stdout.splitlines() if line.strip() != str(source)]
     messages = [_entry_point_error(m, entry, stage) for m in parse_messages(lines)]
@@ -257,7 +236,7 @@ ENTRY_ALIAS = "sway_entry_point"
 
 
 def compile_hlsl_program(
-    tool: Tool,
+    tool: Tool | NativeTools,
     text: str,
     entries: Mapping[str, str],
     workdir: Path,
@@ -270,23 +249,31 @@ def compile_hlsl_program(
     which also links the stages. glslang's HLSL start-up costs ~40 ms a process, more than the
     compile itself; `-e` names one entry for all stages, so each stage gets a copy of the source
     whose own entry is renamed to a common name by `#define`, and `#line 1` keeps line numbers.
-    Returns the check and the SPIR-V file of each stage."""
+    Returns the check and the SPIR-V file of each stage. `tool`: the CLI, or the libraries
+    (given the copies' texts, not files)."""
     workdir.mkdir(parents=True, exist_ok=True)
     staged: dict[str, Path] = {}
+    units = []
     for stage, entry in entries.items():
         copy = workdir / f"program.{STAGE_FLAG[stage]}"
-        copy.write_text(f"#define {entry} {ENTRY_ALIAS}\n#line 1\n{text}", "utf-8")
+        unit = f"#define {entry} {ENTRY_ALIAS}\n#line 1\n{text}"
+        if isinstance(tool, Tool):
+            copy.write_text(unit, "utf-8")
         staged[stage] = copy
+        units.append((stage, copy, unit))
     stage_of = {str(p): stage for stage, p in staged.items()} | {
         p.name: stage for stage, p in staged.items()
     }
     names = {name: report_as for name in stage_of} | dict(files or {})
     args = ["-D", "--hlsl-dx9-compatible", "-e", ENTRY_ALIAS, "-V"]
     args += [f"-I{d}" for d in include_dirs] + [str(p) for p in staged.values()]
-    start = time.perf_counter()
-    proc = tool.run(args, cwd=workdir)
-    seconds = time.perf_counter() - start
     outputs = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
+    start = time.perf_counter()
+    if isinstance(tool, Tool):
+        proc = tool.run(args, cwd=workdir)
+    else:
+        proc = tool.compile_hlsl(units, ENTRY_ALIAS, outputs, args)
+    seconds = time.perf_counter() - start
     lines = [line for line in proc.stdout.splitlines() if line.strip() not in stage_of]
     messages = []
     for m in parse_messages(lines):

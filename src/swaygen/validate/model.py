@@ -77,7 +77,7 @@ class JobResult:
         """All findings of all checks, in check order, without repeats.
 
         Several checks see the same error (e.g. an HLSL parse error is reported once per
-        entry point; a GLSL compile error by both the batch and the link run); a repeat is
+        entry point); a repeat is
         a finding with the same file, position, severity and message as an earlier one.
         """
         seen: set[tuple[object, ...]] = set()

@@ -96,7 +96,8 @@ class Validator:
 
 class GlslangGlsl(Validator):
     """glslangValidator over GLSL ES: every file of the run in one batch (each compiled
-    alone), then `-l` per vertex+fragment pair."""
+    alone). No `-l` link of each pair: Mesa links every pair, and catches every interface
+    mismatch that `glslang -l` does and more (tests/test_validate.py pins them)."""
 
     name = "glslang-glsl"
 
@@ -114,16 +115,13 @@ class GlslangGlsl(Validator):
         directory.mkdir(exist_ok=True)
         staged: list[tuple[str, Path]] = []
         owners: list[int] = []
-        pairs = []
         for w in work:
             paths = [Path(w.job.files[stage]) for stage in STAGES]
             names = glslang.stage_glsl(
                 list(zip(paths, STAGES, strict=True)), directory, len(staged)
             )
-            pair = list(zip(names, paths, strict=True))
-            staged += pair
-            owners += [w.index] * len(pair)
-            pairs.append((w.index, pair))
+            staged += list(zip(names, paths, strict=True))
+            owners += [w.index] * len(paths)
         if not staged:
             return
 
@@ -132,10 +130,6 @@ class GlslangGlsl(Validator):
             return list(zip(owners, checks, strict=True))
 
         run.submit(owners, batch)
-        for index, (vertex, fragment) in pairs:
-            run.submit_job(
-                index, lambda v=vertex, f=fragment: [glslang.link_glsl_pair(tool, directory, v, f)]
-            )
 
 
 class MesaGlsl(Validator):
@@ -190,14 +184,19 @@ class HlslProgram:
 
 
 class GlslangHlsl(Validator):
-    """glslang's HLSL front end to SPIR-V (both stages in one process), then spirv-val."""
+    """glslang's HLSL front end to SPIR-V (both stages in one program), then spirv-val: from
+    their libraries in worker processes (`workers.py`), or the CLIs where the environment
+    names them or the program has an `#include`."""
 
     name = "glslang-hlsl"
 
     def prepare(self) -> str:
-        from . import tools
+        from . import tools, workers
 
-        glslang = tools.find_tool(tools.GLSLANG)
+        glslang = tools.find_tool(tools.GLSLANG)  # for programs with #include, and overrides
+        native = workers.native_tools()
+        if native is not None:
+            return native.description + f"; glslangValidator {glslang.version} for #include"
         spirv_val = tools.find_tool(tools.SPIRV_VAL)
         return f"glslangValidator {glslang.version}, spirv-val {spirv_val.version}"
 
@@ -215,10 +214,9 @@ class GlslangHlsl(Validator):
 def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
     """glslang to SPIR-V (all stages in one process), then spirv-val on each stage's module
     (only when the compile succeeded)."""
-    from . import glslang, spirv, tools
+    from . import glslang, spirv
 
-    glslang_tool = tools.find_tool(tools.GLSLANG)
-    spirv_tool = tools.find_tool(tools.SPIRV_VAL)
+    glslang_tool, spirv_tool = _hlsl_tools(program.text)
     compiled, outputs = glslang.compile_hlsl_program(
         glslang_tool,
         program.text,
@@ -243,10 +241,10 @@ def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
 def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
     from . import glslang, spirv, tools
 
-    glslang_tool = tools.find_tool(tools.GLSLANG)
-    spirv_tool = tools.find_tool(tools.SPIRV_VAL)
+    glslang_tool, spirv_tool = _hlsl_tools(program.text)
     source = program.workdir / "source.hlsl"
-    source.write_text(program.text, "utf-8")
+    if isinstance(glslang_tool, tools.Tool):
+        source.write_text(program.text, "utf-8")
     results: list[CheckResult] = []
     for stage, entry in program.entries.items():
         spv = program.workdir / f"entry-{stage}.spv"
@@ -259,12 +257,23 @@ def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
             report_as=program.report_as,
             files=program.files,
             include_dirs=program.include_dirs,
+            text=program.text,
         )
         results.append(compiled)
         if compiled.ok:
             label = f"entry '{entry}'{program.label}"
             results.append(spirv.validate_spirv(spirv_tool, spv, program.report_as, label))
     return results
+
+
+def _hlsl_tools(text: str) -> tuple[Any, Any]:
+    """(glslang, spirv-val): the libraries' workers, or the CLIs (see GlslangHlsl)."""
+    from . import tools, workers
+
+    native = workers.native_tools()
+    if native is not None and not workers.has_include(text):
+        return native, native
+    return tools.find_tool(tools.GLSLANG), tools.find_tool(tools.SPIRV_VAL)
 
 
 def _as_checks(future: Future[CheckResult], index: int) -> Future[Checks]:

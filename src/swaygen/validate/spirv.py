@@ -8,20 +8,28 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .glslang import output_tail
 from .model import CheckResult, Finding
 from .tools import Tool
 
+if TYPE_CHECKING:
+    from .workers import NativeTools
+
 # glslang -V targets Vulkan 1.0 (SPIR-V 1.0) by default: validate under the same rules.
 TARGET_ENV = "vulkan1.0"
 
 
-def validate_spirv(tool: Tool, spv: Path, source: Path, context: str) -> CheckResult:
-    """Run spirv-val on `spv`, compiled from `source`; `context` (e.g. "entry 'vert'")
-    prefixes each message, since the findings of several entry points share one file."""
+def validate_spirv(tool: Tool | NativeTools, spv: Path, source: Path, context: str) -> CheckResult:
+    """Run spirv-val (the CLI, or the library) on `spv`, compiled from `source`; `context`
+    (e.g. "entry 'vert'") prefixes each message, since the findings of several entry points
+    share one file."""
     start = time.perf_counter()
-    proc = tool.run(["--target-env", TARGET_ENV, str(spv)])
+    if isinstance(tool, Tool):
+        proc = tool.run(["--target-env", TARGET_ENV, str(spv)])
+    else:
+        proc = tool.validate_spirv(spv)  # the library runs under TARGET_ENV too
     seconds = time.perf_counter() - start
     findings = [
         Finding("spirv-val", source, None, None, severity, f"{context}: {text}")

@@ -1,0 +1,191 @@
+"""glslang and spirv-val from their libraries (validate/native.py, workers.py) against the CLIs:
+the same SPIR-V bytes for the shipped specs, the same findings for bad programs, and a worker
+crash reported, never fatal."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import Counter
+from pathlib import Path
+
+import pytest
+from test_validate import (
+    HLSL_BAD,
+    HLSL_ENTRIES,
+    HLSL_GOOD,
+    UNITY_GOOD,
+    errors,
+    module_job,
+    write,
+)
+
+from swaygen.build import build, validation_specs
+from swaygen.targets import REGISTRY
+from swaygen.validate import ValidationJob, glslang, spirv, tools, validate_jobs, workers
+from swaygen.validate.plugin import HlslProgram, Run, Work, compile_hlsl_program
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def native() -> workers.NativeTools:
+    found = workers.NativeTools(limit=1)
+    yield found
+    found.close()
+
+
+@dataclasses.dataclass
+class _Recorder(Run):
+    """A run that keeps the HLSL programs a validator plans instead of compiling them."""
+
+    programs: list[HlslProgram] = dataclasses.field(default_factory=list)
+
+    def submit_job(self, index, fn, *args) -> None:
+        for arg in args:
+            for item in arg if isinstance(arg, list) else [arg]:
+                program = item[0] if isinstance(item, tuple) else item
+                if isinstance(program, HlslProgram):
+                    self.programs.append(program)
+
+
+def _shipped_programs(tmp_path: Path) -> list[HlslProgram]:
+    """Every HLSL program (each keyword combination) the validators compile for spec/."""
+    result = build(
+        [ROOT / "spec"], out_dir=tmp_path / "out", targets=["hlsl", "unity", "urp"], use_cache=False
+    )
+    run = _Recorder(tmp_path / "run", None)  # type: ignore[arg-type]
+    run.tmp.mkdir()
+    for index, spec in enumerate(validation_specs(result.manifests)):
+        job = ValidationJob(spec.target, spec.files, spec.entries, spec.label)
+        texts = {key: Path(path).read_text("utf-8") for key, path in spec.files.items()}
+        for validator in REGISTRY[spec.target].validators({}):
+            validator.plan([Work(index, job, texts)], run)
+    return run.programs
+
+
+def _compile_both(native: workers.NativeTools, program: HlslProgram, where: Path):
+    cli = tools.find_tool(tools.GLSLANG)
+    results = {}
+    for name, tool in (("cli", cli), ("native", native)):
+        results[name] = glslang.compile_hlsl_program(
+            tool,
+            program.text,
+            program.entries,
+            where / name,
+            report_as=program.report_as,
+            files=program.files,
+            include_dirs=program.include_dirs,
+        )
+    return results["cli"], results["native"]
+
+
+def test_same_spirv_as_the_cli_for_the_shipped_specs(
+    tmp_path: Path, native: workers.NativeTools
+) -> None:
+    programs = _shipped_programs(tmp_path)
+    kinds = Counter(p.workdir.name.rstrip("0123456789-") for p in programs)
+    # the hlsl files; each pass x keyword combination of .shader and .urp.shader; the graph
+    # include in each of its keyword combinations
+    assert kinds == {"hlsl": 32, "unity": 160, "graph": 32}
+    sample = programs[::7]  # every kind, many keyword combinations; the CLI is slow
+    for i, program in enumerate(sample):
+        (cli, cli_out), (lib, lib_out) = _compile_both(native, program, tmp_path / f"p{i}")
+        assert cli.ok and lib.ok, (program.workdir, cli.findings, lib.findings)
+        for stage in program.entries:
+            assert lib_out[stage].read_bytes() == cli_out[stage].read_bytes(), (program, stage)
+
+
+BAD_PROGRAMS = {
+    "undeclared": (HLSL_BAD, HLSL_ENTRIES),
+    "missing entry": (HLSL_GOOD, {"vertex": "vert", "fragment": "no_such_frag"}),
+    "parse error": (HLSL_GOOD.replace("v2f o;", "v2f o"), HLSL_ENTRIES),
+    "type error": (HLSL_GOOD.replace("o.uv = v.uv;", "o.uv = v;"), HLSL_ENTRIES),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_PROGRAMS))
+def test_bad_programs_give_the_cli_findings(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, case: str
+) -> None:
+    """The whole HLSL check (both stages, then each entry alone when that fails), by the CLIs
+    and by the libraries: the same checks and findings. (The CLI's two-stage run crashes on
+    most of these after the compile error; the libraries do not link a failed compile.)"""
+    text, entries = BAD_PROGRAMS[case]
+    source = write(tmp_path, "bad.hlsl", text)
+    checks = {}
+    for name in ("cli", "native"):
+        if name == "cli":
+            monkeypatch.setattr(workers, "native_tools", lambda: None)
+        else:
+            monkeypatch.undo()
+        program = HlslProgram(text, entries, tmp_path / name, source, {}, (tmp_path,), "")
+        checks[name] = [(c.validator, c.ok, c.findings) for c in compile_hlsl_program(program)]
+    assert checks["native"] == checks["cli"]
+    assert not all(ok for _, ok, _ in checks["native"])
+    found = [f for _, _, findings in checks["native"] for f in findings]
+    assert found and all(f.file == source for f in found)
+    assert case == "missing entry" or all(f.line is not None for f in found), found
+
+
+def test_spirv_val_findings_match_the_cli(tmp_path: Path, native: workers.NativeTools) -> None:
+    source = write(tmp_path, "good.hlsl", HLSL_GOOD)
+    program = HlslProgram(HLSL_GOOD, HLSL_ENTRIES, tmp_path / "w", source, {}, (tmp_path,), "")
+    (_, outputs), _ = _compile_both(native, program, tmp_path)
+    module = bytearray(outputs["vertex"].read_bytes())
+    module[12:16] = (1).to_bytes(4, "little")  # id bound 1: every id is out of bounds
+    broken = tmp_path / "broken.spv"
+    broken.write_bytes(bytes(module))
+    cli = spirv.validate_spirv(tools.find_tool(tools.SPIRV_VAL), broken, source, "entry 'vert'")
+    lib = spirv.validate_spirv(native, broken, source, "entry 'vert'")
+    assert not cli.ok and not lib.ok
+    assert [f.message for f in lib.findings] == [f.message for f in cli.findings]
+    assert lib.findings[0].message.startswith("entry 'vert': ")
+    good = spirv.validate_spirv(native, outputs["vertex"], source, "entry 'vert'")
+    assert good.ok and good.findings == []
+
+
+def test_a_dead_worker_is_a_failed_check_then_replaced(
+    tmp_path: Path, native: workers.NativeTools
+) -> None:
+    with native.borrow() as worker:
+        worker.proc.kill()  # as if glslang had crashed on the last input
+        worker.proc.wait()
+    source = write(tmp_path, "good.hlsl", HLSL_GOOD)
+    program = HlslProgram(HLSL_GOOD, HLSL_ENTRIES, tmp_path / "w", source, {}, (tmp_path,), "")
+    crashed, _ = glslang.compile_hlsl_program(
+        native, program.text, program.entries, tmp_path / "a", report_as=source
+    )
+    assert not crashed.ok
+    assert [f.message for f in crashed.findings] == [
+        "compile failed (exit -1): glslang crashed (signal 9)"
+    ]
+    again, _ = glslang.compile_hlsl_program(
+        native, program.text, program.entries, tmp_path / "b", report_as=source
+    )
+    assert again.ok, again.findings
+
+
+def test_include_goes_to_the_cli(tmp_path: Path) -> None:
+    """glslang's includer is a C++ class: a program with #include is compiled by the CLI,
+    which reads it from the source's folder as before."""
+    write(tmp_path, "gain.hlsl", "static const float gain = 2.0;\n")
+    text = '#include "gain.hlsl"\n' + HLSL_GOOD.replace("return c;", "return c * gain;")
+    assert workers.has_include(text) and not workers.has_include(HLSL_GOOD)
+    (result,) = validate_jobs([module_job(tmp_path, "hlsl", "inc.hlsl", text, HLSL_ENTRIES)])
+    assert result.ok, result.findings
+    missing = text.replace("gain.hlsl", "nope.hlsl")
+    (bad,) = validate_jobs([module_job(tmp_path, "hlsl", "bad.hlsl", missing, HLSL_ENTRIES)])
+    assert not bad.ok
+    assert any("nope.hlsl" in f.message for f in errors(bad, "glslang"))
+
+
+def test_unity_through_the_libraries(tmp_path: Path) -> None:
+    assert workers.native_tools() is not None  # no SWAYGEN_GLSLANG / SWAYGEN_SPIRV_VAL here
+    (result,) = validate_jobs([module_job(tmp_path, "unity", "u.shader", UNITY_GOOD)])
+    assert result.ok, result.findings
+    assert [c.validator for c in result.checks].count("spirv-val") == 4
+
+
+def test_env_override_sends_hlsl_to_the_cli(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("SWAYGEN_SPIRV_VAL", str(tools.find_tool(tools.SPIRV_VAL).path))
+    assert workers.native_tools() is None
