@@ -189,3 +189,26 @@ def test_unity_through_the_libraries(tmp_path: Path) -> None:
 def test_env_override_sends_hlsl_to_the_cli(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("SWAYGEN_SPIRV_VAL", str(tools.find_tool(tools.SPIRV_VAL).path))
     assert workers.native_tools() is None
+
+
+def test_naga_worker_that_cannot_start_is_unavailable(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """naga's device opens in its worker while other validators run: a worker that cannot
+    open it makes the run raise ValidatorUnavailable, as a missing validator always does."""
+    from swaygen.validate import ValidatorUnavailable, naga
+
+    broken = naga.NagaProcess()
+    monkeypatch.setattr(naga, "_process", broken)
+    monkeypatch.setattr(naga.sys, "executable", "/bin/false")  # exits before answering
+    job = module_job(
+        tmp_path,
+        "wgsl",
+        "m.wgsl",
+        "@vertex fn vs() -> @builtin(position) vec4f { return vec4f(); }",
+    )
+    with pytest.raises(
+        ValidatorUnavailable, match=r"naga \(wgpu\) worker died on start \(exit 1\)"
+    ):
+        validate_jobs([job])
+    broken.close()

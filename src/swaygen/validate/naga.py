@@ -1,7 +1,11 @@
-"""WGSL validation by naga inside wgpu-native (wgpu-py), in-process.
+"""WGSL validation by naga inside wgpu-native (wgpu-py), in a worker process.
 
-One adapter+device per process, created lazily (~0.3-0.8 s); each module then takes well under
-a millisecond. A bad module raises wgpu.GPUValidationError whose text is a codespan
+One adapter+device per process, created lazily; each module then takes well under a
+millisecond. Opening the device costs ~1.1 s of CPU, ~90 % of it cffi parsing wgpu's C
+declarations, and holds the interpreter lock, so a thread cannot hide it: `NagaProcess` opens
+it in a child process (`python -m swaygen.validate.naga`), started when validation starts or,
+for a build that will validate everything, before codegen (`start_early`), and sends it every
+module of a run at once. A bad module raises wgpu.GPUValidationError whose text is a codespan
 diagnostic:
 
     Shader validation error: Entry point vs_main at Vertex is invalid
@@ -16,10 +20,12 @@ import atexit
 import os
 import re
 import shutil
+import sys
 import tempfile
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -121,3 +127,114 @@ def check_entry_points(path: Path, text: str, entries: Mapping[str, str]) -> lis
 def _strip_comments(text: str) -> str:
     text = re.sub(r"/\*.*?\*/", " ", text, flags=re.DOTALL)
     return re.sub(r"//[^\n]*", "", text)
+
+
+# --- the worker process -------------------------------------------------------------------
+
+Module = tuple[Path, str, dict[str, str]]  # path, text, entry points
+
+
+class NagaProcess:
+    """The naga worker: started without waiting; `submit` sends a run's modules from its own
+    thread and returns their checks (ValidatorUnavailable if naga cannot run)."""
+
+    def __init__(self) -> None:
+        self._worker: Any = None
+        self._lock = threading.Lock()
+        self._thread = ThreadPoolExecutor(1, thread_name_prefix="swaygen-naga")
+        self._info = ""
+
+    def start(self) -> None:
+        from . import workers
+
+        with self._lock:
+            if self._worker is None or self._worker.proc.poll() is not None:
+                package = str(Path(__file__).resolve().parents[2])  # swaygen's own folder
+                env = dict(os.environ)
+                env["PYTHONPATH"] = os.pathsep.join(
+                    p for p in (package, env.get("PYTHONPATH")) if p
+                )
+                self._worker = workers.Worker([sys.executable, "-m", __name__], env)
+                self._info = ""
+
+    def ready(self) -> str:
+        """Wait for the device; its description. Raises ValidatorUnavailable."""
+        self.start()
+        with self._lock:
+            if not self._info:
+                try:
+                    kind, detail = self._worker.receive()
+                except EOFError:
+                    raise ValidatorUnavailable(
+                        f"naga (wgpu) worker died on start ({self._worker.died()}); {_HINT}"
+                    ) from None
+                if kind != "ready":
+                    raise ValidatorUnavailable(detail)
+                self._info = detail
+            return self._info
+
+    def submit(self, modules: Sequence[Module]) -> Future[list[CheckResult]]:
+        self.start()
+        return self._thread.submit(self._validate, list(modules))
+
+    def _validate(self, modules: list[Module]) -> list[CheckResult]:
+        self.ready()
+        with self._lock:
+            try:
+                return self._worker.call("validate", modules)
+            except EOFError:
+                why = f"naga (wgpu) worker crashed ({self._worker.died()})"
+        return [
+            CheckResult("naga", path, False, [Finding("naga", path, None, None, "error", why)], 0.0)
+            for path, _, _ in modules
+        ]
+
+    def close(self) -> None:
+        with self._lock:
+            if self._worker is not None:
+                self._worker.close()
+                self._worker = None
+
+
+_process: NagaProcess | None = None
+_process_lock = threading.Lock()
+
+
+def worker() -> NagaProcess:
+    """The process's naga worker (created, not started)."""
+    global _process
+    with _process_lock:
+        if _process is None:
+            _process = NagaProcess()
+            atexit.register(_process.close)
+        return _process
+
+
+def start_early() -> None:
+    """Start the worker now, so that the device opens while swaygen generates code."""
+    worker().start()
+
+
+def serve() -> None:
+    """Worker loop (python -m swaygen.validate.naga): open the device, then validate each
+    request's modules. The answers go to the original stdout; wgpu's prints to stderr."""
+    from .native import receive, send
+
+    answers = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)
+    try:
+        info = ensure_device()
+    except ValidatorUnavailable as exc:
+        send(answers, ("error", str(exc)))
+        return
+    send(answers, ("ready", info))
+    while True:
+        try:
+            _, (modules,) = receive(sys.stdin.buffer)  # type: ignore[misc]
+        except EOFError:
+            return
+        send(answers, [validate_wgsl(path, text, entries) for path, text, entries in modules])
+
+
+if __name__ == "__main__":
+    serve()

@@ -307,13 +307,13 @@ class Libraries:
 _HEADER = struct.Struct("<I")
 
 
-def _send(stream, obj: object) -> None:
+def send(stream, obj: object) -> None:
     data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
     stream.write(_HEADER.pack(len(data)) + data)
     stream.flush()
 
 
-def _receive(stream) -> object:
+def receive(stream) -> object:
     header = stream.read(_HEADER.size)
     if len(header) < _HEADER.size:
         raise EOFError
@@ -333,18 +333,18 @@ def serve(glslang_lib: str, spirv_tools_lib: str) -> None:
     try:
         libs = Libraries(glslang_lib, spirv_tools_lib)
     except (OSError, AttributeError, RuntimeError) as exc:
-        _send(answers, ("error", f"{type(exc).__name__}: {exc}"))
+        send(answers, ("error", f"{type(exc).__name__}: {exc}"))
         return
-    _send(answers, ("ready", libs.spirv_tools_version))
+    send(answers, ("ready", libs.spirv_tools_version))
     while True:
         try:
-            kind, args = _receive(requests)  # type: ignore[misc]
+            kind, args = receive(requests)  # type: ignore[misc]
         except EOFError:
             return
         if kind == "compile":
-            _send(answers, libs.compile_hlsl(*args))
+            send(answers, libs.compile_hlsl(*args))
         elif kind == "validate":
-            _send(answers, libs.validate_spirv(*args))
+            send(answers, libs.validate_spirv(*args))
 
 
 if __name__ == "__main__":

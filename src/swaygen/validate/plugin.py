@@ -1,8 +1,8 @@
 """Validator plugins: the checks a target's files go through, with one contract.
 
 A `Validator` is told, once per run, every job of the targets that list it (`plan`), and
-submits work to the run: on the thread pool (processes), on its own thread (Mesa's GL
-context), or in the calling thread (naga). Every piece of work yields the same type, a list of
+submits work to the run: on the thread pool (processes), or on its own thread (Mesa's GL
+context; naga's worker process). Every piece of work yields the same type, a list of
 (job index, CheckResult), so the runner needs no knowledge of any validator.
 
 Validators are shared instances: two targets that list the same one (GLSL ES 1.00 and 3.00 list
@@ -44,7 +44,6 @@ class Run:
     tmp: Path
     pool: ThreadPoolExecutor
     slots: list[Slot] = field(default_factory=list)
-    inline: list[tuple[Future[Checks], Callable[[], Checks]]] = field(default_factory=list)
 
     def submit(self, jobs: Sequence[int], fn: Callable[..., Checks], *args: Any) -> None:
         """Run fn(*args) on the thread pool (for work that waits on processes)."""
@@ -53,13 +52,6 @@ class Run:
     def submit_job(self, index: int, fn: Callable[..., list[CheckResult]], *args: Any) -> None:
         """Run fn(*args) on the thread pool; its checks belong to job `index`."""
         self.submit([index], lambda: [(index, c) for c in fn(*args)])
-
-    def later(self, index: int, fn: Callable[[], list[CheckResult]]) -> None:
-        """Run fn in the calling thread once all pool work is submitted (for in-process
-        validators that hold the interpreter lock anyway)."""
-        future: Future[Checks] = Future()
-        self.slots.append(Slot(frozenset([index]), future))
-        self.inline.append((future, lambda: [(index, c) for c in fn()]))
 
     def future(self, jobs: Sequence[int], future: Future[Checks]) -> None:
         self.slots.append(Slot(frozenset(jobs), future))
@@ -79,6 +71,11 @@ class Validator:
         """Find and start what the validator needs; returns a description (name, version).
         Raises ValidatorUnavailable: a missing validator is an error, never a skip."""
         raise NotImplementedError
+
+    def start(self) -> None:
+        """Begin the set-up for a run. Default: prepare(). A validator whose set-up is slow
+        may start it in the background and raise ValidatorUnavailable from its work."""
+        self.prepare()
 
     def plan(self, work: list[Work], run: Run) -> None:
         raise NotImplementedError
@@ -152,22 +149,27 @@ class MesaGlsl(Validator):
 
 
 class NagaWgsl(Validator):
-    """naga inside wgpu-native, in the calling thread."""
+    """naga inside wgpu-native, in its worker process (one request for the whole run)."""
 
     name = "naga"
+
+    def start(self) -> None:
+        from . import naga
+
+        naga.worker().start()  # the device opens while the other validators run
 
     def prepare(self) -> str:
         from . import naga
 
-        return naga.ensure_device()
+        return naga.worker().ready()
 
     def plan(self, work: list[Work], run: Run) -> None:
         from . import naga
 
-        for w in work:
-            module = Path(w.job.files["module"])
-            text, entries = w.texts["module"], w.job.entries
-            run.later(w.index, lambda m=module, t=text, e=entries: [naga.validate_wgsl(m, t, e)])
+        modules = [(Path(w.job.files["module"]), w.texts["module"], w.job.entries) for w in work]
+        indices = [w.index for w in work]
+        future = naga.worker().submit(modules)
+        run.future(indices, _zip_checks(future, indices))
 
 
 @dataclass(frozen=True)
@@ -274,6 +276,21 @@ def _hlsl_tools(text: str) -> tuple[Any, Any]:
     if native is not None and not workers.has_include(text):
         return native, native
     return tools.find_tool(tools.GLSLANG), tools.find_tool(tools.SPIRV_VAL)
+
+
+def _zip_checks(future: Future[list[CheckResult]], indices: list[int]) -> Future[Checks]:
+    """A future of one check per job, as a future of the common result type."""
+    out: Future[Checks] = Future()
+
+    def copy(done: Future[list[CheckResult]]) -> None:
+        exc = done.exception()
+        if exc is not None:
+            out.set_exception(exc)
+        else:
+            out.set_result(list(zip(indices, done.result(), strict=True)))
+
+    future.add_done_callback(copy)
+    return out
 
 
 def _as_checks(future: Future[CheckResult], index: int) -> Future[Checks]:

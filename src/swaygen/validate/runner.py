@@ -2,7 +2,7 @@
 
 The runner knows no validator and no target: each job's target (from the registry) names its
 validators; each validator plans its share of the jobs onto the run (the thread pool for
-processes, its own thread, or the calling thread), and every piece of work yields (job, check)
+processes, or its own thread), and every piece of work yields (job, check)
 pairs. Checks appear in each JobResult in a fixed order (validators in order of first use, then
 submission order), whatever order they finish in.
 """
@@ -47,7 +47,7 @@ def validate_jobs(
     opts = dict(options or {})
     plans = _assign(jobs, opts)
     for validator in plans:
-        validator.prepare()  # fail fast, before any work starts
+        validator.start()  # most fail fast, before any work starts (naga: from its work)
     workers = max(1, jobs_n or _cpu_count())
     with (
         tempfile.TemporaryDirectory(prefix="swaygen-validate-") as tmp,
@@ -149,11 +149,7 @@ def _collect(run: Run, jobs: list[ValidationJob], progress: Progress | None) -> 
                 if progress is not None:
                     progress(jobs_done, len(jobs))
 
-    for future, fn in run.inline:
-        future.set_result(fn())
-        finished(by_future[id(future)])
-    inline = {id(future) for future, _ in run.inline}
-    for future in as_completed([s.future for s in run.slots if id(s.future) not in inline]):
+    for future in as_completed([s.future for s in run.slots]):
         finished(by_future[id(future)])
     results = [JobResult(job, []) for job in jobs]
     for slot in run.slots:
