@@ -208,7 +208,20 @@ def test_naga_worker_that_cannot_start_is_unavailable(
         "@vertex fn vs() -> @builtin(position) vec4f { return vec4f(); }",
     )
     with pytest.raises(
-        ValidatorUnavailable, match=r"naga \(wgpu\) worker died on start \(exit 1\)"
+        ValidatorUnavailable, match=r"naga \(wgpu\) worker stopped \(exit 1\) on start"
     ):
         validate_jobs([job])
     broken.close()
+
+
+def test_a_worker_that_hangs_is_ended(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from swaygen.validate import ValidatorUnavailable, naga
+
+    hang = write(tmp_path, "hang", "#!/bin/sh\nsleep 60\n")
+    hang.chmod(0o755)
+    monkeypatch.setattr(workers, "RUN_TIMEOUT_S", 0.5)
+    hung = naga.NagaProcess()
+    monkeypatch.setattr(naga.sys, "executable", str(hang))
+    with pytest.raises(ValidatorUnavailable, match=r"timed out \(no answer in 0.5 s\) on start"):
+        hung.ready()
+    assert hung._worker.proc.returncode == -9  # killed, not left behind

@@ -166,7 +166,7 @@ class NagaProcess:
                     kind, detail = self._worker.receive()
                 except EOFError:
                     raise ValidatorUnavailable(
-                        f"naga (wgpu) worker died on start ({self._worker.died()}); {_HINT}"
+                        f"naga (wgpu) worker {self._worker.died()} on start; {_HINT}"
                     ) from None
                 if kind != "ready":
                     raise ValidatorUnavailable(detail)
@@ -183,7 +183,7 @@ class NagaProcess:
             try:
                 return self._worker.call("validate", modules)
             except EOFError:
-                why = f"naga (wgpu) worker crashed ({self._worker.died()})"
+                why = f"naga (wgpu) worker {self._worker.died()}"
         return [
             CheckResult("naga", path, False, [Finding("naga", path, None, None, "error", why)], 0.0)
             for path, _, _ in modules

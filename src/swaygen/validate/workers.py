@@ -16,6 +16,7 @@ import importlib.metadata
 import os
 import queue
 import re
+import select
 import subprocess
 import sys
 import threading
@@ -23,9 +24,10 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from . import native
+from . import native, tools
 from .model import ValidatorUnavailable
 
+RUN_TIMEOUT_S = tools.RUN_TIMEOUT_S  # as long as a CLI run may take
 _INCLUDE = re.compile(r"^[ \t]*#[ \t]*include\b", re.MULTILINE)
 
 
@@ -56,6 +58,7 @@ class Worker:
         )
 
     version = ""  # from the worker's first message
+    timed_out = False
 
     def call(self, kind: str, *args: object) -> object:
         assert self.proc.stdin is not None
@@ -66,17 +69,26 @@ class Worker:
         return self.receive()
 
     def receive(self) -> object:
+        """The next answer; EOFError if the worker died or has not answered in RUN_TIMEOUT_S
+        seconds (then it is killed), as a CLI run that hangs is."""
         assert self.proc.stdout is not None
+        ready, _, _ = select.select([self.proc.stdout], [], [], RUN_TIMEOUT_S)
+        if not ready:
+            self.timed_out = True
+            self.proc.kill()
+            raise EOFError
         return native.receive(self.proc.stdout)
 
     def died(self) -> str:
-        """Why the worker stopped answering (it is ended if still running)."""
+        """How the worker stopped answering, e.g. "crashed (signal 11)" (it is ended)."""
         try:
             code = self.proc.wait(timeout=5)
         except subprocess.TimeoutExpired:
             self.proc.kill()
             code = self.proc.wait()
-        return f"signal {-code}" if code < 0 else f"exit {code}"
+        if self.timed_out:
+            return f"timed out (no answer in {RUN_TIMEOUT_S:g} s)"
+        return f"crashed (signal {-code})" if code < 0 else f"stopped (exit {code})"
 
     def close(self) -> None:
         try:
@@ -178,7 +190,7 @@ class NativeTools:
         request = [(stage, str(name), text) for stage, name, text in units]
         answer, died = self._call("compile", request, entry)
         if answer is None:
-            return subprocess.CompletedProcess(args, -1, "", f"glslang crashed ({died})")
+            return subprocess.CompletedProcess(args, -1, "", f"glslang {died}")
         code, stdout, spirv = answer  # type: ignore[misc]
         for stage, module in spirv.items():
             outputs[stage].write_bytes(module)
@@ -188,7 +200,7 @@ class NativeTools:
         args = ["spirv-val", str(spv)]
         answer, died = self._call("validate", spv.read_bytes())
         if answer is None:
-            return subprocess.CompletedProcess(args, -1, "", f"spirv-val crashed ({died})")
+            return subprocess.CompletedProcess(args, -1, "", f"spirv-val {died}")
         code, output = answer  # type: ignore[misc]
         return subprocess.CompletedProcess(args, code, "", output)
 
