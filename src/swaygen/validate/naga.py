@@ -192,6 +192,8 @@ class NagaProcess:
     def close(self) -> None:
         with self._lock:
             if self._worker is not None:
+                if not self._info:  # started early but never used: do not wait for the device
+                    self._worker.proc.kill()
                 self._worker.close()
                 self._worker = None
 
