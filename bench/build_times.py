@@ -36,10 +36,13 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--tree", action="store_true", help="CPU of the process tree (see above)")
     ap.add_argument("--baseline", type=Path, help="with --tree: another checkout's src/ first")
+    ap.add_argument(
+        "--cases", default="shipped,256", help="with --tree: shipped, 256 or both (default)"
+    )
     args = ap.parse_args()
     os.chdir(ROOT)
     if args.tree:
-        tree(args.repeat, args.baseline)
+        tree(args.repeat, args.baseline, args.cases.split(","))
         return
     os.environ["MESA_SHADER_CACHE_DISABLE"] = "true"  # time real compiles, not Mesa's disk cache
 
@@ -159,12 +162,13 @@ def _tree_run(cmd: list[str], env: dict[str, str]) -> tuple[float, float, int]:
     return time.perf_counter() - t0, cpu() - c0, proc.returncode
 
 
-def tree(repeat: int, baseline: Path | None) -> None:
+def tree(repeat: int, baseline: Path | None, wanted: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         many = Path(tmp) / "many"
         many.mkdir()
         (many / "many.sway").write_text(MANY_VARIANTS, "utf-8")
         cases = {"shipped specs": [], "256 variants": [str(many)]}
+        cases = {k: v for k, v in cases.items() if k.split()[0] in wanted}
         checkouts = ([("baseline", baseline)] if baseline else []) + [("this", ROOT / "src")]
         print(
             f"medians of {repeat}; load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
