@@ -161,7 +161,7 @@ def test_validator_findings_are_at_the_sway_line_with_the_emitted_file_related(
     log = _valid(sarif_schema, json.loads(result.stdout))
     (run,) = log["runs"]
     rules = [r["id"] for r in run["tool"]["driver"]["rules"]]
-    assert rules == ["glslang", "glslang-link", "mesa"]
+    assert rules == ["glslang", "mesa"]  # Mesa links the pair (no glslang -l run)
     by_tool: dict[str, list[dict]] = {}
     for r in run["results"]:
         assert r["level"] == "error" and rules[r["ruleIndex"]] == r["ruleId"]
@@ -178,10 +178,6 @@ def test_validator_findings_are_at_the_sway_line_with_the_emitted_file_related(
         "region": {"startLine": line},
     }
     assert related["message"]["text"] == "found here by glslang (emitted file)"
-    # the link error names no line: it is shown at the emitted file itself
-    (link,) = by_tool["glslang-link"]
-    assert link["locations"][0]["physicalLocation"] == {"artifactLocation": {"uri": vert.as_uri()}}
-    assert "relatedLocations" not in link
     assert any("not_declared" in r["message"]["text"] for r in by_tool["mesa"])
     for r in by_tool["mesa"]:
         assert r["locations"][0]["physicalLocation"]["region"]["startLine"] == 15

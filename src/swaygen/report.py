@@ -39,7 +39,6 @@ SRCROOT = "%SRCROOT%"
 TOOLS = {
     "swaygen": "the .sway front end and checker (syntax, names, types, ranges) and the build",
     "glslang": "glslangValidator, the Khronos reference compiler, on an emitted file",
-    "glslang-link": "glslangValidator linking an emitted vertex and fragment shader",
     "spirv-val": "spirv-val (SPIRV-Tools) on the SPIR-V compiled from an emitted HLSL file",
     "mesa": "Mesa's GLSL compiler and linker (moderngl) on an emitted GLSL ES file",
     "naga": "naga (in wgpu-native) on an emitted WGSL file",
