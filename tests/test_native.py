@@ -225,3 +225,11 @@ def test_a_worker_that_hangs_is_ended(tmp_path: Path, monkeypatch: pytest.Monkey
     with pytest.raises(ValidatorUnavailable, match=r"timed out \(no answer in 0.5 s\) on start"):
         hung.ready()
     assert hung._worker.proc.returncode == -9  # killed, not left behind
+
+
+def test_libraries_that_do_not_load_are_unavailable(monkeypatch: pytest.MonkeyPatch) -> None:
+    from swaygen.validate import ValidatorUnavailable
+
+    monkeypatch.setattr(workers.sys, "executable", "/bin/false")
+    with pytest.raises(ValidatorUnavailable, match=r"worker stopped \(exit 1\) on start"):
+        workers.NativeTools(limit=1)

@@ -124,7 +124,12 @@ class NativeTools:
     def _start(self) -> Worker:
         argv = [sys.executable, native.__file__, str(self.glslang_lib), str(self.spirv_tools_lib)]
         worker = Worker(argv)
-        kind, detail = worker.receive()  # type: ignore[misc]
+        try:
+            kind, detail = worker.receive()  # type: ignore[misc]
+        except EOFError:
+            raise ValidatorUnavailable(
+                f"the glslang/SPIRV-Tools worker {worker.died()} on start"
+            ) from None
         worker.version = detail
         if kind != "ready":
             worker.close()
@@ -143,10 +148,12 @@ class NativeTools:
             if start:
                 try:
                     worker = self._start()
-                except (EOFError, OSError) as exc:
+                except (ValidatorUnavailable, OSError) as exc:
                     with self._lock:
                         self._started -= 1
-                    raise ValidatorUnavailable(f"glslang worker did not start: {exc}") from exc
+                    if isinstance(exc, OSError):
+                        raise ValidatorUnavailable(f"glslang worker did not start: {exc}") from exc
+                    raise
                 with self._lock:
                     self._all.append(worker)
                 return worker
