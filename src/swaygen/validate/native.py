@@ -3,7 +3,9 @@
 Why: a glslangValidator process costs ~46 ms, ~85 % of it start-up, and the HLSL, Unity and
 URP targets need one per keyword combination (~190 for the shipped specs), each followed by
 spirv-val processes. The cmeel wheels that install those binaries also ship their libraries, so
-the same code runs here without a process per shader.
+the same code runs here without a process per shader. Measured with `bench/build_times.py
+--tree` (swaygen build --no-cache of the shipped specs, CPU of the whole process tree, medians
+of 5, on 2 cores under a load average of ~20 from other work): 15.3 s -> 5.6 s CPU.
 
 How, and why this way:
 - glslang 13's C API cannot set an entry point (HLSL has no default: without one nothing is an
