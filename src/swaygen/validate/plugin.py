@@ -1,8 +1,8 @@
 """Validator plugins: the checks a target's files go through, with one contract.
 
 A `Validator` is told, once per run, every job of the targets that list it (`plan`), and
-submits work to the run: on the thread pool (processes), on its own thread (Mesa's GL
-context), or in the calling thread (naga). Every piece of work yields the same type, a list of
+submits work to the run: on the thread pool (processes), or on its own thread (Mesa's GL
+context; naga's worker process). Every piece of work yields the same type, a list of
 (job index, CheckResult), so the runner needs no knowledge of any validator.
 
 Validators are shared instances: two targets that list the same one (GLSL ES 1.00 and 3.00 list
@@ -44,7 +44,6 @@ class Run:
     tmp: Path
     pool: ThreadPoolExecutor
     slots: list[Slot] = field(default_factory=list)
-    inline: list[tuple[Future[Checks], Callable[[], Checks]]] = field(default_factory=list)
 
     def submit(self, jobs: Sequence[int], fn: Callable[..., Checks], *args: Any) -> None:
         """Run fn(*args) on the thread pool (for work that waits on processes)."""
@@ -53,13 +52,6 @@ class Run:
     def submit_job(self, index: int, fn: Callable[..., list[CheckResult]], *args: Any) -> None:
         """Run fn(*args) on the thread pool; its checks belong to job `index`."""
         self.submit([index], lambda: [(index, c) for c in fn(*args)])
-
-    def later(self, index: int, fn: Callable[[], list[CheckResult]]) -> None:
-        """Run fn in the calling thread once all pool work is submitted (for in-process
-        validators that hold the interpreter lock anyway)."""
-        future: Future[Checks] = Future()
-        self.slots.append(Slot(frozenset([index]), future))
-        self.inline.append((future, lambda: [(index, c) for c in fn()]))
 
     def future(self, jobs: Sequence[int], future: Future[Checks]) -> None:
         self.slots.append(Slot(frozenset(jobs), future))
@@ -80,6 +72,11 @@ class Validator:
         Raises ValidatorUnavailable: a missing validator is an error, never a skip."""
         raise NotImplementedError
 
+    def start(self) -> None:
+        """Begin the set-up for a run. Default: prepare(). A validator whose set-up is slow
+        may start it in the background and raise ValidatorUnavailable from its work."""
+        self.prepare()
+
     def plan(self, work: list[Work], run: Run) -> None:
         raise NotImplementedError
 
@@ -96,7 +93,8 @@ class Validator:
 
 class GlslangGlsl(Validator):
     """glslangValidator over GLSL ES: every file of the run in one batch (each compiled
-    alone), then `-l` per vertex+fragment pair."""
+    alone). No `-l` link of each pair: Mesa links every pair, and catches every interface
+    mismatch that `glslang -l` does and more (tests/test_validate.py pins them)."""
 
     name = "glslang-glsl"
 
@@ -114,16 +112,13 @@ class GlslangGlsl(Validator):
         directory.mkdir(exist_ok=True)
         staged: list[tuple[str, Path]] = []
         owners: list[int] = []
-        pairs = []
         for w in work:
             paths = [Path(w.job.files[stage]) for stage in STAGES]
             names = glslang.stage_glsl(
                 list(zip(paths, STAGES, strict=True)), directory, len(staged)
             )
-            pair = list(zip(names, paths, strict=True))
-            staged += pair
-            owners += [w.index] * len(pair)
-            pairs.append((w.index, pair))
+            staged += list(zip(names, paths, strict=True))
+            owners += [w.index] * len(paths)
         if not staged:
             return
 
@@ -132,10 +127,6 @@ class GlslangGlsl(Validator):
             return list(zip(owners, checks, strict=True))
 
         run.submit(owners, batch)
-        for index, (vertex, fragment) in pairs:
-            run.submit_job(
-                index, lambda v=vertex, f=fragment: [glslang.link_glsl_pair(tool, directory, v, f)]
-            )
 
 
 class MesaGlsl(Validator):
@@ -158,22 +149,27 @@ class MesaGlsl(Validator):
 
 
 class NagaWgsl(Validator):
-    """naga inside wgpu-native, in the calling thread."""
+    """naga inside wgpu-native, in its worker process (one request for the whole run)."""
 
     name = "naga"
+
+    def start(self) -> None:
+        from . import naga
+
+        naga.worker().start()  # the device opens while the other validators run
 
     def prepare(self) -> str:
         from . import naga
 
-        return naga.ensure_device()
+        return naga.worker().ready()
 
     def plan(self, work: list[Work], run: Run) -> None:
         from . import naga
 
-        for w in work:
-            module = Path(w.job.files["module"])
-            text, entries = w.texts["module"], w.job.entries
-            run.later(w.index, lambda m=module, t=text, e=entries: [naga.validate_wgsl(m, t, e)])
+        modules = [(Path(w.job.files["module"]), w.texts["module"], w.job.entries) for w in work]
+        indices = [w.index for w in work]
+        future = naga.worker().submit(modules)
+        run.future(indices, _zip_checks(future, indices))
 
 
 @dataclass(frozen=True)
@@ -190,14 +186,19 @@ class HlslProgram:
 
 
 class GlslangHlsl(Validator):
-    """glslang's HLSL front end to SPIR-V (both stages in one process), then spirv-val."""
+    """glslang's HLSL front end to SPIR-V (both stages in one program), then spirv-val: from
+    their libraries in worker processes (`workers.py`), or the CLIs where the environment
+    names them or the program has an `#include`."""
 
     name = "glslang-hlsl"
 
     def prepare(self) -> str:
-        from . import tools
+        from . import tools, workers
 
-        glslang = tools.find_tool(tools.GLSLANG)
+        glslang = tools.find_tool(tools.GLSLANG)  # for programs with #include, and overrides
+        native = workers.native_tools()
+        if native is not None:
+            return native.description + f"; glslangValidator {glslang.version} for #include"
         spirv_val = tools.find_tool(tools.SPIRV_VAL)
         return f"glslangValidator {glslang.version}, spirv-val {spirv_val.version}"
 
@@ -215,10 +216,9 @@ class GlslangHlsl(Validator):
 def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
     """glslang to SPIR-V (all stages in one process), then spirv-val on each stage's module
     (only when the compile succeeded)."""
-    from . import glslang, spirv, tools
+    from . import glslang, spirv
 
-    glslang_tool = tools.find_tool(tools.GLSLANG)
-    spirv_tool = tools.find_tool(tools.SPIRV_VAL)
+    glslang_tool, spirv_tool = _hlsl_tools(program.text)
     compiled, outputs = glslang.compile_hlsl_program(
         glslang_tool,
         program.text,
@@ -243,10 +243,10 @@ def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
 def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
     from . import glslang, spirv, tools
 
-    glslang_tool = tools.find_tool(tools.GLSLANG)
-    spirv_tool = tools.find_tool(tools.SPIRV_VAL)
+    glslang_tool, spirv_tool = _hlsl_tools(program.text)
     source = program.workdir / "source.hlsl"
-    source.write_text(program.text, "utf-8")
+    if isinstance(glslang_tool, tools.Tool):
+        source.write_text(program.text, "utf-8")
     results: list[CheckResult] = []
     for stage, entry in program.entries.items():
         spv = program.workdir / f"entry-{stage}.spv"
@@ -259,12 +259,38 @@ def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
             report_as=program.report_as,
             files=program.files,
             include_dirs=program.include_dirs,
+            text=program.text,
         )
         results.append(compiled)
         if compiled.ok:
             label = f"entry '{entry}'{program.label}"
             results.append(spirv.validate_spirv(spirv_tool, spv, program.report_as, label))
     return results
+
+
+def _hlsl_tools(text: str) -> tuple[Any, Any]:
+    """(glslang, spirv-val): the libraries' workers, or the CLIs (see GlslangHlsl)."""
+    from . import tools, workers
+
+    native = workers.native_tools()
+    if native is not None and not workers.has_include(text):
+        return native, native
+    return tools.find_tool(tools.GLSLANG), tools.find_tool(tools.SPIRV_VAL)
+
+
+def _zip_checks(future: Future[list[CheckResult]], indices: list[int]) -> Future[Checks]:
+    """A future of one check per job, as a future of the common result type."""
+    out: Future[Checks] = Future()
+
+    def copy(done: Future[list[CheckResult]]) -> None:
+        exc = done.exception()
+        if exc is not None:
+            out.set_exception(exc)
+        else:
+            out.set_result(list(zip(indices, done.result(), strict=True)))
+
+    future.add_done_callback(copy)
+    return out
 
 
 def _as_checks(future: Future[CheckResult], index: int) -> Future[Checks]:
