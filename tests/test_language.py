@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+
 import numpy as np
 import pytest
 
@@ -213,3 +214,44 @@ def test_non_utf8_and_binary_files_are_rejected(tmp_path):
     bad.write_bytes(b"\x00\x01\x02")
     with pytest.raises(SwayError, match="NUL bytes"):
         check_file(bad)
+
+
+def _let_chain(n: int, step: str) -> str:
+    lets = "".join(f"  let a{i} = {step.format(p=f'a{i - 1}')};\n" for i in range(1, n + 1))
+    return f"effect e {{\n  input time: float @time\n  let a0 = world * 0.001;\n{lets}  displace = a{n}\n}}\n"
+
+
+def test_a_long_chain_of_lets_needs_no_python_stack():
+    """Every stage after the parser walks the IR without recursion: 3000 lets, printed by every
+    target, under a recursion limit of 400 frames (a recursive printer needs ~3 per let)."""
+    import sys
+
+    single = _let_chain(3000, "{p} * 0.999 + vec3(time, 0, 0)")  # each let used once
+    shared = _let_chain(3000, "{p} * {p} * 0.5 + vec3(0.25)")  # each let used twice
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(400)
+    try:
+        (one,) = compile_file("t.sway", text=single)
+        (two,) = compile_file("t.sway", text=shared)
+        value = _eval(one.effect, time=np.array([2.0]))
+    finally:
+        sys.setrecursionlimit(limit)
+    assert len(one.variants[0].files) == 8  # every target printed it
+    # used once: inlined into one expression 3000 operations deep
+    code = one.variants[0].files["glsl300es"]["vertex"][1]
+    ret = next(line for line in code.splitlines() if line.lstrip().startswith("return ("))
+    inner = "sway_world * 0.001 * 0.999 + sway_t1"
+    assert (
+        ret
+        == f"    return {'(' * 2999}{inner}{') * 0.999 + sway_t1' * 2999};  // from t.sway:3003:15"
+    )
+    # used twice: one temporary per let, in order
+    code = two.variants[0].files["glsl300es"]["vertex"][1]
+    assert code.count("vec3 sway_t") == 3000
+    assert "vec3 sway_t3000 = sway_t2999 * sway_t2999 * 0.5 + vec3(0.25);" in code
+    # a_n = 0.999^n a_0 + t (1 - 0.999^n) / (1 - 0.999) in x
+    decay = 0.999**3000
+    world = np.array([[1.0, 2.0, 3.0], [0.5, -1.0, 0.25]])
+    expected = world * 0.001 * decay
+    expected[:, 0] += 2.0 * (1 - decay) / 0.001
+    np.testing.assert_allclose(value, expected, rtol=1e-9)

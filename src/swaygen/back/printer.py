@@ -11,7 +11,7 @@ a target overrides; `emit_function` schedules the DAG into statements:
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Generator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -19,7 +19,8 @@ from swaygen.ir.nodes import Node, Type, walk
 
 PREC_COMPARE, PREC_ADD, PREC_MUL, PREC_UNARY, PREC_ATOM = 60, 70, 80, 90, 100
 _BINOP_PREC = {"+": PREC_ADD, "-": PREC_ADD, "*": PREC_MUL, "/": PREC_MUL}
-_LEAVES = ("const", "uniform", "vertex", "loopvar", "index")
+_ATOMS = ("const", "uniform", "vertex", "loopvar")  # no arguments
+_LEAVES = (*_ATOMS, "index")
 
 
 class Dialect:
@@ -155,12 +156,48 @@ class _Emitter:
         self.names[id(node)] = name
         return name
 
-    def expr(self, node: Node) -> tuple[str, int]:
+    # The walk is written as generators that `yield` a child node and are sent back its
+    # (text, precedence); `run` drives them from an explicit stack, so a chain of thousands of
+    # lets (one expression as deep) needs no Python recursion. The order in which children are
+    # visited, and so every temporary's name and place, is that of a plain recursive printer.
+    def run(self, root: Node) -> tuple[str, int]:
+        stack: list[Generator[Node, tuple[str, int], tuple[str, int]]] = [self.expr(root)]
+        sent: tuple[str, int] | None = None
+        while True:
+            try:
+                child = stack[-1].send(sent)  # type: ignore[arg-type]
+            except StopIteration as done:
+                stack.pop()
+                if not stack:
+                    return done.value
+                sent = done.value
+                continue
+            sent = self.leaf(child)
+            if sent is None:
+                stack.append(self.expr(child))
+
+    def leaf(self, node: Node) -> tuple[str, int] | None:
+        """A named node's or a leaf's text, printed without a generator (most visits)."""
+        name = self.names.get(id(node))
+        if name is not None:
+            return name, PREC_ATOM
+        op = node.op
+        if op == "const":
+            return self.d.const(node.value, node.type), PREC_ATOM
+        if op == "uniform":
+            return self.refs[node.value], PREC_ATOM
+        if op == "vertex":
+            return self.d.vertex(node.value), PREC_ATOM
+        if op == "loopvar":
+            return self.loop_vars[node.value], PREC_ATOM
+        return None
+
+    def expr(self, node: Node) -> Generator[Node, tuple[str, int], tuple[str, int]]:
         if id(node) in self.names:
             return self.names[id(node)], PREC_ATOM
         if node.op == "sum":
-            return self.sum(node), PREC_ATOM
-        text, prec = self.render(node)
+            return (yield from self.sum(node)), PREC_ATOM
+        text, prec = yield from self.render(node)
         if node.op in _LEAVES or (node.op == "swizzle" and node.args[0].op in _LEAVES):
             return text, prec  # cheap to repeat: a temporary would only add a line
         hoist = self.home(node) is not self.scopes[-1]
@@ -168,53 +205,56 @@ class _Emitter:
             return self.bind(node, text), PREC_ATOM
         return text, prec
 
-    def operand(self, node: Node, min_prec: int) -> str:
-        text, prec = self.expr(node)
+    def operand(self, node: Node, min_prec: int) -> Generator[Node, tuple[str, int], str]:
+        text, prec = yield node
         return f"({text})" if prec < min_prec else text
 
-    def render(self, n: Node) -> tuple[str, int]:
+    def operands(self, nodes: tuple[Node, ...]) -> Generator[Node, tuple[str, int], list[str]]:
+        out = []
+        for a in nodes:
+            text, _ = yield a
+            out.append(text)
+        return out
+
+    def render(self, n: Node) -> Generator[Node, tuple[str, int], tuple[str, int]]:
         d = self.d
         op = n.op
-        if op == "const":
-            text = d.const(n.value, n.type)
-            return text, PREC_ATOM
-        if op == "uniform":
-            return self.refs[n.value], PREC_ATOM
-        if op == "vertex":
-            return d.vertex(n.value), PREC_ATOM
-        if op == "loopvar":
-            return self.loop_vars[n.value], PREC_ATOM
+        if op in _ATOMS:
+            return self.leaf(n)
         if op == "index":
-            arr = self.operand(n.args[0], PREC_ATOM)
-            idx, _ = self.expr(n.args[1])
+            arr = yield from self.operand(n.args[0], PREC_ATOM)
+            idx, _ = yield n.args[1]
             return d.index(arr, idx), PREC_ATOM
         if op == "binop":
             p = _BINOP_PREC[n.value]
             # The right operand of equal precedence keeps its parentheses: the IR's evaluation
             # order is printed exactly, so every target rounds the same way.
-            left = self.operand(n.args[0], p)
-            right = self.operand(n.args[1], p + 1)
+            left = yield from self.operand(n.args[0], p)
+            right = yield from self.operand(n.args[1], p + 1)
             return f"{left} {n.value} {right}", p
         if op == "compare":
-            left = self.operand(n.args[0], PREC_ADD)
-            right = self.operand(n.args[1], PREC_ADD)
+            left = yield from self.operand(n.args[0], PREC_ADD)
+            right = yield from self.operand(n.args[1], PREC_ADD)
             return f"{left} {n.value} {right}", PREC_COMPARE
         if op == "select":
-            cond, yes, no = (self.operand(a, PREC_COMPARE) for a in n.args)
+            cond = yield from self.operand(n.args[0], PREC_COMPARE)
+            yes = yield from self.operand(n.args[1], PREC_COMPARE)
+            no = yield from self.operand(n.args[2], PREC_COMPARE)
             return d.select(cond, yes, no), PREC_ATOM
         if op == "neg":
-            return f"-{self.operand(n.args[0], PREC_UNARY + 1)}", PREC_UNARY
+            return f"-{(yield from self.operand(n.args[0], PREC_UNARY + 1))}", PREC_UNARY
         if op == "swizzle":
-            return f"{self.operand(n.args[0], PREC_ATOM)}.{n.value}", PREC_ATOM
+            return f"{(yield from self.operand(n.args[0], PREC_ATOM))}.{n.value}", PREC_ATOM
         if op == "call":
-            return d.call(n.value, [self.expr(a)[0] for a in n.args]), PREC_ATOM
+            return d.call(n.value, (yield from self.operands(n.args))), PREC_ATOM
         if op == "vec":
-            return d.construct(n.type, [self.expr(a)[0] for a in n.args]), PREC_ATOM
+            return d.construct(n.type, (yield from self.operands(n.args))), PREC_ATOM
         if op == "splat":
-            return d.splat(n.type, self.expr(n.args[0])[0]), PREC_ATOM
+            (scalar,) = yield from self.operands(n.args)
+            return d.splat(n.type, scalar), PREC_ATOM
         raise AssertionError(f"cannot print {op}")
 
-    def sum(self, node: Node) -> str:
+    def sum(self, node: Node) -> Generator[Node, tuple[str, int], str]:
         axis, loop_id, count = node.value
         outer = self.home(node)
         acc = self.fresh("sum")
@@ -226,7 +266,7 @@ class _Emitter:
         saved = self.scopes
         # The loop body may only hoist into scopes that enclose the loop itself.
         self.scopes = [*self.scopes[: self.scopes.index(outer) + 1], inner]
-        body, _ = self.expr(node.args[0])
+        body, _ = yield node.args[0]
         stmt = self.d.accumulate(acc, body)
         inner.lines.append("    " * inner.depth + stmt + origin(node.args[0]))
         self.scopes = saved
@@ -247,7 +287,7 @@ def emit_function(
     if plan is None or plan.root is not root:
         plan = schedule(root)
     em = _Emitter(dialect, refs, plan)
-    result, _ = em.expr(root)
+    result, _ = em.run(root)
     return EmittedFunction(em.scopes[0].lines, result, origin(root).lstrip())
 
 
