@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 
 import numpy as np
 import pytest
@@ -255,3 +256,26 @@ def test_a_long_chain_of_lets_needs_no_python_stack():
     expected = world * 0.001 * decay
     expected[:, 0] += 2.0 * (1 - decay) / 0.001
     np.testing.assert_allclose(value, expected, rtol=1e-9)
+
+
+def test_terms_calling_terms_too_deep_to_check_say_so():
+    n = 1000
+    terms = "".join(
+        f"term t{i}(x: vec3) -> vec3 {{ t{i - 1}(x) * 0.5 + x }}\n" for i in range(1, n + 1)
+    )
+    src = f"term t0(x: vec3) -> vec3 {{ x }}\n{terms}effect e {{ displace = t{n}(world) }}\n"
+    text = _errors(src)
+    head, line, caret, hint = text.splitlines()
+    # how deep it gets depends on the interpreter's frames (~725 in CPython 3.11)
+    assert re.fullmatch(
+        rf"t\.sway:{n + 2}:1: error: terms call each other (\d+) deep "
+        r"\(`t1000` -> `t999` -> `t998` -> \.\.\. -> `t(\d+)` -> `t(\d+)`\): too deep to check",
+        head,
+    ), head
+    depth, last = (int(x) for x in re.search(r" (\d+) deep.*`t(\d+)`\)", head).groups())
+    assert 300 < depth < n and last == n - depth + 1
+    assert hint == (
+        "  = hint: each call is checked inside the one that makes it; call some of them one "
+        "after another from the effect (`let a = inner(x); let b = outer(a);`) or merge them"
+    )
+    assert text.count("error:") == 1

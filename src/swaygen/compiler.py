@@ -24,8 +24,10 @@ from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
 from swaygen.variant_filter import filter_terms
 
-# The checker and printers recurse over expression trees (the parser caps their depth at 200,
-# term inlining can deepen them); Python 3.11 frames are cheap, so allow more than 1000.
+# The checker recurses over syntax trees (the parser caps their depth at 200) and into each
+# term a term calls; everything after it (ranges, printers, evaluator) walks the IR with explicit
+# stacks, so a chain of lets of any length needs no depth. Python 3.11 frames are cheap, so
+# allow terms calling terms ~700 deep rather than ~90.
 sys.setrecursionlimit(max(sys.getrecursionlimit(), 8000))
 
 GENERATOR = f"swaygen {__version__}"
@@ -152,18 +154,15 @@ def compile_program(
 
 
 def _guarded(fn, program: Program):
-    """Deeply nested input must not surface as a RecursionError traceback."""
+    """Input too deep for a stage must not surface as a RecursionError traceback. The checker
+    reports its own (nesting, terms calling terms); no later stage should recurse with depth."""
     try:
         return fn()
     except RecursionError:
         span = program.root.effects[0].span if program.root.effects else None
+        hint = "a limit of swaygen's, not of the language (lets may chain without end): please report it"
         raise SwayError(
-            [
-                Diagnostic(
-                    "effect too deeply nested to compile", span, "split it with `let` bindings"
-                )
-            ],
-            program.sources,
+            [Diagnostic("effect too deeply nested to compile", span, hint)], program.sources
         ) from None
 
 

@@ -60,7 +60,7 @@ class Checker:
             try:
                 ir = self._effect(eff)
             except RecursionError:
-                self.report.err("expression nested too deeply", eff.span)
+                self.terms.report_too_deep(eff.span)
                 continue
             if ir is not None:
                 effects.append(ir)

@@ -8,6 +8,9 @@ effect's binding, so one term works with every layout that has the channel."""
 
 from __future__ import annotations
 
+import bisect
+import math
+
 from swaygen.diagnostics import Span
 from swaygen.front import ast
 from swaygen.ir.expressions import Expressions, resolve_type
@@ -30,7 +33,17 @@ class Terms:
         self.channels = channels or {}  # every channel name the program binds, and its type
         self._checked: dict[str, tuple[list[Node], Node] | None] = {}  # None: it failed
         self._stack: list[str] = []  # terms being checked (recursion detection)
-        self._spans = [t.span for t in definitions.values()]
+        # the calls in progress when checking ran out of Python stack (terms calling terms
+        # thousands deep are checked inside each other): what the diagnostic names
+        self.too_deep: list[str] | None = None
+        # per file, the term definitions' (start, end) positions in order: they never overlap,
+        # so one bisection finds the only one a position can be in
+        self._bodies: dict[str, list[tuple[tuple[int, int], tuple[int, int]]]] = {}
+        for t in definitions.values():
+            where = ((t.span.line, t.span.column), (t.span.end_line, t.span.end_column))
+            self._bodies.setdefault(t.span.path, []).append(where)
+        for spans in self._bodies.values():
+            spans.sort()
 
     def __contains__(self, name: object) -> bool:
         return name in self.definitions
@@ -44,8 +57,10 @@ class Terms:
             if name not in self._checked:
                 try:
                     self.checked(name, term.span)
-                except (Abort, RecursionError):
+                except Abort:
                     pass
+                except RecursionError:
+                    self.report_too_deep(term.span)
 
     def checked(self, name: str, call_span: Span) -> tuple[list[Node], Node]:
         """The term's placeholder parameters and body (checked on first use)."""
@@ -65,11 +80,42 @@ class Terms:
             result = self._check(name, term)
             self._checked[name] = result
             return result
+        except RecursionError:
+            if self.too_deep is None:
+                self.too_deep = list(self._stack)
+            self._checked[name] = None
+            raise
         except Abort:
             self._checked[name] = None
             raise
         finally:
             self._stack.pop()
+
+    def report_too_deep(self, span: Span) -> None:
+        """Report (once) that checking ran out of stack: a chain of terms calling terms."""
+        chain, self.too_deep = self.too_deep, []
+        if not chain:  # reported already, or the depth was not in term calls
+            if chain is None:
+                self.report.err("effect too deeply nested to check", span)
+            return
+        shown = [f"`{t}`" for t in chain]
+        if len(shown) > 6:
+            shown = [*shown[:3], "...", *shown[-2:]]
+        self.report.err(
+            f"terms call each other {len(chain)} deep ({' -> '.join(shown)}): too deep to check",
+            span,
+            "each call is checked inside the one that makes it; call some of them one after "
+            "another from the effect (`let a = inner(x); let b = outer(a);`) or merge them",
+        )
+
+    def _in_a_term(self, span: Span | None) -> bool:
+        """Whether `span` starts within some term definition."""
+        bodies = self._bodies.get(span.path) if span is not None else None
+        if not bodies:
+            return False
+        start = (span.line, span.column)
+        i = bisect.bisect_right(bodies, (start, (math.inf, math.inf))) - 1
+        return i >= 0 and start < bodies[i][1]
 
     def _check(self, name: str, term: ast.TermDef) -> tuple[list[Node], Node]:
         exprs = Expressions(self.graph, self.report, self, axes=None)
@@ -133,14 +179,6 @@ class Terms:
         # the arguments are the caller's own nodes, so the walk stops at them.
         args_ids = {id(a) for a in args}
         for node in walk(result, expand=lambda n: id(n) not in args_ids):
-            if id(node) not in args_ids and any(_inside(node.span, t) for t in self._spans):
+            if id(node) not in args_ids and self._in_a_term(node.span):
                 self.graph.inlined_at.setdefault(id(node), (call.func, call.span))
         return result
-
-
-def _inside(span: Span | None, outer: Span) -> bool:
-    """Whether `span` starts within `outer` (a term definition)."""
-    if span is None or span.path != outer.path:
-        return False
-    start = (span.line, span.column)
-    return (outer.line, outer.column) <= start < (outer.end_line, outer.end_column)
