@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, sha256
+from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, fingerprint, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
 from swaygen.fileio import (
     StagedFolder,
@@ -284,7 +284,7 @@ def _build(
         except OSError as exc:
             result.notes.append(f"could not remove old output: {_write_message(exc, out_dir)}")
     try:
-        _write_engine_files(out_dir, result, full and not sources, check)
+        _write_engine_files(out_dir, result, full and not sources, check, cache)
     except OSError as exc:
         result.failures.append(SourceFailure(ENGINE_FOLDER, _cannot_write(exc, out_dir)))
     except SwayError as exc:  # a manifest already in out/ that cannot be read
@@ -634,9 +634,13 @@ def _prune_removed_effects(
 ENGINE_FOLDER = "swaygen-unity"
 
 
-def _write_engine_files(out_dir: Path, result: BuildResult, complete: bool, check: bool) -> None:
+def _write_engine_files(
+    out_dir: Path, result: BuildResult, complete: bool, check: bool, cache: BuildCache
+) -> None:
     """The Unity driver and ShaderGUI, for every effect with a Unity shader under out_dir:
-    this build's manifests, plus (for a partial build) those of effects already there."""
+    this build's manifests, plus (for a partial build) those of effects already there. When
+    the manifests and swaygen are those the files on disk were made from, they are not made
+    again (a no-change build then imports no template engine)."""
     manifests = {p: m for p, m in result.manifests}
     if not complete and out_dir.is_dir():
         for path, m in load_manifests(out_dir):
@@ -645,6 +649,12 @@ def _write_engine_files(out_dir: Path, result: BuildResult, complete: bool, chec
         m for _p, m in sorted(manifests.items()) if {"unity", "urp"} & set(m.get("shaders", {}))
     ]
     if not unity:
+        return
+    key = sha256(json.dumps([fingerprint(), unity], sort_keys=True).encode())
+    fresh = None if check else cache.engine_fresh(key)
+    if fresh is not None:
+        result.outputs.extend(out_dir / rel for rel in fresh)
+        result.unchanged.extend(out_dir / rel for rel in fresh)
         return
     from swaygen.targets.unity.driver import generate_driver
 
@@ -656,8 +666,13 @@ def _write_engine_files(out_dir: Path, result: BuildResult, complete: bool, chec
         raise SwayError(
             [Diagnostic(f"cannot write the Unity driver: {what}", hint="rebuild every effect")]
         ) from None
+    outputs = {}
     for rel, text in sorted(texts.items()):
-        _emit(folder / rel, text.encode("utf-8"), result, check)
+        data = text.encode("utf-8")
+        _emit(folder / rel, data, result, check)
+        outputs[(folder / rel).relative_to(out_dir).as_posix()] = sha256(data)
+    if not check:
+        cache.engine = {"key": key, "outputs": outputs}
 
 
 def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:

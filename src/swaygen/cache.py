@@ -9,6 +9,9 @@ Kept in `<out>/.swaygen-cache.json`. Two content-hash tables:
 - per validation job: a hash of the job's target, entry points and file contents plus the
   validators' identity. An unchanged file is not validated twice.
 
+and, for the project-wide engine files (the Unity driver), the hash of the manifests and the
+fingerprint they were made from, and their own hashes: unchanged, they are not made again.
+
 A missing, unreadable or malformed cache just means a full build (with one warning when a cache
 was there but could not be used); it is written atomically.
 """
@@ -25,7 +28,7 @@ from pathlib import Path
 
 from swaygen import __version__
 from swaygen.fileio import folder_lock, write_if_changed
-from swaygen.resources import PACKAGE_DIR, templates_dir
+from swaygen.resources import PACKAGE_DIR, library_path, templates_dir
 
 CACHE_FILE = ".swaygen-cache.json"
 FORMAT = 2  # 2: sources keyed by their path from the output folder; deps as reached
@@ -103,6 +106,9 @@ class BuildCache:
         data = data or {}
         self.sources: dict[str, dict] = data.get("sources", {})
         self.validated: dict[str, bool] = data.get("validated", {})
+        # the project-wide engine files (the Unity driver): their inputs' hash and their hashes
+        engine = data.get("engine")
+        self.engine: dict = engine if _is_engine_entry(engine) else {}
         self.problem = problem  # why an existing cache was ignored (one warning line)
 
     @classmethod
@@ -130,6 +136,8 @@ class BuildCache:
     def save(self) -> None:
         """Write the cache (atomically). Raises OSError (read-only folder, disk full)."""
         data = {"format": FORMAT, "sources": self.sources, "validated": self.validated}
+        if self.engine:
+            data["engine"] = self.engine
         if self.path.parent.is_dir():
             write_if_changed(
                 self.path, (json.dumps(data, indent=1, sort_keys=True) + "\n").encode()
@@ -187,6 +195,18 @@ class BuildCache:
             if rel.startswith(prefix) and "/" not in rel[len(prefix) :]
         }
 
+    # ---- engine files ----
+    def engine_fresh(self, key: str) -> list[str] | None:
+        """The engine files (relative to the output folder) made from inputs hashed to `key`,
+        if they are all still on disk as written; else None."""
+        if self.engine.get("key") != key:
+            return None
+        outputs = self.engine["outputs"]
+        for out, digest in outputs.items():
+            if file_hash(self.path.parent / out) != digest:
+                return None
+        return list(outputs)
+
     # ---- validation ----
     @staticmethod
     def job_key(
@@ -207,8 +227,6 @@ class BuildCache:
 def dep_path(display: str) -> Path:
     """A dependency as recorded (`<std>` for a library, else a path) -> the file to hash."""
     if display.startswith("<") and display.endswith(">"):
-        from swaygen.front.loader import library_path
-
         return library_path(display[1:-1]) or Path("/nonexistent")
     return Path(display)
 
@@ -233,6 +251,14 @@ def dep_digest(dep: str, text: bytes | None = None) -> str | None:
 def _is_str_map(value: object, leaf: type = str) -> bool:
     return isinstance(value, dict) and all(
         isinstance(k, str) and isinstance(v, leaf) for k, v in value.items()
+    )
+
+
+def _is_engine_entry(entry: object) -> bool:
+    return (
+        isinstance(entry, dict)
+        and isinstance(entry.get("key"), str)
+        and _is_str_map(entry.get("outputs"), str)
     )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -14,3 +15,12 @@ def templates_dir() -> Path:
     if inside.is_dir():
         return inside
     return PACKAGE_DIR.parent.parent / "templates"
+
+
+STDLIB_PACKAGE = "swaygen.stdlib"
+
+
+def library_path(name: str) -> Path | None:
+    """A library name such as `std` -> the .sway file shipped in the package."""
+    candidate = resources.files(STDLIB_PACKAGE).joinpath(f"{name}.sway")
+    return Path(str(candidate)) if candidate.is_file() else None

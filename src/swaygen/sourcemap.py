@@ -34,7 +34,7 @@ def origin_of(emitted: Path, line: int) -> Span | None:
 
 def source_file(path: str) -> Path | None:
     """The file a span's path names: a `<library>` is the .sway file shipped in the package."""
-    from swaygen.front.loader import library_path
+    from swaygen.resources import library_path  # import-light: no parser
 
     return library_path(path[1:-1]) if path.startswith("<") and path.endswith(">") else Path(path)
 

@@ -14,8 +14,7 @@ from swaygen.front import ast
 from swaygen.front.parser import parse
 from swaygen.front.roots import inside, resolve
 from swaygen.front.source import strip_bom
-
-STDLIB_PACKAGE = "swaygen.stdlib"
+from swaygen.resources import STDLIB_PACKAGE, library_path
 
 
 @dataclass
@@ -29,12 +28,6 @@ class Program:
     # these, so that an edit or a repointed link is noticed. (A repointed link in the folder
     # path of a nested import's parent is noticed through that parent's own entry.)
     reached: dict[Path, str] = field(default_factory=dict)
-
-
-def library_path(name: str) -> Path | None:
-    """A library name such as `std` -> the .sway file shipped in the package."""
-    candidate = resources.files(STDLIB_PACKAGE).joinpath(f"{name}.sway")
-    return Path(str(candidate)) if candidate.is_file() else None
 
 
 def read_source(path: Path, display: str) -> str:
