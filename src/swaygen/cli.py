@@ -9,27 +9,16 @@ from __future__ import annotations
 import os
 import sys
 import time
-import traceback
 from pathlib import Path
 
 import click
-from rich.console import Console
-from rich.table import Table
-from rich.text import Text
 
 from swaygen import __version__
+from swaygen.console import err, out
 from swaygen.diagnostics import Diagnostic, FileLine, SwayError
 
 EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
-
-# Piped output (CI logs) gets wide tables instead of rich's 80-column default. No emoji codes:
-# text from sources and file names (`// :warning:`, `root:x:0`) is printed as it is, never as
-# pictures; markup is off for every line that carries such text (`markup=False`, `Text`).
-out = Console(
-    highlight=False, soft_wrap=True, emoji=False, width=None if sys.stdout.isatty() else 160
-)
-err = Console(stderr=True, highlight=False, soft_wrap=True, emoji=False)
 
 
 def _out_folder(value: str) -> Path:
@@ -170,26 +159,56 @@ class _Group(click.Group):
                 style="bold red",
                 markup=False,
             )
+            import traceback  # only here: it is not free to import
+
             err.print(traceback.format_exc(), markup=False)
             sys.exit(EXIT_INTERNAL)
 
 
+_TARGET_OPTIONS = object()  # where `_target_options` puts the targets' options
+
+
 def _target_options(command):
     """The validator options the registered targets declare, as options of `command`; their
-    values reach the command as one `options` dict."""
+    values reach the command as one `options` dict. They are made when the command's options
+    are first needed (`_Command`), so `swaygen --help` does not import the targets."""
+    command.__dict__.setdefault("__click_params__", []).append(_TARGET_OPTIONS)
+    return command
+
+
+def _made_target_options() -> list[click.Parameter]:
     from swaygen.targets import REGISTRY
 
-    for target in reversed(list(REGISTRY)):
-        for opt in reversed(target.options):
-            command = click.option(
-                opt.flag,
-                opt.key,
-                type=click.Choice(opt.choices),
-                default=opt.default,
-                show_default=True,
-                help=opt.help,
-            )(command)
-    return command
+    return [
+        click.Option(
+            [opt.flag, opt.key],
+            type=click.Choice(opt.choices),
+            default=opt.default,
+            show_default=True,
+            help=opt.help,
+        )
+        for target in REGISTRY
+        for opt in target.options
+    ]
+
+
+class _Command(click.Command):
+    """A command whose `_target_options` placeholder becomes the options on first use."""
+
+    @property  # type: ignore[override]
+    def params(self) -> list[click.Parameter]:
+        params = self.__dict__["_params"]
+        if _TARGET_OPTIONS in params:
+            i = params.index(_TARGET_OPTIONS)
+            params[i : i + 1] = _made_target_options()
+        return params
+
+    @params.setter
+    def params(self, value: list[click.Parameter]) -> None:
+        self.__dict__["_params"] = value
+
+
+_Group.command_class = _Command  # every `@main.command()`
 
 
 def _options(kwargs: dict) -> dict[str, str]:
@@ -508,7 +527,7 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
             if out.is_terminal:
                 from rich.progress import Progress
 
-                with Progress(console=out, transient=True) as progress:
+                with Progress(console=out.console(), transient=True) as progress:
                     task = progress.add_task("validating", total=len(vjobs))
                     results = validate_jobs(
                         vjobs,
@@ -558,6 +577,9 @@ def _validate(manifests, jobs, verbose: bool, options: dict[str, str], cache=Non
     title = f"validation: {len(rows)} files, {len(failed)} failed"
     if cached_files:
         title += f", {len(cached_files)} unchanged since they passed"
+    from rich.table import Table
+    from rich.text import Text
+
     table = Table(title=f"{title} ({seconds:.2f} s)")
     table.add_column("file", overflow="fold")
     table.add_column("target")
@@ -652,8 +674,8 @@ def verify(sources, targets, variant_filter, include, cases, vertex_count, seed)
 
     sys.exit(
         run_verify(
-            out,
-            err,
+            out.console(),
+            err.console(),
             list(sources) or None,
             list(targets) or None,
             variant_filter,
@@ -727,6 +749,8 @@ def targets(markdown) -> None:
     if markdown:
         click.echo(markdown_table(), nl=False)
         return
+
+    from rich.table import Table
 
     table = Table(title="targets")
     table.add_column("name")
