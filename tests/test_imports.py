@@ -1,0 +1,83 @@
+"""The short commands import only what they use (their cost: bench/cold_start.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from swaygen.cli import main
+
+SRC = Path(__file__).resolve().parent.parent / "src"
+HEAVY = {"rich", "jinja2", "lark", "numpy", "wgpu", "moderngl"}
+
+# Runs the command in a fresh interpreter, then writes the top-level packages it imported.
+PROBE = """
+import json, sys
+from swaygen.cli import main
+try:
+    main(sys.argv[2:], prog_name="swaygen")
+except SystemExit as exc:
+    code = exc.code
+with open(sys.argv[1], "w") as f:
+    json.dump({"exit": code, "modules": sorted({m.split(".")[0] for m in sys.modules})}, f)
+"""
+
+SOURCE = """import std
+effect e{i} {{
+  layout thesis
+  param stiffness: float = 1 in [0.05, 20]
+  input time: float @time
+  input wind: vec4 @wind
+  displace = wind(wind, stiffness, time) * loose * {i}.0
+}}
+"""
+
+
+def _imported(tmp_path: Path, *args: str) -> tuple[int, set[str], str]:
+    report = tmp_path / "modules.json"
+    env = {
+        **os.environ,
+        "PYTHONPATH": os.pathsep.join([str(SRC), os.environ.get("PYTHONPATH", "")]),
+    }
+    proc = subprocess.run(
+        [sys.executable, "-c", PROBE, str(report), *args],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    data = json.loads(report.read_text())
+    return data["exit"], set(data["modules"]), proc.stdout + proc.stderr
+
+
+@pytest.mark.parametrize(("args", "allowed"), [(["--help"], set()), (["targets"], {"rich"})])
+def test_help_and_targets_import_no_heavy_package(tmp_path, args, allowed):
+    code, modules, output = _imported(tmp_path, *args)
+    assert code == 0, output
+    assert modules & HEAVY == allowed  # `targets` prints a rich table; --help is click's
+
+
+def test_a_no_change_build_imports_no_parser_template_engine_or_validator(tmp_path):
+    spec = tmp_path / "spec"
+    spec.mkdir()
+    for i in (1, 2, 3):
+        (spec / f"e{i}.sway").write_text(SOURCE.format(i=i))
+    out = tmp_path / "out"
+    first = CliRunner().invoke(main, ["build", "--no-validate", "-o", str(out), str(spec)])
+    assert first.exit_code == 0, first.output
+    assert (out / "swaygen-unity").is_dir()  # the engine files a no-change build keeps too
+    code, modules, output = _imported(tmp_path, "build", "--no-validate", "-o", "out", "spec")
+    assert code == 0, output
+    assert (
+        "built 3 effect(s), 6 variant(s), 59 file(s) (0 written, 59 unchanged, 0 removed, 3 source(s) unchanged)"
+        in output
+    )
+    # the standard library is found without the parser, the Unity driver is not made again
+    assert modules & HEAVY == {"rich"}
