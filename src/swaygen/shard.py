@@ -370,8 +370,8 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_bytes(data)
         result = BuildResult(manifests=[(stage / e / MANIFEST, m) for e, m in manifests.items()])
-        _write_engine_files(stage, result, True, False)
         cache.path = stage / CACHE_FILE
+        _write_engine_files(stage, result, True, False, cache)  # records them in the cache
         cache.save()
         _match_modes(stage)
         with contextlib.suppress(FileNotFoundError):
