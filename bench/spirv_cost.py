@@ -1,11 +1,11 @@
 """Benchmark: static cost of the emitted vertex stage, as SPIR-V instructions.
 
-    python bench/spirv_cost.py
+    python bench/spirv_cost.py [--before]
 
 For each thesis preset and loop size, the emitted HLSL (`vert`) and the hand-written reference
 in bench/handwritten/ are compiled the same way, glslangValidator -D -V, then `spirv-opt -O`,
 and the instructions of the optimised module are counted (all, and those inside function
-bodies, which is what the GPU executes). glslang and spirv-opt come from the project's wheels.
+bodies, which is what the GPU executes), and the divisions (OpFDiv, emitted/hand-written). glslang and spirv-opt come from the project's wheels.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ CASES = [
 ]
 
 
-def spirv_counts(hlsl: Path, defines: list[str], work: Path) -> tuple[int, int]:
+def spirv_counts(hlsl: Path, defines: list[str], work: Path) -> tuple[int, int, int]:
     glslang, opt, dis = find_tool(GLSLANG), find_tool(OPT), find_tool(DIS)
     raw, optimised = work / (hlsl.stem + ".spv"), work / (hlsl.stem + ".opt.spv")
     for tool, args in (
@@ -51,7 +51,7 @@ def spirv_counts(hlsl: Path, defines: list[str], work: Path) -> tuple[int, int]:
     text = dis.run(["--no-header", str(optimised)]).stdout
     ops = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.strip().startswith(";")]
     total = len(ops)
-    body, inside = 0, False
+    body, inside, fdiv = 0, False, 0
     for op in ops:
         word = op.split("=")[-1].split()[0] if "=" in op else op.split()[0]
         if word == "OpFunction":
@@ -60,7 +60,8 @@ def spirv_counts(hlsl: Path, defines: list[str], work: Path) -> tuple[int, int]:
             inside = False
         elif inside and word not in ("OpLabel", "OpFunctionParameter"):
             body += 1
-    return total, body
+            fdiv += word == "OpFDiv"
+    return total, body, fdiv
 
 
 def main() -> None:
@@ -74,22 +75,26 @@ def main() -> None:
                 variant = variant_fmt.format(n=n)
                 emitted = work / f"{variant}.hlsl"
                 emitted.write_text(by_name[variant].files["hlsl"]["module"][1])
-                e_total, e_body = spirv_counts(emitted, [], work)
+                e_total, e_body, e_div = spirv_counts(emitted, [], work)
                 defines = [f"-D{macro}={n}"] if macro else []
-                h_total, h_body = spirv_counts(
+                h_total, h_body, h_div = spirv_counts(
                     ROOT / "bench" / "handwritten" / handwritten, defines, work
                 )
-                rows.append((variant, e_total, e_body, h_total, h_body))
+                rows.append((variant, e_total, e_body, h_total, h_body, e_div, h_div))
     print(
-        f"{'variant':<20} {'emitted':>8} {'(body)':>7} {'hand':>6} {'(body)':>7}  emitted <= hand?"
+        f"{'variant':<20} {'emitted':>8} {'(body)':>7} {'hand':>6} {'(body)':>7} {'OpFDiv':>7}"
+        "  emitted <= hand?"
     )
-    for variant, e_total, e_body, h_total, h_body in rows:
+    for variant, e_total, e_body, h_total, h_body, e_div, h_div in rows:
         ok = e_body <= h_body and e_total <= h_total
         verdict = "yes" if ok else f"no (+{e_total - h_total} total, +{e_body - h_body} body)"
-        print(f"{variant:<20} {e_total:>8} {e_body:>7} {h_total:>6} {h_body:>7}  {verdict}")
+        divs = f"{e_div}/{h_div}"
+        print(
+            f"{variant:<20} {e_total:>8} {e_body:>7} {h_total:>6} {h_body:>7} {divs:>7}  {verdict}"
+        )
     for prefix in ("touch_discard_p", "shot_discard_s"):
         series = [
-            (int(v[len(prefix) :]), eb) for v, _et, eb, _ht, _hb in rows if v.startswith(prefix)
+            (int(v[len(prefix) :]), eb) for v, _et, eb, _ht, _hb, *_ in rows if v.startswith(prefix)
         ]
         if len(series) > 1:
             (n0, c0), (n1, c1) = series[0], series[-1]
@@ -100,4 +105,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    if "--before" in sys.argv:  # the emitted code without swaygen.ir.optimize's rewrites
+        from swaygen.ir import optimize
+
+        optimize.DEFAULTS = optimize.Options(reciprocals=False, scalars_first=False, unroll=False)
     main()

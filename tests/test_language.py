@@ -56,7 +56,7 @@ def test_channels_lets_and_terms_compute_what_they_say():
     assert eff.uniform("k").default == 2.0 and eff.uniform("k").range == (0.0, 4.0)
 
 
-def test_sum_over_players_adds_every_element_and_unrolls_size_one():
+def test_sum_over_players_adds_every_element_and_writes_constant_sizes_out():
     src = """
     effect e {
       variants { players: 1, 3 }
@@ -71,7 +71,9 @@ def test_sum_over_players_adds_every_element_and_unrolls_size_one():
     (ce,) = compile_file("t.sway", targets=["glsl100"], text=src)
     by_name = {cv.name: cv.files["glsl100"]["vertex"][1] for cv in ce.variants}
     assert "for (int" not in by_name["e_discard_p1"]
-    assert "< 3; " in by_name["e_discard_p3"]
+    # constant sizes are written out (ir.optimize): an accumulator, one statement per element
+    p3 = by_name["e_discard_p3"]
+    assert "for (int" not in p3 and p3.count(" += pos[") == 2 and "pos[2].xyz" in p3
 
 
 def test_variants_are_the_product_of_axes_and_default_to_both_alpha_modes():

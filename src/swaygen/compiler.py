@@ -19,6 +19,7 @@ from swaygen.front.roots import project_roots
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
+from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
@@ -87,10 +88,10 @@ def compile_effect(
     out = []
     plans = []
     for variant in select_variants(effect.variants(), variant_filter):
-        node = specialize(effect, variant)
+        node, sums = optimize_variant(effect.graph, specialize(effect, variant))
         iface = variant_interface(effect, variant, node)
         cv = CompiledVariant(variant, iface, node)
-        plan = schedule(node)  # the DAG analysis is the same for every target
+        plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:
             reason = target.over_budget(iface, bindings[target.name])

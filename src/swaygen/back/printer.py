@@ -107,9 +107,14 @@ class Schedule:
     root: Node
     uses: dict[int, int]
     deps: dict[int, frozenset[int]]
+    # `+` nodes that are the partial sums of a loop ir.optimize wrote out: printed as one
+    # mutable accumulator, `acc += element` per element. As one expression, or as a chain of
+    # single-use lets (which Mesa grafts back into one expression), llvmpipe runs 32 players
+    # ~20 % slower (bench/draw_time.py).
+    sums: frozenset[int] = frozenset()
 
 
-def schedule(root: Node) -> Schedule:
+def schedule(root: Node, sums: frozenset[int] = frozenset()) -> Schedule:
     uses: dict[int, int] = {}
     deps: dict[int, frozenset[int]] = {}
     for node in walk(root):
@@ -121,7 +126,7 @@ def schedule(root: Node) -> Schedule:
         elif node.op == "sum":
             dep = dep - {node.value[1]}
         deps[id(node)] = dep
-    return Schedule(root, uses, deps)
+    return Schedule(root, uses, deps, sums)
 
 
 class _Emitter:
@@ -130,6 +135,7 @@ class _Emitter:
         self.refs = refs
         self.uses = plan.uses
         self.deps = plan.deps
+        self.sums = plan.sums
         self.names: dict[int, str] = {}
         self.loop_vars: dict[int, str] = {}
         self.scopes = [_Scope(None, 0)]
@@ -160,6 +166,8 @@ class _Emitter:
             return self.names[id(node)], PREC_ATOM
         if node.op == "sum":
             return self.sum(node), PREC_ATOM
+        if id(node) in self.sums:
+            return self.written_out_sum(node), PREC_ATOM
         text, prec = self.render(node)
         if node.op in _LEAVES or (node.op == "swizzle" and node.args[0].op in _LEAVES):
             return text, prec  # cheap to repeat: a temporary would only add a line
@@ -213,6 +221,25 @@ class _Emitter:
         if op == "splat":
             return d.splat(n.type, self.expr(n.args[0])[0]), PREC_ATOM
         raise AssertionError(f"cannot print {op}")
+
+    def written_out_sum(self, node: Node) -> str:
+        """A chain of partial sums ((e0 + e1) + e2) + ... as `acc = e0; acc += e1; ...`, in
+        the chain's order (the same rounding as the expression)."""
+        terms = []
+        first = node
+        while id(first) in self.sums and id(first) not in self.names:
+            terms.append(first.args[1])
+            first = first.args[0]
+        scope = self.home(node)
+        acc = self.fresh("sum")
+        pad = "    " * scope.depth
+        start, _ = self.expr(first)
+        scope.lines.append(pad + self.d.declare_mutable(node.type, acc, start) + origin(first))
+        for term in reversed(terms):
+            text, _ = self.expr(term)
+            scope.lines.append(pad + self.d.accumulate(acc, text) + origin(term))
+        self.names[id(node)] = acc
+        return acc
 
     def sum(self, node: Node) -> str:
         axis, loop_id, count = node.value

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from swaygen.ir.nodes import Graph, Node, walk
+from dataclasses import dataclass
+
+from swaygen.ir.nodes import FLOAT, INT, Graph, Node, walk
 
 
 def depends_on(node: Node, loopvar: Node) -> bool:
@@ -39,3 +41,101 @@ def sum_of(g: Graph, body: Node, loopvar: Node, value, span) -> Node:
 
 def _wider(a: Node, b: Node):
     return a.type if a.type.size >= b.type.size else b.type
+
+
+# ---- per-variant rewrites, after specialisation (compiler.compile_effect) ----
+
+
+@dataclass(frozen=True)
+class Options:
+    """Which per-variant rewrites run. Each changes rounding by a few ulp at most, far inside
+    `swaygen verify`'s per-vertex bound, so all are on by default; the bench turns them off
+    to measure what each buys."""
+
+    reciprocals: bool = True  # x / u -> x * (1 / u) for a u that is the same for every vertex
+    scalars_first: bool = True  # (v * a) * b -> v * (a * b) for a vector v and scalars a, b
+    unroll: bool = True  # a sum of constant size written out, one term per element
+
+
+DEFAULTS = Options()
+
+# Ops whose value differs between vertices (or loop iterations); anything else is uniform.
+_VARYING_OPS = frozenset({"vertex", "loopvar", "param", "channel"})
+
+
+def optimize_variant(
+    g: Graph, root: Node, options: Options | None = None
+) -> tuple[Node, frozenset[int]]:
+    """Rewrite one specialised displacement so the emitted code does what a hand-written
+    shader does: a reciprocal of a uniform is computed once (hash-consing shares `1 / s`, so
+    the printers hoist it into one `let`), scalar factors are multiplied together before they
+    scale a vector, and constant loops are written out. Mesa's llvmpipe stops unrolling a loop
+    once iterations x body cost exceed its budget (32 players of the touch body: 5.5x the cost
+    per player, TOOLING.md); written out, every target's compiler sees straight-line code.
+    Returns the new root and the ids of the partial sums of the written-out loops, which the
+    printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion)."""
+    opts = options or DEFAULTS
+    if not (opts.reciprocals or opts.scalars_first or opts.unroll):
+        return root, frozenset()
+    uses: dict[int, int] = {}
+    for node in walk(root):
+        for a in node.args:
+            uses[id(a)] = uses.get(id(a), 0) + 1
+    varying: dict[int, bool] = {}
+    done: dict[int, Node] = {}
+    sums: set[int] = set()
+    for node in walk(root):
+        args = tuple(done[id(a)] for a in node.args)
+        varying[id(node)] = node.op in _VARYING_OPS or any(varying[id(a)] for a in node.args)
+        new = _rewrite(g, node, args, opts, varying, uses, sums)
+        done[id(node)] = new
+        varying[id(new)] = varying[id(node)]
+    return done[id(root)], frozenset(sums)
+
+
+def _rewrite(g: Graph, node: Node, args, opts: Options, varying, uses, sums: set[int]) -> Node:
+    op, span = node.op, node.span
+    if op == "sum" and opts.unroll and node.value[2] is not None:
+        axis, loop_id, count = node.value
+        var = g.make("loopvar", INT, (), loop_id)
+        out: Node | None = None
+        for i in range(count):
+            k = g.const(i, INT)
+            term = g.substitute(args[0], lambda n, var=var, k=k: k if n is var else None)
+            if out is None:
+                out = term
+            else:
+                out = g.make("binop", node.type, (out, term), "+", span)
+                sums.add(id(out))
+        assert out is not None
+        return out
+    if op == "binop" and node.value == "/" and opts.reciprocals:
+        a, b = args
+        if (
+            b.type != INT
+            and not varying[id(node.args[1])]
+            and not b.is_const
+            and not (a.is_const and a.value == 1)
+        ):
+            one = g.const(1.0, FLOAT) if b.type.size == 1 else g.const((1.0,) * b.type.size, b.type)
+            inv = g.make("binop", b.type, (one, b), "/", span)
+            return _scale(g, node.type, a, inv, span, opts, uses, node.args[0])
+    if op == "binop" and node.value == "*":
+        return _scale(g, node.type, args[0], args[1], span, opts, uses, node.args[0])
+    if all(x is y for x, y in zip(args, node.args, strict=True)):
+        return node
+    return g.make(op, node.type, args, node.value, span)
+
+
+def _scale(g: Graph, ty, a: Node, b: Node, span, opts: Options, uses, orig_a: Node) -> Node:
+    """a * b, with a vector a that is itself `v * s` (or `splat(s)`) for a scalar s, used
+    nowhere else, and a scalar b rewritten as v * (s * b): one vector multiply, not two."""
+    if opts.scalars_first and b.type.size == 1 and ty.size > 1 and uses.get(id(orig_a)) == 1:
+        if a.op == "splat":
+            return g.make(
+                "splat", ty, (g.make("binop", FLOAT, (a.args[0], b), "*", span),), None, span
+            )
+        if a.op == "binop" and a.value == "*" and a.type == ty and a.args[1].type.size == 1:
+            v, s = a.args
+            return g.make("binop", ty, (v, g.make("binop", FLOAT, (s, b), "*", span)), "*", span)
+    return g.make("binop", ty, (a, b), "*", span)

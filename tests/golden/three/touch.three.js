@@ -54,8 +54,9 @@ uniform highp vec4 player_position[1];
 uniform highp vec4 player_movement[1];
 // World-space offset of one vertex (touch_discard_p1).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:59:11
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0) * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
+    float sway_t2 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t2) + fract(sway_world.y * sway_t2) + fract(sway_world.z * sway_t2))))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_t1 * sway_color.y) + (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * (clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0) * sway_color.y * 0.2 * sway_t1)) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -73,12 +74,11 @@ uniform highp vec4 player_position[2];
 uniform highp vec4 player_movement[2];
 // World-space offset of one vertex (touch_discard_p2).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:59:11
-    vec3 sway_sum2 = vec3(0.0);
-    for (int sway_i3 = 0; sway_i3 < 2; sway_i3++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum2 += (player_movement[sway_i3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[sway_i3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[sway_i3].xz), 0.0, 1.0);  // from <std>:86:3
-    }
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum2 * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
+    float sway_t2 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    vec3 sway_sum3 = (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t2) + fract(sway_world.y * sway_t2) + fract(sway_world.z * sway_t2))))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_t1 * sway_color.y) + sway_sum3 * (sway_color.y * 0.2 * sway_t1)) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -96,12 +96,13 @@ uniform highp vec4 player_position[4];
 uniform highp vec4 player_movement[4];
 // World-space offset of one vertex (touch_discard_p4).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:59:11
-    vec3 sway_sum2 = vec3(0.0);
-    for (int sway_i3 = 0; sway_i3 < 4; sway_i3++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum2 += (player_movement[sway_i3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[sway_i3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[sway_i3].xz), 0.0, 1.0);  // from <std>:86:3
-    }
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum2 * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
+    float sway_t2 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    vec3 sway_sum3 = (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[2].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[3].xz), 0.0, 1.0);  // from <std>:86:3
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t2) + fract(sway_world.y * sway_t2) + fract(sway_world.z * sway_t2))))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_t1 * sway_color.y) + sway_sum3 * (sway_color.y * 0.2 * sway_t1)) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -119,12 +120,17 @@ uniform highp vec4 player_position[8];
 uniform highp vec4 player_movement[8];
 // World-space offset of one vertex (touch_discard_p8).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
-    vec3 sway_t1 = vec3(2.0 / stiffness) * 0.15915494;  // from <std>:59:11
-    vec3 sway_sum2 = vec3(0.0);
-    for (int sway_i3 = 0; sway_i3 < 8; sway_i3++) {  // from spec/thesis/touch.sway:20:17
-        sway_sum2 += (player_movement[sway_i3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[sway_i3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[sway_i3].xz), 0.0, 1.0);  // from <std>:86:3
-    }
-    return (wind.xyz / stiffness * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t1.x) + fract(sway_world.y * sway_t1.y) + fract(sway_world.z * sway_t1.z)))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z))) * fract(length(sway_world)) / stiffness * sway_color.y + sway_sum2 * sway_color.y * 0.2 / stiffness) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
+    float sway_t2 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    vec3 sway_sum3 = (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[2].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[3].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[4].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[4].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[4].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[5].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[5].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[5].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[6].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[6].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[6].xz), 0.0, 1.0);  // from <std>:86:3
+    sway_sum3 += (player_movement[7].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[7].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[7].xz), 0.0, 1.0);  // from <std>:86:3
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * (fract(sway_world.x * sway_t2) + fract(sway_world.y * sway_t2) + fract(sway_world.z * sway_t2))))) + vec3(sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_t1 * sway_color.y) + sway_sum3 * (sway_color.y * 0.2 * sway_t1)) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
 `,

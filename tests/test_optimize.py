@@ -1,0 +1,94 @@
+"""swaygen.ir.optimize's per-variant rewrites: the same function (float64), fewer divisions and
+vector multiplies, and constant loops written out."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swaygen.compiler import compile_file
+from swaygen.ir.nodes import walk
+from swaygen.ir.optimize import Options, optimize_variant
+from swaygen.ir.specialize import specialize
+from swaygen.verify.gpu import ir_offset, random_case
+
+ROOT = Path(__file__).resolve().parent.parent
+ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
+OFF = Options(reciprocals=False, scalars_first=False, unroll=False)
+
+
+def _variants(spec: str):
+    (ce,) = compile_file(ROOT / spec, targets=["wgsl"])
+    manifests = {v["name"]: v for v in ce.manifest()["variants"]}
+    for cv in ce.variants:
+        yield ce.effect, cv, manifests[cv.name]
+
+
+def _ops(root) -> dict[str, int]:
+    counts: dict[str, int] = {}
+    for n in walk(root):
+        key = f"{n.op}{n.value}" if n.op == "binop" else n.op
+        if n.op == "binop" and n.value == "*" and n.type.size > 1:
+            key = "vector*"
+        counts[key] = counts.get(key, 0) + 1
+    return counts
+
+
+@pytest.mark.parametrize("spec", ALL_SPECS)
+def test_the_rewrites_keep_every_variant_s_function(spec):
+    """In float64 a reassociated product or x * (1 / s) differs from the original by ~1e-16
+    relative: any larger gap would be a wrong rewrite, not rounding."""
+    rng = np.random.default_rng(5)
+    for effect, cv, mv in _variants(spec):
+        plain, lets = optimize_variant(effect.graph, specialize(effect, cv.variant), OFF)
+        assert lets == frozenset()
+        values, vertices = random_case(mv, rng, n=64)
+        got = ir_offset(cv, mv, values, vertices)
+        want = ir_offset(replace(cv, displacement=plain), mv, values, vertices)
+        scale = max(1.0, float(np.abs(want).max()))
+        assert np.abs(got - want).max() <= 1e-12 * scale, cv.name
+
+
+def test_touch_divides_once_and_writes_the_players_out():
+    """touch p4: the four `/ stiffness` (wind, its phase, flutter, touch) become one `1 / stiffness`
+    (`time / 3600`, a constant divisor, stays), the loop is gone, and the vector multiplies
+    drop from 9 to 5 (loop body counted once; scalar factors multiplied together first)."""
+    ((effect, cv, _mv),) = [
+        x for x in _variants("spec/thesis/touch.sway") if x[1].name == "touch_discard_p4"
+    ]
+    plain, _ = optimize_variant(effect.graph, specialize(effect, cv.variant), OFF)
+    before, after = _ops(plain), _ops(cv.displacement)
+    assert (before["binop/"], after["binop/"]) == (5, 2)
+    divisors = sorted(
+        n.args[0].op + ":" + n.args[1].op
+        for n in walk(cv.displacement)
+        if n.op == "binop" and n.value == "/"
+    )
+    assert divisors == ["const:uniform", "uniform:const"]  # 1 / stiffness, time / 3600
+    assert (before.get("sum", 0), after.get("sum", 0)) == (1, 0)
+    rolled, _ = optimize_variant(
+        effect.graph, specialize(effect, cv.variant), Options(unroll=False)
+    )
+    assert (before["vector*"], _ops(rolled)["vector*"]) == (9, 5)
+
+
+def test_written_out_loops_print_one_statement_per_element():
+    (ce,) = compile_file(
+        ROOT / "spec/thesis/shot.sway", targets=["glsl300es"], variant_filter="shot_discard_s4"
+    )
+    text = ce.variants[0].files["glsl300es"]["vertex"][1]
+    body = text[text.index("sway_displacement(") : text.index("void main")]
+    assert "for (" not in body
+    assert [f"shot_vector[{k}]" in body for k in range(4)] == [True] * 4
+    # one accumulator, a statement per shot
+    assert body.count("    vec3 sway_sum3 = shot_vector[0].xyz * ") == 1
+    assert [body.count(f"    sway_sum3 += shot_vector[{k}].xyz * ") for k in range(4)] == [
+        0,
+        1,
+        1,
+        1,
+    ]
+    assert body.count("/ stiffness") == 1
