@@ -36,7 +36,10 @@ GENERATOR = f"swaygen {__version__}"
 class CompiledVariant:
     variant: Variant
     interface: VariantInterface
-    displacement: Node  # specialised IR
+    displacement: Node  # specialised IR, after ir.optimize's rewrites (what is printed)
+    # the specialised IR before them: swaygen verify's reference value and error bound, so it
+    # checks the emitted code against the program as written
+    reference: Node | None = None
     # target -> stage key ('module' | 'vertex' | 'fragment') -> (file name, text)
     files: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
     # targets that leave this variant out -> why (over a resource limit of theirs)
@@ -88,9 +91,10 @@ def compile_effect(
     out = []
     plans = []
     for variant in select_variants(effect.variants(), variant_filter):
-        node, sums = optimize_variant(effect.graph, specialize(effect, variant))
+        written = specialize(effect, variant)
+        node, sums = optimize_variant(effect.graph, written)
         iface = variant_interface(effect, variant, node)
-        cv = CompiledVariant(variant, iface, node)
+        cv = CompiledVariant(variant, iface, node, written)
         plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:

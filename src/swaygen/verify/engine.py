@@ -141,7 +141,7 @@ def _ir(cv, mv: dict, values: dict, vertices: dict) -> tuple[np.ndarray, ...]:
     uniforms = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
     e_world = accuracy.world_error(model, vertices["position"])
     offset, e_offset = evaluate_with_error(
-        cv.displacement, uniforms, vertex, accuracy.rule_for({"world": e_world})
+        cv.reference or cv.displacement, uniforms, vertex, accuracy.rule_for({"world": e_world})
     )
     return world, offset, e_world, e_offset
 
