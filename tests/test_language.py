@@ -58,7 +58,7 @@ def test_channels_lets_and_terms_compute_what_they_say():
     assert eff.uniform("k").default == 2.0 and eff.uniform("k").range == (0.0, 4.0)
 
 
-def test_sum_over_players_adds_every_element_and_unrolls_size_one():
+def test_sum_over_players_adds_every_element_and_writes_constant_sizes_out():
     src = """
     effect e {
       variants { players: 1, 3 }
@@ -73,7 +73,9 @@ def test_sum_over_players_adds_every_element_and_unrolls_size_one():
     (ce,) = compile_file("t.sway", targets=["glsl100"], text=src)
     by_name = {cv.name: cv.files["glsl100"]["vertex"][1] for cv in ce.variants}
     assert "for (int" not in by_name["e_discard_p1"]
-    assert "< 3; " in by_name["e_discard_p3"]
+    # constant sizes are written out (ir.optimize): an accumulator, one statement per element
+    p3 = by_name["e_discard_p3"]
+    assert "for (int" not in p3 and p3.count(" += pos[") == 2 and "pos[2].xyz" in p3
 
 
 def test_variants_are_the_product_of_axes_and_default_to_both_alpha_modes():
@@ -241,7 +243,7 @@ def test_a_long_chain_of_lets_needs_no_python_stack():
     # used once: inlined into one expression 3000 operations deep
     code = one.variants[0].files["glsl300es"]["vertex"][1]
     ret = next(line for line in code.splitlines() if line.lstrip().startswith("return ("))
-    inner = "sway_world * 0.001 * 0.999 + sway_t1"
+    inner = "sway_world * 0.000999 + sway_t1"  # the scalars multiplied first (ir/optimize.py)
     assert (
         ret
         == f"    return {'(' * 2999}{inner}{') * 0.999 + sway_t1' * 2999};  // from t.sway:3003:15"

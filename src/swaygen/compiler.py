@@ -19,6 +19,7 @@ from swaygen.front.roots import project_roots
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
+from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
@@ -37,7 +38,10 @@ GENERATOR = f"swaygen {__version__}"
 class CompiledVariant:
     variant: Variant
     interface: VariantInterface
-    displacement: Node  # specialised IR
+    displacement: Node  # specialised IR, after ir.optimize's rewrites (what is printed)
+    # the specialised IR before them: swaygen verify's reference value and error bound, so it
+    # checks the emitted code against the program as written
+    reference: Node | None = None
     # target -> stage key ('module' | 'vertex' | 'fragment') -> (file name, text)
     files: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
     # targets that leave this variant out -> why (over a resource limit of theirs)
@@ -99,10 +103,11 @@ def compile_effect(
         mine = only is None or variant.name in only
         if not mine and not scoped:
             continue
-        node = specialize(effect, variant)
+        written = specialize(effect, variant)
+        node, sums = optimize_variant(effect.graph, written)
         iface = variant_interface(effect, variant, node)
-        cv = CompiledVariant(variant, iface, node)
-        plan = schedule(node)  # the DAG analysis is the same for every target
+        cv = CompiledVariant(variant, iface, node, written)
+        plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:
             reason = target.over_budget(iface, bindings[target.name])

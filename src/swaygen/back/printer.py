@@ -108,9 +108,14 @@ class Schedule:
     root: Node
     uses: dict[int, int]
     deps: dict[int, frozenset[int]]
+    # `+` nodes that are the partial sums of a loop ir.optimize wrote out: printed as one
+    # mutable accumulator, `acc += element` per element. As one expression, or as a chain of
+    # single-use lets (which Mesa grafts back into one expression), llvmpipe runs 32 players
+    # ~20 % slower (bench/draw_time.py).
+    sums: frozenset[int] = frozenset()
 
 
-def schedule(root: Node) -> Schedule:
+def schedule(root: Node, sums: frozenset[int] = frozenset()) -> Schedule:
     uses: dict[int, int] = {}
     deps: dict[int, frozenset[int]] = {}
     for node in walk(root):
@@ -122,7 +127,7 @@ def schedule(root: Node) -> Schedule:
         elif node.op == "sum":
             dep = dep - {node.value[1]}
         deps[id(node)] = dep
-    return Schedule(root, uses, deps)
+    return Schedule(root, uses, deps, sums)
 
 
 class _Emitter:
@@ -131,6 +136,7 @@ class _Emitter:
         self.refs = refs
         self.uses = plan.uses
         self.deps = plan.deps
+        self.sums = plan.sums
         self.names: dict[int, str] = {}
         self.loop_vars: dict[int, str] = {}
         self.scopes = [_Scope(None, 0)]
@@ -197,6 +203,8 @@ class _Emitter:
             return self.names[id(node)], PREC_ATOM
         if node.op == "sum":
             return (yield from self.sum(node)), PREC_ATOM
+        if id(node) in self.sums:
+            return (yield from self.written_out_sum(node)), PREC_ATOM
         text, prec = yield from self.render(node)
         if node.op in _LEAVES or (node.op == "swizzle" and node.args[0].op in _LEAVES):
             return text, prec  # cheap to repeat: a temporary would only add a line
@@ -253,6 +261,25 @@ class _Emitter:
             (scalar,) = yield from self.operands(n.args)
             return d.splat(n.type, scalar), PREC_ATOM
         raise AssertionError(f"cannot print {op}")
+
+    def written_out_sum(self, node: Node) -> Generator[Node, tuple[str, int], str]:
+        """A chain of partial sums ((e0 + e1) + e2) + ... as `acc = e0; acc += e1; ...`, in
+        the chain's order (the same rounding as the expression)."""
+        terms = []
+        first = node
+        while id(first) in self.sums and id(first) not in self.names:
+            terms.append(first.args[1])
+            first = first.args[0]
+        scope = self.home(node)
+        acc = self.fresh("sum")
+        pad = "    " * scope.depth
+        start, _ = yield first
+        scope.lines.append(pad + self.d.declare_mutable(node.type, acc, start) + origin(first))
+        for term in reversed(terms):
+            text, _ = yield term
+            scope.lines.append(pad + self.d.accumulate(acc, text) + origin(term))
+        self.names[id(node)] = acc
+        return acc
 
     def sum(self, node: Node) -> Generator[Node, tuple[str, int], str]:
         axis, loop_id, count = node.value

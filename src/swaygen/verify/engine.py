@@ -137,7 +137,7 @@ def _ir(cv, mv: dict, values: dict, vertices: dict) -> tuple[np.ndarray, ...]:
         "world_normal": accuracy.world_normal_error(model, vertices["normal"]),
     }
     offset, e_offset = evaluate_with_error(
-        cv.displacement, uniforms, vertex, accuracy.rule_for(errors)
+        cv.reference or cv.displacement, uniforms, vertex, accuracy.rule_for(errors)
     )
     world, e_world = vertex["world"], errors["world"]
     return world, offset, e_world, e_offset
