@@ -134,7 +134,10 @@ _MEMORY_PROBE = textwrap.dedent(
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     from swaygen.front.loader import load_program
     program = load_program(sys.argv[1])
-    print(len(program.root.effects), resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+    # VmHWM, this process's own peak: ru_maxrss would count the parent's peak too (Linux keeps
+    # it across exec, and a spawned child starts on the pytest process's memory)
+    status = open("/proc/self/status").read().split("VmHWM:")[1].split()[0]
+    print(len(program.root.effects), status)
     """
 )
 
