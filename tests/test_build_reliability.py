@@ -702,6 +702,35 @@ def test_a_second_build_of_the_same_folder_waits_for_the_first(tmp_path):
     assert (out / "grass" / "manifest.json").is_file()
 
 
+def test_builds_into_a_folder_not_made_yet_still_exclude_each_other(tmp_path, monkeypatch):
+    """The first build of a new `out/` used to lock its parent, and a second one, started once
+    the first had made out/, locked out/ itself: both ran at once. A writing build now makes
+    the folder before it locks it."""
+    import threading
+    import time
+
+    import swaygen.build as build_step
+
+    log = []
+
+    def slow_build(*args, **kwargs):
+        log.append("in")
+        time.sleep(0.5)
+        log.append("out")
+        return build_step.BuildResult()
+
+    monkeypatch.setattr(build_step, "_build", slow_build)
+    out = tmp_path / "new" / "out"
+    first = threading.Thread(target=build_step.build, kwargs={"out_dir": out})
+    second = threading.Thread(target=build_step.build, kwargs={"out_dir": out})
+    first.start()
+    time.sleep(0.2)
+    second.start()
+    first.join()
+    second.join()
+    assert log == ["in", "out", "in", "out"]
+
+
 def test_a_user_file_replaced_while_the_build_staged_keeps_the_new_version(tmp_path):
     """A user's file is hard-linked into the stage; if a tool replaces it by rename before the
     swap (Unity rewrites .meta files so), the old folder, now the stage, holds the new version:

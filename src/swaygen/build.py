@@ -173,7 +173,13 @@ def build(
     """Compile and write every effect (see `_build`) while holding a lock on the output folder:
     a second build of the same folder (a file watcher's and a manual one) waits for the first
     instead of taking its staged files for a killed build's leftovers. The lock is an advisory
-    flock, which the kernel releases when a build dies: a kill never leaves it held."""
+    flock, which the kernel releases when a build dies: a kill never leaves it held.
+    A build that writes makes the folder first, so that every build of it locks that folder:
+    one locking the parent while another, which made the folder meanwhile, locks the folder
+    itself would not exclude each other. (--check and --list write nothing, not even it.)"""
+    if not check:
+        with contextlib.suppress(OSError):  # one that cannot be made is reported when written
+            Path(out_dir).mkdir(parents=True, exist_ok=True)
     with folder_lock(out_dir):
         return _build(sources, out_dir, targets, variant_filter, check, use_cache, include, shard)
 
