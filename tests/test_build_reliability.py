@@ -715,6 +715,7 @@ def test_builds_into_a_folder_not_made_yet_still_exclude_each_other(tmp_path, mo
 
     def slow_build(*args, **kwargs):
         log.append("in")
+        Path(args[1]).mkdir(parents=True, exist_ok=True)  # as a build writes its files
         time.sleep(0.5)
         log.append("out")
         return build_step.BuildResult()
