@@ -11,6 +11,7 @@ edit's diagnostic at its line. Without Chromium those skip, except under CI, whe
 
 from __future__ import annotations
 
+import hashlib
 import http.client
 import json
 import shutil
@@ -22,7 +23,7 @@ import pytest
 from needs import unavailable
 
 from swaygen.browser import WEBGPU_FLAGS, BrowserUnavailable, HeadlessChromium, find_chromium
-from swaygen.serve import Playground, make_server
+from swaygen.serve import Playground, SaveRefused, make_server
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -152,8 +153,12 @@ def test_build_is_in_memory_and_save_is_explicit(server, sources, tmp_path):
     assert sources[1].read_text() == EDIT
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
+    base = hashlib.sha256(EDIT.encode()).hexdigest()
+    assert [s["sha256"] for s in json.loads(_request(server, "GET", "/api/sources")[1])][1] == base
     broken = EDIT.replace("* amount", "* amont")
-    status, body = _request(server, "POST", "/api/save", {"source": 1, "text": broken})
+    status, body = _request(
+        server, "POST", "/api/save", {"source": 1, "text": broken, "base": base}
+    )
     answer = json.loads(body)
     assert status == 200 and answer["saved"] is False and not answer["ok"]
     assert [(d["line"], d["column"], d["message"]) for d in answer["diagnostics"]] == [
@@ -161,13 +166,60 @@ def test_build_is_in_memory_and_save_is_explicit(server, sources, tmp_path):
     ]
     assert sources[1].read_text() == EDIT  # a broken edit never replaces the file
 
-    status, body = _request(server, "POST", "/api/save", {"source": 1, "text": changed})
-    assert status == 200 and json.loads(body)["saved"] is True
+    status, body = _request(
+        server, "POST", "/api/save", {"source": 1, "text": changed, "base": base}
+    )
+    answer = json.loads(body)
+    assert status == 200 and answer["saved"] is True
+    assert answer["sha256"] == hashlib.sha256(changed.encode()).hexdigest()
     assert sources[1].read_text() == changed
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # renamed over, no temp left
     # only the sources given can be saved to
-    for bad in ({"source": 2, "text": EDIT}, {"source": "../x", "text": EDIT}, {"source": 0}):
+    for bad in (
+        {"source": 2, "text": EDIT, "base": base},
+        {"source": "../x", "text": EDIT, "base": base},
+        {"source": 0},
+        {"source": 1, "text": EDIT},  # no base: a save must say which file it replaces
+    ):
         assert _request(server, "POST", "/api/save", bad)[0] == 400
+
+
+def test_save_never_loses_the_file_on_disk(sources, tmp_path):
+    """A save refuses a file changed on disk since the page loaded it (409), writes a symlink's
+    target (the link stays a link) with the target's own mode, and refuses a read-only file."""
+    target = tmp_path / "real" / "edit.sway"
+    target.parent.mkdir()
+    target.write_text(EDIT)
+    target.chmod(0o600)
+    link = tmp_path / "link.sway"
+    link.symlink_to(target)
+    playground = Playground([link])
+    base = playground.listing()[0]["sha256"]
+    changed = EDIT.replace("0.25", "0.5")
+    build = playground.save(0, changed, base)
+    assert build.saved == hashlib.sha256(changed.encode()).hexdigest()
+    assert link.is_symlink() and target.read_text() == changed
+    assert oct(target.stat().st_mode & 0o777) == "0o600"
+    # an edit on disk meanwhile: the page's old base no longer matches, nothing is written
+    target.write_text(EDIT + "// edited elsewhere\n")
+    with pytest.raises(SaveRefused, match="changed on disk"):
+        playground.save(0, changed, base)
+    assert target.read_text() == EDIT + "// edited elsewhere\n"
+    srv = make_server(playground, port=0)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    try:
+        status, body = _request(
+            srv, "POST", "/api/save", {"source": 0, "text": changed, "base": base}
+        )
+        assert status == 409 and "changed on disk" in json.loads(body)["error"]
+    finally:
+        srv.shutdown()
+        srv.server_close()
+    target.chmod(0o400)
+    fresh = playground.listing()[0]["sha256"]
+    with pytest.raises(SaveRefused, match="read-only"):
+        playground.save(0, changed, fresh)
+    assert target.read_text() == EDIT + "// edited elsewhere\n"
 
 
 # ---- in headless Chromium --------------------------------------------------------------------

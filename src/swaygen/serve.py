@@ -11,7 +11,10 @@ answers with the diagnostics as `--format json` writes them. Nothing is written 
 
 Edits stay in the page until the Save button: /api/save writes the text to the source file it
 came from (only a source given on the command line, by its index), atomically (temp file +
-rename), and only if it compiles, so a broken edit never replaces a working file.
+rename), and only if it compiles, so a broken edit never replaces a working file, and only if
+the file on disk is still the one the page loaded (the page sends back its sha256: an edit made
+in another editor meanwhile gets 409, not overwritten). A symlinked source's target is written,
+with its own mode; a read-only one is refused.
 
 Safety: the socket is bound to 127.0.0.1 only; a request whose Host header is not
 127.0.0.1/localhost at this port is refused (403: a DNS-rebinding page cannot reach it); a POST
@@ -22,10 +25,12 @@ fixed routes or in-memory build files, never paths on disk, so no path reaches t
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import http.server
 import json
 import os
 import re
+import stat
 import sys
 import threading
 import traceback
@@ -60,6 +65,7 @@ class Build:
     ok: bool
     diagnostics: list[dict]
     effects: dict[str, dict[str, bytes]] = field(default_factory=dict)
+    saved: str | None = None  # a save's new sha256 of the file
 
     def answer(self) -> dict:
         return {
@@ -83,18 +89,21 @@ class Playground:
         # Imports may read what `swaygen build` of these sources may read: nothing else.
         self.roots = project_roots(self.sources, include or [])
         self._lock = threading.Lock()
+        self._save_lock = threading.Lock()  # one save at a time: check and write together
         self._generation = 0
         self._builds: OrderedDict[int, Build] = OrderedDict()
 
     def listing(self) -> list[dict]:
-        """Each source's index, path and current text on disk."""
+        """Each source's index, path, current text on disk and its hash (`sha256`: a save
+        names it, so that an edit made on disk since the page loaded is never overwritten)."""
         out = []
         for i, path in enumerate(self.sources):
+            digest = _disk_hash(path)
             try:
                 text = path.read_text("utf-8")
             except (OSError, UnicodeDecodeError) as exc:
-                text = f"// cannot read {path}: {exc}\n"
-            out.append({"index": i, "path": path.as_posix(), "text": text})
+                text, digest = f"// cannot read {path}: {exc}\n", None
+            out.append({"index": i, "path": path.as_posix(), "text": text, "sha256": digest})
         return out
 
     def build(self, index: int, text: str) -> Build:
@@ -132,12 +141,41 @@ class Playground:
             return None
         return build.effects.get(effect, {}).get(name)
 
-    def save(self, index: int, text: str) -> Build:
-        """Write `text` to source `index`, atomically, if it compiles; the build either way."""
+    def save(self, index: int, text: str, base: str) -> Build:
+        """Write `text` to source `index`, atomically, if it compiles and the file on disk is
+        still the one the page loaded (its sha256 is `base`); the build either way. The file
+        a symlink names is written (the link stays a link), with the file's own mode.
+        Raises SaveRefused when the file changed on disk or cannot be written."""
         build = self.build(index, text)
-        if build.ok:
-            write_if_changed(self.sources[index], text.encode("utf-8"))
+        if not build.ok:
+            return build
+        path = Path(os.path.realpath(self.sources[index]))
+        with self._save_lock:
+            if _disk_hash(path) != base:
+                raise SaveRefused(
+                    f"{self.sources[index]} changed on disk since the page loaded it: "
+                    "reload the page (your edit is still in the editor: copy it first)"
+                )
+            mode = stat.S_IMODE(path.stat().st_mode)
+            # no write bit (as root too, whom os.access lets write anything): kept as it is
+            if not mode & 0o222 or not os.access(path, os.W_OK):
+                raise SaveRefused(f"{self.sources[index]} is read-only: not saved")
+            data = text.encode("utf-8")
+            if write_if_changed(path, data):
+                os.chmod(path, mode)
+            build.saved = hashlib.sha256(data).hexdigest()
         return build
+
+
+class SaveRefused(Exception):
+    """A save that would lose or cannot keep the file on disk (its message says why)."""
+
+
+def _disk_hash(path: Path) -> str | None:
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest()
+    except OSError:
+        return None
 
 
 def _effect_files(ce: Any) -> dict[str, bytes]:
@@ -241,7 +279,14 @@ def make_server(
                 if action == "/api/build":
                     self._json(200, playground.build(index, text).answer())
                     return
-                build = playground.save(index, text)
+                base = request.get("base")
+                if not isinstance(base, str):
+                    self._refuse(400, "bad request: a save names the file's sha256 as `base`")
+                    return
+                build = playground.save(index, text, base)
+            except SaveRefused as exc:
+                self._refuse(409, str(exc))
+                return
             except OSError as exc:
                 self._refuse(500, f"could not save {playground.sources[index]}: {exc}")
                 return
@@ -249,7 +294,9 @@ def make_server(
                 traceback.print_exc()
                 self._refuse(500, "internal error (a bug in swaygen): see the server's output")
                 return
-            self._json(200, {**build.answer(), "saved": build.ok})
+            self._json(
+                200, {**build.answer(), "saved": build.saved is not None, "sha256": build.saved}
+            )
 
         def log_message(self, format: str, *args: Any) -> None:
             pass

@@ -709,16 +709,28 @@ void main() {
     return difference(await frame("webgl2", t), await frame("webgpu", t), width, height, bands);
   }
 
+  // A status line; file names and server messages go in as text, never as markup.
+  function status(cls, text) {
+    const span = document.createElement("span");
+    span.className = cls;
+    span.textContent = text;
+    $("state").replaceChildren(span);
+  }
+
   async function save() {
     $("state").textContent = "saving...";
+    const source = state.sources[state.index];
     try {
-      const answer = await post("/api/save", { source: state.index, text: $("source").value });
+      const text = $("source").value;
+      const answer = await post("/api/save", { source: state.index, text, base: source.sha256 });
       await useBuild(answer);
-      $("state").innerHTML = answer.saved
-        ? `<span class="ok">saved ${state.sources[state.index].path}</span>`
-        : '<span class="error">not saved: fix the errors first</span>';
+      if (answer.saved) {
+        source.sha256 = answer.sha256;
+        source.text = text;
+        status("ok", `saved ${source.path}`);
+      } else status("error", "not saved: fix the errors first");
     } catch (e) {
-      $("state").innerHTML = `<span class="error">save failed: ${e.message}</span>`;
+      status("error", `save failed: ${e.message}`);
     }
   }
 
