@@ -233,3 +233,17 @@ def test_unused_inputs_are_warned_about_but_build(tmp_path):
     assert result.exit_code == 0, result.output
     assert "e.sway:3:3: warning: input `gust` is never used" in result.stderr
     assert "`k`" not in result.stderr
+
+
+@pytest.mark.parametrize("option", [["--depfile"], ["--format", "json", "--format-output"]])
+def test_an_empty_file_option_is_a_usage_error(tmp_path, option):
+    """Found in review: `--depfile ''` was an internal error, `--format-output ''` a traceback
+    (click makes '' the path '.', which has no file name to write)."""
+    result = CliRunner().invoke(
+        main,
+        ["build", str(ROOT / "spec/thesis/wind.sway"), "-o", str(tmp_path / "o"), "--no-validate"]
+        + [*option, ""],
+    )
+    assert result.exit_code == 2, result.output
+    assert "'.' is not a file name: name a file" in result.output
+    assert "Traceback" not in result.output and not (tmp_path / "o").exists()

@@ -21,6 +21,14 @@ EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
 
+def _file_option(_ctx, param, value: Path | None) -> Path | None:
+    """A FILE option given as '' (click makes it '.') or as a folder is a usage error, not a
+    crash when it is written."""
+    if value is not None and value.name in ("", ".", ".."):
+        raise click.BadParameter(f"{str(value)!r} is not a file name: name a file")
+    return value
+
+
 def _out_folder(value: str) -> Path:
     if not value.strip():
         raise click.BadParameter("the output folder is empty: name a folder (e.g. `-o out`)")
@@ -65,6 +73,7 @@ _format_options = [
         "report_file",
         type=click.Path(path_type=Path, dir_okay=False),
         default=None,
+        callback=_file_option,
         help="Write the --format document to FILE instead of stdout (written whole, even when "
         "the build fails).",
     ),
@@ -332,6 +341,7 @@ def main() -> None:
     "--depfile",
     type=click.Path(path_type=Path, dir_okay=False),
     default=None,
+    callback=_file_option,
     help="Also write a Make/Ninja depfile to FILE: every output depends on the sources, their "
     "imports and swaygen's own files (for CMake's DEPFILE and Ninja's `depfile =`). Written "
     "once every source built (with --list too: the outputs a build would write).",

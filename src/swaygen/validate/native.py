@@ -347,6 +347,8 @@ def serve(glslang_lib: str, spirv_tools_lib: str) -> None:
             send(answers, libs.compile_hlsl(*args))
         elif kind == "validate":
             send(answers, libs.validate_spirv(*args))
+        else:  # not a request of workers.py: end, so the caller sees a dead worker at once
+            return
 
 
 if __name__ == "__main__":

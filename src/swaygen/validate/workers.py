@@ -167,10 +167,13 @@ class NativeTools:
         worker = self._acquire()
         try:
             yield worker
-        except EOFError:
+        except BaseException:  # dead (EOFError), or its answer half-read: not reusable
             with self._lock:
-                self._started -= 1  # dead: a later borrow starts a new one
+                self._started -= 1  # a later borrow starts a new one
                 self._all.remove(worker)
+            if worker.proc.poll() is None:
+                worker.proc.kill()
+                worker.proc.wait()
             raise
         self._idle.put(worker)
 
@@ -227,10 +230,13 @@ _tools_lock = threading.Lock()
 
 
 def native_tools() -> NativeTools | None:
-    """The process's NativeTools, or None when the environment names CLI binaries instead.
+    """The process's NativeTools, or None when the environment names CLI binaries instead
+    (or off Linux: then the CLIs run, as before the libraries were used).
     Raises ValidatorUnavailable if the libraries cannot be used."""
     global _tools
     if os.environ.get("SWAYGEN_GLSLANG") or os.environ.get("SWAYGEN_SPIRV_VAL"):
+        return None
+    if not sys.platform.startswith("linux"):  # the .so names and C++ entry points are Linux's
         return None
     with _tools_lock:
         if _tools is None:
