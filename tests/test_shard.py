@@ -208,6 +208,10 @@ def test_bad_merges_are_refused_and_write_nothing(small):
     record.write_text(json.dumps(data))
     assert "the shards overlap" in _refused(one, two, three)
     assert "is not a shard's output" in _refused(one, "spec", three)
+    # a damaged record (found in review: a missing key was a KeyError traceback)
+    del data["shard"]
+    record.write_text(json.dumps(data))
+    assert "is damaged: `shard` is not [K, N]" in _refused(one, two, three)
 
     (small / "spec" / "grass.sway").write_text(SMALL.replace("* 0.1", "* 0.2"))
     e1, e2, e3 = _shards(small, 3, into="edited")

@@ -172,7 +172,10 @@ def record_validation(out_dir: Path, options: dict[str, str], split_jobs: dict[s
     from swaygen.fileio import write_if_changed
 
     path = out_dir / RECORD
-    data = json.loads(path.read_text("utf-8"))
+    try:
+        data = json.loads(path.read_text("utf-8"))
+    except (OSError, ValueError):  # not written (the build reported why): merge refuses it
+        return
     data["validation"] = {"options": dict(sorted(options.items())), "split_jobs": split_jobs}
     write_if_changed(path, _dump(data))
 
@@ -211,7 +214,40 @@ def _load_shard(folder: Path) -> dict:
         raise _refuse(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise _refuse(f"{path} was written by another swaygen version", "rebuild the shards")
+    if _record_problem(data):
+        raise _refuse(f"{path} is damaged: {_record_problem(data)}", "rebuild the shards")
     return data
+
+
+def _record_problem(data: dict) -> str | None:
+    """What a record lacks that merge reads (a hand-edited or truncated one), or None."""
+    shard = data.get("shard")
+    if not (
+        isinstance(shard, list)
+        and len(shard) == 2
+        and all(isinstance(x, int) and not isinstance(x, bool) for x in shard)
+        and 1 <= shard[0] <= shard[1]
+    ):
+        return "`shard` is not [K, N]"
+    kinds = {"split": str, "key": str, "sources": dict, "source_ids": dict, "variants": dict}
+    for name, kind in kinds.items():
+        if not isinstance(data.get(name), kind):
+            return f"`{name}` is missing or not a {kind.__name__}"
+    for effect, v in data["variants"].items():
+        if not (
+            isinstance(v, dict)
+            and isinstance(v.get("all"), list)
+            and isinstance(v.get("own"), list)
+        ):
+            return f"`variants.{effect}` lacks its `all` and `own` lists"
+    validation = data.get("validation")
+    if validation is not None and not (
+        isinstance(validation, dict)
+        and isinstance(validation.get("options"), dict)
+        and isinstance(validation.get("split_jobs"), dict)
+    ):
+        return "`validation` lacks its `options` and `split_jobs`"
+    return None
 
 
 def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
