@@ -312,7 +312,7 @@ def _build(
             result.notes.append(f"could not remove old output: {_write_message(exc, out_dir)}")
     try:
         if shard is None:  # a shard's manifests are partial: merge writes these
-            _write_engine_files(out_dir, result, full and not sources, check, cache)
+            write_engine_files(out_dir, result, full and not sources, check, cache)
     except OSError as exc:
         result.failures.append(SourceFailure(ENGINE_FOLDER, _cannot_write(exc, out_dir)))
     except SwayError as exc:  # a manifest already in out/ that cannot be read
@@ -418,7 +418,7 @@ def _write_source(
             manifest = _merge_manifest(
                 folder / MANIFEST, manifest, [v.name for v in ce.effect.variants()]
             )
-        files = _effect_files(ce, manifest)
+        files = effect_files(ce, manifest)
         owned = _owned_files(folder, cache)
         _refuse_foreign(folder, files, owned)
         for name, data in files.items():
@@ -662,7 +662,7 @@ def _folder_owner(folder: Path) -> str | None:
     return owner if isinstance(owner, str) else None
 
 
-def _effect_files(ce, manifest: dict) -> dict[str, bytes]:
+def effect_files(ce, manifest: dict) -> dict[str, bytes]:
     """File name -> content, for one effect folder."""
     files: dict[str, bytes] = {}
     for cv in ce.variants:
@@ -731,7 +731,7 @@ def _prune_removed_effects(
 ENGINE_FOLDER = "swaygen-unity"
 
 
-def _write_engine_files(
+def write_engine_files(
     out_dir: Path, result: BuildResult, complete: bool, check: bool, cache: BuildCache
 ) -> None:
     """The Unity driver and ShaderGUI, for every effect with a Unity shader under out_dir:

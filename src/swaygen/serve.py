@@ -179,7 +179,7 @@ def _disk_hash(path: Path) -> str | None:
 
 
 def _effect_files(ce: Any) -> dict[str, bytes]:
-    from swaygen.build import _effect_files as files_of
+    from swaygen.build import effect_files as files_of
 
     # The same files `swaygen build` writes for these targets (owner and merge aside).
     return files_of(ce, ce.manifest())

@@ -254,7 +254,7 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
     """Combine the folders of shards 1..N of one build into `out_dir` (which must not exist,
     or be empty), exactly as one full build writes it. Raises SwayError (nothing written)
     when the shards are not one complete, disjoint set of one build."""
-    from swaygen.build import MANIFEST, BuildResult, _write_engine_files, source_id
+    from swaygen.build import MANIFEST, BuildResult, source_id, write_engine_files
     from swaygen.cache import CACHE_FILE, BuildCache, sha256
 
     if not shard_dirs:
@@ -407,7 +407,7 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
             path.write_bytes(data)
         result = BuildResult(manifests=[(stage / e / MANIFEST, m) for e, m in manifests.items()])
         cache.path = stage / CACHE_FILE
-        _write_engine_files(stage, result, True, False, cache)  # records them in the cache
+        write_engine_files(stage, result, True, False, cache)  # records them in the cache
         cache.save()
         _match_modes(stage)
         with contextlib.suppress(FileNotFoundError):
