@@ -191,7 +191,9 @@ def test_validator_findings_in_json_are_the_terminals(broken_glsl):
     assert text.exit_code == result.exit_code == 1
     document = json.loads(result.stdout)
     heads = [ln for ln in text.stderr.splitlines() if ln.startswith(f"{vert}")]
-    assert len(heads) == len(document) >= 3
+    # glslang's undeclared identifier, and Mesa's three (the name, the arithmetic, the return)
+    assert [d["tool"] for d in document] == ["glslang", "mesa", "mesa", "mesa"]
+    assert len(heads) == len(document)
     for head, d in zip(heads, document, strict=True):
         e = d["emitted"]
         where = e["path"] + "".join(f":{n}" for n in (e["line"], e["column"]) if n is not None)
