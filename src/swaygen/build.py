@@ -177,11 +177,20 @@ def build(
     A build that writes makes the folder first, so that every build of it locks that folder:
     one locking the parent while another, which made the folder meanwhile, locks the folder
     itself would not exclude each other. (--check and --list write nothing, not even it.)"""
-    if not check:
+    made = False
+    if not check and not Path(out_dir).exists():
         with contextlib.suppress(OSError):  # one that cannot be made is reported when written
-            Path(out_dir).mkdir(parents=True, exist_ok=True)
-    with folder_lock(out_dir):
-        return _build(sources, out_dir, targets, variant_filter, check, use_cache, include, shard)
+            Path(out_dir).mkdir(parents=True)
+            made = True
+    try:
+        with folder_lock(out_dir):
+            return _build(
+                sources, out_dir, targets, variant_filter, check, use_cache, include, shard
+            )
+    finally:
+        if made:  # a build that wrote nothing (no effect to build) leaves no empty folder
+            with contextlib.suppress(OSError):
+                Path(out_dir).rmdir()
 
 
 def _build(
