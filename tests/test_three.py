@@ -71,8 +71,9 @@ def test_a_broken_chunk_fails_validation_at_its_line(tmp_path):
     assert "sqrtt" in errors[0].message
 
 
-@pytest.mark.skipif(shutil.which("node") is None, reason="node not on PATH")
 def test_broken_javascript_fails_the_node_check(tmp_path):
+    if shutil.which("node") is None:
+        unavailable("node", "not on PATH", " (apt-get install nodejs)")
     fname, text, _ = _module("spec/cloth.sway")
     path = tmp_path / fname
     path.write_text(
