@@ -89,6 +89,24 @@ def test_bad_input_is_exit_2(monkeypatch, args, message):
     assert "Traceback" not in result.output
 
 
+def test_an_effect_reading_the_pivot_the_world_normal_and_uv1_passes(tmp_path):
+    """world_normal, object_origin and uv1 (landed after verify): every target computes them
+    within the bound, under verify's random model matrices (sheared, mirrored, far away)."""
+    src = tmp_path / "pivot.sway"
+    src.write_text(
+        "effect pivot {\n"
+        "  param k: float = 0.5 in [0, 2]\n"
+        "  channel tip = uv1.y\n"
+        "  let up = world - object_origin;\n"
+        "  displace = world_normal * (k * tip) + vec3(0.3 * up.y * uv1.x, 0.0, 0.2 * object_origin.x)\n"
+        "}\n"
+    )
+    result = _verify(str(src))
+    assert result.exit_code == 0, result.output
+    rows = _rows(result.output)
+    assert len(rows) == 14 and set(rows.values()) == {"ok"}  # 2 variants x 7 targets
+
+
 def test_a_source_that_does_not_compile_is_exit_2(tmp_path):
     bad = tmp_path / "bad.sway"
     bad.write_text("effect e {\n  displace = vec3(1, 2)\n}\n")

@@ -90,7 +90,7 @@ def world_normal_error(model: np.ndarray, normal: np.ndarray) -> np.ndarray:
     cof = np.array(
         [[np.linalg.det(np.delete(np.delete(m, i, 0), j, 1)) for j in range(3)] for i in range(3)]
     )
-    terms = np.abs(cof) + np.abs(m).max() ** 2  # each cofactor's |a d| + |b c| is below this
+    terms = np.full((3, 3), 2 * np.abs(m).max() ** 2)  # each cofactor's |a d| + |b c| <= this
     v = normal @ cof.T
     size = np.linalg.norm(v, axis=1, keepdims=True)
     return 2 * gamma(8) * (np.abs(normal) @ terms.T) / size + NORMALIZE_ABS

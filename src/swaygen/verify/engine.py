@@ -112,6 +112,8 @@ def sample_case(mv: dict, rng: np.random.Generator, n: int = 256) -> tuple[dict,
         "color": rng.uniform(*VERTEX_RANGES["color"], (n, 4)),
         "uv0": rng.uniform(*VERTEX_RANGES["uv"], (n, 2)),
     }
+    # drawn last, so the cases of effects that do not read the second UV set stay as they were
+    vertices["uv1"] = rng.uniform(*VERTEX_RANGES["uv1"], (n, 2))
     return values, vertices
 
 
