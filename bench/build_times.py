@@ -11,7 +11,7 @@ build without and with the real Godot check (headless Chromium).
 --tree: wall and CPU time of the whole process tree (getrusage SELF + CHILDREN: swaygen, its
 validator processes and workers) of `swaygen build --no-cache` into a fresh folder, medians of N
 runs, without the real Godot check (SWAYGEN_CHROMIUM=/nonexistent), for the shipped specs and
-for one generated effect of 256 variants. --baseline SRC runs the same builds with another
+for the 256-variant effect bench/shard256.sway. --baseline SRC runs the same builds with another
 checkout's sources (e.g. /work/main/src) first, so both figures share the machine's load.
 """
 
@@ -116,33 +116,9 @@ def main() -> None:
             )
 
 
-# 2 alpha modes x 8 player counts x 16 shot counts: the most variants an effect may have.
-MANY_VARIANTS = """import std
-
-effect many {
-  layout thesis
-  param stiffness: float = 1 in [0.05, 20]
-  param touch_radius: float = 1 in [0, 10]
-  param shot_radius: float = 0.5 in [0, 10]
-  input time: float @time
-  input wind: vec4 @wind
-  input player_position: vec4[players] @player_position "xyz = world position"
-  input player_movement: vec4[players] @player_movement "xyz = velocity"
-  input shot_position: vec4[shots] @shot_position "xyz = a point on the path"
-  input shot_vector: vec4[shots] @shot_vector "xyz = direction, w = strength"
-  variants {
-    alpha: discard, blend
-    players: 1, 2, 3, 4, 5, 6, 7, 8
-    shots: 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16
-  }
-  let sway = wind(wind, stiffness, time) + flutter(wind, stiffness, time, flutter_mask);
-  let trample = sum i in players {
-    touch(player_position[i], player_movement[i], touch_radius, stiffness, flutter_mask)
-  };
-  let hits = sum j in shots { shot(shot_position[j], shot_vector[j], shot_radius, stiffness) };
-  displace = (sway + trample + hits) * loose
-}
-"""
+# 2 alpha modes x 8 player counts x 16 shot counts: the most variants an effect may have (the
+# effect bench/shard_times.py and tests/test_shard.py build too).
+MANY_VARIANTS = ROOT / "bench" / "shard256.sway"
 
 
 def _tree_run(cmd: list[str], env: dict[str, str]) -> tuple[float, float, int]:
@@ -164,10 +140,7 @@ def _tree_run(cmd: list[str], env: dict[str, str]) -> tuple[float, float, int]:
 
 def tree(repeat: int, baseline: Path | None, wanted: list[str]) -> None:
     with tempfile.TemporaryDirectory() as tmp:
-        many = Path(tmp) / "many"
-        many.mkdir()
-        (many / "many.sway").write_text(MANY_VARIANTS, "utf-8")
-        cases = {"shipped specs": [], "256 variants": [str(many)]}
+        cases = {"shipped specs": [], "256 variants": [str(MANY_VARIANTS)]}
         cases = {k: v for k, v in cases.items() if k.split()[0] in wanted}
         checkouts = ([("baseline", baseline)] if baseline else []) + [("this", ROOT / "src")]
         print(
