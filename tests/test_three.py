@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import shutil
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from needs import build_into, unavailable
 
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
 from swaygen.compiler import compile_file
-from swaygen.targets import REGISTRY, three_fetch
+from swaygen.targets import REGISTRY, three, three_fetch
 from swaygen.validate import validate_jobs
 from swaygen.validate.model import ValidationJob, ValidatorUnavailable
 from swaygen.verify.gpu import ir_displaced, random_case, world_positions
@@ -71,17 +72,81 @@ def test_a_broken_chunk_fails_validation_at_its_line(tmp_path):
     assert "sqrtt" in errors[0].message
 
 
-def test_broken_javascript_fails_the_node_check(tmp_path):
+def _line_of(text: str, needle: str) -> int:
+    return text[: text.index(needle)].count("\n") + 1
+
+
+def test_broken_javascript_fails_the_node_check(tmp_path, monkeypatch):
+    """Five modules checked in one run, by one node process: each broken one has node's own
+    message at its line (the first error V8 finds, as `node --check` reports it; before, a
+    source line that said "Error" was taken for the message), the intact one passes."""
     if shutil.which("node") is None:
         unavailable("node", "not on PATH", " (apt-get install nodejs)")
-    fname, text, _ = _module("spec/cloth.sway")
-    path = tmp_path / fname
-    path.write_text(
-        text.replace("export function swayMaterial(", "export function swayMaterial((", 1)
-    )
-    (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
-    node = [f for f in result.findings if f.validator == "node"]
-    assert not result.ok and node and node[0].line is not None
+    cloth, cloth_text, _ = _module("spec/cloth.sway")
+    foliage, foliage_text, _ = _module("spec/foliage.sway")
+    paren = cloth_text.replace("export function swayMaterial(", "export function swayMaterial((", 1)
+    # an early error, a module-only error (modules are strict) and a line that says "Error"
+    twice = foliage_text + "export const swayMaterial = 1;\n"
+    strict = "export const a = 1;\nwith (Math) { a; }\n"
+    thrown = "export function f() {\n  throw new Error((;\n}\n"
+    cases = {
+        "paren.three.js": (paren, _line_of(paren, "swayMaterial(("), "Unexpected token '('"),
+        "twice.three.js": (
+            twice,
+            twice.count("\n"),
+            "Identifier 'swayMaterial' has already been declared",
+        ),
+        "strict.three.js": (strict, 2, "Strict mode code may not include a with statement"),
+        "thrown.three.js": (thrown, 2, "Unexpected token ';'"),
+        "intact.three.js": (cloth_text, None, None),
+    }
+    jobs = []
+    for name, (text, _, _) in cases.items():
+        (tmp_path / name).write_text(text)
+        jobs.append(ValidationJob("three", {"module": tmp_path / name}, {}, name))
+    nodes = []
+    real_run = subprocess.run
+
+    def run(args, **kw):
+        if Path(args[0]).name == "node":
+            nodes.append(args)
+        return real_run(args, **kw)
+
+    monkeypatch.setattr(subprocess, "run", run)
+    results = validate_jobs(jobs)
+    assert len(nodes) == 1, nodes
+    for (name, (_, line, message)), result in zip(cases.items(), results, strict=True):
+        node = [
+            (f.file.name, f.line, f.column, f.severity, f.message)
+            for f in result.findings
+            if f.validator == "node"
+        ]
+        if message is None:
+            assert result.ok and node == [], (name, node)
+        else:
+            assert not result.ok
+            assert node == [(name, line, None, "error", f"SyntaxError: {message}")], name
+
+
+def test_the_node_check_never_passes_silently(tmp_path, monkeypatch):
+    """node failing outright fails every module with its exit status; no node: a warning."""
+    if shutil.which("node") is None:
+        unavailable("node", "not on PATH", " (apt-get install nodejs)")
+    modules = [(tmp_path / "a.three.js", "export {};"), (tmp_path / "b.three.js", "export {};")]
+    assert [c.ok for c in three.node_check(modules)] == [True, True]
+    crash = tmp_path / "crash.cjs"
+    crash.write_text("process.stderr.write('boom'); process.exit(3);")
+    monkeypatch.setattr(three, "JS_SYNTAX", crash)
+    checks = three.node_check(modules)
+    assert [(c.file.name, c.ok, [(f.severity, f.message) for f in c.findings]) for c in checks] == [
+        (name, False, [("error", "node's syntax check failed (exit 3): boom")])
+        for name in ("a.three.js", "b.three.js")
+    ]
+    monkeypatch.setattr(three.shutil, "which", lambda _: None)
+    note = "node not on PATH: the module's JavaScript was not parsed (install nodejs)"
+    assert [
+        (c.ok, [(f.severity, f.message) for f in c.findings]) for c in three.node_check(modules)
+    ] == [(True, [("warning", note)])] * 2
 
 
 def test_a_uniform_named_like_a_three_js_builtin_is_renamed():

@@ -14,7 +14,8 @@ shader (GLSL ES 3.00 has `inverse`; no extra uniform to keep in sync).
 Validated without a browser: every chunk, with the call that three.js's vertex shader makes, is
 compiled by glslang as a GLSL ES 3.00 vertex shader that declares the three.js built-ins it uses
 (with a vec3 and with a vec4 `color`), errors mapped to lines of the .three.js file; and
-`node --check` parses the module when node is on PATH.
+node parses the module (as `node --check` does; every module of a run in one process) when
+node is on PATH.
 """
 
 from __future__ import annotations
@@ -270,8 +271,9 @@ class ThreeChunks(Validator):
 
 
 class NodeCheck(Validator):
-    """`node --check` on an .mjs copy of the module: the JavaScript parses. Without node the
-    check reports that it did not run (a warning on the file), never a silent pass."""
+    """node parses every module of the run as an ES module, in one process (js_syntax.cjs:
+    what `node --check` does, per file): the JavaScript parses. Without node the check
+    reports that it did not run (a warning on the file), never a silent pass."""
 
     name = "three-node"
 
@@ -284,53 +286,58 @@ class NodeCheck(Validator):
         return f"{self.name} node={shutil.which('node')}"
 
     def plan(self, work, run) -> None:
-        for w in work:
-            run.submit_job(
-                w.index,
-                _node_check,
-                Path(w.job.files["module"]),
-                w.texts["module"],
-                run.tmp / f"three-node{w.index}.mjs",
-            )
+        if not work:
+            return
+        modules = [(Path(w.job.files["module"]), w.texts["module"]) for w in work]
+        owners = [w.index for w in work]
+        run.submit(owners, lambda: list(zip(owners, node_check(modules), strict=True)))
 
 
-_NODE_LINE = re.compile(r":(\d+)$")
+JS_SYNTAX = Path(__file__).with_name("js_syntax.cjs")
 
 
-def _node_check(module: Path, text: str, copy: Path) -> list:
+def node_check(modules: list[tuple[Path, str]]) -> list:
+    """One CheckResult per (path, text): node's first syntax error in it, at its line."""
+    import json
+
+    from swaygen.validate.glslang import failure, output_tail
     from swaygen.validate.model import CheckResult, Finding
 
     node = shutil.which("node")
     if node is None:
         note = "node not on PATH: the module's JavaScript was not parsed (install nodejs)"
         return [
-            CheckResult(
-                "node", module, True, [Finding("node", module, None, None, "warning", note)], 0.0
-            )
+            CheckResult("node", m, True, [Finding("node", m, None, None, "warning", note)], 0.0)
+            for m, _ in modules
         ]
-    copy.write_text(text, "utf-8")
+    jobs = [{"file": str(module), "text": text} for module, text in modules]
+    # SourceTextModule is behind this flag; --no-warnings drops the notice that it is
+    # experimental (the only warning node prints here).
+    args = [node, "--experimental-vm-modules", "--no-warnings", str(JS_SYNTAX)]
     start = time.perf_counter()
-    proc = subprocess.run([node, "--check", str(copy)], capture_output=True, text=True, timeout=60)
-    seconds = time.perf_counter() - start
-    if proc.returncode == 0:
-        return [CheckResult("node", module, True, [], seconds)]
-    lines = proc.stderr.splitlines()
-    line = None
-    for raw in lines[:3]:
-        found = _NODE_LINE.search(raw.strip())
-        if found and str(copy) in raw:
-            line = int(found.group(1))
-            break
-    message = next((ln for ln in lines if "Error" in ln), proc.stderr.strip()[-300:])
-    return [
-        CheckResult(
-            "node",
-            module,
-            False,
-            [Finding("node", module, line, None, "error", message.strip())],
-            seconds,
+    verdicts = None
+    try:
+        proc = subprocess.run(
+            args, input=json.dumps(jobs), capture_output=True, text=True, timeout=120
         )
-    ]
+        why = f"node's syntax check failed (exit {proc.returncode}): "
+        why += output_tail(proc.stdout, proc.stderr)
+        verdicts = json.loads(proc.stdout) if proc.returncode == 0 else None
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        why = f"node's syntax check did not run: {exc}"
+    except json.JSONDecodeError:
+        pass
+    seconds = (time.perf_counter() - start) / len(modules)  # amortised over the batch
+    if not isinstance(verdicts, list) or len(verdicts) != len(modules):
+        return [failure("node", module, why, seconds) for module, _ in modules]
+    results = []
+    for (module, _), verdict in zip(modules, verdicts, strict=True):
+        if verdict["ok"]:
+            results.append(CheckResult("node", module, True, [], seconds))
+            continue
+        finding = Finding("node", module, verdict["line"], None, "error", verdict["message"])
+        results.append(CheckResult("node", module, False, [finding], seconds))
+    return results
 
 
 THREE_CHUNKS = ThreeChunks()
