@@ -227,18 +227,50 @@ def test_an_effect_with_positions_but_no_movement_compiles(tmp_path):
         assert compile_csharp(sources, tmp_path / "build") == []
 
 
-def test_broken_csharp_gives_errors_with_file_and_line(manifests, tmp_path):
+def test_broken_csharp_gives_errors_with_file_and_line(manifests, tmp_path, monkeypatch):
     need("mcs")
     files = generate_driver(manifests)
     broken = files[DRIVER_FILE].replace("Shader.SetGlobalVector(", "Shader.SetGlobalVectr(", 1)
     line = broken[: broken.index("SetGlobalVectr(")].count("\n") + 1
+    column = broken.splitlines()[line - 1].index("SetGlobalVectr(") + 1
     sources = write({**files, DRIVER_FILE: broken}, tmp_path / "src")
+    runs = []
+    real_run = subprocess.run
+    monkeypatch.setattr(
+        csharp.subprocess, "run", lambda args, **kw: runs.append(args) or real_run(args, **kw)
+    )
     errors = compile_csharp(sources, tmp_path / "build")
-    assert errors, "mcs accepted a call to a member that does not exist"
-    assert any(
-        re.match(rf".*SwaygenDriver\.cs\({line},\d+\): error CS0117: .*SetGlobalVectr", e)
-        for e in errors
-    ), errors
+    assert errors == [
+        f"{tmp_path / 'src' / DRIVER_FILE}({line},{column}): error CS0117: "
+        "`UnityEngine.Shader' does not contain a definition for `SetGlobalVectr'"
+    ]
+    # one mcs process compiles the stubs and the sources together
+    assert len(runs) == 1 and [Path(a).name for a in runs[0][-4:-2]] == [
+        "UnityEngine.cs",
+        "UnityEditor.cs",
+    ]
+
+
+def test_the_stubs_declare_only_public_types_and_no_internal_members():
+    """The stubs are compiled in the same assembly as the generated code, where `internal` (or
+    a type without `public`, internal by default) would be visible to it but not in Unity;
+    the sources' #define symbols reach the stubs too, so they have no #if."""
+    for stub in csharp.STUBS:
+        text = stub.read_text("utf-8")
+        code = "\n".join(line.split("//")[0] for line in text.splitlines())
+        types = re.findall(r"^[ \t]*(.*?)\b(?:class|struct|enum|interface)\s+\w+", code, re.M)
+        assert types and all(t.startswith("public ") for t in types), (stub.name, types)
+        assert "internal" not in code and "#if" not in code, stub.name
+
+
+def test_a_type_that_redefines_a_stub_type_is_an_error_at_it(tmp_path):
+    need("mcs")
+    source = tmp_path / "Clash.cs"
+    source.write_text("namespace UnityEngine\n{\n    public class Shader { }\n}\n", "utf-8")
+    assert compile_csharp([source], tmp_path / "build") == [
+        f"{source}(3,18): error CS0101: The namespace `UnityEngine' already contains a "
+        "definition for `Shader'"
+    ]
 
 
 def test_missing_mcs_is_a_clear_error(monkeypatch, tmp_path):

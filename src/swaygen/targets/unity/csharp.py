@@ -1,9 +1,15 @@
 """Type-check generated C# with Mono's compiler (mcs) against stand-ins for Unity's assemblies.
 
 `stubs/UnityEngine.cs` and `stubs/UnityEditor.cs` declare exactly the Unity API the generated
-code uses, with Unity's documented signatures. They are compiled first into UnityEngine.dll and
-UnityEditor.dll, then the sources against both, so a misspelt member or a wrong signature in
-the generated code is a compile error here instead of in the user's Unity project.
+code uses, with Unity's documented signatures. They are compiled with the sources, in one mcs
+process, so a misspelt member or a wrong signature in the generated code is a compile error here
+instead of in the user's Unity project.
+
+One compilation instead of UnityEngine.dll, UnityEditor.dll and then the sources (three mono
+processes, over twice the CPU): what differs between a reference and a source of the
+same assembly is `internal` access, and the stubs declare every type public and nothing
+internal (a test holds them to that); a generated type that redefines a stub type is an error
+(CS0101) instead of a warning that the imported one is ignored (CS0436).
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from pathlib import Path
 from swaygen.diagnostics import Diagnostic, FileLine
 
 STUBS_DIR = Path(__file__).with_name("stubs")
+STUBS = (STUBS_DIR / "UnityEngine.cs", STUBS_DIR / "UnityEditor.cs")
 # `file(line,col): error CS0103: message`, or without a location (`error CS2001: ...`).
 _DIAGNOSTIC = re.compile(r"^(?:.*\(\d+,\d+\): )?(?:error|warning) CS\d+: ")
 _PLACED = re.compile(r"^(.*)\((\d+),(\d+)\): (error|warning) (CS\d+: .*)$")
@@ -53,8 +60,8 @@ def compile_csharp(
     defines: Sequence[str] = (),
     output: str = "Swaygen.dll",
 ) -> list[str]:
-    """Compile `sources` against the Unity stubs into `out_dir/output` (an .exe name builds a
-    console program, which `mono` can run next to the stub DLLs).
+    """Compile `sources` with the Unity stubs into `out_dir/output` (an .exe name builds a
+    console program, which `mono` can run: the stubs are inside it).
 
     Returns the errors as `file(line,col): error CS....: message` lines; an empty list means
     it compiled. Warnings do not fail the compile; each is issued as a CSharpWarning.
@@ -64,26 +71,22 @@ def compile_csharp(
     if mcs is None:
         raise McsNotFound("mcs, the Mono C# compiler, is not installed (apt-get install mono-mcs)")
     out_dir.mkdir(parents=True, exist_ok=True)
-    engine = out_dir / "UnityEngine.dll"
-    editor = out_dir / "UnityEditor.dll"
-    stub_errors = _mcs(mcs, [STUBS_DIR / "UnityEngine.cs"], engine, [], [], "library")
-    stub_errors += _mcs(mcs, [STUBS_DIR / "UnityEditor.cs"], editor, [engine], [], "library")
+    target = "exe" if output.endswith(".exe") else "library"
+    errors = _mcs(mcs, [*STUBS, *sources], out_dir / output, list(defines), target)
+    stub_errors = [e for e in errors if any(e.startswith(f"{stub}(") for stub in STUBS)]
     if stub_errors:  # a broken stub is swaygen's bug, not the caller's
         raise RuntimeError("the Unity stubs do not compile:\n" + "\n".join(stub_errors))
-    target = "exe" if output.endswith(".exe") else "library"
-    return _mcs(mcs, list(sources), out_dir / output, [engine, editor], list(defines), target)
+    return errors
 
 
 def _mcs(
     mcs: str,
     sources: list[Path],
     out: Path,
-    refs: list[Path],
     defines: list[str],
     target: str,
 ) -> list[str]:
     args = [mcs, "-nologo", f"-target:{target}", f"-out:{out}", "-warn:4"]
-    args += [f"-r:{r}" for r in refs]
     if defines:
         args.append("-define:" + ";".join(defines))
     args += [str(s) for s in sources]
