@@ -63,7 +63,9 @@ def _shipped_programs(tmp_path: Path) -> list[HlslProgram]:
     return run.programs
 
 
-def _compile_both(native: workers.NativeTools, program: HlslProgram, where: Path):
+def _compile_both(
+    native: workers.NativeTools, program: HlslProgram, where: Path, legalize: bool = True
+):
     cli = tools.find_tool(tools.GLSLANG)
     results = {}
     for name, tool in (("cli", cli), ("native", native)):
@@ -75,6 +77,7 @@ def _compile_both(native: workers.NativeTools, program: HlslProgram, where: Path
             report_as=program.report_as,
             files=program.files,
             include_dirs=program.include_dirs,
+            legalize=legalize,
         )
     return results["cli"], results["native"]
 
@@ -87,12 +90,80 @@ def test_same_spirv_as_the_cli_for_the_shipped_specs(
     # the hlsl files; each pass x keyword combination of .shader and .urp.shader; the graph
     # include in each of its keyword combinations
     assert kinds == {"hlsl": 32, "unity": 160, "graph": 32}
-    sample = programs[::7]  # every kind, many keyword combinations; the CLI is slow
-    for i, program in enumerate(sample):
-        (cli, cli_out), (lib, lib_out) = _compile_both(native, program, tmp_path / f"p{i}")
+    # every kind, many keyword combinations (the CLI is slow): legalized as glslangValidator's
+    # default, and without legalization (-Od) as the build first compiles each program
+    sample = [(p, True) for p in programs[::7]] + [(p, False) for p in programs[3::7]]
+    for i, (program, legalize) in enumerate(sample):
+        (cli, cli_out), (lib, lib_out) = _compile_both(
+            native, program, tmp_path / f"p{i}", legalize
+        )
         assert cli.ok and lib.ok, (program.workdir, cli.findings, lib.findings)
+        assert cli.findings == lib.findings == []
         for stage in program.entries:
             assert lib_out[stage].read_bytes() == cli_out[stage].read_bytes(), (program, stage)
+
+
+# Stores a texture in a local and passes it to a function: valid HLSL whose SPIR-V is valid for
+# Vulkan only after glslang's legalization passes (spirv-val rejects the -Od output).
+NEEDS_LEGALIZING = """
+Texture2D _MainTex;
+SamplerState sampler_MainTex;
+float4 pick(Texture2D t, SamplerState s, float2 uv) { return t.Sample(s, uv); }
+struct v2f { float4 pos : SV_POSITION; float2 uv : TEXCOORD0; };
+v2f vert(float4 p : POSITION, float2 uv : TEXCOORD0) { v2f o; o.pos = p; o.uv = uv; return o; }
+float4 frag(v2f i) : SV_Target { Texture2D t = _MainTex; return pick(t, sampler_MainTex, i.uv); }
+"""
+
+
+@pytest.mark.parametrize("tool", ["native", "cli"])
+def test_programs_are_legalized_only_when_they_need_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, tool: str
+) -> None:
+    """A program is compiled without glslang's legalization passes first; only one whose
+    SPIR-V then fails (or that glslang says needs legalizing) is compiled again with them, and
+    that run decides, so the verdict and findings are glslangValidator's default ones."""
+    if tool == "cli":
+        monkeypatch.setattr(workers, "native_tools", lambda: None)
+    runs: list[bool] = []
+    real = glslang.compile_hlsl_program
+
+    def counting(*args, **kwargs):
+        runs.append(kwargs["legalize"])
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(glslang, "compile_hlsl_program", counting)
+    cases = {"good": (HLSL_GOOD, [False]), "needs legalizing": (NEEDS_LEGALIZING, [False, True])}
+    for name, (text, expected_runs) in cases.items():
+        runs.clear()
+        source = write(tmp_path, f"{name}.hlsl", text)
+        program = HlslProgram(text, HLSL_ENTRIES, tmp_path / name, source, {}, (tmp_path,), "")
+        checks = compile_hlsl_program(program)
+        assert runs == expected_runs, name
+        assert [(c.validator, c.ok, c.findings) for c in checks] == [
+            ("glslang", True, []),
+            ("spirv-val", True, []),
+            ("spirv-val", True, []),
+        ], name
+    # the quick compile of the second is what spirv-val rejects
+    (_, outputs) = real(
+        tools.find_tool(tools.GLSLANG) if tool == "cli" else workers.native_tools(),
+        NEEDS_LEGALIZING,
+        HLSL_ENTRIES,
+        tmp_path / "quick",
+        report_as=source,
+        legalize=False,
+    )
+    rejected = spirv.validate_spirv(
+        tools.find_tool(tools.SPIRV_VAL), outputs["fragment"], source, "entry 'frag'"
+    )
+    assert not rejected.ok
+    assert "Cannot store to OpTypeImage" in rejected.findings[0].message
+    # a front-end error is not compiled a second time: each entry is then compiled alone
+    runs.clear()
+    bad = write(tmp_path, "bad.hlsl", HLSL_BAD)
+    program = HlslProgram(HLSL_BAD, HLSL_ENTRIES, tmp_path / "bad", bad, {}, (tmp_path,), "")
+    assert not all(c.ok for c in compile_hlsl_program(program))
+    assert runs == [False]
 
 
 BAD_PROGRAMS = {
@@ -142,6 +213,32 @@ def test_spirv_val_findings_match_the_cli(tmp_path: Path, native: workers.Native
     assert lib.findings[0].message.startswith("entry 'vert': ")
     good = spirv.validate_spirv(native, outputs["vertex"], source, "entry 'vert'")
     assert good.ok and good.findings == []
+
+
+def test_identical_modules_are_validated_once(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    found = workers.NativeTools(limit=1)
+    try:
+        source = write(tmp_path, "good.hlsl", HLSL_GOOD)
+        _, outputs = glslang.compile_hlsl_program(
+            found, HLSL_GOOD, HLSL_ENTRIES, tmp_path / "w", report_as=source
+        )
+        broken = tmp_path / "broken.spv"
+        broken.write_bytes(outputs["vertex"].read_bytes()[:-4])
+        copy = tmp_path / "copy.spv"
+        copy.write_bytes(outputs["vertex"].read_bytes())
+        sent: list[str] = []
+        real = found._call
+        monkeypatch.setattr(found, "_call", lambda kind, *a: (sent.append(kind), real(kind, *a))[1])
+        verdicts = [
+            found.validate_spirv(spv).returncode
+            for spv in (outputs["vertex"], copy, broken, outputs["fragment"], broken)
+        ]
+        assert verdicts == [0, 0, 1, 0, 1]
+        assert sent == ["validate"] * 3  # the vertex module, the broken one, the fragment one
+    finally:
+        found.close()
 
 
 def test_a_dead_worker_is_a_failed_check_then_replaced(

@@ -198,6 +198,7 @@ def compile_hlsl(
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
     text: str | None = None,
+    legalize: bool = True,
 ) -> CheckResult:
     """Compile one HLSL entry point to SPIR-V (`-D -e <entry> -S <stage> -V`).
 
@@ -206,10 +207,12 @@ def compile_hlsl(
     Texture2D/SamplerState code compiles.
     report_as: the file to report (default `source`); files: message source name -> file.
     `tool`: the CLI, or the libraries (which read no file: `text` is the source's text).
+    legalize=False: `-Od`, without glslang's HLSL legalization passes (see plugin.compile_hlsl_program).
     """
     report = report_as or source
     names = {str(source): report, **(files or {})}
     args = ["-D", "--hlsl-dx9-compatible", "-e", entry, "-S", STAGE_FLAG[stage], "-V"]
+    args += [] if legalize else ["-Od"]
     args += [f"-I{d}" for d in include_dirs] + [str(source), "-o", str(spv)]
     start = time.perf_counter()
     if isinstance(tool, Tool):
@@ -244,13 +247,14 @@ def compile_hlsl_program(
     report_as: Path,
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
+    legalize: bool = True,
 ) -> tuple[CheckResult, dict[str, Path]]:
     """Compile a program's entry points (vertex, fragment) to SPIR-V in ONE glslang process,
     which also links the stages. glslang's HLSL start-up costs ~40 ms a process, more than the
     compile itself; `-e` names one entry for all stages, so each stage gets a copy of the source
     whose own entry is renamed to a common name by `#define`, and `#line 1` keeps line numbers.
     Returns the check and the SPIR-V file of each stage. `tool`: the CLI, or the libraries
-    (given the copies' texts, not files)."""
+    (given the copies' texts, not files). legalize=False: `-Od` (see plugin.compile_hlsl_program)."""
     workdir.mkdir(parents=True, exist_ok=True)
     staged: dict[str, Path] = {}
     units = []
@@ -266,6 +270,7 @@ def compile_hlsl_program(
     }
     names = {name: report_as for name in stage_of} | dict(files or {})
     args = ["-D", "--hlsl-dx9-compatible", "-e", ENTRY_ALIAS, "-V"]
+    args += [] if legalize else ["-Od"]
     args += [f"-I{d}" for d in include_dirs] + [str(p) for p in staged.values()]
     outputs = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
     start = time.perf_counter()

@@ -203,10 +203,11 @@ class Libraries:
         self.spirv_tools_version = (version or b"?").decode()
 
     def compile_hlsl(
-        self, units: list[tuple[str, str, str]], entry: str
+        self, units: list[tuple[str, str, str]], entry: str, legalize: bool = True
     ) -> tuple[int, str, dict[str, bytes]]:
         """glslangValidator -D --hlsl-dx9-compatible -e ENTRY -V over `units` (stage, name,
-        text), as one program: returns its exit code, stdout and each stage's SPIR-V."""
+        text), as one program: returns its exit code, stdout and each stage's SPIR-V.
+        legalize=False: as with `-Od` (no HLSL legalization passes; see plugin.py)."""
         out: list[str] = []
 
         def puts(text: bytes | None) -> None:  # the CLI's PutsIfNonEmpty
@@ -266,7 +267,7 @@ class Libraries:
             if compile_failed or link_failed:
                 out.append("SPIR-V is not generated for failed compile or link\n")
             else:
-                options = _SpvOptions()
+                options = _SpvOptions(disable_optimizer=not legalize)
                 words = ctypes.cast(program, ctypes.POINTER(_vp))
                 for stage, _, _ in sorted(units, key=lambda u: _STAGE[u[0]]):
                     # glslang_program_s.spirv is a std::vector the C API appends to, and the

@@ -215,23 +215,55 @@ class GlslangHlsl(Validator):
 
 def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
     """glslang to SPIR-V (all stages in one process), then spirv-val on each stage's module
-    (only when the compile succeeded)."""
+    (only when the compile succeeded).
+
+    glslang runs SPIRV-Tools' HLSL legalization passes (inlining, scalar replacement, dead
+    code and CFG clean-up) on every HLSL compile unless told `-Od`: ~90 % of the compile
+    (23 of 25 ms for a shipped program). They exist to turn HLSL that is not yet valid Vulkan
+    SPIR-V (resources in locals, structs or arguments) into valid SPIR-V, and do not make valid
+    SPIR-V invalid. So the program is first compiled without them; only when that fails (the
+    compile, or spirv-val on a stage) is it compiled again with them, as glslangValidator does
+    by default, and that run is the verdict. The front end's diagnostics are the same either
+    way (a front-end failure goes straight to the per-entry compiles); a program that passes
+    costs only the quick compile."""
+    quick = _hlsl_program_checks(program, legalize=False)
+    if quick is not None and all(check.ok for check in quick) and not _needs_legalizing(quick):
+        return quick
+    legalized = None if quick is None else _hlsl_program_checks(program, legalize=True)
+    if legalized is None:
+        # The front end failed. A failed multi-stage run can lose its messages (glslang even
+        # crashes on some broken inputs): compile each entry on its own for exact diagnostics.
+        return _hlsl_per_entry(program)
+    return legalized
+
+
+def _needs_legalizing(checks: list[CheckResult]) -> bool:
+    """glslangValidator -Od warns when the HLSL needs legalizing (an opaque type stored or
+    passed); the libraries' C API does not pass the warning on, and spirv-val then decides."""
+    return any(LEGALIZE_WARNING in f.message for check in checks for f in check.findings)
+
+
+LEGALIZE_WARNING = "need to transform to legalize"
+
+
+def _hlsl_program_checks(program: HlslProgram, legalize: bool) -> list[CheckResult] | None:
+    """The compile's check and each stage's spirv-val check; None if the compile failed."""
     from . import glslang, spirv
 
     glslang_tool, spirv_tool = _hlsl_tools(program.text)
+    workdir = program.workdir / ("legalized" if legalize else "quick")
     compiled, outputs = glslang.compile_hlsl_program(
         glslang_tool,
         program.text,
         program.entries,
-        program.workdir,
+        workdir,
         report_as=program.report_as,
         files=program.files,
         include_dirs=program.include_dirs,
+        legalize=legalize,
     )
     if not compiled.ok:
-        # A failed multi-stage run can lose its messages (glslang even crashes on some broken
-        # inputs): compile each entry on its own for exact diagnostics.
-        return _hlsl_per_entry(program)
+        return None
     return [compiled] + [
         spirv.validate_spirv(
             spirv_tool, outputs[stage], program.report_as, f"entry '{entry}'{program.label}"

@@ -12,6 +12,7 @@ Used unless SWAYGEN_GLSLANG or SWAYGEN_SPIRV_VAL names a binary (then the CLIs r
 from __future__ import annotations
 
 import atexit
+import hashlib
 import importlib.metadata
 import os
 import queue
@@ -20,6 +21,7 @@ import select
 import subprocess
 import sys
 import threading
+from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -28,6 +30,7 @@ from . import native, tools
 from .model import ValidatorUnavailable
 
 RUN_TIMEOUT_S = tools.RUN_TIMEOUT_S  # as long as a CLI run may take
+VERDICTS_KEPT = 8192  # spirv-val verdicts remembered by module hash (a long `serve` session)
 _INCLUDE = re.compile(r"^[ \t]*#[ \t]*include\b", re.MULTILINE)
 
 
@@ -113,6 +116,7 @@ class NativeTools:
         self._started = 0
         self._lock = threading.Lock()
         self._all: list[Worker] = []
+        self._verdicts: OrderedDict[bytes, tuple[int, str]] = OrderedDict()  # spirv-val's
         with self.borrow() as worker:  # fail now if the libraries do not load
             detail = worker.version
         self.description = (
@@ -195,10 +199,10 @@ class NativeTools:
         outputs: dict[str, Path],
         args: list[str],
     ) -> subprocess.CompletedProcess[str]:
-        """What `glslangValidator ARGS` (-D --hlsl-dx9-compatible -e ENTRY -V over the
+        """What `glslangValidator ARGS` (-D --hlsl-dx9-compatible -e ENTRY -V [-Od] over the
         units: stage, file name as given, text) prints and returns; writes `outputs`."""
         request = [(stage, str(name), text) for stage, name, text in units]
-        answer, died = self._call("compile", request, entry)
+        answer, died = self._call("compile", request, entry, "-Od" not in args)
         if answer is None:
             return subprocess.CompletedProcess(args, -1, "", f"glslang {died}")
         code, stdout, spirv = answer  # type: ignore[misc]
@@ -207,11 +211,24 @@ class NativeTools:
         return subprocess.CompletedProcess(args, code, stdout, "")
 
     def validate_spirv(self, spv: Path) -> subprocess.CompletedProcess[str]:
+        """What `spirv-val --target-env vulkan1.0 SPV` prints and returns. The verdict depends
+        on the module's bytes alone, and a build's keyword combinations and passes give many
+        identical modules (118 of the shipped specs' 448): each is validated once."""
         args = ["spirv-val", str(spv)]
-        answer, died = self._call("validate", spv.read_bytes())
-        if answer is None:
-            return subprocess.CompletedProcess(args, -1, "", f"spirv-val {died}")
-        code, output = answer  # type: ignore[misc]
+        module = spv.read_bytes()
+        key = hashlib.blake2b(module, digest_size=16).digest()
+        with self._lock:
+            known = self._verdicts.get(key)
+        if known is None:
+            answer, died = self._call("validate", module)
+            if answer is None:
+                return subprocess.CompletedProcess(args, -1, "", f"spirv-val {died}")
+            known = answer  # type: ignore[assignment]
+            with self._lock:
+                self._verdicts[key] = known
+                while len(self._verdicts) > VERDICTS_KEPT:
+                    self._verdicts.popitem(last=False)
+        code, output = known
         return subprocess.CompletedProcess(args, code, "", output)
 
     def close(self) -> None:
