@@ -100,7 +100,8 @@ def test_same_spirv_as_the_cli_for_the_shipped_specs(
         assert cli.ok and lib.ok, (program.workdir, cli.findings, lib.findings)
         assert cli.findings == lib.findings == []
         for stage in program.entries:
-            assert lib_out[stage].read_bytes() == cli_out[stage].read_bytes(), (program, stage)
+            # the CLI writes files; the libraries' modules stay in memory
+            assert lib_out[stage] == cli_out[stage].read_bytes(), (program, stage)
 
 
 # Stores a texture in a local and passes it to a function: valid HLSL whose SPIR-V is valid for
@@ -225,9 +226,9 @@ def test_identical_modules_are_validated_once(
             found, HLSL_GOOD, HLSL_ENTRIES, tmp_path / "w", report_as=source
         )
         broken = tmp_path / "broken.spv"
-        broken.write_bytes(outputs["vertex"].read_bytes()[:-4])
+        broken.write_bytes(outputs["vertex"][:-4])
         copy = tmp_path / "copy.spv"
-        copy.write_bytes(outputs["vertex"].read_bytes())
+        copy.write_bytes(outputs["vertex"])
         sent: list[str] = []
         real = found._call
         monkeypatch.setattr(found, "_call", lambda kind, *a: (sent.append(kind), real(kind, *a))[1])

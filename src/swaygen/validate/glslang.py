@@ -207,7 +207,8 @@ def compile_hlsl(
     Texture2D/SamplerState code compiles.
     report_as: the file to report (default `source`); files: message source name -> file.
     `tool`: the CLI, or the libraries (which read no file: `text` is the source's text).
-    legalize=False: `-Od`, without glslang's HLSL legalization passes (see plugin.compile_hlsl_program).
+    legalize=False: `-Od`, without glslang's HLSL legalization passes (see
+    plugin.compile_hlsl_program).
     """
     report = report_as or source
     names = {str(source): report, **(files or {})}
@@ -218,7 +219,10 @@ def compile_hlsl(
     if isinstance(tool, Tool):
         proc = tool.run(args)
     else:
-        proc = tool.compile_hlsl([(stage, source, text or "")], entry, {stage: spv}, args)
+        proc, modules = tool.compile_hlsl([(stage, source, text or "")], entry, args)
+        for module in modules.values():
+            spv.parent.mkdir(parents=True, exist_ok=True)
+            spv.write_bytes(module)
     seconds = time.perf_counter() - start
     lines = [line for line in proc.stdout.splitlines() if line.strip() != str(source)]
     messages = [_entry_point_error(m, entry, stage) for m in parse_messages(lines)]
@@ -248,14 +252,17 @@ def compile_hlsl_program(
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
     legalize: bool = True,
-) -> tuple[CheckResult, dict[str, Path]]:
+) -> tuple[CheckResult, dict[str, Path | bytes]]:
     """Compile a program's entry points (vertex, fragment) to SPIR-V in ONE glslang process,
     which also links the stages. glslang's HLSL start-up costs ~40 ms a process, more than the
     compile itself; `-e` names one entry for all stages, so each stage gets a copy of the source
     whose own entry is renamed to a common name by `#define`, and `#line 1` keeps line numbers.
-    Returns the check and the SPIR-V file of each stage. `tool`: the CLI, or the libraries
-    (given the copies' texts, not files). legalize=False: `-Od` (see plugin.compile_hlsl_program)."""
-    workdir.mkdir(parents=True, exist_ok=True)
+    Returns the check and each stage's SPIR-V: the CLI's file, or the libraries' bytes (they
+    are given the copies' texts and touch no file: making and removing a folder per program
+    cost more wall time than the compiles on this machine's disk). legalize=False: `-Od`
+    (see plugin.compile_hlsl_program)."""
+    if isinstance(tool, Tool):
+        workdir.mkdir(parents=True, exist_ok=True)
     staged: dict[str, Path] = {}
     units = []
     for stage, entry in entries.items():
@@ -272,12 +279,15 @@ def compile_hlsl_program(
     args = ["-D", "--hlsl-dx9-compatible", "-e", ENTRY_ALIAS, "-V"]
     args += [] if legalize else ["-Od"]
     args += [f"-I{d}" for d in include_dirs] + [str(p) for p in staged.values()]
-    outputs = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
+    outputs: dict[str, Path | bytes]
     start = time.perf_counter()
     if isinstance(tool, Tool):
         proc = tool.run(args, cwd=workdir)
+        files_out = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
+        outputs = {stage: path for stage, path in files_out.items() if path.is_file()}
     else:
-        proc = tool.compile_hlsl(units, ENTRY_ALIAS, outputs, args)
+        proc, modules = tool.compile_hlsl(units, ENTRY_ALIAS, args)
+        outputs = dict(modules)
     seconds = time.perf_counter() - start
     lines = [line for line in proc.stdout.splitlines() if line.strip() not in stage_of]
     messages = []
@@ -293,7 +303,7 @@ def compile_hlsl_program(
         proc.returncode != 0
         or any(m.severity == "error" for m in messages)
         or has_error_line(lines)
-        or not all(p.is_file() for p in outputs.values())
+        or set(outputs) != set(staged)
     )
     if failed and not any(f.severity == "error" for f in findings):
         why = f"compile failed (exit {proc.returncode}): " + output_tail(proc.stdout, proc.stderr)

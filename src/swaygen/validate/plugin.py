@@ -278,6 +278,7 @@ def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
     glslang_tool, spirv_tool = _hlsl_tools(program.text)
     source = program.workdir / "source.hlsl"
     if isinstance(glslang_tool, tools.Tool):
+        program.workdir.mkdir(parents=True, exist_ok=True)
         source.write_text(program.text, "utf-8")
     results: list[CheckResult] = []
     for stage, entry in program.entries.items():

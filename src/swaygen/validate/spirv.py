@@ -6,6 +6,7 @@ lines of the source, so findings carry no source line; the instruction follows, 
 
 from __future__ import annotations
 
+import tempfile
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -21,13 +22,21 @@ if TYPE_CHECKING:
 TARGET_ENV = "vulkan1.0"
 
 
-def validate_spirv(tool: Tool | NativeTools, spv: Path, source: Path, context: str) -> CheckResult:
-    """Run spirv-val (the CLI, or the library) on `spv`, compiled from `source`; `context`
-    (e.g. "entry 'vert'") prefixes each message, since the findings of several entry points
-    share one file."""
+def validate_spirv(
+    tool: Tool | NativeTools, spv: Path | bytes, source: Path, context: str
+) -> CheckResult:
+    """Run spirv-val (the CLI, or the library) on `spv` (a file, or a module's bytes),
+    compiled from `source`; `context` (e.g. "entry 'vert'") prefixes each message, since the
+    findings of several entry points share one file."""
     start = time.perf_counter()
     if isinstance(tool, Tool):
-        proc = tool.run(["--target-env", TARGET_ENV, str(spv)])
+        if isinstance(spv, bytes):  # the CLI reads a file
+            with tempfile.NamedTemporaryFile(suffix=".spv") as module:
+                module.write(spv)
+                module.flush()
+                proc = tool.run(["--target-env", TARGET_ENV, module.name])
+        else:
+            proc = tool.run(["--target-env", TARGET_ENV, str(spv)])
     else:
         proc = tool.validate_spirv(spv)  # the library runs under TARGET_ENV too
     seconds = time.perf_counter() - start

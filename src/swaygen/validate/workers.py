@@ -196,26 +196,24 @@ class NativeTools:
         self,
         units: Sequence[tuple[str, Path, str]],
         entry: str,
-        outputs: dict[str, Path],
         args: list[str],
-    ) -> subprocess.CompletedProcess[str]:
+    ) -> tuple[subprocess.CompletedProcess[str], dict[str, bytes]]:
         """What `glslangValidator ARGS` (-D --hlsl-dx9-compatible -e ENTRY -V [-Od] over the
-        units: stage, file name as given, text) prints and returns; writes `outputs`."""
+        units: stage, file name as given, text) prints and returns, and the SPIR-V it would
+        write for each stage."""
         request = [(stage, str(name), text) for stage, name, text in units]
         answer, died = self._call("compile", request, entry, "-Od" not in args)
         if answer is None:
-            return subprocess.CompletedProcess(args, -1, "", f"glslang {died}")
+            return subprocess.CompletedProcess(args, -1, "", f"glslang {died}"), {}
         code, stdout, spirv = answer  # type: ignore[misc]
-        for stage, module in spirv.items():
-            outputs[stage].write_bytes(module)
-        return subprocess.CompletedProcess(args, code, stdout, "")
+        return subprocess.CompletedProcess(args, code, stdout, ""), spirv
 
-    def validate_spirv(self, spv: Path) -> subprocess.CompletedProcess[str]:
+    def validate_spirv(self, spv: Path | bytes) -> subprocess.CompletedProcess[str]:
         """What `spirv-val --target-env vulkan1.0 SPV` prints and returns. The verdict depends
         on the module's bytes alone, and a build's keyword combinations and passes give many
         identical modules (118 of the shipped specs' 448): each is validated once."""
-        args = ["spirv-val", str(spv)]
-        module = spv.read_bytes()
+        args = ["spirv-val", "-" if isinstance(spv, bytes) else str(spv)]
+        module = spv if isinstance(spv, bytes) else spv.read_bytes()
         key = hashlib.blake2b(module, digest_size=16).digest()
         with self._lock:
             known = self._verdicts.get(key)
