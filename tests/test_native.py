@@ -10,6 +10,11 @@ from pathlib import Path
 
 import pytest
 from test_validate import (
+    GLSL100_FRAG,
+    GLSL100_FRAG_UNDECLARED,
+    GLSL100_VERT,
+    GLSL300_FRAG,
+    GLSL300_VERT_UNDECLARED,
     HLSL_BAD,
     HLSL_ENTRIES,
     HLSL_GOOD,
@@ -165,6 +170,49 @@ def test_programs_are_legalized_only_when_they_need_it(
     program = HlslProgram(HLSL_BAD, HLSL_ENTRIES, tmp_path / "bad", bad, {}, (tmp_path,), "")
     assert not all(c.ok for c in compile_hlsl_program(program))
     assert runs == [False]
+
+
+GLSL_CASES = {
+    "good 1.00": ("vertex", GLSL100_VERT),
+    "good 3.00": ("fragment", GLSL300_FRAG),
+    "undeclared": ("fragment", GLSL100_FRAG_UNDECLARED),
+    "undeclared 3.00": ("vertex", GLSL300_VERT_UNDECLARED),
+    "no precision": ("fragment", GLSL100_FRAG.replace("precision mediump float;", "")),
+    "syntax": ("vertex", GLSL100_VERT.replace(";", "", 1)),
+    "3.00 only": ("vertex", GLSL100_VERT.replace("void main", "flat out float f;\nvoid main")),
+    "bad version": ("vertex", GLSL100_VERT.replace("#version 100", "#version 999")),
+    "warning": (
+        "vertex",
+        "#version 100\n#extension GL_OES_no_such_thing : warn\n" + GLSL100_VERT[13:],
+    ),
+}
+
+
+def test_glsl_findings_match_the_cli(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """GLSL ES compiled by the libraries: the same verdicts and findings as the CLI batch."""
+    units = [
+        glslang.GlslUnit(stage, text, tmp_path / f"{name}.glsl")
+        for name, (stage, text) in GLSL_CASES.items()
+    ]
+    lib = glslang.compile_glsl(units, tmp_path / "lib")
+    assert not (tmp_path / "lib").exists()  # the libraries read no file
+    monkeypatch.setattr(workers, "native_tools", lambda: None)
+    cli = glslang.compile_glsl(units, tmp_path / "cli")
+    assert [(c.ok, c.findings) for c in lib] == [(c.ok, c.findings) for c in cli]
+    verdicts = {name: check.ok for name, check in zip(GLSL_CASES, lib, strict=True)}
+    assert verdicts == {
+        "good 1.00": True,
+        "good 3.00": True,
+        "undeclared": False,
+        "undeclared 3.00": False,
+        "no precision": False,
+        "syntax": False,
+        "3.00 only": False,
+        "bad version": False,
+        "warning": True,
+    }
+    assert [f.severity for f in lib[-1].findings] == ["warning"]
+    assert all(f.line is not None for check in lib[2:7] for f in check.findings), lib
 
 
 BAD_PROGRAMS = {

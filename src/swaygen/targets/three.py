@@ -238,13 +238,11 @@ class ThreeChunks(Validator):
         return f"glslangValidator {tool.version} ({tool.path})"
 
     def plan(self, work, run) -> None:
-        from swaygen.validate import glslang, tools
+        from swaygen.validate.glslang import GlslUnit
         from swaygen.validate.model import CheckResult, Finding
+        from swaygen.validate.plugin import submit_glsl
 
-        tool = tools.find_tool(tools.GLSLANG)
-        directory = run.tmp / "three"
-        directory.mkdir(exist_ok=True)
-        staged: list[tuple[str, Path]] = []
+        units: list[GlslUnit] = []
         owners: list[int] = []
         for w in work:
             module = Path(w.job.files["module"])
@@ -255,18 +253,9 @@ class ThreeChunks(Validator):
                 continue
             for group in (name for name in chunks if name.startswith("group")):
                 for defines in COLOR_CASES.values():
-                    name = f"{len(staged):04d}.vert"
-                    (directory / name).write_text(stub_program(chunks, group, defines), "utf-8")
-                    staged.append((name, module))
+                    units.append(GlslUnit("vertex", stub_program(chunks, group, defines), module))
                     owners.append(w.index)
-        if not staged:
-            return
-
-        def batch():
-            checks = glslang.compile_glsl_batch(tool, directory, staged)
-            return list(zip(owners, checks, strict=True))
-
-        run.submit(owners, batch)
+        submit_glsl(run, units, owners, run.tmp / "three")
 
 
 class NodeCheck(Validator):

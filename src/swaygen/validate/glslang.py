@@ -9,7 +9,6 @@ file's messages: `ERROR: 0:4: 'x' : undeclared identifier` (GLSL: string index 0
 from __future__ import annotations
 
 import re
-import shutil
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -136,22 +135,42 @@ def output_tail(proc_stdout: str, proc_stderr: str, limit: int = 600) -> str:
 # --- GLSL ES ------------------------------------------------------------------------------
 
 
-def stage_glsl(sources: Sequence[tuple[Path, str]], directory: Path, start: int = 0) -> list[str]:
-    """Give each source a short name with its stage extension (symlink, or copy).
+@dataclass(frozen=True)
+class GlslUnit:
+    """One GLSL ES file to compile on its own: its stage, text, and the file findings name."""
 
-    glslang picks the stage from the extension, and short plain names make the header lines
-    of the batch output unambiguous whatever the real paths look like.
-    """
-    names = []
-    for i, (source, stage) in enumerate(sources, start):
-        name = f"{i:04d}.{GLSL_EXT[stage]}"
-        target = directory / name
-        try:
-            target.symlink_to(source.resolve())
-        except OSError:
-            shutil.copyfile(source, target)
-        names.append(name)
-    return names
+    stage: str  # 'vertex' | 'fragment'
+    text: str
+    source: Path
+
+
+def compile_glsl(units: Sequence[GlslUnit], directory: Path, first: int = 0) -> list[CheckResult]:
+    """Compile each unit on its own, as `glslangValidator FILE...` does: by the libraries in a
+    worker (`workers.native_tools`), or by one CLI batch over copies written to `directory`
+    (named from `first` on, so several batches can share it)."""
+    from . import tools, workers
+
+    native = workers.native_tools()
+    if native is None:
+        directory.mkdir(parents=True, exist_ok=True)
+        staged = []
+        for i, unit in enumerate(units, first):
+            # short plain names make the header lines of the batch output unambiguous;
+            # glslang picks the stage from the extension
+            name = f"{i:04d}.{GLSL_EXT[unit.stage]}"
+            (directory / name).write_text(unit.text, "utf-8")
+            staged.append((name, unit.source))
+        return compile_glsl_batch(tools.find_tool(tools.GLSLANG), directory, staged)
+    start = time.perf_counter()
+    answers = native.compile_glsl([(unit.stage, unit.text) for unit in units])
+    seconds = (time.perf_counter() - start) / max(1, len(units))  # amortised over the batch
+    if isinstance(answers, str):  # the worker died
+        why = f"glslang batch failed: {answers}"
+        return [failure("glslang", unit.source, why, seconds) for unit in units]
+    return [
+        _glsl_result(log.splitlines(), unit.source, seconds, failed=not parsed)
+        for (parsed, log), unit in zip(answers, units, strict=True)
+    ]
 
 
 def compile_glsl_batch(
@@ -176,9 +195,11 @@ def compile_glsl_batch(
     return [_glsl_result(sections[name], source, seconds) for name, source in staged]
 
 
-def _glsl_result(lines: list[str], source: Path, seconds: float) -> CheckResult:
+def _glsl_result(
+    lines: list[str], source: Path, seconds: float, failed: bool = False
+) -> CheckResult:
     findings = to_findings("glslang", parse_messages(lines), source, {})
-    failed = has_error_line(lines)
+    failed = failed or has_error_line(lines)
     if failed and not any(f.severity == "error" for f in findings):
         findings.append(Finding("glslang", source, None, None, "error", " ".join(lines).strip()))
     return CheckResult("glslang", source, not failed, findings, seconds)

@@ -44,6 +44,7 @@ import sys
 
 # glslang_c_shader_types.h
 _STAGE = {"vertex": 0, "fragment": 4}  # GLSLANG_STAGE_VERTEX / _FRAGMENT (EShLanguage)
+_SOURCE_GLSL, _CLIENT_NONE, _TARGET_NONE = 1, 0, 0
 _SOURCE_HLSL, _CLIENT_VULKAN, _VULKAN_1_0, _TARGET_SPV, _SPV_1_0 = 2, 1, 1 << 22, 1, 1 << 16
 _NO_PROFILE = 1  # ENoProfile
 # glslangValidator -V -D --hlsl-dx9-compatible: SPIR-V rules, Vulkan rules, HLSL, DX9 compat.
@@ -286,6 +287,49 @@ class Libraries:
             for shader in shaders:
                 self.shader_delete(shader)
 
+    def compile_glsl(self, units: list[tuple[str, str]]) -> list[tuple[bool, str]]:
+        """`glslangValidator FILE...` (no options: GLSL, each file compiled on its own, not
+        linked) over `units` (stage, text): each one's verdict and what the CLI prints under
+        its file name. Unnamed strings, as the CLI's: messages say `0:LINE`."""
+        answers = []
+        for stage, text in units:
+            code = text.encode("utf-8")
+            given = _Input(
+                language=_SOURCE_GLSL,
+                stage=_STAGE[stage],
+                client=_CLIENT_NONE,
+                target_language=_TARGET_NONE,
+                code=code,
+                default_version=_DEFAULT_VERSION,
+                default_profile=_NO_PROFILE,
+                messages=0,  # EShMsgDefault
+                resource=self.resource,
+            )
+            shader = self.shader_create(ctypes.byref(given))
+            try:
+                tshader = ctypes.cast(shader, ctypes.POINTER(_vp))[0]
+                strings = (ctypes.c_char_p * 1)(code)
+                self.set_strings(tshader, strings, None, None, 1)
+                parsed = self.parse(
+                    tshader,
+                    self.resource,
+                    _DEFAULT_VERSION,
+                    _NO_PROFILE,
+                    False,
+                    False,
+                    0,
+                    ctypes.addressof(self._forbid),
+                )
+                log = b"".join(
+                    text + b"\n"
+                    for text in (self.shader_log(shader), self.shader_debug_log(shader))
+                    if text
+                )
+                answers.append((bool(parsed), log.decode("utf-8", "replace")))
+            finally:
+                self.shader_delete(shader)
+        return answers
+
     def validate_spirv(self, module: bytes) -> tuple[int, str]:
         """spirv-val --target-env vulkan1.0: exit code and output, as the CLI prints them."""
         if len(module) % 4:
@@ -346,6 +390,8 @@ def serve(glslang_lib: str, spirv_tools_lib: str) -> None:
             return
         if kind == "compile":
             send(answers, libs.compile_hlsl(*args))
+        elif kind == "glsl":
+            send(answers, libs.compile_glsl(*args))
         elif kind == "validate":
             send(answers, libs.validate_spirv(*args))
         else:  # not a request of workers.py: end, so the caller sees a dead worker at once

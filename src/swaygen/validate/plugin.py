@@ -92,41 +92,50 @@ class Validator:
 
 
 class GlslangGlsl(Validator):
-    """glslangValidator over GLSL ES: every file of the run in one batch (each compiled
-    alone). No `-l` link of each pair: Mesa links every pair, and catches every interface
+    """glslang over GLSL ES, each file compiled alone: from its library in the workers, or one
+    glslangValidator batch for the run (`submit_glsl`). No `-l` link of each pair: Mesa links every pair, and catches every interface
     mismatch that `glslang -l` does and more (tests/test_validate.py pins them)."""
 
     name = "glslang-glsl"
 
     def prepare(self) -> str:
-        from . import tools
+        from . import tools, workers
 
         tool = tools.find_tool(tools.GLSLANG)
+        if workers.native_tools() is not None:
+            return f"glslang {tool.version} from its library (as glslangValidator {tool.path})"
         return f"glslangValidator {tool.version} ({tool.path})"
 
     def plan(self, work: list[Work], run: Run) -> None:
-        from . import glslang, tools
+        from .glslang import GlslUnit
 
-        tool = tools.find_tool(tools.GLSLANG)
-        directory = run.tmp / "glsl"
-        directory.mkdir(exist_ok=True)
-        staged: list[tuple[str, Path]] = []
+        units: list[GlslUnit] = []
         owners: list[int] = []
         for w in work:
-            paths = [Path(w.job.files[stage]) for stage in STAGES]
-            names = glslang.stage_glsl(
-                list(zip(paths, STAGES, strict=True)), directory, len(staged)
-            )
-            staged += list(zip(names, paths, strict=True))
-            owners += [w.index] * len(paths)
-        if not staged:
-            return
+            for stage in STAGES:
+                units.append(GlslUnit(stage, w.texts[stage], Path(w.job.files[stage])))
+                owners.append(w.index)
+        submit_glsl(run, units, owners, run.tmp / "glsl")
 
-        def batch() -> Checks:
-            checks = glslang.compile_glsl_batch(tool, directory, staged)
-            return list(zip(owners, checks, strict=True))
 
-        run.submit(owners, batch)
+def submit_glsl(run: Run, units: list, owners: list[int], directory: Path) -> None:
+    """Compile GLSL units on their own (`glslang.compile_glsl`), unit i's check belonging to
+    job owners[i]: one CLI batch, or as many pieces as there are library workers."""
+    from . import glslang, workers
+
+    if not units:
+        return
+    native = workers.native_tools()
+    pieces = 1 if native is None else min(native.limit, len(units))
+    size = -(-len(units) // pieces)
+    for first in range(0, len(units), size):
+        part, part_owners = units[first : first + size], owners[first : first + size]
+
+        def batch(part=part, part_owners=part_owners, first=first) -> Checks:
+            checks = glslang.compile_glsl(part, directory, first)
+            return list(zip(part_owners, checks, strict=True))
+
+        run.submit(part_owners, batch)
 
 
 class MesaGlsl(Validator):

@@ -208,6 +208,12 @@ class NativeTools:
         code, stdout, spirv = answer  # type: ignore[misc]
         return subprocess.CompletedProcess(args, code, stdout, ""), spirv
 
+    def compile_glsl(self, units: Sequence[tuple[str, str]]) -> list[tuple[bool, str]] | str:
+        """Each (stage, text) compiled as `glslangValidator FILE` would: (parsed, its
+        messages); or why the worker died."""
+        answer, died = self._call("glsl", list(units))
+        return f"glslang {died}" if answer is None else answer  # type: ignore[return-value]
+
     def validate_spirv(self, spv: Path | bytes) -> subprocess.CompletedProcess[str]:
         """What `spirv-val --target-env vulkan1.0 SPV` prints and returns. The verdict depends
         on the module's bytes alone, and a build's keyword combinations and passes give many

@@ -126,24 +126,14 @@ class GodotFallback(Validator):
         return f"glslangValidator {tool.version} on a GLSL translation (not Godot itself)"
 
     def plan(self, work: list[Work], run: Run) -> None:
-        from swaygen.validate import glslang, tools
+        from swaygen.validate.glslang import GlslUnit
+        from swaygen.validate.plugin import submit_glsl
 
-        tool = tools.find_tool(tools.GLSLANG)
-        directory = run.tmp / "godot"
-        directory.mkdir(exist_ok=True)
-        staged = []
-        for w in work:
-            name = f"{w.index:04d}.frag"
-            (directory / name).write_text(translate(w.texts["module"]), "utf-8")
-            staged.append((name, Path(w.job.files["module"])))
-        owners = [w.index for w in work]
-
-        def batch() -> Checks:
-            return list(
-                zip(owners, glslang.compile_glsl_batch(tool, directory, staged), strict=True)
-            )
-
-        run.submit(owners, batch)
+        units = [
+            GlslUnit("fragment", translate(w.texts["module"]), Path(w.job.files["module"]))
+            for w in work
+        ]
+        submit_glsl(run, units, [w.index for w in work], run.tmp / "godot")
 
 
 ENGINE = GodotEngineCheck()
