@@ -387,14 +387,19 @@ def build(
         raise click.UsageError("--depfile does not go with --check, which writes nothing")
     _start_report(report_format, report_file)
     will_validate = not (no_validate or check or list_only)
-    if will_validate and (not targets or "wgsl" in targets):
+    if will_validate:
         from swaygen.cache import CACHE_FILE
 
         if no_cache or not (Path(out_dir) / CACHE_FILE).is_file():
-            # Nothing cached: naga will run, so its device (~1 s) opens during codegen.
-            from swaygen.validate import naga
+            # Nothing cached: the validators will run, so their worker processes start (and
+            # naga's device, ~0.5 s, opens) during codegen.
+            from swaygen.validate import workers
 
-            naga.start_early()
+            workers.start_early()
+            if not targets or "wgsl" in targets:
+                from swaygen.validate import naga
+
+                naga.start_early()
     t0 = time.perf_counter()
     result = run_build(
         list(sources) or None,

@@ -140,6 +140,23 @@ class NativeTools:
             raise ValidatorUnavailable(f"glslang/SPIRV-Tools libraries do not load: {detail}")
         return worker
 
+    def warm(self) -> None:
+        """Start every worker the limit allows, now (for `start_early`)."""
+        while True:
+            with self._lock:
+                if self._started >= self.limit:
+                    return
+                self._started += 1
+            try:
+                worker = self._start()
+            except (ValidatorUnavailable, OSError):
+                with self._lock:
+                    self._started -= 1
+                return  # the first real use reports it
+            with self._lock:
+                self._all.append(worker)
+            self._idle.put(worker)
+
     def _acquire(self) -> Worker:
         while True:
             try:
@@ -248,6 +265,24 @@ def has_include(text: str) -> bool:
 
 _tools: NativeTools | None = None
 _tools_lock = threading.Lock()
+
+
+def start_early() -> threading.Thread:
+    """Start the workers in the background, so that they load the libraries while swaygen
+    generates code (the thread only waits on their pipes). A failure is left for the first
+    real use to report."""
+
+    def start() -> None:
+        try:
+            tools = native_tools()
+        except ValidatorUnavailable:
+            return
+        if tools is not None:
+            tools.warm()
+
+    thread = threading.Thread(target=start, name="swaygen-glslang-start", daemon=True)
+    thread.start()
+    return thread
 
 
 def native_tools() -> NativeTools | None:
