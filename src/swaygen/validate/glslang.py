@@ -9,7 +9,6 @@ file's messages: `ERROR: 0:4: 'x' : undeclared identifier` (GLSL: string index 0
 from __future__ import annotations
 
 import re
-import shutil
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -136,22 +135,42 @@ def output_tail(proc_stdout: str, proc_stderr: str, limit: int = 600) -> str:
 # --- GLSL ES ------------------------------------------------------------------------------
 
 
-def stage_glsl(sources: Sequence[tuple[Path, str]], directory: Path, start: int = 0) -> list[str]:
-    """Give each source a short name with its stage extension (symlink, or copy).
+@dataclass(frozen=True)
+class GlslUnit:
+    """One GLSL ES file to compile on its own: its stage, text, and the file findings name."""
 
-    glslang picks the stage from the extension, and short plain names make the header lines
-    of the batch output unambiguous whatever the real paths look like.
-    """
-    names = []
-    for i, (source, stage) in enumerate(sources, start):
-        name = f"{i:04d}.{GLSL_EXT[stage]}"
-        target = directory / name
-        try:
-            target.symlink_to(source.resolve())
-        except OSError:
-            shutil.copyfile(source, target)
-        names.append(name)
-    return names
+    stage: str  # 'vertex' | 'fragment'
+    text: str
+    source: Path
+
+
+def compile_glsl(units: Sequence[GlslUnit], directory: Path, first: int = 0) -> list[CheckResult]:
+    """Compile each unit on its own, as `glslangValidator FILE...` does: by the libraries in a
+    worker (`workers.native_tools`), or by one CLI batch over copies written to `directory`
+    (named from `first` on, so several batches can share it)."""
+    from . import tools, workers
+
+    native = workers.native_tools()
+    if native is None:
+        directory.mkdir(parents=True, exist_ok=True)
+        staged = []
+        for i, unit in enumerate(units, first):
+            # short plain names make the header lines of the batch output unambiguous;
+            # glslang picks the stage from the extension
+            name = f"{i:04d}.{GLSL_EXT[unit.stage]}"
+            (directory / name).write_text(unit.text, "utf-8")
+            staged.append((name, unit.source))
+        return compile_glsl_batch(tools.find_tool(tools.GLSLANG), directory, staged)
+    start = time.perf_counter()
+    answers = native.compile_glsl([(unit.stage, unit.text) for unit in units])
+    seconds = (time.perf_counter() - start) / max(1, len(units))  # amortised over the batch
+    if isinstance(answers, str):  # the worker died
+        why = f"glslang batch failed: {answers}"
+        return [failure("glslang", unit.source, why, seconds) for unit in units]
+    return [
+        _glsl_result(log.splitlines(), unit.source, seconds, failed=not parsed)
+        for (parsed, log), unit in zip(answers, units, strict=True)
+    ]
 
 
 def compile_glsl_batch(
@@ -176,9 +195,11 @@ def compile_glsl_batch(
     return [_glsl_result(sections[name], source, seconds) for name, source in staged]
 
 
-def _glsl_result(lines: list[str], source: Path, seconds: float) -> CheckResult:
+def _glsl_result(
+    lines: list[str], source: Path, seconds: float, failed: bool = False
+) -> CheckResult:
     findings = to_findings("glslang", parse_messages(lines), source, {})
-    failed = has_error_line(lines)
+    failed = failed or has_error_line(lines)
     if failed and not any(f.severity == "error" for f in findings):
         findings.append(Finding("glslang", source, None, None, "error", " ".join(lines).strip()))
     return CheckResult("glslang", source, not failed, findings, seconds)
@@ -198,6 +219,7 @@ def compile_hlsl(
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
     text: str | None = None,
+    legalize: bool = True,
 ) -> CheckResult:
     """Compile one HLSL entry point to SPIR-V (`-D -e <entry> -S <stage> -V`).
 
@@ -206,16 +228,22 @@ def compile_hlsl(
     Texture2D/SamplerState code compiles.
     report_as: the file to report (default `source`); files: message source name -> file.
     `tool`: the CLI, or the libraries (which read no file: `text` is the source's text).
+    legalize=False: `-Od`, without glslang's HLSL legalization passes (see
+    plugin.compile_hlsl_program).
     """
     report = report_as or source
     names = {str(source): report, **(files or {})}
     args = ["-D", "--hlsl-dx9-compatible", "-e", entry, "-S", STAGE_FLAG[stage], "-V"]
+    args += [] if legalize else ["-Od"]
     args += [f"-I{d}" for d in include_dirs] + [str(source), "-o", str(spv)]
     start = time.perf_counter()
     if isinstance(tool, Tool):
         proc = tool.run(args)
     else:
-        proc = tool.compile_hlsl([(stage, source, text or "")], entry, {stage: spv}, args)
+        proc, modules = tool.compile_hlsl([(stage, source, text or "")], entry, args)
+        for module in modules.values():
+            spv.parent.mkdir(parents=True, exist_ok=True)
+            spv.write_bytes(module)
     seconds = time.perf_counter() - start
     lines = [line for line in proc.stdout.splitlines() if line.strip() != str(source)]
     messages = [_entry_point_error(m, entry, stage) for m in parse_messages(lines)]
@@ -244,14 +272,18 @@ def compile_hlsl_program(
     report_as: Path,
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
-) -> tuple[CheckResult, dict[str, Path]]:
+    legalize: bool = True,
+) -> tuple[CheckResult, dict[str, Path | bytes]]:
     """Compile a program's entry points (vertex, fragment) to SPIR-V in ONE glslang process,
     which also links the stages. glslang's HLSL start-up costs ~40 ms a process, more than the
     compile itself; `-e` names one entry for all stages, so each stage gets a copy of the source
     whose own entry is renamed to a common name by `#define`, and `#line 1` keeps line numbers.
-    Returns the check and the SPIR-V file of each stage. `tool`: the CLI, or the libraries
-    (given the copies' texts, not files)."""
-    workdir.mkdir(parents=True, exist_ok=True)
+    Returns the check and each stage's SPIR-V: the CLI's file, or the libraries' bytes (they
+    are given the copies' texts and touch no file: making and removing a folder per program
+    cost more wall time than the compiles on this machine's disk). legalize=False: `-Od`
+    (see plugin.compile_hlsl_program)."""
+    if isinstance(tool, Tool):
+        workdir.mkdir(parents=True, exist_ok=True)
     staged: dict[str, Path] = {}
     units = []
     for stage, entry in entries.items():
@@ -266,13 +298,17 @@ def compile_hlsl_program(
     }
     names = {name: report_as for name in stage_of} | dict(files or {})
     args = ["-D", "--hlsl-dx9-compatible", "-e", ENTRY_ALIAS, "-V"]
+    args += [] if legalize else ["-Od"]
     args += [f"-I{d}" for d in include_dirs] + [str(p) for p in staged.values()]
-    outputs = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
+    outputs: dict[str, Path | bytes]
     start = time.perf_counter()
     if isinstance(tool, Tool):
         proc = tool.run(args, cwd=workdir)
+        files_out = {stage: workdir / f"{STAGE_FLAG[stage]}.spv" for stage in staged}
+        outputs = {stage: path for stage, path in files_out.items() if path.is_file()}
     else:
-        proc = tool.compile_hlsl(units, ENTRY_ALIAS, outputs, args)
+        proc, modules = tool.compile_hlsl(units, ENTRY_ALIAS, args)
+        outputs = dict(modules)
     seconds = time.perf_counter() - start
     lines = [line for line in proc.stdout.splitlines() if line.strip() not in stage_of]
     messages = []
@@ -288,7 +324,7 @@ def compile_hlsl_program(
         proc.returncode != 0
         or any(m.severity == "error" for m in messages)
         or has_error_line(lines)
-        or not all(p.is_file() for p in outputs.values())
+        or set(outputs) != set(staged)
     )
     if failed and not any(f.severity == "error" for f in findings):
         why = f"compile failed (exit {proc.returncode}): " + output_tail(proc.stdout, proc.stderr)

@@ -92,41 +92,50 @@ class Validator:
 
 
 class GlslangGlsl(Validator):
-    """glslangValidator over GLSL ES: every file of the run in one batch (each compiled
-    alone). No `-l` link of each pair: Mesa links every pair, and catches every interface
+    """glslang over GLSL ES, each file compiled alone: from its library in the workers, or one
+    glslangValidator batch for the run (`submit_glsl`). No `-l` link of each pair: Mesa links every pair, and catches every interface
     mismatch that `glslang -l` does and more (tests/test_validate.py pins them)."""
 
     name = "glslang-glsl"
 
     def prepare(self) -> str:
-        from . import tools
+        from . import tools, workers
 
         tool = tools.find_tool(tools.GLSLANG)
+        if workers.native_tools() is not None:
+            return f"glslang {tool.version} from its library (as glslangValidator {tool.path})"
         return f"glslangValidator {tool.version} ({tool.path})"
 
     def plan(self, work: list[Work], run: Run) -> None:
-        from . import glslang, tools
+        from .glslang import GlslUnit
 
-        tool = tools.find_tool(tools.GLSLANG)
-        directory = run.tmp / "glsl"
-        directory.mkdir(exist_ok=True)
-        staged: list[tuple[str, Path]] = []
+        units: list[GlslUnit] = []
         owners: list[int] = []
         for w in work:
-            paths = [Path(w.job.files[stage]) for stage in STAGES]
-            names = glslang.stage_glsl(
-                list(zip(paths, STAGES, strict=True)), directory, len(staged)
-            )
-            staged += list(zip(names, paths, strict=True))
-            owners += [w.index] * len(paths)
-        if not staged:
-            return
+            for stage in STAGES:
+                units.append(GlslUnit(stage, w.texts[stage], Path(w.job.files[stage])))
+                owners.append(w.index)
+        submit_glsl(run, units, owners, run.tmp / "glsl")
 
-        def batch() -> Checks:
-            checks = glslang.compile_glsl_batch(tool, directory, staged)
-            return list(zip(owners, checks, strict=True))
 
-        run.submit(owners, batch)
+def submit_glsl(run: Run, units: list, owners: list[int], directory: Path) -> None:
+    """Compile GLSL units on their own (`glslang.compile_glsl`), unit i's check belonging to
+    job owners[i]: one CLI batch, or as many pieces as there are library workers."""
+    from . import glslang, workers
+
+    if not units:
+        return
+    native = workers.native_tools()
+    pieces = 1 if native is None else min(native.limit, len(units))
+    size = -(-len(units) // pieces)
+    for first in range(0, len(units), size):
+        part, part_owners = units[first : first + size], owners[first : first + size]
+
+        def batch(part=part, part_owners=part_owners, first=first) -> Checks:
+            checks = glslang.compile_glsl(part, directory, first)
+            return list(zip(part_owners, checks, strict=True))
+
+        run.submit(part_owners, batch)
 
 
 class MesaGlsl(Validator):
@@ -215,23 +224,55 @@ class GlslangHlsl(Validator):
 
 def compile_hlsl_program(program: HlslProgram) -> list[CheckResult]:
     """glslang to SPIR-V (all stages in one process), then spirv-val on each stage's module
-    (only when the compile succeeded)."""
+    (only when the compile succeeded).
+
+    glslang runs SPIRV-Tools' HLSL legalization passes (inlining, scalar replacement, dead
+    code and CFG clean-up) on every HLSL compile unless told `-Od`: ~90 % of the compile
+    (23 of 25 ms for a shipped program). They exist to turn HLSL that is not yet valid Vulkan
+    SPIR-V (resources in locals, structs or arguments) into valid SPIR-V, and do not make valid
+    SPIR-V invalid. So the program is first compiled without them; only when that fails (the
+    compile, or spirv-val on a stage) is it compiled again with them, as glslangValidator does
+    by default, and that run is the verdict. The front end's diagnostics are the same either
+    way (a front-end failure goes straight to the per-entry compiles); a program that passes
+    costs only the quick compile."""
+    quick = _hlsl_program_checks(program, legalize=False)
+    if quick is not None and all(check.ok for check in quick) and not _needs_legalizing(quick):
+        return quick
+    legalized = None if quick is None else _hlsl_program_checks(program, legalize=True)
+    if legalized is None:
+        # The front end failed. A failed multi-stage run can lose its messages (glslang even
+        # crashes on some broken inputs): compile each entry on its own for exact diagnostics.
+        return _hlsl_per_entry(program)
+    return legalized
+
+
+def _needs_legalizing(checks: list[CheckResult]) -> bool:
+    """glslangValidator -Od warns when the HLSL needs legalizing (an opaque type stored or
+    passed); the libraries' C API does not pass the warning on, and spirv-val then decides."""
+    return any(LEGALIZE_WARNING in f.message for check in checks for f in check.findings)
+
+
+LEGALIZE_WARNING = "need to transform to legalize"
+
+
+def _hlsl_program_checks(program: HlslProgram, legalize: bool) -> list[CheckResult] | None:
+    """The compile's check and each stage's spirv-val check; None if the compile failed."""
     from . import glslang, spirv
 
     glslang_tool, spirv_tool = _hlsl_tools(program.text)
+    workdir = program.workdir / ("legalized" if legalize else "quick")
     compiled, outputs = glslang.compile_hlsl_program(
         glslang_tool,
         program.text,
         program.entries,
-        program.workdir,
+        workdir,
         report_as=program.report_as,
         files=program.files,
         include_dirs=program.include_dirs,
+        legalize=legalize,
     )
     if not compiled.ok:
-        # A failed multi-stage run can lose its messages (glslang even crashes on some broken
-        # inputs): compile each entry on its own for exact diagnostics.
-        return _hlsl_per_entry(program)
+        return None
     return [compiled] + [
         spirv.validate_spirv(
             spirv_tool, outputs[stage], program.report_as, f"entry '{entry}'{program.label}"
@@ -246,6 +287,7 @@ def _hlsl_per_entry(program: HlslProgram) -> list[CheckResult]:
     glslang_tool, spirv_tool = _hlsl_tools(program.text)
     source = program.workdir / "source.hlsl"
     if isinstance(glslang_tool, tools.Tool):
+        program.workdir.mkdir(parents=True, exist_ok=True)
         source.write_text(program.text, "utf-8")
     results: list[CheckResult] = []
     for stage, entry in program.entries.items():

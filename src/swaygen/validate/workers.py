@@ -12,6 +12,7 @@ Used unless SWAYGEN_GLSLANG or SWAYGEN_SPIRV_VAL names a binary (then the CLIs r
 from __future__ import annotations
 
 import atexit
+import hashlib
 import importlib.metadata
 import os
 import queue
@@ -20,6 +21,7 @@ import select
 import subprocess
 import sys
 import threading
+from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -28,6 +30,7 @@ from . import native, tools
 from .model import ValidatorUnavailable
 
 RUN_TIMEOUT_S = tools.RUN_TIMEOUT_S  # as long as a CLI run may take
+VERDICTS_KEPT = 8192  # spirv-val verdicts remembered by module hash (a long `serve` session)
 _INCLUDE = re.compile(r"^[ \t]*#[ \t]*include\b", re.MULTILINE)
 
 
@@ -113,6 +116,7 @@ class NativeTools:
         self._started = 0
         self._lock = threading.Lock()
         self._all: list[Worker] = []
+        self._verdicts: OrderedDict[bytes, tuple[int, str]] = OrderedDict()  # spirv-val's
         with self.borrow() as worker:  # fail now if the libraries do not load
             detail = worker.version
         self.description = (
@@ -135,6 +139,23 @@ class NativeTools:
             worker.close()
             raise ValidatorUnavailable(f"glslang/SPIRV-Tools libraries do not load: {detail}")
         return worker
+
+    def warm(self) -> None:
+        """Start every worker the limit allows, now (for `start_early`)."""
+        while True:
+            with self._lock:
+                if self._started >= self.limit:
+                    return
+                self._started += 1
+            try:
+                worker = self._start()
+            except (ValidatorUnavailable, OSError):
+                with self._lock:
+                    self._started -= 1
+                return  # the first real use reports it
+            with self._lock:
+                self._all.append(worker)
+            self._idle.put(worker)
 
     def _acquire(self) -> Worker:
         while True:
@@ -192,26 +213,43 @@ class NativeTools:
         self,
         units: Sequence[tuple[str, Path, str]],
         entry: str,
-        outputs: dict[str, Path],
         args: list[str],
-    ) -> subprocess.CompletedProcess[str]:
-        """What `glslangValidator ARGS` (-D --hlsl-dx9-compatible -e ENTRY -V over the
-        units: stage, file name as given, text) prints and returns; writes `outputs`."""
+    ) -> tuple[subprocess.CompletedProcess[str], dict[str, bytes]]:
+        """What `glslangValidator ARGS` (-D --hlsl-dx9-compatible -e ENTRY -V [-Od] over the
+        units: stage, file name as given, text) prints and returns, and the SPIR-V it would
+        write for each stage."""
         request = [(stage, str(name), text) for stage, name, text in units]
-        answer, died = self._call("compile", request, entry)
+        answer, died = self._call("compile", request, entry, "-Od" not in args)
         if answer is None:
-            return subprocess.CompletedProcess(args, -1, "", f"glslang {died}")
+            return subprocess.CompletedProcess(args, -1, "", f"glslang {died}"), {}
         code, stdout, spirv = answer  # type: ignore[misc]
-        for stage, module in spirv.items():
-            outputs[stage].write_bytes(module)
-        return subprocess.CompletedProcess(args, code, stdout, "")
+        return subprocess.CompletedProcess(args, code, stdout, ""), spirv
 
-    def validate_spirv(self, spv: Path) -> subprocess.CompletedProcess[str]:
-        args = ["spirv-val", str(spv)]
-        answer, died = self._call("validate", spv.read_bytes())
-        if answer is None:
-            return subprocess.CompletedProcess(args, -1, "", f"spirv-val {died}")
-        code, output = answer  # type: ignore[misc]
+    def compile_glsl(self, units: Sequence[tuple[str, str]]) -> list[tuple[bool, str]] | str:
+        """Each (stage, text) compiled as `glslangValidator FILE` would: (parsed, its
+        messages); or why the worker died."""
+        answer, died = self._call("glsl", list(units))
+        return f"glslang {died}" if answer is None else answer  # type: ignore[return-value]
+
+    def validate_spirv(self, spv: Path | bytes) -> subprocess.CompletedProcess[str]:
+        """What `spirv-val --target-env vulkan1.0 SPV` prints and returns. The verdict depends
+        on the module's bytes alone, and a build's keyword combinations and passes give many
+        identical modules (118 of the shipped specs' 448): each is validated once."""
+        args = ["spirv-val", "-" if isinstance(spv, bytes) else str(spv)]
+        module = spv if isinstance(spv, bytes) else spv.read_bytes()
+        key = hashlib.blake2b(module, digest_size=16).digest()
+        with self._lock:
+            known = self._verdicts.get(key)
+        if known is None:
+            answer, died = self._call("validate", module)
+            if answer is None:
+                return subprocess.CompletedProcess(args, -1, "", f"spirv-val {died}")
+            known = answer  # type: ignore[assignment]
+            with self._lock:
+                self._verdicts[key] = known
+                while len(self._verdicts) > VERDICTS_KEPT:
+                    self._verdicts.popitem(last=False)
+        code, output = known
         return subprocess.CompletedProcess(args, code, "", output)
 
     def close(self) -> None:
@@ -227,6 +265,24 @@ def has_include(text: str) -> bool:
 
 _tools: NativeTools | None = None
 _tools_lock = threading.Lock()
+
+
+def start_early() -> threading.Thread:
+    """Start the workers in the background, so that they load the libraries while swaygen
+    generates code (the thread only waits on their pipes). A failure is left for the first
+    real use to report."""
+
+    def start() -> None:
+        try:
+            tools = native_tools()
+        except ValidatorUnavailable:
+            return
+        if tools is not None:
+            tools.warm()
+
+    thread = threading.Thread(target=start, name="swaygen-glslang-start", daemon=True)
+    thread.start()
+    return thread
 
 
 def native_tools() -> NativeTools | None:
