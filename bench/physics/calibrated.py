@@ -175,9 +175,9 @@ effect calibrated {{
 """
 
 
-def spirv_rows() -> dict[str, tuple[int, int]]:
-    """SPIR-V instructions (all, in function bodies) of the emitted HLSL vertex stage, compiled
-    as bench/spirv_cost.py does (glslang -D -V, spirv-opt -O)."""
+def spirv_rows() -> dict[str, tuple[int, int, int]]:
+    """SPIR-V instructions (all, in function bodies, OpFDiv among those) of the emitted HLSL
+    vertex stage, compiled as bench/spirv_cost.py does (glslang -D -V, spirv-opt -O)."""
     import sys
     import tempfile
     from pathlib import Path
@@ -583,7 +583,7 @@ def report(resonance_hz: float, ref_gain: str) -> None:
         print(f"| {name} | {n} |")
     print("\n| SPIR-V instructions, HLSL vertex stage (all / in function bodies) | |")
     print("|---|---|")
-    for name, (total, body) in spirv_rows().items():
+    for name, (total, body, _fdiv) in spirv_rows().items():
         print(f"| {name} | {total} / {body} |")
 
 
