@@ -90,11 +90,41 @@ def test_calibrated_terms_stay_under_100_ir_operations(bend):
         " blade_length)",
         "shot_ray(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
         " blade_length)",
-        "cloth_swing(shot_position, shot_vector, time, bend_stiffness, 1, 1)",
-        "cloth_dent(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 5000)",
+        "cloth_mode(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 1, 5000)",
     ):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
+    # cloth_mode as bench/physics counts it (its sizes uniforms, not constants): swing, dent
+    # and ringing in one term, at the budget
+    assert C.ir_ops(C.cloth_probe()) == 100
+
+
+def _j0(x: np.ndarray) -> np.ndarray:
+    """J0 by its power series (30 terms: exact to 1e-15 for x <= 2.5)."""
+    from math import factorial
+
+    return sum((-1) ** m * (x / 2) ** (2 * m) / factorial(m) ** 2 for m in range(30))
+
+
+def test_hanging_mode_is_the_chains_first_mode():
+    p = T.probe("vec3(hanging_mode(bend_stiffness), 0, 0)")
+    xi = np.linspace(0, 1, 201)
+    vertex = T.mesh_values(p.channels, np.zeros((len(xi), 3)), xi)
+    phi = T.displacement(p, sc.frame_inputs("cloth", np.zeros(1)), {}, vertex)[0, :, 0]
+    assert phi[0] == 0 and phi[-1] == pytest.approx(1, abs=1e-6)  # pinned edge, free edge
+    err = np.abs(phi - _j0(cloth.J01 * np.sqrt(1 - xi)))
+    assert 0.003 < err.max() < 0.0035  # the quadratic's error: 0.0034
+
+
+def test_cloth_mode_without_a_hit_is_still():
+    """No impulse (v.w = 0, as a shot slot an engine has not filled): no displacement at all,
+    and no NaN from the ringing, whose amplitude is the kick's speed over its frequency."""
+    p = C.cloth_probe()
+    t = np.arange(0, 1, 0.01)
+    rest = cloth.rest_grid().reshape(-1, 3)
+    vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
+    d = T.displacement(p, sc.frame_inputs("cloth", t, {"shot_scale": 0.0}), {}, vertex)
+    assert np.all(np.isfinite(d)) and np.abs(d).max() < 1e-9
 
 
 SPEC = """import std

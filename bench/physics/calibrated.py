@@ -432,21 +432,7 @@ def new_cost_rows() -> dict[str, int]:
                 params=PARAMS,
             )
         ),
-        "cloth_swing": ir_ops(
-            T.probe(
-                "cloth_swing(shot_position, shot_vector, time, loose, hang, width)",
-                layout="thesis",
-                params=PARAMS,
-            )
-        ),
-        "cloth_dent": ir_ops(
-            T.probe(
-                "cloth_dent(shot_position, shot_vector, hit_size, time, loose, hang, stretch)",
-                layout="thesis",
-                params=PARAMS,
-            )
-        ),
-        "cloth_mode (cloth_swing + cloth_dent)": ir_ops(cloth_probe()),
+        "cloth_mode": ir_ops(cloth_probe()),
         "touch_spring + bend_blade": ir_ops(touch_spring_probe()),
         "shot_mode + bend_blade": ir_ops(shot_probe()),
         "thesis touch * loose (spec/thesis/touch.sway)": ir_ops(
