@@ -12,7 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bench.physics import blade  # noqa: E402
+from bench.physics import blade, cloth  # noqa: E402
 from bench.physics import scenarios as sc  # noqa: E402
 from bench.physics import terms as T  # noqa: E402
 from swaygen.ir.evaluate import evaluate  # noqa: E402
@@ -84,3 +84,24 @@ def test_batched_evaluation_matches_the_ir_evaluator_frame_by_frame():
                 uniforms[name] = inputs[sem][i][None]  # (count = 1, 4)
         one = evaluate(p.node, uniforms, vertex)
         np.testing.assert_allclose(batched[i], one, rtol=1e-12, atol=1e-15)
+
+
+def test_the_finer_cloth_grid_is_kicked_over_the_references_area():
+    """bench/physics/resolution.py: cloth.py's own code at another grid size, kicked over the
+    reference's five cells of 0.05 m (the same impulse, 0.0125 m^3/s); at 21 x 21 that is the
+    reference's kick, 1 m/s on the centre node and its four neighbours."""
+    from bench.physics import resolution
+
+    same = resolution.grid_module(21)
+    assert same.M == 21 and same.DT == cloth.DT
+    w = resolution.kick_weights(same)
+    c = cloth.M // 2
+    kicked = np.zeros((21, 21))
+    for dr, dc in resolution.PLUS:
+        kicked[c + dr, c + dc] = 1
+    np.testing.assert_allclose(w, kicked, atol=1e-12)
+    fine = resolution.grid_module(41)
+    assert fine.M == 41 and fine.A == 0.025 and fine.DT == pytest.approx(5e-5)
+    w41 = resolution.kick_weights(fine)
+    assert (w41 * fine.A**2).sum() == pytest.approx(5 * cloth.A**2, rel=1e-12)
+    assert w41.max() == 1 and np.count_nonzero(w41) == 33  # 13 whole, 16 half, 4 quarter cells
