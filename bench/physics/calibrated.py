@@ -175,9 +175,9 @@ effect calibrated {{
 """
 
 
-def spirv_rows() -> dict[str, tuple[int, int]]:
-    """SPIR-V instructions (all, in function bodies) of the emitted HLSL vertex stage, compiled
-    as bench/spirv_cost.py does (glslang -D -V, spirv-opt -O)."""
+def spirv_rows() -> dict[str, tuple[int, int, int]]:
+    """SPIR-V instructions (all, in function bodies, OpFDiv among those) of the emitted HLSL
+    vertex stage, compiled as bench/spirv_cost.py does (glslang -D -V, spirv-opt -O)."""
     import sys
     import tempfile
     from pathlib import Path
@@ -432,21 +432,7 @@ def new_cost_rows() -> dict[str, int]:
                 params=PARAMS,
             )
         ),
-        "cloth_swing": ir_ops(
-            T.probe(
-                "cloth_swing(shot_position, shot_vector, time, loose, hang, width)",
-                layout="thesis",
-                params=PARAMS,
-            )
-        ),
-        "cloth_dent": ir_ops(
-            T.probe(
-                "cloth_dent(shot_position, shot_vector, hit_size, time, loose, hang, stretch)",
-                layout="thesis",
-                params=PARAMS,
-            )
-        ),
-        "cloth_mode (cloth_swing + cloth_dent)": ir_ops(cloth_probe()),
+        "cloth_mode": ir_ops(cloth_probe()),
         "touch_spring + bend_blade": ir_ops(touch_spring_probe()),
         "shot_mode + bend_blade": ir_ops(shot_probe()),
         "thesis touch * loose (spec/thesis/touch.sway)": ir_ops(
@@ -583,7 +569,7 @@ def report(resonance_hz: float, ref_gain: str) -> None:
         print(f"| {name} | {n} |")
     print("\n| SPIR-V instructions, HLSL vertex stage (all / in function bodies) | |")
     print("|---|---|")
-    for name, (total, body) in spirv_rows().items():
+    for name, (total, body, _fdiv) in spirv_rows().items():
         print(f"| {name} | {total} / {body} |")
 
 
