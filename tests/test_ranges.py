@@ -211,6 +211,10 @@ def _range(expr: str, decls: str = "") -> tuple:
         ("world_normal.y * 2", ((-2.0, 2.0),)),
         ("object_origin.x", ((-1e5, 1e5),)),
         ("uv1.y + r", ((-2.0, 4.0),)),
+        # the model matrix: each entry within a world coordinate, summed over the columns
+        ("(model * vec4(0, 0, 0, 1)).x", ((-1e5, 1e5),)),
+        ("transform_dir(model, vec3(0, r, 0)).y", ((-3e5, 3e5),)),
+        ("transform_point(model, vec3(r, 0, 0)).z", ((-4e5, 4e5),)),
     ],
 )
 def test_intervals(expr, expected):

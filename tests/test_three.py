@@ -233,12 +233,17 @@ def test_displaced_positions_in_three_js_match_the_ir(page, sin_error, spec, opt
 
 
 @pytest.mark.parametrize("model", ["rotated, scaled unevenly, translated", "mirrored"])
-def test_world_normal_object_origin_and_uv1_in_three_js_match_the_ir(page, sin_error, out, model):
-    """The effect of test_vertex_values (world_normal, object_origin, a uv1 channel) through
-    swayMaterial(): modelMatrix and the geometry's uv1 attribute."""
-    from test_vertex_values import MODELS, SPEC, model_case
+@pytest.mark.parametrize("spec", ["SPEC", "MODEL_SPEC"])
+def test_world_normal_object_origin_and_uv1_in_three_js_match_the_ir(
+    page, sin_error, out, model, spec
+):
+    """The effects of test_vertex_values (world_normal, object_origin, a uv1 channel; the model
+    matrix itself) through swayMaterial(): modelMatrix and the geometry's uv1 attribute."""
+    import test_vertex_values
+    from test_vertex_values import MODELS, model_case
 
-    (ce,) = compile_file(out / "pivot.sway", targets=["three"], text=SPEC)
+    text = getattr(test_vertex_values, spec)
+    (ce,) = compile_file(out / f"{spec.lower()}.sway", targets=["three"], text=text)
     (name, text), *_ = ce.variants[0].files["three"].values()
     (out / ce.name).mkdir(exist_ok=True)
     (out / ce.name / name).write_text(text, encoding="utf-8")  # served from `out`

@@ -107,6 +107,63 @@ def test_an_effect_reading_the_pivot_the_world_normal_and_uv1_passes(tmp_path):
     assert len(rows) == 14 and set(rows.values()) == {"ok"}  # 2 variants x 7 targets
 
 
+def test_an_effect_reading_the_model_matrix_passes(tmp_path):
+    """`model * v`, transform_point and transform_dir on every target within the bound, under
+    verify's random model matrices."""
+    from test_vertex_values import MODEL_SPEC
+
+    src = tmp_path / "frame.sway"
+    src.write_text(MODEL_SPEC)
+    result = _verify(str(src))
+    assert result.exit_code == 0, result.output
+    rows = _rows(result.output)
+    assert len(rows) == 14 and set(rows.values()) == {"ok"}  # 2 variants x 7 targets
+
+
+def test_a_transposed_matrix_product_fails_on_the_targets_that_print_it(tmp_path, monkeypatch):
+    """The bound is tight enough to see HLSL's mul(v, M) (a row vector: the transpose)."""
+    from test_vertex_values import MODEL_SPEC
+
+    from swaygen.targets.hlsl import HLSLDialect
+
+    monkeypatch.setattr(HLSLDialect, "matvec", lambda self, m, v: (f"mul({v}, {m})", 100))
+    src = tmp_path / "frame.sway"
+    src.write_text(MODEL_SPEC)
+    result = _verify(str(src), "--variant", "frame_discard")
+    assert result.exit_code == 1, result.output
+    rows = _rows(result.output)
+    assert {t for (_v, t), r in rows.items() if r == "FAIL"} == {"hlsl", "unity", "urp"}
+    assert len(rows) == 7
+
+
+def test_the_matrix_vector_bound_is_gamma_4_of_the_absolute_product():
+    """accuracy's rule for `m * v`: exact inputs give gamma_4 |M| |v| per row (Higham), inputs
+    off by em, ev add |M| ev + em (|v| + ev) and round with them; float32 stays inside."""
+    import numpy as np
+
+    from swaygen.ir.nodes import MAT4, VEC4, Node
+
+    node = Node("matvec", VEC4, (Node("vertex", MAT4, (), "model", None),) * 2, None, None)
+    rule = accuracy.rule_for({})
+    m = np.array([[2.0, 0, 0, 0], [0, -1, 0, 0], [0.5, 0, 4, 0], [3, -2, 1, 1]])  # columns
+    v = np.array([[1.0, 2, 3, 1]])
+    exact = (m.T @ v[0])[None]
+    zero = np.zeros((1, 16)), np.zeros((1, 4))
+    bound = rule(node, exact, [m.reshape(1, 16), v], list(zero))
+    assert np.array_equal(bound, accuracy.gamma(4) * (np.abs(m.T) @ np.abs(v[0]))[None])
+    # row 0: |2| 1 + |0.5| 3 + |3| 1; row 1: |-1| 2 + |-2| 1; row 2: |4| 3 + |1| 1; row 3: 1
+    assert np.allclose(bound / accuracy.gamma(4), [[6.5, 4, 13, 1]], rtol=1e-12, atol=0)
+    # random entries as float32 holds them, and their product in float32, against float64
+    rng = np.random.default_rng(5)
+    mats, vecs = rng.uniform(-1e3, 1e3, (4096, 16)), rng.uniform(-1e3, 1e3, (4096, 4))
+    m32, v32 = mats.astype(np.float32), vecs.astype(np.float32)
+    got = np.einsum("ncr,nc->nr", m32.reshape(-1, 4, 4), v32).astype(np.float64)
+    exact = np.einsum("ncr,nc->nr", mats.reshape(-1, 4, 4), vecs)
+    errs = [accuracy.representation_error(mats), accuracy.representation_error(vecs)]
+    bound = rule(node, exact, [mats, vecs], errs)
+    assert np.all(np.abs(got - exact) <= bound)
+
+
 def test_a_source_that_does_not_compile_is_exit_2(tmp_path):
     bad = tmp_path / "bad.sway"
     bad.write_text("effect e {\n  displace = vec3(1, 2)\n}\n")

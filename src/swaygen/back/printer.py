@@ -65,6 +65,11 @@ class Dialect:
     def index(self, array: str, idx: str) -> str:
         return f"{array}[{idx}]"
 
+    def matvec(self, matrix: str, vector: str) -> tuple[str, int]:
+        """A mat4 times a column vector (operands printed at PREC_MUL, the vector's
+        parenthesised at equal precedence), and the result's precedence."""
+        return f"{matrix} * {vector}", PREC_MUL
+
     def select(self, cond: str, yes: str, no: str) -> str:
         """`yes` where `cond` holds, else `no` (cond is a scalar bool; yes/no of one type)."""
         return f"({cond} ? {yes} : {no})"
@@ -240,6 +245,10 @@ class _Emitter:
             left = yield from self.operand(n.args[0], p)
             right = yield from self.operand(n.args[1], p + 1)
             return f"{left} {n.value} {right}", p
+        if op == "matvec":
+            matrix = yield from self.operand(n.args[0], PREC_MUL)
+            vector = yield from self.operand(n.args[1], PREC_MUL + 1)
+            return d.matvec(matrix, vector)
         if op == "compare":
             left = yield from self.operand(n.args[0], PREC_ADD)
             right = yield from self.operand(n.args[1], PREC_ADD)

@@ -13,7 +13,7 @@ from swaygen import __version__
 from swaygen.back.interface import VariantInterface
 from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
-from swaygen.ir.effect import EXTRA_VERTEX_VALUES, EffectIR
+from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FROM_MODEL, EffectIR
 from swaygen.ir.nodes import FLOAT, Node, walk
 from swaygen.resources import templates_dir
 
@@ -88,7 +88,7 @@ def variant_context(
         # the vertex values the displacement function takes only when it reads them (the
         # templates' vertex_values macros): world_normal and object_origin come from the
         # model matrix, passed in as `sway_model` (Godot's MODEL_MATRIX is not visible in
-        # functions), uv1 as `sway_uv1`
+        # functions), which is also how `model` reads; uv1 as `sway_uv1`
         "reads": reads_extra(displacement),
         "body": fn.lines,
         "result": fn.result,
@@ -167,9 +167,10 @@ def render_effect(
 
 
 def reads_extra(displacement: Node) -> set[str]:
-    """The EXTRA_VERTEX_VALUES the displacement reads."""
-    read = {n.value for n in walk(displacement) if n.op == "vertex"}
-    return read & set(EXTRA_VERTEX_VALUES)
+    """The EXTRA_VERTEX_VALUES the displacement reads, with `model` wherever one computed from
+    it is read (the templates pass the matrix when "model" is in this set)."""
+    read = {n.value for n in walk(displacement) if n.op == "vertex"} & set(EXTRA_VERTEX_VALUES)
+    return read | {"model"} if read & set(FROM_MODEL) else read
 
 
 def _render_outputs(target: Target, ctx: dict) -> dict[str, str]:

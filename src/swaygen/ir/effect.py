@@ -11,11 +11,13 @@ from swaygen.ir.nodes import Graph, Node, Type
 ALPHA_MODES = ("discard", "blend")
 VERTEX_VALUES = (
     "world", "position", "normal", "color", "uv",
-    "world_normal", "object_origin", "uv1",
+    "world_normal", "object_origin", "uv1", "model",
 )  # fmt: skip
 # Vertex values the displacement function takes only when it reads them (so an effect that does
-# not emits what it did before they existed); the model matrix stands in for the first two.
-EXTRA_VERTEX_VALUES = ("world_normal", "object_origin", "uv1")
+# not emits what it did before they existed); the model matrix (`model`, a parameter then)
+# stands in for the first two.
+EXTRA_VERTEX_VALUES = ("world_normal", "object_origin", "uv1", "model")
+FROM_MODEL = ("world_normal", "object_origin", "model")
 # Uniforms only the fragment stage declares (albedo x tint, alpha test).
 FRAGMENT_UNIFORMS = ("tint", "alpha_cutoff", "albedo")
 

@@ -21,7 +21,8 @@ def evaluate(
     per_row: bool = False,
 ) -> np.ndarray:
     """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv,
-    and world_normal, object_origin, uv1 where the displacement reads them.
+    and world_normal, object_origin, uv1 and model (shape (n, 16), column-major) where the
+    displacement reads them.
 
     `per_row`: every input given as an (n, size) array is a value per row (a row per frame and
     vertex, say), an array input included: all its slots hold that row's value (one player,
@@ -118,6 +119,8 @@ def _node(node: Node, vals, uniforms, vertex, n: int, env, per_row: bool) -> np.
         return np.concatenate([arg(i) for i in range(len(node.args))], axis=1)
     if op == "splat":
         return np.repeat(arg(0), size, axis=1)
+    if op == "matvec":  # (n, column, row) times (n, column)
+        return np.einsum("ncr,nc->nr", arg(0).reshape(n, 4, 4), arg(1))
     if op == "call":
         with np.errstate(all="ignore"):
             out = BUILTINS[node.value].np_fn(*[arg(i) for i in range(len(node.args))])

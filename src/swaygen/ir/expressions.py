@@ -14,6 +14,7 @@ from swaygen.ir.nodes import (
     COMPARE,
     FLOAT,
     INT,
+    MAT4,
     TYPES,
     VEC2,
     VEC3,
@@ -33,7 +34,8 @@ if TYPE_CHECKING:
 CONSTRUCTORS = {"vec2": VEC2, "vec3": VEC3, "vec4": VEC4}
 # `normal` is the mesh's, in object space; `world_normal` is it in world space (unit length,
 # by the model matrix's inverse transpose); `object_origin` is the object's pivot in world space
-# (the model matrix's translation); `uv1` is the second UV set.
+# (the model matrix's translation); `uv1` is the second UV set; `model` is the model matrix
+# itself (object to world), which only transforms vectors.
 VERTEX_TYPES = {
     "world": VEC3,
     "position": VEC3,
@@ -43,7 +45,12 @@ VERTEX_TYPES = {
     "world_normal": VEC3,
     "object_origin": VEC3,
     "uv1": VEC2,
+    "model": MAT4,
 }
+# Builtins that take the model matrix: `transform_point(m, p)` is (m * vec4(p, 1)).xyz,
+# `transform_dir(m, d)` is (m * vec4(d, 0)).xyz (the homogeneous coordinate each needs).
+TRANSFORMS = {"transform_point": 1.0, "transform_dir": 0.0}
+MATRIX_HINT = "`model * v` for a vec4 v, or `transform_point(model, p)` / `transform_dir(model, d)`"
 FLT_MAX = 3.4028234663852886e38
 
 
@@ -103,8 +110,10 @@ class Expressions:
         if isinstance(e, ast.Binary) and e.op in COMPARE:
             return self._compare(e, scope)
         if isinstance(e, ast.Binary):
-            a = self._value(self.expr(e.left, scope), e.left.span)
-            b = self._value(self.expr(e.right, scope), e.right.span)
+            a = self._value(self.expr(e.left, scope), e.left.span, matrix=True)
+            b = self._value(self.expr(e.right, scope), e.right.span, matrix=True)
+            if MAT4 in (a.type, b.type):
+                return self._matrix_binary(e, a, b)
             if a.type == b.type or a.type == FLOAT or b.type == FLOAT:
                 ty = a.type if a.type.size >= b.type.size else b.type
                 return g.make("binop", ty, (a, b), e.op, e.span)
@@ -124,6 +133,55 @@ class Expressions:
         if isinstance(e, ast.Sum):
             return self._sum(e, scope)
         raise AssertionError(f"unhandled expression {type(e).__name__}")
+
+    def _matrix_binary(self, e: ast.Binary, a: Node, b: Node) -> Node:
+        """`m * v`: the one operation on a matrix (no matrix arithmetic: it only transforms)."""
+        fail = self.report.fail
+        if e.op == "*" and a.type == VEC4 and b.type == MAT4:
+            fail(
+                "a matrix multiplies a column vector from the left, not `vec4 * mat4`",
+                e.span,
+                "write `model * v` (column vectors, as in GLSL)",
+            )
+        if e.op != "*" or a.type != MAT4 or b.type == MAT4:
+            verb = {"+": "add", "-": "subtract", "*": "multiply", "/": "divide"}[e.op]
+            fail(
+                f"cannot {verb} {a.type} and {b.type}",
+                e.span,
+                f"a mat4 only transforms a vector, with no matrix arithmetic: {MATRIX_HINT}",
+            )
+        if b.type != VEC4:
+            hint = MATRIX_HINT
+            if b.type == VEC3:
+                hint = "`vec4(p, 1)` for a point, `vec4(d, 0)` for a direction, or " + (
+                    "`transform_point(model, p)` / `transform_dir(model, d)`"
+                )
+            fail(f"a mat4 multiplies a vec4, not a {b.type}", e.span, hint)
+        return self.graph.make("matvec", VEC4, (a, b), None, e.span)
+
+    def _transform(self, e: ast.Call, scope: Scope) -> Node:
+        """transform_point / transform_dir: the matrix times (v, w), the xyz of the result."""
+        fail = self.report.fail
+        if len(e.args) != 2:
+            fail(
+                f"`{e.func}` takes 2 argument(s), got {len(e.args)}",
+                e.span,
+                f"`{e.func}(model, v)` for a vec3 v",
+            )
+        m = self._value(self.expr(e.args[0], scope), e.args[0].span, matrix=True)
+        v = self._value(self.expr(e.args[1], scope), e.args[1].span)
+        if m.type != MAT4:
+            fail(
+                f"the first argument of `{e.func}` is the matrix, not a {m.type}",
+                e.args[0].span,
+                f"`{e.func}(model, v)`",
+            )
+        if v.type != VEC3:
+            fail(f"`{e.func}` transforms a vec3, not a {v.type}", e.args[1].span)
+        g = self.graph
+        w = g.const(TRANSFORMS[e.func], FLOAT, e.span)
+        moved = g.make("matvec", VEC4, (m, g.make("vec", VEC4, (v, w), None, e.span)), None, e.span)
+        return g.make("swizzle", VEC3, (moved,), "xyz", e.span)
 
     def _compare(self, e: ast.Binary, scope: Scope) -> Node:
         a = self._value(self.expr(e.left, scope), e.left.span)
@@ -163,7 +221,12 @@ class Expressions:
             )
         return self.graph.make("select", yes.type, (cond, yes, no), None, e.span)
 
-    def _value(self, node: Node, span: Span) -> Node:
+    def _value(self, node: Node, span: Span, matrix: bool = False) -> Node:
+        """`node` as an operand: a number or vector (or, where `matrix`, the mat4)."""
+        if node.type == MAT4 and not matrix:
+            self.report.fail(
+                "a mat4 (the model matrix) can only transform a vector", span, MATRIX_HINT
+            )
         if node.type == BOOL:
             self.report.fail(
                 "a comparison is true or false, not a number",
@@ -190,7 +253,7 @@ class Expressions:
             if scope.defines(e.name):
                 raise Abort  # poisoned by an earlier error: already reported
             hint = did_you_mean(e.name, scope.all_names())
-            if e.name in self.terms or e.name in BUILTINS:
+            if e.name in self.terms or e.name in BUILTINS or e.name in TRANSFORMS:
                 hint = f"`{e.name}` is a function; call it with `{e.name}(...)`"
             self.report.fail(f"unknown name `{e.name}`", e.span, hint)
         if isinstance(found, ArrayInput):
@@ -258,6 +321,8 @@ class Expressions:
         fail = self.report.fail
         if e.func == "select" and "select" not in self.terms:
             return self._select(e, scope)
+        if e.func in TRANSFORMS and e.func not in self.terms:
+            return self._transform(e, scope)
         args = [self._value(self.expr(a, scope), a.span) for a in e.args]
         if e.func in CONSTRUCTORS:
             return self._construct(e, CONSTRUCTORS[e.func], args)
@@ -266,6 +331,7 @@ class Expressions:
         spec = BUILTINS.get(e.func)
         if spec is None:
             known = set(BUILTINS) | set(self.terms.names()) | set(CONSTRUCTORS) | {"select"}
+            known |= set(TRANSFORMS)
             hint = did_you_mean(e.func, known)
             if scope.lookup(e.func) is not None:
                 hint = f"`{e.func}` is a value, not a function"
@@ -321,7 +387,7 @@ class Expressions:
         loop_id = self.graph.new_loop_id()
         var = self.graph.make("loopvar", INT, (), loop_id)
         body = self.block(e.body, Scope({e.var: LoopVar(var, e.axis)}, scope))
-        if body.type == INT:
+        if body.type in (INT, MAT4):
             self.report.fail("a sum adds floats or vectors", e.body.result.span)
         return sum_of(self.graph, body, var, (e.axis, loop_id, None), e.span)
 
@@ -329,6 +395,13 @@ class Expressions:
 def resolve_type(report: Report, ref: ast.TypeRef, axes: dict[str, list[int]], allow_array: bool):
     """The IR type a declaration names, or None (reported)."""
     ty = TYPES.get(ref.name)
+    if ty is None and ref.name == MAT4.name:
+        report.err(
+            "`mat4` is the type of `model` only: declarations are float or vectors",
+            ref.span,
+            "read `model` where the matrix is needed (terms see it too)",
+        )
+        return None
     if ty is None:
         report.err(
             f"unknown type `{ref.name}`",

@@ -23,7 +23,7 @@ __all__ = [
 #   const    float | tuple[float, ...] | int (int only for array indices)
 #   uniform  name of the uniform (arrays: the whole array, typed by element)
 #   vertex   'world' | 'position' | 'normal' | 'color' | 'uv' | 'world_normal' |
-#            'object_origin' | 'uv1'
+#            'object_origin' | 'uv1' | 'model' (the mat4)
 #   loopvar  loop id (int)
 #   param    (term name, parameter index): placeholder inside a checked term body
 #   channel  channel name: placeholder inside a checked term body (the caller's binding)
@@ -36,6 +36,7 @@ __all__ = [
 #   index    None; args = (array uniform, index)
 #   vec      None; args = components (a vector constructor)
 #   splat    None; args = (scalar,)
+#   matvec   None; args = (mat4, vec4): the matrix times the column vector; type vec4
 #   sum      (axis, loop id, count | None); args = (body,)
 COMPARE: dict[str, Callable[[float, float], bool]] = {
     "<": lambda x, y: x < y,

@@ -280,6 +280,15 @@ class _Analysis:
             return tuple(_hull(*(_mul(iv, (float(c), float(c))) for c in counts)) for iv in args[0])
         if op == "binop":
             return self._binop(node, args, size)
+        if op == "matvec":  # row r: sum over columns c of m[c][r] v[c]
+            m, v = args
+            return tuple(
+                _add(
+                    _add(_mul(m[r], v[0]), _mul(m[4 + r], v[1])),
+                    _add(_mul(m[8 + r], v[2]), _mul(m[12 + r], v[3])),
+                )
+                for r in range(4)
+            )
         if op == "select":  # either branch: their hull (the condition is not tracked)
             yes, no = args[1], args[2]
             if yes is None or no is None:

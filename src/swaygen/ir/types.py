@@ -21,8 +21,10 @@ VEC4 = Type("vec4", 4)
 INT = Type("int", 1)
 # A comparison's result: only `select(condition, a, b)` takes it.
 BOOL = Type("bool", 1)
-# Interface-only types: the displacement IR never computes with these.
+# 4x4 matrix, column-major as in GLSL (component c * 4 + r is row r of column c): the model
+# matrix. The displacement only reads `model` and multiplies a vec4 by it (op `matvec`).
 MAT4 = Type("mat4", 16)
+# Interface-only type: the displacement IR never computes with it.
 TEXTURE = Type("texture2d", 0)
 TYPES = {t.name: t for t in (FLOAT, VEC2, VEC3, VEC4)}
 

@@ -76,6 +76,9 @@ VERTEX_RANGES: dict[str, tuple[float, float]] = {
     "world_normal": (-1.0, 1.0),
     "object_origin": _WORLD,
     "uv1": (0.0, 1.0),
+    # every entry of the model matrix: its translation is a world position, and its rotation
+    # and scale entries are no larger
+    "model": _WORLD,
 }
 
 
@@ -97,12 +100,13 @@ def declare_uniforms(
     declared: dict[str, Span] = {}
     for decl in [*eff.params, *eff.inputs]:
         is_param = isinstance(decl, ast.Param)
-        if decl.name in declared or decl.name in scope.names:
+        why = reserved_reason(decl.name)
+        # a reserved name says why, even where it is also a vertex value (`model`)
+        if decl.name in declared or (decl.name in scope.names and not why):
             report.err(f"`{decl.name}` is defined twice", decl.span)
             continue
         declared[decl.name] = decl.span
         scope.names[decl.name] = None  # poisoned until it checks: no follow-on errors
-        why = reserved_reason(decl.name)
         if why:
             shown = decl.name if len(decl.name) <= 40 else decl.name[:32] + "..."
             report.err(f"`{shown}` cannot be used as a parameter or input name", decl.span, why)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import re
 
-from swaygen.back.printer import Dialect
+from swaygen.back.printer import PREC_ATOM, Dialect
 from swaygen.back.target import D3D_CLIP, Limits, Output, Target
 from swaygen.ir.types import Type
 
@@ -64,6 +64,11 @@ class HLSLDialect(Dialect):
     def loop_open(self, var: str, count: int) -> str:
         # Loop sizes are small constants: unrolled, each player/shot is straight-line code.
         return "[unroll] " + super().loop_open(var, count)
+
+    def matvec(self, matrix: str, vector: str) -> tuple[str, int]:
+        # `*` is componentwise in HLSL; mul(M, v) treats v as a column vector (as the model
+        # matrix is used everywhere here: mul(unity_ObjectToWorld, v)).
+        return f"mul({matrix}, {vector})", PREC_ATOM
 
     def splat(self, ty: Type, scalar: str) -> str:
         # A cast broadcasts a scalar in HLSL; `float3(x)` is not valid HLSL.

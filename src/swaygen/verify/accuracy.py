@@ -154,6 +154,13 @@ def _rule(node: Node, v, args, errs, vertex_errors) -> np.ndarray:
             moved = (ea + np.abs(v) * eb) / (np.abs(b) - eb)
         moved = np.where(np.abs(b) > eb, moved, np.inf)
         return moved + _ulps(DIVIDE_ULPS, np.abs(v) + moved)
+    if op == "matvec":  # row r: a 4-term dot of the matrix's row with the vector, gamma_4
+        (m, x), (em, ex) = args, errs
+        n = len(x)
+        m, em = m.reshape(n, 4, 4), em.reshape(n, 4, 4)  # (vertex, column, row)
+        moved = np.einsum("ncr,nc->nr", np.abs(m), ex) + np.einsum("ncr,nc->nr", em, np.abs(x) + ex)
+        # the rounding of the product the GPU computes, of the inputs as it holds them
+        return moved + gamma(4) * np.einsum("ncr,nc->nr", np.abs(m) + em, np.abs(x) + ex)
     if op == "compare":  # 1 where the comparison may come out the other way
         (a, b), (ea, eb) = args, errs
         return (np.abs(a - b) <= ea + eb).astype(np.float64)

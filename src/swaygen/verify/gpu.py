@@ -87,6 +87,10 @@ def vertex_values(values: dict, vertices: dict, variant: dict) -> dict[str, np.n
         "world_normal": world_normals(values, vertices, variant),
         "object_origin": np.tile(model_of(values, variant)[:3, 3], (len(vertices["position"]), 1)),
         "uv1": vertices.get("uv1", vertices["uv0"]),
+        # column-major, as the IR's mat4
+        "model": np.tile(
+            model_of(values, variant).flatten(order="F"), (len(vertices["position"]), 1)
+        ),
     }
 
 

@@ -272,8 +272,11 @@ class UnityFamily(Target):
     def context(self, effect, iface) -> dict[str, Any]:
         from swaygen.ir.nodes import walk
 
+        # the object-space position, and the model matrix (object_origin from it): a batch has
+        # the identity for a model matrix
         reads_object_space = any(
-            n.op == "vertex" and n.value == "position" for n in walk(effect.displacement)
+            n.op == "vertex" and n.value in ("position", "model", "object_origin")
+            for n in walk(effect.displacement)
         )
         return {
             "shader_gui": SHADER_GUI,
@@ -282,7 +285,8 @@ class UnityFamily(Target):
             "size_keyword": size_keyword,
             "render_state": RENDER_STATE,
             "pascal": pascal,
-            # Batching bakes objects into world space, so object-space positions change.
+            # Batching bakes objects into world space, so object-space positions change (and
+            # the model matrix is the identity).
             "disable_batching": reads_object_space,
         }
 
