@@ -88,8 +88,17 @@ VEC = {1: "float", 2: "vec2", 3: "vec3", 4: "vec4"}
 LEAVES = {
     1: ["world.x", "color.g", "k", "t", "0.5", "uv.y", "2", "uv1.x"],
     2: ["uv", "world.xz", "color.ba", "uv1"],
-    3: ["world", "position", "normal", "color.rgb", "world_normal", "object_origin"],
-    4: ["color", "vec4(world, 1)"],
+    3: [
+        "world",
+        "position",
+        "normal",
+        "color.rgb",
+        "world_normal",
+        "object_origin",
+        "transform_point(model, position)",
+        "transform_dir(model, normal)",
+    ],
+    4: ["color", "vec4(world, 1)", "(model * color)"],
 }
 
 
