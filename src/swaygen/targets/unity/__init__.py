@@ -65,7 +65,7 @@ class ShaderLabPrograms(Validator):
         from swaygen.validate.model import STAGES, CheckResult, Finding
         from swaygen.validate.plugin import HlslProgram
 
-        from . import shaderlab
+        from . import keyword_view, shaderlab
 
         names = {
             shaderlab.STUB_TAG: shaderlab.STUB_PATH,
@@ -86,10 +86,12 @@ class ShaderLabPrograms(Validator):
                 for line, include in shaderlab.unknown_includes(block, found.includes):
                     problems.append((line, f"no stand-in for `{include}`: cannot validate it"))
                 programs = []
+                own = shaderlab.own_keywords(block, found.includes)
+                body = shaderlab.build_source(block, found.includes, stub_texts(), [])
                 for k, defines in enumerate(shaderlab.keyword_combinations(block, found.includes)):
                     if not _in_part(w.job, defines):
                         continue  # another shard's (--shard)
-                    text = shaderlab.build_source(block, found.includes, stub_texts(), defines)
+                    text = keyword_view.program(body, own, defines)
                     program = HlslProgram(
                         text,
                         entries,
@@ -373,7 +375,7 @@ class ShaderGraphInclude(Validator):
     def plan(self, work, run) -> None:
         from swaygen.validate.plugin import HlslProgram
 
-        from . import shaderlab
+        from . import keyword_view, shaderlab
 
         for w in work:
             if "graph" not in w.texts:
@@ -382,27 +384,30 @@ class ShaderGraphInclude(Validator):
             found = shaderlab.extract_blocks(w.texts.get("module", ""))
             combos: list[tuple[str, ...]] = [()]
             if found.programs:
-                own = shaderlab.keyword_combinations(found.programs[0], found.includes)
-                combos = [tuple(k for k in c if shaderlab.is_own_keyword(k)) for c in own]
+                every = shaderlab.keyword_combinations(found.programs[0], found.includes)
+                combos = [tuple(k for k in c if shaderlab.is_own_keyword(k)) for c in every]
                 combos = list(dict.fromkeys(combos))
             combos = [c for c in combos if _in_part(w.job, c)]
             if not combos:
                 continue
             call = shaderlab.graph_call(w.texts["graph"])
+            own = (
+                shaderlab.own_keywords(found.programs[0], found.includes) if found.programs else ()
+            )
             programs = []
+            body = "\n".join(
+                [
+                    "#define SWAYGEN_STUB_URP_CORE",
+                    f'#line 1 "{shaderlab.URP_STUB_TAG}"',
+                    stub_texts()[shaderlab.URP_STUB_TAG],
+                    f'#line 1 "{include.name}"',
+                    w.texts["graph"],
+                    '#line 1 "swaygen-graph-driver"',
+                    call,
+                ]
+            )
             for k, defines in enumerate(combos):
-                text = "\n".join(
-                    [
-                        *(f"#define {d} 1" for d in defines),
-                        "#define SWAYGEN_STUB_URP_CORE",
-                        f'#line 1 "{shaderlab.URP_STUB_TAG}"',
-                        stub_texts()[shaderlab.URP_STUB_TAG],
-                        f'#line 1 "{include.name}"',
-                        w.texts["graph"],
-                        '#line 1 "swaygen-graph-driver"',
-                        call,
-                    ]
-                )
+                text = keyword_view.program(body, own, defines)
                 program = HlslProgram(
                     text,
                     {"vertex": "sway_graph_vert", "fragment": "sway_graph_frag"},

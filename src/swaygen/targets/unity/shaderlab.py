@@ -190,6 +190,12 @@ def keyword_sets(block: Block, includes: Sequence[Block]) -> list[tuple[str, ...
     return sets
 
 
+def own_keywords(block: Block, includes: Sequence[Block]) -> frozenset[str]:
+    """swaygen's own keywords (`SWAY_*`, `_SWAY_*`) that the block's keyword sets declare."""
+    sets = keyword_sets(block, includes)
+    return frozenset(w for options in sets for w in options if w and is_own_keyword(w))
+
+
 def keyword_combinations(block: Block, includes: Sequence[Block]) -> list[tuple[str, ...]]:
     """The keyword combinations the validator compiles (see the module docstring)."""
     fixed: list[str] = []

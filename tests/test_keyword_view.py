@@ -1,0 +1,164 @@
+"""The keyword view of a ShaderLab program (targets/unity/keyword_view.py): glslang must see
+exactly what it would see in the whole text, for every program the validator compiles."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from test_native import _Recorder
+
+from swaygen.build import build, validation_specs
+from swaygen.targets import REGISTRY
+from swaygen.targets.unity import keyword_view
+from swaygen.validate import ValidationJob, glslang, workers
+from swaygen.validate.plugin import Work
+
+ROOT = Path(__file__).resolve().parent.parent
+
+KEYWORDS = {"SWAY_P_1", "SWAY_P_2", "SWAY_P_4", "_SWAY_BLEND"}
+TEXT = """top
+#if defined(SWAY_P_4)
+#define SWAY_P 4
+#elif defined(SWAY_P_2)
+#define SWAY_P 2
+#else
+#define SWAY_P 1
+#endif
+#if SWAY_P == 1 && !defined(_SWAY_BLEND)
+one
+  #ifdef UNITY_THING
+  kept-as-is
+  #endif
+#elif SWAY_P >= 2
+two-or-more
+#endif
+#if UNITY_THING
+unity
+#if SWAY_P == 2
+inside-unknown
+#endif
+#endif
+end
+"""
+
+
+def _lines(text: str) -> list[str]:
+    return [line for line in text.splitlines() if line.strip()]
+
+
+@pytest.mark.parametrize(
+    "defined, live",
+    [
+        (
+            [],
+            ["top", "#define SWAY_P 1", "one", "  #ifdef UNITY_THING", "  kept-as-is", "  #endif"],
+        ),
+        (["_SWAY_BLEND"], ["top", "#define SWAY_P 1"]),
+        (["SWAY_P_2"], ["top", "#define SWAY_P 2", "two-or-more"]),
+        (["SWAY_P_4", "_SWAY_BLEND"], ["top", "#define SWAY_P 4", "two-or-more"]),
+    ],
+)
+def test_groups_decided_by_own_keywords_are_resolved(defined: list[str], live: list[str]) -> None:
+    seen = keyword_view.view(TEXT, KEYWORDS, defined)
+    assert seen.count("\n") == TEXT.count("\n")  # line numbers do not move
+    # the group on an unknown macro (UNITY_THING) stays, with all it holds, as written
+    unknown = ["#if UNITY_THING", "unity", "#if SWAY_P == 2", "inside-unknown", "#endif", "#endif"]
+    assert _lines(seen) == [*live, *unknown, "end"]
+    # every kept line is where it was
+    for number, line in enumerate(seen.splitlines()):
+        assert line == "" or line == TEXT.splitlines()[number]
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "#define SWAY_P_2\n#if defined(SWAY_P_2)\nx\n#endif\n",  # the text sets a keyword
+        "#undef SWAY_P_4\n#if defined(SWAY_P_4)\nx\n#endif\n",
+        "#if defined(SWAY_P_4)\nx\n",  # unbalanced
+        "#endif\n",
+        "#if defined(SWAY_P_2)\nx\n#elif OTHER\ny\n#endif\n",  # an #elif it cannot decide
+        "#if defined(SWAY_P_4) \\\n && 1\nx\n#endif\n",  # a continued line
+    ],
+)
+def test_what_it_cannot_decide_exactly_is_left_whole(text: str) -> None:
+    assert keyword_view.view(text, KEYWORDS, ["SWAY_P_4"]) == text
+
+
+def test_macros_that_may_change_are_not_trusted() -> None:
+    text = (
+        "#define SWAY_P 2\n#ifdef UNITY_X\n#define SWAY_P 3\n#endif\n"
+        "#if SWAY_P == 2\nx\n#endif\n"
+        "#undef SWAY_Q\n#if defined(SWAY_Q)\ny\n#endif\n"
+    )
+    seen = keyword_view.view(text, KEYWORDS, [])
+    assert _lines(seen) == [
+        "#define SWAY_P 2",
+        "#ifdef UNITY_X",
+        "#define SWAY_P 3",
+        "#endif",
+        "#if SWAY_P == 2",  # SWAY_P may be 3 now: left to glslang
+        "x",
+        "#endif",
+        "#undef SWAY_Q",  # known undefined: decided
+    ]
+
+
+def _programs(tmp_path: Path, sources: list[Path], targets: list[str]):
+    result = build(sources, out_dir=tmp_path / "out", targets=targets, use_cache=False)
+    run = _Recorder(tmp_path / "run", None)  # type: ignore[arg-type]
+    run.tmp.mkdir()
+    for index, spec in enumerate(validation_specs(result.manifests)):
+        job = ValidationJob(spec.target, spec.files, spec.entries, spec.label)
+        texts = {key: Path(path).read_text("utf-8") for key, path in spec.files.items()}
+        for validator in REGISTRY[spec.target].validators({}):
+            validator.plan([Work(index, job, texts)], run)
+    return run.programs
+
+
+def _compile(program, text: str, where: Path):
+    check, spirv = glslang.compile_hlsl_program(
+        workers.native_tools(),
+        text,
+        program.entries,
+        where,
+        report_as=program.report_as,
+        files=program.files,
+        include_dirs=program.include_dirs,
+        legalize=False,
+    )
+    return check.ok, check.findings, spirv
+
+
+def _same_as_whole(tmp_path, monkeypatch, sources, step):
+    viewed = _programs(tmp_path / "v", sources, ["unity", "urp"])
+    with monkeypatch.context() as patch:
+        patch.setattr(keyword_view, "view", lambda text, *args, **kwargs: text)
+        whole = _programs(tmp_path / "w", sources, ["unity", "urp"])
+    assert len(viewed) == len(whole)
+    shrunk = 0
+    for i in range(0, len(viewed), step):
+        seen, full = viewed[i], whole[i]
+        assert seen.text.count("\n") == full.text.count("\n")
+        shrunk += len(seen.text) < len(full.text)
+        assert _compile(full, seen.text, tmp_path / "a") == _compile(
+            full, full.text, tmp_path / "b"
+        )
+    return len(viewed), shrunk
+
+
+def test_glslang_sees_the_same_in_every_shipped_program(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    count, shrunk = _same_as_whole(tmp_path, monkeypatch, [ROOT / "spec"], 1)
+    assert (count, shrunk) == (192, 192)  # .shader and .urp.shader passes, Shader Graph include
+
+
+def test_glslang_sees_the_same_for_256_variants(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    count, shrunk = _same_as_whole(tmp_path, monkeypatch, [ROOT / "bench" / "shard256.sway"], 29)
+    assert (count, shrunk) == (1536, 53)  # every sampled one shrank
+    program = _programs(tmp_path / "x", [ROOT / "bench" / "shard256.sway"], ["urp"])[100]
+    whole = program.text
+    assert len(whole) < 30_000  # of ~459 KB: the other 255 variants' code is blank lines
