@@ -269,6 +269,22 @@ def test_a_folder_gets_a_gif_per_effect_and_no_single_sheet(tmp_path, monkeypatc
     ]
 
 
+def test_an_effect_reading_the_second_uv_set_previews(tmp_path, ctx):
+    """The preview's meshes have one UV set; uv1 reads it too, and a note says so (it was a
+    KeyError traceback)."""
+    source = tmp_path / "second_uv.sway"
+    source.write_text(
+        "effect second_uv {\n  channel tip = uv1.y\n"
+        "  displace = vec3(0.2 * tip * uv1.x, 0.0, 0.0)\n}\n"
+    )
+    out = tmp_path / "u.gif"
+    r = _cli(str(source), "--frames", "2", "--size", "64x48", "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert "uv1: the preview's meshes have one UV set, used for uv1 too" in r.output
+    with Image.open(out) as gif:
+        assert gif.n_frames == 2
+
+
 def test_a_broken_source_exits_2(tmp_path):
     bad = tmp_path / "bad.sway"
     bad.write_text("effect e { displace = vec3(stifness) }\n")

@@ -199,6 +199,8 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
     renderer.use_programs(prog)
     vp = cam.view_projection()
     blend = bool(variant["pipeline"].get("blend"))
+    if any(a["semantic"] == "uv1" for a in variant["attributes"]):
+        notes.append("uv1: the preview's meshes have one UV set, used for uv1 too")
     vaos = []
     for mesh in scene.meshes:
         order = None

@@ -58,7 +58,9 @@ class Mesh:
 
     def attribute(self, name: str) -> np.ndarray:
         n = len(self.position)
-        value = {"position": self.position, "normal": self.normal, "uv0": self.uv0}.get(name)
+        # The preview's meshes have one UV set: it stands for the second (uv1) too.
+        uvs = {"uv0": self.uv0, "uv1": self.uv0}
+        value = {"position": self.position, "normal": self.normal, **uvs}.get(name)
         if name == "color":
             value = self.color if self.color is not None else np.zeros((n, 4))
         if value is None:
