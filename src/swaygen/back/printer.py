@@ -11,6 +11,7 @@ a target overrides; `emit_function` schedules the DAG into statements:
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Generator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -335,4 +336,9 @@ def origin(node: Node) -> str:
     messages about this line are mapped back to the .sway source through it."""
     if node.span is None:
         return ""
-    return f"  {ORIGIN_MARK}{Path(node.span.path).as_posix()}:{node.span.line}:{node.span.column}"
+    return f"  {ORIGIN_MARK}{_posix(node.span.path)}:{node.span.line}:{node.span.column}"
+
+
+@functools.lru_cache(maxsize=256)
+def _posix(path: str) -> str:
+    return Path(path).as_posix()

@@ -166,11 +166,12 @@ def render_effect(
     return _render_outputs(target, base)
 
 
-def reads_extra(displacement: Node) -> set[str]:
+@functools.lru_cache(maxsize=1024)  # by identity: each target renders the same variant's DAG
+def reads_extra(displacement: Node) -> frozenset[str]:
     """The EXTRA_VERTEX_VALUES the displacement reads, with `model` wherever one computed from
     it is read (the templates pass the matrix when "model" is in this set)."""
     read = {n.value for n in walk(displacement) if n.op == "vertex"} & set(EXTRA_VERTEX_VALUES)
-    return read | {"model"} if read & set(FROM_MODEL) else read
+    return frozenset(read | {"model"} if read & set(FROM_MODEL) else read)
 
 
 def _render_outputs(target: Target, ctx: dict) -> dict[str, str]:
