@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, fingerprint, sha256
+from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, file_hash, fingerprint, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
 from swaygen.fileio import (
     StagedFolder,
@@ -52,6 +52,8 @@ class SourceFailure:
 @dataclass
 class BuildResult:
     manifests: list[tuple[Path, dict]] = field(default_factory=list)  # one per effect built
+    # the content hash of those manifest files on disk, where the build knows it without reading
+    manifest_digests: dict[Path, str] = field(default_factory=dict)
     failures: list[SourceFailure] = field(default_factory=list)
     warnings: list[SwayError] = field(default_factory=list)  # per source, never fatal
     written: list[Path] = field(default_factory=list)  # files whose content changed
@@ -240,9 +242,10 @@ def _build(
     # folder's previous ones. Its cache entries never pass for a full build's.
     whole = full or shard is not None
     record_key = key if shard is None else sha256(f"{key} shard {shard[0]}/{shard[1]}".encode())
+    on_disk = _Manifests()  # the manifests several phases below read: parsed once
     t1 = time.perf_counter()
     try:
-        _clean_leftovers(out_dir, cache, result, check)
+        _clean_leftovers(out_dir, cache, result, check, on_disk)
     except OSError as exc:
         result.notes.append(
             f"could not remove a killed build's leftovers: {_write_message(exc, out_dir)}"
@@ -282,7 +285,7 @@ def _build(
 
     def owns_a_folder(plan) -> bool:  # a source claims the folders it already owns first
         ident, _entry, compiled = plan
-        return any(_folder_owner(out_dir / ce.name) == ident for ce in compiled[0])
+        return any(_folder_owner(out_dir / ce.name, on_disk) == ident for ce in compiled[0])
 
     compiled_first = sorted((p for p in plans if p[1] is None), key=lambda p: not owns_a_folder(p))
     for ident, entry, compiled in [p for p in plans if p[1] is not None] + compiled_first:
@@ -290,7 +293,7 @@ def _build(
             writable.append((ident, entry, None))
             continue
         try:
-            _claim_names(compiled[0], owner, ident, shown, out_dir, in_build)
+            _claim_names(compiled[0], owner, ident, shown, out_dir, in_build, on_disk)
         except SwayError as exc:
             result.failures.append(SourceFailure(shown[ident], exc))
             continue
@@ -298,16 +301,20 @@ def _build(
 
     # 3. write
     t1 = time.perf_counter()
+    reused: list[Path] = []
     for ident, entry, compiled in writable:
         if entry is not None:
-            _reuse(entry, shown[ident], out_dir, result)
+            reused.extend(_reuse(entry, shown[ident], out_dir, result, on_disk))
             continue
         try:
-            _write_source(ident, compiled, out_dir, cache, record_key, result, whole, check)
+            _write_source(
+                ident, compiled, out_dir, cache, record_key, result, whole, check, on_disk
+            )
         except SwayError as exc:
             result.failures.append(SourceFailure(shown[ident], exc))
         except OSError as exc:
             result.failures.append(SourceFailure(shown[ident], _cannot_write(exc, out_dir)))
+    fix_private_modes(reused)  # once: each call reads the umask
     matched = result.variant_count  # a shard's part may be empty where the build's is not
     if result.shard is not None:
         matched = sum(len(names) for names in result.shard.variants.values())
@@ -316,7 +323,7 @@ def _build(
     if full and not sources and shard is None:
         built = {ident for ident, _e, _c in writable}
         try:
-            _prune_removed_effects(out_dir, cache, owner, built, result, check)
+            _prune_removed_effects(out_dir, cache, owner, built, result, check, on_disk)
         except OSError as exc:
             result.notes.append(f"could not remove old output: {_write_message(exc, out_dir)}")
     try:
@@ -351,7 +358,9 @@ def _build(
     return result
 
 
-def _clean_leftovers(out_dir: Path, cache: BuildCache, result: BuildResult, check: bool) -> None:
+def _clean_leftovers(
+    out_dir: Path, cache: BuildCache, result: BuildResult, check: bool, on_disk: _Manifests
+) -> None:
     """Temp files and stage folders a killed build left: in out/, in each effect folder and in
     the engine folder. A stage folder still holding a user's file gives it back first."""
     if not out_dir.is_dir():
@@ -359,7 +368,7 @@ def _clean_leftovers(out_dir: Path, cache: BuildCache, result: BuildResult, chec
     folders = [(out_dir, {CACHE_FILE})]
     for d in sorted(out_dir.iterdir()):
         if d.is_dir() and not d.is_symlink() and not d.name.startswith("."):
-            owned = _owned_files(d, cache)
+            owned = _owned_files(d, cache, on_disk)
             folders.append((d, owned))
             if d.name == ENGINE_FOLDER:
                 folders.extend((sub, set()) for sub in d.rglob("*") if sub.is_dir())
@@ -371,28 +380,34 @@ def _clean_leftovers(out_dir: Path, cache: BuildCache, result: BuildResult, chec
             result.removed.extend(clean_leftovers(folder, owned, owned_in))
 
 
-def _owned_files(folder: Path, cache: BuildCache) -> set[str]:
+def _owned_files(folder: Path, cache: BuildCache, on_disk: _Manifests) -> set[str]:
     """The names of the files in an effect folder that swaygen wrote: those its manifest names
     (if swaygen wrote that manifest) and those the cache records."""
-    try:
-        manifest = json.loads((folder / MANIFEST).read_text("utf-8"))
-    except (OSError, ValueError):
-        manifest = None
     if folder.name == ENGINE_FOLDER:
         return set()
-    return manifest_files(manifest) | cache.written_in(folder.name)
+    return manifest_files(on_disk.read(folder / MANIFEST)) | cache.written_in(folder.name)
 
 
-def _reuse(entry: dict, name: str, out_dir: Path, result: BuildResult) -> None:
-    """A source found fresh in the cache: its files are already right."""
+def _reuse(
+    entry: dict, name: str, out_dir: Path, result: BuildResult, on_disk: _Manifests
+) -> list[Path]:
+    """A source found fresh in the cache: its files are already right (`fresh` just hashed
+    them). Returns them: the caller fixes their modes (`fix_private_modes`) all at once."""
     result.cached_sources.append(name)
-    result.unchanged.extend(out_dir / p for p in entry["outputs"])
-    result.outputs.extend(out_dir / p for p in entry["outputs"])
+    paths = [out_dir / p for p in entry["outputs"]]
+    result.unchanged.extend(paths)
+    result.outputs.extend(paths)
     result.deps.extend(entry["deps"])
-    fix_private_modes(out_dir / p for p in entry["outputs"])
     for effect in entry["effects"]:
         m = out_dir / effect / MANIFEST
-        result.manifests.append((m, json.loads(m.read_text("utf-8"))))
+        data = on_disk.read(m)
+        if data is None:  # gone or damaged since `fresh` hashed it: fail as reading it fails
+            data = json.loads(m.read_text("utf-8"))
+        result.manifests.append((m, data))
+        digest = entry["outputs"].get(f"{effect}/{MANIFEST}")
+        if digest is not None:
+            result.manifest_digests[m] = digest
+    return paths
 
 
 def _write_source(
@@ -404,6 +419,7 @@ def _write_source(
     result: BuildResult,
     full: bool,
     check: bool,
+    on_disk: _Manifests,
 ) -> None:
     """All of one source's effect folders are staged before any becomes visible; any error
     while staging discards them all, so the previous output stays complete."""
@@ -428,7 +444,7 @@ def _write_source(
                 folder / MANIFEST, manifest, [v.name for v in ce.effect.variants()]
             )
         files = effect_files(ce, manifest)
-        owned = _owned_files(folder, cache)
+        owned = _owned_files(folder, cache, on_disk)
         _refuse_foreign(folder, files, owned)
         for name, data in files.items():
             outputs[f"{ce.name}/{name}"] = sha256(data)
@@ -456,6 +472,8 @@ def _write_source(
                 raise
     for (folder, manifest, _f, _p), change in zip(plans, changes, strict=True):
         result.manifests.append((folder / MANIFEST, manifest))
+        if not check:
+            result.manifest_digests[folder / MANIFEST] = outputs[f"{folder.name}/{MANIFEST}"]
         result.outputs.extend([*change.written, *change.unchanged])
         result.unchanged.extend(change.unchanged)
         if check:
@@ -631,6 +649,7 @@ def _claim_names(
     shown: dict[str, str],
     out_dir: Path,
     in_build: set[str],
+    on_disk: _Manifests,
 ) -> None:
     """Claim the output folders of a source's effects, or fail the whole source: a folder is
     taken by another source of this build, or was written by a source outside this build that
@@ -638,7 +657,7 @@ def _claim_names(
     for ce in effects:
         other = owner.get(ce.name, source)
         if other == source:
-            other = _folder_owner(out_dir / ce.name)
+            other = _folder_owner(out_dir / ce.name, on_disk)
             if other in (None, source) or other in in_build:
                 continue
             if not os.path.lexists(source_of(other, out_dir)):
@@ -658,13 +677,38 @@ def _claim_names(
         owner[ce.name] = source
 
 
-def _folder_owner(folder: Path) -> str | None:
+class _Manifests:
+    """The manifests in the output folder, each parsed once per build: the leftover clean-up,
+    the reuse of cached sources and the pruning each read every one. A manifest is read again
+    when its inode, size or modification time changed (this build replaced it: swaygen writes
+    by rename, so a new manifest is a new inode). Shared dicts: callers must not change them."""
+
+    _UNREADABLE = object()
+
+    def __init__(self) -> None:
+        self._seen: dict[Path, tuple[tuple[int, int, int], object]] = {}
+
+    def read(self, path: Path) -> object | None:
+        """The parsed manifest, or None where it cannot be read or is not JSON."""
+        try:
+            st = os.stat(path)
+        except OSError:
+            return None
+        stamp = (st.st_ino, st.st_size, st.st_mtime_ns)
+        seen = self._seen.get(path)
+        if seen is None or seen[0] != stamp:
+            try:
+                data = json.loads(path.read_text("utf-8"))
+            except (OSError, ValueError):
+                data = self._UNREADABLE
+            seen = self._seen[path] = (stamp, data)
+        return None if seen[1] is self._UNREADABLE else seen[1]
+
+
+def _folder_owner(folder: Path, on_disk: _Manifests) -> str | None:
     """The `owner` a swaygen manifest in `folder` records (None: no such manifest, or one
     written before swaygen recorded owners)."""
-    try:
-        manifest = json.loads((folder / MANIFEST).read_text("utf-8"))
-    except (OSError, ValueError):
-        return None
+    manifest = on_disk.read(folder / MANIFEST)
     if not manifest_files(manifest):
         return None
     owner = manifest.get("owner")
@@ -702,6 +746,7 @@ def _prune_removed_effects(
     built: set[str],
     result: BuildResult,
     check: bool,
+    on_disk: _Manifests,
 ) -> None:
     """Remove the output of effects whose source is gone, or was built and no longer defines
     them: only the files swaygen wrote there (a user's files stay, and so does the folder then).
@@ -714,7 +759,7 @@ def _prune_removed_effects(
     for folder in sorted(p for p in out_dir.iterdir() if p.is_dir() and not p.is_symlink()):
         if folder.name.startswith(".") or folder.name == ENGINE_FOLDER:
             continue
-        ident = _folder_owner(folder) or (
+        ident = _folder_owner(folder, on_disk) or (
             recorded.get(folder.name) if (folder / MANIFEST).is_file() else None
         )
         if ident is None:
@@ -723,7 +768,7 @@ def _prune_removed_effects(
         dropped = ident in built and owner.get(folder.name) != ident
         if not (gone or dropped):
             continue
-        owned = _owned_files(folder, cache)
+        owned = _owned_files(folder, cache, on_disk)
         if check:
             result.stale.extend(plan_folder(folder, {}, owned).removed)
             continue
@@ -732,7 +777,7 @@ def _prune_removed_effects(
         with contextlib.suppress(OSError):
             folder.rmdir()  # only if nothing of the user's is left in it
         if gone:
-            cache.sources.pop(ident, None)
+            cache.forget(ident)
 
 
 # Files for a whole Unity project (the C# driver and ShaderGUI), from every effect's manifest.
@@ -751,13 +796,15 @@ def write_engine_files(
     if not complete and out_dir.is_dir():
         for path, m in load_manifests(out_dir):
             manifests.setdefault(path, m)
-    unity = [
-        m for _p, m in sorted(manifests.items()) if {"unity", "urp"} & set(m.get("shaders", {}))
-    ]
+    unity = {
+        p: m for p, m in sorted(manifests.items()) if {"unity", "urp"} & set(m.get("shaders", {}))
+    }
     if not unity:
         return
-    key = sha256(json.dumps([fingerprint(), unity], sort_keys=True).encode())
-    fresh = None if check else cache.engine_fresh(key)
+    fresh = key = None
+    if not check:  # --check makes them again whatever the cache says
+        key = _engine_key(unity, result.manifest_digests)
+        fresh = cache.engine_fresh(key)
     if fresh is not None:
         result.outputs.extend(out_dir / rel for rel in fresh)
         result.unchanged.extend(out_dir / rel for rel in fresh)
@@ -766,7 +813,7 @@ def write_engine_files(
 
     folder = out_dir / ENGINE_FOLDER
     try:
-        texts = generate_driver(unity)
+        texts = generate_driver(list(unity.values()))
     except (KeyError, ValueError) as exc:  # manifests that disagree, or a hand-edited one
         what = f"`{exc.args[0]}` is missing" if isinstance(exc, KeyError) else str(exc)
         raise SwayError(
@@ -779,6 +826,15 @@ def write_engine_files(
         outputs[(folder / rel).relative_to(out_dir).as_posix()] = sha256(data)
     if not check:
         cache.engine = {"key": key, "outputs": outputs}
+
+
+def _engine_key(unity: dict[Path, dict], digests: dict[Path, str]) -> str:
+    """What the engine files are made from: swaygen and the manifests' files. A manifest file
+    is a function of its content (one JSON dump), so its hash stands for it: this build knows
+    most of those hashes already, and dumping ~2 MB of manifests again cost ~35 ms."""
+    # a file gone since it was read hashes as None: the key then matches no earlier one
+    parts = [fingerprint(), *(digests.get(path) or file_hash(path) for path in unity)]
+    return sha256(json.dumps(parts).encode())
 
 
 def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:
