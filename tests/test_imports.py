@@ -15,6 +15,8 @@ from swaygen.cli import main
 
 SRC = Path(__file__).resolve().parent.parent / "src"
 HEAVY = {"rich", "jinja2", "lark", "numpy", "wgpu", "moderngl"}
+# thread pools (and logging with them), ctypes (folder swaps), processes, package metadata
+NOT_ON_THE_NO_CHANGE_PATH = {"concurrent", "logging", "ctypes", "subprocess", "email", "zipfile"}
 
 # Runs the command in a fresh interpreter, then writes the top-level packages it imported.
 PROBE = """
@@ -81,3 +83,5 @@ def test_a_no_change_build_imports_no_parser_template_engine_or_validator(tmp_pa
     )
     # the standard library is found without the parser, the Unity driver is not made again
     assert modules & HEAVY == {"rich"}
+    # nor the parts of the standard library only validation, codegen or a write needs
+    assert modules & NOT_ON_THE_NO_CHANGE_PATH == set()

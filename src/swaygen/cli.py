@@ -243,10 +243,10 @@ def _check_variant_filter(
 def _check_shard(
     ctx: click.Context, param: click.Parameter, value: str | None
 ) -> tuple[int, int] | None:
-    from swaygen.shard import parse_shard
-
     if value is None:
         return None
+    from swaygen.shard import parse_shard  # only here: a build without --shard never needs it
+
     try:
         return parse_shard(value)
     except ValueError as exc:

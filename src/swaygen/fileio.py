@@ -19,11 +19,10 @@ would hide them from other users and tools in a pipeline).
 from __future__ import annotations
 
 import contextlib
-import ctypes
 import errno
+import functools
 import os
 import re
-import secrets
 import shutil
 import stat
 import sys
@@ -39,7 +38,7 @@ _LEGACY_TEMP = re.compile(r"^\.(.+)\.[a-z0-9_]{8}\.tmp$")
 
 
 def _token() -> str:
-    return secrets.token_hex(6)
+    return os.urandom(6).hex()  # what secrets.token_hex(6) does, without importing random
 
 
 def _create(path: Path, data: bytes) -> None:
@@ -115,9 +114,13 @@ _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
 
 
-def _load_renameat2() -> Callable | None:
+@functools.cache
+def _renameat2() -> Callable | None:
+    """libc's renameat2, loaded on first use (ctypes: a no-change build swaps no folder)."""
     if not sys.platform.startswith("linux"):
         return None
+    import ctypes
+
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         fn = libc.renameat2
@@ -128,17 +131,17 @@ def _load_renameat2() -> Callable | None:
     return fn
 
 
-_renameat2 = _load_renameat2()
-
-
 def exchange(a: Path, b: Path) -> bool:
     """Swap two folders atomically. False where the system or file system cannot; raises
     OSError for any other failure."""
-    if _renameat2 is None:
+    renameat2 = _renameat2()
+    if renameat2 is None:
         return False
-    rc = _renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
+    rc = renameat2(_AT_FDCWD, os.fsencode(a), _AT_FDCWD, os.fsencode(b), _RENAME_EXCHANGE)
     if rc == 0:
         return True
+    import ctypes  # loaded by _renameat2 already
+
     code = ctypes.get_errno()
     if code in (errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP, errno.EXDEV):
         return False
@@ -285,7 +288,7 @@ _EXCHANGE_WORKS: dict[int, bool] = {}
 
 def _exchange_supported(parent: Path) -> bool:
     """Whether the file system holding `parent` can swap two folders (probed once per device)."""
-    if _renameat2 is None:
+    if _renameat2() is None:
         return False
     try:
         dev = os.stat(parent).st_dev

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from importlib import resources
+import functools
 from pathlib import Path
 
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -20,7 +20,10 @@ def templates_dir() -> Path:
 STDLIB_PACKAGE = "swaygen.stdlib"
 
 
+@functools.cache  # a no-change build asks once per source that imports it
 def library_path(name: str) -> Path | None:
     """A library name such as `std` -> the .sway file shipped in the package."""
-    candidate = resources.files(STDLIB_PACKAGE).joinpath(f"{name}.sway")
-    return Path(str(candidate)) if candidate.is_file() else None
+    # the package's folder, as importlib.resources.files(STDLIB_PACKAGE) gives it for an
+    # installed (not zipped) package, without importing importlib.resources (tempfile, random)
+    candidate = Path(__file__).parent / "stdlib" / f"{name}.sway"  # as found: not resolved
+    return candidate if candidate.is_file() else None

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import re
 import shutil
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
@@ -298,6 +297,8 @@ _NODE_LINE = re.compile(r":(\d+)$")
 
 
 def _node_check(module: Path, text: str, copy: Path) -> list:
+    import subprocess  # here: every command imports the targets, few run node
+
     from swaygen.validate.model import CheckResult, Finding
 
     node = shutil.which("node")

@@ -12,12 +12,15 @@ one glslang batch) get one plan over both targets' jobs.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .model import STAGES, CheckResult, ValidationJob
+
+if TYPE_CHECKING:  # imported where used: the targets import this module, and a no-change
+    # build (which validates nothing) should not pay for concurrent.futures and logging
+    from concurrent.futures import Future, ThreadPoolExecutor
 
 Checks = list[tuple[int, CheckResult]]  # what every piece of work yields
 
@@ -57,6 +60,8 @@ class Run:
         self.slots.append(Slot(frozenset(jobs), future))
 
     def done(self, index: int, checks: list[CheckResult]) -> None:
+        from concurrent.futures import Future
+
         future: Future[Checks] = Future()
         future.set_result([(index, c) for c in checks])
         self.future([index], future)
@@ -280,6 +285,8 @@ def _hlsl_tools(text: str) -> tuple[Any, Any]:
 
 def _zip_checks(future: Future[list[CheckResult]], indices: list[int]) -> Future[Checks]:
     """A future of one check per job, as a future of the common result type."""
+    from concurrent.futures import Future
+
     out: Future[Checks] = Future()
 
     def copy(done: Future[list[CheckResult]]) -> None:
@@ -295,6 +302,8 @@ def _zip_checks(future: Future[list[CheckResult]], indices: list[int]) -> Future
 
 def _as_checks(future: Future[CheckResult], index: int) -> Future[Checks]:
     """A future of one check, as a future of the common result type."""
+    from concurrent.futures import Future
+
     out: Future[Checks] = Future()
 
     def copy(done: Future[CheckResult]) -> None:
