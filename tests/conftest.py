@@ -2,3 +2,17 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import pytest  # noqa: E402  (after the path above: the fixtures import test modules)
+
+
+@pytest.fixture
+def project(tmp_path, monkeypatch):
+    """A project folder, the working directory, holding spec/grass.sway: the small two-variant
+    effect of test_build_step (the build-step and build-reliability tests use it)."""
+    from test_build_step import SOURCE
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "spec").mkdir()
+    (tmp_path / "spec" / "grass.sway").write_text(SOURCE)
+    return tmp_path

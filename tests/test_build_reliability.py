@@ -34,14 +34,6 @@ WATER = "effect water {\n  param k: float = 1 in [0.5, 2]\n  displace = world * 
 NO_GODOT = ("--godot-engine", "off")
 
 
-@pytest.fixture
-def project(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "spec").mkdir()
-    (tmp_path / "spec" / "grass.sway").write_text(SOURCE)
-    return tmp_path
-
-
 def _run(*args: str, cwd: Path, fsize: int | None = None) -> subprocess.CompletedProcess:
     """`swaygen ARGS` in a child process; with `fsize`, no file may grow past that many bytes
     (writes beyond fail with EFBIG, as on a full disk)."""
