@@ -10,9 +10,13 @@ import pytest
 from click.testing import CliRunner
 
 from swaygen import build as build_module
+from swaygen import cache as cache_module
+from swaygen import validate as validate_module
 from swaygen.build import build, write_if_changed
+from swaygen.cache import BuildCache
 from swaygen.cli import main
 from swaygen.targets import TARGET_NAMES
+from swaygen.targets.unity import csharp
 
 SOURCE = """
 effect grass {
@@ -54,6 +58,86 @@ def test_unchanged_files_keep_their_mtime_and_sources_are_not_reparsed(project, 
     assert second.cached_sources == ["spec/grass.sway"]
     assert not second.written and len(second.unchanged) == first.file_count
     assert _mtimes(project / "out" / "grass") == before
+
+
+def test_a_no_change_build_parses_each_manifest_once_and_does_not_save(project, monkeypatch):
+    (project / "spec" / "moss.sway").write_text(SOURCE.replace("grass", "moss"))
+    build()
+    reads: dict[str, int] = {}
+    real_read = Path.read_text
+
+    def counting_read(self, *args, **kwargs):
+        if self.name == "manifest.json":
+            reads[self.parent.name] = reads.get(self.parent.name, 0) + 1
+        return real_read(self, *args, **kwargs)
+
+    saves = []
+    real_write = cache_module.write_if_changed
+    monkeypatch.setattr(Path, "read_text", counting_read)
+    monkeypatch.setattr(
+        cache_module,
+        "write_if_changed",
+        lambda path, data: saves.append(path) or real_write(path, data),
+    )
+    result = build()
+    assert sorted(result.cached_sources) == ["spec/grass.sway", "spec/moss.sway"]
+    # the leftover clean-up, the reuse and the pruning share one parse of each
+    assert reads == {"grass": 1, "moss": 1}
+    assert saves == []  # the cache holds what was loaded: not dumped again
+    (project / "spec" / "moss.sway").write_text(
+        SOURCE.replace("grass", "moss").replace("1, 2", "1, 3")
+    )
+    result = build()
+    assert result.cached_sources == ["spec/grass.sway"]
+    assert saves == [Path("out/.swaygen-cache.json")]  # a change is saved
+
+
+def test_written_in_lists_a_folders_files_and_follows_record_and_forget(tmp_path):
+    cache = BuildCache(tmp_path)
+    cache.record("a.sway", "k", {}, ["a"], {"a/a.wgsl": "1", "a/manifest.json": "2", "a/s/x": "3"})
+    cache.record("b.sway", "k", {}, ["b"], {"b/b.wgsl": "4", "a/extra.hlsl": "5", "top": "6"})
+    assert cache.written_in("a") == {"a.wgsl", "manifest.json", "extra.hlsl"}
+    assert cache.written_in("b") == {"b.wgsl"}
+    assert cache.written_in("s") == set()
+    cache.record("b.sway", "k", {}, ["b"], {"b/b.wgsl": "4"})  # b no longer writes in a/
+    assert cache.written_in("a") == {"a.wgsl", "manifest.json"}
+    cache.forget("a.sway")
+    assert cache.written_in("a") == set()
+    cache.written_in("b").add("x")  # a copy: the index does not change through it
+    assert cache.written_in("b") == {"b.wgsl"}
+
+
+def test_a_validated_no_change_build_runs_no_validator_and_no_mcs(project, monkeypatch):
+    mcs = project / "bin" / "mcs"  # a stand-in: compile_key stats it, nothing runs it
+    mcs.parent.mkdir()
+    mcs.write_text("")
+    compiled = []
+    monkeypatch.setattr(csharp, "find_mcs", lambda: str(mcs))
+    monkeypatch.setattr(
+        csharp, "compile_csharp", lambda sources, _out: compiled.append(len(sources)) or []
+    )
+    runner = CliRunner()
+    first = runner.invoke(main, ["build", "-t", "unity"])
+    assert first.exit_code == 0, first.output
+    assert compiled == [2]
+    assert "unity scripts: 2 C# file(s) in out/swaygen-unity compiled (mcs" in first.output
+
+    def no_validation(*_args, **_kwargs):
+        raise AssertionError("a validator ran on unchanged files")
+
+    monkeypatch.setattr(validate_module, "validate_jobs", no_validation)
+    second = runner.invoke(main, ["build", "-t", "unity"])
+    assert second.exit_code == 0, second.output
+    assert compiled == [2]  # not compiled again
+    assert "validation: 1 files, 0 failed, 1 unchanged since they passed" in second.output
+    assert (
+        "unity scripts: 2 C# file(s) in out/swaygen-unity unchanged since they compiled "
+        "(mcs, stub Unity API)" in second.output
+    )
+    os.utime(mcs, ns=(0, 0))  # another mcs: the C# files are compiled again
+    third = runner.invoke(main, ["build", "-t", "unity"])
+    assert third.exit_code == 0, third.output
+    assert compiled == [2, 2]
 
 
 def test_an_edit_rewrites_only_what_changed(project):

@@ -454,7 +454,7 @@ def build(
             cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
             options = _options(rest)
             status = _validate(result.manifests, jobs, verbose, options, cache, result.shard)
-            status = max(status, _check_unity_scripts(out_dir))
+            status = max(status, _check_unity_scripts(out_dir, cache))
     if result.cache_error:
         _show(Diagnostic(result.cache_error))
         status = max(status, EXIT_BAD_INPUT)
@@ -516,7 +516,11 @@ def merge(shards, out_dir) -> None:
         f"variant(s), {result.files} file(s) into {_shown(out_dir)}",
         markup=False,
     )
-    status = _check_unity_scripts(out_dir) if result.validated else EXIT_OK
+    status = EXIT_OK
+    if result.validated:  # its cache records the compile, as a full build's does
+        from swaygen.cache import BuildCache
+
+        status = _check_unity_scripts(out_dir, BuildCache.load(out_dir))
     out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
 
@@ -540,9 +544,11 @@ def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None
     sys.exit(_validate(manifests, jobs, not quiet, _options(rest)))
 
 
-def _check_unity_scripts(out_dir: Path) -> int:
+def _check_unity_scripts(out_dir: Path, cache=None) -> int:
     """Compile the generated Unity C# (driver, ShaderGUI) with mcs against swaygen's stub
-    UnityEngine/UnityEditor; without mcs, one line says that this check did not run."""
+    UnityEngine/UnityEditor; without mcs, one line says that this check did not run.
+    With a `cache` (a build's), files that compiled before with the same mcs and stubs are
+    not compiled again (mcs costs ~0.5 s: a no-change build would spend most of its time)."""
     import tempfile
 
     from swaygen.build import ENGINE_FOLDER
@@ -561,16 +567,39 @@ def _check_unity_scripts(out_dir: Path) -> int:
             )
         )
         return EXIT_OK
+    shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
+    key = csharp.compile_key(folder, sources) if cache is not None else None
+    if key is not None and cache.validated.get(key):
+        out.print(
+            f"unity scripts: {shown} unchanged since they compiled (mcs, stub Unity API)",
+            markup=False,
+        )
+        return EXIT_OK
     with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
         errors = csharp.compile_csharp(sources, Path(tmp))
     for line in errors:
         _show(csharp.error_diagnostic(line))
-    shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
     out.print(
         f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
         markup=False,
     )
+    if key is not None and not errors:
+        cache.validated[key] = True
+        _save_results(cache)
     return EXIT_INVALID if errors else EXIT_OK
+
+
+def _save_results(cache) -> None:
+    """Save a cache's validation results; one warning if that fails (they stand, and are
+    checked again next time)."""
+    try:
+        cache.save_merged()
+    except OSError as exc:
+        _show(
+            Diagnostic(
+                f"cannot write {_shown(cache.path)}: {exc.strerror or exc}", severity="warning"
+            )
+        )
 
 
 def _diag(message: str) -> Diagnostic:
@@ -634,15 +663,7 @@ def _validate(
             for spec, r in zip(pending, results, strict=True):
                 if r.ok and keys.get(id(spec)):
                     cache.validated[keys[id(spec)]] = True
-            try:
-                cache.save_merged()
-            except OSError as exc:  # the results stand; they are validated again next time
-                _show(
-                    Diagnostic(
-                        f"cannot write {_shown(cache.path)}: {exc.strerror or exc}",
-                        severity="warning",
-                    )
-                )
+            _save_results(cache)
     seconds = time.perf_counter() - t0
     if shard is not None:
         _record_split_jobs(shard, pending, results, options)
@@ -669,10 +690,26 @@ def _validate(
     title = f"validation: {len(rows)} files, {len(failed)} failed"
     if cached_files:
         title += f", {len(cached_files)} unchanged since they passed"
+    title += f" ({seconds:.2f} s)"
+    if verbose or failed:
+        out.print(
+            _validation_table(title, rows, targets, validators, failed, cached_files, verbose)
+        )
+    else:
+        out.print(title + ": all passed")  # no table: rich.table is not even imported
+    from swaygen.sourcemap import finding_diagnostic
+
+    for f in findings:
+        _show(*finding_diagnostic(f))
+    return EXIT_INVALID if failed else EXIT_OK
+
+
+def _validation_table(title, rows, targets, validators, failed, cached_files, verbose: bool):
+    """The table of validated files (every file with `verbose`, else the failed ones)."""
     from rich.table import Table
     from rich.text import Text
 
-    table = Table(title=f"{title} ({seconds:.2f} s)")
+    table = Table(title=title)
     table.add_column("file", overflow="fold")
     table.add_column("target")
     for v in validators:
@@ -690,15 +727,7 @@ def _validate(
             if path in failed
             else ("[green]ok (cached)[/green]" if path in cached_files else "[green]ok[/green]"),
         )
-    if verbose or failed:
-        out.print(table)
-    else:
-        out.print(table.title + ": all passed")
-    from swaygen.sourcemap import finding_diagnostic
-
-    for f in findings:
-        _show(*finding_diagnostic(f))
-    return EXIT_INVALID if failed else EXIT_OK
+    return table
 
 
 def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:

@@ -8,6 +8,7 @@ the generated code is a compile error here instead of in the user's Unity projec
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
@@ -45,6 +46,30 @@ class CSharpWarning(UserWarning):
 def find_mcs() -> str | None:
     """Path of the Mono C# compiler, or None."""
     return shutil.which("mcs")
+
+
+def compile_key(folder: Path, sources: Sequence[Path]) -> str | None:
+    """What decides whether `sources` (files in `folder`) compile as `compile_csharp` compiles
+    them: swaygen (this code), mcs (path and modification time), the stubs, and the sources'
+    names in `folder` and contents (not where `folder` is: a merged build's key is a full
+    build's). None without mcs, or where a file cannot be read."""
+    from swaygen.cache import file_hash, fingerprint, sha256
+
+    mcs = find_mcs()
+    if mcs is None:
+        return None
+    try:
+        stamp = os.stat(mcs).st_mtime_ns
+    except OSError:
+        return None
+    parts = ["mcs", fingerprint(), f"{mcs}@{stamp}"]
+    stubs = [(STUBS_DIR / n, n) for n in ("UnityEngine.cs", "UnityEditor.cs")]
+    for path, name in stubs + [(s, s.relative_to(folder).as_posix()) for s in sources]:
+        digest = file_hash(path)
+        if digest is None:
+            return None
+        parts.append(f"{name}:{digest}")
+    return sha256("\n".join(parts).encode())
 
 
 def compile_csharp(
