@@ -1,12 +1,19 @@
 """Benchmark: what the short commands cost a fresh process, and what they import.
 
-    python bench/cold_start.py [--repeat N] [--sources 100]
+    python bench/cold_start.py [--repeat N] [--sources 100] [--validated M] [--no-pyc]
 
 Prints, for `python -c pass` (the floor), `swaygen --help`, `swaygen targets` and a no-change
 `swaygen build --no-validate` of N generated sources (after one build of them), the CPU time
 (user + system, `resource.getrusage(RUSAGE_CHILDREN)`) and the wall time of the subprocess,
 medians of --repeat runs, and which of the heavy packages (rich, jinja2, lark, numpy, wgpu,
 moderngl) each imported, from `python -X importtime`, with their cumulative import times.
+
+`--validated M` adds a no-change build with validation of M sources (after one validated
+build of them, which costs ~2 s per source here: hence off by default).
+
+The commands run as an installed swaygen does, with its modules' bytecode cached in
+`__pycache__` (PYTHONDONTWRITEBYTECODE is dropped for them); `--no-pyc` keeps it set, so that
+every process compiles swaygen's modules again (~0.1 s more for a build).
 """
 
 from __future__ import annotations
@@ -65,7 +72,11 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--sources", type=int, default=100)
+    ap.add_argument("--validated", type=int, default=0, metavar="M")
+    ap.add_argument("--no-pyc", action="store_true")
     args = ap.parse_args()
+    if not args.no_pyc:
+        os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
     env_path = os.environ.get("PYTHONPATH", "")
     os.environ["PYTHONPATH"] = str(ROOT / "src") + (os.pathsep + env_path if env_path else "")
     py = sys.executable
@@ -75,6 +86,12 @@ def main() -> None:
         for i in range(1, args.sources + 1):
             (project / "spec" / f"e{i}.sway").write_text(SOURCE.format(i=i))
         run([py, "-m", "swaygen", "build", "--no-validate"], project)  # the first build
+        if args.validated:
+            (project / "few").mkdir()
+            for i in range(1, args.validated + 1):
+                (project / "few" / f"e{i}.sway").write_text(SOURCE.format(i=i))
+            validated = [py, "-m", "swaygen", "build", "-o", "out-few", "few"]
+            run(validated, project)  # the first build, validated
         cases = [
             ("python -c pass", [py, "-c", "pass"]),
             ("swaygen --help", [py, "-m", "swaygen", "--help"]),
@@ -84,6 +101,8 @@ def main() -> None:
                 [py, "-m", "swaygen", "build", "--no-validate"],
             ),
         ]
+        if args.validated:
+            cases.append((f"no-change build, validated, {args.validated} sources", validated))
         for label, argv in cases:
             runs = [run(argv, project) for _ in range(args.repeat)]
             cpu = statistics.median(c for c, _, _ in runs)
