@@ -81,7 +81,33 @@ def test_a_no_change_build_imports_no_parser_template_engine_or_validator(tmp_pa
         "built 3 effect(s), 6 variant(s), 59 file(s) (0 written, 59 unchanged, 0 removed, 3 source(s) unchanged)"
         in output
     )
-    # the standard library is found without the parser, the Unity driver is not made again
-    assert modules & HEAVY == {"rich"}
+    # the standard library is found without the parser, the Unity driver is not made again,
+    # and its two lines of plain text are printed without rich
+    assert modules & HEAVY == set()
     # nor the parts of the standard library only validation, codegen or a write needs
     assert modules & NOT_ON_THE_NO_CHANGE_PATH == set()
+
+
+@pytest.mark.parametrize(
+    ("text", "kwargs"),
+    [
+        ("built 3 effect(s), 6 variant(s), 59 file(s) (0 written, 59 unchanged) in 0.01 s", {}),
+        ("total 0.09 s", {}),
+        ("out/e1/e1.wgsl " * 30, {"markup": False, "highlight": False, "soft_wrap": True}),
+        ("stale: out/[x]/a.wgsl", {"markup": False}),
+        ("a [bold]b[/bold]", {}),  # markup: rich's own print
+        ("tab\there", {"markup": False}),  # expanded by rich
+    ],
+)
+def test_a_line_printed_without_rich_is_what_rich_prints(capsys, text, kwargs):
+    import io
+
+    from rich.console import Console
+
+    from swaygen.console import LazyConsole
+
+    options = {"highlight": False, "soft_wrap": True, "emoji": False, "width": 160}
+    LazyConsole(lambda: options).print(text, **kwargs)
+    by_rich = io.StringIO()
+    Console(file=by_rich, **options).print(text, **kwargs)
+    assert capsys.readouterr().out == by_rich.getvalue()

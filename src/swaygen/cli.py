@@ -109,9 +109,9 @@ def _report_of(ctx: click.Context | None):
 def _finish_report(ctx: click.Context, status: int) -> None:
     """Write the document (if --format asked for one) for a command ending with `status`."""
     entry = ctx.meta.pop(_REPORT, None)
-    out.stderr = False
-    if entry is None:
+    if entry is None:  # (only a report sends stdout to stderr: nothing to undo)
         return
+    out.stderr = False
     report, report_format, report_file = entry
     document = report.document(report_format, status)
     if report_file is None:

@@ -28,11 +28,33 @@ class LazyConsole:
             object.__setattr__(self, "_console", console)
         return console
 
+    def print(self, *objects: Any, **kwargs: Any) -> None:
+        """`Console.print`. One line of plain text, printed before anything needed the console,
+        is written as it is, without importing rich: rich would print it unchanged (no markup,
+        tabs or control characters; soft wrap), and a no-change build prints only such lines."""
+        if object.__getattribute__(self, "_console") is None and _plain(objects, kwargs):
+            stderr = object.__getattribute__(self, "_options")().get("stderr", False)
+            (sys.stderr if stderr else sys.stdout).write(objects[0] + "\n")
+            return
+        self.console().print(*objects, **kwargs)
+
     def __getattr__(self, name: str) -> Any:
         return getattr(self.console(), name)
 
     def __setattr__(self, name: str, value: Any) -> None:
         setattr(self.console(), name, value)
+
+
+def _plain(objects: tuple, kwargs: dict) -> bool:
+    """A single ASCII line that rich, with these options, would print exactly as it is."""
+    if len(objects) != 1 or type(objects[0]) is not str:
+        return False
+    text = objects[0]
+    if set(kwargs) - {"markup", "highlight", "soft_wrap"} or not text.isascii():
+        return False
+    if not text.isprintable() or kwargs.get("highlight") or kwargs.get("soft_wrap") is False:
+        return False
+    return kwargs.get("markup") is False or "[" not in text
 
 
 # Piped output (CI logs) gets wide tables instead of rich's 80-column default. No emoji codes:
