@@ -38,9 +38,10 @@ def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def file_hash(path: Path) -> str | None:
+def file_hash(path: Path | str) -> str | None:
     try:
-        return sha256(path.read_bytes())
+        with open(path, "rb") as f:
+            return sha256(f.read())
     except OSError:
         return None
 
@@ -189,8 +190,9 @@ class BuildCache:
         for dep, digest in entry["deps"].items():
             if dep_digest(dep) != digest:
                 return None
+        base = str(self.path.parent)  # joined as text: ~19 files a source, no Path each
         for out, digest in entry["outputs"].items():
-            if file_hash(self.path.parent / out) != digest:
+            if file_hash(os.path.join(base, out)) != digest:
                 return None
         return entry
 
