@@ -12,8 +12,9 @@ moderngl) each imported, from `python -X importtime`, with their cumulative impo
 build of them, which costs ~2 s per source here: hence off by default).
 
 The commands run as an installed swaygen does, with its modules' bytecode cached in
-`__pycache__` (PYTHONDONTWRITEBYTECODE is dropped for them); `--no-pyc` keeps it set, so that
-every process compiles swaygen's modules again (~0.1 s more for a build).
+`__pycache__` (PYTHONDONTWRITEBYTECODE, which these sessions set, is dropped for them).
+`--no-pyc` keeps it set: where no `__pycache__` was written yet, every process then compiles
+swaygen's modules again (~0.1 s more for a build); an existing one is still read.
 """
 
 from __future__ import annotations
