@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import re
 import shutil
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
@@ -288,6 +287,7 @@ JS_SYNTAX = Path(__file__).with_name("js_syntax.cjs")
 def node_check(modules: list[tuple[Path, str]]) -> list:
     """One CheckResult per (path, text): node's first syntax error in it, at its line."""
     import json
+    import subprocess  # here: every command imports the targets, few run node
 
     from swaygen.validate.glslang import failure, output_tail
     from swaygen.validate.model import CheckResult, Finding
