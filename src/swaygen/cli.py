@@ -458,8 +458,9 @@ def build(
 
             cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
             options = _options(rest)
+            scripts = _start_unity_scripts(out_dir, cache)  # mcs runs during validation
             status = _validate(result.manifests, jobs, verbose, options, cache, result.shard)
-            status = max(status, _check_unity_scripts(out_dir, cache))
+            status = max(status, scripts())
     if result.cache_error:
         _show(Diagnostic(result.cache_error))
         status = max(status, EXIT_BAD_INPUT)
@@ -554,44 +555,78 @@ def _check_unity_scripts(out_dir: Path, cache=None) -> int:
     UnityEngine/UnityEditor; without mcs, one line says that this check did not run.
     With a `cache` (a build's), files that compiled before with the same mcs and stubs are
     not compiled again (mcs costs ~0.5 s: a no-change build would spend most of its time)."""
-    import tempfile
+    return _start_unity_scripts(out_dir, cache)()
 
+
+def _start_unity_scripts(out_dir: Path, cache=None):
+    """_check_unity_scripts in two halves: mcs starts now, in a thread (a build runs it while
+    the shaders are validated); the function returned waits for it, prints what it found and
+    returns the exit status."""
     from swaygen.build import ENGINE_FOLDER
     from swaygen.targets.unity import csharp
 
     folder = out_dir / ENGINE_FOLDER
     sources = sorted(folder.rglob("*.cs")) if folder.is_dir() else []
     if not sources:
-        return EXIT_OK
+        return lambda: EXIT_OK
     if csharp.find_mcs() is None:
-        _show(
-            Diagnostic(
-                f"mcs not found: {_shown(folder)} (Unity C# driver and ShaderGUI) was not "
-                "compiled (apt-get install mono-mcs)",
-                severity="note",
+
+        def missing() -> int:
+            _show(
+                Diagnostic(
+                    f"mcs not found: {_shown(folder)} (Unity C# driver and ShaderGUI) was not "
+                    "compiled (apt-get install mono-mcs)",
+                    severity="note",
+                )
             )
-        )
-        return EXIT_OK
+            return EXIT_OK
+
+        return missing
     shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
     key = csharp.compile_key(folder, sources) if cache is not None else None
     if key is not None and cache.validated.get(key):
+
+        def unchanged() -> int:
+            out.print(
+                f"unity scripts: {shown} unchanged since they compiled (mcs, stub Unity API)",
+                markup=False,
+            )
+            return EXIT_OK
+
+        return unchanged
+    import tempfile
+    import threading
+
+    found: list[list[str]] = []
+    failed: list[BaseException] = []
+
+    def compile_them() -> None:
+        try:
+            with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
+                found.append(csharp.compile_csharp(sources, Path(tmp)))
+        except BaseException as exc:  # re-raised by finish(), in the main thread
+            failed.append(exc)
+
+    thread = threading.Thread(target=compile_them, name="swaygen-mcs", daemon=True)
+    thread.start()
+
+    def finish() -> int:
+        thread.join()
+        if failed:
+            raise failed[0]
+        errors = found[0]
+        for line in errors:
+            _show(csharp.error_diagnostic(line))
         out.print(
-            f"unity scripts: {shown} unchanged since they compiled (mcs, stub Unity API)",
+            f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
             markup=False,
         )
-        return EXIT_OK
-    with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
-        errors = csharp.compile_csharp(sources, Path(tmp))
-    for line in errors:
-        _show(csharp.error_diagnostic(line))
-    out.print(
-        f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
-        markup=False,
-    )
-    if key is not None and not errors:
-        cache.validated[key] = True
-        _save_results(cache)
-    return EXIT_INVALID if errors else EXIT_OK
+        if key is not None and not errors:
+            cache.validated[key] = True
+            _save_results(cache)
+        return EXIT_INVALID if errors else EXIT_OK
+
+    return finish
 
 
 def _save_results(cache) -> None:
