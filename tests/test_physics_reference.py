@@ -105,3 +105,48 @@ def test_the_finer_cloth_grid_is_kicked_over_the_references_area():
     w41 = resolution.kick_weights(fine)
     assert (w41 * fine.A**2).sum() == pytest.approx(5 * cloth.A**2, rel=1e-12)
     assert w41.max() == 1 and np.count_nonzero(w41) == 33  # 13 whole, 16 half, 4 quarter cells
+    # 31 x 31 (a = 1 / 30: the plus's 0.05 m cells are 1.5 of its cells), the convergence
+    # check's middle grid: the same impulse, spread over 5 whole cells and 16 parts
+    mid = resolution.grid_module(31)
+    assert mid.M == 31 and mid.DT == pytest.approx(1e-4 * 20 / 30)
+    w31 = resolution.kick_weights(mid)
+    assert (w31 * mid.A**2).sum() == pytest.approx(5 * cloth.A**2, rel=1e-12)
+    assert np.count_nonzero(w31 == 1) == 5 and np.count_nonzero(w31) == 21
+
+
+def test_the_order_of_convergence_is_recovered_from_three_grids():
+    """resolution.power_order: distances d_m = e(m) - e(41) of an error e = C h^p give back p
+    and e(41); a coarser grid nearer than a finer one is no power law (nan)."""
+    from bench.physics.resolution import power_order
+
+    for p, c in ((1.0, 0.3), (2.0, 5.0), (0.7, 1.0)):
+        e = {m: c / (m - 1) ** p for m in (21, 31, 41)}
+        order, error = power_order(e[21] - e[41], e[31] - e[41], (21, 31, 41))
+        assert order == pytest.approx(p, rel=1e-9)
+        assert error == pytest.approx(e[41], rel=1e-9)
+    assert np.isnan(power_order(0.05, 0.05, (21, 31, 41))).all()
+    assert np.isnan(power_order(0.05, 0.06, (21, 31, 41))).all()
+
+
+def test_the_cloth_fit_scores_cloth_mode_itself():
+    """bench/physics/cloth_fit.py fits cloth_mode's four constants as params of a copy of its
+    own source: at std.sway's values the copy moves exactly as cloth_mode, and each constant is
+    one the copy reads (changing it changes the hit point)."""
+    from bench.physics import calibrated as C
+    from bench.physics import cloth_fit
+
+    ours, today = C.cloth_probe(), cloth_fit.term()[1]
+    assert set(today) == {"c_wave", "c_ring", "c_amp", "c_decay"}
+    fit = cloth_fit.fit_probe()
+    rest = cloth.rest_grid().reshape(-1, 3)[::37]
+    vertex = T.mesh_values(ours.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
+    t = np.arange(0, 1.5, 0.01)
+    inputs = sc.frame_inputs("cloth", t, {"shot_scale": C.CLOTH_KICK})
+    params = C.cloth_params(1000.0)
+    want = T.displacement(ours, inputs, params, vertex)
+    assert np.abs(want).max() > 1e-3
+    got = T.displacement(fit, inputs, {**params, **today}, vertex)
+    np.testing.assert_array_equal(got, want)
+    for name, value in today.items():
+        moved = T.displacement(fit, inputs, {**params, **today, name: value * 1.1}, vertex)
+        assert np.abs(moved - want).max() > 1e-5, name

@@ -365,17 +365,34 @@ def ring_frequency(t: np.ndarray, z: np.ndarray, start: float = cloth.HIT_T) -> 
     return float((len(i) - 1) / (t[i[-1]] - t[i[0]]))
 
 
-def cloth_figures() -> dict:
+def cloth_figures(m: int | None = None) -> dict:
     """cloth_mode against the reference cloth: the hit point's residual at each spring
     stiffness (the reference's kick and hit size, nothing fitted; and with the amplitude
-    fitted), and the whole sheet's swing frequency (the mass-weighted mean offset's zero
-    crossings after 1 s, as cloth.pendulum_frequency)."""
+    fitted) against the m x m grid (default: the converged one, terms.cloth_target) and, for
+    reference, the 21 x 21 one; for the converged grid, the grids' own differences (the
+    convergence check); and the whole sheet's swing frequency (the 21 x 21 run's
+    mass-weighted mean offset's zero crossings after 1 s, as cloth.pendulum_frequency: the
+    finer runs keep only the hit point, over 3 s). m = cloth.M needs only cloth.py's run (the
+    tests use it: the finer grids take minutes to simulate uncached)."""
+    from bench.physics import resolution as R
+
+    m = R.CONVERGED_M if m is None else m
     p = cloth_probe()
     run = cloth.reference()
-    fixed = [
-        T.score(p, T.cloth_target(k), 1.0, params=cloth_params(k), amplitude=False) for k in run.k
+    targets = [T.cloth_target(k, m) for k in run.k]
+    coarse = [T.cloth_target(k, cloth.M) for k in run.k]
+    conv = R.convergence(tuple(float(k) for k in run.k)) if m == R.CONVERGED_M else None
+
+    def fixed(tg: list[T.Target]) -> list[T.Score]:
+        return [
+            T.score(p, g, 1.0, params=cloth_params(k), amplitude=False)
+            for k, g in zip(run.k, tg, strict=True)
+        ]
+
+    on_fine, on_coarse = fixed(targets), fixed(coarse)
+    scaled = [
+        T.score(p, g, 1.0, params=cloth_params(k)) for k, g in zip(run.k, targets, strict=True)
     ]
-    scaled = [T.score(p, T.cloth_target(k), 1.0, params=cloth_params(k)) for k in run.k]
     t = run.t
     rest = cloth.rest_grid().reshape(-1, 3)
     vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
@@ -387,19 +404,27 @@ def cloth_figures() -> dict:
     # against it (the rest is its fast ringing at the hit point)
     box = np.ones(11) / 11
     floor = []
-    for k in run.k:
-        ref = T.cloth_target(k).ref_tip
-        smooth = np.stack([np.convolve(ref[:, i], box, mode="same") for i in range(3)], 1)
-        floor.append(T.tip_residual(smooth, ref))
-    targets = [T.cloth_target(k) for k in run.k]
+    for g in targets:
+        smooth = np.stack([np.convolve(g.ref_tip[:, i], box, mode="same") for i in range(3)], 1)
+        floor.append(T.tip_residual(smooth, g.ref_tip))
+
+    def peak(a: np.ndarray) -> float:
+        return float(np.linalg.norm(a, axis=-1).max())
+
     return {
         "k": run.k,
+        "m": m,
+        "convergence": conv,
+        "ref_peak": np.array([peak(g.ref_tip) for g in targets]),
+        "ref_peak_coarse": np.array([peak(c.ref_tip) for c in coarse]),
         "ring_hz": np.array(
-            [ring_frequency(g.t, x.tip[:, 2]) for g, x in zip(targets, fixed, strict=True)]
+            [ring_frequency(g.t, x.tip[:, 2]) for g, x in zip(targets, on_fine, strict=True)]
         ),
         "ref_ring_hz": np.array([ring_frequency(g.t, g.ref_tip[:, 2]) for g in targets]),
+        "ref_ring_hz_coarse": np.array([ring_frequency(c.t, c.ref_tip[:, 2]) for c in coarse]),
         "floor": np.array(floor),
-        "residual": np.array([x.residual for x in fixed]),
+        "residual": np.array([x.residual for x in on_fine]),
+        "residual_coarse": np.array([x.residual for x in on_coarse]),
         "scaled": np.array([x.residual for x in scaled]),
         "amplitude": np.array([x.params["amplitude"] for x in scaled]),
         "hz": blade.zero_crossing_frequency(t[i], mean_z[i]),
@@ -452,6 +477,7 @@ def new_rows() -> list[tuple[str, str, str]]:
     rf = shot_figures(ray=True)
     cf = cloth_figures()
     ends = f"s = {tf['s'][0]:g} / 1 / {tf['s'][-1]:g}"
+    m, conv, ks = cf["m"], cf["convergence"], " / ".join(f"{k:g}" for k in cf["k"])
     pick = [0, i1, len(tf["s"]) - 1]
 
     def pcts(a: np.ndarray, idx: list[int] = pick) -> str:
@@ -508,9 +534,34 @@ def new_rows() -> list[tuple[str, str, str]]:
         ("shot: max blade length change", "-", worst(sf["length"])),
         ("`shot_ray` (from the shooter, 5 m back): residual across s", "-", span(rf["residual"])),
         (
-            "`cloth_mode`: hit residual at k = "
-            + " / ".join(f"{k:g}" for k in cf["k"])
-            + " N/m (amplitude fitted)",
+            f"cloth reference, the convergence check: the hit point's distance from the {m} x {m}"
+            f" sheet's, k = {ks} N/m (RMS over its peak)",
+            "; ".join(
+                f"{g} x {g}: " + " / ".join(f"{100 * x:.1f}" for x in d) + " %"
+                for g, d in conv["apart"].items()
+            )
+            + (
+                "; order of convergence "
+                + " / ".join(f"{x:.2f}" for x in conv["order"])
+                + f", so the {m} x {m} sheet's own distance from the continuum is about "
+                + " / ".join(f"{100 * x:.1f}" for x in conv["error"])
+                + " %"
+                if "order" in conv
+                else ""
+            ),
+            "-",
+        ),
+        (
+            f"cloth: hit-point peak, {m} x {m} (21 x 21), mm",
+            " / ".join(
+                f"{a * 1e3:.2f} ({b * 1e3:.2f})"
+                for a, b in zip(cf["ref_peak"], cf["ref_peak_coarse"], strict=True)
+            ),
+            "-",
+        ),
+        (
+            f"`cloth_mode`: hit residual against the {m} x {m} sheet, k = {ks} N/m"
+            " (amplitude fitted)",
             "-",
             " / ".join(f"{100 * x:.1f}" for x in cf["residual"])
             + " % ("
@@ -520,17 +571,27 @@ def new_rows() -> list[tuple[str, str, str]]:
             + "x)",
         ),
         (
-            "cloth: the reference smoothed over 0.11 s, scored against itself",
+            "`cloth_mode`: hit residual against the 21 x 21 grid (cloth.py's own run, for"
+            " reference: not converged)",
+            "-",
+            " / ".join(f"{100 * x:.1f}" for x in cf["residual_coarse"]) + " %",
+        ),
+        (
+            f"cloth: the {m} x {m} reference smoothed over 0.11 s, scored against itself",
             " / ".join(f"{100 * x:.1f}" for x in cf["floor"]) + " %",
             "-",
         ),
         (
-            "cloth: the dent's ringing, k = " + " / ".join(f"{k:g}" for k in cf["k"]) + " N/m",
-            " / ".join(f"{x:.1f}" for x in cf["ref_ring_hz"]) + " Hz",
+            f"cloth: the dent's ringing, k = {ks} N/m, {m} x {m} (21 x 21)",
+            " / ".join(
+                f"{a:.1f} ({b:.1f})"
+                for a, b in zip(cf["ref_ring_hz"], cf["ref_ring_hz_coarse"], strict=True)
+            )
+            + " Hz",
             " / ".join(f"{x:.1f}" for x in cf["ring_hz"]) + " Hz",
         ),
         (
-            "cloth: whole-sheet swing",
+            "cloth: whole-sheet swing (the 21 x 21 run, 6 s)",
             " / ".join(f"{x:.3f}" for x in cf["ref_hz"]) + " Hz",
             f"{cf['hz']:.3f} Hz (hanging chain, damped: {cf['chain_hz'][1]:.3f})",
         ),

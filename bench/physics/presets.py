@@ -96,9 +96,10 @@ def fit_blade(pr: Preset) -> tuple[float, float, dict[str, T.Score]]:
     return float(z[0]), float(z[1]), blade_scores(pr, float(z[0]), float(z[1]))
 
 
-def fit_cloth(k: float = 1000.0) -> tuple[float, float, float, float]:
-    """(stretch, hit size, residual fitted, residual at the physical values) at spring k."""
-    tg = T.cloth_target(k)
+def fit_cloth(k: float = 1000.0, m: int | None = None) -> tuple[float, float, float, float]:
+    """(stretch, hit size, residual fitted, residual at the physical values) at spring k,
+    against the m x m sheet (default: the converged one; cloth.M needs only cloth.py's run)."""
+    tg = T.cloth_target(k, m)
     p = C.cloth_probe()
     physical = T.score(p, tg, 1.0, params=C.cloth_params(k), amplitude=False)
     lo, hi = np.log([500.0, 0.015]), np.log([50000.0, 0.15])

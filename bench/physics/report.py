@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from bench.physics import blade, calibrated, cloth
+from bench.physics import blade, calibrated, cloth, resolution
 from bench.physics import scenarios as sc
 from bench.physics import terms as T
 
@@ -218,11 +218,21 @@ def main() -> None:
         keep = {k: v for k, v in fitted.params.items() if k not in ("amplitude", "stiffness")}
         s_term = fitted.params.get("stiffness", 1.0)
         others = [T.score(p, T.cloth_target(k), s_term, params=keep) for k in (250.0, 4000.0)]
+        # the same params against cloth.py's own 21 x 21 run (not converged), for reference
+        coarse = [
+            T.score(p, T.cloth_target(k, cloth.M), s_term, params=keep).residual
+            for k in (250.0, 1000.0, 4000.0)
+        ]
         ccell[which] = (
             f"{pct(fitted.residual)} ({fmt_params(fitted.params)}); same params at k = 250 / "
-            f"4000 N/m: {pct(others[0].residual)} / {pct(others[1].residual)}"
+            f"4000 N/m: {pct(others[0].residual)} / {pct(others[1].residual)}; against the"
+            f" 21 x 21 grid at 250 / 1000 / 4000: {' / '.join(pct(x) for x in coarse)}"
         )
-    print(f"| cloth hit residual, k = 1000 N/m (fitted) | {ccell['thesis']} | {ccell['ours']} |")
+    m = resolution.CONVERGED_M
+    print(
+        f"| cloth hit residual, k = 1000 N/m (fitted; the {m} x {m} sheet) | {ccell['thesis']}"
+        f" | {ccell['ours']} |"
+    )
     print(f"  shot per s, thesis: {cells['thesis']['shot_detail']}")
     print(f"  shot per s, ours:   {cells['ours']['shot_detail']}")
     clock.lap("terms")

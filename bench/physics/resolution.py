@@ -1,19 +1,30 @@
 """Is the 21 x 21 reference cloth resolved at its hit point? The same sheet on a finer grid.
 
-    PYTHONPATH=src python -m bench.physics.resolution [M ...]    # default: 41
+    PYTHONPATH=src python -m bench.physics.resolution [M ...]    # default: 31 41
 
 runs `cloth.py`'s own code (its source, with only the grid size M and the step DT changed:
 DT halves with the spacing, the lattice's fastest wave) and kicks the same area as the
 reference: the reference's five kicked nodes stand for five cells of 0.05 m (a plus), so on
 the finer grid each node is kicked by 1 m/s times the share of its cell inside that plus (the
-impulse, 0.0125 m^3/s, is the same). It prints, per spring stiffness, the hit point's peak, how
+impulse, 0.0125 m^3/s, is the same). Why the springs keep k: a spring of stiffness k across a
+spacing a stretched by a strain e pulls with k e a, and 1 / a of them cross each metre of
+width, so the sheet's tension is k e on every grid (E h = k, for the shear and bend families
+too); the nodes' masses are the density times their cells; the in-plane wave speed
+sqrt(k / rho) is then the same, so the stable step goes as a / c, i.e. as a (the fastest node
+frequency sqrt(k / (rho a^2)) goes as 1 / a). The bend springs are in-plane springs 2 a long
+with no linear out-of-plane stiffness, so the limit is a membrane (no bending stiffness to
+converge). It prints, per spring stiffness, the hit point's peak, how
 far the 21 x 21 hit point is from the finer one (the issue's metric: RMS over the 3 s window
-over the peak) and cloth_mode's residual against each. About 90 s of CPU for M = 41 (8x that
-per doubling), not cached.
+over the peak) and cloth_mode's residual against each, then the convergence check
+(convergence(): CHECK_GRIDS against CONVERGED_M, the grid terms.cloth_target scores against).
+Each run is cached under bench/physics/.cache/ (cached_hit_point); uncached, 31 x 31 takes
+about 31 s of CPU, 41 x 41 71 s (8x per doubling of M).
 """
 
 from __future__ import annotations
 
+import hashlib
+import inspect
 import re
 import sys
 import time
@@ -28,6 +39,10 @@ from bench.physics import scenarios as sc
 from bench.physics import terms as T
 
 PLUS = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))  # the reference's kicked nodes
+CONVERGED_M = 41  # the bench's cloth reference (terms.cloth_target)
+# the grids it is checked against (convergence()): 21 x 21 is cloth.py's own; an 81 x 81 run
+# (8x the 41 x 41's CPU, ~10 min unloaded) did not fit on the shared machine
+CHECK_GRIDS = (21, 31)
 
 
 def grid_module(m: int) -> types.ModuleType:
@@ -90,14 +105,81 @@ def hit_point(m: int, k: tuple[float, ...] = cloth.STIFFNESSES) -> np.ndarray:
     return out - out[0]
 
 
+CACHE = Path(__file__).resolve().parent / ".cache"
+
+
+def cached_hit_point(m: int, k: tuple[float, ...] = cloth.STIFFNESSES) -> np.ndarray:
+    """hit_point(m, k), cached under bench/physics/.cache/ like the other reference runs, keyed
+    by cloth.py's source, the functions that build and run the finer grid, and the frames."""
+    src = Path(cloth.__file__).read_text() + "".join(
+        inspect.getsource(f) for f in (grid_module, kick_weights, hit_point)
+    )
+    parts = repr((m, tuple(k), sc.FRAME, sc.WINDOW))
+    key = hashlib.sha256((src + parts).encode()).hexdigest()[:16]
+    path = CACHE / f"cloth{m}-{key}.npz"
+    if path.exists():
+        return np.load(path)["hit"]
+    hit = hit_point(m, k)
+    CACHE.mkdir(exist_ok=True)
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez_compressed(tmp, hit=hit)
+    tmp.replace(path)
+    return hit
+
+
+def hit(m: int, k: tuple[float, ...] = cloth.STIFFNESSES) -> np.ndarray:
+    """The hit point (F, B, 3) over the window at m x m: cloth.py's own run at 21 x 21."""
+    if m == cloth.M:
+        return np.stack([T.cloth_target(x, cloth.M).ref_tip for x in k], 1)
+    return cached_hit_point(m, k)
+
+
+def convergence(k: tuple[float, ...] = cloth.STIFFNESSES) -> dict:
+    """How far each of CHECK_GRIDS' hit points is from the CONVERGED_M grid's (the issue's
+    metric: RMS over the finer one's peak), per stiffness, and the order p of convergence
+    (distance ~ h^p - h_fine^p, h the spacing) that the two coarser grids imply, and from it
+    the estimated distance of the converged grid itself from the continuum. Assumes the
+    difference shrinks as one power of the spacing (a ringing's phase error need not)."""
+    fine = hit(CONVERGED_M, k)
+    apart = {
+        m: np.array([T.tip_residual(hit(m, k)[:, b], fine[:, b]) for b in range(len(k))])
+        for m in CHECK_GRIDS
+    }
+    out: dict = {"apart": apart}
+    if len(CHECK_GRIDS) == 2:
+        (m1, d1), (m2, d2) = apart.items()
+        pe = [power_order(x1, x2, (m1, m2, CONVERGED_M)) for x1, x2 in zip(d1, d2, strict=True)]
+        out["order"], out["error"] = np.array(pe).T
+    return out
+
+
+def power_order(d1: float, d2: float, grids: tuple[int, int, int]) -> tuple[float, float]:
+    """The order p with d1 / d2 = (h1^p - h^p) / (h2^p - h^p) (d1, d2: the distances of the
+    grids m1 < m2 from the finest, m; h = 1 / (m - 1) the spacing) and the finest grid's own
+    distance from the continuum that it implies, d2 h^p / (h2^p - h^p); nan for both where d1
+    / d2 is below the ratio's p -> 0 limit (not converging as a power of h)."""
+    h1, h2, h = (1 / (m - 1) for m in grids)
+
+    def ratio(p: float) -> float:
+        return (h1**p - h**p) / (h2**p - h**p)
+
+    lo, hi = 0.05, 8.0
+    if not ratio(lo) < d1 / d2 < ratio(hi):
+        return float("nan"), float("nan")
+    for _ in range(60):  # the ratio grows with p
+        p = (lo + hi) / 2
+        lo, hi = (p, hi) if ratio(p) < d1 / d2 else (lo, p)
+    return p, d2 * h**p / (h2**p - h**p)
+
+
 def main() -> None:
-    sizes = [int(a) for a in sys.argv[1:]] or [41]
+    sizes = [int(a) for a in sys.argv[1:]] or [*CHECK_GRIDS[1:], CONVERGED_M]
     p = C.cloth_probe()
-    base = {k: T.cloth_target(k) for k in cloth.STIFFNESSES}
+    base = {k: T.cloth_target(k, cloth.M) for k in cloth.STIFFNESSES}
     for m in sizes:
         t0 = time.process_time()
-        fine = hit_point(m)
-        print(f"{m} x {m} nodes ({time.process_time() - t0:.0f} s of CPU):")
+        fine = cached_hit_point(m)
+        print(f"{m} x {m} nodes ({time.process_time() - t0:.0f} s of CPU; cached after the first):")
         for b, k in enumerate(cloth.STIFFNESSES):
             tg = base[k]
             other = T.Target(tg.scenario, tg.t, fine[:, b], tg.rest, tg.xi, tg.tip, False)
@@ -111,6 +193,17 @@ def main() -> None:
                 f" the finer one's peak from it; cloth_mode: {here:.1%} from the 21 x 21,"
                 f" {there:.1%} from the {m} x {m}"
             )
+    conv = convergence()
+    print(f"convergence, the hit point's distance from the {CONVERGED_M} x {CONVERGED_M} one's:")
+    for m, d in conv["apart"].items():
+        print(f"  {m} x {m}: " + " / ".join(f"{x:.1%}" for x in d))
+    if "order" in conv:
+        print(
+            "  order of convergence (nan: not a power of the spacing) "
+            + " / ".join(f"{x:.2f}" for x in conv["order"])
+            + f"; the {CONVERGED_M} x {CONVERGED_M} sheet's own distance from the continuum "
+            + " / ".join(f"{x:.1%}" for x in conv["error"])
+        )
 
 
 if __name__ == "__main__":

@@ -185,10 +185,17 @@ def blade_target(
     return Target(scenario, run.t[idx], run.tip()[idx, b], rest, xi, blade.N, True)
 
 
-def cloth_target(k: float = cloth.K_CLOTH) -> Target:
+def cloth_target(k: float = cloth.K_CLOTH, m: int | None = None) -> Target:
     """The cloth hit: the hit point (the sheet's centre) over the first 3 s (hit at 0.2 s),
     from the settled sheet (t = 0): the mesh an engine has is the sheet hanging at rest, so its
-    static sag under gravity (1.2 / 0.3 / 0.08 mm at k = 250 / 1000 / 4000 N/m) is no term's."""
+    static sag under gravity (1.2 / 0.3 / 0.08 mm at k = 250 / 1000 / 4000 N/m) is no term's.
+    `m` nodes per side: by default the converged grid (resolution.CONVERGED_M, 41 x 41: the
+    same sheet on 81 x 81 is within a few % of it, where the 21 x 21 grid is 8-12 % off);
+    cloth.M (21) is cloth.py's own run. The term is evaluated on the 21 x 21 mesh either way:
+    it sees only the hit point, which both grids have."""
+    from bench.physics import resolution  # it imports this module
+
+    m = resolution.CONVERGED_M if m is None else m
     run = cloth.reference()
     b = int(np.argmin(np.abs(run.k - k)))
     assert abs(run.k[b] - k) < 1e-9, f"no cloth run at k = {k}"
@@ -196,8 +203,12 @@ def cloth_target(k: float = cloth.K_CLOTH) -> Target:
     rest = cloth.rest_grid().reshape(-1, 3)
     xi = 1 - rest[:, 1] / cloth.SIZE  # 0 along the pinned top edge, 1 at the bottom
     c = cloth.M // 2
-    hit = run.centre()[:, b]
-    return Target("cloth", run.t[idx], (hit - hit[0])[idx], rest, xi, c * cloth.M + c, False)
+    if m == cloth.M:
+        hit = run.centre()[:, b]
+        hit = (hit - hit[0])[idx]
+    else:
+        hit = resolution.cached_hit_point(m, tuple(float(x) for x in run.k))[:, b]
+    return Target("cloth", run.t[idx], hit, rest, xi, c * cloth.M + c, False)
 
 
 def score(

@@ -1,0 +1,121 @@
+"""Refit cloth_mode's four constants jointly over the reference's spring stiffnesses.
+
+    PYTHONPATH=src python -m bench.physics.cloth_fit [M]    # default: the converged grid, 41
+
+cloth_mode's own source (src/swaygen/stdlib/std.sway) with its four fitted constants (the
+dent's wave-speed share 0.066, the ringing's 0.82, its amplitude 0.6232 and decay 0.058) made
+params, scored at k = 250, 1000, 4000 N/m with the reference's inputs (nothing fitted per run,
+as calibrated.cloth_figures), against the M x M sheet's hit point. The cost is the largest of
+the three residuals (the issue's 8 % is per run), minimised by Nelder-Mead in log space from a
+grid within 4x of today's constants (625 points), restarted once. It prints the constants and the residuals against the
+M x M and the 21 x 21 grids; copy the constants into std.sway by hand (the term's comment
+gives the figures they reach).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+
+import numpy as np
+
+from bench.physics import calibrated as C
+from bench.physics import cloth
+from bench.physics import terms as T
+
+NUM = r"(\d+(?:\.\d+)?)"
+# each fitted constant: the param that stands for it, and where the term has it (one match)
+CONSTANTS = {
+    "c_wave": rf"\+ {NUM} \* qs / a2",
+    "c_ring": rf"let wr = {NUM} \*",
+    "c_amp": rf"\+ {NUM} \* exp\(",
+    "c_decay": rf"exp\(-{NUM} \* wt\)",
+}
+
+
+def term() -> tuple[str, dict[str, float]]:
+    """cloth_mode's source as std.sway has it, and its four fitted constants."""
+    std = (T.ROOT / "src/swaygen/stdlib/std.sway").read_text()
+    m = re.search(r"^term cloth_mode\(.*?^\}$", std, flags=re.M | re.S)
+    assert m, "std.sway no longer defines cloth_mode"
+    values = {}
+    for name, pattern in CONSTANTS.items():
+        found = re.findall(pattern, m.group(0))
+        assert len(found) == 1, f"cloth_mode has {pattern!r} {len(found)} times, not once"
+        values[name] = float(found[0])
+    return m.group(0), values
+
+
+def term_source() -> str:
+    """cloth_mode renamed cloth_fit, its fitted constants read from params of their names."""
+    src, _ = term()
+    src = src.replace("term cloth_mode(", "term cloth_fit(", 1)
+    extra = ", ".join(f"{name}: float" for name in CONSTANTS)
+    src = src.replace(") -> vec3 {", f", {extra}) -> vec3 {{", 1)
+    for name, pattern in CONSTANTS.items():
+        # put the name in place of the number inside the matched text
+        src = re.sub(pattern, lambda mt, n=name: mt.group(0).replace(mt.group(1), n, 1), src)
+    return src
+
+
+def fit_probe() -> T.Probe:
+    """The probe effect around cloth_fit, the constants params (defaults: std.sway's)."""
+    args = ", ".join(CONSTANTS)
+    expr = C.CLOTH_MODE.replace("cloth_mode(", "cloth_fit(")[:-1] + f", {args})"
+    _, today = term()
+    params = C.PARAMS + "".join(f"  param {n}: float = {v!r}\n" for n, v in today.items())
+    text = T.PROBE_TEMPLATE.format(layout="thesis", expr=expr, params=params, lets="")
+    text = text.replace("import std\n", "import std\n" + term_source() + "\n", 1)
+    return T.load(T.ROOT / "bench/physics/probe.sway", text)
+
+
+def residuals(p: T.Probe, values: dict[str, float], targets: list[T.Target]) -> np.ndarray:
+    return np.array(
+        [
+            T.score(p, tg, 1.0, params={**C.cloth_params(k), **values}, amplitude=False).residual
+            for k, tg in zip(cloth.STIFFNESSES, targets, strict=True)
+        ]
+    )
+
+
+def fit(m: int | None = None) -> tuple[dict[str, float], np.ndarray]:
+    """The constants minimising the largest residual against the m x m sheet, and those."""
+    p = fit_probe()
+    targets = [T.cloth_target(k, m) for k in cloth.STIFFNESSES]
+    names = list(CONSTANTS)
+    today = np.log(list(term()[1].values()))
+    lo, hi = today - np.log(4), today + np.log(4)
+
+    def cost(z: np.ndarray) -> float:
+        z = np.clip(z, lo, hi)
+        return float(residuals(p, dict(zip(names, np.exp(z), strict=True)), targets).max())
+
+    # 625 starts, then the simplex twice (a restart gets it out of a collapsed simplex)
+    z = T.nelder_mead(cost, T.grid_start(cost, lo, hi, n=5), lo, hi, iters=400)
+    z = T.nelder_mead(cost, z, lo, hi, iters=400)
+    best = dict(zip(names, np.exp(np.clip(z, lo, hi)), strict=True))
+    return best, residuals(p, best, targets)
+
+
+def main() -> None:
+    m = int(sys.argv[1]) if len(sys.argv) > 1 else None
+    p = fit_probe()
+    _, today = term()
+    coarse = [T.cloth_target(k, cloth.M) for k in cloth.STIFFNESSES]
+    fine = [T.cloth_target(k, m) for k in cloth.STIFFNESSES]
+    ks = " / ".join(f"{k:g}" for k in cloth.STIFFNESSES)
+
+    def show(label: str, values: dict[str, float]) -> None:
+        r, r21 = residuals(p, values, fine), residuals(p, values, coarse)
+        consts = ", ".join(f"{n} {v:.4g}" for n, v in values.items())
+        print(f"{label}: {consts}")
+        print(f"  residual at k = {ks} N/m: " + " / ".join(f"{x:.1%}" for x in r), end="")
+        print(" (converged grid); " + " / ".join(f"{x:.1%}" for x in r21) + " (21 x 21)")
+
+    show("today", today)
+    best, _ = fit(m)
+    show("refitted", best)
+
+
+if __name__ == "__main__":
+    main()
