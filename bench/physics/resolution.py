@@ -111,11 +111,8 @@ CACHE = Path(__file__).resolve().parent / ".cache"
 def cached_hit_point(m: int, k: tuple[float, ...] = cloth.STIFFNESSES) -> np.ndarray:
     """hit_point(m, k), cached under bench/physics/.cache/ like the other reference runs, keyed
     by cloth.py's source, the functions that build and run the finer grid, and the frames."""
-    src = Path(cloth.__file__).read_text() + "".join(
-        inspect.getsource(f) for f in (grid_module, kick_weights, hit_point)
-    )
     parts = repr((m, tuple(k), sc.FRAME, sc.WINDOW))
-    key = hashlib.sha256((src + parts).encode()).hexdigest()[:16]
+    key = hashlib.sha256((_RUN_SOURCE + parts).encode()).hexdigest()[:16]
     path = CACHE / f"cloth{m}-{key}.npz"
     if path.exists():
         return np.load(path)["hit"]
@@ -170,6 +167,13 @@ def power_order(d1: float, d2: float, grids: tuple[int, int, int]) -> tuple[floa
         p = (lo + hi) / 2
         lo, hi = (p, hi) if ratio(p) < d1 / d2 else (lo, p)
     return p, d2 * h**p / (h2**p - h**p)
+
+
+# read once, at import: inspect reads the file again when asked, so a key taken later from an
+# edited file would be the new file's lines at the old line numbers
+_RUN_SOURCE = Path(cloth.__file__).read_text() + "".join(
+    inspect.getsource(f) for f in (grid_module, kick_weights, hit_point)
+)
 
 
 def main() -> None:
