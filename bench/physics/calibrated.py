@@ -543,9 +543,13 @@ def new_rows() -> list[tuple[str, str, str]]:
             + (
                 "; order of convergence "
                 + " / ".join(f"{x:.2f}" for x in conv["order"])
-                + f", so the {m} x {m} sheet's own distance from the continuum is about "
+                + f" (nan: no power of the spacing), so the {m} x {m} sheet's own distance from"
+                " the continuum is about "
                 + " / ".join(f"{100 * x:.1f}" for x in conv["error"])
                 + " %"
+                if "order" in conv and not np.isnan(conv["order"]).all()
+                else "; the coarser grids do not close in as a power of the spacing: no order,"
+                f" no estimate of the {m} x {m} sheet's own error"
                 if "order" in conv
                 else ""
             ),
