@@ -417,6 +417,19 @@ def cloth_figures(m: int | None = None) -> dict:
         "convergence": conv,
         "ref_peak": np.array([peak(g.ref_tip) for g in targets]),
         "ref_peak_coarse": np.array([peak(c.ref_tip) for c in coarse]),
+        # cloth_mode against the finer check grids (the converged grid's own check)
+        "residual_finer": {
+            g: np.array(
+                [
+                    T.score(
+                        p, T.cloth_target(k, g), 1.0, params=cloth_params(k), amplitude=False
+                    ).residual
+                    for k in run.k
+                ]
+            )
+            for g in (R.CHECK_GRIDS if conv is not None else ())
+            if g > m
+        },
         "ring_hz": np.array(
             [ring_frequency(g.t, x.tip[:, 2]) for g, x in zip(targets, on_fine, strict=True)]
         ),
@@ -535,7 +548,7 @@ def new_rows() -> list[tuple[str, str, str]]:
         ("`shot_ray` (from the shooter, 5 m back): residual across s", "-", span(rf["residual"])),
         (
             f"cloth reference, the convergence check: the hit point's distance from the {m} x {m}"
-            f" sheet's, k = {ks} N/m (RMS over its peak)",
+            f" sheet's, k = {ks} N/m (RMS over the finer one's peak)",
             "; ".join(
                 f"{g} x {g}: " + " / ".join(f"{100 * x:.1f}" for x in d) + " %"
                 for g, d in conv["apart"].items()
@@ -579,6 +592,14 @@ def new_rows() -> list[tuple[str, str, str]]:
             " reference: not converged)",
             "-",
             " / ".join(f"{100 * x:.1f}" for x in cf["residual_coarse"]) + " %",
+        ),
+        *(
+            (
+                f"`cloth_mode`: hit residual against the {g} x {g} sheet (the check grid)",
+                "-",
+                " / ".join(f"{100 * x:.1f}" for x in r) + " %",
+            )
+            for g, r in cf["residual_finer"].items()
         ),
         (
             f"cloth: the {m} x {m} reference smoothed over 0.11 s, scored against itself",

@@ -18,7 +18,7 @@ far the 21 x 21 hit point is from the finer one (the issue's metric: RMS over th
 over the peak) and cloth_mode's residual against each, then the convergence check
 (convergence(): CHECK_GRIDS against CONVERGED_M, the grid terms.cloth_target scores against).
 Each run is cached under bench/physics/.cache/ (cached_hit_point); uncached, 31 x 31 takes
-about 31 s of CPU, 41 x 41 71 s (8x per doubling of M).
+about 31 s of CPU, 41 x 41 71 s, 61 x 61 247 s (8x per doubling of M).
 """
 
 from __future__ import annotations
@@ -40,9 +40,9 @@ from bench.physics import terms as T
 
 PLUS = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))  # the reference's kicked nodes
 CONVERGED_M = 41  # the bench's cloth reference (terms.cloth_target)
-# the grids it is checked against (convergence()): 21 x 21 is cloth.py's own; an 81 x 81 run
-# (8x the 41 x 41's CPU, ~10 min unloaded) did not fit on the shared machine
-CHECK_GRIDS = (21, 31)
+# the grids it is checked against (convergence()): 21 x 21 is cloth.py's own; 61 x 61 is the
+# finer check (247 s of CPU uncached; an 81 x 81 run, ~570 s, did not fit the loaded machine)
+CHECK_GRIDS = (21, 31, 61)
 
 
 def grid_module(m: int) -> types.ModuleType:
@@ -138,13 +138,19 @@ def convergence(k: tuple[float, ...] = cloth.STIFFNESSES) -> dict:
     the estimated distance of the converged grid itself from the continuum. Assumes the
     difference shrinks as one power of the spacing (a ringing's phase error need not)."""
     fine = hit(CONVERGED_M, k)
-    apart = {
-        m: np.array([T.tip_residual(hit(m, k)[:, b], fine[:, b]) for b in range(len(k))])
-        for m in CHECK_GRIDS
-    }
+
+    def apart_from(m: int) -> np.ndarray:
+        other = hit(m, k)
+        pairs = [(other[:, b], fine[:, b]) for b in range(len(k))]
+        if m > CONVERGED_M:  # over the finer one's peak
+            pairs = [(f, o) for o, f in pairs]
+        return np.array([T.tip_residual(a, b) for a, b in pairs])
+
+    apart = {m: apart_from(m) for m in CHECK_GRIDS}
     out: dict = {"apart": apart}
-    if len(CHECK_GRIDS) == 2:
-        (m1, d1), (m2, d2) = apart.items()
+    coarser = [m for m in CHECK_GRIDS if m < CONVERGED_M]
+    if len(coarser) == 2:
+        (m1, d1), (m2, d2) = ((m, apart[m]) for m in coarser)
         pe = [power_order(x1, x2, (m1, m2, CONVERGED_M)) for x1, x2 in zip(d1, d2, strict=True)]
         out["order"], out["error"] = np.array(pe).T
     return out
