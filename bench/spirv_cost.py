@@ -108,5 +108,7 @@ if __name__ == "__main__":
     if "--before" in sys.argv:  # the emitted code without swaygen.ir.optimize's rewrites
         from swaygen.ir import optimize
 
-        optimize.DEFAULTS = optimize.Options(reciprocals=False, scalars_first=False, unroll=False)
+        optimize.DEFAULTS = optimize.Options(
+            reciprocals=False, scalars_first=False, unroll=False, constants=False
+        )
     main()

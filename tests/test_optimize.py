@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
-from swaygen.ir.nodes import walk
+from swaygen.ir.nodes import FLOAT, Graph, walk
 from swaygen.ir.optimize import Options, optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.verify.gpu import ir_offset, random_case
 
 ROOT = Path(__file__).resolve().parent.parent
 ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
-OFF = Options(reciprocals=False, scalars_first=False, unroll=False)
+OFF = Options(reciprocals=False, scalars_first=False, unroll=False, constants=False)
 
 
 def _variants(spec: str):
@@ -92,3 +92,29 @@ def test_written_out_loops_print_one_statement_per_element():
         1,
     ]
     assert body.count("/ stiffness") == 1
+
+
+def test_constant_factors_of_a_scalar_product_fold_into_one():
+    """`vec3(2 / s) * 0.15915494` (std's space_angle from wind) was printed
+    `2.0 * sway_t1 * 0.15915494`: one multiply too many. Folded, it is `sway_t1 * 0.31830988`;
+    a chain folds one constant at a time, and a lone constant stays where it is."""
+    g = Graph()
+    s, t = (g.make("uniform", FLOAT, (), name) for name in ("s", "t"))
+
+    def mul(a, b):
+        return g.make("binop", FLOAT, (a, b), "*")
+
+    root = mul(mul(mul(g.const(2.0, FLOAT), s), g.const(3.0, FLOAT)), g.const(5.0, FLOAT))
+    folded, _ = optimize_variant(g, root)
+    assert (folded.op, folded.value, folded.args[0] is s) == ("binop", "*", True)
+    assert (folded.args[1].op, folded.args[1].value) == ("const", 30.0)
+    assert optimize_variant(g, root, OFF)[0] is root
+    lone = mul(mul(g.const(2.0, FLOAT), s), t)  # 2 * s * t: nothing to fold
+    assert optimize_variant(g, lone)[0] is lone
+
+    (ce,) = compile_file(
+        ROOT / "spec/thesis/touch.sway", targets=["glsl300es"], variant_filter="touch_discard_p4"
+    )
+    text = ce.variants[0].files["glsl300es"]["vertex"][1]
+    assert "    float sway_t2 = sway_t1 * 0.31830988;  // from <std>:59:11\n" in text
+    assert "0.15915494" not in text

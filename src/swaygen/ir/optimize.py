@@ -55,6 +55,7 @@ class Options:
     reciprocals: bool = True  # x / u -> x * (1 / u) for a u that is the same for every vertex
     scalars_first: bool = True  # (v * a) * b -> v * (a * b) for a vector v and scalars a, b
     unroll: bool = True  # a sum of constant size written out, one term per element
+    constants: bool = True  # (x * c) * d -> x * (c * d) for scalar constants c, d
 
 
 DEFAULTS = Options()
@@ -75,7 +76,7 @@ def optimize_variant(
     Returns the new root and the ids of the partial sums of the written-out loops, which the
     printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion)."""
     opts = options or DEFAULTS
-    if not (opts.reciprocals or opts.scalars_first or opts.unroll):
+    if not (opts.reciprocals or opts.scalars_first or opts.unroll or opts.constants):
         return root, frozenset()
     uses: dict[int, int] = {}
     for node in walk(root):
@@ -120,6 +121,8 @@ def _rewrite(g: Graph, node: Node, args, opts: Options, varying, uses, sums: set
             one = g.const(1.0, FLOAT) if b.type.size == 1 else g.const((1.0,) * b.type.size, b.type)
             inv = g.make("binop", b.type, (one, b), "/", span)
             return _scale(g, node.type, a, inv, span, opts, uses, node.args[0])
+    if op == "binop" and node.value == "*" and node.type.size == 1:
+        return _mul(g, args[0], args[1], span, opts)
     if op == "binop" and node.value == "*":
         return _scale(g, node.type, args[0], args[1], span, opts, uses, node.args[0])
     if all(x is y for x, y in zip(args, node.args, strict=True)):
@@ -132,10 +135,24 @@ def _scale(g: Graph, ty, a: Node, b: Node, span, opts: Options, uses, orig_a: No
     nowhere else, and a scalar b rewritten as v * (s * b): one vector multiply, not two."""
     if opts.scalars_first and b.type.size == 1 and ty.size > 1 and uses.get(id(orig_a)) == 1:
         if a.op == "splat":
-            return g.make(
-                "splat", ty, (g.make("binop", FLOAT, (a.args[0], b), "*", span),), None, span
-            )
+            return g.make("splat", ty, (_mul(g, a.args[0], b, span, opts),), None, span)
         if a.op == "binop" and a.value == "*" and a.type == ty and a.args[1].type.size == 1:
             v, s = a.args
-            return g.make("binop", ty, (v, g.make("binop", FLOAT, (s, b), "*", span)), "*", span)
+            return g.make("binop", ty, (v, _mul(g, s, b, span, opts)), "*", span)
     return g.make("binop", ty, (a, b), "*", span)
+
+
+def _mul(g: Graph, a: Node, b: Node, span, opts: Options) -> Node:
+    """a * b for scalars a, b, with a constant factor folded into the constant of a product
+    it multiplies: `2 / s * 0.15915494` (space_angle's `vec3(2 / s) * 0.15915494`) is
+    `(2 * (1 / s)) * 0.15915494` after the other rewrites, and becomes `(1 / s) * 0.31830988`,
+    one multiply. Applied bottom-up, a longer chain folds one constant at a time. The product
+    of the constants is exact in float64 and rounded once when printed."""
+    if opts.constants:
+        for x, c in ((a, b), (b, a)):
+            if not c.is_const or x.op != "binop" or x.value != "*" or x.type.size != 1:
+                continue
+            for k, y in ((x.args[0], x.args[1]), (x.args[1], x.args[0])):
+                if k.is_const and k.type == FLOAT and c.type == FLOAT:
+                    return g.make("binop", FLOAT, (y, g.const(k.value * c.value, FLOAT)), "*", span)
+    return g.make("binop", FLOAT, (a, b), "*", span)

@@ -13,7 +13,7 @@ uniform sampler2D albedo : source_color, hint_default_white, filter_linear_mipma
 // World-space offset of one vertex.
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
-    float sway_t2 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    float sway_t2 = sway_t1 * 0.31830988;  // from <std>:59:11
     vec3 sway_sum3 = (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[2].xz), 0.0, 1.0);  // from <std>:86:3

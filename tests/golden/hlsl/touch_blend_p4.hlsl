@@ -27,7 +27,7 @@ struct VertexOutput {
 // World-space offset of one vertex.
 float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
-    float sway_t2 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    float sway_t2 = sway_t1 * 0.31830988;  // from <std>:59:11
     float3 sway_sum3 = (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz));  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[1].xz));  // from <std>:86:3
     sway_sum3 += (player_movement[2].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[2].xz));  // from <std>:86:3

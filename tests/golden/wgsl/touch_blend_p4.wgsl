@@ -42,7 +42,7 @@ struct VertexOutput {
 // World-space offset of one vertex.
 fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_normal: vec3<f32>, sway_color: vec4<f32>, sway_uv: vec2<f32>) -> vec3<f32> {
     let sway_t1: f32 = 1.0 / material.stiffness;  // from <std>:70:3
-    let sway_t2: f32 = 2.0 * sway_t1 * 0.15915494;  // from <std>:59:11
+    let sway_t2: f32 = sway_t1 * 0.31830988;  // from <std>:59:11
     var sway_sum3: vec3<f32> = (frame.player_movement[0].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[0].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[0].xz));  // from <std>:86:3
     sway_sum3 += (frame.player_movement[1].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[1].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[1].xz));  // from <std>:86:3
     sway_sum3 += (frame.player_movement[2].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[2].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[2].xz));  // from <std>:86:3
