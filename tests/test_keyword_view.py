@@ -79,6 +79,17 @@ def test_groups_decided_by_own_keywords_are_resolved(defined: list[str], live: l
         "#endif\n",
         "#if defined(SWAY_P_2)\nx\n#elif OTHER\ny\n#endif\n",  # an #elif it cannot decide
         "#if defined(SWAY_P_4) \\\n && 1\nx\n#endif\n",  # a continued line
+        # what the preprocessor rejects: glslang must see it and report it
+        "#if defined(SWAY_P_4)\nx\n#else\ny\n#else\nz\n#endif\n",
+        "#if defined(SWAY_P_4)\nx\n#else\ny\n#elif 1\nz\n#endif\n",
+        "#if defined(SWAY_P_4)\nx\n#endif SWAY_P_4\n",
+        # a directive inside a block comment is no directive
+        "/* a note:\n#if defined(SWAY_P_2)\n*/\nx\n/*\n#endif\n*/\n",
+        # octal: 010 is 8
+        "#define SWAY_N 010\n#if SWAY_N == 8\nx\n#endif\n",
+        "#if defined(SWAY_P_4) && 010 == 8\nx\n#endif\n",
+        # text this view cannot see
+        '#include "more.hlsl"\n#if defined(SWAY_P_4)\nx\n#endif\n',
     ],
 )
 def test_what_it_cannot_decide_exactly_is_left_whole(text: str) -> None:
@@ -162,3 +173,12 @@ def test_glslang_sees_the_same_for_256_variants(
     program = _programs(tmp_path / "x", [ROOT / "bench" / "shard256.sway"], ["urp"])[100]
     whole = program.text
     assert len(whole) < 30_000  # of ~459 KB: the other 255 variants' code is blank lines
+
+
+def test_a_comment_opener_in_a_line_comment_or_string_opens_nothing() -> None:
+    text = '// ShaderLibrary/*.hlsl\n#line 1 "a/*b"\n#if defined(SWAY_P_4)\nx\n#else\ny\n#endif\n'
+    assert _lines(keyword_view.view(text, KEYWORDS, ["SWAY_P_4"])) == [
+        "// ShaderLibrary/*.hlsl",
+        '#line 1 "a/*b"',
+        "x",
+    ]

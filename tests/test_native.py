@@ -5,6 +5,7 @@ crash reported, never fatal."""
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections import Counter
 from pathlib import Path
 
@@ -107,6 +108,24 @@ def test_same_spirv_as_the_cli_for_the_shipped_specs(
         for stage in program.entries:
             # the CLI writes files; the libraries' modules stay in memory
             assert lib_out[stage] == cli_out[stage].read_bytes(), (program, stage)
+
+
+def test_the_quick_compile_gives_the_legalized_verdict_for_the_shipped_specs(
+    tmp_path: Path,
+) -> None:
+    """What the -Od-first compile rests on, for every program of the shipped specs: without
+    the legalization passes, the same verdict and findings as with them."""
+    from swaygen.validate.plugin import _hlsl_program_checks
+
+    def verdict(checks):
+        return None if checks is None else [(c.validator, c.ok, c.findings) for c in checks]
+
+    programs = _shipped_programs(tmp_path)
+    assert len(programs) == 224
+    for program in programs:
+        quick = verdict(_hlsl_program_checks(program, legalize=False))
+        assert quick == verdict(_hlsl_program_checks(program, legalize=True)), program.workdir
+        assert quick is not None and all(ok for _, ok, _ in quick)
 
 
 # Stores a texture in a local and passes it to a function: valid HLSL whose SPIR-V is valid for
@@ -335,6 +354,39 @@ def test_unity_through_the_libraries(tmp_path: Path) -> None:
 def test_env_override_sends_hlsl_to_the_cli(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("SWAYGEN_SPIRV_VAL", str(tools.find_tool(tools.SPIRV_VAL).path))
     assert workers.native_tools() is None
+
+
+def test_a_glslang_of_its_own_on_path_is_used_for_glsl_and_hlsl(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A glslangValidator first on PATH that is not the wheel's (a newer one, say) overrides
+    the bundled glslang: GLSL and HLSL then go through it, and the description names it."""
+    real = tools.find_tool(tools.GLSLANG)
+    log = tmp_path / "calls.log"
+    wrapper = tmp_path / "bin" / "glslangValidator"
+    wrapper.parent.mkdir()
+    env = " ".join(f"{k}={v}" for k, v in (real.env or {}).items() if k == "LD_LIBRARY_PATH")
+    wrapper.write_text(f'#!/bin/sh\necho "$@" >> {log}\n{env} exec {real.path} "$@"\n')
+    wrapper.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{wrapper.parent}:{os.environ['PATH']}")
+    for cache in (tools.clear_cache, workers._other_binary_on_path.cache_clear):
+        cache()
+    monkeypatch.setattr(workers, "_tools", None)
+    try:
+        assert workers.native_tools() is None
+        from swaygen.validate.plugin import glslang_description
+
+        assert glslang_description().endswith(f"({wrapper})")
+        units = [glslang.GlslUnit("vertex", GLSL100_VERT, tmp_path / "a.vert")]
+        assert [c.ok for c in glslang.compile_glsl(units, tmp_path / "glsl")] == [True]
+        source = write(tmp_path, "good.hlsl", HLSL_GOOD)
+        program = HlslProgram(HLSL_GOOD, HLSL_ENTRIES, tmp_path / "h", source, {}, (), "")
+        assert all(c.ok for c in compile_hlsl_program(program))
+        calls = log.read_text().splitlines()
+        assert len(calls) == 3 and "-V" not in calls[0] and "-V" in calls[2], calls
+    finally:
+        for cache in (tools.clear_cache, workers._other_binary_on_path.cache_clear):
+            cache()
 
 
 def test_naga_worker_that_cannot_start_is_unavailable(

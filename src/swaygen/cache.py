@@ -46,7 +46,9 @@ def file_hash(path: Path | str) -> str | None:
         return None
 
 
-_OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc")
+# Every file of swaygen that decides an output or a verdict: code, grammar, library,
+# templates, the validators' stand-ins (Unity/URP stubs, the C# API stubs) and node's script.
+_OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc", ".hlsl", ".cs", ".cjs")
 
 
 @functools.cache

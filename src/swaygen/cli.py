@@ -9,13 +9,18 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from swaygen import __version__
 from swaygen.console import err, out
 from swaygen.diagnostics import Diagnostic, FileLine, SwayError
+
+if TYPE_CHECKING:
+    from swaygen.cache import BuildCache
 
 EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
@@ -395,7 +400,8 @@ def build(
             # naga's device, ~0.5 s, opens) during codegen.
             from swaygen.validate import workers
 
-            workers.start_early()
+            if not targets or set(targets) != {"wgsl"}:  # every other target uses glslang
+                workers.start_early(jobs)
             if not targets or "wgsl" in targets:
                 from swaygen.validate import naga
 
@@ -550,7 +556,7 @@ def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None
     sys.exit(_validate(manifests, jobs, not quiet, _options(rest)))
 
 
-def _check_unity_scripts(out_dir: Path, cache=None) -> int:
+def _check_unity_scripts(out_dir: Path, cache: BuildCache | None = None) -> int:
     """Compile the generated Unity C# (driver, ShaderGUI) with mcs against swaygen's stub
     UnityEngine/UnityEditor; without mcs, one line says that this check did not run.
     With a `cache` (a build's), files that compiled before with the same mcs and stubs are
@@ -558,7 +564,7 @@ def _check_unity_scripts(out_dir: Path, cache=None) -> int:
     return _start_unity_scripts(out_dir, cache)()
 
 
-def _start_unity_scripts(out_dir: Path, cache=None):
+def _start_unity_scripts(out_dir: Path, cache: BuildCache | None = None) -> Callable[[], int]:
     """_check_unity_scripts in two halves: mcs starts now, in a thread (a build runs it while
     the shaders are validated); the function returned waits for it, prints what it found and
     returns the exit status."""
@@ -607,7 +613,9 @@ def _start_unity_scripts(out_dir: Path, cache=None):
         except BaseException as exc:  # re-raised by finish(), in the main thread
             failed.append(exc)
 
-    thread = threading.Thread(target=compile_them, name="swaygen-mcs", daemon=True)
+    # not a daemon: should validation raise, the interpreter still waits for mcs at exit, and
+    # its temporary folder is removed
+    thread = threading.Thread(target=compile_them, name="swaygen-mcs")
     thread.start()
 
     def finish() -> int:

@@ -1,7 +1,7 @@
 """GLSL ES 1.00 (WebGL 1, OpenGL ES 2) and GLSL ES 3.00 (WebGL 2, OpenGL ES 3): a vertex and
 a fragment shader per variant, sharing one expression dialect and one template folder.
 
-Validated by glslang (all files in one batch) and by Mesa's own compiler and linker (every
+Validated by glslang (each file on its own) and by Mesa's own compiler and linker (every
 pair, which also catches the interface mismatches `glslang -l` would).
 """
 

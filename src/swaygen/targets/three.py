@@ -227,15 +227,14 @@ def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: 
 
 class ThreeChunks(Validator):
     """Every GLSL chunk of a .three.js module, inside a stand-in for three.js's vertex shader,
-    compiled by glslang (one batch for the run; vec3 and vec4 vertex colours)."""
+    compiled by glslang (vec3 and vec4 vertex colours; `plugin.submit_glsl`)."""
 
     name = "three-glsl"
 
     def prepare(self) -> str:
-        from swaygen.validate import tools
+        from swaygen.validate.plugin import glslang_description
 
-        tool = tools.find_tool(tools.GLSLANG)
-        return f"glslangValidator {tool.version} ({tool.path})"
+        return glslang_description()
 
     def plan(self, work, run) -> None:
         from swaygen.validate.glslang import GlslUnit

@@ -3,8 +3,9 @@
 Each target names its validators (plugins, `plugin.py`); the runner (`runner.py`) runs every
 job through its target's validators in parallel:
 
-- glsl100 / glsl300es: glslangValidator (one batch for all files) and Mesa's GLSL compiler and
-  linker in-process (moderngl, EGL), which links every pair.
+- glsl100 / glsl300es: glslang, each file on its own (from its library in the worker processes;
+  one glslangValidator batch where the CLIs are used), and Mesa's GLSL compiler and linker
+  in-process (moderngl, EGL), which links every pair.
 - hlsl: glslang's HLSL front end to SPIR-V (both entry points in one program), then spirv-val,
   from their libraries in worker processes (`native.py`, `workers.py`); the CLIs where
   SWAYGEN_GLSLANG / SWAYGEN_SPIRV_VAL name them.

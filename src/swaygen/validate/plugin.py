@@ -22,6 +22,8 @@ if TYPE_CHECKING:  # imported where used: the targets import this module, and a 
     # build (which validates nothing) should not pay for concurrent.futures and logging
     from concurrent.futures import Future, ThreadPoolExecutor
 
+    from .glslang import GlslUnit
+
 Checks = list[tuple[int, CheckResult]]  # what every piece of work yields
 
 
@@ -104,12 +106,7 @@ class GlslangGlsl(Validator):
     name = "glslang-glsl"
 
     def prepare(self) -> str:
-        from . import tools, workers
-
-        tool = tools.find_tool(tools.GLSLANG)
-        if workers.native_tools() is not None:
-            return f"glslang {tool.version} from its library (as glslangValidator {tool.path})"
-        return f"glslangValidator {tool.version} ({tool.path})"
+        return glslang_description()
 
     def plan(self, work: list[Work], run: Run) -> None:
         from .glslang import GlslUnit
@@ -123,7 +120,18 @@ class GlslangGlsl(Validator):
         submit_glsl(run, units, owners, run.tmp / "glsl")
 
 
-def submit_glsl(run: Run, units: list, owners: list[int], directory: Path) -> None:
+def glslang_description() -> str:
+    """What compiles GLSL ES (the validators' descriptions): the library, or the CLI."""
+    from . import tools, workers
+
+    tool = tools.find_tool(tools.GLSLANG)  # also where the libraries are not usable
+    native = workers.native_tools()
+    if native is not None:
+        return f"glslang {native.glslang_version} from its library in {native.glslang_lib}"
+    return f"glslangValidator {tool.version} ({tool.path})"
+
+
+def submit_glsl(run: Run, units: list[GlslUnit], owners: list[int], directory: Path) -> None:
     """Compile GLSL units on their own (`glslang.compile_glsl`), unit i's check belonging to
     job owners[i]: one CLI batch, or as many pieces as there are library workers."""
     from . import glslang, workers

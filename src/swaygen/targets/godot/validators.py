@@ -120,10 +120,9 @@ class GodotFallback(Validator):
     name = "godot-fallback"
 
     def prepare(self) -> str:
-        from swaygen.validate import tools
+        from swaygen.validate.plugin import glslang_description
 
-        tool = tools.find_tool(tools.GLSLANG)
-        return f"glslangValidator {tool.version} on a GLSL translation (not Godot itself)"
+        return f"{glslang_description()} on a GLSL translation (not Godot itself)"
 
     def plan(self, work: list[Work], run: Run) -> None:
         from swaygen.validate.glslang import GlslUnit

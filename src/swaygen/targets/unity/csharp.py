@@ -70,7 +70,7 @@ def compile_key(folder: Path, sources: Sequence[Path]) -> str | None:
     except OSError:
         return None
     parts = ["mcs", fingerprint(), f"{mcs}@{stamp}"]
-    stubs = [(STUBS_DIR / n, n) for n in ("UnityEngine.cs", "UnityEditor.cs")]
+    stubs = [(path, path.name) for path in STUBS]
     for path, name in stubs + [(s, s.relative_to(folder).as_posix()) for s in sources]:
         digest = file_hash(path)
         if digest is None:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 _DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*(\w+)(.*)$", re.MULTILINE)
 _TOKEN = re.compile(r"\s*(?:(\d+)[uUlL]*\b|([A-Za-z_]\w*)|(&&|\|\||==|!=|<=|>=|[()!<>]))")
 _DEFINE = re.compile(r"^\s+([A-Za-z_]\w*)(\(?)\s*(.*?)\s*$")
+_COMMENTS = re.compile(r'//[^\n]*|"(?:[^"\\\n]|\\.)*"|/\*.*?(?:\*/|\Z)', re.S)
 _OWN_PREFIXES = ("SWAYGEN_", "SWAY_", "_SWAY_")
 _CONDITIONALS = {"if", "ifdef", "ifndef", "elif", "else", "endif"}
 
@@ -52,9 +53,17 @@ class Undecided(Exception):
 
 
 @functools.lru_cache(maxsize=16)
-def _skeleton(text: str) -> tuple[_Line, ...]:
+def _skeleton(text: str) -> tuple[_Line, ...] | None:
+    """The directive lines of `text`; None where a directive line lies inside a block comment
+    (the preprocessor skips it; telling which `/*` opens a comment needs a tokenizer)."""
+    # left to right, as the lexer reads: a `/*` inside a line comment or a string opens nothing
+    comments = [
+        (m.start(), m.end()) for m in _COMMENTS.finditer(text) if m.group(0).startswith("/*")
+    ]
     lines = []
     for match in _DIRECTIVE.finditer(text):
+        if any(start < match.start() < end for start, end in comments):
+            return None
         end = match.end() + 1 if match.end() < len(text) else match.end()
         rest = match.group(2)
         plain = not rest.rstrip().endswith("\\")
@@ -86,6 +95,8 @@ def view(
     groups resolved; `text` itself if that cannot be done exactly."""
     keywords, defined = frozenset(keywords), frozenset(defined)
     skeleton = _skeleton(text)
+    if skeleton is None or any(line.name == "include" for line in skeleton):
+        return text  # a directive in a comment; an #include of text not seen here
     for line in skeleton:
         if line.name in ("define", "undef"):
             match = _DEFINE.match(line.rest)
@@ -93,8 +104,8 @@ def view(
                 if line.name == "undef" or match.group(1) not in defined:
                     return text  # the text changes an own keyword: decide nothing
     macros: dict[str, int | None] = dict(predefined or {})  # an integer, UNDEFINED, or None
-    # Open groups: ["decided", live branch, a branch taken], ["opaque"] (left to glslang,
-    # with all it holds), or ["dead"] (nested in a branch that is dropped).
+    # Open groups: ["decided", live branch, a branch taken, #else seen], ["opaque"] (left to
+    # glslang, with all it holds), or ["dead"] (nested in a branch that is dropped).
     stack: list[list] = []
     drop: list[tuple[int, int]] = []  # [start, end) ranges to blank
     at = 0
@@ -128,18 +139,20 @@ def view(
                 except Undecided:
                     stack.append(["opaque"])
                 else:
-                    stack.append(["decided", value, value])
+                    stack.append(["decided", value, value, False])
                     blank = True
         elif name in ("elif", "else", "endif"):
             if not stack:
                 return text  # unbalanced: glslang reports it
             frame = stack[-1]
             if frame[0] == "decided":
+                if frame[3] and name != "endif" or name != "elif" and line.rest.strip():
+                    return text  # #else or #elif after #else, tokens after one: an error
                 blank = True
                 if name == "endif":
                     stack.pop()
                 elif name == "else":
-                    frame[1], frame[2] = not frame[2], True
+                    frame[1], frame[2], frame[3] = not frame[2], True, True
                 elif frame[2]:
                     frame[1] = False
                 else:
@@ -158,7 +171,7 @@ def view(
                 certain = line.plain and not opaque()  # else it may or may not happen
                 if certain and name == "undef":
                     macros[macro] = UNDEFINED
-                elif certain and not paren and re.fullmatch(r"\d+", value):
+                elif certain and not paren and re.fullmatch(r"0|[1-9]\d*", value):
                     macros[macro] = int(value)
                 else:
                     macros[macro] = None
@@ -194,7 +207,7 @@ class _Parser:
         text: str,
         keywords: frozenset[str],
         defined: frozenset[str],
-        macros: dict[str, int],
+        macros: dict[str, int | None],
     ) -> None:
         self.tokens = self._tokens(text)
         self.at = 0
@@ -210,7 +223,10 @@ class _Parser:
             match = _TOKEN.match(text, at)
             if not match:
                 raise Undecided(text)
-            tokens.append(match.group(1) or match.group(2) or match.group(3))
+            number = match.group(1)
+            if number and len(number) > 1 and number[0] == "0":
+                raise Undecided(number)  # octal
+            tokens.append(number or match.group(2) or match.group(3))
             at = match.end()
         return tuple(tokens)
 
