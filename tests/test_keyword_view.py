@@ -6,13 +6,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from test_native import _Recorder
+from test_native import _shipped_programs
 
-from swaygen.build import build, validation_specs
-from swaygen.targets import REGISTRY
 from swaygen.targets.unity import keyword_view
-from swaygen.validate import ValidationJob, glslang, workers
-from swaygen.validate.plugin import Work
+from swaygen.validate import glslang, workers
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -116,15 +113,7 @@ def test_macros_that_may_change_are_not_trusted() -> None:
 
 
 def _programs(tmp_path: Path, sources: list[Path], targets: list[str]):
-    result = build(sources, out_dir=tmp_path / "out", targets=targets, use_cache=False)
-    run = _Recorder(tmp_path / "run", None)  # type: ignore[arg-type]
-    run.tmp.mkdir()
-    for index, spec in enumerate(validation_specs(result.manifests)):
-        job = ValidationJob(spec.target, spec.files, spec.entries, spec.label)
-        texts = {key: Path(path).read_text("utf-8") for key, path in spec.files.items()}
-        for validator in REGISTRY[spec.target].validators({}):
-            validator.plan([Work(index, job, texts)], run)
-    return run.programs
+    return _shipped_programs(tmp_path, sources, tuple(targets))
 
 
 def _compile(program, text: str, where: Path):

@@ -54,10 +54,15 @@ class _Recorder(Run):
                     self.programs.append(program)
 
 
-def _shipped_programs(tmp_path: Path) -> list[HlslProgram]:
-    """Every HLSL program (each keyword combination) the validators compile for spec/."""
+def _shipped_programs(
+    tmp_path: Path,
+    sources: list[Path] | None = None,
+    targets: tuple[str, ...] = ("hlsl", "unity", "urp"),
+) -> list[HlslProgram]:
+    """Every HLSL program (each keyword combination) the validators compile for `sources`
+    (default spec/)."""
     result = build(
-        [ROOT / "spec"], out_dir=tmp_path / "out", targets=["hlsl", "unity", "urp"], use_cache=False
+        sources or [ROOT / "spec"], out_dir=tmp_path / "out", targets=list(targets), use_cache=False
     )
     run = _Recorder(tmp_path / "run", None)  # type: ignore[arg-type]
     run.tmp.mkdir()

@@ -203,6 +203,48 @@ class Libraries:
         version = _bind(tools, "spvSoftwareVersionString", ctypes.c_char_p)()
         self.spirv_tools_version = (version or b"?").decode()
 
+    def _parse(
+        self, language: int, stage: str, text: str, name: str | None = None, entry: str = ""
+    ) -> tuple[int, bool, tuple]:
+        """A new glslang shader with `text` parsed as glslangValidator does: GLSL with no
+        options (unnamed: messages say `0:LINE`), or HLSL with the -V -D --hlsl-dx9-compatible
+        rules, source `name` and entry point `entry`. Returns (shader, parsed, what glslang
+        points into): the caller keeps the last alive until it deletes the shader."""
+        hlsl = language == _SOURCE_HLSL
+        code = text.encode("utf-8")
+        messages = _MESSAGES if hlsl else 0  # EShMsgDefault
+        given = _Input(
+            language=language,
+            stage=_STAGE[stage],
+            client=_CLIENT_VULKAN if hlsl else _CLIENT_NONE,
+            client_version=_VULKAN_1_0 if hlsl else 0,
+            target_language=_TARGET_SPV if hlsl else _TARGET_NONE,
+            target_language_version=_SPV_1_0 if hlsl else 0,
+            code=code,
+            default_version=_DEFAULT_VERSION,
+            default_profile=_NO_PROFILE,
+            messages=messages,
+            resource=self.resource,
+        )
+        shader = self.shader_create(ctypes.byref(given))
+        tshader = ctypes.cast(shader, ctypes.POINTER(_vp))[0]  # glslang_shader_s.shader
+        strings = (ctypes.c_char_p * 1)(code)
+        names = (ctypes.c_char_p * 1)(name.encode("utf-8")) if name is not None else None
+        self.set_strings(tshader, strings, None, names, 1)
+        if entry:
+            self.set_entry(tshader, entry.encode("utf-8"))
+        parsed = self.parse(
+            tshader,
+            self.resource,
+            _DEFAULT_VERSION,
+            _NO_PROFILE,
+            False,
+            False,
+            messages,
+            ctypes.addressof(self._forbid),
+        )
+        return shader, bool(parsed), (given, code, strings, names)
+
     def compile_hlsl(
         self, units: list[tuple[str, str, str]], entry: str, legalize: bool = True
     ) -> tuple[int, str, dict[str, bytes]]:
@@ -217,42 +259,13 @@ class Libraries:
 
         program = self.program_create()
         shaders = []
-        keep = []  # glslang keeps pointers to the strings until parse returns
+        keep = []  # what glslang points into, alive until the shaders are deleted
         compile_failed = False
         try:
             for stage, name, text in units:
-                code = text.encode("utf-8")
-                given = _Input(
-                    language=_SOURCE_HLSL,
-                    stage=_STAGE[stage],
-                    client=_CLIENT_VULKAN,
-                    client_version=_VULKAN_1_0,
-                    target_language=_TARGET_SPV,
-                    target_language_version=_SPV_1_0,
-                    code=code,
-                    default_version=_DEFAULT_VERSION,
-                    default_profile=_NO_PROFILE,
-                    messages=_MESSAGES,
-                    resource=self.resource,
-                )
-                shader = self.shader_create(ctypes.byref(given))
+                shader, parsed, inputs = self._parse(_SOURCE_HLSL, stage, text, name, entry)
                 shaders.append(shader)
-                tshader = ctypes.cast(shader, ctypes.POINTER(_vp))[0]  # glslang_shader_s.shader
-                strings = (ctypes.c_char_p * 1)(code)
-                names = (ctypes.c_char_p * 1)(name.encode("utf-8"))
-                keep.append((given, strings, names))
-                self.set_strings(tshader, strings, None, names, 1)
-                self.set_entry(tshader, entry.encode("utf-8"))
-                parsed = self.parse(
-                    tshader,
-                    self.resource,
-                    _DEFAULT_VERSION,
-                    _NO_PROFILE,
-                    False,
-                    False,
-                    _MESSAGES,
-                    ctypes.addressof(self._forbid),
-                )
+                keep.append(inputs)
                 compile_failed |= not parsed
                 self.program_add(program, shader)
                 puts(name.encode("utf-8"))
@@ -293,41 +306,17 @@ class Libraries:
         its file name. Unnamed strings, as the CLI's: messages say `0:LINE`."""
         answers = []
         for stage, text in units:
-            code = text.encode("utf-8")
-            given = _Input(
-                language=_SOURCE_GLSL,
-                stage=_STAGE[stage],
-                client=_CLIENT_NONE,
-                target_language=_TARGET_NONE,
-                code=code,
-                default_version=_DEFAULT_VERSION,
-                default_profile=_NO_PROFILE,
-                messages=0,  # EShMsgDefault
-                resource=self.resource,
-            )
-            shader = self.shader_create(ctypes.byref(given))
+            shader, parsed, inputs = self._parse(_SOURCE_GLSL, stage, text)
             try:
-                tshader = ctypes.cast(shader, ctypes.POINTER(_vp))[0]
-                strings = (ctypes.c_char_p * 1)(code)
-                self.set_strings(tshader, strings, None, None, 1)
-                parsed = self.parse(
-                    tshader,
-                    self.resource,
-                    _DEFAULT_VERSION,
-                    _NO_PROFILE,
-                    False,
-                    False,
-                    0,
-                    ctypes.addressof(self._forbid),
-                )
                 log = b"".join(
                     text + b"\n"
                     for text in (self.shader_log(shader), self.shader_debug_log(shader))
                     if text
                 )
-                answers.append((bool(parsed), log.decode("utf-8", "replace")))
+                answers.append((parsed, log.decode("utf-8", "replace")))
             finally:
                 self.shader_delete(shader)
+                del inputs
         return answers
 
     def validate_spirv(self, module: bytes) -> tuple[int, str]:
