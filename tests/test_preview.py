@@ -152,14 +152,15 @@ def test_cloth_hit_by_a_shot_springs_back(ctx):
     peak = int(diff.argmax())
     assert 0.4 <= hit.times[peak] <= 0.7  # it swings out after the hit
     assert diff[peak] > 0.3
-    # then it swings back and settles: each later swing is smaller than the one before
-    swings = [
-        diff[i]
-        for i in range(peak, len(diff) - 1)
-        if diff[i] >= diff[i - 1] and diff[i] >= diff[i + 1]
+    # then it swings back and settles: each later swing is smaller than the one before, by at
+    # least half the air's decay (cloth_mode's swing decays as e^-t; the frames sample it at
+    # 10 fps and measure it in pixels, hence the factor 2 of margin on the rate)
+    at = [
+        i for i in range(peak, len(diff) - 1) if diff[i] >= diff[i - 1] and diff[i] >= diff[i + 1]
     ]
-    assert len(swings) >= 3
-    assert all(b < 0.5 * a for a, b in zip(swings, swings[1:], strict=False))
+    assert len(at) >= 3
+    for i, j in zip(at, at[1:], strict=False):
+        assert diff[j] < diff[i] * np.exp(-0.5 * (hit.times[j] - hit.times[i])), (i, j, diff)
     # a banner on the calibrated cloth_mode: it swings as a hanging chain, decaying at the air's
     # 1/s (e^-1.8 by the clip's end; shot_spring's 3/s settled to 2 % of the peak by then)
     assert diff[-3:].max() < 0.3 * diff[peak]
