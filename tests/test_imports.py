@@ -13,7 +13,8 @@ from click.testing import CliRunner
 
 from swaygen.cli import main
 
-SRC = Path(__file__).resolve().parent.parent / "src"
+ROOT = Path(__file__).resolve().parent.parent
+SRC = ROOT / "src"
 HEAVY = {"rich", "jinja2", "lark", "numpy", "wgpu", "moderngl"}
 # thread pools (and logging with them), ctypes (folder swaps), processes, package metadata
 NOT_ON_THE_NO_CHANGE_PATH = {"concurrent", "logging", "ctypes", "subprocess", "email", "zipfile"}
@@ -111,3 +112,40 @@ def test_a_line_printed_without_rich_is_what_rich_prints(capsys, text, kwargs):
     by_rich = io.StringIO()
     Console(file=by_rich, **options).print(text, **kwargs)
     assert capsys.readouterr().out == by_rich.getvalue()
+
+
+def test_generating_the_shipped_specs_imports_no_numpy(tmp_path):
+    """Codegen folds builtin calls of constants; those it folds in the shipped specs (floor)
+    are folded without NumPy (~85 ms of every build that validates nothing)."""
+    code, modules, output = _imported(
+        tmp_path, "build", str(ROOT / "spec"), "--no-validate", "-o", str(tmp_path / "out")
+    )
+    assert code == 0, output
+    assert "numpy" not in modules and {"jinja2", "lark"} <= modules
+
+
+@pytest.mark.parametrize("name", ["floor", "fract", "abs", "sqrt"])
+def test_folds_without_numpy_are_numpys_to_the_bit(name):
+    import numpy as np
+
+    from swaygen.ir.builtins import _EXACT, BUILTINS
+    from swaygen.ir.types import FLOAT, VEC3
+
+    rng = np.random.default_rng(9)
+    values = np.concatenate(
+        [rng.normal(0, 10, 500), rng.normal(0, 1e9, 100), [0.5, -0.5, 2.5, -1e-300, 1e300]]
+    )
+    if name == "sqrt":
+        values = np.abs(values)
+    spec = BUILTINS[name]
+    for x in values.tolist():
+        assert spec.fold(FLOAT, [x]) == spec.np_fn(np.float64(x)), (name, x)
+        assert (
+            np.float64(spec.fold(FLOAT, [x])).tobytes()
+            == np.float64(spec.np_fn(np.float64(x))).tobytes()
+        )
+    # zero, -0.0, infinities and NaN still go through NumPy (it keeps -0.0's sign)
+    with np.errstate(all="ignore"):
+        numpys = tuple(float(v) for v in spec.np_fn(np.array([-0.0, np.inf, 1.0])))
+    assert str(BUILTINS[name].fold(VEC3, [(-0.0, float("inf"), 1.0)])) == str(numpys)
+    assert name in _EXACT
