@@ -89,7 +89,7 @@ def _componentwise(
             parts = v if isinstance(v, tuple) else (v,) * ty.size
             if all(isinstance(x, float) and math.isfinite(x) and x != 0 for x in parts):
                 if name != "sqrt" or all(x > 0 for x in parts):
-                    res = tuple(exact(x) for x in parts)
+                    res = tuple(float(exact(x)) for x in parts)
                     return res[0] if len(res) == 1 else res
         arrs = [np.broadcast_to(np.asarray(v, dtype=np.float64), (ty.size,)) for v in vals]
         with np.errstate(all="ignore"):
