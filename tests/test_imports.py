@@ -100,18 +100,21 @@ def test_a_no_change_build_imports_no_parser_template_engine_or_validator(tmp_pa
         ("tab\there", {"markup": False}),  # expanded by rich
     ],
 )
-def test_a_line_printed_without_rich_is_what_rich_prints(capsys, text, kwargs):
+@pytest.mark.parametrize("stream", ["out", "err"])
+def test_a_line_printed_without_rich_is_what_rich_prints(capsys, text, kwargs, stream):
+    """With the command line's own consoles' options."""
     import io
 
     from rich.console import Console
 
-    from swaygen.console import LazyConsole
+    from swaygen import console
 
-    options = {"highlight": False, "soft_wrap": True, "emoji": False, "width": 160}
-    LazyConsole(lambda: options).print(text, **kwargs)
+    options = object.__getattribute__(getattr(console, stream), "_options")()
+    console.LazyConsole(lambda: options).print(text, **kwargs)
     by_rich = io.StringIO()
-    Console(file=by_rich, **options).print(text, **kwargs)
-    assert capsys.readouterr().out == by_rich.getvalue()
+    rich_options = {k: v for k, v in options.items() if k != "stderr"}
+    Console(file=by_rich, **rich_options).print(text, **kwargs)
+    assert getattr(capsys.readouterr(), stream) == by_rich.getvalue()
 
 
 def test_generating_the_shipped_specs_imports_no_numpy(tmp_path):
