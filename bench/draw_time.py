@@ -8,7 +8,11 @@ hand-written reference (bench/handwritten/common.gles300.vert, loop and written-
 faster of the two is the floor) runs by transform feedback over the same vertices. Each figure
 is the median of --runs timed draws, emitted and hand-written interleaved so load hits both
 alike. `--before` compiles with the per-variant rewrites of swaygen.ir.optimize turned off.
-Prints the ratio per variant, ns per vertex, and the cost per added player / shot.
+Prints the ratio per variant, ns per vertex, and the cost per added player / shot. A control
+row per variant, a second compile of the written-out hand-written shader timed as if it were
+the emitted one, shows the method's own noise: `emitted/hand` against the faster of the two
+hand-written forms is biased up by picking the lower of two noisy medians, so the ratios
+against the written-out form alone are printed too.
 """
 
 from __future__ import annotations
@@ -158,12 +162,17 @@ def main() -> None:
                     programs[f"hand{int(form)}"] = runner.program(
                         handwritten(effect, n, form), frag, n
                     )
+                # the method's own noise: a second compile of the written-out hand-written
+                # shader, timed as if it were emitted (its ratio would be 1.000 with no noise)
+                control = handwritten(effect, n, True) + "// control copy\n"
+                programs["control"] = runner.program(control, frag, n)
                 times: dict[str, list[float]] = {k: [] for k in programs}
                 for k in programs:
                     runner.draw(programs[k][1])  # warm-up
                 order = list(programs)
                 for run in range(args.runs):
-                    for k in order[run % 3 :] + order[: run % 3]:  # no program always first
+                    turn = run % len(order)
+                    for k in order[turn:] + order[:turn]:  # no program always first
                         times[k].append(runner.draw(programs[k][1]))
                 med = {k: statistics.median(v) for k, v in times.items()}
                 floor = min(med["hand0"], med["hand1"])
@@ -172,6 +181,8 @@ def main() -> None:
                     f"{cv.name:<22} emitted {med['emitted'] * 1e9 / args.vertices:7.2f} ns/vertex  "
                     f"hand loop {med['hand0'] * 1e9 / args.vertices:7.2f}  written out "
                     f"{med['hand1'] * 1e9 / args.vertices:7.2f}  emitted/hand {med['emitted'] / floor:.3f}  "
+                    f"emitted/written-out {med['emitted'] / med['hand1']:.3f}  "
+                    f"control/written-out {med['control'] / med['hand1']:.3f}  "
                     f"({len(vert)} chars, compile {compile_s * 1e3:.0f} ms)",
                     flush=True,
                 )
