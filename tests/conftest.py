@@ -2,6 +2,9 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+# the repository root too: tests import the bench scripts (bench.cold_start, bench.physics),
+# whether pytest runs as `python -m pytest` (which adds the working folder) or as `pytest`
+sys.path.insert(1, str(Path(__file__).resolve().parent.parent))
 
 import pytest  # noqa: E402  (after the path above: the fixtures import test modules)
 

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from bench.cold_start import SOURCE  # the effect whose cost the bench measures
 from swaygen.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -29,16 +30,6 @@ except SystemExit as exc:
     code = exc.code
 with open(sys.argv[1], "w") as f:
     json.dump({"exit": code, "modules": sorted({m.split(".")[0] for m in sys.modules})}, f)
-"""
-
-SOURCE = """import std
-effect e{i} {{
-  layout thesis
-  param stiffness: float = 1 in [0.05, 20]
-  input time: float @time
-  input wind: vec4 @wind
-  displace = wind(wind, stiffness, time) * loose * {i}.0
-}}
 """
 
 
