@@ -21,28 +21,16 @@ from __future__ import annotations
 import argparse
 import importlib.metadata
 import os
-import resource
 import statistics
 import subprocess
 import sys
 import tempfile
-import time
 from concurrent.futures import Future
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
-MANY_VARIANTS = ROOT / "bench" / "shard256.sway"
-
-
-def _cpu() -> float:
-    return sum(
-        r.ru_utime + r.ru_stime
-        for r in (
-            resource.getrusage(resource.RUSAGE_SELF),
-            resource.getrusage(resource.RUSAGE_CHILDREN),
-        )
-    )
+from build_times import MANY_VARIANTS, tree_run  # noqa: E402
 
 
 class InProcessTools:
@@ -99,18 +87,19 @@ class InProcessNaga:
 def floor_run(sources: list[str]) -> tuple[float, int]:
     """CPU seconds of one in-process, serial build + validation, and its failed job count."""
     code = f"""
-import sys, resource
+import sys
 sys.path.insert(0, {str(ROOT / "bench")!r})
 sys.path.insert(0, {str(ROOT / "src")!r})
 from pathlib import Path
 import build_floor as bf
+from build_times import tree_cpu
 from swaygen.build import build, validation_jobs
 from swaygen.validate import naga, validate_jobs, workers
 import tempfile
 import jinja2, lark, numpy, moderngl, wgpu.backends.wgpu_native
 import swaygen.targets, swaygen.validate.plugin, swaygen.back.render, swaygen.compiler
 import swaygen.front.parser, swaygen.targets.unity.csharp, swaygen.validate.mesa
-start = bf._cpu()
+start = tree_cpu()
 tools = bf.InProcessTools()
 workers.native_tools = lambda: tools
 fake = bf.InProcessNaga()
@@ -125,7 +114,7 @@ scripts = sorted((out / "swaygen-unity").rglob("*.cs"))
 if scripts and csharp.find_mcs() is not None:
     with tempfile.TemporaryDirectory() as tmp:
         assert not csharp.compile_csharp(scripts, Path(tmp))
-print(bf._cpu() - start, sum(not r.ok for r in results))
+print(tree_cpu() - start, sum(not r.ok for r in results))
 """
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     if proc.returncode:
@@ -138,9 +127,7 @@ def build_run(sources: list[str]) -> tuple[float, float, int]:
     """Wall and CPU seconds of `swaygen build --no-cache` (the whole process tree)."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "swaygen", "build", "--no-cache", "-o", f"{tmp}/out"]
-        c0, t0 = _cpu(), time.perf_counter()
-        proc = subprocess.run(cmd + sources, capture_output=True, text=True)
-        return time.perf_counter() - t0, _cpu() - c0, proc.returncode
+        return tree_run(cmd + sources)
 
 
 def main() -> None:

@@ -121,21 +121,22 @@ def main() -> None:
 MANY_VARIANTS = ROOT / "bench" / "shard256.sway"
 
 
-def _tree_run(cmd: list[str], env: dict[str, str]) -> tuple[float, float, int]:
-    """Wall and CPU seconds (user + system, this process and every waited-for descendant)."""
-
-    def cpu() -> float:
-        return sum(
-            r.ru_utime + r.ru_stime
-            for r in (
-                resource.getrusage(resource.RUSAGE_SELF),
-                resource.getrusage(resource.RUSAGE_CHILDREN),
-            )
+def tree_cpu() -> float:
+    """CPU seconds so far (user + system) of this process and every waited-for descendant."""
+    return sum(
+        r.ru_utime + r.ru_stime
+        for r in (
+            resource.getrusage(resource.RUSAGE_SELF),
+            resource.getrusage(resource.RUSAGE_CHILDREN),
         )
+    )
 
-    c0, t0 = cpu(), time.perf_counter()
+
+def tree_run(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, float, int]:
+    """Wall and CPU seconds of running `cmd` (its whole process tree), and its exit code."""
+    c0, t0 = tree_cpu(), time.perf_counter()
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    return time.perf_counter() - t0, cpu() - c0, proc.returncode
+    return time.perf_counter() - t0, tree_cpu() - c0, proc.returncode
 
 
 def tree(repeat: int, baseline: Path | None, wanted: list[str]) -> None:
@@ -153,7 +154,7 @@ def tree(repeat: int, baseline: Path | None, wanted: list[str]) -> None:
                 for i in range(repeat):
                     out = Path(tmp) / f"out-{name}-{i}"
                     cmd = [sys.executable, "-m", "swaygen", "build", "--no-cache", "-o", str(out)]
-                    wall, cpu_s, code = _tree_run(cmd + sources, env)
+                    wall, cpu_s, code = tree_run(cmd + sources, env)
                     walls.append(wall)
                     cpus.append(cpu_s)
                     codes.add(code)
