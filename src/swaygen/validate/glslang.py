@@ -219,7 +219,6 @@ def compile_hlsl(
     files: Mapping[str, Path] | None = None,
     include_dirs: Sequence[Path] = (),
     text: str | None = None,
-    legalize: bool = True,
 ) -> CheckResult:
     """Compile one HLSL entry point to SPIR-V (`-D -e <entry> -S <stage> -V`).
 
@@ -228,13 +227,10 @@ def compile_hlsl(
     Texture2D/SamplerState code compiles.
     report_as: the file to report (default `source`); files: message source name -> file.
     `tool`: the CLI, or the libraries (which read no file: `text` is the source's text).
-    legalize=False: `-Od`, without glslang's HLSL legalization passes (see
-    plugin.compile_hlsl_program).
     """
     report = report_as or source
     names = {str(source): report, **(files or {})}
     args = ["-D", "--hlsl-dx9-compatible", "-e", entry, "-S", STAGE_FLAG[stage], "-V"]
-    args += [] if legalize else ["-Od"]
     args += [f"-I{d}" for d in include_dirs] + [str(source), "-o", str(spv)]
     start = time.perf_counter()
     if isinstance(tool, Tool):

@@ -339,8 +339,9 @@ def _other_binary_on_path() -> bool:
 
 
 def native_tools() -> NativeTools | None:
-    """The process's NativeTools, or None when the environment names CLI binaries instead
-    (or off Linux: then the CLIs run, as before the libraries were used).
+    """The process's NativeTools, or None when the CLIs are to run instead: SWAYGEN_GLSLANG
+    or SWAYGEN_SPIRV_VAL names a binary, another glslang or spirv-val comes first on PATH, or
+    not on Linux.
     Raises ValidatorUnavailable if the libraries cannot be used."""
     global _tools
     if os.environ.get("SWAYGEN_GLSLANG") or os.environ.get("SWAYGEN_SPIRV_VAL"):
