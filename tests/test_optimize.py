@@ -83,15 +83,42 @@ def test_written_out_loops_print_one_statement_per_element():
     body = text[text.index("sway_displacement(") : text.index("void main")]
     assert "for (" not in body
     assert [f"shot_vector[{k}]" in body for k in range(4)] == [True] * 4
-    # one accumulator, a statement per shot
-    assert body.count("    vec3 sway_sum3 = shot_vector[0].xyz * ") == 1
-    assert [body.count(f"    sway_sum3 += shot_vector[{k}].xyz * ") for k in range(4)] == [
-        0,
-        1,
-        1,
-        1,
-    ]
+    # one accumulator from zero, a statement per shot
+    assert body.count("    vec3 sway_sum4 = vec3(0.0);") == 1
+    assert [body.count(f"    sway_sum4 += shot_vector[{k}].xyz * ") for k in range(4)] == [1] * 4
     assert body.count("/ stiffness") == 1
+
+
+def test_terms_are_added_in_source_order_with_their_statements_just_before():
+    """shot s4's `wind + flutter + shots`: the shots' statements come after wind and flutter
+    and just before the shots are added, as a hand-written shader orders them (printed as one
+    expression after all statements, llvmpipe ran it 2.6 % slower, bench/draw_time.py)."""
+    (ce,) = compile_file(
+        ROOT / "spec/thesis/shot.sway", targets=["glsl300es"], variant_filter="shot_discard_s4"
+    )
+    text = ce.variants[0].files["glsl300es"]["vertex"][1]
+    body = text[text.index("sway_displacement(") : text.index("void main")]
+    lines = [line.strip() for line in body.splitlines()[1:-2]]
+    expected = [
+        "vec3 sway_sum1 = vec3(0.0);",
+        "float sway_t2 = 1.0 / stiffness;",
+        "float sway_t3 = sway_t2 * 0.31830988;",
+        "sway_sum1 += wind.xyz * ",
+        "sway_sum1 += vec3(sin(2.372 * ",
+        "vec3 sway_sum4 = vec3(0.0);",
+        *[f"sway_sum4 += shot_vector[{k}].xyz * " for k in range(4)],
+        "sway_sum1 += sway_sum4 * sway_t2;",
+        "return sway_sum1 * sway_color.x;",
+    ]
+    assert len(lines) == len(expected), body
+    assert [line.startswith(e) for line, e in zip(lines, expected, strict=True)] == [True] * len(
+        expected
+    ), body
+    # with no loop there is nothing to order: wind stays one expression
+    (wind,) = compile_file(
+        ROOT / "spec/thesis/wind.sway", targets=["glsl300es"], variant_filter="wind_discard"
+    )
+    assert "sway_sum" not in wind.variants[0].files["glsl300es"]["vertex"][1]
 
 
 def test_constant_factors_of_a_scalar_product_fold_into_one():
@@ -116,5 +143,5 @@ def test_constant_factors_of_a_scalar_product_fold_into_one():
         ROOT / "spec/thesis/touch.sway", targets=["glsl300es"], variant_filter="touch_discard_p4"
     )
     text = ce.variants[0].files["glsl300es"]["vertex"][1]
-    assert "    float sway_t2 = sway_t1 * 0.31830988;  // from <std>:59:11\n" in text
+    assert "    float sway_t3 = sway_t2 * 0.31830988;  // from <std>:59:11\n" in text
     assert "0.15915494" not in text

@@ -114,10 +114,12 @@ class Schedule:
     root: Node
     uses: dict[int, int]
     deps: dict[int, frozenset[int]]
-    # `+` nodes that are the partial sums of a loop ir.optimize wrote out: printed as one
-    # mutable accumulator, `acc += element` per element. As one expression, or as a chain of
-    # single-use lets (which Mesa grafts back into one expression), llvmpipe runs 32 players
-    # ~20 % slower (bench/draw_time.py).
+    # `+` chains printed as one mutable accumulator, `acc = 0; acc += t0; acc += t1; ...`, in the
+    # chain's order (the same rounding as the expression): the partial sums of a loop
+    # ir.optimize wrote out, and (ordered_sums) a chain with a later term that prints
+    # statements of its own. As one expression, or as a chain of single-use lets (which Mesa
+    # grafts back into one expression), llvmpipe runs 32 players ~20 % slower
+    # (bench/draw_time.py).
     sums: frozenset[int] = frozenset()
 
 
@@ -133,7 +135,41 @@ def schedule(root: Node, sums: frozenset[int] = frozenset()) -> Schedule:
         elif node.op == "sum":
             dep = dep - {node.value[1]}
         deps[id(node)] = dep
-    return Schedule(root, uses, deps, sums)
+    return Schedule(root, uses, deps, sums | ordered_sums(root, sums, uses))
+
+
+def ordered_sums(root: Node, sums: frozenset[int], uses: Mapping[int, int]) -> frozenset[int]:
+    """The `+` chains `t0 + t1 + ... + tn` in which a term after the first prints statements
+    (a loop, or a written-out sum): printed as an accumulator, so each term is computed in
+    the chain's order, the statements of a term just before it is added, as one would write
+    it by hand (`d = wind; d += flutter; <the players>; d += touch`). As one expression the
+    statements all come first, and Mesa keeps that order: llvmpipe's code for the thesis's
+    touch at 4 players then has 27 more stack accesses in its loop and runs 1.5-2.5 % slower,
+    shot at 4-8 shots too (bench/draw_time.py)."""
+    statements: dict[int, bool] = {}
+    chains: set[int] = set()
+    for node in walk(root):
+        statements[id(node)] = (
+            node.op == "sum" or id(node) in sums or any(statements[id(a)] for a in node.args)
+        )
+        if not _chain_link(node) or id(node) in sums or not statements[id(node.args[1])]:
+            continue
+        chains.add(id(node))
+        left = node.args[0]
+        while _chain_link(left) and uses.get(id(left)) == 1 and id(left) not in sums:
+            chains.add(id(left))
+            left = left.args[0]
+    return frozenset(chains)
+
+
+def _chain_link(node: Node) -> bool:
+    """`a + b` with both operands of the node's own type (`acc += b` needs no conversion)."""
+    return (
+        node.op == "binop"
+        and node.value == "+"
+        and node.args[0].type == node.type
+        and node.args[1].type == node.type
+    )
 
 
 class _Emitter:
@@ -272,9 +308,12 @@ class _Emitter:
             return d.splat(n.type, scalar), PREC_ATOM
         raise AssertionError(f"cannot print {op}")
 
+    def zero(self, ty: Type) -> str:
+        return self.d.const(0.0 if ty.size == 1 else (0.0,) * ty.size, ty)
+
     def written_out_sum(self, node: Node) -> Generator[Node, tuple[str, int], str]:
-        """A chain of partial sums ((e0 + e1) + e2) + ... as `acc = e0; acc += e1; ...`, in
-        the chain's order (the same rounding as the expression)."""
+        """A chain of partial sums ((e0 + e1) + e2) + ... as `acc = 0; acc += e0; acc += e1;
+        ...`, in the chain's order (the same rounding as the expression)."""
         terms = []
         first = node
         while id(first) in self.sums and id(first) not in self.names:
@@ -283,8 +322,11 @@ class _Emitter:
         scope = self.home(node)
         acc = self.fresh("sum")
         pad = "    " * scope.depth
+        # From zero, as a hand-written accumulator starts (0.0 + t0 is t0, a -0.0 aside): started
+        # at t0, Mesa's code for touch at 8 players runs 1.2 % slower (bench/draw_time.py).
+        scope.lines.append(pad + self.d.declare_mutable(node.type, acc, self.zero(node.type)))
         start, _ = yield first
-        scope.lines.append(pad + self.d.declare_mutable(node.type, acc, start) + origin(first))
+        scope.lines.append(pad + self.d.accumulate(acc, start) + origin(first))
         for term in reversed(terms):
             text, _ = yield term
             scope.lines.append(pad + self.d.accumulate(acc, text) + origin(term))
@@ -295,8 +337,9 @@ class _Emitter:
         axis, loop_id, count = node.value
         outer = self.home(node)
         acc = self.fresh("sum")
-        zero = self.d.const(0.0 if node.type.size == 1 else (0.0,) * node.type.size, node.type)
-        outer.lines.append("    " * outer.depth + self.d.declare_mutable(node.type, acc, zero))
+        outer.lines.append(
+            "    " * outer.depth + self.d.declare_mutable(node.type, acc, self.zero(node.type))
+        )
         var = self.fresh("i")
         self.loop_vars[loop_id] = var
         inner = _Scope(loop_id, outer.depth + 1)
