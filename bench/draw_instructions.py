@@ -1,6 +1,6 @@
 """Benchmark: emitted vs hand-written vertex stage cost on llvmpipe, as instructions per vertex.
 
-    python bench/draw_instructions.py [--vertices 16384] [VARIANT ...]
+    python bench/draw_instructions.py [--vertices 16384] [--native] [VARIANT ...]
 
 The deterministic companion of bench/draw_time.py (same temporary specs, same hand-written
 reference, same transform-feedback draw): each vertex shader is drawn once under valgrind's
@@ -11,6 +11,13 @@ difference of one instruction per vertex is visible where draw_time's ratios mov
 Under valgrind llvmpipe sees valgrind's CPU (AVX2, no AVX-512): the code it runs natively may
 differ. VARIANT: names such as touch_discard_p4 (default: a representative set). Needs
 valgrind (callgrind_annotate); each shader takes a minute or more.
+
+`--native` reads the code llvmpipe runs natively instead (no valgrind, a second per shader):
+after one draw, the largest executable mapping the draw added to the process (the vertex
+stage's JIT module, read-only and executable) is copied out and disassembled with objdump, and the longest loop (the
+one over vertex batches) is counted: its instructions and its stack accesses (`(%rsp)`,
+mostly spills). Static counts of one pass over a batch; two programs that compile to the same
+code have the same figures, which the timing can't show to 1 %.
 """
 
 from __future__ import annotations
@@ -50,6 +57,67 @@ def child(vert: Path, frag: Path, n: int, vertices: int) -> None:
         runner.draw(vao)
 
 
+def native_child(vert: Path, frag: Path, n: int, out: Path) -> None:
+    """Compile and draw once, then write the code of the largest executable anonymous
+    mapping the draw added (llvmpipe's vertex stage) to `out`."""
+    import ctypes
+
+    from draw_time import Runner
+
+    def executable() -> dict[tuple[int, int], str]:
+        maps = {}
+        with open("/proc/self/maps") as f:
+            for line in f:
+                fields = line.split()
+                # anonymous (no path), executable, not writable: the JIT's code sections
+                # (llvmpipe's own small rwx arena holds stubs, not shaders)
+                if fields[1].startswith("r-x") and len(fields) == 5:
+                    lo, hi = (int(x, 16) for x in fields[0].split("-"))
+                    maps[(lo, hi)] = fields[1]
+        return maps
+
+    runner = Runner(1024)
+    with runner.ctx:
+        before = executable()
+        _prog, vao = runner.program(vert.read_text(), frag.read_text(), n)
+        runner.draw(vao)
+        added = [r for r in executable() if r not in before]
+        if not added:
+            raise SystemExit("the draw added no executable mapping")
+        lo, hi = max(added, key=lambda r: len(ctypes.string_at(r[0], r[1] - r[0]).rstrip(b"\0")))
+        out.write_bytes(ctypes.string_at(lo, hi - lo).rstrip(b"\0"))
+
+
+def native_loop(vert: Path, frag: Path, n: int, work: Path) -> tuple[int, int]:
+    """(instructions, stack accesses) of the longest loop in llvmpipe's native code."""
+    code = work / "code.bin"
+    env = dict(os.environ, MESA_SHADER_CACHE_DISABLE="true")
+    cmd = [sys.executable, __file__, "--native-child", str(vert), str(frag), str(n), str(code)]
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"native code dump failed on {vert.name}:\n{proc.stderr[-2000:]}")
+    asm = subprocess.run(
+        ["objdump", "-D", "-b", "binary", "-m", "i386:x86-64", str(code)],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    ins = [
+        (int(m.group(1), 16), m.group(2).strip())
+        for m in re.finditer(r"^\s+([0-9a-f]+):\t(?:[0-9a-f]{2} )+\s*\t(.*)$", asm, re.M)
+    ]
+    best: list[str] = []
+    for at, text in ins:
+        jump = re.match(r"j\w+\s+0x([0-9a-f]+)$", text)
+        if jump and int(jump.group(1), 16) <= at:  # a backward jump closes a loop
+            start = int(jump.group(1), 16)
+            body = [t for a, t in ins if start <= a <= at]
+            best = max(best, body, key=len)
+    if not best:
+        raise SystemExit(f"no loop in llvmpipe's code for {vert.name}")
+    return len(best), sum("(%rsp)" in t for t in best)
+
+
 def jit_instructions(vert: Path, frag: Path, n: int, vertices: int, work: Path) -> float:
     out = work / "callgrind.out"
     env = dict(os.environ, MESA_SHADER_CACHE_DISABLE="true", LP_NUM_THREADS="0")
@@ -80,15 +148,23 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("variants", nargs="*", metavar="VARIANT")
     ap.add_argument("--vertices", type=int, default=16384)
+    ap.add_argument("--native", action="store_true", help="llvmpipe's native code, static counts")
     ap.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
+    ap.add_argument("--native-child", nargs=4, help=argparse.SUPPRESS)
     args = ap.parse_args()
+    if args.native_child:
+        vert, frag, n, out = args.native_child
+        native_child(Path(vert), Path(frag), int(n), Path(out))
+        return
     if args.child:
         vert, frag, n, vertices = args.child
         child(Path(vert), Path(frag), int(n), int(vertices))
         return
-    missing = [t for t in ("valgrind", "callgrind_annotate") if shutil.which(t) is None]
+    tools = ("objdump",) if args.native else ("valgrind", "callgrind_annotate")
+    missing = [t for t in tools if shutil.which(t) is None]
     if missing:
-        raise SystemExit(f"needs {' and '.join(missing)} (Debian: apt-get install valgrind)")
+        package = "binutils" if args.native else "valgrind"
+        raise SystemExit(f"needs {' and '.join(missing)} (Debian: apt-get install {package})")
 
     from draw_time import handwritten, tmp_specs
 
@@ -111,6 +187,18 @@ def main() -> None:
         print(f"load average at start: {os.getloadavg()[0]:.1f} (does not change the figures)")
         for name, n, vert, frag, hand in jobs:
             (work / "frag.glsl").write_text(frag)
+            if args.native:
+                loops = {}
+                for key, text in (("emitted", vert), ("hand", hand)):
+                    (work / f"{key}.vert").write_text(text)
+                    loops[key] = native_loop(work / f"{key}.vert", work / "frag.glsl", n, work)
+                (ei, es), (hi, hs) = loops["emitted"], loops["hand"]
+                print(
+                    f"{name:<22} loop: emitted {ei:5d} instructions, {es:4d} stack accesses  "
+                    f"hand-written {hi:5d}, {hs:4d}  emitted/hand {ei / hi:.3f}",
+                    flush=True,
+                )
+                continue
             got = {}
             for key, text in (("emitted", vert), ("hand", hand)):
                 (work / f"{key}.vert").write_text(text)

@@ -1,25 +1,28 @@
 """Benchmark: emitted vs hand-written vertex stage draw time on Mesa llvmpipe (issue 11).
 
-    python bench/draw_time.py [--vertices 262144] [--runs 7] [--before]
+    python bench/draw_time.py [--vertices 262144] [--runs 15] [--copies 3] [--before]
 
 A temporary copy of the thesis touch and shot effects with players 1..64 and shots 1..16
 (the shipped specs stop at 8 and 4) is compiled to GLSL ES 3.00; each vertex shader and the
 hand-written reference (bench/handwritten/common.gles300.vert, loop and written-out forms, the
-faster of the two is the floor) runs by transform feedback over the same vertices. Each figure
-is the median of --runs timed draws, emitted and hand-written interleaved so load hits both
-alike. `--before` compiles with the per-variant rewrites of swaygen.ir.optimize turned off.
-Prints the ratio per variant, ns per vertex, and the cost per added player / shot. A control
-row per variant, a second compile of the written-out hand-written shader timed as if it were
-the emitted one, shows the method's own noise: `emitted/hand` against the faster of the two
-hand-written forms is biased up by picking the lower of two noisy medians, so the ratios
-against the written-out form alone are printed too.
+faster of the two is the floor) runs by transform feedback over the same vertices.
+
+The method, and why: where llvmpipe puts a program's code moves its draw time by ~1 % from
+one compile to the next, and other load on the machine moves it from one draw to the next.
+So each form is compiled --copies times, every round draws every copy once in a shuffled
+order, a form's time in a round is the mean over its copies, and the figure is the median
+over --runs rounds of the per-round ratio (emitted / hand-written), with a 95 % bootstrap
+interval. A control row per variant, more copies of the written-out hand-written shader timed
+as if they were emitted, shows what the method resolves (1.000 with no noise). Times are the
+process's CPU time (llvmpipe's threads included). `--before` compiles with the per-variant
+rewrites of swaygen.ir.optimize turned off. Prints the ratio per variant, ns per vertex, and
+the cost per added player / shot.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import statistics
 import sys
 import tempfile
 import time
@@ -130,10 +133,19 @@ class Runner:
         return time.process_time() - t0
 
 
+def paired_ratio(num: np.ndarray, den: np.ndarray, rng: np.random.Generator) -> str:
+    """Median over rounds of num / den, with its 95 % bootstrap interval."""
+    ratio = num / den
+    boot = np.median(rng.choice(ratio, (2000, len(ratio))), axis=1)
+    lo, hi = np.percentile(boot, [2.5, 97.5])
+    return f"{np.median(ratio):.3f} [{lo:.3f}, {hi:.3f}]"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vertices", type=int, default=262144)
-    ap.add_argument("--runs", type=int, default=7)
+    ap.add_argument("--runs", type=int, default=15, help="rounds (each draws every copy once)")
+    ap.add_argument("--copies", type=int, default=3, help="compiles of each form")
     ap.add_argument("--before", action="store_true", help="compile without swaygen.ir.optimize")
     args = ap.parse_args()
     if args.before:
@@ -143,7 +155,9 @@ def main() -> None:
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
     runner = Runner(args.vertices)
-    results: dict[str, dict[int, tuple[float, float]]] = {}
+    rng = np.random.default_rng(3)
+    results: dict[str, dict[int, float]] = {}
+    worst = 0.0
     with runner.ctx, tempfile.TemporaryDirectory() as tmp:
         for effect, spec in tmp_specs(Path(tmp)).items():
             (ce,) = compile_file(spec, targets=["glsl300es"])
@@ -155,48 +169,57 @@ def main() -> None:
                 )
                 files = cv.files["glsl300es"]
                 vert, frag = (text for _name, text in files.values())
+                forms = {
+                    "emitted": vert,
+                    "hand0": handwritten(effect, n, False),
+                    "hand1": handwritten(effect, n, True),
+                    # the method's own noise: the written-out hand-written shader again
+                    "control": handwritten(effect, n, True),
+                }
                 t0 = time.perf_counter()
-                programs = {"emitted": runner.program(vert, frag, n)}
-                compile_s = time.perf_counter() - t0
-                for form in (False, True):
-                    programs[f"hand{int(form)}"] = runner.program(
-                        handwritten(effect, n, form), frag, n
-                    )
-                # the method's own noise: a second compile of the written-out hand-written
-                # shader, timed as if it were emitted (its ratio would be 1.000 with no noise)
-                control = handwritten(effect, n, True) + "// control copy\n"
-                programs["control"] = runner.program(control, frag, n)
-                times: dict[str, list[float]] = {k: [] for k in programs}
-                for k in programs:
-                    runner.draw(programs[k][1])  # warm-up
+                programs = {
+                    (form, c): runner.program(text + f"// copy {c}\n", frag, n)
+                    for c in range(args.copies)
+                    for form, text in forms.items()
+                }
+                compile_s = (time.perf_counter() - t0) / len(programs)
+                for _prog, vao in programs.values():
+                    runner.draw(vao)  # warm-up
+                times: dict[tuple[str, int], list[float]] = {k: [] for k in programs}
                 order = list(programs)
-                for run in range(args.runs):
-                    turn = run % len(order)
-                    for k in order[turn:] + order[:turn]:  # no program always first
+                for _run in range(args.runs):
+                    rng.shuffle(order)  # no program always first
+                    for k in order:
                         times[k].append(runner.draw(programs[k][1]))
-                med = {k: statistics.median(v) for k, v in times.items()}
-                floor = min(med["hand0"], med["hand1"])
-                results.setdefault(effect, {})[n] = (med["emitted"], floor)
+                per_round = {
+                    form: np.mean([times[(form, c)] for c in range(args.copies)], axis=0)
+                    for form in forms
+                }
+                med = {form: float(np.median(v)) for form, v in per_round.items()}
+                hand = "hand0" if med["hand0"] < med["hand1"] else "hand1"
+                results.setdefault(effect, {})[n] = med["emitted"]
+                worst = max(worst, float(np.median(per_round["emitted"] / per_round[hand])))
+                ns = {form: v * 1e9 / args.vertices for form, v in med.items()}
                 print(
-                    f"{cv.name:<22} emitted {med['emitted'] * 1e9 / args.vertices:7.2f} ns/vertex  "
-                    f"hand loop {med['hand0'] * 1e9 / args.vertices:7.2f}  written out "
-                    f"{med['hand1'] * 1e9 / args.vertices:7.2f}  emitted/hand {med['emitted'] / floor:.3f}  "
-                    f"emitted/written-out {med['emitted'] / med['hand1']:.3f}  "
-                    f"control/written-out {med['control'] / med['hand1']:.3f}  "
+                    f"{cv.name:<22} emitted {ns['emitted']:6.2f} ns/vertex  hand loop "
+                    f"{ns['hand0']:6.2f}  written out {ns['hand1']:6.2f}  emitted/hand "
+                    f"{paired_ratio(per_round['emitted'], per_round[hand], rng)}  control "
+                    f"{paired_ratio(per_round['control'], per_round['hand1'], rng)}  "
                     f"({len(vert)} chars, compile {compile_s * 1e3:.0f} ms)",
                     flush=True,
                 )
                 for prog, vao in programs.values():
                     vao.release()
                     prog.release()
+    print(f"worst emitted/hand: {worst:.3f}")
     for effect in ("touch", "shot"):
         series = results[effect]
         sizes = sorted(series)
-        base = (series[16][0] - series[1][0]) / 15 if 16 in series else None
+        base = (series[16] - series[1]) / 15 if 16 in series else None
         for n in sizes[1:]:
             # the marginal cost: from 1 up to 16, then from 16 on (a cliff shows as > 1.2x)
             lo = 1 if n <= 16 else 16
-            per = (series[n][0] - series[lo][0]) / (n - lo)
+            per = (series[n] - series[lo]) / (n - lo)
             rel = f"  ({per / base:.2f}x the 1-16 figure)" if base else ""
             print(
                 f"{effect} {lo}->{n}: {per * 1e9 / args.vertices:.3f} ns per added element "

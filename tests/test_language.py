@@ -75,7 +75,7 @@ def test_sum_over_players_adds_every_element_and_writes_constant_sizes_out():
     assert "for (int" not in by_name["e_discard_p1"]
     # constant sizes are written out (ir.optimize): an accumulator, one statement per element
     p3 = by_name["e_discard_p3"]
-    assert "for (int" not in p3 and p3.count(" += pos[") == 2 and "pos[2].xyz" in p3
+    assert "for (int" not in p3 and p3.count(" += pos[") == 3 and "pos[2].xyz" in p3
 
 
 def test_variants_are_the_product_of_axes_and_default_to_both_alpha_modes():
