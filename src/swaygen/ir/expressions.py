@@ -54,6 +54,17 @@ MATRIX_HINT = "`model * v` for a vec4 v, or `transform_point(model, p)` / `trans
 FLT_MAX = 3.4028234663852886e38
 
 
+def vertex_value_taken(name: str, what: str, span: Span) -> tuple[str, Span, str]:
+    """The error for a declaration named like a vertex value (`param world`): which value the
+    name is, rather than "defined twice" with no first definition to point at."""
+    space = "object-space " if name in ("position", "normal") else ""
+    return (
+        f"`{name}` is a vertex value ({space}{VERTEX_TYPES[name].name}); {what} needs another name",
+        span,
+        "the vertex values: " + ", ".join(f"`{v}`" for v in VERTEX_TYPES),
+    )
+
+
 class Expressions:
     """Checks expressions in one context: an effect (its axes may be summed over) or a term
     body (`axes` is None there: terms see one player or shot)."""
@@ -71,6 +82,11 @@ class Expressions:
         return {v: self.graph.make("vertex", t, (), v) for v, t in VERTEX_TYPES.items()}
 
     def let(self, let: ast.Let, scope: Scope) -> None:
+        known = scope.names.get(let.name)
+        if isinstance(known, Node) and known.op == "vertex":
+            self.report.err(*vertex_value_taken(let.name, "a `let`", let.span))
+            scope.names[let.name] = None  # poisoned: its uses are not reported again
+            return
         if let.name in scope.names:
             self.report.err(f"`{let.name}` is defined twice", let.span)
             return

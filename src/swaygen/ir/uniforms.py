@@ -7,7 +7,7 @@ from __future__ import annotations
 from swaygen.diagnostics import Span, did_you_mean
 from swaygen.front import ast
 from swaygen.ir.effect import FRAGMENT_UNIFORMS, Uniform
-from swaygen.ir.expressions import Expressions, format_value, resolve_type
+from swaygen.ir.expressions import Expressions, format_value, resolve_type, vertex_value_taken
 from swaygen.ir.names import reserved_reason
 from swaygen.ir.nodes import FLOAT, MAT4, TEXTURE, VEC4
 from swaygen.ir.report import Abort
@@ -102,8 +102,13 @@ def declare_uniforms(
         is_param = isinstance(decl, ast.Param)
         why = reserved_reason(decl.name)
         # a reserved name says why, even where it is also a vertex value (`model`)
-        if decl.name in declared or (decl.name in scope.names and not why):
+        if decl.name in declared:
             report.err(f"`{decl.name}` is defined twice", decl.span)
+            continue
+        if decl.name in scope.names and not why:
+            what = "a parameter" if is_param else "an input"
+            report.err(*vertex_value_taken(decl.name, what, decl.span))
+            scope.names[decl.name] = None  # poisoned: its uses are not reported again
             continue
         declared[decl.name] = decl.span
         scope.names[decl.name] = None  # poisoned until it checks: no follow-on errors
