@@ -35,6 +35,15 @@ def check_axes(eff: ast.EffectDef, report: Report) -> tuple[list[str], dict[str,
         if ax.name in axes or ax.name == "alpha":
             report.err(f"variant axis `{ax.name}` is defined twice", ax.span)
             continue
+        same = next((a for a in axes if a.upper() == ax.name.upper()), None)
+        if same is not None or ax.name.upper() == "ALPHA":
+            # Unity's keywords are the upper-cased names (SWAY_PLAYERS_2), and the variants'
+            # files would differ only in case, which a Windows or macOS disk doesn't keep apart
+            report.err(
+                f"variant axes `{same or 'alpha'}` and `{ax.name}` differ only in case",
+                ax.span,
+                f"both would be Unity's keywords SWAY_{ax.name.upper()}_<size>; rename one",
+            )  # still declared below: its uses are not reported again
         sizes: list[int] = []
         for v in ax.values:
             if not isinstance(v, int):
