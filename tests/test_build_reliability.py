@@ -160,6 +160,26 @@ def test_another_source_cannot_take_over_a_folder_built_from_elsewhere(project):
     assert _snapshot(project / "out" / "grass") == before
 
 
+def test_effects_whose_names_differ_only_in_case_are_refused(project):
+    """`grass` and `Grass` would share one folder on a Windows or macOS disk (and one would
+    overwrite the other's manifest): across sources of a build, and within one source."""
+    (project / "spec" / "upper.sway").write_text(SOURCE.replace("effect grass", "effect Grass"))
+    result = CliRunner().invoke(main, ["build", "--no-validate"])
+    assert result.exit_code == 2
+    assert (
+        "spec/upper.sway:2:1: error: effect `Grass` differs only in case from `grass` in "
+        "spec/grass.sway"
+    ) in result.stderr, result.stderr
+    assert (project / "out" / "grass" / "manifest.json").is_file()  # the first source built
+    assert not (project / "out" / "Grass").exists()
+    (project / "spec" / "upper.sway").unlink()
+    both = SOURCE + SOURCE.replace("effect grass", "effect GRASS")
+    (project / "spec" / "grass.sway").write_text(both)
+    result = CliRunner().invoke(main, ["build", "--no-validate"])
+    assert result.exit_code == 2
+    assert "error: effects `grass` and `GRASS` differ only in case" in result.stderr
+
+
 @pytest.mark.parametrize("kind", ["source", "import"])
 def test_a_repointed_symlink_is_noticed(project, kind):
     spec = project / "spec"

@@ -30,6 +30,7 @@ from swaygen.fileio import (
 )
 from swaygen.front.roots import project_roots
 from swaygen.front.source import lexer_text
+from swaygen.ir.names import CASE_HINT
 from swaygen.targets import TARGET_NAMES, normalize_targets
 
 if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
@@ -654,7 +655,21 @@ def _claim_names(
     """Claim the output folders of a source's effects, or fail the whole source: a folder is
     taken by another source of this build, or was written by a source outside this build that
     still exists."""
+    folded = {name.casefold(): name for name in owner}
     for ce in effects:
+        like = folded.get(ce.name.casefold(), ce.name)
+        if like != ce.name:  # another source's effect, by another case
+            where = shown.get(owner[like]) or _shown(source_of(owner[like], out_dir))
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"effect `{ce.name}` differs only in case from `{like}` in {where}",
+                        ce.effect.span,
+                        hint=CASE_HINT,
+                    )
+                ],
+                ce.effect.sources,
+            )
         other = owner.get(ce.name, source)
         if other == source:
             other = _folder_owner(out_dir / ce.name, on_disk)

@@ -25,7 +25,7 @@ from swaygen.ir.effect import (
     Variant,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
-from swaygen.ir.names import MAX_VARIANT_NAME
+from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
 from swaygen.ir.report import Abort, Report
@@ -49,14 +49,22 @@ class Checker:
 
     def check(self) -> list[EffectIR]:
         effects = []
-        seen: dict[str, Span] = {}
+        seen: dict[str, tuple[str, Span]] = {}  # by casefolded name
         for eff in self.program.root.effects:
-            if eff.name in seen:
+            first = seen.get(eff.name.casefold())
+            if first is not None and first[0] == eff.name:
                 self.report.err(
-                    f"effect `{eff.name}` is defined twice", eff.span, f"first at {seen[eff.name]}"
+                    f"effect `{eff.name}` is defined twice", eff.span, f"first at {first[1]}"
                 )
                 continue
-            seen[eff.name] = eff.span
+            if first is not None:
+                self.report.err(
+                    f"effects `{first[0]}` and `{eff.name}` differ only in case",
+                    eff.span,
+                    f"{CASE_HINT} (`{first[0]}` at {first[1]})",
+                )
+                continue
+            seen[eff.name.casefold()] = (eff.name, eff.span)
             try:
                 ir = self._effect(eff)
             except RecursionError:

@@ -10,6 +10,11 @@ from __future__ import annotations
 
 from swaygen.back.target import LANGUAGE_PREFIX
 
+# Effect names name output folders and files, and a Windows or macOS disk does not tell names
+# apart by case: two effects whose names differ only in case are refused, in one source
+# (ir.check) and across the sources of a build (build.py).
+CASE_HINT = "effect names name output folders, which a Windows or macOS disk does not tell apart"
+
 # Every name is at most front.source.MAX_NAME_LENGTH (255) characters: the parser says so.
 # A variant's name (`<effect>_<alpha>_<axis><size>...`) names its files, and a file name is at
 # most 255 bytes (ext4, APFS, NTFS): keep room for a target's suffix (`.gles300.vert`) and the
