@@ -246,6 +246,27 @@ def test_more_shards_than_variants_leaves_some_empty_and_still_merges(small):
     assert sorted(got) == sorted(full) and [p for p in full if got[p] != full[p]] == []
 
 
+def test_a_killed_merges_stage_folder_is_removed_by_the_next_merge(small):
+    """A merge stages its folder as a hidden sibling (`.merged.merge-*`) and renames it into
+    place; a merge killed meanwhile left the stage behind, and the next merge into the same
+    folder removes it (merges take turns on a lock, so it is no other merge's). Another
+    folder's stage and a user's hidden folder stay."""
+    folders = _shards(small, 2)
+    stale = Path(".merged.merge-x1y2z3")
+    (stale / "grass").mkdir(parents=True)
+    (stale / "grass" / "grass.shader").write_text("half a merge")
+    other = Path(".elsewhere.merge-abc")
+    other.mkdir()
+    Path(".merged.notes").mkdir()
+    _run("merge", *folders, "-o", "merged")
+    assert not stale.exists()
+    assert other.is_dir() and Path(".merged.notes").is_dir()
+    assert sorted(p.name for p in Path(".").iterdir() if p.name.startswith(".merged")) == [
+        ".merged.notes"
+    ]
+    assert (Path("merged") / "grass" / "manifest.json").is_file()
+
+
 def test_a_shard_without_its_cache_is_refused(small):
     one = _shards(small, 2)[0]
     _run("build", "--shard", "2/2", "-o", "nocache", "--no-validate", "--no-cache")

@@ -32,6 +32,7 @@ are, from the checkout the shards built (the cache names sources by their path).
 from __future__ import annotations
 
 import contextlib
+import glob
 import hashlib
 import json
 import os
@@ -254,7 +255,7 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
     """Combine the folders of shards 1..N of one build into `out_dir` (which must not exist,
     or be empty), exactly as one full build writes it. Raises SwayError (nothing written)
     when the shards are not one complete, disjoint set of one build."""
-    from swaygen.build import MANIFEST, BuildResult, source_id, write_engine_files
+    from swaygen.build import MANIFEST, source_id
     from swaygen.cache import CACHE_FILE, BuildCache, sha256
 
     if not shard_dirs:
@@ -393,11 +394,36 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
                 if found[0]["key"] is not None:
                     cache.validated[found[0]["key"]] = True
 
+    from swaygen.fileio import folder_lock
+
+    parent = out_dir.absolute().parent
     try:
-        out_dir.absolute().parent.mkdir(parents=True, exist_ok=True)
-        stage = Path(
-            tempfile.mkdtemp(prefix=f".{out_dir.name}.merge-", dir=out_dir.absolute().parent)
-        )
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
+    # Merges into one folder take turns (a build of it, before it exists, locks the parent
+    # too), so a stage folder found while holding the lock is what a killed merge left.
+    with folder_lock(parent):
+        for stale in parent.glob(f".{glob.escape(out_dir.name)}.merge-*"):
+            if stale.is_dir() and not stale.is_symlink():
+                shutil.rmtree(stale, ignore_errors=True)
+        result = _write_merged(files, manifests, cache, out_dir, parent)
+    return MergeResult(
+        effects=len(manifests),
+        variants=len(holder),
+        files=len(files) + len(result.written),
+        validated=first["validation"] is not None,
+    )
+
+
+def _write_merged(files: dict[str, bytes], manifests, cache, out_dir: Path, parent: Path):
+    """Stage the merged folder beside `out_dir` and rename it into place: a failure (or a kill,
+    whose stage the next merge removes) leaves no half-written `out_dir`."""
+    from swaygen.build import MANIFEST, BuildResult, write_engine_files
+    from swaygen.cache import CACHE_FILE
+
+    try:
+        stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.merge-", dir=parent))
     except OSError as exc:
         raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
     try:
@@ -418,12 +444,7 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
         if isinstance(exc, OSError):
             raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
         raise
-    return MergeResult(
-        effects=len(manifests),
-        variants=len(holder),
-        files=len(files) + len(result.written),
-        validated=first["validation"] is not None,
-    )
+    return result
 
 
 def _read_bytes(path: Path) -> bytes:
