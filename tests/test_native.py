@@ -430,6 +430,22 @@ def test_a_worker_that_hangs_is_ended(tmp_path: Path, monkeypatch: pytest.Monkey
     assert hung._worker.proc.returncode == -9  # killed, not left behind
 
 
+def test_a_worker_that_stops_halfway_through_an_answer_is_ended(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The first byte of an answer came in time, the rest never does: the read is not left
+    waiting (the worker is killed after RUN_TIMEOUT_S, and the read ends)."""
+    # (exec: the killed process is the one holding the pipe, as a worker is)
+    half = write(tmp_path, "half", "#!/bin/sh\nprintf '\\001\\002'\nexec sleep 60\n")
+    half.chmod(0o755)
+    monkeypatch.setattr(workers, "RUN_TIMEOUT_S", 0.5)
+    worker = workers.Worker([str(half)])
+    with pytest.raises(EOFError):
+        worker.receive()
+    assert worker.died() == "timed out (no answer in 0.5 s)"
+    assert worker.proc.returncode == -9
+
+
 def test_libraries_that_do_not_load_are_unavailable(monkeypatch: pytest.MonkeyPatch) -> None:
     from swaygen.validate import ValidatorUnavailable
 

@@ -80,14 +80,25 @@ class Worker:
 
     def receive(self) -> object:
         """The next answer; EOFError if the worker died or has not answered in RUN_TIMEOUT_S
-        seconds (then it is killed), as a CLI run that hangs is."""
+        seconds (then it is killed), as a CLI run that hangs is. The rest of an answer that
+        has begun gets RUN_TIMEOUT_S too: a worker that stops halfway is killed, which ends
+        the read."""
         assert self.proc.stdout is not None
         ready, _, _ = select.select([self.proc.stdout], [], [], RUN_TIMEOUT_S)
         if not ready:
-            self.timed_out = True
-            self.proc.kill()
+            self._kill_late()
             raise EOFError
-        return native.receive(self.proc.stdout)
+        watchdog = threading.Timer(RUN_TIMEOUT_S, self._kill_late)
+        watchdog.daemon = True
+        watchdog.start()
+        try:
+            return native.receive(self.proc.stdout)
+        finally:
+            watchdog.cancel()
+
+    def _kill_late(self) -> None:
+        self.timed_out = True
+        self.proc.kill()
 
     def died(self) -> str:
         """How the worker stopped answering, e.g. "crashed (signal 11)" (it is ended)."""
