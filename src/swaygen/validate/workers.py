@@ -23,6 +23,7 @@ import select
 import subprocess
 import sys
 import threading
+import time
 from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -79,24 +80,12 @@ class Worker:
         return self.receive()
 
     def receive(self) -> object:
-        """The next answer; EOFError if the worker died or has not answered in RUN_TIMEOUT_S
-        seconds (then it is killed), as a CLI run that hangs is. The rest of an answer that
-        has begun gets RUN_TIMEOUT_S too: a worker that stops halfway is killed, which ends
-        the read."""
+        """The next answer; EOFError if the worker died or has not sent the whole answer in
+        RUN_TIMEOUT_S seconds (then it is killed), as a CLI run that hangs is."""
         assert self.proc.stdout is not None
-        ready, _, _ = select.select([self.proc.stdout], [], [], RUN_TIMEOUT_S)
-        if not ready:
-            self._kill_late()
-            raise EOFError
-        watchdog = threading.Timer(RUN_TIMEOUT_S, self._kill_late)
-        watchdog.daemon = True
-        watchdog.start()
-        try:
-            return native.receive(self.proc.stdout)
-        finally:
-            watchdog.cancel()
+        return native.receive(_TimedPipe(self, time.monotonic() + RUN_TIMEOUT_S))
 
-    def _kill_late(self) -> None:
+    def kill_late(self) -> None:
         self.timed_out = True
         self.proc.kill()
 
@@ -121,6 +110,34 @@ class Worker:
             self.proc.wait(timeout=5)
         except subprocess.TimeoutExpired:
             self.proc.kill()
+
+
+class _TimedPipe:
+    """`read(n)` of a worker's answer pipe for native.receive: n bytes, or fewer once the pipe
+    closes or the deadline passes (the worker is then killed). Read from the file descriptor
+    itself, so the buffered `proc.stdout` is never read and holds nothing; a timer thread per
+    answer would cost ~0.15 ms of CPU, 85 ms over a build's ~560 answers."""
+
+    def __init__(self, worker: Worker, deadline: float) -> None:
+        assert worker.proc.stdout is not None
+        self.worker = worker
+        self.fd = worker.proc.stdout.fileno()
+        self.deadline = deadline
+
+    def read(self, n: int) -> bytes:
+        parts: list[bytes] = []
+        got = 0
+        while got < n:
+            left = self.deadline - time.monotonic()
+            if left <= 0 or not select.select([self.fd], [], [], left)[0]:
+                self.worker.kill_late()
+                break
+            chunk = os.read(self.fd, n - got)
+            if not chunk:
+                break
+            parts.append(chunk)
+            got += len(chunk)
+        return b"".join(parts)
 
 
 class SpirvVerdicts:
