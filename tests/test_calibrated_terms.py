@@ -296,25 +296,31 @@ def test_shot_ray_from_the_shooter_equals_shot_mode_at_the_hit_point(shot):
 
 
 def test_cloth_mode_swings_at_the_hanging_chains_frequency():
-    # cloth.py's own 21 x 21 run: the term's constants are fitted to the 41 x 41 sheet (the
+    # cloth.py's own 21 x 21 run: the term's constants are fitted to the 61 x 61 sheet (the
     # bench's), whose run takes minutes uncached; these pins are the same term on the grid the
     # tests can afford, not its fit
     cf = C.cloth_figures(cloth.M)
     # the whole sheet's swing: the reference's, whatever the spring stiffness
-    assert cf["hz"] == pytest.approx(cf["ref_hz"].mean(), rel=0.01)
+    # (with its bending stiffness, 0.587 / 0.588 / 0.586 Hz; the term is 1.05 % below them)
+    assert cf["ref_hz"] == pytest.approx([0.587, 0.588, 0.586], abs=0.001)
+    assert cf["hz"] == pytest.approx(cf["ref_hz"].mean(), rel=0.011)
     assert cf["hz"] == pytest.approx(cloth.chain_frequency()[1], rel=0.02)
     # the hit point with the reference's kick and stretch k / rho, nothing fitted per run
     assert list(cf["k"]) == [250.0, 1000.0, 4000.0]
-    assert cf["residual"] == pytest.approx([0.081, 0.111, 0.104], abs=0.003)
+    assert cf["residual"] == pytest.approx([0.081, 0.089, 0.092], abs=0.003)
     np.testing.assert_array_equal(cf["residual"], cf["residual_coarse"])
     # the 21 x 21 grid's own 0.11 s average, scored against it
-    assert cf["floor"] == pytest.approx([0.075, 0.104, 0.093], abs=0.003)
-    # the 21 x 21 grid's ringing (peaks over the 0.2 s after the hit, at 100 frames a second);
-    # the term's is its model's, 0.754 stretch^(1/4) sqrt(v0) / r0 with v0 = 1 m/s
-    assert cf["ref_ring_hz"] == pytest.approx([17.6, 25.0, 37.5], abs=0.1)
-    model = 0.754 * (cf["k"] / cloth.DENSITY) ** 0.25 / C.HIT_SIZE / (2 * np.pi)
-    assert model == pytest.approx([16.0, 22.6, 32.0], abs=0.05)
-    assert cf["ring_hz"] == pytest.approx(model, rel=0.05)
+    assert cf["floor"] == pytest.approx([0.064, 0.081, 0.087], abs=0.003)
+    # the 21 x 21 grid's jitter (peaks over the 0.2 s after the hit, at 100 frames a second);
+    # the term, fitted to the bending sheet, no longer rings there: its second part swings at
+    # c_ring stretch^(1/4) sqrt(v0) / r0 with v0 = 1 m/s, the 1.2 / 1.8 / 2.5 Hz std.sway gives
+    assert cf["ref_ring_hz"] == pytest.approx([27.8, 31.2, 41.2], abs=0.1)
+    assert np.isnan(cf["ring_hz"]).all()
+    from bench.physics import cloth_fit
+
+    c_ring = cloth_fit.term()[1]["c_ring"]
+    model = c_ring * (cf["k"] / cloth.DENSITY) ** 0.25 / C.HIT_SIZE / (2 * np.pi)
+    assert model == pytest.approx([1.24, 1.75, 2.48], abs=0.005)
     # the amplitude is the model's: a fitted factor would change it by at most 21 %
     assert np.all(np.abs(cf["amplitude"] - 1) < 0.22)
     # and the frequency comes from the hanging length alone: a 4 m sheet swings at half of it
@@ -375,15 +381,16 @@ def test_presets_fit_back_the_simulated_stiffness(name, stiffness, strength, wor
     assert max(abs(x.length_change) for x in scores.values()) < 0.01
 
 
-def test_cloth_preset_gains_nothing_over_the_physical_values():
-    """Fitting the cloth's stretch and hit size at k = 1000 N/m gains nothing over the physical
+def test_cloth_preset_gains_little_over_the_physical_values():
+    """Fitting the cloth's stretch and hit size at k = 1000 N/m gains little over the physical
     k / rho and the kick's size. Against cloth.py's 21 x 21 run (what the tests can afford):
-    there the fit wanders to half the stretch for under 0.1 point; against the bench's 41 x 41
-    sheet it lands within 3 % of both (4896 m^2/s^2, 0.046 m; python -m bench.physics presets)."""
+    there the fit stays within 3 % of both for under 0.01 point; against the bench's 61 x 61
+    sheet it goes to 0.73 of the stretch (3656 m^2/s^2, 0.046 m) for 0.17 point (python -m
+    bench.physics presets)."""
     from bench.physics import presets as P
 
     stretch, hit, fitted, physical = P.fit_cloth(m=cloth.M)
-    assert physical == pytest.approx(0.111, abs=0.002)
+    assert physical == pytest.approx(0.0891, abs=0.002)
     assert 0 <= physical - fitted < 0.002
-    assert stretch == pytest.approx(2492, rel=0.05)
+    assert stretch == pytest.approx(4846, rel=0.03)
     assert hit == pytest.approx(C.HIT_SIZE, rel=0.12)

@@ -150,3 +150,52 @@ def test_the_cloth_fit_scores_cloth_mode_itself():
     for name, value in today.items():
         moved = T.displacement(fit, inputs, {**params, **today, name: value * 1.1}, vertex)
         assert np.abs(moved - want).max() > 1e-5, name
+
+
+def _bend_force(mod, x: np.ndarray) -> np.ndarray:
+    f = np.zeros_like(x)
+    mod._bend(x, f)
+    return f
+
+
+def test_the_cloth_bends_as_a_plate_of_stiffness_d():
+    """cloth._bend: the force is minus the gradient of E = D / (2 a^2) sum over row and column
+    triples of |x_{j-1} - 2 x_j + x_{j+1}|^2 (edge lines weighted a half), nothing for a rigid
+    motion, and a sheet bent as w = w0 cos(pi x) stores D / 2 integral w_xx^2 dA on every grid
+    (D in N m is the grid's own, not the spacing's), closing in as the spacing squared."""
+    from bench.physics import resolution
+
+    assert cloth.BEND == 1e-3
+    rng = np.random.default_rng(1)
+    x = cloth.rest_grid()[None] + 0.01 * rng.standard_normal((1, cloth.M, cloth.M, 3))
+    w = np.ones(cloth.M)
+    w[[0, -1]] = 0.5
+
+    def energy(x: np.ndarray) -> float:
+        rows = x[0, :, :-2] - 2 * x[0, :, 1:-1] + x[0, :, 2:]  # along each row
+        cols = x[0, :-2] - 2 * x[0, 1:-1] + x[0, 2:]  # along each column
+        e = (w[:, None] * (rows**2).sum(-1)).sum() + (w[None, :] * (cols**2).sum(-1)).sum()
+        return cloth.BEND / (2 * cloth.A**2) * e
+
+    u = rng.standard_normal(x.shape)
+    eps = 1e-6  # E is quadratic: the central difference is its exact derivative along u
+    slope = (energy(x + eps * u) - energy(x - eps * u)) / (2 * eps)
+    assert (-_bend_force(cloth, x) * u).sum() == pytest.approx(slope, rel=1e-7)
+    # a rigid motion (turned and shifted) bends nothing
+    c, s = np.cos(0.3), np.sin(0.3)
+    turn = np.array([[1, 0, 0], [0, c, -s], [0, s, c]]) @ np.array(
+        [[c, 0, s], [0, 1, 0], [-s, 0, c]]
+    )
+    moved = cloth.rest_grid()[None] @ turn.T + [0.2, -0.1, 0.3]
+    assert np.abs(_bend_force(cloth, moved)).max() < 1e-12
+    # w = w0 cos(pi x), x in [-0.5, 0.5]: D / 2 w0^2 pi^4 / 2 per metre of height
+    w0 = 1e-3
+    exact = cloth.BEND / 2 * w0**2 * np.pi**4 / 2
+    off = {}
+    for m in (21, 41):
+        mod = resolution.grid_module(m)
+        g = mod.rest_grid()[None].copy()
+        g[..., 2] = w0 * np.cos(np.pi * g[..., 0])
+        off[m] = -0.5 * (g * _bend_force(mod, g)).sum() / exact - 1  # E = -x.F / 2
+    assert off[21] == pytest.approx(-0.0041, abs=2e-4)
+    assert off[41] == pytest.approx(off[21] / 4, rel=0.02)

@@ -359,9 +359,12 @@ def shot_figures(ray: bool = False) -> dict:
 
 def ring_frequency(t: np.ndarray, z: np.ndarray, start: float = cloth.HIT_T) -> float:
     """The dent's ringing (Hz): local maxima of the hit point's z over the 0.2 s after the hit,
-    (their count - 1) over the time from the first to the last."""
+    (their count - 1) over the time from the first to the last; nan under two maxima (no
+    ringing: cloth_mode's, refitted to the bending sheet, swings at 1.2-2.5 Hz)."""
     i = np.nonzero((t > start) & (t <= start + 0.2))[0]
     i = i[(z[i] > z[i - 1]) & (z[i] >= z[i + 1])]
+    if len(i) < 2:
+        return float("nan")
     return float((len(i) - 1) / (t[i[-1]] - t[i[0]]))
 
 
@@ -553,6 +556,11 @@ def new_rows() -> list[tuple[str, str, str]]:
                 f"{g} x {g}: " + " / ".join(f"{100 * x:.1f}" for x in d) + " %"
                 for g, d in conv["apart"].items()
             )
+            + "; each grid from the next finer one: "
+            + "; ".join(
+                f"{a} -> {b}: " + " / ".join(f"{100 * x:.1f}" for x in d) + " %"
+                for (a, b), d in conv["successive"].items()
+            )
             + (
                 "; order of convergence "
                 + " / ".join(f"{x:.2f}" for x in conv["order"])
@@ -613,7 +621,7 @@ def new_rows() -> list[tuple[str, str, str]]:
                 for a, b in zip(cf["ref_ring_hz"], cf["ref_ring_hz_coarse"], strict=True)
             )
             + " Hz",
-            " / ".join(f"{x:.1f}" for x in cf["ring_hz"]) + " Hz",
+            " / ".join("none" if np.isnan(x) else f"{x:.1f}" for x in cf["ring_hz"]) + " Hz",
         ),
         (
             "cloth: whole-sheet swing (the 21 x 21 run, 6 s)",

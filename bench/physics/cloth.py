@@ -3,8 +3,33 @@
 The sheet hangs in the x-y plane (x in [-0.5, 0.5], y in [0, 1], top edge y = 1 pinned) on an
 M x M grid of nodes (spacing a = 1 / (M - 1)), areal density 0.2 kg/m^2 lumped onto the nodes
 (edges half, corners a quarter). Springs: structural (neighbours, rest a, stiffness k), shear
-(diagonals, rest a sqrt 2, k / 2) and bend (every second node, rest 2 a, k / 4); gravity 9.81
-m/s^2 along -y; air damping as the blade's, -2 sigma m v (sigma = 1 s^-1). Semi-implicit Euler.
+(diagonals, rest a sqrt 2, k / 2) and "bend" (every second node, rest 2 a, k / 4: in-plane
+springs, with no linear out-of-plane stiffness); gravity 9.81 m/s^2 along -y; air damping as the
+blade's, -2 sigma m v (sigma = 1 s^-1). Semi-implicit Euler.
+
+Bending (`_bend`): real cloth resists bending, and without it the sheet is a membrane with no
+horizontal pre-tension (only the weight below pulls, vertically), whose hit point does not
+converge with the grid. The energy is E = D / (2 a^2) sum |x_{j-1} - 2 x_j + x_{j+1}|^2 over
+every three consecutive nodes of a row and of a column: (x_{j-1} - 2 x_j + x_{j+1}) / a^2 is the
+curvature w_xx (small slopes) and a^2 the cell's area, so E is the discretised D / 2 integral
+(w_xx^2 + w_yy^2) dA and D (N m, the bending rigidity per unit width) is the same on every grid.
+No twist term: a woven fabric's bending is measured along its warp and its weft (Kawabata's B),
+and its twist costs little. The force is linear, -D / a^2 (second difference)^T (second
+difference) x, and zero for any rigid motion (a shifted or turned uniform grid has no second
+difference), so the whole-sheet swing keeps its frequency; the pinned top row is a hinged edge,
+the others are free, and edge lines count half, as the masses (the trapezoid rule).
+D = 1e-3 N m, a stiff heavy cloth: Peirce's bending length (D / rho g)^(1/3) (ASTM D1388's
+cantilever figure) is 8 cm. Denim is 40-70x softer, 1.4-2.3e-5 N m (Kawabata B 0.14-0.23 gf
+cm^2/cm, Hindawi J. Textiles 2016, 4614168, table 5; 1 gf cm^2/cm = 9.81e-5 N m): D is taken at
+the stiff end of heavy fabrics (a canvas, a banner cloth; no measured figure for those here), so
+that the bending length is resolved on the grids the bench can afford (at D = 1e-4 N m, 31 x 31 is 4.3 / 5.9 / 8.1 % from 41 x 41, at 1e-3 3.6 /
+3.5 / 4.4 %; resolution.py). Under the weight below it (T = rho g y, ~1 N/m at
+the hit, y = 0.5 m) its bending length sqrt(D / T) is 3.2 cm, 1.3 / 1.9 / 2.5 cells at 41 / 61 /
+81 nodes a side. The step: the fastest mode of the linearised forces at rest (power iteration)
+has w DT = 0.22 / 0.44 / 0.88 at k = 250 / 1000 / 4000 N/m on every grid (DT goes as the
+spacing, the springs' w as 1 / spacing; semi-implicit Euler is stable below 2, so 1.5 DT would
+be too); bending's fastest, the checkerboard, w^2 = 32 D / (rho a^4), is w DT = 0.016 at
+21 x 21, 0.048 at 61 x 61, 0.064 at 81 x 81 (it goes as 1 / a), adding in quadrature: nothing.
 
 The sheet is first settled under gravity (heavily damped), then hit: a velocity kick along +z on
 the centre node and its four neighbours. Far from the hit, the whole sheet swings as a hanging
@@ -28,6 +53,7 @@ DENSITY = 0.2  # kg/m^2
 G = 9.81
 SIGMA = 1.0
 K_CLOTH = 1000.0  # N/m, structural springs at stiffness 1
+BEND = 1e-3  # N m, the sheet's bending stiffness D (a plate's; see _bend)
 DT = 1e-4
 HIT_DV = 1.0  # m/s, on the centre node and its neighbours
 HIT_T = 0.2  # s
@@ -70,10 +96,29 @@ def _pair(x: np.ndarray, dr: int, dc: int) -> tuple[np.ndarray, np.ndarray, tupl
     return x[:, r0, c0], x[:, r1, c1], (r0, c0), (r1, c1)
 
 
+# the bending energy's weight per grid line: the trapezoid rule, as MASS (an edge line stands
+# for half a strip)
+_LINE = BEND / A**2 * _w
+
+
+def _bend(x: np.ndarray, f: np.ndarray) -> None:
+    """Add the bending forces to f: -grad of E = D / (2 a^2) sum |x_{j-1} - 2 x_j + x_{j+1}|^2
+    over every three consecutive nodes of a row and of a column (see the module's docstring)."""
+    c = (x[:, :, :-2] - 2 * x[:, :, 1:-1] + x[:, :, 2:]) * _LINE[None, :, None, None]
+    f[:, :, :-2] -= c
+    f[:, :, 1:-1] += 2 * c
+    f[:, :, 2:] -= c
+    c = (x[:, :-2] - 2 * x[:, 1:-1] + x[:, 2:]) * _LINE[None, None, :, None]
+    f[:, :-2] -= c
+    f[:, 1:-1] += 2 * c
+    f[:, 2:] -= c
+
+
 def forces(x: np.ndarray, k: np.ndarray) -> np.ndarray:
-    """Spring forces plus gravity, (B, M, M, 3)."""
+    """Spring and bending forces plus gravity, (B, M, M, 3)."""
     f = np.zeros_like(x)
     f[..., 1] -= G * MASS
+    _bend(x, f)
     for dr, dc, rest, factor in SPRINGS:
         p, q, (r0, c0), (r1, c1) = _pair(x, dr, dc)
         d = q - p

@@ -1,15 +1,20 @@
 """Refit cloth_mode's four constants jointly over the reference's spring stiffnesses.
 
-    PYTHONPATH=src python -m bench.physics.cloth_fit [M]    # default: the converged grid, 41
+    PYTHONPATH=src python -m bench.physics.cloth_fit [M]    # default: the converged grid, 61
 
 cloth_mode's own source (src/swaygen/stdlib/std.sway) with its four fitted constants (the
-dent's wave-speed share 0.066, the ringing's 0.82, its amplitude 0.6232 and decay 0.058) made
-params, scored at k = 250, 1000, 4000 N/m with the reference's inputs (nothing fitted per run,
-as calibrated.cloth_figures), against the M x M sheet's hit point. The cost is the largest of
-the three residuals (the issue's 8 % is per run), minimised by Nelder-Mead in log space from a
-grid within 4x of today's constants (625 points), restarted once. It prints the constants and the residuals against the
-M x M and the 21 x 21 grids; copy the constants into std.sway by hand (the term's comment
-gives the figures they reach).
+dent's wave-speed share, its second part's frequency, amplitude and decay: 0.1401, 0.05835,
+0.05869, 0.5872 today) made params, scored at k = 250, 1000, 4000 N/m with the reference's
+inputs (nothing fitted per run, as calibrated.cloth_figures), against the M x M sheet's hit
+point. The cost is the largest of the three residuals (the issue's 8 % is per run),
+minimised by Nelder-Mead in log space from a grid within 4x of today's constants (625
+points), restarted once; then again within 4x of that, until a round gains under 0.01 point
+(ROUNDS at most: the box moves with the fit, so the constants can travel, as they had to when
+the sheet got its bending stiffness and the dent stopped ringing as the membrane's: one round
+held three of them at its edges). From the membrane's constants (0.102, 0.754, 0.581, 0.215)
+it reached today's in three rounds (5 s of CPU). It prints the constants and the
+residuals against the M x M and the 21 x 21 grids; copy the constants into std.sway by hand
+(the term's comment gives the figures they reach).
 """
 
 from __future__ import annotations
@@ -78,22 +83,35 @@ def residuals(p: T.Probe, values: dict[str, float], targets: list[T.Target]) -> 
     )
 
 
+ROUNDS = 8
+
+
 def fit(m: int | None = None) -> tuple[dict[str, float], np.ndarray]:
     """The constants minimising the largest residual against the m x m sheet, and those."""
     p = fit_probe()
     targets = [T.cloth_target(k, m) for k in cloth.STIFFNESSES]
     names = list(CONSTANTS)
-    today = np.log(list(term()[1].values()))
-    lo, hi = today - np.log(4), today + np.log(4)
 
     def cost(z: np.ndarray) -> float:
-        z = np.clip(z, lo, hi)
         return float(residuals(p, dict(zip(names, np.exp(z), strict=True)), targets).max())
 
-    # 625 starts, then the simplex twice (a restart gets it out of a collapsed simplex)
-    z = T.nelder_mead(cost, T.grid_start(cost, lo, hi, n=5), lo, hi, iters=400)
-    z = T.nelder_mead(cost, z, lo, hi, iters=400)
-    best = dict(zip(names, np.exp(np.clip(z, lo, hi)), strict=True))
+    z = np.log(list(term()[1].values()))
+    last = cost(z)
+    for _ in range(ROUNDS):
+        lo, hi = z - np.log(4), z + np.log(4)
+
+        def boxed(y: np.ndarray, lo: np.ndarray = lo, hi: np.ndarray = hi) -> float:
+            return cost(np.clip(y, lo, hi))
+
+        # 625 starts, then the simplex twice (a restart gets it out of a collapsed simplex)
+        y = T.nelder_mead(boxed, T.grid_start(boxed, lo, hi, n=5), lo, hi, iters=400)
+        y = np.clip(T.nelder_mead(boxed, y, lo, hi, iters=400), lo, hi)
+        gain = last - cost(y)
+        if gain > 0:
+            z, last = y, last - gain
+        if gain < 1e-4:
+            break
+    best = dict(zip(names, np.exp(z), strict=True))
     return best, residuals(p, best, targets)
 
 

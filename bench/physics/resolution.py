@@ -1,6 +1,6 @@
-"""Is the 21 x 21 reference cloth resolved at its hit point? The same sheet on a finer grid.
+"""Is the reference cloth resolved at its hit point? The same sheet on finer grids.
 
-    PYTHONPATH=src python -m bench.physics.resolution [M ...]    # default: 31 41
+    PYTHONPATH=src python -m bench.physics.resolution [M ...]    # default: 31 41 81 61
 
 runs `cloth.py`'s own code (its source, with only the grid size M and the step DT changed:
 DT halves with the spacing, the lattice's fastest wave) and kicks the same area as the
@@ -11,20 +11,25 @@ spacing a stretched by a strain e pulls with k e a, and 1 / a of them cross each
 width, so the sheet's tension is k e on every grid (E h = k, for the shear and bend families
 too); the nodes' masses are the density times their cells; the in-plane wave speed
 sqrt(k / rho) is then the same, so the stable step goes as a / c, i.e. as a (the fastest node
-frequency sqrt(k / (rho a^2)) goes as 1 / a). The bend springs are in-plane springs 2 a long
-with no linear out-of-plane stiffness, so the limit is a membrane (no bending stiffness to
-converge). It prints, per spring stiffness, the hit point's peak, how
-far the 21 x 21 hit point is from the finer one (the issue's metric: RMS over the 3 s window
-over the peak) and cloth_mode's residual against each, then the convergence check
-(convergence(): CHECK_GRIDS against CONVERGED_M, the grid terms.cloth_target scores against).
-Each run is cached under bench/physics/.cache/ (cached_hit_point); uncached, 31 x 31 takes
-about 31 s of CPU, 41 x 41 71 s, 61 x 61 247 s (8x per doubling of M).
+frequency sqrt(k / (rho a^2)) goes as 1 / a). The bending stiffness D (N m) is the same on
+every grid too (cloth._bend's energy is the discretised plate's; its fastest mode goes as
+1 / a^2 but stays far below the springs' at these grids, cloth.py's docstring). Without it
+(the bend springs are in-plane springs 2 a long, no linear out-of-plane stiffness) the limit
+was a membrane with no horizontal tension, whose hit point did not converge: 61 x 61 was 5.4 /
+6.2 / 9.2 % from 41 x 41. It prints, per spring stiffness, the hit point's peak, how far the
+21 x 21 hit point is from the finer one (the issue's metric: RMS over the 3 s window over the
+peak) and cloth_mode's residual against each, then the convergence check (convergence():
+CHECK_GRIDS against CONVERGED_M, the grid terms.cloth_target scores against, and each grid
+against the next finer one). Each run is cached under bench/physics/.cache/
+(cached_hit_point); uncached, 31 x 31 takes about 31 s of CPU, 41 x 41 73 s, 61 x 61 283 s,
+81 x 81 734 s (8x per doubling of M).
 """
 
 from __future__ import annotations
 
 import hashlib
 import inspect
+import itertools
 import re
 import sys
 import time
@@ -39,10 +44,10 @@ from bench.physics import scenarios as sc
 from bench.physics import terms as T
 
 PLUS = ((0, 0), (1, 0), (-1, 0), (0, 1), (0, -1))  # the reference's kicked nodes
-CONVERGED_M = 41  # the bench's cloth reference (terms.cloth_target)
-# the grids it is checked against (convergence()): 21 x 21 is cloth.py's own; 61 x 61 is the
-# finer check (247 s of CPU uncached; an 81 x 81 run, ~570 s, did not fit the loaded machine)
-CHECK_GRIDS = (21, 31, 61)
+CONVERGED_M = 61  # the bench's cloth reference (terms.cloth_target)
+# the grids it is checked against (convergence()): 21 x 21 is cloth.py's own; 81 x 81 is the
+# finer check (734 s of CPU uncached, on the loaded machine)
+CHECK_GRIDS = (21, 31, 41, 81)
 
 
 def grid_module(m: int) -> types.ModuleType:
@@ -133,7 +138,8 @@ def hit(m: int, k: tuple[float, ...] = cloth.STIFFNESSES) -> np.ndarray:
 
 def convergence(k: tuple[float, ...] = cloth.STIFFNESSES) -> dict:
     """How far each of CHECK_GRIDS' hit points is from the CONVERGED_M grid's (the issue's
-    metric: RMS over the finer one's peak), per stiffness, and the order p of convergence
+    metric: RMS over the finer one's peak), per stiffness, each grid's from the next finer
+    one's ("successive", keyed by the two grids), and the order p of convergence
     (distance ~ h^p - h_fine^p, h the spacing) that the two coarser grids imply, and from it
     the estimated distance of the converged grid itself from the continuum. Assumes the
     difference shrinks as one power of the spacing (a ringing's phase error need not)."""
@@ -147,8 +153,13 @@ def convergence(k: tuple[float, ...] = cloth.STIFFNESSES) -> dict:
         return np.array([T.tip_residual(a, b) for a, b in pairs])
 
     apart = {m: apart_from(m) for m in CHECK_GRIDS}
-    out: dict = {"apart": apart}
-    coarser = [m for m in CHECK_GRIDS if m < CONVERGED_M]
+    grids = sorted({*CHECK_GRIDS, CONVERGED_M})
+    successive = {
+        (a, b): np.array([T.tip_residual(hit(a, k)[:, i], hit(b, k)[:, i]) for i in range(len(k))])
+        for a, b in itertools.pairwise(grids)
+    }
+    out: dict = {"apart": apart, "successive": successive}
+    coarser = [m for m in CHECK_GRIDS if m < CONVERGED_M][-2:]  # the two finest of them
     if len(coarser) == 2:
         (m1, d1), (m2, d2) = ((m, apart[m]) for m in coarser)
         pe = [power_order(x1, x2, (m1, m2, CONVERGED_M)) for x1, x2 in zip(d1, d2, strict=True)]
@@ -160,13 +171,14 @@ def power_order(d1: float, d2: float, grids: tuple[int, int, int]) -> tuple[floa
     """The order p with d1 / d2 = (h1^p - h^p) / (h2^p - h^p) (d1, d2: the distances of the
     grids m1 < m2 from the finest, m; h = 1 / (m - 1) the spacing) and the finest grid's own
     distance from the continuum that it implies, d2 h^p / (h2^p - h^p); nan for both where d1
-    / d2 is below the ratio's p -> 0 limit (not converging as a power of h)."""
+    / d2 is below the ratio at p = 1/2 (not converging as a power of h: an order under 1/2
+    extrapolates to a continuum further off than the grids are apart, as 0.1 gave 147 %)."""
     h1, h2, h = (1 / (m - 1) for m in grids)
 
     def ratio(p: float) -> float:
         return (h1**p - h**p) / (h2**p - h**p)
 
-    lo, hi = 0.05, 8.0
+    lo, hi = 0.5, 8.0
     if not ratio(lo) < d1 / d2 < ratio(hi):
         return float("nan"), float("nan")
     for _ in range(60):  # the ratio grows with p
@@ -207,7 +219,12 @@ def main() -> None:
     print(f"convergence, the hit point's distance from the {CONVERGED_M} x {CONVERGED_M} one's:")
     for m, d in conv["apart"].items():
         print(f"  {m} x {m}: " + " / ".join(f"{x:.1%}" for x in d))
-    if "order" in conv:
+    print("each grid's distance from the next finer one's:")
+    for (a, b), d in conv["successive"].items():
+        print(f"  {a} -> {b}: " + " / ".join(f"{x:.1%}" for x in d))
+    if "order" in conv and np.isnan(conv["order"]).all():
+        print("  no order of convergence: the distances do not fall as one power of the spacing")
+    elif "order" in conv:
         print(
             "  order of convergence (nan: not a power of the spacing) "
             + " / ".join(f"{x:.2f}" for x in conv["order"])

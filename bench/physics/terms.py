@@ -189,8 +189,8 @@ def cloth_target(k: float = cloth.K_CLOTH, m: int | None = None) -> Target:
     """The cloth hit: the hit point (the sheet's centre) over the first 3 s (hit at 0.2 s),
     from the settled sheet (t = 0): the mesh an engine has is the sheet hanging at rest, so its
     static sag under gravity (1.2 / 0.3 / 0.08 mm at k = 250 / 1000 / 4000 N/m) is no term's.
-    `m` nodes per side: by default the converged grid (resolution.CONVERGED_M, 41 x 41: the
-    same sheet on 81 x 81 is within a few % of it, where the 21 x 21 grid is 8-12 % off);
+    `m` nodes per side: by default the converged grid (resolution.CONVERGED_M, 61 x 61: the
+    same sheet on 81 x 81 is 2.2-3.3 % from it, where the 21 x 21 grid is 7.3-11.9 % off);
     cloth.M (21) is cloth.py's own run. The term is evaluated on the 21 x 21 mesh either way:
     it sees only the hit point, which both grids have."""
     from bench.physics import resolution  # it imports this module
