@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import platform
 import re
 import shutil
 import subprocess
@@ -160,6 +161,9 @@ def main() -> None:
         vert, frag, n, vertices = args.child
         child(Path(vert), Path(frag), int(n), int(vertices))
         return
+    if args.native and (platform.system(), platform.machine()) != ("Linux", "x86_64"):
+        # /proc/self/maps and objdump's i386:x86-64 disassembly
+        raise SystemExit(f"--native reads x86-64 code on Linux, not {platform.machine()}")
     tools = ("objdump",) if args.native else ("valgrind", "callgrind_annotate")
     missing = [t for t in tools if shutil.which(t) is None]
     if missing:
