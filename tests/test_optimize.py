@@ -145,3 +145,30 @@ def test_constant_factors_of_a_scalar_product_fold_into_one():
     text = ce.variants[0].files["glsl300es"]["vertex"][1]
     assert "    float sway_t3 = sway_t2 * 0.31830988;  // from <std>:59:11\n" in text
     assert "0.15915494" not in text
+
+
+def test_a_shared_link_of_a_chain_is_computed_once(tmp_path):
+    """`s1 = world * 0.1 + h` is used three times, once as the left link of `s1 + h2`: that
+    chain's accumulator took s1's terms in unnamed, so s1 was computed again, a second
+    accumulator, at its other uses. It is now a term of its own, named once."""
+    src = tmp_path / "shared.sway"
+    src.write_text(
+        "effect shared {\n"
+        "  input a: vec4[n] @player_position\n"
+        "  input b: vec4[n] @shot_vector\n"
+        "  input time: float @time\n"
+        "  variants {\n    n: 3\n  }\n"
+        "  let h = sum j in n { a[j].xyz * sin(time + world.x) };\n"
+        "  let h2 = sum k in n { b[k].xyz * cos(time * world.y) };\n"
+        "  let s1 = world * 0.1 + h;\n"
+        "  let s2 = s1 + h2;\n"
+        "  displace = s2 * 0.5 + s1 + (h2 + s1)\n"
+        "}\n"
+    )
+    (ce,) = compile_file(src, targets=["wgsl"])
+    text = ce.variants[0].files["wgsl"]["module"][1]
+    body = text[text.index("fn sway_displacement(") :]
+    body = body[: body.index("\n}\n")]
+    assert body.count("sway_world * 0.1") == 1, body
+    assert body.count("sin(frame.time + sway_world.x)") == 1, body
+    assert body.count("frame.a[0].xyz") == 1, body

@@ -316,9 +316,13 @@ class _Emitter:
         ...`, in the chain's order (the same rounding as the expression)."""
         terms = []
         first = node
+        # A link used elsewhere too is a term of its own (its own accumulator, named): taken
+        # into this one, it would be computed again, unnamed, at its other uses.
         while id(first) in self.sums and id(first) not in self.names:
             terms.append(first.args[1])
             first = first.args[0]
+            if self.uses.get(id(first), 0) > 1:
+                break
         scope = self.home(node)
         acc = self.fresh("sum")
         pad = "    " * scope.depth
