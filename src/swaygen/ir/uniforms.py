@@ -9,7 +9,7 @@ from swaygen.front import ast
 from swaygen.ir.effect import FRAGMENT_UNIFORMS, Uniform
 from swaygen.ir.expressions import Expressions, format_value, resolve_type, vertex_value_taken
 from swaygen.ir.names import reserved_reason
-from swaygen.ir.nodes import FLOAT, MAT4, TEXTURE, VEC4
+from swaygen.ir.nodes import FLOAT, MAT4, TEXTURE, VEC4, Node
 from swaygen.ir.report import Abort
 from swaygen.ir.scope import ArrayInput, FragmentOnly, Scope
 
@@ -106,9 +106,13 @@ def declare_uniforms(
             report.err(f"`{decl.name}` is defined twice", decl.span)
             continue
         if decl.name in scope.names and not why:
-            what = "a parameter" if is_param else "an input"
-            report.err(*vertex_value_taken(decl.name, what, decl.span))
-            scope.names[decl.name] = None  # poisoned: its uses are not reported again
+            known = scope.names[decl.name]
+            if isinstance(known, Node) and known.op == "vertex":
+                what = "a parameter" if is_param else "an input"
+                report.err(*vertex_value_taken(decl.name, what, decl.span))
+                scope.names[decl.name] = None  # poisoned: its uses are not reported again
+            else:  # a layout's channel (`loose`): it is no vertex value
+                report.err(f"`{decl.name}` is defined twice", decl.span)
             continue
         declared[decl.name] = decl.span
         scope.names[decl.name] = None  # poisoned until it checks: no follow-on errors
