@@ -16,7 +16,7 @@ interval. A control row per variant, more copies of the written-out hand-written
 as if they were emitted, shows what the method resolves (1.000 with no noise). Times are the
 process's CPU time (llvmpipe's threads included). `--before` compiles with the per-variant
 rewrites of swaygen.ir.optimize turned off. Prints the ratio per variant, ns per vertex, and
-the cost per added player / shot.
+the cost per added player / shot, of the emitted and of the written-out hand-written code.
 """
 
 from __future__ import annotations
@@ -156,7 +156,8 @@ def main() -> None:
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
     runner = Runner(args.vertices)
     rng = np.random.default_rng(3)
-    results: dict[str, dict[int, float]] = {}
+    # per effect and size, the median time of the emitted and the written-out hand-written form
+    results: dict[str, dict[int, tuple[float, float]]] = {}
     worst = 0.0
     with runner.ctx, tempfile.TemporaryDirectory() as tmp:
         for effect, spec in tmp_specs(Path(tmp)).items():
@@ -197,7 +198,7 @@ def main() -> None:
                 }
                 med = {form: float(np.median(v)) for form, v in per_round.items()}
                 hand = "hand0" if med["hand0"] < med["hand1"] else "hand1"
-                results.setdefault(effect, {})[n] = med["emitted"]
+                results.setdefault(effect, {})[n] = (med["emitted"], med["hand1"])
                 worst = max(worst, float(np.median(per_round["emitted"] / per_round[hand])))
                 ns = {form: v * 1e9 / args.vertices for form, v in med.items()}
                 print(
@@ -205,7 +206,7 @@ def main() -> None:
                     f"{ns['hand0']:6.2f}  written out {ns['hand1']:6.2f}  emitted/hand "
                     f"{paired_ratio(per_round['emitted'], per_round[hand], rng)}  control "
                     f"{paired_ratio(per_round['control'], per_round['hand1'], rng)}  "
-                    f"({len(vert)} chars, compile {compile_s * 1e3:.0f} ms)",
+                    f"({len(vert)} chars; compile {compile_s * 1e3:.0f} ms, the mean over all forms)",
                     flush=True,
                 )
                 for prog, vao in programs.values():
@@ -215,16 +216,17 @@ def main() -> None:
     for effect in ("touch", "shot"):
         series = results[effect]
         sizes = sorted(series)
-        base = (series[16] - series[1]) / 15 if 16 in series else None
-        for n in sizes[1:]:
-            # the marginal cost: from 1 up to 16, then from 16 on (a cliff shows as > 1.2x)
-            lo = 1 if n <= 16 else 16
-            per = (series[n] - series[lo]) / (n - lo)
-            rel = f"  ({per / base:.2f}x the 1-16 figure)" if base else ""
-            print(
-                f"{effect} {lo}->{n}: {per * 1e9 / args.vertices:.3f} ns per added element "
-                f"per vertex{rel}"
-            )
+        for form, label in ((0, "emitted"), (1, "hand-written (written out)")):
+            base = (series[16][form] - series[1][form]) / 15 if 16 in series else None
+            for n in sizes[1:]:
+                # the marginal cost: from 1 up to 16, then from 16 on (a cliff shows as > 1.2x)
+                lo = 1 if n <= 16 else 16
+                per = (series[n][form] - series[lo][form]) / (n - lo)
+                rel = f"  ({per / base:.2f}x the 1-16 figure)" if base else ""
+                print(
+                    f"{effect} {label} {lo}->{n}: {per * 1e9 / args.vertices:.3f} ns per added "
+                    f"element per vertex{rel}"
+                )
     print(f"load average at end: {os.getloadavg()[0]:.1f}")
 
 
