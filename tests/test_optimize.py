@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
+from swaygen.ir import optimize
 from swaygen.ir.nodes import FLOAT, Graph, walk
 from swaygen.ir.optimize import Options, optimize_variant
 from swaygen.ir.specialize import specialize
@@ -119,6 +120,33 @@ def test_terms_are_added_in_source_order_with_their_statements_just_before():
         ROOT / "spec/thesis/wind.sway", targets=["glsl300es"], variant_filter="wind_discard"
     )
     assert "sway_sum" not in wind.variants[0].files["glsl300es"]["vertex"][1]
+
+
+def test_a_chains_loop_invariant_start_is_computed_once_outside_the_loop(monkeypatch):
+    """A chain inside a loop body (a loop kept, as with Options(unroll=False)): its start that
+    does not depend on the loop, `world.x * 2 + world.y`, is one temporary before the loop,
+    not two more additions at every iteration."""
+    monkeypatch.setattr(optimize, "DEFAULTS", Options(unroll=False))
+    src = """
+    effect e {
+      input a: vec4[n] @player_position
+      input b: vec4[m] @shot_vector
+      variants { n: 3  m: 2 }
+      let inner = sum i in n { world.x * 2.0 + world.y + a[i].x + sum j in m { b[j].y * a[i].w } };
+      displace = vec3(inner, 0.0, 0.0)
+    }
+    """
+    (ce,) = compile_file("t.sway", targets=["glsl300es"], text=src)
+    text = ce.variants[0].files["glsl300es"]["vertex"][1]
+    body = text[text.index("sway_displacement(") : text.index("void main")]
+    loop = body[body.index("for (int sway_i2") :]
+    assert "sway_world" not in loop, body  # nothing of the invariant start inside the loop
+    assert [line.strip().split("  //")[0] for line in loop.splitlines()[1:5]] == [
+        "float sway_sum3 = 0.0;",
+        "sway_sum3 += sway_t5;",
+        "sway_sum3 += a[sway_i2].x;",
+        "sway_sum3 += sway_sum6 * a[sway_i2].w;",
+    ], body
 
 
 def test_constant_factors_of_a_scalar_product_fold_into_one():

@@ -135,17 +135,23 @@ def schedule(root: Node, sums: frozenset[int] = frozenset()) -> Schedule:
         elif node.op == "sum":
             dep = dep - {node.value[1]}
         deps[id(node)] = dep
-    return Schedule(root, uses, deps, sums | ordered_sums(root, sums, uses))
+    return Schedule(root, uses, deps, sums | ordered_sums(root, sums, uses, deps))
 
 
-def ordered_sums(root: Node, sums: frozenset[int], uses: Mapping[int, int]) -> frozenset[int]:
+def ordered_sums(
+    root: Node,
+    sums: frozenset[int],
+    uses: Mapping[int, int],
+    deps: Mapping[int, frozenset[int]],
+) -> frozenset[int]:
     """The `+` chains `t0 + t1 + ... + tn` in which a term after the first prints statements
     (a loop, or a written-out sum): printed as an accumulator, so each term is computed in
     the chain's order, the statements of a term just before it is added, as one would write
     it by hand (`d = wind; d += flutter; <the players>; d += touch`). As one expression the
     statements all come first, and Mesa keeps that order: llvmpipe's code for the thesis's
-    touch at 4 players then has 27 more stack accesses in its loop and runs 1.5-2.5 % slower,
-    shot at 4-8 shots too (bench/draw_time.py)."""
+    touch at 4 players then has 22 more stack accesses in its loop (177 against 155,
+    bench/draw_instructions.py --native) and runs 1.5-2.5 % slower, shot at 4-8 shots too
+    (bench/draw_time.py)."""
     statements: dict[int, bool] = {}
     chains: set[int] = set()
     for node in walk(root):
@@ -156,7 +162,14 @@ def ordered_sums(root: Node, sums: frozenset[int], uses: Mapping[int, int]) -> f
             continue
         chains.add(id(node))
         left = node.args[0]
-        while _chain_link(left) and uses.get(id(left)) == 1 and id(left) not in sums:
+        # a left part that depends on fewer loops stays one expression, computed once outside
+        # the loops it does not depend on (not again at every iteration)
+        while (
+            _chain_link(left)
+            and uses.get(id(left)) == 1
+            and id(left) not in sums
+            and deps[id(left)] == deps[id(node)]
+        ):
             chains.add(id(left))
             left = left.args[0]
     return frozenset(chains)
