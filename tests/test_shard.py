@@ -267,6 +267,25 @@ def test_a_killed_merges_stage_folder_is_removed_by_the_next_merge(small):
     assert (Path("merged") / "grass" / "manifest.json").is_file()
 
 
+def test_without_the_lock_a_stage_folder_stays(small, monkeypatch):
+    """Where the folder lock cannot be taken (no flock, or a parent it cannot open), a stage
+    folder may be a running merge's: the merge leaves it."""
+    import contextlib
+
+    from swaygen import fileio
+
+    @contextlib.contextmanager
+    def no_lock(_folder):
+        yield False
+
+    monkeypatch.setattr(fileio, "folder_lock", no_lock)
+    folders = _shards(small, 2)
+    stage = Path(".merged.merge-x1y2z3")
+    stage.mkdir()
+    _run("merge", *folders, "-o", "merged")
+    assert stage.is_dir() and (Path("merged") / "grass" / "manifest.json").is_file()
+
+
 def test_a_shard_without_its_cache_is_refused(small):
     one = _shards(small, 2)[0]
     _run("build", "--shard", "2/2", "-o", "nocache", "--no-validate", "--no-cache")

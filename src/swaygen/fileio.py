@@ -414,15 +414,16 @@ def clean_leftovers(
 
 
 @contextlib.contextmanager
-def folder_lock(out_dir: Path | str) -> Iterator[None]:
+def folder_lock(out_dir: Path | str) -> Iterator[bool]:
     """An exclusive flock on the output folder itself (or, before the first build made it, on
     its nearest existing parent): no lock file, so a failed build writes nothing. A build holds
     it from start to end (`build.build`), and so does a save of validation results into its
-    cache (`BuildCache.save_merged`)."""
+    cache (`BuildCache.save_merged`). Yields whether the lock is held: False where there is no
+    flock (not POSIX) or the folder cannot be opened."""
     try:
         import fcntl
     except ImportError:  # not POSIX: builds of one folder must not overlap
-        yield
+        yield False
         return
     folder = Path(out_dir).absolute()
     while not folder.is_dir() and folder != folder.parent:
@@ -430,10 +431,10 @@ def folder_lock(out_dir: Path | str) -> Iterator[None]:
     try:
         fd = os.open(folder, os.O_RDONLY)
     except OSError:
-        yield  # an unusable folder: the build reports why it cannot write
+        yield False  # an unusable folder: the build reports why it cannot write
         return
     try:
         fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
+        yield True
     finally:
         os.close(fd)  # releases the lock

@@ -403,8 +403,9 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
         raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
     # Merges into one folder take turns (a build of it, before it exists, locks the parent
     # too), so a stage folder found while holding the lock is what a killed merge left.
-    with folder_lock(parent):
-        for stale in parent.glob(f".{glob.escape(out_dir.name)}.merge-*"):
+    with folder_lock(parent) as locked:
+        # (without the lock a stage may be a running merge's: it stays)
+        for stale in parent.glob(f".{glob.escape(out_dir.name)}.merge-*") if locked else ():
             if stale.is_dir() and not stale.is_symlink():
                 shutil.rmtree(stale, ignore_errors=True)
         result = _write_merged(files, manifests, cache, out_dir, parent)

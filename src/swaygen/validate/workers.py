@@ -123,13 +123,16 @@ class _TimedPipe:
         self.worker = worker
         self.fd = worker.proc.stdout.fileno()
         self.deadline = deadline
+        # poll, not select: select refuses descriptors from 1024 on (FD_SETSIZE)
+        self.poll = select.poll()
+        self.poll.register(self.fd, select.POLLIN)
 
     def read(self, n: int) -> bytes:
         parts: list[bytes] = []
         got = 0
         while got < n:
             left = self.deadline - time.monotonic()
-            if left <= 0 or not select.select([self.fd], [], [], left)[0]:
+            if left <= 0 or not self.poll.poll(left * 1000):
                 self.worker.kill_late()
                 break
             chunk = os.read(self.fd, n - got)
