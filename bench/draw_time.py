@@ -12,7 +12,11 @@ one compile to the next, and other load on the machine moves it from one draw to
 So each form is compiled --copies times, every round draws every copy once in a shuffled
 order, a form's time in a round is the mean over its copies, and the figure is the median
 over --runs rounds of the per-round ratio (emitted / hand-written), with a 95 % bootstrap
-interval. A control row per variant, more copies of the written-out hand-written shader timed
+interval. The interval resamples rounds, not compiles: it shows the draws' noise, not the
+spread from one set of copies to another, which the control row and repeated runs show.
+The hand-written figure is the faster of its loop and written-out forms, picked from the same
+draws, which biases emitted / hand-written up a little; the control is against the
+written-out form alone. A control row per variant, more copies of the written-out hand-written shader timed
 as if they were emitted, shows what the method resolves (1.000 with no noise). Times are the
 process's CPU time (llvmpipe's threads included). `--before` compiles with the per-variant
 rewrites of swaygen.ir.optimize turned off. Prints the ratio per variant, ns per vertex, and

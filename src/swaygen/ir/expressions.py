@@ -82,7 +82,7 @@ class Expressions:
         return {v: self.graph.make("vertex", t, (), v) for v, t in VERTEX_TYPES.items()}
 
     def let(self, let: ast.Let, scope: Scope) -> None:
-        known = scope.names.get(let.name)
+        known = scope.lookup(let.name)  # a block's own let, or one in a term body, too
         if isinstance(known, Node) and known.op == "vertex":
             self.report.err(*vertex_value_taken(let.name, "a `let`", let.span))
             scope.names[let.name] = None  # poisoned: its uses are not reported again
