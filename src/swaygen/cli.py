@@ -1,7 +1,7 @@
 """Command line: swaygen build | merge | validate | verify | preview | serve | targets | explain.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
-3 internal error (a bug in swaygen: please report it).
+3 internal error (a bug in swaygen: please report it); the names are in swaygen.exit_codes.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ import click
 from swaygen import __version__
 from swaygen.console import err, out
 from swaygen.diagnostics import Diagnostic, FileLine, SwayError
+from swaygen.exit_codes import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INVALID, EXIT_OK
 
 if TYPE_CHECKING:
     from swaygen.cache import BuildCache
 
-EXIT_OK, EXIT_INVALID, EXIT_BAD_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
 

@@ -13,6 +13,7 @@ from rich.table import Table
 from rich.text import Text
 
 from swaygen.diagnostics import Diagnostic, SwayError
+from swaygen.exit_codes import EXIT_BAD_INPUT, EXIT_INVALID, EXIT_OK
 
 
 def run_verify(
@@ -28,7 +29,6 @@ def run_verify(
     report_error: Callable[[SwayError], None],
 ) -> int:
     from swaygen.build import discover_sources
-    from swaygen.cli import EXIT_BAD_INPUT, EXIT_INVALID, EXIT_OK
     from swaygen.compiler import compile_program
     from swaygen.front.loader import load_program
     from swaygen.front.roots import project_roots
