@@ -6,22 +6,16 @@ Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input o
 
 from __future__ import annotations
 
-import os
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import click
 
 from swaygen import __version__
-from swaygen.console import err, out
+from swaygen.console import err, out, shown_path
 from swaygen.diagnostics import Diagnostic, FileLine, SwayError
 from swaygen.exit_codes import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INVALID, EXIT_OK
-
-if TYPE_CHECKING:
-    from swaygen.cache import BuildCache
 
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
@@ -128,7 +122,7 @@ def _finish_report(ctx: click.Context, status: int) -> None:
         write_if_changed(report_file, document.encode("utf-8"))
     except OSError as exc:
         err.print(
-            f"error: cannot write {_shown(report_file)}: {exc.strerror or exc}",
+            f"error: cannot write {shown_path(report_file)}: {exc.strerror or exc}",
             style="bold red",
             markup=False,
         )
@@ -420,7 +414,7 @@ def build(
     depfile_error = _write_depfile(depfile, result)
     if list_only:  # for build systems: the outputs, nothing else on stdout
         for path in sorted(dict.fromkeys(result.outputs)):
-            out.print(_shown(path), markup=False, highlight=False, soft_wrap=True)
+            out.print(shown_path(path), markup=False, highlight=False, soft_wrap=True)
         for failure in result.failures:
             _report_sway_error(failure.error)
         sys.exit(EXIT_BAD_INPUT if result.failures or depfile_error else EXIT_OK)
@@ -434,12 +428,13 @@ def build(
     if check:
         report = _report_of(click.get_current_context())
         for path in result.stale:
-            out.print(f"stale: {_shown(path)}", markup=False)
+            out.print(f"stale: {shown_path(path)}", markup=False)
             if report is not None:  # for CI, a stale file is an error in that file
-                report.add(Diagnostic(_STALE, emitted=FileLine(_shown(path))))
+                report.add(Diagnostic(_STALE, emitted=FileLine(shown_path(path))))
         verdict = f"{len(result.stale)} stale" if result.stale else "up to date"
         out.print(
-            f"{_shown(out_dir)}: {verdict} ({result.file_count + len(result.stale)} files checked)",
+            f"{shown_path(out_dir)}: {verdict} "
+            f"({result.file_count + len(result.stale)} files checked)",
             markup=False,
         )
         status = EXIT_INVALID if result.stale else EXIT_OK
@@ -461,11 +456,14 @@ def build(
             )
         if not no_validate and (result.manifests or result.shard is not None):
             from swaygen.cache import BuildCache
+            from swaygen.validate.report import run_validation, start_unity_scripts
 
             cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
             options = _options(rest)
-            scripts = _start_unity_scripts(out_dir, cache)  # mcs runs during validation
-            status = _validate(result.manifests, jobs, verbose, options, cache, result.shard)
+            scripts = start_unity_scripts(out_dir, _show, cache)  # mcs runs during validation
+            status = run_validation(
+                result.manifests, jobs, verbose, options, _show, cache, result.shard
+            )
             status = max(status, scripts())
     if result.cache_error:
         _show(Diagnostic(result.cache_error))
@@ -495,8 +493,8 @@ def _write_depfile(path: Path | None, result) -> bool:
     except OSError as exc:
         reason = exc.strerror or exc
         if isinstance(exc, FileExistsError) and exc.filename:  # a file where a folder must be
-            reason = f"{_shown(Path(exc.filename))} is not a folder"
-        _show(Diagnostic(f"cannot write {_shown(path)}: {reason}"))
+            reason = f"{shown_path(Path(exc.filename))} is not a folder"
+        _show(Diagnostic(f"cannot write {shown_path(path)}: {reason}"))
         return True
     except SwayError as exc:
         _report_sway_error(exc)
@@ -525,14 +523,15 @@ def merge(shards, out_dir) -> None:
     result = run_merge(list(shards), out_dir)
     out.print(
         f"merged {len(shards)} shard(s): {result.effects} effect(s), {result.variants} "
-        f"variant(s), {result.files} file(s) into {_shown(out_dir)}",
+        f"variant(s), {result.files} file(s) into {shown_path(out_dir)}",
         markup=False,
     )
     status = EXIT_OK
     if result.validated:  # its cache records the compile, as a full build's does
         from swaygen.cache import BuildCache
+        from swaygen.validate.report import check_unity_scripts
 
-        status = _check_unity_scripts(out_dir, BuildCache.load(out_dir))
+        status = check_unity_scripts(out_dir, _show, BuildCache.load(out_dir))
     out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
 
@@ -549,258 +548,15 @@ def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None
 
     _start_report(report_format, report_file)
     if not directory.is_dir():
-        raise SwayError([_diag(f"no such directory: {directory}")])
+        raise SwayError([Diagnostic(f"no such directory: {directory}")])
     manifests = load_manifests(directory)
     if not manifests:
-        raise SwayError([_diag(f"no manifest.json under {directory}; run `swaygen build` first")])
-    sys.exit(_validate(manifests, jobs, not quiet, _options(rest)))
-
-
-def _check_unity_scripts(out_dir: Path, cache: BuildCache | None = None) -> int:
-    """Compile the generated Unity C# (driver, ShaderGUI) with mcs against swaygen's stub
-    UnityEngine/UnityEditor; without mcs, one line says that this check did not run.
-    With a `cache` (a build's), files that compiled before with the same mcs and stubs are
-    not compiled again (mcs costs ~0.5 s: a no-change build would spend most of its time)."""
-    return _start_unity_scripts(out_dir, cache)()
-
-
-def _start_unity_scripts(out_dir: Path, cache: BuildCache | None = None) -> Callable[[], int]:
-    """_check_unity_scripts in two halves: mcs starts now, in a thread (a build runs it while
-    the shaders are validated); the function returned waits for it, prints what it found and
-    returns the exit status."""
-    from swaygen.build import ENGINE_FOLDER
-    from swaygen.targets.unity import csharp
-
-    folder = out_dir / ENGINE_FOLDER
-    sources = sorted(folder.rglob("*.cs")) if folder.is_dir() else []
-    if not sources:
-        return lambda: EXIT_OK
-    if csharp.find_mcs() is None:
-
-        def missing() -> int:
-            _show(
-                Diagnostic(
-                    f"mcs not found: {_shown(folder)} (Unity C# driver and ShaderGUI) was not "
-                    "compiled (apt-get install mono-mcs)",
-                    severity="note",
-                )
-            )
-            return EXIT_OK
-
-        return missing
-    shown = f"{len(sources)} C# file(s) in {_shown(folder)}"
-    key = csharp.compile_key(folder, sources) if cache is not None else None
-    if key is not None and cache.validated.get(key):
-
-        def unchanged() -> int:
-            out.print(
-                f"unity scripts: {shown} unchanged since they compiled (mcs, stub Unity API)",
-                markup=False,
-            )
-            return EXIT_OK
-
-        return unchanged
-    import tempfile
-    import threading
-
-    found: list[list[str]] = []
-    failed: list[BaseException] = []
-
-    def compile_them() -> None:
-        try:
-            with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
-                found.append(csharp.compile_csharp(sources, Path(tmp)))
-        except BaseException as exc:  # re-raised by finish(), in the main thread
-            failed.append(exc)
-
-    # not a daemon: should validation raise, the interpreter still waits for mcs at exit, and
-    # its temporary folder is removed
-    thread = threading.Thread(target=compile_them, name="swaygen-mcs")
-    thread.start()
-
-    def finish() -> int:
-        thread.join()
-        if failed:
-            raise failed[0]
-        errors = found[0]
-        for line in errors:
-            _show(csharp.error_diagnostic(line))
-        out.print(
-            f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
-            markup=False,
+        raise SwayError(
+            [Diagnostic(f"no manifest.json under {directory}; run `swaygen build` first")]
         )
-        if key is not None and not errors:
-            cache.validated[key] = True
-            _save_results(cache)
-        return EXIT_INVALID if errors else EXIT_OK
+    from swaygen.validate.report import run_validation
 
-    return finish
-
-
-def _save_results(cache) -> None:
-    """Save a cache's validation results; one warning if that fails (they stand, and are
-    checked again next time)."""
-    try:
-        cache.save_merged()
-    except OSError as exc:
-        _show(
-            Diagnostic(
-                f"cannot write {_shown(cache.path)}: {exc.strerror or exc}", severity="warning"
-            )
-        )
-
-
-def _diag(message: str) -> Diagnostic:
-    return Diagnostic(message)
-
-
-def _validate(
-    manifests, jobs, verbose: bool, options: dict[str, str], cache=None, shard=None
-) -> int:
-    """Validate every file the manifests name (skipping jobs the cache has seen pass with the
-    same validators); print a table and the findings, mapped back to the .sway source.
-    `shard`: a --shard build's plan: validate its part only, and record for `merge` what the
-    split jobs found. Returns the exit status."""
-    from swaygen.build import validation_specs
-    from swaygen.targets import REGISTRY
-
-    specs = validation_specs(manifests, shard)
-    used = sorted({s.target for s in specs})
-    for target in used:
-        for notice in REGISTRY[target].notices(options):
-            _show(Diagnostic(notice, severity="note"))
-    keys = {}
-    if cache is not None:
-        from swaygen.validate.runner import validators_for
-
-        checks = {t: [v.identity() for v in validators_for(t, options)] for t in used}
-        keys = {
-            id(s): cache.job_key(s.target, s.entries, s.files, checks[s.target])
-            for s in specs
-            if s.part is None  # a shard's part of a job is not the job: never cached
-        }
-    pending = [s for s in specs if not (keys.get(id(s)) and cache.validated.get(keys[id(s)]))]
-    pending_ids = {id(s) for s in pending}
-    cached_files = {
-        p: s.target for s in specs if id(s) not in pending_ids for p in s.files.values()
-    }
-    t0 = time.perf_counter()
-    results = []
-    if pending:
-        from swaygen.validate import ValidationJob, ValidatorUnavailable, validate_jobs
-
-        vjobs = [ValidationJob(s.target, s.files, s.entries, s.label, s.part) for s in pending]
-        try:
-            if out.is_terminal:
-                from rich.progress import Progress
-
-                with Progress(console=out.console(), transient=True) as progress:
-                    task = progress.add_task("validating", total=len(vjobs))
-                    results = validate_jobs(
-                        vjobs,
-                        jobs or os.cpu_count(),
-                        progress=lambda done, total: progress.update(task, completed=done),
-                        options=options,
-                    )
-            else:
-                results = validate_jobs(vjobs, jobs or os.cpu_count(), options=options)
-        except ValidatorUnavailable as exc:
-            _show(Diagnostic(f"validator unavailable: {exc}"))
-            return EXIT_INVALID
-        if cache is not None:
-            for spec, r in zip(pending, results, strict=True):
-                if r.ok and keys.get(id(spec)):
-                    cache.validated[keys[id(spec)]] = True
-            _save_results(cache)
-    seconds = time.perf_counter() - t0
-    if shard is not None:
-        _record_split_jobs(shard, pending, results, options)
-    rows: dict[Path, dict[str, bool]] = {}
-    targets: dict[Path, str] = {}
-    findings = []
-    for r in results:
-        for path in r.job.files.values():
-            rows.setdefault(path, {})
-            targets[path] = r.job.target
-        for c in r.checks:
-            cell = rows.setdefault(c.file, {})
-            cell[c.validator] = cell.get(c.validator, True) and c.ok
-            targets.setdefault(c.file, r.job.target)
-        findings.extend(f for f in r.findings if f.severity == "error")
-        if not r.checks:
-            for path in r.job.files.values():
-                rows[path]["(none ran)"] = False
-    validators = sorted({v for cells in rows.values() for v in cells})
-    failed = [p for p, cells in rows.items() if not cells or not all(cells.values())]
-    for path, target in cached_files.items():  # passed before with this very content
-        rows.setdefault(path, {})
-        targets.setdefault(path, target)
-    title = f"validation: {len(rows)} files, {len(failed)} failed"
-    if cached_files:
-        title += f", {len(cached_files)} unchanged since they passed"
-    title += f" ({seconds:.2f} s)"
-    if verbose or failed:
-        out.print(
-            _validation_table(title, rows, targets, validators, failed, cached_files, verbose)
-        )
-    else:
-        out.print(title + ": all passed")  # no table: rich.table is not even imported
-    from swaygen.sourcemap import finding_diagnostic
-
-    for f in findings:
-        _show(*finding_diagnostic(f))
-    return EXIT_INVALID if failed else EXIT_OK
-
-
-def _validation_table(title, rows, targets, validators, failed, cached_files, verbose: bool):
-    """The table of validated files (every file with `verbose`, else the failed ones)."""
-    from rich.table import Table
-    from rich.text import Text
-
-    table = Table(title=title)
-    table.add_column("file", overflow="fold")
-    table.add_column("target")
-    for v in validators:
-        table.add_column(v)
-    table.add_column("result")
-    for path in sorted(rows):
-        cells = rows[path]
-        if not verbose and path not in failed:
-            continue
-        table.add_row(
-            Text(_shown(path)),
-            targets[path],
-            *[("ok" if cells[v] else "FAIL") if v in cells else "-" for v in validators],
-            "[bold red]FAIL[/bold red]"
-            if path in failed
-            else ("[green]ok (cached)[/green]" if path in cached_files else "[green]ok[/green]"),
-        )
-    return table
-
-
-def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:
-    """For `merge`: each split job (target and files) -> its key as the whole job (a full
-    build's cache key) and whether this shard's part of it passed. Merge marks the whole job
-    passed when every shard with a part of it passed it under the same key."""
-    from swaygen.cache import BuildCache
-    from swaygen.shard import job_id, record_validation
-    from swaygen.validate.runner import validators_for
-
-    found = {}
-    for spec, r in zip(specs, results, strict=True):
-        if spec.part is None:
-            continue
-        checks = [v.identity() for v in validators_for(spec.target, options)]
-        key = BuildCache.job_key(spec.target, spec.entries, spec.files, checks)
-        found[job_id(spec.target, spec.files.values())] = {"key": key, "ok": r.ok}
-    record_validation(shard.out_dir, options, found)
-
-
-def _shown(path: Path) -> str:
-    try:
-        return str(path.resolve().relative_to(Path.cwd()))
-    except ValueError:
-        return str(path)
+    sys.exit(run_validation(manifests, jobs, not quiet, _options(rest), _show))
 
 
 @main.command("cmake-dir")
@@ -910,7 +666,7 @@ def serve(sources, port, no_open, include) -> None:
     playground = Playground(found, list(include))
 
     def started(url: str) -> None:
-        names = ", ".join(_shown(p) for p in found)
+        names = ", ".join(shown_path(p) for p in found)
         out.print(f"swaygen playground at {url} ({names}); Ctrl-C stops it", markup=False)
 
     try:
@@ -1241,14 +997,14 @@ def preview(
                 media.write(sheet, media.sheet_bytes(result.frames, result.times))
         except OSError as exc:
             err.print(
-                f"error: cannot write {_shown(target)}: {exc.strerror or exc}",
+                f"error: cannot write {shown_path(target)}: {exc.strerror or exc}",
                 style="bold red",
                 markup=False,
             )
             sys.exit(EXIT_BAD_INPUT)
         what = ", ".join(c.label for c in result.cells)
         out.print(
-            f"{_shown(target)}: {ce.name} on {result.scene.name} ({what}), {frames} frame(s) "
+            f"{shown_path(target)}: {ce.name} on {result.scene.name} ({what}), {frames} frame(s) "
             f"{size[0]}x{size[1]} in {seconds:.1f} s",
             markup=False,
         )

@@ -7,6 +7,7 @@ without it: commands that print through a console import rich then, and only the
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 from typing import Any
 
 
@@ -66,3 +67,11 @@ out = LazyConsole(
     )
 )
 err = LazyConsole(lambda: dict(stderr=True, highlight=False, soft_wrap=True, emoji=False))
+
+
+def shown_path(path: Path) -> str:
+    """A path as the command line prints it: relative to the working folder where it is in it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)

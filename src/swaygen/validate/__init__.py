@@ -16,6 +16,9 @@ job through its target's validators in parallel:
 
 A missing validator raises ValidatorUnavailable; it is never skipped. Imported lazily: the
 registry (and so `swaygen --help`) needs only the plugin base class.
+
+`report.py` is the command line's side: it runs the jobs of `swaygen build` and `validate`,
+prints what they found and returns the exit status.
 """
 
 from .model import (
