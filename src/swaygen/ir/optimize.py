@@ -147,7 +147,9 @@ def _mul(g: Graph, a: Node, b: Node, span, opts: Options) -> Node:
     it multiplies: `2 / s * 0.15915494` (space_angle's `vec3(2 / s) * 0.15915494`) is
     `(2 * (1 / s)) * 0.15915494` after the other rewrites, and becomes `(1 / s) * 0.31830988`,
     one multiply. Applied bottom-up, a longer chain folds one constant at a time. The product
-    of the constants is exact in float64 and rounded once when printed."""
+    of the constants is taken in float64 and rounded to the target's float when printed: the
+    same float as the two multiplies where it is exact (2 x 0.15915494, a power of two), else
+    within the ulp or so that Options allows."""
     if opts.constants:
         for x, c in ((a, b), (b, a)):
             if not c.is_const or x.op != "binop" or x.value != "*" or x.type.size != 1:
