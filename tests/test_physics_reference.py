@@ -199,3 +199,26 @@ def test_the_cloth_bends_as_a_plate_of_stiffness_d():
         off[m] = -0.5 * (g * _bend_force(mod, g)).sum() / exact - 1  # E = -x.F / 2
     assert off[21] == pytest.approx(-0.0041, abs=2e-4)
     assert off[41] == pytest.approx(off[21] / 4, rel=0.02)
+
+
+def test_the_cloth_floor_recovers_a_ringing_and_splits_the_bands():
+    """bench/physics/cloth_floor.py's bound: a damped sinusoid hidden in a run is found (its
+    frequency, decay, amplitude and phase) and, added to the term, leaves nothing; the bands
+    split a signal into parts whose squares add up."""
+    from bench.physics import cloth_floor as F
+
+    t = np.arange(300) * 0.01
+    dt = np.clip(t - 0.2, 0, None)
+    hidden = 2e-3 * np.exp(-0.6 * dt) * np.sin(2 * np.pi * 1.43 * dt + 0.7) * (t > 0.2)
+    ref = np.zeros((300, 3))
+    ref[:, 0] = 1e-3 * np.exp(-t)  # along x: no ringing along z fits it
+    term = np.zeros((300, 3))
+    term[:, 2] = 5e-3 * np.exp(-3 * dt) * (t > 0.2)
+    ref[:, 2] = term[:, 2] + hidden
+    peak = float(np.linalg.norm(ref, axis=-1).max())
+    r, ((f, s, a, ph),) = F.with_ringings(t, 0.2, term, ref, 1)
+    assert (f, s, a, ph) == pytest.approx((1.43, 0.6, 2e-3, 0.7), rel=2e-3)
+    assert r == pytest.approx(F.share(ref * [1, 0, 0], peak), rel=1e-3)
+    parts = [F.band(ref, 0.01, lo, hi) for lo, hi in zip(F.BANDS, F.BANDS[1:], strict=False)]
+    np.testing.assert_allclose(sum(parts), ref, atol=1e-15)
+    assert sum(F.share(x, peak) ** 2 for x in parts) == pytest.approx(F.share(ref, peak) ** 2)
