@@ -65,6 +65,27 @@ def vertex_value_taken(name: str, what: str, span: Span) -> tuple[str, Span, str
     )
 
 
+def channel_taken(name: str, what: str, span: Span, scope: Scope) -> tuple[str, Span, str]:
+    """The error for a declaration named like one of the effect's channels (`param loose` with
+    `layout thesis`): what the name is bound to, rather than "defined twice" with no first
+    definition in the effect to point at (a layout declares its channels)."""
+    node = scope.channel(name)
+    src = node.args[0] if node is not None and node.op == "swizzle" else None
+    bound = ""
+    if src is not None and src.op == "vertex":  # as a layout writes it: color.r, uv.y
+        comps = (
+            node.value.translate(str.maketrans("xyzw", "rgba"))
+            if src.value == "color"
+            else node.value
+        )
+        bound = f" ({src.value}.{comps})"
+    return (
+        f"`{name}` is a channel of this effect{bound}; {what} needs another name",
+        span,
+        "its channels: " + ", ".join(f"`{c}`" for c in scope.channel_names()),
+    )
+
+
 class Expressions:
     """Checks expressions in one context: an effect (its axes may be summed over) or a term
     body (`axes` is None there: terms see one player or shot)."""
@@ -88,7 +109,10 @@ class Expressions:
             scope.names[let.name] = None  # poisoned: its uses are not reported again
             return
         if let.name in scope.names:
-            self.report.err(f"`{let.name}` is defined twice", let.span)
+            if scope.is_channel(let.name):
+                self.report.err(*channel_taken(let.name, "a `let`", let.span, scope))
+            else:
+                self.report.err(f"`{let.name}` is defined twice", let.span)
             return
         try:
             scope.names[let.name] = self.expr(let.value, scope)

@@ -49,6 +49,15 @@ class Scope:
         scope = next((s for s in self._chain() if s.channels is not None), None)
         return None if scope is None else scope.channels.get(name)
 
+    def channel_names(self) -> list[str]:
+        scope = next((s for s in self._chain() if s.channels is not None), None)
+        return [] if scope is None else list(scope.channels)
+
+    def is_channel(self, name: str) -> bool:
+        """True where `name` is bound in this scope itself to a channel (not shadowed)."""
+        node = self.names.get(name)
+        return node is not None and node is self.channel(name)
+
     def _chain(self) -> Iterator[Scope]:
         s: Scope | None = self
         while s is not None:

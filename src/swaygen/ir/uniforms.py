@@ -7,7 +7,13 @@ from __future__ import annotations
 from swaygen.diagnostics import Span, did_you_mean
 from swaygen.front import ast
 from swaygen.ir.effect import FRAGMENT_UNIFORMS, Uniform
-from swaygen.ir.expressions import Expressions, format_value, resolve_type, vertex_value_taken
+from swaygen.ir.expressions import (
+    Expressions,
+    channel_taken,
+    format_value,
+    resolve_type,
+    vertex_value_taken,
+)
 from swaygen.ir.names import reserved_reason
 from swaygen.ir.nodes import FLOAT, MAT4, TEXTURE, VEC4, Node
 from swaygen.ir.report import Abort
@@ -111,7 +117,10 @@ def declare_uniforms(
                 what = "a parameter" if is_param else "an input"
                 report.err(*vertex_value_taken(decl.name, what, decl.span))
                 scope.names[decl.name] = None  # poisoned: its uses are not reported again
-            else:  # a layout's channel (`loose`): it is no vertex value
+            elif scope.is_channel(decl.name):  # a layout's channel (`loose`)
+                what = "a parameter" if is_param else "an input"
+                report.err(*channel_taken(decl.name, what, decl.span, scope))
+            else:
                 report.err(f"`{decl.name}` is defined twice", decl.span)
             continue
         declared[decl.name] = decl.span
