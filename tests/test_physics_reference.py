@@ -216,9 +216,14 @@ def test_the_cloth_floor_recovers_a_ringing_and_splits_the_bands():
     term[:, 2] = 5e-3 * np.exp(-3 * dt) * (t > 0.2)
     ref[:, 2] = term[:, 2] + hidden
     peak = float(np.linalg.norm(ref, axis=-1).max())
-    r, ((f, s, a, ph),) = F.with_ringings(t, 0.2, term, ref, 1)
-    assert (f, s, a, ph) == pytest.approx((1.43, 0.6, 2e-3, 0.7), rel=2e-3)
-    assert r == pytest.approx(F.share(ref * [1, 0, 0], peak), rel=1e-3)
+    fit = F.with_ringings(t, 0.2, term, ref, 1)
+    ((f, s, a, ph),) = fit.ringings(1)
+    assert (f, s, a, ph) == pytest.approx((1.43, 0.6, 2e-3, 0.7), rel=1e-3)
+    assert fit.residual == pytest.approx(F.share(ref * [1, 0, 0], peak), rel=1e-4)
+    # a second sinusoid has nothing left to fit; the first stays where it was
+    two = F.with_ringings(t, 0.2, term, ref, 2)
+    assert two.ringings(2)[0] == pytest.approx((f, s, a, ph), rel=5e-3)
+    assert two.residual == pytest.approx(fit.residual, rel=1e-4)
     parts = [F.band(ref, 0.01, lo, hi) for lo, hi in zip(F.BANDS, F.BANDS[1:], strict=False)]
     np.testing.assert_allclose(sum(parts), ref, atol=1e-15)
     assert sum(F.share(x, peak) ** 2 for x in parts) == pytest.approx(F.share(ref, peak) ** 2)
