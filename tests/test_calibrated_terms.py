@@ -95,8 +95,8 @@ def test_calibrated_terms_stay_under_100_ir_operations(bend):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
     # cloth_mode as bench/physics counts it (its sizes uniforms, not constants): swing, dent
-    # and ringing in one term, at the budget
-    assert C.ir_ops(C.cloth_probe()) == 100
+    # and the second mode's ring in one term, 3 under the budget
+    assert C.ir_ops(C.cloth_probe()) == 97
 
 
 def _j0(x: np.ndarray) -> np.ndarray:
@@ -118,7 +118,7 @@ def test_hanging_mode_is_the_chains_first_mode():
 
 def test_cloth_mode_without_a_hit_is_still():
     """No impulse (v.w = 0, as a shot slot an engine has not filled): no displacement at all,
-    and no NaN from the ringing, whose amplitude is the kick's speed over its frequency."""
+    and no NaN from the ring, whose amplitude is the square root of the impulse."""
     p = C.cloth_probe()
     t = np.arange(0, 1, 0.01)
     rest = cloth.rest_grid().reshape(-1, 3)
@@ -300,40 +300,54 @@ def test_cloth_mode_swings_at_the_hanging_chains_frequency():
     # bench's), whose run takes minutes uncached; these pins are the same term on the grid the
     # tests can afford, not its fit
     cf = C.cloth_figures(cloth.M)
-    # the whole sheet's swing: the reference's, whatever the spring stiffness
-    # (with its bending stiffness, 0.587 / 0.588 / 0.586 Hz; the term is 1.05 % below them)
+    # the whole sheet's swing: the reference's, whatever the spring stiffness (with its
+    # bending stiffness, 0.587 / 0.588 / 0.586 Hz; the term is 0.6 % above them: the ring's
+    # share of the mean offset moves both above the chain's damped 0.578 Hz)
     assert cf["ref_hz"] == pytest.approx([0.587, 0.588, 0.586], abs=0.001)
-    assert cf["hz"] == pytest.approx(cf["ref_hz"].mean(), rel=0.011)
-    assert cf["hz"] == pytest.approx(cloth.chain_frequency()[1], rel=0.02)
+    assert cf["hz"] == pytest.approx(cf["ref_hz"].mean(), rel=0.007)
+    assert cf["hz"] == pytest.approx(cloth.chain_frequency()[1], rel=0.025)
     # the hit point with the reference's kick and stretch k / rho, nothing fitted per run
     assert list(cf["k"]) == [250.0, 1000.0, 4000.0]
-    assert cf["residual"] == pytest.approx([0.081, 0.089, 0.092], abs=0.003)
+    assert cf["residual"] == pytest.approx([0.067, 0.078, 0.087], abs=0.003)
     np.testing.assert_array_equal(cf["residual"], cf["residual_coarse"])
     # the 21 x 21 grid's own 0.11 s average, scored against it
     assert cf["floor"] == pytest.approx([0.064, 0.081, 0.087], abs=0.003)
     # the 21 x 21 grid's jitter (peaks over the 0.2 s after the hit, at 100 frames a second);
-    # the term, fitted to the bending sheet, no longer rings there: its second part swings at
-    # c_ring stretch^(1/4) sqrt(v0) / r0 with v0 = 1 m/s, the 1.2 / 1.8 / 2.5 Hz std.sway gives
+    # the term rings no faster than its second mode (one bump of the dent and the ring at the
+    # stiffest k counts as 7.7 Hz)
     assert cf["ref_ring_hz"] == pytest.approx([27.8, 31.2, 41.2], abs=0.1)
-    assert np.isnan(cf["ring_hz"]).all()
-    from bench.physics import cloth_fit
-
-    c_ring = cloth_fit.term()[1]["c_ring"]
-    model = c_ring * (cf["k"] / cloth.DENSITY) ** 0.25 / C.HIT_SIZE / (2 * np.pi)
-    assert model == pytest.approx([1.24, 1.75, 2.48], abs=0.005)
-    # the amplitude is the model's: a fitted factor would change it by at most 21 %
-    assert np.all(np.abs(cf["amplitude"] - 1) < 0.22)
+    assert np.isnan(cf["ring_hz"][:2]).all() and cf["ring_hz"][2] < 10
+    # the amplitude is the model's: a fitted factor would change it by at most 4 %
+    assert np.all(np.abs(cf["amplitude"] - 1) < 0.04)
     # and the frequency comes from the hanging length alone: a 4 m sheet swings at half of it
+    # (seen at xi = 0.8 below the hit, the ring's node, where only the swing moves it then)
     p = C.cloth_probe()
-    rest = cloth.rest_grid().reshape(-1, 3)[::40]
+    rest = cloth.rest_grid()[16:17, cloth.M // 2]
     vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
     t = np.arange(0, 12, 0.01)
     inputs = sc.frame_inputs("cloth", t, {"shot_scale": C.CLOTH_KICK})
     for hang in (1.0, 4.0):
-        z = T.displacement(p, inputs, {"hit_size": 0.045, "hang": hang}, vertex)[:, -1, 2]
+        z = T.displacement(p, inputs, {"hit_size": 0.045, "hang": hang}, vertex)[:, 0, 2]
         w2 = 14.183 / hang - 1  # (j01 / 2)^2 g / hang - sigma^2
         hz = blade.zero_crossing_frequency(t[t > 1.0], z[t > 1.0])
         assert hz == pytest.approx(np.sqrt(w2) / (2 * np.pi), rel=0.01)
+
+
+def test_cloth_mode_rings_where_the_reference_sheet_does():
+    """The ring is the hanging chain's second mode stiffened by the stretch (std.sway): on the
+    reference sheet (cloth.py's 21 x 21 run, its centre column, after the dent has passed), the
+    motion at the term's ring frequency (1.47 / 1.57 / 1.74 Hz) has that mode's shape: a node
+    low on the sheet (the chain's at xi = 0.81; the stretch moves it up, to 0.65 at the
+    stiffest k) with the motion below it opposite to the middle's, and the free edge swinging
+    wider than the hit point."""
+    for k, node in ((250.0, 0.80), (1000.0, 0.75), (4000.0, 0.65)):
+        r = C.ring_profile(k)
+        inner = (r["xi"] > 0.3) & (r["xi"] < 1)  # below the pinned edge, above the free one
+        assert r["xi"][inner][np.argmin(r["amplitude"][inner])] == pytest.approx(node)
+        mid, edge = r["phase"][r["xi"] == 0.5][0], r["phase"][-1]
+        assert abs(np.angle(np.exp(1j * (edge - mid)))) > 2.7  # opposite: pi apart
+        assert r["amplitude"][-1] > 1.8 * r["amplitude"][r["xi"] == 0.5][0]
+    assert [round(C.ring_profile(k)["hz"], 3) for k in cloth.STIFFNESSES] == [1.474, 1.566, 1.735]
 
 
 # ---- the fitted presets (bench/physics/presets.py) ----
@@ -384,13 +398,14 @@ def test_presets_fit_back_the_simulated_stiffness(name, stiffness, strength, wor
 def test_cloth_preset_gains_little_over_the_physical_values():
     """Fitting the cloth's stretch and hit size at k = 1000 N/m gains little over the physical
     k / rho and the kick's size. Against cloth.py's 21 x 21 run (what the tests can afford):
-    there the fit stays within 3 % of both for under 0.01 point; against the bench's 61 x 61
-    sheet it goes to 0.73 of the stretch (3656 m^2/s^2, 0.046 m) for 0.17 point (python -m
-    bench.physics presets)."""
+    the fit gains 0.22 point, at 0.63 of the stretch and 0.8 of the size; against the bench's
+    61 x 61 sheet it goes to 0.38 of the stretch (1885 m^2/s^2, 0.033 m) for 0.34 point (python
+    -m bench.physics presets): the residual is flat in the stretch, so the spec keeps the
+    physical value."""
     from bench.physics import presets as P
 
     stretch, hit, fitted, physical = P.fit_cloth(m=cloth.M)
-    assert physical == pytest.approx(0.0891, abs=0.002)
-    assert 0 <= physical - fitted < 0.002
-    assert stretch == pytest.approx(4846, rel=0.03)
-    assert hit == pytest.approx(C.HIT_SIZE, rel=0.12)
+    assert physical == pytest.approx(0.0784, abs=0.002)
+    assert 0 <= physical - fitted < 0.003
+    assert stretch == pytest.approx(3142, rel=0.03)
+    assert hit == pytest.approx(0.8 * C.HIT_SIZE, rel=0.03)

@@ -129,14 +129,14 @@ def test_the_order_of_convergence_is_recovered_from_three_grids():
 
 
 def test_the_cloth_fit_scores_cloth_mode_itself():
-    """bench/physics/cloth_fit.py fits cloth_mode's four constants as params of a copy of its
+    """bench/physics/cloth_fit.py fits cloth_mode's three constants as params of a copy of its
     own source: at std.sway's values the copy moves exactly as cloth_mode, and each constant is
     one the copy reads (changing it changes the hit point)."""
     from bench.physics import calibrated as C
     from bench.physics import cloth_fit
 
     ours, today = C.cloth_probe(), cloth_fit.term()[1]
-    assert set(today) == {"c_wave", "c_ring", "c_amp", "c_decay"}
+    assert set(today) == {"c_wave", "c_ring", "c_amp"}
     fit = cloth_fit.fit_probe()
     rest = cloth.rest_grid().reshape(-1, 3)[::37]
     vertex = T.mesh_values(ours.channels, rest, 1 - rest[:, 1] / cloth.SIZE)

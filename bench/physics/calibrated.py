@@ -360,12 +360,42 @@ def shot_figures(ray: bool = False) -> dict:
 def ring_frequency(t: np.ndarray, z: np.ndarray, start: float = cloth.HIT_T) -> float:
     """The dent's ringing (Hz): local maxima of the hit point's z over the 0.2 s after the hit,
     (their count - 1) over the time from the first to the last; nan under two maxima (no
-    ringing: cloth_mode's, refitted to the bending sheet, swings at 1.2-2.5 Hz)."""
+    ringing: cloth_mode's slowest part, the second mode, rings at 1.5-1.7 Hz)."""
     i = np.nonzero((t > start) & (t <= start + 0.2))[0]
     i = i[(z[i] > z[i - 1]) & (z[i] >= z[i + 1])]
     if len(i) < 2:
         return float("nan")
     return float((len(i) - 1) / (t[i[-1]] - t[i[0]]))
+
+
+def ring_profile(k: float, after: float = 0.5) -> dict[str, np.ndarray]:
+    """The reference sheet's ringing at cloth_mode's second-mode frequency, down the centre
+    column of cloth.py's 21 x 21 run (the finer runs keep only the hit point): each node's
+    offset along z from `after` s to 3 s, least squares on the swing's damped sinusoid and
+    the ring's (sin and cos of w2 dt, both decaying as the air's exp(-dt); w2 as cloth_mode
+    has it, from std.sway's c_ring), and the ring's amplitude (m) and phase there, by the
+    node's xi (0 at the pinned edge). After 0.5 s the dent has left the column's far parts."""
+    from bench.physics import cloth_fit
+
+    c_ring = cloth_fit.term()[1]["c_ring"]
+    v0 = CLOTH_KICK / (2 * np.pi * HIT_SIZE**2)  # the kick's speed, 1 m/s
+    w2 = np.sqrt(74.73 + c_ring * v0 * np.sqrt(k / cloth.DENSITY))  # hang 1 m
+    wd = np.sqrt(14.183 - 1)
+    run = cloth.reference()
+    b = int(np.argmin(np.abs(run.k - k)))
+    keep = (run.t >= after) & (run.t < sc.WINDOW)
+    dt = run.t[keep] - cloth.HIT_T
+    env = np.exp(-dt)
+    basis = np.stack([env * np.sin(wd * dt), env * np.sin(w2 * dt), env * np.cos(w2 * dt)], 1)
+    c = cloth.M // 2
+    z = run.x[keep, b, :, c, 2] - run.x[0, b, :, c, 2]  # (F, M): the centre column
+    coef, *_ = np.linalg.lstsq(basis, z, rcond=None)
+    return {
+        "xi": 1 - cloth.rest_grid()[:, c, 1] / cloth.SIZE,
+        "amplitude": np.hypot(coef[1], coef[2]),
+        "phase": np.arctan2(coef[2], coef[1]),
+        "hz": w2 / (2 * np.pi),
+    }
 
 
 def cloth_figures(m: int | None = None) -> dict:

@@ -1,20 +1,18 @@
-"""Refit cloth_mode's four constants jointly over the reference's spring stiffnesses.
+"""Refit cloth_mode's three constants jointly over the reference's spring stiffnesses.
 
     PYTHONPATH=src python -m bench.physics.cloth_fit [M]    # default: the converged grid, 61
 
-cloth_mode's own source (src/swaygen/stdlib/std.sway) with its four fitted constants (the
-dent's wave-speed share, its second part's frequency, amplitude and decay: 0.1401, 0.05835,
-0.05869, 0.5872 today) made params, scored at k = 250, 1000, 4000 N/m with the reference's
-inputs (nothing fitted per run, as calibrated.cloth_figures), against the M x M sheet's hit
-point. The cost is the largest of the three residuals (the issue's 8 % is per run),
-minimised by Nelder-Mead in log space from a grid within 4x of today's constants (625
-points), restarted once; then again within 4x of that, until a round gains under 0.01 point
-(ROUNDS at most: the box moves with the fit, so the constants can travel, as they had to when
-the sheet got its bending stiffness and the dent stopped ringing as the membrane's: one round
-held three of them at its edges). From the membrane's constants (0.102, 0.754, 0.581, 0.215)
-it reached today's in three rounds (5 s of CPU). It prints the constants and the
+cloth_mode's own source (src/swaygen/stdlib/std.sway) with its three fitted constants (the
+dent's wave-speed share, the ring's stiffening by the stretch and its amplitude: 0.163, 0.312,
+0.628 today) made params, scored at k = 250, 1000, 4000 N/m with the reference's inputs
+(nothing fitted per run, as calibrated.cloth_figures), against the M x M sheet's hit point.
+The cost is the largest of the three residuals (the issue's 8 % is per run), minimised by
+Nelder-Mead in log space from a grid within 4x of today's constants (125 points), restarted
+once; then again within 4x of that, until a round gains under 0.01 point (ROUNDS at most: the
+box moves with the fit, so the constants can travel). It prints the constants and the
 residuals against the M x M and the 21 x 21 grids; copy the constants into std.sway by hand
-(the term's comment gives the figures they reach).
+(the term's comment gives the figures they reach). The constants were first found with the
+term's structure by a prototype in NumPy; this refit moved them by under 0.1 point.
 """
 
 from __future__ import annotations
@@ -31,10 +29,9 @@ from bench.physics import terms as T
 NUM = r"(\d+(?:\.\d+)?)"
 # each fitted constant: the param that stands for it, and where the term has it (one match)
 CONSTANTS = {
-    "c_wave": rf"\+ {NUM} \* qs / a2",
-    "c_ring": rf"let wr = {NUM} \*",
-    "c_amp": rf"\+ {NUM} \* exp\(",
-    "c_decay": rf"exp\(-{NUM} \* wt\)",
+    "c_wave": rf"dt / \({NUM} \* vs",
+    "c_ring": rf"\(74\.73 \+ {NUM} \* vs / l\)",
+    "c_amp": rf"\* {NUM} \* sqrt\(q2 / ss\)",
 }
 
 

@@ -13,9 +13,9 @@ issue's metric throughout (RMS over the 3 s window of the 3D error, over the ref
 2. cloth_mode plus n damped sinusoids A exp(-s dt) sin(2 pi f dt + phase) (dt from the hit)
    fitted to each run on its own: 4 free numbers per sinusoid and per k, where the term gets
    none per run. What a term that modelled n more ringing components exactly would reach.
-3. The same with the term's own second part (its fitted slow return) dropped and its dent's
-   first part freed per run too (its wave-speed constant and its amplitude): the swing, the
-   dent and n free sinusoids, 2 + 4 n numbers per run.
+3. The same with the term's ring dropped and its dent freed per run too (its wave-speed
+   constant and its amplitude): the swing, the dent and n free sinusoids, 2 + 4 n numbers per
+   run.
 Each is fitted by variable projection: the frequencies, decays (and the wave-speed constant)
 by Nelder-Mead from the best of a grid of starts, every amplitude and phase by one linear least
 squares at each step, so a fit is as good as its starts (a better optimiser would only lower
@@ -38,7 +38,7 @@ BANDS = (0.0, 1.0, 2.0, 3.0, 4.0, 6.0, np.inf)  # Hz
 START_F = np.arange(0.5, 5.01, 0.25)
 START_S = (0.0, 0.5, 1.0, 2.0, 3.0)
 BOX_F, BOX_S = (0.2, 8.0), (0.0, 6.0)
-START_WAVE = np.geomspace(0.01, 3.0, 8)  # cloth_mode's c_wave (0.1401 fitted)
+START_WAVE = np.geomspace(0.01, 3.0, 8)  # cloth_mode's c_wave (0.163 fitted)
 
 
 def band(x: np.ndarray, dt: float, lo: float, hi: float) -> np.ndarray:
@@ -172,7 +172,7 @@ def with_free_dent(
 def term_parts(k: float, tg: T.Target):
     """cloth_mode's hit point along z split for figure 3: the swing (F,), and its dent's first
     part as a function of the wave-speed constant c_wave (F,), both from the term itself
-    (cloth_fit's copy with its constants as params: the second part off, c_amp = 0; the dent
+    (cloth_fit's copy with its constants as params: the ring off, c_amp = 0; the dent
     off, c_wave so large that the dent's wave has left the hit point by the first frame)."""
     from bench.physics import cloth_fit
 
