@@ -39,7 +39,7 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from swaygen.compiler import compile_file  # noqa: E402
 from swaygen.ir import optimize  # noqa: E402
-from swaygen.verify.gpu import gl_context  # noqa: E402
+from swaygen.verify.gpu import gl_context, write_uniform  # noqa: E402
 
 PLAYERS = [1, 2, 4, 8, 16, 24, 32, 48, 64]
 SHOTS = [1, 2, 4, 8, 16]
@@ -115,14 +115,8 @@ class Runner:
     def program(self, vert: str, frag: str, n: int):
         prog = self.ctx.program(vertex_shader=vert, fragment_shader=frag, varyings=["gl_Position"])
         for name, value in uniforms(np.random.default_rng(2), n).items():
-            if name in prog:
-                prog[name].write(
-                    np.ascontiguousarray(
-                        value.T
-                        if value.ndim == 2 and name in ("model", "view_projection")
-                        else value
-                    ).tobytes()
-                )
+            matrix = value.ndim == 2 and name in ("model", "view_projection")
+            write_uniform(prog, name, value, matrix)
         size = {"position": "3f", "color": "4f", "uv0": "2f"}
         content = [(self.buffers[a], size[a], a) for a in size if a in prog]
         return prog, self.ctx.vertex_array(prog, content)

@@ -404,3 +404,42 @@ def test_an_egl_error_is_reported_without_a_traceback(tmp_path, monkeypatch):
         "failed (0x3001) (Debian/Ubuntu: apt install libegl1 libegl-mesa0 libgl1-mesa-dri)"
     )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_uniform_array_is_written_as_far_as_the_program_keeps_it(ctx):
+    """Mesa sizes an array up to the last element read (here u[1] of vec4[4]: a vec4[2]) and
+    refuses a write of all four; write_uniform writes the leading two, in place."""
+    from swaygen.verify.gpu import write_uniform
+
+    vert = (
+        "#version 300 es\nuniform vec4 u[4];\nin vec3 position;\n"
+        "void main() { gl_Position = u[1] + vec4(position, 0.0); }\n"
+    )
+    with ctx:
+        prog = ctx.program(vertex_shader=vert, varyings=["gl_Position"])
+        assert (prog["u"].array_length, prog["u"].dimension) == (2, 4)
+        write_uniform(prog, "u", np.arange(16.0).reshape(4, 4))
+        vao = ctx.vertex_array(prog, [(ctx.buffer(np.zeros(3, "f4").tobytes()), "3f", "position")])
+        fbo = ctx.simple_framebuffer((1, 1))
+        fbo.use()
+        out = ctx.buffer(reserve=16)
+        vao.transform(out, vertices=1)
+        got = np.frombuffer(out.read(), "f4")
+        for obj in (out, fbo, vao, prog):
+            obj.release()
+    assert got.tolist() == [4.0, 5.0, 6.0, 7.0]
+
+
+def test_an_array_indexed_by_a_literal_previews(tmp_path, ctx):
+    """`player_position[0]` alone: the program keeps a vec4[1] (it was "invalid uniform size",
+    internal error, exit 3)."""
+    from test_verify import INDEXED_SPEC
+
+    source = tmp_path / "indexed.sway"
+    source.write_text(INDEXED_SPEC.split("effect second")[0])
+    out = tmp_path / "i.gif"
+    r = _cli(str(source), "--frames", "2", "--size", "32x24", "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert f"{out}: first on grass (first_discard_p2), 2 frame(s) 32x24" in r.output
+    with Image.open(out) as gif:
+        assert gif.n_frames == 2

@@ -89,6 +89,40 @@ def test_bad_input_is_exit_2(monkeypatch, args, message):
     assert "Traceback" not in result.output
 
 
+# Arrays indexed by integer literals: Mesa and glslang size an array up to the last element
+# the code reads, so `first` has a vec4[1] in its p2 and p4 programs and `second` a vec4[2]
+# (all of p2's: its last element). verify wrote whole arrays: Mesa refused the write
+# ("invalid uniform size", a traceback) and the HLSL $Global packing failed to reshape.
+INDEXED_SPEC = """
+effect first {
+  input player_position: vec4[players] @player_position "xyz = world position"
+  variants { alpha: discard  players: 2, 4 }
+  displace = (player_position[0].xyz - world) * 0.05
+}
+
+effect second {
+  input player_position: vec4[players] @player_position "xyz = world position"
+  variants { alpha: discard  players: 2, 4 }
+  displace = (player_position[1].xyz - world) * (0.05 * player_position[1].w)
+}
+"""
+
+
+def test_arrays_indexed_by_literals_first_and_last_pass_on_every_target(tmp_path):
+    src = tmp_path / "indexed.sway"
+    src.write_text(INDEXED_SPEC)
+    result = _verify(str(src))
+    assert result.exit_code == 0, result.output
+    rows = _rows(result.output)
+    assert set(rows.values()) == {"ok"}
+    assert sorted(rows) == sorted(
+        (f"{effect}_discard_p{n}", target)
+        for effect in ("first", "second")
+        for n in (2, 4)
+        for target in ("hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot")
+    )
+
+
 def test_an_effect_reading_the_pivot_the_world_normal_and_uv1_passes(tmp_path):
     """world_normal, object_origin and uv1 (landed after verify): every target computes them
     within the bound, under verify's random model matrices (sheared, mirrored, far away)."""

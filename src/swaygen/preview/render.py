@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swaygen.verify.gpu import write_uniform
+
 from .scenes import Mesh
 
 _HINT = "(Debian/Ubuntu: apt install libegl1 libegl-mesa0 libgl1-mesa-dri)"
@@ -174,15 +176,11 @@ def fragment_source(variant: dict) -> str:
 
 
 def set_uniform(prog, name: str | None, value, matrix: bool = False) -> None:
-    """Write a uniform by name; one the compiler optimised away (or no name) is skipped."""
-    if name is None or name not in prog:
-        return
-    v = np.asarray(value, dtype="f4")
-    if v.size == 0:
+    """Write a uniform by name, as much of it as the linked program keeps (see
+    verify.gpu.write_uniform); one the compiler optimised away (or no name) is skipped."""
+    if np.size(value) == 0:
         return  # an array of 0 slots
-    if matrix:
-        v = v.T  # GL wants column-major
-    prog[name].write(np.ascontiguousarray(v).tobytes())
+    write_uniform(prog, name, value, matrix)
 
 
 class Renderer:

@@ -134,6 +134,25 @@ def gl_context():
     return _GL
 
 
+def write_uniform(prog, name: str | None, value, matrix: bool = False) -> None:
+    """Write `value` (a matrix in the column-vector convention with `matrix`) to the uniform
+    `name` of a linked moderngl program, as much of it as the program has: the driver trims an
+    array to the last element the code reads (Mesa makes a `vec4[2]` read only at `[0]` a
+    `vec4[1]`, and refuses a write of both), and drops a uniform nothing reads (or no name:
+    nothing written)."""
+    if name is None or name not in prog:
+        return
+    uniform = prog[name]
+    v = np.asarray(value, dtype="f4")
+    if matrix:
+        v = v.T  # GL expects column-major
+    kept = uniform.array_length * uniform.dimension  # floats, by the program's reflection
+    flat = np.ascontiguousarray(v).reshape(-1)
+    if flat.size < kept:
+        raise ValueError(f"uniform {name}: {flat.size} value(s) for the program's {kept}")
+    uniform.write(flat[:kept].tobytes())
+
+
 def run_glsl(
     vertex_src: str,
     fragment_src: str,
@@ -162,13 +181,8 @@ def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying)
     prog = ctx.program(vertex_shader=vertex_src, fragment_shader=fragment_src, varyings=[varying])
     width = 4 if varying == "gl_Position" else 3
     for u in variant["uniforms"]:
-        name = u["name"]
-        if name not in values or name not in prog:
-            continue
-        v = np.asarray(values[name], dtype="f4")
-        if u["type"] == "mat4":
-            v = v.T  # GL expects column-major
-        prog[name].write(np.ascontiguousarray(v).tobytes())
+        if u["name"] in values:
+            write_uniform(prog, u["name"], values[u["name"]], matrix=u["type"] == "mat4")
     n = len(vertices["position"])
     content = []
     for a in variant["attributes"]:

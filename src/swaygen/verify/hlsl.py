@@ -428,7 +428,9 @@ def _spirv_string(words: Sequence[int]) -> str:
 def pack_globals(compiled: Compiled, values: Mapping[str, np.ndarray]) -> bytes:
     """The `$Global` bytes: every member the probe reaches must have a value (by name).
     float4x4 values are NumPy matrices in the column-vector convention, written column-major
-    (see the module docstring); arrays are (count, floats) arrays."""
+    (see the module docstring); arrays are (count, floats) arrays, of which the leading
+    `m.count` are written: glslang's reflection sizes an array up to the last element the code
+    reads (a `float4[2]` read only at `[0]` has size 1), and the rest is never read."""
     buf = np.zeros(max(16, -(-compiled.global_size // 16) * 16) // 4, dtype="f4")
     for m in compiled.members.values():
         if m.name not in values:
@@ -436,7 +438,10 @@ def pack_globals(compiled: Compiled, values: Mapping[str, np.ndarray]) -> bytes:
         v = np.asarray(values[m.name], dtype=np.float64)
         if m.floats == 16:
             v = np.ascontiguousarray(v.reshape(4, 4).T)  # column j of the matrix at 16*j
-        elems = v.reshape(m.count, m.floats)
+        elems = v.reshape(-1, m.floats)
+        if len(elems) < m.count:
+            raise ValueError(f"$Global member {m.name!r}: {len(elems)} of {m.count} element(s)")
+        elems = elems[: m.count]
         for k, elem in enumerate(elems):
             start = (m.offset + k * m.stride) // 4
             buf[start : start + m.floats] = elem
