@@ -22,6 +22,14 @@ from swaygen.preview import scenes as scenes_module
 from swaygen.preview.render import open_context
 
 SIZE = (160, 120)
+# Player slots 1 and 4 (the effect the --players and --variant tests run on)
+BUSH = """
+effect bush {
+  input player_position: vec4[players] @player_position "xyz = world position"
+  variants { players: 1, 4 }
+  displace = sum i in players { (player_position[i].xyz - world) * 0.01 }
+}
+"""
 
 
 @pytest.fixture(scope="module")
@@ -443,3 +451,57 @@ def test_an_array_indexed_by_a_literal_previews(tmp_path, ctx):
     assert f"{out}: first on grass (first_discard_p2), 2 frame(s) 32x24" in r.output
     with Image.open(out) as gif:
         assert gif.n_frames == 2
+
+
+@pytest.mark.parametrize(
+    ("players", "variant", "note"),
+    [
+        ("0", "bush_discard_p1", None),
+        ("1", "bush_discard_p1", None),
+        ("3", "bush_discard_p4", None),
+        ("4", "bush_discard_p4", None),
+        (
+            "5",
+            "bush_discard_p4",
+            "note: --players 5: 4 walker(s) drawn: bush_discard_p4 has 4 player slot(s) "
+            "(the effect's variants have 1, 4); the grass scene has 4 walking lane(s)",
+        ),
+    ],
+)
+def test_players_pick_the_fewest_slots_that_hold_them_or_the_most(
+    tmp_path, monkeypatch, ctx, players, variant, note
+):
+    """On sizes 1 and 4: --players 5 took p1 (both held fewer than 5, and p1 has fewer)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bush.sway").write_text(BUSH)
+    args = ["bush.sway", "--players", players, "--frames", "1", "--size", "16x16", "-o", "b.png"]
+    r = _cli(*args)
+    assert r.exit_code == 0, r.output
+    lines = r.output.splitlines()
+    assert lines[-1].startswith(f"b.png: bush on grass ({variant}), 1 frame(s) 16x16 in ")
+    assert lines[:-1] == ([note] if note else [])
+
+
+def test_a_note_says_when_the_scene_has_fewer_lanes_than_players(tmp_path, monkeypatch, ctx):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bush.sway").write_text(BUSH)
+    common = ["--frames", "1", "--size", "16x16", "--scene", "bush"]
+    r = _cli("bush.sway", "--players", "3", *common, "-o", "b.png")
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[0] == (
+        "note: --players 3: 1 walker(s) drawn: the bush scene has 1 walking lane(s)"
+    )
+    r = _cli("bush.sway", "--players", "2", *common, "--grid", "variants", "-o", "g.png")
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[0] == (
+        "note: --players 2: walkers drawn: bush_discard_p1 1, bush_discard_p4 1, bush_blend_p1 "
+        "1, bush_blend_p4 1: the effect's variants have 1, 4 player slot(s); the bush scene has "
+        "1 walking lane(s)"
+    )
+
+
+def test_the_help_names_the_lanes_each_scene_has():
+    r = CliRunner().invoke(main, ["preview", "--help"], terminal_width=400)
+    lanes = {name: len(make().player_lanes) for name, make in scenes_module.SCENES.items()}
+    assert lanes == {"grass": 4, "bush": 1, "cloth": 0, "flag": 0, "tent": 0}
+    assert "(grass 4, bush 1, the others 0)" in " ".join(r.output.split())

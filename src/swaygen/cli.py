@@ -788,7 +788,8 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     default=None,
     callback=_check_variant_filter,
     help="Preview this variant (a glob or axis=value terms, as for build). Default: the "
-    "discard variant with the fewest player/shot slots that hold the scenario's.",
+    "discard variant with the fewest player slots that hold --players (then the fewest shot "
+    "slots that hold --shots); where none holds them, the one with the most slots.",
 )
 @click.option(
     "-o",
@@ -850,14 +851,15 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     "--players",
     type=click.IntRange(0, 64),
     default=None,
-    help="Walkers crossing the scene (default 2, at most the variant's slots and the scene's "
-    "lanes; 0: none).",
+    help="Walkers crossing the scene (default 2; 0: none). N picks the variant (see --variant); "
+    "at most the variant's slots and the scene's lanes walk (grass 4, bush 1, the others 0), "
+    "and a note says so when fewer than N do.",
 )
 @click.option(
     "--shots",
     default=None,
     callback=_shot_times,
-    help="Hit times in seconds after --start, e.g. 0.5,1.8 (default: at 20 %% and 55 %% of "
+    help="Hit times in seconds after --start, e.g. 0.5,1.8 (default: at 20 % and 55 % of "
     "the clip; '' for none).",
 )
 @click.option(

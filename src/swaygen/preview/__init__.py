@@ -61,22 +61,54 @@ def _entries(ce) -> list[tuple[dict, str]]:
 
 
 def pick_variant(entries: list[tuple[dict, str]], scenario: Scenario) -> tuple[dict, str]:
-    """The default variant: alpha discard, the fewest player and shot slots that hold the
-    scenario's walkers (2) and shots."""
+    """The default variant: alpha discard, then the fewest player slots that hold the
+    scenario's walkers (`--players`, default 2), or the most slots where no variant holds them
+    all (`_render_cell` notes the walkers left out); then the same for its shots."""
     players = 2 if scenario.players is None else scenario.players
     shots = len(scenario.shot_times())
 
+    def fit(slots: int, wanted: int) -> tuple[bool, int]:
+        return (False, slots) if slots >= wanted else (True, -slots)
+
     def key(item):
         v = item[0]
-        return (
-            v["alpha"] != "discard",
-            0 < v["players"] < players,
-            v["players"],
-            0 < v["shots"] < shots,
-            v["shots"],
-        )
+        return (v["alpha"] != "discard", *fit(v["players"], players), *fit(v["shots"], shots))
 
     return min(entries, key=key)
+
+
+def _walker_note(
+    scenario: Scenario, cells: list[Cell], sizes: list[int], scene: Scene
+) -> str | None:
+    """One line when fewer walkers cross the scene than `--players` asked for, saying why
+    (the variant's slots, the scene's lanes); None when every cell draws them all."""
+    wanted = scenario.players
+    if wanted is None:
+        return None
+    short = [
+        c.variant
+        for c in cells
+        if c.variant["players"] and scenario.walkers(c.variant["players"], scene) < wanted
+    ]
+    if not short:
+        return None
+    sizes_text = ", ".join(map(str, sizes))
+    if len(cells) == 1:
+        v = short[0]
+        drawn = f"{scenario.walkers(v['players'], scene)} walker(s) drawn"
+        slots = (
+            f"{v['name']} has {v['players']} player slot(s) (the effect's variants have "
+            f"{sizes_text})"
+        )
+    else:
+        each = ", ".join(f"{v['name']} {scenario.walkers(v['players'], scene)}" for v in short)
+        drawn = f"walkers drawn: {each}"
+        slots = f"the effect's variants have {sizes_text} player slot(s)"
+    why = [slots] if any(v["players"] < wanted for v in short) else []
+    lanes = len(scene.player_lanes)
+    if lanes < wanted:
+        why.append(f"the {scene.name} scene has {lanes} walking lane(s)")
+    return f"--players {wanted}: {drawn}: {'; '.join(why)}"
 
 
 def cells_for(ce, scenario: Scenario, grid: str | None) -> list[Cell]:
@@ -146,6 +178,9 @@ def render(
     _check_params(cells)
     the_scene = SCENES[name]()
     notes = []
+    note = _walker_note(scenario, cells, sorted(ce.effect.axes.get("players", ())), the_scene)
+    if note:
+        notes.append(note)
     for mesh in the_scene.meshes:
         unknown = paint_channels(mesh, manifest["channels"])
         if unknown:
