@@ -76,7 +76,11 @@ def test_a_wrong_printer_fails_and_names_its_target_and_variant(
     [
         (["no/such.sway"], "no such file or directory: no/such.sway"),
         (["spec/thesis/wind.sway", "-t", "vulkan"], "unknown target `vulkan`"),
-        (["spec/thesis/wind.sway", "--variant", "*_p9"], "nothing to verify: no variant matches"),
+        (
+            ["spec/thesis/wind.sway", "--variant", "*_p9"],
+            "error: no variant matches `--variant *_p9`\n"
+            "  = hint: variants: wind_discard, wind_blend",
+        ),
         (["spec/thesis/wind.sway", "-t", "three"], "nothing to verify: no variant to run"),
         (["spec/thesis/wind.sway", "--cases", "0"], "Invalid value for '--cases'"),
     ],

@@ -320,7 +320,10 @@ def _build(
     if result.shard is not None:
         matched = sum(len(names) for names in result.shard.variants.values())
     if variant_filter and not matched and not result.failures:
-        raise SwayError([Diagnostic(f"no variant matches `--variant {variant_filter}`")])
+        from swaygen.variant_filter import no_match
+
+        compiled_effects = [ce.effect for _i, _e, c in plans if c is not None for ce in c[0]]
+        raise SwayError([no_match(variant_filter, compiled_effects)])
     if full and not sources and shard is None:
         built = {ident for ident, _e, _c in writable}
         try:

@@ -225,17 +225,35 @@ def _options(kwargs: dict) -> dict[str, str]:
     return {o.key: kwargs.pop(o.key) for t in REGISTRY for o in t.options if o.key in kwargs}
 
 
+def _bad_parameter(exc: SwayError) -> click.BadParameter:
+    d = exc.diagnostics[0]
+    return click.BadParameter(d.message + (f"; {d.hint}" if d.hint else ""))
+
+
 def _check_variant_filter(
     ctx: click.Context, param: click.Parameter, value: str | None
 ) -> str | None:
-    """A malformed `--variant` is one usage error, before any source is compiled."""
+    """A malformed `--variant` is one usage error, before any source is compiled. (What it
+    must match is known only from the sources: see variant_filter.no_match.)"""
     from swaygen.variant_filter import filter_terms
 
     try:
         filter_terms(value)
     except SwayError as exc:
-        d = exc.diagnostics[0]
-        raise click.BadParameter(d.message + (f"; {d.hint}" if d.hint else "")) from None
+        raise _bad_parameter(exc) from None
+    return value
+
+
+def _check_targets(
+    ctx: click.Context, param: click.Parameter, value: tuple[str, ...]
+) -> tuple[str, ...]:
+    """An unknown `-t` is one usage error (with a did-you-mean), before anything starts."""
+    from swaygen.targets import normalize_targets
+
+    try:
+        normalize_targets(list(value))
+    except SwayError as exc:
+        raise _bad_parameter(exc) from None
     return value
 
 
@@ -305,6 +323,7 @@ def main() -> None:
     "--target",
     "targets",
     multiple=True,
+    callback=_check_targets,
     help="Emit only this target (repeatable). See `swaygen targets`.",
 )
 @click.option(
@@ -312,7 +331,8 @@ def main() -> None:
     "variant_filter",
     default=None,
     help="Only variants whose name matches this glob (e.g. '*_blend_*'), or axis=value terms "
-    "(e.g. 'alpha=blend,players=4').",
+    "(e.g. 'alpha=blend,players=4'). One that selects no variant is an error (exit 2) naming "
+    "the axes, sizes or variants there are.",
     callback=_check_variant_filter,
 )
 @_include_option
@@ -576,13 +596,15 @@ def cmake_dir() -> None:
     "--target",
     "targets",
     multiple=True,
+    callback=_check_targets,
     help="Run only this target (repeatable; default: every target verify runs).",
 )
 @click.option(
     "--variant",
     "variant_filter",
     default=None,
-    help="Only variants whose name matches this glob, or axis=value terms (as for build).",
+    help="Only variants whose name matches this glob, or axis=value terms (as for build; one "
+    "that selects no variant is an error).",
     callback=_check_variant_filter,
 )
 @_include_option
@@ -710,7 +732,8 @@ def targets(markdown) -> None:
     "--variant",
     "variant_filter",
     default=None,
-    help="Show the IR of this variant.",
+    help="Also show the IR of the variants this selects: a glob or axis=value terms, as for "
+    "build (one that selects no variant is an error).",
     callback=_check_variant_filter,
 )
 @_include_option
@@ -787,9 +810,10 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     "variant_filter",
     default=None,
     callback=_check_variant_filter,
-    help="Preview this variant (a glob or axis=value terms, as for build). Default: the "
-    "discard variant with the fewest player slots that hold --players (then the fewest shot "
-    "slots that hold --shots); where none holds them, the one with the most slots.",
+    help="Preview this variant (a glob or axis=value terms, as for build; one that selects no "
+    "variant is an error). Default: the discard variant with the fewest player slots that "
+    "hold --players (then the fewest shot slots that hold --shots); where none holds them, the "
+    "one with the most slots.",
 )
 @click.option(
     "-o",
@@ -919,8 +943,17 @@ def preview(
                 path, targets=["glsl300es"], variant_filter=variant_filter, include=list(include)
             )
         )
+    if variant_filter:  # as build does: an error if nothing matches, else skip what does not
+        from swaygen.variant_filter import no_match
+
+        if not any(ce.variants for ce in effects):
+            raise SwayError([no_match(variant_filter, [ce.effect for ce in effects])])
+        for ce in effects:
+            if not ce.variants:
+                _show(Diagnostic(f"effect {ce.name}: no variant matches; skipped", severity="note"))
+        effects = [ce for ce in effects if ce.variants]
     if not effects:
-        raise click.UsageError(f"no variant of {source} matches --variant {variant_filter}")
+        raise click.UsageError(f"{source} defines no effect")
     many = folder or len(effects) > 1
     if out_path is not None and not str(out_path).strip():
         raise click.BadParameter("the output path is empty", param_hint="-o")

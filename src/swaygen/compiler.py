@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import fnmatch
 import sys
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -23,7 +22,7 @@ from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
-from swaygen.variant_filter import filter_terms
+from swaygen.variant_filter import select_variants
 
 # The checker recurses over syntax trees (the parser caps their depth at 200) and into each
 # term a term calls; everything after it (ranges, printers, evaluator) walks the IR with explicit
@@ -65,24 +64,6 @@ class CompiledEffect:
 
     def manifest(self) -> dict:
         return build_manifest(self)
-
-
-def select_variants(variants: list[Variant], pattern: str | None) -> list[Variant]:
-    """Filter variants: a glob on the name (`*_blend_*`) or `axis=value` terms joined by commas
-    (`alpha=blend,players=4`)."""
-    if not pattern:
-        return variants
-    wanted = filter_terms(pattern)
-    if wanted is not None:
-        return [
-            v
-            for v in variants
-            if all(
-                (v.alpha == val if key == "alpha" else str(v.size(key)) == val)
-                for key, val in wanted.items()
-            )
-        ]
-    return [v for v in variants if fnmatch.fnmatchcase(v.name, pattern)]
 
 
 def compile_effect(

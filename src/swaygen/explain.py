@@ -7,6 +7,7 @@ from pathlib import Path
 
 from swaygen.back.printer import Dialect, emit_function
 from swaygen.compiler import check_file, compile_effect
+from swaygen.variant_filter import require_match
 
 
 class IRDialect(Dialect):
@@ -31,8 +32,12 @@ class IRDialect(Dialect):
 def explain_file(
     path: Path, variant_filter: str | None = None, include: Sequence[Path] = ()
 ) -> str:
+    """The account of every effect in `path`; with `variant_filter`, each selected variant's
+    own IR too. Raises SwayError when the filter selects no variant (as build does)."""
     lines: list[str] = []
-    for effect in check_file(path, include=include):
+    effects = check_file(path, include=include)
+    require_match(variant_filter, effects)
+    for effect in effects:
         shown = compile_effect(effect, ["wgsl"], variant_filter).variants if variant_filter else []
         lines.append(f"effect {effect.name}  ({effect.path})")
         lines.append("")

@@ -2,13 +2,23 @@
 
 Parsed once, before any source is compiled, so a malformed filter is one error and not one per
 source. Import-light: the command line checks it before deciding whether to compile anything.
+A filter that selects nothing is one error too (`require_match`), the same for every command
+that takes it, saying what the effects have: axes, sizes, variant names.
 """
 
 from __future__ import annotations
 
-from swaygen.diagnostics import Diagnostic, SwayError
+import fnmatch
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from swaygen.diagnostics import Diagnostic, SwayError, did_you_mean
+
+if TYPE_CHECKING:
+    from swaygen.ir.effect import EffectIR, Variant
 
 HINT = "use a name glob ('*_blend_*') or axis=value terms ('alpha=blend,players=4')"
+SHOWN_NAMES = 12  # variant names listed in a hint, then "and N more"
 
 
 def filter_terms(pattern: str | None) -> dict[str, str] | None:
@@ -23,3 +33,66 @@ def filter_terms(pattern: str | None) -> dict[str, str] | None:
             raise SwayError([Diagnostic(f"bad variant filter term `{part}`", hint=HINT)])
         wanted[key.strip()] = val.strip()
     return wanted
+
+
+def select_variants(variants: list[Variant], pattern: str | None) -> list[Variant]:
+    """Filter variants: a glob on the name (`*_blend_*`) or `axis=value` terms joined by commas
+    (`alpha=blend,players=4`). A term on an axis a variant does not have does not match it."""
+    if not pattern:
+        return variants
+    wanted = filter_terms(pattern)
+    if wanted is None:
+        return [v for v in variants if fnmatch.fnmatchcase(v.name, pattern)]
+    return [v for v in variants if all(_value(v, k) == val for k, val in wanted.items())]
+
+
+def _value(variant: Variant, axis: str) -> str | None:
+    if axis == "alpha":
+        return variant.alpha
+    size = dict(variant.sizes).get(axis)
+    return None if size is None else str(size)
+
+
+def require_match(pattern: str | None, effects: Sequence[EffectIR]) -> None:
+    """Raise SwayError (`no_match`) when `pattern` selects no variant of any of `effects`."""
+    if pattern and not any(select_variants(e.variants(), pattern) for e in effects):
+        raise SwayError([no_match(pattern, effects)])
+
+
+def no_match(pattern: str, effects: Sequence[EffectIR]) -> Diagnostic:
+    """The error for a filter that selects no variant of `effects`: an unknown axis (with a
+    did-you-mean), a value no variant has (with the values there are), or else the names."""
+    where = f"`--variant {pattern}`"
+    wanted = filter_terms(pattern)
+    values: dict[str, dict[str, None]] = {"alpha": {}}  # axis -> its values, as ordered sets
+    for e in effects:
+        values["alpha"].update(dict.fromkeys(e.alpha_modes))
+        for axis, sizes in e.axes.items():
+            values.setdefault(axis, {}).update(dict.fromkeys(str(n) for n in sizes))
+    if wanted is not None and effects:
+        for axis in wanted:
+            if axis not in values:
+                close = did_you_mean(axis, set(values))
+                known = "axes: " + ", ".join(values)
+                return Diagnostic(
+                    f"unknown variant axis `{axis}` in {where}",
+                    hint=f"{close} {known}" if close else known,
+                )
+        for axis, val in wanted.items():
+            if val not in values[axis]:
+                there = list(values[axis]) if axis == "alpha" else sorted(values[axis], key=int)
+                close = did_you_mean(val, set(there)) if axis == "alpha" else None
+                known = f"{axis}: {', '.join(there)}"
+                return Diagnostic(
+                    f"no variant has {axis}={val} ({where})",
+                    hint=f"{close} {known}" if close else known,
+                )
+    names = [v.name for e in effects for v in e.variants()]
+    if not names:
+        return Diagnostic(f"no variant matches {where}")
+    shown = ", ".join(names[:SHOWN_NAMES])
+    if len(names) > SHOWN_NAMES:
+        shown += f" and {len(names) - SHOWN_NAMES} more"
+    close = did_you_mean(pattern, set(names)) if wanted is None else None
+    known = f"variants: {shown}"
+    return Diagnostic(f"no variant matches {where}", hint=f"{close} {known}" if close else known)

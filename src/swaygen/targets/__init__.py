@@ -34,14 +34,21 @@ TARGET_NAMES = REGISTRY.names()
 
 def normalize_targets(targets: list[str] | None) -> list[str]:
     """The requested targets, known and without repeats, in registration order."""
-    from swaygen.diagnostics import Diagnostic, SwayError
+    from swaygen.diagnostics import Diagnostic, SwayError, did_you_mean
 
     if not targets:
         return list(TARGET_NAMES)
     unknown = [t for t in targets if t not in REGISTRY]
     if unknown:
         hint = "targets: " + ", ".join(TARGET_NAMES)
-        raise SwayError([Diagnostic(f"unknown target `{unknown[0]}`", hint=hint)])
+        close = did_you_mean(unknown[0], TARGET_NAMES)
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"unknown target `{unknown[0]}`", hint=f"{close} {hint}" if close else hint
+                )
+            ]
+        )
     return [t for t in TARGET_NAMES if t in targets]
 
 

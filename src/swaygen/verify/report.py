@@ -34,6 +34,7 @@ def run_verify(
     from swaygen.front.roots import project_roots
     from swaygen.targets import normalize_targets
     from swaygen.validate.model import ValidatorUnavailable
+    from swaygen.variant_filter import no_match
     from swaygen.verify.engine import NOT_RUN, RUN_TARGETS, verify_effect
 
     t0 = time.perf_counter()
@@ -53,9 +54,11 @@ def run_verify(
             report_error(exc)
             status = EXIT_BAD_INPUT
     total = sum(len([t for t in run if t in cv.files]) for ce in effects for cv in ce.variants)
+    if status == EXIT_OK and variant_filter and not any(ce.variants for ce in effects):
+        report_error(SwayError([no_match(variant_filter, [ce.effect for ce in effects])]))
+        return EXIT_BAD_INPUT
     if status == EXIT_OK and not total:
-        what = f" matches --variant {variant_filter!r}" if variant_filter else " to run"
-        report_error(SwayError([Diagnostic(f"nothing to verify: no variant{what}")]))
+        report_error(SwayError([Diagnostic("nothing to verify: no variant to run")]))
         return EXIT_BAD_INPUT
     if "godot" in run:
         err.print(f"note: {_godot_note()}", markup=False)
