@@ -22,6 +22,14 @@ from swaygen.preview import scenes as scenes_module
 from swaygen.preview.render import open_context
 
 SIZE = (160, 120)
+# Player slots 1 and 4 (the effect the --players and --variant tests run on)
+BUSH = """
+effect bush {
+  input player_position: vec4[players] @player_position "xyz = world position"
+  variants { players: 1, 4 }
+  displace = sum i in players { (player_position[i].xyz - world) * 0.01 }
+}
+"""
 
 
 @pytest.fixture(scope="module")
@@ -404,3 +412,96 @@ def test_an_egl_error_is_reported_without_a_traceback(tmp_path, monkeypatch):
         "failed (0x3001) (Debian/Ubuntu: apt install libegl1 libegl-mesa0 libgl1-mesa-dri)"
     )
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_uniform_array_is_written_as_far_as_the_program_keeps_it(ctx):
+    """Mesa sizes an array up to the last element read (here u[1] of vec4[4]: a vec4[2]) and
+    refuses a write of all four; write_uniform writes the leading two, in place."""
+    from swaygen.verify.gpu import write_uniform
+
+    vert = (
+        "#version 300 es\nuniform vec4 u[4];\nin vec3 position;\n"
+        "void main() { gl_Position = u[1] + vec4(position, 0.0); }\n"
+    )
+    with ctx:
+        prog = ctx.program(vertex_shader=vert, varyings=["gl_Position"])
+        assert (prog["u"].array_length, prog["u"].dimension) == (2, 4)
+        write_uniform(prog, "u", np.arange(16.0).reshape(4, 4))
+        vao = ctx.vertex_array(prog, [(ctx.buffer(np.zeros(3, "f4").tobytes()), "3f", "position")])
+        fbo = ctx.simple_framebuffer((1, 1))
+        fbo.use()
+        out = ctx.buffer(reserve=16)
+        vao.transform(out, vertices=1)
+        got = np.frombuffer(out.read(), "f4")
+        for obj in (out, fbo, vao, prog):
+            obj.release()
+    assert got.tolist() == [4.0, 5.0, 6.0, 7.0]
+
+
+def test_an_array_indexed_by_a_literal_previews(tmp_path, ctx):
+    """`player_position[0]` alone: the program keeps a vec4[1] (it was "invalid uniform size",
+    internal error, exit 3)."""
+    from test_verify import INDEXED_SPEC
+
+    source = tmp_path / "indexed.sway"
+    source.write_text(INDEXED_SPEC.split("effect second")[0])
+    out = tmp_path / "i.gif"
+    r = _cli(str(source), "--frames", "2", "--size", "32x24", "-o", str(out))
+    assert r.exit_code == 0, r.output
+    assert f"{out}: first on grass (first_discard_p2), 2 frame(s) 32x24" in r.output
+    with Image.open(out) as gif:
+        assert gif.n_frames == 2
+
+
+@pytest.mark.parametrize(
+    ("players", "variant", "note"),
+    [
+        ("0", "bush_discard_p1", None),
+        ("1", "bush_discard_p1", None),
+        ("3", "bush_discard_p4", None),
+        ("4", "bush_discard_p4", None),
+        (
+            "5",
+            "bush_discard_p4",
+            "note: --players 5: 4 walker(s) drawn: bush_discard_p4 has 4 player slot(s) "
+            "(the effect's variants have 1, 4); the grass scene has 4 walking lane(s)",
+        ),
+    ],
+)
+def test_players_pick_the_fewest_slots_that_hold_them_or_the_most(
+    tmp_path, monkeypatch, ctx, players, variant, note
+):
+    """On sizes 1 and 4: --players 5 took p1 (both held fewer than 5, and p1 has fewer)."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bush.sway").write_text(BUSH)
+    args = ["bush.sway", "--players", players, "--frames", "1", "--size", "16x16", "-o", "b.png"]
+    r = _cli(*args)
+    assert r.exit_code == 0, r.output
+    lines = r.output.splitlines()
+    assert lines[-1].startswith(f"b.png: bush on grass ({variant}), 1 frame(s) 16x16 in ")
+    assert lines[:-1] == ([note] if note else [])
+
+
+def test_a_note_says_when_the_scene_has_fewer_lanes_than_players(tmp_path, monkeypatch, ctx):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "bush.sway").write_text(BUSH)
+    common = ["--frames", "1", "--size", "16x16", "--scene", "bush"]
+    r = _cli("bush.sway", "--players", "3", *common, "-o", "b.png")
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[0] == (
+        "note: --players 3: 1 walker(s) drawn: the bush scene has 1 walking lane(s)"
+    )
+    r = _cli("bush.sway", "--players", "2", *common, "--grid", "variants", "-o", "g.png")
+    assert r.exit_code == 0, r.output
+    assert r.output.splitlines()[0] == (
+        "note: --players 2: walkers drawn: bush_discard_p1 1, bush_discard_p4 1, bush_blend_p1 "
+        "1, bush_blend_p4 1: the effect's variants have 1, 4 player slot(s); the bush scene has "
+        "1 walking lane(s)"
+    )
+
+
+def test_the_help_names_the_lanes_each_scene_has():
+    r = CliRunner().invoke(main, ["preview", "--help"], terminal_width=400)
+    lanes = {name: len(make().player_lanes) for name, make in scenes_module.SCENES.items()}
+    assert lanes == {"grass": 4, "bush": 1, "cloth": 0, "flag": 0, "tent": 0}
+    assert "(grass 4, bush 1, the others 0)" in " ".join(r.output.split())
