@@ -288,9 +288,11 @@ _jobs_option = click.option(
 def main() -> None:
     """swaygen: vertex-displacement shaders (wind, flutter, touch, shot) from effect sources.
 
-    Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab,
-    GLSL ES 1.00, GLSL ES 3.00 and WGSL for every variant, a manifest.json per effect, and
-    validates every file with real compilers (glslang, spirv-val, Mesa, naga); `verify` runs
+    Effects are written in the .sway language; swaygen emits Cg/HLSL, Unity ShaderLab
+    (built-in pipeline and URP, with a C# driver), GLSL ES 1.00, GLSL ES 3.00, WGSL, Godot
+    shaders and three.js material chunks for every variant (`swaygen targets` lists them), a
+    manifest.json per effect, and validates every file with real compilers (glslang,
+    spirv-val, Mesa, naga, Godot, node, mcs where installed); `verify` runs
     the emitted code on software GPUs against the effect's own evaluation, `preview`
     draws an effect's emitted shaders moving on a built-in scene (an animated GIF), and
     `serve` is a live playground in the browser.

@@ -129,14 +129,20 @@ def _import_target(imp: ast.Import, path: Path, roots: Sequence[Path]) -> Path:
             f"`{imp.target}` is not a `.sway` file",
             'imports name effect sources, such as `import "lib/terms.sway"`',
         )
+    # where it looked: imports are relative to the importing file, and `-I` is no search path
+    missing = (
+        f"cannot find imported file `{imp.target}` (no {_display(target) or target})",
+        "an import is relative to the file that imports it; `-I DIR` only lets imports read "
+        "that folder",
+    )
     try:
         os.stat(target)
     except OSError as exc:
         if exc.errno == errno.ELOOP:
             raise fail(f"imported file `{imp.target}` is a symlink loop") from None
-        raise fail(f"cannot find imported file `{imp.target}`") from None
+        raise fail(*missing) from None
     if not target.is_file():
-        raise fail(f"cannot find imported file `{imp.target}`")
+        raise fail(*missing)
     return target
 
 

@@ -89,6 +89,21 @@ class Checker:
                     out.setdefault(b.name, vec(len(b.component)))
         return out
 
+    def _defined_twice(self, kind: str, name: str, first: Span, again: Span) -> None:
+        """A term or layout defined twice. Where one of the two is the standard library's
+        (`<std>`), the error is at the user's own, which is the one to rename."""
+        if first.path.startswith("<") and not again.path.startswith("<"):
+            first, again = again, first
+        if again.path.startswith("<") and not first.path.startswith("<"):
+            self.report.err(
+                f"{kind} `{name}` is already defined by the standard library",
+                first,
+                f"rename this one (the library's is at {again}); every imported file's "
+                "terms and layouts share one namespace",
+            )
+            return
+        self.report.err(f"{kind} `{name}` is defined twice", again, f"first defined at {first}")
+
     def _collect_definitions(self) -> dict[str, ast.TermDef]:
         terms: dict[str, ast.TermDef] = {}
         for mod in self.program.modules.values():
@@ -96,18 +111,12 @@ class Checker:
                 if t.name in BUILTINS or t.name in CONSTRUCTORS:
                     self.report.err(f"term `{t.name}` would hide the builtin of that name", t.span)
                 elif t.name in terms:
-                    first = terms[t.name].span
-                    self.report.err(
-                        f"term `{t.name}` is defined twice", t.span, f"first defined at {first}"
-                    )
+                    self._defined_twice("term", t.name, terms[t.name].span, t.span)
                 else:
                     terms[t.name] = t
             for lay in mod.layouts:
                 if lay.name in self.layouts:
-                    first = self.layouts[lay.name].span
-                    self.report.err(
-                        f"layout `{lay.name}` is defined twice", lay.span, f"first at {first}"
-                    )
+                    self._defined_twice("layout", lay.name, self.layouts[lay.name].span, lay.span)
                 else:
                     self.layouts[lay.name] = lay
         return terms
