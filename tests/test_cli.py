@@ -195,6 +195,20 @@ def test_targets_explain_and_usage_errors():
     assert runner.invoke(main, ["frobnicate"]).exit_code == 2
 
 
+def test_explain_of_a_library_says_it_has_no_effect(tmp_path):
+    lib = tmp_path / "lib.sway"
+    lib.write_text("term t(x: float) -> float { x * 2 }\n")
+    result = CliRunner().invoke(main, ["explain", str(lib)])
+    assert result.exit_code == 0
+    assert (
+        result.output
+        == f"{lib}: no effect here; a library of terms and layouts for effects to import\n\n"
+    )
+    lib.write_text("term t(x: float) -> float { y }\n")  # still checked
+    result = CliRunner().invoke(main, ["explain", str(lib)])
+    assert result.exit_code == 2 and "unknown name `y`" in result.output
+
+
 def test_build_is_deterministic(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     for out in (a, b):

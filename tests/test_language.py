@@ -281,3 +281,14 @@ def test_terms_calling_terms_too_deep_to_check_say_so():
         "after another from the effect (`let a = inner(x); let b = outer(a);`) or merge them"
     )
     assert text.count("error:") == 1
+
+
+def test_an_effects_own_alpha_cutoff_keeps_the_built_in_range_unless_it_gives_one(tmp_path):
+    src = tmp_path / "a.sway"
+    ranges = {}
+    for decl in ("= 0.3", "= 0.3 in [0, 4]"):
+        src.write_text(f"effect a {{\n  param alpha_cutoff: float {decl}\n  displace = world }}\n")
+        (effect,) = check_file(src)
+        (u,) = [u for u in effect.uniforms if u.name == "alpha_cutoff"]
+        ranges[decl] = (u.default, u.range)
+    assert ranges == {"= 0.3": (0.3, (0.0, 1.0)), "= 0.3 in [0, 4]": (0.3, (0.0, 4.0))}

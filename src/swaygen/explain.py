@@ -36,6 +36,8 @@ def explain_file(
     own IR too. Raises SwayError when the filter selects no variant (as build does)."""
     lines: list[str] = []
     effects = check_file(path, include=include)
+    if not effects:  # checked all the same: its terms and layouts are reported where wrong
+        return f"{path}: no effect here; a library of terms and layouts for effects to import\n"
     require_match(variant_filter, effects)
     for effect in effects:
         shown = compile_effect(effect, ["wgsl"], variant_filter).variants if variant_filter else []

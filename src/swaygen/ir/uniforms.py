@@ -138,6 +138,18 @@ def declare_uniforms(
                 default, rng = _param_values(decl, ty, exprs)
             except Abort:
                 continue
+            if rng is None and decl.name == "alpha_cutoff":
+                # the built-in's range stays unless the effect gives its own: a cutoff above 1
+                # discards every fragment, below 0 none
+                rng = (0.0, 1.0)
+                if not 0.0 <= float(default) <= 1.0:
+                    report.err(
+                        f"`alpha_cutoff` = {format_value(default)} is outside its range [0, 1]",
+                        decl.span,
+                        "above 1 every fragment is discarded, below 0 none; to allow it anyway, "
+                        "give the param a range of its own (`in [LO, HI]`)",
+                    )
+                    continue
         axis = decl.type.array_axis
         if not _semantic_ok(decl, ty, axis, exprs):
             continue
