@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from dataclasses import replace
 
 TOP_KEYWORDS = ("import", "term", "layout", "effect")
 STATEMENT_KEYWORDS = ("layout", "channel", "param", "input", "variants", "let", "displace")
@@ -128,12 +129,43 @@ def _statement_errors(text: str, code: str, a: int, b: int, parse_one) -> list:
             masked = blank(text, keep) + "}"  # the effect's own unclosed brace is reported once
         error = parse_one(masked)
         if error is not None:
-            errors.append(error)
+            errors.append(_within(error, text, code, s, e, close is None))
+    errors = [x for x in errors if x is not None]
     if close is None:
         whole = parse_one(blank(text, [(a, b)]))
         if whole is not None:
             errors.append(whole)
     return errors
+
+
+def _within(error, text: str, code: str, s: int, e: int, synthetic: bool):
+    """A statement's error found past its end: the parser reached the effect's `}` (or, for an
+    unclosed effect, the `}` recovery added, which is no character of the file) still inside
+    the statement. The first is reported where the statement stops, as its own end; the
+    second is the unclosed brace's, reported once by the whole effect: dropped."""
+    span = getattr(error, "span", None)
+    if span is None:
+        return error
+    starts = [0] + [i + 1 for i, c in enumerate(text) if c == "\n"]
+    at = starts[min(span.line, len(starts)) - 1] + span.column - 1
+    if at < e:
+        return error
+    if synthetic:
+        return None
+    last = len(code[s:e].rstrip()) + s  # just after the statement's last character
+    line = text.count("\n", 0, last) + 1
+    col = last - (text.rfind("\n", 0, last) + 1) + 1
+    word = _WORD.match(code, s)
+    what = f"`{word.group()}`" if word else "statement"
+    expected = error.message.split(", expected ", 1)
+    message = f"unexpected end of this {what}" + (
+        f", expected {expected[1]}" if len(expected) == 2 else ""
+    )
+    return replace(
+        error,
+        message=message,
+        span=replace(span, line=line, column=col, end_line=line, end_column=col + 1),
+    )
 
 
 def _matching(code: str, open_at: int, end: int) -> int | None:
