@@ -141,11 +141,17 @@ def typed_expr(draw, n: int, depth: int = 0) -> str:
     return draw(st.sampled_from(LEAVES[n]))
 
 
+# a players' sum first in the chain: reading the slots, or invariant across them (a constant,
+# or the same value each time: written out, its partial sums fold, which once crashed the
+# printer there)
+SUM_BODIES = ["p[i].xyz * w", "vec3(w)", "vec3(1.0)", "p[i].xyz * w + vec3(2.0)"]
+
+
 @settings(
     max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
-@given(typed_expr(3), typed_expr(1))
-def test_whatever_the_checker_accepts_the_validators_accept(tmp_path_factory, body, weight):
+@given(typed_expr(3), typed_expr(1), st.sampled_from(SUM_BODIES))
+def test_whatever_the_checker_accepts_the_validators_accept(tmp_path_factory, body, weight, each):
     from swaygen.build import validation_jobs
     from swaygen.validate import validate_jobs
 
@@ -154,9 +160,9 @@ def test_whatever_the_checker_accepts_the_validators_accept(tmp_path_factory, bo
       param k: float = 0.5 in [0, 1]
       input t: float @time
       input p: vec4[players] @player_position
-      variants {{ alpha: discard  players: 1, 3 }}
+      variants {{ alpha: discard  players: 1, 3, 4 }}
       let w = {weight};
-      displace = {body} * 0.1 + sum i in players {{ p[i].xyz * w }}
+      displace = sum i in players {{ {each} }} + {body} * 0.1 + sum i in players {{ p[i].xyz * w }}
     }}
     """
     tmp = tmp_path_factory.mktemp("typed")

@@ -78,6 +78,28 @@ def test_sum_over_players_adds_every_element_and_writes_constant_sizes_out():
     assert "for (int" not in p3 and p3.count(" += pos[") == 3 and "pos[2].xyz" in p3
 
 
+def test_a_sum_whose_body_is_a_constant_prints_on_every_target():
+    """Written out, its partial sums fold to constants: the printer took a folded partial sum
+    for a link of the chain and crashed (an internal error, exit 3) on every target."""
+    from swaygen.targets import REGISTRY
+
+    src = """
+    effect e {
+      variants { players: 1, 4, 9 }
+      input pos: vec4[players] @player_position
+      displace = sum i in players { vec3(1.0) } + sum i in players { pos[i].xyz * 0.5 + 1.0 }
+    }
+    """
+    (ce,) = compile_file("t.sway", targets=[t.name for t in REGISTRY], text=src)
+    eff = _one(src)
+    pos = np.zeros((9, 4))
+    for cv in ce.variants:
+        n = int(cv.name.rsplit("_p", 1)[1])
+        np.testing.assert_allclose(_eval(eff, cv.name, pos=pos[:n])[0], [2.0 * n] * 3)
+    p4 = next(cv for cv in ce.variants if cv.name == "e_discard_p4")
+    assert "vec3(4.0)" in p4.files["glsl300es"]["vertex"][1]
+
+
 def test_variants_are_the_product_of_axes_and_default_to_both_alpha_modes():
     eff = _one("effect e { variants { players: 1, 2  shots: 1, 4 } displace = vec3(0) }")
     names = [v.name for v in eff.variants()]

@@ -175,6 +175,10 @@ def ordered_sums(
     return frozenset(chains)
 
 
+def _is_add(node: Node) -> bool:
+    return node.op == "binop" and node.value == "+"
+
+
 def _chain_link(node: Node) -> bool:
     """`a + b` with both operands of the node's own type (`acc += b` needs no conversion)."""
     return (
@@ -258,7 +262,7 @@ class _Emitter:
             return self.names[id(node)], PREC_ATOM
         if node.op == "sum":
             return (yield from self.sum(node)), PREC_ATOM
-        if id(node) in self.sums:
+        if id(node) in self.sums and _is_add(node):
             return (yield from self.written_out_sum(node)), PREC_ATOM
         text, prec = yield from self.render(node)
         if node.op in _LEAVES or (node.op == "swizzle" and node.args[0].op in _LEAVES):
@@ -331,7 +335,8 @@ class _Emitter:
         first = node
         # A link used elsewhere too is a term of its own (its own accumulator, named): taken
         # into this one, it would be computed again, unnamed, at its other uses.
-        while id(first) in self.sums and id(first) not in self.names:
+        # (a written-out sum of constants folds: its partial sums can be constants, ending it)
+        while id(first) in self.sums and id(first) not in self.names and _is_add(first):
             terms.append(first.args[1])
             first = first.args[0]
             if self.uses.get(id(first), 0) > 1:
@@ -393,8 +398,10 @@ ORIGIN_MARK = "// from "
 
 def origin(node: Node) -> str:
     """A trailing comment naming the source location a statement came from; validators'
-    messages about this line are mapped back to the .sway source through it."""
-    if node.span is None:
+    messages about this line are mapped back to the .sway source through it. None for a
+    constant: constants are interned, so its span is wherever the value was first written
+    (a default, another term's literal), not where this statement's comes from."""
+    if node.span is None or node.op == "const":
         return ""
     return f"  {ORIGIN_MARK}{_posix(node.span.path)}:{node.span.line}:{node.span.column}"
 
