@@ -176,10 +176,11 @@ DIAGNOSTICS = [
                                    ^^""",
     ),
     (
-        "effect e { displace = (world + \n}",
-        """t.sway:2:1: error: unexpected `}`, expected `(`, `+`, `-`, a name, a number or an integer
-   2 | }
-       ^""",
+        "effect e { displace = (world +\n}",
+        # where the statement stops, not at the effect's `}` on the next line
+        """t.sway:1:31: error: unexpected end of this `displace`, expected `(`, `+`, `-`, a name, a number or an integer
+   1 | effect e { displace = (world +
+                                     ^""",
     ),
 ]
 
