@@ -34,6 +34,8 @@ from swaygen.ir.names import CASE_HINT
 from swaygen.targets import TARGET_NAMES, normalize_targets
 
 if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
+    from collections.abc import Callable
+
     from swaygen.compiler import CompiledEffect
     from swaygen.front.loader import Program
     from swaygen.ir.effect import EffectIR
@@ -172,10 +174,12 @@ def build(
     use_cache: bool = True,
     include: list[Path] | None = None,
     shard: tuple[int, int] | None = None,
+    waiting: Callable[[], None] | None = None,
 ) -> BuildResult:
     """Compile and write every effect (see `_build`) while holding a lock on the output folder:
     a second build of the same folder (a file watcher's and a manual one) waits for the first
-    instead of taking its staged files for a killed build's leftovers. The lock is an advisory
+    instead of taking its staged files for a killed build's leftovers (calling `waiting` first,
+    if given, when it must wait). The lock is an advisory
     flock, which the kernel releases when a build dies: a kill never leaves it held.
     A build that writes makes the folder first, so that every build of it locks that folder:
     one locking the parent while another, which made the folder meanwhile, locks the folder
@@ -186,7 +190,7 @@ def build(
             Path(out_dir).mkdir(parents=True)
             made = True
     try:
-        with folder_lock(out_dir):
+        with folder_lock(out_dir, waiting):
             return _build(
                 sources, out_dir, targets, variant_filter, check, use_cache, include, shard
             )

@@ -432,6 +432,9 @@ def build(
         use_cache=not no_cache,
         include=list(include),
         shard=shard,
+        waiting=lambda: err.print(
+            f"waiting for another build of {shown_path(Path(out_dir))} to finish", markup=False
+        ),
     )
     depfile_error = _write_depfile(depfile, result)
     if list_only:  # for build systems: the outputs, nothing else on stdout

@@ -414,12 +414,13 @@ def clean_leftovers(
 
 
 @contextlib.contextmanager
-def folder_lock(out_dir: Path | str) -> Iterator[bool]:
+def folder_lock(out_dir: Path | str, waiting: Callable[[], None] | None = None) -> Iterator[bool]:
     """An exclusive flock on the output folder itself (or, before the first build made it, on
     its nearest existing parent): no lock file, so a failed build writes nothing. A build holds
     it from start to end (`build.build`), and so does a save of validation results into its
     cache (`BuildCache.save_merged`). Yields whether the lock is held: False where there is no
-    flock (not POSIX) or the folder cannot be opened."""
+    flock (not POSIX) or the folder cannot be opened. `waiting` is called once, before waiting,
+    when another process holds the lock (so that a build can say why it does nothing)."""
     try:
         import fcntl
     except ImportError:  # not POSIX: builds of one folder must not overlap
@@ -434,7 +435,12 @@ def folder_lock(out_dir: Path | str) -> Iterator[bool]:
         yield False  # an unusable folder: the build reports why it cannot write
         return
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            if waiting is not None:
+                waiting()
+            fcntl.flock(fd, fcntl.LOCK_EX)
         yield True
     finally:
         os.close(fd)  # releases the lock
