@@ -72,6 +72,19 @@ BROKEN = {
 }
 
 
+# ---- the command line ----
+
+
+def test_check_and_list_do_not_go_together(fx):
+    result = _build("fx", "-o", "out", "--check", "--list")
+    assert result.exit_code == 2
+    assert result.stderr.splitlines()[-1] == (
+        "Error: --check and --list do not go together: --check compares OUT with a build, "
+        "--list prints what a build would write"
+    )
+    assert result.stdout == ""
+
+
 def test_a_build_that_must_wait_for_the_lock_says_so(fx):
     fd = os.open(fx / "out", os.O_RDONLY)
     fcntl.flock(fd, fcntl.LOCK_EX)  # another build of out/, as far as flock can tell
@@ -94,3 +107,19 @@ def test_a_build_that_must_wait_for_the_lock_says_so(fx):
     assert result.stderr.splitlines() == ["waiting for another build of out to finish"]
     # and without another build, no word
     assert _build("fx", "-o", "out", "--no-validate").stderr == ""
+
+
+def test_the_summary_of_a_named_source_that_fails_does_not_claim_success(fx):
+    grass = fx / "fx" / "grass.sway"
+    grass.write_text(grass.read_text().replace("effect grass", "efect grass"))
+    check = _build("fx/grass.sway", "-o", "out", "--check")
+    assert check.exit_code == 2
+    assert check.stdout.splitlines()[0] == (
+        "out: 1 source(s) failed and were not checked (2 files checked)"
+    )
+    result = _build("fx/grass.sway", "-o", "out", "--no-validate")
+    assert result.exit_code == 2
+    assert result.stdout.startswith(
+        "1 source(s) failed; built 0 effect(s), 0 variant(s), 2 file(s) (0 written, "
+        "2 unchanged, 0 removed) in "
+    )

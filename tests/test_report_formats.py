@@ -318,7 +318,8 @@ def test_format_output_writes_the_document_to_a_file_and_keeps_stdout(tmp_path, 
     report = tmp_path / "swaygen.sarif"
     result = _bad("bad_swizzle.sway", tmp_path, "--format", "sarif", "--format-output", str(report))
     assert result.exit_code == 2
-    assert result.stdout.startswith("built 0 effect(s)")  # the human output stays on stdout
+    # the human output stays on stdout
+    assert result.stdout.startswith("1 source(s) failed; built 0 effect(s)")
     (run,) = json.loads(report.read_text("utf-8"))["runs"]
     assert [
         r["locations"][0]["physicalLocation"]["region"]["startColumn"] for r in run["results"]

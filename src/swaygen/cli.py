@@ -347,13 +347,15 @@ def main() -> None:
 @click.option(
     "--check",
     is_flag=True,
-    help="Write nothing; exit 1 if OUT is stale (a build would change, add or remove files).",
+    help="Write nothing; exit 1 if OUT is stale (a build would change, add or remove files), "
+    "2 if a source fails (it cannot be checked).",
 )
 @click.option(
     "--list",
     "list_only",
     is_flag=True,
-    help="Write nothing; print every file a build would write (one path a line) and exit.",
+    help="Write nothing; print every file a build would write (one path a line) and exit. "
+    "Not with --check.",
 )
 @click.option(
     "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
@@ -406,6 +408,11 @@ def build(
         raise click.UsageError("--list prints the file list on stdout: give --format-output FILE")
     if depfile is not None and check:
         raise click.UsageError("--depfile does not go with --check, which writes nothing")
+    if check and list_only:
+        raise click.UsageError(
+            "--check and --list do not go together: --check compares OUT with a build, "
+            "--list prints what a build would write"
+        )
     _start_report(report_format, report_file)
     will_validate = not (no_validate or check or list_only)
     if will_validate:
@@ -456,9 +463,12 @@ def build(
             out.print(f"stale: {shown_path(path)}", markup=False)
             if report is not None:  # for CI, a stale file is an error in that file
                 report.add(Diagnostic(_STALE, emitted=FileLine(shown_path(path))))
-        verdict = f"{len(result.stale)} stale" if result.stale else "up to date"
+        # "up to date" only when every source could be compiled and compared
+        verdict = [f"{len(result.stale)} stale"] if result.stale else []
+        if result.failures:
+            verdict.append(f"{len(result.failures)} source(s) failed and were not checked")
         out.print(
-            f"{shown_path(out_dir)}: {verdict} "
+            f"{shown_path(out_dir)}: {', '.join(verdict) or 'up to date'} "
             f"({result.file_count + len(result.stale)} files checked)",
             markup=False,
         )
@@ -467,9 +477,11 @@ def build(
         cached = (
             f", {len(result.cached_sources)} source(s) unchanged" if result.cached_sources else ""
         )
+        # a failed source's files are kept as they were: they count as unchanged, not built
+        failed = f"{len(result.failures)} source(s) failed; " if result.failures else ""
         out.print(
-            f"built {len(result.manifests)} effect(s), {result.variant_count} variant(s), "
-            f"{result.file_count} file(s) ({len(result.written)} written, "
+            f"{failed}built {len(result.manifests)} effect(s), {result.variant_count} "
+            f"variant(s), {result.file_count} file(s) ({len(result.written)} written, "
             f"{len(result.unchanged)} unchanged, {len(result.removed)} removed{cached}) "
             f"in {result.codegen_seconds + result.write_seconds:.2f} s"
         )
