@@ -5,6 +5,7 @@ at least parsed, a named folder is the complete set of effect sources under it (
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import threading
 from pathlib import Path
@@ -72,6 +73,142 @@ BROKEN = {
 }
 
 
+@pytest.mark.parametrize("kind", sorted(BROKEN))
+def test_an_effect_file_a_folder_build_cannot_parse_is_an_error(fx, kind):
+    edit, diagnostic = BROKEN[kind]
+    grass = fx / "fx" / "grass.sway"
+    grass.write_text(edit(grass.read_text()))
+    before = _snapshot(fx / "out")
+    named = _build("fx/grass.sway", "-o", "out", "--no-validate")
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == named.exit_code == 2
+    # the same located diagnostic as when the file is named
+    assert result.stderr.splitlines() == named.stderr.splitlines()
+    assert result.stderr.splitlines() == [*diagnostic, "1 source(s) failed: fx/grass.sway"]
+    assert result.stdout.startswith(
+        "1 source(s) failed; built 1 effect(s), 4 variant(s), 35 file(s) (0 written, "
+        "35 unchanged, 0 removed, 1 source(s) unchanged) in "
+    )
+    assert _snapshot(fx / "out") == before  # grass's previous output is left as it was
+    check = _build("fx", "-o", "out", "--check")
+    assert check.exit_code == 2
+    assert check.stdout.splitlines()[0] == (
+        "out: 1 source(s) failed and were not checked (35 files checked)"
+    )
+    listed = _build("fx", "-o", "out", "--list")
+    assert listed.exit_code == 2
+    assert listed.stderr.splitlines()[0] == diagnostic[0]
+    assert "out/moss/manifest.json" in listed.stdout.splitlines()
+
+
+def test_a_folder_whose_only_effect_is_broken_says_why_not_nothing_to_build(fx):
+    (fx / "fx" / "moss.sway").unlink()
+    grass = fx / "fx" / "grass.sway"
+    grass.write_text(grass.read_text().replace("effect grass", "efect grass"))
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 2
+    assert result.stderr.splitlines()[0] == BROKEN["mistyped"][1][0]
+    assert "nothing to build" not in result.output
+    assert (fx / "out" / "grass" / "manifest.json").is_file()  # kept: its source failed
+
+
+def test_a_library_nothing_imports_is_one_warning_and_an_imported_one_none(fx):
+    (fx / "fx" / "lib.sway").write_text(LIB)
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 0, result.output
+    assert result.stderr.splitlines() == [
+        "warning: fx/lib.sway defines no effect and no source of this build imports it: "
+        "nothing was built from it"
+    ]
+    grass = fx / "fx" / "grass.sway"
+    grass.write_text('import "lib.sway"\n' + grass.read_text().replace("vec3(0, 1, 0)", "up(1)"))
+    for _ in range(2):  # compiled, then fresh in the cache (its deps name the library)
+        result = _build("fx", "-o", "out", "--no-validate")
+        assert result.exit_code == 0, result.output
+        assert result.stderr == ""
+    assert "2 source(s) unchanged" in result.stdout
+
+
+def test_a_broken_library_is_reported_once_whoever_imports_it(fx):
+    (fx / "fx" / "lib.sway").write_text("term up(k: float) -> vec3 { vec3(0, k, 0 }\n")
+    result = _build("fx", "-o", "out", "--no-validate")  # nothing imports it: parsed alone
+    assert result.exit_code == 2
+    assert result.stderr.splitlines()[0].startswith("fx/lib.sway:1:")
+    assert result.stderr.splitlines()[-1] == "1 source(s) failed: fx/lib.sway"
+    grass = fx / "fx" / "grass.sway"
+    grass.write_text('import "lib.sway"\n' + grass.read_text())
+    result = _build("fx", "-o", "out", "--no-validate")  # grass imports it: grass fails
+    assert result.exit_code == 2
+    assert [line for line in result.stderr.splitlines() if ": error:" in line] == [
+        result.stderr.splitlines()[0]
+    ]
+    assert result.stderr.splitlines()[-1] == "1 source(s) failed: fx/grass.sway"
+
+
+def test_an_effect_commented_out_in_a_folder_drops_its_output(fx):
+    moss = fx / "fx" / "moss.sway"
+    moss.write_text("".join(f"// {line}\n" for line in moss.read_text().splitlines()))
+    (fx / "out" / "moss" / "moss.meta").write_text("the user's\n")
+    check = _build("fx", "-o", "out", "--check")
+    assert check.exit_code == 1
+    assert "stale: out/moss/moss_blend_p2.wgsl" in check.stdout.splitlines()
+    assert check.stdout.splitlines()[-2] == f"out: 35 stale ({FILES * 2 - 2} files checked)"
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 0, result.output
+    assert "warning: fx/moss.sway defines no effect" in result.stderr
+    assert "(2 written, 33 unchanged, 33 removed, 1 source(s) unchanged)" in result.stdout
+    assert sorted(p.name for p in (fx / "out" / "moss").iterdir()) == ["moss.meta"]
+    driver = (fx / "out" / "swaygen-unity" / "SwaygenDriver.cs").read_text()
+    assert "moss" not in driver and "grass" in driver
+
+
+# ---- a named folder is the complete set of effects under it ----
+
+
+def test_a_named_folder_prunes_like_the_default_build(fx, tmp_path):
+    (tmp_path / "spec").mkdir()
+    for name in ("fern", "bush"):
+        (tmp_path / "spec" / f"{name}.sway").write_text(SOURCE.replace("grass", name))
+    assert _build("spec", "--no-validate").exit_code == 0  # out/ now has fx's and spec's
+    (tmp_path / "spec" / "bush.sway").unlink()
+    for args in (["spec", "-o", "out"], []):  # `build spec -o out` is `build`
+        check = _build(*args, "--check")
+        assert check.exit_code == 1, check.output
+        stale = [line for line in check.stdout.splitlines() if line.startswith("stale: ")]
+        assert len(stale) == 35
+        assert "stale: out/bush/manifest.json" in stale
+        assert "stale: out/swaygen-unity/SwaygenDriver.cs" in stale
+        assert check.stdout.splitlines()[-2] == "out: 35 stale (68 files checked)"
+    result = _build("spec", "--no-validate")
+    assert result.exit_code == 0, result.output
+    assert "(2 written, 33 unchanged, 33 removed, 1 source(s) unchanged)" in result.stdout
+    assert not (tmp_path / "out" / "bush").exists()
+    # fx's effects, from another folder, are left alone and stay in the Unity driver
+    assert (tmp_path / "out" / "moss" / "manifest.json").is_file()
+    driver = (tmp_path / "out" / "swaygen-unity" / "SwaygenDriver.cs").read_text()
+    assert all(name in driver for name in ("moss", "grass", "fern")) and "bush" not in driver
+    assert _build("--check").stdout.splitlines()[-2] == "out: up to date (35 files checked)"
+
+
+def test_outputs_of_sources_outside_the_named_folders_are_left_alone(fx, tmp_path):
+    (tmp_path / "fx" / "moss.sway").unlink()  # gone, but not under the folder built
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "fern.sway").write_text(SOURCE.replace("grass", "fern"))
+    assert _build("other", "-o", "out", "--no-validate").exit_code == 0
+    before = _snapshot(tmp_path / "out" / "moss")
+    check = _build("other", "-o", "out", "--check")
+    assert check.exit_code == 0, check.output
+    assert _build("other", "-o", "out", "--no-validate").exit_code == 0
+    assert _snapshot(tmp_path / "out" / "moss") == before
+    # the folder it was under, now without an effect source, removes it
+    (tmp_path / "fx" / "grass.sway").unlink()
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 0, result.output
+    assert not (tmp_path / "out" / "moss").exists() and not (tmp_path / "out" / "grass").exists()
+    assert (tmp_path / "out" / "fern" / "manifest.json").is_file()
+    assert _build("fx", "-o", "out", "--no-validate").exit_code == 2  # now: nothing to build
+
+
 # ---- the command line ----
 
 
@@ -107,6 +244,18 @@ def test_a_build_that_must_wait_for_the_lock_says_so(fx):
     assert result.stderr.splitlines() == ["waiting for another build of out to finish"]
     # and without another build, no word
     assert _build("fx", "-o", "out", "--no-validate").stderr == ""
+
+
+def test_the_manifest_of_a_user_folder_is_not_read_for_the_unity_driver(fx):
+    notes = fx / "out" / "notes"
+    notes.mkdir()
+    (notes / "manifest.json").write_text(json.dumps({"mine": True}))
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 0, result.output
+    assert result.stdout.startswith(
+        "built 2 effect(s), 8 variant(s), 68 file(s) (0 written, 68 unchanged, 0 removed, "
+        "2 source(s) unchanged) in "
+    )
 
 
 def test_the_summary_of_a_named_source_that_fails_does_not_claim_success(fx):

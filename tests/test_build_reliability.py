@@ -136,17 +136,24 @@ def test_a_build_from_another_folder_does_not_decide_ownership(project, monkeypa
     assert (project / "out" / "grass" / "manifest.json").is_file()
     manifest = json.loads((project / "out" / "extra" / "manifest.json").read_text())
     assert manifest["owner"] == "../tools/fx2/extra.sway"
-    # ... and the output of a source that is really gone is removed, from any folder
+    # ... and the output of a source that is really gone is removed by a build of the folder
+    # it was under (from any working folder), and by no other build
     (tools / "fx2" / "extra.sway").unlink()
     monkeypatch.chdir(tools)
     assert (
         CliRunner().invoke(main, ["build", "../spec", "-o", "../out", "--no-validate"]).exit_code
         == 0
     )
-    assert (project / "out" / "extra").exists()  # a build of named sources never prunes
+    assert (project / "out" / "extra").exists()  # not under spec/
     monkeypatch.chdir(project)
     assert CliRunner().invoke(main, ["build", "--no-validate"]).exit_code == 0
+    assert (project / "out" / "extra").exists()  # the default build is `build spec`
+    monkeypatch.chdir(tools)
+    assert (
+        CliRunner().invoke(main, ["build", "fx2", "-o", "../out", "--no-validate"]).exit_code == 0
+    )
     assert not (project / "out" / "extra").exists()
+    assert (project / "out" / "grass" / "manifest.json").is_file()
 
 
 def test_another_source_cannot_take_over_a_folder_built_from_elsewhere(project):

@@ -86,38 +86,53 @@ class BuildResult:
 _EFFECT_DEF = re.compile(r"^\s*effect\s+[A-Za-z_]", re.M)
 
 
-def discover_sources(paths: list[Path] | None) -> list[Path]:
+@dataclass
+class Found:
+    """What `find_sources` found: the effect sources to build, the library files (in a named
+    folder, with no `effect` keyword: they are parsed by the build, not compiled) and the
+    folders that were named (the default `spec/` included)."""
+
+    sources: list[Path]
+    libraries: list[Path]
+    folders: list[Path]
+
+
+def find_sources(paths: list[Path] | None) -> Found:
     """Explicit files as given; directories (default `spec/`) searched for *.sway, sorted.
-    In a directory, files that define no effect are libraries and are skipped. A link that
-    cannot be followed (a symlink loop) is kept: the build reports it as that source's error.
-    Raises SwayError when there is nothing to build."""
-    out: list[Path] = []
+    In a directory, a file with no `effect` keyword (a cheap test: no parse) is a library. A
+    link that cannot be followed (a symlink loop) is kept as a source: the build reports it as
+    that source's error. Raises SwayError for a path that does not exist."""
+    found = Found([], [], [])
     seen: set[str] = set()
-    libraries = 0
     for p in paths or [DEFAULT_SPEC_DIR]:
         if p.is_dir():
-            found = []
-            for f in sorted(p.rglob("*.sway")):
-                if _is_library(f):
-                    libraries += 1
-                else:
-                    found.append(f)
+            found.folders.append(p)
+            files = sorted(p.rglob("*.sway"))
         elif p.exists() or p.is_symlink():
-            found = [p]
+            files = [p]
         else:
             raise SwayError([Diagnostic(f"no such file or directory: {p}")])
-        for f in found:
+        for f in files:
             key = os.path.realpath(f)  # the same file named twice is built once
-            if key not in seen:
-                seen.add(key)
-                out.append(f)
-    if not out:
-        where = ", ".join(str(p) for p in paths or [DEFAULT_SPEC_DIR])
-        libs = f" ({libraries} library file(s) that define no effect)" if libraries else ""
-        raise SwayError(
-            [Diagnostic(f"nothing to build: no effect source (.sway) in {where}{libs}")]
-        )
-    return out
+            if key in seen:
+                continue
+            seen.add(key)
+            (found.libraries if f is not p and _is_library(f) else found.sources).append(f)
+    return found
+
+
+def discover_sources(paths: list[Path] | None) -> list[Path]:
+    """The effect sources `find_sources` finds. Raises SwayError when there is none."""
+    found = find_sources(paths)
+    if not found.sources:
+        raise _nothing_to_build(paths, len(found.libraries))
+    return found.sources
+
+
+def _nothing_to_build(paths: list[Path] | None, libraries: int) -> SwayError:
+    where = ", ".join(str(p) for p in paths or [DEFAULT_SPEC_DIR])
+    libs = f" ({libraries} library file(s) that define no effect)" if libraries else ""
+    return SwayError([Diagnostic(f"nothing to build: no effect source (.sway) in {where}{libs}")])
 
 
 def _is_library(path: Path) -> bool:
@@ -128,6 +143,56 @@ def _is_library(path: Path) -> bool:
         return False  # let the build report it
     # comments blanked as the lexer blanks them (a `//` inside a doc string is not one)
     return bool(text.strip()) and not _EFFECT_DEF.search(lexer_text(text).text)
+
+
+def _check_libraries(
+    libraries: list[Path],
+    used: set[str],
+    roots: tuple[Path, ...],
+    out_dir: Path,
+    result: BuildResult,
+) -> set[str]:
+    """Parse (with its imports) every library file no source of this build read (`used`: real
+    paths), so that a broken file in a named folder is an error as it is when named (an effect
+    whose `effect` keyword is mistyped looks like a library to `find_sources`), and warn, one
+    line each, of those that parse but that nothing imports. A library a source read was parsed
+    by that source's build (or is unchanged since). Returns the source ids of the libraries
+    that parsed: they define no effect, so output they owned as an effect source is dropped."""
+    parsed: set[str] = set()
+    unused: list[Path] = []
+    reported: set[str] = set()  # one error per broken file, however many libraries import it
+    for lib in libraries:
+        real = os.path.realpath(lib)
+        if real in used:
+            parsed.add(source_id(lib, out_dir))
+            continue
+        from swaygen.front.loader import load_program  # only a build with an unused library
+
+        try:
+            program = load_program(lib, roots=roots)
+        except SwayError as exc:
+            span = exc.diagnostics[0].span if exc.diagnostics else None
+            where = os.path.realpath(span.path) if span is not None else real
+            if where not in reported:
+                reported.add(where)
+                result.failures.append(SourceFailure(lib.as_posix(), exc))
+            continue
+        used.update(os.path.realpath(r) for r in program.reached if os.path.realpath(r) != real)
+        parsed.add(source_id(lib, out_dir))
+        unused.append(lib)
+    for lib in unused:
+        if os.path.realpath(lib) not in used:  # not even imported by another unused library
+            result.notes.append(
+                f"{lib.as_posix()} defines no effect and no source of this build imports it: "
+                "nothing was built from it"
+            )
+    return parsed
+
+
+def _read_paths(deps: object) -> set[str]:
+    """The real paths of the files a source read (its cache `deps` or its diagnostics'
+    `sources`), shipped libraries (`<std>`) left out."""
+    return {os.path.realpath(d) for d in deps if not str(d).startswith("<")}
 
 
 def source_id(source: Path, out_dir: Path) -> str:
@@ -230,24 +295,32 @@ def _build(
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise SwayError([Diagnostic(f"output folder {out_dir} exists and is not a folder")])
-    found = discover_sources(sources)
-    cache = BuildCache.load(out_dir) if use_cache else BuildCache(out_dir)
+    found = find_sources(sources)
+    roots = project_roots(sources or [DEFAULT_SPEC_DIR], include or [])
     result = BuildResult()
+    full = variant_filter is None and set(targets) == set(TARGET_NAMES)
+    on_disk = _Manifests()  # the manifests several phases below read: parsed once
+    libraries: set[str] | None = None  # the source ids of the libraries that parsed
+    if not found.sources:  # a broken effect file looks like a library: say so, not "nothing"
+        libraries = _check_libraries(found.libraries, set(), roots, out_dir, result)
+        if result.failures:
+            return result
+        # a folder whose last effect source is gone still has its output to remove
+        if not (full and shard is None and _owns_output(out_dir, found.folders, on_disk)):
+            raise _nothing_to_build(sources, len(found.libraries))
+    cache = BuildCache.load(out_dir) if use_cache else BuildCache(out_dir)
     if cache.problem:
         result.notes.append(
             f"ignoring {_shown(cache.path)} ({cache.problem}): rebuilding every source"
         )
-    roots = project_roots(sources or [DEFAULT_SPEC_DIR], include or [])
     # sorted: imports may read any root, so the order in which folders were named does not
     # matter, and one source built alone with `-I` for the others' folders (the CMake module's
     # per-source steps) shares its cache entries with a build of them all
     key = BuildCache.source_key(targets, variant_filter, sorted(str(r) for r in roots))
-    full = variant_filter is None and set(targets) == set(TARGET_NAMES)
     # A shard writes exactly its part: its manifests list its variants, not a merge with the
     # folder's previous ones. Its cache entries never pass for a full build's.
     whole = full or shard is not None
     record_key = key if shard is None else sha256(f"{key} shard {shard[0]}/{shard[1]}".encode())
-    on_disk = _Manifests()  # the manifests several phases below read: parsed once
     t1 = time.perf_counter()
     try:
         _clean_leftovers(out_dir, cache, result, check, on_disk)
@@ -262,9 +335,9 @@ def _build(
     shown: dict[str, str] = {}
     if shard is not None:  # every source is checked before any is compiled: see shard.py
         result.shard, plans, shown = _compile_shard(
-            found, out_dir, targets, variant_filter, roots, shard, result
+            found.sources, out_dir, targets, variant_filter, roots, shard, result
         )
-    for src in found if shard is None else []:
+    for src in found.sources if shard is None else []:
         ident = source_id(src, out_dir)
         shown[ident] = src.as_posix()
         entry = None if check else cache.fresh(ident, key)
@@ -278,10 +351,21 @@ def _build(
             result.failures.append(SourceFailure(src.as_posix(), exc))
         result.codegen_seconds += time.perf_counter() - t0
 
+    # the library files of named folders: each is read by a source, or parsed now
+    if libraries is None and found.libraries:
+        used = set()
+        for _ident, entry, compiled in plans:
+            used |= _read_paths(entry["deps"] if entry else compiled[1])
+        for failure in result.failures:
+            used |= _read_paths(failure.error.sources)
+        libraries = _check_libraries(found.libraries, used, roots, out_dir, result)
+    libraries = libraries or set()
+
     # 2. effect names name output folders: unchanged sources keep theirs, and a folder another
     # existing source wrote (not part of this build) is not taken over
-    # (a source of this build that failed keeps its folders: it cannot say what it defines now)
-    in_build = {ident for ident, _e, _c in plans}
+    # (a source of this build that failed keeps its folders: it cannot say what it defines now;
+    # a library defines none: a folder it wrote as an effect source is free)
+    in_build = {ident for ident, _e, _c in plans} | libraries
     owner: dict[str, str] = {}
     for ident, entry, _ in plans:
         for effect in entry["effects"] if entry else []:
@@ -328,15 +412,19 @@ def _build(
 
         compiled_effects = [ce.effect for _i, _e, c in plans if c is not None for ce in c[0]]
         raise SwayError([no_match(variant_filter, compiled_effects)])
-    if full and not sources and shard is None:
-        built = {ident for ident, _e, _c in writable}
+    pruned: set[str] = set()
+    if full and found.folders and shard is None:
+        # a named folder is the complete set of effect sources under it (see `_prune_...`)
+        built = {ident for ident, _e, _c in writable} | libraries
         try:
-            _prune_removed_effects(out_dir, cache, owner, built, result, check, on_disk)
+            pruned = _prune_removed_effects(
+                out_dir, cache, owner, built, found.folders, result, check, on_disk
+            )
         except OSError as exc:
             result.notes.append(f"could not remove old output: {_write_message(exc, out_dir)}")
     try:
         if shard is None:  # a shard's manifests are partial: merge writes these
-            write_engine_files(out_dir, result, full and not sources, check, cache)
+            write_engine_files(out_dir, result, False, check, cache, on_disk, pruned)
     except OSError as exc:
         result.failures.append(SourceFailure(ENGINE_FOLDER, _cannot_write(exc, out_dir)))
     except SwayError as exc:  # a manifest already in out/ that cannot be read
@@ -766,17 +854,22 @@ def _prune_removed_effects(
     cache: BuildCache,
     owner: dict[str, str],
     built: set[str],
+    folders: list[Path],
     result: BuildResult,
     check: bool,
     on_disk: _Manifests,
-) -> None:
-    """Remove the output of effects whose source is gone, or was built and no longer defines
-    them: only the files swaygen wrote there (a user's files stay, and so does the folder then).
-    Output of a source that failed, or was not part of this build, stays. The owner is the
-    manifest's `owner` (a path from the output folder, so the working directory does not
-    matter); for a manifest written before owners were recorded, the cache's record."""
+) -> set[str]:
+    """Remove the output of effects whose source was under one of the named `folders` and is
+    gone, or was built and no longer defines them: only the files swaygen wrote there (a user's
+    files stay, and so does the folder then). Output of a source that failed, or whose source
+    is outside those folders, stays. The owner is the manifest's `owner` (a path from the
+    output folder, so the working directory does not matter); for a manifest written before
+    owners were recorded, the cache's record. Returns the names of the effect folders whose
+    output is removed (with `check`: would be)."""
+    pruned: set[str] = set()
     if not out_dir.is_dir():
-        return
+        return pruned
+    scope = _scope(folders)
     recorded = {e: ident for ident, entry in cache.sources.items() for e in entry["effects"]}
     for folder in sorted(p for p in out_dir.iterdir() if p.is_dir() and not p.is_symlink()):
         if folder.name.startswith(".") or folder.name == ENGINE_FOLDER:
@@ -786,10 +879,14 @@ def _prune_removed_effects(
         )
         if ident is None:
             continue  # not ours, or no record of whose
-        gone = not os.path.lexists(source_of(ident, out_dir))
+        src = source_of(ident, out_dir)
+        if not _in_scope(src, scope):
+            continue  # another folder's, or a named file's
+        gone = not os.path.lexists(src)
         dropped = ident in built and owner.get(folder.name) != ident
         if not (gone or dropped):
             continue
+        pruned.add(folder.name)
         owned = _owned_files(folder, cache, on_disk)
         if check:
             result.stale.extend(plan_folder(folder, {}, owned).removed)
@@ -800,6 +897,29 @@ def _prune_removed_effects(
             folder.rmdir()  # only if nothing of the user's is left in it
         if gone:
             cache.forget(ident)
+    return pruned
+
+
+def _scope(folders: list[Path]) -> list[str]:
+    """The named folders as `_in_scope` compares them: lexically, as `source_id` makes owners
+    (a source found under a named folder has an owner under it)."""
+    return [os.path.join(os.path.normpath(os.path.abspath(f)), "") for f in folders]
+
+
+def _in_scope(source: Path, scope: list[str]) -> bool:
+    return any(str(source).startswith(folder) for folder in scope)
+
+
+def _owns_output(out_dir: Path, folders: list[Path], on_disk: _Manifests) -> bool:
+    """Whether an effect folder in out_dir was written by a source under one of `folders`."""
+    if not folders or not out_dir.is_dir():
+        return False
+    scope = _scope(folders)
+    for folder in out_dir.iterdir():
+        ident = _folder_owner(folder, on_disk)
+        if ident is not None and _in_scope(source_of(ident, out_dir), scope):
+            return True
+    return False
 
 
 # Files for a whole Unity project (the C# driver and ShaderGUI), from every effect's manifest.
@@ -808,16 +928,24 @@ ENGINE_FOLDER = "swaygen-unity"
 
 
 def write_engine_files(
-    out_dir: Path, result: BuildResult, complete: bool, check: bool, cache: BuildCache
+    out_dir: Path,
+    result: BuildResult,
+    complete: bool,
+    check: bool,
+    cache: BuildCache,
+    on_disk: _Manifests | None = None,
+    pruned: set[str] = frozenset(),
 ) -> None:
     """The Unity driver and ShaderGUI, for every effect with a Unity shader under out_dir:
-    this build's manifests, plus (for a partial build) those of effects already there. When
-    the manifests and swaygen are those the files on disk were made from, they are not made
-    again (a no-change build then imports no template engine)."""
+    this build's manifests, plus (unless `complete`) those of the other effect folders there
+    (of sources outside this build, or that failed), except the `pruned` ones (a --check
+    build has not removed them). When the manifests and swaygen are those the files on disk
+    were made from, they are not made again (a no-change build then imports no template
+    engine)."""
     manifests = {p: m for p, m in result.manifests}
     if not complete and out_dir.is_dir():
-        for path, m in load_manifests(out_dir):
-            manifests.setdefault(path, m)
+        for path, m in _effect_manifests(out_dir, on_disk or _Manifests(), set(manifests), pruned):
+            manifests[path] = m
     unity = {
         p: m for p, m in sorted(manifests.items()) if {"unity", "urp"} & set(m.get("shaders", {}))
     }
@@ -850,6 +978,30 @@ def write_engine_files(
         cache.engine = {"key": key, "outputs": outputs}
 
 
+def _effect_manifests(
+    out_dir: Path, on_disk: _Manifests, known: set[Path], skip: set[str]
+) -> list[tuple[Path, dict]]:
+    """The swaygen manifests of the effect folders in out_dir (`<effect>/manifest.json`) but
+    the `known` ones (this build's) and those of the folders in `skip`, read through `on_disk`.
+    A manifest swaygen wrote that lacks what the engine files need is an error naming it; one
+    of the user's is not looked at."""
+    found = []
+    for folder in sorted(out_dir.iterdir()):
+        if folder.name.startswith(".") or folder.name in skip or folder.name == ENGINE_FOLDER:
+            continue
+        path = folder / MANIFEST
+        if path in known:
+            continue
+        data = on_disk.read(path)
+        if not manifest_files(data):
+            continue
+        problem = _manifest_problem(data)
+        if problem:
+            raise _unusable(path, problem)
+        found.append((path, data))
+    return found
+
+
 def _engine_key(unity: dict[Path, dict], digests: dict[Path, str]) -> str:
     """What the engine files are made from: swaygen and the manifests' files. A manifest file
     is a function of its content (one JSON dump), so its hash stands for it: this build knows
@@ -874,16 +1026,20 @@ def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:
             raise SwayError([Diagnostic(f"cannot read {_shown(m)}: {reason}")]) from None
         problem = _manifest_problem(data)
         if problem:
-            raise SwayError(
-                [
-                    Diagnostic(
-                        f"{_shown(m)} is not a usable swaygen manifest: {problem}",
-                        hint="rebuild it with `swaygen build`",
-                    )
-                ]
-            )
+            raise _unusable(m, problem)
         found.append((m, data))
     return found
+
+
+def _unusable(manifest: Path, problem: str) -> SwayError:
+    return SwayError(
+        [
+            Diagnostic(
+                f"{_shown(manifest)} is not a usable swaygen manifest: {problem}",
+                hint="rebuild it with `swaygen build`",
+            )
+        ]
+    )
 
 
 def _manifest_problem(data: object) -> str | None:

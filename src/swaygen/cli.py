@@ -399,6 +399,11 @@ def build(
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
 
+    A folder is the complete set of effects under it: every .sway file in it is parsed (one
+    that defines no effect is a library, and a warning when no source imports it), and the
+    output of its sources that are gone, or no longer define an effect, is removed. Output of
+    sources elsewhere is left alone.
+
     Unchanged sources are neither recompiled nor revalidated (content hashes in
     OUT/.swaygen-cache.json); unchanged files keep their modification time.
     """
