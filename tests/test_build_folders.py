@@ -272,3 +272,39 @@ def test_the_summary_of_a_named_source_that_fails_does_not_claim_success(fx):
         "1 source(s) failed; built 0 effect(s), 0 variant(s), 2 file(s) (0 written, "
         "2 unchanged, 0 removed) in "
     )
+
+
+def test_an_unused_library_is_parsed_again_only_when_it_changed(fx, monkeypatch):
+    from swaygen.build import build
+    from swaygen.front import loader
+
+    calls = []
+    real = loader.load_program
+
+    def counted(path, *a, **k):
+        if Path(path).name == "lib.sway":
+            calls.append(path)
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(loader, "load_program", counted)
+    lib = fx / "fx" / "lib.sway"
+    lib.write_text(LIB)
+    warning = (
+        "fx/lib.sway defines no effect and no source of this build imports it: "
+        "nothing was built from it"
+    )
+    for edit, parses in ((None, 1), (None, 0), (LIB.replace("k, 0", "k, 1"), 1), (None, 0)):
+        if edit is not None:
+            lib.write_text(edit)
+        calls.clear()
+        result = build([Path("fx")], "out")
+        assert result.notes == [warning] and not result.failures
+        assert len(calls) == parses  # the cache records a library that parsed
+    calls.clear()
+    assert build([Path("fx")], "out", check=True).notes == [warning]
+    assert len(calls) == 1  # --check trusts no cache
+    lib.write_text(LIB.replace("{ vec3", "{ vec3("))  # broken now: never taken from the cache
+    assert [f.path for f in build([Path("fx")], "out").failures] == ["fx/lib.sway"]
+    lib.unlink()
+    build([Path("fx")], "out")
+    assert json.loads((fx / "out" / ".swaygen-cache.json").read_text()).get("libraries") is None

@@ -151,34 +151,44 @@ def _check_libraries(
     roots: tuple[Path, ...],
     out_dir: Path,
     result: BuildResult,
+    cache: BuildCache | None = None,
+    key: str = "",
 ) -> set[str]:
     """Parse (with its imports) every library file no source of this build read (`used`: real
     paths), so that a broken file in a named folder is an error as it is when named (an effect
     whose `effect` keyword is mistyped looks like a library to `find_sources`), and warn, one
     line each, of those that parse but that nothing imports. A library a source read was parsed
-    by that source's build (or is unchanged since). Returns the source ids of the libraries
-    that parsed: they define no effect, so output they owned as an effect source is dropped."""
+    by that source's build (or is unchanged since). One that parsed is recorded in `cache`
+    (under `key`, with what it read), so that a no-change build does not parse it again (nor
+    import the parser). Returns the source ids of the libraries that parsed: they define no
+    effect, so output they owned as an effect source is dropped."""
     parsed: set[str] = set()
     unused: list[Path] = []
     reported: set[str] = set()  # one error per broken file, however many libraries import it
     for lib in libraries:
         real = os.path.realpath(lib)
+        ident = source_id(lib, out_dir)
         if real in used:
-            parsed.add(source_id(lib, out_dir))
+            parsed.add(ident)
             continue
-        from swaygen.front.loader import load_program  # only a build with an unused library
+        deps = cache.library_fresh(ident, key) if cache is not None else None
+        if deps is None:
+            from swaygen.front.loader import load_program  # only for an unused library
 
-        try:
-            program = load_program(lib, roots=roots)
-        except SwayError as exc:
-            span = exc.diagnostics[0].span if exc.diagnostics else None
-            where = os.path.realpath(span.path) if span is not None else real
-            if where not in reported:
-                reported.add(where)
-                result.failures.append(SourceFailure(lib.as_posix(), exc))
-            continue
-        used.update(os.path.realpath(r) for r in program.reached if os.path.realpath(r) != real)
-        parsed.add(source_id(lib, out_dir))
+            try:
+                program = load_program(lib, roots=roots)
+            except SwayError as exc:
+                span = exc.diagnostics[0].span if exc.diagnostics else None
+                where = os.path.realpath(span.path) if span is not None else real
+                if where not in reported:
+                    reported.add(where)
+                    result.failures.append(SourceFailure(lib.as_posix(), exc))
+                continue
+            deps = _program_deps(program)
+            if cache is not None:
+                cache.record_library(ident, key, deps)
+        used.update(r for r in _read_paths(deps) if r != real)
+        parsed.add(ident)
         unused.append(lib)
     for lib in unused:
         if os.path.realpath(lib) not in used:  # not even imported by another unused library
@@ -358,8 +368,16 @@ def _build(
             used |= _read_paths(entry["deps"] if entry else compiled[1])
         for failure in result.failures:
             used |= _read_paths(failure.error.sources)
-        libraries = _check_libraries(found.libraries, used, roots, out_dir, result)
+        libraries = _check_libraries(  # --check trusts no cache
+            found.libraries, used, roots, out_dir, result, None if check else cache, key
+        )
     libraries = libraries or set()
+    if cache.libraries:  # forget libraries that are gone, or are effect sources now
+        cache.libraries = {
+            ident: entry
+            for ident, entry in cache.libraries.items()
+            if ident not in shown and os.path.lexists(source_of(ident, out_dir))
+        }
 
     # 2. effect names name output folders: unchanged sources keep theirs, and a folder another
     # existing source wrote (not part of this build) is not taken over
@@ -728,6 +746,11 @@ def _compile(
 
     program, effects = loaded or _load(src, roots)
     compiled = compile_program(program, targets, variant_filter, only, effects)
+    return compiled, _program_deps(program)
+
+
+def _program_deps(program: Program) -> dict[str, str]:
+    """The digests of every file a loaded program read, as the cache records them."""
     deps = {}
     for reached, display in program.reached.items():
         dep = str(Path.cwd() / reached)  # absolute, as written: links are followed when read
@@ -735,7 +758,7 @@ def _compile(
     for display, text in program.sources.items():
         if display.startswith("<"):  # a shipped library
             deps[display] = dep_digest(display, text.encode("utf-8"))
-    return compiled, deps
+    return deps
 
 
 def _claim_names(

@@ -9,6 +9,9 @@ Kept in `<out>/.swaygen-cache.json`. Two content-hash tables:
 - per validation job: a hash of the job's target, entry points and file contents plus the
   validators' identity. An unchanged file is not validated twice.
 
+- per library file that no source imports (in a folder a build names): the hashes of it and
+  what it imports, so that an unchanged one is not parsed again (see `build._check_libraries`).
+
 and, for the project-wide engine files (the Unity driver), the hash of the manifests and the
 fingerprint they were made from, and their own hashes: unchanged, they are not made again.
 
@@ -120,6 +123,8 @@ class BuildCache:
         data = data or {}
         self.sources: dict[str, dict] = data.get("sources", {})
         self.validated: dict[str, bool] = data.get("validated", {})
+        libraries = data.get("libraries", {})
+        self.libraries: dict[str, dict] = libraries if _is_library_table(libraries) else {}
         # the project-wide engine files (the Unity driver): their inputs' hash and their hashes
         engine = data.get("engine")
         self.engine: dict = engine if _is_engine_entry(engine) else {}
@@ -155,6 +160,8 @@ class BuildCache:
         data = {"format": FORMAT, "sources": self.sources, "validated": self.validated}
         if self.engine:
             data["engine"] = self.engine
+        if self.libraries:
+            data["libraries"] = self.libraries
         if self._as_loaded is not None:
             path, stamp, loaded = self._as_loaded
             with contextlib.suppress(OSError):
@@ -227,6 +234,21 @@ class BuildCache:
                         self._written.setdefault(head, set()).add(name)
         return set(self._written.get(folder, ()))
 
+    # ---- library files no source imports ----
+    def library_fresh(self, library: str, key: str) -> dict[str, str] | None:
+        """The recorded deps of a library file that parsed, if it and what it read are
+        unchanged (and the key, which holds the swaygen fingerprint and the import roots)."""
+        entry = self.libraries.get(library)
+        if not entry or entry["key"] != key:
+            return None
+        for dep, digest in entry["deps"].items():
+            if dep_digest(dep) != digest:
+                return None
+        return entry["deps"]
+
+    def record_library(self, library: str, key: str, deps: dict[str, str]) -> None:
+        self.libraries[library] = {"key": key, "deps": deps}
+
     # ---- engine files ----
     def engine_fresh(self, key: str) -> list[str] | None:
         """The engine files (relative to the output folder) made from inputs hashed to `key`,
@@ -289,6 +311,15 @@ def dep_digest(dep: str, text: bytes | None = None) -> str | None:
 def _is_str_map(value: object, leaf: type = str) -> bool:
     return isinstance(value, dict) and all(
         isinstance(k, str) and isinstance(v, leaf) for k, v in value.items()
+    )
+
+
+def _is_library_table(table: object) -> bool:
+    """A `libraries` table as `record_library` makes it (another shape is dropped: a library
+    is then parsed again, which is all the table saves)."""
+    return isinstance(table, dict) and all(
+        isinstance(e, dict) and isinstance(e.get("key"), str) and _is_str_map(e.get("deps"))
+        for e in table.values()
     )
 
 
