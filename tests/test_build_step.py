@@ -261,3 +261,12 @@ def test_bad_options_are_usage_errors(project, args, message):
     assert result.exit_code == 2, result.output
     assert message in result.stderr
     assert "internal error" not in result.stderr
+
+
+def test_a_build_result_prints_as_its_counts(tmp_path):
+    # (7 files per variant, 5 per effect, the 2 Unity scripts; its repr was megabytes before)
+    root = Path(__file__).resolve().parent.parent
+    result = build([root / "spec/thesis/wind.sway"], out_dir=tmp_path / "out")
+    assert repr(result) == (
+        "BuildResult(1 effect(s), 2 variant(s), 21 written, 0 unchanged, 0 removed, 0 failed)"
+    )

@@ -74,6 +74,14 @@ class BuildResult:
     compiled: list[CompiledEffect] = field(default_factory=list)  # for API users
     shard: ShardPlan | None = None  # --shard: the split, for validating this shard's part
 
+    def __repr__(self) -> str:
+        # the dataclass's own would print every compiled file's text (megabytes)
+        return (
+            f"BuildResult({len(self.manifests)} effect(s), {self.variant_count} variant(s), "
+            f"{len(self.written)} written, {len(self.unchanged)} unchanged, "
+            f"{len(self.removed)} removed, {len(self.failures)} failed)"
+        )
+
     @property
     def file_count(self) -> int:
         return len(self.written) + len(self.unchanged)

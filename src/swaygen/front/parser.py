@@ -185,6 +185,9 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
     hint = None
     if tok.type in ("NAME", "INT", "FLOAT") and {"PLUS", "STAR"} <= allowed:
         hint = "two values in a row: is an operator such as `+` or `*` missing?"
+    elif str(tok).startswith(".") and str(tok)[1:2].isdigit():
+        # where only a whole number fits, `2.5` is read as `2` and then `.5`
+        hint = "a whole number goes here: loop sizes are integers from 1 to 64"
     return Diagnostic(
         f"unexpected {_describe(tok)}" + (f", expected {expected}" if expected else ""),
         Span(path, line, col, line, col + width),

@@ -138,6 +138,21 @@ class Expressions:
                 self.report.fail("division by a constant zero", e.span)
         return node
 
+    @staticmethod
+    def _each(items, check) -> list:
+        """check(item) for every item, each one's errors reported even after another's: the
+        operands of `world * stifness + flutterr` are independent, so both names are wrong
+        in one run, not in two."""
+        out, failed = [], False
+        for item in items:
+            try:
+                out.append(check(item))
+            except Abort:
+                failed = True
+        if failed:
+            raise Abort
+        return out
+
     def _node(self, e: ast.Expr, scope: Scope) -> Node:
         g = self.graph
         if isinstance(e, ast.Number):
@@ -150,8 +165,9 @@ class Expressions:
         if isinstance(e, ast.Binary) and e.op in COMPARE:
             return self._compare(e, scope)
         if isinstance(e, ast.Binary):
-            a = self._value(self.expr(e.left, scope), e.left.span, matrix=True)
-            b = self._value(self.expr(e.right, scope), e.right.span, matrix=True)
+            a, b = self._each(
+                [e.left, e.right], lambda x: self._value(self.expr(x, scope), x.span, matrix=True)
+            )
             if MAT4 in (a.type, b.type):
                 return self._matrix_binary(e, a, b)
             if a.type == b.type or a.type == FLOAT or b.type == FLOAT:
@@ -331,6 +347,8 @@ class Expressions:
     def _index(self, e: ast.Index, scope: Scope) -> Node:
         fail = self.report.fail
         arr = scope.lookup(e.value.name) if isinstance(e.value, ast.Name) else None
+        if arr is None and isinstance(e.value, ast.Name) and scope.defines(e.value.name):
+            raise Abort  # a declaration that failed, and was reported: no follow-on error
         if not isinstance(arr, ArrayInput):
             fail("only array inputs can be indexed", e.value.span)
         if isinstance(e.index, ast.Number) and e.index.is_int:
@@ -363,7 +381,7 @@ class Expressions:
             return self._select(e, scope)
         if e.func in TRANSFORMS and e.func not in self.terms:
             return self._transform(e, scope)
-        args = [self._value(self.expr(a, scope), a.span) for a in e.args]
+        args = self._each(e.args, lambda a: self._value(self.expr(a, scope), a.span))
         if e.func in CONSTRUCTORS:
             return self._construct(e, CONSTRUCTORS[e.func], args)
         if e.func in self.terms:
@@ -457,7 +475,8 @@ def resolve_type(report: Report, ref: ast.TypeRef, axes: dict[str, list[int]], a
             report.err(
                 f"array size `{ref.array_axis}` is not a variant axis of this effect",
                 ref.span,
-                f"declare it in `variants {{ {ref.array_axis}: 1, 2, 4 }}`",
+                did_you_mean(ref.array_axis, set(axes))
+                or f"declare it in `variants {{ {ref.array_axis}: 1, 2, 4 }}`",
             )
             return None
         if ty != VEC4:
