@@ -185,6 +185,11 @@ def _syntax_diagnostic(exc: UnexpectedInput, text: str, path: str) -> Diagnostic
     hint = None
     if tok.type in ("NAME", "INT", "FLOAT") and {"PLUS", "STAR"} <= allowed:
         hint = "two values in a row: is an operator such as `+` or `*` missing?"
+    elif tok.type == "COMPARE" and "COMPARE" not in allowed:
+        hint = (
+            "comparisons do not chain (`a < b < c`): nest two selects, "
+            "`select(a < b, select(b < c, x, y), y)`"
+        )
     elif str(tok).startswith(".") and str(tok)[1:2].isdigit():
         # where only a whole number fits, `2.5` is read as `2` and then `.5`
         hint = "a whole number goes here: loop sizes are integers from 1 to 64"
