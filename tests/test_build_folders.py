@@ -308,3 +308,35 @@ def test_an_unused_library_is_parsed_again_only_when_it_changed(fx, monkeypatch)
     lib.unlink()
     build([Path("fx")], "out")
     assert json.loads((fx / "out" / ".swaygen-cache.json").read_text()).get("libraries") is None
+
+
+def test_an_effect_after_another_item_on_its_line_is_still_a_source(fx):
+    """The cheap test for `effect` finds the keyword anywhere (comments blanked): an effect
+    written after its import on one line is built, not taken for a library and pruned."""
+    moss = fx / "fx" / "moss.sway"
+    moss.write_text("// one line\nimport std " + moss.read_text())
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 0, result.output
+    assert result.stderr == "" and (fx / "out" / "moss" / "manifest.json").is_file()
+    assert " 0 removed" in result.stdout
+
+
+def test_a_file_named_beside_its_folder_is_a_source(fx):
+    """Named on the command line, a file is a source even where a named folder holds it too:
+    one that defines no effect is an error, as when it is named alone."""
+    (fx / "fx" / "lib.sway").write_text(LIB)
+    result = _build("fx", "fx/lib.sway", "-o", "out", "--no-validate")
+    assert result.exit_code == 2
+    assert result.stderr.splitlines()[-1] == "1 source(s) failed: fx/lib.sway"
+
+
+def test_an_unused_library_does_not_repeat_a_sources_error(fx):
+    """A broken file imported by a source and by a library nothing uses: one error."""
+    (fx / "fx" / "lib.sway").write_text("term up(k: float) -> vec3 { vec3(0, k, 0 }\n")
+    (fx / "fx" / "lib2.sway").write_text('import "lib.sway"\n' + LIB.replace("up(", "up2("))
+    grass = fx / "fx" / "grass.sway"
+    grass.write_text('import "lib.sway"\n' + grass.read_text())
+    result = _build("fx", "-o", "out", "--no-validate")
+    assert result.exit_code == 2
+    assert len([line for line in result.stderr.splitlines() if ": error:" in line]) == 1
+    assert result.stderr.splitlines()[-1] == "1 source(s) failed: fx/grass.sway"

@@ -360,7 +360,7 @@ def shot_figures(ray: bool = False) -> dict:
 def ring_frequency(t: np.ndarray, z: np.ndarray, start: float = cloth.HIT_T) -> float:
     """The dent's ringing (Hz): local maxima of the hit point's z over the 0.2 s after the hit,
     (their count - 1) over the time from the first to the last; nan under two maxima (no
-    ringing: cloth_mode's slowest part, the second mode, rings at 1.5-1.7 Hz)."""
+    ringing: besides its 0.59 Hz swing, cloth_mode's ring, the second mode, is at 1.5-1.7 Hz)."""
     i = np.nonzero((t > start) & (t <= start + 0.2))[0]
     i = i[(z[i] > z[i - 1]) & (z[i] >= z[i + 1])]
     if len(i) < 2:
@@ -374,7 +374,8 @@ def ring_profile(k: float, after: float = 0.5) -> dict[str, np.ndarray]:
     offset along z from `after` s to 3 s, least squares on the swing's damped sinusoid and
     the ring's (sin and cos of w2 dt, both decaying as the air's exp(-dt); w2 as cloth_mode
     has it, from std.sway's c_ring), and the ring's amplitude (m) and phase there, by the
-    node's xi (0 at the pinned edge). After 0.5 s the dent has left the column's far parts."""
+    node's xi (0 at the pinned edge). `after` is on the run's clock (the hit is at cloth.HIT_T,
+    0.2 s): 0.3 s after the hit the dent has left the column's far parts."""
     from bench.physics import cloth_fit
 
     c_ring = cloth_fit.term()[1]["c_ring"]

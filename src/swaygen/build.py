@@ -91,7 +91,9 @@ class BuildResult:
         return sum(len(m["variants"]) for _p, m in self.manifests)
 
 
-_EFFECT_DEF = re.compile(r"^\s*effect\s+[A-Za-z_]", re.M)
+# the `effect` keyword as a token, anywhere (after another item on one line too): it is
+# reserved, so it starts no other name, and comments and strings are blanked first
+_EFFECT_DEF = re.compile(r"(?<![A-Za-z0-9_])effect\s+[A-Za-z_]")
 
 
 @dataclass
@@ -112,6 +114,8 @@ def find_sources(paths: list[Path] | None) -> Found:
     that source's error. Raises SwayError for a path that does not exist."""
     found = Found([], [], [])
     seen: set[str] = set()
+    # a file named on the command line is a source, even where a named folder holds it too
+    named = {os.path.realpath(p) for p in paths or [] if not p.is_dir()}
     for p in paths or [DEFAULT_SPEC_DIR]:
         if p.is_dir():
             found.folders.append(p)
@@ -122,7 +126,7 @@ def find_sources(paths: list[Path] | None) -> Found:
             raise SwayError([Diagnostic(f"no such file or directory: {p}")])
         for f in files:
             key = os.path.realpath(f)  # the same file named twice is built once
-            if key in seen:
+            if key in seen or (f is not p and key in named):
                 continue
             seen.add(key)
             (found.libraries if f is not p and _is_library(f) else found.sources).append(f)
@@ -172,7 +176,13 @@ def _check_libraries(
     effect, so output they owned as an effect source is dropped."""
     parsed: set[str] = set()
     unused: list[Path] = []
-    reported: set[str] = set()  # one error per broken file, however many libraries import it
+    # one error per broken file, however many sources or libraries import it
+    reported = {
+        os.path.realpath(d.span.path)
+        for f in result.failures
+        for d in f.error.diagnostics
+        if d.span is not None and not d.span.path.startswith("<")
+    }
     for lib in libraries:
         real = os.path.realpath(lib)
         ident = source_id(lib, out_dir)

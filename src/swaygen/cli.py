@@ -482,7 +482,7 @@ def build(
         cached = (
             f", {len(result.cached_sources)} source(s) unchanged" if result.cached_sources else ""
         )
-        # a failed source's files are kept as they were: they count as unchanged, not built
+        # a failed source's files are kept as they were, and not counted (it built nothing)
         failed = f"{len(result.failures)} source(s) failed; " if result.failures else ""
         out.print(
             f"{failed}built {len(result.manifests)} effect(s), {result.variant_count} "

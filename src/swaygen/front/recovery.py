@@ -132,7 +132,11 @@ def _statement_errors(text: str, code: str, a: int, b: int, parse_one) -> list:
             errors.append(_within(error, text, code, s, e, close is None))
     errors = [x for x in errors if x is not None]
     if close is None:
+        # the whole effect, for its unclosed brace; its first error is a statement's (already
+        # reported above) where a statement is broken before the end
         whole = parse_one(blank(text, [(a, b)]))
+        if whole is not None and errors and "end of file" not in getattr(whole, "message", ""):
+            whole = parse_one(blank(text, [(a, brace + 1)]))  # the header alone: its `{`
         if whole is not None:
             errors.append(whole)
     return errors
@@ -141,8 +145,9 @@ def _statement_errors(text: str, code: str, a: int, b: int, parse_one) -> list:
 def _within(error, text: str, code: str, s: int, e: int, synthetic: bool):
     """A statement's error found past its end: the parser reached the effect's `}` (or, for an
     unclosed effect, the `}` recovery added, which is no character of the file) still inside
-    the statement. The first is reported where the statement stops, as its own end; the
-    second is the unclosed brace's, reported once by the whole effect: dropped."""
+    the statement. It is reported where the statement stops, as its own end. Except where the
+    statement leaves a bracket open in an unclosed effect: the whole effect's error names that
+    bracket (`this ( is never closed`), so this one is dropped."""
     span = getattr(error, "span", None)
     if span is None:
         return error
@@ -150,7 +155,7 @@ def _within(error, text: str, code: str, s: int, e: int, synthetic: bool):
     at = starts[min(span.line, len(starts)) - 1] + span.column - 1
     if at < e:
         return error
-    if synthetic:
+    if synthetic and _leaves_open(code, s, e):
         return None
     last = len(code[s:e].rstrip()) + s  # just after the statement's last character
     line = text.count("\n", 0, last) + 1
@@ -166,6 +171,17 @@ def _within(error, text: str, code: str, s: int, e: int, synthetic: bool):
         message=message,
         span=replace(span, line=line, column=col, end_line=line, end_column=col + 1),
     )
+
+
+def _leaves_open(code: str, s: int, e: int) -> bool:
+    """Whether code[s:e] opens a bracket it does not close."""
+    depth = 0
+    for c in code[s:e]:
+        if c in "{([":
+            depth += 1
+        elif c in "})]" and depth:
+            depth -= 1
+    return depth > 0
 
 
 def _matching(code: str, open_at: int, end: int) -> int | None:

@@ -138,7 +138,7 @@ def declare_uniforms(
                 default, rng = _param_values(decl, ty, exprs)
             except Abort:
                 continue
-            if rng is None and decl.name == "alpha_cutoff":
+            if rng is None and decl.name == "alpha_cutoff" and ty == FLOAT:
                 # the built-in's range stays unless the effect gives its own: a cutoff above 1
                 # discards every fragment, below 0 none
                 rng = (0.0, 1.0)
