@@ -718,10 +718,11 @@ def test_builds_into_a_folder_not_made_yet_still_exclude_each_other(tmp_path, mo
     """The first build of a new `out/` used to lock its parent, and a second one, started once
     the first had made out/, locked out/ itself: both ran at once. A writing build now makes
     the folder before it locks it."""
+    import importlib
     import threading
     import time
 
-    import swaygen.build as build_step
+    build_step = importlib.import_module("swaygen.build")  # swaygen.build: the function
 
     log = []
 

@@ -3,13 +3,13 @@ incremental rebuilds, `--check`, and removal of stale output."""
 
 from __future__ import annotations
 
+import importlib
 import os
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
-from swaygen import build as build_module
 from swaygen import cache as cache_module
 from swaygen import validate as validate_module
 from swaygen.build import build, write_if_changed
@@ -17,6 +17,8 @@ from swaygen.cache import BuildCache
 from swaygen.cli import main
 from swaygen.targets import TARGET_NAMES
 from swaygen.targets.unity import csharp
+
+build_module = importlib.import_module("swaygen.build")  # swaygen.build: the function
 
 SOURCE = """
 effect grass {

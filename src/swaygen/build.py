@@ -34,6 +34,8 @@ from swaygen.ir.names import CASE_HINT
 from swaygen.targets import TARGET_NAMES, normalize_targets
 
 if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
+    from collections.abc import Sequence
+
     from swaygen.compiler import CompiledEffect
     from swaygen.front.loader import Program
     from swaygen.ir.effect import EffectIR
@@ -164,13 +166,13 @@ def _shown(path: Path | str) -> str:
 
 
 def build(
-    sources: list[Path] | None = None,
+    sources: Sequence[Path | str] | None = None,
     out_dir: Path | str = DEFAULT_OUT_DIR,
     targets: list[str] | None = None,
     variant_filter: str | None = None,
     check: bool = False,
     use_cache: bool = True,
-    include: list[Path] | None = None,
+    include: Sequence[Path | str] | None = None,
     shard: tuple[int, int] | None = None,
 ) -> BuildResult:
     """Compile and write every effect (see `_build`) while holding a lock on the output folder:
@@ -180,6 +182,9 @@ def build(
     A build that writes makes the folder first, so that every build of it locks that folder:
     one locking the parent while another, which made the folder meanwhile, locks the folder
     itself would not exclude each other. (--check and --list write nothing, not even it.)"""
+    # The API takes str as well as Path, as out_dir does (the rest of the build reads Paths).
+    sources = None if sources is None else [Path(s) for s in sources]
+    include = None if include is None else [Path(i) for i in include]
     made = False
     if not check and not Path(out_dir).exists():
         with contextlib.suppress(OSError):  # one that cannot be made is reported when written
