@@ -279,6 +279,9 @@ class HeadlessChromium:
             reason = f"{type(exc).__name__}: {exc}{self.tail()}"
             self.close()
             raise BrowserUnavailable(f"Chromium failed to start: {reason}") from exc
+        except BaseException:  # Ctrl-C, SIGTERM: the browser and its folder go too
+            self.close()
+            raise
 
     def left(self, started: float) -> float:
         return self.timeout_s - (time.monotonic() - started)
@@ -426,6 +429,23 @@ class HeadlessChromium:
             self._server.server_close()
             self._server = None
         if self._tmp is not None:
+            _remove_socket_folder(self._tmp / "profile")
             shutil.rmtree(self._tmp, ignore_errors=True)
             self._tmp = None
         self.url = None
+
+
+_SOCKET_FOLDERS = ("org.chromium.", ".com.google.Chrome.")  # Chromium's, Google Chrome's
+
+
+def _remove_socket_folder(profile: Path) -> None:
+    """Chromium keeps its singleton socket in a folder of its own in TMPDIR
+    (org.chromium.Chromium.XXXXXX), which it removes only on a clean exit, not on the kill
+    close() gives it; the profile's SingletonSocket link names it. (The folder is not moved
+    into ours with TMPDIR: the socket's path would grow past the 107 bytes a socket's may.)"""
+    try:
+        socket = Path(os.readlink(profile / "SingletonSocket"))
+    except OSError:
+        return
+    if socket.name == "SingletonSocket" and socket.parent.name.startswith(_SOCKET_FOLDERS):
+        shutil.rmtree(socket.parent, ignore_errors=True)

@@ -6,16 +6,27 @@ Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input o
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
+from contextlib import contextmanager
 from pathlib import Path
+from signal import SIGINT, SIGTERM
 
 import click
 
 from swaygen import __version__
 from swaygen.console import err, out, shown_path
 from swaygen.diagnostics import Diagnostic, FileLine, SwayError
-from swaygen.exit_codes import EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INVALID, EXIT_OK
+from swaygen.exit_codes import (
+    EXIT_BAD_INPUT,
+    EXIT_CLOSED_OUTPUT,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_INVALID,
+    EXIT_OK,
+    EXIT_TERMINATED,
+)
 
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
@@ -129,22 +140,111 @@ def _finish_report(ctx: click.Context, status: int) -> None:
         sys.exit(max(status, EXIT_BAD_INPUT))
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread as Ctrl-C raises KeyboardInterrupt."""
+
+
+class _StopSignals:
+    """While the command line runs, SIGINT and SIGTERM raise in the main thread
+    (KeyboardInterrupt, _Terminated), so that the command unwinds: temporary folders removed,
+    child processes ended and waited for, staged output discarded. (SIGTERM's default would end
+    the process at once, leaving all of them.) After the first, both are ignored: the cleanup
+    takes seconds at most, and a second Ctrl-C, or the second copy `timeout` sends (to the
+    command, then to its process group), would cut it short. They stay ignored when the
+    program ends, for the same reason: its exit handlers end the validators' processes.
+    Installed by the command line only, and undone when it is called with arguments (a test's
+    CliRunner): a program using the API keeps its own handlers."""
+
+    def __init__(self, program: bool) -> None:
+        self.program = program
+        self.previous: dict[int, object] = {}
+
+    def __enter__(self) -> None:
+        try:
+            self.previous = {s: signal.signal(s, self._raise) for s in (SIGINT, SIGTERM)}
+        except ValueError:  # not the main thread
+            self.previous = {}
+
+    def _raise(self, signum: int, _frame) -> None:
+        from swaygen.stopping import stop
+
+        for s in (SIGINT, SIGTERM):
+            signal.signal(s, signal.SIG_IGN)
+        stop(_Terminated if signum == SIGTERM else KeyboardInterrupt)
+
+    def __exit__(self, *exc: object) -> None:
+        for s, handler in self.previous.items():
+            signal.signal(s, signal.SIG_IGN if self.program else handler)
+
+
+def _closed_output() -> bool:
+    """Whether stdout or stderr is a pipe (or socket) whose reader has gone (`| head`); those
+    are pointed at /dev/null, so that nothing more, not even the exit's flush, fails."""
+    import os
+    import select
+
+    closed = []
+    for fd in (1, 2):
+        poll = select.poll()
+        try:
+            poll.register(fd, 0)  # POLLERR and POLLHUP are reported whatever is asked
+            events = poll.poll(0)
+        except (OSError, ValueError):
+            continue
+        if events and events[0][1] & (select.POLLERR | select.POLLHUP):
+            closed.append(fd)
+    for fd in closed:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    return bool(closed)
+
+
+@contextmanager
+def _quiet_on_closed_output():
+    """A write to a closed stdout ends the command quietly, the standard way (see the Python
+    docs' note on SIGPIPE): status EXIT_CLOSED_OUTPUT, no traceback. Any other broken pipe is
+    left to the caller (an internal error)."""
+    try:
+        try:
+            yield
+        finally:
+            sys.stdout.flush()  # here, where a failure can be handled, not at the exit's flush
+    except BrokenPipeError:
+        if not _closed_output():
+            raise
+        sys.exit(EXIT_CLOSED_OUTPUT)
+
+
 class _Group(click.Group):
-    """Turns user errors into diagnostics and bugs into a short report request."""
+    """Turns user errors into diagnostics and bugs into a short report request; a closed
+    stdout and SIGTERM end a command as described in `_quiet_on_closed_output` and
+    `_StopSignals`."""
+
+    def main(self, args=None, *rest, **kwargs):
+        with _StopSignals(program=args is None):  # the program's own arguments, sys.argv
+            return super().main(args, *rest, **kwargs)
+
+    def make_context(self, *args, **kwargs) -> click.Context:  # where --help prints
+        with _quiet_on_closed_output():
+            return super().make_context(*args, **kwargs)
 
     def invoke(self, ctx: click.Context):
         status = EXIT_OK
-        try:
-            return self._invoke(ctx)
-        except SystemExit as exc:
-            code = exc.code
-            status = EXIT_OK if code is None else code if isinstance(code, int) else EXIT_INVALID
-            raise
-        except (click.exceptions.Exit, click.ClickException) as exc:
-            status = exc.exit_code
-            raise
-        finally:
-            _finish_report(ctx, status)
+        with _quiet_on_closed_output():
+            try:
+                return self._invoke(ctx)
+            except SystemExit as exc:
+                code = exc.code
+                status = (
+                    EXIT_OK if code is None else code if isinstance(code, int) else EXIT_INVALID
+                )
+                raise
+            except (click.exceptions.Exit, click.ClickException) as exc:
+                status = exc.exit_code
+                raise
+            finally:
+                _finish_report(ctx, status)
 
     def _invoke(self, ctx: click.Context):
         try:
@@ -154,10 +254,13 @@ class _Group(click.Group):
             sys.exit(EXIT_BAD_INPUT)
         except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
             raise
-        except KeyboardInterrupt:
-            err.print("interrupted")
-            sys.exit(130)
-        except Exception:
+        except KeyboardInterrupt as exc:
+            terminated = isinstance(exc, _Terminated)
+            err.print("terminated" if terminated else "interrupted", markup=False)
+            sys.exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
+        except Exception as exc:
+            if isinstance(exc, BrokenPipeError) and _closed_output():
+                sys.exit(EXIT_CLOSED_OUTPUT)
             message = "internal error (a bug in swaygen, not in your sources)"
             report = _report_of(ctx)
             if report is not None:
@@ -857,7 +960,7 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     "--shots",
     default=None,
     callback=_shot_times,
-    help="Hit times in seconds after --start, e.g. 0.5,1.8 (default: at 20 %% and 55 %% of "
+    help="Hit times in seconds after --start, e.g. 0.5,1.8 (default: at 20 % and 55 % of "
     "the clip; '' for none).",
 )
 @click.option(

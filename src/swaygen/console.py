@@ -6,6 +6,7 @@ without it: commands that print through a console import rich then, and only the
 
 from __future__ import annotations
 
+import errno
 import sys
 from pathlib import Path
 from typing import Any
@@ -26,6 +27,7 @@ class LazyConsole:
             from rich.console import Console
 
             console = Console(**object.__getattribute__(self, "_options")())
+            console.on_broken_pipe = _broken_pipe
             object.__setattr__(self, "_console", console)
         return console
 
@@ -44,6 +46,12 @@ class LazyConsole:
 
     def __setattr__(self, name: str, value: Any) -> None:
         setattr(self.console(), name, value)
+
+
+def _broken_pipe() -> None:
+    """rich's own answer to a closed output (`| head`) is exit 1, which is swaygen's status for
+    failed validation: the command line answers it instead, as for any write (swaygen.cli)."""
+    raise BrokenPipeError(errno.EPIPE, "the output was closed")
 
 
 def _plain(objects: tuple, kwargs: dict) -> bool:

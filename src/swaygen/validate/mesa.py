@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import re
 import time
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
+from .executor import Executor
 from .model import CheckResult, Finding, ValidatorUnavailable
 
 _HINT = (
@@ -23,7 +24,7 @@ _HINT = (
 _POSITIONED = re.compile(r"^(\d+):(\d+)\((\d+)\): (error|warning): (.*)$")
 _PLAIN = re.compile(r"^(error|warning): (.*)$")
 
-_gl_thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="swaygen-mesa")
+_gl_thread = Executor(max_workers=1, thread_name_prefix="swaygen-mesa")
 _ctx: Any = None
 _info = ""
 

@@ -25,10 +25,11 @@ import tempfile
 import threading
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
+from .executor import Executor
 from .model import CheckResult, Finding, ValidatorUnavailable
 
 _LABEL = "swaygen"
@@ -141,8 +142,9 @@ class NagaProcess:
     def __init__(self) -> None:
         self._worker: Any = None
         self._lock = threading.Lock()
-        self._thread = ThreadPoolExecutor(1, thread_name_prefix="swaygen-naga")
+        self._thread = Executor(1, thread_name_prefix="swaygen-naga")
         self._info = ""
+        self._runtime_dir: str | None = None  # the worker's XDG_RUNTIME_DIR, if made here
 
     def start(self) -> None:
         from . import workers
@@ -154,6 +156,12 @@ class NagaProcess:
                 env["PYTHONPATH"] = os.pathsep.join(
                     p for p in (package, env.get("PYTHONPATH")) if p
                 )
+                if not env.get("XDG_RUNTIME_DIR"):
+                    # Made (0700) and removed here, not in the worker: close() may kill the
+                    # worker, and a signal may end it, before its own exit handlers run.
+                    if self._runtime_dir is None:
+                        self._runtime_dir = tempfile.mkdtemp(prefix="swaygen-xdg-")
+                    env["XDG_RUNTIME_DIR"] = self._runtime_dir
                 self._worker = workers.Worker([sys.executable, "-m", __name__], env)
                 self._info = ""
 
@@ -196,6 +204,9 @@ class NagaProcess:
                     self._worker.proc.kill()
                 self._worker.close()
                 self._worker = None
+            if self._runtime_dir is not None:
+                shutil.rmtree(self._runtime_dir, ignore_errors=True)
+                self._runtime_dir = None
 
 
 _process: NagaProcess | None = None

@@ -61,6 +61,13 @@ class Run:
     def future(self, jobs: Sequence[int], future: Future[Checks]) -> None:
         self.slots.append(Slot(frozenset(jobs), future))
 
+    def cancel(self) -> None:
+        """Drop the work that has not started (on every validator's thread, not only the
+        pool's): what is running finishes, the rest never runs."""
+        for slot in self.slots:
+            slot.future.cancel()
+        self.pool.shutdown(wait=False, cancel_futures=True)
+
     def done(self, index: int, checks: list[CheckResult]) -> None:
         from concurrent.futures import Future
 
@@ -335,35 +342,35 @@ def _hlsl_tools(text: str) -> tuple[Any, Any]:
 
 def _zip_checks(future: Future[list[CheckResult]], indices: list[int]) -> Future[Checks]:
     """A future of one check per job, as a future of the common result type."""
-    from concurrent.futures import Future
-
-    out: Future[Checks] = Future()
-
-    def copy(done: Future[list[CheckResult]]) -> None:
-        exc = done.exception()
-        if exc is not None:
-            out.set_exception(exc)
-        else:
-            out.set_result(list(zip(indices, done.result(), strict=True)))
-
-    future.add_done_callback(copy)
-    return out
+    return _derived(future, lambda checks: list(zip(indices, checks, strict=True)))
 
 
 def _as_checks(future: Future[CheckResult], index: int) -> Future[Checks]:
     """A future of one check, as a future of the common result type."""
+    return _derived(future, lambda check: [(index, check)])
+
+
+def _derived(future: Future[Any], convert: Callable[[Any], Checks]) -> Future[Checks]:
+    """A future of convert(future's result); cancelling it (Run.cancel) cancels `future`,
+    if that has not started."""
     from concurrent.futures import Future
 
     out: Future[Checks] = Future()
 
-    def copy(done: Future[CheckResult]) -> None:
+    def copy(done: Future[Any]) -> None:
+        if done.cancelled():
+            out.cancel()
+            return
+        if not out.set_running_or_notify_cancel():  # cancelled: nobody waits for it
+            return
         exc = done.exception()
         if exc is not None:
             out.set_exception(exc)
         else:
-            out.set_result([(index, done.result())])
+            out.set_result(convert(done.result()))
 
     future.add_done_callback(copy)
+    out.add_done_callback(lambda f: f.cancelled() and future.cancel())
     return out
 
 

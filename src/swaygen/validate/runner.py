@@ -12,10 +12,13 @@ from __future__ import annotations
 import os
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 
+from swaygen.stopping import held
+
 from . import glslang
+from .executor import Executor
 from .model import CheckResult, JobResult, ValidationJob
 from .plugin import Run, Slot, Validator, Work
 
@@ -49,17 +52,23 @@ def validate_jobs(
     for validator in plans:
         validator.start()  # most fail fast, before any work starts (naga: from its work)
     workers = max(1, jobs_n or _cpu_count())
-    with (
-        tempfile.TemporaryDirectory(prefix="swaygen-validate-") as tmp,
-        ThreadPoolExecutor(workers, thread_name_prefix="swaygen-validate") as pool,
-    ):
+    with held():  # a stop signal between its mkdir and its finalizer would leave the folder
+        scratch = tempfile.TemporaryDirectory(prefix="swaygen-validate-")
+    with scratch as tmp, Executor(workers, thread_name_prefix="swaygen-validate") as pool:
         run = Run(Path(tmp), pool)
-        readable = _read_inputs(jobs, run)
-        for validator, indices in plans.items():
-            work = [readable[i] for i in indices if i in readable]
-            if work:
-                validator.plan(work, run)
-        return _collect(run, jobs, progress)
+        try:
+            readable = _read_inputs(jobs, run)
+            for validator, indices in plans.items():
+                work = [readable[i] for i in indices if i in readable]
+                if work:
+                    validator.plan(work, run)
+            return _collect(run, jobs, progress)
+        except BaseException:
+            # Interrupted (Ctrl-C, SIGTERM) or failed: leaving the pool would otherwise wait
+            # for every queued check (the Godot engine's take ~0.5 s each) before the
+            # temporary folder goes.
+            run.cancel()
+            raise
 
 
 def validators_for(target: str, options: Mapping[str, str] | None = None) -> list[Validator]:

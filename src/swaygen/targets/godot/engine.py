@@ -253,6 +253,9 @@ class GodotEngine:
             reason = f"{type(exc).__name__}: {exc}{tail}"
             self.close()
             raise ValidatorUnavailable(f"Godot web engine failed to start: {reason}") from exc
+        except BaseException:  # Ctrl-C, SIGTERM: nothing else holds the engine to close it
+            self.close()
+            raise
 
     def _start(self) -> str:
         missing = [name for name in WEB_FILES if not (self.web_dir / name).is_file()]

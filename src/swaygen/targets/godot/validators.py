@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import re
 import threading
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future
 from pathlib import Path
 
+from swaygen.validate.executor import Executor
 from swaygen.validate.model import CheckResult, Finding, ValidatorUnavailable
 from swaygen.validate.plugin import Checks, Run, Validator, Work
 
@@ -30,7 +31,7 @@ class GodotEngineCheck(Validator):
         self._located: tuple[Path, Path] | None = None
         self._version = ""
         self._lock = threading.Lock()
-        self._thread = ThreadPoolExecutor(max_workers=1, thread_name_prefix="swaygen-godot")
+        self._thread = Executor(max_workers=1, thread_name_prefix="swaygen-godot")
 
     def available(self) -> str | None:
         """Why the real engine cannot run here, or None."""

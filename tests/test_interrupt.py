@@ -1,0 +1,169 @@
+"""A build stopped by Ctrl-C (SIGINT) or SIGTERM while it validates: it stops soon, says so in
+one line (status 130 or 143), ends its child processes and leaves no temporary folder (TMPDIR
+points at a folder of the test's) and no half-written output."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+from needs import unavailable
+
+ROOT = Path(__file__).resolve().parent.parent
+STATUS = {signal.SIGINT: (130, "interrupted"), signal.SIGTERM: (143, "terminated")}
+
+
+@pytest.fixture
+def tmp():
+    """The build's TMPDIR: short, as Chromium's socket path under it must be (107 bytes)."""
+    folder = Path(tempfile.mkdtemp(prefix="sg-"))
+    yield folder
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+def _start(tmp_path: Path, tmp: Path, *args: str) -> subprocess.Popen[str]:
+    env = {**os.environ, "TMPDIR": str(tmp), "PYTHONPATH": str(ROOT / "src")}
+    env["PYTHONFAULTHANDLER"] = "1"  # for _stop's report of a build that does not stop
+    env.pop("XDG_RUNTIME_DIR", None)  # so that the naga worker's is made (and must go)
+    return subprocess.Popen(
+        [sys.executable, "-m", "swaygen", "build", str(ROOT / "spec"), "-o", "out"]
+        + ["--no-cache", *args],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # a process group of its own, as a shell's job has
+    )
+
+
+def _wait_for(proc: subprocess.Popen[str], tmp: Path, pattern: str) -> None:
+    """Until a folder named `pattern` is in TMPDIR (validation has got that far), and a moment
+    more (the signal is not meant to land between a folder's mkdir and the line that keeps
+    its name)."""
+    deadline = time.monotonic() + 240
+    while not list(tmp.glob(pattern)):
+        if proc.poll() is not None:
+            pytest.fail(f"the build ended before {pattern} appeared: {proc.communicate()}")
+        if time.monotonic() > deadline:
+            proc.kill()
+            pytest.fail(f"no {pattern} in TMPDIR within 240 s")
+        time.sleep(0.01)
+    time.sleep(0.5)
+
+
+def _processes_of(pid: int, tmp: Path) -> list[str]:
+    """Live processes of the build's session, or naming its TMPDIR (Chromium, in a session of
+    its own, has its profile there)."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            stat = Path("/proc", entry, "stat").read_text()
+            cmdline = Path("/proc", entry, "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        fields = stat[stat.rfind(")") + 2 :].split()  # state ppid pgrp session ...
+        if fields[0] in ("Z", "X"):
+            continue
+        if int(fields[3]) == pid or str(tmp) in cmdline:
+            found.append(f"{entry}: {cmdline[:120]}")
+    return found
+
+
+def _stop(proc: subprocess.Popen[str], sig: signal.Signals, whole_group: bool) -> Stopped:
+    """Send `sig` (to the process group, as Ctrl-C in a terminal and `timeout` do, or to the
+    process alone, as `kill PID` does); wait for the build to exit."""
+    sent = time.monotonic()
+    if whole_group:
+        os.killpg(proc.pid, sig)
+    else:
+        os.kill(proc.pid, sig)
+    try:
+        stdout, stderr = proc.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGABRT)  # faulthandler prints where each thread is
+        try:
+            stderr = proc.communicate(timeout=10)[1]
+        finally:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+        pytest.fail(f"the build did not stop within 60 s of {sig.name}: {stderr[-6000:]}")
+    return Stopped(sig, proc.pid, proc.returncode, stdout, stderr, time.monotonic() - sent)
+
+
+@dataclass
+class Stopped:
+    sig: signal.Signals
+    pid: int
+    returncode: int
+    stdout: str
+    stderr: str
+    seconds: float  # from the signal to the exit
+
+
+def _check_stopped(stopped: Stopped, tmp: Path, tmp_path: Path) -> None:
+    status, said = STATUS[stopped.sig]
+    assert stopped.returncode == status, stopped.stdout + stopped.stderr
+    assert stopped.stderr.splitlines()[-1] == said, stopped.stderr
+    assert "Traceback" not in stopped.stderr, stopped.stderr
+    assert "Exception ignored" not in stopped.stderr, stopped.stderr
+    deadline = time.monotonic() + 5  # killed children are gone at once; allow for reaping
+    while (left := _processes_of(stopped.pid, tmp)) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert left == []
+    assert sorted(p.name for p in tmp.iterdir()) == []
+    # Everything is written before validation starts: the output is complete, with no stage
+    # folder or temp file (`.<name>.swaygen-<hex>.tmp/.stage`) left.
+    out = tmp_path / "out"
+    left_over = [p for p in out.rglob("*") if ".swaygen-" in p.name and p.suffix != ".json"]
+    assert left_over == []
+    assert len(list(out.glob("*/manifest.json"))) == 5
+
+
+@pytest.mark.parametrize("whole_group", [True, False], ids=["group", "process"])
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
+def test_stopped_while_validating_leaves_nothing(tmp_path, tmp, sig, whole_group):
+    """glslang workers, the naga worker (its XDG_RUNTIME_DIR), mcs (swaygen-mcs-*) and
+    swaygen-validate-*; URP's ~4 s of validation make the signal land in it."""
+    proc = _start(tmp_path, tmp, "-t", "hlsl", "-t", "urp", "-t", "glsl300es", "-t", "wgsl")
+    _wait_for(proc, tmp, "swaygen-validate-*")
+    _check_stopped(_stop(proc, sig, whole_group), tmp, tmp_path)
+
+
+def _godot_engine() -> None:
+    from swaygen.targets.godot import engine
+    from swaygen.validate.model import ValidatorUnavailable
+
+    try:
+        engine.locate()
+    except ValidatorUnavailable as exc:
+        unavailable("the Godot web engine", str(exc), "; see python -m swaygen.targets.godot.fetch")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
+def test_stopped_while_godot_starts_leaves_nothing(tmp_path, tmp, sig):
+    """The engine's 42 MB swaygen-godot-* folder (and Chromium) went with an interrupted start."""
+    _godot_engine()
+    proc = _start(tmp_path, tmp, "-t", "godot", "--godot-engine", "on")
+    _wait_for(proc, tmp, "swaygen-godot-*")  # Chromium is starting
+    _check_stopped(_stop(proc, sig, whole_group=True), tmp, tmp_path)
+
+
+def test_interrupted_godot_checks_stop_soon(tmp_path, tmp):
+    """The 32 queued Godot checks (~0.5 s each) are dropped, not run before the build exits."""
+    _godot_engine()
+    proc = _start(tmp_path, tmp, "-t", "godot", "--godot-engine", "on")
+    _wait_for(proc, tmp, "swaygen-validate-*")  # the engine is up and the checks queued
+    stopped = _stop(proc, signal.SIGINT, whole_group=True)
+    _check_stopped(stopped, tmp, tmp_path)
+    assert stopped.seconds < 8, f"took {stopped.seconds:.1f} s to stop"
