@@ -158,11 +158,27 @@ def _cannot_write(exc: OSError, fallback: Path) -> SwayError:
 
 
 def _shown(path: Path | str) -> str:
+    """A path in a message: relative to the working folder where it is inside it, else as it
+    is (an absolute path outside is not shown as `../../..`)."""
     path = Path(*[shown_part(p) for p in Path(path).parts])  # a temp file: the file it becomes
-    try:
-        return Path(os.path.relpath(path)).as_posix() if path.is_absolute() else path.as_posix()
-    except ValueError:
+    if not path.is_absolute():
         return path.as_posix()
+    try:
+        relative = Path(os.path.relpath(path))
+    except ValueError:  # another drive (Windows)
+        return path.as_posix()
+    return path.as_posix() if relative.parts[:1] == ("..",) else relative.as_posix()
+
+
+def _out_dir_error(out_dir: Path, exc: OSError) -> SwayError:
+    """The output folder cannot be made: one error, before any source is compiled (each
+    source's write would fail the same way, and name no source). The folder as it was given."""
+    reason = exc.strerror or str(exc)
+    if isinstance(exc, (NotADirectoryError, FileExistsError)):
+        blocker = next((p for p in out_dir.parents if p.exists() and not p.is_dir()), None)
+        if blocker is not None:
+            reason = f"{blocker.as_posix()} is not a folder"
+    return SwayError([Diagnostic(f"cannot make the output folder {out_dir.as_posix()}: {reason}")])
 
 
 def build(
@@ -186,10 +202,17 @@ def build(
     sources = None if sources is None else [Path(s) for s in sources]
     include = None if include is None else [Path(i) for i in include]
     made = False
-    if not check and not Path(out_dir).exists():
-        with contextlib.suppress(OSError):  # one that cannot be made is reported when written
+    if not check and not Path(out_dir).exists() and str(out_dir):
+        try:
             Path(out_dir).mkdir(parents=True)
             made = True
+        except FileExistsError:  # made meanwhile (by another build), or a file
+            if not Path(out_dir).is_dir():
+                raise SwayError(
+                    [Diagnostic(f"output folder {Path(out_dir)} exists and is not a folder")]
+                ) from None
+        except OSError as exc:
+            raise _out_dir_error(Path(out_dir), exc) from None
     try:
         with folder_lock(out_dir):
             return _build(
