@@ -197,6 +197,12 @@ def test_validation_results_are_merged_into_the_cache_another_build_saved(tmp_pa
 
 
 def _configure(project: Path, targets: str) -> Path:
+    proc = _run_cmake(project, targets)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return project / "build"
+
+
+def _run_cmake(project: Path, targets: str) -> subprocess.CompletedProcess[str]:
     (project / "CMakeLists.txt").write_text(
         "cmake_minimum_required(VERSION 3.20)\nproject(fx NONE)\n"
         "find_package(swaygen CONFIG REQUIRED)\n"
@@ -205,7 +211,7 @@ def _configure(project: Path, targets: str) -> Path:
     )
     cmake_dir = _swaygen("cmake-dir", cwd=project).stdout.strip()
     assert Path(cmake_dir) == PACKAGE_DIR / "cmake"
-    proc = subprocess.run(
+    return subprocess.run(
         [
             CMAKE,
             "-S",
@@ -223,8 +229,6 @@ def _configure(project: Path, targets: str) -> Path:
         text=True,
         timeout=300,
     )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    return project / "build"
 
 
 def _ninja(build: Path, *args: str) -> str:
@@ -308,6 +312,20 @@ def test_cmake_and_ninja_rebuild_exactly_the_effects_whose_inputs_changed(tmp_pa
         "beta/beta_discard.wgsl",
     ]
     assert "ninja: no work to do." in _ninja(build)
+
+
+def test_cmake_shows_a_failed_list_as_its_one_error(tmp_path):
+    """The configure-time `swaygen build --list` of a broken source fails: CMake prints
+    swaygen's diagnostic in its error, and no other (the module's policy scope once added
+    `cmake_policy PUSH without matching POP`)."""
+    project = _project(tmp_path / "p")
+    (project / "more" / "b.sway").write_text("effect beta { displace = }\n")
+    proc = _run_cmake(project, "wgsl")
+    assert proc.returncode == 1
+    assert proc.stderr.count("CMake Error") == 1, proc.stderr
+    assert "swaygen_add_effects(shaders): `swaygen build --list` of" in proc.stderr
+    assert "more/b.sway:1:26: error: " in proc.stderr
+    assert "cmake_policy" not in proc.stderr
 
 
 def test_cmake_unity_driver_is_one_step_after_the_effects(tmp_path):

@@ -31,6 +31,13 @@ endif()
 
 include_guard(GLOBAL)
 
+# Depfile paths as CMake documents them (absolute, here). Set in this file's own policy scope
+# (find_package gives it one), so the caller's stays as it was: swaygen_add_effects() records
+# it when defined and uses it when called. A PUSH/POP around its add_custom_command() calls
+# would leave the POP unreached when a FATAL_ERROR stops it, and CMake would add a second
+# error, "cmake_policy PUSH without matching POP", to the real one.
+cmake_policy(SET CMP0116 NEW)
+
 set(SWAYGEN_CMAKE_DIR "${CMAKE_CURRENT_LIST_DIR}")
 
 if(NOT SWAYGEN_EXECUTABLE)
@@ -107,8 +114,6 @@ function(swaygen_add_effects)
   set(_all "")
   set(_manifests "")
   set(_engine "")
-  cmake_policy(PUSH)
-  cmake_policy(SET CMP0116 NEW)  # depfile paths as CMake documents them (absolute, here)
   foreach(_src IN LISTS _sources)
     execute_process(
       COMMAND ${SWAYGEN_EXECUTABLE} build "${_src}" ${_args} --list
@@ -168,7 +173,6 @@ function(swaygen_add_effects)
       VERBATIM)
     list(APPEND _all ${_engine})
   endif()
-  cmake_policy(POP)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_sources})
   if(_sg_ALL)
     add_custom_target(${_sg_TARGET} ALL DEPENDS ${_all})
