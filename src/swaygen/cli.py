@@ -1,7 +1,8 @@
 """Command line: swaygen build | merge | validate | verify | preview | serve | targets | explain.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
-3 internal error (a bug in swaygen: please report it); the names are in swaygen.exit_codes.
+3 internal error (a bug in swaygen: please report it), 130 / 143 stopped by Ctrl-C / SIGTERM,
+141 the output was closed; the names are in swaygen.exit_codes.
 """
 
 from __future__ import annotations
