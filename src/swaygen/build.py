@@ -34,7 +34,7 @@ from swaygen.ir.names import CASE_HINT
 from swaygen.targets import TARGET_NAMES, normalize_targets
 
 if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
-    from collections.abc import Callable
+    from collections.abc import Callable, Sequence
 
     from swaygen.compiler import CompiledEffect
     from swaygen.front.loader import Program
@@ -251,21 +251,37 @@ def _cannot_write(exc: OSError, fallback: Path) -> SwayError:
 
 
 def _shown(path: Path | str) -> str:
+    """A path in a message: relative to the working folder where it is inside it, else as it
+    is (an absolute path outside is not shown as `../../..`)."""
     path = Path(*[shown_part(p) for p in Path(path).parts])  # a temp file: the file it becomes
-    try:
-        return Path(os.path.relpath(path)).as_posix() if path.is_absolute() else path.as_posix()
-    except ValueError:
+    if not path.is_absolute():
         return path.as_posix()
+    try:
+        relative = Path(os.path.relpath(path))
+    except ValueError:  # another drive (Windows)
+        return path.as_posix()
+    return path.as_posix() if relative.parts[:1] == ("..",) else relative.as_posix()
+
+
+def _out_dir_error(out_dir: Path, exc: OSError) -> SwayError:
+    """The output folder cannot be made: one error, before any source is compiled (each
+    source's write would fail the same way, and name no source). The folder as it was given."""
+    reason = exc.strerror or str(exc)
+    if isinstance(exc, (NotADirectoryError, FileExistsError)):
+        blocker = next((p for p in out_dir.parents if p.exists() and not p.is_dir()), None)
+        if blocker is not None:
+            reason = f"{blocker.as_posix()} is not a folder"
+    return SwayError([Diagnostic(f"cannot make the output folder {out_dir.as_posix()}: {reason}")])
 
 
 def build(
-    sources: list[Path] | None = None,
+    sources: Sequence[Path | str] | None = None,
     out_dir: Path | str = DEFAULT_OUT_DIR,
     targets: list[str] | None = None,
     variant_filter: str | None = None,
     check: bool = False,
     use_cache: bool = True,
-    include: list[Path] | None = None,
+    include: Sequence[Path | str] | None = None,
     shard: tuple[int, int] | None = None,
     waiting: Callable[[], None] | None = None,
 ) -> BuildResult:
@@ -277,11 +293,21 @@ def build(
     A build that writes makes the folder first, so that every build of it locks that folder:
     one locking the parent while another, which made the folder meanwhile, locks the folder
     itself would not exclude each other. (--check and --list write nothing, not even it.)"""
+    # The API takes str as well as Path, as out_dir does (the rest of the build reads Paths).
+    sources = None if sources is None else [Path(s) for s in sources]
+    include = None if include is None else [Path(i) for i in include]
     made = False
-    if not check and not Path(out_dir).exists():
-        with contextlib.suppress(OSError):  # one that cannot be made is reported when written
+    if not check and not Path(out_dir).exists() and str(out_dir):
+        try:
             Path(out_dir).mkdir(parents=True)
             made = True
+        except FileExistsError:  # made meanwhile (by another build), or a file
+            if not Path(out_dir).is_dir():
+                raise SwayError(
+                    [Diagnostic(f"output folder {Path(out_dir)} exists and is not a folder")]
+                ) from None
+        except OSError as exc:
+            raise _out_dir_error(Path(out_dir), exc) from None
     try:
         with folder_lock(out_dir, waiting):
             return _build(
