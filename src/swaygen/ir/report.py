@@ -21,6 +21,9 @@ class Report:
         raise Abort
 
     def unique(self) -> list[Diagnostic]:
+        """Each diagnostic once, in source order: by file (in the order the files first came
+        up), then line and column. Checking order is not source order (term bodies are checked
+        after the effects that call them)."""
         seen = set()
         out = []
         for d in self.diags:
@@ -28,4 +31,14 @@ class Report:
             if key not in seen:
                 seen.add(key)
                 out.append(d)
-        return out
+        files: dict[str, int] = {}
+        for d in out:
+            if d.span is not None:
+                files.setdefault(d.span.path, len(files))
+
+        def place(d: Diagnostic) -> tuple[int, int, int]:
+            if d.span is None:
+                return (len(files), 0, 0)
+            return (files[d.span.path], d.span.line, d.span.column)
+
+        return sorted(out, key=place)  # stable: one place's diagnostics keep their order
