@@ -324,7 +324,7 @@ def test_cmake_shows_a_failed_list_as_its_one_error(tmp_path):
     assert proc.returncode == 1
     assert proc.stderr.count("CMake Error") == 1, proc.stderr
     assert "swaygen_add_effects(shaders): `swaygen build --list` of" in proc.stderr
-    assert "more/b.sway:1:26: error: " in proc.stderr
+    assert "more/b.sway:1:25: error: unexpected end of this `displace`" in proc.stderr
     assert "cmake_policy" not in proc.stderr
 
 
