@@ -261,3 +261,18 @@ def test_no_software_gpu_is_one_clear_error(monkeypatch):
         "error: cannot open the software GPU: RuntimeError: eglGetDisplay failed" in result.output
     )
     assert "Traceback" not in result.output
+
+
+def test_the_wgsl_runner_leaves_no_runtime_folder_behind(tmp_path):
+    """verify's wgpu device gets an XDG_RUNTIME_DIR where the process has none, and removes
+    it at exit (it made one per run, and left it)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k != "XDG_RUNTIME_DIR"}
+    env.update(TMPDIR=str(tmp_path), PYTHONPATH=str(ROOT / "src"))
+    code = "from swaygen.verify.gpu import wgpu_device; wgpu_device(); print('ok')"
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert proc.stdout == "ok\n", proc.stderr
+    assert list(tmp_path.iterdir()) == []

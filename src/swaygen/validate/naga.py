@@ -51,12 +51,17 @@ def _get_device() -> Any:
         return _device
 
 
-def _open_device() -> tuple[Any, str]:
+def ensure_runtime_dir() -> None:
+    """Give this process an XDG_RUNTIME_DIR where it has none, removed at exit: the Vulkan
+    loader warns on stderr without one; mkdtemp makes it private (0700)."""
     if not os.environ.get("XDG_RUNTIME_DIR"):
-        # The Vulkan loader warns on stderr without one; mkdtemp makes it private (0700).
         runtime_dir = tempfile.mkdtemp(prefix="swaygen-xdg-")
         atexit.register(shutil.rmtree, runtime_dir, ignore_errors=True)
         os.environ["XDG_RUNTIME_DIR"] = runtime_dir
+
+
+def _open_device() -> tuple[Any, str]:
+    ensure_runtime_dir()
     try:
         import wgpu
 

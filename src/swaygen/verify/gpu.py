@@ -6,9 +6,6 @@ attribute names and locations, WGSL offsets), as an engine would be.
 
 from __future__ import annotations
 
-import os
-import tempfile
-
 import numpy as np
 
 SIZES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4, "mat4": 16}
@@ -208,7 +205,10 @@ _DEVICE = None
 def wgpu_device():
     global _DEVICE
     if _DEVICE is None:
-        os.environ.setdefault("XDG_RUNTIME_DIR", tempfile.mkdtemp())
+        # (before: setdefault(..., mkdtemp()) made a folder every time, and none was removed)
+        from swaygen.validate.naga import ensure_runtime_dir
+
+        ensure_runtime_dir()
         import wgpu
 
         _DEVICE = wgpu.gpu.request_adapter_sync().request_device_sync()
