@@ -167,3 +167,36 @@ def test_interrupted_godot_checks_stop_soon(tmp_path, tmp):
     stopped = _stop(proc, signal.SIGINT, whole_group=True)
     _check_stopped(stopped, tmp, tmp_path)
     assert stopped.seconds < 8, f"took {stopped.seconds:.1f} s to stop"
+
+
+def test_a_stop_before_the_pages_server_runs_does_not_hang_the_cleanup(tmp_path, monkeypatch):
+    """A signal between making the page server and starting its thread: close() waited
+    forever for a serve_forever that never ran (and the second Ctrl-C was ignored)."""
+    import threading
+
+    from swaygen.browser import HeadlessChromium
+
+    real = threading.Thread.start
+
+    def start(self):
+        if self.name == "swaygen-http":
+            raise KeyboardInterrupt
+        return real(self)
+
+    monkeypatch.setattr(threading.Thread, "start", start)
+    prefix = f"swaygen-t{os.getpid()}-"
+    browser = HeadlessChromium(Path("/nonexistent"), tmp_path, {}, prefix=prefix)
+    done = []
+    worker = threading.Thread(target=lambda: done.append(_start_stopped(browser)), daemon=True)
+    real(worker)
+    worker.join(10)
+    assert done == ["KeyboardInterrupt"], "close() hung"
+    assert browser._server is None and not list(Path(tempfile.gettempdir()).glob(prefix + "*"))
+
+
+def _start_stopped(browser) -> str:
+    try:
+        browser.start()
+    except KeyboardInterrupt:
+        return "KeyboardInterrupt"
+    return "started"

@@ -156,9 +156,15 @@ def serve_folder(folder: Path, routes: dict[str, bytes]) -> http.server.Threadin
         def log_message(self, format: str, *args: Any) -> None:
             pass
 
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Handler)
-    server.daemon_threads = True
-    return server
+    class Server(http.server.ThreadingHTTPServer):
+        daemon_threads = True
+
+        def handle_error(self, request: Any, client_address: Any) -> None:
+            # the browser went away mid-file (closed, or stopped by Ctrl-C): nothing to report
+            if not isinstance(sys.exc_info()[1], ConnectionError):
+                super().handle_error(request, client_address)
+
+    return Server(("127.0.0.1", 0), Handler)
 
 
 def _die_with_parent() -> None:
@@ -241,6 +247,7 @@ class HeadlessChromium:
         self.url: str | None = None
         self._proc: subprocess.Popen[bytes] | None = None
         self._server: http.server.ThreadingHTTPServer | None = None
+        self._serving: threading.Thread | None = None
         self._tmp: Path | None = None
         self._devtools: DevTools | None = None
         self._log_file: BinaryIO | None = None
@@ -261,13 +268,15 @@ class HeadlessChromium:
             if self.page_url is not None:
                 self.url = self.page_url
             else:
-                self._server = serve_folder(self.folder, self.routes)
-                threading.Thread(
-                    target=self._server.serve_forever,
+                server = serve_folder(self.folder, self.routes)
+                self._serving = threading.Thread(
+                    target=server.serve_forever,
                     kwargs={"poll_interval": 0.05},
                     name="swaygen-http",
                     daemon=True,
-                ).start()
+                )
+                self._server = server
+                self._serving.start()
                 self.url = f"http://127.0.0.1:{self._server.server_address[1]}/"
             self._launch()
             port = self._devtools_port(started)
@@ -425,9 +434,13 @@ class HeadlessChromium:
             self._log_file.close()
             self._log_file = None
         if self._server is not None:
-            self._server.shutdown()
+            # shutdown() waits for serve_forever to stop: it never returns where the thread
+            # did not start (a signal between making the server and starting its thread)
+            if self._serving is not None and self._serving.is_alive():
+                self._server.shutdown()
             self._server.server_close()
             self._server = None
+            self._serving = None
         if self._tmp is not None:
             _remove_socket_folder(self._tmp / "profile")
             shutil.rmtree(self._tmp, ignore_errors=True)

@@ -7,6 +7,7 @@ Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input o
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
 import time
@@ -28,6 +29,7 @@ from swaygen.exit_codes import (
     EXIT_OK,
     EXIT_TERMINATED,
 )
+from swaygen.stopping import stop
 
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
@@ -162,14 +164,18 @@ class _StopSignals:
 
     def __enter__(self) -> None:
         try:
-            self.previous = {s: signal.signal(s, self._raise) for s in (SIGINT, SIGTERM)}
+            # a signal ignored when the program started (`cmd &` in a script, `trap '' INT`)
+            # stays ignored, as Python itself leaves it
+            self.previous = {
+                s: signal.signal(s, self._raise)
+                for s in (SIGINT, SIGTERM)
+                if signal.getsignal(s) is not signal.SIG_IGN
+            }
         except ValueError:  # not the main thread
             self.previous = {}
 
     def _raise(self, signum: int, _frame) -> None:
-        from swaygen.stopping import stop
-
-        for s in (SIGINT, SIGTERM):
+        for s in self.previous:
             signal.signal(s, signal.SIG_IGN)
         stop(_Terminated if signum == SIGTERM else KeyboardInterrupt)
 
@@ -184,6 +190,21 @@ def _closed_output() -> bool:
     import os
     import select
 
+    if not hasattr(select, "poll"):  # Windows: a broken pipe there is taken as closed
+        closed = [1]
+    else:
+        closed = _hung_up()
+    for fd in closed:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, fd)
+        os.close(devnull)
+    return bool(closed)
+
+
+def _hung_up() -> list[int]:
+    """Of stdout and stderr, those whose reader has gone (poll's POLLERR or POLLHUP)."""
+    import select
+
     closed = []
     for fd in (1, 2):
         poll = select.poll()
@@ -194,11 +215,20 @@ def _closed_output() -> bool:
             continue
         if events and events[0][1] & (select.POLLERR | select.POLLHUP):
             closed.append(fd)
-    for fd in closed:
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, fd)
-        os.close(devnull)
-    return bool(closed)
+    return closed
+
+
+@contextmanager
+def _exit_on_stop():
+    """Ctrl-C or SIGTERM anywhere in the command, its report and its context included (not
+    only in the command's body), ends it with its own status and one line, not click's
+    `Aborted!` and status 1."""
+    try:
+        yield
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, _Terminated)
+        err.print("terminated" if terminated else "interrupted", markup=False)
+        sys.exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
 
 
 @contextmanager
@@ -223,16 +253,22 @@ class _Group(click.Group):
     `_StopSignals`."""
 
     def main(self, args=None, *rest, **kwargs):
-        with _StopSignals(program=args is None):  # the program's own arguments, sys.argv
+        # the program itself (its own arguments, sys.argv, and click exits at the end): only
+        # then do the signals stay ignored afterwards; a caller of main() keeps its handlers
+        program = args is None and kwargs.get("standalone_mode", True)
+        for name in ("stdout", "stderr"):  # None where the fd was closed (`swaygen ... >&-`)
+            if getattr(sys, name) is None:
+                setattr(sys, name, open(os.devnull, "w"))  # the process's own, kept open
+        with _StopSignals(program=program):
             return super().main(args, *rest, **kwargs)
 
     def make_context(self, *args, **kwargs) -> click.Context:  # where --help prints
-        with _quiet_on_closed_output():
+        with _exit_on_stop(), _quiet_on_closed_output():
             return super().make_context(*args, **kwargs)
 
     def invoke(self, ctx: click.Context):
         status = EXIT_OK
-        with _quiet_on_closed_output():
+        with _exit_on_stop(), _quiet_on_closed_output():
             try:
                 return self._invoke(ctx)
             except SystemExit as exc:
@@ -827,7 +863,9 @@ def serve(sources, port, no_open, include) -> None:
         )
         err.print("hint: pick another port with --port N (0: any free port)", markup=False)
         sys.exit(EXIT_BAD_INPUT)
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        if isinstance(exc, _Terminated):
+            raise  # ends with status 143, as every command does on SIGTERM
         out.print("stopped")
 
 
