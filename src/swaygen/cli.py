@@ -14,6 +14,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 from signal import SIGINT, SIGTERM
+from typing import NoReturn
 
 import click
 
@@ -226,9 +227,14 @@ def _exit_on_stop():
     try:
         yield
     except KeyboardInterrupt as exc:
-        terminated = isinstance(exc, _Terminated)
-        err.print("terminated" if terminated else "interrupted", markup=False)
-        sys.exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
+        _stopped(exc)
+
+
+def _stopped(exc: KeyboardInterrupt) -> NoReturn:
+    """Say how the command was stopped, in one line, and exit with that status."""
+    terminated = isinstance(exc, _Terminated)
+    err.print("terminated" if terminated else "interrupted", markup=False)
+    sys.exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
 
 
 @contextmanager
@@ -291,10 +297,8 @@ class _Group(click.Group):
             sys.exit(EXIT_BAD_INPUT)
         except (click.exceptions.Exit, click.ClickException, click.Abort, SystemExit):
             raise
-        except KeyboardInterrupt as exc:
-            terminated = isinstance(exc, _Terminated)
-            err.print("terminated" if terminated else "interrupted", markup=False)
-            sys.exit(EXIT_TERMINATED if terminated else EXIT_INTERRUPTED)
+        except KeyboardInterrupt as exc:  # here too, so that the report has the status
+            _stopped(exc)
         except Exception as exc:
             if isinstance(exc, BrokenPipeError) and _closed_output():
                 sys.exit(EXIT_CLOSED_OUTPUT)
