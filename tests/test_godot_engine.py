@@ -250,3 +250,18 @@ def test_fetch_refuses_a_tarball_with_the_wrong_integrity(
         godot.fetch_web_package(dest)
     assert not dest.exists()
     assert [p.name for p in tmp_path.iterdir()] == ["bin"]  # no staging folder left behind
+
+
+@pytest.mark.parametrize("module", ["swaygen.targets.godot.fetch", "swaygen.targets.three_fetch"])
+def test_the_fetchers_help_says_what_they_do(module):
+    """`--help` explains and exits 0 (it was a bare usage line and exit 2); it fetches nothing."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parent.parent / "src")}
+    proc = subprocess.run(
+        [sys.executable, "-m", module, "--help"], env=env, capture_output=True, text=True
+    )
+    assert proc.returncode == 0 and proc.stderr == ""
+    assert proc.stdout.startswith(f"usage: python -m {module} [DEST]\n\nFetch the ")
+    assert "sha512 checked" in proc.stdout

@@ -365,7 +365,7 @@ def test_a_port_in_use_is_bad_input_with_a_hint(sources):
         )
     assert proc.returncode == 2, proc.stdout + proc.stderr
     assert proc.stderr.splitlines() == [
-        f"swaygen serve: cannot listen on 127.0.0.1:{port}: Address already in use",
+        f"error: cannot listen on 127.0.0.1:{port}: Address already in use",
         "hint: pick another port with --port N (0: any free port)",
     ]
 

@@ -861,7 +861,7 @@ def serve(sources, port, no_open, include) -> None:
         run_server(playground, port, not no_open, started)
     except OSError as exc:
         err.print(
-            f"swaygen serve: cannot listen on 127.0.0.1:{port}: {exc.strerror or exc}",
+            f"error: cannot listen on 127.0.0.1:{port}: {exc.strerror or exc}",
             style="bold red",
             markup=False,
         )
