@@ -76,7 +76,7 @@ def no_match(pattern: str, effects: Sequence[EffectIR]) -> Diagnostic:
                 known = "axes: " + ", ".join(values)
                 return Diagnostic(
                     f"unknown variant axis `{axis}` in {where}",
-                    hint=f"{close} {known}" if close else known,
+                    hint=_hint(close, known),
                 )
         for axis, val in wanted.items():
             if val not in values[axis]:
@@ -85,7 +85,7 @@ def no_match(pattern: str, effects: Sequence[EffectIR]) -> Diagnostic:
                 known = f"{axis}: {', '.join(there)}"
                 return Diagnostic(
                     f"no variant has {axis}={val} ({where})",
-                    hint=f"{close} {known}" if close else known,
+                    hint=_hint(close, known),
                 )
     names = [v.name for e in effects for v in e.variants()]
     if not names:
@@ -95,4 +95,9 @@ def no_match(pattern: str, effects: Sequence[EffectIR]) -> Diagnostic:
         shown += f" and {len(names) - SHOWN_NAMES} more"
     close = did_you_mean(pattern, set(names)) if wanted is None else None
     known = f"variants: {shown}"
-    return Diagnostic(f"no variant matches {where}", hint=f"{close} {known}" if close else known)
+    return Diagnostic(f"no variant matches {where}", hint=_hint(close, known))
+
+
+def _hint(close: str | None, known: str) -> str:
+    """What there is, after the did-you-mean where there is one."""
+    return f"{close} {known}" if close else known

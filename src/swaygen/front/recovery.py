@@ -120,6 +120,7 @@ def _statement_errors(text: str, code: str, a: int, b: int, parse_one) -> list:
     close = _matching(code, brace, b)
     body_end = close if close is not None else b
     errors = []
+    starts: list[int] | None = None
     for s, e in split_at_keywords(code, brace + 1, body_end, STATEMENT_KEYWORDS):
         keep = [(a, brace + 1), (s, e)]
         if close is not None:
@@ -129,7 +130,9 @@ def _statement_errors(text: str, code: str, a: int, b: int, parse_one) -> list:
             masked = blank(text, keep) + "}"  # the effect's own unclosed brace is reported once
         error = parse_one(masked)
         if error is not None:
-            errors.append(_within(error, text, code, s, e, close is None))
+            if starts is None:  # line starts, for the errors' offsets: found once
+                starts = [0] + [i + 1 for i, c in enumerate(text) if c == "\n"]
+            errors.append(_within(error, text, code, starts, s, e, close is None))
     errors = [x for x in errors if x is not None]
     if close is None:
         # the whole effect, for its unclosed brace; its first error is a statement's (already
@@ -142,7 +145,7 @@ def _statement_errors(text: str, code: str, a: int, b: int, parse_one) -> list:
     return errors
 
 
-def _within(error, text: str, code: str, s: int, e: int, synthetic: bool):
+def _within(error, text: str, code: str, starts: list[int], s: int, e: int, synthetic: bool):
     """A statement's error found past its end: the parser reached the effect's `}` (or, for an
     unclosed effect, the `}` recovery added, which is no character of the file) still inside
     the statement. It is reported where the statement stops, as its own end. Except where the
@@ -151,7 +154,6 @@ def _within(error, text: str, code: str, s: int, e: int, synthetic: bool):
     span = getattr(error, "span", None)
     if span is None:
         return error
-    starts = [0] + [i + 1 for i, c in enumerate(text) if c == "\n"]
     at = starts[min(span.line, len(starts)) - 1] + span.column - 1
     if at < e:
         return error

@@ -45,13 +45,15 @@ class Scope:
         # term's channel read means at a call, kept apart from parameters and lets
         self.channels = channels
 
+    def _channels(self) -> dict[str, Node]:
+        """The channels in force here: those of the nearest scope that has any."""
+        return next((s.channels for s in self._chain() if s.channels is not None), {})
+
     def channel(self, name: str) -> Node | None:
-        scope = next((s for s in self._chain() if s.channels is not None), None)
-        return None if scope is None else scope.channels.get(name)
+        return self._channels().get(name)
 
     def channel_names(self) -> list[str]:
-        scope = next((s for s in self._chain() if s.channels is not None), None)
-        return [] if scope is None else list(scope.channels)
+        return list(self._channels())
 
     def is_channel(self, name: str) -> bool:
         """True where `name` is bound in this scope itself to a channel (not shadowed)."""
