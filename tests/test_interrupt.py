@@ -45,19 +45,43 @@ def _start(tmp_path: Path, tmp: Path, *args: str) -> subprocess.Popen[str]:
     )
 
 
-def _wait_for(proc: subprocess.Popen[str], tmp: Path, pattern: str) -> None:
-    """Until a folder named `pattern` is in TMPDIR (validation has got that far), and a moment
-    more (the signal is not meant to land between a folder's mkdir and the line that keeps
-    its name)."""
+def _freeze_in(proc: subprocess.Popen[str], tmp: Path, pattern: str) -> None:
+    """Freeze the build (SIGSTOP to its process group) at a moment when a folder named
+    `pattern` is in TMPDIR, that is, while the build is in the stage that owns the folder.
+    Frozen, the build cannot finish that stage before the signal lands (`_stop` sends it, then
+    SIGCONT), however fast or loaded the machine is: the race the test once lost (a build that
+    finished in the 0.5 s it slept) cannot happen."""
     deadline = time.monotonic() + 240
-    while not list(tmp.glob(pattern)):
+    while True:
         if proc.poll() is not None:
             pytest.fail(f"the build ended before {pattern} appeared: {proc.communicate()}")
         if time.monotonic() > deadline:
             proc.kill()
             pytest.fail(f"no {pattern} in TMPDIR within 240 s")
+        os.killpg(proc.pid, signal.SIGSTOP)
+        _wait_stopped(proc.pid)
+        if list(tmp.glob(pattern)):
+            return  # the folder is there and nothing in the build can remove it now
+        os.killpg(proc.pid, signal.SIGCONT)
         time.sleep(0.01)
-    time.sleep(0.5)
+
+
+def _wait_stopped(pid: int) -> None:
+    """Until no thread of `pid` can run its own code: each is stopped ('T'), or in the kernel
+    in an uninterruptible wait ('D', as a thread that has spawned a child waits for the child,
+    stopped too, to exec) that it takes the stop on leaving. kill() returns before a running
+    thread has taken the stop."""
+    while True:
+        states = []
+        for task in Path("/proc", str(pid), "task").iterdir():
+            try:
+                stat = (task / "stat").read_text()
+            except OSError:
+                continue  # a thread that has just ended
+            states.append(stat[stat.rfind(")") + 2])
+        if all(s in "TtDZX" for s in states):
+            return
+        time.sleep(0.001)
 
 
 def _processes_of(pid: int, tmp: Path) -> list[str]:
@@ -81,13 +105,15 @@ def _processes_of(pid: int, tmp: Path) -> list[str]:
 
 
 def _stop(proc: subprocess.Popen[str], sig: signal.Signals, whole_group: bool) -> Stopped:
-    """Send `sig` (to the process group, as Ctrl-C in a terminal and `timeout` do, or to the
-    process alone, as `kill PID` does); wait for the build to exit."""
+    """Send `sig` to the frozen build (to the process group, as Ctrl-C in a terminal and
+    `timeout` do, or to the process alone, as `kill PID` does), thaw it (the signal is taken
+    before it runs on), and wait for it to exit."""
     sent = time.monotonic()
     if whole_group:
         os.killpg(proc.pid, sig)
     else:
         os.kill(proc.pid, sig)
+    os.killpg(proc.pid, signal.SIGCONT)
     try:
         stdout, stderr = proc.communicate(timeout=60)
     except subprocess.TimeoutExpired:
@@ -136,7 +162,7 @@ def test_stopped_while_validating_leaves_nothing(tmp_path, tmp, sig, whole_group
     """glslang workers, the naga worker (its XDG_RUNTIME_DIR), mcs (swaygen-mcs-*) and
     swaygen-validate-*; URP's ~4 s of validation make the signal land in it."""
     proc = _start(tmp_path, tmp, "-t", "hlsl", "-t", "urp", "-t", "glsl300es", "-t", "wgsl")
-    _wait_for(proc, tmp, "swaygen-validate-*")
+    _freeze_in(proc, tmp, "swaygen-validate-*")
     _check_stopped(_stop(proc, sig, whole_group), tmp, tmp_path)
 
 
@@ -155,7 +181,7 @@ def test_stopped_while_godot_starts_leaves_nothing(tmp_path, tmp, sig):
     """The engine's 42 MB swaygen-godot-* folder (and Chromium) went with an interrupted start."""
     _godot_engine()
     proc = _start(tmp_path, tmp, "-t", "godot", "--godot-engine", "on")
-    _wait_for(proc, tmp, "swaygen-godot-*")  # Chromium is starting
+    _freeze_in(proc, tmp, "swaygen-godot-*")  # Chromium is starting
     _check_stopped(_stop(proc, sig, whole_group=True), tmp, tmp_path)
 
 
@@ -163,7 +189,7 @@ def test_interrupted_godot_checks_stop_soon(tmp_path, tmp):
     """The 32 queued Godot checks (~0.5 s each) are dropped, not run before the build exits."""
     _godot_engine()
     proc = _start(tmp_path, tmp, "-t", "godot", "--godot-engine", "on")
-    _wait_for(proc, tmp, "swaygen-validate-*")  # the engine is up and the checks queued
+    _freeze_in(proc, tmp, "swaygen-validate-*")  # the engine is up and the checks queued
     stopped = _stop(proc, signal.SIGINT, whole_group=True)
     _check_stopped(stopped, tmp, tmp_path)
     assert stopped.seconds < 8, f"took {stopped.seconds:.1f} s to stop"

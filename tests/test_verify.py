@@ -211,9 +211,10 @@ def test_a_source_that_does_not_compile_is_exit_2(tmp_path):
 
 
 def test_the_recorded_accuracy_bounds_what_the_bench_measures_now():
-    """accuracy.py's figures are the bench's (bench/gpu_accuracy.py) on this machine: each
-    still bounds what it measures, and none is more than twice what it measures (a stale,
-    loose figure would weaken every bound)."""
+    """accuracy.py's figures bound what the bench (bench/gpu_accuracy.py) measures on the
+    machine the test runs on, whatever its CPU (the figures of CPU-dependent builtins carry
+    accuracy.CPU_MARGIN), and none is more than twice what it measures (a stale, loose figure
+    would weaken every bound; the exact 0.5 ulp of IEEE operations is not measured down)."""
     sys.path.insert(0, str(ROOT))
     from bench import gpu_accuracy
 
@@ -242,10 +243,14 @@ def test_the_recorded_accuracy_bounds_what_the_bench_measures_now():
             assert r["max_ulp"] > 0.5 * figure, r
         elif name in recorded_ulps:
             assert r["max_ulp"] <= recorded_ulps[name], r
+            if name == "length":
+                assert r["max_ulp"] > 0.5 * recorded_ulps[name], r
         elif name == "fract":
             assert r["max_abs"] <= accuracy.FRACT_ABS, r
         else:
             assert r["max_abs"] <= recorded_abs[name], r
+            if name == "normalize":
+                assert r["max_abs"] > 0.5 * recorded_abs[name], r
 
 
 def test_no_software_gpu_is_one_clear_error(monkeypatch):

@@ -29,6 +29,8 @@ from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
+from swaygen.stopping import held
+
 from .executor import Executor
 from .model import CheckResult, Finding, ValidatorUnavailable
 
@@ -165,7 +167,8 @@ class NagaProcess:
                     # Made (0700) and removed here, not in the worker: close() may kill the
                     # worker, and a signal may end it, before its own exit handlers run.
                     if self._runtime_dir is None:
-                        self._runtime_dir = tempfile.mkdtemp(prefix="swaygen-xdg-")
+                        with held():  # a stop between the mkdir and the name kept leaks it
+                            self._runtime_dir = tempfile.mkdtemp(prefix="swaygen-xdg-")
                     env["XDG_RUNTIME_DIR"] = self._runtime_dir
                 self._worker = workers.Worker([sys.executable, "-m", __name__], env)
                 self._info = ""

@@ -7,10 +7,18 @@ paths gave the same figures) come from
 
     PYTHONPATH=src python bench/gpu_accuracy.py
 
-on Mesa 22.3.6, llvmpipe (LLVM 15.0.6, 256 bits). A float32 ulp is 2^-23 2^floor(log2 |x|), so
-k ulps is at most k 2^-23 |x| (`_ulps`). Each figure is the bench's (seeded: the same draws
-every run) or, where an earlier version of its draws saw more, that, rounded up in its last
-digit; tests/test_verify.py checks that each still bounds what the bench measures.
+on Mesa 22.3.6, llvmpipe (LLVM 15.0.6). A float32 ulp is 2^-23 2^floor(log2 |x|), so k ulps is
+at most k 2^-23 |x| (`_ulps`). llvmpipe compiles each builtin for the CPU it runs on (its vector
+width, AVX2 or AVX-512 or NEON, and where it fuses a multiply-add), so a builtin computed with
+more than one rounding measures differently on another CPU: `length` measured 1.34 ulp on an
+AMD EPYC Zen 5 (AVX-512), 1.40 on the CPU these figures were first recorded on and 1.417 on
+another AVX-512 EPYC, a spread of 6 %. The figures of those builtins (sin, cos, exp, pow,
+length, normalize) are the largest measured on any CPU times `CPU_MARGIN`, four times that
+spread; + - * / and sqrt are correctly rounded by IEEE 754 on every x86-64 and AArch64 vector
+unit, and fract is one such subtraction: their figures are the exact 0.5 ulp. The bench is
+seeded (the same draws every run); tests/test_verify.py checks on the machine it runs on that
+each figure bounds what the bench measures there, and is not more than twice it (a stale,
+loose figure would weaken every bound).
 
 The bound is a forward (running) error analysis over the IR, node by node (see `rule`): every
 node's error bound is what its arguments' bounds can move its exact value by (a Lipschitz or
@@ -31,19 +39,27 @@ from swaygen.ir.nodes import Node
 
 U = 2.0**-24  # unit roundoff of float32 (round to nearest): + - * measured at 0.5 ulp
 
+# The builtins whose figures differ by CPU get this factor on the largest figure measured.
+CPU_MARGIN = 1.25
+
+
+def _spread(table: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
+    return tuple((hi, CPU_MARGIN * figure) for hi, figure in table)
+
+
 # Max abs error of sin and cos over |x| bins (upper bound of |x|, error), both paths; the
 # error stays at ~1.3 ulp of 1 up to 1e6 rad (llvmpipe reduces the argument exactly enough).
 # Measured 7.74e-08 at most; beyond 1e6 rad nothing was measured: the bound is 2.
-SIN_COS_ABS = ((1e6, 7.8e-08),)
+SIN_COS_ABS = _spread(((1e6, 7.8e-08),))
 # Max error in ulps of exp(x), binned by |x log2 e| (llvmpipe computes exp2(x log2 e), whose
 # error grows with the exponent), and of pow(x, y), x > 0, binned by |y log2 x|.
-EXP_ULPS = ((1.0, 3.4), (4.0, 4.6), (16.0, 9.9), (64.0, 33.0), (126.0, 65.0))
+EXP_ULPS = _spread(((1.0, 3.4), (4.0, 4.6), (16.0, 9.9), (64.0, 33.0), (126.0, 65.0)))
 EXP_UNDERFLOW_ABS = 1.18e-38  # x log2 e in [-1000, -126]: 0 or subnormal (2^-126 = 1.175e-38)
-POW_ULPS = ((1.0, 8.3), (4.0, 10.5), (16.0, 20.0), (64.0, 61.0), (126.0, 120.0))
+POW_ULPS = _spread(((1.0, 8.3), (4.0, 10.5), (16.0, 20.0), (64.0, 61.0), (126.0, 120.0)))
 SQRT_ULPS = 0.5  # x in [0, 1e6]
 DIVIDE_ULPS = 0.5  # a in [-1e3, 1e3], |b| in [1e-3, 1e3]
-LENGTH_ULPS = 1.4  # vec3, |v| in [1e-5, 1e5]
-NORMALIZE_ABS = 1.6e-07  # per component of the unit result, |v| in [1e-5, 1e5]
+LENGTH_ULPS = CPU_MARGIN * 1.417  # vec3, |v| in [1e-5, 1e5]
+NORMALIZE_ABS = CPU_MARGIN * 1.6e-07  # per component of the unit result, |v| in [1e-5, 1e5]
 FRACT_ABS = 3.0e-08  # x in [-1, 1]: 1 - tiny rounds (0 for |x| in [1, 1e5])
 FLOOR_ABS = 0.0  # exact
 
