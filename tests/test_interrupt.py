@@ -186,13 +186,28 @@ def test_stopped_while_godot_starts_leaves_nothing(tmp_path, tmp, sig):
 
 
 def test_interrupted_godot_checks_stop_soon(tmp_path, tmp):
-    """The 32 queued Godot checks (~0.5 s each) are dropped, not run before the build exits."""
+    """The 32 queued Godot checks (~0.5 s each) are dropped, not run before the build exits:
+    it stops in under half the time the same checks take in a build that is not stopped,
+    measured here and now (a loaded machine slows both; a fixed figure lost to the load)."""
     _godot_engine()
+    (tmp_path / "whole").mkdir()
+    whole = _start(tmp_path / "whole", tmp, "-t", "godot", "--godot-engine", "on")
+    deadline = time.monotonic() + 240
+    while not list(tmp.glob("swaygen-validate-*")) and time.monotonic() < deadline:
+        assert whole.poll() is None, whole.communicate()
+        time.sleep(0.01)
+    checking = time.monotonic()
+    assert whole.wait(timeout=240) == 0, whole.communicate()
+    checks = time.monotonic() - checking
+    whole.communicate()
+
     proc = _start(tmp_path, tmp, "-t", "godot", "--godot-engine", "on")
     _freeze_in(proc, tmp, "swaygen-validate-*")  # the engine is up and the checks queued
     stopped = _stop(proc, signal.SIGINT, whole_group=True)
     _check_stopped(stopped, tmp, tmp_path)
-    assert stopped.seconds < 8, f"took {stopped.seconds:.1f} s to stop"
+    assert stopped.seconds < checks / 2, (
+        f"took {stopped.seconds:.1f} s to stop ({checks:.1f} s to check)"
+    )
 
 
 def test_a_stop_before_the_pages_server_runs_does_not_hang_the_cleanup(tmp_path, monkeypatch):

@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
+from swaygen.stopping import held
 from swaygen.validate.model import ValidatorUnavailable
 
 if TYPE_CHECKING:
@@ -264,7 +265,8 @@ class HeadlessChromium:
         BrowserUnavailable (after close()) when any of it fails."""
         started = time.monotonic() if started is None else started
         try:
-            self._tmp = Path(tempfile.mkdtemp(prefix=self.prefix))
+            with held():  # a stop between the mkdir and the name kept would leak the folder
+                self._tmp = Path(tempfile.mkdtemp(prefix=self.prefix))
             if self.page_url is not None:
                 self.url = self.page_url
             else:
@@ -317,17 +319,18 @@ class HeadlessChromium:
             self.url,
         ]
         self._log_file = (self._tmp / "chromium.log").open("wb")
-        self._proc = subprocess.Popen(
-            args,
-            stdin=subprocess.DEVNULL,
-            stdout=self._log_file,
-            stderr=self._log_file,
-            env=env,
-            start_new_session=True,  # own process group: close() kills all of it
-            # and if this process is killed before close() (a timeout's SIGKILL), the kernel
-            # kills the browser too: in its own session nothing else would, and it spins on
-            preexec_fn=_die_with_parent,
-        )
+        with held():  # likewise a stop between the fork and the Popen kept: an orphan
+            self._proc = subprocess.Popen(
+                args,
+                stdin=subprocess.DEVNULL,
+                stdout=self._log_file,
+                stderr=self._log_file,
+                env=env,
+                start_new_session=True,  # own process group: close() kills all of it
+                # and if this process is killed before close() (a timeout's SIGKILL), the kernel
+                # kills the browser too: in its own session nothing else would, and it spins on
+                preexec_fn=_die_with_parent,
+            )
 
     @property
     def alive(self) -> bool:
