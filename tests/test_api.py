@@ -1,4 +1,4 @@
-"""The Python API as the README documents it: `swaygen.build` is the build function however it
+"""The Python API as docs/cli.md documents it: `swaygen.build` is the build function however it
 is reached, and takes sources as str or Path."""
 
 from __future__ import annotations

@@ -31,7 +31,7 @@ def _fract(x):
 
 
 def _whole_cycles(f: float) -> float:
-    """The time convention (README, "Time and large worlds"): a frequency (rad/s) rounded to a
+    """The time convention (docs/precision.md, "Time and large worlds"): a frequency (rad/s) rounded to a
     whole number of cycles per 3600 s, so the engine's wrap of time is seamless."""
     return np.floor(f * 3600 / (2 * np.pi) + 0.5) * 2 * np.pi / 3600
 

@@ -1,7 +1,7 @@
 """Precision of the emitted math after a day of play and far from the origin, and the
 continuous flutter (issue 8, "The emitted math").
 
-The time convention (README, "Time and large worlds"): the engine passes `@time` as seconds
+The time convention (docs/precision.md, "Time and large worlds"): the engine passes `@time` as seconds
 into the current period, t mod TIME_PERIOD, and time stamps (a shot's hit time) on the same
 clock. The GPU below gets exactly that, in float32; the IR evaluator (float64) gets the
 unwrapped time, so the checks also show that the wrap is seamless.

@@ -365,9 +365,9 @@ def test_the_gif_decodes_to_the_rendered_frames(ctx):
         assert np.abs(decoded - frame).mean() < 1.5  # and close to what was rendered
 
 
-def test_the_readme_shows_a_small_preview_of_each_shipped_spec():
-    readme = (ROOT / "README.md").read_text("utf-8")
-    assert "swaygen preview spec/ -o docs/previews" in readme  # how to regenerate them
+def test_the_docs_show_a_small_preview_of_each_shipped_spec():
+    page = (ROOT / "docs" / "verify-serve-preview.md").read_text("utf-8")
+    assert "swaygen preview spec/ -o docs/previews" in page  # how to regenerate them
     names = sorted(
         e.name
         for path in (ROOT / "spec").rglob("*.sway")
@@ -376,7 +376,7 @@ def test_the_readme_shows_a_small_preview_of_each_shipped_spec():
     assert names == ["cloth", "foliage", "shot", "touch", "wind"]
     for name in names:
         gif = ROOT / "docs" / "previews" / f"{name}.gif"
-        assert f"(docs/previews/{name}.gif)" in readme
+        assert f"(previews/{name}.gif)" in page
         assert gif.stat().st_size < 1_000_000
         with Image.open(gif) as image:
             assert (image.size, image.n_frames) == ((320, 240), 48)
