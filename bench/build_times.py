@@ -107,7 +107,9 @@ def main() -> None:
                 f"interpreter start): {wall:.2f} s wall, exit {proc.returncode}"
             )
             if godot == "on" and proc.returncode:
-                print("  (the real Godot check needs Chromium and the web export: see README)")
+                print(
+                    "  (the real Godot check needs Chromium and the web export: see docs/godot.md)"
+                )
             t0 = time.perf_counter()
             proc = subprocess.run(cmd, capture_output=True, text=True)
             print(

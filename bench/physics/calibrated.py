@@ -517,7 +517,7 @@ def new_cost_rows() -> dict[str, int]:
 
 
 def new_rows() -> list[tuple[str, str, str]]:
-    """(figure, reference, term) rows of the README's table."""
+    """(figure, reference, term) rows of docs/calibration.md's table."""
     tf = touch_figures()
     i1 = list(tf["s"]).index(1.0)
     sf = shot_figures()

@@ -116,7 +116,7 @@ def fit_cloth(k: float = 1000.0, m: int | None = None) -> tuple[float, float, fl
 
 
 def rows() -> list[tuple[str, str, str]]:
-    """(preset, fitted params, residuals) as the README table's rows."""
+    """(preset, fitted params, residuals) as the rows of docs/calibration.md's presets table."""
     out = []
     for pr in PRESETS:
         s, w, scores = fit_blade(pr)
