@@ -502,3 +502,22 @@ def test_the_blocks_of_each_document_run(doc, tmp_path, built, monkeypatch):
     for b in blocks(doc):
         if b.kind != "shown":
             runner.run(b)
+
+
+def test_the_worked_example_is_spec_thesis_touch_with_comments(tmp_path):
+    import swaygen
+
+    def example(doc: Path) -> str:
+        return next(b.text for b in blocks(doc) if b.lang == "sway" and "effect touch" in b.text)
+
+    text = example(ROOT / "README.md")
+    assert text == example(ROOT / "docs" / "language.md")
+    (tmp_path / "touch.sway").write_text(text)
+    (shown,) = swaygen.compile_file(tmp_path / "touch.sway", targets=["wgsl"])
+    (shipped,) = swaygen.compile_file(ROOT / "spec/thesis/touch.sway", targets=["wgsl"])
+    assert [v.name for v in shown.variants] == [v.name for v in shipped.variants]
+    strip = re.compile(r"\s*// from .*$", re.M)  # source positions differ, the code does not
+    for a, b in zip(shown.variants, shipped.variants, strict=True):
+        assert strip.sub("", a.files["wgsl"]["module"][0]) == strip.sub(
+            "", b.files["wgsl"]["module"][0]
+        )
