@@ -22,7 +22,7 @@ from swaygen import depfile
 from swaygen.cache import BuildCache, package_files
 from swaygen.diagnostics import SwayError
 from swaygen.front.loader import library_path
-from swaygen.resources import PACKAGE_DIR, templates_dir
+from swaygen.resources import PACKAGE_DIR
 
 ROOT = Path(__file__).resolve().parent.parent
 NINJA = str(Path(ninja.BIN_DIR) / "ninja")
@@ -150,7 +150,7 @@ def test_depfile_names_every_output_and_every_input_and_survives_a_cached_rebuil
         str(library_path("std")),
     }
     assert str(PACKAGE_DIR / "front" / "sway.lark") in own and len(own) > 50
-    assert str(templates_dir() / "wgsl" / "shader.wgsl.j2") in own
+    assert str(PACKAGE_DIR / "targets" / "wgsl" / "templates" / "shader.wgsl.j2") in own
 
     # a no-change rebuild (every source from the cache) writes the same depfile, untouched
     before = (project / "deps" / "fx.d").stat().st_mtime_ns

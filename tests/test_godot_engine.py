@@ -252,7 +252,7 @@ def test_fetch_refuses_a_tarball_with_the_wrong_integrity(
     assert [p.name for p in tmp_path.iterdir()] == ["bin"]  # no staging folder left behind
 
 
-@pytest.mark.parametrize("module", ["swaygen.targets.godot.fetch", "swaygen.targets.three_fetch"])
+@pytest.mark.parametrize("module", ["swaygen.targets.godot.fetch", "swaygen.targets.three.fetch"])
 def test_the_fetchers_help_says_what_they_do(module):
     """`--help` explains and exits 0 (it was a bare usage line and exit 2); it fetches nothing."""
     import subprocess

@@ -51,7 +51,7 @@ def test_every_target_is_one_registered_unit():
     for t in REGISTRY:
         # an effect-scoped target's entry points are in its files (Unity's #pragma lines)
         assert t.outputs and (t.entry_points or t.scope == "effect") and t.description
-        assert (ROOT / "templates" / t.template_folder).is_dir()
+        assert (ROOT / "src/swaygen/targets" / t.template_folder / "templates").is_dir()
         assert t.validators({}), f"{t.name} has no validator"
         suffixes = t.suffixes
         assert len(set(suffixes)) == len(suffixes)

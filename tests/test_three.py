@@ -21,7 +21,8 @@ from needs import build_into, unavailable
 
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
 from swaygen.compiler import compile_file
-from swaygen.targets import REGISTRY, three, three_fetch
+from swaygen.targets import REGISTRY, three
+from swaygen.targets.three import fetch as three_fetch
 from swaygen.validate import validate_jobs
 from swaygen.validate.model import ValidationJob, ValidatorUnavailable
 from swaygen.verify.gpu import ir_displaced, random_case, world_positions

@@ -31,7 +31,7 @@ from pathlib import Path
 
 from swaygen import __version__
 from swaygen.fileio import folder_lock, write_if_changed
-from swaygen.resources import PACKAGE_DIR, library_path, templates_dir
+from swaygen.resources import PACKAGE_DIR, library_path
 
 CACHE_FILE = ".swaygen-cache.json"
 FORMAT = 2  # 2: sources keyed by their path from the output folder; deps as reached
@@ -58,7 +58,7 @@ _OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc", ".hlsl", ".cs", ".cjs
 def _package_files() -> tuple[tuple[Path, Path], ...]:
     return tuple(
         (root, f)
-        for root in (PACKAGE_DIR, templates_dir())
+        for root in (PACKAGE_DIR,)
         for f in sorted(root.rglob("*"))
         if f.is_file() and f.suffix in _OWN_SUFFIXES
     )

@@ -8,13 +8,13 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def templates_dir() -> Path:
-    """Installed wheels carry the templates inside the package; a source checkout has them at
-    the top of the repository."""
-    inside = PACKAGE_DIR / "templates"
-    if inside.is_dir():
-        return inside
-    return PACKAGE_DIR.parent.parent / "templates"
+def template_dirs() -> dict[str, Path]:
+    """Template folder name -> its folder: each target package's `templates/`."""
+    return {
+        d.parent.name: d
+        for d in sorted((PACKAGE_DIR / "targets").glob("*/templates"))
+        if d.is_dir()
+    }
 
 
 STDLIB_PACKAGE = "swaygen.stdlib"

@@ -15,13 +15,15 @@ from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
 from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FROM_MODEL, EffectIR
 from swaygen.ir.nodes import FLOAT, Node, walk
-from swaygen.resources import templates_dir
+from swaygen.resources import template_dirs
 
 
 @functools.cache
 def _environment() -> jinja2.Environment:
     return jinja2.Environment(
-        loader=jinja2.FileSystemLoader(str(templates_dir())),
+        loader=jinja2.PrefixLoader(
+            {name: jinja2.FileSystemLoader(str(d)) for name, d in template_dirs().items()}
+        ),
         undefined=jinja2.StrictUndefined,  # a missing variable is a bug: fail loudly
         keep_trailing_newline=True,
         trim_blocks=True,

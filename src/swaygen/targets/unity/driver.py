@@ -20,10 +20,9 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import jinja2
-
-from swaygen.resources import templates_dir
 
 # Full C# name of the material inspector; the Unity shader templates write
 # `CustomEditor "<SHADER_GUI>"` (Unity matches it against each ShaderGUI's Type.FullName).
@@ -158,7 +157,7 @@ def generate_driver(manifests: list[dict]) -> dict[str, str]:
 
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(
-        loader=jinja2.FileSystemLoader(templates_dir() / "unity"),
+        loader=jinja2.FileSystemLoader(Path(__file__).parent / "templates"),
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
         lstrip_blocks=True,

@@ -1,6 +1,6 @@
 """Fetch three.js from npm for the three.js target's browser test.
 
-    python -m swaygen.targets.three_fetch [DEST]
+    python -m swaygen.targets.three.fetch [DEST]
 
 Runs `npm pack three@0.187.0`, checks the tarball's sha512 integrity (the registry's
 `dist.integrity`) and installs package/build/three.module.js and three.core.js into DEST
@@ -21,7 +21,7 @@ PACKAGE = "three"
 VERSION = "0.187.0"
 INTEGRITY = "sha512-Qiu7R+Cmh8CstZsY1uJOSWnVlfo7ZtNLV7mF8Jltk3LB3AtDu9cRZlcnRKkAk8Y4z6KKw35z7Y7Urd7jWY8etA=="
 FILES = ("three.module.js", "three.core.js")  # package/build/: the ES module and what it imports
-HINT = f"run `python -m swaygen.targets.three_fetch` (npm pack {PACKAGE}@{VERSION})"
+HINT = f"run `python -m swaygen.targets.three.fetch` (npm pack {PACKAGE}@{VERSION})"
 
 
 def default_dir() -> Path:
@@ -61,7 +61,7 @@ def fetch(dest: Path | None = None) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    return fetch_main(argv, "swaygen.targets.three_fetch", fetch, f"{PACKAGE}@{VERSION}")
+    return fetch_main(argv, "swaygen.targets.three.fetch", fetch, f"{PACKAGE}@{VERSION}")
 
 
 if __name__ == "__main__":
