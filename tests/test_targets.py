@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -217,3 +218,82 @@ def test_the_wgsl_budget_is_per_bind_group_struct(tmp_path):
     assert wgsl.over_budget(widened(2046), bindings) == (
         "needs 65552 bytes of uniforms; WebGPU's default uniform buffer binding allows 65536"
     )
+
+
+PLUGIN = '''
+from swaygen.back.target import Output
+from swaygen.targets.glsl import GLSL300ES, GLSLTarget
+
+
+class Demo(GLSL300ES):
+    """A third-party target: GLSL ES 3.00 under its own name, suffixes and template folder."""
+
+    name = "demo"
+    description = "a target registered by entry point"
+    template_folder = "demo"
+    template_imports = (GLSLTarget,)
+    outputs = (
+        Output("vertex", "vertex.glsl.j2", ".demo.vert"),
+        Output("fragment", "fragment.glsl.j2", ".demo.frag"),
+    )
+
+
+TARGETS = (Demo(),)
+'''
+
+
+def test_a_third_party_target_registers_by_entry_point(tmp_path):
+    """A distribution that declares the `swaygen.targets` entry-point group adds its targets
+    after the built-in ones: listed, built from its own templates, validated."""
+    import shutil
+    import subprocess
+    import sys
+
+    from swaygen.targets import GROUP
+
+    site = tmp_path / "site"
+    (site / "sway_demo_plugin").mkdir(parents=True)
+    (site / "sway_demo_plugin" / "__init__.py").write_text(PLUGIN)
+    # its templates: the GLSL target's, copied into the plugin's package
+    shutil.copytree(REGISTRY["glsl300es"].template_dir, site / "sway_demo_plugin" / "templates")
+    dist = site / "sway_demo_plugin-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: sway-demo-plugin\nVersion: 1.0\n")
+    (dist / "entry_points.txt").write_text(f"[{GROUP}]\ndemo = sway_demo_plugin\n")
+    env = {"PYTHONPATH": str(site), "PATH": os.environ["PATH"], "HOME": os.environ["HOME"]}
+
+    def swaygen(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [sys.executable, "-m", "swaygen", *args],
+            cwd=tmp_path,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+
+    listed = swaygen("targets", "--markdown")
+    assert listed.returncode == 0, listed.stderr
+    assert listed.stdout.splitlines()[-1].startswith("| `demo` |")
+    source = ROOT / "spec" / "thesis" / "wind.sway"
+    built = swaygen("build", "-t", "demo", "-t", "glsl300es", "-o", "out", str(source))
+    assert built.returncode == 0, built.stdout + built.stderr
+    for stage, suffix in (("vert", "vertex"), ("frag", "fragment")):
+        ours = (tmp_path / "out" / "wind" / f"wind_blend.demo.{stage}").read_text()
+        assert ours == (tmp_path / "out" / "wind" / f"wind_blend.gles300.{stage}").read_text(), suffix
+    manifest = (tmp_path / "out" / "wind" / "manifest.json").read_text()
+    assert '"demo"' in manifest
+
+
+def test_no_entry_point_group_no_metadata_import(monkeypatch):
+    """Without a distribution that declares the group, the registry never imports
+    importlib.metadata (tens of modules the no-change build does without)."""
+    import swaygen.targets as targets
+
+    monkeypatch.setattr(targets, "_group_declared", lambda: False)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("entry_points() read without a declared group")
+
+    monkeypatch.setattr("importlib.metadata.entry_points", refuse)
+    assert targets._load().names() == TARGET_NAMES

@@ -8,15 +8,6 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def template_dirs() -> dict[str, Path]:
-    """Template folder name -> its folder: each target package's `templates/`."""
-    return {
-        d.parent.name: d
-        for d in sorted((PACKAGE_DIR / "targets").glob("*/templates"))
-        if d.is_dir()
-    }
-
-
 STDLIB_PACKAGE = "swaygen.stdlib"
 
 

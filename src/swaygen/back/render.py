@@ -15,15 +15,18 @@ from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
 from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FROM_MODEL, EffectIR
 from swaygen.ir.nodes import FLOAT, Node, walk
-from swaygen.resources import template_dirs
+
+
+def _environment(target: Target) -> jinja2.Environment:
+    return _environment_of(tuple(sorted(target.template_dirs().items())))
 
 
 @functools.cache
-def _environment() -> jinja2.Environment:
+def _environment_of(folders: tuple[tuple[str, Path], ...]) -> jinja2.Environment:
+    """One environment per set of template folders (a target's own and those it imports),
+    each loaded under its name: "hlsl/normal.hlsl.j2"."""
     return jinja2.Environment(
-        loader=jinja2.PrefixLoader(
-            {name: jinja2.FileSystemLoader(str(d)) for name, d in template_dirs().items()}
-        ),
+        loader=jinja2.PrefixLoader({name: jinja2.FileSystemLoader(str(d)) for name, d in folders}),
         undefined=jinja2.StrictUndefined,  # a missing variable is a bug: fail loudly
         keep_trailing_newline=True,
         trim_blocks=True,
@@ -177,7 +180,7 @@ def reads_extra(displacement: Node) -> frozenset[str]:
 
 
 def _render_outputs(target: Target, ctx: dict) -> dict[str, str]:
-    env = _environment()
+    env = _environment(target)
     return {
         o.key: env.get_template(f"{target.template_folder}/{o.template}").render(ctx)
         for o in target.outputs

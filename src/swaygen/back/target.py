@@ -1,7 +1,7 @@
 """What a target is: one object that owns everything about one output language.
 
-A target module (`swaygen/targets/<name>.py` or a package) defines one `Target` subclass
-instance and registers it in one line of `swaygen/targets/__init__.py`. The rest of swaygen
+A target package (`swaygen/targets/<name>/`) defines `Target` subclass instances and registers
+them in one line of `swaygen/targets/__init__.py` (or by entry point: see there). The rest of swaygen
 only iterates the registry: the build step, the manifest, the validation runner, the CLI and
 the tests never name a target.
 
@@ -9,7 +9,8 @@ A target owns:
 - its files (`outputs`: stage key, template, suffix) and entry points: one set per variant, or,
   for `scope = "effect"` (engine shaders such as Unity's), one set per effect in which each
   variant is a keyword combination (`variant_keywords`, and `shader_info` for the manifest);
-- its spelling (`dialect`, a `back.printer.Dialect`) and template folder;
+- its spelling (`dialect`, a `back.printer.Dialect`) and templates (`templates/` in its package,
+  `template_folder`; `template_imports`: the targets whose folders they import);
 - its names: reserved words, builtin and generated names (`reserved`), which the namer avoids
   by renaming a user's uniform in this target's code only, and the names its engine supplies
   (`engine_names`: semantic -> expression, e.g. Unity's `_Time.y`);
@@ -23,8 +24,10 @@ Kept import-light (no jinja2, no compiler): the build step's no-change path read
 from __future__ import annotations
 
 import re
+import sys
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 if TYPE_CHECKING:
@@ -105,7 +108,9 @@ class Target:
 
     name: ClassVar[str]
     description: ClassVar[str]
-    template_folder: ClassVar[str]
+    template_folder: ClassVar[str]  # the name its templates are loaded under ("glsl/x.j2")
+    # Targets whose template folders this target's templates import (Unity's import "hlsl/...").
+    template_imports: ClassVar[tuple[type[Target], ...]] = ()
     outputs: ClassVar[tuple[Output, ...]]
     entry_points: ClassVar[dict[str, str]]  # stage -> entry point name
     keywords: ClassVar[frozenset[str]] = frozenset()  # reserved words and builtin names
@@ -127,6 +132,21 @@ class Target:
     @property
     def dialect(self) -> Dialect:
         raise NotImplementedError
+
+    @property
+    def template_dir(self) -> Path:
+        """The folder of `template_folder`: `templates/` beside the module that defines the
+        target's class (a target package's own, `swaygen/targets/<name>/templates/`)."""
+        return Path(sys.modules[type(self).__module__].__file__).parent / "templates"
+
+    def template_dirs(self) -> dict[str, Path]:
+        """Every template folder this target's templates load from, by name: its own and
+        those of `template_imports`."""
+        out: dict[str, Path] = {}
+        for imported in self.template_imports:
+            out.update(imported().template_dirs())
+        out[self.template_folder] = self.template_dir
+        return out
 
     # ---- files ----
     def filenames(self, name: str) -> dict[str, str]:

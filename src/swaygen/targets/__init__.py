@@ -1,12 +1,24 @@
-"""The registered targets. A target is one module (or package) here; it registers by one line
-in `_MODULES`. Everything else in swaygen iterates `REGISTRY`.
+"""The registered targets. A built-in target is one package here (`swaygen/targets/<name>/`:
+its code, its templates/, its validators and verify runner); it registers by one line in
+`_MODULES`. Everything else in swaygen iterates `REGISTRY`.
 
 Each module defines `TARGETS`, a tuple of `swaygen.back.target.Target` instances.
+
+Third-party targets register through the entry-point group `swaygen.targets` (GROUP): each
+entry point names a module (or any object) with `TARGETS`, e.g. in a plugin's pyproject.toml
+
+    [project.entry-points."swaygen.targets"]
+    glsl450 = "my_plugin.glsl450"
+
+They follow the built-in targets, in the order of their entry points' names; a name that is
+already registered is an error.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
+import sys
 
 from swaygen.back.target import Registry
 
@@ -20,12 +32,51 @@ _MODULES = (
 )
 
 
+GROUP = "swaygen.targets"
+
+
 def _load() -> Registry:
     registry = Registry()
     for module in _MODULES:
         for target in importlib.import_module(module).TARGETS:
             registry.add(target)
+    for target in _plugin_targets():
+        registry.add(target)
     return registry
+
+
+def _plugin_targets() -> list:
+    """The targets of the installed distributions' GROUP entry points."""
+    if not _group_declared():
+        return []
+    from importlib.metadata import entry_points
+
+    return [
+        target
+        for ep in sorted(entry_points(group=GROUP), key=lambda ep: ep.name)
+        for target in ep.load().TARGETS
+    ]
+
+
+def _group_declared() -> bool:
+    """Whether any distribution on sys.path declares GROUP. importlib.metadata costs tens of
+    modules (email, zipfile, csv, ...) that the no-change build never imports, so the
+    entry_points.txt files are read first, as text."""
+    header = f"[{GROUP}]"
+    for entry in sys.path:
+        try:
+            names = os.listdir(entry or ".")
+        except OSError:
+            continue
+        for name in names:
+            if name.endswith((".dist-info", ".egg-info")):
+                try:
+                    with open(os.path.join(entry or ".", name, "entry_points.txt")) as f:
+                        if header in f.read():
+                            return True
+                except OSError:
+                    continue
+    return False
 
 
 REGISTRY = _load()

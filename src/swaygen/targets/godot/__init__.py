@@ -14,7 +14,7 @@ from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target, ValidatorOption
 from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
 from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
-from swaygen.targets.glsl import GLSLDialect
+from swaygen.targets.glsl import GLSLDialect, GLSLTarget
 
 # Godot's shading-language keywords, hints and processor functions, as Godot 4.6 rejects them
 # as uniform names ("Expected an identifier" / "Redefinition of"), checked with the engine.
@@ -44,6 +44,7 @@ class GodotTarget(Target):
     name = "godot"
     description = "Godot 4 spatial shader (.gdshader), lit by Godot, TIME and MODEL_MATRIX"
     template_folder = "godot"
+    template_imports = (GLSLTarget,)
     outputs = (Output("module", "shader.gdshader.j2", ".gdshader"),)
     entry_points = {"vertex": "vertex", "fragment": "fragment"}
     keywords = KEYWORDS

@@ -30,7 +30,7 @@ from swaygen.back.printer import Dialect
 from swaygen.back.target import Limits, Output, Target
 from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
 from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
-from swaygen.targets.glsl import GLSLDialect
+from swaygen.targets.glsl import GLSLDialect, GLSLTarget
 from swaygen.validate.plugin import Validator
 
 THREE_VERSION = "0.187.0"
@@ -75,6 +75,7 @@ class ThreeTarget(Target):
         "(and its depth/distance materials) through onBeforeCompile, plus a small driver"
     )
     template_folder = "three"
+    template_imports = (GLSLTarget,)
     outputs = (Output("module", "module.js.j2", ".three.js"),)
     entry_points: dict[str, str] = {}
     scope = "effect"

@@ -15,7 +15,7 @@ from typing import Any, ClassVar
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import KEYWORDS as HLSL_KEYWORDS
-from swaygen.targets.hlsl import TYPE_NAMES, HLSLDialect
+from swaygen.targets.hlsl import TYPE_NAMES, HLSLDialect, HLSLTarget
 from swaygen.validate.plugin import Validator
 
 # Names UnityCG.cginc and ShaderLab own: property types and block keywords, the shader
@@ -300,6 +300,7 @@ class UnityTarget(UnityFamily):
         "fog, instancing), variants as keywords"
     )
     template_folder = "unity"
+    template_imports = (HLSLTarget,)
     outputs = (Output("module", "surface.shader.j2", ".shader"),)
     entry_points = {}
     keywords = HLSL_KEYWORDS | UNITY_NAMES
@@ -324,6 +325,7 @@ class URPTarget(UnityFamily):
         "DepthNormals; SRP Batcher), variants as keywords, plus a Shader Graph include"
     )
     template_folder = "unity"
+    template_imports = (HLSLTarget,)
     outputs = (
         Output("module", "urp.shader.j2", ".urp.shader"),
         Output("graph", "graph.hlsl.j2", ".sway.hlsl"),
