@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
+from swaygen.targets.godot.verify import run_godot
 from swaygen.verify.gpu import (
     ir_displaced,
     random_case,
     run_glsl,
-    run_godot,
     run_wgsl,
     world_positions,
 )

@@ -9,17 +9,15 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
+from swaygen.targets.hlsl.verify import hlsl_probe
+from swaygen.targets.unity.verify import unity_blocks, unity_probe, unity_values
 from swaygen.verify.gpu import ir_displaced, random_case, world_positions
 from swaygen.verify.hlsl import (
     Probe,
     compile_all,
     compile_probe,
-    hlsl_probe,
     probe_source,
     run_probe,
-    unity_blocks,
-    unity_probe,
-    unity_values,
 )
 
 ROOT = Path(__file__).resolve().parent.parent

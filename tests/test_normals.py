@@ -17,13 +17,13 @@ import pytest
 
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
+from swaygen.targets.godot.verify import run_godot
 from swaygen.verify.gpu import (
     PROBE,
     ir_displaced,
     random_case,
     random_model,
     run_glsl,
-    run_godot,
     run_wgsl,
 )
 from swaygen.verify.hlsl import run_probe, target_programs, target_values

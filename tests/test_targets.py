@@ -280,7 +280,9 @@ def test_a_third_party_target_registers_by_entry_point(tmp_path):
     assert built.returncode == 0, built.stdout + built.stderr
     for stage, suffix in (("vert", "vertex"), ("frag", "fragment")):
         ours = (tmp_path / "out" / "wind" / f"wind_blend.demo.{stage}").read_text()
-        assert ours == (tmp_path / "out" / "wind" / f"wind_blend.gles300.{stage}").read_text(), suffix
+        assert ours == (tmp_path / "out" / "wind" / f"wind_blend.gles300.{stage}").read_text(), (
+            suffix
+        )
     manifest = (tmp_path / "out" / "wind" / "manifest.json").read_text()
     assert '"demo"' in manifest
 
@@ -297,3 +299,38 @@ def test_no_entry_point_group_no_metadata_import(monkeypatch):
 
     monkeypatch.setattr("importlib.metadata.entry_points", refuse)
     assert targets._load().names() == TARGET_NAMES
+
+
+def test_every_target_says_how_verify_runs_it_or_why_not(monkeypatch):
+    """verify iterates the registry: a target without a runner is a note, never skipped
+    silently (the base class's answer is a reason)."""
+    from swaygen.back.target import Output, Target, VerifyRunner
+    from swaygen.verify.engine import split_runnable
+
+    for t in REGISTRY:
+        runner = t.verify_runner()
+        assert isinstance(runner, VerifyRunner) or (isinstance(runner, str) and runner), t.name
+
+    class Bare(Target):
+        name = "bare"
+        description = "a target with no verify runner"
+        template_folder = "bare"
+        outputs = (Output("module", "bare.j2", ".bare"),)
+        entry_points = {}
+
+    monkeypatch.setitem(REGISTRY.targets, "bare", Bare())
+    run, not_run = split_runnable([*TARGET_NAMES, "bare"])
+    assert "bare" in not_run and "verify_runner" in not_run["bare"]
+    assert set(run) | set(not_run) == {*TARGET_NAMES, "bare"}
+
+
+def test_every_validator_describes_the_tools_its_findings_name():
+    """SARIF's rule descriptions come from the validators themselves (Validator.tools)."""
+    from swaygen.report import tool_descriptions
+
+    described = tool_descriptions()
+    for t in REGISTRY:
+        for v in t.all_validators():
+            assert v.tools, f"{t.name}: {v.name} describes no tool"
+            assert set(v.tools) <= set(described)
+    assert {"swaygen", "input"} <= set(described)

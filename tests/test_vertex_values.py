@@ -12,11 +12,11 @@ import pytest
 
 from swaygen.compiler import compile_file
 from swaygen.resources import PACKAGE_DIR
+from swaygen.targets.godot.verify import run_godot
 from swaygen.verify.gpu import (
     ir_offset,
     random_case,
     run_glsl,
-    run_godot,
     run_wgsl,
     world_positions,
 )

@@ -13,7 +13,7 @@ import re
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from swaygen.cache import CACHE_FILE, BuildCache, dep_digest, file_hash, fingerprint, sha256
 from swaygen.diagnostics import Diagnostic, Span, SwayError
@@ -31,7 +31,7 @@ from swaygen.fileio import (
 from swaygen.front.roots import project_roots
 from swaygen.front.source import lexer_text
 from swaygen.ir.names import CASE_HINT
-from swaygen.targets import TARGET_NAMES, normalize_targets
+from swaygen.targets import REGISTRY, TARGET_NAMES, normalize_targets
 
 if TYPE_CHECKING:  # the compiler is imported only when a source must be compiled
     from collections.abc import Callable, Sequence
@@ -488,9 +488,11 @@ def _build(
         if shard is None:  # a shard's manifests are partial: merge writes these
             write_engine_files(out_dir, result, False, check, cache, on_disk, pruned)
     except OSError as exc:
-        result.failures.append(SourceFailure(ENGINE_FOLDER, _cannot_write(exc, out_dir)))
+        result.failures.append(
+            SourceFailure(", ".join(ENGINE_FOLDERS), _cannot_write(exc, out_dir))
+        )
     except SwayError as exc:  # a manifest already in out/ that cannot be read
-        result.failures.append(SourceFailure(ENGINE_FOLDER, exc))
+        result.failures.append(SourceFailure(", ".join(ENGINE_FOLDERS), exc))
     result.write_seconds += time.perf_counter() - t1
     result.stale = list(dict.fromkeys(result.stale))  # a leftover is found twice in --check
     if result.shard is not None and not check:
@@ -528,7 +530,7 @@ def _clean_leftovers(
         if d.is_dir() and not d.is_symlink() and not d.name.startswith("."):
             owned = _owned_files(d, cache, on_disk)
             folders.append((d, owned))
-            if d.name == ENGINE_FOLDER:
+            if d.name in ENGINE_FOLDERS:
                 folders.extend((sub, set()) for sub in d.rglob("*") if sub.is_dir())
     owned_in = {folder.name: owned for folder, owned in folders[1:]}
     for folder, owned in folders:
@@ -541,7 +543,7 @@ def _clean_leftovers(
 def _owned_files(folder: Path, cache: BuildCache, on_disk: _Manifests) -> set[str]:
     """The names of the files in an effect folder that swaygen wrote: those its manifest names
     (if swaygen wrote that manifest) and those the cache records."""
-    if folder.name == ENGINE_FOLDER:
+    if folder.name in ENGINE_FOLDERS:
         return set()
     return manifest_files(on_disk.read(folder / MANIFEST)) | cache.written_in(folder.name)
 
@@ -939,7 +941,7 @@ def _prune_removed_effects(
     scope = _scope(folders)
     recorded = {e: ident for ident, entry in cache.sources.items() for e in entry["effects"]}
     for folder in sorted(p for p in out_dir.iterdir() if p.is_dir() and not p.is_symlink()):
-        if folder.name.startswith(".") or folder.name == ENGINE_FOLDER:
+        if folder.name.startswith(".") or folder.name in ENGINE_FOLDERS:
             continue
         ident = _folder_owner(folder, on_disk) or (
             recorded.get(folder.name) if (folder / MANIFEST).is_file() else None
@@ -989,9 +991,10 @@ def _owns_output(out_dir: Path, folders: list[Path], on_disk: _Manifests) -> boo
     return False
 
 
-# Files for a whole Unity project (the C# driver and ShaderGUI), from every effect's manifest.
-# Not an effect folder: an effect name cannot contain a hyphen.
-ENGINE_FOLDER = "swaygen-unity"
+# The folders of the targets' project files (Target.project_folder: Unity's C# driver and
+# ShaderGUI), made from every effect's manifest. Not effect folders: an effect name cannot
+# contain a hyphen.
+ENGINE_FOLDERS = tuple(dict.fromkeys(t.project_folder for t in REGISTRY if t.project_folder))
 
 
 def write_engine_files(
@@ -1003,7 +1006,8 @@ def write_engine_files(
     on_disk: _Manifests | None = None,
     pruned: set[str] = frozenset(),
 ) -> None:
-    """The Unity driver and ShaderGUI, for every effect with a Unity shader under out_dir:
+    """The targets' project files (Target.project_files: Unity's driver and ShaderGUI), for
+    every effect with files of a target that has them under out_dir:
     this build's manifests, plus (unless `complete`) those of the other effect folders there
     (of sources outside this build, or that failed), except the `pruned` ones (a --check
     build has not removed them). When the manifests and swaygen are those the files on disk
@@ -1013,36 +1017,53 @@ def write_engine_files(
     if not complete and out_dir.is_dir():
         for path, m in _effect_manifests(out_dir, on_disk or _Manifests(), set(manifests), pruned):
             manifests[path] = m
-    unity = {
-        p: m for p, m in sorted(manifests.items()) if {"unity", "urp"} & set(m.get("shaders", {}))
-    }
-    if not unity:
+    wanted = _project_manifests(manifests)
+    if not wanted:
         return
     fresh = key = None
     if not check:  # --check makes them again whatever the cache says
-        key = _engine_key(unity, result.manifest_digests)
+        used = dict.fromkeys(sorted(p for _target, chosen in wanted.values() for p in chosen))
+        key = _engine_key(used, result.manifest_digests)
         fresh = cache.engine_fresh(key)
     if fresh is not None:
         result.outputs.extend(out_dir / rel for rel in fresh)
         result.unchanged.extend(out_dir / rel for rel in fresh)
         return
-    from swaygen.targets.unity.driver import generate_driver
-
-    folder = out_dir / ENGINE_FOLDER
-    try:
-        texts = generate_driver(list(unity.values()))
-    except (KeyError, ValueError) as exc:  # manifests that disagree, or a hand-edited one
-        what = f"`{exc.args[0]}` is missing" if isinstance(exc, KeyError) else str(exc)
-        raise SwayError(
-            [Diagnostic(f"cannot write the Unity driver: {what}", hint="rebuild every effect")]
-        ) from None
     outputs = {}
-    for rel, text in sorted(texts.items()):
-        data = text.encode("utf-8")
-        _emit(folder / rel, data, result, check)
-        outputs[(folder / rel).relative_to(out_dir).as_posix()] = sha256(data)
+    for name, (target, chosen) in wanted.items():
+        folder = out_dir / name
+        try:
+            texts = target.project_files(list(chosen.values()))
+        except (KeyError, ValueError) as exc:  # manifests that disagree, or a hand-edited one
+            what = f"`{exc.args[0]}` is missing" if isinstance(exc, KeyError) else str(exc)
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"cannot write {target.project_label}: {what}", hint="rebuild every effect"
+                    )
+                ]
+            ) from None
+        for rel, text in sorted(texts.items()):
+            data = text.encode("utf-8")
+            _emit(folder / rel, data, result, check)
+            outputs[(folder / rel).relative_to(out_dir).as_posix()] = sha256(data)
     if not check:
         cache.engine = {"key": key, "outputs": outputs}
+
+
+def _project_manifests(manifests: dict[Path, dict]) -> dict[str, tuple[Any, dict[Path, dict]]]:
+    """Project folder -> (the target that makes its files, the manifests with files of any
+    target that shares the folder, by path in order)."""
+    groups: dict[str, tuple[Any, set[str]]] = {}
+    for target in REGISTRY:
+        if target.project_folder is not None:
+            groups.setdefault(target.project_folder, (target, set()))[1].add(target.name)
+    wanted = {}
+    for name, (target, names) in groups.items():
+        chosen = {p: m for p, m in sorted(manifests.items()) if names & set(m.get("shaders", {}))}
+        if chosen:
+            wanted[name] = (target, chosen)
+    return wanted
 
 
 def _effect_manifests(
@@ -1054,7 +1075,7 @@ def _effect_manifests(
     of the user's is not looked at."""
     found = []
     for folder in sorted(out_dir.iterdir()):
-        if folder.name.startswith(".") or folder.name in skip or folder.name == ENGINE_FOLDER:
+        if folder.name.startswith(".") or folder.name in skip or folder.name in ENGINE_FOLDERS:
             continue
         path = folder / MANIFEST
         if path in known:

@@ -570,14 +570,13 @@ def build(
         if no_cache or not (Path(out_dir) / CACHE_FILE).is_file():
             # Nothing cached: the validators will run, so their worker processes start (and
             # naga's device, ~0.5 s, opens) during codegen.
-            from swaygen.validate import workers
+            from swaygen.targets import REGISTRY
 
-            if not targets or set(targets) != {"wgsl"}:  # every other target uses glslang
-                workers.start_early(jobs)
-            if not targets or "wgsl" in targets:
-                from swaygen.validate import naga
-
-                naga.start_early()
+            options = _options(dict(rest))  # a copy: the build takes them from `rest` below
+            chosen = [t for t in targets if t in REGISTRY] if targets else REGISTRY.names()
+            validators = (v for t in chosen for v in REGISTRY[t].validators(options))
+            for warm in dict.fromkeys(filter(None, (v.warm_up() for v in validators))):
+                warm(jobs)
     t0 = time.perf_counter()
     result = run_build(
         list(sources) or None,
@@ -642,11 +641,11 @@ def build(
             )
         if not no_validate and (result.manifests or result.shard is not None):
             from swaygen.cache import BuildCache
-            from swaygen.validate.report import run_validation, start_unity_scripts
+            from swaygen.validate.report import run_validation, start_project_checks
 
             cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
             options = _options(rest)
-            scripts = start_unity_scripts(out_dir, _show, cache)  # mcs runs during validation
+            scripts = start_project_checks(out_dir, _show, cache)  # mcs runs during validation
             status = run_validation(
                 result.manifests, jobs, verbose, options, _show, cache, result.shard
             )
@@ -715,9 +714,9 @@ def merge(shards, out_dir) -> None:
     status = EXIT_OK
     if result.validated:  # its cache records the compile, as a full build's does
         from swaygen.cache import BuildCache
-        from swaygen.validate.report import check_unity_scripts
+        from swaygen.validate.report import check_project_files
 
-        status = check_unity_scripts(out_dir, _show, BuildCache.load(out_dir))
+        status = check_project_files(out_dir, _show, BuildCache.load(out_dir))
     out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
 

@@ -36,19 +36,25 @@ SARIF_SCHEMA = (
 SRCROOT = "%SRCROOT%"
 
 # Who produces diagnostics: one SARIF rule each (reportingDescriptor), so CI can group them.
+# swaygen's own; every validator of every target describes its own (Validator.tools).
 TOOLS = {
     "swaygen": "the .sway front end and checker (syntax, names, types, ranges) and the build",
-    "glslang": "glslangValidator, the Khronos reference compiler, on an emitted file",
-    "spirv-val": "spirv-val (SPIRV-Tools) on the SPIR-V compiled from an emitted HLSL file",
-    "mesa": "Mesa's GLSL compiler and linker (moderngl) on an emitted GLSL ES file",
-    "naga": "naga (in wgpu-native) on an emitted WGSL file",
-    "godot": "Godot 4.6's own shader compiler (headless) on an emitted .gdshader",
-    "shaderlab": "the structure check of an emitted Unity ShaderLab file",
-    "three": "the check of the emitted three.js module",
-    "node": "Node.js loading the emitted three.js module",
-    "mcs": "the Mono C# compiler on the emitted Unity scripts (against stub Unity APIs)",
     "input": "reading an emitted file for validation",
 }
+
+
+def tool_descriptions() -> dict[str, str]:
+    """Tool name -> description: swaygen's own, and those of the registry's validators."""
+    from swaygen.targets import REGISTRY
+
+    found = dict(TOOLS)
+    for target in REGISTRY:
+        for validator in target.all_validators():
+            for tool, text in validator.tools.items():
+                found.setdefault(tool, text)
+    return found
+
+
 _LEVEL = {"error": "error", "warning": "warning", "note": "note"}
 
 
@@ -99,6 +105,7 @@ class Report:
         invocation: dict = {"executionSuccessful": not failed, "exitCode": exit_code}
         if notifications:
             invocation["toolExecutionNotifications"] = notifications
+        described = tool_descriptions() if tools else {}
         driver: dict = {
             "name": "swaygen",
             "version": __version__,
@@ -107,7 +114,7 @@ class Report:
                 {
                     "id": tool,
                     "name": _rule_name(tool),
-                    "shortDescription": {"text": f"A message from {TOOLS.get(tool, tool)}."},
+                    "shortDescription": {"text": f"A message from {described.get(tool, tool)}."},
                 }
                 for tool in tools
             ],

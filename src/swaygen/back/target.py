@@ -16,7 +16,11 @@ A target owns:
   (`engine_names`: semantic -> expression, e.g. Unity's `_Time.y`);
 - its resource limits (`Limits`), applied to its own files only;
 - its uniform layout (`layout`), if its engine needs one (WGSL's bind groups and structs);
-- its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`.
+- its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`;
+- how `swaygen verify` runs its code on the software GPUs (`verify_runner`: a `VerifyRunner`,
+  or the reason it is not run, which verify prints);
+- its project-level files (`project_files`: written once per output folder, beside the
+  effects, e.g. Unity's C# driver) and their validators (`project_validators`).
 
 Kept import-light (no jinja2, no compiler): the build step's no-change path reads the registry.
 """
@@ -25,7 +29,7 @@ from __future__ import annotations
 
 import re
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -34,7 +38,7 @@ if TYPE_CHECKING:
     from swaygen.back.interface import VariantInterface
     from swaygen.back.printer import Dialect
     from swaygen.ir.effect import EffectIR, Uniform, Variant
-    from swaygen.validate.plugin import Validator
+    from swaygen.validate.plugin import ProjectValidator, Validator
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,29 @@ class ValidatorOption:
     choices: tuple[str, ...]
     default: str
     help: str
+
+
+@dataclass(frozen=True)
+class VerifyRunner:
+    """How `swaygen verify` (and the execution tests) run a target's emitted code on a
+    software GPU and read back the displaced world positions (swaygen.verify.engine).
+
+    The callables take the target's name first, so one runner serves a family of targets."""
+
+    device: str  # "gl": Mesa through moderngl; "wgpu": naga and llvmpipe (opened before a run)
+    # (target, compiled variant, manifest variant, values, vertices, programs)
+    #   -> [(program label, displaced world positions (n, 3))]
+    run: Callable[..., list]
+    # SPIR-V runners: (target, compiled variant, manifest variant, normal) -> [(label, Probe)],
+    # which verify compiles for every target and variant in one batch and passes to `run`
+    probes: Callable[..., list] | None = None
+    # SPIR-V runners: (target, manifest variant, values, compiled) -> the program's uniforms
+    values: Callable[..., dict] | None = None
+    # What it takes back to object space and out again (accuracy.transform_round_trip):
+    # "displaced" (the displaced position), "offset" (the offset alone) or None.
+    round_trip: str | None = None
+    # A line verify prints when the target runs (what the rows do and do not show), or None.
+    note: Callable[[], str] | None = None
 
 
 @dataclass(frozen=True)
@@ -268,8 +295,36 @@ class Target:
         """The checks every file of this target goes through (`options`: `validate_jobs`)."""
         raise NotImplementedError
 
+    def all_validators(self) -> list[Validator]:
+        """Every validator this target may run, whatever the options (their descriptions are
+        SARIF's rules): by default those of the default options, and the project files'."""
+        return [*self.validators({}), *self.project_validators()]  # type: ignore[list-item]
+
     def notices(self, options: dict[str, str]) -> list[str]:
         """One-line notes about checks that will not run with these options (never silent)."""
+        return []
+
+    # ---- verify ----
+    def verify_runner(self) -> VerifyRunner | str:
+        """How `swaygen verify` runs this target, or why it does not (printed as a note)."""
+        return "it has no verify runner (Target.verify_runner)"
+
+    # ---- project-level files ----
+    # The folder under the output folder of the files this target writes once per project
+    # (not per effect) from every effect's manifest, or None: it has none. Targets that share
+    # a folder (Unity's built-in and URP) share its files, made by the first of them. Not an
+    # effect folder: an effect name cannot contain a hyphen.
+    project_folder: ClassVar[str | None] = None
+    project_label: ClassVar[str] = "the project files"  # in "cannot write <label>: ..."
+
+    def project_files(self, manifests: list[dict]) -> dict[str, str]:
+        """The project files (path in project_folder -> text) for the manifests of every
+        effect that has files of this target (or of one that shares the folder). Raises
+        KeyError or ValueError on manifests it cannot use (they disagree, or were edited)."""
+        return {}
+
+    def project_validators(self) -> list[ProjectValidator]:
+        """The checks of this target's project files (swaygen.validate.plugin)."""
         return []
 
     def describe_files(self) -> str:

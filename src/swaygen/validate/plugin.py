@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from .model import STAGES, CheckResult, ValidationJob
 
@@ -25,6 +25,15 @@ if TYPE_CHECKING:  # imported where used: the targets import this module, and a 
     from .glslang import GlslUnit
 
 Checks = list[tuple[int, CheckResult]]  # what every piece of work yields
+
+# What reports a finding (Finding.validator, a diagnostic's `tool`) -> who that is, for SARIF's
+# rule descriptions: each validator lists the tools its findings name (`Validator.tools`).
+GLSLANG = {"glslang": "glslangValidator, the Khronos reference compiler, on an emitted file"}
+SPIRV_VAL = {
+    "spirv-val": "spirv-val (SPIRV-Tools) on the SPIR-V compiled from an emitted HLSL file"
+}
+MESA = {"mesa": "Mesa's GLSL compiler and linker (moderngl) on an emitted GLSL ES file"}
+NAGA = {"naga": "naga (in wgpu-native) on an emitted WGSL file"}
 
 
 @dataclass(frozen=True)
@@ -80,6 +89,7 @@ class Validator:
     """Base class of a validator plugin."""
 
     name: str = ""  # unique: check_toolchain() reports by it
+    tools: ClassVar[dict[str, str]] = {}  # the tools its findings name -> their description
 
     def prepare(self) -> str:
         """Find and start what the validator needs; returns a description (name, version).
@@ -98,8 +108,61 @@ class Validator:
         """What decides its verdicts besides the files (for the validation cache)."""
         return self.name
 
+    def warm_up(self) -> Callable[[int | None], None] | None:
+        """What `build` may start while it generates code, when the validators will run
+        (worker processes, a device): a function of the build's --jobs, the same function for
+        validators that share it (it is called once), or None."""
+        return None
+
     def __repr__(self) -> str:
         return f"<validator {self.name}>"
+
+
+class ProjectValidator:
+    """A check of a target's project files (`Target.project_files`, in its project folder
+    under the output folder), run by `build` and `validate` beside the file validators."""
+
+    name: str = ""
+    tools: ClassVar[dict[str, str]] = {}  # the tools its findings name -> their description
+
+    def start(
+        self, out_dir: Path, folder: Path, show: Callable[..., None], cache
+    ) -> Callable[[], int]:
+        """Begin the check of `folder` (it may run in a thread while the shaders are
+        validated); the function returned waits for it, shows what it found through `show`
+        (a diagnostic at a time) and returns the exit status. `cache`: a build's BuildCache
+        (what passed before), or None. A check that cannot run says so, never silent."""
+        raise NotImplementedError
+
+
+def save_results(cache, show: Callable[..., None]) -> None:
+    """Save a cache's validation results; one warning if that fails (they stand, and are
+    checked again next time)."""
+    from swaygen.console import shown_path
+    from swaygen.diagnostics import Diagnostic
+
+    try:
+        cache.save_merged()
+    except OSError as exc:
+        show(
+            Diagnostic(
+                f"cannot write {shown_path(cache.path)}: {exc.strerror or exc}", severity="warning"
+            )
+        )
+
+
+def warm_glslang(jobs: int | None) -> None:
+    """Start glslang's and SPIRV-Tools' worker processes in the background (workers.py)."""
+    from . import workers
+
+    workers.start_early(jobs)
+
+
+def warm_naga(jobs: int | None) -> None:
+    """Start naga's worker, so that its device opens while swaygen generates code."""
+    from . import naga
+
+    naga.start_early()
 
 
 # --- the shared validators ------------------------------------------------------------------
@@ -111,6 +174,10 @@ class GlslangGlsl(Validator):
     mismatch that `glslang -l` does and more (tests/test_validate.py pins them)."""
 
     name = "glslang-glsl"
+    tools = GLSLANG
+
+    def warm_up(self):
+        return warm_glslang
 
     def prepare(self) -> str:
         return glslang_description()
@@ -162,6 +229,7 @@ class MesaGlsl(Validator):
     """Mesa's GLSL compiler and linker, in-process on its GL thread."""
 
     name = "mesa"
+    tools = MESA
 
     def prepare(self) -> str:
         from . import mesa
@@ -181,6 +249,10 @@ class NagaWgsl(Validator):
     """naga inside wgpu-native, in its worker process (one request for the whole run)."""
 
     name = "naga"
+    tools = NAGA
+
+    def warm_up(self):
+        return warm_naga
 
     def start(self) -> None:
         from . import naga
@@ -220,6 +292,10 @@ class GlslangHlsl(Validator):
     names them or the program has an `#include`."""
 
     name = "glslang-hlsl"
+    tools = {**GLSLANG, **SPIRV_VAL}
+
+    def warm_up(self):
+        return warm_glslang
 
     def prepare(self) -> str:
         from . import tools, workers

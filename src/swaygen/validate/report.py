@@ -1,7 +1,7 @@
 """Validation on the command line (`swaygen build`, `validate`, `merge`): run the validators
 over what the manifests name, skipping jobs the build cache saw pass, with a progress bar;
-print the table of files and the findings, mapped back to the .sway source; compile the Unity
-C# with mcs; return the exit status. (As verify/report.py is for `swaygen verify`.)
+print the table of files and the findings, mapped back to the .sway source; run the targets'
+project-file checks (Unity's C# through mcs); return the exit status. (As verify/report.py is for `swaygen verify`.)
 
 `show` is the command's way to print a diagnostic (and keep it for its --format document).
 Imported only by a command that validates: the heavy parts are imported where they are used.
@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 from swaygen.console import out, shown_path
 from swaygen.diagnostics import Diagnostic
 from swaygen.exit_codes import EXIT_INVALID, EXIT_OK
+from swaygen.validate.plugin import save_results as _save_results
 
 if TYPE_CHECKING:
     from swaygen.cache import BuildCache
@@ -25,100 +26,36 @@ if TYPE_CHECKING:
 Show = Callable[..., None]  # (diagnostic, sources=None): cli._show
 
 
-def check_unity_scripts(out_dir: Path, show: Show, cache: BuildCache | None = None) -> int:
-    """Compile the generated Unity C# (driver, ShaderGUI) with mcs against swaygen's stub
-    UnityEngine/UnityEditor; without mcs, one line says that this check did not run.
-    With a `cache` (a build's), files that compiled before with the same mcs and stubs are
-    not compiled again (mcs costs ~0.5 s: a no-change build would spend most of its time)."""
-    return start_unity_scripts(out_dir, show, cache)()
+def check_project_files(out_dir: Path, show: Show, cache: BuildCache | None = None) -> int:
+    """Run every target's project-file checks (`Target.project_validators`: Unity's mcs over
+    its C# driver and ShaderGUI) on the project folders under out_dir; a check that cannot run
+    says so in one line. With a `cache` (a build's), what passed before is not checked again."""
+    return start_project_checks(out_dir, show, cache)()
 
 
-def start_unity_scripts(
+def start_project_checks(
     out_dir: Path, show: Show, cache: BuildCache | None = None
 ) -> Callable[[], int]:
-    """check_unity_scripts in two halves: mcs starts now, in a thread (a build runs it while
-    the shaders are validated); the function returned waits for it, prints what it found and
+    """check_project_files in two halves: the checks start now (a build runs them while the
+    shaders are validated); the function returned waits for them, prints what they found and
     returns the exit status."""
-    from swaygen.build import ENGINE_FOLDER
-    from swaygen.targets.unity import csharp
+    from swaygen.targets import REGISTRY
 
-    folder = out_dir / ENGINE_FOLDER
-    sources = sorted(folder.rglob("*.cs")) if folder.is_dir() else []
-    if not sources:
-        return lambda: EXIT_OK
-    if csharp.find_mcs() is None:
-
-        def missing() -> int:
-            show(
-                Diagnostic(
-                    f"mcs not found: {shown_path(folder)} (Unity C# driver and ShaderGUI) was not "
-                    "compiled (apt-get install mono-mcs)",
-                    severity="note",
-                )
-            )
-            return EXIT_OK
-
-        return missing
-    shown = f"{len(sources)} C# file(s) in {shown_path(folder)}"
-    key = csharp.compile_key(folder, sources) if cache is not None else None
-    if key is not None and cache.validated.get(key):
-
-        def unchanged() -> int:
-            out.print(
-                f"unity scripts: {shown} unchanged since they compiled (mcs, stub Unity API)",
-                markup=False,
-            )
-            return EXIT_OK
-
-        return unchanged
-    import tempfile
-    import threading
-
-    found: list[list[str]] = []
-    failed: list[BaseException] = []
-
-    def compile_them() -> None:
-        try:
-            with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
-                found.append(csharp.compile_csharp(sources, Path(tmp)))
-        except BaseException as exc:  # re-raised by finish(), in the main thread
-            failed.append(exc)
-
-    # not a daemon: should validation raise, the interpreter still waits for mcs at exit, and
-    # its temporary folder is removed
-    thread = threading.Thread(target=compile_them, name="swaygen-mcs")
-    thread.start()
+    started: list[Callable[[], int]] = []
+    seen: set[tuple[str, str]] = set()
+    for target in REGISTRY:
+        if target.project_folder is None:
+            continue
+        for check in target.project_validators():
+            if (target.project_folder, check.name) in seen:  # targets that share the folder
+                continue
+            seen.add((target.project_folder, check.name))
+            started.append(check.start(out_dir, out_dir / target.project_folder, show, cache))
 
     def finish() -> int:
-        thread.join()
-        if failed:
-            raise failed[0]
-        errors = found[0]
-        for line in errors:
-            show(csharp.error_diagnostic(line))
-        out.print(
-            f"unity scripts: {shown} {'failed' if errors else 'compiled'} (mcs, stub Unity API)",
-            markup=False,
-        )
-        if key is not None and not errors:
-            cache.validated[key] = True
-            _save_results(cache, show)
-        return EXIT_INVALID if errors else EXIT_OK
+        return max((wait() for wait in started), default=EXIT_OK)
 
     return finish
-
-
-def _save_results(cache, show: Show) -> None:
-    """Save a cache's validation results; one warning if that fails (they stand, and are
-    checked again next time)."""
-    try:
-        cache.save_merged()
-    except OSError as exc:
-        show(
-            Diagnostic(
-                f"cannot write {shown_path(cache.path)}: {exc.strerror or exc}", severity="warning"
-            )
-        )
 
 
 def run_validation(

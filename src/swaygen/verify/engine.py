@@ -2,16 +2,11 @@
 displaced world positions with the IR evaluator, vertex by vertex, within the error bound of
 swaygen.verify.accuracy.
 
-How each target runs (the test suite's execution checks use the same runners):
-- glsl100, glsl300es: the vertex shader on Mesa (moderngl), transform feedback of gl_Position;
-- wgsl: the module's sway_displacement in a compute entry, through wgpu (naga, llvmpipe);
-- hlsl, unity, urp: a compute entry calling the emitted code, glslang (HLSL -> SPIR-V),
-  spirv-val, wgpu (swaygen.verify.hlsl); unity in the variant's keyword combination, urp in
-  every pass's program;
-- godot: the .gdshader's vertex(), Godot's built-ins bound by the manifest's Godot names, on
-  Mesa (swaygen.verify.gpu.run_godot).
-three.js is not run here: its chunks run inside three.js's own shaders (tests/test_three.py
-runs them in headless Chromium).
+How each target runs is the target's own (`Target.verify_runner`, in its package's
+verify.py; the test suite's execution checks use the same runners): GLSL ES and Godot on Mesa
+(moderngl), WGSL through wgpu (naga, llvmpipe), HLSL and Unity through glslang (HLSL ->
+SPIR-V), spirv-val and wgpu (swaygen.verify.hlsl). A target without a runner says why, and
+verify prints it (three.js: its chunks run inside three.js's own shaders).
 """
 
 from __future__ import annotations
@@ -21,19 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swaygen.back.target import VerifyRunner
 from swaygen.ir.evaluate import evaluate_with_error
 from swaygen.ir.uniforms import INPUT_RANGES, VERTEX_RANGES
+from swaygen.targets import REGISTRY
 from swaygen.verify import accuracy
-from swaygen.verify.gpu import random_model, run_glsl, run_godot, run_wgsl, vertex_values
+from swaygen.verify.gpu import random_model, vertex_values
 
-RUN_TARGETS = ("hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot")
-NOT_RUN = {
-    "three": "its chunks run inside three.js's materials (tests/test_three.py checks them in "
-    "headless Chromium)"
-}
-# Targets that take the displacement back to object space and out again (see
-# accuracy.transform_round_trip): what they take back.
-ROUND_TRIP = {"unity": "displaced", "godot": "offset"}
 # The scene of a case: a mesh SCENE metres across around an origin up to FAR metres out
 # (within VERTEX_RANGES), players and shots among its vertices.
 SCENE = 2.0
@@ -149,13 +138,31 @@ def bound(target: str, model: np.ndarray, world, offset, e_world, e_offset) -> n
     """The error bound of a displaced world position `world + offset` computed by `target`."""
     displaced = world + offset
     tol = e_world + e_offset + accuracy.U * np.abs(displaced)
-    if target in ROUND_TRIP:
-        moved = displaced if ROUND_TRIP[target] == "displaced" else offset
+    round_trip = runner(target).round_trip
+    if round_trip is not None:
+        moved = displaced if round_trip == "displaced" else offset
         tol = tol + accuracy.transform_round_trip(model, moved, displaced)
     return tol
 
 
-SPIRV_TARGETS = ("hlsl", "unity", "urp")  # run through glslang -> SPIR-V -> wgpu
+def runner(target: str) -> VerifyRunner:
+    """The target's runner; a target that has none is not passed here (split_runnable)."""
+    found = REGISTRY[target].verify_runner()
+    if isinstance(found, str):
+        raise ValueError(f"{target} is not run by verify: {found}")
+    return found
+
+
+def split_runnable(targets: Sequence[str]) -> tuple[list[str], dict[str, str]]:
+    """(the targets verify runs, {target: why it does not} for the others), in order."""
+    run, not_run = [], {}
+    for target in targets:
+        found = REGISTRY[target].verify_runner()
+        if isinstance(found, str):
+            not_run[target] = found
+        else:
+            run.append(target)
+    return run, not_run
 
 
 def run_target(
@@ -164,22 +171,7 @@ def run_target(
     """(program, displaced world positions) of every program `target` has for this variant.
     `programs`: for the SPIR-V targets, (labels, compiled) from hlsl.target_programs (compiled
     here when not given)."""
-    files = cv.files[target]
-    if target in ("glsl100", "glsl300es"):
-        vert, frag = files["vertex"][1], files["fragment"][1]
-        return [(files["vertex"][0], run_glsl(vert, frag, mv, values, vertices))]
-    if target == "wgsl":
-        return [(files["module"][0], run_wgsl(files["module"][1], mv, values, vertices))]
-    if target == "godot":
-        return [(files["module"][0], run_godot(files["module"][1], mv, values, vertices))]
-    from swaygen.verify import hlsl
-
-    labels, compiled = programs or hlsl.target_programs(target, cv, mv)
-    out = []
-    for label, program in zip(labels, compiled, strict=True):
-        got = hlsl.run_probe(program, hlsl.target_values(target, mv, values, program), vertices)
-        out.append((label, got[:, 0, :3]))
-    return out
+    return runner(target).run(target, cv, mv, values, vertices, programs)
 
 
 def _spirv_programs(ce, manifests: dict, targets: Sequence[str]) -> dict:
@@ -190,7 +182,7 @@ def _spirv_programs(ce, manifests: dict, targets: Sequence[str]) -> dict:
     keys, labels, probes = [], [], []
     for cv in ce.variants:
         for target in targets:
-            if target in SPIRV_TARGETS and target in cv.files:
+            if target in cv.files and runner(target).probes is not None:
                 found = hlsl.target_probes(target, cv, manifests[cv.name])
                 keys += [(cv.name, target)] * len(found)
                 labels += [label for label, _ in found]

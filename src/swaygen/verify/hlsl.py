@@ -51,7 +51,6 @@ from pathlib import Path
 
 import numpy as np
 
-from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
 from swaygen.verify.gpu import pack_vertices, wgpu_device
 
@@ -80,7 +79,7 @@ void sway_probe(uint3 sway_probe_id : SV_DispatchThreadID) {
 """
 
 # vertex-input semantics -> the probe vertex member that feeds them
-_SEMANTIC_SOURCE = {
+SEMANTIC_SOURCE = {
     "POSITION": "position",
     "NORMAL": "normal",
     "COLOR": "color",
@@ -113,88 +112,7 @@ def probe_source(source: str, setup: Sequence[str], outputs: Sequence[str]) -> s
     return source + "\n" + _PROBE_HEAD.replace("{outputs}", str(k)) + "\n".join(lines) + "\n}\n"
 
 
-def hlsl_probe(module: str, vertex_entry: str, normal: bool = False) -> Probe:
-    """The standalone .hlsl: [world + sway_displacement(world, ...), <vertex_entry>(v) clip],
-    and with `normal` the entry's displaced normal output (`normals finite_difference`)."""
-    setup, arg = _entry_input(module, vertex_entry, "sway_probe_a")
-    setup.append("float3 sway_probe_w = mul(model, float4(sway_probe_v.position.xyz, 1.0)).xyz;")
-    displaced = (
-        "float4(sway_probe_w + sway_displacement(sway_probe_w, sway_probe_v.position.xyz, "
-        "sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy"
-        f"{_vertex_value_args(module)}), 1.0)"
-    )
-    clip = f"{vertex_entry}({arg}).{_clip_field(module, vertex_entry)}"
-    outputs = [displaced, clip]
-    names = ["world + sway_displacement(world, ...)", f"{vertex_entry}(v) clip position"]
-    if normal:
-        outputs.append(f"float4({vertex_entry}({arg}).normal, 0.0)")
-        names.append(f"{vertex_entry}(v) displaced normal")
-    return Probe(probe_source(module, setup, outputs), tuple(names))
-
-
-def unity_blocks(shader: str, keywords: Sequence[str] = ()) -> list[tuple[str, str]]:
-    """(vertex entry, plain HLSL) for each program block, built as swaygen's validator builds
-    it for one keyword combination (`keywords`: a variant's, from the manifest): Unity's
-    built-in declarations from unity_stub.cginc in front, and in place of its includes; a
-    Surface Shader gets the validator's entry points around `surf` and the vertex modifier."""
-    found = unity.extract_blocks(shader)
-    if found.problems:
-        raise ValueError(f"cannot extract program blocks: {found.problems}")
-    stubs = {
-        unity.STUB_TAG: unity.STUB_PATH.read_text(),
-        unity.URP_STUB_TAG: unity.URP_STUB_PATH.read_text(),
-    }
-    out = []
-    for block in found.programs:
-        combos = unity.keyword_combinations(block, found.includes)
-        # the combination of this variant: its own keywords, plus Unity's fixed ones
-        fixed = [k for k in combos[0] if not unity.is_own_keyword(k)]
-        defines = [*fixed, *keywords]
-        out.append(
-            (
-                unity.entries_of(block, found.includes)["vertex"],
-                unity.build_source(block, found.includes, stubs, defines),
-            )
-        )
-    return out
-
-
-def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> Probe:
-    """One program block: [the displaced world position, <vertex_entry>(v) clip position],
-    and with `normal` the world-space normal the block lights with. A Surface Shader's
-    displaced position (and normal) is its vertex modifier's output in world space; other
-    blocks' is sway_world_position(v) (and sway_world_normal(v))."""
-    if "void sway_vert(inout appdata_full" in block_source:
-        setup = ["appdata_full sway_probe_a = (appdata_full)0;"]
-        for ty, name, semantic in _fields(block_source, "appdata_full"):
-            member = _SEMANTIC_SOURCE.get(semantic.upper())
-            if member is None:
-                continue
-            n = int(re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty).group(1) or 1)
-            value = _member_value(member, n)
-            setup.append(f"sway_probe_a.{name} = {value};")
-        setup += ["appdata_full sway_probe_b = sway_probe_a;", "sway_vert(sway_probe_b);"]
-        world = "float4(mul(unity_ObjectToWorld, float4(sway_probe_b.vertex.xyz, 1.0)).xyz, 1.0)"
-        clip = f"{vertex_entry}(sway_probe_a)"
-        outputs = [world, clip]
-        names = ["sway_vert(v) in world space", f"{vertex_entry}(v) clip position"]
-        if normal:  # as UnityObjectToWorldNormal takes it to world space
-            outputs.append(
-                "float4(normalize(mul(sway_probe_b.normal, (float3x3)unity_WorldToObject)), 0.0)"
-            )
-            names.append("sway_vert(v) normal in world space")
-        return Probe(probe_source(block_source, setup, outputs), tuple(names))
-    setup, arg = _entry_input(block_source, vertex_entry, "sway_probe_a")
-    clip = f"{vertex_entry}({arg}).{_clip_field(block_source, vertex_entry)}"
-    outputs = [f"float4(sway_world_position({arg}), 1.0)", clip]
-    names = ["sway_world_position(v)", f"{vertex_entry}(v) clip position"]
-    if normal:
-        outputs.append(f"float4(sway_world_normal({arg}), 0.0)")
-        names.append("sway_world_normal(v)")
-    return Probe(probe_source(block_source, setup, outputs), tuple(names))
-
-
-def _signature(source: str, entry: str) -> tuple[str, str]:
+def signature(source: str, entry: str) -> tuple[str, str]:
     """(return struct, input struct) of `Ret entry(In v) {`."""
     match = re.search(rf"\b(\w+)\s+{entry}\s*\(\s*(\w+)\s+\w+\s*\)\s*\{{", source)
     if not match:
@@ -202,7 +120,7 @@ def _signature(source: str, entry: str) -> tuple[str, str]:
     return match.group(1), match.group(2)
 
 
-def _fields(source: str, struct_name: str) -> list[tuple[str, str, str]]:
+def struct_fields(source: str, struct_name: str) -> list[tuple[str, str, str]]:
     """(type, name, semantic) of each member of `struct struct_name { ... };`."""
     match = re.search(_STRUCT.format(name=struct_name), source)
     if not match:
@@ -212,22 +130,22 @@ def _fields(source: str, struct_name: str) -> list[tuple[str, str, str]]:
     return _FIELD.findall(body)
 
 
-def _entry_input(source: str, entry: str, var: str) -> tuple[list[str], str]:
+def entry_input(source: str, entry: str, var: str) -> tuple[list[str], str]:
     """Statements that declare `var`, the entry's input struct, and fill each member from
     sway_probe_v by its semantic (as the input assembler would); and `var` itself."""
-    _ret, in_struct = _signature(source, entry)
+    _ret, in_struct = signature(source, entry)
     setup = [f"{in_struct} {var} = ({in_struct})0;"]
-    for ty, name, semantic in _fields(source, in_struct):
-        member = _SEMANTIC_SOURCE.get(semantic.upper())
+    for ty, name, semantic in struct_fields(source, in_struct):
+        member = SEMANTIC_SOURCE.get(semantic.upper())
         size = re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty)
         if member is None or size is None:
             raise ValueError(f"{in_struct}.{name} : {semantic} ({ty}): the probe cannot feed it")
-        value = _member_value(member, int(size.group(1) or 1))
+        value = member_value(member, int(size.group(1) or 1))
         setup.append(f"{var}.{name} = {value};")
     return setup, var
 
 
-def _member_value(member: str, n: int) -> str:
+def member_value(member: str, n: int) -> str:
     """The probe vertex's value for an input of `n` floats fed from `member`."""
     if member == "uv1":  # uv1 rides in the uv member's zw
         return "sway_probe_v.uv.zw" if n == 2 else "float4(sway_probe_v.uv.zw, 0.0, 1.0)"
@@ -238,17 +156,9 @@ def _member_value(member: str, n: int) -> str:
     return f"sway_probe_v.{member}.{'xyzw'[:n]}"
 
 
-def _vertex_value_args(module: str) -> str:
-    """The arguments the standalone sway_displacement takes only when the effect reads
-    world_normal / object_origin (the model matrix) or uv1."""
-    signature = module.split("float3 sway_displacement(", 1)[1].split(")", 1)[0]
-    extra = ", model" if "sway_model" in signature else ""
-    return extra + (", sway_probe_v.uv.zw" if "sway_uv1" in signature else "")
-
-
-def _clip_field(source: str, entry: str) -> str:
-    ret, _ = _signature(source, entry)
-    for _ty, name, semantic in _fields(source, ret):
+def clip_field(source: str, entry: str) -> str:
+    ret, _ = signature(source, entry)
+    for _ty, name, semantic in struct_fields(source, ret):
         if semantic.upper() == "SV_POSITION":
             return name
     raise ValueError(f"{ret} has no SV_Position member")
@@ -489,26 +399,23 @@ def run_probe(
 
 # ---- every program of a target ----
 
-# URP's material values sit in CBUFFER_START(UnityPerMaterial); pack_globals reads the $Global
-# block only, so the probes run them as globals (the layout is the validator's business, the
-# math is the probe's).
-_MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
+
+# ---- every program of a target, through its runner (Target.verify_runner) ----
+
+
+def _runner(target: str):
+    from swaygen.targets import REGISTRY
+
+    runner = REGISTRY[target].verify_runner()
+    if isinstance(runner, str) or runner.probes is None:
+        raise ValueError(f"{target} is not run through SPIR-V")
+    return runner
 
 
 def target_probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[str, Probe]]:
-    """(label, probe) of every program `target` (hlsl, unity or urp) has for one compiled
-    variant (`variant`: its manifest entry): the standalone vertex entry, or each program
-    block in the variant's keyword combination."""
-    shader = cv.files[target]["module"]
-    if target == "hlsl":
-        entry = variant["entry_points"]["hlsl"]["vertex"]
-        return [(shader[0], hlsl_probe(shader[1], entry, normal=normal))]
-    out = []
-    for k, (entry, source) in enumerate(unity_blocks(shader[1], variant["keywords"][target])):
-        if target == "urp":
-            source = _MATERIAL_CBUFFER.sub("", source)
-        out.append((f"{shader[0]} block {k} ({entry})", unity_probe(source, entry, normal=normal)))
-    return out
+    """(label, probe) of every program `target` (a SPIR-V target: hlsl, unity, urp) has for
+    one compiled variant (`variant`: its manifest entry)."""
+    return _runner(target).probes(target, cv, variant, normal)
 
 
 def target_programs(target: str, cv, variant: dict, normal: bool = False):
@@ -517,53 +424,19 @@ def target_programs(target: str, cv, variant: dict, normal: bool = False):
     return [label for label, _ in probes], compile_all([p for _, p in probes])
 
 
-def _zeros(member: Member) -> np.ndarray:
-    return np.zeros((member.count, member.floats)) if member.stride else np.zeros(member.floats)
-
-
 def target_values(
     target: str, variant: dict, values: Mapping[str, np.ndarray], compiled: Compiled
 ) -> dict[str, np.ndarray]:
-    """The uniform values a program of `target` reads, by its own names. URP's own globals
-    (fog, lights, shadow bias) feed only the entry's clip position and varyings, not the
-    displacement or its normal: zeros."""
-    if target == "hlsl":
-        return dict(values)
-    out = unity_values(variant, values, target)
-    if target == "urp":
-        out = {**{m.name: _zeros(m) for m in compiled.members.values()}, **out}
-    return out
+    """The uniform values a program of `target` reads, by its own names."""
+    return _runner(target).values(target, variant, values, compiled)
 
 
-# ---- Unity's built-in uniforms ----
-
-# Unity's built-in for each swaygen uniform semantic, with Unity's documented meaning.
-# The values are set from that meaning, not from the manifest, so a wrong mapping in the
-# emitted code (say `_Time.x` for seconds) shows up as a wrong result.
-UNITY_BUILTINS = {"model": "unity_ObjectToWorld", "view_projection": "UNITY_MATRIX_VP"}
-
-
-def unity_values(
-    variant: dict, values: Mapping[str, np.ndarray], target: str = "unity"
-) -> dict[str, np.ndarray]:
-    """Uniform values under the names a Unity program reads: the manifest's `bind` name for
-    material properties and globals; unity_ObjectToWorld, UNITY_MATRIX_VP and
-    `_Time = (t/20, t, 2t, 3t)` for the model matrix, view-projection and time."""
-    out: dict[str, np.ndarray] = {}
-    for u in variant["uniforms"]:
-        name, semantic = u["name"], u["semantic"]
-        if name not in values:
-            continue
-        bound = u["bind"][target]
-        if bound is not None:
-            out[bound] = values[name]
-        elif semantic == "time":
-            t = float(np.ravel(values[name])[0])
-            out["_Time"] = np.array([t / 20, t, 2 * t, 3 * t])
-        elif semantic in UNITY_BUILTINS:
-            out[UNITY_BUILTINS[semantic]] = values[name]
-            if semantic == "model":
-                out["unity_WorldToObject"] = np.linalg.inv(values[name])
-        else:
-            raise AssertionError(f"{name}: engine-supplied, but not by a known Unity name")
+def run_programs(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None) -> list:
+    """A SPIR-V runner's `run`: every program of the variant on wgpu; `programs`: (labels,
+    compiled) from target_programs (compiled here when not given)."""
+    labels, compiled = programs or target_programs(target, cv, mv)
+    out = []
+    for label, program in zip(labels, compiled, strict=True):
+        got = run_probe(program, target_values(target, mv, values, program), vertices)
+        out.append((label, got[:, 0, :3]))
     return out

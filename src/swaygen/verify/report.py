@@ -35,14 +35,13 @@ def run_verify(
     from swaygen.targets import normalize_targets
     from swaygen.validate.model import ValidatorUnavailable
     from swaygen.variant_filter import no_match
-    from swaygen.verify.engine import NOT_RUN, RUN_TARGETS, verify_effect
+    from swaygen.verify.engine import runner, split_runnable, verify_effect
 
     t0 = time.perf_counter()
     chosen = normalize_targets(targets)  # SwayError on an unknown target: exit 2
-    for target in chosen:
-        if target in NOT_RUN:
-            err.print(f"note: {target} is not run by verify: {NOT_RUN[target]}", markup=False)
-    run = [t for t in chosen if t in RUN_TARGETS]
+    run, not_run = split_runnable(chosen)
+    for target, why in not_run.items():
+        err.print(f"note: {target} is not run by verify: {why}", markup=False)
     paths = discover_sources(sources)
     roots = project_roots(paths, include)
     effects, status = [], EXIT_OK
@@ -60,8 +59,10 @@ def run_verify(
     if status == EXIT_OK and not total:
         report_error(SwayError([Diagnostic("nothing to verify: no variant to run")]))
         return EXIT_BAD_INPUT
-    if "godot" in run:
-        err.print(f"note: {_godot_note()}", markup=False)
+    for target in run:
+        note = runner(target).note
+        if note is not None:
+            err.print(f"note: {note()}", markup=False)
     problem = _gpu_problem(run)
     if problem:
         err.print(f"error: cannot open the software GPU: {problem}", style="bold red", markup=False)
@@ -115,22 +116,13 @@ def _gpu_problem(targets: list[str]) -> str | None:
     from swaygen.verify.gpu import gl_context, wgpu_device
 
     try:
-        if {"glsl100", "glsl300es", "godot"} & set(targets):
+        from swaygen.verify.engine import runner
+
+        devices = {runner(t).device for t in targets}
+        if "gl" in devices:
             gl_context()
-        if {"wgsl", "hlsl", "unity", "urp"} & set(targets):
+        if "wgpu" in devices:
             wgpu_device()
     except Exception as exc:  # each library has its own errors; the message is what matters
         return f"{type(exc).__name__}: {exc}"
     return None
-
-
-def _godot_note() -> str:
-    from swaygen.targets.godot import engine
-    from swaygen.validate.model import ValidatorUnavailable
-
-    ran = "godot rows run each .gdshader's vertex() on Mesa, Godot's built-ins bound as uniforms"
-    try:
-        engine.locate()
-    except ValidatorUnavailable as exc:
-        return f"{ran}; the real Godot was not run ({exc})"
-    return f"{ran}; the real Godot only compiles shaders (swaygen build checks them with it)"

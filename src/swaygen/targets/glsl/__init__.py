@@ -85,6 +85,11 @@ class GLSLTarget(Target):
     def context(self, effect, iface) -> dict[str, Any]:
         return {"version": self.version}
 
+    def verify_runner(self):
+        from swaygen.targets.glsl.verify import RUNNER
+
+        return RUNNER
+
     def validators(self, options: dict[str, str]) -> list:
         from swaygen.validate.plugin import GLSLANG_GLSL, MESA
 

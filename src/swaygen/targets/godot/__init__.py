@@ -77,10 +77,20 @@ class GodotTarget(Target):
     def dialect(self) -> Dialect:
         return GodotDialect()
 
+    def verify_runner(self):
+        from swaygen.targets.godot.verify import RUNNER
+
+        return RUNNER
+
     def validators(self, options: dict[str, str]) -> list:
         from . import validators
 
         return validators.chosen(options)
+
+    def all_validators(self) -> list:
+        from . import validators
+
+        return [validators.ENGINE, validators.FALLBACK]
 
     def notices(self, options: dict[str, str]) -> list[str]:
         from . import validators

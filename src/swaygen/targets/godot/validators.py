@@ -14,7 +14,7 @@ from pathlib import Path
 
 from swaygen.validate.executor import Executor
 from swaygen.validate.model import CheckResult, Finding, ValidatorUnavailable
-from swaygen.validate.plugin import Checks, Run, Validator, Work
+from swaygen.validate.plugin import GLSLANG, Checks, Run, Validator, Work
 
 OPTION = "godot_engine"
 MODES = ("auto", "on", "off")
@@ -25,6 +25,7 @@ class GodotEngineCheck(Validator):
     on its own thread."""
 
     name = "godot"
+    tools = {"godot": "Godot 4.6's own shader compiler (headless) on an emitted .gdshader"}
 
     def __init__(self) -> None:
         self._engine = None
@@ -119,6 +120,12 @@ class GodotFallback(Validator):
     names and syntax, not Godot's own rules."""
 
     name = "godot-fallback"
+    tools = GLSLANG
+
+    def warm_up(self):
+        from swaygen.validate.plugin import warm_glslang
+
+        return warm_glslang
 
     def prepare(self) -> str:
         from swaygen.validate.plugin import glslang_description

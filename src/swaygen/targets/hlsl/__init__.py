@@ -99,6 +99,11 @@ class HLSLTarget(Target):
             return f"hlsl needs entries for vertex and fragment, got {entries}"
         return super().job_problem(files, entries)
 
+    def verify_runner(self):
+        from swaygen.targets.hlsl.verify import RUNNER
+
+        return RUNNER
+
     def validators(self, options: dict[str, str]) -> list:
         from swaygen.validate.plugin import GLSLANG_HLSL
 

@@ -31,7 +31,7 @@ from swaygen.back.target import Limits, Output, Target
 from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
 from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
 from swaygen.targets.glsl import GLSLDialect, GLSLTarget
-from swaygen.validate.plugin import Validator
+from swaygen.validate.plugin import GLSLANG, Validator
 
 THREE_VERSION = "0.187.0"
 
@@ -113,6 +113,12 @@ class ThreeTarget(Target):
         from swaygen.ir.uniforms import TIME_PERIOD
 
         return {"json": lambda v: json.dumps(v), "time_period": TIME_PERIOD}
+
+    def verify_runner(self) -> str:
+        return (
+            "its chunks run inside three.js's materials (tests/test_three.py checks them in "
+            "headless Chromium)"
+        )
 
     def validators(self, options: dict[str, str]) -> list[Validator]:
         return [THREE_CHUNKS, THREE_NODE]
@@ -231,6 +237,12 @@ class ThreeChunks(Validator):
     compiled by glslang (vec3 and vec4 vertex colours; `plugin.submit_glsl`)."""
 
     name = "three-glsl"
+    tools = {"three": "the check of the emitted three.js module", **GLSLANG}
+
+    def warm_up(self):
+        from swaygen.validate.plugin import warm_glslang
+
+        return warm_glslang
 
     def prepare(self) -> str:
         from swaygen.validate.plugin import glslang_description
@@ -264,6 +276,7 @@ class NodeCheck(Validator):
     reports that it did not run (a warning on the file), never a silent pass."""
 
     name = "three-node"
+    tools = {"node": "Node.js loading the emitted three.js module"}
 
     def prepare(self) -> str:
         node = shutil.which("node")

@@ -16,7 +16,7 @@ from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import KEYWORDS as HLSL_KEYWORDS
 from swaygen.targets.hlsl import TYPE_NAMES, HLSLDialect, HLSLTarget
-from swaygen.validate.plugin import Validator
+from swaygen.validate.plugin import GLSLANG, SPIRV_VAL, Validator
 
 # Names UnityCG.cginc and ShaderLab own: property types and block keywords, the shader
 # variables and helpers that do not follow the `unity_`/`Unity` prefix or macro conventions.
@@ -55,6 +55,16 @@ class ShaderLabPrograms(Validator):
     Other files of the job (URP's Shader Graph include) are compiled by their own hook."""
 
     name = "unity-shaderlab"
+    tools = {
+        "shaderlab": "the structure check of an emitted Unity ShaderLab file",
+        **GLSLANG,
+        **SPIRV_VAL,
+    }
+
+    def warm_up(self):
+        from swaygen.validate.plugin import warm_glslang
+
+        return warm_glslang
 
     def prepare(self) -> str:
         from swaygen.validate.plugin import GLSLANG_HLSL
@@ -232,6 +242,19 @@ class UnityFamily(Target):
     limits = Limits(uniform_buffer_bytes=65536, reason="a D3D11 constant buffer")
     shader_prefix: ClassVar[str] = "swaygen/"
     conventional: ClassVar[dict[str, str]] = CONVENTIONAL
+    # The C# driver and ShaderGUI, for every effect with a built-in or URP shader.
+    project_folder = "swaygen-unity"
+    project_label = "the Unity driver"
+
+    def project_files(self, manifests: list[dict]) -> dict[str, str]:
+        from swaygen.targets.unity.driver import generate_driver
+
+        return generate_driver(manifests)
+
+    def project_validators(self) -> list:
+        from swaygen.targets.unity.scripts import SCRIPTS
+
+        return [SCRIPTS]
 
     def is_reserved(self, name: str) -> bool:
         return name in UNITY_PROPERTY_NAMES or super().is_reserved(name)
@@ -314,6 +337,11 @@ class UnityTarget(UnityFamily):
     def dialect(self) -> Dialect:
         return UnityDialect()
 
+    def verify_runner(self):
+        from swaygen.targets.unity.verify import RUNNER
+
+        return RUNNER
+
     def validators(self, options: dict[str, str]) -> list[Validator]:
         return [SHADERLAB]
 
@@ -356,6 +384,11 @@ class URPTarget(UnityFamily):
             info["graph"]["normal_function"] = f"Sway{pascal(effect.name)}Normal_float"
         return info
 
+    def verify_runner(self):
+        from swaygen.targets.unity.verify import URP_RUNNER
+
+        return URP_RUNNER
+
     def validators(self, options: dict[str, str]) -> list[Validator]:
         return [SHADERLAB, SHADER_GRAPH_INCLUDE]
 
@@ -372,6 +405,12 @@ class ShaderGraphInclude(Validator):
     for every keyword combination the shader beside it declares; glslang + spirv-val."""
 
     name = "shadergraph-include"
+    tools = {**GLSLANG, **SPIRV_VAL}
+
+    def warm_up(self):
+        from swaygen.validate.plugin import warm_glslang
+
+        return warm_glslang
 
     def prepare(self) -> str:
         from swaygen.validate.plugin import GLSLANG_HLSL

@@ -164,6 +164,11 @@ class WGSLTarget(Target):
         """The largest struct: WebGPU's limit is per buffer binding."""
         return max((g.get("size", 0) for g in self.layout(iface, bindings)["groups"]), default=0)
 
+    def verify_runner(self):
+        from swaygen.targets.wgsl.verify import RUNNER
+
+        return RUNNER
+
     def validators(self, options: dict[str, str]) -> list:
         from swaygen.validate.plugin import NAGA
 

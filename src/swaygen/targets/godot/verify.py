@@ -1,0 +1,80 @@
+"""`swaygen verify` for Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins bound as
+uniforms and attributes by the manifest's Godot names (Godot itself only compiles shaders)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swaygen.back.target import VerifyRunner
+from swaygen.targets.godot.validators import translate
+from swaygen.verify.gpu import run_glsl
+
+# ---- Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins as uniforms/attributes ----
+_GODOT_MAIN = """
+void main() {
+    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0; UV2 = uv1;
+    vertex();
+    gl_Position = vec4((MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz, 1.0);  // displaced, world space
+}
+"""
+# The world-space normal Godot lights with: MODEL_NORMAL_MATRIX * NORMAL.
+_GODOT_NORMAL_MAIN = """
+void main() {
+    VERTEX = position; NORMAL = normal; COLOR = color; UV = uv0; UV2 = uv1;
+    TANGENT = vec3(0.0); BINORMAL = vec3(0.0);
+    vertex();
+    gl_Position = vec4(normalize(transpose(inverse(mat3(MODEL_MATRIX))) * NORMAL), 1.0);
+}
+"""
+_GODOT_PRELUDE = """#version 450
+uniform float TIME; uniform mat4 MODEL_MATRIX;
+in vec3 position; in vec3 normal; in vec4 color; in vec2 uv0; in vec2 uv1;
+vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2; vec3 ALBEDO;
+float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
+"""
+
+
+def run_godot(
+    shader: str, variant: dict, values: dict, vertices: dict, normal: bool = False
+) -> np.ndarray:
+    """Displaced world positions (with `normal`, world-space normals) from a .gdshader's
+    vertex() (its text as Godot gets it, with shader_type/render_mode lines and uniform hints
+    dropped). Uniforms are bound by the manifest's Godot names: `bind.godot`, or
+    `engine.godot` where Godot supplies the value."""
+    body = translate(shader).split("#line 1\n", 1)[1].rsplit("\nvoid main()", 1)[0]
+    names = {
+        u["name"]: u["bind"]["godot"] or u["engine"]["godot"]
+        for u in variant["uniforms"]
+        if "godot" in u["bind"]
+    }
+    renamed = {
+        **variant,
+        "uniforms": [
+            {**u, "name": names[u["name"]]} for u in variant["uniforms"] if u["name"] in names
+        ],
+    }
+    bound = {names[k]: v for k, v in values.items() if k in names}
+    fragment = "#version 450\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n"
+    vertex = _GODOT_PRELUDE + body + (_GODOT_NORMAL_MAIN if normal else _GODOT_MAIN)
+    return run_glsl(vertex, fragment, renamed, bound, vertices)
+
+
+def _note() -> str:
+    from swaygen.targets.godot import engine
+    from swaygen.validate.model import ValidatorUnavailable
+
+    ran = "godot rows run each .gdshader's vertex() on Mesa, Godot's built-ins bound as uniforms"
+    try:
+        engine.locate()
+    except ValidatorUnavailable as exc:
+        return f"{ran}; the real Godot was not run ({exc})"
+    return f"{ran}; the real Godot only compiles shaders (swaygen build checks them with it)"
+
+
+def _run(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None) -> list:
+    files = cv.files[target]
+    return [(files["module"][0], run_godot(files["module"][1], mv, values, vertices))]
+
+
+# Godot takes the offset back to object space (VERTEX) and out again (MODEL_MATRIX).
+RUNNER = VerifyRunner("gl", _run, round_trip="offset", note=_note)

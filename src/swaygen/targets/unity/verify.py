@@ -1,0 +1,154 @@
+"""`swaygen verify` for Unity (built-in pipeline and URP): each program block of the effect's
+shader, in the variant's keyword combination, built as swaygen's validator builds it (Unity's
+declarations from the stubs), with a compute entry that calls it, through glslang (HLSL ->
+SPIR-V), spirv-val and wgpu (swaygen.verify.hlsl: the shared probe path). unity runs its
+Surface Shader's vertex modifier; urp every pass's program."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from swaygen.back.target import VerifyRunner
+from swaygen.targets.unity import shaderlab as unity
+from swaygen.verify import hlsl
+from swaygen.verify.hlsl import Compiled, Member, Probe
+
+
+def unity_blocks(shader: str, keywords: Sequence[str] = ()) -> list[tuple[str, str]]:
+    """(vertex entry, plain HLSL) for each program block, built as swaygen's validator builds
+    it for one keyword combination (`keywords`: a variant's, from the manifest): Unity's
+    built-in declarations from unity_stub.cginc in front, and in place of its includes; a
+    Surface Shader gets the validator's entry points around `surf` and the vertex modifier."""
+    found = unity.extract_blocks(shader)
+    if found.problems:
+        raise ValueError(f"cannot extract program blocks: {found.problems}")
+    stubs = {
+        unity.STUB_TAG: unity.STUB_PATH.read_text(),
+        unity.URP_STUB_TAG: unity.URP_STUB_PATH.read_text(),
+    }
+    out = []
+    for block in found.programs:
+        combos = unity.keyword_combinations(block, found.includes)
+        # the combination of this variant: its own keywords, plus Unity's fixed ones
+        fixed = [k for k in combos[0] if not unity.is_own_keyword(k)]
+        defines = [*fixed, *keywords]
+        out.append(
+            (
+                unity.entries_of(block, found.includes)["vertex"],
+                unity.build_source(block, found.includes, stubs, defines),
+            )
+        )
+    return out
+
+
+def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> Probe:
+    """One program block: [the displaced world position, <vertex_entry>(v) clip position],
+    and with `normal` the world-space normal the block lights with. A Surface Shader's
+    displaced position (and normal) is its vertex modifier's output in world space; other
+    blocks' is sway_world_position(v) (and sway_world_normal(v))."""
+    if "void sway_vert(inout appdata_full" in block_source:
+        setup = ["appdata_full sway_probe_a = (appdata_full)0;"]
+        for ty, name, semantic in hlsl.struct_fields(block_source, "appdata_full"):
+            member = hlsl.SEMANTIC_SOURCE.get(semantic.upper())
+            if member is None:
+                continue
+            n = int(re.fullmatch(r"(?:float|half|fixed)([1-4]?)", ty).group(1) or 1)
+            value = hlsl.member_value(member, n)
+            setup.append(f"sway_probe_a.{name} = {value};")
+        setup += ["appdata_full sway_probe_b = sway_probe_a;", "sway_vert(sway_probe_b);"]
+        world = "float4(mul(unity_ObjectToWorld, float4(sway_probe_b.vertex.xyz, 1.0)).xyz, 1.0)"
+        clip = f"{vertex_entry}(sway_probe_a)"
+        outputs = [world, clip]
+        names = ["sway_vert(v) in world space", f"{vertex_entry}(v) clip position"]
+        if normal:  # as UnityObjectToWorldNormal takes it to world space
+            outputs.append(
+                "float4(normalize(mul(sway_probe_b.normal, (float3x3)unity_WorldToObject)), 0.0)"
+            )
+            names.append("sway_vert(v) normal in world space")
+        return Probe(hlsl.probe_source(block_source, setup, outputs), tuple(names))
+    setup, arg = hlsl.entry_input(block_source, vertex_entry, "sway_probe_a")
+    clip = f"{vertex_entry}({arg}).{hlsl.clip_field(block_source, vertex_entry)}"
+    outputs = [f"float4(sway_world_position({arg}), 1.0)", clip]
+    names = ["sway_world_position(v)", f"{vertex_entry}(v) clip position"]
+    if normal:
+        outputs.append(f"float4(sway_world_normal({arg}), 0.0)")
+        names.append("sway_world_normal(v)")
+    return Probe(hlsl.probe_source(block_source, setup, outputs), tuple(names))
+
+
+# URP's material values sit in CBUFFER_START(UnityPerMaterial); pack_globals reads the $Global
+# block only, so the probes run them as globals (the layout is the validator's business, the
+# math is the probe's).
+_MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
+
+
+def _probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[str, Probe]]:
+    """Each program block in the variant's keyword combination."""
+    shader = cv.files[target]["module"]
+    out = []
+    for k, (entry, source) in enumerate(unity_blocks(shader[1], variant["keywords"][target])):
+        if target == "urp":
+            source = _MATERIAL_CBUFFER.sub("", source)
+        out.append((f"{shader[0]} block {k} ({entry})", unity_probe(source, entry, normal=normal)))
+    return out
+
+
+def _zeros(member: Member) -> np.ndarray:
+    return np.zeros((member.count, member.floats)) if member.stride else np.zeros(member.floats)
+
+
+def _values(
+    target: str, variant: dict, values: Mapping[str, np.ndarray], compiled: Compiled
+) -> dict[str, np.ndarray]:
+    """The uniform values a program reads, by its own names. URP's own globals (fog, lights,
+    shadow bias) feed only the entry's clip position and varyings, not the displacement or its
+    normal: zeros."""
+    out = unity_values(variant, values, target)
+    if target == "urp":
+        out = {**{m.name: _zeros(m) for m in compiled.members.values()}, **out}
+    return out
+
+
+# ---- Unity's built-in uniforms ----
+
+# Unity's built-in for each swaygen uniform semantic, with Unity's documented meaning.
+# The values are set from that meaning, not from the manifest, so a wrong mapping in the
+# emitted code (say `_Time.x` for seconds) shows up as a wrong result.
+UNITY_BUILTINS = {"model": "unity_ObjectToWorld", "view_projection": "UNITY_MATRIX_VP"}
+
+
+def unity_values(
+    variant: dict, values: Mapping[str, np.ndarray], target: str = "unity"
+) -> dict[str, np.ndarray]:
+    """Uniform values under the names a Unity program reads: the manifest's `bind` name for
+    material properties and globals; unity_ObjectToWorld, UNITY_MATRIX_VP and
+    `_Time = (t/20, t, 2t, 3t)` for the model matrix, view-projection and time."""
+    out: dict[str, np.ndarray] = {}
+    for u in variant["uniforms"]:
+        name, semantic = u["name"], u["semantic"]
+        if name not in values:
+            continue
+        bound = u["bind"][target]
+        if bound is not None:
+            out[bound] = values[name]
+        elif semantic == "time":
+            t = float(np.ravel(values[name])[0])
+            out["_Time"] = np.array([t / 20, t, 2 * t, 3 * t])
+        elif semantic in UNITY_BUILTINS:
+            out[UNITY_BUILTINS[semantic]] = values[name]
+            if semantic == "model":
+                out["unity_WorldToObject"] = np.linalg.inv(values[name])
+        else:
+            raise AssertionError(f"{name}: engine-supplied, but not by a known Unity name")
+    return out
+
+
+# Unity takes the displaced position back to object space (the vertex modifier's v.vertex) and
+# out again (unity_ObjectToWorld); URP's passes compute it in world space.
+RUNNER = VerifyRunner(
+    "wgpu", hlsl.run_programs, probes=_probes, values=_values, round_trip="displaced"
+)
+URP_RUNNER = VerifyRunner("wgpu", hlsl.run_programs, probes=_probes, values=_values)
