@@ -1,7 +1,8 @@
 """Validation on the command line (`swaygen build`, `validate`, `merge`): run the validators
 over what the manifests name, skipping jobs the build cache saw pass, with a progress bar;
 print the table of files and the findings, mapped back to the .sway source; run the targets'
-project-file checks (Unity's C# through mcs); return the exit status. (As verify/report.py is for `swaygen verify`.)
+project-file checks (Unity's C# through mcs); return the exit status. (As verify/report.py
+is for `swaygen verify`.)
 
 `show` is the command's way to print a diagnostic (and keep it for its --format document).
 Imported only by a command that validates: the heavy parts are imported where they are used.
