@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -51,7 +52,7 @@ def test_every_target_is_one_registered_unit():
     for t in REGISTRY:
         # an effect-scoped target's entry points are in its files (Unity's #pragma lines)
         assert t.outputs and (t.entry_points or t.scope == "effect") and t.description
-        assert (ROOT / "templates" / t.template_folder).is_dir()
+        assert (ROOT / "src/swaygen/targets" / t.template_folder / "templates").is_dir()
         assert t.validators({}), f"{t.name} has no validator"
         suffixes = t.suffixes
         assert len(set(suffixes)) == len(suffixes)
@@ -217,3 +218,119 @@ def test_the_wgsl_budget_is_per_bind_group_struct(tmp_path):
     assert wgsl.over_budget(widened(2046), bindings) == (
         "needs 65552 bytes of uniforms; WebGPU's default uniform buffer binding allows 65536"
     )
+
+
+PLUGIN = '''
+from swaygen.back.target import Output
+from swaygen.targets.glsl import GLSL300ES, GLSLTarget
+
+
+class Demo(GLSL300ES):
+    """A third-party target: GLSL ES 3.00 under its own name, suffixes and template folder."""
+
+    name = "demo"
+    description = "a target registered by entry point"
+    template_folder = "demo"
+    template_imports = (GLSLTarget,)
+    outputs = (
+        Output("vertex", "vertex.glsl.j2", ".demo.vert"),
+        Output("fragment", "fragment.glsl.j2", ".demo.frag"),
+    )
+
+
+TARGETS = (Demo(),)
+'''
+
+
+def test_a_third_party_target_registers_by_entry_point(tmp_path):
+    """A distribution that declares the `swaygen.targets` entry-point group adds its targets
+    after the built-in ones: listed, built from its own templates, validated."""
+    import shutil
+    import subprocess
+    import sys
+
+    from swaygen.targets import GROUP
+
+    site = tmp_path / "site"
+    (site / "sway_demo_plugin").mkdir(parents=True)
+    (site / "sway_demo_plugin" / "__init__.py").write_text(PLUGIN)
+    # its templates: the GLSL target's, copied into the plugin's package
+    shutil.copytree(REGISTRY["glsl300es"].template_dir, site / "sway_demo_plugin" / "templates")
+    dist = site / "sway_demo_plugin-1.0.dist-info"
+    dist.mkdir()
+    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: sway-demo-plugin\nVersion: 1.0\n")
+    (dist / "entry_points.txt").write_text(f"[{GROUP}]\ndemo = sway_demo_plugin\n")
+    env = {"PYTHONPATH": str(site), "PATH": os.environ["PATH"], "HOME": os.environ["HOME"]}
+
+    def swaygen(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [sys.executable, "-m", "swaygen", *args],
+            cwd=tmp_path,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+
+    listed = swaygen("targets", "--markdown")
+    assert listed.returncode == 0, listed.stderr
+    assert listed.stdout.splitlines()[-1].startswith("| `demo` |")
+    source = ROOT / "spec" / "thesis" / "wind.sway"
+    built = swaygen("build", "-t", "demo", "-t", "glsl300es", "-o", "out", str(source))
+    assert built.returncode == 0, built.stdout + built.stderr
+    for stage, suffix in (("vert", "vertex"), ("frag", "fragment")):
+        ours = (tmp_path / "out" / "wind" / f"wind_blend.demo.{stage}").read_text()
+        assert ours == (tmp_path / "out" / "wind" / f"wind_blend.gles300.{stage}").read_text(), (
+            suffix
+        )
+    manifest = (tmp_path / "out" / "wind" / "manifest.json").read_text()
+    assert '"demo"' in manifest
+
+
+def test_no_entry_point_group_no_metadata_import(monkeypatch):
+    """Without a distribution that declares the group, the registry never imports
+    importlib.metadata (tens of modules the no-change build does without)."""
+    import swaygen.targets as targets
+
+    monkeypatch.setattr(targets, "_group_declared", lambda: False)
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("entry_points() read without a declared group")
+
+    monkeypatch.setattr("importlib.metadata.entry_points", refuse)
+    assert targets._load().names() == TARGET_NAMES
+
+
+def test_every_target_says_how_verify_runs_it_or_why_not(monkeypatch):
+    """verify iterates the registry: a target without a runner is a note, never skipped
+    silently (the base class's answer is a reason)."""
+    from swaygen.back.target import Output, Target, VerifyRunner
+    from swaygen.verify.engine import split_runnable
+
+    for t in REGISTRY:
+        runner = t.verify_runner()
+        assert isinstance(runner, VerifyRunner) or (isinstance(runner, str) and runner), t.name
+
+    class Bare(Target):
+        name = "bare"
+        description = "a target with no verify runner"
+        template_folder = "bare"
+        outputs = (Output("module", "bare.j2", ".bare"),)
+        entry_points = {}
+
+    monkeypatch.setitem(REGISTRY.targets, "bare", Bare())
+    run, not_run = split_runnable([*TARGET_NAMES, "bare"])
+    assert "bare" in not_run and "verify_runner" in not_run["bare"]
+    assert set(run) | set(not_run) == {*TARGET_NAMES, "bare"}
+
+
+def test_every_validator_describes_the_tools_its_findings_name():
+    """SARIF's rule descriptions come from the validators themselves (Validator.tools)."""
+    from swaygen.report import tool_descriptions
+
+    described = tool_descriptions()
+    for t in REGISTRY:
+        for v in t.all_validators():
+            assert v.tools, f"{t.name}: {v.name} describes no tool"
+            assert set(v.tools) <= set(described)
+    assert {"swaygen", "input"} <= set(described)

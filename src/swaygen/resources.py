@@ -8,15 +8,6 @@ from pathlib import Path
 PACKAGE_DIR = Path(__file__).resolve().parent
 
 
-def templates_dir() -> Path:
-    """Installed wheels carry the templates inside the package; a source checkout has them at
-    the top of the repository."""
-    inside = PACKAGE_DIR / "templates"
-    if inside.is_dir():
-        return inside
-    return PACKAGE_DIR.parent.parent / "templates"
-
-
 STDLIB_PACKAGE = "swaygen.stdlib"
 
 

@@ -1,7 +1,7 @@
 """What a target is: one object that owns everything about one output language.
 
-A target module (`swaygen/targets/<name>.py` or a package) defines one `Target` subclass
-instance and registers it in one line of `swaygen/targets/__init__.py`. The rest of swaygen
+A target package (`swaygen/targets/<name>/`) defines `Target` subclass instances and registers
+them in one line of `swaygen/targets/__init__.py` (or by entry point: see there). The rest of swaygen
 only iterates the registry: the build step, the manifest, the validation runner, the CLI and
 the tests never name a target.
 
@@ -9,13 +9,18 @@ A target owns:
 - its files (`outputs`: stage key, template, suffix) and entry points: one set per variant, or,
   for `scope = "effect"` (engine shaders such as Unity's), one set per effect in which each
   variant is a keyword combination (`variant_keywords`, and `shader_info` for the manifest);
-- its spelling (`dialect`, a `back.printer.Dialect`) and template folder;
+- its spelling (`dialect`, a `back.printer.Dialect`) and templates (`templates/` in its package,
+  `template_folder`; `template_imports`: the targets whose folders they import);
 - its names: reserved words, builtin and generated names (`reserved`), which the namer avoids
   by renaming a user's uniform in this target's code only, and the names its engine supplies
   (`engine_names`: semantic -> expression, e.g. Unity's `_Time.y`);
 - its resource limits (`Limits`), applied to its own files only;
 - its uniform layout (`layout`), if its engine needs one (WGSL's bind groups and structs);
-- its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`.
+- its validators (`validators`), plugins of `swaygen.validate.plugin.Validator`;
+- how `swaygen verify` runs its code on the software GPUs (`verify_runner`: a `VerifyRunner`,
+  or the reason it is not run, which verify prints);
+- its project-level files (`project_files`: written once per output folder, beside the
+  effects, e.g. Unity's C# driver) and their validators (`project_validators`).
 
 Kept import-light (no jinja2, no compiler): the build step's no-change path reads the registry.
 """
@@ -23,15 +28,17 @@ Kept import-light (no jinja2, no compiler): the build step's no-change path read
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+import sys
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, ClassVar
 
 if TYPE_CHECKING:
     from swaygen.back.interface import VariantInterface
     from swaygen.back.printer import Dialect
     from swaygen.ir.effect import EffectIR, Uniform, Variant
-    from swaygen.validate.plugin import Validator
+    from swaygen.validate.plugin import ProjectValidator, Validator
 
 
 @dataclass(frozen=True)
@@ -62,6 +69,29 @@ class ValidatorOption:
     choices: tuple[str, ...]
     default: str
     help: str
+
+
+@dataclass(frozen=True)
+class VerifyRunner:
+    """How `swaygen verify` (and the execution tests) run a target's emitted code on a
+    software GPU and read back the displaced world positions (swaygen.verify.engine).
+
+    The callables take the target's name first, so one runner serves a family of targets."""
+
+    device: str  # "gl": Mesa through moderngl; "wgpu": naga and llvmpipe (opened before a run)
+    # (target, compiled variant, manifest variant, values, vertices, programs)
+    #   -> [(program label, displaced world positions (n, 3))]
+    run: Callable[..., list]
+    # SPIR-V runners: (target, compiled variant, manifest variant, normal) -> [(label, Probe)],
+    # which verify compiles for every target and variant in one batch and passes to `run`
+    probes: Callable[..., list] | None = None
+    # SPIR-V runners: (target, manifest variant, values, compiled) -> the program's uniforms
+    values: Callable[..., dict] | None = None
+    # What it takes back to object space and out again (accuracy.transform_round_trip):
+    # "displaced" (the displaced position), "offset" (the offset alone) or None.
+    round_trip: str | None = None
+    # A line verify prints when the target runs (what the rows do and do not show), or None.
+    note: Callable[[], str] | None = None
 
 
 @dataclass(frozen=True)
@@ -105,7 +135,9 @@ class Target:
 
     name: ClassVar[str]
     description: ClassVar[str]
-    template_folder: ClassVar[str]
+    template_folder: ClassVar[str]  # the name its templates are loaded under ("glsl/x.j2")
+    # Targets whose template folders this target's templates import (Unity's import "hlsl/...").
+    template_imports: ClassVar[tuple[type[Target], ...]] = ()
     outputs: ClassVar[tuple[Output, ...]]
     entry_points: ClassVar[dict[str, str]]  # stage -> entry point name
     keywords: ClassVar[frozenset[str]] = frozenset()  # reserved words and builtin names
@@ -127,6 +159,21 @@ class Target:
     @property
     def dialect(self) -> Dialect:
         raise NotImplementedError
+
+    @property
+    def template_dir(self) -> Path:
+        """The folder of `template_folder`: `templates/` beside the module that defines the
+        target's class (a target package's own, `swaygen/targets/<name>/templates/`)."""
+        return Path(sys.modules[type(self).__module__].__file__).parent / "templates"
+
+    def template_dirs(self) -> dict[str, Path]:
+        """Every template folder this target's templates load from, by name: its own and
+        those of `template_imports`."""
+        out: dict[str, Path] = {}
+        for imported in self.template_imports:
+            out.update(imported().template_dirs())
+        out[self.template_folder] = self.template_dir
+        return out
 
     # ---- files ----
     def filenames(self, name: str) -> dict[str, str]:
@@ -248,8 +295,36 @@ class Target:
         """The checks every file of this target goes through (`options`: `validate_jobs`)."""
         raise NotImplementedError
 
+    def all_validators(self) -> list[Validator]:
+        """Every validator this target may run, whatever the options (their descriptions are
+        SARIF's rules): by default those of the default options, and the project files'."""
+        return [*self.validators({}), *self.project_validators()]  # type: ignore[list-item]
+
     def notices(self, options: dict[str, str]) -> list[str]:
         """One-line notes about checks that will not run with these options (never silent)."""
+        return []
+
+    # ---- verify ----
+    def verify_runner(self) -> VerifyRunner | str:
+        """How `swaygen verify` runs this target, or why it does not (printed as a note)."""
+        return "it has no verify runner (Target.verify_runner)"
+
+    # ---- project-level files ----
+    # The folder under the output folder of the files this target writes once per project
+    # (not per effect) from every effect's manifest, or None: it has none. Targets that share
+    # a folder (Unity's built-in and URP) share its files, made by the first of them. Not an
+    # effect folder: an effect name cannot contain a hyphen.
+    project_folder: ClassVar[str | None] = None
+    project_label: ClassVar[str] = "the project files"  # in "cannot write <label>: ..."
+
+    def project_files(self, manifests: list[dict]) -> dict[str, str]:
+        """The project files (path in project_folder -> text) for the manifests of every
+        effect that has files of this target (or of one that shares the folder). Raises
+        KeyError or ValueError on manifests it cannot use (they disagree, or were edited)."""
+        return {}
+
+    def project_validators(self) -> list[ProjectValidator]:
+        """The checks of this target's project files (swaygen.validate.plugin)."""
         return []
 
     def describe_files(self) -> str:

@@ -30,8 +30,8 @@ from swaygen.back.printer import Dialect
 from swaygen.back.target import Limits, Output, Target
 from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
 from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
-from swaygen.targets.glsl import GLSLDialect
-from swaygen.validate.plugin import Validator
+from swaygen.targets.glsl import GLSLDialect, GLSLTarget
+from swaygen.validate.plugin import GLSLANG, Validator
 
 THREE_VERSION = "0.187.0"
 
@@ -75,6 +75,7 @@ class ThreeTarget(Target):
         "(and its depth/distance materials) through onBeforeCompile, plus a small driver"
     )
     template_folder = "three"
+    template_imports = (GLSLTarget,)
     outputs = (Output("module", "module.js.j2", ".three.js"),)
     entry_points: dict[str, str] = {}
     scope = "effect"
@@ -112,6 +113,12 @@ class ThreeTarget(Target):
         from swaygen.ir.uniforms import TIME_PERIOD
 
         return {"json": lambda v: json.dumps(v), "time_period": TIME_PERIOD}
+
+    def verify_runner(self) -> str:
+        return (
+            "its chunks run inside three.js's materials (tests/test_three.py checks them in "
+            "headless Chromium)"
+        )
 
     def validators(self, options: dict[str, str]) -> list[Validator]:
         return [THREE_CHUNKS, THREE_NODE]
@@ -230,6 +237,12 @@ class ThreeChunks(Validator):
     compiled by glslang (vec3 and vec4 vertex colours; `plugin.submit_glsl`)."""
 
     name = "three-glsl"
+    tools = {"three": "the check of the emitted three.js module", **GLSLANG}
+
+    def warm_up(self):
+        from swaygen.validate.plugin import warm_glslang
+
+        return warm_glslang
 
     def prepare(self) -> str:
         from swaygen.validate.plugin import glslang_description
@@ -263,6 +276,7 @@ class NodeCheck(Validator):
     reports that it did not run (a warning on the file), never a silent pass."""
 
     name = "three-node"
+    tools = {"node": "Node.js loading the emitted three.js module"}
 
     def prepare(self) -> str:
         node = shutil.which("node")
