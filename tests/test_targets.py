@@ -7,6 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from swaygen.back import keywords as keyword_lists
+from swaygen.back.keywords import families
 from swaygen.back.target import RENAMED_PREFIX
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
@@ -20,23 +22,52 @@ ROOT = Path(__file__).resolve().parent.parent
 # Words the effect language itself cannot take as a value name (`sum NAME in ...`), and its
 # vertex values (a parameter of that name is a duplicate).
 SWAY_VALUE_KEYWORDS = {"sum", *VERTEX_TYPES}  # names the language itself defines
-# Names matched by a target's patterns rather than listed: a sample of each family.
-PATTERN_SAMPLES = """float3x3 min16float2 RWTexture2DArray gl_Position gl_x uvec2 dmat2x3 mat3
-    sampler2DArray image2D vec3f mat4x4h texture_2d texture_depth_2d UNITY_MATRIX_VP
-    SHADOWS_DEPTH V2F_SHADOW_CASTER unity_ObjectToWorld UnityObjectToClipPos tex2Dlod
-    TIME VERTEX MODEL_MATRIX hint_range filter_linear repeat_enable""".split()
+LEGAL = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# Parameters per effect: as many as a target's vertex uniform vectors hold beside its matrices
+# (glsl100: 128), at most MOST_PER_EFFECT (fewer, larger files validate faster).
+MOST_PER_EFFECT = 100
 
 
-def _reserved_words() -> list[str]:
-    words = set(PATTERN_SAMPLES)
+def _per_effect(t) -> int:
+    vectors = t.limits.vertex_uniform_vectors
+    return MOST_PER_EFFECT if vectors is None else min(MOST_PER_EFFECT, vectors - 16)
+
+
+def _family_words() -> list[str]:
+    """Every word of every family list (and a sample of each family's patterns), and every
+    target's own generated names: the ones a user may write as a name."""
+    words: set[str] = set()
+    for family in families():
+        words |= family.words | set(family.pattern_examples)
     for t in REGISTRY:
         words |= t.keywords | t.generated_names
-    legal = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
     return sorted(
         w
         for w in words
-        if legal.match(w) and w not in SWAY_VALUE_KEYWORDS and reserved_reason(w) is None
+        if LEGAL.match(w) and w not in SWAY_VALUE_KEYWORDS and reserved_reason(w) is None
     )
+
+
+def _balanced_sum(terms: list[str]) -> str:
+    """`a + b + c + d` as `((a + b) + (c + d))`: an expression tree of logarithmic depth (a
+    chain of hundreds of terms is slow for Godot's and ANGLE's compilers, and too deep for some)."""
+    if len(terms) == 1:
+        return terms[0]
+    half = len(terms) // 2
+    return f"({_balanced_sum(terms[:half])} + {_balanced_sum(terms[half:])})"
+
+
+def _words_effect(path: Path, name: str, words: list[str], kind: str) -> Path:
+    """An effect whose parameters (or inputs) are `words`, all read by the displacement."""
+    if kind == "param":
+        decls = "\n".join(f"  param {w}: float = 1" for w in words)
+    else:
+        decls = "\n".join(f"  input {w}: float" for w in words)
+    path.write_text(
+        f"effect {name} {{\n{decls}\n  variants {{ alpha: discard }}\n"
+        f"  displace = world * {_balanced_sum(words)} * 0.001\n}}\n"
+    )
+    return path
 
 
 def test_readme_target_table_is_the_registry():
@@ -59,32 +90,32 @@ def test_every_target_is_one_registered_unit():
     assert len(every) == len(set(every)), "two targets would write the same file"
 
 
-def test_every_reserved_word_of_every_target_builds_and_validates(tmp_path):
-    words = _reserved_words()
-    assert len(words) > 500  # the union of the targets' lists, not a handful
-    sources = []
-    for n, start in enumerate(range(0, len(words), 100)):
-        chunk = words[start : start + 100]
-        decls = "\n".join(f"  param {w}: float = 1" for w in chunk)
-        lets = []
-        for k in range(0, len(chunk), 20):
-            lets.append(f"  let s{k} = " + " + ".join(chunk[k : k + 20]) + ";")
-        total = " + ".join(f"s{k}" for k in range(0, len(chunk), 20))
-        src = tmp_path / f"words{n}.sway"
-        src.write_text(
-            f"effect words{n} {{\n{decls}\n"
-            + "\n".join(lets)
-            + f"\n  variants {{ alpha: discard }}\n  displace = world * ({total}) * 0.001\n}}\n"
-        )
-        sources.append(src)
+def test_every_family_word_builds_and_validates_on_every_target(tmp_path):
+    """Every word of every family list, as a parameter name and as an input name, on every
+    target: the namer renames what a target reserves, and the real validators pass it all."""
+    words = _family_words()
+    assert "textureGather" in words  # glslang predeclares it for `#version 300 es`
+    assert len(words) > 1000  # the union of the families' lists, not a handful
+    groups: dict[int, list[str]] = {}  # effect size -> targets
+    for t in REGISTRY:
+        groups.setdefault(_per_effect(t), []).append(t.name)
+    sources = []  # (source, targets)
+    for size, targets in groups.items():
+        for kind in ("param", "input"):
+            for i in range(0, len(words), size):
+                name = f"{kind}{size}_{i // size}"
+                src = _words_effect(tmp_path / f"{name}.sway", name, words[i : i + size], kind)
+                sources.append((src, targets))
     jobs = []
-    for src in sources:
-        (ce,) = compile_file(src)
+    for src, targets in sources:
+        (ce,) = compile_file(src, targets)
         (cv,) = ce.variants
-        assert list(cv.files) == list(TARGET_NAMES), cv.omitted
-        for t in REGISTRY:
-            for u in (u for u in ce.effect.uniforms if u.kind == "param"):
+        assert list(cv.files) == targets, cv.omitted
+        for t in (REGISTRY[name] for name in targets):
+            for u in (u for u in ce.effect.uniforms if u.kind in ("param", "input")):
                 binding = ce.bindings[t.name][u.name]
+                if binding.name is None:  # supplied by the engine
+                    continue
                 *preferred, last = t.name_candidates(u)
                 free = [c for c in preferred if not t.is_reserved(c)]
                 assert binding.name in (t.conventional_name(u), *free, last)
@@ -101,10 +132,46 @@ def test_every_reserved_word_of_every_target_builds_and_validates(tmp_path):
             entries = {k: v for k, v in t.entry_points.items() if k in ("vertex", "fragment")}
             jobs.append(ValidationJob(t.name, files, entries, cv.name))
     results = validate_jobs(jobs)
+    assert len(results) == sum(len(targets) for _, targets in sources)
     failed = [
         (r.job.target, r.job.label, [str(f) for f in r.findings][:3]) for r in results if not r.ok
     ]
     assert not failed
+
+
+def test_texture_gather_is_renamed_where_glsl_declares_it():
+    """glslang predeclares textureGather for GLSL ES 3.00 (a uniform of that name is a
+    "redefinition"): every GLSL-family target renames it, the others keep it."""
+    src = "effect e { param textureGather: float = 1\n displace = vec3(textureGather) }"
+    (ce,) = compile_file("e.sway", text=src)
+    names = {t: ce.bindings[t]["textureGather"].name for t in TARGET_NAMES}
+    glsl_family = {t.name for t in REGISTRY if t.keywords >= keyword_lists.glsl.WORDS}
+    assert glsl_family >= {"glsl100", "glsl300es", "three", "godot"}
+    for t in REGISTRY:
+        if t.name in glsl_family:
+            assert names[t.name] == "textureGather_"
+        elif t.scope == "variant":
+            assert names[t.name] == "textureGather"
+    cv = ce.variants[0]
+    assert "uniform highp float textureGather_;" in cv.files["glsl300es"]["vertex"][1]
+
+
+def test_the_targets_of_a_family_share_its_whole_list():
+    """Each family's list (words and patterns) is reserved whole by every target of the family."""
+
+    def takers(words) -> set[str]:
+        return {t.name for t in REGISTRY if all(t.is_reserved(w) for w in words)}
+
+    full = {f.name: takers(f.words | set(f.pattern_examples)) for f in families()}
+    assert full["glsl"] >= {"glsl100", "glsl300es", "three", "godot"}
+    assert full["three"] >= {"three"}
+    assert full["godot"] >= {"godot"}
+    assert full["hlsl"] >= {"hlsl", "unity", "urp"}
+    assert full["unity"] >= {"unity", "urp"}
+    # WGSL reads uniforms as struct members: its keywords, reserved words and types collide,
+    # its predeclared functions cannot.
+    wgsl = keyword_lists.wgsl
+    assert takers(wgsl.MEMBER_RESERVED | set(wgsl.FAMILY.pattern_examples)) >= {"wgsl"}
 
 
 def test_a_renamed_parameter_is_bound_by_its_target_name():

@@ -26,46 +26,21 @@ import time
 from pathlib import Path
 from typing import Any
 
+from swaygen.back.keywords import glsl as glsl_words
+from swaygen.back.keywords import three as three_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import Limits, Output, Target
-from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
-from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
 from swaygen.targets.glsl import GLSLDialect
 from swaygen.validate.plugin import Validator
 
 THREE_VERSION = "0.187.0"
 
-# What three.js declares in every vertex shader (WebGLProgram.js's prefix) and what its
-# ShaderChunk `common` and the vertex chunks of the built-in materials define at global or
-# main() scope: a uniform of such a name would clash, so the namer renames it.
-THREE_NAMES = frozenset(
-    """modelMatrix modelViewMatrix projectionMatrix viewMatrix normalMatrix cameraPosition
-    isOrthographic instanceMatrix instanceColor morphTexture position normal uv uv1 uv2 uv3
-    tangent color skinIndex skinWeight transformed objectNormal objectTangent transformedNormal
-    transformedTangent mvPosition worldPosition pc_fragColor
-    pow2 pow3 pow4 max3 average rand precisionSafeLength IncidentLight ReflectedLight
-    transformDirection inverseTransformDirection transformNormalByInverseViewMatrix
-    transformDirectionByInverseViewMatrix isPerspectiveMatrix equirectUv BRDF_Lambert
-    F_Schlick whiteComplement saturate luminance mat3Transpose
-    bindMatrix bindMatrixInverse boneTexture getBoneMatrix skinMatrix morphTargetBaseInfluence
-    morphTargetInfluences getMorph batchingTexture getBatchingMatrix getIndirectIndex
-    batchingIdTexture batchingColorTexture getBatchingColor logDepthBufFC uvTransform
-    displacementMap displacementScale displacementBias size scale pointSize
-    directionalShadowMatrix spotLightMatrix pointShadowMatrix directionalLightShadows
-    spotLightShadows pointLightShadows clippingPlanes referencePosition nearDistance
-    farDistance shadowWorldNormal shadowWorldPosition sway_world_position sway_object_position
-    sway_color sway_offset sway_displacement sway_inverse_model
-    sway_displaced_normal sway_world_normal sway_model""".split()
+# What the module's chunks declare themselves (three.js's own names: back/keywords/three.py).
+GENERATED = frozenset(
+    """sway_world sway_position sway_normal sway_uv sway_world_position sway_object_position
+    sway_color sway_offset sway_displacement sway_inverse_model sway_displaced_normal
+    sway_world_normal sway_model""".split()
 )
-THREE_PATTERNS = (
-    # three.js's defines and the macros its chunks test (USE_MAP, MAP_UV, PI, EPSILON, ...)
-    re.compile(r"^[A-Z][A-Z0-9_]*$"),
-    # varyings (vUv, vNormal, vViewPosition, vWorldPosition, vMapUv, vColor, ...)
-    re.compile(r"^v[A-Z]\w*$"),
-    # per-map uv transforms (mapTransform, normalMapTransform, ...)
-    re.compile(r"^\w+Transform$"),
-)
-GENERATED = frozenset("sway_world sway_position sway_normal sway_uv".split())
 
 
 class ThreeTarget(Target):
@@ -78,9 +53,9 @@ class ThreeTarget(Target):
     outputs = (Output("module", "module.js.j2", ".three.js"),)
     entry_points: dict[str, str] = {}
     scope = "effect"
-    keywords = GLSL_KEYWORDS | THREE_NAMES
+    keywords = glsl_words.WORDS | three_words.WORDS
     generated_names = GENERATED
-    reserved_patterns = (*GLSL_PATTERNS, *THREE_PATTERNS)
+    reserved_patterns = (*glsl_words.PATTERNS, *three_words.PATTERNS)
     engine_names = {"model": "modelMatrix", "view_projection": "(projectionMatrix * viewMatrix)"}
     # WebGL 2 guarantees 256 vertex uniform vectors; three.js's own uniforms (matrices, lights'
     # shadow matrices, ...) take some of them, so keep a margin.

@@ -12,37 +12,16 @@ Validated by naga (inside wgpu-native).
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from swaygen.ir.effect import Uniform
 
+from swaygen.back.keywords import wgsl as wgsl_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import D3D_CLIP, Binding, Limits, Output, Target
 from swaygen.ir.types import Type
-
-# WGSL's keywords and reserved words (spec section 15), and its predeclared type names.
-KEYWORDS = frozenset(
-    """alias break case const const_assert continue continuing default diagnostic discard else
-    enable false fn for if let loop override requires return struct switch true var while
-    NULL Self abstract active alignas alignof as asm asm_fragment async attribute auto await
-    become cast catch class co_await co_return co_yield coherent column_major common compile
-    compile_fragment concept const_cast consteval constexpr constinit crate debugger decltype
-    delete demote demote_to_helper do dynamic_cast enum explicit export extends extern external
-    fallthrough filter final finally friend from fxgroup get goto groupshared highp impl implements
-    import inline instanceof interface layout lowp macro macro_rules match mediump meta mod
-    module move mut mutable namespace new nil noexcept noinline nointerpolation noperspective
-    null nullptr of operator package packoffset partition pass patch pixelfragment precise
-    precision premerge priv protected pub public readonly ref regardless register
-    reinterpret_cast require resource restrict self set shared sizeof smooth snorm static
-    static_assert static_cast std subroutine super target template this thread_local throw
-    trait try type typedef typeid typename typeof union unless unorm unsafe unsized use using
-    varying virtual volatile wgsl where with writeonly yield f32 f16 i32 u32 bool array atomic
-    ptr sampler sampler_comparison""".split()
-)
-TYPE_NAMES = re.compile(r"^(?:vec[2-4][fhiu]?|mat[2-4]x[2-4][fh]?|texture_\w+)$")
 
 
 class WGSLDialect(Dialect):
@@ -116,9 +95,10 @@ class WGSLTarget(Target):
     template_folder = "wgsl"
     outputs = (Output("module", "shader.wgsl.j2", ".wgsl"),)
     entry_points = {"vertex": "vs_main", "fragment": "fs_main"}
-    # Uniforms are members of their group's struct: only keywords and type names can collide.
-    keywords = KEYWORDS
-    reserved_patterns = (TYPE_NAMES,)
+    # Uniforms are members of their group's struct: only keywords, reserved words and type
+    # names can collide (not the predeclared functions).
+    keywords = wgsl_words.MEMBER_RESERVED
+    reserved_patterns = wgsl_words.PATTERNS
     # WebGPU's default maxUniformBufferBindingSize, per struct (each is its own binding).
     limits = Limits(uniform_buffer_bytes=65536, reason="WebGPU's default uniform buffer binding")
 

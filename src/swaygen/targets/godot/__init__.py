@@ -8,29 +8,11 @@ translated copy (`validators.py`), with one line saying that the real check did 
 
 from __future__ import annotations
 
-import re
-
+from swaygen.back.keywords import glsl as glsl_words
+from swaygen.back.keywords import godot as godot_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target, ValidatorOption
-from swaygen.targets.glsl import KEYWORDS as GLSL_KEYWORDS
-from swaygen.targets.glsl import PATTERNS as GLSL_PATTERNS
 from swaygen.targets.glsl import GLSLDialect
-
-# Godot's shading-language keywords, hints and processor functions, as Godot 4.6 rejects them
-# as uniform names ("Expected an identifier" / "Redefinition of"), checked with the engine.
-KEYWORDS = GLSL_KEYWORDS | frozenset(
-    """shader_type render_mode stencil_mode group_uniforms global instance varying uniform
-    source_color instance_index vertex fragment light start process sky fog spatial
-    canvas_item particles isampler2D usampler2D sampler2DArray isampler2DArray
-    usampler2DArray isampler3D usampler3D samplerCubeArray samplerExternalOES""".split()
-)
-# GLSL's type families; built-ins are ALL_CAPS (TIME, VERTEX, MODEL_MATRIX, PI, E ...); hints
-# share prefixes.
-PATTERNS = (
-    *GLSL_PATTERNS,
-    re.compile(r"^[A-Z][A-Z0-9_]*$"),
-    re.compile(r"^(?:hint_|filter_|repeat_)"),
-)
 
 
 class GodotDialect(GLSLDialect):
@@ -46,9 +28,10 @@ class GodotTarget(Target):
     template_folder = "godot"
     outputs = (Output("module", "shader.gdshader.j2", ".gdshader"),)
     entry_points = {"vertex": "vertex", "fragment": "fragment"}
-    keywords = KEYWORDS
+    # Godot's own words, and GLSL ES's (Godot's language is GLSL ES 3.00's expressions).
+    keywords = glsl_words.WORDS | godot_words.WORDS
     generated_names = frozenset({"sway_displacement"})
-    reserved_patterns = PATTERNS
+    reserved_patterns = (*glsl_words.PATTERNS, *godot_words.PATTERNS)
     # TIME wraps at the project setting rendering/limits/time/time_rollover_secs, 3600 s by
     # default: the time convention's period (ir/uniforms.py TIME_PERIOD), so the standard
     # terms are seamless at Godot's wrap. A project that changes it must keep a multiple of 3600.

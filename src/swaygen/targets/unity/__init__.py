@@ -8,36 +8,15 @@ Unity's includes (`unity_stub.cginc`), then spirv-val.
 from __future__ import annotations
 
 import functools
-import re
 from pathlib import Path
 from typing import Any, ClassVar
 
+from swaygen.back.keywords import hlsl as hlsl_words
+from swaygen.back.keywords import unity as unity_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
-from swaygen.targets.hlsl import KEYWORDS as HLSL_KEYWORDS
-from swaygen.targets.hlsl import TYPE_NAMES, HLSLDialect
+from swaygen.targets.hlsl import HLSLDialect
 from swaygen.validate.plugin import Validator
-
-# Names UnityCG.cginc and ShaderLab own: property types and block keywords, the shader
-# variables and helpers that do not follow the `unity_`/`Unity` prefix or macro conventions.
-UNITY_NAMES = frozenset(
-    """Shader Properties SubShader Pass Tags Cull ZWrite ZTest Blend BlendOp Offset Fallback
-    CustomEditor Range Float Int Integer Color Vector Cube LOD Name UsePass GrabPass Stencil
-    ColorMask AlphaToMask Lighting SeparateSpecular Material CGPROGRAM ENDCG CGINCLUDE
-    HLSLPROGRAM ENDHLSL HLSLINCLUDE On Off Back Front
-    appdata_base appdata_tan appdata_full appdata_img v2f_img vert_img LinearEyeDepth
-    Linear01Depth ObjSpaceViewDir ObjSpaceLightDir WorldSpaceViewDir WorldSpaceLightDir
-    ShadeVertexLights ShadeSH9 EncodeFloatRGBA DecodeFloatRGBA EncodeViewNormalStereo
-    DecodeViewNormalStereo EncodeDepthNormal DecodeDepthNormal GammaToLinearSpace
-    LinearToGammaSpace ComputeScreenPos ComputeGrabScreenPos""".split()
-)
-# Unity's own prefixes, and ALL_CAPS names: UnityCG is full of macros (UNITY_MATRIX_VP,
-# SHADOWS_DEPTH, V2F_SHADOW_CASTER, ...) that would replace a uniform of that name.
-UNITY_PATTERNS = (
-    re.compile(r"^(?:unity_|Unity|UNITY_)"),
-    re.compile(r"^[A-Z][A-Z0-9_]*$"),
-    re.compile(r"^(?:tex2D|texCUBE|sampler)\w*$"),
-)
 
 
 class UnityDialect(HLSLDialect):
@@ -166,16 +145,6 @@ def stub_texts() -> dict[str, str]:
     }
 
 
-# Unity's own underscore names a uniform must not take: shader variables (UnityShaderVariables,
-# URP's Input.hlsl) and the conventional material properties of Standard and URP Lit.
-UNITY_PROPERTY_NAMES = frozenset(
-    """_Time _SinTime _CosTime _DeltaTime _WorldSpaceCameraPos _ProjectionParams _ScreenParams
-    _ZBufferParams _LightColor0 _WorldSpaceLightPos0 _LightPositionRange _LightProjectionParams
-    _LightDirection _LightPosition _MainLightPosition _MainLightColor _AdditionalLightsCount
-    _GlossyEnvironmentColor _ShadowBias _MainTex _MainTex_ST _Color _Cutoff _Glossiness
-    _Metallic _BumpMap _BaseMap _BaseMap_ST _BaseColor _Surface _Blend _Cull _AlphaClip
-    _QueueOffset _SrcBlend _DstBlend _ZWrite _Sway_Alpha _Smoothness""".split()
-)
 # The uniforms of every effect that Unity's conventions name.
 CONVENTIONAL = {"albedo": "_MainTex", "tint": "_Color", "alpha_cutoff": "_Cutoff"}
 ALPHA_PROPERTY = "_Sway_Alpha"  # [KeywordEnum(Discard, Blend)]: _SWAY_ALPHA_DISCARD / _BLEND
@@ -230,11 +199,11 @@ class UnityFamily(Target):
         "view_projection": "UNITY_MATRIX_VP",
     }
     limits = Limits(uniform_buffer_bytes=65536, reason="a D3D11 constant buffer")
+    # HLSL's words and Unity's (ShaderLab, UnityCG, URP's underscore globals such as `_Time`).
+    keywords = hlsl_words.WORDS | unity_words.WORDS
+    reserved_patterns = (*hlsl_words.PATTERNS, *unity_words.PATTERNS)
     shader_prefix: ClassVar[str] = "swaygen/"
     conventional: ClassVar[dict[str, str]] = CONVENTIONAL
-
-    def is_reserved(self, name: str) -> bool:
-        return name in UNITY_PROPERTY_NAMES or super().is_reserved(name)
 
     def name_candidates(self, u) -> tuple[str, ...]:
         # Material values are properties (`_Stiffness`); per-frame inputs are globals shared by
@@ -302,12 +271,10 @@ class UnityTarget(UnityFamily):
     template_folder = "unity"
     outputs = (Output("module", "surface.shader.j2", ".shader"),)
     entry_points = {}
-    keywords = HLSL_KEYWORDS | UNITY_NAMES
     generated_names = frozenset(
         """Input surf sway_vert sway_displacement sway_displaced_normal appdata_full
         SurfaceOutputStandard""".split()
     )
-    reserved_patterns = (TYPE_NAMES, *UNITY_PATTERNS)
 
     @property
     def dialect(self) -> Dialect:
@@ -329,14 +296,12 @@ class URPTarget(UnityFamily):
         Output("graph", "graph.hlsl.j2", ".sway.hlsl"),
     )
     entry_points = {}
-    keywords = HLSL_KEYWORDS | UNITY_NAMES
     generated_names = frozenset(
         """SwayAttributes SwayVaryings SwayDepthVaryings SwayNormalsVaryings sway_world_position
         sway_alpha sway_forward_vert sway_forward_frag sway_shadow_vert sway_depth_vert
         sway_depth_frag sway_normals_vert sway_normals_frag sway_displacement InputData
         SurfaceData""".split()
     )
-    reserved_patterns = (TYPE_NAMES, *UNITY_PATTERNS)
     shader_prefix = "swaygen/urp/"
     conventional = {"albedo": "_BaseMap", "tint": "_BaseColor", "alpha_cutoff": "_Cutoff"}
 
