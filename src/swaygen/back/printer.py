@@ -75,6 +75,25 @@ class Dialect:
         """`yes` where `cond` holds, else `no` (cond is a scalar bool; yes/no of one type)."""
         return f"({cond} ? {yes} : {no})"
 
+    # the shared maths' spelling (back/maths.py)
+    matrix_vectors = "columns"  # what a mat4's `[i]` is: its columns (GLSL, WGSL) or rows
+
+    def translation(self, matrix: str) -> str:
+        """The translation (xyz) of a mat4 that transforms column vectors."""
+        return f"{matrix}[3].xyz"
+
+    def construct_name(self, type_key: str, parts: list[str]) -> str:
+        """A constructor of a type the IR does not have (`mat3`), by its `types` key."""
+        return f"{self.types[type_key]}({', '.join(parts)})"
+
+    def ternary(self, cond: str, yes: str, no: str) -> str:
+        """`select` as a whole initialiser (no parentheses where the language needs none)."""
+        return f"{cond} ? {yes} : {no}"
+
+    def declare_local(self, ty: Type, name: str, expr: str) -> str:
+        """A local of the shared maths (WGSL leaves its type to inference there)."""
+        return self.declare(ty, name, expr)
+
     # statements
     def declare(self, ty: Type, name: str, expr: str) -> str:
         return f"{self.type_name(ty)} {name} = {expr};"

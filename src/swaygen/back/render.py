@@ -11,6 +11,7 @@ import jinja2
 
 from swaygen import __version__
 from swaygen.back.interface import VariantInterface
+from swaygen.back.maths import SharedMaths
 from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
 from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FROM_MODEL, EffectIR
@@ -99,6 +100,8 @@ def variant_context(
         if effect.normals is None
         else {"epsilon": d.const(effect.normals.epsilon, FLOAT)},
         "fmt": format_number,
+        # object_origin, world_normal and the finite-difference normal, in this dialect
+        "maths": SharedMaths(d),
         **target.context(effect, iface),
     }
 

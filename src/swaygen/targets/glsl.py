@@ -26,6 +26,7 @@ class GLSLDialect(Dialect):
         "int": "int",
         "bool": "bool",
         "mat4": "mat4",
+        "mat3": "mat3",
         "texture2d": "sampler2D",
     }
 

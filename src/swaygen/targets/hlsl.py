@@ -21,9 +21,14 @@ class HLSLDialect(Dialect):
         "int": "int",
         "bool": "bool",
         "mat4": "float4x4",
+        "mat3": "float3x3",
         "texture2d": "Texture2D",
     }
     functions = {"fract": "frac", "mix": "lerp"}
+    matrix_vectors = "rows"  # sway_model[i] is a row: mul(M, v) treats v as a column
+
+    def translation(self, matrix: str) -> str:
+        return f"float3({matrix}[0].w, {matrix}[1].w, {matrix}[2].w)"
 
     def loop_open(self, var: str, count: int) -> str:
         # Loop sizes are small constants: unrolled, each player/shot is straight-line code.

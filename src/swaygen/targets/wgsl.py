@@ -34,6 +34,7 @@ class WGSLDialect(Dialect):
         "int": "i32",
         "bool": "bool",
         "mat4": "mat4x4<f32>",
+        "mat3": "mat3x3<f32>",
         "texture2d": "texture_2d<f32>",
     }
 
@@ -42,6 +43,12 @@ class WGSLDialect(Dialect):
 
     def select(self, cond: str, yes: str, no: str) -> str:
         return f"select({no}, {yes}, {cond})"  # WGSL: select(false value, true value, cond)
+
+    def ternary(self, cond: str, yes: str, no: str) -> str:
+        return self.select(cond, yes, no)
+
+    def declare_local(self, ty: Type, name: str, expr: str) -> str:
+        return f"let {name} = {expr};"
 
     def declare_mutable(self, ty: Type, name: str, expr: str) -> str:
         return f"var {name}: {self.type_name(ty)} = {expr};"
