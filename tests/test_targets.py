@@ -24,7 +24,8 @@ ROOT = Path(__file__).resolve().parent.parent
 SWAY_VALUE_KEYWORDS = {"sum", *VERTEX_TYPES}  # names the language itself defines
 LEGAL = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 # Parameters per effect: as many as a target's vertex uniform vectors hold beside its matrices
-# (glsl100: 128), at most MOST_PER_EFFECT (fewer, larger files validate faster).
+# (glsl100: 128), at most MOST_PER_EFFECT: Godot's compiler, the slowest check here, takes 20 s
+# for 400 of them in 4 files of 100, 45 s in one file and 72 s in 16 files of 25 (measured).
 MOST_PER_EFFECT = 100
 
 

@@ -34,9 +34,6 @@ class Family:
     # Names the patterns match (and the word list need not hold): the cross-target test uses them.
     pattern_examples: tuple[str, ...] = ()
 
-    def reserves(self, name: str) -> bool:
-        return name in self.words or any(p.match(name) for p in self.patterns)
-
 
 def words(text: str) -> frozenset[str]:
     """A whitespace-separated word list (as the specs print them) as a set."""
