@@ -24,7 +24,14 @@ import numpy as np
 from swaygen.ir.evaluate import evaluate_with_error
 from swaygen.ir.uniforms import INPUT_RANGES, VERTEX_RANGES
 from swaygen.verify import accuracy
-from swaygen.verify.gpu import random_model, run_glsl, run_godot, run_wgsl, vertex_values
+from swaygen.verify.gpu import (
+    random_model,
+    run_glsl,
+    run_godot,
+    run_wgsl,
+    target_named,
+    vertex_values,
+)
 
 RUN_TARGETS = ("hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot")
 NOT_RUN = {
@@ -167,7 +174,8 @@ def run_target(
     files = cv.files[target]
     if target in ("glsl100", "glsl300es"):
         vert, frag = files["vertex"][1], files["fragment"][1]
-        return [(files["vertex"][0], run_glsl(vert, frag, mv, values, vertices))]
+        named, bound = target_named(target, mv, values)
+        return [(files["vertex"][0], run_glsl(vert, frag, named, bound, vertices))]
     if target == "wgsl":
         return [(files["module"][0], run_wgsl(files["module"][1], mv, values, vertices))]
     if target == "godot":

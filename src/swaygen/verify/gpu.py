@@ -357,6 +357,18 @@ float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
 """
 
 
+def target_named(target: str, variant: dict, values: dict) -> tuple[dict, dict]:
+    """The variant's manifest entry and the uniform values under the names `target`'s code
+    declares (the manifest's `bind`: a reserved word is renamed there, `default` to
+    `default_`), for runners that bind uniforms by name. Engine-supplied uniforms keep theirs."""
+    names = {u["name"]: u["bind"].get(target) or u["name"] for u in variant["uniforms"]}
+    renamed = {
+        **variant,
+        "uniforms": [{**u, "name": names[u["name"]]} for u in variant["uniforms"]],
+    }
+    return renamed, {names.get(k, k): v for k, v in values.items()}
+
+
 def run_godot(
     shader: str, variant: dict, values: dict, vertices: dict, normal: bool = False
 ) -> np.ndarray:

@@ -528,7 +528,9 @@ def target_values(
     (fog, lights, shadow bias) feed only the entry's clip position and varyings, not the
     displacement or its normal: zeros."""
     if target == "hlsl":
-        return dict(values)
+        from swaygen.verify.gpu import target_named
+
+        return target_named(target, variant, values)[1]
     out = unity_values(variant, values, target)
     if target == "urp":
         out = {**{m.name: _zeros(m) for m in compiled.members.values()}, **out}
