@@ -12,11 +12,16 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from expected import effect_files, engine_files
 from test_build_step import SOURCE  # the small two-variant effect `grass`
 
 from swaygen.cli import main
 
-FILES = 35  # what one SOURCE-like effect writes (33 in its folder, 2 in swaygen-unity/)
+# What one SOURCE-like effect (4 variants) writes: FOLDER files in its folder, ENGINE in
+# swaygen-unity/ (shared by every effect of the output folder).
+FOLDER = effect_files(4)
+ENGINE = engine_files()
+FILES = FOLDER + ENGINE
 LIB = "term up(k: float) -> vec3 { vec3(0, k, 0) }\n"
 
 
@@ -86,14 +91,14 @@ def test_an_effect_file_a_folder_build_cannot_parse_is_an_error(fx, kind):
     assert result.stderr.splitlines() == named.stderr.splitlines()
     assert result.stderr.splitlines() == [*diagnostic, "1 source(s) failed: fx/grass.sway"]
     assert result.stdout.startswith(
-        "1 source(s) failed; built 1 effect(s), 4 variant(s), 35 file(s) (0 written, "
-        "35 unchanged, 0 removed, 1 source(s) unchanged) in "
+        f"1 source(s) failed; built 1 effect(s), 4 variant(s), {FILES} file(s) (0 written, "
+        f"{FILES} unchanged, 0 removed, 1 source(s) unchanged) in "
     )
     assert _snapshot(fx / "out") == before  # grass's previous output is left as it was
     check = _build("fx", "-o", "out", "--check")
     assert check.exit_code == 2
     assert check.stdout.splitlines()[0] == (
-        "out: 1 source(s) failed and were not checked (35 files checked)"
+        f"out: 1 source(s) failed and were not checked ({FILES} files checked)"
     )
     listed = _build("fx", "-o", "out", "--list")
     assert listed.exit_code == 2
@@ -152,11 +157,16 @@ def test_an_effect_commented_out_in_a_folder_drops_its_output(fx):
     check = _build("fx", "-o", "out", "--check")
     assert check.exit_code == 1
     assert "stale: out/moss/moss_blend_p2.wgsl" in check.stdout.splitlines()
-    assert check.stdout.splitlines()[-2] == f"out: 35 stale ({FILES * 2 - 2} files checked)"
+    assert (
+        check.stdout.splitlines()[-2] == f"out: {FILES} stale ({FOLDER * 2 + ENGINE} files checked)"
+    )
     result = _build("fx", "-o", "out", "--no-validate")
     assert result.exit_code == 0, result.output
     assert "warning: fx/moss.sway defines no effect" in result.stderr
-    assert "(2 written, 33 unchanged, 33 removed, 1 source(s) unchanged)" in result.stdout
+    assert (
+        f"({ENGINE} written, {FOLDER} unchanged, {FOLDER} removed, 1 source(s) unchanged)"
+        in result.stdout
+    )
     assert sorted(p.name for p in (fx / "out" / "moss").iterdir()) == ["moss.meta"]
     driver = (fx / "out" / "swaygen-unity" / "SwaygenDriver.cs").read_text()
     assert "moss" not in driver and "grass" in driver
@@ -175,19 +185,25 @@ def test_a_named_folder_prunes_like_the_default_build(fx, tmp_path):
         check = _build(*args, "--check")
         assert check.exit_code == 1, check.output
         stale = [line for line in check.stdout.splitlines() if line.startswith("stale: ")]
-        assert len(stale) == 35
+        assert len(stale) == FILES  # bush's folder, and the driver that names it
         assert "stale: out/bush/manifest.json" in stale
         assert "stale: out/swaygen-unity/SwaygenDriver.cs" in stale
-        assert check.stdout.splitlines()[-2] == "out: 35 stale (68 files checked)"
+        assert (
+            check.stdout.splitlines()[-2]
+            == f"out: {FILES} stale ({FOLDER * 2 + ENGINE} files checked)"
+        )
     result = _build("spec", "--no-validate")
     assert result.exit_code == 0, result.output
-    assert "(2 written, 33 unchanged, 33 removed, 1 source(s) unchanged)" in result.stdout
+    assert (
+        f"({ENGINE} written, {FOLDER} unchanged, {FOLDER} removed, 1 source(s) unchanged)"
+        in result.stdout
+    )
     assert not (tmp_path / "out" / "bush").exists()
     # fx's effects, from another folder, are left alone and stay in the Unity driver
     assert (tmp_path / "out" / "moss" / "manifest.json").is_file()
     driver = (tmp_path / "out" / "swaygen-unity" / "SwaygenDriver.cs").read_text()
     assert all(name in driver for name in ("moss", "grass", "fern")) and "bush" not in driver
-    assert _build("--check").stdout.splitlines()[-2] == "out: up to date (35 files checked)"
+    assert _build("--check").stdout.splitlines()[-2] == f"out: up to date ({FILES} files checked)"
 
 
 def test_outputs_of_sources_outside_the_named_folders_are_left_alone(fx, tmp_path):
@@ -253,7 +269,8 @@ def test_the_manifest_of_a_user_folder_is_not_read_for_the_unity_driver(fx):
     result = _build("fx", "-o", "out", "--no-validate")
     assert result.exit_code == 0, result.output
     assert result.stdout.startswith(
-        "built 2 effect(s), 8 variant(s), 68 file(s) (0 written, 68 unchanged, 0 removed, "
+        f"built 2 effect(s), 8 variant(s), {FOLDER * 2 + ENGINE} file(s) (0 written, "
+        f"{FOLDER * 2 + ENGINE} unchanged, 0 removed, "
         "2 source(s) unchanged) in "
     )
 

@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from expected import effect_files, engine_files
 from test_build_step import SOURCE  # the same small two-variant effect
 
 from swaygen import cache as cache_module
@@ -784,6 +785,5 @@ def test_build_list_prints_exactly_what_a_build_then_writes(tmp_path):
     subprocess.run(cmd, check=True, capture_output=True, timeout=300)
     written = sorted(str(p) for p in out.rglob("*") if p.is_file() and not p.name.startswith("."))
     assert listed.stdout.splitlines() == written
-    # 4 variants (alpha x players 1, 2) x 7 files (hlsl, 2 glsl100, 2 glsl300es, wgsl, godot),
-    # 4 per effect (unity, 2 urp, three), the manifest and the 2 Unity C# files
-    assert len(written) == 4 * 7 + 4 + 1 + 2
+    # 4 variants (alpha x players 1, 2): the effect's folder and the Unity C# files
+    assert len(written) == effect_files(4) + engine_files()

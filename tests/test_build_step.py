@@ -266,9 +266,13 @@ def test_bad_options_are_usage_errors(project, args, message):
 
 
 def test_a_build_result_prints_as_its_counts(tmp_path):
-    # (7 files per variant, 5 per effect, the 2 Unity scripts; its repr was megabytes before)
+    # (wind's 2 variants' files and the Unity scripts; its repr was megabytes before)
+    from expected import effect_files, engine_files
+
     root = Path(__file__).resolve().parent.parent
     result = build([root / "spec/thesis/wind.sway"], out_dir=tmp_path / "out")
+    written = effect_files(2) + engine_files()
     assert repr(result) == (
-        "BuildResult(1 effect(s), 2 variant(s), 21 written, 0 unchanged, 0 removed, 0 failed)"
+        f"BuildResult(1 effect(s), 2 variant(s), {written} written, 0 unchanged, 0 removed, "
+        "0 failed)"
     )

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from expected import effect_files, engine_files
 
 from bench.cold_start import SOURCE  # the effect whose cost the bench measures
 from swaygen.cli import main
@@ -69,9 +70,10 @@ def test_a_no_change_build_imports_no_parser_template_engine_or_validator(tmp_pa
     assert (out / "swaygen-unity").is_dir()  # the engine files a no-change build keeps too
     code, modules, output = _imported(tmp_path, "build", "--no-validate", "-o", "out", "spec")
     assert code == 0, output
+    files = 3 * effect_files(2) + engine_files()
     assert (
-        "built 3 effect(s), 6 variant(s), 59 file(s) (0 written, 59 unchanged, 0 removed, 3 source(s) unchanged)"
-        in output
+        f"built 3 effect(s), 6 variant(s), {files} file(s) (0 written, {files} unchanged, "
+        "0 removed, 3 source(s) unchanged)" in output
     )
     # the standard library is found without the parser, the Unity driver is not made again,
     # and its two lines of plain text are printed without rich

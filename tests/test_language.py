@@ -11,6 +11,7 @@ from swaygen.compiler import check_file, compile_file
 from swaygen.diagnostics import SwayError
 from swaygen.ir.evaluate import evaluate
 from swaygen.ir.specialize import specialize
+from swaygen.targets import TARGET_NAMES
 
 
 def _one(src: str):
@@ -262,7 +263,7 @@ def test_a_long_chain_of_lets_needs_no_python_stack():
         value = _eval(one.effect, time=np.array([2.0]))
     finally:
         sys.setrecursionlimit(limit)
-    assert len(one.variants[0].files) == 8  # every target printed it
+    assert list(one.variants[0].files) == list(TARGET_NAMES)  # every target printed it
     # used once: inlined into one expression 3000 operations deep
     code = one.variants[0].files["glsl300es"]["vertex"][1]
     ret = next(line for line in code.splitlines() if line.lstrip().startswith("return ("))

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from expected import effect_files, engine_files, validated_files
 
 from swaygen.build import discover_sources
 from swaygen.cli import main
@@ -72,11 +73,12 @@ def test_256_variants_in_4_shards_merge_to_exactly_one_full_build(big):
     assert [len(p) for p in parts] == [64, 64, 64, 64]
     assert not (big / "shards" / "1" / "swaygen-unity").exists()  # merge writes it
     merged = _run("merge", "shards/3", "shards/1", "shards/4", "shards/2", "-o", "merged")
-    assert "4 shard(s): 1 effect(s), 256 variant(s), 1799 file(s)" in merged.output
+    files = effect_files(256) + engine_files()  # big/ (manifest included), swaygen-unity/
+    assert f"4 shard(s): 1 effect(s), 256 variant(s), {files} file(s)" in merged.output
     _run("build", "-o", "full", "--no-validate")
 
     full, got = _tree(big / "full"), _tree(big / "merged")
-    assert len(full) == 1799 + 1  # 1797 in big/ (manifest included), 2 in swaygen-unity/, cache
+    assert len(full) == files + 1  # and the cache
     assert sorted(got) == sorted(full)
     assert [p for p in full if got[p] != full[p]] == []
     assert len(_variants(big / "full", "big")) == 256
@@ -84,7 +86,7 @@ def test_256_variants_in_4_shards_merge_to_exactly_one_full_build(big):
 
     # the merged cache is the full build's: a build there has nothing to do
     again = _run("build", "-o", "merged", "--no-validate")
-    assert "(0 written, 1799 unchanged, 0 removed, 1 source(s) unchanged)" in again.output
+    assert f"(0 written, {files} unchanged, 0 removed, 1 source(s) unchanged)" in again.output
 
 
 def _effects(paths: list[Path]):
@@ -151,12 +153,13 @@ def test_validated_shards_validate_only_their_part_and_merge_to_a_full_build(sma
         out = _run("build", *args, "-j", "2").output
         titles[name] = next(line for line in out.splitlines() if line.startswith("validation:"))
         combos[name] = Counter(compiled)
-    # per variant 7 files (hlsl, 2 glsl100, 2 glsl300es, wgsl, godot); grass.shader,
-    # grass.urp.shader + grass.sway.hlsl in every shard (their keyword parts), grass.three.js
-    # in the lead shard (the one with grass_discard_p1) only
-    assert titles["full"].startswith("validation: 32 files, 0 failed")
-    assert titles["1"].startswith("validation: 18 files, 0 failed")
-    assert titles["2"].startswith("validation: 17 files, 0 failed")
+    # each shard: its 2 variants' files; grass.shader, grass.urp.shader + grass.sway.hlsl in
+    # every shard (their keyword parts), grass.three.js in the lead shard (the one with
+    # grass_discard_p1) only
+    every, lead, other = validated_files(4), validated_files(2), validated_files(2, lead=False)
+    assert titles["full"].startswith(f"validation: {every} files, 0 failed")
+    assert titles["1"].startswith(f"validation: {lead} files, 0 failed")
+    assert titles["2"].startswith(f"validation: {other} files, 0 failed")
     # every HLSL program of the full build is compiled in exactly one shard: the Unity and URP
     # keyword combinations (4 URP passes, 1 built-in program, the graph include, each in all
     # 4 combinations) are split like the variants (1: discard_p1 blend_p2, 2: the others)
@@ -173,7 +176,7 @@ def test_validated_shards_validate_only_their_part_and_merge_to_a_full_build(sma
     assert sorted(got) == sorted(full)
     assert [p for p in full if got[p] != full[p]] == []  # the cache's validated jobs too
     again = _run("build", "-o", "merged").output
-    assert "validation: 32 files, 0 failed, 32 unchanged since they passed" in again
+    assert f"validation: {every} files, 0 failed, {every} unchanged since they passed" in again
 
 
 def _shards(small: Path, n: int, *extra: str, into: str = "shards") -> list[str]:

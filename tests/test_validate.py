@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from swaygen.targets import REGISTRY
 from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate import (
     Finding,
@@ -239,18 +240,10 @@ def errors(result: JobResult, validator: str | None = None) -> list[Finding]:
 
 
 def test_check_toolchain_names_every_validator() -> None:
-    found = check_toolchain({"godot_engine": "off"})  # the real Godot check: test_godot_*
-    assert set(found) == {
-        "glslang-glsl",
-        "mesa",
-        "glslang-hlsl",
-        "unity-shaderlab",
-        "shadergraph-include",
-        "three-glsl",
-        "three-node",
-        "naga",
-        "godot-fallback",
-    }
+    options = {"godot_engine": "off"}  # the real Godot check: test_godot_*
+    found = check_toolchain(options)
+    assert set(found) == {v.name for t in REGISTRY for v in t.validators(options)}
+    assert {"glslang-glsl", "mesa", "glslang-hlsl", "naga", "godot-fallback"} <= set(found)
     assert all(found.values())
     assert "spirv-val" in found["glslang-hlsl"]
 

@@ -12,6 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from swaygen.cli import main
+from swaygen.targets import REGISTRY, TARGET_NAMES
 from swaygen.targets.glsl import GLSLDialect
 from swaygen.targets.wgsl import WGSLDialect
 from swaygen.verify import accuracy
@@ -29,28 +30,33 @@ def _rows(output: str) -> dict[tuple[str, str], str]:
     return {(v, t): r for v, t, r in found}
 
 
+def _ran(output: str) -> list[str]:
+    """The targets verify should have rows for: every registered one but those it says it does
+    not run (`note: <target> is not run by verify: <why>`; test_conformance checks each target
+    does one or the other)."""
+    not_run = set(re.findall(r"^note: (\w+) is not run by verify: \S", output, re.M))
+    return [t for t in TARGET_NAMES if t not in not_run]
+
+
+def _printing(dialect, ran: list[str]) -> set[str]:
+    """The targets of `ran` that print their code with `dialect` (or a dialect derived from it)."""
+    return {t for t in ran if isinstance(REGISTRY[t].dialect, dialect)}
+
+
 def test_every_shipped_spec_target_and_variant_passes(monkeypatch):
     monkeypatch.chdir(ROOT)
     result = _verify()
     assert result.exit_code == 0, result.output
-    # 32 variants (cloth 8, foliage 8, shot 6, touch 8, wind 2) x 7 targets run
-    assert "verify: 224 target x variant rows, 0 failed" in result.output
+    # 32 variants (cloth 8, foliage 8, shot 6, touch 8, wind 2) x the targets verify runs
+    ran = _ran(result.output)
+    assert f"verify: {32 * len(ran)} target x variant rows, 0 failed" in result.output
     rows = _rows(result.output)
-    assert len(rows) == 224 and set(rows.values()) == {"ok"}
-    assert {t for _v, t in rows} == {
-        "hlsl",
-        "unity",
-        "urp",
-        "glsl100",
-        "glsl300es",
-        "wgsl",
-        "godot",
-    }
-    assert "note: three is not run by verify" in result.output
+    assert len(rows) == 32 * len(ran) and set(rows.values()) == {"ok"}
+    assert {t for _v, t in rows} == set(ran)
 
 
 @pytest.mark.parametrize(
-    ("dialect", "wrong", "failing"),
+    ("dialect", "wrong", "expected"),
     [
         (WGSLDialect, {"fract": "floor"}, {"wgsl"}),
         # Godot's dialect is GLSL ES 3.00's: it prints the same wrong call
@@ -59,13 +65,16 @@ def test_every_shipped_spec_target_and_variant_passes(monkeypatch):
     ids=["wgsl fract as floor", "glsl sin as cos"],
 )
 def test_a_wrong_printer_fails_and_names_its_target_and_variant(
-    monkeypatch, dialect, wrong, failing
+    monkeypatch, dialect, wrong, expected
 ):
     monkeypatch.setattr(dialect, "functions", wrong)
     result = _verify(str(ROOT / "spec/foliage.sway"), "--variant", "foliage_discard_p4")
     assert result.exit_code == 1, result.output
     rows = _rows(result.output)
-    assert len(rows) == 7
+    ran = _ran(result.output)
+    assert len(rows) == len(ran)
+    failing = _printing(dialect, ran)
+    assert failing >= expected  # the targets named above still print with it
     assert {t for (_v, t), r in rows.items() if r == "FAIL"} == failing
     for target in failing:
         assert re.search(rf"^error: foliage_discard_p4 {target}: the GPU is ", result.output, re.M)
@@ -123,7 +132,7 @@ def test_arrays_indexed_by_literals_first_and_last_pass_on_every_target(tmp_path
         (f"{effect}_discard_p{n}", target)
         for effect in ("first", "second")
         for n in (2, 4)
-        for target in ("hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot")
+        for target in _ran(result.output)
     )
 
 
@@ -142,7 +151,7 @@ def test_an_effect_reading_the_pivot_the_world_normal_and_uv1_passes(tmp_path):
     result = _verify(str(src))
     assert result.exit_code == 0, result.output
     rows = _rows(result.output)
-    assert len(rows) == 14 and set(rows.values()) == {"ok"}  # 2 variants x 7 targets
+    assert len(rows) == 2 * len(_ran(result.output)) and set(rows.values()) == {"ok"}
 
 
 def test_an_effect_reading_the_model_matrix_passes(tmp_path):
@@ -155,7 +164,7 @@ def test_an_effect_reading_the_model_matrix_passes(tmp_path):
     result = _verify(str(src))
     assert result.exit_code == 0, result.output
     rows = _rows(result.output)
-    assert len(rows) == 14 and set(rows.values()) == {"ok"}  # 2 variants x 7 targets
+    assert len(rows) == 2 * len(_ran(result.output)) and set(rows.values()) == {"ok"}
 
 
 def test_a_transposed_matrix_product_fails_on_the_targets_that_print_it(tmp_path, monkeypatch):
@@ -170,8 +179,11 @@ def test_a_transposed_matrix_product_fails_on_the_targets_that_print_it(tmp_path
     result = _verify(str(src), "--variant", "frame_discard")
     assert result.exit_code == 1, result.output
     rows = _rows(result.output)
-    assert {t for (_v, t), r in rows.items() if r == "FAIL"} == {"hlsl", "unity", "urp"}
-    assert len(rows) == 7
+    ran = _ran(result.output)
+    failing = _printing(HLSLDialect, ran)
+    assert failing >= {"hlsl", "unity", "urp"}
+    assert {t for (_v, t), r in rows.items() if r == "FAIL"} == failing
+    assert len(rows) == len(ran)
 
 
 def test_the_matrix_vector_bound_is_gamma_4_of_the_absolute_product():

@@ -1,0 +1,71 @@
+"""What a build writes, derived from the target registry.
+
+Tests state their exact file counts through these helpers rather than as literals, so that
+registering a target changes no test: each figure is computed from `REGISTRY` (each target's
+`outputs` and `scope`) and the number of variants a source expands to.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping
+
+from swaygen.targets import REGISTRY, TARGET_NAMES
+
+# The files a build writes once per output folder, not per effect: today Unity's C# driver and
+# ShaderGUI (`swaygen-unity/`), written when any effect there has a shader of one of these
+# targets. The one place the tests know it.
+ENGINE_FOLDER = "swaygen-unity"
+ENGINE_FILES = 2
+ENGINE_TARGETS = frozenset({"unity", "urp"})
+
+
+def chosen(targets: Collection[str] | None = None) -> list:
+    """The registered targets a build with `-t targets` (None: all) writes, in order."""
+    names = TARGET_NAMES if not targets else targets
+    return [t for t in REGISTRY if t.name in names]
+
+
+def per_variant(targets: Collection[str] | None = None) -> int:
+    """Files each variant has of its own: the variant-scoped targets' outputs."""
+    return sum(len(t.outputs) for t in chosen(targets) if t.scope == "variant")
+
+
+def per_effect(targets: Collection[str] | None = None) -> int:
+    """Files each effect has once, whatever its variants: the effect-scoped targets' outputs."""
+    return sum(len(t.outputs) for t in chosen(targets) if t.scope == "effect")
+
+
+def effect_files(
+    variants: int,
+    targets: Collection[str] | None = None,
+    omitted: Mapping[str, int] | None = None,
+) -> int:
+    """Files in one effect's folder: its manifest, each variant-scoped target's outputs per
+    variant and each effect-scoped target's once; `omitted`: target -> variants it leaves out
+    (over a limit of its own)."""
+    count = 1 + per_variant(targets) * variants + per_effect(targets)
+    for name, n in (omitted or {}).items():
+        target = REGISTRY[name]
+        if target.scope == "variant":
+            count -= n * len(target.outputs)
+        elif n == variants:
+            count -= len(target.outputs)
+    return count
+
+
+def engine_files(targets: Collection[str] | None = None) -> int:
+    """Files a build writes once per output folder (see ENGINE_FILES)."""
+    return ENGINE_FILES if {t.name for t in chosen(targets)} & ENGINE_TARGETS else 0
+
+
+def validated_files(
+    variants: int, targets: Collection[str] | None = None, lead: bool = True
+) -> int:
+    """Files a validating build checks for one effect (all but its manifest). For a shard
+    (`--shard`), `variants` is the shard's own: an effect-scoped target that validates by
+    keyword part is checked in every shard, any other only in the lead shard (`lead`)."""
+    count = per_variant(targets) * variants
+    for t in chosen(targets):
+        if t.scope == "effect" and (lead or t.validates_keyword_parts):
+            count += len(t.outputs)
+    return count
