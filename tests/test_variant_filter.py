@@ -9,6 +9,7 @@ from click.testing import CliRunner
 from test_preview import BUSH
 
 from swaygen.compiler import check_file
+from swaygen.targets import TARGET_NAMES
 from swaygen.variant_filter import no_match, select_variants
 
 NAMES = "bush_discard_p1, bush_discard_p4, bush_blend_p1, bush_blend_p4"
@@ -76,7 +77,7 @@ def test_a_mistyped_target_gets_a_did_you_mean(tmp_path, monkeypatch, command):
     assert result.exit_code == 2, result.output
     assert result.output.splitlines()[-1] == (
         "Error: Invalid value for '-t' / '--target': unknown target `wgls`; did you mean "
-        "`wgsl`? targets: hlsl, unity, urp, glsl100, glsl300es, wgsl, godot, three"
+        f"`wgsl`? targets: {', '.join(TARGET_NAMES)}"
     )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bush.sway"]
 
