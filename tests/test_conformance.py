@@ -269,7 +269,7 @@ def test_its_reserved_words_are_renamed(built, target):
     words = WORDS[target]
     assert words, f"{target} declares no reserved word to test"
     params = [u for u in built.compiled.effect.uniforms if u.kind == "param"]
-    assert {w for w in words} <= {u.name for u in params}
+    assert set(words) <= {u.name for u in params}
     for u in params:
         name = bindings[u.name].name
         assert name is not None
