@@ -195,8 +195,7 @@ def test_describe_files_says_what_it_writes(built, target):
 def test_every_file_passes_its_validators(built, target):
     t = REGISTRY[target]
     assert t.validators(dict(OPTIONS)), f"{target} has no validator"
-    mine = {o.key for o in t.options}
-    if any(OPTIONS[k] != o.default for k in mine for o in t.options if o.key == k):
+    if any(OPTIONS[o.key] != o.default for o in t.options):  # a check turned off: said so
         assert t.notices(dict(OPTIONS)), f"{target} does not say which check it left out"
     jobs, seen = [], set()
     for v in built.entries(target):
