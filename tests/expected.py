@@ -14,7 +14,6 @@ from swaygen.targets import REGISTRY, TARGET_NAMES
 # The files a build writes once per output folder, not per effect: today Unity's C# driver and
 # ShaderGUI (`swaygen-unity/`), written when any effect there has a shader of one of these
 # targets. The one place the tests know it.
-ENGINE_FOLDER = "swaygen-unity"
 ENGINE_FILES = 2
 ENGINE_TARGETS = frozenset({"unity", "urp"})
 
