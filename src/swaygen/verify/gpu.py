@@ -330,3 +330,15 @@ def run_wgsl(
     dev.queue.submit([enc.finish()])
     out = np.frombuffer(dev.queue.read_buffer(vout), dtype="f4").reshape(n, 4)
     return out[:, :3].astype(np.float64)
+
+
+def target_named(target: str, variant: dict, values: dict) -> tuple[dict, dict]:
+    """The variant's manifest entry and the uniform values under the names `target`'s code
+    declares (the manifest's `bind`: a reserved word is renamed there, `default` to
+    `default_`), for runners that bind uniforms by name. Engine-supplied uniforms keep theirs."""
+    names = {u["name"]: u["bind"].get(target) or u["name"] for u in variant["uniforms"]}
+    renamed = {
+        **variant,
+        "uniforms": [{**u, "name": names[u["name"]]} for u in variant["uniforms"]],
+    }
+    return renamed, {names.get(k, k): v for k, v in values.items()}

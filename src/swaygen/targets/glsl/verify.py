@@ -7,11 +7,12 @@ from swaygen.back.target import VerifyRunner
 
 
 def _run(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None) -> list:
-    from swaygen.verify.gpu import run_glsl
+    from swaygen.verify.gpu import run_glsl, target_named
 
     files = cv.files[target]
     vert, frag = files["vertex"][1], files["fragment"][1]
-    return [(files["vertex"][0], run_glsl(vert, frag, mv, values, vertices))]
+    named, bound = target_named(target, mv, values)  # a renamed reserved word, by its new name
+    return [(files["vertex"][0], run_glsl(vert, frag, named, bound, vertices))]
 
 
 RUNNER = VerifyRunner("gl", _run)

@@ -43,7 +43,9 @@ def _probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[
 
 
 def _values(target: str, variant: dict, values, compiled) -> dict:
-    return dict(values)
+    from swaygen.verify.gpu import target_named
+
+    return target_named(target, variant, values)[1]  # a renamed reserved word, by its new name
 
 
 RUNNER = VerifyRunner("wgpu", hlsl.run_programs, probes=_probes, values=_values)
