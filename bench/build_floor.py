@@ -93,7 +93,8 @@ sys.path.insert(0, {str(ROOT / "src")!r})
 from pathlib import Path
 import build_floor as bf
 from build_times import tree_cpu
-from swaygen.build import build, validation_jobs
+from swaygen.project.build import build
+from swaygen.project.jobs import validation_jobs
 from swaygen.validate import naga, validate_jobs, workers
 import tempfile
 import jinja2, lark, numpy, moderngl, wgpu.backends.wgpu_native

@@ -29,7 +29,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=10)
     args = ap.parse_args()
 
-    from swaygen.build import discover_sources
+    from swaygen.project.sources import discover_sources
     from swaygen.serve import Playground, make_server
 
     sources = discover_sources([ROOT / "spec"])

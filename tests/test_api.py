@@ -1,5 +1,6 @@
 """The Python API as the README documents it: `swaygen.build` is the build function however it
-is reached, and takes sources as str or Path."""
+is reached (the build step's modules are `swaygen.project.*`), and takes sources as str or
+Path."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = ROOT / "spec" / "foliage.sway"
 
-# Runs in a fresh interpreter (this one has long imported swaygen.build): each line of the
+# Runs in a fresh interpreter (this one has long imported the build step): each line of the
 # result is what one step saw.
 SCRIPT = """
 import json, sys
@@ -28,12 +29,14 @@ else:
     seen.append(type(swaygen.build).__name__)
     r1 = swaygen.build([Path("fx")], out_dir="out1")
     seen.append(type(swaygen.build).__name__)
-    import swaygen.build as again  # the statement that loads a submodule
-    seen.append(type(again).__name__)
+    import swaygen.project.build as module  # the module that defines it
+    seen.append(type(module).__name__)
+    seen.append(module.build is swaygen.build)
     build = swaygen.build
 r2 = build(["fx"], out_dir="out2")  # a str source
-from swaygen.build import BuildResult  # the module itself still imports as usual
-seen.append(type(sys.modules["swaygen.build"]).__name__)
+from swaygen import BuildResult
+from swaygen.project.result import BuildResult as defined
+seen.append(BuildResult is defined)
 seen.append([len(r.manifests) for r in (r1, r2)])
 seen.append([isinstance(r, BuildResult) for r in (r1, r2)])
 print(json.dumps(seen))
@@ -58,12 +61,12 @@ def _run(tmp_path: Path, how: str) -> list:
 
 def test_swaygen_build_stays_the_function_after_use(tmp_path):
     seen = _run(tmp_path, "attribute")
-    assert seen == ["function", "function", "function", "module", [1, 1], [True, True]]
+    assert seen == ["function", "function", "module", True, True, [1, 1], [True, True]]
     assert (tmp_path / "out2" / "foliage" / "manifest.json").is_file()
 
 
 def test_from_swaygen_import_build_is_the_function(tmp_path):
     seen = _run(tmp_path, "from")
-    assert seen == ["function", "function", "module", [1, 1], [True, True]]
+    assert seen == ["function", "function", True, [1, 1], [True, True]]
     manifest = json.loads((tmp_path / "out2" / "foliage" / "manifest.json").read_text())
     assert manifest["effect"] == "foliage"

@@ -275,8 +275,8 @@ def test_the_summary_of_a_named_source_that_fails_does_not_claim_success(fx):
 
 
 def test_an_unused_library_is_parsed_again_only_when_it_changed(fx, monkeypatch):
-    from swaygen.build import build
     from swaygen.front import loader
+    from swaygen.project.build import build
 
     calls = []
     real = loader.load_program

@@ -25,10 +25,10 @@ import pytest
 from click.testing import CliRunner
 from test_build_step import SOURCE  # the same small two-variant effect
 
-from swaygen import cache as cache_module
-from swaygen import fileio
-from swaygen.build import build
 from swaygen.cli import main
+from swaygen.project import cache as cache_module
+from swaygen.project import fileio
+from swaygen.project.build import build
 
 WATER = "effect water {\n  param k: float = 1 in [0.5, 2]\n  displace = world * k\n}\n"
 NO_GODOT = ("--godot-engine", "off")
@@ -729,7 +729,7 @@ def test_builds_into_a_folder_not_made_yet_still_exclude_each_other(tmp_path, mo
     import threading
     import time
 
-    build_step = importlib.import_module("swaygen.build")  # swaygen.build: the function
+    build_step = importlib.import_module("swaygen.project.build")
 
     log = []
 
@@ -757,7 +757,7 @@ def test_a_user_file_replaced_while_the_build_staged_keeps_the_new_version(tmp_p
     swap (Unity rewrites .meta files so), the old folder, now the stage, holds the new version:
     it must win over the stale link. A killed build's stage is older than the folder: there
     the folder's file stays."""
-    from swaygen.fileio import recover_stage
+    from swaygen.project.fileio import recover_stage
 
     for swapped, expected in ((True, "new"), (False, "current")):
         folder, stage = tmp_path / f"grass{swapped}", tmp_path / f".grass{swapped}.stage"

@@ -10,15 +10,16 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from swaygen import cache as cache_module
 from swaygen import validate as validate_module
-from swaygen.build import build, write_if_changed
-from swaygen.cache import BuildCache
 from swaygen.cli import main
+from swaygen.project import cache as cache_module
+from swaygen.project.build import build
+from swaygen.project.cache import BuildCache
+from swaygen.project.fileio import write_if_changed
 from swaygen.targets import TARGET_NAMES
 from swaygen.targets.unity import csharp
 
-build_module = importlib.import_module("swaygen.build")  # swaygen.build: the function
+compiling = importlib.import_module("swaygen.project.compiling")
 
 SOURCE = """
 effect grass {
@@ -53,8 +54,8 @@ def test_unchanged_files_keep_their_mtime_and_sources_are_not_reparsed(project, 
     assert len(first.written) == first.file_count > 0 and not first.failures
     before = _mtimes(project / "out" / "grass")
     calls = []
-    real = build_module._compile
-    monkeypatch.setattr(build_module, "_compile", lambda *a: calls.append(a) or real(*a))
+    real = compiling.compile_source
+    monkeypatch.setattr(compiling, "compile_source", lambda *a: calls.append(a) or real(*a))
     second = build()
     assert calls == []  # the cache answered: no parse, no codegen
     assert second.cached_sources == ["spec/grass.sway"]

@@ -18,10 +18,11 @@ import pytest
 import yaml
 from test_cli import _swaygen as _run_swaygen
 
-from swaygen import depfile
-from swaygen.cache import BuildCache, package_files
 from swaygen.diagnostics import SwayError
 from swaygen.front.loader import library_path
+from swaygen.hashes import package_files
+from swaygen.project import depfile
+from swaygen.project.cache import BuildCache
 from swaygen.resources import PACKAGE_DIR, templates_dir
 
 ROOT = Path(__file__).resolve().parent.parent

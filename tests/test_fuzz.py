@@ -9,9 +9,9 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from swaygen.build import build
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
+from swaygen.project.build import build
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = [p.read_text() for p in sorted((ROOT / "spec").rglob("*.sway"))]
@@ -152,7 +152,7 @@ SUM_BODIES = ["p[i].xyz * w", "vec3(w)", "vec3(1.0)", "p[i].xyz * w + vec3(2.0)"
 )
 @given(typed_expr(3), typed_expr(1), st.sampled_from(SUM_BODIES))
 def test_whatever_the_checker_accepts_the_validators_accept(tmp_path_factory, body, weight, each):
-    from swaygen.build import validation_jobs
+    from swaygen.project.jobs import validation_jobs
     from swaygen.validate import validate_jobs
 
     source = f"""

@@ -9,7 +9,8 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from swaygen.build import build, load_manifests
+from swaygen.project.build import build
+from swaygen.project.manifests import load_manifests
 from swaygen.resources import PACKAGE_DIR
 
 SCHEMA_PATH = PACKAGE_DIR / "schema" / "manifest.schema.json"

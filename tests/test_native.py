@@ -25,7 +25,8 @@ from test_validate import (
     write,
 )
 
-from swaygen.build import build, validation_specs
+from swaygen.project.build import build
+from swaygen.project.jobs import validation_specs
 from swaygen.targets import REGISTRY
 from swaygen.validate import ValidationJob, glslang, spirv, tools, validate_jobs, workers
 from swaygen.validate.plugin import HlslProgram, Run, Work, compile_hlsl_program

@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from swaygen.build import discover_sources
 from swaygen.cli import main
 from swaygen.compiler import check_file, select_variants
-from swaygen.shard import RECORD, split
+from swaygen.project.shard import RECORD, split
+from swaygen.project.sources import discover_sources
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -272,7 +272,7 @@ def test_without_the_lock_a_stage_folder_stays(small, monkeypatch):
     folder may be a running merge's: the merge leaves it."""
     import contextlib
 
-    from swaygen import fileio
+    from swaygen.project import fileio
 
     @contextlib.contextmanager
     def no_lock(_folder):

@@ -169,7 +169,8 @@ def test_a_limit_applies_to_its_own_target_only(tmp_path):
 
 
 def test_the_build_validates_a_variant_omitted_by_one_target(tmp_path, monkeypatch):
-    from swaygen.build import build, validation_jobs
+    from swaygen.project.build import build
+    from swaygen.project.jobs import validation_jobs
 
     monkeypatch.chdir(tmp_path)
     (tmp_path / "crowd.sway").write_text(SIXTY_FOUR)

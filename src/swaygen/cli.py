@@ -18,7 +18,6 @@ from typing import NoReturn
 
 import click
 
-from swaygen import __version__
 from swaygen.console import err, out, shown_path
 from swaygen.diagnostics import Diagnostic, FileLine, SwayError
 from swaygen.exit_codes import (
@@ -31,6 +30,7 @@ from swaygen.exit_codes import (
     EXIT_TERMINATED,
 )
 from swaygen.stopping import stop
+from swaygen.version import __version__
 
 _STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
 
@@ -131,7 +131,7 @@ def _finish_report(ctx: click.Context, status: int) -> None:
     if report_file is None:
         click.echo(document, nl=False)
         return
-    from swaygen.fileio import write_if_changed
+    from swaygen.project.fileio import write_if_changed
 
     try:
         write_if_changed(report_file, document.encode("utf-8"))
@@ -406,7 +406,9 @@ def _check_shard(
 ) -> tuple[int, int] | None:
     if value is None:
         return None
-    from swaygen.shard import parse_shard  # only here: a build without --shard never needs it
+    from swaygen.project.shard import (
+        parse_shard,  # only here: a build without --shard never needs it
+    )
 
     try:
         return parse_shard(value)
@@ -551,7 +553,7 @@ def build(
     Unchanged sources are neither recompiled nor revalidated (content hashes in
     OUT/.swaygen-cache.json); unchanged files keep their modification time.
     """
-    from swaygen.build import build as run_build
+    from swaygen.project.build import build as run_build
 
     if list_only and report_format != "text" and report_file is None:
         raise click.UsageError("--list prints the file list on stdout: give --format-output FILE")
@@ -565,7 +567,7 @@ def build(
     _start_report(report_format, report_file)
     will_validate = not (no_validate or check or list_only)
     if will_validate:
-        from swaygen.cache import CACHE_FILE
+        from swaygen.project.cache import CACHE_FILE
 
         if no_cache or not (Path(out_dir) / CACHE_FILE).is_file():
             # Nothing cached: the validators will run, so their worker processes start (and
@@ -641,8 +643,8 @@ def build(
                 f"shard {plan.index}/{plan.count}: {result.variant_count} of {total} variant(s)"
             )
         if not no_validate and (result.manifests or result.shard is not None):
-            from swaygen.cache import BuildCache
-            from swaygen.validate.report import run_validation, start_unity_scripts
+            from swaygen.project.cache import BuildCache
+            from swaygen.project.validation import run_validation, start_unity_scripts
 
             cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
             options = _options(rest)
@@ -672,7 +674,7 @@ def _write_depfile(path: Path | None, result) -> bool:
     and the previous depfile stays as it was. Returns True on an error (one line printed)."""
     if path is None or result.failures:
         return False
-    from swaygen import depfile
+    from swaygen.project import depfile
 
     try:
         depfile.write(path, result.outputs, result.deps)
@@ -703,7 +705,7 @@ def merge(shards, out_dir) -> None:
     builds (sources, options, swaygen version) or overlapping. Where the shards were
     validated, the Unity C# files it writes are compiled (mcs), as a build does.
     """
-    from swaygen.shard import merge as run_merge
+    from swaygen.project.merge import merge as run_merge
 
     t0 = time.perf_counter()
     result = run_merge(list(shards), out_dir)
@@ -714,8 +716,8 @@ def merge(shards, out_dir) -> None:
     )
     status = EXIT_OK
     if result.validated:  # its cache records the compile, as a full build's does
-        from swaygen.cache import BuildCache
-        from swaygen.validate.report import check_unity_scripts
+        from swaygen.project.cache import BuildCache
+        from swaygen.project.validation import check_unity_scripts
 
         status = check_unity_scripts(out_dir, _show, BuildCache.load(out_dir))
     out.print(f"total {time.perf_counter() - t0:.2f} s")
@@ -730,7 +732,7 @@ def merge(shards, out_dir) -> None:
 @_format_option
 def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None:
     """Validate every file named by the manifests under DIRECTORY (default: out/)."""
-    from swaygen.build import load_manifests
+    from swaygen.project.manifests import load_manifests
 
     _start_report(report_format, report_file)
     if not directory.is_dir():
@@ -740,7 +742,7 @@ def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None
         raise SwayError(
             [Diagnostic(f"no manifest.json under {directory}; run `swaygen build` first")]
         )
-    from swaygen.validate.report import run_validation
+    from swaygen.project.validation import run_validation
 
     sys.exit(run_validation(manifests, jobs, not quiet, _options(rest), _show))
 
@@ -846,7 +848,7 @@ def serve(sources, port, no_open, include) -> None:
     Requests that are not addressed to 127.0.0.1 or localhost are refused. Ctrl-C stops it.
     Exit 2 on bad input (no source, a port in use).
     """
-    from swaygen.build import discover_sources
+    from swaygen.project.sources import discover_sources
     from swaygen.serve import Playground
     from swaygen.serve import serve as run_server
 
@@ -1098,9 +1100,9 @@ def preview(
     The scenario: wind that turns and gusts, walkers crossing the grass (drawn as markers),
     shots hitting the cloth. Exit 2 on bad input, 1 when no OpenGL context can be opened.
     """
-    from swaygen.build import discover_sources
     from swaygen.compiler import compile_file
     from swaygen.preview import NoGPU, PreviewError, Scenario, media, render
+    from swaygen.project.sources import discover_sources
 
     folder = source.is_dir()
     sources = discover_sources([source])

@@ -7,7 +7,6 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from swaygen import __version__
 from swaygen.back.interface import VariantInterface, variant_interface
 from swaygen.back.printer import schedule
 from swaygen.back.render import render, render_effect
@@ -23,6 +22,7 @@ from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
 from swaygen.variant_filter import select_variants
+from swaygen.version import __version__
 
 # The checker recurses over syntax trees (the parser caps their depth at 200) and into each
 # term a term calls; everything after it (ranges, printers, evaluator) walks the IR with explicit
@@ -72,7 +72,7 @@ def compile_effect(
     variant_filter: str | None = None,
     only: Collection[str] | None = None,
 ) -> CompiledEffect:
-    """`only`: the names of the variants to emit (a shard's part, see swaygen.shard): their
+    """`only`: the names of the variants to emit (a shard's part, see swaygen.project.shard): their
     per-variant files and manifest entries. An effect-scoped target's file is still rendered
     from every selected variant, since that one file serves them all."""
     chosen = [REGISTRY[t] for t in normalize_targets(targets)]

@@ -26,8 +26,8 @@ from importlib import metadata
 from pathlib import Path
 from urllib.parse import quote
 
-from swaygen import __version__
 from swaygen.diagnostics import Diagnostic, FileLine, Span
+from swaygen.version import __version__
 
 FORMATS = ("text", "json", "sarif")
 SARIF_SCHEMA = (
@@ -182,7 +182,7 @@ def _physical(where: Span | FileLine, base: Path) -> dict:
 def _artifact(path: str, base: Path) -> dict:
     """A relative URI under %SRCROOT% where the file is under `base`, else an absolute one.
     A `<library>` path is the .sway file shipped in the package."""
-    from swaygen.sourcemap import source_file
+    from swaygen.validate.sourcemap import source_file
 
     named = source_file(path)
     if named is None:  # a library this swaygen does not ship

@@ -41,7 +41,7 @@ from typing import Any
 from urllib.parse import unquote, urlsplit
 
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.fileio import write_if_changed
+from swaygen.project.fileio import write_if_changed
 from swaygen.report import Report
 from swaygen.web import DRIVER_JS, HERE
 
@@ -179,7 +179,7 @@ def _disk_hash(path: Path) -> str | None:
 
 
 def _effect_files(ce: Any) -> dict[str, bytes]:
-    from swaygen.build import effect_files as files_of
+    from swaygen.project.manifests import effect_files as files_of
 
     # The same files `swaygen build` writes for these targets (owner and merge aside).
     return files_of(ce, ce.manifest())

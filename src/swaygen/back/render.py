@@ -9,13 +9,13 @@ from pathlib import Path
 
 import jinja2
 
-from swaygen import __version__
 from swaygen.back.interface import VariantInterface
 from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
 from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FROM_MODEL, EffectIR
 from swaygen.ir.nodes import FLOAT, Node, walk
 from swaygen.resources import templates_dir
+from swaygen.version import __version__
 
 
 @functools.cache

@@ -94,9 +94,8 @@ ENGINE_CLIP = {
     "engine_matrix": True,
 }
 
-# Names a user may not give a parameter in any target: the effect language reserves them for
-# generated code. Everything else that a target reserves is renamed in that target only.
-LANGUAGE_PREFIX = "sway_"
+# Everything a target reserves is renamed in that target only (the prefix no target allows,
+# `sway_`, is the language's: ir.names.LANGUAGE_PREFIX).
 RENAMED_PREFIX = "sway_u_"  # renamed uniforms; never produced by anything else
 
 

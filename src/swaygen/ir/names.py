@@ -8,11 +8,13 @@ underscore rules (`_x`, `a__b`), and the names the generated shader declares for
 
 from __future__ import annotations
 
-from swaygen.back.target import LANGUAGE_PREFIX
+# Names a user may not give a parameter in any target: the effect language reserves them for
+# generated code. Everything else that a target reserves is renamed in that target only.
+LANGUAGE_PREFIX = "sway_"
 
 # Effect names name output folders and files, and a Windows or macOS disk does not tell names
 # apart by case: two effects whose names differ only in case are refused, in one source
-# (ir.check) and across the sources of a build (build.py).
+# (ir.check) and across the sources of a build (project/outputs.py).
 CASE_HINT = "effect names name output folders, which a Windows or macOS disk does not tell apart"
 
 # Every name is at most front.source.MAX_NAME_LENGTH (255) characters: the parser says so.

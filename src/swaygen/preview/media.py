@@ -111,6 +111,6 @@ def sheet_bytes(frames: list[np.ndarray], times: list[float], count: int = 8) ->
 
 def write(path: Path, data: bytes) -> None:
     """Whole or not at all: a temp file and a rename."""
-    from swaygen.fileio import write_if_changed
+    from swaygen.project.fileio import write_if_changed
 
     write_if_changed(path, data)

@@ -10,7 +10,7 @@ Kept in `<out>/.swaygen-cache.json`. Two content-hash tables:
   validators' identity. An unchanged file is not validated twice.
 
 - per library file that no source imports (in a folder a build names): the hashes of it and
-  what it imports, so that an unchanged one is not parsed again (see `build._check_libraries`).
+  what it imports, so that an unchanged one is not parsed again (see `compiling.check_libraries`).
 
 and, for the project-wide engine files (the Unity driver), the hash of the manifests and the
 fingerprint they were made from, and their own hashes: unchanged, they are not made again.
@@ -29,55 +29,12 @@ import os
 import shutil
 from pathlib import Path
 
-from swaygen import __version__
-from swaygen.fileio import folder_lock, write_if_changed
-from swaygen.resources import PACKAGE_DIR, library_path, templates_dir
+from swaygen.hashes import file_hash, fingerprint, sha256
+from swaygen.project.fileio import folder_lock, write_if_changed
+from swaygen.resources import library_path
 
 CACHE_FILE = ".swaygen-cache.json"
 FORMAT = 2  # 2: sources keyed by their path from the output folder; deps as reached
-
-
-def sha256(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
-def file_hash(path: Path | str) -> str | None:
-    try:
-        with open(path, "rb") as f:
-            return sha256(f.read())
-    except OSError:
-        return None
-
-
-# Every file of swaygen that decides an output or a verdict: code, grammar, library,
-# templates, the validators' stand-ins (Unity/URP stubs, the C# API stubs) and node's script.
-_OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc", ".hlsl", ".cs", ".cjs")
-
-
-@functools.cache
-def _package_files() -> tuple[tuple[Path, Path], ...]:
-    return tuple(
-        (root, f)
-        for root in (PACKAGE_DIR, templates_dir())
-        for f in sorted(root.rglob("*"))
-        if f.is_file() and f.suffix in _OWN_SUFFIXES
-    )
-
-
-def package_files() -> list[Path]:
-    """swaygen's own files that decide what it writes: code, grammar, stdlib and templates
-    (what `fingerprint` hashes, and what a depfile names as swaygen itself)."""
-    return [f for _root, f in _package_files()]
-
-
-@functools.cache
-def fingerprint() -> str:
-    """swaygen's version plus a hash of its own code, grammar, stdlib and templates."""
-    h = hashlib.sha256(__version__.encode())
-    for root, f in _package_files():
-        h.update(str(f.relative_to(root)).encode())
-        h.update(f.read_bytes())
-    return h.hexdigest()
 
 
 @functools.cache

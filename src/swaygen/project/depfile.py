@@ -23,9 +23,10 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-from swaygen.cache import dep_path, package_files
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.fileio import write_if_changed
+from swaygen.hashes import package_files
+from swaygen.project.cache import dep_path
+from swaygen.project.fileio import write_if_changed
 
 
 def escape(path: str) -> str:

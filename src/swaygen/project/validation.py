@@ -20,7 +20,7 @@ from swaygen.diagnostics import Diagnostic
 from swaygen.exit_codes import EXIT_INVALID, EXIT_OK
 
 if TYPE_CHECKING:
-    from swaygen.cache import BuildCache
+    from swaygen.project.cache import BuildCache
 
 Show = Callable[..., None]  # (diagnostic, sources=None): cli._show
 
@@ -39,7 +39,7 @@ def start_unity_scripts(
     """check_unity_scripts in two halves: mcs starts now, in a thread (a build runs it while
     the shaders are validated); the function returned waits for it, prints what it found and
     returns the exit status."""
-    from swaygen.build import ENGINE_FOLDER
+    from swaygen.project.manifests import ENGINE_FOLDER
     from swaygen.targets.unity import csharp
 
     folder = out_dir / ENGINE_FOLDER
@@ -134,7 +134,7 @@ def run_validation(
     same validators); print a table and the findings, mapped back to the .sway source.
     `shard`: a --shard build's plan: validate its part only, and record for `merge` what the
     split jobs found. Returns the exit status."""
-    from swaygen.build import validation_specs
+    from swaygen.project.jobs import validation_specs
     from swaygen.targets import REGISTRY
 
     specs = validation_specs(manifests, shard)
@@ -218,7 +218,7 @@ def run_validation(
         )
     else:
         out.print(title + ": all passed")  # no table: rich.table is not even imported
-    from swaygen.sourcemap import finding_diagnostic
+    from swaygen.validate.sourcemap import finding_diagnostic
 
     for f in findings:
         show(*finding_diagnostic(f))
@@ -255,8 +255,8 @@ def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:
     """For `merge`: each split job (target and files) -> its key as the whole job (a full
     build's cache key) and whether this shard's part of it passed. Merge marks the whole job
     passed when every shard with a part of it passed it under the same key."""
-    from swaygen.cache import BuildCache
-    from swaygen.shard import job_id, record_validation
+    from swaygen.project.cache import BuildCache
+    from swaygen.project.shard import job_id, record_validation
     from swaygen.validate.runner import validators_for
 
     found = {}

@@ -21,7 +21,7 @@ class ValidationJob:
     entries: stage -> entry point, for targets whose files name them (hlsl, wgsl); others
     find their entry points in the file (unity's #pragma lines, godot's stage functions).
     part: for a target that `validates_keyword_parts`, only the keyword combinations a shard
-    validates (a swaygen.shard.KeywordPart; None: every combination).
+    validates (a swaygen.project.shard.KeywordPart; None: every combination).
     """
 
     target: str

@@ -28,10 +28,10 @@ def run_verify(
     seed: int,
     report_error: Callable[[SwayError], None],
 ) -> int:
-    from swaygen.build import discover_sources
     from swaygen.compiler import compile_program
     from swaygen.front.loader import load_program
     from swaygen.front.roots import project_roots
+    from swaygen.project.sources import discover_sources
     from swaygen.targets import normalize_targets
     from swaygen.validate.model import ValidatorUnavailable
     from swaygen.variant_filter import no_match

@@ -60,7 +60,7 @@ def compile_key(folder: Path, sources: Sequence[Path]) -> str | None:
     them: swaygen (this code), mcs (path and modification time), the stubs, and the sources'
     names in `folder` and contents (not where `folder` is: a merged build's key is a full
     build's). None without mcs, or where a file cannot be read."""
-    from swaygen.cache import file_hash, fingerprint, sha256
+    from swaygen.hashes import file_hash, fingerprint, sha256
 
     mcs = find_mcs()
     if mcs is None:
