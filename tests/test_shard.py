@@ -13,9 +13,10 @@ import pytest
 from click.testing import CliRunner
 
 from swaygen.cli import main
-from swaygen.compiler import check_file, select_variants
+from swaygen.compiler import check_file
 from swaygen.project.shard import RECORD, split
 from swaygen.project.sources import discover_sources
+from swaygen.variant_filter import select_variants
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -272,13 +273,13 @@ def test_without_the_lock_a_stage_folder_stays(small, monkeypatch):
     folder may be a running merge's: the merge leaves it."""
     import contextlib
 
-    from swaygen.project import fileio
+    from swaygen.project import merge
 
     @contextlib.contextmanager
     def no_lock(_folder):
         yield False
 
-    monkeypatch.setattr(fileio, "folder_lock", no_lock)
+    monkeypatch.setattr(merge, "folder_lock", no_lock)  # the lock merge takes
     folders = _shards(small, 2)
     stage = Path(".merged.merge-x1y2z3")
     stage.mkdir()

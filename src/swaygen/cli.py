@@ -374,18 +374,16 @@ def _bad_parameter(exc: SwayError) -> click.BadParameter:
     return click.BadParameter(d.message + (f"; {d.hint}" if d.hint else ""))
 
 
-def _check_variant_filter(
-    ctx: click.Context, param: click.Parameter, value: str | None
-) -> str | None:
-    """A malformed `--variant` is one usage error, before any source is compiled. (What it
-    must match is known only from the sources: see variant_filter.no_match.)"""
-    from swaygen.variant_filter import filter_terms
+def _check_variant_filter(ctx: click.Context, param: click.Parameter, value: str | None):
+    """A malformed `--variant` is one usage error, before any source is compiled; the command
+    gets it parsed (a VariantFilter, or None). (What it must match is known only from the
+    sources: see variant_filter.no_match.)"""
+    from swaygen.variant_filter import parse_filter
 
     try:
-        filter_terms(value)
+        return parse_filter(value)
     except SwayError as exc:
         raise _bad_parameter(exc) from None
-    return value
 
 
 def _check_targets(
@@ -395,10 +393,9 @@ def _check_targets(
     from swaygen.targets import normalize_targets
 
     try:
-        normalize_targets(list(value))
+        return normalize_targets(value) if value else value  # the command gets them normalised
     except SwayError as exc:
         raise _bad_parameter(exc) from None
-    return value
 
 
 def _check_shard(
@@ -584,7 +581,7 @@ def build(
     result = run_build(
         list(sources) or None,
         out_dir,
-        list(targets) or None,
+        targets or None,
         variant_filter,
         check=check or list_only,
         use_cache=not no_cache,

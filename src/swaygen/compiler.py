@@ -21,7 +21,7 @@ from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
-from swaygen.variant_filter import select_variants
+from swaygen.variant_filter import VariantFilter, parse_filter
 from swaygen.version import __version__
 
 # The checker recurses over syntax trees (the parser caps their depth at 200) and into each
@@ -68,19 +68,23 @@ class CompiledEffect:
 
 def compile_effect(
     effect: EffectIR,
-    targets: list[str] | None = None,
-    variant_filter: str | None = None,
+    targets: Sequence[str] | None = None,
+    variant_filter: str | VariantFilter | None = None,
     only: Collection[str] | None = None,
 ) -> CompiledEffect:
     """`only`: the names of the variants to emit (a shard's part, see swaygen.project.shard): their
     per-variant files and manifest entries. An effect-scoped target's file is still rendered
-    from every selected variant, since that one file serves them all."""
+    from every selected variant, since that one file serves them all. `targets` and
+    `variant_filter` as the caller has them: already normalised and parsed ones (a build's,
+    `compile_program`'s) are taken as they are."""
     chosen = [REGISTRY[t] for t in normalize_targets(targets)]
+    variant_filter = parse_filter(variant_filter)
     bindings = {t.name: t.bindings(effect.uniforms) for t in chosen}
     scoped = any(t.scope == "effect" for t in chosen)
     out = []
     plans = []
-    for variant in select_variants(effect.variants(), variant_filter):
+    selected = variant_filter.select(effect.variants()) if variant_filter else effect.variants()
+    for variant in selected:
         mine = only is None or variant.name in only
         if not mine and not scoped:
             continue
@@ -143,13 +147,15 @@ def _omissions(effect: EffectIR, variants: list[CompiledVariant]) -> list[Diagno
 
 def compile_program(
     program: Program,
-    targets: list[str] | None = None,
-    variant_filter: str | None = None,
+    targets: Sequence[str] | None = None,
+    variant_filter: str | VariantFilter | None = None,
     only: Mapping[str, Collection[str]] | None = None,
     effects: list[EffectIR] | None = None,
 ) -> list[CompiledEffect]:
     """Check and compile an already loaded program (its root file's effects). `only`: effect
     name -> the variants to emit (see `compile_effect`); `effects`: already checked ones."""
+    targets = normalize_targets(targets)  # once for every effect
+    variant_filter = parse_filter(variant_filter)
     if effects is None:
         effects = check_loaded(program)
     return [
@@ -192,8 +198,8 @@ def check_file(
 
 def compile_file(
     path: str | Path,
-    targets: list[str] | None = None,
-    variant_filter: str | None = None,
+    targets: Sequence[str] | None = None,
+    variant_filter: str | VariantFilter | None = None,
     text: str | None = None,
     include: Sequence[str | Path] = (),
 ) -> list[CompiledEffect]:

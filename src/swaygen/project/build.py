@@ -37,7 +37,8 @@ from swaygen.project.sources import (
     source_of,
 )
 from swaygen.project.writing import reuse, write_source
-from swaygen.targets import TARGET_NAMES, normalize_targets
+from swaygen.targets import TARGET_NAMES, TargetList, normalize_targets
+from swaygen.variant_filter import VariantFilter, no_match, parse_filter
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -48,8 +49,8 @@ DEFAULT_OUT_DIR = Path("out")
 def build(
     sources: Sequence[Path | str] | None = None,
     out_dir: Path | str = DEFAULT_OUT_DIR,
-    targets: list[str] | None = None,
-    variant_filter: str | None = None,
+    targets: Sequence[str] | None = None,
+    variant_filter: str | VariantFilter | None = None,
     check: bool = False,
     use_cache: bool = True,
     include: Sequence[Path | str] | None = None,
@@ -93,8 +94,8 @@ def build(
 def _build(
     sources: list[Path] | None = None,
     out_dir: Path | str = DEFAULT_OUT_DIR,
-    targets: list[str] | None = None,
-    variant_filter: str | None = None,
+    targets: Sequence[str] | None = None,
+    variant_filter: str | VariantFilter | None = None,
     check: bool = False,
     use_cache: bool = True,
     include: list[Path] | None = None,
@@ -116,7 +117,9 @@ def _build(
     C# files are written, and `<out>/.swaygen-shard.json` records the split for `merge`."""
     if str(out_dir) == "":
         raise SwayError([Diagnostic("the output folder is empty (`-o ''`): name a folder")])
-    targets = normalize_targets(targets)
+    # each parsed once, here: the compiler takes them as they are
+    targets: TargetList = normalize_targets(targets)
+    variant_filter = parse_filter(variant_filter)
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise SwayError([Diagnostic(f"output folder {out_dir} exists and is not a folder")])
@@ -141,7 +144,9 @@ def _build(
     # sorted: imports may read any root, so the order in which folders were named does not
     # matter, and one source built alone with `-I` for the others' folders (the CMake module's
     # per-source steps) shares its cache entries with a build of them all
-    key = BuildCache.source_key(targets, variant_filter, sorted(str(r) for r in roots))
+    key = BuildCache.source_key(
+        targets, None if variant_filter is None else variant_filter.text, sorted(map(str, roots))
+    )
     # A shard writes exactly its part: its manifests list its variants, not a merge with the
     # folder's previous ones. Its cache entries never pass for a full build's.
     whole = full or shard is not None
@@ -241,8 +246,6 @@ def _build(
     if result.shard is not None:
         matched = sum(len(names) for names in result.shard.variants.values())
     if variant_filter and not matched and not result.failures:
-        from swaygen.variant_filter import no_match
-
         compiled_effects = [ce.effect for _i, _e, c in plans if c is not None for ce in c[0]]
         raise SwayError([no_match(variant_filter, compiled_effects)])
     pruned: set[str] = set()

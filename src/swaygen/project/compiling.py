@@ -18,6 +18,8 @@ if TYPE_CHECKING:
     from swaygen.front.loader import Program
     from swaygen.ir.effect import EffectIR
     from swaygen.project.shard import ShardPlan
+    from swaygen.targets import TargetList
+    from swaygen.variant_filter import VariantFilter
 
 
 def check_libraries(
@@ -83,14 +85,13 @@ def check_libraries(
 def compile_shard(
     found: list[Path],
     out_dir: Path,
-    targets: list[str],
-    variant_filter: str | None,
+    targets: TargetList,
+    variant_filter: VariantFilter | None,
     roots: tuple[Path, ...],
     shard: tuple[int, int],
     result: BuildResult,
 ) -> tuple[ShardPlan, list[tuple[str, None, tuple]], dict[str, str]]:
     """Check every source, split the variants of all of them, then compile this shard's part."""
-    from swaygen.compiler import select_variants
     from swaygen.project.shard import split
 
     t0 = time.perf_counter()
@@ -104,7 +105,7 @@ def compile_shard(
         except SwayError as exc:
             result.failures.append(SourceFailure(src.as_posix(), exc))
     effects = [
-        (e, select_variants(e.variants(), variant_filter))
+        (e, variant_filter.select(e.variants()) if variant_filter else e.variants())
         for _s, _i, (_p, checked) in loaded
         for e in checked
     ]
@@ -146,8 +147,8 @@ def load_source(src: Path, roots: tuple[Path, ...]) -> tuple[Program, list[Effec
 
 def compile_source(
     src: Path,
-    targets: list[str],
-    variant_filter: str | None,
+    targets: TargetList,
+    variant_filter: VariantFilter | None,
     roots: tuple[Path, ...],
     only: dict[str, list[str]] | None = None,
     loaded: tuple[Program, list[EffectIR]] | None = None,

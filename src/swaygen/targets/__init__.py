@@ -7,6 +7,7 @@ Each module defines `TARGETS`, a tuple of `swaygen.back.target.Target` instances
 from __future__ import annotations
 
 import importlib
+from collections.abc import Sequence
 
 from swaygen.back.target import Registry
 
@@ -32,12 +33,19 @@ REGISTRY = _load()
 TARGET_NAMES = REGISTRY.names()
 
 
-def normalize_targets(targets: list[str] | None) -> list[str]:
+class TargetList(tuple):
+    """Target names as `normalize_targets` returns them: known, without repeats, in
+    registration order. Normalised once: `normalize_targets` hands one back as it is."""
+
+
+def normalize_targets(targets: Sequence[str] | None) -> TargetList:
     """The requested targets, known and without repeats, in registration order."""
     from swaygen.diagnostics import Diagnostic, SwayError, did_you_mean
 
+    if isinstance(targets, TargetList):
+        return targets
     if not targets:
-        return list(TARGET_NAMES)
+        return TargetList(TARGET_NAMES)
     unknown = [t for t in targets if t not in REGISTRY]
     if unknown:
         hint = "targets: " + ", ".join(TARGET_NAMES)
@@ -49,7 +57,7 @@ def normalize_targets(targets: list[str] | None) -> list[str]:
                 )
             ]
         )
-    return [t for t in TARGET_NAMES if t in targets]
+    return TargetList(t for t in TARGET_NAMES if t in targets)
 
 
 def markdown_table() -> str:
