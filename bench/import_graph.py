@@ -10,7 +10,8 @@ package (`from . import x` in `pkg/__init__.py`, `from swaygen.validate import y
 `validate/runner.py`) counts as any other.
 
 Prints the cycles (the strongly connected components of more than one module, with one cycle
-through each), the imports from a lower layer up to a higher one, and the largest modules with
+through each; imports that run only: a cycle through a type-only import is listed apart, not
+counted, since no import order depends on it), the imports from a lower layer up to a higher one, and the largest modules with
 their line counts. `--only` restricts the two counts to imports made by modules under the given
 prefixes (e.g. `--only swaygen.project`). Exits 1 when either count is not 0.
 
@@ -130,9 +131,10 @@ def read_graph() -> tuple[dict[str, Path], dict[str, list[tuple[str, int, bool]]
     return files, edges
 
 
-def cycles(edges: dict[str, list[tuple[str, int, bool]]]) -> list[list[str]]:
-    """The strongly connected components of more than one module (Tarjan), each as one cycle."""
-    graph = {m: sorted({t for t, _l, _ty in e}) for m, e in edges.items()}
+def cycles(edges: dict[str, list[tuple[str, int, bool]]], types: bool = False) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan), each as one cycle.
+    Imports that run only count (`types`: the type-only ones too)."""
+    graph = {m: sorted({t for t, _l, ty in e if types or not ty}) for m, e in edges.items()}
     index: dict[str, int] = {}
     low: dict[str, int] = {}
     stack: list[str] = []
@@ -201,6 +203,11 @@ def main(argv: list[str] | None = None) -> int:
     print(f"import cycles: {len(found)}")
     for c in found:
         print("  " + " -> ".join(c))
+    typed = [c for c in cycles(edges, types=True) if any(mine(m) for m in c) and c not in found]
+    if typed:  # no import order depends on these: reported, not counted
+        print(f"cycles through type-only imports (not counted): {len(typed)}")
+        for c in typed:
+            print("  " + " -> ".join(c))
     up = []
     for mod, imports in sorted(edges.items()):
         if not mine(mod):

@@ -163,7 +163,9 @@ def _build(
     # 1. compile what changed
     plans: list[tuple[str, dict | None, tuple | None]] = []  # (source id, cache entry, compiled)
     shown: dict[str, str] = {}
-    if shard is not None:  # every source is checked before any is compiled: see shard.py
+    if (
+        shard is not None
+    ):  # every source is checked before any is compiled: see compiling.compile_shard
         result.shard, plans, shown = compiling.compile_shard(
             found.sources, out_dir, targets, variant_filter, roots, shard, result
         )
@@ -250,7 +252,7 @@ def _build(
         raise SwayError([no_match(variant_filter, compiled_effects)])
     pruned: set[str] = set()
     if full and found.folders and shard is None:
-        # a named folder is the complete set of effect sources under it (see `_prune_...`)
+        # a named folder is the complete set of effect sources under it (see `outputs.prune_removed_effects`)
         built = {ident for ident, _e, _c in writable} | libraries
         try:
             pruned = prune_removed_effects(

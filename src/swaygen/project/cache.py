@@ -60,7 +60,7 @@ def validator_identity() -> str:
 
 
 class BuildCache:
-    """`sources` is keyed by the source's identity (`build.source_id`: its path relative to the
+    """`sources` is keyed by the source's identity (`sources.source_id`: its path relative to the
     output folder, so the same file has one entry whichever folder the build runs from). An
     entry's `deps` are keyed by the absolute path each file was reached through, symlinks not
     resolved, so a link that is repointed is read through again and noticed; `outputs` are the
