@@ -11,8 +11,8 @@ package (`from . import x` in `pkg/__init__.py`, `from swaygen.validate import y
 
 Prints the cycles (the strongly connected components of more than one module, with one cycle
 through each; imports that run only: a cycle through a type-only import is listed apart, not
-counted, since no import order depends on it), the imports from a lower layer up to a higher one, and the largest modules with
-their line counts. `--only` restricts the two counts to imports made by modules under the given
+counted, since no import order depends on it), the imports from a lower layer up to a higher
+one, and the largest modules with their line counts. `--only` restricts the two counts to imports made by modules under the given
 prefixes (e.g. `--only swaygen.project`). Exits 1 when either count is not 0.
 
 Layers, low to high (a module may import its own layer and those below it):

@@ -2,8 +2,9 @@
 
 Parsed once (`parse_filter`, into a `VariantFilter`), before any source is compiled, so a
 malformed filter is one error and not one per source. Import-light: the command line parses
-it before deciding whether to compile anything. A filter that selects nothing is one error too (`require_match`), the same for every command
-that takes it, saying what the effects have: axes, sizes, variant names.
+it before deciding whether to compile anything. A filter that selects nothing is one error too
+(`require_match`), the same for every command that takes it, saying what the effects have:
+axes, sizes, variant names.
 """
 
 from __future__ import annotations

@@ -112,9 +112,10 @@ def _build(
 
     Imports may read the folders of `sources` (default `spec/`) and the `include` folders.
 
-    `shard` (K, N): build only part K of N of the variants (see swaygen.project.shard): every source is
-    compiled (the split depends on all of them), manifests list the part's variants, no Unity
-    C# files are written, and `<out>/.swaygen-shard.json` records the split for `merge`."""
+    `shard` (K, N): build only part K of N of the variants (see swaygen.project.shard): every
+    source is compiled (the split depends on all of them), manifests list the part's variants,
+    no Unity C# files are written, and `<out>/.swaygen-shard.json` records the split for
+    `merge`."""
     if str(out_dir) == "":
         raise SwayError([Diagnostic("the output folder is empty (`-o ''`): name a folder")])
     # each parsed once, here: the compiler takes them as they are
@@ -252,7 +253,8 @@ def _build(
         raise SwayError([no_match(variant_filter, compiled_effects)])
     pruned: set[str] = set()
     if full and found.folders and shard is None:
-        # a named folder is the complete set of effect sources under it (see `outputs.prune_removed_effects`)
+        # a named folder is the complete set of effect sources under it
+        # (see `outputs.prune_removed_effects`)
         built = {ident for ident, _e, _c in writable} | libraries
         try:
             pruned = prune_removed_effects(
