@@ -403,9 +403,7 @@ def _check_shard(
 ) -> tuple[int, int] | None:
     if value is None:
         return None
-    from swaygen.project.shard import (
-        parse_shard,  # only here: a build without --shard never needs it
-    )
+    from swaygen.project.shard import parse_shard  # here: a build without --shard never needs it
 
     try:
         return parse_shard(value)

@@ -7,6 +7,7 @@
     writing       one source's folders, staged and swapped in together
     engine_files  the Unity driver and ShaderGUI (`swaygen-unity/`)
     result        `BuildResult`
+    messages      how the build step names files in its messages
     build         `build()`: runs the above under the output folder's lock
     cache         `.swaygen-cache.json`: what was built from what, and what validated
     fileio        atomic writes, staged folders, the folder lock

@@ -1,0 +1,37 @@
+"""bench/import_graph.py's counts, held: no import cycle anywhere in src/, and the build step
+(swaygen.project and the modules it moved down) imports nothing from a layer above its own."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRIPT = ROOT / "bench" / "import_graph.py"
+BUILD_STEP = [
+    "swaygen.project",
+    "swaygen.version",
+    "swaygen.hashes",
+    "swaygen.variant_filter",
+    "swaygen.validate.sourcemap",
+    "swaygen.ir.names",
+]
+
+
+def _run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(SCRIPT), *args], capture_output=True, text=True, timeout=120
+    )
+
+
+def test_no_import_cycle_in_src():
+    proc = _run()
+    assert "import cycles: 0\n" in proc.stdout, proc.stdout
+    assert "modules in no layer" not in proc.stdout, proc.stdout
+
+
+def test_the_build_step_imports_nothing_from_a_higher_layer():
+    proc = _run("--only", *BUILD_STEP)
+    assert proc.returncode == 0, proc.stdout
+    assert proc.stdout.startswith("import cycles: 0\nimports up a layer: 0\n"), proc.stdout
