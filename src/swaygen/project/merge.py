@@ -1,26 +1,7 @@
-"""`swaygen build --shard K/N` and `swaygen merge`: one build split across a CI matrix.
+"""`swaygen merge`: the folders of shards 1..N of one build (`swaygen build --shard K/N`, see
+shard.py) combined into one, as a full build writes it.
 
-The split. Every variant of every source (after `--variant`) is one unit. They are ordered by
-effect name, then in each effect's own order (the product of its axes), and dealt to the N
-shards in a snake: 1..N, N..1, 1..N, ... So the split depends only on the sources' content,
-never on the order they are named in or on the machine; shard sizes differ by one variant at
-most, and since an effect's order grows its loop sizes along the last axis, the snake gives
-each shard a like mix of small and large variants.
-
-Effect-scoped files (Unity's `<effect>.shader`, URP's, three.js's module) serve every variant
-of an effect: their text depends on all of them, so every shard that has a variant of the
-effect renders and writes the whole file (the same bytes in every shard; merge checks that).
-Their validation, which is most of a build's time (every keyword combination of every pass),
-is split: a shard compiles the keyword combinations of its own variants only. A combination is
-the part of the first variant (in effect order) whose keywords include its own (a pass that
-does not use a keyword has fewer combinations); one that selects no variant is the part of
-the shard holding the effect's first variant, its lead shard. Files that cannot be split by
-keywords (three.js's, one check of all its chunks) are validated by the lead shard. The
-per-effect manifest lists the shard's variants only; merge puts them back in effect order.
-The Unity C# files (`swaygen-unity/`) are generated from every effect's complete manifest,
-so shards do not write them: merge does, and compiles them.
-
-Merge. Each shard folder holds `.swaygen-shard.json` (which shard, the whole split, the build
+Each shard folder holds `.swaygen-shard.json` (which shard, the whole split, the build
 key and, after validation, what its split jobs found). `merge` checks that the shards are one
 complete, disjoint set of one build, then writes into a fresh folder, in one rename, what a
 full build writes: the effect folders, `swaygen-unity/` and a `.swaygen-cache.json` naming the
@@ -33,159 +14,22 @@ from __future__ import annotations
 
 import contextlib
 import glob
-import hashlib
 import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, SwayError
-
-RECORD = ".swaygen-shard.json"
-FORMAT = 1
-
-
-def parse_shard(text: str) -> tuple[int, int]:
-    """`K/N` (1 <= K <= N) -> (K, N); raises ValueError with the reason."""
-    k, sep, n = text.partition("/")
-    if not sep or not k.strip().isdigit() or not n.strip().isdigit():
-        raise ValueError(f"`{text}` is not K/N (e.g. `--shard 2/4`: the second of four parts)")
-    index, count = int(k), int(n)
-    if count < 1:
-        raise ValueError(f"`{text}`: N must be at least 1")
-    if not 1 <= index <= count:
-        raise ValueError(f"`{text}`: K counts from 1 to N ({count})")
-    return index, count
-
-
-@dataclass(frozen=True)
-class KeywordPart:
-    """Which keyword combinations of an effect-scoped file a shard validates (see the module
-    docstring). `variants`: every variant's keyword set, in effect order; `mine`: the positions
-    of this shard's variants."""
-
-    variants: tuple[frozenset[str], ...]
-    mine: frozenset[int]
-
-    def covers(self, words: Iterable[str]) -> bool:
-        """Whether the combination with these (swaygen) keywords is this shard's to compile."""
-        own = set(words)
-        for i, kw in enumerate(self.variants):
-            if own <= kw:
-                return i in self.mine
-        return 0 in self.mine  # selects no variant: the lead shard's
-
-
-@dataclass
-class ShardPlan:
-    """Shard `index` of `count`: the whole split and this shard's part of it."""
-
-    index: int
-    count: int
-    variants: dict[str, list[str]]  # effect -> every variant of the build, in effect order
-    own: dict[str, list[str]]  # effect -> this shard's variants, in effect order
-    keywords: dict[str, dict[str, tuple[frozenset[str], ...]]] = field(default_factory=dict)
-    digest: str = ""  # of the whole split: every shard of one build has the same
-    out_dir: Path = Path()  # the shard's output folder (its record is written there)
-
-    def lead(self, effect: str) -> bool:
-        """This shard holds the effect's first variant (it validates the unsplittable files)."""
-        return bool(self.own.get(effect)) and self.own[effect][0] == self.variants[effect][0]
-
-    def part(self, effect: str, target: str) -> KeywordPart | None:
-        """The keyword part of `target`'s file of `effect` (None: the target is not split)."""
-        sets = self.keywords.get(effect, {}).get(target)
-        if sets is None:
-            return None
-        mine = set(self.own.get(effect, ()))
-        return KeywordPart(
-            sets, frozenset(i for i, v in enumerate(self.variants[effect]) if v in mine)
-        )
-
-
-def split(effects: list[tuple[object, list[object]]], index: int, count: int) -> ShardPlan:
-    """The split of `effects` ((EffectIR, its selected variants) of every source) into
-    `count` parts, and part `index` of it (1-based)."""
-    from swaygen.targets import REGISTRY
-
-    ordered = sorted(effects, key=lambda ev: ev[0].name)
-    variants: dict[str, list[str]] = {}
-    own: dict[str, list[str]] = {}
-    keywords: dict[str, dict[str, tuple[frozenset[str], ...]]] = {}
-    deal = []
-    position = 0
-    for effect, selected in ordered:
-        names = variants.setdefault(effect.name, [])
-        mine = own.setdefault(effect.name, [])
-        for v in selected:
-            turn, place = divmod(position, count)
-            shard = place if turn % 2 == 0 else count - 1 - place  # the snake
-            names.append(v.name)
-            deal.append([effect.name, v.name, shard + 1])
-            if shard + 1 == index:
-                mine.append(v.name)
-            position += 1
-        keywords[effect.name] = {
-            t.name: tuple(frozenset(t.variant_keywords(effect, v)) for v in selected)
-            for t in REGISTRY
-            if t.scope == "effect" and t.validates_keyword_parts
-        }
-    digest = hashlib.sha256(json.dumps([count, deal]).encode()).hexdigest()
-    return ShardPlan(index, count, variants, own, keywords, digest)
-
-
-# ---- the record each shard folder keeps ----
-
-
-def write_record(
-    out_dir: Path, plan: ShardPlan, key: str, sources: dict[str, tuple[str, list[str]]]
-) -> None:
-    """`sources`: absolute path -> (its id in this shard's cache, the names of its effects)."""
-    from swaygen import __version__
-    from swaygen.fileio import write_if_changed
-
-    data = {
-        "format": FORMAT,
-        "generator": f"swaygen {__version__}",
-        "shard": [plan.index, plan.count],
-        "split": plan.digest,
-        "key": key,
-        "sources": {path: effects for path, (_ident, effects) in sorted(sources.items())},
-        "source_ids": {path: ident for path, (ident, _effects) in sorted(sources.items())},
-        "variants": {e: {"all": plan.variants[e], "own": plan.own[e]} for e in plan.variants},
-        "validation": None,
-    }
-    write_if_changed(out_dir / RECORD, _dump(data))
-
-
-def job_id(target: str, files: Iterable[Path | str]) -> str:
-    """A split job, the same in every shard: its target and files (`<effect>/<name>`)."""
-    return target + ":" + ",".join(sorted("/".join(Path(f).parts[-2:]) for f in files))
-
-
-def record_validation(out_dir: Path, options: dict[str, str], split_jobs: dict[str, dict]) -> None:
-    """After the shard's validation: the options it ran with, and for each split job (`job_id`)
-    the key the whole job has in a full build's cache (None: a file was unreadable) and
-    whether this shard's part passed."""
-    from swaygen.fileio import write_if_changed
-
-    path = out_dir / RECORD
-    try:
-        data = json.loads(path.read_text("utf-8"))
-    except (OSError, ValueError):  # not written (the build reported why): merge refuses it
-        return
-    data["validation"] = {"options": dict(sorted(options.items())), "split_jobs": split_jobs}
-    write_if_changed(path, _dump(data))
-
-
-def _dump(data: dict) -> bytes:
-    return (json.dumps(data, indent=1, sort_keys=True) + "\n").encode("utf-8")
-
-
-# ---- merge ----
+from swaygen.project.cache import CACHE_FILE, BuildCache, sha256
+from swaygen.project.engine_files import write_engine_files
+from swaygen.project.fileio import folder_lock, manifest_files
+from swaygen.project.manifests import MANIFEST
+from swaygen.project.result import BuildResult
+from swaygen.project.shard import FORMAT, RECORD, job_id
+from swaygen.project.sources import source_id
+from swaygen.targets import REGISTRY, TARGET_NAMES
 
 
 @dataclass
@@ -255,9 +99,6 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
     """Combine the folders of shards 1..N of one build into `out_dir` (which must not exist,
     or be empty), exactly as one full build writes it. Raises SwayError (nothing written)
     when the shards are not one complete, disjoint set of one build."""
-    from swaygen.build import MANIFEST, source_id
-    from swaygen.cache import CACHE_FILE, BuildCache, sha256
-
     if not shard_dirs:
         raise _refuse("no shard folders to merge")
     records = [(Path(d), _load_shard(Path(d))) for d in shard_dirs]
@@ -394,8 +235,6 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
                 if found[0]["key"] is not None:
                     cache.validated[found[0]["key"]] = True
 
-    from swaygen.fileio import folder_lock
-
     parent = out_dir.absolute().parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -420,9 +259,6 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
 def _write_merged(files: dict[str, bytes], manifests, cache, out_dir: Path, parent: Path):
     """Stage the merged folder beside `out_dir` and rename it into place: a failure (or a kill,
     whose stage the next merge removes) leaves no half-written `out_dir`."""
-    from swaygen.build import MANIFEST, BuildResult, write_engine_files
-    from swaygen.cache import CACHE_FILE
-
     try:
         stage = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.merge-", dir=parent))
     except OSError as exc:
@@ -469,8 +305,6 @@ def _read_json(path: Path) -> dict:
 
 def _split_jobs(manifest: dict) -> set[str]:
     """The split validation jobs (`job_id`) a shard's manifest names."""
-    from swaygen.targets import REGISTRY
-
     jobs = set()
     for v in manifest["variants"]:
         for target, files in v["files"].items():
@@ -481,8 +315,6 @@ def _split_jobs(manifest: dict) -> set[str]:
 
 
 def _named(manifest: dict) -> set[str]:
-    from swaygen.fileio import manifest_files
-
     return manifest_files(manifest) - {"manifest.json"}
 
 
@@ -490,8 +322,6 @@ def _merged_manifest(parts: list[dict], order: list[str]) -> dict:
     """One effect's manifest from its shards' (each lists its own variants): the variants in
     effect order; `clip_space` and `shaders` name every target some shard built (a target
     may leave a shard's variants out: over a resource limit). `owner` is set by the caller."""
-    from swaygen.targets import TARGET_NAMES
-
     per_shard = {"clip_space", "shaders", "variants", "owner"}
     common = {k: v for k, v in parts[0].items() if k not in per_shard}
     if any({k: v for k, v in m.items() if k not in per_shard} != common for m in parts[1:]):

@@ -22,7 +22,7 @@ from swaygen.exit_codes import EXIT_INVALID, EXIT_OK
 from swaygen.validate.plugin import save_results as _save_results
 
 if TYPE_CHECKING:
-    from swaygen.cache import BuildCache
+    from swaygen.project.cache import BuildCache
 
 Show = Callable[..., None]  # (diagnostic, sources=None): cli._show
 
@@ -72,7 +72,7 @@ def run_validation(
     same validators); print a table and the findings, mapped back to the .sway source.
     `shard`: a --shard build's plan: validate its part only, and record for `merge` what the
     split jobs found. Returns the exit status."""
-    from swaygen.build import validation_specs
+    from swaygen.project.jobs import validation_specs
     from swaygen.targets import REGISTRY
 
     specs = validation_specs(manifests, shard)
@@ -156,7 +156,7 @@ def run_validation(
         )
     else:
         out.print(title + ": all passed")  # no table: rich.table is not even imported
-    from swaygen.sourcemap import finding_diagnostic
+    from swaygen.validate.sourcemap import finding_diagnostic
 
     for f in findings:
         show(*finding_diagnostic(f))
@@ -193,8 +193,8 @@ def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:
     """For `merge`: each split job (target and files) -> its key as the whole job (a full
     build's cache key) and whether this shard's part of it passed. Merge marks the whole job
     passed when every shard with a part of it passed it under the same key."""
-    from swaygen.cache import BuildCache
-    from swaygen.shard import job_id, record_validation
+    from swaygen.project.cache import BuildCache
+    from swaygen.project.shard import job_id, record_validation
     from swaygen.validate.runner import validators_for
 
     found = {}
