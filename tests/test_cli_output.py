@@ -141,9 +141,9 @@ def test_a_stop_in_the_commands_report_has_the_commands_status():
     """A SIGTERM outside the command's body (here in its report at the end) is status 143
     and one line, not click's `Aborted!` and status 1."""
     code = (
-        "import os, signal\nimport swaygen.cli as c\nreal = c._finish_report\n"
+        "import os, signal\nimport swaygen.cli as c\nreal = c.finish_report\n"
         "def late(ctx, status):\n    os.kill(os.getpid(), signal.SIGTERM)\n"
-        "    return real(ctx, status)\nc._finish_report = late"
+        "    return real(ctx, status)\nc.finish_report = late"
     )
     proc = _swaygen(["targets"], code)
     assert proc.returncode == 143, (proc.returncode, proc.stderr)

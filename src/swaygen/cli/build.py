@@ -1,0 +1,271 @@
+"""`swaygen build`: compile sources into OUT/<effect>/ and validate what was written."""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import click
+
+from swaygen.cli.options import (
+    Command,
+    check_targets,
+    check_variant_filter,
+    file_option,
+    format_option,
+    include_option,
+    jobs_option,
+    out_option,
+    report_of,
+    report_sway_error,
+    show,
+    start_report,
+    target_option_values,
+    target_options,
+)
+from swaygen.console import err, out, shown_path
+from swaygen.diagnostics import Diagnostic, FileLine, SwayError
+from swaygen.exit_codes import EXIT_BAD_INPUT, EXIT_INVALID, EXIT_OK
+
+_STALE = "stale: a build would change, add or remove this file (run `swaygen build`)"
+
+
+def _check_shard(
+    ctx: click.Context, param: click.Parameter, value: str | None
+) -> tuple[int, int] | None:
+    if value is None:
+        return None
+    from swaygen.shard import parse_shard  # only here: a build without --shard never needs it
+
+    try:
+        return parse_shard(value)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc)) from None
+
+
+@click.command(cls=Command)
+@click.argument("sources", nargs=-1, type=click.Path(path_type=Path))
+@out_option("Output folder; each effect goes to OUT/<effect>/.")
+@click.option(
+    "-t",
+    "--target",
+    "targets",
+    multiple=True,
+    callback=check_targets,
+    help="Emit only this target (repeatable). See `swaygen targets`.",
+)
+@click.option(
+    "--variant",
+    "variant_filter",
+    default=None,
+    help="Only variants whose name matches this glob (e.g. '*_blend_*'), or axis=value terms "
+    "(e.g. 'alpha=blend,players=4'). One that selects no variant is an error (exit 2) naming "
+    "the axes, sizes or variants there are.",
+    callback=check_variant_filter,
+)
+@include_option
+@click.option("--no-validate", is_flag=True, help="Write the files without running validators.")
+@jobs_option
+@target_options
+@click.option(
+    "-v", "--verbose", is_flag=True, help="Print every validated file, not only failures."
+)
+@click.option(
+    "--check",
+    is_flag=True,
+    help="Write nothing; exit 1 if OUT is stale (a build would change, add or remove files), "
+    "2 if a source fails (it cannot be checked).",
+)
+@click.option(
+    "--list",
+    "list_only",
+    is_flag=True,
+    help="Write nothing; print every file a build would write (one path a line) and exit. "
+    "Not with --check.",
+)
+@click.option(
+    "--no-cache", is_flag=True, help="Ignore OUT/.swaygen-cache.json: rebuild and revalidate all."
+)
+@click.option(
+    "--depfile",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    callback=file_option,
+    help="Also write a Make/Ninja depfile to FILE: every output depends on the sources, their "
+    "imports and swaygen's own files (for CMake's DEPFILE and Ninja's `depfile =`). Written "
+    "once every source built (with --list too: the outputs a build would write).",
+)
+@format_option
+@click.option(
+    "--shard",
+    metavar="K/N",
+    default=None,
+    callback=_check_shard,
+    help="Build and validate only part K of N of the variants of all sources (a CI matrix "
+    "job; the split depends only on the sources), into its own OUT; `swaygen merge` combines "
+    "the N folders into what one full build writes.",
+)
+def build(
+    sources,
+    out_dir,
+    targets,
+    variant_filter,
+    include,
+    no_validate,
+    jobs,
+    verbose,
+    check,
+    list_only,
+    no_cache,
+    report_format,
+    report_file,
+    depfile,
+    shard,
+    **rest,
+) -> None:
+    """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
+
+    A folder is the complete set of effects under it: every .sway file in it is parsed (one
+    that defines no effect is a library, and a warning when no source imports it), and the
+    output of its sources that are gone, or no longer define an effect, is removed. Output of
+    sources elsewhere is left alone.
+
+    Unchanged sources are neither recompiled nor revalidated (content hashes in
+    OUT/.swaygen-cache.json); unchanged files keep their modification time.
+    """
+    from swaygen.build import build as run_build
+
+    if list_only and report_format != "text" and report_file is None:
+        raise click.UsageError("--list prints the file list on stdout: give --format-output FILE")
+    if depfile is not None and check:
+        raise click.UsageError("--depfile does not go with --check, which writes nothing")
+    if check and list_only:
+        raise click.UsageError(
+            "--check and --list do not go together: --check compares OUT with a build, "
+            "--list prints what a build would write"
+        )
+    start_report(report_format, report_file)
+    will_validate = not (no_validate or check or list_only)
+    if will_validate:
+        from swaygen.cache import CACHE_FILE
+
+        if no_cache or not (Path(out_dir) / CACHE_FILE).is_file():
+            # Nothing cached: the validators will run, so their worker processes start (and
+            # naga's device, ~0.5 s, opens) during codegen.
+            from swaygen.validate import workers
+
+            if not targets or set(targets) != {"wgsl"}:  # every other target uses glslang
+                workers.start_early(jobs)
+            if not targets or "wgsl" in targets:
+                from swaygen.validate import naga
+
+                naga.start_early()
+    t0 = time.perf_counter()
+    result = run_build(
+        list(sources) or None,
+        out_dir,
+        list(targets) or None,
+        variant_filter,
+        check=check or list_only,
+        use_cache=not no_cache,
+        include=list(include),
+        shard=shard,
+        waiting=lambda: err.print(
+            f"waiting for another build of {shown_path(Path(out_dir))} to finish", markup=False
+        ),
+    )
+    depfile_error = _write_depfile(depfile, result)
+    if list_only:  # for build systems: the outputs, nothing else on stdout
+        for path in sorted(dict.fromkeys(result.outputs)):
+            out.print(shown_path(path), markup=False, highlight=False, soft_wrap=True)
+        for failure in result.failures:
+            report_sway_error(failure.error)
+        sys.exit(EXIT_BAD_INPUT if result.failures or depfile_error else EXIT_OK)
+    for note in result.notes:
+        show(Diagnostic(note, severity="warning"))
+    for warning in result.warnings:
+        report_sway_error(warning)
+    for failure in result.failures:
+        report_sway_error(failure.error)
+    status = EXIT_OK
+    if check:
+        report = report_of(click.get_current_context())
+        for path in result.stale:
+            out.print(f"stale: {shown_path(path)}", markup=False)
+            if report is not None:  # for CI, a stale file is an error in that file
+                report.add(Diagnostic(_STALE, emitted=FileLine(shown_path(path))))
+        # "up to date" only when every source could be compiled and compared
+        verdict = [f"{len(result.stale)} stale"] if result.stale else []
+        if result.failures:
+            verdict.append(f"{len(result.failures)} source(s) failed and were not checked")
+        out.print(
+            f"{shown_path(out_dir)}: {', '.join(verdict) or 'up to date'} "
+            f"({result.file_count + len(result.stale)} files checked)",
+            markup=False,
+        )
+        status = EXIT_INVALID if result.stale else EXIT_OK
+    else:
+        cached = (
+            f", {len(result.cached_sources)} source(s) unchanged" if result.cached_sources else ""
+        )
+        # a failed source's files are kept as they were, and not counted (it built nothing)
+        failed = f"{len(result.failures)} source(s) failed; " if result.failures else ""
+        out.print(
+            f"{failed}built {len(result.manifests)} effect(s), {result.variant_count} "
+            f"variant(s), {result.file_count} file(s) ({len(result.written)} written, "
+            f"{len(result.unchanged)} unchanged, {len(result.removed)} removed{cached}) "
+            f"in {result.codegen_seconds + result.write_seconds:.2f} s"
+        )
+        if result.shard is not None:
+            plan = result.shard
+            total = sum(len(v) for v in plan.variants.values())
+            out.print(
+                f"shard {plan.index}/{plan.count}: {result.variant_count} of {total} variant(s)"
+            )
+        if not no_validate and (result.manifests or result.shard is not None):
+            from swaygen.cache import BuildCache
+            from swaygen.validate.report import run_validation, start_unity_scripts
+
+            cache = None if no_cache or result.cache_error else BuildCache.load(out_dir)
+            options = target_option_values(rest)
+            scripts = start_unity_scripts(out_dir, show, cache)  # mcs runs during validation
+            status = run_validation(
+                result.manifests, jobs, verbose, options, show, cache, result.shard
+            )
+            status = max(status, scripts())
+    if result.cache_error:
+        show(Diagnostic(result.cache_error))
+        status = max(status, EXIT_BAD_INPUT)
+    if depfile_error:
+        status = max(status, EXIT_BAD_INPUT)
+    if result.failures:
+        names = ", ".join(f.path for f in result.failures)
+        err.print(
+            f"{len(result.failures)} source(s) failed: {names}", style="bold red", markup=False
+        )
+        status = max(status, EXIT_BAD_INPUT)
+    out.print(f"total {time.perf_counter() - t0:.2f} s")
+    sys.exit(status)
+
+
+def _write_depfile(path: Path | None, result) -> bool:
+    """Write the depfile (before validation: it names what was written, whatever validators
+    say of it). Not after a failed source: the step fails, so the build tool reruns it anyway,
+    and the previous depfile stays as it was. Returns True on an error (one line printed)."""
+    if path is None or result.failures:
+        return False
+    from swaygen import depfile
+
+    try:
+        depfile.write(path, result.outputs, result.deps)
+    except OSError as exc:
+        reason = exc.strerror or exc
+        if isinstance(exc, FileExistsError) and exc.filename:  # a file where a folder must be
+            reason = f"{shown_path(Path(exc.filename))} is not a folder"
+        show(Diagnostic(f"cannot write {shown_path(path)}: {reason}"))
+        return True
+    except SwayError as exc:
+        report_sway_error(exc)
+        return True
+    return False
