@@ -1,5 +1,5 @@
 """swaygen's exit statuses, shared by the command line and the modules that run its commands
-(a module of its own, so that those need not import cli.py)."""
+(a module of its own, so that those need not import swaygen.cli)."""
 
 EXIT_OK = 0  # success
 EXIT_INVALID = 1  # validation (or verify) failed, or a validator is missing
