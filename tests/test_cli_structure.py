@@ -33,7 +33,7 @@ def _cli_imports(path: Path) -> set[str]:
 
 
 def test_command_modules_import_only_the_shared_modules():
-    modules = sorted(p for p in CLI.glob("*.py") if p.name != "__init__.py")
+    modules = sorted(p for p in CLI.glob("*.py") if p.name not in ("__init__.py", "__main__.py"))
     assert {p.stem for p in modules} >= SHARED
     for path in modules:
         allowed = set() if path.stem in SHARED else SHARED

@@ -143,7 +143,3 @@ for _command in (
     preview.preview,
 ):
     main.add_command(_command)
-
-
-if __name__ == "__main__":
-    main()

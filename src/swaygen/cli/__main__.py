@@ -1,0 +1,3 @@
+from swaygen.cli import main
+
+main()
