@@ -505,3 +505,36 @@ def test_the_help_names_the_lanes_each_scene_has():
     lanes = {name: len(make().player_lanes) for name, make in scenes_module.SCENES.items()}
     assert lanes == {"grass": 4, "bush": 1, "cloth": 0, "flag": 0, "tent": 0}
     assert "(grass 4, bush 1, the others 0)" in " ".join(r.output.split())
+
+
+def test_on_a_terminal_a_progress_bar_shows_and_the_clip_is_written(tmp_path, ctx):
+    """With stderr on a terminal, rendering shows rich's progress bar. It was an internal
+    error (exit 3): the bar was given swaygen's lazy console, which is not a rich Console."""
+    import pty
+
+    master, slave = pty.openpty()
+    gif = tmp_path / "w.gif"
+    args = [str(ROOT / "spec/thesis/wind.sway"), "--frames", "3", "--size", "32x32", "-o", str(gif)]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "swaygen", "preview", *args],
+        stdout=subprocess.PIPE,
+        stderr=slave,
+        env={**os.environ, "PYTHONPATH": str(ROOT / "src"), "TERM": "xterm"},
+        text=True,
+    )
+    os.close(slave)
+    seen = b""
+    while True:  # until the child closes the terminal (EIO on Linux, b"" elsewhere)
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    out, _ = proc.communicate(timeout=120)
+    assert proc.returncode == 0, seen.decode(errors="replace")
+    assert b"rendering wind" in seen and b"Traceback" not in seen
+    assert f"{gif}: wind on tent (wind_discard), 3 frame(s) 32x32" in out
+    assert gif.is_file()

@@ -266,7 +266,7 @@ def _render(ce, scenario, size, scene, camera, grid, ctx):
         return render(ce, scenario, size, scene, camera, grid, ctx=ctx)
     from rich.progress import Progress
 
-    with Progress(console=err, transient=True) as bar:
+    with Progress(console=err.console(), transient=True) as bar:  # (rich's own Console)
         task = bar.add_task(f"rendering {ce.name}", total=scenario.frames)
         return render(
             ce,
