@@ -254,7 +254,7 @@ def _write_depfile(path: Path | None, result) -> bool:
     and the previous depfile stays as it was. Returns True on an error (one line printed)."""
     if path is None or result.failures:
         return False
-    from swaygen import depfile
+    from swaygen.project import depfile
 
     try:
         depfile.write(path, result.outputs, result.deps)
