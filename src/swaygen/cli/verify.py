@@ -59,7 +59,7 @@ def verify(sources, targets, variant_filter, include, cases, vertex_count, seed)
     vertices, parameters within their declared ranges, wind, time, players and shots within
     the documented input ranges; each target's displaced world positions are compared with the
     IR's (float64), vertex by vertex, against an error bound derived from the measured accuracy
-    of the software GPU's builtins (see README, "Checking the emitted code"). Prints, per target
+    of the software GPU's builtins (see docs/verify-serve-preview.md). Prints, per target
     and variant, the max abs and relative error, the worst vertex and the error over its bound.
     Exit 1 if any target exceeds its bound, 2 on bad input.
     """

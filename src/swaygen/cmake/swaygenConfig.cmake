@@ -9,7 +9,7 @@
 #                       [INCLUDE <dir> ...]    # more folders `import "..."` may read
 #                       [NO_VALIDATE] [ALL])
 #
-# Design (see the README, "CMake"):
+# Design (see docs/build-systems.md, "CMake"):
 # - One custom command per source, each `swaygen build <source> --depfile ...` into the shared
 #   OUT folder, so touching a library file reruns only the sources that import it (their
 #   depfiles name it). The steps may run in parallel: swaygen holds a lock on OUT while it

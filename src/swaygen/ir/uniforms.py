@@ -25,7 +25,7 @@ SEMANTICS = {
     "alpha_cutoff",
 }  # fmt: skip
 
-# The time convention (README, "Time and large worlds"): engines pass `@time` as seconds into
+# The time convention (docs/precision.md): engines pass `@time` as seconds into
 # the current period, t mod TIME_PERIOD, taken in double precision, and every time stamp they
 # pass (a shot's hit time) on that same clock. The standard library's `angle` rounds each
 # frequency to whole cycles per period so the wrap is seamless; the manifest records the period

@@ -17,7 +17,7 @@ import numpy as np
 from .scenes import Scene
 
 FAR = np.array([1000.0, -1000.0, 1000.0, 0.0])  # an unused player or shot slot: out of reach
-WIND_SPEED = 2.0  # wind.w, kept steady (README: a changing w.w shifts the phase)
+WIND_SPEED = 2.0  # wind.w, kept steady (docs/precision.md: a changing w.w shifts the phase)
 SHOT_STRENGTH = 0.15
 SHOT_FADE = 3.0  # per second, for effects whose shot_position has no hit time
 

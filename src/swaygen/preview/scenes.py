@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# Channel name -> the paint it gets (the layouts of std.sway; README, the blade convention).
+# Channel name -> the paint it gets (the layouts of std.sway; docs/language.md, the blade convention).
 MEANINGS = {
     "loose": "height",
     "bend_stiffness": "height",

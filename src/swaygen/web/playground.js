@@ -40,7 +40,7 @@
   // ---- editor: a textarea with a line-number gutter -------------------------------------
 
   function lines(text) {
-    return text.split(/\r\n|\r|\n/).length; // the compiler's line ends (README, "Text")
+    return text.split(/\r\n|\r|\n/).length; // the compiler's line ends (docs/language.md, "Text")
   }
 
   function paintGutter() {

@@ -203,7 +203,7 @@ class UnityFamily(Target):
     validates_keyword_parts = True
     # Not Unity's _Time.y for @time: that is float32 seconds since load, with 8 ms steps after
     # a day. The driver sets the `_SwayTime` global to Time.timeAsDouble mod the period instead
-    # (the time convention, README "Time and large worlds").
+    # (the time convention, docs/precision.md).
     engine_names = {
         "model": "unity_ObjectToWorld",
         "view_projection": "UNITY_MATRIX_VP",
