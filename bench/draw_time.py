@@ -38,8 +38,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 
 from swaygen.compiler import compile_file  # noqa: E402
+from swaygen.execute.gpu import gl_context, write_uniform  # noqa: E402
 from swaygen.ir import optimize  # noqa: E402
-from swaygen.verify.gpu import gl_context, write_uniform  # noqa: E402
 
 PLAYERS = [1, 2, 4, 8, 16, 24, 32, 48, 64]
 SHOTS = [1, 2, 4, 8, 16]

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from swaygen.verify.gpu import gl_context, wgpu_device
+from swaygen.execute.gpu import gl_context, wgpu_device
 
 N = 1 << 16  # arguments per range
 # sin/cos: |x| bins up to 1e6 rad; the thesis flutter reaches 2.372 * 3600 s * 20 = 1.7e5 rad.

@@ -48,6 +48,8 @@ LAYERS: list[tuple[str, list[str]]] = [
     ("back", ["swaygen.back"]),
     # browser and npm are the tools some validators drive (headless Chromium, npm packages)
     ("validate", ["swaygen.validate", "swaygen.browser", "swaygen.npm"]),
+    # the software GPUs every verify runner shares (targets/<name>/verify.py)
+    ("execute", ["swaygen.execute"]),
     ("targets", ["swaygen.targets"]),
     ("compiler", ["swaygen.compiler"]),
     ("project", ["swaygen.project", "swaygen.report"]),

@@ -37,7 +37,7 @@ import click
 import pytest
 import yaml
 
-from swaygen.stdlib.reference import markdown_tables
+from swaygen.front.stdlib_reference import markdown_tables
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = [
@@ -138,7 +138,9 @@ def test_the_standard_library_tables_are_generated_from_std_sway():
     text = (ROOT / "docs" / "language.md").read_text("utf-8")
     begin, end = "<!-- std:begin -->\n", "<!-- std:end -->"
     shown = text[text.index(begin) + len(begin) : text.index(end)]
-    assert shown == markdown_tables(), "regenerate it with `python -m swaygen.stdlib.reference`"
+    assert shown == markdown_tables(), (
+        "regenerate it with `python -m swaygen.front.stdlib_reference`"
+    )
 
 
 def test_the_standard_library_table_has_every_term_and_layout():

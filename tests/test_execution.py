@@ -9,14 +9,14 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
-from swaygen.targets.godot.verify import run_godot
-from swaygen.verify.gpu import (
+from swaygen.execute.gpu import (
     ir_displaced,
     random_case,
     run_glsl,
     run_wgsl,
     world_positions,
 )
+from swaygen.targets.godot.verify import run_godot
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4

@@ -1,5 +1,5 @@
 """The emitted HLSL and Unity ShaderLab code, compiled by glslang and run on naga + llvmpipe
-(see swaygen.verify.hlsl), computes what the IR evaluator says."""
+(see swaygen.execute.hlsl), computes what the IR evaluator says."""
 
 from __future__ import annotations
 
@@ -9,16 +9,16 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
-from swaygen.targets.hlsl.verify import hlsl_probe
-from swaygen.targets.unity.verify import unity_blocks, unity_probe, unity_values
-from swaygen.verify.gpu import ir_displaced, random_case, world_positions
-from swaygen.verify.hlsl import (
+from swaygen.execute.gpu import ir_displaced, random_case, world_positions
+from swaygen.execute.hlsl import (
     Probe,
     compile_all,
     compile_probe,
     probe_source,
     run_probe,
 )
+from swaygen.targets.hlsl.verify import hlsl_probe
+from swaygen.targets.unity.verify import unity_blocks, unity_probe, unity_values
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4

@@ -7,8 +7,8 @@ import pytest
 
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
+from swaygen.execute.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 from swaygen.ir.nodes import walk
-from swaygen.verify.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 
 # `lean` reads `phase` and `edge_flutter` without taking them as parameters: each effect's
 # layout decides where they come from.

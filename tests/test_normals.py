@@ -17,8 +17,7 @@ import pytest
 
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
-from swaygen.targets.godot.verify import run_godot
-from swaygen.verify.gpu import (
+from swaygen.execute.gpu import (
     PROBE,
     ir_displaced,
     random_case,
@@ -26,7 +25,9 @@ from swaygen.verify.gpu import (
     run_glsl,
     run_wgsl,
 )
-from swaygen.verify.hlsl import run_probe, target_programs, target_values
+from swaygen.execute.hlsl import run_probe
+from swaygen.targets.godot.verify import run_godot
+from swaygen.verify.programs import target_programs, target_values
 
 ROOT = Path(__file__).resolve().parent.parent
 TARGETS = ["hlsl", "unity", "urp", "glsl100", "glsl300es", "wgsl", "godot"]

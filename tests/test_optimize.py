@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
+from swaygen.execute.gpu import ir_offset, random_case
 from swaygen.ir import optimize
 from swaygen.ir.nodes import FLOAT, Graph, walk
 from swaygen.ir.optimize import Options, optimize_variant
 from swaygen.ir.specialize import specialize
-from swaygen.verify.gpu import ir_offset, random_case
 
 ROOT = Path(__file__).resolve().parent.parent
 ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))

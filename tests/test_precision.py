@@ -22,8 +22,8 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
+from swaygen.execute.gpu import OFFSET_PROBE, ir_offset, random_case, run_glsl, run_wgsl
 from swaygen.ir.uniforms import TIME_PERIOD
-from swaygen.verify.gpu import OFFSET_PROBE, ir_offset, random_case, run_glsl, run_wgsl
 
 ROOT = Path(__file__).resolve().parent.parent
 DT = 1 / 60

@@ -417,7 +417,7 @@ def test_an_egl_error_is_reported_without_a_traceback(tmp_path, monkeypatch):
 def test_a_uniform_array_is_written_as_far_as_the_program_keeps_it(ctx):
     """Mesa sizes an array up to the last element read (here u[1] of vec4[4]: a vec4[2]) and
     refuses a write of all four; write_uniform writes the leading two, in place."""
-    from swaygen.verify.gpu import write_uniform
+    from swaygen.execute.gpu import write_uniform
 
     vert = (
         "#version 300 es\nuniform vec4 u[4];\nin vec3 position;\n"

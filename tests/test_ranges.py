@@ -14,8 +14,8 @@ from click.testing import CliRunner
 
 from swaygen.cli import main
 from swaygen.compiler import check_file, compile_file
+from swaygen.execute.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 from swaygen.ir.ranges import value_range
-from swaygen.verify.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 
 ROOT = Path(__file__).resolve().parent.parent
 HEAD = re.compile(r"^\S+:\d+:\d+: warning: .*$", re.M)

@@ -21,11 +21,11 @@ from needs import build_into, unavailable
 
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
 from swaygen.compiler import compile_file
+from swaygen.execute.gpu import ir_displaced, random_case, world_positions
 from swaygen.targets import REGISTRY, three
 from swaygen.targets.three import fetch as three_fetch
 from swaygen.validate import validate_jobs
 from swaygen.validate.model import ValidationJob, ValidatorUnavailable
-from swaygen.verify.gpu import ir_displaced, random_case, world_positions
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = Path(__file__).resolve().parent / "three"

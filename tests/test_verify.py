@@ -266,7 +266,7 @@ def test_the_recorded_accuracy_bounds_what_the_bench_measures_now():
 
 
 def test_no_software_gpu_is_one_clear_error(monkeypatch):
-    from swaygen.verify import gpu
+    from swaygen.execute import gpu
 
     def broken():
         raise RuntimeError("eglGetDisplay failed")
@@ -289,7 +289,7 @@ def test_the_wgsl_runner_leaves_no_runtime_folder_behind(tmp_path):
 
     env = {k: v for k, v in os.environ.items() if k != "XDG_RUNTIME_DIR"}
     env.update(TMPDIR=str(tmp_path), PYTHONPATH=str(ROOT / "src"))
-    code = "from swaygen.verify.gpu import wgpu_device; wgpu_device(); print('ok')"
+    code = "from swaygen.execute.gpu import wgpu_device; wgpu_device(); print('ok')"
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert proc.stdout == "ok\n", proc.stderr
     assert list(tmp_path.iterdir()) == []

@@ -11,16 +11,17 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
-from swaygen.resources import PACKAGE_DIR
-from swaygen.targets.godot.verify import run_godot
-from swaygen.verify.gpu import (
+from swaygen.execute.gpu import (
     ir_offset,
     random_case,
     run_glsl,
     run_wgsl,
     world_positions,
 )
-from swaygen.verify.hlsl import run_probe, target_programs, target_values
+from swaygen.execute.hlsl import run_probe
+from swaygen.resources import PACKAGE_DIR
+from swaygen.targets.godot.verify import run_godot
+from swaygen.verify.programs import target_programs, target_values
 
 TOL = 1e-4
 

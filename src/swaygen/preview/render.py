@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swaygen.verify.gpu import write_uniform
+from swaygen.execute.gpu import write_uniform
 
 from .scenes import Mesh
 
@@ -177,7 +177,7 @@ def fragment_source(variant: dict) -> str:
 
 def set_uniform(prog, name: str | None, value, matrix: bool = False) -> None:
     """Write a uniform by name, as much of it as the linked program keeps (see
-    verify.gpu.write_uniform); one the compiler optimised away (or no name) is skipped."""
+    execute.gpu.write_uniform); one the compiler optimised away (or no name) is skipped."""
     if np.size(value) == 0:
         return  # an array of 0 slots
     write_uniform(prog, name, value, matrix)

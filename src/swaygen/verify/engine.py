@@ -5,7 +5,7 @@ swaygen.verify.accuracy.
 How each target runs is the target's own (`Target.verify_runner`, in its package's
 verify.py; the test suite's execution checks use the same runners): GLSL ES and Godot on Mesa
 (moderngl), WGSL through wgpu (naga, llvmpipe), HLSL and Unity through glslang (HLSL ->
-SPIR-V), spirv-val and wgpu (swaygen.verify.hlsl). A target without a runner says why, and
+SPIR-V), spirv-val and wgpu (swaygen.execute.hlsl). A target without a runner says why, and
 verify prints it (three.js: its chunks run inside three.js's own shaders).
 """
 
@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from swaygen.back.target import VerifyRunner
+from swaygen.execute.gpu import random_model, vertex_values
 from swaygen.ir.evaluate import evaluate_with_error
 from swaygen.ir.uniforms import INPUT_RANGES, VERTEX_RANGES
 from swaygen.targets import REGISTRY
 from swaygen.verify import accuracy
-from swaygen.verify.gpu import random_model, vertex_values
 
 # The scene of a case: a mesh SCENE metres across around an origin up to FAR metres out
 # (within VERTEX_RANGES), players and shots among its vertices.
@@ -169,7 +169,7 @@ def run_target(
     target: str, cv, mv: dict, values: dict, vertices: dict, programs=None
 ) -> list[tuple[str, np.ndarray]]:
     """(program, displaced world positions) of every program `target` has for this variant.
-    `programs`: for the SPIR-V targets, (labels, compiled) from hlsl.target_programs (compiled
+    `programs`: for the SPIR-V targets, (labels, compiled) from verify.programs.target_programs (compiled
     here when not given)."""
     return runner(target).run(target, cv, mv, values, vertices, programs)
 
@@ -177,13 +177,14 @@ def run_target(
 def _spirv_programs(ce, manifests: dict, targets: Sequence[str]) -> dict:
     """(variant, target) -> (labels, compiled) of every SPIR-V target's programs of the
     effect, compiled in one batch (glslang is most of verify's time)."""
-    from swaygen.verify import hlsl
+    from swaygen.execute import hlsl
+    from swaygen.verify.programs import target_probes
 
     keys, labels, probes = [], [], []
     for cv in ce.variants:
         for target in targets:
             if target in cv.files and runner(target).probes is not None:
-                found = hlsl.target_probes(target, cv, manifests[cv.name])
+                found = target_probes(target, cv, manifests[cv.name])
                 keys += [(cv.name, target)] * len(found)
                 labels += [label for label, _ in found]
                 probes += [probe for _, probe in found]

@@ -113,7 +113,7 @@ def run_verify(
 
 def _gpu_problem(targets: list[str]) -> str | None:
     """Why Mesa (moderngl over EGL) or wgpu cannot be opened, or None."""
-    from swaygen.verify.gpu import gl_context, wgpu_device
+    from swaygen.execute.gpu import gl_context, wgpu_device
 
     try:
         from swaygen.verify.engine import runner

@@ -1,5 +1,5 @@
 """`swaygen verify` for GLSL ES: the vertex shader on Mesa (moderngl), transform feedback of
-gl_Position (swaygen.verify.gpu.run_glsl)."""
+gl_Position (swaygen.execute.gpu.run_glsl)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from swaygen.back.target import VerifyRunner
 
 
 def _run(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None) -> list:
-    from swaygen.verify.gpu import run_glsl, target_named
+    from swaygen.execute.gpu import run_glsl, target_named
 
     files = cv.files[target]
     vert, frag = files["vertex"][1], files["fragment"][1]

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from swaygen.back.target import VerifyRunner
+from swaygen.execute.gpu import run_glsl
 from swaygen.targets.godot.validators import translate
-from swaygen.verify.gpu import run_glsl
 
 # ---- Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins as uniforms/attributes ----
 _GODOT_MAIN = """

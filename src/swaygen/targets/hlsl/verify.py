@@ -1,11 +1,11 @@
 """`swaygen verify` for the standalone HLSL: a compute entry that calls the emitted code, through
-glslang (HLSL -> SPIR-V), spirv-val and wgpu (swaygen.verify.hlsl: the shared probe path)."""
+glslang (HLSL -> SPIR-V), spirv-val and wgpu (swaygen.execute.hlsl: the shared probe path)."""
 
 from __future__ import annotations
 
 from swaygen.back.target import VerifyRunner
-from swaygen.verify import hlsl
-from swaygen.verify.hlsl import Probe
+from swaygen.execute import hlsl
+from swaygen.execute.hlsl import Probe
 
 
 def hlsl_probe(module: str, vertex_entry: str, normal: bool = False) -> Probe:
@@ -43,9 +43,9 @@ def _probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[
 
 
 def _values(target: str, variant: dict, values, compiled) -> dict:
-    from swaygen.verify.gpu import target_named
+    from swaygen.execute.gpu import target_named
 
     return target_named(target, variant, values)[1]  # a renamed reserved word, by its new name
 
 
-RUNNER = VerifyRunner("wgpu", hlsl.run_programs, probes=_probes, values=_values)
+RUNNER = VerifyRunner("wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values)

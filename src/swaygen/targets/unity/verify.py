@@ -1,7 +1,7 @@
 """`swaygen verify` for Unity (built-in pipeline and URP): each program block of the effect's
 shader, in the variant's keyword combination, built as swaygen's validator builds it (Unity's
 declarations from the stubs), with a compute entry that calls it, through glslang (HLSL ->
-SPIR-V), spirv-val and wgpu (swaygen.verify.hlsl: the shared probe path). unity runs its
+SPIR-V), spirv-val and wgpu (swaygen.execute.hlsl: the shared probe path). unity runs its
 Surface Shader's vertex modifier; urp every pass's program."""
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from swaygen.back.target import VerifyRunner
+from swaygen.execute import hlsl
+from swaygen.execute.hlsl import Compiled, Member, Probe
 from swaygen.targets.unity import shaderlab as unity
-from swaygen.verify import hlsl
-from swaygen.verify.hlsl import Compiled, Member, Probe
 
 
 def unity_blocks(shader: str, keywords: Sequence[str] = ()) -> list[tuple[str, str]]:
@@ -149,6 +149,6 @@ def unity_values(
 # Unity takes the displaced position back to object space (the vertex modifier's v.vertex) and
 # out again (unity_ObjectToWorld); URP's passes compute it in world space.
 RUNNER = VerifyRunner(
-    "wgpu", hlsl.run_programs, probes=_probes, values=_values, round_trip="displaced"
+    "wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values, round_trip="displaced"
 )
-URP_RUNNER = VerifyRunner("wgpu", hlsl.run_programs, probes=_probes, values=_values)
+URP_RUNNER = VerifyRunner("wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values)

@@ -4,7 +4,7 @@ Each term's and layout's row is its signature (from the parser) and the first se
 comment block just above it (up to the first `.` followed by white space, or the block's end);
 terms are grouped under the `// ---- section ----` line they follow. docs/language.md shows
 this text between `<!-- std:begin -->` and `<!-- std:end -->`; a test checks it is current.
-Regenerate it with `python -m swaygen.stdlib.reference`.
+Regenerate it with `python -m swaygen.front.stdlib_reference`.
 """
 
 from __future__ import annotations

@@ -51,8 +51,8 @@ from pathlib import Path
 
 import numpy as np
 
+from swaygen.execute.gpu import pack_vertices, wgpu_device
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
-from swaygen.verify.gpu import pack_vertices, wgpu_device
 
 ENTRY = "sway_probe"
 GLSLANG_FLAGS = ("-D", "--hlsl-dx9-compatible", "-V", "-S", "comp", "-e", ENTRY, "-q")
@@ -65,7 +65,7 @@ _REFLECTED_TYPES = {0x1406: 1, 0x8B50: 2, 0x8B51: 3, 0x8B52: 4, 0x8B5C: 16}
 # ---- the probe ----
 
 _PROBE_HEAD = """
-// ---- appended by swaygen.verify.hlsl: a compute entry that calls the emitted code ----
+// ---- appended by swaygen.execute.hlsl: a compute entry that calls the emitted code ----
 struct SwayProbeVertex { float4 position; float4 normal; float4 color; float4 uv; };
 StructuredBuffer<SwayProbeVertex> sway_probe_in : register(t0, space1);
 RWStructuredBuffer<float4> sway_probe_out : register(u1, space1);
@@ -397,46 +397,24 @@ def run_probe(
     return out.astype(np.float64)
 
 
-# ---- every program of a target ----
+# ---- a SPIR-V target's runner ----
 
 
-# ---- every program of a target, through its runner (Target.verify_runner) ----
+def spirv_run(probes, values):
+    """A VerifyRunner's `run` for a target whose programs run through SPIR-V: every program of
+    the variant (its `probes(target, cv, variant, normal)`) on wgpu, each given the uniform
+    values its `values(target, variant, values, compiled)` names. `programs`: (labels,
+    compiled), when the caller compiled them already."""
 
+    def run(target: str, cv, mv: dict, vals: dict, vertices: dict, programs=None) -> list:
+        if programs is None:
+            found = probes(target, cv, mv, False)
+            programs = [label for label, _ in found], compile_all([p for _, p in found])
+        labels, compiled = programs
+        out = []
+        for label, program in zip(labels, compiled, strict=True):
+            got = run_probe(program, values(target, mv, vals, program), vertices)
+            out.append((label, got[:, 0, :3]))
+        return out
 
-def _runner(target: str):
-    from swaygen.targets import REGISTRY
-
-    runner = REGISTRY[target].verify_runner()
-    if isinstance(runner, str) or runner.probes is None:
-        raise ValueError(f"{target} is not run through SPIR-V")
-    return runner
-
-
-def target_probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[str, Probe]]:
-    """(label, probe) of every program `target` (a SPIR-V target: hlsl, unity, urp) has for
-    one compiled variant (`variant`: its manifest entry)."""
-    return _runner(target).probes(target, cv, variant, normal)
-
-
-def target_programs(target: str, cv, variant: dict, normal: bool = False):
-    """(labels, compiled programs) of target_probes, compiled in parallel."""
-    probes = target_probes(target, cv, variant, normal)
-    return [label for label, _ in probes], compile_all([p for _, p in probes])
-
-
-def target_values(
-    target: str, variant: dict, values: Mapping[str, np.ndarray], compiled: Compiled
-) -> dict[str, np.ndarray]:
-    """The uniform values a program of `target` reads, by its own names."""
-    return _runner(target).values(target, variant, values, compiled)
-
-
-def run_programs(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None) -> list:
-    """A SPIR-V runner's `run`: every program of the variant on wgpu; `programs`: (labels,
-    compiled) from target_programs (compiled here when not given)."""
-    labels, compiled = programs or target_programs(target, cv, mv)
-    out = []
-    for label, program in zip(labels, compiled, strict=True):
-        got = run_probe(program, target_values(target, mv, values, program), vertices)
-        out.append((label, got[:, 0, :3]))
-    return out
+    return run
