@@ -95,7 +95,8 @@ import build_floor as bf
 from build_times import tree_cpu
 from swaygen.project.build import build
 from swaygen.project.jobs import validation_jobs
-from swaygen.validate import naga, validate_jobs, workers
+from swaygen import validate_jobs
+from swaygen.validate import naga, workers
 import tempfile
 import jinja2, lark, numpy, moderngl, wgpu.backends.wgpu_native
 import swaygen.targets, swaygen.validate.plugin, swaygen.back.render, swaygen.compiler

@@ -46,11 +46,11 @@ def main() -> None:
         return
     os.environ["MESA_SHADER_CACHE_DISABLE"] = "true"  # time real compiles, not Mesa's disk cache
 
+    from swaygen import validate_jobs
     from swaygen.compiler import compile_file
     from swaygen.project.build import build
     from swaygen.project.jobs import validation_jobs
     from swaygen.project.sources import discover_sources
-    from swaygen.validate import validate_jobs
 
     sources = discover_sources(None)
     # Warm codegen: everything from source text to emitted text, in memory.

@@ -43,11 +43,13 @@ LAYERS: list[tuple[str, list[str]]] = [
             "swaygen.web",
         ],
     ),
+    # the real compilers as plugins, and the runner that drives them: they know no IR and no
+    # target (a target names its validators; swaygen.validate_jobs passes the registry in).
+    # browser and npm are the tools some validators drive (headless Chromium, npm packages)
+    ("validate", ["swaygen.validate", "swaygen.browser", "swaygen.npm"]),
     ("front", ["swaygen.front"]),
     ("ir", ["swaygen.ir", "swaygen.variant_filter"]),
     ("back", ["swaygen.back"]),
-    # browser and npm are the tools some validators drive (headless Chromium, npm packages)
-    ("validate", ["swaygen.validate", "swaygen.browser", "swaygen.npm"]),
     # the software GPUs every verify runner shares (targets/<name>/verify.py)
     ("execute", ["swaygen.execute"]),
     ("targets", ["swaygen.targets"]),

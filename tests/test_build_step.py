@@ -10,7 +10,6 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from swaygen import validate as validate_module
 from swaygen.cli import main
 from swaygen.project import cache as cache_module
 from swaygen.project.build import build
@@ -18,6 +17,7 @@ from swaygen.project.cache import BuildCache
 from swaygen.project.fileio import write_if_changed
 from swaygen.targets import TARGET_NAMES
 from swaygen.targets.unity import csharp
+from swaygen.validate import runner as validation_runner
 
 compiling = importlib.import_module("swaygen.project.compiling")
 
@@ -128,7 +128,7 @@ def test_a_validated_no_change_build_runs_no_validator_and_no_mcs(project, monke
     def no_validation(*_args, **_kwargs):
         raise AssertionError("a validator ran on unchanged files")
 
-    monkeypatch.setattr(validate_module, "validate_jobs", no_validation)
+    monkeypatch.setattr(validation_runner, "run_jobs", no_validation)
     second = runner.invoke(main, ["build", "-t", "unity"])
     assert second.exit_code == 0, second.output
     assert compiled == [2]  # not compiled again

@@ -23,12 +23,13 @@ from click.testing import CliRunner
 from expected import effect_files, engine_files
 
 import swaygen
+from swaygen import validate_jobs
 from swaygen.cli import main
 from swaygen.compiler import compile_file
 from swaygen.ir.expressions import VERTEX_TYPES
 from swaygen.ir.names import reserved_reason
 from swaygen.targets import REGISTRY, TARGET_NAMES
-from swaygen.validate import ValidationJob, validate_jobs
+from swaygen.validate import ValidationJob
 
 EFFECT = "conform"
 VARIANTS = ["conform_discard_p1", "conform_discard_p2", "conform_blend_p1", "conform_blend_p2"]

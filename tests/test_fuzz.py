@@ -152,8 +152,8 @@ SUM_BODIES = ["p[i].xyz * w", "vec3(w)", "vec3(1.0)", "p[i].xyz * w + vec3(2.0)"
 )
 @given(typed_expr(3), typed_expr(1), st.sampled_from(SUM_BODIES))
 def test_whatever_the_checker_accepts_the_validators_accept(tmp_path_factory, body, weight, each):
+    from swaygen import validate_jobs
     from swaygen.project.jobs import validation_jobs
-    from swaygen.validate import validate_jobs
 
     source = f"""
     effect g {{

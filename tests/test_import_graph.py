@@ -1,5 +1,6 @@
-"""bench/import_graph.py's counts, held: no import cycle anywhere in src/, and the build step
-(swaygen.project and the modules it moved down) imports nothing from a layer above its own."""
+"""bench/import_graph.py's counts, held: no import cycle and no import from a lower layer up
+to a higher one anywhere in src/ (the build step, swaygen.project and the modules it moved
+down, also on its own)."""
 
 from __future__ import annotations
 
@@ -25,9 +26,11 @@ def _run(*args: str) -> subprocess.CompletedProcess:
     )
 
 
-def test_no_import_cycle_in_src():
+def test_no_import_cycle_and_no_import_up_a_layer_in_src():
     proc = _run()
-    assert "import cycles: 0\n" in proc.stdout, proc.stdout
+    assert proc.returncode == 0, proc.stdout
+    assert proc.stdout.startswith("import cycles: 0\n"), proc.stdout
+    assert "\nimports up a layer: 0\n" in proc.stdout, proc.stdout
     assert "modules in no layer" not in proc.stdout, proc.stdout
 
 

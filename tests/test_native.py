@@ -25,10 +25,11 @@ from test_validate import (
     write,
 )
 
+from swaygen import validate_jobs
 from swaygen.project.build import build
 from swaygen.project.jobs import validation_specs
 from swaygen.targets import REGISTRY
-from swaygen.validate import ValidationJob, glslang, spirv, tools, validate_jobs, workers
+from swaygen.validate import ValidationJob, glslang, spirv, tools, workers
 from swaygen.validate.plugin import HlslProgram, Run, Work, compile_hlsl_program
 
 ROOT = Path(__file__).resolve().parent.parent

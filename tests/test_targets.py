@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from swaygen import validate_jobs
 from swaygen.back import keywords as keyword_lists
 from swaygen.back.keywords import families
 from swaygen.back.target import RENAMED_PREFIX
@@ -16,7 +17,7 @@ from swaygen.diagnostics import SwayError
 from swaygen.ir.expressions import VERTEX_TYPES
 from swaygen.ir.names import reserved_reason
 from swaygen.targets import REGISTRY, TARGET_NAMES, markdown_table
-from swaygen.validate import ValidationJob, validate_jobs
+from swaygen.validate import ValidationJob
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -19,12 +19,12 @@ import numpy as np
 import pytest
 from needs import build_into, unavailable
 
+from swaygen import validate_jobs
 from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
 from swaygen.compiler import compile_file
 from swaygen.execute.gpu import ir_displaced, random_case, world_positions
 from swaygen.targets import REGISTRY, three
 from swaygen.targets.three import fetch as three_fetch
-from swaygen.validate import validate_jobs
 from swaygen.validate.model import ValidationJob, ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent

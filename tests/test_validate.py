@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pytest
 
+from swaygen import check_toolchain, validate_jobs
 from swaygen.targets import REGISTRY
 from swaygen.targets.unity import shaderlab as unity
 from swaygen.validate import (
@@ -13,11 +14,9 @@ from swaygen.validate import (
     JobResult,
     ValidationJob,
     ValidatorUnavailable,
-    check_toolchain,
     mesa,
     naga,
     tools,
-    validate_jobs,
 )
 
 # --- sources --------------------------------------------------------------------------------
@@ -589,3 +588,12 @@ def test_mixed_jobs_keep_order_and_report_progress(tmp_path: Path) -> None:
 
 def test_no_jobs() -> None:
     assert validate_jobs([]) == []
+
+
+def test_validate_jobs_is_the_api_s_and_the_old_name_says_where_it_went() -> None:
+    import swaygen
+    import swaygen.validate
+
+    assert swaygen.validate_jobs is validate_jobs
+    with pytest.raises(AttributeError, match=r"swaygen\.validate\.validate_jobs is now swaygen"):
+        swaygen.validate.validate_jobs  # noqa: B018

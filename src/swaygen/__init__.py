@@ -4,7 +4,9 @@ API (imported lazily, so `swaygen --help` stays fast):
     compile_file(path, targets=None, variant_filter=None) -> list[CompiledEffect]
     check_file(path) -> list[EffectIR]
     build(sources=None, out_dir="out", targets=None, variant_filter=None) -> BuildResult
-    validate_jobs / ValidationJob: see swaygen.validate
+    validate_jobs(jobs, jobs_n=None, progress=None, options=None) -> list[JobResult]
+    check_toolchain(options=None) -> {validator: description}
+    ValidationJob, JobResult, ValidatorUnavailable: see swaygen.validate
 
 `swaygen.build` is the function (the build step's modules are `swaygen.project.*`).
 """
@@ -20,6 +22,11 @@ _API = {
     "build": "swaygen.project.build",
     "BuildResult": "swaygen.project.result",
     "SwayError": "swaygen.diagnostics",
+    "validate_jobs": "swaygen.project.validation",
+    "check_toolchain": "swaygen.project.validation",
+    "ValidationJob": "swaygen.validate.model",
+    "JobResult": "swaygen.validate.model",
+    "ValidatorUnavailable": "swaygen.validate.model",
 }
 
 __all__ = ["__version__", *_API]

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from swaygen.ir.nodes import Node, Type, walk
+from swaygen.validate.sourcemap import ORIGIN_MARK
 
 PREC_COMPARE, PREC_ADD, PREC_MUL, PREC_UNARY, PREC_ATOM = 60, 70, 80, 90, 100
 _BINOP_PREC = {"+": PREC_ADD, "-": PREC_ADD, "*": PREC_MUL, "/": PREC_MUL}
@@ -410,9 +411,6 @@ def emit_function(
     em = _Emitter(dialect, refs, plan)
     result, _ = em.run(root)
     return EmittedFunction(em.scopes[0].lines, result, origin(root).lstrip())
-
-
-ORIGIN_MARK = "// from "
 
 
 def origin(node: Node) -> str:

@@ -6,13 +6,16 @@ is for `swaygen verify`.)
 
 `show` is the command's way to print a diagnostic (and keep it for its --format document).
 Imported only by a command that validates: the heavy parts are imported where they are used.
+
+Also the API's `swaygen.validate_jobs` and `swaygen.check_toolchain`: the validation runner
+(`swaygen.validate.runner`, which knows no target) with the registry's targets.
 """
 
 from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -23,8 +26,40 @@ from swaygen.validate.plugin import save_results as _save_results
 
 if TYPE_CHECKING:
     from swaygen.project.cache import BuildCache
+    from swaygen.validate.model import JobResult, ValidationJob
 
 Show = Callable[..., None]  # (diagnostic, sources=None): cli._show
+
+
+def validate_jobs(
+    jobs: Sequence[ValidationJob],
+    jobs_n: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    options: Mapping[str, str] | None = None,
+) -> list[JobResult]:
+    """Validate every job with its target's validators (the real compilers); results are in
+    the order of `jobs`.
+
+    jobs_n: worker threads for the validator processes (default: usable CPU count).
+    progress(done, total): called in the calling thread each time a job's checks have all
+    finished (done jobs out of len(jobs)).
+    options: validator options, passed to each target (e.g. {"godot_engine": "off"}).
+    Raises ValidatorUnavailable (before running anything) if a needed validator is missing,
+    ValueError for a malformed job (an unknown target, missing stage files).
+    """
+    from swaygen.targets import REGISTRY
+    from swaygen.validate.runner import run_jobs
+
+    return run_jobs(REGISTRY, jobs, jobs_n, progress, options)
+
+
+def check_toolchain(options: Mapping[str, str] | None = None) -> dict[str, str]:
+    """Find and start every validator of every registered target; name -> description.
+    Raises ValidatorUnavailable."""
+    from swaygen.targets import REGISTRY
+    from swaygen.validate.runner import prepare_all
+
+    return prepare_all(REGISTRY, options)
 
 
 def check_project_files(out_dir: Path, show: Show, cache: BuildCache | None = None) -> int:
@@ -82,9 +117,7 @@ def run_validation(
             show(Diagnostic(notice, severity="note"))
     keys = {}
     if cache is not None:
-        from swaygen.validate.runner import validators_for
-
-        checks = {t: [v.identity() for v in validators_for(t, options)] for t in used}
+        checks = {t: [v.identity() for v in REGISTRY[t].validators(options)] for t in used}
         keys = {
             id(s): cache.job_key(s.target, s.entries, s.files, checks[s.target])
             for s in specs
@@ -98,7 +131,7 @@ def run_validation(
     t0 = time.perf_counter()
     results = []
     if pending:
-        from swaygen.validate import ValidationJob, ValidatorUnavailable, validate_jobs
+        from swaygen.validate import ValidationJob, ValidatorUnavailable
 
         vjobs = [ValidationJob(s.target, s.files, s.entries, s.label, s.part) for s in pending]
         try:
@@ -195,13 +228,13 @@ def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:
     passed when every shard with a part of it passed it under the same key."""
     from swaygen.project.cache import BuildCache
     from swaygen.project.shard import job_id, record_validation
-    from swaygen.validate.runner import validators_for
+    from swaygen.targets import REGISTRY
 
     found = {}
     for spec, r in zip(specs, results, strict=True):
         if spec.part is None:
             continue
-        checks = [v.identity() for v in validators_for(spec.target, options)]
+        checks = [v.identity() for v in REGISTRY[spec.target].validators(options)]
         key = BuildCache.job_key(spec.target, spec.entries, spec.files, checks)
         found[job_id(spec.target, spec.files.values())] = {"key": key, "ok": r.ok}
     record_validation(shard.out_dir, options, found)

@@ -1,7 +1,8 @@
 """Validation of generated shaders with real compilers; never a silent pass.
 
 Each target names its validators (plugins, `plugin.py`); the runner (`runner.py`) runs every
-job through its target's validators in parallel:
+job through its target's validators in parallel (`swaygen.validate_jobs` runs it with the
+registry's targets: this package knows no target):
 
 - glsl100 / glsl300es: glslang, each file on its own (from its library in the worker processes;
   one glslangValidator batch where the CLIs are used), and Mesa's GLSL compiler and linker
@@ -35,18 +36,14 @@ __all__ = [
     "JobResult",
     "ValidationJob",
     "ValidatorUnavailable",
-    "check_toolchain",
-    "validate_jobs",
 ]
 
 
 def __getattr__(name: str):
-    if name in ("check_toolchain", "validate_jobs"):
-        from . import runner
-
-        return getattr(runner, name)
     if name in ("glslang", "mesa", "naga", "spirv", "tools", "runner", "plugin"):
         import importlib
 
         return importlib.import_module(f"{__name__}.{name}")
+    if name in ("check_toolchain", "validate_jobs"):  # they need the targets, which need us
+        raise AttributeError(f"swaygen.validate.{name} is now swaygen.{name}")
     raise AttributeError(f"module 'swaygen.validate' has no attribute {name!r}")

@@ -1,7 +1,7 @@
-"""validate_jobs: every job through its target's validator plugins, in parallel.
+"""run_jobs: every job through its target's validator plugins, in parallel.
 
-The runner knows no validator and no target: each job's target (from the registry) names its
-validators; each validator plans its share of the jobs onto the run (the thread pool for
+The runner knows no validator and no target: the caller passes the targets (the registry, for
+`swaygen.validate_jobs`), and each job's target names its validators; each validator plans its share of the jobs onto the run (the thread pool for
 processes, or its own thread), and every piece of work yields (job, check)
 pairs. Checks appear in each JobResult in a fixed order (validators in order of first use, then
 submission order), whatever order they finish in.
@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
+from typing import Protocol
 
 from swaygen.stopping import held
 
@@ -27,13 +28,38 @@ Progress = Callable[[int, int], None]
 DEFAULT_OPTIONS: dict[str, str] = {}
 
 
-def validate_jobs(
+class ValidatedTarget(Protocol):
+    """What the runner needs of a target (`swaygen.back.target.Target` is one)."""
+
+    name: str
+
+    def validators(self, options: dict[str, str]) -> list[Validator]: ...
+
+    def job_problem(self, files: Mapping[str, str], entries: Mapping[str, str]) -> str | None: ...
+
+
+class Targets(Protocol):
+    """The targets jobs name, by name (`swaygen.targets.REGISTRY` is one)."""
+
+    def __contains__(self, name: object) -> bool: ...
+
+    def __getitem__(self, name: str) -> ValidatedTarget: ...
+
+    def __iter__(self) -> Iterator[ValidatedTarget]: ...
+
+    def names(self) -> tuple[str, ...]: ...
+
+
+def run_jobs(
+    targets: Targets,
     jobs: Sequence[ValidationJob],
     jobs_n: int | None = None,
     progress: Progress | None = None,
     options: Mapping[str, str] | None = None,
 ) -> list[JobResult]:
     """Validate every job with the real compilers; results are in the order of `jobs`.
+
+    targets: each job's target by name (it names the job's validators).
 
     jobs_n: worker threads for the validator processes (default: usable CPU count).
     progress(done, total): called in the calling thread each time a job's checks have all
@@ -44,11 +70,11 @@ def validate_jobs(
     """
     jobs = list(jobs)
     for job in jobs:
-        _check_job(job)
+        _check_job(targets, job)
     if not jobs:
         return []
     opts = dict(options or {})
-    plans = _assign(jobs, opts)
+    plans = _assign(targets, jobs, opts)
     for validator in plans:
         validator.start()  # most fail fast, before any work starts (naga: from its work)
     workers = max(1, jobs_n or _cpu_count())
@@ -71,20 +97,14 @@ def validate_jobs(
             raise
 
 
-def validators_for(target: str, options: Mapping[str, str] | None = None) -> list[Validator]:
-    from swaygen.targets import REGISTRY
-
-    return REGISTRY[target].validators(dict(options or {}))
-
-
-def check_toolchain(options: Mapping[str, str] | None = None) -> dict[str, str]:
+def prepare_all(
+    targets: Iterable[ValidatedTarget], options: Mapping[str, str] | None = None
+) -> dict[str, str]:
     """Find and start every validator of every target; name -> description.
     Raises ValidatorUnavailable."""
-    from swaygen.targets import REGISTRY
-
     found: dict[str, str] = {}
     seen: set[int] = set()
-    for target in REGISTRY:
+    for target in targets:
         for v in target.validators(dict(options or {})):
             if id(v) not in seen:
                 seen.add(id(v))
@@ -95,25 +115,25 @@ def check_toolchain(options: Mapping[str, str] | None = None) -> dict[str, str]:
 # --- planning -------------------------------------------------------------------------------
 
 
-def _check_job(job: ValidationJob) -> None:
-    from swaygen.targets import REGISTRY
-
+def _check_job(targets: Targets, job: ValidationJob) -> None:
     name = job.label or str(job.files)
-    if job.target not in REGISTRY:
-        known = ", ".join(REGISTRY.names())
+    if job.target not in targets:
+        known = ", ".join(targets.names())
         raise ValueError(f"{name}: unknown target {job.target!r} (one of {known})")
-    problem = REGISTRY[job.target].job_problem(job.files, job.entries)
+    problem = targets[job.target].job_problem(job.files, job.entries)
     if problem:
         raise ValueError(f"{name}: {problem}")
 
 
-def _assign(jobs: list[ValidationJob], options: dict[str, str]) -> dict[Validator, list[int]]:
+def _assign(
+    targets: Targets, jobs: list[ValidationJob], options: dict[str, str]
+) -> dict[Validator, list[int]]:
     """Each validator -> the jobs it checks, in order of first use."""
     plans: dict[Validator, list[int]] = {}
     per_target: dict[str, list[Validator]] = {}
     for index, job in enumerate(jobs):
         if job.target not in per_target:
-            per_target[job.target] = validators_for(job.target, options)
+            per_target[job.target] = targets[job.target].validators(options)
         for v in per_target[job.target]:
             plans.setdefault(v, []).append(index)
     return plans

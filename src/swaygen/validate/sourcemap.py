@@ -10,11 +10,13 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from swaygen.back.printer import ORIGIN_MARK
 from swaygen.diagnostics import Diagnostic, FileLine, Span
 from swaygen.validate.model import Finding
 
-# The marker the printers write (a path may contain spaces, so `.+`).
+# What the printers write before a statement's source location (back/printer.py's `origin`);
+# defined here, with its reader, so the validators need nothing of the back end.
+ORIGIN_MARK = "// from "
+# (a path may contain spaces, so `.+`)
 _ORIGIN = re.compile(re.escape(ORIGIN_MARK) + r"(.+):(\d+):(\d+)\s*$")
 
 
