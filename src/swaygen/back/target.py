@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 if TYPE_CHECKING:
     from swaygen.back.interface import VariantInterface
+    from swaygen.back.package import EnginePackage
     from swaygen.back.printer import Dialect
     from swaygen.ir.effect import EffectIR, Uniform, Variant
     from swaygen.validate.plugin import ProjectValidator, Validator
@@ -326,6 +327,12 @@ class Target:
         """The checks of this target's project files (swaygen.validate.plugin)."""
         return []
 
+    # ---- the engine package (`swaygen package`) ----
+    def package(self) -> EnginePackage | None:
+        """The engine package this target's files go into (shared by the targets of one
+        engine: the same object), or None."""
+        return None
+
     def describe_files(self) -> str:
         stem = "<effect>" if self.scope == "effect" else "<variant>"
         return ", ".join(f"{stem}{o.suffix}" for o in self.outputs)
@@ -353,3 +360,14 @@ class Registry:
 
     def names(self) -> tuple[str, ...]:
         return tuple(self.targets)
+
+    def packages(self) -> dict[str, EnginePackage]:
+        """The engine packages of the targets, by engine name, in registration order."""
+        found: dict[str, EnginePackage] = {}
+        for target in self:
+            package = target.package()
+            if package is None:
+                continue
+            if found.setdefault(package.name, package) is not package:
+                raise ValueError(f"two engine packages are named {package.name!r}")
+        return found

@@ -1,5 +1,5 @@
-"""Command line: swaygen build | merge | validate | verify | preview | serve | targets | explain
-| cmake-dir.
+"""Command line: swaygen build | merge | package | validate | verify | preview | serve | targets
+| explain | cmake-dir.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it), 130 / 143 stopped by Ctrl-C / SIGTERM,
@@ -23,6 +23,7 @@ from swaygen.cli import (
     cmake_dir,
     explain,
     merge,
+    package,
     preview,
     serve,
     targets,
@@ -134,6 +135,7 @@ def main() -> None:
 for _command in (
     build.build,
     merge.merge,
+    package.package,
     validate.validate,
     cmake_dir.cmake_dir,
     verify.verify,

@@ -1,0 +1,141 @@
+"""`swaygen package`: write each engine's package (swaygen.back.package) from a build's output.
+
+A package folder is swaygen's only where it says so: `.swaygen-package.json` in it names the
+package and every file swaygen wrote there. A run replaces those files, removes the ones the
+new set lacks (and folders they leave empty), and leaves everything else: what the engine adds
+beside them (Unity's .meta files for files it has none of, Godot's .import and .uid files) and
+a user's own files. Every file is made before the first is written, each is written through a
+temp file and a rename, and a stop signal (Ctrl-C, SIGTERM) waits until the set is complete:
+an error or a stop leaves the old package or the new one, never a mix. A folder that exists,
+is not empty and has no record is not swaygen's: it is refused, not overwritten.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path, PurePosixPath
+
+from swaygen.back.package import BuiltEffect, EnginePackage
+from swaygen.console import shown_path
+from swaygen.diagnostics import Diagnostic, SwayError
+from swaygen.project.fileio import write_if_changed
+from swaygen.project.manifests import load_manifests
+from swaygen.stopping import held
+from swaygen.version import __version__
+
+RECORD = ".swaygen-package.json"
+
+
+@dataclass
+class PackageChange:
+    folder: Path
+    effects: list[str] = field(default_factory=list)
+    written: list[Path] = field(default_factory=list)
+    unchanged: list[Path] = field(default_factory=list)
+    removed: list[Path] = field(default_factory=list)
+
+
+def built_effects(out_dir: Path) -> list[BuiltEffect]:
+    """Every effect a build left under out_dir (its manifests), sorted by folder."""
+    if not out_dir.is_dir():
+        raise SwayError(
+            [Diagnostic(f"no build output in {shown_path(out_dir)}: run `swaygen build` first")]
+        )
+    return [BuiltEffect(path.parent, data) for path, data in load_manifests(out_dir)]
+
+
+def package_files(package: EnginePackage, effects: list[BuiltEffect]) -> dict[str, bytes]:
+    """The package's files for the effects that have files of its targets (checked paths)."""
+    mine = [e for e in effects if any(e.has(t) for t in package.targets)]
+    if not mine:
+        wanted = ", ".join(package.targets)
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"no effect in the build has files of {wanted}: build with those targets "
+                    f"(`swaygen build -t {package.targets[0]}`) before `swaygen package "
+                    f"{package.name}`"
+                )
+            ]
+        )
+    try:
+        files = package.files(mine)
+    except (KeyError, ValueError) as exc:
+        raise SwayError([Diagnostic(f"cannot make the {package.name} package: {exc}")]) from None
+    for name in files:
+        path = PurePosixPath(name)
+        if path.is_absolute() or ".." in path.parts or name in ("", RECORD) or "\\" in name:
+            raise ValueError(f"{package.name} package: bad file name {name!r}")  # a bug
+    return files
+
+
+def write_package(
+    package: EnginePackage, effects: list[BuiltEffect], dest: Path, check: bool = False
+) -> PackageChange:
+    """Write (or with `check`, only plan) `package` for `effects` under dest/package.folder."""
+    folder = dest / package.folder
+    files = package_files(package, effects)
+    owned = _owned(folder, package)
+    change = PackageChange(folder, [e.name for e in effects if any(map(e.has, package.targets))])
+    for name in sorted(files):
+        path = folder / name
+        same = path.is_file() and path.read_bytes() == files[name]
+        (change.unchanged if same else change.written).append(path)
+    change.removed = [folder / n for n in sorted(owned - set(files)) if (folder / n).exists()]
+    record = _record(package, files)
+    if check or (not change.written and not change.removed and _current(folder, record)):
+        return change
+    with held():  # a stop signal lands after the whole set (and its record) is written
+        for path in change.written:
+            write_if_changed(path, files[path.relative_to(folder).as_posix()])
+        for path in change.removed:
+            path.unlink(missing_ok=True)
+            _remove_empty_parents(path.parent, folder)
+        write_if_changed(folder / RECORD, record)
+    return change
+
+
+def _record(package: EnginePackage, files: dict[str, bytes]) -> bytes:
+    data = {"package": package.name, "generator": f"swaygen {__version__}", "files": sorted(files)}
+    return (json.dumps(data, indent=1) + "\n").encode()
+
+
+def _current(folder: Path, record: bytes) -> bool:
+    path = folder / RECORD
+    return path.is_file() and path.read_bytes() == record
+
+
+def _owned(folder: Path, package: EnginePackage) -> set[str]:
+    """The files an earlier run wrote in folder (its record); refuses a folder not swaygen's."""
+    record = folder / RECORD
+    if not record.exists():
+        if folder.is_dir() and any(folder.iterdir()):
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"{shown_path(folder)} is not empty and was not written by "
+                        f"`swaygen package` (no {RECORD} in it): move it away, or write the "
+                        "package elsewhere (-o)"
+                    )
+                ]
+            )
+        return set()
+    try:
+        data = json.loads(record.read_text("utf-8"))
+        files = data["files"]
+        if data.get("package") != package.name or not all(isinstance(f, str) for f in files):
+            raise ValueError(f"it is not the {package.name} package's record")
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise SwayError([Diagnostic(f"cannot use {shown_path(record)}: {exc}")]) from None
+    for name in files:
+        path = PurePosixPath(name)
+        if path.is_absolute() or ".." in path.parts:
+            raise SwayError([Diagnostic(f"{shown_path(record)} names {name!r}: not in it")])
+    return set(files)
+
+
+def _remove_empty_parents(folder: Path, top: Path) -> None:
+    while folder != top and folder.is_dir() and not any(folder.iterdir()):
+        folder.rmdir()
+        folder = folder.parent
