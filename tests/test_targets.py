@@ -355,6 +355,14 @@ def test_a_third_party_target_registers_by_entry_point(tmp_path):
         )
     manifest = (tmp_path / "out" / "wind" / "manifest.json").read_text()
     assert '"demo"' in manifest
+    # Editing the plugin's template rebuilds what it made (the cache fingerprints its code
+    # and templates as it does swaygen's own); the built-in target's files stay as they were.
+    vertex = site / "sway_demo_plugin" / "templates" / "vertex.glsl.j2"
+    vertex.write_text(vertex.read_text() + "// edited by the plugin's author\n")
+    again = swaygen("build", "-t", "demo", "-t", "glsl300es", "-o", "out", str(source))
+    assert again.returncode == 0, again.stdout + again.stderr
+    ours = (tmp_path / "out" / "wind" / "wind_blend.demo.vert").read_text()
+    assert ours.endswith("// edited by the plugin's author\n")
 
 
 def test_no_entry_point_group_no_metadata_import(monkeypatch):

@@ -43,7 +43,19 @@ def _load() -> Registry:
             registry.add(target)
     for target in _plugin_targets():
         registry.add(target)
+        _fingerprint_plugin(target)
     return registry
+
+
+def _fingerprint_plugin(target) -> None:
+    """A plugin's code and templates decide what it writes: the build cache must see them."""
+    from pathlib import Path
+
+    from swaygen.hashes import add_plugin_code
+
+    module = sys.modules[type(target).__module__]
+    if getattr(module, "__file__", None):
+        add_plugin_code(Path(module.__file__), target.template_dir)
 
 
 def _plugin_targets() -> list:
