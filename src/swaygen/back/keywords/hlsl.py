@@ -13,6 +13,9 @@ from swaygen.back.keywords import Family, words
 
 # Microsoft's "Keywords" page (learn.microsoft.com/windows/win32/direct3dhlsl/
 # dx-graphics-hlsl-appendix-keywords); types of the numeric and resource families are patterns.
+# The last line is not on that page: `globallycoherent` (a storage class of "Variable Syntax"),
+# the sampler types sampler1D ... samplerCUBE ("Sampler Type") and Shader Model 5.1's
+# `ConstantBuffer`.
 KEYWORDS = words(
     """AppendStructuredBuffer asm asm_fragment BlendState bool break Buffer ByteAddressBuffer case
     cbuffer centroid class column_major compile compile_fragment CompileShader const continue

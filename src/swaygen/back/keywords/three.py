@@ -29,12 +29,12 @@ CHUNKS = words(
     pow2 pow3 pow4 max3 average rand precisionSafeLength IncidentLight ReflectedLight
     transformDirection inverseTransformDirection transformNormalByInverseViewMatrix
     transformDirectionByInverseViewMatrix isPerspectiveMatrix equirectUv BRDF_Lambert
-    F_Schlick whiteComplement saturate luminance mat3Transpose
+    F_Schlick whiteComplement saturate luminance
     bindMatrix bindMatrixInverse boneTexture getBoneMatrix morphTargetBaseInfluence
     morphTargetInfluences morphTargetsTexture morphTargetsTextureSize getMorph batchingTexture
     getBatchingMatrix getIndirectIndex batchingIdTexture batchingColorTexture getBatchingColor
     logDepthBufFC uvTransform displacementMap displacementScale displacementBias
-    refractionRatio size scale pointSize directionalShadowMatrix spotLightMatrix
+    refractionRatio size scale directionalShadowMatrix spotLightMatrix
     pointShadowMatrix directionalLightShadows spotLightShadows pointLightShadows
     DirectionalLightShadow SpotLightShadow PointLightShadow clippingPlanes
     referencePosition nearDistance farDistance shadowWorldNormal shadowWorldPosition"""

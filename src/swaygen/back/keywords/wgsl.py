@@ -12,12 +12,15 @@ import re
 
 from swaygen.back.keywords import Family, words
 
-# WGSL, section "Keyword Summary" (16.1 in the 2024 Candidate Recommendation).
+# WGSL (gpuweb/gpuweb wgsl/index.bs), section "Keyword Summary" (#keyword-summary): 16.1 in the
+# editor's draft of 2026-08 (da251f9), 15.1 in the 2024 drafts the Candidate Recommendation
+# came from (before 10 "Assertions" was added).
 KEYWORDS = words(
     """alias break case const const_assert continue continuing default diagnostic discard else
     enable false fn for if let loop override requires return struct switch true var while"""
 )
-# Section "Reserved Words" (16.2).
+# Section "Reserved Words" (#reserved-words, wgsl.reserved.bs.include): 16.2 in the draft, 15.2
+# in 2024. `noncoherent` and `non_coherent` were reserved in September 2024.
 RESERVED = words(
     """NULL Self abstract active alignas alignof as asm asm_fragment async attribute auto await
     become cast catch class co_await co_return co_yield coherent column_major common compile
@@ -26,24 +29,29 @@ RESERVED = words(
     fallthrough filter final finally friend from fxgroup get goto groupshared highp impl
     implements import inline instanceof interface layout lowp macro macro_rules match mediump
     meta mod module move mut mutable namespace new nil noexcept noinline nointerpolation
-    noperspective null nullptr of operator package packoffset partition pass patch
+    non_coherent noncoherent noperspective null nullptr of operator package packoffset partition
+    pass patch
     pixelfragment precise precision premerge priv protected pub public readonly ref regardless
     register reinterpret_cast require resource restrict self set shared sizeof smooth snorm
     static static_assert static_cast std subroutine super target template this thread_local
     throw trait try type typedef typeid typename typeof union unless unorm unsafe unsized use
     using varying virtual volatile wgsl where with writeonly yield"""
 )
-# Section "Predeclared Types and Type-Generators" (the vector, matrix and texture families
-# are the patterns below).
+# Section "Predeclared Types and Type-Generators Summary" (6.10 in the draft, 6.9 in 2024; the
+# vector, matrix and texture families are the patterns below).
 TYPES = words("bool f16 f32 i32 u32 array atomic ptr sampler sampler_comparison")
-# Section "Predeclared Enumerants": access modes, address spaces, texel formats, interpolation.
+# Section "Predeclared enumerants" (6.4.1 in the draft, 6.3.1 in 2024): access modes, address
+# spaces, texel formats (not the texture_formats_tier1 extension's); and the interpolation type
+# and sampling names, which 3.8.6 / 3.8.7 "Context-Dependent Names" list.
 ENUMERANTS = words(
     """read write read_write function private workgroup uniform storage handle perspective
     linear flat center centroid sample first either rgba8unorm rgba8snorm rgba8uint rgba8sint
     rgba16uint rgba16sint rgba16float r32uint r32sint r32float rg32uint rg32sint rg32float
     rgba32uint rgba32sint rgba32float bgra8unorm"""
 )
-# Chapter "Built-in Functions".
+# Chapter "Built-in Functions" (17 in the draft, 16 in 2024), less the subgroup and quad
+# functions (the `subgroups` extension) and the buffer-view ones (the `buffer_view` language
+# extension, 2026): none can collide with a member.
 FUNCTIONS = words(
     """bitcast all any select arrayLength abs acos acosh asin asinh atan atanh atan2 ceil clamp
     cos cosh countLeadingZeros countOneBits countTrailingZeros cross degrees determinant
