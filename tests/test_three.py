@@ -349,3 +349,119 @@ def test_a_lit_scene_moves_over_time_and_its_shadow_follows(page, spec, options)
     assert len({small, large, used}) == 3
     (axis, sizes), *_ = result["axes"].items()
     assert result["largest"] == {axis: sizes[-1]}
+
+
+# ---- the painted data never tints; every kind of mesh moves the same way ------------------
+
+# The thesis wind with its data in uv instead of the vertex colour: the painted plane of
+# tintFrames (tests/three/page.js) has color.r = uv.y and color.g = uv.x, so both effects
+# displace every vertex by the same amount.
+WIND_UV = (
+    (ROOT / "spec/thesis/wind.sway")
+    .read_text()
+    .replace("effect wind {", "effect wind_uv {")
+    .replace("layout thesis", "channel loose = uv.y\n  channel flutter_mask = uv.x")
+)
+# Every vertex moves by wind.xyz times how far up the blade it is (loose = color.r = uv.y):
+# the same world-space offset whatever matrices place the mesh; finite-difference normals, so
+# the lit materials' normal path is compiled for every kind of mesh too.
+PUSH = """import std
+effect push {
+  channel loose = color.r
+  input wind: vec4 @wind
+  displace = wind.xyz * loose
+  normals finite_difference
+}
+"""
+
+
+def _serve(out: Path, name: str, text: str) -> dict:
+    (ce,) = compile_file(out / f"{name}.sway", targets=["three"], text=text)
+    ((fname, module),) = ce.variants[0].files["three"].values()
+    (out / ce.name).mkdir(exist_ok=True)
+    (out / ce.name / fname).write_text(module, encoding="utf-8")  # served from `out`
+    return ce.manifest()
+
+
+@pytest.mark.parametrize("components", [4, 3])
+def test_painted_data_never_tints_the_material(page, out, components):
+    """The same frame through the thesis wind (data in the vertex colour) and through the same
+    effect reading its data from uv: 0 pixels differ, with the wind off (no displacement:
+    both are also the unpatched material's frame) and on. Before, swayMaterial turned
+    vertexColors on and every covered pixel differed (13,649 of 13,649 at 160 x 160). An
+    effect that binds no channel to the colour keeps the material's vertexColors."""
+    channels = _serve(out, "wind_uv", WIND_UV)["channels"]
+    assert {c["attribute"] for c in channels} == {"uv0"}
+    (ce,) = compile_file(ROOT / "spec/thesis/wind.sway", targets=["three"])
+    assert {c["attribute"] for c in ce.manifest()["channels"]} == {"color"}
+    materials = ["MeshStandardMaterial", "MeshLambertMaterial"]
+    winds = [[0, 0, 0, 0], [0.8, 0, 0.4, 1.5]]
+    got = page.evaluate(
+        f"tintFrames('/wind/wind.three.js', '/wind_uv/wind_uv.three.js', "
+        f"{json.dumps(materials)}, {json.dumps(winds)}, {components})",
+        timeout_s=120,
+    )
+    assert not got["errors"], got["errors"]
+    for name, row in got["materials"].items():
+        print(name, components, row)
+        assert row["covered"] > 10_000 and row["tintedVsPlain"] > 0.9 * row["covered"], name
+        still, moving = row["winds"]
+        assert still["colorVsPlain"] == 0 and still["uvVsPlain"] == 0, name
+        assert moving["moved"] > 1000, "the wind moves the plane"
+        assert still["colorVsUv"] == 0 and moving["colorVsUv"] == 0, name
+        # the uv-bound effect leaves vertexColors as the material has it: the tint is the user's
+        assert still["uvTintedVsPlainTinted"] == 0 and still["uvTintedVsUv"] > 0, name
+
+
+KINDS = ["Mesh", "InstancedMesh", "BatchedMesh", "SkinnedMesh", "MorphTarget"]
+KIND_MATERIALS = [
+    "MeshStandardMaterial",
+    "MeshPhysicalMaterial",
+    "MeshLambertMaterial",
+    "MeshBasicMaterial",
+    "MeshDepthMaterial",
+]
+
+
+def test_every_kind_of_mesh_moves_the_same_way(page, out):
+    """One geometry as a Mesh, an InstancedMesh, a BatchedMesh, a SkinnedMesh and a Mesh with a
+    morph target, placed by the same world transform (object matrix O times the instance's,
+    batch's, bone's or morph's I; O * I as the Mesh's matrix), under the wind (0.6, 0.6, 0):
+    each one's centroid shift on screen (160 x 160, 32 px a unit) is the Mesh's.
+
+    Tolerance, derived: replacing k of a coverage's N pixels moves its centroid by at most
+    k * D / N (D: the frame's diagonal, 226 px), so two kinds whose coverages differ in k_rest
+    and k_moved pixels have shifts within (k_rest / N_rest + k_moved / N_moved) * D. The
+    vertices of two kinds differ only by float32 rounding of different matrix products
+    (|p| < 4 units, a few ulps: < 1e-4 px), so a pixel can flip only where an edge passes
+    within 1e-4 px of its centre: k <= 1 (the boundaries hold ~600 pixels). Measured: k = 0
+    everywhere (the frames are the same pixels), so the tolerance is 0 px. Before the fix the
+    BatchedMesh and the SkinnedMesh moved (-3.5, 18.5) px against the Mesh's (10.0, 9.5)
+    and the morph target not at all, in every material."""
+    _serve(out, "push", PUSH)
+    wind = [0.6, 0.6, 0, 0]
+    got = page.evaluate(
+        f"meshKinds('/push/push.three.js', {json.dumps(KIND_MATERIALS)}, {json.dumps(wind)}, "
+        f"{json.dumps(KINDS)})",
+        timeout_s=180,
+    )
+    assert not got["errors"], got["errors"]
+    diagonal = float(np.hypot(160, 160))
+    # The continuous shape's centroid moves by wind * mean(loose) = wind / 2 units.
+    expected = 0.5 * wind[0] * got["pxPerUnit"]
+    for material, kinds in got["kinds"].items():
+        mesh = kinds["Mesh"]
+        assert abs(mesh["dx"] - expected) < 1 and abs(mesh["dy"] - expected) < 1, mesh
+        for kind, r in kinds.items():
+            k_rest, k_moved = r["differ"]["still"], r["differ"]["moved"]
+            print(
+                f"{material} {kind}: shift ({r['dx']:.3f}, {r['dy']:.3f}) px, "
+                f"differing pixels {k_rest} at rest, {k_moved} moved"
+            )
+            assert k_rest <= 1 and k_moved <= 1, (material, kind, r["differ"])
+            tol = (k_rest / r["still"]["n"] + k_moved / r["moved"]["n"]) * diagonal
+            assert abs(r["dx"] - mesh["dx"]) <= tol and abs(r["dy"] - mesh["dy"]) <= tol, (
+                material,
+                kind,
+                r,
+            )

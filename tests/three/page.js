@@ -199,3 +199,228 @@ window.litScene = async (modulePath, options, times) => {
     errors,
   };
 };
+
+// ---- data channels never tint; every kind of mesh moves the same way ----------------------
+
+// A seeded generator, so every run paints the same colours.
+function lcg(seed) {
+  let s = seed >>> 0;
+  return () => ((s = (Math.imul(s, 1664525) + 1013904223) >>> 0) / 4294967296);
+}
+
+// RGBA8 pixels of one frame in a W x W target cleared to transparent black.
+function frame(scene, camera, rt) {
+  renderer.setClearColor(0x000000, 0);
+  renderer.setRenderTarget(rt);
+  renderer.clear();
+  renderer.render(scene, camera);
+  renderer.setRenderTarget(null);
+  const px = new Uint8Array(rt.width * rt.height * 4);
+  renderer.readRenderTargetPixels(rt, 0, 0, rt.width, rt.height, px);
+  return px;
+}
+
+const MATERIALS = {
+  MeshStandardMaterial: (o) => new THREE.MeshStandardMaterial({ color: 0x88cc66, roughness: 0.6, ...o }),
+  MeshPhysicalMaterial: (o) => new THREE.MeshPhysicalMaterial({ color: 0x88cc66, roughness: 0.6, clearcoat: 0.3, ...o }),
+  MeshLambertMaterial: (o) => new THREE.MeshLambertMaterial({ color: 0x88cc66, ...o }),
+  MeshPhongMaterial: (o) => new THREE.MeshPhongMaterial({ color: 0x88cc66, ...o }),
+  MeshBasicMaterial: (o) => new THREE.MeshBasicMaterial({ color: 0x88cc66, ...o }),
+  MeshDepthMaterial: (o) => new THREE.MeshDepthMaterial({ ...o }),
+};
+
+function litScene(object) {
+  const scene = new THREE.Scene();
+  const light = new THREE.DirectionalLight(0xffffff, 2.0);
+  light.position.set(1, 2, 3);
+  scene.add(object, light, new THREE.AmbientLight(0xffffff, 0.6));
+  return scene;
+}
+
+// A plane whose vertex colours carry data: r = uv.y, g = uv.x (what the uv-bound effect reads
+// from its uv), b and a random (data no effect here reads, which a tint would show).
+function paintedPlane(components) {
+  const g = new THREE.PlaneGeometry(2, 2, 16, 16);
+  const uv = g.attributes.uv;
+  const rand = lcg(7);
+  const colors = [];
+  for (let i = 0; i < uv.count; i++) {
+    colors.push(uv.getY(i), uv.getX(i), rand());
+    if (components === 4) colors.push(rand());
+  }
+  g.setAttribute("color", new THREE.Float32BufferAttribute(colors, components));
+  return g;
+}
+
+// The same frame through an effect that reads its data from the vertex colour (`colorPath`),
+// one that reads the same data from uv (`uvPath`) and the unpatched material: pixels that
+// differ, for each material, with the wind off (no displacement) and on.
+window.tintFrames = async (colorPath, uvPath, materials, winds, components) => {
+  const viaColor = await import(colorPath);
+  const viaUv = await import(uvPath);
+  const rt = new THREE.WebGLRenderTarget(160, 160);
+  const camera = new THREE.PerspectiveCamera(45, 1, 0.1, 20);
+  camera.position.set(0.4, 0.6, 3.2);
+  camera.lookAt(0, 0, 0);
+  const out = {};
+  for (const name of materials) {
+    const geometry = paintedPlane(components);
+    const shot = (material, patch, wind) => {
+      const mesh = new THREE.Mesh(geometry, material);
+      if (patch) {
+        const sway = patch.swayMaterial(material);
+        sway.apply(mesh);
+        const driver = patch.createSwayDriver([sway]);
+        driver.setWind(wind);
+        driver.update(1.3);
+      }
+      return frame(litScene(mesh), camera, rt);
+    };
+    const plain = shot(MATERIALS[name](), null);
+    const plainTinted = shot(MATERIALS[name]({ vertexColors: true }), null);
+    const covered = plain.filter((_, i) => i % 4 === 3 && plain[i] > 0).length;
+    const row = { covered, tintedVsPlain: differing(plain, plainTinted), winds: [] };
+    let still = null;
+    for (const wind of winds) {
+      const color = shot(MATERIALS[name](), viaColor, wind);
+      const uvOnly = shot(MATERIALS[name](), viaUv, wind);
+      const uvTinted = shot(MATERIALS[name]({ vertexColors: true }), viaUv, wind);
+      still = still ?? color;
+      row.winds.push({
+        wind,
+        colorVsPlain: differing(color, plain),
+        colorVsUv: differing(color, uvOnly),
+        uvVsPlain: differing(uvOnly, plain),
+        uvTintedVsPlainTinted: differing(uvTinted, plainTinted),
+        uvTintedVsUv: differing(uvTinted, uvOnly),
+        moved: differing(color, still),
+      });
+    }
+    out[name] = row;
+  }
+  return { materials: out, errors };
+};
+
+// The coverage (alpha > 0) of a frame: pixel count, centroid (x right, y up, in pixels).
+function coverage(px, w) {
+  let n = 0, sx = 0, sy = 0;
+  for (let i = 3, p = 0; i < px.length; i += 4, p++) {
+    if (px[i] > 0) { n++; sx += p % w; sy += Math.floor(p / w); }
+  }
+  return { n, x: sx / n, y: sy / n };
+}
+
+function maskDiffer(a, b) {
+  let k = 0;
+  for (let i = 3; i < a.length; i += 4) if ((a[i] > 0) !== (b[i] > 0)) k++;
+  return k;
+}
+
+// The boundary of a coverage: covered pixels with an uncovered 4-neighbour (or on the edge).
+function boundary(px, w) {
+  const h = px.length / 4 / w;
+  const at = (x, y) => x >= 0 && y >= 0 && x < w && y < h && px[4 * (y * w + x) + 3] > 0;
+  let b = 0;
+  for (let y = 0; y < h; y++) for (let x = 0; x < w; x++) {
+    if (at(x, y) && !(at(x - 1, y) && at(x + 1, y) && at(x, y - 1) && at(x, y + 1))) b++;
+  }
+  return b;
+}
+
+// One geometry as a Mesh, an InstancedMesh, a BatchedMesh, a SkinnedMesh and a Mesh with an
+// (absolute) morph target, all placed at the same world transform O * I: O is the object's
+// matrix, I the instance's, the batch's, the bone's or baked into the morph target (the
+// Mesh gets O * I as its matrix). Each is drawn with the wind off and on; the centroid shift
+// of its coverage is what the wind did on screen.
+window.meshKinds = async (path, materials, wind, kinds) => {
+  const mod = await import(path);
+  const W = 160;
+  const rt = new THREE.WebGLRenderTarget(W, W);
+  const camera = new THREE.OrthographicCamera(-2.5, 2.5, 2.5, -2.5, 0.1, 10);
+  camera.position.set(0, 0, 5);
+  camera.lookAt(0, 0, 0);
+  const O = new THREE.Matrix4().makeRotationZ(Math.PI / 6).setPosition(0.2, -0.3, 0);
+  const I = new THREE.Matrix4().makeRotationZ(Math.PI / 3).multiply(new THREE.Matrix4().makeScale(1.4, 1, 1));
+  const OI = O.clone().multiply(I);
+  const base = new THREE.PlaneGeometry(2, 2, 8, 8);
+  base.translate(0, 1, 0);
+  const uv = base.attributes.uv;
+  const colors = [];
+  for (let i = 0; i < uv.count; i++) colors.push(uv.getY(i), 0, 0, 1);  // loose = how far up
+  base.setAttribute("color", new THREE.Float32BufferAttribute(colors, 4));
+  const build = {
+    Mesh: (m) => { const o = new THREE.Mesh(base, m); o.matrix.copy(OI); return o; },
+    InstancedMesh: (m) => {
+      const o = new THREE.InstancedMesh(base, m, 1);
+      o.setMatrixAt(0, I);
+      o.matrix.copy(O);
+      return o;
+    },
+    BatchedMesh: (m) => {
+      const o = new THREE.BatchedMesh(1, base.attributes.position.count, base.index.count, m);
+      o.setMatrixAt(o.addInstance(o.addGeometry(base)), I);
+      o.matrix.copy(O);
+      return o;
+    },
+    SkinnedMesh: (m) => {
+      const g = base.clone();
+      const n = g.attributes.position.count;
+      g.setAttribute("skinIndex", new THREE.Uint16BufferAttribute(new Uint16Array(4 * n), 4));
+      g.setAttribute("skinWeight", new THREE.Float32BufferAttribute(new Float32Array(4 * n).map((_, i) => (i % 4 === 0 ? 1 : 0)), 4));
+      const o = new THREE.SkinnedMesh(g, m);
+      o.matrix.copy(O);
+      o.matrixAutoUpdate = false;
+      const bone = new THREE.Bone();
+      o.add(bone);
+      o.updateMatrixWorld(true);
+      o.bind(new THREE.Skeleton([bone]));
+      bone.matrixAutoUpdate = false;
+      bone.matrix.copy(I);  // the bone moves the mesh by I after the bind
+      return o;
+    },
+    MorphTarget: (m) => {
+      const g = base.clone();
+      const p = g.attributes.position;
+      const moved = new THREE.Float32BufferAttribute(p.count * 3, 3);
+      const v = new THREE.Vector3();
+      for (let i = 0; i < p.count; i++) moved.setXYZ(i, ...v.fromBufferAttribute(p, i).applyMatrix4(I).toArray());
+      g.morphAttributes.position = [moved];  // absolute (morphTargetsRelative = false)
+      const o = new THREE.Mesh(g, m);
+      o.updateMorphTargets();
+      o.morphTargetInfluences[0] = 1;
+      o.matrix.copy(O);
+      return o;
+    },
+  };
+  const out = {};
+  for (const name of materials) {
+    out[name] = {};
+    for (const kind of kinds) {
+      const sway = mod.swayMaterial(MATERIALS[name]({ side: THREE.DoubleSide }));
+      const object = sway.apply(build[kind](sway.material));
+      object.matrixAutoUpdate = false;
+      object.frustumCulled = false;
+      const scene = litScene(object);
+      scene.updateMatrixWorld(true);
+      const driver = mod.createSwayDriver([sway]);
+      driver.setWind([0, 0, 0, 0]);
+      const still = frame(scene, camera, rt);
+      driver.setWind(wind);
+      const moved = frame(scene, camera, rt);
+      const a = coverage(still, W), b = coverage(moved, W);
+      out[name][kind] = {
+        still: a, moved: b, dx: b.x - a.x, dy: b.y - a.y,
+        boundary: boundary(still, W) + boundary(moved, W),
+        pixels: { still, moved },
+      };
+    }
+    // Pixels whose coverage differs from the Mesh's, at rest and moved.
+    const ref = out[name][kinds[0]].pixels;
+    for (const kind of kinds) {
+      const r = out[name][kind];
+      r.differ = { still: maskDiffer(ref.still, r.pixels.still), moved: maskDiffer(ref.moved, r.pixels.moved) };
+    }
+    for (const kind of kinds) delete out[name][kind].pixels;
+  }
+  return { kinds: out, pxPerUnit: W / 5, errors };
+};

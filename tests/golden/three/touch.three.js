@@ -8,11 +8,12 @@
 //   const driver = createSwayDriver([sway]);
 //   // every frame: driver.update(clock.getElapsedTime());
 //
-// The displacement is GLSL ES 3.00, added after three.js's `#include <begin_vertex>`:
-// `transformed` (object space) goes to world space with modelMatrix (and instanceMatrix when
-// instanced), is displaced, and comes back with inverse() of that matrix, computed in the shader.
-// Uniforms are named as the manifest's `bind.three` says. Vertex colours: the effect reads
-// `color` (so swayMaterial sets vertexColors = true: give the geometry a color attribute, 4 components to use alpha).
+// The displacement is GLSL ES 3.00, added before three.js's `#include <project_vertex>`:
+// `transformed` (object space, after three.js's morph targets and skinning) goes to world space
+// with the matrix <project_vertex> uses (modelMatrix, times instanceMatrix when instanced, times
+// batchingMatrix in a BatchedMesh), is displaced there, and the offset comes back with the
+// inverse of that matrix's 3x3, computed in the shader. Uniforms are named as the manifest's
+// `bind.three` says. Vertex colours: the effect reads its data from `color` (give the geometry a color attribute, 4 components to use alpha); the module declares and reads it itself, so the painted data never tints the material (vertexColors is turned off).
 import { Matrix4, MeshDepthMaterial, MeshDistanceMaterial, Vector2, Vector3, Vector4 } from "three";
 
 export const EFFECT = "touch";
@@ -52,6 +53,9 @@ uniform highp float time;
 uniform highp vec4 wind;
 uniform highp vec4 player_position[1];
 uniform highp vec4 player_movement[1];
+#if !defined( USE_COLOR ) && !defined( USE_COLOR_ALPHA )
+in vec4 color;  // the painted data, for the displacement only: three.js's vertexColors is off
+#endif
 // World-space offset of one vertex (touch_discard_p1).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
@@ -72,6 +76,9 @@ uniform highp float time;
 uniform highp vec4 wind;
 uniform highp vec4 player_position[2];
 uniform highp vec4 player_movement[2];
+#if !defined( USE_COLOR ) && !defined( USE_COLOR_ALPHA )
+in vec4 color;  // the painted data, for the displacement only: three.js's vertexColors is off
+#endif
 // World-space offset of one vertex (touch_discard_p2).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     vec3 sway_sum1 = vec3(0.0);
@@ -99,6 +106,9 @@ uniform highp float time;
 uniform highp vec4 wind;
 uniform highp vec4 player_position[4];
 uniform highp vec4 player_movement[4];
+#if !defined( USE_COLOR ) && !defined( USE_COLOR_ALPHA )
+in vec4 color;  // the painted data, for the displacement only: three.js's vertexColors is off
+#endif
 // World-space offset of one vertex (touch_discard_p4).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     vec3 sway_sum1 = vec3(0.0);
@@ -128,6 +138,9 @@ uniform highp float time;
 uniform highp vec4 wind;
 uniform highp vec4 player_position[8];
 uniform highp vec4 player_movement[8];
+#if !defined( USE_COLOR ) && !defined( USE_COLOR_ALPHA )
+in vec4 color;  // the painted data, for the displacement only: three.js's vertexColors is off
+#endif
 // World-space offset of one vertex (touch_discard_p8).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     vec3 sway_sum1 = vec3(0.0);
@@ -152,31 +165,51 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
   },
 ];
 
-// Added after `#include <begin_vertex>` in main(): `transformed` is displaced in world space.
+// Added before `#include <project_vertex>` in main(), where `transformed` is the object-space
+// position three.js is about to project (morphed, skinned, displacement-mapped): it is displaced
+// in world space, through the same matrices <project_vertex> applies.
 const CALL = `
 // sway-glsl-begin call
+{
 #if defined( USE_COLOR_ALPHA )
 vec4 sway_color = color;
 #elif defined( USE_COLOR )
 vec4 sway_color = vec4( color, 1.0 );
 #else
-vec4 sway_color = vec4( 1.0 );
+vec4 sway_color = color;
 #endif
-#ifdef USE_INSTANCING
-mat4 sway_model = modelMatrix * instanceMatrix;
-#else
+// object -> world as <project_vertex> and <worldpos_vertex> compose it
 mat4 sway_model = modelMatrix;
+#ifdef USE_INSTANCING
+sway_model = sway_model * instanceMatrix;
+#endif
+#ifdef USE_BATCHING
+sway_model = sway_model * batchingMatrix;
+#endif
+// The mesh normal as three.js deforms it (morph normals, skinning), the same in every pass.
+vec3 sway_normal = normal;
+#if defined( USE_MORPHNORMALS ) && defined( USE_MORPHTARGETS )
+sway_normal *= morphTargetBaseInfluence;
+for ( int i = 0; i < MORPHTARGETS_COUNT; i ++ ) {
+    if ( morphTargetInfluences[ i ] != 0.0 ) sway_normal += getMorph( gl_VertexID, i, 1 ).xyz * morphTargetInfluences[ i ];
+}
+#endif
+#ifdef USE_SKINNING
+sway_normal = ( bindMatrixInverse * ( skinWeight.x * boneMatX + skinWeight.y * boneMatY + skinWeight.z * boneMatZ + skinWeight.w * boneMatW ) * bindMatrix * vec4( sway_normal, 0.0 ) ).xyz;
 #endif
 vec3 sway_world_position = ( sway_model * vec4( transformed, 1.0 ) ).xyz;
-vec3 sway_offset = sway_displacement( sway_world_position, transformed, normal, sway_color, uv );
-transformed = ( inverse( sway_model ) * vec4( sway_world_position + sway_offset, 1.0 ) ).xyz;
+vec3 sway_offset = sway_displacement( sway_world_position, transformed, sway_normal, sway_color, uv );
+transformed += inverse( mat3( sway_model ) ) * sway_offset;
+}
 // sway-glsl-end
 `;
 
-// Added after `#include <beginnormal_vertex>` (materials that light: the depth and distance
-// materials have none): nothing, the effect keeps the mesh normal (`normals keep`).
-const NORMAL = `
-`;
+// Markers: a material whose shader has three.js's view-space normal (after
+// <defaultnormal_vertex>) or its normal varyings (after <normal_vertex>, unless flat shaded)
+// defines these where they exist, so the call knows what it may set.
+const VIEW_NORMAL = "\n#define SWAY_VIEW_NORMAL\n";
+const VARYING_NORMAL = "\n#ifndef FLAT_SHADED\n#define SWAY_VARYING_NORMAL\n#endif\n";
+export const NORMALS = "keep";
 
 // What an input is until the driver sets it: players and shots far away, no wind.
 const FAR = [1e6, 1e6, 1e6, 0];
@@ -257,20 +290,25 @@ function patch(material, group, uniforms) {
   material.onBeforeCompile = function (shader, renderer) {
     previous.call(this, shader, renderer);
     Object.assign(shader.uniforms, uniforms);  // the same objects: the driver updates them all
-    if (!shader.vertexShader.includes("#include <common>") || !shader.vertexShader.includes("#include <begin_vertex>")) {
-      throw new Error(`swaygen ${EFFECT}: ${material.type}'s vertex shader has no <common> or <begin_vertex>`);
+    if (!shader.vertexShader.includes("#include <common>") || !shader.vertexShader.includes("#include <project_vertex>")) {
+      throw new Error(`swaygen ${EFFECT}: ${material.type}'s vertex shader has no <common> or <project_vertex>`);
     }
     shader.vertexShader = shader.vertexShader
       .replace("#include <common>", "#include <common>\n" + group.glsl)
-      .replace("#include <beginnormal_vertex>", "#include <beginnormal_vertex>\n" + NORMAL)
-      .replace("#include <begin_vertex>", "#include <begin_vertex>\n" + CALL);
+      .replace("#include <defaultnormal_vertex>", "#include <defaultnormal_vertex>" + VIEW_NORMAL)
+      .replace("#include <normal_vertex>", "#include <normal_vertex>" + VARYING_NORMAL)
+      .replace("#include <project_vertex>", CALL + "\n#include <project_vertex>");
   };
   const previousKey = material.customProgramCacheKey;
   const key = `swaygen:${EFFECT}:${JSON.stringify(group.sizes)}`;
   material.customProgramCacheKey = function () {
     return previousKey.call(this) + "|" + key;
   };
-  if (READS_COLOR) material.vertexColors = true;
+  // The painted data is the displacement's, read by the chunk's own `color`: never a tint.
+  if (READS_COLOR && material.vertexColors) {
+    console.warn(`swaygen ${EFFECT}: the vertex colour holds this effect's data; ${material.type}.vertexColors is turned off (it would tint)`);
+  }
+  if (READS_COLOR) material.vertexColors = false;
   material.userData.sway = { effect: EFFECT, sizes: group.sizes, uniforms };
   material.needsUpdate = true;
   return material;

@@ -1,21 +1,25 @@
 """three.js: one ES module per effect (`<effect>.three.js`) that patches any built-in material.
 
 `swayMaterial(material, options)` hooks the material's `onBeforeCompile`: it declares the
-effect's uniforms, adds the displacement (GLSL ES 3.00, the `glsl` dialect) after three.js's
-`#include <begin_vertex>`, and returns the material with a MeshDepthMaterial and a
+effect's uniforms, adds the displacement (GLSL ES 3.00, the `glsl` dialect) before three.js's
+`#include <project_vertex>`, and returns the material with a MeshDepthMaterial and a
 MeshDistanceMaterial patched the same way (shadows move). Each loop-size combination is one GLSL
 chunk in the module; the module picks the smallest compiled size that holds what the options ask
 for (as Unity's driver does). `createSwayDriver(materials)` writes the per-frame inputs.
 
-three.js's `transformed` is object space: the chunk computes the world position with
-`modelMatrix`, adds the displacement and goes back with `inverse(modelMatrix)` computed in the
-shader (GLSL ES 3.00 has `inverse`; no extra uniform to keep in sync).
+Before <project_vertex>, three.js's `transformed` is the object-space position after morph
+targets, skinning and the displacement map; <project_vertex> takes it to world space with
+`modelMatrix * instanceMatrix * batchingMatrix` (each where it applies). The chunk composes
+the same matrix, displaces in world space and takes the offset back with the inverse of its
+3x3 (GLSL ES 3.00 has `inverse`; no extra uniform to keep in sync). With `normals
+finite_difference` it also replaces three.js's view-space normal and its varyings. An effect
+that reads the vertex colour declares `color` itself and turns `vertexColors` off: the
+painted data never tints the material.
 
 Validated without a browser: every chunk, with the call that three.js's vertex shader makes, is
 compiled by glslang as a GLSL ES 3.00 vertex shader that declares the three.js built-ins it uses
-(with a vec3 and with a vec4 `color`), errors mapped to lines of the .three.js file; and
-node parses the module (as `node --check` does; every module of a run in one process) when
-node is on PATH.
+(COLOR_CASES), errors mapped to lines of the .three.js file; and node parses the module (as
+`node --check` does; every module of a run in one process) when node is on PATH.
 """
 
 from __future__ import annotations
@@ -109,10 +113,13 @@ class ThreeTarget(Target):
 BEGIN = re.compile(r"^\s*// sway-glsl-begin (\S+)\s*$")
 END = re.compile(r"^\s*// sway-glsl-end\s*$")
 
-# The three.js built-ins a chunk may use, declared as WebGLProgram's prefix declares them.
+# The three.js built-ins a chunk may use, declared as WebGLProgram's prefix and the chunks
+# before <project_vertex> declare them (batching_pars_vertex, skinning_pars_vertex,
+# morphtarget_pars_vertex, normal_pars_vertex).
 STUB_HEAD = """#version 300 es
 precision highp float;
 precision highp int;
+precision highp sampler2DArray;
 {defines}
 #define PI 3.141592653589793
 #define saturate( a ) clamp( a, 0.0, 1.0 )
@@ -137,12 +144,42 @@ in vec4 color;
 #elif defined( USE_COLOR )
 in vec3 color;
 #endif
+#ifdef USE_SKINNING
+in vec4 skinIndex;
+in vec4 skinWeight;
+uniform mat4 bindMatrix;
+uniform mat4 bindMatrixInverse;
+uniform highp sampler2D boneTexture;
+mat4 getBoneMatrix( const in float i ) {{ return mat4( texelFetch( boneTexture, ivec2( int( i ), 0 ), 0 ), vec4( 0.0 ), vec4( 0.0 ), vec4( 1.0 ) ); }}
+#endif
+#ifdef USE_MORPHTARGETS
+uniform float morphTargetBaseInfluence;
+uniform float morphTargetInfluences[ MORPHTARGETS_COUNT ];
+uniform sampler2DArray morphTargetsTexture;
+vec4 getMorph( const in int vertexIndex, const in int morphTargetIndex, const in int offset ) {{
+    return texelFetch( morphTargetsTexture, ivec3( vertexIndex, offset, morphTargetIndex ), 0 );
+}}
+#endif
+#ifdef SWAY_VARYING_NORMAL
+out vec3 vNormal;
+#ifdef USE_TANGENT
+out vec3 vTangent;
+out vec3 vBitangent;
+#endif
+#endif
 """
-# The vertex-colour cases three.js compiles (vertexColors with a 4- or 3-component attribute),
-# the second one instanced.
+# The cases three.js compiles: vertexColors turned on again by the user (three.js declares a
+# vec4 or a vec3 `color`), the module's own `color` (vertexColors off), instanced, batched,
+# skinned and morphed meshes, lit (view-space normal and its varyings, mirrored) or a depth pass.
 COLOR_CASES = {
     "vec4 color": "#define USE_COLOR\n#define USE_COLOR_ALPHA",
     "vec3 color, instanced, tangents": "#define USE_COLOR\n#define USE_INSTANCING\n#define USE_TANGENT",
+    "own color, batched, skinned, morphed, lit, tangents, mirrored": (
+        "#define USE_BATCHING\n#define USE_SKINNING\n#define USE_MORPHTARGETS\n"
+        "#define USE_MORPHNORMALS\n#define MORPHTARGETS_COUNT 2\n#define USE_TANGENT\n"
+        "#define SWAY_VIEW_NORMAL\n#define SWAY_VARYING_NORMAL\n#define FLIP_SIDED"
+    ),
+    "own color, depth pass": "",
 }
 
 
@@ -171,7 +208,7 @@ def extract_chunks(text: str) -> tuple[dict[str, tuple[int, list[str]]], list[tu
     if current is not None:
         problems.append((start - 1, f"chunk `{current}` is not closed"))
     if "call" not in chunks:
-        problems.append((1, "no `call` chunk (the code added after <begin_vertex>)"))
+        problems.append((1, "no `call` chunk (the code added before <project_vertex>)"))
     if not any(name.startswith("group") for name in chunks):
         problems.append((1, "no `group` chunk (declarations and displacement)"))
     return chunks, problems
@@ -179,24 +216,35 @@ def extract_chunks(text: str) -> tuple[dict[str, tuple[int, list[str]]], list[tu
 
 def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: str) -> str:
     """A GLSL ES 3.00 vertex shader like three.js's: the group chunk at global scope, the call
-    chunk in main() after `transformed` exists; `#line` keeps the .three.js line numbers."""
+    chunk in main() where three.js has it, before <project_vertex> (`transformed`, the
+    batching, skinning and normal locals exist); `#line` keeps the .three.js line numbers."""
     start, body = chunks[group]
     call_start, call = chunks["call"]
-    normal: list[str] = []
-    if "normal" in chunks:  # after <beginnormal_vertex>, which declares objectNormal
-        normal_start, normal_body = chunks["normal"]
-        normal = [f"#line {normal_start}", *normal_body]
     return "\n".join(
         [
             STUB_HEAD.format(defines=defines),
             f"#line {start}",
             *body,
             "void main() {",
+            "#ifdef USE_BATCHING",
+            "    mat4 batchingMatrix = mat4( 1.0 );",
+            "#endif",
+            "#ifdef USE_SKINNING",
+            "    mat4 boneMatX = getBoneMatrix( skinIndex.x );",
+            "    mat4 boneMatY = getBoneMatrix( skinIndex.y );",
+            "    mat4 boneMatZ = getBoneMatrix( skinIndex.z );",
+            "    mat4 boneMatW = getBoneMatrix( skinIndex.w );",
+            "#endif",
             "    vec3 objectNormal = vec3( normal );",
             "#ifdef USE_TANGENT",
             "    vec3 objectTangent = vec3( tangent.xyz );",
             "#endif",
-            *normal,
+            "#ifdef SWAY_VIEW_NORMAL",
+            "    vec3 transformedNormal = normalMatrix * objectNormal;",
+            "#ifdef USE_TANGENT",
+            "    vec3 transformedTangent = ( modelViewMatrix * vec4( objectTangent, 0.0 ) ).xyz;",
+            "#endif",
+            "#endif",
             "    vec3 transformed = vec3( position );",
             f"#line {call_start}",
             *call,
@@ -209,7 +257,8 @@ def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: 
 
 class ThreeChunks(Validator):
     """Every GLSL chunk of a .three.js module, inside a stand-in for three.js's vertex shader,
-    compiled by glslang (vec3 and vec4 vertex colours; `plugin.submit_glsl`)."""
+    compiled by glslang (COLOR_CASES: three.js's vec3 and vec4 vertex colours and the module's
+    own, batched, skinned, morphed, lit and depth passes; `plugin.submit_glsl`)."""
 
     name = "three-glsl"
     tools = {"three": "the check of the emitted three.js module", **GLSLANG}
