@@ -465,3 +465,87 @@ def test_every_kind_of_mesh_moves_the_same_way(page, out):
                 kind,
                 r,
             )
+
+
+# ---- the driver against the shared table (tests/drivers/frames.json) ----------------------
+
+TABLE = ROOT / "tests/drivers/frames.json"
+# An effect with every per-frame input, 4 player slots and 2 shot slots (the table's).
+TABLE_EFFECT = """import std
+effect table {
+  layout thesis
+  param stiffness: float = 1 in [0.05, 20]
+  input time: float @time
+  input wind: vec4 @wind
+  input player_position: vec4[players] @player_position
+  input player_movement: vec4[players] @player_movement
+  input shot_position: vec4[shots] @shot_position
+  input shot_vector: vec4[shots] @shot_vector
+  variants {
+    players: 4
+    shots: 2
+  }
+  let trample = sum i in players {
+    touch(player_position[i], player_movement[i], 1, stiffness, flutter_mask)
+  };
+  let hits = sum j in shots {
+    shot_spring(shot_position[j], shot_vector[j], 0.5, stiffness, time, 3)
+  };
+  displace = (wind(wind, stiffness, time) + trample + hits) * loose
+}
+"""
+
+
+def node_with_three(folder: Path) -> tuple[str, Path]:
+    """node, and `folder` holding node_modules/three as npm installs it (the fetched
+    build/three.module.js and three.core.js under the package's own package.json exports)."""
+    node = shutil.which("node")
+    if node is None:
+        unavailable("node", "not on PATH", " (apt-get install nodejs)")
+    try:
+        fetched = three_fetch.locate()
+    except ValidatorUnavailable as exc:
+        unavailable(f"three@{three_fetch.VERSION}", str(exc))
+    package = folder / "node_modules" / "three"
+    (package / "build").mkdir(parents=True)
+    for name in three_fetch.FILES:
+        shutil.copy(fetched / name, package / "build" / name)
+    manifest = {
+        "name": "three",
+        "version": three_fetch.VERSION,
+        "type": "module",
+        "exports": {".": "./build/three.module.js"},
+    }
+    (package / "package.json").write_text(json.dumps(manifest))
+    return node, folder
+
+
+def test_the_driver_holds_the_shared_table_s_uniforms(tmp_path):
+    """Every frame of tests/drivers/frames.json through createSwayDriver() under node: each
+    op (update, setWind, setPlayers, addShot) in order, then every input uniform of the
+    swayMaterial() it drives, by semantic, equals the table's as float32 (what WebGL
+    uploads)."""
+    table = json.loads(TABLE.read_text())
+    node, folder = node_with_three(tmp_path)
+    (ce,) = compile_file(tmp_path / "table.sway", targets=["three"], text=TABLE_EFFECT)
+    ((fname, module),) = ce.variants[0].files["three"].values()
+    (folder / fname).write_text(module, encoding="utf-8")
+    shutil.copy(PAGE / "driver_table.mjs", folder / "driver_table.mjs")
+    proc = subprocess.run(
+        [node, "driver_table.mjs", fname, str(TABLE)],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    got = json.loads(proc.stdout)
+    assert got["sizes"] == {"players": table["players"], "shots": table["shots"]}
+    assert got["timePeriod"] == table["time_period"]
+    assert len(got["frames"]) == len(table["frames"])
+    for frame, held in zip(table["frames"], got["frames"], strict=True):
+        assert sorted(held) == sorted(frame["expect"]), frame["say"]
+        for semantic, want in frame["expect"].items():
+            have = np.float32(held[semantic])
+            assert have.shape == np.shape(want), (frame["say"], semantic)
+            assert np.array_equal(have, np.float32(want)), (frame["say"], semantic, held[semantic])
