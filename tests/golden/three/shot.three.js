@@ -24,6 +24,9 @@ export const AXES = {"shots": [1, 2, 4]};
 // material's own business in three.js: set transparent / alphaTest on the base material).
 export const VARIANTS = [{"variant": "shot_discard_s1", "alpha": "discard", "sizes": {"shots": 1}}, {"variant": "shot_discard_s2", "alpha": "discard", "sizes": {"shots": 2}}, {"variant": "shot_discard_s4", "alpha": "discard", "sizes": {"shots": 4}}, {"variant": "shot_blend_s1", "alpha": "blend", "sizes": {"shots": 1}}, {"variant": "shot_blend_s2", "alpha": "blend", "sizes": {"shots": 2}}, {"variant": "shot_blend_s4", "alpha": "blend", "sizes": {"shots": 4}}];
 export const READS_COLOR = true;
+// The vertex data the effect reads by name (its layout and `channel` lines): the geometry
+// attribute (three.js's name) and the component(s), e.g. loose in color.x.
+export const CHANNELS = [{"name": "loose", "attribute": "color", "components": "x"}, {"name": "flutter_mask", "attribute": "color", "components": "y"}];
 // The uniforms this module declares: three.js name (manifest bind.three), effect name, what it
 // means, and its default (null: the driver or options.uniforms set it).
 export const UNIFORMS = [

@@ -24,6 +24,9 @@ export const AXES = {"players": [1, 2, 4, 8]};
 // material's own business in three.js: set transparent / alphaTest on the base material).
 export const VARIANTS = [{"variant": "touch_discard_p1", "alpha": "discard", "sizes": {"players": 1}}, {"variant": "touch_discard_p2", "alpha": "discard", "sizes": {"players": 2}}, {"variant": "touch_discard_p4", "alpha": "discard", "sizes": {"players": 4}}, {"variant": "touch_discard_p8", "alpha": "discard", "sizes": {"players": 8}}, {"variant": "touch_blend_p1", "alpha": "blend", "sizes": {"players": 1}}, {"variant": "touch_blend_p2", "alpha": "blend", "sizes": {"players": 2}}, {"variant": "touch_blend_p4", "alpha": "blend", "sizes": {"players": 4}}, {"variant": "touch_blend_p8", "alpha": "blend", "sizes": {"players": 8}}];
 export const READS_COLOR = true;
+// The vertex data the effect reads by name (its layout and `channel` lines): the geometry
+// attribute (three.js's name) and the component(s), e.g. loose in color.x.
+export const CHANNELS = [{"name": "loose", "attribute": "color", "components": "x"}, {"name": "flutter_mask", "attribute": "color", "components": "y"}];
 // The uniforms this module declares: three.js name (manifest bind.three), effect name, what it
 // means, and its default (null: the driver or options.uniforms set it).
 export const UNIFORMS = [

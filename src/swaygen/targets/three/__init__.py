@@ -32,6 +32,7 @@ from typing import Any
 
 from swaygen.back.keywords import glsl as glsl_words
 from swaygen.back.keywords import three as three_words
+from swaygen.back.package import EnginePackage
 from swaygen.back.printer import Dialect
 from swaygen.back.target import Limits, Output, Target
 from swaygen.targets.glsl import GLSLDialect, GLSLTarget
@@ -91,7 +92,21 @@ class ThreeTarget(Target):
 
         from swaygen.ir.uniforms import TIME_PERIOD
 
-        return {"json": lambda v: json.dumps(v), "time_period": TIME_PERIOD}
+        # three.js's attribute names ("uv" is the first uv set, as in three.js itself)
+        channels = [
+            {"name": c.name, "attribute": c.attribute, "components": c.components}
+            for c in effect.channels
+        ]
+        return {
+            "json": lambda v: json.dumps(v),
+            "time_period": TIME_PERIOD,
+            "channel_list": channels,
+        }
+
+    def package(self) -> EnginePackage:
+        from swaygen.targets.three.package import PACKAGE
+
+        return PACKAGE
 
     def verify_runner(self) -> str:
         return (
