@@ -425,19 +425,23 @@ KIND_MATERIALS = [
 
 def test_every_kind_of_mesh_moves_the_same_way(page, out):
     """One geometry as a Mesh, an InstancedMesh, a BatchedMesh, a SkinnedMesh and a Mesh with a
-    morph target, placed by the same world transform (object matrix O times the instance's,
-    batch's, bone's or morph's I; O * I as the Mesh's matrix), under the wind (0.6, 0.6, 0):
-    each one's centroid shift on screen (160 x 160, 32 px a unit) is the Mesh's.
+    morph target (positions and normals), placed by the same world transform (object matrix O
+    times the instance's, batch's, bone's or morph's I, which tilts the plane out of the
+    screen; O * I as the Mesh's matrix), under the wind (0.6, 0.6, 0): each one's centroid
+    shift on screen (160 x 160, 32 px a unit) is the Mesh's, and so is its lit colour (the
+    finite-difference normal is built in the same space).
 
     Tolerance, derived: replacing k of a coverage's N pixels moves its centroid by at most
     k * D / N (D: the frame's diagonal, 226 px), so two kinds whose coverages differ in k_rest
     and k_moved pixels have shifts within (k_rest / N_rest + k_moved / N_moved) * D. The
     vertices of two kinds differ only by float32 rounding of different matrix products
     (|p| < 4 units, a few ulps: < 1e-4 px), so a pixel can flip only where an edge passes
-    within 1e-4 px of its centre: k <= 1 (the boundaries hold ~600 pixels). Measured: k = 0
-    everywhere (the frames are the same pixels), so the tolerance is 0 px. Before the fix the
-    BatchedMesh and the SkinnedMesh moved (-3.5, 18.5) px against the Mesh's (10.0, 9.5)
-    and the morph target not at all, in every material."""
+    within 1e-4 px of its centre: k <= 1 (the boundaries hold ~600 pixels). The same for the
+    colour: normals a few ulps apart change an 8-bit channel only within ~3e-4 of a rounding
+    step, a few pixels in 5,000: at most 1 in 1,000 covered pixels. Measured: k = 0 and 0
+    colour differences everywhere (the same pixels), so the shift tolerance is 0 px. Before
+    the fix, in every material: the BatchedMesh and the SkinnedMesh moved (-3.50, 18.51) px
+    against the Mesh's (9.50, 9.75), the morph target (0, 0)."""
     _serve(out, "push", PUSH)
     wind = [0.6, 0.6, 0, 0]
     got = page.evaluate(
@@ -455,8 +459,9 @@ def test_every_kind_of_mesh_moves_the_same_way(page, out):
         for kind, r in kinds.items():
             k_rest, k_moved = r["differ"]["still"], r["differ"]["moved"]
             print(
-                f"{material} {kind}: shift ({r['dx']:.3f}, {r['dy']:.3f}) px, "
-                f"differing pixels {k_rest} at rest, {k_moved} moved"
+                f"{material} {kind}: shift ({r['dx']:.3f}, {r['dy']:.3f}) px, coverage "
+                f"differs in {k_rest} px at rest, {k_moved} moved; colour in "
+                f"{r['colour']['still']}, {r['colour']['moved']}"
             )
             assert k_rest <= 1 and k_moved <= 1, (material, kind, r["differ"])
             tol = (k_rest / r["still"]["n"] + k_moved / r["moved"]["n"]) * diagonal
@@ -465,6 +470,8 @@ def test_every_kind_of_mesh_moves_the_same_way(page, out):
                 kind,
                 r,
             )
+            for state in ("still", "moved"):
+                assert r["colour"][state] <= r[state]["n"] / 1000, (material, kind, r["colour"])
 
 
 # ---- the driver against the shared table (tests/drivers/frames.json) ----------------------

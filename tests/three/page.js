@@ -340,7 +340,10 @@ window.meshKinds = async (path, materials, wind, kinds) => {
   camera.position.set(0, 0, 5);
   camera.lookAt(0, 0, 0);
   const O = new THREE.Matrix4().makeRotationZ(Math.PI / 6).setPosition(0.2, -0.3, 0);
-  const I = new THREE.Matrix4().makeRotationZ(Math.PI / 3).multiply(new THREE.Matrix4().makeScale(1.4, 1, 1));
+  // I tilts the plane out of the screen, so its normal (and the lit colour) depends on it.
+  const I = new THREE.Matrix4().makeRotationZ(Math.PI / 3)
+    .multiply(new THREE.Matrix4().makeRotationX(0.45))
+    .multiply(new THREE.Matrix4().makeScale(1.4, 1, 1));
   const OI = O.clone().multiply(I);
   const base = new THREE.PlaneGeometry(2, 2, 8, 8);
   base.translate(0, 1, 0);
@@ -380,11 +383,17 @@ window.meshKinds = async (path, materials, wind, kinds) => {
     },
     MorphTarget: (m) => {
       const g = base.clone();
-      const p = g.attributes.position;
+      const p = g.attributes.position, nrm = g.attributes.normal;
       const moved = new THREE.Float32BufferAttribute(p.count * 3, 3);
+      const turned = new THREE.Float32BufferAttribute(p.count * 3, 3);
       const v = new THREE.Vector3();
-      for (let i = 0; i < p.count; i++) moved.setXYZ(i, ...v.fromBufferAttribute(p, i).applyMatrix4(I).toArray());
+      const normalMatrix = new THREE.Matrix3().getNormalMatrix(I);
+      for (let i = 0; i < p.count; i++) {
+        moved.setXYZ(i, ...v.fromBufferAttribute(p, i).applyMatrix4(I).toArray());
+        turned.setXYZ(i, ...v.fromBufferAttribute(nrm, i).applyMatrix3(normalMatrix).normalize().toArray());
+      }
       g.morphAttributes.position = [moved];  // absolute (morphTargetsRelative = false)
+      g.morphAttributes.normal = [turned];
       const o = new THREE.Mesh(g, m);
       o.updateMorphTargets();
       o.morphTargetInfluences[0] = 1;
@@ -419,6 +428,7 @@ window.meshKinds = async (path, materials, wind, kinds) => {
     for (const kind of kinds) {
       const r = out[name][kind];
       r.differ = { still: maskDiffer(ref.still, r.pixels.still), moved: maskDiffer(ref.moved, r.pixels.moved) };
+      r.colour = { still: differing(ref.still, r.pixels.still), moved: differing(ref.moved, r.pixels.moved) };
     }
     for (const kind of kinds) delete out[name][kind].pixels;
   }
