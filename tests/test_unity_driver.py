@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import functools
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -31,8 +32,13 @@ from swaygen.targets.unity.driver import (
 )
 
 ROOT = Path(__file__).resolve().parent.parent
-# Unity's version symbols: none (an old Unity) and a recent one, so both #if branches compile.
-DEFINE_SETS = ([], ["UNITY_2021_2_OR_NEWER", "UNITY_2022_2_OR_NEWER"])
+# Unity's version symbols: none (an old Unity, a player build), a recent one in the Editor and
+# Unity 6 (Rigidbody.linearVelocity), so every #if branch compiles.
+DEFINE_SETS = (
+    [],
+    ["UNITY_EDITOR", "UNITY_2021_2_OR_NEWER", "UNITY_2022_2_OR_NEWER"],
+    ["UNITY_EDITOR", "UNITY_2021_2_OR_NEWER", "UNITY_2022_2_OR_NEWER", "UNITY_6000_0_OR_NEWER"],
+)
 
 
 @functools.cache
@@ -198,7 +204,9 @@ def test_shader_gui_name_matches_its_class(manifests):
 # ---- compiled by mcs against the Unity stubs ----
 
 
-@pytest.mark.parametrize("defines", DEFINE_SETS, ids=["old-unity", "unity-2022.2"])
+@pytest.mark.parametrize(
+    "defines", DEFINE_SETS, ids=["old-unity-player", "editor-2022.2", "editor-6000"]
+)
 def test_generated_csharp_compiles(manifests, tmp_path, defines):
     need("mcs")
     for effects in (manifests, [load("foliage")], [load("cloth")]):
@@ -333,4 +341,344 @@ def test_keyword_choice_and_alpha_state_run_under_mono(manifests, tmp_path):
         # RenderQueue AlphaTest=2450 Transparent=3000
         "alpha False 1 0 True 2450 TransparentCutout",
         "alpha True 5 10 False 3000 Transparent",
+    ]
+
+
+# ---- the driver run by mono against the recording stand-in (stubs/UnityEngine.cs) ----
+
+TABLE = json.loads((ROOT / "tests" / "drivers" / "frames.json").read_text("utf-8"))
+# The table's effect: every input the driver feeds, table["players"] player and table["shots"]
+# shot slots, one variant (the table is about values, not keywords).
+TABLE_EFFECT = f"""effect table {{
+  input time: float @time
+  input wind: vec4 @wind
+  input player_position: vec4[players] @player_position
+  input player_movement: vec4[players] @player_movement
+  input shot_position: vec4[shots] @shot_position
+  input shot_vector: vec4[shots] @shot_vector
+  variants {{ alpha: discard  players: {TABLE["players"]}  shots: {TABLE["shots"]} }}
+  displace = wind.xyz * sin(time)
+    + sum i in players {{ player_movement[i].xyz * saturate(1 - distance(world, player_position[i].xyz)) }}
+    + sum j in shots {{ shot_vector[j].xyz * shot_vector[j].w * saturate(time - shot_position[j].w) }}
+}}"""
+
+HARNESS = """
+using System;
+using System.Collections.Generic;
+using System.Globalization;
+using System.Reflection;
+using UnityEngine;
+using Swaygen;
+using SwaygenStub;
+
+static class Harness
+{
+    static SwaygenDriver driver;
+
+    // What Unity does: call the component's messages (private methods) by name.
+    static void Message(object target, string name)
+    {
+        MethodInfo m = target.GetType().GetMethod(name, BindingFlags.Instance | BindingFlags.Public | BindingFlags.NonPublic);
+        m.Invoke(target, null);
+    }
+
+    static string F(float v) { return v.ToString("R", CultureInfo.InvariantCulture); }
+    static string V(Vector4 v) { return F(v.x) + " " + F(v.y) + " " + F(v.z) + " " + F(v.w); }
+
+    static void Dump(int frame)
+    {
+        List<string> names = new List<string>(Recorder.Globals.Keys);
+        names.Sort(StringComparer.Ordinal);
+        foreach (string name in names)
+        {
+            object value = Recorder.Globals[name];
+            string text;
+            if (value is float)
+                text = F((float)value);
+            else if (value is Vector4)
+                text = V((Vector4)value);
+            else
+            {
+                List<string> parts = new List<string>();
+                foreach (Vector4 v in (Vector4[])value)
+                    parts.Add(V(v));
+                text = string.Join(" | ", parts.ToArray());
+            }
+            Console.WriteLine(frame + " " + name + " " + text);
+        }
+    }
+
+    // The table's update(t): the game's clock reaches t, then Unity's LateUpdate.
+    static void Update(double t)
+    {
+        Recorder.DeltaTime = (float)(t - Recorder.Now);
+        Recorder.Now = t;
+        Message(driver, "LateUpdate");
+    }
+
+    // The table's set_wind: the driver's own inputs (no WindZone in the scene), no wander.
+    static void SetWind(float headingDegrees, float strength, float speed)
+    {
+        driver.windHeading = headingDegrees;
+        driver.windStrength = strength;
+        driver.windSpeed = speed;
+    }
+
+    // The table's set_players: one transform per player, its movement a Rigidbody's velocity
+    // (what the driver reads for a player with a body).
+    static void SetPlayers(float[][] positions, float[][] movements)
+    {
+        driver.players.Clear();
+        for (int i = 0; i < positions.Length; i++)
+        {
+            GameObject player = new GameObject("player " + i);
+            float[] p = positions[i];
+            float[] m = movements[i];
+            player.transform.position = new Vector3(p[0], p[1], p[2]);
+            player.AddComponent<Rigidbody>().velocity = new Vector3(m[0], m[1], m[2]);
+            driver.Register(player.transform);
+        }
+    }
+
+    static void Main()
+    {
+        Recorder.Reset();
+        driver = new GameObject("swaygen").AddComponent<SwaygenDriver>();
+        // Nothing set yet: no wind, and no wander, so that the table's wind applies as it is.
+        SetWind(0f, 0f, 0f);
+        driver.headingDrift = 0f;
+        driver.strengthDrift = 0f;
+        driver.shotLifetime = LIFETIME;
+        Message(driver, "OnEnable");
+OPS
+    }
+}
+"""
+
+
+def _cs_floats(values) -> str:
+    return "new float[] { " + ", ".join(f"{float(v)!r}f" for v in values) + " }"
+
+
+def _harness_ops(frames: list[dict]) -> str:
+    """The table's ops as calls of the harness, and a dump of the globals after each frame."""
+    lines = []
+    for number, frame in enumerate(frames):
+        for op, *args in frame["ops"]:
+            if op == "update":
+                lines.append(f"Update({float(args[0])!r});")
+            elif op == "set_wind":
+                x, y, z, speed = args[0]
+                assert y == 0, "the driver's wind is a heading around Y and a strength"
+                heading = math.degrees(math.atan2(x, z))
+                lines.append(f"SetWind({heading!r}f, {math.hypot(x, z)!r}f, {float(speed)!r}f);")
+            elif op == "set_players":
+                positions = ", ".join(_cs_floats(p["position"]) for p in args[0])
+                movements = ", ".join(_cs_floats(p["movement"]) for p in args[0])
+                lines.append(
+                    f"SetPlayers(new float[][] {{ {positions} }}, new float[][] {{ {movements} }});"
+                )
+            elif op == "add_shot":
+                point, direction, strength = args
+                p, d = (", ".join(f"{float(v)!r}f" for v in xs) for xs in (point, direction))
+                lines.append(
+                    f"driver.Shoot(new Vector3({p}), new Vector3({d}), {float(strength)!r}f);"
+                )
+            else:
+                raise AssertionError(f"the table has an op the harness does not know: {op}")
+        lines.append(f"Dump({number});")
+    return "\n".join("        " + ln for ln in lines)
+
+
+def _run_mono(files: dict[str, str], tmp_path: Path, defines=()) -> list[str]:
+    need("mcs")
+    mono = need("mono")
+    sources = write(files, tmp_path / "src")
+    build = tmp_path / "build"
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        assert compile_csharp(sources, build, list(defines), output="Run.exe") == []
+    proc = subprocess.run(
+        [mono, str(build / "Run.exe")], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return proc.stdout.splitlines()
+
+
+def _parse_dump(lines: list[str]) -> dict[int, dict[str, list]]:
+    frames: dict[int, dict[str, list]] = {}
+    for line in lines:
+        frame, name, text = line.split(" ", 2)
+        rows = [[float(v) for v in part.split()] for part in text.split(" | ")]
+        frames.setdefault(int(frame), {})[name] = rows
+    return frames
+
+
+def _close(got: float, want: float) -> bool:
+    """Equal as float32 values are: a relative step of 2^-23, and no less than 1e-6 (the wind's
+    cos(90 degrees) is -4.4e-8, not 0)."""
+    return abs(got - want) <= max(1e-6, 2.0**-23 * abs(want) * 2)
+
+
+def test_the_driver_gives_the_shared_table_s_uniforms(tmp_path):
+    """tests/drivers/frames.json, run by the generated C# driver under mono: every uniform of
+    every frame, by semantic, to float32 precision."""
+    (ce,) = compile_file(tmp_path / "table.sway", targets=["unity", "urp"], text=TABLE_EFFECT)
+    manifest = ce.manifest()
+    plan = plan_driver([manifest])
+    assert plan.time_period == TABLE["time_period"]
+    assert plan.array_sizes == {"players": TABLE["players"], "shots": TABLE["shots"]}
+    harness = HARNESS.replace("LIFETIME", f"{TABLE['shot_lifetime']!r}f").replace(
+        "OPS", _harness_ops(TABLE["frames"])
+    )
+    out = _run_mono({**generate_driver([manifest]), "Harness.cs": harness}, tmp_path)
+    frames = _parse_dump(out)
+    assert sorted(frames) == list(range(len(TABLE["frames"])))
+    compared = 0
+    for number, frame in enumerate(TABLE["frames"]):
+        for semantic, want in frame["expect"].items():
+            got = frames[number][plan.globals[semantic]]
+            if not isinstance(want, list):
+                rows = [[want]]
+            else:
+                rows = want if isinstance(want[0], list) else [want]
+            assert len(got) == len(rows), (frame["say"], semantic)
+            for got_row, want_row in zip(got, rows, strict=True):
+                assert len(got_row) == len(want_row)
+                for g, w in zip(got_row, want_row, strict=True):
+                    assert _close(g, w), (number, frame["say"], semantic, got_row, want_row)
+                    compared += 1
+    # 9 frames x (1 time + 4 wind + 2 x 4 x 4 player + 2 x 2 x 4 shot values)
+    assert compared == len(TABLE["frames"]) * (1 + 4 + 32 + 16) == 477
+
+
+BEHAVIOUR = """
+using System;
+using System.Globalization;
+using System.Reflection;
+using UnityEngine;
+using Swaygen;
+using SwaygenStub;
+
+static class Behaviour
+{
+    static void Message(object target, string name)
+    {
+        target.GetType().GetMethod(name, BindingFlags.Instance | BindingFlags.Public | BindingFlags.NonPublic).Invoke(target, null);
+    }
+
+    static string F(float v) { return v.ToString("0.###", CultureInfo.InvariantCulture); }
+
+    static void Say(string what) { Console.WriteLine(what); }
+
+    static void Main()
+    {
+        Recorder.Reset();
+        // A field of grass: two renderers share one material asset; a third renderer has a
+        // material of another shader.
+        Material grass = new Material(new Shader("swaygen/foliage"));
+        grass.name = "Grass";
+        Material rock = new Material(new Shader("Standard"));
+        rock.name = "Rock";
+        MeshRenderer a = new GameObject("a").AddComponent<MeshRenderer>();
+        MeshRenderer b = new GameObject("b").AddComponent<MeshRenderer>();
+        MeshRenderer c = new GameObject("c").AddComponent<MeshRenderer>();
+        a.sharedMaterials = new Material[] { grass };
+        b.sharedMaterials = new Material[] { grass, rock };
+        c.sharedMaterial = rock;
+        SwaygenDriver driver = new GameObject("swaygen").AddComponent<SwaygenDriver>();
+        driver.headingDrift = 0f;
+        driver.strengthDrift = 0f;
+
+        // Edit mode: the globals move, no renderer or material is touched.
+        Recorder.Playing = false;
+        Message(driver, "OnEnable");
+        Say("edit: a " + a.sharedMaterial.name + ", globals " + Recorder.Globals.Count);
+        Message(driver, "OnDisable");
+
+        // Play mode: the renderers draw with one copy of the asset, the driver's own.
+        Recorder.Playing = true;
+        Recorder.Now = 1.0;
+        Message(driver, "OnEnable");
+        Material copy = a.sharedMaterial;
+        Say("play: a " + copy.name + " (same copy on b: " + (b.sharedMaterials[0] == copy) + ", b keeps " + b.sharedMaterials[1].name + ", c " + c.sharedMaterial.name + ")");
+        Say("copy hideFlags " + copy.hideFlags + ", keyword " + copy.IsKeywordEnabled("SWAY_PLAYERS_1"));
+        for (int i = 0; i < 5; i++)
+        {
+            GameObject p = new GameObject("p" + i);
+            p.transform.position = new Vector3(i, 0f, 0f);
+            driver.Register(p.transform);
+        }
+        Recorder.Now = 1.5;
+        Message(driver, "LateUpdate");
+        Say("5 players: SWAY_PLAYERS_8 " + copy.IsKeywordEnabled("SWAY_PLAYERS_8") + ", SWAY_PLAYERS_1 " + copy.IsKeywordEnabled("SWAY_PLAYERS_1") + ", for a script " + (driver.MaterialFor(grass) == copy));
+
+        // A Directional WindZone: direction from its transform, strength from Main.
+        WindZone zone = new GameObject("wind").AddComponent<WindZone>();
+        zone.mode = WindZoneMode.Directional;
+        zone.windMain = 2.5f;
+        zone.transform.forward = new Vector3(1f, 0f, 1f);
+        driver.windSpeed = 3f;
+        driver.Refresh();
+        Message(driver, "LateUpdate");
+        Vector4 w = driver.CurrentWind;
+        Say("wind zone " + F(w.x) + " " + F(w.y) + " " + F(w.z) + " " + F(w.w));
+        driver.useWindZone = false;
+        driver.windHeading = 90f;
+        driver.windStrength = 0.5f;
+        Message(driver, "LateUpdate");
+        w = driver.CurrentWind;
+        Say("own wind " + F(w.x) + " " + F(w.y) + " " + F(w.z) + " " + F(w.w));
+
+        // Disabled: the renderers get the asset back, the copy is destroyed.
+        Message(driver, "OnDisable");
+        Say("disabled: a " + a.sharedMaterial.name + ", b " + b.sharedMaterials[0].name + "; " + string.Join(", ", Recorder.Log.ToArray()));
+
+        // A renderer's own values: a property block, not the material.
+        SwaygenOverrides own = a.gameObject.AddComponent<SwaygenOverrides>();
+        SwaygenOverrides.FloatValue stiff;
+        stiff.property = "_Stiffness";
+        stiff.value = 4f;
+        own.floats.Add(stiff);
+        Message(own, "OnEnable");
+        MaterialPropertyBlock block = new MaterialPropertyBlock();
+        a.GetPropertyBlock(block);
+        Say("block _Stiffness " + block.values["_Stiffness"] + ", b has a block " + b.HasPropertyBlock());
+        Message(own, "OnDisable");
+        Say("block after disable " + a.HasPropertyBlock());
+
+        foreach (string write in Recorder.MaterialWrites)
+            Say("material write: " + write);
+    }
+}
+"""
+
+
+def test_the_driver_never_writes_a_material_asset(tmp_path):
+    """Under mono with the recording stand-in: in Edit mode the driver sets globals and touches
+    no renderer; in Play mode the renderers of a swaygen material draw with one copy the driver
+    owns (DontSave), whose keywords follow the players; the asset is never written (every
+    Material write is recorded) and comes back on disable; a WindZone gives the wind; a
+    renderer's own values go in a property block."""
+    out = _run_mono({**generate_driver([load("foliage")]), "Behaviour.cs": BEHAVIOUR}, tmp_path)
+    assert out == [
+        "edit: a Grass, globals 4",  # time, wind, player position and movement
+        "play: a Grass (swaygen) (same copy on b: True, b keeps Rock, c Rock)",
+        "copy hideFlags DontSave, keyword True",
+        "5 players: SWAY_PLAYERS_8 True, SWAY_PLAYERS_1 False, for a script True",
+        # forward (1, 0, 1) normalized x Main 2.5; w = the driver's wind speed
+        "wind zone 1.768 0 1.768 3",
+        "own wind 0.5 0 0 3",
+        "disabled: a Grass, b Grass; Destroy Grass (swaygen)",
+        "block _Stiffness 4, b has a block False",
+        "block after disable False",
+        # the only material writes: the keywords on the driver's copy
+        "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_4",
+        "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_8",
+        "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_16",
+        "material write: Grass (swaygen): EnableKeyword SWAY_PLAYERS_1",
+        "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_1",
+        "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_4",
+        "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_16",
+        "material write: Grass (swaygen): EnableKeyword SWAY_PLAYERS_8",
     ]

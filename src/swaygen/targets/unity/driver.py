@@ -70,6 +70,8 @@ class DriverPlan:
     user_axes: tuple[str, ...]  # axes the driver cannot count itself (SetActiveCount)
     time_period: float | None  # seconds the @time global wraps at (None: no effect reads time)
     other_inputs: tuple[tuple[str, str], ...]  # (semantic, global) the user's scripts must set
+    # the effects' material properties (Unity names, e.g. _Stiffness), for SwaygenOverrides' doc
+    parameters: tuple[str, ...] = ()
 
 
 def plan_driver(manifests: list[dict]) -> DriverPlan:
@@ -79,6 +81,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
     array_sizes: dict[str, int] = {}
     axes_seen: set[str] = set()
     periods: set[float] = set()
+    parameters: set[str] = set()
     for m in manifests:
         effect = m.get("effect", "?")
         if "shaders" not in m:
@@ -107,6 +110,8 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
             shaders.append(ShaderTable(entry["name"], effect, entry["file"], tuple(tables)))
         for variant in m["variants"]:
             for u in variant["uniforms"]:
+                if u["kind"] == "param":
+                    parameters.update(u["bind"].get(p) for p in PIPELINES if u["bind"].get(p))
                 if u["kind"] != "input":
                     continue
                 names = {u["bind"].get(p) for p in PIPELINES} - {None}
@@ -133,6 +138,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
         user_axes=tuple(sorted(axes_seen - set(DRIVEN_AXES))),
         time_period=next(iter(periods), None),
         other_inputs=tuple((s, g) for s, g in flat.items() if s not in DRIVEN),
+        parameters=tuple(sorted(parameters)),
     )
 
 

@@ -1,73 +1,282 @@
-// Stand-in for UnityEngine.dll: exactly the types and members swaygen's generated C# uses, with
-// the signatures and namespaces of Unity's scripting reference, so that mcs can type-check the
-// generated code without Unity. Bodies do nothing useful: this assembly is never run inside
-// Unity, only compiled against (and loaded by the pure-logic checks in swaygen's tests).
+// Stand-in for UnityEngine.dll (UnityEngine.CoreModule and the modules the generated code
+// touches: Physics, Wind): exactly the types and members swaygen's generated C# uses, with the
+// signatures and namespaces of Unity's scripting reference, so that mcs can type-check the
+// generated code without Unity. It is never loaded by Unity. In swaygen's tests it also runs
+// the generated driver under mono: the bodies behave as Unity's do for what the driver relies
+// on (a material keeps its keywords, a renderer its materials and property block, a component
+// finds its GameObject's others), and what the driver hands to Unity is recorded in
+// SwaygenStub.Recorder (a namespace of the stub's own, which generated code never names).
 using System;
 using System.Collections.Generic;
+
+namespace SwaygenStub
+{
+    /// <summary>What the code under test set, and the clock and scene it sees.</summary>
+    public static class Recorder
+    {
+        public static readonly Dictionary<string, object> Globals = new Dictionary<string, object>();
+        public static readonly List<string> MaterialWrites = new List<string>();
+        public static readonly List<string> Log = new List<string>();
+        public static readonly List<UnityEngine.GameObject> Scene = new List<UnityEngine.GameObject>();
+        public static double Now;
+        public static float DeltaTime;
+        public static bool Playing = true;
+
+        public static void Reset()
+        {
+            Globals.Clear();
+            MaterialWrites.Clear();
+            Log.Clear();
+            Scene.Clear();
+            Now = 0.0;
+            DeltaTime = 0f;
+            Playing = true;
+        }
+    }
+}
 
 namespace UnityEngine
 {
     public class Object
     {
-        public string name { get { return null; } set { } }
+        string objectName = "";
+
+        public string name { get { return objectName; } set { objectName = value; } }
+        public HideFlags hideFlags { get; set; }
 
         // Unity overloads == so that destroyed objects compare equal to null.
         public static bool operator ==(Object x, Object y) { return ReferenceEquals(x, y); }
         public static bool operator !=(Object x, Object y) { return !ReferenceEquals(x, y); }
         public static implicit operator bool(Object exists) { return !ReferenceEquals(exists, null); }
         public override bool Equals(object other) { return ReferenceEquals(this, other); }
-        public override int GetHashCode() { return 0; }
+        public override int GetHashCode() { return base.GetHashCode(); }
 
-        public static T[] FindObjectsOfType<T>() where T : Object { throw new NotImplementedException(); }
-        public static T[] FindObjectsByType<T>(FindObjectsSortMode sortMode) where T : Object { throw new NotImplementedException(); }
+        public static void Destroy(Object obj) { SwaygenStub.Recorder.Log.Add("Destroy " + obj.name); }
+        public static void DestroyImmediate(Object obj) { SwaygenStub.Recorder.Log.Add("DestroyImmediate " + obj.name); }
+
+        public static T[] FindObjectsOfType<T>() where T : Object { return FindObjectsByType<T>(FindObjectsSortMode.None); }
+        public static T[] FindObjectsByType<T>(FindObjectsSortMode sortMode) where T : Object
+        {
+            List<T> found = new List<T>();
+            foreach (GameObject go in SwaygenStub.Recorder.Scene)
+                foreach (Component c in go.components)
+                    if (c is T)
+                        found.Add((T)(Object)c);
+            return found.ToArray();
+        }
     }
 
     public enum FindObjectsSortMode { None = 0, InstanceID = 1 }
 
+    [Flags]
+    public enum HideFlags
+    {
+        None = 0, HideInHierarchy = 1, HideInInspector = 2, DontSaveInEditor = 4, NotEditable = 8,
+        DontSaveInBuild = 16, DontUnloadUnusedAsset = 32, DontSave = 52, HideAndDontSave = 61,
+    }
+
+    public sealed class GameObject : Object
+    {
+        public readonly List<Component> components = new List<Component>();
+
+        public GameObject(string name)
+        {
+            this.name = name;
+            AddComponent<Transform>();
+            SwaygenStub.Recorder.Scene.Add(this);
+        }
+
+        public Transform transform { get { return GetComponent<Transform>(); } }
+
+        public T AddComponent<T>() where T : Component
+        {
+            T c = (T)Activator.CreateInstance(typeof(T), true);
+            c.gameObject = this;
+            components.Add(c);
+            return c;
+        }
+
+        public T GetComponent<T>()
+        {
+            foreach (Component c in components)
+                if (c is T)
+                    return (T)(object)c;
+            return default(T);
+        }
+    }
+
     public class Component : Object
     {
-        public Transform transform { get { throw new NotImplementedException(); } }
+        public GameObject gameObject { get; set; }
+        public Transform transform { get { return gameObject.transform; } }
+        public T GetComponent<T>() { return gameObject.GetComponent<T>(); }
     }
 
     public class Behaviour : Component
     {
-        public bool enabled { get { return false; } set { } }
+        bool on = true;
+
+        public bool enabled { get { return on; } set { on = value; } }
+        public bool isActiveAndEnabled { get { return on; } }
     }
 
     public class MonoBehaviour : Behaviour { }
 
     public class Transform : Component
     {
-        public Vector3 position { get { return default(Vector3); } set { } }
+        Vector3 at;
+        Vector3 ahead = new Vector3(0f, 0f, 1f);
+
+        protected Transform() { }
+
+        public Vector3 position { get { return at; } set { at = value; } }
+        public Vector3 forward { get { return ahead; } set { ahead = value.normalized; } }
     }
 
     public class Renderer : Component
     {
-        public Material sharedMaterial { get { return null; } set { } }
-        public Material[] sharedMaterials { get { return null; } set { } }
+        Material[] materials = new Material[0];
+        MaterialPropertyBlock block;
+
+        public Material sharedMaterial
+        {
+            get { return materials.Length > 0 ? materials[0] : null; }
+            set { materials = new Material[] { value }; }
+        }
+
+        // A copy each way, as Unity's.
+        public Material[] sharedMaterials
+        {
+            get { return (Material[])materials.Clone(); }
+            set { materials = (Material[])value.Clone(); }
+        }
+
+        public bool HasPropertyBlock() { return block != null; }
+
+        public void SetPropertyBlock(MaterialPropertyBlock properties)
+        {
+            block = properties == null ? null : properties.Copy();
+        }
+
+        public void GetPropertyBlock(MaterialPropertyBlock dest)
+        {
+            dest.Clear();
+            if (block != null)
+                dest.CopyFrom(block);
+        }
+    }
+
+    public class MeshRenderer : Renderer { }
+
+    public sealed class MaterialPropertyBlock
+    {
+        public readonly Dictionary<string, object> values = new Dictionary<string, object>();
+
+        public bool isEmpty { get { return values.Count == 0; } }
+        public void Clear() { values.Clear(); }
+        public void SetFloat(string name, float value) { values[name] = value; }
+        public void SetVector(string name, Vector4 value) { values[name] = value; }
+        public void SetColor(string name, Color value) { values[name] = value; }
+
+        public MaterialPropertyBlock Copy()
+        {
+            MaterialPropertyBlock b = new MaterialPropertyBlock();
+            b.CopyFrom(this);
+            return b;
+        }
+
+        public void CopyFrom(MaterialPropertyBlock other)
+        {
+            foreach (KeyValuePair<string, object> kv in other.values)
+                values[kv.Key] = kv.Value;
+        }
     }
 
     public class ScriptableObject : Object { }
 
     public class Shader : Object
     {
-        public static void SetGlobalFloat(string name, float value) { }
-        public static void SetGlobalVector(string name, Vector4 value) { }
-        public static void SetGlobalVectorArray(string name, Vector4[] values) { }
-        public static void SetGlobalVectorArray(string name, List<Vector4> values) { }
+        public Shader(string name) { this.name = name; }
+
+        public static void SetGlobalFloat(string name, float value) { SwaygenStub.Recorder.Globals[name] = value; }
+        public static void SetGlobalVector(string name, Vector4 value) { SwaygenStub.Recorder.Globals[name] = value; }
+        public static void SetGlobalVectorArray(string name, Vector4[] values) { SwaygenStub.Recorder.Globals[name] = (Vector4[])values.Clone(); }
+        public static void SetGlobalVectorArray(string name, List<Vector4> values) { SwaygenStub.Recorder.Globals[name] = values.ToArray(); }
     }
 
     public class Material : Object
     {
-        public Shader shader { get { return null; } set { } }
-        public int renderQueue { get { return 0; } set { } }
-        public void EnableKeyword(string keyword) { }
-        public void DisableKeyword(string keyword) { }
-        public bool IsKeywordEnabled(string keyword) { return false; }
-        public bool HasProperty(string name) { return false; }
-        public void SetFloat(string name, float value) { }
-        public float GetFloat(string name) { return 0f; }
-        public void SetOverrideTag(string tag, string val) { }
+        readonly HashSet<string> keywords = new HashSet<string>();
+        readonly Dictionary<string, float> floats = new Dictionary<string, float>();
+        readonly Dictionary<string, Texture> textures = new Dictionary<string, Texture>();
+        int queue = -1;
+
+        public Material(Shader shader) { this.shader = shader; }
+
+        public Material(Material source)
+        {
+            shader = source.shader;
+            name = source.name;
+            CopyState(source);
+        }
+
+        public Shader shader { get; set; }
+        public int renderQueue { get { return queue; } set { Write("renderQueue"); queue = value; } }
+
+        public void EnableKeyword(string keyword) { Write("EnableKeyword " + keyword); keywords.Add(keyword); }
+        public void DisableKeyword(string keyword) { Write("DisableKeyword " + keyword); keywords.Remove(keyword); }
+        public bool IsKeywordEnabled(string keyword) { return keywords.Contains(keyword); }
+        public bool HasProperty(string name) { return floats.ContainsKey(name) || textures.ContainsKey(name); }
+        public void SetFloat(string name, float value) { Write("SetFloat " + name); floats[name] = value; }
+        public float GetFloat(string name) { float v; return floats.TryGetValue(name, out v) ? v : 0f; }
+        public void SetTexture(string name, Texture value) { Write("SetTexture " + name); textures[name] = value; }
+        public Texture GetTexture(string name) { Texture t; return textures.TryGetValue(name, out t) ? t : null; }
+        public void SetOverrideTag(string tag, string val) { Write("SetOverrideTag " + tag); }
+
+        public void CopyPropertiesFromMaterial(Material mat)
+        {
+            Write("CopyPropertiesFromMaterial");
+            CopyState(mat);
+        }
+
+        void CopyState(Material source)
+        {
+            keywords.Clear();
+            keywords.UnionWith(source.keywords);
+            foreach (KeyValuePair<string, float> kv in source.floats)
+                floats[kv.Key] = kv.Value;
+            foreach (KeyValuePair<string, Texture> kv in source.textures)
+                textures[kv.Key] = kv.Value;
+            queue = source.queue;
+        }
+
+        void Write(string what) { SwaygenStub.Recorder.MaterialWrites.Add(name + ": " + what); }
+    }
+
+    public class Texture : Object { }
+
+    public class Rigidbody : Component
+    {
+        // Unity 6 renamed velocity to linearVelocity (the old name is obsolete there).
+        public Vector3 velocity { get; set; }
+        public Vector3 linearVelocity { get { return velocity; } set { velocity = value; } }
+    }
+
+    public class CharacterController : Component
+    {
+        public Vector3 velocity { get { return default(Vector3); } }
+    }
+
+    public enum WindZoneMode { Directional = 0, Spherical = 1 }
+
+    public class WindZone : Component
+    {
+        public WindZoneMode mode { get; set; }
+        public float radius { get; set; }
+        public float windMain { get; set; }
+        public float windTurbulence { get; set; }
+        public float windPulseMagnitude { get; set; }
+        public float windPulseFrequency { get; set; }
     }
 
     public struct Vector3
@@ -76,12 +285,20 @@ namespace UnityEngine
         public Vector3(float x, float y, float z) { this.x = x; this.y = y; this.z = z; }
         public static Vector3 zero { get { return default(Vector3); } }
         public static Vector3 up { get { return new Vector3(0f, 1f, 0f); } }
-        public Vector3 normalized { get { return default(Vector3); } }
-        public float sqrMagnitude { get { return 0f; } }
-        public static Vector3 operator +(Vector3 a, Vector3 b) { return default(Vector3); }
-        public static Vector3 operator -(Vector3 a, Vector3 b) { return default(Vector3); }
-        public static Vector3 operator *(Vector3 a, float d) { return default(Vector3); }
-        public static Vector3 operator /(Vector3 a, float d) { return default(Vector3); }
+        public float sqrMagnitude { get { return x * x + y * y + z * z; } }
+        public float magnitude { get { return (float)Math.Sqrt(sqrMagnitude); } }
+        public Vector3 normalized
+        {
+            get
+            {
+                float m = magnitude;
+                return m > 1e-5f ? this / m : zero;
+            }
+        }
+        public static Vector3 operator +(Vector3 a, Vector3 b) { return new Vector3(a.x + b.x, a.y + b.y, a.z + b.z); }
+        public static Vector3 operator -(Vector3 a, Vector3 b) { return new Vector3(a.x - b.x, a.y - b.y, a.z - b.z); }
+        public static Vector3 operator *(Vector3 a, float d) { return new Vector3(a.x * d, a.y * d, a.z * d); }
+        public static Vector3 operator /(Vector3 a, float d) { return new Vector3(a.x / d, a.y / d, a.z / d); }
     }
 
     public struct Vector4
@@ -91,26 +308,59 @@ namespace UnityEngine
         public static Vector4 zero { get { return default(Vector4); } }
     }
 
+    public struct Color
+    {
+        public float r, g, b, a;
+        public Color(float r, float g, float b, float a) { this.r = r; this.g = g; this.b = b; this.a = a; }
+        public static Color white { get { return new Color(1f, 1f, 1f, 1f); } }
+    }
+
     public struct Mathf
     {
         public const float Deg2Rad = 0.017453292f;
-        public static float Sin(float f) { return 0f; }
-        public static float Cos(float f) { return 0f; }
-        public static float Max(float a, float b) { return 0f; }
-        public static int Min(int a, int b) { return 0; }
-        public static float PerlinNoise(float x, float y) { return 0f; }
+        public static float Sin(float f) { return (float)Math.Sin(f); }
+        public static float Cos(float f) { return (float)Math.Cos(f); }
+        public static float Max(float a, float b) { return a > b ? a : b; }
+        public static int Min(int a, int b) { return a < b ? a : b; }
+        public static float Clamp01(float value) { return value < 0f ? 0f : value > 1f ? 1f : value; }
+        // Unity's is Perlin noise in [0, 1]; a constant keeps the stand-in's runs reproducible.
+        public static float PerlinNoise(float x, float y) { return 0.5f; }
     }
 
     public class Time
     {
-        public static float time { get { return 0f; } }
-        public static double timeAsDouble { get { return 0.0; } }
-        public static float deltaTime { get { return 0f; } }
+        public static float time { get { return (float)SwaygenStub.Recorder.Now; } }
+        public static double timeAsDouble { get { return SwaygenStub.Recorder.Now; } }
+        public static float deltaTime { get { return SwaygenStub.Recorder.DeltaTime; } }
+    }
+
+    public class Application
+    {
+        public static bool isPlaying { get { return SwaygenStub.Recorder.Playing; } }
     }
 
     public class Debug
     {
-        public static void LogWarning(object message) { }
+        public static void LogWarning(object message) { SwaygenStub.Recorder.Log.Add("warning: " + message); }
+    }
+
+    [AttributeUsage(AttributeTargets.Class, Inherited = false)]
+    public sealed class ExecuteAlways : Attribute { }
+
+    [AttributeUsage(AttributeTargets.Class, Inherited = false, AllowMultiple = false)]
+    public sealed class DisallowMultipleComponent : Attribute { }
+
+    [AttributeUsage(AttributeTargets.Class, Inherited = true, AllowMultiple = true)]
+    public class RequireComponent : Attribute
+    {
+        public Type m_Type0;
+        public RequireComponent(Type requiredComponent) { m_Type0 = requiredComponent; }
+    }
+
+    [AttributeUsage(AttributeTargets.Class, Inherited = false, AllowMultiple = false)]
+    public sealed class AddComponentMenu : Attribute
+    {
+        public AddComponentMenu(string menuName) { }
     }
 
     [AttributeUsage(AttributeTargets.Field, Inherited = true, AllowMultiple = false)]
@@ -137,6 +387,21 @@ namespace UnityEngine
     {
         public readonly string tooltip;
         public TooltipAttribute(string tooltip) { this.tooltip = tooltip; }
+    }
+
+    public class GUIContent
+    {
+        public GUIContent(string text) { }
+        public GUIContent(string text, string tooltip) { }
+    }
+
+    public class GUIStyle { }
+
+    public sealed class GUILayoutOption { }
+
+    public struct Rect
+    {
+        public float x, y, width, height;
     }
 }
 
