@@ -16,6 +16,7 @@ from swaygen.back.keywords import unity as unity_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import HLSLDialect, HLSLTarget
+from swaygen.targets.unity.package import UnityPackage
 from swaygen.validate.plugin import GLSLANG, SPIRV_VAL, Validator
 
 
@@ -228,6 +229,10 @@ class UnityFamily(Target):
 
         return [SCRIPTS]
 
+    def package(self):
+        # one object for both targets: the registry checks that the engine's package is one
+        return PACKAGE
+
     def name_candidates(self, u) -> tuple[str, ...]:
         # Material values are properties (`_Stiffness`); per-frame inputs are globals shared by
         # every effect, so they are named by what they mean (`_SwayWind` for @wind) and one
@@ -435,6 +440,7 @@ class ShaderGraphInclude(Validator):
             run.submit_job(w.index, _compile_combinations, programs, "Shader Graph include")
 
 
+PACKAGE = UnityPackage()
 SHADERLAB = ShaderLabPrograms()
 SHADER_GRAPH_INCLUDE = ShaderGraphInclude()
 TARGETS = (UnityTarget(), URPTarget())

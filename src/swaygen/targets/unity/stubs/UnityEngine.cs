@@ -68,6 +68,8 @@ namespace UnityEngine
 
     public enum FindObjectsSortMode { None = 0, InstanceID = 1 }
 
+    public enum PrimitiveType { Sphere = 0, Capsule = 1, Cylinder = 2, Cube = 3, Plane = 4, Quad = 5 }
+
     [Flags]
     public enum HideFlags
     {
@@ -87,6 +89,13 @@ namespace UnityEngine
         }
 
         public Transform transform { get { return GetComponent<Transform>(); } }
+
+        public static GameObject CreatePrimitive(PrimitiveType type)
+        {
+            GameObject go = new GameObject(type.ToString());
+            go.AddComponent<MeshRenderer>();
+            return go;
+        }
 
         public T AddComponent<T>() where T : Component
         {
@@ -131,6 +140,9 @@ namespace UnityEngine
 
         public Vector3 position { get { return at; } set { at = value; } }
         public Vector3 forward { get { return ahead; } set { ahead = value.normalized; } }
+        // The stand-in has no hierarchy: a local position is the position.
+        public Vector3 localPosition { get { return at; } set { at = value; } }
+        public void SetParent(Transform parent, bool worldPositionStays) { }
     }
 
     public class Renderer : Component
@@ -197,6 +209,8 @@ namespace UnityEngine
     public class Shader : Object
     {
         public Shader(string name) { this.name = name; }
+
+        public static Shader Find(string name) { return null; }
 
         public static void SetGlobalFloat(string name, float value) { SwaygenStub.Recorder.Globals[name] = value; }
         public static void SetGlobalVector(string name, Vector4 value) { SwaygenStub.Recorder.Globals[name] = value; }
