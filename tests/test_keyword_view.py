@@ -135,30 +135,53 @@ def _same_as_whole(tmp_path, monkeypatch, sources, step):
     with monkeypatch.context() as patch:
         patch.setattr(keyword_view, "view", lambda text, *args, **kwargs: text)
         whole = _programs(tmp_path / "w", sources, ["unity", "urp"])
-    assert len(viewed) == len(whole)
+    # the programs by their keywords (the #define lines on top); the view drops a Surface
+    # Shader's shadow-caster program that reads as its colour pass's (nothing tells them apart)
+    by_keywords = {(str(p.report_as), p.label, _header(p.text)): p for p in whole}
+    assert len(by_keywords) == len(whole)
+    viewed_keys = [(str(p.report_as), p.label, _header(p.text)) for p in viewed]
+    assert len(set(viewed_keys)) == len(viewed)
+    dropped = len(whole) - len(viewed)
     shrunk = 0
     for i in range(0, len(viewed), step):
-        seen, full = viewed[i], whole[i]
+        seen = viewed[i]
+        report, label, header = viewed_keys[i]
+        full = by_keywords[(report.replace("/v/", "/w/"), label, header)]
         assert seen.text.count("\n") == full.text.count("\n")
         shrunk += len(seen.text) < len(full.text)
         assert _compile(full, seen.text, tmp_path / "a") == _compile(
             full, full.text, tmp_path / "b"
         )
-    return len(viewed), shrunk
+    return len(viewed), shrunk, dropped
+
+
+def _header(text: str) -> tuple[str, ...]:
+    lines = []
+    for line in text.splitlines():
+        if not line.startswith("#define "):
+            break
+        lines.append(line)
+    return tuple(lines)
 
 
 def test_glslang_sees_the_same_in_every_shipped_program(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    count, shrunk = _same_as_whole(tmp_path, monkeypatch, [ROOT / "spec"], 1)
-    assert (count, shrunk) == (192, 192)  # .shader and .urp.shader passes, Shader Graph include
+    count, shrunk, dropped = _same_as_whole(tmp_path, monkeypatch, [ROOT / "spec"], 1)
+    # .urp.shader passes, the Shader Graph include, and the .shader's 32 keyword combinations x
+    # the normal map on and off, in the colour pass, and the blended ones in the shadow
+    # caster too (where they clip): 96
+    assert (count, shrunk, dropped) == (256, 256, 32)  # 32: the alpha-tested shadow casters
 
 
 def test_glslang_sees_the_same_for_256_variants(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    count, shrunk = _same_as_whole(tmp_path, monkeypatch, [ROOT / "bench" / "shard256.sway"], 29)
-    assert (count, shrunk) == (1536, 53)  # every sampled one shrank
+    count, shrunk, dropped = _same_as_whole(
+        tmp_path, monkeypatch, [ROOT / "bench" / "shard256.sway"], 29
+    )
+    # 1,280 URP programs and 768 of the .shader (as for the shipped specs, above)
+    assert (count, shrunk, dropped) == (2048, 71, 256)  # every sampled one shrank
     program = _programs(tmp_path / "x", [ROOT / "bench" / "shard256.sway"], ["urp"])[100]
     whole = program.text
     assert len(whole) < 30_000  # of ~459 KB: the other 255 variants' code is blank lines

@@ -358,8 +358,11 @@ def test_the_unity_driver_sets_wrapped_time_and_rebases_hit_times():
     text = generate_driver([ce.manifest()])[DRIVER_FILE]
     assert 'const string TimeGlobal = "_SwayTime";' in text
     assert "public const double TimePeriod = 3600.0;" in text
-    assert "Shader.SetGlobalFloat(TimeGlobal, (float)(Time.timeAsDouble - PeriodStart()));" in text
+    # the driver's clock is a double (Time.timeAsDouble, or the editor's time in Edit mode)
+    assert "return Time.timeAsDouble;" in text and "double now = Now();" in text
+    assert "Shader.SetGlobalFloat(TimeGlobal, (float)(now - PeriodStart(now)));" in text
     assert "shotPosition[active].w = (float)(ringTime[slot] - start);" in text
-    # float32 Time.time is left only in the slow wind drift (noise steps of 4e-4 after a day)
-    assert text.replace("Time.timeAsDouble", "").count("Time.time") == 1
-    assert "float u = Time.time * driftRate;" in text
+    # no float32 Time.time; the slow wind drift reads the clock modulo 1e5 s (float32 steps of
+    # 8 ms there: noise steps of 4e-4 at the default rate)
+    assert text.replace("Time.timeAsDouble", "").count("Time.time") == 0
+    assert "float u = (float)(now % 100000.0) * driftRate;" in text

@@ -59,8 +59,11 @@ class KeywordPart:
     mine: frozenset[int]
 
     def covers(self, words: Iterable[str]) -> bool:
-        """Whether the combination with these (swaygen) keywords is this shard's to compile."""
-        own = set(words)
+        """Whether the combination with these (swaygen) keywords is this shard's to compile.
+        A keyword no variant has (a material feature, as Unity's `_SWAY_NORMALMAP`) does not
+        decide: the combination goes with the variant of its other keywords."""
+        named = frozenset().union(*self.variants)
+        own = {w for w in words if w in named}
         for i, kw in enumerate(self.variants):
             if own <= kw:
                 return i in self.mine

@@ -82,11 +82,11 @@ void SwayShot_float(float3 WorldPos, float3 ObjectPos, float3 Normal, float4 Col
     Displaced = WorldPos + sway_shot_displacement(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, _ShotRadius);
 }
 
-void SwayShot_half(half3 WorldPos, half3 ObjectPos, half3 Normal, half4 Color, half2 UV, float _Stiffness, float _ShotRadius, out half3 Displaced)
+// Precision Half: the colour, normal and UVs in half, the positions in float all the same
+// (a half3 world position moves in steps of 8 mm at 10 m from the origin, 6 cm at 100 m).
+void SwayShot_half(float3 WorldPos, float3 ObjectPos, half3 Normal, half4 Color, half2 UV, float _Stiffness, float _ShotRadius, out float3 Displaced)
 {
-    float3 displaced;
-    SwayShot_float(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, _ShotRadius, displaced);
-    Displaced = (half3)displaced;
+    SwayShot_float(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, _ShotRadius, Displaced);
 }
 
 #endif

@@ -104,11 +104,11 @@ void SwayTouch_float(float3 WorldPos, float3 ObjectPos, float3 Normal, float4 Co
     Displaced = WorldPos + sway_touch_displacement(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, _TouchRadius);
 }
 
-void SwayTouch_half(half3 WorldPos, half3 ObjectPos, half3 Normal, half4 Color, half2 UV, float _Stiffness, float _TouchRadius, out half3 Displaced)
+// Precision Half: the colour, normal and UVs in half, the positions in float all the same
+// (a half3 world position moves in steps of 8 mm at 10 m from the origin, 6 cm at 100 m).
+void SwayTouch_half(float3 WorldPos, float3 ObjectPos, half3 Normal, half4 Color, half2 UV, float _Stiffness, float _TouchRadius, out float3 Displaced)
 {
-    float3 displaced;
-    SwayTouch_float(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, _TouchRadius, displaced);
-    Displaced = (half3)displaced;
+    SwayTouch_float(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, _TouchRadius, Displaced);
 }
 
 #endif

@@ -34,11 +34,11 @@ void SwayWind_float(float3 WorldPos, float3 ObjectPos, float3 Normal, float4 Col
     Displaced = WorldPos + sway_wind_displacement(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness);
 }
 
-void SwayWind_half(half3 WorldPos, half3 ObjectPos, half3 Normal, half4 Color, half2 UV, float _Stiffness, out half3 Displaced)
+// Precision Half: the colour, normal and UVs in half, the positions in float all the same
+// (a half3 world position moves in steps of 8 mm at 10 m from the origin, 6 cm at 100 m).
+void SwayWind_half(float3 WorldPos, float3 ObjectPos, half3 Normal, half4 Color, half2 UV, float _Stiffness, out float3 Displaced)
 {
-    float3 displaced;
-    SwayWind_float(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, displaced);
-    Displaced = (half3)displaced;
+    SwayWind_float(WorldPos, ObjectPos, Normal, Color, UV, _Stiffness, Displaced);
 }
 
 #endif

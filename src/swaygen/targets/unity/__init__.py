@@ -78,10 +78,30 @@ class ShaderLabPrograms(Validator):
                 programs = []
                 own = shaderlab.own_keywords(block, found.includes)
                 body = shaderlab.build_source(block, found.includes, stub_texts(), [])
-                for k, defines in enumerate(shaderlab.keyword_combinations(block, found.includes)):
+                # A Surface Shader's passes are decided like its own keywords (defined exactly
+                # in their pass); a pass whose program reads the same as another pass's of the
+                # same keywords (nothing in it tells the passes apart) is compiled once.
+                passes = shaderlab.surface_passes(block)
+                decided = own | {name for names in passes for name in names}
+                seen: set[tuple[tuple[str, ...], str]] = set()
+                combinations = [
+                    (defines, pass_defines)
+                    for defines in shaderlab.keyword_combinations(block, found.includes)
+                    for pass_defines in passes
+                ]
+                for k, (keywords, pass_defines) in enumerate(combinations):
+                    defines = (*keywords, *pass_defines)
                     if not _in_part(w.job, defines):
                         continue  # another shard's (--shard)
-                    text = keyword_view.program(body, own, defines)
+                    text = keyword_view.program(body, decided, defines)
+                    same = text
+                    for name in pass_defines:
+                        same = same.replace(f"#define {name} 1\n", "", 1)
+                    if not any(name in same for name in decided - own):
+                        # nothing left reads a pass name (the view resolved every group)
+                        if (keywords, same) in seen:
+                            continue
+                        seen.add((keywords, same))
                     program = HlslProgram(
                         text,
                         entries,
@@ -302,7 +322,9 @@ class UnityTarget(UnityFamily):
     entry_points = {}
     generated_names = frozenset(
         """Input surf sway_vert sway_displacement sway_displaced_normal appdata_full
-        SurfaceOutputStandard""".split()
+        SurfaceOutputStandard LightingSwayLeaf LightingSwayLeaf_GI _Glossiness _BumpMap
+        _BumpScale _Translucency _TranslucencyColor _TranslucencyDistortion
+        _TranslucencyPower""".split()
     )
 
     @property

@@ -54,6 +54,7 @@ _OWN_KEYWORD = re.compile(r"^_?SWAY_\w+$")
 _URP = "Packages/com.unity.render-pipelines.universal/ShaderLibrary/"
 STAND_INS = {
     "UnityCG.cginc": (STUB_TAG, "SWAYGEN_STUB_UNITYCG"),
+    "UnityPBSLighting.cginc": (STUB_TAG, "SWAYGEN_STUB_SURFACE"),
     _URP + "Core.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_CORE"),
     _URP + "Lighting.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_LIGHTING"),
     _URP + "Shadows.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_SHADOWS"),
@@ -214,6 +215,18 @@ def keyword_combinations(block: Block, includes: Sequence[Block]) -> list[tuple[
     return combos
 
 
+# The passes Unity's surface generator compiles a surface function into that swaygen's code
+# tells apart: the colour passes (one stands for ForwardBase, ForwardAdd and Meta) and the
+# shadow caster (`addshadow`), where a blended surface clips.
+SURFACE_PASSES = (("UNITY_PASS_FORWARDBASE",), ("UNITY_PASS_SHADOWCASTER",))
+
+
+def surface_passes(block: Block) -> tuple[tuple[str, ...], ...]:
+    """The pass defines each keyword combination of the block is compiled with: a Surface
+    Shader's SURFACE_PASSES, one empty set for any other program (its passes are its own)."""
+    return SURFACE_PASSES if surface_of(block) is not None else ((),)
+
+
 def keyword_defines(block: Block, includes: Sequence[Block]) -> list[str]:
     """Keywords of one real variant (the first combination)."""
     return list(keyword_combinations(block, includes)[0])
@@ -258,9 +271,20 @@ def build_source(
 def surface_driver(surface: Surface) -> list[str]:
     """The entry points Unity's surface generator writes around a surface function: the
     vertex modifier on appdata_full, then the object-to-clip transform; the surface
-    function on a zeroed Input and SurfaceOutput of the lighting model's type."""
+    function on a zeroed Input and SurfaceOutput of the lighting model's type, then, for a
+    lighting model of the program's own, its `Lighting<Name>` and `Lighting<Name>_GI`."""
     output = SURFACE_OUTPUTS.get(surface.lighting, "SurfaceOutputStandard")
     modifier = f"    {surface.vertex}(v);" if surface.vertex else ""
+    shade = ["    return float4(sway_out.Albedo, sway_out.Alpha);"]
+    if surface.lighting not in SURFACE_OUTPUTS:
+        shade = [
+            "    UnityGI sway_gi = (UnityGI)0;",
+            f"    Lighting{surface.lighting}_GI(sway_out, (UnityGIInput)0, sway_gi);",
+            # a light the compiler cannot fold away, so the lighting's inputs stay live
+            "    sway_gi.light.color = sway_pos.xyz;",
+            "    sway_gi.light.dir = normalize(sway_pos.yzx + 1.0);",
+            f"    return Lighting{surface.lighting}(sway_out, normalize(sway_pos.zxy + 1.0), sway_gi);",
+        ]
     return [
         f'#line 1 "{DRIVER_TAG}"',
         "float4 sway_surface_vert(appdata_full v) : SV_POSITION {",
@@ -271,7 +295,7 @@ def surface_driver(surface: Surface) -> list[str]:
         "    Input sway_in = (Input)0;",
         f"    {output} sway_out = ({output})0;",
         f"    {surface.function}(sway_in, sway_out);",
-        "    return float4(sway_out.Albedo, sway_out.Alpha);",
+        *shade,
         "}",
     ]
 
@@ -301,35 +325,35 @@ def is_own_keyword(word: str) -> bool:
     return bool(_OWN_KEYWORD.match(word))
 
 
-_GRAPH_FUNCTION = re.compile(r"^void\s+(\w+)_float\s*\(([^)]*)\)", re.M)
+_GRAPH_FUNCTION = re.compile(r"^void\s+(\w+)_(float|half)\s*\(([^)]*)\)", re.M)
+# What a graph wires to an input port of each type (vertex data; a material value for others).
+_PORT_VALUES = {"float": {"float3": "v.position", "float4": "v.color", "float2": "v.uv"}}
+_PORT_VALUES["half"] = {
+    f"half{n}": f"(half{n}){v}" for n, v in (("3", "v.position"), ("4", "v.color"), ("2", "v.uv"))
+}
+_PORT_VALUES["half"].update(_PORT_VALUES["float"])
 
 
 def graph_call(include: str) -> str:
     """Entry points that call each of the include's `<Name>_float` and `<Name>_half` functions
-    the way a Shader Graph does: every input port from the vertex, every output port summed
-    into the position."""
+    the way a Shader Graph does: every input port from the vertex (in the port's own type),
+    every output port, in the type the function declares, summed into the position."""
     functions = _GRAPH_FUNCTION.findall(include)
-    if not functions:
+    if not any(precision == "float" for _, precision, _ in functions):
         return "#error no `void <Name>_float(...)` Custom Function found"
     body = []
-    for k, (name, params) in enumerate(functions):
+    for k, (name, precision, params) in enumerate(functions):
         args: list[str] = []
-        outs: list[str] = []
+        outs: list[tuple[str, str]] = []  # (type, variable)
         for words in (p.split() for p in params.split(",")):
             if words[0] == "out":
-                outs.append(f"sway_out{k}_{len(outs)}")
+                outs.append((words[1], f"sway_out{k}_{len(outs)}"))
                 continue
             ty = words[0]
-            args.append(
-                {"float3": "v.position", "float4": "v.color", "float2": "v.uv"}.get(
-                    ty, f"({ty})0.5"
-                )
-            )
-        for precision in ("float", "half"):
-            names = [f"{o}_{precision}" for o in outs]
-            body += [f"    {precision}3 {n};" for n in names]
-            body.append(f"    {name}_{precision}({', '.join([*args, *names])});")
-            body += [f"    sum += (float3){n};" for n in names]
+            args.append(_PORT_VALUES[precision].get(ty, f"({ty})0.5"))
+        body += [f"    {ty} {n};" for ty, n in outs]
+        body.append(f"    {name}_{precision}({', '.join([*args, *(n for _, n in outs)])});")
+        body += [f"    sum += (float3){n};" for _, n in outs]
     return "\n".join(
         [
             "struct sway_graph_in { float3 position : POSITION; float4 color : COLOR; float2 uv : TEXCOORD0; };",

@@ -44,8 +44,10 @@ float4 UnityObjectToClipPos(float3 pos)
 #endif
 
 // Part 3: what Unity's Surface Shader generator includes and declares for a program with
-// `#pragma surface` (UnityCG.cginc, Lighting.cginc, UnityPBSLighting.cginc): the vertex data
-// a vertex modifier receives and the surface outputs, with Unity's member names and types.
+// `#pragma surface` (UnityCG.cginc, Lighting.cginc, UnityPBSLighting.cginc, which a program may
+// also include itself): the vertex data a vertex modifier receives, the surface outputs, and
+// the lighting structures and functions a custom lighting model calls, with Unity's member
+// names, types and signatures.
 #if defined(SWAYGEN_STUB_SURFACE) && !defined(SWAYGEN_STUB_SURFACE_DONE)
 #define SWAYGEN_STUB_SURFACE_DONE
 struct appdata_full {
@@ -84,4 +86,46 @@ struct SurfaceOutput {
     fixed Gloss;
     fixed Alpha;
 };
+struct UnityLight {
+    half3 color;
+    half3 dir;
+    half ndotl;
+};
+struct UnityIndirect {
+    half3 diffuse;
+    half3 specular;
+};
+struct UnityGI {
+    UnityLight light;
+    UnityIndirect indirect;
+};
+struct UnityGIInput {
+    UnityLight light;
+    float3 worldPos;
+    half3 worldViewDir;
+    half atten;
+    half3 ambient;
+    float4 lightmapUV;
+    float4 boxMax[2];
+    float4 boxMin[2];
+    float4 probePosition[2];
+    float4 probeHDR[2];
+};
+// UnityPBSLighting.cginc: Standard's lighting model (returns colour, alpha) and its GI step.
+half4 LightingStandard(SurfaceOutputStandard s, float3 viewDir, UnityGI gi)
+{
+    return half4(s.Albedo * gi.light.color * saturate(dot(s.Normal, gi.light.dir)), s.Alpha);
+}
+void LightingStandard_GI(SurfaceOutputStandard s, UnityGIInput data, inout UnityGI gi)
+{
+    gi.light = data.light;
+}
+// UnityCG.cginc: a normal-map texel to a tangent-space normal, its xy scaled.
+fixed3 UnpackNormalWithScale(fixed4 packednormal, float scale)
+{
+    fixed3 n;
+    n.xy = (packednormal.wy * 2 - 1) * scale;
+    n.z = sqrt(1 - saturate(dot(n.xy, n.xy)));
+    return n;
+}
 #endif
