@@ -36,6 +36,7 @@ from pathlib import Path
 import click
 import pytest
 import yaml
+from needs import unavailable
 
 from swaygen.front.stdlib_reference import markdown_tables
 
@@ -378,7 +379,7 @@ class Runner:
             f"{body}\n    }}\n}}\n"
         )
         if shutil.which("mcs") is None:
-            pytest.skip("mcs (Debian mono-mcs) is not installed: the C# snippet is not compiled")
+            unavailable("mcs (Debian mono-mcs), for the C# snippets", "not installed")
         errors = compile_csharp([driver, snippet], self.dir / "cs")
         assert not errors, f"{b.where()}: {errors}"
 
