@@ -30,8 +30,11 @@ KILLS = {252: "OpKill", 4416: "OpTerminateInvocation", 5380: "OpDemoteToHelperIn
 
 
 @functools.cache
-def _shader(effect: str, target: str = "unity", key: str = "module") -> str:
-    (ce,) = compile_file(ROOT / "spec" / "thesis" / f"{effect}.sway", targets=[target])
+def _shader(
+    effect: str, target: str = "unity", key: str = "module", only: str | None = None
+) -> str:
+    path = ROOT / "spec" / "thesis" / f"{effect}.sway"
+    (ce,) = compile_file(path, targets=[target], variant_filter=only)
     (text,) = {v.files[target][key][1] for v in ce.variants}
     return text
 
@@ -89,6 +92,15 @@ def _samples(code: bytes) -> int:
 def test_blend_variants_clip_in_the_shadow_caster_only(alpha, shader_pass, clips):
     code = _fragment_spirv(_shader("touch"), (alpha, "SWAY_PLAYERS_1", shader_pass))
     assert _kills(code) is clips
+
+
+def test_a_blend_only_shader_clips_its_shadow_at_one_half():
+    """Without alpha-tested variants there is no cutoff property: the shadow clips at 0.5."""
+    shader = _shader("touch", only="alpha=blend")
+    assert "_Cutoff" not in shader and "clip(c.a - 0.5);" in shader
+    forward = _fragment_spirv(shader, ("SWAY_PLAYERS_1", "UNITY_PASS_FORWARDBASE"))
+    caster = _fragment_spirv(shader, ("SWAY_PLAYERS_1", "UNITY_PASS_SHADOWCASTER"))
+    assert (_kills(forward), _kills(caster)) == (False, True)
 
 
 def test_the_validator_compiles_both_passes_of_every_combination():

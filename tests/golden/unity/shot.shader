@@ -150,7 +150,8 @@ Shader "swaygen/shot"
             clip(c.a - _Cutoff);
         #endif
             // A blended surface's shadow (addshadow's caster calls surf too): where it is at
-            // least as opaque as the cutoff, as the alpha-tested one's, not a solid quad.
+            // least as opaque as the cutoff (one half without alpha-tested variants), as the
+            // alpha-tested one's, not a solid quad.
         #if defined(UNITY_PASS_SHADOWCASTER) && defined(_SWAY_ALPHA_BLEND)
             clip(c.a - _Cutoff);
         #endif
