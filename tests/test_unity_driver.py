@@ -623,6 +623,14 @@ static class Behaviour
         Message(driver, "LateUpdate");
         Vector4 w = driver.CurrentWind;
         Say("wind zone " + F(w.x) + " " + F(w.y) + " " + F(w.z) + " " + F(w.w));
+        // At the top of the noise: Turbulence adds itself, a pulse Pulse Magnitude x Main.
+        zone.windTurbulence = 0.4f;
+        zone.windPulseMagnitude = 0.5f;
+        Recorder.Noise = 1f;
+        Message(driver, "LateUpdate");
+        w = driver.CurrentWind;
+        Say("gusty zone " + F(w.x / 0.70710677f) + " " + F(w.z / 0.70710677f));
+        Recorder.Noise = 0.5f;
         driver.useWindZone = false;
         driver.windHeading = 90f;
         driver.windStrength = 0.5f;
@@ -668,6 +676,8 @@ def test_the_driver_never_writes_a_material_asset(tmp_path):
         "5 players: SWAY_PLAYERS_8 True, SWAY_PLAYERS_1 False, for a script True",
         # forward (1, 0, 1) normalized x Main 2.5; w = the driver's wind speed
         "wind zone 1.768 0 1.768 3",
+        # strength 2.5 + 0.4 (turbulence) + 2.5 x 0.5 (pulse) = 4.15 along the zone's forward
+        "gusty zone 4.15 4.15",
         "own wind 0.5 0 0 3",
         "disabled: a Grass, b Grass; Destroy Grass (swaygen)",
         "block _Stiffness 4, b has a block False",

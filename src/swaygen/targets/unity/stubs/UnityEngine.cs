@@ -21,6 +21,7 @@ namespace SwaygenStub
         public static double Now;
         public static float DeltaTime;
         public static bool Playing = true;
+        public static float Noise = 0.5f;  // what Mathf.PerlinNoise returns
 
         public static void Reset()
         {
@@ -31,6 +32,7 @@ namespace SwaygenStub
             Now = 0.0;
             DeltaTime = 0f;
             Playing = true;
+            Noise = 0.5f;
         }
     }
 }
@@ -337,8 +339,9 @@ namespace UnityEngine
         public static float Max(float a, float b) { return a > b ? a : b; }
         public static int Min(int a, int b) { return a < b ? a : b; }
         public static float Clamp01(float value) { return value < 0f ? 0f : value > 1f ? 1f : value; }
-        // Unity's is Perlin noise in [0, 1]; a constant keeps the stand-in's runs reproducible.
-        public static float PerlinNoise(float x, float y) { return 0.5f; }
+        // Unity's is Perlin noise in [0, 1]; the stand-in's is the test's constant (0.5: no
+        // wander around the base values), so its runs are reproducible.
+        public static float PerlinNoise(float x, float y) { return SwaygenStub.Recorder.Noise; }
     }
 
     public class Time
