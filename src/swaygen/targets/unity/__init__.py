@@ -16,6 +16,7 @@ from swaygen.back.keywords import unity as unity_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import HLSLDialect, HLSLTarget
+from swaygen.targets.unity.package import UnityPackage
 from swaygen.validate.plugin import GLSLANG, SPIRV_VAL, Validator
 
 
@@ -77,10 +78,30 @@ class ShaderLabPrograms(Validator):
                 programs = []
                 own = shaderlab.own_keywords(block, found.includes)
                 body = shaderlab.build_source(block, found.includes, stub_texts(), [])
-                for k, defines in enumerate(shaderlab.keyword_combinations(block, found.includes)):
+                # A Surface Shader's passes are decided like its own keywords (defined exactly
+                # in their pass); a pass whose program reads the same as another pass's of the
+                # same keywords (nothing in it tells the passes apart) is compiled once.
+                passes = shaderlab.surface_passes(block)
+                decided = own | {name for names in passes for name in names}
+                seen: set[tuple[tuple[str, ...], str]] = set()
+                combinations = [
+                    (defines, pass_defines)
+                    for defines in shaderlab.keyword_combinations(block, found.includes)
+                    for pass_defines in passes
+                ]
+                for k, (keywords, pass_defines) in enumerate(combinations):
+                    defines = (*keywords, *pass_defines)
                     if not _in_part(w.job, defines):
                         continue  # another shard's (--shard)
-                    text = keyword_view.program(body, own, defines)
+                    text = keyword_view.program(body, decided, defines)
+                    same = text
+                    for name in pass_defines:
+                        same = same.replace(f"#define {name} 1\n", "", 1)
+                    if not any(name in same for name in decided - own):
+                        # nothing left reads a pass name (the view resolved every group)
+                        if (keywords, same) in seen:
+                            continue
+                        seen.add((keywords, same))
                     program = HlslProgram(
                         text,
                         entries,
@@ -228,6 +249,10 @@ class UnityFamily(Target):
 
         return [SCRIPTS]
 
+    def package(self):
+        # one object for both targets: the registry checks that the engine's package is one
+        return PACKAGE
+
     def name_candidates(self, u) -> tuple[str, ...]:
         # Material values are properties (`_Stiffness`); per-frame inputs are globals shared by
         # every effect, so they are named by what they mean (`_SwayWind` for @wind) and one
@@ -297,7 +322,9 @@ class UnityTarget(UnityFamily):
     entry_points = {}
     generated_names = frozenset(
         """Input surf sway_vert sway_displacement sway_displaced_normal appdata_full
-        SurfaceOutputStandard""".split()
+        SurfaceOutputStandard LightingSwayLeaf LightingSwayLeaf_GI _Glossiness _BumpMap
+        _BumpScale _Translucency _TranslucencyColor _TranslucencyDistortion
+        _TranslucencyPower""".split()
     )
 
     @property
@@ -435,6 +462,7 @@ class ShaderGraphInclude(Validator):
             run.submit_job(w.index, _compile_combinations, programs, "Shader Graph include")
 
 
+PACKAGE = UnityPackage()
 SHADERLAB = ShaderLabPrograms()
 SHADER_GRAPH_INCLUDE = ShaderGraphInclude()
 TARGETS = (UnityTarget(), URPTarget())
