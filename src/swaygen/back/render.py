@@ -96,6 +96,9 @@ def variant_context(
         # model matrix, passed in as `sway_model` (Godot's MODEL_MATRIX is not visible in
         # functions), which is also how `model` reads; uv1 as `sway_uv1`
         "reads": reads_extra(displacement),
+        # every vertex value the displacement reads (Godot: world_vertex_coords where it reads
+        # no object-space position or normal)
+        "vertex_reads": reads_vertex(displacement),
         "body": fn.lines,
         "result": fn.result,
         "result_origin": fn.result_origin,
@@ -180,6 +183,12 @@ def reads_extra(displacement: Node) -> frozenset[str]:
     it is read (the templates pass the matrix when "model" is in this set)."""
     read = {n.value for n in walk(displacement) if n.op == "vertex"} & set(EXTRA_VERTEX_VALUES)
     return frozenset(read | {"model"} if read & set(FROM_MODEL) else read)
+
+
+@functools.lru_cache(maxsize=1024)
+def reads_vertex(displacement: Node) -> frozenset[str]:
+    """Every vertex value (`world`, `position`, `normal`, `color`, ...) the displacement reads."""
+    return frozenset(n.value for n in walk(displacement) if n.op == "vertex")
 
 
 def _render_outputs(target: Target, ctx: dict) -> dict[str, str]:

@@ -1,9 +1,15 @@
 """Godot 4 spatial shaders (.gdshader): the displacement in `vertex()`, lit by Godot.
 
-Time and the model matrix are Godot's own (`TIME`, `MODEL_MATRIX`); the displacement is
-computed in world space and added in model space. Validated by the real Godot 4.6 compiler
-(its web export in headless Chromium, `engine.py`) when Chromium is found, else by glslang on a
-translated copy (`validators.py`), with one line saying that the real check did not run.
+Time and the model matrix are Godot's own (`TIME`, `MODEL_MATRIX`; an object's pivot is
+`NODE_POSITION_WORLD`); the displacement is computed in world space and added in model space,
+or, where the effect reads no object-space position or normal, added to the world-space VERTEX
+of `render_mode world_vertex_coords` (no per-vertex inverse of the model matrix). Per-frame
+inputs are `global uniform`s named `sway_<semantic>` (an array input one global per element,
+`sway_<semantic>_<i>`: Godot has no global arrays), declared in the project by the addon
+(`package.py`); parameters are `instance uniform`s where Godot allows (no more than 16 per
+shader), else material uniforms. Validated by the real Godot 4.6 compiler (its web export in
+headless Chromium, `engine.py`) when Chromium is found, else by glslang on a translated copy
+(`validators.py`), with one line saying that the real check did not run.
 """
 
 from __future__ import annotations
@@ -13,6 +19,14 @@ from swaygen.back.keywords import godot as godot_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target, ValidatorOption
 from swaygen.targets.glsl import GLSLDialect, GLSLTarget
+
+# Godot: "Too many 'instance' uniforms in shader, maximum supported is 16." (measured with
+# Godot 4.6's compiler, tests/test_godot_package.py); an effect with more parameters keeps them
+# all as material uniforms.
+MAX_INSTANCE_UNIFORMS = 16
+GLOBAL_PREFIX = (
+    "sway_"  # per-frame inputs: the global `sway_<semantic>` (sway_ is generated code's)
+)
 
 
 class GodotDialect(GLSLDialect):
@@ -60,20 +74,43 @@ class GodotTarget(Target):
     def dialect(self) -> Dialect:
         return GodotDialect()
 
+    def conventional_name(self, u) -> str | None:
+        # A per-frame input is one global for every material and effect, named by what it
+        # means (`sway_wind` for @wind), as the driver and the project settings name it.
+        if u.kind == "input" and u.semantic not in self.engine_names:
+            return GLOBAL_PREFIX + u.semantic
+        return None
+
+    def context(self, effect, iface) -> dict:
+        params = [u for u in effect.uniforms if u.kind == "param" and u.type.name != "texture2d"]
+        fits = len(params) <= MAX_INSTANCE_UNIFORMS
+        return {
+            "instance_params": fits,
+            "instance_note": ""
+            if fits
+            else f"{len(params)} of them: Godot allows "
+            f"{MAX_INSTANCE_UNIFORMS} instance uniforms per shader",
+        }
+
+    def package(self):
+        from swaygen.targets.godot.package import PACKAGE
+
+        return PACKAGE
+
     def verify_runner(self):
         from swaygen.targets.godot.verify import RUNNER
 
         return RUNNER
 
     def validators(self, options: dict[str, str]) -> list:
-        from . import validators
+        from . import fallback, validators
 
-        return validators.chosen(options)
+        return [fallback.scoped(v) for v in validators.chosen(options)]
 
     def all_validators(self) -> list:
-        from . import validators
+        from . import fallback, validators
 
-        return [validators.ENGINE, validators.FALLBACK]
+        return [validators.ENGINE, fallback.scoped(validators.FALLBACK)]
 
     def notices(self, options: dict[str, str]) -> list[str]:
         from . import validators

@@ -1,0 +1,370 @@
+"""The Godot addon (`swaygen package godot`): its files, its GDScript through gdtoolkit, and in
+the real Godot 4.6 (the web export, our own main pack: targets/godot/project_run.py) the driver
+over tests/drivers/frames.json, the .gdshaderinc in a user's shader, and a material nobody
+drives bending nothing at the origin."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from swaygen.project.build import build
+from swaygen.project.packaging import built_effects, package_files, write_package
+from swaygen.targets.godot.package import PACKAGE
+from swaygen.validate.model import ValidatorUnavailable
+
+ROOT = Path(__file__).resolve().parent.parent
+FRAMES = json.loads((ROOT / "tests/drivers/frames.json").read_text())
+CI = os.environ.get("CI") == "true"
+# gdtoolkit 4.x pins lark[regex]==1.2.2 and swaygen pins lark==1.3.1, so it cannot be in the
+# [test] extra (pip cannot resolve both): .ci/run installs this pin into .venv-gdtoolkit.
+GDTOOLKIT = "gdtoolkit==4.5.0"
+
+# An effect with the table's 4 player slots and 2 shot slots.
+DRIVE = """import std
+
+effect drive {
+  layout thesis
+
+  param stiffness: float = 1 in [0.05, 20]
+  param touch_radius: float = 1 in [0, 10]
+  param shot_radius: float = 0.5 in [0, 10]
+  input time: float @time
+  input wind: vec4 @wind
+  input player_position: vec4[players] @player_position
+  input player_movement: vec4[players] @player_movement
+  input shot_position: vec4[shots] @shot_position
+  input shot_vector: vec4[shots] @shot_vector
+
+  variants {
+    alpha: discard
+    players: 1, 4
+    shots: 2
+  }
+
+  let sway = wind(wind, stiffness, time);
+  let trample = sum i in players {
+    touch(player_position[i], player_movement[i], touch_radius, stiffness, flutter_mask)
+  };
+  let hits = sum j in shots { shot(shot_position[j], shot_vector[j], shot_radius, stiffness) };
+  displace = (sway + trample + hits) * loose
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("godot")
+    (folder / "drive.sway").write_text(DRIVE)
+    out = folder / "out"
+    sources = [folder / "drive.sway", ROOT / "spec/thesis/touch.sway", ROOT / "spec/foliage.sway"]
+    build(sources, out, targets=["godot"])
+    return out
+
+
+@pytest.fixture(scope="module")
+def addon(built) -> dict[str, bytes]:
+    return package_files(PACKAGE, built_effects(built))
+
+
+@pytest.fixture(scope="module")
+def drive_addon(built) -> dict[str, bytes]:
+    """The addon of the table's effect alone: 4 player slots, 2 shot slots."""
+    return package_files(PACKAGE, [e for e in built_effects(built) if e.name == "drive"])
+
+
+def test_the_addon_s_files(addon):
+    assert sorted(addon) == [
+        "drive/drive.gdshaderinc",
+        "drive/drive_discard_p1_s2.gdshader",
+        "drive/drive_discard_p4_s2.gdshader",
+        "foliage/foliage.gdshaderinc",
+        *[
+            f"foliage/foliage_{a}_p{n}.gdshader"
+            for a in ("blend", "discard")
+            for n in (1, 16, 4, 8)
+        ],
+        "plugin.cfg",
+        "plugin.gd",
+        "shader_globals.cfg",
+        "swaygen_driver.gd",
+        "touch/touch.gdshaderinc",
+        *[f"touch/touch_{a}_p{n}.gdshader" for a in ("blend", "discard") for n in (1, 2, 4, 8)],
+    ]
+    assert 'script="plugin.gd"' in addon["plugin.cfg"].decode()
+    globals_ = addon["shader_globals.cfg"].decode()
+    # foliage's 16 players, drive's 2 shots, one wind; far away until the driver sets them
+    assert globals_.count('"type": "vec4"') == 16 + 16 + 2 + 2 + 1
+    assert (
+        'sway_player_position_15={\n"type": "vec4",\n"value": Vector4(1000000.0, 1000000.0, 1000000.0, 0.0)\n}'
+        in globals_
+    )
+    assert (
+        'sway_shot_position_1={\n"type": "vec4",\n"value": Vector4(1000000.0, 1000000.0, 1000000.0, -10000.0)\n}'
+        in globals_
+    )
+    assert (
+        'sway_shot_vector_0={\n"type": "vec4",\n"value": Vector4(0.0, 1.0, 0.0, 0.0)\n}' in globals_
+    )
+    assert 'sway_wind={\n"type": "vec4",\n"value": Vector4(0.0, 0.0, 0.0, 0.0)\n}' in globals_
+
+
+def test_the_addon_is_deterministic_and_written_where_godot_looks(built, addon, tmp_path):
+    assert package_files(PACKAGE, built_effects(built)) == addon
+    change = write_package(PACKAGE, built_effects(built), tmp_path)
+    assert change.folder == tmp_path / "addons/swaygen"
+    assert (tmp_path / "addons/swaygen/plugin.cfg").read_bytes() == addon["plugin.cfg"]
+
+
+def test_the_include_chooses_a_variant_by_define(addon):
+    text = addon["touch/touch.gdshaderinc"].decode()
+    assert "#ifndef SWAYGEN_TOUCH_PLAYERS\n#define SWAYGEN_TOUCH_PLAYERS 1\n#endif" in text
+    assert [line for line in text.splitlines() if line.startswith(("#if ", "#elif "))] == [
+        f"#{'if' if n == 1 else 'elif'} SWAYGEN_TOUCH_PLAYERS == {n}" for n in (1, 2, 4, 8)
+    ]
+    assert text.count("vec3 sway_displacement(") == 4
+
+
+def _gdtoolkit(tool: str) -> str:
+    for folder in (ROOT / ".venv-gdtoolkit/bin", Path(os.environ.get("SWAYGEN_GDTOOLKIT", "/-"))):
+        if (folder / tool).is_file():
+            return str(folder / tool)
+    found = shutil.which(tool)
+    if found:
+        return found
+    why = f"{tool} not found: python3 -m venv .venv-gdtoolkit && .venv-gdtoolkit/bin/pip install {GDTOOLKIT}"
+    if CI:
+        pytest.fail(why)
+    pytest.skip(why)
+
+
+def test_every_gd_file_parses_and_lints_clean(addon, tmp_path):
+    scripts = [name for name in addon if name.endswith(".gd")]
+    assert scripts == ["plugin.gd", "swaygen_driver.gd"]
+    for name in scripts:
+        (tmp_path / name).write_bytes(addon[name])
+    paths = [str(tmp_path / name) for name in scripts]
+    parsed = subprocess.run([_gdtoolkit("gdparse"), *paths], capture_output=True, text=True)
+    assert parsed.returncode == 0, parsed.stdout + parsed.stderr
+    linted = subprocess.run([_gdtoolkit("gdlint"), *paths], capture_output=True, text=True)
+    assert linted.returncode == 0, linted.stdout + linted.stderr
+    assert "Success: no problems found" in linted.stdout + linted.stderr
+
+
+# ---- in the real Godot 4.6 ----------------------------------------------------------------
+
+
+def _project(addon: dict[str, bytes], main: str) -> dict[str, bytes]:
+    """A project holding the addon, its [shader_globals] as the enabled plugin leaves them in
+    project.godot, and a main scene running `main`."""
+    from swaygen.targets.godot.project_run import MAIN_SCENE, PROJECT
+
+    globals_ = addon["shader_globals.cfg"].decode().split("\n[shader_globals]\n", 1)[1]
+    files = {f"addons/swaygen/{name}": data for name, data in addon.items()}
+    files["project.godot"] = (PROJECT + "\n[shader_globals]\n" + globals_).encode()
+    files["main.tscn"] = MAIN_SCENE.encode()
+    files["main.gd"] = main.encode()
+    return files
+
+
+def _run(files: dict[str, bytes]):
+    from swaygen.targets.godot.project_run import run_project
+
+    try:
+        return run_project(files)
+    except ValidatorUnavailable as exc:
+        if CI:
+            pytest.fail(str(exc))
+        pytest.skip(str(exc))
+
+
+TABLE_MAIN = """extends Node3D
+
+const FRAMES = %s
+
+
+func _ready() -> void:
+	var driver = load("res://addons/swaygen/swaygen_driver.gd").new()
+	driver.manual_clock = true
+	for frame in FRAMES:
+		for op in frame["ops"]:
+			match op[0]:
+				"update":
+					driver.update(op[1])
+				"set_wind":
+					driver.set_wind(Vector4(op[1][0], op[1][1], op[1][2], op[1][3]))
+				"set_players":
+					var players := []
+					for p in op[1]:
+						players.append({
+							"position": Vector3(p["position"][0], p["position"][1], p["position"][2]),
+							"movement": Vector3(p["movement"][0], p["movement"][1], p["movement"][2]),
+						})
+					driver.set_players(players)
+				"add_shot":
+					driver.add_shot(Vector3(op[1][0], op[1][1], op[1][2]),
+						Vector3(op[2][0], op[2][1], op[2][2]), op[3])
+		var got := {"shader_time": driver.shader_time()}
+		for semantic in driver.INPUTS:
+			var slots := []
+			for name in driver.INPUTS[semantic]:
+				var v = driver.values[name]
+				slots.append([v.x, v.y, v.z, v.w])
+			got[semantic] = slots[0] if semantic == "wind" else slots
+		print("@" + JSON.stringify(got))
+	get_tree().quit(0)
+"""
+
+
+def test_the_gdscript_driver_gives_the_shared_table_s_uniforms_in_godot(drive_addon):
+    """Every column of tests/drivers/frames.json but `time`: Godot's TIME is the engine's and
+    cannot be set. The driver's own clock (`shader_time()`, TIME as the shaders see it) is
+    checked against that column instead. The values are those the driver passed to
+    RenderingServer.global_shader_parameter_set (Godot reads globals back in the editor only)."""
+    frames = [{"ops": f["ops"]} for f in FRAMES["frames"]]
+    run = _run(_project(drive_addon, TABLE_MAIN % json.dumps(frames)))
+    assert run.code == 0, run.err
+    got = run.json_lines()
+    assert len(got) == len(FRAMES["frames"])
+    for frame, values in zip(FRAMES["frames"], got, strict=True):
+        expect = frame["expect"]
+        assert values["shader_time"] == pytest.approx(expect["time"], abs=1e-9), frame["say"]
+        for semantic in (
+            "wind",
+            "player_position",
+            "player_movement",
+            "shot_position",
+            "shot_vector",
+        ):
+            # exact: every figure of the table is a float32 (Godot's Vector4)
+            assert values[semantic] == expect[semantic], (frame["say"], semantic)
+
+
+RENDER_MAIN = """extends Node3D
+
+const MODE := "%s"
+
+
+func _grid(material: Material) -> MeshInstance3D:
+	var plane := PlaneMesh.new()
+	plane.size = Vector2(1, 1)
+	plane.subdivide_width = 16
+	plane.subdivide_depth = 16
+	var tool := SurfaceTool.new()
+	tool.create_from(plane, 0)
+	var arrays := tool.commit_to_arrays()
+	var colors := PackedColorArray()
+	colors.resize(arrays[Mesh.ARRAY_VERTEX].size())
+	# foliage (crysis layout): no edge flutter, no phase, bending as a blade's tip everywhere;
+	# touch (thesis layout): loose everywhere, flutter mask on
+	colors.fill(Color(0, 0, 1, 1) if MODE != "include" else Color(1, 1, 0, 1))
+	arrays[Mesh.ARRAY_COLOR] = colors
+	var mesh := ArrayMesh.new()
+	mesh.add_surface_from_arrays(Mesh.PRIMITIVE_TRIANGLES, arrays)
+	var node := MeshInstance3D.new()
+	node.mesh = mesh
+	node.material_override = material
+	node.rotation_degrees = Vector3(90, 0, 0)  # facing the camera
+	return node
+
+
+func _ready() -> void:
+	RenderingServer.set_default_clear_color(Color.BLACK)
+	var camera := Camera3D.new()
+	camera.position = Vector3(0, 0, 1.5)
+	add_child(camera)
+	var light := DirectionalLight3D.new()  # shines along -z, onto the grid's face
+	add_child(light)
+	var material := ShaderMaterial.new()
+	if MODE == "plain":
+		var shader := Shader.new()
+		shader.code = "shader_type spatial;\\nrender_mode unshaded, cull_disabled;\\n"
+		shader.code += "void fragment() { ALBEDO = vec3(1.0); }\\n"
+		material.shader = shader
+	elif MODE == "include":
+		var shader := Shader.new()
+		shader.code = "shader_type spatial;\\nrender_mode unshaded, cull_disabled;\\n"
+		shader.code += "#define SWAYGEN_TOUCH_PLAYERS 4\\n"
+		shader.code += "#include \\"res://addons/swaygen/touch/touch.gdshaderinc\\"\\n"
+		shader.code += "void vertex() {\\n"
+		shader.code += "  vec3 world = (MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz;\\n"
+		shader.code += "  VERTEX += inverse(mat3(MODEL_MATRIX)) * "
+		shader.code += "sway_displacement(world, VERTEX, NORMAL, COLOR, UV);\\n}\\n"
+		shader.code += "void fragment() { ALBEDO = vec3(1.0); }\\n"
+		material.shader = shader
+	else:
+		material.shader = load("res://addons/swaygen/foliage/foliage_discard_p4.gdshader")
+	if MODE == "trampled":
+		# what an unset slot was before: a player standing at the origin (the control: the
+		# render can differ)
+		RenderingServer.global_shader_parameter_set("sway_player_position_0", Vector4(0, 0, 0, 1))
+	if MODE == "include":
+		RenderingServer.global_shader_parameter_set("sway_player_position_0", Vector4(0, 0, 0, 1))
+		RenderingServer.global_shader_parameter_set("sway_player_movement_0", Vector4(3, 0, 0, 0))
+	add_child(_grid(material))
+	for i in range(4):
+		await RenderingServer.frame_post_draw
+	var image := get_viewport().get_texture().get_image()
+	var lit := 0
+	var columns := 0.0
+	for y in range(image.get_height()):
+		for x in range(image.get_width()):
+			if image.get_pixel(x, y).r > 0.05:
+				lit += 1
+				columns += x
+	print("@" + JSON.stringify({"lit": lit, "mean_x": columns / max(lit, 1), "w": image.get_width()}))
+	get_tree().quit(0)
+"""
+
+
+def test_a_material_nobody_drives_bends_nothing_at_the_origin(addon):
+    """A grid at the origin with the foliage shader and no driver (the globals at the values the
+    plugin puts in project.godot: players far away) covers the same pixels as an unbent one;
+    with a player standing at the origin (what an unset slot used to be) it does not."""
+    silhouettes = {}
+    for mode in ("plain", "undriven", "trampled"):
+        run = _run(_project(addon, RENDER_MAIN % mode))
+        assert run.code == 0, run.err
+        assert not [line for line in run.err if "SHADER ERROR" in line], run.err
+        (silhouettes[mode],) = run.json_lines()
+    assert 500 < silhouettes["plain"]["lit"] < 2000, silhouettes  # the grid on black
+    assert silhouettes["undriven"] == silhouettes["plain"]
+    assert silhouettes["trampled"] != silhouettes["plain"]
+
+
+def test_the_include_compiles_in_a_user_shader_in_godot(addon):
+    run = _run(_project(addon, RENDER_MAIN % "include"))
+    assert run.code == 0, run.err
+    assert not [line for line in run.err if "SHADER ERROR" in line or "compilation" in line], (
+        run.err
+    )
+    (lit,) = run.json_lines()
+    assert 500 < lit["lit"] < 2000
+
+
+def test_the_vertex_values_effect_compiles_in_godot(tmp_path):
+    """object_origin (NODE_POSITION_WORLD), world_normal, uv1 and the model matrix, on the
+    model-space path (no world_vertex_coords: it reads the mesh normal), through Godot 4.6's own
+    compiler; test_vertex_values runs the same code on Mesa."""
+    from test_vertex_values import SPEC
+
+    from swaygen.compiler import compile_file
+    from swaygen.targets.godot import engine
+
+    (tmp_path / "pivot.sway").write_text(SPEC)
+    (ce,) = compile_file(tmp_path / "pivot.sway", targets=["godot"])
+    texts = [cv.files["godot"]["module"][1] for cv in ce.variants]
+    assert all("NODE_POSITION_WORLD" in t and "world_vertex_coords" not in t for t in texts)
+    try:
+        located = engine.locate()
+    except ValidatorUnavailable as exc:
+        if CI:
+            pytest.fail(str(exc))
+        pytest.skip(str(exc))
+    with engine.GodotEngine(*located) as godot:
+        assert [godot.check(t) for t in texts] == [[] for _ in texts]
