@@ -4,7 +4,8 @@ The documents are README.md, CONTRIBUTING.md, bench/README.md and docs/*.md. A b
 by its language (`sh` runs in a scratch folder holding a copy of spec/, `sway` compiles,
 `python` runs, `json` / `yaml` parse, `js` goes through `node --check`, `cmake` configures and
 builds a real project, `ninja` / `make` run, `csharp` compiles with mcs against the generated
-Unity driver), or by a marker on the line before it, `<!-- doc: KIND[: why] -->`:
+Unity driver, `gdscript` goes through gdtoolkit's gdparse and gdlint), or by a marker on the
+line before it, `<!-- doc: KIND[: why] -->`:
 
 - `file PATH`: write the block to PATH in the scratch folder (and check it by its language);
 - `output`: what the `sh` block before it prints (each shown line, in order, contiguous);
@@ -15,6 +16,10 @@ Unity driver), or by a marker on the line before it, `<!-- doc: KIND[: why] -->`
 - `layout VARIANT`: an abridged `layout.wgsl` that must match the built manifest's;
 - `after-setup`: a setup one-liner; the commands after the venv and pip steps run;
 - `in-repo`: a read-only `sh` block run in the repository itself;
+- `godot DIR`: a GDScript block run in the real Godot 4.6 (web export) as the main scene's
+  script of the Godot project in DIR (its files, with project.godot as the enabled swaygen
+  plugin leaves it); it must quit with 0 and no script or shader error, and what it prints is
+  the output an `output` block after it shows;
 - `shown`: shown, not run (counted, and the tally printed).
 
 CONTRIBUTING.md, "Writing docs", says the same for authors.
@@ -52,8 +57,12 @@ ENV = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}", "
 _FENCE = re.compile(r"^(\s*)```(\S*)\s*$")
 _MARKER = re.compile(r"^\s*<!-- doc: ([a-z-]+)(?::? (.*?))? -->\s*$")
 # What each kind of block is: "run" (executed), "checked" (parsed or compared, not executed).
-RUN = {"sh", "sway", "python", "cmake", "ninja", "make", "csharp", "after-setup", "in-repo"}
-CHECKED = {"json", "yaml", "js", "output", "parse", "synopsis", "scripts", "tree", "layout"}
+RUN = {
+    "sh", "sway", "python", "cmake", "ninja", "make", "csharp", "after-setup", "in-repo", "godot",
+}  # fmt: skip
+CHECKED = {
+    "json", "yaml", "js", "output", "parse", "synopsis", "scripts", "tree", "layout", "gdscript",
+}  # fmt: skip
 
 
 @dataclass
@@ -382,7 +391,37 @@ class Runner:
         errors = compile_csharp([driver, snippet], self.dir / "cs")
         assert not errors, f"{b.where()}: {errors}"
 
+    def do_godot(self, b: Block) -> None:
+        from needs import gd_check, run_godot_project
+
+        from swaygen.targets.godot.package import plugin_settings
+        from swaygen.targets.godot.project_run import MAIN_SCENE, PROJECT
+
+        folder = self.dir / b.arg
+        (folder / "main.gd").write_text(b.text, "utf-8")
+        gd_check([folder / "main.gd"])
+        files = {
+            p.relative_to(folder).as_posix(): p.read_bytes()
+            for p in sorted(folder.rglob("*"))
+            if p.is_file()
+        }
+        cfg = (folder / "addons/swaygen/shader_globals.cfg").read_text("utf-8")
+        files["project.godot"] = (PROJECT + plugin_settings(cfg)).encode()
+        files["main.tscn"] = MAIN_SCENE.encode()
+        run = run_godot_project(files)
+        errors = [e for e in run.err if re.search(r"SCRIPT ERROR|SHADER ERROR|Parse Error", e)]
+        assert run.code == 0 and not errors, f"{b.where()}: exit {run.code}\n" + "\n".join(run.err)
+        self.last_output = "\n".join(run.out)
+
     # -- checked --
+    def do_gdscript(self, b: Block) -> None:
+        from needs import gd_check
+
+        path = self.dir / b.arg if b.marker == "file" else self.dir / f"block{b.line}.gd"
+        if b.marker != "file":
+            path.write_text(b.text, "utf-8")
+        gd_check([path])
+
     def do_output(self, b: Block) -> None:
         assert self.last_output is not None, f"{b.where()}: no command before the output"
         shown = [ln.rstrip() for ln in b.text.rstrip("\n").split("\n")]

@@ -6,12 +6,11 @@ drives bending nothing at the origin."""
 from __future__ import annotations
 
 import json
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+from needs import gd_check, gdtoolkit, run_godot_project, unavailable
 
 from swaygen.project.build import build
 from swaygen.project.packaging import built_effects, package_files, write_package
@@ -20,10 +19,6 @@ from swaygen.validate.model import ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent
 FRAMES = json.loads((ROOT / "tests/drivers/frames.json").read_text())
-CI = os.environ.get("CI") == "true"
-# gdtoolkit 4.x pins lark[regex]==1.2.2 and swaygen pins lark==1.3.1, so it cannot be in the
-# [test] extra (pip cannot resolve both): .ci/run installs this pin into .venv-gdtoolkit.
-GDTOOLKIT = "gdtoolkit==4.5.0"
 
 # An effect with the table's 4 player slots and 2 shot slots.
 DRIVE = """import std
@@ -130,29 +125,14 @@ def test_the_include_chooses_a_variant_by_define(addon):
     assert text.count("vec3 sway_displacement(") == 4
 
 
-def _gdtoolkit(tool: str) -> str:
-    for folder in (ROOT / ".venv-gdtoolkit/bin", Path(os.environ.get("SWAYGEN_GDTOOLKIT", "/-"))):
-        if (folder / tool).is_file():
-            return str(folder / tool)
-    found = shutil.which(tool)
-    if found:
-        return found
-    why = f"{tool} not found: python3 -m venv .venv-gdtoolkit && .venv-gdtoolkit/bin/pip install {GDTOOLKIT}"
-    if CI:
-        pytest.fail(why)
-    pytest.skip(why)
-
-
 def test_every_gd_file_parses_and_lints_clean(addon, tmp_path):
     scripts = [name for name in addon if name.endswith(".gd")]
     assert scripts == ["plugin.gd", "swaygen_driver.gd"]
     for name in scripts:
         (tmp_path / name).write_bytes(addon[name])
-    paths = [str(tmp_path / name) for name in scripts]
-    parsed = subprocess.run([_gdtoolkit("gdparse"), *paths], capture_output=True, text=True)
-    assert parsed.returncode == 0, parsed.stdout + parsed.stderr
-    linted = subprocess.run([_gdtoolkit("gdlint"), *paths], capture_output=True, text=True)
-    assert linted.returncode == 0, linted.stdout + linted.stderr
+    paths = [tmp_path / name for name in scripts]
+    gd_check(paths)
+    linted = subprocess.run([gdtoolkit("gdlint"), *map(str, paths)], capture_output=True, text=True)
     assert "Success: no problems found" in linted.stdout + linted.stderr
 
 
@@ -161,26 +141,21 @@ def test_every_gd_file_parses_and_lints_clean(addon, tmp_path):
 
 def _project(addon: dict[str, bytes], main: str) -> dict[str, bytes]:
     """A project holding the addon, its [shader_globals] as the enabled plugin leaves them in
-    project.godot, and a main scene running `main`."""
+    project.godot (no autoload: nothing drives the shaders unless `main` does), and a main
+    scene running `main`."""
+    from swaygen.targets.godot.package import plugin_settings
     from swaygen.targets.godot.project_run import MAIN_SCENE, PROJECT
 
-    globals_ = addon["shader_globals.cfg"].decode().split("\n[shader_globals]\n", 1)[1]
+    settings = plugin_settings(addon["shader_globals.cfg"].decode(), autoload=False)
     files = {f"addons/swaygen/{name}": data for name, data in addon.items()}
-    files["project.godot"] = (PROJECT + "\n[shader_globals]\n" + globals_).encode()
+    files["project.godot"] = (PROJECT + settings).encode()
     files["main.tscn"] = MAIN_SCENE.encode()
     files["main.gd"] = main.encode()
     return files
 
 
 def _run(files: dict[str, bytes]):
-    from swaygen.targets.godot.project_run import run_project
-
-    try:
-        return run_project(files)
-    except ValidatorUnavailable as exc:
-        if CI:
-            pytest.fail(str(exc))
-        pytest.skip(str(exc))
+    return run_godot_project(files)
 
 
 TABLE_MAIN = """extends Node3D
@@ -363,8 +338,6 @@ def test_the_vertex_values_effect_compiles_in_godot(tmp_path):
     try:
         located = engine.locate()
     except ValidatorUnavailable as exc:
-        if CI:
-            pytest.fail(str(exc))
-        pytest.skip(str(exc))
+        unavailable("the real Godot check", str(exc))
     with engine.GodotEngine(*located) as godot:
         assert [godot.check(t) for t in texts] == [[] for _ in texts]

@@ -123,7 +123,9 @@ def test_every_family_word_builds_and_validates_on_every_target(tmp_path):
                 free = [c for c in preferred if not t.is_reserved(c)]
                 assert binding.name in (t.conventional_name(u), *free, last)
                 assert not t.is_reserved(binding.name) or binding.name == t.conventional_name(u)
-                if t.scope == "variant":  # the plain targets keep a free name as written
+                # the plain targets keep a free name as written (an engine's own convention
+                # aside: Godot names a per-frame input's global by its semantic)
+                if t.scope == "variant" and binding.name != t.conventional_name(u):
                     assert binding.name == u.name or t.is_reserved(u.name)
                     assert binding.name in (u.name, f"{u.name}_", RENAMED_PREFIX + u.name)
             files = {}

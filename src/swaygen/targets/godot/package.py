@@ -176,6 +176,15 @@ def shader_globals_cfg(found: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plugin_settings(globals_cfg: str, autoload: bool = True) -> str:
+    """What enabling the plugin adds to project.godot: the autoload `Swaygen` (the driver) and
+    the [shader_globals] section of shader_globals.cfg (for tests that run a project without
+    the editor; the plugin itself goes through ProjectSettings)."""
+    entries = globals_cfg.split("\n[shader_globals]\n", 1)[1]
+    lines = ["", "[autoload]", "", f'{AUTOLOAD}="*{ROOT}/swaygen_driver.gd"'] if autoload else []
+    return "\n".join([*lines, "", "[shader_globals]", entries])
+
+
 def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
     """<effect>.gdshaderinc: each loop-size combination's declarations and displacement
     (from its first variant's shader), chosen by `#define SWAYGEN_<EFFECT>_<AXIS> N`
