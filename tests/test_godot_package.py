@@ -189,18 +189,18 @@ func _ready() -> void:
 			var slots := []
 			for name in driver.INPUTS[semantic]:
 				var v = driver.values[name]
-				slots.append([v.x, v.y, v.z, v.w])
-			got[semantic] = slots[0] if semantic == "wind" else slots
+				slots.append(v if v is float else [v.x, v.y, v.z, v.w])
+			got[semantic] = slots[0] if semantic in ["time", "wind"] else slots
 		print("@" + JSON.stringify(got))
 	get_tree().quit(0)
 """
 
 
 def test_the_gdscript_driver_gives_the_shared_table_s_uniforms_in_godot(drive_addon):
-    """Every column of tests/drivers/frames.json but `time`: Godot's TIME is the engine's and
-    cannot be set. The driver's own clock (`shader_time()`, TIME as the shaders see it) is
-    checked against that column instead. The values are those the driver passed to
-    RenderingServer.global_shader_parameter_set (Godot reads globals back in the editor only)."""
+    """Every column of tests/drivers/frames.json, `time` included: the shaders read the global
+    `sway_time`, not Godot's TIME. The values are those the driver passed to
+    RenderingServer.global_shader_parameter_set (Godot reads globals back in the editor only;
+    test_the_autoload_s_clock_is_what_the_shaders_read checks one arrives)."""
     frames = [{"ops": f["ops"]} for f in FRAMES["frames"]]
     run = _run(_project(drive_addon, TABLE_MAIN % json.dumps(frames)))
     assert run.code == 0, run.err
@@ -208,15 +208,10 @@ def test_the_gdscript_driver_gives_the_shared_table_s_uniforms_in_godot(drive_ad
     assert len(got) == len(FRAMES["frames"])
     for frame, values in zip(FRAMES["frames"], got, strict=True):
         expect = frame["expect"]
-        assert values["shader_time"] == pytest.approx(expect["time"], abs=1e-9), frame["say"]
-        for semantic in (
-            "wind",
-            "player_position",
-            "player_movement",
-            "shot_position",
-            "shot_vector",
-        ):
-            # exact: every figure of the table is a float32 (Godot's Vector4)
+        assert values["shader_time"] == expect["time"], frame["say"]
+        assert sorted(values) == sorted(["shader_time", *expect]), frame["say"]
+        for semantic in expect:
+            # exact: every figure of the table is a float32 (Godot's float and Vector4)
             assert values[semantic] == expect[semantic], (frame["say"], semantic)
 
 
@@ -302,14 +297,20 @@ def test_a_material_nobody_drives_bends_nothing_at_the_origin(addon):
     plugin puts in project.godot: players far away) covers the same pixels as an unbent one;
     with a player standing at the origin (what an unset slot used to be) it does not."""
     silhouettes = {}
-    for mode in ("plain", "undriven", "trampled"):
-        run = _run(_project(addon, RENDER_MAIN % mode))
+    for mode in ("plain", "undriven", "trampled", "no project globals"):
+        files = _project(addon, RENDER_MAIN % mode.replace("no project globals", "undriven"))
+        if mode == "no project globals":  # the plugin never enabled: the globals do not exist
+            files["project.godot"] = files["project.godot"].split(b"\n[shader_globals]")[0]
+        run = _run(files)
         assert run.code == 0, run.err
         assert not [line for line in run.err if "SHADER ERROR" in line], run.err
         (silhouettes[mode],) = run.json_lines()
     assert 500 < silhouettes["plain"]["lit"] < 2000, silhouettes  # the grid on black
     assert silhouettes["undriven"] == silhouettes["plain"]
-    assert silhouettes["trampled"] != silhouettes["plain"]
+    assert silhouettes["trampled"]["lit"] > silhouettes["plain"]["lit"] + 100  # blades lean out
+    # Without the project's globals Godot reads no usable value (a shader-side default on a
+    # global uniform is accepted and ignored, measured): the plugin's settings are needed.
+    assert silhouettes["no project globals"] != silhouettes["plain"]
 
 
 def test_the_include_compiles_in_a_user_shader_in_godot(addon):
@@ -341,3 +342,93 @@ def test_the_vertex_values_effect_compiles_in_godot(tmp_path):
         unavailable("the real Godot check", str(exc))
     with engine.GodotEngine(*located) as godot:
         assert [godot.check(t) for t in texts] == [[] for _ in texts]
+
+
+SWAP_MAIN = """extends Node3D
+
+
+func _ready() -> void:
+	var driver = load("res://addons/swaygen/swaygen_driver.gd").new()
+	driver.manual_clock = true
+	var material := ShaderMaterial.new()
+	material.shader = load("res://addons/swaygen/drive/drive_discard_p1_s2.gdshader")
+	driver.manage(material)
+	var seen := [material.shader.resource_path.get_file()]
+	var one := {"position": Vector3.ZERO, "movement": Vector3.ZERO}
+	for players in [[one, one, one], [one, one, one, one, one], [], [one]]:
+		driver.set_players(players)
+		seen.append(material.shader.resource_path.get_file())
+	print("@" + JSON.stringify(seen))
+	get_tree().quit(0)
+"""
+
+
+def test_the_driver_swaps_a_material_s_variant_by_the_player_count(drive_addon):
+    run = _run(_project(drive_addon, SWAP_MAIN))
+    assert run.code == 0, run.err
+    assert run.json_lines() == [
+        [
+            "drive_discard_p1_s2.gdshader",  # as given
+            "drive_discard_p4_s2.gdshader",  # 3 players: the smallest that holds them
+            "drive_discard_p4_s2.gdshader",  # 5: the largest (extra players left out)
+            "drive_discard_p1_s2.gdshader",  # none
+            "drive_discard_p1_s2.gdshader",
+        ]
+    ]
+
+
+CLOCK_MAIN = """extends Node3D
+
+var material := ShaderMaterial.new()
+var offset := 0.0
+
+
+func _process(_delta: float) -> void:
+	# The autoload Swaygen has processed this frame already (autoloads come first).
+	material.set_shader_parameter("lo", Swaygen.shader_time() + offset - 0.0005)
+	material.set_shader_parameter("hi", Swaygen.shader_time() + offset + 0.0005)
+
+
+func _ready() -> void:
+	RenderingServer.set_default_clear_color(Color.BLACK)
+	var shader := Shader.new()
+	shader.code = "shader_type spatial;\\nrender_mode unshaded, cull_disabled;\\n"
+	shader.code += "global uniform float sway_time;\\nuniform float lo;\\nuniform float hi;\\n"
+	shader.code += "void fragment() { ALBEDO = sway_time > lo && sway_time < hi ? "
+	shader.code += "vec3(1, 0, 0) : vec3(0, 0, 1); }\\n"
+	material.shader = shader
+	var camera := Camera3D.new()
+	camera.position = Vector3(0, 0, 1)
+	add_child(camera)
+	var quad := MeshInstance3D.new()
+	quad.mesh = QuadMesh.new()
+	quad.mesh.size = Vector2(4, 4)
+	quad.material_override = material
+	add_child(quad)
+	var seen := []
+	for shift in [0.0, 0.05, 0.0]:
+		offset = shift
+		for i in range(20):
+			await RenderingServer.frame_post_draw
+		var pixel := get_viewport().get_texture().get_image().get_pixel(32, 32)
+		seen.append([Swaygen.shader_time() > 0.1, pixel.r > 0.5, pixel.b > 0.5])
+	print("@" + JSON.stringify(seen))
+	get_tree().quit(0)
+"""
+
+
+def test_the_autoload_s_clock_is_what_the_shaders_read(drive_addon):
+    """A quad red where the shader's `sway_time` lies within 0.5 ms of Swaygen.shader_time()
+    (blue elsewhere), after 20 frames of the autoload's own clock; 50 ms off, it is blue (the
+    comparison can fail). With Godot's TIME in place of sway_time it was blue: TIME led the
+    autoload's summed steps by about 0.3 s (measured, read back through an 8-bit colour),
+    which is why the shaders do not read TIME."""
+    from swaygen.targets.godot.package import plugin_settings
+    from swaygen.targets.godot.project_run import PROJECT
+
+    files = _project(drive_addon, CLOCK_MAIN)
+    settings = plugin_settings(drive_addon["shader_globals.cfg"].decode(), autoload=True)
+    files["project.godot"] = (PROJECT + settings).encode()
+    run = _run(files)
+    assert run.code == 0, run.err
+    assert run.json_lines() == [[[True, True, False], [True, False, True], [True, True, False]]]

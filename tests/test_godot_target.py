@@ -48,7 +48,7 @@ def test_a_broken_godot_file_gets_godots_message_at_the_sway_line(broken):
     assert result.exit_code == 1, result.output
     assert "validation: 2 files, 1 failed" in result.output
     assert (
-        f"{broken}/wind/wind_discard.gdshader:20: error: [godot] "
+        f"{broken}/wind/wind_discard.gdshader:21: error: [godot] "
         "No matching function found for: 'sinn'." in result.stderr
     )
     assert SWAY_NOTE in result.stderr
@@ -62,7 +62,7 @@ def test_without_the_engine_the_fallback_checks_and_says_so(broken, monkeypatch)
     notes = [line for line in result.stderr.splitlines() if line.startswith("note: godot:")]
     assert len(notes) == 1 and "the real Godot 4.6 check did not run" in notes[0]
     assert (
-        f"{broken}/wind/wind_discard.gdshader:20: error: [glslang] "
+        f"{broken}/wind/wind_discard.gdshader:21: error: [glslang] "
         "'sinn' : no matching overloaded function found" in result.stderr
     )
     assert SWAY_NOTE in result.stderr

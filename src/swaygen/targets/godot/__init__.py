@@ -1,7 +1,8 @@
 """Godot 4 spatial shaders (.gdshader): the displacement in `vertex()`, lit by Godot.
 
-Time and the model matrix are Godot's own (`TIME`, `MODEL_MATRIX`; an object's pivot is
-`NODE_POSITION_WORLD`); the displacement is computed in world space and added in model space,
+The model matrix is Godot's own (`MODEL_MATRIX`; an object's pivot is `NODE_POSITION_WORLD`);
+time is the global `sway_time` the driver sets (Godot's TIME cannot be read by a script, so hit
+times could not be put on its clock); the displacement is computed in world space and added in model space,
 or, where the effect reads no object-space position or normal, added to the world-space VERTEX
 of `render_mode world_vertex_coords` (no per-vertex inverse of the model matrix). Per-frame
 inputs are `global uniform`s named `sway_<semantic>` (an array input one global per element,
@@ -38,7 +39,7 @@ class GodotDialect(GLSLDialect):
 class GodotTarget(Target):
     clip_space = ENGINE_CLIP
     name = "godot"
-    description = "Godot 4 spatial shader (.gdshader), lit by Godot, TIME and MODEL_MATRIX"
+    description = "Godot 4 spatial shader (.gdshader), lit by Godot, global uniforms"
     template_folder = "godot"
     template_imports = (GLSLTarget,)
     outputs = (Output("module", "shader.gdshader.j2", ".gdshader"),)
@@ -47,11 +48,14 @@ class GodotTarget(Target):
     keywords = glsl_words.WORDS | godot_words.WORDS
     generated_names = frozenset({"sway_displacement"})
     reserved_patterns = (*glsl_words.PATTERNS, *godot_words.PATTERNS)
-    # TIME wraps at the project setting rendering/limits/time/time_rollover_secs, 3600 s by
-    # default: the time convention's period (ir/uniforms.py TIME_PERIOD), so the standard
-    # terms are seamless at Godot's wrap. A project that changes it must keep a multiple of 3600.
+    # @time is not Godot's TIME: a script can neither set nor read TIME (it is not the sum of
+    # the frames' steps: measured, an autoload's summed _process steps trail it by about
+    # 0.3 s, read back through an 8-bit colour in tests/test_godot_package.py's project;
+    # Godot's docs: "not affected by time_scale or pausing ... add your own global shader
+    # uniform and update it each frame"). So time is
+    # the global `sway_time`, seconds into the manifest's period, which the driver sets each
+    # frame and stamps shot hit times on (tests/test_godot_package.py).
     engine_names = {
-        "time": "TIME",
         "model": "MODEL_MATRIX",
         "view_projection": "PROJECTION_MATRIX * VIEW_MATRIX",
     }

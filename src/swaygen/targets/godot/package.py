@@ -128,7 +128,7 @@ def _globals(effects: list[BuiltEffect]) -> tuple[dict, dict, float]:
             for u in variant["uniforms"]:
                 if u["kind"] != "input":
                     continue
-                if u["semantic"] == "time":
+                if u["semantic"] == "time" and "period" in u:
                     periods.add(float(u["period"]))
                 name = u["bind"].get("godot")
                 if name is None:
