@@ -52,12 +52,15 @@ effect drive {
 """
 
 
+SPECS = ["thesis/touch.sway", "foliage.sway", "cloth.sway"]
+
+
 @pytest.fixture(scope="module")
 def built(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("godot")
     (folder / "drive.sway").write_text(DRIVE)
     out = folder / "out"
-    sources = [folder / "drive.sway", ROOT / "spec/thesis/touch.sway", ROOT / "spec/foliage.sway"]
+    sources = [folder / "drive.sway", *(ROOT / "spec" / n for n in SPECS)]
     build(sources, out, targets=["godot"])
     return out
 
@@ -75,6 +78,8 @@ def drive_addon(built) -> dict[str, bytes]:
 
 def test_the_addon_s_files(addon):
     assert sorted(addon) == [
+        "cloth/cloth.gdshaderinc",
+        *[f"cloth/cloth_{a}_s{n}.gdshader" for a in ("blend", "discard") for n in (1, 2, 4, 8)],
         "drive/drive.gdshaderinc",
         "drive/drive_discard_p1_s2.gdshader",
         "drive/drive_discard_p4_s2.gdshader",
@@ -93,8 +98,9 @@ def test_the_addon_s_files(addon):
     ]
     assert 'script="plugin.gd"' in addon["plugin.cfg"].decode()
     globals_ = addon["shader_globals.cfg"].decode()
-    # foliage's 16 players, drive's 2 shots, one wind; far away until the driver sets them
-    assert globals_.count('"type": "vec4"') == 16 + 16 + 2 + 2 + 1
+    # foliage's 16 players, cloth's 8 shots, one wind, one time; far away until set
+    assert globals_.count('"type": "vec4"') == 16 + 16 + 8 + 8 + 1
+    assert 'sway_time={\n"type": "float",\n"value": 0.0\n}' in globals_
     assert (
         'sway_player_position_15={\n"type": "vec4",\n"value": Vector4(1000000.0, 1000000.0, 1000000.0, 0.0)\n}'
         in globals_
@@ -432,3 +438,38 @@ def test_the_autoload_s_clock_is_what_the_shaders_read(drive_addon):
     run = _run(files)
     assert run.code == 0, run.err
     assert run.json_lines() == [[[True, True, False], [True, False, True], [True, True, False]]]
+
+
+INCLUDES_MAIN = """extends Node3D
+
+const INCLUDES = %s
+
+
+func _ready() -> void:
+	var camera := Camera3D.new()
+	camera.position = Vector3(0, 0, 2)
+	add_child(camera)
+	for path in INCLUDES:
+		var shader := Shader.new()
+		shader.code = "shader_type spatial;\\n#include \\"" + path + "\\"\\nvoid vertex() {}\\n"
+		var material := ShaderMaterial.new()
+		material.shader = shader
+		var node := MeshInstance3D.new()
+		node.mesh = QuadMesh.new()
+		node.material_override = material
+		add_child(node)
+	for i in range(3):
+		await RenderingServer.frame_post_draw
+	print("@" + JSON.stringify(INCLUDES.size()))
+	get_tree().quit(0)
+"""
+
+
+def test_every_effect_s_include_compiles_in_godot(addon):
+    """Each .gdshaderinc (its default sizes) #included in a shader of its own, drawn."""
+    includes = sorted(f"res://addons/swaygen/{n}" for n in addon if n.endswith(".gdshaderinc"))
+    assert len(includes) == 4
+    run = _run(_project(addon, INCLUDES_MAIN % json.dumps(includes)))
+    assert run.code == 0, run.err
+    assert not [e for e in run.err if "SHADER ERROR" in e or "compilation" in e.lower()], run.err
+    assert run.json_lines() == [4]
