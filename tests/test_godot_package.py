@@ -6,6 +6,7 @@ drives bending nothing at the origin."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 from pathlib import Path
 
@@ -473,3 +474,34 @@ def test_every_effect_s_include_compiles_in_godot(addon):
     assert run.code == 0, run.err
     assert not [e for e in run.err if "SHADER ERROR" in e or "compilation" in e.lower()], run.err
     assert run.json_lines() == [4]
+
+
+@pytest.mark.parametrize("params", [14, 15])
+def test_parameters_are_instance_uniforms_up_to_godot_s_16(params, tmp_path):
+    """14 parameters + tint + alpha_cutoff = 16 instance uniforms (Godot's most); one more and
+    they are all material uniforms. Both compile in Godot 4.6."""
+    from swaygen.compiler import compile_file
+    from swaygen.targets.godot import engine
+
+    names = [f"p{i}" for i in range(params)]
+    source = (
+        "import std\n\neffect many {\n  layout thesis\n"
+        + "".join(f"  param {n}: float = 0.1 in [0, 1]\n" for n in names)
+        + f"  displace = vec3({' + '.join(names)}) * loose\n}}\n"
+    )
+    (tmp_path / "many.sway").write_text(source)
+    (ce,) = compile_file(tmp_path / "many.sway", targets=["godot"])
+    text = next(
+        cv.files["godot"]["module"][1] for cv in ce.variants if cv.variant.alpha == "discard"
+    )
+    declared = [
+        ln for ln in text.splitlines() if re.match(r"(instance )?uniform (float|vec4) ", ln)
+    ]
+    assert len(declared) == params + 2
+    assert sum(ln.startswith("instance ") for ln in declared) == (16 if params == 14 else 0)
+    try:
+        located = engine.locate()
+    except ValidatorUnavailable as exc:
+        unavailable("the real Godot check", str(exc))
+    with engine.GodotEngine(*located) as godot:
+        assert godot.check(text) == []
