@@ -1,5 +1,11 @@
+import os
 import sys
 from pathlib import Path
+
+# The real Godot check keeps its results across builds (~/.cache/swaygen/godot-checks): the tests
+# check with the engine itself, and those of that cache name a folder of their own. Set here, so
+# that the builds the tests run as processes inherit it too.
+os.environ["SWAYGEN_GODOT_CACHE"] = "off"
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 # the repository root too: tests import the bench scripts (bench.cold_start, bench.physics),

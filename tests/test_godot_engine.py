@@ -142,6 +142,56 @@ def test_checks_in_a_row_get_their_own_messages(engine: GodotEngine) -> None:
     assert engine.stray_lines == []
 
 
+def test_a_list_in_one_call_gets_each_its_own_messages(engine: GodotEngine) -> None:
+    """check_many: the same verdicts as one at a time; one iteration of Godot after each load,
+    two after a link error (printed in the first: every program is linked when first drawn)."""
+    codes = [
+        GOOD,
+        MISSING_SEMICOLON,
+        UNIFORM_BLOCK_TOO_BIG,
+        TYPE_ERROR,
+        GOOD.replace("0.5;", "0.3;"),
+    ]
+    found = engine.check_many(codes)
+    frames = engine.frames
+    assert found == [engine.check(code) for code in codes]
+    assert found[1] == [GodotMessage(4, "Expected a ';'.")]
+    assert any("exceeds GL_MAX_UNIFORM_BLOCK_SIZE" in m.message for m in found[2]), found[2]
+    assert found[0] == found[4] == []
+    assert frames == [1, 1, 2, 1, 1]
+    assert engine.stray_lines == []
+
+
+def test_an_idle_engine_runs_nothing_and_a_check_keeps_draws_out(engine: GodotEngine) -> None:
+    """Godot's loop runs only in a check (an idle engine drew 60 frames a second), and its draw
+    calls stop short of WebGL (page.html): Godot still issues them."""
+    import time
+
+    assert engine._browser is not None
+    state = "[__sg.frames, __sg.draws, __sg.pending !== null]"
+    before = engine._browser.evaluate(state)
+    time.sleep(0.3)
+    assert engine._browser.evaluate(state) == before
+    assert engine.check(GOOD) == []
+    frames, draws, waiting = engine._browser.evaluate(state)
+    assert frames == before[0] + 1 and waiting
+    assert draws > before[1]
+
+
+def test_drawn_for_real_the_verdicts_are_the_same() -> None:
+    """What keeping the draws out of WebGL drops (SwiftShader's pipelines, rasterising) prints
+    nothing to Godot: with the draws let through, the same messages."""
+    try:
+        located = godot.locate()
+    except ValidatorUnavailable as exc:
+        _unavailable(str(exc))
+    codes = [GOOD, MISSING_SEMICOLON, UNIFORM_BLOCK_TOO_BIG, UNIFORM_ARRAY_DEFAULT]
+    with GodotEngine(*located) as kept_out, GodotEngine(*located, draw=True) as drawn:
+        assert drawn._browser is not None
+        assert drawn.check_many(codes) == kept_out.check_many(codes)
+        assert drawn._browser.evaluate("__sg.draws") is None  # never counted: not kept out
+
+
 def test_close_is_idempotent() -> None:
     eng = GodotEngine(Path("/nonexistent/chromium"), Path("/nonexistent"))
     eng.close()

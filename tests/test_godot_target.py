@@ -3,6 +3,7 @@ mapped back to the .sway line, the --godot-engine switch and the validation cach
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -114,3 +115,43 @@ def test_the_fallback_passes_every_shipped_spec(tmp_path):
     result = CliRunner().invoke(main, args)
     assert result.exit_code == 0, result.output
     assert "0 failed" in result.output
+
+
+def test_the_real_checks_results_are_kept_across_builds(broken, tmp_path, monkeypatch):
+    """By content hash (validators.ResultCache), failures too: another output folder with the
+    same files is not checked by the engine again, and gets the same messages."""
+    import shutil
+
+    from swaygen.targets.godot import validators
+
+    _require_engine()
+    cache = tmp_path / "godot-checks"
+    monkeypatch.setenv("SWAYGEN_GODOT_CACHE", str(cache))
+    message = (
+        "wind/wind_discard.gdshader:15: error: [godot] No matching function found for: 'sinn'."
+    )
+    args = ["--godot-engine", "on", "-q"]
+    checked = validators.ENGINE.checked
+    first = CliRunner().invoke(main, ["validate", str(broken), *args])
+    assert first.exit_code == 1 and f"{broken}/{message}" in first.stderr
+    assert validators.ENGINE.checked == checked + 2
+    assert len(list(cache.glob("*/*.json"))) == 2
+
+    other = tmp_path / "other"
+    shutil.copytree(broken, other)
+    again = CliRunner().invoke(main, ["validate", str(other), *args])
+    assert again.exit_code == 1, again.output
+    assert f"{other}/{message}" in again.stderr and SWAY_NOTE in again.stderr
+    assert "validation: 2 files, 1 failed" in again.output
+    assert validators.ENGINE.checked == checked + 2 and validators.ENGINE.cache.hits == 2
+
+    # A damaged entry is a miss: that shader is checked again, and its entry written anew.
+    entry = sorted(cache.glob("*/*.json"))[0]
+    entry.write_text("{not json")
+    third = CliRunner().invoke(main, ["validate", str(other), *args])
+    assert third.exit_code == 1 and validators.ENGINE.checked == checked + 3
+    assert json.loads(entry.read_text())["lines"] is not None
+
+    monkeypatch.setenv("SWAYGEN_GODOT_CACHE", "off")
+    CliRunner().invoke(main, ["validate", str(other), *args])
+    assert validators.ENGINE.checked == checked + 5 and validators.ENGINE.cache is None

@@ -12,8 +12,9 @@ the verdict is read from Godot's error output instead:
     ERROR: Shader compilation failed.
        at: set_code (drivers/gles3/storage/material_storage.cpp:3069)
 
-Godot draws a few frames after each load, because GLSL link errors (e.g. a uniform block over
-64 KiB) only show when the material is drawn.
+Godot draws the material after each load, because GLSL link errors (e.g. a uniform block over
+64 KiB) only show when it is drawn. The page runs Godot's main loop itself once the viewer is
+ready: an idle engine draws nothing, and a check costs the iterations it needs, back to back.
 """
 
 from __future__ import annotations
@@ -43,12 +44,27 @@ WEB_HINT = (
     + ", ".join(WEB_FILES)
 )
 
-# Godot main-loop iterations (update + draw) run after each load. Parse and type errors are
-# printed during the load itself; GLSL link errors while the material is first drawn, measured in
-# the first or second iteration after the load. Past CHECK_FRAMES, the page goes on (up to
-# MAX_FRAMES) while the last iteration still printed something.
-CHECK_FRAMES = 2
+# Godot main-loop iterations (update + draw) run after each load. The page runs them itself,
+# back to back (page.html: Godot's loop is taken over once the viewer is ready). Godot parses
+# the shader during the load, and compiles and links every GL program of the material (6 for a
+# shipped discard variant: colour and depth passes, instanced or not, and shadows) when it first
+# draws it, in the first iteration: the link errors (a uniform block over 64 KiB) are printed
+# there (tests/test_godot_engine.py). Past CHECK_FRAMES, the page goes on (up to MAX_FRAMES)
+# while the last iteration still printed something: a link error takes 2.
+CHECK_FRAMES = 1
 MAX_FRAMES = 30
+
+# Chromium flags of the engine's browser, besides swaygen.browser's. ANGLE's Vulkan back end
+# (on SwiftShader) by default also builds a pipeline for every program when it is linked, on a
+# worker thread, to warm its pipeline cache: a second SwiftShader compile of each of the
+# material's 6 programs, most of which are never drawn here. It changes no verdict (the link
+# errors are ANGLE's and Godot's, before any pipeline) and cost 5-7 of 12-15 CPU seconds of the
+# shipped specs' 32 shaders (bench/godot_check.py).
+ENGINE_FLAGS = (
+    "--single-process",  # halves memory; Godot's export is single-threaded
+    "--window-size=256,256",
+    "--disable-angle-features=warmUpPipelineCacheAtLink",
+)
 
 PAGE = Path(__file__).with_name("page.html")
 
@@ -210,19 +226,33 @@ def _close_all() -> None:
 
 
 class GodotEngine:
-    """One Chromium running the Godot web export; check() many shaders, one at a time.
+    """One Chromium running the Godot web export; check() shaders one at a time, or
+    check_many() a list through one call into the page.
 
     Use as a context manager, or call start() and close(). Not thread-safe.
     """
 
-    def __init__(self, chromium: Path, web_dir: Path, timeout_s: float = 60.0) -> None:
+    def __init__(
+        self,
+        chromium: Path,
+        web_dir: Path,
+        timeout_s: float = 60.0,
+        flags: tuple[str, ...] = ENGINE_FLAGS,
+        draw: bool = False,
+    ) -> None:
+        """flags: Chromium's, besides swaygen.browser's. draw: let Godot's draw calls reach
+        WebGL during checks (SwiftShader builds and runs each pipeline: 4x the cost, the same
+        verdicts); for bench/godot_check.py."""
         self.chromium = Path(chromium)
+        self.flags = tuple(flags)
+        self.draw = draw
         self.web_dir = Path(web_dir)
         self.timeout_s = timeout_s
         self.version: str | None = None
         self.startup_log: list[str] = []
         self.stray_lines: list[str] = []
-        self.last_frames = 0
+        self.last_frames = 0  # Godot iterations the last shader checked took
+        self.frames: list[int] = []  # ... and each shader of the last check_many
         self._browser: HeadlessChromium | None = None
         self._checks = 0
 
@@ -266,10 +296,7 @@ class GodotEngine:
             self.chromium,
             self.web_dir,
             {"/": self._page()},
-            flags=(
-                "--single-process",  # halves memory; Godot's export is single-threaded
-                "--window-size=256,256",
-            ),
+            flags=self.flags,
             timeout_s=self.timeout_s,
             prefix="swaygen-godot-",
         )
@@ -315,6 +342,7 @@ class GodotEngine:
             "ensureCrossOriginIsolationHeaders": False,
         }
         page = PAGE.read_text(encoding="utf-8").replace("/*SWAYGEN_CONFIG*/ {}", json.dumps(config))
+        page = page.replace("/*SWAYGEN_DRAW*/ false", json.dumps(self.draw))
         return page.encode("utf-8")
 
     def _version(self) -> str:
@@ -330,31 +358,50 @@ class GodotEngine:
 
     def check(self, code: str) -> list[GodotMessage]:
         """Compile and draw one shader; [] when Godot did both without an error."""
-        return parse_messages(self.check_raw(code))
+        return self.check_many([code])[0]
+
+    def check_many(self, codes: list[str]) -> list[list[GodotMessage]]:
+        """check() of each shader in turn, in one call into the page (one round trip)."""
+        return [parse_messages(lines) for lines in self.check_raw_many(codes)]
 
     def check_raw(self, code: str) -> list[str]:
         """Like check(), but Godot's error lines as printed (for debugging)."""
+        return self.check_raw_many([code])[0]
+
+    def check_raw_many(self, codes: list[str]) -> list[list[str]]:
+        """Godot's error lines for each shader, as printed."""
+        if not codes:
+            return []
         if self._browser is None:
             self.start()
         assert self._browser is not None
-        self._checks += 1
+        first = self._checks + 1
+        self._checks += len(codes)
         try:
-            result = self._browser.evaluate(
-                f"__sgCheck({json.dumps(code)}, {CHECK_FRAMES}, {MAX_FRAMES})", self.timeout_s
+            results = self._browser.evaluate(
+                f"__sgCheck({json.dumps(codes)}, {CHECK_FRAMES}, {MAX_FRAMES})",
+                self.timeout_s * len(codes),
             )
         except Exception as exc:
             reason = f"{type(exc).__name__}: {exc}"
             alive = self._browser.alive
             self.close()
+            which = f"#{first}" if len(codes) == 1 else f"#{first}-{self._checks}"
             raise ValidatorUnavailable(
-                f"Godot web engine failed during check #{self._checks}: {reason}"
+                f"Godot web engine failed during check {which}: {reason}"
                 + ("" if alive else " (Chromium exited)")
             ) from exc
-        entries, self.last_frames, stray = result
-        # Lines printed after the previous check had returned: late output of that shader. None
-        # were seen in testing; they are kept for debugging rather than blamed on this shader.
-        self.stray_lines.extend(entry[1] for entry in stray if entry[0] == "err")
-        return [entry[1] for entry in entries if entry[0] == "err"]
+        lines = []
+        self.frames = []
+        for entries, frames, stray in results:
+            self.frames.append(frames)
+            # Lines printed after the previous check had returned: late output of that shader.
+            # None were seen in testing; they are kept for debugging rather than blamed on this
+            # shader.
+            self.stray_lines.extend(entry[1] for entry in stray if entry[0] == "err")
+            lines.append([entry[1] for entry in entries if entry[0] == "err"])
+        self.last_frames = self.frames[-1]
+        return lines
 
     # -- close -----------------------------------------------------------------------------
 

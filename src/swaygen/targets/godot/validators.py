@@ -3,15 +3,23 @@
 `--godot-engine` (validator option `godot_engine`): `on` needs the real engine (a missing one
 is an error), `off` uses the fallback, `auto` (default) the real engine when Chromium and the
 Godot web export are found, else the fallback plus one notice saying so and how to enable it.
+
+The real engine's results are kept by content hash across builds (`ResultCache`, in
+~/.cache/swaygen/godot-checks; SWAYGEN_GODOT_CACHE names another folder, or `off`).
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
+import os
 import re
+import tempfile
 import threading
 from concurrent.futures import Future
 from pathlib import Path
 
+from swaygen.hashes import sha256
 from swaygen.validate.executor import Executor
 from swaygen.validate.model import CheckResult, Finding, ValidatorUnavailable
 from swaygen.validate.plugin import GLSLANG, Checks, Run, Validator, Work
@@ -20,9 +28,96 @@ OPTION = "godot_engine"
 MODES = ("auto", "on", "off")
 
 
+# Shaders per call into the engine's page: one round trip for several, few enough that a
+# stopped build waits for at most one call (~0.1 s each shader) before it exits.
+CHUNK = 4
+
+CACHE_ENV = "SWAYGEN_GODOT_CACHE"  # the results' folder, or "off"
+CACHE_FORMAT = 1
+
+
+def cache_folder() -> Path | None:
+    """Where the engine's results are kept across builds: $SWAYGEN_GODOT_CACHE, else
+    $XDG_CACHE_HOME/swaygen/godot-checks (~/.cache/...); None when SWAYGEN_GODOT_CACHE=off."""
+    env = os.environ.get(CACHE_ENV, "")
+    if env == "off":
+        return None
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "swaygen" / "godot-checks"
+
+
+def _stamp(path: Path) -> list:
+    try:
+        info = path.stat()
+    except OSError:
+        return [str(path), None]
+    return [str(path), str(path.resolve()), info.st_size, info.st_mtime_ns]
+
+
+class ResultCache:
+    """Godot's error lines for a shader text, by content hash, in one small file each under
+    `folder`: a shader checked by any build (any output folder, --no-cache or not) with the same
+    engine is not checked again, passed or failed. The key holds the text and what else decides
+    Godot's output: the web export's files and Chromium (paths, sizes, modification times), the
+    page and the engine's flags and frame counts. A file that cannot be read is a miss; one that
+    cannot be written is not kept (no error: the check stands)."""
+
+    def __init__(self, folder: Path, chromium: Path, web_dir: Path) -> None:
+        from . import engine
+
+        self.folder = folder
+        self.hits = 0
+        identity = [
+            CACHE_FORMAT,
+            f"{engine.WEB_PACKAGE}@{engine.WEB_VERSION}",
+            [_stamp(web_dir / name) for name in engine.WEB_FILES],
+            _stamp(chromium),
+            sha256(engine.PAGE.read_bytes()),
+            list(engine.ENGINE_FLAGS),
+            engine.CHECK_FRAMES,
+            engine.MAX_FRAMES,
+        ]
+        self._identity = json.dumps(identity).encode()
+
+    def _path(self, text: str) -> Path:
+        key = sha256(self._identity + b"\0" + text.encode("utf-8"))
+        return self.folder / key[:2] / f"{key}.json"
+
+    def get(self, text: str) -> list[str] | None:
+        try:
+            data = json.loads(self._path(text).read_text("utf-8"))
+        except (OSError, ValueError):
+            return None
+        lines = data.get("lines") if isinstance(data, dict) else None
+        if not isinstance(lines, list) or not all(isinstance(x, str) for x in lines):
+            return None
+        self.hits += 1
+        return lines
+
+    def put(self, text: str, lines: list[str]) -> None:
+        path = self._path(text)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            fd, tmp = tempfile.mkstemp(prefix=".tmp-", dir=path.parent)
+            try:
+                with os.fdopen(fd, "w", encoding="utf-8") as f:
+                    json.dump({"lines": lines}, f)
+                os.replace(tmp, path)
+            except BaseException:
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+                raise
+        except OSError:
+            pass
+
+
 class GodotEngineCheck(Validator):
-    """Each .gdshader through Godot 4.6 itself (compiled and drawn), one engine per process,
-    on its own thread."""
+    """Each .gdshader through Godot 4.6 itself (compiled, linked, its draws issued), one engine
+    per process, checking on its own thread; the results kept by content hash across builds
+    (ResultCache). The engine starts when a run has a shader the cache lacks (plan): a run
+    whose shaders are all cached starts nothing."""
 
     name = "godot"
     tools = {"godot": "Godot 4.6's own shader compiler (headless) on an emitted .gdshader"}
@@ -33,6 +128,8 @@ class GodotEngineCheck(Validator):
         self._version = ""
         self._lock = threading.Lock()
         self._thread = Executor(max_workers=1, thread_name_prefix="swaygen-godot")
+        self.cache: ResultCache | None = None  # the last run's (its `hits`: for the tests)
+        self.checked = 0  # shaders the engine checked (not the cache), since the process began
 
     def available(self) -> str | None:
         """Why the real engine cannot run here, or None."""
@@ -58,31 +155,73 @@ class GodotEngineCheck(Validator):
                 self._engine, self._located = godot, located
         return self._version
 
+    def start(self) -> None:
+        """Find Chromium and the web export now (a missing one fails the run before anything
+        runs); the engine itself starts in plan, when the cache lacks a shader."""
+        from . import engine
+
+        located = engine.locate()
+        folder = cache_folder()
+        self.cache = None if folder is None else ResultCache(folder, *located)
+
     def identity(self) -> str:
         from . import engine
 
         return f"godot {engine.WEB_PACKAGE}@{engine.WEB_VERSION}"
 
     def plan(self, work: list[Work], run: Run) -> None:
+        cache = self.cache
+        misses: list[Work] = []
         for w in work:
-            path, text = Path(w.job.files["module"]), w.texts["module"]
-            future: Future[Checks] = self._thread.submit(
-                lambda i=w.index, p=path, t=text: [(i, self._check(p, t))]
-            )
-            run.future([w.index], future)
+            lines = cache.get(w.texts["module"]) if cache is not None else None
+            if lines is None:
+                misses.append(w)
+            else:
+                path = Path(w.job.files["module"])
+                run.done(w.index, [self._result(path, lines, 0.0)])
+        if misses:
+            # Here, on the calling (main) thread, as a run's start would: a stop signal cuts
+            # the start short (the start closes what it began), where a start on the engine's
+            # thread would be waited for. The validators planned before this one already run.
+            self.prepare()
+        for first in range(0, len(misses), CHUNK):
+            chunk = misses[first : first + CHUNK]
+            future: Future[Checks] = self._thread.submit(self._check, chunk, cache)
+            run.future([w.index for w in chunk], future)
 
-    def _check(self, path: Path, text: str) -> CheckResult:
+    def _check(self, chunk: list[Work], cache: ResultCache | None) -> Checks:
         import time
 
-        assert self._engine is not None
+        assert self._engine is not None  # started by plan (restarted by check_raw_many)
+        texts = [w.texts["module"] for w in chunk]
+        paths = [Path(w.job.files["module"]) for w in chunk]
         start = time.perf_counter()
         try:
-            messages = self._engine.check(text)
-        except ValidatorUnavailable as exc:
-            finding = Finding("godot", path, None, None, "error", f"Godot check failed: {exc}")
-            return CheckResult("godot", path, False, [finding], time.perf_counter() - start)
+            found = self._engine.check_raw_many(texts)
+        except ValidatorUnavailable as exc:  # the engine died: these fail, the next restarts it
+            seconds = (time.perf_counter() - start) / len(chunk)
+            message = f"Godot check failed: {exc}"
+            failure = [Finding("godot", p, None, None, "error", message) for p in paths]
+            return [
+                (w.index, CheckResult("godot", p, False, [f], seconds))
+                for w, p, f in zip(chunk, paths, failure, strict=True)
+            ]
+        seconds = (time.perf_counter() - start) / len(chunk)
+        self.checked += len(chunk)
+        checks: Checks = []
+        for w, path, text, lines in zip(chunk, paths, texts, found, strict=True):
+            if cache is not None:
+                cache.put(text, lines)
+            checks.append((w.index, self._result(path, lines, seconds)))
+        return checks
+
+    @staticmethod
+    def _result(path: Path, lines: list[str], seconds: float) -> CheckResult:
+        from .engine import parse_messages
+
+        messages = parse_messages(lines)
         findings = [Finding("godot", path, m.line, None, "error", m.message) for m in messages]
-        return CheckResult("godot", path, not findings, findings, time.perf_counter() - start)
+        return CheckResult("godot", path, not findings, findings, seconds)
 
 
 # --- the fallback ----------------------------------------------------------------------------

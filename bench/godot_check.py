@@ -1,0 +1,113 @@
+"""The real Godot check's cost: the shipped specs' .gdshader files through one engine.
+
+    python bench/godot_check.py [--repeat N] [--configs shipped,draw,draw+warmup]
+
+Builds spec/ for the godot target (no validation) into a temporary folder, then, for each
+configuration, starts an engine (timed), checks every shader in one call (timed, wall and the
+CPU of Chromium's process tree) N times, and prints the figures. The configurations:
+
+- shipped: as `swaygen build` runs it (draw calls kept out of WebGL, ANGLE's pipeline warm-up
+  at link off);
+- draw: Godot's draw calls reach WebGL (SwiftShader builds and runs the drawn pipelines);
+- draw+warmup: and ANGLE's warm-up pipelines too (Chromium's default).
+
+Each configuration must give the same verdicts, also on the known-bad shaders of
+tests/test_godot_engine.py (a link error among them): a difference exits 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+
+
+def tree_cpu(pid: int) -> float:
+    """CPU seconds (user + system) of process `pid` and its children (Chromium's renderer,
+    GPU and utility processes), from /proc."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total = 0.0
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(entry) == pid or int(fields[1]) == pid:
+            total += (int(fields[11]) + int(fields[12])) / tick
+    return total
+
+
+def main() -> int:
+    from test_godot_engine import (
+        GOOD,
+        MISSING_SEMICOLON,
+        TYPE_ERROR,
+        UNIFORM_ARRAY_DEFAULT,
+        UNIFORM_BLOCK_TOO_BIG,
+    )
+
+    from swaygen.targets.godot import engine
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=2)
+    parser.add_argument("--configs", default="shipped,draw,draw+warmup")
+    args = parser.parse_args()
+    configs = {
+        "shipped": (engine.ENGINE_FLAGS, False),
+        "draw": (engine.ENGINE_FLAGS, True),
+        "draw+warmup": (tuple(f for f in engine.ENGINE_FLAGS if "warmUp" not in f), True),
+    }
+    bad = [GOOD, MISSING_SEMICOLON, TYPE_ERROR, UNIFORM_ARRAY_DEFAULT, UNIFORM_BLOCK_TOO_BIG]
+    with tempfile.TemporaryDirectory(prefix="swaygen-bench-godot-") as tmp:
+        subprocess.run(
+            [sys.executable, "-m", "swaygen", "build", "spec", "-o", tmp, "-t", "godot"]
+            + ["--no-validate"],
+            cwd=ROOT,
+            check=True,
+            stdout=subprocess.DEVNULL,
+        )
+        shaders = sorted(Path(tmp).glob("*/*.gdshader"))
+        codes = [p.read_text() for p in shaders]
+        print(f"{len(codes)} shaders from spec/ (godot); load average {os.getloadavg()[0]:.1f}")
+        verdicts = {}
+        for name in args.configs.split(","):
+            flags, draw = configs[name]
+            started = time.perf_counter()
+            godot = engine.GodotEngine(*engine.locate(), flags=flags, draw=draw)
+            godot.start()
+            start_s = time.perf_counter() - started
+            assert godot._browser is not None and godot._browser._proc is not None
+            pid = godot._browser._proc.pid
+            rows = []
+            for _ in range(args.repeat):
+                cpu, wall = tree_cpu(pid), time.perf_counter()
+                found = godot.check_many(codes)
+                rows.append((time.perf_counter() - wall, tree_cpu(pid) - cpu))
+            known = godot.check_many(bad)
+            verdicts[name] = (found, known, list(godot.frames))
+            godot.close()
+            figures = ", ".join(f"{w:.2f} s wall / {c:.2f} s CPU" for w, c in rows)
+            print(f"{name:12} start {start_s:.2f} s; {len(codes)} shaders: {figures}")
+        first = next(iter(verdicts.values()))
+        same = all(v[:2] == first[:2] for v in verdicts.values())
+        failed = sum(1 for messages in first[0] if messages)
+        print(
+            f"verdicts {'the same' if same else 'DIFFER'} in every configuration: "
+            f"{failed} of {len(codes)} shipped shaders failed; the known-bad ones: "
+            + "; ".join(str(m[0]) if m else "passed" for m in first[1])
+            + f" (iterations run: {first[2]})"
+        )
+        return 0 if same else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
