@@ -158,7 +158,7 @@ def test_an_effect_commented_out_in_a_folder_drops_its_output(fx):
     assert check.exit_code == 1
     assert "stale: out/moss/moss_blend_p2.wgsl" in check.stdout.splitlines()
     assert (
-        check.stdout.splitlines()[-2] == f"out: {FILES} stale ({FOLDER * 2 + ENGINE} files checked)"
+        check.stdout.splitlines()[-1] == f"out: {FILES} stale ({FOLDER * 2 + ENGINE} files checked)"
     )
     result = _build("fx", "-o", "out", "--no-validate")
     assert result.exit_code == 0, result.output
@@ -189,7 +189,7 @@ def test_a_named_folder_prunes_like_the_default_build(fx, tmp_path):
         assert "stale: out/bush/manifest.json" in stale
         assert "stale: out/swaygen-unity/SwaygenDriver.cs" in stale
         assert (
-            check.stdout.splitlines()[-2]
+            check.stdout.splitlines()[-1]
             == f"out: {FILES} stale ({FOLDER * 2 + ENGINE} files checked)"
         )
     result = _build("spec", "--no-validate")
@@ -203,7 +203,7 @@ def test_a_named_folder_prunes_like_the_default_build(fx, tmp_path):
     assert (tmp_path / "out" / "moss" / "manifest.json").is_file()
     driver = (tmp_path / "out" / "swaygen-unity" / "SwaygenDriver.cs").read_text()
     assert all(name in driver for name in ("moss", "grass", "fern")) and "bush" not in driver
-    assert _build("--check").stdout.splitlines()[-2] == f"out: up to date ({FILES} files checked)"
+    assert _build("--check").stdout.splitlines()[-1] == f"out: up to date ({FILES} files checked)"
 
 
 def test_outputs_of_sources_outside_the_named_folders_are_left_alone(fx, tmp_path):

@@ -179,6 +179,33 @@ def test_depfile_with_check_is_a_usage_error_and_an_unwritable_one_is_one_line(t
     assert "Traceback" not in bad.stderr
 
 
+def test_list_file_is_what_list_prints_and_is_left_alone_when_the_same(tmp_path):
+    """--list-file: the CMake module's configure dependency, so it changes only with the set of
+    files (a comment edit leaves it, and its modification time, alone)."""
+    project = _project(tmp_path)
+    args = ["build", "more", "-t", "wgsl", "--no-validate", "--list-file", "files.txt"]
+    listed = _swaygen("build", "more", "-t", "wgsl", "--list", cwd=project).stdout
+    assert listed == "out/beta/beta_discard.wgsl\nout/beta/manifest.json\n"
+    assert _swaygen(*args, cwd=project).returncode == 0
+    files = project / "files.txt"
+    assert files.read_text() == listed
+    stamp = files.stat().st_mtime_ns
+    source = project / "more" / "b.sway"
+    source.write_text("// a comment\n" + BETA)
+    assert _swaygen(*args, cwd=project).returncode == 0
+    assert files.stat().st_mtime_ns == stamp
+    source.write_text(BETA.replace("alpha: discard", "alpha: discard, blend"))
+    assert _swaygen(*args, cwd=project).returncode == 0
+    assert files.read_text() == (
+        "out/beta/beta_blend.wgsl\nout/beta/beta_discard.wgsl\nout/beta/manifest.json\n"
+    )
+    source.write_text("effect beta { displace = }\n")  # failed: the list stays as it was
+    assert _swaygen(*args, cwd=project).returncode == 2
+    assert "beta_blend.wgsl" in files.read_text()
+    check = _swaygen("build", "more", "--check", "--list-file", "x.txt", cwd=project)
+    assert check.returncode == 2 and "--list-file does not go with --check" in check.stderr
+
+
 def test_validation_results_are_merged_into_the_cache_another_build_saved(tmp_path):
     """Validation runs after a build let the output lock go; a parallel build of another source
     of the same folder (the CMake steps) may have saved the cache since. Its entries stay."""
@@ -302,11 +329,12 @@ def test_cmake_and_ninja_rebuild_exactly_the_effects_whose_inputs_changed(tmp_pa
     assert _mtimes(out) == stamps
     assert "ninja: no work to do." in _ninja(build)
 
-    # an effect source: cmake reconfigures (its variants name the outputs), b's step runs
+    # an effect source: b's step runs, and nothing else: no configure (the sources are not
+    # configure dependencies; the lists of their files are, and b's is as it was)
     (project / "more" / "b.sway").write_text(BETA.replace("vec3(1, 0, 0)", "vec3(2, 0, 0)"))
     rebuilt = _ninja(build)
-    assert [s for s in _steps(rebuilt) if s.startswith("swaygen")] == ["swaygen more/b.sway"]
-    assert "Re-running CMake" in rebuilt
+    assert _steps(rebuilt) == ["swaygen more/b.sway"]
+    assert "Re-running CMake" not in rebuilt
     now = _mtimes(out)
     assert sorted(k for k in now if now[k] != stamps[k]) == [
         "beta/beta_discard.gles300.vert",
@@ -315,18 +343,92 @@ def test_cmake_and_ninja_rebuild_exactly_the_effects_whose_inputs_changed(tmp_pa
     assert "ninja: no work to do." in _ninja(build)
 
 
-def test_cmake_shows_a_failed_list_as_its_one_error(tmp_path):
-    """The configure-time `swaygen build --list` of a broken source fails: CMake prints
-    swaygen's diagnostic in its error, and no other (the module's policy scope once added
-    `cmake_policy PUSH without matching POP`)."""
+def test_cmake_an_edit_reruns_one_step_and_never_configure(tmp_path):
+    """The issue's case: a comment in one .sway is one step (ninja's log says which), no
+    configure; a syntax error is that step's failure, with the .sway location, not a configure
+    error; only a change in a source's set of files reconfigures, at the next build."""
     project = _project(tmp_path / "p")
-    (project / "more" / "b.sway").write_text("effect beta { displace = }\n")
+    build = _configure(project, "wgsl")
+    _ninja(build)
+    source = project / "more" / "b.sway"
+    regenerate = "Re-running CMake"
+
+    logged = len((build / ".ninja_log").read_text().splitlines())
+    source.write_text("// a comment\n" + BETA)
+    edited = _ninja(build)
+    assert _steps(edited) == ["swaygen more/b.sway"] and regenerate not in edited
+    assert "most recent input" in edited and "more/b.sway" in edited  # ninja's reason
+    # what ninja ran, from its log: b's step (its files and stamp), and no build.ninja
+    log = (build / ".ninja_log").read_text().splitlines()
+    # (CMake names each output twice, relative and absolute: ninja logs both)
+    ran = {line.split("\t")[3].removeprefix(f"{build}/") for line in log[logged:]}
+    assert sorted(ran) == [
+        f"CMakeFiles/shaders.swaygen/{_stamp_of(build, 'b')}",
+        "shaders/beta/beta_discard.wgsl",
+        "shaders/beta/manifest.json",
+    ]
+    assert not any(line.endswith("build.ninja") for line in log)  # never configured again
+    assert "ninja: no work to do." in _ninja(build)
+
+    source.write_text(BETA.replace("displace =", "displace = ("))
+    failed = _ninja_fails(build)
+    assert _steps(failed) == ["swaygen more/b.sway"] and regenerate not in failed
+    assert "FAILED: " in failed and "more/b.sway:4:" in failed and "error:" in failed
+    assert "CMake Error" not in failed
+    again = _ninja_fails(build)  # still failing: the step runs again (nothing was recorded)
+    assert _steps(again) == ["swaygen more/b.sway"] and "more/b.sway:4:" in again
+
+    # fixed, with a second variant: the step writes the new files; the next build
+    # reconfigures (b's list of files changed) and the new files are then outputs
+    source.write_text(BETA.replace("alpha: discard", "alpha: discard, blend"))
+    fixed = _ninja(build)
+    assert _steps(fixed) == ["swaygen more/b.sway"] and regenerate not in fixed
+    assert (build / "shaders" / "beta" / "beta_blend.wgsl").is_file()
+    after = _ninja(build)
+    assert regenerate in after
+    query = subprocess.run(
+        [NINJA, "-t", "query", "shaders/beta/beta_blend.wgsl"],
+        cwd=build,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    ).stdout
+    assert "input: CUSTOM_COMMAND" in query, query
+    assert "ninja: no work to do." in _ninja(build)
+
+
+def _stamp_of(build: Path, stem: str) -> str:
+    (stamp,) = (build / "CMakeFiles" / "shaders.swaygen").glob(f"{stem}-*.stamp")
+    return stamp.name
+
+
+def _ninja_fails(build: Path) -> str:
+    proc = subprocess.run(
+        [NINJA, "-d", "explain"], cwd=build, env=ENV, capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode != 0, proc.stdout + proc.stderr
+    return proc.stdout + proc.stderr
+
+
+def test_cmake_configures_a_broken_source_and_its_step_fails(tmp_path):
+    """A source that does not compile when CMake configures is no configure error (it once was,
+    at swaygenConfig.cmake:123): configure says so in one line, and the build step fails with
+    swaygen's diagnostic; fixed, it builds, and the next build declares its files."""
+    project = _project(tmp_path / "p")
+    source = project / "more" / "b.sway"
+    source.write_text("effect beta { displace = }\n")
     proc = _run_cmake(project, "wgsl")
-    assert proc.returncode == 1
-    assert proc.stderr.count("CMake Error") == 1, proc.stderr
-    assert "swaygen_add_effects(shaders): `swaygen build --list` of" in proc.stderr
-    assert "more/b.sway:1:25: error: unexpected end of this `displace`" in proc.stderr
-    assert "cmake_policy" not in proc.stderr
+    assert proc.returncode == 0, proc.stderr
+    assert "CMake Error" not in proc.stderr and "cmake_policy" not in proc.stderr
+    assert "more/b.sway does not build now" in proc.stdout
+    build = project / "build"
+    failed = _ninja_fails(build)
+    assert "more/b.sway:1:25: error: unexpected end of this `displace`" in failed
+    assert "swaygen fx/a.sway" in _steps(failed)  # the other source builds
+    source.write_text(BETA)
+    assert _steps(_ninja(build)) == ["swaygen more/b.sway"]
+    assert "Re-running CMake" in _ninja(build)
+    assert "ninja: no work to do." in _ninja(build)
 
 
 def test_cmake_unity_driver_is_one_step_after_the_effects(tmp_path):

@@ -96,6 +96,16 @@ def _check_shard(
     "imports and swaygen's own files (for CMake's DEPFILE and Ninja's `depfile =`). Written "
     "once every source built (with --list too: the outputs a build would write).",
 )
+@click.option(
+    "--list-file",
+    type=click.Path(path_type=Path, dir_okay=False),
+    default=None,
+    callback=file_option,
+    help="Also write to FILE what --list prints (every file of the build, one path a line), "
+    "rewritten only when that changes: a build system's configure step can depend on it (CMake's "
+    "module reconfigures only when a source's set of files changes). Written once every source "
+    "built.",
+)
 @format_option
 @click.option(
     "--shard",
@@ -121,6 +131,7 @@ def build(
     report_format,
     report_file,
     depfile,
+    list_file,
     shard,
     **rest,
 ) -> None:
@@ -140,6 +151,8 @@ def build(
         raise click.UsageError("--list prints the file list on stdout: give --format-output FILE")
     if depfile is not None and check:
         raise click.UsageError("--depfile does not go with --check, which writes nothing")
+    if list_file is not None and check:
+        raise click.UsageError("--list-file does not go with --check, which writes nothing")
     if check and list_only:
         raise click.UsageError(
             "--check and --list do not go together: --check compares OUT with a build, "
@@ -175,9 +188,10 @@ def build(
         ),
     )
     depfile_error = _write_depfile(depfile, result)
+    depfile_error = _write_list_file(list_file, result) or depfile_error
     if list_only:  # for build systems: the outputs, nothing else on stdout
-        for path in sorted(dict.fromkeys(result.outputs)):
-            out.print(shown_path(path), markup=False, highlight=False, soft_wrap=True)
+        for line in _listed(result):
+            out.print(line, markup=False, highlight=False, soft_wrap=True)
         for failure in result.failures:
             report_sway_error(failure.error)
         sys.exit(EXIT_BAD_INPUT if result.failures or depfile_error else EXIT_OK)
@@ -244,8 +258,31 @@ def build(
             f"{len(result.failures)} source(s) failed: {names}", style="bold red", markup=False
         )
         status = max(status, EXIT_BAD_INPUT)
-    out.print(f"total {time.perf_counter() - t0:.2f} s")
+    if not check:  # --check's last line is its verdict (`out: up to date (...)`), for CI logs
+        out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
+
+
+def _listed(result) -> list[str]:
+    """What --list prints: every output once, sorted, as shown_path spells it."""
+    return [shown_path(path) for path in sorted(dict.fromkeys(result.outputs))]
+
+
+def _write_list_file(path: Path | None, result) -> bool:
+    """--list-file: --list's lines into FILE, left alone (modification time too) when they are
+    already its content; not after a failed source (its outputs are not known). Returns True on
+    an error (one line printed)."""
+    if path is None or result.failures:
+        return False
+    from swaygen.project.fileio import write_if_changed
+
+    text = "".join(f"{line}\n" for line in _listed(result))
+    try:
+        write_if_changed(path, text.encode("utf-8"))
+    except OSError as exc:
+        show(Diagnostic(f"cannot write {shown_path(path)}: {exc.strerror or exc}"))
+        return True
+    return False
 
 
 def _write_depfile(path: Path | None, result) -> bool:

@@ -16,9 +16,14 @@
 #   builds, and each build of named sources leaves the other sources' output alone.
 # - Every step gets `-I` for the folders of all SOURCES (plus INCLUDE): the same import roots
 #   for all, so they share the cache in OUT with the step below.
-# - The outputs are known at configure time from `swaygen build --list`, run once per source;
-#   the sources are configure dependencies, so an edit that changes the set of files (a new
-#   variant) reconfigures.
+# - Configure once: the outputs are known at configure time from `swaygen build --list`, run
+#   once per source, and written to CMakeFiles/<TARGET>.swaygen/<source>.files. Those lists,
+#   not the sources, are the configure dependencies: each step rewrites its source's list
+#   (`--list-file`) only when the set of files changes (a variant added or removed), so an edit
+#   reruns that source's step and nothing else, and only a changed set of files reconfigures
+#   (at the next build: the step has written the new files already). A source that does not
+#   compile when CMake configures declares no files: its step runs, and fails with swaygen's
+#   diagnostic, as every later error in it does (a build error, never a configure error).
 # - OUT/swaygen-unity/ (the Unity driver, when a Unity target is built) is written from every
 #   effect's manifest: one more step owns it, a build of all SOURCES after the per-source steps
 #   (cheap: they are all fresh in the cache). So OUT belongs to one swaygen_add_effects() call.
@@ -52,6 +57,18 @@ if(NOT SWAYGEN_EXECUTABLE)
   set(SWAYGEN_EXECUTABLE "${_swaygen_program}" CACHE STRING
       "The swaygen command line (a list: e.g. python3;-m;swaygen)")
 endif()
+
+# Write `content` to `file` unless it holds that already: a configure dependency that is
+# written with the same content keeps its modification time.
+function(_swaygen_write_if_changed file content)
+  if(EXISTS "${file}")
+    file(READ "${file}" _old)
+    if(_old STREQUAL content)
+      return()
+    endif()
+  endif()
+  file(WRITE "${file}" "${content}")
+endfunction()
 
 function(swaygen_add_effects)
   cmake_parse_arguments(PARSE_ARGV 0 _sg "ALL;NO_VALIDATE" "TARGET;OUT;VARIANT"
@@ -114,15 +131,28 @@ function(swaygen_add_effects)
   set(_all "")
   set(_manifests "")
   set(_engine "")
+  set(_lists "")
   foreach(_src IN LISTS _sources)
+    cmake_path(GET _src STEM _stem)
+    string(MD5 _hash "${_src}")
+    string(SUBSTRING "${_hash}" 0 8 _hash)
+    set(_depfile "${_stamps}/${_stem}-${_hash}.d")
+    set(_listfile "${_stamps}/${_stem}-${_hash}.files")
+    set(_stamp "${_stamps}/${_stem}-${_hash}.stamp")
+    file(RELATIVE_PATH _shown "${CMAKE_SOURCE_DIR}" "${_src}")
     execute_process(
       COMMAND ${SWAYGEN_EXECUTABLE} build "${_src}" ${_args} --list
       WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
       RESULT_VARIABLE _rc OUTPUT_VARIABLE _listed ERROR_VARIABLE _errors)
     if(NOT _rc EQUAL 0)
-      message(FATAL_ERROR "swaygen_add_effects(${_sg_TARGET}): `swaygen build --list` of "
-                          "${_src} failed (exit ${_rc}):\n${_errors}")
+      # Not a configure error: the step fails the build with the diagnostic (and the source's
+      # first good build writes its list, which reconfigures).
+      message(STATUS "swaygen_add_effects(${_sg_TARGET}): ${_shown} does not build now "
+                     "(`swaygen build --list` exit ${_rc}); its build step will say why")
+      set(_listed "")
     endif()
+    _swaygen_write_if_changed("${_listfile}" "${_listed}")
+    list(APPEND _lists "${_listfile}")
     string(REPLACE "\n" ";" _listed "${_listed}")
     set(_outs "")
     foreach(_line IN LISTS _listed)
@@ -145,20 +175,18 @@ function(swaygen_add_effects)
         endif()
       endif()
     endforeach()
-    cmake_path(GET _src STEM _stem)
-    string(MD5 _hash "${_src}")
-    string(SUBSTRING "${_hash}" 0 8 _hash)
-    set(_depfile "${_stamps}/${_stem}-${_hash}.d")
-    file(RELATIVE_PATH _shown "${CMAKE_SOURCE_DIR}" "${_src}")
+    # The stamp: an output the step always has, also when its files are not known yet.
     add_custom_command(
-      OUTPUT ${_outs}
+      OUTPUT ${_outs} "${_stamp}"
       COMMAND ${SWAYGEN_EXECUTABLE} build "${_src}" ${_build_args} --depfile "${_depfile}"
+              --list-file "${_listfile}"
+      COMMAND "${CMAKE_COMMAND}" -E touch "${_stamp}"
       DEPENDS "${_src}"
       DEPFILE "${_depfile}"
       WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}"
       COMMENT "swaygen ${_shown}"
       VERBATIM)
-    list(APPEND _all ${_outs})
+    list(APPEND _all ${_outs} "${_stamp}")
   endforeach()
   if(_engine)
     list(REMOVE_DUPLICATES _engine)
@@ -173,12 +201,13 @@ function(swaygen_add_effects)
       VERBATIM)
     list(APPEND _all ${_engine})
   endif()
-  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_sources})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${_lists})
   if(_sg_ALL)
     add_custom_target(${_sg_TARGET} ALL DEPENDS ${_all})
   else()
     add_custom_target(${_sg_TARGET} DEPENDS ${_all})
   endif()
+  list(FILTER _all EXCLUDE REGEX "\\.stamp$")
   set_target_properties(${_sg_TARGET} PROPERTIES SWAYGEN_OUT "${_sg_OUT}"
                                                  SWAYGEN_OUTPUTS "${_all}")
 endfunction()
