@@ -384,3 +384,53 @@ def test_a_bug_in_a_build_is_a_500_and_the_server_keeps_serving(server, monkeypa
     monkeypatch.undo()
     status, body = _request(server, "POST", "/api/build", {"source": 1, "text": EDIT})
     assert status == 200 and json.loads(body)["ok"]
+
+
+def test_a_page_that_goes_away_mid_build_is_no_error_and_no_failed_save(server, monkeypatch, capfd):
+    """The page closed its connection while its build ran (a reload, an edit superseding it):
+    sending the answer breaks the pipe. That printed a BrokenPipeError traceback, after the
+    error had been taken for a failed save ("could not save foliage.sway: [Errno 32] Broken
+    pipe", for a build that saved nothing) and a 500 sent down the same broken pipe."""
+    import struct
+    import sys
+
+    started, go = threading.Event(), threading.Event()
+    real_build = Playground.build
+
+    def held(self, index, text):
+        started.set()
+        assert go.wait(30)
+        return real_build(self, index, text)
+
+    monkeypatch.setattr(Playground, "build", held)
+    errors: list[BaseException | None] = []
+    real_error = server.handle_error
+
+    def handle_error(request, address):
+        errors.append(sys.exc_info()[1])
+        real_error(request, address)
+
+    monkeypatch.setattr(server, "handle_error", handle_error)
+    port = server.server_address[1]
+    body = json.dumps({"source": 1, "text": EDIT}).encode()
+    client = socket.create_connection(("127.0.0.1", port), timeout=30)
+    client.sendall(
+        b"POST /api/build HTTP/1.1\r\n"
+        + f"Host: 127.0.0.1:{port}\r\nContent-Type: application/json\r\n".encode()
+        + f"Content-Length: {len(body)}\r\n\r\n".encode()
+        + body
+    )
+    assert started.wait(30)  # the server read the request and is building
+    client.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+    client.close()  # a reset: the answer's first write fails
+    go.set()
+    for _ in range(600):
+        if errors:
+            break
+        threading.Event().wait(0.05)
+    assert len(errors) == 1 and isinstance(errors[0], ConnectionError), errors
+    printed = capfd.readouterr()
+    assert printed.err == "" and printed.out == ""
+    monkeypatch.undo()
+    status, answer = _request(server, "POST", "/api/build", {"source": 1, "text": EDIT})
+    assert status == 200 and json.loads(answer)["ok"]

@@ -275,35 +275,50 @@ def make_server(
             except (ValueError, KeyError, TypeError) as exc:
                 self._refuse(400, f"bad request: {exc}")
                 return
+            # The answer is made first and sent after: an error in sending it (the page went
+            # away: a broken pipe) is the connection's, never this request's outcome. It was
+            # once caught below as a failed save, "could not save <file>: [Errno 32] Broken
+            # pipe", of a build that saved nothing, and the 500 then sent broke the pipe again.
             try:
                 if action == "/api/build":
-                    self._json(200, playground.build(index, text).answer())
-                    return
-                base = request.get("base")
-                if not isinstance(base, str):
-                    self._refuse(400, "bad request: a save names the file's sha256 as `base`")
-                    return
-                build = playground.save(index, text, base)
+                    answer = playground.build(index, text).answer()
+                else:
+                    base = request.get("base")
+                    if not isinstance(base, str):
+                        self._refuse(400, "bad request: a save names the file's sha256 as `base`")
+                        return
+                    try:
+                        build = playground.save(index, text, base)
+                    except OSError as exc:  # writing the source: its folder, the disk
+                        self._refuse(500, f"could not save {playground.sources[index]}: {exc}")
+                        return
+                    saved = build.saved
+                    answer = {**build.answer(), "saved": saved is not None, "sha256": saved}
             except SaveRefused as exc:
                 self._refuse(409, str(exc))
-                return
-            except OSError as exc:
-                self._refuse(500, f"could not save {playground.sources[index]}: {exc}")
                 return
             except Exception:  # a bug: say so in the page, keep serving, print the trace
                 traceback.print_exc()
                 self._refuse(500, "internal error (a bug in swaygen): see the server's output")
                 return
-            self._json(
-                200, {**build.answer(), "saved": build.saved is not None, "sha256": build.saved}
-            )
+            self._json(200, answer)
 
         def log_message(self, format: str, *args: Any) -> None:
             pass
 
-    server = http.server.ThreadingHTTPServer((HOST, port), Handler)
+    server = _Server((HOST, port), Handler)
     server.daemon_threads = True
     return server
+
+
+class _Server(http.server.ThreadingHTTPServer):
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        """A client that closed its connection before the answer was sent (a reload, a closed
+        tab, an edit that superseded a build the page no longer waits for) is no error: nothing
+        is printed. Anything else is printed as socketserver does (a traceback)."""
+        if isinstance(sys.exc_info()[1], ConnectionError):  # BrokenPipe, ConnectionReset, ...
+            return
+        super().handle_error(request, client_address)
 
 
 def _has_desktop() -> bool:
