@@ -186,7 +186,7 @@ def test_stopped_while_godot_starts_leaves_nothing(tmp_path, tmp, sig):
 
 
 def test_interrupted_godot_checks_stop_soon(tmp_path, tmp):
-    """The 32 queued Godot checks (~0.5 s each) are dropped, not run before the build exits:
+    """The 32 queued Godot checks (8 calls of 4 into the page) are dropped, not run before the build exits:
     it stops in under half the time the same checks take in a build that is not stopped,
     measured here and now (a loaded machine slows both; a fixed figure lost to the load)."""
     _godot_engine()
