@@ -59,11 +59,15 @@ MAX_FRAMES = 30
 # worker thread, to warm its pipeline cache: a second SwiftShader compile of each of the
 # material's 6 programs, most of which are never drawn here. It changes no verdict (the link
 # errors are ANGLE's and Godot's, before any pipeline) and cost 5-7 of 12-15 CPU seconds of the
-# shipped specs' 32 shaders (bench/godot_check.py).
+# shipped specs' 32 shaders (bench/godot_check.py). V8 compiles the 37 MB of Godot's wasm with
+# its baseline compiler only (Liftoff, no optimising tier-up in the background): Godot's own
+# code is a small part of a check (the GPU thread's compile and link are the rest), and the
+# start costs ~15 % less CPU (4.3-4.5 s against 5.1-5.5 s, measured side by side).
 ENGINE_FLAGS = (
     "--single-process",  # halves memory; Godot's export is single-threaded
     "--window-size=256,256",
     "--disable-angle-features=warmUpPipelineCacheAtLink",
+    "--js-flags=--liftoff-only",
 )
 
 PAGE = Path(__file__).with_name("page.html")
