@@ -61,8 +61,9 @@ MAX_FRAMES = 30
 # errors are ANGLE's and Godot's, before any pipeline) and cost 5-7 of 12-15 CPU seconds of the
 # shipped specs' 32 shaders (bench/godot_check.py). V8 compiles the 37 MB of Godot's wasm with
 # its baseline compiler only (Liftoff, no optimising tier-up in the background): Godot's own
-# code is a small part of a check (the GPU thread's compile and link are the rest), and the
-# start costs ~15 % less CPU (4.3-4.5 s against 5.1-5.5 s, measured side by side).
+# code is a small part of a check (the GPU thread's compile and link are most of it: 3.3 of
+# 5 CPU seconds for the shipped 32), and the start costs less CPU (4.3-4.7 s against 4.8-5.5 s
+# in four side-by-side pairs on a loaded machine; the checks the same within the noise).
 ENGINE_FLAGS = (
     "--single-process",  # halves memory; Godot's export is single-threaded
     "--window-size=256,256",
