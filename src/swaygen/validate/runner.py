@@ -91,7 +91,7 @@ def run_jobs(
             return _collect(run, jobs, progress)
         except BaseException:
             # Interrupted (Ctrl-C, SIGTERM) or failed: leaving the pool would otherwise wait
-            # for every queued check (the Godot engine's take ~0.5 s each) before the
+            # for every queued check (a Godot engine call checks 4 shaders) before the
             # temporary folder goes.
             run.cancel()
             raise
