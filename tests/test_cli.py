@@ -123,10 +123,12 @@ def test_touch_manifest_reports_players_and_arrays(default_build):
     assert {g["binding"] for g in (frame, material, obj)} == {0}
     time_u = next(u for u in p8["uniforms"] if u["semantic"] == "time")
     supplied = {t.name: t.engine_names["time"] for t in REGISTRY if "time" in t.engine_names}
-    # Godot's TIME wraps at 3600 s by default; Unity's _Time.y never wraps, so the driver sets
-    # a global instead (the time convention), and the manifest says at what period.
-    assert supplied == {"godot": "TIME"} and time_u["period"] == 3600
-    assert time_u["engine"] == supplied and time_u["bind"]["unity"] == "_SwayTime"
+    # No engine's own clock is the effect's: Unity's _Time.y never wraps, and a Godot script can
+    # neither set nor read the shader's TIME (its hit times would be on another clock), so each
+    # driver sets a global (the time convention), and the manifest says at what period.
+    assert supplied == {} and time_u["period"] == 3600
+    assert "engine" not in time_u and time_u["bind"]["unity"] == "_SwayTime"
+    assert time_u["bind"]["godot"] == "sway_time"
     assert time_u["bind"]["wgsl"] == time_u["name"]
 
 

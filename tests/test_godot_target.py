@@ -43,13 +43,19 @@ def broken(tmp_path, monkeypatch):
     return out
 
 
+def _broken_line(out) -> int:
+    """The line of the misspelt builtin in the broken file (found, not written down)."""
+    lines = (out / "wind" / "wind_discard.gdshader").read_text().split("\n")
+    return next(i for i, line in enumerate(lines, 1) if "sinn(" in line)
+
+
 def test_a_broken_godot_file_gets_godots_message_at_the_sway_line(broken):
     _require_engine()
     result = CliRunner().invoke(main, ["validate", str(broken), "--godot-engine", "on", "-q"])
     assert result.exit_code == 1, result.output
     assert "validation: 2 files, 1 failed" in result.output
     assert (
-        f"{broken}/wind/wind_discard.gdshader:21: error: [godot] "
+        f"{broken}/wind/wind_discard.gdshader:{_broken_line(broken)}: error: [godot] "
         "No matching function found for: 'sinn'." in result.stderr
     )
     assert SWAY_NOTE in result.stderr
@@ -63,7 +69,7 @@ def test_without_the_engine_the_fallback_checks_and_says_so(broken, monkeypatch)
     notes = [line for line in result.stderr.splitlines() if line.startswith("note: godot:")]
     assert len(notes) == 1 and "the real Godot 4.6 check did not run" in notes[0]
     assert (
-        f"{broken}/wind/wind_discard.gdshader:21: error: [glslang] "
+        f"{broken}/wind/wind_discard.gdshader:{_broken_line(broken)}: error: [glslang] "
         "'sinn' : no matching overloaded function found" in result.stderr
     )
     assert SWAY_NOTE in result.stderr
@@ -128,7 +134,8 @@ def test_the_real_checks_results_are_kept_across_builds(broken, tmp_path, monkey
     cache = tmp_path / "godot-checks"
     monkeypatch.setenv("SWAYGEN_GODOT_CACHE", str(cache))
     message = (
-        "wind/wind_discard.gdshader:15: error: [godot] No matching function found for: 'sinn'."
+        f"wind/wind_discard.gdshader:{_broken_line(broken)}: error: [godot] No matching "
+        "function found for: 'sinn'."
     )
     args = ["--godot-engine", "on", "-q"]
     checked = validators.ENGINE.checked
