@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from test_native import _shipped_programs
 
-from swaygen.targets.unity import keyword_view
+from swaygen.targets.unity import keyword_view, shaderlab
 from swaygen.validate import glslang, workers
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -151,17 +151,19 @@ def test_glslang_sees_the_same_in_every_shipped_program(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     count, shrunk = _same_as_whole(tmp_path, monkeypatch, [ROOT / "spec"], 1)
-    assert (count, shrunk) == (192, 192)  # .shader and .urp.shader passes, Shader Graph include
+    assert (count, shrunk) == (288, 288)  # .shader and .urp.shader passes, Shader Graph include
 
 
 def test_glslang_sees_the_same_for_256_variants(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     count, shrunk = _same_as_whole(tmp_path, monkeypatch, [ROOT / "bench" / "shard256.sway"], 29)
-    assert (count, shrunk) == (1536, 53)  # every sampled one shrank
+    assert (count, shrunk) == (2304, 80)  # every sampled one shrank
     program = _programs(tmp_path / "x", [ROOT / "bench" / "shard256.sway"], ["urp"])[100]
     whole = program.text
-    assert len(whole) < 30_000  # of ~459 KB: the other 255 variants' code is blank lines
+    stub = shaderlab.URP_STUB_PATH.read_text("utf-8")
+    # of ~459 KB: the other 255 variants' code is blank lines (less each #include's stand-in)
+    assert len(whole) - whole.count(stub[:200]) * len(stub) < 30_000
 
 
 def test_a_comment_opener_in_a_line_comment_or_string_opens_nothing() -> None:

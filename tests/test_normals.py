@@ -134,6 +134,9 @@ def test_a_linear_displacement_gets_the_exact_normal_on_every_target(mirrored):
         "urp block 1",
         "urp block 2",
         "urp block 3",
+        "urp block 4",
+        "urp block 5",
+        "urp block 6",
         "wgsl",
     ]
     for name, normals in got.items():
@@ -161,7 +164,7 @@ def test_the_shipped_cloth_normals_agree_with_the_ir_on_every_target():
         assert err < TOL, f"{name}: max abs error {err:.2e} against the IR"
     # the URP passes' displaced positions too (test_execution_hlsl runs HLSL and Unity only)
     displaced = ir_displaced(cv, variant, values, vertices)
-    assert len(positions) == 6
+    assert len(positions) == 9  # hlsl, unity block 0, urp blocks 0-6
     for name, got in positions.items():
         assert np.abs(got - displaced).max() < 1e-4, name
 

@@ -157,8 +157,8 @@ def _every_target(cv, mv, values, vertices) -> dict[str, np.ndarray]:
         for label, program in zip(labels, programs, strict=True):
             uniforms = target_values(target, mv, values, program)
             got[f"{target}: {label}"] = run_probe(program, uniforms, vertices)[:, 0, :3]
-    # GLSL ES 1.00, 3.00, Godot, WGSL, standalone HLSL, Unity's surface pass, URP's 4 passes
-    assert len(got) == 10, sorted(got)
+    # GLSL ES 1.00, 3.00, Godot, WGSL, standalone HLSL, Unity's surface pass, URP's 7 passes
+    assert len(got) == 13, sorted(got)
     return got
 
 

@@ -87,6 +87,8 @@ SEMANTIC_SOURCE = {
     "TEXCOORD": "uv",
     "TEXCOORD0": "uv",
     "TEXCOORD1": "uv1",  # in the probe vertex's uv.zw
+    "TEXCOORD2": "zero",  # URP's dynamic lightmap UVs: the displacement never reads them
+    "TEXCOORD4": "position",  # URP's previous position (a skinned mesh's): the same vertex
 }
 _STRUCT = r"struct\s+{name}\s*\{{(?P<body>[^}}]*)\}}\s*;"
 _FIELD = re.compile(r"(\w+)\s+(\w+)\s*:\s*(\w+)\s*;")
@@ -147,6 +149,8 @@ def entry_input(source: str, entry: str, var: str) -> tuple[list[str], str]:
 
 def member_value(member: str, n: int) -> str:
     """The probe vertex's value for an input of `n` floats fed from `member`."""
+    if member == "zero":
+        return "0.0" if n == 1 else f"float{n}(0.0{', 0.0' * (n - 1)})"
     if member == "uv1":  # uv1 rides in the uv member's zw
         return "sway_probe_v.uv.zw" if n == 2 else "float4(sway_probe_v.uv.zw, 0.0, 1.0)"
     if n == 4 and member == "position":

@@ -316,8 +316,9 @@ class UnityTarget(UnityFamily):
 class URPTarget(UnityFamily):
     name = "urp"
     description = (
-        "Unity URP: one shader per effect (UniversalForward, ShadowCaster, DepthOnly, "
-        "DepthNormals; SRP Batcher), variants as keywords, plus a Shader Graph include"
+        "Unity URP: one shader per effect with the passes of URP's Lit (UniversalForward, "
+        "UniversalGBuffer, ShadowCaster, DepthOnly, DepthNormals, MotionVectors, Meta; SRP "
+        "Batcher), variants as keywords, plus a Shader Graph include"
     )
     template_folder = "unity"
     template_imports = (HLSLTarget,)
@@ -327,10 +328,14 @@ class URPTarget(UnityFamily):
     )
     entry_points = {}
     generated_names = frozenset(
-        """SwayAttributes SwayVaryings SwayDepthVaryings SwayNormalsVaryings sway_world_position
-        sway_alpha sway_forward_vert sway_forward_frag sway_shadow_vert sway_depth_vert
-        sway_depth_frag sway_normals_vert sway_normals_frag sway_displacement InputData
-        SurfaceData""".split()
+        """SwayLitAttributes SwayDepthAttributes SwayMotionAttributes SwayVaryings
+        SwayGBufferVaryings SwayShadowVaryings SwayDepthVaryings SwayNormalsVaryings
+        SwayMotionVaryings SwayMetaVaryings SWAY_MESH sway_world_position sway_world_normal
+        sway_alpha sway_forward_vert sway_forward_frag sway_gbuffer_vert sway_gbuffer_frag
+        sway_shadow_vert sway_shadow_frag sway_depth_vert sway_depth_frag sway_normals_vert
+        sway_normals_frag sway_motion_vert sway_motion_frag sway_meta_vert sway_meta_frag
+        sway_displacement sway_displacement_at InputData SurfaceData BRDFData Light MetaInput
+        VertexPositionInputs GBufferFragOutput""".split()
     )
     shader_prefix = "swaygen/urp/"
     conventional = {"albedo": "_BaseMap", "tint": "_BaseColor", "alpha_cutoff": "_Cutoff"}

@@ -47,16 +47,39 @@ _KEYWORDS = re.compile(
     r"^\s*#\s*pragma\s+(multi_compile|shader_feature)(?:_local)?(?:_vertex|_fragment)?\s+(.*)$"
 )
 _SHADOWCASTER = re.compile(r"^\s*#\s*pragma\s+multi_compile_shadowcaster\b")
-_INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^">]+)[">]')
+_INCLUDE = re.compile(r'^\s*#\s*include(?:_with_pragmas)?\s*[<"]([^">]+)[">]')
 _OWN_KEYWORD = re.compile(r"^_?SWAY_\w+$")
 
 # Unity's include files -> (stub tag, the #define that enables their section of the stub).
 _URP = "Packages/com.unity.render-pipelines.universal/ShaderLibrary/"
+_CORE = "Packages/com.unity.render-pipelines.core/ShaderLibrary/"
 STAND_INS = {
     "UnityCG.cginc": (STUB_TAG, "SWAYGEN_STUB_UNITYCG"),
     _URP + "Core.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_CORE"),
     _URP + "Lighting.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_LIGHTING"),
     _URP + "Shadows.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_SHADOWS"),
+    _URP + "LODCrossFade.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_LODCROSSFADE"),
+    _URP + "GBufferOutput.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_GBUFFER"),
+    _URP + "MotionVectorsCommon.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_MOTION"),
+    _URP + "MetaInput.hlsl": (URP_STUB_TAG, "SWAYGEN_STUB_URP_META"),
+}
+# Files a pass includes with `#include_with_pragmas` for the keywords they declare: those
+# keyword sets, as URP 17.2 declares them for desktop Vulkan and Direct3D 11 (Fog.hlsl:
+# `multi_compile_fog` while ShaderConfig's USE_DYNAMIC_BRANCH_FOG_KEYWORD is 0, its default;
+# FoveatedRenderingKeywords.hlsl: only on Metal and PS5). They declare no code.
+PRAGMA_INCLUDES: dict[str, tuple[str, ...]] = {
+    _URP + "DOTS.hlsl": ("multi_compile _ DOTS_INSTANCING_ON", "target 4.5 DOTS_INSTANCING_ON"),
+    _URP + "Fog.hlsl": ("multi_compile _ FOG_LINEAR FOG_EXP FOG_EXP2",),
+    _URP + "RenderingLayers.hlsl": (
+        "multi_compile_fragment _ _WRITE_RENDERING_LAYERS",
+        "target 4.5 _WRITE_RENDERING_LAYERS",
+    ),
+    _URP + "ProbeVolumeVariants.hlsl": (
+        "multi_compile _ PROBE_VOLUMES_L1 PROBE_VOLUMES_L2",
+        "target 4.5 PROBE_VOLUMES_L1",
+        "target 4.5 PROBE_VOLUMES_L2",
+    ),
+    _CORE + "FoveatedRenderingKeywords.hlsl": (),
 }
 _BUILTIN_INCLUDES = ("HLSLSupport.cginc", "UnityShaderVariables.cginc")  # stub part 1 has them
 # What `#pragma surface surf <Lighting>` hands the surface function.
@@ -177,7 +200,7 @@ def keyword_sets(block: Block, includes: Sequence[Block]) -> list[tuple[str, ...
     `shader_feature FOO` alone means `_ FOO` (off by default); `_`/`__` means no keyword."""
     sets: list[tuple[str, ...]] = []
     for part in _parts(block, includes):
-        for line in part.lines:
+        for line in _pragma_lines(part):
             match = _KEYWORDS.match(line)
             if not match:
                 continue
@@ -188,6 +211,19 @@ def keyword_sets(block: Block, includes: Sequence[Block]) -> list[tuple[str, ...
             if options:
                 sets.append(options)
     return sets
+
+
+def _pragma_lines(part: Block) -> list[str]:
+    """The block's lines, each `#include_with_pragmas` of a file in PRAGMA_INCLUDES replaced by
+    the pragma lines that file declares."""
+    out: list[str] = []
+    for line in part.lines:
+        match = _INCLUDE.match(line)
+        if match and match.group(1) in PRAGMA_INCLUDES:
+            out += [f"#pragma {p}" for p in PRAGMA_INCLUDES[match.group(1)]]
+        else:
+            out.append(line)
+    return out
 
 
 def own_keywords(block: Block, includes: Sequence[Block]) -> frozenset[str]:
@@ -242,7 +278,9 @@ def build_source(
         for offset, line in enumerate(part.lines):
             match = _INCLUDE.match(line)
             name = match.group(1) if match else None
-            if name in STAND_INS:
+            if name in PRAGMA_INCLUDES:
+                out.append("")  # pragmas only (keyword_sets reads them)
+            elif name in STAND_INS:
                 tag, enable = STAND_INS[name]
                 out += [f"#define {enable}", *_stub(tag, stubs)]
                 out.append(f'#line {part.first_line + offset + 1} "{SHADER_TAG}"')
@@ -290,7 +328,7 @@ def unknown_includes(block: Block, includes: Sequence[Block]) -> list[tuple[int,
             if not match:
                 continue
             name = match.group(1)
-            if name in STAND_INS or name in _BUILTIN_INCLUDES:
+            if name in STAND_INS or name in PRAGMA_INCLUDES or name in _BUILTIN_INCLUDES:
                 continue
             if name.endswith(".cginc") or name.startswith("Packages/"):
                 out.append((part.first_line + offset, name))

@@ -71,10 +71,12 @@ def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> P
         return Probe(hlsl.probe_source(block_source, setup, outputs), tuple(names))
     setup, arg = hlsl.entry_input(block_source, vertex_entry, "sway_probe_a")
     clip = f"{vertex_entry}({arg}).{hlsl.clip_field(block_source, vertex_entry)}"
-    outputs = [f"float4(sway_world_position({arg}), 1.0)", clip]
+    # URP's take the mesh values (SWAY_MESH picks them from any pass's input struct)
+    mesh = f"SWAY_MESH({arg})" if "#define SWAY_MESH(" in block_source else arg
+    outputs = [f"float4(sway_world_position({mesh}), 1.0)", clip]
     names = ["sway_world_position(v)", f"{vertex_entry}(v) clip position"]
     if normal:
-        outputs.append(f"float4(sway_world_normal({arg}), 0.0)")
+        outputs.append(f"float4(sway_world_normal({mesh}), 0.0)")
         names.append("sway_world_normal(v)")
     return Probe(hlsl.probe_source(block_source, setup, outputs), tuple(names))
 
