@@ -13,14 +13,18 @@ The library is not in this repository (its licence keeps it out): give the folde
 packages, as a Unity project's `Packages/` or Library/PackageCache has them). The version used
 is read from their package.json files and printed.
 
-Slang is stricter than Unity's compilers in two places URP 17.2's library relies on, and would
-stop there before reaching swaygen's code: a C-style cast that truncates a vector
-(`(float3)shAr`, SphericalHarmonics.hlsl) and an implicit float3 -> half3 conversion of an
-`inout` argument (DBuffer.hlsl, ApplyDecalToSurfaceData). The script copies the library to a
-temporary folder and rewrites exactly those lines into what FXC/DXC make of them (`shAr.xyz`, a
-half3 temporary copied back); each rewrite must match the library's text exactly once, or the
-script stops. `--control` also compiles URP's own Lit.shader the same way, which shows that
-this set-up (macros, rewrites, Slang) compiles Unity's own shader.
+Slang is stricter than Unity's compilers (FXC, DXC) in places URP 17.2's library relies on,
+and stops there before it reaches swaygen's code. Three are rewritten, in a temporary copy of
+the library, into what FXC makes of them (REWRITES; each must match the library's text the
+stated number of times, or the script stops): a C-style cast that truncates a vector
+(`(float3)shAr`, SphericalHarmonics.hlsl); an implicit float3 -> half3 conversion of an `inout`
+argument (DBuffer.hlsl); a `##` paste of a macro's name that FXC's preprocessor expands first
+(UnityInstancing.hlsl, with INSTANCING_ON). The rest are reported, not rewritten: a combination
+whose errors all lie in URP's files (probe volumes: ProbeVolume.hlsl's member functions that
+change their struct, which Slang wants `[mutating]`, and more) is counted apart from one with an
+error in the shader's own lines, and Slang 2026.12 crashes (SIGSEGV) on some programs with
+DOTS_INSTANCING_ON, URP's own Lit.shader's too. `--control` compiles URP's own Lit.shader the
+same way: what fails there is the library under Slang, not swaygen.
 
     python bench/urp_real_library.py --library /tmp/urp17.2 [--api vulkan] [--control]
 """
@@ -29,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -62,6 +67,28 @@ REWRITES = [
         _URP + "DBuffer.hlsl",
         "#endif\n}\n#endif // UNIVERSAL_DBUFFER_INCLUDED",
         "#endif\n    inputData.normalWS = slangNormalWS;\n}\n#endif // UNIVERSAL_DBUFFER_INCLUDED",
+        1,
+    ),
+]
+# UnityInstancing.hlsl pastes a macro's name (`arr##Array` with arr UNITY_BUILTINS_WITH_
+# WORLDTOOBJECTARRAY): FXC's preprocessor expands the argument first, a conforming one (Slang's)
+# pastes the name and finds no `UNITY_BUILTINS_WITH_WORLDTOOBJECTARRAYArray`. One more macro
+# level expands it first, as FXC does.
+_INSTANCING = _CORE + "UnityInstancing.hlsl"
+REWRITES += [
+    (
+        _INSTANCING,
+        "UNITY_ACCESS_INSTANCED_PROP(UNITY_BUILTINS_WITH_WORLDTOOBJECTARRAY,",
+        "SLANG_ACCESS_INSTANCED_PROP(UNITY_BUILTINS_WITH_WORLDTOOBJECTARRAY,",
+        2,
+    ),
+    (
+        _INSTANCING,
+        "        #if UNITY_WORLDTOOBJECTARRAY_CB == 0\n"
+        "            #define UNITY_BUILTINS_WITH_WORLDTOOBJECTARRAY unity_Builtins0\n",
+        "        #define SLANG_ACCESS_INSTANCED_PROP(arr, var) UNITY_ACCESS_INSTANCED_PROP(arr, var)\n"
+        "        #if UNITY_WORLDTOOBJECTARRAY_CB == 0\n"
+        "            #define UNITY_BUILTINS_WITH_WORLDTOOBJECTARRAY unity_Builtins0\n",
         1,
     ),
 ]
@@ -138,6 +165,7 @@ def main() -> int:
     parser.add_argument("--control", action="store_true", help="also URP's own Lit.shader")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--shader", type=Path, action="append", help="these, not spec/'s")
+    parser.add_argument("--json", type=Path, help="write every combination's outcome here")
     args = parser.parse_args()
     from swaygen.targets.unity import slang
 
@@ -156,38 +184,62 @@ def main() -> int:
         with ProcessPoolExecutor(args.jobs) as pool:
             results = list(pool.map(_check, [(str(s), args.api, str(library)) for s in shaders]))
         seconds = time.perf_counter() - start
-        total = failed = crashed = 0
+        total = ours = theirs = crashed = 0
+        report: list[dict] = []
         for shader, outcomes in zip(shaders, results, strict=True):
             passes: dict[str, list[int]] = {}
+            where: dict[str, int] = {}  # library file -> failed combinations with an error there
+            counts = {"compiled": 0, "shader": 0, "library": 0, "crashed": 0}
             for o in outcomes:
-                counts = passes.setdefault(o["pass"], [0, 0, 0])
-                counts[0] += 1
-                counts[1] += o["ok"]
-                counts[2] += o["crashed"]
-            ok = sum(o["ok"] for o in outcomes)
-            crash = sum(o["crashed"] for o in outcomes)
+                files = {f for f in re.findall(r"--> (.+?):\d+:\d+", o["errors"])}
+                own = str(shader) in files
+                kind = (
+                    "compiled"
+                    if o["ok"]
+                    else "crashed"
+                    if o["crashed"]
+                    else "shader"
+                    if own
+                    else "library"
+                )
+                o["kind"] = kind
+                counts[kind] += 1
+                row = passes.setdefault(o["pass"], [0, 0])
+                row[0] += 1
+                row[1] += o["ok"]
+                if kind == "library":
+                    for f in files:
+                        name = f.split("/Packages/")[-1] if "/Packages/" in f else f
+                        where[name] = where.get(name, 0) + 1
             total += len(outcomes)
-            crashed += crash
-            failed += len(outcomes) - ok - crash
-            detail = ", ".join(
-                f"{p} {c[1]}/{c[0]}" + (f" ({c[2]} Slang crashes)" if c[2] else "")
-                for p, c in passes.items()
+            ours += counts["shader"]
+            theirs += counts["library"]
+            crashed += counts["crashed"]
+            detail = ", ".join(f"{p} {c[1]}/{c[0]}" for p, c in passes.items())
+            print(
+                f"{shader.name}: {counts['compiled']} of {len(outcomes)} combinations compiled "
+                f"({detail}); failed with an error in the shader's own lines: {counts['shader']}, "
+                f"only in URP's library: {counts['library']}, Slang crashed: {counts['crashed']}"
             )
-            print(f"{shader.name}: {ok} of {len(outcomes)} combinations compiled; {detail}")
-            for o in [o for o in outcomes if not o["ok"] and not o["crashed"]][:2]:
+            for name, n in sorted(where.items(), key=lambda kv: -kv[1]):
+                print(f"  URP library errors in {name}: {n} combinations")
+            for o in [o for o in outcomes if o["kind"] == "shader"][:2]:
                 print(f"  FAILED {o['pass']} {' '.join(o['keywords']) or '(no keywords)'}")
                 print("    " + o["errors"][:1500].replace("\n", "\n    "))
-            crashes = sorted({k for o in outcomes if o["crashed"] for k in o["keywords"]})
-            if crash:
-                always = set(crashes)
-                for o in outcomes:
-                    if o["crashed"]:
-                        always &= set(o["keywords"])
-                print(f"  Slang crashed on {crash}; keywords every crash has: {sorted(always)}")
+            for kind in ("library", "crashed"):
+                hit = [set(o["keywords"]) for o in outcomes if o["kind"] == kind]
+                if hit:
+                    common = set.intersection(*hit)
+                    print(f"  keywords every '{kind}' combination has: {sorted(common)}")
+            report += outcomes
         print(
-            f"total: {total - failed - crashed} of {total} compiled, {failed} failed, "
-            f"{crashed} crashed Slang, {seconds:.0f} s"
+            f"total: {total - ours - theirs - crashed} of {total} compiled; failed in the "
+            f"shaders' own lines {ours}, only in URP's library {theirs}; Slang crashed {crashed}; "
+            f"{seconds:.0f} s"
         )
+        if args.json:
+            args.json.write_text(json.dumps(report, indent=1), "utf-8")
+        failed = ours
         return 1 if failed else 0
 
 

@@ -102,7 +102,7 @@ def test_same_spirv_as_the_cli_for_the_shipped_specs(
     kinds = Counter(p.workdir.name.rstrip("0123456789-") for p in programs)
     # the hlsl files; each pass x keyword combination of .shader and .urp.shader; the graph
     # include in each of its keyword combinations
-    assert kinds == {"hlsl": 32, "unity": 160, "graph": 32}
+    assert kinds == {"hlsl": 32, "unity": 256, "graph": 32}  # unity: 32 built-in + 7 x 32 URP
     # every kind, many keyword combinations (the CLI is slow): legalized as glslangValidator's
     # default, and without legalization (-Od) as the build first compiles each program
     sample = [(p, True) for p in programs[::7]] + [(p, False) for p in programs[3::7]]
@@ -128,7 +128,7 @@ def test_the_quick_compile_gives_the_legalized_verdict_for_the_shipped_specs(
         return None if checks is None else [(c.validator, c.ok, c.findings) for c in checks]
 
     programs = _shipped_programs(tmp_path)
-    assert len(programs) == 224
+    assert len(programs) == 320  # 32 hlsl, 256 .shader and .urp.shader passes, 32 graph
     for program in programs:
         quick = verdict(_hlsl_program_checks(program, legalize=False))
         assert quick == verdict(_hlsl_program_checks(program, legalize=True)), program.workdir
