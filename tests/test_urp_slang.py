@@ -153,6 +153,32 @@ def test_a_pass_without_the_xr_eye_index_fails_in_the_xr_combinations(
     assert all("stereoTargetEyeIndex" in o.errors for o in outcomes if not o.ok)
 
 
+def test_urps_out_parameters_take_no_implicit_conversion(slang_ready, shaders, tmp_path):
+    # Under probe volumes with shadowmask mixing, URP's SampleProbeVolumePixel writes an
+    # `out float4` occlusion. Handing it InputData.shadowMask (half4), as Lit's own forward
+    # pass does, is an implicit conversion of an l-value, which Slang refuses; the template
+    # writes a float4 and converts. Found by bench/urp_real_library.py against URP 17.2; the
+    # stand-in declares the same overload, so the check here sees it too.
+    wind = shaders[-1]
+    fixed = "i.positionCS.xy, i.probeOcclusion, probeOcclusion);"
+    broken = _mutated(
+        wind, fixed, "i.positionCS.xy, i.probeOcclusion, input.shadowMask);", tmp_path
+    )
+    want = {"_SWAY_ALPHA_DISCARD", "PROBE_VOLUMES_L2", "SHADOWS_SHADOWMASK"}
+
+    def row(sets):
+        return [tuple(next((k for k, o in enumerate(s.options) if o in want), 0) for s in sets)]
+
+    for path, ok in ((wind, True), (broken, False)):
+        (outcome,) = slang.check_shader(
+            path, "vulkan", stub=stub(), rows_of=row, passes=["ForwardLit"]
+        )
+        assert set(outcome.keywords) == want
+        assert outcome.ok is ok, outcome.errors
+        if not ok:
+            assert "must be l-value" in outcome.errors and wind.name in outcome.errors
+
+
 def test_the_stand_ins_overload_sets_are_urps_and_only_slang_compiles_them(slang_ready, tmp_path):
     # URP's Core declares Min3, Max3, PositivePow for float and min16float and SafeNormalize,
     # NormalizeNormalPerPixel, MixFog for float and half. The stand-in declares the same sets

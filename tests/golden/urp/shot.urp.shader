@@ -297,7 +297,10 @@ Shader "swaygen/urp/shot"
                 input.bakedGI = SAMPLE_GI(i.staticLightmapUV, i.dynamicLightmapUV, i.vertexSH, input.normalWS);
                 input.shadowMask = SAMPLE_SHADOWMASK(i.staticLightmapUV);
             #elif !defined(LIGHTMAP_ON) && (defined(PROBE_VOLUMES_L1) || defined(PROBE_VOLUMES_L2))
-                input.bakedGI = SAMPLE_GI(i.vertexSH, GetAbsolutePositionWS(input.positionWS), input.normalWS, input.viewDirectionWS, i.positionCS.xy, i.probeOcclusion, input.shadowMask);
+                // URP's probe-volume sampler writes an `out float4` occlusion (shadowMask is half4)
+                float4 probeOcclusion = 0;
+                input.bakedGI = SAMPLE_GI(i.vertexSH, GetAbsolutePositionWS(input.positionWS), input.normalWS, input.viewDirectionWS, i.positionCS.xy, i.probeOcclusion, probeOcclusion);
+                input.shadowMask = half4(probeOcclusion);
             #else
                 input.bakedGI = SAMPLE_GI(i.staticLightmapUV, i.vertexSH, input.normalWS);
                 input.shadowMask = SAMPLE_SHADOWMASK(i.staticLightmapUV);
@@ -465,7 +468,10 @@ Shader "swaygen/urp/shot"
                 input.bakedGI = SAMPLE_GI(i.staticLightmapUV, i.dynamicLightmapUV, i.vertexSH, input.normalWS);
                 input.shadowMask = SAMPLE_SHADOWMASK(i.staticLightmapUV);
             #elif !defined(LIGHTMAP_ON) && (defined(PROBE_VOLUMES_L1) || defined(PROBE_VOLUMES_L2))
-                input.bakedGI = SAMPLE_GI(i.vertexSH, GetAbsolutePositionWS(input.positionWS), input.normalWS, input.viewDirectionWS, i.positionCS.xy, i.probeOcclusion, input.shadowMask);
+                // URP's probe-volume sampler writes an `out float4` occlusion (shadowMask is half4)
+                float4 probeOcclusion = 0;
+                input.bakedGI = SAMPLE_GI(i.vertexSH, GetAbsolutePositionWS(input.positionWS), input.normalWS, input.viewDirectionWS, i.positionCS.xy, i.probeOcclusion, probeOcclusion);
+                input.shadowMask = half4(probeOcclusion);
             #else
                 input.bakedGI = SAMPLE_GI(i.staticLightmapUV, i.vertexSH, input.normalWS);
                 input.shadowMask = SAMPLE_SHADOWMASK(i.staticLightmapUV);

@@ -270,13 +270,12 @@ class SlangUnavailable(RuntimeError):
 
 @functools.cache
 def _library():
-    try:
-        import slangpy
-    except ImportError as e:  # the [test] extra
-        raise SlangUnavailable(
-            "Slang is not installed: pip install 'swaygen[test]' (PyPI slangpy)"
-        ) from e
-    folder = Path(slangpy.__file__).parent
+    from importlib.util import find_spec
+
+    spec = find_spec("slangpy")  # its folder only: importing slangpy would start its runtime
+    if spec is None or not spec.submodule_search_locations:  # the [test] extra
+        raise SlangUnavailable("Slang is not installed: pip install 'swaygen[test]' (PyPI slangpy)")
+    folder = Path(next(iter(spec.submodule_search_locations)))
     found = sorted(folder.glob("libslang-compiler.so*")) + sorted(folder.glob("slang-compiler.dll"))
     found += sorted(folder.glob("libslang-compiler*.dylib"))
     if not found:

@@ -328,6 +328,13 @@ struct Light
 half4 _MainLightPosition;
 half4 _MainLightColor;
 
+// Core RP's ProbeVolume.hlsl: a probe-lit renderer under APV with shadowmask or subtractive
+// mixing samples its occlusion from the probe volume.
+#ifndef USE_APV_PROBE_OCCLUSION
+#if !defined(LIGHTMAP_ON) && (defined(PROBE_VOLUMES_L1) || defined(PROBE_VOLUMES_L2)) && (defined(LIGHTMAP_SHADOW_MIXING) || defined(SHADOWS_SHADOWMASK))
+#define USE_APV_PROBE_OCCLUSION 1
+#endif
+#endif
 // Lighting.hlsl: the per-vertex SH or the lightmap UVs, as LIGHTMAP_ON decides;
 // GlobalIllumination.hlsl: SAMPLE_GI, whose arguments change with the lightmap and probe
 // volume keywords.
@@ -370,6 +377,16 @@ half3 SampleProbeSHVertex(in float3 absolutePositionWS, in float3 normalWS, in f
 half3 SampleSHPixel(half3 L2Term, half3 normalWS)
 {
     return L2Term + SampleSH(normalWS);
+}
+half3 SampleProbeSHVertex(in float3 absolutePositionWS, in float3 normalWS, in float3 viewDir, out float4 probeOcclusion)
+{
+    probeOcclusion = float4(1.0, 1.0, 1.0, 1.0);
+    return SampleSH(half3(normalWS));
+}
+half3 SampleProbeVolumePixel(in half3 vertexValue, in float3 absolutePositionWS, in float3 normalWS, in float3 viewDir, in float2 positionSS, in float4 vertexProbeOcclusion, out float4 probeOcclusion)
+{
+    probeOcclusion = vertexProbeOcclusion;
+    return vertexValue;
 }
 half3 SampleProbeVolumePixel(in half3 vertexValue, in float3 absolutePositionWS, in float3 normalWS, in float3 viewDir, in float2 positionSS)
 {
