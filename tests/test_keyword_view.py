@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from test_native import _shipped_programs
 
-from swaygen.targets.unity import keyword_view
+from swaygen.targets.unity import keyword_view, shaderlab
 from swaygen.validate import glslang, workers
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -168,10 +168,10 @@ def test_glslang_sees_the_same_in_every_shipped_program(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     count, shrunk, dropped = _same_as_whole(tmp_path, monkeypatch, [ROOT / "spec"], 1)
-    # .urp.shader passes, the Shader Graph include, and the .shader's 32 keyword combinations x
-    # the normal map on and off, in the colour pass, and the blended ones in the shadow
-    # caster too (where they clip): 96
-    assert (count, shrunk, dropped) == (256, 256, 32)  # 32: the alpha-tested shadow casters
+    # the .urp.shader's 7 passes, the Shader Graph include, and the .shader's 32 keyword
+    # combinations x the normal map on and off, in the colour pass, and the blended ones in the
+    # shadow caster too (where they clip): 96
+    assert (count, shrunk, dropped) == (352, 352, 32)  # 32: the alpha-tested shadow casters
 
 
 def test_glslang_sees_the_same_for_256_variants(
@@ -180,11 +180,14 @@ def test_glslang_sees_the_same_for_256_variants(
     count, shrunk, dropped = _same_as_whole(
         tmp_path, monkeypatch, [ROOT / "bench" / "shard256.sway"], 29
     )
-    # 1,280 URP programs and 768 of the .shader (as for the shipped specs, above)
-    assert (count, shrunk, dropped) == (2048, 71, 256)  # every sampled one shrank
+    # 2,048 URP programs (its 7 passes) and 768 of the .shader (as for the shipped specs, above);
+    # every 29th sampled: 98, and every sampled one shrank
+    assert (count, shrunk, dropped) == (2816, 98, 256)
     program = _programs(tmp_path / "x", [ROOT / "bench" / "shard256.sway"], ["urp"])[100]
     whole = program.text
-    assert len(whole) < 30_000  # of ~459 KB: the other 255 variants' code is blank lines
+    stub = shaderlab.URP_STUB_PATH.read_text("utf-8")
+    # of ~459 KB: the other 255 variants' code is blank lines (less each #include's stand-in)
+    assert len(whole) - whole.count(stub[:200]) * len(stub) < 30_000
 
 
 def test_a_comment_opener_in_a_line_comment_or_string_opens_nothing() -> None:
