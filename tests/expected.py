@@ -12,10 +12,10 @@ from collections.abc import Collection, Mapping
 from swaygen.targets import REGISTRY, TARGET_NAMES
 
 # The files a build writes once per output folder, not per effect: the project files of the
-# targets that have a project folder (Target.project_folder: today Unity's C# driver and
-# ShaderGUI in `swaygen-unity/`), written when any effect there has a shader of one of them.
+# targets that have a project folder (Target.project_folder: today Unity's C# driver, its
+# SwaygenOverrides and the ShaderGUI in `swaygen-unity/`), written when any effect there has a shader of one of them.
 # The count is the one place the tests know it (project_files needs manifests to say it).
-ENGINE_FILES = 2
+ENGINE_FILES = 3
 ENGINE_TARGETS = frozenset(t.name for t in REGISTRY if t.project_folder is not None)
 
 

@@ -281,13 +281,13 @@ def test_the_summary_of_a_named_source_that_fails_does_not_claim_success(fx):
     check = _build("fx/grass.sway", "-o", "out", "--check")
     assert check.exit_code == 2
     assert check.stdout.splitlines()[0] == (
-        "out: 1 source(s) failed and were not checked (2 files checked)"
+        f"out: 1 source(s) failed and were not checked ({ENGINE} files checked)"
     )
     result = _build("fx/grass.sway", "-o", "out", "--no-validate")
     assert result.exit_code == 2
     assert result.stdout.startswith(
-        "1 source(s) failed; built 0 effect(s), 0 variant(s), 2 file(s) (0 written, "
-        "2 unchanged, 0 removed) in "
+        f"1 source(s) failed; built 0 effect(s), 0 variant(s), {ENGINE} file(s) (0 written, "
+        f"{ENGINE} unchanged, 0 removed) in "
     )
 
 

@@ -122,8 +122,8 @@ def test_a_validated_no_change_build_runs_no_validator_and_no_mcs(project, monke
     runner = CliRunner()
     first = runner.invoke(main, ["build", "-t", "unity"])
     assert first.exit_code == 0, first.output
-    assert compiled == [2]
-    assert "unity scripts: 2 C# file(s) in out/swaygen-unity compiled (mcs" in first.output
+    assert compiled == [3]
+    assert "unity scripts: 3 C# file(s) in out/swaygen-unity compiled (mcs" in first.output
 
     def no_validation(*_args, **_kwargs):
         raise AssertionError("a validator ran on unchanged files")
@@ -131,16 +131,16 @@ def test_a_validated_no_change_build_runs_no_validator_and_no_mcs(project, monke
     monkeypatch.setattr(validation_runner, "run_jobs", no_validation)
     second = runner.invoke(main, ["build", "-t", "unity"])
     assert second.exit_code == 0, second.output
-    assert compiled == [2]  # not compiled again
+    assert compiled == [3]  # not compiled again
     assert "validation: 1 files, 0 failed, 1 unchanged since they passed" in second.output
     assert (
-        "unity scripts: 2 C# file(s) in out/swaygen-unity unchanged since they compiled "
+        "unity scripts: 3 C# file(s) in out/swaygen-unity unchanged since they compiled "
         "(mcs, stub Unity API)" in second.output
     )
     os.utime(mcs, ns=(0, 0))  # another mcs: the C# files are compiled again
     third = runner.invoke(main, ["build", "-t", "unity"])
     assert third.exit_code == 0, third.output
-    assert compiled == [2, 2]
+    assert compiled == [3, 3]
 
 
 def test_an_edit_rewrites_only_what_changed(project):

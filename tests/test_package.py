@@ -128,3 +128,43 @@ def test_without_a_build_it_says_to_build_first(tmp_path):
     result = CliRunner().invoke(main, ["package", "--from", str(tmp_path / "none")])
     assert result.exit_code == 2, result.output
     assert "no build output in" in result.output and "run `swaygen build` first" in result.output
+
+
+def test_a_folder_in_a_file_s_place_is_an_error_before_anything_is_written(built, tmp_path):
+    effects = built_effects(built)
+    write_package(Listing(), [e for e in effects if e.name == "wind"], tmp_path)
+    folder = tmp_path / "pkgs/listing"
+    (folder / "effects/touch.txt").mkdir()  # where the next run's file goes
+    before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    with pytest.raises(SwayError, match=r"effects/touch.txt: a folder is in its place"):
+        write_package(Listing(), effects, tmp_path)
+    assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()} == before
+
+
+def test_a_file_that_cannot_be_made_changes_nothing(built, tmp_path):
+    class Nested(Listing):
+        def files(self, effects):
+            return {**super().files(effects), "deeper/file.txt": b"x"}
+
+    effects = built_effects(built)
+    write_package(Listing(), effects, tmp_path)
+    folder = tmp_path / "pkgs/listing"
+    (folder / "deeper").write_text("a file where the package wants a folder\n")
+    before = {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()}
+    with pytest.raises(SwayError, match=r"cannot write the listing package in .*pkgs/listing"):
+        write_package(Nested(), effects, tmp_path)
+    assert {p: p.read_bytes() for p in folder.rglob("*") if p.is_file()} == before
+
+
+def test_the_engine_s_sidecar_of_a_removed_file_goes_with_it(built, tmp_path):
+    class WithUid(Listing):
+        sidecars = (".uid",)
+
+    effects = built_effects(built)
+    write_package(WithUid(), effects, tmp_path)
+    folder = tmp_path / "pkgs/listing"
+    (folder / "effects/touch.txt.uid").write_text("uid://b1\n")  # what Godot 4.4+ writes
+    (folder / "effects/wind.txt.uid").write_text("uid://b2\n")
+    write_package(WithUid(), [e for e in effects if e.name == "wind"], tmp_path)
+    assert not (folder / "effects/touch.txt.uid").exists()
+    assert (folder / "effects/wind.txt.uid").read_text() == "uid://b2\n"

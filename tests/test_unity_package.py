@@ -119,6 +119,8 @@ def test_the_layout_is_unity_s(pkg):
         "Runtime/Swaygen.Runtime.asmdef.meta",
         "Runtime/SwaygenDriver.cs",
         "Runtime/SwaygenDriver.cs.meta",
+        "Runtime/SwaygenOverrides.cs",
+        "Runtime/SwaygenOverrides.cs.meta",
     ]
     shaders = sorted(p for p in files if p.startswith("Shaders/") and not p.endswith(".meta"))
     effects = ("cloth", "foliage", "shot", "touch", "wind")
@@ -127,6 +129,15 @@ def test_the_layout_is_unity_s(pkg):
         for e in effects
         for suffix in (".shader", ".urp.shader", ".sway.hlsl")
     )
+    # Unity attaches a MonoBehaviour (Add Component, scenes, prefabs) only from a script file
+    # named after it: each file holds at most one, under the file's name
+    # (https://docs.unity3d.com/2022.3/Documentation/Manual/CreatingAndUsingScripts.html)
+    for path in files:
+        if path.endswith(".cs"):
+            behaviours = re.findall(
+                r"\bclass (\w+) : (?:MonoBehaviour|ScriptableObject)\b", (pkg / path).read_text()
+            )
+            assert behaviours in ([], [path.rsplit("/", 1)[-1][: -len(".cs")]]), (path, behaviours)
     # every script outside a ~ folder belongs to an assembly definition in its folder or above
     for path in files:
         if path.endswith(".cs") and not _hidden(path):

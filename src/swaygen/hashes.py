@@ -24,8 +24,9 @@ def file_hash(path: Path | str) -> str | None:
 
 
 # Every file of swaygen that decides an output or a verdict: code, grammar, library,
-# templates, the validators' stand-ins (Unity/URP stubs, the C# API stubs) and node's script.
-_OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc", ".hlsl", ".cs", ".cjs")
+# templates, the validators' stand-ins (Unity/URP stubs, the C# API stubs), node's script and
+# the Godot check's page.
+_OWN_SUFFIXES = (".py", ".lark", ".sway", ".j2", ".cginc", ".hlsl", ".cs", ".cjs", ".html")
 
 
 # A third-party target's code and templates (swaygen.targets adds them as it loads the plugin):

@@ -57,6 +57,9 @@ class EnginePackage:
     description: ClassVar[str]
     # The targets whose files it carries: an effect with none of them is not in the package.
     targets: ClassVar[tuple[str, ...]]
+    # What the engine writes beside a file of the package (Godot's `x.gdshader.uid`): removed
+    # with the file when a later run no longer makes it.
+    sidecars: ClassVar[tuple[str, ...]] = ()
 
     def files(self, effects: list[BuiltEffect]) -> dict[str, bytes]:
         """The package's files (POSIX path in `folder` -> content) for these effects (each has

@@ -85,6 +85,14 @@ def _temp_name(path: Path) -> Path:
     return path.with_name(f".{path.name}{TEMP_MARK}{_token()}.tmp")
 
 
+def write_temp(path: Path, data: bytes) -> Path:
+    """`data` in a new temp file beside `path` (its folders made), to be renamed onto it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _temp_name(path)
+    _create(tmp, data)
+    return tmp
+
+
 def _same_content(path: Path, data: bytes) -> bool:
     try:
         return path.is_file() and not path.is_symlink() and path.read_bytes() == data

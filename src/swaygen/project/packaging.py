@@ -13,13 +13,14 @@ is not empty and has no record is not swaygen's: it is refused, not overwritten.
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from swaygen.back.package import BuiltEffect, EnginePackage
 from swaygen.console import shown_path
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.project.fileio import write_if_changed
+from swaygen.project.fileio import write_if_changed, write_temp
 from swaygen.project.manifests import load_manifests
 from swaygen.stopping import held
 from swaygen.version import __version__
@@ -84,15 +85,48 @@ def write_package(
         (change.unchanged if same else change.written).append(path)
     change.removed = [folder / n for n in sorted(owned - set(files)) if (folder / n).exists()]
     record = _record(package, files)
+    in_the_way = [p for p in change.written if p.is_dir() and not p.is_symlink()]
+    if in_the_way:
+        raise SwayError(
+            [Diagnostic(f"cannot write {shown_path(in_the_way[0])}: a folder is in its place")]
+        )
     if check or (not change.written and not change.removed and _current(folder, record)):
         return change
     with held():  # a stop signal lands after the whole set (and its record) is written
-        for path in change.written:
-            write_if_changed(path, files[path.relative_to(folder).as_posix()])
-        for path in change.removed:
-            path.unlink(missing_ok=True)
-            _remove_empty_parents(path.parent, folder)
-        write_if_changed(folder / RECORD, record)
+        made: list[tuple[Path, Path]] = []
+        try:
+            for path in change.written:  # every file made first: an error here changes nothing
+                made.append((write_temp(path, files[path.relative_to(folder).as_posix()]), path))
+        except OSError as exc:
+            for tmp, _ in made:
+                tmp.unlink(missing_ok=True)
+            reason = exc.strerror or exc
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"cannot write the {package.name} package in {shown_path(folder)}: {reason}"
+                    )
+                ]
+            ) from None
+        try:
+            for tmp, path in made:
+                os.replace(tmp, path)
+            for path in change.removed:
+                for stale in (path, *(path.with_name(path.name + s) for s in package.sidecars)):
+                    stale.unlink(missing_ok=True)
+                _remove_empty_parents(path.parent, folder)
+            write_if_changed(folder / RECORD, record)
+        except OSError as exc:
+            for tmp, _ in made:
+                tmp.unlink(missing_ok=True)
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"cannot write the {package.name} package in {shown_path(folder)}: "
+                        f"{exc.strerror or exc} (run it again once that is fixed)"
+                    )
+                ]
+            ) from None
     return change
 
 

@@ -28,6 +28,12 @@ Shader "swaygen/urp/wind"
     }
     SubShader
     {
+        // Unity (2021.2+) skips this SubShader, and so compiles none of its URP includes, in a
+        // project without URP 17.1 (the built-in pipeline, or an older URP): the FallBack is used.
+        PackageRequirements
+        {
+            "com.unity.render-pipelines.universal": "17.1"
+        }
         // UniversalMaterialType: the GBuffer pass's stencil for Lit; AlwaysRenderMotionVectors:
         // the sway moves every frame, so the MotionVectors pass draws even a static renderer.
         Tags { "RenderPipeline"="UniversalPipeline" "Queue"="AlphaTest" "RenderType"="TransparentCutout" "UniversalMaterialType"="Lit" "IgnoreProjector"="True" "AlwaysRenderMotionVectors"="true" }

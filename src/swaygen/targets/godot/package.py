@@ -71,6 +71,13 @@ func _enable_plugin() -> void:
 	print("swaygen: %d global shader uniforms added to the project settings" % added)
 
 
+func _enter_tree() -> void:
+	# An addon written again with more effects brings globals the project lacks: add them
+	# whenever the editor loads the plugin, not only when it is first enabled.
+	if add_shader_globals() > 0:
+		ProjectSettings.save()
+
+
 func _disable_plugin() -> void:
 	# The globals stay: shaders in the project still read them.
 	remove_autoload_singleton(AUTOLOAD)
@@ -234,6 +241,7 @@ class GodotPackage(EnginePackage):
     folder = "addons/swaygen"
     description = "Godot 4 addon: the shaders, a .gdshaderinc per effect, the plugin, the driver"
     targets = ("godot",)
+    sidecars = (".uid", ".import")  # Godot 4.4+ writes a .uid beside each script and shader
 
     def files(self, effects: list[BuiltEffect]) -> dict[str, bytes]:
         found, inputs, period = _globals(effects)

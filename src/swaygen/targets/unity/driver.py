@@ -5,6 +5,8 @@ Assets/ (relative path -> C# text):
 
     SwaygenDriver.cs              runtime: SwaygenDriver (wind, players, shots, keyword choice),
                                   SwaygenVariants (the keyword tables), SwaygenAlphaMode
+    SwaygenOverrides.cs           runtime: SwaygenOverrides (one renderer's own values), in a
+                                  file of its own as Unity needs of a MonoBehaviour
     Editor/SwaygenShaderGUI.cs    editor only (Unity compiles Editor/ folders into the editor
                                   assembly): the material inspector named by the shaders'
                                   `CustomEditor` line, SHADER_GUI below
@@ -28,6 +30,7 @@ import jinja2
 # `CustomEditor "<SHADER_GUI>"` (Unity matches it against each ShaderGUI's Type.FullName).
 SHADER_GUI = "Swaygen.Editor.SwaygenShaderGUI"
 DRIVER_FILE = "SwaygenDriver.cs"
+OVERRIDES_FILE = "SwaygenOverrides.cs"  # a MonoBehaviour's file is named after it (Unity)
 SHADER_GUI_FILE = "Editor/SwaygenShaderGUI.cs"
 
 PIPELINES = ("unity", "urp")  # the manifest's `shaders` keys this driver handles
@@ -157,6 +160,7 @@ def generate_driver(manifests: list[dict]) -> dict[str, str]:
     }
     return {
         DRIVER_FILE: env.get_template("driver.cs.j2").render(context),
+        OVERRIDES_FILE: env.get_template("overrides.cs.j2").render(context),
         SHADER_GUI_FILE: env.get_template("shader_gui.cs.j2").render(context),
     }
 

@@ -5,7 +5,8 @@ Unity's manual ("Package layout", "Package manifest", "Assembly definition and p
     package.json                    name, version, displayName, unity, description, samples
     README.md, CHANGELOG.md, LICENSE.md
     Runtime/Swaygen.Runtime.asmdef  the driver's assembly (every platform)
-    Runtime/SwaygenDriver.cs        SwaygenDriver, SwaygenOverrides, the keyword tables
+    Runtime/SwaygenDriver.cs        SwaygenDriver, the keyword tables
+    Runtime/SwaygenOverrides.cs     SwaygenOverrides (a MonoBehaviour's file has its name)
     Editor/Swaygen.Editor.asmdef    the ShaderGUI's assembly: Editor only, references Runtime
     Editor/SwaygenShaderGUI.cs
     Shaders/<effect>.shader         built-in pipeline (unity target)
@@ -77,7 +78,12 @@ class UnityPackage(EnginePackage):
     targets = ("unity", "urp")
 
     def files(self, effects: list[BuiltEffect]) -> dict[str, bytes]:
-        from swaygen.targets.unity.driver import DRIVER_FILE, SHADER_GUI_FILE, generate_driver
+        from swaygen.targets.unity.driver import (
+            DRIVER_FILE,
+            OVERRIDES_FILE,
+            SHADER_GUI_FILE,
+            generate_driver,
+        )
         from swaygen.version import __version__
 
         text: dict[str, str] = {}
@@ -91,6 +97,7 @@ class UnityPackage(EnginePackage):
                     shaders.append((effect.name, name))
         scripts = generate_driver([e.manifest for e in sorted(effects, key=lambda e: e.name)])
         text["Runtime/SwaygenDriver.cs"] = scripts[DRIVER_FILE]
+        text["Runtime/SwaygenOverrides.cs"] = scripts[OVERRIDES_FILE]
         text["Editor/SwaygenShaderGUI.cs"] = scripts[SHADER_GUI_FILE]
         text[f"Runtime/{RUNTIME_ASSEMBLY}.asmdef"] = _json(_asmdef(RUNTIME_ASSEMBLY))
         editor = _asmdef(EDITOR_ASSEMBLY)
@@ -177,7 +184,7 @@ Add it with Package Manager: *+* > *Add package from disk...* > this folder's `p
   each scene: it sets the shaders' per-frame inputs (time, wind, players, shots) as global
   shader properties, reads a Directional WindZone, and picks the player/shot variants on its
   own copies of the materials (never on your material assets).
-- `Runtime/SwaygenDriver.cs`, `SwaygenOverrides`: one renderer's own parameter values.
+- `Runtime/SwaygenOverrides.cs`: *Swaygen Overrides*, one renderer's own parameter values.
 - `Editor/SwaygenShaderGUI.cs`: the material inspector of the shaders.
 {rows}
 """
