@@ -16,6 +16,7 @@ import cmake
 import ninja
 import pytest
 import yaml
+from expected import effect_files, engine_files
 from test_cli import _swaygen as _run_swaygen
 
 from swaygen.diagnostics import SwayError
@@ -442,9 +443,10 @@ def test_cmake_unity_driver_is_one_step_after_the_effects(tmp_path):
         "swaygen more/b.sway",
     ]
     # the per-source steps share the cache with it (the same import roots): nothing compiled
+    files = 2 * effect_files(1, ["unity"]) + engine_files(["unity"])
     assert (
-        "built 2 effect(s), 2 variant(s), 6 file(s) (0 written, 6 unchanged, 0 removed, "
-        "2 source(s) unchanged)" in first
+        f"built 2 effect(s), 2 variant(s), {files} file(s) (0 written, {files} unchanged, "
+        "0 removed, 2 source(s) unchanged)" in first
     )
     driver = build / "shaders" / "swaygen-unity" / "SwaygenDriver.cs"
     text = driver.read_text()
