@@ -4,6 +4,7 @@ down, also on its own)."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -38,3 +39,16 @@ def test_the_build_step_imports_nothing_from_a_higher_layer():
     proc = _run("--only", *BUILD_STEP)
     assert proc.returncode == 0, proc.stdout
     assert proc.stdout.startswith("import cycles: 0\nimports up a layer: 0\n"), proc.stdout
+
+
+def test_no_module_is_over_500_lines():
+    """The structure's rule: a module that grows over 500 lines is split (as targets/unity's
+    Slang check was: its Unity macro tables are predefined.py)."""
+    proc = _run()
+    sizes = [
+        (int(m.group(1)), m.group(2))
+        for m in re.finditer(r"^\s+(\d+)\s+(swaygen/\S+\.py)$", proc.stdout, re.M)
+    ]
+    assert sizes, proc.stdout
+    lines, module = max(sizes)
+    assert lines <= 500, f"{module}: {lines} lines"
