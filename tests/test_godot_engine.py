@@ -275,7 +275,8 @@ def test_extract_keeps_only_plain_godot_files(tmp_path: Path) -> None:
         tar.addfile(link)
     dest = tmp_path / "out"
     dest.mkdir()
-    godot._extract_godot(tarball, dest)
+    with tarfile.open(tarball, "r:gz") as tar:
+        godot.WEB.extract(tar, dest)
     assert sorted(p.name for p in dest.iterdir()) == ["index.js"]
     assert not (tmp_path / "evil.js").exists()
 
@@ -302,7 +303,10 @@ def test_fetch_refuses_a_tarball_with_the_wrong_integrity(
     assert [p.name for p in tmp_path.iterdir()] == ["bin"]  # no staging folder left behind
 
 
-@pytest.mark.parametrize("module", ["swaygen.targets.godot.fetch", "swaygen.targets.three.fetch"])
+@pytest.mark.parametrize(
+    "module",
+    ["swaygen.targets.godot.fetch", "swaygen.targets.three.fetch", "swaygen.targets.three.esbuild"],
+)
 def test_the_fetchers_help_says_what_they_do(module):
     """`--help` explains and exits 0 (it was a bare usage line and exit 2); it fetches nothing."""
     import subprocess
