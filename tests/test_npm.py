@@ -14,7 +14,7 @@ import pytest
 from swaygen.npm import Pinned
 from swaygen.targets.godot.engine import WEB
 from swaygen.targets.three.esbuild import ESBUILD
-from swaygen.targets.three.fetch import THREE
+from swaygen.targets.three.fetch import RELEASES, THREE
 from swaygen.validate.model import ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -65,7 +65,7 @@ def _fields(pinned: Pinned) -> dict:
     return {name: getattr(pinned, name) for name in pinned.__dataclass_fields__}
 
 
-@pytest.mark.parametrize("pinned", [THREE, ESBUILD, WEB], ids=lambda p: p.package)
+@pytest.mark.parametrize("pinned", [*RELEASES, ESBUILD, WEB], ids=lambda p: p.spec)
 def test_each_fetcher_looks_in_its_variable_then_its_cache_and_says_how_to_fetch(
     pinned, tmp_path, monkeypatch
 ):

@@ -1,6 +1,6 @@
 """The three.js target: `<effect>.three.js` builds and validates for every shipped spec, a broken
-chunk fails with its line, and in headless Chromium (three@0.187.0 from npm, ANGLE on
-SwiftShader) a MeshStandardMaterial patched by swayMaterial() moves vertices exactly as the IR
+chunk fails with its line, and in headless Chromium (three@0.187.0 and three@0.188.0 from npm,
+each release of the package's peer range; ANGLE on SwiftShader) a MeshStandardMaterial patched by swayMaterial() moves vertices exactly as the IR
 evaluator says, within a tolerance derived from sin() error measured in the same page; a lit,
 shadowed scene changes over time and its shadow comes from the patched depth material.
 
@@ -172,13 +172,15 @@ def out(tmp_path_factory) -> Path:
     return build_into(tmp_path_factory.mktemp("three") / "out", "--target", "three")
 
 
-@pytest.fixture(scope="module")
-def page(out):
+@pytest.fixture(scope="module", params=three_fetch.RELEASES, ids=lambda r: f"three@{r.version}")
+def page(out, request):
+    """The test page on each release of the package's peer range (three_fetch.RELEASES)."""
+    release = request.param
     try:
         chromium = find_chromium()
-        three = three_fetch.locate()
+        three = release.locate()
     except (BrowserUnavailable, ValidatorUnavailable) as exc:
-        _unavailable(str(exc))
+        unavailable(f"headless Chromium and {release.spec}", str(exc))
     routes = {
         "/": (PAGE / "page.html").read_bytes(),
         "/three_page.js": (PAGE / "page.js").read_bytes(),
@@ -194,7 +196,7 @@ def page(out):
     if not ready.get("ok"):
         browser.close()
         _unavailable(f"no WebGL2 renderer: {ready.get('reason')}")
-    assert ready["revision"] == three_fetch.VERSION.split(".")[1]
+    assert ready["revision"] == release.version.split(".")[1]
     yield browser
     browser.close()
 

@@ -12,6 +12,7 @@ fetched three, esbuild or Chromium the tests that need them skip, except under C
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -51,7 +52,7 @@ def _project(folder: Path) -> Path:
     said = _swaygen(folder, "package", "three")
     assert said.strip() == (
         f"three: packages/swaygen-three ({len(EFFECTS)} effect(s)): "
-        f"{len(EFFECTS) + 5} written, 0 unchanged, 0 removed"
+        f"{len(EFFECTS) + 7} written, 0 unchanged, 0 removed"
     ), said
     return folder
 
@@ -73,8 +74,8 @@ def test_the_package_holds_the_modules_an_index_and_its_package_json(project):
     files = _files(folder)
     modules = [f"effects/{e}.three.js" for e in EFFECTS]
     assert sorted(files) == sorted(
-        [".swaygen-package.json", "README.md", "index.js", "package.json"]
-        + [f"example/{n}" for n in EXAMPLE_FILES]
+        [".npmrc", ".swaygen-package.json", "README.md", "index.js", "package.json"]
+        + [f"example/{n}" for n in (*EXAMPLE_FILES, "package.json")]
         + modules
     )
     for effect, module in zip(EFFECTS, modules, strict=True):
@@ -82,6 +83,10 @@ def test_the_package_holds_the_modules_an_index_and_its_package_json(project):
     meta = json.loads(files["package.json"])
     assert meta["name"] == "swaygen-three" and meta["type"] == "module"
     assert meta["peerDependencies"] == {"three": THREE_PEER}
+    assert "dependencies" not in meta and "devDependencies" not in meta  # three: the app's
+    example = json.loads(files["example/package.json"])
+    assert example["dependencies"] == {"three": THREE_PEER} and example["private"] is True
+    assert files[".npmrc"] == b"legacy-peer-deps=true\npackage-lock=false\n"
     assert meta["exports"] == {
         ".": "./index.js",
         **{f"./{e}": f"./effects/{e}.three.js" for e in EFFECTS},
@@ -91,11 +96,15 @@ def test_the_package_holds_the_modules_an_index_and_its_package_json(project):
     for effect in EFFECTS:
         assert f'export * as {effect} from "./effects/{effect}.three.js";' in index
     assert f"export const EFFECTS = {json.dumps(EFFECTS)};" in index
-    # the peer range holds the release the tests run
+    # the peer range is the releases the browser tests run: from the oldest up to the minor
+    # release (three's rNNN) after the newest
     from swaygen.targets.three import THREE_VERSION
+    from swaygen.targets.three.fetch import RELEASES
 
-    low, high = (part.split("=")[-1].lstrip("<") for part in THREE_PEER.split())
-    assert _semver(low) <= _semver(THREE_VERSION) < _semver(high)
+    tested = [_semver(r.version) for r in RELEASES]
+    low, high = (_semver(part.split("=")[-1].lstrip("<")) for part in THREE_PEER.split())
+    assert THREE_PEER.startswith(">=") and THREE_PEER.split()[1].startswith("<")
+    assert low == min(tested) == _semver(THREE_VERSION) and high == (0, max(tested)[1] + 1, 0)
 
 
 def _semver(text: str) -> tuple[int, ...]:
@@ -135,6 +144,8 @@ console.log(JSON.stringify({
   effects: EFFECTS, sizes: sway.sizes, time: sway.uniforms.time.value,
   wind: sway.uniforms.wind.value.toArray(), sameModule: all.wind === wind,
   windEffect: wind.EFFECT, revision: THREE.REVISION,
+  oneThree: sway.customDepthMaterial instanceof THREE.MeshDepthMaterial
+    && sway.customDistanceMaterial instanceof THREE.MeshDistanceMaterial,
 }));
 """
 
@@ -148,11 +159,37 @@ def _expected() -> dict:
         "sameModule": True,
         "windEffect": "wind",
         "revision": "187",
+        "oneThree": True,
     }
 
 
+def _npm_install_in_the_package_folder(folder: Path) -> None:
+    """What a user may do in the package folder: `npm install` (offline: a package that asks
+    for nothing needs no registry; one that installed its peer there would fetch three)."""
+    npm = shutil.which("npm")
+    if npm is None:
+        unavailable("npm", "not on PATH", " (apt-get install npm)")
+    ran = subprocess.run(
+        [npm, "install", "--offline", "--no-audit", "--no-fund"],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert ran.returncode == 0, ran.stdout + ran.stderr
+    left = [name for name in ("node_modules", "package-lock.json") if (folder / name).exists()]
+    assert left == [], "npm install in the package folder installs nothing, writes no lock file"
+
+
 def test_node_resolves_the_package_and_esbuild_bundles_it(project, tmp_path):
+    """With the package linked into an app (as `npm install ./packages/swaygen-three` does),
+    after `npm install` in the package folder (real npm) and in its example (three put in
+    example/node_modules, as npm would): node and esbuild resolve one three, the app's (the
+    depth material the package makes is an instance of the app's MeshDepthMaterial)."""
     node, folder = _linked(project, tmp_path / "app")
+    package = folder / "packages" / "swaygen-three"
+    _npm_install_in_the_package_folder(package)
+    node_with_three(package / "example")
     (folder / "main.js").write_text(ENTRY)
     (folder / "package.json").write_text('{"name": "app", "type": "module", "private": true}')
     ran = subprocess.run([node, "main.js"], cwd=folder, capture_output=True, text=True, timeout=60)
@@ -172,7 +209,9 @@ def test_node_resolves_the_package_and_esbuild_bundles_it(project, tmp_path):
     )
     assert bundled.returncode == 0 and not bundled.stderr.strip(), bundled.stderr
     text = (folder / "dist" / "bundle.js").read_text()
-    assert text.count('REVISION = "187"') == 1, "one copy of three: the package's peer is the app's"
+    # esbuild renames a second copy's names (REVISION2): count every copy's header
+    copies = re.findall(r'^var REVISION\d* = "(\d+)";$', text, flags=re.M)
+    assert copies == ["187"], "one copy of three: the package's peer is the app's"
     ran = subprocess.run(
         [node, "dist/bundle.js"], cwd=folder, capture_output=True, text=True, timeout=60
     )
@@ -241,8 +280,9 @@ def example(project, tmp_path_factory):
         chromium = find_chromium()
     except BrowserUnavailable as exc:
         unavailable("headless Chromium", str(exc))
-    _, served = node_with_three(tmp_path_factory.mktemp("example"))
+    served = tmp_path_factory.mktemp("example")
     shutil.copytree(project / "packages" / "swaygen-three", served, dirs_exist_ok=True)
+    node_with_three(served / "example")  # `npm install` in example/: its one dependency
     browser = HeadlessChromium(chromium, served, {"/": b"<!doctype html><title>-</title>"})
     try:
         browser.start()

@@ -5,10 +5,20 @@ package a bundler (or node) resolves as `swaygen-three`.
                           "./<effect>" (effects/<effect>.three.js), three as a peer dependency
     index.js              every effect as a namespace (`export * as wind from ...`), EFFECTS
     effects/*.three.js    the build's modules, byte for byte
+    .npmrc                `npm install` in the package folder installs nothing (its peer
+                          there would be a second three for an app that links the folder)
     example/              index.html + main.js: a lit, shadowed field of grass driven by one
-                          of the effects (served from the package folder after `npm install`
-                          there, which brings three into its node_modules)
+                          of the effects; package.json: a project of its own whose one
+                          dependency is three (`npm install` in example/ puts it in
+                          example/node_modules, off the package's resolution path); the page's
+                          import map gives "three" and "swaygen-three" one URL each
     README.md             what it holds and how to wire it
+
+One copy of three, as three.js add-ons keep it: three is the package's peer dependency only
+(never a dependency, never installed in the package folder), so `import "three"` in the modules
+resolves to the app's three, whether the app installs the package from a tarball or links the
+folder (npm's `npm install ./packages/swaygen-three`, where node and bundlers resolve the
+link's real path and would find a three installed beside the modules first).
 
 Deterministic: the same effects give the same bytes (sorted by name, no dates).
 """
@@ -20,16 +30,22 @@ import re
 from pathlib import Path
 
 from swaygen.back.package import BuiltEffect, EnginePackage
+from swaygen.targets.three.fetch import RELEASES
 from swaygen.version import __version__
 
-# The three.js releases the modules are tested with (tests/test_three.py runs them in
-# Chromium on THREE_VERSION): the chunks they patch (<project_vertex>, <defaultnormal_vertex>,
-# <normal_vertex>) and the names they read (batchingMatrix, boneMat*, morphTargetInfluences)
-# are three.js internals, so the range is the tested release, not a guess at later ones.
-THREE_PEER = ">=0.187.0 <0.188.0"
+# The three.js releases the modules are tested with (tests/test_three.py draws every mesh kind
+# and material in Chromium on each of fetch.RELEASES): the chunks they patch (<project_vertex>,
+# <defaultnormal_vertex>, <normal_vertex>) and the names they read (batchingMatrix, boneMat*,
+# morphTargetInfluences) are three.js internals, so the range is the tested releases (0.x.y:
+# a minor release is three's rNNN, where internals change), not a guess at later ones.
+_OLDEST, _NEWEST = RELEASES[0].version, RELEASES[-1].version
+THREE_PEER = f">={_OLDEST} <0.{int(_NEWEST.split('.')[1]) + 1}.0"
 
 EXAMPLE = Path(__file__).with_name("example")
-EXAMPLE_FILES = ("index.html", "main.js")
+EXAMPLE_FILES = ("index.html", "main.js")  # copied; example/package.json is made
+# The package folder's npm settings: an `npm install` there (the README's example once said
+# to) installs no peer and writes no lock file. Only a command run in that folder reads it.
+NPMRC = b"legacy-peer-deps=true\npackage-lock=false\n"
 
 # A JavaScript IdentifierName an `export * as NAME` can take, not one index.js uses itself.
 _NAME = re.compile(r"^[A-Za-z_$][A-Za-z0-9_$]*$")
@@ -59,6 +75,8 @@ class ThreePackage(EnginePackage):
         out["README.md"] = _readme(modules, info).encode()
         for name in EXAMPLE_FILES:
             out[f"example/{name}"] = (EXAMPLE / name).read_bytes()
+        out["example/package.json"] = _example_package_json()
+        out[".npmrc"] = NPMRC
         return out
 
 
@@ -75,10 +93,24 @@ def _package_json(modules: dict[str, str]) -> bytes:
         "type": "module",
         "main": "./index.js",
         "exports": exports,
-        "files": ["index.js", "effects/", "example/", "README.md"],
+        "files": ["index.js", "effects/", "README.md"]
+        + [f"example/{name}" for name in (*EXAMPLE_FILES, "package.json")],
         "sideEffects": False,
         "peerDependencies": {"three": THREE_PEER},
         "swaygen": {"generator": f"swaygen {__version__}", "effects": sorted(modules)},
+    }
+    return (json.dumps(data, indent=2) + "\n").encode()
+
+
+def _example_package_json() -> bytes:
+    """The example's own project: three, the one copy its page loads (through its import map,
+    which sends the package's `import "three"` there too)."""
+    data = {
+        "name": "swaygen-three-example",
+        "version": __version__,
+        "private": True,
+        "type": "module",
+        "dependencies": {"three": THREE_PEER},
     }
     return (json.dumps(data, indent=2) + "\n").encode()
 
@@ -144,10 +176,14 @@ displacement only: it never tints the material.
 
 ## The example
 
-`example/` is a lit, shadowed field of grass with every input wired:
+`example/` is a lit, shadowed field of grass with every input wired. It is a project of its
+own: `npm install` there brings three into `example/node_modules` (not into the package
+folder, where an app that links the package would pick it up as a second copy), and its page's
+import map loads the modules and three from one URL each:
 
 ```sh
-cd packages/swaygen-three && npm install && python3 -m http.server 8000
+cd packages/swaygen-three/example && npm install
+cd .. && python3 -m http.server 8000
 # open http://localhost:8000/example/ (?effect=NAME for another effect)
 ```
 """
