@@ -21,36 +21,8 @@ from swaygen.validate.model import ValidatorUnavailable
 ROOT = Path(__file__).resolve().parent.parent
 FRAMES = json.loads((ROOT / "tests/drivers/frames.json").read_text())
 
-# An effect with the table's 4 player slots and 2 shot slots.
-DRIVE = """import std
-
-effect drive {
-  layout thesis
-
-  param stiffness: float = 1 in [0.05, 20]
-  param touch_radius: float = 1 in [0, 10]
-  param shot_radius: float = 0.5 in [0, 10]
-  input time: float @time
-  input wind: vec4 @wind
-  input player_position: vec4[players] @player_position
-  input player_movement: vec4[players] @player_movement
-  input shot_position: vec4[shots] @shot_position
-  input shot_vector: vec4[shots] @shot_vector
-
-  variants {
-    alpha: discard
-    players: 1, 4
-    shots: 2
-  }
-
-  let sway = wind(wind, stiffness, time);
-  let trample = sum i in players {
-    touch(player_position[i], player_movement[i], touch_radius, stiffness, flutter_mask)
-  };
-  let hits = sum j in shots { shot(shot_position[j], shot_vector[j], shot_radius, stiffness) };
-  displace = (sway + trample + hits) * loose
-}
-"""
+TABLE_EFFECT = ROOT / "tests/drivers/table.sway"  # the table's effect, every driver's: 1 or 4
+# players (the variant swap's two), 2 shots
 
 
 SPECS = ["thesis/touch.sway", "foliage.sway", "cloth.sway"]
@@ -59,9 +31,8 @@ SPECS = ["thesis/touch.sway", "foliage.sway", "cloth.sway"]
 @pytest.fixture(scope="module")
 def built(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("godot")
-    (folder / "drive.sway").write_text(DRIVE)
     out = folder / "out"
-    sources = [folder / "drive.sway", *(ROOT / "spec" / n for n in SPECS)]
+    sources = [TABLE_EFFECT, *(ROOT / "spec" / n for n in SPECS)]
     build(sources, out, targets=["godot"])
     return out
 
@@ -72,18 +43,15 @@ def addon(built) -> dict[str, bytes]:
 
 
 @pytest.fixture(scope="module")
-def drive_addon(built) -> dict[str, bytes]:
+def table_addon(built) -> dict[str, bytes]:
     """The addon of the table's effect alone: 4 player slots, 2 shot slots."""
-    return package_files(PACKAGE, [e for e in built_effects(built) if e.name == "drive"])
+    return package_files(PACKAGE, [e for e in built_effects(built) if e.name == "table"])
 
 
 def test_the_addon_s_files(addon):
     assert sorted(addon) == [
         "cloth/cloth.gdshaderinc",
         *[f"cloth/cloth_{a}_s{n}.gdshader" for a in ("blend", "discard") for n in (1, 2, 4, 8)],
-        "drive/drive.gdshaderinc",
-        "drive/drive_discard_p1_s2.gdshader",
-        "drive/drive_discard_p4_s2.gdshader",
         "foliage/foliage.gdshaderinc",
         *[
             f"foliage/foliage_{a}_p{n}.gdshader"
@@ -94,6 +62,9 @@ def test_the_addon_s_files(addon):
         "plugin.gd",
         "shader_globals.cfg",
         "swaygen_driver.gd",
+        "table/table.gdshaderinc",
+        "table/table_discard_p1_s2.gdshader",
+        "table/table_discard_p4_s2.gdshader",
         "touch/touch.gdshaderinc",
         *[f"touch/touch_{a}_p{n}.gdshader" for a in ("blend", "discard") for n in (1, 2, 4, 8)],
     ]
@@ -203,13 +174,13 @@ func _ready() -> void:
 """
 
 
-def test_the_gdscript_driver_gives_the_shared_table_s_uniforms_in_godot(drive_addon):
+def test_the_gdscript_driver_gives_the_shared_table_s_uniforms_in_godot(table_addon):
     """Every column of tests/drivers/frames.json, `time` included: the shaders read the global
     `sway_time`, not Godot's TIME. The values are those the driver passed to
     RenderingServer.global_shader_parameter_set (Godot reads globals back in the editor only;
     test_the_autoload_s_clock_is_what_the_shaders_read checks one arrives)."""
     frames = [{"ops": f["ops"]} for f in FRAMES["frames"]]
-    run = _run(_project(drive_addon, TABLE_MAIN % json.dumps(frames)))
+    run = _run(_project(table_addon, TABLE_MAIN % json.dumps(frames)))
     assert run.code == 0, run.err
     got = run.json_lines()
     assert len(got) == len(FRAMES["frames"])
@@ -358,7 +329,7 @@ func _ready() -> void:
 	var driver = load("res://addons/swaygen/swaygen_driver.gd").new()
 	driver.manual_clock = true
 	var material := ShaderMaterial.new()
-	material.shader = load("res://addons/swaygen/drive/drive_discard_p1_s2.gdshader")
+	material.shader = load("res://addons/swaygen/table/table_discard_p1_s2.gdshader")
 	driver.manage(material)
 	var seen := [material.shader.resource_path.get_file()]
 	var one := {"position": Vector3.ZERO, "movement": Vector3.ZERO}
@@ -370,16 +341,16 @@ func _ready() -> void:
 """
 
 
-def test_the_driver_swaps_a_material_s_variant_by_the_player_count(drive_addon):
-    run = _run(_project(drive_addon, SWAP_MAIN))
+def test_the_driver_swaps_a_material_s_variant_by_the_player_count(table_addon):
+    run = _run(_project(table_addon, SWAP_MAIN))
     assert run.code == 0, run.err
     assert run.json_lines() == [
         [
-            "drive_discard_p1_s2.gdshader",  # as given
-            "drive_discard_p4_s2.gdshader",  # 3 players: the smallest that holds them
-            "drive_discard_p4_s2.gdshader",  # 5: the largest (extra players left out)
-            "drive_discard_p1_s2.gdshader",  # none
-            "drive_discard_p1_s2.gdshader",
+            "table_discard_p1_s2.gdshader",  # as given
+            "table_discard_p4_s2.gdshader",  # 3 players: the smallest that holds them
+            "table_discard_p4_s2.gdshader",  # 5: the largest (extra players left out)
+            "table_discard_p1_s2.gdshader",  # none
+            "table_discard_p1_s2.gdshader",
         ]
     ]
 
@@ -424,7 +395,7 @@ func _ready() -> void:
 """
 
 
-def test_the_autoload_s_clock_is_what_the_shaders_read(drive_addon):
+def test_the_autoload_s_clock_is_what_the_shaders_read(table_addon):
     """A quad red where the shader's `sway_time` lies within 0.5 ms of Swaygen.shader_time()
     (blue elsewhere), after 20 frames of the autoload's own clock; 50 ms off, it is blue (the
     comparison can fail). With Godot's TIME in place of sway_time it was blue: TIME led the
@@ -433,8 +404,8 @@ def test_the_autoload_s_clock_is_what_the_shaders_read(drive_addon):
     from swaygen.targets.godot.package import plugin_settings
     from swaygen.targets.godot.project_run import PROJECT
 
-    files = _project(drive_addon, CLOCK_MAIN)
-    settings = plugin_settings(drive_addon["shader_globals.cfg"].decode(), autoload=True)
+    files = _project(table_addon, CLOCK_MAIN)
+    settings = plugin_settings(table_addon["shader_globals.cfg"].decode(), autoload=True)
     files["project.godot"] = (PROJECT + settings).encode()
     run = _run(files)
     assert run.code == 0, run.err

@@ -479,30 +479,7 @@ def test_every_kind_of_mesh_moves_the_same_way(page, out):
 # ---- the driver against the shared table (tests/drivers/frames.json) ----------------------
 
 TABLE = ROOT / "tests/drivers/frames.json"
-# An effect with every per-frame input, 4 player slots and 2 shot slots (the table's).
-TABLE_EFFECT = """import std
-effect table {
-  layout thesis
-  param stiffness: float = 1 in [0.05, 20]
-  input time: float @time
-  input wind: vec4 @wind
-  input player_position: vec4[players] @player_position
-  input player_movement: vec4[players] @player_movement
-  input shot_position: vec4[shots] @shot_position
-  input shot_vector: vec4[shots] @shot_vector
-  variants {
-    players: 4
-    shots: 2
-  }
-  let trample = sum i in players {
-    touch(player_position[i], player_movement[i], 1, stiffness, flutter_mask)
-  };
-  let hits = sum j in shots {
-    shot_spring(shot_position[j], shot_vector[j], 0.5, stiffness, time, 3)
-  };
-  displace = (wind(wind, stiffness, time) + trample + hits) * loose
-}
-"""
+TABLE_EFFECT = ROOT / "tests/drivers/table.sway"  # the table's effect, every driver's
 
 
 def node_with_three(folder: Path) -> tuple[str, Path]:
@@ -536,7 +513,7 @@ def test_the_driver_holds_the_shared_table_s_uniforms(tmp_path):
     uploads)."""
     table = json.loads(TABLE.read_text())
     node, folder = node_with_three(tmp_path)
-    (ce,) = compile_file(tmp_path / "table.sway", targets=["three"], text=TABLE_EFFECT)
+    (ce,) = compile_file(TABLE_EFFECT, targets=["three"])
     ((fname, module),) = ce.variants[0].files["three"].values()
     (folder / fname).write_text(module, encoding="utf-8")
     shutil.copy(PAGE / "driver_table.mjs", folder / "driver_table.mjs")

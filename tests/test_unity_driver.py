@@ -349,20 +349,7 @@ def test_keyword_choice_and_alpha_state_run_under_mono(manifests, tmp_path):
 # ---- the driver run by mono against the recording stand-in (stubs/UnityEngine.cs) ----
 
 TABLE = json.loads((ROOT / "tests" / "drivers" / "frames.json").read_text("utf-8"))
-# The table's effect: every input the driver feeds, table["players"] player and table["shots"]
-# shot slots, one variant (the table is about values, not keywords).
-TABLE_EFFECT = f"""effect table {{
-  input time: float @time
-  input wind: vec4 @wind
-  input player_position: vec4[players] @player_position
-  input player_movement: vec4[players] @player_movement
-  input shot_position: vec4[shots] @shot_position
-  input shot_vector: vec4[shots] @shot_vector
-  variants {{ alpha: discard  players: {TABLE["players"]}  shots: {TABLE["shots"]} }}
-  displace = wind.xyz * sin(time)
-    + sum i in players {{ player_movement[i].xyz * saturate(1 - distance(world, player_position[i].xyz)) }}
-    + sum j in shots {{ shot_vector[j].xyz * shot_vector[j].w * saturate(time - shot_position[j].w) }}
-}}"""
+TABLE_EFFECT = ROOT / "tests" / "drivers" / "table.sway"  # the table's effect, every driver's
 
 HARNESS = """
 using System;
@@ -525,7 +512,7 @@ def _close(got: float, want: float) -> bool:
 def test_the_driver_gives_the_shared_table_s_uniforms(tmp_path):
     """tests/drivers/frames.json, run by the generated C# driver under mono: every uniform of
     every frame, by semantic, to float32 precision."""
-    (ce,) = compile_file(tmp_path / "table.sway", targets=["unity", "urp"], text=TABLE_EFFECT)
+    (ce,) = compile_file(TABLE_EFFECT, targets=["unity", "urp"])
     manifest = ce.manifest()
     plan = plan_driver([manifest])
     assert plan.time_period == TABLE["time_period"]
