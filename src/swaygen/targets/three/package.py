@@ -182,10 +182,13 @@ folder, where an app that links the package would pick it up as a second copy), 
 import map loads the modules and three from one URL each:
 
 ```sh
-cd packages/swaygen-three/example && npm install
-cd .. && python3 -m http.server 8000
+(cd packages/swaygen-three/example && npm install)
+python3 -m http.server 8000 --directory packages/swaygen-three
 # open http://localhost:8000/example/ (?effect=NAME for another effect)
 ```
+
+Serve it by its path, as above, rather than from a shell inside the folder: `swaygen package`
+replaces the folder in one step, and a process whose working folder was the old one keeps it.
 """
 
 
