@@ -378,13 +378,14 @@ def manifest_files(manifest: object) -> set[str]:
         files = v.get("files") if isinstance(v, dict) else None
         for entry in files.values() if isinstance(files, dict) else []:
             for name in entry.values() if isinstance(entry, dict) else [entry]:
-                if isinstance(name, str) and _plain_name(name):
+                if isinstance(name, str) and plain_name(name):
                     names.add(name)
     return names
 
 
-def _plain_name(name: str) -> bool:
-    return bool(name) and name not in (".", "..") and "/" not in name and "\\" not in name
+def plain_name(name: str) -> bool:
+    """A file name alone: no folder, no `..`, not absolute (on POSIX or Windows)."""
+    return bool(name) and name not in (".", "..") and not any(c in name for c in "/\\:\0")
 
 
 def _link_or_copy(src: Path, dst: Path) -> None:

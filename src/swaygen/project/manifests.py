@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.project.fileio import manifest_files
+from swaygen.project.fileio import manifest_files, plain_name
 from swaygen.project.messages import shown_file
 from swaygen.targets import REGISTRY, TARGET_NAMES
 
@@ -145,6 +145,10 @@ def manifest_problem(data: object) -> str | None:
             for f in files.values()
         ):
             return f"`files` of variant {v['name']} is missing or malformed"
+        for f in files.values():
+            for name in f.values() if isinstance(f, dict) else [f]:
+                if not plain_name(name):  # `../../../token`, `/etc/passwd`: never read
+                    return f"variant {v['name']} names `{name}`, not a file in its folder"
         for key in ("entry_points", "keywords"):
             if key in v and not isinstance(v[key], dict):
                 return f"`{key}` of variant {v['name']} is not an object"

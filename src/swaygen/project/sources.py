@@ -32,7 +32,11 @@ def find_sources(paths: list[Path] | None) -> Found:
     """Explicit files as given; directories (default `spec/`) searched for *.sway, sorted.
     In a directory, a file with no `effect` keyword (a cheap test: no parse) is a library. A
     link that cannot be followed (a symlink loop) is kept as a source: the build reports it as
-    that source's error. Raises SwayError for a path that does not exist."""
+    that source's error. A file found in a folder that is a symlink to a file outside the folder
+    is refused (nothing of it is read: a build prints a source's lines in its diagnostics, and
+    a repository's `spec/x.sway -> ~/.ssh/id_rsa` would print the key's first line in a CI
+    log); name such a file on the command line to build it. Raises SwayError for a path that
+    does not exist, or for such a link."""
     found = Found([], [], [])
     seen: set[str] = set()
     # a file named on the command line is a source, even where a named folder holds it too
@@ -41,6 +45,7 @@ def find_sources(paths: list[Path] | None) -> Found:
         if p.is_dir():
             found.folders.append(p)
             files = sorted(p.rglob("*.sway"))
+            _confined(files, p)
         elif p.exists() or p.is_symlink():
             files = [p]
         else:
@@ -52,6 +57,22 @@ def find_sources(paths: list[Path] | None) -> Found:
             seen.add(key)
             (found.libraries if f is not p and _is_library(f) else found.sources).append(f)
     return found
+
+
+def _confined(files: list[Path], folder: Path) -> None:
+    """Raise SwayError for the first of `files` (found in `folder`) that resolves outside it."""
+    root = Path(os.path.realpath(folder))
+    for f in files:
+        real = Path(os.path.realpath(f))
+        if real != root and not real.is_relative_to(root):
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"{f} links to a file outside {folder}: not read",
+                        hint="name it on the command line to build it",
+                    )
+                ]
+            )
 
 
 def discover_sources(paths: list[Path] | None) -> list[Path]:

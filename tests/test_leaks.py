@@ -1,0 +1,79 @@
+"""Nothing outside the project is read because a file in it says so (issue 28): a symlinked
+source found by scanning a folder, and a hand-edited manifest naming `../../../token` or an
+absolute path for `swaygen validate`. Before, each printed the outside file's first line (a
+diagnostic quoting the source; naga's parse error quoting its first token)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import swaygen
+
+ROOT = Path(__file__).resolve().parent.parent
+SECRET = "SECRET-TOKEN-4f2a9c"
+
+
+def _swaygen(cwd: Path, *args: str) -> subprocess.CompletedProcess:
+    env = {**os.environ, "PYTHONPATH": str(Path(swaygen.__file__).resolve().parents[1])}
+    return subprocess.run(
+        [sys.executable, "-m", "swaygen", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
+
+
+def test_a_scanned_source_linking_outside_its_folder_is_not_read(tmp_path):
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "credentials").write_text(f"{SECRET} effect\n")
+    project = tmp_path / "project"
+    (project / "spec").mkdir(parents=True)
+    (project / "spec" / "leak.sway").symlink_to(outside / "credentials")
+    for name in ("leak.sway", "inner.sway"):  # the default spec/; then a link to ../x.sway
+        if name == "inner.sway":
+            (project / "spec" / name).symlink_to("../shared.sway")
+        proc = _swaygen(project, "build", "--no-validate", "-o", "out")
+        assert proc.returncode == 2, proc.stdout + proc.stderr
+        assert SECRET not in proc.stdout + proc.stderr
+        assert proc.stderr.splitlines() == [
+            f"error: spec/{name} links to a file outside spec: not read",
+            "  = hint: name it on the command line to build it",
+        ]
+    # inside the folder, a link is a source as before
+    (project / "spec" / "leak.sway").unlink()
+    (project / "spec" / "inner.sway").unlink()
+    (project / "spec" / "real").mkdir()
+    (project / "spec" / "real" / "edit.sway").write_text(
+        (ROOT / "spec" / "thesis" / "wind.sway").read_text()
+    )
+    (project / "spec" / "edit.sway").symlink_to("real/edit.sway")
+    proc = _swaygen(project, "build", "--no-validate", "-o", "out", "spec")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
+def test_validate_reads_no_file_a_manifest_names_outside_its_folder(tmp_path):
+    (tmp_path / "token").write_text(f"{SECRET}\n")
+    out = tmp_path / "a" / "b" / "out"
+    (out / "leak").mkdir(parents=True)
+    for name in ("../../../../token", str(tmp_path / "token")):
+        manifest = {
+            "generator": "swaygen 0.1",
+            "effect": "leak",
+            "variants": [{"name": "leak", "files": {"wgsl": name}}],
+        }
+        (out / "leak" / "manifest.json").write_text(json.dumps(manifest))
+        proc = _swaygen(tmp_path, "validate", str(out))
+        assert proc.returncode == 2, proc.stdout + proc.stderr
+        assert SECRET not in proc.stdout + proc.stderr
+        assert proc.stderr.splitlines() == [
+            "error: a/b/out/leak/manifest.json is not a usable swaygen manifest: "
+            f"variant leak names `{name}`, not a file in its folder",
+            "  = hint: rebuild it with `swaygen build`",
+        ]
