@@ -43,7 +43,7 @@ def main() -> None:
         started = time.perf_counter()
         conn.request(
             "POST",
-            "/api/build",
+            f"/{server.token}/api/build",
             body,
             {"Content-Type": "application/json", "Host": f"127.0.0.1:{port}"},
         )

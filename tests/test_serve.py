@@ -60,7 +60,8 @@ def server(sources):
     thread.join()
 
 
-def _request(server, method: str, path: str, body=None, headers=None):
+def _request(server, method: str, path: str, body=None, headers=None, token=True):
+    """`path` below the server's token (`token=False`: as it is)."""
     port = server.server_address[1]
     conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
     hdrs = {"Host": f"127.0.0.1:{port}", **(headers or {})}
@@ -68,7 +69,7 @@ def _request(server, method: str, path: str, body=None, headers=None):
     if body is not None:
         data = json.dumps(body).encode()
         hdrs.setdefault("Content-Type", "application/json")
-    conn.request(method, path, body=data, headers=hdrs)
+    conn.request(method, f"/{server.token}{path}" if token else path, body=data, headers=hdrs)
     r = conn.getresponse()
     payload = r.read()
     conn.close()
@@ -146,7 +147,7 @@ def test_build_is_in_memory_and_save_is_explicit(server, sources, tmp_path):
     status, body = _request(server, "POST", "/api/build", {"source": 1, "text": changed})
     answer = json.loads(body)
     assert status == 200 and answer["ok"] and answer["diagnostics"] == []
-    assert answer["effects"] == [{"name": "edit", "manifest": "/build/1/edit/manifest.json"}]
+    assert answer["effects"] == [{"name": "edit", "manifest": "build/1/edit/manifest.json"}]
     status, vert = _request(server, "GET", "/build/1/edit/edit_discard.gles300.vert")
     assert status == 200 and b"0.5" in vert
     # nothing written: the source is as it was and no out/ or temp file appeared
@@ -231,7 +232,7 @@ def page(server):
         chromium = find_chromium()
     except BrowserUnavailable as exc:
         unavailable("headless Chromium with WebGL2", str(exc))
-    url = f"http://127.0.0.1:{server.server_address[1]}/"
+    url = server.url
     browser = HeadlessChromium(
         chromium, Path("."), {}, flags=WEBGPU_FLAGS, prefix="swaygen-serve-", page_url=url
     )
@@ -415,7 +416,7 @@ def test_a_page_that_goes_away_mid_build_is_no_error_and_no_failed_save(server, 
     body = json.dumps({"source": 1, "text": EDIT}).encode()
     client = socket.create_connection(("127.0.0.1", port), timeout=30)
     client.sendall(
-        b"POST /api/build HTTP/1.1\r\n"
+        f"POST /{server.token}/api/build HTTP/1.1\r\n".encode()
         + f"Host: 127.0.0.1:{port}\r\nContent-Type: application/json\r\n".encode()
         + f"Content-Length: {len(body)}\r\n\r\n".encode()
         + body

@@ -1,188 +1,39 @@
-"""`swaygen serve`: a playground page on 127.0.0.1 that rebuilds an effect on every edit.
-
-The page (web/playground.html + playground.js) shows a source in an editor, draws the chosen
-variant on a procedural grass patch or cloth through the manifest driver (web/manifest_driver.js,
-the same driver the manifest test runs): its emitted GLSL ES 3.00 in WebGL2 and, where the
-browser has WebGPU, its emitted WGSL beside it; and makes a slider of every parameter the
-manifest declares. On each edit (debounced in the page) it POSTs the text to /api/build; the server
-compiles it in memory with the compiler API (glsl300es and wgsl only: what the page draws),
-keeps the files of the last few builds in memory under /build/<generation>/<effect>/<file>, and
-answers with the diagnostics as `--format json` writes them. Nothing is written into out/.
-
-Edits stay in the page until the Save button: /api/save writes the text to the source file it
-came from (only a source given on the command line, by its index), atomically (temp file +
-rename), and only if it compiles, so a broken edit never replaces a working file, and only if
-the file on disk is still the one the page loaded (the page sends back its sha256: an edit made
-in another editor meanwhile gets 409, not overwritten). A symlinked source's target is written,
-with its own mode; a read-only one is refused.
-
-Safety: the socket is bound to 127.0.0.1 only; a request whose Host header is not
-127.0.0.1/localhost at this port is refused (403: a DNS-rebinding page cannot reach it); a POST
-must be application/json with no foreign Origin (a cross-site form cannot send it); URLs name
-fixed routes or in-memory build files, never paths on disk, so no path reaches the file system.
-"""
+"""The playground's HTTP server (see swaygen.serve for what it serves and whom it trusts)."""
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
+import hmac
 import http.server
 import json
 import os
 import re
-import stat
+import secrets
+import socket
 import sys
+import tempfile
 import threading
+import time
 import traceback
-from collections import OrderedDict
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 from urllib.parse import unquote, urlsplit
 
-from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.project.fileio import write_if_changed
-from swaygen.report import Report
+from swaygen.serve.playground import Playground, SaveRefused
 from swaygen.web import DRIVER_JS, HERE
 
 HOST = "127.0.0.1"
 DEFAULT_PORT = 8470
-TARGETS = ["glsl300es", "wgsl"]  # what the page draws (WebGL2) and checks (WebGPU)
-KEEP_BUILDS = 8  # generations kept in memory: a page may still fetch the one before last
-MAX_BODY = 4 * 1024 * 1024  # bytes of one POST (a source): anything larger is refused
+MAX_BODY = 1024 * 1024  # bytes of one POST: anything larger is refused before it is read
+MAX_SOURCE = 256 * 1024  # bytes of a source's text (the largest shipped spec is 3 KB)
+READ_SECONDS = 10.0  # a request (line, headers, body) must arrive within this
+MAX_CONNECTIONS = 32  # open at once: past it the one waiting longest for its request is dropped
+BACKLOG = 128  # connections the kernel queues before accept (5, the default, reset some)
 
 PAGE = HERE / "playground.html"
 SCRIPT = HERE / "playground.js"
 _BUILD_PATH = re.compile(r"^/build/(\d+)/([A-Za-z_][A-Za-z0-9_]*)/([A-Za-z0-9_.-]+)$")
-
-
-@dataclass
-class Build:
-    """The outcome of compiling one text: diagnostics (JSON objects) and, when it compiled,
-    each effect's files (name -> bytes, manifest.json among them)."""
-
-    generation: int
-    ok: bool
-    diagnostics: list[dict]
-    effects: dict[str, dict[str, bytes]] = field(default_factory=dict)
-    saved: str | None = None  # a save's new sha256 of the file
-
-    def answer(self) -> dict:
-        return {
-            "generation": self.generation,
-            "ok": self.ok,
-            "diagnostics": self.diagnostics,
-            "effects": [
-                {"name": name, "manifest": f"/build/{self.generation}/{name}/manifest.json"}
-                for name in self.effects
-            ],
-        }
-
-
-class Playground:
-    """The sources being edited and the builds made from them (thread-safe)."""
-
-    def __init__(self, sources: list[Path], include: list[Path] | None = None) -> None:
-        from swaygen.front.roots import project_roots
-
-        self.sources = [Path(s) for s in sources]
-        # Imports may read what `swaygen build` of these sources may read: nothing else.
-        self.roots = project_roots(self.sources, include or [])
-        self._lock = threading.Lock()
-        self._save_lock = threading.Lock()  # one save at a time: check and write together
-        self._generation = 0
-        self._builds: OrderedDict[int, Build] = OrderedDict()
-
-    def listing(self) -> list[dict]:
-        """Each source's index, path, current text on disk and its hash (`sha256`: a save
-        names it, so that an edit made on disk since the page loaded is never overwritten)."""
-        out = []
-        for i, path in enumerate(self.sources):
-            digest = _disk_hash(path)
-            try:
-                text = path.read_text("utf-8")
-            except (OSError, UnicodeDecodeError) as exc:
-                text, digest = f"// cannot read {path}: {exc}\n", None
-            out.append({"index": i, "path": path.as_posix(), "text": text, "sha256": digest})
-        return out
-
-    def build(self, index: int, text: str) -> Build:
-        """Compile `text` as source `index` (imports resolve from that file's folder)."""
-        from swaygen.compiler import compile_program
-        from swaygen.front.loader import load_program
-
-        path = self.sources[index]
-        effects: dict[str, dict[str, bytes]] = {}
-        try:
-            program = load_program(path, text, self.roots)
-            compiled = compile_program(program, TARGETS)
-            if not compiled:
-                raise SwayError([Diagnostic("this file defines no effect")], program.sources)
-            warnings = [w for ce in compiled for w in ce.warnings]
-            for ce in compiled:
-                effects[ce.name] = _effect_files(ce)
-            ok = True
-        except SwayError as exc:
-            warnings, ok = exc.diagnostics, False
-        except RecursionError:
-            warnings, ok = [Diagnostic("effect too deeply nested to compile")], False
-        with self._lock:
-            self._generation += 1
-            build = Build(self._generation, ok, Report(list(warnings)).json(), effects)
-            self._builds[build.generation] = build
-            while len(self._builds) > KEEP_BUILDS:
-                self._builds.popitem(last=False)
-        return build
-
-    def file(self, generation: int, effect: str, name: str) -> bytes | None:
-        with self._lock:
-            build = self._builds.get(generation)
-        if build is None:
-            return None
-        return build.effects.get(effect, {}).get(name)
-
-    def save(self, index: int, text: str, base: str) -> Build:
-        """Write `text` to source `index`, atomically, if it compiles and the file on disk is
-        still the one the page loaded (its sha256 is `base`); the build either way. The file
-        a symlink names is written (the link stays a link), with the file's own mode.
-        Raises SaveRefused when the file changed on disk or cannot be written."""
-        build = self.build(index, text)
-        if not build.ok:
-            return build
-        path = Path(os.path.realpath(self.sources[index]))
-        with self._save_lock:
-            if _disk_hash(path) != base:
-                raise SaveRefused(
-                    f"{self.sources[index]} changed on disk since the page loaded it: "
-                    "reload the page (your edit is still in the editor: copy it first)"
-                )
-            mode = stat.S_IMODE(path.stat().st_mode)
-            # no write bit (as root too, whom os.access lets write anything): kept as it is
-            if not mode & 0o222 or not os.access(path, os.W_OK):
-                raise SaveRefused(f"{self.sources[index]} is read-only: not saved")
-            data = text.encode("utf-8")
-            if write_if_changed(path, data):
-                os.chmod(path, mode)
-            build.saved = hashlib.sha256(data).hexdigest()
-        return build
-
-
-class SaveRefused(Exception):
-    """A save that would lose or cannot keep the file on disk (its message says why)."""
-
-
-def _disk_hash(path: Path) -> str | None:
-    try:
-        return hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError:
-        return None
-
-
-def _effect_files(ce: Any) -> dict[str, bytes]:
-    from swaygen.project.manifests import effect_files as files_of
-
-    # The same files `swaygen build` writes for these targets (owner and merge aside).
-    return files_of(ce, ce.manifest())
+_SINGLE = ("Host", "Origin", "Content-Type", "Content-Length", "Transfer-Encoding")
 
 
 def _allowed_hosts(port: int) -> set[str]:
@@ -190,9 +41,10 @@ def _allowed_hosts(port: int) -> set[str]:
 
 
 def make_server(
-    playground: Playground, port: int = DEFAULT_PORT
-) -> http.server.ThreadingHTTPServer:
-    """The playground's http server on 127.0.0.1:`port` (0: any free port); not started.
+    playground: Playground, port: int = DEFAULT_PORT, token: str | None = None
+) -> _Server:
+    """The playground's http server on 127.0.0.1:`port` (0: any free port); not started. Every
+    URL starts with /`token`/ (default: a new random one; `server.url` is the page's URL).
     Raises OSError when the port cannot be bound."""
     static = {
         "/": (PAGE, "text/html"),
@@ -202,6 +54,8 @@ def make_server(
 
     class Handler(http.server.BaseHTTPRequestHandler):
         server_version = "swaygen-serve"
+        timeout = READ_SECONDS  # each read and write of the connection
+        server: _Server
 
         def _send(self, status: int, body: bytes, kind: str = "application/json") -> None:
             self.send_response(status)
@@ -209,6 +63,8 @@ def make_server(
             self.send_header("Content-Length", str(len(body)))
             self.send_header("Cache-Control", "no-store")
             self.send_header("X-Content-Type-Options", "nosniff")
+            self.send_header("Referrer-Policy", "no-referrer")  # the URL holds the token
+            self.send_header("Connection", "close")
             self.end_headers()
             if self.command != "HEAD":
                 self.wfile.write(body)
@@ -219,17 +75,40 @@ def make_server(
         def _refuse(self, status: int, why: str) -> None:
             self._json(status, {"error": why})
 
-        def _local(self) -> bool:
+        def _route(self) -> str | None:
+            """The request's path below the token, once the headers are checked; None where
+            it was refused (the answer is sent)."""
+            for name in _SINGLE:
+                if len(self.headers.get_all(name) or []) > 1:
+                    self._refuse(400, f"more than one {name} header")
+                    return None
             port = self.server.server_address[1]
             if self.headers.get("Host", "") not in _allowed_hosts(port):
                 self._refuse(403, "this server answers only to 127.0.0.1 and localhost")
-                return False
-            return True
+                return None
+            origin = self.headers.get("Origin")
+            if origin is not None and urlsplit(origin).netloc not in _allowed_hosts(port):
+                self._refuse(403, "cross-origin request refused")
+                return None
+            path = urlsplit(self.path).path
+            head, sep, rest = path.removeprefix("/").partition("/")
+            if not hmac.compare_digest(head.encode(), self.server.token.encode()):
+                self._refuse(403, "this server needs the URL it printed (with its token)")
+                return None
+            if not sep:  # /<token>: the page's relative URLs need the slash
+                self.send_response(301)
+                self.send_header("Location", f"/{self.server.token}/")
+                self.send_header("Content-Length", "0")
+                self.send_header("Referrer-Policy", "no-referrer")
+                self.end_headers()
+                return None
+            return unquote("/" + rest)
 
         def do_GET(self) -> None:
-            if not self._local():
+            path = self._route()
+            if path is None:
                 return
-            path = unquote(urlsplit(self.path).path)
+            self.server.working(self.connection)
             if path in static:
                 file, kind = static[path]
                 self._send(200, file.read_bytes(), kind)
@@ -247,33 +126,41 @@ def make_server(
         do_HEAD = do_GET
 
         def do_POST(self) -> None:
-            if not self._local():
-                return
-            origin = self.headers.get("Origin")
-            if origin is not None and urlsplit(origin).netloc not in _allowed_hosts(
-                self.server.server_address[1]
-            ):
-                self._refuse(403, "cross-origin request refused")
+            action = self._route()
+            if action is None:
                 return
             if self.headers.get_content_type() != "application/json":
                 self._refuse(415, "send application/json")
                 return
-            action = urlsplit(self.path).path
             if action not in ("/api/build", "/api/save"):
                 self._refuse(404, "no such endpoint")
                 return
             try:
                 length = int(self.headers.get("Content-Length", "0"))
-                if not 0 < length <= MAX_BODY:
-                    raise ValueError(f"a body of 1 to {MAX_BODY} bytes is needed")
-                request = json.loads(self.rfile.read(length))
+            except ValueError:
+                length = -1
+            if not 0 < length <= MAX_BODY:
+                self._refuse(413 if length > MAX_BODY else 400, f"send 1 to {MAX_BODY} bytes")
+                return
+            body = self.rfile.read(length)  # the socket's timeout and the server's deadline
+            if len(body) < length:
+                return  # the client went away, or took too long: no one to answer
+            self.server.working(self.connection)
+            try:
+                request = json.loads(body)
                 index, text = request["source"], request["text"]
                 if not (isinstance(index, int) and 0 <= index < len(playground.sources)):
                     raise ValueError("no such source")
                 if not isinstance(text, str):
                     raise ValueError("text must be a string")
+            except RecursionError:
+                self._refuse(400, "bad request: JSON nested too deeply")
+                return
             except (ValueError, KeyError, TypeError) as exc:
                 self._refuse(400, f"bad request: {exc}")
+                return
+            if len(text.encode("utf-8", "surrogatepass")) > MAX_SOURCE:
+                self._refuse(413, f"a source of at most {MAX_SOURCE // 1024} KiB can be built")
                 return
             # The answer is made first and sent after: an error in sending it (the page went
             # away: a broken pipe) is the connection's, never this request's outcome. It was
@@ -306,19 +193,83 @@ def make_server(
         def log_message(self, format: str, *args: Any) -> None:
             pass
 
-    server = _Server((HOST, port), Handler)
-    server.daemon_threads = True
+    server = _Server((HOST, port), Handler, token or secrets.token_urlsafe(32))
     return server
 
 
 class _Server(http.server.ThreadingHTTPServer):
+    """Bounded: at most MAX_CONNECTIONS open at once, each given READ_SECONDS to send its
+    request. A new connection past the bound drops the one that has waited longest for its
+    request (a stalled client), so clients that send theirs are answered whatever number of
+    connections others hold open; only when every open one is being answered is it refused."""
+
+    request_queue_size = BACKLOG
+    daemon_threads = True
+
+    def __init__(self, address: tuple[str, int], handler: Any, token: str) -> None:
+        super().__init__(address, handler)
+        self.token = token
+        # connection -> when its request must have arrived (None: it did, it is answered)
+        self._open: dict[socket.socket, float | None] = {}
+        self._open_lock = threading.Lock()
+
+    @property
+    def url(self) -> str:
+        return f"http://{HOST}:{self.server_address[1]}/{self.token}/"
+
+    def process_request(self, request: Any, client_address: Any) -> None:
+        with self._open_lock:
+            if len(self._open) >= MAX_CONNECTIONS:
+                waiting = [(d, i, c) for i, (c, d) in enumerate(self._open.items()) if d]
+                if not waiting:
+                    with contextlib.suppress(OSError):
+                        request.sendall(
+                            b"HTTP/1.0 503 Service Unavailable\r\nContent-Length: 0\r\n\r\n"
+                        )
+                    self.shutdown_request(request, tracked=False)
+                    return
+                oldest = min(waiting)[2]
+                _drop(oldest)
+                del self._open[oldest]
+            self._open[request] = time.monotonic() + READ_SECONDS
+        super().process_request(request, client_address)
+
+    def working(self, connection: socket.socket) -> None:
+        """The connection's request has arrived: no deadline, not to be dropped."""
+        with self._open_lock:
+            if connection in self._open:
+                self._open[connection] = None
+
+    def service_actions(self) -> None:
+        """Each turn of serve_forever (every poll interval): drop the connections whose request
+        is overdue (a client sending a byte now and then keeps each read within the timeout)."""
+        now = time.monotonic()
+        with self._open_lock:
+            for conn, deadline in list(self._open.items()):
+                if deadline is not None and deadline < now:
+                    _drop(conn)
+                    self._open[conn] = None  # dropped once; its thread closes it
+
+    def shutdown_request(self, request: Any, tracked: bool = True) -> None:
+        if tracked:
+            with self._open_lock:
+                self._open.pop(request, None)
+        super().shutdown_request(request)
+
     def handle_error(self, request: Any, client_address: Any) -> None:
         """A client that closed its connection before the answer was sent (a reload, a closed
-        tab, an edit that superseded a build the page no longer waits for) is no error: nothing
-        is printed. Anything else is printed as socketserver does (a traceback)."""
-        if isinstance(sys.exc_info()[1], ConnectionError):  # BrokenPipe, ConnectionReset, ...
+        tab, an edit that superseded a build the page no longer waits for), or one dropped for
+        stalling, is no error: nothing is printed. Anything else is printed as socketserver
+        does (a traceback)."""
+        if isinstance(sys.exc_info()[1], (ConnectionError, TimeoutError)):
             return
         super().handle_error(request, client_address)
+
+
+def _drop(conn: socket.socket) -> None:
+    """End a connection another thread reads: its read returns at once, with nothing."""
+    with contextlib.suppress(OSError):
+        conn.shutdown(socket.SHUT_RDWR)
 
 
 def _has_desktop() -> bool:
@@ -329,6 +280,20 @@ def _has_desktop() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
+def _open_page(url: str) -> Path | None:
+    """Open the page in a browser through a private file that redirects to `url`: a browser
+    started with the URL itself would show the token in its command line, which every local
+    user can read (Jupyter does the same). Returns the file (removed when serving ends)."""
+    import webbrowser
+
+    fd, name = tempfile.mkstemp(prefix="swaygen-serve-", suffix=".html")  # mode 0600
+    with os.fdopen(fd, "w") as f:
+        f.write(f'<!doctype html><meta http-equiv="refresh" content="0; url={url}">\n')
+    with contextlib.suppress(Exception):  # no browser here: the printed URL is enough
+        webbrowser.open(Path(name).as_uri())
+    return Path(name)
+
+
 def serve(
     playground: Playground,
     port: int,
@@ -337,15 +302,12 @@ def serve(
 ) -> None:
     """Serve until interrupted; `started(url)` is called once the socket is bound."""
     server = make_server(playground, port)
-    url = f"http://{HOST}:{server.server_address[1]}/"
     if started is not None:
-        started(url)
-    if open_browser and _has_desktop():
-        import webbrowser
-
-        with contextlib.suppress(Exception):  # no browser here: the printed URL is enough
-            webbrowser.open(url)
+        started(server.url)
+    opened = _open_page(server.url) if open_browser and _has_desktop() else None
     try:
         server.serve_forever(poll_interval=0.2)
     finally:
         server.server_close()
+        if opened is not None:
+            opened.unlink(missing_ok=True)

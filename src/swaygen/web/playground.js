@@ -126,7 +126,7 @@
     $("state").textContent = "building...";
     let answer;
     try {
-      answer = await post("/api/build", { source: state.index, text: $("source").value });
+      answer = await post("api/build", { source: state.index, text: $("source").value });
     } catch (e) {
       $("state").textContent = `build request failed: ${e}`;
       state.done = asked;
@@ -722,7 +722,7 @@ void main() {
     const source = state.sources[state.index];
     try {
       const text = $("source").value;
-      const answer = await post("/api/save", { source: state.index, text, base: source.sha256 });
+      const answer = await post("api/save", { source: state.index, text, base: source.sha256 });
       await useBuild(answer);
       if (answer.saved) {
         source.sha256 = answer.sha256;
@@ -748,7 +748,7 @@ void main() {
     state.gpuFormat = "rgba8unorm";
     state.gpu2d = state.gpuCanvas.getContext("2d");
     if (!state.device) state.gpuCanvas.hidden = true;
-    state.sources = await (await fetch("/api/sources")).json();
+    state.sources = await (await fetch("api/sources")).json();
     const file = $("file");
     state.sources.forEach((s) => file.add(new Option(s.path, String(s.index))));
     file.onchange = async () => {
