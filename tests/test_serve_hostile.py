@@ -231,6 +231,34 @@ def test_a_huge_source_is_refused_at_once(source):
         assert _status(answer) == (413, {"error": "a source of at most 256 KiB can be built"})
 
 
+def test_a_build_past_its_deadline_is_stopped(source):
+    """Within the size bound a build can still take minutes (11,000 `let`s without their `;`,
+    230 KB: 198 s measured). It runs in a worker process, ended at the deadline (here 3 s)."""
+    lets = "".join(f"  let v{i} = {i}.0\n" for i in range(11_000))
+    text = EDIT.replace("  displace", lets + "  displace")
+    assert len(text.encode()) < 256 * 1024
+    playground = Playground([source])
+    with running(playground) as srv:
+        port, token = srv.server_address[1], srv.token
+        playground.build(0, EDIT)  # the worker started (its start is not the build's time)
+        playground.build_seconds = 3.0
+        body = json.dumps({"source": 0, "text": text}).encode()
+        started = time.monotonic()
+        status, answer = _status(_raw(port, _post_request(port, f"/{token}/api/build", body)))
+        took = time.monotonic() - started
+        assert status == 200 and not answer["ok"] and 3.0 <= took < SLACK, took
+        assert [(d["message"], d["hint"]) for d in answer["diagnostics"]] == [
+            (
+                "the build took longer than 3 s and was stopped",
+                "a source this long or this deep is more than the playground builds",
+            )
+        ]
+        playground.build_seconds = SLACK  # the next build, in a new worker, is a build again
+        body = json.dumps({"source": 0, "text": EDIT}).encode()
+        status, answer = _status(_raw(port, _post_request(port, f"/{token}/api/build", body)))
+        assert status == 200 and answer["ok"]
+
+
 def test_twenty_concurrent_clients_are_all_answered(tmp_path):
     """With the listen backlog of socketserver's default (5), some of 20 clients that connect
     at once, to a server busy building foliage (8 variants), got a reset instead of an answer

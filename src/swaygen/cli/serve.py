@@ -37,7 +37,8 @@ def serve(sources, port, no_open, include) -> None:
     every parameter (range and default from the manifest) and the diagnostics at
     their lines. Each pause in typing rebuilds in memory: nothing is written to out/, and the
     source file changes only when you press Save (written atomically, and only if it compiles).
-    Requests that are not addressed to 127.0.0.1 or localhost are refused. Ctrl-C stops it.
+    Every URL holds a random token (open the printed URL); requests without it, or not
+    addressed to 127.0.0.1 or localhost, are refused. Ctrl-C stops it.
     Exit 2 on bad input (no source, a port in use).
     """
     from swaygen.project.sources import discover_sources

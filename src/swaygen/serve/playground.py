@@ -7,16 +7,16 @@ import hashlib
 import os
 import stat
 import threading
+import weakref
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
-from swaygen.diagnostics import Diagnostic, SwayError
+from swaygen.diagnostics import Diagnostic
 from swaygen.report import Report
 from swaygen.serve.saving import write_source
+from swaygen.serve.worker import BUILD_SECONDS, Overran, Worker
 
-TARGETS = ["glsl300es", "wgsl"]  # what the page draws (WebGL2) and checks (WebGPU)
 KEEP_BUILDS = 8  # generations kept in memory: a page may still fetch the one before last
 
 
@@ -60,6 +60,13 @@ class Playground:
         self._save_lock = threading.Lock()  # one save at a time: check and write together
         self._generation = 0
         self._builds: OrderedDict[int, Build] = OrderedDict()
+        self.build_seconds = BUILD_SECONDS
+        self._worker = Worker()
+        weakref.finalize(self, self._worker.close)  # the process ends with the playground
+
+    def close(self) -> None:
+        """End the build process (a later build starts another)."""
+        self._worker.close()
 
     def listing(self) -> list[dict]:
         """Each source's index, path, current text on disk and its hash (`sha256`: a save
@@ -78,28 +85,18 @@ class Playground:
         return out
 
     def build(self, index: int, text: str) -> Build:
-        """Compile `text` as source `index` (imports resolve from that file's folder)."""
-        from swaygen.compiler import compile_program
-        from swaygen.front.loader import load_program
-
-        path = self.sources[index]
-        effects: dict[str, dict[str, bytes]] = {}
+        """Compile `text` as source `index` (imports resolve from that file's folder), in the
+        worker process: one that runs past `build_seconds` is stopped (a diagnostic says so)."""
         try:
-            program = load_program(path, text, self.roots)
-            compiled = compile_program(program, TARGETS)
-            if not compiled:
-                raise SwayError([Diagnostic("this file defines no effect")], program.sources)
-            warnings = [w for ce in compiled for w in ce.warnings]
-            for ce in compiled:
-                effects[ce.name] = _effect_files(ce)
-            ok = True
-        except SwayError as exc:
-            warnings, ok = exc.diagnostics, False
-        except RecursionError:
-            warnings, ok = [Diagnostic("effect too deeply nested to compile")], False
+            ok, diagnostics, effects = self._worker.compile(
+                self.sources[index], text, self.roots, self.build_seconds
+            )
+        except Overran as exc:
+            hint = "a source this long or this deep is more than the playground builds"
+            ok, diagnostics, effects = False, Report([Diagnostic(str(exc), hint=hint)]).json(), {}
         with self._lock:
             self._generation += 1
-            build = Build(self._generation, ok, Report(list(warnings)).json(), effects)
+            build = Build(self._generation, ok, diagnostics, effects)
             self._builds[build.generation] = build
             while len(self._builds) > KEEP_BUILDS:
                 self._builds.popitem(last=False)
@@ -159,10 +156,3 @@ def _disk_hash(path: Path) -> str | None:
         return hashlib.sha256(path.read_bytes()).hexdigest()
     except OSError:
         return None
-
-
-def _effect_files(ce: Any) -> dict[str, bytes]:
-    from swaygen.project.manifests import effect_files as files_of
-
-    # The same files `swaygen build` writes for these targets (owner and merge aside).
-    return files_of(ce, ce.manifest())

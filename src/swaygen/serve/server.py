@@ -309,5 +309,6 @@ def serve(
         server.serve_forever(poll_interval=0.2)
     finally:
         server.server_close()
+        playground.close()
         if opened is not None:
             opened.unlink(missing_ok=True)
