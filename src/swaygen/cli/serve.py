@@ -36,7 +36,8 @@ def serve(sources, port, no_open, include) -> None:
     (WebGPU, where the browser has it) on a grass patch or a hanging cloth, a slider for
     every parameter (range and default from the manifest) and the diagnostics at
     their lines. Each pause in typing rebuilds in memory: nothing is written to out/, and the
-    source file changes only when you press Save (written atomically, and only if it compiles).
+    source file changes only when you press Save (only if it compiles; it keeps its owner,
+    mode and hard links).
     Every URL holds a random token (open the printed URL); requests without it, or not
     addressed to 127.0.0.1 or localhost, are refused. Ctrl-C stops it.
     Exit 2 on bad input (no source, a port in use).
