@@ -86,6 +86,9 @@ def test_escape_follows_the_rules_make_and_ninja_read():
     # backslashes before a blank are doubled (2N+1: N of them, then the blank); others stay
     assert depfile.escape("a\\ b") == "a\\\\\\ b"
     assert depfile.escape("a\\b") == "a\\b"
+    assert depfile.escape("/p/a:b.sway") == "/p/a\\:b.sway"  # Make's bare `:` ends the targets
+    with pytest.raises(SwayError, match="misread a final `:`"):
+        depfile.escape("/p/a:")
     with pytest.raises(SwayError, match="contains a newline"):
         depfile.escape("a\nb")
 
@@ -102,6 +105,7 @@ def test_real_ninja_reads_back_every_awkward_path(tmp_path):
     """The depfile parser that matters is the build tool's: Ninja (`deps = gcc`, as CMake sets
     it) must read back exactly the paths written."""
     names = ["plain.sway", "with space.sway", "cost$5.sway", "take#2.sway", "back\\ slash.sway"]
+    names += ["a:b.sway", "c: d.sway"]
     inputs = []
     for name in names:
         (tmp_path / name).write_text("")
@@ -115,8 +119,33 @@ def test_real_ninja_reads_back_every_awkward_path(tmp_path):
     listed = subprocess.run(
         [NINJA, "-t", "deps", "o2"], cwd=tmp_path, capture_output=True, text=True, timeout=60
     ).stdout.splitlines()
-    assert listed[0].startswith("o2: #deps 5, ")
+    assert listed[0].startswith(f"o2: #deps {len(names)}, ")
     assert [line.strip() for line in listed[1:] if line.strip()] == sorted(map(str, inputs))
+
+
+def test_real_make_reads_back_a_colon_in_a_path(tmp_path):
+    """GNU Make takes a bare `:` for the end of the targets (`o2: a:b` stops with "target
+    pattern contains no '%'"): escaped, Make reads each path back whole, and a newer one
+    reruns the rule."""
+    inputs = [tmp_path / "a:b.sway", tmp_path / "c: d.sway", tmp_path / "plain.sway"]
+    for path in inputs:
+        path.write_text("")
+        os.utime(path, (1_000_000, 1_000_000))
+    (tmp_path / "pre.d").write_text(depfile.render([Path("o2")], inputs))
+    (tmp_path / "Makefile").write_text("o2:\n\t@echo '$^' > o2\ninclude pre.d\n")
+    make = lambda: subprocess.run(  # noqa: E731
+        ["make"], cwd=tmp_path, capture_output=True, text=True, timeout=60
+    )
+    first = make()
+    assert first.returncode == 0, first.stderr
+    assert (tmp_path / "o2").read_text() == " ".join(map(str, inputs)) + "\n"
+    assert "is up to date" in make().stdout
+    os.utime(inputs[0])  # now: newer than o2
+    (tmp_path / "o2").unlink()
+    (tmp_path / "o2").write_text("")
+    os.utime(tmp_path / "o2", (2_000_000, 2_000_000))
+    assert make().returncode == 0
+    assert (tmp_path / "o2").read_text() == " ".join(map(str, inputs)) + "\n"
 
 
 def _rule(text: str) -> tuple[list[str], list[str]]:

@@ -31,10 +31,17 @@ from swaygen.project.fileio import write_if_changed
 
 def escape(path: str) -> str:
     """One path in the syntax GCC writes and both Make and Ninja read: a space (and the
-    backslashes before it) and `#` are backslash-escaped, `$` is doubled. A newline cannot be
-    written at all (Make and Ninja end a rule there): SwayError."""
+    backslashes before it), `#` and `:` are backslash-escaped, `$` is doubled. (A bare `:` ends
+    Make's targets: `out: a:b` is "target pattern contains no '%'"; Ninja's parser turns `\\:`
+    back into `:` where no blank follows, as it does `\\#`.) A newline cannot be written at
+    all (Make and Ninja end a rule there), nor a `:` that ends the path (Ninja reads `a\\:`
+    before a blank as `a\\`): SwayError."""
     if "\n" in path or "\r" in path:
         raise SwayError([Diagnostic(f"cannot name {path!r} in a depfile: it contains a newline")])
+    if path.endswith(":"):
+        raise SwayError(
+            [Diagnostic(f"cannot name {path!r} in a depfile: Make and Ninja misread a final `:`")]
+        )
     out: list[str] = []
     backslashes = 0
     for ch in path:
@@ -44,7 +51,7 @@ def escape(path: str) -> str:
             continue
         if ch in " \t":
             out.append("\\" * backslashes + "\\")  # 2N+1 backslashes: N of them, then a blank
-        elif ch == "#":
+        elif ch in "#:":
             out.append("\\")
         elif ch == "$":
             out.append("$")
