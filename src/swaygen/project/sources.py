@@ -10,6 +10,7 @@ from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.source import lexer_text
+from swaygen.project.fileio import is_leftover
 
 DEFAULT_SPEC_DIR = Path("spec")
 
@@ -30,9 +31,10 @@ class Found:
 
 def find_sources(paths: list[Path] | None) -> Found:
     """Explicit files as given; directories (default `spec/`) searched for *.sway, sorted.
-    In a directory, a file with no `effect` keyword (a cheap test: no parse) is a library. A
-    link that cannot be followed (a symlink loop) is kept as a source: the build reports it as
-    that source's error. Raises SwayError for a path that does not exist."""
+    In a directory, a file with no `effect` keyword (a cheap test: no parse) is a library, and
+    one in a stage folder a killed build left is skipped. A link that cannot be followed (a
+    symlink loop) is kept as a source: the build reports it as that source's error. Raises
+    SwayError for a path that does not exist."""
     found = Found([], [], [])
     seen: set[str] = set()
     # a file named on the command line is a source, even where a named folder holds it too
@@ -40,7 +42,9 @@ def find_sources(paths: list[Path] | None) -> Found:
     for p in paths or [DEFAULT_SPEC_DIR]:
         if p.is_dir():
             found.folders.append(p)
-            files = sorted(p.rglob("*.sway"))
+            # not a copy in the stage folder a killed build left (a source kept in its effect
+            # folder is linked into it): the build removes that, it builds nothing from it
+            files = sorted(f for f in p.rglob("*.sway") if not _in_leftover(f, p))
         elif p.exists() or p.is_symlink():
             files = [p]
         else:
@@ -52,6 +56,10 @@ def find_sources(paths: list[Path] | None) -> Found:
             seen.add(key)
             (found.libraries if f is not p and _is_library(f) else found.sources).append(f)
     return found
+
+
+def _in_leftover(path: Path, top: Path) -> bool:
+    return any(is_leftover(Path(part)) for part in path.relative_to(top).parts[:-1])
 
 
 def discover_sources(paths: list[Path] | None) -> list[Path]:

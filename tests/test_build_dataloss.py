@@ -1,0 +1,121 @@
+"""The build step's outputs never cost the user data nor pass stale output for fresh (issue 28,
+"Data loss" and "Stale output reported fresh / half-written"): the files a build writes beside
+its output (`--depfile`, `--format-output`, `--list-file`), the effect folders it replaces (their
+mode, group, extended attributes, a user's folders in them, a symlinked one), the names it gives
+them (on every disk), merges of shards and caches that no longer say what was built.
+
+Kills are real: a child process that SIGKILLs itself at the step named (`_killed_build`)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from swaygen.project import fileio
+
+WATER = "effect water {\n  param k: float = 1 in [0.5, 2]\n  displace = world * k\n}\n"
+WATER2 = WATER.replace("world * k", "world * k * 2.0")
+NO_GODOT = ("--godot-engine", "off")
+
+
+def _swaygen(*args: str, cwd: Path, **kwargs) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "swaygen", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        **kwargs,
+    )
+
+
+# A build that kills itself (SIGKILL: no clean-up runs) at a step of writing its output.
+_KILLER = """
+import os, signal, sys
+from swaygen.project import fileio
+from swaygen.cli import main
+when, args = sys.argv[1], sys.argv[2:]
+real_exchange, real_replace = fileio.exchange, os.replace
+
+def die():
+    os.kill(os.getpid(), signal.SIGKILL)
+
+def exchange(a, b):
+    if ".probe" in str(a):  # the probe of whether the file system can swap: not a commit
+        return real_exchange(a, b)
+    if when == "before swap":
+        die()
+    done = real_exchange(a, b)
+    if when == "after swap":
+        die()
+    return done
+
+replaced = []
+def replace(a, b, **kw):  # a rename of a staged file onto its name in the effect folder
+    real_replace(a, b, **kw)
+    if when == "mid commit" and "water" in str(b) and ".swaygen-cache" not in str(b):
+        replaced.append(b)
+        if len(replaced) == 3:
+            die()
+
+fileio.exchange = exchange
+os.replace = replace
+main(args)
+"""
+
+
+def _killed_build(when: str, *args: str, cwd: Path) -> int:
+    proc = subprocess.run(
+        [sys.executable, "-c", _KILLER, when, *args], cwd=cwd, capture_output=True, timeout=300
+    )
+    return proc.returncode
+
+
+def _snapshot(folder: Path) -> dict[str, bytes]:
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+def _leftovers(*folders: Path) -> list[str]:
+    return sorted(
+        p.name for f in folders for p in f.rglob("*") if ".swaygen-" in p.name and p.suffix != ".json"
+    )
+
+
+# ---- a kill around the folder swap, sources kept beside or in their effect folder ----
+
+
+@pytest.mark.parametrize("layout", ["beside", "under"])
+@pytest.mark.parametrize("when", ["before swap", "after swap"])
+def test_a_kill_around_the_swap_with_sources_in_the_output_folder_is_repaired(
+    tmp_path, layout, when
+):
+    """`swaygen build fx -o fx` with `fx/water.sway` (beside its folder) or `fx/water/water.sway`
+    (in it: the stage folder then holds a link to the source). The next build repairs the kill
+    and builds the one source once (before: the stage's copy of the source was built too, as a
+    second `water`, and the build failed once)."""
+    if not fileio._exchange_supported(tmp_path):
+        pytest.skip("this file system cannot swap folders (renameat2 RENAME_EXCHANGE)")
+    fx = tmp_path / "fx"
+    src = fx / "water.sway" if layout == "beside" else fx / "water" / "water.sway"
+    src.parent.mkdir(parents=True)
+    src.write_text(WATER)
+    args = ("build", "fx", "-o", "fx", "--no-validate")
+    assert _swaygen(*args, cwd=tmp_path).returncode == 0
+    src.write_text(WATER2)
+    assert _killed_build(when, *args, cwd=tmp_path) == -9
+    assert any(p.name.endswith(".stage") for p in fx.iterdir())  # the kill left a stage
+    again = _swaygen(*args, cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "built 1 effect(s), 2 variant(s)" in again.stdout
+    assert _leftovers(fx) == []
+    assert src.read_text() == WATER2
+    assert b"* 2.0" in (fx / "water" / "water_blend.wgsl").read_bytes()
+    assert _swaygen("build", "fx", "-o", "fx", "--check", cwd=tmp_path).returncode == 0
