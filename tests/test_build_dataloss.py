@@ -119,3 +119,33 @@ def test_a_kill_around_the_swap_with_sources_in_the_output_folder_is_repaired(
     assert src.read_text() == WATER2
     assert b"* 2.0" in (fx / "water" / "water_blend.wgsl").read_bytes()
     assert _swaygen("build", "fx", "-o", "fx", "--check", cwd=tmp_path).returncode == 0
+
+
+# ---- a cache that no longer says what was built ----
+
+
+@pytest.mark.parametrize("deps", ["empty", "another file"])
+def test_a_cache_entry_that_does_not_hash_its_source_is_never_fresh(project, deps):
+    """A cache entry whose `deps` are emptied (or name only some other file) matches any
+    source: an edited source was reported unchanged and its old output kept."""
+    import json
+
+    from swaygen.project.cache import dep_digest
+
+    assert _swaygen("build", "--no-validate", cwd=project).returncode == 0
+    cache = project / "out" / ".swaygen-cache.json"
+    data = json.loads(cache.read_text())
+    (entry,) = data["sources"].values()
+    other = project / "other.txt"  # unchanged since: its digest matches
+    other.write_text("x")
+    entry["deps"] = {} if deps == "empty" else {str(other): dep_digest(str(other))}
+    cache.write_text(json.dumps(data))
+    (project / "spec" / "grass.sway").write_text(
+        (project / "spec" / "grass.sway").read_text().replace("sin(time)", "cos(time)")
+    )
+    again = _swaygen("build", "--no-validate", cwd=project)
+    assert again.returncode == 0, again.stderr
+    assert "source(s) unchanged" not in again.stdout
+    assert b"cos(" in (project / "out" / "grass" / "grass_blend_p1.wgsl").read_bytes()
+    third = _swaygen("build", "--no-validate", cwd=project)  # and the repaired entry is fresh
+    assert "(0 written, 36 unchanged, 0 removed, 1 source(s) unchanged)" in third.stdout

@@ -153,6 +153,11 @@ class BuildCache:
         entry = self.sources.get(source)
         if not entry or entry.get("key") != key:
             return None
+        # an entry that does not hash the source itself (hand-edited, or `deps` emptied) says
+        # nothing about whether it changed: never fresh
+        own = os.path.normpath(os.path.join(os.path.abspath(self.path.parent), source))
+        if not any(os.path.normpath(dep) == own for dep in entry["deps"]):
+            return None
         for dep, digest in entry["deps"].items():
             if dep_digest(dep) != digest:
                 return None
