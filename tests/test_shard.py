@@ -296,3 +296,15 @@ def test_a_shard_without_its_cache_is_refused(small):
     one = _shards(small, 2)[0]
     _run("build", "--shard", "2/2", "-o", "nocache", "--no-validate", "--no-cache")
     assert "nocache has no .swaygen-cache.json (built with --no-cache?)" in _refused(one, "nocache")
+
+
+@pytest.mark.parametrize("edited", ["grass/grass_blend_p1.wgsl", "grass/manifest.json"])
+def test_a_shard_file_changed_after_its_build_is_refused(small, edited):
+    """The merge copies a shard's files and records them in its cache as built: a file edited
+    since its shard's build would be passed as fresh output (a later build did nothing)."""
+    one, two = _shards(small, 2)
+    holder = next(s for s in (one, two) if (Path(s) / edited).is_file())
+    path = Path(holder) / edited
+    path.write_bytes(path.read_bytes().replace(b"\n", b"\n ", 1))
+    message = _refused(one, two)
+    assert f"{path} is not the file shard {holder[-1]}/2's build wrote" in message, message

@@ -175,6 +175,7 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
                 "build the shards without --no-cache",
             )
     shard_caches = {k: _read_json(by_index[k] / CACHE_FILE) for k in by_index}
+    built = {k: _written(shard_caches[k]) for k in by_index}  # rel path -> digest, as built
 
     # the files of every effect folder, and each effect's complete manifest
     files: dict[str, bytes] = {}  # path relative to out_dir -> content
@@ -185,12 +186,13 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
         for k in sorted({holder[effect, n] for n in names}):  # none: --variant left none
             folder = by_index[k] / effect
             manifest = _read_json(folder / MANIFEST)
+            _as_built(folder / MANIFEST, f"{effect}/{MANIFEST}", built[k], k, count)
             parts.append(manifest)
             for job in _split_jobs(manifest):
                 split_parts.setdefault(job, set()).add(k)
             for name in sorted(_named(manifest)):
-                data = _read_bytes(folder / name)
                 rel = f"{effect}/{name}"
+                data = _as_built(folder / name, rel, built[k], k, count)
                 if files.setdefault(rel, data) != data:
                     raise _refuse(f"{rel} differs between the shards: they built different sources")
         if parts:
@@ -282,6 +284,29 @@ def _write_merged(files: dict[str, bytes], manifests, cache, out_dir: Path, pare
             raise _refuse(f"cannot write {out_dir}: {exc.strerror or exc}") from None
         raise
     return result
+
+
+def _written(cache: dict) -> dict[str, str]:
+    """What a shard's cache records it wrote: path relative to its folder -> sha256."""
+    sources = cache.get("sources")
+    written: dict[str, str] = {}
+    for entry in sources.values() if isinstance(sources, dict) else ():
+        outputs = entry.get("outputs") if isinstance(entry, dict) else None
+        written.update(outputs if isinstance(outputs, dict) else {})
+    return written
+
+
+def _as_built(path: Path, rel: str, built: dict[str, str], k: int, count: int) -> bytes:
+    """A shard's file, as its build wrote it: one edited (or replaced) since would be copied
+    into the merge, and recorded in its cache as fresh output, so it is refused."""
+    data = _read_bytes(path)
+    if built.get(rel) != sha256(data):
+        raise _refuse(
+            f"{path} is not the file shard {k}/{count}'s build wrote (changed since, or not "
+            "in its cache)",
+            "build that shard again",
+        )
+    return data
 
 
 def _read_bytes(path: Path) -> bytes:
