@@ -85,7 +85,10 @@ def _snapshot(folder: Path) -> dict[str, bytes]:
 
 def _leftovers(*folders: Path) -> list[str]:
     return sorted(
-        p.name for f in folders for p in f.rglob("*") if ".swaygen-" in p.name and p.suffix != ".json"
+        p.name
+        for f in folders
+        for p in f.rglob("*")
+        if ".swaygen-" in p.name and p.suffix != ".json"
     )
 
 
@@ -149,3 +152,156 @@ def test_a_cache_entry_that_does_not_hash_its_source_is_never_fresh(project, dep
     assert b"cos(" in (project / "out" / "grass" / "grass_blend_p1.wgsl").read_bytes()
     third = _swaygen("build", "--no-validate", cwd=project)  # and the repaired entry is fresh
     assert "(0 written, 36 unchanged, 0 removed, 1 source(s) unchanged)" in third.stdout
+
+
+# ---- the files a build writes beside its output ----
+
+SIDE = {"--depfile": (), "--list-file": (), "--format-output": ("--format", "json")}
+
+
+@pytest.mark.parametrize("option", SIDE)
+@pytest.mark.parametrize("name", ["spec/grass.sway", "named.sway", "link.sway", "lib/up.sway"])
+def test_a_side_file_naming_a_source_is_refused_before_the_build(project, option, name):
+    """A source (in a named folder, named on the command line, through a link, in an `-I`
+    folder) is never overwritten by the depfile, the list or the report: one line, exit 2,
+    nothing built. (Before: the build wrote over the source.)"""
+    (project / "named.sway").write_text(WATER)
+    (project / "link.sway").symlink_to("spec/grass.sway")
+    (project / "lib").mkdir()
+    (project / "lib" / "up.sway").write_text("term up(k: float) -> vec3 { vec3(0, k, 0) }\n")
+    before = {p: p.read_bytes() for p in [*project.rglob("*.sway")] if not p.is_symlink()}
+    run = _swaygen(
+        "build",
+        "spec",
+        "named.sway",
+        "-I",
+        "lib",
+        "--no-validate",
+        option,
+        name,
+        *SIDE[option],
+        cwd=project,
+    )
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert run.stderr.startswith(f"error: {option} {name} is "), run.stderr
+    assert run.stderr.endswith(": not overwriting it (name another file)\n"), run.stderr
+    assert len(run.stderr.splitlines()) == 1
+    assert {p: p.read_bytes() for p in before} == before
+    assert not (project / "out").exists()
+
+
+@pytest.mark.parametrize("option", SIDE)
+@pytest.mark.parametrize(
+    "name", ["out/grass/manifest.json", "out/grass/grass.shader", "out/.swaygen-cache.json"]
+)
+def test_a_side_file_naming_an_output_is_refused(project, option, name):
+    """One of the build's outputs (or its cache) is not replaced by the depfile, the list or
+    the report, which would leave `--check` saying "up to date" of output it overwrote."""
+    assert _swaygen("build", "--no-validate", cwd=project).returncode == 0
+    before = _snapshot(project / "out")
+    run = _swaygen("build", "--no-validate", option, name, *SIDE[option], cwd=project)
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert f"error: {option} {name} is " in run.stderr, run.stderr
+    assert _snapshot(project / "out") == before
+    assert _swaygen("build", "--check", cwd=project).returncode == 0
+
+
+def _json_document(text: str) -> list:
+    import json
+
+    return json.loads(text)
+
+
+def test_a_report_to_a_fifo_through_a_symlink_is_written_into_the_fifo(project):
+    """`--format-output` naming a symlink to a FIFO writes into the FIFO (a reader gets the
+    document) and the link stays a link (before: a regular file replaced the link)."""
+    import threading
+
+    os.mkfifo(project / "fifo")
+    (project / "link.json").symlink_to("fifo")
+    got = []
+    reader = threading.Thread(target=lambda: got.append((project / "fifo").read_text()))
+    reader.start()
+    run = _swaygen(
+        "build", "--no-validate", "--format", "json", "--format-output", "link.json", cwd=project
+    )
+    if reader.is_alive():  # the build failed before it opened the FIFO: let the reader go
+        with open(project / "fifo", "w"):
+            pass
+    reader.join(30)
+    assert run.returncode == 0, run.stderr
+    assert (project / "link.json").is_symlink()
+    assert _json_document(got[0]) == []
+
+
+def test_a_report_to_a_pipe_s_fd_path_goes_down_the_pipe(project):
+    """`--format-output >(cat > f.json)`: the shell passes `/dev/fd/63`, a pipe; it is opened
+    and written (before: "cannot write /dev/fd/63", as a temp file cannot be made there)."""
+    r, w = os.pipe()
+    run = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "swaygen",
+            "build",
+            "--no-validate",
+            "--format",
+            "json",
+            "--format-output",
+            f"/dev/fd/{w}",
+        ],
+        cwd=project,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        pass_fds=[w],
+        text=True,
+    )
+    os.close(w)
+    with os.fdopen(r) as pipe:
+        document = pipe.read()
+    _out, err = run.communicate(timeout=300)
+    assert run.returncode == 0, err
+    assert _json_document(document) == []
+
+
+@pytest.mark.parametrize("stdout", ["pipe", "file"])
+def test_a_report_to_a_link_to_stdout_goes_to_stdout(project, stdout):
+    """`--format-output` naming a link to `/proc/self/fd/1` (which `/dev/stdout` is): the
+    document goes to standard output, after what the build printed, and the link stays (as
+    root in a private /dev, `/dev/stdout` was replaced by a regular file). Tested through a
+    link of the test's own, never the machine's /dev/stdout."""
+    (project / "stdout").symlink_to("/proc/self/fd/1")
+    args = [
+        sys.executable,
+        "-m",
+        "swaygen",
+        "build",
+        "--no-validate",
+        "--format",
+        "json",
+        "--format-output",
+        "stdout",
+    ]
+    if stdout == "pipe":
+        text = subprocess.run(args, cwd=project, capture_output=True, text=True, timeout=300).stdout
+    else:
+        with open(project / "log.txt", "w") as log:
+            subprocess.run(args, cwd=project, stdout=log, timeout=300)
+        text = (project / "log.txt").read_text()
+    assert (project / "stdout").is_symlink()
+    head, sep, document = text.partition("[]")
+    assert "built 1 effect(s)" in head and sep, text
+    assert "total" in head  # the build's last line comes before the document
+    assert document == "\n"
+
+
+def test_a_report_to_a_symlink_to_a_file_replaces_the_file_and_keeps_the_link(project):
+    (project / "reports").mkdir()
+    (project / "reports" / "r.json").write_text("old")
+    (project / "r.json").symlink_to("reports/r.json")
+    run = _swaygen(
+        "build", "--no-validate", "--format", "json", "--format-output", "r.json", cwd=project
+    )
+    assert run.returncode == 0, run.stderr
+    assert os.readlink(project / "r.json") == "reports/r.json"
+    assert _json_document((project / "reports" / "r.json").read_text()) == []

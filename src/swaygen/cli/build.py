@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from swaygen.cli.options import (
+    PROTECTED,
     Command,
     check_targets,
     check_variant_filter,
@@ -158,6 +159,15 @@ def build(
             "--check and --list do not go together: --check compares OUT with a build, "
             "--list prints what a build would write"
         )
+    from swaygen.project import side_files
+
+    named = [*(list(sources) or [Path("spec")]), *include]
+    for option, path in (("--depfile", depfile), ("--list-file", list_file)) + (
+        (("--format-output", report_file),) if report_format != "text" else ()
+    ):
+        why = path and side_files.sources_clash(option, path, named, Path(out_dir))
+        if why:  # before anything is built: a source is never overwritten
+            raise SwayError([Diagnostic(why)])
     start_report(report_format, report_file)
     will_validate = not (no_validate or check or list_only)
     if will_validate:
@@ -187,8 +197,14 @@ def build(
             f"waiting for another build of {shown_path(Path(out_dir))} to finish", markup=False
         ),
     )
-    depfile_error = _write_depfile(depfile, result)
-    depfile_error = _write_list_file(list_file, result) or depfile_error
+    # what no file the build writes beside its output may replace (--format-output's too)
+    written = (
+        [*result.deps, *(f.path for f in result.failures)],
+        [*result.outputs, *result.written, *result.removed],
+    )
+    click.get_current_context().meta[PROTECTED] = written
+    depfile_error = _write_depfile(depfile, result, written)
+    depfile_error = _write_list_file(list_file, result, written) or depfile_error
     if list_only:  # for build systems: the outputs, nothing else on stdout
         for line in _listed(result):
             out.print(line, markup=False, highlight=False, soft_wrap=True)
@@ -268,29 +284,43 @@ def _listed(result) -> list[str]:
     return [shown_path(path) for path in sorted(dict.fromkeys(result.outputs))]
 
 
-def _write_list_file(path: Path | None, result) -> bool:
+def _clash(option: str, path: Path, written: tuple[list, list]) -> bool:
+    """Whether `path` is a file the build read or wrote (then one line is printed)."""
+    from swaygen.project import side_files
+
+    why = side_files.outputs_clash(option, path, *written)
+    if why:
+        show(Diagnostic(why))
+    return bool(why)
+
+
+def _write_list_file(path: Path | None, result, written: tuple[list, list]) -> bool:
     """--list-file: --list's lines into FILE, left alone (modification time too) when they are
     already its content; not after a failed source (its outputs are not known). Returns True on
     an error (one line printed)."""
     if path is None or result.failures:
         return False
-    from swaygen.project.fileio import write_if_changed
+    if _clash("--list-file", path, written):
+        return True
+    from swaygen.project import side_files
 
     text = "".join(f"{line}\n" for line in _listed(result))
     try:
-        write_if_changed(path, text.encode("utf-8"))
+        side_files.write(path, text.encode("utf-8"))
     except OSError as exc:
         show(Diagnostic(f"cannot write {shown_path(path)}: {exc.strerror or exc}"))
         return True
     return False
 
 
-def _write_depfile(path: Path | None, result) -> bool:
+def _write_depfile(path: Path | None, result, written: tuple[list, list]) -> bool:
     """Write the depfile (before validation: it names what was written, whatever validators
     say of it). Not after a failed source: the step fails, so the build tool reruns it anyway,
     and the previous depfile stays as it was. Returns True on an error (one line printed)."""
     if path is None or result.failures:
         return False
+    if _clash("--depfile", path, written):
+        return True
     from swaygen.project import depfile
 
     try:

@@ -39,6 +39,8 @@ def report_sway_error(exc: SwayError) -> None:
 # --- --format json|sarif: the Report of a command (in its context's meta) -------------------
 
 REPORT = "swaygen.report"  # ctx.meta key: (Report, format, output file or None)
+# ctx.meta key: (the files a build read, the files it wrote): --format-output replaces none
+PROTECTED = "swaygen.protected"
 
 
 def file_option(_ctx, param, value: Path | None) -> Path | None:
@@ -109,10 +111,17 @@ def finish_report(ctx: click.Context, status: int) -> None:
     if report_file is None:
         click.echo(document, nl=False)
         return
-    from swaygen.project.fileio import write_if_changed
+    from swaygen.project import side_files
 
+    why = side_files.outputs_clash(
+        "--format-output", report_file, *ctx.meta.get(PROTECTED, ((), ()))
+    )
+    if why:
+        err.print(f"error: {why}", style="bold red", markup=False)
+        sys.exit(max(status, EXIT_BAD_INPUT))
+    sys.stdout.flush()  # what the command printed comes first, where both reach one stream
     try:
-        write_if_changed(report_file, document.encode("utf-8"))
+        side_files.write(report_file, document.encode("utf-8"))
     except OSError as exc:
         err.print(
             f"error: cannot write {shown_path(report_file)}: {exc.strerror or exc}",

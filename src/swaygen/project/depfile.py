@@ -25,8 +25,8 @@ from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.hashes import package_files
+from swaygen.project import side_files
 from swaygen.project.cache import dep_path
-from swaygen.project.fileio import write_if_changed
 
 
 def escape(path: str) -> str:
@@ -81,5 +81,6 @@ def inputs_of(deps: Iterable[str]) -> list[Path]:
 
 def write(path: Path, outputs: Iterable[Path], deps: Iterable[str]) -> bool:
     """Write the depfile atomically (a temp file and a rename; an unchanged one keeps its
-    modification time). Returns whether it was written. Raises OSError."""
-    return write_if_changed(Path(path), render(outputs, inputs_of(deps)).encode("utf-8"))
+    modification time; a pipe or device is written as it is: `side_files.write`). Returns
+    whether it was written. Raises OSError."""
+    return side_files.write(Path(path), render(outputs, inputs_of(deps)).encode("utf-8"))
