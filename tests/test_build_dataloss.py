@@ -305,3 +305,32 @@ def test_a_report_to_a_symlink_to_a_file_replaces_the_file_and_keeps_the_link(pr
     assert run.returncode == 0, run.stderr
     assert os.readlink(project / "r.json") == "reports/r.json"
     assert _json_document((project / "reports" / "r.json").read_text()) == []
+
+
+# ---- names a Windows or macOS checkout cannot hold ----
+
+
+@pytest.mark.parametrize("there", ["effect", "user's folder"])
+def test_an_effect_differing_only_in_case_from_what_out_holds_is_refused(project, there):
+    """`grass` built into an out/ that holds `Grass` (another build's effect, or a user's
+    folder): on a case-insensitive disk they are one folder, and one build overwrote the
+    other's files. Refused on every disk, so a repository builds alike on Linux, macOS and
+    Windows."""
+    (project / "upper").mkdir()
+    (project / "upper" / "upper.sway").write_text(
+        (project / "spec" / "grass.sway").read_text().replace("effect grass", "effect Grass")
+    )
+    if there == "effect":
+        assert _swaygen("build", "upper", "--no-validate", cwd=project).returncode == 0
+    else:
+        (project / "out" / "Grass").mkdir(parents=True)
+        (project / "out" / "Grass" / "notes.txt").write_text("mine")
+    before = _snapshot(project / "out" / "Grass")
+    run = _swaygen("build", "--no-validate", cwd=project)
+    assert run.returncode == 2
+    assert (
+        "spec/grass.sway:2:1: error: effect `grass` differs only in case from out/Grass\n"
+    ) in run.stderr, run.stderr
+    assert "remove out/Grass or rename the effect" in run.stderr
+    assert not (project / "out" / "grass").exists()
+    assert _snapshot(project / "out" / "Grass") == before

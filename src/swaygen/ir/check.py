@@ -25,7 +25,7 @@ from swaygen.ir.effect import (
     Variant,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
-from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME
+from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME, effect_name_reason
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
 from swaygen.ir.report import Abort, Report
@@ -65,6 +65,15 @@ class Checker:
                 )
                 continue
             seen[eff.name.casefold()] = (eff.name, eff.span)
+            reason = effect_name_reason(eff.name)
+            if reason is not None:
+                self.report.err(
+                    f"effect name {reason}",
+                    eff.span,
+                    "rename the effect (refused on every system, so a repository builds alike "
+                    "everywhere)",
+                )
+                continue
             try:
                 ir = self._effect(eff)
             except RecursionError:

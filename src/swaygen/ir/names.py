@@ -17,6 +17,26 @@ LANGUAGE_PREFIX = "sway_"
 # (ir.check) and across the sources of a build (project/outputs.py).
 CASE_HINT = "effect names name output folders, which a Windows or macOS disk does not tell apart"
 
+# Names Windows gives its devices, in any case and with any extension (`con`, `con.shader`): no
+# file or folder may have them, so an effect named so could not be checked out there (its
+# folder, `<effect>.shader`). Refused in every build, so a repository builds alike everywhere.
+WINDOWS_DEVICES = frozenset(
+    {"con", "prn", "aux", "nul"}
+    | {
+        f"{port}{n}"
+        for port in ("com", "lpt")
+        for n in (*"0123456789", "\u00b9", "\u00b2", "\u00b3")
+    }
+)
+
+
+def effect_name_reason(name: str) -> str | None:
+    """Why `name` cannot name an effect (its output folder and files), or None if it can."""
+    if name.casefold() in WINDOWS_DEVICES:
+        return f"`{name}` is a Windows device name ({name.upper()}): no Windows checkout can hold its folder or files"
+    return None
+
+
 # Every name is at most front.source.MAX_NAME_LENGTH (255) characters: the parser says so.
 # A variant's name (`<effect>_<alpha>_<axis><size>...`) names its files, and a file name is at
 # most 255 bytes (ext4, APFS, NTFS): keep room for a target's suffix (`.gles300.vert`) and the

@@ -94,7 +94,24 @@ def claim_names(
     taken by another source of this build, or was written by a source outside this build that
     still exists."""
     folded = {name.casefold(): name for name in owner}
+    # what out/ holds already (another build's effect, a user's file): `grass` beside `Grass`
+    # shares one folder on a Windows or macOS disk, so it is refused on every disk
+    listing = {p.name.casefold(): p.name for p in out_dir.iterdir()} if out_dir.is_dir() else {}
     for ce in effects:
+        there = listing.get(ce.name.casefold(), ce.name)
+        if there != ce.name and ce.name.casefold() not in folded:
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"effect `{ce.name}` differs only in case from "
+                        f"{shown_file(out_dir / there)}",
+                        ce.effect.span,
+                        hint=f"{CASE_HINT}: remove {shown_file(out_dir / there)} or rename the "
+                        "effect",
+                    )
+                ],
+                ce.effect.sources,
+            )
         like = folded.get(ce.name.casefold(), ce.name)
         if like != ce.name:  # another source's effect, by another case
             where = shown.get(owner[like]) or shown_file(source_of(owner[like], out_dir))
