@@ -57,7 +57,7 @@ def exchange(a, b):
 replaced = []
 def replace(a, b, **kw):  # a rename of a staged file onto its name in the effect folder
     real_replace(a, b, **kw)
-    if when == "mid commit" and "water" in str(b) and ".swaygen-cache" not in str(b):
+    if when == "mid commit" and f"/{os.environ['KILL_IN']}/" in str(b):
         replaced.append(b)
         if len(replaced) == 3:
             die()
@@ -68,9 +68,15 @@ main(args)
 """
 
 
-def _killed_build(when: str, *args: str, cwd: Path) -> int:
+def _killed_build(when: str, *args: str, cwd: Path, folder: str = "water") -> int:
+    """`when`: "before swap", "after swap" (of an effect folder), or "mid commit": after the
+    third file renamed into `out/<folder>/`."""
     proc = subprocess.run(
-        [sys.executable, "-c", _KILLER, when, *args], cwd=cwd, capture_output=True, timeout=300
+        [sys.executable, "-c", _KILLER, when, *args],
+        cwd=cwd,
+        capture_output=True,
+        timeout=300,
+        env={**os.environ, "KILL_IN": folder},
     )
     return proc.returncode
 
@@ -334,3 +340,149 @@ def test_an_effect_differing_only_in_case_from_what_out_holds_is_refused(project
     assert "remove out/Grass or rename the effect" in run.stderr
     assert not (project / "out" / "grass").exists()
     assert _snapshot(project / "out" / "Grass") == before
+
+
+# ---- what a replaced effect folder keeps ----
+
+
+def _rebuild_changed(project: Path, *args: str) -> subprocess.CompletedProcess:
+    """Edit spec/grass.sway (so its folder is replaced) and build."""
+    src = project / "spec" / "grass.sway"
+    text = src.read_text()
+    src.write_text(
+        text.replace("sin(time)", "cos(time)")
+        if "sin" in text
+        else text.replace("cos(time)", "sin(time)")
+    )
+    return _swaygen("build", "--no-validate", *args, cwd=project)
+
+
+def test_a_rebuild_keeps_the_effect_folders_mode_group_owner_and_xattrs(project):
+    """A team's folder (setgid 2750, its group, an extended attribute such as an ACL or a tag)
+    stays so after a rebuild swaps in the new set (before: the new folder had the build's
+    umask, group and no attribute). Owner: only root can give a folder another owner, so that
+    part runs as root only; the group part needs root or a second group of this user."""
+    assert _swaygen("build", "--no-validate", cwd=project).returncode == 0
+    folder = project / "out" / "grass"
+    root = os.geteuid() == 0
+    others = [g for g in os.getgroups() if g != os.getegid()]
+    owner = (1234, 4321) if root else (os.geteuid(), others[0] if others else os.getegid())
+    os.chown(folder, *owner)
+    os.chmod(folder, 0o2750)
+    try:
+        os.setxattr(folder, "user.team", b"fx")
+        xattrs = True
+    except OSError:  # a file system without user attributes
+        xattrs = False
+    inode = folder.stat().st_ino
+    run = _rebuild_changed(project)
+    assert run.returncode == 0, run.stderr
+    st = folder.stat()
+    assert st.st_ino != inode  # the new set was swapped in (not written in place)
+    assert oct(st.st_mode & 0o7777) == oct(0o2750)
+    assert (st.st_uid, st.st_gid) == owner
+    if xattrs:
+        assert os.getxattr(folder, "user.team") == b"fx"
+    if not root and not others:
+        pytest.skip("the owner and group parts need root or a second group (checked: mode, xattr)")
+
+
+def _unmovable(folder: Path) -> None:
+    """Make `folder` one this process cannot move (as another user's would be): immutable as
+    root (root may move any folder), not writable otherwise."""
+    if os.geteuid() == 0:
+        subprocess.run(["chattr", "+i", str(folder)], check=True)
+    else:
+        folder.chmod(0o555)
+
+
+def _movable_again(top: Path) -> None:
+    if os.geteuid() == 0:
+        subprocess.run(["chattr", "-R", "-i", str(top)], capture_output=True)
+    for p in top.rglob("*"):
+        if p.is_dir() and not p.is_symlink():
+            p.chmod(0o755)
+
+
+def test_a_users_folder_that_cannot_be_moved_keeps_its_place(project):
+    """`out/grass/private/` that this build cannot move (another user's; here immutable or not
+    writable): the folder is written in place and the user's folder stays where it was (before:
+    the swap went ahead, the folder could not be moved back and stayed hidden in the stage,
+    and the build reported a failure while the output had been replaced)."""
+    assert _swaygen("build", "--no-validate", cwd=project).returncode == 0
+    private = project / "out" / "grass" / "private"
+    private.mkdir()
+    (private / "notes.txt").write_text("mine")
+    _unmovable(private)
+    try:
+        run = _rebuild_changed(project)
+        assert run.returncode == 0, run.stderr
+        assert (private / "notes.txt").read_text() == "mine"
+        assert b"cos(" in (project / "out" / "grass" / "grass_blend_p1.wgsl").read_bytes()
+        assert _leftovers(project / "out") == []
+        assert _swaygen("build", "--check", cwd=project).returncode == 0
+    finally:
+        _movable_again(project)
+
+
+# ---- a symlinked effect folder ----
+
+
+def _linked_project(project: Path) -> tuple[Path, Path]:
+    """out/grass is a link to elsewhere/grass (built there once)."""
+    assert _swaygen("build", "--no-validate", cwd=project).returncode == 0
+    target = project / "elsewhere" / "grass"
+    target.parent.mkdir()
+    (project / "out" / "grass").rename(target)
+    (project / "out" / "grass").symlink_to("../elsewhere/grass")
+    assert _swaygen("build", "--check", cwd=project).returncode == 0
+    return project / "out" / "grass", target
+
+
+@pytest.mark.parametrize("when", ["mid commit", "after swap"])
+def test_a_kill_while_a_symlinked_folder_is_replaced_leaves_a_complete_set(project, when):
+    """The folder a link names is swapped like any other (the link stays): a kill leaves the
+    old or the new set, and the next build removes the stage beside it (before: its files were
+    renamed one by one, and a kill in between left old and new files mixed)."""
+    if not fileio._exchange_supported(project):
+        pytest.skip("this file system cannot swap folders (renameat2 RENAME_EXCHANGE)")
+    link, target = _linked_project(project)
+    old = _snapshot(target)
+    src = project / "spec" / "grass.sway"
+    src.write_text(src.read_text().replace("sin(time)", "cos(time)"))
+    assert _killed_build(when, "build", "--no-validate", cwd=project, folder="grass") in (0, -9)
+    seen = _snapshot(target)
+    src.write_text(src.read_text())
+    ref = project / "ref"
+    (ref / "spec").mkdir(parents=True)
+    (ref / "spec" / "grass.sway").write_text(src.read_text())
+    assert _swaygen("build", "--no-validate", cwd=ref).returncode == 0
+    new = _snapshot(ref / "out" / "grass")
+    strip = lambda files: {k: v for k, v in files.items() if k != "manifest.json"}  # noqa: E731
+    assert strip(seen) in (strip(old), strip(new)), sorted(
+        k for k in set(seen) | set(new) if seen.get(k) != new.get(k) and seen.get(k) != old.get(k)
+    )
+    run = _swaygen("build", "--no-validate", cwd=project)
+    assert run.returncode == 0, run.stderr
+    assert link.is_symlink()
+    assert strip(_snapshot(target)) == strip(new)
+    assert _leftovers(project / "out", project / "elsewhere") == []
+
+
+def test_a_deleted_source_whose_folder_is_a_symlink_has_its_output_removed(project):
+    """`--check` says the output of a deleted source is stale, and a build removes the files
+    swaygen wrote in the linked folder (a user's stay; so does the link). Before: a symlinked
+    folder was never pruned, and `--check` said "up to date"."""
+    link, target = _linked_project(project)
+    (target / "notes.txt").write_text("mine")
+    (project / "spec" / "grass.sway").unlink()
+    (project / "spec" / "water.sway").write_text(WATER)  # the build has a source left
+    check = _swaygen("build", "--check", cwd=project)
+    assert check.returncode == 1, check.stdout
+    stale = [line for line in check.stdout.splitlines() if "grass/" in line]
+    assert len(stale) == len(_snapshot(target)) - 1, check.stdout  # all but notes.txt
+    run = _swaygen("build", "--no-validate", cwd=project)
+    assert run.returncode == 0, run.stderr
+    assert link.is_symlink()
+    assert sorted(p.name for p in target.iterdir()) == ["notes.txt"]
+    assert _swaygen("build", "--check", cwd=project).returncode == 0

@@ -189,6 +189,12 @@ def shown_part(name: str) -> str:
     return name
 
 
+def stage_of(entry: Path) -> str | None:
+    """The folder a stage folder's name stands for (`.water.swaygen-….stage` -> `water`)."""
+    m = _STAGE_DIR.match(entry.name)
+    return m.group(1) if m else None
+
+
 def is_leftover(entry: Path, owned: Iterable[str] = ()) -> bool:
     """A temp file or stage folder a swaygen build left (killed before it could clean up)."""
     name = entry.name
@@ -209,23 +215,34 @@ class StagedFolder:
         self.prune = prune
         self._stage: Path | None = None
         self._temps: list[tuple[Path, Path]] = []
+        # a symlinked folder: the folder it names is swapped (the link stays as it is)
+        self.target = Path(os.path.realpath(folder)) if folder.is_symlink() else folder
         if not self.change.written and not self.change.removed:
             return
         folder.parent.mkdir(parents=True, exist_ok=True)
         try:
-            if folder.is_symlink() or not _exchange_supported(folder.parent):
+            if not (_exchange_supported(self.target.parent) and self._stage_aside(files)):
                 self._stage_in_place(files)
-            else:
-                self._stage_aside(files)
         except BaseException:
             self.discard()
             raise
 
-    def _stage_aside(self, files: dict[str, bytes]) -> None:
-        folder = self.folder
-        stage = folder.with_name(f".{folder.name}{TEMP_MARK}{_token()}.stage")
+    def _stage_aside(self, files: dict[str, bytes]) -> bool:
+        """Stage the new set in a sibling of the folder. False (nothing staged) where the swap
+        would lose what the folder is (see folder_meta): then it is written in place."""
+        from swaygen.project import folder_meta
+
+        folder, target = self.folder, self.target
+        if target.is_dir():
+            parent = os.stat(target)
+            if not all(folder_meta.movable(e, parent) for e in target.iterdir()):
+                return False
+        stage = target.with_name(f".{target.name}{TEMP_MARK}{_token()}.stage")
         stage.mkdir()
         self._stage = stage
+        if target.is_dir() and not folder_meta.carry(target, stage):
+            self.discard()
+            return False
         # The manifest first: should this build be killed, the stage's manifest names what in
         # it is swaygen's (see recover_stage).
         for name in sorted(files, key=lambda n: n != "manifest.json"):
@@ -241,6 +258,7 @@ class StagedFolder:
                 if not entry.is_dir() or entry.is_symlink():
                     _link_or_copy(entry, stage / entry.name)
                 # a user's folder is moved across after the swap (recover_stage)
+        return True
 
     def _stage_in_place(self, files: dict[str, bytes]) -> None:
         self.folder.mkdir(exist_ok=True)
@@ -251,7 +269,7 @@ class StagedFolder:
                 self._temps.append((tmp, self.folder / name))
 
     def commit(self) -> FolderChange:
-        folder, stage = self.folder, self._stage
+        folder, stage = self.target, self._stage
         if stage is not None:
             self._stage = None
             try:

@@ -5,6 +5,7 @@ pruning the output of effects that are gone."""
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -13,11 +14,14 @@ from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.ir.names import CASE_HINT
 from swaygen.project.cache import CACHE_FILE, BuildCache
 from swaygen.project.fileio import (
+    TEMP_MARK,
     StagedFolder,
     clean_leftovers,
     is_leftover,
     manifest_files,
     plan_folder,
+    recover_stage,
+    stage_of,
     write_if_changed,
 )
 from swaygen.project.manifests import ENGINE_FOLDERS, MANIFEST, Manifests, folder_owner
@@ -37,11 +41,14 @@ def remove_leftovers(
     if not out_dir.is_dir():
         return
     folders = [(out_dir, {CACHE_FILE})]
+    linked = []  # (the folder a symlinked effect folder names, what swaygen wrote in it)
     for d in sorted(out_dir.iterdir()):
-        if d.is_dir() and not d.is_symlink() and not d.name.startswith("."):
+        if d.is_dir() and not d.name.startswith("."):
             owned = owned_files(d, cache, on_disk)
             folders.append((d, owned))
-            if d.name in ENGINE_FOLDERS:
+            if d.is_symlink():  # its folder is swapped where it is: a stage may be beside it
+                linked.append((Path(os.path.realpath(d)), owned))
+            elif d.name in ENGINE_FOLDERS:
                 folders.extend((sub, set()) for sub in d.rglob("*") if sub.is_dir())
     owned_in = {folder.name: owned for folder, owned in folders[1:]}
     for folder, owned in folders:
@@ -49,6 +56,14 @@ def remove_leftovers(
             result.stale.extend(p for p in sorted(folder.iterdir()) if is_leftover(p, owned))
         else:
             result.removed.extend(clean_leftovers(folder, owned, owned_in))
+    for target, owned in linked:
+        stages = [p for p in target.parent.glob(f".{glob.escape(target.name)}{TEMP_MARK}*.stage")]
+        for stage in sorted(p for p in stages if stage_of(p) == target.name):
+            if check:
+                result.stale.append(stage)
+            else:
+                recover_stage(stage, target, owned)
+                result.removed.append(stage)
 
 
 def owned_files(folder: Path, cache: BuildCache, on_disk: Manifests) -> set[str]:
@@ -181,7 +196,8 @@ def prune_removed_effects(
         return pruned
     scope = _scope(folders)
     recorded = {e: ident for ident, entry in cache.sources.items() for e in entry["effects"]}
-    for folder in sorted(p for p in out_dir.iterdir() if p.is_dir() and not p.is_symlink()):
+    # (a symlinked effect folder too: the files swaygen wrote in the folder it names go)
+    for folder in sorted(p for p in out_dir.iterdir() if p.is_dir()):
         if folder.name.startswith(".") or folder.name in ENGINE_FOLDERS:
             continue
         ident = folder_owner(folder, on_disk) or (
