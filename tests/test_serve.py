@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import http.client
 import json
+import os
 import shutil
 import socket
 import threading
@@ -220,6 +221,33 @@ def test_save_never_loses_the_file_on_disk(sources, tmp_path):
     with pytest.raises(SaveRefused, match="read-only"):
         playground.save(0, changed, fresh)
     assert target.read_text() == EDIT + "// edited elsewhere\n"
+
+
+def test_save_keeps_the_files_hard_links_owner_and_group(tmp_path):
+    """A source with a second name (a hard link) is saved in place, so both names have the new
+    text (before: the rename cut it off, and the other name kept the old text); a source
+    served as root keeps its owner and group (before: it became root's). The owner part needs
+    root (only root can give a file another owner): as another user only the link is checked."""
+    source = tmp_path / "edit.sway"
+    source.write_text(EDIT)
+    other = tmp_path / "other-name.sway"
+    os.link(source, other)
+    playground = Playground([source])
+    changed = EDIT.replace("0.25", "0.5")
+    build = playground.save(0, changed, playground.listing()[0]["sha256"])
+    assert build.saved == hashlib.sha256(changed.encode()).hexdigest()
+    assert other.read_text() == changed and source.stat().st_nlink == 2
+    if os.geteuid() != 0:
+        return
+    other.unlink()  # one name: the save goes through a temp file and a rename
+    os.chown(source, 1234, 4321)
+    source.chmod(0o640)
+    inode = source.stat().st_ino
+    again = EDIT.replace("0.25", "0.75")
+    playground.save(0, again, playground.listing()[0]["sha256"])
+    st = source.stat()
+    assert source.read_text() == again and st.st_ino != inode  # replaced, atomically
+    assert (st.st_uid, st.st_gid, oct(st.st_mode & 0o777)) == (1234, 4321, "0o640")
 
 
 # ---- in headless Chromium --------------------------------------------------------------------

@@ -14,7 +14,8 @@ came from (only a source given on the command line, by its index), atomically (t
 rename), and only if it compiles, so a broken edit never replaces a working file, and only if
 the file on disk is still the one the page loaded (the page sends back its sha256: an edit made
 in another editor meanwhile gets 409, not overwritten). A symlinked source's target is written,
-with its own mode; a read-only one is refused.
+with its own owner, group and mode (a file with other hard links in place, so they see the new
+text); a read-only one is refused.
 
 Safety: the socket is bound to 127.0.0.1 only; a request whose Host header is not
 127.0.0.1/localhost at this port is refused (403: a DNS-rebinding page cannot reach it); a POST
@@ -41,7 +42,7 @@ from typing import Any
 from urllib.parse import unquote, urlsplit
 
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.project.fileio import write_if_changed
+from swaygen.project.side_files import save_user_file
 from swaygen.report import Report
 from swaygen.web import DRIVER_JS, HERE
 
@@ -144,7 +145,8 @@ class Playground:
     def save(self, index: int, text: str, base: str) -> Build:
         """Write `text` to source `index`, atomically, if it compiles and the file on disk is
         still the one the page loaded (its sha256 is `base`); the build either way. The file
-        a symlink names is written (the link stays a link), with the file's own mode.
+        a symlink names is written (the link stays a link), with the file's own owner, group
+        and mode, and its other hard links (`side_files.save_user_file`).
         Raises SaveRefused when the file changed on disk or cannot be written."""
         build = self.build(index, text)
         if not build.ok:
@@ -161,8 +163,7 @@ class Playground:
             if not mode & 0o222 or not os.access(path, os.W_OK):
                 raise SaveRefused(f"{self.sources[index]} is read-only: not saved")
             data = text.encode("utf-8")
-            if write_if_changed(path, data):
-                os.chmod(path, mode)
+            save_user_file(path, data)  # its owner, group, mode and hard links kept
             build.saved = hashlib.sha256(data).hexdigest()
         return build
 

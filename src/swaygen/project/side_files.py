@@ -58,6 +58,40 @@ def write(path: Path, data: bytes) -> bool:
     return write_if_changed(path, data)
 
 
+def save_user_file(path: Path, data: bytes) -> bool:
+    """Write a user's own file (a source `swaygen serve` saves) as an editor keeps it: through
+    a temp file and a rename, the temp given the file's owner, group and mode first; in place
+    where that would cut the file off from another of its names (a hard link, which would keep
+    the old text) or its owner or group cannot be given (another user's file this user may
+    write: a rename would make it this user's). Left alone when unchanged. Returns whether it
+    was written. Raises OSError."""
+    from swaygen.project.fileio import write_temp
+
+    st = os.stat(path)
+    if path.read_bytes() == data:
+        return False
+    if st.st_nlink == 1:
+        tmp = write_temp(path, data)
+        try:
+            now = os.stat(tmp)
+            if (now.st_uid, now.st_gid) != (st.st_uid, st.st_gid):
+                os.chown(tmp, st.st_uid, st.st_gid)
+            os.chmod(tmp, stat.S_IMODE(st.st_mode))
+            os.replace(tmp, path)
+            return True
+        except PermissionError:  # not this user's to give: written in place below
+            tmp.unlink(missing_ok=True)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
+    with open(path, "r+b") as f:  # the same inode: every name, owner and mode stay
+        f.write(data)
+        f.truncate()
+        f.flush()
+        os.fsync(f.fileno())
+    return True
+
+
 def _through_streams(path: Path) -> bool:
     """Whether `path`, or a link on the way from it, names something under /dev or /proc
     (`/proc/self/fd/1` resolves to the file that stdout is, which must not be replaced)."""
