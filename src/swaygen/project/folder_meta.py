@@ -23,7 +23,11 @@ def carry(old: Path, new: Path) -> bool:
             os.chown(new, st.st_uid, st.st_gid)  # first: a chown clears set-id bits
         os.chmod(new, stat.S_IMODE(st.st_mode))
         for name in _xattrs(old):
-            os.setxattr(new, name, os.getxattr(old, name))
+            value = os.getxattr(old, name)
+            if name not in _xattrs(new) or os.getxattr(new, name) != value:
+                # (one the new folder has already, as an SELinux label, is not set again:
+                # setting it may need a privilege)
+                os.setxattr(new, name, value)
     except OSError:
         return False
     return True

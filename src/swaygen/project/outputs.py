@@ -57,13 +57,19 @@ def remove_leftovers(
         else:
             result.removed.extend(clean_leftovers(folder, owned, owned_in))
     for target, owned in linked:
-        stages = [p for p in target.parent.glob(f".{glob.escape(target.name)}{TEMP_MARK}*.stage")]
-        for stage in sorted(p for p in stages if stage_of(p) == target.name):
+        name = glob.escape(target.name)
+        for stage in sorted(target.parent.glob(f".{name}{TEMP_MARK}*.stage")):
+            if stage_of(stage) != target.name or not stage.is_dir() or stage.is_symlink():
+                continue
             if check:
                 result.stale.append(stage)
             else:
                 recover_stage(stage, target, owned)
                 result.removed.append(stage)
+        if not check:  # what a build killed while probing that folder's file system left
+            for probe in target.parent.glob(f".probe{TEMP_MARK}*.stage"):
+                with contextlib.suppress(OSError):
+                    probe.rmdir()  # empty: the probe swaps two empty folders
 
 
 def owned_files(folder: Path, cache: BuildCache, on_disk: Manifests) -> set[str]:
