@@ -5,7 +5,10 @@
   sibling folder (unchanged files and files swaygen did not write are hard-linked into it, so they
   keep their inode and modification time) and swapped with the old folder in one
   `renameat2(RENAME_EXCHANGE)`: a reader, or a build killed at any moment, sees the old complete
-  set or the new one. Where the swap is not available (not Linux, or a file system without it)
+  set or the new one. The new folder gets the old one's owner, group, mode and extended
+  attributes; a symlinked folder's target is the one swapped (the link stays). Where the swap
+  is not available (not Linux, or a file system without it) or would lose something (an owner
+  or group this user cannot give, a user's folder inside it cannot move: see folder_meta),
   the files are staged as temp files inside the folder and renamed one by one once all are
   written: a write error (disk full, EFBIG, permission) still leaves the old set complete, but a
   kill during the renames can mix old and new files until the next build.
