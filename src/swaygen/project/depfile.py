@@ -25,16 +25,23 @@ from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.hashes import package_files
+from swaygen.project import side_files
 from swaygen.project.cache import dep_path
-from swaygen.project.fileio import write_if_changed
 
 
 def escape(path: str) -> str:
     """One path in the syntax GCC writes and both Make and Ninja read: a space (and the
-    backslashes before it) and `#` are backslash-escaped, `$` is doubled. A newline cannot be
-    written at all (Make and Ninja end a rule there): SwayError."""
+    backslashes before it), `#` and `:` are backslash-escaped, `$` is doubled. (A bare `:` ends
+    Make's targets: `out: a:b` is "target pattern contains no '%'"; Ninja's parser turns `\\:`
+    back into `:` where no blank follows, as it does `\\#`.) A newline cannot be written at
+    all (Make and Ninja end a rule there), nor a `:` that ends the path (Ninja reads `a\\:`
+    before a blank as `a\\`): SwayError."""
     if "\n" in path or "\r" in path:
         raise SwayError([Diagnostic(f"cannot name {path!r} in a depfile: it contains a newline")])
+    if path.endswith(":"):
+        raise SwayError(
+            [Diagnostic(f"cannot name {path!r} in a depfile: Make and Ninja misread a final `:`")]
+        )
     out: list[str] = []
     backslashes = 0
     for ch in path:
@@ -44,7 +51,7 @@ def escape(path: str) -> str:
             continue
         if ch in " \t":
             out.append("\\" * backslashes + "\\")  # 2N+1 backslashes: N of them, then a blank
-        elif ch == "#":
+        elif ch in "#:":
             out.append("\\")
         elif ch == "$":
             out.append("$")
@@ -74,5 +81,6 @@ def inputs_of(deps: Iterable[str]) -> list[Path]:
 
 def write(path: Path, outputs: Iterable[Path], deps: Iterable[str]) -> bool:
     """Write the depfile atomically (a temp file and a rename; an unchanged one keeps its
-    modification time). Returns whether it was written. Raises OSError."""
-    return write_if_changed(Path(path), render(outputs, inputs_of(deps)).encode("utf-8"))
+    modification time; a pipe or device is written as it is: `side_files.write`). Returns
+    whether it was written. Raises OSError."""
+    return side_files.write(Path(path), render(outputs, inputs_of(deps)).encode("utf-8"))

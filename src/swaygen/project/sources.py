@@ -10,6 +10,7 @@ from pathlib import Path
 
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.source import lexer_text
+from swaygen.project.fileio import is_leftover
 
 DEFAULT_SPEC_DIR = Path("spec")
 
@@ -30,13 +31,14 @@ class Found:
 
 def find_sources(paths: list[Path] | None) -> Found:
     """Explicit files as given; directories (default `spec/`) searched for *.sway, sorted.
-    In a directory, a file with no `effect` keyword (a cheap test: no parse) is a library. A
-    link that cannot be followed (a symlink loop) is kept as a source: the build reports it as
-    that source's error. A file found in a folder that is a symlink to a file outside the folder
-    is refused (nothing of it is read: a build prints a source's lines in its diagnostics, and
-    a repository's `spec/x.sway -> ~/.ssh/id_rsa` would print the key's first line in a CI
-    log); name such a file on the command line to build it. Raises SwayError for a path that
-    does not exist, or for such a link."""
+    In a directory, a file with no `effect` keyword (a cheap test: no parse) is a library, and
+    one in a stage folder a killed build left is skipped. A link that cannot be followed (a
+    symlink loop) is kept as a source: the build reports it as that source's error. A file
+    found in a folder that is a symlink to a file outside the folder is refused (nothing of it
+    is read: a build prints a source's lines in its diagnostics, and a repository's
+    `spec/x.sway -> ~/.ssh/id_rsa` would print the key's first line in a CI log); name such a
+    file on the command line to build it. Raises SwayError for a path that does not exist, or
+    for such a link."""
     found = Found([], [], [])
     seen: set[str] = set()
     # a file named on the command line is a source, even where a named folder holds it too
@@ -44,7 +46,9 @@ def find_sources(paths: list[Path] | None) -> Found:
     for p in paths or [DEFAULT_SPEC_DIR]:
         if p.is_dir():
             found.folders.append(p)
-            files = sorted(p.rglob("*.sway"))
+            # not a copy in the stage folder a killed build left (a source kept in its effect
+            # folder is linked into it): the build removes that, it builds nothing from it
+            files = sorted(f for f in p.rglob("*.sway") if not _in_leftover(f, p))
             _confined(files, p)
         elif p.exists() or p.is_symlink():
             files = [p]
@@ -73,6 +77,10 @@ def _confined(files: list[Path], folder: Path) -> None:
                     )
                 ]
             )
+
+
+def _in_leftover(path: Path, top: Path) -> bool:
+    return any(is_leftover(Path(part)) for part in path.relative_to(top).parts[:-1])
 
 
 def discover_sources(paths: list[Path] | None) -> list[Path]:
