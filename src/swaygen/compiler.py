@@ -133,6 +133,11 @@ def _omissions(effect: EffectIR, variants: list[CompiledVariant]) -> list[Diagno
             by_target.setdefault(target, []).append(cv)
     warnings = []
     for target, left_out in by_target.items():
+        reasons = {cv.omitted[target] for cv in left_out}
+        if len(left_out) == len(variants) and len(reasons) == 1:  # e.g. no vertex textures
+            message = f"target {target} builds no variant of `{effect.name}`: {reasons.pop()}"
+            warnings.append(Diagnostic(message, effect.span, None, severity="warning"))
+            continue
         names = ", ".join(cv.name for cv in left_out)
         warnings.append(
             Diagnostic(

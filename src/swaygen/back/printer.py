@@ -61,6 +61,16 @@ class Dialect:
     def call(self, name: str, args: list[str]) -> str:
         return f"{self.functions.get(name, name)}({', '.join(args)})"
 
+    def sample(self, texture: str, uv: str, level: str) -> str:
+        """`sample_level(texture, uv, level)`: `texture` is its declared name (GLSL ES 3.00)."""
+        return f"textureLod({texture}, {uv}, {level})"
+
+    @staticmethod
+    def sampler_name(texture: str) -> str:
+        """The sampler variable of a texture where the language keeps them apart (WGSL,
+        HLSL's SamplerState): the language's own prefix, so it never collides."""
+        return f"sway_sampler_{texture}"
+
     def vertex(self, name: str) -> str:
         return self.vertex_prefix + name
 
@@ -338,6 +348,9 @@ class _Emitter:
             return f"{(yield from self.operand(n.args[0], PREC_ATOM))}.{n.value}", PREC_ATOM
         if op == "call":
             return d.call(n.value, (yield from self.operands(n.args))), PREC_ATOM
+        if op == "sample":
+            uv, level = yield from self.operands(n.args)
+            return d.sample(self.refs[n.value], uv, level), PREC_ATOM
         if op == "vec":
             return d.construct(n.type, (yield from self.operands(n.args))), PREC_ATOM
         if op == "splat":

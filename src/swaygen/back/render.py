@@ -66,8 +66,23 @@ def variant_context(
             "range": b.uniform.range,
             "ref": bindings[b.name].code,
             "declared": bindings[b.name].name is not None,
+            "texture": b.uniform.is_texture,
         }
         for b in iface.uniforms
+    ]
+    textures = [
+        {
+            "name": bindings[b.name].name,
+            "source_name": b.name,
+            "ref": bindings[b.name].code,
+            "sampler": d.sampler_name(bindings[b.name].name),
+            "unit": unit,  # 1, 2, ...: unit / register / binding 0 is the albedo's
+            "default": b.uniform.sampler.default,
+            "filter": b.uniform.sampler.filter,
+            "wrap": b.uniform.sampler.wrap,
+            "doc": b.uniform.doc,
+        }
+        for unit, b in enumerate((b for b in iface.uniforms if b.uniform.is_texture), 1)
     ]
     by_name = {u["source_name"]: u for u in uniforms}
     return {
@@ -81,10 +96,12 @@ def variant_context(
         "sizes": dict(iface.variant.sizes),
         "discard": iface.variant.alpha == "discard",
         "u": by_name,
-        "vertex_uniforms": [u for u in uniforms if u["stage"] == "vertex"],
+        # the vertex stage's uniforms but its textures (`textures`, declared on their own)
+        "vertex_uniforms": [u for u in uniforms if u["stage"] == "vertex" and not u["texture"]],
         "material_uniforms": [
             u for u in uniforms if u["kind"] == "param" and u["ir_type"] != "texture2d"
         ],
+        "textures": textures,
         "attributes": [
             {"name": a.name, "type": d.types[a.type], "location": a.location}
             for a in iface.attributes
@@ -158,7 +175,7 @@ def render_effect(
     base = dict(contexts[0])
     base.update(
         u=merged,
-        vertex_uniforms=[x for x in ordered if x["stage"] == "vertex"],
+        vertex_uniforms=[x for x in ordered if x["stage"] == "vertex" and not x["texture"]],
         material_uniforms=[
             x for x in ordered if x["kind"] == "param" and x["ir_type"] != "texture2d"
         ],

@@ -59,6 +59,9 @@ class Limits:
     uniform_buffer_bytes: int | None = None  # one uniform block / struct
     max_array_length: int | None = None  # elements of one uniform array
     reason: str = ""  # where the figure comes from, for the warning
+    # texture units the vertex stage is guaranteed (GLSL ES 1.00: 0), and where that comes from
+    vertex_textures: int | None = None
+    textures_reason: str = ""
 
 
 @dataclass(frozen=True)
@@ -251,6 +254,14 @@ class Target:
         from swaygen.back.interface import vertex_uniform_vectors
 
         lim = self.limits
+        textures = [b.name for b in iface.uniforms if b.uniform.is_texture]
+        if lim.vertex_textures is not None and len(textures) > lim.vertex_textures:
+            names = ", ".join(f"`{t}`" for t in textures)
+            return (
+                f"samples {len(textures)} texture(s) in the vertex stage ({names}); "
+                f"{lim.textures_reason or self.name} guarantees {lim.vertex_textures} "
+                "vertex texture units"
+            )
         if lim.vertex_uniform_vectors is not None:
             used = vertex_uniform_vectors(iface)
             if used > lim.vertex_uniform_vectors:

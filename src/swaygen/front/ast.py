@@ -129,6 +129,16 @@ class UseLayout:
 
 
 @dataclass
+class SamplerOption:
+    """`filter linear` or `wrap clamp` after a texture parameter's default."""
+
+    key: str  # 'filter' | 'wrap'
+    value: str  # as written (checked by the IR)
+    value_span: Span
+    span: Span
+
+
+@dataclass
 class Param:
     name: str
     type: TypeRef
@@ -137,6 +147,7 @@ class Param:
     semantic: str | None
     span: Span
     doc: str | None = None  # what the value means, for the manifest
+    sampler: list[SamplerOption] = field(default_factory=list)  # texture parameters only
 
 
 @dataclass

@@ -341,8 +341,18 @@ class _ToAst(Transformer):
 
     @v_args(meta=True)
     def param_stmt(self, meta, children):
-        name, type_ref, default, rng, sem, doc = children
-        return ast.Param(str(name), type_ref, default, rng, sem, self._span(meta), doc)
+        name, type_ref, default, rng, sampler, sem, doc = children
+        return ast.Param(
+            str(name), type_ref, default, rng, sem, self._span(meta), doc, sampler or []
+        )
+
+    def sampler(self, children):
+        return list(children)
+
+    @v_args(meta=True)
+    def sampler_opt(self, meta, children):
+        key, value = children
+        return ast.SamplerOption(str(key), str(value), self._tok_span(value), self._span(meta))
 
     def range(self, children):
         return (children[0], children[1])

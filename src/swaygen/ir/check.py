@@ -286,7 +286,7 @@ class Checker:
 def _unused(uniforms: list[Uniform], displacement: Node) -> list[Diagnostic]:
     """Declared parameters and inputs the displacement never reads: the shader compilers drop
     them, so an engine that sets them sets nothing."""
-    read = {n.value for n in walk(displacement) if n.op == "uniform"}
+    read = {n.value for n in walk(displacement) if n.op in ("uniform", "sample")}
     return [
         Diagnostic(
             f"{u.kind} `{u.name}` is never used",

@@ -22,6 +22,33 @@ FROM_MODEL = ("world_normal", "object_origin", "model")
 FRAGMENT_UNIFORMS = ("tint", "alpha_cutoff", "albedo")
 
 
+# A texture parameter's default (what an engine binds when none is given), as RGBA in [0, 1]:
+# the textures Unity (`"white" {}`, `"bump" {}`) and Godot (`hint_default_white`,
+# `hint_normal`) fall back to. `normal` is a flat tangent-space normal map.
+TEXTURE_DEFAULTS: dict[str, tuple[float, float, float, float]] = {
+    "white": (1.0, 1.0, 1.0, 1.0),
+    "black": (0.0, 0.0, 0.0, 1.0),
+    "gray": (0.5, 0.5, 0.5, 1.0),
+    "normal": (0.5, 0.5, 1.0, 1.0),
+}
+FILTERS = ("linear", "nearest")
+WRAPS = ("repeat", "clamp", "mirror")
+
+
+@dataclass(frozen=True)
+class Sampler:
+    """A texture parameter's default texture and sampler state (`= gray filter linear wrap
+    repeat`): level 0 is sampled (`sample_level`), with this filter in both directions."""
+
+    default: str  # a key of TEXTURE_DEFAULTS
+    filter: str = "linear"  # FILTERS
+    wrap: str = "repeat"  # WRAPS, in u and v
+
+    @property
+    def rgba(self) -> tuple[float, float, float, float]:
+        return TEXTURE_DEFAULTS[self.default]
+
+
 @dataclass(frozen=True)
 class Uniform:
     name: str
@@ -33,6 +60,12 @@ class Uniform:
     range: tuple[float, float] | None = None
     span: Span | None = None
     doc: str | None = None  # what the value means (the source's doc string, or the standard one)
+    sampler: Sampler | None = None  # a texture parameter's default and sampler state
+
+    @property
+    def is_texture(self) -> bool:
+        """A texture parameter of the effect's own (sampled by `sample_level`), not albedo."""
+        return self.sampler is not None
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ import numpy as np
 
 from swaygen.ir.builtins import BUILTINS
 from swaygen.ir.nodes import COMPARE, Node, walk
+from swaygen.ir.sampling import sample
 
 
 def evaluate(
@@ -20,7 +21,8 @@ def evaluate(
     vertex: dict[str, np.ndarray],
     per_row: bool = False,
 ) -> np.ndarray:
-    """Displacement per vertex, shape (n, 3). `vertex` holds world, position, normal, color, uv,
+    """Displacement per vertex, shape (n, 3). A texture parameter's uniform is a
+    `sampling.TextureData`. `vertex` holds world, position, normal, color, uv,
     and world_normal, object_origin, uv1 and model (shape (n, 16), column-major) where the
     displacement reads them.
 
@@ -121,6 +123,8 @@ def _node(node: Node, vals, uniforms, vertex, n: int, env, per_row: bool) -> np.
         return np.repeat(arg(0), size, axis=1)
     if op == "matvec":  # (n, column, row) times (n, column)
         return np.einsum("ncr,nc->nr", arg(0).reshape(n, 4, 4), arg(1))
+    if op == "sample":  # level 0 (a texture of one level gives it at any level)
+        return sample(uniforms[node.value], arg(0))
     if op == "call":
         with np.errstate(all="ignore"):
             out = BUILTINS[node.value].np_fn(*[arg(i) for i in range(len(node.args))])

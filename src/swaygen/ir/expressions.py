@@ -26,7 +26,8 @@ from swaygen.ir.nodes import (
 )
 from swaygen.ir.optimize import sum_of
 from swaygen.ir.report import Abort, Report
-from swaygen.ir.scope import ArrayInput, FragmentOnly, LoopVar, Scope
+from swaygen.ir.scope import ArrayInput, FragmentOnly, LoopVar, Scope, TextureParam
+from swaygen.ir.textures import SAMPLE, sample_level, texture_misused
 
 if TYPE_CHECKING:
     from swaygen.ir.terms import Terms
@@ -140,9 +141,8 @@ class Expressions:
 
     @staticmethod
     def _each(items, check) -> list:
-        """check(item) for every item, each one's errors reported even after another's: the
-        operands of `world * stifness + flutterr` are independent, so both names are wrong
-        in one run, not in two."""
+        """check(item) for every item, each one's errors reported even after another's (both
+        names of `world * stifness + flutterr` are wrong in one run, not in two)."""
         out, failed = [], False
         for item in items:
             try:
@@ -219,19 +219,13 @@ class Expressions:
         """transform_point / transform_dir: the matrix times (v, w), the xyz of the result."""
         fail = self.report.fail
         if len(e.args) != 2:
-            fail(
-                f"`{e.func}` takes 2 argument(s), got {len(e.args)}",
-                e.span,
-                f"`{e.func}(model, v)` for a vec3 v",
-            )
+            hint = f"`{e.func}(model, v)` for a vec3 v"
+            fail(f"`{e.func}` takes 2 argument(s), got {len(e.args)}", e.span, hint)
         m = self._value(self.expr(e.args[0], scope), e.args[0].span, matrix=True)
         v = self._value(self.expr(e.args[1], scope), e.args[1].span)
         if m.type != MAT4:
-            fail(
-                f"the first argument of `{e.func}` is the matrix, not a {m.type}",
-                e.args[0].span,
-                f"`{e.func}(model, v)`",
-            )
+            what = f"the first argument of `{e.func}` is the matrix, not a {m.type}"
+            fail(what, e.args[0].span, f"`{e.func}(model, v)`")
         if v.type != VEC3:
             fail(f"`{e.func}` transforms a vec3, not a {v.type}", e.args[1].span)
         g = self.graph
@@ -254,11 +248,8 @@ class Expressions:
     def _select(self, e: ast.Call, scope: Scope) -> Node:
         fail = self.report.fail
         if len(e.args) != 3:
-            fail(
-                f"`select` takes 3 argument(s), got {len(e.args)}",
-                e.span,
-                "select(condition, value if true, value if false)",
-            )
+            hint = "select(condition, value if true, value if false)"
+            fail(f"`select` takes 3 argument(s), got {len(e.args)}", e.span, hint)
         cond = self.expr(e.args[0], scope)
         if cond.type != BOOL:
             fail(
@@ -320,6 +311,8 @@ class Expressions:
             )
         if isinstance(found, LoopVar):
             return found.node
+        if isinstance(found, TextureParam):
+            texture_misused(e.name, e.span, self.report)
         return found  # type: ignore[return-value]
 
     def swizzle(self, v: Node, comps: str, span: Span, whole: Span | None = None) -> Node:
@@ -381,6 +374,8 @@ class Expressions:
             return self._select(e, scope)
         if e.func in TRANSFORMS and e.func not in self.terms:
             return self._transform(e, scope)
+        if e.func == SAMPLE and SAMPLE not in self.terms:
+            return sample_level(self, e, scope)
         args = self._each(e.args, lambda a: self._value(self.expr(a, scope), a.span))
         if e.func in CONSTRUCTORS:
             return self._construct(e, CONSTRUCTORS[e.func], args)
@@ -388,8 +383,8 @@ class Expressions:
             return self.terms.inline(e, args, scope)
         spec = BUILTINS.get(e.func)
         if spec is None:
-            known = set(BUILTINS) | set(self.terms.names()) | set(CONSTRUCTORS) | {"select"}
-            known |= set(TRANSFORMS)
+            known = set(BUILTINS) | set(self.terms.names()) | set(CONSTRUCTORS) | set(TRANSFORMS)
+            known |= {"select", SAMPLE}
             hint = did_you_mean(e.func, known)
             if scope.lookup(e.func) is not None:
                 hint = f"`{e.func}` is a value, not a function"
@@ -459,6 +454,9 @@ def resolve_type(report: Report, ref: ast.TypeRef, axes: dict[str, list[int]], a
             ref.span,
             "read `model` where the matrix is needed (terms see it too)",
         )
+        return None
+    if ty is None and ref.name == "texture2d":
+        report.err("only a `param` can be a texture2d", ref.span, "sample it there, pass the vec4")
         return None
     if ty is None:
         report.err(

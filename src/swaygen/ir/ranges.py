@@ -28,6 +28,7 @@ from collections.abc import Callable
 from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.effect import Uniform
 from swaygen.ir.nodes import Node, walk
+from swaygen.ir.textures import texture_range
 from swaygen.ir.uniforms import ASSUMED_RANGE, INPUT_RANGES, VERTEX_RANGES
 
 FLT_MAX = 3.4028234663852886e38  # the largest finite 32-bit float
@@ -296,6 +297,8 @@ class _Analysis:
             return tuple(_hull(a, b) for a, b in zip(yes, no, strict=True))
         if op == "call":
             return self._call(node, args, size)
+        if op == "sample":  # a unorm texture's [0, 1], or the declared range
+            return (texture_range(self.uniforms.get(node.value)),) * size
         return ((-INF, INF),) * size
 
     def _uniform(self, name: str, size: int) -> Value:

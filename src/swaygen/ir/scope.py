@@ -75,3 +75,10 @@ class Scope:
 
     def all_names(self) -> set[str]:
         return set().union(*(s.names for s in self._chain()))
+
+
+@dataclass
+class TextureParam:
+    """A texture parameter: it can only be sampled (`sample_level(name, uv, level)`)."""
+
+    name: str

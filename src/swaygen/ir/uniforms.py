@@ -17,7 +17,8 @@ from swaygen.ir.expressions import (
 from swaygen.ir.names import reserved_reason
 from swaygen.ir.nodes import FLOAT, MAT4, TEXTURE, VEC4, Node
 from swaygen.ir.report import Abort
-from swaygen.ir.scope import ArrayInput, FragmentOnly, Scope
+from swaygen.ir.scope import ArrayInput, FragmentOnly, Scope, TextureParam
+from swaygen.ir.textures import declare_texture, sampler_misplaced
 
 SEMANTICS = {
     "model", "view_projection", "time", "wind", "stiffness", "touch_radius", "shot_radius",
@@ -128,6 +129,14 @@ def declare_uniforms(
         if why:
             shown = decl.name if len(decl.name) <= 40 else decl.name[:32] + "..."
             report.err(f"`{shown}` cannot be used as a parameter or input name", decl.span, why)
+            continue
+        if decl.type.name == TEXTURE.name and decl.name not in FRAGMENT_UNIFORMS:
+            texture = declare_texture(decl, exprs)
+            if texture is not None:
+                scope.names[decl.name] = TextureParam(decl.name)
+                out.append(texture)
+            continue
+        if is_param and sampler_misplaced(decl, report):
             continue
         ty = resolve_type(report, decl.type, axes, allow_array=not is_param)
         if ty is None:

@@ -74,7 +74,14 @@ class GLSL100(GLSLTarget):
     )
     version = 100
     # gl_MaxVertexUniformVectors: the minimum every ES 2.0 / WebGL 1 device provides.
-    limits = Limits(vertex_uniform_vectors=128, reason="GLSL ES 1.00")
+    # gl_MaxVertexTextureImageUnits: ES 2.0 / WebGL 1 guarantee 0 (GLSL ES 1.00 section 7.4),
+    # so a variant that samples a texture in the vertex stage is not built for it.
+    limits = Limits(
+        vertex_uniform_vectors=128,
+        reason="GLSL ES 1.00",
+        vertex_textures=0,
+        textures_reason="GLSL ES 1.00 / WebGL 1",
+    )
 
 
 class GLSL300ES(GLSLTarget):
@@ -86,7 +93,13 @@ class GLSL300ES(GLSLTarget):
     )
     version = 300
     # gl_MaxVertexUniformVectors: ES 3.0 guarantees 256.
-    limits = Limits(vertex_uniform_vectors=256, reason="GLSL ES 3.00")
+    # gl_MaxVertexTextureImageUnits: ES 3.0 guarantees 16.
+    limits = Limits(
+        vertex_uniform_vectors=256,
+        reason="GLSL ES 3.00",
+        vertex_textures=16,
+        textures_reason="GLSL ES 3.00",
+    )
 
 
 TARGETS = (GLSL100(), GLSL300ES())

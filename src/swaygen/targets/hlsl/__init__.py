@@ -39,6 +39,10 @@ class HLSLDialect(Dialect):
         # matrix is used everywhere here: mul(unity_ObjectToWorld, v)).
         return f"mul({matrix}, {vector})", PREC_ATOM
 
+    def sample(self, texture: str, uv: str, level: str) -> str:
+        # SM4+ objects: a Texture2D and its own SamplerState (register tK / sK)
+        return f"{texture}.SampleLevel({self.sampler_name(texture)}, {uv}, {level})"
+
     def splat(self, ty: Type, scalar: str) -> str:
         # A cast broadcasts a scalar in HLSL; `float3(x)` is not valid HLSL.
         return f"(({self.type_name(ty)})({scalar}))"

@@ -3,10 +3,14 @@ split into bind groups by how often a game updates them, so per-frame data is up
 frame rather than once per object:
 
     @group(0) "frame":    per-frame inputs (time, wind, player/shot arrays) and view_projection
-    @group(1) "material": material parameters (tint, alpha_cutoff, ...), albedo + its sampler
+    @group(1) "material": material parameters (tint, alpha_cutoff, ...), albedo + its sampler,
+                          then each texture parameter and its sampler
     @group(2) "object":   model
 
 Each group's uniforms are the members of one struct at binding 0 (`SwayFrame frame`, ...).
+The albedo is at bindings 1 (texture) and 2 (sampler) of the material group; the effect's
+texture parameters follow in declaration order, texture k (1, 2, ...) at binding 1 + 2k and
+its sampler (`sway_sampler_<name>`, its filter and wrap from the manifest) at 2 + 2k.
 Validated by naga (inside wgpu-native).
 """
 
@@ -20,7 +24,7 @@ if TYPE_CHECKING:
 
 from swaygen.back.keywords import wgsl as wgsl_words
 from swaygen.back.printer import Dialect
-from swaygen.back.target import D3D_CLIP, Binding, Limits, Output, Target
+from swaygen.back.target import D3D_CLIP, RENAMED_PREFIX, Binding, Limits, Output, Target
 from swaygen.ir.types import Type
 
 
@@ -52,6 +56,9 @@ class WGSLDialect(Dialect):
 
     def declare_mutable(self, ty: Type, name: str, expr: str) -> str:
         return f"var {name}: {self.type_name(ty)} = {expr};"
+
+    def sample(self, texture: str, uv: str, level: str) -> str:
+        return f"textureSampleLevel({texture}, {self.sampler_name(texture)}, {uv}, {level})"
 
     def loop_open(self, var: str, count: int) -> str:
         return f"for (var {var}: i32 = 0; {var} < {count}; {var}++) {{"
@@ -113,7 +120,15 @@ class WGSLTarget(Target):
     def dialect(self) -> Dialect:
         return WGSLDialect()
 
+    def name_candidates(self, u: Uniform) -> tuple[str, ...]:
+        """A texture is a module-scope variable: it must not shadow a predeclared function."""
+        if u.is_texture and u.name in wgsl_words.WORDS:
+            return (f"{u.name}_", RENAMED_PREFIX + u.name)
+        return super().name_candidates(u)
+
     def reference(self, declared: str, uniform: Uniform) -> str:
+        if uniform.is_texture:  # a resource of its own, at module scope
+            return declared
         return f"{group_of(uniform).name}.{declared}"
 
     def job_problem(self, files: dict, entries: dict[str, str]) -> str | None:
@@ -141,6 +156,12 @@ class WGSLTarget(Target):
             if group == MATERIAL:
                 entry["texture"] = dict(TEXTURE)
                 entry["sampler"] = dict(SAMPLER)
+                textures = [b for b in iface.uniforms if b.uniform.is_texture]
+                if textures:
+                    entry["textures"] = [
+                        texture_bindings(k, bindings[b.name].name)
+                        for k, b in enumerate(textures, 1)
+                    ]
             groups.append(entry)
         return {"groups": groups}
 
@@ -160,6 +181,16 @@ class WGSLTarget(Target):
         from swaygen.validate.plugin import NAGA
 
         return [NAGA]
+
+
+def texture_bindings(k: int, declared: str) -> dict[str, Any]:
+    """The bindings of the k-th texture parameter (1, 2, ...) in the material group."""
+    return {
+        "name": declared,
+        "binding": SAMPLER["binding"] + 2 * k - 1,
+        "sampler": WGSLDialect.sampler_name(declared),
+        "sampler_binding": SAMPLER["binding"] + 2 * k,
+    }
 
 
 def _struct_layout(members, bindings: dict[str, Binding]) -> tuple[int, list[dict]]:
