@@ -246,6 +246,7 @@ def build_manifest(ce: CompiledEffect) -> dict:
                 "address_v": "repeat",
             },
         },
+        **_textures(ce),
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
         # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
         # on as the `sway_normal` varying, in world space; engine targets light with it).
@@ -255,6 +256,41 @@ def build_manifest(ce: CompiledEffect) -> dict:
         "shaders": _shaders(ce),
         "variants": [_variant_manifest(ce, cv) for cv in ce.variants],
     }
+
+
+def _textures(ce: CompiledEffect) -> dict:
+    """`textures`: the effect's texture parameters (none: no key), each with its default,
+    sampler state and, per target that builds it, how an engine binds it."""
+    textures = [u for u in ce.effect.uniforms if u.is_texture]
+    if not textures:
+        return {}
+    built = _built_targets(ce)
+    out = []
+    for k, u in enumerate(textures, 1):
+        s = u.sampler
+        wrap = {"repeat": "repeat", "clamp": "clamp-to-edge", "mirror": "mirror-repeat"}[s.wrap]
+        entry = {
+            "name": u.name,
+            "doc": u.doc,
+            "stage": "vertex",
+            "default": s.default,
+            "default_rgba": list(s.rgba),
+            "filter": s.filter,
+            "wrap": s.wrap,
+            "range": list(u.range) if u.range is not None else [0.0, 1.0],
+            "color_space": "linear",
+            "levels": 1,
+            "sampler": {
+                "min_filter": s.filter,
+                "mag_filter": s.filter,
+                "mipmap_filter": "nearest",
+                "address_u": wrap,
+                "address_v": wrap,
+            },
+            "bind": {t: REGISTRY[t].texture_binding(k, ce.bindings[t][u.name].name) for t in built},
+        }
+        out.append(entry)
+    return {"textures": out}
 
 
 def _normals(eff: EffectIR) -> dict:

@@ -78,6 +78,7 @@ def variant_context(
             "sampler": d.sampler_name(bindings[b.name].name),
             "unit": unit,  # 1, 2, ...: unit / register / binding 0 is the albedo's
             "default": b.uniform.sampler.default,
+            "rgba": list(b.uniform.sampler.rgba),
             "filter": b.uniform.sampler.filter,
             "wrap": b.uniform.sampler.wrap,
             "doc": b.uniform.doc,

@@ -292,6 +292,12 @@ class Target:
 
         return 16 * uniform_vectors(iface)
 
+    def texture_binding(self, k: int, declared: str) -> dict[str, Any]:
+        """How an engine binds the k-th texture parameter (1, 2, ...) in this target's code
+        (the manifest's `textures[].bind`): by default a sampler uniform and the texture unit
+        it is suggested (unit 0 is the albedo's)."""
+        return {"uniform": declared, "unit": k}
+
     # ---- emitting ----
     def layout(self, iface: VariantInterface, bindings: dict[str, Binding]) -> dict | None:
         """The engine-facing memory layout of the uniforms, if this target has one."""

@@ -110,7 +110,7 @@ def sampler_misplaced(decl: ast.Param, report: Report) -> bool:
     report.err(
         f"`{decl.sampler[0].key}` is a texture's sampler state; `{decl.name}` is a {decl.type.name}",
         decl.sampler[0].span,
-        f"only `param NAME: texture2d = DEFAULT filter F wrap W` takes one",
+        "only `param NAME: texture2d = DEFAULT filter F wrap W` takes one",
     )
     return True
 

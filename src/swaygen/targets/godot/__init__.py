@@ -96,6 +96,22 @@ class GodotTarget(Target):
             f"{MAX_INSTANCE_UNIFORMS} instance uniforms per shader",
         }
 
+    def texture_binding(self, k: int, declared: str) -> dict:
+        """A sampler2D material uniform (ShaderMaterial.set_shader_parameter); its hints carry
+        the default, filter and repeat (gray has no Godot hint: it reads white unassigned)."""
+        return {"uniform": declared}
+
+    def over_budget(self, iface, bindings) -> str | None:
+        mirrored = [
+            b.name
+            for b in iface.uniforms
+            if b.uniform.is_texture and b.uniform.sampler.wrap == "mirror"
+        ]
+        if mirrored:
+            names = ", ".join(f"`{t}`" for t in mirrored)
+            return f"wraps {names} with `mirror`; Godot 4's sampler hints have no mirrored repeat"
+        return super().over_budget(iface, bindings)
+
     def package(self):
         from swaygen.targets.godot.package import PACKAGE
 

@@ -67,6 +67,15 @@ class HLSLTarget(Target):
     def dialect(self) -> Dialect:
         return HLSLDialect()
 
+    def texture_binding(self, k: int, declared: str) -> dict:
+        sampler = self.dialect.sampler_name(declared)
+        return {
+            "texture": declared,
+            "register": f"t{k}",
+            "sampler": sampler,
+            "sampler_register": f"s{k}",
+        }
+
     def job_problem(self, files: dict, entries: dict[str, str]) -> str | None:
         if not entries or not set(entries) <= {"vertex", "fragment"}:
             return f"hlsl needs entries for vertex and fragment, got {entries}"

@@ -26,6 +26,10 @@ class UnityDialect(HLSLDialect):
     name = "unity"
     types = {**HLSLDialect.types, "texture2d": "sampler2D"}
 
+    def sample(self, texture: str, uv: str, level: str) -> str:
+        # Cg's sampler2D: the level in w (the sampler state is the texture asset's)
+        return f"tex2Dlod({texture}, float4({uv}, 0.0, {level}))"
+
 
 class ShaderLabPrograms(Validator):
     """Each CGPROGRAM / HLSLPROGRAM block of a .shader, in every keyword combination of
@@ -264,6 +268,13 @@ class UnityFamily(Target):
     def conventional_name(self, u) -> str | None:
         return self.conventional.get(u.name) if u.kind == "param" else None
 
+    def texture_binding(self, k: int, declared: str) -> dict:
+        """A material texture property (Material.SetTexture), with Unity's `_TexelSize`."""
+        out = {"property": declared, "texel_size": f"{declared}_TexelSize"}
+        if self.name == "urp":  # TEXTURE2D + SAMPLER(sampler<name>)
+            out["sampler"] = URPDialect.sampler_name(declared)
+        return out
+
     def variant_keywords(self, effect, variant) -> list[str]:
         words = []
         if len(effect.alpha_modes) > 1:
@@ -342,6 +353,16 @@ class UnityTarget(UnityFamily):
 
 class URPTarget(UnityFamily):
     name = "urp"
+
+    def sample(self, texture: str, uv: str, level: str) -> str:
+        return f"SAMPLE_TEXTURE2D_LOD({texture}, {self.sampler_name(texture)}, {uv}, {level})"
+
+    @staticmethod
+    def sampler_name(texture: str) -> str:
+        """Unity's convention, `sampler` + the texture's name: the texture asset's filter and
+        wrap (`sampler_MainTex`)."""
+        return f"sampler{texture}"
+
     description = (
         "Unity URP: one shader per effect with the passes of URP's Lit (UniversalForward, "
         "UniversalGBuffer, ShadowCaster, DepthOnly, DepthNormals, MotionVectors, Meta; SRP "
@@ -394,6 +415,15 @@ class URPDialect(HLSLDialect):
     """HLSL with URP's macros: textures are Texture2D + SamplerState."""
 
     name = "urp"
+
+    def sample(self, texture: str, uv: str, level: str) -> str:
+        return f"SAMPLE_TEXTURE2D_LOD({texture}, {self.sampler_name(texture)}, {uv}, {level})"
+
+    @staticmethod
+    def sampler_name(texture: str) -> str:
+        """Unity's convention, `sampler` + the texture's name: the texture asset's filter and
+        wrap (`sampler_MainTex`)."""
+        return f"sampler{texture}"
 
 
 class ShaderGraphInclude(Validator):

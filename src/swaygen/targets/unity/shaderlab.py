@@ -380,6 +380,7 @@ def graph_call(include: str) -> str:
     if not any(precision == "float" for _, precision, _ in functions):
         return "#error no `void <Name>_float(...)` Custom Function found"
     body = []
+    textures: list[str] = []  # a Texture2D port: what the graph declares and builds the port of
     for k, (name, precision, params) in enumerate(functions):
         args: list[str] = []
         outs: list[tuple[str, str]] = []  # (type, variable)
@@ -388,12 +389,25 @@ def graph_call(include: str) -> str:
                 outs.append((words[1], f"sway_out{k}_{len(outs)}"))
                 continue
             ty = words[0]
+            if ty == "UnityTexture2D":
+                port = f"sway_port{k}_{len(args)}"
+                textures += [f"TEXTURE2D({port}_tex);", f"SAMPLER({port}_sampler);"]
+                body += [
+                    f"    UnityTexture2D {port};",
+                    f"    {port}.tex = {port}_tex;",
+                    f"    {port}.samplerstate = {port}_sampler;",
+                    f"    {port}.texelSize = 0;",
+                    f"    {port}.scaleTranslate = 0;",
+                ]
+                args.append(port)
+                continue
             args.append(_PORT_VALUES[precision].get(ty, f"({ty})0.5"))
         body += [f"    {ty} {n};" for ty, n in outs]
         body.append(f"    {name}_{precision}({', '.join([*args, *(n for _, n in outs)])});")
         body += [f"    sum += (float3){n};" for _, n in outs]
     return "\n".join(
         [
+            *textures,
             "struct sway_graph_in { float3 position : POSITION; float4 color : COLOR; float2 uv : TEXCOORD0; };",
             "float4 sway_graph_vert(sway_graph_in v) : SV_POSITION {",
             "    float3 sum = 0;",

@@ -63,6 +63,11 @@ float4 unity_ProbesOcclusion;
 #define TEXTURE2D(textureName) Texture2D textureName
 #define SAMPLER(samplerName) SamplerState samplerName
 #define SAMPLE_TEXTURE2D(textureName, samplerName, coord2) textureName.Sample(samplerName, coord2)
+#define SAMPLE_TEXTURE2D_LOD(textureName, samplerName, coord2, lod) textureName.SampleLevel(samplerName, coord2, lod)
+#define TEXTURE2D_PARAM(textureName, samplerName) TEXTURE2D(textureName), SAMPLER(samplerName)
+#define TEXTURE2D_ARGS(textureName, samplerName) textureName, samplerName
+// Core's Texture.hlsl: what a Shader Graph Texture2D port is
+struct UnityTexture2D { Texture2D tex; SamplerState samplerstate; float4 texelSize; float4 scaleTranslate; };
 #define TRANSFORM_TEX(tex, name) ((tex.xy) * name##_ST.xy + name##_ST.zw)
 // UnityInstancing.hlsl: GPU instancing (INSTANCING_ON, DOTS_INSTANCING_ON) carries an instance
 // id through the stages; XR single-pass instancing (STEREO_INSTANCING_ON) and multiview

@@ -126,6 +126,9 @@ class WGSLTarget(Target):
             return (f"{u.name}_", RENAMED_PREFIX + u.name)
         return super().name_candidates(u)
 
+    def texture_binding(self, k: int, declared: str) -> dict[str, Any]:
+        return {"group": MATERIAL.index, **texture_bindings(k, declared)}
+
     def reference(self, declared: str, uniform: Uniform) -> str:
         if uniform.is_texture:  # a resource of its own, at module scope
             return declared
