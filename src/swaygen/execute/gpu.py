@@ -158,6 +158,7 @@ def run_glsl(
     vertices: dict,
     varying: str = "gl_Position",
     displacement_only: bool = False,
+    textures: dict | None = None,
 ):
     """The first three components of `varying` (a vec3 or vec4 output) for every vertex. With
     `displacement_only`, gl_Position carries the offsets alone (far from the origin a float32
@@ -169,13 +170,45 @@ def run_glsl(
     ctx = gl_context()
     # wgpu's GL backend makes its own EGL context current on this thread: take ours back.
     with ctx:
-        return _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying)
+        return _run_glsl(
+            ctx, vertex_src, fragment_src, variant, values, vertices, varying, textures or {}
+        )
 
 
-def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying):
+# A texture parameter's sampler state in each API (the manifest's filter and wrap).
+_GL_FILTER = {"linear": 0x2601, "nearest": 0x2600}  # GL_LINEAR, GL_NEAREST
+_GL_WRAP = {"repeat": 0x2901, "clamp": 0x812F, "mirror": 0x8370}
+
+
+def _gl_wrap(mode: int) -> None:
+    """glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S / _T, mode) on the bound texture."""
+    import ctypes
+    import ctypes.util
+
+    gl = ctypes.CDLL(ctypes.util.find_library("OpenGL") or ctypes.util.find_library("GL"))
+    for pname in (0x2802, 0x2803):  # GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T
+        gl.glTexParameteri(0x0DE1, pname, mode)  # GL_TEXTURE_2D
+
+
+def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying, textures):
+    """`textures`: declared name -> (texels (height, width, 4) uint8, filter, wrap), each bound
+    at the unit its position gives (1, 2, ...), one level, RGBA8."""
     import moderngl
 
     prog = ctx.program(vertex_shader=vertex_src, fragment_shader=fragment_src, varyings=[varying])
+    bound = []
+    for unit, (name, (texels, filt, wrap)) in enumerate(textures.items(), 1):
+        tex = ctx.texture(
+            (texels.shape[1], texels.shape[0]), 4, np.ascontiguousarray(texels).tobytes()
+        )
+        tex.filter = (_GL_FILTER[filt], _GL_FILTER[filt])
+        tex.repeat_x = tex.repeat_y = wrap == "repeat"  # GL_REPEAT or GL_CLAMP_TO_EDGE
+        tex.use(unit)
+        if wrap == "mirror":  # moderngl has no mirrored repeat: set it on the bound texture
+            _gl_wrap(_GL_WRAP[wrap])
+        if name in prog:
+            prog[name].value = unit
+        bound.append(tex)
     width = 4 if varying == "gl_Position" else 3
     for u in variant["uniforms"]:
         if u["name"] in values:
@@ -193,7 +226,7 @@ def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying)
     out = ctx.buffer(reserve=n * 4 * width)
     vao.transform(out, mode=moderngl.POINTS, vertices=n)
     clip = np.frombuffer(out.read(), dtype="f4").reshape(n, width)
-    for obj in (out, vao, fbo, prog, *(c[0] for c in content)):
+    for obj in (out, vao, fbo, prog, *(c[0] for c in content), *bound):
         obj.release()
     return clip[:, :3].astype(np.float64)
 
@@ -266,7 +299,12 @@ PROBE_GROUP = 3  # after the manifest's groups (0 frame, 1 material, 2 object)
 
 
 def run_wgsl(
-    module_src: str, variant: dict, values: dict, vertices: dict, probe: str = PROBE
+    module_src: str,
+    variant: dict,
+    values: dict,
+    vertices: dict,
+    probe: str = PROBE,
+    textures: dict | None = None,
 ) -> np.ndarray:
     """Run the module's sway_displacement on every vertex, in a compute entry appended to it
     (`probe`, writing one vec4 per vertex: PROBE the displaced world position, OFFSET_PROBE the
@@ -291,6 +329,8 @@ def run_wgsl(
             resources.append(
                 {"binding": group["binding"], "resource": {"buffer": ubuf, "size": ubuf.size}}
             )
+        for t in group.get("textures", []) if textures else []:
+            _wgsl_texture(dev, textures[t["name"]], t, entries, resources)
         layout = dev.create_bind_group_layout(entries=entries)
         layouts.append(layout)
         groups.append(dev.create_bind_group(layout=layout, entries=resources))
@@ -330,6 +370,35 @@ def run_wgsl(
     dev.queue.submit([enc.finish()])
     out = np.frombuffer(dev.queue.read_buffer(vout), dtype="f4").reshape(n, 4)
     return out[:, :3].astype(np.float64)
+
+
+def _wgsl_texture(dev, texture, binding: dict, entries: list, resources: list) -> None:
+    """A texture parameter (texels (height, width, 4) uint8, filter, wrap) and its sampler at
+    the manifest's bindings, RGBA8 unorm, one level."""
+    import wgpu
+
+    texels, filt, wrap = texture
+    h, w = texels.shape[:2]
+    tex = dev.create_texture(
+        size=(w, h, 1),
+        format=wgpu.TextureFormat.rgba8unorm,
+        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.COPY_DST,
+    )
+    dev.queue.write_texture(
+        {"texture": tex},
+        np.ascontiguousarray(texels).tobytes(),
+        {"bytes_per_row": 4 * w},
+        (w, h, 1),
+    )
+    mode = {"repeat": "repeat", "clamp": "clamp-to-edge", "mirror": "mirror-repeat"}[wrap]
+    sampler = dev.create_sampler(
+        address_mode_u=mode, address_mode_v=mode, mag_filter=filt, min_filter=filt
+    )
+    compute = wgpu.ShaderStage.COMPUTE
+    entries.append({"binding": binding["binding"], "visibility": compute, "texture": {}})
+    entries.append({"binding": binding["sampler_binding"], "visibility": compute, "sampler": {}})
+    resources.append({"binding": binding["binding"], "resource": tex.create_view()})
+    resources.append({"binding": binding["sampler_binding"], "resource": sampler})
 
 
 def target_named(target: str, variant: dict, values: dict) -> tuple[dict, dict]:

@@ -268,8 +268,7 @@ class UnityFamily(Target):
     def conventional_name(self, u) -> str | None:
         return self.conventional.get(u.name) if u.kind == "param" else None
 
-    def texture_binding(self, k: int, declared: str) -> dict:
-        """A material texture property (Material.SetTexture), with Unity's `_TexelSize`."""
+    def texture_binding(self, k: int, declared: str) -> dict:  # Material.SetTexture
         out = {"property": declared, "texel_size": f"{declared}_TexelSize"}
         if self.name == "urp":  # TEXTURE2D + SAMPLER(sampler<name>)
             out["sampler"] = URPDialect.sampler_name(declared)
@@ -358,9 +357,7 @@ class URPTarget(UnityFamily):
         return f"SAMPLE_TEXTURE2D_LOD({texture}, {self.sampler_name(texture)}, {uv}, {level})"
 
     @staticmethod
-    def sampler_name(texture: str) -> str:
-        """Unity's convention, `sampler` + the texture's name: the texture asset's filter and
-        wrap (`sampler_MainTex`)."""
+    def sampler_name(texture: str) -> str:  # Unity's `sampler_MainTex`: the asset's state
         return f"sampler{texture}"
 
     description = (
@@ -420,9 +417,7 @@ class URPDialect(HLSLDialect):
         return f"SAMPLE_TEXTURE2D_LOD({texture}, {self.sampler_name(texture)}, {uv}, {level})"
 
     @staticmethod
-    def sampler_name(texture: str) -> str:
-        """Unity's convention, `sampler` + the texture's name: the texture asset's filter and
-        wrap (`sampler_MainTex`)."""
+    def sampler_name(texture: str) -> str:  # Unity's `sampler_MainTex`: the asset's state
         return f"sampler{texture}"
 
 
