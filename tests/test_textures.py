@@ -11,6 +11,7 @@ import pytest
 
 from swaygen.compiler import check_file, compile_file
 from swaygen.diagnostics import SwayError
+from swaygen.execute.gpu import texture_pattern
 from swaygen.ir.effect import Sampler
 from swaygen.ir.ranges import value_range
 from swaygen.ir.sampling import TextureData, bound, sample, texel_step
@@ -146,15 +147,6 @@ def test_numpy_sampling_filters_and_wraps():
     assert texel_step(linear) == 1.0
 
 
-def _pattern(w: int, h: int, seed: int) -> np.ndarray:
-    """A smooth deterministic RGBA8 pattern (neighbours differ by at most ~0.2)."""
-    j, i = np.mgrid[0:h, 0:w]
-    x = 2 * np.pi * i / w
-    y = 2 * np.pi * j / h
-    chans = [0.5 + 0.45 * np.sin(x * (k + 1) + y * (2 - k % 2) + seed + k) for k in range(4)]
-    return np.round(np.stack(chans, axis=-1) * 255).astype(np.uint8)
-
-
 def _case():
     (ce,) = compile_file(PROBE, targets=["glsl300es", "wgsl"])
     (cv,) = ce.variants
@@ -176,9 +168,9 @@ def _case():
         "alpha_cutoff": np.array([0.5]),
     }
     texels = {
-        "pattern": _pattern(8, 8, 1),
-        "cells": _pattern(4, 4, 2),
-        "mirrored": _pattern(8, 4, 3),
+        "pattern": texture_pattern(8, 8, 1),
+        "cells": texture_pattern(4, 4, 2),
+        "mirrored": texture_pattern(8, 4, 3),
     }
     samplers = {u.name: u.sampler for u in ce.effect.uniforms if u.is_texture}
     data = {k: bound(v / 255.0, samplers[k]) for k, v in texels.items()}

@@ -96,6 +96,9 @@ class VerifyRunner:
     round_trip: str | None = None
     # A line verify prints when the target runs (what the rows do and do not show), or None.
     note: Callable[[], str] | None = None
+    # Whether `run` binds texture parameters (execute.gpu.BoundTexture values); verify skips,
+    # with the reason, the variants of an effect that has some on a runner that does not.
+    textures: bool = False
 
 
 @dataclass(frozen=True)

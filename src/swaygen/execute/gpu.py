@@ -6,9 +6,36 @@ attribute names and locations, WGSL offsets), as an engine would be.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 SIZES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4, "mat4": 16}
+
+
+@dataclass(frozen=True)
+class BoundTexture:
+    """A texture parameter's value in a case: RGBA8 texels (height, width, 4), row 0 at v = 0,
+    one level, bound with its sampler state (the manifest's filter and wrap)."""
+
+    texels: np.ndarray
+    filter: str
+    wrap: str
+
+    def data(self):
+        """The texture as the IR evaluator samples it (swaygen.ir.sampling)."""
+        from swaygen.ir.sampling import TextureData
+
+        return TextureData(self.texels / 255.0, self.filter, self.wrap)
+
+
+def texture_pattern(w: int, h: int, seed: int) -> np.ndarray:
+    """A smooth deterministic RGBA8 pattern (neighbouring texels differ by at most ~0.2 in each
+    channel, so a bilinear sample's error bound stays small)."""
+    j, i = np.mgrid[0:h, 0:w]
+    x, y = 2 * np.pi * i / w, 2 * np.pi * j / h
+    chans = [0.5 + 0.45 * np.sin(x * (k + 1) + y * (2 - k % 2) + seed + k) for k in range(4)]
+    return np.round(np.stack(chans, axis=-1) * 255).astype(np.uint8)
 
 
 def random_model(rng: np.random.Generator) -> np.ndarray:
@@ -180,6 +207,15 @@ _GL_FILTER = {"linear": 0x2601, "nearest": 0x2600}  # GL_LINEAR, GL_NEAREST
 _GL_WRAP = {"repeat": 0x2901, "clamp": 0x812F, "mirror": 0x8370}
 
 
+def _textures_in(variant: dict, values: dict) -> dict:
+    """The BoundTextures among `values`, by uniform name, as (texels, filter, wrap)."""
+    return {
+        u["name"]: (t.texels, t.filter, t.wrap)
+        for u in variant["uniforms"]
+        if isinstance(t := values.get(u["name"]), BoundTexture)
+    }
+
+
 def _gl_wrap(mode: int) -> None:
     """glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S / _T, mode) on the bound texture."""
     import ctypes
@@ -192,10 +228,12 @@ def _gl_wrap(mode: int) -> None:
 
 def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying, textures):
     """`textures`: declared name -> (texels (height, width, 4) uint8, filter, wrap), each bound
-    at the unit its position gives (1, 2, ...), one level, RGBA8."""
+    at the unit its position gives (1, 2, ...), one level, RGBA8; a BoundTexture in `values`
+    is bound too."""
     import moderngl
 
     prog = ctx.program(vertex_shader=vertex_src, fragment_shader=fragment_src, varyings=[varying])
+    textures = {**textures, **_textures_in(variant, values)}
     bound = []
     for unit, (name, (texels, filt, wrap)) in enumerate(textures.items(), 1):
         tex = ctx.texture(
@@ -211,7 +249,7 @@ def _run_glsl(ctx, vertex_src, fragment_src, variant, values, vertices, varying,
         bound.append(tex)
     width = 4 if varying == "gl_Position" else 3
     for u in variant["uniforms"]:
-        if u["name"] in values:
+        if u["name"] in values and u["type"] != "texture2d":
             write_uniform(prog, u["name"], values[u["name"]], matrix=u["type"] == "mat4")
     n = len(vertices["position"])
     content = []
@@ -329,8 +367,11 @@ def run_wgsl(
             resources.append(
                 {"binding": group["binding"], "resource": {"buffer": ubuf, "size": ubuf.size}}
             )
-        for t in group.get("textures", []) if textures else []:
-            _wgsl_texture(dev, textures[t["name"]], t, entries, resources)
+        for t in group.get("textures", []):
+            given = textures.get(t["name"]) if textures else None
+            _wgsl_texture(
+                dev, given or _textures_in(variant, values)[t["uniform"]], t, entries, resources
+            )
         layout = dev.create_bind_group_layout(entries=entries)
         layouts.append(layout)
         groups.append(dev.create_bind_group(layout=layout, entries=resources))

@@ -125,17 +125,46 @@ def transform_round_trip(model: np.ndarray, moved: np.ndarray, displaced: np.nda
     return back @ m.T + (gamma(4) + U) * (obj @ m.T + np.abs(model[:3, 3]))
 
 
-def rule_for(vertex_errors: dict[str, np.ndarray]):
+def rule_for(vertex_errors: dict[str, np.ndarray], textures: dict | None = None):
     """The per-node error rule (swaygen.ir.evaluate.evaluate_with_error) for vertex values
-    whose error bounds are `vertex_errors` (world; the others are float32 attributes)."""
+    whose error bounds are `vertex_errors` (world; the others are float32 attributes), and
+    the bound textures (name -> swaygen.ir.sampling.TextureData) a `sample` reads."""
 
     def rule(node: Node, v: np.ndarray, args: list, errs: list) -> np.ndarray:
         with np.errstate(all="ignore"):
+            if node.op == "sample":
+                return sample_error((textures or {})[node.value], args[0], errs[0], v)
             out = _rule(node, v, args, errs, vertex_errors)
         # no bound where it is undefined (a bound times an exact 0 is handled by _mul)
         return np.nan_to_num(out, nan=np.inf, posinf=np.inf)
 
     return rule
+
+
+# Sub-texel bits of a bilinear weight: Vulkan's minimum subTexelPrecisionBits (4; llvmpipe has
+# 8), and the filtered value's rounding to the 8-bit format (llvmpipe rounds RGBA8 results).
+SUBTEXEL_BITS = 4
+FILTERED_ROUNDING = 2.0**-8
+
+
+def sample_error(texture, uv: np.ndarray, e_uv: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """How far a GPU's sample of `texture` (level 0) may be from the exact one, per component:
+    the coordinate's error in texels (its own, and float32's rounding of uv * size) times the
+    largest neighbour step, plus the weights' quantisation (linear), or the whole step where
+    the coordinate may cross a texel edge (nearest)."""
+    from swaygen.ir.sampling import texel_step
+
+    w, h = texture.size
+    step = texel_step(texture)
+    size = np.array([w, h], dtype=np.float64)
+    coord = uv * size
+    e_coord = e_uv * size + _ulps(2.0, np.abs(coord) + 1.0)
+    if texture.filter == "nearest":
+        near = np.abs(coord - np.round(coord)) <= e_coord
+        out = np.where(near.any(axis=1), step, 0.0)
+    else:
+        out = step * (e_coord.sum(axis=1) + 2 * 2.0**-SUBTEXEL_BITS) + FILTERED_ROUNDING
+    return np.repeat(out[:, None], v.shape[1], axis=1)
 
 
 def _rule(node: Node, v, args, errs, vertex_errors) -> np.ndarray:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swaygen.back.target import VerifyRunner
-from swaygen.execute.gpu import random_model, vertex_values
+from swaygen.execute.gpu import BoundTexture, random_model, texture_pattern, vertex_values
 from swaygen.ir.evaluate import evaluate_with_error
 from swaygen.ir.uniforms import INPUT_RANGES, VERTEX_RANGES
 from swaygen.targets import REGISTRY
@@ -43,6 +43,7 @@ class Row:
     ratio: float = 0.0  # max |GPU - IR| / bound (pass: <= 1)
     unbounded: int = 0  # vertices where the analysis gives no bound (a division by ~0, say)
     worst: str = ""  # which vertex, where, by how much
+    skipped: str = ""  # why this target did not run this variant (it cannot bind its textures)
 
     @property
     def ok(self) -> bool:
@@ -53,18 +54,25 @@ def _uniform_named(mv: dict, semantic: str) -> str | None:
     return next((u["name"] for u in mv["uniforms"] if u["semantic"] == semantic), None)
 
 
-def sample_case(mv: dict, rng: np.random.Generator, n: int = 256) -> tuple[dict, dict]:
+def sample_case(
+    mv: dict, rng: np.random.Generator, n: int = 256, samplers: dict | None = None
+) -> tuple[dict, dict]:
     """Uniform values and vertices for one variant (its manifest entry): parameters uniform
     within their declared ranges (without one: the default), standard inputs within
     INPUT_RANGES (ir/uniforms.py), the mesh a few metres across around an origin up to FAR
     from the world's, players and shots among its vertices, hit times up to 20 s back on the
-    same clock. Inputs with custom semantics get [-2, 2]."""
+    same clock. Inputs with custom semantics get [-2, 2]. A texture parameter (`samplers`:
+    name -> its Sampler) is a smooth RGBA8 pattern of 8 x 8 texels (execute.gpu.texture_pattern)."""
     origin = rng.uniform(-1, 1, 3) * 10 ** rng.uniform(0, np.log10(FAR))
     t = rng.uniform(*INPUT_RANGES["time"][0])
     values: dict[str, np.ndarray] = {}
     for u in mv["uniforms"]:
         name, semantic, ty = u["name"], u["semantic"], u["type"]
         if ty == "texture2d":
+            if samplers and name in samplers:
+                s = samplers[name]
+                texels = texture_pattern(8, 8, int(rng.integers(0, 1000)))
+                values[name] = BoundTexture(texels, s.filter, s.wrap)
             continue
         size = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}.get(ty)
         if semantic == "model":
@@ -122,13 +130,19 @@ def _ir(cv, mv: dict, values: dict, vertices: dict) -> tuple[np.ndarray, ...]:
     """(world, IR offset, the world's and the offset's float32 error bounds), float64."""
     model = values[_uniform_named(mv, "model")]
     vertex = vertex_values(values, vertices, mv)
-    uniforms = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
+    textures = {k: v.data() for k, v in values.items() if isinstance(v, BoundTexture)}
+    uniforms = {
+        k: (v if np.ndim(v) == 2 else np.ravel(v))
+        for k, v in values.items()
+        if not isinstance(v, BoundTexture)
+    }
+    uniforms.update(textures)
     errors = {
         "world": accuracy.world_error(model, vertices["position"]),
         "world_normal": accuracy.world_normal_error(model, vertices["normal"]),
     }
     offset, e_offset = evaluate_with_error(
-        cv.reference or cv.displacement, uniforms, vertex, accuracy.rule_for(errors)
+        cv.reference or cv.displacement, uniforms, vertex, accuracy.rule_for(errors, textures)
     )
     world, e_world = vertex["world"], errors["world"]
     return world, offset, e_world, e_offset
@@ -214,12 +228,17 @@ def verify_effect(
     for index, cv in enumerate(ce.variants):
         mv = manifests[cv.name]
         rng = np.random.default_rng([seed, index])
-        drawn = [sample_case(mv, rng, n) for _ in range(cases)]
+        samplers = {u.name: u.sampler for u in ce.effect.uniforms if u.is_texture}
+        drawn = [sample_case(mv, rng, n, samplers) for _ in range(cases)]
         refs = [_ir(cv, mv, values, vertices) for values, vertices in drawn]
         for target in targets:
             if target not in cv.files:
                 continue
             row = Row(ce.name, cv.name, target)
+            if samplers and not runner(target).textures:
+                row.skipped = "its runner binds no texture parameters yet"
+                rows.append(row)
+                continue
             for (values, vertices), (world, offset, e_world, e_offset) in zip(
                 drawn, refs, strict=True
             ):

@@ -97,8 +97,12 @@ def run_verify(
             f"{r.max_rel:.2e}",
             f"{r.ratio:.3f}",
             str(r.unbounded),
-            Text("ok", style="green") if r.ok else Text("FAIL", style="bold red"),
-            Text(r.worst),
+            Text("not run", style="yellow")
+            if r.skipped
+            else Text("ok", style="green")
+            if r.ok
+            else Text("FAIL", style="bold red"),
+            Text(r.skipped or r.worst),
         )
     out.print(table)
     for r in failed:

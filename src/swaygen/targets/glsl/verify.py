@@ -15,4 +15,4 @@ def _run(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None)
     return [(files["vertex"][0], run_glsl(vert, frag, named, bound, vertices))]
 
 
-RUNNER = VerifyRunner("gl", _run)
+RUNNER = VerifyRunner("gl", _run, textures=True)

@@ -162,7 +162,7 @@ class WGSLTarget(Target):
                 textures = [b for b in iface.uniforms if b.uniform.is_texture]
                 if textures:
                     entry["textures"] = [
-                        texture_bindings(k, bindings[b.name].name)
+                        {"uniform": b.name, **texture_bindings(k, bindings[b.name].name)}
                         for k, b in enumerate(textures, 1)
                     ]
             groups.append(entry)

@@ -13,4 +13,4 @@ def _run(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None)
     return [(files["module"][0], run_wgsl(files["module"][1], mv, values, vertices))]
 
 
-RUNNER = VerifyRunner("wgpu", _run)
+RUNNER = VerifyRunner("wgpu", _run, textures=True)
