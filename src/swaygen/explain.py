@@ -28,6 +28,9 @@ class IRDialect(Dialect):
     def loop_open(self, var, count):
         return f"for {var} in 0..{count} {{"
 
+    def sample(self, texture, uv, level):
+        return f"sample_level({texture}, {uv}, {level})"
+
 
 def explain_file(
     path: Path, variant_filter: str | None = None, include: Sequence[Path] = ()
@@ -53,6 +56,9 @@ def explain_file(
             extra = []
             if u.default is not None:
                 extra.append(f"default {u.default}")
+            if u.sampler is not None:
+                s = u.sampler
+                extra.append(f"default {s.default}, filter {s.filter}, wrap {s.wrap}")
             if u.range:
                 extra.append(f"range [{u.range[0]:g}, {u.range[1]:g}]")
             lines.append(

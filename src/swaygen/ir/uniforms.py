@@ -130,7 +130,7 @@ def declare_uniforms(
             shown = decl.name if len(decl.name) <= 40 else decl.name[:32] + "..."
             report.err(f"`{shown}` cannot be used as a parameter or input name", decl.span, why)
             continue
-        if decl.type.name == TEXTURE.name and decl.name not in FRAGMENT_UNIFORMS:
+        if decl.type.name == TEXTURE.name:
             texture = declare_texture(decl, exprs)
             if texture is not None:
                 scope.names[decl.name] = TextureParam(decl.name)
