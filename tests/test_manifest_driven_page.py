@@ -162,3 +162,38 @@ def test_a_wrong_attribute_location_fails_in_both_apis(browser):
     gl, gpu = result["changed"]
     assert "attribute uv0 is at location 3, the manifest says 5" in gl["errors"]
     assert any(e.startswith("WebGPU validation error") for e in gpu["errors"]), gpu["errors"]
+
+
+def test_texture_parameters_bind_and_draw_in_both_apis(browser, out):
+    """An effect with texture parameters (not shipped: tests/textures/): in WebGL2 each is a
+    sampler2D uniform, in WebGPU a texture and sampler at the material group's bindings; the
+    driver binds 1x1 white ones from the manifest alone."""
+    import subprocess
+    import sys
+
+    source = ROOT / "tests" / "textures" / "wind_texture.sway"
+    proc = subprocess.run(
+        [sys.executable, "-m", "swaygen", "build", "--no-validate", str(source)]
+        + ["-o", str(out / "textures")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    reports = browser.evaluate(
+        """(async () => {
+            const {gl, device} = await swayReady;
+            return await SwayManifestDriver.drawManifest(
+                "textures/wind_texture/manifest.json", {gl, device});
+        })()""",
+        timeout_s=60,
+    )
+    assert [(r["variant"], r["api"]) for r in reports] == [
+        ("wind_texture_discard", api) for api in APIS
+    ]
+    for r in reports:
+        assert r["ok"] and not r["warnings"], (r["api"], r["errors"], r["warnings"])
+        assert r["drawnPixels"] > 0, r["api"]
+    gl = reports[0]
+    assert {"wind_noise", "mask"} <= set(gl["activeUniforms"])

@@ -223,3 +223,32 @@ def test_wgsl_samples_as_the_ir():
 
 def test_default_texture_rgba():
     assert Sampler("normal").rgba == (0.5, 0.5, 1.0, 1.0)
+
+
+def test_verify_runs_textures_where_its_runners_bind_them():
+    from swaygen.verify.engine import verify_effect
+
+    (ce,) = compile_file(WIND, targets=["glsl300es", "wgsl", "godot", "hlsl"])
+    rows = {r.target: r for r in verify_effect(ce, ["glsl300es", "wgsl", "godot", "hlsl"])}
+    for target in ("glsl300es", "wgsl", "godot"):
+        row = rows[target]
+        print(f"verify {target}: max abs {row.max_abs:.3g}, err/bound {row.ratio:.3f}")
+        assert not row.skipped and row.vertices == 512 and row.ok and row.ratio > 0
+    assert rows["hlsl"].skipped == "its runner binds no texture parameters yet"
+    assert rows["hlsl"].vertices == 0
+
+
+def test_a_wrong_sampler_state_exceeds_the_bound():
+    """The comparison can fail: `pattern` bound with nearest filtering instead of linear."""
+    from swaygen.execute.gpu import run_glsl
+
+    cv, m, values, vertices, ir, gpu, bound_ = _case()
+    texels, _filter, wrap = gpu["pattern"]
+    gpu = {**gpu, "pattern": (texels, "nearest", wrap)}
+    files = cv.files["glsl300es"]
+    out = run_glsl(
+        files["vertex"][1], files["fragment"][1], m, values, vertices,
+        displacement_only=True, textures=gpu,
+    )  # fmt: skip
+    err = np.max(np.abs(out - ir), axis=0)
+    assert err[0] > bound_[0] and err[1] <= bound_[1]

@@ -398,24 +398,34 @@
         });
         resources.push({ binding: g.binding, resource: { buffer } });
       }
+      const white = () => {
+        const texture = device.createTexture({
+          size: [1, 1],
+          format: "rgba8unorm",
+          usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
+        });
+        keep.push(texture);
+        device.queue.writeTexture({ texture }, new Uint8Array([255, 255, 255, 255]), {}, [1, 1]);
+        return texture;
+      };
       if (g && g.texture) {
-        let texture = textures[g.texture.name];
-        if (!texture) {
-          texture = device.createTexture({
-            size: [1, 1],
-            format: "rgba8unorm",
-            usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST,
-          });
-          keep.push(texture);
-          const white = new Uint8Array([255, 255, 255, 255]);
-          device.queue.writeTexture({ texture }, white, {}, [1, 1]);
-        }
+        const texture = textures[g.texture.name] || white();
         entries.push({ binding: g.texture.binding, visibility: stages, texture: {} });
         resources.push({ binding: g.texture.binding, resource: texture.createView() });
       }
       if (g && g.sampler) {
         entries.push({ binding: g.sampler.binding, visibility: stages, sampler: {} });
         resources.push({ binding: g.sampler.binding, resource: device.createSampler() });
+      }
+      // the effect's texture parameters (textures[uniform] if given, else 1x1 white), each with
+      // a sampler in its state (the manifest's textures[].sampler; here repeat and linear)
+      for (const t of (g && g.textures) || []) {
+        const texture = textures[t.uniform] || white();
+        entries.push({ binding: t.binding, visibility: stages, texture: {} });
+        resources.push({ binding: t.binding, resource: texture.createView() });
+        entries.push({ binding: t.sampler_binding, visibility: stages, sampler: {} });
+        const sampler = device.createSampler({ magFilter: "linear", minFilter: "linear", addressModeU: "repeat", addressModeV: "repeat" });
+        resources.push({ binding: t.sampler_binding, resource: sampler });
       }
       const layout = device.createBindGroupLayout({ entries });
       layouts.push(layout);

@@ -122,4 +122,4 @@ def _run(target: str, cv, mv: dict, values: dict, vertices: dict, programs=None)
 
 
 # Godot takes the offset back to object space (VERTEX) and out again (MODEL_MATRIX).
-RUNNER = VerifyRunner("gl", _run, round_trip="offset", note=_note)
+RUNNER = VerifyRunner("gl", _run, round_trip="offset", note=_note, textures=True)
