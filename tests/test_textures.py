@@ -228,14 +228,15 @@ def test_default_texture_rgba():
 def test_verify_runs_textures_where_its_runners_bind_them():
     from swaygen.verify.engine import verify_effect
 
-    (ce,) = compile_file(WIND, targets=["glsl300es", "wgsl", "godot", "hlsl"])
-    rows = {r.target: r for r in verify_effect(ce, ["glsl300es", "wgsl", "godot", "hlsl"])}
-    for target in ("glsl300es", "wgsl", "godot"):
+    targets = ["glsl300es", "wgsl", "godot", "hlsl", "urp", "unity"]
+    (ce,) = compile_file(WIND, targets=targets)
+    rows = {r.target: r for r in verify_effect(ce, targets)}
+    for target in targets[:-1]:
         row = rows[target]
         print(f"verify {target}: max abs {row.max_abs:.3g}, err/bound {row.ratio:.3f}")
-        assert not row.skipped and row.vertices == 512 and row.ok and row.ratio > 0
-    assert rows["hlsl"].skipped == "its runner binds no texture parameters yet"
-    assert rows["hlsl"].vertices == 0
+        assert not row.skipped and row.vertices >= 512 and row.ok and row.ratio > 0
+    assert "combined image sampler" in rows["unity"].skipped
+    assert rows["unity"].vertices == 0
 
 
 def test_a_wrong_sampler_state_exceeds_the_bound():

@@ -99,6 +99,7 @@ class VerifyRunner:
     # Whether `run` binds texture parameters (execute.gpu.BoundTexture values); verify skips,
     # with the reason, the variants of an effect that has some on a runner that does not.
     textures: bool = False
+    no_textures: str = "its runner binds no texture parameters yet"  # why not, when not
 
 
 @dataclass(frozen=True)

@@ -418,7 +418,18 @@ def _wgsl_texture(dev, texture, binding: dict, entries: list, resources: list) -
     the manifest's bindings, RGBA8 unorm, one level."""
     import wgpu
 
-    texels, filt, wrap = texture
+    view, sampler = wgpu_texture(dev, *texture)
+    compute = wgpu.ShaderStage.COMPUTE
+    entries.append({"binding": binding["binding"], "visibility": compute, "texture": {}})
+    entries.append({"binding": binding["sampler_binding"], "visibility": compute, "sampler": {}})
+    resources.append({"binding": binding["binding"], "resource": view})
+    resources.append({"binding": binding["sampler_binding"], "resource": sampler})
+
+
+def wgpu_texture(dev, texels: np.ndarray, filt: str, wrap: str):
+    """(a view of an RGBA8 unorm texture of `texels`, one level; a sampler in that state)."""
+    import wgpu
+
     h, w = texels.shape[:2]
     tex = dev.create_texture(
         size=(w, h, 1),
@@ -435,11 +446,7 @@ def _wgsl_texture(dev, texture, binding: dict, entries: list, resources: list) -
     sampler = dev.create_sampler(
         address_mode_u=mode, address_mode_v=mode, mag_filter=filt, min_filter=filt
     )
-    compute = wgpu.ShaderStage.COMPUTE
-    entries.append({"binding": binding["binding"], "visibility": compute, "texture": {}})
-    entries.append({"binding": binding["sampler_binding"], "visibility": compute, "sampler": {}})
-    resources.append({"binding": binding["binding"], "resource": tex.create_view()})
-    resources.append({"binding": binding["sampler_binding"], "resource": sampler})
+    return tex.create_view(), sampler
 
 
 def target_named(target: str, variant: dict, values: dict) -> tuple[dict, dict]:

@@ -7,7 +7,8 @@ arithmetic that runs is the emitted code's.
 
 glslang invocation (one process per shader: with -V several HLSL files would be linked):
 
-    glslangValidator -D --hlsl-dx9-compatible -V -S comp -e sway_probe -q probe.hlsl -o probe.spv
+    glslangValidator -D --hlsl-dx9-compatible --shift-sampler-binding 16 --auto-map-bindings \
+        -V -S comp -e sway_probe -q probe.hlsl -o probe.spv
     spirv-val --target-env vulkan1.0 probe.spv
 
 * `-D -V -S comp -e sway_probe`: HLSL in, Vulkan SPIR-V out, compute stage, our entry only
@@ -15,10 +16,12 @@ glslang invocation (one process per shader: with -V several HLSL files would be 
 * `--hlsl-dx9-compatible`: as swaygen's own validator, so Unity's `sampler2D` declarations
   compile as in Cg/DX9; it does not change Texture2D/SamplerState code.
 * `-q`: reflection (member offsets, types, array sizes and strides, block size) of `$Global`.
-* No binding options: glslang puts the `$Global` block (the loose global uniforms) at
-  descriptor set 0, binding 0 when nothing names a register for it (its `-q` prints
-  `binding -1` all the same); with `--auto-map-bindings` it moves to binding 1, after the
-  (unused) `register(t0)` texture. The probe's buffers use `register(t0, space1)` and
+* Binding options (for texture parameters): `--auto-map-bindings` gives resources without a
+  register (URP's `TEXTURE2D`) bindings of their own, `--shift-sampler-binding 16` moves
+  `register(sN)` samplers away from the `register(tN)` textures' bindings. glslang puts the
+  `$Global` block (the loose global uniforms) at descriptor set 0, binding 0 without them
+  (its `-q` prints `binding -1` all the same), at binding 1 with `--auto-map-bindings`
+  (after the `register(t0)` texture). The probe's buffers use `register(t0, space1)` and
   `register(u1, space1)`: set 1, bindings 0 and 1. run_probe binds every block where the
   SPIR-V's DescriptorSet/Binding decorations say, so none of this is assumed.
   `--hlsl-offsets` changes nothing (not even `$Global`'s offsets).
@@ -51,11 +54,26 @@ from pathlib import Path
 
 import numpy as np
 
-from swaygen.execute.gpu import pack_vertices, wgpu_device
+from swaygen.execute.gpu import BoundTexture, pack_vertices, wgpu_device, wgpu_texture
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
 
 ENTRY = "sway_probe"
-GLSLANG_FLAGS = ("-D", "--hlsl-dx9-compatible", "-V", "-S", "comp", "-e", ENTRY, "-q")
+# Samplers (`register(sN)`) move up by SAMPLER_SHIFT: a Texture2D at tK and its SamplerState at
+# sK would otherwise share binding K of set 0 (a descriptor set layout cannot).
+SAMPLER_SHIFT = 16
+
+
+def SAMPLER_NAMES(texture: str) -> tuple[str, ...]:  # noqa: N802 - a table, as a function
+    """The sampler variables a texture's may be: the standalone HLSL's, URP's."""
+    return (f"sway_sampler_{texture}", f"sampler{texture}")
+
+
+# `--auto-map-bindings`: resources with no register (URP's TEXTURE2D, SAMPLER) get bindings
+# of their own (without, all of them binding 0).
+GLSLANG_FLAGS = (
+    "-D", "--hlsl-dx9-compatible", "--shift-sampler-binding", str(SAMPLER_SHIFT),
+    "--auto-map-bindings", "-V", "-S", "comp", "-e", ENTRY, "-q",
+)  # fmt: skip
 SPIRV_VAL_FLAGS = ("--target-env", "vulkan1.0")
 GLOBAL_BLOCK = "$Global"
 
@@ -190,6 +208,8 @@ class Compiled:
     members: dict[str, Member]
     outputs: tuple[str, ...]
     bindings: dict[str, tuple[int, int]]  # block name -> (descriptor set, binding)
+    # every bound variable by its own name (textures, samplers) -> (descriptor set, binding)
+    resources: dict[str, tuple[int, int]] = None  # type: ignore[assignment]
 
 
 class CompileError(AssertionError):
@@ -218,7 +238,7 @@ def compile_probe(probe: Probe) -> Compiled:
         if offset != m.offset:
             raise CompileError(f"{m.name}: -q says offset {m.offset}, the SPIR-V says {offset}")
         members[m.name] = Member(m.name, m.offset, m.floats, m.count, m.stride, major)
-    return Compiled(code, size, members, probe.outputs, spirv.bindings)
+    return Compiled(code, size, members, probe.outputs, spirv.bindings, spirv.resources)
 
 
 def compile_all(probes: Sequence[Probe]) -> list[Compiled]:
@@ -285,6 +305,7 @@ class SpirvBlocks:
 
     members: dict[str, dict[str, tuple[int, bool | None]]]  # member -> (Offset, RowMajor?)
     bindings: dict[str, tuple[int, int]]  # (DescriptorSet, Binding) of the block's variable
+    resources: dict[str, tuple[int, int]]  # the same by the variable's own name
 
 
 def read_spirv(code: bytes) -> SpirvBlocks:
@@ -323,12 +344,15 @@ def read_spirv(code: bytes) -> SpirvBlocks:
     for (type_id, index), member in member_names.items():
         block = members.setdefault(names.get(type_id, ""), {})
         block[member] = (offsets.get((type_id, index), -1), major.get((type_id, index)))
-    bindings = {}
+    bindings, resources = {}, {}
     for var, ptr in variables.items():
         if (var, _DEC_BINDING) in decorations:
             block = names.get(pointee.get(ptr, -1), "")
-            bindings[block] = (decorations.get((var, _DEC_SET), 0), decorations[var, _DEC_BINDING])
-    return SpirvBlocks(members, bindings)
+            where = (decorations.get((var, _DEC_SET), 0), decorations[var, _DEC_BINDING])
+            bindings[block] = where
+            if var in names:
+                resources[names[var]] = where
+    return SpirvBlocks(members, bindings, resources)
 
 
 def _spirv_string(words: Sequence[int]) -> str:
@@ -388,6 +412,13 @@ def run_probe(
         group, binding = compiled.bindings[name]
         resource = {"buffer": buf, "offset": 0, "size": buf.size}
         groups.setdefault(group, []).append({"binding": binding, "resource": resource})
+    for name, texture in values.items():  # texture parameters the probe reaches, and samplers
+        if isinstance(texture, BoundTexture) and name in (compiled.resources or {}):
+            view, sampler = wgpu_texture(dev, texture.texels, texture.filter, texture.wrap)
+            sampler_name = next(s for s in SAMPLER_NAMES(name) if s in compiled.resources)
+            for var, resource in ((name, view), (sampler_name, sampler)):
+                group, binding = compiled.resources[var]
+                groups.setdefault(group, []).append({"binding": binding, "resource": resource})
     enc = dev.create_command_encoder()
     cp = enc.begin_compute_pass()
     cp.set_pipeline(pipe)

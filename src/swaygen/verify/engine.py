@@ -236,7 +236,7 @@ def verify_effect(
                 continue
             row = Row(ce.name, cv.name, target)
             if samplers and not runner(target).textures:
-                row.skipped = "its runner binds no texture parameters yet"
+                row.skipped = runner(target).no_textures
                 rows.append(row)
                 continue
             for (values, vertices), (world, offset, e_world, e_offset) in zip(

@@ -48,4 +48,6 @@ def _values(target: str, variant: dict, values, compiled) -> dict:
     return target_named(target, variant, values)[1]  # a renamed reserved word, by its new name
 
 
-RUNNER = VerifyRunner("wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values)
+RUNNER = VerifyRunner(
+    "wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values, textures=True
+)

@@ -151,6 +151,14 @@ def unity_values(
 # Unity takes the displaced position back to object space (the vertex modifier's v.vertex) and
 # out again (unity_ObjectToWorld); URP's passes compute it in world space.
 RUNNER = VerifyRunner(
-    "wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values, round_trip="displaced"
+    "wgpu",
+    hlsl.spirv_run(_probes, _values),
+    probes=_probes,
+    values=_values,
+    round_trip="displaced",
+    no_textures="Unity's Cg sampler2D compiles to a combined image sampler, which naga's SPIR-V "
+    "front end (this runner's executor) rejects",
 )
-URP_RUNNER = VerifyRunner("wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values)
+URP_RUNNER = VerifyRunner(
+    "wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values, textures=True
+)
