@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from swaygen.execute.gpu import texture_pattern
+
 from . import media
 from .render import Camera, NoGPU, Renderer, open_context, set_uniform
 from .scenario import Scenario
@@ -287,6 +289,13 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
     if "albedo" in sem and sem["albedo"] in prog:
         prog[sem["albedo"]].value = 0
     texture.use(0)
+    # texture parameters: a smooth pattern each (the one verify binds), at units 1, 2, ...
+    params = [u for u in variant["uniforms"] if u["type"] == "texture2d" and u["stage"] == "vertex"]
+    for unit, u in enumerate(params, 1):
+        renderer.texture(texture_pattern(64, 64, unit)).use(unit)
+        if bind[u["name"]] in prog:
+            prog[bind[u["name"]]].value = unit
+        notes.append(f"texture {u['name']}: a built-in smooth pattern (linear, repeat)")
     set_uniform(prog, sem.get("model"), np.eye(4), matrix=True)
     set_uniform(prog, sem.get("view_projection"), vp, matrix=True)
     frames, walker_positions = [], []
