@@ -556,3 +556,54 @@ def test_the_driver_holds_the_shared_table_s_uniforms(tmp_path):
             have = np.float32(held[semantic])
             assert have.shape == np.shape(want), (frame["say"], semantic)
             assert np.array_equal(have, np.float32(want)), (frame["say"], semantic, held[semantic])
+
+
+def test_texture_parameters_sample_in_three_js_as_in_the_ir(page, out):
+    """tests/textures/probe.sway (linear repeat, nearest clamp, linear mirror) through
+    swayMaterial with THREE.DataTextures set by the module's configureTexture, against the IR's
+    NumPy sampling of the same texels, within the sampling bound of tests/test_textures.py."""
+    from swaygen.execute.gpu import texture_pattern
+    from swaygen.ir.evaluate import evaluate
+    from swaygen.ir.sampling import bound as bound_texture
+    from swaygen.ir.sampling import texel_step
+
+    (ce,) = compile_file(ROOT / "tests/textures/probe.sway", targets=["three"])
+    (cv,) = ce.variants
+    ((fname, module),) = cv.files["three"].values()
+    (out / ce.name).mkdir(exist_ok=True)
+    (out / ce.name / fname).write_text(module, encoding="utf-8")
+    rng = np.random.default_rng(23)
+    uv = rng.uniform(0, 1, (1024, 2))
+    t = (uv * 1.5 - 0.25) * 4  # nearest: away from the texel edges of `cells` (4 x 4)
+    uv = uv[np.all(np.abs(t - np.round(t)) > 1e-3, axis=1)]
+    n = len(uv)
+    vertices = {
+        "position": rng.uniform(-2, 2, (n, 3)),
+        "normal": np.tile([0.0, 1.0, 0.0], (n, 1)),
+        "color": np.ones((n, 4)),
+        "uv0": uv,
+    }
+    texels = {"pattern": texture_pattern(8, 8, 1), "cells": texture_pattern(4, 4, 2)}
+    texels["mirrored"] = texture_pattern(8, 4, 3)
+    samplers = {u.name: u.sampler for u in ce.effect.uniforms if u.is_texture}
+    data = {k: bound_texture(v / 255.0, samplers[k]) for k, v in texels.items()}
+    world = vertices["position"]
+    expected = world + evaluate(cv.displacement, data, {"world": world, "uv": uv})
+    options = {
+        "textures": {
+            k: {"texels": v.reshape(-1).tolist(), "width": v.shape[1], "height": v.shape[0]}
+            for k, v in texels.items()
+        }
+    }
+    verts = {k: np.asarray(v, dtype=float).tolist() for k, v in vertices.items()}
+    args = [f"/{ce.name}/{fname}", options, np.eye(4).reshape(-1).tolist(), verts]
+    got = page.evaluate(f"readBack(...{json.dumps(args)})", timeout_s=120)
+    assert not got["errors"], got["errors"]
+    positions = np.asarray(got["positions"])
+    assert np.all(positions[:, 3] == 1.0), "every vertex reached its own pixel"
+    steps = np.array([texel_step(data[k]) for k in ("pattern", "cells", "mirrored")])
+    linear = np.array([True, False, True])
+    tol = np.where(linear, steps * 2 * 2.0**-4 + 2.0**-8, 0.0) + 1e-5 * (1 + np.abs(world).max())
+    err = np.abs(positions[:, :3] - expected).max(axis=0)
+    print(f"three.js texture sampling: max |three - IR| per component {err}, bound {tol}")
+    assert np.all(err <= tol)

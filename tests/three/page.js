@@ -71,6 +71,17 @@ function geometryOf(v) {
 // vertex i at pixel i of a float target; the object is drawn as THREE.Points.
 window.readBack = async (modulePath, options, model, vertices) => {
   const mod = await import(modulePath);
+  if (options.textures) {
+    // texture parameters: {name: {texels: RGBA8 bytes, row 0 at v = 0, width, height}}, as
+    // THREE.DataTextures in the state the effect declares (the module's configureTexture)
+    const uniforms = { ...(options.uniforms || {}) };
+    for (const [name, t] of Object.entries(options.textures)) {
+      const tex = new THREE.DataTexture(new Uint8Array(t.texels), t.width, t.height, THREE.RGBAFormat, THREE.UnsignedByteType);
+      uniforms[name] = mod.configureTexture(tex, name);
+    }
+    options = { ...options, uniforms };
+    delete options.textures;
+  }
   const n = vertices.position.length;
   const W = 64, H = Math.ceil(n / W);
   const base = new THREE.MeshStandardMaterial();
