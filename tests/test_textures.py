@@ -253,3 +253,19 @@ def test_a_wrong_sampler_state_exceeds_the_bound():
     )  # fmt: skip
     err = np.max(np.abs(out - ir), axis=0)
     assert err[0] > bound_[0] and err[1] <= bound_[1]
+
+
+def test_a_partial_build_keeps_the_other_targets_texture_bindings(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    def build(*targets: str) -> dict:
+        flags = [x for t in targets for x in ("-t", t)]
+        cmd = [sys.executable, "-m", "swaygen", "build", "--no-validate", str(WIND), *flags]
+        proc = subprocess.run([*cmd, "-o", str(tmp_path)], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stderr
+        return json.loads((tmp_path / "wind_texture" / "manifest.json").read_text())
+
+    assert list(build("wgsl")["textures"][0]["bind"]) == ["wgsl"]
+    assert list(build("hlsl")["textures"][0]["bind"]) == ["hlsl", "wgsl"]

@@ -172,7 +172,18 @@ def merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
         if prev is not None:
             v = _merge_variant(prev, v)
         merged[v["name"]] = v
+    if "textures" in new:  # each texture's bindings: those of the targets of both builds
+        was = {t.get("name"): t for t in old.get("textures") or [] if isinstance(t, dict)}
+        new["textures"] = [
+            {**t, "bind": _per_target(was.get(t["name"], {}).get("bind") or {}, t["bind"])}
+            for t in new["textures"]
+        ]
     return {**new, "variants": [merged[n] for n in order if n in merged]}
+
+
+def _per_target(a: dict, b: dict) -> dict:
+    both = {**a, **b}
+    return {t: both[t] for t in TARGET_NAMES if t in both}
 
 
 def _merge_variant(prev: dict, new: dict) -> dict:
