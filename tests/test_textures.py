@@ -231,12 +231,23 @@ def test_verify_runs_textures_where_its_runners_bind_them():
     targets = ["glsl300es", "wgsl", "godot", "hlsl", "urp", "unity"]
     (ce,) = compile_file(WIND, targets=targets)
     rows = {r.target: r for r in verify_effect(ce, targets)}
-    for target in targets[:-1]:
+    for target in targets:
         row = rows[target]
         print(f"verify {target}: max abs {row.max_abs:.3g}, err/bound {row.ratio:.3f}")
         assert not row.skipped and row.vertices >= 512 and row.ok and row.ratio > 0
-    assert "combined image sampler" in rows["unity"].skipped
-    assert rows["unity"].vertices == 0
+
+
+def test_verify_says_why_a_runner_cannot_bind_textures(monkeypatch):
+    import dataclasses
+
+    from swaygen.verify import engine
+
+    real = engine.runner
+    plain = dataclasses.replace(real("wgsl"), textures=False, no_textures="no textures here")
+    monkeypatch.setattr(engine, "runner", lambda t: plain if t == "wgsl" else real(t))
+    (ce,) = compile_file(WIND, targets=["wgsl"])
+    (row,) = engine.verify_effect(ce, ["wgsl"])
+    assert (row.skipped, row.vertices, row.ok) == ("no textures here", 0, True)
 
 
 def test_a_wrong_sampler_state_exceeds_the_bound():

@@ -87,13 +87,34 @@ def unity_probe(block_source: str, vertex_entry: str, normal: bool = False) -> P
 _MATERIAL_CBUFFER = re.compile(r"^\s*(CBUFFER_START\(UnityPerMaterial\)|CBUFFER_END)\s*$", re.M)
 
 
+# Unity's Cg `sampler2D` is a combined image sampler in SPIR-V, which naga's SPIR-V front end
+# rejects; D3D11 compiles it to a Texture2D and a SamplerState, and so do the probes, for the
+# texture parameters only: `sampler2D _X;` becomes `Texture2D _X; SamplerState sampler_X;` and
+# tex2Dlod(_X, c) `_X.SampleLevel(sampler_X, c.xy, c.w)`, as D3D11's tex2Dlod does.
+_TEX2DLOD = "#define tex2Dlod(t, c) t.SampleLevel(sampler##t, (c).xy, (c).w)\n"
+
+
+def _as_d3d11_textures(source: str, names: Sequence[str]) -> str:
+    for name in names:
+        decl = re.compile(rf"\bsampler2D {re.escape(name)};")
+        source = decl.sub(f"Texture2D {name}; SamplerState sampler{name};", source)
+    return _TEX2DLOD + source if names else source
+
+
 def _probes(target: str, cv, variant: dict, normal: bool = False) -> list[tuple[str, Probe]]:
     """Each program block in the variant's keyword combination."""
     shader = cv.files[target]["module"]
+    textures = [
+        u["bind"][target]
+        for u in variant["uniforms"]
+        if u["type"] == "texture2d" and u["stage"] == "vertex"
+    ]
     out = []
     for k, (entry, source) in enumerate(unity_blocks(shader[1], variant["keywords"][target])):
         if target == "urp":
             source = _MATERIAL_CBUFFER.sub("", source)
+        else:
+            source = _as_d3d11_textures(source, textures)
         out.append((f"{shader[0]} block {k} ({entry})", unity_probe(source, entry, normal=normal)))
     return out
 
@@ -156,8 +177,7 @@ RUNNER = VerifyRunner(
     probes=_probes,
     values=_values,
     round_trip="displaced",
-    no_textures="Unity's Cg sampler2D compiles to a combined image sampler, which naga's SPIR-V "
-    "front end (this runner's executor) rejects",
+    textures=True,
 )
 URP_RUNNER = VerifyRunner(
     "wgpu", hlsl.spirv_run(_probes, _values), probes=_probes, values=_values, textures=True
