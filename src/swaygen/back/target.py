@@ -59,6 +59,9 @@ class Limits:
     uniform_buffer_bytes: int | None = None  # one uniform block / struct
     max_array_length: int | None = None  # elements of one uniform array
     reason: str = ""  # where the figure comes from, for the warning
+    # texture units the vertex stage is guaranteed (GLSL ES 1.00: 0), and where that comes from
+    vertex_textures: int | None = None
+    textures_reason: str = ""
 
 
 @dataclass(frozen=True)
@@ -93,6 +96,10 @@ class VerifyRunner:
     round_trip: str | None = None
     # A line verify prints when the target runs (what the rows do and do not show), or None.
     note: Callable[[], str] | None = None
+    # Whether `run` binds texture parameters (execute.gpu.BoundTexture values); verify skips,
+    # with the reason, the variants of an effect that has some on a runner that does not.
+    textures: bool = False
+    no_textures: str = "its runner binds no texture parameters yet"  # why not, when not
 
 
 @dataclass(frozen=True)
@@ -251,6 +258,14 @@ class Target:
         from swaygen.back.interface import vertex_uniform_vectors
 
         lim = self.limits
+        textures = [b.name for b in iface.uniforms if b.uniform.is_texture]
+        if lim.vertex_textures is not None and len(textures) > lim.vertex_textures:
+            names = ", ".join(f"`{t}`" for t in textures)
+            return (
+                f"samples {len(textures)} texture(s) in the vertex stage ({names}); "
+                f"{lim.textures_reason or self.name} guarantees {lim.vertex_textures} "
+                "vertex texture units"
+            )
         if lim.vertex_uniform_vectors is not None:
             used = vertex_uniform_vectors(iface)
             if used > lim.vertex_uniform_vectors:
@@ -280,6 +295,12 @@ class Target:
         from swaygen.back.interface import uniform_vectors
 
         return 16 * uniform_vectors(iface)
+
+    def texture_binding(self, k: int, declared: str) -> dict[str, Any]:
+        """How an engine binds the k-th texture parameter (1, 2, ...) in this target's code
+        (the manifest's `textures[].bind`): by default a sampler uniform and the texture unit
+        it is suggested (unit 0 is the albedo's)."""
+        return {"uniform": declared, "unit": k}
 
     # ---- emitting ----
     def layout(self, iface: VariantInterface, bindings: dict[str, Binding]) -> dict | None:
