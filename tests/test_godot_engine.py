@@ -257,6 +257,22 @@ def test_default_web_dir(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> Non
     assert godot.default_web_dir() == tmp_path / "swaygen" / "godot-web-0.6.5"
 
 
+def test_one_engine_config_for_the_check_and_for_a_project_of_our_own(tmp_path: Path) -> None:
+    """engine_config is the one `new Engine(config)` of the check's page and of project_run's
+    (a pack of our own instead of the export's index.pck)."""
+    for i, name in enumerate(godot.WEB_FILES):
+        (tmp_path / name).write_bytes(b"x" * (i + 1))
+    check = godot.engine_config(tmp_path)
+    assert check["fileSizes"] == {"index.js": 1, "index.wasm": 2, "index.pck": 3}
+    assert "mainPack" not in check and check["args"] == ["--audio-driver", "Dummy"]
+    own = godot.engine_config(tmp_path, ("swaygen.pck", 77))
+    assert own["mainPack"] == "swaygen.pck"
+    assert own["fileSizes"] == {"index.wasm": 2, "swaygen.pck": 77}
+    assert {k: v for k, v in own.items() if k not in ("mainPack", "fileSizes")} == {
+        k: v for k, v in check.items() if k != "fileSizes"
+    }
+
+
 def test_extract_keeps_only_plain_godot_files(tmp_path: Path) -> None:
     tarball = tmp_path / "p.tgz"
     with tarfile.open(tarball, "w:gz") as tar:

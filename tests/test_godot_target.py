@@ -162,3 +162,33 @@ def test_the_real_checks_results_are_kept_across_builds(broken, tmp_path, monkey
     monkeypatch.setenv("SWAYGEN_GODOT_CACHE", "off")
     CliRunner().invoke(main, ["validate", str(other), *args])
     assert validators.ENGINE.checked == checked + 5 and validators.ENGINE.cache is None
+
+
+def test_translation_reads_godots_uniform_scopes_and_built_ins():
+    """validators.translate itself (the fallback and `swaygen verify` share it) drops the
+    `global` and `instance` scope words, hints and all, and declares NODE_POSITION_WORLD."""
+    shader = (
+        "shader_type spatial;\n"
+        "global uniform vec4 sway_wind;\n"
+        "instance uniform float stiffness : hint_range(0.05, 20) = 1.0;\n"
+        "  instance uniform vec4 tint : source_color = vec4(1.0);\n"
+        "void vertex() { VERTEX += sway_wind.xyz * NODE_POSITION_WORLD / stiffness; }\n"
+        "void fragment() { ALBEDO = tint.rgb; }\n"
+    )
+    head, body = translate(shader).split("#line 1\n", 1)
+    assert body.split("\n")[1:4] == [
+        "uniform vec4 sway_wind;",
+        "uniform float stiffness = 1.0;",
+        "  uniform vec4 tint = vec4(1.0);",
+    ]
+    assert "vec3 NODE_POSITION_WORLD;" in head
+
+
+def test_the_fallback_is_the_one_validator_with_no_wrapper():
+    from swaygen.targets import REGISTRY
+    from swaygen.targets.godot import validators
+
+    godot = REGISTRY["godot"]
+    assert godot.validators({"godot_engine": "off"}) == [validators.FALLBACK]
+    assert godot.all_validators() == [validators.ENGINE, validators.FALLBACK]
+

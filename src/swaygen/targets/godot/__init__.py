@@ -107,14 +107,14 @@ class GodotTarget(Target):
         return RUNNER
 
     def validators(self, options: dict[str, str]) -> list:
-        from . import fallback, validators
+        from . import validators
 
-        return [fallback.scoped(v) for v in validators.chosen(options)]
+        return validators.chosen(options)
 
     def all_validators(self) -> list:
-        from . import fallback, validators
+        from . import validators
 
-        return [validators.ENGINE, fallback.scoped(validators.FALLBACK)]
+        return [validators.ENGINE, validators.FALLBACK]
 
     def notices(self, options: dict[str, str]) -> list[str]:
         from . import validators

@@ -165,6 +165,29 @@ def fetch_web_package(dest: Path | None = None) -> Path:
     )
 
 
+def engine_config(web_dir: Path, main_pack: tuple[str, int] | None = None) -> dict:
+    """The config of `new Engine(config)` for the web export in `web_dir` (as its own
+    index.html has it, no audio): the files' sizes (its loading progress), and with
+    `main_pack` (name, size) a pack of our own that Godot runs instead of the export's
+    index.pck (project_run.py)."""
+    names = ("index.wasm",) if main_pack else WEB_FILES
+    sizes = {name: (Path(web_dir) / name).stat().st_size for name in names}
+    config = {
+        "args": ["--audio-driver", "Dummy"],
+        "canvasResizePolicy": 0,
+        "executable": "index",
+        "experimentalVK": False,
+        "fileSizes": sizes,
+        "focusCanvas": False,
+        "gdextensionLibs": [],
+        "ensureCrossOriginIsolationHeaders": False,
+    }
+    if main_pack:
+        config["mainPack"] = main_pack[0]
+        sizes[main_pack[0]] = main_pack[1]
+    return config
+
+
 # ---------------------------------------------------------------------------------------------
 # Reading Godot's output
 
@@ -335,17 +358,7 @@ class GodotEngine:
         return self.timeout_s - (time.monotonic() - started)
 
     def _page(self) -> bytes:
-        sizes = {name: (self.web_dir / name).stat().st_size for name in WEB_FILES}
-        config = {
-            "args": ["--audio-driver", "Dummy"],
-            "canvasResizePolicy": 0,
-            "executable": "index",
-            "experimentalVK": False,
-            "fileSizes": sizes,
-            "focusCanvas": False,
-            "gdextensionLibs": [],
-            "ensureCrossOriginIsolationHeaders": False,
-        }
+        config = engine_config(self.web_dir)
         page = PAGE.read_text(encoding="utf-8").replace("/*SWAYGEN_CONFIG*/ {}", json.dumps(config))
         page = page.replace("/*SWAYGEN_DRAW*/ false", json.dumps(self.draw))
         return page.encode("utf-8")

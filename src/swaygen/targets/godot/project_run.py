@@ -16,7 +16,6 @@ import json
 import struct
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
 from swaygen.browser import HeadlessChromium
 
@@ -102,17 +101,7 @@ def run_project(files: dict[str, bytes], timeout_s: float = 90.0) -> Run:
 
     chromium, web = engine.locate()
     pck = make_pck(files)
-    config = {
-        "args": ["--audio-driver", "Dummy"],
-        "canvasResizePolicy": 0,
-        "executable": "index",
-        "mainPack": PACK,
-        "experimentalVK": False,
-        "fileSizes": {"index.wasm": (Path(web) / "index.wasm").stat().st_size, PACK: len(pck)},
-        "focusCanvas": False,
-        "gdextensionLibs": [],
-        "ensureCrossOriginIsolationHeaders": False,
-    }
+    config = engine.engine_config(web, (PACK, len(pck)))
     page = PAGE.replace("/*CONFIG*/ {}", json.dumps(config)).encode("utf-8")
     browser = HeadlessChromium(
         chromium,

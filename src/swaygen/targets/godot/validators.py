@@ -231,24 +231,29 @@ class GodotEngineCheck(Validator):
 _PRELUDE = """#version 450
 float TIME; vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2;
 mat4 MODEL_MATRIX; mat4 VIEW_MATRIX; mat4 PROJECTION_MATRIX; mat3 MODEL_NORMAL_MATRIX;
+vec3 NODE_POSITION_WORLD;
 vec3 ALBEDO; float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
 const float PI = 3.14159265358979; const float TAU = 6.28318530717959;
 #line 1
 """
 _EPILOGUE = "\nvoid main() { vertex(); fragment(); }\n"
 _HEADER = re.compile(r"^\s*(?:shader_type|render_mode)\b[^;]*;")
+# Godot's uniform scopes: a global or instance uniform is a plain uniform to GLSL.
+_SCOPE = re.compile(r"^(\s*)(?:global|instance)\s+(uniform\b)")
 # `uniform T name[N] : hints = default;` -> `uniform T name[N] = default;`
 _HINTS = re.compile(r"^(\s*uniform\s+\w+\s+\w+(?:\[\d+\])?)\s*:[^=;]*(=[^;]*)?;")
 
 
 def translate(text: str) -> str:
     """A .gdshader as desktop GLSL 4.50, line for line (line N of the result's body is line
-    N of the shader)."""
+    N of the shader): the header lines blanked, the uniforms' scope words and hints dropped,
+    Godot's built-ins declared as plain variables (_PRELUDE)."""
     lines = []
     for line in text.split("\n"):
         if _HEADER.match(line):
             line = ""
         else:
+            line = _SCOPE.sub(r"\1\2", line)
             line = _HINTS.sub(lambda m: f"{m.group(1)} {m.group(2) or ''};", line)
         lines.append(line)
     return _PRELUDE + "\n".join(lines) + _EPILOGUE

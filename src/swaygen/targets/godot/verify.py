@@ -9,7 +9,7 @@ import numpy as np
 
 from swaygen.back.target import VerifyRunner
 from swaygen.execute.gpu import run_glsl
-from swaygen.targets.godot.fallback import translate
+from swaygen.targets.godot.validators import translate
 
 # ---- Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins as uniforms/attributes ----
 _GODOT_MAIN = """
