@@ -192,3 +192,37 @@ def test_the_fallback_is_the_one_validator_with_no_wrapper():
     assert godot.validators({"godot_engine": "off"}) == [validators.FALLBACK]
     assert godot.all_validators() == [validators.ENGINE, validators.FALLBACK]
 
+
+def _script(path: Path, text: str) -> Path:
+    path.write_text(text)
+    path.chmod(0o755)
+    return path
+
+
+def test_the_cache_key_follows_the_browser_behind_a_launcher_script(tmp_path):
+    """Debian's /usr/bin/chromium and a snap's are launcher scripts that an update of the
+    browser leaves as they were: the key must change with the browser (its --version), not
+    with the launcher's size and time."""
+    import os
+
+    from swaygen.targets.godot import validators
+
+    web = tmp_path / "web"
+    web.mkdir()
+    for name in engine.WEB_FILES:
+        (web / name).write_bytes(b"x")
+    real = tmp_path / "lib" / "chromium"
+    real.parent.mkdir()
+    launcher = _script(tmp_path / "chromium", f'#!/bin/sh\nexec "{real}" "$@"\n')
+    stamp = launcher.stat().st_mtime_ns
+
+    def key(version: str) -> Path:
+        _script(real, f"#!/bin/sh\necho 'Chromium {version} built on Debian'\n")
+        os.utime(launcher, ns=(stamp, stamp))
+        validators._BROWSERS.clear()  # a new process
+        return validators.ResultCache(tmp_path / "cache", launcher, web)._path("shader")
+
+    old = key("156.0.8078.159")
+    assert validators.browser_identity(launcher)[1] == "Chromium 156.0.8078.159 built on Debian"
+    assert key("157.0.1000.1") != old
+    assert key("156.0.8078.159") == old

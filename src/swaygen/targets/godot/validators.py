@@ -56,12 +56,42 @@ def _stamp(path: Path) -> list:
     return [str(path), str(path.resolve()), info.st_size, info.st_mtime_ns]
 
 
+_BROWSERS: dict[str, list] = {}
+
+
+def browser_identity(chromium: Path) -> list:
+    """What identifies the browser whose ANGLE and SwiftShader decide the GLSL verdicts (link
+    errors such as a uniform block over GL_MAX_UNIFORM_BLOCK_SIZE): its resolved path and what
+    `--version` prints. The file named is often a launcher script (Debian's /usr/bin/chromium,
+    a snap's /snap/bin/chromium) that an update of Chromium leaves unchanged, so its size and
+    time say nothing; the version is the browser's own. Asked once per process (0.1-0.2 s);
+    one that gives none is keyed by the file's stamp alone."""
+    key = str(chromium)
+    if key not in _BROWSERS:
+        import subprocess
+
+        try:
+            done = subprocess.run(
+                [str(chromium), "--version"],
+                capture_output=True,
+                text=True,
+                timeout=20,
+                stdin=subprocess.DEVNULL,
+            )
+            version = done.stdout.strip() or None
+        except (OSError, subprocess.SubprocessError):
+            version = None
+        _BROWSERS[key] = [str(Path(chromium).resolve()), version, _stamp(Path(chromium))]
+    return _BROWSERS[key]
+
+
 class ResultCache:
     """Godot's error lines for a shader text, by content hash, in one small file each under
     `folder`: a shader checked by any build (any output folder, --no-cache or not) with the same
     engine is not checked again, passed or failed. The key holds the text and what else decides
-    Godot's output: the web export's files and Chromium (paths, sizes, modification times), the
-    page and the engine's flags and frame counts. A file that cannot be read is a miss; one that
+    Godot's output: the web export's files (paths, sizes, modification times), the browser
+    (browser_identity: its version, not its launcher's stamp), the page and the engine's flags
+    and frame counts. A file that cannot be read is a miss; one that
     cannot be written is not kept (no error: the check stands)."""
 
     def __init__(self, folder: Path, chromium: Path, web_dir: Path) -> None:
@@ -73,7 +103,7 @@ class ResultCache:
             CACHE_FORMAT,
             f"{engine.WEB_PACKAGE}@{engine.WEB_VERSION}",
             [_stamp(web_dir / name) for name in engine.WEB_FILES],
-            _stamp(chromium),
+            browser_identity(chromium),
             sha256(engine.PAGE.read_bytes()),
             list(engine.ENGINE_FLAGS),
             engine.CHECK_FRAMES,
