@@ -476,6 +476,92 @@ def test_every_effect_s_include_compiles_in_godot(addon):
     assert run.json_lines() == [4]
 
 
+SURFACE_MAIN = """extends Node3D
+
+const NAMES := ["normal_map", "normal_scale", "roughness", "metallic", "backlight"]
+
+
+func _texture(color: Color) -> ImageTexture:
+	var image := Image.create(4, 4, false, Image.FORMAT_RGB8)
+	image.fill(color)
+	return ImageTexture.create_from_image(image)
+
+
+func _brightness() -> float:
+	for i in range(3):
+		await RenderingServer.frame_post_draw
+	var image := get_viewport().get_texture().get_image()
+	var total := 0.0
+	for y in range(image.get_height()):
+		for x in range(image.get_width()):
+			var c := image.get_pixel(x, y)
+			total += c.r + c.g + c.b
+	return snappedf(total, 0.01)
+
+
+func _ready() -> void:
+	var shader: Shader = load("res://addons/swaygen/foliage/foliage_discard_p1.gdshader")
+	var uniforms := {}
+	for u in shader.get_shader_uniform_list():
+		if u["name"] in NAMES:
+			var value = RenderingServer.shader_get_parameter_default(shader.get_rid(), u["name"])
+			uniforms[u["name"]] = [type_string(u["type"]), u["hint"], u["hint_string"], str(value)]
+	print("@" + JSON.stringify(uniforms))
+	var material := ShaderMaterial.new()
+	material.shader = shader
+	var quad := MeshInstance3D.new()
+	quad.mesh = QuadMesh.new()
+	quad.material_override = material
+	add_child(quad)
+	var camera := Camera3D.new()
+	camera.position = Vector3(0, 0, 1.5)
+	add_child(camera)
+	var light := DirectionalLight3D.new()
+	light.rotation_degrees = Vector3(0, 60, 0)  # 60 degrees off the quad's normal, in front
+	light.light_energy = 0.25  # no pixel saturates
+	add_child(light)
+	var seen := {}
+	seen["front"] = await _brightness()
+	material.set_shader_parameter("normal_map", _texture(Color(0.5, 0.5, 1.0)))
+	seen["front, flat map"] = await _brightness()
+	material.set_shader_parameter("normal_map", _texture(Color(0.9, 0.5, 1.0)))
+	seen["front, tilted map"] = await _brightness()
+	material.set_shader_parameter("normal_map", null)
+	light.rotation_degrees = Vector3(0, 180, 0)  # behind the quad
+	seen["behind"] = await _brightness()
+	material.set_shader_parameter("backlight", Color(1, 1, 1))
+	seen["behind, backlight"] = await _brightness()
+	print("@" + JSON.stringify(seen))
+	get_tree().quit(0)
+"""
+
+
+def test_the_surface_options_light_as_godot_s_own_in_godot(addon):
+    """The fragment stage's options, in Godot 4.6 itself: named and hinted as StandardMaterial3D's
+    (an inspector shows a texture slot and sliders), with their defaults; a flat normal map
+    draws what no normal map draws (an unset one is flat), a tilted one changes the shading;
+    backlight lets a light behind the leaf through."""
+    run = _run(_project(addon, SURFACE_MAIN))
+    assert run.code == 0, run.err
+    assert not [e for e in run.err if "SHADER ERROR" in e or "compilation" in e.lower()], run.err
+    uniforms, seen = run.json_lines()
+    step = "0.0010000000475"  # Godot's default slider step, as a float32
+    assert uniforms == {
+        "normal_map": ["Object", 17, "Texture2D", "<null>"],  # PROPERTY_HINT_RESOURCE_TYPE
+        "normal_scale": ["float", 1, f"-16.0,16.0,{step}", "1.0"],  # PROPERTY_HINT_RANGE
+        "roughness": ["float", 1, f"0.0,1.0,{step}", "0.80000001192093"],
+        "metallic": ["float", 1, f"0.0,1.0,{step}", "0.0"],
+        "backlight": ["Color", 0, "", "(0.0, 0.0, 0.0, 1.0)"],
+    }
+    # Measured (sum of r + g + b over the 64x64 frame): front 3860.74, the same with a flat
+    # map, 4113.81 with the tilted one; behind 3201.39 (the light adds nothing to the face it
+    # is behind), 4107.20 with a white backlight.
+    assert seen["front, flat map"] == seen["front"]
+    assert seen["front, tilted map"] - seen["front"] > 200
+    assert seen["behind"] < seen["front"] - 500
+    assert seen["behind, backlight"] - seen["behind"] > 800
+
+
 @pytest.mark.parametrize("params", [14, 15])
 def test_parameters_are_instance_uniforms_up_to_godot_s_16(params, tmp_path):
     """14 parameters + tint + alpha_cutoff = 16 instance uniforms (Godot's most); one more and
@@ -494,8 +580,12 @@ def test_parameters_are_instance_uniforms_up_to_godot_s_16(params, tmp_path):
     text = next(
         cv.files["godot"]["module"][1] for cv in ce.variants if cv.variant.alpha == "discard"
     )
+    surface = {"normal_scale", "roughness", "metallic", "backlight"}  # the material's own
     declared = [
-        ln for ln in text.splitlines() if re.match(r"(instance )?uniform (float|vec4) ", ln)
+        ln
+        for ln in text.splitlines()
+        if (found := re.match(r"(?:instance )?uniform (?:float|vec4) (\w+)", ln))
+        and found.group(1) not in surface
     ]
     assert len(declared) == params + 2
     assert sum(ln.startswith("instance ") for ln in declared) == (16 if params == 14 else 0)

@@ -23,6 +23,16 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
 // sway-include-end
 instance uniform vec4 tint : source_color = vec4(1.0);
 uniform sampler2D albedo : source_color, hint_default_white, filter_linear_mipmap, repeat_enable;
+// The surface, named and hinted as Godot's StandardMaterial3D has them (the Unity target's
+// Normal map, Smoothness and Translucency): a normal map left unset is flat (hint_normal), so
+// the normal is the mesh's; roughness 0.8 is the Unity target's Smoothness 0.2; backlight is
+// the light from behind that comes through a thin leaf or cloth, tinted by the albedo (Godot
+// multiplies it in), black (the default) for none.
+uniform sampler2D normal_map : hint_normal, filter_linear_mipmap, repeat_enable;
+uniform float normal_scale : hint_range(-16.0, 16.0) = 1.0;
+uniform float roughness : hint_range(0.0, 1.0) = 0.8;
+uniform float metallic : hint_range(0.0, 1.0) = 0.0;
+uniform vec4 backlight : source_color = vec4(0.0, 0.0, 0.0, 1.0);
 
 void vertex() {
     // render_mode world_vertex_coords: VERTEX is world space already, so the offset is added
@@ -36,4 +46,9 @@ void fragment() {
     vec4 sway_color = texture(albedo, UV) * tint;
     ALBEDO = sway_color.rgb;
     ALPHA = sway_color.a;
+    NORMAL_MAP = texture(normal_map, UV).rgb;
+    NORMAL_MAP_DEPTH = normal_scale;
+    ROUGHNESS = roughness;
+    METALLIC = metallic;
+    BACKLIGHT = backlight.rgb;
 }

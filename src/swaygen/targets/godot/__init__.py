@@ -46,7 +46,10 @@ class GodotTarget(Target):
     entry_points = {"vertex": "vertex", "fragment": "fragment"}
     # Godot's own words, and GLSL ES's (Godot's language is GLSL ES 3.00's expressions).
     keywords = glsl_words.WORDS | godot_words.WORDS
-    generated_names = frozenset({"sway_displacement"})
+    # The surface's uniforms (templates/shader.gdshader.j2) are named as StandardMaterial3D's.
+    generated_names = frozenset(
+        {"sway_displacement", "normal_map", "normal_scale", "roughness", "metallic", "backlight"}
+    )
     reserved_patterns = (*glsl_words.PATTERNS, *godot_words.PATTERNS)
     # @time is not Godot's TIME: a script can neither set nor read TIME (it is not the sum of
     # the frames' steps: measured, an autoload's summed _process steps trail it by about

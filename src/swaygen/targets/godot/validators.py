@@ -256,16 +256,25 @@ class GodotEngineCheck(Validator):
 
 # --- the fallback ----------------------------------------------------------------------------
 
+# The fragment stage's outputs the generated code writes (shared with verify.py's prelude).
+FRAGMENT_BUILT_INS = (
+    "vec3 ALBEDO; float ALPHA; float ALPHA_SCISSOR_THRESHOLD; vec3 NORMAL_MAP;\n"
+    "float NORMAL_MAP_DEPTH; float ROUGHNESS; float METALLIC; vec3 BACKLIGHT;"
+)
 # Godot's built-ins that generated code uses, as plain variables: enough for glslang to
 # type-check the shader's own code. Not Godot: the real check is GodotEngineCheck.
-_PRELUDE = """#version 450
+_PRELUDE = (
+    """#version 450
 float TIME; vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2;
 mat4 MODEL_MATRIX; mat4 VIEW_MATRIX; mat4 PROJECTION_MATRIX; mat3 MODEL_NORMAL_MATRIX;
 vec3 NODE_POSITION_WORLD;
-vec3 ALBEDO; float ALPHA; float ALPHA_SCISSOR_THRESHOLD;
+"""
+    + FRAGMENT_BUILT_INS
+    + """
 const float PI = 3.14159265358979; const float TAU = 6.28318530717959;
 #line 1
 """
+)
 _EPILOGUE = "\nvoid main() { vertex(); fragment(); }\n"
 _HEADER = re.compile(r"^\s*(?:shader_type|render_mode)\b[^;]*;")
 # Godot's uniform scopes: a global or instance uniform is a plain uniform to GLSL.

@@ -9,7 +9,7 @@ import numpy as np
 
 from swaygen.back.target import VerifyRunner
 from swaygen.execute.gpu import run_glsl
-from swaygen.targets.godot.validators import translate
+from swaygen.targets.godot.validators import FRAGMENT_BUILT_INS, translate
 
 # ---- Godot: the .gdshader's own vertex() on Mesa, Godot's built-ins as uniforms/attributes ----
 _GODOT_MAIN = """
@@ -53,12 +53,16 @@ void main() {
     gl_Position = vec4(normalize(NORMAL), 1.0);
 }
 """
-_GODOT_PRELUDE = """#version 450
+_GODOT_PRELUDE = (
+    """#version 450
 uniform float TIME; uniform mat4 MODEL_MATRIX;
 in vec3 position; in vec3 normal; in vec4 color; in vec2 uv0; in vec2 uv1;
-vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2; vec3 ALBEDO;
-float ALPHA; float ALPHA_SCISSOR_THRESHOLD; vec3 NODE_POSITION_WORLD;
+vec3 VERTEX; vec3 NORMAL; vec3 TANGENT; vec3 BINORMAL; vec4 COLOR; vec2 UV; vec2 UV2;
+vec3 NODE_POSITION_WORLD;
 """
+    + FRAGMENT_BUILT_INS
+    + "\n"
+)
 
 
 def run_godot(
