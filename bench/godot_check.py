@@ -1,6 +1,7 @@
 """The real Godot check's cost: the shipped specs' .gdshader files through one engine.
 
     python bench/godot_check.py [--repeat N] [--configs shipped,draw,draw+warmup]
+    python bench/godot_check.py --builds [--profile]
 
 Builds spec/ for the godot target (no validation) into a temporary folder, then, for each
 configuration, starts an engine (timed), checks every shader in one call (timed, wall and the
@@ -13,6 +14,16 @@ CPU of Chromium's process tree) N times, and prints the figures. The configurati
 
 Each configuration must give the same verdicts, also on the known-bad shaders of
 tests/test_godot_engine.py (a link error among them): a difference exits 1.
+
+--builds: the figures a user sees, through `swaygen build spec -t godot --godot-engine on` with
+SWAYGEN_GODOT_CACHE at an empty folder: cold (the cache empty, the engine started by the build),
+warm (one engine, started once, checking the 32 shaders it has not seen: the shipped
+configuration's first round above) and cached (a second build into another folder: every
+verdict from the cache, no engine). Each figure with the load average at its start.
+
+--profile: where a warm check's time goes: the page's WebGL calls wrapped, the GL programs
+Godot compiles and links per shader counted, and the time spent waiting on the compile and link
+status (where ANGLE translates and links them), against the check's wall time.
 """
 
 from __future__ import annotations
@@ -46,6 +57,82 @@ def tree_cpu(pid: int) -> float:
     return total
 
 
+PROFILE_JS = """(function () {
+  const gl = WebGL2RenderingContext.prototype;
+  window.__sgGl = {};
+  for (const name of ["getShaderParameter", "getProgramParameter", "linkProgram", "compileShader"]) {
+    const call = gl[name];
+    gl[name] = function () {
+      const start = performance.now();
+      try { return call.apply(this, arguments); } finally {
+        const c = __sgGl[name] || (__sgGl[name] = [0, 0]);
+        c[0] += 1; c[1] += performance.now() - start;
+      }
+    };
+  }
+  return true;
+})()"""
+
+
+def load() -> str:
+    return f"load {os.getloadavg()[0]:.1f}"
+
+
+def build_seconds(out: Path, cache: Path) -> tuple[float, float, str]:
+    """(validation seconds as the build reports them, the build's wall seconds, the load at
+    its start) of `swaygen build spec -t godot --godot-engine on` into `out`."""
+    import re
+
+    at = load()
+    started = time.perf_counter()
+    done = subprocess.run(
+        [sys.executable, "-m", "swaygen", "build", "spec", "-o", str(out), "-t", "godot"]
+        + ["--godot-engine", "on"],
+        cwd=ROOT,
+        check=True,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "SWAYGEN_GODOT_CACHE": str(cache)},
+    )
+    wall = time.perf_counter() - started
+    found = re.search(r"validation: 32 files, 0 failed \(([\d.]+) s\)", done.stdout)
+    assert found, done.stdout + done.stderr
+    return float(found.group(1)), wall, at
+
+
+def builds(codes: list[str], tmp: Path, profile: bool) -> None:
+    from swaygen.targets.godot import engine
+
+    cache = tmp / "godot-checks"
+    cache.mkdir()
+    cold = build_seconds(tmp / "cold", cache)
+    at = load()
+    godot = engine.GodotEngine(*engine.locate())
+    godot.start()
+    assert godot._browser is not None
+    if profile:
+        godot._browser.evaluate(PROFILE_JS, 10)
+    started = time.perf_counter()
+    found = godot.check_many(codes)
+    warm = time.perf_counter() - started
+    assert not any(found), found
+    gl = godot._browser.evaluate("window.__sgGl || null", 10)
+    godot.close()
+    cached = build_seconds(tmp / "cached", cache)
+    print(f"cold   {cold[0]:.2f} s validation ({cold[1]:.2f} s the build; {cold[2]})")
+    print(f"warm   {warm:.2f} s for {len(codes)} shaders ({at})")
+    print(f"cached {cached[0]:.2f} s validation ({cached[1]:.2f} s the build; {cached[2]})")
+    if gl:
+        programs = gl["linkProgram"][0]
+        waits = (gl["getShaderParameter"][1] + gl["getProgramParameter"][1]) / 1000
+        print(
+            f"profile: {programs} GL programs linked ({programs / len(codes):.1f} a shader); "
+            f"waiting on compile status {gl['getShaderParameter'][1] / 1000:.2f} s and link "
+            f"status {gl['getProgramParameter'][1] / 1000:.2f} s: {waits / warm:.0%} of the "
+            "warm check"
+        )
+
+
 def main() -> int:
     from test_godot_engine import (
         GOOD,
@@ -60,6 +147,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--configs", default="shipped,draw,draw+warmup")
+    parser.add_argument("--builds", action="store_true", help="cold, warm and cached figures")
+    parser.add_argument("--profile", action="store_true", help="with --builds: GL call times")
     args = parser.parse_args()
     configs = {
         "shipped": (engine.ENGINE_FLAGS, False),
@@ -78,6 +167,9 @@ def main() -> int:
         shaders = sorted(Path(tmp).glob("*/*.gdshader"))
         codes = [p.read_text() for p in shaders]
         print(f"{len(codes)} shaders from spec/ (godot); load average {os.getloadavg()[0]:.1f}")
+        if args.builds:
+            builds(codes, Path(tmp), args.profile)
+            return 0
         verdicts = {}
         for name in args.configs.split(","):
             flags, draw = configs[name]
