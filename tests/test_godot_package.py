@@ -441,6 +441,19 @@ def test_the_autoload_s_clock_is_what_the_shaders_read(drive_addon):
     assert run.json_lines() == [[[True, True, False], [True, False, True], [True, True, False]]]
 
 
+def _include_snippet(text: str) -> str:
+    """The code lines of an include's header (`//   ...`, continued by `//       ...`)."""
+    lines: list[str] = []
+    for line in text.split("\n"):
+        if not line.startswith("//"):
+            break
+        if line.startswith("//       "):
+            lines[-1] += " " + line[9:]
+        elif line.startswith("//   "):
+            lines.append(line[5:])
+    return "".join(f"{line}\n" for line in lines)
+
+
 INCLUDES_MAIN = """extends Node3D
 
 const INCLUDES = %s
@@ -452,7 +465,9 @@ func _ready() -> void:
 	add_child(camera)
 	for path in INCLUDES:
 		var shader := Shader.new()
-		shader.code = "shader_type spatial;\\n#include \\"" + path + "\\"\\nvoid vertex() {}\\n"
+		shader.code = "shader_type spatial;\\n#include \\"" + path + "\\"\\n"
+		shader.code += "void vertex() {\\n" + INCLUDES[path] + "}\\n"
+		shader.code += "void fragment() { NORMAL_MAP = vec3(0.5, 0.5, 1.0); }\\n"
 		var material := ShaderMaterial.new()
 		material.shader = shader
 		var node := MeshInstance3D.new()
@@ -467,9 +482,19 @@ func _ready() -> void:
 
 
 def test_every_effect_s_include_compiles_in_godot(addon):
-    """Each .gdshaderinc (its default sizes) #included in a shader of its own, drawn."""
-    includes = sorted(f"res://addons/swaygen/{n}" for n in addon if n.endswith(".gdshaderinc"))
+    """Each .gdshaderinc (its default sizes) #included in a shader of its own, drawn, with the
+    vertex() its header shows (cloth's: the displaced normal and the tangent frame after it,
+    for the normal map the fragment() writes)."""
+    includes = {
+        f"res://addons/swaygen/{n}": _include_snippet(addon[n].decode())
+        for n in sorted(addon)
+        if n.endswith(".gdshaderinc")
+    }
     assert len(includes) == 4
+    assert (
+        "sway_tangent_frame(NORMAL, TANGENT, BINORMAL);"
+        in includes["res://addons/swaygen/cloth/cloth.gdshaderinc"]
+    )
     run = _run(_project(addon, INCLUDES_MAIN % json.dumps(includes)))
     assert run.code == 0, run.err
     assert not [e for e in run.err if "SHADER ERROR" in e or "compilation" in e.lower()], run.err

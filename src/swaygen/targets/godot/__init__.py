@@ -48,7 +48,15 @@ class GodotTarget(Target):
     keywords = glsl_words.WORDS | godot_words.WORDS
     # The surface's uniforms (templates/shader.gdshader.j2) are named as StandardMaterial3D's.
     generated_names = frozenset(
-        {"sway_displacement", "normal_map", "normal_scale", "roughness", "metallic", "backlight"}
+        {
+            "sway_displacement",
+            "sway_tangent_frame",
+            "normal_map",
+            "normal_scale",
+            "roughness",
+            "metallic",
+            "backlight",
+        }
     )
     reserved_patterns = (*glsl_words.PATTERNS, *godot_words.PATTERNS)
     # @time is not Godot's TIME: a script can neither set nor read TIME (it is not the sum of

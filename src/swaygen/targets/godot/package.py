@@ -213,10 +213,22 @@ def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
         f"// swaygen {__version__}: the displacement of effect `{effect.name}`, to #include in",
         "// your own spatial shader. World-space offset of a vertex:",
         "//   vec3 world = (MODEL_MATRIX * vec4(VERTEX, 1.0)).xyz;",
-        "//   VERTEX += inverse(mat3(MODEL_MATRIX)) * sway_displacement(world, VERTEX, NORMAL, "
-        "COLOR, UV);",
-        "// (its shaders in this folder show the full call, with any extra arguments).",
     ]
+    if effect.manifest.get("normals", {}).get("method") == "finite_difference":
+        out += [
+            "//   vec3 offset = sway_displacement(world, VERTEX, NORMAL, COLOR, UV);",
+            "// and the displaced normal, and the tangent frame after it for a normal map:",
+            "//   NORMAL = normalize(transpose(mat3(MODEL_MATRIX)) * sway_displaced_normal(world,",
+            "//       VERTEX, NORMAL, COLOR, UV, MODEL_MATRIX, offset));",
+            "//   sway_tangent_frame(NORMAL, TANGENT, BINORMAL);",
+            "//   VERTEX += inverse(mat3(MODEL_MATRIX)) * offset;",
+        ]
+    else:
+        out.append(
+            "//   VERTEX += inverse(mat3(MODEL_MATRIX)) * sway_displacement(world, VERTEX, NORMAL, "
+            "COLOR, UV);"
+        )
+    out.append("// (its shaders in this folder show the full call, with any extra arguments).")
     for axis in axes:
         sizes = sorted({n for s in groups for a, n in s if a == axis})
         macro = f"SWAYGEN_{upper}_{axis.upper()}"

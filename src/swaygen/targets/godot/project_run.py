@@ -117,7 +117,10 @@ def run_project(files: dict[str, bytes], timeout_s: float = 90.0) -> Run:
     try:
         while time.monotonic() - started < timeout_s:
             try:
-                text = browser.evaluate("JSON.stringify(window.__sg || null)", 10)
+                # As long as the run may take: a frame that compiles many materials holds the
+                # page for seconds on a loaded machine (a 10 s wait timed out at load 17).
+                left = max(1.0, timeout_s - (time.monotonic() - started))
+                text = browser.evaluate("JSON.stringify(window.__sg || null)", left)
             except RuntimeError:  # the page is still loading
                 time.sleep(0.1)
                 continue
