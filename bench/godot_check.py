@@ -18,7 +18,8 @@ tests/test_godot_engine.py (a link error among them): a difference exits 1.
 --builds: the figures a user sees, through `swaygen build spec -t godot --godot-engine on` with
 SWAYGEN_GODOT_CACHE at an empty folder: cold (the cache empty, the engine started by the build),
 warm (one engine, started once, checking the 32 shaders it has not seen: the shipped
-configuration's first round above) and cached (a second build into another folder: every
+configuration's first round above; wall and the CPU of Chromium's process tree, which is what
+the wall comes to on an idle machine) and cached (a second build into another folder: every
 verdict from the cache, no engine). Each figure with the load average at its start.
 
 --profile: where a warm check's time goes: the page's WebGL calls wrapped, the GL programs
@@ -112,15 +113,18 @@ def builds(codes: list[str], tmp: Path, profile: bool) -> None:
     assert godot._browser is not None
     if profile:
         godot._browser.evaluate(PROFILE_JS, 10)
-    started = time.perf_counter()
+    assert godot._browser._proc is not None
+    pid = godot._browser._proc.pid
+    cpu, started = tree_cpu(pid), time.perf_counter()
     found = godot.check_many(codes)
     warm = time.perf_counter() - started
+    cpu = tree_cpu(pid) - cpu
     assert not any(found), found
     gl = godot._browser.evaluate("window.__sgGl || null", 10)
     godot.close()
     cached = build_seconds(tmp / "cached", cache)
     print(f"cold   {cold[0]:.2f} s validation ({cold[1]:.2f} s the build; {cold[2]})")
-    print(f"warm   {warm:.2f} s for {len(codes)} shaders ({at})")
+    print(f"warm   {warm:.2f} s for {len(codes)} shaders, {cpu:.2f} s CPU ({at})")
     print(f"cached {cached[0]:.2f} s validation ({cached[1]:.2f} s the build; {cached[2]})")
     if gl:
         programs = gl["linkProgram"][0]
