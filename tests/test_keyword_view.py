@@ -168,10 +168,11 @@ def test_glslang_sees_the_same_in_every_shipped_program(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     count, shrunk, dropped = _same_as_whole(tmp_path, monkeypatch, [ROOT / "spec"], 1)
-    # the .urp.shader's 7 passes, the Shader Graph include, and the .shader's 32 keyword
+    # the .urp.shader's 7 passes (3 of them with the normal map on and off), the Shader Graph
+    # include, and the .shader's 32 keyword
     # combinations x the normal map on and off, in the colour pass, and the blended ones in the
     # shadow caster too (where they clip): 96
-    assert (count, shrunk, dropped) == (352, 352, 32)  # 32: the alpha-tested shadow casters
+    assert (count, shrunk, dropped) == (448, 448, 32)  # 32: the alpha-tested shadow casters
 
 
 def test_glslang_sees_the_same_for_256_variants(
@@ -180,9 +181,10 @@ def test_glslang_sees_the_same_for_256_variants(
     count, shrunk, dropped = _same_as_whole(
         tmp_path, monkeypatch, [ROOT / "bench" / "shard256.sway"], 29
     )
-    # 2,048 URP programs (its 7 passes) and 768 of the .shader (as for the shipped specs, above);
-    # every 29th sampled: 98, and every sampled one shrank
-    assert (count, shrunk, dropped) == (2816, 98, 256)
+    # 2,816 URP programs (its 7 passes, 3 of them with the normal map on and off) and 768 of the
+    # .shader (as for the shipped specs, above); every 29th sampled: 124, and every sampled one
+    # shrank
+    assert (count, shrunk, dropped) == (3584, 124, 256)
     program = _programs(tmp_path / "x", [ROOT / "bench" / "shard256.sway"], ["urp"])[100]
     whole = program.text
     stub = shaderlab.URP_STUB_PATH.read_text("utf-8")

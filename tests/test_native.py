@@ -103,8 +103,9 @@ def test_same_spirv_as_the_cli_for_the_shipped_specs(
     # the hlsl files; each pass x keyword combination of .shader and .urp.shader; the graph
     # include in each of its keyword combinations
     # (.shader: 96, its 32 combinations x the normal map in the colour pass, and the blended
-    # ones in the shadow caster as well; .urp.shader: 7 passes x 32)
-    assert kinds == {"hlsl": 32, "unity": 320, "graph": 32}
+    # ones in the shadow caster as well; .urp.shader: 7 passes x 32, and the normal map on in
+    # the forward, GBuffer and depth-normals passes: 320)
+    assert kinds == {"hlsl": 32, "unity": 416, "graph": 32}
     # every kind, many keyword combinations (the CLI is slow): legalized as glslangValidator's
     # default, and without legalization (-Od) as the build first compiles each program
     sample = [(p, True) for p in programs[::7]] + [(p, False) for p in programs[3::7]]
@@ -130,7 +131,7 @@ def test_the_quick_compile_gives_the_legalized_verdict_for_the_shipped_specs(
         return None if checks is None else [(c.validator, c.ok, c.findings) for c in checks]
 
     programs = _shipped_programs(tmp_path)
-    assert len(programs) == 384  # hlsl 32, .shader 96, .urp.shader 224, graph 32
+    assert len(programs) == 480  # hlsl 32, .shader 96, .urp.shader 320, graph 32
     for program in programs:
         quick = verdict(_hlsl_program_checks(program, legalize=False))
         assert quick == verdict(_hlsl_program_checks(program, legalize=True)), program.workdir

@@ -162,15 +162,16 @@ def test_validated_shards_validate_only_their_part_and_merge_to_a_full_build(sma
     assert titles["1"].startswith(f"validation: {lead} files, 0 failed")
     assert titles["2"].startswith(f"validation: {other} files, 0 failed")
     # every HLSL program of the full build is compiled in exactly one shard: the Unity and URP
-    # keyword combinations (7 URP passes, the graph include, each in all 4 combinations; the
+    # keyword combinations (7 URP passes, the graph include, each in all 4 combinations, 3 of the
+    # URP passes with the normal map on and off too; the
     # built-in program in 8, with the normal map on and off, and the 4 blended ones in the
     # shadow caster too) are split like the variants (1: discard_p1 blend_p2, 2: the others),
     # the normal map going with the variant of the other keywords
     assert combos["full"] == Counter(
-        {"grass.urp.shader": 28, "grass.shader": 12, "grass.sway.hlsl": 4}
+        {"grass.urp.shader": 40, "grass.shader": 12, "grass.sway.hlsl": 4}
         | {f"grass_{v}.hlsl": 1 for v in ("discard_p1", "discard_p2", "blend_p1", "blend_p2")}
     )
-    shared = {"grass.urp.shader": 14, "grass.shader": 6, "grass.sway.hlsl": 2}
+    shared = {"grass.urp.shader": 20, "grass.shader": 6, "grass.sway.hlsl": 2}
     assert combos["1"] == Counter(shared | {"grass_discard_p1.hlsl": 1, "grass_blend_p2.hlsl": 1})
     assert combos["2"] == Counter(shared | {"grass_discard_p2.hlsl": 1, "grass_blend_p1.hlsl": 1})
 

@@ -694,3 +694,49 @@ def test_the_driver_never_writes_a_material_asset(tmp_path):
         "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_16",
         "material write: Grass (swaygen): EnableKeyword SWAY_PLAYERS_8",
     ]
+
+
+NORMAL_MAP = """
+using System;
+using UnityEngine;
+
+static class Run
+{
+    static string Keywords(Material m)
+    {
+        return "_SWAY_NORMALMAP " + m.IsKeywordEnabled("_SWAY_NORMALMAP")
+            + ", _NORMALMAP " + m.IsKeywordEnabled("_NORMALMAP");
+    }
+
+    static void Main()
+    {
+        Swaygen.Editor.SwaygenShaderGUI gui = new Swaygen.Editor.SwaygenShaderGUI();
+        Material m = new Material(new Shader("swaygen/foliage"));
+        m.SetTexture("_BumpMap", new Texture());
+        gui.ValidateMaterial(m);
+        Console.WriteLine("map: " + Keywords(m));
+        // the same material moved to the URP shader keeps what it has
+        Shader urp = new Shader("swaygen/urp/foliage");
+        m.shader = urp;
+        gui.AssignNewShaderToMaterial(m, null, urp);
+        Console.WriteLine("urp: " + Keywords(m));
+        m.SetTexture("_BumpMap", null);
+        gui.ValidateMaterial(m);
+        Console.WriteLine("none: " + Keywords(m));
+    }
+}
+"""
+
+
+def test_the_inspector_sets_both_pipelines_normal_map_keywords(tmp_path):
+    """The built-in shader reads the normal map with _SWAY_NORMALMAP, the URP shader with URP
+    Lit's _NORMALMAP: the inspector (run by mono on the stand-ins) sets both from whether the
+    material has a normal map, so a material moved between the pipelines keeps it."""
+    out = _run_mono(
+        {**generate_driver([load("foliage")]), "Run.cs": NORMAL_MAP}, tmp_path, DEFINE_SETS[-1]
+    )
+    assert out == [
+        "map: _SWAY_NORMALMAP True, _NORMALMAP True",
+        "urp: _SWAY_NORMALMAP True, _NORMALMAP True",
+        "none: _SWAY_NORMALMAP False, _NORMALMAP False",
+    ]

@@ -113,11 +113,11 @@ def test_every_pass_and_combination_compiles_against_the_stand_in(slang_ready, s
         counts[path.name] = len(outcomes)
     # every own-keyword combination of every pass, plus the pairwise rows (slang.combinations)
     assert counts == {
-        "cloth.urp.shader": 149,
-        "foliage.urp.shader": 149,
-        "shot.urp.shader": 124,
-        "touch.urp.shader": 149,
-        "wind.urp.shader": 95,
+        "cloth.urp.shader": 175,
+        "foliage.urp.shader": 175,
+        "shot.urp.shader": 150,
+        "touch.urp.shader": 175,
+        "wind.urp.shader": 99,
     }
 
 

@@ -427,7 +427,8 @@ class ShaderGraphInclude(Validator):
             combos: list[tuple[str, ...]] = [()]
             if found.programs:
                 every = shaderlab.keyword_combinations(found.programs[0], found.includes)
-                combos = [tuple(k for k in c if shaderlab.is_own_keyword(k)) for c in every]
+                # the variants' keywords (a material feature, `_NORMALMAP`, is not the graph's)
+                combos = [tuple(k for k in c if shaderlab.is_variant_keyword(k)) for c in every]
                 combos = list(dict.fromkeys(combos))
             combos = [c for c in combos if _in_part(w.job, c)]
             if not combos:
@@ -436,6 +437,7 @@ class ShaderGraphInclude(Validator):
             own = (
                 shaderlab.own_keywords(found.programs[0], found.includes) if found.programs else ()
             )
+            own = frozenset(k for k in own if shaderlab.is_variant_keyword(k))
             programs = []
             body = "\n".join(
                 [

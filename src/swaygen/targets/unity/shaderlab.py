@@ -14,7 +14,8 @@ that glslang reports lines of the .shader file:
     ...                                 points Unity's surface generator would write around
                                         the surface function and the vertex modifier
 
-Keywords: every combination of swaygen's own keyword sets (`SWAY_*`, `_SWAY_*`) is compiled;
+Keywords: every combination of swaygen's own keyword sets (`SWAY_*`, `_SWAY_*`, and the material
+features its templates declare under URP's names: `_NORMALMAP`) is compiled;
 of any other set (Unity's own, e.g. `_ _MAIN_LIGHT_SHADOWS`), the first, as Unity compiles
 when no keyword is enabled. Unity's built-in shortcuts (`multi_compile_instancing`,
 `multi_compile_fog`, ...) compile in their default state; `multi_compile_shadowcaster`
@@ -48,7 +49,9 @@ _KEYWORDS = re.compile(
 )
 _SHADOWCASTER = re.compile(r"^\s*#\s*pragma\s+multi_compile_shadowcaster\b")
 _INCLUDE = re.compile(r'^\s*#\s*include(?:_with_pragmas)?\s*[<"]([^">]+)[">]')
-_OWN_KEYWORD = re.compile(r"^_?SWAY_\w+$")
+# swaygen's own keywords: its loop sizes and alpha modes, and the material features of its
+# templates (the URP shader's normal map takes Lit's `_NORMALMAP`, which URP's library reads too)
+_OWN_KEYWORD = re.compile(r"^(?:_?SWAY_\w+|_NORMALMAP)$")
 
 # Unity's include files -> (stub tag, the #define that enables their section of the stub).
 _URP = "Packages/com.unity.render-pipelines.universal/ShaderLibrary/"
@@ -228,7 +231,8 @@ def _pragma_lines(part: Block) -> list[str]:
 
 
 def own_keywords(block: Block, includes: Sequence[Block]) -> frozenset[str]:
-    """swaygen's own keywords (`SWAY_*`, `_SWAY_*`) that the block's keyword sets declare."""
+    """swaygen's own keywords (`SWAY_*`, `_SWAY_*`, `_NORMALMAP`) that the block's keyword sets
+    declare."""
     sets = keyword_sets(block, includes)
     return frozenset(w for options in sets for w in options if w and is_own_keyword(w))
 
@@ -361,6 +365,12 @@ def unknown_includes(block: Block, includes: Sequence[Block]) -> list[tuple[int,
 
 def is_own_keyword(word: str) -> bool:
     return bool(_OWN_KEYWORD.match(word))
+
+
+def is_variant_keyword(word: str) -> bool:
+    """One of swaygen's keywords that picks a variant or alpha mode (`SWAY_*`, `_SWAY_*`), not a
+    material feature (`_NORMALMAP`)."""
+    return is_own_keyword(word) and "SWAY_" in word
 
 
 _GRAPH_FUNCTION = re.compile(r"^void\s+(\w+)_(float|half)\s*\(([^)]*)\)", re.M)

@@ -62,7 +62,7 @@ SHORTCUTS = {
 class KeywordSet:
     options: tuple[str, ...]  # "" is "no keyword"
     stage: str | None  # None: both stages; "vertex" / "fragment": `_vertex` / `_fragment`
-    own: bool  # swaygen's own (SWAY_*, _SWAY_*)
+    own: bool  # swaygen's own (SWAY_*, _SWAY_*, _NORMALMAP: shaderlab.is_own_keyword)
 
 
 @dataclass

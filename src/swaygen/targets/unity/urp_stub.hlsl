@@ -26,11 +26,23 @@
 #define real2 half2
 #define real3 half3
 #define real4 half4
+#define real3x3 half3x3
 #else
 #define real float
 #define real2 float2
 #define real3 float3
 #define real4 float4
+#define real3x3 float3x3
+#endif
+// Core.hlsl: Forward+ and Deferred+ (the cluster light loop) light every pixel light per pixel.
+#if defined(_CLUSTER_LIGHT_LOOP)
+#define USE_CLUSTER_LIGHT_LOOP 1
+#else
+#define USE_CLUSTER_LIGHT_LOOP 0
+#endif
+#if USE_CLUSTER_LIGHT_LOOP
+#define _ADDITIONAL_LIGHTS 1
+#undef _ADDITIONAL_LIGHTS_VERTEX
 #endif
 #define UNITY_REVERSED_Z 1  // D3D11, Metal, Vulkan: depth 1 at the near plane
 #define UNITY_NEAR_CLIP_VALUE (1.0)
@@ -54,6 +66,18 @@ float4 unity_MotionVectorsParams;  // x: 1 where the mesh has previous positions
 float4 unity_LightmapST;
 float4 unity_DynamicLightmapST;
 float4 unity_ProbesOcclusion;
+real4 unity_WorldTransformParams;  // w: -1 for an odd-negative scale (UnityInput.hlsl)
+// Input.hlsl: the additional lights and the cluster loop's parameters.
+#if defined(SHADER_API_MOBILE)
+#define MAX_VISIBLE_LIGHTS 32
+#else
+#define MAX_VISIBLE_LIGHTS 256
+#endif
+float4 _FPParams0;
+#define URP_FP_DIRECTIONAL_LIGHTS_COUNT ((uint)_FPParams0.w)
+float4 _AdditionalLightsPosition[MAX_VISIBLE_LIGHTS];
+half4 _AdditionalLightsColor[MAX_VISIBLE_LIGHTS];  // .a: subtractive mixing under Forward+
+half4 _AdditionalLightsCount;
 #define UNITY_MATRIX_M unity_ObjectToWorld
 #define UNITY_MATRIX_I_M unity_WorldToObject
 #define UNITY_PREV_MATRIX_M unity_MatrixPreviousM
@@ -176,6 +200,30 @@ float4 TransformWorldToHClip(float3 positionWS)
 float4 TransformObjectToHClip(float3 positionOS)
 {
     return TransformWorldToHClip(TransformObjectToWorld(positionOS));
+}
+// SpaceTransforms.hlsl: the tangent frame of a normal map.
+real GetOddNegativeScale()
+{
+    return unity_WorldTransformParams.w >= 0.0 ? 1.0 : -1.0;
+}
+float3 TransformObjectToWorldDir(float3 dirOS, bool doNormalize = true)
+{
+    float3 dirWS = mul((float3x3)UNITY_MATRIX_M, dirOS);
+    return doNormalize ? SafeNormalize(dirWS) : dirWS;
+}
+real3 TransformTangentToWorld(float3 normalTS, real3x3 tangentToWorld, bool doNormalize = false)
+{
+    real3 result = mul(normalTS, tangentToWorld);
+    return doNormalize ? SafeNormalize(result) : result;
+}
+// Packing.hlsl (Core.hlsl includes it): a normal map's texel, DXT5nm / BC5 (x in a or r, y in g)
+real3 UnpackNormalScale(real4 packedNormal, real bumpScale)
+{
+    packedNormal.a *= packedNormal.r;
+    real3 normal;
+    normal.xy = (packedNormal.ag * 2.0 - 1.0) * bumpScale;
+    normal.z = max(1.0e-16, sqrt(1.0 - saturate(dot(normal.xy, normal.xy))));
+    return normal;
 }
 float3 TransformObjectToWorldNormal(float3 normalOS, bool doNormalize = true)
 {
@@ -327,6 +375,70 @@ struct Light
 };
 half4 _MainLightPosition;
 half4 _MainLightColor;
+// AmbientOcclusion.hlsl: SSAO's factors (1 without _SCREEN_SPACE_OCCLUSION).
+struct AmbientOcclusionFactor
+{
+    half indirectAmbientOcclusion;
+    half directAmbientOcclusion;
+};
+AmbientOcclusionFactor CreateAmbientOcclusionFactor(float2 normalizedScreenSpaceUV, half occlusion)
+{
+    AmbientOcclusionFactor aoFactor;
+    aoFactor.directAmbientOcclusion = half(1.0);
+    aoFactor.indirectAmbientOcclusion = occlusion;
+    return aoFactor;
+}
+AmbientOcclusionFactor CreateAmbientOcclusionFactor(InputData inputData, SurfaceData surfaceData)
+{
+    return CreateAmbientOcclusionFactor(inputData.normalizedScreenSpaceUV, surfaceData.occlusion);
+}
+// Core RP's CommonLighting.hlsl
+bool IsMatchingLightLayer(uint lightLayers, uint renderingLayers)
+{
+    return (lightLayers & renderingLayers) != 0;
+}
+// Clustering.hlsl and RealtimeLights.hlsl: the light loops. Under the cluster loop the light
+// index comes from the screen tile (LIGHT_LOOP_BEGIN reads a local named `inputData`, as URP's
+// does), the directional lights first.
+#if USE_CLUSTER_LIGHT_LOOP
+struct ClusterIterator
+{
+    uint tileOffset;
+    uint zBinOffset;
+    uint tileMask;
+    uint entityIndexNextMax;
+};
+ClusterIterator ClusterInit(float2 normalizedScreenSpaceUV, float3 positionWS, int headerIndex)
+{
+    ClusterIterator state = (ClusterIterator)0;
+    state.tileMask = uint(normalizedScreenSpaceUV.x * 32.0) + uint(positionWS.z) + uint(headerIndex);
+    return state;
+}
+bool ClusterNext(inout ClusterIterator it, out uint entityIndex)
+{
+    entityIndex = firstbitlow(it.tileMask);
+    it.tileMask &= it.tileMask - 1u;
+    return entityIndex != 0xFFFFFFFFu;
+}
+#endif
+#if USE_CLUSTER_LIGHT_LOOP && defined(LIGHTMAP_ON) && defined(LIGHTMAP_SHADOW_MIXING)
+#define CLUSTER_LIGHT_LOOP_SUBTRACTIVE_LIGHT_CHECK if (_AdditionalLightsColor[lightIndex].a > 0.0h) continue;
+#else
+#define CLUSTER_LIGHT_LOOP_SUBTRACTIVE_LIGHT_CHECK
+#endif
+#if USE_CLUSTER_LIGHT_LOOP
+    #define LIGHT_LOOP_BEGIN(lightCount) { \
+    uint lightIndex; \
+    ClusterIterator _urp_internal_clusterIterator = ClusterInit(inputData.normalizedScreenSpaceUV, inputData.positionWS, 0); \
+    [loop] while (ClusterNext(_urp_internal_clusterIterator, lightIndex)) { \
+        lightIndex += URP_FP_DIRECTIONAL_LIGHTS_COUNT; \
+        CLUSTER_LIGHT_LOOP_SUBTRACTIVE_LIGHT_CHECK
+    #define LIGHT_LOOP_END } }
+#else
+    #define LIGHT_LOOP_BEGIN(lightCount) \
+    for (uint lightIndex = 0u; lightIndex < lightCount; ++lightIndex) {
+    #define LIGHT_LOOP_END }
+#endif
 
 // Core RP's ProbeVolume.hlsl: a probe-lit renderer under APV with shadowmask or subtractive
 // mixing samples its occlusion from the probe volume.
@@ -420,6 +532,49 @@ Light GetMainLight(float4 shadowCoord, float3 positionWS, half4 shadowMask)
     light.distanceAttenuation = 1.0;
     light.shadowAttenuation = shadowMask.r;
     return light;
+}
+Light GetMainLight(InputData inputData, half4 shadowMask, AmbientOcclusionFactor aoFactor)
+{
+    Light light = GetMainLight(inputData.shadowCoord, inputData.positionWS, shadowMask);
+    light.color *= aoFactor.directAmbientOcclusion;
+    return light;
+}
+Light GetAdditionalLight(uint i, float3 positionWS, half4 shadowMask)
+{
+    Light light = (Light)0;
+    float3 toLight = _AdditionalLightsPosition[i].xyz - positionWS;
+    light.direction = half3(normalize(toLight));
+    light.color = _AdditionalLightsColor[i].rgb;
+    light.distanceAttenuation = rcp(max(dot(toLight, toLight), 1.0e-4));
+    light.shadowAttenuation = shadowMask.g;
+    return light;
+}
+Light GetAdditionalLight(uint i, InputData inputData, half4 shadowMask, AmbientOcclusionFactor aoFactor)
+{
+    Light light = GetAdditionalLight(i, inputData.positionWS, shadowMask);
+    light.color *= aoFactor.directAmbientOcclusion;
+    return light;
+}
+int GetAdditionalLightsCount()
+{
+#if USE_CLUSTER_LIGHT_LOOP
+    return 0;  // the cluster loop counts as it goes
+#else
+    return int(_AdditionalLightsCount.x);
+#endif
+}
+half4 CalculateShadowMask(InputData inputData)
+{
+#if defined(SHADOWS_SHADOWMASK) && defined(LIGHTMAP_ON)
+    half4 shadowMask = inputData.shadowMask;
+#elif !defined(LIGHTMAP_ON) && (defined(PROBE_VOLUMES_L1) || defined(PROBE_VOLUMES_L2))
+    half4 shadowMask = inputData.shadowMask;
+#elif !defined(LIGHTMAP_ON)
+    half4 shadowMask = unity_ProbesOcclusion;
+#else
+    half4 shadowMask = half4(1, 1, 1, 1);
+#endif
+    return shadowMask;
 }
 void MixRealtimeAndBakedGI(inout Light light, half3 normalWS, inout half3 bakedGI, half4 shadowMask)
 {
