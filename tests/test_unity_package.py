@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -265,6 +266,94 @@ def test_each_assembly_compiles_as_its_asmdef_says(pkg, tmp_path):
         + ["-r:UnityEngine.dll", "-r:Swaygen.Runtime.dll", *sample],
         tmp_path,
     )
+
+
+SAMPLE_RUN = """
+using System;
+using SwaygenStub;
+using UnityEngine;
+using UnityEngine.Rendering;
+
+namespace UnityEngine.Rendering.Universal
+{
+    // as URP's own asset says it (URP 17.2, Runtime/Data/UniversalRenderPipelineAsset.cs)
+    public class UniversalRenderPipelineAsset : RenderPipelineAsset
+    {
+        public override string renderPipelineShaderTag { get { return "UniversalPipeline"; } }
+    }
+}
+
+namespace UnityEngine.Rendering.HighDefinition
+{
+    public class HDRenderPipelineAsset : RenderPipelineAsset
+    {
+        public override string renderPipelineShaderTag { get { return "HDRenderPipeline"; } }
+    }
+}
+
+static class Run
+{
+    static void Say(string pipeline)
+    {
+        string tag = SwayingField.PipelineTag();
+        Shader shader = SwayingField.ShaderForPipeline(tag);
+        Console.WriteLine(pipeline + ": '" + tag + "' " + (shader == null ? "none" : shader.name));
+    }
+
+    static void Main()
+    {
+        foreach (string name in new string[] { "swaygen/cloth", "swaygen/foliage", "swaygen/urp/cloth", "swaygen/urp/foliage" })
+            Recorder.Shaders.Add(name);
+        Say("built-in");
+        Recorder.Pipeline = new UnityEngine.Rendering.Universal.UniversalRenderPipelineAsset();
+        Say("urp");
+        Recorder.Pipeline = new UnityEngine.Rendering.HighDefinition.HDRenderPipelineAsset();
+        Say("hdrp");
+        Recorder.Shaders.Remove("swaygen/urp/cloth");
+        Recorder.Pipeline = new UnityEngine.Rendering.Universal.UniversalRenderPipelineAsset();
+        Say("urp without cloth");
+    }
+}
+"""
+
+
+def test_the_sample_takes_the_shader_of_the_projects_pipeline(tmp_path):
+    """Under URP the built-in pipeline's Surface Shader draws magenta, so the sample picks the
+    shader whose SubShader's RenderPipeline tag is the active pipeline asset's shader tag (none:
+    the built-in pipeline), run by mono on the stand-ins with each pipeline."""
+    if find_mcs() is None:
+        unavailable("mcs (for the package's C#)", "not installed (apt-get install mono-mcs)")
+    if shutil.which("mono") is None:
+        unavailable("mono (to run the sample)", "not installed (apt-get install mono-runtime)")
+    pkg = _package(tmp_path, [ROOT / "spec/cloth.sway", ROOT / "spec/foliage.sway"])
+    script = (pkg / "Samples~/SwayingField/SwayingField.cs").read_text("utf-8")
+    assert 'BuiltInShaders = { "swaygen/cloth", "swaygen/foliage" }' in script
+    assert 'UniversalShaders = { "swaygen/urp/cloth", "swaygen/urp/foliage" }' in script
+    (tmp_path / "Run.cs").write_text(SAMPLE_RUN, "utf-8")
+    engine, _ = STUBS
+    versions = "UNITY_2021_2_OR_NEWER;UNITY_2022_2_OR_NEWER;UNITY_2022_3_OR_NEWER"
+    _mcs(["-target:library", "-out:UnityEngine.dll", str(engine)], tmp_path)
+    runtime = sorted(str(p) for p in (pkg / "Runtime").glob("*.cs"))
+    _mcs(
+        ["-target:library", "-out:Swaygen.Runtime.dll", f"-define:{versions}"]
+        + ["-r:UnityEngine.dll", *runtime],
+        tmp_path,
+    )
+    _mcs(
+        ["-out:Run.exe", f"-define:{versions}", "-r:UnityEngine.dll", "-r:Swaygen.Runtime.dll"]
+        + [str(pkg / "Samples~/SwayingField/SwayingField.cs"), "Run.cs"],
+        tmp_path,
+    )
+    run = subprocess.run(
+        ["mono", "Run.exe"], cwd=tmp_path, capture_output=True, text=True, timeout=60
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert run.stdout.splitlines() == [
+        "built-in: '' swaygen/cloth",
+        "urp: 'UniversalPipeline' swaygen/urp/cloth",
+        "hdrp: 'HDRenderPipeline' none",
+        "urp without cloth: 'UniversalPipeline' swaygen/urp/foliage",
+    ]
 
 
 def test_without_urp_or_unity_files_the_package_is_refused(tmp_path):

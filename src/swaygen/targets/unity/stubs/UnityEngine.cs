@@ -22,6 +22,8 @@ namespace SwaygenStub
         public static float DeltaTime;
         public static bool Playing = true;
         public static float Noise = 0.5f;  // what Mathf.PerlinNoise returns
+        public static readonly HashSet<string> Shaders = new HashSet<string>();  // what Shader.Find finds
+        public static UnityEngine.Rendering.RenderPipelineAsset Pipeline;  // null: the built-in pipeline
 
         public static void Reset()
         {
@@ -33,6 +35,8 @@ namespace SwaygenStub
             DeltaTime = 0f;
             Playing = true;
             Noise = 0.5f;
+            Shaders.Clear();
+            Pipeline = null;
         }
     }
 }
@@ -212,7 +216,7 @@ namespace UnityEngine
     {
         public Shader(string name) { this.name = name; }
 
-        public static Shader Find(string name) { return null; }
+        public static Shader Find(string name) { return SwaygenStub.Recorder.Shaders.Contains(name) ? new Shader(name) : null; }
 
         public static void SetGlobalFloat(string name, float value) { SwaygenStub.Recorder.Globals[name] = value; }
         public static void SetGlobalVector(string name, Vector4 value) { SwaygenStub.Recorder.Globals[name] = value; }
@@ -435,5 +439,16 @@ namespace UnityEngine.Rendering
     {
         Background = 1000, Geometry = 2000, AlphaTest = 2450, GeometryLast = 2500,
         Transparent = 3000, Overlay = 4000,
+    }
+
+    public abstract class RenderPipelineAsset : ScriptableObject
+    {
+        // the value of the "RenderPipeline" SubShader tag this pipeline draws ("" in the base)
+        public virtual string renderPipelineShaderTag { get { return string.Empty; } }
+    }
+
+    public sealed class GraphicsSettings : UnityEngine.Object
+    {
+        public static RenderPipelineAsset currentRenderPipeline { get { return SwaygenStub.Recorder.Pipeline; } }
     }
 }
