@@ -7,9 +7,12 @@
 // MotionVectors (this frame's and the previous frame's displaced position, so TAA and STP do
 // not smear the sway) and Meta (lightmap baking, of the rest pose). LOD cross-fade, GPU
 // instancing, DOTS instancing (the GPU Resident Drawer) and XR single-pass instancing in every
-// pass. Material values live in CBUFFER UnityPerMaterial (SRP Batcher compatible). Variants are
-// keywords: the material picks the alpha mode (the ShaderGUI sets blend state and queue), a
-// script picks the loop sizes. Per-frame inputs are globals (_SwayTime, _SwayWind, _SwayShotPosition, _SwayShotVector).
+// pass. The built-in shader's surface options, under the same names: a normal map (_BumpMap,
+// _BumpScale; Lit's _NORMALMAP keyword, in the forward, GBuffer and depth-normals passes) and the
+// back light of thin leaves (_Translucency, ...: every pixel light in the forward pass, the main
+// light under Deferred). Material values live in CBUFFER UnityPerMaterial (SRP Batcher
+// compatible). Variants are keywords: the material picks the alpha mode (the ShaderGUI sets blend
+// state and queue) and the normal map, a script picks the loop sizes. Per-frame inputs are globals (_SwayTime, _SwayWind, _SwayShotPosition, _SwayShotVector).
 // Time (_SwayTime) is seconds into the current period (the manifest's `period`), as
 // SwaygenDriver sets it; not Unity's _Time.y.
 Shader "swaygen/urp/shot"
@@ -22,6 +25,13 @@ Shader "swaygen/urp/shot"
         [MainColor] _BaseColor ("Tint", Color) = (1, 1, 1, 1)
         _Cutoff ("Alpha cutoff", Range(0, 1)) = 0.5
         _Smoothness ("Smoothness", Range(0, 1)) = 0.2
+        // the built-in shader's names and meaning: a material switches pipelines unchanged
+        [NoScaleOffset][Normal] _BumpMap ("Normal map", 2D) = "bump" {}
+        _BumpScale ("Normal scale", Float) = 1
+        _Translucency ("Translucency", Range(0, 4)) = 0
+        _TranslucencyColor ("Translucency colour", Color) = (1, 1, 1, 1)
+        _TranslucencyDistortion ("Translucency distortion", Range(0, 1)) = 0.3
+        _TranslucencyPower ("Translucency power", Range(1, 16)) = 4
         [KeywordEnum(Discard, Blend)] _Sway_Alpha ("Alpha mode", Float) = 0
         [HideInInspector] _SrcBlend ("Source blend", Float) = 1
         [HideInInspector] _DstBlend ("Destination blend", Float) = 0
@@ -61,6 +71,11 @@ Shader "swaygen/urp/shot"
         CBUFFER_START(UnityPerMaterial)
             float4 _BaseMap_ST;
             half _Smoothness;
+            half _BumpScale;
+            half _Translucency;
+            half4 _TranslucencyColor;
+            half _TranslucencyDistortion;
+            half _TranslucencyPower;
             float _Stiffness;
             float _ShotRadius;
             float4 _BaseColor;
@@ -68,6 +83,8 @@ Shader "swaygen/urp/shot"
         CBUFFER_END
         TEXTURE2D(_BaseMap);
         SAMPLER(sampler_BaseMap);
+        TEXTURE2D(_BumpMap);
+        SAMPLER(sampler_BumpMap);
         float _SwayTime;
         float4 _SwayWind;
         float4 _SwayShotPosition[SWAY_SHOTS];
@@ -130,6 +147,33 @@ Shader "swaygen/urp/shot"
             return TransformObjectToWorldNormal(normalOS);
         }
 
+        // The world-space tangent (xyz) and the bitangent's sign (w) of the normal map's frame: the
+        // mesh's, as URP's GetVertexNormalInputs makes it.
+        float4 sway_world_tangent(float4 tangentOS, float3 normalWS)
+        {
+            float3 tangent = TransformObjectToWorldDir(tangentOS.xyz);
+            return float4(tangent, tangentOS.w * GetOddNegativeScale());
+        }
+
+        #if defined(_NORMALMAP)
+        #define SWAY_TANGENT_WS(i) i.tangentWS
+        #else
+        #define SWAY_TANGENT_WS(i) float4(0.0, 0.0, 0.0, 1.0)
+        #endif
+
+        // The per-pixel world normal: the interpolated one, through the normal map with _NORMALMAP
+        // (Lit's tangent frame: LitForwardPass.hlsl, InitializeInputData), and flipped on a back
+        // face (Cull Off: a leaf's back is lit as its own side).
+        float3 sway_pixel_normal(float3 normalWS, float4 tangentWS, float2 uv, bool front)
+        {
+        #if defined(_NORMALMAP)
+            half3 normalTS = UnpackNormalScale(SAMPLE_TEXTURE2D(_BumpMap, sampler_BumpMap, uv), _BumpScale);
+            float3 bitangent = tangentWS.w * cross(normalWS, tangentWS.xyz);
+            normalWS = TransformTangentToWorld(normalTS, half3x3(tangentWS.xyz, bitangent, normalWS));
+        #endif
+            return NormalizeNormalPerPixel(front ? normalWS : -normalWS);
+        }
+
         // Alpha of the surface; cut out below the cutoff (discard mode) or, for the depth,
         // shadow and motion passes of a blended surface, where it is mostly transparent.
         half sway_alpha(float2 uv, bool depth_pass)
@@ -157,6 +201,8 @@ Shader "swaygen/urp/shot"
             #pragma fragment sway_forward_frag
             #pragma shader_feature_local _SWAY_ALPHA_DISCARD _SWAY_ALPHA_BLEND
             #pragma multi_compile_local SWAY_SHOTS_1 SWAY_SHOTS_2 SWAY_SHOTS_4
+            // set by the ShaderGUI when the material has a normal map (Lit's keyword)
+            #pragma shader_feature_local _NORMALMAP
 
             // URP's keywords, as its Lit shader declares them (URP 17.2, Shaders/Lit.shader)
             #pragma multi_compile _ _MAIN_LIGHT_SHADOWS _MAIN_LIGHT_SHADOWS_CASCADE _MAIN_LIGHT_SHADOWS_SCREEN
@@ -193,10 +239,61 @@ Shader "swaygen/urp/shot"
             #include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/LODCrossFade.hlsl"
             #endif
 
+            // The light through a thin leaf or cloth, as the built-in shader's SwayLeaf adds it
+            // (the fast translucency of Barre-Brisebois and Bouchard, GDC 2011): strongest looking
+            // into the light, around its direction bent by the normal, tinted by the albedo, with
+            // the light's distance and shadow attenuation. _Translucency 0 (the default) adds none.
+            half3 sway_back_light(Light light, InputData inputData, half3 albedo)
+            {
+                half3 through = normalize(light.direction + inputData.normalWS * _TranslucencyDistortion);
+                half back = pow(saturate(dot(inputData.viewDirectionWS, -through)), _TranslucencyPower) * _Translucency;
+                return back * light.color * (light.distanceAttenuation * light.shadowAttenuation) * albedo * _TranslucencyColor.rgb;
+            }
+
+            // Every pixel light's back light, in UniversalFragmentPBR's light loop (Lighting.hlsl:
+            // the main light, then the additional lights, the cluster's under Forward+, each with
+            // its light layer, SSAO's direct occlusion and the shadow mask). Per-vertex lights
+            // (_ADDITIONAL_LIGHTS_VERTEX) give none.
+            half3 sway_translucency(InputData inputData, SurfaceData surfaceData)
+            {
+                half4 shadowMask = CalculateShadowMask(inputData);
+                AmbientOcclusionFactor aoFactor = CreateAmbientOcclusionFactor(inputData, surfaceData);
+                uint meshRenderingLayers = GetMeshRenderingLayer();
+                Light mainLight = GetMainLight(inputData, shadowMask, aoFactor);
+                half3 color = half3(0.0, 0.0, 0.0);
+            #ifdef _LIGHT_LAYERS
+                if (IsMatchingLightLayer(mainLight.layerMask, meshRenderingLayers))
+            #endif
+                    color += sway_back_light(mainLight, inputData, surfaceData.albedo);
+            #if defined(_ADDITIONAL_LIGHTS)
+                uint pixelLightCount = GetAdditionalLightsCount();
+            #if USE_CLUSTER_LIGHT_LOOP
+                [loop] for (uint lightIndex = 0; lightIndex < min(URP_FP_DIRECTIONAL_LIGHTS_COUNT, MAX_VISIBLE_LIGHTS); lightIndex++)
+                {
+                    CLUSTER_LIGHT_LOOP_SUBTRACTIVE_LIGHT_CHECK
+                    Light light = GetAdditionalLight(lightIndex, inputData, shadowMask, aoFactor);
+            #ifdef _LIGHT_LAYERS
+                    if (IsMatchingLightLayer(light.layerMask, meshRenderingLayers))
+            #endif
+                        color += sway_back_light(light, inputData, surfaceData.albedo);
+                }
+            #endif
+                LIGHT_LOOP_BEGIN(pixelLightCount)
+                    Light light = GetAdditionalLight(lightIndex, inputData, shadowMask, aoFactor);
+            #ifdef _LIGHT_LAYERS
+                    if (IsMatchingLightLayer(light.layerMask, meshRenderingLayers))
+            #endif
+                        color += sway_back_light(light, inputData, surfaceData.albedo);
+                LIGHT_LOOP_END
+            #endif
+                return color;
+            }
+
             struct SwayLitAttributes
             {
                 float4 positionOS : POSITION;
                 float3 normalOS : NORMAL;
+                float4 tangentOS : TANGENT;  // the normal map's frame
                 float4 color : COLOR;
                 float2 uv : TEXCOORD0;
                 float2 uv1 : TEXCOORD1;  // the static lightmap's UVs
@@ -225,6 +322,9 @@ Shader "swaygen/urp/shot"
             #ifdef USE_APV_PROBE_OCCLUSION
                 float4 probeOcclusion : TEXCOORD7;
             #endif
+            #if defined(_NORMALMAP)
+                float4 tangentWS : TEXCOORD8;  // xyz: tangent, w: the bitangent's sign
+            #endif
                 UNITY_VERTEX_INPUT_INSTANCE_ID
                 UNITY_VERTEX_OUTPUT_STEREO
             };
@@ -241,6 +341,9 @@ Shader "swaygen/urp/shot"
                 o.positionWS = position.positionWS;
                 o.positionCS = position.positionCS;
                 o.normalWS = sway_world_normal(SWAY_MESH(v));
+            #if defined(_NORMALMAP)
+                o.tangentWS = sway_world_tangent(v.tangentOS, o.normalWS);
+            #endif
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 half3 vertexLight = VertexLighting(o.positionWS, o.normalWS);
                 half fogFactor = 0;
@@ -281,8 +384,7 @@ Shader "swaygen/urp/shot"
                 InputData input = (InputData)0;
                 input.positionWS = i.positionWS;
                 input.positionCS = i.positionCS;
-                // Cull Off: light the back face with the flipped normal.
-                input.normalWS = NormalizeNormalPerPixel(IS_FRONT_VFACE(front, i.normalWS, -i.normalWS));
+                input.normalWS = sway_pixel_normal(i.normalWS, SWAY_TANGENT_WS(i), i.uv, IS_FRONT_VFACE(front, true, false));
                 input.viewDirectionWS = GetWorldSpaceNormalizeViewDir(i.positionWS);
             #if defined(REQUIRES_VERTEX_SHADOW_COORD_INTERPOLATOR)
                 input.shadowCoord = i.shadowCoord;
@@ -318,6 +420,8 @@ Shader "swaygen/urp/shot"
                 surface.occlusion = 1.0;
 
                 half4 color = UniversalFragmentPBR(input, surface);
+                [branch] if (_Translucency > 0.0)
+                    color.rgb += sway_translucency(input, surface);
                 color.rgb = MixFog(color.rgb, input.fogCoord);
             #if defined(_SURFACE_TYPE_TRANSPARENT)
                 color.a = OutputAlpha(color.a, true);
@@ -351,6 +455,8 @@ Shader "swaygen/urp/shot"
             #pragma fragment sway_gbuffer_frag
             #pragma shader_feature_local _SWAY_ALPHA_DISCARD _SWAY_ALPHA_BLEND
             #pragma multi_compile_local SWAY_SHOTS_1 SWAY_SHOTS_2 SWAY_SHOTS_4
+            // set by the ShaderGUI when the material has a normal map (Lit's keyword)
+            #pragma shader_feature_local _NORMALMAP
 
             #pragma multi_compile _ _MAIN_LIGHT_SHADOWS _MAIN_LIGHT_SHADOWS_CASCADE _MAIN_LIGHT_SHADOWS_SCREEN
             #pragma multi_compile_fragment _ _REFLECTION_PROBE_BLENDING
@@ -381,10 +487,22 @@ Shader "swaygen/urp/shot"
             #include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/LODCrossFade.hlsl"
             #endif
 
+            // The light through a thin leaf or cloth, as the built-in shader's SwayLeaf adds it
+            // (the fast translucency of Barre-Brisebois and Bouchard, GDC 2011): strongest looking
+            // into the light, around its direction bent by the normal, tinted by the albedo, with
+            // the light's distance and shadow attenuation. _Translucency 0 (the default) adds none.
+            half3 sway_back_light(Light light, InputData inputData, half3 albedo)
+            {
+                half3 through = normalize(light.direction + inputData.normalWS * _TranslucencyDistortion);
+                half back = pow(saturate(dot(inputData.viewDirectionWS, -through)), _TranslucencyPower) * _Translucency;
+                return back * light.color * (light.distanceAttenuation * light.shadowAttenuation) * albedo * _TranslucencyColor.rgb;
+            }
+
             struct SwayLitAttributes
             {
                 float4 positionOS : POSITION;
                 float3 normalOS : NORMAL;
+                float4 tangentOS : TANGENT;  // the normal map's frame
                 float4 color : COLOR;
                 float2 uv : TEXCOORD0;
                 float2 uv1 : TEXCOORD1;  // the static lightmap's UVs
@@ -411,6 +529,9 @@ Shader "swaygen/urp/shot"
             #ifdef USE_APV_PROBE_OCCLUSION
                 float4 probeOcclusion : TEXCOORD7;
             #endif
+            #if defined(_NORMALMAP)
+                float4 tangentWS : TEXCOORD8;  // xyz: tangent, w: the bitangent's sign
+            #endif
                 UNITY_VERTEX_INPUT_INSTANCE_ID
                 UNITY_VERTEX_OUTPUT_STEREO
             };
@@ -427,6 +548,9 @@ Shader "swaygen/urp/shot"
                 o.positionWS = position.positionWS;
                 o.positionCS = position.positionCS;
                 o.normalWS = sway_world_normal(SWAY_MESH(v));
+            #if defined(_NORMALMAP)
+                o.tangentWS = sway_world_tangent(v.tangentOS, o.normalWS);
+            #endif
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 half3 vertexLight = VertexLighting(o.positionWS, o.normalWS);
             #ifdef _ADDITIONAL_LIGHTS_VERTEX
@@ -455,8 +579,7 @@ Shader "swaygen/urp/shot"
                 InputData input = (InputData)0;
                 input.positionWS = i.positionWS;
                 input.positionCS = i.positionCS;
-                // Cull Off: light the back face with the flipped normal.
-                input.normalWS = NormalizeNormalPerPixel(IS_FRONT_VFACE(front, i.normalWS, -i.normalWS));
+                input.normalWS = sway_pixel_normal(i.normalWS, SWAY_TANGENT_WS(i), i.uv, IS_FRONT_VFACE(front, true, false));
                 input.viewDirectionWS = GetWorldSpaceNormalizeViewDir(i.positionWS);
             #if defined(REQUIRES_VERTEX_SHADOW_COORD_INTERPOLATOR)
                 input.shadowCoord = i.shadowCoord;
@@ -494,6 +617,10 @@ Shader "swaygen/urp/shot"
                 Light mainLight = GetMainLight(input.shadowCoord, input.positionWS, input.shadowMask);
                 MixRealtimeAndBakedGI(mainLight, input.normalWS, input.bakedGI, input.shadowMask);
                 half3 gi = GlobalIllumination(brdf, (BRDFData)0, 0, input.bakedGI, surface.occlusion, input.positionWS, input.normalWS, input.viewDirectionWS, input.normalizedScreenSpaceUV);
+                // URP's deferred lights have no back light: the main light's goes in with the
+                // baked light (the additional lights' only under Forward and Forward+)
+                [branch] if (_Translucency > 0.0)
+                    gi += sway_back_light(mainLight, input, surface.albedo);
                 return PackGBuffersBRDFData(brdf, input, surface.smoothness, surface.emission + gi, surface.occlusion);
             }
             ENDHLSL
@@ -651,6 +778,8 @@ Shader "swaygen/urp/shot"
             #pragma fragment sway_normals_frag
             #pragma shader_feature_local _SWAY_ALPHA_DISCARD _SWAY_ALPHA_BLEND
             #pragma multi_compile_local SWAY_SHOTS_1 SWAY_SHOTS_2 SWAY_SHOTS_4
+            // set by the ShaderGUI when the material has a normal map (Lit's keyword)
+            #pragma shader_feature_local _NORMALMAP
 
             #pragma multi_compile _ LOD_FADE_CROSSFADE
             #include_with_pragmas "Packages/com.unity.render-pipelines.universal/ShaderLibrary/RenderingLayers.hlsl"
@@ -665,6 +794,7 @@ Shader "swaygen/urp/shot"
             {
                 float4 positionOS : POSITION;
                 float3 normalOS : NORMAL;
+                float4 tangentOS : TANGENT;  // the normal map's frame
                 float4 color : COLOR;
                 float2 uv : TEXCOORD0;
                 UNITY_VERTEX_INPUT_INSTANCE_ID
@@ -675,6 +805,9 @@ Shader "swaygen/urp/shot"
                 float4 positionCS : SV_POSITION;
                 float2 uv : TEXCOORD0;
                 float3 normalWS : TEXCOORD1;
+            #if defined(_NORMALMAP)
+                float4 tangentWS : TEXCOORD2;  // xyz: tangent, w: the bitangent's sign
+            #endif
                 UNITY_VERTEX_INPUT_INSTANCE_ID
                 UNITY_VERTEX_OUTPUT_STEREO
             };
@@ -687,6 +820,9 @@ Shader "swaygen/urp/shot"
                 UNITY_INITIALIZE_VERTEX_OUTPUT_STEREO(o);
                 o.positionCS = TransformWorldToHClip(sway_world_position(SWAY_MESH(v)));
                 o.normalWS = sway_world_normal(SWAY_MESH(v));
+            #if defined(_NORMALMAP)
+                o.tangentWS = sway_world_tangent(v.tangentOS, o.normalWS);
+            #endif
                 o.uv = TRANSFORM_TEX(v.uv, _BaseMap);
                 return o;
             }
@@ -705,7 +841,8 @@ Shader "swaygen/urp/shot"
             #ifdef LOD_FADE_CROSSFADE
                 LODFadeCrossFade(i.positionCS);
             #endif
-                outNormalWS = half4(NormalizeNormalPerPixel(IS_FRONT_VFACE(front, i.normalWS, -i.normalWS)), 0.0);
+                // the normal map's normal too, as Lit's (SSAO and decals read it)
+                outNormalWS = half4(sway_pixel_normal(i.normalWS, SWAY_TANGENT_WS(i), i.uv, IS_FRONT_VFACE(front, true, false)), 0.0);
             #ifdef _WRITE_RENDERING_LAYERS
                 outRenderingLayers = float4(EncodeMeshRenderingLayer(GetMeshRenderingLayer()), 0, 0, 0);
             #endif
@@ -856,6 +993,7 @@ Shader "swaygen/urp/shot"
             {
                 float4 positionOS : POSITION;
                 float3 normalOS : NORMAL;
+                float4 tangentOS : TANGENT;  // the normal map's frame
                 float4 color : COLOR;
                 float2 uv : TEXCOORD0;
                 float2 uv1 : TEXCOORD1;  // the static lightmap's UVs
