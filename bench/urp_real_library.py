@@ -14,17 +14,25 @@ packages, as a Unity project's `Packages/` or Library/PackageCache has them). Th
 is read from their package.json files and printed.
 
 Slang is stricter than Unity's compilers (FXC, DXC) in places URP 17.2's library relies on,
-and stops there before it reaches swaygen's code. Three are rewritten, in a temporary copy of
-the library, into what FXC makes of them (REWRITES; each must match the library's text the
-stated number of times, or the script stops): a C-style cast that truncates a vector
-(`(float3)shAr`, SphericalHarmonics.hlsl); an implicit float3 -> half3 conversion of an `inout`
-argument (DBuffer.hlsl); a `##` paste of a macro's name that FXC's preprocessor expands first
-(UnityInstancing.hlsl, with INSTANCING_ON). The rest are reported, not rewritten: a combination
-whose errors all lie in URP's files (probe volumes: ProbeVolume.hlsl's member functions that
-change their struct, which Slang wants `[mutating]`, and more) is counted apart from one with an
-error in the shader's own lines, and Slang 2026.12 crashes (SIGSEGV) on some programs with
-DOTS_INSTANCING_ON, URP's own Lit.shader's too. `--control` compiles URP's own Lit.shader the
-same way: what fails there is the library under Slang, not swaygen.
+and stops there before it reaches swaygen's code. Those places are rewritten, in a temporary copy
+of the library, into what FXC makes of them (REWRITES; each must match the library's text the
+stated number of times, or the script stops), in four kinds:
+- FXC's preprocessor expands a macro argument before it pastes (`##`) or counts it; a conforming
+  one (Slang's) does not: one more macro level, which expands it first (UnityInstancing.hlsl under
+  INSTANCING_ON, EntityLighting.hlsl's lightmap arrays under DOTS_INSTANCING_ON, GBufferCommon.hlsl
+  and GBufferOutput.hlsl with rendering layers or a shadow mask in the GBuffer pass);
+- a property defined through itself (`#define unity_LightmapST ...(float4, unity_LightmapST)`,
+  UniversalDOTSInstancing.hlsl): Slang (slangpy 0.43.1) expands the inner name again and crashes
+  (SIGSEGV: `#define ID(a) a` and `#define foo ID(foo)` are enough); written out as FXC expands it;
+- an `out` / `inout` argument of another type than the parameter's, which FXC converts and Slang
+  refuses (DBuffer.hlsl, EntityLighting.hlsl, ProbeVolume.hlsl, GlobalIllumination.hlsl): the
+  local in the parameter's type, or a copy in and out;
+- a truncating vector cast (`(float3)shAr`, SphericalHarmonics.hlsl), and ProbeVolume.hlsl's
+  member functions that change their struct, which Slang wants `[mutating]`.
+What else fails is reported: a combination whose errors all lie in URP's files is counted apart
+from one with an error in the shader's own lines, and a Slang crash apart from both. `--control`
+compiles URP's own Lit.shader the same way: what fails there is the library under Slang, not
+swaygen.
 
     python bench/urp_real_library.py --library /tmp/urp17.2 [--api vulkan] [--control]
 """
@@ -89,6 +97,113 @@ REWRITES += [
         "        #define SLANG_ACCESS_INSTANCED_PROP(arr, var) UNITY_ACCESS_INSTANCED_PROP(arr, var)\n"
         "        #if UNITY_WORLDTOOBJECTARRAY_CB == 0\n"
         "            #define UNITY_BUILTINS_WITH_WORLDTOOBJECTARRAY unity_Builtins0\n",
+        1,
+    ),
+]
+# EntityLighting.hlsl under DOTS instancing (lightmap texture arrays) hands a macro a comma made
+# by another macro (`SAMPLE_TEXTURE2D_LIGHTMAP(tex, smp, uv LIGHTMAP_SLICE_ARG_USE)`, the slice
+# in `, slice`): FXC expands the arguments before it counts them, a conforming preprocessor
+# counts 3 where SAMPLE_TEXTURE2D_ARRAY takes 4. The same one more macro level as above. And its
+# GET_LIGHTMAP_SIZE gives Texture2DArray.GetDimensions float width and height with a uint slice
+# count, which FXC converts and Slang refuses (an `out` argument is an l-value of the parameter's
+# type): the slice count as a float.
+_ENTITY_LIGHTING = _CORE + "EntityLighting.hlsl"
+REWRITES += [
+    (
+        _ENTITY_LIGHTING,
+        "#define SAMPLE_TEXTURE2D_LIGHTMAP SAMPLE_TEXTURE2D_ARRAY\n",
+        "#define SLANG_CALL_EXPANDED(macro, args) macro args\n"
+        "#define SAMPLE_TEXTURE2D_LIGHTMAP(...) "
+        "SLANG_CALL_EXPANDED(SAMPLE_TEXTURE2D_ARRAY, (__VA_ARGS__))\n",
+        1,
+    ),
+    (
+        _ENTITY_LIGHTING,
+        "uint _slices; tex.GetDimensions(width, height, _slices)",
+        "float _slices; tex.GetDimensions(width, height, _slices)",
+        1,
+    ),
+]
+# UniversalDOTSInstancing.hlsl defines four built-in properties through themselves
+# (`#define unity_LightmapST UNITY_ACCESS_DOTS_INSTANCED_PROP(float4, unity_LightmapST)`): the
+# inner name must not expand again, and FXC's preprocessor does not, but Slang's (slangpy 0.43.1)
+# expands it while it pre-expands the argument, recursing until it overflows the stack (SIGSEGV:
+# `#define foo ID(foo)` with `#define ID(a) a` is enough). Each becomes the text FXC expands it to.
+_DOTS_TYPESPEC = {"float4": "F16"}  # UnityDOTSInstancing.hlsl: UNITY_DOTS_INSTANCING_TYPESPEC_
+
+
+def _dots_access(kind: str, name: str, default: str | None = None) -> str:
+    """UNITY_ACCESS_DOTS_INSTANCED_PROP(kind, name) (or ..._WITH_CUSTOM_DEFAULT(kind, name,
+    default)) as UnityDOTSInstancing.hlsl's macros expand it."""
+    mode = f"{name}_DOTSInstancingOverrideMode"
+    metadata = f"unity_DOTSInstancing{_DOTS_TYPESPEC[kind]}_Metadata{name}"
+    load = f"LoadDOTSInstancedData_{kind}({default + ', ' if default else ''}{metadata})"
+    return (
+        f"( ({mode} == kDotsInstancedPropOverrideSupported) ? {load} "
+        f": ({mode} == kDotsInstancedPropOverrideRequired) ? "
+        f"LoadDOTSInstancedDataOverridden_{kind}({metadata}) : ({default or f'({kind})0'}) )"
+    )
+
+
+_UNIVERSAL_DOTS = _URP + "UniversalDOTSInstancing.hlsl"
+REWRITES += [
+    (
+        _UNIVERSAL_DOTS,
+        "#define unity_SpecCube0_HDR         UNITY_ACCESS_DOTS_INSTANCED_PROP_WITH_CUSTOM_DEFAULT("
+        "float4, unity_SpecCube0_HDR, unity_DOTS_SpecCube0_HDR)\n",
+        "#define unity_SpecCube0_HDR "
+        + _dots_access("float4", "unity_SpecCube0_HDR", "unity_DOTS_SpecCube0_HDR")
+        + "\n",
+        1,
+    ),
+] + [
+    (
+        _UNIVERSAL_DOTS,
+        f"#define {name:<27} UNITY_ACCESS_DOTS_INSTANCED_PROP(float4,   {name})\n",
+        f"#define {name} {_dots_access('float4', name)}\n",
+        1,
+    )
+    for name in ("unity_LightmapST", "unity_LightmapIndex", "unity_DynamicLightmapST")
+]
+# Probe volumes (PROBE_VOLUMES_L1/L2): ProbeVolume.hlsl's APVSample changes its own members in
+# Decode() and Encode(), which FXC allows any member function and Slang only a `[mutating]` one;
+# and four `out` / `inout` arguments of another type than the parameter's, which FXC converts
+# (copy in, copy out) and Slang refuses: half3 locals handed to `out float3` parameters
+# (ProbeVolume.hlsl's sampling offset, GlobalIllumination.hlsl's baked light) become float3 (half
+# is float on desktop anyway), and Encode() hands EncodeSH_L2 float copies of its half members.
+_PROBE_VOLUME = (
+    "Packages/com.unity.render-pipelines.core/Runtime/Lighting/ProbeVolume/ProbeVolume.hlsl"
+)
+REWRITES += [
+    (_PROBE_VOLUME, "\n    void Decode()\n", "\n    [mutating] void Decode()\n", 1),
+    (_PROBE_VOLUME, "\n    void Encode()\n", "\n    [mutating] void Encode()\n", 1),
+    (_PROBE_VOLUME, "\n    half3 offset;\n", "\n    float3 offset;\n", 1),
+    (
+        _PROBE_VOLUME,
+        "            EncodeSH_L2(L0, L2_R, L2_G, L2_B, L2_C);\n",
+        "            float3 l0 = L0; float4 l2R = L2_R, l2G = L2_G, l2B = L2_B; float3 l2C = L2_C;\n"
+        "            EncodeSH_L2(l0, l2R, l2G, l2B, l2C);\n"
+        "            L0 = l0; L2_R = l2R; L2_G = l2G; L2_B = l2B; L2_C = l2C;\n",
+        1,
+    ),
+    (_URP + "GlobalIllumination.hlsl", "\n    half3 bakedGI;\n", "\n    float3 bakedGI;\n", 2),
+]
+# The GBuffer pass with rendering layers or a shadow mask (GBufferCommon.hlsl, GBufferOutput.hlsl):
+# GBUFFER_IDX_AFTER pastes the name of a macro (`GBUFFER_IDX_AFTER_ ## x`, x another index
+# macro) and DECL_SV_TARGET pastes a macro call (`SV_Target##idx`, idx GBUFFER_IDX_AFTER(...)),
+# both expanded first by FXC only: one more macro level each.
+REWRITES += [
+    (
+        _URP + "GBufferCommon.hlsl",
+        "#define GBUFFER_IDX_AFTER(x) GBUFFER_IDX_AFTER_ ## x\n",
+        "#define GBUFFER_IDX_AFTER(x) SLANG_GBUFFER_IDX_AFTER(x)\n"
+        "#define SLANG_GBUFFER_IDX_AFTER(x) GBUFFER_IDX_AFTER_ ## x\n",
+        1,
+    ),
+    (
+        _URP + "GBufferOutput.hlsl",
+        "#define DECL_SV_TARGET(idx) SV_Target##idx\n",
+        "#define DECL_SV_TARGET(idx) SLANG_SV_TARGET(idx)\n#define SLANG_SV_TARGET(idx) SV_Target##idx\n",
         1,
     ),
 ]
