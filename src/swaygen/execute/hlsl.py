@@ -107,6 +107,7 @@ SEMANTIC_SOURCE = {
     "TEXCOORD1": "uv1",  # in the probe vertex's uv.zw
     "TEXCOORD2": "zero",  # URP's dynamic lightmap UVs: the displacement never reads them
     "TEXCOORD4": "position",  # URP's previous position (a skinned mesh's): the same vertex
+    "TANGENT": "zero",  # URP's normal-map frame: the fragment stage's, the displacement never reads it
 }
 _STRUCT = r"struct\s+{name}\s*\{{(?P<body>[^}}]*)\}}\s*;"
 _FIELD = re.compile(r"(\w+)\s+(\w+)\s*:\s*(\w+)\s*;")
