@@ -34,6 +34,7 @@ LAYERS: list[tuple[str, list[str]]] = [
         [
             "swaygen.version",
             "swaygen.hashes",
+            "swaygen.bounded",
             "swaygen.stdlib",
             "swaygen.diagnostics",
             "swaygen.resources",

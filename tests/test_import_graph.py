@@ -15,6 +15,7 @@ BUILD_STEP = [
     "swaygen.project",
     "swaygen.version",
     "swaygen.hashes",
+    "swaygen.bounded",
     "swaygen.variant_filter",
     "swaygen.validate.sourcemap",
     "swaygen.ir.names",

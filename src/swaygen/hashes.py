@@ -7,6 +7,7 @@ import functools
 import hashlib
 from pathlib import Path
 
+from swaygen.bounded import MAX_EMITTED_BYTES, read_regular
 from swaygen.resources import PACKAGE_DIR
 from swaygen.version import __version__
 
@@ -17,8 +18,7 @@ def sha256(data: bytes) -> str:
 
 def file_hash(path: Path | str) -> str | None:
     try:
-        with open(path, "rb") as f:
-            return sha256(f.read())
+        return sha256(read_regular(path, MAX_EMITTED_BYTES))
     except OSError:
         return None
 

@@ -30,6 +30,7 @@ from swaygen.cli import (
     validate,
     verify,
 )
+from swaygen.cli.limits import ensure_open_files, os_limit_message
 from swaygen.cli.options import Command, finish_report, report_of, report_sway_error
 from swaygen.cli.signals import (
     StopSignals,
@@ -90,6 +91,9 @@ class _Group(click.Group):
 
     def _invoke(self, ctx: click.Context):
         try:
+            problem = ensure_open_files()
+            if problem is not None:
+                raise SwayError([Diagnostic(problem)])
             return super().invoke(ctx)
         except SwayError as exc:
             report_sway_error(exc)
@@ -101,6 +105,13 @@ class _Group(click.Group):
         except Exception as exc:
             if isinstance(exc, BrokenPipeError) and closed_output():
                 sys.exit(EXIT_CLOSED_OUTPUT)
+            limit = os_limit_message(exc)
+            if limit is not None:  # the system's limit, not a bug: one line, no trace
+                report = report_of(ctx)
+                if report is not None:
+                    report.add(Diagnostic(limit))
+                sys.stderr.write(f"error: {limit}\n")
+                sys.exit(EXIT_BAD_INPUT)
             message = "internal error (a bug in swaygen, not in your sources)"
             report = report_of(ctx)
             if report is not None:

@@ -3,6 +3,7 @@ is drawn and written is swaygen.preview's."""
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -39,16 +40,41 @@ def _pairs(value: str | None, what: str) -> dict[str, str]:
 _CAMERA_KEYS = ("az", "el", "dist", "fov", "x", "y")
 
 
+class _FiniteFloat(click.ParamType):
+    """A float that is a number: nan and inf are refused (a NaN time or wind strength would
+    draw nothing, or a blank GIF, without a word)."""
+
+    name = "float"
+
+    def convert(self, value, param, ctx):
+        number = _finite(value)
+        if number is None:
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return number
+
+
+FINITE = _FiniteFloat()
+
+
+def _finite(value: object) -> float | None:
+    """`value` as a finite float, else None."""
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return None
+    return number if math.isfinite(number) else None
+
+
 def _camera(_ctx, _param, value: str | None) -> dict[str, float]:
     items = _pairs(value, "az=DEG,el=DEG,dist=M,fov=DEG,x=M,y=M")
     out = {}
     for key, val in items.items():
         if key not in _CAMERA_KEYS:
             raise click.BadParameter(f"unknown camera key {key!r}: use {', '.join(_CAMERA_KEYS)}")
-        try:
-            out[key] = float(val)
-        except ValueError:
-            raise click.BadParameter(f"{key}={val!r} is not a number") from None
+        number = _finite(val)
+        if number is None:
+            raise click.BadParameter(f"{key}={val!r} is not a finite number") from None
+        out[key] = number
     if out.get("dist", 1) <= 0 or not 1 <= out.get("fov", 45) <= 170:
         raise click.BadParameter("dist must be > 0 and fov in [1, 170] degrees")
     return out
@@ -58,20 +84,20 @@ def _params(_ctx, _param, values: tuple[str, ...]) -> dict[str, float]:
     out = {}
     for item in values:
         for key, val in _pairs(item, "NAME=VALUE").items():
-            try:
-                out[key] = float(val)
-            except ValueError:
-                raise click.BadParameter(f"{key}={val!r} is not a number") from None
+            number = _finite(val)
+            if number is None:
+                raise click.BadParameter(f"{key}={val!r} is not a finite number") from None
+            out[key] = number
     return out
 
 
 def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     if value is None:
         return None
-    try:
-        return [float(x) for x in value.split(",") if x.strip()]
-    except ValueError:
-        raise click.BadParameter(f"{value!r}: give hit times in seconds, e.g. 0.5,1.8") from None
+    times = [_finite(x) for x in value.split(",") if x.strip()]
+    if None in times:
+        raise click.BadParameter(f"{value!r}: give hit times in seconds, e.g. 0.5,1.8")
+    return times
 
 
 @click.command(cls=Command)
@@ -113,7 +139,7 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     "--size", default="320x240", show_default=True, callback=_size, help="WIDTHxHEIGHT per cell."
 )
 @click.option(
-    "--start", type=float, default=0.0, show_default=True, help="Time of the first frame (s)."
+    "--start", type=FINITE, default=0.0, show_default=True, help="Time of the first frame (s)."
 )
 @click.option(
     "--scene",
@@ -158,11 +184,11 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     "the clip; '' for none).",
 )
 @click.option(
-    "--wind", type=float, default=1.0, show_default=True, help="Times the scene's wind strength."
+    "--wind", type=FINITE, default=1.0, show_default=True, help="Times the scene's wind strength."
 )
 @click.option(
     "--wind-turn",
-    type=float,
+    type=FINITE,
     default=60.0,
     show_default=True,
     help="Degrees the wind turns over the clip.",

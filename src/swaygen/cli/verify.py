@@ -51,7 +51,13 @@ from swaygen.console import err, out
     show_default=True,
     help="Random vertices per case.",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the random cases.")
+@click.option(
+    "--seed",
+    type=click.IntRange(0, 2**32 - 1),
+    default=0,
+    show_default=True,
+    help="Seed of the random cases (0 to 2**32 - 1).",
+)
 def verify(sources, targets, variant_filter, include, cases, vertex_count, seed) -> None:
     """Run every target's emitted code on the software GPUs against the IR evaluator.
 

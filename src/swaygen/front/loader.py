@@ -9,12 +9,18 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from swaygen.bounded import read_regular
 from swaygen.diagnostics import Diagnostic, Span, SwayError, line_col
 from swaygen.front import ast
 from swaygen.front.parser import parse
 from swaygen.front.roots import inside, resolve
 from swaygen.front.source import strip_bom
 from swaygen.resources import STDLIB_PACKAGE, library_path
+
+# How many files deep imports may nest (a imports b imports c ...): each level is a parse and
+# a load inside the one that imports it, so a chain of thousands would run out of Python's
+# stack inside lark. Far above any real project (the shipped specs nest 2 deep).
+MAX_IMPORT_DEPTH = 200
 
 
 @dataclass
@@ -32,7 +38,7 @@ class Program:
 
 def read_source(path: Path, display: str) -> str:
     try:
-        data = path.read_bytes()
+        data = read_regular(path)
     except OSError as exc:
         raise SwayError([Diagnostic(f"cannot read {display}: {exc.strerror}")]) from None
     try:
@@ -62,14 +68,26 @@ def read_source(path: Path, display: str) -> str:
     return text
 
 
+# (shown path, text) -> its parse: what a caller that loads many programs sharing imports
+# passes to `load_program` (`parsed=`), so that each file is parsed once, not once per program
+# that reaches it (a folder of 600 libraries importing each other in a chain: 40,000 parses,
+# 200 s, before).
+ParseCache = dict[tuple[str, str], ast.Module]
+
+
 def load_program(
-    path: Path | str, text: str | None = None, roots: Sequence[Path] | None = None
+    path: Path | str,
+    text: str | None = None,
+    roots: Sequence[Path] | None = None,
+    parsed: ParseCache | None = None,
 ) -> Program:
     """Parse `path` (or `text`, shown as `path`) and its imports, depth first.
 
     `roots` are the resolved folders imports may read (`front.roots.project_roots`); by
-    default the folder of `path`. The standard library's folder is always one."""
+    default the folder of `path`. The standard library's folder is always one. `parsed`: a
+    cache of parses shared with other calls (the modules are not changed by loading)."""
     path = Path(path)
+    _check_name(str(path))
     # The same spelling as imports get, so an import cycle back to the root is recognised.
     display = _display(_resolve(path, str(path))) if text is None else str(path)
     sources: dict[str, str] = {}
@@ -85,13 +103,33 @@ def load_program(
         roots = [r for r in [resolve(path.parent)] if r is not None]
     roots = [*roots, *_stdlib_roots()]
     try:
-        root = parse(text, display)
+        root = _parse(text, display, parsed)
     except SwayError as exc:
         exc.sources.update(sources)
         raise
     modules[display] = root
-    _load_imports(root, path, sources, modules, [display], roots, reached)
+    _load_imports(root, path, sources, modules, [display], roots, reached, parsed)
     return Program(root, modules, sources, reached)
+
+
+def _check_name(name: str) -> None:
+    """A file name that is not UTF-8 (a Latin-1 `café.sway`: Python holds its bytes as lone
+    surrogates) is refused with one line: the name is written into the output (manifests,
+    `// from` comments), which is UTF-8 text."""
+    try:
+        name.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raw = os.fsencode(name)
+        shown = raw.decode("utf-8", "backslashreplace")
+        bad = os.fsencode(name[exc.start])[0]
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"cannot build {shown}: its file name is not UTF-8 (byte 0x{bad:02x})",
+                    hint="rename it: file names are written into the output, which is UTF-8",
+                )
+            ]
+        ) from None
 
 
 def _resolve(path: Path, shown: str) -> Path:
@@ -154,6 +192,7 @@ def _load_imports(
     stack: list[str],
     roots: Sequence[Path],
     reached: dict[Path, str],
+    parsed: ParseCache | None = None,
 ) -> None:
     for imp in mod.imports:
         if imp.is_path:
@@ -183,15 +222,40 @@ def _load_imports(
             raise SwayError([Diagnostic(f"import cycle: {cycle}", imp.span)], sources)
         if target_display in modules:
             continue
+        if len(stack) >= MAX_IMPORT_DEPTH:
+            shown = [f"`{s}`" for s in [*stack, target_display]]
+            raise SwayError(
+                [
+                    Diagnostic(
+                        f"imports nest more than {MAX_IMPORT_DEPTH} files deep "
+                        f"({' -> '.join([*shown[:3], '...', *shown[-2:]])})",
+                        imp.span,
+                        hint="import the libraries side by side from one file, not each "
+                        "through the one before",
+                    )
+                ],
+                sources,
+            )
         try:
             text = read_source(target, target_display)
             sources[target_display] = text
-            sub = parse(text, target_display)
+            sub = _parse(text, target_display, parsed)
         except SwayError as exc:
             exc.sources.update(sources)
             raise
         modules[target_display] = sub
-        _load_imports(sub, target, sources, modules, [*stack, target_display], roots, reached)
+        _load_imports(
+            sub, target, sources, modules, [*stack, target_display], roots, reached, parsed
+        )
+
+
+def _parse(text: str, display: str, parsed: ParseCache | None) -> ast.Module:
+    if parsed is None:
+        return parse(text, display)
+    module = parsed.get((display, text))
+    if module is None:
+        module = parsed[display, text] = parse(text, display)
+    return module
 
 
 def _display(p: Path) -> str:

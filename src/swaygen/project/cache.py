@@ -29,6 +29,7 @@ import os
 import shutil
 from pathlib import Path
 
+from swaygen.bounded import MAX_JSON_BYTES, JSONTooDeep, loads_json, read_regular
 from swaygen.hashes import file_hash, fingerprint, sha256
 from swaygen.project.fileio import folder_lock, write_if_changed
 from swaygen.resources import library_path
@@ -95,13 +96,15 @@ class BuildCache:
         path = out_dir / CACHE_FILE
         try:
             stamp = _stamp(path)
-            raw = path.read_bytes()
+            raw = read_regular(path, MAX_JSON_BYTES)
         except FileNotFoundError:
             return cls(out_dir)
         except OSError as exc:
             return cls(out_dir, problem=f"cannot read it: {exc.strerror or exc}")
         try:
-            data = json.loads(raw.decode("utf-8"))
+            data = loads_json(raw.decode("utf-8"))
+        except JSONTooDeep:
+            return cls(out_dir, problem="it is nested too deeply")
         except ValueError:
             return cls(out_dir, problem="it is not JSON")
         if isinstance(data, dict) and data.get("format") != FORMAT and "format" in data:
@@ -110,7 +113,7 @@ class BuildCache:
         if problem:
             return cls(out_dir, problem=problem)
         # parsed twice: the second copy is never changed (cheaper than a deep copy)
-        return cls(out_dir, data, as_loaded=(stamp, json.loads(raw.decode("utf-8"))))
+        return cls(out_dir, data, as_loaded=(stamp, loads_json(raw.decode("utf-8"))))
 
     def save(self) -> None:
         """Write the cache (atomically). Raises OSError (read-only folder, disk full)."""
@@ -255,7 +258,7 @@ def dep_digest(dep: str, text: bytes | None = None) -> str | None:
     path = dep_path(dep)
     if text is None:
         try:
-            text = path.read_bytes()
+            text = read_regular(path)
         except (OSError, RuntimeError):  # RuntimeError: a symlink loop (Python < 3.13)
             return None
     if text.startswith(b"\xef\xbb\xbf"):  # the loader drops a UTF-8 BOM: so does the digest

@@ -48,6 +48,7 @@ def check_libraries(
         for d in f.error.diagnostics
         if d.span is not None and not d.span.path.startswith("<")
     }
+    parses: dict = {}  # each file parsed once, however many libraries reach it
     for lib in libraries:
         real = os.path.realpath(lib)
         ident = source_id(lib, out_dir)
@@ -59,13 +60,16 @@ def check_libraries(
             from swaygen.front.loader import load_program  # only for an unused library
 
             try:
-                program = load_program(lib, roots=roots)
+                program = load_program(lib, roots=roots, parsed=parses)
             except SwayError as exc:
                 span = exc.diagnostics[0].span if exc.diagnostics else None
                 where = os.path.realpath(span.path) if span is not None else real
                 if where not in reported:
                     reported.add(where)
                     result.failures.append(SourceFailure(lib.as_posix(), exc))
+                # the files it read before the error parsed: they are not loaded again on their
+                # own (a chain of libraries importing each other costs one walk, not one each)
+                used.update(r for r in read_paths(exc.sources) if r not in (where, real))
                 continue
             deps = program_deps(program)
             if cache is not None:

@@ -357,10 +357,10 @@ def _remove_tree(stage: Path) -> None:
 
 
 def _manifest_files(path: Path) -> set[str]:
-    import json
+    from swaygen.bounded import read_json
 
     try:
-        return manifest_files(json.loads(path.read_text("utf-8")))
+        return manifest_files(read_json(path))
     except (OSError, ValueError):
         return set()
 

@@ -7,6 +7,7 @@ import json
 import os
 from pathlib import Path
 
+from swaygen.bounded import read_json
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.project.fileio import manifest_files
 from swaygen.project.messages import shown_file
@@ -40,7 +41,7 @@ class Manifests:
         seen = self._seen.get(path)
         if seen is None or seen[0] != stamp:
             try:
-                data = json.loads(path.read_text("utf-8"))
+                data = read_json(path)
             except (OSError, ValueError):
                 data = self._UNREADABLE
             seen = self._seen[path] = (stamp, data)
@@ -102,7 +103,7 @@ def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:
         if any(part.startswith(".") for part in m.relative_to(out_dir).parts):
             continue
         try:
-            data = json.loads(m.read_text("utf-8"))
+            data = read_json(m)
         except (OSError, ValueError, RuntimeError) as exc:
             reason = getattr(exc, "strerror", None) or exc
             raise SwayError([Diagnostic(f"cannot read {shown_file(m)}: {reason}")]) from None
@@ -157,7 +158,7 @@ def merge_manifest(path: Path, new: dict, order: list[str]) -> dict:
     """A partial build (--target, --variant) updates the entries it built and keeps the rest of
     an existing manifest for the same effect, so no file on disk drops out of it."""
     try:
-        old = json.loads(path.read_text("utf-8"))
+        old = read_json(path)
     except (OSError, ValueError):
         return new
     if not isinstance(old, dict) or old.get("effect") != new["effect"]:

@@ -21,6 +21,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from swaygen.bounded import read_json
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.project.cache import CACHE_FILE, BuildCache, sha256
 from swaygen.project.engine_files import write_engine_files
@@ -49,7 +50,7 @@ def _load_shard(folder: Path) -> dict:
     if not folder.is_dir():
         raise _refuse(f"{folder}: no such folder")
     try:
-        data = json.loads(path.read_text("utf-8"))
+        data = read_json(path)
     except FileNotFoundError:
         raise _refuse(
             f"{folder} is not a shard's output (no {RECORD})",
@@ -295,7 +296,7 @@ def _read_bytes(path: Path) -> bytes:
 
 def _read_json(path: Path) -> dict:
     try:
-        data = json.loads(path.read_text("utf-8"))
+        data = read_json(path)
     except (OSError, ValueError) as exc:
         raise _refuse(f"cannot read {path}: {getattr(exc, 'strerror', None) or exc}") from None
     if not isinstance(data, dict):

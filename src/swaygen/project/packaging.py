@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 from swaygen.back.package import BuiltEffect, EnginePackage
+from swaygen.bounded import read_json
 from swaygen.console import shown_path
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.project.fileio import write_if_changed, write_temp
@@ -156,7 +157,7 @@ def _owned(folder: Path, package: EnginePackage) -> set[str]:
             )
         return set()
     try:
-        data = json.loads(record.read_text("utf-8"))
+        data = read_json(record)
         files = data["files"]
         if data.get("package") != package.name or not all(isinstance(f, str) for f in files):
             raise ValueError(f"it is not the {package.name} package's record")

@@ -29,6 +29,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from swaygen.bounded import read_json
 from swaygen.project.fileio import write_if_changed
 from swaygen.version import __version__
 
@@ -160,7 +161,7 @@ def record_validation(out_dir: Path, options: dict[str, str], split_jobs: dict[s
     whether this shard's part passed."""
     path = out_dir / RECORD
     try:
-        data = json.loads(path.read_text("utf-8"))
+        data = read_json(path)
     except (OSError, ValueError):  # not written (the build reported why): merge refuses it
         return
     data["validation"] = {"options": dict(sorted(options.items())), "split_jobs": split_jobs}

@@ -8,6 +8,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from swaygen.bounded import read_regular
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.source import lexer_text
 
@@ -71,7 +72,7 @@ def nothing_to_build(paths: list[Path] | None, libraries: int) -> SwayError:
 def _is_library(path: Path) -> bool:
     """A readable text file with content but no `effect` keyword (cheap: no parse)."""
     try:
-        text = path.read_text("utf-8")
+        text = read_regular(path).decode("utf-8")
     except (OSError, UnicodeDecodeError):
         return False  # let the build report it
     # comments blanked as the lexer blanks them (a `//` inside a doc string is not one)

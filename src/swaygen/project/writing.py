@@ -3,10 +3,10 @@ source's files as the cache found them."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from swaygen.bounded import read_json
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.project.cache import BuildCache, sha256
 from swaygen.project.fileio import StagedFolder, fix_private_modes, plan_folder
@@ -33,7 +33,7 @@ def reuse(
         m = out_dir / effect / MANIFEST
         data = on_disk.read(m)
         if data is None:  # gone or damaged since `fresh` hashed it: fail as reading it fails
-            data = json.loads(m.read_text("utf-8"))
+            data = read_json(m)
         result.manifests.append((m, data))
         digest = entry["outputs"].get(f"{effect}/{MANIFEST}")
         if digest is not None:

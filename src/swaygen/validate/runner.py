@@ -16,6 +16,7 @@ from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Protocol
 
+from swaygen.bounded import MAX_EMITTED_BYTES, read_regular
 from swaygen.stopping import held
 
 from . import glslang
@@ -147,9 +148,10 @@ def _read_inputs(jobs: list[ValidationJob], run: Run) -> dict[int, Work]:
         failed: list[CheckResult] = []
         for key, path in job.files.items():
             try:
-                texts[key] = Path(path).read_text("utf-8")
+                texts[key] = read_regular(path, MAX_EMITTED_BYTES).decode("utf-8")
             except (OSError, UnicodeDecodeError) as exc:
-                failed.append(glslang.failure("input", Path(path), f"cannot read source: {exc}"))
+                reason = getattr(exc, "strerror", None) or exc
+                failed.append(glslang.failure("input", Path(path), f"cannot read source: {reason}"))
         if failed:
             run.done(index, failed)
         else:

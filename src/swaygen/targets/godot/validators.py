@@ -19,6 +19,7 @@ import threading
 from concurrent.futures import Future
 from pathlib import Path
 
+from swaygen.bounded import read_json
 from swaygen.hashes import sha256
 from swaygen.validate.executor import Executor
 from swaygen.validate.model import CheckResult, Finding, ValidatorUnavailable
@@ -87,7 +88,7 @@ class ResultCache:
 
     def get(self, text: str) -> list[str] | None:
         try:
-            data = json.loads(self._path(text).read_text("utf-8"))
+            data = read_json(self._path(text))
         except (OSError, ValueError):
             return None
         lines = data.get("lines") if isinstance(data, dict) else None
