@@ -25,6 +25,7 @@ from swaygen.ir.effect import (
     Variant,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
+from swaygen.ir.float32 import uniform_warnings
 from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
@@ -149,6 +150,7 @@ class Checker:
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=[
                 *_unused(uniforms, displacement),
+                *uniform_warnings(uniforms),
                 *analyze(displacement, uniforms, axes, self.graph.inlined_at),
             ],
             normals=normals,

@@ -12,7 +12,11 @@ hint:
 - `smoothstep` whose edges can be equal (GLSL and WGSL leave edge0 >= edge1 undefined);
 - `sqrt` of a value that can be negative, `pow` of a negative base (or of 0 with an exponent
   that can be <= 0);
-- any value that can leave the 32-bit float range (an `exp` that overflows, ...).
+- any value that can leave the 32-bit float range (an `exp` that overflows, ...);
+- where 32-bit floats change it (float32.py): a constant below the smallest normal float (0 or
+  subnormal on the GPU), a divisor or a vector's squared length that can underflow there (a
+  guard `max(r, 1e-40)`, `normalize(vec3(r, 0, 0))` for a tiny r), `clamp` whose bounds can
+  cross, and `smoothstep` edges that are equal once rounded to 32 bits.
 
 A value downstream of a reported hazard is not reported again (one cause, one warning). The
 analysis is sound for the ranges it is given and exact where it matters in practice:
@@ -27,6 +31,7 @@ from collections.abc import Callable
 
 from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.effect import Uniform
+from swaygen.ir.float32 import SMALL_HINT, can_be_tiny, equal_in_f32, flush, too_small
 from swaygen.ir.nodes import Node, walk
 from swaygen.ir.uniforms import ASSUMED_RANGE, INPUT_RANGES, VERTEX_RANGES
 
@@ -82,15 +87,15 @@ def _times(x: float, y: float) -> float:
 
 def _mul(a: Interval, b: Interval) -> Interval:
     p = [_times(x, y) for x in a for y in b]
-    return _clean(min(p), max(p))
+    return flush(_clean(min(p), max(p)))  # a product below 1.2e-38 can be 0 on the GPU
 
 
 def _square(a: Interval) -> Interval:
     lo, hi = a
     if lo >= 0:
-        return (lo * lo, hi * hi)
+        return flush((lo * lo, hi * hi))
     if hi <= 0:
-        return (hi * hi, lo * lo)
+        return flush((hi * hi, lo * lo))
     return (0.0, max(lo * lo, hi * hi))
 
 
@@ -257,6 +262,14 @@ class _Analysis:
             return None
         if op == "const":
             v = node.value if isinstance(node.value, tuple) else (node.value,) * size
+            lost = next((x for x in v if too_small(float(x))), None)
+            if lost is not None:
+                self.warn(
+                    node,
+                    "float32",
+                    f"{lost:g} is {too_small(float(lost))} as a 32-bit float",
+                    SMALL_HINT,
+                )
             return tuple((float(x), float(x)) for x in v)
         if op == "uniform":
             return self._uniform(node.value, size)
@@ -326,6 +339,15 @@ class _Analysis:
                 "guard the divisor, e.g. `x / max(d, 1e-4)` for a d >= 0, or declare a "
                 "range that excludes 0",
             )
+        elif any(can_be_tiny(iv) for iv in b) and id(node.args[1]) not in self.tainted:
+            self.warn(
+                node,
+                "division",
+                f"division by a value that can be 0 in 32-bit floats: the divisor is in "
+                f"{fmt(args[1])}, which comes below the smallest normal 32-bit float (1.2e-38)",
+                "GPUs may flush it to 0 (inf or NaN): guard with a normal value, e.g. "
+                "`x / max(d, 1e-6)`",
+            )
         if any(_has_zero(iv) for iv in b):
             return ((-INF, INF),) * size
         return tuple(_mul(x, _recip(y)) for x, y in zip(a, b, strict=True))
@@ -360,6 +382,15 @@ class _Analysis:
             fn = _min if name == "min" else _max
             return tuple(map(fn, args[0], args[1]))
         if name == "clamp":
+            if any(lo[1] > hi[0] for lo, hi in zip(args[1], args[2], strict=True)) and not tainted:
+                self.warn(
+                    node,
+                    "clamp",
+                    f"`clamp` bounds can cross: its min is in {fmt(args[1])}, its max in "
+                    f"{fmt(args[2])}",
+                    "clamp(x, lo, hi) is undefined for lo > hi (targets differ): keep lo <= hi, "
+                    "or write min(max(x, lo), hi)",
+                )
             return tuple(
                 _min(_max(x, lo), hi) for x, lo, hi in zip(args[0], args[1], args[2], strict=True)
             )
@@ -388,6 +419,15 @@ class _Analysis:
                     f"{fmt(args[0])}",
                     "normalize(v) divides by length(v): use `v / max(length(v), 1e-4)`, "
                     "which is 0 for a zero vector",
+                )
+            elif _sum_intervals([_square(c) for c in args[0]])[0] == 0 and not tainted:
+                self.warn(
+                    node,
+                    "normalize",
+                    f"`normalize` of a vector whose squared length can underflow to 0 in 32-bit "
+                    f"floats: its components are in {fmt(args[0])}",
+                    "a vector shorter than 1.1e-19 squares below the smallest normal 32-bit "
+                    "float (NaN where the GPU flushes it): keep it longer, e.g. `max(r, 1e-6)`",
                 )
             return tuple((-1.0 if c[0] < 0 else 0.0, 1.0 if c[1] > 0 else 0.0) for c in args[0])
         if name == "cross":
@@ -421,12 +461,18 @@ class _Analysis:
 
     def _smoothstep(self, node: Node, args, tainted: bool) -> Value:
         e0, e1, x = args
-        if any(a[1] >= b[0] for a, b in zip(e0, e1, strict=True)):
+        if any(equal_in_f32(a[1], b[0]) for a, b in zip(e0, e1, strict=True)):
             if not tainted:
+                same = (
+                    " (as 32-bit floats)"
+                    if any(a[1] < b[0] for a, b in zip(e0, e1, strict=True))
+                    else ""
+                )
                 self.warn(
                     node,
                     "smoothstep",
-                    f"`smoothstep` edges can be equal: edge0 is in {fmt(e0)}, edge1 in {fmt(e1)}",
+                    f"`smoothstep` edges can be equal{same}: edge0 is in {fmt(e0)}, edge1 in "
+                    f"{fmt(e1)}",
                     "smoothstep is undefined for edge0 >= edge1 (NaN in the IR, a step on Mesa "
                     "and WGSL): keep the edges apart, e.g. "
                     "`smoothstep(0, 1, (r - d) / max(r, 1e-4))` for a falloff of radius r >= 0",
