@@ -117,21 +117,51 @@ def compile_effect(
         files = {key: (fnames[key], texts[key]) for key in texts}
         for cv, _p in kept:
             cv.files[target.name] = files  # the same files select this variant by keywords
+    order = [t.name for t in chosen]
+    if only is None and out and all(set(cv.omitted) >= set(order) for cv in out):
+        target = order[-1]
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"no target can hold any variant of effect `{effect.name}`: nothing would "
+                    "be built",
+                    effect.axes_span or effect.span,
+                    f"for {target}, the largest {out[-1].omitted[target]}: make the axes' sizes "
+                    "or the arrays smaller",
+                )
+            ],
+            effect.sources,
+        )
     if only is not None:
         out = [cv for cv in out if cv.name in only]
-    order = [t.name for t in chosen]
     for cv in out:  # registration order, whatever order the targets were rendered in
         cv.files = {t: cv.files[t] for t in order if t in cv.files}
-    return CompiledEffect(effect, out, bindings, [*effect.warnings, *_omissions(effect, out)])
+    warnings = [*effect.warnings, *_omissions(effect, out, order)]
+    return CompiledEffect(effect, out, bindings, warnings)
 
 
-def _omissions(effect: EffectIR, variants: list[CompiledVariant]) -> list[Diagnostic]:
-    """One warning per target that leaves variants out, naming them and why."""
+def _omissions(
+    effect: EffectIR, variants: list[CompiledVariant], targets: list[str]
+) -> list[Diagnostic]:
+    """One warning per target that leaves variants out, naming them and why; the variants no
+    target holds (nothing is built for them) in one warning of their own."""
+    nobody = [cv for cv in variants if set(cv.omitted) >= set(targets)]
     by_target: dict[str, list[CompiledVariant]] = {}
     for cv in variants:
-        for target in cv.omitted:
+        for target in cv.omitted if cv not in nobody else ():
             by_target.setdefault(target, []).append(cv)
     warnings = []
+    if nobody:
+        target = targets[-1]
+        warnings.append(
+            Diagnostic(
+                f"no target holds {len(nobody)} variant(s): "
+                f"{', '.join(cv.name for cv in nobody)}: nothing is built for them",
+                effect.axes_span or effect.span,
+                f"for {target}, the largest {nobody[-1].omitted[target]}",
+                severity="warning",
+            )
+        )
     for target, left_out in by_target.items():
         names = ", ".join(cv.name for cv in left_out)
         warnings.append(

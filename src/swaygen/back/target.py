@@ -128,6 +128,22 @@ ENGINE_CLIP = {
 # Everything a target reserves is renamed in that target only (the prefix no target allows,
 # `sway_`, is the language's: ir.names.LANGUAGE_PREFIX).
 RENAMED_PREFIX = "sway_u_"  # renamed uniforms; never produced by anything else
+# WebGL 1.0 "Maximum GLSL Token Size" (6.24 in 1.0.3): a token over 256 characters is an
+# error ("token too long"), though GLSL ES itself allows 1024: a renamed uniform stays within.
+MAX_IDENTIFIER = 256
+
+
+def renamed(name: str) -> str:
+    """`sway_u_NAME`, or, where that is over MAX_IDENTIFIER characters (a 250-character
+    `gl_...` name), the prefix, NAME's start and 8 hex digits of NAME's hash: unique still
+    (names never contain `__` nor start with `_`, so no `__` is made)."""
+    full = RENAMED_PREFIX + name
+    if len(full) <= MAX_IDENTIFIER:
+        return full
+    import hashlib
+
+    digest = hashlib.sha256(name.encode("utf-8")).hexdigest()[:8]
+    return RENAMED_PREFIX + name[: MAX_IDENTIFIER - len(RENAMED_PREFIX) - 8] + digest
 
 
 class Target:
@@ -238,7 +254,7 @@ class Target:
     def name_candidates(self, u: Uniform) -> tuple[str, ...]:
         """Declared names to try for a uniform, best first; the last is used whatever happens,
         so it must be unique by construction."""
-        return (u.name, f"{u.name}_", RENAMED_PREFIX + u.name)
+        return (u.name, f"{u.name}_", renamed(u.name))
 
     def reference(self, declared: str, uniform: Uniform) -> str:
         """How the displacement reads a declared uniform (WGSL: a member of the struct of the

@@ -153,6 +153,12 @@ def build(
         raise click.UsageError("--depfile does not go with --check, which writes nothing")
     if list_file is not None and check:
         raise click.UsageError("--list-file does not go with --check, which writes nothing")
+    if (list_only or list_file is not None) and any(c in str(out_dir) for c in "\r\n"):
+        # one path a line: a line break in OUT would make one output read as two
+        raise click.UsageError(
+            f"--list{'-file' if not list_only else ''} writes one path a line, and the output "
+            f"folder's name {str(out_dir)!r} has a line break: rename it"
+        )
     if check and list_only:
         raise click.UsageError(
             "--check and --list do not go together: --check compares OUT with a build, "

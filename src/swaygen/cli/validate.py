@@ -17,6 +17,7 @@ from swaygen.cli.options import (
     target_options,
 )
 from swaygen.diagnostics import Diagnostic, SwayError
+from swaygen.project.messages import shown_file
 
 
 @click.command(cls=Command)
@@ -32,7 +33,16 @@ def validate(directory, jobs, quiet, report_format, report_file, **rest) -> None
     start_report(report_format, report_file)
     if not directory.is_dir():
         raise SwayError([Diagnostic(f"no such directory: {directory}")])
-    manifests = load_manifests(directory)
+    skipped: list[Path] = []
+    manifests = load_manifests(directory, skipped)
+    for other in skipped:
+        show(
+            Diagnostic(
+                f"{shown_file(other)} is not a swaygen manifest (no `generator: swaygen ...`): "
+                "left out",
+                severity="note",
+            )
+        )
     if not manifests:
         raise SwayError(
             [Diagnostic(f"no manifest.json under {directory}; run `swaygen build` first")]

@@ -104,6 +104,7 @@ def declare_uniforms(
         ),
     ]
     declared: dict[str, Span] = {}
+    semantics: dict[str, tuple[str, Span]] = {}  # an input's semantic -> the input bound to it
     for decl in [*eff.params, *eff.inputs]:
         is_param = isinstance(decl, ast.Param)
         why = reserved_reason(decl.name)
@@ -153,6 +154,19 @@ def declare_uniforms(
         axis = decl.type.array_axis
         if not _semantic_ok(decl, ty, axis, exprs):
             continue
+        if not is_param:
+            sem = decl.semantic or decl.name
+            first = semantics.setdefault(sem, (decl.name, decl.span))
+            if first[0] != decl.name:
+                # engines bind one global per semantic (Unity's driver, Godot's global
+                # uniforms): a second input would be a second name for one value
+                report.err(
+                    f"`@{sem}` is already the semantic of input `{first[0]}`",
+                    decl.span,
+                    f"an engine supplies one value per semantic: read `{first[0]}` (declared "
+                    f"at {first[1]}) instead of declaring another input",
+                )
+                continue
         node = exprs.graph.make("uniform", ty, (), decl.name)
         scope.names[decl.name] = ArrayInput(node, axis) if axis else node
         if decl.name in FRAGMENT_UNIFORMS:

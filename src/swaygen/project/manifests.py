@@ -94,10 +94,12 @@ def effect_manifests(
     return found
 
 
-def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:
+def load_manifests(out_dir: Path, skipped: list[Path] | None = None) -> list[tuple[Path, dict]]:
     """Every `<effect>/manifest.json` under out_dir, sorted by path (hidden folders, such as
     the stage folders of a build in progress, skipped). A manifest that cannot be read, or that
-    lacks what validation reads, is an error naming the file and what is wrong."""
+    lacks what validation reads, is an error naming the file and what is wrong. A JSON object
+    of another tool (no `generator` that is swaygen's: a web app's manifest.json kept beside
+    the output) is not swaygen's to read: it is left out, and added to `skipped`."""
     found = []
     for m in sorted(out_dir.rglob(MANIFEST)):
         if any(part.startswith(".") for part in m.relative_to(out_dir).parts):
@@ -107,6 +109,10 @@ def load_manifests(out_dir: Path) -> list[tuple[Path, dict]]:
         except (OSError, ValueError, RuntimeError) as exc:
             reason = getattr(exc, "strerror", None) or exc
             raise SwayError([Diagnostic(f"cannot read {shown_file(m)}: {reason}")]) from None
+        if isinstance(data, dict) and not str(data.get("generator", "")).startswith("swaygen"):
+            if skipped is not None:
+                skipped.append(m)
+            continue
         problem = manifest_problem(data)
         if problem:
             raise unusable(m, problem)

@@ -163,6 +163,12 @@ def merge(shard_dirs: list[Path], out_dir: Path) -> MergeResult:
         raise _refuse(f"{len(lost)} variant(s) are in no shard, e.g. {lost[0]}")
 
     out_dir = Path(out_dir)
+    if out_dir.is_symlink():  # the merged folder is renamed into place: it would replace the link
+        raise _refuse(
+            f"{out_dir} is a symlink (to {os.readlink(out_dir)}): merge writes a fresh folder "
+            "in its place",
+            "name the folder itself with -o, or remove the link",
+        )
     if out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
         raise _refuse(
             f"{out_dir} exists and is not an empty folder",
