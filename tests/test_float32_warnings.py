@@ -124,3 +124,45 @@ def test_values_float32_holds_stay_silent():
     assert _warnings("displace = vec3(0, clamp(1, 0, 1), 0)", "param tint: vec4 = vec4(2)") == []
     assert too_small(2.0**-126) is None and too_small(2.0**-127) == "a subnormal number"
     assert too_small(2.0**-151) == "0" and too_small(0.0) is None
+
+
+def test_world_normal_of_a_zero_mesh_normal_is_zero_not_nan_on_every_executing_target():
+    """A degenerate vertex (mesh normal 0) made `world_normal` normalize(0): NaN on Mesa and
+    naga; now a zero vector there and in the reference, and a unit normal elsewhere."""
+    import numpy as np
+
+    from swaygen.compiler import compile_file
+    from swaygen.execute.gpu import (
+        ir_displaced,
+        random_case,
+        run_glsl,
+        run_wgsl,
+        world_positions,
+    )
+
+    src = "effect e {\n  param k: float = 1 in [0, 2]\n  displace = world_normal * k\n}\n"
+    (ce,) = compile_file("t.sway", targets=["glsl100", "glsl300es", "wgsl"], text=src)
+    cv = ce.variants[0]
+    mv = ce.manifest()["variants"][0]
+    vertices = {
+        "position": np.array([[1.0, 0.5, 2.0], [0.0, 1.0, 0.0]]),
+        "normal": np.array([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0]]),  # zero, and not unit length
+        "color": np.ones((2, 4)),
+        "uv0": np.full((2, 2), 0.5),
+    }
+    values, _ = random_case(mv, np.random.default_rng(3), n=2)
+    k = next(u["name"] for u in mv["uniforms"] if u["name"] == "k")
+    values[k] = np.asarray(1.0)
+    world = ir_displaced(cv, mv, values, vertices)
+    assert np.isfinite(world).all()
+    offset = world - world_positions(values, vertices, mv)
+    assert offset[0].tolist() == [0.0, 0.0, 0.0]  # the zero normal: no displacement
+    assert np.linalg.norm(offset[1]) == pytest.approx(1.0)  # a unit normal, times k = 1
+    for target in ("glsl100", "glsl300es"):
+        files = cv.files[target]
+        got = run_glsl(files["vertex"][1], files["fragment"][1], mv, values, vertices)
+        assert np.isfinite(got).all(), target
+        np.testing.assert_allclose(got, world, atol=1e-4, err_msg=target)
+    got = run_wgsl(cv.files["wgsl"]["module"][1], mv, values, vertices)
+    assert np.isfinite(got).all()
+    np.testing.assert_allclose(got, world, atol=1e-4)

@@ -15,6 +15,11 @@ from __future__ import annotations
 from swaygen.back.printer import PREC_ATOM, Dialect
 from swaygen.ir.types import FLOAT, VEC3, VEC4
 
+# The least length `world_normal` divides by: a zero mesh normal gives a zero vector, not the
+# NaN of normalize (a normal 32-bit float, far below any real normal's length).
+WORLD_NORMAL_FLOOR = "1e-15"
+
+
 MODEL = "sway_model"
 
 
@@ -46,7 +51,9 @@ class SharedMaths:
         """`sway_world_normal`: the mesh normal in world space. The inverse transpose of the
         model's upper 3x3 is its cofactor matrix over its determinant; the cofactor matrix's
         vectors are the crosses of the model's, in the same (column or row) order, and the
-        determinant's sign is kept (a mirroring model still gives an outward normal)."""
+        determinant's sign is kept (a mirroring model still gives an outward normal). A zero
+        mesh normal (a degenerate vertex) gives a zero vector, not normalize's NaN: the length
+        is bounded below by WORLD_NORMAL_FLOOR, as the reference (execute/gpu.py) is."""
         d, c = self.d, self._row
         vectors = d.matrix_vectors
         cofactor = d.construct_name(
@@ -60,10 +67,13 @@ class SharedMaths:
         product, _ = d.matvec(cofactor, "sway_normal")
         determinant = f"dot({c(0)}, cross({c(1)}, {c(2)}))"
         sign = d.select(f"{determinant} < 0.0", "-1.0", "1.0")
-        value = f"normalize({product}) * {sign}"
+        raw = "sway_world_normal_raw"
+        value = f"{raw} / max(length({raw}), {WORLD_NORMAL_FLOOR}) * {sign}"
         return [
             "// The mesh normal in world space: the model's inverse transpose is its cofactor matrix",
-            f"// ({vectors}: crosses of the {vectors}) over its determinant, whose sign is kept.",
+            f"// ({vectors}: crosses of the {vectors}) over its determinant, whose sign is kept;",
+            "// a zero mesh normal gives a zero vector (normalize would give NaN).",
+            d.declare_local(VEC3, raw, product),
             d.declare_local(VEC3, "sway_world_normal", value),
         ]
 

@@ -68,9 +68,10 @@ def model_of(values: dict, variant: dict) -> np.ndarray:
 
 
 def world_normals(values: dict, vertices: dict, variant: dict) -> np.ndarray:
-    """The mesh normals in world space, unit length: the model's inverse transpose."""
+    """The mesh normals in world space, unit length: the model's inverse transpose (a zero
+    normal gives a zero vector, as the emitted code does: back/maths.py's world_normal)."""
     n = vertices["normal"] @ np.linalg.inv(model_of(values, variant)[:3, :3])
-    return n / np.linalg.norm(n, axis=1, keepdims=True)
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-15)
 
 
 def vertex_values(values: dict, vertices: dict, variant: dict) -> dict[str, np.ndarray]:
