@@ -56,6 +56,19 @@ class _FiniteFloat(click.ParamType):
 FINITE = _FiniteFloat()
 
 
+def _number(key: str, val: str) -> float:
+    """KEY=VAL's value: a finite float, else a usage error that says which it is not."""
+    number = _finite(val)
+    if number is None:
+        try:
+            float(val)
+            what = "a finite number"  # nan, inf
+        except ValueError:
+            what = "a number"
+        raise click.BadParameter(f"{key}={val!r} is not {what}")
+    return number
+
+
 def _finite(value: object) -> float | None:
     """`value` as a finite float, else None."""
     try:
@@ -71,10 +84,7 @@ def _camera(_ctx, _param, value: str | None) -> dict[str, float]:
     for key, val in items.items():
         if key not in _CAMERA_KEYS:
             raise click.BadParameter(f"unknown camera key {key!r}: use {', '.join(_CAMERA_KEYS)}")
-        number = _finite(val)
-        if number is None:
-            raise click.BadParameter(f"{key}={val!r} is not a finite number") from None
-        out[key] = number
+        out[key] = _number(key, val)
     if out.get("dist", 1) <= 0 or not 1 <= out.get("fov", 45) <= 170:
         raise click.BadParameter("dist must be > 0 and fov in [1, 170] degrees")
     return out
@@ -84,10 +94,7 @@ def _params(_ctx, _param, values: tuple[str, ...]) -> dict[str, float]:
     out = {}
     for item in values:
         for key, val in _pairs(item, "NAME=VALUE").items():
-            number = _finite(val)
-            if number is None:
-                raise click.BadParameter(f"{key}={val!r} is not a finite number") from None
-            out[key] = number
+            out[key] = _number(key, val)
     return out
 
 
