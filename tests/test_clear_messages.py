@@ -205,3 +205,57 @@ def test_merge_into_the_folder_a_link_names_works(proj):
     assert result.exit_code == 0, result.output
     assert (proj / "empty" / "a" / "manifest.json").is_file()
     assert Path("empty").is_dir()
+
+
+# the emitted GLSL ES pairs compiled and linked in Chromium's WebGL 1 and 2 (ANGLE), where
+# the validators (glslang, Mesa) did not see WebGL's rules: `webgl_` names are reserved there
+# ("reserved built-in name"), and a token over 256 characters is an error ("token too long")
+_COMPILE = """(() => {
+  const pairs = %s, out = [];
+  for (const [api, vs, fs] of pairs) {
+    const gl = document.createElement("canvas").getContext(api);
+    if (!gl) { out.push(api + ": no context"); continue; }
+    const p = gl.createProgram();
+    for (const [type, src] of [[gl.VERTEX_SHADER, vs], [gl.FRAGMENT_SHADER, fs]]) {
+      const s = gl.createShader(type);
+      gl.shaderSource(s, src);
+      gl.compileShader(s);
+      if (!gl.getShaderParameter(s, gl.COMPILE_STATUS)) out.push(api + ": " + gl.getShaderInfoLog(s));
+      gl.attachShader(p, s);
+    }
+    gl.linkProgram(p);
+    if (!gl.getProgramParameter(p, gl.LINK_STATUS)) out.push(api + " link: " + gl.getProgramInfoLog(p));
+  }
+  return out;
+})()"""
+
+
+def test_webgl_reserved_and_255_character_names_compile_in_chromium_webgl(proj):
+    from needs import unavailable
+
+    from swaygen.browser import BrowserUnavailable, HeadlessChromium, find_chromium
+
+    long = "gl_" + "a" * 252
+    (proj / "spec" / "a.sway").write_text(
+        f"effect e {{\n  param webgl_k: float = 0.5 in [0, 1]\n  param {long}: float = 1\n"
+        f"  displace = vec3(0, webgl_k * {long}, 0)\n}}\n"
+    )
+    assert _build("-t", "glsl100", "-t", "glsl300es").exit_code == 0
+    out = proj / "out" / "e"
+    pairs = [
+        [api, (out / f"e_discard.{v}.vert").read_text(), (out / f"e_discard.{v}.frag").read_text()]
+        for api, v in (("webgl", "gles100"), ("webgl2", "gles300"))
+    ]
+    try:
+        chromium = find_chromium()
+    except BrowserUnavailable as exc:
+        unavailable("headless Chromium with WebGL", str(exc))
+    page = HeadlessChromium(chromium, proj, {"/": b"<!doctype html><body></body>"})
+    try:
+        page.start()
+        errors = page.evaluate(_COMPILE % json.dumps(pairs), timeout_s=60)
+    except BrowserUnavailable as exc:
+        unavailable("headless Chromium with WebGL", str(exc))
+    finally:
+        page.close()
+    assert errors == []
