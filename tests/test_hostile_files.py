@@ -289,3 +289,27 @@ def test_json_nested_too_deeply_is_a_value_error():
     with pytest.raises(ValueError, match="^JSON nested too deeply$"):
         loads_json(DEEP)
     assert loads_json(json.dumps([[[1]]])) == [[[1]]]
+
+
+def test_term_calls_that_copy_too_much_are_one_error_not_a_long_stall(tmp_path, monkeypatch):
+    """400 lets each calling a 400-deep chain of terms that add 1 (each call copies the
+    chain's 400 operations): 240,000 operations, 55 s and a shader of that size before
+    (2,000 lets over a 1,000-deep chain: over 300 s and 3.8 GB); now an error at once."""
+    monkeypatch.chdir(tmp_path)
+    lines = ["term t0(x: float) -> float { x }"]
+    lines += [f"term t{i}(x: float) -> float {{ t{i - 1}(x) + 1 }}" for i in range(1, 400)]
+    lines += ["effect s {", "  param k: float = 0.5 in [0, 1]", "  let a0 = t1(k);"]
+    lines += [f"  let a{i} = t399(a{i - 1});" for i in range(1, 400)]
+    lines += ["  displace = vec3(0, a399, 0)", "}"]
+    Path("s.sway").write_text("\n".join(lines) + "\n")
+    result = _build("s.sway")
+    assert result.exit_code == 2, result.output
+    assert result.output.startswith(
+        "s.sway:453:13: error: term calls add up to over 100000 operations once inlined "
+        "(`t399` adds 401 here): too large to emit\n"
+    ), result.output
+    assert (
+        "  = hint: each call of a term is a copy of its body in the shader: compute a value "
+        "once with `let` and reuse it, or make the terms smaller\n"
+    ) in result.output
+    assert result.output.count("error:") == 1

@@ -124,6 +124,7 @@ class Checker:
 
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
+        self.terms.inlined, self.terms.over_budget = 0, False  # a budget per effect
         alpha_modes, axes = check_axes(eff, self.report)
         self._file_names(eff, axes)
         exprs = Expressions(self.graph, self.report, self.terms, axes)

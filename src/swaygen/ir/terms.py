@@ -18,6 +18,12 @@ from swaygen.ir.nodes import FLOAT, TYPES, Graph, Node, Type, walk
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
 
+# The most operations an effect's term calls may copy into it (each call is a copy of the
+# term's body): the shipped specs copy under 700; 2,000 lets each calling a 1,000-deep chain
+# of terms copied 2 million, and ran out of time (over 300 s) and memory (3.8 GB) instead of
+# saying so. 100,000 builds in about 15 s.
+MAX_INLINED = 100_000
+
 
 class Terms:
     def __init__(
@@ -33,6 +39,10 @@ class Terms:
         self.channels = channels or {}  # every channel name the program binds, and its type
         self._checked: dict[str, tuple[list[Node], Node] | None] = {}  # None: it failed
         self._stack: list[str] = []  # terms being checked (recursion detection)
+        # operations the current effect's term calls copied in (the checker resets it per
+        # effect), and whether it went over MAX_INLINED (said once, at the call that did)
+        self.inlined = 0
+        self.over_budget = False
         # the calls in progress when checking ran out of Python stack (terms calling terms
         # thousands deep are checked inside each other): what the diagnostic names
         self.too_deep: list[str] | None = None
@@ -53,6 +63,7 @@ class Terms:
 
     def check_all(self) -> None:
         """Terms nobody calls are still checked, so a library's mistakes are reported."""
+        self.inlined, self.over_budget = 0, False  # a budget of their own
         for name, term in self.definitions.items():
             if name not in self._checked:
                 try:
@@ -164,7 +175,11 @@ class Terms:
                     f"argument `{tp.name}` of `{call.func}` is a {p.type}, got {a.type}", e.span
                 )
         by_param: dict[int, Node] = {id(p): a for p, a in zip(params, args, strict=True)}
+        if self.over_budget:
+            raise Abort
+        size = 0
         for n in walk(body):
+            size += 1
             if n.op == "channel":  # the caller's binding of the channel
                 bound = scope.channel(n.value)  # never a parameter or let of that name
                 if bound is None or bound.type != n.type:
@@ -174,6 +189,16 @@ class Terms:
                         f"bind it (`channel {n.value} = color.b`) or use a layout that has it",
                     )
                 by_param[id(n)] = bound
+        self.inlined += size
+        if self.inlined > MAX_INLINED:
+            self.over_budget = True
+            self.report.fail(
+                f"term calls add up to over {MAX_INLINED} operations once inlined "
+                f"(`{call.func}` adds {size} here): too large to emit",
+                call.span,
+                "each call of a term is a copy of its body in the shader: compute a value once "
+                "with `let` and reuse it, or make the terms smaller",
+            )
         result = self.graph.substitute(body, lambda n: by_param.get(id(n)))
         # Remember which call brought in each node of a term body (nested terms included):
         # the arguments are the caller's own nodes, so the walk stops at them.
