@@ -305,7 +305,7 @@ def test_term_calls_that_copy_too_much_are_one_error_not_a_long_stall(tmp_path, 
     result = _build("s.sway")
     assert result.exit_code == 2, result.output
     assert result.output.startswith(
-        "s.sway:453:13: error: term calls add up to over 100000 operations once inlined "
+        "s.sway:653:14: error: term calls add up to over 100000 operations once inlined "
         "(`t399` adds 401 here): too large to emit\n"
     ), result.output
     assert (

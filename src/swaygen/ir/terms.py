@@ -63,7 +63,6 @@ class Terms:
 
     def check_all(self) -> None:
         """Terms nobody calls are still checked, so a library's mistakes are reported."""
-        self.inlined, self.over_budget = 0, False  # a budget of their own
         for name, term in self.definitions.items():
             if name not in self._checked:
                 try:
@@ -189,7 +188,8 @@ class Terms:
                         f"bind it (`channel {n.value} = color.b`) or use a layout that has it",
                     )
                 by_param[id(n)] = bound
-        self.inlined += size
+        if not self._stack:  # a call of the effect's own (one in a term body is in that body)
+            self.inlined += size
         if self.inlined > MAX_INLINED:
             self.over_budget = True
             self.report.fail(
