@@ -25,6 +25,7 @@ from swaygen.ir.effect import (
     Variant,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
+from swaygen.ir.float32 import uniform_warnings
 from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME, effect_name_reason
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
@@ -132,6 +133,7 @@ class Checker:
 
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
+        self.terms.inlined, self.terms.over_budget = 0, False  # a budget per effect
         alpha_modes, axes = check_axes(eff, self.report)
         self._file_names(eff, axes)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
@@ -158,6 +160,7 @@ class Checker:
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=[
                 *_unused(uniforms, displacement),
+                *uniform_warnings(uniforms),
                 *analyze(displacement, uniforms, axes, self.graph.inlined_at),
             ],
             normals=normals,
