@@ -70,14 +70,20 @@ def test_a_fifo_in_the_spec_folder_is_refused_at_once_not_waited_on(proj):
 
 def test_a_source_linked_to_dev_zero_is_refused_without_reading_it(proj):
     (proj / "spec" / "zero.sway").symlink_to("/dev/zero")
-    # 1 GiB of address space: before, reading /dev/zero ran out of it (MemoryError, a trace)
-    proc = _swaygen("build", "--no-validate", cwd=proj, RLIMIT_AS=(1 << 30, 1 << 30))
+    # 1 GiB of address space: before, reading /dev/zero ran out of it (MemoryError, a trace).
+    # Named on the command line: found by scanning `spec/`, a link out of the folder is refused
+    # before any read (test_leaks.py), so only a named one reaches the bounded read.
+    limit = {"RLIMIT_AS": (1 << 30, 1 << 30)}
+    proc = _swaygen("build", "--no-validate", "spec/zero.sway", cwd=proj, **limit)
     assert proc.returncode == 2, proc.stderr
     assert "Traceback" not in proc.stderr
     assert (
         "error: cannot read /dev/zero: not a regular file: it is a character device\n"
         "1 source(s) failed: spec/zero.sway\n" in proc.stderr
     )
+    scanned = _swaygen("build", "--no-validate", cwd=proj, **limit)
+    assert scanned.returncode == 2, scanned.stderr
+    assert "spec/zero.sway links to a file outside spec: not read" in scanned.stderr
 
 
 def test_validate_refuses_a_file_of_a_manifest_that_is_a_fifo(proj):
