@@ -77,3 +77,19 @@ def test_validate_reads_no_file_a_manifest_names_outside_its_folder(tmp_path):
             f"variant leak names `{name}`, not a file in its folder",
             "  = hint: rebuild it with `swaygen build`",
         ]
+
+
+def test_control_characters_in_a_source_name_reach_the_terminal_as_escapes(tmp_path):
+    """A file named with ESC (a colour change, a cursor move) or a C1 control (CSI, 0x9b)
+    is printed as `\\x1b` / `\\x9b`, as git quotes a path: the diagnostic and the summary name
+    it, and nothing on stderr is a control character but line breaks."""
+    spec = tmp_path / "spec"
+    spec.mkdir()
+    name = "a\x1b[31mred\x9b2J\x07.sway"
+    (spec / name).write_text("effect x { displace = vec3(0, 0, 0) oops }\n")
+    proc = _swaygen(tmp_path, "build", "--no-validate")
+    assert proc.returncode == 2, proc.stderr
+    shown = "spec/a\\x1b[31mred\\x9b2J\\x07.sway"
+    assert f"{shown}:1:37: error: unexpected `oops`" in proc.stderr
+    assert f"1 source(s) failed: {shown}\n" in proc.stderr
+    assert not [c for c in proc.stderr if c not in "\n" and not c.isprintable()]

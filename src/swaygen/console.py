@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import errno
 import sys
+import unicodedata
 from pathlib import Path
 from typing import Any
 
@@ -34,7 +35,9 @@ class LazyConsole:
     def print(self, *objects: Any, **kwargs: Any) -> None:
         """`Console.print`. One line of plain text, printed before anything needed the console,
         is written as it is, without importing rich: rich would print it unchanged (no markup,
-        tabs or control characters; soft wrap), and a no-change build prints only such lines."""
+        tabs or control characters; soft wrap), and a no-change build prints only such lines.
+        Control characters in a text (a file name's ESC) are printed as escapes."""
+        objects = tuple(terminal_safe(o) if type(o) is str else o for o in objects)
         if object.__getattribute__(self, "_console") is None and _plain(objects, kwargs):
             stderr = object.__getattribute__(self, "_options")().get("stderr", False)
             (sys.stderr if stderr else sys.stdout).write(objects[0] + "\n")
@@ -75,6 +78,18 @@ out = LazyConsole(
     )
 )
 err = LazyConsole(lambda: dict(stderr=True, highlight=False, soft_wrap=True, emoji=False))
+
+
+def terminal_safe(text: str) -> str:
+    """`text` with every control character but line break and tab written as an escape
+    (`\\x1b`, `\\x9b`, `\\x7f`), as git quotes a path: a file named `a<ESC>[31m.sway` must not
+    recolour, move the cursor or retitle the terminal a diagnostic is printed on."""
+    if text.isprintable():
+        return text
+    return "".join(
+        c if c in "\n\t" or not unicodedata.category(c) == "Cc" else f"\\x{ord(c):02x}"
+        for c in text
+    )
 
 
 def shown_path(path: Path) -> str:

@@ -19,7 +19,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swaygen.console import out, shown_path
+from swaygen.console import out, shown_path, terminal_safe
 from swaygen.diagnostics import Diagnostic
 from swaygen.exit_codes import EXIT_INVALID, EXIT_OK
 from swaygen.validate.plugin import save_results as _save_results
@@ -212,7 +212,7 @@ def _validation_table(title, rows, targets, validators, failed, cached_files, ve
         if not verbose and path not in failed:
             continue
         table.add_row(
-            Text(shown_path(path)),
+            Text(terminal_safe(shown_path(path))),
             targets[path],
             *[("ok" if cells[v] else "FAIL") if v in cells else "-" for v in validators],
             "[bold red]FAIL[/bold red]"
