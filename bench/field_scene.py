@@ -1,6 +1,6 @@
 """Grass that remembers (issue 23): a field of blades in a game scene, scored three ways.
 
-    PYTHONPATH=src python -m bench.field_scene        # from the repository root
+    python bench/field_scene.py        # from the repository root
 
 The scene: blades of the reference (bench/physics/blade.py: 0.5 m, s = 1, 1.49 Hz, air
 damping exp(-t)) on a 5 cm grid, and a player, the pass-by's sphere (radius 0.25 m, centre
@@ -44,16 +44,21 @@ from __future__ import annotations
 
 import hashlib
 import inspect
+import sys
 import time
 from dataclasses import dataclass
+from pathlib import Path as _Path
 
 import numpy as np
 
-from bench.physics import blade
-from bench.physics import calibrated as C
-from bench.physics import scenarios as sc
-from bench.physics import terms as T
-from swaygen.ir.evaluate import evaluate
+ROOT = _Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "src")]  # bench.physics, and swaygen from this checkout
+
+from bench.physics import blade  # noqa: E402
+from bench.physics import calibrated as C  # noqa: E402
+from bench.physics import scenarios as sc  # noqa: E402
+from bench.physics import terms as T  # noqa: E402
+from swaygen.ir.evaluate import evaluate  # noqa: E402
 
 FPS = 60
 FRAME = 1 / FPS
