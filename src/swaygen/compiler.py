@@ -57,6 +57,8 @@ class CompiledEffect:
     variants: list[CompiledVariant]
     bindings: dict[str, dict[str, Binding]] = field(default_factory=dict)  # target -> uniform
     warnings: list[Diagnostic] = field(default_factory=list)  # the checker's, and omissions
+    # variant -> stage -> static cost (swaygen.validate.cost), set by the build
+    costs: dict[str, dict[str, dict[str, int]]] = field(default_factory=dict)
 
     @property
     def name(self) -> str:
@@ -404,4 +406,6 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
     }
     if cv.omitted:
         manifest["omitted"] = dict(cv.omitted)
+    if cv.name in ce.costs:  # see swaygen.validate.cost: what each figure counts
+        manifest["cost"] = ce.costs[cv.name]
     return manifest

@@ -72,6 +72,7 @@ def explain_file(
         lines.append(f"variants ({len(effect.variants())}):")
         for v in effect.variants():
             lines.append(f"  {v.name}")
+        lines.extend(_costs(effect))
         lines.append("")
         lines.append("displacement IR (all variants; sums unsized):")
         fn = emit_function(IRDialect(), _names(effect), effect.displacement)
@@ -88,6 +89,35 @@ def explain_file(
             lines.append(f"  displace = {fn.result}")
         lines.append("")
     return "\n".join(lines)
+
+
+def _costs(effect) -> list[str]:
+    """The cost table: each variant's stages in optimised SPIR-V (swaygen.validate.cost)."""
+    from swaygen.project.costs import attach
+
+    ce = compile_effect(effect, ["hlsl"])
+    attach([ce])
+    head = (
+        "cost (SPIR-V instructions after spirv-opt -O, of the standalone HLSL; docs/manifest.md):"
+    )
+    if not ce.costs:
+        return [head, "  not counted: glslang or spirv-opt is missing (swaygen doctor)"]
+    width = max(len(v.name) for v in ce.variants)
+    lines = [head, f"  {'':<{width}}  {'vertex':>31}  {'fragment':>31}"]
+    columns = "instr  transc  fetch  uniform  vary"
+    lines.append(f"  {'variant':<{width}}  {columns:>31}  {columns:>31}")
+    for cv in ce.variants:
+        cost = ce.costs.get(cv.name)
+        if cost is None:
+            lines.append(f"  {cv.name:<{width}}  (does not compile: see swaygen build)")
+            continue
+        cells = [
+            f"{c['instructions']:>5}  {c['transcendentals']:>6}  {c['texture_fetches']:>5}  "
+            f"{c['uniform_vectors']:>7}  {c['varyings']:>4}"
+            for c in (cost["vertex"], cost["fragment"])
+        ]
+        lines.append(f"  {cv.name:<{width}}  {cells[0]:>31}  {cells[1]:>31}")
+    return lines
 
 
 def _names(effect) -> dict[str, str]:

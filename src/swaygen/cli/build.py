@@ -117,6 +117,26 @@ def _check_shard(
     "job; the split depends only on the sources), into its own OUT; `swaygen merge` combines "
     "the N folders into what one full build writes.",
 )
+@click.option(
+    "--budget",
+    type=click.IntRange(min=0),
+    default=None,
+    metavar="N",
+    help="Warn, at the effect's line, for each variant whose vertex stage has more than N "
+    "SPIR-V instructions (the manifest's `cost`), naming the terms that cost it most.",
+)
+@click.option(
+    "--fragment-budget",
+    type=click.IntRange(min=0),
+    default=None,
+    metavar="N",
+    help="The same for the fragment stage.",
+)
+@click.option(
+    "--budget-error",
+    is_flag=True,
+    help="A variant over a budget is an error: the build fails (exit 1, as for validation).",
+)
 def build(
     sources,
     out_dir,
@@ -134,6 +154,9 @@ def build(
     depfile,
     list_file,
     shard,
+    budget,
+    fragment_budget,
+    budget_error,
     **rest,
 ) -> None:
     """Compile SOURCES (files or folders; default: spec/) into OUT/<effect>/ and validate.
@@ -218,6 +241,9 @@ def build(
     for failure in result.failures:
         report_sway_error(failure.error)
     status = EXIT_OK
+    over_budget = EXIT_OK
+    if budget is not None or fragment_budget is not None:
+        over_budget = _check_budget(result, budget, fragment_budget, budget_error, sources, include)
     if check:
         report = report_of(click.get_current_context())
         for path in result.stale:
@@ -263,6 +289,7 @@ def build(
                 result.manifests, jobs, verbose, options, show, cache, result.shard
             )
             status = max(status, scripts())
+    status = max(status, over_budget)
     if result.cache_error:
         show(Diagnostic(result.cache_error))
         status = max(status, EXIT_BAD_INPUT)
@@ -277,6 +304,19 @@ def build(
     if not check:  # --check's last line is its verdict (`out: up to date (...)`), for CI logs
         out.print(f"total {time.perf_counter() - t0:.2f} s")
     sys.exit(status)
+
+
+def _check_budget(result, vertex, fragment, as_error, sources, include) -> int:
+    """Report the variants over a budget (see swaygen.project.budget); the status to exit with."""
+    from swaygen.front.roots import project_roots
+    from swaygen.project import budget
+
+    roots = project_roots(list(sources) or [Path("spec")], list(include))
+    severity = "error" if as_error else "warning"
+    found = budget.check(result.manifests, vertex, fragment, roots, severity)
+    for error in found:
+        report_sway_error(error)
+    return EXIT_INVALID if found and as_error else EXIT_OK
 
 
 def _listed(result) -> list[str]:

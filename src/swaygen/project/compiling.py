@@ -158,7 +158,10 @@ def compile_source(
     from swaygen.compiler import compile_program
 
     program, effects = loaded or load_source(src, roots)
+    from swaygen.project.costs import attach
+
     compiled = compile_program(program, targets, variant_filter, only, effects)
+    attach(compiled)
     return compiled, program_deps(program)
 
 
