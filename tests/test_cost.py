@@ -199,3 +199,30 @@ def test_budget_warns_at_the_effect_line_naming_the_terms(tmp_path):
     assert frag.returncode == 1
     assert "variant wind_discard is over its instruction budget: fragment stage 18" in frag.stderr
     assert "wind_blend" not in frag.stderr
+
+
+def test_the_clis_count_as_the_libraries(thesis):
+    """Where SWAYGEN_GLSLANG names a binary the CLIs run (glslangValidator with legalization,
+    then spirv-opt): the same figures."""
+    names = ["wind_discard", "touch_discard_p4", "shot_blend_s2"]
+    texts = {cv.name: cv.files["hlsl"]["module"][1] for ce in thesis for cv in ce.variants}
+    script = (
+        "import json, sys\nfrom swaygen.validate import cost\n"
+        "texts = json.load(sys.stdin)\nassert cost._library() is None\n"
+        "print(json.dumps({n: {s: c.as_dict() for s, c in cost.program_cost(t).items()}"
+        " for n, t in texts.items()}))\n"
+    )
+    env = dict(
+        os.environ, PYTHONPATH=str(ROOT / "src"), SWAYGEN_GLSLANG=str(find_tool(GLSLANG).path)
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", script],
+        input=json.dumps({n: texts[n] for n in names}),
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    by_name = {n: c for ce in thesis for n, c in ce.costs.items()}
+    assert json.loads(proc.stdout) == {n: by_name[n] for n in names}

@@ -247,7 +247,9 @@ def optimise(module: bytes) -> bytes:
     if lib is None:
         return _optimise_cli(module)
     optimizer = lib.spvOptimizerCreate(_SPV_ENV_VULKAN_1_0)
-    options = lib.spvOptimizerOptionsCreate()  # the validator runs first, as in the CLI
+    # its validator runs first, as the CLI's does: a module glslang made without legalizing
+    # that needed it is refused, not optimised (costs ~25 % of the optimizer's time)
+    options = lib.spvOptimizerOptionsCreate()
     out = ctypes.POINTER(_Binary)()
     try:
         lib.spvOptimizerRegisterPerformancePasses(optimizer)
@@ -275,32 +277,37 @@ def _optimise_cli(module: bytes) -> bytes:
 
 def program_cost(text: str) -> dict[str, StageCost]:
     """Each stage's cost of an HLSL program with the hlsl target's entry points. Raises
-    RuntimeError when it does not compile (the validator reports why)."""
-    return {stage: count(optimise(module), stage) for stage, module in stages(text).items()}
-
-
-def stages(text: str) -> dict[str, bytes]:
-    """Each stage's SPIR-V (before optimisation) of an HLSL program. Raises RuntimeError when
-    it does not compile.
+    RuntimeError when it does not compile (the validator reports why).
 
     The front end runs as validation's quick compile does (`-Od`, no legalization passes:
-    see plugin.compile_hlsl_program), and again with them only where that fails: the
-    optimizer's passes include the legalization's, and its output from either is the same
-    (tests/test_cost.py holds this against glslangValidator + spirv-opt -O, issue 25's count)."""
+    see plugin.compile_hlsl_program), and again with them only where that fails or its
+    module is refused by the optimizer's validator: the optimizer's passes include the
+    legalization's, and its output from either is the same (tests/test_cost.py holds this
+    against glslangValidator + spirv-opt -O, issue 25's count). The CLI's optimizer (another
+    SPIRV-Tools build) leaves a few more instructions of the unlegalized module: it is given
+    the legalized one, as issue 25 counted."""
+    why = "compile failed"
+    for legalize in (False, True) if _library() is not None else (True,):
+        try:
+            modules = stages(text, legalize)
+            return {stage: count(optimise(module), stage) for stage, module in modules.items()}
+        except RuntimeError as exc:
+            why = str(exc)
+    raise RuntimeError(why)
+
+
+def stages(text: str, legalize: bool) -> dict[str, bytes]:
+    """Each stage's SPIR-V (before optimisation) of an HLSL program, compiled as the validator
+    does. Raises RuntimeError when it does not compile."""
     from . import glslang
     from .plugin import _hlsl_tools
 
     tool, _spirv_val = _hlsl_tools(text)
     with tempfile.TemporaryDirectory(prefix="swaygen-cost-") as tmp:
-        # the CLI's optimizer (another SPIRV-Tools build) leaves a few more instructions of
-        # the unlegalized module: it is given the legalized one, as issue 25 counted
-        for legalize in (False, True) if _library() is not None else (True,):
-            check, outputs = glslang.compile_hlsl_program(
-                tool, text, ENTRIES, Path(tmp), report_as=Path("cost.hlsl"), legalize=legalize
-            )
-            if check.ok:
-                break
-        else:
+        check, outputs = glslang.compile_hlsl_program(
+            tool, text, ENTRIES, Path(tmp), report_as=Path("cost.hlsl"), legalize=legalize
+        )
+        if not check.ok:
             raise RuntimeError("; ".join(f.message for f in check.findings) or "compile failed")
         return {
             stage: out if isinstance(out, bytes) else Path(out).read_bytes()
