@@ -47,9 +47,13 @@ def check(
         if not over:
             continue
         source = Path(manifest["source"])
-        program, effect = _effect(source, manifest["effect"], roots)
         bases = {name: cost["vertex"]["instructions"] for name, cost, _s in over}
-        costly = attribution(program, effect, bases, roots)
+        try:
+            program, effect = _effect(source, manifest["effect"], roots)
+        except (OSError, LookupError, SwayError):  # moved, or broken since: no line, no terms
+            program, effect, costly = None, None, {name: [] for name in bases}
+        else:
+            costly = attribution(program, effect, bases, roots)
         for name, _cost, stages in over:
             said = "; ".join(
                 f"{s} stage {n} instructions, budget {limit}" for s, n, limit in stages
@@ -61,8 +65,11 @@ def check(
                 else None
             )
             message = f"variant {name} is over its instruction budget: {said}"
-            diagnostic = Diagnostic(message, effect.span, hint, severity=severity)
-            found.append(SwayError([diagnostic], program.sources))
+            if effect is None:
+                message = f"{source}: effect {manifest['effect']}: {message}"
+            span = effect.span if effect is not None else None
+            diagnostic = Diagnostic(message, span, hint, severity=severity)
+            found.append(SwayError([diagnostic], program.sources if program else {}))
     return found
 
 
