@@ -2,10 +2,13 @@
 
 The canonical unit is the standalone HLSL module (the `hlsl` target's `<variant>.hlsl`): the
 one text every variant has whatever the engine targets, both stages in one file, and the unit
-the project already measures (bench/spirv_cost.py, issue 25's table). It is compiled as the
-validator compiles it (glslang's HLSL front end, both entry points in one run, from the
-libraries in the worker processes), with glslang's legalization, then `spirv-opt -O`; what is
-counted is the optimised module of each stage:
+the project already measures (bench/spirv_cost.py, issue 25's table); the GLSL units would do
+as well for the instructions, but the engines' own units (Unity, Godot) are not SPIR-V at all,
+and one unit for all is what makes variants comparable. It is compiled as validation's quick
+compile does (glslang's HLSL front end, both entry points in one run, from the libraries in the
+worker processes), then optimised by SPIRV-Tools' performance passes (`spirv-opt -O`; the
+optimizer of glslang's libSPIRV.so, in this process); what is counted is the optimised module
+of each stage:
 
 - instructions: those inside function bodies (OpLabel and OpFunctionParameter left out), what
   the GPU executes; bench/spirv_cost.py's `body` figure;
@@ -18,8 +21,8 @@ counted is the optimised module of each stage:
 - varyings: the stage's user interface outputs (vertex) or inputs (fragment): Location-decorated
   Output / Input variables, built-ins left out.
 
-The SPIR-V binary is read here (no disassembler process). Results are keyed by the text's
-digest and the tools' versions: a caller caches them (swaygen.project.costs)."""
+The SPIR-V binary is read here (no disassembler process). The figures are part of the
+manifest, so the build's cache keeps them with the source's entry (swaygen.project.costs)."""
 
 from __future__ import annotations
 
