@@ -21,7 +21,8 @@ from swaygen.cli.options import Command, check_variant_filter, include_option
 )
 @include_option
 def explain(file, variant_filter, include) -> None:
-    """Show FILE's effects: variants, interface (uniforms, attributes, channels) and IR."""
+    """Show FILE's effects: variants, interface (uniforms, attributes, channels), each variant's
+    cost (SPIR-V instructions after optimisation, see docs/cli.md) and IR."""
     from swaygen.explain import explain_file
 
     click.echo(explain_file(file, variant_filter, include))
