@@ -39,6 +39,7 @@ LAYERS: list[tuple[str, list[str]]] = [
             "swaygen.diagnostics",
             "swaygen.resources",
             "swaygen.stopping",
+            "swaygen.scratch",
             "swaygen.exit_codes",
             "swaygen.console",
             "swaygen.web",

@@ -29,6 +29,16 @@ def tmp():
     shutil.rmtree(folder, ignore_errors=True)
 
 
+def _scratch(tmp: Path) -> Path:
+    """Where swaygen makes its temporary folders under TMPDIR (swaygen.scratch)."""
+    return tmp / f"swaygen-{os.getuid()}"
+
+
+def _left_in(tmp: Path) -> list[str]:
+    """What is in TMPDIR, less the (empty) per-user folder that stays for the next build."""
+    return sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p != _scratch(tmp))
+
+
 def _start(tmp_path: Path, tmp: Path, *args: str) -> subprocess.Popen[str]:
     env = {**os.environ, "TMPDIR": str(tmp), "PYTHONPATH": str(ROOT / "src")}
     env["PYTHONFAULTHANDLER"] = "1"  # for _stop's report of a build that does not stop
@@ -60,7 +70,7 @@ def _freeze_in(proc: subprocess.Popen[str], tmp: Path, pattern: str) -> None:
             pytest.fail(f"no {pattern} in TMPDIR within 240 s")
         os.killpg(proc.pid, signal.SIGSTOP)
         _wait_stopped(proc.pid)
-        if list(tmp.glob(pattern)):
+        if list(_scratch(tmp).glob(pattern)):
             return  # the folder is there and nothing in the build can remove it now
         os.killpg(proc.pid, signal.SIGCONT)
         time.sleep(0.01)
@@ -147,7 +157,7 @@ def _check_stopped(stopped: Stopped, tmp: Path, tmp_path: Path) -> None:
     while (left := _processes_of(stopped.pid, tmp)) and time.monotonic() < deadline:
         time.sleep(0.05)
     assert left == []
-    assert sorted(p.name for p in tmp.iterdir()) == []
+    assert _left_in(tmp) == []
     # Everything is written before validation starts: the output is complete, with no stage
     # folder or temp file (`.<name>.swaygen-<hex>.tmp/.stage`) left.
     out = tmp_path / "out"
@@ -193,7 +203,7 @@ def test_interrupted_godot_checks_stop_soon(tmp_path, tmp):
     (tmp_path / "whole").mkdir()
     whole = _start(tmp_path / "whole", tmp, "-t", "godot", "--godot-engine", "on")
     deadline = time.monotonic() + 240
-    while not list(tmp.glob("swaygen-validate-*")) and time.monotonic() < deadline:
+    while not list(_scratch(tmp).glob("swaygen-validate-*")) and time.monotonic() < deadline:
         assert whole.poll() is None, whole.communicate()
         time.sleep(0.01)
     checking = time.monotonic()
@@ -232,7 +242,9 @@ def test_a_stop_before_the_pages_server_runs_does_not_hang_the_cleanup(tmp_path,
     real(worker)
     worker.join(10)
     assert done == ["KeyboardInterrupt"], "close() hung"
-    assert browser._server is None and not list(Path(tempfile.gettempdir()).glob(prefix + "*"))
+    from swaygen import scratch
+
+    assert browser._server is None and not list(scratch.root().glob(f"{prefix}{os.getpid()}-*"))
 
 
 def _start_stopped(browser) -> str:

@@ -292,4 +292,5 @@ def test_the_wgsl_runner_leaves_no_runtime_folder_behind(tmp_path):
     code = "from swaygen.execute.gpu import wgpu_device; wgpu_device(); print('ok')"
     proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert proc.stdout == "ok\n", proc.stderr
-    assert list(tmp_path.iterdir()) == []
+    # the per-user folder swaygen.scratch makes its temporary folders in stays, empty
+    assert [str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*")] == [f"swaygen-{os.getuid()}"]

@@ -16,12 +16,12 @@ import shutil
 import signal
 import subprocess
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
+from swaygen import scratch
 from swaygen.stopping import held
 from swaygen.validate.model import ValidatorUnavailable
 
@@ -266,7 +266,7 @@ class HeadlessChromium:
         started = time.monotonic() if started is None else started
         try:
             with held():  # a stop between the mkdir and the name kept would leak the folder
-                self._tmp = Path(tempfile.mkdtemp(prefix=self.prefix))
+                self._tmp = Path(scratch.mkdtemp(self.prefix))
             if self.page_url is not None:
                 self.url = self.page_url
             else:

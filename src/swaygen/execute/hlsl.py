@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import re
 import struct
-import tempfile
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -54,6 +53,7 @@ from pathlib import Path
 
 import numpy as np
 
+from swaygen import scratch
 from swaygen.execute.gpu import BoundTexture, pack_vertices, wgpu_device, wgpu_texture
 from swaygen.validate.tools import GLSLANG, SPIRV_VAL, find_tool
 
@@ -221,7 +221,7 @@ def compile_probe(probe: Probe) -> Compiled:
     """Compile with glslang (flags in GLSLANG_FLAGS), validate with spirv-val, and read the
     `$Global` layout from glslang's reflection, cross-checked against the SPIR-V."""
     glslang, spirv_val = find_tool(GLSLANG), find_tool(SPIRV_VAL)
-    with tempfile.TemporaryDirectory(prefix="sway-hlsl-") as tmp:
+    with scratch.temporary_directory("swaygen-hlsl-") as tmp:
         src, spv = Path(tmp, "probe.hlsl"), Path(tmp, "probe.spv")
         src.write_text(probe.source)
         proc = glslang.run([*GLSLANG_FLAGS, str(src), "-o", str(spv)])

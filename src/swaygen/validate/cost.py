@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import ctypes
 import struct
-import tempfile
 import threading
 from dataclasses import asdict, dataclass
 from pathlib import Path
+
+from swaygen import scratch
 
 from .tools import ToolSpec, find_tool
 
@@ -269,7 +270,7 @@ def optimise(module: bytes) -> bytes:
 
 def _optimise_cli(module: bytes) -> bytes:
     opt = find_tool(SPIRV_OPT)
-    with tempfile.TemporaryDirectory(prefix="swaygen-cost-") as tmp:
+    with scratch.temporary_directory("swaygen-cost-") as tmp:
         raw, out = Path(tmp) / "in.spv", Path(tmp) / "out.spv"
         raw.write_bytes(module)
         proc = opt.run(["-O", str(raw), "-o", str(out)])
@@ -306,7 +307,7 @@ def stages(text: str, legalize: bool) -> dict[str, bytes]:
     from .plugin import _hlsl_tools
 
     tool, _spirv_val = _hlsl_tools(text)
-    with tempfile.TemporaryDirectory(prefix="swaygen-cost-") as tmp:
+    with scratch.temporary_directory("swaygen-cost-") as tmp:
         check, outputs = glslang.compile_hlsl_program(
             tool, text, ENTRIES, Path(tmp), report_as=Path("cost.hlsl"), legalize=legalize
         )

@@ -21,7 +21,6 @@ import os
 import re
 import shutil
 import sys
-import tempfile
 import threading
 import time
 from collections.abc import Mapping, Sequence
@@ -29,6 +28,7 @@ from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
+from swaygen import scratch
 from swaygen.stopping import held
 
 from .executor import Executor
@@ -57,7 +57,7 @@ def ensure_runtime_dir() -> None:
     """Give this process an XDG_RUNTIME_DIR where it has none, removed at exit: the Vulkan
     loader warns on stderr without one; mkdtemp makes it private (0700)."""
     if not os.environ.get("XDG_RUNTIME_DIR"):
-        runtime_dir = tempfile.mkdtemp(prefix="swaygen-xdg-")
+        runtime_dir = scratch.mkdtemp("swaygen-xdg-")
         atexit.register(shutil.rmtree, runtime_dir, ignore_errors=True)
         os.environ["XDG_RUNTIME_DIR"] = runtime_dir
 
@@ -168,7 +168,7 @@ class NagaProcess:
                     # worker, and a signal may end it, before its own exit handlers run.
                     if self._runtime_dir is None:
                         with held():  # a stop between the mkdir and the name kept leaks it
-                            self._runtime_dir = tempfile.mkdtemp(prefix="swaygen-xdg-")
+                            self._runtime_dir = scratch.mkdtemp("swaygen-xdg-")
                     env["XDG_RUNTIME_DIR"] = self._runtime_dir
                 self._worker = workers.Worker([sys.executable, "-m", __name__], env)
                 self._info = ""

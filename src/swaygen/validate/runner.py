@@ -10,13 +10,13 @@ submission order), whatever order they finish in.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import as_completed
 from pathlib import Path
 from typing import Protocol
 
 from swaygen.bounded import MAX_EMITTED_BYTES, read_regular
+from swaygen.scratch import temporary_directory
 from swaygen.stopping import held
 
 from . import glslang
@@ -80,7 +80,7 @@ def run_jobs(
         validator.start()  # most fail fast, before any work starts (naga: from its work)
     workers = max(1, jobs_n or _cpu_count())
     with held():  # a stop signal between its mkdir and its finalizer would leave the folder
-        scratch = tempfile.TemporaryDirectory(prefix="swaygen-validate-")
+        scratch = temporary_directory("swaygen-validate-")
     with scratch as tmp, Executor(workers, thread_name_prefix="swaygen-validate") as pool:
         run = Run(Path(tmp), pool)
         try:

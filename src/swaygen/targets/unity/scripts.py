@@ -6,6 +6,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from swaygen import scratch
 from swaygen.console import out, shown_path
 from swaygen.diagnostics import Diagnostic
 from swaygen.exit_codes import EXIT_INVALID, EXIT_OK
@@ -52,7 +53,6 @@ class UnityScripts(ProjectValidator):
                 return EXIT_OK
 
             return unchanged
-        import tempfile
         import threading
 
         found: list[list[str]] = []
@@ -60,7 +60,7 @@ class UnityScripts(ProjectValidator):
 
         def compile_them() -> None:
             try:
-                with tempfile.TemporaryDirectory(prefix="swaygen-mcs-") as tmp:
+                with scratch.temporary_directory("swaygen-mcs-") as tmp:
                     found.append(csharp.compile_csharp(sources, Path(tmp)))
             except BaseException as exc:  # re-raised by finish(), in the main thread
                 failed.append(exc)

@@ -30,11 +30,12 @@ import ctypes
 import functools
 import itertools
 import re
-import tempfile
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from swaygen import scratch
 
 from . import shaderlab
 
@@ -424,7 +425,7 @@ def check_shader(
         if library is not None and len(p.entries) < 2:
             p.entries = {**_included_entries(p, library), **p.entries}
         jobs += [(p, row) for row in rows_of(p.sets)]
-    with tempfile.TemporaryDirectory(prefix="swaygen-slang-") as tmp:
+    with scratch.temporary_directory("swaygen-slang-") as tmp:
 
         def one(k: int) -> Outcome:
             p, row = jobs[k]
