@@ -65,3 +65,40 @@ def test_a_per_user_folder_someone_else_made_is_not_used_or_swept(tmp_path, monk
     assert made.parent == tmp_path
     assert (elsewhere / "swaygen-chromium-999999999-abc").is_dir()
     made.rmdir()
+
+
+def test_a_validating_build_killed_with_sigkill_leaves_nothing_after_the_next_build(tmp_path):
+    """The issue's case end to end: a build SIGKILLed (process group, as the OOM killer or a CI
+    timeout does) while it validates with Chromium and the Godot engine up leaves their folders;
+    the next build removes them and leaves only its own (empty) per-user folder."""
+    import time
+
+    from needs import unavailable
+
+    from swaygen.targets.godot import engine
+    from swaygen.validate.model import ValidatorUnavailable
+
+    try:
+        engine.locate()
+    except ValidatorUnavailable as exc:
+        unavailable("the Godot web engine", str(exc), "; see python -m swaygen.targets.godot.fetch")
+    spec = Path(__file__).resolve().parents[1] / "spec" / "thesis" / "wind.sway"
+    env = {**os.environ, "PYTHONPATH": SRC, "TMPDIR": str(tmp_path)}
+    args = [sys.executable, "-m", "swaygen", "build", str(spec), "-o", "out", "--no-cache"]
+    args += ["-t", "godot", "--godot-engine", "on"]
+    mine = tmp_path / f"swaygen-{os.getuid()}"
+    proc = subprocess.Popen(args, cwd=tmp_path, env=env, start_new_session=True)
+    deadline = time.monotonic() + 240
+    while not list(mine.glob("swaygen-validate-*")):
+        assert proc.poll() is None, "the build ended before it validated"
+        assert time.monotonic() < deadline, "no validation within 240 s"
+        time.sleep(0.01)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(30)
+    left = sorted(p.name.split("-")[1] for p in mine.iterdir())
+    assert "validate" in left and "godot" in left, left  # what a SIGKILL leaves
+    again = subprocess.run(args, cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert [str(p.relative_to(tmp_path)) for p in tmp_path.rglob("*") if "out" not in p.parts] == [
+        mine.name
+    ]
