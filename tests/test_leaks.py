@@ -42,10 +42,16 @@ def test_a_scanned_source_linking_outside_its_folder_is_not_read(tmp_path):
         proc = _swaygen(project, "build", "--no-validate", "-o", "out")
         assert proc.returncode == 2, proc.stdout + proc.stderr
         assert SECRET not in proc.stdout + proc.stderr
-        assert proc.stderr.splitlines() == [
-            f"error: spec/{name} links to a file outside spec: not read",
-            "  = hint: name it on the command line to build it",
+        links = sorted(p.name for p in (project / "spec").iterdir())
+        assert proc.stderr.splitlines() == [  # each of them named, not only the first
+            line
+            for link in links
+            for line in (
+                f"error: spec/{link} links to a file outside spec: not read",
+                "  = hint: name it on the command line to build it",
+            )
         ]
+    assert links == ["inner.sway", "leak.sway"]
     # inside the folder, a link is a source as before
     (project / "spec" / "leak.sway").unlink()
     (project / "spec" / "inner.sway").unlink()
@@ -77,6 +83,46 @@ def test_validate_reads_no_file_a_manifest_names_outside_its_folder(tmp_path):
             f"variant leak names `{name}`, not a file in its folder",
             "  = hint: rebuild it with `swaygen build`",
         ]
+
+
+def test_validate_reads_no_file_of_an_effect_folder_that_links_outside_it(tmp_path):
+    """Committed output in CI: `out/wind/wind_blend.wgsl -> ~/token` made naga print the
+    token as its parse error. Every such file is named and nothing is read; a link to a file
+    in the folder, and an effect folder that is itself a link elsewhere, are validated."""
+    (tmp_path / "token").write_text(f"{SECRET}\n")
+    spec = ROOT / "spec" / "thesis" / "wind.sway"
+    built = _swaygen(tmp_path, "build", str(spec), "-o", "out", "-t", "wgsl", "--no-validate")
+    assert built.returncode == 0, built.stderr
+    folder = tmp_path / "out" / "wind"
+    for name in ("wind_blend.wgsl", "wind_discard.wgsl"):
+        (folder / name).unlink()
+        (folder / name).symlink_to(tmp_path / "token")
+    proc = _swaygen(tmp_path, "validate", "out")
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert SECRET not in proc.stdout + proc.stderr
+    assert proc.stderr.splitlines() == [
+        line
+        for name in ("wind_blend.wgsl", "wind_discard.wgsl")
+        for line in (
+            f"error: out/wind/{name} links to a file outside out/wind: not read",
+            "  = hint: swaygen writes regular files; rebuild the folder with `swaygen build`",
+        )
+    ]
+    # links that stay inside: a file to its neighbour's copy, the folder to another place
+    built = _swaygen(tmp_path, "build", str(spec), "-o", "real", "-t", "wgsl", "--no-validate")
+    assert built.returncode == 0, built.stderr
+    os.replace(tmp_path / "real" / "wind" / "wind_blend.wgsl", folder / "blend.wgsl")
+    (folder / "wind_blend.wgsl").unlink()
+    (folder / "wind_blend.wgsl").symlink_to("blend.wgsl")
+    (folder / "wind_discard.wgsl").unlink()
+    os.replace(tmp_path / "real" / "wind" / "wind_discard.wgsl", folder / "wind_discard.wgsl")
+    (tmp_path / "linked").mkdir()
+    (tmp_path / "linked" / "wind").symlink_to(folder)
+    (tmp_path / "linked" / "loop").symlink_to(tmp_path / "linked")  # walked once
+    for out in ("out", "linked"):
+        proc = _swaygen(tmp_path, "validate", out)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        assert proc.stdout.startswith("validation: 2 files, 0 failed"), proc.stdout
 
 
 def test_control_characters_in_a_source_name_reach_the_terminal_as_escapes(tmp_path):

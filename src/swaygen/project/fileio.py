@@ -404,6 +404,14 @@ def manifest_files(manifest: object) -> set[str]:
     return names
 
 
+def resolves_outside(path: Path, folder: Path) -> bool:
+    """Whether `path` (in `folder`), its links followed, is a file outside `folder` (itself
+    resolved: a folder that is a link elsewhere is a legitimate layout)."""
+    root = Path(os.path.realpath(folder))
+    real = Path(os.path.realpath(path))
+    return real != root and not real.is_relative_to(root)
+
+
 def plain_name(name: str) -> bool:
     """A file name alone: no folder, no `..`, not absolute (on POSIX or Windows)."""
     return bool(name) and name not in (".", "..") and not any(c in name for c in "/\\:\0")

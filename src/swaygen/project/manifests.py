@@ -9,7 +9,7 @@ from pathlib import Path
 
 from swaygen.bounded import read_json
 from swaygen.diagnostics import Diagnostic, SwayError
-from swaygen.project.fileio import manifest_files, plain_name
+from swaygen.project.fileio import manifest_files, plain_name, resolves_outside
 from swaygen.project.messages import shown_file
 from swaygen.targets import REGISTRY, TARGET_NAMES
 
@@ -101,9 +101,7 @@ def load_manifests(out_dir: Path, skipped: list[Path] | None = None) -> list[tup
     of another tool (no `generator` that is swaygen's: a web app's manifest.json kept beside
     the output) is not swaygen's to read: it is left out, and added to `skipped`."""
     found = []
-    for m in sorted(out_dir.rglob(MANIFEST)):
-        if any(part.startswith(".") for part in m.relative_to(out_dir).parts):
-            continue
+    for m in _manifest_paths(out_dir):
         try:
             data = read_json(m)
         except (OSError, ValueError, RuntimeError) as exc:
@@ -116,8 +114,50 @@ def load_manifests(out_dir: Path, skipped: list[Path] | None = None) -> list[tup
         problem = manifest_problem(data)
         if problem:
             raise unusable(m, problem)
+        _confined(m.parent, data)
         found.append((m, data))
     return found
+
+
+def _confined(folder: Path, manifest: dict) -> None:
+    """Raise SwayError naming each file the manifest names that is a link to a file outside
+    its effect folder: validation prints a file's first token in its diagnostics, and committed
+    output's `out/wind/wind.wgsl -> ~/.ssh/id_rsa` would print the key's in a CI log."""
+    names = {
+        name
+        for v in manifest["variants"]
+        for f in v["files"].values()
+        for name in (f.values() if isinstance(f, dict) else [f])
+    }
+    outside = sorted(n for n in names if resolves_outside(folder / n, folder))
+    if outside:
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"{shown_file(folder / n)} links to a file outside {shown_file(folder)}:"
+                    " not read",
+                    hint="swaygen writes regular files; rebuild the folder with `swaygen build`",
+                )
+                for n in outside
+            ]
+        )
+
+
+def _manifest_paths(out_dir: Path) -> list[Path]:
+    """Every `manifest.json` under out_dir, sorted, hidden folders skipped. An effect folder
+    that is a link elsewhere (a layout the build supports) is followed, each real folder
+    once (a link loop ends there)."""
+    found, seen = [], set()
+    for folder, subfolders, files in os.walk(out_dir, followlinks=True):
+        real = os.path.realpath(folder)
+        if real in seen:
+            subfolders.clear()
+            continue
+        seen.add(real)
+        subfolders[:] = [d for d in subfolders if not d.startswith(".")]
+        if MANIFEST in files:
+            found.append(Path(folder) / MANIFEST)
+    return sorted(found)
 
 
 def unusable(manifest: Path, problem: str) -> SwayError:

@@ -11,7 +11,7 @@ from pathlib import Path
 from swaygen.bounded import read_regular
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.source import lexer_text
-from swaygen.project.fileio import is_leftover
+from swaygen.project.fileio import is_leftover, resolves_outside
 
 DEFAULT_SPEC_DIR = Path("spec")
 
@@ -65,19 +65,18 @@ def find_sources(paths: list[Path] | None) -> Found:
 
 
 def _confined(files: list[Path], folder: Path) -> None:
-    """Raise SwayError for the first of `files` (found in `folder`) that resolves outside it."""
-    root = Path(os.path.realpath(folder))
-    for f in files:
-        real = Path(os.path.realpath(f))
-        if real != root and not real.is_relative_to(root):
-            raise SwayError(
-                [
-                    Diagnostic(
-                        f"{f} links to a file outside {folder}: not read",
-                        hint="name it on the command line to build it",
-                    )
-                ]
-            )
+    """Raise SwayError naming each of `files` (found in `folder`) that resolves outside it."""
+    outside = [f for f in files if resolves_outside(f, folder)]
+    if outside:
+        raise SwayError(
+            [
+                Diagnostic(
+                    f"{f} links to a file outside {folder}: not read",
+                    hint="name it on the command line to build it",
+                )
+                for f in outside
+            ]
+        )
 
 
 def _in_leftover(path: Path, top: Path) -> bool:
