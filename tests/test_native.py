@@ -457,3 +457,34 @@ def test_libraries_that_do_not_load_are_unavailable(monkeypatch: pytest.MonkeyPa
     monkeypatch.setattr(workers.sys, "executable", "/bin/false")
     with pytest.raises(ValidatorUnavailable, match=r"worker stopped \(exit 1\) on start"):
         workers.NativeTools(limit=1)
+
+
+def test_a_forked_child_starts_workers_of_its_own() -> None:
+    """A child forked after the parent used the workers (the kill test's builds; a library
+    user's multiprocessing) must not share their pipes: a killed child's unread answer was
+    read by the next child as the answer to another text."""
+    parent = workers.native_tools()
+    if parent is None:
+        pytest.skip("the CLIs run here (SWAYGEN_GLSLANG or another glslang on PATH)")
+    with parent.borrow() as worker:
+        parent_pids = {worker.proc.pid}
+    read, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: report its pool's worker pid, and whether it is a new pool
+        try:
+            child = workers.native_tools()
+            with child.borrow() as worker:
+                answer = f"{child is not parent} {worker.proc.pid}"
+            child.close()
+            os.write(write_end, answer.encode())
+        finally:
+            os._exit(0)
+    os.close(write_end)
+    answer = os.read(read, 100).decode()
+    os.close(read)
+    os.waitpid(pid, 0)
+    new_pool, child_worker = answer.split()
+    assert new_pool == "True"
+    assert int(child_worker) not in parent_pids
+    with parent.borrow() as worker:  # the parent's own workers still answer it
+        assert worker.proc.pid in parent_pids and worker.proc.poll() is None

@@ -3,7 +3,8 @@ the manifest carries it, and cached with the source's build-cache entry (an unch
 reuses its manifest, costs included). Variants whose HLSL text is the same are counted once.
 
 Where the compilers are missing, the variants carry no cost (validation reports the missing
-tools); a text that does not compile carries none either (validation reports why)."""
+tools); a text that does not compile carries none either (validation reports why), nor one
+whose compile found no writable temporary folder (the build's own writes then report it)."""
 
 from __future__ import annotations
 
@@ -39,6 +40,8 @@ def attach(effects: list[CompiledEffect]) -> None:
         try:
             return {s: c.as_dict() for s, c in cost.program_cost(text).items()}
         except RuntimeError:
+            return None
+        except OSError:  # no temporary folder (disk full): the build's write reports it
             return None
 
     with ThreadPoolExecutor(max_workers=4) as pool:

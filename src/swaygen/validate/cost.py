@@ -26,6 +26,7 @@ manifest, so the build's cache keeps them with the source's entry (swaygen.proje
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import struct
 import threading
@@ -307,7 +308,14 @@ def stages(text: str, legalize: bool) -> dict[str, bytes]:
     from .plugin import _hlsl_tools
 
     tool, _spirv_val = _hlsl_tools(text)
-    with scratch.temporary_directory("swaygen-cost-") as tmp:
+    # the libraries touch no file: a folder only for the CLI (and a build on a full disk,
+    # where no temporary folder can be made, still gets its figures)
+    folder = (
+        scratch.temporary_directory("swaygen-cost-")
+        if isinstance(tool, glslang.Tool)
+        else contextlib.nullcontext("unused")
+    )
+    with folder as tmp:
         check, outputs = glslang.compile_hlsl_program(
             tool, text, ENTRIES, Path(tmp), report_as=Path("cost.hlsl"), legalize=legalize
         )
