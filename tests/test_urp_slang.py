@@ -231,3 +231,30 @@ def test_combinations_cover_every_pair_of_options():
     row = (1, 2, 1, 1, 1)
     assert slang.keywords_of(program, row, "vertex") == ["_SWAY_ALPHA_BLEND", "B", "E", "G"]
     assert slang.keywords_of(program, row, "fragment") == ["_SWAY_ALPHA_BLEND", "B", "D", "G"]
+
+
+def test_a_blend_surface_is_transparent_to_urp_and_the_screen_uv_is_set(shaders):
+    """What the goldens alone held: URP's Core.hlsl reads `_SURFACE_TYPE_TRANSPARENT` (screen-
+    space shadows and shadow coordinates of the surface itself, not of the one behind), so it is
+    defined before Core is included, under the blend keyword only; the lit passes set
+    `normalizedScreenSpaceUV`, which the Forward+ cluster loop and SSAO index the screen with,
+    before the lighting reads it."""
+    core = '#include "Packages/com.unity.render-pipelines.universal/ShaderLibrary/Core.hlsl"'
+    for path in shaders:
+        text = path.read_text("utf-8")
+        head = text[: text.index(core)]
+        define = head.index("#define _SURFACE_TYPE_TRANSPARENT 1")
+        guard = head[:define].rstrip().splitlines()[-1].strip()
+        assert guard == "#if defined(_SWAY_ALPHA_BLEND)", (path.name, guard)
+        assert head.count("_SURFACE_TYPE_TRANSPARENT") == 1, path.name
+        for program in slang.programs(text):
+            if program.light_mode not in ("UniversalForward", "UniversalGBuffer"):
+                continue
+            body = "\n".join(program.block.lines)
+            set_at = body.index("input.normalizedScreenSpaceUV = GetNormalizedScreenSpaceUV(")
+            lit = (
+                "UniversalFragmentPBR("
+                if program.light_mode == "UniversalForward"
+                else "GlobalIllumination("
+            )
+            assert set_at < body.index(lit, set_at), (path.name, program.light_mode)
