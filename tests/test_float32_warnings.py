@@ -98,6 +98,12 @@ def test_smoothstep_edges_equal_once_rounded_to_32_bits_are_reported():
         "[1, 1], edge1 in [1, 1]\n"
     )
     assert _warnings("displace = vec3(0, smoothstep(1, 1.0000002, r), 0)") == []  # 2 ulp apart
+    # equal as written: the issue's `smoothstep(1, 1, x)` (undefined where edge0 >= edge1)
+    (warning,) = _warnings("displace = vec3(0, smoothstep(1, 1, r), 0)")
+    assert warning.startswith(
+        "t.sway:3:22: warning: `smoothstep` edges can be equal: edge0 is in [1, 1], edge1 in "
+        "[1, 1]\n"
+    )
 
 
 @pytest.mark.parametrize(
