@@ -21,6 +21,7 @@ from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
+from swaygen.targets.field_pass import fields_manifest, pass_nodes, render_passes, variant_fields
 from swaygen.variant_filter import VariantFilter, parse_filter
 from swaygen.version import __version__
 
@@ -45,6 +46,9 @@ class CompiledVariant:
     files: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
     # targets that leave this variant out -> why (over a resource limit of theirs)
     omitted: dict[str, str] = field(default_factory=dict)
+    # target -> field -> key -> (file name, text): each field's update pass (targets.field_pass)
+    field_files: dict[str, dict[str, dict[str, tuple[str, str]]]] = field(default_factory=dict)
+    field_uniforms: dict[str, dict[str, list]] = field(default_factory=dict)  # target -> field
 
     @property
     def name(self) -> str:
@@ -83,6 +87,7 @@ def compile_effect(
     scoped = any(t.scope == "effect" for t in chosen)
     out = []
     plans = []
+    passes = pass_nodes(effect)
     selected = variant_filter.select(effect.variants()) if variant_filter else effect.variants()
     for variant in selected:
         mine = only is None or variant.name in only
@@ -95,7 +100,9 @@ def compile_effect(
         plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:
-            reason = target.over_budget(iface, bindings[target.name])
+            reason = _no_field_pass(effect, target) or target.over_budget(
+                iface, bindings[target.name]
+            )
             if reason:
                 cv.omitted[target.name] = reason
                 continue
@@ -104,6 +111,12 @@ def compile_effect(
             texts = render(target, effect, iface, node, bindings[target.name], plan)
             fnames = target.filenames(variant.name)
             cv.files[target.name] = {key: (fnames[key], texts[key]) for key in texts}
+            if effect.fields:
+                files, uniforms = render_passes(
+                    target, effect, variant, passes, bindings[target.name]
+                )
+                cv.field_files[target.name] = files
+                cv.field_uniforms[target.name] = uniforms
         out.append(cv)
     for target in chosen:
         if target.scope != "effect":
@@ -123,6 +136,15 @@ def compile_effect(
     for cv in out:  # registration order, whatever order the targets were rendered in
         cv.files = {t: cv.files[t] for t in order if t in cv.files}
     return CompiledEffect(effect, out, bindings, [*effect.warnings, *_omissions(effect, out)])
+
+
+def _no_field_pass(effect: EffectIR, target) -> str | None:
+    """Why a target builds no variant of an effect with a field (no update pass of its own)."""
+    if not effect.fields or target.field_pass_outputs is not None:
+        return None
+    names = ", ".join(f"`{f.name}`" for f in effect.fields)
+    built = ", ".join(t.name for t in REGISTRY if t.field_pass_outputs is not None)
+    return f"it has a field ({names}), whose update pass is generated for {built} only so far"
 
 
 def _omissions(effect: EffectIR, variants: list[CompiledVariant]) -> list[Diagnostic]:
@@ -247,6 +269,7 @@ def build_manifest(ce: CompiledEffect) -> dict:
             },
         },
         **_textures(ce),
+        **fields_manifest(eff),
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
         # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
         # on as the `sway_normal` varying, in world space; engine targets light with it).
@@ -289,6 +312,8 @@ def _textures(ce: CompiledEffect) -> dict:
             },
             "bind": {t: REGISTRY[t].texture_binding(k, ce.bindings[t][u.name].name) for t in built},
         }
+        if any(f.name == u.name for f in ce.effect.fields):
+            entry["field"] = u.name
         out.append(entry)
     return {"textures": out}
 
@@ -402,6 +427,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
         "pipeline": iface.pipeline,
         "layout": layouts,
     }
+    manifest.update(variant_fields(cv, REGISTRY))
     if cv.omitted:
         manifest["omitted"] = dict(cv.omitted)
     return manifest

@@ -162,6 +162,18 @@ class Target:
     # Clip-space conventions of the target's API (the manifest's `clip_space`).
     clip_space: ClassVar[dict[str, object]] = GL_CLIP
     options: ClassVar[tuple[ValidatorOption, ...]] = ()  # added to `build` and `validate`
+    # A field's update pass (swaygen.ir.field): the file suffixes of one pass by key and its
+    # entry points, or None: this target builds no variant of an effect that has a field.
+    field_pass_outputs: ClassVar[dict[str, str] | None] = None
+    field_pass_entry_points: ClassVar[dict[str, str]] = {}
+
+    def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:
+        """The update pass's files (key -> text) of one field for one variant."""
+        raise NotImplementedError
+
+    def field_pass_layout(self, uniforms) -> dict | None:
+        """How the pass's uniforms are laid out for the engine, where the target has a layout."""
+        return None
 
     @property
     def dialect(self) -> Dialect:

@@ -180,6 +180,23 @@ class Normals:
 
 
 @dataclass
+class FieldDef:
+    """`field NAME: TYPE size N extent E focus F { init = I  let ...;  update = U }`."""
+
+    name: str
+    type: TypeRef
+    size: int
+    size_span: Span
+    extent: Expr
+    focus: Expr
+    doc: str | None
+    init: Expr
+    lets: list[Let]
+    update: Expr
+    span: Span
+
+
+@dataclass
 class EffectDef:
     name: str
     span: Span
@@ -192,6 +209,7 @@ class EffectDef:
     lets: list[Let] = field(default_factory=list)
     displace: list[Displace] = field(default_factory=list)
     normals: list[Normals] = field(default_factory=list)
+    fields: list[FieldDef] = field(default_factory=list)
 
 
 @dataclass

@@ -326,6 +326,7 @@ class _ToAst(Transformer):
                 ast.Let: eff.lets,
                 ast.Displace: eff.displace,
                 ast.Normals: eff.normals,
+                ast.FieldDef: eff.fields,
             }[type(s)].append(s)
         return eff
 
@@ -392,6 +393,20 @@ class _ToAst(Transformer):
     def normals_stmt(self, meta, children):
         method, epsilon = children
         return ast.Normals(str(method), epsilon, self._span(meta))
+
+    @v_args(meta=True)
+    def field_stmt(self, meta, children):
+        name, type_ref, size, extent, focus, doc, init, *lets, update = children
+        return ast.FieldDef(
+            str(name), type_ref, int(size), self._tok_span(size), extent, focus, doc,
+            init, lets, update, self._span(meta),
+        )  # fmt: skip
+
+    def field_init(self, children):
+        return children[0]
+
+    def field_update(self, children):
+        return children[0]
 
     @v_args(meta=True)
     def let_stmt(self, meta, children):

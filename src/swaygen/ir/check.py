@@ -25,6 +25,7 @@ from swaygen.ir.effect import (
     Variant,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
+from swaygen.ir.field import declare_fields, field_uniforms
 from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME, effect_name_reason
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
@@ -138,6 +139,8 @@ class Checker:
         scope = Scope(exprs.vertex_values(), channels={})
         channels = self._channels(eff, scope, exprs)
         uniforms = declare_uniforms(eff, scope, exprs, axes)
+        fields = declare_fields(eff, scope, exprs)
+        uniforms += field_uniforms(fields)
         for let in eff.lets:
             exprs.let(let, scope)
         displacement = self._displacement(eff, scope, exprs)
@@ -157,10 +160,11 @@ class Checker:
             span=eff.span,
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=[
-                *_unused(uniforms, displacement),
+                *_unused(uniforms, displacement, fields),
                 *analyze(displacement, uniforms, axes, self.graph.inlined_at),
             ],
             normals=normals,
+            fields=fields,
         )
 
     def _normals(self, eff: ast.EffectDef, exprs: Expressions) -> Normals | None:
@@ -292,10 +296,11 @@ class Checker:
         return channels
 
 
-def _unused(uniforms: list[Uniform], displacement: Node) -> list[Diagnostic]:
-    """Declared parameters and inputs the displacement never reads: the shader compilers drop
-    them, so an engine that sets them sets nothing."""
-    read = {n.value for n in walk(displacement) if n.op in ("uniform", "sample")}
+def _unused(uniforms: list[Uniform], displacement: Node, fields: list) -> list[Diagnostic]:
+    """Declared parameters and inputs neither the displacement nor a field's pass reads: the
+    shader compilers drop them, so an engine that sets them sets nothing."""
+    roots = [displacement, *(n for f in fields for n in (f.update, f.init, f.focus))]
+    read = {n.value for r in roots for n in walk(r) if n.op in ("uniform", "sample")}
     return [
         Diagnostic(
             f"{u.kind} `{u.name}` is never used",

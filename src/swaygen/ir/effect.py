@@ -128,6 +128,7 @@ class EffectIR:
     axes_span: Span | None = None  # the first loop-size axis, for diagnostics about variants
     warnings: list[Diagnostic] = field(default_factory=list)  # reported, never fatal
     normals: Normals | None = None  # None: the mesh normal is kept
+    fields: list = field(default_factory=list)  # ir.field.Field: state updated by a pass
 
     def variants(self) -> list[Variant]:
         names = list(self.axes)

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 from swaygen.diagnostics import Span, did_you_mean
 from swaygen.front import ast
 from swaygen.ir.builtins import BUILTINS
+from swaygen.ir.field import SPECIAL_CALLS, FieldRef, misused
 from swaygen.ir.nodes import (
     BOOL,
     COMPARE,
@@ -27,7 +28,6 @@ from swaygen.ir.nodes import (
 from swaygen.ir.optimize import sum_of
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import ArrayInput, FragmentOnly, LoopVar, Scope, TextureParam
-from swaygen.ir.textures import SAMPLE, sample_level, texture_misused
 
 if TYPE_CHECKING:
     from swaygen.ir.terms import Terms
@@ -311,8 +311,8 @@ class Expressions:
             )
         if isinstance(found, LoopVar):
             return found.node
-        if isinstance(found, TextureParam):
-            texture_misused(e.name, e.span, self.report)
+        if isinstance(found, TextureParam | FieldRef):
+            misused(found, e.name, e.span, self.report)
         return found  # type: ignore[return-value]
 
     def swizzle(self, v: Node, comps: str, span: Span, whole: Span | None = None) -> Node:
@@ -374,8 +374,8 @@ class Expressions:
             return self._select(e, scope)
         if e.func in TRANSFORMS and e.func not in self.terms:
             return self._transform(e, scope)
-        if e.func == SAMPLE and SAMPLE not in self.terms:
-            return sample_level(self, e, scope)
+        if e.func in SPECIAL_CALLS and e.func not in self.terms:
+            return SPECIAL_CALLS[e.func](self, e, scope)
         args = self._each(e.args, lambda a: self._value(self.expr(a, scope), a.span))
         if e.func in CONSTRUCTORS:
             return self._construct(e, CONSTRUCTORS[e.func], args)
@@ -384,7 +384,7 @@ class Expressions:
         spec = BUILTINS.get(e.func)
         if spec is None:
             known = set(BUILTINS) | set(self.terms.names()) | set(CONSTRUCTORS) | set(TRANSFORMS)
-            known |= {"select", SAMPLE}
+            known |= {"select", *SPECIAL_CALLS}
             hint = did_you_mean(e.func, known)
             if scope.lookup(e.func) is not None:
                 hint = f"`{e.func}` is a value, not a function"

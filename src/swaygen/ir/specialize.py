@@ -9,10 +9,12 @@ from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import INT, Node, walk
 
 
-def specialize(effect: EffectIR, variant: Variant) -> Node:
+def specialize(effect: EffectIR, variant: Variant, root: Node | None = None) -> Node:
+    """The displacement (or `root`: a field's pass) with every sum sized by the variant."""
     g = effect.graph
+    root = effect.displacement if root is None else root
     done: dict[int, Node] = {}
-    for node in walk(effect.displacement):
+    for node in walk(root):
         args = tuple(done[id(a)] for a in node.args)
         if node.op == "sum":
             axis, loop_id, _ = node.value
@@ -30,4 +32,4 @@ def specialize(effect: EffectIR, variant: Variant) -> Node:
         else:
             new = g.make(node.op, node.type, args, node.value, node.span)
         done[id(node)] = new
-    return done[id(effect.displacement)]
+    return done[id(root)]

@@ -23,7 +23,7 @@ from swaygen.ir.textures import declare_texture, sampler_misplaced
 SEMANTICS = {
     "model", "view_projection", "time", "wind", "stiffness", "touch_radius", "shot_radius",
     "player_position", "player_movement", "shot_position", "shot_vector", "albedo", "tint",
-    "alpha_cutoff",
+    "alpha_cutoff", "delta_time",
 }  # fmt: skip
 
 # The time convention (docs/precision.md): engines pass `@time` as seconds into
@@ -50,6 +50,7 @@ STANDARD_DOCS = {
     "tint": "rgba multiplied with the albedo texture",
     "alpha_cutoff": "alpha below which a fragment is discarded (discard variants)",
     "albedo": "base colour texture (sRGB), alpha in a",
+    "delta_time": "seconds since the previous frame: a field update's time step",
 }
 
 # The documented range of each component of a standard input, which the range analysis
@@ -64,6 +65,7 @@ ASSUMED_RANGE = (-1e6, 1e6)  # a parameter without `in [lo, hi]`, an input with 
 _WORLD = (-WORLD_EXTENT, WORLD_EXTENT)
 INPUT_RANGES: dict[str, tuple[tuple[float, float], ...]] = {
     "time": ((0.0, TIME_PERIOD),),
+    "delta_time": ((0.0, 1.0),),
     "wind": ((-50.0, 50.0),) * 3 + ((0.0, 20.0),),
     "player_position": (_WORLD,) * 3 + (ASSUMED_RANGE,),
     "player_movement": ((-100.0, 100.0),) * 3 + (ASSUMED_RANGE,),

@@ -65,7 +65,30 @@ def validation_specs(
                         part=part,
                     )
                 )
+            specs += _field_pass_specs(folder, v, seen)
     return specs
+
+
+def _field_pass_specs(folder: Path, variant: dict, seen: set[tuple]) -> list[JobSpec]:
+    """The update pass of each field of a variant, per target: validated as that target's
+    vertex + fragment pair (or module) is."""
+    out = []
+    for name, per_target in variant.get("fields", {}).items():
+        for target, entry in per_target.items():
+            stages = entry["files"]
+            key = (target, tuple(sorted((k, str(folder / f)) for k, f in stages.items())))
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append(
+                JobSpec(
+                    target=target,
+                    files={k: folder / f for k, f in stages.items()},
+                    entries=dict(entry["entry_points"]),
+                    label=f"{variant['name']} field {name}",
+                )
+            )
+    return out
 
 
 def validation_jobs(manifests: list[tuple[Path, dict]]):

@@ -61,7 +61,8 @@ def effect_files(ce, manifest: dict) -> dict[str, bytes]:
     """File name -> content, for one effect folder."""
     files: dict[str, bytes] = {}
     for cv in ce.variants:
-        for stages in cv.files.values():
+        passes = [st for per_field in cv.field_files.values() for st in per_field.values()]
+        for stages in [*cv.files.values(), *passes]:
             for fname, text in stages.values():
                 if fname not in files:  # effect-scoped files serve every variant
                     files[fname] = text.encode("utf-8")

@@ -92,6 +92,14 @@ class GLSL300ES(GLSLTarget):
         Output("fragment", "fragment.glsl.j2", ".gles300.frag"),
     )
     version = 300
+    field_pass_outputs = {"vertex": ".update.gles300.vert", "fragment": ".update.gles300.frag"}
+    field_pass_entry_points = {"vertex": "main", "fragment": "main"}
+
+    def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:
+        from swaygen.targets.field_pass import glsl300es
+
+        return glsl300es(field, node, uniforms, variant, self.dialect)
+
     # gl_MaxVertexUniformVectors: ES 3.0 guarantees 256.
     # gl_MaxVertexTextureImageUnits: ES 3.0 guarantees 16.
     limits = Limits(

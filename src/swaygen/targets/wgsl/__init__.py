@@ -115,6 +115,26 @@ class WGSLTarget(Target):
     reserved_patterns = wgsl_words.PATTERNS
     # WebGPU's default maxUniformBufferBindingSize, per struct (each is its own binding).
     limits = Limits(uniform_buffer_bytes=65536, reason="WebGPU's default uniform buffer binding")
+    field_pass_outputs = {"module": ".update.wgsl"}
+    field_pass_entry_points = {"vertex": "sway_field_vs", "fragment": "sway_field_fs"}
+
+    def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:
+        from swaygen.targets.field_pass import wgsl
+
+        return wgsl(field, node, uniforms, variant, self.dialect)
+
+    def field_pass_layout(self, uniforms) -> dict | None:
+        from swaygen.targets.field_pass import wgsl_layout
+
+        laid, size = wgsl_layout(uniforms)
+        return {
+            "group": 0,
+            "binding": 0,
+            "struct": "SwayField",
+            "size": size,
+            "members": [{"name": u.name, "offset": u.offset} for u in laid],
+            "state_texture": {"group": 0, "binding": 1, "sample_type": "unfilterable-float"},
+        }
 
     @property
     def dialect(self) -> Dialect:
