@@ -328,3 +328,25 @@ def test_a_wrong_pass_exceeds_the_bound():
     )
     node = specialize(eff, cv.variant, pass_node(eff.graph, f))
     assert agreement(f, node, gpu, frames).step_ratio > 10
+
+
+def test_wgpu_runs_the_wgsl_pass_as_the_numpy_evaluation():
+    """The same 300 frames through the WGSL pass's update (naga, wgpu on llvmpipe), its
+    uniforms bound from the manifest's layout alone: within the same float32 bound."""
+    from swaygen.execute.field import run_wgsl_pass
+    from swaygen.verify.field import agreement
+
+    (ce,) = compile_file(TRAMPLE, targets=["wgsl"])
+    eff = ce.effect
+    (f,) = eff.fields
+    cv = next(cv for cv in ce.variants if cv.variant.size("players") == 4)
+    entry = ce.manifest()["variants"][1]["fields"]["trample"]["wgsl"]
+    frames = _frames(eff, f, 4)
+    gpu = run_wgsl_pass(
+        cv.field_files["wgsl"]["trample"]["module"][1], entry["layout"], f.size, 4, frames
+    )  # fmt: skip
+    node = specialize(eff, cv.variant, pass_node(eff.graph, f))
+    a = agreement(f, node, gpu, frames)
+    print(f"wgsl players 4: {a}")
+    assert a.frames == 300 and a.state_max > 1.0
+    assert 0 < a.step_max and a.step_ratio <= 1.0
