@@ -350,3 +350,16 @@ def test_wgpu_runs_the_wgsl_pass_as_the_numpy_evaluation():
     print(f"wgsl players 4: {a}")
     assert a.frames == 300 and a.state_max > 1.0
     assert 0 < a.step_max and a.step_ratio <= 1.0
+
+
+def test_verify_runs_the_vertex_read_on_mesa_and_wgpu():
+    """`swaygen verify` draws the vertex stage that reads the field (its texture bound as a
+    pattern, its origin a random input) on Mesa and wgpu against the IR, within the bound."""
+    from swaygen.verify.engine import verify_effect
+
+    (ce,) = compile_file(TRAMPLE, targets=["glsl300es", "wgsl"])
+    rows = verify_effect(ce, ["glsl300es", "wgsl"])
+    assert [(r.target, r.ok, r.skipped) for r in rows] == [
+        ("glsl300es", True, ""), ("wgsl", True, ""),
+    ] * 2  # fmt: skip
+    assert all(r.vertices >= 512 and 0 < r.ratio <= 1 for r in rows)
