@@ -26,6 +26,7 @@ from swaygen.ir.effect import (
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
 from swaygen.ir.field import declare_fields, field_uniforms
+from swaygen.ir.float32 import uniform_warnings
 from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME, effect_name_reason
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
@@ -133,6 +134,7 @@ class Checker:
 
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
+        self.terms.inlined, self.terms.over_budget = 0, False  # a budget per effect
         alpha_modes, axes = check_axes(eff, self.report)
         self._file_names(eff, axes)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
@@ -161,6 +163,7 @@ class Checker:
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=[
                 *_unused(uniforms, displacement, fields),
+                *uniform_warnings(uniforms),
                 *analyze(displacement, uniforms, axes, self.graph.inlined_at),
             ],
             normals=normals,

@@ -46,7 +46,18 @@ class GodotTarget(Target):
     entry_points = {"vertex": "vertex", "fragment": "fragment"}
     # Godot's own words, and GLSL ES's (Godot's language is GLSL ES 3.00's expressions).
     keywords = glsl_words.WORDS | godot_words.WORDS
-    generated_names = frozenset({"sway_displacement"})
+    # The surface's uniforms (templates/shader.gdshader.j2) are named as StandardMaterial3D's.
+    generated_names = frozenset(
+        {
+            "sway_displacement",
+            "sway_tangent_frame",
+            "normal_map",
+            "normal_scale",
+            "roughness",
+            "metallic",
+            "backlight",
+        }
+    )
     reserved_patterns = (*glsl_words.PATTERNS, *godot_words.PATTERNS)
     # @time is not Godot's TIME: a script can neither set nor read TIME (it is not the sum of
     # the frames' steps: measured, an autoload's summed _process steps trail it by about
@@ -123,14 +134,14 @@ class GodotTarget(Target):
         return RUNNER
 
     def validators(self, options: dict[str, str]) -> list:
-        from . import fallback, validators
+        from . import validators
 
-        return [fallback.scoped(v) for v in validators.chosen(options)]
+        return validators.chosen(options)
 
     def all_validators(self) -> list:
-        from . import fallback, validators
+        from . import validators
 
-        return [validators.ENGINE, fallback.scoped(validators.FALLBACK)]
+        return [validators.ENGINE, validators.FALLBACK]
 
     def notices(self, options: dict[str, str]) -> list[str]:
         from . import validators

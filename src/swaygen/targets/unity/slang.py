@@ -30,11 +30,12 @@ import ctypes
 import functools
 import itertools
 import re
-import tempfile
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from swaygen import scratch
 
 from . import shaderlab
 
@@ -62,7 +63,7 @@ SHORTCUTS = {
 class KeywordSet:
     options: tuple[str, ...]  # "" is "no keyword"
     stage: str | None  # None: both stages; "vertex" / "fragment": `_vertex` / `_fragment`
-    own: bool  # swaygen's own (SWAY_*, _SWAY_*)
+    own: bool  # swaygen's own (SWAY_*, _SWAY_*, _NORMALMAP: shaderlab.is_own_keyword)
 
 
 @dataclass
@@ -424,7 +425,7 @@ def check_shader(
         if library is not None and len(p.entries) < 2:
             p.entries = {**_included_entries(p, library), **p.entries}
         jobs += [(p, row) for row in rows_of(p.sets)]
-    with tempfile.TemporaryDirectory(prefix="swaygen-slang-") as tmp:
+    with scratch.temporary_directory("swaygen-slang-") as tmp:
 
         def one(k: int) -> Outcome:
             p, row = jobs[k]
