@@ -363,3 +363,41 @@ def test_verify_runs_the_vertex_read_on_mesa_and_wgpu():
         ("glsl300es", True, ""), ("wgsl", True, ""),
     ] * 2  # fmt: skip
     assert all(r.vertices >= 512 and 0 < r.ratio <= 1 for r in rows)
+
+
+COST_KEYS = ("instructions", "transcendentals", "texture_fetches", "uniform_vectors", "varyings")
+
+
+def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_path):
+    """hlsl builds no update pass, so the build has no hlsl file of a field variant; the cost
+    (the standalone HLSL's stages) is still counted, from a module emitted for it. The vertex
+    stage reads the field once whatever the number of players: the same SPIR-V for 1 and 64."""
+    from test_cost import reference
+
+    from swaygen.explain import _costs
+    from swaygen.project.costs import attach, hlsl_texts
+
+    source = tmp_path / "trample.sway"
+    source.write_text(TRAMPLE.read_text().replace("players: 1, 4", "players: 1, 64"))
+    (ce,) = compile_file(source)
+    attach([ce])
+    assert [cv.name for cv in ce.variants] == ["trample_discard_p1", "trample_discard_p64"]
+    texts = hlsl_texts(ce)
+    one, many = (ce.costs[n]["vertex"] for n in ("trample_discard_p1", "trample_discard_p64"))
+    assert one == many
+    assert texts["trample_discard_p1"] != texts["trample_discard_p64"]  # the cbuffer's arrays
+    # one fetch (field_at), one varying; the pinned counts come from the CLIs (test_cost)
+    assert (one["texture_fetches"], one["varyings"]) == (1, 1)
+    counted = reference(texts["trample_discard_p1"], "vertex", tmp_path)
+    assert (one["instructions"], one["transcendentals"], 1) == counted
+    assert ce.manifest()["variants"][1]["cost"]["vertex"] == many
+    rows = {r.split()[0]: [int(c) for c in r.split()[1:]] for r in _costs(ce.effect)[3:]}
+    assert rows["trample_discard_p64"][:5] == [many[k] for k in COST_KEYS]
+
+
+def test_only_targets_without_a_pass_is_an_error_that_says_so():
+    with pytest.raises(SwayError) as info:
+        compile_file(TRAMPLE, targets=["hlsl"])
+    (d,) = info.value.diagnostics
+    assert d.message == "no target can hold any variant of effect `trample`: nothing would be built"
+    assert d.hint.endswith("only so far: build it for a target that generates the update pass")

@@ -77,12 +77,15 @@ def compile_effect(
     targets: Sequence[str] | None = None,
     variant_filter: str | VariantFilter | None = None,
     only: Collection[str] | None = None,
+    field_passes: bool = True,
 ) -> CompiledEffect:
     """`only`: the names of the variants to emit (a shard's part, see swaygen.project.shard): their
     per-variant files and manifest entries. An effect-scoped target's file is still rendered
     from every selected variant, since that one file serves them all. `targets` and
     `variant_filter` as the caller has them: already normalised and parsed ones (a build's,
-    `compile_program`'s) are taken as they are."""
+    `compile_program`'s) are taken as they are. `field_passes=False` renders a variant's own
+    stages even for a target that generates no update pass for its fields (the cost counts the
+    stages in the standalone HLSL, which builds no field pass: swaygen.project.costs)."""
     chosen = [REGISTRY[t] for t in normalize_targets(targets)]
     variant_filter = parse_filter(variant_filter)
     bindings = {t.name: t.bindings(effect.uniforms) for t in chosen}
@@ -102,7 +105,7 @@ def compile_effect(
         plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:
-            reason = _no_field_pass(effect, target) or target.over_budget(
+            reason = (field_passes and no_field_pass(effect, target)) or target.over_budget(
                 iface, bindings[target.name]
             )
             if reason:
@@ -113,7 +116,7 @@ def compile_effect(
             texts = render(target, effect, iface, node, bindings[target.name], plan)
             fnames = target.filenames(variant.name)
             cv.files[target.name] = {key: (fnames[key], texts[key]) for key in texts}
-            if effect.fields:
+            if effect.fields and target.field_pass_outputs is not None:
                 files, uniforms = render_passes(
                     target, effect, variant, passes, bindings[target.name]
                 )
@@ -135,14 +138,17 @@ def compile_effect(
     order = [t.name for t in chosen]
     if only is None and out and all(set(cv.omitted) >= set(order) for cv in out):
         target = order[-1]
+        reason = out[-1].omitted[target]
+        fix = "make the axes' sizes or the arrays smaller"
+        if reason == no_field_pass(effect, chosen[-1]):  # no size makes a field pass appear
+            fix = "build it for a target that generates the update pass"
         raise SwayError(
             [
                 Diagnostic(
                     f"no target can hold any variant of effect `{effect.name}`: nothing would "
                     "be built",
                     effect.axes_span or effect.span,
-                    f"for {target}, the largest {out[-1].omitted[target]}: make the axes' sizes "
-                    "or the arrays smaller",
+                    f"for {target}, the largest {reason}: {fix}",
                 )
             ],
             effect.sources,
@@ -155,7 +161,7 @@ def compile_effect(
     return CompiledEffect(effect, out, bindings, warnings)
 
 
-def _no_field_pass(effect: EffectIR, target) -> str | None:
+def no_field_pass(effect: EffectIR, target) -> str | None:
     """Why a target builds no variant of an effect with a field (no update pass of its own)."""
     if not effect.fields or target.field_pass_outputs is not None:
         return None

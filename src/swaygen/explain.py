@@ -95,7 +95,7 @@ def _costs(effect) -> list[str]:
     """The cost table: each variant's stages in optimised SPIR-V (swaygen.validate.cost)."""
     from swaygen.project.costs import attach
 
-    ce = compile_effect(effect, ["hlsl"])
+    ce = compile_effect(effect, ["hlsl"], field_passes=False)  # a field's stages: see costs.py
     attach([ce])
     head = (
         "cost (SPIR-V instructions after spirv-opt -O, of the standalone HLSL; docs/manifest.md):"

@@ -1,6 +1,9 @@
 """Each variant's static cost (swaygen.validate.cost), computed while a source is compiled so
 the manifest carries it, and cached with the source's build-cache entry (an unchanged source
 reuses its manifest, costs included). Variants whose HLSL text is the same are counted once.
+A variant with a field is counted too: its vertex and fragment stages, read from the field's
+texture, in an HLSL module emitted for the cost (hlsl generates no update pass, so the build
+has no hlsl file of it; the pass's own cost is not in these figures).
 
 Where the compilers are missing, the variants carry no cost (validation reports the missing
 tools); a text that does not compile carries none either (validation reports why)."""
@@ -9,7 +12,8 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 
-from swaygen.compiler import CompiledEffect, compile_effect
+from swaygen.compiler import CompiledEffect, compile_effect, no_field_pass
+from swaygen.targets import REGISTRY
 from swaygen.validate.model import ValidatorUnavailable
 
 
@@ -17,9 +21,15 @@ def hlsl_texts(ce: CompiledEffect) -> dict[str, str]:
     """Variant name -> its standalone HLSL module (emitted for the cost alone where the build
     leaves the hlsl target out)."""
     texts = {cv.name: cv.files["hlsl"]["module"][1] for cv in ce.variants if "hlsl" in cv.files}
-    missing = [cv.name for cv in ce.variants if cv.name not in texts and "hlsl" not in cv.omitted]
+    # a variant with a field: its stages are counted, though hlsl generates no update pass
+    fieldless = no_field_pass(ce.effect, REGISTRY["hlsl"])
+    missing = [
+        cv.name
+        for cv in ce.variants
+        if cv.name not in texts and cv.omitted.get("hlsl") in (None, fieldless)
+    ]
     if missing:
-        extra = compile_effect(ce.effect, ["hlsl"], None, missing)
+        extra = compile_effect(ce.effect, ["hlsl"], None, missing, field_passes=False)
         texts |= {cv.name: cv.files["hlsl"]["module"][1] for cv in extra.variants if cv.files}
     return texts
 
