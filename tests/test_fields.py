@@ -215,6 +215,8 @@ def test_manifest_describes_the_field_and_its_passes():
     assert [t["name"] for t in m["textures"]] == ["trample"] and m["textures"][0][
         "field"
     ] == "trample"
+    assert fm["sampler"] == m["textures"][0]["sampler"]  # one sampler state, said once each
+    assert fm["sampler"]["min_filter"] == fm["sampler"]["mag_filter"] == "nearest"
     p4 = next(v for v in m["variants"] if v["players"] == 4)
     passes = p4["fields"]["trample"]
     assert passes["glsl300es"]["files"] == {

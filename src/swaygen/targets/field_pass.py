@@ -255,8 +255,10 @@ def fields_manifest(effect) -> dict:
                 else (f.init.value if f.init.is_const else None),
                 "format": dict(FORMAT),
                 "levels": 1,
+                # the vertex stage's sampler, as its textures[] entry has it (texel centres:
+                # any wrap reads the same texel)
                 "sampler": {"min_filter": "nearest", "mag_filter": "nearest", "mipmap_filter":
-                            "nearest", "address_u": "clamp-to-edge", "address_v": "clamp-to-edge"},
+                            "nearest", "address_u": "repeat", "address_v": "repeat"},
                 "vertex_texture": f.name,
                 "origin_uniform": f.origin_uniform,
                 "addressing": "toroidal",
