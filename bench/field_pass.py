@@ -2,6 +2,7 @@
 
     python bench/field_pass.py               # from the repository root
     python bench/field_pass.py --size 256 --players 64 --frames 60 --no-check
+    python bench/field_pass.py --cost --players 64
 
 tests/fields/trample.sway's field (bench/field_scene.py's rule) at SIZE x SIZE texels of 5 cm
 with PLAYERS players: the first walks +x through the window for 2 s (it scrolls), stops for
@@ -14,6 +15,10 @@ with PLAYERS players: the first walks +x through the window for 2 s (it scrolls)
   - cost: milliseconds a frame over the whole run (the pass and its readback, which an engine
     does not do, and the pipeline's creation once), and the field's memory: 2 textures x
     SIZE^2 x 16 bytes.
+
+`--cost` prints instead the vertex stage's static cost (the manifest's `cost`: docs/manifest.md)
+of the field variant with 1 and PLAYERS players, beside the stateless loop it replaces
+(touch_spring summed over the players, bent by bend_blade: spec/foliage.sway's trample).
 """
 
 from __future__ import annotations
@@ -29,14 +34,17 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "src"))
 
+from swaygen import scratch  # noqa: E402
 from swaygen.compiler import compile_file  # noqa: E402
 from swaygen.execute.field import run_glsl_pass, run_wgsl_pass  # noqa: E402
 from swaygen.ir import field_eval as fe  # noqa: E402
 from swaygen.ir.field import pass_node  # noqa: E402
 from swaygen.ir.specialize import specialize  # noqa: E402
+from swaygen.targets.field_pass import FORMAT  # noqa: E402
 from swaygen.verify.field import agreement  # noqa: E402
 
 DT = 1 / 60
+BYTES = FORMAT["bytes_per_texel"]  # RGBA32F, whatever the state's type
 
 
 def effect_text(size: int, players: int) -> str:
@@ -79,16 +87,61 @@ def frames_for(eff, f, players: int, n: int) -> list[dict]:
     return out
 
 
+LOOP = """import std
+
+effect loop {
+  layout thesis
+  param touch_radius: float = 0.8 in [0, 5]
+  param stiffness: float = 1.5 in [0.1, 20]
+  param blade_length: float = 0.5 in [0.05, 10]
+  input player_position: vec4[players] @player_position
+  input player_movement: vec4[players] @player_movement
+  variants { alpha: discard  players: PLAYERS }
+  let trample = sum i in players {
+    touch_spring(player_position[i], player_movement[i], touch_radius, stiffness, blade_length)
+  };
+  displace = bend_blade(trample, 1, blade_length)
+}
+"""
+
+
+def vertex_costs(size: int, players: int) -> None:
+    from swaygen.project.costs import attach
+
+    keys = ("instructions", "transcendentals", "texture_fetches", "uniform_vectors")
+    print(f"vertex stage ({', '.join(keys)}), standalone HLSL after spirv-opt -O:")
+    sizes = f"1, {players}" if players > 1 else "1"
+    sources = {
+        "field": effect_text(size, players).replace(f"players: {players}", f"players: {sizes}"),
+        "loop": LOOP.replace("PLAYERS", sizes),
+    }
+    with scratch.temporary_directory("field-bench-") as tmp:
+        for name, text in sources.items():
+            path = Path(tmp) / f"{name}.sway"
+            path.write_text(text, "utf-8")
+            (ce,) = compile_file(path, targets=["glsl300es", "wgsl"])
+            attach([ce])
+            for cv in ce.variants:
+                c = ce.costs[cv.name]["vertex"]
+                print(f"  {name:5s} {cv.variant.size('players'):3d} player(s): "
+                      + " ".join(f"{c[k]:5d}" for k in keys))  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=64, help="texels along x and z (power of two)")
     ap.add_argument("--players", type=int, default=4)
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--no-check", action="store_true", help="time only (no NumPy agreement)")
+    ap.add_argument("--cost", action="store_true", help="the vertex stage's cost, 1 vs PLAYERS")
     args = ap.parse_args()
-    path = Path("/tmp") / f"swaygen-field-bench-{args.size}-{args.players}.sway"
-    path.write_text(effect_text(args.size, args.players), "utf-8")
-    (ce,) = compile_file(path, targets=["glsl300es", "wgsl"])
+    if args.cost:
+        vertex_costs(args.size, args.players)
+        return
+    with scratch.temporary_directory("field-bench-") as tmp:
+        path = Path(tmp) / "trample.sway"
+        path.write_text(effect_text(args.size, args.players), "utf-8")
+        (ce,) = compile_file(path, targets=["glsl300es", "wgsl"])
     eff = ce.effect
     (f,) = eff.fields
     (cv,) = ce.variants
@@ -99,7 +152,9 @@ def main() -> None:
     wg = cv.field_files["wgsl"][f.name]["module"][1]
     print(
         f"field {f.size} x {f.size} ({f.extent:g} m), {args.players} player(s), "
-        f"{args.frames} frames; memory {2 * f.size * f.size * 16 / 1024:.0f} KiB (2 x RGBA32F)"
+        f"{args.frames} frames; memory {2 * f.size * f.size * BYTES / 1024:.0f} KiB (2 textures "
+        f"x {f.size * f.size} texels x {BYTES} bytes a texel, RGBA32F; {2 * BYTES} bytes a texel "
+        "with the ping-pong pair)"
     )
     for label, run in (
         (
