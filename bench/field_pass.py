@@ -3,6 +3,7 @@
     python bench/field_pass.py               # from the repository root
     python bench/field_pass.py --size 256 --players 64 --frames 60 --no-check
     python bench/field_pass.py --cost --players 64
+    python bench/field_pass.py --draw --players 64
 
 tests/fields/trample.sway's field (bench/field_scene.py's rule) at SIZE x SIZE texels of 5 cm
 with PLAYERS players: the first walks +x through the window for 2 s (it scrolls), stops for
@@ -19,6 +20,9 @@ with PLAYERS players: the first walks +x through the window for 2 s (it scrolls)
 `--cost` prints instead the vertex stage's static cost (the manifest's `cost`: docs/manifest.md)
 of the field variant with 1 and PLAYERS players, beside the stateless loop it replaces
 (touch_spring summed over the players, bent by bend_blade: spec/foliage.sway's trample).
+`--draw` times the same four vertex stages (GLSL ES 3.00) on llvmpipe by transform feedback
+over 262,144 vertices (the field a random SIZE x SIZE RGBA32F texture): the process's CPU time
+a draw, the median over rounds that draw each program once in a shuffled order.
 """
 
 from __future__ import annotations
@@ -110,13 +114,8 @@ def vertex_costs(size: int, players: int) -> None:
 
     keys = ("instructions", "transcendentals", "texture_fetches", "uniform_vectors")
     print(f"vertex stage ({', '.join(keys)}), standalone HLSL after spirv-opt -O:")
-    sizes = f"1, {players}" if players > 1 else "1"
-    sources = {
-        "field": effect_text(size, players).replace(f"players: {players}", f"players: {sizes}"),
-        "loop": LOOP.replace("PLAYERS", sizes),
-    }
     with scratch.temporary_directory("field-bench-") as tmp:
-        for name, text in sources.items():
+        for name, text in _sources(size, players).items():
             path = Path(tmp) / f"{name}.sway"
             path.write_text(text, "utf-8")
             (ce,) = compile_file(path, targets=["glsl300es", "wgsl"])
@@ -127,6 +126,74 @@ def vertex_costs(size: int, players: int) -> None:
                       + " ".join(f"{c[k]:5d}" for k in keys))  # fmt: skip
 
 
+def _sources(size: int, players: int) -> dict[str, str]:
+    sizes = f"1, {players}" if players > 1 else "1"
+    return {
+        "field": effect_text(size, players).replace(f"players: {players}", f"players: {sizes}"),
+        "loop": LOOP.replace("PLAYERS", sizes),
+    }
+
+
+def vertex_draws(size: int, players: int, vertices: int = 262144, rounds: int = 41) -> None:
+    import moderngl
+
+    from swaygen.execute.gpu import gl_context, write_uniform
+
+    ctx, rng = gl_context(), np.random.default_rng(1)
+    attrs = {"position": 3, "color": 4, "uv0": 2, "normal": 3}
+    buffers = {
+        a: ctx.buffer(rng.uniform(-1.5, 1.5, (vertices, n)).astype("f4").tobytes())
+        for a, n in attrs.items()
+    }
+    state = ctx.texture((size, size), 4, rng.uniform(-0.1, 0.1, (size, size, 4)).astype("f4"),
+                        dtype="f4")  # fmt: skip
+    state.filter = (moderngl.NEAREST, moderngl.NEAREST)
+    out, fbo = ctx.buffer(reserve=vertices * 16), ctx.simple_framebuffer((1, 1))
+    progs = {}
+    with scratch.temporary_directory("field-bench-") as tmp:
+        for name, text in _sources(size, players).items():
+            path = Path(tmp) / f"{name}.sway"
+            path.write_text(text, "utf-8")
+            (ce,) = compile_file(path, targets=["glsl300es"])
+            values = {u.name: u.default for u in ce.effect.uniforms
+                      if u.kind == "param" and isinstance(u.default, float)}  # fmt: skip
+            for cv in ce.variants:
+                n = cv.variant.size("players")
+                files = cv.files["glsl300es"]
+                prog = ctx.program(vertex_shader=files["vertex"][1],
+                                   fragment_shader=files["fragment"][1],
+                                   varyings=["gl_Position"])  # fmt: skip
+                pos = np.zeros((n, 4), "f4")
+                pos[:, [0, 2]] = rng.uniform(-1.5, 1.5, (n, 2))
+                uni = {**values, "dt": 1 / 60, "player_position": pos,
+                       "player_movement": rng.uniform(-1, 1, (n, 4)),
+                       "trample_origin": np.array([-size / 2, -size / 2]),
+                       "model": np.eye(4), "view_projection": np.eye(4) * 0.2}  # fmt: skip
+                for k, v in uni.items():
+                    write_uniform(prog, k, v, k in ("model", "view_projection"))
+                if "trample" in prog:
+                    prog["trample"].value = 1
+                content = [(buffers[a], f"{attrs[a]}f", a) for a in attrs if a in prog]
+                progs[f"{name} {n:3d} player(s)"] = ctx.vertex_array(prog, content)
+    times: dict[str, list[float]] = {k: [] for k in progs}
+    for _ in range(rounds + 1):  # the first round warms up
+        for key in rng.permutation(list(progs)):
+            fbo.use()
+            state.use(1)
+            t0 = time.process_time()
+            progs[key].transform(out, mode=moderngl.POINTS, vertices=vertices)
+            ctx.finish()
+            times[key].append(time.process_time() - t0)
+    print(f"vertex stage draw on llvmpipe, {vertices} vertices, median of {rounds} rounds:")
+    for key, ts in times.items():
+        ms = float(np.median(ts[1:])) * 1e3
+        print(f"  {key}: {ms:7.2f} ms a draw, {ms * 1e6 / vertices:6.1f} ns a vertex")
+    keys = list(times)
+    for one, many in zip(keys[::2], keys[1::2], strict=True):  # per round, so load cancels
+        r = np.array(times[many][1:]) / np.array(times[one][1:])
+        print(f"  {many} / {one}: median of the rounds' ratios {np.median(r):.3f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", type=int, default=64, help="texels along x and z (power of two)")
@@ -134,9 +201,13 @@ def main() -> None:
     ap.add_argument("--frames", type=int, default=300)
     ap.add_argument("--no-check", action="store_true", help="time only (no NumPy agreement)")
     ap.add_argument("--cost", action="store_true", help="the vertex stage's cost, 1 vs PLAYERS")
+    ap.add_argument("--draw", action="store_true", help="the vertex stage's llvmpipe draw time")
     args = ap.parse_args()
     if args.cost:
         vertex_costs(args.size, args.players)
+        return
+    if args.draw:
+        vertex_draws(args.size, args.players)
         return
     with scratch.temporary_directory("field-bench-") as tmp:
         path = Path(tmp) / "trample.sway"
