@@ -21,6 +21,7 @@ from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
+from swaygen.targets.field_pass import fields_manifest, pass_nodes, render_passes, variant_fields
 from swaygen.variant_filter import VariantFilter, parse_filter
 from swaygen.version import __version__
 
@@ -45,6 +46,9 @@ class CompiledVariant:
     files: dict[str, dict[str, tuple[str, str]]] = field(default_factory=dict)
     # targets that leave this variant out -> why (over a resource limit of theirs)
     omitted: dict[str, str] = field(default_factory=dict)
+    # target -> field -> key -> (file name, text): each field's update pass (targets.field_pass)
+    field_files: dict[str, dict[str, dict[str, tuple[str, str]]]] = field(default_factory=dict)
+    field_uniforms: dict[str, dict[str, list]] = field(default_factory=dict)  # target -> field
 
     @property
     def name(self) -> str:
@@ -73,18 +77,22 @@ def compile_effect(
     targets: Sequence[str] | None = None,
     variant_filter: str | VariantFilter | None = None,
     only: Collection[str] | None = None,
+    field_passes: bool = True,
 ) -> CompiledEffect:
     """`only`: the names of the variants to emit (a shard's part, see swaygen.project.shard): their
     per-variant files and manifest entries. An effect-scoped target's file is still rendered
     from every selected variant, since that one file serves them all. `targets` and
     `variant_filter` as the caller has them: already normalised and parsed ones (a build's,
-    `compile_program`'s) are taken as they are."""
+    `compile_program`'s) are taken as they are. `field_passes=False` renders a variant's own
+    stages even for a target that generates no update pass for its fields (the cost counts the
+    stages in the standalone HLSL, which builds no field pass: swaygen.project.costs)."""
     chosen = [REGISTRY[t] for t in normalize_targets(targets)]
     variant_filter = parse_filter(variant_filter)
     bindings = {t.name: t.bindings(effect.uniforms) for t in chosen}
     scoped = any(t.scope == "effect" for t in chosen)
     out = []
     plans = []
+    passes = pass_nodes(effect)
     selected = variant_filter.select(effect.variants()) if variant_filter else effect.variants()
     for variant in selected:
         mine = only is None or variant.name in only
@@ -97,7 +105,9 @@ def compile_effect(
         plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:
-            reason = target.over_budget(iface, bindings[target.name])
+            reason = (field_passes and no_field_pass(effect, target)) or target.over_budget(
+                iface, bindings[target.name]
+            )
             if reason:
                 cv.omitted[target.name] = reason
                 continue
@@ -106,6 +116,12 @@ def compile_effect(
             texts = render(target, effect, iface, node, bindings[target.name], plan)
             fnames = target.filenames(variant.name)
             cv.files[target.name] = {key: (fnames[key], texts[key]) for key in texts}
+            if effect.fields and target.field_pass_outputs is not None:
+                files, uniforms = render_passes(
+                    target, effect, variant, passes, bindings[target.name]
+                )
+                cv.field_files[target.name] = files
+                cv.field_uniforms[target.name] = uniforms
         out.append(cv)
     for target in chosen:
         if target.scope != "effect":
@@ -122,14 +138,17 @@ def compile_effect(
     order = [t.name for t in chosen]
     if only is None and out and all(set(cv.omitted) >= set(order) for cv in out):
         target = order[-1]
+        reason = out[-1].omitted[target]
+        fix = "make the axes' sizes or the arrays smaller"
+        if reason == no_field_pass(effect, chosen[-1]):  # no size makes a field pass appear
+            fix = "build it for a target that generates the update pass"
         raise SwayError(
             [
                 Diagnostic(
                     f"no target can hold any variant of effect `{effect.name}`: nothing would "
                     "be built",
                     effect.axes_span or effect.span,
-                    f"for {target}, the largest {out[-1].omitted[target]}: make the axes' sizes "
-                    "or the arrays smaller",
+                    f"for {target}, the largest {reason}: {fix}",
                 )
             ],
             effect.sources,
@@ -140,6 +159,15 @@ def compile_effect(
         cv.files = {t: cv.files[t] for t in order if t in cv.files}
     warnings = [*effect.warnings, *_omissions(effect, out, order)]
     return CompiledEffect(effect, out, bindings, warnings)
+
+
+def no_field_pass(effect: EffectIR, target) -> str | None:
+    """Why a target builds no variant of an effect with a field (no update pass of its own)."""
+    if not effect.fields or target.field_pass_outputs is not None:
+        return None
+    names = ", ".join(f"`{f.name}`" for f in effect.fields)
+    built = ", ".join(t.name for t in REGISTRY if t.field_pass_outputs is not None)
+    return f"it has a field ({names}), whose update pass is generated for {built} only so far"
 
 
 def _omissions(
@@ -279,6 +307,7 @@ def build_manifest(ce: CompiledEffect) -> dict:
             },
         },
         **_textures(ce),
+        **fields_manifest(eff),
         "axes": {"alpha": eff.alpha_modes, **eff.axes},
         # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
         # on as the `sway_normal` varying, in world space; engine targets light with it).
@@ -321,6 +350,8 @@ def _textures(ce: CompiledEffect) -> dict:
             },
             "bind": {t: REGISTRY[t].texture_binding(k, ce.bindings[t][u.name].name) for t in built},
         }
+        if any(f.name == u.name for f in ce.effect.fields):
+            entry["field"] = u.name
         out.append(entry)
     return {"textures": out}
 
@@ -434,6 +465,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
         "pipeline": iface.pipeline,
         "layout": layouts,
     }
+    manifest.update(variant_fields(cv, REGISTRY))
     if cv.omitted:
         manifest["omitted"] = dict(cv.omitted)
     if cv.name in ce.costs:  # see swaygen.validate.cost: what each figure counts
