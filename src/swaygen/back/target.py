@@ -162,6 +162,10 @@ class Target:
     # Clip-space conventions of the target's API (the manifest's `clip_space`).
     clip_space: ClassVar[dict[str, object]] = GL_CLIP
     options: ClassVar[tuple[ValidatorOption, ...]] = ()  # added to `build` and `validate`
+    # Its files' comment syntax (`swaygen.validate.texts.SYNTAXES`): which comments cannot
+    # change a validator's verdict, so that files differing only in them are validated once.
+    # "": none (only identical files share a validation).
+    comments: ClassVar[str] = ""
 
     @property
     def dialect(self) -> Dialect:

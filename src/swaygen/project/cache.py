@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import hashlib
 import json
 import os
 import shutil
@@ -226,18 +225,26 @@ class BuildCache:
     # ---- validation ----
     @staticmethod
     def job_key(
-        target: str, entries: dict, files: dict[str, Path], checks: list[str] = ()
+        target: str,
+        entries: dict,
+        files: dict[str, Path],
+        checks: list[str] = (),
+        comments: str = "",
     ) -> str | None:
         """`checks`: the identities of the validators that ran (a pass by a fallback check is
-        not a pass by the real one)."""
-        h = hashlib.sha256(validator_identity().encode())
-        h.update(json.dumps([target, sorted(entries.items()), list(checks)]).encode())
-        for stage in sorted(files):
-            digest = file_hash(files[stage])
-            if digest is None:
+        not a pass by the real one). `comments`: the target's comment syntax: files that
+        differ only in blind comments (`validate.texts`) share the key, as they share one
+        validation in a build."""
+        from swaygen.validate.texts import folders_if_included, text_key
+
+        texts = {}
+        for stage, path in files.items():
+            try:
+                texts[stage] = Path(path).read_bytes().decode("utf-8", "surrogateescape")
+            except OSError:
                 return None
-            h.update(f"{stage}:{digest}".encode())
-        return h.hexdigest()
+        extra = [validator_identity(), *checks, *folders_if_included(texts, files)]
+        return text_key(target, texts, comments, entries, extra)
 
 
 def _stamp(path: Path) -> tuple[int, int, int]:

@@ -119,7 +119,9 @@ def run_validation(
     if cache is not None:
         checks = {t: [v.identity() for v in REGISTRY[t].validators(options)] for t in used}
         keys = {
-            id(s): cache.job_key(s.target, s.entries, s.files, checks[s.target])
+            id(s): cache.job_key(
+                s.target, s.entries, s.files, checks[s.target], REGISTRY[s.target].comments
+            )
             for s in specs
             if s.part is None  # a shard's part of a job is not the job: never cached
         }
@@ -235,6 +237,8 @@ def _record_split_jobs(shard, specs, results, options: dict[str, str]) -> None:
         if spec.part is None:
             continue
         checks = [v.identity() for v in REGISTRY[spec.target].validators(options)]
-        key = BuildCache.job_key(spec.target, spec.entries, spec.files, checks)
+        key = BuildCache.job_key(
+            spec.target, spec.entries, spec.files, checks, REGISTRY[spec.target].comments
+        )
         found[job_id(spec.target, spec.files.values())] = {"key": key, "ok": r.ok}
     record_validation(shard.out_dir, options, found)

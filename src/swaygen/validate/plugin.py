@@ -207,22 +207,39 @@ def glslang_description() -> str:
 
 def submit_glsl(run: Run, units: list[GlslUnit], owners: list[int], directory: Path) -> None:
     """Compile GLSL units on their own (`glslang.compile_glsl`), unit i's check belonging to
-    job owners[i]: one CLI batch, or as many pieces as there are library workers."""
-    from . import glslang, workers
+    job owners[i]: one CLI batch, or as many pieces as there are library workers. Units of
+    the same stage whose texts differ only in comments (`texts.blind`, glslang's "c") are
+    compiled once, and the others get that check under their own file name; the checks come
+    in the units' order (one slot waits for every piece)."""
+    from . import glslang, texts, workers
+    from .executor import all_of
 
     if not units:
         return
+    firsts: dict[tuple[str, str], int] = {}
+    first_of = [
+        firsts.setdefault((u.stage, texts.blind(u.text, "c") if texts.ENABLED else str(i)), i)
+        for i, u in enumerate(units)
+    ]
+    distinct = sorted(set(first_of))
+    texts.RUNS["glslang units", "given"] += len(units)
+    texts.RUNS["glslang units", "planned"] += len(distinct)
     native = workers.native_tools()
-    pieces = 1 if native is None else min(native.limit, len(units))
-    size = -(-len(units) // pieces)
-    for first in range(0, len(units), size):
-        part, part_owners = units[first : first + size], owners[first : first + size]
+    pieces = 1 if native is None else min(native.limit, len(distinct))
+    size = -(-len(distinct) // pieces)
+    futures = []
+    for first in range(0, len(distinct), size):
+        part = [units[i] for i in distinct[first : first + size]]
+        futures.append(run.pool.submit(glslang.compile_glsl, part, directory, first))
 
-        def batch(part=part, part_owners=part_owners, first=first) -> Checks:
-            checks = glslang.compile_glsl(part, directory, first)
-            return list(zip(part_owners, checks, strict=True))
+    def in_order(results: list[list[CheckResult]]) -> Checks:
+        check = dict(zip(distinct, (c for part in results for c in part), strict=True))
+        return [
+            (owner, texts.renamed(check[f], {units[f].source: u.source}) if f != i else check[i])
+            for i, (f, u, owner) in enumerate(zip(first_of, units, owners, strict=True))
+        ]
 
-        run.submit(part_owners, batch)
+    run.future(owners, all_of(futures, in_order))
 
 
 class MesaGlsl(Validator):

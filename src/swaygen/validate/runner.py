@@ -22,6 +22,7 @@ from . import glslang
 from .executor import Executor
 from .model import CheckResult, JobResult, ValidationJob
 from .plugin import Run, Slot, Validator, Work
+from .shared import plan_distinct
 
 Progress = Callable[[int, int], None]
 
@@ -32,6 +33,7 @@ class ValidatedTarget(Protocol):
     """What the runner needs of a target (`swaygen.back.target.Target` is one)."""
 
     name: str
+    comments: str  # its files' comment syntax (`texts.SYNTAXES`): which comments are blind
 
     def validators(self, options: dict[str, str]) -> list[Validator]: ...
 
@@ -84,10 +86,11 @@ def run_jobs(
         run = Run(Path(tmp), pool)
         try:
             readable = _read_inputs(jobs, run)
+            syntax = {t: getattr(targets[t], "comments", "") for t in {j.target for j in jobs}}
             for validator, indices in plans.items():
                 work = [readable[i] for i in indices if i in readable]
-                if work:
-                    validator.plan(work, run)
+                if work:  # each distinct text once (shared.py)
+                    plan_distinct(validator, work, run, syntax.__getitem__)
             return _collect(run, jobs, progress)
         except BaseException:
             # Interrupted (Ctrl-C, SIGTERM) or failed: leaving the pool would otherwise wait

@@ -37,6 +37,7 @@ class GLSLDialect(Dialect):
 
 
 class GLSLTarget(Target):
+    comments = "c"  # which comments are blind to its validators (validate/texts.py)
     template_folder = "glsl"
     entry_points = {"vertex": "main", "fragment": "main"}
     keywords = glsl_words.WORDS

@@ -37,6 +37,7 @@ class GodotDialect(GLSLDialect):
 
 
 class GodotTarget(Target):
+    comments = "godot"  # which comments are blind to its validators (validate/texts.py)
     clip_space = ENGINE_CLIP
     name = "godot"
     description = "Godot 4 spatial shader (.gdshader), lit by Godot, global uniforms"

@@ -49,6 +49,7 @@ class HLSLDialect(Dialect):
 
 
 class HLSLTarget(Target):
+    comments = "c"  # which comments are blind to its validators (validate/texts.py)
     clip_space = D3D_CLIP
     name = "hlsl"
     description = "standalone Cg/HLSL, entry points vert and frag"

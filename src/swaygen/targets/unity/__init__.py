@@ -223,6 +223,8 @@ class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
 
+    comments = "shaderlab"  # which comments are blind to its validators (validate/texts.py)
+
     clip_space = ENGINE_CLIP
     scope = "effect"
     validates_keyword_parts = True

@@ -103,6 +103,7 @@ def group_of(uniform: Uniform) -> BindGroup:
 
 
 class WGSLTarget(Target):
+    comments = "wgsl"  # which comments are blind to its validators (validate/texts.py)
     clip_space = D3D_CLIP
     name = "wgsl"
     description = "WGSL (WebGPU): one module, vs_main + fs_main, uniforms in 3 bind groups"
