@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from swaygen.ir.nodes import FLOAT, INT, Graph, Node, walk
+from swaygen.ir.vectorize import vectorize_sums
 
 
 def depends_on(node: Node, loopvar: Node) -> bool:
@@ -56,6 +57,7 @@ class Options:
     scalars_first: bool = True  # (v * a) * b -> v * (a * b) for a vector v and scalars a, b
     unroll: bool = True  # a sum of constant size written out, one term per element
     constants: bool = True  # (x * c) * d -> x * (c * d) for scalar constants c, d
+    vectors: bool = True  # f(v.x) + f(v.y) + f(v.z) -> dot(f(v), vec3(1)) (ir/vectorize.py)
 
 
 DEFAULTS = Options()
@@ -70,13 +72,15 @@ def optimize_variant(
     """Rewrite one specialised displacement so the emitted code does what a hand-written
     shader does: a reciprocal of a uniform is computed once (hash-consing shares `1 / s`, so
     the printers hoist it into one `let`), scalar factors are multiplied together before they
-    scale a vector, and constant loops are written out. Mesa's llvmpipe stops unrolling a loop
+    scale a vector, and constant loops are written out, and per-component sums are vector operations. Mesa's llvmpipe stops unrolling a loop
     once iterations x body cost exceed its budget (32 players of the touch body: 5.5x the cost
     per player, TOOLING.md); written out, every target's compiler sees straight-line code.
     Returns the new root and the ids of the partial sums of the written-out loops, which the
     printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion)."""
     opts = options or DEFAULTS
     if not (opts.reciprocals or opts.scalars_first or opts.unroll or opts.constants):
+        if opts.vectors:
+            return vectorize_sums(g, root, frozenset())
         return root, frozenset()
     uses: dict[int, int] = {}
     for node in walk(root):
@@ -91,6 +95,8 @@ def optimize_variant(
         new = _rewrite(g, node, args, opts, varying, uses, sums)
         done[id(node)] = new
         varying[id(new)] = varying[id(node)]
+    if opts.vectors:
+        return vectorize_sums(g, done[id(root)], frozenset(sums))
     return done[id(root)], frozenset(sums)
 
 
