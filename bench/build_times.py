@@ -11,8 +11,10 @@ build without and with the real Godot check (headless Chromium).
 --tree: wall and CPU time of the whole process tree (getrusage SELF + CHILDREN: swaygen, its
 validator processes and workers) of `swaygen build --no-cache` into a fresh folder, medians of N
 runs, without the real Godot check (SWAYGEN_CHROMIUM=/nonexistent), for the shipped specs and
-for the 256-variant effect bench/shard256.sway. --baseline SRC runs the same builds with another
-checkout's sources (e.g. /work/main/src) first, so both figures share the machine's load.
+for the 256-variant effect bench/shard256.sway, and (`--cases 1024`) for 4 copies of it, each
+with its own factor on the displacement (1,024 variants of different code). --baseline SRC runs
+the same builds with another checkout's sources (e.g. /work/main/src), interleaved with this
+checkout's (A B A B), so both figures share the machine's load.
 """
 
 from __future__ import annotations
@@ -37,7 +39,9 @@ def main() -> None:
     ap.add_argument("--tree", action="store_true", help="CPU of the process tree (see above)")
     ap.add_argument("--baseline", type=Path, help="with --tree: another checkout's src/ first")
     ap.add_argument(
-        "--cases", default="shipped,256", help="with --tree: shipped, 256 or both (default)"
+        "--cases",
+        default="shipped,256",
+        help="with --tree: shipped, 256, 1024 (4 effects of 256), comma-separated (default: shipped,256)",
     )
     args = ap.parse_args()
     os.chdir(ROOT)
@@ -143,30 +147,60 @@ def tree_run(cmd: list[str], env: dict[str, str] | None = None) -> tuple[float, 
     return time.perf_counter() - t0, tree_cpu() - c0, proc.returncode
 
 
+def many_variants(folder: Path, variants: int) -> list[Path]:
+    """bench/shard256.sway (256 variants), or `variants // 256` copies of it, each with its own
+    factor on the displacement, so that every variant's code differs (1,024: 4 effects)."""
+    if variants == 256:
+        return [MANY_VARIANTS]
+    text = MANY_VARIANTS.read_text("utf-8")
+    made = []
+    for k in range(variants // 256):
+        copy = text.replace("effect big {", f"effect big{k} {{").replace(
+            "displace = (sway + trample + hits) * loose",
+            f"displace = (sway + trample + hits) * loose * {k + 1}.0",
+        )
+        path = folder / f"big{k}.sway"
+        path.write_text(copy, "utf-8")
+        made.append(path)
+    return made
+
+
 def tree(repeat: int, baseline: Path | None, wanted: list[str]) -> None:
+    """The builds, each case's checkouts interleaved (baseline, this, baseline, this, ...), so
+    that both see the same load."""
     with tempfile.TemporaryDirectory() as tmp:
-        cases = {"shipped specs": [], "256 variants": [str(MANY_VARIANTS)]}
+        cases = {
+            "shipped specs": [],
+            "256 variants": [str(MANY_VARIANTS)],
+            "1024 variants": [str(p) for p in many_variants(Path(tmp), 1024)],
+        }
         cases = {k: v for k, v in cases.items() if k.split()[0] in wanted}
         checkouts = ([("baseline", baseline)] if baseline else []) + [("this", ROOT / "src")]
         print(
             f"medians of {repeat}; load average now {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
         )
         for case, sources in cases.items():
-            for name, src in checkouts:
-                env = dict(os.environ, SWAYGEN_CHROMIUM="/nonexistent", PYTHONPATH=str(src))
-                walls, cpus, codes = [], [], set()
-                for i in range(repeat):
+            runs = {name: ([], [], set()) for name, _ in checkouts}
+            loads = []
+            for i in range(repeat):
+                for name, src in checkouts:
+                    env = dict(os.environ, SWAYGEN_CHROMIUM="/nonexistent", PYTHONPATH=str(src))
                     out = Path(tmp) / f"out-{name}-{i}"
                     cmd = [sys.executable, "-m", "swaygen", "build", "--no-cache", "-o", str(out)]
                     wall, cpu_s, code = tree_run(cmd + sources, env)
+                    walls, cpus, codes = runs[name]
                     walls.append(wall)
                     cpus.append(cpu_s)
                     codes.add(code)
+                    loads.append(os.getloadavg()[0])
+            for name, src in checkouts:
+                walls, cpus, codes = runs[name]
                 print(
                     f"{case:<14} {name:<8} ({src}): {statistics.median(walls):6.2f} s wall, "
                     f"{statistics.median(cpus):6.2f} s CPU (min {min(cpus):.2f}, max "
                     f"{max(cpus):.2f}), exit {sorted(codes)}"
                 )
+            print(f"  load average during: {min(loads):.1f} to {max(loads):.1f}")
         print(f"load average after: {os.getloadavg()[0]:.1f}")
 
 
