@@ -133,6 +133,15 @@ def test_files_differing_in_comments_are_validated_once(
         assert [c.validator for c in result.checks] == ["glslang", "glslang", "mesa"]
 
 
+def test_comments_of_other_lengths_are_validated_once(
+    tmp_path: Path, counted: dict[str, int]
+) -> None:
+    # the emitted files' header comments name the variant: grass_discard_p1, grass_blend_p16
+    jobs = [_job(tmp_path, name, line) for name, line in (("a", 9), ("grass_blend_p16", 120))]
+    assert all(r.ok for r in validate_jobs(jobs))
+    assert counted == {"glslang": 2, "mesa": 1}
+
+
 def test_a_shared_error_is_reported_in_each_file_at_its_line(
     tmp_path: Path, counted: dict[str, int]
 ) -> None:

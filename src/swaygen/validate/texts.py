@@ -112,8 +112,9 @@ def text_key(
     the entry points, the blind texts by file key, and `extra` (what else decides it)."""
     h = hashlib.sha256(json.dumps([target, sorted(entries.items()), list(extra)]).encode())
     for key in sorted(texts):
-        h.update(f"\0{key}\0{len(texts[key])}\0".encode())
-        h.update(blind(texts[key], syntax).encode("utf-8", "surrogateescape"))
+        text = blind(texts[key], syntax).encode("utf-8", "surrogateescape")
+        h.update(f"\0{key}\0{len(text)}\0".encode())  # the blind text's length, not the file's
+        h.update(text)
     return h.hexdigest()
 
 
