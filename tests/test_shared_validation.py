@@ -182,3 +182,21 @@ def test_cache_key_is_blind_to_comments_per_syntax(tmp_path: Path) -> None:
     assert exact[0] != exact[1]  # no syntax: only identical files share a key
     other = BuildCache.job_key("glsl300es", {}, a.files, ["glslang", "mesa"], "c")
     assert other != key[0]  # other validators: another verdict
+
+
+def test_cache_key_of_an_including_text_names_no_folder(tmp_path: Path) -> None:
+    # a --shard build writes into its own folder and merge keeps its keys for the full build's
+    # folder: the key of a job whose text has an #include (URP's .urp.shader includes the graph,
+    # which is one of the job's files) is the same in both folders (tests/test_shard.py checks
+    # the merged cache against a full build's)
+    keys = []
+    for folder in ("full/grass", "shards/1/grass"):
+        (tmp_path / folder).mkdir(parents=True)
+        module, graph = tmp_path / folder / "grass.urp.shader", tmp_path / folder / "g.sway.hlsl"
+        module.write_text(f'// built into {folder}\n#include "g.sway.hlsl"\n')
+        graph.write_text("float3 displace() { return 0; }\n")
+        files = {"module": module, "graph": graph}
+        keys.append(BuildCache.job_key("urp", {}, files, ["glslang"], "shaderlab"))
+    assert keys[0] == keys[1] is not None
+    graph.write_text("float3 displace() { return 1; }\n")  # what it includes is in the key
+    assert BuildCache.job_key("urp", {}, files, ["glslang"], "shaderlab") != keys[0]

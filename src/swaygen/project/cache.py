@@ -235,7 +235,7 @@ class BuildCache:
         not a pass by the real one). `comments`: the target's comment syntax: files that
         differ only in blind comments (`validate.texts`) share the key, as they share one
         validation in a build."""
-        from swaygen.validate.texts import folders_if_included, text_key
+        from swaygen.validate.texts import text_key
 
         texts = {}
         for stage, path in files.items():
@@ -243,7 +243,10 @@ class BuildCache:
                 texts[stage] = Path(path).read_bytes().decode("utf-8", "surrogateescape")
             except OSError:
                 return None
-        extra = [validator_identity(), *checks, *folders_if_included(texts, files)]
+        # no folder, even for a text with an #include (as before): what it includes comes with
+        # the job (URP's graph) or with swaygen (the stubs, in the fingerprint), and a key that
+        # named the folder would differ between a shard's output and the full build's (merge)
+        extra = [validator_identity(), *checks]
         return text_key(target, texts, comments, entries, extra)
 
 
