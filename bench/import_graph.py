@@ -34,10 +34,12 @@ LAYERS: list[tuple[str, list[str]]] = [
         [
             "swaygen.version",
             "swaygen.hashes",
+            "swaygen.bounded",
             "swaygen.stdlib",
             "swaygen.diagnostics",
             "swaygen.resources",
             "swaygen.stopping",
+            "swaygen.scratch",
             "swaygen.exit_codes",
             "swaygen.console",
             "swaygen.web",
