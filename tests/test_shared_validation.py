@@ -4,6 +4,7 @@ a cache key across builds, and that the shared findings name each file at its ow
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -200,3 +201,12 @@ def test_cache_key_of_an_including_text_names_no_folder(tmp_path: Path) -> None:
     assert keys[0] == keys[1] is not None
     graph.write_text("float3 displace() { return 1; }\n")  # what it includes is in the key
     assert BuildCache.job_key("urp", {}, files, ["glslang"], "shaderlab") != keys[0]
+
+
+def test_cache_key_of_a_fifo_is_none_without_waiting(tmp_path: Path) -> None:
+    # the key reads the files through swaygen.bounded: a FIFO put where a shader was is
+    # refused at once (open with no writer would block), and the job is validated, not cached
+    a = _job(tmp_path, "a", 1)
+    a.files["vertex"].unlink()
+    os.mkfifo(a.files["vertex"])
+    assert BuildCache.job_key("glsl300es", {}, a.files, ["glslang"], "c") is None

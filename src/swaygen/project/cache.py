@@ -28,7 +28,13 @@ import os
 import shutil
 from pathlib import Path
 
-from swaygen.bounded import MAX_JSON_BYTES, JSONTooDeep, loads_json, read_regular
+from swaygen.bounded import (
+    MAX_EMITTED_BYTES,
+    MAX_JSON_BYTES,
+    JSONTooDeep,
+    loads_json,
+    read_regular,
+)
 from swaygen.hashes import file_hash, fingerprint, sha256
 from swaygen.project.fileio import folder_lock, write_if_changed
 from swaygen.resources import library_path
@@ -243,9 +249,10 @@ class BuildCache:
         texts = {}
         for stage, path in files.items():
             try:
-                texts[stage] = Path(path).read_bytes().decode("utf-8", "surrogateescape")
+                raw = read_regular(path, MAX_EMITTED_BYTES)  # a FIFO: refused, not waited on
             except OSError:
                 return None
+            texts[stage] = raw.decode("utf-8", "surrogateescape")
         # no folder, even for a text with an #include (as before): what it includes comes with
         # the job (URP's graph) or with swaygen (the stubs, in the fingerprint), and a key that
         # named the folder would differ between a shard's output and the full build's (merge)
