@@ -89,14 +89,14 @@ def test_pinned_figures_of_the_thesis_variants(thesis):
     vertex = {n: c["vertex"]["instructions"] for n, c in by_name.items() if "discard" in n}
     # issue 25's table counts the whole module (133 / 168 / 164); these are the function bodies
     assert vertex == {
-        "wind_discard": 70,
-        "touch_discard_p1": 90,
-        "touch_discard_p2": 104,
-        "touch_discard_p4": 132,
-        "touch_discard_p8": 188,
-        "shot_discard_s1": 88,
-        "shot_discard_s2": 102,
-        "shot_discard_s4": 130,
+        "wind_discard": 63,
+        "touch_discard_p1": 83,
+        "touch_discard_p2": 97,
+        "touch_discard_p4": 125,
+        "touch_discard_p8": 181,
+        "shot_discard_s1": 81,
+        "shot_discard_s2": 95,
+        "shot_discard_s4": 123,
     }
     # touch_discard_p1's vertex stage reads model (4 registers) and view_projection (4), the
     # packed stiffness, touch_radius and time (1), wind, player_position[1] and
@@ -104,7 +104,7 @@ def test_pinned_figures_of_the_thesis_variants(thesis):
     # each way; sin and cos of the sway; the fragment samples albedo once.
     assert by_name["touch_discard_p1"] == {
         "vertex": dict(
-            instructions=90, transcendentals=2, texture_fetches=0, uniform_vectors=12, varyings=1
+            instructions=83, transcendentals=2, texture_fetches=0, uniform_vectors=12, varyings=1
         ),
         "fragment": dict(
             instructions=18, transcendentals=0, texture_fetches=1, uniform_vectors=2, varyings=1
@@ -147,7 +147,7 @@ def test_manifest_and_explain_carry_the_cost(tmp_path):
     assert proc.returncode == 0, proc.stderr
     manifest = json.loads((tmp_path / "wind" / "manifest.json").read_text())
     costs = {v["name"]: v["cost"] for v in manifest["variants"]}
-    assert costs["wind_discard"]["vertex"]["instructions"] == 70
+    assert costs["wind_discard"]["vertex"]["instructions"] == 63
     explained = swaygen("explain", "spec/thesis/wind.sway").stdout
     rows = {
         line.split()[0]: [int(x) for x in line.split()[1:]]
@@ -170,19 +170,19 @@ def test_budget_warns_at_the_effect_line_naming_the_terms(tmp_path):
     edited.write_text(text.replace(call, "vec3(0, 0, 0)"))
     (ce,) = compile_file(edited, targets=["hlsl"])
     attach([ce])
-    saving = 70 - ce.costs["wind_discard"]["vertex"]["instructions"]
+    saving = 63 - ce.costs["wind_discard"]["vertex"]["instructions"]
     assert saving > 0
 
     out = tmp_path / "out"
-    args = ("build", "spec/thesis/wind.sway", "-o", str(out), "--no-validate", "--budget", "69")
+    args = ("build", "spec/thesis/wind.sway", "-o", str(out), "--no-validate", "--budget", "62")
     proc = swaygen(*args)
     assert proc.returncode == 0, proc.stderr
     warnings = [line for line in proc.stderr.splitlines() if "over its instruction budget" in line]
     assert warnings == [
         "spec/thesis/wind.sway:4:1: warning: variant wind_discard is over its instruction "
-        "budget: vertex stage 70 instructions, budget 69",
+        "budget: vertex stage 63 instructions, budget 62",
         "spec/thesis/wind.sway:4:1: warning: variant wind_blend is over its instruction "
-        "budget: vertex stage 70 instructions, budget 69",
+        "budget: vertex stage 63 instructions, budget 62",
     ]
     assert f"vertex instructions saved without each): wind +{saving}, flutter +" in proc.stderr
 
@@ -193,7 +193,7 @@ def test_budget_warns_at_the_effect_line_naming_the_terms(tmp_path):
     again = swaygen(*args, "--budget-error")
     assert again.returncode == 1 and "1 source(s) unchanged" in again.stdout
 
-    assert swaygen(*args[:-1], "70", "--budget-error").returncode == 0
+    assert swaygen(*args[:-1], "63", "--budget-error").returncode == 0
     # the fragment stage: discard's 18 instructions, blend's 10
     frag = swaygen(*args[:-2], "--fragment-budget", "12", "--budget-error")
     assert frag.returncode == 1
