@@ -18,7 +18,7 @@ from swaygen.ir.specialize import specialize
 
 ROOT = Path(__file__).resolve().parent.parent
 ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
-OFF = Options(reciprocals=False, scalars_first=False, unroll=False, constants=False)
+OFF = Options(reciprocals=False, scalars_first=False, unroll=False, constants=False, vectors=False)
 
 
 def _variants(spec: str):
@@ -71,9 +71,13 @@ def test_touch_divides_once_and_writes_the_players_out():
     assert divisors == ["const:uniform", "uniform:const"]  # 1 / stiffness, time / 3600
     assert (before.get("sum", 0), after.get("sum", 0)) == (1, 0)
     rolled, _ = optimize_variant(
-        effect.graph, specialize(effect, cv.variant), Options(unroll=False)
+        effect.graph, specialize(effect, cv.variant), Options(unroll=False, vectors=False)
     )
     assert (before["vector*"], _ops(rolled)["vector*"]) == (9, 5)
+    # with ir/vectorize.py, space_angle's three scalar products world.x * c, .y, .z become
+    # one vector multiply: 6
+    vector = optimize_variant(effect.graph, specialize(effect, cv.variant), Options(unroll=False))
+    assert _ops(vector[0])["vector*"] == 6
 
 
 def test_written_out_loops_print_one_statement_per_element():
@@ -85,8 +89,8 @@ def test_written_out_loops_print_one_statement_per_element():
     assert "for (" not in body
     assert [f"shot_vector[{k}]" in body for k in range(4)] == [True] * 4
     # one accumulator from zero, a statement per shot
-    assert body.count("    vec3 sway_sum4 = vec3(0.0);") == 1
-    assert [body.count(f"    sway_sum4 += shot_vector[{k}].xyz * ") for k in range(4)] == [1] * 4
+    assert body.count("    vec3 sway_sum3 = vec3(0.0);") == 1
+    assert [body.count(f"    sway_sum3 += shot_vector[{k}].xyz * ") for k in range(4)] == [1] * 4
     assert body.count("/ stiffness") == 1
 
 
@@ -103,12 +107,11 @@ def test_terms_are_added_in_source_order_with_their_statements_just_before():
     expected = [
         "vec3 sway_sum1 = vec3(0.0);",
         "float sway_t2 = 1.0 / stiffness;",
-        "float sway_t3 = sway_t2 * 0.31830988;",
-        "sway_sum1 += wind.xyz * ",
+        "sway_sum1 += wind.xyz * ",  # space_angle's sway_t2 * 0.31830988 inside, used once
         "sway_sum1 += vec3(sin(2.372 * ",
-        "vec3 sway_sum4 = vec3(0.0);",
-        *[f"sway_sum4 += shot_vector[{k}].xyz * " for k in range(4)],
-        "sway_sum1 += sway_sum4 * sway_t2;",
+        "vec3 sway_sum3 = vec3(0.0);",
+        *[f"sway_sum3 += shot_vector[{k}].xyz * " for k in range(4)],
+        "sway_sum1 += sway_sum3 * sway_t2;",
         "return sway_sum1 * sway_color.x;",
     ]
     assert len(lines) == len(expected), body
@@ -171,7 +174,8 @@ def test_constant_factors_of_a_scalar_product_fold_into_one():
         ROOT / "spec/thesis/touch.sway", targets=["glsl300es"], variant_filter="touch_discard_p4"
     )
     text = ce.variants[0].files["glsl300es"]["vertex"][1]
-    assert "    float sway_t3 = sway_t2 * 0.31830988;  // from <std>:59:11\n" in text
+    # one multiply, inside space_angle's dot() (ir/vectorize.py; its only use, so no `let`)
+    assert "dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3(1.0))" in text
     assert "0.15915494" not in text
 
 

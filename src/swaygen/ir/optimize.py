@@ -72,9 +72,10 @@ def optimize_variant(
     """Rewrite one specialised displacement so the emitted code does what a hand-written
     shader does: a reciprocal of a uniform is computed once (hash-consing shares `1 / s`, so
     the printers hoist it into one `let`), scalar factors are multiplied together before they
-    scale a vector, and constant loops are written out, and per-component sums are vector operations. Mesa's llvmpipe stops unrolling a loop
-    once iterations x body cost exceed its budget (32 players of the touch body: 5.5x the cost
-    per player, TOOLING.md); written out, every target's compiler sees straight-line code.
+    scale a vector, constant loops are written out, and per-component sums are vector
+    operations (ir/vectorize.py). Mesa's llvmpipe stops unrolling a loop once iterations x
+    body cost exceed its budget (32 players of the touch body: 5.5x the cost per player,
+    TOOLING.md); written out, every target's compiler sees straight-line code.
     Returns the new root and the ids of the partial sums of the written-out loops, which the
     printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion)."""
     opts = options or DEFAULTS
