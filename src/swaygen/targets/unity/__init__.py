@@ -223,18 +223,14 @@ class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
 
-    comments = "shaderlab"  # which comments are blind to its validators (validate/texts.py)
-
     clip_space = ENGINE_CLIP
+    comments = "shaderlab"  # which comments are blind to its validators (validate/texts.py)
     scope = "effect"
     validates_keyword_parts = True
     # Not Unity's _Time.y for @time: that is float32 seconds since load, with 8 ms steps after
     # a day. The driver sets the `_SwayTime` global to Time.timeAsDouble mod the period instead
     # (the time convention, docs/precision.md).
-    engine_names = {
-        "model": "unity_ObjectToWorld",
-        "view_projection": "UNITY_MATRIX_VP",
-    }
+    engine_names = {"model": "unity_ObjectToWorld", "view_projection": "UNITY_MATRIX_VP"}
     limits = Limits(uniform_buffer_bytes=65536, reason="a D3D11 constant buffer")
     # HLSL's words and Unity's (ShaderLab, UnityCG, URP's underscore globals such as `_Time`).
     keywords = hlsl_words.WORDS | unity_words.WORDS
