@@ -23,13 +23,18 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import hashlib
 import json
 import os
 import shutil
 from pathlib import Path
 
-from swaygen.bounded import MAX_JSON_BYTES, JSONTooDeep, loads_json, read_regular
+from swaygen.bounded import (
+    MAX_EMITTED_BYTES,
+    MAX_JSON_BYTES,
+    JSONTooDeep,
+    loads_json,
+    read_regular,
+)
 from swaygen.hashes import file_hash, fingerprint, sha256
 from swaygen.project.fileio import folder_lock, write_if_changed
 from swaygen.resources import library_path
@@ -229,18 +234,30 @@ class BuildCache:
     # ---- validation ----
     @staticmethod
     def job_key(
-        target: str, entries: dict, files: dict[str, Path], checks: list[str] = ()
+        target: str,
+        entries: dict,
+        files: dict[str, Path],
+        checks: list[str] = (),
+        comments: str = "",
     ) -> str | None:
         """`checks`: the identities of the validators that ran (a pass by a fallback check is
-        not a pass by the real one)."""
-        h = hashlib.sha256(validator_identity().encode())
-        h.update(json.dumps([target, sorted(entries.items()), list(checks)]).encode())
-        for stage in sorted(files):
-            digest = file_hash(files[stage])
-            if digest is None:
+        not a pass by the real one). `comments`: the target's comment syntax: files that
+        differ only in blind comments (`validate.texts`) share the key, as they share one
+        validation in a build."""
+        from swaygen.validate.texts import text_key
+
+        texts = {}
+        for stage, path in files.items():
+            try:
+                raw = read_regular(path, MAX_EMITTED_BYTES)  # a FIFO: refused, not waited on
+            except OSError:
                 return None
-            h.update(f"{stage}:{digest}".encode())
-        return h.hexdigest()
+            texts[stage] = raw.decode("utf-8", "surrogateescape")
+        # no folder, even for a text with an #include (as before): what it includes comes with
+        # the job (URP's graph) or with swaygen (the stubs, in the fingerprint), and a key that
+        # named the folder would differ between a shard's output and the full build's (merge)
+        extra = [validator_identity(), *checks]
+        return text_key(target, texts, comments, entries, extra)
 
 
 def _stamp(path: Path) -> tuple[int, int, int]:
