@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from swaygen import bounded
 from swaygen.cli import main
 from swaygen.project import cache as cache_module
 from swaygen.project.build import build
@@ -67,16 +68,16 @@ def test_a_no_change_build_parses_each_manifest_once_and_does_not_save(project, 
     (project / "spec" / "moss.sway").write_text(SOURCE.replace("grass", "moss"))
     build()
     reads: dict[str, int] = {}
-    real_read = Path.read_text
+    real_read = bounded.read_regular  # what every JSON read (bounded.read_json) goes through
 
-    def counting_read(self, *args, **kwargs):
-        if self.name == "manifest.json":
-            reads[self.parent.name] = reads.get(self.parent.name, 0) + 1
-        return real_read(self, *args, **kwargs)
+    def counting_read(path, *args, **kwargs):
+        if Path(path).name == "manifest.json":
+            reads[Path(path).parent.name] = reads.get(Path(path).parent.name, 0) + 1
+        return real_read(path, *args, **kwargs)
 
     saves = []
     real_write = cache_module.write_if_changed
-    monkeypatch.setattr(Path, "read_text", counting_read)
+    monkeypatch.setattr(bounded, "read_regular", counting_read)
     monkeypatch.setattr(
         cache_module,
         "write_if_changed",
