@@ -212,7 +212,9 @@ def test_a_10000_file_import_chain_is_one_error_not_a_recursion_error(tmp_path, 
     _chain(tmp_path / "spec", 10_000)
     result = _build("spec/main.sway")
     assert result.exit_code == 2, result.output
-    assert result.output.startswith(
+    # stderr alone: where the summary on stdout falls among its lines depends on whether an
+    # earlier test in the process made the rich consoles (a test-order dependence)
+    assert result.stderr == (
         "spec/m198.sway:1:1: error: imports nest more than 200 files deep (`spec/main.sway` "
         "-> `spec/m0.sway` -> `spec/m1.sway` -> ... -> `spec/m198.sway` -> `spec/m199.sway`)\n"
         '   1 | import "m199.sway"\n'
