@@ -19,7 +19,8 @@ tests/test_godot_engine.py (a link error among them): a difference exits 1.
 SWAYGEN_GODOT_CACHE at an empty folder: cold (the cache empty, the engine started by the build),
 warm (one engine, started once, checking the 32 shaders it has not seen: the shipped
 configuration's first round above; wall and the CPU of Chromium's process tree, which is what
-the wall comes to on an idle machine) and cached (a second build into another folder: every
+the wall comes to on an idle machine; then the same with 2 engines, or as many as a build
+starts here, validators.engines_wanted, sharing the chunks as a build's do) and cached (a second build into another folder: every
 verdict from the cache, no engine). Each figure with the load average at its start.
 
 --profile: where a warm check's time goes: the page's WebGL calls wrapped, the GL programs
@@ -101,6 +102,48 @@ def build_seconds(out: Path, cache: Path) -> tuple[float, float, str]:
     return float(found.group(1)), wall, at
 
 
+def shared_check(codes: list[str]) -> tuple[float, int, str]:
+    """The warm check as a build runs it where it starts more than one engine
+    (validators.engines_wanted; at least 2 here): the shaders in chunks of validators.CHUNK,
+    in one queue that each started engine's thread takes from."""
+    import collections
+    import threading
+
+    from swaygen.targets.godot import engine, validators
+
+    n = max(2, validators.engines_wanted())  # 2 even where a build starts 1 (to compare)
+    engines = [engine.GodotEngine(*engine.locate()) for _ in range(n)]
+    try:
+        for godot in engines:
+            godot.start()
+        queue = collections.deque(
+            codes[i : i + validators.CHUNK] for i in range(0, len(codes), validators.CHUNK)
+        )
+        failed: list = []
+
+        def drain(godot) -> None:
+            while queue:
+                try:
+                    chunk = queue.popleft()
+                except IndexError:
+                    return
+                failed.extend(f for f in godot.check_many(chunk) if f)
+
+        at = load()
+        started = time.perf_counter()
+        threads = [threading.Thread(target=drain, args=(g,)) for g in engines]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        wall = time.perf_counter() - started
+        assert not failed, failed
+        return wall, n, at
+    finally:
+        for godot in engines:
+            godot.close()
+
+
 def builds(codes: list[str], tmp: Path, profile: bool) -> None:
     from swaygen.targets.godot import engine
 
@@ -122,9 +165,13 @@ def builds(codes: list[str], tmp: Path, profile: bool) -> None:
     assert not any(found), found
     gl = godot._browser.evaluate("window.__sgGl || null", 10)
     godot.close()
+    shared = shared_check(codes)
     cached = build_seconds(tmp / "cached", cache)
     print(f"cold   {cold[0]:.2f} s validation ({cold[1]:.2f} s the build; {cold[2]})")
     print(f"warm   {warm:.2f} s for {len(codes)} shaders, {cpu:.2f} s CPU ({at})")
+    print(
+        f"warm   {shared[0]:.2f} s for {len(codes)} shaders with {shared[1]} engines ({shared[2]})"
+    )
     print(f"cached {cached[0]:.2f} s validation ({cached[1]:.2f} s the build; {cached[2]})")
     if gl:
         programs = gl["linkProgram"][0]

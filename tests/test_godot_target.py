@@ -226,3 +226,46 @@ def test_the_cache_key_follows_the_browser_behind_a_launcher_script(tmp_path):
     assert validators.browser_identity(launcher)[1] == "Chromium 156.0.8078.159 built on Debian"
     assert key("157.0.1000.1") != old
     assert key("156.0.8078.159") == old
+
+
+def test_two_engines_share_a_checks_shaders_and_give_the_same_verdicts(tmp_path, monkeypatch):
+    """SWAYGEN_GODOT_ENGINES=2 (the default where there are 4 CPUs or more): the second engine
+    starts while the first checks, and takes chunks from the same queue; every shader is
+    checked once, by one of them, and a broken one is reported at its line as with one."""
+    from swaygen.targets.godot import validators
+
+    _require_engine()
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setenv("SWAYGEN_GODOT_CACHE", "off")
+    monkeypatch.setenv(validators.ENGINES_ENV, "2")
+    out = tmp_path / "out"
+    built = CliRunner().invoke(
+        main, ["build", "spec", "-o", str(out), "-t", "godot", "--no-validate"]
+    )
+    assert built.exit_code == 0, built.output
+    shaders = sorted(out.glob("*/*.gdshader"))
+    assert len(shaders) > 4 * validators.CHUNK  # enough chunks for the second engine's start
+    broken = out / "wind" / "wind_discard.gdshader"
+    text = broken.read_text()
+    assert text.count("0.5 * sin(") == 1
+    broken.write_text(text.replace("0.5 * sin(", "0.5 * sinn("))
+    line = next(i for i, s in enumerate(broken.read_text().split("\n"), 1) if "sinn(" in s)
+    before = [g._checks for g in validators.ENGINE._engines]
+    checked = validators.ENGINE.checked
+    try:
+        result = CliRunner().invoke(main, ["validate", str(out), "--godot-engine", "on", "-q"])
+        assert result.exit_code == 1, result.output
+        assert f"validation: {len(shaders)} files, 1 failed" in result.output
+        assert (
+            f"{broken}:{line}: error: [godot] No matching function found for: 'sinn'."
+            in result.stderr
+        )
+        assert validators.ENGINE.checked == checked + len(shaders)
+        engines = validators.ENGINE._engines
+        assert len(engines) == 2
+        done = [g._checks - (before[k] if k < len(before) else 0) for k, g in enumerate(engines)]
+        assert sum(done) == len(shaders) and min(done) > 0, done  # both took a share
+    finally:
+        for godot in validators.ENGINE._engines[1:]:  # the rest of the session runs one
+            godot.close()
+        del validators.ENGINE._engines[1:]

@@ -10,6 +10,7 @@ The real engine's results are kept by content hash across builds (`ResultCache`,
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import json
 import os
@@ -32,6 +33,23 @@ MODES = ("auto", "on", "off")
 # Shaders per call into the engine's page: one round trip for several, few enough that a
 # stopped build waits for at most one call (~0.1 s each shader) before it exits.
 CHUNK = 4
+
+ENGINES_ENV = "SWAYGEN_GODOT_ENGINES"  # engines one check may run at once
+
+
+def engines_wanted() -> int:
+    """How many engines a check may start (SWAYGEN_GODOT_ENGINES, else 2 where there are 4
+    usable CPUs or more, else 1). An engine is one core's work (Chromium in one process,
+    Godot's export single-threaded): two check the shipped specs' 32 shaders in 3.9-4.4 s
+    where one takes 5.0-6.7 s once started, but on 2 cores the second's start competes with the build's
+    other validators and a cold build took 1.4-2.0 s longer (bench/godot_check.py, and
+    docs/godot.md)."""
+    value = os.environ.get(ENGINES_ENV, "")
+    if value.isdigit() and int(value) > 0:
+        return int(value)
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return 2 if (cpus or 1) >= 4 else 1
+
 
 CACHE_ENV = "SWAYGEN_GODOT_CACHE"  # the results' folder, or "off"
 CACHE_FORMAT = 1
@@ -154,13 +172,13 @@ class GodotEngineCheck(Validator):
     tools = {"godot": "Godot 4.6's own shader compiler (headless) on an emitted .gdshader"}
 
     def __init__(self) -> None:
-        self._engine = None
+        self._engines: list = []  # started GodotEngines, each checking on its own thread
+        self._threads: list[Executor] = []
         self._located: tuple[Path, Path] | None = None
         self._version = ""
         self._lock = threading.Lock()
-        self._thread = Executor(max_workers=1, thread_name_prefix="swaygen-godot")
         self.cache: ResultCache | None = None  # the last run's (its `hits`: for the tests)
-        self.checked = 0  # shaders the engine checked (not the cache), since the process began
+        self.checked = 0  # shaders the engines checked (not the cache), since the process began
 
     def available(self) -> str | None:
         """Why the real engine cannot run here, or None."""
@@ -172,18 +190,25 @@ class GodotEngineCheck(Validator):
             return str(exc)
         return None
 
-    def prepare(self) -> str:
+    def prepare(self, engines: int = 1) -> str:
+        """Start engines until `engines` run (the first's version)."""
         from . import engine
 
         located = engine.locate()  # every time: the environment may have changed
         with self._lock:
-            if self._engine is not None and self._located != located:
-                self._engine.close()
-                self._engine = None
-            if self._engine is None:
+            if self._engines and self._located != located:
+                for godot in self._engines:
+                    godot.close()
+                self._engines.clear()
+            while len(self._engines) < engines:
                 godot = engine.GodotEngine(*located)
-                self._version = godot.start()
-                self._engine, self._located = godot, located
+                version = godot.start()
+                self._engines.append(godot)
+                self._located = located
+                if len(self._threads) < len(self._engines):
+                    name = f"swaygen-godot-{len(self._threads)}"
+                    self._threads.append(Executor(max_workers=1, thread_name_prefix=name))
+                self._version = self._version or version
         return self._version
 
     def start(self) -> None:
@@ -210,25 +235,59 @@ class GodotEngineCheck(Validator):
             else:
                 path = Path(w.job.files["module"])
                 run.done(w.index, [self._result(path, lines, 0.0)])
-        if misses:
-            # Here, on the calling (main) thread, as a run's start would: a stop signal cuts
-            # the start short (the start closes what it began), where a start on the engine's
-            # thread would be waited for. The validators planned before this one already run.
-            self.prepare()
+        if not misses:
+            return
+        # The chunks wait in one queue that each engine's thread takes from, so that a second
+        # engine shares what the first has not begun (a chunk's future is its own: one that
+        # Run.cancel cancelled before an engine took it is skipped).
+        queue: collections.deque[tuple[list[Work], Future[Checks]]] = collections.deque()
         for first in range(0, len(misses), CHUNK):
             chunk = misses[first : first + CHUNK]
-            future: Future[Checks] = self._thread.submit(self._check, chunk, cache)
+            future: Future[Checks] = Future()
+            queue.append((chunk, future))
             run.future([w.index for w in chunk], future)
+        # Here, on the calling (main) thread, as a run's start would: a stop signal cuts the
+        # start short (the start closes what it began), where a start on the engine's thread
+        # would be waited for. The validators planned before this one already run.
+        self.prepare()
+        self._threads[0].submit(self._drain, 0, queue, cache)
+        # One engine is one core's work (Chromium in one process, Godot's export single-
+        # threaded): where there are more, another starts while the first checks, and takes
+        # its share of the chunks left.
+        wanted = min(engines_wanted(), len(queue) + 1)
+        for k in range(1, wanted):
+            if not queue:
+                break
+            try:
+                self.prepare(k + 1)
+            except ValidatorUnavailable:
+                break  # the first engine checks them all
+            self._threads[k].submit(self._drain, k, queue, cache)
 
-    def _check(self, chunk: list[Work], cache: ResultCache | None) -> Checks:
+    def _drain(
+        self, k: int, queue: collections.deque[tuple[list[Work], Future[Checks]]], cache
+    ) -> None:
+        """Engine k checks chunks from `queue` until none is left."""
+        while True:
+            try:
+                chunk, future = queue.popleft()
+            except IndexError:
+                return
+            if not future.set_running_or_notify_cancel():
+                continue  # cancelled (a stopped build)
+            try:
+                future.set_result(self._check(self._engines[k], chunk, cache))
+            except BaseException as exc:
+                future.set_exception(exc)
+
+    def _check(self, godot, chunk: list[Work], cache: ResultCache | None) -> Checks:
         import time
 
-        assert self._engine is not None  # started by plan (restarted by check_raw_many)
         texts = [w.texts["module"] for w in chunk]
         paths = [Path(w.job.files["module"]) for w in chunk]
         start = time.perf_counter()
         try:
-            found = self._engine.check_raw_many(texts)
+            found = godot.check_raw_many(texts)  # restarts an engine that died before
         except ValidatorUnavailable as exc:  # the engine died: these fail, the next restarts it
             seconds = (time.perf_counter() - start) / len(chunk)
             message = f"Godot check failed: {exc}"
@@ -238,7 +297,8 @@ class GodotEngineCheck(Validator):
                 for w, p, f in zip(chunk, paths, failure, strict=True)
             ]
         seconds = (time.perf_counter() - start) / len(chunk)
-        self.checked += len(chunk)
+        with self._lock:
+            self.checked += len(chunk)
         checks: Checks = []
         for w, path, text, lines in zip(chunk, paths, texts, found, strict=True):
             if cache is not None:
