@@ -41,9 +41,9 @@ def engines_wanted() -> int:
     """How many engines a check may start (SWAYGEN_GODOT_ENGINES, else 2 where there are 4
     usable CPUs or more, else 1). An engine is one core's work (Chromium in one process,
     Godot's export single-threaded): two check the shipped specs' 32 shaders in 3.9-4.4 s
-    where one takes 5.0-6.7 s once started, but on 2 cores the second's start competes with the build's
-    other validators and a cold build took 1.4-2.0 s longer (bench/godot_check.py, and
-    docs/godot.md)."""
+    where one takes 5.0-6.7 s once started, but on 2 cores the second's start competes with
+    the build's other validators and a cold build took 1.4-2.0 s longer (bench/godot_check.py,
+    and docs/godot.md)."""
     value = os.environ.get(ENGINES_ENV, "")
     if value.isdigit() and int(value) > 0:
         return int(value)
