@@ -321,3 +321,36 @@ def test_term_calls_that_copy_too_much_are_one_error_not_a_long_stall(tmp_path, 
         "once with `let` and reuse it, or make the terms smaller\n"
     ) in result.output
     assert result.output.count("error:") == 1
+
+
+def test_a_long_chain_of_terms_each_calling_the_one_before_is_an_error_not_minutes(
+    tmp_path, monkeypatch
+):
+    """Each term's checked body holds a copy of every body below it, so checking 10,000 such
+    terms copied about 150 million operations (minutes; the issue's case ran over 300 s) with no
+    effect over its own budget; now the copies of all term bodies are bounded (MAX_CHECKED)
+    and the chain stops where they pass it, at the 632nd term (2,000 here: the effect's own call
+    checks the last ~720 first, as far as the stack goes; 10,000 terms take about 8 s, most of
+    it parsing)."""
+    from swaygen.ir.terms import MAX_CHECKED
+
+    monkeypatch.chdir(tmp_path)
+    lines = ["term t0(x: float) -> float { x }"]
+    lines += [f"term t{i}(x: float) -> float {{ t{i - 1}(x) * 1.0001 }}" for i in range(1, 2000)]
+    lines += [
+        "effect chain {",
+        "  param k: float = 1 in [0, 2]",
+        "  displace = vec3(0, t1999(k), 0)",
+    ]
+    Path("chain.sway").write_text("\n".join([*lines, "}"]) + "\n")
+    result = _build("chain.sway")
+    assert result.exit_code == 2, result.output
+    # t_i's body is i + 2 operations: the copies of t0..t629's bodies add up to 199,395, and
+    # t630's (632) takes them past 200,000
+    assert sum(i + 2 for i in range(630)) <= MAX_CHECKED < sum(i + 2 for i in range(631))
+    assert (
+        f"chain.sway:632:32: error: term calls copy over {MAX_CHECKED} operations into the "
+        "program's terms (`t630`'s body of 632, copied here): too large to check\n"
+    ) in result.stderr
+    assert result.stderr.count("error:") == 2  # and the effect's call, about 720 terms deep
+    assert "terms call each other" in result.stderr

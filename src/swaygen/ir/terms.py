@@ -23,6 +23,12 @@ from swaygen.ir.scope import Scope
 # of terms copied 2 million, and ran out of time (over 300 s) and memory (3.8 GB) instead of
 # saying so. 100,000 builds in about 15 s.
 MAX_INLINED = 100_000
+# The most operations checking a program's terms may copy in all (a term's body holds a copy of
+# each term it calls, so a chain of terms each calling the one before holds every body below
+# it): 10,000 such terms copied about 150 million and ran for minutes (issue 28) with no
+# effect over MAX_INLINED; the shipped specs copy under 700 (foliage 677), and 200,000 take
+# about 1.5 s.
+MAX_CHECKED = 200_000
 
 
 class Terms:
@@ -43,6 +49,10 @@ class Terms:
         # effect), and whether it went over MAX_INLINED (said once, at the call that did)
         self.inlined = 0
         self.over_budget = False
+        # operations every inlining copied, term bodies included (never reset), and whether
+        # that went over MAX_CHECKED (said once: every later call then stops at once)
+        self.copied = 0
+        self.too_large = False
         # the calls in progress when checking ran out of Python stack (terms calling terms
         # thousands deep are checked inside each other): what the diagnostic names
         self.too_deep: list[str] | None = None
@@ -174,7 +184,7 @@ class Terms:
                     f"argument `{tp.name}` of `{call.func}` is a {p.type}, got {a.type}", e.span
                 )
         by_param: dict[int, Node] = {id(p): a for p, a in zip(params, args, strict=True)}
-        if self.over_budget:
+        if self.over_budget or self.too_large:
             raise Abort
         size = 0
         for n in walk(body):
@@ -190,6 +200,17 @@ class Terms:
                 by_param[id(n)] = bound
         if not self._stack:  # a call of the effect's own (one in a term body is in that body)
             self.inlined += size
+        self.copied += size
+        if self.copied > MAX_CHECKED:
+            self.too_large = True
+            self.report.fail(
+                f"term calls copy over {MAX_CHECKED} operations into the program's terms "
+                f"(`{call.func}`'s body of {size}, copied here): too large to check",
+                call.span,
+                "a term's body holds a copy of each term it calls, so a chain of terms each "
+                "calling the one before holds every body below it: call them one after another "
+                "from the effect (`let a = inner(x); let b = outer(a);`) or merge them",
+            )
         if self.inlined > MAX_INLINED:
             self.over_budget = True
             self.report.fail(
