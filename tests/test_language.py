@@ -285,17 +285,26 @@ def test_a_long_chain_of_lets_needs_no_python_stack():
 
 
 def test_terms_calling_terms_too_deep_to_check_say_so():
-    n = 1000
+    n = 1500  # enough that the terms left after the deepest stack pass MAX_CHECKED
     terms = "".join(
         f"term t{i}(x: vec3) -> vec3 {{ t{i - 1}(x) * 0.5 + x }}\n" for i in range(1, n + 1)
     )
     src = f"term t0(x: vec3) -> vec3 {{ x }}\n{terms}effect e {{ displace = t{n}(world) }}\n"
     text = _errors(src)
-    head, line, caret, hint = text.splitlines()
+    # the terms the effect's call did not reach are checked one by one after it, and copying
+    # their bodies (each holds all below it) passes terms.MAX_CHECKED: that is said first
+    lines = text.splitlines()
+    assert re.fullmatch(
+        r"t\.sway:\d+:30: error: term calls copy over 200000 operations into the program's "
+        r"terms \(`t\d+`'s body of \d+, copied here\): too large to check",
+        lines[0],
+    ), lines[0]
+    head, line, caret, hint = lines[4:]
     # how deep it gets depends on the interpreter's frames (~725 in CPython 3.11)
     assert re.fullmatch(
         rf"t\.sway:{n + 2}:1: error: terms call each other (\d+) deep "
-        r"\(`t1000` -> `t999` -> `t998` -> \.\.\. -> `t(\d+)` -> `t(\d+)`\): too deep to check",
+        rf"\(`t{n}` -> `t{n - 1}` -> `t{n - 2}` -> \.\.\. -> `t(\d+)` -> `t(\d+)`\): "
+        r"too deep to check",
         head,
     ), head
     depth, last = (int(x) for x in re.search(r" (\d+) deep.*`t(\d+)`\)", head).groups())
@@ -304,7 +313,7 @@ def test_terms_calling_terms_too_deep_to_check_say_so():
         "  = hint: each call is checked inside the one that makes it; call some of them one "
         "after another from the effect (`let a = inner(x); let b = outer(a);`) or merge them"
     )
-    assert text.count("error:") == 1
+    assert text.count("error:") == 2
 
 
 def test_an_effects_own_alpha_cutoff_keeps_the_built_in_range_unless_it_gives_one(tmp_path):
