@@ -237,6 +237,11 @@ class GodotEngineCheck(Validator):
                 run.done(w.index, [self._result(path, lines, 0.0)])
         if not misses:
             return
+        # Here, on the calling (main) thread, as a run's start would: a stop signal cuts the
+        # start short (the start closes what it began), where a start on the engine's thread
+        # would be waited for. The validators planned before this one already run. Before any
+        # future is made: an engine that cannot start leaves none waiting.
+        self.prepare()
         # The chunks wait in one queue that each engine's thread takes from, so that a second
         # engine shares what the first has not begun (a chunk's future is its own: one that
         # Run.cancel cancelled before an engine took it is skipped).
@@ -246,10 +251,6 @@ class GodotEngineCheck(Validator):
             future: Future[Checks] = Future()
             queue.append((chunk, future))
             run.future([w.index for w in chunk], future)
-        # Here, on the calling (main) thread, as a run's start would: a stop signal cuts the
-        # start short (the start closes what it began), where a start on the engine's thread
-        # would be waited for. The validators planned before this one already run.
-        self.prepare()
         self._threads[0].submit(self._drain, 0, queue, cache)
         # One engine is one core's work (Chromium in one process, Godot's export single-
         # threaded): where there are more, another starts while the first checks, and takes
