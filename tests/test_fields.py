@@ -187,13 +187,15 @@ def test_targets_without_a_pass_build_no_variant_and_say_why():
     m = ce.manifest()
     v = m["variants"][0]
     assert v["targets"] == ["glsl300es", "wgsl"]
-    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
-              "only so far")  # fmt: skip
-    assert v["omitted"] == {
-        t: reason for t in ("hlsl", "unity", "urp", "glsl100", "godot", "three")
-    }
+    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
+             "only so far")  # fmt: skip
+    # GLSL ES 1.00 never will: the field's read is a vertex texture fetch
+    never = ("it has a field (`trample`), read by a vertex texture fetch; GLSL ES 1.00 / "
+             "WebGL 1 guarantees 0 vertex texture units")  # fmt: skip
+    reasons = {t: later for t in ("hlsl", "unity", "urp", "godot", "three")} | {"glsl100": never}
+    assert v["omitted"] == reasons
     lines = [w.message for w in ce.warnings if "builds no variant" in w.message]
-    assert lines == [f"target {t} builds no variant of `trample`: {reason}"
+    assert lines == [f"target {t} builds no variant of `trample`: {reasons[t]}"
                      for t in ("hlsl", "unity", "urp", "glsl100", "godot", "three")]  # fmt: skip
     assert {w.span.line for w in ce.warnings if "builds no variant" in w.message} == {7}
 
@@ -397,9 +399,14 @@ def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_pat
     assert rows["trample_discard_p64"][:5] == [many[k] for k in COST_KEYS]
 
 
-def test_only_targets_without_a_pass_is_an_error_that_says_so():
-    with pytest.raises(SwayError) as info:
-        compile_file(TRAMPLE, targets=["hlsl"])
-    (d,) = info.value.diagnostics
-    assert d.message == "no target can hold any variant of effect `trample`: nothing would be built"
-    assert d.hint.endswith("only so far: build it for a target that generates the update pass")
+def test_only_targets_without_a_pass_build_nothing_and_say_so_in_one_line_each():
+    """`-t hlsl -t three` (or a folder holding a field effect, built for one engine): the
+    effect builds nothing, as in a build for every target, one warning line per target; no
+    size of its axes would make a pass appear, so it is not the error of variants too big."""
+    (ce,) = compile_file(TRAMPLE, targets=["hlsl", "three"])
+    assert all(cv.files == {} for cv in ce.variants)
+    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
+              "only so far")  # fmt: skip
+    assert [w.message for w in ce.warnings if w.severity == "warning"] == [
+        f"target {t} builds no variant of `trample`: {reason}" for t in ("hlsl", "three")
+    ]

@@ -136,7 +136,13 @@ def compile_effect(
         for cv, _p in kept:
             cv.files[target.name] = files  # the same files select this variant by keywords
     order = [t.name for t in chosen]
-    if only is None and out and all(set(cv.omitted) >= set(order) for cv in out):
+    # an effect with a field that none of the chosen targets can run (`-t three`, a folder
+    # holding spec/meadow.sway) builds nothing and says so, one warning line per target, as
+    # in a build for every target: no size of its axes would make a pass appear
+    no_pass = bool(effect.fields) and all(
+        cv.omitted.get(t.name) == no_field_pass(effect, t) for cv in out for t in chosen
+    )
+    if only is None and out and not no_pass and all(set(cv.omitted) >= set(order) for cv in out):
         target = order[-1]
         reason = out[-1].omitted[target]
         fix = "make the axes' sizes or the arrays smaller"
@@ -162,10 +168,17 @@ def compile_effect(
 
 
 def no_field_pass(effect: EffectIR, target) -> str | None:
-    """Why a target builds no variant of an effect with a field (no update pass of its own)."""
+    """Why a target builds no variant of an effect with a field: no update pass of its own yet,
+    or (GLSL ES 1.00) no vertex texture unit to read the field with."""
     if not effect.fields or target.field_pass_outputs is not None:
         return None
     names = ", ".join(f"`{f.name}`" for f in effect.fields)
+    lim = target.limits
+    if lim.vertex_textures == 0:  # not "so far": reading a field is a vertex texture fetch
+        return (
+            f"it has a field ({names}), read by a vertex texture fetch; "
+            f"{lim.textures_reason or target.name} guarantees 0 vertex texture units"
+        )
     built = ", ".join(t.name for t in REGISTRY if t.field_pass_outputs is not None)
     return f"it has a field ({names}), whose update pass is generated for {built} only so far"
 
@@ -175,7 +188,11 @@ def _omissions(
 ) -> list[Diagnostic]:
     """One warning per target that leaves variants out, naming them and why; the variants no
     target holds (nothing is built for them) in one warning of their own."""
-    nobody = [cv for cv in variants if set(cv.omitted) >= set(targets)]
+    no_pass = bool(effect.fields) and all(
+        cv.omitted.get(t) == no_field_pass(effect, REGISTRY[t]) for cv in variants for t in targets
+    )
+    # (a field no chosen target runs: each target's own line says so)
+    nobody = [] if no_pass else [cv for cv in variants if set(cv.omitted) >= set(targets)]
     by_target: dict[str, list[CompiledVariant]] = {}
     for cv in variants:
         for target in cv.omitted if cv not in nobody else ():
