@@ -124,7 +124,10 @@ def ir_offset(cv, variant: dict, values: dict, vertices: dict) -> np.ndarray:
     (float64): the reference the emitted code of every target is compared with."""
     from swaygen.ir.evaluate import evaluate
 
-    ir_values = {k: (v if np.ndim(v) == 2 else np.ravel(v)) for k, v in values.items()}
+    ir_values = {
+        k: v.data() if isinstance(v, BoundTexture) else v if np.ndim(v) == 2 else np.ravel(v)
+        for k, v in values.items()
+    }
     return evaluate(cv.displacement, ir_values, vertex_values(values, vertices, variant))
 
 
