@@ -8,8 +8,12 @@ registering a target changes no test: each figure is computed from `REGISTRY` (e
 from __future__ import annotations
 
 from collections.abc import Collection, Mapping
+from functools import cache
+from pathlib import Path
 
 from swaygen.targets import REGISTRY, TARGET_NAMES
+
+ROOT = Path(__file__).resolve().parent.parent
 
 # The files a build writes once per output folder, not per effect: the project files of the
 # targets that have a project folder (Target.project_folder: today Unity's C# driver, its
@@ -69,3 +73,19 @@ def validated_files(
         if t.scope == "effect" and (lead or t.validates_keyword_parts):
             count += len(t.outputs)
     return count
+
+
+@cache
+def shipped_specs(*targets: str) -> list[Path]:
+    """The shipped specs (spec/**/*.sway, in the order of their paths from the repository root)
+    that every one of `targets` builds (none given: all of them). A spec with a field builds
+    only for the targets that generate its update pass (swaygen.compiler.no_field_pass:
+    spec/meadow.sway, which tests/test_meadow.py checks on the others)."""
+    from swaygen.compiler import check_file, no_field_pass
+
+    paths = sorted((ROOT / "spec").rglob("*.sway"), key=lambda p: p.relative_to(ROOT).as_posix())
+    return [
+        p
+        for p in paths
+        if all(no_field_pass(e, REGISTRY[t]) is None for e in check_file(p) for t in targets)
+    ]

@@ -55,7 +55,10 @@ def default_build(tmp_path_factory) -> Path:
 
 def test_default_build_writes_and_validates_every_variant(default_build):
     manifests = sorted(default_build.glob("*/manifest.json"))
-    assert {m.parent.name for m in manifests} == {"wind", "touch", "shot", "foliage", "cloth"}
+    names = {"wind", "touch", "shot", "foliage", "cloth", "meadow"}
+    assert {m.parent.name for m in manifests} == names
+    # an effect with a field (the meadow) is built by the targets that generate its pass
+    passes = [t.name for t in REGISTRY if t.field_pass_outputs is not None]
     variants = 0
     files = 0
     for m in manifests:
@@ -65,7 +68,8 @@ def test_default_build_writes_and_validates_every_variant(default_build):
         for v in data["variants"]:
             variants += 1
             assert v["alpha"] in ("discard", "blend")
-            assert list(v["files"]) == list(TARGET_NAMES) == v["targets"]
+            built = passes if data.get("fields") else list(TARGET_NAMES)
+            assert list(v["files"]) == built == v["targets"]
             for entry in v["files"].values():
                 for rel in entry.values() if isinstance(entry, dict) else [entry]:
                     assert (m.parent / rel).is_file()
@@ -93,9 +97,11 @@ def test_default_build_writes_and_validates_every_variant(default_build):
                 offsets = [f["offset"] for f in g["fields"]]
                 assert offsets == sorted(offsets) and all(o % 4 == 0 for o in offsets)
                 assert g["size"] % 16 == 0 and g["size"] >= offsets[-1] + g["fields"][-1]["size"]
-    # 2 + 8 + 6 + 8 + 8 variants (wind, touch, shot, foliage, cloth), each a file set per target
-    assert variants == 32
-    assert files == 32 * sum(len(t.outputs) for t in REGISTRY)
+    # 2 + 8 + 6 + 8 + 8 variants (wind, touch, shot, foliage, cloth), each a file set per
+    # target, and the meadow's 3 (players 1, 16, 64), a file set per target with a field pass
+    assert variants == 32 + 3
+    with_pass = sum(len(REGISTRY[t].outputs) for t in passes)
+    assert files == 32 * sum(len(t.outputs) for t in REGISTRY) + 3 * with_pass
 
 
 def test_touch_manifest_reports_players_and_arrays(default_build):

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from expected import shipped_specs
 
 from swaygen.compiler import compile_file
 from swaygen.execute.gpu import (
@@ -129,10 +130,13 @@ def test_touch_reaches_eight_players():
     assert np.abs(still - got).max() > 1e-2
 
 
-ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
+# the shipped specs these targets build: spec/meadow.sway (a field: GLSL ES 3.00 and WGSL only)
+# is drawn on Mesa and wgpu by `swaygen verify` (tests/test_meadow.py)
+GL_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("glsl100", "glsl300es", "wgsl")]
+GODOT_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("godot")]
 
 
-@pytest.mark.parametrize("spec", ALL_SPECS)
+@pytest.mark.parametrize("spec", GL_SPECS)
 def test_every_spec_agrees_with_the_ir_on_glsl_and_wgsl(spec):
     """GLSL ES (Mesa) and WGSL (naga -> llvmpipe) both compute what the IR evaluator says."""
     ce, manifests = _compiled(spec, ["glsl100", "glsl300es", "wgsl"])
@@ -151,7 +155,7 @@ def test_every_spec_agrees_with_the_ir_on_glsl_and_wgsl(spec):
         assert np.abs(got - expected).max() < TOL, f"{cv.name} wgsl"
 
 
-@pytest.mark.parametrize("spec", ALL_SPECS)
+@pytest.mark.parametrize("spec", GODOT_SPECS)
 def test_every_spec_agrees_with_the_ir_in_godot_s_vertex_function(spec):
     """The .gdshader's vertex() (world-space offset taken back to model space) on Mesa, with
     Godot's built-ins bound by the manifest's names, computes what the IR evaluator says."""

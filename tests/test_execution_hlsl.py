@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from expected import shipped_specs
 
 from swaygen.compiler import compile_file
 from swaygen.execute.gpu import ir_displaced, random_case, world_positions
@@ -22,7 +23,8 @@ from swaygen.targets.unity.verify import unity_blocks, unity_probe, unity_values
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4
-ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
+# the shipped specs HLSL and Unity build (spec/meadow.sway runs in tests/test_meadow.py)
+ALL_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("hlsl", "unity")]
 
 
 def _case(variant: dict, rng: np.random.Generator):

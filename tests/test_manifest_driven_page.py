@@ -26,6 +26,9 @@ from swaygen.web import DRIVER_JS, DRIVER_PAGE
 ROOT = Path(__file__).resolve().parent.parent
 EFFECTS = ("wind", "touch", "shot", "foliage", "cloth")
 VARIANTS = 32  # 2 + 8 + 6 + 8 + 8, as in tests/test_cli.py
+# built too, not drawn: the manifest driver does not run a field's update pass yet (issue 23
+# item 4), and its vertex stage would read a field texture nothing writes
+FIELD_EFFECTS = ("meadow",)
 APIS = ("webgl2", "webgpu")
 
 
@@ -100,7 +103,8 @@ def _draw_changed(browser: HeadlessChromium, effect: str, change: str) -> dict[s
 
 def test_every_variant_binds_and_draws_from_the_manifest_alone(browser, out):
     manifests = {e: json.loads((out / e / "manifest.json").read_text()) for e in EFFECTS}
-    assert sorted(p.parent.name for p in out.glob("*/manifest.json")) == sorted(EFFECTS)
+    built = sorted(p.parent.name for p in out.glob("*/manifest.json"))
+    assert built == sorted(EFFECTS + FIELD_EFFECTS)
     names = [v["name"] for m in manifests.values() for v in m["variants"]]
     assert len(names) == len(set(names)) == VARIANTS
 

@@ -33,8 +33,8 @@ def manifests(tmp_path_factory):
 
 
 def test_every_shipped_manifest_matches_the_schema(validator, manifests):
-    assert len(manifests) == 5
-    assert sum(len(m["variants"]) for m in manifests) == 32
+    assert len(manifests) == 6  # cloth, foliage, meadow and the thesis's shot, touch, wind
+    assert sum(len(m["variants"]) for m in manifests) == 35  # 8 + 8 + 3 + 6 + 8 + 2
     for m in manifests:
         errors = sorted(validator.iter_errors(m), key=str)
         assert not errors, f"{m['effect']}: {errors[0].message} at {list(errors[0].path)}"

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
-from swaygen.execute.gpu import ir_offset, random_case
+from swaygen.execute.gpu import BoundTexture, ir_offset, random_case, texture_pattern
 from swaygen.ir import optimize
 from swaygen.ir.nodes import FLOAT, Graph, walk
 from swaygen.ir.optimize import Options, optimize_variant
@@ -23,9 +23,20 @@ OFF = Options(reciprocals=False, scalars_first=False, unroll=False, constants=Fa
 
 def _variants(spec: str):
     (ce,) = compile_file(ROOT / spec, targets=["wgsl"])
-    manifests = {v["name"]: v for v in ce.manifest()["variants"]}
+    manifest = ce.manifest()
+    manifests = {v["name"]: v for v in manifest["variants"]}
+    TEXTURES[ce.name] = manifest.get("textures", [])
     for cv in ce.variants:
         yield ce.effect, cv, manifests[cv.name]
+
+
+TEXTURES: dict[str, list[dict]] = {}  # effect -> its manifest's textures (the meadow's)
+
+
+def _bind_textures(effect: str, values: dict, seed: int) -> None:
+    """The effect's textures (spec/meadow.sway's noise and field) as smooth RGBA8 patterns."""
+    for t in TEXTURES.get(effect, []):
+        values[t["name"]] = BoundTexture(texture_pattern(8, 8, seed), t["filter"], t["wrap"])
 
 
 def _ops(root) -> dict[str, int]:
@@ -47,6 +58,7 @@ def test_the_rewrites_keep_every_variant_s_function(spec):
         plain, lets = optimize_variant(effect.graph, specialize(effect, cv.variant), OFF)
         assert lets == frozenset()
         values, vertices = random_case(mv, rng, n=64)
+        _bind_textures(effect.name, values, 5)
         got = ir_offset(cv, mv, values, vertices)
         want = ir_offset(replace(cv, displacement=plain), mv, values, vertices)
         scale = max(1.0, float(np.abs(want).max()))

@@ -22,7 +22,15 @@ import numpy as np
 import pytest
 
 from swaygen.compiler import compile_file
-from swaygen.execute.gpu import OFFSET_PROBE, ir_offset, random_case, run_glsl, run_wgsl
+from swaygen.execute.gpu import (
+    OFFSET_PROBE,
+    BoundTexture,
+    ir_offset,
+    random_case,
+    run_glsl,
+    run_wgsl,
+    texture_pattern,
+)
 from swaygen.ir.uniforms import TIME_PERIOD
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -47,9 +55,14 @@ effect old_wind {
 """
 
 
+_TEXTURES: dict[str, list[dict]] = {}  # effect -> its manifest's textures (the meadow's)
+
+
 def _smallest(path: Path, targets=GPU_TARGETS):
     (ce,) = compile_file(path, targets=list(targets))
-    manifests = {v["name"]: v for v in ce.manifest()["variants"]}
+    manifest = ce.manifest()
+    _TEXTURES[ce.name] = manifest.get("textures", [])
+    manifests = {v["name"]: v for v in manifest["variants"]}
     cv = next(v for v in ce.variants if v.variant.alpha == "discard")
     return ce.name, cv, manifests[cv.name]
 
@@ -83,7 +96,22 @@ def _case(effect: str, mv: dict, seed: int, origin=(0.0, 0.0, 0.0), stiffness=No
             values[name] = np.array([1.5])
     if effect in THESIS:
         vertices["color"][:, 1] = 0.0
+    for t in _TEXTURES.get(effect, []):  # the noise and the field: smooth RGBA8 patterns
+        values[t["name"]] = BoundTexture(texture_pattern(8, 8, seed), t["filter"], t["wrap"])
+    if "noise_amount" in values:
+        # The meadow's noise off: an RGBA8 texture's linear filter rounds its result to 8 bits,
+        # so a slowly scrolling noise moves the lean in steps of 1/256 of its share, not in
+        # float32's (t = 1e5 s, seed 5: 14.2 % of the largest step with the noise, 2.4 %
+        # without; docs/language.md's meadow section). This file checks time and large worlds.
+        values["noise_amount"] = np.array([0.0])
     return values, vertices
+
+
+def _targets(cv) -> list[str]:
+    """The GPU targets that build this variant: all but, for an effect with a field (the
+    meadow), glsl100, which says why (cv.omitted)."""
+    assert set(GPU_TARGETS) - set(cv.files) <= set(cv.omitted)
+    return [t for t in GPU_TARGETS if t in cv.files]
 
 
 def _gpu(target: str, cv, mv, values, vertices) -> np.ndarray:
@@ -133,7 +161,7 @@ def test_per_frame_steps_after_a_day_of_play_match_the_ir(spec, when):
     effect, cv, mv = _smallest(ROOT / spec)
     t0 = LONG_TIMES[when]
     values, vertices = _case(effect, mv, seed=5, t_hit=t0 + 0.05)
-    for target in GPU_TARGETS:
+    for target in _targets(cv):
         err = step_error(cv, mv, values, vertices, _frames(t0), target)
         assert err < BOUND, f"{cv.name} {target} {when}: steps off by {err:.1%}"
 
@@ -148,7 +176,7 @@ def test_per_frame_steps_1e4_m_from_the_origin_match_the_ir(spec):
     rad of the thesis wind's 40 rad/m) counts against the GPU: measured worst 6.6 %."""
     effect, cv, mv = _smallest(ROOT / spec)
     values, vertices = _case(effect, mv, seed=6, origin=FAR, stiffness=0.05, t_hit=9.9)
-    for target in GPU_TARGETS:
+    for target in _targets(cv):
         err = step_error(cv, mv, values, vertices, _frames(10.0), target)
         assert err < BOUND, f"{cv.name} {target}: steps off by {err:.1%}"
 

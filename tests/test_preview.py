@@ -341,6 +341,7 @@ def test_each_shipped_spec_gets_a_fitting_scene():
     assert picked == {
         "cloth": "cloth",
         "foliage": "grass",
+        "meadow": "grass",
         "shot": "cloth",
         "touch": "grass",
         "wind": "tent",
@@ -368,11 +369,15 @@ def test_the_gif_decodes_to_the_rendered_frames(ctx):
 def test_the_docs_show_a_small_preview_of_each_shipped_spec():
     page = (ROOT / "docs" / "verify-serve-preview.md").read_text("utf-8")
     assert "swaygen preview spec/ -o docs/previews" in page  # how to regenerate them
-    names = sorted(
-        e.name
+    effects = [
+        e
         for path in (ROOT / "spec").rglob("*.sway")
         for e in swaygen.compile_file(path, targets=["glsl300es"], variant_filter="*_discard*")
-    )
+    ]
+    # not an effect with a field: preview has no scenario that runs its update pass yet (it
+    # would bind the field's texture to its smooth pattern: grass bent the same every frame)
+    names = sorted(e.name for e in effects if not e.effect.fields)
+    assert sorted(e.name for e in effects if e.effect.fields) == ["meadow"]
     assert names == ["cloth", "foliage", "shot", "touch", "wind"]
     for name in names:
         gif = ROOT / "docs" / "previews" / f"{name}.gif"

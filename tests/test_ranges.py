@@ -16,6 +16,7 @@ from swaygen.cli import main
 from swaygen.compiler import check_file, compile_file
 from swaygen.execute.gpu import ir_displaced, random_case, run_glsl, run_wgsl
 from swaygen.ir.ranges import value_range
+from swaygen.targets import REGISTRY
 
 ROOT = Path(__file__).resolve().parent.parent
 HEAD = re.compile(r"^\S+:\d+:\d+: warning: .*$", re.M)
@@ -37,10 +38,15 @@ def _warnings(src: str) -> list[str]:
 
 # ---- the shipped specs and the standard library ----
 def test_building_the_shipped_specs_prints_no_warning(tmp_path, monkeypatch):
+    """No range (or other) warning: the only ones are spec/meadow.sway's, one per target that
+    builds no variant of an effect with a field (tests/test_meadow.py has their text)."""
     monkeypatch.chdir(ROOT)
-    code, stderr = _build(tmp_path)  # spec/ by default: the thesis presets, foliage, cloth
+    code, stderr = _build(tmp_path)  # spec/ by default: the thesis presets, foliage, cloth, meadow
     assert code == 0
-    assert HEAD.findall(stderr) == []
+    no_pass = [t.name for t in REGISTRY if t.field_pass_outputs is None]
+    assert [re.sub(r": it has a field .*", "", w) for w in HEAD.findall(stderr)] == [
+        f"spec/meadow.sway:18:1: warning: target {t} builds no variant of `meadow`" for t in no_pass
+    ]
 
 
 STD_USER = """

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from expected import shipped_specs
 from needs import build_into, unavailable
 
 from swaygen import validate_jobs
@@ -29,7 +30,8 @@ from swaygen.validate.model import ValidationJob, ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = Path(__file__).resolve().parent / "three"
-SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
+# the shipped specs three builds (not spec/meadow.sway: no field pass for three yet)
+SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("three")]
 
 
 def _module(spec: str) -> tuple[str, str, dict]:

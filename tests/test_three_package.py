@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from expected import shipped_specs
 from needs import unavailable
 from test_three import node_with_three
 
@@ -29,7 +30,8 @@ from swaygen.targets.three.package import EXAMPLE_FILES, PACKAGE, THREE_PEER
 from swaygen.validate.model import ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent
-EFFECTS = sorted(p.stem for p in (ROOT / "spec").rglob("*.sway"))
+# the shipped specs three builds (not spec/meadow.sway: no field pass for three yet)
+EFFECTS = sorted(p.stem for p in shipped_specs("three"))
 
 
 def _swaygen(cwd: Path, *args: str) -> str:

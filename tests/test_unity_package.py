@@ -36,6 +36,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from expected import shipped_specs
 from needs import unavailable
 
 from swaygen.project.build import build
@@ -45,7 +46,8 @@ from swaygen.targets.unity import package as unity_package
 from swaygen.targets.unity.csharp import STUBS, find_mcs
 
 ROOT = Path(__file__).resolve().parent.parent
-SPECS = sorted((ROOT / "spec").rglob("*.sway"))
+# the shipped specs Unity builds (not spec/meadow.sway: no field pass for Unity yet)
+SPECS = shipped_specs("unity", "urp")
 
 
 def _package(tmp: Path, sources=SPECS, targets=("unity", "urp")) -> Path:

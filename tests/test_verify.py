@@ -47,12 +47,16 @@ def test_every_shipped_spec_target_and_variant_passes(monkeypatch):
     monkeypatch.chdir(ROOT)
     result = _verify()
     assert result.exit_code == 0, result.output
-    # 32 variants (cloth 8, foliage 8, shot 6, touch 8, wind 2) x the targets verify runs
+    # 32 variants (cloth 8, foliage 8, shot 6, touch 8, wind 2) x the targets verify runs,
+    # and the meadow's 3 (players 1, 16, 64) x those of them that generate a field's pass
     ran = _ran(result.output)
-    assert f"verify: {32 * len(ran)} target x variant rows, 0 failed" in result.output
+    fields = [t for t in ran if REGISTRY[t].field_pass_outputs is not None]
+    count = 32 * len(ran) + 3 * len(fields)
+    assert f"verify: {count} target x variant rows, 0 failed" in result.output
     rows = _rows(result.output)
-    assert len(rows) == 32 * len(ran) and set(rows.values()) == {"ok"}
+    assert len(rows) == count and set(rows.values()) == {"ok"}
     assert {t for _v, t in rows} == set(ran)
+    assert {t for v, t in rows if v.startswith("meadow_")} == set(fields)
 
 
 @pytest.mark.parametrize(
