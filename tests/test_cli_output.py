@@ -5,6 +5,7 @@ every --help is printed as written."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +15,7 @@ from click.testing import CliRunner
 
 from swaygen.cli import main
 from swaygen.exit_codes import EXIT_CLOSED_OUTPUT
+from swaygen.targets import REGISTRY
 
 ROOT = Path(__file__).resolve().parent.parent
 SPEC = str(ROOT / "spec")
@@ -51,10 +53,24 @@ COMMANDS = {
 }
 
 
+# spec/meadow.sway's warnings, one per target without a field pass (and its source excerpt),
+# which a build that compiles (--check) prints on stderr whatever happens to stdout
+MEADOW_WARNING = re.compile(
+    r"^\S*spec/meadow\.sway:\d+:1: warning: target \w+ builds no variant of `meadow`: .*\n"
+    r"(?:  .*\n)*",
+    re.M,
+)
+
+
 @pytest.mark.parametrize("args", COMMANDS.values(), ids=COMMANDS.keys())
 def test_closed_stdout_ends_quietly(tmp_path, args):
     proc = _run_into_closed_pipe(tmp_path, args)
-    assert (proc.returncode, proc.stderr) == (EXIT_CLOSED_OUTPUT, "")
+    stderr = proc.stderr
+    if "--check" in args:
+        no_pass = [t for t in REGISTRY if t.field_pass_outputs is None]
+        assert len(MEADOW_WARNING.findall(stderr)) == len(no_pass), stderr
+        stderr = MEADOW_WARNING.sub("", stderr)
+    assert (proc.returncode, stderr) == (EXIT_CLOSED_OUTPUT, "")
     assert sorted(p.name for p in tmp_path.iterdir()) == (
         ["report.sarif"] if "report.sarif" in args else []
     )

@@ -163,7 +163,7 @@ def _check_stopped(stopped: Stopped, tmp: Path, tmp_path: Path) -> None:
     out = tmp_path / "out"
     left_over = [p for p in out.rglob("*") if ".swaygen-" in p.name and p.suffix != ".json"]
     assert left_over == []
-    assert len(list(out.glob("*/manifest.json"))) == 5
+    assert len(list(out.glob("*/manifest.json"))) == 6  # the shipped specs: 5 and the meadow
 
 
 @pytest.mark.parametrize("whole_group", [True, False], ids=["group", "process"])
