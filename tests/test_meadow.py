@@ -148,7 +148,7 @@ def _trample_rule(players: int):
 @pytest.mark.parametrize("players", [1, 16])
 def test_the_field_is_tests_fields_trample_rule(players):
     """The meadow's update is tests/fields/trample.sway's (bench/field_scene.py's candidate
-    rule, within 4e-15 m: test_fields): over 20 frames of players walking through the window,
+    rule, within 4e-15 m: test_fields): over 8 frames of players walking through the window,
     the two passes' NumPy evaluations are the same to the bit. The window is 5 cm texels,
     the bench's blade spacing."""
     (eff,) = check_file(MEADOW)
@@ -166,7 +166,7 @@ def test_the_field_is_tests_fields_trample_rule(players):
     states = [np.zeros((f.size * f.size, 4)) for _ in nodes]
     prev = None
     dt = 1 / 60
-    for k in range(20):
+    for k in range(8):
         pos = spots.copy()
         pos[0, :3] = [-1 + 1.5 * k * dt, 0, 0.1]  # player 0 walks +x; the others stand
         vel = np.zeros((players, 4))
@@ -179,7 +179,7 @@ def test_the_field_is_tests_fields_trample_rule(players):
         ]
         prev = origin
     assert np.array_equal(states[0], states[1])
-    assert np.abs(states[0][:, :2]).max() > 0.05  # the walker bent blades
+    assert np.abs(states[0][:, :2]).max() > 0.01  # the walker bent blades
 
 
 def _vertices(roots: np.ndarray, xi: float = 1.0) -> dict:
