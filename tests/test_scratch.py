@@ -83,13 +83,14 @@ def test_a_validating_build_killed_with_sigkill_leaves_nothing_after_the_next_bu
     except ValidatorUnavailable as exc:
         unavailable("the Godot web engine", str(exc), "; see python -m swaygen.targets.godot.fetch")
     spec = Path(__file__).resolve().parents[1] / "spec" / "thesis" / "wind.sway"
-    env = {**os.environ, "PYTHONPATH": SRC, "TMPDIR": str(tmp_path)}
+    # the Godot check's own cache off: a shader checked before starts no engine
+    env = {**os.environ, "PYTHONPATH": SRC, "TMPDIR": str(tmp_path), "SWAYGEN_GODOT_CACHE": "off"}
     args = [sys.executable, "-m", "swaygen", "build", str(spec), "-o", "out", "--no-cache"]
     args += ["-t", "godot", "--godot-engine", "on"]
     mine = tmp_path / f"swaygen-{os.getuid()}"
     proc = subprocess.Popen(args, cwd=tmp_path, env=env, start_new_session=True)
     deadline = time.monotonic() + 240
-    while not list(mine.glob("swaygen-validate-*")):
+    while not list(mine.glob("swaygen-godot-*")):  # the engine starts: validation is under way
         assert proc.poll() is None, "the build ended before it validated"
         assert time.monotonic() < deadline, "no validation within 240 s"
         time.sleep(0.01)
