@@ -68,7 +68,7 @@ def test_validate_reads_no_file_a_manifest_names_outside_its_folder(tmp_path):
     (tmp_path / "token").write_text(f"{SECRET}\n")
     out = tmp_path / "a" / "b" / "out"
     (out / "leak").mkdir(parents=True)
-    for name in ("../../../../token", str(tmp_path / "token")):
+    for name in ("../../../../token", str(tmp_path / "token"), "/dev/zero"):
         manifest = {
             "generator": "swaygen 0.1",
             "effect": "leak",
