@@ -124,12 +124,7 @@ def _confined(folder: Path, manifest: dict) -> None:
     """Raise SwayError naming each file the manifest names that is a link to a file outside
     its effect folder: validation prints a file's first token in its diagnostics, and committed
     output's `out/wind/wind.wgsl -> ~/.ssh/id_rsa` would print the key's in a CI log."""
-    names = {
-        name
-        for v in manifest["variants"]
-        for f in v["files"].values()
-        for name in (f.values() if isinstance(f, dict) else [f])
-    }
+    names = manifest_files(manifest) - {MANIFEST}  # the manifest itself is read already
     outside = sorted(n for n in names if resolves_outside(folder / n, folder))
     if outside:
         raise SwayError(
