@@ -80,7 +80,7 @@ def run_jobs(
     plans = _assign(targets, jobs, opts)
     for validator in plans:
         validator.start()  # most fail fast, before any work starts (naga: from its work)
-    workers = max(1, jobs_n or _cpu_count())
+    workers = max(1, jobs_n or usable_cpus())
     with held():  # a stop signal between its mkdir and its finalizer would leave the folder
         scratch = temporary_directory("swaygen-validate-")
     with scratch as tmp, Executor(workers, thread_name_prefix="swaygen-validate") as pool:
@@ -192,7 +192,8 @@ def _collect(run: Run, jobs: list[ValidationJob], progress: Progress | None) -> 
     return results
 
 
-def _cpu_count() -> int:
+def usable_cpus() -> int:
+    """The CPUs this process may run on (its affinity), or the machine's count off Linux."""
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux

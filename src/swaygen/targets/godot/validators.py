@@ -47,8 +47,9 @@ def engines_wanted() -> int:
     value = os.environ.get(ENGINES_ENV, "")
     if value.isdigit() and int(value) > 0:
         return int(value)
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return 2 if (cpus or 1) >= 4 else 1
+    from swaygen.validate.runner import usable_cpus
+
+    return 2 if usable_cpus() >= 4 else 1
 
 
 CACHE_ENV = "SWAYGEN_GODOT_CACHE"  # the results' folder, or "off"
