@@ -227,3 +227,160 @@ def test_the_cloth_floor_recovers_a_ringing_and_splits_the_bands():
     parts = [F.band(ref, 0.01, lo, hi) for lo, hi in zip(F.BANDS, F.BANDS[1:], strict=False)]
     np.testing.assert_allclose(sum(parts), ref, atol=1e-15)
     assert sum(F.share(x, peak) ** 2 for x in parts) == pytest.approx(F.share(ref, peak) ** 2)
+
+
+# ---- issue 24: the game reference (elastica, pressure drag, friction, weight, scenarios) ----
+
+
+def test_the_exact_elastica_has_the_classical_tip_and_the_linear_limit():
+    """elastica.exact_tip by quadrature: for P L^2 / EI -> 0 the tip goes to beam theory's
+    alpha / 3 (the first correction is -alpha^3 / 105... of relative size ~alpha^2); Bisshopp and
+    Drucker's table gives x / L = 0.30172 and y / L = 0.94357 at alpha = 1."""
+    from bench.physics import elastica
+
+    x, y, theta0 = elastica.exact_tip(1e-3)
+    assert x == pytest.approx(1e-3 / 3, rel=1e-6)
+    assert theta0 == pytest.approx(1e-3 / 2, rel=1e-6)  # beam theory: P L^2 / 2 EI
+    x, y, theta0 = elastica.exact_tip(1.0)
+    assert x == pytest.approx(0.30172, abs=1e-5) and y == pytest.approx(0.94357, abs=1e-5)
+    # the closed form of the axial coordinate, sqrt(2 sin theta0 / alpha)
+    assert y == pytest.approx(np.sqrt(2 * np.sin(theta0)), rel=1e-12)
+
+
+def test_the_chain_reaches_the_exact_elastica_within_0_2_percent():
+    """The reference blade under a dead tip load of P L^2 / EI = 1 and 3 (30 % and 60 % of L
+    across): within 0.2 % of the exact elastica along the load, and there at the midpoint-rule
+    chain's small-load factor 1.00125 (test_tip_load_...) to 1e-4: the large deflection adds
+    nothing to the chain's own error."""
+    from bench.physics import elastica
+
+    chain = (N**2 / 2 + (N - 1) * N * (2 * N - 1) / 6) / (N**3 / 3)
+    for name, (sim, exact) in elastica.elastica_checks().items():
+        assert abs(sim / exact - 1) < 0.002, name
+        if " x / L" in name:
+            assert sim / exact == pytest.approx(chain, abs=1e-4), name
+
+
+def test_pressure_drag_goes_as_the_square_of_the_leans_cosine():
+    """aero.blade_drag on a straight blade leaning by phi in a wind across it: the load per
+    length is C_Q U^2 cos^2 phi (blade.drag, linear, gives cos phi); U0 loads the upright
+    blade with the issue-9 WIND_Q, at a Reynolds number of 10^2-10^3."""
+    from bench.physics import aero
+
+    assert aero.C_Q * aero.U0**2 == pytest.approx(sc.WIND_Q, rel=1e-12)
+    assert 100 < aero.reynolds(aero.U0) < 1000
+    length = blade.SHARE.sum()  # L less the half segment at the clamp: the nodes' share
+    for phi in (0.0, 0.4, 1.0):
+        e = np.array([np.sin(phi), np.cos(phi), 0])
+        x = np.outer(np.arange(1, N + 1) * blade.H, e)[None]
+        f = aero.blade_drag(x, np.zeros_like(x), np.array([[aero.U0, 0, 0]]))
+        total = np.linalg.norm(f.sum(axis=1))
+        assert total == pytest.approx(sc.WIND_Q * np.cos(phi) ** 2 * length, rel=1e-9)
+        lin = np.linalg.norm(blade.drag(x, np.array([[sc.WIND_Q, 0, 0]])).sum(axis=1))
+        assert lin == pytest.approx(sc.WIND_Q * np.cos(phi) * length, rel=1e-9)
+    # the blade moving with the wind feels none
+    x = blade.rest_nodes()[None]
+    v = np.tile([aero.U0, 0, 0], (1, N, 1)).astype(float)
+    assert np.abs(aero.blade_drag(x, v, np.array([[aero.U0, 0, 0]]))).max() == 0
+
+
+def test_friction_opposes_the_sliding_at_mu_times_the_push():
+    """contact.friction_contact: a node 0.1 mm inside the sphere, sliding along its surface at
+    1 m/s, is pushed out by 2000 N/m x 0.1 mm and held back by 0.3 of that, along -slip."""
+    from bench.physics import contact
+
+    path = contact.Path(speed=1e-9, x0=0.0, side=0.0)  # the body (nearly) at rest at x = 0
+    c, _ = path.at(0.0)
+    x = np.tile(c + [0, 0, contact.RADIUS - 1e-4], (1, N, 1))
+    v = np.tile([0.0, 1.0, 0.0], (1, N, 1))  # along y: tangent to the surface there
+    f = contact.friction_contact(path)(0.0, x, v)[0, 0]
+    push = sc.K_CONTACT * 1e-4
+    assert f[2] == pytest.approx(push, rel=1e-6)
+    assert f[1] == pytest.approx(-contact.MU * push, rel=1e-6)
+    # slow sliding: never more than stops the node in one step
+    v = np.tile([0.0, 1e-4, 0.0], (1, N, 1))
+    f = contact.friction_contact(path)(0.0, x, v)[0, 0]
+    assert -f[1] * blade.DT / blade.MASS[0] == pytest.approx(1e-4, rel=1e-6)
+
+
+def test_the_paths_stop_and_turn_where_they_say():
+    from bench.physics import contact
+
+    stop = contact.Path(kind="stop", turn_x=0.0)
+    c, u = stop.at(np.array([0.0, 10.0]))
+    assert c[0, 0] == pytest.approx(sc.PLAYER_X0) and c[1, 0] == pytest.approx(0.0, abs=1e-12)
+    assert u[1, 0] == 0
+    t_turn = (0.0 - sc.PLAYER_X0) / sc.PLAYER_V
+    c, u = contact.Path(kind="turn90").at(np.array([t_turn + 1.0]))
+    np.testing.assert_allclose(c[0], [0, sc.PLAYER_Y, sc.PLAYER_SIDE + sc.PLAYER_V], atol=1e-12)
+    c, u = contact.Path(kind="turn180", turn_x=0.1).at(np.array([(0.1 + 0.5) / 1.5 + 1.0]))
+    assert c[0, 0] == pytest.approx(0.1 - 1.5) and u[0, 0] == -1.5
+    c, u = contact.Path(kind="step_in", speed=1.0).at(np.array([-1.0, 0.0]))
+    assert c[0, 2] == pytest.approx(sc.PLAYER_SIDE + 0.5) and c[1, 2] == sc.PLAYER_SIDE
+
+
+def test_the_step_response_figures_of_a_damped_oscillator():
+    """game.step_figures on 1 - e^(-z w t) (cos wd t + z w / wd sin wd t): overshoot
+    exp(-pi z / sqrt(1 - z^2)), ringing at wd / 2 pi."""
+    from bench.physics import game
+
+    t = np.arange(0, 12, 1e-3)
+    z, w = 0.1, 2 * np.pi * 1.5
+    wd = w * np.sqrt(1 - z * z)
+    y = 1 - np.exp(-z * w * t) * (np.cos(wd * t) + z * w / wd * np.sin(wd * t))
+    f = game.step_figures(t, 0.05 * y, start=0.0)
+    assert f["overshoot"] == pytest.approx(np.exp(-np.pi * z / np.sqrt(1 - z * z)), abs=1e-4)
+    assert f["ring_hz"] == pytest.approx(wd / (2 * np.pi), rel=2e-3)
+    assert f["final"] == pytest.approx(0.05, rel=1e-3)
+
+
+def test_self_weight_buckling_and_the_length_variants():
+    """q L^3 / EI = 7.837 (Greenhill): below s = 0.349 a 0.5 m blade buckles under its own
+    weight; a blade of another length in the same material keeps EI0 and EA = 75 N."""
+    from bench.physics import game
+
+    assert game.buckling_stiffness() == pytest.approx(
+        blade.RHO_A * 9.81 * blade.L**3 / (7.837347 * blade.EI0), rel=1e-12
+    )
+    assert game.buckling_stiffness() == pytest.approx(0.3485, abs=1e-4)
+    mod = game.length_module(2.0)
+    assert mod.L == 1.0 and mod.EI0 == blade.EI0 and mod.N == blade.N
+    assert mod.K_STRETCH * mod.H == pytest.approx(blade.K_STRETCH * blade.H)
+    assert game.length_module(0.5).DT == pytest.approx(blade.DT / 4)
+
+
+def test_every_game_scenario_runs(monkeypatch):
+    """Each blade scenario (coarse: 0.05 s settled, 0.05 s run), weight and all, stays finite;
+    the calm blade stays put; contact scenarios touch the blade."""
+    from dataclasses import replace
+
+    from bench.physics import game
+
+    r = game.simulate(replace(game.CALM, t_end=0.05))  # settled for the full 1 s
+    assert np.abs(r.x - r.x[0]).max() < 1e-8
+    monkeypatch.setattr(game, "SETTLE", 0.02)
+    for g in [*game.SCENARIOS.values(), game.CALM]:
+        r = game.simulate(replace(g, s=g.s[:1], t_end=0.25 if g.shot else 0.05))
+        assert np.isfinite(r.x).all(), g.name
+        if g.name == "stand_beside":  # settled against the body: bent
+            assert np.abs(r.x[0, 0, -1] - blade.rest_nodes()[-1]).max() > 0.01
+
+
+def test_the_sheet_is_hit_along_any_direction_and_the_flag_keeps_off_its_pole():
+    from bench.physics import sheet
+
+    rows = ((1000.0, 1.0, (0.0, 0.0, 1.0)), (1000.0, 2.0, (0.0, 1.0, 0.0)))
+    xs = sheet.hit_run(rows, t_end=0.3, settle=0.05)
+    c = cloth.M // 2
+    moved = xs[-1, :, c, c] - xs[0, :, c, c]
+    assert abs(moved[0, 2]) > 1e-3 and abs(moved[1, 2]) < 1e-9  # in-plane stays in plane
+    # the pole pushes a node inside it outwards, and leaves one outside alone
+    x = np.broadcast_to(cloth.rest_grid(), (1, cloth.M, cloth.M, 3)).copy()
+    x[0, 5, 3] = [-0.5 + 0.01, 0.5, 0]  # inside the pole (radius 2 cm)
+    f = sheet.pole_force(x, np.zeros_like(x), -0.5)
+    assert f[0, 5, 3, 0] == pytest.approx(sheet.K_POLE * 0.01)
+    f[0, 5, 3] = 0
+    assert np.abs(f).max() == 0  # the rest grid's nodes are all at 5 cm or more
+    xf = sheet.flag_run((0.0, 10.0), t_end=0.05, settle=0.02)
+    assert np.isfinite(xf).all()
+    assert (sheet.pole_distance(xf, -0.5) > sheet.POLE_R).all()

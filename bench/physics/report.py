@@ -58,10 +58,16 @@ def resonance_check(hz: float) -> tuple[float, float]:
 
 def main() -> None:
     clock = Clock()
-    print("== beam theory (s = 1, N = 20, midpoint-rule joints)")
+    print("== beam theory and the elastica (s = 1, N = 20, midpoint-rule joints)")
     for name, (sim, theory) in blade.beam_checks().items():
         print(
             f"  {name:30s} sim {sim:.6g}  theory {theory:.6g}  error {100 * (sim / theory - 1):+.2f} %"
+        )
+    from bench.physics import elastica
+
+    for name, (sim, exact) in elastica.elastica_checks().items():
+        print(
+            f"  {name:42s} sim {sim:.6f}  exact {exact:.6f}  error {100 * (sim / exact - 1):+.3f} %"
         )
     clock.lap("beam checks")
 

@@ -1,0 +1,323 @@
+"""Issue 24's "before" table: today's calibrated terms, with the README's presets and nothing
+refitted, against the game reference (game.py, sheet.py).
+
+    PYTHONPATH=src python -m bench.physics --game
+
+The terms (calibrated.py's probes, through bend_blade) get the grass preset's values: the
+term's stiffness = the reference's s, wind strength 0.049 m, touch_radius 0.25 m, shot_radius
+1 m, blade_length 0.5 m, the shot's and the cloth hit's physical strengths (calibrated.py's
+SHOT_KICK, CLOTH_KICK, HIT_SIZE) and stretch k / rho. Residual: RMS over the window of |tip
+error| over the reference's peak |tip offset|, the reference's tip from its settled shape (the
+mesh), the term evaluated on the straight blade's rest vertices. Where the reference does not
+move (nothing reaches the blade) the figure is the term's own peak motion.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bench.physics import blade, cloth, game, sheet
+from bench.physics import calibrated as C
+from bench.physics import scenarios as sc
+from bench.physics import terms as T
+
+STRENGTH = 0.049  # the grass preset's wind strength (m)
+W_GUST = 2 * np.pi * sc.GUST_HZ
+TOUCH = ("pass_by", "walk_through", "stand_beside", "running", "stopping", "turn90", "turn180")
+
+
+def inputs(g: game.GameScenario, t: np.ndarray, strength: float = STRENGTH) -> dict:
+    """The engine's per-frame inputs for a game scenario (scenarios.frame_inputs' semantics)."""
+    name = "shot" if g.shot else "neutral"
+    out = sc.frame_inputs(name, t, {"shot_scale": C.SHOT_KICK})
+    if g.wind != "none":
+        on = (t >= game.STEP_T - 1e-9) if g.wind == "step" else np.ones_like(t, bool)
+        out["wind"][:, 0] = strength * on
+        out["wind"][:, 3] = W_GUST
+    if g.path is not None:
+        c, u = g.path.at(t)
+        out["player_position"][:, :3] = c
+        out["player_position"][:, 3] = 0
+        out["player_movement"][:, :3] = u
+    return out
+
+
+def probe_for(g: game.GameScenario) -> tuple[T.Probe, dict]:
+    if g.shot:
+        return C.shot_probe(), dict(C.SHOT_PARAMS)
+    if g.path is not None:
+        return C.touch_spring_probe(), dict(C.TOUCH_PARAMS)
+    return C.wind_mode_probe(), {"gust": 0.0 if g.wind == "step" else 0.5}
+
+
+def term_motion(p: T.Probe, inp: dict, params: dict, rest: np.ndarray, xi: np.ndarray):
+    vertex = T.mesh_values(p.channels, rest, xi)
+    return T.displacement(p, inp, params, vertex)
+
+
+def blade_scores(name: str) -> dict[float, dict]:
+    """Per stiffness: residual, length change, the reference's and the term's tip (F, 3)."""
+    g = game.SCENARIOS[name]
+    r, rest = game.run(name)
+    idx = sc.window_frames(r, g.window)
+    p, params = probe_for(g)
+    t = r.t[idx]
+    inp = inputs(g, t)
+    mesh = blade.rest_vertices()
+    xi = np.linspace(0, 1, blade.N + 1)
+    out = {}
+    for b, s in enumerate(r.s):
+        ref = r.x[idx, b, -1] - rest[b, -1]
+        d = term_motion(p, inp, {**params, "stiffness": float(s)}, mesh, xi)
+        lc = blade.blade_length(mesh[None] + d) / blade.L - 1
+        out[float(s)] = {
+            "residual": T.tip_residual(d[:, -1], ref),
+            "length": float(lc[np.abs(lc).argmax()]),
+            "ref": ref,
+            "term": d[:, -1],
+            "t": t,
+        }
+    return out
+
+
+def step_rows(scores: dict[float, dict]) -> list[str]:
+    rows = []
+    for s, v in scores.items():
+        a = game.step_figures(v["t"], v["ref"][:, 0])
+        b = game.step_figures(v["t"], v["term"][:, 0])
+        rows.append(
+            f"  s = {s:g}: reference rise {a['rise']:.3f} s, overshoot {100 * a['overshoot']:.0f} %,"
+            f" rings at {a['ring_hz']:.2f} Hz (final {1000 * a['final']:.1f} mm);"
+            f" wind_mode rise {b['rise']:.3f} s, overshoot {100 * b['overshoot']:.0f} %,"
+            f" final {1000 * b['final']:.1f} mm"
+        )
+    return rows
+
+
+def length_rows() -> list[str]:
+    """Blades 0.5x-2x the nominal 0.5 m in one material (s = LENGTH_S), the gusting wind: the
+    term is told the material's blade_length (0.5 m), its mesh is the blade's own, painted
+    0..1 root to tip."""
+    p = C.wind_mode_probe()
+    rows = []
+    for lam in game.LENGTHS:
+        r, rest = game.length_run(lam)
+        idx = sc.window_frames(r, game.LENGTH_WIND.window)
+        ln = blade.L * lam
+        mesh = np.outer(np.linspace(0, ln, blade.N + 1), blade.UP)
+        xi = np.linspace(0, 1, blade.N + 1)
+        inp = inputs(game.LENGTH_WIND, r.t[idx])
+        d = term_motion(p, inp, {"gust": 0.5, "stiffness": game.LENGTH_S}, mesh, xi)
+        ref = r.x[idx, 0, -1] - rest[0, -1]
+        lc = blade.blade_length(mesh[None] + d) / ln - 1
+        # the same blades at s = 1 (term only: its length change does not need the reference)
+        d1 = term_motion(p, inp, {"gust": 0.5, "stiffness": 1.0}, mesh, xi)
+        lc1 = blade.blade_length(mesh[None] + d1) / ln - 1
+        rows.append(
+            f"  {lam:g}x ({ln:g} m): residual {100 * T.tip_residual(d[:, -1], ref):.1f} %"
+            f" (reference peak {1000 * np.linalg.norm(ref, axis=-1).max():.0f} mm), length"
+            f" change {100 * lc[np.abs(lc).argmax()]:+.2f} % (at s = 1:"
+            f" {100 * lc1[np.abs(lc1).argmax()]:+.2f} %)"
+        )
+    return rows
+
+
+def peak_on_blades(p: T.Probe, inp: dict, params: dict, roots: np.ndarray) -> np.ndarray:
+    """The term's peak tip motion (m) of blades rooted at `roots` (K, 3), at s = 1."""
+    tips = roots + np.array([0, blade.L, 0])
+    d = term_motion(p, inp, {**params, "stiffness": 1.0}, tips, np.ones(len(roots)))
+    return np.linalg.norm(d, axis=-1).max(0)
+
+
+def shot_inputs(t: np.ndarray, pos: tuple, direction=(1.0, 0, 0)) -> dict:
+    inp = sc.frame_inputs("neutral", t)
+    inp["shot_position"][:] = [*pos, sc.SHOT_T]
+    inp["shot_vector"][:, :3] = direction
+    inp["shot_vector"][:, 3] = np.where(t >= sc.SHOT_T, C.SHOT_KICK, 0)
+    return inp
+
+
+def shot_rows() -> list[str]:
+    t = np.arange(0, 3, sc.FRAME)
+    mode, ray = C.shot_probe(), C.shot_probe(ray=True)
+    par = dict(C.SHOT_PARAMS)
+    rows = []
+    # a shot at head height from a shooter 5 m back, at a head at x = 0
+    inp = shot_inputs(t, (-sc.SHOOTER, game.HEAD, 0))
+    xs = np.array([-2.5, 5.0, 50.0, 1000.0])
+    pk = peak_on_blades(ray, inp, par, np.stack([xs, 0 * xs, 0 * xs], 1))
+    z = np.arange(-3, 3.001, 0.02)
+    strip = peak_on_blades(ray, inp, par, np.stack([np.full_like(z, -2.5), 0 * z, z], 1))
+    rows.append(
+        "  shot_ray at head height (1.7 m, shooter 5 m back, target at x = 0): blade tips under"
+        f" the ray at x = -2.5 / 5 / 50 / 1000 m move {' / '.join(f'{1000 * v:.0f}' for v in pk)}"
+        f" mm (reference: 0, the ray passes 1.2 m above the tips); the strip it swings at"
+        f" x = -2.5 m: {np.ptp(z[strip > 1e-3]) if (strip > 1e-3).any() else 0:.2f} m wide"
+    )
+    for name, p, pos in (
+        ("shot_mode", mode, (0.0, blade.L + game.ABOVE_TIPS, 0.0)),
+        ("shot_ray", ray, (-sc.SHOOTER, blade.L + game.ABOVE_TIPS, 0.0)),
+    ):
+        v = peak_on_blades(p, shot_inputs(t, pos), par, np.zeros((1, 3)))[0]
+        rows.append(
+            f"  {name}, a shot 0.5 m above the tips: the blade below moves {1000 * v:.0f} mm"
+            " (reference: 0)"
+        )
+    g = np.arange(-3, 3.001, 0.05)
+    gx, gz = np.meshgrid(g, g, indexing="ij")
+    roots = np.stack([gx.ravel(), 0 * gx.ravel(), gz.ravel()], 1)
+    for name, p, pos in (
+        ("shot_mode", mode, (0.0, game.WALL_HIT, 0.0)),
+        ("shot_ray", ray, (-sc.SHOOTER, game.WALL_HIT, 0.0)),
+    ):
+        v = peak_on_blades(p, shot_inputs(t, pos), par, roots)
+        if name == "shot_ray":  # the grass behind the wall (x > 0) is not in front of it
+            v = np.where(roots[:, 0] <= 0, v, 0.0)
+        rows.append(
+            f"  {name}, a bullet hitting a wall 1.5 m up (at x = 0): {0.05**2 * (v > 1e-3).sum():.2f}"
+            f" m^2 of grass in front of it moves over 1 mm, peak {1000 * v.max():.0f} mm"
+            " (reference: 0)"
+        )
+    return rows
+
+
+def above_rows() -> list[str]:
+    p, par = C.touch_spring_probe(), dict(C.TOUCH_PARAMS)
+    rows = []
+    for what, centre_y in (
+        ("0.5 m above the tips", blade.L + game.ABOVE_TIPS + game.contact.RADIUS),
+        ("on a bridge 3 m up", game.BRIDGE + game.contact.HIP),
+    ):
+        path = game.contact.Path(height=centre_y)
+        g = game.GameScenario("above", (1.0,), 3.0, (0.0, 3.0), path=path)
+        t = np.arange(0, 3, sc.FRAME)
+        d = term_motion(
+            p,
+            inputs(g, t),
+            {**par, "stiffness": 1.0},
+            blade.rest_vertices(),
+            np.linspace(0, 1, blade.N + 1),
+        )
+        rows.append(
+            f"  a player walking past {what} (centre {centre_y:.2f} m up): touch_spring moves the"
+            f" tip {1000 * np.linalg.norm(d[:, -1], axis=-1).max():.0f} mm (reference: 0)"
+        )
+    return rows
+
+
+def calm_rows() -> list[str]:
+    r, rest = game.run("calm")
+    ref = np.abs(r.x - rest).max()
+    t = np.arange(0, 10, sc.FRAME)
+    fl = T.probe("flutter_smooth(wind, stiffness * 2, time, 1.0) * bend_stiffness", params=C.PARAMS)
+    sway = C.wind_mode_probe()
+    mesh, xi = blade.rest_vertices(), np.linspace(0, 1, blade.N + 1)
+    rows = [f"  calm air: the reference blade moves {ref:.1e} m from its settled shape"]
+    for strength in (0.0, 0.009, STRENGTH, 0.5):
+        g = game.GameScenario("w", (1.0,), 10.0, (0, 10), wind="gust")
+        inp = inputs(g, t, strength)
+        f = term_motion(fl, inp, {"stiffness": 1.0}, mesh, xi)
+        w = term_motion(sway, inp, {"stiffness": 1.0, "gust": 0.5}, mesh, xi)
+        lc = blade.blade_length(mesh[None] + w + f) / blade.L - 1
+        rows.append(
+            f"  wind strength {strength:g} m: flutter_smooth (mask 1, foliage's stiffness x 2) moves"
+            f" the tip up to {1000 * np.linalg.norm(f[:, -1], axis=-1).max():.0f} mm, the sway"
+            f" {1000 * np.linalg.norm(w[:, -1], axis=-1).max():.0f} mm; the blade's length with"
+            f" both: {100 * lc[np.abs(lc).argmax()]:+.1f} %"
+        )
+    return rows
+
+
+def cloth_rows() -> list[str]:
+    xs = sheet.hits()
+    t = np.arange(xs.shape[0]) * 0.01
+    idx = t < sc.WINDOW - 1e-9
+    p = C.cloth_probe()
+    rest = cloth.rest_grid()
+    xi = 1 - rest[..., 1].ravel() / cloth.SIZE
+    c = cloth.M // 2
+    rows = []
+    ref_strain = sheet.structural_strain(xs[idx], xs[0])
+    for b, ((k, sigma, d), name) in enumerate(zip(sheet.HIT_ROWS, sheet.HIT_NAMES, strict=True)):
+        inp = sc.frame_inputs("cloth", t[idx], {"shot_scale": C.CLOTH_KICK})
+        inp["shot_vector"][:, :3] = d
+        disp = term_motion(p, inp, C.cloth_params(k), rest.reshape(-1, 3), xi)
+        ref = xs[idx, b, c, c] - xs[0, b, c, c]
+        term_strain = sheet.structural_strain(
+            (rest.reshape(-1, 3) + disp).reshape(-1, 1, *rest.shape), rest
+        )
+        rows.append(
+            f"  {name} (k = {k:g} N/m, sigma {sigma:g} / s): hit point residual"
+            f" {100 * T.tip_residual(disp[:, c * cloth.M + c], ref):.1f} % (reference peak"
+            f" {1000 * np.linalg.norm(ref, axis=-1).max():.2f} mm); largest strain: reference"
+            f" {100 * ref_strain[b]:.2f} %, cloth_mode {100 * term_strain[0]:.1f} %"
+        )
+    return rows
+
+
+def flag_rows() -> list[str]:
+    xs = sheet.flags()
+    pole_x = sheet.flag_rest()[0, 0, 0]
+    dist = sheet.pole_distance(xs, pole_x)
+    rows = [
+        f"  reference flag, wind {u:g} m/s: closest node to the pole's axis {100 * d_:.1f} cm"
+        f" (pole radius {100 * sheet.POLE_R:g} cm; at rest {100 * cloth.A:g} cm)"
+        for u, d_ in zip(sheet.FLAG_WINDS, dist, strict=True)
+    ]
+    p = T.load(T.ROOT / "spec/cloth.sway")
+    rest = sheet.flag_rest().reshape(-1, 3)
+    xi = (rest[:, 0] - pole_x) / cloth.SIZE
+    vertex = T.mesh_values(p.channels, rest, xi)
+    vertex["uv"] = np.stack([xi, rest[:, 1]], 1)
+    t = np.arange(0, 10, sc.FRAME)
+    off = xi > 0
+    for strength in (0.0, 0.1, 0.25, 0.5, 0.75, 1.0):
+        inp = sc.frame_inputs("neutral", t)
+        inp["wind"][:, 0] = strength
+        inp["wind"][:, 3] = W_GUST
+        d = T.displacement(p, inp, {"hanging": 0.0}, vertex)
+        x = rest[None] + d
+        near = np.hypot(x[:, off, 0] - pole_x, x[:, off, 2]).min()
+        through = (x[:, off, 0] - pole_x).min()
+        rows.append(
+            f"  spec/cloth.sway's flag (hanging = 0), wind strength {strength:g}: closest vertex"
+            f" to the pole's axis {100 * near:.1f} cm, furthest back past it {100 * -through:+.1f} cm"
+        )
+    return rows
+
+
+def main() -> None:
+    print("== the elastica (large deflection, exact by quadrature; blade.py's chain)")
+    from bench.physics import elastica
+
+    for name, (sim, ex) in elastica.elastica_checks().items():
+        print(f"  {name:40s} sim {sim:.6f}  exact {ex:.6f}  error {100 * (sim / ex - 1):+.3f} %")
+    print("\n== residuals: scenario x stiffness (the term's stiffness = s; grass preset values)")
+    names = [*TOUCH, "shot_gravity", "wind_gust", "wind_step"]
+    every = sorted({s for n in names for s in game.SCENARIOS[n].s})
+    print("| scenario | term | " + " | ".join(f"s = {s:g}" for s in every) + " |")
+    print("|---|---|" + "---|" * len(every))
+    scores = {}
+    for n in names:
+        scores[n] = blade_scores(n)
+        g = game.SCENARIOS[n]
+        term = "shot_mode" if g.shot else "touch_spring" if g.path else "wind_mode"
+        cells = [f"{100 * scores[n][s]['residual']:.1f} %" if s in scores[n] else "" for s in every]
+        print(f"| {n} | {term} | " + " | ".join(cells) + " |")
+    worst = max(abs(v["length"]) for sc_ in scores.values() for v in sc_.values())
+    print(f"  largest blade length change over these: {100 * worst:.2f} %")
+    print(f"  (self-weight buckling below s = {game.buckling_stiffness():.2f} at 0.5 m)")
+    print("\n== wind steps (calm to aero.U0 at 0.2 s)")
+    print("\n".join(step_rows(scores["wind_step"])))
+    print("\n== blades of several lengths, one material (s = 4 at 0.5 m), gusting wind")
+    print("\n".join(length_rows()))
+    print("\n== calm air and flutter (s = 1)")
+    print("\n".join(calm_rows()))
+    print("\n== a player above the grass")
+    print("\n".join(above_rows()))
+    print("\n== shots past the target, above the tips, into a wall (s = 1)")
+    print("\n".join(shot_rows()))
+    print("\n== cloth: hit from several directions, damping as a material parameter (21 x 21)")
+    print("\n".join(cloth_rows()))
+    print("\n== a flag on a vertical pole")
+    print("\n".join(flag_rows()))
