@@ -384,3 +384,20 @@ def test_the_sheet_is_hit_along_any_direction_and_the_flag_keeps_off_its_pole():
     xf = sheet.flag_run((0.0, 10.0), t_end=0.05, settle=0.02)
     assert np.isfinite(xf).all()
     assert (sheet.pole_distance(xf, -0.5) > sheet.POLE_R).all()
+
+
+def test_the_game_inputs_follow_the_scenario():
+    """game_report.inputs: the wind steps at game.STEP_T to the preset's strength; the player's
+    position and movement are the path's (here: stopping beside the blade)."""
+    from bench.physics import game, game_report
+
+    t = np.array([0.0, game.STEP_T, 10.0])
+    w = game_report.inputs(game.SCENARIOS["wind_step"], t)["wind"]
+    np.testing.assert_allclose(w[:, 0], [0, game_report.STRENGTH, game_report.STRENGTH])
+    assert (w[:, 3] == 2 * np.pi * sc.GUST_HZ).all()
+    # braking from x = -0.225 m (1.5^2 / (2 x 5)), reached at t = 0.275 / 1.5 = 0.183 s
+    t = np.array([0.1, 0.2, 10.0])
+    inp = game_report.inputs(game.SCENARIOS["stopping"], t)
+    np.testing.assert_allclose(inp["player_position"][-1, :3], [0, sc.PLAYER_Y, sc.PLAYER_SIDE])
+    brake = sc.PLAYER_V - 5.0 * (0.2 - (sc.PLAYER_V**2 / 10 + sc.PLAYER_X0) / -sc.PLAYER_V)
+    np.testing.assert_allclose(inp["player_movement"][:, 0], [sc.PLAYER_V, brake, 0])

@@ -259,11 +259,12 @@ def step_figures(t: np.ndarray, tip: np.ndarray, start: float = STEP_T) -> dict[
     t10 = np.interp(0.1, np.maximum.accumulate(y), t)
     t90 = np.interp(0.9, np.maximum.accumulate(y), t)
     z = y - 1
-    # the ringing's crossings while it is above 2 % of the final value (later ones are noise)
+    # the ringing's crossings while it is above 2 % of the final value (later ones are noise;
+    # a heavily damped blade crosses twice: half a period)
     loud = np.nonzero(np.abs(z) > 0.02)[0]
     z = z[: loud[-1] + 1] if len(loud) else z
     c = np.nonzero(np.signbit(z[:-1]) != np.signbit(z[1:]))[0]
-    ring = (len(c) - 1) / 2 / (t[c[-1]] - t[c[0]]) if len(c) >= 3 else np.nan
+    ring = (len(c) - 1) / 2 / (t[c[-1]] - t[c[0]]) if len(c) >= 2 else np.nan
     return {"final": final, "rise": t90 - t10, "overshoot": float(y.max() - 1), "ring_hz": ring}
 
 

@@ -59,6 +59,10 @@ def blade_scores(name: str) -> dict[float, dict]:
     """Per stiffness: residual, length change, the reference's and the term's tip (F, 3)."""
     g = game.SCENARIOS[name]
     r, rest = game.run(name)
+    if g.path is not None and g.path.kind == "step_in":
+        # settled against the body: the mesh is the free blade (its weight shortens it by
+        # ~1e-5 m only, upright)
+        rest = np.broadcast_to(blade.rest_nodes(), rest.shape)
     idx = sc.window_frames(r, g.window)
     p, params = probe_for(g)
     t = r.t[idx]
@@ -259,10 +263,14 @@ def flag_rows() -> list[str]:
     xs = sheet.flags()
     pole_x = sheet.flag_rest()[0, 0, 0]
     dist = sheet.pole_distance(xs, pole_x)
+    back = (xs[..., 1:, 0] - pole_x).min(axis=(0, 2, 3))
+    edge = xs[-1, :, :, -1].mean(axis=1)  # the free edge's mean position at the end
     rows = [
         f"  reference flag, wind {u:g} m/s: closest node to the pole's axis {100 * d_:.1f} cm"
-        f" (pole radius {100 * sheet.POLE_R:g} cm; at rest {100 * cloth.A:g} cm)"
-        for u, d_ in zip(sheet.FLAG_WINDS, dist, strict=True)
+        f" (pole radius {100 * sheet.POLE_R:g} cm; at rest {100 * cloth.A:g} cm), furthest"
+        f" back past the pole's line {100 * max(-b_, 0):.1f} cm,"
+        f" free edge at x = {e[0] - pole_x:.2f} m from the pole, y = {e[1]:.2f} m after 3 s"
+        for u, d_, b_, e in zip(sheet.FLAG_WINDS, dist, back, edge, strict=True)
     ]
     p = T.load(T.ROOT / "spec/cloth.sway")
     rest = sheet.flag_rest().reshape(-1, 3)
@@ -281,7 +289,8 @@ def flag_rows() -> list[str]:
         through = (x[:, off, 0] - pole_x).min()
         rows.append(
             f"  spec/cloth.sway's flag (hanging = 0), wind strength {strength:g}: closest vertex"
-            f" to the pole's axis {100 * near:.1f} cm, furthest back past it {100 * -through:+.1f} cm"
+            f" to the pole's axis {100 * near:.1f} cm, furthest back past the pole's line"
+            f" {100 * max(-through, 0):.1f} cm"
         )
     return rows
 
