@@ -369,7 +369,7 @@ def test_every_game_scenario_runs(monkeypatch):
 def test_the_sheet_is_hit_along_any_direction_and_the_flag_keeps_off_its_pole():
     from bench.physics import sheet
 
-    rows = ((1000.0, 1.0, (0.0, 0.0, 1.0)), (1000.0, 2.0, (0.0, 1.0, 0.0)))
+    rows = ((1000.0, 1.0, (0.0, 0.0, 1.0), 1.0), (1000.0, 2.0, (0.0, 1.0, 0.0), 1.0))
     xs = sheet.hit_run(rows, t_end=0.3, settle=0.05)
     c = cloth.M // 2
     moved = xs[-1, :, c, c] - xs[0, :, c, c]

@@ -242,8 +242,10 @@ def cloth_rows() -> list[str]:
     c = cloth.M // 2
     rows = []
     ref_strain = sheet.structural_strain(xs[idx], xs[0])
-    for b, ((k, sigma, d), name) in enumerate(zip(sheet.HIT_ROWS, sheet.HIT_NAMES, strict=True)):
-        inp = sc.frame_inputs("cloth", t[idx], {"shot_scale": C.CLOTH_KICK})
+    for b, ((k, sigma, d, kick), name) in enumerate(
+        zip(sheet.HIT_ROWS, sheet.HIT_NAMES, strict=True)
+    ):
+        inp = sc.frame_inputs("cloth", t[idx], {"shot_scale": C.CLOTH_KICK * kick})
         inp["shot_vector"][:, :3] = d
         disp = term_motion(p, inp, C.cloth_params(k), rest.reshape(-1, 3), xi)
         ref = xs[idx, b, c, c] - xs[0, b, c, c]
@@ -256,7 +258,34 @@ def cloth_rows() -> list[str]:
             f" {1000 * np.linalg.norm(ref, axis=-1).max():.2f} mm); largest strain: reference"
             f" {100 * ref_strain[b]:.2f} %, cloth_mode {100 * term_strain[0]:.1f} %"
         )
+        if d[2] == 1.0 and sigma == 1.0:
+            rows.append("    " + dent_figures(p, ref, t[idx], k, kick))
     return rows
+
+
+def dent_figures(p: T.Probe, ref: np.ndarray, t: np.ndarray, k: float, kick: float) -> str:
+    """How long the dent lasts: the time the hit point stays above half its peak (the
+    reference at its 100 frames/s, the term at 0.1 ms), and the largest dent a 60 fps frame
+    shows over the first 0.1 s, over the frames' phase against the hit."""
+    z = ref[:, 2]
+    hit = t >= cloth.HIT_T - 1e-9
+    held = 0.01 * np.count_nonzero(z[hit] > 0.5 * z[hit].max())
+    fine = cloth.HIT_T + np.arange(0, 0.3, 1e-4)
+    inp = sc.frame_inputs("cloth", fine, {"shot_scale": C.CLOTH_KICK * kick})
+    c = cloth.M // 2
+    rest = cloth.rest_grid()[c, c][None]
+    zt = term_motion(p, inp, C.cloth_params(k), rest, np.array([0.5]))[:, 0, 2]
+    term_held = 1e-4 * np.count_nonzero(zt > 0.5 * zt.max())
+    shown = [
+        np.interp(cloth.HIT_T + phase + np.arange(6) / 60, fine, zt).max()
+        for phase in np.linspace(0, 1 / 60, 17, endpoint=False)
+    ]
+    return (
+        f"the dent: reference peak {1000 * z[hit].max():.1f} mm, above half of it for"
+        f" {1000 * held:.0f} ms; cloth_mode peak {1000 * zt.max():.1f} mm, for"
+        f" {1000 * term_held:.1f} ms, a 60 fps frame shows {1000 * min(shown):.0f}-"
+        f"{1000 * max(shown):.0f} mm (by its phase)"
+    )
 
 
 def flag_rows() -> list[str]:

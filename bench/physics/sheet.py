@@ -7,7 +7,8 @@ hits from any direction, and a flag on a vertical pole in the wind.
   kg/m^2, a heavy canvas less; rows at sigma = 0.5, 1, 2 s^-1.
 - The hit: cloth.py's kick (1 m/s on the centre node and its four neighbours at 0.2 s) along
   any unit direction: +z (the sheet's normal, cloth.py's), +y (from below, in the sheet's
-  plane), +x (from the side, in its plane), (0, 1, 1) / sqrt 2 (from below at 45 degrees).
+  plane), +x (from the side, in its plane), (0, 1, 1) / sqrt 2 (from below at 45 degrees);
+  and a 4x hit (4 m/s) along the normal.
   Strain: the structural springs' length over their settled length, less 1.
 - The flag: the same sheet pinned along its left column instead of its top row, on a pole
   along y through that column (radius POLE_R, a penalty contact keeps every other node out of
@@ -31,15 +32,24 @@ from bench.physics import aero, cloth
 
 HERE = Path(__file__).resolve().parent
 M = cloth.M
-HIT_ROWS = (  # (k N/m, sigma 1/s, direction)
-    (1000.0, 1.0, (0.0, 0.0, 1.0)),
-    (1000.0, 0.5, (0.0, 0.0, 1.0)),
-    (1000.0, 2.0, (0.0, 0.0, 1.0)),
-    (1000.0, 1.0, (0.0, 1.0, 0.0)),
-    (1000.0, 1.0, (1.0, 0.0, 0.0)),
-    (1000.0, 1.0, (0.0, 1 / np.sqrt(2), 1 / np.sqrt(2))),
+HIT_ROWS = (  # (k N/m, sigma 1/s, direction, the kick over cloth.py's)
+    (1000.0, 1.0, (0.0, 0.0, 1.0), 1.0),
+    (1000.0, 0.5, (0.0, 0.0, 1.0), 1.0),
+    (1000.0, 2.0, (0.0, 0.0, 1.0), 1.0),
+    (1000.0, 1.0, (0.0, 1.0, 0.0), 1.0),
+    (1000.0, 1.0, (1.0, 0.0, 0.0), 1.0),
+    (1000.0, 1.0, (0.0, 1 / np.sqrt(2), 1 / np.sqrt(2)), 1.0),
+    (1000.0, 1.0, (0.0, 0.0, 1.0), 4.0),
 )
-HIT_NAMES = ("normal", "sigma 0.5", "sigma 2", "from below", "from the side", "below 45 deg")
+HIT_NAMES = (
+    "normal",
+    "sigma 0.5",
+    "sigma 2",
+    "from below",
+    "from the side",
+    "below 45 deg",
+    "normal, 4x",
+)
 FLAG_WINDS = (0.0, 2.0, 5.0, 10.0)  # m/s
 POLE_R = 0.02  # m
 K_POLE = 500.0  # N/m per node
@@ -67,7 +77,7 @@ def hit_run(
     (F, B, M, M, 3) from the settled sheet (t = 0) every `frame` s, kicked at cloth.HIT_T."""
     k = np.array([r[0] for r in rows])
     sigma = np.array([r[1] for r in rows])
-    d = np.array([r[2] for r in rows])
+    d = np.array([r[2] for r in rows]) * np.array([r[3] for r in rows])[:, None]
     b = len(rows)
     x = np.broadcast_to(cloth.rest_grid(), (b, M, M, 3)).copy()
     v = np.zeros_like(x)
