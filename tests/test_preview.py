@@ -17,9 +17,10 @@ from PIL import Image
 
 import swaygen
 from swaygen.cli import main
-from swaygen.preview import NoGPU, Scenario, media, render
+from swaygen.preview import SCENES, NoGPU, Scenario, media, render
 from swaygen.preview import scenes as scenes_module
 from swaygen.preview.render import open_context
+from swaygen.preview.scenario import lanes as scenario_lanes
 
 SIZE = (160, 120)
 # Player slots 1 and 4 (the effect the --players and --variant tests run on)
@@ -89,7 +90,7 @@ def test_tips_move_and_roots_stay(ctx, foliage, monkeypatch):
         scene.meshes[0].paint["height"] = np.ones_like(scene.meshes[0].paint["height"])
         return scene
 
-    monkeypatch.setitem(scenes_module.SCENES, "grass", unrooted)
+    monkeypatch.setitem(SCENES, "grass", unrooted)  # render's registry (the meadow's too)
     wrong = _ground_level(ctx, foliage, camera)
     wrong_rows = _changed(wrong.frames[2], wrong.frames[0]).sum(axis=1)
     roots = slice(root_row - 1, root_row + 1)
@@ -341,7 +342,7 @@ def test_each_shipped_spec_gets_a_fitting_scene():
     assert picked == {
         "cloth": "cloth",
         "foliage": "grass",
-        "meadow": "grass",
+        "meadow": "meadow",
         "shot": "cloth",
         "touch": "grass",
         "wind": "tent",
@@ -374,11 +375,8 @@ def test_the_docs_show_a_small_preview_of_each_shipped_spec():
         for path in (ROOT / "spec").rglob("*.sway")
         for e in swaygen.compile_file(path, targets=["glsl300es"], variant_filter="*_discard*")
     ]
-    # not an effect with a field: preview has no scenario that runs its update pass yet (it
-    # would bind the field's texture to its smooth pattern: grass bent the same every frame)
-    names = sorted(e.name for e in effects if not e.effect.fields)
-    assert sorted(e.name for e in effects if e.effect.fields) == ["meadow"]
-    assert names == ["cloth", "foliage", "shot", "touch", "wind"]
+    names = sorted(e.name for e in effects)
+    assert names == ["cloth", "foliage", "meadow", "shot", "touch", "wind"]
     for name in names:
         gif = ROOT / "docs" / "previews" / f"{name}.gif"
         assert f"(previews/{name}.gif)" in page
@@ -507,9 +505,12 @@ def test_a_note_says_when_the_scene_has_fewer_lanes_than_players(tmp_path, monke
 
 def test_the_help_names_the_lanes_each_scene_has():
     r = CliRunner().invoke(main, ["preview", "--help"], terminal_width=400)
-    lanes = {name: len(make().player_lanes) for name, make in scenes_module.SCENES.items()}
-    assert lanes == {"grass": 4, "bush": 1, "cloth": 0, "flag": 0, "tent": 0}
-    assert "(grass 4, bush 1, the others 0)" in " ".join(r.output.split())
+    lanes = {name: scenario_lanes(make()) for name, make in SCENES.items()}
+    assert lanes == {"grass": 4, "bush": 1, "cloth": 0, "flag": 0, "tent": 0, "meadow": 3}
+    assert (
+        "(grass 4, bush 1, meadow 3: a player on a bridge, then one who stops and one who "
+        "turns; the others 0)" in " ".join(r.output.split())
+    )
 
 
 def test_on_a_terminal_a_progress_bar_shows_and_the_clip_is_written(tmp_path, ctx):

@@ -150,10 +150,11 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
 )
 @click.option(
     "--scene",
-    type=click.Choice(["grass", "bush", "cloth", "flag", "tent"]),
+    type=click.Choice(["grass", "bush", "cloth", "flag", "tent", "meadow"]),
     default=None,
-    help="The built-in scene. Default: cloth for effects with shots, grass for players or "
-    "plant channels (phase, bend_stiffness), tent otherwise.",
+    help="The built-in scene. Default: meadow for effects with a field (its update pass run "
+    "on the CPU each frame), cloth for effects with shots, grass for players or plant channels "
+    "(phase, bend_stiffness), tent otherwise.",
 )
 @click.option(
     "--camera",
@@ -179,9 +180,10 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     "--players",
     type=click.IntRange(0, 64),
     default=None,
-    help="Walkers crossing the scene (default 2; 0: none). N picks the variant (see --variant); "
-    "at most the variant's slots and the scene's lanes walk (grass 4, bush 1, the others 0), "
-    "and a note says so when fewer than N do.",
+    help="Walkers crossing the scene (default 2, the meadow's 3; 0: none). N picks the variant "
+    "(see --variant); at most the variant's slots and the scene's lanes walk (grass 4, bush 1, "
+    "meadow 3: a player on a bridge, then one who stops and one who turns; the others 0), and "
+    "a note says so when fewer than N do.",
 )
 @click.option(
     "--shots",

@@ -18,14 +18,19 @@ import numpy as np
 
 from swaygen.execute.gpu import texture_pattern
 
+from . import meadow as _meadow
 from . import media
+from .fieldsim import FieldSim
 from .render import Camera, NoGPU, Renderer, open_context, set_uniform
 from .scenario import Scenario
-from .scenes import SCENES, Scene, marker, paint_channels, scene_for
+from .scenario import lanes as scenario_lanes
+from .scenes import SCENES as _SCENES
+from .scenes import Scene, marker, paint_channels, scene_for
 
 __all__ = ["Camera", "NoGPU", "PreviewError", "Result", "Scenario", "SCENES", "render", "media"]
 
 TARGET = "glsl300es"
+SCENES = {**_SCENES, "meadow": _meadow.meadow}
 MARKER_COLORS = [(0.85, 0.15, 0.15), (0.15, 0.35, 0.9), (0.95, 0.75, 0.1), (0.6, 0.2, 0.8)]
 
 
@@ -50,6 +55,9 @@ class Result:
     cells: list[Cell]
     players: list[np.ndarray]  # per frame: positions (n x 3) of the walkers drawn
     notes: list[str]
+    # per frame, field -> (state (size * size, 4) float32, window origin) as the last cell's
+    # vertex stage read it; kept only with render(..., keep_fields=True)
+    fields: list[dict[str, tuple[np.ndarray, np.ndarray]]] = field(default_factory=list)
 
 
 def _entries(ce) -> list[tuple[dict, str]]:
@@ -62,11 +70,14 @@ def _entries(ce) -> list[tuple[dict, str]]:
     return out
 
 
-def pick_variant(entries: list[tuple[dict, str]], scenario: Scenario) -> tuple[dict, str]:
+def pick_variant(
+    entries: list[tuple[dict, str]], scenario: Scenario, default_players: int = 2
+) -> tuple[dict, str]:
     """The default variant: alpha discard, then the fewest player slots that hold the
-    scenario's walkers (`--players`, default 2), or the most slots where no variant holds them
-    all (`_render_cell` notes the walkers left out); then the same for its shots."""
-    players = 2 if scenario.players is None else scenario.players
+    scenario's walkers (`--players`, default the scene's: 2, the meadow's 3), or the most
+    slots where no variant holds them all (`_render_cell` notes the walkers left out); then
+    the same for its shots."""
+    players = default_players if scenario.players is None else scenario.players
     shots = len(scenario.shot_times())
 
     def fit(slots: int, wanted: int) -> tuple[bool, int]:
@@ -107,20 +118,20 @@ def _walker_note(
         drawn = f"walkers drawn: {each}"
         slots = f"the effect's variants have {sizes_text} player slot(s)"
     why = [slots] if any(v["players"] < wanted for v in short) else []
-    lanes = len(scene.player_lanes)
+    lanes = scenario_lanes(scene)
     if lanes < wanted:
         why.append(f"the {scene.name} scene has {lanes} walking lane(s)")
     return f"--players {wanted}: {drawn}: {'; '.join(why)}"
 
 
-def cells_for(ce, scenario: Scenario, grid: str | None) -> list[Cell]:
+def cells_for(ce, scenario: Scenario, grid: str | None, default_players: int = 2) -> list[Cell]:
     """One cell, or one per grid value: `PARAM=v1,v2,...` or `variants`."""
     entries = _entries(ce)
     if not entries:
         raise PreviewError(f"effect {ce.name}: no variant has {TARGET} shaders to preview")
     if grid == "variants":
         return [Cell(e["name"], e, src, dict(scenario.params)) for e, src in entries]
-    entry, src = pick_variant(entries, scenario)
+    entry, src = pick_variant(entries, scenario, default_players)
     if not grid:
         return [Cell(entry["name"], entry, src, dict(scenario.params))]
     name, sep, values = grid.partition("=")
@@ -169,16 +180,19 @@ def render(
     grid: str | None = None,
     progress: Callable[[int, int], None] | None = None,
     ctx=None,
+    keep_fields: bool = False,
 ) -> Result:
     """Render the clip of one compiled effect (compiled with the glsl300es target). Raises
-    PreviewError for bad options and NoGPU when no OpenGL context can be opened."""
+    PreviewError for bad options and NoGPU when no OpenGL context can be opened. An effect
+    with a field has its update pass run on the CPU each frame (`fieldsim.FieldSim`);
+    `keep_fields` keeps each frame's state in the result."""
     manifest = ce.manifest()
     name = scene or scene_for(manifest)
     if name not in SCENES:
         raise PreviewError(f"unknown scene {name!r}: choose one of {', '.join(SCENES)}")
-    cells = cells_for(ce, scenario, grid)
-    _check_params(cells)
     the_scene = SCENES[name]()
+    cells = cells_for(ce, scenario, grid, the_scene.players)
+    _check_params(cells)
     notes = []
     note = _walker_note(scenario, cells, sorted(ce.effect.axes.get("players", ())), the_scene)
     if note:
@@ -197,6 +211,7 @@ def render(
     times = [float(t) for t in scenario.times()]
     per_cell: list[list[np.ndarray]] = []
     walkers: list[np.ndarray] = []
+    kept: list[dict] | None = [] if keep_fields else None
     total = len(cells) * len(times)
     count = [0]
 
@@ -209,8 +224,10 @@ def render(
         renderer = Renderer(ctx, size)
         try:
             for cell in cells:
+                if kept:
+                    kept.clear()
                 frames, walkers = _render_cell(
-                    renderer, the_scene, cam, cell, scenario, times, notes, tick
+                    renderer, the_scene, cam, cell, scenario, times, notes, tick, (ce, kept)
                 )
                 per_cell.append(frames)
         finally:
@@ -227,10 +244,12 @@ def render(
             )
             for i in range(len(times))
         ]
-    return Result(frames, times, the_scene, cam, cells, walkers, list(dict.fromkeys(notes)))
+    notes = list(dict.fromkeys(notes))
+    return Result(frames, times, the_scene, cam, cells, walkers, notes, kept or [])
 
 
-def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
+def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick, effect):
+    ce, kept = effect
     variant = cell.variant
     prog = renderer.effect_program(cell.vertex, variant)
     renderer.use_programs(prog)
@@ -241,7 +260,7 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
     vaos = []
     for mesh in scene.meshes:
         order = None
-        if blend:  # transparent: back to front, as an engine sorts
+        if blend and mesh.objects is None:  # transparent: back to front, as an engine sorts
             centre = mesh.position[mesh.indices].mean(axis=1)
             order = np.argsort(-np.linalg.norm(centre - cam.eye, axis=1))
         vaos.append(renderer.vao(prog, mesh, variant["attributes"], order))
@@ -260,18 +279,12 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
     uniforms = {u["semantic"]: u for u in variant["uniforms"]}
     hit_time = "w unused" not in (uniforms.get("shot_position", {}).get("doc") or "")
     period = uniforms.get("time", {}).get("period", 3600.0)
+    fields = {f.name: f for f in ce.effect.fields}
+    per_frame = {"model", "view_projection", "time", "delta_time", "wind", "field_origin"}
+    per_frame |= {"player_position", "player_movement", "shot_position", "shot_vector"}
     fixed: dict[str, object] = {}
     for u in variant["uniforms"]:
-        if u["type"] == "texture2d" or u["semantic"] in (
-            "model",
-            "view_projection",
-            "time",
-            "wind",
-            "player_position",
-            "player_movement",
-            "shot_position",
-            "shot_vector",
-        ):
+        if u["type"] == "texture2d" or u["semantic"] in per_frame:
             continue
         value = cell.params.get(u["name"], u["default"])
         if value is None:
@@ -289,25 +302,53 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
     if "albedo" in sem and sem["albedo"] in prog:
         prog[sem["albedo"]].value = 0
     texture.use(0)
-    # texture parameters: a smooth pattern each (the one verify binds), at units 1, 2, ...
+    # texture parameters: a smooth pattern each (the one verify binds), at units 1, 2, ...;
+    # a field: its state, simulated below
     params = [u for u in variant["uniforms"] if u["type"] == "texture2d" and u["stage"] == "vertex"]
+    states = {}
     for unit, u in enumerate(params, 1):
-        renderer.texture(texture_pattern(64, 64, unit)).use(unit)
+        if u["name"] in fields:
+            f = fields[u["name"]]
+            states[u["name"]] = renderer.float_texture(f.size)
+            states[u["name"]].use(unit)
+        else:
+            renderer.texture(texture_pattern(64, 64, unit)).use(unit)
+            notes.append(f"texture {u['name']}: a built-in smooth pattern (linear, repeat)")
         if bind[u["name"]] in prog:
             prog[bind[u["name"]]].value = unit
-        notes.append(f"texture {u['name']}: a built-in smooth pattern (linear, repeat)")
-    set_uniform(prog, sem.get("model"), np.eye(4), matrix=True)
+    sim = FieldSim(ce.effect, _ir_variant(ce, variant["name"])) if fields else None
+    if sim is not None:
+        notes.append(
+            f"field(s) {', '.join(fields)}: the update pass run on the CPU each frame "
+            f"(the IR's NumPy evaluation), dt = 1/{scenario.fps:g} s"
+        )
     set_uniform(prog, sem.get("view_projection"), vp, matrix=True)
     frames, walker_positions = [], []
     for t in times:
-        set_uniform(prog, sem.get("time"), t % period)
-        set_uniform(prog, sem.get("wind"), scenario.wind_at(t, scene))
         ppos, pmov = scenario.players_at(t, max(slots["players"], 1), scene)
-        set_uniform(prog, sem.get("player_position"), ppos[: slots["players"]])
-        set_uniform(prog, sem.get("player_movement"), pmov[: slots["players"]])
         spos, svec = scenario.shots_at(t, slots["shots"], scene, hit_time)
-        set_uniform(prog, sem.get("shot_position"), spos)
-        set_uniform(prog, sem.get("shot_vector"), svec)
+        inputs = {
+            "time": t % period,
+            "delta_time": scenario.delta_time(),
+            "wind": scenario.wind_at(t, scene),
+            "player_position": ppos[: slots["players"]],
+            "player_movement": pmov[: slots["players"]],
+            "shot_position": spos,
+            "shot_vector": svec,
+        }
+        for semantic, value in inputs.items():
+            set_uniform(prog, sem.get(semantic), value)
+        if sim is not None:
+            values = _field_values(ce.effect, cell.params, inputs)
+            shown_fields = {}
+            for name, f in fields.items():
+                state, origin = sim.step(name, values)
+                image = sim.texture_data(f, state)
+                states[name].write(image.tobytes())
+                set_uniform(prog, bind.get(f.origin_uniform), origin)
+                shown_fields[name] = (image.reshape(-1, 4), origin)
+            if kept is not None:
+                kept.append(shown_fields)
         renderer.begin(cam)
         shown = []
         if scenario.markers:
@@ -316,8 +357,8 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
                 m[:3, 3] = ppos[i, :3]
                 shown.append((vao, m))
         renderer.draw_props(props + shown, vp)
-        for vao in vaos:
-            renderer.draw_effect(vao, variant["pipeline"])
+        for mesh, vao in zip(scene.meshes, vaos, strict=True):
+            renderer.draw_effect(vao, variant["pipeline"], prog, sem.get("model"), mesh)
         frames.append(renderer.read())
         walker_positions.append(ppos[:walkers, :3].copy())
         tick()
@@ -327,3 +368,20 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
         vao.release()
     prog.release()
     return frames, walker_positions
+
+
+def _ir_variant(ce, name: str):
+    return next(cv.variant for cv in ce.variants if cv.name == name)
+
+
+def _field_values(effect, params: dict[str, float], inputs: dict) -> dict:
+    """The update pass's uniforms by name, from the effect's own declarations (the pass may
+    read params and inputs the vertex stage does not): float params at their default or
+    `--param`, inputs by semantic from the frame's scenario."""
+    values: dict[str, object] = {}
+    for u in effect.uniforms:
+        if u.kind == "param" and isinstance(u.default, float):
+            values[u.name] = np.float64(params.get(u.name, u.default))
+        elif u.semantic in inputs:
+            values[u.name] = np.asarray(inputs[u.semantic], np.float64)
+    return values

@@ -251,8 +251,18 @@ class Renderer:
             set_uniform(self.props, "model", model, matrix=True)
             vao.render(self._mgl.TRIANGLES)
 
-    def draw_effect(self, vao, pipeline: dict) -> None:
-        """Draw with the variant's pipeline state (blend, depth writes) from the manifest."""
+    def float_texture(self, size: int):
+        """A size x size RGBA32F texture sampled nearest with repeat (a field's state)."""
+        tex = self.ctx.texture((size, size), 4, dtype="f4")
+        tex.filter = (self._mgl.NEAREST, self._mgl.NEAREST)
+        tex.repeat_x = tex.repeat_y = True
+        self._buffers.append(tex)
+        return tex
+
+    def draw_effect(self, vao, pipeline: dict, prog=None, model=None, mesh=None) -> None:
+        """Draw with the variant's pipeline state (blend, depth writes) from the manifest. A
+        mesh of objects (`Mesh.objects`) is drawn one object at a time, the `model` uniform of
+        `prog` set to each object's translation; otherwise with the identity."""
         self.ctx.enable(self._mgl.DEPTH_TEST)
         if pipeline.get("blend"):
             self.ctx.enable(self._mgl.BLEND)
@@ -260,7 +270,17 @@ class Renderer:
         else:
             self.ctx.disable(self._mgl.BLEND)
         self.ctx.depth_mask = bool(pipeline.get("depth_write", True))
-        vao.render(self._mgl.TRIANGLES)
+        if mesh is None or mesh.objects is None:
+            if prog is not None:
+                set_uniform(prog, model, np.eye(4), matrix=True)
+            vao.render(self._mgl.TRIANGLES)
+        else:
+            count = 3 * mesh.object_triangles
+            m = np.eye(4)
+            for k, origin in enumerate(mesh.objects):
+                m[:3, 3] = origin
+                set_uniform(prog, model, m, matrix=True)
+                vao.render(self._mgl.TRIANGLES, vertices=count, first=k * count)
         self.ctx.depth_mask = True
 
     def read(self) -> np.ndarray:

@@ -30,7 +30,7 @@ class Scenario:
     wind: float = 1.0  # times the scene's wind strength
     turn: float = 60.0  # degrees the wind turns over the clip
     gust: float = 0.6  # gust amplitude (fraction of the strength)
-    players: int | None = None  # walkers (default: 2, at most the variant's slots)
+    players: int | None = None  # walkers (default: the scene's, 2; at most the variant's slots)
     shots: list[float] | None = None  # hit times, seconds after `start` (default: 20 %, 55 %)
     markers: bool = True  # draw the walkers
     params: dict[str, float] = field(default_factory=dict)
@@ -55,19 +55,26 @@ class Scenario:
         return np.array([math.cos(angle) * strength, 0.0, math.sin(angle) * strength, WIND_SPEED])
 
     def walkers(self, slots: int, scene: Scene) -> int:
-        wanted = 2 if self.players is None else self.players
-        return max(0, min(wanted, slots, len(scene.player_lanes)))
+        wanted = scene.players if self.players is None else self.players
+        return max(0, min(wanted, slots, lanes(scene)))
 
     def players_at(self, t: float, slots: int, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         """player_position and player_movement arrays (slots x vec4)."""
         pos, mov = np.tile(FAR, (slots, 1)), np.zeros((slots, 4))
         k = (t - self.start) / max(self.duration, 1e-6)
         for i in range(self.walkers(slots, scene)):
+            if scene.player_paths:
+                pos[i, :3], mov[i, :3] = _on_path(scene.player_paths[i], t - self.start)
+                continue
             (ax, az), (bx, bz) = scene.player_lanes[i]
             a, b = np.array([ax, 0.0, az]), np.array([bx, 0.0, bz])
             pos[i, :3] = a + (b - a) * k
             mov[i, :3] = (b - a) / max(self.duration, 1e-6)
         return pos, mov
+
+    def delta_time(self) -> float:
+        """The frame time the drivers pass (`@delta_time`): one frame at `fps`."""
+        return 1.0 / self.fps
 
     def shots_at(
         self, t: float, slots: int, scene: Scene, hit_time: bool
@@ -90,3 +97,21 @@ class Scenario:
                 pos[slot] = [*point, 0.0]
                 vec[slot] = [*direction, SHOT_STRENGTH * math.exp(-SHOT_FADE * (t - th))]
         return pos, vec
+
+
+def lanes(scene: Scene) -> int:
+    """How many players the scene can move: its lanes, or its scripted paths."""
+    return len(scene.player_paths) or len(scene.player_lanes)
+
+
+def _on_path(keys: list[tuple[float, float, float, float]], tau: float):
+    """Position and velocity (m/s) at `tau` s along keyframes (time, x, y, z): straight from
+    one to the next, still before the first and after the last."""
+    times = [k[0] for k in keys]
+    points = np.array([k[1:] for k in keys], float)
+    for k in range(len(keys) - 1):
+        t0, t1 = times[k], times[k + 1]
+        if t0 <= tau < t1:
+            v = (points[k + 1] - points[k]) / (t1 - t0)
+            return points[k] + v * (tau - t0), v
+    return (points[0] if tau < times[0] else points[-1]), np.zeros(3)

@@ -55,6 +55,11 @@ class Mesh:
     indices: np.ndarray  # (m, 3)
     paint: dict[str, np.ndarray] = field(default_factory=dict)  # height, edge, phase, variation
     color: np.ndarray | None = None  # (n, 4): painted channels (displaced) or RGB (props)
+    # Objects drawn one by one, each with its own model matrix (the translation to its origin):
+    # (k, 3) world origins, each object `object_triangles` consecutive triangles of `indices`
+    # in object space. None: one object at the world origin (the identity model matrix).
+    objects: np.ndarray | None = None
+    object_triangles: int = 0
 
     def attribute(self, name: str) -> np.ndarray:
         n = len(self.position)
@@ -82,6 +87,10 @@ class Scene:
     player_lanes: list[tuple[tuple[float, float], tuple[float, float]]] = field(
         default_factory=list
     )  # (start xz, end xz) per walker
+    # Or scripted players: per player, (seconds after the start, x, y, z) keyframes, walked
+    # straight from one to the next and held after the last (`Scenario.players_at`).
+    player_paths: list[list[tuple[float, float, float, float]]] = field(default_factory=list)
+    players: int = 2  # the players drawn when --players is not given
     shot_points: list[tuple[float, float, float]] = field(default_factory=list)
     shot_direction: tuple[float, float, float] = (0.0, 0.0, -1.0)
 
@@ -168,10 +177,35 @@ def _stripes(a, b, bands: int = 8, size: int = 64) -> np.ndarray:
 def grass(blades: int = 1500, seed: int = 1) -> Scene:
     """A 6 x 4 m field of tapered blades (0.4-0.6 m), two walkers crossing it."""
     rng = np.random.default_rng(seed)
-    segs = 4
     n = blades
     root = np.c_[rng.uniform(-3, 3, n), np.zeros(n), rng.uniform(-2, 2, n)]
-    height = rng.uniform(0.4, 0.6, n)  # around the foliage spec's blade_length, 0.5 m
+    mesh = blade_mesh(root, rng)
+    return Scene(
+        "grass",
+        "a 6 x 4 m field of grass blades; walkers cross it",
+        [mesh],
+        [_ground(3.4, 2.4)],
+        GRASS_ALBEDO,
+        {"az": 15, "el": 32, "dist": 5.6, "fov": 45, "y": 0.2},
+        wind=0.25,
+        wind_dir=-20,
+        player_lanes=[
+            ((-2.8, 0.5), (2.8, 0.5)),
+            ((2.8, -0.8), (-2.8, -0.8)),
+            ((-1.5, -2), (1.5, 2)),
+            ((1.5, -2), (-1.5, 2)),
+        ],
+    )
+
+
+GRASS_ALBEDO = _gradient((0.75, 0.85, 0.35), (0.10, 0.32, 0.08))
+
+
+def blade_mesh(root: np.ndarray, rng: np.random.Generator, segs: int = 4) -> Mesh:
+    """Tapered blades (0.4-0.6 m, around the foliage spec's blade_length, 0.5 m) standing at
+    `root` (n, 3), each with a random width, yaw and lean, phase and variation from `rng`."""
+    n = len(root)
+    height = rng.uniform(0.4, 0.6, n)
     width = rng.uniform(0.025, 0.045, n)
     yaw = rng.uniform(0, np.pi, n)
     lean = rng.uniform(-0.15, 0.15, (n, 2))
@@ -186,7 +220,7 @@ def grass(blades: int = 1500, seed: int = 1) -> Scene:
         * (f**2)[None, :, None]
         * height[:, None, None]
     )
-    pos[..., 1] = f[None] * height[:, None]
+    pos[..., 1] = root[:, None, 1] + f[None] * height[:, None]
     normal = np.broadcast_to(np.c_[-np.sin(yaw), np.zeros(n), np.cos(yaw)][:, None], pos.shape)
     nv = len(f)
     local = [(2 * j, 2 * j + 1, 2 * j + 3) for j in range(segs - 1)]
@@ -194,7 +228,7 @@ def grass(blades: int = 1500, seed: int = 1) -> Scene:
     local += [(2 * segs - 2, 2 * segs - 1, 2 * segs)]
     tris = (np.array(local)[None] + (np.arange(n) * nv)[:, None, None]).reshape(-1, 3)
     per_blade = lambda values: np.repeat(values, nv)  # noqa: E731
-    mesh = Mesh(
+    return Mesh(
         pos.reshape(-1, 3),
         normal.reshape(-1, 3).copy(),
         np.c_[np.tile(side + 0.5, n), np.tile(f, n)],
@@ -205,22 +239,6 @@ def grass(blades: int = 1500, seed: int = 1) -> Scene:
             "phase": per_blade(rng.uniform(0, 1, n)),
             "variation": per_blade(rng.uniform(0, 1, n)),
         },
-    )
-    return Scene(
-        "grass",
-        "a 6 x 4 m field of grass blades; walkers cross it",
-        [mesh],
-        [_ground(3.4, 2.4)],
-        _gradient((0.75, 0.85, 0.35), (0.10, 0.32, 0.08)),
-        {"az": 15, "el": 32, "dist": 5.6, "fov": 45, "y": 0.2},
-        wind=0.25,
-        wind_dir=-20,
-        player_lanes=[
-            ((-2.8, 0.5), (2.8, 0.5)),
-            ((2.8, -0.8), (-2.8, -0.8)),
-            ((-1.5, -2), (1.5, 2)),
-            ((1.5, -2), (-1.5, 2)),
-        ],
     )
 
 
@@ -402,8 +420,11 @@ SCENES = {"grass": grass, "bush": bush, "cloth": cloth, "flag": flag, "tent": te
 
 
 def scene_for(manifest: dict) -> str:
-    """The scene that fits an effect: shots -> the hanging cloth, players or plant channels
-    (phase, main bending) -> the grass field, else (the thesis's wind) -> the tent."""
+    """The scene that fits an effect: a field -> the meadow (its update pass simulated),
+    shots -> the hanging cloth, players or plant channels (phase, main bending) -> the grass
+    field, else (the thesis's wind) -> the tent."""
+    if any(v.get("fields") for v in manifest["variants"]):
+        return "meadow"
     semantics = {u["semantic"] for v in manifest["variants"] for u in v["uniforms"]}
     channels = {c["name"] for c in manifest["channels"]}
     if "shot_position" in semantics or "shot_vector" in semantics:
