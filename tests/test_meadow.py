@@ -5,6 +5,7 @@ costs the same for 1, 16 and 64 players, and `swaygen verify` passes."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -278,3 +279,34 @@ def test_verify_passes_on_every_target_that_builds_it():
     assert result.exit_code == 0, result.output
     rows = len(PLAYERS) * len(PASSES)
     assert f"verify: {rows} target x variant rows, 0 failed" in result.output
+
+
+def test_the_summary_counts_no_variant_for_targets_that_build_none(tmp_path):
+    """Built for HLSL alone the meadow writes its manifest only (its 3 variants have no
+    target, each says why in `omitted`): the summary says 0 variant(s) built and 3 left out;
+    with WGSL too, the 3 are built (3 modules and 3 update passes, and the manifest again:
+    its variants now have a target)."""
+    (tmp_path / "spec").mkdir()
+    shutil.copy(MEADOW, tmp_path / "spec")
+
+    def summary(*targets: str) -> str:
+        args = [a for t in targets for a in ("-t", t)]
+        r = subprocess.run(
+            [sys.executable, "-m", "swaygen", "build", "spec/meadow.sway", "-o", "out",
+             "--no-validate", *args],
+            capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        )  # fmt: skip
+        assert r.returncode == 0, r.stdout + r.stderr
+        (line,) = [s for s in r.stdout.splitlines() if s.startswith("built ")]
+        return re.sub(r" in [0-9.]+ s$", "", line)
+
+    assert summary("hlsl") == (
+        "built 1 effect(s), 0 variant(s) (3 left out by every target), 1 file(s) "
+        "(1 written, 0 unchanged, 0 removed)"
+    )
+    manifest = json.loads((tmp_path / "out/meadow/manifest.json").read_text())
+    assert [v["targets"] for v in manifest["variants"]] == [[], [], []]
+    assert [list(v["omitted"]) for v in manifest["variants"]] == [["hlsl"]] * 3
+    assert summary("wgsl", "hlsl") == (
+        "built 1 effect(s), 3 variant(s), 7 file(s) (7 written, 0 unchanged, 0 removed)"
+    )

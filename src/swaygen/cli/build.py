@@ -272,9 +272,13 @@ def build(
         )
         # a failed source's files are kept as they were, and not counted (it built nothing)
         failed = f"{len(result.failures)} source(s) failed; " if result.failures else ""
+        # a variant no chosen target wrote (an effect with a field, for targets that generate no
+        # update pass) is not counted as built: the summary says how many were left out so
+        empty = result.targetless_variant_count
+        left_out = f" ({empty} left out by every target)" if empty else ""
         out.print(
-            f"{failed}built {len(result.manifests)} effect(s), {result.variant_count} "
-            f"variant(s), {result.file_count} file(s) ({len(result.written)} written, "
+            f"{failed}built {len(result.manifests)} effect(s), {result.variant_count - empty} "
+            f"variant(s){left_out}, {result.file_count} file(s) ({len(result.written)} written, "
             f"{len(result.unchanged)} unchanged, {len(result.removed)} removed{cached}) "
             f"in {result.codegen_seconds + result.write_seconds:.2f} s"
         )

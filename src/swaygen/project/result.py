@@ -56,3 +56,11 @@ class BuildResult:
     @property
     def variant_count(self) -> int:
         return sum(len(m["variants"]) for _p, m in self.manifests)
+
+    @property
+    def targetless_variant_count(self) -> int:
+        """Variants of the manifests that none of the build's targets wrote: an effect with a
+        field built only for targets that generate no update pass for it (each of them says
+        why in a warning at the effect and in the variant's `omitted`). `variant_count` counts
+        them too (a --variant filter did match them); the summary says how many are empty."""
+        return sum(1 for _p, m in self.manifests for v in m["variants"] if not v["targets"])
