@@ -109,9 +109,9 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
 def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_path):
     """The players axis sizes the pass's sum only: the vertex stage reads the field with one
     fetch, so its cost (the manifest's, counted in the standalone HLSL) is the same for 1, 16
-    and 64, and is the CLIs' own count. Its texts differ only in the variant's name and the
-    declared sizes of the player arrays, which it does not read (they are the material's
-    uniforms the pass takes: WGSL's struct offsets after them move)."""
+    and 64, and is the CLIs' own count. Its texts differ only in the variant's name: the
+    uniforms only the update pass reads (the player arrays, dt and the spring's params) are
+    declared by no material stage, and the manifest lists them with stage "field"."""
     from test_cost import reference
 
     from swaygen.project.costs import attach, hlsl_texts
@@ -126,17 +126,41 @@ def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_pa
     assert [v["cost"]["vertex"] for v in meadow.manifest()["variants"]] == costs
 
     def plain(cv, target: str, key: str) -> str:
-        text = cv.files[target][key][1].replace(cv.name, "VARIANT")
-        text = re.sub(
-            r"(player_position|player_movement)(\[|: array<vec4<f32>, )\d+", r"\1\2N", text
-        )
-        return re.sub(r"// offset \d+", "// offset", text)
+        return cv.files[target][key][1].replace(cv.name, "VARIANT")
 
     for target, key in (("glsl300es", "vertex"), ("wgsl", "module")):
         one, *rest = (plain(cv, target, key) for cv in meadow.variants)
         assert all(other == one for other in rest), target
     vert = meadow.variants[0].files["glsl300es"]["vertex"][1]
-    assert vert.count("player_position") == 1  # declared, never read
+    assert "player_position" not in vert  # read by the pass only: not declared (issue 23)
+
+
+FIELD_ONLY = ["omega", "sigma", "body_radius", "body_height", "ground", "dt",
+              "player_position", "player_movement"]  # fmt: skip
+
+
+def test_the_material_declares_only_what_its_stages_read(meadow):
+    """The manifest lists every uniform, those only the update pass reads with stage "field",
+    and each pass's uniforms name them by `source`, with their semantic in the variant's list
+    (what a driver feeds them from). WGSL's frame struct is 96 bytes for 1, 16 and 64 players
+    (view_projection 64, wind 16, trample_origin 8, time 4, padded to 16): 2144 at 64 players
+    while the player arrays were declared, 64 bytes each of them."""
+    for v in meadow.manifest()["variants"]:
+        field = [u["name"] for u in v["uniforms"] if u["stage"] == "field"]
+        assert field == FIELD_ONLY
+        by_name = {u["name"]: u for u in v["uniforms"]}
+        assert by_name["player_position"]["semantic"] == "player_position"
+        assert by_name["player_position"]["count"] == v["players"]
+        for target in PASSES:
+            sources = {u["source"] for u in v["fields"]["trample"][target]["uniforms"]} - {None}
+            assert set(FIELD_ONLY) <= sources <= set(by_name)
+        groups = {g["name"]: g for g in v["layout"]["wgsl"]["groups"]}
+        assert groups["frame"]["size"] == 96
+        members = {f["name"] for g in groups.values() for f in g["fields"]}
+        assert not members & set(FIELD_ONLY)
+    for cv in meadow.variants:
+        text = cv.files["wgsl"]["module"][1]
+        assert not any(re.search(rf"\b{name}\b", text) for name in FIELD_ONLY)
 
 
 def _trample_rule(players: int):

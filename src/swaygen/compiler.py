@@ -430,7 +430,9 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
         else:
             files[target] = {key: fname for key, (fname, _text) in stages.items()}
     uniforms = []
-    for b in iface.uniforms:
+    # the material's uniforms, then those only a field's pass reads (stage "field": declared
+    # by no material stage; listed for their semantic, default and range: issue 23)
+    for b in [*iface.uniforms, *iface.field_only]:
         u = b.uniform
         entry = {
             "name": u.name,
@@ -441,7 +443,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
             "doc": u.doc,
             "default": list(u.default) if isinstance(u.default, tuple) else u.default,
             "kind": u.kind,
-            "stage": b.stage,
+            "stage": "field" if b in iface.field_only else b.stage,
         }
         if u.range is not None:
             entry["range"] = list(u.range)

@@ -3,7 +3,7 @@ Target-independent; the manifest is written from it (each target adds its names 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from swaygen.ir.effect import FRAGMENT_UNIFORMS, EffectIR, Uniform, Variant
 from swaygen.ir.nodes import Node, walk
@@ -47,9 +47,14 @@ class BoundUniform:
 @dataclass
 class VariantInterface:
     variant: Variant
-    uniforms: list[BoundUniform]
+    uniforms: list[BoundUniform]  # what the material's stages declare
     attributes: list[Attribute]
     pipeline: dict
+    # Uniforms only a field's update pass reads (issue 23: the meadow's player arrays, 2 KB of
+    # WGSL uniform buffer at 64 players, and its spring's params): no material stage declares
+    # them; the manifest lists them with stage "field" (their semantic, default, range for the
+    # drivers) and each pass's `fields.NAME.TARGET.uniforms` names them by `source`.
+    field_only: list[BoundUniform] = field(default_factory=list)
 
 
 def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:
@@ -63,6 +68,9 @@ def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) ->
         for u in effect.uniforms
         if not (u.name == "alpha_cutoff" and variant.alpha == "blend")
     ]
+    only = _field_only(effect, displacement)
+    field_only = [b for b in uniforms if b.name in only]
+    uniforms = [b for b in uniforms if b.name not in only]
     blend = variant.alpha == "blend"
     cutoff = next((u.default for u in effect.uniforms if u.name == "alpha_cutoff"), None)
     pipeline = {
@@ -73,7 +81,29 @@ def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) ->
         "alpha_cutoff": None if blend else cutoff,
         "queue": "transparent" if blend else "alpha_test",
     }
-    return VariantInterface(variant, uniforms, attributes, pipeline)
+    return VariantInterface(variant, uniforms, attributes, pipeline, field_only)
+
+
+def _field_only(effect: EffectIR, displacement: Node) -> set[str]:
+    """The params and inputs a field's pass (its update, init or focus) reads and the vertex
+    stage's displacement does not (nor the fragment stage: FRAGMENT_UNIFORMS). A uniform
+    nothing reads stays declared, as in an effect without a field."""
+    if not effect.fields:
+        return set()
+    read = {n.value for n in walk(displacement) if n.op in ("uniform", "sample")}
+    passes = {
+        n.value
+        for f in effect.fields
+        for root in (f.update, f.init, f.focus)
+        for n in walk(root)
+        if n.op == "uniform"
+    }
+    return {
+        u.name
+        for u in effect.uniforms
+        if u.name in passes and u.name not in read and u.kind != "builtin"
+        and u.name not in FRAGMENT_UNIFORMS
+    }  # fmt: skip
 
 
 def uniform_vectors(iface: VariantInterface, stage: str | None = None) -> int:
