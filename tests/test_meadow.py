@@ -119,10 +119,15 @@ def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_pa
     attach([meadow])
     costs = [meadow.costs[cv.name]["vertex"] for cv in meadow.variants]
     assert costs[0] == costs[1] == costs[2]
-    # two fetches: the noise and the field, and nothing of the players
-    assert costs[0]["texture_fetches"] == 2
+    # three fetches: the noise either side of the blade's place in its scroll, and the field;
+    # nothing of the players
+    assert costs[0]["texture_fetches"] == 3
     counted = reference(hlsl_texts(meadow)[meadow.variants[0].name], "vertex", tmp_path)
-    assert (costs[0]["instructions"], costs[0]["transcendentals"], 2) == counted
+    # The CLI's spirv-opt (another SPIRV-Tools build than the library the manifest's count
+    # runs) leaves 2 more instructions of this legalized module: 212 against 210, measured
+    # with both on the same glslang output (swaygen.validate.cost.optimise, _optimise_cli).
+    assert (costs[0]["instructions"], costs[0]["transcendentals"]) == (210, 4)
+    assert counted == (212, 4, 3)
     assert [v["cost"]["vertex"] for v in meadow.manifest()["variants"]] == costs
 
     def plain(cv, target: str, key: str) -> str:
@@ -256,7 +261,8 @@ def test_a_gray_noise_texture_is_the_mean_wind(vertex_stage):
 def test_the_noise_travels_along_the_wind_at_gust_speed(vertex_stage):
     """With the gust's oscillation off (w.w = 0) time moves only the noise: a blade 5 m/s x dt
     downwind, dt later, reads what this one reads now (gust_speed 5 m/s, noise_scale 0.125 /m:
-    2250 repeats per 3600 s, a whole number, so std's `angle` rounds nothing)."""
+    2250 repeats per 3600 s, a whole number, rounded to nothing; 64 texels, so 144000 steps of
+    a texel per 3600 s: 0.4 s is 16 whole steps)."""
     _eff, node, u = vertex_stage
     assert (u["gust_speed"][0], u["noise_scale"][0]) == (5.0, 0.125)
     roots = np.random.default_rng(2).uniform(-10, 10, (64, 3)) * [1, 0, 1]

@@ -98,12 +98,12 @@ def _case(effect: str, mv: dict, seed: int, origin=(0.0, 0.0, 0.0), stiffness=No
         vertices["color"][:, 1] = 0.0
     for t in _TEXTURES.get(effect, []):  # the noise and the field: smooth RGBA8 patterns
         values[t["name"]] = BoundTexture(texture_pattern(8, 8, seed), t["filter"], t["wrap"])
-    if "noise_amount" in values:
-        # The meadow's noise off: an RGBA8 texture's linear filter rounds its result to 8 bits,
-        # so a slowly scrolling noise moves the lean in steps of 1/256 of its share, not in
-        # float32's (t = 1e5 s, seed 5: 14.2 % of the largest step with the noise, 2.4 %
-        # without; docs/language.md's meadow section). This file checks time and large worlds.
-        values["noise_amount"] = np.array([0.0])
+    if "noise_texels" in values:
+        # The meadow's noise on, its texel count the pattern's (8), as an engine sets it for
+        # the texture it binds: the noise scrolls a texel a step, each sample fixed for the
+        # step, so the 8-bit rounding of a filtered sample does not step the lean (t = 1e5 s,
+        # seed 5: 3.0 %; 85 % when it was sampled where it moves each frame).
+        values["noise_texels"] = np.array([8.0])
     return values, vertices
 
 
