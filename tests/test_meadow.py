@@ -5,6 +5,7 @@ costs the same for 1, 16 and 64 players, and `swaygen verify` passes."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import shutil
@@ -108,9 +109,9 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
 def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_path):
     """The players axis sizes the pass's sum only: the vertex stage reads the field with one
     fetch, so its cost (the manifest's, counted in the standalone HLSL) is the same for 1, 16
-    and 64, and is the CLIs' own count. Its texts differ only in the variant's name and the
-    declared sizes of the player arrays, which it does not read (they are the material's
-    uniforms the pass takes: WGSL's struct offsets after them move)."""
+    and 64, and is the CLIs' own count. Its texts differ only in the variant's name: the
+    uniforms only the update pass reads (the player arrays, dt and the spring's params) are
+    declared by no material stage, and the manifest lists them with stage "field"."""
     from test_cost import reference
 
     from swaygen.project.costs import attach, hlsl_texts
@@ -118,24 +119,53 @@ def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_pa
     attach([meadow])
     costs = [meadow.costs[cv.name]["vertex"] for cv in meadow.variants]
     assert costs[0] == costs[1] == costs[2]
-    # two fetches: the noise and the field, and nothing of the players
-    assert costs[0]["texture_fetches"] == 2
+    # three fetches: the noise either side of the blade's place in its scroll, and the field;
+    # nothing of the players
+    assert costs[0]["texture_fetches"] == 3
     counted = reference(hlsl_texts(meadow)[meadow.variants[0].name], "vertex", tmp_path)
-    assert (costs[0]["instructions"], costs[0]["transcendentals"], 2) == counted
+    # The CLI's spirv-opt (another SPIRV-Tools build than the library the manifest's count
+    # runs) leaves 2 more instructions of this legalized module: 212 against 210, measured
+    # with both on the same glslang output (swaygen.validate.cost.optimise, _optimise_cli).
+    assert (costs[0]["instructions"], costs[0]["transcendentals"]) == (210, 4)
+    assert counted == (212, 4, 3)
     assert [v["cost"]["vertex"] for v in meadow.manifest()["variants"]] == costs
 
     def plain(cv, target: str, key: str) -> str:
-        text = cv.files[target][key][1].replace(cv.name, "VARIANT")
-        text = re.sub(
-            r"(player_position|player_movement)(\[|: array<vec4<f32>, )\d+", r"\1\2N", text
-        )
-        return re.sub(r"// offset \d+", "// offset", text)
+        return cv.files[target][key][1].replace(cv.name, "VARIANT")
 
     for target, key in (("glsl300es", "vertex"), ("wgsl", "module")):
         one, *rest = (plain(cv, target, key) for cv in meadow.variants)
         assert all(other == one for other in rest), target
     vert = meadow.variants[0].files["glsl300es"]["vertex"][1]
-    assert vert.count("player_position") == 1  # declared, never read
+    assert "player_position" not in vert  # read by the pass only: not declared (issue 23)
+
+
+FIELD_ONLY = ["omega", "sigma", "body_radius", "body_height", "ground", "dt",
+              "player_position", "player_movement"]  # fmt: skip
+
+
+def test_the_material_declares_only_what_its_stages_read(meadow):
+    """The manifest lists every uniform, those only the update pass reads with stage "field",
+    and each pass's uniforms name them by `source`, with their semantic in the variant's list
+    (what a driver feeds them from). WGSL's frame struct is 96 bytes for 1, 16 and 64 players
+    (view_projection 64, wind 16, trample_origin 8, time 4, padded to 16): 2144 at 64 players
+    while the player arrays were declared, 64 bytes each of them."""
+    for v in meadow.manifest()["variants"]:
+        field = [u["name"] for u in v["uniforms"] if u["stage"] == "field"]
+        assert field == FIELD_ONLY
+        by_name = {u["name"]: u for u in v["uniforms"]}
+        assert by_name["player_position"]["semantic"] == "player_position"
+        assert by_name["player_position"]["count"] == v["players"]
+        for target in PASSES:
+            sources = {u["source"] for u in v["fields"]["trample"][target]["uniforms"]} - {None}
+            assert set(FIELD_ONLY) <= sources <= set(by_name)
+        groups = {g["name"]: g for g in v["layout"]["wgsl"]["groups"]}
+        assert groups["frame"]["size"] == 96
+        members = {f["name"] for g in groups.values() for f in g["fields"]}
+        assert not members & set(FIELD_ONLY)
+    for cv in meadow.variants:
+        text = cv.files["wgsl"]["module"][1]
+        assert not any(re.search(rf"\b{name}\b", text) for name in FIELD_ONLY)
 
 
 def _trample_rule(players: int):
@@ -231,7 +261,8 @@ def test_a_gray_noise_texture_is_the_mean_wind(vertex_stage):
 def test_the_noise_travels_along_the_wind_at_gust_speed(vertex_stage):
     """With the gust's oscillation off (w.w = 0) time moves only the noise: a blade 5 m/s x dt
     downwind, dt later, reads what this one reads now (gust_speed 5 m/s, noise_scale 0.125 /m:
-    2250 repeats per 3600 s, a whole number, so std's `angle` rounds nothing)."""
+    2250 repeats per 3600 s, a whole number, rounded to nothing; 64 texels, so 144000 steps of
+    a texel per 3600 s: 0.4 s is 16 whole steps)."""
     _eff, node, u = vertex_stage
     assert (u["gust_speed"][0], u["noise_scale"][0]) == (5.0, 0.125)
     roots = np.random.default_rng(2).uniform(-10, 10, (64, 3)) * [1, 0, 1]
@@ -278,3 +309,34 @@ def test_verify_passes_on_every_target_that_builds_it():
     assert result.exit_code == 0, result.output
     rows = len(PLAYERS) * len(PASSES)
     assert f"verify: {rows} target x variant rows, 0 failed" in result.output
+
+
+def test_the_summary_counts_no_variant_for_targets_that_build_none(tmp_path):
+    """Built for HLSL alone the meadow writes its manifest only (its 3 variants have no
+    target, each says why in `omitted`): the summary says 0 variant(s) built and 3 left out;
+    with WGSL too, the 3 are built (3 modules and 3 update passes, and the manifest again:
+    its variants now have a target)."""
+    (tmp_path / "spec").mkdir()
+    shutil.copy(MEADOW, tmp_path / "spec")
+
+    def summary(*targets: str) -> str:
+        args = [a for t in targets for a in ("-t", t)]
+        r = subprocess.run(
+            [sys.executable, "-m", "swaygen", "build", "spec/meadow.sway", "-o", "out",
+             "--no-validate", *args],
+            capture_output=True, text=True, timeout=300, cwd=tmp_path,
+        )  # fmt: skip
+        assert r.returncode == 0, r.stdout + r.stderr
+        (line,) = [s for s in r.stdout.splitlines() if s.startswith("built ")]
+        return re.sub(r" in [0-9.]+ s$", "", line)
+
+    assert summary("hlsl") == (
+        "built 1 effect(s), 0 variant(s) (3 left out by every target), 1 file(s) "
+        "(1 written, 0 unchanged, 0 removed)"
+    )
+    manifest = json.loads((tmp_path / "out/meadow/manifest.json").read_text())
+    assert [v["targets"] for v in manifest["variants"]] == [[], [], []]
+    assert [list(v["omitted"]) for v in manifest["variants"]] == [["hlsl"]] * 3
+    assert summary("wgsl", "hlsl") == (
+        "built 1 effect(s), 3 variant(s), 7 file(s) (7 written, 0 unchanged, 0 removed)"
+    )
