@@ -130,7 +130,7 @@ def test_touch_reaches_eight_players():
     assert np.abs(still - got).max() > 1e-2
 
 
-# the shipped specs these targets build: spec/meadow.sway (a field: GLSL ES 3.00 and WGSL only)
+# the shipped specs these targets build: spec/meadow.sway (a field; not GLSL ES 1.00)
 # is drawn on Mesa and wgpu by `swaygen verify` (tests/test_meadow.py)
 GL_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("glsl100", "glsl300es", "wgsl")]
 GODOT_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("godot")]

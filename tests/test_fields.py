@@ -186,17 +186,17 @@ def test_targets_without_a_pass_build_no_variant_and_say_why():
     (ce,) = compile_file(TRAMPLE)
     m = ce.manifest()
     v = m["variants"][0]
-    assert v["targets"] == ["glsl300es", "wgsl"]
-    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
-             "only so far")  # fmt: skip
+    assert v["targets"] == ["glsl300es", "wgsl", "three"]
+    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl, "
+             "three only so far")  # fmt: skip
     # GLSL ES 1.00 never will: the field's read is a vertex texture fetch
     never = ("it has a field (`trample`), read by a vertex texture fetch; GLSL ES 1.00 / "
              "WebGL 1 guarantees 0 vertex texture units")  # fmt: skip
-    reasons = {t: later for t in ("hlsl", "unity", "urp", "godot", "three")} | {"glsl100": never}
+    reasons = {t: later for t in ("hlsl", "unity", "urp", "godot")} | {"glsl100": never}
     assert v["omitted"] == reasons
     lines = [w.message for w in ce.warnings if "builds no variant" in w.message]
     assert lines == [f"target {t} builds no variant of `trample`: {reasons[t]}"
-                     for t in ("hlsl", "unity", "urp", "glsl100", "godot", "three")]  # fmt: skip
+                     for t in ("hlsl", "unity", "urp", "glsl100", "godot")]  # fmt: skip
     assert {w.span.line for w in ce.warnings if "builds no variant" in w.message} == {7}
 
 
@@ -243,7 +243,8 @@ def test_manifest_describes_the_field_and_its_passes():
 
 def test_every_pass_validates(tmp_path):
     """A build validates the passes as it does the variants' files (glslang and Mesa for GLSL
-    ES 3.00, naga for WGSL): 2 variants x (2 + 1) pass files and the 6 variant files."""
+    ES 3.00, naga for WGSL): 2 variants x (2 + 1) pass files and the 6 variant files, and the
+    three.js module (glslang on its chunks and on both variants' passes, node on its JS)."""
     import subprocess
     import sys
 
@@ -252,7 +253,7 @@ def test_every_pass_validates(tmp_path):
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "validation: 12 files, 0 failed" in proc.stdout + proc.stderr
+    assert "validation: 13 files, 0 failed" in proc.stdout + proc.stderr
     assert (tmp_path / "trample" / "trample_discard_p1.trample.update.wgsl").is_file()
 
 
@@ -400,13 +401,46 @@ def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_pat
 
 
 def test_only_targets_without_a_pass_build_nothing_and_say_so_in_one_line_each():
-    """`-t hlsl -t three` (or a folder holding a field effect, built for one engine): the
+    """`-t hlsl -t godot` (or a folder holding a field effect, built for one engine): the
     effect builds nothing, as in a build for every target, one warning line per target; no
     size of its axes would make a pass appear, so it is not the error of variants too big."""
-    (ce,) = compile_file(TRAMPLE, targets=["hlsl", "three"])
+    (ce,) = compile_file(TRAMPLE, targets=["hlsl", "godot"])
     assert all(cv.files == {} for cv in ce.variants)
-    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
-              "only so far")  # fmt: skip
+    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl, "
+              "three only so far")  # fmt: skip
     assert [w.message for w in ce.warnings if w.severity == "warning"] == [
-        f"target {t} builds no variant of `trample`: {reason}" for t in ("hlsl", "three")
+        f"target {t} builds no variant of `trample`: {reason}" for t in ("hlsl", "godot")
     ]
+
+
+def test_the_three_module_holds_each_variants_pass_and_validates_it(tmp_path):
+    """three.js runs the field inside its module (targets/three/field_pass.py): each players
+    group holds its GLSL ES 3.00 pass without the `#version` line three.js prepends; the module's
+    check compiles both stages of each, and a broken one fails at its line of the module."""
+    from swaygen import validate_jobs
+    from swaygen.targets.three import extract_chunks
+    from swaygen.validate.model import ValidationJob
+
+    (ce,) = compile_file(TRAMPLE, targets=["three"])
+    (fname, text) = ce.variants[0].files["three"]["module"]
+    chunks, problems = extract_chunks(text)
+    assert problems == []
+    names = sorted(n for n in chunks if n.startswith("field"))
+    assert names == [f"field{g}-trample-{s}" for g in (0, 1) for s in ("fragment", "vertex")]
+    assert not any("#version" in line for n in names for line in chunks[n][1])
+    assert "uniform highp vec4 player_position[4];" in chunks["field1-trample-fragment"][1]
+    start, body = chunks["field1-trample-fragment"]
+    number = start + next(i for i, line in enumerate(body) if "sqrt(" in line)
+    lines = text.splitlines()
+    lines[number - 1] = lines[number - 1].replace("sqrt(", "sqrtt(", 1)
+    for name, t in (("good", text), ("bad", "\n".join(lines) + "\n")):
+        path = tmp_path / name / fname
+        path.parent.mkdir()
+        path.write_text(t)
+        (result,) = validate_jobs([ValidationJob("three", {"module": path}, {}, fname)])
+        errors = [(f.line, f.message) for f in result.findings if f.severity == "error"]
+        if name == "good":
+            assert result.ok, errors
+        else:
+            assert errors and {ln for ln, _ in errors} == {number}, errors
+            assert "sqrtt" in errors[0][1]

@@ -27,6 +27,8 @@ CASES = [
 
 # Effect-scoped targets (one file per effect, variants as keywords): the whole effect.
 EFFECT_CASES = ["spec/thesis/wind.sway", "spec/thesis/touch.sway", "spec/thesis/shot.sway"]
+# A field's update pass inside an effect-scoped file (three.js's module runs it), per target
+FIELD_CASES = [("tests/fields/trample.sway", "three")]
 
 
 def _compare(target: str, fname: str, text: str) -> None:
@@ -59,6 +61,14 @@ def test_effect_scoped_code_matches_golden(spec, monkeypatch):
             _compare(target, fname, text)
 
 
+@pytest.mark.parametrize(("spec", "target"), FIELD_CASES)
+def test_field_code_matches_golden(spec, target, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    (ce,) = compile_file(spec, targets=[target])
+    for fname, text in ce.variants[0].files[target].values():
+        _compare(target, fname, text)
+
+
 def test_no_orphaned_golden_files():
     """Every golden file is one a case above writes (an orphan would never be checked)."""
     wanted = set()
@@ -71,5 +81,7 @@ def test_no_orphaned_golden_files():
         for t in REGISTRY:
             if t.scope == "effect":
                 wanted |= {f"{t.name}/{f}" for f in t.filenames(effect).values()}
+    for spec, target in FIELD_CASES:
+        wanted |= {f"{target}/{f}" for f in REGISTRY[target].filenames(Path(spec).stem).values()}
     present = {p.relative_to(GOLDEN).as_posix() for p in GOLDEN.rglob("*") if p.is_file()}
     assert present == wanted

@@ -75,8 +75,12 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
     variant's files and its update pass's files, and the warnings as a user sees them: one
     line per other target, at the effect's line (the source excerpt under each)."""
     per_variant = sum(
-        len(REGISTRY[t].outputs) + len(REGISTRY[t].field_pass_outputs) for t in PASSES
+        len(REGISTRY[t].outputs) + len(REGISTRY[t].field_pass_outputs)
+        for t in PASSES
+        if REGISTRY[t].scope == "variant"
     )  # glsl300es 2 + 2, wgsl 1 + 1
+    # effect-scoped ones once (three: its module, which holds the pass)
+    per_effect = sum(len(REGISTRY[t].outputs) for t in PASSES if REGISTRY[t].scope == "effect")
     (tmp_path / "spec").mkdir()
     shutil.copy(MEADOW, tmp_path / "spec")  # short paths: the -v table does not cut them
     env = {**os.environ, "COLUMNS": "200"}
@@ -86,7 +90,7 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
     )  # fmt: skip
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, output
-    files = per_variant * len(PLAYERS)
+    files = per_variant * len(PLAYERS) + per_effect
     assert f"built 1 effect(s), {len(PLAYERS)} variant(s), {files + 1} file(s)" in output
     assert f"validation: {files} files, 0 failed" in output
     rows = dict(re.findall(r"^│ out/meadow/(\S+) +│ \w+ +│.*│ (\w+) +│$", output, re.M))

@@ -30,7 +30,7 @@ from swaygen.validate.model import ValidationJob, ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGE = Path(__file__).resolve().parent / "three"
-# the shipped specs three builds (not spec/meadow.sway: no field pass for three yet)
+# the shipped specs three builds (spec/meadow.sway too: its module runs the field's pass)
 SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("three")]
 
 

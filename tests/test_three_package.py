@@ -30,7 +30,7 @@ from swaygen.targets.three.package import EXAMPLE_FILES, PACKAGE, THREE_PEER
 from swaygen.validate.model import ValidatorUnavailable
 
 ROOT = Path(__file__).resolve().parent.parent
-# the shipped specs three builds (not spec/meadow.sway: no field pass for three yet)
+# the shipped specs three builds (spec/meadow.sway too: its module runs the field's pass)
 EFFECTS = sorted(p.stem for p in shipped_specs("three"))
 
 

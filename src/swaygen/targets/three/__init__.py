@@ -66,6 +66,9 @@ class ThreeTarget(Target):
     # WebGL 2 guarantees 256 vertex uniform vectors; three.js's own uniforms (matrices, lights'
     # shadow matrices, ...) take some of them, so keep a margin.
     limits = Limits(vertex_uniform_vectors=224, reason="WebGL 2 (256, less three.js's own)")
+    # A field's update pass lives inside the module (targets/three/field_pass.py: the GLSL ES
+    # 3.00 pass in a RawShaderMaterial, run by the driver): no files of its own.
+    field_pass_outputs = {}  # noqa: RUF012 (a ClassVar in Target)
 
     @property
     def dialect(self) -> Dialect:
@@ -91,6 +94,7 @@ class ThreeTarget(Target):
         import json
 
         from swaygen.ir.uniforms import TIME_PERIOD
+        from swaygen.targets.three.field_pass import three_fields
 
         # three.js's attribute names ("uv" is the first uv set, as in three.js itself)
         channels = [
@@ -101,6 +105,7 @@ class ThreeTarget(Target):
             "json": lambda v: json.dumps(v),
             "time_period": TIME_PERIOD,
             "channel_list": channels,
+            "fields": three_fields(self, effect, iface.variant),
         }
 
     def package(self) -> EnginePackage:
@@ -270,10 +275,18 @@ def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: 
     )
 
 
+def field_program(chunks: dict[str, tuple[int, list[str]]], name: str) -> str:
+    """A field's update pass stage (chunk `field<group>-<field>-vertex|fragment`) as three.js
+    compiles it for a RawShaderMaterial with glslVersion GLSL3: `#version 300 es` first."""
+    start, body = chunks[name]
+    return "\n".join(["#version 300 es", f"#line {start}", *body, ""])
+
+
 class ThreeChunks(Validator):
     """Every GLSL chunk of a .three.js module, inside a stand-in for three.js's vertex shader,
     compiled by glslang (COLOR_CASES: three.js's vec3 and vec4 vertex colours and the module's
-    own, batched, skinned, morphed, lit and depth passes; `plugin.submit_glsl`)."""
+    own, batched, skinned, morphed, lit and depth passes; `plugin.submit_glsl`), and each
+    field's update pass, vertex and fragment, as three.js compiles them (`field_program`)."""
 
     name = "three-glsl"
     tools = {"three": "the check of the emitted three.js module", **GLSLANG}
@@ -306,6 +319,9 @@ class ThreeChunks(Validator):
                 for defines in COLOR_CASES.values():
                     units.append(GlslUnit("vertex", stub_program(chunks, group, defines), module))
                     owners.append(w.index)
+            for name in (name for name in chunks if name.startswith("field")):
+                units.append(GlslUnit(name.rsplit("-", 1)[1], field_program(chunks, name), module))
+                owners.append(w.index)
         submit_glsl(run, units, owners, run.tmp / "three")
 
 
