@@ -21,13 +21,13 @@ import pytest
 from needs import build_into, unavailable
 
 from swaygen.browser import WEBGPU_FLAGS, BrowserUnavailable, HeadlessChromium, find_chromium
-from swaygen.web import DRIVER_JS, DRIVER_PAGE
+from swaygen.web import DRIVER_JS, DRIVER_PAGE, FIELDS_JS
 
 ROOT = Path(__file__).resolve().parent.parent
 EFFECTS = ("wind", "touch", "shot", "foliage", "cloth")
 VARIANTS = 32  # 2 + 8 + 6 + 8 + 8, as in tests/test_cli.py
-# built too, not drawn: the manifest driver does not run a field's update pass yet (issue 23
-# item 4), and its vertex stage would read a field texture nothing writes
+# built too, drawn by tests/test_fields_chromium.py, which runs each variant's field first
+# (manifest_fields.js)
 FIELD_EFFECTS = ("meadow",)
 APIS = ("webgl2", "webgpu")
 
@@ -49,7 +49,11 @@ def browser(out):
         chromium = find_chromium()
     except BrowserUnavailable as exc:
         _unavailable(str(exc))
-    routes = {"/": DRIVER_PAGE.read_bytes(), "/manifest_driver.js": DRIVER_JS.read_bytes()}
+    routes = {
+        "/": DRIVER_PAGE.read_bytes(),
+        "/manifest_driver.js": DRIVER_JS.read_bytes(),
+        "/manifest_fields.js": FIELDS_JS.read_bytes(),
+    }
     page = HeadlessChromium(chromium, out, routes, flags=WEBGPU_FLAGS, prefix="swaygen-web-")
     try:
         page.start()

@@ -303,7 +303,7 @@
       const labels = [files.vertex, files.fragment];
       const linked = programWebGL2(gl, variant, vsrc, fsrc, labels, r, resources);
       if (!linked) return finish(r);
-      uniformsWebGL2(gl, linked.prog, linked.bound, options.values, resources);
+      uniformsWebGL2(gl, linked.prog, linked.bound, options.values, resources, options.textures);
 
       // Offscreen target with depth, the manifest's pipeline state, one draw.
       const fbo = gl.createFramebuffer();
@@ -352,8 +352,10 @@
   // Bind group layouts and bind groups from layout.wgsl alone: per group a uniform buffer of
   // `size` bytes at `binding` (each field written at its `offset`, array elements `stride`
   // apart), the `texture` and `sampler` where the group has them (textures[name] if given,
-  // else 1x1 white). write(values) fills the buffers (see uniformData); call it before drawing.
-  function bindGroups(device, variant, keep, textures = {}) {
+  // else 1x1 white; kinds[name]: a texture's {sample_type, sampler} where it is not a
+  // filterable float, as a field's vertex_binding says). write(values) fills the buffers (see
+  // uniformData); call it before drawing.
+  function bindGroups(device, variant, keep, textures = {}, kinds = {}) {
     const groups = variant.layout.wgsl.groups;
     const byName = new Map(variant.uniforms.map((u) => [u.name, u]));
     const stages = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT;
@@ -421,10 +423,12 @@
       // a sampler in its state (the manifest's textures[].sampler; here repeat and linear)
       for (const t of (g && g.textures) || []) {
         const texture = textures[t.uniform] || white();
-        entries.push({ binding: t.binding, visibility: stages, texture: {} });
+        const kind = kinds[t.uniform];
+        const filter = kind && kind.sampler === "non-filtering" ? "nearest" : "linear";
+        entries.push({ binding: t.binding, visibility: stages, texture: kind ? { sampleType: kind.sample_type } : {} });
         resources.push({ binding: t.binding, resource: texture.createView() });
-        entries.push({ binding: t.sampler_binding, visibility: stages, sampler: {} });
-        const sampler = device.createSampler({ magFilter: "linear", minFilter: "linear", addressModeU: "repeat", addressModeV: "repeat" });
+        entries.push({ binding: t.sampler_binding, visibility: stages, sampler: kind ? { type: kind.sampler } : {} });
+        const sampler = device.createSampler({ magFilter: filter, minFilter: filter, addressModeU: "repeat", addressModeV: "repeat" });
         resources.push({ binding: t.sampler_binding, resource: sampler });
       }
       const layout = device.createBindGroupLayout({ entries });
@@ -446,7 +450,7 @@
       const text = `${label}:${msg.lineNum}:${msg.linePos}: ${msg.message}`;
       (msg.type === "error" ? r.errors : r.warnings).push(text);
     }
-    const groups = bindGroups(device, variant, keep, options.textures);
+    const groups = bindGroups(device, variant, keep, options.textures, options.textureKinds);
     const vertexBuffers = variant.attributes.map((a) => ({
       arrayStride: COMPONENTS[a.type] * 4,
       attributes: [
@@ -601,6 +605,14 @@
     if (mutate) mutate(manifest);
     const out = [];
     for (const v of manifest.variants) {
+      if (v.fields) {
+        // a variant that reads fields: run their passes first (manifest_fields.js)
+        const D = root.SwayManifestDriver;
+        if (!D.drawWithFields) throw new Error(`${v.name} reads fields: load manifest_fields.js`);
+        if (gl) out.push(await D.drawWithFields("webgl2", gl, manifest, v, url, options));
+        if (device) out.push(await D.drawWithFields("webgpu", device, manifest, v, url, options));
+        continue;
+      }
       if (gl) out.push(await drawWebGL2(gl, v, url, options));
       if (device) out.push(await drawWebGPU(device, v, url, options));
     }
