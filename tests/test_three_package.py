@@ -297,7 +297,12 @@ def example(project, tmp_path_factory):
     browser.close()
 
 
-@pytest.mark.parametrize("effect", EFFECTS)
+# spec/meadow.sway's field keeps state from frame to frame, so posing the same time twice
+# cannot give the same pixels: tests/test_fields_chromium.py runs it through the driver
+STATELESS = [e for e in EFFECTS if e != "meadow"]
+
+
+@pytest.mark.parametrize("effect", STATELESS)
 def test_the_example_page_renders_a_lit_shadowed_moving_field(example, effect):
     """Every effect on the example page (example/index.html?effect=NAME): it renders (the
     field covers more than a third of the frame), moves between two times, the sun's shadow

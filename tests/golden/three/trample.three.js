@@ -653,16 +653,17 @@ export function createSwayDriver(materials = [], options = {}) {
     },
     // Set the frame's players, wind and shots first: update() runs each field's update pass
     // (with options.renderer or setRenderer()'s) from them, with deltaSeconds (default: the
-    // time since the last update(), 1 / 60 s on the first) as @delta_time.
+    // time since the last update(), 1 / 60 s on the first) as @delta_time. A time that is not
+    // after the last one (a paused or re-posed clock) runs no pass: the fields keep their state.
     update(timeSeconds, deltaSeconds = undefined) {
       const dt = deltaSeconds ?? (last === null ? options.firstDelta ?? 1 / 60 : timeSeconds - last);
       last = timeSeconds;
-      each("delta_time", (target) => write(target, dt));
+      if (dt > 0) each("delta_time", (target) => write(target, dt));
       now = timeSeconds;
       each("time", (target) => write(target, timeSeconds - Math.floor(timeSeconds / TIME_PERIOD) * TIME_PERIOD));
       if (shots.length) writeShots();
-      if (renderer) runFields();
-      else console.warn(`swaygen ${EFFECT}: no renderer given (createSwayDriver(materials, { renderer })): the fields do not run`);
+      if (renderer && dt > 0) runFields();
+      else if (!renderer) console.warn(`swaygen ${EFFECT}: no renderer given (createSwayDriver(materials, { renderer })): the fields do not run`);
     },
     setRenderer(r) {
       renderer = r;

@@ -100,7 +100,7 @@ scene.add(walker);
 
 // The per-frame inputs: wind once (xyz = direction * strength, w = speed / gust frequency),
 // the player and the clock every frame, a shot now and then (at the last update's time).
-const driver = effect.createSwayDriver([sway]);
+const driver = effect.createSwayDriver([sway], { renderer });  // the renderer runs an effect's fields
 driver.setWind([0.35, 0, 0.15, 1.6]);
 let lastShot = -Infinity;
 
