@@ -322,3 +322,18 @@ def test_the_manifest_driver_draws_every_meadow_variant_with_its_field(web_page)
         assert field["name"] == "trample" and len(field["origin"]) == 2
     log = web_page.evaluate("swayLog")
     assert log == {"errors": [], "warnings": []}
+
+
+def test_a_wrong_frame_in_the_browser_exceeds_the_bound(web_page):
+    """The comparison can fail: WebGPU's pass run with dt off by 1 % for 60 frames, checked
+    against the frames as they should be."""
+    frames = _trample_frames(PLAYERS)[:60]
+    _start(web_page, "webgpu", "trample", f"trample_discard_p{PLAYERS}")
+    values = [{**v, "dt": DT * 1.01} for v in _values(frames)]
+    r = _step(web_page, values, True)
+    assert r["gpuErrors"] == [] and r["errors"] == [], r
+    (eff,) = check_file(TRAMPLE)
+    (f,) = eff.fields
+    v = next(v for v in eff.variants() if v.size("players") == PLAYERS)
+    a = agreement(f, specialize(eff, v, pass_node(eff.graph, f)), _states(r["states"], 64), frames)
+    assert a.step_ratio > 10
