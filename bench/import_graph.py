@@ -59,7 +59,7 @@ LAYERS: list[tuple[str, list[str]]] = [
     ("project", ["swaygen.project", "swaygen.report"]),
     (
         "commands",
-        ["swaygen.verify", "swaygen.preview", "swaygen.serve", "swaygen.explain"],
+        ["swaygen.verify", "swaygen.preview", "swaygen.serve", "swaygen.explain", "swaygen.paint"],
     ),
     ("cli", ["swaygen.cli", "swaygen.__main__"]),
     # the package itself: its API names the compiler and the build (lazily, by name)

@@ -14,6 +14,7 @@ from swaygen.back.target import Binding
 from swaygen.diagnostics import Diagnostic, SwayError
 from swaygen.front.loader import Program, load_program
 from swaygen.front.roots import project_roots
+from swaygen.ir.channels import meaning_entry
 from swaygen.ir.check import check_program
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import Node
@@ -309,6 +310,7 @@ def build_manifest(ce: CompiledEffect) -> dict:
                 "components": c.components,
                 "written": c.source,
                 "layout": c.layout,
+                **meaning_entry(c.name),  # a standard channel: what to paint (ir.channels)
             }
             for c in eff.channels
         ],

@@ -1,5 +1,5 @@
 """Command line: swaygen build | merge | package | validate | verify | preview | serve | targets
-| explain | cmake-dir.
+| explain | cmake-dir | paint.
 
 Exit codes: 0 ok, 1 validation failed (or a validator is missing), 2 bad input or usage,
 3 internal error (a bug in swaygen: please report it), 130 / 143 stopped by Ctrl-C / SIGTERM,
@@ -24,6 +24,7 @@ from swaygen.cli import (
     explain,
     merge,
     package,
+    paint,
     preview,
     serve,
     targets,
@@ -154,5 +155,6 @@ for _command in (
     targets.targets,
     explain.explain,
     preview.preview,
+    paint.paint,
 ):
     main.add_command(_command)

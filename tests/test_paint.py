@@ -1,0 +1,239 @@
+"""`swaygen paint` on real game meshes (tests/meshes: Kenney's grass, trees and flag, which
+nobody modelled for swaygen): the Khronos glTF validator before and after, every accessor the
+paint does not replace byte-identical, and the painted channels checked against the rules
+(swaygen.ir.channels)."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from needs import ROOT, unavailable
+
+from swaygen.compiler import check_file
+from swaygen.ir.channels import MEANINGS
+from swaygen.paint import ATTRIBUTE, COMPONENT
+from swaygen.paint import gltf as G
+from swaygen.paint.geometry import weld
+
+MESHES = ROOT / "tests" / "meshes"
+# (mesh, preset, the shipped spec whose channels are painted)
+CASES = [
+    ("grass.glb", "grass", "spec/foliage.sway"),
+    ("grass-trees.glb", "tree", "spec/foliage.sway"),
+    ("flag.glb", "flag", "spec/cloth.sway"),
+]
+
+
+def _paint(src: Path, out: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "swaygen", "paint", str(src), "-o", str(out), *args],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+
+
+@pytest.fixture
+def meshes(tmp_path: Path) -> Path:
+    """A copy of tests/meshes (the models refer to Textures/colormap.png beside them)."""
+    shutil.copytree(MESHES, tmp_path / "meshes")
+    return tmp_path / "meshes"
+
+
+def _channels(spec: str) -> dict[str, tuple[str, int]]:
+    """channel -> (glTF attribute, component) of every effect in spec."""
+    out = {}
+    for effect in check_file(ROOT / spec):
+        for c in effect.channels:
+            out[c.name] = (ATTRIBUTE[c.attribute], COMPONENT[c.components[0]])
+    return out
+
+
+def _validate(path: Path) -> dict:
+    from swaygen.paint.validator import validate_gltf
+    from swaygen.validate.model import ValidatorUnavailable
+
+    try:
+        return validate_gltf(path)
+    except ValidatorUnavailable as exc:
+        unavailable("the Khronos glTF validator", str(exc), ": python -m swaygen.paint.validator")
+        raise
+
+
+def _problems(report: dict) -> set[tuple[str, str]]:
+    """Errors and warnings (severity 0 and 1), as (code, pointer)."""
+    return {(m["code"], m.get("pointer", "")) for m in report["issues"]["messages"]
+            if m["severity"] <= 1}  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "preset", "spec"), CASES)
+def test_painted_file_validates_as_before_and_keeps_every_other_accessor(
+    meshes: Path, name: str, preset: str, spec: str
+):
+    src = meshes / name
+    out = meshes / f"painted-{name}"
+    before = _validate(src)
+    assert before["issues"]["numErrors"] == 0, before["issues"]["messages"]
+    proc = _paint(src, out, "--effect", spec, "--preset", preset)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    after = _validate(out)
+    assert _problems(after) == _problems(before) == set()
+    a, b = G.load(src), G.load(out)
+    # every accessor of the source is still there with the same bytes
+    assert len(b.gltf.accessors) == len(a.gltf.accessors) + 1  # one new COLOR_0
+    for i in range(len(a.gltf.accessors)):
+        assert _raw(b, i) == _raw(a, i), f"accessor {i} changed"
+    # and the rest of the document is what it was: materials, images, nodes, samplers
+    for part in ("materials", "images", "textures", "samplers", "nodes", "scenes"):
+        assert _plain(getattr(b.gltf, part)) == _plain(getattr(a.gltf, part)), part
+    assert b.gltf.extensionsUsed == a.gltf.extensionsUsed
+
+
+def _raw(doc, index: int) -> bytes:
+    acc = doc.gltf.accessors[index]
+    view = doc.gltf.bufferViews[acc.bufferView]
+    start = (view.byteOffset or 0) + (acc.byteOffset or 0)
+    return bytes(doc.blob[start : (view.byteOffset or 0) + view.byteLength])
+
+
+def _plain(objects) -> list:
+    return [o.to_dict() if hasattr(o, "to_dict") else o for o in objects or []]
+
+
+def _painted(meshes: Path, name: str, preset: str, spec: str, *args: str):
+    out = meshes / f"painted-{name}"
+    proc = _paint(meshes / name, out, "--effect", spec, "--preset", preset, *args)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    doc = G.load(out)
+    prim = doc.gltf.meshes[0].primitives[0]
+    position = G.read_accessor(doc, prim.attributes.POSITION)
+    mesh = weld(position, G.indices(doc, prim))
+    values = {}
+    for channel, (attribute, component) in _channels(spec).items():
+        values[channel] = G.read_accessor(doc, getattr(prim.attributes, attribute))[:, component]
+    return mesh, values, proc.stdout
+
+
+@pytest.mark.parametrize(("name", "preset"), [("grass.glb", "grass"), ("grass-trees.glb", "tree")])
+def test_plants_follow_the_rules(meshes: Path, name: str, preset: str):
+    mesh, values, stdout = _painted(meshes, name, preset, "spec/foliage.sway")
+    loose, phase, flutter = values["bend_stiffness"], values["phase"], values["edge_flutter"]
+    h = mesh.position[:, 1]
+    plant = _plants_by_phase(mesh, phase, loose)
+    # Kenney's tuft: 4 blades; the tile: 4 trees (trunk and two cones each) and the ground
+    assert ", 4 plant(s)" in stdout and len(plant) == 4
+    for members in plant.values():
+        order = np.argsort(h[members], kind="stable")
+        lv = loose[members][order]
+        assert np.all(np.diff(lv) >= -1e-6), "looseness must not fall with height in a plant"
+        assert lv[0] == 0.0 and lv[-1] == pytest.approx(1.0, abs=1e-6)  # root 0, tip 1
+        assert np.ptp(phase[members]) == 0.0  # one phase per plant
+    assert np.all((0 <= flutter) & (flutter <= loose + 1e-6))  # nothing flutters at a root
+    assert len({float(p) for p in phase if p}) == 4  # the plants do not share a phase
+
+
+def _plants_by_phase(mesh, phase, loose) -> dict[float, np.ndarray]:
+    """The vertices of each plant, grouped by the phase paint gave it (the ground, which never
+    moves, has phase 0 and looseness 0 and is left out)."""
+    out = {}
+    for p in np.unique(phase):
+        members = np.flatnonzero(phase == p)
+        if p == 0 and not loose[members].any():
+            continue
+        out[float(p)] = members
+    return out
+
+
+def test_the_flag_is_pinned_at_its_pole(meshes: Path):
+    mesh, values, _ = _painted(meshes, "flag.glb", "flag", "spec/cloth.sway")
+    loose = values["loose"]
+    point_loose = np.zeros(len(mesh.points))
+    point_loose[mesh.point] = loose
+    moving = {int(p) for p in np.unique(mesh.piece[point_loose > 0])}
+    assert len(moving) == 1  # the cloth; the base, the pole and its two rings stay still
+    cloth = np.flatnonzero(mesh.piece == moving.pop())
+    r = np.linalg.norm(mesh.points[cloth][:, [0, 2]], axis=1)  # the pole stands on y
+    order = np.argsort(r)
+    assert np.all(np.diff(point_loose[cloth][order]) >= -1e-6)
+    assert point_loose[cloth][order[0]] == 0.0 and point_loose[cloth][order[-1]] == 1.0
+
+
+def test_existing_channels_are_kept_unless_overwrite(meshes: Path):
+    first = meshes / "painted-grass.glb"
+    assert _paint(meshes / "grass.glb", first, "--effect", "spec/foliage.sway").returncode == 0
+    again = meshes / "again.glb"
+    proc = _paint(first, again, "--effect", "spec/foliage.sway", "--seed", "7")
+    assert proc.returncode == 0, proc.stderr
+    kept = [line for line in proc.stderr.splitlines() if line.startswith("warning: kept")]
+    assert len(kept) == len(_channels("spec/foliage.sway"))
+    a, b = G.load(first), G.load(again)
+    colour = a.gltf.meshes[0].primitives[0].attributes.COLOR_0
+    assert b.gltf.meshes[0].primitives[0].attributes.COLOR_0 == colour  # untouched
+    proc = _paint(first, again, "--effect", "spec/foliage.sway", "--seed", "7", "--overwrite")
+    assert proc.returncode == 0 and "warning" not in proc.stderr
+    b = G.load(again)
+    new = G.read_accessor(b, b.gltf.meshes[0].primitives[0].attributes.COLOR_0)
+    old = G.read_accessor(a, colour)
+    g = _channels("spec/foliage.sway")["phase"][1]
+    assert not np.array_equal(new[:, g], old[:, g])  # another seed, other phases
+    others = [k for k in range(4) if k != g]
+    assert np.array_equal(new[:, others], old[:, others])  # the geometry's rules: the same
+
+
+def test_the_same_input_paints_the_same_bytes(meshes: Path):
+    a, b = meshes / "a.glb", meshes / "b.glb"
+    for out in (a, b):
+        assert (
+            _paint(meshes / "grass-trees.glb", out, "--effect", "spec/foliage.sway").returncode == 0
+        )
+    assert a.read_bytes() == b.read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["-o", "{mesh}"], "write the painted mesh to a new file"),
+        (["-o", "{dir}/x.obj"], "name a .glb or .gltf file"),
+    ],
+)
+def test_bad_output_is_refused(meshes: Path, args, message):
+    mesh = meshes / "grass.glb"
+    args = [a.format(mesh=mesh, dir=meshes) for a in args]
+    proc = subprocess.run(
+        [sys.executable, "-m", "swaygen", "paint", str(mesh), "--effect", "spec/foliage.sway", *args],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
+    assert mesh.read_bytes() == (MESHES / "grass.glb").read_bytes()
+
+
+def test_not_a_gltf_file_is_a_clear_error(meshes: Path):
+    bad = meshes / "bad.glb"
+    bad.write_bytes(b"not a mesh")
+    proc = _paint(bad, meshes / "out.glb", "--effect", "spec/foliage.sway")
+    assert proc.returncode == 2, proc.stderr
+    assert "bad.glb is not a glTF 2.0 file" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (meshes / "out.glb").exists()
+
+
+def test_a_channel_without_a_meaning_is_refused(meshes: Path, tmp_path: Path):
+    spec = tmp_path / "mine.sway"
+    spec.write_text(
+        "effect mine {\n  channel wobble = color.r\n  displace = vec3(wobble, 0, 0)\n}\n"
+    )
+    proc = _paint(meshes / "grass.glb", meshes / "out.glb", "--effect", str(spec))
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    assert "channel `wobble` (color.r) has no standard meaning" in proc.stderr
+    known = ", ".join(sorted(MEANINGS))
+    assert known in proc.stderr
+
+
+def test_docs_show_the_rules_as_the_code_has_them():
+    from swaygen.ir.channels import markdown_table
+
+    text = (ROOT / "docs" / "paint.md").read_text("utf-8")
+    between = text.split("<!-- channels:begin -->\n", 1)[1].split("<!-- channels:end -->", 1)[0]
+    assert between == markdown_table()
