@@ -237,3 +237,103 @@ def test_docs_show_the_rules_as_the_code_has_them():
     text = (ROOT / "docs" / "paint.md").read_text("utf-8")
     between = text.split("<!-- channels:begin -->\n", 1)[1].split("<!-- channels:end -->", 1)[0]
     assert between == markdown_table()
+
+
+def _verify(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "swaygen", "verify", *args, "-t", "glsl300es"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+        env={**__import__("os").environ, "COLUMNS": "200", "NO_COLOR": "1"},
+    )  # fmt: skip
+
+
+def test_verify_runs_on_the_painted_mesh(meshes: Path):
+    painted = meshes / "painted-grass.glb"
+    assert _paint(meshes / "grass.glb", painted, "--effect", "spec/foliage.sway").returncode == 0
+    proc = _verify("spec/foliage.sway", "--mesh", str(painted), "--cases", "1")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    (effect,) = check_file(ROOT / "spec/foliage.sway")
+    variants = len(effect.variants())
+    assert f"verify --mesh painted-grass.glb: {variants} variant rows, 0 failed" in proc.stdout
+    doc = G.load(painted)
+    vertices = doc.gltf.accessors[doc.gltf.meshes[0].primitives[0].attributes.POSITION].count
+    assert f"1 case(s) x {vertices} vertices of painted-grass.glb each" in proc.stdout
+
+
+def test_verify_fails_an_effect_that_moves_what_is_painted_still(meshes: Path, tmp_path: Path):
+    painted = meshes / "painted-flag.glb"
+    proc = _paint(meshes / "flag.glb", painted, "--effect", "spec/cloth.sway", "--preset", "flag")
+    assert proc.returncode == 0, proc.stderr
+    spec = tmp_path / "slides.sway"
+    spec.write_text(
+        "import std\neffect slides {\n  layout thesis\n  displace = vec3(0.25 + loose, 0, flutter_mask)\n}\n"
+    )
+    proc = _verify(str(spec), "--mesh", str(painted), "--cases", "1")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "vertices painted with looseness 0 move up to 0.25 m" in proc.stderr
+
+
+def _preview_frames(mesh: Path) -> list:
+    import swaygen
+    from swaygen.preview import NoGPU, Scenario, render
+    from swaygen.preview.render import open_context
+
+    (effect,) = swaygen.compile_file(ROOT / "spec/foliage.sway", targets=["glsl300es"])
+    try:
+        ctx = open_context()
+    except NoGPU as exc:
+        unavailable("an EGL context (Mesa llvmpipe)", str(exc))
+    try:
+        result = render(effect, Scenario(frames=6, fps=4, players=0, markers=False), (96, 72),
+                        ctx=ctx, mesh=mesh)  # fmt: skip
+    finally:
+        ctx.release()
+    assert result.scene.name == f"mesh {mesh.name}"
+    return result.frames
+
+
+def test_preview_draws_the_mesh_moving_as_painted(meshes: Path):
+    # unpainted, every channel reads 0: nothing bends, every frame is the same
+    still = _preview_frames(meshes / "grass.glb")
+    assert len(still) == 6 and all(np.array_equal(still[0], f) for f in still[1:])
+    painted = meshes / "painted-grass.glb"
+    assert _paint(meshes / "grass.glb", painted, "--effect", "spec/foliage.sway").returncode == 0
+    moving = _preview_frames(painted)
+    assert len(moving) == 6 and not all(np.array_equal(moving[0], f) for f in moving[1:])
+
+
+def test_preview_cli_takes_a_mesh(meshes: Path):
+    painted = meshes / "painted-grass.glb"
+    assert _paint(meshes / "grass.glb", painted, "--effect", "spec/foliage.sway").returncode == 0
+    out = meshes / "grass.png"
+    proc = subprocess.run(
+        [sys.executable, "-m", "swaygen", "preview", "spec/foliage.sway", "--mesh", str(painted),
+         "-o", str(out), "--frames", "8", "--size", "96x72"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "foliage on mesh painted-grass.glb" in proc.stdout and out.stat().st_size > 0
+
+
+def test_preview_writes_an_mp4_of_the_mesh(meshes: Path):
+    import imageio_ffmpeg
+
+    painted = meshes / "painted-grass.glb"
+    assert _paint(meshes / "grass.glb", painted, "--effect", "spec/foliage.sway").returncode == 0
+    clips = []
+    for name in ("a.mp4", "b.mp4"):
+        out = meshes / name
+        proc = subprocess.run(
+            [sys.executable, "-m", "swaygen", "preview", "spec/foliage.sway", "--mesh",
+             str(painted), "-o", str(out), "--frames", "12", "--size", "97x71"],
+            cwd=ROOT, capture_output=True, text=True, timeout=600,
+        )  # fmt: skip
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        clips.append(out.read_bytes())
+    frames, _seconds = imageio_ffmpeg.count_frames_and_secs(str(meshes / "a.mp4"))
+    assert frames == 12
+    reader = imageio_ffmpeg.read_frames(str(meshes / "a.mp4"))
+    meta = next(reader)
+    assert meta["size"] == (98, 72) and meta["codec"] == "h264"  # padded to even sizes
+    reader.close()
+    assert clips[0] == clips[1]  # the same frames, the same bytes

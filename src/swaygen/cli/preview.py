@@ -207,6 +207,15 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     default=None,
     help="Also write a PNG contact sheet (8 frames, labelled with their time) to this file.",
 )
+@click.option(
+    "--mesh",
+    "mesh",
+    type=click.Path(path_type=Path, exists=True, dir_okay=False),
+    default=None,
+    help="Draw this glTF mesh (.glb / .gltf, its channels as painted, e.g. by `swaygen paint`) "
+    "instead of the scene's own meshes; the scene (--scene) still gives the wind, walkers and "
+    "shots.",
+)
 @include_option
 def preview(
     source,
@@ -226,6 +235,7 @@ def preview(
     wind_turn,
     no_markers,
     sheet,
+    mesh,
     include,
 ) -> None:
     """Render an animated GIF of SOURCE's effect(s) on a built-in scene, with the emitted
@@ -266,7 +276,7 @@ def preview(
     for ce, path in zip(effects, paths, strict=True):
         t0 = time.perf_counter()
         try:
-            result = _render(ce, scenario, size, scene, camera, grid, ctx)
+            result = _render(ce, scenario, size, scene, camera, grid, ctx, mesh)
         except PreviewError as exc:
             err.print(f"error: {exc}", style="bold red", markup=False)
             sys.exit(EXIT_BAD_INPUT)
@@ -291,12 +301,12 @@ def preview(
     ctx.release()
 
 
-def _render(ce, scenario, size, scene, camera, grid, ctx):
+def _render(ce, scenario, size, scene, camera, grid, ctx, mesh=None):
     """`render`, with a progress bar on a terminal."""
     from swaygen.preview import render
 
     if not err.is_terminal:
-        return render(ce, scenario, size, scene, camera, grid, ctx=ctx)
+        return render(ce, scenario, size, scene, camera, grid, ctx=ctx, mesh=mesh)
     from rich.progress import Progress
 
     with Progress(console=err.console(), transient=True) as bar:  # (rich's own Console)
@@ -310,4 +320,5 @@ def _render(ce, scenario, size, scene, camera, grid, ctx):
             grid,
             ctx=ctx,
             progress=lambda done, total: bar.update(task, completed=done, total=total),
+            mesh=mesh,
         )

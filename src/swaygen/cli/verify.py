@@ -58,7 +58,16 @@ from swaygen.console import err, out
     show_default=True,
     help="Seed of the random cases (0 to 2**32 - 1).",
 )
-def verify(sources, targets, variant_filter, include, cases, vertex_count, seed) -> None:
+@click.option(
+    "--mesh",
+    "mesh_path",
+    type=click.Path(path_type=Path, exists=True, dir_okay=False),
+    default=None,
+    help="Run on this glTF mesh's own vertices (.glb / .gltf, its channels as painted, e.g. "
+    "by `swaygen paint`) instead of random ones, and check the effect on it: no NaN, and "
+    "nothing moves where the looseness is 0.",
+)
+def verify(sources, targets, variant_filter, include, cases, vertex_count, seed, mesh_path) -> None:
     """Run every target's emitted code on the software GPUs against the IR evaluator.
 
     For each variant of each effect in SOURCES (files or folders; default: spec/): random
@@ -83,5 +92,6 @@ def verify(sources, targets, variant_filter, include, cases, vertex_count, seed)
             vertex_count,
             seed,
             report_sway_error,
+            mesh_path,
         )
     )

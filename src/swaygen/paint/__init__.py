@@ -15,7 +15,15 @@ from pathlib import Path
 import numpy as np
 
 from swaygen.ir.channels import MEANINGS
-from swaygen.paint.gltf import GltfError, append_accessor, indices, load, read_accessor, save
+from swaygen.paint.gltf import (
+    GltfError,
+    append_accessor,
+    indices,
+    load,
+    read_accessor,
+    save,
+    world_matrices,
+)
 
 ATTRIBUTE = {"color": "COLOR_0", "uv": "TEXCOORD_0", "uv1": "TEXCOORD_1"}
 COMPONENT = {"x": 0, "y": 1, "z": 2, "w": 3}
@@ -143,43 +151,7 @@ def _write(doc, prim, bindings, values, rows, overwrite, report, where) -> None:
 def _up_axes(gltf) -> dict[int, np.ndarray]:
     """Per mesh: glTF's +Y (world up) in the mesh's own space, through the first node that
     places it (a mesh no node uses: +Y)."""
-    world: dict[int, np.ndarray] = {}
-
-    def local(node) -> np.ndarray:
-        if node.matrix:
-            return np.array(node.matrix, dtype=float).reshape(4, 4).T
-        m = np.eye(4)
-        if node.scale:
-            m = np.diag([*node.scale, 1.0]) @ m
-        if node.rotation:
-            x, y, z, w = node.rotation
-            r = np.array([
-                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-            ])  # fmt: skip
-            rot = np.eye(4)
-            rot[:3, :3] = r
-            m = rot @ m
-        if node.translation:
-            t = np.eye(4)
-            t[:3, 3] = node.translation
-            m = t @ m
-        return m
-
-    def visit(index: int, parent: np.ndarray, seen: set[int]) -> None:
-        if index in seen:  # a cycle: not a valid glTF; the validator says so
-            return
-        seen.add(index)
-        node = gltf.nodes[index]
-        m = parent @ local(node)
-        world.setdefault(index, m)
-        for child in node.children or []:
-            visit(child, m, seen)
-
-    for scene in gltf.scenes or []:
-        for root in scene.nodes or []:
-            visit(root, np.eye(4), set())
+    world = world_matrices(gltf)
     ups: dict[int, np.ndarray] = {}
     for index, node in enumerate(gltf.nodes or []):
         if node.mesh is not None and node.mesh not in ups and index in world:

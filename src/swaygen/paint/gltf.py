@@ -237,3 +237,49 @@ def _external_uris(gltf) -> list[str]:
         i.uri for i in gltf.images or [] if i.uri and not i.uri.startswith("data:")
     ]
     return uris
+
+
+def world_matrices(gltf) -> dict[int, np.ndarray]:
+    """Each node's world matrix (4 x 4) in the default scene (else every scene), first path
+    found; nodes no scene reaches are left out."""
+    world: dict[int, np.ndarray] = {}
+
+    def local(node) -> np.ndarray:
+        if node.matrix:
+            return np.array(node.matrix, dtype=float).reshape(4, 4).T
+        m = np.eye(4)
+        if node.scale:
+            m = np.diag([*node.scale, 1.0]) @ m
+        if node.rotation:
+            x, y, z, w = node.rotation
+            r = np.array([
+                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+            ])  # fmt: skip
+            rot = np.eye(4)
+            rot[:3, :3] = r
+            m = rot @ m
+        if node.translation:
+            t = np.eye(4)
+            t[:3, 3] = node.translation
+            m = t @ m
+        return m
+
+    def visit(index: int, parent: np.ndarray, seen: set[int]) -> None:
+        if index in seen or index >= len(gltf.nodes):  # a cycle: not valid glTF
+            return
+        seen.add(index)
+        node = gltf.nodes[index]
+        m = parent @ local(node)
+        world.setdefault(index, m)
+        for child in node.children or []:
+            visit(child, m, seen)
+
+    scenes = gltf.scenes or []
+    if gltf.scene is not None and gltf.scene < len(scenes):
+        scenes = [scenes[gltf.scene]]
+    for scene in scenes:
+        for root in scene.nodes or []:
+            visit(root, np.eye(4), set())
+    return world

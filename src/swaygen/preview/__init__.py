@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -169,6 +170,7 @@ def render(
     grid: str | None = None,
     progress: Callable[[int, int], None] | None = None,
     ctx=None,
+    mesh: Path | None = None,
 ) -> Result:
     """Render the clip of one compiled effect (compiled with the glsl300es target). Raises
     PreviewError for bad options and NoGPU when no OpenGL context can be opened."""
@@ -179,12 +181,22 @@ def render(
     cells = cells_for(ce, scenario, grid)
     _check_params(cells)
     the_scene = SCENES[name]()
+    if mesh is not None:  # the user's mesh in the scene's place (preview.mesh_scene)
+        from swaygen.paint.gltf import GltfError
+        from swaygen.preview.mesh_scene import mesh_scene
+
+        try:
+            the_scene = mesh_scene(mesh, the_scene)
+        except GltfError as exc:
+            raise PreviewError(str(exc)) from exc
     notes = []
     note = _walker_note(scenario, cells, sorted(ce.effect.axes.get("players", ())), the_scene)
     if note:
         notes.append(note)
-    for mesh in the_scene.meshes:
-        unknown = paint_channels(mesh, manifest["channels"])
+    for shown in the_scene.meshes:
+        if shown.painted:
+            continue
+        unknown = paint_channels(shown, manifest["channels"])
         if unknown:
             notes.append(
                 f"channel(s) {', '.join(unknown)}: no known meaning in a preview scene; painted 0"
@@ -236,7 +248,9 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick):
     renderer.use_programs(prog)
     vp = cam.view_projection()
     blend = bool(variant["pipeline"].get("blend"))
-    if any(a["semantic"] == "uv1" for a in variant["attributes"]):
+    if any(a["semantic"] == "uv1" for a in variant["attributes"]) and not any(
+        m.uv1 is not None for m in scene.meshes
+    ):
         notes.append("uv1: the preview's meshes have one UV set, used for uv1 too")
     vaos = []
     for mesh in scene.meshes:

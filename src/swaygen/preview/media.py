@@ -1,4 +1,5 @@
-"""Frames -> files with Pillow: animated GIF, PNG contact sheet, labelled grid cells."""
+"""Frames -> files: animated GIF and PNG contact sheets with Pillow, labelled grid cells, and
+MP4 (H.264) through the ffmpeg that imageio-ffmpeg ships (the `video` extra)."""
 
 from __future__ import annotations
 
@@ -107,6 +108,44 @@ def sheet_bytes(frames: list[np.ndarray], times: list[float], count: int = 8) ->
     buf = io.BytesIO()
     Image.fromarray(tile(cells, min(4, len(cells)))).save(buf, format="PNG", optimize=True)
     return buf.getvalue()
+
+
+class NoEncoder(RuntimeError):
+    """imageio-ffmpeg (and its ffmpeg) is not installed."""
+
+
+def mp4_bytes(frames: list[np.ndarray], fps: float) -> bytes:
+    """An MP4: H.264 (libx264, yuv420p, the format every player and site takes), frames padded
+    to even sizes by repeating the last row and column, one encoder thread and no metadata so
+    the same frames give the same bytes."""
+    import os
+    import tempfile
+
+    try:
+        import imageio_ffmpeg
+    except ImportError as exc:
+        raise NoEncoder(
+            "writing MP4 needs imageio-ffmpeg (it ships ffmpeg): pip install 'swaygen[video]'"
+        ) from exc
+    h, w, _ = frames[0].shape
+    pad = ((0, h % 2), (0, w % 2), (0, 0))
+    fd, name = tempfile.mkstemp(suffix=".mp4")
+    os.close(fd)
+    try:
+        writer = imageio_ffmpeg.write_frames(
+            name, (w + w % 2, h + h % 2), fps=fps, codec="libx264", pix_fmt_out="yuv420p",
+            macro_block_size=1, quality=None, bitrate=None, ffmpeg_log_level="error",
+            output_params=["-crf", "20", "-threads", "1", "-movflags", "+faststart",
+                           "-map_metadata", "-1", "-fflags", "+bitexact", "-flags:v", "+bitexact"],
+        )  # fmt: skip
+        writer.send(None)
+        for frame in frames:
+            writer.send(np.ascontiguousarray(np.pad(frame, pad, mode="edge")))
+        writer.close()
+        with open(name, "rb") as f:
+            return f.read()
+    finally:
+        os.unlink(name)
 
 
 def write(path: Path, data: bytes) -> None:

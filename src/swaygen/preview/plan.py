@@ -19,7 +19,7 @@ from swaygen.diagnostics import Diagnostic, SwayError
 
 from . import TARGET, PreviewError, Result, media
 
-FORMATS = (".gif", ".png")  # the animation, a contact sheet
+FORMATS = (".gif", ".png", ".mp4")  # the animation, a contact sheet, a video (H.264)
 
 
 class UsageError(PreviewError):
@@ -69,7 +69,8 @@ def output_paths(
     """The file each of `effects` (of SOURCE) is written to: for one effect of a file,
     OUT_PATH (default <effect>.gif here); for a folder, or a file of several effects, the
     folder OUT_PATH (default previews/) with <effect>.gif each, and then no single SHEET.
-    Each must be a .gif or a .png (a UsageError otherwise)."""
+    Each must be a .gif, .mp4 or .png (a UsageError otherwise; an .mp4 without imageio-ffmpeg
+    too, before anything is rendered)."""
     many = source.is_dir() or len(effects) > 1
     if out_path is not None and not str(out_path).strip():
         raise UsageError("the output path is empty", option="-o")
@@ -87,9 +88,18 @@ def output_paths(
     for path in paths:
         if path.suffix.lower() not in FORMATS:
             raise UsageError(
-                f"{path}: write .gif (the animation) or .png (a contact sheet); other formats "
-                "(MP4) need a video encoder that swaygen's dependencies do not include"
+                f"{path}: write .gif (the animation), .mp4 (the animation as H.264 video) or "
+                ".png (a contact sheet)"
             )
+        if path.suffix.lower() == ".mp4":
+            import importlib.util
+
+            if importlib.util.find_spec("imageio_ffmpeg") is None:
+                raise UsageError(
+                    "writing MP4 needs imageio-ffmpeg (it ships ffmpeg): "
+                    "pip install 'swaygen[video]'",
+                    option="-o",
+                )
     return paths
 
 
@@ -98,6 +108,11 @@ def write(result: Result, path: Path, sheet: Path | None, fps: float) -> None:
     and also its contact sheet to SHEET, where given. (Atomically; OSError as it comes.)"""
     if path.suffix.lower() == ".png":
         media.write(path, media.sheet_bytes(result.frames, result.times))
+    elif path.suffix.lower() == ".mp4":
+        try:
+            media.write(path, media.mp4_bytes(result.frames, fps))
+        except media.NoEncoder as exc:
+            raise UsageError(str(exc), "-o") from exc
     else:
         media.write(path, media.gif_bytes(result.frames, fps))
     if sheet is not None:

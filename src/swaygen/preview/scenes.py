@@ -55,11 +55,13 @@ class Mesh:
     indices: np.ndarray  # (m, 3)
     paint: dict[str, np.ndarray] = field(default_factory=dict)  # height, edge, phase, variation
     color: np.ndarray | None = None  # (n, 4): painted channels (displaced) or RGB (props)
+    uv1: np.ndarray | None = None  # (n, 2); None: the built-in scenes' one UV set stands for it
+    painted: bool = False  # its attributes hold the channels already (a user's mesh)
 
     def attribute(self, name: str) -> np.ndarray:
         n = len(self.position)
         # The preview's meshes have one UV set: it stands for the second (uv1) too.
-        uvs = {"uv0": self.uv0, "uv1": self.uv0}
+        uvs = {"uv0": self.uv0, "uv1": self.uv0 if self.uv1 is None else self.uv1}
         value = {"position": self.position, "normal": self.normal, **uvs}.get(name)
         if name == "color":
             value = self.color if self.color is not None else np.zeros((n, 4))

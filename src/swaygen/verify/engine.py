@@ -220,8 +220,10 @@ def verify_effect(
     n: int = 256,
     seed: int = 0,
     step: Progress | None = None,
+    mesh=None,
 ) -> list[Row]:
-    """One Row per target (of `targets` that this effect was compiled for) and variant."""
+    """One Row per target (of `targets` that this effect was compiled for) and variant;
+    with `mesh` (a swaygen.paint.vertices.MeshVertices), every case draws its vertices."""
     manifests = {v["name"]: v for v in ce.manifest()["variants"]}
     programs = _spirv_programs(ce, manifests, targets)
     rows = []
@@ -230,6 +232,8 @@ def verify_effect(
         rng = np.random.default_rng([seed, index])
         samplers = {u.name: u.sampler for u in ce.effect.uniforms if u.is_texture}
         drawn = [sample_case(mv, rng, n, samplers) for _ in range(cases)]
+        if mesh is not None:  # the case's uniforms, the mesh's own vertices
+            drawn = [(values, mesh.vertex_dict()) for values, _random in drawn]
         refs = [_ir(cv, mv, values, vertices) for values, vertices in drawn]
         for target in targets:
             if target not in cv.files:

@@ -27,6 +27,7 @@ def run_verify(
     vertex_count: int,
     seed: int,
     report_error: Callable[[SwayError], None],
+    mesh_path: Path | None = None,
 ) -> int:
     from swaygen.compiler import compile_program
     from swaygen.front.loader import load_program
@@ -38,6 +39,22 @@ def run_verify(
     from swaygen.verify.engine import runner, split_runnable, verify_effect
 
     t0 = time.perf_counter()
+    mesh = None
+    if mesh_path is not None:
+        from swaygen.paint.gltf import GltfError
+        from swaygen.paint.vertices import read_mesh
+
+        try:
+            mesh = read_mesh(mesh_path)
+        except GltfError as exc:
+            report_error(SwayError([Diagnostic(str(exc))]))
+            return EXIT_BAD_INPUT
+        if not mesh.has_color:
+            err.print(
+                f"note: {mesh_path.name} has no COLOR_0: every colour channel reads 0 "
+                "(`swaygen paint` writes them)",
+                markup=False,
+            )
     chosen = normalize_targets(targets)  # SwayError on an unknown target: exit 2
     run, not_run = split_runnable(chosen)
     for target, why in not_run.items():
@@ -76,14 +93,17 @@ def run_verify(
                 progress.update(task, advance=1, description=what)
 
             for ce in effects:
-                rows += verify_effect(ce, run, cases, vertex_count, seed, step)
+                rows += verify_effect(ce, run, cases, vertex_count, seed, step, mesh)
     except ValidatorUnavailable as exc:
         err.print(f"error: validator unavailable: {exc}", style="bold red", markup=False)
         return EXIT_INVALID
     failed = [r for r in rows if not r.ok]
+    each = (
+        f"{len(mesh.position)} vertices of {mesh_path.name}" if mesh else f"{vertex_count} vertices"
+    )
     table = Table(
         title=f"verify: {len(rows)} target x variant rows, {len(failed)} failed, "
-        f"{cases} case(s) x {vertex_count} vertices each ({time.perf_counter() - t0:.1f} s)"
+        f"{cases} case(s) x {each} each ({time.perf_counter() - t0:.1f} s)"
     )
     for column in ("variant", "target", "max abs", "max rel", "err/bound", "unbounded", "result"):
         right = column.startswith(("max", "err", "unb"))
@@ -112,7 +132,41 @@ def run_verify(
             style="bold red",
             markup=False,
         )
+    if mesh is not None:
+        failed += _mesh_checks(out, err, effects, mesh, mesh_path, cases, seed)
     return max(status, EXIT_INVALID if failed else EXIT_OK)
+
+
+def _mesh_checks(out, err, effects, mesh, mesh_path: Path, cases: int, seed: int) -> list:
+    """The IR on the mesh's own vertices (swaygen.verify.mesh): a row per variant; returns
+    the failed ones."""
+    from swaygen.verify.mesh import STILL, check_mesh
+
+    rows = [r for ce in effects for r in check_mesh(ce, mesh, cases, seed)]
+    failed = [r for r in rows if not r.ok]
+    table = Table(title=f"verify --mesh {mesh_path.name}: {len(rows)} variant rows, "
+                  f"{len(failed)} failed (the IR, float64)")  # fmt: skip
+    for column in ("variant", "vertices", "not finite", "looseness 0", "moved there (m)", "result"):
+        table.add_column(column, justify="left" if column in ("variant", "result") else "right")
+    for r in rows:
+        table.add_row(
+            r.variant,
+            str(r.vertices),
+            str(r.not_finite),
+            f"{r.still} ({', '.join(r.loose_channels) or 'no looseness channel'})",
+            f"{r.moved:.2e}",
+            Text("ok", style="green") if r.ok else Text("FAIL", style="bold red"),
+        )
+    out.print(table)
+    for r in failed:
+        why = []
+        if r.not_finite:
+            why.append(f"{r.not_finite} vertices displaced to NaN or infinity")
+        if r.moved > STILL:
+            why.append(f"vertices painted with looseness 0 move up to {r.moved:.3g} m")
+        err.print(f"error: {r.variant} on {mesh_path.name}: {'; '.join(why)}",
+                  style="bold red", markup=False)  # fmt: skip
+    return failed
 
 
 def _gpu_problem(targets: list[str]) -> str | None:
