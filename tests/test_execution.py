@@ -130,10 +130,11 @@ def test_touch_reaches_eight_players():
     assert np.abs(still - got).max() > 1e-2
 
 
-# the shipped specs these targets build: spec/meadow.sway (a field: GLSL ES 3.00 and WGSL only)
-# is drawn on Mesa and wgpu by `swaygen verify` (tests/test_meadow.py)
+# the shipped specs these targets build: spec/meadow.sway (a field and a noise texture, which
+# these cases do not bind; GLSL ES 3.00, WGSL and Godot only) is drawn on Mesa and wgpu, its
+# textures bound, by `swaygen verify` (tests/test_meadow.py)
 GL_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("glsl100", "glsl300es", "wgsl")]
-GODOT_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("godot")]
+GODOT_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("godot", "glsl100")]
 
 
 @pytest.mark.parametrize("spec", GL_SPECS)

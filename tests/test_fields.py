@@ -186,17 +186,17 @@ def test_targets_without_a_pass_build_no_variant_and_say_why():
     (ce,) = compile_file(TRAMPLE)
     m = ce.manifest()
     v = m["variants"][0]
-    assert v["targets"] == ["glsl300es", "wgsl"]
-    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
-             "only so far")  # fmt: skip
+    assert v["targets"] == ["glsl300es", "wgsl", "godot"]
+    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl, "
+             "godot only so far")  # fmt: skip
     # GLSL ES 1.00 never will: the field's read is a vertex texture fetch
     never = ("it has a field (`trample`), read by a vertex texture fetch; GLSL ES 1.00 / "
              "WebGL 1 guarantees 0 vertex texture units")  # fmt: skip
-    reasons = {t: later for t in ("hlsl", "unity", "urp", "godot", "three")} | {"glsl100": never}
+    reasons = {t: later for t in ("hlsl", "unity", "urp", "three")} | {"glsl100": never}
     assert v["omitted"] == reasons
     lines = [w.message for w in ce.warnings if "builds no variant" in w.message]
     assert lines == [f"target {t} builds no variant of `trample`: {reasons[t]}"
-                     for t in ("hlsl", "unity", "urp", "glsl100", "godot", "three")]  # fmt: skip
+                     for t in ("hlsl", "unity", "urp", "glsl100", "three")]  # fmt: skip
     assert {w.span.line for w in ce.warnings if "builds no variant" in w.message} == {7}
 
 
@@ -243,7 +243,8 @@ def test_manifest_describes_the_field_and_its_passes():
 
 def test_every_pass_validates(tmp_path):
     """A build validates the passes as it does the variants' files (glslang and Mesa for GLSL
-    ES 3.00, naga for WGSL): 2 variants x (2 + 1) pass files and the 6 variant files."""
+    ES 3.00, naga for WGSL, Godot's compiler or glslang's translation for Godot): 2 variants x
+    (2 + 1 + 1) pass files and the 8 variant files."""
     import subprocess
     import sys
 
@@ -252,7 +253,7 @@ def test_every_pass_validates(tmp_path):
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "validation: 12 files, 0 failed" in proc.stdout + proc.stderr
+    assert "validation: 16 files, 0 failed" in proc.stdout + proc.stderr
     assert (tmp_path / "trample" / "trample_discard_p1.trample.update.wgsl").is_file()
 
 
@@ -405,8 +406,8 @@ def test_only_targets_without_a_pass_build_nothing_and_say_so_in_one_line_each()
     size of its axes would make a pass appear, so it is not the error of variants too big."""
     (ce,) = compile_file(TRAMPLE, targets=["hlsl", "three"])
     assert all(cv.files == {} for cv in ce.variants)
-    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
-              "only so far")  # fmt: skip
+    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl, "
+              "godot only so far")  # fmt: skip
     assert [w.message for w in ce.warnings if w.severity == "warning"] == [
         f"target {t} builds no variant of `trample`: {reason}" for t in ("hlsl", "three")
     ]

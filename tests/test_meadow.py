@@ -71,12 +71,13 @@ def test_every_other_target_gets_one_warning_line_that_says_why(meadow):
 
 
 def test_it_builds_and_every_file_and_pass_validates(tmp_path):
-    """The build's own validation (glslang and Mesa for GLSL ES 3.00, naga for WGSL) of each
+    """The build's own validation (glslang and Mesa for GLSL ES 3.00, naga for WGSL, Godot's
+    compiler for Godot, or glslang on its translation where Godot cannot run) of each
     variant's files and its update pass's files, and the warnings as a user sees them: one
     line per other target, at the effect's line (the source excerpt under each)."""
     per_variant = sum(
         len(REGISTRY[t].outputs) + len(REGISTRY[t].field_pass_outputs) for t in PASSES
-    )  # glsl300es 2 + 2, wgsl 1 + 1
+    )  # glsl300es 2 + 2, wgsl 1 + 1, godot 1 + 1
     (tmp_path / "spec").mkdir()
     shutil.copy(MEADOW, tmp_path / "spec")  # short paths: the -v table does not cut them
     env = {**os.environ, "COLUMNS": "200"}
@@ -93,7 +94,8 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
     assert len(rows) == files
     for n in PLAYERS:
         for suffix in (".trample.update.gles300.vert", ".trample.update.gles300.frag",
-                       ".trample.update.wgsl", ".gles300.vert", ".wgsl"):  # fmt: skip
+                       ".trample.update.wgsl", ".gles300.vert", ".wgsl", ".gdshader",
+                       ".trample.update.gdshader"):  # fmt: skip
             assert rows[f"meadow_discard_p{n}{suffix}"] == "ok"
     lines = [s for s in output.splitlines() if ": warning: " in s]
     assert lines == [

@@ -23,22 +23,25 @@ def run_glsl_pass(
     size: int,
     frames: Iterable[dict],
     initial: np.ndarray | None = None,
+    dtype: str = "f4",
 ) -> np.ndarray:
     """The state after each frame, (frames, size * size, 4) float32, row j major. Each frame
     is a dict of uniform values by declared name (`sway_origin` and `sway_prev_origin`
     included); `initial` (size * size, 4) is the texture's content before the first frame
-    (zeros by default: the first frame resets every texel anyway)."""
+    (zeros by default: the first frame resets every texel anyway). `dtype` "f2": RGBA16F
+    textures (Godot's SubViewport, targets/godot/field_pass.py)."""
     ctx = gl_context()
     with ctx:
-        return _run(ctx, vertex_src, fragment_src, size, list(frames), initial)
+        return _run(ctx, vertex_src, fragment_src, size, list(frames), initial, dtype)
 
 
-def _run(ctx, vertex_src, fragment_src, size, frames, initial) -> np.ndarray:
+def _run(ctx, vertex_src, fragment_src, size, frames, initial, dtype="f4") -> np.ndarray:
     import moderngl
 
     prog = ctx.program(vertex_shader=vertex_src, fragment_shader=fragment_src)
     data = np.zeros((size * size, 4), "f4") if initial is None else np.asarray(initial, "f4")
-    textures = [ctx.texture((size, size), 4, data.tobytes(), dtype="f4") for _ in range(2)]
+    data = data.astype(np.float16) if dtype == "f2" else data
+    textures = [ctx.texture((size, size), 4, data.tobytes(), dtype=dtype) for _ in range(2)]
     for t in textures:
         t.filter = (moderngl.NEAREST, moderngl.NEAREST)
         t.repeat_x = t.repeat_y = False

@@ -10,7 +10,8 @@ inputs are `global uniform`s named `sway_<semantic>` (an array input one global 
 (`package.py`); parameters are `instance uniform`s where Godot allows (no more than 16 per
 shader), else material uniforms. Validated by the real Godot 4.6 compiler (its web export in
 headless Chromium, `engine.py`) when Chromium is found, else by glslang on a translated copy
-(`validators.py`), with one line saying that the real check did not run.
+(`validators.py`), with one line saying that the real check did not run. A field's update
+pass is a canvas_item shader a SubViewport draws (`field_pass.py`), run by the driver.
 """
 
 from __future__ import annotations
@@ -44,6 +45,9 @@ class GodotTarget(Target):
     template_folder = "godot"
     template_imports = (GLSLTarget,)
     outputs = (Output("module", "shader.gdshader.j2", ".gdshader"),)
+    # A field's update pass: a canvas_item shader a SubViewport draws (field_pass.py says why)
+    field_pass_outputs = {"module": ".update.gdshader"}
+    field_pass_entry_points = {"fragment": "fragment"}
     entry_points = {"vertex": "vertex", "fragment": "fragment"}
     # Godot's own words, and GLSL ES's (Godot's language is GLSL ES 3.00's expressions).
     keywords = glsl_words.WORDS | godot_words.WORDS
@@ -92,7 +96,10 @@ class GodotTarget(Target):
 
     def conventional_name(self, u) -> str | None:
         # A per-frame input is one global for every material and effect, named by what it
-        # means (`sway_wind` for @wind), as the driver and the project settings name it.
+        # means (`sway_wind` for @wind), as the driver and the project settings name it; a
+        # field's window origin by its field (`sway_trample_origin`: one global per field).
+        if u.kind == "input" and u.semantic == "field_origin":
+            return GLOBAL_PREFIX + u.name
         if u.kind == "input" and u.semantic not in self.engine_names:
             return GLOBAL_PREFIX + u.semantic
         return None
@@ -106,6 +113,21 @@ class GodotTarget(Target):
             if fits
             else f"{len(params)} of them: Godot allows "
             f"{MAX_INSTANCE_UNIFORMS} instance uniforms per shader",
+        }
+
+    def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:
+        from swaygen.targets.godot.field_pass import canvas_item
+
+        return canvas_item(field, node, uniforms, variant, self.dialect)
+
+    def field_pass_layout(self, uniforms) -> dict | None:
+        from swaygen.targets.godot.field_pass import BYTES_PER_TEXEL, FORMAT
+
+        # not the uniforms' (material uniforms, set by name): the render target the pass needs
+        return {
+            "render_target": "SubViewport, use_hdr_2d, transparent_bg, a ColorRect of its size",
+            "format": FORMAT,
+            "bytes_per_texel": BYTES_PER_TEXEL,
         }
 
     def texture_binding(self, k: int, declared: str) -> dict:

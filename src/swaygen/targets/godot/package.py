@@ -10,6 +10,8 @@
     <effect>/<effect>.gdshaderinc  the displacement to #include in one's own shader: every
                                 variant's uniforms and function, chosen by a #define of the
                                 loop sizes
+    <effect>/<variant>.<field>.update.gdshader  a field's update pass (canvas_item), which
+                                the driver draws in its SubViewports (driver_fields.py)
 
 Read from the build's manifests and .gdshader files only. Deterministic: the same effects, the
 same bytes (sorted everywhere, no dates).
@@ -23,6 +25,7 @@ from pathlib import Path
 import jinja2
 
 from swaygen.back.package import BuiltEffect, EnginePackage
+from swaygen.targets.godot.driver_fields import field_entries, pass_files
 from swaygen.version import __version__
 
 ROOT = "res://addons/swaygen"
@@ -278,11 +281,23 @@ class GodotPackage(EnginePackage):
                         }
                     )
             out[f"{e.name}/{e.name}.gdshaderinc"] = include_text(e, texts)
-        out["swaygen_driver.gd"] = driver_text(effects, found, inputs, period, shaders)
+            for name in pass_files(e):
+                out[f"{e.name}/{name}"] = e.read(name).decode("utf-8")
+        fields = field_entries(effects, ROOT, _file)
+        origins = [f["origin"] for f in fields]
+        for f in fields:
+            if origins.count(f["origin"]) > 1:
+                raise ValueError(
+                    f"{f['key']}: another effect's field has the same name, and each field's "
+                    f"window origin is the global `{f['origin']}`: rename one of the fields"
+                )
+        out["swaygen_driver.gd"] = driver_text(effects, found, inputs, period, shaders, fields)
         return {path: text.encode("utf-8") for path, text in sorted(out.items())}
 
 
-def driver_text(effects, found: dict, inputs: dict, period: float, shaders: list) -> str:
+def driver_text(
+    effects, found: dict, inputs: dict, period: float, shaders: list, fields: list
+) -> str:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(Path(__file__).with_name("templates"))),
         undefined=jinja2.StrictUndefined,
@@ -301,6 +316,8 @@ def driver_text(effects, found: dict, inputs: dict, period: float, shaders: list
         globals=[{"name": n, "type": t, "value": gd_value(t, v)} for n, (t, v) in found.items()],
         inputs=list(inputs.items()),
         shaders=sorted(shaders, key=lambda s: s["path"]),
+        fields=fields,
+        gd_value=lambda t, v: gd_value(t, tuple(v) if isinstance(v, list) else (v,)),
     )
 
 

@@ -339,6 +339,14 @@ const float PI = 3.14159265358979; const float TAU = 6.28318530717959;
 """
 )
 _EPILOGUE = "\nvoid main() { vertex(); fragment(); }\n"
+# A canvas_item shader (a field's update pass, field_pass.py): its fragment() alone, with the
+# canvas built-ins it uses.
+_CANVAS_PRELUDE = """#version 450
+vec4 FRAGCOORD; vec4 COLOR; vec2 UV; float TIME;
+#line 1
+"""
+_CANVAS_EPILOGUE = "\nvoid main() { fragment(); }\n"
+_CANVAS = re.compile(r"^\s*shader_type\s+canvas_item\s*;")
 _HEADER = re.compile(r"^\s*(?:shader_type|render_mode)\b[^;]*;")
 # Godot's uniform scopes: a global or instance uniform is a plain uniform to GLSL.
 _SCOPE = re.compile(r"^(\s*)(?:global|instance)\s+(uniform\b)")
@@ -351,6 +359,7 @@ def translate(text: str) -> str:
     N of the shader): the header lines blanked, the uniforms' scope words and hints dropped,
     Godot's built-ins declared as plain variables (_PRELUDE)."""
     lines = []
+    canvas = bool(_CANVAS.match(text))
     for line in text.split("\n"):
         if _HEADER.match(line):
             line = ""
@@ -358,6 +367,8 @@ def translate(text: str) -> str:
             line = _SCOPE.sub(r"\1\2", line)
             line = _HINTS.sub(lambda m: f"{m.group(1)} {m.group(2) or ''};", line)
         lines.append(line)
+    if canvas:
+        return _CANVAS_PRELUDE + "\n".join(lines) + _CANVAS_EPILOGUE
     return _PRELUDE + "\n".join(lines) + _EPILOGUE
 
 
