@@ -15,6 +15,7 @@ from swaygen.ir import field_eval as fe
 from swaygen.ir.evaluate import evaluate
 from swaygen.ir.field import CELL, PREV, pass_node
 from swaygen.ir.specialize import specialize
+from swaygen.targets import REGISTRY
 
 TRAMPLE = Path(__file__).parent / "fields" / "trample.sway"
 DT = 1 / 60
@@ -186,17 +187,19 @@ def test_targets_without_a_pass_build_no_variant_and_say_why():
     (ce,) = compile_file(TRAMPLE)
     m = ce.manifest()
     v = m["variants"][0]
-    assert v["targets"] == ["glsl300es", "wgsl", "three"]
-    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl, "
-             "three only so far")  # fmt: skip
+    built = [t.name for t in REGISTRY if t.field_pass_outputs is not None]
+    assert v["targets"] == built
+    later = ("it has a field (`trample`), whose update pass is generated for "
+             f"{', '.join(built)} only so far")  # fmt: skip
     # GLSL ES 1.00 never will: the field's read is a vertex texture fetch
     never = ("it has a field (`trample`), read by a vertex texture fetch; GLSL ES 1.00 / "
              "WebGL 1 guarantees 0 vertex texture units")  # fmt: skip
-    reasons = {t: later for t in ("hlsl", "unity", "urp", "godot")} | {"glsl100": never}
+    left = [t.name for t in REGISTRY if t.field_pass_outputs is None]  # registration order
+    reasons = {t: never if t == "glsl100" else later for t in left}
     assert v["omitted"] == reasons
     lines = [w.message for w in ce.warnings if "builds no variant" in w.message]
     assert lines == [f"target {t} builds no variant of `trample`: {reasons[t]}"
-                     for t in ("hlsl", "unity", "urp", "glsl100", "godot")]  # fmt: skip
+                     for t in left]  # fmt: skip
     assert {w.span.line for w in ce.warnings if "builds no variant" in w.message} == {7}
 
 
@@ -243,8 +246,9 @@ def test_manifest_describes_the_field_and_its_passes():
 
 def test_every_pass_validates(tmp_path):
     """A build validates the passes as it does the variants' files (glslang and Mesa for GLSL
-    ES 3.00, naga for WGSL): 2 variants x (2 + 1) pass files and the 6 variant files, and the
-    three.js module (glslang on its chunks and on both variants' passes, node on its JS)."""
+    ES 3.00, naga for WGSL, Godot's compiler or glslang's translation for Godot, glslang and
+    node for the three.js module, which holds both variants' passes): every file of the build
+    but the manifest."""
     import subprocess
     import sys
 
@@ -253,7 +257,12 @@ def test_every_pass_validates(tmp_path):
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "validation: 13 files, 0 failed" in proc.stdout + proc.stderr
+    per_variant = sum(len(t.outputs) + len(t.field_pass_outputs) for t in REGISTRY
+                      if t.field_pass_outputs is not None and t.scope == "variant")  # fmt: skip
+    per_effect = sum(len(t.outputs) for t in REGISTRY
+                     if t.field_pass_outputs is not None and t.scope == "effect")  # fmt: skip
+    files = 2 * per_variant + per_effect  # 2 variants
+    assert f"validation: {files} files, 0 failed" in proc.stdout + proc.stderr
     assert (tmp_path / "trample" / "trample_discard_p1.trample.update.wgsl").is_file()
 
 
@@ -401,15 +410,18 @@ def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_pat
 
 
 def test_only_targets_without_a_pass_build_nothing_and_say_so_in_one_line_each():
-    """`-t hlsl -t godot` (or a folder holding a field effect, built for one engine): the
-    effect builds nothing, as in a build for every target, one warning line per target; no
-    size of its axes would make a pass appear, so it is not the error of variants too big."""
-    (ce,) = compile_file(TRAMPLE, targets=["hlsl", "godot"])
+    """A build for the targets that build no pass only (a folder holding a field effect, built
+    for them): the effect builds nothing, as in a build for every target, one warning line per
+    target; no size of its axes would make a pass appear, so it is not the error of variants
+    too big."""
+    from swaygen.compiler import no_field_pass
+
+    left = [t.name for t in REGISTRY if t.field_pass_outputs is None]  # GLSL ES 1.00 at least
+    (ce,) = compile_file(TRAMPLE, targets=left)
     assert all(cv.files == {} for cv in ce.variants)
-    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl, "
-              "three only so far")  # fmt: skip
     assert [w.message for w in ce.warnings if w.severity == "warning"] == [
-        f"target {t} builds no variant of `trample`: {reason}" for t in ("hlsl", "godot")
+        f"target {t} builds no variant of `trample`: {no_field_pass(ce.effect, REGISTRY[t])}"
+        for t in left
     ]
 
 

@@ -236,7 +236,10 @@ def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx
         (["--param", "stiffness=0.01"], "--param: stiffness = 0.01 is outside [0.05, 10]"),
         (["--size", "10x10"], "'10x10': give WIDTHxHEIGHT, each 16..4096"),
         (["--camera", "zoom=2"], "unknown camera key 'zoom'"),
-        (["-o", "c.mp4"], "c.mp4: write .gif (the animation) or .png (a contact sheet)"),
+        (
+            ["-o", "c.webm"],
+            "c.webm: write .gif (the animation), .mp4 (the animation as H.264 video) or .png",
+        ),
         (["--scene", "sea"], "'sea' is not one of 'grass', 'bush', 'cloth', 'flag', 'tent'"),
     ],
 )
