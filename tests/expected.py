@@ -89,3 +89,16 @@ def shipped_specs(*targets: str) -> list[Path]:
         for p in paths
         if all(no_field_pass(e, REGISTRY[t]) is None for e in check_file(p) for t in targets)
     ]
+
+
+def field_effect_files(variants: int, targets: Collection[str] | None = None) -> int:
+    """Files a validating build checks for an effect with one field (all but its manifest): the
+    targets that generate its update pass (Target.field_pass_outputs), each with its own files
+    and the pass's, per variant or, for an effect-scoped target, once."""
+    count = 0
+    for t in chosen(targets):
+        if t.field_pass_outputs is None:
+            continue
+        files = len(t.outputs) + len(t.field_pass_outputs)
+        count += files * (variants if t.scope == "variant" else 1)
+    return count

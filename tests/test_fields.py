@@ -183,20 +183,25 @@ def test_numpy_evaluation_matches_the_bench_rule():
 
 
 def test_targets_without_a_pass_build_no_variant_and_say_why():
+    from swaygen.targets import REGISTRY
+
     (ce,) = compile_file(TRAMPLE)
     m = ce.manifest()
     v = m["variants"][0]
-    assert v["targets"] == ["glsl300es", "wgsl"]
-    later = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
+    built = [t.name for t in REGISTRY if t.field_pass_outputs is not None]
+    assert {"glsl300es", "wgsl", "hlsl", "unity", "urp"} <= set(built)
+    assert v["targets"] == [t for t in built if t != "glsl100"]
+    later = (f"it has a field (`trample`), whose update pass is generated for {', '.join(built)} "
              "only so far")  # fmt: skip
     # GLSL ES 1.00 never will: the field's read is a vertex texture fetch
     never = ("it has a field (`trample`), read by a vertex texture fetch; GLSL ES 1.00 / "
              "WebGL 1 guarantees 0 vertex texture units")  # fmt: skip
-    reasons = {t: later for t in ("hlsl", "unity", "urp", "godot", "three")} | {"glsl100": never}
+    without = [t.name for t in REGISTRY if t.field_pass_outputs is None and t.name != "glsl100"]
+    reasons = {t: later for t in without} | {"glsl100": never}
     assert v["omitted"] == reasons
     lines = [w.message for w in ce.warnings if "builds no variant" in w.message]
-    assert lines == [f"target {t} builds no variant of `trample`: {reasons[t]}"
-                     for t in ("hlsl", "unity", "urp", "glsl100", "godot", "three")]  # fmt: skip
+    order = [t.name for t in REGISTRY if t.name in reasons]
+    assert lines == [f"target {t} builds no variant of `trample`: {reasons[t]}" for t in order]
     assert {w.span.line for w in ce.warnings if "builds no variant" in w.message} == {7}
 
 
@@ -243,16 +248,22 @@ def test_manifest_describes_the_field_and_its_passes():
 
 def test_every_pass_validates(tmp_path):
     """A build validates the passes as it does the variants' files (glslang and Mesa for GLSL
-    ES 3.00, naga for WGSL): 2 variants x (2 + 1) pass files and the 6 variant files."""
+    ES 3.00, naga for WGSL, glslang + spirv-val for HLSL and each keyword combination of the
+    Unity update shaders): each target's files and its pass's, per variant or once."""
     import subprocess
     import sys
+
+    from expected import field_effect_files
 
     proc = subprocess.run(
         [sys.executable, "-m", "swaygen", "build", str(TRAMPLE), "-o", str(tmp_path)],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "validation: 12 files, 0 failed" in proc.stdout + proc.stderr
+    files = field_effect_files(
+        2
+    )  # glsl300es 2 x (2 + 2), wgsl and hlsl 2 x (1 + 1), unity 1 + 1, urp 2 + 1
+    assert f"validation: {files} files, 0 failed" in proc.stdout + proc.stderr
     assert (tmp_path / "trample" / "trample_discard_p1.trample.update.wgsl").is_file()
 
 
@@ -373,9 +384,9 @@ COST_KEYS = ("instructions", "transcendentals", "texture_fetches", "uniform_vect
 
 
 def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_path):
-    """hlsl builds no update pass, so the build has no hlsl file of a field variant; the cost
-    (the standalone HLSL's stages) is still counted, from a module emitted for it. The vertex
-    stage reads the field once whatever the number of players: the same SPIR-V for 1 and 64."""
+    """The cost of a field variant (the standalone HLSL's stages, reading the field's texture)
+    is counted. The vertex stage reads the field once whatever the number of players: the same
+    SPIR-V for 1 and 64."""
     from test_cost import reference
 
     from swaygen.explain import _costs
@@ -400,13 +411,16 @@ def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_pat
 
 
 def test_only_targets_without_a_pass_build_nothing_and_say_so_in_one_line_each():
-    """`-t hlsl -t three` (or a folder holding a field effect, built for one engine): the
-    effect builds nothing, as in a build for every target, one warning line per target; no
+    """`-t glsl100` (or a folder holding a field effect, built for targets that cannot run it):
+    the effect builds nothing, as in a build for every target, one warning line per target; no
     size of its axes would make a pass appear, so it is not the error of variants too big."""
-    (ce,) = compile_file(TRAMPLE, targets=["hlsl", "three"])
+    from swaygen.compiler import no_field_pass
+    from swaygen.targets import REGISTRY
+
+    without = [t.name for t in REGISTRY if t.field_pass_outputs is None]
+    (ce,) = compile_file(TRAMPLE, targets=without)
     assert all(cv.files == {} for cv in ce.variants)
-    reason = ("it has a field (`trample`), whose update pass is generated for glsl300es, wgsl "
-              "only so far")  # fmt: skip
     assert [w.message for w in ce.warnings if w.severity == "warning"] == [
-        f"target {t} builds no variant of `trample`: {reason}" for t in ("hlsl", "three")
+        f"target {t} builds no variant of `trample`: {no_field_pass(ce.effect, REGISTRY[t])}"
+        for t in without
     ]

@@ -74,27 +74,35 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
     """The build's own validation (glslang and Mesa for GLSL ES 3.00, naga for WGSL) of each
     variant's files and its update pass's files, and the warnings as a user sees them: one
     line per other target, at the effect's line (the source excerpt under each)."""
-    per_variant = sum(
-        len(REGISTRY[t].outputs) + len(REGISTRY[t].field_pass_outputs) for t in PASSES
-    )  # glsl300es 2 + 2, wgsl 1 + 1
+    from expected import engine_files, field_effect_files
+
     (tmp_path / "spec").mkdir()
     shutil.copy(MEADOW, tmp_path / "spec")  # short paths: the -v table does not cut them
     env = {**os.environ, "COLUMNS": "200"}
     proc = subprocess.run(
         [sys.executable, "-m", "swaygen", "build", "spec/meadow.sway", "-o", "out", "-v"],
-        capture_output=True, text=True, timeout=300, env=env, cwd=tmp_path,
+        capture_output=True, text=True, timeout=600, env=env, cwd=tmp_path,
     )  # fmt: skip
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, output
-    files = per_variant * len(PLAYERS)
-    assert f"built 1 effect(s), {len(PLAYERS)} variant(s), {files + 1} file(s)" in output
+    files = field_effect_files(len(PLAYERS))  # each target's files and its pass's
+    assert (
+        f"built 1 effect(s), {len(PLAYERS)} variant(s), {files + 1 + engine_files()} file(s)"
+        in output
+    )
     assert f"validation: {files} files, 0 failed" in output
     rows = dict(re.findall(r"^│ out/meadow/(\S+) +│ \w+ +│.*│ (\w+) +│$", output, re.M))
     assert len(rows) == files
-    for n in PLAYERS:
-        for suffix in (".trample.update.gles300.vert", ".trample.update.gles300.frag",
-                       ".trample.update.wgsl", ".gles300.vert", ".wgsl"):  # fmt: skip
-            assert rows[f"meadow_discard_p{n}{suffix}"] == "ok"
+    for t in PASSES:
+        target = REGISTRY[t]
+        names = (
+            ["meadow"] if target.scope == "effect" else [f"meadow_discard_p{n}" for n in PLAYERS]
+        )
+        for name in names:
+            for suffix in [o.suffix for o in target.outputs] + [
+                f".trample{x}" for x in target.field_pass_outputs.values()
+            ]:
+                assert rows[f"{name}{suffix}"] == "ok", (name, suffix)
     lines = [s for s in output.splitlines() if ": warning: " in s]
     assert lines == [
         f"spec/meadow.sway:{LINE}:1: warning: {w}"

@@ -135,6 +135,14 @@ def compile_effect(
         files = {key: (fnames[key], texts[key]) for key in texts}
         for cv, _p in kept:
             cv.files[target.name] = files  # the same files select this variant by keywords
+        if effect.fields and target.field_pass_outputs is not None:  # one pass per field
+            from swaygen.targets.field_pass import effect_passes
+
+            variants = [cv.variant for cv, _p in kept]
+            files, uniforms = effect_passes(target, effect, variants, passes, bindings[target.name])
+            for cv, _p in kept:
+                cv.field_files[target.name] = files
+                cv.field_uniforms[target.name] = uniforms[cv.name]
     order = [t.name for t in chosen]
     # an effect with a field that none of the chosen targets can run (`-t three`, a folder
     # holding spec/meadow.sway) builds nothing and says so, one warning line per target, as

@@ -34,13 +34,16 @@ class BuiltEffect:
 
     def files_of(self, target: str) -> list[str]:
         """The file names this effect has for `target`, in the manifest's order, each once
-        (an effect-scoped target's file is named by every variant)."""
+        (an effect-scoped target's file is named by every variant), each variant's fields'
+        update passes after its own files."""
         names: list[str] = []
         for variant in self.manifest["variants"]:
             entry = variant["files"].get(target)
             if entry is None:
                 continue
-            for name in entry.values() if isinstance(entry, dict) else [entry]:
+            passes = [f[target]["files"] for f in variant.get("fields", {}).values() if target in f]
+            for name in [*(entry.values() if isinstance(entry, dict) else [entry]),
+                         *(n for p in passes for n in p.values())]:  # fmt: skip
                 if name not in names:
                     names.append(name)
         return names

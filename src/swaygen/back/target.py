@@ -191,6 +191,11 @@ class Target:
         """The update pass's files (key -> text) of one field for one variant."""
         raise NotImplementedError
 
+    def field_pass_effect(self, field, effect, parts) -> dict[str, str]:
+        """Effect-scoped targets: one field's update pass (key -> text) for every variant at
+        once, selected by keywords; `parts`: each variant's (variant, pass DAG, uniforms)."""
+        raise NotImplementedError
+
     def field_pass_layout(self, uniforms) -> dict | None:
         """How the pass's uniforms are laid out for the engine, where the target has a layout."""
         return None

@@ -169,3 +169,30 @@ def run_wgsl_pass(
         dev.queue.submit([enc.finish()])
         out[k] = np.frombuffer(dev.queue.read_buffer(states[1 - src]), np.float32).reshape(n, 4)
     return out
+
+
+def run_hlsl_pass(module_src: str, size: int, components: int, frames: Iterable[dict]):
+    """The HLSL pass's `sway_update` on every texel, frame after frame, through the path that
+    runs every emitted HLSL (swaygen.execute.hlsl: glslang's HLSL front end, spirv-val, naga's
+    SPIR-V front end, wgpu on llvmpipe), as `run_glsl_pass` returns it. The probe entry hands
+    each texel its index (the probe vertex's uv) and previous state (its colour) and returns
+    `sway_update`'s result; the `$Global` values are placed where glslang's reflection says.
+    As for WGSL, the state is ping-ponged in buffers, not rendered: the fragment entry's two
+    lines (the texel index and its `Load`) are what it leaves out."""
+    from swaygen.execute import hlsl
+    from swaygen.ir.field_eval import texels
+
+    prev = "sway_probe_v.color" + ("" if components == 4 else "." + "xyzw"[:components])
+    new = f"sway_update(sway_probe_v.uv.xy, {prev})"
+    if components != 4:
+        new = f"float4({new}{', 0.0' * (4 - components)})"
+    compiled = hlsl.compile_probe(hlsl.Probe(hlsl.probe_source(module_src, [], [new]), ("next",)))
+    n = size * size
+    state = np.zeros((n, 4), np.float32)
+    vertices = {"position": np.zeros((n, 3)), "normal": np.zeros((n, 3)), "uv0": texels(size)}
+    frames = list(frames)
+    out = np.empty((len(frames), n, 4), np.float32)
+    for k, values in enumerate(frames):
+        got = hlsl.run_probe(compiled, values, {**vertices, "color": state})
+        state = out[k] = got[:, 0, :].astype(np.float32)
+    return out

@@ -1,9 +1,8 @@
 """Each variant's static cost (swaygen.validate.cost), computed while a source is compiled so
 the manifest carries it, and cached with the source's build-cache entry (an unchanged source
 reuses its manifest, costs included). Variants whose HLSL text is the same are counted once.
-A variant with a field is counted too: its vertex and fragment stages, read from the field's
-texture, in an HLSL module emitted for the cost (hlsl generates no update pass, so the build
-has no hlsl file of it; the pass's own cost is not in these figures).
+A variant with a field is counted too: its vertex and fragment stages, reading the field's
+texture (the pass's own cost is not in these figures).
 
 Where the compilers are missing, the variants carry no cost (validation reports the missing
 tools); a text that does not compile carries none either (validation reports why), nor one
@@ -22,7 +21,7 @@ def hlsl_texts(ce: CompiledEffect) -> dict[str, str]:
     """Variant name -> its standalone HLSL module (emitted for the cost alone where the build
     leaves the hlsl target out)."""
     texts = {cv.name: cv.files["hlsl"]["module"][1] for cv in ce.variants if "hlsl" in cv.files}
-    # a variant with a field: its stages are counted, though hlsl generates no update pass
+    # a variant hlsl leaves out for its field (were hlsl to generate no pass): counted too
     fieldless = no_field_pass(ce.effect, REGISTRY["hlsl"])
     missing = [
         cv.name

@@ -235,6 +235,30 @@ def render_passes(target, effect, variant, nodes: dict[str, Node], bindings) -> 
     return files, uniforms
 
 
+def effect_passes(target, effect, variants, nodes: dict[str, Node], bindings) -> tuple[dict, dict]:
+    """An effect-scoped target's passes: (field -> key -> (file name, text), the same for every
+    variant; variant name -> field -> its pass's uniforms)."""
+    from swaygen.ir.specialize import specialize
+
+    by_name = {u.name: u for u in effect.uniforms}
+    names = {n: b.name for n, b in bindings.items() if b.name}
+    files: dict = {}
+    uniforms: dict = {}
+    for f in effect.fields:
+        parts = []
+        for v in variants:
+            node = specialize(effect, v, nodes[f.name])
+            us = pass_uniforms(node, dict(v.sizes), by_name, names)
+            parts.append((v, node, us))
+            uniforms.setdefault(v.name, {})[f.name] = us
+        texts = target.field_pass_effect(f, effect, parts)
+        files[f.name] = {
+            key: (f"{effect.name}.{f.name}{suffix}", texts[key])
+            for key, suffix in target.field_pass_outputs.items()
+        }
+    return files, uniforms
+
+
 def fields_manifest(effect) -> dict:
     """The manifest's `fields` (none: no key): what an engine needs to run each field."""
     if not effect.fields:

@@ -16,6 +16,7 @@ from swaygen.back.keywords import unity as unity_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import HLSLDialect, HLSLTarget
+from swaygen.targets.unity.field_pass import UnityFieldPasses, size_keyword
 from swaygen.targets.unity.package import UnityPackage
 from swaygen.validate.plugin import GLSLANG, SPIRV_VAL, Validator
 
@@ -215,10 +216,6 @@ def alpha_keyword(mode: str) -> str:
     return f"{ALPHA_PROPERTY.upper()}_{mode.upper()}"
 
 
-def size_keyword(axis: str, size: int) -> str:
-    return f"SWAY_{axis.upper()}_{size}"
-
-
 class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
@@ -318,7 +315,7 @@ class UnityFamily(Target):
         }
 
 
-class UnityTarget(UnityFamily):
+class UnityTarget(UnityFieldPasses, UnityFamily):
     name = "unity"
     description = (
         "Unity built-in pipeline: one Surface Shader per effect (Standard lighting, shadows, "
@@ -348,7 +345,7 @@ class UnityTarget(UnityFamily):
         return [SHADERLAB]
 
 
-class URPTarget(UnityFamily):
+class URPTarget(UnityFieldPasses, UnityFamily):
     name = "urp"
 
     def sample(self, texture: str, uv: str, level: str) -> str:

@@ -21,6 +21,7 @@ which are therefore checked against every manifest.
 from __future__ import annotations
 
 import json
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -39,6 +40,7 @@ ALPHA_KEYWORDS = {"discard": "_SWAY_ALPHA_DISCARD", "blend": "_SWAY_ALPHA_BLEND"
 # an array). Other inputs with a Unity binding are listed in the generated file for the user.
 DRIVEN = {
     "time": None,
+    "delta_time": None,  # a field's update pass (the driver's own frame step, as Tick has it)
     "wind": None,
     "player_position": "players",
     "player_movement": "players",
@@ -75,6 +77,25 @@ class DriverPlan:
     other_inputs: tuple[tuple[str, str], ...]  # (semantic, global) the user's scripts must set
     # the effects' material properties (Unity names, e.g. _Stiffness), for SwaygenOverrides' doc
     parameters: tuple[str, ...] = ()
+    fields: tuple[FieldTable, ...] = ()  # sorted by effect shader, then field
+
+
+@dataclass(frozen=True)
+class FieldTable:
+    """One field of one effect shader (the manifest's `fields` and `shaders.<pipeline>.fields`):
+    what the driver needs to run its update shader for each material of that shader."""
+
+    shader: str  # the effect's shader, e.g. 'swaygen/meadow'
+    pass_shader: str  # its update shader, e.g. 'Hidden/Swaygen/meadow/trample update'
+    field: str
+    size: int  # texels along x and z
+    cells_per_metre: float  # size / extent: origin = floor(focus.xz * this) - size / 2
+    format: str  # RenderTextureFormat member
+    texture: str  # the material property the vertex stage reads the field from
+    origin: str  # the vertex stage's origin uniform
+    focus: tuple[str, str, int]  # ("player", "", k) | ("global", name, -1) | ("material", name, -1)
+    floats: tuple[str, ...]  # material properties the pass reads, copied to it each frame
+    vectors: tuple[str, ...]
 
 
 def plan_driver(manifests: list[dict]) -> DriverPlan:
@@ -85,6 +106,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
     axes_seen: set[str] = set()
     periods: set[float] = set()
     parameters: set[str] = set()
+    fields: list[FieldTable] = []
     for m in manifests:
         effect = m.get("effect", "?")
         if "shaders" not in m:
@@ -111,6 +133,9 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
                 )
                 axes_seen.add(axis)
             shaders.append(ShaderTable(entry["name"], effect, entry["file"], tuple(tables)))
+            for name, update in entry.get("fields", {}).items():  # keywords as the effect's
+                shaders.append(ShaderTable(update["name"], effect, update["file"], tuple(tables)))
+                fields.append(_field_table(m, pipeline, entry["name"], name, update["name"]))
         for variant in m["variants"]:
             for u in variant["uniforms"]:
                 if u["kind"] == "param":
@@ -142,6 +167,51 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
         time_period=next(iter(periods), None),
         other_inputs=tuple((s, g) for s, g in flat.items() if s not in DRIVEN),
         parameters=tuple(sorted(parameters)),
+        fields=tuple(sorted(fields, key=lambda f: (f.shader, f.field))),
+    )
+
+
+_FOCUS = re.compile(r"^([A-Za-z_]\w*)(?:\[(\d+)\])?$")
+_FORMATS = {"rgba32float": "ARGBFloat"}  # the manifest's WebGPU format -> RenderTextureFormat
+
+
+def _field_table(m: dict, pipeline: str, shader: str, name: str, pass_shader: str) -> FieldTable:
+    """The driver's table of one field, from the manifest alone."""
+    spec = next(f for f in m["fields"] if f["name"] == name)
+    uniforms = {u["name"]: u for v in m["variants"] for u in v["uniforms"]}
+    passes = [
+        v["fields"][name][pipeline]
+        for v in m["variants"]
+        if pipeline in v.get("fields", {}).get(name, {})
+    ]
+    read = {u["source"] for p in passes for u in p["uniforms"] if u["source"]}
+    params = [uniforms[s] for s in sorted(read) if uniforms[s]["kind"] == "param"]
+    match = _FOCUS.match(spec["focus"].replace(" ", ""))
+    focused = uniforms.get(match.group(1)) if match else None
+    index = match.group(2) if match else None
+    if focused is not None and focused["semantic"] == "player_position":
+        focus = ("player", "", int(index or 0))
+    elif focused is not None and index is None:
+        where = "material" if focused["kind"] == "param" else "global"
+        focus = (where, focused["bind"][pipeline], -1)
+    else:
+        raise ValueError(
+            f"field `{name}` of {shader}: the Unity driver follows a focus that is a player "
+            f"(`player_position[0]`) or one vector param or input, not `{spec['focus']}`"
+        )
+    size, extent = spec["size"][0], spec["extent"][0]
+    return FieldTable(
+        shader=shader,
+        pass_shader=pass_shader,
+        field=name,
+        size=size,
+        cells_per_metre=size / extent,
+        format=_FORMATS[spec["format"]["webgpu"]],
+        texture=uniforms[spec["vertex_texture"]]["bind"][pipeline],
+        origin=uniforms[spec["origin_uniform"]]["bind"][pipeline],
+        focus=focus,
+        floats=tuple(p["bind"][pipeline] for p in params if p["type"] == "float"),
+        vectors=tuple(p["bind"][pipeline] for p in params if p["type"] != "float"),
     )
 
 
@@ -177,6 +247,7 @@ def _environment() -> jinja2.Environment:
     # A JSON string literal (ASCII, \uXXXX escapes) is also a valid C# string literal.
     env.filters["cs"] = lambda s: json.dumps(str(s))
     env.filters["pascal"] = pascal
+    env.filters["double"] = lambda x: repr(float(x))  # a C# double literal, shortest exact
     return env
 
 

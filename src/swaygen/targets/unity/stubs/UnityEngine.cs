@@ -17,6 +17,7 @@ namespace SwaygenStub
         public static readonly Dictionary<string, object> Globals = new Dictionary<string, object>();
         public static readonly List<string> MaterialWrites = new List<string>();
         public static readonly List<string> Log = new List<string>();
+        public static readonly List<string> Commands = new List<string>();  // a CommandBuffer's, until executed
         public static readonly List<UnityEngine.GameObject> Scene = new List<UnityEngine.GameObject>();
         public static double Now;
         public static float DeltaTime;
@@ -30,6 +31,7 @@ namespace SwaygenStub
             Globals.Clear();
             MaterialWrites.Clear();
             Log.Clear();
+            Commands.Clear();
             Scene.Clear();
             Now = 0.0;
             DeltaTime = 0f;
@@ -222,6 +224,7 @@ namespace UnityEngine
         public static void SetGlobalVector(string name, Vector4 value) { SwaygenStub.Recorder.Globals[name] = value; }
         public static void SetGlobalVectorArray(string name, Vector4[] values) { SwaygenStub.Recorder.Globals[name] = (Vector4[])values.Clone(); }
         public static void SetGlobalVectorArray(string name, List<Vector4> values) { SwaygenStub.Recorder.Globals[name] = values.ToArray(); }
+        public static Vector4 GetGlobalVector(string name) { object v; return SwaygenStub.Recorder.Globals.TryGetValue(name, out v) && v is Vector4 ? (Vector4)v : Vector4.zero; }
     }
 
     public class Material : Object
@@ -229,6 +232,7 @@ namespace UnityEngine
         readonly HashSet<string> keywords = new HashSet<string>();
         readonly Dictionary<string, float> floats = new Dictionary<string, float>();
         readonly Dictionary<string, Texture> textures = new Dictionary<string, Texture>();
+        readonly Dictionary<string, Vector4> vectors = new Dictionary<string, Vector4>();
         int queue = -1;
 
         public Material(Shader shader) { this.shader = shader; }
@@ -249,6 +253,8 @@ namespace UnityEngine
         public bool HasProperty(string name) { return floats.ContainsKey(name) || textures.ContainsKey(name); }
         public void SetFloat(string name, float value) { Write("SetFloat " + name); floats[name] = value; }
         public float GetFloat(string name) { float v; return floats.TryGetValue(name, out v) ? v : 0f; }
+        public void SetVector(string name, Vector4 value) { Write("SetVector " + name); vectors[name] = value; }
+        public Vector4 GetVector(string name) { Vector4 v; return vectors.TryGetValue(name, out v) ? v : Vector4.zero; }
         public void SetTexture(string name, Texture value) { Write("SetTexture " + name); textures[name] = value; }
         public Texture GetTexture(string name) { Texture t; return textures.TryGetValue(name, out t) ? t : null; }
         public void SetOverrideTag(string tag, string val) { Write("SetOverrideTag " + tag); }
@@ -267,13 +273,65 @@ namespace UnityEngine
                 floats[kv.Key] = kv.Value;
             foreach (KeyValuePair<string, Texture> kv in source.textures)
                 textures[kv.Key] = kv.Value;
+            foreach (KeyValuePair<string, Vector4> kv in source.vectors)
+                vectors[kv.Key] = kv.Value;
             queue = source.queue;
         }
 
         void Write(string what) { SwaygenStub.Recorder.MaterialWrites.Add(name + ": " + what); }
     }
 
-    public class Texture : Object { }
+    public class Texture : Object
+    {
+        public FilterMode filterMode { get; set; }
+        public TextureWrapMode wrapMode { get; set; }
+    }
+
+    public enum FilterMode { Point = 0, Bilinear = 1, Trilinear = 2 }
+    public enum TextureWrapMode { Repeat = 0, Clamp = 1, Mirror = 2, MirrorOnce = 3 }
+    public enum RenderTextureFormat { ARGB32 = 0, Depth = 1, ARGBHalf = 2, ARGBFloat = 11 }
+    public enum RenderTextureReadWrite { Default = 0, Linear = 1, sRGB = 2 }
+    public enum MeshTopology { Triangles = 0, Quads = 2, Lines = 3, LineStrip = 4, Points = 5 }
+
+    public class RenderTexture : Texture
+    {
+        bool created;
+
+        public RenderTexture(int width, int height, int depth, RenderTextureFormat format, RenderTextureReadWrite readWrite)
+        {
+            this.width = width;
+            this.height = height;
+            this.format = format;
+        }
+
+        public int width { get; set; }
+        public int height { get; set; }
+        public RenderTextureFormat format { get; set; }
+        public bool useMipMap { get; set; }
+        public bool autoGenerateMips { get; set; }
+        public bool Create() { created = true; SwaygenStub.Recorder.Log.Add("Create " + name); return true; }
+        public void Release() { created = false; SwaygenStub.Recorder.Log.Add("Release " + name); }
+        public bool IsCreated() { return created; }
+    }
+
+    public struct Matrix4x4
+    {
+        public static Matrix4x4 identity { get { return default(Matrix4x4); } }
+    }
+
+    public class Graphics
+    {
+        public static void ExecuteCommandBuffer(UnityEngine.Rendering.CommandBuffer buffer)
+        {
+            SwaygenStub.Recorder.Log.AddRange(SwaygenStub.Recorder.Commands);
+            SwaygenStub.Recorder.Commands.Clear();
+        }
+    }
+
+    public class SystemInfo
+    {
+        public static bool SupportsRenderTextureFormat(RenderTextureFormat format) { return true; }
+    }
 
     public class Rigidbody : Component
     {
@@ -445,6 +503,30 @@ namespace UnityEngine.Rendering
     {
         // the value of the "RenderPipeline" SubShader tag this pipeline draws ("" in the base)
         public virtual string renderPipelineShaderTag { get { return string.Empty; } }
+    }
+
+    public struct RenderTargetIdentifier
+    {
+        public readonly Texture texture;
+        public RenderTargetIdentifier(Texture tex) { texture = tex; }
+        public static implicit operator RenderTargetIdentifier(Texture tex) { return new RenderTargetIdentifier(tex); }
+    }
+
+    // Unity's records commands and runs them at ExecuteCommandBuffer; the stand-in (one buffer
+    // at a time) logs each draw there as "Draw <shader> <vertices> <target> reads <sway_state>".
+    public class CommandBuffer
+    {
+        Texture target;
+
+        public string name { get; set; }
+        public void SetRenderTarget(RenderTargetIdentifier rt) { target = rt.texture; }
+        public void DrawProcedural(Matrix4x4 matrix, Material material, int shaderPass, MeshTopology topology, int vertexCount)
+        {
+            Texture read = material.GetTexture("sway_state");
+            SwaygenStub.Recorder.Commands.Add("Draw " + material.shader.name + " " + vertexCount + " " + (target == null ? "null" : target.name) + " reads " + (read == null ? "null" : read.name));
+        }
+        public void Clear() { SwaygenStub.Recorder.Commands.Clear(); }
+        public void Release() { SwaygenStub.Recorder.Commands.Clear(); }
     }
 
     public sealed class GraphicsSettings : UnityEngine.Object
