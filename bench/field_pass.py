@@ -8,7 +8,8 @@
 tests/fields/trample.sway's field (bench/field_scene.py's rule) at SIZE x SIZE texels of 5 cm
 with PLAYERS players: the first walks +x through the window for 2 s (it scrolls), stops for
 0.5 s and walks +z; the others stand in the grass. Prints, for the GLSL ES 3.00 pass on Mesa
-(llvmpipe) and the WGSL pass's update on wgpu (naga, llvmpipe):
+(llvmpipe), the WGSL pass's update on wgpu (naga, llvmpipe) and the HLSL pass's update through
+glslang's HLSL front end, spirv-val and wgpu (swaygen.execute.hlsl's path):
 
   - agreement: the largest |GPU - one NumPy step from the GPU's previous state| over every
     texel and frame, and its largest ratio to the float32 bound (swaygen.verify.accuracy);
@@ -40,7 +41,7 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from swaygen import scratch  # noqa: E402
 from swaygen.compiler import compile_file  # noqa: E402
-from swaygen.execute.field import run_glsl_pass, run_wgsl_pass  # noqa: E402
+from swaygen.execute.field import run_glsl_pass, run_hlsl_pass, run_wgsl_pass  # noqa: E402
 from swaygen.ir import field_eval as fe  # noqa: E402
 from swaygen.ir.field import pass_node  # noqa: E402
 from swaygen.ir.specialize import specialize  # noqa: E402
@@ -118,7 +119,7 @@ def vertex_costs(size: int, players: int) -> None:
         for name, text in _sources(size, players).items():
             path = Path(tmp) / f"{name}.sway"
             path.write_text(text, "utf-8")
-            (ce,) = compile_file(path, targets=["glsl300es", "wgsl"])
+            (ce,) = compile_file(path, targets=["glsl300es", "wgsl", "hlsl"])
             attach([ce])
             for cv in ce.variants:
                 c = ce.costs[cv.name]["vertex"]
@@ -212,7 +213,7 @@ def main() -> None:
     with scratch.temporary_directory("field-bench-") as tmp:
         path = Path(tmp) / "trample.sway"
         path.write_text(effect_text(args.size, args.players), "utf-8")
-        (ce,) = compile_file(path, targets=["glsl300es", "wgsl"])
+        (ce,) = compile_file(path, targets=["glsl300es", "wgsl", "hlsl"])
     eff = ce.effect
     (f,) = eff.fields
     (cv,) = ce.variants
@@ -221,6 +222,7 @@ def main() -> None:
     entry = ce.manifest()["variants"][0]["fields"][f.name]["wgsl"]
     gl = cv.field_files["glsl300es"][f.name]
     wg = cv.field_files["wgsl"][f.name]["module"][1]
+    hl = cv.field_files["hlsl"][f.name]["module"][1]
     print(
         f"field {f.size} x {f.size} ({f.extent:g} m), {args.players} player(s), "
         f"{args.frames} frames; memory {2 * f.size * f.size * BYTES / 1024:.0f} KiB (2 textures "
@@ -233,6 +235,7 @@ def main() -> None:
             lambda fr: run_glsl_pass(gl["vertex"][1], gl["fragment"][1], f.size, fr),
         ),
         ("wgsl/wgpu", lambda fr: run_wgsl_pass(wg, entry["layout"], f.size, 4, fr)),
+        ("hlsl/wgpu", lambda fr: run_hlsl_pass(hl, f.size, 4, fr)),
     ):
         run(frames[:2])  # warm up (the driver's caches)
         start = time.perf_counter()

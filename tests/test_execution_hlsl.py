@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from expected import shipped_specs
 
-from swaygen.compiler import compile_file
+from swaygen.compiler import check_file, compile_file
 from swaygen.execute.gpu import ir_displaced, random_case, world_positions
 from swaygen.execute.hlsl import (
     Probe,
@@ -23,8 +23,13 @@ from swaygen.targets.unity.verify import unity_blocks, unity_probe, unity_values
 
 ROOT = Path(__file__).resolve().parent.parent
 TOL = 1e-4
-# the shipped specs HLSL and Unity build (spec/meadow.sway runs in tests/test_meadow.py)
-ALL_SPECS = [str(p.relative_to(ROOT)) for p in shipped_specs("hlsl", "unity")]
+# the shipped specs HLSL and Unity build, but those with texture parameters (spec/meadow.sway:
+# this harness binds none; `swaygen verify` runs it on both, tests/test_meadow.py)
+ALL_SPECS = [
+    str(p.relative_to(ROOT))
+    for p in shipped_specs("hlsl", "unity")
+    if not any(u.is_texture for e in check_file(p) for u in e.uniforms)
+]
 
 
 def _case(variant: dict, rng: np.random.Generator):

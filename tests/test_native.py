@@ -104,8 +104,11 @@ def test_same_spirv_as_the_cli_for_the_shipped_specs(
     # include in each of its keyword combinations
     # (.shader: 96, its 32 combinations x the normal map in the colour pass, and the blended
     # ones in the shadow caster as well; .urp.shader: 7 passes x 32, and the normal map on in
-    # the forward, GBuffer and depth-normals passes: 320)
-    assert kinds == {"hlsl": 32, "unity": 416, "graph": 32}
+    # the forward, GBuffer and depth-normals passes: 320); spec/meadow.sway adds its 3
+    # variants' hlsl files and update passes (6), its .shader (3 x the normal map: 6), its
+    # .urp.shader (7 passes x 3 and the normal map in 3 of them: 30), the update shaders of
+    # both pipelines (3 players sizes each: 6) and its graph include (3)
+    assert kinds == {"hlsl": 32 + 6, "unity": 416 + 6 + 30 + 6, "graph": 32 + 3}
     # every kind, many keyword combinations (the CLI is slow): legalized as glslangValidator's
     # default, and without legalization (-Od) as the build first compiles each program
     sample = [(p, True) for p in programs[::7]] + [(p, False) for p in programs[3::7]]
@@ -131,11 +134,19 @@ def test_the_quick_compile_gives_the_legalized_verdict_for_the_shipped_specs(
         return None if checks is None else [(c.validator, c.ok, c.findings) for c in checks]
 
     programs = _shipped_programs(tmp_path)
-    assert len(programs) == 480  # hlsl 32, .shader 96, .urp.shader 320, graph 32
+    assert len(programs) == 480 + 51  # hlsl 32, .shader 96, .urp.shader 320, graph 32; meadow
+    legalizing = []
     for program in programs:
         quick = verdict(_hlsl_program_checks(program, legalize=False))
-        assert quick == verdict(_hlsl_program_checks(program, legalize=True)), program.workdir
-        assert quick is not None and all(ok for _, ok, _ in quick)
+        legalized = verdict(_hlsl_program_checks(program, legalize=True))
+        assert legalized is not None and all(ok for _, ok, _ in legalized), program.workdir
+        if quick != legalized:
+            # spirv-val refuses the -Od module, and compile_hlsl_program then compiles it
+            # legalized: spec/meadow.sway's Shader Graph include, whose UnityTexture2D (URP's
+            # struct holding its texture parameter) is valid Vulkan SPIR-V only once legalized
+            assert quick is not None and quick[0][1] and not all(ok for _, ok, _ in quick)
+            legalizing.append(Path(program.report_as).name)
+    assert legalizing == ["meadow.sway.hlsl"] * 3  # its 3 players sizes
 
 
 # Stores a texture in a local and passes it to a function: valid HLSL whose SPIR-V is valid for

@@ -46,7 +46,7 @@ from swaygen.targets.unity import package as unity_package
 from swaygen.targets.unity.csharp import STUBS, find_mcs
 
 ROOT = Path(__file__).resolve().parent.parent
-# the shipped specs Unity builds (not spec/meadow.sway: no field pass for Unity yet)
+# the shipped specs Unity builds (spec/meadow.sway with its field's update shaders included)
 SPECS = shipped_specs("unity", "urp")
 
 
@@ -126,11 +126,16 @@ def test_the_layout_is_unity_s(pkg):
         "Runtime/SwaygenOverrides.cs.meta",
     ]
     shaders = sorted(p for p in files if p.startswith("Shaders/") and not p.endswith(".meta"))
-    effects = ("cloth", "foliage", "shot", "touch", "wind")
+    effects = sorted(p.stem for p in SPECS)
+    assert "meadow" in effects  # with its field's update shader for each pipeline
+    updates = [f"Shaders/meadow.trample.update{x}" for x in (".shader", ".urp.shader")]
     assert shaders == sorted(
-        f"Shaders/{e}{suffix}"
-        for e in effects
-        for suffix in (".shader", ".urp.shader", ".sway.hlsl")
+        [
+            f"Shaders/{e}{suffix}"
+            for e in effects
+            for suffix in (".shader", ".urp.shader", ".sway.hlsl")
+        ]
+        + updates
     )
     # Unity attaches a MonoBehaviour (Add Component, scenes, prefabs) only from a script file
     # named after it: each file holds at most one, under the file's name
@@ -162,6 +167,9 @@ def test_the_assembly_definitions(pkg):
     gui = (pkg / "Editor/SwaygenShaderGUI.cs").read_text("utf-8")
     assert "namespace Swaygen.Editor" in gui and "public class SwaygenShaderGUI : ShaderGUI" in gui
     for shader in pkg.glob("Shaders/*.shader"):
+        if ".update." in shader.name:  # a field's update shader: Hidden, no material inspector
+            assert "CustomEditor" not in shader.read_text("utf-8")
+            continue
         assert 'CustomEditor "Swaygen.Editor.SwaygenShaderGUI"' in shader.read_text("utf-8")
 
 

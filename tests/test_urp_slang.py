@@ -46,18 +46,33 @@ def slang_ready() -> None:
 
 
 @pytest.fixture(scope="module")
-def shaders(tmp_path_factory) -> list[Path]:
+def built(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("urp")
     subprocess.run(
         [sys.executable, "-m", "swaygen", "build", str(ROOT / "spec"), "-o", str(out)]
         + ["--no-validate"],
         check=True,
         stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
-    found = sorted(out.glob("*/*.urp.shader"))
+    return out
+
+
+@pytest.fixture(scope="module")
+def update_shaders(built) -> list[Path]:
+    """The field update shaders (spec/meadow.sway's `trample`)."""
+    found = sorted(built.glob("*/*.update.urp.shader"))
+    assert [p.name for p in found] == ["meadow.trample.update.urp.shader"]
+    return found
+
+
+@pytest.fixture(scope="module")
+def shaders(built) -> list[Path]:
+    found = sorted(p for p in built.glob("*/*.urp.shader") if ".update." not in p.name)
     assert [p.name for p in found] == [
         "cloth.urp.shader",
         "foliage.urp.shader",
+        "meadow.urp.shader",
         "shot.urp.shader",
         "touch.urp.shader",
         "wind.urp.shader",
@@ -115,10 +130,23 @@ def test_every_pass_and_combination_compiles_against_the_stand_in(slang_ready, s
     assert counts == {
         "cloth.urp.shader": 175,
         "foliage.urp.shader": 175,
+        "meadow.urp.shader": 112,  # one alpha mode (discard)
         "shot.urp.shader": 150,
         "touch.urp.shader": 175,
         "wind.urp.shader": 99,
     }
+
+
+def test_the_field_update_shader_compiles_in_every_players_combination(slang_ready, update_shaders):
+    """One pass, its keywords the effect's `players` sizes: one compile per size."""
+    (path,) = update_shaders
+    programs = slang.programs(path.read_text("utf-8"))
+    assert len(programs) == 1
+    outcomes = slang.check_shader(path, "vulkan", stub=stub())
+    assert [o for o in outcomes if not o.ok] == []
+    keywords = sorted({k for o in outcomes for k in o.keywords})
+    assert keywords == ["SWAY_PLAYERS_1", "SWAY_PLAYERS_16", "SWAY_PLAYERS_64"]
+    assert len(outcomes) == len(keywords)
 
 
 def _mutated(path: Path, old: str, new: str, tmp_path: Path) -> Path:
@@ -243,6 +271,9 @@ def test_a_blend_surface_is_transparent_to_urp_and_the_screen_uv_is_set(shaders)
     for path in shaders:
         text = path.read_text("utf-8")
         head = text[: text.index(core)]
+        if "_SWAY_ALPHA_BLEND" not in text:  # spec/meadow.sway: `alpha: discard` only
+            assert path.name == "meadow.urp.shader" and "_SURFACE_TYPE_TRANSPARENT" not in head
+            continue
         define = head.index("#define _SURFACE_TYPE_TRANSPARENT 1")
         guard = head[:define].rstrip().splitlines()[-1].strip()
         assert guard == "#if defined(_SWAY_ALPHA_BLEND)", (path.name, guard)
