@@ -184,6 +184,8 @@ def test_numpy_evaluation_matches_the_bench_rule():
 
 
 def test_targets_without_a_pass_build_no_variant_and_say_why():
+    from swaygen.targets import REGISTRY
+
     (ce,) = compile_file(TRAMPLE)
     m = ce.manifest()
     v = m["variants"][0]
@@ -246,22 +248,21 @@ def test_manifest_describes_the_field_and_its_passes():
 
 def test_every_pass_validates(tmp_path):
     """A build validates the passes as it does the variants' files (glslang and Mesa for GLSL
-    ES 3.00, naga for WGSL, Godot's compiler or glslang's translation for Godot, glslang and
-    node for the three.js module, which holds both variants' passes): every file of the build
-    but the manifest."""
+    ES 3.00, naga for WGSL, glslang + spirv-val for HLSL and each keyword combination of the
+    Unity update shaders, Godot's compiler or glslang's translation for Godot, glslang and node
+    for the three.js module, which holds both variants' passes): every file of the build but
+    the manifest."""
     import subprocess
     import sys
+
+    from expected import field_effect_files
 
     proc = subprocess.run(
         [sys.executable, "-m", "swaygen", "build", str(TRAMPLE), "-o", str(tmp_path)],
         capture_output=True, text=True, timeout=300,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    per_variant = sum(len(t.outputs) + len(t.field_pass_outputs) for t in REGISTRY
-                      if t.field_pass_outputs is not None and t.scope == "variant")  # fmt: skip
-    per_effect = sum(len(t.outputs) for t in REGISTRY
-                     if t.field_pass_outputs is not None and t.scope == "effect")  # fmt: skip
-    files = 2 * per_variant + per_effect  # 2 variants
+    files = field_effect_files(2)  # each target's files and its pass's, per variant or once
     assert f"validation: {files} files, 0 failed" in proc.stdout + proc.stderr
     assert (tmp_path / "trample" / "trample_discard_p1.trample.update.wgsl").is_file()
 
@@ -383,9 +384,9 @@ COST_KEYS = ("instructions", "transcendentals", "texture_fetches", "uniform_vect
 
 
 def test_a_field_variants_cost_is_counted_and_does_not_grow_with_players(tmp_path):
-    """hlsl builds no update pass, so the build has no hlsl file of a field variant; the cost
-    (the standalone HLSL's stages) is still counted, from a module emitted for it. The vertex
-    stage reads the field once whatever the number of players: the same SPIR-V for 1 and 64."""
+    """The cost of a field variant (the standalone HLSL's stages, reading the field's texture)
+    is counted. The vertex stage reads the field once whatever the number of players: the same
+    SPIR-V for 1 and 64."""
     from test_cost import reference
 
     from swaygen.explain import _costs

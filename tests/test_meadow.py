@@ -76,32 +76,35 @@ def test_it_builds_and_every_file_and_pass_validates(tmp_path):
     compiler for Godot, or glslang on its translation where Godot cannot run) of each
     variant's files and its update pass's files, and the warnings as a user sees them: one
     line per other target, at the effect's line (the source excerpt under each)."""
-    per_variant = sum(
-        len(REGISTRY[t].outputs) + len(REGISTRY[t].field_pass_outputs)
-        for t in PASSES
-        if REGISTRY[t].scope == "variant"
-    )  # glsl300es 2 + 2, wgsl 1 + 1, godot 1 + 1
-    # effect-scoped ones once (three: its module, which holds the pass)
-    per_effect = sum(len(REGISTRY[t].outputs) for t in PASSES if REGISTRY[t].scope == "effect")
+    from expected import engine_files, field_effect_files
+
     (tmp_path / "spec").mkdir()
     shutil.copy(MEADOW, tmp_path / "spec")  # short paths: the -v table does not cut them
     env = {**os.environ, "COLUMNS": "200"}
     proc = subprocess.run(
         [sys.executable, "-m", "swaygen", "build", "spec/meadow.sway", "-o", "out", "-v"],
-        capture_output=True, text=True, timeout=300, env=env, cwd=tmp_path,
+        capture_output=True, text=True, timeout=600, env=env, cwd=tmp_path,
     )  # fmt: skip
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, output
-    files = per_variant * len(PLAYERS) + per_effect
-    assert f"built 1 effect(s), {len(PLAYERS)} variant(s), {files + 1} file(s)" in output
+    files = field_effect_files(len(PLAYERS))  # each target's files and its pass's
+    assert (
+        f"built 1 effect(s), {len(PLAYERS)} variant(s), {files + 1 + engine_files()} file(s)"
+        in output
+    )
     assert f"validation: {files} files, 0 failed" in output
     rows = dict(re.findall(r"^│ out/meadow/(\S+) +│ \w+ +│.*│ (\w+) +│$", output, re.M))
     assert len(rows) == files
-    for n in PLAYERS:
-        for suffix in (".trample.update.gles300.vert", ".trample.update.gles300.frag",
-                       ".trample.update.wgsl", ".gles300.vert", ".wgsl", ".gdshader",
-                       ".trample.update.gdshader"):  # fmt: skip
-            assert rows[f"meadow_discard_p{n}{suffix}"] == "ok"
+    for t in PASSES:
+        target = REGISTRY[t]
+        names = (
+            ["meadow"] if target.scope == "effect" else [f"meadow_discard_p{n}" for n in PLAYERS]
+        )
+        for name in names:
+            for suffix in [o.suffix for o in target.outputs] + [
+                f".trample{x}" for x in target.field_pass_outputs.values()
+            ]:
+                assert rows[f"{name}{suffix}"] == "ok", (name, suffix)
     lines = [s for s in output.splitlines() if ": warning: " in s]
     assert lines == [
         f"spec/meadow.sway:{LINE}:1: warning: {w}"
@@ -162,7 +165,9 @@ def test_the_material_declares_only_what_its_stages_read(meadow):
         by_name = {u["name"]: u for u in v["uniforms"]}
         assert by_name["player_position"]["semantic"] == "player_position"
         assert by_name["player_position"]["count"] == v["players"]
-        for target in PASSES:
+        # every target with pass files of its own (three.js's module holds its passes)
+        assert set(v["fields"]["trample"]) == {t for t in PASSES if REGISTRY[t].field_pass_outputs}
+        for target in v["fields"]["trample"]:
             sources = {u["source"] for u in v["fields"]["trample"][target]["uniforms"]} - {None}
             assert set(FIELD_ONLY) <= sources <= set(by_name)
         groups = {g["name"]: g for g in v["layout"]["wgsl"]["groups"]}
@@ -313,12 +318,28 @@ def test_the_trampled_tip_is_bent_by_bend_blade(vertex_stage):
 def test_verify_passes_on_every_target_that_builds_it():
     result = CliRunner().invoke(main, ["verify", str(MEADOW)], catch_exceptions=False)
     assert result.exit_code == 0, result.output
-    rows = len(PLAYERS) * len(PASSES)
+    from swaygen.verify.engine import split_runnable
+
+    rows = len(PLAYERS) * len(split_runnable(PASSES)[0])  # three.js runs inside three.js
     assert f"verify: {rows} target x variant rows, 0 failed" in result.output
 
 
+def test_verify_bounds_every_vertex_of_the_meadow(meadow):
+    """Every vertex has a finite bound, so every row checks something (the noise scrolled at a
+    large time and bend_blade's k = 1 / sqrt(sqrt(1 + r2^2)) once gave none: 512 of 512), and
+    the targets' code is inside it."""
+    from swaygen.verify.engine import split_runnable, verify_effect
+
+    rows = verify_effect(meadow, split_runnable(PASSES)[0])
+    assert len(rows) == len(PLAYERS) * len(split_runnable(PASSES)[0])
+    for row in rows:
+        # 2 cases x 256 vertices per program (URP has 7: its passes)
+        assert row.vertices % 512 == 0 and row.vertices and not row.unbounded, row
+        assert 0 < row.ratio <= 1, (row.variant, row.target, row.worst)
+
+
 def test_the_summary_counts_no_variant_for_targets_that_build_none(tmp_path):
-    """Built for HLSL alone the meadow writes its manifest only (its 3 variants have no
+    """Built for GLSL ES 1.00 alone the meadow writes its manifest only (its 3 variants have no
     target, each says why in `omitted`): the summary says 0 variant(s) built and 3 left out;
     with WGSL too, the 3 are built (3 modules and 3 update passes, and the manifest again:
     its variants now have a target)."""
@@ -336,13 +357,13 @@ def test_the_summary_counts_no_variant_for_targets_that_build_none(tmp_path):
         (line,) = [s for s in r.stdout.splitlines() if s.startswith("built ")]
         return re.sub(r" in [0-9.]+ s$", "", line)
 
-    assert summary("hlsl") == (
+    assert summary("glsl100") == (
         "built 1 effect(s), 0 variant(s) (3 left out by every target), 1 file(s) "
         "(1 written, 0 unchanged, 0 removed)"
     )
     manifest = json.loads((tmp_path / "out/meadow/manifest.json").read_text())
     assert [v["targets"] for v in manifest["variants"]] == [[], [], []]
-    assert [list(v["omitted"]) for v in manifest["variants"]] == [["hlsl"]] * 3
-    assert summary("wgsl", "hlsl") == (
+    assert [list(v["omitted"]) for v in manifest["variants"]] == [["glsl100"]] * 3
+    assert summary("wgsl", "glsl100") == (
         "built 1 effect(s), 3 variant(s), 7 file(s) (7 written, 0 unchanged, 0 removed)"
     )
