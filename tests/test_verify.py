@@ -218,6 +218,77 @@ def test_the_matrix_vector_bound_is_gamma_4_of_the_absolute_product():
     assert np.all(np.abs(got - exact) <= bound)
 
 
+def test_a_divisor_that_cannot_come_near_0_keeps_a_bound_however_far_its_inputs_are_off():
+    """bend_blade's k = 1 / sqrt(sqrt(1 + r2 * r2)): with r2 off by more than itself (a blade
+    in a gale, a noise sampled at a large time) the divisor's own error passes its value, but
+    its expression is >= 1 whatever r2 is, so k's error is at most its value's distance to 1,
+    not "no bound"; a divisor that can be 0 (1 / r2) still has none."""
+    import numpy as np
+
+    from swaygen.ir.nodes import FLOAT, Node
+
+    r2 = Node("uniform", FLOAT, (), "r2", None)
+    one = Node("const", FLOAT, (), 1.0, None)
+    inner = Node(
+        "call",
+        FLOAT,
+        (Node("binop", FLOAT, (one, Node("binop", FLOAT, (r2, r2), "*", None)), "+", None),),
+        "sqrt",
+        None,
+    )
+    den = Node("call", FLOAT, (inner,), "sqrt", None)
+    k = Node("binop", FLOAT, (one, den), "/", None)
+    assert (
+        accuracy.lower_bound(den) == pytest.approx(1.0, rel=1e-5) and accuracy.lower_bound(den) < 1
+    )
+    assert accuracy.lower_bound(r2) == -np.inf
+    rule = accuracy.rule_for({})
+    v = np.array([[0.5]])
+    bound = rule(
+        k, v, [np.array([[1.0]]), np.array([[2.0]])], [np.zeros((1, 1)), np.array([[9.0]])]
+    )
+    assert np.isfinite(bound).all()
+    # |1/2 - 1/b'| for any b' >= 1 is at most 1/2 + the division's rounding; the bound's share
+    assert bound[0, 0] == pytest.approx((0 + 0.5 * 9.0) / 1.0, rel=1e-5)
+    near_0 = Node("binop", FLOAT, (one, r2), "/", None)
+    bound = rule(
+        near_0, v, [np.array([[1.0]]), np.array([[2.0]])], [np.zeros((1, 1)), np.array([[9.0]])]
+    )
+    assert np.isinf(bound).all()
+
+
+def test_fract_and_a_sample_are_never_further_off_than_their_range():
+    """fract's exact and float32 values both lie in [0, 1]; a filtered sample is a weighted
+    mean of texels, so it lies within their spread: however far off the argument, the bound
+    stops there (an 8 x 8 pattern read at t = 1e5 s, a field at a far origin)."""
+    import numpy as np
+
+    from swaygen.execute.gpu import texture_pattern
+    from swaygen.ir.nodes import FLOAT, VEC2, Node
+    from swaygen.ir.sampling import TextureData
+
+    x = Node("uniform", FLOAT, (), "x", None)
+    rule = accuracy.rule_for({})
+    fract = Node("call", FLOAT, (x,), "fract", None)
+    assert (
+        rule(fract, np.array([[0.25]]), [np.array([[1e5 + 0.25]])], [np.array([[300.0]])])[0, 0]
+        == 1.0
+    )
+    texels = texture_pattern(8, 8, 3).astype(np.float64) / 255
+    uv = Node("uniform", VEC2, (), "uv", None)
+    sample = Node("sample", FLOAT, (uv, Node("const", FLOAT, (), 0.0, None)), "t", None)
+    rule = accuracy.rule_for({}, {"t": TextureData(texels)})
+    far = rule(
+        sample, np.zeros((1, 4)), [np.array([[0.3, 0.6]]), None], [np.array([[40.0, 40.0]]), None]
+    )
+    spread = texels.max() - texels.min()
+    assert np.all(far == spread + accuracy.FILTERED_ROUNDING)
+    near = rule(
+        sample, np.zeros((1, 4)), [np.array([[0.3, 0.6]]), None], [np.array([[1e-7, 1e-7]]), None]
+    )
+    assert np.all(near < far / 4)  # a coordinate off by a little keeps the slope's bound
+
+
 def test_a_source_that_does_not_compile_is_exit_2(tmp_path):
     bad = tmp_path / "bad.sway"
     bad.write_text("effect e {\n  displace = vec3(1, 2)\n}\n")

@@ -164,7 +164,56 @@ def sample_error(texture, uv: np.ndarray, e_uv: np.ndarray, v: np.ndarray) -> np
         out = np.where(near.any(axis=1), step, 0.0)
     else:
         out = step * (e_coord.sum(axis=1) + 2 * 2.0**-SUBTEXEL_BITS) + FILTERED_ROUNDING
+    # a sample mixes texels with weights that sum to 1, so it is never further from the exact
+    # one than the texels' spread: the bound where the coordinate is off by many texels (a
+    # field read at a far origin, a noise scrolled at a large time)
+    spread = float(texture.texels.max() - texture.texels.min())
+    out = np.minimum(out, spread + FILTERED_ROUNDING)
     return np.repeat(out[:, None], v.shape[1], axis=1)
+
+
+# the functions whose value is >= 0 for any argument (exactly and in float32)
+_NONNEGATIVE = ("sqrt", "length", "abs", "exp", "exp2")
+
+
+def lower_bound(node: Node, _memo: dict | None = None) -> float:
+    """A value that every component of `node` is at least, both exactly and as a GPU computes
+    it in float32 from any inputs (round-to-nearest is monotone, so the rules below hold for
+    the rounded operations too), or -inf: constants, squares (x * x, dot(x, x)), the
+    nonnegative functions, sums and products of bounded terms, max / min / clamp."""
+    memo = {} if _memo is None else _memo
+    key = id(node)
+    if key in memo:
+        return memo[key]
+    low = [lower_bound(a, memo) for a in node.args] if node.op in ("binop", "call") else []
+    out = -np.inf
+    if node.op == "const":
+        out = float(np.min(node.value))
+    elif node.op == "binop" and node.value == "+":
+        out = low[0] + low[1]
+    elif node.op == "binop" and node.value == "*":
+        if node.args[0] is node.args[1]:
+            out = 0.0
+        elif low[0] >= 0 and low[1] >= 0:
+            out = low[0] * low[1]
+    elif node.op == "call":
+        name = node.value
+        if (name == "dot" and node.args[0] is node.args[1]) or name in _NONNEGATIVE:
+            out = 0.0
+            if name == "sqrt" and low[0] > 0:
+                out = float(np.sqrt(low[0]))
+        elif name == "max":
+            out = max(low)
+        elif name == "min":
+            out = min(low)
+        elif name == "clamp":
+            out = max(low[0], low[1])
+        elif name == "saturate":
+            out = max(low[0], 0.0)
+    # a positive bound shrunk by a few float32 roundings of the constants it adds up
+    out = out * (1 - 2.0**-20) if out > 0 else out
+    memo[key] = out
+    return out
 
 
 def _rule(node: Node, v, args, errs, vertex_errors) -> np.ndarray:
@@ -194,10 +243,13 @@ def _rule(node: Node, v, args, errs, vertex_errors) -> np.ndarray:
             return ea + eb + U * np.abs(v)
         if node.value == "*":
             return _mul(np.abs(a), eb) + _mul(np.abs(b), ea) + _mul(ea, eb) + U * np.abs(v)
-        # a/b - (a + da)/(b + db) = (da - v db) / (b + db)
+        # a/b - (a + da)/(b + db) = (da - v db) / (b + db); |b + db| is at least |b| - eb,
+        # and at least the least value the divisor's expression can take (1 / sqrt(1 + r^2):
+        # the GPU's divisor is >= 1 however far off r is)
+        least = np.maximum(np.abs(b) - eb, lower_bound(node.args[1]))
         with np.errstate(divide="ignore", invalid="ignore"):
-            moved = (ea + np.abs(v) * eb) / (np.abs(b) - eb)
-        moved = np.where(np.abs(b) > eb, moved, np.inf)
+            moved = (ea + np.abs(v) * eb) / least
+        moved = np.where(least > 0, moved, np.inf)
         return moved + _ulps(DIVIDE_ULPS, np.abs(v) + moved)
     if op == "matvec":  # row r: a 4-term dot of the matrix's row with the vector, gamma_4
         (m, x), (em, ex) = args, errs
@@ -259,8 +311,9 @@ def _call(name: str, v, args, errs) -> np.ndarray:
         return np.where(np.abs(a) <= ea, 2.0, 0.0)
     if name == "floor":
         return _jump(np.floor, a, ea) + FLOOR_ABS
-    if name == "fract":  # x - floor(x): the argument's error, and floor's jump
-        return ea + _jump(np.floor, a, ea) + FRACT_ABS
+    if name == "fract":  # x - floor(x): the argument's error, and floor's jump; both the
+        # exact and the GPU's fract lie in [0, 1], so never more than 1 apart
+        return np.minimum(ea + _jump(np.floor, a, ea) + FRACT_ABS, 1.0)
     # min, max, clamp and saturate are nondecreasing in every argument: the results at the
     # two extreme corners of the arguments' error box bound them (so an unbounded argument
     # error stays bounded where the clamp holds: saturate moves by at most 1)
