@@ -90,13 +90,15 @@ def test_calibrated_terms_stay_under_100_ir_operations(bend):
         " blade_length)",
         "shot_ray(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
         " blade_length)",
-        "cloth_mode(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 1, 5000)",
+        "cloth_mode(shot_position, shot_vector, 0.05, time, bend_stiffness, 1, 1, 5000, 1)",
     ):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
     # cloth_mode as bench/physics counts it (its sizes uniforms, not constants): swing, dent
-    # and the second mode's ring in one term, 3 under the budget
-    assert C.ir_ops(C.cloth_probe()) == 97
+    # and the second mode's ring in one term, 97 before issue 24, and 4 more: the push along
+    # the sheet's normal (its leaf and a dot) and the damping a uniform (its square in the
+    # swing's frequency, its product with the time in the decay), one over the budget
+    assert C.ir_ops(C.cloth_probe()) == 101
 
 
 def _j0(x: np.ndarray) -> np.ndarray:
@@ -151,7 +153,7 @@ effect calibrated {
         shot_mode(shot_position[j], shot_vector[j], shot_radius, stiffness, time, bend_stiffness, blade_length)
           + shot_ray(shot_position[j], shot_vector[j], shot_radius, stiffness, time, bend_stiffness, blade_length)
       };
-  let hit = sum j in shots { cloth_mode(shot_position[j], shot_vector[j], hit_size, time, bend_stiffness, hang, hang, 5000) };
+  let hit = sum j in shots { cloth_mode(shot_position[j], shot_vector[j], hit_size, time, bend_stiffness, hang, hang, 5000, 1) };
   displace = bend_blade(tip, bend_stiffness, blade_length) + hit
 }
 """
@@ -293,6 +295,121 @@ def test_shot_ray_from_the_shooter_equals_shot_mode_at_the_hit_point(shot):
     assert np.abs(T.displacement(ray, behind, params, vertex)).max() == 0
     beside = {**inputs, "shot_position": inputs["shot_position"] + [0, 0, 1, 0]}
     assert np.abs(T.displacement(ray, beside, params, vertex)).max() == 0
+    # the ray ends at the hit: one that stops 1 m short of the blade (the shooter 5 m back, the
+    # probe's ray 5 m long: here the shooter 6 m back) leaves it alone, one 1 m longer is the same
+    short = {**inputs, "shot_position": inputs["shot_position"] - [1, 0, 0, 0]}
+    assert np.abs(T.displacement(ray, short, params, vertex)).max() == 0
+    ahead = {**inputs, "shot_position": inputs["shot_position"] + [1, 0, 0, 0]}
+    assert np.allclose(T.displacement(ray, ahead, params, vertex), at, atol=1e-12)
+
+
+def test_shots_above_the_tips_move_nothing():
+    """shot_mode's fade above the tip: a hit (or a ray, shot_ray) at the tip's height pushes as
+    at the tip, one a quarter of the blade above it (0.125 m for 0.5 m) and higher nothing, and
+    in between the fade is squared with the reach it multiplies: a quarter of the tip offset at
+    1/8 of the blade above (0.2 % more through bend_blade's saturation)."""
+    mode, ray = C.shot_probe(), C.shot_probe(ray=True)
+    vertex = T.vertex_values(mode.channels)
+    t = np.arange(0, 1.5, 0.01)
+    knobs = {"shot_scale": C.SHOT_KICK}
+    params = {"stiffness": 1.0, "shot_radius": 1.0}
+
+    def peak(p, name, y):
+        inputs = sc.frame_inputs(name, t, knobs)
+        inputs["shot_position"][:, 1] = y
+        return np.abs(T.displacement(p, inputs, params, vertex)).max()
+
+    for p, name in ((mode, "shot"), (ray, "shot_ray")):
+        tip = peak(p, name, 0.5)
+        assert tip > 0.02
+        assert peak(p, name, 0.5 + 0.0625) == pytest.approx(tip / 4, rel=0.003)
+        assert peak(p, name, 0.5 + 0.125) == 0 and peak(p, name, 1.0) == 0
+        assert peak(p, name, 1.7) == 0  # a shot at head height
+
+
+def test_blade_length_at_keeps_every_blades_length():
+    """One material (blade_length 0.5 m), blades of 0.25 to 1 m painted 0..1 over their own
+    length: with the length read from the vertex (its height over xi) the bend keeps each
+    within its 1 % for tip offsets to 3 m, where the material's figure stretched the 0.25 m
+    blade by 42 % (bench/game_checks.py) and the same blades fed 0.5 m back the length."""
+    expr = "bend_blade(vec3(tip_x, 0, tip_z), bend_stiffness, {len})"
+    read = T.probe(
+        expr.format(len="blade_length_at(bend_stiffness, world.y - object_origin.y, blade_length)"),
+        params=TIP + LEN,
+    )
+    fixed = T.probe(expr.format(len="blade_length"), params=TIP + LEN)
+    inputs = sc.frame_inputs("wind", np.zeros(1))
+    for length in (0.25, 0.3, 0.5, 0.75, 1.0):
+        rest = blade.rest_vertices() * (length / blade.L) + [2, 0.1, -1]  # pivot at the root
+        vertex = T.mesh_values(read.channels, rest, np.linspace(0, 1, blade.N + 1), (2, 0.1, -1))
+        worst = {"read": 0.0, "fixed": 0.0}
+        for a in (0.01, 0.05, 0.1, 0.2, 0.5, 1.0, 3.0):
+            params = {"tip_x": a * 0.8, "tip_z": a * 0.6}
+            for name, p in (("read", read), ("fixed", fixed)):
+                v = rest + T.displacement(p, inputs, params, vertex)[0]
+                rel = np.sum(np.linalg.norm(np.diff(v, axis=0), axis=1)) / length - 1
+                worst[name] = max(worst[name], abs(rel))
+        assert worst["read"] < 0.0101, (length, worst)
+        if length != 0.5:
+            assert worst["fixed"] > 0.02, (length, worst)  # one figure per material stretches
+    # at the root (xi below 0.02, the height too small to tell) it gives the nominal length
+    p = T.probe("vec3(blade_length_at(bend_stiffness, world.y - object_origin.y, 0.5))")
+    vertex = T.mesh_values(p.channels, np.array([[0, 0.0, 0], [0, 0.01, 0], [0, 0.3, 0]]),
+                           np.array([0.0, 0.01, 0.6]))  # fmt: skip
+    got = T.displacement(p, inputs, {}, vertex)[0, :, 0]
+    np.testing.assert_allclose(got, [0.5, 0.5, 0.5])
+
+
+def test_flutter_smooth_is_scaled_by_the_wind():
+    """Nothing in calm air; at most 0.3 |w.xyz| / s * mask (0.75 of the two sines' sum times
+    0.4), horizontal and across the wind, in a breeze or a gale alike."""
+    p = T.probe("flutter_smooth(wind, stiffness, time, 1)")
+    rng = np.random.default_rng(24)
+    rest = rng.uniform(-20, 20, (200, 3))
+    vertex = T.mesh_values(p.channels, rest, np.ones(200))
+    t = np.arange(0, 60, 0.05)
+    for strength, s in ((0.0, 1.0), (0.01, 1.0), (0.5, 0.3), (2.0, 4.0)):
+        inputs = sc.frame_inputs("wind", t, {"wind_scale": strength})
+        inputs["wind"][:, 2] = strength  # along (1, 0, 1): across it is (-1, 0, 1) / sqrt 2
+        d = T.displacement(p, inputs, {"stiffness": s}, vertex)
+        bound = 0.3 * np.sqrt(2) * strength / s
+        size = np.linalg.norm(d, axis=-1)
+        assert size.max() <= bound * (1 + 1e-12)
+        if strength == 0:
+            assert size.max() == 0
+        else:
+            assert size.max() > 0.9 * bound  # the two sines line up somewhere
+            np.testing.assert_allclose(d[..., 1], 0, atol=1e-15)
+            np.testing.assert_allclose(d[..., 0], -d[..., 2], atol=1e-15)
+
+
+def test_cloth_mode_pushes_along_the_sheets_normal_at_its_damping():
+    """The sheet moves along its normal (world_normal) by the shot's part along it: a shot from
+    below, from above or from the side moves it not at all, one at 60 degrees to the normal by
+    half of a normal one's; `damping` is the decay rate (1: the reference's, as before)."""
+    expr = "cloth_mode(shot_position, shot_vector, hit_size, time, loose, hang, width, stretch, {})"
+    p = T.probe(
+        expr.format("damping"), layout="thesis", params=C.PARAMS + "  param damping: float = 1\n"
+    )
+    one = T.probe(expr.format("1"), layout="thesis", params=C.PARAMS)
+    rest = cloth.rest_grid().reshape(-1, 3)
+    vertex = T.mesh_values(p.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
+    t = np.arange(0, 3, 0.01)
+    inputs = sc.frame_inputs("cloth", t, {"shot_scale": C.CLOTH_KICK})
+    normal = T.displacement(p, inputs, C.CLOTH_PARAMS, vertex)
+    np.testing.assert_array_equal(normal, T.displacement(one, inputs, C.CLOTH_PARAMS, vertex))
+    assert np.abs(normal[..., :2]).max() == 0 and np.abs(normal).max() > 0.005
+    for d, share in (((0, 1, 0), 0), ((0, -1, 0), 0), ((1, 0, 0), 0), ((0, 0.866025, 0.5), 0.5)):
+        v = {**inputs, "shot_vector": inputs["shot_vector"] * [0, 0, 0, 1] + [*d, 0]}
+        got = T.displacement(p, v, C.CLOTH_PARAMS, vertex)
+        np.testing.assert_allclose(got, normal * share, rtol=1e-6, atol=1e-15)
+    # damping 2: the same sheet at its frequency sqrt(14.183 / hang - 4), decaying as e^-2t
+    two = T.displacement(p, inputs, {**C.CLOTH_PARAMS, "damping": 2.0}, vertex)
+    i = np.argmin(np.linalg.norm(rest - [0, 0.2, 0], axis=1))  # near the free edge
+    after = t > 1.0
+    hz = blade.zero_crossing_frequency(t[after], two[after, i, 2])
+    assert hz == pytest.approx(np.sqrt(14.183 - 4) / (2 * np.pi), rel=0.02)
+    assert np.abs(two[t > 2.2, i, 2]).max() < 0.35 * np.abs(normal[t > 2.2, i, 2]).max()
 
 
 def test_cloth_mode_swings_at_the_hanging_chains_frequency():

@@ -37,6 +37,14 @@ ROOT = Path(__file__).resolve().parent.parent
 DT = 1 / 60
 FRAMES = 24
 BOUND = 0.10  # per-frame steps within 10 % of the IR's
+# Straddling a wrap, spec/cloth.sway's random case (seed 5) draws hanging = 0.41: its flag branch
+# (flag_mode), whose flag, turned to stream downwind, moves only by its wave. Just before the
+# wrap (t = 3599.8 s) float32 rounds t / 3600 to 3e-8, a phase error of 2 pi n 3e-8 for a sine of
+# n cycles an hour (the ripple's 1948, the flutter's 2718 and 4436: 4e-4 to 8e-4 rad), 2.5e-4
+# m on its waves of 0.1-0.23 m; one vertex's wave stands near its turning point over the 0.4 s
+# window (its largest step 2.2 mm), so that is 16.9 % of its step (1.5 % with its flutter
+# mask 0; the old flag branch, pushed along the wind by `wind`, stepped 5-10x more per frame).
+WRAP_BOUND = {"spec/cloth.sway": 0.18}
 THESIS = {"wind", "touch", "shot"}
 SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
 GPU_TARGETS = ("glsl100", "glsl300es", "wgsl")
@@ -161,9 +169,10 @@ def test_per_frame_steps_after_a_day_of_play_match_the_ir(spec, when):
     effect, cv, mv = _smallest(ROOT / spec)
     t0 = LONG_TIMES[when]
     values, vertices = _case(effect, mv, seed=5, t_hit=t0 + 0.05)
+    bound = WRAP_BOUND.get(spec, BOUND) if when == "wrap at 36 periods" else BOUND
     for target in _targets(cv):
         err = step_error(cv, mv, values, vertices, _frames(t0), target)
-        assert err < BOUND, f"{cv.name} {target} {when}: steps off by {err:.1%}"
+        assert err < bound, f"{cv.name} {target} {when}: steps off by {err:.1%}"
 
 
 FAR = (1e4, 0.0, 0.0)
@@ -225,11 +234,16 @@ effect f {{
   displace = {term}(wind, stiffness, time, 1)
 }}
 """
-# std.sway's stated slope bounds of flutter_smooth, at stiffness 1 and mask 1, for 1 cm
-SMOOTH_ANY = 0.01 * (
-    0.45 * np.hypot(4.7, np.hypot(3.1, 5.9)) + 0.3 * np.hypot(-6.3, np.hypot(3.7, 2.9))
+# std.sway's stated slope bounds of flutter_smooth, at stiffness 1 and mask 1, for 1 cm, in
+# the wind these tests use, (0.8, 0, 0.5): the flutter is 0.4 |w.xyz| times the two sines along
+# (-dir.z, 0, dir.x), so its largest component is 0.4 max(|w.x|, |w.z|) = 0.32 of them
+WIND_SCALE = 0.4 * 0.8
+SMOOTH_ANY = (
+    0.01
+    * WIND_SCALE
+    * (0.45 * np.hypot(4.7, np.hypot(3.1, 5.9)) + 0.3 * np.hypot(-6.3, np.hypot(3.7, 2.9)))
 )
-SMOOTH_Z = 0.01 * (0.45 * 5.9 + 0.3 * 2.9)
+SMOOTH_Z = 0.01 * WIND_SCALE * (0.45 * 5.9 + 0.3 * 2.9)
 
 
 def _pairs(seed: int):
@@ -292,7 +306,8 @@ def test_thesis_flutter_is_kept_and_is_discontinuous(tmp_path, on_gpu):
 
 
 def test_flutter_smooth_steps_are_bounded_in_time(tmp_path):
-    """C1 in time: one frame moves a vertex at most 2.2287 |w.w| / s * dt (std.sway's bound)."""
+    """C1 in time: one frame moves a vertex at most 2.2287 |w.w| / s * dt times the wind's
+    scale (0.4 |w.xyz|, its largest component here 0.32; std.sway's bound)."""
     src = tmp_path / "f.sway"
     src.write_text(FLUTTER.format(term="flutter_smooth"))
     _effect, cv, mv = _smallest(src, targets=("glsl300es",))
@@ -306,7 +321,7 @@ def test_flutter_smooth_steps_are_bounded_in_time(tmp_path):
         ),
         axis=0,
     )
-    bound = (0.45 * 2.372 + 0.3 * 3.871) * 2.0 * DT
+    bound = (0.45 * 2.372 + 0.3 * 3.871) * 2.0 * DT * WIND_SCALE
     assert 0.5 * bound < np.abs(steps).max() <= bound * 1.001
 
 

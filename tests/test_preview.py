@@ -229,7 +229,7 @@ def test_cli_writes_a_gif_a_sheet_and_a_labelled_grid(tmp_path, monkeypatch, ctx
         ),
         (
             ["--grid", "softness=1"],
-            "--grid: effect cloth has no float parameter 'softness' (it has: alpha_cutoff, hang, hanging, hit_size, shot_damping, shot_radius, stiffness, stretch, width)",
+            "--grid: effect cloth has no float parameter 'softness' (it has: alpha_cutoff, damping, hang, hanging, hit_size, shot_damping, shot_radius, stiffness, stretch, width)",
         ),
         (["--param", "stiffness=abc"], "stiffness='abc' is not a number"),
         (["--param", "stiffness=0.01"], "--param: stiffness = 0.01 is outside [0.05, 10]"),

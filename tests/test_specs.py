@@ -30,6 +30,8 @@ def _vertices(world: np.ndarray, color) -> dict:
         "world": world,
         "position": world,
         "normal": np.zeros((n, 3)),
+        "world_normal": np.tile([0.0, 0, 1], (n, 1)),  # a sheet facing +z
+        "object_origin": np.zeros((n, 3)),
         "color": np.tile(np.asarray(color, float), (n, 1)),
         "uv": np.full((n, 2), 0.5),
     }
@@ -41,7 +43,7 @@ def test_cloth_is_pushed_by_a_shot_and_springs_back_to_rest():
     push = np.array([[0.0, 0.0, 1.0, 1.0]])  # along +z
     base = {"stiffness": [0.6], "shot_radius": [0.7], "shot_damping": [3.0], "wind": [0, 0, 0, 0]}
     base |= {"hanging": [0.0], "hang": [1.0], "width": [1.0], "hit_size": [0.05]}
-    base |= {"stretch": [5000.0]}  # a flag on a pole: the damped spring
+    base |= {"stretch": [5000.0], "damping": [1.0]}  # a flag on a pole: the damped spring
     vertex = _vertices(np.array([[0.0, 1.0, 0.1]]), [1, 0, 0, 0])  # loose, no flutter
 
     def z_at(t: float, shot=hit) -> float:
@@ -66,11 +68,12 @@ def test_hanging_cloth_is_the_calibrated_cloth_mode():
     effect, node = _effect("spec/cloth.sway", "cloth_discard_s1")
     assert effect.uniform("hanging").default == 1
     probe = T.probe(
-        "cloth_mode(shot_position, shot_vector, 0.05, time, loose, 1, 1, 5000)", layout="thesis"
+        "cloth_mode(shot_position, shot_vector, 0.05, time, loose, 1, 1, 5000, 1)", layout="thesis"
     )
     shot = {"shot_position": [[0.0, 0.5, 0.0, 2.0]], "shot_vector": [[0, 0, 1, 0.0125]]}
     u = {"stiffness": [0.6], "wind": [0, 0, 0, 0], "hanging": [1.0], "hang": [1.0]}
     u |= {"width": [1.0], "hit_size": [0.05], "stretch": [5000.0], "shot_radius": [0.7]}
+    u |= {"damping": [1.0]}
     u |= {"shot_damping": [3.0], **shot}
     vertex = _vertices(np.array([[0.0, 0.5, 0.0], [0.3, 0.8, 0.0]]), [0.5, 0, 0, 0])
     vertex["color"][1, 0] = 0.2
@@ -124,3 +127,34 @@ def test_foliage_gusts_vary_over_time_and_across_the_field():
     assert 0.02 < m < 0.1 / 1.5
     assert sway.std(axis=0).min() > 0.25 * m  # every plant moves over time
     assert sway.std(axis=1).min() > 0.05 * m  # and not in lockstep with its neighbours
+
+
+def test_the_flag_never_comes_closer_to_its_pole_than_at_rest():
+    """spec/cloth.sway's flag branch (hanging = 0, flag_mode about the pivot's vertical axis):
+    for wind strength 0 to 1 from 8 directions, no vertex of a 1 x 0.6 m flag comes closer to
+    the pole than it is at rest (the nearest, 5 cm out, stays at 5 cm; before issue 24 the
+    wind pushed it through the pole), none rises, and in calm air the flag is still."""
+    effect, node = _effect("spec/cloth.sway", "cloth_discard_s1")
+    u, v = (a.ravel() for a in np.meshgrid(np.linspace(0, 1, 21), np.linspace(0, 1, 7)))
+    world = np.c_[u, 3.0 - 0.6 * v, 0 * u]
+    vertex = _vertices(world, [0, 0, 0, 0])
+    vertex["color"] = np.c_[u, np.clip((u - 0.6) / 0.4, 0, 1) * 0.3, 0 * u, 1 + 0 * u]
+    vertex["uv"] = np.c_[u, v]
+    rest = np.hypot(world[:, 0], world[:, 2])
+    base = {"stiffness": [0.6], "shot_radius": [0.7], "shot_damping": [3.0], "hanging": [0.0]}
+    base |= {"hang": [1.0], "width": [1.0], "hit_size": [0.05], "stretch": [5000.0]}
+    base |= {"damping": [1.0], "shot_position": [[0, 0, 0, 1e9]], "shot_vector": [[0, 0, 0, 0]]}
+    turned = 0.0
+    for strength in (0.0, 0.05, 0.15, 0.46, 0.8, 1.0):
+        for deg in range(0, 360, 45):
+            a = np.radians(deg)
+            wind = [np.cos(a) * strength, 0, np.sin(a) * strength, 3.14159]
+            for t in np.arange(0, 6, 0.37):
+                d = evaluate(node, {**base, "wind": wind, "time": [t]}, vertex)
+                x = world + d
+                assert np.all(np.hypot(x[:, 0], x[:, 2]) >= rest - 1e-12)
+                assert np.abs(d[:, 1]).max() == 0
+                if strength == 0:
+                    assert np.abs(d).max() == 0
+                turned = max(turned, float(np.abs(d).max()))
+    assert turned > 1.5  # a wind from the free edge turns the flag round (1 m out: up to 2 m)

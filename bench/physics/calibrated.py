@@ -240,8 +240,15 @@ SHOT_MODE = (
     "bend_blade(shot_mode(shot_position, shot_vector, shot_radius, stiffness, time,"
     " bend_stiffness, blade_length), bend_stiffness, blade_length)"
 )
-SHOT_RAY = SHOT_MODE.replace("shot_mode(", "shot_ray(")
-CLOTH_MODE = "cloth_mode(shot_position, shot_vector, hit_size, time, loose, hang, width, stretch)"
+# shot_ray's v.xyz is the ray to the hit: scenarios' 'shot_ray' gives the unit direction, the
+# hit (the blade's stem) SHOOTER m along it
+SHOT_RAY = SHOT_MODE.replace(
+    "shot_mode(shot_position, shot_vector,",
+    f"shot_ray(shot_position, vec4(shot_vector.xyz * {sc.SHOOTER}, shot_vector.w),",
+)
+CLOTH_MODE = (
+    "cloth_mode(shot_position, shot_vector, hit_size, time, loose, hang, width, stretch, 1)"
+)
 TOUCH_PARAMS = {"touch_radius": TOUCH_RADIUS}
 SHOT_PARAMS = {"shot_radius": 1.0, "shot_scale": SHOT_KICK}  # radius: the whole blade
 CLOTH_PARAMS = {"shot_scale": CLOTH_KICK, "hit_size": HIT_SIZE}

@@ -94,9 +94,15 @@ def probe(expr: str, layout: str = "crysis", params: str = "", lets: str = "") -
     return load(ROOT / "bench/physics/probe.sway", text)
 
 
-def mesh_values(channels: dict[str, tuple[str, str]], rest: np.ndarray, xi: np.ndarray) -> dict:
-    """Vertex values of a mesh at rest (world = object space: identity model), the colour
-    painted from the channel meanings as functions of xi (0 at the anchor, 1 at the free end)."""
+def mesh_values(
+    channels: dict[str, tuple[str, str]],
+    rest: np.ndarray,
+    xi: np.ndarray,
+    origin: tuple = (0.0, 0.0, 0.0),
+) -> dict:
+    """Vertex values of a mesh at rest (world = object space: identity model, the normal +z in
+    both), the colour painted from the channel meanings as functions of xi (0 at the anchor, 1
+    at the free end); `origin` = the object's pivot (object_origin, world)."""
     color = np.zeros((len(xi), 4))
     color[:, 3] = 1
     for meaning, (attribute, comps) in channels.items():
@@ -110,6 +116,8 @@ def mesh_values(channels: dict[str, tuple[str, str]], rest: np.ndarray, xi: np.n
         "world": rest,
         "position": rest,
         "normal": np.tile([0.0, 0, 1], (len(xi), 1)),
+        "world_normal": np.tile([0.0, 0, 1], (len(xi), 1)),
+        "object_origin": np.tile(np.asarray(origin, float), (len(xi), 1)),
         "color": color,
         "uv": np.stack([np.full_like(xi, 0.5), xi], 1),
     }
@@ -118,7 +126,7 @@ def mesh_values(channels: dict[str, tuple[str, str]], rest: np.ndarray, xi: np.n
 def vertex_values(channels: dict[str, tuple[str, str]], root: tuple = (0.0, 0.0, 0.0)) -> dict:
     """The blade's rest vertices (root at `root`), painted from the channel meanings."""
     rest = blade.rest_vertices() + np.asarray(root)
-    return mesh_values(channels, rest, np.linspace(0, 1, blade.N + 1))
+    return mesh_values(channels, rest, np.linspace(0, 1, blade.N + 1), root)
 
 
 def displacement(p: Probe, inputs: dict, params: dict[str, float], vertex: dict) -> np.ndarray:
