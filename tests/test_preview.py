@@ -543,3 +543,25 @@ def test_on_a_terminal_a_progress_bar_shows_and_the_clip_is_written(tmp_path, ct
     assert b"rendering wind" in seen and b"Traceback" not in seen
     assert f"{gif}: wind on tent (wind_discard), 3 frame(s) 32x32" in out
     assert gif.is_file()
+
+
+def test_the_flag_scene_shows_the_cloth_specs_flag_branch(ctx):
+    """The flag scene sets `hanging` = 0 where the effect declares it and nothing else sets it
+    (spec/cloth.sway's default 1 is the banner's: cloth_mode's hanging chain on a flag threw its
+    corner up to twice its height); --param or --grid keep theirs. The flag branch draws
+    differently from the hanging one, and the banner scene keeps the default."""
+    (cloth,) = swaygen.compile_file(ROOT / "spec/cloth.sway", targets=["glsl300es"])
+    clip = {"frames": 2, "fps": 2}
+    flag = render(cloth, Scenario(shots=[], **clip), SIZE, scene="flag", ctx=ctx)
+    assert [c.params for c in flag.cells] == [{"hanging": 0.0}]
+    hung = render(
+        cloth, Scenario(shots=[], params={"hanging": 1.0}, **clip), SIZE, scene="flag", ctx=ctx
+    )
+    assert [c.params for c in hung.cells] == [{"hanging": 1.0}]
+    assert _changed(flag.frames[-1], hung.frames[-1]).any()
+    grid = render(
+        cloth, Scenario(shots=[], **clip), SIZE, scene="flag", grid="hanging=0,1", ctx=ctx
+    )
+    assert [c.params["hanging"] for c in grid.cells] == [0.0, 1.0]
+    banner = render(cloth, Scenario(shots=[], **clip), SIZE, scene="cloth", ctx=ctx)
+    assert [c.params for c in banner.cells] == [{}]

@@ -179,6 +179,11 @@ def render(
     cells = cells_for(ce, scenario, grid)
     _check_params(cells)
     the_scene = SCENES[name]()
+    for cell in cells:  # the scene's own params, where the effect has them and none is set
+        declared = {u["name"] for u in cell.variant["uniforms"] if u["kind"] == "param"}
+        for key, value in the_scene.params.items():
+            if key in declared:
+                cell.params.setdefault(key, value)
     notes = []
     note = _walker_note(scenario, cells, sorted(ce.effect.axes.get("players", ())), the_scene)
     if note:

@@ -84,6 +84,9 @@ class Scene:
     )  # (start xz, end xz) per walker
     shot_points: list[tuple[float, float, float]] = field(default_factory=list)
     shot_direction: tuple[float, float, float] = (0.0, 0.0, -1.0)
+    # params the scene sets where the effect declares them and --param/--grid set none (the
+    # flag: spec/cloth.sway's `hanging` = 0, its flag branch)
+    params: dict[str, float] = field(default_factory=dict)
 
 
 def paint_channels(mesh: Mesh, channels: list[dict]) -> list[str]:
@@ -282,8 +285,9 @@ def bush(leaves: int = 700, seed: int = 2) -> Scene:
     )
 
 
-# Flutter masks on cloth peak at 0.3: the flutter terms move up to 0.75 / stiffness m at mask 1
-# (std.sway), half the banner's height at the cloth spec's stiffness 0.6.
+# Flutter masks on cloth peak at 0.3: the thesis's flutter moves up to 0.75 / stiffness m at mask
+# 1 (std.sway), half the banner's height at the cloth spec's stiffness 0.6 (flutter_smooth: 0.3 x
+# the wind's strength / stiffness).
 EDGE = 0.3
 
 
@@ -350,6 +354,7 @@ def flag() -> Scene:
         wind=0.15,
         wind_dir=-75,
         shot_points=[(0.8, 2.5, 0.0), (1.1, 2.3, 0.0), (0.5, 2.7, 0.0)],
+        params={"hanging": 0.0},
     )
 
 
