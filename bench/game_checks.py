@@ -26,7 +26,9 @@ spirv-opt -O; swaygen.validate.cost), before and after.
   pivot's vertical axis, wind strength 0 to 1 from 8 directions: the closest any vertex 2 cm or
   more from the pole at rest comes to it, and how far its free corner rises;
 - wind steps: the driver-side filter docs/calibration.md decides for (wind_filter), stepped at
-  60 fps through a step of the wind: rise time, overshoot and ringing per stiffness.
+  60 fps through a step of the wind: rise time, overshoot and ringing per stiffness;
+- scenarios: today's bench/physics scenarios, each calibrated term before and after (the
+  largest difference of their displacements) and its residual from the cached runs.
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ sys.path.insert(0, str(ROOT))
 
 from bench.physics import calibrated as C  # noqa: E402
 from bench.physics import cloth  # noqa: E402
+from bench.physics import scenarios as sc  # noqa: E402
 from bench.physics import terms as T  # noqa: E402
 from swaygen.ir.nodes import walk  # noqa: E402
 
@@ -228,7 +231,7 @@ def grass_field(xs: np.ndarray, zs: np.ndarray, length: float = 0.5) -> tuple[di
 
 def shots() -> None:
     print("shot rays (shot_ray / shot_mode through bend_blade, 0.5 m blades, s = 1, radius 1 m):")
-    t = C.sc.SHOT_T + np.arange(0.02, 1.2, 0.03)
+    t = sc.SHOT_T + np.arange(0.02, 1.2, 0.03)
     kick = C.SHOT_KICK
     params = {"shot_radius": 1.0, "stiffness": 1.0}
     step = 0.1
@@ -244,7 +247,7 @@ def shots() -> None:
         return float(tip.max()), float((tip > 0.001).sum() * step * step)
 
     ray = C.SHOT_MODE.replace("shot_mode(", "shot_ray(")
-    t0 = C.sc.SHOT_T
+    t0 = sc.SHOT_T
     cases = [
         ("ray at head height (1.7 m), hit at 5 m", ray, (-4, 1.7, 0, t0), 9, field),
         ("ray 0.5 m above the tips (1.0 m), hit at 5 m", ray, (-4, 1.0, 0, t0), 9, field),
@@ -375,6 +378,95 @@ def flag() -> None:
         )
 
 
+def scenarios() -> None:
+    """Today's bench/physics scenarios: each calibrated term's displacement before and after on
+    the reference blade (or the reference sheet), every frame, with the reference's inputs; the
+    largest difference, and so the residuals against any reference grid (equal displacements,
+    equal residuals: the 61 x 61 sheet's included, whose run takes a quarter hour of CPU)."""
+    print("bench/physics scenarios (the reference's inputs): max |after - before| (m), residuals")
+    t = np.arange(0, 3, sc.FRAME)
+    cases = [
+        (
+            "wind_mode + bend_blade, wind, s = 0.1 / 1 / 8",
+            "crysis",
+            C.wind_mode_probe,
+            "wind",
+            {"wind_scale": C.WIND_STRENGTH},
+            (0.1, 1.0, 8.0),
+        ),
+        (
+            "touch_spring + bend_blade, pass-by, s = 0.25 / 1 / 8",
+            "crysis",
+            C.touch_spring_probe,
+            "touch",
+            C.TOUCH_PARAMS,
+            (0.25, 1.0, 8.0),
+        ),
+        (
+            "shot_mode + bend_blade, shot, s = 0.25 / 1 / 8",
+            "crysis",
+            C.shot_probe,
+            "shot",
+            C.SHOT_PARAMS,
+            (0.25, 1.0, 8.0),
+        ),
+        (
+            "shot_ray + bend_blade, shot_ray, s = 0.25 / 1 / 8",
+            "crysis",
+            lambda: C.shot_probe(True),
+            "shot_ray",
+            C.SHOT_PARAMS,
+            (0.25, 1.0, 8.0),
+        ),
+    ]
+    from dataclasses import replace
+
+    for label, layout, make, scenario, params, stiffnesses in cases:
+        after = make()
+        text = T.PROBE_TEMPLATE.format(layout=layout, expr="EXPR", params=C.PARAMS, lets="")
+        expr = {
+            "wind": "bend_blade(wind_mode(wind, stiffness, time, gust, blade_length, gust_speed),"
+            " bend_stiffness, blade_length)",
+            "touch": C.TOUCH_SPRING,
+            "shot": C.SHOT_MODE,
+            "shot_ray": C.SHOT_MODE.replace("shot_mode(", "shot_ray("),
+        }[scenario]
+        before = load(inline(text.replace("EXPR", expr), True))
+        knobs = {k: v for k, v in params.items() if k in ("shot_scale", "wind_scale")}
+        inputs = sc.frame_inputs(scenario, t, knobs)
+        vertex = T.vertex_values(after.channels)
+        worst = 0.0
+        for stiff in stiffnesses:
+            args = {**params, "stiffness": stiff}
+            a = T.displacement(after, inputs, args, vertex)
+            b = T.displacement(before, inputs, args, vertex)
+            worst = max(worst, float(np.abs(a - b).max()))
+        res = []
+        for stiff in stiffnesses:
+            target = T.blade_target("shot" if scenario == "shot_ray" else scenario, stiff)
+            if scenario == "shot_ray":
+                target = replace(target, scenario="shot_ray")
+            fixed = {k: v for k, v in params.items()}
+            r = T.score(after, target, stiff, params=fixed, amplitude=False)
+            res.append(f"{100 * r.residual:.1f}")
+        print(f"  {label:<56} {worst:.1e}; residual {' / '.join(res)} %")
+    # the sheet: cloth_mode on the reference grid (21 x 21), every k's stretch
+    after = C.cloth_probe()
+    text = T.PROBE_TEMPLATE.format(
+        layout="thesis", expr=C.CLOTH_MODE.replace(", 1)", ")"), params=C.PARAMS, lets=""
+    )
+    before = load(inline(text, True))
+    rest = cloth.rest_grid().reshape(-1, 3)
+    vertex = T.mesh_values(after.channels, rest, 1 - rest[:, 1] / cloth.SIZE)
+    inputs = sc.frame_inputs("cloth", t, {"shot_scale": C.CLOTH_KICK})
+    worst = 0.0
+    for k in cloth.STIFFNESSES:
+        a = T.displacement(after, inputs, C.cloth_params(k), vertex)
+        b = T.displacement(before, inputs, C.cloth_params(k), vertex)
+        worst = max(worst, float(np.abs(a - b).max()))
+    print(f"  {'cloth_mode, the sheet hit along +z, k = 250 / 1000 / 4000':<56} {worst:.1e}")
+
+
 W0 = 88.117  # wind_mode's w0^2 (rad^2/s^2): 1.494 Hz at s = 1
 
 
@@ -474,7 +566,9 @@ if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--no-cost", action="store_true", help="skip the SPIR-V counts")
     ap.add_argument(
-        "--only", default="", help="comma-separated: flutter,lengths,shots,cloth,flag,steps,cost"
+        "--only",
+        default="",
+        help="comma-separated: flutter,lengths,shots,cloth,flag,steps,scenarios,cost",
     )
     args = ap.parse_args()
     only = set(filter(None, args.only.split(",")))
@@ -485,6 +579,7 @@ if __name__ == "__main__":
         ("cloth", cloth_checks),
         ("flag", flag),
         ("steps", wind_steps),
+        ("scenarios", scenarios),
     ):
         if not only or key in only:
             fn()
