@@ -203,6 +203,9 @@ func _grid(material: Material) -> MeshInstance3D:
 	plane.size = Vector2(1, 1)
 	plane.subdivide_width = 16
 	plane.subdivide_depth = 16
+	# above the pivot, facing the camera (world y = -local z): foliage reads each blade's length
+	# from its height above the pivot over blue (blade_length_at), so a tip needs a height
+	plane.center_offset = Vector3(0, 0, -0.5)
 	var tool := SurfaceTool.new()
 	tool.create_from(plane, 0)
 	var arrays := tool.commit_to_arrays()

@@ -36,6 +36,11 @@ FAR = {
 }
 _SIZES = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4}
 _INCLUDE = re.compile(r"// sway-include-begin\n(.*?)// sway-include-end\n", re.DOTALL)
+# vertex()'s calls: their arguments after UV (after the offset, for the normal's)
+_CALL = re.compile(r"= sway_displacement\([^,;]*, VERTEX, NORMAL, COLOR, UV([^;]*)\);")
+_NORMAL_CALL = re.compile(
+    r"= sway_displaced_normal\(sway_world_position, .*?, sway_offset([^;]*)\);"
+)
 
 PLUGIN_CFG = f"""[plugin]
 
@@ -209,6 +214,13 @@ def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
             raise ValueError(f"{v['name']}: no sway-include markers in its shader")
         groups[sizes] = found.group(1)
     axes = sorted({a for sizes in groups for a, _ in sizes}) or axes
+    # the calls as the effect's own vertex() makes them: an effect that reads the model matrix
+    # or the pivot (object_origin: NODE_POSITION_WORLD) takes them as extra arguments
+    shader = texts[_file(variants[0])]
+    found = _CALL.search(shader)
+    extra = found.group(1) if found else ""
+    found = _NORMAL_CALL.search(shader)
+    after = found.group(1) if found else ""
     out = [
         f"// swaygen {__version__}: the displacement of effect `{effect.name}`, to #include in",
         "// your own spatial shader. World-space offset of a vertex:",
@@ -216,17 +228,17 @@ def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
     ]
     if effect.manifest.get("normals", {}).get("method") == "finite_difference":
         out += [
-            "//   vec3 offset = sway_displacement(world, VERTEX, NORMAL, COLOR, UV);",
+            f"//   vec3 offset = sway_displacement(world, VERTEX, NORMAL, COLOR, UV{extra});",
             "// and the displaced normal, and the tangent frame after it for a normal map:",
             "//   NORMAL = normalize(transpose(mat3(MODEL_MATRIX)) * sway_displaced_normal(world,",
-            "//       VERTEX, NORMAL, COLOR, UV, MODEL_MATRIX, offset));",
+            f"//       VERTEX, NORMAL, COLOR, UV, MODEL_MATRIX, offset{after}));",
             "//   sway_tangent_frame(NORMAL, TANGENT, BINORMAL);",
             "//   VERTEX += inverse(mat3(MODEL_MATRIX)) * offset;",
         ]
     else:
         out.append(
             "//   VERTEX += inverse(mat3(MODEL_MATRIX)) * sway_displacement(world, VERTEX, NORMAL, "
-            "COLOR, UV);"
+            f"COLOR, UV{extra});"
         )
     out.append("// (its shaders in this folder show the full call, with any extra arguments).")
     for axis in axes:
