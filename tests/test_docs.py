@@ -292,6 +292,8 @@ class Runner:
         self.monkeypatch = monkeypatch
         self.last_output: str | None = None
         shutil.copytree(ROOT / "spec", sandbox / "spec")
+        # the sample meshes, where a checkout has them (docs/verify-serve-preview.md paints one)
+        shutil.copytree(ROOT / "tests" / "meshes", sandbox / "tests" / "meshes")
 
     def run(self, b: Block) -> None:
         if b.marker == "file":
