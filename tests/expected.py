@@ -79,9 +79,10 @@ def validated_files(
 def shipped_specs(*targets: str) -> list[Path]:
     """The shipped specs (spec/**/*.sway, in the order of their paths from the repository root)
     that every one of `targets` builds (none given: all of them). A spec with a field builds
-    only for the targets that generate its update pass (swaygen.compiler.no_field_pass:
+    only for the targets that generate its update pass (swaygen.targets.field_pass.no_field_pass:
     spec/meadow.sway, which tests/test_meadow.py checks on the others)."""
-    from swaygen.compiler import check_file, no_field_pass
+    from swaygen.compiler import check_file
+    from swaygen.targets.field_pass import no_field_pass
 
     paths = sorted((ROOT / "spec").rglob("*.sway"), key=lambda p: p.relative_to(ROOT).as_posix())
     return [

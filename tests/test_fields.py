@@ -415,7 +415,7 @@ def test_only_targets_without_a_pass_build_nothing_and_say_so_in_one_line_each()
     for them): the effect builds nothing, as in a build for every target, one warning line per
     target; no size of its axes would make a pass appear, so it is not the error of variants
     too big."""
-    from swaygen.compiler import no_field_pass
+    from swaygen.targets.field_pass import no_field_pass
 
     left = [t.name for t in REGISTRY if t.field_pass_outputs is None]  # GLSL ES 1.00 at least
     (ce,) = compile_file(TRAMPLE, targets=left)

@@ -18,13 +18,14 @@ import pytest
 from click.testing import CliRunner
 
 from swaygen.cli import main
-from swaygen.compiler import check_file, compile_file, no_field_pass
+from swaygen.compiler import check_file, compile_file
 from swaygen.ir import field_eval as fe
 from swaygen.ir.evaluate import evaluate
 from swaygen.ir.field import pass_node
 from swaygen.ir.sampling import TextureData
 from swaygen.ir.specialize import specialize
 from swaygen.targets import REGISTRY
+from swaygen.targets.field_pass import no_field_pass
 
 ROOT = Path(__file__).resolve().parent.parent
 MEADOW = ROOT / "spec" / "meadow.sway"

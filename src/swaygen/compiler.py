@@ -22,7 +22,14 @@ from swaygen.ir.optimize import optimize_variant
 from swaygen.ir.specialize import specialize
 from swaygen.ir.uniforms import TIME_PERIOD
 from swaygen.targets import REGISTRY, normalize_targets
-from swaygen.targets.field_pass import fields_manifest, pass_nodes, render_passes, variant_fields
+from swaygen.targets.field_pass import (
+    effect_passes,
+    fields_manifest,
+    no_field_pass,
+    pass_nodes,
+    render_passes,
+    variant_fields,
+)
 from swaygen.variant_filter import VariantFilter, parse_filter
 from swaygen.version import __version__
 
@@ -138,8 +145,6 @@ def compile_effect(
             cv.files[target.name] = files  # the same files select this variant by keywords
         # one pass per field (three.js: none of its own, its module holds the passes)
         if effect.fields and target.field_pass_outputs:
-            from swaygen.targets.field_pass import effect_passes
-
             variants = [cv.variant for cv, _p in kept]
             files, uniforms = effect_passes(target, effect, variants, passes, bindings[target.name])
             for cv, _p in kept:
@@ -175,22 +180,6 @@ def compile_effect(
         cv.files = {t: cv.files[t] for t in order if t in cv.files}
     warnings = [*effect.warnings, *_omissions(effect, out, order)]
     return CompiledEffect(effect, out, bindings, warnings)
-
-
-def no_field_pass(effect: EffectIR, target) -> str | None:
-    """Why a target builds no variant of an effect with a field: no update pass of its own yet,
-    or (GLSL ES 1.00) no vertex texture unit to read the field with."""
-    if not effect.fields or target.field_pass_outputs is not None:
-        return None
-    names = ", ".join(f"`{f.name}`" for f in effect.fields)
-    lim = target.limits
-    if lim.vertex_textures == 0:  # not "so far": reading a field is a vertex texture fetch
-        return (
-            f"it has a field ({names}), read by a vertex texture fetch; "
-            f"{lim.textures_reason or target.name} guarantees 0 vertex texture units"
-        )
-    built = ", ".join(t.name for t in REGISTRY if t.field_pass_outputs is not None)
-    return f"it has a field ({names}), whose update pass is generated for {built} only so far"
 
 
 def _omissions(

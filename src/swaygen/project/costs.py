@@ -12,8 +12,9 @@ from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
 
-from swaygen.compiler import CompiledEffect, compile_effect, no_field_pass
+from swaygen.compiler import CompiledEffect, compile_effect
 from swaygen.targets import REGISTRY
+from swaygen.targets.field_pass import no_field_pass
 from swaygen.validate.model import ValidatorUnavailable
 
 

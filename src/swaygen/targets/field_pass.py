@@ -259,6 +259,24 @@ def effect_passes(target, effect, variants, nodes: dict[str, Node], bindings) ->
     return files, uniforms
 
 
+def no_field_pass(effect, target) -> str | None:
+    """Why a target builds no variant of an effect with a field: no update pass of its own yet,
+    or (GLSL ES 1.00) no vertex texture unit to read the field with."""
+    if not effect.fields or target.field_pass_outputs is not None:
+        return None
+    from swaygen.targets import REGISTRY  # the registry imports every target, and they this
+
+    names = ", ".join(f"`{f.name}`" for f in effect.fields)
+    lim = target.limits
+    if lim.vertex_textures == 0:  # not "so far": reading a field is a vertex texture fetch
+        return (
+            f"it has a field ({names}), read by a vertex texture fetch; "
+            f"{lim.textures_reason or target.name} guarantees 0 vertex texture units"
+        )
+    built = ", ".join(t.name for t in REGISTRY if t.field_pass_outputs is not None)
+    return f"it has a field ({names}), whose update pass is generated for {built} only so far"
+
+
 def fields_manifest(effect) -> dict:
     """The manifest's `fields` (none: no key): what an engine needs to run each field."""
     if not effect.fields:
