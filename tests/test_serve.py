@@ -463,3 +463,118 @@ def test_a_page_that_goes_away_mid_build_is_no_error_and_no_failed_save(server, 
     monkeypatch.undo()
     status, answer = _request(server, "POST", "/api/build", {"source": 1, "text": EDIT})
     assert status == 200 and json.loads(answer)["ok"]
+
+
+# ---- `serve --mesh`: the page draws the user's painted mesh ----
+
+
+@pytest.fixture()
+def painted(tmp_path) -> Path:
+    """Kenney's grass tuft (tests/meshes/README.md), painted for spec/foliage.sway."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "grass-painted.glb"
+    subprocess.run(
+        [sys.executable, "-m", "swaygen", "paint", str(ROOT / "tests/meshes/grass.glb"),
+         "--effect", str(ROOT / "spec/foliage.sway"), "-o", str(out)],
+        check=True, capture_output=True, timeout=300,
+    )  # fmt: skip
+    return out
+
+
+@pytest.fixture()
+def mesh_server(sources, painted):
+    srv = make_server(Playground(sources[:1], mesh=painted), port=0)
+    thread = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05})
+    thread.start()
+    yield srv
+    srv.shutdown()
+    srv.server_close()
+    thread.join()
+
+
+def test_api_mesh_is_the_meshs_triangles_as_verify_reads_them(mesh_server, server, painted):
+    import base64
+
+    import numpy as np
+
+    from swaygen.paint.vertices import read_mesh
+
+    status, body = _request(mesh_server, "GET", "/api/mesh")
+    assert status == 200
+    got = json.loads(body)
+    m = read_mesh(painted)
+    corners = m.triangles.reshape(-1)
+    assert (got["name"], got["vertices"], got["painted"]) == (
+        "grass-painted.glb",
+        len(corners),
+        True,
+    )
+    for name, width in (("position", 3), ("normal", 3), ("color", 4), ("uv0", 2), ("uv1", 2)):
+        values = np.frombuffer(base64.b64decode(got[name]), "<f4").reshape(-1, width)
+        assert np.array_equal(values, getattr(m, name)[corners].astype(np.float32)), name
+    # the painted channels reach the page: the tips' looseness is not the roots'
+    assert len(np.unique(np.frombuffer(base64.b64decode(got["color"]), "<f4"))) > 4
+    status, body = _request(server, "GET", "/api/mesh")  # no --mesh: the page's own scenes
+    assert status == 404 and b"without --mesh" in body
+
+
+def test_a_mesh_it_cannot_read_is_bad_input(tmp_path):
+    from click.testing import CliRunner
+
+    from swaygen.cli import main
+
+    bad = tmp_path / "broken.glb"
+    bad.write_bytes(b"glTF\x02\x00\x00\x00garbage")
+    result = CliRunner().invoke(
+        main,
+        ["serve", str(ROOT / "spec/foliage.sway"), "--mesh", str(bad), "--no-open", "--port", "0"],
+    )
+    assert result.exit_code == 2, result.output
+    (line,) = result.output.splitlines()
+    assert line.startswith(f"error: {bad}") or line.startswith("error: "), line
+    assert "Traceback" not in result.output
+
+
+@pytest.fixture()
+def mesh_page(mesh_server):
+    try:
+        chromium = find_chromium()
+    except BrowserUnavailable as exc:
+        unavailable("headless Chromium with WebGL2", str(exc))
+    browser = HeadlessChromium(
+        chromium,
+        Path("."),
+        {},
+        flags=WEBGPU_FLAGS,
+        prefix="swaygen-serve-",
+        page_url=mesh_server.url,
+    )
+    try:
+        browser.start()
+        browser.wait_for("window.playground && playground.ready.then(() => true)", 120)
+    except BrowserUnavailable as exc:
+        browser.close()
+        unavailable("headless Chromium with WebGL2", str(exc))
+    yield browser
+    browser.close()
+
+
+def test_the_page_draws_the_mesh_and_its_tips_move(mesh_page):
+    build = _settled(mesh_page)
+    assert build["ok"]
+    assert _status(mesh_page)[:2] == ["ok: WebGL2 (GLSL ES 3.00): ok", "ok: WebGPU (WGSL): ok"]
+    scene = mesh_page.evaluate(
+        "[playground.state.scene.kind, playground.state.scene.m.count, "
+        "[...document.getElementById('scene').options].map(o => o.text)]"
+    )
+    # the tuft's 144 vertices as 3 per triangle, on a 6-vertex ground
+    assert scene == ["mesh", 6 + mesh_page.evaluate("playground.state.mesh.count"), [
+        "scene: auto", "grass patch", "hanging cloth", "mesh: grass-painted.glb"]]  # fmt: skip
+    for api in ("webgl2", "webgpu"):
+        m = mesh_page.evaluate(f"playground.motion(2.0, 2.4, '{api}')")
+        assert m["changed"] > 500, (api, m)
+        assert m["perBand"][-1] == 0, (api, m)  # the ground in front: still
+        assert mesh_page.evaluate(f"playground.motion(2.0, 2.0, '{api}').then(m => m.changed)") == 0
+    print(mesh_page.evaluate("playground.motion(2.0, 2.4, 'webgl2')"))

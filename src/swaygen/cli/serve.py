@@ -27,13 +27,22 @@ from swaygen.exit_codes import EXIT_BAD_INPUT
     is_flag=True,
     help="Do not open the page in a web browser (on Linux it opens only where a display is).",
 )
+@click.option(
+    "--mesh",
+    "mesh_path",
+    type=click.Path(path_type=Path, exists=True, dir_okay=False),
+    default=None,
+    help="Draw this glTF mesh (.glb / .gltf, its channels as painted, e.g. by `swaygen paint`) "
+    "instead of the page's grass patch and cloth: its scene choice `mesh`, with the same wind, "
+    "walkers and shots.",
+)
 @include_option
-def serve(sources, port, no_open, include) -> None:
+def serve(sources, port, no_open, include, mesh_path) -> None:
     """A playground in the browser: edit an effect and watch it move, rebuilt on every edit.
 
     Serves, on 127.0.0.1 only, a page with each effect source of SOURCES (files or folders;
     default: spec/) in an editor, a live preview of the emitted GLSL ES 3.00 (WebGL2) and WGSL
-    (WebGPU, where the browser has it) on a grass patch or a hanging cloth, a slider for
+    (WebGPU, where the browser has it) on a grass patch, a hanging cloth or your mesh (--mesh), a slider for
     every parameter (range and default from the manifest) and the diagnostics at
     their lines. Each pause in typing rebuilds in memory: nothing is written to out/, and the
     source file changes only when you press Save (only if it compiles; it keeps its owner,
@@ -42,16 +51,22 @@ def serve(sources, port, no_open, include) -> None:
     addressed to 127.0.0.1 or localhost, are refused. Ctrl-C stops it.
     Exit 2 on bad input (no source, a port in use).
     """
+    from swaygen.paint.gltf import GltfError
     from swaygen.project.sources import discover_sources
     from swaygen.serve import Playground
     from swaygen.serve import serve as run_server
 
     found = discover_sources(list(sources) or None)
-    playground = Playground(found, list(include))
+    try:
+        playground = Playground(found, list(include), mesh_path)
+    except GltfError as exc:
+        err.print(f"error: {exc}", style="bold red", markup=False)
+        sys.exit(EXIT_BAD_INPUT)
 
     def started(url: str) -> None:
         names = ", ".join(shown_path(p) for p in found)
-        out.print(f"swaygen playground at {url} ({names}); Ctrl-C stops it", markup=False)
+        drawn = f", drawing {shown_path(mesh_path)}" if mesh_path is not None else ""
+        out.print(f"swaygen playground at {url} ({names}{drawn}); Ctrl-C stops it", markup=False)
 
     try:
         run_server(playground, port, not no_open, started)

@@ -44,11 +44,38 @@ class Build:
         }
 
 
+def mesh_json(path: Path) -> bytes:
+    """The page's mesh (api/mesh): its triangles' vertices, three per triangle, each
+    attribute the effects read (position, normal, color as painted, uv0, uv1) as base64 of
+    its little-endian float32s, as swaygen.paint.vertices reads them for verify and preview
+    (+Y up, metres)."""
+    import base64
+    import json
+
+    from swaygen.paint.vertices import read_mesh
+
+    m = read_mesh(path)
+    corners = m.triangles.reshape(-1)
+    attributes = {
+        name: base64.b64encode(getattr(m, name)[corners].astype("<f4").tobytes()).decode("ascii")
+        for name in ("position", "normal", "color", "uv0", "uv1")
+    }
+    return json.dumps(
+        {"name": path.name, "vertices": int(len(corners)), "painted": m.has_color, **attributes}
+    ).encode("utf-8")
+
+
 class Playground:
     """The sources being edited and the builds made from them (thread-safe)."""
 
-    def __init__(self, sources: list[Path], include: list[Path] | None = None) -> None:
+    def __init__(
+        self, sources: list[Path], include: list[Path] | None = None, mesh: Path | None = None
+    ) -> None:
+        """`mesh`: a glTF file the page draws instead of its own grass and cloth (read here:
+        swaygen.paint.gltf.GltfError for one it cannot read)."""
         from swaygen.front.roots import project_roots
+
+        self.mesh = mesh_json(mesh) if mesh is not None else None
 
         self.sources = [Path(s) for s in sources]
         # Imports may read what `swaygen build` of these sources may read: nothing else.

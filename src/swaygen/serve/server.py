@@ -114,6 +114,11 @@ def make_server(
                 self._send(200, file.read_bytes(), kind)
             elif path == "/api/sources":
                 self._json(200, playground.listing())
+            elif path == "/api/mesh":  # `serve --mesh`: the page draws it (404: its own scenes)
+                if playground.mesh is None:
+                    self._refuse(404, "no mesh: serve was started without --mesh")
+                    return
+                self._send(200, playground.mesh)
             else:
                 match = _BUILD_PATH.match(path)
                 body = match and playground.file(int(match[1]), match[2], match[3])

@@ -177,7 +177,8 @@
     makeSliders(variant);
     const generation = state.build.generation;
     const kind = sceneKind(variant);
-    state.scene = { kind, m: kind === "cloth" ? cloth(state.manifest, variant) : grass(state.manifest, variant) };
+    const build = { cloth, grass, mesh: meshScene }[kind];
+    state.scene = { kind, m: build(state.manifest, variant) };
     await drawProgram(variant);
     await drawModule(variant);
     state.generation = generation;
@@ -354,9 +355,55 @@
     return toMesh(variant, verts);
   }
 
+  // `swaygen serve --mesh FILE`: the server's mesh (api/mesh), three vertices per triangle,
+  // each attribute base64 of float32s; its frame (centre, size) places the camera, the walkers
+  // and the shots as the grass patch and the cloth place theirs.
+  function decodeMesh(json) {
+    const floats = (b64) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      return new Float32Array(bytes.buffer);
+    };
+    const mesh = { name: json.name, count: json.vertices };
+    for (const a of ["position", "normal", "color", "uv0", "uv1"]) mesh[a] = floats(json[a]);
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    for (let k = 0; k < mesh.count; k++)
+      for (let i = 0; i < 3; i++) {
+        lo[i] = Math.min(lo[i], mesh.position[3 * k + i]);
+        hi[i] = Math.max(hi[i], mesh.position[3 * k + i]);
+      }
+    const centre = lo.map((x, i) => 0.5 * (x + hi[i]));
+    mesh.frame = { lo, hi, centre, size: Math.max(Math.hypot(...hi.map((x, i) => x - lo[i])), 1e-3) };
+    return mesh;
+  }
+
+  // The mesh as painted (its colours are the channels: nothing is painted here) on a ground
+  // under its footprint.
+  function meshScene(manifest, variant) {
+    const m = state.mesh;
+    const verts = [];
+    const { lo, hi, centre, size } = m.frame;
+    const half = Math.max(hi[0] - lo[0], hi[2] - lo[2]) * 0.5 + 0.25 * size;
+    const c = paint(manifest, 0, 0, 0);
+    const p = [[-1, -1], [1, -1], [1, 1], [-1, 1]].map(([x, z]) => [centre[0] + x * half, lo[1], centre[2] + z * half]);
+    for (const i of [0, 1, 2, 0, 2, 3])
+      verts.push({ position: p[i], normal: [0, 1, 0], color: c, uv0: [0.5, 0], uv1: [0, 0] });
+    const at = (a, k, n) => Array.from(m[a].subarray(k * n, k * n + n));
+    for (let k = 0; k < m.count; k++)
+      verts.push({
+        position: at("position", k, 3),
+        normal: at("normal", k, 3),
+        color: at("color", k, 4),
+        uv0: at("uv0", k, 2),
+        uv1: at("uv1", k, 2),
+      });
+    return toMesh(variant, verts);
+  }
+
   function sceneKind(variant) {
     const chosen = $("scene").value;
     if (chosen !== "auto") return chosen;
+    if (state.mesh) return "mesh";
     return variant.uniforms.some((u) => u.semantic === "shot_position") ? "cloth" : "grass";
   }
 
@@ -569,8 +616,13 @@ void main() {
     const a = z0 === 0 ? far / (n - far) : (far + n) / (n - far);
     const b = z0 === 0 ? (far * n) / (n - far) : (2 * far * n) / (n - far);
     const proj = [f / aspect, 0, 0, 0, 0, f, 0, 0, 0, 0, a, -1, 0, 0, b, 0];
-    const eye = kind === "cloth" ? [1.2, 1.4, 5.2] : [0, 1.5, 3.8];
-    const target = kind === "cloth" ? [0, 0.9, 0] : [0, 0.15, 0];
+    let eye = kind === "cloth" ? [1.2, 1.4, 5.2] : [0, 1.5, 3.8];
+    let target = kind === "cloth" ? [0, 0.9, 0] : [0, 0.15, 0];
+    if (kind === "mesh") {
+      const { centre, size } = state.mesh.frame;
+      target = centre;
+      eye = [centre[0] + 0.3 * size, centre[1] + 0.5 * size, centre[2] + 1.6 * size + 0.3];
+    }
     const sub = (a, b) => a.map((x, i) => x - b[i]);
     const norm = (a) => a.map((x) => x / Math.hypot(...a));
     const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
@@ -599,9 +651,13 @@ void main() {
     const players = (byName.get("player_position") || {}).count || 0;
     const pos = [];
     const move = [];
+    // on a mesh: a circle through its footprint, on its ground, at the same speed
+    const f = kind === "mesh" ? state.mesh.frame : null;
+    const [cx, cy, cz] = f ? [f.centre[0], f.lo[1], f.centre[2]] : [0, 0, 0];
+    const radius = f ? 0.3 * Math.max(f.hi[0] - f.lo[0], f.hi[2] - f.lo[2], 0.2) : 0.9;
     for (let i = 0; i < players; i++) {
-      const phase = t * 0.5 + (i * 2 * Math.PI) / players;
-      pos.push([Math.cos(phase) * 0.9, 0, Math.sin(phase) * 0.9, 0]);
+      const phase = (t * 0.45) / radius + (i * 2 * Math.PI) / players;
+      pos.push([cx + Math.cos(phase) * radius, cy, cz + Math.sin(phase) * radius, 0]);
       move.push([-Math.sin(phase) * 0.45, 0, Math.cos(phase) * 0.45, 0]);
     }
     if (players) set("player_position", pos.flat());
@@ -611,7 +667,7 @@ void main() {
     const sv = [];
     for (let i = 0; i < shots; i++) {
       const hit = Math.floor(t / 3) * 3 - i * 3;
-      sp.push([0.3 - i * 0.3, 1.0, 0, hit]);
+      sp.push(f ? [f.centre[0] - i * 0.1 * f.size, f.centre[1], f.centre[2], hit] : [0.3 - i * 0.3, 1.0, 0, hit]);
       sv.push([0, 0, -1, 0.4]);
     }
     if (shots) set("shot_position", sp.flat());
@@ -749,6 +805,11 @@ void main() {
     state.gpu2d = state.gpuCanvas.getContext("2d");
     if (!state.device) state.gpuCanvas.hidden = true;
     state.sources = await (await fetch("api/sources")).json();
+    const meshAnswer = await fetch("api/mesh"); // 404 without `serve --mesh`
+    if (meshAnswer.ok) {
+      state.mesh = decodeMesh(await meshAnswer.json());
+      $("scene").add(new Option(`mesh: ${state.mesh.name}`, "mesh"));
+    }
     const file = $("file");
     state.sources.forEach((s) => file.add(new Option(s.path, String(s.index))));
     file.onchange = async () => {
