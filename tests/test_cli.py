@@ -91,8 +91,14 @@ def test_default_build_writes_and_validates_every_variant(default_build):
                 (2, "object"),
             ]
             placed = [f["name"] for g in groups for f in g["fields"]]
-            struct_uniforms = [u["name"] for u in v["uniforms"] if u["type"] != "texture2d"]
-            assert sorted(placed) == sorted(struct_uniforms)  # each uniform in one group
+            # each uniform of the material's stages in one group (those only a field's update
+            # pass reads, stage "field", are the pass's: the material declares none of them)
+            struct_uniforms = [
+                u["name"]
+                for u in v["uniforms"]
+                if u["type"] != "texture2d" and u["stage"] != "field"
+            ]
+            assert sorted(placed) == sorted(struct_uniforms)
             for g in groups:
                 offsets = [f["offset"] for f in g["fields"]]
                 assert offsets == sorted(offsets) and all(o % 4 == 0 for o in offsets)

@@ -36,6 +36,30 @@ def _environment_of(folders: tuple[tuple[str, Path], ...]) -> jinja2.Environment
     )
 
 
+def _uniform_context(d, b, bindings: dict[str, Binding], stage: str) -> dict:
+    """One bound uniform as the templates see it."""
+    return {
+        "name": bindings[b.name].name,  # as declared in this target (None: engine's own)
+        "source_name": b.name,
+        "type": d.type_name(b.uniform.type),
+        "ir_type": b.uniform.type.name,
+        "count": b.count,
+        "axis": b.uniform.array_axis,
+        "stage": stage,
+        "kind": b.uniform.kind,
+        "semantic": b.uniform.semantic,
+        "default": b.uniform.default,
+        # the default as a literal of this target's language
+        "literal": None
+        if b.uniform.default is None
+        else d.const(b.uniform.default, b.uniform.type),
+        "range": b.uniform.range,
+        "ref": bindings[b.name].code,
+        "declared": bindings[b.name].name is not None,
+        "texture": b.uniform.is_texture,
+    }
+
+
 def variant_context(
     target: Target,
     effect: EffectIR,
@@ -47,29 +71,10 @@ def variant_context(
     """The template variables of one variant for one target."""
     d = target.dialect
     fn = emit_function(d, {name: b.code for name, b in bindings.items()}, displacement, plan)
-    uniforms = [
-        {
-            "name": bindings[b.name].name,  # as declared in this target (None: engine's own)
-            "source_name": b.name,
-            "type": d.type_name(b.uniform.type),
-            "ir_type": b.uniform.type.name,
-            "count": b.count,
-            "axis": b.uniform.array_axis,
-            "stage": b.stage,
-            "kind": b.uniform.kind,
-            "semantic": b.uniform.semantic,
-            "default": b.uniform.default,
-            # the default as a literal of this target's language
-            "literal": None
-            if b.uniform.default is None
-            else d.const(b.uniform.default, b.uniform.type),
-            "range": b.uniform.range,
-            "ref": bindings[b.name].code,
-            "declared": bindings[b.name].name is not None,
-            "texture": b.uniform.is_texture,
-        }
-        for b in iface.uniforms
-    ]
+    uniforms = [_uniform_context(d, b, bindings, b.stage) for b in iface.uniforms]
+    # those only a field's update pass reads (stage "field"): no material stage declares
+    # them; three.js's module holds them for its passes
+    field_uniforms = [_uniform_context(d, b, bindings, "field") for b in iface.field_only]
     textures = [
         {
             "name": bindings[b.name].name,
@@ -97,6 +102,7 @@ def variant_context(
         "sizes": dict(iface.variant.sizes),
         "discard": iface.variant.alpha == "discard",
         "u": by_name,
+        "field_uniforms": [u for u in field_uniforms if not u["texture"]],
         # the vertex stage's uniforms but its textures (`textures`, declared on their own)
         "vertex_uniforms": [u for u in uniforms if u["stage"] == "vertex" and not u["texture"]],
         "material_uniforms": [
@@ -173,9 +179,14 @@ def render_effect(
         for name, x in ctx["u"].items():
             merged.setdefault(name, x)
     ordered = [merged[u.name] for u in effect.uniforms if u.name in merged]
+    passes: dict[str, dict] = {}
+    for ctx in contexts:
+        for x in ctx["field_uniforms"]:
+            passes.setdefault(x["source_name"], x)
     base = dict(contexts[0])
     base.update(
         u=merged,
+        field_uniforms=[passes[u.name] for u in effect.uniforms if u.name in passes],
         vertex_uniforms=[x for x in ordered if x["stage"] == "vertex" and not x["texture"]],
         material_uniforms=[
             x for x in ordered if x["kind"] == "param" and x["ir_type"] != "texture2d"
