@@ -5,6 +5,7 @@ paint does not replace byte-identical, and the painted channels checked against 
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -14,6 +15,7 @@ import numpy as np
 import pytest
 from needs import ROOT, unavailable
 
+import swaygen
 from swaygen.compiler import check_file
 from swaygen.ir.channels import MEANINGS
 from swaygen.paint import ATTRIBUTE, COMPONENT
@@ -271,6 +273,48 @@ def test_verify_fails_an_effect_that_moves_what_is_painted_still(meshes: Path, t
     proc = _verify(str(spec), "--mesh", str(painted), "--cases", "1")
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "vertices painted with looseness 0 move up to 0.25 m" in proc.stderr
+
+
+def test_verify_checks_the_length_where_the_effect_keeps_it(meshes: Path, tmp_path: Path):
+    """An effect whose displacement is bend_blade's claims each blade keeps its length: on the
+    painted tuft (its blades 0.3 m) no vertex ends up further from its root than its height
+    (spec/foliage.sway reads each blade's length from its vertices: -0.73 %, measured), while
+    the same bend told a 2 m blade stretches them (exit 1, and why); an effect that claims
+    nothing shows "-"."""
+    from swaygen.verify.mesh import keeps_length
+
+    painted = meshes / "painted-grass.glb"
+    assert _paint(meshes / "grass.glb", painted, "--effect", "spec/foliage.sway").returncode == 0
+    proc = _verify("spec/foliage.sway", "--mesh", str(painted), "--cases", "1")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    stretch = re.findall(r"^│ foliage_\w+ .*│ +([-+][0-9.]+) % │ ok +│$", proc.stdout, re.M)
+    assert stretch == ["-0.73"] * len(check_file(ROOT / "spec/foliage.sway")[0].variants())
+    told = tmp_path / "told.sway"
+    told.write_text(
+        "import std\neffect told {\n  layout crysis\n  input wind: vec4 @wind\n"
+        "  displace = bend_blade(wind.xyz, bend_stiffness, 2.0)\n}\n"
+    )
+    proc = _verify(str(told), "--mesh", str(painted), "--cases", "1")
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert re.search(r"error: told_discard on painted-grass.glb: vertices end up [0-9.]+ % "
+                     r"further from their root than their height \(bend_blade keeps a blade's "
+                     r"length within 1 %", proc.stderr), proc.stderr  # fmt: skip
+    # which displacements claim it: bend_blade's, directly or through bend_trodden
+    claims = {}
+    for spec in (
+        "spec/foliage.sway",
+        "spec/meadow.sway",
+        "spec/cloth.sway",
+        "spec/thesis/touch.sway",
+    ):
+        (ce,) = swaygen.compile_file(ROOT / spec, targets=["glsl300es"])
+        claims[spec] = {keeps_length(cv.displacement) for cv in ce.variants}
+    assert claims == {"spec/foliage.sway": {True}, "spec/meadow.sway": {True},
+                      "spec/cloth.sway": {False}, "spec/thesis/touch.sway": {False}}  # fmt: skip
+    proc = _verify("spec/thesis/touch.sway", "--mesh", str(painted), "--cases", "1")
+    (touch,) = check_file(ROOT / "spec/thesis/touch.sway")
+    shown = re.findall(r"^│ touch_\w+ .*│ +(\S+) │ ok +│$", proc.stdout, re.M)
+    assert shown == ["-"] * len(touch.variants()), proc.stdout
 
 
 def _preview_frames(mesh: Path) -> list:

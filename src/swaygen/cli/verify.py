@@ -64,8 +64,8 @@ from swaygen.console import err, out
     type=click.Path(path_type=Path, exists=True, dir_okay=False),
     default=None,
     help="Run on this glTF mesh's own vertices (.glb / .gltf, its channels as painted, e.g. "
-    "by `swaygen paint`) instead of random ones, and check the effect on it: no NaN, and "
-    "nothing moves where the looseness is 0.",
+    "by `swaygen paint`) instead of random ones, and check the effect on it: no NaN, nothing "
+    "moves where the looseness is 0, and a bend_blade effect's blades keep their length.",
 )
 def verify(sources, targets, variant_filter, include, cases, vertex_count, seed, mesh_path) -> None:
     """Run every target's emitted code on the software GPUs against the IR evaluator.

@@ -140,13 +140,14 @@ def run_verify(
 def _mesh_checks(out, err, effects, mesh, mesh_path: Path, cases: int, seed: int) -> list:
     """The IR on the mesh's own vertices (swaygen.verify.mesh): a row per variant; returns
     the failed ones."""
-    from swaygen.verify.mesh import STILL, check_mesh
+    from swaygen.verify.mesh import STILL, STRETCH, check_mesh
 
     rows = [r for ce in effects for r in check_mesh(ce, mesh, cases, seed)]
     failed = [r for r in rows if not r.ok]
     table = Table(title=f"verify --mesh {mesh_path.name}: {len(rows)} variant rows, "
                   f"{len(failed)} failed (the IR, float64)")  # fmt: skip
-    for column in ("variant", "vertices", "not finite", "looseness 0", "moved there (m)", "result"):
+    columns = ("variant", "vertices", "not finite", "looseness 0", "moved there (m)", "stretch")
+    for column in (*columns, "result"):
         table.add_column(column, justify="left" if column in ("variant", "result") else "right")
     for r in rows:
         table.add_row(
@@ -155,6 +156,7 @@ def _mesh_checks(out, err, effects, mesh, mesh_path: Path, cases: int, seed: int
             str(r.not_finite),
             f"{r.still} ({', '.join(r.loose_channels) or 'no looseness channel'})",
             f"{r.moved:.2e}",
+            f"{100 * r.stretch:+.2f} %" if r.keeps_length and r.stretch > -1 else "-",
             Text("ok", style="green") if r.ok else Text("FAIL", style="bold red"),
         )
     out.print(table)
@@ -164,6 +166,12 @@ def _mesh_checks(out, err, effects, mesh, mesh_path: Path, cases: int, seed: int
             why.append(f"{r.not_finite} vertices displaced to NaN or infinity")
         if r.moved > STILL:
             why.append(f"vertices painted with looseness 0 move up to {r.moved:.3g} m")
+        if r.keeps_length and r.stretch > STRETCH:
+            why.append(
+                f"vertices end up {100 * r.stretch:.1f} % further from their root than their "
+                f"height (bend_blade keeps a blade's length within {100 * STRETCH:.0f} %: is "
+                "its `xi` painted in proportion to the height, and `len` the blade's?)"
+            )
         err.print(f"error: {r.variant} on {mesh_path.name}: {'; '.join(why)}",
                   style="bold red", markup=False)  # fmt: skip
     return failed
