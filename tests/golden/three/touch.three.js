@@ -28,7 +28,8 @@ export const READS_COLOR = true;
 // attribute (three.js's name) and the component(s), e.g. loose in color.x.
 export const CHANNELS = [{"name": "loose", "attribute": "color", "components": "x"}, {"name": "flutter_mask", "attribute": "color", "components": "y"}];
 // The uniforms this module declares: three.js name (manifest bind.three), effect name, what it
-// means, and its default (null: the driver or options.uniforms set it).
+// means, and its default (null: the driver or options.uniforms set it); those only a field's
+// update pass reads (the manifest's stage "field") after the material's, held for the passes.
 export const UNIFORMS = [
   { name: "stiffness", source: "stiffness", kind: "param", semantic: "stiffness", type: "float", axis: null, default: 1.0 },
   { name: "touch_radius", source: "touch_radius", kind: "param", semantic: "touch_radius", type: "float", axis: null, default: 1.0 },

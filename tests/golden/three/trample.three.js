@@ -28,10 +28,12 @@ export const READS_COLOR = false;
 // attribute (three.js's name) and the component(s), e.g. loose in color.x.
 export const CHANNELS = [{"name": "loose", "attribute": "color", "components": "x"}, {"name": "flutter_mask", "attribute": "color", "components": "y"}];
 // The uniforms this module declares: three.js name (manifest bind.three), effect name, what it
-// means, and its default (null: the driver or options.uniforms set it).
+// means, and its default (null: the driver or options.uniforms set it); those only a field's
+// update pass reads (the manifest's stage "field") after the material's, held for the passes.
 export const UNIFORMS = [
   { name: "blade_length", source: "blade_length", kind: "param", semantic: "blade_length", type: "float", axis: null, default: 0.5 },
   { name: "bend_stiffness", source: "bend_stiffness", kind: "param", semantic: "bend_stiffness", type: "float", axis: null, default: 1.0 },
+  { name: "trample_origin", source: "trample_origin", kind: "input", semantic: "field_origin", type: "vec2", axis: null, default: null },
   { name: "omega", source: "omega", kind: "param", semantic: "omega", type: "float", axis: null, default: 9.3870788 },
   { name: "sigma", source: "sigma", kind: "param", semantic: "sigma", type: "float", axis: null, default: 1.0 },
   { name: "body_radius", source: "body_radius", kind: "param", semantic: "body_radius", type: "float", axis: null, default: 0.25 },
@@ -40,7 +42,6 @@ export const UNIFORMS = [
   { name: "dt", source: "dt", kind: "input", semantic: "delta_time", type: "float", axis: null, default: null },
   { name: "player_position", source: "player_position", kind: "input", semantic: "player_position", type: "vec4", axis: "players", default: null },
   { name: "player_movement", source: "player_movement", kind: "input", semantic: "player_movement", type: "vec4", axis: "players", default: null },
-  { name: "trample_origin", source: "trample_origin", kind: "input", semantic: "field_origin", type: "vec2", axis: null, default: null },
 ];
 
 // The texture parameters (sampled in the vertex stage at an explicit level): three.js name,
@@ -84,14 +85,6 @@ const GROUPS = [
 // sway-glsl-begin group0
 uniform highp float blade_length;
 uniform highp float bend_stiffness;
-uniform highp float omega;
-uniform highp float sigma;
-uniform highp float body_radius;
-uniform highp float body_height;
-uniform highp float ground;
-uniform highp float dt;
-uniform highp vec4 player_position[1];
-uniform highp vec4 player_movement[1];
 uniform highp vec2 trample_origin;
 uniform highp sampler2D trample;
 // World-space offset of one vertex (trample_discard_p1).
@@ -102,13 +95,13 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec2 sway_t3 = step(vec2(0.0), sway_t2) * step(sway_t2, vec2(63.0));
     vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
-    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:169:14
-    float sway_t7 = max(blade_length * 0.62, 0.0001);  // from <std>:170:15
-    float sway_t8 = min(dot(sway_t6, sway_t6) * (1.0 / (sway_t7 * sway_t7)), 1000000000000.0);  // from <std>:171:12
-    float sway_t9 = 1.0 / sqrt(sqrt(1.0 + sway_t8 * sway_t8));  // from <std>:172:11
-    float sway_t10 = bend_stiffness * bend_stiffness;  // from <std>:174:12
-    float sway_t11 = sway_t8 * sway_t9 * sway_t9 * 0.3844;  // from <std>:173:12
-    return sway_t6 * (sway_t9 * (sway_t10 * (2.0 + bend_stiffness * (bend_stiffness * 0.33333333 - 1.3333333)))) - vec3(0.0, blade_length * sway_t11 * sway_t10 * bend_stiffness * (2.6666667 + bend_stiffness * ((-4.0) + bend_stiffness * (2.6666667 + bend_stiffness * ((-0.8888889) + bend_stiffness * 0.12698413))) + sway_t11 * sway_t10 * (4.902746 + bend_stiffness * ((-12.045106) + bend_stiffness * (10.723748 - bend_stiffness * 3.3712938)))), 0.0);  // from <std>:178:3
+    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:172:14
+    float sway_t7 = max(blade_length * 0.62, 0.0001);  // from <std>:173:15
+    float sway_t8 = min(dot(sway_t6, sway_t6) * (1.0 / (sway_t7 * sway_t7)), 1000000000000.0);  // from <std>:174:12
+    float sway_t9 = 1.0 / sqrt(sqrt(1.0 + sway_t8 * sway_t8));  // from <std>:175:11
+    float sway_t10 = bend_stiffness * bend_stiffness;  // from <std>:177:12
+    float sway_t11 = sway_t8 * sway_t9 * sway_t9 * 0.3844;  // from <std>:176:12
+    return sway_t6 * (sway_t9 * (sway_t10 * (2.0 + bend_stiffness * (bend_stiffness * 0.33333333 - 1.3333333)))) - vec3(0.0, blade_length * sway_t11 * sway_t10 * bend_stiffness * (2.6666667 + bend_stiffness * ((-4.0) + bend_stiffness * (2.6666667 + bend_stiffness * ((-0.8888889) + bend_stiffness * 0.12698413))) + sway_t11 * sway_t10 * (4.902746 + bend_stiffness * ((-12.045106) + bend_stiffness * (10.723748 - bend_stiffness * 3.3712938)))), 0.0);  // from <std>:181:3
 }
 // sway-glsl-end
 `,
@@ -197,14 +190,6 @@ void main() {
 // sway-glsl-begin group1
 uniform highp float blade_length;
 uniform highp float bend_stiffness;
-uniform highp float omega;
-uniform highp float sigma;
-uniform highp float body_radius;
-uniform highp float body_height;
-uniform highp float ground;
-uniform highp float dt;
-uniform highp vec4 player_position[4];
-uniform highp vec4 player_movement[4];
 uniform highp vec2 trample_origin;
 uniform highp sampler2D trample;
 // World-space offset of one vertex (trample_discard_p4).
@@ -215,13 +200,13 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec2 sway_t3 = step(vec2(0.0), sway_t2) * step(sway_t2, vec2(63.0));
     vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
-    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:169:14
-    float sway_t7 = max(blade_length * 0.62, 0.0001);  // from <std>:170:15
-    float sway_t8 = min(dot(sway_t6, sway_t6) * (1.0 / (sway_t7 * sway_t7)), 1000000000000.0);  // from <std>:171:12
-    float sway_t9 = 1.0 / sqrt(sqrt(1.0 + sway_t8 * sway_t8));  // from <std>:172:11
-    float sway_t10 = bend_stiffness * bend_stiffness;  // from <std>:174:12
-    float sway_t11 = sway_t8 * sway_t9 * sway_t9 * 0.3844;  // from <std>:173:12
-    return sway_t6 * (sway_t9 * (sway_t10 * (2.0 + bend_stiffness * (bend_stiffness * 0.33333333 - 1.3333333)))) - vec3(0.0, blade_length * sway_t11 * sway_t10 * bend_stiffness * (2.6666667 + bend_stiffness * ((-4.0) + bend_stiffness * (2.6666667 + bend_stiffness * ((-0.8888889) + bend_stiffness * 0.12698413))) + sway_t11 * sway_t10 * (4.902746 + bend_stiffness * ((-12.045106) + bend_stiffness * (10.723748 - bend_stiffness * 3.3712938)))), 0.0);  // from <std>:178:3
+    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:172:14
+    float sway_t7 = max(blade_length * 0.62, 0.0001);  // from <std>:173:15
+    float sway_t8 = min(dot(sway_t6, sway_t6) * (1.0 / (sway_t7 * sway_t7)), 1000000000000.0);  // from <std>:174:12
+    float sway_t9 = 1.0 / sqrt(sqrt(1.0 + sway_t8 * sway_t8));  // from <std>:175:11
+    float sway_t10 = bend_stiffness * bend_stiffness;  // from <std>:177:12
+    float sway_t11 = sway_t8 * sway_t9 * sway_t9 * 0.3844;  // from <std>:176:12
+    return sway_t6 * (sway_t9 * (sway_t10 * (2.0 + bend_stiffness * (bend_stiffness * 0.33333333 - 1.3333333)))) - vec3(0.0, blade_length * sway_t11 * sway_t10 * bend_stiffness * (2.6666667 + bend_stiffness * ((-4.0) + bend_stiffness * (2.6666667 + bend_stiffness * ((-0.8888889) + bend_stiffness * 0.12698413))) + sway_t11 * sway_t10 * (4.902746 + bend_stiffness * ((-12.045106) + bend_stiffness * (10.723748 - bend_stiffness * 3.3712938)))), 0.0);  // from <std>:181:3
 }
 // sway-glsl-end
 `,
