@@ -317,6 +317,23 @@ def test_verify_checks_the_length_where_the_effect_keeps_it(meshes: Path, tmp_pa
     assert shown == ["-"] * len(touch.variants()), proc.stdout
 
 
+def test_the_shipped_flag_leaves_its_pole_still(meshes: Path):
+    """spec/cloth.sway's flag branch turns the flag about its pole: on Kenney's flag the pole,
+    its base and its rings (painted loose 0, off the pole's axis) stay put in every variant
+    (they turned with the flag, up to 0.41 m, until flag_mode held what is pinned)."""
+    painted = meshes / "painted-flag.glb"
+    proc = _paint(meshes / "flag.glb", painted, "--effect", "spec/cloth.sway", "--preset", "flag")
+    assert proc.returncode == 0, proc.stderr
+    # random cases: `hanging` uniform in [0, 1], so each variant's cases take the flag branch
+    proc = _verify("spec/cloth.sway", "--mesh", str(painted), "--cases", "4")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    (cloth,) = check_file(ROOT / "spec/cloth.sway")
+    assert (
+        f"verify --mesh painted-flag.glb: {len(cloth.variants())} variant rows, 0 failed"
+        in proc.stdout
+    )
+
+
 def _preview_frames(mesh: Path) -> list:
     import swaygen
     from swaygen.preview import NoGPU, Scenario, render
