@@ -50,15 +50,20 @@ def sources(tmp_path) -> list[Path]:
     return [foliage, edit]
 
 
-@pytest.fixture()
-def server(sources):
-    srv = make_server(Playground(sources), port=0)
+def _serving(playground: Playground):
+    """A server for `playground` on a free port, served from a thread until the test ends."""
+    srv = make_server(playground, port=0)
     thread = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05})
     thread.start()
     yield srv
     srv.shutdown()
     srv.server_close()
     thread.join()
+
+
+@pytest.fixture()
+def server(sources):
+    yield from _serving(Playground(sources))
 
 
 def _request(server, method: str, path: str, body=None, headers=None, token=True):
@@ -254,13 +259,12 @@ def test_save_keeps_the_files_hard_links_owner_and_group(tmp_path):
 # ---- in headless Chromium --------------------------------------------------------------------
 
 
-@pytest.fixture()
-def page(server):
+def _browsing(url: str):
+    """Headless Chromium on the page at `url`, once it is ready, until the test ends."""
     try:
         chromium = find_chromium()
     except BrowserUnavailable as exc:
         unavailable("headless Chromium with WebGL2", str(exc))
-    url = server.url
     browser = HeadlessChromium(
         chromium, Path("."), {}, flags=WEBGPU_FLAGS, prefix="swaygen-serve-", page_url=url
     )
@@ -272,6 +276,11 @@ def page(server):
         unavailable("headless Chromium with WebGL2", str(exc))
     yield browser
     browser.close()
+
+
+@pytest.fixture()
+def page(server):
+    yield from _browsing(server.url)
 
 
 def _settled(page) -> dict:
@@ -485,13 +494,7 @@ def painted(tmp_path) -> Path:
 
 @pytest.fixture()
 def mesh_server(sources, painted):
-    srv = make_server(Playground(sources[:1], mesh=painted), port=0)
-    thread = threading.Thread(target=srv.serve_forever, kwargs={"poll_interval": 0.05})
-    thread.start()
-    yield srv
-    srv.shutdown()
-    srv.server_close()
-    thread.join()
+    yield from _serving(Playground(sources[:1], mesh=painted))
 
 
 def test_api_mesh_is_the_meshs_triangles_as_verify_reads_them(mesh_server, server, painted):
@@ -539,26 +542,7 @@ def test_a_mesh_it_cannot_read_is_bad_input(tmp_path):
 
 @pytest.fixture()
 def mesh_page(mesh_server):
-    try:
-        chromium = find_chromium()
-    except BrowserUnavailable as exc:
-        unavailable("headless Chromium with WebGL2", str(exc))
-    browser = HeadlessChromium(
-        chromium,
-        Path("."),
-        {},
-        flags=WEBGPU_FLAGS,
-        prefix="swaygen-serve-",
-        page_url=mesh_server.url,
-    )
-    try:
-        browser.start()
-        browser.wait_for("window.playground && playground.ready.then(() => true)", 120)
-    except BrowserUnavailable as exc:
-        browser.close()
-        unavailable("headless Chromium with WebGL2", str(exc))
-    yield browser
-    browser.close()
+    yield from _browsing(mesh_server.url)
 
 
 def test_the_page_draws_the_mesh_and_its_tips_move(mesh_page):
@@ -574,7 +558,7 @@ def test_the_page_draws_the_mesh_and_its_tips_move(mesh_page):
         "scene: auto", "grass patch", "hanging cloth", "mesh: grass-painted.glb"]]  # fmt: skip
     for api in ("webgl2", "webgpu"):
         m = mesh_page.evaluate(f"playground.motion(2.0, 2.4, '{api}')")
-        assert m["changed"] > 500, (api, m)
+        # measured: 3741 of 172800 pixels in 0.4 s (WebGL2), all in the rows the tuft covers
+        assert m["changed"] > 1000, (api, m)
         assert m["perBand"][-1] == 0, (api, m)  # the ground in front: still
         assert mesh_page.evaluate(f"playground.motion(2.0, 2.0, '{api}').then(m => m.changed)") == 0
-    print(mesh_page.evaluate("playground.motion(2.0, 2.4, 'webgl2')"))
