@@ -233,6 +233,7 @@ def test_two_engines_share_a_checks_shaders_and_give_the_same_verdicts(tmp_path,
     starts while the first checks, and takes chunks from the same queue; every shader is
     checked once, by one of them, and a broken one is reported at its line as with one."""
     from swaygen.targets.godot import validators
+    from swaygen.validate import texts
 
     _require_engine()
     monkeypatch.chdir(ROOT)
@@ -260,11 +261,15 @@ def test_two_engines_share_a_checks_shaders_and_give_the_same_verdicts(tmp_path,
             f"{broken}:{line}: error: [godot] No matching function found for: 'sinn'."
             in result.stderr
         )
-        assert validators.ENGINE.checked == checked + len(shaders)
+        # each distinct text once (validate.texts: the meadow's 3 vertex shaders differ only
+        # in their header comment)
+        distinct = len({texts.blind(p.read_text(), "godot") for p in shaders})
+        assert distinct < len(shaders)
+        assert validators.ENGINE.checked == checked + distinct
         engines = validators.ENGINE._engines
         assert len(engines) == 2
         done = [g._checks - (before[k] if k < len(before) else 0) for k, g in enumerate(engines)]
-        assert sum(done) == len(shaders) and min(done) > 0, done  # both took a share
+        assert sum(done) == distinct and min(done) > 0, done  # both took a share
     finally:
         for godot in validators.ENGINE._engines[1:]:  # the rest of the session runs one
             godot.close()

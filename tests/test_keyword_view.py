@@ -171,8 +171,15 @@ def test_glslang_sees_the_same_in_every_shipped_program(
     # the .urp.shader's 7 passes (3 of them with the normal map on and off), the Shader Graph
     # include, and the .shader's 32 keyword
     # combinations x the normal map on and off, in the colour pass, and the blended ones in the
-    # shadow caster too (where they clip): 96
-    assert (count, shrunk, dropped) == (448, 448, 32)  # 32: the alpha-tested shadow casters
+    # shadow caster too (where they clip): 96; 14 programs a variant. spec/meadow.sway's 3
+    # variants have those 14 and the update shader's, 1 each.
+    from swaygen.compiler import check_file
+
+    effects = [e for f in sorted((ROOT / "spec").rglob("*.sway")) for e in check_file(f)]
+    stateless = sum(len(e.variants()) for e in effects if not e.fields)
+    with_field = sum(len(e.variants()) for e in effects if e.fields)
+    programs = 14 * stateless + 15 * with_field
+    assert (count, shrunk, dropped) == (programs, programs, 32)  # 32: the alpha-tested casters
 
 
 def test_glslang_sees_the_same_for_256_variants(
