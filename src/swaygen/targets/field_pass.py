@@ -264,7 +264,7 @@ def no_field_pass(effect, target) -> str | None:
     or (GLSL ES 1.00) no vertex texture unit to read the field with."""
     if not effect.fields or target.field_pass_outputs is not None:
         return None
-    from swaygen.targets import REGISTRY  # the registry imports every target, and they this
+    from swaygen.targets import REGISTRY  # late: swaygen.targets imports every target module
 
     names = ", ".join(f"`{f.name}`" for f in effect.fields)
     lim = target.limits
