@@ -376,6 +376,9 @@ def test_an_import_of_a_symlink_loop_is_an_error_at_the_import(project):
          "`key` of ../spec/grass.sway is missing"),
         ('{"format": 2, "sources": {"../spec/grass.sway": {"key": "k", "deps": null, "effects": [], '
          '"outputs": {}}}, "validated": {}}', "`deps` of ../spec/grass.sway is malformed"),
+        ('{"format": 2, "sources": {"../spec/grass.sway": {"key": "k", "deps": {}, "effects": [], '
+         '"outputs": {}, "warnings": [{"message": 1}]}}, "validated": {}}',
+         "`warnings` of ../spec/grass.sway is malformed"),
         ('{"format": 2, "sources": {}, "validated": []}', "`validated` is not an object of booleans"),
         ('{"format": 2, "sources": {}}', "`validated` is missing"),
         ('{"format": 2, "sources": ', "it is not JSON"),

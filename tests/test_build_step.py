@@ -278,3 +278,25 @@ def test_a_build_result_prints_as_its_counts(tmp_path):
         f"BuildResult(1 effect(s), 2 variant(s), {written} written, 0 unchanged, 0 removed, "
         "0 failed)"
     )
+
+
+def test_a_cached_build_says_the_sources_warnings_again(project):
+    """A build that reuses a source's files (its source unchanged) shows the warnings the build
+    that compiled it showed, the same lines with the same source excerpt, so a second build in
+    CI still says what is wrong; a build that compiles it again has them from the compile."""
+    (project / "spec" / "grass.sway").write_text(
+        SOURCE.replace("input time", "param unused: float = 1\n  input time")
+    )
+
+    def warnings() -> tuple[str, str]:
+        result = CliRunner().invoke(main, ["build", "--no-validate", "-t", "wgsl"])
+        assert result.exit_code == 0, result.output
+        summary = next(s for s in result.output.splitlines() if s.startswith("built "))
+        return result.stderr, summary
+
+    first, compiled = warnings()
+    assert "spec/grass.sway:4:3: warning: param `unused` is never used" in first
+    assert "   4 |   param unused: float = 1" in first and "= hint: the compilers drop it" in first
+    again, cached = warnings()
+    assert "1 source(s) unchanged" in cached and "source(s) unchanged" not in compiled
+    assert again == first

@@ -182,8 +182,14 @@ class BuildCache:
         deps: dict[str, str],
         effects: list[str],
         outputs: dict[str, str],
+        warnings: list[dict] | None = None,
     ) -> None:
-        self.sources[source] = {"key": key, "deps": deps, "effects": effects, "outputs": outputs}
+        """`warnings`: the compile's (project.writing.warnings_entry), said again by a build
+        that reuses the source."""
+        entry = {"key": key, "deps": deps, "effects": effects, "outputs": outputs}
+        if warnings:
+            entry["warnings"] = warnings
+        self.sources[source] = entry
         self._written = None
 
     def forget(self, source: str) -> None:
@@ -313,6 +319,29 @@ def _is_engine_entry(entry: object) -> bool:
     )
 
 
+def _is_warning_list(value: object) -> bool:
+    """project.writing.warnings_entry's shape."""
+
+    def one(w: object) -> bool:
+        if not isinstance(w, dict) or not isinstance(w.get("message"), str):
+            return False
+        span = w.get("span")
+        placed = span is None or (
+            isinstance(span, list)
+            and len(span) == 5
+            and isinstance(span[0], str)
+            and all(isinstance(x, int) for x in span[1:])
+        )
+        return (
+            placed
+            and w.get("severity") in ("warning", "note")
+            and isinstance(w.get("hint"), str | None)
+            and isinstance(w.get("line"), str | None)
+        )
+
+    return isinstance(value, list) and all(one(w) for w in value)
+
+
 def _shape_problem(data: object) -> str | None:
     """Why `data` is not a cache this version wrote, or None."""
     if not isinstance(data, dict):
@@ -339,4 +368,6 @@ def _shape_problem(data: object) -> str | None:
         ):
             if not ok:
                 return f"`{key}` of {name} is {'missing' if key not in entry else 'malformed'}"
+        if "warnings" in entry and not _is_warning_list(entry["warnings"]):
+            return f"`warnings` of {name} is malformed"
     return None

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from swaygen.bounded import read_json
-from swaygen.diagnostics import Diagnostic, SwayError
+from swaygen.diagnostics import Diagnostic, Span, SwayError
 from swaygen.project.cache import BuildCache, sha256
 from swaygen.project.fileio import StagedFolder, fix_private_modes, plan_folder
 from swaygen.project.manifests import MANIFEST, Manifests, effect_files, merge_manifest
@@ -25,6 +25,8 @@ def reuse(
     """A source found fresh in the cache: its files are already right (`fresh` just hashed
     them). Returns them: the caller fixes their modes (`fix_private_modes`) all at once."""
     result.cached_sources.append(name)
+    if entry.get("warnings"):  # the compile's warnings, said again as that build said them
+        result.warnings.append(replayed_warnings(entry["warnings"]))
     paths = [out_dir / p for p in entry["outputs"]]
     result.unchanged.extend(paths)
     result.outputs.extend(paths)
@@ -39,6 +41,49 @@ def reuse(
         if digest is not None:
             result.manifest_digests[m] = digest
     return paths
+
+
+def warnings_entry(effects: list[CompiledEffect]) -> list[dict]:
+    """The compile's warnings as the cache keeps them for a build that reuses the source:
+    each with its place and the source line it shows."""
+    out = []
+    for ce in effects:
+        for d in ce.warnings:
+            s = d.span
+            line = None
+            if s is not None:
+                lines = ce.effect.sources.get(s.path, "").split("\n")
+                line = lines[s.line - 1] if 1 <= s.line <= len(lines) else None
+            out.append(
+                {
+                    "message": d.message,
+                    "severity": d.severity,
+                    "hint": d.hint,
+                    "span": None
+                    if s is None
+                    else [s.path, s.line, s.column, s.end_line, s.end_column],
+                    "line": line,
+                }
+            )
+    return out
+
+
+def replayed_warnings(entries: list[dict]) -> SwayError:
+    """warnings_entry's warnings as the compile reported them (each source line at its place)."""
+    shown: dict[str, dict[int, str]] = {}
+    diagnostics = []
+    for w in entries:
+        span = None
+        if w["span"] is not None:
+            span = Span(*w["span"])
+            if w["line"] is not None:
+                shown.setdefault(span.path, {})[span.line] = w["line"]
+        diagnostics.append(Diagnostic(w["message"], span, w["hint"], w["severity"]))
+    sources = {
+        path: "\n".join(lines.get(k, "") for k in range(1, max(lines) + 1))
+        for path, lines in shown.items()
+    }
+    return SwayError(diagnostics, sources)
 
 
 def write_source(
@@ -119,4 +164,5 @@ def write_source(
             fix_private_modes(change.unchanged)
     result.compiled.extend(effects)
     if not check:
-        cache.record(ident, key, deps, [ce.name for ce in effects if ce.variants], outputs)
+        names = [ce.name for ce in effects if ce.variants]
+        cache.record(ident, key, deps, names, outputs, warnings_entry(effects))
