@@ -166,7 +166,9 @@ def _half_ratio(f, node, states: dict, frames: list[dict], checked, relative: fl
         want, bound = step_with_bound(f, node, states[k - 1], frames[k])
         widened = bound + relative * (np.abs(want) + bound) + (SUBNORMAL_STEP if relative else 0.0)
         diff = np.abs(states[k] - want)
-        worst = max(worst, float(np.max(np.where(diff == 0, 0.0, diff / widened))))
+        with np.errstate(divide="ignore", invalid="ignore"):  # 0 / 0 where exact: taken as 0
+            ratio = np.where(diff == 0, 0.0, diff / widened)
+        worst = max(worst, float(np.max(ratio)))
     return worst
 
 
