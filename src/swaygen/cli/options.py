@@ -242,6 +242,19 @@ include_option = click.option(
     help='A folder `import "..."` may read besides the sources\' own folders (repeatable).',
 )
 
+
+def mesh_option(help_text: str, dest: str = "mesh_path"):
+    """`--mesh FILE.glb`: a user's painted glTF mesh (verify, preview, serve); `help_text`
+    says what the command does with it."""
+    return click.option(
+        "--mesh",
+        dest,
+        type=click.Path(path_type=Path, exists=True, dir_okay=False),
+        default=None,
+        help=help_text,
+    )
+
+
 jobs_option = click.option(
     "-j",
     "--jobs",

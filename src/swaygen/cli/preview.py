@@ -10,7 +10,7 @@ from pathlib import Path
 
 import click
 
-from swaygen.cli.options import Command, check_variant_filter, include_option, show
+from swaygen.cli.options import Command, check_variant_filter, include_option, mesh_option, show
 from swaygen.console import err, out, shown_path
 from swaygen.diagnostics import Diagnostic
 from swaygen.exit_codes import EXIT_BAD_INPUT, EXIT_INVALID
@@ -209,14 +209,11 @@ def _shot_times(_ctx, _param, value: str | None) -> list[float] | None:
     default=None,
     help="Also write a PNG contact sheet (8 frames, labelled with their time) to this file.",
 )
-@click.option(
-    "--mesh",
-    "mesh",
-    type=click.Path(path_type=Path, exists=True, dir_okay=False),
-    default=None,
-    help="Draw this glTF mesh (.glb / .gltf, its channels as painted, e.g. by `swaygen paint`) "
+@mesh_option(
+    "Draw this glTF mesh (.glb / .gltf, its channels as painted, e.g. by `swaygen paint`) "
     "instead of the scene's own meshes; the scene (--scene) still gives the wind, walkers and "
     "shots.",
+    dest="mesh",
 )
 @include_option
 def preview(

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from swaygen.cli.options import Command, include_option
+from swaygen.cli.options import Command, include_option, mesh_option
 from swaygen.cli.signals import Terminated
 from swaygen.console import err, out, shown_path
 from swaygen.exit_codes import EXIT_BAD_INPUT
@@ -27,12 +27,8 @@ from swaygen.exit_codes import EXIT_BAD_INPUT
     is_flag=True,
     help="Do not open the page in a web browser (on Linux it opens only where a display is).",
 )
-@click.option(
-    "--mesh",
-    "mesh_path",
-    type=click.Path(path_type=Path, exists=True, dir_okay=False),
-    default=None,
-    help="Draw this glTF mesh (.glb / .gltf, its channels as painted, e.g. by `swaygen paint`) "
+@mesh_option(
+    "Draw this glTF mesh (.glb / .gltf, its channels as painted, e.g. by `swaygen paint`) "
     "instead of the page's grass patch and cloth: its scene choice `mesh`, with the same wind, "
     "walkers and shots.",
 )

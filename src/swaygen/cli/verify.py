@@ -12,6 +12,7 @@ from swaygen.cli.options import (
     check_targets,
     check_variant_filter,
     include_option,
+    mesh_option,
     report_sway_error,
 )
 from swaygen.console import err, out
@@ -58,12 +59,8 @@ from swaygen.console import err, out
     show_default=True,
     help="Seed of the random cases (0 to 2**32 - 1).",
 )
-@click.option(
-    "--mesh",
-    "mesh_path",
-    type=click.Path(path_type=Path, exists=True, dir_okay=False),
-    default=None,
-    help="Run on this glTF mesh's own vertices (.glb / .gltf, its channels as painted, e.g. "
+@mesh_option(
+    "Run on this glTF mesh's own vertices (.glb / .gltf, its channels as painted, e.g. "
     "by `swaygen paint`) instead of random ones, and check the effect on it: no NaN, nothing "
     "moves where the looseness is 0, and a bend_blade effect's blades keep their length.",
 )
