@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from swaygen.bounded import read_json
-from swaygen.diagnostics import Diagnostic, Span, SwayError
+from swaygen.diagnostics import Diagnostic, Span, SwayError, source_lines
 from swaygen.project.cache import BuildCache, sha256
 from swaygen.project.fileio import StagedFolder, fix_private_modes, plan_folder
 from swaygen.project.manifests import MANIFEST, Manifests, effect_files, merge_manifest
@@ -52,7 +52,7 @@ def warnings_entry(effects: list[CompiledEffect]) -> list[dict]:
             s = d.span
             line = None
             if s is not None:
-                lines = ce.effect.sources.get(s.path, "").split("\n")
+                lines = source_lines(ce.effect.sources.get(s.path, ""))
                 line = lines[s.line - 1] if 1 <= s.line <= len(lines) else None
             out.append(
                 {

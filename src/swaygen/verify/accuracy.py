@@ -33,9 +33,11 @@ measured: rerun the bench).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-from swaygen.ir.nodes import Node
+from swaygen.ir.nodes import Node, walk
 
 U = 2.0**-24  # unit roundoff of float32 (round to nearest): + - * measured at 0.5 ulp
 
@@ -176,16 +178,20 @@ def sample_error(texture, uv: np.ndarray, e_uv: np.ndarray, v: np.ndarray) -> np
 _NONNEGATIVE = ("sqrt", "length", "abs", "exp", "exp2")
 
 
-def lower_bound(node: Node, _memo: dict | None = None) -> float:
+@functools.lru_cache(maxsize=4096)  # by identity: a node's bound is static, asked per case
+def lower_bound(node: Node) -> float:
     """A value that every component of `node` is at least, both exactly and as a GPU computes
     it in float32 from any inputs (round-to-nearest is monotone, so the rules below hold for
     the rounded operations too), or -inf: constants, squares (x * x, dot(x, x)), the
     nonnegative functions, sums and products of bounded terms, max / min / clamp."""
-    memo = {} if _memo is None else _memo
-    key = id(node)
-    if key in memo:
-        return memo[key]
-    low = [lower_bound(a, memo) for a in node.args] if node.op in ("binop", "call") else []
+    lows: dict[int, float] = {}
+    for n in walk(node):  # children first, without recursion (a divisor may be deep)
+        lows[id(n)] = _lower(n, [lows[id(a)] for a in n.args])
+    return lows[id(node)]
+
+
+def _lower(node: Node, low: list[float]) -> float:
+    """lower_bound of `node` from its arguments' (`low`)."""
     out = -np.inf
     if node.op == "const":
         out = float(np.min(node.value))
@@ -211,9 +217,7 @@ def lower_bound(node: Node, _memo: dict | None = None) -> float:
         elif name == "saturate":
             out = max(low[0], 0.0)
     # a positive bound shrunk by a few float32 roundings of the constants it adds up
-    out = out * (1 - 2.0**-20) if out > 0 else out
-    memo[key] = out
-    return out
+    return out * (1 - 2.0**-20) if out > 0 else out
 
 
 def _rule(node: Node, v, args, errs, vertex_errors) -> np.ndarray:
