@@ -274,3 +274,33 @@ def test_two_engines_share_a_checks_shaders_and_give_the_same_verdicts(tmp_path,
         for godot in validators.ENGINE._engines[1:]:  # the rest of the session runs one
             godot.close()
         del validators.ENGINE._engines[1:]
+
+
+def test_a_chromium_that_crashes_while_godot_starts_is_started_once_more(tmp_path):
+    """Headless Chromium can die by a signal as it starts (a SIGSEGV was seen once in a few CI
+    runs, which failed a build with --godot-engine on): the engine starts one fresh browser
+    and gives its verdict. A Chromium that segfaults on its first launch only is checked as
+    the real one; one that segfaults every time is still unavailable, with why."""
+    import stat
+
+    from swaygen.browser import find_chromium
+    from swaygen.targets.godot.engine import GodotEngine
+
+    _require_engine()
+    real = find_chromium()
+    once = tmp_path / "crashed-once"
+    for name, first_only in (("flaky", True), ("broken", False)):
+        wrapper = tmp_path / name
+        guard = (
+            f'if [ ! -e "{once}" ]; then : > "{once}"; kill -SEGV $$; fi\n'
+            if first_only
+            else "kill -SEGV $$\n"
+        )
+        wrapper.write_text(f'#!/bin/sh\n{guard}exec {real} "$@"\n')
+        wrapper.chmod(wrapper.stat().st_mode | stat.S_IXUSR)
+    web = engine.locate()[1]
+    with GodotEngine(tmp_path / "flaky", web) as godot:
+        assert once.exists() and godot.version.startswith("Godot 4.6")
+        assert godot.check("shader_type spatial;\nvoid vertex() { VERTEX.y += 1.0; }\n") == []
+    with pytest.raises(ValidatorUnavailable, match="exited with status -11"):
+        GodotEngine(tmp_path / "broken", web).start()

@@ -247,6 +247,8 @@ class HeadlessChromium:
         self.prefix = prefix
         self.url: str | None = None
         self._proc: subprocess.Popen[bytes] | None = None
+        # how Chromium ended on its own, before close() killed it (None: it had not)
+        self.exit_status: int | None = None
         self._server: http.server.ThreadingHTTPServer | None = None
         self._serving: threading.Thread | None = None
         self._tmp: Path | None = None
@@ -431,6 +433,8 @@ class HeadlessChromium:
             self._devtools.close()
             self._devtools = None
         if self._proc is not None:
+            if self._proc.poll() is not None:
+                self.exit_status = self._proc.returncode
             kill_group(self._proc)
             self._proc = None
         if self._log_file is not None:

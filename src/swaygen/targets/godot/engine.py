@@ -263,6 +263,16 @@ class GodotEngine:
             return self.version
         _LIVE.add(self)
         try:
+            try:
+                return self._start()
+            except ValidatorUnavailable:
+                browser = self._browser
+                self.close()
+                if browser is None or browser.exit_status is None or browser.exit_status >= 0:
+                    raise
+            # Chromium died by a signal while starting (a SIGSEGV in headless Chromium under
+            # load, seen once in a few CI runs): one fresh browser more, then its verdict
+            _LIVE.add(self)
             return self._start()
         except ValidatorUnavailable:
             self.close()
