@@ -1,15 +1,21 @@
-"""Issue 24's "before" table: today's calibrated terms, with the README's presets and nothing
-refitted, against the game reference (game.py, sheet.py).
+"""Issue 24's table: the calibrated terms against the game reference (game.py, sheet.py), each
+material's stiffness refitted (game_fit.py).
 
     PYTHONPATH=src python -m bench.physics --game
 
-The terms (calibrated.py's probes, through bend_blade) get the grass preset's values: the
-term's stiffness = the reference's s, wind strength 0.049 m, touch_radius 0.25 m, shot_radius
-1 m, blade_length 0.5 m, the shot's and the cloth hit's physical strengths (calibrated.py's
-SHOT_KICK, CLOTH_KICK, HIT_SIZE) and stretch k / rho. Residual: RMS over the window of |tip
-error| over the reference's peak |tip offset|, the reference's tip from its settled shape (the
-mesh), the term evaluated on the straight blade's rest vertices. Where the reference does not
-move (nothing reaches the blade) the figure is the term's own peak motion.
+The terms (calibrated.py's probes, through bend_blade) get: the material's stiffness fitted
+over the gusting wind and the shot on the blade with its weight (game_fit.stiffness_fit: one
+value per material for every scenario; at s = 0.25, which only the wind step has, over the
+step), the reference's mean wind (0.05 m: its static tip offset at s = 1 without weight),
+touch_radius 0.25 m (the reference's body), shot_radius 1 m, blade_length 0.5 m, the shot's
+and the cloth hit's physical strengths (calibrated.py's SHOT_KICK, CLOTH_KICK, HIT_SIZE) and
+stretch k / rho. The wind step goes through the drivers' wind filter (wind_filter) first.
+Residual: RMS over the window of |tip error| over the reference's peak |tip offset|, the
+reference's tip from its settled shape (the mesh), the term evaluated on the straight blade's
+rest vertices. Where the reference does not move (nothing reaches the blade) the figure is the
+term's own peak motion. `--game --before` gives the table as issue 24 found it: the term's
+stiffness = the reference's s and the grass preset's old wind strength, 0.049 m (the terms are
+today's).
 """
 
 from __future__ import annotations
@@ -21,7 +27,10 @@ from bench.physics import calibrated as C
 from bench.physics import scenarios as sc
 from bench.physics import terms as T
 
-STRENGTH = 0.049  # the grass preset's wind strength (m)
+STRENGTH = C.WIND_STRENGTH  # the reference's mean wind (m)
+OLD_STRENGTH = 0.049  # the grass preset's wind strength before the refit (m)
+W0 = 88.117  # wind_mode's first mode at s = 1, rad^2/s^2
+K_AIR = 10.3  # wind_mode's air damping: sigma = 1 + K_AIR sqrt(strength / length)
 W_GUST = 2 * np.pi * sc.GUST_HZ
 TOUCH = ("pass_by", "walk_through", "stand_beside", "running", "stopping", "turn90", "turn180")
 
@@ -55,8 +64,33 @@ def term_motion(p: T.Probe, inp: dict, params: dict, rest: np.ndarray, xi: np.nd
     return T.displacement(p, inp, params, vertex)
 
 
-def blade_scores(name: str) -> dict[float, dict]:
-    """Per stiffness: residual, length change, the reference's and the term's tip (F, 3)."""
+def wind_filter(u: np.ndarray, h: float, s: float, length: float = blade.L) -> np.ndarray:
+    """The drivers' wind filter (docs/calibration.md): the material's first mode with
+    wind_mode's damping, y'' + 2 sigma y' + w0^2 s (y - u) = 0, sigma = 1 + K_AIR sqrt(|u| /
+    length), stepped exactly over each frame of h s (u held over the frame; complex wd covers
+    an overdamped material), from rest at u[0]. u: (F, 3) the engine's wind.xyz per frame ->
+    the filtered one."""
+    wn2 = W0 * s
+    y, v, out = u[0].astype(float), np.zeros(3), []
+    for x in u:
+        sigma = 1 + K_AIR * np.sqrt(np.linalg.norm(x) / length)
+        wd = np.sqrt(complex(wn2 - sigma**2)) + 1e-9
+        decay, cs, sn = np.exp(-sigma * h), np.cos(wd * h), np.sin(wd * h)
+        e = y - x
+        e, v = (
+            (decay * (e * (cs + sigma / wd * sn) + v / wd * sn)).real,
+            (decay * (v * (cs - sigma / wd * sn) - e * wn2 / wd * sn)).real,
+        )
+        y = x + e
+        out.append(y)
+    return np.array(out)
+
+
+def blade_scores(
+    name: str, stiffness: dict[float, float] | None = None, strength: float = STRENGTH
+) -> dict[float, dict]:
+    """Per stiffness: residual, length change, the reference's and the term's tip (F, 3). The
+    term's stiffness is stiffness[s] (default: s itself)."""
     g = game.SCENARIOS[name]
     r, rest = game.run(name)
     if g.path is not None and g.path.kind == "step_in":
@@ -66,13 +100,16 @@ def blade_scores(name: str) -> dict[float, dict]:
     idx = sc.window_frames(r, g.window)
     p, params = probe_for(g)
     t = r.t[idx]
-    inp = inputs(g, t)
     mesh = blade.rest_vertices()
     xi = np.linspace(0, 1, blade.N + 1)
     out = {}
     for b, s in enumerate(r.s):
+        k = float(s) if stiffness is None else stiffness[float(s)]
+        inp = inputs(g, t, strength)
+        if g.wind == "step" and stiffness is not None:
+            inp["wind"][:, :3] = wind_filter(inp["wind"][:, :3], sc.FRAME, k)
         ref = r.x[idx, b, -1] - rest[b, -1]
-        d = term_motion(p, inp, {**params, "stiffness": float(s)}, mesh, xi)
+        d = term_motion(p, inp, {**params, "stiffness": k}, mesh, xi)
         lc = blade.blade_length(mesh[None] + d) / blade.L - 1
         out[float(s)] = {
             "residual": T.tip_residual(d[:, -1], ref),
@@ -80,7 +117,34 @@ def blade_scores(name: str) -> dict[float, dict]:
             "ref": ref,
             "term": d[:, -1],
             "t": t,
+            "stiffness": k,
         }
+    return out
+
+
+def bend_floor(name: str) -> dict[float, float]:
+    """What no tip offset fed to bend_blade can beat: per s, the residual of the bent tip
+    nearest the reference's tip at every frame (over the offsets 0 .. 40 blade lengths, the
+    bend's shape family: the tip's sideways reach saturates at 0.62 of the length)."""
+    g = game.SCENARIOS[name]
+    r, rest = game.run(name)
+    if g.path is not None and g.path.kind == "step_in":
+        rest = np.broadcast_to(blade.rest_nodes(), rest.shape)
+    idx = sc.window_frames(r, g.window)
+    p = T.probe("bend_blade(vec3(tip_gain, 0, 0), 1, blade_length)", params=C.PARAMS)
+    offsets = np.linspace(0, 40 * blade.L, 8001)
+    inp = sc.frame_inputs("neutral", np.zeros(1))
+    tip = T.mesh_values(p.channels, blade.rest_vertices()[-1:], np.ones(1))
+    bent = np.array(
+        [T.displacement(p, inp, {"tip_gain": a}, tip)[0, 0, :2] for a in offsets]
+    )  # (A, 2): sideways reach, height change
+    out = {}
+    for b, s in enumerate(r.s):
+        ref = r.x[idx, b, -1] - rest[b, -1]
+        side = np.hypot(ref[:, 0], ref[:, 2])
+        err = (bent[None, :, 0] - side[:, None]) ** 2 + (bent[None, :, 1] - ref[:, 1:2]) ** 2
+        e = np.sqrt(err.min(1))
+        out[float(s)] = float(np.sqrt(np.mean(e**2)) / np.linalg.norm(ref, axis=-1).max())
     return out
 
 
@@ -98,11 +162,16 @@ def step_rows(scores: dict[float, dict]) -> list[str]:
     return rows
 
 
-def length_rows() -> list[str]:
-    """Blades 0.5x-2x the nominal 0.5 m in one material (s = LENGTH_S), the gusting wind: the
-    term is told the material's blade_length (0.5 m), its mesh is the blade's own, painted
-    0..1 root to tip."""
-    p = C.wind_mode_probe()
+def length_rows(stiffness: float = game.LENGTH_S) -> list[str]:
+    """Blades 0.5x-2x the nominal 0.5 m in one material (s = LENGTH_S, the term given the
+    material's `stiffness`), the gusting wind: the mesh is the blade's own, painted 0..1 root
+    to tip, and the term reads each blade's length from its vertices (blade_length_at, as
+    spec/foliage.sway does; the material's blade_length is 0.5 m)."""
+    p = T.probe(
+        "bend_blade(wind_mode(wind, stiffness, time, gust, len, gust_speed), bend_stiffness, len)",
+        params=C.PARAMS,
+        lets="  let len = blade_length_at(bend_stiffness, world.y - object_origin.y, blade_length);\n",
+    )
     rows = []
     for lam in game.LENGTHS:
         r, rest = game.length_run(lam)
@@ -111,16 +180,16 @@ def length_rows() -> list[str]:
         mesh = np.outer(np.linspace(0, ln, blade.N + 1), blade.UP)
         xi = np.linspace(0, 1, blade.N + 1)
         inp = inputs(game.LENGTH_WIND, r.t[idx])
-        d = term_motion(p, inp, {"gust": 0.5, "stiffness": game.LENGTH_S}, mesh, xi)
+        d = term_motion(p, inp, {"gust": 0.5, "stiffness": stiffness}, mesh, xi)
         ref = r.x[idx, 0, -1] - rest[0, -1]
         lc = blade.blade_length(mesh[None] + d) / ln - 1
-        # the same blades at s = 1 (term only: its length change does not need the reference)
-        d1 = term_motion(p, inp, {"gust": 0.5, "stiffness": 1.0}, mesh, xi)
+        # the same blades in a soft material (term only: its length change needs no reference)
+        d1 = term_motion(p, inp, {"gust": 0.5, "stiffness": 0.5}, mesh, xi)
         lc1 = blade.blade_length(mesh[None] + d1) / ln - 1
         rows.append(
             f"  {lam:g}x ({ln:g} m): residual {100 * T.tip_residual(d[:, -1], ref):.1f} %"
             f" (reference peak {1000 * np.linalg.norm(ref, axis=-1).max():.0f} mm), length"
-            f" change {100 * lc[np.abs(lc).argmax()]:+.2f} % (at s = 1:"
+            f" change {100 * lc[np.abs(lc).argmax()]:+.2f} % (stiffness 0.5:"
             f" {100 * lc1[np.abs(lc1).argmax()]:+.2f} %)"
         )
     return rows
@@ -324,20 +393,67 @@ def flag_rows() -> list[str]:
     return rows
 
 
-def main() -> None:
+def material_stiffness() -> dict[float, float]:
+    """Each material's stiffness (reference s -> the term's), fitted once for all its
+    scenarios: over the gust and the shot (game_fit.stiffness_fit); s = 0.25, in the wind
+    step only, over the step (through the wind filter), on a grid of 41 from s / 20 to 2 s."""
+    from bench.physics import game_fit as F
+
+    wind, shot = F.Scenario("wind_gust"), F.Scenario("shot_gravity")
+    out = {s: F.stiffness_fit(wind, shot, s) for s in game.WIND_S}
+    r, rest = game.run("wind_step")
+    g = game.SCENARIOS["wind_step"]
+    idx = sc.window_frames(r, g.window)
+    p, params = probe_for(g)
+    tip = T.mesh_values(p.channels, blade.rest_vertices()[-1:], np.ones(1))
+    for b, s in enumerate(map(float, r.s)):
+        if s in out:
+            continue
+        ref = r.x[idx, b, -1] - rest[b, -1]
+
+        def residual(k: float, ref: np.ndarray = ref) -> float:
+            inp = inputs(g, r.t[idx])
+            inp["wind"][:, :3] = wind_filter(inp["wind"][:, :3], sc.FRAME, k)
+            d = T.displacement(p, inp, {**params, "stiffness": k}, tip)[:, 0]
+            return T.tip_residual(d, ref)
+
+        out[s] = float(min(np.geomspace(s / 20, 2 * s, 41), key=residual))
+    return out
+
+
+def main(before: bool = False) -> None:
     print("== the elastica (large deflection, exact by quadrature; blade.py's chain)")
     from bench.physics import elastica
 
     for name, (sim, ex) in elastica.elastica_checks().items():
         print(f"  {name:40s} sim {sim:.6f}  exact {ex:.6f}  error {100 * (sim / ex - 1):+.3f} %")
-    print("\n== residuals: scenario x stiffness (the term's stiffness = s; grass preset values)")
     names = [*TOUCH, "shot_gravity", "wind_gust", "wind_step"]
     every = sorted({s for n in names for s in game.SCENARIOS[n].s})
+    if before:
+        print("\n== residuals: scenario x stiffness (the term's stiffness = s, strength 0.049 m)")
+        stiffness, strength = None, OLD_STRENGTH
+    else:
+        stiffness, strength = material_stiffness(), STRENGTH
+        print("\n== residuals: scenario x stiffness (each material's stiffness refitted, below)")
+        print(
+            "  the materials' stiffness (reference s -> fitted; an upright blade softened by"
+            " its weight, game_fit.gravity_stiffness, where it stands):"
+        )
+        from bench.physics.game_fit import gravity_stiffness
+
+        print(
+            "  "
+            + ", ".join(
+                f"{s:g} -> {k:.3f}"
+                + (f" ({gravity_stiffness(s):.3f})" if gravity_stiffness(s) > 0 else " (buckled)")
+                for s, k in sorted(stiffness.items())
+            )
+        )
     print("| scenario | term | " + " | ".join(f"s = {s:g}" for s in every) + " |")
     print("|---|---|" + "---|" * len(every))
     scores = {}
     for n in names:
-        scores[n] = blade_scores(n)
+        scores[n] = blade_scores(n, stiffness, strength)
         g = game.SCENARIOS[n]
         term = "shot_mode" if g.shot else "touch_spring" if g.path else "wind_mode"
         cells = [f"{100 * scores[n][s]['residual']:.1f} %" if s in scores[n] else "" for s in every]
@@ -345,10 +461,21 @@ def main() -> None:
     worst = max(abs(v["length"]) for sc_ in scores.values() for v in sc_.values())
     print(f"  largest blade length change over these: {100 * worst:.2f} %")
     print(f"  (self-weight buckling below s = {game.buckling_stiffness():.2f} at 0.5 m)")
+    print("  bend_blade's floor (the best tip path through its shape; bend_floor):")
+    for n in ("pass_by", "walk_through", "running", "wind_gust"):
+        print(
+            f"    {n}: "
+            + " / ".join(f"{100 * v:.1f} %" for v in bend_floor(n).values())
+            + " at s = "
+            + " / ".join(f"{s:g}" for s in game.SCENARIOS[n].s)
+        )
     print("\n== wind steps (calm to aero.U0 at 0.2 s)")
     print("\n".join(step_rows(scores["wind_step"])))
-    print("\n== blades of several lengths, one material (s = 4 at 0.5 m), gusting wind")
-    print("\n".join(length_rows()))
+    print(
+        "\n== blades of several lengths, one material (s = 4 at 0.5 m, the term's stiffness"
+        " its fitted one), gusting wind"
+    )
+    print("\n".join(length_rows(game.LENGTH_S if stiffness is None else stiffness[game.LENGTH_S])))
     print("\n== calm air and flutter (s = 1)")
     print("\n".join(calm_rows()))
     print("\n== a player above the grass")

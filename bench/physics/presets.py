@@ -1,7 +1,9 @@
-"""Fitted presets (issue 9): the calibrated terms' material values for grass, a bush, a branch
-and a hanging cloth, fitted against the reference, with their residuals.
+"""Fitted presets: the calibrated terms' material values for grass, a bush and a branch against
+the game reference (issue 24, game_rows), and, as issue 9 fitted them, for grass, a bush, a
+branch and a hanging cloth against bench/physics' first reference (rows).
 
-    PYTHONPATH=src python -m bench.physics presets
+    PYTHONPATH=src python -m bench.physics presets            # the game reference's
+    PYTHONPATH=src python -m bench.physics presets --before   # issue 9's
 
 What is simulated. The beam equation rho A x'' = -EI x'''' + q is similar under scaling: a
 blade lam times longer, with EI / (rho A) lam^4 times larger, moves as the reference blade at
@@ -30,8 +32,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bench.physics import blade, cloth
 from bench.physics import calibrated as C
-from bench.physics import cloth
 from bench.physics import scenarios as sc
 from bench.physics import terms as T
 
@@ -149,10 +151,55 @@ def rows() -> list[tuple[str, str, str]]:
     return out
 
 
-def main() -> None:
+def game_rows() -> list[tuple[str, str, str]]:
+    """(preset, parameters, residuals) against the game reference (issue 24): each blade
+    preset's stiffness is the upright blade softened by its weight. Grass is the reference blade
+    (0.5 m, s = 1), its stiffness fitted over the gust and the shot (game_report's materials)
+    and scored on every game scenario at s = 1. The bush and the branch keep their beam
+    similarity (a 1 m stem of 32 EI0, a 2 m branch of 2048 EI0, 2 g/m), which gravity breaks
+    (q L^3 / EI goes as 1 / lam at the same s), so their stiffness is derived by the law the
+    fit confirms (game_fit.gravity_stiffness: s (1 - gamma / 7.837), within 0.02 of every
+    fitted material from s = 0.5 to 8), not simulated."""
+    from bench.physics import game
+    from bench.physics import game_report as G
+    from bench.physics.game_fit import GREENHILL
+
+    stiffness = G.material_stiffness()
+    names = ("wind_gust", "wind_step", "shot_gravity", "pass_by", "walk_through", "running")
+    scores = {n: G.blade_scores(n, stiffness)[1.0] for n in names}
+    res = ", ".join(f"{n} {100 * v['residual']:.1f} %" for n, v in scores.items())
+    lc = max(abs(v["length"]) for v in scores.values())
+    out = [
+        (
+            "grass (0.5 m, 2 g/m, s = 1: the reference blade with its weight)",
+            f"stiffness {stiffness[1.0]:.3f}, blade_length 0.5 m, wind strength"
+            f" {G.STRENGTH:g} m (the reference's mean wind), touch_radius {C.TOUCH_RADIUS:g} m,"
+            " shot_radius 1 m",
+            f"{res}; length within {100 * lc:.2f} %",
+        )
+    ]
+    for pr in PRESETS[1:]:
+        gamma = blade.RHO_A * game.G * blade.L**3 / (pr.s * blade.EI0) / pr.scale
+        k = pr.s * (1 - gamma / GREENHILL)
+        length = C.LEN * pr.scale
+        out.append(
+            (
+                f"{pr.name} ({length:g} m, the reference at s = {pr.s:g} x{pr.scale:g} by beam"
+                f" similarity, q L^3 / EI = {gamma:.3f})",
+                f"stiffness {k:.3f} (derived), blade_length {length:g} m, wind strength"
+                f" {G.STRENGTH * pr.scale:g} m"
+                + (f", touch_radius {C.TOUCH_RADIUS * pr.scale:g} m" if pr.touch else "")
+                + f", shot_radius {pr.scale:g} m",
+                "not simulated with its weight (see above)",
+            )
+        )
+    return out
+
+
+def main(before: bool = False) -> None:
     print("| preset | fitted parameters | residuals |")
     print("|---|---|---|")
-    for row in rows():
+    for row in rows() if before else game_rows():
         print("| " + " | ".join(row) + " |")
 
 
