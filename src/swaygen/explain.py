@@ -7,6 +7,7 @@ from pathlib import Path
 
 from swaygen.back.printer import Dialect, emit_function
 from swaygen.compiler import check_file, compile_effect
+from swaygen.ir.specialize import resolve_tiers
 from swaygen.variant_filter import require_match
 
 
@@ -66,6 +67,8 @@ def explain_file(
                 + (f"  ({', '.join(extra)})" if extra else "")
             )
         axes = ", ".join(f"{k}: {', '.join(map(str, v))}" for k, v in effect.axes.items())
+        if effect.quality != ["full"]:
+            axes = "; ".join(x for x in (f"quality: {', '.join(effect.quality)}", axes) if x)
         lines.append(
             f"variant axes: alpha: {', '.join(effect.alpha_modes)}" + (f"; {axes}" if axes else "")
         )
@@ -74,10 +77,13 @@ def explain_file(
             lines.append(f"  {v.name}")
         lines.extend(_costs(effect))
         lines.append("")
-        lines.append("displacement IR (all variants; sums unsized):")
-        fn = emit_function(IRDialect(), _names(effect), effect.displacement)
-        lines.extend("  " + s for s in fn.lines)
-        lines.append(f"  displace = {fn.result}")
+        for tier in effect.quality:  # one tier: the displacement holds no `tier` node
+            which = "all variants" if len(effect.quality) == 1 else f"the {tier} variants"
+            lines.append(f"displacement IR ({which}; sums unsized):")
+            root = resolve_tiers(effect.graph, effect.displacement, tier)
+            fn = emit_function(IRDialect(), _names(effect), root)
+            lines.extend("  " + s for s in fn.lines)
+            lines.append(f"  displace = {fn.result}")
         for cv in shown:
             lines.append("")
             lines.append(f"variant {cv.name}:")

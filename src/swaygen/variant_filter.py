@@ -92,6 +92,8 @@ def select_variants(variants: list[Variant], pattern: str | VariantFilter | None
 def _value(variant: Variant, axis: str) -> str | None:
     if axis == "alpha":
         return variant.alpha
+    if axis == "quality":
+        return variant.quality
     size = dict(variant.sizes).get(axis)
     return None if size is None else str(size)
 
@@ -109,9 +111,10 @@ def no_match(pattern: str | VariantFilter, effects: Sequence[EffectIR]) -> Diagn
     pattern = parsed.text
     where = f"`--variant {pattern}`"
     wanted = parsed.wanted
-    values: dict[str, dict[str, None]] = {"alpha": {}}  # axis -> its values, as ordered sets
+    values: dict[str, dict[str, None]] = {"alpha": {}, "quality": {}}  # axis -> its values
     for e in effects:
         values["alpha"].update(dict.fromkeys(e.alpha_modes))
+        values["quality"].update(dict.fromkeys(e.quality))
         for axis, sizes in e.axes.items():
             values.setdefault(axis, {}).update(dict.fromkeys(str(n) for n in sizes))
     if wanted is not None and effects:

@@ -100,6 +100,8 @@ def variant_context(
         "variant": iface.variant.name,
         "alpha": iface.variant.alpha,
         "sizes": dict(iface.variant.sizes),
+        "quality": iface.variant.quality,
+        "qualities": effect.quality,  # the effect's tiers (two: a keyword in Unity)
         "discard": iface.variant.alpha == "discard",
         "u": by_name,
         "field_uniforms": [u for u in field_uniforms if not u["texture"]],
@@ -160,9 +162,9 @@ def render_effect(
     """Emit one effect for an effect-scoped target: every variant in one set of files.
 
     The templates see `variants` (each variant's context, plus its `keywords`) and `groups`:
-    one per distinct combination of loop sizes (the alpha mode does not change the
-    displacement), in variant order, each with the displacement of its first variant and the
-    sizes that select it. The top-level variables are those of the first variant."""
+    one per distinct combination of loop sizes and quality tier (the alpha mode does not change
+    the displacement), in variant order, each with the displacement of its first variant and
+    the sizes and tier that select it. The top-level variables are those of the first variant."""
     contexts = []
     for iface, node, plan in variants:
         ctx = variant_context(target, effect, iface, node, bindings, plan)
@@ -170,7 +172,7 @@ def render_effect(
         contexts.append(ctx)
     groups: dict[tuple, dict] = {}
     for ctx in contexts:
-        groups.setdefault(tuple(ctx["sizes"].items()), ctx)
+        groups.setdefault((*ctx["sizes"].items(), ctx["quality"]), ctx)
     # Union of what any variant declares and reads, so shared declarations cover every group
     # (the alpha cutoff exists only in discard variants).
     has = set().union(*(ctx["has"] for ctx in contexts))

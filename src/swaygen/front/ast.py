@@ -98,6 +98,15 @@ class TermParam:
 
 
 @dataclass
+class TermTier:
+    """`tier cheap of wind_mode`: the term is another term's form at a quality tier."""
+
+    tier: str
+    of: str
+    span: Span
+
+
+@dataclass
 class TermDef:
     name: str
     params: list[TermParam]
@@ -105,6 +114,7 @@ class TermDef:
     body: Block
     span: Span
     path: str
+    tier: TermTier | None = None
 
 
 @dataclass

@@ -290,11 +290,16 @@ class _ToAst(Transformer):
     @v_args(meta=True)
     def term_def(self, meta, children):
         name, *rest = children
-        block = rest[-1]
-        result_tok = rest[-2]
-        params = [p for p in rest[:-2] if p is not None]
+        block, tier = rest[-1], rest[-2]
+        result_tok = rest[-3]
+        params = [p for p in rest[:-3] if p is not None]
         result = ast.TypeRef(str(result_tok), None, self._tok_span(result_tok))
-        return ast.TermDef(str(name), params, result, block, self._span(meta), self.path)
+        return ast.TermDef(str(name), params, result, block, self._span(meta), self.path, tier)
+
+    @v_args(meta=True)
+    def term_tier(self, meta, children):
+        tier, of = children
+        return ast.TermTier(str(tier), str(of), self._span(meta))
 
     @v_args(meta=True)
     def term_param(self, meta, children):

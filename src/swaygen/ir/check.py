@@ -9,6 +9,8 @@ target reserves are renamed by the target, and limits are the target's too.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from swaygen.diagnostics import Diagnostic, Span, SwayError, did_you_mean
 from swaygen.front import ast
 from swaygen.front.loader import Program
@@ -32,12 +34,14 @@ from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
 from swaygen.ir.report import Abort, Report
 from swaygen.ir.scope import Scope
+from swaygen.ir.specialize import resolve_tiers
 from swaygen.ir.terms import Terms
 from swaygen.ir.uniforms import declare_uniforms
 
 # The vertex attributes a channel can bind, and the components each has.
 CHANNEL_ATTRIBUTES = {"color": 4, "uv": 2, "uv1": 2, "normal": 3, "position": 3}
 NORMALS_METHODS = ("keep", "finite_difference")
+FIELD_NODES = ("update", "init", "focus")  # a field's expressions (ir/field.py)
 
 
 class Checker:
@@ -135,8 +139,8 @@ class Checker:
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
         self.terms.inlined, self.terms.over_budget = 0, False  # a budget per effect
-        alpha_modes, axes = check_axes(eff, self.report)
-        self._file_names(eff, axes)
+        alpha_modes, axes, quality = check_axes(eff, self.report)
+        self._file_names(eff, axes, quality)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
         scope = Scope(exprs.vertex_values(), channels={})
         channels = self._channels(eff, scope, exprs)
@@ -149,6 +153,29 @@ class Checker:
         normals = self._normals(eff, exprs)
         if len(self.report.diags) > n_before or displacement is None:
             return None
+        tier_warnings: list[Diagnostic] = []
+        if len(quality) == 1:  # one tier: no `tier` node is left for a later stage to see
+            displacement = resolve_tiers(self.graph, displacement, quality[0])
+            fields = [
+                replace(
+                    f,
+                    **{
+                        k: resolve_tiers(self.graph, getattr(f, k), quality[0]) for k in FIELD_NODES
+                    },
+                )
+                for f in fields
+            ]
+        elif not any(n.op == "tier" for n in walk(displacement)):
+            tier_warnings.append(
+                Diagnostic(
+                    "the `quality` axis changes nothing: no term this effect calls has a "
+                    "cheap form",
+                    next(ax.span for ax in eff.axes if ax.name == "quality"),
+                    "a term declared `tier cheap of TERM` is one; the cheap variants are "
+                    "the full ones",
+                    severity="warning",
+                )
+            )
         return EffectIR(
             name=eff.name,
             path=eff.path,
@@ -162,12 +189,14 @@ class Checker:
             span=eff.span,
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=[
+                *tier_warnings,
                 *_unused(uniforms, displacement, fields),
                 *uniform_warnings(uniforms),
                 *analyze(displacement, uniforms, axes, self.graph.inlined_at),
             ],
             normals=normals,
             fields=fields,
+            quality=quality,
         )
 
     def _normals(self, eff: ast.EffectDef, exprs: Expressions) -> Normals | None:
@@ -206,10 +235,13 @@ class Checker:
             epsilon = float(node.value)
         return Normals(stmt.method, epsilon, stmt.span)
 
-    def _file_names(self, eff: ast.EffectDef, axes: dict[str, list[int]]) -> None:
+    def _file_names(
+        self, eff: ast.EffectDef, axes: dict[str, list[int]], quality: list[str]
+    ) -> None:
         """Variant names name files: the longest must fit a file name with a suffix."""
         alpha = max(ALPHA_MODES, key=len)
-        longest = Variant(eff.name, alpha, tuple((a, max(s)) for a, s in axes.items())).name
+        sizes = tuple((a, max(s)) for a, s in axes.items())
+        longest = Variant(eff.name, alpha, sizes, max(quality, key=len)).name
         if len(longest) > MAX_VARIANT_NAME:
             self.report.err(
                 f"variant names of effect `{_short(eff.name)}` are up to {len(longest)} "

@@ -9,6 +9,9 @@ from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.nodes import Graph, Node, Type
 
 ALPHA_MODES = ("discard", "blend")
+# The `quality` axis's tiers: `full` is every term as written; in a `cheap` variant each call
+# of a term that has a form declared `tier cheap of TERM` is that form (ir/terms.py).
+QUALITY_TIERS = ("full", "cheap")
 VERTEX_VALUES = (
     "world", "position", "normal", "color", "uv",
     "world_normal", "object_origin", "uv1", "model",
@@ -82,12 +85,15 @@ class Variant:
     effect: str
     alpha: str
     sizes: tuple[tuple[str, int], ...]  # (axis, value) for every integer axis, in source order
+    quality: str = "full"  # the `quality` tier: a `cheap` variant's name ends in `_cheap`
 
     @property
     def name(self) -> str:
         parts = [self.effect, self.alpha]
         for axis, n in self.sizes:
             parts.append(f"{_AXIS_ABBREV.get(axis, axis)}{n}")
+        if self.quality != "full":
+            parts.append(self.quality)
         return "_".join(parts)
 
     def size(self, axis: str) -> int:
@@ -129,13 +135,17 @@ class EffectIR:
     warnings: list[Diagnostic] = field(default_factory=list)  # reported, never fatal
     normals: Normals | None = None  # None: the mesh normal is kept
     fields: list = field(default_factory=list)  # ir.field.Field: state updated by a pass
+    # the `quality` axis's tiers; with both, the displacement holds `tier` nodes (one per call
+    # of a term that has a cheap form) that specialisation resolves per variant
+    quality: list[str] = field(default_factory=lambda: ["full"])
 
     def variants(self) -> list[Variant]:
         names = list(self.axes)
         out = []
         for alpha in self.alpha_modes:
             for combo in itertools.product(*(self.axes[a] for a in names)):
-                out.append(Variant(self.name, alpha, tuple(zip(names, combo, strict=True))))
+                sizes = tuple(zip(names, combo, strict=True))
+                out.extend(Variant(self.name, alpha, sizes, q) for q in self.quality)
         return out
 
     def uniform(self, name: str) -> Uniform:

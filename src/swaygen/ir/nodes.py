@@ -175,6 +175,8 @@ class Graph:
             body = args[0]
             if body.is_const and _is_zero(body.value):
                 return body
+        if op == "tier" and args[0] is args[1]:  # both quality tiers compute the same
+            return args[0]
         return None
 
     def _fold_binop(self, ty, args, op, span, consts) -> Node | None:

@@ -288,6 +288,8 @@ class _Analysis:
             return tuple(iv for a in args for iv in a)
         if op == "splat":
             return args[0] * size
+        if op == "tier":  # a term at two quality tiers: either may be the one compiled
+            return tuple(_hull(a, b) for a, b in zip(args[0], args[1], strict=True))
         if op == "sum":
             axis, _loop, count = node.value
             counts = [count] if count is not None else self.axes.get(axis, [1])

@@ -1,4 +1,5 @@
-"""Specialise an effect's displacement for one variant: size every `sum` by the variant.
+"""Specialise an effect's displacement for one variant: size every `sum` by the variant, and
+resolve every `tier` node (a call of a term that has a cheap form) to the variant's quality.
 
 A sum of size 1 becomes its body with the index fixed to 0 (no loop in the emitted code).
 """
@@ -6,7 +7,24 @@ A sum of size 1 becomes its body with the index fixed to 0 (no loop in the emitt
 from __future__ import annotations
 
 from swaygen.ir.effect import EffectIR, Variant
-from swaygen.ir.nodes import INT, Node, walk
+from swaygen.ir.nodes import INT, Graph, Node, walk
+
+# which argument of a `tier` node each quality tier is (ir/terms.py builds them full first)
+TIER_INDEX = {"full": 0, "cheap": 1}
+
+
+def resolve_tiers(graph: Graph, root: Node, quality: str) -> Node:
+    """`root` with every `tier` node replaced by its form at `quality` (nested ones too)."""
+    done: dict[int, Node] = {}
+    for node in walk(root):
+        args = tuple(done[id(a)] for a in node.args)
+        if node.op == "tier":
+            done[id(node)] = args[TIER_INDEX[quality]]
+        elif all(x is y for x, y in zip(args, node.args, strict=True)):
+            done[id(node)] = node
+        else:
+            done[id(node)] = graph.make(node.op, node.type, args, node.value, node.span)
+    return done[id(root)]
 
 
 def specialize(effect: EffectIR, variant: Variant, root: Node | None = None) -> Node:
@@ -16,7 +34,9 @@ def specialize(effect: EffectIR, variant: Variant, root: Node | None = None) -> 
     done: dict[int, Node] = {}
     for node in walk(root):
         args = tuple(done[id(a)] for a in node.args)
-        if node.op == "sum":
+        if node.op == "tier":
+            new = args[TIER_INDEX[variant.quality]]
+        elif node.op == "sum":
             axis, loop_id, _ = node.value
             count = variant.size(axis)
             if count == 1:

@@ -11,8 +11,9 @@ from __future__ import annotations
 import bisect
 import math
 
-from swaygen.diagnostics import Span
+from swaygen.diagnostics import Span, did_you_mean
 from swaygen.front import ast
+from swaygen.ir.effect import QUALITY_TIERS
 from swaygen.ir.expressions import Expressions, resolve_type
 from swaygen.ir.nodes import FLOAT, TYPES, Graph, Node, Type, walk
 from swaygen.ir.report import Abort, Report
@@ -64,6 +65,9 @@ class Terms:
             self._bodies.setdefault(t.span.path, []).append(where)
         for spans in self._bodies.values():
             spans.sort()
+        # term -> its cheap form (`tier cheap of TERM`): a call of the term is both, in a
+        # `tier` node that specialisation resolves by the variant's quality (ir/specialize.py)
+        self.cheap: dict[str, str] = declared_tiers(definitions, report)
 
     def __contains__(self, name: object) -> bool:
         return name in self.definitions
@@ -170,18 +174,28 @@ class Terms:
         return params, body
 
     def inline(self, call: ast.Call, args: list[Node], scope: Scope) -> Node:
-        term = self.definitions[call.func]
+        """The call's value: the term's body with the arguments put in; for a term with a cheap
+        form, a `tier` node of both (the full form first)."""
+        full = self._inline(call.func, call, args, scope)
+        cheap = self.cheap.get(call.func)
+        if cheap is None:
+            return full
+        low = self._inline(cheap, call, args, scope)
+        return self.graph.make("tier", full.type, (full, low), call.func, call.span)
+
+    def _inline(self, name: str, call: ast.Call, args: list[Node], scope: Scope) -> Node:
+        term = self.definitions[name]
         if len(args) != len(term.params):
             self.report.fail(
-                f"term `{call.func}` takes {len(term.params)} argument(s), got {len(args)}",
+                f"term `{name}` takes {len(term.params)} argument(s), got {len(args)}",
                 call.span,
                 "(" + ", ".join(f"{p.name}: {p.type.name}" for p in term.params) + ")",
             )
-        params, body = self.checked(call.func, call.func_span)
+        params, body = self.checked(name, call.func_span)
         for a, p, e, tp in zip(args, params, call.args, term.params, strict=True):
             if a.type != p.type:
                 self.report.fail(
-                    f"argument `{tp.name}` of `{call.func}` is a {p.type}, got {a.type}", e.span
+                    f"argument `{tp.name}` of `{name}` is a {p.type}, got {a.type}", e.span
                 )
         by_param: dict[int, Node] = {id(p): a for p, a in zip(params, args, strict=True)}
         if self.over_budget or self.too_large:
@@ -193,7 +207,7 @@ class Terms:
                 bound = scope.channel(n.value)  # never a parameter or let of that name
                 if bound is None or bound.type != n.type:
                     self.report.fail(
-                        f"term `{call.func}` reads channel `{n.value}`, which is not bound here",
+                        f"term `{name}` reads channel `{n.value}`, which is not bound here",
                         call.span,
                         f"bind it (`channel {n.value} = color.b`) or use a layout that has it",
                     )
@@ -205,7 +219,7 @@ class Terms:
             self.too_large = True
             self.report.fail(
                 f"term calls copy over {MAX_CHECKED} operations into the program's terms "
-                f"(`{call.func}`'s body of {size}, copied here): too large to check",
+                f"(`{name}`'s body of {size}, copied here): too large to check",
                 call.span,
                 "a term's body holds a copy of each term it calls, so a chain of terms each "
                 "calling the one before holds every body below it: call them one after another "
@@ -215,7 +229,7 @@ class Terms:
             self.over_budget = True
             self.report.fail(
                 f"term calls add up to over {MAX_INLINED} operations once inlined "
-                f"(`{call.func}` adds {size} here): too large to emit",
+                f"(`{name}` adds {size} here): too large to emit",
                 call.span,
                 "each call of a term is a copy of its body in the shader: compute a value once "
                 "with `let` and reuse it, or make the terms smaller",
@@ -226,5 +240,65 @@ class Terms:
         args_ids = {id(a) for a in args}
         for node in walk(result, expand=lambda n: id(n) not in args_ids):
             if id(node) not in args_ids and self._in_a_term(node.span):
-                self.graph.inlined_at.setdefault(id(node), (call.func, call.span))
+                self.graph.inlined_at.setdefault(id(node), (name, call.span))
         return result
+
+
+def declared_tiers(definitions: dict[str, ast.TermDef], report: Report) -> dict[str, str]:
+    """Each term's cheap form, from the `tier cheap of TERM` declarations, checked: a known
+    tier other than `full`, a term that exists and is not itself a cheap form, one cheap form
+    per term, and the same parameters (names aside) and result, since a call of the one
+    becomes a call of the other."""
+    out: dict[str, str] = {}
+    for name, t in definitions.items():
+        tier = t.tier
+        if tier is None:
+            continue
+        if tier.tier not in QUALITY_TIERS:
+            report.err(
+                f"unknown quality tier `{tier.tier}`",
+                tier.span,
+                did_you_mean(tier.tier, set(QUALITY_TIERS))
+                or "quality tiers: " + ", ".join(QUALITY_TIERS),
+            )
+            continue
+        if tier.tier == "full":
+            report.err(
+                "`full` is the term as written: a form declares a lower tier",
+                tier.span,
+                f"write `tier cheap of {tier.of}`",
+            )
+            continue
+        full = definitions.get(tier.of)
+        if full is None:
+            report.err(
+                f"`{name}` is a cheap form of unknown term `{tier.of}`",
+                tier.span,
+                did_you_mean(tier.of, set(definitions)),
+            )
+            continue
+        if full.tier is not None:
+            report.err(
+                f"`{tier.of}` is itself a cheap form (of `{full.tier.of}`)",
+                tier.span,
+                f"declare `{name}` a form of `{full.tier.of}`",
+            )
+            continue
+        if tier.of in out:
+            report.err(
+                f"term `{tier.of}` has two cheap forms, `{out[tier.of]}` and `{name}`",
+                tier.span,
+            )
+            continue
+        mine = [p.type.name for p in t.params] + [t.result.name]
+        theirs = [p.type.name for p in full.params] + [full.result.name]
+        if mine != theirs:
+            report.err(
+                f"cheap form `{name}` must take and return what `{tier.of}` does",
+                tier.span,
+                f"`{tier.of}`: ({', '.join(theirs[:-1])}) -> {theirs[-1]}; "
+                f"`{name}`: ({', '.join(mine[:-1])}) -> {mine[-1]}",
+            )
+            continue
+        out[tier.of] = name
+    return out

@@ -75,11 +75,14 @@ class ThreeTarget(Target):
         return GLSLDialect()
 
     def variant_keywords(self, effect, variant) -> list[str]:
-        return [f"{axis}={size}" for axis, size in variant.sizes]
+        words = [f"{axis}={size}" for axis, size in variant.sizes]
+        return words + ([f"quality={variant.quality}"] if effect.quality != ["full"] else [])
 
     def shader_info(self, effect) -> dict:
         table = [
-            {"variant": v.name, "alpha": v.alpha, "sizes": dict(v.sizes)} for v in effect.variants()
+            {"variant": v.name, "alpha": v.alpha, "sizes": dict(v.sizes)}
+            | ({"quality": v.quality} if effect.quality != ["full"] else {})
+            for v in effect.variants()
         ]
         return {
             "file": self.filenames(effect.name)["module"],

@@ -216,6 +216,14 @@ def alpha_keyword(mode: str) -> str:
     return f"{ALPHA_PROPERTY.upper()}_{mode.upper()}"
 
 
+def quality_keyword(tier: str) -> str:
+    """The keyword of a quality tier below `full` (none enabled: full). A global
+    `multi_compile` one, so that a game drops every swaygen material to the cheap tier at once
+    (Shader.EnableKeyword, on a low-end phone) and a material can still set its own; not a
+    `shader_feature`, which would strip the tier no material asset enables."""
+    return f"SWAY_QUALITY_{tier.upper()}"
+
+
 class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
@@ -276,6 +284,8 @@ class UnityFamily(Target):
         for axis, size in variant.sizes:
             if len(effect.axes[axis]) > 1:
                 words.append(size_keyword(axis, size))
+        if len(effect.quality) > 1 and variant.quality != "full":
+            words.append(quality_keyword(variant.quality))
         return words
 
     def shader_info(self, effect) -> dict:
@@ -291,6 +301,11 @@ class UnityFamily(Target):
             "keywords": keywords,
             "alpha_property": ALPHA_PROPERTY if len(effect.alpha_modes) > 1 else None,
             "gui": SHADER_GUI,
+            **(
+                {"quality_keywords": {t: quality_keyword(t) for t in effect.quality if t != "full"}}
+                if len(effect.quality) > 1
+                else {}
+            ),
         }
 
     def context(self, effect, iface) -> dict[str, Any]:
@@ -307,6 +322,7 @@ class UnityFamily(Target):
             "alpha_property": ALPHA_PROPERTY,
             "alpha_keyword": alpha_keyword,
             "size_keyword": size_keyword,
+            "quality_keyword": quality_keyword("cheap"),
             "render_state": RENDER_STATE,
             "pascal": pascal,
             # Batching bakes objects into world space, so object-space positions change (and
