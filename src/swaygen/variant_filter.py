@@ -111,10 +111,11 @@ def no_match(pattern: str | VariantFilter, effects: Sequence[EffectIR]) -> Diagn
     pattern = parsed.text
     where = f"`--variant {pattern}`"
     wanted = parsed.wanted
-    values: dict[str, dict[str, None]] = {"alpha": {}, "quality": {}}  # axis -> its values
+    values: dict[str, dict[str, None]] = {"alpha": {}}  # axis -> its values, as ordered sets
     for e in effects:
         values["alpha"].update(dict.fromkeys(e.alpha_modes))
-        values["quality"].update(dict.fromkeys(e.quality))
+        if e.quality != ["full"]:  # declared (every variant of the others is `full`)
+            values.setdefault("quality", {}).update(dict.fromkeys(e.quality))
         for axis, sizes in e.axes.items():
             values.setdefault(axis, {}).update(dict.fromkeys(str(n) for n in sizes))
     if wanted is not None and effects:
