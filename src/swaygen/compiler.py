@@ -325,7 +325,7 @@ def build_manifest(ce: CompiledEffect) -> dict:
         },
         **_textures(ce),
         **fields_manifest(eff),
-        "axes": {"alpha": eff.alpha_modes, **_quality(eff.quality, eff.quality), **eff.axes},
+        "axes": {"alpha": eff.alpha_modes, **_quality(eff, eff.quality), **eff.axes},
         # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
         # on as the `sway_normal` varying, in world space; engine targets light with it).
         "normals": _normals(eff),
@@ -394,11 +394,8 @@ _ATTRIBUTE_OF = {
 }
 
 
-def _quality(tiers: list[str], value):
-    """`{"quality": value}` for an effect that declares the `quality` axis (anything but the
-    default, `full` alone), else nothing: the manifests of the others stay as they were, and a
-    reader takes a missing `quality` as `full`."""
-    return {} if tiers == ["full"] else {"quality": value}
+def _quality(effect: EffectIR, value) -> dict:
+    return {"quality": value} if effect.tiered else {}
 
 
 def _built_targets(ce: CompiledEffect) -> list[str]:
@@ -474,7 +471,7 @@ def _variant_manifest(ce: CompiledEffect, cv: CompiledVariant) -> dict:
         "players": v.size("players"),
         "shots": v.size("shots"),
         "sizes": dict(v.sizes),
-        **_quality(ce.effect.quality, v.quality),
+        **_quality(ce.effect, v.quality),  # absent where not declared: a reader takes `full`
         "targets": list(cv.files),
         "files": files,
         "entry_points": {t: REGISTRY[t].entry_points for t in cv.files},

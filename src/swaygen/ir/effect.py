@@ -139,6 +139,12 @@ class EffectIR:
     # of a term that has a cheap form) that specialisation resolves per variant
     quality: list[str] = field(default_factory=lambda: ["full"])
 
+    @property
+    def tiered(self) -> bool:
+        """Whether the effect declares the `quality` axis (anything but `full` alone): only
+        then do its manifest, Unity keywords and three.js module mention the tier."""
+        return self.quality != ["full"]
+
     def variants(self) -> list[Variant]:
         names = list(self.axes)
         out = []

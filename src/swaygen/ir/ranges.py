@@ -288,8 +288,6 @@ class _Analysis:
             return tuple(iv for a in args for iv in a)
         if op == "splat":
             return args[0] * size
-        if op == "tier":  # a term at two quality tiers: either may be the one compiled
-            return tuple(_hull(a, b) for a, b in zip(args[0], args[1], strict=True))
         if op == "sum":
             axis, _loop, count = node.value
             counts = [count] if count is not None else self.axes.get(axis, [1])
@@ -305,8 +303,8 @@ class _Analysis:
                 )
                 for r in range(4)
             )
-        if op == "select":  # either branch: their hull (the condition is not tracked)
-            yes, no = args[1], args[2]
+        if op in ("select", "tier"):  # either branch (or quality tier): their hull
+            yes, no = args[-2], args[-1]
             if yes is None or no is None:
                 return None
             return tuple(_hull(a, b) for a, b in zip(yes, no, strict=True))

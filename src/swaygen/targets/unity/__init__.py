@@ -16,7 +16,7 @@ from swaygen.back.keywords import unity as unity_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import HLSLDialect, HLSLTarget
-from swaygen.targets.unity.field_pass import UnityFieldPasses, size_keyword
+from swaygen.targets.unity.field_pass import UnityFieldPasses, quality_keyword, size_keyword
 from swaygen.targets.unity.package import UnityPackage
 from swaygen.validate.plugin import GLSLANG, SPIRV_VAL, Validator
 
@@ -216,14 +216,6 @@ def alpha_keyword(mode: str) -> str:
     return f"{ALPHA_PROPERTY.upper()}_{mode.upper()}"
 
 
-def quality_keyword(tier: str) -> str:
-    """The keyword of a quality tier below `full` (none enabled: full). A global
-    `multi_compile` one, so that a game drops every swaygen material to the cheap tier at once
-    (Shader.EnableKeyword, on a low-end phone) and a material can still set its own; not a
-    `shader_feature`, which would strip the tier no material asset enables."""
-    return f"SWAY_QUALITY_{tier.upper()}"
-
-
 class UnityFamily(Target):
     """What Unity's built-in pipeline and URP share: one shader per effect with the variants as
     keywords, Unity's property names, per-frame inputs as `_Sway<Semantic>` globals."""
@@ -301,11 +293,7 @@ class UnityFamily(Target):
             "keywords": keywords,
             "alpha_property": ALPHA_PROPERTY if len(effect.alpha_modes) > 1 else None,
             "gui": SHADER_GUI,
-            **(
-                {"quality_keywords": {t: quality_keyword(t) for t in effect.quality if t != "full"}}
-                if len(effect.quality) > 1
-                else {}
-            ),
+            **({"quality_keywords": {"cheap": quality_keyword("cheap")}} if effect.tiered else {}),
         }
 
     def context(self, effect, iface) -> dict[str, Any]:

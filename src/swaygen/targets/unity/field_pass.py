@@ -31,6 +31,14 @@ def size_keyword(axis: str, size: int) -> str:
     return f"SWAY_{axis.upper()}_{size}"
 
 
+def quality_keyword(tier: str) -> str:
+    """The keyword of a quality tier below `full` (none enabled: full). A global
+    `multi_compile` one, so that a game drops every swaygen material to the cheap tier at once
+    (Shader.EnableKeyword, on a low-end phone) and a material can still set its own; not a
+    `shader_feature`, which would strip the tier no material asset enables."""
+    return f"SWAY_QUALITY_{tier.upper()}"
+
+
 class UnityFieldPasses:
     """What UnityTarget and URPTarget add for fields (before UnityFamily in their bases)."""
 
