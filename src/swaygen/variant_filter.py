@@ -92,6 +92,8 @@ def select_variants(variants: list[Variant], pattern: str | VariantFilter | None
 def _value(variant: Variant, axis: str) -> str | None:
     if axis == "alpha":
         return variant.alpha
+    if axis == "quality":
+        return variant.quality
     size = dict(variant.sizes).get(axis)
     return None if size is None else str(size)
 
@@ -112,6 +114,8 @@ def no_match(pattern: str | VariantFilter, effects: Sequence[EffectIR]) -> Diagn
     values: dict[str, dict[str, None]] = {"alpha": {}}  # axis -> its values, as ordered sets
     for e in effects:
         values["alpha"].update(dict.fromkeys(e.alpha_modes))
+        if e.quality != ["full"]:  # declared (every variant of the others is `full`)
+            values.setdefault("quality", {}).update(dict.fromkeys(e.quality))
         for axis, sizes in e.axes.items():
             values.setdefault(axis, {}).update(dict.fromkeys(str(n) for n in sizes))
     if wanted is not None and effects:

@@ -303,8 +303,8 @@ class _Analysis:
                 )
                 for r in range(4)
             )
-        if op == "select":  # either branch: their hull (the condition is not tracked)
-            yes, no = args[1], args[2]
+        if op in ("select", "tier"):  # either branch (or quality tier): their hull
+            yes, no = args[-2], args[-1]
             if yes is None or no is None:
                 return None
             return tuple(_hull(a, b) for a, b in zip(yes, no, strict=True))

@@ -16,7 +16,7 @@ from swaygen.back.keywords import unity as unity_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target
 from swaygen.targets.hlsl import HLSLDialect, HLSLTarget
-from swaygen.targets.unity.field_pass import UnityFieldPasses, size_keyword
+from swaygen.targets.unity.field_pass import UnityFieldPasses, quality_keyword, size_keyword
 from swaygen.targets.unity.package import UnityPackage
 from swaygen.validate.plugin import GLSLANG, SPIRV_VAL, Validator
 
@@ -276,6 +276,8 @@ class UnityFamily(Target):
         for axis, size in variant.sizes:
             if len(effect.axes[axis]) > 1:
                 words.append(size_keyword(axis, size))
+        if len(effect.quality) > 1 and variant.quality != "full":
+            words.append(quality_keyword(variant.quality))
         return words
 
     def shader_info(self, effect) -> dict:
@@ -291,6 +293,7 @@ class UnityFamily(Target):
             "keywords": keywords,
             "alpha_property": ALPHA_PROPERTY if len(effect.alpha_modes) > 1 else None,
             "gui": SHADER_GUI,
+            **({"quality_keywords": {"cheap": quality_keyword("cheap")}} if effect.tiered else {}),
         }
 
     def context(self, effect, iface) -> dict[str, Any]:
@@ -307,6 +310,7 @@ class UnityFamily(Target):
             "alpha_property": ALPHA_PROPERTY,
             "alpha_keyword": alpha_keyword,
             "size_keyword": size_keyword,
+            "quality_keyword": quality_keyword("cheap"),
             "render_state": RENDER_STATE,
             "pascal": pascal,
             # Batching bakes objects into world space, so object-space positions change (and
