@@ -10,7 +10,10 @@ standalone HLSL's vertex stage after `spirv-opt -O` (swaygen.validate.cost, what
 `cost` and `swaygen explain` give), against the thesis term's (spec/thesis/), and the tip
 residual on the bench/physics reference per stiffness (cloth: per spring stiffness k), with the
 reference's own inputs (nothing fitted), and the blade's length change. It reads the cached
-reference runs in bench/physics/.cache (minutes to recompute without them).
+reference runs in bench/physics/.cache (minutes to recompute without them). Then the same
+tiers on issue 24's game reference (the blade's weight, quadratic drag, friction), each
+material's stiffness refitted (`python -m bench.physics --game`): the gust, the pass-by,
+walking through, running and the shot, per stiffness.
 """
 
 from __future__ import annotations
@@ -119,6 +122,37 @@ def main() -> None:
             print(
                 f"{term:<13} {tier:<6} {C.ir_ops(p):>6} {n:>6} {n / thesis[base]:>7.2f}x  {figures}"
             )
+    print("\ngame reference (python -m bench.physics --game), tip residual per stiffness:")
+    print("\n".join(game_rows()))
+
+
+GAME = {
+    "wind_mode": ("wind_gust",),
+    "touch_spring": ("pass_by", "walk_through", "running"),
+    "shot_mode": ("shot_gravity",),
+}
+
+
+def game_rows() -> list[str]:
+    """The tiers' residuals on the game reference, the materials' stiffness refitted (for the
+    full forms: game_report.material_stiffness)."""
+    from bench.physics import game_report as G
+
+    stiffness = G.material_stiffness()
+    rows = []
+    for term, names in GAME.items():
+        layout, expr, _ = CASES[term]
+        for tier in TIERS:
+            p = probe(layout, expr, tier)
+            cells = []
+            for n in names:
+                scores = G.blade_scores(n, stiffness, probe=p)
+                cells.append(
+                    f"{n} " + " / ".join(f"{100 * v['residual']:.1f}" for v in scores.values())
+                )
+            s = " / ".join(f"{s:g}" for s in scores)
+            rows.append(f"{term:<13} {tier:<6} " + "; ".join(cells) + f" % at s = {s}")
+    return rows
 
 
 if __name__ == "__main__":

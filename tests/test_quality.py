@@ -98,12 +98,15 @@ def test_one_tier_leaves_no_tier_node_and_changes_nothing(tmp_path):
     assert only_cheap.variants[0].files["hlsl"] != full.variants[0].files["hlsl"]
 
 
-def _wind_mode_cheap(w: np.ndarray, s: float, t: np.ndarray, gust: float) -> np.ndarray:
+def _wind_mode_cheap(
+    w: np.ndarray, s: float, t: np.ndarray, gust: float, length: float
+) -> np.ndarray:
     """wind_mode_cheap's formula (std.sway), written out in NumPy."""
     sm = max(s, 1e-4)
     wn2 = 88.117 * sm
+    sigma = 1 + 10.32 * np.sqrt(np.linalg.norm(w[:, :3], axis=1) / length)
     q = 1 - w[:, 3] ** 2 / wn2
-    c = 2 * w[:, 3] / wn2
+    c = 2 * sigma * w[:, 3] / wn2
     ph = 2 * np.pi * np.mod(np.floor(w[:, 3] * 572.9578 + 0.5) * (t / 3600), 1.0)
     h = (q * np.sin(ph) - c * np.cos(ph)) / (q * q + c * c + 1e-6)
     return w[:, :3] / sm * (1 + gust * h)[:, None]
@@ -130,7 +133,7 @@ def test_the_cheap_wind_mode_is_its_formula(tmp_path, s):
     }
     vertex = {"world": world, "position": world, "color": np.ones((n, 4))}
     got = evaluate(node, uniforms, vertex, per_row=True)
-    assert np.allclose(got, _wind_mode_cheap(w, s, t, 0.5), rtol=1e-4, atol=1e-7)
+    assert np.allclose(got, _wind_mode_cheap(w, s, t, 0.5, 0.5), rtol=1e-4, atol=1e-7)
     full = evaluate(specialize(ce.effect, ce.effect.variants()[0]), uniforms, vertex, per_row=True)
     assert not np.allclose(full, got, rtol=1e-3)  # the full form is another formula
 

@@ -87,10 +87,14 @@ def wind_filter(u: np.ndarray, h: float, s: float, length: float = blade.L) -> n
 
 
 def blade_scores(
-    name: str, stiffness: dict[float, float] | None = None, strength: float = STRENGTH
+    name: str,
+    stiffness: dict[float, float] | None = None,
+    strength: float = STRENGTH,
+    probe: T.Probe | None = None,
 ) -> dict[float, dict]:
     """Per stiffness: residual, length change, the reference's and the term's tip (F, 3). The
-    term's stiffness is stiffness[s] (default: s itself)."""
+    term's stiffness is stiffness[s] (default: s itself); `probe` replaces the scenario's term
+    (probe_for), with the same params."""
     g = game.SCENARIOS[name]
     r, rest = game.run(name)
     if g.path is not None and g.path.kind == "step_in":
@@ -99,6 +103,7 @@ def blade_scores(
         rest = np.broadcast_to(blade.rest_nodes(), rest.shape)
     idx = sc.window_frames(r, g.window)
     p, params = probe_for(g)
+    p = p if probe is None else probe
     t = r.t[idx]
     mesh = blade.rest_vertices()
     xi = np.linspace(0, 1, blade.N + 1)
