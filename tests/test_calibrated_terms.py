@@ -45,6 +45,9 @@ def _bent(p: T.Probe, tip, length: float = 0.5) -> np.ndarray:
 
 @pytest.mark.parametrize("length", [0.5, 2.0])
 def test_bend_keeps_the_length_within_2_percent_for_any_tip_offset(bend, length):
+    """The arc-and-straight bend keeps every length exactly: the polyline of 20 segments is
+    within 0.09 % of the curve, and it does bend (a tip 100 lengths away lies down at the root's
+    height, 0.80 of the length aside)."""
     rng = np.random.default_rng(9)
     worst = 0.0
     for a in [0.0, 0.01, 0.1, 0.2, 0.3, 0.4, 0.5, 0.62, 0.8, 1, 1.5, 3, 10, 100]:
@@ -55,26 +58,37 @@ def test_bend_keeps_the_length_within_2_percent_for_any_tip_offset(bend, length)
             rel = np.sum(np.linalg.norm(np.diff(v, axis=0), axis=1)) / length - 1
             worst = max(worst, abs(rel))
             assert np.allclose(v[0], 0)  # the root stays put
-    assert worst < 0.02
-    assert worst > 0.005  # it does saturate at about 1 %, not by freezing the blade
+    assert worst < 0.001
+    flat = _bent(bend, (100 * length, 0, 0), length)[-1]
+    assert flat[1] == pytest.approx(0, abs=1e-3 * length)  # down to the root's height ...
+    assert flat[0] == pytest.approx(0.8037 * length, rel=1e-3)  # ... never through the ground
 
 
-def test_bend_follows_the_beam_profile_for_small_offsets(bend):
+def test_bend_is_an_arc_below_half_the_blade_and_straight_above(bend):
+    """Small offsets: the tip moves by the offset; the profile is the arc's xi^2 / 0.75 up to
+    xi = 0.5 and straight above (within 0.030 of the tip offset from a clamped beam's mode,
+    xi^2 (6 - 4 xi + xi^2) / 3); the tip drops by len theta^2 / 3 to second order (the arc's
+    half len / 2 theta^2 / 6, the straight half's len / 2 theta^2 / 2); a blade at rest is
+    exactly at rest."""
     v = _bent(bend, (0.01, 0.3, 0.0))  # the y part is ignored: the drop comes from the length
     xi = np.linspace(0, 1, blade.N + 1)
-    assert np.allclose(v[:, 0], 0.01 * xi**2 * (6 - 4 * xi + xi**2) / 3, rtol=1e-3, atol=1e-9)
-    # the drop at the tip: G(1) |tip|^2 / L with G(1) = 4/7
-    assert blade.L - v[-1, 1] == pytest.approx(4 / 7 * 0.01**2 / 0.5, rel=0.01)
+    arc = np.where(xi <= 0.5, xi**2, xi - 0.25) / 0.75
+    assert np.allclose(v[:, 0], 0.01 * arc, rtol=1e-3, atol=1e-9)
+    beam = xi**2 * (6 - 4 * xi + xi**2) / 3
+    assert np.abs(arc - beam).max() == pytest.approx(0.030, abs=0.001)
+    theta = 0.01 / (0.75 * blade.L)
+    assert blade.L - v[-1, 1] == pytest.approx(blade.L * theta**2 / 3, rel=0.01)
+    assert np.array_equal(_bent(bend, (0.0, 0.0, 0.0)), blade.rest_vertices())
 
 
 def test_wind_mode_has_the_oscillators_gain_and_lag():
     p = T.probe("wind_mode(wind, stiffness, time, 0.5, 1000, 5) * bend_stiffness")
     # a long blade (1 km): the linear range. At w = wn the first mode's gain is wn / (2 sigma)
     # and its lag pi / 2, times its modal share 1.015 (the higher modes' -0.015 is in phase);
-    # sigma = 1 + 10.3 sqrt(strength / length): the blade's own damping and the air's
+    # sigma = 1 + 6.908 sqrt(strength / length): the blade's own damping and the air's
     wn = 2 * np.pi * 1.494
     strength = np.linalg.norm(sc.frame_inputs("wind", np.zeros(1))["wind"][0, :3])
-    sigma = 1 + 10.3 * np.sqrt(strength / 1000)
+    sigma = 1 + 6.908 * np.sqrt(strength / 1000)
     gain, lag = T.wind_gain(p, 1.0, 1.494)
     assert gain == pytest.approx(1.015 * wn / (2 * sigma), rel=0.01)
     assert lag == pytest.approx(np.pi / 2, abs=0.02)
@@ -87,7 +101,6 @@ def test_wind_mode_has_the_oscillators_gain_and_lag():
 def test_calibrated_terms_stay_under_100_ir_operations(bend):
     for expr in (
         "bend_blade(vec3(tip_x, tip_y, tip_z), bend_stiffness, blade_length)",
-        "wind_mode(wind, stiffness, time, 0.5, blade_length, 5)",
         "shot_mode(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
         " blade_length)",
         "shot_ray(shot_position, shot_vector, shot_radius, stiffness, time, bend_stiffness,"
@@ -96,12 +109,16 @@ def test_calibrated_terms_stay_under_100_ir_operations(bend):
     ):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
-    # touch_spring: 100 before issue 24's refit; 104 since, the 4 over the budget for what a
-    # player sees: its slide back and fixed release gone (-15), the release carried by a
-    # squarer walk (+6), and a body above the tips reaching nothing (+13: the object's pivot
-    # as the ground)
-    touch = "touch_spring(player_position, player_movement, touch_radius, stiffness, blade_length)"
-    assert sum(1 for _ in walk(T.probe(touch, params=TIP + LEN).node)) == 104
+    # over the budget since issue 24's refit to the game reference: wind_mode -> 103 (the air's
+    # damping, the unloading of the mean and of the gust), touch_spring 100 ->
+    # 127 (a release carried by a squarer walk and stiffness, a lean that turns as the body
+    # passes, a ring flung by the body's speed, and no touch from a body above the tips)
+    counts = {
+        "wind_mode(wind, stiffness, time, 0.5, blade_length, 5)": 103,
+        "touch_spring(player_position, player_movement, touch_radius, stiffness, blade_length)": 127,
+    }
+    for expr, n in counts.items():
+        assert sum(1 for _ in walk(T.probe(expr, params=TIP + LEN).node)) == n
     # cloth_mode as bench/physics counts it (its sizes uniforms, not constants): swing, dent
     # and the second mode's ring in one term, 97 before issue 24, and 4 more: the push along
     # the sheet's normal (its leaf and a dot) and the damping a uniform (its square in the
@@ -203,9 +220,9 @@ def test_wind_mode_is_periodic_in_time():
 def test_wind_mode_gust_travels_along_the_wind_at_its_speed():
     """Two blades 3 m apart along the wind (gust speed 5 m/s) are hit 0.6 s apart; one 3 m
     across the wind is hit with the one at the origin; the reference blade (at the origin) is
-    scored as before the advection: 6.2 % at s = 1 with the reference's strength (its linear
+    scored as before the advection: 4.3 % at s = 1 with the reference's strength (its linear
     drag and no air damping of the blade's motion; 1.4 % before the term took the air's
-    damping from the game reference)."""
+    damping and the arc bend from the game reference)."""
     p = T.probe("wind_mode(wind, stiffness, time, 0.5, 0.5, 5) * bend_stiffness")
     t = np.arange(0, 4, 0.01)
     inputs = sc.frame_inputs("wind", t, {"wind_scale": 0.05})
@@ -218,7 +235,7 @@ def test_wind_mode_gust_travels_along_the_wind_at_its_speed():
     assert np.allclose(down, here, atol=1e-5)  # ... the origin's, 0.6 s earlier
     assert np.allclose(side, now, atol=1e-9)
     r = T.score(C.wind_mode_probe(), "wind", 1.0, params={"wind_scale": 0.05}, amplitude=False)
-    assert r.residual == pytest.approx(0.062, abs=0.001)
+    assert r.residual == pytest.approx(0.043, abs=0.001)
 
 
 # ---- touch_spring, shot_mode, shot_ray, cloth_mode against the reference (cached runs) ----
@@ -229,18 +246,19 @@ def touch() -> dict:
     return C.touch_figures()
 
 
-def test_touch_spring_on_the_first_reference_still_springs_back_like_it(touch):
+def test_touch_spring_on_the_first_reference_is_the_game_fits_pass_by(touch):
     """On bench/physics' first reference (frictionless, weightless) the term fitted to the game
-    reference (friction 0.3, the blade's weight) still has the pass-by's peak, springback and
-    settling at s = 1; its residual there is 9.8 % (7.4 % when it was fitted to it). The peak's
-    exponent is not kept: friction carries a soft blade's tip as far as a stiff one's (the game
-    fit's s^-0.06, the frictionless reference's s^-0.18)."""
+    reference (friction 0.3, the blade's weight) scores 12.9 % at s = 1 (7.4 % when it was
+    fitted to it): friction carries the tip further along the heading, so the term's peak is
+    1.2x the frictionless blade's and its springback smaller (0.47 of the peak against 0.58);
+    it settles within 0.3 s of it and keeps the blade's length."""
     i1 = list(touch["s"]).index(1.0)
-    assert touch["residual"][i1] == pytest.approx(0.098, abs=0.005)
-    assert touch["peak"][i1] == pytest.approx(touch["ref_peak"][i1], rel=0.05)
-    assert touch["overshoot"][i1] == pytest.approx(touch["ref_overshoot"][i1], abs=0.04)
+    assert touch["residual"][i1] == pytest.approx(0.129, abs=0.005)
+    assert touch["peak"][i1] / touch["ref_peak"][i1] == pytest.approx(1.20, abs=0.02)
+    assert touch["overshoot"][i1] == pytest.approx(0.465, abs=0.02)
+    assert touch["ref_overshoot"][i1] == pytest.approx(0.579, abs=0.01)
     assert touch["settled_at"][i1] == pytest.approx(touch["ref_settled_at"][i1], abs=0.3)
-    assert np.abs(touch["length"]).max() < 0.01  # through bend_blade
+    assert np.abs(touch["length"]).max() < 0.001  # through bend_blade
 
 
 def test_touch_spring_rings_at_the_first_mode_and_needs_no_time():
@@ -315,7 +333,7 @@ def test_shots_above_the_tips_move_nothing():
     """shot_mode's fade above the tip: a hit (or a ray, shot_ray) at the tip's height pushes as
     at the tip, one a quarter of the blade above it (0.125 m for 0.5 m) and higher nothing, and
     in between the fade is squared with the reach it multiplies: a quarter of the tip offset at
-    1/8 of the blade above (0.2 % more through bend_blade's saturation)."""
+    1/8 of the blade above (0.7 % more through bend_blade's saturation)."""
     mode, ray = C.shot_probe(), C.shot_probe(ray=True)
     vertex = T.vertex_values(mode.channels)
     t = np.arange(0, 1.5, 0.01)
@@ -330,7 +348,7 @@ def test_shots_above_the_tips_move_nothing():
     for p, name in ((mode, "shot"), (ray, "shot_ray")):
         tip = peak(p, name, 0.5)
         assert tip > 0.02
-        assert peak(p, name, 0.5 + 0.0625) == pytest.approx(tip / 4, rel=0.003)
+        assert peak(p, name, 0.5 + 0.0625) == pytest.approx(tip / 4 * 1.007, rel=0.002)
         assert peak(p, name, 0.5 + 0.125) == 0 and peak(p, name, 1.0) == 0
         assert peak(p, name, 1.7) == 0  # a shot at head height
 

@@ -104,7 +104,7 @@ def _wind_mode_cheap(
     """wind_mode_cheap's formula (std.sway), written out in NumPy."""
     sm = max(s, 1e-4)
     wn2 = 88.117 * sm
-    sigma = 1 + 10.32 * np.sqrt(np.linalg.norm(w[:, :3], axis=1) / length)
+    sigma = 1 + 6.908 * np.sqrt(np.linalg.norm(w[:, :3], axis=1) / length)
     q = 1 - w[:, 3] ** 2 / wn2
     c = 2 * sigma * w[:, 3] / wn2
     ph = 2 * np.pi * np.mod(np.floor(w[:, 3] * 572.9578 + 0.5) * (t / 3600), 1.0)

@@ -21,7 +21,8 @@ What is fitted, and why so:
   term's 3.011, which std.sway writes as a gain times a unit direction). A first fit of nine
   (a release point at the touch's half chord plus a carry, a slide back after the peak, as the
   term had) put the release's first part and the slide at 0: the term lost both, the stiffnesses held, over the pass-by, walking through
-  and running (weight 1) and standing beside, stopping and turning (weight 1/4) at
+  and running (weight 1) and standing beside and stopping (weight 1/4; not turning, which a
+  stateless term cannot follow: it restarts the walk) at
   s = 0.5 ... 4, the player the reference's sphere (radius 0.25 m, friction 0.3).
 
 std.sway's own source is read, its constants made params by pattern (as cloth_fit.py does), so
@@ -44,19 +45,26 @@ NUM = r"(-?\d+(?:\.\d+)?)"
 WIND_CONSTANTS = {
     "k_stiffen": rf"\(1 \+ {NUM} \* u \* u\);\n  let sigma",
     "k_air": rf"let sigma = 1 \+ {NUM} \*",
-    "k_unload": rf"\(sm \* \(1 \+ {NUM} \* u \* u\)\)",
+    "k_unload": rf"1 / \(1 \+ {NUM} \* u \* u\)",
+    "k_unload_gust": rf"sin\(ph\)\) / \(1 \+ {NUM} \* u \* u\)",
 }
 TOUCH_CONSTANTS = {
-    "k_carry": rf"let rel = {NUM} \*",
-    "k_peak": rf"let peak = max\({NUM} \*",
+    "k_carry": rf"let rel = \({NUM} \* sq",
+    "k_release": rf"\* sq \* sq - {NUM}\)",
+    "k_release_s": rf"pow\(sm, {NUM}\);\n  let span",
+    "k_peak": rf"\(1 - {NUM} \* sq\)",
     "k_ring": rf"let ring = {NUM} \*",
-    "k_exp": rf"pow\(sm, {NUM}\)",
-    "k_along": rf"let way = dir \* {NUM}",
-    "k_aside": rf"\* {NUM};\n  vec3\(way",
+    "k_fling": rf"\(1 \+ {NUM} \* speed\)",
+    "k_ring_s": rf"\* pow\(sm, {NUM}\) \* exp",
+    "k_gain": rf"let a = {NUM} \*",
+    "k_exp": rf"max\(radius - b, 0\) \* pow\(sm, {NUM}\)",
+    "k_turn0": rf"select\(touching, {NUM} \+",
+    "k_turn": rf"\+ {NUM} \* saturate\(\(u \+ h\) / span\)",
+    "k_turn_ring": rf"span\), {NUM}\);",
 }
 WIND_S = (0.5, 1.0, 2.0, 4.0, 8.0)  # materials that stand under their weight at 0.5 m
 TOUCH_MAIN = ("pass_by", "walk_through", "running")
-TOUCH_OTHER = ("stand_beside", "stopping", "turn90", "turn180")
+TOUCH_OTHER = ("stand_beside", "stopping")  # turning: a stateless term restarts the walk
 STRENGTH = C.WIND_STRENGTH  # the reference's mean wind: 0.05 m at s = 1 without weight
 GREENHILL = game.GREENHILL
 
@@ -186,10 +194,9 @@ def fit_touch(stiffness: dict[float, float]) -> dict[str, float]:
     runs = {n: Scenario(n) for n in (*TOUCH_MAIN, *TOUCH_OTHER)}
     names = list(TOUCH_CONSTANTS)
     x0 = np.array(list(start.values()))
-    # the box: a peak inside the touch, a ring under 1.5x the lean; the gain is the length
-    # of (k_along, k_aside) times std.sway's 3.011
-    lo = np.array([0.0, 0.2, 0.1, -1.0, 0.2, 0.0])
-    hi = np.array([4.0, 0.95, 1.5, 0.3, 2.5, 2.0])
+    # the box (in the order of TOUCH_CONSTANTS)
+    lo = np.array([0.0, -2.0, -1.0, -1.0, 0.05, -0.2, -1.0, 0.5, -1.0, 0.0, -1.0, 0.0])
+    hi = np.array([5.0, 0.5, 1.0, 0.9, 2.0, 3.0, 1.0, 10.0, 0.3, 1.5, 1.5, 1.5])
 
     def cost(z: np.ndarray) -> float:
         k = dict(zip(names, np.clip(z, lo, hi), strict=True))

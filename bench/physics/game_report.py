@@ -30,7 +30,7 @@ from bench.physics import terms as T
 STRENGTH = C.WIND_STRENGTH  # the reference's mean wind (m)
 OLD_STRENGTH = 0.049  # the grass preset's wind strength before the refit (m)
 W0 = 88.117  # wind_mode's first mode at s = 1, rad^2/s^2
-K_AIR = 10.3  # wind_mode's air damping: sigma = 1 + K_AIR sqrt(strength / length)
+K_AIR = 6.908  # wind_mode's air damping: sigma = 1 + K_AIR sqrt(strength / length)
 W_GUST = 2 * np.pi * sc.GUST_HZ
 TOUCH = ("pass_by", "walk_through", "stand_beside", "running", "stopping", "turn90", "turn180")
 

@@ -95,13 +95,19 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec2 sway_t3 = step(vec2(0.0), sway_t2) * step(sway_t2, vec2(63.0));
     vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
-    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:172:14
-    float sway_t7 = max(blade_length * 0.62, 0.0001);  // from <std>:173:15
-    float sway_t8 = min(dot(sway_t6, sway_t6) * (1.0 / (sway_t7 * sway_t7)), 1000000000000.0);  // from <std>:174:12
-    float sway_t9 = 1.0 / sqrt(sqrt(1.0 + sway_t8 * sway_t8));  // from <std>:175:11
-    float sway_t10 = bend_stiffness * bend_stiffness;  // from <std>:177:12
-    float sway_t11 = sway_t8 * sway_t9 * sway_t9 * 0.3844;  // from <std>:176:12
-    return sway_t6 * (sway_t9 * (sway_t10 * (2.0 + bend_stiffness * (bend_stiffness * 0.33333333 - 1.3333333)))) - vec3(0.0, blade_length * sway_t11 * sway_t10 * bend_stiffness * (2.6666667 + bend_stiffness * ((-4.0) + bend_stiffness * (2.6666667 + bend_stiffness * ((-0.8888889) + bend_stiffness * 0.12698413))) + sway_t11 * sway_t10 * (4.902746 + bend_stiffness * ((-12.045106) + bend_stiffness * (10.723748 - bend_stiffness * 3.3712938)))), 0.0);  // from <std>:181:3
+    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:174:14
+    float sway_t7 = max(blade_length, 0.0001);  // from <std>:176:11
+    float sway_t8 = length(sway_t6);  // from <std>:175:11
+    float sway_t9 = min(sway_t8 * (1.0 / (1.5225 * sway_t7)), 1000000.0);  // from <std>:177:11
+    float sway_t10 = 2.03 * sway_t9 / sqrt(sqrt(1.0 + sway_t9 * sway_t9 * sway_t9 * sway_t9));  // from <std>:178:15
+    float sway_t11 = min(bend_stiffness, 0.5);  // from <std>:179:11
+    float sway_t12 = sway_t10 * sway_t11;  // from <std>:180:11
+    bool sway_t13 = sway_t12 > 0.0001;  // from <std>:182:19
+    float sway_t14 = (sway_t13 ? sin(sway_t12) / max(sway_t12, 0.0001) : 1.0);  // from <std>:182:12
+    float sway_t15 = max(bend_stiffness - 0.5, 0.0) * sway_t7;  // from <std>:184:15
+    float sway_t16 = 2.0 * sway_t12;  // from <std>:183:35
+    float sway_t17 = sin(sway_t10 * 0.5);  // from <std>:185:12
+    return sway_t6 * ((sway_t7 * sway_t10 * sway_t11 * sway_t11 * sway_t14 * sway_t14 + sway_t15 * sin(sway_t10)) / max(sway_t8, 1e-06)) + vec3(0.0, sway_t7 * sway_t11 * ((sway_t13 ? sin(sway_t16) / max(sway_t16, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t15 * sway_t17 * sway_t17, 0.0);  // from <std>:188:3
 }
 // sway-glsl-end
 `,
@@ -200,13 +206,19 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec2 sway_t3 = step(vec2(0.0), sway_t2) * step(sway_t2, vec2(63.0));
     vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
-    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:172:14
-    float sway_t7 = max(blade_length * 0.62, 0.0001);  // from <std>:173:15
-    float sway_t8 = min(dot(sway_t6, sway_t6) * (1.0 / (sway_t7 * sway_t7)), 1000000000000.0);  // from <std>:174:12
-    float sway_t9 = 1.0 / sqrt(sqrt(1.0 + sway_t8 * sway_t8));  // from <std>:175:11
-    float sway_t10 = bend_stiffness * bend_stiffness;  // from <std>:177:12
-    float sway_t11 = sway_t8 * sway_t9 * sway_t9 * 0.3844;  // from <std>:176:12
-    return sway_t6 * (sway_t9 * (sway_t10 * (2.0 + bend_stiffness * (bend_stiffness * 0.33333333 - 1.3333333)))) - vec3(0.0, blade_length * sway_t11 * sway_t10 * bend_stiffness * (2.6666667 + bend_stiffness * ((-4.0) + bend_stiffness * (2.6666667 + bend_stiffness * ((-0.8888889) + bend_stiffness * 0.12698413))) + sway_t11 * sway_t10 * (4.902746 + bend_stiffness * ((-12.045106) + bend_stiffness * (10.723748 - bend_stiffness * 3.3712938)))), 0.0);  // from <std>:181:3
+    vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:174:14
+    float sway_t7 = max(blade_length, 0.0001);  // from <std>:176:11
+    float sway_t8 = length(sway_t6);  // from <std>:175:11
+    float sway_t9 = min(sway_t8 * (1.0 / (1.5225 * sway_t7)), 1000000.0);  // from <std>:177:11
+    float sway_t10 = 2.03 * sway_t9 / sqrt(sqrt(1.0 + sway_t9 * sway_t9 * sway_t9 * sway_t9));  // from <std>:178:15
+    float sway_t11 = min(bend_stiffness, 0.5);  // from <std>:179:11
+    float sway_t12 = sway_t10 * sway_t11;  // from <std>:180:11
+    bool sway_t13 = sway_t12 > 0.0001;  // from <std>:182:19
+    float sway_t14 = (sway_t13 ? sin(sway_t12) / max(sway_t12, 0.0001) : 1.0);  // from <std>:182:12
+    float sway_t15 = max(bend_stiffness - 0.5, 0.0) * sway_t7;  // from <std>:184:15
+    float sway_t16 = 2.0 * sway_t12;  // from <std>:183:35
+    float sway_t17 = sin(sway_t10 * 0.5);  // from <std>:185:12
+    return sway_t6 * ((sway_t7 * sway_t10 * sway_t11 * sway_t11 * sway_t14 * sway_t14 + sway_t15 * sin(sway_t10)) / max(sway_t8, 1e-06)) + vec3(0.0, sway_t7 * sway_t11 * ((sway_t13 ? sin(sway_t16) / max(sway_t16, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t15 * sway_t17 * sway_t17, 0.0);  // from <std>:188:3
 }
 // sway-glsl-end
 `,
