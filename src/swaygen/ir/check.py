@@ -27,6 +27,7 @@ from swaygen.ir.effect import (
     Variant,
 )
 from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
+from swaygen.ir.fade import apply_motion_fade
 from swaygen.ir.field import declare_fields, field_uniforms
 from swaygen.ir.float32 import uniform_warnings
 from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME, effect_name_reason
@@ -150,6 +151,8 @@ class Checker:
         for let in eff.lets:
             exprs.let(let, scope)
         displacement = self._displacement(eff, scope, exprs)
+        if displacement is not None:  # a `@motion_fade` input scales all of it (ir/fade.py)
+            displacement = apply_motion_fade(self.graph, self.report, displacement, uniforms, scope)
         normals = self._normals(eff, exprs)
         if len(self.report.diags) > n_before or displacement is None:
             return None

@@ -23,7 +23,7 @@ from swaygen.ir.textures import declare_texture, sampler_misplaced
 SEMANTICS = {
     "model", "view_projection", "time", "wind", "stiffness", "touch_radius", "shot_radius",
     "player_position", "player_movement", "shot_position", "shot_vector", "albedo", "tint",
-    "alpha_cutoff", "delta_time",
+    "alpha_cutoff", "delta_time", "motion_fade",
 }  # fmt: skip
 
 # The time convention (docs/precision.md): engines pass `@time` as seconds into
@@ -51,6 +51,8 @@ STANDARD_DOCS = {
     "alpha_cutoff": "alpha below which a fragment is discarded (discard variants)",
     "albedo": "base colour texture (sRGB), alpha in a",
     "delta_time": "seconds since the previous frame: a field update's time step",
+    "motion_fade": "per object: 1 = full motion, 0 = none (the drivers fade it with the "
+    "camera distance); the compiler multiplies the whole displacement by it",
 }
 
 # The documented range of each component of a standard input, which the range analysis
@@ -66,6 +68,7 @@ _WORLD = (-WORLD_EXTENT, WORLD_EXTENT)
 INPUT_RANGES: dict[str, tuple[tuple[float, float], ...]] = {
     "time": ((0.0, TIME_PERIOD),),
     "delta_time": ((0.0, 1.0),),
+    "motion_fade": ((0.0, 1.0),),
     "wind": ((-50.0, 50.0),) * 3 + ((0.0, 20.0),),
     "player_position": (_WORLD,) * 3 + (ASSUMED_RANGE,),
     "player_movement": ((-100.0, 100.0),) * 3 + (ASSUMED_RANGE,),
@@ -184,6 +187,8 @@ def declare_uniforms(
             scope.names[decl.name] = FragmentOnly()
         kind = "param" if is_param else "input"
         semantic = decl.semantic or decl.name
+        if semantic == "motion_fade":
+            default = 1.0  # full motion until a driver fades it (Godot's instance default)
         doc = decl.doc if decl.doc is not None else STANDARD_DOCS.get(semantic)
         out.append(Uniform(decl.name, ty, kind, semantic, axis, default, rng, decl.span, doc))
     names = {u.name for u in out}
@@ -228,6 +233,13 @@ def _semantic_ok(decl: ast.Param | ast.Input, ty, axis: str | None, exprs: Expre
     if sem == "time" and (ty != FLOAT or axis or isinstance(decl, ast.Param)):
         report.err(
             "`@time` is a float input (seconds)", decl.span, "declare `input time: float @time`"
+        )
+        return False
+    if sem == "motion_fade" and (ty != FLOAT or axis or isinstance(decl, ast.Param)):
+        report.err(
+            "`@motion_fade` is a float input (1 = full motion, 0 = none)",
+            decl.span,
+            "declare `input fade: float @motion_fade`",
         )
         return False
     if decl.semantic and decl.semantic not in SEMANTICS:

@@ -219,6 +219,38 @@ const INPUT_DEFAULTS = {
   shot_vector: [0, 1, 0, 0],
 };
 
+// The distance fade of the motion: the uniform of the effect's `@motion_fade` input (null:
+// none), set per mesh just before it draws (onBeforeRender, onBeforeShadow) from the camera's
+// distance to the mesh's bounding sphere centre. three.js uploads a built-in material's
+// uniforms only when the material changes between draws, so each mesh apply() is given draws
+// with its own copies of the materials, sharing every uniform object but the fade's.
+export const FADE = UNIFORMS.find((u) => u.semantic === "motion_fade")?.name ?? null;
+export const FADE_DEFAULTS = { enabled: true, near: 20, far: 40 };
+
+/** The fade at `distance` metres: 1 nearer than `near`, 0 beyond `far`, a smoothstep between
+ * (a step at `near` when far <= near). */
+export function motionFade(distance, near, far) {
+  if (far <= near) return distance <= near ? 1 : 0;
+  const t = Math.min(1, Math.max(0, (distance - near) / (far - near)));
+  return 1 - t * t * (3 - 2 * t);
+}
+
+const fadeCentre = new Vector3();
+const fadeEye = new Vector3();
+
+// Before `mesh` draws, its fade from the camera's distance (its own uniform object).
+function setFade(mesh, camera, geometry, target, fade) {
+  let f = 1;
+  if (fade.enabled) {
+    if (geometry.boundingSphere === null) geometry.computeBoundingSphere();
+    fadeCentre.copy(geometry.boundingSphere.center).applyMatrix4(mesh.matrixWorld);
+    fadeEye.setFromMatrixPosition(camera.matrixWorld);
+    f = motionFade(fadeCentre.distanceTo(fadeEye), fade.near, fade.far);
+  }
+  target.value = f;
+  return f;
+}
+
 /** The smallest compiled size that holds `wanted`, or the largest (with a warning). */
 export function pickSize(sizes, wanted) {
   for (const n of sizes) if (n >= wanted) return n;
@@ -317,17 +349,22 @@ function patch(material, group, uniforms) {
 /**
  * Patch `baseMaterial` (any built-in three.js material) with the displacement.
  * options: one size per axis (players: the smallest compiled size that holds it),
- * uniforms: { name: value } by three.js name (UNIFORMS[].name) or effect name.
+ * uniforms: { name: value } by three.js name (UNIFORMS[].name) or effect name,
+ * fade: { enabled, near, far } (an effect with a `@motion_fade` input; FADE_DEFAULTS: 20 m,
+ * 40 m): each mesh given to apply() fades its motion with its camera distance; change the
+ * returned `fade` object's fields at any time.
  * Returns { material, customDepthMaterial, customDistanceMaterial, uniforms, sizes, variants,
  * apply(mesh) }; the depth and distance materials share the uniforms, so shadows move too.
  */
 export function swayMaterial(baseMaterial, options = {}) {
+  const pristine = FADE ? baseMaterial.clone() : null;  // what each faded mesh's copy starts from
   const group = pickGroup(options);
   const uniforms = makeUniforms(group, options.uniforms ?? {});
   patch(baseMaterial, group, uniforms);
   const shared = { side: baseMaterial.side, alphaTest: baseMaterial.alphaTest, map: baseMaterial.map ?? null, alphaMap: baseMaterial.alphaMap ?? null };
   const customDepthMaterial = patch(new MeshDepthMaterial(shared), group, uniforms);
   const customDistanceMaterial = patch(new MeshDistanceMaterial(shared), group, uniforms);
+  const fade = { ...FADE_DEFAULTS, ...(options.fade ?? {}) };
   const variants = VARIANTS.filter((v) => Object.entries(group.sizes).every(([a, n]) => v.sizes[a] === n)).map((v) => v.variant);
   return {
     material: baseMaterial,
@@ -336,10 +373,33 @@ export function swayMaterial(baseMaterial, options = {}) {
     uniforms,
     sizes: { ...group.sizes },
     variants,
+    fade,
     apply(mesh) {
-      mesh.material = baseMaterial;
-      mesh.customDepthMaterial = customDepthMaterial;
-      mesh.customDistanceMaterial = customDistanceMaterial;
+      if (!FADE) {
+        mesh.material = baseMaterial;
+        mesh.customDepthMaterial = customDepthMaterial;
+        mesh.customDistanceMaterial = customDistanceMaterial;
+        return mesh;
+      }
+      // The mesh's own fade: its own copies of the three materials and of the fade uniform.
+      const target = mesh.userData.swayFade ?? { value: 1 };
+      const own = { ...uniforms, [FADE]: target };
+      mesh.material = patch(pristine.clone(), group, own);
+      mesh.customDepthMaterial = patch(new MeshDepthMaterial(shared), group, own);
+      mesh.customDistanceMaterial = patch(new MeshDistanceMaterial(shared), group, own);
+      if (!mesh.userData.swayFade) {
+        mesh.userData.swayFade = target;
+        const render = mesh.onBeforeRender;
+        mesh.onBeforeRender = function (renderer, scene, camera, geometry, material, group) {
+          render.call(this, renderer, scene, camera, geometry, material, group);
+          setFade(mesh, camera, geometry, target, fade);
+        };
+        const shadow = mesh.onBeforeShadow;
+        mesh.onBeforeShadow = function (renderer, object, camera, shadowCamera, geometry, depthMaterial, group) {
+          if (shadow) shadow.call(this, renderer, object, camera, shadowCamera, geometry, depthMaterial, group);
+          setFade(mesh, camera, geometry, target, fade);  // the viewer's distance, not the light's
+        };
+      }
       return mesh;
     },
   };

@@ -106,7 +106,9 @@ class GodotTarget(Target):
 
     def context(self, effect, iface) -> dict:
         params = [u for u in effect.uniforms if u.kind == "param" and u.type.name != "texture2d"]
-        fits = len(params) <= MAX_INSTANCE_UNIFORMS
+        # a `@motion_fade` input is always an instance uniform (per object): it counts too
+        fades = any(u.kind == "input" and u.semantic == "motion_fade" for u in effect.uniforms)
+        fits = len(params) + fades <= MAX_INSTANCE_UNIFORMS
         return {
             "instance_params": fits,
             "instance_note": ""

@@ -143,6 +143,9 @@ def _globals(effects: list[BuiltEffect]) -> tuple[dict, dict, float]:
             for u in variant["uniforms"]:
                 if u["kind"] != "input":
                     continue
+                if u["semantic"] == "motion_fade":  # an instance uniform, not a global
+                    inputs.setdefault("motion_fade", [u["bind"]["godot"]])
+                    continue
                 if u["semantic"] == "time" and "period" in u:
                     periods.add(float(u["period"]))
                 name = u["bind"].get("godot")

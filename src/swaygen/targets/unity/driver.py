@@ -46,6 +46,7 @@ DRIVEN = {
     "player_movement": "players",
     "shot_position": "shots",
     "shot_vector": "shots",
+    "motion_fade": None,  # per renderer (a property block), from the camera distance
 }
 DRIVEN_AXES = ("players", "shots")
 
@@ -78,6 +79,7 @@ class DriverPlan:
     # the effects' material properties (Unity names, e.g. _Stiffness), for SwaygenOverrides' doc
     parameters: tuple[str, ...] = ()
     fields: tuple[FieldTable, ...] = ()  # sorted by effect shader, then field
+    faded: tuple[str, ...] = ()  # shaders whose effect declares a `@motion_fade` input
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
     periods: set[float] = set()
     parameters: set[str] = set()
     fields: list[FieldTable] = []
+    faded: set[str] = set()
     for m in manifests:
         effect = m.get("effect", "?")
         if "shaders" not in m:
@@ -133,6 +136,12 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
                 )
                 axes_seen.add(axis)
             shaders.append(ShaderTable(entry["name"], effect, entry["file"], tuple(tables)))
+            if any(
+                u["semantic"] == "motion_fade" and u["kind"] == "input"
+                for v in m["variants"]
+                for u in v["uniforms"]
+            ):
+                faded.add(entry["name"])
             for name, update in entry.get("fields", {}).items():  # keywords as the effect's
                 shaders.append(ShaderTable(update["name"], effect, update["file"], tuple(tables)))
                 fields.append(_field_table(m, pipeline, entry["name"], name, update["name"]))
@@ -168,6 +177,7 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
         other_inputs=tuple((s, g) for s, g in flat.items() if s not in DRIVEN),
         parameters=tuple(sorted(parameters)),
         fields=tuple(sorted(fields, key=lambda f: (f.shader, f.field))),
+        faded=tuple(sorted(faded)),
     )
 
 

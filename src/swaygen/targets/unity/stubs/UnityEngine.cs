@@ -25,6 +25,7 @@ namespace SwaygenStub
         public static float Noise = 0.5f;  // what Mathf.PerlinNoise returns
         public static readonly HashSet<string> Shaders = new HashSet<string>();  // what Shader.Find finds
         public static UnityEngine.Rendering.RenderPipelineAsset Pipeline;  // null: the built-in pipeline
+        public static UnityEngine.Camera MainCamera;  // what Camera.main returns
 
         public static void Reset()
         {
@@ -158,6 +159,9 @@ namespace UnityEngine
         Material[] materials = new Material[0];
         MaterialPropertyBlock block;
 
+        // Unity's: the world-space box of the mesh; the stand-in's: a point at its transform
+        public Bounds bounds { get { return new Bounds(transform.position, Vector3.zero); } }
+
         public Material sharedMaterial
         {
             get { return materials.Length > 0 ? materials[0] : null; }
@@ -187,6 +191,18 @@ namespace UnityEngine
     }
 
     public class MeshRenderer : Renderer { }
+
+    public struct Bounds
+    {
+        public Vector3 center;
+        public Bounds(Vector3 center, Vector3 size) { this.center = center; }
+    }
+
+    public class Camera : Behaviour
+    {
+        // Unity's: the enabled camera tagged MainCamera; the stand-in's: whichever the test sets
+        public static Camera main { get { return SwaygenStub.Recorder.MainCamera; } }
+    }
 
     public sealed class MaterialPropertyBlock
     {
@@ -399,6 +415,9 @@ namespace UnityEngine
         public static float Sin(float f) { return (float)Math.Sin(f); }
         public static float Cos(float f) { return (float)Math.Cos(f); }
         public static float Max(float a, float b) { return a > b ? a : b; }
+        public static float Sqrt(float f) { return (float)Math.Sqrt(f); }
+        public static float Abs(float f) { return Math.Abs(f); }
+        public static float Exp(float f) { return (float)Math.Exp(f); }
         public static int Min(int a, int b) { return a < b ? a : b; }
         public static float Clamp01(float value) { return value < 0f ? 0f : value > 1f ? 1f : value; }
         // Unity's is Perlin noise in [0, 1]; the stand-in's is the test's constant (0.5: no
