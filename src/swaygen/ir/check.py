@@ -38,6 +38,7 @@ from swaygen.ir.scope import Scope
 from swaygen.ir.specialize import resolve_tiers
 from swaygen.ir.terms import Terms
 from swaygen.ir.uniforms import declare_uniforms
+from swaygen.ir.wind_filter import wind_filter_of
 
 # The vertex attributes a channel can bind, and the components each has.
 CHANNEL_ATTRIBUTES = {"color": 4, "uv": 2, "uv1": 2, "normal": 3, "position": 3}
@@ -140,6 +141,7 @@ class Checker:
     def _effect(self, eff: ast.EffectDef) -> EffectIR | None:
         n_before = len(self.report.diags)
         self.terms.inlined, self.terms.over_budget = 0, False  # a budget per effect
+        self.terms.called, self.terms.results = set(), []
         alpha_modes, axes, quality = check_axes(eff, self.report)
         self._file_names(eff, axes, quality)
         exprs = Expressions(self.graph, self.report, self.terms, axes)
@@ -200,6 +202,7 @@ class Checker:
             normals=normals,
             fields=fields,
             quality=quality,
+            wind_filter=wind_filter_of(self.terms, displacement, uniforms),
         )
 
     def _normals(self, eff: ast.EffectDef, exprs: Expressions) -> Normals | None:

@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.nodes import Graph, Node, Type
+
+if TYPE_CHECKING:
+    from swaygen.ir.wind_filter import WindFilter
 
 ALPHA_MODES = ("discard", "blend")
 # The `quality` axis's tiers: `full` is every term as written; in a `cheap` variant each call
@@ -138,6 +142,8 @@ class EffectIR:
     # the `quality` axis's tiers; with both, the displacement holds `tier` nodes (one per call
     # of a term that has a cheap form) that specialisation resolves per variant
     quality: list[str] = field(default_factory=lambda: ["full"])
+    # the drivers' per-material wind filter (ir/wind_filter.py); None: they pass @wind through
+    wind_filter: WindFilter | None = None
 
     @property
     def tiered(self) -> bool:

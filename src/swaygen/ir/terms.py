@@ -50,6 +50,12 @@ class Terms:
         # effect), and whether it went over MAX_INLINED (said once, at the call that did)
         self.inlined = 0
         self.over_budget = False
+        # the terms the current effect called, nested calls included (reset per effect), and
+        # each checked term's own nested calls (ir/wind_filter.py asks who called wind_mode)
+        self.called: set[str] = set()
+        self.calls_of: dict[str, set[str]] = {}
+        # the current effect's own calls: (the terms each brought in, its value's node)
+        self.results: list[tuple[set[str], Node]] = []
         # operations every inlining copied, term bodies included (never reset), and whether
         # that went over MAX_CHECKED (said once: every later call then stops at once)
         self.copied = 0
@@ -212,8 +218,12 @@ class Terms:
                         f"bind it (`channel {n.value} = color.b`) or use a layout that has it",
                     )
                 by_param[id(n)] = bound
+        nested = {name} | self.calls_of.get(name, set())
         if not self._stack:  # a call of the effect's own (one in a term body is in that body)
             self.inlined += size
+            self.called |= nested
+        else:
+            self.calls_of.setdefault(self._stack[-1], set()).update(nested)
         self.copied += size
         if self.copied > MAX_CHECKED:
             self.too_large = True
@@ -241,6 +251,8 @@ class Terms:
         for node in walk(result, expand=lambda n: id(n) not in args_ids):
             if id(node) not in args_ids and self._in_a_term(node.span):
                 self.graph.inlined_at.setdefault(id(node), (name, call.span))
+        if not self._stack:
+            self.results.append((nested, result))
         return result
 
 

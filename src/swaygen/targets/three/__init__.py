@@ -109,6 +109,8 @@ class ThreeTarget(Target):
             "time_period": TIME_PERIOD,
             "channel_list": channels,
             "fields": three_fields(self, effect, iface.variant),
+            # createSwayDriver's per-material wind filter (ir/wind_filter.py), or None
+            "wind_filter": effect.wind_filter.manifest() if effect.wind_filter else None,
         }
 
     def package(self) -> EnginePackage:

@@ -1,0 +1,172 @@
+"""The drivers' per-material wind filter (docs/calibration.md, "Wind steps"): which effects get
+it (ir/wind_filter.py) and each driver's filter against the law's Python reference,
+bench/physics/game_report.wind_filter, on a step of the wind at 60 frames/s for an under-, a
+critically and an over-damped material."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bench.physics.game_report import K_AIR, W0, wind_filter
+from swaygen.compiler import compile_file
+
+ROOT = Path(__file__).resolve().parent.parent
+FOLIAGE = ROOT / "spec" / "foliage.sway"
+H = 1 / 60
+STEP = np.array([0.05, 0.0, 0.02])
+
+
+def _critical(length: float) -> float:
+    """The stiffness whose first mode is critically damped in the stepped wind."""
+    sigma = 1 + K_AIR * np.sqrt(np.linalg.norm(STEP) / length)
+    return float(sigma**2 / W0)
+
+
+# (stiffness, blade_length): under-, critically and over-damped, and a short stiff blade
+MATERIALS = [(1.5, 0.5), (_critical(0.5), 0.5), (0.05, 0.5), (4.0, 0.3)]
+FRAMES = 150
+
+
+def _winds() -> np.ndarray:
+    """The engine's wind per frame: calm for 20 frames, a step, a second step back halfway
+    before the first has rung out (a history, not one change)."""
+    u = np.zeros((FRAMES, 4))
+    u[:, 3] = 2.0
+    u[20:, :3] = STEP
+    u[100:, :3] = STEP * 0.4
+    return u
+
+
+def _want(s: float, length: float) -> np.ndarray:
+    u = _winds()
+    return wind_filter(u[:, :3], H, s, length)
+
+
+def _close(got, want) -> None:
+    got, want = np.asarray(got, float), np.asarray(want, float)
+    assert got.shape == want.shape
+    scale = np.abs(want).max()
+    assert np.abs(got - want).max() <= 1e-5 * scale, np.abs(got - want).max() / scale
+
+
+def test_the_law_s_materials_are_under_critically_and_over_damped():
+    for (s, length), kind in zip(MATERIALS[:3], (1, 0, -1), strict=True):
+        sigma = 1 + K_AIR * np.sqrt(np.linalg.norm(STEP) / length)
+        assert np.sign(round(W0 * s - sigma**2, 9)) == kind
+    # the reference rises and rings: the under-damped one overshoots the step, the over-damped
+    # one does not, and none jumps in one frame
+    under, _, over = (_want(*m) for m in MATERIALS[:3])
+    assert under[20:100, 0].max() > 1.2 * STEP[0] and over[20:100, 0].max() < STEP[0]
+    assert under[20, 0] < 0.2 * STEP[0]
+
+
+def _effect_ir(tmp_path: Path, text: str):
+    path = tmp_path / "e.sway"
+    path.write_text(text)
+    (ce,) = compile_file(path, targets=["three"])
+    return ce
+
+
+WIND_EFFECT = """import std
+effect e {{
+  layout thesis
+  param stiffness: float = 2 in [0.1, 20]
+  input time: float @time
+  input wind: vec4 @wind
+  variants {{ alpha: discard }}
+  let sway = wind_mode(wind, stiffness, time, 0.5, 0.5, 5);
+  displace = {displace}
+}}
+"""
+
+
+@pytest.mark.parametrize(
+    ("displace", "filtered"),
+    [
+        ("bend_blade(sway, 1, 0.5)", True),
+        ("sway * loose", True),
+        ("wind(wind, stiffness, time) * loose", False),  # the call's value is dropped
+        ("sway * 0", False),  # folded away
+    ],
+)
+def test_an_effect_is_filtered_when_its_displacement_holds_wind_mode(tmp_path, displace, filtered):
+    ce = _effect_ir(tmp_path, WIND_EFFECT.format(displace=displace))
+    module = next(iter(ce.variants[0].files["three"].values()))[1]
+    assert ("export const WIND_FILTER" in module) is filtered
+    if filtered:
+        want = {
+            "wind": "wind",
+            "stiffness_param": "stiffness",
+            "length_param": None,  # no blade_length param: the default length
+            "stiffness": 2.0,
+            "length": 0.5,
+            "w0": W0,
+            "k_air": K_AIR,
+        }
+        assert f"export const WIND_FILTER = {json.dumps(want)};" in module
+
+
+def test_the_shipped_effects_that_call_wind_mode_are_filtered():
+    for spec, filtered in [("foliage", True), ("meadow", True), ("cloth", False)]:
+        for ce in compile_file(ROOT / "spec" / f"{spec}.sway", targets=["three"]):
+            module = next(iter(ce.variants[0].files["three"].values()))[1]
+            assert ("export const WIND_FILTER" in module) is filtered, spec
+
+
+FILTER_JS = """
+import { pathToFileURL } from "node:url";
+import { MeshStandardMaterial } from "three";
+const [modulePath, args] = process.argv.slice(2);
+const { materials, winds, h, off } = JSON.parse(args);
+const mod = await import(pathToFileURL(modulePath).href);
+const sways = materials.map(([s, len]) => mod.swayMaterial(new MeshStandardMaterial(),
+  s === null ? {} : { uniforms: { stiffness: s, blade_length: len } }));
+const driver = mod.createSwayDriver(sways, off ? { windFilter: false } : {});
+const out = sways.map(() => []);
+winds.forEach((u, k) => {
+  driver.setWind(u);
+  driver.update(k * h);
+  sways.forEach((m, i) => out[i].push(m.uniforms.wind.value.toArray()));
+});
+process.stdout.write(JSON.stringify(out));
+"""
+
+
+def _three(tmp_path: Path, materials: list, off: bool = False) -> np.ndarray:
+    from test_three import node_with_three
+
+    node, folder = node_with_three(tmp_path)
+    (ce,) = compile_file(FOLIAGE, targets=["three"])
+    ((fname, module),) = ce.variants[0].files["three"].values()
+    (folder / fname).write_text(module, encoding="utf-8")
+    (folder / "filter.mjs").write_text(FILTER_JS)
+    args = {"materials": materials, "winds": _winds().tolist(), "h": H, "off": off}
+    proc = subprocess.run(
+        [node, "filter.mjs", fname, json.dumps(args)],
+        cwd=folder,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    return np.array(json.loads(proc.stdout))
+
+
+def test_the_three_js_driver_filters_each_material_s_wind(tmp_path):
+    """createSwayDriver under node: each swayMaterial's wind uniform, frame by frame, is the
+    reference's filtered wind at its own stiffness and blade length (a material given neither
+    uses foliage's defaults, 1.5 and 0.5 m), w passed through."""
+    got = _three(tmp_path, [*MATERIALS, [None, None]])
+    for (s, length), have in zip([*MATERIALS, (1.5, 0.5)], got, strict=True):
+        _close(have[:, :3], _want(s, length))
+        assert np.all(have[:, 3] == 2.0)
+
+
+def test_the_three_js_driver_s_filter_can_be_turned_off(tmp_path):
+    got = _three(tmp_path, MATERIALS[:1], off=True)
+    assert np.array_equal(got[0], _winds())
