@@ -170,3 +170,24 @@ def test_the_three_js_driver_filters_each_material_s_wind(tmp_path):
 def test_the_three_js_driver_s_filter_can_be_turned_off(tmp_path):
     got = _three(tmp_path, MATERIALS[:1], off=True)
     assert np.array_equal(got[0], _winds())
+
+
+def test_the_manifest_says_which_params_the_filter_reads():
+    import jsonschema
+
+    schema = json.loads((ROOT / "src/swaygen/schema/manifest.schema.json").read_text())
+    for spec, stiffness in [("foliage", 1.5), ("meadow", 1.0)]:
+        (ce,) = compile_file(ROOT / "spec" / f"{spec}.sway", targets=["three", "unity"])
+        manifest = ce.manifest()
+        jsonschema.validate(manifest, schema)
+        assert manifest["wind_filter"] == {
+            "wind": "wind",
+            "stiffness_param": "stiffness",
+            "length_param": "blade_length",
+            "stiffness": stiffness,
+            "length": 0.5,
+            "w0": W0,
+            "k_air": K_AIR,
+        }
+    (ce,) = compile_file(ROOT / "spec" / "cloth.sway", targets=["three"])
+    assert "wind_filter" not in ce.manifest()

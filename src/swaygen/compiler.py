@@ -325,6 +325,7 @@ def build_manifest(ce: CompiledEffect) -> dict:
         },
         **_textures(ce),
         **fields_manifest(eff),
+        **({"wind_filter": eff.wind_filter.manifest()} if eff.wind_filter else {}),
         "axes": {"alpha": eff.alpha_modes, **_quality(eff, eff.quality), **eff.axes},
         # Whether the vertex stage recomputes the displaced normal (standalone targets hand it
         # on as the `sway_normal` varying, in world space; engine targets light with it).
