@@ -4,13 +4,9 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 from swaygen.diagnostics import Diagnostic, Span
 from swaygen.ir.nodes import Graph, Node, Type
-
-if TYPE_CHECKING:
-    from swaygen.ir.wind_filter import WindFilter
 
 ALPHA_MODES = ("discard", "blend")
 # The `quality` axis's tiers: `full` is every term as written; in a `cheap` variant each call
@@ -40,6 +36,34 @@ TEXTURE_DEFAULTS: dict[str, tuple[float, float, float, float]] = {
 }
 FILTERS = ("linear", "nearest")
 WRAPS = ("repeat", "clamp", "mirror")
+
+
+# ---- the drivers' wind filter (decided in ir/wind_filter.py; docs/calibration.md) ----
+W0 = 88.117  # rad^2/s^2: wind_mode's first mode at stiffness 1
+K_AIR = 6.908  # wind_mode's air damping: sigma = 1 + K_AIR sqrt(|u| / length)
+
+
+@dataclass(frozen=True)
+class WindFilter:
+    """What a driver needs to filter one effect's wind: the `@wind` input and the params
+    (None: absent, use the default) with their declared defaults."""
+
+    wind: str
+    stiffness_param: str | None
+    length_param: str | None
+    stiffness: float
+    length: float
+
+    def manifest(self) -> dict:
+        return {
+            "wind": self.wind,
+            "stiffness_param": self.stiffness_param,
+            "length_param": self.length_param,
+            "stiffness": self.stiffness,
+            "length": self.length,
+            "w0": W0,
+            "k_air": K_AIR,
+        }
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,7 @@ the defaults below (wind_mode's s = 1 reference blade, 0.5 m).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-from swaygen.ir.effect import Uniform
+from swaygen.ir.effect import Uniform, WindFilter
 from swaygen.ir.nodes import Node, walk
 from swaygen.ir.terms import Terms
 
@@ -29,31 +27,6 @@ STIFFNESS_PARAM = "stiffness"
 LENGTH_PARAM = "blade_length"
 DEFAULT_STIFFNESS = 1.0
 DEFAULT_LENGTH = 0.5  # m: the reference blade's
-W0 = 88.117  # rad^2/s^2: wind_mode's first mode at stiffness 1
-K_AIR = 6.908  # wind_mode's air damping: sigma = 1 + K_AIR sqrt(|u| / length)
-
-
-@dataclass(frozen=True)
-class WindFilter:
-    """What a driver needs to filter one effect's wind: the `@wind` input and the params
-    (None: absent, use the default) with their declared defaults."""
-
-    wind: str
-    stiffness_param: str | None
-    length_param: str | None
-    stiffness: float
-    length: float
-
-    def manifest(self) -> dict:
-        return {
-            "wind": self.wind,
-            "stiffness_param": self.stiffness_param,
-            "length_param": self.length_param,
-            "stiffness": self.stiffness,
-            "length": self.length,
-            "w0": W0,
-            "k_air": K_AIR,
-        }
 
 
 def _param(uniforms: list[Uniform], name: str, fallback: float) -> tuple[str | None, float]:

@@ -96,18 +96,18 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
     vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:174:14
-    float sway_t7 = max(blade_length, 0.0001);  // from <std>:176:11
-    float sway_t8 = length(sway_t6);  // from <std>:175:11
-    float sway_t9 = min(sway_t8 * (1.0 / (1.5225 * sway_t7)), 1000000.0);  // from <std>:177:11
+    float sway_t7 = length(sway_t6);  // from <std>:175:11
+    float sway_t8 = max(blade_length, 0.0001);  // from <std>:176:11
+    float sway_t9 = min(sway_t7 * (1.0 / (1.5225 * sway_t8)), 1000000.0);  // from <std>:177:11
     float sway_t10 = 2.03 * sway_t9 / sqrt(sqrt(1.0 + sway_t9 * sway_t9 * sway_t9 * sway_t9));  // from <std>:178:15
     float sway_t11 = min(bend_stiffness, 0.5);  // from <std>:179:11
     float sway_t12 = sway_t10 * sway_t11;  // from <std>:180:11
     bool sway_t13 = sway_t12 > 0.0001;  // from <std>:182:19
     float sway_t14 = (sway_t13 ? sin(sway_t12) / max(sway_t12, 0.0001) : 1.0);  // from <std>:182:12
-    float sway_t15 = max(bend_stiffness - 0.5, 0.0) * sway_t7;  // from <std>:184:15
+    float sway_t15 = max(bend_stiffness - 0.5, 0.0) * sway_t8;  // from <std>:184:15
     float sway_t16 = 2.0 * sway_t12;  // from <std>:183:35
     float sway_t17 = sin(sway_t10 * 0.5);  // from <std>:185:12
-    return sway_t6 * ((sway_t7 * sway_t10 * sway_t11 * sway_t11 * sway_t14 * sway_t14 + sway_t15 * sin(sway_t10)) / max(sway_t8, 1e-06)) + vec3(0.0, sway_t7 * sway_t11 * ((sway_t13 ? sin(sway_t16) / max(sway_t16, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t15 * sway_t17 * sway_t17, 0.0);  // from <std>:188:3
+    return clamp(sway_t6 / max(sway_t7, 1e-06), vec3(-1.0), vec3(1.0)) * (sway_t8 * sway_t10 * sway_t11 * sway_t11 * sway_t14 * sway_t14 + sway_t15 * sin(sway_t10)) + vec3(0.0, sway_t8 * sway_t11 * ((sway_t13 ? sin(sway_t16) / max(sway_t16, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t15 * sway_t17 * sway_t17, 0.0);  // from <std>:190:3
 }
 // sway-glsl-end
 `,
@@ -207,18 +207,18 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
     vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:174:14
-    float sway_t7 = max(blade_length, 0.0001);  // from <std>:176:11
-    float sway_t8 = length(sway_t6);  // from <std>:175:11
-    float sway_t9 = min(sway_t8 * (1.0 / (1.5225 * sway_t7)), 1000000.0);  // from <std>:177:11
+    float sway_t7 = length(sway_t6);  // from <std>:175:11
+    float sway_t8 = max(blade_length, 0.0001);  // from <std>:176:11
+    float sway_t9 = min(sway_t7 * (1.0 / (1.5225 * sway_t8)), 1000000.0);  // from <std>:177:11
     float sway_t10 = 2.03 * sway_t9 / sqrt(sqrt(1.0 + sway_t9 * sway_t9 * sway_t9 * sway_t9));  // from <std>:178:15
     float sway_t11 = min(bend_stiffness, 0.5);  // from <std>:179:11
     float sway_t12 = sway_t10 * sway_t11;  // from <std>:180:11
     bool sway_t13 = sway_t12 > 0.0001;  // from <std>:182:19
     float sway_t14 = (sway_t13 ? sin(sway_t12) / max(sway_t12, 0.0001) : 1.0);  // from <std>:182:12
-    float sway_t15 = max(bend_stiffness - 0.5, 0.0) * sway_t7;  // from <std>:184:15
+    float sway_t15 = max(bend_stiffness - 0.5, 0.0) * sway_t8;  // from <std>:184:15
     float sway_t16 = 2.0 * sway_t12;  // from <std>:183:35
     float sway_t17 = sin(sway_t10 * 0.5);  // from <std>:185:12
-    return sway_t6 * ((sway_t7 * sway_t10 * sway_t11 * sway_t11 * sway_t14 * sway_t14 + sway_t15 * sin(sway_t10)) / max(sway_t8, 1e-06)) + vec3(0.0, sway_t7 * sway_t11 * ((sway_t13 ? sin(sway_t16) / max(sway_t16, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t15 * sway_t17 * sway_t17, 0.0);  // from <std>:188:3
+    return clamp(sway_t6 / max(sway_t7, 1e-06), vec3(-1.0), vec3(1.0)) * (sway_t8 * sway_t10 * sway_t11 * sway_t11 * sway_t14 * sway_t14 + sway_t15 * sin(sway_t10)) + vec3(0.0, sway_t8 * sway_t11 * ((sway_t13 ? sin(sway_t16) / max(sway_t16, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t15 * sway_t17 * sway_t17, 0.0);  // from <std>:190:3
 }
 // sway-glsl-end
 `,
