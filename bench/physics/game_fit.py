@@ -2,7 +2,7 @@
 item 3), all at once: one set of term constants for every scenario and stiffness, one stiffness
 per material for every scenario it is in.
 
-    PYTHONPATH=src python -m bench.physics.game_fit        # prints the constants and residuals
+    PYTHONPATH=src python -m bench.physics.game_fit        # prints the refit constants
 
 What is fitted, and why so:
 - **Each material's stiffness** (the `stiffness` param a preset sets), jointly over the gusting
@@ -12,18 +12,22 @@ What is fitted, and why so:
   a material simulated at s gets the stiffness that moves like it: the fit finds s - 0.34 at
   0.5 m for every s from 0.5 to 8 (`gravity_stiffness` is that law: s (1 - gamma / 7.837),
   gamma = q L^3 / EI).
-- **wind_mode's three constants**, jointly with the stiffnesses above, over the gust at
+- **wind_mode's four constants**, jointly with the stiffnesses above, over the gust at
   s = 0.5 ... 8: the air's damping of the blade's own motion (quadratic drag on the relative
   wind adds C_Q U / (rho A), 2.3 s^-1 at the mean wind, going as the wind's speed, i.e. the
   square root of its strength), the large-deflection stiffening, and the unloading of a leaning
-  blade (pressure drag falls as cos^2 of the lean).
-- **touch_spring's six constants** (its gain is the length of (k_along, k_aside) times the
-  term's 3.011, which std.sway writes as a gain times a unit direction). A first fit of nine
-  (a release point at the touch's half chord plus a carry, a slide back after the peak, as the
-  term had) put the release's first part and the slide at 0: the term lost both, the stiffnesses held, over the pass-by, walking through
+  blade (pressure drag falls as cos^2 of the lean), of its mean offset and of its gust.
+- **touch_spring's twelve constants**, the stiffnesses held, over the pass-by, walking through
   and running (weight 1) and standing beside and stopping (weight 1/4; not turning, which a
-  stateless term cannot follow: it restarts the walk) at
-  s = 0.5 ... 4, the player the reference's sphere (radius 0.25 m, friction 0.3).
+  stateless term cannot follow: it restarts the walk) at s = 0.5 ... 4, the player the
+  reference's sphere (radius 0.25 m, friction 0.3): the release (its carry by a square walk,
+  its base, its stiffness power), where the lean peaks, the ring's share, its fling by the
+  body's speed and its stiffness power, the lean's gain and stiffness power, the lean's turn
+  from the heading (start, span) and the ring's. Its structure was found by prototypes of the
+  term with its constants as params (a slide back after the peak and a fixed release point,
+  as issue 9's term had, came out at 0; a split of the lean and ring directions, a release
+  slipping off a stiff blade on an oblique touch and a ring amplitude by stiffness each gained
+  under 0.5 point and were left out).
 
 std.sway's own source is read, its constants made params by pattern (as cloth_fit.py does), so
 the fit runs the shipped term; copy the printed constants into std.sway by hand.

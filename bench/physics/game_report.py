@@ -13,12 +13,14 @@ stretch k / rho. The wind step goes through the drivers' wind filter (wind_filte
 Residual: RMS over the window of |tip error| over the reference's peak |tip offset|, the
 reference's tip from its settled shape (the mesh), the term evaluated on the straight blade's
 rest vertices. Where the reference does not move (nothing reaches the blade) the figure is the
-term's own peak motion. `--game --before` gives the table as issue 24 found it: the term's
-stiffness = the reference's s and the grass preset's old wind strength, 0.049 m (the terms are
-today's).
+term's own peak motion. `--game --before`: today's terms with the materials as issue 24 found
+them (the term's stiffness = the reference's s, the grass preset's old wind strength 0.049 m);
+the terms as it found them are in docs/calibration.md's "before" table.
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 
@@ -127,22 +129,27 @@ def blade_scores(
     return out
 
 
+@functools.cache
+def _bend_family() -> np.ndarray:
+    """bend_blade's tip (sideways reach, height change) for sideways offsets 0 .. 40 blade
+    lengths, (8001, 2)."""
+    p = T.probe("bend_blade(vec3(tip_gain, 0, 0), 1, blade_length)", params=C.PARAMS)
+    inp = sc.frame_inputs("neutral", np.zeros(1))
+    tip = T.mesh_values(p.channels, blade.rest_vertices()[-1:], np.ones(1))
+    offsets = np.linspace(0, 40 * blade.L, 8001)
+    return np.array([T.displacement(p, inp, {"tip_gain": a}, tip)[0, 0, :2] for a in offsets])
+
+
 def bend_floor(name: str) -> dict[float, float]:
     """What no tip offset fed to bend_blade can beat: per s, the residual of the bent tip
-    nearest the reference's tip at every frame (over the offsets 0 .. 40 blade lengths, the
-    bend's shape family: the tip's sideways reach saturates at 0.62 of the length)."""
+    nearest the reference's tip at every frame, over the bend's whole family (its sideways
+    reach saturates at 0.80 of the length, lying down; issue 9's series bend at 0.62)."""
     g = game.SCENARIOS[name]
     r, rest = game.run(name)
     if g.path is not None and g.path.kind == "step_in":
         rest = np.broadcast_to(blade.rest_nodes(), rest.shape)
     idx = sc.window_frames(r, g.window)
-    p = T.probe("bend_blade(vec3(tip_gain, 0, 0), 1, blade_length)", params=C.PARAMS)
-    offsets = np.linspace(0, 40 * blade.L, 8001)
-    inp = sc.frame_inputs("neutral", np.zeros(1))
-    tip = T.mesh_values(p.channels, blade.rest_vertices()[-1:], np.ones(1))
-    bent = np.array(
-        [T.displacement(p, inp, {"tip_gain": a}, tip)[0, 0, :2] for a in offsets]
-    )  # (A, 2): sideways reach, height change
+    bent = _bend_family()
     out = {}
     for b, s in enumerate(r.s):
         ref = r.x[idx, b, -1] - rest[b, -1]
