@@ -640,7 +640,9 @@ static class Behaviour
         Message(own, "OnEnable");
         MaterialPropertyBlock block = new MaterialPropertyBlock();
         a.GetPropertyBlock(block);
-        Say("block _Stiffness " + block.values["_Stiffness"] + ", b has a block " + b.HasPropertyBlock());
+        MaterialPropertyBlock other = new MaterialPropertyBlock();
+        b.GetPropertyBlock(other);
+        Say("block _Stiffness " + block.values["_Stiffness"] + ", b's has it " + other.HasFloat("_Stiffness"));
         Message(own, "OnDisable");
         Say("block after disable " + a.HasPropertyBlock());
 
@@ -669,7 +671,7 @@ def test_the_driver_never_writes_a_material_asset(tmp_path):
         "gusty zone 4.15 4.15",
         "own wind 0.5 0 0 3",
         "disabled: a Grass, b Grass; Destroy Grass (swaygen)",
-        "block _Stiffness 4, b has a block False",
+        "block _Stiffness 4, b's has it False",
         "block after disable False",
         # the only material writes: the keywords on the driver's copy
         "material write: Grass (swaygen): DisableKeyword SWAY_PLAYERS_4",

@@ -191,3 +191,163 @@ def test_the_manifest_says_which_params_the_filter_reads():
         }
     (ce,) = compile_file(ROOT / "spec" / "cloth.sway", targets=["three"])
     assert "wind_filter" not in ce.manifest()
+
+
+UNITY_HARNESS = """
+using System;
+using System.Collections.Generic;
+using System.Globalization;
+using System.Reflection;
+using UnityEngine;
+using Swaygen;
+using SwaygenStub;
+
+static class FilterRun
+{
+    static void Message(object target, string name)
+    {
+        target.GetType().GetMethod(name, BindingFlags.Instance | BindingFlags.Public | BindingFlags.NonPublic).Invoke(target, null);
+    }
+
+    static string F(float v) { return v.ToString("R", CultureInfo.InvariantCulture); }
+
+    static string Block(Renderer r)
+    {
+        MaterialPropertyBlock b = new MaterialPropertyBlock();
+        r.GetPropertyBlock(b);
+        object o;
+        if (!b.values.TryGetValue("_SwayWind", out o))
+            return "none";
+        Vector4 w = (Vector4)o;
+        return F(w.x) + " " + F(w.y) + " " + F(w.z) + " " + F(w.w);
+    }
+
+    static void Main()
+    {
+        // args: h, heading (degrees), then per frame the wind strength; then per renderer
+        // "stiffness,length" on its material ("-": not set), "+block" for its own stiffness
+        string[] args = Environment.GetCommandLineArgs();
+        double h = double.Parse(args[1], CultureInfo.InvariantCulture);
+        float heading = float.Parse(args[2], CultureInfo.InvariantCulture);
+        string[] strengths = args[3].Split(',');
+        List<Renderer> renderers = new List<Renderer>();
+        foreach (string spec in args[4].Split(';'))
+        {
+            string[] p = spec.Split(',');
+            Material m = new Material(new Shader(args[5]));
+            if (p[0] != "-")
+                m.SetFloat("_Stiffness", float.Parse(p[0], CultureInfo.InvariantCulture));
+            if (p[1] != "-")
+                m.SetFloat("_BladeLength", float.Parse(p[1], CultureInfo.InvariantCulture));
+            MeshRenderer r = new GameObject("r").AddComponent<MeshRenderer>();
+            r.sharedMaterial = m;
+            if (p.Length > 2)
+            {
+                MaterialPropertyBlock own = new MaterialPropertyBlock();
+                own.SetFloat("_Stiffness", float.Parse(p[2], CultureInfo.InvariantCulture));
+                r.SetPropertyBlock(own);
+            }
+            renderers.Add(r);
+        }
+        SwaygenDriver driver = new GameObject("swaygen").AddComponent<SwaygenDriver>();
+        driver.useWindZone = false;
+        driver.windHeading = heading;
+        driver.windSpeed = 2f;
+        driver.filterWind = args[6] == "on";
+        Recorder.Playing = true;
+        for (int k = 0; k < strengths.Length; k++)
+        {
+            driver.windStrength = float.Parse(strengths[k], CultureInfo.InvariantCulture);
+            Recorder.Now = k * h;
+            if (k == 60)
+                driver.Refresh();  // mid-ring, as after a spawn: the renderers keep their filter
+            Message(driver, k == 0 ? "OnEnable" : "LateUpdate");
+            foreach (Renderer r in renderers)
+                Console.WriteLine(Block(r));
+        }
+        Message(driver, "OnDisable");
+        Vector4 g = (Vector4)Recorder.Globals["_SwayWind"];
+        Console.WriteLine("given back " + (Block(renderers[0]) == F(g.x) + " " + F(g.y) + " " + F(g.z) + " " + F(g.w)));
+    }
+}
+"""
+
+
+def _unity(tmp_path: Path, shader: str, renderers: list[str], on: bool = True) -> tuple:
+    import shutil
+
+    from swaygen.targets.unity.csharp import compile_csharp, find_mcs
+    from swaygen.targets.unity.driver import generate_driver
+
+    mono = shutil.which("mono")
+    if find_mcs() is None or mono is None:
+        pytest.skip("mcs and mono (apt-get install mono-mcs mono-runtime)")
+    (ce,) = compile_file(FOLIAGE, targets=["unity", "urp"])
+    src = tmp_path / "src"
+    for name, text in {**generate_driver([ce.manifest()]), "FilterRun.cs": UNITY_HARNESS}.items():
+        (src / name).parent.mkdir(parents=True, exist_ok=True)
+        (src / name).write_text(text)
+    sources = sorted(p for p in src.rglob("*.cs") if "Editor" not in p.parts)
+    assert compile_csharp(sources, tmp_path / "build", [], output="Run.exe") == []
+    # the wind as the driver sets it: heading and strength, the drift off (the stand-in's
+    # noise is 0.5)
+    winds = _winds()
+    strength = np.linalg.norm(winds[:, :3], axis=1)
+    heading = float(np.degrees(np.arctan2(STEP[0], STEP[2])))
+    args = [f"{H!r}", f"{heading!r}", ",".join(f"{float(x)!r}" for x in strength)]
+    args.append(";".join(renderers))
+    proc = subprocess.run(
+        [mono, str(tmp_path / "build" / "Run.exe"), *args, shader, "on" if on else "off"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = proc.stdout.splitlines()
+    *frames, last = lines
+    n = len(renderers)
+    got = np.array([[float(x) for x in line.split()] for line in frames]).reshape(FRAMES, n, 4)
+    return got.transpose(1, 0, 2), last
+
+
+def test_the_unity_driver_filters_each_renderer_s_wind(tmp_path):
+    """SwaygenDriver under mono on the recording stand-in, in Play mode: each renderer of a
+    filtered shader draws, in its property block, the reference's filtered wind at its
+    material's stiffness and blade length (unset: foliage's defaults, 1.5 and 0.5 m; a
+    renderer's own stiffness in its block wins over its material's), frame by frame, w passed
+    through, across a Refresh() mid-ring; the block holds the global's wind again on
+    disable."""
+    specs = [f"{s!r},{length!r}" for s, length in MATERIALS]
+    specs += ["-,-", f"{MATERIALS[0][0]!r},-,4.0"]
+    got, last = _unity(tmp_path, "swaygen/urp/foliage", specs)
+    want = [*MATERIALS, (1.5, 0.5), (4.0, 0.5)]
+    for (s, length), have in zip(want, got, strict=True):
+        _close(have[:, :3], _want(s, length))
+        assert np.all(have[:, 3] == 2.0)
+    assert last == "given back True"
+
+
+def test_the_unity_driver_s_filter_can_be_turned_off(tmp_path):
+    got, _ = _unity(tmp_path, "swaygen/foliage", [f"{MATERIALS[0][0]!r},0.5"], on=False)
+    _close(got[0], _winds())
+
+
+def test_the_unity_driver_filters_only_the_effects_that_hold_wind_mode(tmp_path):
+    from swaygen.targets.unity.driver import generate_driver, plan_driver
+
+    manifests = [
+        ce.manifest()
+        for spec in ("foliage", "cloth")
+        for ce in compile_file(ROOT / "spec" / f"{spec}.sway", targets=["unity", "urp"])
+    ]
+    plan = plan_driver(manifests)
+    assert [(f.shader, f.stiffness_property, f.length_property) for f in plan.wind_filters] == [
+        ("swaygen/foliage", "_Stiffness", "_BladeLength"),
+        ("swaygen/urp/foliage", "_Stiffness", "_BladeLength"),
+    ]
+    assert plan.wind_law == (W0, K_AIR)
+    text = generate_driver(manifests)["SwaygenDriver.cs"]
+    assert "swaygen/cloth" in text and "public bool filterWind = true;" in text
+    assert '{ "swaygen/cloth", new WindFilterParams' not in text
+    (cloth,) = compile_file(ROOT / "spec" / "cloth.sway", targets=["unity", "urp"])
+    assert "filterWind" not in generate_driver([cloth.manifest()])["SwaygenDriver.cs"]

@@ -80,6 +80,21 @@ class DriverPlan:
     parameters: tuple[str, ...] = ()
     fields: tuple[FieldTable, ...] = ()  # sorted by effect shader, then field
     faded: tuple[str, ...] = ()  # shaders whose effect declares a `@motion_fade` input
+    wind_filters: tuple[WindFilterTable, ...] = ()  # sorted by shader name
+    wind_law: tuple[float, float] | None = None  # (w0, k_air) of every filtered effect
+
+
+@dataclass(frozen=True)
+class WindFilterTable:
+    """One shader whose effect gets the wind filter (the manifest's `wind_filter`): the material
+    properties the driver reads as the blade's stiffness and length ("" where the effect has
+    no such param) and the defaults used then."""
+
+    shader: str
+    stiffness_property: str
+    stiffness: float
+    length_property: str
+    length: float
 
 
 @dataclass(frozen=True)
@@ -110,6 +125,8 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
     parameters: set[str] = set()
     fields: list[FieldTable] = []
     faded: set[str] = set()
+    wind_filters: list[WindFilterTable] = []
+    laws: set[tuple[float, float]] = set()
     for m in manifests:
         effect = m.get("effect", "?")
         if "shaders" not in m:
@@ -142,6 +159,9 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
                 for u in v["uniforms"]
             ):
                 faded.add(entry["name"])
+            if "wind_filter" in m:
+                wind_filters.append(_wind_filter_table(m, pipeline, entry["name"]))
+                laws.add((float(m["wind_filter"]["w0"]), float(m["wind_filter"]["k_air"])))
             for name, update in entry.get("fields", {}).items():  # keywords as the effect's
                 shaders.append(ShaderTable(update["name"], effect, update["file"], tuple(tables)))
                 fields.append(_field_table(m, pipeline, entry["name"], name, update["name"]))
@@ -162,6 +182,8 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
     for semantic, names in globals_.items():
         if len(names) > 1:  # one global feeds every shader, so the pipelines must agree
             raise ValueError(f"input '{semantic}' is bound to several globals: {sorted(names)}")
+    if len(laws) > 1:  # the driver's one WindFilterStep serves every effect
+        raise ValueError(f"effects' wind filters differ in their law (w0, k_air): {sorted(laws)}")
     if len(periods) > 1:  # one global serves every effect
         raise ValueError(f"effects declare different time periods: {sorted(periods)}")
     flat = {s: next(iter(n)) for s, n in sorted(globals_.items())}
@@ -178,6 +200,28 @@ def plan_driver(manifests: list[dict]) -> DriverPlan:
         parameters=tuple(sorted(parameters)),
         fields=tuple(sorted(fields, key=lambda f: (f.shader, f.field))),
         faded=tuple(sorted(faded)),
+        wind_filters=tuple(sorted(wind_filters, key=lambda f: f.shader)),
+        wind_law=next(iter(laws), None),
+    )
+
+
+def _wind_filter_table(m: dict, pipeline: str, shader: str) -> WindFilterTable:
+    """The manifest's `wind_filter` with its params as this pipeline's material properties."""
+    wf = m["wind_filter"]
+
+    def prop(param: str | None) -> str:
+        for v in m["variants"]:
+            for u in v["uniforms"]:
+                if param is not None and u["kind"] == "param" and u["name"] == param:
+                    return u["bind"].get(pipeline) or ""
+        return ""
+
+    return WindFilterTable(
+        shader,
+        prop(wf["stiffness_param"]),
+        float(wf["stiffness"]),
+        prop(wf["length_param"]),
+        float(wf["length"]),
     )
 
 

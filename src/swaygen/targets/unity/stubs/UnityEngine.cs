@@ -213,6 +213,8 @@ namespace UnityEngine
         public void SetFloat(string name, float value) { values[name] = value; }
         public void SetVector(string name, Vector4 value) { values[name] = value; }
         public void SetColor(string name, Color value) { values[name] = value; }
+        public bool HasFloat(string name) { object v; return values.TryGetValue(name, out v) && v is float; }
+        public float GetFloat(string name) { object v; return values.TryGetValue(name, out v) && v is float ? (float)v : 0f; }
 
         public MaterialPropertyBlock Copy()
         {
