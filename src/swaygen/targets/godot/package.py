@@ -204,22 +204,26 @@ def plugin_settings(globals_cfg: str, autoload: bool = True) -> str:
 
 
 def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
-    """<effect>.gdshaderinc: each loop-size combination's declarations and displacement
-    (from its first variant's shader), chosen by `#define SWAYGEN_<EFFECT>_<AXIS> N`
-    (default: the smallest sizes)."""
+    """<effect>.gdshaderinc: each loop-size combination's (and quality tier's) declarations and
+    displacement (from its first variant's shader), chosen by `#define SWAYGEN_<EFFECT>_<AXIS>
+    N` (default: the smallest sizes) and, for an effect with the `quality` axis, `#define
+    SWAYGEN_<EFFECT>_CHEAP` (default: the full tier)."""
     upper = effect.name.upper()
+    cheap = f"SWAYGEN_{upper}_CHEAP"
     variants = [v for v in effect.manifest["variants"] if "godot" in v["targets"]]
-    axes = [a for a in effect.manifest.get("axes", {}) if a != "alpha"]
+    axes = [a for a in effect.manifest.get("axes", {}) if a not in ("alpha", "quality")]
+    tiered = len({v.get("quality", "full") for v in variants}) > 1
     groups: dict[tuple, str] = {}
     for v in variants:
         sizes = tuple(sorted((a, int(n)) for a, n in v.get("sizes", {}).items()))
-        if sizes in groups:
+        key = (sizes, v.get("quality", "full"))
+        if key in groups:
             continue
         found = _INCLUDE.search(texts[_file(v)])
         if not found:
             raise ValueError(f"{v['name']}: no sway-include markers in its shader")
-        groups[sizes] = found.group(1)
-    axes = sorted({a for sizes in groups for a, _ in sizes}) or axes
+        groups[key] = found.group(1)
+    axes = sorted({a for sizes, _ in groups for a, _ in sizes}) or axes
     # the calls as the effect's own vertex() makes them: an effect that reads the model matrix
     # or the pivot (object_origin: NODE_POSITION_WORLD) takes them as extra arguments
     shader = texts[_file(variants[0])]
@@ -248,7 +252,7 @@ def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
         )
     out.append("// (its shaders in this folder show the full call, with any extra arguments).")
     for axis in axes:
-        sizes = sorted({n for s in groups for a, n in s if a == axis})
+        sizes = sorted({n for s, _ in groups for a, n in s if a == axis})
         macro = f"SWAYGEN_{upper}_{axis.upper()}"
         out += [
             f"// {macro}: {', '.join(map(str, sizes))} (compiled sizes; default {sizes[0]})",
@@ -256,8 +260,15 @@ def include_text(effect: BuiltEffect, texts: dict[str, str]) -> str:
             f"#define {macro} {sizes[0]}",
             "#endif",
         ]
-    for i, (sizes, body) in enumerate(groups.items()):
-        test = " && ".join(f"SWAYGEN_{upper}_{a.upper()} == {n}" for a, n in sizes) or "1"
+    if tiered:
+        out.append(
+            f"// {cheap}: define it for the cheap tier of the calibrated terms (default full)"
+        )
+    for i, ((sizes, quality), body) in enumerate(groups.items()):
+        tests = [f"SWAYGEN_{upper}_{a.upper()} == {n}" for a, n in sizes]
+        if tiered:
+            tests.append(f"{'' if quality == 'cheap' else '!'}defined({cheap})")
+        test = " && ".join(tests) or "1"
         out.append(f"#{'if' if i == 0 else 'elif'} {test}")
         out.append(body.rstrip("\n"))
     out.append("#else")
@@ -293,6 +304,7 @@ class GodotPackage(EnginePackage):
                             "effect": e.name,
                             "alpha": v["alpha"],
                             "sizes": sorted((a, int(n)) for a, n in v.get("sizes", {}).items()),
+                            "quality": v.get("quality", "full"),
                         }
                     )
             out[f"{e.name}/{e.name}.gdshaderinc"] = include_text(e, texts)
