@@ -257,6 +257,49 @@ def test_a_divisor_that_cannot_come_near_0_keeps_a_bound_however_far_its_inputs_
     assert np.isinf(bound).all()
 
 
+def test_a_nonnegative_over_a_positive_is_nonnegative_for_the_divisor_it_feeds():
+    """bend_blade's arc: z = |side| / (1.5225 max(len, 1e-4)) and theta = 2.03 z /
+    sqrt(sqrt(1 + z z z z)); z >= 0, so the divisor is >= 1 and theta keeps a bound where z is
+    off by more than itself (64 players' touch: the meadow's verify gave 2 vertices no bound);
+    a numerator that may be negative, or a divisor that may be 0, gives no such bound."""
+    import numpy as np
+
+    from swaygen.ir.nodes import FLOAT, Node
+
+    def binop(a, b, op):
+        return Node("binop", FLOAT, (a, b), op, None)
+
+    def call(name, *args):
+        return Node("call", FLOAT, args, name, None)
+
+    def const(x):
+        return Node("const", FLOAT, (), x, None)
+
+    side = Node("uniform", FLOAT, (), "side", None)
+    length = Node("uniform", FLOAT, (), "len", None)
+    a = call("abs", side)
+    z = call(
+        "min",
+        binop(a, binop(const(1.5225), call("max", length, const(1e-4)), "*"), "/"),
+        const(1e6),
+    )
+    z4 = binop(binop(binop(z, z, "*"), z, "*"), z, "*")
+    den = call("sqrt", call("sqrt", binop(const(1.0), z4, "+")))
+    assert accuracy.lower_bound(z) == 0.0
+    assert accuracy.lower_bound(den) == pytest.approx(1.0, rel=1e-5)
+    assert accuracy.lower_bound(binop(side, length, "/")) == -np.inf  # side may be negative
+    assert accuracy.lower_bound(binop(a, length, "/")) == -np.inf  # len may be 0
+    theta = binop(binop(const(2.03), z, "*"), den, "/")
+    rule = accuracy.rule_for({})
+    bound = rule(
+        theta,
+        np.array([[0.733]]),
+        [np.array([[0.736]]), np.array([[1.004]])],
+        [np.array([[1.45]]), np.array([[1.07]])],  # the meadow's: off by more than the value
+    )
+    assert np.isfinite(bound).all()
+
+
 def test_fract_and_a_sample_are_never_further_off_than_their_range():
     """fract's exact and float32 values both lie in [0, 1]; a filtered sample is a weighted
     mean of texels, so it lies within their spread: however far off the argument, the bound

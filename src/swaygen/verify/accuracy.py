@@ -202,6 +202,11 @@ def _lower(node: Node, low: list[float]) -> float:
             out = 0.0
         elif low[0] >= 0 and low[1] >= 0:
             out = low[0] * low[1]
+    elif node.op == "binop" and node.value == "/":
+        # a nonnegative over a positive is nonnegative (rounding keeps the sign; bend_blade's
+        # z = |side| / (1.5225 l), whose z^4 keeps sqrt(sqrt(1 + z^4)) >= 1 as a divisor)
+        if low[0] >= 0 and low[1] > 0:
+            out = 0.0
     elif node.op == "call":
         name = node.value
         if (name == "dot" and node.args[0] is node.args[1]) or name in _NONNEGATIVE:
