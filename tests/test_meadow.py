@@ -134,10 +134,12 @@ def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_pa
     assert costs[0]["texture_fetches"] == 3
     counted = reference(hlsl_texts(meadow)[meadow.variants[0].name], "vertex", tmp_path)
     # The CLI's spirv-opt (another SPIRV-Tools build than the library the manifest's count
-    # runs) leaves 2 more instructions of this legalized module: 216 against 214, measured
+    # runs) leaves 2 more instructions of this legalized module: 243 against 241, measured
     # with both on the same glslang output (swaygen.validate.cost.optimise, _optimise_cli).
-    assert (costs[0]["instructions"], costs[0]["transcendentals"]) == (214, 4)
-    assert counted == (216, 4, 3)
+    # bend_blade's arc and blade_length_at's len at or below the root (issue 24) took it from
+    # 214 / 4 transcendentals to 241 / 9.
+    assert (costs[0]["instructions"], costs[0]["transcendentals"]) == (241, 9)
+    assert counted == (243, 9, 3)
     assert [v["cost"]["vertex"] for v in meadow.manifest()["variants"]] == costs
 
     def plain(cv, target: str, key: str) -> str:

@@ -44,7 +44,11 @@ BOUND = 0.10  # per-frame steps within 10 % of the IR's
 # m on its waves of 0.1-0.23 m; one vertex's wave stands near its turning point over the 0.4 s
 # window (its largest step 2.2 mm), so that is 16.9 % of its step (1.5 % with its flutter
 # mask 0; the old flag branch, pushed along the wind by `wind`, stepped 5-10x more per frame).
-WRAP_BOUND = {"spec/cloth.sway": 0.18}
+# spec/foliage.sway's seed-5 case has a vertex at its slowest (its largest step 0.126 mm a
+# frame) whose lean holds wind_mode's gust (w.w = 2 rad/s): just before the wrap float32 time
+# moves in 2.4e-4 s steps, and the gust's phase with it, 1.2e-5 m of jitter on its steps there:
+# 12.4-12.7 % of its step, measured (the same on glsl100, glsl300es and wgsl; 0 after the wrap).
+WRAP_BOUND = {"spec/cloth.sway": 0.18, "spec/foliage.sway": 0.15}
 THESIS = {"wind", "touch", "shot"}
 SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
 GPU_TARGETS = ("glsl100", "glsl300es", "wgsl")
