@@ -278,7 +278,10 @@ def test_verify_fails_an_effect_that_moves_what_is_painted_still(meshes: Path, t
 def test_verify_checks_the_length_where_the_effect_keeps_it(meshes: Path, tmp_path: Path):
     """An effect whose displacement is bend_blade's claims each blade keeps its length: on the
     painted tuft (its blades 0.3 m) no vertex ends up further from its root than its height
-    (spec/foliage.sway reads each blade's length from its vertices: -0.73 %, measured), while
+    (spec/foliage.sway reads each blade's length from its vertices; bend_blade's arc keeps the
+    length along the blade, so a bent blade's vertices end nearer their root than their height,
+    the chord: -2.88 % where the case bends the tuft, -0.00 where it barely does, measured with
+    the seeded cases), while
     the same bend told a 2 m blade stretches them (exit 1, and why); an effect that claims
     nothing shows "-"."""
     from swaygen.verify.mesh import keeps_length
@@ -288,7 +291,8 @@ def test_verify_checks_the_length_where_the_effect_keeps_it(meshes: Path, tmp_pa
     proc = _verify("spec/foliage.sway", "--mesh", str(painted), "--cases", "1")
     assert proc.returncode == 0, proc.stdout + proc.stderr
     stretch = re.findall(r"^│ foliage_\w+ .*│ +([-+][0-9.]+) % │ ok +│$", proc.stdout, re.M)
-    assert stretch == ["-0.73"] * len(check_file(ROOT / "spec/foliage.sway")[0].variants())
+    assert len(stretch) == len(check_file(ROOT / "spec/foliage.sway")[0].variants())
+    assert stretch == ["-2.88"] * 4 + ["-0.00", "-0.60", "-2.88", "-2.88"]
     told = tmp_path / "told.sway"
     told.write_text(
         "import std\neffect told {\n  layout crysis\n  input wind: vec4 @wind\n"
