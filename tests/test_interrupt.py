@@ -39,13 +39,25 @@ def _left_in(tmp: Path) -> list[str]:
     return sorted(str(p.relative_to(tmp)) for p in tmp.rglob("*") if p != _scratch(tmp))
 
 
+# Ctrl-C reaches a build run in the foreground, where SIGINT is not ignored. A shell's
+# background job (`cmd &`, as a CI script may start the tests) and nohup start with SIGINT
+# ignored, which the test run, the build and Python in it inherit (Python then installs no
+# KeyboardInterrupt): so the build is started as a foreground one is, SIGINT at its default,
+# which exec keeps, before Python becomes swaygen in the same process.
+FOREGROUND = (
+    "import os, signal, sys\n"
+    "signal.signal(signal.SIGINT, signal.SIG_DFL)\n"
+    "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])\n"
+)
+
+
 def _start(tmp_path: Path, tmp: Path, *args: str) -> subprocess.Popen[str]:
     env = {**os.environ, "TMPDIR": str(tmp), "PYTHONPATH": str(ROOT / "src")}
     env["PYTHONFAULTHANDLER"] = "1"  # for _stop's report of a build that does not stop
     env.pop("XDG_RUNTIME_DIR", None)  # so that the naga worker's is made (and must go)
     return subprocess.Popen(
-        [sys.executable, "-m", "swaygen", "build", str(ROOT / "spec"), "-o", "out"]
-        + ["--no-cache", *args],
+        [sys.executable, "-c", FOREGROUND, "-m", "swaygen", "build", str(ROOT / "spec")]
+        + ["-o", "out", "--no-cache", *args],
         cwd=tmp_path,
         env=env,
         stdout=subprocess.PIPE,
