@@ -72,8 +72,9 @@ from build_times import MANY_VARIANTS, many_variants, tree_cpu  # noqa: E402
 
 OPTIONS = {"godot_engine": "off"}  # as SWAYGEN_CHROMIUM=/nonexistent gives the build
 _FAILED_HLSL = re.compile(r"^ERROR:|error at column", re.MULTILINE)
-# inside "glslang-hlsl + spirv-val" (their calls alone, this process's CPU)
-COMPILE, SPIRV_VAL = "  of which the HLSL compiles", "  of which spirv-val"
+# inside the two "glslang-hlsl + spirv-val" parts together (their calls alone, this
+# process's CPU); printed after both
+COMPILE, SPIRV_VAL = "  of both, the HLSL compiles", "  of both, spirv-val"
 VIEWS = "  of which Unity's keyword views"
 
 
@@ -691,8 +692,13 @@ def report(case, m, figures, runs, seen, codes, bf_failed) -> None:
         f"{m['naga worker']:.2f}, glslang worker {m['glslang worker']:.2f} each (one a core, "
         f"--jobs), python -c pass {m['python -c pass']:.2f}"
     )
-    print("  the tight floor's parts (CPU s, last run; 'of which': inside the part above):")
-    for part, secs in figures["parts"].items():
+    print(
+        "  the tight floor's parts (CPU s, last run; 'of which': inside the part above; 'of both':"
+    )
+    print("  inside the two glslang-hlsl + spirv-val parts):")
+    parts = figures["parts"]
+    for part, secs in [*((p, s) for p, s in parts.items() if p not in (COMPILE, SPIRV_VAL)),
+                       *((p, parts[p]) for p in (COMPILE, SPIRV_VAL) if p in parts)]:  # fmt: skip
         print(f"    {part:<46} {secs:6.3f}")
     print("  its counts (given -> checked, each distinct input once):")
     for kind, (given, checked) in figures["counts"].items():
