@@ -117,6 +117,8 @@ if scripts and csharp.find_mcs() is not None:
     with tempfile.TemporaryDirectory() as tmp:
         assert not csharp.compile_csharp(scripts, Path(tmp))
 print(tree_cpu() - start, sum(not r.ok for r in results))
+import shutil
+shutil.rmtree(out.parent, ignore_errors=True)  # untimed: the floor's output goes
 """
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     if proc.returncode:

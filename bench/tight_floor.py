@@ -58,6 +58,7 @@ import argparse
 import json
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -471,6 +472,7 @@ def floor_process(sources: list[str], runs: bool) -> None:
     }
     if runs:  # the build's own runner on the same files, untimed: its counts beside ours
         figures["runs"] = build_runner_counts(specs, tools, build_floor, floor)
+    shutil.rmtree(out.parent, ignore_errors=True)  # up to 7,184 files a run (1,024 variants)
     print(json.dumps(figures))
 
 
