@@ -8,7 +8,6 @@ between)."""
 from __future__ import annotations
 
 import json
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -202,31 +201,16 @@ def test_the_unity_driver_fades_each_renderer_by_its_camera_distance(tmp_path):
     """The generated C# driver under mono on the recording stand-in: MotionFade is the law,
     and in Play mode each renderer of a faded shader gets its own fade in its property block
     (the global stays 1), following fadeNear / fadeFar / fadeMotion, 1 again on disable."""
-    from swaygen.targets.unity.csharp import compile_csharp, find_mcs
+    from test_unity_driver import _run_mono
+
     from swaygen.targets.unity.driver import generate_driver, plan_driver
 
-    mono = shutil.which("mono")
-    if find_mcs() is None or mono is None:
-        pytest.skip("mcs and mono (apt-get install mono-mcs mono-runtime)")
     (ce,) = compile_file(_foliage(tmp_path, True), targets=["unity", "urp"])
     manifest = ce.manifest()
     assert plan_driver([manifest]).faded == ("swaygen/foliage", "swaygen/urp/foliage")
-    src = tmp_path / "src"
-    src.mkdir()
-    for name, text in {**generate_driver([manifest]), "FadeRun.cs": FADE_HARNESS}.items():
-        (src / name).parent.mkdir(parents=True, exist_ok=True)
-        (src / name).write_text(text)
-    sources = sorted(p for p in src.rglob("*.cs") if "Editor" not in p.parts)
-    assert compile_csharp(sources, tmp_path / "build", [], output="Run.exe") == []
     cases = ";".join(f"{d},{n},{f}" for d, n, f in CASES)
-    proc = subprocess.run(
-        [mono, str(tmp_path / "build" / "Run.exe"), cases],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    lines = proc.stdout.splitlines()
+    files = {**generate_driver([manifest]), "FadeRun.cs": FADE_HARNESS}
+    lines = _run_mono(files, tmp_path, args=[cases])
     law = [float(x.split()[1]) for x in lines[: len(CASES)]]
     assert law == pytest.approx([_want(*c) for c in CASES], abs=1e-6)
     mid = _want(30.0, 20, 40)

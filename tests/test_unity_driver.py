@@ -479,7 +479,9 @@ def _harness_ops(frames: list[dict]) -> str:
     return "\n".join("        " + ln for ln in lines)
 
 
-def _run_mono(files: dict[str, str], tmp_path: Path, defines=()) -> list[str]:
+def _run_mono(files: dict[str, str], tmp_path: Path, defines=(), args=()) -> list[str]:
+    """Compile `files` (the driver's and a harness with a Main) with mcs and run the program
+    under mono with `args`; its stdout's lines."""
     need("mcs")
     mono = need("mono")
     sources = write(files, tmp_path / "src")
@@ -488,7 +490,11 @@ def _run_mono(files: dict[str, str], tmp_path: Path, defines=()) -> list[str]:
         warnings.simplefilter("always")
         assert compile_csharp(sources, build, list(defines), output="Run.exe") == []
     proc = subprocess.run(
-        [mono, str(build / "Run.exe")], capture_output=True, text=True, timeout=120, check=False
+        [mono, str(build / "Run.exe"), *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
     return proc.stdout.splitlines()

@@ -274,36 +274,20 @@ static class FilterRun
 
 
 def _unity(tmp_path: Path, shader: str, renderers: list[str], on: bool = True) -> tuple:
-    import shutil
+    from test_unity_driver import _run_mono
 
-    from swaygen.targets.unity.csharp import compile_csharp, find_mcs
     from swaygen.targets.unity.driver import generate_driver
 
-    mono = shutil.which("mono")
-    if find_mcs() is None or mono is None:
-        pytest.skip("mcs and mono (apt-get install mono-mcs mono-runtime)")
     (ce,) = compile_file(FOLIAGE, targets=["unity", "urp"])
-    src = tmp_path / "src"
-    for name, text in {**generate_driver([ce.manifest()]), "FilterRun.cs": UNITY_HARNESS}.items():
-        (src / name).parent.mkdir(parents=True, exist_ok=True)
-        (src / name).write_text(text)
-    sources = sorted(p for p in src.rglob("*.cs") if "Editor" not in p.parts)
-    assert compile_csharp(sources, tmp_path / "build", [], output="Run.exe") == []
     # the wind as the driver sets it: heading and strength, the drift off (the stand-in's
     # noise is 0.5)
     winds = _winds()
     strength = np.linalg.norm(winds[:, :3], axis=1)
     heading = float(np.degrees(np.arctan2(STEP[0], STEP[2])))
     args = [f"{H!r}", f"{heading!r}", ",".join(f"{float(x)!r}" for x in strength)]
-    args.append(";".join(renderers))
-    proc = subprocess.run(
-        [mono, str(tmp_path / "build" / "Run.exe"), *args, shader, "on" if on else "off"],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 0, proc.stdout + proc.stderr
-    lines = proc.stdout.splitlines()
+    args += [";".join(renderers), shader, "on" if on else "off"]
+    files = {**generate_driver([ce.manifest()]), "FilterRun.cs": UNITY_HARNESS}
+    lines = _run_mono(files, tmp_path, args=args)
     *frames, last = lines
     n = len(renderers)
     got = np.array([[float(x) for x in line.split()] for line in frames]).reshape(FRAMES, n, 4)
