@@ -8,7 +8,6 @@ between)."""
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -265,22 +264,10 @@ def test_the_three_js_module_fades_each_mesh_by_its_camera_distance(tmp_path):
     its own materials (three.js uploads a built-in material's uniforms only when the material
     changes), its fade set in onBeforeRender from the camera distance, shared with its shadow
     materials; the other uniforms stay shared, so the driver still sets every mesh's wind."""
-    from test_three import node_with_three
+    from test_three import run_with_three
 
-    node, folder = node_with_three(tmp_path)
     (ce,) = compile_file(_foliage(tmp_path, True), targets=["three"])
-    ((fname, module),) = ce.variants[0].files["three"].values()
-    (folder / fname).write_text(module, encoding="utf-8")
-    (folder / "fade.mjs").write_text(FADE_JS)
-    proc = subprocess.run(
-        [node, "fade.mjs", fname, json.dumps(CASES)],
-        cwd=folder,
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout)
+    got = run_with_three(tmp_path, ce, FADE_JS, json.dumps(CASES))
     assert got["law"] == pytest.approx([_want(*c) for c in CASES], abs=1e-12)
     # bounding sphere centres 0.5 m up: 10, 30 and 50 m from a camera 0.5 m up
     assert got["first"] == pytest.approx([1.0, 0.5, 0.0], abs=1e-6)

@@ -508,26 +508,32 @@ def node_with_three(folder: Path) -> tuple[str, Path]:
     return node, folder
 
 
-def test_the_driver_holds_the_shared_table_s_uniforms(tmp_path):
-    """Every frame of tests/drivers/frames.json through createSwayDriver() under node: each
-    op (update, setWind, setPlayers, addShot) in order, then every input uniform of the
-    swayMaterial() it drives, by semantic, equals the table's as float32 (what WebGL
-    uploads)."""
-    table = json.loads(TABLE.read_text())
+def run_with_three(tmp_path: Path, ce, script: str, *args: str):
+    """Under node with three.js: `script` (an ES module) run beside ce's first variant's
+    three.js module, given the module's file name and `args`; what it prints, as JSON."""
     node, folder = node_with_three(tmp_path)
-    (ce,) = compile_file(TABLE_EFFECT, targets=["three"])
     ((fname, module),) = ce.variants[0].files["three"].values()
     (folder / fname).write_text(module, encoding="utf-8")
-    shutil.copy(PAGE / "driver_table.mjs", folder / "driver_table.mjs")
+    (folder / "script.mjs").write_text(script, encoding="utf-8")
     proc = subprocess.run(
-        [node, "driver_table.mjs", fname, str(TABLE)],
+        [node, "script.mjs", fname, *args],
         cwd=folder,
         capture_output=True,
         text=True,
         timeout=60,
     )
     assert proc.returncode == 0, proc.stderr
-    got = json.loads(proc.stdout)
+    return json.loads(proc.stdout)
+
+
+def test_the_driver_holds_the_shared_table_s_uniforms(tmp_path):
+    """Every frame of tests/drivers/frames.json through createSwayDriver() under node: each
+    op (update, setWind, setPlayers, addShot) in order, then every input uniform of the
+    swayMaterial() it drives, by semantic, equals the table's as float32 (what WebGL
+    uploads)."""
+    table = json.loads(TABLE.read_text())
+    (ce,) = compile_file(TABLE_EFFECT, targets=["three"])
+    got = run_with_three(tmp_path, ce, (PAGE / "driver_table.mjs").read_text(), str(TABLE))
     assert got["sizes"] == {"players": table["players"], "shots": table["shots"]}
     assert got["timePeriod"] == table["time_period"]
     assert len(got["frames"]) == len(table["frames"])

@@ -6,7 +6,6 @@ critically and an over-damped material."""
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -138,23 +137,11 @@ process.stdout.write(JSON.stringify(out));
 
 
 def _three(tmp_path: Path, materials: list, off: bool = False) -> np.ndarray:
-    from test_three import node_with_three
+    from test_three import run_with_three
 
-    node, folder = node_with_three(tmp_path)
     (ce,) = compile_file(FOLIAGE, targets=["three"])
-    ((fname, module),) = ce.variants[0].files["three"].values()
-    (folder / fname).write_text(module, encoding="utf-8")
-    (folder / "filter.mjs").write_text(FILTER_JS)
     args = {"materials": materials, "winds": _winds().tolist(), "h": H, "off": off}
-    proc = subprocess.run(
-        [node, "filter.mjs", fname, json.dumps(args)],
-        cwd=folder,
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert proc.returncode == 0, proc.stderr
-    return np.array(json.loads(proc.stdout))
+    return np.array(run_with_three(tmp_path, ce, FILTER_JS, json.dumps(args)))
 
 
 def test_the_three_js_driver_filters_each_material_s_wind(tmp_path):
