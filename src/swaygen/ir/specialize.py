@@ -6,6 +6,8 @@ A sum of size 1 becomes its body with the index fixed to 0 (no loop in the emitt
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import INT, Graph, Node, walk
 
@@ -15,41 +17,43 @@ TIER_INDEX = {"full": 0, "cheap": 1}
 
 def resolve_tiers(graph: Graph, root: Node, quality: str) -> Node:
     """`root` with every `tier` node replaced by its form at `quality` (nested ones too)."""
-    done: dict[int, Node] = {}
-    for node in walk(root):
-        args = tuple(done[id(a)] for a in node.args)
-        if node.op == "tier":
-            done[id(node)] = args[TIER_INDEX[quality]]
-        elif all(x is y for x, y in zip(args, node.args, strict=True)):
-            done[id(node)] = node
-        else:
-            done[id(node)] = graph.make(node.op, node.type, args, node.value, node.span)
-    return done[id(root)]
+    return _rebuild(graph, root, lambda node, args: _tier(node, args, quality))
 
 
 def specialize(effect: EffectIR, variant: Variant, root: Node | None = None) -> Node:
     """The displacement (or `root`: a field's pass) with every sum sized by the variant."""
     g = effect.graph
-    root = effect.displacement if root is None else root
+
+    def sized(node: Node, args: tuple[Node, ...]) -> Node | None:
+        if node.op != "sum":
+            return _tier(node, args, variant.quality)
+        axis, loop_id, _ = node.value
+        count = variant.size(axis)
+        if count != 1:
+            return g.make("sum", node.type, args, (axis, loop_id, count), node.span)
+        var = g.make("loopvar", INT, (), loop_id)
+        zero = g.const(0, INT)
+        return g.substitute(args[0], lambda n: zero if n is var else None)
+
+    return _rebuild(g, effect.displacement if root is None else root, sized)
+
+
+def _tier(node: Node, args: tuple[Node, ...], quality: str) -> Node | None:
+    """A `tier` node's form at `quality` (its rebuilt argument); None for any other node."""
+    return args[TIER_INDEX[quality]] if node.op == "tier" else None
+
+
+def _rebuild(
+    graph: Graph, root: Node, rule: Callable[[Node, tuple[Node, ...]], Node | None]
+) -> Node:
+    """`root` rebuilt bottom-up: each node is `rule(node, its rebuilt args)`, or where that is
+    None the node itself (its args unchanged) or a copy over the new args."""
     done: dict[int, Node] = {}
     for node in walk(root):
         args = tuple(done[id(a)] for a in node.args)
-        if node.op == "tier":
-            new = args[TIER_INDEX[variant.quality]]
-        elif node.op == "sum":
-            axis, loop_id, _ = node.value
-            count = variant.size(axis)
-            if count == 1:
-                var = g.make("loopvar", INT, (), loop_id)
-                zero = g.const(0, INT)
-                new = g.substitute(
-                    args[0], lambda n, var=var, zero=zero: zero if n is var else None
-                )
-            else:
-                new = g.make("sum", node.type, args, (axis, loop_id, count), node.span)
-        elif all(x is y for x, y in zip(args, node.args, strict=True)):
-            new = node
-        else:
-            new = g.make(node.op, node.type, args, node.value, node.span)
+        new = rule(node, args)
+        if new is None:
+            same = all(x is y for x, y in zip(args, node.args, strict=True))
+            new = node if same else graph.make(node.op, node.type, args, node.value, node.span)
         done[id(node)] = new
     return done[id(root)]
