@@ -322,3 +322,164 @@ def test_the_unity_driver_filters_only_the_effects_that_hold_wind_mode(tmp_path)
     assert '{ "swaygen/cloth", new WindFilterParams' not in text
     (cloth,) = compile_file(ROOT / "spec" / "cloth.sway", targets=["unity", "urp"])
     assert "filterWind" not in generate_driver([cloth.manifest()])["SwaygenDriver.cs"]
+
+
+GODOT_MAIN = """extends Node3D
+
+const ARGS = %s
+
+
+func _node(path: String) -> MeshInstance3D:
+	var material := ShaderMaterial.new()
+	material.shader = load("res://addons/swaygen/" + path)
+	var node := MeshInstance3D.new()
+	node.mesh = QuadMesh.new()
+	node.material_override = material
+	add_child(node)
+	return node
+
+
+func _ready() -> void:
+	var driver = load("res://addons/swaygen/swaygen_driver.gd").new()
+	driver.manual_clock = true
+	driver.wind_filter_enabled = ARGS["on"]
+	var nodes := []
+	for m in ARGS["materials"]:
+		var node := _node("foliage/foliage_discard_p1.gdshader")
+		if m[0] != null:
+			node.set_instance_shader_parameter("stiffness", m[0])
+			node.set_instance_shader_parameter("blade_length", m[1])
+		driver.filter_wind(node)
+		nodes.append(node)
+	# an instance of an effect without the filter, and a foliage one nobody gave the driver
+	var cloth := _node("cloth/cloth_discard_s1.gdshader")
+	driver.filter_wind(cloth)
+	var alone := _node("foliage/foliage_discard_p1.gdshader")
+	var frames := []
+	for k in range(ARGS["winds"].size()):
+		var u: Array = ARGS["winds"][k]
+		driver.set_wind(Vector4(u[0], u[1], u[2], u[3]))
+		driver.update(k * ARGS["h"])
+		var row := []
+		for node in nodes:
+			var w: Vector4 = node.get_instance_shader_parameter("sway_filtered_wind")
+			row.append([w.x, w.y, w.z, w.w])
+		frames.append(row)
+	var c: Vector4 = cloth.get_instance_shader_parameter("sway_filtered_wind")
+	print("@" + JSON.stringify([frames, [c.x, c.y, c.z, c.w], alone.get_instance_shader_parameter("sway_filtered_wind") == null]))
+	get_tree().quit(0)
+"""
+
+
+@pytest.fixture(scope="module")
+def godot_addon(tmp_path_factory) -> dict[str, bytes]:
+    from swaygen.project.build import build
+    from swaygen.project.packaging import built_effects, package_files
+    from swaygen.targets.godot.package import PACKAGE
+
+    out = tmp_path_factory.mktemp("filtered") / "out"
+    build([FOLIAGE, ROOT / "spec" / "cloth.sway"], out, targets=["godot"])
+    return package_files(PACKAGE, built_effects(out))
+
+
+def _godot(addon: dict[str, bytes], materials: list, on: bool = True) -> tuple:
+    from test_godot_package import _project, _run
+
+    args = {"materials": materials, "winds": _winds().tolist(), "h": H, "on": on}
+    run = _run(_project(addon, GODOT_MAIN % json.dumps(args)))
+    assert run.code == 0, run.err
+    (got,) = run.json_lines()
+    frames, cloth, alone = got
+    return np.array(frames).transpose(1, 0, 2), cloth, alone
+
+
+def test_the_godot_shaders_read_the_instance_s_filtered_wind(godot_addon):
+    """A filtered effect's Godot shader declares the per-instance filtered wind beside the
+    global and reads whichever the instance has (w < 0, the default: the global); cloth's
+    shader, whose motion holds no wind_mode, has neither."""
+    foliage = godot_addon["foliage/foliage_discard_p1.gdshader"].decode()
+    assert "global uniform vec4 sway_wind;" in foliage
+    assert "instance uniform vec4 sway_filtered_wind = vec4(0.0, 0.0, 0.0, -1.0);" in foliage
+    choice = "vec4 sway_wind_now = sway_filtered_wind.w < 0.0 ? sway_wind : sway_filtered_wind;"
+    assert choice in foliage
+    body = foliage[foliage.index(choice) + len(choice) : foliage.index("// sway-include-end")]
+    assert "sway_wind_now" in body and "sway_wind." not in body and "sway_wind)" not in body
+    cloth = godot_addon["cloth/cloth_discard_s1.gdshader"].decode()
+    assert "sway_filtered_wind" not in cloth and "sway_wind_now" not in cloth
+    driver = godot_addon["swaygen_driver.gd"].decode()
+    want = '\t"foliage": {"stiffness": ["stiffness", 1.5], "length": ["blade_length", 0.5]},\n'
+    assert "const WIND_FILTERS := {\n" + want + "}\n" in driver
+
+
+def test_the_godot_driver_filters_each_instance_s_wind(godot_addon):
+    """Swaygen.filter_wind(instance) in the real Godot 4.6: each foliage instance's
+    `sway_filtered_wind`, frame by frame, is the reference's filtered wind at its own
+    stiffness and blade length (instance uniforms; unset: foliage's defaults, 1.5 and 0.5 m),
+    w passed through; a cloth instance given to it reads the global (w = -1), and an instance
+    not given to it is left alone."""
+    got, cloth, alone = _godot(godot_addon, [*[list(m) for m in MATERIALS], [None, None]])
+    for (s, length), have in zip([*MATERIALS, (1.5, 0.5)], got, strict=True):
+        _close(have[:, :3], _want(s, length))
+        assert np.all(have[:, 3] == 2.0)
+    assert cloth == [0.0, 0.0, 0.0, -1.0] and alone is True
+
+
+def test_the_godot_driver_s_filter_can_be_turned_off(godot_addon):
+    got, _, _ = _godot(godot_addon, [list(MATERIALS[0])], on=False)
+    assert np.all(got[0] == [0.0, 0.0, 0.0, -1.0])  # every instance reads the global
+
+
+RENDER_READY = """
+func _ready() -> void:
+	RenderingServer.set_default_clear_color(Color.BLACK)
+	var camera := Camera3D.new()
+	camera.position = Vector3(0, 0, 1.5)
+	add_child(camera)
+	add_child(DirectionalLight3D.new())
+	var material := ShaderMaterial.new()
+	material.shader = load("res://addons/swaygen/foliage/foliage_discard_p1.gdshader")
+	var node := _grid(material)
+	add_child(node)
+	var wind := Vector4(0.3, 0.0, 0.0, 2.0)
+	if MODE == "global" or MODE == "calm instance":
+		RenderingServer.global_shader_parameter_set("sway_wind", wind)
+	if MODE == "instance" or MODE == "instance over global":
+		node.set_instance_shader_parameter("sway_filtered_wind", wind)
+	if MODE == "instance over global":
+		RenderingServer.global_shader_parameter_set("sway_wind", Vector4(-0.3, 0.0, 0.0, 2.0))
+	if MODE == "calm instance":  # a filtered wind at rest at calm: no motion, whatever is set
+		node.set_instance_shader_parameter("sway_filtered_wind", Vector4(0.0, 0.0, 0.0, 2.0))
+	for i in range(4):
+		await RenderingServer.frame_post_draw
+	var image := get_viewport().get_texture().get_image()
+	var lit := 0
+	var columns := 0.0
+	for y in range(image.get_height()):
+		for x in range(image.get_width()):
+			if image.get_pixel(x, y).r > 0.05:
+				lit += 1
+				columns += x
+	print("@" + JSON.stringify({"lit": lit, "mean_x": columns / max(lit, 1)}))
+	get_tree().quit(0)
+"""
+
+
+def test_godot_draws_the_instance_s_filtered_wind_over_the_global(godot_addon):
+    """Rendered by the real Godot 4.6 (a foliage grid, tip everywhere): an instance's own
+    `sway_filtered_wind` bends it exactly as the same wind set globally does, and wins over
+    another global wind; a filtered wind at rest at calm bends nothing though the global
+    blows; nothing set, it reads the global (calm: the grid upright)."""
+    from test_godot_package import RENDER_MAIN, _project, _run
+
+    grid = RENDER_MAIN[: RENDER_MAIN.index("\nfunc _ready")]
+    seen = {}
+    for mode in ("calm", "global", "instance", "instance over global", "calm instance"):
+        run = _run(_project(godot_addon, grid % mode + RENDER_READY))
+        assert run.code == 0, run.err
+        assert not [line for line in run.err if "SHADER ERROR" in line], run.err
+        (seen[mode],) = run.json_lines()
+    assert seen["calm"]["lit"] > 500, seen
+    # bent along +x: 2.7 pixels of the 64 wide viewport at 0.3 m (measured)
+    assert seen["global"]["mean_x"] > seen["calm"]["mean_x"] + 2, seen
+    assert seen["instance"] == seen["global"] == seen["instance over global"], seen
+    assert seen["calm instance"] == seen["calm"], seen

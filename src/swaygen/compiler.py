@@ -121,7 +121,8 @@ def compile_effect(
                 continue
             if target.scope == "effect" or not mine:
                 continue  # rendered below, from all its variants at once
-            texts = render(target, effect, iface, node, bindings[target.name], plan)
+            reads = target.displacement_bindings(effect, bindings[target.name])
+            texts = render(target, effect, iface, node, reads, plan)
             fnames = target.filenames(variant.name)
             cv.files[target.name] = {key: (fnames[key], texts[key]) for key in texts}
             if effect.fields and target.field_pass_outputs is not None:
@@ -138,7 +139,8 @@ def compile_effect(
         if not kept:
             continue
         parts = [(cv.interface, cv.displacement, p) for cv, p in kept]
-        texts = render_effect(target, effect, parts, bindings[target.name])
+        reads = target.displacement_bindings(effect, bindings[target.name])
+        texts = render_effect(target, effect, parts, reads)
         fnames = target.filenames(effect.name)
         files = {key: (fnames[key], texts[key]) for key in texts}
         for cv, _p in kept:

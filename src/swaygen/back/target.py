@@ -348,6 +348,14 @@ class Target:
         """Extra template variables of this target."""
         return {}
 
+    def displacement_bindings(
+        self, effect: EffectIR, bindings: dict[str, Binding]
+    ) -> dict[str, Binding]:
+        """How the material's displacement reads each uniform, where that is not the uniform
+        itself (Godot: a filtered effect's wind, a local choosing the instance's filtered wind
+        or the global): by default `bindings`."""
+        return bindings
+
     # ---- validation ----
     def validators(self, options: dict[str, str]) -> list[Validator]:
         """The checks every file of this target goes through (`options`: `validate_jobs`)."""

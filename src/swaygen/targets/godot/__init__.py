@@ -19,7 +19,7 @@ from __future__ import annotations
 from swaygen.back.keywords import glsl as glsl_words
 from swaygen.back.keywords import godot as godot_words
 from swaygen.back.printer import Dialect
-from swaygen.back.target import ENGINE_CLIP, Limits, Output, Target, ValidatorOption
+from swaygen.back.target import ENGINE_CLIP, Binding, Limits, Output, Target, ValidatorOption
 from swaygen.targets.glsl import GLSLDialect, GLSLTarget
 
 # Godot: "Too many 'instance' uniforms in shader, maximum supported is 16." (measured with
@@ -29,6 +29,13 @@ MAX_INSTANCE_UNIFORMS = 16
 GLOBAL_PREFIX = (
     "sway_"  # per-frame inputs: the global `sway_<semantic>` (sway_ is generated code's)
 )
+# The wind filter (docs/calibration.md, "Wind steps"): a global cannot be overridden per
+# material or object, so an effect whose motion the drivers filter also declares this
+# instance uniform, which the driver sets on each instance given to `filter_wind()`; its
+# default's w < 0 (a wind's w, the gust frequency, never is) reads the global instead, so an
+# instance nobody filters draws the wind as set. The displacement reads the choice, FILTERED.
+FILTERED_WIND = "sway_filtered_wind"
+FILTERED = "sway_wind_now"
 
 
 class GodotDialect(GLSLDialect):
@@ -56,6 +63,8 @@ class GodotTarget(Target):
         {
             "sway_displacement",
             "sway_tangent_frame",
+            FILTERED_WIND,
+            FILTERED,
             "normal_map",
             "normal_scale",
             "roughness",
@@ -104,12 +113,27 @@ class GodotTarget(Target):
             return GLOBAL_PREFIX + u.semantic
         return None
 
+    def displacement_bindings(self, effect, bindings: dict[str, Binding]) -> dict[str, Binding]:
+        if effect.wind_filter is None:
+            return bindings
+        wind = bindings[effect.wind_filter.wind]
+        return {**bindings, effect.wind_filter.wind: Binding(FILTERED, wind.name)}
+
     def context(self, effect, iface) -> dict:
         params = [u for u in effect.uniforms if u.kind == "param" and u.type.name != "texture2d"]
-        # a `@motion_fade` input is always an instance uniform (per object): it counts too
+        # a `@motion_fade` input and the filtered wind are always instance uniforms (per
+        # object): they count too
         fades = any(u.kind == "input" and u.semantic == "motion_fade" for u in effect.uniforms)
-        fits = len(params) + fades <= MAX_INSTANCE_UNIFORMS
+        filtered = effect.wind_filter is not None
+        fits = len(params) + fades + filtered <= MAX_INSTANCE_UNIFORMS
         return {
+            "wind_filter": {
+                "uniform": FILTERED_WIND,
+                "local": FILTERED,
+                "wind": effect.wind_filter.wind,
+            }
+            if filtered
+            else None,
             "instance_params": fits,
             "instance_note": ""
             if fits

@@ -25,6 +25,8 @@ from pathlib import Path
 import jinja2
 
 from swaygen.back.package import BuiltEffect, EnginePackage
+from swaygen.ir.effect import K_AIR, W0
+from swaygen.targets.godot import FILTERED_WIND
 from swaygen.targets.godot.driver_fields import field_entries, pass_files
 from swaygen.version import __version__
 
@@ -318,12 +320,47 @@ class GodotPackage(EnginePackage):
                     f"{f['key']}: another effect's field has the same name, and each field's "
                     f"window origin is the global `{f['origin']}`: rename one of the fields"
                 )
-        out["swaygen_driver.gd"] = driver_text(effects, found, inputs, period, shaders, fields)
+        filters = wind_filters(effects)
+        out["swaygen_driver.gd"] = driver_text(
+            effects, found, inputs, period, shaders, fields, filters
+        )
         return {path: text.encode("utf-8") for path, text in sorted(out.items())}
 
 
+def wind_filters(effects: list[BuiltEffect]) -> dict:
+    """The driver's wind filter: each filtered effect -> the Godot names of the params it
+    reads ("" where the effect has none) and their defaults."""
+    found = {}
+    law = set()
+    for e in effects:
+        f = e.manifest.get("wind_filter")
+        godot = [v for v in e.manifest["variants"] if "godot" in v["targets"]]
+        if not f or not godot:
+            continue
+        names = {u["name"]: u["bind"].get("godot") for u in godot[0]["uniforms"]}
+        found[e.name] = {
+            "stiffness_param": names.get(f["stiffness_param"]) or "",
+            "length_param": names.get(f["length_param"]) or "",
+            "stiffness": f["stiffness"],
+            "length": f["length"],
+        }
+        law.add((f["w0"], f["k_air"]))
+    if law - {(W0, K_AIR)}:  # the driver has one law, this swaygen's
+        raise ValueError(
+            f"effects were built with another wind filter law than this swaygen's "
+            f"({sorted(law)}): rebuild them"
+        )
+    return found
+
+
 def driver_text(
-    effects, found: dict, inputs: dict, period: float, shaders: list, fields: list
+    effects,
+    found: dict,
+    inputs: dict,
+    period: float,
+    shaders: list,
+    fields: list,
+    filters: dict,
 ) -> str:
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(Path(__file__).with_name("templates"))),
@@ -344,6 +381,8 @@ def driver_text(
         inputs=list(inputs.items()),
         shaders=sorted(shaders, key=lambda s: s["path"]),
         fields=fields,
+        wind_filter=filters,
+        wind_law=(W0, K_AIR, FILTERED_WIND),
         gd_value=lambda t, v: gd_value(t, tuple(v) if isinstance(v, list) else (v,)),
     )
 
