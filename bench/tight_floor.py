@@ -2,7 +2,7 @@
 bench/build_floor.py's floor and the real `swaygen build` (issue 25).
 
     SWAYGEN_CHROMIUM=/nonexistent python bench/tight_floor.py [--repeat N]
-        [--cases shipped,16,256,1024] [--runs]
+        [--cases shipped,2,16,64,256,1024] [--runs]
 
 The tight floor is what a build cannot avoid, done in ONE process, one thing after another:
 
@@ -42,7 +42,7 @@ too. Per repeat, interleaved (A B C D): the tight floor (A), build_floor.py's fl
 "validation: N files" line read) and `swaygen build --no-cache --no-validate` (D: the build's
 codegen alone, so C - D is what its validation costs); then the CPU of starting the
 processes a build has beside its own (the naga worker, a glslang worker). Medians of N. Cases:
-the shipped specs, 16 variants (bench/shard256.sway with 2 x 2 x 4 axes), 256
+the shipped specs, 2, 16 and 64 variants (bench/shard256.sway's axes cut: `cut`), 256
 (bench/shard256.sway), 1024 (4 x 256 of different code, build_times.many_variants). Before a
 case's repeats one untimed build (--no-warm-up: none) fills Mesa's on-disk shader cache with
 its programs, which every later run then reads (a warm cache makes Mesa's pairs ~20x cheaper:
@@ -595,13 +595,18 @@ def worker_starts() -> dict[str, float]:
     return out
 
 
-def sixteen(folder: Path) -> Path:
-    """bench/shard256.sway with 2 x 2 x 4 axes: 16 variants."""
+def cut(folder: Path, players: int, shots: int) -> Path:
+    """bench/shard256.sway (2 alpha modes x 8 players x 16 shots) with its loop axes cut to the
+    first `players` and `shots` sizes: 2 x players x shots variants (2, 16: 2 x 2 x 4, 64:
+    2 x 4 x 8), the same code per variant as the 256."""
     text = MANY_VARIANTS.read_text("utf-8")
-    text = text.replace("effect big {", "effect big16 {")
-    text = text.replace("players: 1, 2, 3, 4, 5, 6, 7, 8", "players: 1, 2")
-    text = re.sub(r"shots: 1, 2, [0-9, ]*16", "shots: 1, 2, 3, 4", text)
-    path = folder / "big16.sway"
+    count = 2 * players * shots
+    text = text.replace("effect big {", f"effect cut{count} {{")
+    sizes = ", ".join(str(n) for n in range(1, players + 1))
+    text = text.replace("players: 1, 2, 3, 4, 5, 6, 7, 8", f"players: {sizes}")
+    sizes = ", ".join(str(n) for n in range(1, shots + 1))
+    text = re.sub(r"shots: 1, 2, [0-9, ]*16", f"shots: {sizes}", text)
+    path = folder / f"cut{count}.sway"  # not big{k}.sway: many_variants writes those
     path.write_text(text, "utf-8")
     return path
 
@@ -609,7 +614,9 @@ def sixteen(folder: Path) -> Path:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--cases", default="shipped", help="shipped, 16, 256, 1024, comma-separated")
+    ap.add_argument(
+        "--cases", default="shipped", help="shipped, 2, 16, 64, 256, 1024, comma-separated"
+    )
     ap.add_argument("--runs", action="store_true", help="the build runner's counts (see above)")
     ap.add_argument(
         "--no-warm-up", action="store_true", help="no untimed build before a case's repeats"
@@ -631,7 +638,9 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         cases = {
             "shipped": [],
-            "16": [str(sixteen(Path(tmp)))],
+            "2": [str(cut(Path(tmp), 1, 1))],
+            "16": [str(cut(Path(tmp), 2, 4))],
+            "64": [str(cut(Path(tmp), 4, 8))],
             "256": [str(MANY_VARIANTS)],
             "1024": [str(p) for p in many_variants(Path(tmp), 1024)],
         }
@@ -682,7 +691,8 @@ def report(case, m, figures, runs, seen, codes, bf_failed) -> None:
     )
     print(
         f"  swaygen build    {m['build']:6.2f} s CPU, {m['wall']:.2f} s wall "
-        f"(--no-validate: {m['codegen']:.2f} s CPU, so validation {m['build'] - m['codegen']:.2f})"
+        f"(--no-validate: {m['codegen']:.2f} s CPU, so validation {m['build'] - m['codegen']:.2f}"
+        f"; {1000 * m['build'] / figures['variants']:.1f} ms CPU a variant)"
     )
     print(
         f"  build / tight work {m['build'] / m['work']:.2f}, build / tight whole "
