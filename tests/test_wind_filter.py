@@ -351,6 +351,21 @@ func _ready() -> void:
 			node.set_instance_shader_parameter("blade_length", m[1])
 		driver.filter_wind(node)
 		nodes.append(node)
+	# grass as a MultiMeshInstance3D, its material on its mesh's surface (no override), at
+	# the first material's stiffness and length
+	var mesh := QuadMesh.new()
+	mesh.material = nodes[0].material_override
+	var multimesh := MultiMesh.new()
+	multimesh.transform_format = MultiMesh.TRANSFORM_3D
+	multimesh.mesh = mesh
+	multimesh.instance_count = 4
+	var grass := MultiMeshInstance3D.new()
+	grass.multimesh = multimesh
+	add_child(grass)
+	grass.set_instance_shader_parameter("stiffness", ARGS["materials"][0][0])
+	grass.set_instance_shader_parameter("blade_length", ARGS["materials"][0][1])
+	driver.filter_wind(grass)
+	nodes.append(grass)
 	# an instance of an effect without the filter, and a foliage one nobody gave the driver
 	var cloth := _node("cloth/cloth_discard_s1.gdshader")
 	driver.filter_wind(cloth)
@@ -415,10 +430,10 @@ def test_the_godot_driver_filters_each_instance_s_wind(godot_addon):
     """Swaygen.filter_wind(instance) in the real Godot 4.6: each foliage instance's
     `sway_filtered_wind`, frame by frame, is the reference's filtered wind at its own
     stiffness and blade length (instance uniforms; unset: foliage's defaults, 1.5 and 0.5 m),
-    w passed through; a cloth instance given to it reads the global (w = -1), and an instance
-    not given to it is left alone."""
+    w passed through, a MultiMeshInstance3D's too (its material on its mesh); a cloth instance
+    given to it reads the global (w = -1), and an instance not given to it is left alone."""
     got, cloth, alone = _godot(godot_addon, [*[list(m) for m in MATERIALS], [None, None]])
-    for (s, length), have in zip([*MATERIALS, (1.5, 0.5)], got, strict=True):
+    for (s, length), have in zip([*MATERIALS, (1.5, 0.5), MATERIALS[0]], got, strict=True):
         _close(have[:, :3], _want(s, length))
         assert np.all(have[:, 3] == 2.0)
     assert cloth == [0.0, 0.0, 0.0, -1.0] and alone is True
@@ -426,7 +441,7 @@ def test_the_godot_driver_filters_each_instance_s_wind(godot_addon):
 
 def test_the_godot_driver_s_filter_can_be_turned_off(godot_addon):
     got, _, _ = _godot(godot_addon, [list(MATERIALS[0])], on=False)
-    assert np.all(got[0] == [0.0, 0.0, 0.0, -1.0])  # every instance reads the global
+    assert np.all(got == [0.0, 0.0, 0.0, -1.0])  # every instance reads the global
 
 
 RENDER_READY = """
