@@ -24,8 +24,9 @@ and a sample of 256 variants.
 from __future__ import annotations
 
 import functools
+import operator
 import re
-from collections.abc import Collection, Mapping, Sequence
+from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 _DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*(\w+)(.*)$", re.MULTILINE)
@@ -43,6 +44,11 @@ class _Line:
     name: str  # if, ifdef, ifndef, elif, else, endif, define, undef, or another directive
     rest: str  # what follows the directive's name, comments removed
     plain: bool  # no line continuation and no block comment left open
+    # a #define / #undef's (name, "(" for a function-like macro or "", value); None: another
+    # directive, or one _DEFINE does not match
+    define: tuple[str, str, str] | None = None
+    row: int = 0  # the newlines before `start` (the line's index)
+    breaks: int = 1  # the newlines in [start, end): 1, or 0 for a last line without one
 
 
 UNDEFINED = -(2**70)  # a macro known to be undefined (no #if value can be this)
@@ -55,15 +61,21 @@ class Undecided(Exception):
 @functools.lru_cache(maxsize=16)
 def _skeleton(text: str) -> tuple[_Line, ...] | None:
     """The directive lines of `text`; None where a directive line lies inside a block comment
-    (the preprocessor skips it; telling which `/*` opens a comment needs a tokenizer)."""
+    (the preprocessor skips it; telling which `/*` opens a comment needs a tokenizer) or one
+    is an `#include` (of text not seen here)."""
     # left to right, as the lexer reads: a `/*` inside a line comment or a string opens nothing
     comments = [
         (m.start(), m.end()) for m in _COMMENTS.finditer(text) if m.group(0).startswith("/*")
     ]
     lines = []
+    row = seen = 0  # newlines before `seen`
     for match in _DIRECTIVE.finditer(text):
         if any(start < match.start() < end for start, end in comments):
             return None
+        if match.group(1) == "include":
+            return None
+        row += text.count("\n", seen, match.start())
+        seen = match.start()
         end = match.end() + 1 if match.end() < len(text) else match.end()
         rest = match.group(2)
         plain = not rest.rstrip().endswith("\\")
@@ -71,8 +83,20 @@ def _skeleton(text: str) -> tuple[_Line, ...] | None:
         if "/*" in rest:
             plain = False
         rest = rest.split("//")[0]
-        lines.append(_Line(match.start(), end, match.group(1), rest, plain))
+        name = match.group(1)
+        define = _DEFINE.match(rest) if name in ("define", "undef") else None
+        groups = define and define.groups()
+        breaks = int(end > match.end())
+        lines.append(_Line(match.start(), end, name, rest, plain, groups, row, breaks))
     return tuple(lines)
+
+
+@functools.lru_cache(maxsize=64)
+def _own_defines(text: str, keywords: frozenset[str]) -> tuple[tuple[str, str], ...]:
+    """(directive, name) of each #define / #undef in `text` of one of the block's own
+    keywords (usually none: found once per text, not once per keyword combination)."""
+    skeleton = _skeleton(text) or ()
+    return tuple((x.name, x.define[0]) for x in skeleton if x.define and x.define[0] in keywords)
 
 
 def program(body: str, keywords: Collection[str], defines: Sequence[str]) -> str:
@@ -95,41 +119,61 @@ def view(
     groups resolved; `text` itself if that cannot be done exactly."""
     keywords, defined = frozenset(keywords), frozenset(defined)
     skeleton = _skeleton(text)
-    if skeleton is None or any(line.name == "include" for line in skeleton):
+    if skeleton is None:
         return text  # a directive in a comment; an #include of text not seen here
-    for line in skeleton:
-        if line.name in ("define", "undef"):
-            match = _DEFINE.match(line.rest)
-            if match and match.group(1) in keywords:
-                if line.name == "undef" or match.group(1) not in defined:
-                    return text  # the text changes an own keyword: decide nothing
+    for directive, name in _own_defines(text, keywords):
+        if directive == "undef" or name not in defined:
+            return text  # the text changes an own keyword: decide nothing
     macros: dict[str, int | None] = dict(predefined or {})  # an integer, UNDEFINED, or None
     # Open groups: ["decided", live branch, a branch taken, #else seen], ["opaque"] (left to
     # glslang, with all it holds), or ["dead"] (nested in a branch that is dropped).
     stack: list[list] = []
-    drop: list[tuple[int, int]] = []  # [start, end) ranges to blank
-    at = 0
+    # how many open groups are not live ("dead", or "decided" in a branch not taken), and how
+    # many are "opaque": a line is live when the first is 0
+    counts = {"not live": 0, "opaque": 0}
+    drop: list[list[int]] = []  # [start, end, its newlines]: ranges to blank, in order
 
-    def live() -> bool:
-        return all(f[0] == "opaque" or (f[0] == "decided" and f[1]) for f in stack)
+    def push(frame: list) -> None:
+        stack.append(frame)
+        counts["opaque"] += frame[0] == "opaque"
+        counts["not live"] += frame[0] == "dead" or (frame[0] == "decided" and not frame[1])
 
-    def opaque() -> bool:
-        return any(f[0] == "opaque" for f in stack)
+    def pop() -> None:
+        frame = stack.pop()
+        counts["opaque"] -= frame[0] == "opaque"
+        counts["not live"] -= frame[0] == "dead" or (frame[0] == "decided" and not frame[1])
+
+    def set_live(frame: list, value: bool) -> None:  # a decided group's branch changes
+        counts["not live"] += (not value) - (not frame[1])
+        frame[1] = value
+
+    def blank(start: int, end: int, newlines: int) -> None:
+        if drop and drop[-1][1] == start:  # adjacent: one range
+            drop[-1][1] = end
+            drop[-1][2] += newlines
+        elif end > start:
+            drop.append([start, end, newlines])
+
+    env = (keywords, defined, macros)
 
     def evaluate(expression: str) -> bool:
-        return _Parser(expression, keywords, defined, macros).parse() != 0
+        compiled = _compiled(expression)
+        if compiled is None:
+            raise Undecided(expression)
+        return compiled(env) != 0
 
+    at = at_row = 0  # where the text after the last directive line starts, and its row
     for line in skeleton:
-        was_live = live()
+        was_live = counts["not live"] == 0
         if not was_live:
-            drop.append((at, line.start))
-        blank = not was_live
+            blank(at, line.start, line.row - at_row)
+        blank_line = not was_live
         name = line.name
         if name in ("if", "ifdef", "ifndef"):
             if not was_live:
-                stack.append(["dead"])
-            elif opaque() or not line.plain:
-                stack.append(["opaque"])
+                push(["dead"])
+            elif counts["opaque"] or not line.plain:
+                push(["opaque"])
             else:
                 try:
                     if name == "if":
@@ -137,10 +181,10 @@ def view(
                     else:
                         value = evaluate(f"defined({line.rest.strip()})") == (name == "ifdef")
                 except Undecided:
-                    stack.append(["opaque"])
+                    push(["opaque"])
                 else:
-                    stack.append(["decided", value, value, False])
-                    blank = True
+                    push(["decided", value, value, False])
+                    blank_line = True
         elif name in ("elif", "else", "endif"):
             if not stack:
                 return text  # unbalanced: glslang reports it
@@ -148,73 +192,125 @@ def view(
             if frame[0] == "decided":
                 if frame[3] and name != "endif" or name != "elif" and line.rest.strip():
                     return text  # #else or #elif after #else, tokens after one: an error
-                blank = True
+                blank_line = True
                 if name == "endif":
-                    stack.pop()
+                    pop()
                 elif name == "else":
-                    frame[1], frame[2], frame[3] = not frame[2], True, True
+                    set_live(frame, not frame[2])
+                    frame[2], frame[3] = True, True
                 elif frame[2]:
-                    frame[1] = False
+                    set_live(frame, False)
                 else:
                     if not line.plain:
                         return text
                     try:
-                        frame[1] = frame[2] = evaluate(line.rest)
+                        taken = evaluate(line.rest)
                     except Undecided:
                         return text  # an #elif we cannot decide after ones we did
+                    set_live(frame, taken)
+                    frame[2] = taken
             elif name == "endif":
-                stack.pop()
+                pop()
         elif was_live and name in ("define", "undef"):
-            match = _DEFINE.match(line.rest)
-            if match and match.group(1) not in keywords:
-                macro, paren, value = match.groups()
-                certain = line.plain and not opaque()  # else it may or may not happen
+            if line.define and line.define[0] not in keywords:
+                macro, paren, value = line.define
+                certain = line.plain and not counts["opaque"]  # else it may or may not happen
                 if certain and name == "undef":
                     macros[macro] = UNDEFINED
                 elif certain and not paren and re.fullmatch(r"0|[1-9]\d*", value):
                     macros[macro] = int(value)
                 else:
                     macros[macro] = None
-        if blank:
-            drop.append((line.start, line.end))
-        at = line.end
+        if blank_line:
+            blank(line.start, line.end, line.breaks)
+        at, at_row = line.end, line.row + line.breaks
     if stack:
         return text
-    return _blank(text, drop)
-
-
-def _blank(text: str, drop: list[tuple[int, int]]) -> str:
-    """text with each [start, end) range replaced by its newlines."""
     out = []
     at = 0
-    for start, end in sorted(drop):
-        if start < at:
-            start = at
-        if end <= start:
-            continue
+    for start, end, newlines in drop:  # in order, not overlapping: each replaced by its newlines
         out.append(text[at:start])
-        out.append("\n" * text.count("\n", start, end))
+        out.append("\n" * newlines)
         at = end
     out.append(text[at:])
     return "".join(out)
 
 
-class _Parser:
-    """The C preprocessor's #if expression, over the subset described above."""
+# What a compiled condition reads: the block's own keywords, those of them defined, the macros.
+_Env = tuple[frozenset[str], frozenset[str], dict[str, "int | None"]]
+_Condition = Callable[[_Env], int]
+_COMPARE = {
+    "==": operator.eq,
+    "!=": operator.ne,
+    "<": operator.lt,
+    ">": operator.gt,
+    "<=": operator.le,
+    ">=": operator.ge,
+}
 
-    def __init__(
-        self,
-        text: str,
-        keywords: frozenset[str],
-        defined: frozenset[str],
-        macros: dict[str, int | None],
-    ) -> None:
+
+@functools.lru_cache(maxsize=4096)
+def _compiled(text: str) -> _Condition | None:
+    """An #if expression as a function of the keywords and macros (a view evaluates each of
+    an effect's `#elif` chain, one group per loop-size combination, for every keyword
+    combination: parsed once here instead of each time); None where it is outside the subset
+    (Undecided, whatever the keywords)."""
+    try:
+        return _Compiler(text).compile()
+    except Undecided:
+        return None
+
+
+def _macro(macros: dict[str, int | None], name: str) -> int | None:
+    if name not in macros and name.startswith(_OWN_PREFIXES):
+        # swaygen's own names (include guards, SWAY_PLAYERS) that nothing before has defined:
+        # no compiler predefines them, and the text before this line is all here
+        return UNDEFINED
+    return macros.get(name)
+
+
+def _value(env: _Env, name: str) -> int:
+    keywords, defined, macros = env
+    if name in keywords:
+        return 1 if name in defined else 0  # `#define KW 1`, or undefined: 0
+    value = _macro(macros, name)
+    if value is None:
+        raise Undecided(name)
+    return 0 if value == UNDEFINED else value
+
+
+def _is_defined(env: _Env, name: str) -> int:
+    keywords, defined, macros = env
+    if name in keywords:
+        return int(name in defined)
+    known = _macro(macros, name)
+    if known is None:
+        raise Undecided(name)
+    return int(known != UNDEFINED)
+
+
+def _either(a: _Condition, b: _Condition) -> _Condition:
+    return lambda env: int(bool(a(env)) | bool(b(env)))  # both evaluated, as `|` does
+
+
+def _both(a: _Condition, b: _Condition) -> _Condition:
+    return lambda env: int(bool(a(env)) & bool(b(env)))
+
+
+def _compare(op: Callable[[int, int], bool], a: _Condition, b: _Condition) -> _Condition:
+    return lambda env: int(op(a(env), b(env)))
+
+
+class _Compiler:
+    """The C preprocessor's #if expression, over the subset described above, as closures.
+    Both operands of `&&` and `||` are evaluated, left first: an operand this module cannot
+    decide makes the whole condition Undecided, as it would if it were parsed each time."""
+
+    def __init__(self, text: str) -> None:
         self.tokens = self._tokens(text)
         self.at = 0
-        self.keywords, self.defined, self.macros = keywords, defined, macros
 
     @staticmethod
-    @functools.lru_cache(maxsize=4096)
     def _tokens(text: str) -> tuple[str, ...]:
         tokens, at = [], 0
         while at < len(text):
@@ -230,11 +326,11 @@ class _Parser:
             at = match.end()
         return tuple(tokens)
 
-    def parse(self) -> int:
-        value = self.disjunction()
+    def compile(self) -> _Condition:
+        condition = self.disjunction()
         if self.at != len(self.tokens):
             raise Undecided(self.tokens)
-        return value
+        return condition
 
     def peek(self) -> str | None:
         return self.tokens[self.at] if self.at < len(self.tokens) else None
@@ -246,49 +342,41 @@ class _Parser:
         self.at += 1
         return token
 
-    def disjunction(self) -> int:
-        value = self.conjunction()
+    def disjunction(self) -> _Condition:
+        left = self.conjunction()
         while self.peek() == "||":
             self.take()
             right = self.conjunction()
-            value = int(bool(value) or bool(right))
-        return value
+            left = _either(left, right)
+        return left
 
-    def conjunction(self) -> int:
-        value = self.comparison()
+    def conjunction(self) -> _Condition:
+        left = self.comparison()
         while self.peek() == "&&":
             self.take()
             right = self.comparison()
-            value = int(bool(value) and bool(right))
-        return value
+            left = _both(left, right)
+        return left
 
-    def comparison(self) -> int:
-        value = self.unary()
-        while self.peek() in ("==", "!=", "<", ">", "<=", ">="):
-            op = self.take()
-            right = self.unary()
-            value = int(
-                {
-                    "==": value == right,
-                    "!=": value != right,
-                    "<": value < right,
-                    ">": value > right,
-                    "<=": value <= right,
-                    ">=": value >= right,
-                }[op]
-            )
-        return value
+    def comparison(self) -> _Condition:
+        left = self.unary()
+        while self.peek() in _COMPARE:
+            op = _COMPARE[self.take()]
+            left = _compare(op, left, self.unary())
+        return left
 
-    def unary(self) -> int:
+    def unary(self) -> _Condition:
         token = self.take()
         if token == "!":
-            return int(not self.unary())
+            operand = self.unary()
+            return lambda env: int(not operand(env))
         if token == "(":
-            value = self.disjunction()
+            inner = self.disjunction()
             self.take(")")
-            return value
+            return inner
         if token.isdigit():
-            return int(token)
+            number = int(token)
+            return lambda env: number
         if token == "defined":
             if self.peek() == "(":
                 self.take()
@@ -296,22 +384,5 @@ class _Parser:
                 self.take(")")
             else:
                 name = self.take()
-            if name in self.keywords:
-                return int(name in self.defined)
-            known = self._macro(name)
-            if known is None:
-                raise Undecided(name)
-            return int(known != UNDEFINED)
-        if token in self.keywords:
-            return 1 if token in self.defined else 0  # `#define KW 1`, or undefined: 0
-        value = self._macro(token)
-        if value is None:
-            raise Undecided(token)
-        return 0 if value == UNDEFINED else value
-
-    def _macro(self, name: str) -> int | None:
-        if name not in self.macros and name.startswith(_OWN_PREFIXES):
-            # swaygen's own names (include guards, SWAY_PLAYERS) that nothing before has
-            # defined: no compiler predefines them, and the text before this line is all here
-            return UNDEFINED
-        return self.macros.get(name)
+            return lambda env: _is_defined(env, name)
+        return lambda env: _value(env, token)
