@@ -21,6 +21,7 @@ from swaygen.back.keywords import godot as godot_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Binding, Limits, Output, Target, ValidatorOption
 from swaygen.targets.glsl import GLSLDialect, GLSLTarget
+from swaygen.targets.godot.filtered_wind import FILTERED, FILTERED_WIND
 
 # Godot: "Too many 'instance' uniforms in shader, maximum supported is 16." (measured with
 # Godot 4.6's compiler, tests/test_godot_package.py); an effect with more parameters keeps them
@@ -29,13 +30,6 @@ MAX_INSTANCE_UNIFORMS = 16
 GLOBAL_PREFIX = (
     "sway_"  # per-frame inputs: the global `sway_<semantic>` (sway_ is generated code's)
 )
-# The wind filter (docs/calibration.md, "Wind steps"): a global cannot be overridden per
-# material or object, so an effect whose motion the drivers filter also declares this
-# instance uniform, which the driver sets on each instance given to `filter_wind()`; its
-# default's w < 0 (a wind's w, the gust frequency, never is) reads the global instead, so an
-# instance nobody filters draws the wind as set. The displacement reads the choice, FILTERED.
-FILTERED_WIND = "sway_filtered_wind"
-FILTERED = "sway_wind_now"
 
 
 class GodotDialect(GLSLDialect):

@@ -26,8 +26,8 @@ import jinja2
 
 from swaygen.back.package import BuiltEffect, EnginePackage
 from swaygen.ir.effect import K_AIR, W0
-from swaygen.targets.godot import FILTERED_WIND
 from swaygen.targets.godot.driver_fields import field_entries, pass_files
+from swaygen.targets.godot.filtered_wind import FILTERED_WIND
 from swaygen.version import __version__
 
 ROOT = "res://addons/swaygen"
