@@ -148,7 +148,12 @@ def main() -> None:
     args = ap.parse_args()
     if args.before:
         optimize.DEFAULTS = optimize.Options(
-            reciprocals=False, scalars_first=False, unroll=False, constants=False, vectors=False
+            reciprocals=False,
+            scalars_first=False,
+            unroll=False,
+            constants=False,
+            vectors=False,
+            regroup=False,
         )
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")

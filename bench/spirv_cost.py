@@ -263,6 +263,11 @@ if __name__ == "__main__":
         from swaygen.ir import optimize
 
         optimize.DEFAULTS = optimize.Options(
-            reciprocals=False, scalars_first=False, unroll=False, constants=False, vectors=False
+            reciprocals=False,
+            scalars_first=False,
+            unroll=False,
+            constants=False,
+            vectors=False,
+            regroup=False,
         )
     main()

@@ -109,12 +109,12 @@ def test_calibrated_terms_stay_under_100_ir_operations(bend):
     ):
         p = T.probe(expr, params=TIP + LEN)
         assert sum(1 for _ in walk(p.node)) <= 100
-    # over the budget since issue 24's refit to the game reference: wind_mode -> 103 (the air's
-    # damping, the unloading of the mean and of the gust), touch_spring 100 ->
+    # over the budget since issue 24's refit to the game reference: wind_mode -> 101 (the air's
+    # damping, the unloading of the mean and of the gust; 103 before u^2 was shared), touch_spring 100 ->
     # 127 (a release carried by a squarer walk and stiffness, a lean that turns as the body
     # passes, a ring flung by the body's speed, and no touch from a body above the tips)
     counts = {
-        "wind_mode(wind, stiffness, time, 0.5, blade_length, 5)": 103,
+        "wind_mode(wind, stiffness, time, 0.5, blade_length, 5)": 101,
         "touch_spring(player_position, player_movement, touch_radius, stiffness, blade_length)": 127,
     }
     for expr, n in counts.items():

@@ -3,6 +3,7 @@ vector multiplies, and constant loops written out."""
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -12,13 +13,20 @@ import pytest
 from swaygen.compiler import compile_file
 from swaygen.execute.gpu import BoundTexture, ir_offset, random_case, texture_pattern
 from swaygen.ir import optimize
-from swaygen.ir.nodes import FLOAT, Graph, walk
+from swaygen.ir.nodes import FLOAT, INT, Graph, walk
 from swaygen.ir.optimize import Options, optimize_variant
 from swaygen.ir.specialize import specialize
 
 ROOT = Path(__file__).resolve().parent.parent
 ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
-OFF = Options(reciprocals=False, scalars_first=False, unroll=False, constants=False, vectors=False)
+OFF = Options(
+    reciprocals=False,
+    scalars_first=False,
+    unroll=False,
+    constants=False,
+    vectors=False,
+    regroup=False,
+)
 
 
 def _variants(spec: str):
@@ -120,7 +128,8 @@ def test_terms_are_added_in_source_order_with_their_statements_just_before():
         "vec3 sway_sum1 = vec3(0.0);",
         "float sway_t2 = 1.0 / stiffness;",
         "sway_sum1 += wind.xyz * ",  # space_angle's sway_t2 * 0.31830988 inside, used once
-        "sway_sum1 += vec3(sin(2.372 * ",
+        # flutter's 1 / s first, the uniform factor of its product (ir/regroup.py)
+        "sway_sum1 += vec3(sway_t2 * (sin(2.372 * ",
         "vec3 sway_sum3 = vec3(0.0);",
         *[f"sway_sum3 += shot_vector[{k}].xyz * " for k in range(4)],
         "sway_sum1 += sway_sum3 * sway_t2;",
@@ -216,3 +225,34 @@ def test_a_shared_link_of_a_chain_is_computed_once(tmp_path):
     assert body.count("sway_world * 0.1") == 1, body
     assert body.count("sin(frame.time + sway_world.x)") == 1, body
     assert body.count("frame.a[0].xyz") == 1, body
+
+
+def test_a_products_factors_shared_by_every_player_are_multiplied_once():
+    """touch_spring's `3.136 * max(radius - b, 0) * pow(s, -0.0049) * below * ...`, written
+    out for 4 players: multiplied left to right, its material factor 3.136 * pow(s, -0.0049)
+    was never a value of its own, one more multiply per player. Regrouped (ir/regroup.py) it is
+    one temporary that every player's statement reads; without the rewrite it is not."""
+    (ce,) = compile_file(
+        ROOT / "spec/foliage.sway", targets=["glsl300es"], variant_filter="foliage_discard_p4"
+    )
+    text = ce.variants[0].files["glsl300es"]["vertex"][1]
+    (line,) = [ln for ln in text.splitlines() if "3.136" in ln]
+    assert re.fullmatch(
+        r"3\.136 \* pow\(sway_t\d+, \(-0\.0049\)\)", line.split(" = ")[1].split(";")[0]
+    )
+    shared = line.split()[1]
+    assert text.count(f"{shared} *") + text.count(f"* {shared}") == 4, text
+
+    g = Graph()
+    s, p = g.make("uniform", FLOAT, (), "s"), g.make("vertex", FLOAT, (), "world")
+    e = g.make("index", FLOAT, (g.make("uniform", FLOAT, (), "a"), g.const(0, INT)), None)
+
+    def mul(a, b):
+        return g.make("binop", FLOAT, (a, b), "*")
+
+    # ((p * e) * s) * p2: the uniform, then the element's, then the vertex's
+    p2 = g.make("call", FLOAT, (p,), "sin")
+    root = mul(mul(mul(p, e), s), p2)
+    out, _ = optimize_variant(g, root, replace(OFF, regroup=True))
+    assert out is mul(mul(s, e), mul(p, p2))
+    assert optimize_variant(g, root, OFF)[0] is root

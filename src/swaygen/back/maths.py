@@ -103,11 +103,17 @@ class SharedMaths:
             local(
                 VEC3, "db", f"wb + {again('sway_world + wb', 'sway_position + b')} - sway_offset"
             ),
-            "// cross(M t, M b) = det(M) M^-T n: its side of the plane says the sign of det(M).",
+            # cross(M t, M b) = det(M) M^-T n (b = n x t): the sign of det(M) turns it outward
+            # (det(M) = det(M^T): the model's rows or columns give the same sign)
+            "// cross(M t, M b) = det(M) M^-T n: under a mirroring model (det(M) < 0) it turns.",
             local(
                 FLOAT,
                 "handed",
-                d.ternary(f"dot(cross(wt, wb), {self._transform('n')}) < 0.0", "-1.0", "1.0"),
+                d.ternary(
+                    f"dot({self._row(0)}, cross({self._row(1)}, {self._row(2)})) < 0.0",
+                    "-1.0",
+                    "1.0",
+                ),
             ),
             "return normalize(cross(dt, db)) * handed;",
         ]

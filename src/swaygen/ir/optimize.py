@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from swaygen.ir.nodes import FLOAT, INT, Graph, Node, walk
+from swaygen.ir.regroup import regroup_products
 from swaygen.ir.vectorize import vectorize_sums
 
 
@@ -32,7 +33,9 @@ def sum_of(g: Graph, body: Node, loopvar: Node, value, span) -> Node:
     inner = varying[0][1]
     for op, x in varying[1:]:
         inner = g.make("binop", _wider(inner, x), (inner, x), op, span)
-    if inner.type != body.type:
+    # a scalar sum scaled by a vector that is the same for every element (cloth_mode's
+    # `world_normal * (...)`): the vector multiplies the sum once
+    if inner.type != body.type and (inner.type != FLOAT or any(op == "/" for op, _ in invariant)):
         return g.make("sum", body.type, (body,), value, span)
     out = g.make("sum", inner.type, (inner,), value, span)
     for op, x in invariant:
@@ -58,6 +61,9 @@ class Options:
     unroll: bool = True  # a sum of constant size written out, one term per element
     constants: bool = True  # (x * c) * d -> x * (c * d) for scalar constants c, d
     vectors: bool = True  # f(v.x) + f(v.y) + f(v.z) -> dot(f(v), vec3(1)) (ir/vectorize.py)
+    # a * v * b -> (a * b) * v: a product's uniform factors, and those the same for every
+    # player or shot, multiplied together first (ir/regroup.py)
+    regroup: bool = True
 
 
 DEFAULTS = Options()
@@ -79,9 +85,54 @@ def optimize_variant(
     Returns the new root and the ids of the partial sums of the written-out loops, which the
     printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion)."""
     opts = options or DEFAULTS
+    root, sums = _rewritten(g, root, opts)
+    if opts.vectors:
+        root, sums = vectorize_sums(g, root, sums)
+    if opts.regroup:
+        root, sums = regroup_products(g, root, sums)
+    if opts.reciprocals:
+        root, sums = _lone_reciprocals(g, root, sums)
+    return root, sums
+
+
+def _lone_reciprocals(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node, frozenset[int]]:
+    """`x * (1 / u)` -> `x / u` where nothing else reads `1 / u`: the reciprocal pays only
+    when it is shared (the `reciprocals` rewrite makes one of every uniform divisor, for the
+    uses the other rewrites may give it); alone it is a division and a multiply, not one
+    division (std's `w.w * (1 / max(speed, 0.01))` in wind_mode)."""
+    uses: dict[int, int] = {}
+    for node in walk(root):
+        for a in node.args:
+            uses[id(a)] = uses.get(id(a), 0) + 1
+    done: dict[int, Node] = {}
+    new_sums: set[int] = set()
+    for node in walk(root):
+        args = tuple(done[id(a)] for a in node.args)
+        new = node
+        if any(x is not y for x, y in zip(args, node.args, strict=True)):
+            new = g.make(node.op, node.type, args, node.value, node.span)
+        if node.op == "binop" and node.value == "*":
+            for x, r, orig in ((args[0], args[1], node.args[1]), (args[1], args[0], node.args[0])):
+                if _is_reciprocal(r) and uses.get(id(orig)) == 1 and x.type.size >= r.type.size:
+                    new = g.make("binop", node.type, (x, r.args[1]), "/", node.span)
+                    break
+        done[id(node)] = new
+        if id(node) in sums:
+            new_sums.add(id(new))
+    return done[id(root)], frozenset(new_sums)
+
+
+def _is_reciprocal(node: Node) -> bool:
+    """`1 / u` for a scalar u."""
+    if node.op != "binop" or node.value != "/" or node.type != FLOAT:
+        return False
+    one = node.args[0]
+    return one.is_const and one.value == 1
+
+
+def _rewritten(g: Graph, root: Node, opts: Options) -> tuple[Node, frozenset[int]]:
+    """The rewrites of `_rewrite`, bottom-up over the DAG."""
     if not (opts.reciprocals or opts.scalars_first or opts.unroll or opts.constants):
-        if opts.vectors:
-            return vectorize_sums(g, root, frozenset())
         return root, frozenset()
     uses: dict[int, int] = {}
     for node in walk(root):
@@ -96,8 +147,6 @@ def optimize_variant(
         new = _rewrite(g, node, args, opts, varying, uses, sums)
         done[id(node)] = new
         varying[id(new)] = varying[id(node)]
-    if opts.vectors:
-        return vectorize_sums(g, done[id(root)], frozenset(sums))
     return done[id(root)], frozenset(sums)
 
 

@@ -10,6 +10,7 @@ from collections.abc import Callable
 
 from swaygen.ir.effect import EffectIR, Variant
 from swaygen.ir.nodes import INT, Graph, Node, walk
+from swaygen.ir.optimize import sum_of
 
 # which argument of a `tier` node each quality tier is (ir/terms.py builds them full first)
 TIER_INDEX = {"full": 0, "cheap": 1}
@@ -29,9 +30,11 @@ def specialize(effect: EffectIR, variant: Variant, root: Node | None = None) -> 
             return _tier(node, args, variant.quality)
         axis, loop_id, _ = node.value
         count = variant.size(axis)
-        if count != 1:
-            return g.make("sum", node.type, args, (axis, loop_id, count), node.span)
         var = g.make("loopvar", INT, (), loop_id)
+        if count != 1:
+            # factored again: a resolved tier can put a factor the same for every element on
+            # top of the body (cloth_mode's `world_normal * (...)`)
+            return sum_of(g, args[0], var, (axis, loop_id, count), node.span)
         zero = g.const(0, INT)
         return g.substitute(args[0], lambda n: zero if n is var else None)
 

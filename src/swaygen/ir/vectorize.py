@@ -1,4 +1,4 @@
-"""Per-component sums as vector operations, after the other per-variant rewrites.
+"""Per-component sums (and constructors) as vector operations, after the other per-variant rewrites.
 
 `fract(v.x * c.x) + fract(v.y * c.y) + fract(v.z * c.z)` (std's `space_angle`) is one
 expression written once per component: the same operations, with `v.x`, `v.y`, `v.z` (one
@@ -44,6 +44,8 @@ def vectorize_sums(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node, fr
             new = g.make(node.op, node.type, args, node.value, node.span)
         if _is_link(node, sums) and id(node) not in inner:
             new = _chain(g, node, done, sums) or new
+        elif node.op == "vec":
+            new = _constructor(g, new) or new
         done[id(node)] = new
         if id(node) in sums:
             new_sums.add(id(new))
@@ -90,6 +92,20 @@ def _chain(g: Graph, top: Node, done: dict[int, Node], sums: frozenset[int]) -> 
     for t in kept[1:]:
         total = g.make("binop", FLOAT, (total, t), "+", top.span)
     return total
+
+
+def _constructor(g: Graph, node: Node) -> Node | None:
+    """`vec2(f(a.x), f(a.y))` -> `f(a)` (`.xy` of it where a is wider): a constructor whose
+    components are one term over a vector's components, each another (spec/meadow.sway's
+    `vec2(floor(k * dir.x * 572.9578 + 0.5), floor(k * dir.y * 572.9578 + 0.5))`)."""
+    parts = list(node.args)
+    if len(parts) < 2 or any(a.type != FLOAT for a in parts):
+        return None
+    shapes = {_shape(a, 0) for a in parts}
+    if len(shapes) != 1 or None in shapes:
+        return None
+    vector = _over_vectors(g, parts)
+    return vector if vector is not None and vector.type == node.type else None
 
 
 def _shape(node: Node, depth: int) -> object | None:
