@@ -215,17 +215,36 @@ def check() -> None:
         check_shipped(shipped, clip)
 
 
+def fresh(mv: dict, values: dict, rng) -> None:
+    """Hits that still move (half of the cases): sample_case draws hits up to 20 s back and
+    dampings across their ranges, so a hit has mostly died out (cloth_mode's exp(-damping
+    dt)); here each hit is 0-2 s old and every damping at its range's low end, and the
+    object within 5 m of the world's origin (its players and shots with it), so float32's
+    rounding of far coordinates (1e-3 at 8e3 m) does not hide a difference in the motion."""
+    shift = values["model"][:3, 3] - rng.uniform(-5, 5, 3)
+    values["model"][:3, 3] -= shift
+    for u in mv["uniforms"]:
+        if u["semantic"] in ("shot_position", "player_position"):
+            values[u["name"]][:, :3] -= shift
+        if u["kind"] == "param" and u["name"].endswith("damping") and u.get("range"):
+            values[u["name"]] = values[u["name"]] * 0 + u["range"][0]
+        if u["semantic"] == "shot_position":
+            hits = values[u["name"]]
+            hits[:, 3] = values["time"][0] - rng.uniform(0, 2, len(hits))
+
+
 def check_shipped(cases: list[tuple], clip) -> None:
-    """The shipped specs' same-math references on `swaygen verify`'s sampled cases (4 cases of
-    4,096 vertices a variant; clip = the displaced world position)."""
+    """The shipped specs' same-math references on `swaygen verify`'s sampled cases (2 cases of
+    4,096 vertices a variant as sampled, 2 with hits that still move near the origin; clip =
+    the displaced world position)."""
     import numpy as np
 
     from swaygen.verify.engine import sample_case
 
     print(
-        "shipped specs, verify's sampled cases: largest |clip difference| emitted vs same-math,"
-        " the largest displacement, the largest world coordinate (and the largest difference"
-        " of the displaced normals, where the vertex stage has one)"
+        "shipped specs, largest |clip difference| emitted vs same-math, the largest displacement"
+        " and world coordinate: on verify's sampled cases | on fresh hits near the origin"
+        " (and the displaced normals' largest difference, where the vertex stage has one)"
     )
     for case, spec, variant_fmt, macro, sizes in cases:
         (ce,) = compile_file(ROOT / spec, targets=["hlsl"])
@@ -235,24 +254,29 @@ def check_shipped(cases: list[tuple], clip) -> None:
         same = (HANDWRITTEN / f"{case}_same.hlsl").read_text()
         for n in sizes:
             variant = variant_fmt.format(n=n)
-            diff = moved = far = normal_diff = 0.0
-            for index in range(4):
-                rng = np.random.default_rng([25, n or 0, index])
-                values, vertices = sample_case(manifests[variant], rng, 4096, samplers)
-                model = values["model"]
-                world = vertices["position"] @ model[:3, :3].T + model[:3, 3]
-                text = by_name[variant].files["hlsl"]["module"][1]
-                normal = " normal : " in text.split("struct VertexOutput", 1)[1].split("};")[0]
-                emitted = clip(text, values, vertices, normal)
-                reference = clip(sized(same, macro, n), values, vertices, normal)
-                diff = max(diff, float(np.abs(emitted[:, :4] - reference[:, :4]).max()))
-                if normal:
-                    turned = float(np.abs(emitted[:, 4:7] - reference[:, 4:7]).max())
-                    normal_diff = max(normal_diff, turned)
-                moved = max(moved, float(np.abs(emitted[:, :3] - world).max()))
-                far = max(far, float(np.abs(world).max()))
-            extra = f"  normal {normal_diff:.3g}" if normal else ""
-            print(f"{variant:<20} {diff:>10.3g} {moved:>10.3g} {far:>10.3g}{extra}")
+            text = by_name[variant].files["hlsl"]["module"][1]
+            normal = " normal : " in text.split("struct VertexOutput", 1)[1].split("};")[0]
+            rows = []
+            for kind in ("sampled", "fresh"):
+                diff = moved = far = normal_diff = 0.0
+                for index in range(2):
+                    rng = np.random.default_rng([25, n or 0, index, kind == "fresh"])
+                    values, vertices = sample_case(manifests[variant], rng, 4096, samplers)
+                    if kind == "fresh":
+                        fresh(manifests[variant], values, rng)
+                    model = values["model"]
+                    world = vertices["position"] @ model[:3, :3].T + model[:3, 3]
+                    emitted = clip(text, values, vertices, normal)
+                    reference = clip(sized(same, macro, n), values, vertices, normal)
+                    diff = max(diff, float(np.abs(emitted[:, :4] - reference[:, :4]).max()))
+                    if normal:
+                        turned = float(np.abs(emitted[:, 4:7] - reference[:, 4:7]).max())
+                        normal_diff = max(normal_diff, turned)
+                    moved = max(moved, float(np.abs(emitted[:, :3] - world).max()))
+                    far = max(far, float(np.abs(world).max()))
+                extra = f" normal {normal_diff:.3g}" if normal else ""
+                rows.append(f"{diff:>9.3g} {moved:>7.3g} {far:>8.3g}{extra}")
+            print(f"{variant:<20} {rows[0]} | {rows[1]}")
 
 
 if __name__ == "__main__":

@@ -94,9 +94,10 @@ def test_pinned_figures_of_the_thesis_variants(thesis):
         "touch_discard_p2": 97,
         "touch_discard_p4": 125,
         "touch_discard_p8": 181,
-        "shot_discard_s1": 81,
-        "shot_discard_s2": 95,
-        "shot_discard_s4": 123,
+        # 81 / 95 / 123 until a shot's element, read for its .xyz and its .w, was loaded once
+        "shot_discard_s1": 80,
+        "shot_discard_s2": 93,
+        "shot_discard_s4": 119,
     }
     # touch_discard_p1's vertex stage reads model (4 registers) and view_projection (4), the
     # packed stiffness, touch_radius and time (1), wind, player_position[1] and

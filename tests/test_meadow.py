@@ -137,9 +137,11 @@ def test_the_vertex_stage_is_the_same_for_every_number_of_players(meadow, tmp_pa
     # runs) leaves 2 more instructions of this legalized module: 243 against 241, measured
     # with both on the same glslang output (swaygen.validate.cost.optimise, _optimise_cli).
     # bend_blade's arc and blade_length_at's len at or below the root (issue 24) took it from
-    # 214 / 4 transcendentals to 241 / 9.
-    assert (costs[0]["instructions"], costs[0]["transcendentals"]) == (241, 9)
-    assert counted == (243, 9, 3)
+    # 214 / 4 transcendentals to 241 / 9; products and sums regrouped, lone reciprocals as
+    # divisions, the scroll's vec2 as one vector floor and field_at's texel as one fract
+    # (issue 25, against bench/handwritten/meadow_same.hlsl) to 229 / 9 (243 -> 231 by the CLI).
+    assert (costs[0]["instructions"], costs[0]["transcendentals"]) == (229, 9)
+    assert counted == (231, 9, 3)
     assert [v["cost"]["vertex"] for v in meadow.manifest()["variants"]] == costs
 
     def plain(cv, target: str, key: str) -> str:

@@ -110,7 +110,10 @@ def test_written_out_loops_print_one_statement_per_element():
     assert [f"shot_vector[{k}]" in body for k in range(4)] == [True] * 4
     # one accumulator from zero, a statement per shot
     assert body.count("    vec3 sway_sum3 = vec3(0.0);") == 1
-    assert [body.count(f"    sway_sum3 += shot_vector[{k}].xyz * ") for k in range(4)] == [1] * 4
+    # each shot's element loaded once (it is read for its .xyz and its .w), then its statement
+    loads = re.findall(r"vec4 (sway_t\d+) = shot_vector\[(\d)\];", body)
+    assert [k for _name, k in loads] == ["0", "1", "2", "3"], body
+    assert [body.count(f"    sway_sum3 += {name}.xyz * ") for name, _k in loads] == [1] * 4
     assert body.count("/ stiffness") == 1
 
 
@@ -129,9 +132,13 @@ def test_terms_are_added_in_source_order_with_their_statements_just_before():
         "float sway_t2 = 1.0 / stiffness;",
         "sway_sum1 += wind.xyz * ",  # space_angle's sway_t2 * 0.31830988 inside, used once
         # flutter's 1 / s first, the uniform factor of its product (ir/regroup.py)
-        "sway_sum1 += vec3(sway_t2 * (sin(2.372 * ",
+        "sway_sum1 += vec3(sway_t2 * sway_color.y * (sin(2.372 * ",
         "vec3 sway_sum3 = vec3(0.0);",
-        *[f"sway_sum3 += shot_vector[{k}].xyz * " for k in range(4)],
+        *[
+            x
+            for k in range(4)
+            for x in (f"vec4 sway_t{k + 4} = shot_vector[{k}];", "sway_sum3 += ")
+        ],
         "sway_sum1 += sway_sum3 * sway_t2;",
         "return sway_sum1 * sway_color.x;",
     ]
@@ -165,11 +172,14 @@ def test_a_chains_loop_invariant_start_is_computed_once_outside_the_loop(monkeyp
     body = text[text.index("sway_displacement(") : text.index("void main")]
     loop = body[body.index("for (int sway_i2") :]
     assert "sway_world" not in loop, body  # nothing of the invariant start inside the loop
-    assert [line.strip().split("  //")[0] for line in loop.splitlines()[1:5]] == [
+    # the per-player terms grouped after it (ir/regroup.py), the element loaded once
+    assert [line.strip().split("  //")[0] for line in loop.splitlines()[1:7]] == [
         "float sway_sum3 = 0.0;",
         "sway_sum3 += sway_t5;",
-        "sway_sum3 += a[sway_i2].x;",
-        "sway_sum3 += sway_sum6 * a[sway_i2].w;",
+        "float sway_sum6 = 0.0;",
+        "vec4 sway_t7 = a[sway_i2];",
+        "sway_sum6 += sway_t7.x;",
+        "sway_sum6 += sway_sum8 * sway_t7.w;",
     ], body
 
 

@@ -40,8 +40,9 @@ VertexOutput vert(VertexInput v) {
     float flutter = sin(2.372 * time * wind.w * frac(p.z)) * frac(length(p)) * inv_s * v.color.g;
     float3 hits = 0;
     [unroll] for (int j = 0; j < SHOTS; j++) {
+        float4 shot = shot_vector[j];  // one load of the element, both parts read from it
         float reach = saturate(shot_radius - distance(p.xz, shot_position[j].xz));
-        hits += shot_vector[j].xyz * (shot_vector[j].w * reach);
+        hits += shot.xyz * (shot.w * reach);
     }
     p += (sway + flutter + hits * inv_s) * v.color.r;
     o.clip_position = mul(view_projection, float4(p, 1.0));

@@ -29,9 +29,9 @@ from bench.physics import terms as T
 NUM = r"(\d+(?:\.\d+)?)"
 # each fitted constant: the param that stands for it, and where the term has it (one match)
 CONSTANTS = {
-    "c_wave": rf"dt / \({NUM} \* vs",
+    "c_wave": rf"dt / \(\({NUM} \* vs",
     "c_ring": rf"\(74\.73 \+ {NUM} \* vs / l\)",
-    "c_amp": rf"\* {NUM} \* sqrt\(q2 / ss\)",
+    "c_amp": rf"= {NUM} \* sqrt\(q2 / ss\)",
 }
 
 

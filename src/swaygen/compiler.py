@@ -107,7 +107,9 @@ def compile_effect(
         if not mine and not scoped:
             continue
         written = specialize(effect, variant)
-        node, sums = optimize_variant(effect.graph, written)
+        # `normals finite_difference` evaluates it at the vertex and two neighbours
+        points = 3 if effect.normals is not None else 1
+        node, sums = optimize_variant(effect.graph, written, points=points)
         iface = variant_interface(effect, variant, node)
         cv = CompiledVariant(variant, iface, node, written)
         plan = schedule(node, sums)  # the DAG analysis is the same for every target

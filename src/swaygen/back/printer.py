@@ -295,8 +295,10 @@ class _Emitter:
         if id(node) in self.sums and _is_add(node):
             return (yield from self.written_out_sum(node)), PREC_ATOM
         text, prec = yield from self.render(node)
-        if node.op in _LEAVES or (node.op == "swizzle" and node.args[0].op in _LEAVES):
+        if node.op in _ATOMS or (node.op == "swizzle" and node.args[0].op in _LEAVES):
             return text, prec  # cheap to repeat: a temporary would only add a line
+        if node.op == "index" and self.uses.get(id(node), 0) <= 1:
+            return text, prec
         hoist = self.home(node) is not self.scopes[-1]
         if self.uses.get(id(node), 0) > 1 or hoist:
             return self.bind(node, text), PREC_ATOM

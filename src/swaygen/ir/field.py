@@ -321,11 +321,12 @@ def field_at(exprs: Expressions, e: ast.Call, scope: Scope) -> Node:
         )
     scale = g.const((f.size / f.extent,) * 2, VEC2)
     k = g.make("call", VEC2, (g.make("binop", VEC2, (p, scale), "*"),), "floor")
-    j = _floor_mod(g, k, f.size)
+    # the texel k mod size, at its centre: fract((k + 0.5) / size), the same float32 as
+    # ((k mod size) + 0.5) / size (size a power of two: the division and fract are exact for
+    # |k| < 2^22 cells) in 3 operations instead of 6
     inv = g.const((1.0 / f.size,) * 2, VEC2)
-    uv = g.make(
-        "binop", VEC2, (g.make("binop", VEC2, (j, g.const((0.5, 0.5), VEC2)), "+"), inv), "*"
-    )
+    centre = g.make("binop", VEC2, (k, g.const((0.5, 0.5), VEC2)), "+")
+    uv = g.make("call", VEC2, (g.make("binop", VEC2, (centre, inv), "*"),), "fract")
     sample = g.make("sample", VEC4, (uv, g.const(0.0, FLOAT)), f.name, e.span)
     state = sample if f.type == VEC4 else exprs.swizzle(sample, "xyzw"[: f.type.size], e.span)
     origin = g.make("uniform", VEC2, (), f.origin_uniform)

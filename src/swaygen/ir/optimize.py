@@ -73,7 +73,7 @@ _VARYING_OPS = frozenset({"vertex", "loopvar", "param", "channel"})
 
 
 def optimize_variant(
-    g: Graph, root: Node, options: Options | None = None
+    g: Graph, root: Node, options: Options | None = None, points: int = 1
 ) -> tuple[Node, frozenset[int]]:
     """Rewrite one specialised displacement so the emitted code does what a hand-written
     shader does: a reciprocal of a uniform is computed once (hash-consing shares `1 / s`, so
@@ -83,13 +83,14 @@ def optimize_variant(
     body cost exceed its budget (32 players of the touch body: 5.5x the cost per player,
     TOOLING.md); written out, every target's compiler sees straight-line code.
     Returns the new root and the ids of the partial sums of the written-out loops, which the
-    printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion)."""
+    printers write as one accumulator, a statement per element (printer.Schedule.sums). Iterative over the DAG (no recursion).
+    `points`: how many points each vertex evaluates the displacement at (ir/regroup.py)."""
     opts = options or DEFAULTS
     root, sums = _rewritten(g, root, opts)
     if opts.vectors:
         root, sums = vectorize_sums(g, root, sums)
     if opts.regroup:
-        root, sums = regroup_products(g, root, sums)
+        root, sums = regroup_products(g, root, sums, points)
     if opts.reciprocals:
         root, sums = _lone_reciprocals(g, root, sums)
     return root, sums

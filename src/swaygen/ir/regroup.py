@@ -23,23 +23,53 @@ from __future__ import annotations
 
 from swaygen.ir.nodes import FLOAT, Graph, Node, walk
 
+UNIFORM, ELEMENT, VERTEX, BOTH = 0, 1, 2, 3  # what a factor or a term depends on (bits)
+# The vertex values that differ between the points a finite-difference normal evaluates the
+# displacement at; the others (channels, uv, the normal, the pivot) are the same at the three,
+# as a uniform is: once per vertex.
+POINT_VALUES = frozenset({"world", "position"})
 
-def regroup_products(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node, frozenset[int]]:
-    """`root` with its scalar product chains regrouped, and `sums` (the written-out loops'
-    accumulators, ir/optimize) for the new nodes."""
+
+def regroup_products(
+    g: Graph, root: Node, sums: frozenset[int], points: int = 1
+) -> tuple[Node, frozenset[int]]:
+    """`root` with its scalar product and sum chains regrouped, and `sums` (the written-out
+    loops' accumulators, ir/optimize) for the new nodes. `points`: how many points the
+    displacement is evaluated at per vertex (3 for `normals finite_difference`)."""
+    elements = max(
+        [1]
+        + [n.value[2] or 1 for n in walk(root) if n.op == "sum"]
+        + [int(n.args[1].value) + 1 for n in walk(root) if n.op == "index" and n.args[1].is_const]
+    )
     uses: dict[int, int] = {}
     for node in walk(root):
         for a in node.args:
             uses[id(a)] = uses.get(id(a), 0) + 1
+
+    def link(node: Node) -> str | None:
+        """Which chain `node` is a link of: '*' (products), '+' (sums and differences)."""
+        if node.op != "binop" or node.type != FLOAT or any(a.type != FLOAT for a in node.args):
+            return None
+        if node.value == "*":
+            return "*"
+        return "+" if node.value in "+-" and id(node) not in sums else None
+
     inner: set[int] = set()  # links inside a chain (rebuilt as part of its top)
     for node in walk(root):
-        if _is_link(node):
-            inner.update(id(a) for a in node.args if _is_link(a) and uses.get(id(a)) == 1)
-    depends: dict[int, int] = {}  # bit 1: reads an array element, bit 2: a vertex value
+        kind = link(node)
+        if kind is not None:
+            inner.update(id(a) for a in node.args if link(a) == kind and uses.get(id(a)) == 1)
+    depends: dict[int, int] = {}
     done: dict[int, Node] = {}
     new_sums: set[int] = set()
+    # the uniform part goes with the per-element part (computed once per element, shared by
+    # the points), unless the chain has per-point terms too and the elements outnumber the
+    # points: then with those (once per point, shared by the elements); a chain of one class
+    # stays as written
     for node in walk(root):
-        own = (1 if node.op in ("index", "loopvar") else 0) | (2 if node.op == "vertex" else 0)
+        own = (ELEMENT if node.op in ("index", "loopvar") else 0) | (
+            VERTEX if node.op == "vertex" and node.value in POINT_VALUES else 0
+        )
         for a in node.args:
             own |= depends[id(a)]
         depends[id(node)] = own
@@ -47,8 +77,16 @@ def regroup_products(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node, 
         new = node
         if any(x is not y for x, y in zip(args, node.args, strict=True)):
             new = g.make(node.op, node.type, args, node.value, node.span)
-        if _is_link(node) and id(node) not in inner:
-            new = _regrouped(g, node, done, depends, inner) or new
+        kind = link(node)
+        if kind is not None and id(node) not in inner:
+            terms = _flatten(node, kind, inner)
+            groups: dict[int, list[tuple[int, Node]]] = {c: [] for c in range(4)}
+            for sign, t in terms:
+                groups[depends[id(t)]].append((sign, done[id(t)]))
+            classes = sum(1 for members in groups.values() if members)
+            if len(terms) >= 3 and classes > 1:
+                crowded = elements > points and bool(groups[ELEMENT] and groups[VERTEX])
+                new = _rebuilt(g, kind, groups, VERTEX if crowded else ELEMENT, node) or new
         done[id(node)] = new
         depends[id(new)] = own
         if id(node) in sums:
@@ -56,30 +94,71 @@ def regroup_products(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node, 
     return done[id(root)], frozenset(new_sums)
 
 
-def _is_link(node: Node) -> bool:
-    return node.op == "binop" and node.value == "*" and node.type == FLOAT
-
-
-def _regrouped(g: Graph, top: Node, done, depends, inner: set[int]) -> Node | None:
-    factors: list[Node] = []  # left to right, as written
-    stack = [top]
+def _flatten(top: Node, kind: str, inner: set[int]) -> list[tuple[int, Node]]:
+    """The chain's terms (factors), left to right, each with its sign (+1; -1 for a term
+    subtracted)."""
+    out: list[tuple[int, Node]] = []
+    stack: list[tuple[int, Node]] = [(1, top)]
     while stack:
-        node = stack.pop()
+        sign, node = stack.pop()
         if node is top or id(node) in inner:
-            stack.extend(reversed(node.args))
+            a, b = node.args
+            b_sign = -sign if kind == "+" and node.value == "-" else sign
+            stack.extend([(b_sign, b), (sign, a)])
         else:
-            factors.append(node)
-    if len(factors) < 3:
-        return None  # a * b: one multiply however it is grouped
-    groups: dict[int, list[Node]] = {0: [], 1: [], 2: [], 3: []}
-    for f in factors:
-        groups[depends[id(f)]].append(done[id(f)])
+            out.append((sign, node))
+    return out
 
-    def product(nodes: list[Node]) -> Node | None:
-        out = None
-        for x in nodes:
-            out = x if out is None else g.make("binop", FLOAT, (out, x), "*", top.span)
-        return out
 
-    parts = [p for p in (product(groups[0] + groups[1]), product(groups[2] + groups[3])) if p]
-    return product(parts)
+def _rebuilt(g: Graph, kind: str, groups, first: int, top: Node) -> Node | None:
+    span = top.span
+    pairs = [UNIFORM, first]
+    rest = [c for c in (ELEMENT, VERTEX, BOTH) if c != first]
+    parts = [
+        p
+        for p in (_combine(g, kind, groups[pairs[0]] + groups[pairs[1]], span),
+                  _combine(g, kind, [t for c in rest for t in groups[c]], span))
+        if p is not None
+    ]  # fmt: skip
+    sign, out = parts[0]
+    if len(parts) == 2:
+        sign, out = _join(g, kind, parts[0], parts[1], span)
+    if sign < 0:
+        out = g.make("neg", FLOAT, (out,), None, span)
+    return out
+
+
+def _combine(g: Graph, kind: str, terms: list[tuple[int, Node]], span) -> tuple[int, Node] | None:
+    """The terms in order as one node and its sign (a sum of only subtracted terms is their
+    sum, negated); None for no terms."""
+    if not terms:
+        return None
+    if kind == "*":
+        out = terms[0][1]
+        for _sign, t in terms[1:]:
+            out = g.make("binop", FLOAT, (out, t), "*", span)
+        return 1, out
+    lead = next((i for i, (sign, _t) in enumerate(terms) if sign > 0), None)
+    if lead is None:  # -a - b - c = -(a + b + c)
+        out = terms[0][1]
+        for _sign, t in terms[1:]:
+            out = g.make("binop", FLOAT, (out, t), "+", span)
+        return -1, out
+    out = terms[lead][1]
+    for i, (sign, t) in enumerate(terms):
+        if i != lead:
+            out = g.make("binop", FLOAT, (out, t), "+" if sign > 0 else "-", span)
+    return 1, out
+
+
+def _join(g: Graph, kind: str, a: tuple[int, Node], b: tuple[int, Node], span) -> tuple[int, Node]:
+    (sa, na), (sb, nb) = a, b
+    if kind == "*":
+        return 1, g.make("binop", FLOAT, (na, nb), "*", span)
+    if sa > 0 and sb > 0:
+        return 1, g.make("binop", FLOAT, (na, nb), "+", span)
+    if sa > 0:
+        return 1, g.make("binop", FLOAT, (na, nb), "-", span)
+    if sb > 0:
+        return 1, g.make("binop", FLOAT, (nb, na), "-", span)
+    return -1, g.make("binop", FLOAT, (na, nb), "+", span)

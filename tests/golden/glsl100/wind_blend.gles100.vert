@@ -18,7 +18,7 @@ varying vec4 sway_color; // the vertex colour, for the fragment stage
 // World-space offset of one vertex.
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
-    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3(1.0))))) + vec3(sway_t1 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y))) * sway_color.x;  // from spec/thesis/wind.sway:15:14
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3(1.0))))) + vec3(sway_t1 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world))))) * sway_color.x;  // from spec/thesis/wind.sway:15:14
 }
 
 void main() {

@@ -23,10 +23,12 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec3 sway_sum1 = vec3(0.0);
     float sway_t2 = 1.0 / stiffness;  // from <std>:70:3
     sway_sum1 += wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3(sway_t2 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3(sway_t2 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     vec3 sway_sum3 = vec3(0.0);
-    sway_sum3 += shot_vector[0].xyz * (shot_vector[0].w * clamp(shot_radius - distance(sway_world.xz, shot_position[0].xz), 0.0, 1.0));  // from spec/thesis/shot.sway:20:14
-    sway_sum3 += shot_vector[1].xyz * (shot_vector[1].w * clamp(shot_radius - distance(sway_world.xz, shot_position[1].xz), 0.0, 1.0));  // from spec/thesis/shot.sway:20:14
+    vec4 sway_t4 = shot_vector[0];  // from spec/thesis/shot.sway:21:28
+    sway_sum3 += sway_t4.xyz * (sway_t4.w * clamp(shot_radius - distance(sway_world.xz, shot_position[0].xz), 0.0, 1.0));  // from spec/thesis/shot.sway:20:14
+    vec4 sway_t5 = shot_vector[1];  // from spec/thesis/shot.sway:21:28
+    sway_sum3 += sway_t5.xyz * (sway_t5.w * clamp(shot_radius - distance(sway_world.xz, shot_position[1].xz), 0.0, 1.0));  // from spec/thesis/shot.sway:20:14
     sway_sum1 += sway_sum3 * sway_t2;  // from spec/thesis/shot.sway:20:14
     return sway_sum1 * sway_color.x;  // from spec/thesis/shot.sway:23:14
 }

@@ -23,13 +23,13 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec3 sway_sum1 = vec3(0.0);
     float sway_t2 = 1.0 / stiffness;  // from <std>:70:3
     sway_sum1 += wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3(sway_t2 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3(sway_t2 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     vec3 sway_sum3 = vec3(0.0);
     sway_sum3 += (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[2].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[3].xz), 0.0, 1.0);  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 

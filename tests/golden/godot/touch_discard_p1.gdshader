@@ -22,7 +22,7 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec4 sway_player_position[1] = vec4[1](sway_player_position_0);
     vec4 sway_player_movement[1] = vec4[1](sway_player_movement_0);
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
-    return (sway_wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(sway_wind.w * 572.9578 + 0.5) * (sway_time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3(1.0))))) + vec3(sway_t1 * (sin(2.372 * sway_time * sway_wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y)) + (sway_player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(sway_player_movement[0].xyz)) * (0.2 * sway_t1 * (sway_color.y * clamp(touch_radius - distance(sway_world.xz, sway_player_position[0].xz), 0.0, 1.0)))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    return (sway_wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(sway_wind.w * 572.9578 + 0.5) * (sway_time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3(1.0))))) + vec3(sway_t1 * sway_color.y * (sin(2.372 * sway_time * sway_wind.w * fract(sway_world.z)) * fract(length(sway_world)))) + (sway_player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(sway_player_movement[0].xyz)) * (sway_color.y * 0.2 * sway_t1 * clamp(touch_radius - distance(sway_world.xz, sway_player_position[0].xz), 0.0, 1.0))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-include-end
 instance uniform vec4 tint : source_color = vec4(1.0);

@@ -29,13 +29,13 @@ float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_no
     float3 sway_sum1 = ((float3)(0.0));
     float sway_t2 = 1.0 / stiffness;  // from <std>:70:3
     sway_sum1 += wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-    sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * time * wind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+    sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * time * wind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
     float3 sway_sum3 = ((float3)(0.0));
     sway_sum3 += (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz));  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[1].xz));  // from <std>:86:3
     sway_sum3 += (player_movement[2].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[2].xz));  // from <std>:86:3
     sway_sum3 += (player_movement[3].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[3].xyz)) * saturate(touch_radius - distance(sway_world.xz, player_position[3].xz));  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 

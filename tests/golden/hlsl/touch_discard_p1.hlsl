@@ -28,7 +28,7 @@ struct VertexOutput {
 // World-space offset of one vertex.
 float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
-    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * (sin(2.372 * time * wind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y))) + (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * (0.2 * sway_t1 * (sway_color.y * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz))))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * sway_color.y * (sin(2.372 * time * wind.w * frac(sway_world.z)) * frac(length(sway_world))))) + (player_movement[0].xyz - float3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * (sway_color.y * 0.2 * sway_t1 * saturate(touch_radius - distance(sway_world.xz, player_position[0].xz)))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 
 VertexOutput vert(VertexInput v) {

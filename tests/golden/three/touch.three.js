@@ -63,7 +63,7 @@ in vec4 color;  // the painted data, for the displacement only: three.js's verte
 // World-space offset of one vertex (touch_discard_p1).
 vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, vec4 sway_color, vec2 sway_uv) {
     float sway_t1 = 1.0 / stiffness;  // from <std>:70:3
-    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3(1.0))))) + vec3(sway_t1 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y)) + (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * (0.2 * sway_t1 * (sway_color.y * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0)))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    return (wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3(1.0))))) + vec3(sway_t1 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)))) + (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * (sway_color.y * 0.2 * sway_t1 * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
 `,
@@ -87,11 +87,11 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec3 sway_sum1 = vec3(0.0);
     float sway_t2 = 1.0 / stiffness;  // from <std>:70:3
     sway_sum1 += wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3(sway_t2 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3(sway_t2 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     vec3 sway_sum3 = vec3(0.0);
     sway_sum3 += (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
@@ -116,13 +116,13 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec3 sway_sum1 = vec3(0.0);
     float sway_t2 = 1.0 / stiffness;  // from <std>:70:3
     sway_sum1 += wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3(sway_t2 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3(sway_t2 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     vec3 sway_sum3 = vec3(0.0);
     sway_sum3 += (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[2].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[2].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[2].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[3].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[3].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[3].xz), 0.0, 1.0);  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end
@@ -147,7 +147,7 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec3 sway_sum1 = vec3(0.0);
     float sway_t2 = 1.0 / stiffness;  // from <std>:70:3
     sway_sum1 += wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(wind.w * 572.9578 + 0.5) * (time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3(sway_t2 * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3(sway_t2 * sway_color.y * (sin(2.372 * time * wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     vec3 sway_sum3 = vec3(0.0);
     sway_sum3 += (player_movement[0].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[0].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[0].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[1].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[1].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[1].xz), 0.0, 1.0);  // from <std>:86:3
@@ -157,7 +157,7 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     sway_sum3 += (player_movement[5].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[5].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[5].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[6].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[6].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[6].xz), 0.0, 1.0);  // from <std>:86:3
     sway_sum3 += (player_movement[7].xyz - vec3(0.0, 1.0, 0.0) * length(player_movement[7].xyz)) * clamp(touch_radius - distance(sway_world.xz, player_position[7].xz), 0.0, 1.0);  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 // sway-glsl-end

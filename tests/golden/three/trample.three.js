@@ -93,23 +93,22 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec2 sway_t1 = floor(sway_object_origin.xz * vec2(20.0));
     vec2 sway_t2 = sway_t1 - trample_origin;
     vec2 sway_t3 = step(vec2(0.0), sway_t2) * step(sway_t2, vec2(63.0));
-    vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
+    vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, fract((sway_t1 + vec2(0.5)) * vec2(0.015625)), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
     vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:174:14
     float sway_t7 = length(sway_t6);  // from <std>:175:11
     float sway_t8 = max(blade_length, 0.0001);  // from <std>:176:11
-    float sway_t9 = min(bend_stiffness, 0.5);  // from <std>:180:11
-    float sway_t10 = sway_t8 * sway_t9;  // from <std>:188:12
-    float sway_t11 = min(sway_t7 / (1.5225 * sway_t8), 1000000.0);  // from <std>:177:11
-    float sway_t12 = sway_t11 * sway_t11;  // from <std>:178:12
-    float sway_t13 = 2.03 * sway_t11 / sqrt(sqrt(1.0 + sway_t12 * sway_t12));  // from <std>:179:15
-    float sway_t14 = sway_t13 * sway_t9;  // from <std>:181:11
-    bool sway_t15 = sway_t14 > 0.0001;  // from <std>:183:19
-    float sway_t16 = (sway_t15 ? sin(sway_t14) / max(sway_t14, 0.0001) : 1.0);  // from <std>:183:12
-    float sway_t17 = max(bend_stiffness - 0.5, 0.0) * sway_t8;  // from <std>:185:15
-    float sway_t18 = 2.0 * sway_t14;  // from <std>:184:35
-    float sway_t19 = sin(sway_t13 * 0.5);  // from <std>:186:12
-    return clamp(sway_t6 / max(sway_t7, 1e-06), vec3(-1.0), vec3(1.0)) * (sway_t10 * sway_t9 * (sway_t13 * sway_t16 * sway_t16) + sway_t17 * sin(sway_t13)) + vec3(0.0, sway_t10 * ((sway_t15 ? sin(sway_t18) / max(sway_t18, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t17 * (sway_t19 * sway_t19), 0.0);  // from <std>:191:3
+    float sway_t9 = min(sway_t7 / (1.5225 * sway_t8), 1000000.0);  // from <std>:177:11
+    float sway_t10 = sway_t9 * sway_t9;  // from <std>:178:12
+    float sway_t11 = 2.03 * sway_t9 / sqrt(sqrt(1.0 + sway_t10 * sway_t10));  // from <std>:179:15
+    float sway_t12 = min(bend_stiffness, 0.5);  // from <std>:180:11
+    float sway_t13 = sway_t11 * sway_t12;  // from <std>:181:11
+    bool sway_t14 = sway_t13 > 0.0001;  // from <std>:183:19
+    float sway_t15 = (sway_t14 ? sin(sway_t13) / max(sway_t13, 0.0001) : 1.0);  // from <std>:183:12
+    float sway_t16 = max(bend_stiffness - 0.5, 0.0) * sway_t8;  // from <std>:185:15
+    float sway_t17 = 2.0 * sway_t13;  // from <std>:184:35
+    float sway_t18 = sin(sway_t11 * 0.5);  // from <std>:186:12
+    return clamp(sway_t6 / max(sway_t7, 1e-06), vec3(-1.0), vec3(1.0)) * (sway_t8 * sway_t11 * sway_t12 * sway_t12 * sway_t15 * sway_t15 + sway_t16 * sin(sway_t11)) + vec3(0.0, sway_t8 * sway_t12 * ((sway_t14 ? sin(sway_t17) / max(sway_t17, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t16 * sway_t18 * sway_t18, 0.0);  // from <std>:191:3
 }
 // sway-glsl-end
 `,
@@ -206,23 +205,22 @@ vec3 sway_displacement(vec3 sway_world, vec3 sway_position, vec3 sway_normal, ve
     vec2 sway_t1 = floor(sway_object_origin.xz * vec2(20.0));
     vec2 sway_t2 = sway_t1 - trample_origin;
     vec2 sway_t3 = step(vec2(0.0), sway_t2) * step(sway_t2, vec2(63.0));
-    vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, (sway_t1 - floor(sway_t1 / vec2(64.0)) * vec2(64.0) + vec2(0.5)) * vec2(0.015625), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
+    vec4 sway_t4 = (sway_t3.x * sway_t3.y > 0.5 ? textureLod(trample, fract((sway_t1 + vec2(0.5)) * vec2(0.015625)), 0.0) : vec4(0.0));  // from tests/fields/trample.sway:56:11
     vec3 sway_t5 = vec3(sway_t4.x, 0.0, sway_t4.y);  // from tests/fields/trample.sway:57:25
     vec3 sway_t6 = vec3(sway_t5.x, 0.0, sway_t5.z);  // from <std>:174:14
     float sway_t7 = length(sway_t6);  // from <std>:175:11
     float sway_t8 = max(blade_length, 0.0001);  // from <std>:176:11
-    float sway_t9 = min(bend_stiffness, 0.5);  // from <std>:180:11
-    float sway_t10 = sway_t8 * sway_t9;  // from <std>:188:12
-    float sway_t11 = min(sway_t7 / (1.5225 * sway_t8), 1000000.0);  // from <std>:177:11
-    float sway_t12 = sway_t11 * sway_t11;  // from <std>:178:12
-    float sway_t13 = 2.03 * sway_t11 / sqrt(sqrt(1.0 + sway_t12 * sway_t12));  // from <std>:179:15
-    float sway_t14 = sway_t13 * sway_t9;  // from <std>:181:11
-    bool sway_t15 = sway_t14 > 0.0001;  // from <std>:183:19
-    float sway_t16 = (sway_t15 ? sin(sway_t14) / max(sway_t14, 0.0001) : 1.0);  // from <std>:183:12
-    float sway_t17 = max(bend_stiffness - 0.5, 0.0) * sway_t8;  // from <std>:185:15
-    float sway_t18 = 2.0 * sway_t14;  // from <std>:184:35
-    float sway_t19 = sin(sway_t13 * 0.5);  // from <std>:186:12
-    return clamp(sway_t6 / max(sway_t7, 1e-06), vec3(-1.0), vec3(1.0)) * (sway_t10 * sway_t9 * (sway_t13 * sway_t16 * sway_t16) + sway_t17 * sin(sway_t13)) + vec3(0.0, sway_t10 * ((sway_t15 ? sin(sway_t18) / max(sway_t18, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t17 * (sway_t19 * sway_t19), 0.0);  // from <std>:191:3
+    float sway_t9 = min(sway_t7 / (1.5225 * sway_t8), 1000000.0);  // from <std>:177:11
+    float sway_t10 = sway_t9 * sway_t9;  // from <std>:178:12
+    float sway_t11 = 2.03 * sway_t9 / sqrt(sqrt(1.0 + sway_t10 * sway_t10));  // from <std>:179:15
+    float sway_t12 = min(bend_stiffness, 0.5);  // from <std>:180:11
+    float sway_t13 = sway_t11 * sway_t12;  // from <std>:181:11
+    bool sway_t14 = sway_t13 > 0.0001;  // from <std>:183:19
+    float sway_t15 = (sway_t14 ? sin(sway_t13) / max(sway_t13, 0.0001) : 1.0);  // from <std>:183:12
+    float sway_t16 = max(bend_stiffness - 0.5, 0.0) * sway_t8;  // from <std>:185:15
+    float sway_t17 = 2.0 * sway_t13;  // from <std>:184:35
+    float sway_t18 = sin(sway_t11 * 0.5);  // from <std>:186:12
+    return clamp(sway_t6 / max(sway_t7, 1e-06), vec3(-1.0), vec3(1.0)) * (sway_t8 * sway_t11 * sway_t12 * sway_t12 * sway_t15 * sway_t15 + sway_t16 * sin(sway_t11)) + vec3(0.0, sway_t8 * sway_t12 * ((sway_t14 ? sin(sway_t17) / max(sway_t17, 0.0002) : 1.0) - 1.0) - 2.0 * sway_t16 * sway_t18 * sway_t18, 0.0);  // from <std>:191:3
 }
 // sway-glsl-end
 `,

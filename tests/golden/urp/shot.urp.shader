@@ -95,7 +95,8 @@ Shader "swaygen/urp/shot"
         // World-space offset of one vertex (shot_discard_s1 and the other alpha mode).
         float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
             float sway_t1 = 1.0 / _Stiffness;  // from <std>:70:3
-            return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y))) + _SwayShotVector[0].xyz * (sway_t1 * _SwayShotVector[0].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)))) * sway_color.x;  // from spec/thesis/shot.sway:23:14
+            float4 sway_t2 = _SwayShotVector[0];  // from spec/thesis/shot.sway:21:28
+            return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world))))) + sway_t2.xyz * (sway_t1 * sway_t2.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)))) * sway_color.x;  // from spec/thesis/shot.sway:23:14
         }
         #elif SWAY_SHOTS == 2
         // World-space offset of one vertex (shot_discard_s2 and the other alpha mode).
@@ -103,10 +104,12 @@ Shader "swaygen/urp/shot"
             float3 sway_sum1 = ((float3)(0.0));
             float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
             sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-            sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+            sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
             float3 sway_sum3 = ((float3)(0.0));
-            sway_sum3 += _SwayShotVector[0].xyz * (_SwayShotVector[0].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
-            sway_sum3 += _SwayShotVector[1].xyz * (_SwayShotVector[1].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
+            float4 sway_t4 = _SwayShotVector[0];  // from spec/thesis/shot.sway:21:28
+            sway_sum3 += sway_t4.xyz * (sway_t4.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
+            float4 sway_t5 = _SwayShotVector[1];  // from spec/thesis/shot.sway:21:28
+            sway_sum3 += sway_t5.xyz * (sway_t5.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
             sway_sum1 += sway_sum3 * sway_t2;  // from spec/thesis/shot.sway:20:14
             return sway_sum1 * sway_color.x;  // from spec/thesis/shot.sway:23:14
         }
@@ -116,12 +119,16 @@ Shader "swaygen/urp/shot"
             float3 sway_sum1 = ((float3)(0.0));
             float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
             sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-            sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+            sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
             float3 sway_sum3 = ((float3)(0.0));
-            sway_sum3 += _SwayShotVector[0].xyz * (_SwayShotVector[0].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
-            sway_sum3 += _SwayShotVector[1].xyz * (_SwayShotVector[1].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
-            sway_sum3 += _SwayShotVector[2].xyz * (_SwayShotVector[2].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[2].xz)));  // from spec/thesis/shot.sway:20:14
-            sway_sum3 += _SwayShotVector[3].xyz * (_SwayShotVector[3].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[3].xz)));  // from spec/thesis/shot.sway:20:14
+            float4 sway_t4 = _SwayShotVector[0];  // from spec/thesis/shot.sway:21:28
+            sway_sum3 += sway_t4.xyz * (sway_t4.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
+            float4 sway_t5 = _SwayShotVector[1];  // from spec/thesis/shot.sway:21:28
+            sway_sum3 += sway_t5.xyz * (sway_t5.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
+            float4 sway_t6 = _SwayShotVector[2];  // from spec/thesis/shot.sway:21:28
+            sway_sum3 += sway_t6.xyz * (sway_t6.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[2].xz)));  // from spec/thesis/shot.sway:20:14
+            float4 sway_t7 = _SwayShotVector[3];  // from spec/thesis/shot.sway:21:28
+            sway_sum3 += sway_t7.xyz * (sway_t7.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[3].xz)));  // from spec/thesis/shot.sway:20:14
             sway_sum1 += sway_sum3 * sway_t2;  // from spec/thesis/shot.sway:20:14
             return sway_sum1 * sway_color.x;  // from spec/thesis/shot.sway:23:14
         }
@@ -879,7 +886,8 @@ Shader "swaygen/urp/shot"
             // World-space offset of one vertex (shot_discard_s1 and the other alpha mode).
             float3 sway_displacement_at(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv, float _SwayTime) {
                 float sway_t1 = 1.0 / _Stiffness;  // from <std>:70:3
-                return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y))) + _SwayShotVector[0].xyz * (sway_t1 * _SwayShotVector[0].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)))) * sway_color.x;  // from spec/thesis/shot.sway:23:14
+                float4 sway_t2 = _SwayShotVector[0];  // from spec/thesis/shot.sway:21:28
+                return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world))))) + sway_t2.xyz * (sway_t1 * sway_t2.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)))) * sway_color.x;  // from spec/thesis/shot.sway:23:14
             }
             #elif SWAY_SHOTS == 2
             // World-space offset of one vertex (shot_discard_s2 and the other alpha mode).
@@ -887,10 +895,12 @@ Shader "swaygen/urp/shot"
                 float3 sway_sum1 = ((float3)(0.0));
                 float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
                 sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-                sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+                sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
                 float3 sway_sum3 = ((float3)(0.0));
-                sway_sum3 += _SwayShotVector[0].xyz * (_SwayShotVector[0].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
-                sway_sum3 += _SwayShotVector[1].xyz * (_SwayShotVector[1].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
+                float4 sway_t4 = _SwayShotVector[0];  // from spec/thesis/shot.sway:21:28
+                sway_sum3 += sway_t4.xyz * (sway_t4.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
+                float4 sway_t5 = _SwayShotVector[1];  // from spec/thesis/shot.sway:21:28
+                sway_sum3 += sway_t5.xyz * (sway_t5.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
                 sway_sum1 += sway_sum3 * sway_t2;  // from spec/thesis/shot.sway:20:14
                 return sway_sum1 * sway_color.x;  // from spec/thesis/shot.sway:23:14
             }
@@ -900,12 +910,16 @@ Shader "swaygen/urp/shot"
                 float3 sway_sum1 = ((float3)(0.0));
                 float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
                 sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-                sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+                sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
                 float3 sway_sum3 = ((float3)(0.0));
-                sway_sum3 += _SwayShotVector[0].xyz * (_SwayShotVector[0].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
-                sway_sum3 += _SwayShotVector[1].xyz * (_SwayShotVector[1].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
-                sway_sum3 += _SwayShotVector[2].xyz * (_SwayShotVector[2].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[2].xz)));  // from spec/thesis/shot.sway:20:14
-                sway_sum3 += _SwayShotVector[3].xyz * (_SwayShotVector[3].w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[3].xz)));  // from spec/thesis/shot.sway:20:14
+                float4 sway_t4 = _SwayShotVector[0];  // from spec/thesis/shot.sway:21:28
+                sway_sum3 += sway_t4.xyz * (sway_t4.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[0].xz)));  // from spec/thesis/shot.sway:20:14
+                float4 sway_t5 = _SwayShotVector[1];  // from spec/thesis/shot.sway:21:28
+                sway_sum3 += sway_t5.xyz * (sway_t5.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[1].xz)));  // from spec/thesis/shot.sway:20:14
+                float4 sway_t6 = _SwayShotVector[2];  // from spec/thesis/shot.sway:21:28
+                sway_sum3 += sway_t6.xyz * (sway_t6.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[2].xz)));  // from spec/thesis/shot.sway:20:14
+                float4 sway_t7 = _SwayShotVector[3];  // from spec/thesis/shot.sway:21:28
+                sway_sum3 += sway_t7.xyz * (sway_t7.w * saturate(_ShotRadius - distance(sway_world.xz, _SwayShotPosition[3].xz)));  // from spec/thesis/shot.sway:20:14
                 sway_sum1 += sway_sum3 * sway_t2;  // from spec/thesis/shot.sway:20:14
                 return sway_sum1 * sway_color.x;  // from spec/thesis/shot.sway:23:14
             }

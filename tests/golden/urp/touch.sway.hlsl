@@ -43,7 +43,7 @@ float4 _SwayPlayerMovement[SWAY_PLAYERS];
 // World-space offset of one vertex (touch_discard_p1 and the other alpha mode).
 float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv, float _Stiffness, float _TouchRadius) {
     float sway_t1 = 1.0 / _Stiffness;  // from <std>:70:3
-    return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y))) + (_SwayPlayerMovement[0].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[0].xyz)) * (0.2 * sway_t1 * (sway_color.y * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[0].xz))))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world))))) + (_SwayPlayerMovement[0].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[0].xyz)) * (sway_color.y * 0.2 * sway_t1 * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[0].xz)))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 #elif SWAY_PLAYERS == 2
 // World-space offset of one vertex (touch_discard_p2 and the other alpha mode).
@@ -51,11 +51,11 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
     float3 sway_sum1 = ((float3)(0.0));
     float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
     sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-    sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+    sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
     float3 sway_sum3 = ((float3)(0.0));
     sway_sum3 += (_SwayPlayerMovement[0].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[0].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[0].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[1].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[1].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[1].xz));  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 #elif SWAY_PLAYERS == 4
@@ -64,13 +64,13 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
     float3 sway_sum1 = ((float3)(0.0));
     float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
     sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-    sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+    sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
     float3 sway_sum3 = ((float3)(0.0));
     sway_sum3 += (_SwayPlayerMovement[0].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[0].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[0].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[1].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[1].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[1].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[2].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[2].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[2].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[3].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[3].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[3].xz));  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 #elif SWAY_PLAYERS == 8
@@ -79,7 +79,7 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
     float3 sway_sum1 = ((float3)(0.0));
     float sway_t2 = 1.0 / _Stiffness;  // from <std>:70:3
     sway_sum1 += _SwayWind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t2 * 0.31830988)), ((float3)(1.0))))));  // from <std>:70:3
-    sway_sum1 += ((float3)(sway_t2 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)));  // from <std>:79:3
+    sway_sum1 += ((float3)(sway_t2 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))));  // from <std>:79:3
     float3 sway_sum3 = ((float3)(0.0));
     sway_sum3 += (_SwayPlayerMovement[0].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[0].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[0].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[1].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[1].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[1].xz));  // from <std>:86:3
@@ -89,7 +89,7 @@ float3 sway_touch_displacement(float3 sway_world, float3 sway_position, float3 s
     sway_sum3 += (_SwayPlayerMovement[5].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[5].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[5].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[6].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[6].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[6].xz));  // from <std>:86:3
     sway_sum3 += (_SwayPlayerMovement[7].xyz - float3(0.0, 1.0, 0.0) * length(_SwayPlayerMovement[7].xyz)) * saturate(_TouchRadius - distance(sway_world.xz, _SwayPlayerPosition[7].xz));  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 #endif

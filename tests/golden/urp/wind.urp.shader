@@ -81,7 +81,7 @@ Shader "swaygen/urp/wind"
         // World-space offset of one vertex (wind_discard and the other alpha mode).
         float3 sway_displacement(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv) {
             float sway_t1 = 1.0 / _Stiffness;  // from <std>:70:3
-            return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)))) * sway_color.x;  // from spec/thesis/wind.sway:15:14
+            return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))))) * sway_color.x;  // from spec/thesis/wind.sway:15:14
         }
 
 
@@ -829,7 +829,7 @@ Shader "swaygen/urp/wind"
             // World-space offset of one vertex (wind_discard and the other alpha mode).
             float3 sway_displacement_at(float3 sway_world, float3 sway_position, float3 sway_normal, float4 sway_color, float2 sway_uv, float _SwayTime) {
                 float sway_t1 = 1.0 / _Stiffness;  // from <std>:70:3
-                return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)) * sway_color.y)))) * sway_color.x;  // from spec/thesis/wind.sway:15:14
+                return (_SwayWind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * frac(floor(_SwayWind.w * 572.9578 + 0.5) * (_SwayTime / 3600.0)) + 6.2831853 * dot(frac(sway_world * (sway_t1 * 0.31830988)), ((float3)(1.0)))))) + ((float3)(sway_t1 * sway_color.y * (sin(2.372 * _SwayTime * _SwayWind.w * frac(sway_world.z)) * frac(length(sway_world)))))) * sway_color.x;  // from spec/thesis/wind.sway:15:14
             }
 
 

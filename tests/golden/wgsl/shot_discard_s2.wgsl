@@ -45,10 +45,12 @@ fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_norma
     var sway_sum1: vec3<f32> = vec3<f32>(0.0);
     let sway_t2: f32 = 1.0 / material.stiffness;  // from <std>:70:3
     sway_sum1 += frame.wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(frame.wind.w * 572.9578 + 0.5) * (frame.time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3<f32>(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3<f32>(sway_t2 * (sin(2.372 * frame.time * frame.wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3<f32>(sway_t2 * sway_color.y * (sin(2.372 * frame.time * frame.wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     var sway_sum3: vec3<f32> = vec3<f32>(0.0);
-    sway_sum3 += frame.shot_vector[0].xyz * (frame.shot_vector[0].w * saturate(material.shot_radius - distance(sway_world.xz, frame.shot_position[0].xz)));  // from spec/thesis/shot.sway:20:14
-    sway_sum3 += frame.shot_vector[1].xyz * (frame.shot_vector[1].w * saturate(material.shot_radius - distance(sway_world.xz, frame.shot_position[1].xz)));  // from spec/thesis/shot.sway:20:14
+    let sway_t4: vec4<f32> = frame.shot_vector[0];  // from spec/thesis/shot.sway:21:28
+    sway_sum3 += sway_t4.xyz * (sway_t4.w * saturate(material.shot_radius - distance(sway_world.xz, frame.shot_position[0].xz)));  // from spec/thesis/shot.sway:20:14
+    let sway_t5: vec4<f32> = frame.shot_vector[1];  // from spec/thesis/shot.sway:21:28
+    sway_sum3 += sway_t5.xyz * (sway_t5.w * saturate(material.shot_radius - distance(sway_world.xz, frame.shot_position[1].xz)));  // from spec/thesis/shot.sway:20:14
     sway_sum1 += sway_sum3 * sway_t2;  // from spec/thesis/shot.sway:20:14
     return sway_sum1 * sway_color.x;  // from spec/thesis/shot.sway:23:14
 }

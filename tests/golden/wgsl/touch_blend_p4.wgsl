@@ -44,13 +44,13 @@ fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_norma
     var sway_sum1: vec3<f32> = vec3<f32>(0.0);
     let sway_t2: f32 = 1.0 / material.stiffness;  // from <std>:70:3
     sway_sum1 += frame.wind.xyz * (sway_t2 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(frame.wind.w * 572.9578 + 0.5) * (frame.time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t2 * 0.31830988)), vec3<f32>(1.0)))));  // from <std>:70:3
-    sway_sum1 += vec3<f32>(sway_t2 * (sin(2.372 * frame.time * frame.wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y));  // from <std>:79:3
+    sway_sum1 += vec3<f32>(sway_t2 * sway_color.y * (sin(2.372 * frame.time * frame.wind.w * fract(sway_world.z)) * fract(length(sway_world))));  // from <std>:79:3
     var sway_sum3: vec3<f32> = vec3<f32>(0.0);
     sway_sum3 += (frame.player_movement[0].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[0].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[0].xz));  // from <std>:86:3
     sway_sum3 += (frame.player_movement[1].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[1].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[1].xz));  // from <std>:86:3
     sway_sum3 += (frame.player_movement[2].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[2].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[2].xz));  // from <std>:86:3
     sway_sum3 += (frame.player_movement[3].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[3].xyz)) * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[3].xz));  // from <std>:86:3
-    sway_sum1 += sway_sum3 * (0.2 * sway_t2 * sway_color.y);  // from spec/thesis/touch.sway:20:17
+    sway_sum1 += sway_sum3 * (sway_color.y * 0.2 * sway_t2);  // from spec/thesis/touch.sway:20:17
     return sway_sum1 * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 

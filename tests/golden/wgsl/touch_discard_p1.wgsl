@@ -43,7 +43,7 @@ struct VertexOutput {
 // World-space offset of one vertex.
 fn sway_displacement(sway_world: vec3<f32>, sway_position: vec3<f32>, sway_normal: vec3<f32>, sway_color: vec4<f32>, sway_uv: vec2<f32>) -> vec3<f32> {
     let sway_t1: f32 = 1.0 / material.stiffness;  // from <std>:70:3
-    return (frame.wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(frame.wind.w * 572.9578 + 0.5) * (frame.time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3<f32>(1.0))))) + vec3<f32>(sway_t1 * (sin(2.372 * frame.time * frame.wind.w * fract(sway_world.z)) * fract(length(sway_world)) * sway_color.y)) + (frame.player_movement[0].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[0].xyz)) * (0.2 * sway_t1 * (sway_color.y * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[0].xz))))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
+    return (frame.wind.xyz * (sway_t1 * (0.5 + 0.5 * sin(6.2831853 * fract(floor(frame.wind.w * 572.9578 + 0.5) * (frame.time / 3600.0)) + 6.2831853 * dot(fract(sway_world * (sway_t1 * 0.31830988)), vec3<f32>(1.0))))) + vec3<f32>(sway_t1 * sway_color.y * (sin(2.372 * frame.time * frame.wind.w * fract(sway_world.z)) * fract(length(sway_world)))) + (frame.player_movement[0].xyz - vec3<f32>(0.0, 1.0, 0.0) * length(frame.player_movement[0].xyz)) * (sway_color.y * 0.2 * sway_t1 * saturate(material.touch_radius - distance(sway_world.xz, frame.player_position[0].xz)))) * sway_color.x;  // from spec/thesis/touch.sway:23:14
 }
 
 @vertex
