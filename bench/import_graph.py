@@ -55,7 +55,7 @@ LAYERS: list[tuple[str, list[str]]] = [
     # the software GPUs every verify runner shares (targets/<name>/verify.py)
     ("execute", ["swaygen.execute"]),
     ("targets", ["swaygen.targets"]),
-    ("compiler", ["swaygen.compiler"]),
+    ("compiler", ["swaygen.compiler", "swaygen.manifest"]),
     ("project", ["swaygen.project", "swaygen.report"]),
     (
         "commands",

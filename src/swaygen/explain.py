@@ -84,6 +84,17 @@ def explain_file(
             fn = emit_function(IRDialect(), _names(effect), root)
             lines.extend("  " + s for s in fn.lines)
             lines.append(f"  displace = {fn.result}")
+            for name, node in effect.fragment.items():  # ir/fragment.py
+                if name == next(iter(effect.fragment)):
+                    lines.append(
+                        f"fragment stage ({which}; sums unsized): per fragment, from the rest "
+                        "position and normal (object space), colour, uv and the uniforms"
+                    )
+                fn = emit_function(
+                    IRDialect(), _names(effect), resolve_tiers(effect.graph, node, tier)
+                )
+                lines.extend("  " + s for s in fn.lines)
+                lines.append(f"  {name} = {fn.result}")
         for cv in shown:
             lines.append("")
             lines.append(f"variant {cv.name}:")

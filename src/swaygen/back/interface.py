@@ -3,9 +3,11 @@ Target-independent; the manifest is written from it (each target adds its names 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 from swaygen.ir.effect import FRAGMENT_UNIFORMS, EffectIR, Uniform, Variant
+from swaygen.ir.fragment import fragment_reads
 from swaygen.ir.nodes import Node, walk
 
 
@@ -34,6 +36,7 @@ COMPUTED_FROM = {"world_normal": "normal"}
 class BoundUniform:
     uniform: Uniform
     count: int | None  # array length in this variant
+    fragment_only: bool = False  # read by the effect's fragment outputs alone (ir/fragment.py)
 
     @property
     def name(self) -> str:
@@ -41,7 +44,11 @@ class BoundUniform:
 
     @property
     def stage(self) -> str:
-        return "fragment" if self.uniform.name in FRAGMENT_UNIFORMS else "vertex"
+        """Where it is read: "fragment" (the fixed stage's tint, alpha cutoff and albedo, and
+        what only `coverage` / `shade` read) or "vertex" (the GLSL fragment stage declares
+        again those of them its outputs read too: `fragment_reads`)."""
+        fragment = self.uniform.name in FRAGMENT_UNIFORMS or self.fragment_only
+        return "fragment" if fragment else "vertex"
 
 
 @dataclass
@@ -55,20 +62,46 @@ class VariantInterface:
     # them; the manifest lists them with stage "field" (their semantic, default, range for the
     # drivers) and each pass's `fields.NAME.TARGET.uniforms` names them by `source`.
     field_only: list[BoundUniform] = field(default_factory=list)
+    # The fragment outputs this variant computes ('coverage', 'shade'), the vertex values they
+    # read (the varyings the vertex stage passes them: 'position', 'normal', 'color', 'uv', in
+    # ir/fragment.FRAGMENT_VALUES' order) and the uniforms they read.
+    fragment_outputs: tuple[str, ...] = ()
+    varyings: tuple[str, ...] = ()
+    fragment_reads: frozenset[str] = frozenset()
 
 
-def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) -> VariantInterface:
-    used = {n.value for n in walk(displacement) if n.op == "vertex"}
+def variant_interface(
+    effect: EffectIR,
+    variant: Variant,
+    displacement: Node,
+    fragment: Mapping[str, Node] | None = None,
+) -> VariantInterface:
+    """The variant's interface; `fragment`: its specialised fragment outputs (ir/fragment.py)."""
+    fragment = fragment or {}
+    read_uniforms, varyings = fragment_reads(dict(fragment))
+    used = {n.value for n in walk(displacement) if n.op == "vertex"} | set(varyings)
     used |= {COMPUTED_FROM[v] for v in used if v in COMPUTED_FROM}
     if effect.normals is not None:
         used.add("normal")  # the tangents of the finite differences are built from it
     attributes = [a for a in ATTRIBUTES if a.vertex_value in used or a.name in ("position", "uv0")]
+    vertex_reads = {n.value for n in walk(displacement) if n.op in ("uniform", "sample")}
+    vertex_reads |= {
+        n.value
+        for f in effect.fields
+        for root in (f.update, f.init, f.focus)
+        for n in walk(root)
+        if n.op == "uniform"
+    }
     uniforms = [
-        BoundUniform(u, variant.size(u.array_axis) if u.array_axis else None)
+        BoundUniform(
+            u,
+            variant.size(u.array_axis) if u.array_axis else None,
+            fragment_only=u.name in read_uniforms and u.name not in vertex_reads,
+        )
         for u in effect.uniforms
         if not (u.name == "alpha_cutoff" and variant.alpha == "blend")
     ]
-    only = _field_only(effect, displacement)
+    only = _field_only(effect, displacement) - read_uniforms
     field_only = [b for b in uniforms if b.name in only]
     uniforms = [b for b in uniforms if b.name not in only]
     blend = variant.alpha == "blend"
@@ -81,7 +114,16 @@ def variant_interface(effect: EffectIR, variant: Variant, displacement: Node) ->
         "alpha_cutoff": None if blend else cutoff,
         "queue": "transparent" if blend else "alpha_test",
     }
-    return VariantInterface(variant, uniforms, attributes, pipeline, field_only)
+    return VariantInterface(
+        variant,
+        uniforms,
+        attributes,
+        pipeline,
+        field_only,
+        fragment_outputs=tuple(fragment),
+        varyings=varyings,
+        fragment_reads=read_uniforms,
+    )
 
 
 def _field_only(effect: EffectIR, displacement: Node) -> set[str]:
@@ -120,3 +162,16 @@ def uniform_vectors(iface: VariantInterface, stage: str | None = None) -> int:
 
 def vertex_uniform_vectors(iface: VariantInterface) -> int:
     return uniform_vectors(iface, "vertex")
+
+
+def fragment_uniform_vectors(iface: VariantInterface) -> int:
+    """vec4 slots of what the fragment stage reads: its fixed uniforms and every uniform its
+    outputs read (those the vertex stage reads too included: a GLSL fragment shader declares
+    them again)."""
+    used = 0
+    for b in iface.uniforms:
+        texture = b.uniform.type.name == "texture2d"
+        if texture or not (b.stage == "fragment" or b.name in iface.fragment_reads):
+            continue
+        used += b.count if b.count else (4 if b.uniform.type.name == "mat4" else 1)
+    return used

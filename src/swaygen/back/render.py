@@ -13,7 +13,7 @@ from swaygen.back.interface import VariantInterface
 from swaygen.back.maths import SharedMaths
 from swaygen.back.printer import Schedule, emit_function
 from swaygen.back.target import Binding, Target
-from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FROM_MODEL, EffectIR
+from swaygen.ir.effect import EXTRA_VERTEX_VALUES, FRAGMENT_UNIFORMS, FROM_MODEL, EffectIR
 from swaygen.ir.nodes import FLOAT, Node, walk
 from swaygen.version import __version__
 
@@ -134,6 +134,11 @@ def variant_context(
         if effect.normals is None
         else {"epsilon": d.const(effect.normals.epsilon, FLOAT)},
         "fmt": format_number,
+        # no fragment outputs unless render() is given them (fragment_context)
+        "fragment": [],
+        "varyings": [],
+        "fragment_uniforms": [],
+        "fragment_reads": [],
         # object_origin, world_normal and the finite-difference normal, in this dialect
         "maths": SharedMaths(d),
         **target.context(effect, iface),
@@ -147,10 +152,64 @@ def render(
     displacement: Node,
     bindings: dict[str, Binding],
     plan: Schedule | None = None,
+    fragment: dict[str, tuple[Node, Schedule]] | None = None,
 ) -> dict[str, str]:
-    """Emit one variant for one target: {file key: file text}."""
+    """Emit one variant for one target: {file key: file text}. `fragment`: the variant's
+    fragment outputs (ir/fragment.py), each its printed DAG and its plan."""
     ctx = variant_context(target, effect, iface, displacement, bindings, plan)
+    ctx.update(fragment_context(target, iface, bindings, ctx, fragment or {}))
     return _render_outputs(target, ctx)
+
+
+# what each fragment output does to the fixed stage's colour `c` (albedo x tint)
+_APPLY = {"coverage": "alpha", "shade": "rgb"}
+
+
+def fragment_context(
+    target: Target,
+    iface: VariantInterface,
+    bindings: dict[str, Binding],
+    ctx: dict,
+    fragment: dict[str, tuple[Node, Schedule]],
+) -> dict:
+    """The templates' view of the fragment outputs: `fragment` (each output's function:
+    name, type, body, result, and what it scales: "alpha" or "rgb"), `varyings` (the vertex
+    values the vertex stage passes them), `fragment_uniforms` (the uniforms only they read,
+    which no vertex stage declares) and `fragment_reads` (every uniform they read: a GLSL
+    fragment stage declares them again)."""
+    d = target.dialect
+    refs = {name: b.code for name, b in bindings.items()}
+    fns = []
+    for name in iface.fragment_outputs:
+        node, plan = fragment[name]
+        fn = emit_function(d, refs, node, plan)
+        fns.append(
+            {
+                "name": name,
+                "fn": f"sway_{name}",
+                "type": d.type_name(node.type),
+                "body": fn.lines,
+                "result": fn.result,
+                "result_origin": fn.result_origin,
+                "scales": _APPLY[name],
+            }
+        )
+    fixed = set(FRAGMENT_UNIFORMS)
+    by_name = ctx["u"]
+    return {
+        "fragment": fns,
+        "varyings": list(iface.varyings),
+        "fragment_uniforms": [
+            by_name[b.name]
+            for b in iface.uniforms
+            if b.stage == "fragment" and b.name not in fixed and not b.uniform.is_texture
+        ],
+        "fragment_reads": [
+            by_name[b.name]
+            for b in iface.uniforms
+            if b.name in iface.fragment_reads and b.name not in fixed
+        ],
+    }
 
 
 def render_effect(

@@ -56,6 +56,7 @@ class Limits:
     """Resource limits of a target, checked per variant against its interface."""
 
     vertex_uniform_vectors: int | None = None  # vec4 slots for vertex-stage uniforms
+    fragment_uniform_vectors: int | None = None  # and for the fragment stage's
     uniform_buffer_bytes: int | None = None  # one uniform block / struct
     max_array_length: int | None = None  # elements of one uniform array
     reason: str = ""  # where the figure comes from, for the warning
@@ -185,6 +186,9 @@ class Target:
     # A field's update pass (swaygen.ir.field): the file suffixes of one pass by key and its
     # entry points, or None: this target builds no variant of an effect that has a field.
     field_pass_outputs: ClassVar[dict[str, str] | None] = None
+    # whether it prints an effect's fragment outputs (`coverage`, `shade`: ir/fragment.py);
+    # one that does not builds no variant of such an effect (targets/fragment_stage.py)
+    fragment_stage: ClassVar[bool] = False
     field_pass_entry_points: ClassVar[dict[str, str]] = {}
 
     def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:
@@ -292,7 +296,7 @@ class Target:
     # ---- limits ----
     def over_budget(self, iface: VariantInterface, bindings: dict[str, Binding]) -> str | None:
         """Why this variant cannot be emitted for this target, or None."""
-        from swaygen.back.interface import vertex_uniform_vectors
+        from swaygen.back.interface import fragment_uniform_vectors, vertex_uniform_vectors
 
         lim = self.limits
         textures = [b.name for b in iface.uniforms if b.uniform.is_texture]
@@ -309,6 +313,13 @@ class Target:
                 return (
                     f"needs {used} vec4 vertex uniforms; {lim.reason or self.name} "
                     f"guarantees {lim.vertex_uniform_vectors}"
+                )
+        if lim.fragment_uniform_vectors is not None:
+            used = fragment_uniform_vectors(iface)
+            if used > lim.fragment_uniform_vectors:
+                return (
+                    f"needs {used} vec4 fragment uniforms; {lim.reason or self.name} "
+                    f"guarantees {lim.fragment_uniform_vectors}"
                 )
         if lim.uniform_buffer_bytes is not None:
             size = self.uniform_bytes(iface, bindings)

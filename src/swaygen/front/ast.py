@@ -183,6 +183,15 @@ class Displace:
 
 
 @dataclass
+class FragmentOutput:
+    """`coverage = expr` or `shade = expr`: a fragment-stage output (ir/fragment.py)."""
+
+    name: str  # 'coverage' | 'shade'
+    value: Expr
+    span: Span
+
+
+@dataclass
 class Normals:
     method: str  # 'keep' | 'finite_difference' (checked by the IR)
     epsilon: Expr | None
@@ -220,6 +229,7 @@ class EffectDef:
     displace: list[Displace] = field(default_factory=list)
     normals: list[Normals] = field(default_factory=list)
     fields: list[FieldDef] = field(default_factory=list)
+    fragment: list[FragmentOutput] = field(default_factory=list)
 
 
 @dataclass

@@ -332,6 +332,7 @@ class _ToAst(Transformer):
                 ast.Displace: eff.displace,
                 ast.Normals: eff.normals,
                 ast.FieldDef: eff.fields,
+                ast.FragmentOutput: eff.fragment,
             }[type(s)].append(s)
         return eff
 
@@ -393,6 +394,11 @@ class _ToAst(Transformer):
     @v_args(meta=True)
     def displace_stmt(self, meta, children):
         return ast.Displace(children[0], self._span(meta))
+
+    @v_args(meta=True)
+    def fragment_stmt(self, meta, children):
+        name, value = children
+        return ast.FragmentOutput(str(name), value, self._span(meta))
 
     @v_args(meta=True)
     def normals_stmt(self, meta, children):

@@ -15,7 +15,9 @@ from collections.abc import Callable
 from dataclasses import replace
 
 TOP_KEYWORDS = ("import", "term", "layout", "effect")
-STATEMENT_KEYWORDS = ("layout", "channel", "param", "input", "variants", "let", "displace")
+STATEMENT_KEYWORDS = (
+    "layout", "channel", "param", "input", "variants", "let", "displace", "coverage", "shade",
+)  # fmt: skip
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 

@@ -30,6 +30,7 @@ from swaygen.ir.expressions import CONSTRUCTORS, VERTEX_TYPES, Expressions
 from swaygen.ir.fade import apply_motion_fade
 from swaygen.ir.field import declare_fields, field_uniforms
 from swaygen.ir.float32 import uniform_warnings
+from swaygen.ir.fragment import check_fragment
 from swaygen.ir.names import CASE_HINT, MAX_VARIANT_NAME, effect_name_reason
 from swaygen.ir.nodes import VEC3, Graph, Node, Type, vec, walk
 from swaygen.ir.ranges import analyze
@@ -156,11 +157,13 @@ class Checker:
         if displacement is not None:  # a `@motion_fade` input scales all of it (ir/fade.py)
             displacement = apply_motion_fade(self.graph, self.report, displacement, uniforms, scope)
         normals = self._normals(eff, exprs)
+        fragment = check_fragment(eff, scope, exprs)
         if len(self.report.diags) > n_before or displacement is None:
             return None
         tier_warnings: list[Diagnostic] = []
         if len(quality) == 1:  # one tier: no `tier` node is left for a later stage to see
             displacement = resolve_tiers(self.graph, displacement, quality[0])
+            fragment = {k: resolve_tiers(self.graph, v, quality[0]) for k, v in fragment.items()}
             fields = [
                 replace(
                     f,
@@ -195,11 +198,12 @@ class Checker:
             axes_span=next((ax.span for ax in eff.axes if ax.name != "alpha"), None),
             warnings=[
                 *tier_warnings,
-                *_unused(uniforms, displacement, fields),
+                *_unused(uniforms, displacement, fields, fragment),
                 *uniform_warnings(uniforms),
                 *analyze(displacement, uniforms, axes, self.graph.inlined_at),
             ],
             normals=normals,
+            fragment=fragment,
             fields=fields,
             quality=quality,
             wind_filter=wind_filter_of(self.terms, displacement, uniforms),
@@ -337,10 +341,13 @@ class Checker:
         return channels
 
 
-def _unused(uniforms: list[Uniform], displacement: Node, fields: list) -> list[Diagnostic]:
-    """Declared parameters and inputs neither the displacement nor a field's pass reads: the
-    shader compilers drop them, so an engine that sets them sets nothing."""
+def _unused(
+    uniforms: list[Uniform], displacement: Node, fields: list, fragment: dict[str, Node]
+) -> list[Diagnostic]:
+    """Declared parameters and inputs neither the displacement, a field's pass nor a fragment
+    output reads: the shader compilers drop them, so an engine that sets them sets nothing."""
     roots = [displacement, *(n for f in fields for n in (f.update, f.init, f.focus))]
+    roots += list(fragment.values())
     read = {n.value for r in roots for n in walk(r) if n.op in ("uniform", "sample")}
     return [
         Diagnostic(

@@ -168,6 +168,9 @@ class EffectIR:
     quality: list[str] = field(default_factory=lambda: ["full"])
     # the drivers' per-material wind filter (ir/wind_filter.py); None: they pass @wind through
     wind_filter: WindFilter | None = None
+    # the fragment stage's outputs (ir/fragment.py): 'coverage' / 'shade' -> its DAG (sums
+    # unsized, as the displacement's); empty: the fixed albedo x tint stage
+    fragment: dict[str, Node] = field(default_factory=dict)
 
     @property
     def tiered(self) -> bool:

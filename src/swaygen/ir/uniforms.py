@@ -23,7 +23,7 @@ from swaygen.ir.textures import declare_texture, sampler_misplaced
 SEMANTICS = {
     "model", "view_projection", "time", "wind", "stiffness", "touch_radius", "shot_radius",
     "player_position", "player_movement", "shot_position", "shot_vector", "albedo", "tint",
-    "alpha_cutoff", "delta_time", "motion_fade",
+    "alpha_cutoff", "delta_time", "motion_fade", "hole_position", "hole_direction",
 }  # fmt: skip
 
 # The time convention (docs/precision.md): engines pass `@time` as seconds into
@@ -53,6 +53,11 @@ STANDARD_DOCS = {
     "delta_time": "seconds since the previous frame: a field update's time step",
     "motion_fade": "per object: 1 = full motion, 0 = none (the drivers fade it with the "
     "camera distance); the compiler multiplies the whole displacement by it",
+    "hole_position": "xyz = where a bullet hit, in the object's rest space (the mesh's own "
+    "coordinates, before the model matrix and the displacement), w = the hole's radius in those "
+    "units (0: an empty slot)",
+    "hole_direction": "xyz = the bullet's direction in the object's rest space (unit length), "
+    "w = time of the hit in seconds",
 }
 
 # The documented range of each component of a standard input, which the range analysis
@@ -74,6 +79,8 @@ INPUT_RANGES: dict[str, tuple[tuple[float, float], ...]] = {
     "player_movement": ((-100.0, 100.0),) * 3 + (ASSUMED_RANGE,),
     "shot_position": (_WORLD,) * 3 + ((-MAX_TIME, TIME_PERIOD),),
     "shot_vector": ((-1.0, 1.0),) * 3 + ((0.0, 100.0),),
+    "hole_position": (_WORLD,) * 3 + ((0.0, 10.0),),
+    "hole_direction": ((-1.0, 1.0),) * 3 + ((-MAX_TIME, TIME_PERIOD),),
 }
 # The vertex values, per component: positions as world coordinates (object space is no larger,
 # nor is the object's pivot), unit normals (object and world space), vertex colours in [0, 1]

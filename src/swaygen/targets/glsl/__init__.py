@@ -46,6 +46,7 @@ class GLSLTarget(Target):
         "position normal color uv0 displaced sway_uv sway_frag_color sway_displacement".split()
     )
     reserved_patterns = glsl_words.PATTERNS
+    fragment_stage = True
     version: int
 
     @property
@@ -77,8 +78,10 @@ class GLSL100(GLSLTarget):
     # gl_MaxVertexUniformVectors: the minimum every ES 2.0 / WebGL 1 device provides.
     # gl_MaxVertexTextureImageUnits: ES 2.0 / WebGL 1 guarantee 0 (GLSL ES 1.00 section 7.4),
     # so a variant that samples a texture in the vertex stage is not built for it.
+    # gl_MaxFragmentUniformVectors: 16 (GLSL ES 1.00 section 7.4; the fragment outputs').
     limits = Limits(
         vertex_uniform_vectors=128,
+        fragment_uniform_vectors=16,
         reason="GLSL ES 1.00",
         vertex_textures=0,
         textures_reason="GLSL ES 1.00 / WebGL 1",
@@ -103,8 +106,10 @@ class GLSL300ES(GLSLTarget):
 
     # gl_MaxVertexUniformVectors: ES 3.0 guarantees 256.
     # gl_MaxVertexTextureImageUnits: ES 3.0 guarantees 16.
+    # gl_MaxFragmentUniformVectors: ES 3.0 guarantees 224.
     limits = Limits(
         vertex_uniform_vectors=256,
+        fragment_uniform_vectors=224,
         reason="GLSL ES 3.00",
         vertex_textures=16,
         textures_reason="GLSL ES 3.00",

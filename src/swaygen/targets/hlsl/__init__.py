@@ -64,6 +64,7 @@ class HLSLTarget(Target):
     # D3D11: a constant buffer holds 4096 vec4s.
     limits = Limits(uniform_buffer_bytes=65536, reason="a D3D11 constant buffer")
     field_pass_outputs = {"module": ".update.hlsl"}
+    fragment_stage = True
     field_pass_entry_points = {"vertex": "sway_field_vs", "fragment": "sway_field_fs"}
 
     def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:

@@ -120,6 +120,7 @@ class WGSLTarget(Target):
     # WebGPU's default maxUniformBufferBindingSize, per struct (each is its own binding).
     limits = Limits(uniform_buffer_bytes=65536, reason="WebGPU's default uniform buffer binding")
     field_pass_outputs = {"module": ".update.wgsl"}
+    fragment_stage = True
     field_pass_entry_points = {"vertex": "sway_field_vs", "fragment": "sway_field_fs"}
 
     def field_pass(self, field, node, uniforms, variant: str) -> dict[str, str]:

@@ -1,0 +1,250 @@
+"""The fragment stage's outputs (ir/fragment.py, issue 26): `coverage` and `shade`, checked by
+stage, printed for the standalone targets and executed there against the IR.
+
+What is checked against what: the IR's NumPy evaluation of a variant's coverage and shade
+(float64) is the reference; the emitted HLSL's functions run through glslang, naga and llvmpipe
+(swaygen.execute.hlsl's probe), the WGSL module's through naga and llvmpipe (run_wgsl). The
+holes themselves are checked against the geometry written out here: inside a hole's radius
+(less half its rim) on the bullet's path a fragment is cut, beyond it (plus half the rim) it
+is kept, and the blend variant's alpha at the radius is one half."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swaygen.compiler import compile_file
+from swaygen.diagnostics import SwayError
+from swaygen.ir.evaluate import evaluate
+
+ROOT = Path(__file__).resolve().parent.parent
+HOLES = ROOT / "tests" / "fragment" / "holes.sway"
+FRAGMENT_TARGETS = ("hlsl", "glsl100", "glsl300es", "wgsl")
+
+EFFECT = """import std
+effect e {{
+  layout thesis
+  param stiffness: float = 1 in [0.1, 10]
+  input time: float @time
+  input wind: vec4 @wind
+  input hole_position: vec4[holes] @hole_position
+  variants {{ holes: 2 }}
+  displace = wind(wind, stiffness, time) * loose
+  {line}
+}}
+"""
+
+
+def _error(line: str) -> str:
+    with pytest.raises(SwayError) as info:
+        compile_file("t.sway", targets=["hlsl"], text=EFFECT.format(line=line))
+    return str(info.value)
+
+
+def test_a_fragment_output_cannot_read_what_only_the_vertex_stage_has():
+    text = _error("coverage = step(distance(world, hole_position[0].xyz), hole_position[0].w)")
+    assert text.splitlines()[0] == (
+        "t.sway:10:14: error: `coverage` is computed in the fragment stage, which cannot read "
+        "`world`"
+    )
+    assert "it has the vertex's rest `position` and `normal` (object space)" in text
+    # through a let, and for every value it reads
+    src = EFFECT.format(line="coverage = o + n.x").replace(
+        "  displace", "  let o = object_origin.y;\n  let n = world_normal;\n  displace"
+    )
+    with pytest.raises(SwayError) as info:
+        compile_file("t.sway", targets=["hlsl"], text=src)
+    errors = [ln for ln in str(info.value).splitlines() if ": error: " in ln]
+    assert [e.split("cannot read ")[1] for e in errors] == ["`object_origin`", "`world_normal`"]
+
+
+def test_fragment_outputs_are_typed_and_given_once():
+    assert _error("coverage = vec3(1)").splitlines()[0] == (
+        "t.sway:10:14: error: `coverage` must be a float: 1 opaque, 0 a hole (it multiplies "
+        "the alpha), not vec3"
+    )
+    assert _error("shade = 1").splitlines()[0] == (
+        "t.sway:10:11: error: `shade` must be a vec3 that multiplies the colour, not float"
+    )
+    twice = _error("coverage = 1\n  coverage = 0.5")
+    assert "t.sway:11:3: error: `coverage` is defined twice" in twice
+
+
+def test_the_engine_targets_build_no_variant_and_say_why():
+    (ce,) = compile_file(HOLES)
+    printed = [t for t in ce.variants[0].files]
+    assert tuple(printed) == FRAGMENT_TARGETS
+    warnings = [w.message for w in ce.warnings]
+    for target in ("unity", "urp", "godot", "three"):
+        assert (
+            f"target {target} builds no variant of `holes`: its fragment stage computes "
+            "`coverage`, `shade`, which is printed for hlsl, glsl100, glsl300es, wgsl only so far"
+        ) in warnings
+    # GLSL ES 1.00 guarantees 16 fragment uniform vectors: 16 holes (32 vectors, with the tint,
+    # the cutoff, the rim and the scorch 36) do not fit
+    omitted = {cv.name: cv.omitted.get("glsl100") for cv in ce.variants}
+    assert omitted["holes_discard_holes16"] == (
+        "needs 36 vec4 fragment uniforms; GLSL ES 1.00 guarantees 16"
+    )
+    assert omitted["holes_discard_holes4"] is None
+
+
+def _case(rng: np.random.Generator, n: int, holes: int):
+    """Uniform values and rest-space fragments: holes on a 1 m sheet in the xy plane, shot
+    along -z (tilted), radii 1-5 cm; fragments scattered over it, a third of them close to a
+    hole."""
+    hit = np.zeros((holes, 4))
+    hit[:, :2] = rng.uniform(-0.5, 0.5, (holes, 2))
+    hit[:, 3] = rng.uniform(0.01, 0.05, holes)
+    if holes > 1:
+        hit[-1, 3] = 0.0  # an empty slot: no hole
+    d = np.column_stack([rng.uniform(-0.4, 0.4, (holes, 2)), -np.ones(holes)])
+    direction = np.zeros((holes, 4))
+    direction[:, :3] = d / np.linalg.norm(d, axis=1, keepdims=True)
+    position = np.column_stack([rng.uniform(-0.5, 0.5, (n, 2)), rng.uniform(-0.01, 0.01, n)])
+    near = rng.integers(0, holes, n // 3)
+    position[: n // 3, :2] = hit[near, :2] + rng.normal(0, 0.03, (n // 3, 2))
+    values = {
+        "hole_position": hit,
+        "hole_direction": direction,
+        "hole_edge": np.array([0.004]),
+        "scorch": np.array([0.02]),
+    }
+    vertices = {
+        "position": position,
+        "normal": np.tile([0.0, 0.0, 1.0], (n, 1)),
+        "color": rng.uniform(0, 1, (n, 4)),
+        "uv0": rng.uniform(0, 1, (n, 2)),
+    }
+    return values, vertices
+
+
+def _reference(cv, values: dict, vertices: dict) -> dict[str, np.ndarray]:
+    vertex = {
+        "world": vertices["position"],  # not read by a fragment output (the checker says so)
+        "position": vertices["position"],
+        "normal": vertices["normal"],
+        "color": vertices["color"],
+        "uv": vertices["uv0"],
+    }
+    uniforms = {k: v if np.ndim(v) == 2 else np.ravel(v) for k, v in values.items()}
+    return {k: evaluate(node, uniforms, vertex) for k, node in cv.fragment_reference.items()}
+
+
+def _hlsl(cv, values: dict, vertices: dict) -> dict[str, np.ndarray]:
+    from swaygen.execute import hlsl
+
+    source = cv.files["hlsl"]["module"][1]
+    setup, _arg = hlsl.entry_input(source, "vert", "sway_probe_a")
+    args = (
+        "sway_probe_v.position.xyz, sway_probe_v.normal.xyz, sway_probe_v.color, sway_probe_v.uv.xy"
+    )
+    outputs = [
+        f"float4(sway_coverage({args}), 0.0, 0.0, 0.0)",
+        f"float4(sway_shade({args}), 0.0)",
+    ]
+    probe = hlsl.Probe(hlsl.probe_source(source, setup, outputs), ("coverage", "shade"))
+    got = np.array(hlsl.run_probe(hlsl.compile_probe(probe), values, vertices))
+    return {"coverage": got[:, 0, :1], "shade": got[:, 1, :3]}
+
+
+WGSL_PROBE = """
+struct SwayProbeVertex { position: vec4<f32>, normal: vec4<f32>, color: vec4<f32>, uv: vec4<f32>, }
+@group(3) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
+@group(3) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
+@compute @workgroup_size(64)
+fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
+    let k = id.x;
+    if (k >= arrayLength(&sway_probe_out)) { return; }
+    let v = sway_probe_in[k];
+    let uv = v.uv.xy;
+    sway_probe_out[k] = OUTPUT;
+}
+"""
+
+
+def _wgsl(cv, mv: dict, values: dict, vertices: dict) -> dict[str, np.ndarray]:
+    """Each output through naga and llvmpipe (run_wgsl reads back xyz: one run an output)."""
+    from swaygen.execute.gpu import run_wgsl
+
+    args = "v.position.xyz, v.normal.xyz, v.color, uv"
+    module = cv.files["wgsl"]["module"][1]
+    outputs = {
+        "coverage": f"vec4<f32>(sway_coverage({args}), 0.0, 0.0, 1.0)",
+        "shade": f"vec4<f32>(sway_shade({args}), 1.0)",
+    }
+    got = {
+        k: run_wgsl(module, mv, values, vertices, probe=WGSL_PROBE.replace("OUTPUT", e))
+        for k, e in outputs.items()
+    }
+    return {"coverage": got["coverage"][:, :1], "shade": got["shade"]}
+
+
+def _full_values(mv: dict, values: dict) -> dict:
+    """The case's fragment uniforms and any value for the vertex stage's (the probes bind them
+    all; the fragment outputs read none of them)."""
+    out = dict(values)
+    for u in mv["uniforms"]:
+        if u["name"] in out or u["type"] == "texture2d":
+            continue
+        size = {"float": 1, "vec2": 2, "vec3": 3, "vec4": 4, "mat4": 16}[u["type"]]
+        out[u["name"]] = np.eye(4) if size == 16 else np.full(size, 0.5)
+    return out
+
+
+@pytest.mark.parametrize(
+    "variant", ["holes_discard_holes1", "holes_blend_holes4", "holes_discard_holes16"]
+)
+def test_the_emitted_fragment_stage_computes_the_ir(variant):
+    (ce,) = compile_file(HOLES, targets=["hlsl", "wgsl"], variant_filter=variant)
+    (cv,) = ce.variants
+    mv = next(v for v in ce.manifest()["variants"] if v["name"] == variant)
+    values, vertices = _case(np.random.default_rng(26), 4096, cv.variant.size("holes"))
+    want = _reference(cv, values, vertices)
+    every = _full_values(mv, values)
+    for target, got in (
+        ("hlsl", _hlsl(cv, every, vertices)),
+        ("wgsl", _wgsl(cv, mv, every, vertices)),
+    ):
+        for name in ("coverage", "shade"):
+            # float32 of values up to 1, a ramp of slope 1 / edge = 250 per unit: a few ulp
+            # of the distance (1e-7 m) times 250
+            err = np.abs(got[name] - want[name]).max()
+            assert err <= 2e-5, (target, name, err)
+    # the case cuts holes (so the comparison covers the ramp, the holes and the sheet)
+    cut = want["coverage"][:, 0]
+    assert np.mean(cut == 0.0) > 0.01 and np.mean(cut == 1.0) > 0.5
+
+
+def test_holes_are_where_the_bullets_passed():
+    """On the IR (which the emitted code computes, above): a fragment on a bullet's path within
+    the radius less half the rim is a hole (coverage 0), beyond the radius plus half the rim it
+    is kept (1), at the radius it is half (the blend variant's alpha there); an empty slot cuts
+    nothing; the part of the mesh more than a radius along the bullet's path keeps its surface."""
+    (ce,) = compile_file(HOLES, targets=["hlsl"], variant_filter="holes_blend_holes4")
+    (cv,) = ce.variants
+    rng = np.random.default_rng(9)
+    values, vertices = _case(rng, 4096, 4)
+    hit, direction = values["hole_position"], values["hole_direction"][:, :3]
+    p = vertices["position"]
+    coverage = _reference(cv, values, vertices)["coverage"][:, 0]
+    r = p[:, None, :] - hit[None, :, :3]
+    along = np.einsum("nkc,kc->nk", r, direction)
+    across = np.linalg.norm(r - along[..., None] * direction[None], axis=2)
+    live = hit[:, 3] > 0
+    edge = 0.004
+    inside = ((across < hit[:, 3] - edge / 2) & live & (np.abs(along) <= hit[:, 3])).any(axis=1)
+    outside = ((across > hit[:, 3] + edge / 2) | ~live).all(axis=1)
+    assert inside.sum() > 200 and outside.sum() > 2000
+    assert np.all(coverage[inside] == 0.0)
+    assert np.all(coverage[outside] == 1.0)
+    # at the rim's middle: one half (a point at the radius from the first hole, on its plane)
+    one = {k: v[:1] for k, v in vertices.items()}
+    side = np.cross(direction[0], [1.0, 0.0, 0.0])
+    one["position"] = hit[:1, :3] + hit[0, 3] * side / np.linalg.norm(side)
+    assert _reference(cv, values, one)["coverage"][0, 0] == pytest.approx(0.5, abs=1e-9)
+    # a layer behind the sheet, 2 radii along the first bullet's path: kept
+    one["position"] = hit[:1, :3] + 2 * hit[0, 3] * direction[:1]
+    assert _reference(cv, values, one)["coverage"][0, 0] == 1.0
