@@ -248,3 +248,137 @@ def test_holes_are_where_the_bullets_passed():
     # a layer behind the sheet, 2 radii along the first bullet's path: kept
     one["position"] = hit[:1, :3] + 2 * hit[0, 3] * direction[:1]
     assert _reference(cv, values, one)["coverage"][0, 0] == 1.0
+
+
+def _sheet(n: int = 96) -> dict[str, np.ndarray]:
+    """A 1 m square sheet in its rest xy plane, n x n quads, every vertex loose."""
+    s = np.linspace(-0.5, 0.5, n + 1)
+    x, y = np.meshgrid(s, s)
+    position = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    k = np.arange(n * n).reshape(n, n) + np.arange(n)[:, None]  # each quad's lower-left vertex
+    a, b, c, d = k.ravel(), k.ravel() + 1, k.ravel() + n + 1, k.ravel() + n + 2
+    return {
+        "position": position,
+        "color": np.tile([1.0, 0.0, 0.0, 1.0], (len(position), 1)),
+        "uv0": position[:, :2] + 0.5,
+        "normal": np.tile([0.0, 0.0, 1.0], (len(position), 1)),
+        "index": np.column_stack([a, b, d, a, d, c]).ravel().astype("i4"),
+    }
+
+
+def _model(angle: float, scale: float, at) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    m = np.eye(4)
+    m[:3, :3] = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]) * scale
+    m[:3, 3] = at
+    return m
+
+
+def _render(cv, mv: dict, values: dict, mesh: dict, size: int) -> np.ndarray:
+    """The discard variant's GLSL ES 3.00 pair drawn by Mesa into size x size RGBA8: which
+    pixels the sheet covers (alpha > 0), rows bottom to top."""
+    import moderngl
+
+    from swaygen.execute.gpu import gl_context, write_uniform
+
+    files = cv.files["glsl300es"]
+    ctx = gl_context()
+    with ctx:
+        prog = ctx.program(vertex_shader=files["vertex"][1], fragment_shader=files["fragment"][1])
+        for u in mv["uniforms"]:
+            if u["name"] in values and u["type"] != "texture2d":
+                write_uniform(prog, u["name"], values[u["name"]], matrix=u["type"] == "mat4")
+        white = ctx.texture((1, 1), 4, bytes([255, 255, 255, 255]))
+        white.use(0)
+        prog["albedo"].value = 0
+        content = [
+            (ctx.buffer(np.ascontiguousarray(mesh[a["name"]], dtype="f4").tobytes()),
+             f"{len(mesh[a['name']][0])}f", a["name"])
+            for a in mv["attributes"]
+            if a["name"] in prog
+        ]  # fmt: skip
+        vao = ctx.vertex_array(prog, content, ctx.buffer(mesh["index"].tobytes()))
+        color = ctx.texture((size, size), 4)
+        fbo = ctx.framebuffer(color_attachments=[color])
+        fbo.use()
+        fbo.clear(0.0, 0.0, 0.0, 0.0)
+        ctx.disable(moderngl.BLEND | moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        vao.render(moderngl.TRIANGLES)
+        pixels = np.frombuffer(fbo.read(components=4), dtype=np.uint8).reshape(size, size, 4)
+        for obj in (vao, fbo, color, white, prog, *(c[0] for c in content)):
+            obj.release()
+    return pixels[:, :, 3] > 0
+
+
+def _drawn(cv, mv, values, rest, model, view_projection, size) -> np.ndarray:
+    """Pixels (x right, y up) where rest-space points of the sheet are drawn: the model
+    matrix, the IR's displacement, view_projection."""
+    from swaygen.execute.gpu import ir_offset
+
+    n = len(rest)
+    points = {
+        "position": rest,
+        "color": np.tile([1.0, 0.0, 0.0, 1.0], (n, 1)),
+        "normal": np.tile([0.0, 0.0, 1.0], (n, 1)),
+        "uv0": rest[:, :2] + 0.5,
+    }
+    world = rest @ model[:3, :3].T + model[:3, 3] + ir_offset(cv, mv, values, points)
+    clip = np.column_stack([world, np.ones(n)]) @ view_projection.T
+    return (clip[:, :2] / clip[:, 3:] * 0.5 + 0.5) * size
+
+
+def test_holes_stay_on_the_moving_cloth_when_mesa_draws_it():
+    """Mesa draws the GLSL ES 3.00 discard variant of a swaying sheet, rotated, scaled and moved,
+    at two times: the pixels its holes cut (against the same frame with every slot empty) lie
+    around where each hole's rest-space hit point is drawn after the model matrix and the
+    displacement (the IR's), and cover about the hole's area there, in both frames."""
+    (ce,) = compile_file(HOLES, targets=["glsl300es"], variant_filter="holes_discard_holes4")
+    (cv,) = ce.variants
+    mv = ce.manifest()["variants"][0]
+    mesh, size = _sheet(), 256
+    hit = np.array([[-0.2, 0.1, 0.0, 0.06], [0.25, -0.2, 0.0, 0.04], [0.1, 0.3, 0.0, 0.05],
+                    [0.0, 0.0, 0.0, 0.0]])  # fmt: skip
+    direction = np.tile([0.0, 0.0, -1.0, 0.0], (4, 1))
+    view_projection = np.diag([0.7, 0.7, 0.05, 1.0])
+    view_projection[:2, 3] = [-0.7 * 0.2, -0.7 * 0.1]
+    frames = [
+        (3.0, _model(0.5, 1.5, [0.2, 0.1, 0.3])),
+        (17.5, _model(-0.3, 1.2, [0.3, 0.0, -0.2])),
+    ]
+    for t, model in frames:
+        values = {
+            "model": model,
+            "view_projection": view_projection,
+            "stiffness": np.array([1.0]),
+            "time": np.array([t]),
+            "wind": np.array([0.15, 0.1, 0.05, 2.0]),
+            "tint": np.ones(4),
+            "alpha_cutoff": np.array([0.5]),
+            "hole_edge": np.array([0.004]),
+            "scorch": np.array([0.0]),
+            "hole_position": hit,
+            "hole_direction": direction,
+        }
+        cut = _render(cv, mv, {**values, "hole_position": hit * [1, 1, 1, 0]}, mesh, size)
+        cut &= ~_render(cv, mv, values, mesh, size)
+        rows, cols = np.nonzero(cut)
+        pixel = np.column_stack([cols + 0.5, rows + 0.5])
+        assert len(pixel) > 150, t
+        # where each live hole is drawn: its centre and a ring of 64 points of its rim (rest
+        # space), through the model matrix, the displacement (the IR's) and view_projection
+        theta = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+        ring = np.column_stack([np.cos(theta), np.sin(theta), np.zeros(64)])
+        owner = np.full(len(pixel), -1)
+        for k in range(3):
+            rest = np.vstack([hit[k, :3], hit[k, :3] + hit[k, 3] * ring])
+            drawn = _drawn(cv, mv, values, rest, model, view_projection, size)
+            centre, rim = drawn[0], drawn[1:]
+            x, y = rim[:, 0], rim[:, 1]
+            area = 0.5 * abs(np.dot(x, np.roll(y, 1)) - np.dot(y, np.roll(x, 1)))
+            reach = np.linalg.norm(rim - centre, axis=1).max()
+            mine = np.linalg.norm(pixel - centre, axis=1) <= reach + 1.5
+            owner[mine] = k
+            # the pixels it cuts: the drawn hole's area, within a rasterised rim's width
+            perimeter = np.linalg.norm(rim - np.roll(rim, 1, axis=0), axis=1).sum()
+            assert abs(mine.sum() - area) <= 0.6 * perimeter, (t, k, mine.sum(), area)
+        assert np.all(owner >= 0), (t, pixel[owner < 0][:5])  # nothing cut anywhere else
