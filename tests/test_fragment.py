@@ -18,10 +18,13 @@ import pytest
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
 from swaygen.ir.evaluate import evaluate
+from swaygen.targets import REGISTRY
 
 ROOT = Path(__file__).resolve().parent.parent
 HOLES = ROOT / "tests" / "fragment" / "holes.sway"
-FRAGMENT_TARGETS = ("hlsl", "glsl100", "glsl300es", "wgsl")
+# the targets that print the fragment outputs, and those that build no variant of such an effect
+FRAGMENT_TARGETS = tuple(t.name for t in REGISTRY if t.fragment_stage)
+OTHERS = tuple(t.name for t in REGISTRY if not t.fragment_stage)
 
 EFFECT = """import std
 effect e {{
@@ -77,10 +80,11 @@ def test_the_engine_targets_build_no_variant_and_say_why():
     printed = [t for t in ce.variants[0].files]
     assert tuple(printed) == FRAGMENT_TARGETS
     warnings = [w.message for w in ce.warnings]
-    for target in ("unity", "urp", "godot", "three"):
+    assert OTHERS  # until every target prints them
+    for target in OTHERS:
         assert (
             f"target {target} builds no variant of `holes`: its fragment stage computes "
-            "`coverage`, `shade`, which is printed for hlsl, glsl100, glsl300es, wgsl only so far"
+            f"`coverage`, `shade`, which is printed for {', '.join(FRAGMENT_TARGETS)} only so far"
         ) in warnings
     # GLSL ES 1.00 guarantees 16 fragment uniform vectors: 16 holes (32 vectors, with the tint,
     # the cutoff, the rim and the scorch 36) do not fit

@@ -33,6 +33,10 @@ SEMANTICS = {
 # (`period` of the @time uniform) for drivers. 3600 s is Godot's default TIME rollover.
 TIME_PERIOD = 3600.0
 
+# Inputs the drivers set per object, not once a frame for every material: the distance fade,
+# and the holes (recorded in each object's own rest space: issue 26).
+PER_OBJECT = frozenset({"motion_fade", "hole_position", "hole_direction"})
+
 # What a standard semantic's value means, for the manifest, when the declaration carries no doc
 # string. Effects that read a component differently say so in their own doc string.
 STANDARD_DOCS = {

@@ -20,6 +20,7 @@ from swaygen.back.keywords import glsl as glsl_words
 from swaygen.back.keywords import godot as godot_words
 from swaygen.back.printer import Dialect
 from swaygen.back.target import ENGINE_CLIP, Binding, Limits, Output, Target, ValidatorOption
+from swaygen.ir.uniforms import PER_OBJECT
 from swaygen.targets.glsl import GLSLDialect, GLSLTarget
 from swaygen.targets.godot.filtered_wind import FILTERED, FILTERED_WIND
 
@@ -30,6 +31,9 @@ MAX_INSTANCE_UNIFORMS = 16
 GLOBAL_PREFIX = (
     "sway_"  # per-frame inputs: the global `sway_<semantic>` (sway_ is generated code's)
 )
+# The holes' inputs (issue 26) are each object's own, in its rest space: material uniform
+# arrays under their own names (all zero by default: empty slots), not globals.
+HOLES = PER_OBJECT - {"motion_fade"}
 
 
 class GodotDialect(GLSLDialect):
@@ -49,6 +53,7 @@ class GodotTarget(Target):
     # A field's update pass: a canvas_item shader a SubViewport draws (field_pass.py says why)
     field_pass_outputs = {"module": ".update.gdshader"}
     field_pass_entry_points = {"fragment": "fragment"}
+    fragment_stage = True
     entry_points = {"vertex": "vertex", "fragment": "fragment"}
     # Godot's own words, and GLSL ES's (Godot's language is GLSL ES 3.00's expressions).
     keywords = glsl_words.WORDS | godot_words.WORDS
@@ -103,6 +108,8 @@ class GodotTarget(Target):
         # field's window origin by its field (`sway_trample_origin`: one global per field).
         if u.kind == "input" and u.semantic == "field_origin":
             return GLOBAL_PREFIX + u.name
+        if u.kind == "input" and u.semantic in HOLES:  # per object: material uniform arrays
+            return None
         if u.kind == "input" and u.semantic not in self.engine_names:
             return GLOBAL_PREFIX + u.semantic
         return None

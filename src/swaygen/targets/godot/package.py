@@ -26,6 +26,7 @@ import jinja2
 
 from swaygen.back.package import BuiltEffect, EnginePackage
 from swaygen.ir.effect import K_AIR, W0
+from swaygen.ir.uniforms import PER_OBJECT
 from swaygen.targets.godot.driver_fields import field_entries, pass_files
 from swaygen.targets.godot.filtered_wind import FILTERED_WIND
 from swaygen.version import __version__
@@ -147,6 +148,8 @@ def _globals(effects: list[BuiltEffect]) -> tuple[dict, dict, float]:
                     continue
                 if u["semantic"] == "motion_fade":  # an instance uniform, not a global
                     inputs.setdefault("motion_fade", [u["bind"]["godot"]])
+                    continue
+                if u["semantic"] in PER_OBJECT:  # the holes: each object's material uniforms
                     continue
                 if u["semantic"] == "time" and "period" in u:
                     periods.add(float(u["period"]))
@@ -307,6 +310,7 @@ class GodotPackage(EnginePackage):
                             "alpha": v["alpha"],
                             "sizes": sorted((a, int(n)) for a, n in v.get("sizes", {}).items()),
                             "quality": v.get("quality", "full"),
+                            "holes": _holes(v),
                         }
                     )
             out[f"{e.name}/{e.name}.gdshaderinc"] = include_text(e, texts)
@@ -351,6 +355,21 @@ def wind_filters(effects: list[BuiltEffect]) -> dict:
             f"({sorted(law)}): rebuild them"
         )
     return found
+
+
+def _holes(variant: dict) -> list:
+    """A variant's hole ring (issue 26): [its @hole_position uniform, its @hole_direction
+    uniform (or ""), the slots], or [] for none."""
+    by = {u["semantic"]: u for u in variant["uniforms"] if u["semantic"] in PER_OBJECT}
+    position = by.get("hole_position")
+    if position is None:
+        return []
+    direction = by.get("hole_direction")
+    return [
+        position["bind"]["godot"],
+        direction["bind"]["godot"] if direction else "",
+        position["count"],
+    ]
 
 
 def driver_text(
