@@ -569,3 +569,26 @@ def test_the_flag_scene_shows_the_cloth_specs_flag_branch(ctx):
     assert [c.params["hanging"] for c in grid.cells] == [0.0, 1.0]
     banner = render(cloth, Scenario(shots=[], **clip), SIZE, scene="cloth", ctx=ctx)
     assert [c.params for c in banner.cells] == [{}]
+
+
+def test_the_cloth_scene_s_shots_leave_holes_that_stay(ctx):
+    """An effect with fragment outputs (tests/fragment/holes.sway: bullet holes, a scorched ring
+    around each): the preview draws them through the emitted fragment stage's own functions,
+    each shot recorded as a hole in the mesh's rest space when it hits. Against the same clip
+    with no shots, nothing differs before the hit, and from the hit on a few pixels differ
+    in every frame (the hole and its ring, carried by the swaying sheet): it stays."""
+    (holes,) = swaygen.compile_file(
+        ROOT / "tests/fragment/holes.sway",
+        targets=["glsl300es"],
+        variant_filter="holes_discard_holes4",
+    )
+    clip = {"frames": 16, "fps": 8}
+    hit = render(holes, Scenario(shots=[0.5], **clip), SIZE, scene="cloth", ctx=ctx)
+    calm = render(holes, Scenario(shots=[], **clip), SIZE, scene="cloth", ctx=ctx)
+    assert hit.cells[0].label == "holes_discard_holes4"
+    changed = [int(_changed(a, b).sum()) for a, b in zip(hit.frames, calm.frames, strict=True)]
+    before = [c for t, c in zip(hit.times, changed, strict=True) if t < 0.5]
+    after = [c for t, c in zip(hit.times, changed, strict=True) if t >= 0.5]
+    assert before and max(before) == 0, changed
+    assert after and min(after) >= 2, changed
+    assert max(after) < 0.01 * SIZE[0] * SIZE[1], changed  # a hole, not the sheet

@@ -45,6 +45,7 @@ class Cell:
     variant: dict  # the manifest's entry
     vertex: str  # the emitted .gles300.vert
     params: dict[str, float] = field(default_factory=dict)
+    fragment: str = ""  # the emitted .gles300.frag (its fragment outputs: issue 26)
 
 
 @dataclass
@@ -130,11 +131,15 @@ def cells_for(ce, scenario: Scenario, grid: str | None, default_players: int = 2
     entries = _entries(ce)
     if not entries:
         raise PreviewError(f"effect {ce.name}: no variant has {TARGET} shaders to preview")
+    frags = {cv.name: cv.files[TARGET]["fragment"][1] for cv in ce.variants if TARGET in cv.files}
     if grid == "variants":
-        return [Cell(e["name"], e, src, dict(scenario.params)) for e, src in entries]
+        return [
+            Cell(e["name"], e, src, dict(scenario.params), frags[e["name"]]) for e, src in entries
+        ]
     entry, src = pick_variant(entries, scenario, default_players)
+    frag = frags[entry["name"]]
     if not grid:
-        return [Cell(entry["name"], entry, src, dict(scenario.params))]
+        return [Cell(entry["name"], entry, src, dict(scenario.params), frag)]
     name, sep, values = grid.partition("=")
     name = name.strip()
     params = {
@@ -157,7 +162,9 @@ def cells_for(ce, scenario: Scenario, grid: str | None, default_players: int = 2
             raise PreviewError(
                 f"--grid: {name} = {x:g} is outside its declared range [{lo:g}, {hi:g}]"
             )
-    return [Cell(f"{name} = {x:g}", entry, src, {**scenario.params, name: x}) for x in numbers]
+    return [
+        Cell(f"{name} = {x:g}", entry, src, {**scenario.params, name: x}, frag) for x in numbers
+    ]
 
 
 def _check_params(cells: list[Cell]) -> None:
@@ -268,7 +275,7 @@ def render(
 def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick, effect):
     ce, kept = effect
     variant = cell.variant
-    prog = renderer.effect_program(cell.vertex, variant)
+    prog = renderer.effect_program(cell.vertex, variant, cell.fragment)
     renderer.use_programs(prog)
     vp = cam.view_projection()
     blend = bool(variant["pipeline"].get("blend"))
@@ -301,6 +308,11 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick, effec
     fields = {f.name: f for f in ce.effect.fields}
     per_frame = {"model", "view_projection", "time", "delta_time", "wind", "field_origin"}
     per_frame |= {"player_position", "player_movement", "shot_position", "shot_vector"}
+    per_frame |= {"hole_position", "hole_direction"}  # the shots' holes: scenario.holes_at
+    holes = uniforms.get("hole_position", {}).get("count", 0)
+    if holes and "hole_direction" not in uniforms:
+        notes.append("holes: the effect has no @hole_direction; they are not drawn")
+        holes = 0
     fixed: dict[str, object] = {}
     for u in variant["uniforms"]:
         if u["type"] == "texture2d" or u["semantic"] in per_frame:
@@ -355,6 +367,9 @@ def _render_cell(renderer, scene, cam, cell, scenario, times, notes, tick, effec
             "shot_position": spos,
             "shot_vector": svec,
         }
+        if holes:
+            # the mesh is drawn with the identity model matrix: its rest space is the world's
+            inputs["hole_position"], inputs["hole_direction"] = scenario.holes_at(t, holes, scene)
         for semantic, value in inputs.items():
             set_uniform(prog, sem.get(semantic), value)
         if sim is not None:

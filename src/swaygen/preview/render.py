@@ -13,6 +13,7 @@ taken from the screen-space derivatives of the world position, itself recovered 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,10 +152,12 @@ _PROP_FRAGMENT = (
 )
 
 
-def fragment_source(variant: dict) -> str:
+def fragment_source(variant: dict, emitted: str = "") -> str:
     """The preview's fragment stage for a variant, with the manifest's names for the
     fragment-stage uniforms it has (`alpha_cutoff` only in discard variants) and the varyings
-    the emitted vertex stage writes."""
+    the emitted vertex stage writes. A variant with fragment outputs (`coverage`, `shade`:
+    issue 26) gets the emitted fragment stage's own functions and calls (`emitted`, its
+    .gles300.frag), and the uniforms and varyings they read."""
     names = {u["semantic"]: u["bind"]["glsl300es"] for u in variant["uniforms"]}
     has_normal = any(v["name"] == "sway_normal" for v in variant.get("varyings", []))
     types = {"albedo": "sampler2D", "tint": "vec4", "alpha_cutoff": "float"}
@@ -165,6 +168,10 @@ def fragment_source(variant: dict) -> str:
     alpha_test = ""
     if variant["alpha"] == "discard" and "alpha_cutoff" in names:
         alpha_test = f"if (c.a < {names['alpha_cutoff']}) discard;"
+    if variant.get("fragment") and emitted:
+        extra, calls = _fragment_outputs(variant, emitted)
+        declarations += "\n" + extra
+        alpha_test = calls + "\n    " + alpha_test
     return _FRAGMENT.format(
         declarations=declarations,
         albedo=albedo,
@@ -173,6 +180,30 @@ def fragment_source(variant: dict) -> str:
         alpha_test=alpha_test,
         lighting=_LIGHTING,
     )
+
+
+def _fragment_outputs(variant: dict, emitted: str) -> tuple[str, str]:
+    """(the declarations and functions, the calls in main) of the emitted fragment stage's
+    outputs: its uniforms by the manifest, its rest-space varyings, the functions between its
+    `sway-fragment-begin` / `-end` markers and its `c.a *= sway_coverage(...)` lines."""
+    by_name = {u["name"]: u for u in variant["uniforms"]}
+    lines = []
+    for name in variant["fragment"]["reads"]:
+        u = by_name[name]
+        size = f"[{u['count']}]" if u["array"] else ""
+        lines.append(f"uniform {u['type']} {u['bind']['glsl300es']}{size};")
+    rest = [v["name"] for v in variant["varyings"] if v["name"].startswith("sway_rest_")]
+    lines += [f"in vec3 {name};" for name in rest]
+    calls = [
+        ln.strip()
+        for ln in emitted.split("void main()", 1)[1].splitlines()
+        if re.match(r"\s*c\.(a|rgb) \*= sway_\w+\(", ln)
+    ]
+    if any("sway_color" in c for c in calls):
+        lines.append("in vec4 sway_color;")
+    begin, end = "// sway-fragment-begin\n", "// sway-fragment-end"
+    lines.append(emitted[emitted.index(begin) + len(begin) : emitted.index(end)])
+    return "\n".join(lines), "\n    ".join(calls)
 
 
 def set_uniform(prog, name: str | None, value, matrix: bool = False) -> None:
@@ -199,9 +230,9 @@ class Renderer:
         self._buffers: list = []
         self._programs: list = [self.props]
 
-    def effect_program(self, vertex_source: str, variant: dict):
+    def effect_program(self, vertex_source: str, variant: dict, fragment: str = ""):
         return self.ctx.program(
-            vertex_shader=vertex_source, fragment_shader=fragment_source(variant)
+            vertex_shader=vertex_source, fragment_shader=fragment_source(variant, fragment)
         )
 
     def vao(self, prog, mesh: Mesh, attributes: list[dict], order: np.ndarray | None = None):

@@ -98,6 +98,26 @@ class Scenario:
                 vec[slot] = [*direction, SHOT_STRENGTH * math.exp(-SHOT_FADE * (t - th))]
         return pos, vec
 
+    def holes_at(self, t: float, slots: int, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+        """hole_position and hole_direction arrays (slots x vec4) of the shots that have hit by
+        `t`, in the mesh's rest space (the preview draws it with the identity model matrix),
+        radius HOLE_RADIUS, the oldest replaced as the drivers' ring does; empty slots zero."""
+        pos, vec = np.zeros((slots, 4)), np.zeros((slots, 4))
+        if slots == 0 or not scene.shot_points:
+            return pos, vec
+        direction = np.asarray(scene.shot_direction, float)
+        direction = direction / max(float(np.linalg.norm(direction)), 1e-12)
+        for k, th in enumerate(self.shot_times()):
+            if th > t:
+                continue
+            point = scene.shot_points[k % len(scene.shot_points)]
+            pos[k % slots] = [*point, HOLE_RADIUS]
+            vec[k % slots] = [*direction, th]
+        return pos, vec
+
+
+HOLE_RADIUS = 0.03  # m: the preview's bullet holes (issue 26)
+
 
 def lanes(scene: Scene) -> int:
     """How many players the scene can move: its lanes, or its scripted paths."""
