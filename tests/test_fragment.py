@@ -278,14 +278,14 @@ def _model(angle: float, scale: float, at) -> np.ndarray:
     return m
 
 
-def _render(cv, mv: dict, values: dict, mesh: dict, size: int) -> np.ndarray:
-    """The discard variant's GLSL ES 3.00 pair drawn by Mesa into size x size RGBA8: which
-    pixels the sheet covers (alpha > 0), rows bottom to top."""
+def _render(cv, mv: dict, values: dict, mesh: dict, size: int, target: str) -> np.ndarray:
+    """The discard variant's GLSL ES pair (`target`: glsl100 or glsl300es) drawn by Mesa into
+    size x size RGBA8: which pixels the sheet covers (alpha > 0), rows bottom to top."""
     import moderngl
 
     from swaygen.execute.gpu import gl_context, write_uniform
 
-    files = cv.files["glsl300es"]
+    files = cv.files[target]
     ctx = gl_context()
     with ctx:
         prog = ctx.program(vertex_shader=files["vertex"][1], fragment_shader=files["fragment"][1])
@@ -331,12 +331,13 @@ def _drawn(cv, mv, values, rest, model, view_projection, size) -> np.ndarray:
     return (clip[:, :2] / clip[:, 3:] * 0.5 + 0.5) * size
 
 
-def test_holes_stay_on_the_moving_cloth_when_mesa_draws_it():
-    """Mesa draws the GLSL ES 3.00 discard variant of a swaying sheet, rotated, scaled and moved,
+@pytest.mark.parametrize("target", ["glsl100", "glsl300es"])
+def test_holes_stay_on_the_moving_cloth_when_mesa_draws_it(target):
+    """Mesa draws the GLSL ES discard variant of a swaying sheet, rotated, scaled and moved,
     at two times: the pixels its holes cut (against the same frame with every slot empty) lie
     around where each hole's rest-space hit point is drawn after the model matrix and the
     displacement (the IR's), and cover about the hole's area there, in both frames."""
-    (ce,) = compile_file(HOLES, targets=["glsl300es"], variant_filter="holes_discard_holes4")
+    (ce,) = compile_file(HOLES, targets=[target], variant_filter="holes_discard_holes4")
     (cv,) = ce.variants
     mv = ce.manifest()["variants"][0]
     mesh, size = _sheet(), 256
@@ -363,8 +364,8 @@ def test_holes_stay_on_the_moving_cloth_when_mesa_draws_it():
             "hole_position": hit,
             "hole_direction": direction,
         }
-        cut = _render(cv, mv, {**values, "hole_position": hit * [1, 1, 1, 0]}, mesh, size)
-        cut &= ~_render(cv, mv, values, mesh, size)
+        cut = _render(cv, mv, {**values, "hole_position": hit * [1, 1, 1, 0]}, mesh, size, target)
+        cut &= ~_render(cv, mv, values, mesh, size, target)
         rows, cols = np.nonzero(cut)
         pixel = np.column_stack([cols + 0.5, rows + 0.5])
         assert len(pixel) > 150, t
