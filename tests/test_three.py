@@ -594,3 +594,76 @@ def test_texture_parameters_sample_in_three_js_as_in_the_ir(page, out):
     err = np.abs(positions[:, :3] - expected).max(axis=0)
     print(f"three.js texture sampling: max |three - IR| per component {err}, bound {tol}")
     assert np.all(err <= tol)
+
+
+# ---- the fragment outputs (issue 26) ------------------------------------------------------
+
+
+def test_holes_cut_the_cloth_and_its_shadow_in_three_js(page, out):
+    """tests/fragment/holes.sway on an alpha-tested MeshStandardMaterial in Chromium: two holes
+    recorded in rest space show the sky behind the cloth where they are, and the patched
+    depth material lets the light through them onto the ground, where the light through each
+    hole lands (against the same frames with every slot empty)."""
+    text = (ROOT / "tests/fragment/holes.sway").read_text()
+    _serve(out, "holes", text)
+    holes = [[-0.4, 1.2, 0.25], [0.45, 1.8, 0.2]]
+    got = page.evaluate(f"holesScene('/holes/holes.three.js', {json.dumps(holes)})", timeout_s=120)
+    assert not got["errors"], got["errors"]
+    assert got["compiled"] == {"material": True, "depth": True}
+    assert got["frontDiffers"] > 100 and got["groundDiffers"] > 100, got
+    for c in got["centres"]:
+        (holed, plain) = c["front"]
+        assert holed[2] > 200 and plain[0] > plain[2], c  # the blue sky; the red cloth
+        (lit, shaded) = c["ground"]
+        assert sum(lit) > 2 * sum(shaded) + 60, c  # light through the hole; the shadow
+
+
+HOLES_JS = """
+import { pathToFileURL } from "node:url";
+import { Mesh, MeshStandardMaterial, PlaneGeometry } from "three";
+const [modulePath, args] = process.argv.slice(2);
+const { basis, origin, hits } = JSON.parse(args);
+const mod = await import(pathToFileURL(modulePath).href);
+const sway = mod.swayMaterial(new MeshStandardMaterial({ alphaTest: 0.5 }), { holes: 4 });
+const mesh = sway.apply(new Mesh(new PlaneGeometry(2, 2)));
+mesh.matrixAutoUpdate = false;
+mesh.matrix.set(...basis[0], origin[0], ...basis[1], origin[1], ...basis[2], origin[2], 0, 0, 0, 1);
+mesh.matrixWorldNeedsUpdate = true;  // three.js's convention for a matrix set by hand
+const slots = hits.map(([p, d, r, t]) => mod.addHole(sway, mesh, p, d, r, t));
+const name = (s) => mod.UNIFORMS.find((u) => u.semantic === s).name;
+const read = (s) => sway.uniforms[name(s)].value.map((v) => v.toArray());
+const out = { slots, position: read("hole_position"), direction: read("hole_direction") };
+mod.clearHoles(sway);
+out.cleared = read("hole_position");
+process.stdout.write(JSON.stringify(out));
+"""
+
+
+def test_add_hole_records_a_world_hit_in_the_mesh_s_rest_space(tmp_path):
+    """addHole() under node: a hit on a rotated, 1.5x scaled and moved mesh is kept through the
+    inverse of its world matrix (the radius in rest units, the direction unit length in rest
+    space, the time in w), in a ring of the variant's 4 slots (the fifth hit replaces the
+    first); clearHoles() empties them."""
+    (ce,) = compile_file(
+        ROOT / "tests/fragment/holes.sway", targets=["three"], variant_filter="holes_discard_holes4"
+    )
+    c, s = np.cos(0.4), np.sin(0.4)
+    basis = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]) * 1.5
+    origin = np.array([2.0, -1.0, 0.5])
+    rng = np.random.default_rng(26)
+    hits = [
+        (rng.uniform(-2, 2, 3).tolist(), rng.normal(size=3).tolist(), float(r), float(t))
+        for r, t in zip(rng.uniform(0.01, 0.1, 5), [1.5, 2.5, 3.5, 4.5, 5.5], strict=True)
+    ]
+    args = {"basis": basis.tolist(), "origin": origin.tolist(), "hits": hits}
+    got = run_with_three(tmp_path, ce, HOLES_JS, json.dumps(args))
+    assert got["slots"] == [0, 1, 2, 3, 0]
+    inverse = np.linalg.inv(basis)
+    for k, (point, direction, radius, time) in enumerate(hits[1:], 1):  # the first: replaced
+        slot = got["slots"][k]
+        d = inverse @ (np.array(direction) / np.linalg.norm(direction))
+        want = [*(inverse @ (np.array(point) - origin)), radius * np.linalg.norm(d)]
+        assert np.allclose(got["position"][slot], want, atol=1e-5), (k, got["position"][slot], want)
+        assert np.allclose(got["direction"][slot][:3], d / np.linalg.norm(d), atol=1e-5)
+        assert got["direction"][slot][3] == time
+    assert got["cleared"] == [[0, 0, 0, 0]] * 4

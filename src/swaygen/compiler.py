@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from swaygen.back.interface import VariantInterface, variant_interface
-from swaygen.back.printer import schedule
+from swaygen.back.printer import Schedule, schedule
 from swaygen.back.render import render, render_effect
 from swaygen.back.target import Binding
 from swaygen.diagnostics import Diagnostic, SwayError
@@ -55,6 +55,7 @@ class CompiledVariant:
     # the displacement is (what is printed), and before the rewrites (the checks' reference)
     fragment: dict[str, Node] = field(default_factory=dict)
     fragment_reference: dict[str, Node] = field(default_factory=dict)
+    fragment_plans: dict[str, Schedule] = field(default_factory=dict)  # as `fragment`'s printer
 
     @property
     def name(self) -> str:
@@ -119,6 +120,7 @@ def compile_effect(
         cv = CompiledVariant(variant, iface, node, written)
         cv.fragment = {k: v[0] for k, v in fragment.items()}
         cv.fragment_reference = {k: v[2] for k, v in fragment.items()}
+        cv.fragment_plans = {k: v[1] for k, v in fragment.items()}
         plan = schedule(node, sums)  # the DAG analysis is the same for every target
         plans.append(plan)
         for target in chosen:
@@ -150,7 +152,15 @@ def compile_effect(
         kept = [(cv, p) for cv, p in zip(out, plans, strict=True) if target.name not in cv.omitted]
         if not kept:
             continue
-        parts = [(cv.interface, cv.displacement, p) for cv, p in kept]
+        parts = [
+            (
+                cv.interface,
+                cv.displacement,
+                p,
+                {k: (cv.fragment[k], cv.fragment_plans[k]) for k in cv.fragment},
+            )
+            for cv, p in kept
+        ]
         reads = target.displacement_bindings(effect, bindings[target.name])
         texts = render_effect(target, effect, parts, reads)
         fnames = target.filenames(effect.name)
@@ -177,6 +187,8 @@ def compile_effect(
         fix = "make the axes' sizes or the arrays smaller"
         if reason == no_field_pass(effect, chosen[-1]):  # no size makes a field pass appear
             fix = "build it for a target that generates the update pass"
+        if reason == no_fragment_stage(effect, chosen[-1]):  # nor a fragment stage
+            fix = "build it for a target that prints them"
         raise SwayError(
             [
                 Diagnostic(

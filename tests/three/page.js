@@ -445,3 +445,72 @@ window.meshKinds = async (path, materials, wind, kinds) => {
   }
   return { kinds: out, pxPerUnit: W / 5, errors };
 };
+
+// ---- the fragment outputs: holes in the colour pass and in the shadow (issue 26) ----------
+
+// A cloth with two big holes (rest space: the geometry's own coordinates, the mesh at the
+// origin) on an alpha-tested MeshStandardMaterial, lit by a DirectionalLight from the front
+// above that casts its shadow onto the ground behind it. Camera A faces the cloth; camera B
+// looks straight down on the shadow (the cloth out of its view). Each is drawn with the holes
+// and with every slot empty; returned: the pixels that differ, and at each hole's centre
+// (camera A) and where the light through it lands on the ground (camera B) whether it is lit.
+window.holesScene = async (modulePath, holes) => {
+  const mod = await import(modulePath);
+  renderer.shadowMap.enabled = true;
+  const geometry = new THREE.PlaneGeometry(2, 2, 8, 8);
+  geometry.translate(0, 1.5, 0);
+  const colors = [];
+  for (let i = 0; i < geometry.attributes.position.count; i++) colors.push(0, 0, 0, 1);  // nothing moves
+  geometry.setAttribute("color", new THREE.Float32BufferAttribute(colors, 4));
+  const base = new THREE.MeshStandardMaterial({ color: 0xcc3322, side: THREE.DoubleSide, alphaTest: 0.5 });
+  const sway = mod.swayMaterial(base, { holes: holes.length });
+  const mesh = sway.apply(new THREE.Mesh(geometry));
+  mesh.castShadow = true;
+  const ground = new THREE.Mesh(new THREE.PlaneGeometry(20, 20), new THREE.MeshStandardMaterial({ color: 0xffffff }));
+  ground.rotation.x = -Math.PI / 2;
+  ground.receiveShadow = true;
+  const light = new THREE.DirectionalLight(0xffffff, 3.0);
+  light.position.set(0, 5, 5);  // along (0, -1, -1): a point (x, y, 0) shades the ground at (x, 0, -y)
+  light.castShadow = true;
+  light.shadow.mapSize.set(1024, 1024);
+  Object.assign(light.shadow.camera, { left: -4, right: 4, top: 4, bottom: -4, near: 0.5, far: 20 });
+  light.shadow.camera.updateProjectionMatrix();
+  const scene = new THREE.Scene();
+  scene.add(mesh, ground, light, new THREE.AmbientLight(0xffffff, 0.1));
+  scene.background = new THREE.Color(0x2244ff);
+  const front = new THREE.PerspectiveCamera(40, 1, 0.1, 100);
+  front.position.set(0, 1.5, 5);
+  front.lookAt(0, 1.5, 0);
+  const down = new THREE.OrthographicCamera(-1.4, 1.4, 1.4, -1.4, 0.1, 30);
+  down.position.set(0, 10, -1.5);
+  down.up.set(0, 0, -1);
+  down.lookAt(0, 0, -1.5);
+  const rt = new THREE.WebGLRenderTarget(128, 128);
+  const slots = sway.uniforms[mod.UNIFORMS.find((u) => u.semantic === "hole_position").name].value;
+  const dirs = sway.uniforms[mod.UNIFORMS.find((u) => u.semantic === "hole_direction").name].value;
+  const set = (on) => holes.forEach(([x, y, r], k) => {
+    slots[k].set(x, y, 0, on ? r : 0);
+    dirs[k].set(0, 0, -1, 0);
+  });
+  const shoot = (on) => { set(on); return [screenshot(scene, front, rt), screenshot(scene, down, rt)]; };
+  const [frontHoles, downHoles] = shoot(true);
+  const [frontPlain, downPlain] = shoot(false);
+  const at = (px, camera, p) => {
+    const v = new THREE.Vector3(...p).project(camera);
+    const i = Math.round((v.x * 0.5 + 0.5) * 128 - 0.5), j = Math.round((v.y * 0.5 + 0.5) * 128 - 0.5);
+    const o = 4 * (j * 128 + i);
+    return [px[o], px[o + 1], px[o + 2]];
+  };
+  const centres = holes.map(([x, y]) => ({
+    front: [at(frontHoles, front, [x, y, 0]), at(frontPlain, front, [x, y, 0])],
+    ground: [at(downHoles, down, [x, 0, -y]), at(downPlain, down, [x, 0, -y])],
+  }));
+  const props = (m) => !!renderer.properties.get(m).currentProgram;
+  return {
+    frontDiffers: differing(frontHoles, frontPlain),
+    groundDiffers: differing(downHoles, downPlain),
+    centres,
+    compiled: { material: props(sway.material), depth: props(sway.customDepthMaterial) },
+    errors,
+  };
+};

@@ -215,7 +215,7 @@ def fragment_context(
 def render_effect(
     target: Target,
     effect: EffectIR,
-    variants: list[tuple[VariantInterface, Node, Schedule]],
+    variants: list[tuple[VariantInterface, Node, Schedule, dict[str, tuple[Node, Schedule]]]],
     bindings: dict[str, Binding],
 ) -> dict[str, str]:
     """Emit one effect for an effect-scoped target: every variant in one set of files.
@@ -225,8 +225,9 @@ def render_effect(
     the displacement), in variant order, each with the displacement of its first variant and
     the sizes and tier that select it. The top-level variables are those of the first variant."""
     contexts = []
-    for iface, node, plan in variants:
+    for iface, node, plan, fragment in variants:
         ctx = variant_context(target, effect, iface, node, bindings, plan)
+        ctx.update(fragment_context(target, iface, bindings, ctx, fragment))
         ctx["keywords"] = target.variant_keywords(effect, iface.variant)
         contexts.append(ctx)
     groups: dict[tuple, dict] = {}

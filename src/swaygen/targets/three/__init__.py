@@ -65,10 +65,17 @@ class ThreeTarget(Target):
     engine_names = {"model": "modelMatrix", "view_projection": "(projectionMatrix * viewMatrix)"}
     # WebGL 2 guarantees 256 vertex uniform vectors; three.js's own uniforms (matrices, lights'
     # shadow matrices, ...) take some of them, so keep a margin.
-    limits = Limits(vertex_uniform_vectors=224, reason="WebGL 2 (256, less three.js's own)")
+    limits = Limits(
+        vertex_uniform_vectors=224,
+        fragment_uniform_vectors=192,
+        reason="WebGL 2 (256 vertex and 224 fragment uniform vectors, less three.js's own)",
+    )
     # A field's update pass lives inside the module (targets/three/field_pass.py: the GLSL ES
     # 3.00 pass in a RawShaderMaterial, run by the driver): no files of its own.
     field_pass_outputs = {}  # noqa: RUF012 (a ClassVar in Target)
+    # the fragment outputs: in the material's fragment shader and its depth and distance
+    # materials' (module.js.j2's FRAGMENT_CALL), fragment uniforms limited as WebGL 2's 224
+    fragment_stage = True
 
     @property
     def dialect(self) -> Dialect:
@@ -280,6 +287,37 @@ def stub_program(chunks: dict[str, tuple[int, list[str]]], group: str, defines: 
     )
 
 
+FRAGMENT_HEAD = """#version 300 es
+precision highp float;
+precision highp int;
+#define saturate( a ) clamp( a, 0.0, 1.0 )
+out highp vec4 pc_fragColor;
+"""
+
+
+def fragment_program(chunks: dict[str, tuple[int, list[str]]], name: str) -> str:
+    """A stand-in for three.js's fragment shader with the fragment outputs (chunk `fs<group>`
+    after <common>, `fscall` before <alphatest_fragment>, where `diffuseColor` is the
+    material's colour), as the material and its depth and distance materials have them."""
+    start, body = chunks[name]
+    call_start, call = chunks["fscall"]
+    return "\n".join(
+        [
+            FRAGMENT_HEAD,
+            f"#line {start}",
+            *body,
+            "void main() {",
+            "    vec4 diffuseColor = vec4( 1.0 );",
+            f"#line {call_start}",
+            *call,
+            "    if ( diffuseColor.a < 0.5 ) discard;",
+            "    pc_fragColor = diffuseColor;",
+            "}",
+            "",
+        ]
+    )
+
+
 def field_program(chunks: dict[str, tuple[int, list[str]]], name: str) -> str:
     """A field's update pass stage (chunk `field<group>-<field>-vertex|fragment`) as three.js
     compiles it for a RawShaderMaterial with glslVersion GLSL3: `#version 300 es` first."""
@@ -326,6 +364,9 @@ class ThreeChunks(Validator):
                     owners.append(w.index)
             for name in (name for name in chunks if name.startswith("field")):
                 units.append(GlslUnit(name.rsplit("-", 1)[1], field_program(chunks, name), module))
+                owners.append(w.index)
+            for name in (n for n in chunks if n.startswith("fs") and n != "fscall"):
+                units.append(GlslUnit("fragment", fragment_program(chunks, name), module))
                 owners.append(w.index)
         submit_glsl(run, units, owners, run.tmp / "three")
 
