@@ -147,14 +147,7 @@ def main() -> None:
     ap.add_argument("--before", action="store_true", help="compile without swaygen.ir.optimize")
     args = ap.parse_args()
     if args.before:
-        optimize.DEFAULTS = optimize.Options(
-            reciprocals=False,
-            scalars_first=False,
-            unroll=False,
-            constants=False,
-            vectors=False,
-            regroup=False,
-        )
+        optimize.DEFAULTS = optimize.Options.off()
     os.environ.setdefault("MESA_SHADER_CACHE_DISABLE", "true")
     print(f"load average at start: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
     runner = Runner(args.vertices)

@@ -286,12 +286,5 @@ if __name__ == "__main__":
     if "--before" in sys.argv:  # the emitted code without swaygen.ir.optimize's rewrites
         from swaygen.ir import optimize
 
-        optimize.DEFAULTS = optimize.Options(
-            reciprocals=False,
-            scalars_first=False,
-            unroll=False,
-            constants=False,
-            vectors=False,
-            regroup=False,
-        )
+        optimize.DEFAULTS = optimize.Options.off()
     main()

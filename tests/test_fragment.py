@@ -17,6 +17,7 @@ import pytest
 
 from swaygen.compiler import compile_file
 from swaygen.diagnostics import SwayError
+from swaygen.execute.gpu import PROBE
 from swaygen.ir.evaluate import evaluate
 from swaygen.targets import REGISTRY
 
@@ -154,19 +155,10 @@ def _hlsl(cv, values: dict, vertices: dict) -> dict[str, np.ndarray]:
     return {"coverage": got[:, 0, :1], "shade": got[:, 1, :3]}
 
 
-WGSL_PROBE = """
-struct SwayProbeVertex { position: vec4<f32>, normal: vec4<f32>, color: vec4<f32>, uv: vec4<f32>, }
-@group(3) @binding(0) var<storage, read> sway_probe_in: array<SwayProbeVertex>;
-@group(3) @binding(1) var<storage, read_write> sway_probe_out: array<vec4<f32>>;
-@compute @workgroup_size(64)
-fn sway_probe(@builtin(global_invocation_id) id: vec3<u32>) {
-    let k = id.x;
-    if (k >= arrayLength(&sway_probe_out)) { return; }
-    let v = sway_probe_in[k];
-    let uv = v.uv.xy;
-    sway_probe_out[k] = OUTPUT;
-}
-"""
+# execute.gpu's probe (its vertex buffer, its output, one invocation a vertex) writing OUTPUT
+WGSL_PROBE = (
+    PROBE.split("    let world")[0] + "    let uv = v.uv.xy;\n    sway_probe_out[k] = OUTPUT;\n}\n"
+)
 
 
 def _wgsl(cv, mv: dict, values: dict, vertices: dict) -> dict[str, np.ndarray]:

@@ -19,14 +19,7 @@ from swaygen.ir.specialize import specialize
 
 ROOT = Path(__file__).resolve().parent.parent
 ALL_SPECS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "spec").rglob("*.sway"))
-OFF = Options(
-    reciprocals=False,
-    scalars_first=False,
-    unroll=False,
-    constants=False,
-    vectors=False,
-    regroup=False,
-)
+OFF = Options.off()
 
 
 def _variants(spec: str):

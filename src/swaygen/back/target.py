@@ -307,19 +307,15 @@ class Target:
                 f"{lim.textures_reason or self.name} guarantees {lim.vertex_textures} "
                 "vertex texture units"
             )
-        if lim.vertex_uniform_vectors is not None:
-            used = vertex_uniform_vectors(iface)
-            if used > lim.vertex_uniform_vectors:
+        for stage, limit, count in (
+            ("vertex", lim.vertex_uniform_vectors, vertex_uniform_vectors),
+            ("fragment", lim.fragment_uniform_vectors, fragment_uniform_vectors),
+        ):
+            used = count(iface) if limit is not None else 0
+            if limit is not None and used > limit:
                 return (
-                    f"needs {used} vec4 vertex uniforms; {lim.reason or self.name} "
-                    f"guarantees {lim.vertex_uniform_vectors}"
-                )
-        if lim.fragment_uniform_vectors is not None:
-            used = fragment_uniform_vectors(iface)
-            if used > lim.fragment_uniform_vectors:
-                return (
-                    f"needs {used} vec4 fragment uniforms; {lim.reason or self.name} "
-                    f"guarantees {lim.fragment_uniform_vectors}"
+                    f"needs {used} vec4 {stage} uniforms; {lim.reason or self.name} "
+                    f"guarantees {limit}"
                 )
         if lim.uniform_buffer_bytes is not None:
             size = self.uniform_bytes(iface, bindings)

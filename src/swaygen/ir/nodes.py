@@ -15,7 +15,7 @@ from swaygen.ir.types import BOOL, FLOAT, INT, MAT4, TEXTURE, TYPES, VEC2, VEC3,
 # The types are re-exported: most users of the IR import everything from here.
 __all__ = [
     "BOOL", "FLOAT", "INT", "MAT4", "TEXTURE", "TYPES", "VEC2", "VEC3", "VEC4",
-    "Graph", "Node", "Type", "has_zero", "vec", "walk",
+    "Graph", "Node", "Type", "has_zero", "rebuild", "vec", "walk",
 ]  # fmt: skip
 
 
@@ -83,6 +83,31 @@ def walk(root: Node, expand: Callable[[Node], bool] | None = None) -> Iterator[N
         for a in reversed(node.args):
             if id(a) not in seen:
                 stack.append((a, False))
+
+
+# rule(node, its copy over the rebuilt args (the node itself where they are the same), the
+# rebuilt nodes by the old ids) -> the node's replacement, or None to keep the copy
+Rule = Callable[["Node", "Node", dict], "Node | None"]
+
+
+def rebuild(
+    graph: Graph, root: Node, rule: Rule, keep: frozenset[int] = frozenset()
+) -> tuple[Node, frozenset[int]]:
+    """`root` rebuilt bottom-up (iteratively) by `rule`, and the ids in `keep` (nodes with a
+    role the rewrite must carry over: the written-out loops' accumulators, ir/optimize)
+    mapped to their rebuilt nodes."""
+    done: dict[int, Node] = {}
+    kept: set[int] = set()
+    for node in walk(root):
+        args = tuple(done[id(a)] for a in node.args)
+        copy = node
+        if any(x is not y for x, y in zip(args, node.args, strict=True)):
+            copy = graph.make(node.op, node.type, args, node.value, node.span)
+        new = rule(node, copy, done) or copy
+        done[id(node)] = new
+        if id(node) in keep:
+            kept.add(id(new))
+    return done[id(root)], frozenset(kept)
 
 
 def _as_tuple(v, n: int) -> tuple[float, ...]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from swaygen.ir.nodes import FLOAT, INT, Graph, Node, walk
+from swaygen.ir.nodes import FLOAT, INT, Graph, Node, rebuild, walk
 from swaygen.ir.regroup import regroup_products
 from swaygen.ir.vectorize import vectorize_sums
 
@@ -65,6 +65,11 @@ class Options:
     # player or shot, multiplied together first (ir/regroup.py)
     regroup: bool = True
 
+    @classmethod
+    def off(cls) -> Options:
+        """Every rewrite off: the specialised IR as written (the benches' `--before`)."""
+        return cls(**{name: False for name in cls.__dataclass_fields__})
+
 
 DEFAULTS = Options()
 
@@ -105,22 +110,19 @@ def _lone_reciprocals(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node,
     for node in walk(root):
         for a in node.args:
             uses[id(a)] = uses.get(id(a), 0) + 1
-    done: dict[int, Node] = {}
-    new_sums: set[int] = set()
-    for node in walk(root):
-        args = tuple(done[id(a)] for a in node.args)
-        new = node
-        if any(x is not y for x, y in zip(args, node.args, strict=True)):
-            new = g.make(node.op, node.type, args, node.value, node.span)
-        if node.op == "binop" and node.value == "*":
-            for x, r, orig in ((args[0], args[1], node.args[1]), (args[1], args[0], node.args[0])):
-                if _is_reciprocal(r) and uses.get(id(orig)) == 1 and x.type.size >= r.type.size:
-                    new = g.make("binop", node.type, (x, r.args[1]), "/", node.span)
-                    break
-        done[id(node)] = new
-        if id(node) in sums:
-            new_sums.add(id(new))
-    return done[id(root)], frozenset(new_sums)
+
+    def rule(node: Node, copy: Node, done: dict) -> Node | None:
+        if node.op != "binop" or node.value != "*":
+            return None
+        for x, r, orig in (
+            (copy.args[0], copy.args[1], node.args[1]),
+            (copy.args[1], copy.args[0], node.args[0]),
+        ):
+            if _is_reciprocal(r) and uses.get(id(orig)) == 1 and x.type.size >= r.type.size:
+                return g.make("binop", node.type, (x, r.args[1]), "/", node.span)
+        return None
+
+    return rebuild(g, root, rule, sums)
 
 
 def _is_reciprocal(node: Node) -> bool:

@@ -21,7 +21,7 @@ node each, which hash-consing shares. The multiplies are reassociated: about one
 
 from __future__ import annotations
 
-from swaygen.ir.nodes import FLOAT, Graph, Node, walk
+from swaygen.ir.nodes import FLOAT, Graph, Node, rebuild, walk
 
 UNIFORM, ELEMENT, VERTEX, BOTH = 0, 1, 2, 3  # what a factor or a term depends on (bits)
 # The vertex values that differ between the points a finite-difference normal evaluates the
@@ -60,38 +60,31 @@ def regroup_products(
         if kind is not None:
             inner.update(id(a) for a in node.args if link(a) == kind and uses.get(id(a)) == 1)
     depends: dict[int, int] = {}
-    done: dict[int, Node] = {}
-    new_sums: set[int] = set()
-    # the uniform part goes with the per-element part (computed once per element, shared by
-    # the points), unless the chain has per-point terms too and the elements outnumber the
-    # points: then with those (once per point, shared by the elements); a chain of one class
-    # stays as written
-    for node in walk(root):
+
+    def rule(node: Node, copy: Node, done: dict) -> Node | None:
         own = (ELEMENT if node.op in ("index", "loopvar") else 0) | (
             VERTEX if node.op == "vertex" and node.value in POINT_VALUES else 0
         )
         for a in node.args:
             own |= depends[id(a)]
         depends[id(node)] = own
-        args = tuple(done[id(a)] for a in node.args)
-        new = node
-        if any(x is not y for x, y in zip(args, node.args, strict=True)):
-            new = g.make(node.op, node.type, args, node.value, node.span)
         kind = link(node)
-        if kind is not None and id(node) not in inner:
-            terms = _flatten(node, kind, inner)
-            groups: dict[int, list[tuple[int, Node]]] = {c: [] for c in range(4)}
-            for sign, t in terms:
-                groups[depends[id(t)]].append((sign, done[id(t)]))
-            classes = sum(1 for members in groups.values() if members)
-            if len(terms) >= 3 and classes > 1:
-                crowded = elements > points and bool(groups[ELEMENT] and groups[VERTEX])
-                new = _rebuilt(g, kind, groups, VERTEX if crowded else ELEMENT, node) or new
-        done[id(node)] = new
-        depends[id(new)] = own
-        if id(node) in sums:
-            new_sums.add(id(new))
-    return done[id(root)], frozenset(new_sums)
+        if kind is None or id(node) in inner:
+            return None
+        terms = _flatten(node, kind, inner)
+        groups: dict[int, list[tuple[int, Node]]] = {c: [] for c in range(4)}
+        for sign, t in terms:
+            groups[depends[id(t)]].append((sign, done[id(t)]))
+        classes = sum(1 for members in groups.values() if members)
+        if len(terms) < 3 or classes < 2:
+            return None  # one multiply (or add) however it is grouped, or one class
+        # the uniform part goes with the per-element part (computed once per element, shared
+        # by the points), unless the chain has per-point terms too and the elements outnumber
+        # the points: then with those (once per point, shared by the elements)
+        crowded = elements > points and bool(groups[ELEMENT] and groups[VERTEX])
+        return _rebuilt(g, kind, groups, VERTEX if crowded else ELEMENT, node)
+
+    return rebuild(g, root, rule, sums)
 
 
 def _flatten(top: Node, kind: str, inner: set[int]) -> list[tuple[int, Node]]:

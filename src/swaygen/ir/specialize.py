@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from swaygen.ir.effect import EffectIR, Variant
-from swaygen.ir.nodes import INT, Graph, Node, walk
+from swaygen.ir.nodes import INT, Graph, Node, rebuild
 from swaygen.ir.optimize import sum_of
 
 # which argument of a `tier` node each quality tier is (ir/terms.py builds them full first)
@@ -51,12 +51,4 @@ def _rebuild(
 ) -> Node:
     """`root` rebuilt bottom-up: each node is `rule(node, its rebuilt args)`, or where that is
     None the node itself (its args unchanged) or a copy over the new args."""
-    done: dict[int, Node] = {}
-    for node in walk(root):
-        args = tuple(done[id(a)] for a in node.args)
-        new = rule(node, args)
-        if new is None:
-            same = all(x is y for x, y in zip(args, node.args, strict=True))
-            new = node if same else graph.make(node.op, node.type, args, node.value, node.span)
-        done[id(node)] = new
-    return done[id(root)]
+    return rebuild(graph, root, lambda node, copy, _done: rule(node, copy.args))[0]

@@ -18,7 +18,7 @@ dot's own order): about one ulp, inside `swaygen verify`'s bound as the other re
 
 from __future__ import annotations
 
-from swaygen.ir.nodes import FLOAT, Graph, Node, vec, walk
+from swaygen.ir.nodes import FLOAT, Graph, Node, rebuild, vec, walk
 
 # Builtins that apply per component, so that f(v).x is f(v.x) (ir/builtins.py, returns="T").
 COMPONENTWISE = frozenset(
@@ -35,21 +35,13 @@ def vectorize_sums(g: Graph, root: Node, sums: frozenset[int]) -> tuple[Node, fr
     for node in walk(root):
         if _is_link(node, sums):
             inner.update(id(a) for a in node.args if _is_link(a, sums))
-    done: dict[int, Node] = {}
-    new_sums: set[int] = set()
-    for node in walk(root):
-        args = tuple(done[id(a)] for a in node.args)
-        new = node
-        if any(x is not y for x, y in zip(args, node.args, strict=True)):
-            new = g.make(node.op, node.type, args, node.value, node.span)
+
+    def rule(node: Node, copy: Node, done: dict) -> Node | None:
         if _is_link(node, sums) and id(node) not in inner:
-            new = _chain(g, node, done, sums) or new
-        elif node.op == "vec":
-            new = _constructor(g, new) or new
-        done[id(node)] = new
-        if id(node) in sums:
-            new_sums.add(id(new))
-    return done[id(root)], frozenset(new_sums)
+            return _chain(g, node, done, sums)
+        return _constructor(g, copy) if node.op == "vec" else None
+
+    return rebuild(g, root, rule, sums)
 
 
 def _is_link(node: Node, sums: frozenset[int]) -> bool:
