@@ -34,7 +34,8 @@ def test_the_driver_s_table_gives_each_shader_its_tier(tiered_addon):
         ("tiers_discard_p2_cheap", 2, "cheap"),
     ]:
         entry = f'"res://addons/swaygen/tiers/{name}.gdshader":\n'
-        entry += f'\t\t["tiers", "discard", {{"players": {players}}}, "{tier}"],'
+        # the fifth entry: its holes (none here: tests/test_fragment_godot.py has some)
+        entry += f'\t\t["tiers", "discard", {{"players": {players}}}, "{tier}", []],'
         assert entry in driver
 
 
