@@ -60,6 +60,7 @@ class Limits:
     uniform_buffer_bytes: int | None = None  # one uniform block / struct
     max_array_length: int | None = None  # elements of one uniform array
     reason: str = ""  # where the figure comes from, for the warning
+    fragment_reason: str = ""  # where the fragment stage's comes from, if not from `reason`
     # texture units the vertex stage is guaranteed (GLSL ES 1.00: 0), and where that comes from
     vertex_textures: int | None = None
     textures_reason: str = ""
@@ -307,15 +308,19 @@ class Target:
                 f"{lim.textures_reason or self.name} guarantees {lim.vertex_textures} "
                 "vertex texture units"
             )
-        for stage, limit, count in (
-            ("vertex", lim.vertex_uniform_vectors, vertex_uniform_vectors),
-            ("fragment", lim.fragment_uniform_vectors, fragment_uniform_vectors),
+        for stage, limit, count, source in (
+            ("vertex", lim.vertex_uniform_vectors, vertex_uniform_vectors, lim.reason),
+            (
+                "fragment",
+                lim.fragment_uniform_vectors,
+                fragment_uniform_vectors,
+                lim.fragment_reason or lim.reason,
+            ),
         ):
             used = count(iface) if limit is not None else 0
             if limit is not None and used > limit:
                 return (
-                    f"needs {used} vec4 {stage} uniforms; {lim.reason or self.name} "
-                    f"guarantees {limit}"
+                    f"needs {used} vec4 {stage} uniforms; {source or self.name} guarantees {limit}"
                 )
         if lim.uniform_buffer_bytes is not None:
             size = self.uniform_bytes(iface, bindings)

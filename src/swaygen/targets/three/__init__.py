@@ -68,7 +68,8 @@ class ThreeTarget(Target):
     limits = Limits(
         vertex_uniform_vectors=224,
         fragment_uniform_vectors=192,
-        reason="WebGL 2 (256 vertex and 224 fragment uniform vectors, less three.js's own)",
+        reason="WebGL 2 (256, less three.js's own)",
+        fragment_reason="WebGL 2 (224 fragment uniform vectors, less three.js's own)",
     )
     # A field's update pass lives inside the module (targets/three/field_pass.py: the GLSL ES
     # 3.00 pass in a RawShaderMaterial, run by the driver): no files of its own.
